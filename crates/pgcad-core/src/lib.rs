@@ -1,0 +1,6 @@
+//! Pure-Rust geometry kernels of pgcad.
+//!
+//! Every entry point works on flat arrays in CSR form so that the Python
+//! side makes one call for thousands of polygons.
+
+pub mod triangulate;

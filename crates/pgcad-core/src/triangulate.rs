@@ -1,0 +1,87 @@
+//! Batch ear-clipping triangulation of planar polygons with holes.
+
+/// Triangulate many polygons with holes in one call.
+///
+/// * `coords`: flat `x0, y0, x1, y1, ...` of every ring vertex (2D, in each polygon's own frame).
+/// * `ring_offsets`: CSR offsets into vertices (length `n_rings + 1`).
+/// * `poly_offsets`: CSR offsets into rings (length `n_polys + 1`); the first ring of a polygon is its outer ring.
+///
+/// Returns the flat triangle list as global vertex indices (three per triangle) and, per
+/// polygon, the CSR offsets into triangles (length `n_polys + 1`).
+pub fn triangulate_batch(
+    coords: &[f64],
+    ring_offsets: &[usize],
+    poly_offsets: &[usize],
+) -> Result<(Vec<u32>, Vec<usize>), String> {
+    let n_polys = poly_offsets.len().saturating_sub(1);
+    let mut tris: Vec<u32> = Vec::with_capacity(coords.len() * 3 / 2);
+    let mut tri_offsets = Vec::with_capacity(n_polys + 1);
+    tri_offsets.push(0usize);
+    let mut buf: Vec<f64> = Vec::new();
+    let mut holes: Vec<usize> = Vec::new();
+    for p in 0..n_polys {
+        let (r0, r1) = (poly_offsets[p], poly_offsets[p + 1]);
+        if r1 < r0 || r1 >= ring_offsets.len() {
+            return Err(format!("polygon {p}: ring offsets out of range"));
+        }
+        let v0 = ring_offsets[r0];
+        let v1 = ring_offsets[r1];
+        if v1 * 2 > coords.len() || v1 < v0 {
+            return Err(format!("polygon {p}: vertex offsets out of range"));
+        }
+        let n = v1 - v0;
+        if r1 == r0 || n < 3 {
+            tri_offsets.push(tris.len() / 3);
+            continue;
+        }
+        if n == 3 && r1 - r0 == 1 {
+            // A lone triangle needs no ear clipping.
+            tris.extend_from_slice(&[v0 as u32, v0 as u32 + 1, v0 as u32 + 2]);
+            tri_offsets.push(tris.len() / 3);
+            continue;
+        }
+        buf.clear();
+        buf.extend_from_slice(&coords[2 * v0..2 * v1]);
+        holes.clear();
+        for r in r0 + 1..r1 {
+            holes.push(ring_offsets[r] - v0);
+        }
+        let local = earcutr::earcut(&buf, &holes, 2).map_err(|e| format!("polygon {p}: {e:?}"))?;
+        tris.extend(local.into_iter().map(|i| (i + v0) as u32));
+        tri_offsets.push(tris.len() / 3);
+    }
+    Ok((tris, tri_offsets))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn area(coords: &[f64], t: &[u32]) -> f64 {
+        let p = |i: u32| (coords[2 * i as usize], coords[2 * i as usize + 1]);
+        t.chunks(3)
+            .map(|c| {
+                let (a, b, cc) = (p(c[0]), p(c[1]), p(c[2]));
+                ((b.0 - a.0) * (cc.1 - a.1) - (cc.0 - a.0) * (b.1 - a.1)).abs() / 2.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn square_with_hole() {
+        let coords = [
+            0.0, 0.0, 10.0, 0.0, 10.0, 10.0, 0.0, 10.0, // outer
+            4.0, 4.0, 4.0, 6.0, 6.0, 6.0, 6.0, 4.0, // hole
+            0.0, 0.0, 1.0, 0.0, 0.0, 1.0, // triangle
+        ];
+        let (t, off) = triangulate_batch(&coords, &[0, 4, 8, 11], &[0, 2, 3]).unwrap();
+        assert_eq!(off, vec![0, 8, 9]);
+        assert!((area(&coords, &t[..24]) - 96.0).abs() < 1e-9);
+        assert!((area(&coords, &t[24..]) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_offsets_are_an_error() {
+        assert!(triangulate_batch(&[0.0; 6], &[0, 5], &[0, 1]).is_err());
+    }
+}

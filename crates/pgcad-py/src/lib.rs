@@ -1,0 +1,46 @@
+//! Python bindings of `pgcad-core`, importable as `pgcad._core`.
+//!
+//! This crate only converts arrays and errors; every algorithm lives in `pgcad-core`.
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+mod skeleton;
+
+/// Triangulate many 2D polygons with holes given as CSR arrays.
+///
+/// Returns `(triangles, triangle_offsets)`: flat `uint32` vertex indices, three per
+/// triangle, and per polygon the CSR offsets into triangles.
+#[pyfunction]
+fn triangulate_batch<'py>(
+    py: Python<'py>,
+    coords: PyReadonlyArray1<'py, f64>,
+    ring_offsets: PyReadonlyArray1<'py, i64>,
+    poly_offsets: PyReadonlyArray1<'py, i64>,
+) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>)> {
+    let coords = coords.as_slice()?;
+    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
+    let polys = to_usize(poly_offsets.as_slice()?, "poly_offsets")?;
+    let (tris, offs) = py
+        .allow_threads(|| pgcad_core::triangulate::triangulate_batch(coords, &rings, &polys))
+        .map_err(PyValueError::new_err)?;
+    let offs: Vec<i64> = offs.into_iter().map(|o| o as i64).collect();
+    Ok((tris.into_pyarray_bound(py), offs.into_pyarray_bound(py)))
+}
+
+fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
+    a.iter()
+        .map(|&v| {
+            usize::try_from(v).map_err(|_| PyValueError::new_err(format!("{name}: negative offset {v}")))
+        })
+        .collect()
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
+    skeleton::register(m)?;
+    Ok(())
+}
