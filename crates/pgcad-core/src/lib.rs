@@ -4,3 +4,4 @@
 //! side makes one call for thousands of polygons.
 
 pub mod triangulate;
+pub mod unique;

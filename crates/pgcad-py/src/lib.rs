@@ -29,6 +29,20 @@ fn triangulate_batch<'py>(
     Ok((tris.into_pyarray_bound(py), offs.into_pyarray_bound(py)))
 }
 
+/// Positions of the first occurrence of each distinct id (order of first appearance).
+#[pyfunction]
+fn unique_first<'py>(
+    py: Python<'py>,
+    ids: PyReadonlyArray1<'py, i64>,
+    bound: usize,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let ids = ids.as_slice()?;
+    let out = py
+        .allow_threads(|| pgcad_core::unique::unique_first(ids, bound))
+        .map_err(PyValueError::new_err)?;
+    Ok(out.into_pyarray_bound(py))
+}
+
 fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
     a.iter()
         .map(|&v| {
@@ -41,6 +55,7 @@ fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(unique_first, m)?)?;
     skeleton::register(m)?;
     Ok(())
 }
