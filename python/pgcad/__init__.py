@@ -1,8 +1,69 @@
-"""pgcad: a procedural geometry modeling kernel."""
+"""pgcad: a procedural geometry modeling kernel.
+
+Shapes live in columnar arrays of a :class:`Model`; shapes are handles; operations
+are objects that act on whole :class:`ShapeList` s, selected by conditions, with
+values that may depend on each shape, and label everything they create.
+
+Examples
+--------
+>>> import pgcad
+>>> from pgcad import F, Face, FaceExtrusion, Vertex, Wire
+>>> with pgcad.Model():
+...     f = Face(Wire([Vertex(0, 0, 0), Vertex(0, 5, 0), Vertex(5, 0, 0)], closed=True))
+...     shapes = FaceExtrusion("Extr1", [f]).set_value(-2.0).apply()
+...     sides = shapes.unfold(pgcad.ShapeType.FACE).labeled(Location="Side")
+>>> len(sides)
+3
+"""
 
 from importlib.metadata import PackageNotFoundError, version
+
+from pgcad.errors import GeometryError, PgcadError
+from pgcad.labels import Label, Labels
+from pgcad.material import Material
+from pgcad.model import Model, current_model
+from pgcad.query import Expr, F
+from pgcad.scope import Scope
+from pgcad.shapetype import ShapeType
+from pgcad.transform import Transform
+from pgcad.vector import Vector
+
+from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire  # noqa: I001
+from pgcad.shapelist import ShapeList, create_shape_list
+from pgcad.ops import FaceExtrusion, MaterialApplication, Operation, Transformation
 
 try:
     __version__ = version("pgcad")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0"
+
+__all__ = [
+    "Compound",
+    "Edge",
+    "Expr",
+    "F",
+    "Face",
+    "FaceExtrusion",
+    "GeometryError",
+    "Label",
+    "Labels",
+    "Material",
+    "MaterialApplication",
+    "Model",
+    "Operation",
+    "PgcadError",
+    "Scope",
+    "Shape",
+    "ShapeList",
+    "ShapeType",
+    "Shell",
+    "Solid",
+    "Transform",
+    "Transformation",
+    "Vector",
+    "Vertex",
+    "Wire",
+    "__version__",
+    "create_shape_list",
+    "current_model",
+]

@@ -1,0 +1,162 @@
+"""Growable columnar arrays and CSR helpers: the storage primitives of a Model.
+
+Nothing here knows about shapes; everything works on flat numpy arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, DTypeLike, NDArray
+
+__all__ = ["Column", "csr_gather", "csr_lengths", "offsets_from_lengths", "unique_first"]
+
+
+class Column:
+    """An append-only numpy column with amortised O(1) growth.
+
+    Parameters
+    ----------
+    dtype : numpy dtype
+        Element type.
+    width : int, optional
+        Number of components per row (``(n, width)`` storage), 0 for a flat column.
+
+    Examples
+    --------
+    >>> c = Column(np.float64, 3)
+    >>> c.extend([[0, 0, 0], [1, 2, 3]])
+    0
+    >>> c.view().shape
+    (2, 3)
+    """
+
+    __slots__ = ("_buf", "_n", "_version", "_view")
+
+    def __init__(self, dtype: DTypeLike, width: int = 0) -> None:
+        shape = (16, width) if width else (16,)
+        self._buf = np.empty(shape, dtype=dtype)
+        self._n = 0
+        self._view: NDArray | None = None
+
+    def __len__(self) -> int:
+        return self._n
+
+    def extend(self, values: ArrayLike) -> int:
+        """Append rows and return the index of the first one."""
+        values = np.asarray(values, dtype=self._buf.dtype)
+        k = values.shape[0] if values.ndim else 1
+        start = self._n
+        need = start + k
+        if need > self._buf.shape[0]:
+            cap = max(need, 2 * self._buf.shape[0])
+            new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
+            new[:start] = self._buf[:start]
+            self._buf = new
+        self._buf[start:need] = values
+        self._n = need
+        self._view = None
+        return start
+
+    def truncate(self, n: int) -> None:
+        """Drop every row from ``n`` on (used to roll back a failed bulk append)."""
+        self._n = min(n, self._n)
+        self._view = None
+
+    def view(self) -> NDArray:
+        """Read-only view of the stored rows (valid until the next append)."""
+        if self._view is None:
+            v = self._buf[: self._n]
+            v.flags.writeable = False
+            self._view = v
+        return self._view
+
+    def writable(self) -> NDArray:
+        """Writable view of the stored rows (for columns that are set later, e.g. materials)."""
+        self._view = None
+        return self._buf[: self._n]
+
+
+def offsets_from_lengths(lengths: ArrayLike) -> NDArray[np.int64]:
+    """CSR offsets (length ``n + 1``) from ``n`` row lengths.
+
+    Examples
+    --------
+    >>> offsets_from_lengths([3, 0, 2]).tolist()
+    [0, 3, 3, 5]
+    """
+    lengths = np.asarray(lengths, dtype=np.int64)
+    out = np.empty(len(lengths) + 1, dtype=np.int64)
+    out[0] = 0
+    np.cumsum(lengths, out=out[1:])
+    return out
+
+
+def csr_lengths(offsets: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Lengths of the given CSR rows."""
+    return offsets[rows + 1] - offsets[rows]
+
+
+def csr_gather(
+    offsets: NDArray[np.int64], values: NDArray, rows: ArrayLike
+) -> tuple[NDArray, NDArray[np.int64]]:
+    """Concatenate the CSR rows ``rows``; also return, per element, its position in ``rows``.
+
+    Parameters
+    ----------
+    offsets : (n + 1,) int64
+        CSR offsets.
+    values : (m, ...) array
+        CSR values.
+    rows : (k,) int
+        Rows to gather, in order (repeats allowed).
+
+    Returns
+    -------
+    gathered : (total, ...) array
+    owner : (total,) int64
+        Index into ``rows`` of the row each element came from.
+
+    Examples
+    --------
+    >>> off = np.array([0, 2, 5]); val = np.array([10, 11, 20, 21, 22])
+    >>> g, o = csr_gather(off, val, np.array([1, 0]))
+    >>> g.tolist(), o.tolist()
+    ([20, 21, 22, 10, 11], [0, 0, 0, 1, 1])
+    """
+    rows = np.asarray(rows, dtype=np.int64)
+    starts = offsets[rows]
+    lengths = offsets[rows + 1] - starts
+    total = int(lengths.sum())
+    owner = np.repeat(np.arange(len(rows), dtype=np.int64), lengths)
+    if total == 0:
+        return values[:0], owner
+    run_starts = np.cumsum(lengths) - lengths
+    idx = np.arange(total, dtype=np.int64) - np.repeat(run_starts - starts, lengths)
+    return values[idx], owner
+
+
+def unique_first(ids: ArrayLike, bound: int | None = None) -> NDArray[np.int64]:
+    """Positions of the first occurrence of each distinct id, in order of first appearance.
+
+    Runs in O(n) in the Rust core (a mark array of size ``bound``).
+
+    Parameters
+    ----------
+    ids : (n,) int64
+        Non-negative ids.
+    bound : int, optional
+        An upper bound (exclusive) of the ids; computed when omitted.
+
+    Examples
+    --------
+    >>> unique_first([5, 3, 5, 1, 3]).tolist()
+    [0, 1, 3]
+    """
+    from pgcad import _core
+
+    ids = np.ascontiguousarray(ids, dtype=np.int64)
+    if len(ids) == 0:
+        return np.zeros(0, dtype=np.int64)
+    if bound is None:
+        bound = int(ids.max()) + 1
+    return _core.unique_first(ids, int(bound))

@@ -1,0 +1,155 @@
+"""Deep copies of shapes (whole sub-topology, labels, materials, UVs), optionally transformed."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.geometry import normalize
+from pgcad.measure import expand
+from pgcad.shapelist import ShapeList
+
+__all__ = ["copy_shapes"]
+
+
+class _Remap:
+    """Map (owner, old index) pairs of one shape type to new indices."""
+
+    def __init__(self, owners: NDArray[np.int64], old: NDArray[np.int64], n_old: int, base: int):
+        self.n = max(n_old, 1)
+        keys = owners * self.n + old
+        self.keys, first = np.unique(keys, return_index=True)
+        self.owner = owners[first]
+        self.old = old[first]
+        self.new = base + np.arange(len(self.keys), dtype=np.int64)
+
+    def __call__(self, owners: NDArray[np.int64], old: NDArray[np.int64]) -> NDArray[np.int64]:
+        return self.new[np.searchsorted(self.keys, owners * self.n + old)]
+
+
+def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) -> ShapeList:
+    """Copy every shape with all its sub-shapes, once per shape of the list.
+
+    Parameters
+    ----------
+    shapes : ShapeList
+        Shapes to copy (in a model).
+    matrices : (n, 4, 4) float64, optional
+        Affine transform of each shape's copy. Orientation-reversing transforms reverse
+        the wires so that faces keep facing outwards.
+
+    Returns
+    -------
+    ShapeList
+        The copies, in the order of ``shapes``; labels, materials and UVs are copied too.
+    """
+    m = shapes.model
+    t, idx = shapes.types, shapes.indices
+    n = len(idx)
+    remaps: dict[int, _Remap] = {}
+    for st in range(7):
+        sub, owner = expand(m, t, idx, st)
+        if len(sub):
+            remaps[st] = _Remap(owner, sub, m.count(st), m.count(st))
+    flip = np.zeros(n, dtype=bool)
+    if matrices is not None:
+        flip = np.linalg.det(matrices[:, :3, :3]) < 0
+    # Vertices
+    if 0 in remaps:
+        r = remaps[0]
+        p = m.pos.view()[r.old]
+        if matrices is not None:
+            mat = matrices[r.owner]
+            p = np.einsum("nij,nj->ni", mat[:, :3, :3], p) + mat[:, :3, 3]
+        m.add_vertices(p)
+    if 1 in remaps:
+        r = remaps[1]
+        ev = m.ev.view()[r.old]
+        m.add_edges(np.stack([remaps[0](r.owner, ev[:, 0]), remaps[0](r.owner, ev[:, 1])], 1))
+    if 2 in remaps:
+        r = remaps[2]
+        v, vo = csr_gather(m.w_voff.view(), m.w_v.view(), r.old)
+        e, eo = csr_gather(m.w_eoff.view(), m.w_e.view(), r.old)
+        vl = np.bincount(vo, minlength=len(r.old))
+        el = np.bincount(eo, minlength=len(r.old))
+        v_new = remaps[0](r.owner[vo], v)
+        e_new = remaps[1](r.owner[eo], e) if len(e) else e
+        fl = flip[r.owner]
+        if fl.any():
+            v_new, e_new = _reverse_rings(v_new, vo, e_new, eo, fl)
+        m.add_wires(vl, v_new, el, e_new, m.w_closed.view()[r.old])
+    if 3 in remaps:
+        r = remaps[3]
+        w, wo = csr_gather(m.f_woff.view(), m.f_w.view(), r.old)
+        start = m.add_faces(np.bincount(wo, minlength=len(r.old)), remaps[2](r.owner[wo], w))
+        if matrices is None:
+            pass
+        else:
+            # Keep exact areas/centroids from the freshly computed geometry (already done).
+            m.f_normal.writable()[start:] = normalize(m.f_normal.view()[start:])
+        uv = m.uv_start.view()[r.old]
+        if (uv >= 0).any():
+            from pgcad.ops.texture import copy_uvs
+
+            copy_uvs(m, r.old, r.new)
+    for st, off, val, add in (
+        (4, m.s_foff, m.s_f, m.add_shells),
+        (5, m.so_soff, m.so_s, m.add_solids),
+    ):
+        if st in remaps:
+            r = remaps[st]
+            c, co = csr_gather(off.view(), val.view(), r.old)
+            add(np.bincount(co, minlength=len(r.old)), remaps[st - 1](r.owner[co], c))
+    if 6 in remaps:
+        r = remaps[6]
+        ci, co = csr_gather(m.c_off.view(), m.c_i.view(), r.old)
+        ct, _ = csr_gather(m.c_off.view(), m.c_t.view(), r.old)
+        new_i = np.empty_like(ci)
+        for st in np.unique(ct):
+            sel = ct == st
+            new_i[sel] = remaps[int(st)](r.owner[co[sel]], ci[sel])
+        m.add_compounds(np.bincount(co, minlength=len(r.old)), ct, new_i)
+    # Labels and materials follow the copies.
+    for st, r in remaps.items():
+        m.labels.copy_labels(st, r.old, r.new)
+        ids = m.material_ids(st)
+        ids[r.new] = ids[r.old]
+    new_idx = np.array([remaps[int(tt)](np.array([k]), np.array([i]))[0] for k, (tt, i) in
+                        enumerate(zip(t.tolist(), idx.tolist(), strict=True))], dtype=np.int64) \
+        if n < 64 else _top_level(remaps, t, idx)
+    return ShapeList._from_arrays(m, t.copy(), new_idx)
+
+
+def _top_level(remaps: dict[int, _Remap], t: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray:
+    out = np.empty(len(idx), dtype=np.int64)
+    pos = np.arange(len(idx), dtype=np.int64)
+    for st in np.unique(t):
+        sel = t == st
+        out[sel] = remaps[int(st)](pos[sel], idx[sel])
+    return out
+
+
+def _reverse_rings(
+    v: NDArray[np.int64],
+    vo: NDArray[np.int64],
+    e: NDArray[np.int64],
+    eo: NDArray[np.int64],
+    flip: NDArray[np.bool_],
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Reverse the vertex and edge order of the wires marked in ``flip``."""
+    v, e = v.copy(), e.copy()
+    for arr, own in ((v, vo), (e, eo)):
+        starts = np.searchsorted(own, np.arange(len(flip)))
+        ends = np.searchsorted(own, np.arange(len(flip)), side="right")
+        pos = np.arange(len(arr))
+        rank = pos - starts[own]
+        length = (ends - starts)[own]
+        if arr is v:
+            # Vertex ring (c0, c1, ..., c_{L-1}) -> (c0, c_{L-1}, ..., c1).
+            src = starts[own] + (length - rank) % length
+        else:
+            src = starts[own] + (length - 1 - rank)
+        sel = flip[own]
+        arr[sel] = arr.copy()[src[sel]]
+    return v, e

@@ -1,0 +1,192 @@
+"""Vectorized geometry over the model's CSR arrays: areas, normals, centroids, frames.
+
+Every function takes a model and an array of shape indices and returns one row per index.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather, offsets_from_lengths
+
+if TYPE_CHECKING:
+    from pgcad.model import Model
+
+__all__ = [
+    "cross",
+    "face_corners",
+    "face_geometry",
+    "face_scope",
+    "normalize",
+    "ring_next",
+]
+
+
+def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise cross product of two ``(n, 3)`` arrays (faster than ``np.cross``)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def normalize(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unit vectors of ``(n, 3)`` rows; zero rows stay zero."""
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, v / np.where(n > 0, n, 1), 0.0)
+
+
+def ring_next(lengths: NDArray[np.int64]) -> NDArray[np.int64]:
+    """For flat ring corners, the position of the next corner of the same ring.
+
+    Examples
+    --------
+    >>> ring_next(np.array([3, 2])).tolist()
+    [1, 2, 0, 4, 3]
+    """
+    total = int(lengths.sum())
+    nxt = np.arange(1, total + 1, dtype=np.int64)
+    ends = np.cumsum(lengths)
+    nonempty = lengths > 0
+    nxt[ends[nonempty] - 1] = (ends - lengths)[nonempty]
+    return nxt
+
+
+def face_corners(
+    model: Model, faces: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The ring corners of faces, flattened.
+
+    Returns
+    -------
+    verts : (c,) int64
+        Vertex index of each corner, ring by ring (outer ring first).
+    ring_lengths : (r,) int64
+        Corners per ring.
+    ring_face : (r,) int64
+        Position in ``faces`` of each ring's face.
+    ring_number : (r,) int64
+        0 for an outer ring, k for the k-th hole.
+    """
+    wires, ring_face = csr_gather(model.f_woff.view(), model.f_w.view(), faces)
+    woff = model.w_voff.view()
+    ring_lengths = woff[wires + 1] - woff[wires]
+    verts, _ = csr_gather(woff, model.w_v.view(), wires)
+    foff = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
+    ring_number = np.arange(len(wires)) - np.repeat(foff[:-1], np.diff(foff))
+    return verts, ring_lengths, ring_face, ring_number
+
+
+def face_geometry(
+    model: Model, faces: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Unit normals ``(n, 3)``, areas ``(n,)`` (holes subtracted) and centroids ``(n, 3)``.
+
+    The normal follows the right-hand rule of the outer ring's order; hole rings
+    are expected to run the other way (``Face`` normalises them).
+    """
+    n = len(faces)
+    if n == 0:
+        return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+    verts, ring_len, ring_face, ring_no = face_corners(model, faces)
+    pos = model.pos.view()
+    p = pos[verts]
+    ring_start = np.cumsum(ring_len) - ring_len
+    corner_ring = np.repeat(np.arange(len(ring_len)), ring_len)
+    # Fan every ring from the first vertex of the face's outer ring (better conditioned).
+    outer_first = p[ring_start[ring_no == 0]]
+    anchor = outer_first[ring_face[corner_ring]]
+    a = p - anchor
+    b = a[ring_next(ring_len)]
+    cr = cross(a, b)  # twice the vector area of each fan triangle
+    corner_face = ring_face[corner_ring]
+    # Normal from the outer ring alone (its orientation defines the face's).
+    outer = ring_no[corner_ring] == 0
+    vo = np.zeros((n, 3))
+    _sum_rows(vo, corner_face[outer], cr[outer])
+    normals = normalize(vo)
+    w = np.einsum("ij,ij->i", cr, normals[corner_face]) / 2.0  # signed fan areas
+    areas = np.bincount(corner_face, weights=w, minlength=n)
+    tri_c = (a + b) / 3.0
+    cx = np.stack(
+        [np.bincount(corner_face, weights=w * tri_c[:, k], minlength=n) for k in range(3)], axis=1
+    )
+    with np.errstate(invalid="ignore", divide="ignore"):
+        centroids = np.where(areas[:, None] != 0, cx / areas[:, None], 0.0) + outer_first
+    return normals, np.abs(areas), centroids
+
+
+def _sum_rows(out: NDArray[np.float64], rows: NDArray[np.int64], vals: NDArray[np.float64]) -> None:
+    for k in range(out.shape[1]):
+        out[:, k] += np.bincount(rows, weights=vals[:, k], minlength=out.shape[0])
+
+
+def face_scope(
+    model: Model, faces: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``."""
+    n = len(faces)
+    verts, ring_len, ring_face, ring_no = face_corners(model, faces)
+    pos = model.pos.view()
+    outer_rings = np.flatnonzero(ring_no == 0)
+    ring_start = np.cumsum(ring_len) - ring_len
+    p0 = pos[verts[ring_start[outer_rings]]]
+    p1 = pos[verts[ring_start[outer_rings] + 1]]
+    z = model.f_normal.view()[faces]
+    x = normalize(p1 - p0)
+    y = cross(z, x)
+    corner_face = np.repeat(ring_face, ring_len)
+    d = pos[verts] - p0[corner_face]
+    u = np.einsum("ij,ij->i", d, x[corner_face])
+    v = np.einsum("ij,ij->i", d, y[corner_face])
+    starts = np.cumsum(np.bincount(corner_face, minlength=n)) - np.bincount(corner_face, minlength=n)
+    umin, umax = np.minimum.reduceat(u, starts), np.maximum.reduceat(u, starts)
+    vmin, vmax = np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)
+    origin = p0 + umin[:, None] * x + vmin[:, None] * y
+    size = np.stack([umax - umin, vmax - vmin, np.zeros(n)], axis=1)
+    return origin, np.stack([x, y, z], axis=1), size
+
+
+def shell_volumes(model: Model, shells: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Signed enclosed volume per shell ``(n,)``: positive for outward-oriented closed shells.
+
+    Uses the divergence theorem on planar faces: ``V = sum(A_f * (n_f . c_f)) / 3``.
+    """
+    faces, owner = csr_gather(model.s_foff.view(), model.s_f.view(), shells)
+    n = model.f_normal.view()[faces]
+    c = model.f_centroid.view()[faces]
+    a = model.f_area.view()[faces]
+    w = a * np.einsum("ij,ij->i", n, c) / 3.0
+    return np.bincount(owner, weights=w, minlength=len(shells))
+
+
+def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray[np.int64]:
+    """Ids that are equal for points coinciding within ``rel_tol`` of the extent."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64)
+    scale = max(float(np.abs(points).max()), 1.0)
+    q = np.round(points / (scale * rel_tol)).astype(np.int64)
+    _, inv = np.unique(q, axis=0, return_inverse=True)
+    return inv.reshape(-1).astype(np.int64)
+
+
+def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """Whether each shell is watertight: every edge (matched by end positions) used twice."""
+    faces, owner = csr_gather(model.s_foff.view(), model.s_f.view(), shells)
+    if len(faces) == 0:
+        return np.zeros(len(shells), dtype=bool)
+    verts, ring_len, ring_face, _ = face_corners(model, faces)
+    ids = quantized_ids(model.pos.view()[verts])
+    a, b = ids, ids[ring_next(ring_len)]
+    corner_shell = owner[np.repeat(ring_face, ring_len)]
+    keys = np.stack([corner_shell, np.minimum(a, b), np.maximum(a, b)], axis=1)
+    keys = keys[a != b]
+    uk, counts = np.unique(keys, axis=0, return_counts=True)
+    bad = np.zeros(len(shells), dtype=bool)
+    bad[uk[counts != 2, 0]] = True
+    return ~bad

@@ -1,0 +1,643 @@
+"""Semantic labels: key-value sets attached to shapes, stored column-wise.
+
+A label is a read-only mapping of ``str`` to ``str``, ``int``, ``float`` or ``bool``.
+Every shape carries a sequence of labels (oldest first). Operations label the
+shapes they create in bulk: one :class:`LabelBatch` per operation and shape
+type holds the owners (often just an index range) and one column per key, so
+a million labelled edges cost a few arrays, not a million dicts.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any, TypeAlias
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["Label", "LabelBatch", "LabelStore", "Labels", "LabelValue", "normalize_value"]
+
+LabelValue: TypeAlias = str | int | float | bool
+
+
+def normalize_value(value: Any, key: str = "?") -> LabelValue:
+    """Turn numpy scalars into Python ones and reject unsupported types.
+
+    Examples
+    --------
+    >>> normalize_value(np.int32(3))
+    3
+    >>> normalize_value([1], "Key")
+    Traceback (most recent call last):
+    ...
+    TypeError: label value of 'Key' must be str, int, float or bool, not list
+    """
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, bool | int | float | str):
+        return value
+    raise TypeError(
+        f"label value of {key!r} must be str, int, float or bool, not {type(value).__name__}"
+    )
+
+
+def _kind(value: LabelValue) -> str:
+    if isinstance(value, bool):
+        return "b"
+    if isinstance(value, str):
+        return "s"
+    return "n"
+
+
+# ----------------------------------------------------------------------------- columns
+class _Const:
+    """One value for every row."""
+
+    __slots__ = ("value",)
+
+    def __init__(self, value: LabelValue) -> None:
+        self.value = value
+
+    def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
+        return True
+
+    def eq(self, value: LabelValue) -> bool:
+        return _kind(value) == _kind(self.value) and value == self.value
+
+    def take(self, rows: NDArray) -> _Const:
+        return self
+
+    def values(self, rows: NDArray) -> NDArray:
+        out = np.empty(len(rows), dtype=object)
+        out[:] = [self.value] * len(rows)
+        return out
+
+    def get(self, row: int) -> LabelValue | None:
+        return self.value
+
+
+class _Array:
+    """Numeric or boolean values, one per row, with an optional presence mask."""
+
+    __slots__ = ("data", "mask")
+
+    def __init__(self, data: NDArray, mask: NDArray[np.bool_] | None = None) -> None:
+        self.data = data
+        self.mask = mask
+
+    def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
+        return True if self.mask is None else self.mask[rows]
+
+    def eq(self, value: LabelValue) -> NDArray[np.bool_] | bool:
+        is_bool = self.data.dtype == np.bool_
+        if _kind(value) != ("b" if is_bool else "n"):
+            return False
+        hit = self.data == value
+        return hit if self.mask is None else hit & self.mask
+
+    def take(self, rows: NDArray) -> _Array:
+        return _Array(self.data[rows], None if self.mask is None else self.mask[rows])
+
+    def values(self, rows: NDArray) -> NDArray:
+        out = self.data[rows].astype(object)
+        if self.mask is not None:
+            out[~self.mask[rows]] = None
+        return out
+
+    def get(self, row: int) -> LabelValue | None:
+        if self.mask is not None and not self.mask[row]:
+            return None
+        return self.data[row].item()
+
+
+class _Coded:
+    """Categorical values (strings or mixed): int32 codes into a list; -1 is absent."""
+
+    __slots__ = ("cats", "codes", "index")
+
+    def __init__(self, codes: NDArray[np.int32], cats: list[LabelValue]) -> None:
+        self.codes = codes
+        self.cats = cats
+        self.index = {(_kind(c), c): i for i, c in enumerate(cats)}
+
+    @classmethod
+    def from_values(cls, values: Sequence[LabelValue | None]) -> _Coded:
+        index: dict[tuple[str, LabelValue], int] = {}
+        cats: list[LabelValue] = []
+        codes = np.empty(len(values), dtype=np.int32)
+        for i, v in enumerate(values):
+            if v is None:
+                codes[i] = -1
+                continue
+            k = (_kind(v), v)
+            c = index.get(k)
+            if c is None:
+                c = index[k] = len(cats)
+                cats.append(v)
+            codes[i] = c
+        return cls(codes, cats)
+
+    def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
+        return self.codes[rows] >= 0
+
+    def eq(self, value: LabelValue) -> NDArray[np.bool_] | bool:
+        c = self.index.get((_kind(value), value))
+        return False if c is None else self.codes == c
+
+    def take(self, rows: NDArray) -> _Coded:
+        return _Coded(self.codes[rows], self.cats)
+
+    def values(self, rows: NDArray) -> NDArray:
+        cats = np.empty(len(self.cats) + 1, dtype=object)
+        cats[:-1] = self.cats
+        cats[-1] = None
+        return cats[self.codes[rows]]
+
+    def get(self, row: int) -> LabelValue | None:
+        c = int(self.codes[row])
+        return None if c < 0 else self.cats[c]
+
+
+_Col: TypeAlias = _Const | _Array | _Coded
+
+
+def _column_from_values(values: Sequence[LabelValue | None]) -> _Col:
+    """Choose the tightest column for a list of values (``None`` = absent)."""
+    present = [v for v in values if v is not None]
+    if not present:
+        return _Coded(np.full(len(values), -1, dtype=np.int32), [])
+    kinds = {_kind(v) for v in present}
+    mask = None if len(present) == len(values) else np.array([v is not None for v in values])
+    if kinds == {"b"}:
+        data = np.array([bool(v) if v is not None else False for v in values])
+        return _Array(data, mask)
+    if kinds == {"n"}:
+        all_int = all(isinstance(v, int) for v in present)
+        fill = 0 if all_int else np.nan
+        data = np.array(
+            [v if v is not None else fill for v in values],
+            dtype=np.int64 if all_int else np.float64,
+        )
+        return _Array(data, mask)
+    return _Coded.from_values(values)
+
+
+def _column_from_array(values: Any, n: int) -> _Col:
+    """A column from a user value: a scalar (constant) or an array of ``n`` values."""
+    if isinstance(values, np.ndarray):
+        if values.shape != (n,):
+            raise ValueError(f"label column has shape {values.shape}, expected ({n},)")
+        if values.dtype.kind in "biuf":
+            return _Array(values.astype(np.int64) if values.dtype.kind in "iu" else values)
+        return _Coded.from_values([normalize_value(v) for v in values.tolist()])
+    return _Const(normalize_value(values))
+
+
+# ----------------------------------------------------------------------------- batches
+class LabelBatch:
+    """Labels of one shape type added together: owners plus one column per key.
+
+    ``owners`` is either a ``range`` (the common case for shapes an operation
+    just created) or an int64 array. Rows are in creation order. When
+    ``unique`` is true no owner appears twice and an array of owners is sorted.
+    """
+
+    __slots__ = ("cols", "n", "owners", "seq", "shape_type", "unique")
+
+    def __init__(
+        self,
+        shape_type: int,
+        owners: range | NDArray[np.int64],
+        cols: dict[str, _Col],
+        seq: int | NDArray[np.int64],
+        unique: bool = True,
+    ) -> None:
+        self.shape_type = shape_type
+        self.owners = owners
+        self.cols = cols
+        self.n = len(owners)
+        self.seq = seq
+        self.unique = unique
+
+    # -- lookups ---------------------------------------------------------------
+    def owner_array(self) -> NDArray[np.int64]:
+        if isinstance(self.owners, range):
+            return np.arange(self.owners.start, self.owners.stop, dtype=np.int64)
+        return self.owners
+
+    def rows_of(self, index: int) -> NDArray[np.int64]:
+        """Rows owned by one shape, in creation order."""
+        o = self.owners
+        if isinstance(o, range):
+            return np.array([index - o.start]) if o.start <= index < o.stop else _EMPTY
+        if self.unique:
+            p = int(np.searchsorted(o, index))
+            return np.array([p]) if p < len(o) and o[p] == index else _EMPTY
+        return np.flatnonzero(o == index)
+
+    def locate(
+        self, idx: NDArray[np.int64], rowmask: NDArray[np.bool_] | bool = True
+    ) -> NDArray[np.int64]:
+        """For each shape index, the last row among ``rowmask`` that it owns, or -1."""
+        o = self.owners
+        out = np.full(len(idx), -1, dtype=np.int64)
+        if isinstance(o, range) and (rowmask is True or self.n == 0):
+            hit = (idx >= o.start) & (idx < o.stop)
+            out[hit] = idx[hit] - o.start
+            return out
+        if rowmask is False:
+            return out
+        if isinstance(rowmask, np.ndarray):
+            cand = np.flatnonzero(rowmask)
+        else:
+            cand = np.arange(self.n, dtype=np.int64)
+        if len(cand) == 0:
+            return out
+        owners = self.owner_array()[cand]
+        if not self.unique:
+            rev_owners = owners[::-1]
+            owners, first = np.unique(rev_owners, return_index=True)
+            cand = cand[::-1][first]
+        pos = np.searchsorted(owners, idx)
+        pos[pos >= len(owners)] = 0
+        hit = owners[pos] == idx
+        out[hit] = cand[pos[hit]]
+        return out
+
+    def match_mask(self, pairs: Mapping[str, LabelValue]) -> NDArray[np.bool_] | bool:
+        """Rows whose label holds every pair (scalar when the answer is the same for all)."""
+        mask: NDArray[np.bool_] | bool = True
+        for key, value in pairs.items():
+            col = self.cols.get(key)
+            if col is None:
+                return False
+            m = col.eq(value)
+            if m is False:
+                return False
+            mask = m if mask is True else (mask & m)
+        return mask
+
+    def row_dict(self, row: int) -> dict[str, LabelValue]:
+        out = {}
+        for k, c in self.cols.items():
+            v = c.get(row)
+            if v is not None:
+                out[k] = v
+        return out
+
+    def row_seq(self, row: int) -> int:
+        return int(self.seq if isinstance(self.seq, int) else self.seq[row])
+
+    def take(
+        self,
+        rows: NDArray[np.int64],
+        new_owners: NDArray[np.int64],
+        seq: int,
+        shape_type: int | None = None,
+    ) -> LabelBatch:
+        """Copy the given rows onto other owners (labels follow copied shapes)."""
+        order = np.argsort(new_owners, kind="stable")
+        rows, new_owners = rows[order], new_owners[order]
+        unique = bool(len(new_owners) < 2 or np.all(np.diff(new_owners) > 0))
+        cols = {k: c.take(rows) for k, c in self.cols.items()}
+        t = self.shape_type if shape_type is None else shape_type
+        return LabelBatch(t, new_owners, cols, seq, unique)
+
+
+_EMPTY = np.zeros(0, dtype=np.int64)
+
+
+class LabelStore:
+    """All labels of one model: lists of :class:`LabelBatch` per shape type."""
+
+    def __init__(self) -> None:
+        self.batches: dict[int, list[LabelBatch]] = {}
+        self._seq = itertools.count()
+        self.keys: dict[str, None] = {}
+
+    def next_seq(self) -> int:
+        return next(self._seq)
+
+    def add_batch(
+        self,
+        shape_type: int,
+        owners: range | NDArray[np.int64],
+        columns: Mapping[str, Any],
+    ) -> LabelBatch | None:
+        """Label ``owners`` (one label each) with ``columns``: key -> scalar or (n,) array."""
+        n = len(owners)
+        if n == 0 or not columns:
+            return None
+        if not isinstance(owners, range):
+            owners = np.asarray(owners, dtype=np.int64)
+            order = np.argsort(owners, kind="stable")
+            owners = owners[order]
+            keep = np.ones(n, dtype=bool)
+            keep[1:] = owners[1:] != owners[:-1]
+            cols = {}
+            for k, v in columns.items():
+                _check_key(k)
+                if isinstance(v, np.ndarray):
+                    v = v[order][keep]
+                cols[k] = _column_from_array(v, int(keep.sum()))
+            owners = owners[keep]
+        else:
+            cols = {}
+            for k, v in columns.items():
+                _check_key(k)
+                cols[k] = _column_from_array(v, n)
+        batch = LabelBatch(shape_type, owners, cols, self.next_seq())
+        self._append(batch)
+        return batch
+
+    def add_rows(
+        self,
+        shape_type: int,
+        owners: NDArray[np.int64],
+        rows: Sequence[Mapping[str, Any]],
+    ) -> LabelBatch | None:
+        """Label each owner with its own mapping (keys may differ between rows)."""
+        if len(rows) == 0:
+            return None
+        keys: dict[str, None] = {}
+        for r in rows:
+            if not isinstance(r, Mapping):
+                raise TypeError(f"a label must be a mapping, not {type(r).__name__}")
+            for k in r:
+                keys[_check_key(k)] = None
+        cols: dict[str, _Col] = {}
+        for k in keys:
+            vals = [None if (v := r.get(k)) is None else normalize_value(v, k) for r in rows]
+            cols[k] = _column_from_values(vals)
+        owners = np.asarray(owners, dtype=np.int64)
+        unique = bool(len(owners) < 2 or np.all(np.diff(owners) > 0))
+        batch = LabelBatch(shape_type, owners, cols, self.next_seq(), unique)
+        self._append(batch)
+        return batch
+
+    def _append(self, batch: LabelBatch) -> None:
+        self.batches.setdefault(batch.shape_type, []).append(batch)
+        for k in batch.cols:
+            self.keys[k] = None
+
+    def of_type(self, shape_type: int) -> list[LabelBatch]:
+        return self.batches.get(int(shape_type), [])
+
+    def truncate(self, counts: dict[int, int]) -> None:
+        """Forget batches added after a snapshot (rollback of a failed bulk operation)."""
+        for t, lst in self.batches.items():
+            del lst[counts.get(t, 0) :]
+
+    def snapshot(self) -> dict[int, int]:
+        return {t: len(lst) for t, lst in self.batches.items()}
+
+    # -- per shape --------------------------------------------------------------
+    def labels_of(self, shape_type: int, index: int) -> list[Label]:
+        found: list[tuple[int, LabelBatch, int]] = []
+        for b in self.of_type(shape_type):
+            for r in b.rows_of(index):
+                found.append((b.row_seq(int(r)), b, int(r)))
+        found.sort(key=lambda t: t[0])
+        return [Label(b.row_dict(r)) for _, b, r in found]
+
+    # -- vectorized -------------------------------------------------------------
+    def match(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], pairs: Mapping[str, LabelValue]
+    ) -> NDArray[np.bool_]:
+        """For each shape, whether one of its labels holds every pair."""
+        pairs = {k: normalize_value(v, k) for k, v in pairs.items()}
+        out = np.zeros(len(idx), dtype=bool)
+        for t in np.unique(types):
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            hit = np.zeros(len(sel), dtype=bool)
+            for b in self.of_type(int(t)):
+                rm = b.match_mask(pairs) if pairs else True
+                if rm is False:
+                    continue
+                hit |= b.locate(sub, rm) >= 0
+            out[sel] = hit
+        return out
+
+    def latest(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str
+    ) -> tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]]:
+        """Where each shape's most recent value of ``key`` lives.
+
+        Returns a list of ``(batch, positions, rows)``: the shapes at ``positions``
+        take their value from ``rows`` of ``batch`` (later batches win); and a mask of
+        the shapes that have the key at all.
+        """
+        winner_seq = np.full(len(idx), -1, dtype=np.int64)
+        found: list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]] = []
+        for t in np.unique(types):
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            for b in self.of_type(int(t)):
+                col = b.cols.get(key)
+                if col is None:
+                    continue
+                pm = col.present(slice(None))
+                rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
+                hit = rows >= 0
+                if not hit.any():
+                    continue
+                pos = sel[hit]
+                r = rows[hit]
+                s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+                newer = s > winner_seq[pos]
+                winner_seq[pos[newer]] = s[newer]
+                found.append((b, pos[newer], r[newer]))
+        # Keep only the final winner of every position.
+        final = []
+        for b, pos, r in found:
+            s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+            keep = winner_seq[pos] == s
+            if keep.any():
+                final.append((b, pos[keep], r[keep]))
+        return final, winner_seq >= 0
+
+    def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
+        """The most recent value of ``key`` per shape: float64 (NaN absent) if all numeric,
+        bool if all boolean and present, else object (``None`` absent)."""
+        parts, has = self.latest(types, idx, key)
+        kinds = set()
+        for b, _pos, _r in parts:
+            c = b.cols[key]
+            if isinstance(c, _Array):
+                kinds.add("b" if c.data.dtype == np.bool_ else "n")
+            elif isinstance(c, _Const):
+                kinds.add(_kind(c.value))
+            else:
+                kinds.update(_kind(v) for v in c.cats)
+        if kinds == {"n"} or (not kinds):
+            out = np.full(len(idx), np.nan)
+            for b, pos, r in parts:
+                c = b.cols[key]
+                out[pos] = c.value if isinstance(c, _Const) else c.data[r]  # type: ignore[union-attr]
+            return out
+        if kinds == {"b"} and has.all():
+            outb = np.zeros(len(idx), dtype=bool)
+            for b, pos, r in parts:
+                c = b.cols[key]
+                outb[pos] = c.value if isinstance(c, _Const) else c.data[r]  # type: ignore[union-attr]
+            return outb
+        outo = np.full(len(idx), None, dtype=object)
+        for b, pos, r in parts:
+            outo[pos] = b.cols[key].values(r)
+        return outo
+
+    def equals(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str, value: LabelValue
+    ) -> NDArray[np.bool_]:
+        """Whether each shape's most recent value of ``key`` equals ``value`` (fast path)."""
+        value = normalize_value(value, key)
+        parts, _has = self.latest(types, idx, key)
+        out = np.zeros(len(idx), dtype=bool)
+        for b, pos, r in parts:
+            m = b.cols[key].eq(value)
+            out[pos] = m if isinstance(m, bool) else m[r]
+        return out
+
+    def copy_labels(
+        self,
+        shape_type: int,
+        old: NDArray[np.int64],
+        new: NDArray[np.int64],
+        new_type: int | None = None,
+    ) -> None:
+        """Give ``new[i]`` (of ``new_type``, default the same type) every label of ``old[i]``."""
+        if len(old) == 0:
+            return
+        old = np.asarray(old, dtype=np.int64)
+        new = np.asarray(new, dtype=np.int64)
+        for b in list(self.of_type(shape_type)):
+            if b.unique:
+                rows = b.locate(old)
+                hit = rows >= 0
+                if hit.any():
+                    nb = b.take(rows[hit], new[hit], b.row_seq(int(rows[hit][0])), new_type)
+                    if not isinstance(b.seq, int):
+                        nb.seq = b.seq[rows[hit]][np.argsort(new[hit], kind="stable")]
+                    self._append(nb)
+            else:
+                owners = b.owner_array()
+                order = np.argsort(old, kind="stable")
+                so = old[order]
+                pos = np.searchsorted(so, owners)
+                pos[pos >= len(so)] = 0
+                hit = so[pos] == owners
+                rows = np.flatnonzero(hit)
+                if len(rows):
+                    targets = new[order][pos[hit]]
+                    nb = b.take(rows, targets, 0, new_type)
+                    seqs = b.seq if not isinstance(b.seq, int) else np.full(b.n, b.seq)
+                    nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
+                    nb.unique = False
+                    self._append(nb)
+
+
+def _check_key(key: Any) -> str:
+    if not isinstance(key, str) or not key:
+        raise TypeError(f"label keys must be non-empty strings, not {key!r}")
+    return key
+
+
+# ----------------------------------------------------------------------------- user views
+class Label(Mapping[str, LabelValue]):
+    """A read-only key-value set; a missing key reads as ``None``.
+
+    Examples
+    --------
+    >>> lab = Label({"Operation": "Extr1", "RingNumber": 0})
+    >>> lab["RingNumber"], lab["Missing"]
+    (0, None)
+    >>> dict(lab)
+    {'Operation': 'Extr1', 'RingNumber': 0}
+    """
+
+    __slots__ = ("_d",)
+
+    def __init__(self, data: Mapping[str, LabelValue]) -> None:
+        self._d = dict(data)
+
+    def __getitem__(self, key: str) -> LabelValue | None:  # type: ignore[override]
+        return self._d.get(key)
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._d
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._d)
+
+    def __len__(self) -> int:
+        return len(self._d)
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Label):
+            return self._d == other._d
+        if isinstance(other, Mapping):
+            return self._d == dict(other)
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self._d.items(), key=lambda kv: kv[0])))
+
+    def __repr__(self) -> str:
+        return f"Label({self._d!r})"
+
+
+class Labels(Sequence[Label]):
+    """The labels of one shape, oldest first.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> v = pgcad.Vertex(0, 0, 0)
+    >>> v.add_label({"Kind": "corner", "Level": 2})
+    >>> v.labels.exists(Kind="corner"), v.labels.exists(Kind="corner", Level=3)
+    (True, False)
+    >>> v.labels.exists(lambda lab: lab["Level"] == 2), v.labels.get("Level")
+    (True, 2)
+    """
+
+    __slots__ = ("_items",)
+
+    def __init__(self, items: list[Label]) -> None:
+        self._items = items
+
+    def __getitem__(self, i):  # type: ignore[no-untyped-def]
+        return self._items[i]
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def exists(self, predicate: Callable[[Label], bool] | None = None, **pairs: Any) -> bool:
+        """Whether one label satisfies ``predicate`` and holds all ``pairs``."""
+        for lab in self._items:
+            if predicate is not None and not predicate(lab):
+                continue
+            if all(k in lab and _same(lab[k], v) for k, v in pairs.items()):
+                return True
+        return False
+
+    def get(self, key: str, default: Any = None) -> Any:
+        """The value of ``key`` in the most recent label that has it."""
+        for lab in reversed(self._items):
+            if key in lab:
+                return lab[key]
+        return default
+
+    def to_list(self) -> list[dict[str, LabelValue]]:
+        """The labels as plain dicts (for JSON)."""
+        return [dict(lab) for lab in self._items]
+
+    def __repr__(self) -> str:
+        return f"Labels({self.to_list()!r})"
+
+
+def _same(a: Any, b: Any) -> bool:
+    b = normalize_value(b)
+    return _kind(a) == _kind(b) and a == b
+

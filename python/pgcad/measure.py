@@ -1,0 +1,189 @@
+"""Vectorized per-shape measures over ``(types, indices)`` arrays of one model.
+
+Every function returns one row per shape; shapes for which a measure has no
+meaning get NaN.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.geometry import shell_volumes
+
+if TYPE_CHECKING:
+    from pgcad.model import Model
+
+__all__ = ["areas", "centroids", "expand", "lengths", "normals", "volumes"]
+
+_V, _E, _W, _F, _SH, _SO, _C = range(7)
+
+
+def expand(
+    model: Model, types: NDArray[np.int8], idx: NDArray[np.int64], target: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """All sub-shapes of type ``target`` (repeats kept), in traversal order.
+
+    Returns the sub-shape indices and, for each, the position in the input of the
+    shape it came from. Shapes of a lower type than ``target`` contribute nothing;
+    shapes of type ``target`` contribute themselves.
+    """
+    t = np.asarray(types, dtype=np.int8)
+    i = np.asarray(idx, dtype=np.int64)
+    owner = np.arange(len(i), dtype=np.int64)
+    while True:
+        higher = t > target
+        if not higher.any():
+            keep = t == target
+            return i[keep], owner[keep]
+        if higher.all() and (t == t[0]).all():
+            # One kind of parent: gathering children row by row keeps the order.
+            t, i, o = _children(model, int(t[0]), i, target)
+            owner = owner[o]
+            continue
+        # Mixed kinds: gather per kind, then restore each item's place.
+        parts_t, parts_i, parts_o, parts_key = [], [], [], []
+        pos = np.arange(len(i))
+        keep = t == target
+        parts_t.append(t[keep])
+        parts_i.append(i[keep])
+        parts_o.append(owner[keep])
+        parts_key.append(np.stack([pos[keep], np.zeros(keep.sum(), np.int64)], axis=1))
+        for st in np.unique(t[higher]):
+            sel = np.flatnonzero(t == st)
+            ct, ci, rank_owner = _children(model, int(st), i[sel], target)
+            rank = np.arange(len(ci)) - np.searchsorted(rank_owner, rank_owner, side="left")
+            parts_t.append(ct)
+            parts_i.append(ci)
+            parts_o.append(owner[sel][rank_owner])
+            parts_key.append(np.stack([sel[rank_owner], rank], axis=1))
+        key = np.concatenate(parts_key)
+        order = np.lexsort((key[:, 1], key[:, 0]))
+        t = np.concatenate(parts_t)[order]
+        i = np.concatenate(parts_i)[order]
+        owner = np.concatenate(parts_o)[order]
+
+
+def _children(
+    model: Model, st: int, idx: NDArray[np.int64], target: int
+) -> tuple[NDArray[np.int8], NDArray[np.int64], NDArray[np.int64]]:
+    """Direct children (one level down, towards ``target``) of shapes of type ``st``."""
+    if st == _C:
+        ci, o = csr_gather(model.c_off.view(), model.c_i.view(), idx)
+        ct, _ = csr_gather(model.c_off.view(), model.c_t.view(), idx)
+        return ct.astype(np.int8), ci, o
+    if st == _SO:
+        ci, o = csr_gather(model.so_soff.view(), model.so_s.view(), idx)
+        return np.full(len(ci), _SH, np.int8), ci, o
+    if st == _SH:
+        ci, o = csr_gather(model.s_foff.view(), model.s_f.view(), idx)
+        return np.full(len(ci), _F, np.int8), ci, o
+    if st == _F:
+        ci, o = csr_gather(model.f_woff.view(), model.f_w.view(), idx)
+        return np.full(len(ci), _W, np.int8), ci, o
+    if st == _W:
+        if target == _V:
+            ci, o = csr_gather(model.w_voff.view(), model.w_v.view(), idx)
+            return np.zeros(len(ci), np.int8), ci, o
+        ci, o = csr_gather(model.w_eoff.view(), model.w_e.view(), idx)
+        return np.full(len(ci), _E, np.int8), ci, o
+    if st == _E:
+        ci = model.ev.view()[idx].reshape(-1)
+        return np.zeros(len(ci), np.int8), ci, np.repeat(np.arange(len(idx)), 2)
+    raise AssertionError(st)
+
+
+def _by_type(types: NDArray[np.int8], t: int) -> NDArray[np.int64]:
+    return np.flatnonzero(types == t)
+
+
+def areas(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Area per shape ``(n,)``: faces; shells, solids and compounds sum their faces."""
+    out = np.full(len(idx), np.nan)
+    fa = model.f_area.view()
+    sel = _by_type(types, _F)
+    out[sel] = fa[idx[sel]]
+    higher = np.flatnonzero(types > _F)
+    if len(higher):
+        faces, owner = expand(model, types[higher], idx[higher], _F)
+        out[higher] = np.bincount(owner, weights=fa[faces], minlength=len(higher))
+    return out
+
+
+def normals(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Unit normal per shape ``(n, 3)`` for faces (NaN rows for other shapes)."""
+    out = np.full((len(idx), 3), np.nan)
+    sel = _by_type(types, _F)
+    out[sel] = model.f_normal.view()[idx[sel]]
+    return out
+
+
+def centroids(
+    model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """Centroid per shape ``(n, 3)``: the vertex position, edge midpoint, area centroid of
+    faces, area-weighted centroid of the faces of higher shapes, vertex mean of wires."""
+    out = np.full((len(idx), 3), np.nan)
+    pos = model.pos.view()
+    sel = _by_type(types, _V)
+    out[sel] = pos[idx[sel]]
+    sel = _by_type(types, _E)
+    ev = model.ev.view()[idx[sel]]
+    out[sel] = (pos[ev[:, 0]] + pos[ev[:, 1]]) / 2
+    sel = _by_type(types, _W)
+    if len(sel):
+        v, o = csr_gather(model.w_voff.view(), model.w_v.view(), idx[sel])
+        cnt = np.bincount(o, minlength=len(sel))[:, None]
+        out[sel] = np.stack([np.bincount(o, pos[v][:, k], len(sel)) for k in range(3)], 1) / cnt
+    sel = _by_type(types, _F)
+    out[sel] = model.f_centroid.view()[idx[sel]]
+    higher = np.flatnonzero(types > _F)
+    if len(higher):
+        faces, o = expand(model, types[higher], idx[higher], _F)
+        a = model.f_area.view()[faces]
+        c = model.f_centroid.view()[faces]
+        tot = np.bincount(o, weights=a, minlength=len(higher))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[higher] = (
+                np.stack([np.bincount(o, a * c[:, k], len(higher)) for k in range(3)], 1)
+                / tot[:, None]
+            )
+    return out
+
+
+def lengths(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Length per shape ``(n,)``: edges, and wires (sum of their edges)."""
+    out = np.full(len(idx), np.nan)
+    pos = model.pos.view()
+    ev = model.ev.view()
+    sel = _by_type(types, _E)
+    e = ev[idx[sel]]
+    out[sel] = np.linalg.norm(pos[e[:, 1]] - pos[e[:, 0]], axis=1)
+    sel = _by_type(types, _W)
+    if len(sel):
+        edges, o = csr_gather(model.w_eoff.view(), model.w_e.view(), idx[sel])
+        e = ev[edges]
+        out[sel] = np.bincount(
+            o, np.linalg.norm(pos[e[:, 1]] - pos[e[:, 0]], axis=1), minlength=len(sel)
+        )
+    return out
+
+
+def volumes(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Enclosed volume per shape ``(n,)``: shells (signed) and solids (outer minus voids)."""
+    out = np.full(len(idx), np.nan)
+    sel = _by_type(types, _SH)
+    out[sel] = shell_volumes(model, idx[sel])
+    sel = _by_type(types, _SO)
+    if len(sel):
+        shells, o = csr_gather(model.so_soff.view(), model.so_s.view(), idx[sel])
+        v = np.abs(shell_volumes(model, shells))
+        first = np.searchsorted(o, np.arange(len(sel)))
+        sign = np.full(len(v), -1.0)
+        sign[first] = 1.0
+        out[sel] = np.bincount(o, weights=v * sign, minlength=len(sel))
+    return out
+

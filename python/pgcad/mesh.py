@@ -1,0 +1,86 @@
+"""Triangle meshes of faces (Rust earcut over flat CSR arrays) with per-triangle provenance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad import _core
+from pgcad._arrays import offsets_from_lengths
+from pgcad.geometry import cross, face_corners, normalize
+
+if TYPE_CHECKING:
+    from pgcad.model import Model
+
+__all__ = ["TriangleMesh", "triangulate_faces"]
+
+
+@dataclass
+class TriangleMesh:
+    """Triangles of a set of faces.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float64
+        One row per face corner (faces do not share rows, so per-face normals and UVs fit).
+    triangles : (m, 3) uint32
+        Corner indices, counter-clockwise seen from the face normal.
+    corner_face : (n,) int64
+        Position (in the input face array) of the face of each corner.
+    corner_vertex : (n,) int64
+        Model vertex index of each corner.
+    triangle_face : (m,) int64
+        Position (in the input face array) of the face of each triangle (provenance).
+    normals : (n, 3) float64
+        Face normal at each corner.
+    """
+
+    vertices: NDArray[np.float64]
+    triangles: NDArray[np.uint32]
+    corner_face: NDArray[np.int64]
+    corner_vertex: NDArray[np.int64]
+    triangle_face: NDArray[np.int64]
+    normals: NDArray[np.float64]
+
+
+def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
+    """Triangulate faces ``(k,) int64`` of a model in one batch call.
+
+    Each face is projected into its own plane (x along its first edge, y = normal x x)
+    and ear-clipped with holes by ``pgcad._core.triangulate_batch``.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    verts, ring_len, ring_face, ring_no = face_corners(model, faces)
+    pos = model.pos.view()[verts]
+    normals_f = model.f_normal.view()[faces]
+    ring_start = np.cumsum(ring_len) - ring_len
+    outer = ring_start[ring_no == 0]
+    corner_face = np.repeat(ring_face, ring_len)
+    p0 = pos[outer][corner_face]
+    x = normalize(pos[outer + 1] - pos[outer])
+    y = cross(normals_f, x)
+    d = pos - p0
+    uv = np.empty((len(pos), 2))
+    uv[:, 0] = np.einsum("ij,ij->i", d, x[corner_face])
+    uv[:, 1] = np.einsum("ij,ij->i", d, y[corner_face])
+    ring_off = offsets_from_lengths(ring_len)
+    poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
+    tris, tri_off = _core.triangulate_batch(np.ascontiguousarray(uv).reshape(-1), ring_off, poly_off)
+    tri = tris.reshape(-1, 3)
+    tri_face = np.repeat(np.arange(len(faces)), np.diff(tri_off))
+    # earcut's winding depends on the input; make every triangle follow the face normal.
+    e1 = uv[tri[:, 1]] - uv[tri[:, 0]]
+    e2 = uv[tri[:, 2]] - uv[tri[:, 0]]
+    flip = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] < 0
+    tri[flip] = tri[flip][:, ::-1]
+    return TriangleMesh(
+        vertices=pos,
+        triangles=tri.astype(np.uint32),
+        corner_face=corner_face,
+        corner_vertex=verts,
+        triangle_face=tri_face,
+        normals=normals_f[corner_face],
+    )

@@ -1,0 +1,266 @@
+"""The Model: an append-only arena of columnar arrays holding all topology.
+
+Shapes are handles ``(model, type, index)`` into these arrays; nothing is
+stored per shape as a Python object. Sub-shapes are shared by reference: a
+face refers to wires, a wire to edges and vertices, by index.
+
+Layout (every ``*_off`` is a CSR offset column starting with 0):
+
+========  ===========================================================
+vertices  ``pos`` (n, 3) float64
+edges     ``ev`` (n, 2) int64 vertex pairs
+wires     ``w_voff``/``w_v`` ordered vertices, ``w_eoff``/``w_e`` ordered
+          edges, ``w_closed`` bool
+faces     ``f_woff``/``f_w`` wires (outer first), ``f_normal`` (n, 3),
+          ``f_area`` (n,), ``f_centroid`` (n, 3)
+shells    ``s_foff``/``s_f`` faces
+solids    ``so_soff``/``so_s`` shells (outer first)
+compounds ``c_off``/``c_t``/``c_i`` member types and indices
+========  ===========================================================
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import Column
+from pgcad.labels import LabelStore
+from pgcad.shapetype import ShapeType
+
+if TYPE_CHECKING:
+    from pgcad.material import Material
+
+__all__ = ["Model", "current_model"]
+
+_CURRENT: contextvars.ContextVar[Model | None] = contextvars.ContextVar("pgcad_model", default=None)
+_DEFAULT: list[Model] = []
+
+
+def current_model() -> Model:
+    """The model that module-level constructors add to.
+
+    Inside ``with Model() as m:`` it is ``m``; elsewhere a default model.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     current_model() is m
+    True
+    """
+    m = _CURRENT.get()
+    if m is not None:
+        return m
+    if not _DEFAULT:
+        _DEFAULT.append(Model())
+    return _DEFAULT[0]
+
+
+def _offsets() -> Column:
+    c = Column(np.int64)
+    c.extend([0])
+    return c
+
+
+class Model:
+    """An arena of shapes. Use as a context manager to make it current.
+
+    Attributes
+    ----------
+    crs : str or None
+        The coordinate reference system of real-world coordinates (set by importers).
+    origin : (3,) float64
+        Real-world coordinates of the local origin: ``world = local + origin``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     v = pgcad.Vertex(1, 2, 3)
+    >>> m.count(pgcad.ShapeType.VERTEX), v.model is m
+    (1, True)
+    """
+
+    def __init__(self) -> None:
+        self.pos = Column(np.float64, 3)
+        self.ev = Column(np.int64, 2)
+        self.w_voff, self.w_v = _offsets(), Column(np.int64)
+        self.w_eoff, self.w_e = _offsets(), Column(np.int64)
+        self.w_closed = Column(np.bool_)
+        self.f_woff, self.f_w = _offsets(), Column(np.int64)
+        self.f_normal = Column(np.float64, 3)
+        self.f_area = Column(np.float64)
+        self.f_centroid = Column(np.float64, 3)
+        self.s_foff, self.s_f = _offsets(), Column(np.int64)
+        self.so_soff, self.so_s = _offsets(), Column(np.int64)
+        self.c_off, self.c_t, self.c_i = _offsets(), Column(np.int8), Column(np.int64)
+        self.labels = LabelStore()
+        self.materials: list[Material] = []
+        self._material_ids: dict[int, Column] = {}
+        # Per face corner UVs: face -> start row in uv_data (-1: none).
+        self.uv_start = Column(np.int64)
+        self.uv_data = Column(np.float64, 2)
+        self.crs: str | None = None
+        self.origin = np.zeros(3)
+        self.meta: dict[str, Any] = {}
+        self._token: list[contextvars.Token] = []
+        self._cache: dict[str, Any] = {}
+        self._generation = 0
+
+    # -- context -----------------------------------------------------------------
+    def __enter__(self) -> Model:
+        self._token.append(_CURRENT.set(self))
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        _CURRENT.reset(self._token.pop())
+
+    def __repr__(self) -> str:
+        counts = ", ".join(f"{t.name.lower()}s={self.count(t)}" for t in ShapeType)
+        return f"Model({counts})"
+
+    # -- sizes -------------------------------------------------------------------
+    def count(self, shape_type: ShapeType | int) -> int:
+        """Number of stored shapes of a type."""
+        t = int(shape_type)
+        if t == 0:
+            return len(self.pos)
+        if t == 1:
+            return len(self.ev)
+        if t == 2:
+            return len(self.w_closed)
+        if t == 3:
+            return len(self.f_area)
+        if t == 4:
+            return len(self.s_foff) - 1
+        if t == 5:
+            return len(self.so_soff) - 1
+        return len(self.c_off) - 1
+
+    def _columns(self) -> list[Column]:
+        return [v for v in vars(self).values() if isinstance(v, Column)]
+
+    @contextlib.contextmanager
+    def transaction(self) -> Iterator[None]:
+        """Roll every column back if the block raises: nothing half-built stays."""
+        sizes = [(c, len(c)) for c in self._columns()]
+        labels = self.labels.snapshot()
+        try:
+            yield
+        except BaseException:
+            for c, n in sizes:
+                c.truncate(n)
+            self.labels.truncate(labels)
+            raise
+        finally:
+            self._touch()
+
+    def _touch(self) -> None:
+        self._generation += 1
+        self._cache.clear()
+
+    # -- bulk appends (callers validate) ------------------------------------------
+    def add_vertices(self, pos: NDArray[np.float64]) -> int:
+        """Append ``(n, 3)`` positions; return the first new index."""
+        self._touch()
+        return self.pos.extend(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
+
+    def add_edges(self, pairs: NDArray[np.int64]) -> int:
+        """Append ``(n, 2)`` vertex index pairs; return the first new index."""
+        self._touch()
+        return self.ev.extend(np.asarray(pairs, dtype=np.int64).reshape(-1, 2))
+
+    def add_wires(
+        self,
+        vert_lengths: NDArray[np.int64],
+        verts: NDArray[np.int64],
+        edge_lengths: NDArray[np.int64],
+        edges: NDArray[np.int64],
+        closed: NDArray[np.bool_] | bool,
+    ) -> int:
+        """Append wires given per-wire vertex and edge counts and flat index lists."""
+        self._touch()
+        n = len(vert_lengths)
+        start = len(self.w_closed)
+        self.w_voff.extend(self.w_voff.view()[-1] + np.cumsum(vert_lengths))
+        self.w_v.extend(verts)
+        self.w_eoff.extend(self.w_eoff.view()[-1] + np.cumsum(edge_lengths))
+        self.w_e.extend(edges)
+        self.w_closed.extend(np.broadcast_to(np.asarray(closed, dtype=bool), (n,)))
+        return start
+
+    def add_faces(
+        self,
+        wire_lengths: NDArray[np.int64],
+        wires: NDArray[np.int64],
+        normals: NDArray[np.float64] | None = None,
+        areas: NDArray[np.float64] | None = None,
+        centroids: NDArray[np.float64] | None = None,
+    ) -> int:
+        """Append faces (first wire of each is the outer ring); geometry computed if omitted."""
+        self._touch()
+        n = len(wire_lengths)
+        start = len(self.f_area)
+        self.f_woff.extend(self.f_woff.view()[-1] + np.cumsum(wire_lengths))
+        self.f_w.extend(wires)
+        if normals is None or areas is None or centroids is None:
+            from pgcad.geometry import face_geometry
+
+            normals, areas, centroids = face_geometry(self, np.arange(start, start + n))
+        self.f_normal.extend(normals)
+        self.f_area.extend(areas)
+        self.f_centroid.extend(centroids)
+        self.uv_start.extend(np.full(n, -1, dtype=np.int64))
+        return start
+
+    def add_shells(self, face_lengths: NDArray[np.int64], faces: NDArray[np.int64]) -> int:
+        """Append shells from per-shell face counts and a flat face list."""
+        self._touch()
+        start = self.count(ShapeType.SHELL)
+        self.s_foff.extend(self.s_foff.view()[-1] + np.cumsum(face_lengths))
+        self.s_f.extend(faces)
+        return start
+
+    def add_solids(self, shell_lengths: NDArray[np.int64], shells: NDArray[np.int64]) -> int:
+        """Append solids from per-solid shell counts and a flat shell list (outer first)."""
+        self._touch()
+        start = self.count(ShapeType.SOLID)
+        self.so_soff.extend(self.so_soff.view()[-1] + np.cumsum(shell_lengths))
+        self.so_s.extend(shells)
+        return start
+
+    def add_compounds(
+        self, lengths: NDArray[np.int64], types: NDArray[np.int8], idx: NDArray[np.int64]
+    ) -> int:
+        """Append compounds from per-compound member counts and flat member types/indices."""
+        self._touch()
+        start = self.count(ShapeType.COMPOUND)
+        self.c_off.extend(self.c_off.view()[-1] + np.cumsum(lengths))
+        self.c_t.extend(types)
+        self.c_i.extend(idx)
+        return start
+
+    # -- per-shape properties stored beside the topology ----------------------------
+    def material_ids(self, shape_type: int) -> NDArray[np.int32]:
+        """Material id per stored shape of a type (-1: none), grown to the current count."""
+        col = self._material_ids.get(shape_type)
+        if col is None:
+            col = self._material_ids[shape_type] = Column(np.int32)
+        n = self.count(shape_type)
+        if len(col) < n:
+            col.extend(np.full(n - len(col), -1, dtype=np.int32))
+        return col.writable()
+
+    def material_index(self, material: Material) -> int:
+        """The id of a material in this model's table (added on first use)."""
+        for i, m in enumerate(self.materials):
+            if m is material or m == material:
+                return i
+        self.materials.append(material)
+        return len(self.materials) - 1

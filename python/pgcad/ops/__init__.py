@@ -1,0 +1,8 @@
+"""Modeling operations as objects: one module per family of operations."""
+
+from pgcad.ops.base import Operation
+from pgcad.ops.extrusion import FaceExtrusion
+from pgcad.ops.material import MaterialApplication
+from pgcad.ops.transformation import Transformation
+
+__all__ = ["FaceExtrusion", "MaterialApplication", "Operation", "Transformation"]

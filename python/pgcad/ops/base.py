@@ -1,0 +1,128 @@
+"""The Operation base class: a tag, input shapes, a condition and a value."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any, ClassVar, Self
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad.query import Expr
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+from pgcad.topology.shape import Shape
+
+__all__ = ["Operation"]
+
+
+class Operation:
+    """A modeling operation acting on a set of shapes.
+
+    An operation acts on the shapes of the kinds it handles that meet its
+    condition, with a value that may be a constant, a per-shape callable or an
+    ``F`` expression. It never changes its input geometry, and every shape it
+    creates carries a label with ``Operation=<tag>`` plus the operation's keys.
+
+    Parameters
+    ----------
+    tag : str
+        The name written into ``Operation`` labels.
+    shapes : iterable of Shape
+        Input shapes (a ShapeList or any iterable).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                closed=True))
+    >>> op = pgcad.FaceExtrusion("Extr1", [f]).set_condition(pgcad.F.area > 0.1).set_value(2.0)
+    >>> out = op.apply()
+    >>> len(out.of_type(pgcad.ShapeType.SHELL)), out.last.labels[-1]["Operation"]
+    (1, 'Extr1')
+    """
+
+    #: Shape types the operation acts on (None: all).
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = None
+    #: Whether ``apply`` returns the operated originals before the created shapes.
+    returns_originals: ClassVar[bool] = True
+    #: The value used when ``set_value`` was never called.
+    default_value: ClassVar[Any] = None
+
+    def __init__(self, tag: str, shapes: Iterable[Shape] | ShapeList) -> None:
+        if not isinstance(tag, str) or not tag:
+            raise ValueError("an Operation needs a non-empty string tag")
+        self.tag = tag
+        self.shapes = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
+        self._condition: Callable[[Any], Any] | Expr | None = None
+        self._value: Any = self.default_value
+        self.inherit_labels = True
+
+    def set_condition(self, condition: Callable[[Any], Any] | Expr | None) -> Self:
+        """Only act on shapes for which ``condition`` holds (callable or ``F`` expression)."""
+        if condition is not None and not (callable(condition) or isinstance(condition, Expr)):
+            raise TypeError("a condition is a callable or an F expression")
+        self._condition = condition
+        return self
+
+    def set_value(self, value: Any) -> Self:
+        """The operation's parameter: a constant, a per-shape callable or an ``F`` expression."""
+        self._value = value
+        return self
+
+    def selection(self) -> NDArray[np.bool_]:
+        """``(n,) bool``: which input shapes the operation acts on."""
+        s = self.shapes
+        mask = np.ones(len(s), dtype=bool)
+        if self.acts_on is not None:
+            mask &= np.isin(s.types, [int(t) for t in self.acts_on])
+        if self._condition is not None and mask.any():
+            sub = s[mask]
+            mask[np.flatnonzero(mask)] = sub.mask(self._condition)
+        return mask
+
+    def values_for(self, shapes: ShapeList) -> Any:
+        """The value evaluated for each selected shape: an array (``F``), a list (callable)
+        or a list of one repeated constant."""
+        if self._value is None:
+            raise ValueError(f"{type(self).__name__} {self.tag!r}: set_value(...) was not called")
+        if isinstance(self._value, Expr):
+            return self._value.evaluate(shapes)
+        if callable(self._value) and not isinstance(self._value, type):
+            return [self._value(s) for s in shapes]
+        return _Repeat(self._value, len(shapes))
+
+    def label(self, **keys: Any) -> dict[str, Any]:
+        """The label columns of created shapes: ``Operation`` plus ``keys``."""
+        return {"Operation": self.tag, **keys}
+
+    def apply(self) -> ShapeList:
+        """Run the operation: the ignored shapes, then (for most operations) the operated
+        originals, then the created shapes."""
+        s = self.shapes
+        if not len(s):
+            return s
+        mask = self.selection()
+        selected = s[mask]
+        ignored = s[~mask]
+        if not len(selected):
+            return ignored
+        model = s.model
+        with model.transaction():
+            created = self._run(selected, self.values_for(selected))
+        out = ignored + selected if self.returns_originals else ignored
+        return out + created
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.tag!r}, {len(self.shapes)} shapes)"
+
+
+class _Repeat(list):  # type: ignore[type-arg]
+    """A constant value for every shape (a list that knows it is constant)."""
+
+    def __init__(self, value: Any, n: int) -> None:
+        super().__init__([value] * n)
+        self.value = value

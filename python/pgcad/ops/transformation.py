@@ -1,0 +1,52 @@
+"""Transformation: transformed copies of shapes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from pgcad.copying import copy_shapes
+from pgcad.ops.base import Operation, _Repeat
+from pgcad.shapelist import ShapeList
+from pgcad.transform import Transform
+
+__all__ = ["Transformation"]
+
+
+class Transformation(Operation):
+    """Make transformed copies of the selected shapes.
+
+    The value is a :class:`~pgcad.Transform`, constant or per shape (e.g. a rotation
+    about each shape's own centroid). The copies keep every label of the originals
+    (and of their sub-shapes) and get an ``Operation=<tag>`` label; the originals
+    are unchanged and are not returned.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Transform, Vertex, Wire, Face
+    >>> f = Face(Wire([Vertex(0, 0), Vertex(1, 0), Vertex(1, 1), Vertex(0, 1)], closed=True))
+    >>> op = Transformation("Move", [f]).set_value(
+    ...     lambda s: Transform.rotation((0, 0, 1), 45, center=s.centroid))
+    >>> g = op.apply().first
+    >>> g.centroid.is_close(f.centroid), round(g.area, 12), g.labels[-1]["Operation"]
+    (True, 1.0, 'Move')
+    """
+
+    returns_originals = False
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        if isinstance(values, _Repeat):
+            mats = np.broadcast_to(_check(values.value).matrix, (len(selected), 4, 4))
+        else:
+            mats = np.stack([_check(v).matrix for v in values])
+        copies = copy_shapes(selected, np.ascontiguousarray(mats))
+        copies.add_label(self.label())
+        return copies
+
+
+def _check(v: Any) -> Transform:
+    if not isinstance(v, Transform):
+        raise TypeError(f"Transformation needs Transform values, got {type(v).__name__}")
+    return v

@@ -1,0 +1,65 @@
+"""Edges: unoriented straight segments between two vertices (dimension 1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pgcad.errors import GeometryError
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+from pgcad.topology.shape import Shape
+from pgcad.topology.vertex import Vertex
+
+__all__ = ["Edge"]
+
+
+def edge_between(a: Vertex, b: Vertex) -> int:
+    """Index of the edge joining two vertices, reusing one built interactively before."""
+    m = a._model
+    if b._model is not m:
+        raise GeometryError(f"{a!r} and {b!r} belong to different models")
+    if a._index == b._index:
+        raise GeometryError(f"an edge needs two distinct vertices, got {a!r} twice")
+    key = (min(a._index, b._index), max(a._index, b._index))
+    lookup: dict[tuple[int, int], int] = m.meta.setdefault("_edge_lookup", {})
+    e = lookup.get(key)
+    if e is None:
+        e = lookup[key] = m.add_edges(np.array([[a._index, b._index]]))
+    return e
+
+
+class Edge(Shape):
+    """A straight segment between two vertices (unoriented).
+
+    Building an edge between two vertices that an interactively built edge
+    already joins returns that edge: sub-shapes are shared, not copied.
+
+    Examples
+    --------
+    >>> a, b = Vertex(0, 0, 0), Vertex(3, 4, 0)
+    >>> e = Edge(a, b)
+    >>> e.length, e == Edge(b, a)
+    (5.0, True)
+    """
+
+    __slots__ = ()
+    shape_type = ShapeType.EDGE
+
+    def __init__(self, v1: Vertex, v2: Vertex) -> None:
+        if not isinstance(v1, Vertex) or not isinstance(v2, Vertex):
+            raise GeometryError("Edge(v1, v2) needs two Vertex objects")
+        self._model = v1._model
+        self._index = edge_between(v1, v2)
+
+    @property
+    def vertices(self) -> ShapeList:
+        """The two end vertices."""
+        ev = self._model.ev.view()[self._index]
+        return ShapeList._from_arrays(self._model, np.zeros(2, np.int8), ev.astype(np.int64))
+
+    @property
+    def length(self) -> float:
+        """Length of the segment."""
+        a, b = self._model.ev.view()[self._index]
+        p = self._model.pos.view()
+        return float(np.linalg.norm(p[b] - p[a]))

@@ -1,0 +1,166 @@
+"""The abstract shape handle shared by every kind of shape."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from pgcad.shapetype import ShapeType
+
+if TYPE_CHECKING:
+    from pgcad.labels import Labels
+    from pgcad.material import Material
+    from pgcad.model import Model
+    from pgcad.scope import Scope
+    from pgcad.shapelist import ShapeList
+
+__all__ = ["Shape", "wrap"]
+
+_CLASSES: dict[int, type[Shape]] = {}
+
+
+def wrap(model: Model, shape_type: int, index: int) -> Shape:
+    """A handle of the stored shape ``(shape_type, index)`` of ``model``."""
+    obj = object.__new__(_CLASSES[int(shape_type)])
+    obj._model = model
+    obj._index = int(index)
+    return obj
+
+
+class Shape:
+    """A lightweight handle ``(model, type, index)`` of a stored shape.
+
+    Equality and hashing are by identity of the stored shape: two handles of
+    the same shape are equal. Construct shapes through the subclasses.
+    """
+
+    __slots__ = ("_index", "_model")
+    shape_type: ClassVar[ShapeType]
+    _model: Model
+    _index: int
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "shape_type" in cls.__dict__:
+            _CLASSES[int(cls.shape_type)] = cls
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Shape:
+        if cls is Shape:
+            raise TypeError("Shape is abstract: build a Vertex, Edge, Wire, Face, ... instead")
+        return super().__new__(cls)
+
+    # -- identity ----------------------------------------------------------------
+    @property
+    def model(self) -> Model:
+        """The model that stores this shape."""
+        return self._model
+
+    @property
+    def index(self) -> int:
+        """Index of this shape among the model's shapes of its type."""
+        return self._index
+
+    @property
+    def type(self) -> ShapeType:
+        """The kind of shape."""
+        return self.shape_type
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, Shape)
+            and other._model is self._model
+            and other.shape_type == self.shape_type
+            and other._index == self._index
+        )
+
+    def __hash__(self) -> int:
+        return hash((id(self._model), int(self.shape_type), self._index))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}#{self._index}"
+
+    # -- sub-shapes ----------------------------------------------------------------
+    def _as_list(self) -> ShapeList:
+        from pgcad.shapelist import ShapeList
+
+        return ShapeList._from_arrays(
+            self._model,
+            np.array([int(self.shape_type)], dtype=np.int8),
+            np.array([self._index], dtype=np.int64),
+        )
+
+    @property
+    def vertices(self) -> ShapeList:
+        """Unique vertices, in order of first appearance."""
+        return self._as_list().unfold(ShapeType.VERTEX)
+
+    @property
+    def edges(self) -> ShapeList:
+        """Unique edges, in order of first appearance."""
+        return self._as_list().unfold(ShapeType.EDGE)
+
+    @property
+    def wires(self) -> ShapeList:
+        """Unique wires, in order of first appearance."""
+        return self._as_list().unfold(ShapeType.WIRE)
+
+    @property
+    def faces(self) -> ShapeList:
+        """Unique faces, in order of first appearance."""
+        return self._as_list().unfold(ShapeType.FACE)
+
+    @property
+    def shells(self) -> ShapeList:
+        """Unique shells, in order of first appearance."""
+        return self._as_list().unfold(ShapeType.SHELL)
+
+    @property
+    def bbox(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned bounding box ``(min (3,), max (3,))``."""
+        p = self._model.pos.view()[self.vertices.indices]
+        return p.min(axis=0), p.max(axis=0)
+
+    # -- properties of section 3.2 ------------------------------------------------
+    @property
+    def scope(self) -> Scope:
+        """The shape's scope: an origin and three sized axes."""
+        from pgcad.scope import scope_of
+
+        return scope_of(self)
+
+    @property
+    def labels(self) -> Labels:
+        """The labels of this shape, oldest first."""
+        from pgcad.labels import Labels
+
+        return Labels(self._model.labels.labels_of(int(self.shape_type), self._index))
+
+    def add_label(self, label: Mapping[str, Any] | None = None, **pairs: Any) -> None:
+        """Attach one label (a mapping and/or keyword pairs) to this shape."""
+        data = {**(label or {}), **pairs}
+        self._model.labels.add_rows(
+            int(self.shape_type), np.array([self._index], dtype=np.int64), [data]
+        )
+
+    @property
+    def material(self) -> Material | None:
+        """The material of this shape (``None`` until set)."""
+        ids = self._model.material_ids(int(self.shape_type))
+        i = int(ids[self._index])
+        return None if i < 0 else self._model.materials[i]
+
+    @material.setter
+    def material(self, value: Material | None) -> None:
+        ids = self._model.material_ids(int(self.shape_type))
+        ids[self._index] = -1 if value is None else self._model.material_index(value)
+
+    def neighbors(self, distance: float, type: ShapeType | None = None) -> ShapeList:
+        """Shapes of the model within ``distance`` of this one (``type`` defaults to its own)."""
+        from pgcad.spatial import neighbors_of
+
+        return neighbors_of(self, distance, type)
+
+    def _repr_html_(self) -> str | None:
+        return self._as_list()._repr_html_()

@@ -1,0 +1,52 @@
+"""Vertices: points in space (dimension 0)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from pgcad.errors import GeometryError
+from pgcad.model import current_model
+from pgcad.shapetype import ShapeType
+from pgcad.topology.shape import Shape
+from pgcad.vector import Vector
+
+if TYPE_CHECKING:
+    from pgcad.model import Model
+
+__all__ = ["Vertex"]
+
+
+class Vertex(Shape):
+    """A point.
+
+    Parameters
+    ----------
+    x, y, z : float
+        Coordinates (finite).
+    model : Model, optional
+        Where to store it; the current model by default.
+
+    Examples
+    --------
+    >>> Vertex(1, 2, 3).position
+    Vector(1.0, 2.0, 3.0)
+    """
+
+    __slots__ = ()
+    shape_type = ShapeType.VERTEX
+
+    def __init__(self, x: float, y: float, z: float = 0.0, *, model: Model | None = None) -> None:
+        coords = (float(x), float(y), float(z))
+        if not all(math.isfinite(c) for c in coords):
+            raise GeometryError(f"Vertex coordinates must be finite, got {coords}")
+        m = model or current_model()
+        self._model = m
+        self._index = m.add_vertices(np.array([coords]))
+
+    @property
+    def position(self) -> Vector:
+        """The coordinates."""
+        return Vector(self._model.pos.view()[self._index])

@@ -1,0 +1,124 @@
+"""Wires: connected, ordered chains of edges, open or closed (dimension 1)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from pgcad.errors import GeometryError
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+from pgcad.topology.edge import Edge, edge_between
+from pgcad.topology.shape import Shape, wrap
+from pgcad.topology.vertex import Vertex
+
+__all__ = ["Wire"]
+
+
+class Wire(Shape):
+    """An ordered chain of edges.
+
+    Parameters
+    ----------
+    items : sequence of Vertex or of Edge
+        Vertices in order (edges are made between neighbours), or connected edges in order.
+    closed : bool
+        Close the chain (an edge from the last vertex back to the first). A chain of edges
+        that returns to its start is closed anyway.
+
+    Examples
+    --------
+    >>> W1 = Wire([Vertex(0, 0, 0), Vertex(0, 5, 0), Vertex(5, 0, 0)], closed=True)
+    >>> len(W1.edges), len(W1.vertices), W1.is_closed
+    (3, 3, True)
+    """
+
+    __slots__ = ()
+    shape_type = ShapeType.WIRE
+
+    def __init__(self, items: Sequence[Vertex] | Sequence[Edge], closed: bool = False) -> None:
+        items = list(items)
+        if not items:
+            raise GeometryError("a Wire needs at least one edge or two vertices")
+        if all(isinstance(i, Vertex) for i in items):
+            verts = [v._index for v in items]  # type: ignore[union-attr]
+            model = items[0]._model
+            if len(verts) > 2 and verts[0] == verts[-1]:
+                verts, closed = verts[:-1], True
+            if len(verts) < 2:
+                raise GeometryError("a Wire needs at least two vertices")
+            pairs = list(zip(verts, verts[1:] + verts[:1] if closed else verts[1:], strict=False))
+            vs = [wrap(model, 0, i) for i in verts]
+            edges = [
+                edge_between(vs[k], vs[(k + 1) % len(vs)])  # type: ignore[arg-type]
+                for k in range(len(pairs))
+            ]
+        elif all(isinstance(i, Edge) for i in items):
+            model = items[0]._model
+            verts, edges, closed = _chain(model, [e._index for e in items], closed)
+        else:
+            raise GeometryError("a Wire is built from Vertex objects or from Edge objects, not both")
+        if any(i._model is not model for i in items):
+            raise GeometryError("all shapes of a Wire must belong to one model")
+        if closed and len(verts) < 3:
+            raise GeometryError(f"a closed Wire needs at least 3 vertices, got {len(verts)}")
+        self._model = model
+        self._index = model.add_wires(
+            np.array([len(verts)]), np.array(verts), np.array([len(edges)]), np.array(edges), closed
+        )
+
+    @property
+    def is_closed(self) -> bool:
+        """Whether the last vertex connects back to the first."""
+        return bool(self._model.w_closed.view()[self._index])
+
+    @property
+    def vertices(self) -> ShapeList:
+        """The vertices in wire order."""
+        m, i = self._model, self._index
+        off = m.w_voff.view()
+        idx = m.w_v.view()[off[i] : off[i + 1]]
+        return ShapeList._from_arrays(m, np.zeros(len(idx), np.int8), idx.copy())
+
+    @property
+    def edges(self) -> ShapeList:
+        """The edges in wire order."""
+        m, i = self._model, self._index
+        off = m.w_eoff.view()
+        idx = m.w_e.view()[off[i] : off[i + 1]]
+        return ShapeList._from_arrays(m, np.ones(len(idx), np.int8), idx.copy())
+
+    @property
+    def positions(self) -> np.ndarray:
+        """``(n, 3) float64`` vertex coordinates in wire order."""
+        return self._model.pos.view()[self.vertices.indices]
+
+
+def _chain(model, edges: list[int], closed: bool) -> tuple[list[int], list[int], bool]:  # type: ignore[no-untyped-def]
+    """Order the vertices of a connected chain of edges."""
+    ev = model.ev.view()
+    if len(edges) == 1:
+        a, b = (int(x) for x in ev[edges[0]])
+        if closed:
+            raise GeometryError("a closed Wire needs at least 3 edges")
+        return [a, b], edges, False
+    a0, b0 = (int(x) for x in ev[edges[0]])
+    a1, b1 = (int(x) for x in ev[edges[1]])
+    start = a0 if b0 in (a1, b1) else b0
+    verts = [start]
+    cur = start
+    for k, e in enumerate(edges):
+        a, b = (int(x) for x in ev[e])
+        if cur == a:
+            cur = b
+        elif cur == b:
+            cur = a
+        else:
+            raise GeometryError(f"edges {k - 1} and {k} of the Wire are not connected")
+        verts.append(cur)
+    if verts[-1] == verts[0]:
+        return verts[:-1], edges, True
+    if closed:
+        raise GeometryError("closed=True but the edges do not return to their start")
+    return verts, edges, False

@@ -1,0 +1,36 @@
+"""The pgcad model viewer: offline three.js in the browser, headless renders, notebooks.
+
+* :func:`serve` (``pgcad view PATH``) serves a model on 127.0.0.1 and opens the
+  browser: orbit/pan/zoom, PBR materials, click a shape to see its labels, colour
+  the shapes by a label key.
+* :func:`render` (``pgcad render PATH -o out.png``) takes a snapshot of the same
+  page in headless Chromium (Playwright); :class:`Renderer` reuses one browser.
+* :func:`show` displays a model inline in Jupyter, with no server and no network.
+
+The viewer reads the pgcad metadata of each glTF node,
+``extras = {"pgcad": {"id": ..., "type": ..., "labels": [{key: value}, ...]}}``.
+The page itself is ``static/viewer.js``, three.js bundled by ``viewer/build.sh``.
+"""
+
+from __future__ import annotations
+
+from pgcad.viewer._model import STATIC_DIR, ViewerError, model_bytes, prepare_model
+from pgcad.viewer.notebook import InlineViewer, show
+from pgcad.viewer.render import CHROMIUM_ARGS, Renderer, find_chromium, render
+from pgcad.viewer.server import HOST, ViewerServer, serve
+
+__all__ = [
+    "CHROMIUM_ARGS",
+    "HOST",
+    "STATIC_DIR",
+    "InlineViewer",
+    "Renderer",
+    "ViewerError",
+    "ViewerServer",
+    "find_chromium",
+    "model_bytes",
+    "prepare_model",
+    "render",
+    "serve",
+    "show",
+]

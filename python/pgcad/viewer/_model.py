@@ -1,0 +1,156 @@
+"""Locating, converting and embedding the models that the viewer shows."""
+
+from __future__ import annotations
+
+import base64
+import json
+import mimetypes
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["ViewerError", "Model", "prepare_model", "model_bytes", "STATIC_DIR", "viewer_js"]
+
+#: Folder of the bundled viewer assets (``viewer.js``, built by ``viewer/build.sh``).
+STATIC_DIR = Path(__file__).with_name("static")
+
+GLTF_SUFFIXES = (".glb", ".gltf")
+
+
+class ViewerError(RuntimeError):
+    """A model cannot be shown or rendered (missing file, converter, browser...)."""
+
+
+@dataclass(frozen=True)
+class Model:
+    """A model ready to be served: a ``.glb``/``.gltf`` file and what it came from.
+
+    Attributes
+    ----------
+    path : Path
+        The glTF file the viewer loads (the source itself, or a converted copy).
+    source : Path
+        The file the user named.
+    converted : bool
+        True when ``path`` was written by :func:`pgcad.io.write`.
+    """
+
+    path: Path
+    source: Path
+    converted: bool = False
+
+
+def viewer_js() -> str:
+    """Return the text of the bundled viewer script.
+
+    Raises
+    ------
+    ViewerError
+        If ``static/viewer.js`` is missing (rebuild it with ``bash viewer/build.sh``).
+    """
+    js = STATIC_DIR / "viewer.js"
+    if not js.is_file():
+        raise ViewerError(f"{js} is missing: rebuild it with `bash viewer/build.sh`")
+    return js.read_text(encoding="utf-8")
+
+
+def _convert(source: Path | Any, out: Path) -> None:
+    """Write ``source`` (a file pgcad.io reads, or shapes) as GLB to ``out``."""
+    try:
+        from pgcad import io as pgcad_io
+
+        read, write = pgcad_io.read, pgcad_io.write  # type: ignore[attr-defined]
+    except (ImportError, AttributeError) as exc:
+        what = f"{source}" if isinstance(source, Path) else type(source).__name__
+        raise ViewerError(
+            f"cannot convert {what} to glTF: pgcad.io.read/write is not available ({exc}); "
+            "give the viewer a .glb or .gltf file"
+        ) from exc
+    shapes = read(source) if isinstance(source, Path) else source
+    try:
+        write(out, shapes)
+    except Exception as exc:
+        raise ViewerError(f"converting {source} to glTF failed: {exc}") from exc
+    if not out.is_file():
+        raise ViewerError(f"pgcad.io.write did not produce {out}")
+
+
+def prepare_model(path: str | os.PathLike[str], workdir: str | os.PathLike[str] | None = None) -> Model:
+    """Return a servable glTF model for ``path``, converting other formats first.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        A ``.glb``/``.gltf`` file, or any format that :func:`pgcad.io.read` reads
+        (e.g. ``.city.json``), which is converted through :func:`pgcad.io.write`.
+    workdir : str or PathLike, optional
+        Folder for the converted ``.glb`` (a new temporary folder when omitted; the
+        caller removes it).
+
+    Returns
+    -------
+    Model
+        The file to load and where it came from.
+
+    Raises
+    ------
+    ViewerError
+        If the file does not exist or cannot be converted.
+    """
+    source = Path(path).expanduser().resolve()
+    if not source.is_file():
+        raise ViewerError(f"no such model file: {path}")
+    if source.suffix.lower() in GLTF_SUFFIXES:
+        return Model(source, source)
+    out_dir = Path(workdir) if workdir is not None else Path(tempfile.mkdtemp(prefix="pgcad-view-"))
+    name = source.name.split(".")[0] or "model"
+    out = out_dir / f"{name}.glb"
+    _convert(source, out)
+    return Model(out, source, converted=True)
+
+
+def _inline_gltf(path: Path) -> bytes:
+    """A ``.gltf`` file with its external buffers and images turned into data URIs."""
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    for item in [*doc.get("buffers", []), *doc.get("images", [])]:
+        uri = item.get("uri")
+        if not uri or uri.startswith("data:"):
+            continue
+        ref = (path.parent / uri).resolve()
+        if not ref.is_file():
+            raise ViewerError(f"{path} refers to a missing file: {uri}")
+        mime = item.get("mimeType") or mimetypes.guess_type(ref.name)[0]
+        mime = mime or "application/octet-stream"
+        item["uri"] = f"data:{mime};base64," + base64.b64encode(ref.read_bytes()).decode("ascii")
+    return json.dumps(doc, separators=(",", ":")).encode("utf-8")
+
+
+def model_bytes(model: Any) -> bytes:
+    """Return a self-contained glTF (GLB bytes, or ``.gltf`` JSON bytes) for ``model``.
+
+    Parameters
+    ----------
+    model : bytes, str, PathLike or shapes
+        GLB/glTF bytes; a path to a ``.glb``/``.gltf`` (external resources are
+        inlined) or any file :func:`pgcad.io.read` reads; or shapes that
+        :func:`pgcad.io.write` accepts.
+
+    Returns
+    -------
+    bytes
+        Data that three.js's ``GLTFLoader.parse`` loads with no other request.
+    """
+    if isinstance(model, bytes | bytearray | memoryview):
+        return bytes(model)
+    with tempfile.TemporaryDirectory(prefix="pgcad-view-") as tmp:
+        if isinstance(model, str | os.PathLike):
+            m = prepare_model(model, tmp)
+            path = m.path
+        else:
+            path = Path(tmp) / "model.glb"
+            _convert(model, path)
+        if path.suffix.lower() == ".gltf":
+            return _inline_gltf(path)
+        return path.read_bytes()

@@ -1,0 +1,269 @@
+"""Headless snapshots of the viewer page (``pgcad render``), with Playwright + Chromium."""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import concurrent.futures
+import os
+import shutil
+import tempfile
+import urllib.parse
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from pgcad.viewer._model import ViewerError
+from pgcad.viewer._page import camera_config
+from pgcad.viewer.server import ViewerServer
+
+__all__ = ["CHROMIUM_ARGS", "Renderer", "find_chromium", "render"]
+
+#: Chromium flags for an offline, root-friendly browser with software WebGL (SwiftShader).
+#: Playwright adds ``--headless`` and a fresh temporary ``--user-data-dir`` itself.
+CHROMIUM_ARGS: tuple[str, ...] = (
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-dev-shm-usage",
+    "--use-gl=angle",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+)
+
+_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
+
+
+def find_chromium() -> str | None:
+    """Return the Chromium executable to use, or None.
+
+    ``$PGCAD_CHROMIUM`` wins, then Debian's ``/usr/bin/chromium`` and a few usual
+    names on ``PATH``.
+    """
+    env = os.environ.get("PGCAD_CHROMIUM")
+    if env:
+        return env if os.access(env, os.X_OK) else None
+    for cand in _CANDIDATES:
+        if os.access(cand, os.X_OK):
+            return cand
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def _write_atomic(data: bytes, out: Path) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class Renderer:
+    """A headless Chromium that renders snapshots; reuse it for many pictures.
+
+    Parameters
+    ----------
+    chromium : str, optional
+        The browser executable (default :func:`find_chromium`).
+    timeout : float
+        Seconds to wait for a model to be drawn.
+
+    Examples
+    --------
+    >>> with Renderer() as r:  # doctest: +SKIP
+    ...     r.render("city.glb", "a.png", camera=(0, 60, 1))
+    ...     r.render("city.glb", "b.png", color_by="kind")
+    """
+
+    def __init__(self, chromium: str | None = None, *, timeout: float = 60.0) -> None:
+        exe = chromium or find_chromium()
+        if exe is None:
+            raise ViewerError(
+                "no Chromium found: install it (Debian: apt-get install -y chromium) "
+                "or set PGCAD_CHROMIUM"
+            )
+        try:
+            from playwright.sync_api import sync_playwright
+        except ImportError as exc:
+            raise ViewerError(
+                "pgcad render needs Playwright for Python: pip install playwright "
+                "(do not run `playwright install`; the system Chromium is used)"
+            ) from exc
+        self.timeout = timeout
+        self._pw = sync_playwright().start()
+        try:
+            self._browser = self._pw.chromium.launch(
+                executable_path=exe,
+                headless=True,
+                args=list(CHROMIUM_ARGS),
+                timeout=timeout * 1000,
+            )
+        except Exception as exc:
+            self._pw.stop()
+            raise ViewerError(f"could not start {exe}: {exc}") from exc
+
+    @property
+    def browser(self) -> Any:
+        """The Playwright ``Browser`` (for tests and tools)."""
+        return self._browser
+
+    def open(self, url: str, size: tuple[int, int] = (1024, 768)) -> Any:
+        """Open ``url`` in a new page of ``size`` and wait until the model is drawn.
+
+        Returns
+        -------
+        playwright.sync_api.Page
+            The page; the caller closes it.
+        """
+        w, h = (int(v) for v in size)
+        page = self._browser.new_page(viewport={"width": w, "height": h}, device_scale_factor=1)
+        try:
+            page.goto(url, wait_until="load", timeout=self.timeout * 1000)
+            page.wait_for_function(
+                "window.pgcadReady === true || !!window.pgcadError", timeout=self.timeout * 1000
+            )
+            error = page.evaluate("window.pgcadError")
+            if error:
+                raise ViewerError(f"the viewer could not show the model: {error}")
+        except BaseException:
+            page.close()
+            raise
+        return page
+
+    def render(
+        self,
+        path: str | os.PathLike[str],
+        out_png: str | os.PathLike[str],
+        size: tuple[int, int] = (1024, 768),
+        camera: Sequence[float] | dict[str, float] | None = None,
+        color_by: str | None = None,
+        *,
+        background: str | None = None,
+    ) -> Path:
+        """Render ``path`` to ``out_png``; see :func:`render`."""
+        w, h = (int(v) for v in size)
+        if w <= 0 or h <= 0 or w > 8192 or h > 8192:
+            raise ValueError(f"size must be between 1 and 8192 pixels, not {size}")
+        query: dict[str, str] = {"ui": "0"}
+        cam = camera_config(camera)
+        if cam is not None:
+            query["camera"] = f"{cam['azimuth']},{cam['elevation']},{cam['distance']}"
+        if background:
+            query["background"] = background
+        with ViewerServer(path) as server:
+            page = self.open(server.url + "?" + urllib.parse.urlencode(query), (w, h))
+            try:
+                if color_by and color_by != "material":
+                    keys = page.evaluate("pgcadViewer.labelKeys()")
+                    if color_by not in keys:
+                        raise ViewerError(
+                            f"no label key {color_by!r} in the model; keys: {', '.join(keys)}"
+                            if keys
+                            else f"no label key {color_by!r}: the model has no labels"
+                        )
+                    page.evaluate("key => pgcadViewer.setColorBy(key)", color_by)
+                url = page.evaluate("pgcadViewer.snapshot()")
+            finally:
+                page.close()
+        prefix = "data:image/png;base64,"
+        if not isinstance(url, str) or not url.startswith(prefix):
+            raise ViewerError("the viewer returned no PNG snapshot")
+        out = Path(out_png)
+        _write_atomic(base64.b64decode(url[len(prefix) :]), out)
+        return out
+
+    def close(self) -> None:
+        """Close the browser."""
+        try:
+            self._browser.close()
+        finally:
+            self._pw.stop()
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _render(*args: Any, **kwargs: Any) -> Path:
+    chromium = kwargs.pop("chromium", None)
+    timeout = kwargs.pop("timeout", 60.0)
+    with Renderer(chromium, timeout=timeout) as r:
+        return r.render(*args, **kwargs)
+
+
+def render(
+    path: str | os.PathLike[str],
+    out_png: str | os.PathLike[str],
+    size: tuple[int, int] = (1024, 768),
+    camera: Sequence[float] | dict[str, float] | None = None,
+    color_by: str | None = None,
+    *,
+    background: str | None = None,
+    chromium: str | None = None,
+    timeout: float = 60.0,
+) -> Path:
+    """Render a model to a PNG picture with the viewer in headless Chromium.
+
+    This is ``pgcad render``. For many pictures, use one :class:`Renderer`.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        A ``.glb``/``.gltf`` file, or any file :func:`pgcad.io.read` reads.
+    out_png : str or PathLike
+        The picture to write (atomically: a temporary file, then :func:`os.replace`).
+    size : (int, int)
+        Width and height in pixels.
+    camera : (azimuth, elevation, distance-factor) or dict, optional
+        Degrees around the vertical axis (0 looks from glTF +Z, 90 from +X),
+        degrees above the horizon, and a factor of the distance that frames the
+        whole model. Default ``(45, 30, 1)``.
+    color_by : str, optional
+        Colour the shapes by their value of this label key (categorical palette).
+    background : str, optional
+        CSS colour of the background.
+    chromium : str, optional
+        The browser executable (default :func:`find_chromium`).
+    timeout : float
+        Seconds to wait for the browser and the model.
+
+    Returns
+    -------
+    Path
+        ``out_png``.
+
+    Raises
+    ------
+    ViewerError
+        If Chromium or Playwright is missing, the model cannot be loaded, or
+        ``color_by`` is not a label key of the model.
+    """
+    kwargs: dict[str, Any] = {
+        "size": size,
+        "camera": camera,
+        "color_by": color_by,
+        "background": background,
+        "chromium": chromium,
+        "timeout": timeout,
+    }
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        return _render(path, out_png, **kwargs)
+    # Playwright's sync API refuses to run inside an asyncio loop (e.g. Jupyter).
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(_render, path, out_png, **kwargs).result()
