@@ -1,0 +1,222 @@
+//! Face construction from the simulated arcs, and validation of the result.
+
+use super::clean::Cleaned;
+use super::wavefront::{Seg, SimOut};
+use robust::{orient2d, Coord};
+use std::f64::consts::PI;
+
+type R<T> = Result<T, &'static str>;
+
+fn cc(p: [f64; 3]) -> Coord<f64> {
+    Coord { x: p[0], y: p[1] }
+}
+
+fn ang(d: [f64; 2]) -> f64 {
+    d[1].atan2(d[0])
+}
+
+/// Follow the unused segments of one face from `start` until `stop` is reached.
+/// `segs` are the face's segments `(a, b, used)`.
+fn chain(segs: &mut [(u32, u32, bool)], nodes: &[[f64; 3]], prev0: u32, start: u32, stop: u32, out: &mut Vec<u32>) -> R<()> {
+    let mut prev = prev0;
+    let mut cur = start;
+    let mut guard = 0;
+    while cur != stop {
+        guard += 1;
+        if guard > segs.len() + 1 {
+            return Err("face chain does not close");
+        }
+        let mut best: Option<usize> = None;
+        let mut best_cw = f64::INFINITY;
+        let pc = nodes[cur as usize];
+        let pp = nodes[prev as usize];
+        let back = ang([pp[0] - pc[0], pp[1] - pc[1]]);
+        for (k, s) in segs.iter().enumerate() {
+            if s.2 || s.0 != cur {
+                continue;
+            }
+            let pn = nodes[s.1 as usize];
+            let dir = [pn[0] - pc[0], pn[1] - pc[1]];
+            let cw = if dir == [0.0, 0.0] || prev == cur {
+                0.0
+            } else {
+                let mut a = back - ang(dir);
+                while a <= 0.0 {
+                    a += 2.0 * PI;
+                }
+                while a > 2.0 * PI {
+                    a -= 2.0 * PI;
+                }
+                a
+            };
+            if best.is_none() || cw < best_cw {
+                best = Some(k);
+                best_cw = cw;
+            }
+        }
+        let k = best.ok_or("face chain broken")?;
+        segs[k].2 = true;
+        out.push(cur);
+        prev = cur;
+        cur = segs[k].1;
+    }
+    Ok(())
+}
+
+fn seg_hit(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
+    let o1 = orient2d(cc(a), cc(b), cc(c));
+    let o2 = orient2d(cc(a), cc(b), cc(d));
+    let o3 = orient2d(cc(c), cc(d), cc(a));
+    let o4 = orient2d(cc(c), cc(d), cc(b));
+    if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)) {
+        return true;
+    }
+    let on = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
+        r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+    };
+    (o1 == 0.0 && on(a, b, c)) || (o2 == 0.0 && on(a, b, d)) || (o3 == 0.0 && on(c, d, a)) || (o4 == 0.0 && on(c, d, b))
+}
+
+fn polygon_area(f: &[u32], nodes: &[[f64; 3]]) -> f64 {
+    let m = f.len();
+    let mut a = 0.0;
+    for i in 0..m {
+        let (p, q) = (nodes[f[i] as usize], nodes[f[(i + 1) % m] as usize]);
+        a += p[0] * q[1] - p[1] * q[0];
+    }
+    0.5 * a
+}
+
+/// Build one face per cleaned edge (cleaned node indices) and validate everything.
+pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Vec<Vec<u32>>> {
+    let n = cl.pts.len();
+    let nl = sim.lines.len();
+    let nodes = &sim.nodes;
+    for nd in nodes {
+        if !(nd[0].is_finite() && nd[1].is_finite() && nd[2].is_finite()) || nd[2] < -tol_h {
+            return Err("non-finite node");
+        }
+    }
+    // segments grouped by face
+    let mut segs: Vec<Seg> = sim.segs.iter().copied().filter(|s| s.a != s.b).collect();
+    segs.sort_unstable_by_key(|s| s.face);
+    let mut start = vec![0usize; nl + 1];
+    for s in &segs {
+        if s.face as usize >= nl {
+            return Err("bad face id");
+        }
+        start[s.face as usize + 1] += 1;
+    }
+    for i in 0..nl {
+        start[i + 1] += start[i];
+    }
+    let mut buf: Vec<(u32, u32, bool)> = Vec::new();
+    let mut faces: Vec<Vec<u32>> = Vec::with_capacity(n);
+    let mut vfaces: Vec<(usize, Vec<u32>)> = Vec::new();
+    for e in 0..nl {
+        buf.clear();
+        buf.extend(segs[start[e]..start[e + 1]].iter().map(|s| (s.a, s.b, false)));
+        if e < n {
+            let (s, t) = (e as u32, cl.next(e) as u32);
+            let mut f = vec![s];
+            chain(&mut buf, nodes, s, t, s, &mut f)?;
+            if buf.iter().any(|x| !x.2) {
+                return Err("unused face segments");
+            }
+            faces.push(f);
+        } else {
+            // virtual faces: any number of closed cycles
+            while let Some(k) = buf.iter().position(|x| !x.2) {
+                let (a, b) = (buf[k].0, buf[k].1);
+                buf[k].2 = true;
+                let mut f = vec![a];
+                chain(&mut buf, nodes, a, b, a, &mut f)?;
+                vfaces.push((e, f));
+            }
+        }
+    }
+    // (a) chain cancellation: all face boundaries minus the polygon boundary must cancel
+    let mut keys: Vec<(u32, u32, i32)> = Vec::with_capacity(segs.len() + 2 * n);
+    let add = |a: u32, b: u32, keys: &mut Vec<(u32, u32, i32)>| {
+        if a < b {
+            keys.push((a, b, 1));
+        } else if b < a {
+            keys.push((b, a, -1));
+        }
+    };
+    for (e, f) in faces.iter().enumerate() {
+        for i in 0..f.len() {
+            add(f[i], f[(i + 1) % f.len()], &mut keys);
+        }
+        add(cl.next(e) as u32, e as u32, &mut keys);
+    }
+    for (_, f) in &vfaces {
+        for i in 0..f.len() {
+            add(f[i], f[(i + 1) % f.len()], &mut keys);
+        }
+    }
+    keys.sort_unstable_by_key(|k| (k.0, k.1));
+    let mut i = 0;
+    while i < keys.len() {
+        let mut s = 0;
+        let mut j = i;
+        while j < keys.len() && keys[j].0 == keys[i].0 && keys[j].1 == keys[i].1 {
+            s += keys[j].2;
+            j += 1;
+        }
+        if s != 0 {
+            return Err("face boundaries do not cancel");
+        }
+        i = j;
+    }
+    // (d) heights, (b) simple CCW faces, (c) areas
+    let mut total = 0.0;
+    let check_heights = |f: &[u32], e: usize, c: f64| -> R<()> {
+        let ln = &sim.lines[e];
+        for &k in f {
+            let p = nodes[k as usize];
+            let d = ln.n[0] * p[0] + ln.n[1] * p[1] - c;
+            if (d - ln.w * p[2]).abs() > tol_h * (1.0 + ln.w) {
+                return Err("node height disagrees with its face");
+            }
+        }
+        Ok(())
+    };
+    for (e, f) in faces.iter().enumerate() {
+        let ln = &sim.lines[e];
+        let p0 = cl.pts[e];
+        check_heights(f, e, ln.n[0] * p0[0] + ln.n[1] * p0[1])?;
+        let a = polygon_area(f, nodes);
+        total += a;
+        if cl.w[e] > 0.0 {
+            if !(a > 0.0) {
+                return Err("face not CCW");
+            }
+            let m = f.len();
+            for i in 0..m {
+                let (a0, a1) = (f[i], f[(i + 1) % m]);
+                for j in i + 2..m {
+                    if i == 0 && j == m - 1 {
+                        continue;
+                    }
+                    let (b0, b1) = (f[j], f[(j + 1) % m]);
+                    if a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1 {
+                        continue;
+                    }
+                    if seg_hit(nodes[a0 as usize], nodes[a1 as usize], nodes[b0 as usize], nodes[b1 as usize]) {
+                        return Err("face not simple");
+                    }
+                }
+            }
+        }
+    }
+    for (e, f) in &vfaces {
+        check_heights(f, *e, sim.lines[*e].c)?;
+        total += polygon_area(f, nodes);
+    }
+    let area = cl.area();
+    if !((total - area).abs() <= 1e-9 * area.abs() + 1e-12 * cl.scale * cl.scale) {
+        return Err("face areas do not add up");
+    }
+    Ok(faces)
+}

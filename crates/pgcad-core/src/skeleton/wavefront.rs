@@ -1,0 +1,666 @@
+//! Kinetic wavefront simulation of the weighted straight skeleton.
+//!
+//! The wavefront is a set of loops of vertices (doubly linked lists). Every wavefront
+//! vertex sits between two wavefront edges; a wavefront edge is a piece of the offset
+//! line `n·p = c + w·t` of a (cleaned) input edge, so a vertex moves linearly in time.
+//!
+//! Each step finds the earliest event time over all edge-collapse and vertex-hits-edge
+//! candidates, advances to that time and resolves *every* coincidence there at once:
+//! vertices within a tolerance are clustered into one skeleton node (union-find),
+//! vertices touching the interior of a wavefront edge split that edge, and each cluster
+//! is re-topologised by sorting the "passes" of the wavefront through the node by
+//! angle and re-pairing the swept sectors. Loops that collapsed to zero area are
+//! dropped (their edges become ridges). This handles edge events, split events,
+//! vertex events and arbitrarily many simultaneous events uniformly.
+
+use std::f64::consts::PI;
+
+const TAU: f64 = 2.0 * PI;
+/// Exterior-angle threshold under which a vertex counts as reflex or straight.
+const REFLEX_EXT: f64 = PI + 1e-4;
+
+/// An offset line `n·p = c + w·t`, with unit direction `d` and inward normal `n = rot90(d)`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Line {
+    pub d: [f64; 2],
+    pub n: [f64; 2],
+    pub c: f64,
+    pub w: f64,
+}
+
+impl Line {
+    pub fn through(p: [f64; 2], q: [f64; 2], w: f64) -> Option<Line> {
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        let l = (dx * dx + dy * dy).sqrt();
+        if !(l > 0.0) {
+            return None;
+        }
+        let d = [dx / l, dy / l];
+        let n = [-d[1], d[0]];
+        Some(Line { d, n, c: n[0] * p[0] + n[1] * p[1], w })
+    }
+}
+
+/// A directed piece of a face boundary: from node `a` to node `b`, on the face of line `face`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Seg {
+    pub face: u32,
+    pub a: u32,
+    pub b: u32,
+}
+
+#[derive(Clone, Debug)]
+struct Vx {
+    p0: [f64; 2],
+    t0: f64,
+    v: [f64; 2],
+    ein: u32,
+    eout: u32,
+    prev: u32,
+    next: u32,
+    node: u32,
+    alive: bool,
+    ext: f64,
+    degen: bool,
+}
+
+pub(crate) struct SimOut {
+    pub nodes: Vec<[f64; 3]>,
+    pub segs: Vec<Seg>,
+    /// All lines: the cleaned edges first, then virtual (weight-0, perpendicular) lines.
+    pub lines: Vec<Line>,
+}
+
+struct Sim {
+    lines: Vec<Line>,
+    vs: Vec<Vx>,
+    nodes: Vec<[f64; 3]>,
+    segs: Vec<Seg>,
+    t: f64,
+    // scratch
+    pos: Vec<[f64; 2]>,
+    uf: Vec<u32>,
+}
+
+#[inline]
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+#[inline]
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+#[inline]
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+#[inline]
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = sub(a, b);
+    (d[0] * d[0] + d[1] * d[1]).sqrt()
+}
+fn angle(d: [f64; 2]) -> f64 {
+    let a = d[1].atan2(d[0]);
+    if a < 0.0 {
+        a + TAU
+    } else {
+        a
+    }
+}
+
+enum Vel {
+    Ok([f64; 2]),
+    /// parallel, same direction, different weights: needs a virtual perpendicular edge
+    Virtual,
+    /// antiparallel: only valid inside a collapsed (dropped) loop
+    Degenerate([f64; 2]),
+}
+
+fn velocity(a: &Line, b: &Line) -> Vel {
+    let s = cross(a.d, b.d);
+    let c = dot(a.d, b.d);
+    if a.w == b.w && c > -0.5 {
+        let k = a.w / (1.0 + c);
+        return Vel::Ok([(a.n[0] + b.n[0]) * k, (a.n[1] + b.n[1]) * k]);
+    }
+    if s.abs() > 1e-10 {
+        let det = cross(a.n, b.n);
+        let vx = (a.w * b.n[1] - a.n[1] * b.w) / det;
+        let vy = (a.n[0] * b.w - a.w * b.n[0]) / det;
+        return Vel::Ok([vx, vy]);
+    }
+    if c > 0.0 {
+        Vel::Virtual
+    } else {
+        Vel::Degenerate([a.n[0] * a.w, a.n[1] * a.w])
+    }
+}
+
+fn find(uf: &mut [u32], mut x: u32) -> u32 {
+    while uf[x as usize] != x {
+        let p = uf[x as usize];
+        uf[x as usize] = uf[p as usize];
+        x = p;
+    }
+    x
+}
+fn union(uf: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(uf, a), find(uf, b));
+    if ra != rb {
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        uf[hi as usize] = lo;
+    }
+}
+
+struct Pass {
+    ein: u32,
+    eout: u32,
+    prev: u32,
+    next: u32,
+    ext: f64,
+    start: f64,
+}
+
+pub(crate) type SimResult<T> = Result<T, &'static str>;
+
+/// Simulate the wavefront of a cleaned polygon. `pts`/`rings` as in [`super::clean::Cleaned`],
+/// `w` one weight per cleaned edge, `eps` the distance tolerance.
+pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, max_events: usize) -> SimResult<SimOut> {
+    let n = pts.len();
+    let mut sim = Sim {
+        lines: Vec::with_capacity(n + 4),
+        vs: Vec::with_capacity(4 * n),
+        nodes: Vec::with_capacity(3 * n),
+        segs: Vec::with_capacity(8 * n),
+        t: 0.0,
+        pos: vec![],
+        uf: vec![],
+    };
+    for r in 0..rings.len() - 1 {
+        let (a, b) = (rings[r], rings[r + 1]);
+        for i in a..b {
+            let j = if i + 1 == b { a } else { i + 1 };
+            sim.lines.push(Line::through(pts[i], pts[j], w[i]).ok_or("zero-length edge")?);
+        }
+    }
+    for (i, p) in pts.iter().enumerate() {
+        sim.nodes.push([p[0], p[1], 0.0]);
+        let _ = i;
+    }
+    for r in 0..rings.len() - 1 {
+        let (a, b) = (rings[r], rings[r + 1]);
+        let m = b - a;
+        // create ring vertices; virtual edges may add extra vertices, so link afterwards
+        let mut ring_vs: Vec<u32> = Vec::with_capacity(m + 2);
+        for i in a..b {
+            let ip = if i == a { b - 1 } else { i - 1 };
+            let (pp, p, pn) = (pts[ip], pts[i], pts[if i + 1 == b { a } else { i + 1 }]);
+            let cr = robust::orient2d(
+                robust::Coord { x: pp[0], y: pp[1] },
+                robust::Coord { x: p[0], y: p[1] },
+                robust::Coord { x: pn[0], y: pn[1] },
+            );
+            let (la, lb) = (sim.lines[ip], sim.lines[i]);
+            let mut turn = cross(la.d, lb.d).atan2(dot(la.d, lb.d));
+            if cr == 0.0 {
+                turn = 0.0;
+            } else if (cr > 0.0) != (turn > 0.0) {
+                turn = 0.0;
+            }
+            let (f, l) = sim.make_vertex(ip as u32, i as u32, p, 0.0, i as u32, PI + turn)?;
+            ring_vs.push(f);
+            if l != f {
+                ring_vs.push(l);
+            }
+        }
+        let k = ring_vs.len();
+        for q in 0..k {
+            let v = ring_vs[q] as usize;
+            sim.vs[v].next = ring_vs[(q + 1) % k];
+            sim.vs[v].prev = ring_vs[(q + k - 1) % k];
+        }
+    }
+    let mut events = 0usize;
+    loop {
+        if !sim.vs.iter().any(|v| v.alive) {
+            break;
+        }
+        events += 1;
+        if events > max_events {
+            return Err("event cap exceeded");
+        }
+        let t = sim.next_event(eps);
+        if !t.is_finite() {
+            return Err("wavefront never collapses");
+        }
+        if t > sim.t {
+            sim.t = t;
+        }
+        let mut e = eps;
+        let mut ok = false;
+        for _ in 0..4 {
+            if sim.resolve(e)? {
+                ok = true;
+                break;
+            }
+            e *= 10.0;
+        }
+        if !ok {
+            return Err("stalled event");
+        }
+    }
+    Ok(SimOut { nodes: sim.nodes, segs: sim.segs, lines: sim.lines })
+}
+
+impl Sim {
+    #[inline]
+    fn at(&self, i: usize, t: f64) -> [f64; 2] {
+        let v = &self.vs[i];
+        let dt = t - v.t0;
+        [v.p0[0] + v.v[0] * dt, v.p0[1] + v.v[1] * dt]
+    }
+
+    /// Create the vertex between lines `ein` and `eout` at `p`, time `t`, node `node`.
+    /// Returns the first and last created vertex (two when a virtual edge is needed),
+    /// linked to each other but not to the rest of the loop.
+    fn make_vertex(&mut self, ein: u32, eout: u32, p: [f64; 2], t: f64, node: u32, ext: f64) -> SimResult<(u32, u32)> {
+        let (la, lb) = (self.lines[ein as usize], self.lines[eout as usize]);
+        match velocity(&la, &lb) {
+            Vel::Ok(v) => {
+                let id = self.push_vx(ein, eout, p, t, node, ext, v, false);
+                Ok((id, id))
+            }
+            Vel::Degenerate(v) => {
+                let id = self.push_vx(ein, eout, p, t, node, ext, v, true);
+                Ok((id, id))
+            }
+            Vel::Virtual => {
+                let step = if la.w > lb.w { [-la.n[0], -la.n[1]] } else { la.n };
+                let n = [-step[1], step[0]];
+                let pid = self.lines.len() as u32;
+                self.lines.push(Line { d: step, n, c: dot(n, p), w: 0.0 });
+                let (ea, eb) = if la.w > lb.w { (PI * 0.5, PI * 1.5) } else { (PI * 1.5, PI * 0.5) };
+                let lp = self.lines[pid as usize];
+                let va = match velocity(&la, &lp) {
+                    Vel::Ok(v) => v,
+                    _ => return Err("virtual edge velocity"),
+                };
+                let vb = match velocity(&lp, &lb) {
+                    Vel::Ok(v) => v,
+                    _ => return Err("virtual edge velocity"),
+                };
+                let a = self.push_vx(ein, pid, p, t, node, ea + (ext - PI) * 0.5, va, false);
+                let b = self.push_vx(pid, eout, p, t, node, eb + (ext - PI) * 0.5, vb, false);
+                self.vs[a as usize].next = b;
+                self.vs[b as usize].prev = a;
+                Ok((a, b))
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push_vx(&mut self, ein: u32, eout: u32, p: [f64; 2], t: f64, node: u32, ext: f64, v: [f64; 2], degen: bool) -> u32 {
+        let id = self.vs.len() as u32;
+        self.vs.push(Vx { p0: p, t0: t, v, ein, eout, prev: id, next: id, node, alive: true, ext, degen });
+        id
+    }
+
+    fn end_arc(&mut self, i: usize, node: u32) {
+        let v = &self.vs[i];
+        if v.node != node {
+            self.segs.push(Seg { face: v.ein, a: v.node, b: node });
+            self.segs.push(Seg { face: v.eout, a: node, b: v.node });
+        }
+        self.vs[i].alive = false;
+    }
+
+    fn next_event(&self, eps: f64) -> f64 {
+        let t = self.t;
+        let mut best = f64::INFINITY;
+        for (i, v) in self.vs.iter().enumerate() {
+            if !v.alive {
+                continue;
+            }
+            let j = v.next as usize;
+            let d = self.lines[v.eout as usize].d;
+            let rate = dot(sub(self.vs[j].v, v.v), d);
+            if rate < -1e-13 {
+                let l = dot(sub(self.at(j, t), self.at(i, t)), d);
+                let te = t + l.max(0.0) / -rate;
+                if te < best {
+                    best = te;
+                }
+            }
+        }
+        for (i, v) in self.vs.iter().enumerate() {
+            if !v.alive || v.ext > REFLEX_EXT {
+                continue;
+            }
+            let pi = self.at(i, t);
+            for (k, s) in self.vs.iter().enumerate() {
+                if !s.alive || k == i || s.next as usize == i {
+                    continue;
+                }
+                let ln = &self.lines[s.eout as usize];
+                let pk = self.at(k, t);
+                let rate = dot(ln.n, v.v) - ln.w;
+                if rate >= -1e-13 {
+                    continue;
+                }
+                let dd = dot(ln.n, sub(pi, pk));
+                if dd < -eps {
+                    continue;
+                }
+                let te = t + dd.max(0.0) / -rate;
+                if te >= best {
+                    continue;
+                }
+                let dt = te - t;
+                let h = [pi[0] + v.v[0] * dt, pi[1] + v.v[1] * dt];
+                let a = self.at(k, te);
+                let b = self.at(s.next as usize, te);
+                let sa = dot(sub(h, a), ln.d);
+                let sb = dot(sub(b, a), ln.d);
+                if sa >= -eps && sa <= sb + eps {
+                    best = te;
+                }
+            }
+        }
+        best
+    }
+
+    /// Resolve every coincidence at the current time. Returns whether anything changed.
+    fn resolve(&mut self, eps: f64) -> SimResult<bool> {
+        let t = self.t;
+        let nv = self.vs.len();
+        let mut pos = std::mem::take(&mut self.pos);
+        let mut uf = std::mem::take(&mut self.uf);
+        pos.clear();
+        uf.clear();
+        let mut alive: Vec<u32> = Vec::with_capacity(nv);
+        for i in 0..nv {
+            pos.push(self.at(i, t));
+            uf.push(i as u32);
+            if self.vs[i].alive {
+                alive.push(i as u32);
+            }
+        }
+        // consecutive vertices
+        for &i in &alive {
+            let v = &self.vs[i as usize];
+            let j = v.next as usize;
+            if j == i as usize {
+                continue;
+            }
+            if dist(pos[i as usize], pos[j]) <= eps {
+                let d = self.lines[v.eout as usize].d;
+                let rate = dot(sub(self.vs[j].v, v.v), d);
+                if rate <= 1e-13 {
+                    union(&mut uf, i, j as u32);
+                }
+            }
+        }
+        // reflex vertices against other vertices and edges
+        let mut touches: Vec<(u32, u32, f64)> = Vec::new();
+        for &i in &alive {
+            let v = &self.vs[i as usize];
+            if v.ext > REFLEX_EXT {
+                continue;
+            }
+            let pi = pos[i as usize];
+            for &k in &alive {
+                if k == i {
+                    continue;
+                }
+                let s = &self.vs[k as usize];
+                let kn = s.next;
+                if kn != i && v.next != k && dist(pi, pos[k as usize]) <= eps {
+                    union(&mut uf, i, k);
+                }
+                if kn == i {
+                    continue;
+                }
+                let ln = &self.lines[s.eout as usize];
+                let a = pos[k as usize];
+                let b = pos[kn as usize];
+                let dd = dot(ln.n, sub(pi, a));
+                if dd.abs() > eps {
+                    continue;
+                }
+                let sa = dot(sub(pi, a), ln.d);
+                let sb = dot(sub(b, a), ln.d);
+                if sa < -eps || sa > sb + eps {
+                    continue;
+                }
+                if dist(pi, a) <= 2.0 * eps {
+                    if v.next != k {
+                        union(&mut uf, i, k);
+                    }
+                } else if dist(pi, b) <= 2.0 * eps {
+                    if v.prev != kn {
+                        union(&mut uf, i, kn);
+                    }
+                } else if sa > 0.0 && sa < sb {
+                    touches.push((i, k, sa));
+                }
+            }
+        }
+        // clusters
+        let mut cl_of: Vec<u32> = vec![u32::MAX; nv];
+        let mut cl_members: Vec<Vec<u32>> = Vec::new();
+        let mut root_cl: Vec<u32> = vec![u32::MAX; nv];
+        let mut count: Vec<u32> = vec![0; nv];
+        for &i in &alive {
+            let r = find(&mut uf, i);
+            count[r as usize] += 1;
+        }
+        for tch in touches.iter_mut() {
+            let r = find(&mut uf, tch.0);
+            tch.0 = r;
+        }
+        for &i in &alive {
+            let r = find(&mut uf, i) as usize;
+            if count[r] < 2 && !touches.iter().any(|t| t.0 as usize == r) {
+                continue;
+            }
+            if root_cl[r] == u32::MAX {
+                root_cl[r] = cl_members.len() as u32;
+                cl_members.push(Vec::new());
+            }
+            let c = root_cl[r];
+            cl_of[i as usize] = c;
+            cl_members[c as usize].push(i);
+        }
+        let mut changed = false;
+        let mut cl_node: Vec<u32> = Vec::with_capacity(cl_members.len());
+        for m in &cl_members {
+            let mut p = [0.0, 0.0];
+            for &i in m {
+                p[0] += pos[i as usize][0];
+                p[1] += pos[i as usize][1];
+            }
+            let k = m.len() as f64;
+            cl_node.push(self.nodes.len() as u32);
+            self.nodes.push([p[0] / k, p[1] / k, t]);
+        }
+        // insert touch points (split the touched edges), sorted along each edge
+        touches.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.partial_cmp(&b.2).unwrap_or(std::cmp::Ordering::Equal)));
+        touches.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+        {
+            let mut q = 0;
+            while q < touches.len() {
+                let k = touches[q].1;
+                let kn = self.vs[k as usize].next;
+                let e = self.vs[k as usize].eout;
+                let ln = self.lines[e as usize];
+                let mut prev = k;
+                while q < touches.len() && touches[q].1 == k {
+                    let (root, _, sa) = touches[q];
+                    let c = root_cl[root as usize];
+                    let a = pos[k as usize];
+                    let p = [a[0] + ln.d[0] * sa, a[1] + ln.d[1] * sa];
+                    let x = self.push_vx(e, e, p, t, cl_node[c as usize], PI, [ln.n[0] * ln.w, ln.n[1] * ln.w], false);
+                    pos.push(p);
+                    cl_of.push(c);
+                    cl_members[c as usize].push(x);
+                    self.vs[x as usize].prev = prev;
+                    self.vs[prev as usize].next = x;
+                    prev = x;
+                    q += 1;
+                }
+                self.vs[prev as usize].next = kn;
+                self.vs[kn as usize].prev = prev;
+            }
+        }
+        // process clusters
+        let mut passes: Vec<Pass> = Vec::new();
+        for c in 0..cl_members.len() {
+            let members = std::mem::take(&mut cl_members[c]);
+            let node = cl_node[c];
+            let cu = c as u32;
+            passes.clear();
+            for &m in &members {
+                let pv = self.vs[m as usize].prev;
+                if cl_of[pv as usize] == cu {
+                    continue;
+                }
+                // m starts a run
+                let mut last = m;
+                let mut ext = self.vs[m as usize].ext;
+                let mut guard = 0;
+                while cl_of[self.vs[last as usize].next as usize] == cu {
+                    last = self.vs[last as usize].next;
+                    ext += self.vs[last as usize].ext - PI;
+                    guard += 1;
+                    if guard > members.len() {
+                        return Err("broken loop");
+                    }
+                }
+                let ein = self.vs[m as usize].ein;
+                let din = self.lines[ein as usize].d;
+                passes.push(Pass {
+                    ein,
+                    eout: self.vs[last as usize].eout,
+                    prev: pv,
+                    next: self.vs[last as usize].next,
+                    ext: ext.clamp(0.0, TAU),
+                    start: angle([-din[0], -din[1]]),
+                });
+            }
+            for &m in &members {
+                self.end_arc(m as usize, node);
+            }
+            changed = true;
+            let np = self.nodes[node as usize];
+            let p = [np[0], np[1]];
+            let k = passes.len();
+            if k == 0 {
+                continue;
+            }
+            passes.sort_by(|a, b| {
+                a.start
+                    .partial_cmp(&b.start)
+                    .unwrap_or(std::cmp::Ordering::Equal)
+                    .then(a.ext.partial_cmp(&b.ext).unwrap_or(std::cmp::Ordering::Equal))
+            });
+            for j in 0..k {
+                let jn = (j + 1) % k;
+                let (ein, eout, prev, next, ext) = if k == 1 {
+                    let ps = &passes[0];
+                    (ps.ein, ps.eout, ps.prev, ps.next, ps.ext)
+                } else {
+                    let mut gap = passes[jn].start - passes[j].start;
+                    if jn == 0 {
+                        gap += TAU;
+                    }
+                    gap -= passes[j].ext;
+                    let gap = gap.clamp(0.0, TAU);
+                    (passes[jn].ein, passes[j].eout, passes[jn].prev, passes[j].next, TAU - gap)
+                };
+                if ein == eout {
+                    // the same edge continues through the node: no vertex
+                    self.vs[prev as usize].next = next;
+                    self.vs[next as usize].prev = prev;
+                    continue;
+                }
+                let (f, l) = self.make_vertex(ein, eout, p, t, node, ext)?;
+                self.vs[f as usize].prev = prev;
+                self.vs[prev as usize].next = f;
+                self.vs[l as usize].next = next;
+                self.vs[next as usize].prev = l;
+                while pos.len() < self.vs.len() {
+                    pos.push(p);
+                    cl_of.push(u32::MAX);
+                }
+            }
+        }
+        // drop collapsed loops
+        let nv = self.vs.len();
+        let mut seen = vec![false; nv];
+        let mut lp: Vec<u32> = Vec::new();
+        for s in 0..nv {
+            if !self.vs[s].alive || seen[s] {
+                continue;
+            }
+            lp.clear();
+            let mut i = s;
+            loop {
+                if seen[i] || !self.vs[i].alive {
+                    return Err("broken loop");
+                }
+                seen[i] = true;
+                lp.push(i as u32);
+                let nx = self.vs[i].next as usize;
+                if self.vs[nx].prev as usize != i {
+                    return Err("inconsistent links");
+                }
+                i = nx;
+                if i == s {
+                    break;
+                }
+            }
+            let mut area = 0.0;
+            let mut perim = 0.0;
+            let mut degen = false;
+            for q in 0..lp.len() {
+                let a = self.at(lp[q] as usize, t);
+                let b = self.at(lp[(q + 1) % lp.len()] as usize, t);
+                area += cross(a, b);
+                perim += dist(a, b);
+                degen |= self.vs[lp[q] as usize].degen;
+            }
+            area *= 0.5;
+            if lp.len() <= 2 || area.abs() <= eps * perim {
+                changed = true;
+                let mut nodes_end: Vec<u32> = Vec::with_capacity(lp.len());
+                for &i in &lp {
+                    let v = &self.vs[i as usize];
+                    let nd = if v.t0 == t && self.nodes[v.node as usize][2] == t {
+                        v.node
+                    } else {
+                        let p = self.at(i as usize, t);
+                        self.nodes.push([p[0], p[1], t]);
+                        (self.nodes.len() - 1) as u32
+                    };
+                    nodes_end.push(nd);
+                }
+                for q in 0..lp.len() {
+                    self.end_arc(lp[q] as usize, nodes_end[q]);
+                }
+                for q in 0..lp.len() {
+                    let (a, b) = (nodes_end[q], nodes_end[(q + 1) % lp.len()]);
+                    if a != b {
+                        let face = self.vs[lp[q] as usize].eout;
+                        self.segs.push(Seg { face, a: b, b: a });
+                    }
+                }
+            } else if degen {
+                return Err("degenerate vertex in a live loop");
+            }
+        }
+        self.pos = pos;
+        self.uf = uf;
+        Ok(changed)
+    }
+}
+
