@@ -29,6 +29,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"pgcad {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     _add_example(sub)
+    _add_view(sub)
+    _add_render(sub)
     return parser
 
 
@@ -42,6 +44,92 @@ def _run_example(args: argparse.Namespace) -> int:
 
     run_paper_example()
     return 0
+
+
+def _add_view(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "view",
+        help="show a model in the browser (offline three.js viewer on 127.0.0.1)",
+        description="Serve PATH (.glb/.gltf, or any format pgcad.io reads, converted first) "
+        "with the offline pgcad viewer on 127.0.0.1 and open it in the browser; Ctrl-C stops.",
+    )
+    p.add_argument("path", metavar="PATH", help="model file (.glb, .gltf, .city.json, ...)")
+    p.add_argument("--port", type=int, default=0, help="port to listen on (default: a free one)")
+    p.add_argument("--no-browser", action="store_true", help="only print the URL")
+    p.add_argument(
+        "--camera",
+        nargs=3,
+        type=float,
+        metavar=("AZIMUTH", "ELEVATION", "DISTANCE"),
+        help="initial camera: degrees, degrees, factor of the framing distance",
+    )
+    p.add_argument("--color-by", metavar="KEY", help="colour the shapes by this label key")
+    p.add_argument("--verbose", action="store_true", help="log every request")
+
+    def run(args: argparse.Namespace) -> int:
+        from pgcad.viewer import ViewerError, serve
+
+        try:
+            serve(
+                args.path,
+                port=args.port,
+                open_browser=not args.no_browser,
+                camera=args.camera,
+                color_by=args.color_by,
+                verbose=args.verbose,
+            )
+        except (ViewerError, OSError) as exc:
+            print(f"pgcad view: {exc}", file=sys.stderr)
+            return 1
+        return 0
+
+    p.set_defaults(func=run)
+
+
+def _add_render(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "render",
+        help="render a model to a PNG picture (headless Chromium)",
+        description="Render PATH to a PNG with the pgcad viewer in headless Chromium "
+        "(needs /usr/bin/chromium and `pip install playwright`).",
+    )
+    p.add_argument("path", metavar="PATH", help="model file (.glb, .gltf, .city.json, ...)")
+    p.add_argument("-o", "--output", required=True, metavar="PNG", help="picture to write")
+    p.add_argument(
+        "--size", nargs=2, type=int, default=(1024, 768), metavar=("W", "H"), help="pixels"
+    )
+    p.add_argument(
+        "--camera",
+        nargs=3,
+        type=float,
+        metavar=("AZIMUTH", "ELEVATION", "DISTANCE"),
+        help="degrees around the vertical, degrees above the horizon, factor of the "
+        "framing distance (default 45 30 1)",
+    )
+    p.add_argument("--color-by", metavar="KEY", help="colour the shapes by this label key")
+    p.add_argument("--background", metavar="CSS", help="background colour, e.g. white")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds (default 60)")
+
+    def run(args: argparse.Namespace) -> int:
+        from pgcad.viewer import ViewerError, render
+
+        try:
+            out = render(
+                args.path,
+                args.output,
+                size=tuple(args.size),
+                camera=args.camera,
+                color_by=args.color_by,
+                background=args.background,
+                timeout=args.timeout,
+            )
+        except (ViewerError, OSError, ValueError) as exc:
+            print(f"pgcad render: {exc}", file=sys.stderr)
+            return 1
+        print(out)
+        return 0
+
+    p.set_defaults(func=run)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,189 @@
+"""Bulk builders: many faces from flat arrays or shapely polygons in one call.
+
+These are the fast path for importers and generators; they build exactly the same
+topology as the one-by-one constructors (``Vertex``, ``Wire``, ``Face``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from pgcad._arrays import offsets_from_lengths
+from pgcad.errors import GeometryError
+from pgcad.geometry import cross, ring_next
+from pgcad.model import Model, current_model
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["faces_from_polygons", "faces_from_rings"]
+
+
+def faces_from_rings(
+    positions: ArrayLike,
+    ring_lengths: ArrayLike,
+    rings_per_face: ArrayLike,
+    *,
+    model: Model | None = None,
+    labels: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+) -> ShapeList:
+    """Build faces from flat ring corners.
+
+    Parameters
+    ----------
+    positions : (c, 3) float64
+        Corners of every ring, ring after ring (no repeated closing point).
+    ring_lengths : (r,) int
+        Corners per ring (>= 3).
+    rings_per_face : (k,) int
+        Rings per face; the first ring of a face is its outer ring, the others holes.
+    model : Model, optional
+        Target model (the current one by default).
+    labels : mapping or sequence of mappings, optional
+        One label for all faces, or one per face.
+
+    Returns
+    -------
+    ShapeList
+        The ``k`` new faces. Holes are re-oriented against the outer ring.
+
+    Raises
+    ------
+    GeometryError
+        Non-finite coordinates, rings with fewer than 3 corners, zero-area or
+        non-planar faces (naming the first offending face).
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], float)
+    >>> hole = np.array([[0.5, 0.5, 0], [1.5, 0.5, 0], [1.5, 1.5, 0], [0.5, 1.5, 0]], float)
+    >>> fs = faces_from_rings(np.vstack([sq, hole, sq + 5]), [4, 4, 4], [2, 1])
+    >>> fs.areas.tolist()
+    [3.0, 4.0]
+    """
+    m = model or current_model()
+    pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
+    L = np.asarray(ring_lengths, dtype=np.int64)
+    rpf = np.asarray(rings_per_face, dtype=np.int64)
+    k, R, C = len(rpf), len(L), len(pos)
+    if L.sum() != C or rpf.sum() != R:
+        raise GeometryError(
+            f"inconsistent ring arrays: {C} corners for ring lengths summing to {L.sum()}, "
+            f"{R} rings for faces needing {rpf.sum()}"
+        )
+    ring_face = np.repeat(np.arange(k), rpf)
+    if (L < 3).any():
+        r = int(np.flatnonzero(L < 3)[0])
+        raise GeometryError(f"face {ring_face[r]}: ring with {L[r]} corners; a ring needs >= 3")
+    if (rpf < 1).any():
+        raise GeometryError(f"face {int(np.flatnonzero(rpf < 1)[0])} has no ring")
+    if not np.isfinite(pos).all():
+        c = int(np.flatnonzero(~np.isfinite(pos).all(axis=1))[0])
+        raise GeometryError(f"corner {c} (face {ring_face[np.searchsorted(np.cumsum(L), c, 'right')]}) "
+                            "has non-finite coordinates")
+    ring_start = offsets_from_lengths(L)[:-1]
+    cring = np.repeat(np.arange(R), L)
+    nxt = ring_next(L)
+    anchor = pos[ring_start][cring]
+    cr = cross(pos - anchor, pos[nxt] - anchor)
+    va = np.stack([np.bincount(cring, cr[:, i], R) for i in range(3)], 1) / 2
+    face_first_ring = offsets_from_lengths(rpf)[:-1]
+    n_outer = va[face_first_ring]
+    norm = np.linalg.norm(n_outer, axis=1)
+    scale = np.ptp(pos, axis=0).max() if C else 1.0
+    if (norm <= 1e-14 * max(scale, 1.0) ** 2).any():
+        f = int(np.flatnonzero(norm <= 1e-14 * max(scale, 1.0) ** 2)[0])
+        raise GeometryError(f"face {f}: the outer ring has zero area")
+    nrm = n_outer / norm[:, None]
+    dev = np.abs(np.einsum("ij,ij->i", pos - pos[ring_start[face_first_ring]][ring_face[cring]],
+                           nrm[ring_face[cring]]))
+    tol = 1e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
+    if (dev > tol).any():
+        c = int(np.flatnonzero(dev > tol)[0])
+        raise GeometryError(f"face {ring_face[cring[c]]}: not planar (corner {c} is {dev[c]:.3g} "
+                            "off the outer ring's plane)")
+    # Holes run against the outer ring.
+    is_hole = np.ones(R, dtype=bool)
+    is_hole[face_first_ring] = False
+    flip = is_hole & (np.einsum("ij,ij->i", va, nrm[ring_face]) > 0)
+    order = np.arange(C)
+    if flip.any():
+        fc = flip[cring]
+        j = order - ring_start[cring]
+        order = np.where(fc, ring_start[cring] + (L[cring] - j) % L[cring], order)
+        pos = pos[order]
+        nxt = ring_next(L)
+    with m.transaction():
+        v0 = m.add_vertices(pos)
+        e0 = m.add_edges(np.stack([v0 + np.arange(C), v0 + nxt], 1))
+        w0 = m.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
+        f0 = m.add_faces(rpf, w0 + np.arange(R))
+        faces = ShapeList.of_type_range(m, int(ShapeType.FACE), f0, f0 + k)
+        if labels is not None:
+            if isinstance(labels, Mapping):
+                faces.add_label(labels)
+            else:
+                if len(labels) != k:
+                    raise ValueError(f"{len(labels)} labels for {k} faces")
+                m.labels.add_rows(int(ShapeType.FACE), faces.indices, list(labels))
+    return faces
+
+
+def faces_from_polygons(
+    polygons: Sequence[shapely.Polygon] | NDArray[np.object_],
+    z: float | ArrayLike = 0.0,
+    *,
+    model: Model | None = None,
+    labels: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+) -> ShapeList:
+    """Build horizontal faces (normal +z) from shapely polygons.
+
+    Parameters
+    ----------
+    polygons : sequence of shapely.Polygon
+        Valid polygons (holes become face holes). Closing points are dropped.
+    z : float or (k,) float
+        Elevation of each face.
+    model : Model, optional
+        Target model.
+    labels : mapping or sequence of mappings, optional
+        One label for all faces, or one per polygon.
+
+    Raises
+    ------
+    GeometryError
+        If a polygon is empty or invalid (naming it and GEOS's reason).
+
+    Examples
+    --------
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 4, 2), shapely.box(0, 0, 1, 1).buffer(0)])
+    >>> fs.areas.tolist(), fs.normals[:, 2].tolist()
+    ([8.0, 1.0], [1.0, 1.0])
+    """
+    polys = np.asarray(polygons, dtype=object)
+    k = len(polys)
+    if k == 0:
+        return ShapeList._from_arrays(model or current_model(), np.zeros(0, np.int8),
+                                      np.zeros(0, np.int64))
+    bad = shapely.is_empty(polys) | ~shapely.is_valid(polys) | (shapely.get_type_id(polys) != 3)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise GeometryError(f"polygon {i} is not a valid Polygon: {shapely.is_valid_reason(polys[i])}")
+    polys = shapely.orient_polygons(polys) if hasattr(shapely, "orient_polygons") else np.array(
+        [shapely.geometry.polygon.orient(p, 1.0) for p in polys], dtype=object)
+    rings, ring_idx = shapely.get_rings(polys, return_index=True)
+    coords, coord_ring = shapely.get_coordinates(rings, return_index=True)
+    counts = np.bincount(coord_ring, minlength=len(rings))
+    # Drop each ring's closing point.
+    keep = np.ones(len(coords), dtype=bool)
+    keep[np.cumsum(counts) - 1] = False
+    coords = coords[keep]
+    L = counts - 1
+    rpf = np.bincount(ring_idx, minlength=k)
+    zc = np.broadcast_to(np.asarray(z, dtype=float), (k,))[np.repeat(ring_idx, L)]
+    pos = np.column_stack([coords, zc])
+    return faces_from_rings(pos, L, rpf, model=model, labels=labels)
