@@ -61,23 +61,36 @@ def _convert(source: Path | Any, out: Path) -> None:
     try:
         from pgcad import io as pgcad_io
 
-        read, write = pgcad_io.read, pgcad_io.write  # type: ignore[attr-defined]
+        read, write = pgcad_io.read, pgcad_io.write
     except (ImportError, AttributeError) as exc:
         what = f"{source}" if isinstance(source, Path) else type(source).__name__
         raise ViewerError(
             f"cannot convert {what} to glTF: pgcad.io.read/write is not available ({exc}); "
             "give the viewer a .glb or .gltf file"
         ) from exc
-    shapes = read(source) if isinstance(source, Path) else source
+    try:
+        shapes = read(source) if isinstance(source, Path) else source
+    except ImportError as exc:
+        raise ViewerError(
+            f"cannot read {source}: its pgcad.io reader is not available ({exc})"
+        ) from exc
+    except Exception as exc:
+        raise ViewerError(f"cannot read {source}: {exc}") from exc
     try:
         write(out, shapes)
+    except ImportError as exc:
+        raise ViewerError(
+            f"cannot write glTF: pgcad.io's glTF writer is not available ({exc})"
+        ) from exc
     except Exception as exc:
         raise ViewerError(f"converting {source} to glTF failed: {exc}") from exc
     if not out.is_file():
         raise ViewerError(f"pgcad.io.write did not produce {out}")
 
 
-def prepare_model(path: str | os.PathLike[str], workdir: str | os.PathLike[str] | None = None) -> Model:
+def prepare_model(
+    path: str | os.PathLike[str], workdir: str | os.PathLike[str] | None = None
+) -> Model:
     """Return a servable glTF model for ``path``, converting other formats first.
 
     Parameters

@@ -70,7 +70,7 @@ def page_html(
     else:
         script = f"<script>{script_safe(script_text or '')}</script>"
     return (
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<title>{html.escape(title)}</title></head>\n"
         f'<body><div id="pgcad-root"></div>\n<script>window.PGCAD_CONFIG = {cfg};</script>\n'

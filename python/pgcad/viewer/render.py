@@ -135,11 +135,17 @@ class Renderer:
                 "window.pgcadReady === true || !!window.pgcadError", timeout=self.timeout * 1000
             )
             error = page.evaluate("window.pgcadError")
-            if error:
-                raise ViewerError(f"the viewer could not show the model: {error}")
+        except Exception as exc:
+            page.close()
+            raise ViewerError(
+                f"the viewer did not draw {url} within {self.timeout} s: {exc}"
+            ) from exc
         except BaseException:
             page.close()
             raise
+        if error:
+            page.close()
+            raise ViewerError(f"the viewer could not show the model: {error}")
         return page
 
     def render(
@@ -252,6 +258,8 @@ def render(
         If Chromium or Playwright is missing, the model cannot be loaded, or
         ``color_by`` is not a label key of the model.
     """
+    if not Path(path).is_file():
+        raise ViewerError(f"no such model file: {path}")
     kwargs: dict[str, Any] = {
         "size": size,
         "camera": camera,

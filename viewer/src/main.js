@@ -1,0 +1,650 @@
+// pgcad model viewer: an offline three.js page for glTF/GLB models written by pgcad.
+//
+// Bundled by build.sh (esbuild) into python/pgcad/viewer/static/viewer.js, one IIFE
+// with no external requests.  Configuration comes from `window.PGCAD_CONFIG`
+// (set by the page that includes this script) overridden by URL query parameters:
+//
+//   modelUrl     URL of the .glb/.gltf to load                  (?model=...)
+//   modelBase64  the model itself, base64 (notebook embedding)
+//   camera       {azimuth, elevation, distance} in degrees / x framing distance
+//                                                               (?camera=az,el,df)
+//   colorBy      label key to colour by, or "material"          (?colorBy=KEY)
+//   ui           false hides the panels (snapshots)             (?ui=0)
+//   background   CSS colour of the background                   (?background=...)
+//
+// Model metadata contract: a shape is a glTF node whose extras are
+// {"pgcad": {"id": "...", "type": "FACE|...", "labels": [{key: value}, ...]}};
+// GLTFLoader copies node extras into object.userData, so object.userData.pgcad.
+//
+// When the model is loaded, framed and drawn, window.pgcadReady becomes true (on
+// failure window.pgcadError holds the message).  window.pgcadViewer is a small API
+// used by the CLI renderer and the browser tests.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+
+const MATERIAL = 'material';
+const NONE = '(none)';
+const PALETTE = [
+  '#4e79a7', '#f28e2b', '#e15759', '#76b7b2', '#59a14f', '#edc948', '#b07aa1',
+  '#ff9da7', '#9c755f', '#bab0ac', '#1f77b4', '#ff7f0e', '#2ca02c', '#d62728',
+  '#9467bd', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#17becf',
+];
+const NONE_COLOR = '#d0d0d0';
+const LEGEND_MAX = 24;
+
+const CSS = `
+html, body { margin: 0; padding: 0; height: 100%; overflow: hidden; }
+#pgcad-root { position: fixed; inset: 0; font: 13px/1.35 system-ui, sans-serif; color: #222; }
+#pgcad-root canvas { display: block; width: 100%; height: 100%; outline: none; }
+.pgcad-panel { position: absolute; background: rgba(255,255,255,0.92); border: 1px solid #ccc;
+  border-radius: 6px; padding: 8px 10px; box-shadow: 0 1px 4px rgba(0,0,0,0.15);
+  max-height: calc(100% - 40px); overflow: auto; }
+#pgcad-controls { top: 10px; left: 10px; max-width: 260px; }
+#pgcad-info { top: 10px; right: 10px; width: 280px; }
+#pgcad-legend { bottom: 10px; left: 10px; max-width: 300px; max-height: 45%; }
+#pgcad-status { position: absolute; bottom: 10px; right: 10px; color: #555; font-size: 12px; }
+.pgcad-panel h3 { margin: 0 0 6px; font-size: 13px; }
+.pgcad-label { border-top: 1px solid #ddd; padding-top: 4px; margin-top: 4px; }
+.pgcad-label table { border-collapse: collapse; width: 100%; }
+.pgcad-label td { padding: 1px 4px; vertical-align: top; word-break: break-all; }
+.pgcad-label td.k { color: #555; white-space: nowrap; word-break: normal; }
+.pgcad-swatch { display: inline-block; width: 12px; height: 12px; border: 1px solid #888;
+  margin-right: 6px; vertical-align: -2px; }
+.pgcad-hidden { display: none !important; }
+.pgcad-error { color: #b00020; }
+`;
+
+function readConfig() {
+  const cfg = Object.assign(
+    { modelUrl: null, modelBase64: null, camera: null, colorBy: MATERIAL, ui: true,
+      background: '#eef0f3', environment: 'auto' },
+    window.PGCAD_CONFIG || {},
+  );
+  const q = new URLSearchParams(window.location.search);
+  if (q.has('model')) cfg.modelUrl = q.get('model');
+  if (q.has('colorBy')) cfg.colorBy = q.get('colorBy');
+  if (q.has('ui')) cfg.ui = !['0', 'false', 'no'].includes(q.get('ui'));
+  if (q.has('background')) cfg.background = q.get('background');
+  if (q.has('environment')) cfg.environment = q.get('environment');
+  if (q.has('camera')) {
+    const [azimuth, elevation, distance] = q.get('camera').split(',').map(Number);
+    cfg.camera = { azimuth, elevation, distance };
+  }
+  return cfg;
+}
+
+/** Record the time of a startup step in window.pgcadTimings (ms since navigation). */
+function mark(name) {
+  (window.pgcadTimings = window.pgcadTimings || []).push([name, Math.round(performance.now())]);
+}
+
+function el(tag, attrs = {}, text = null) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (text !== null) e.textContent = text;
+  return e;
+}
+
+function formatValue(v) {
+  if (typeof v === 'string') return v;
+  return JSON.stringify(v);
+}
+
+function base64ToArrayBuffer(b64) {
+  const bin = atob(b64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  return bytes.buffer;
+}
+
+/** The pgcad metadata of an object: its own, or null. */
+function pgcadOf(obj) {
+  const p = obj && obj.userData ? obj.userData.pgcad : undefined;
+  return p && typeof p === 'object' ? p : null;
+}
+
+/** Walk up from `obj` to the first object carrying userData.pgcad. */
+function shapeOf(obj) {
+  for (let o = obj; o; o = o.parent) if (pgcadOf(o)) return o;
+  return null;
+}
+
+function labelsOf(shape) {
+  const p = pgcadOf(shape);
+  return p && Array.isArray(p.labels) ? p.labels.filter((l) => l && typeof l === 'object') : [];
+}
+
+/** Value of key K for a shape: from the last of its labels that has K, else undefined. */
+function ownValue(shape, key) {
+  const labels = labelsOf(shape);
+  for (let i = labels.length - 1; i >= 0; i--) {
+    if (Object.prototype.hasOwnProperty.call(labels[i], key)) return formatValue(labels[i][key]);
+  }
+  return undefined;
+}
+
+/** Value of K for a mesh: its innermost shape having K (groups label their contents). */
+function valueForMesh(mesh, key) {
+  for (let s = shapeOf(mesh); s; s = shapeOf(s.parent)) {
+    const v = ownValue(s, key);
+    if (v !== undefined) return v;
+  }
+  return NONE;
+}
+
+function sortValues(values) {
+  const nums = values.every((v) => v === NONE || (v !== '' && !Number.isNaN(Number(v))));
+  return values.sort((a, b) => {
+    if (a === NONE) return 1;
+    if (b === NONE) return -1;
+    return nums ? Number(a) - Number(b) : a.localeCompare(b);
+  });
+}
+
+function paletteColor(i) {
+  if (i < PALETTE.length) return new THREE.Color(PALETTE[i]);
+  const c = new THREE.Color();
+  c.setHSL(((i * 0.618033988749895) % 1 + 1) % 1, 0.55, 0.55);
+  return c;
+}
+
+function isSoftwareGL(renderer) {
+  const gl = renderer.getContext();
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  return /swiftshader|llvmpipe|software/i.test(name);
+}
+
+/**
+ * A soft studio for image-based lighting: a sky-to-ground gradient and a few bright
+ * panels, unlit materials only (RoomEnvironment's lit materials take seconds to
+ * compile on SwiftShader, the software WebGL of headless renders).
+ */
+function studioEnvironment() {
+  const scene = new THREE.Scene();
+  const sky = new THREE.SphereGeometry(50, 32, 16);
+  const pos = sky.attributes.position;
+  const colors = new Float32Array(pos.count * 3);
+  const top = new THREE.Color(1.0, 1.0, 1.0);
+  const horizon = new THREE.Color(0.62, 0.64, 0.68);
+  const ground = new THREE.Color(0.22, 0.22, 0.24);
+  const c = new THREE.Color();
+  for (let i = 0; i < pos.count; i++) {
+    const t = pos.getY(i) / 50;
+    if (t >= 0) c.lerpColors(horizon, top, Math.sqrt(t));
+    else c.lerpColors(horizon, ground, Math.min(1, -t * 3));
+    colors.set([c.r, c.g, c.b], i * 3);
+  }
+  sky.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+  scene.add(new THREE.Mesh(sky, new THREE.MeshBasicMaterial({
+    vertexColors: true, side: THREE.BackSide })));
+  const panels = [
+    [[0, 40, 0], 30, 4.0],      // overhead softbox
+    [[30, 18, 25], 14, 3.0],    // key
+    [[-32, 12, -20], 12, 1.5],  // fill
+  ];
+  for (const [[x, y, z], size, power] of panels) {
+    const m = new THREE.Mesh(new THREE.PlaneGeometry(size, size),
+      new THREE.MeshBasicMaterial({ color: new THREE.Color(power, power, power),
+        side: THREE.DoubleSide }));
+    m.position.set(x, y, z);
+    m.lookAt(0, 0, 0);
+    scene.add(m);
+  }
+  return scene;
+}
+
+class Viewer {
+  constructor(root, cfg) {
+    this.cfg = cfg;
+    this.root = root;
+    this.model = null;
+    this.shapes = [];
+    this.meshes = [];
+    this.originalMaterials = new Map();
+    this.colorBy = MATERIAL;
+    this.legend = [];
+    this.selected = null;
+    this.frame = { center: new THREE.Vector3(), radius: 1, distance: 3 };
+
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    this.renderer.outputColorSpace = THREE.SRGBColorSpace;
+    this.renderer.toneMapping = THREE.NeutralToneMapping;
+    root.appendChild(this.renderer.domElement);
+
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(cfg.background);
+    mark('renderer');
+    // Image-based lighting for PBR materials, except on software WebGL (SwiftShader:
+    // headless renders), where the environment-mapped shaders take many seconds to
+    // compile; there the lights alone shade the model.
+    let envSize = cfg.environment === 'auto' ? (isSoftwareGL(this.renderer) ? 0 : 128)
+      : Number(cfg.environment) || 0;
+    if (cfg.environment === true) envSize = 128;
+    this.hasEnvironment = envSize > 0;
+    if (envSize > 0) {
+      const pmrem = new THREE.PMREMGenerator(this.renderer);
+      const studio = studioEnvironment();
+      this.scene.environment = pmrem.fromScene(studio, 0.04, 0.1, 100,
+        { size: envSize }).texture;
+      studio.traverse((o) => { if (o.isMesh) { o.geometry.dispose(); o.material.dispose(); } });
+      pmrem.dispose();
+      mark('environment');
+    }
+    const env = this.hasEnvironment;
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x707070, env ? 0.35 : 1.1));
+    this.sun = new THREE.DirectionalLight(0xffffff, env ? 1.3 : 1.5);
+    this.fill = new THREE.DirectionalLight(0xdde6ff, env ? 0.2 : 0.45);
+    this.scene.add(this.sun, this.sun.target, this.fill, this.fill.target);
+
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1000);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.addEventListener('change', () => this.requestRender());
+    this.raycaster = new THREE.Raycaster();
+    this.selectionBox = null;
+
+    this.buildUI();
+    this.resize();
+    window.addEventListener('resize', () => this.resize());
+    this.bindPicking();
+  }
+
+  // ---- user interface -------------------------------------------------------------
+
+  buildUI() {
+    const ui = this.cfg.ui;
+    const hide = ui ? '' : ' pgcad-hidden';
+    this.controlsPanel = el('div', { id: 'pgcad-controls', class: 'pgcad-panel' + hide });
+    const lab = el('label', { for: 'pgcad-colorby' }, 'Colour by ');
+    this.select = el('select', { id: 'pgcad-colorby' });
+    this.select.appendChild(el('option', { value: MATERIAL }, MATERIAL));
+    this.select.addEventListener('change', () => this.setColorBy(this.select.value));
+    this.resetButton = el('button', { id: 'pgcad-reset', type: 'button', title: 'Reset view' },
+      'Reset view');
+    this.resetButton.addEventListener('click', () => this.setCamera(this.cfg.camera));
+    this.controlsPanel.append(lab, this.select, ' ', this.resetButton);
+
+    this.info = el('div', { id: 'pgcad-info', class: 'pgcad-panel' + hide });
+    this.info.appendChild(el('div', { class: 'pgcad-hint' }, 'Click a shape to see its labels.'));
+    this.legendPanel = el('div', { id: 'pgcad-legend', class: 'pgcad-panel pgcad-hidden' });
+    this.status = el('div', { id: 'pgcad-status', class: ui ? '' : 'pgcad-hidden' },
+      'Loading…');
+    this.root.append(this.controlsPanel, this.info, this.legendPanel, this.status);
+  }
+
+  setStatus(text, error = false) {
+    this.status.textContent = text;
+    this.status.classList.toggle('pgcad-error', error);
+  }
+
+  showInfo(shape) {
+    const info = this.info;
+    info.replaceChildren();
+    if (!shape) {
+      info.appendChild(el('div', { class: 'pgcad-hint' }, 'Click a shape to see its labels.'));
+      return;
+    }
+    const p = pgcadOf(shape);
+    const title = el('h3', {}, `${p.type || 'shape'} ${p.id !== undefined ? p.id : ''}`.trim());
+    info.appendChild(title);
+    if (shape.name) info.appendChild(el('div', { class: 'pgcad-name' }, shape.name));
+    const labels = labelsOf(shape);
+    if (labels.length === 0) info.appendChild(el('div', { class: 'pgcad-hint' }, 'No labels.'));
+    labels.forEach((label, i) => {
+      const box = el('div', { class: 'pgcad-label' });
+      box.appendChild(el('div', { class: 'pgcad-hint' }, `label ${i + 1}`));
+      const table = el('table');
+      for (const [k, v] of Object.entries(label)) {
+        const tr = el('tr');
+        tr.append(el('td', { class: 'k' }, k), el('td', { class: 'v' }, formatValue(v)));
+        table.appendChild(tr);
+      }
+      box.appendChild(table);
+      info.appendChild(box);
+    });
+    // Enclosing shapes (e.g. the building a face belongs to), innermost first.
+    const parents = [];
+    for (let s = shapeOf(shape.parent); s; s = shapeOf(s.parent)) parents.push(s);
+    if (parents.length) {
+      const box = el('div', { class: 'pgcad-label pgcad-parents' });
+      box.appendChild(el('div', { class: 'pgcad-hint' }, 'inside'));
+      for (const s of parents) {
+        const ps = pgcadOf(s);
+        const row = el('div', {}, `${ps.type || 'shape'} ${ps.id ?? ''}`.trim());
+        row.style.cursor = 'pointer';
+        row.addEventListener('click', () => this.select_(s));
+        box.appendChild(row);
+      }
+      info.appendChild(box);
+    }
+  }
+
+  showLegend() {
+    const panel = this.legendPanel;
+    panel.replaceChildren();
+    if (this.colorBy === MATERIAL || !this.cfg.ui) {
+      panel.classList.add('pgcad-hidden');
+      return;
+    }
+    panel.classList.remove('pgcad-hidden');
+    panel.appendChild(el('h3', {}, this.colorBy));
+    this.legend.slice(0, LEGEND_MAX).forEach(({ value, color, count }) => {
+      const row = el('div', { class: 'pgcad-legend-row' });
+      const sw = el('span', { class: 'pgcad-swatch' });
+      sw.style.background = '#' + color.getHexString();
+      row.append(sw, `${value} (${count})`);
+      panel.appendChild(row);
+    });
+    if (this.legend.length > LEGEND_MAX) {
+      panel.appendChild(el('div', { class: 'pgcad-hint' },
+        `… ${this.legend.length - LEGEND_MAX} more values`));
+    }
+  }
+
+  // ---- model ----------------------------------------------------------------------
+
+  async load() {
+    const loader = new GLTFLoader();
+    let gltf;
+    if (this.cfg.modelBase64) {
+      const data = base64ToArrayBuffer(this.cfg.modelBase64);
+      gltf = await loader.parseAsync(data, '');
+    } else if (this.cfg.modelUrl) {
+      mark('fetch');
+      const response = await fetch(this.cfg.modelUrl);
+      if (!response.ok) throw new Error(`${this.cfg.modelUrl}: HTTP ${response.status}`);
+      const data = await response.arrayBuffer();
+      mark('fetched');
+      const base = this.cfg.modelUrl.replace(/[^/]*$/, '');
+      gltf = await loader.parseAsync(data, base);
+    } else {
+      throw new Error('no model given (set PGCAD_CONFIG.modelUrl or ?model=URL)');
+    }
+    mark('loaded');
+    this.setModel(gltf.scene || gltf.scenes[0]);
+  }
+
+  setModel(model) {
+    this.model = model;
+    this.scene.add(model);
+    model.updateMatrixWorld(true);
+    this.shapes = [];
+    this.meshes = [];
+    model.traverse((o) => {
+      if (pgcadOf(o)) this.shapes.push(o);
+      if (o.isMesh) {
+        this.meshes.push(o);
+        this.originalMaterials.set(o, o.material);
+      }
+    });
+    const keys = new Set();
+    for (const s of this.shapes) for (const l of labelsOf(s)) for (const k of Object.keys(l)) {
+      keys.add(k);
+    }
+    this.labelKeys = [...keys].sort();
+    for (const k of this.labelKeys) this.select.appendChild(el('option', { value: k }, k));
+
+    const box = new THREE.Box3().setFromObject(model);
+    if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
+    const center = box.getCenter(new THREE.Vector3());
+    const corners = [];
+    for (const x of [box.min.x, box.max.x]) for (const y of [box.min.y, box.max.y]) {
+      for (const z of [box.min.z, box.max.z]) corners.push(new THREE.Vector3(x, y, z).sub(center));
+    }
+    const radius = Math.max(box.getBoundingSphere(new THREE.Sphere()).radius, 1e-6);
+    this.frame = { center, radius, corners };
+    this.setCamera(this.cfg.camera);
+    const n = this.shapes.length;
+    this.setStatus(`${n} shape${n === 1 ? '' : 's'}, ${this.meshes.length} meshes`);
+  }
+
+  /** Distance along unit vector `dir` (centre to camera) at which the model's box fits. */
+  fitDistance(dir) {
+    const fov = THREE.MathUtils.degToRad(this.camera.fov);
+    const margin = 1.08;
+    const tanV = Math.tan(fov / 2) / margin;
+    const tanH = tanV * this.camera.aspect;
+    const up = Math.abs(dir.y) > 0.999 ? new THREE.Vector3(0, 0, -1) : new THREE.Vector3(0, 1, 0);
+    const right = new THREE.Vector3().crossVectors(up, dir).normalize();
+    const camUp = new THREE.Vector3().crossVectors(dir, right);
+    let d = 0;
+    for (const p of this.frame.corners) {
+      const depth = p.dot(dir);
+      d = Math.max(d, Math.abs(p.dot(right)) / tanH + depth, Math.abs(p.dot(camUp)) / tanV + depth);
+    }
+    return Math.max(d, this.frame.radius * 0.1);
+  }
+
+  /** Place the camera: azimuth/elevation in degrees, distance as a factor of the framing. */
+  setCamera(cam) {
+    const c = Object.assign({ azimuth: 45, elevation: 30, distance: 1 }, cam || {});
+    const az = THREE.MathUtils.degToRad(Number(c.azimuth));
+    const elv = THREE.MathUtils.degToRad(Math.max(-89.9, Math.min(89.9, Number(c.elevation))));
+    const { center, radius } = this.frame;
+    const dir = new THREE.Vector3(Math.sin(az) * Math.cos(elv), Math.sin(elv),
+      Math.cos(az) * Math.cos(elv));
+    const d = this.fitDistance(dir) * (Number(c.distance) || 1);
+    this.camera.position.copy(center).addScaledVector(dir, d);
+    this.camera.near = Math.max(d - radius * 1.5, d / 1000, radius / 1e5);
+    this.camera.far = (d + radius) * 20;
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(center);
+    this.controls.maxDistance = (d + radius) * 10;
+    this.controls.update();
+    // Key light from above, over the viewer's left shoulder; a cool fill from behind.
+    const sunDir = new THREE.Vector3(Math.sin(az - 0.45), 1.4, Math.cos(az - 0.45)).normalize();
+    this.sun.position.copy(center).addScaledVector(sunDir, radius * 4);
+    this.sun.target.position.copy(center);
+    const fillDir = new THREE.Vector3(-Math.sin(az - 0.45), 0.5, -Math.cos(az - 0.45)).normalize();
+    this.fill.position.copy(center).addScaledVector(fillDir, radius * 4);
+    this.fill.target.position.copy(center);
+    this.requestRender();
+  }
+
+  /** Current camera as {azimuth, elevation, distance} (the inverse of setCamera). */
+  getCamera() {
+    const off = this.camera.position.clone().sub(this.controls.target);
+    const d = off.length();
+    return {
+      azimuth: THREE.MathUtils.radToDeg(Math.atan2(off.x, off.z)),
+      elevation: THREE.MathUtils.radToDeg(Math.asin(off.y / d)),
+      distance: d / this.fitDistance(off.clone().normalize()),
+    };
+  }
+
+  // ---- colour by label --------------------------------------------------------------
+
+  setColorBy(key) {
+    if (!key || (key !== MATERIAL && !this.labelKeys.includes(key))) key = MATERIAL;
+    this.colorBy = key;
+    this.select.value = key;
+    if (key === MATERIAL) {
+      for (const [mesh, mat] of this.originalMaterials) mesh.material = mat;
+      this.legend = [];
+    } else {
+      const byMesh = this.meshes.map((m) => [m, valueForMesh(m, key)]);
+      const counts = new Map();
+      for (const [, v] of byMesh) counts.set(v, (counts.get(v) || 0) + 1);
+      const values = sortValues([...counts.keys()]);
+      const mats = new Map();
+      let i = 0;
+      this.legend = values.map((value) => {
+        const color = value === NONE ? new THREE.Color(NONE_COLOR) : paletteColor(i++);
+        mats.set(value, new THREE.MeshStandardMaterial({
+          color, roughness: 0.75, metalness: 0.0, side: THREE.DoubleSide,
+        }));
+        return { value, color, count: counts.get(value) };
+      });
+      for (const [m, v] of byMesh) m.material = mats.get(v);
+    }
+    this.showLegend();
+    this.requestRender();
+    return this.legend.map(({ value, color, count }) => (
+      { value, color: '#' + color.getHexString(), count }));
+  }
+
+  // ---- picking --------------------------------------------------------------------
+
+  bindPicking() {
+    const canvas = this.renderer.domElement;
+    let down = null;
+    canvas.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+    canvas.addEventListener('pointerup', (e) => {
+      if (!down) return;
+      const moved = Math.hypot(e.clientX - down[0], e.clientY - down[1]);
+      down = null;
+      if (moved < 5 && e.button === 0) this.pickAt(e.clientX, e.clientY);
+    });
+  }
+
+  /** Pick the shape under client coordinates (x, y); shows it in the panel. */
+  pickAt(x, y) {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((x - rect.left) / rect.width) * 2 - 1,
+      -((y - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    const hits = this.model ? this.raycaster.intersectObject(this.model, true) : [];
+    let shape = null;
+    for (const h of hits) {
+      if (!h.object.visible) continue;
+      shape = shapeOf(h.object);
+      if (shape) break;
+    }
+    this.select_(shape);
+    return shape ? this.describe(shape) : null;
+  }
+
+  select_(shape) {
+    this.selected = shape;
+    if (this.selectionBox) {
+      this.scene.remove(this.selectionBox);
+      this.selectionBox.dispose();
+      this.selectionBox = null;
+    }
+    if (shape) {
+      this.selectionBox = new THREE.BoxHelper(shape, 0xff00aa);
+      this.scene.add(this.selectionBox);
+    }
+    this.showInfo(shape);
+    this.requestRender();
+  }
+
+  describe(shape) {
+    const p = pgcadOf(shape);
+    return { id: p.id, type: p.type, labels: labelsOf(shape), name: shape.name };
+  }
+
+  /** Client coordinates of the centre of shape `id`'s bounding box (for tests/tools). */
+  screenPositionOf(id) {
+    const shape = this.shapes.find((s) => String(pgcadOf(s).id) === String(id));
+    if (!shape) return null;
+    const c = new THREE.Box3().setFromObject(shape).getCenter(new THREE.Vector3());
+    c.project(this.camera);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    return { x: rect.left + (c.x + 1) / 2 * rect.width, y: rect.top + (1 - c.y) / 2 * rect.height };
+  }
+
+  // ---- rendering ------------------------------------------------------------------
+
+  resize() {
+    const w = this.root.clientWidth || window.innerWidth;
+    const h = this.root.clientHeight || window.innerHeight;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / Math.max(h, 1);
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  requestRender() {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame(() => {
+      this.pending = false;
+      this.render();
+    });
+  }
+
+  render() {
+    if (!this.rendered) { this.rendered = true; mark('first-frame'); }
+    if (this.selectionBox) this.selectionBox.update();
+    this.renderer.render(this.scene, this.camera);
+    if (this.cfg.ui && this.model) {
+      const c = this.getCamera();
+      this.status.title = `camera: ${c.azimuth.toFixed(0)} ${c.elevation.toFixed(0)} `
+        + `${c.distance.toFixed(2)} (pgcad render --camera)`;
+    }
+  }
+
+  /** Draw now and return the canvas as a PNG data URL. */
+  snapshot() {
+    this.render();
+    return this.renderer.domElement.toDataURL('image/png');
+  }
+}
+
+function nextFrame() {
+  return new Promise((resolve) => requestAnimationFrame(() => resolve()));
+}
+
+async function start() {
+  const style = document.createElement('style');
+  style.textContent = CSS;
+  document.head.appendChild(style);
+  let root = document.getElementById('pgcad-root');
+  if (!root) {
+    root = el('div', { id: 'pgcad-root' });
+    document.body.appendChild(root);
+  }
+  const cfg = readConfig();
+  window.pgcadReady = false;
+  window.pgcadError = null;
+  let viewer;
+  try {
+    viewer = new Viewer(root, cfg);
+  } catch (err) {
+    window.pgcadError = `could not start WebGL: ${err && err.message ? err.message : err}`;
+    root.appendChild(el('div', { class: 'pgcad-error', style: 'padding:1em' }, window.pgcadError));
+    return;
+  }
+  window.pgcadViewer = {
+    viewer,
+    THREE,
+    labelKeys: () => viewer.labelKeys || [],
+    setColorBy: (key) => viewer.setColorBy(key),
+    legend: () => viewer.legend.map(({ value, color, count }) => (
+      { value, color: '#' + color.getHexString(), count })),
+    setCamera: (cam) => viewer.setCamera(cam),
+    getCamera: () => viewer.getCamera(),
+    pickAt: (x, y) => viewer.pickAt(x, y),
+    screenPositionOf: (id) => viewer.screenPositionOf(id),
+    shapes: () => viewer.shapes.map((s) => viewer.describe(s)),
+    snapshot: () => viewer.snapshot(),
+  };
+  try {
+    await viewer.load();
+    if (cfg.colorBy && cfg.colorBy !== MATERIAL) viewer.setColorBy(cfg.colorBy);
+    mark('model');
+    viewer.render();
+    mark('rendered');
+    await nextFrame();
+    await nextFrame();
+    mark('ready');
+    window.pgcadReady = true;
+    document.documentElement.dataset.pgcadReady = 'true';
+  } catch (err) {
+    const msg = err && err.message ? err.message : String(err);
+    window.pgcadError = msg;
+    viewer.setStatus(`Could not load the model: ${msg}`, true);
+    viewer.status.classList.remove('pgcad-hidden');
+    console.error(err);
+  }
+}
+
+if (document.readyState === 'loading') {
+  document.addEventListener('DOMContentLoaded', start);
+} else {
+  start();
+}
