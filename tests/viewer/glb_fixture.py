@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Box", "demo_boxes", "glb_bytes", "png_bytes", "write_glb"]
+__all__ = ["Box", "demo_boxes", "glb_bytes", "png_bytes", "write_glb", "write_gltf"]
 
 
 @dataclass
@@ -236,6 +236,21 @@ def write_glb(path: str | Path, boxes: list[Box] | None = None) -> Path:
     path = Path(path)
     path.write_bytes(glb_bytes(demo_boxes() if boxes is None else boxes))
     return path
+
+
+def write_gltf(folder: str | Path, boxes: list[Box] | None = None) -> Path:
+    """Write ``folder/demo.gltf`` with its buffer in ``folder/bin/demo.bin`` (a relative URI)."""
+    folder = Path(folder)
+    data = glb_bytes(demo_boxes() if boxes is None else boxes)
+    (jlen,) = struct.unpack("<I", data[12:16])
+    doc = json.loads(data[20 : 20 + jlen])
+    binary = data[20 + jlen + 8 :]
+    (folder / "bin").mkdir(parents=True, exist_ok=True)
+    (folder / "bin" / "demo.bin").write_bytes(binary)
+    doc["buffers"] = [{"byteLength": len(binary), "uri": "bin/demo.bin"}]
+    out = folder / "demo.gltf"
+    out.write_text(json.dumps(doc), encoding="utf-8")
+    return out
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from glb_fixture import glb_bytes, write_glb
+from glb_fixture import glb_bytes, write_glb, write_gltf
 
 import pgcad.viewer as viewer
 from pgcad.cli import build_parser, main
@@ -112,6 +112,41 @@ def test_server_port_option(glb: Path) -> None:
         port = first.port
     with ViewerServer(glb, port=port) as second:
         assert second.address == ("127.0.0.1", port)
+
+
+def test_gltf_with_external_buffer(tmp_path: Path) -> None:
+    gltf = write_gltf(tmp_path / "m")
+    (tmp_path / "secret.txt").write_text("not for the browser")
+    with ViewerServer(gltf) as s:
+        assert _get(s, "/model/demo.gltf") == (200, gltf.read_bytes())
+        assert _get(s, "/model/bin/demo.bin")[1] == (tmp_path / "m/bin/demo.bin").read_bytes()
+        assert _get(s, "/model/../secret.txt")[0] == 404
+        assert _get(s, "/model/%2e%2e/secret.txt")[0] == 404
+    # Inline: the buffer becomes a data URI, so the page needs no other file.
+    doc = json.loads(viewer.model_bytes(gltf))
+    assert doc["buffers"][0]["uri"].startswith("data:application/octet-stream;base64,")
+
+
+def test_serve_cli_prints_url(glb: Path) -> None:
+    import subprocess
+    import sys
+    import urllib.request
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pgcad.cli", "view", str(glb), "--no-browser"],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        url = re.search(r"http://127\.0\.0\.1:\d+/", line)
+        assert url, line
+        with urllib.request.urlopen(url.group(0), timeout=10) as resp:
+            assert b"viewer.js" in resp.read()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
 
 
 def test_missing_or_unconvertible_model(tmp_path: Path) -> None:
@@ -265,6 +300,16 @@ def test_render_function_and_cli(glb: Path, tmp_path: Path) -> None:
     out = tmp_path / "cli.png"
     assert main(["render", str(glb), "-o", str(out), "--size", "160", "120"]) == 0
     _check_picture(out, (160, 120))
+
+
+@needs_browser
+def test_gltf_page(renderer: viewer.Renderer, tmp_path: Path) -> None:
+    with ViewerServer(write_gltf(tmp_path)) as s:
+        p = renderer.open(s.url, (400, 300))
+        try:
+            assert len(p.evaluate("pgcadViewer.shapes()")) == 4
+        finally:
+            p.close()
 
 
 @needs_browser

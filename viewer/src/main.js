@@ -47,7 +47,8 @@ html, body { margin: 0; padding: 0; height: 100%; overflow: hidden; }
 #pgcad-status { position: absolute; bottom: 10px; right: 10px; color: #555; font-size: 12px; }
 .pgcad-panel h3 { margin: 0 0 6px; font-size: 13px; }
 .pgcad-label { border-top: 1px solid #ddd; padding-top: 4px; margin-top: 4px; }
-.pgcad-label table { border-collapse: collapse; width: 100%; }
+.pgcad-label table { border-collapse: collapse; width: 100%; table-layout: fixed; }
+.pgcad-label col.k { width: 40%; }
 .pgcad-label td { padding: 1px 4px; vertical-align: top; word-break: break-all; }
 .pgcad-label td.k { color: #555; white-space: nowrap; word-break: normal; }
 .pgcad-swatch { display: inline-block; width: 12px; height: 12px; border: 1px solid #888;
@@ -232,12 +233,13 @@ class Viewer {
         { size: envSize }).texture;
       studio.traverse((o) => { if (o.isMesh) { o.geometry.dispose(); o.material.dispose(); } });
       pmrem.dispose();
+      this.scene.environmentIntensity = 0.5;
       mark('environment');
     }
     const env = this.hasEnvironment;
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x707070, env ? 0.35 : 1.1));
-    this.sun = new THREE.DirectionalLight(0xffffff, env ? 1.3 : 1.5);
-    this.fill = new THREE.DirectionalLight(0xdde6ff, env ? 0.2 : 0.45);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x808080, env ? 0.4 : 1.5));
+    this.sun = new THREE.DirectionalLight(0xffffff, env ? 1.3 : 1.4);
+    this.fill = new THREE.DirectionalLight(0xdde6ff, env ? 0.25 : 0.6);
     this.scene.add(this.sun, this.sun.target, this.fill, this.fill.target);
 
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1000);
@@ -297,6 +299,9 @@ class Viewer {
       const box = el('div', { class: 'pgcad-label' });
       box.appendChild(el('div', { class: 'pgcad-hint' }, `label ${i + 1}`));
       const table = el('table');
+      const cols = el('colgroup');
+      cols.append(el('col', { class: 'k' }), el('col'));
+      table.appendChild(cols);
       for (const [k, v] of Object.entries(label)) {
         const tr = el('tr');
         tr.append(el('td', { class: 'k' }, k), el('td', { class: 'v' }, formatValue(v)));
@@ -466,8 +471,13 @@ class Viewer {
       this.legend = [];
     } else {
       const byMesh = this.meshes.map((m) => [m, valueForMesh(m, key)]);
-      const counts = new Map();
-      for (const [, v] of byMesh) counts.set(v, (counts.get(v) || 0) + 1);
+      // Count shapes (a shape's meshes count once) for the legend.
+      const seen = new Map();
+      for (const [m, v] of byMesh) {
+        if (!seen.has(v)) seen.set(v, new Set());
+        seen.get(v).add(shapeOf(m) || m);
+      }
+      const counts = new Map([...seen].map(([v, set]) => [v, set.size]));
       const values = sortValues([...counts.keys()]);
       const mats = new Map();
       let i = 0;
