@@ -57,8 +57,12 @@ def server(glb: Path) -> Iterator[ViewerServer]:
 
 
 @pytest.fixture
-def page(renderer: viewer.Renderer, server: ViewerServer) -> Iterator[Any]:
-    p = renderer.open(server.url, (800, 600))
+def page(
+    request: pytest.FixtureRequest, renderer: viewer.Renderer, server: ViewerServer
+) -> Iterator[Any]:
+    # batch=1 forces merged draw batches (automatic above 100 meshes, e.g. cities).
+    batch = getattr(request, "param", "auto")
+    p = renderer.open(f"{server.url}?batch={batch}", (800, 600))
     yield p
     p.close()
 
@@ -205,13 +209,18 @@ def test_page_loads_model(page: Any) -> None:
     assert sorted(s["id"] for s in shapes) == ["1", "2", "3", "4"]
     options = page.eval_on_selector_all("#pgcad-colorby option", "os => os.map(o => o.value)")
     assert options == ["material", "height", "kind", "name"]
+    assert page.evaluate("pgcadViewer.viewer.batching") is False  # 4 meshes: drawn as they are
     # The texture of box 2 was decoded (a map on its material).
     assert page.evaluate(
         "pgcadViewer.viewer.meshes.some(m => m.material.map && m.material.map.image)"
     )
 
 
+BATCHING = pytest.mark.parametrize("page", ["auto", "1"], indirect=True, ids=["plain", "batched"])
+
+
 @needs_browser
+@BATCHING
 def test_click_shows_labels(page: Any) -> None:
     info = page.locator("#pgcad-info")
     pos = page.evaluate("pgcadViewer.screenPositionOf('2')")
@@ -246,6 +255,7 @@ def _pixel(page: Any, shape_id: str) -> tuple[int, int, int]:
 
 
 @needs_browser
+@BATCHING
 def test_color_by(page: Any) -> None:
     before = {i: _pixel(page, i) for i in "1234"}
     page.select_option("#pgcad-colorby", "kind")

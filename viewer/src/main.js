@@ -60,7 +60,7 @@ html, body { margin: 0; padding: 0; height: 100%; overflow: hidden; }
 function readConfig() {
   const cfg = Object.assign(
     { modelUrl: null, modelBase64: null, camera: null, colorBy: MATERIAL, ui: true,
-      background: '#eef0f3', environment: 'auto' },
+      background: '#eef0f3', environment: 'auto', batch: 'auto' },
     window.PGCAD_CONFIG || {},
   );
   const q = new URLSearchParams(window.location.search);
@@ -69,6 +69,7 @@ function readConfig() {
   if (q.has('ui')) cfg.ui = !['0', 'false', 'no'].includes(q.get('ui'));
   if (q.has('background')) cfg.background = q.get('background');
   if (q.has('environment')) cfg.environment = q.get('environment');
+  if (q.has('batch')) cfg.batch = q.get('batch');
   if (q.has('camera')) {
     const [azimuth, elevation, distance] = q.get('camera').split(',').map(Number);
     cfg.camera = { azimuth, elevation, distance };
@@ -195,6 +196,78 @@ function studioEnvironment() {
     scene.add(m);
   }
   return scene;
+}
+
+const BATCH_ATTRIBUTES = new Set(['position', 'normal', 'uv', 'uv1', 'uv2', 'color']);
+
+/** Attribute signature of a mesh that can be merged into a batch, or null. */
+function batchSignature(mesh) {
+  if (!mesh.isMesh || mesh.isSkinnedMesh || mesh.isInstancedMesh || mesh.isBatchedMesh) return null;
+  if (Array.isArray(mesh.material)) return null;
+  const g = mesh.geometry;
+  if (!g || !g.attributes.position || Object.keys(g.morphAttributes).length) return null;
+  if (mesh.matrixWorld.determinant() <= 0) return null;
+  const names = Object.keys(g.attributes).sort();
+  if (!names.every((n) => BATCH_ATTRIBUTES.has(n))) return null;
+  return names.map((n) => `${n}${g.attributes[n].itemSize}`).join(',');
+}
+
+/** Merge meshes (same attributes) into one geometry in world coordinates. */
+function mergeMeshes(meshes) {
+  const names = Object.keys(meshes[0].geometry.attributes);
+  let vertices = 0;
+  let indices = 0;
+  for (const m of meshes) {
+    const g = m.geometry;
+    vertices += g.attributes.position.count;
+    indices += g.index ? g.index.count : g.attributes.position.count;
+  }
+  const out = {};
+  for (const n of names) {
+    out[n] = new Float32Array(vertices * meshes[0].geometry.attributes[n].itemSize);
+  }
+  const index = new Uint32Array(indices);
+  const v = new THREE.Vector3();
+  const normalMatrix = new THREE.Matrix3();
+  let vo = 0;
+  let io = 0;
+  for (const m of meshes) {
+    const g = m.geometry;
+    const count = g.attributes.position.count;
+    normalMatrix.getNormalMatrix(m.matrixWorld);
+    for (const n of names) {
+      const a = g.attributes[n];
+      const dst = out[n];
+      const k = a.itemSize;
+      for (let i = 0; i < count; i++) {
+        if (n === 'position' || n === 'normal') {
+          v.fromBufferAttribute(a, i);
+          if (n === 'position') v.applyMatrix4(m.matrixWorld);
+          else v.applyMatrix3(normalMatrix).normalize();
+          dst[(vo + i) * 3] = v.x;
+          dst[(vo + i) * 3 + 1] = v.y;
+          dst[(vo + i) * 3 + 2] = v.z;
+        } else {
+          for (let c = 0; c < k; c++) dst[(vo + i) * k + c] = a.getComponent(i, c);
+        }
+      }
+    }
+    if (g.index) {
+      for (let i = 0; i < g.index.count; i++) index[io + i] = g.index.getX(i) + vo;
+      io += g.index.count;
+    } else {
+      for (let i = 0; i < count; i++) index[io + i] = vo + i;
+      io += count;
+    }
+    vo += count;
+  }
+  const geometry = new THREE.BufferGeometry();
+  for (const n of names) {
+    geometry.setAttribute(n, new THREE.BufferAttribute(out[n], meshes[0].geometry.attributes[n].itemSize));
+  }
+  geometry.setIndex(new THREE.BufferAttribute(index, 1));
+  geometry.computeBoundingSphere();
+  return geometry;
 }
 
 class Viewer {
@@ -390,6 +463,10 @@ class Viewer {
       keys.add(k);
     }
     this.labelKeys = [...keys].sort();
+    // Many meshes: draw merged batches (one per material) and pick on the hidden originals.
+    const b = String(this.cfg.batch);
+    this.batching = b === 'auto' ? this.meshes.length > 100 : ['1', 'true', 'yes'].includes(b);
+    this.rebuildBatches();
     for (const k of this.labelKeys) this.select.appendChild(el('option', { value: k }, k));
 
     const box = new THREE.Box3().setFromObject(model);
@@ -460,6 +537,34 @@ class Viewer {
     };
   }
 
+  // ---- batches ------------------------------------------------------------------------
+
+  rebuildBatches() {
+    if (this.batchGroup) {
+      this.scene.remove(this.batchGroup);
+      this.batchGroup.traverse((o) => { if (o.isMesh) o.geometry.dispose(); });
+      this.batchGroup = null;
+    }
+    if (!this.batching) return;
+    const groups = new Map();
+    for (const m of this.meshes) {
+      const sig = batchSignature(m);
+      if (sig === null) continue;
+      const key = `${m.material.uuid}|${sig}`;
+      if (!groups.has(key)) groups.set(key, []);
+      groups.get(key).push(m);
+    }
+    this.batchGroup = new THREE.Group();
+    this.batchGroup.name = 'pgcad-batches';
+    for (const meshes of groups.values()) {
+      const batch = new THREE.Mesh(mergeMeshes(meshes), meshes[0].material);
+      batch.userData.pgcadBatch = meshes.length;
+      this.batchGroup.add(batch);
+      for (const m of meshes) m.visible = false;
+    }
+    this.scene.add(this.batchGroup);
+  }
+
   // ---- colour by label --------------------------------------------------------------
 
   setColorBy(key) {
@@ -490,6 +595,7 @@ class Viewer {
       });
       for (const [m, v] of byMesh) m.material = mats.get(v);
     }
+    this.rebuildBatches();
     this.showLegend();
     this.requestRender();
     return this.legend.map(({ value, color, count }) => (
@@ -519,7 +625,7 @@ class Viewer {
     const hits = this.model ? this.raycaster.intersectObject(this.model, true) : [];
     let shape = null;
     for (const h of hits) {
-      if (!h.object.visible) continue;
+      if (!h.object.visible && !this.batching) continue;
       shape = shapeOf(h.object);
       if (shape) break;
     }
@@ -569,16 +675,18 @@ class Viewer {
   }
 
   requestRender() {
+    this.dirty = true;
     if (this.pending) return;
     this.pending = true;
     requestAnimationFrame(() => {
       this.pending = false;
-      this.render();
+      if (this.dirty) this.render();
     });
   }
 
   render() {
     if (!this.rendered) { this.rendered = true; mark('first-frame'); }
+    this.dirty = false;
     if (this.selectionBox) this.selectionBox.update();
     this.renderer.render(this.scene, this.camera);
     if (this.cfg.ui && this.model) {
@@ -588,9 +696,9 @@ class Viewer {
     }
   }
 
-  /** Draw now and return the canvas as a PNG data URL. */
+  /** The canvas as a PNG data URL (drawn first if anything changed since the last frame). */
   snapshot() {
-    this.render();
+    if (this.dirty || !this.rendered) this.render();
     return this.renderer.domElement.toDataURL('image/png');
   }
 }

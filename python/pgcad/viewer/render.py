@@ -168,10 +168,12 @@ class Renderer:
             query["camera"] = f"{cam['azimuth']},{cam['elevation']},{cam['distance']}"
         if background:
             query["background"] = background
+        if color_by and color_by != "material":
+            query["colorBy"] = color_by
         with ViewerServer(path) as server:
             page = self.open(server.url + "?" + urllib.parse.urlencode(query), (w, h))
             try:
-                if color_by and color_by != "material":
+                if "colorBy" in query:
                     keys = page.evaluate("pgcadViewer.labelKeys()")
                     if color_by not in keys:
                         raise ViewerError(
@@ -179,7 +181,6 @@ class Renderer:
                             if keys
                             else f"no label key {color_by!r}: the model has no labels"
                         )
-                    page.evaluate("key => pgcadViewer.setColorBy(key)", color_by)
                 url = page.evaluate("pgcadViewer.snapshot()")
             finally:
                 page.close()
