@@ -303,6 +303,11 @@ def test_render_png(renderer: viewer.Renderer, glb: Path, tmp_path: Path) -> Non
     with pytest.raises(ViewerError, match=r"no label key 'nope'.*kind"):
         renderer.render(glb, tmp_path / "c.png", color_by="nope")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "b.png"]  # no temp files
+    broken = tmp_path / "broken.glb"
+    broken.write_bytes(b"glTF\x02\x00\x00\x00garbage")
+    with pytest.raises(ViewerError, match="could not show the model"):
+        renderer.render(broken, tmp_path / "d.png", size=(64, 64))
+    assert not (tmp_path / "d.png").exists()
 
 
 @needs_browser

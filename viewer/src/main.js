@@ -614,6 +614,14 @@ class Viewer {
       down = null;
       if (moved < 5 && e.button === 0) this.pickAt(e.clientX, e.clientY);
     });
+    // Double-click a shape: orbit around it.  Escape: clear the selection.
+    canvas.addEventListener('dblclick', (e) => {
+      const hit = this.pickAt(e.clientX, e.clientY);
+      if (hit && this.selected) this.focus(this.selected);
+    });
+    window.addEventListener('keydown', (e) => {
+      if (e.key === 'Escape') this.select_(null);
+    });
   }
 
   /** Pick the shape under client coordinates (x, y); shows it in the panel. */
@@ -631,6 +639,16 @@ class Viewer {
     }
     this.select_(shape);
     return shape ? this.describe(shape) : null;
+  }
+
+  /** Orbit around `shape`: move the target to its centre, keeping the view direction. */
+  focus(shape) {
+    const c = new THREE.Box3().setFromObject(shape).getCenter(new THREE.Vector3());
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    this.controls.target.copy(c);
+    this.camera.position.copy(c).add(offset);
+    this.controls.update();
+    this.requestRender();
   }
 
   select_(shape) {
