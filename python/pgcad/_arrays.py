@@ -48,7 +48,7 @@ class Column:
         start = self._n
         need = start + k
         if need > self._buf.shape[0]:
-            cap = max(need, 2 * self._buf.shape[0])
+            cap = max(need, self._buf.shape[0] + self._buf.shape[0] // 2)
             new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[:start] = self._buf[:start]
             self._buf = new
@@ -56,6 +56,14 @@ class Column:
         self._n = need
         self._view = None
         return start
+
+    def reserve(self, n: int) -> None:
+        """Make room for ``n`` more rows without further reallocation."""
+        need = self._n + n
+        if need > self._buf.shape[0]:
+            new = np.empty((need, *self._buf.shape[1:]), dtype=self._buf.dtype)
+            new[: self._n] = self._buf[: self._n]
+            self._buf = new
 
     def truncate(self, n: int) -> None:
         """Drop every row from ``n`` on (used to roll back a failed bulk append)."""

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from pgcad import _core
 from pgcad._arrays import offsets_from_lengths
-from pgcad.geometry import cross, face_corners, normalize
+from pgcad.geometry import face_corners
 
 if TYPE_CHECKING:
     from pgcad.model import Model
@@ -53,34 +53,34 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     and ear-clipped with holes by ``pgcad._core.triangulate_batch``.
     """
     faces = np.asarray(faces, dtype=np.int64)
-    verts, ring_len, ring_face, ring_no = face_corners(model, faces)
+    verts, ring_len, ring_face, _ring_no = face_corners(model, faces)
     pos = model.pos.view()[verts]
     normals_f = model.f_normal.view()[faces]
-    ring_start = np.cumsum(ring_len) - ring_len
-    outer = ring_start[ring_no == 0]
     corner_face = np.repeat(ring_face, ring_len)
-    p0 = pos[outer][corner_face]
-    x = normalize(pos[outer + 1] - pos[outer])
-    y = cross(normals_f, x)
-    d = pos - p0
-    uv = np.empty((len(pos), 2))
-    uv[:, 0] = np.einsum("ij,ij->i", d, x[corner_face])
-    uv[:, 1] = np.einsum("ij,ij->i", d, y[corner_face])
+    # Project every face on the world plane its normal is most aligned with.
+    axis = np.argmax(np.abs(normals_f), axis=1)
+    cols = _PLANES[axis][corner_face]
+    uv = np.take_along_axis(pos, cols, axis=1)
     ring_off = offsets_from_lengths(ring_len)
     poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
     tris, tri_off = _core.triangulate_batch(np.ascontiguousarray(uv).reshape(-1), ring_off, poly_off)
     tri = tris.reshape(-1, 3)
     tri_face = np.repeat(np.arange(len(faces)), np.diff(tri_off))
-    # earcut's winding depends on the input; make every triangle follow the face normal.
-    e1 = uv[tri[:, 1]] - uv[tri[:, 0]]
-    e2 = uv[tri[:, 2]] - uv[tri[:, 0]]
-    flip = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] < 0
+    # Make every triangle wind counter-clockwise seen from its face's normal.
+    a, b, c = uv[tri[:, 0]], uv[tri[:, 1]], uv[tri[:, 2]]
+    area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    up = np.take_along_axis(normals_f, axis[:, None], axis=1)[:, 0] > 0
+    flip = (area2 < 0) == up[tri_face]
     tri[flip] = tri[flip][:, ::-1]
     return TriangleMesh(
         vertices=pos,
-        triangles=tri.astype(np.uint32),
+        triangles=tri,
         corner_face=corner_face,
         corner_vertex=verts,
         triangle_face=tri_face,
         normals=normals_f[corner_face],
     )
+
+
+# For a dominant normal axis, the two other axes in right-handed cyclic order.
+_PLANES = np.array([[1, 2], [2, 0], [0, 1]])

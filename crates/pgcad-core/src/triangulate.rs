@@ -34,9 +34,11 @@ pub fn triangulate_batch(
             tri_offsets.push(tris.len() / 3);
             continue;
         }
-        if n == 3 && r1 - r0 == 1 {
-            // A lone triangle needs no ear clipping.
-            tris.extend_from_slice(&[v0 as u32, v0 as u32 + 1, v0 as u32 + 2]);
+        if r1 - r0 == 1 && is_strictly_convex(&coords[2 * v0..2 * v1]) {
+            // Convex rings (most faces of a city: walls, rectangles) are fanned directly.
+            for k in 1..n - 1 {
+                tris.extend_from_slice(&[v0 as u32, (v0 + k) as u32, (v0 + k + 1) as u32]);
+            }
             tri_offsets.push(tris.len() / 3);
             continue;
         }
@@ -51,6 +53,43 @@ pub fn triangulate_batch(
         tri_offsets.push(tris.len() / 3);
     }
     Ok((tris, tri_offsets))
+}
+
+/// Whether a ring (flat x, y pairs) turns the same way at every corner, with no
+/// collinear or repeated corners (so a fan from the first vertex is a valid triangulation).
+fn is_strictly_convex(ring: &[f64]) -> bool {
+    let n = ring.len() / 2;
+    if n == 3 {
+        return true;
+    }
+    let p = |i: usize| (ring[2 * (i % n)], ring[2 * (i % n) + 1]);
+    let mut sign = 0.0f64;
+    for i in 0..n {
+        let (a, b, c) = (p(i), p(i + 1), p(i + 2));
+        let cr = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
+        if cr == 0.0 {
+            return false;
+        }
+        if sign == 0.0 {
+            sign = cr.signum();
+        } else if cr.signum() != sign {
+            return false;
+        }
+    }
+    // A star polygon turns the same way at every corner too; its fan area would differ.
+    // Convex rings wind exactly once: check the winding via the shoelace of the ring.
+    let mut area2 = 0.0;
+    for i in 0..n {
+        let (a, b) = (p(i), p(i + 1));
+        area2 += a.0 * b.1 - b.0 * a.1;
+    }
+    let fan: f64 = (1..n - 1)
+        .map(|k| {
+            let (a, b, c) = (p(0), p(k), p(k + 1));
+            ((b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1)).abs()
+        })
+        .sum();
+    (fan - area2.abs()).abs() <= 1e-9 * area2.abs().max(f64::MIN_POSITIVE)
 }
 
 #[cfg(test)]
@@ -78,6 +117,23 @@ mod tests {
         assert_eq!(off, vec![0, 8, 9]);
         assert!((area(&coords, &t[..24]) - 96.0).abs() < 1e-9);
         assert!((area(&coords, &t[24..]) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn convex_fast_path_and_concave_rings() {
+        // A concave L-shape must not be fanned; a pentagram turns one way but is not convex.
+        let l = [0.0, 0.0, 2.0, 0.0, 2.0, 1.0, 1.0, 1.0, 1.0, 2.0, 0.0, 2.0];
+        let (t, _) = triangulate_batch(&l, &[0, 6], &[0, 1]).unwrap();
+        assert!((area(&l, &t) - 3.0).abs() < 1e-12);
+        let star: Vec<f64> = (0..5)
+            .flat_map(|k| {
+                let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        assert!(!is_strictly_convex(&star));
+        let quad = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
+        assert!(is_strictly_convex(&quad));
     }
 
     #[test]

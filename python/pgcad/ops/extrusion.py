@@ -131,21 +131,19 @@ def extrude_faces(
     Lc = L[cring]
     rev_v = ring_start[cring] + (Lc - j) % Lc
     rev_e = ring_start[cring] + (Lc - 1 - j)
-    top_v = vt + np.where(up, ar, rev_v)
-    top_e = et + np.where(up, ar, rev_e)
-    bot_v = vb + np.where(up, rev_v, ar)
-    bot_e = eb + np.where(up, rev_e, ar)
-    u = up[:, None]
-    side_v = np.where(
-        u,
-        np.stack([vb + ar, vb + nxt, vt + nxt, vt + ar], 1),
-        np.stack([vb + ar, vt + ar, vt + nxt, vb + nxt], 1),
-    )
-    side_e = np.where(
-        u,
-        np.stack([eb + ar, ev + nxt, et + ar, ev + ar], 1),
-        np.stack([ev + ar, et + ar, ev + nxt, eb + ar], 1),
-    )
+    fwd_v = np.stack([vb + ar, vb + nxt, vt + nxt, vt + ar], 1)
+    fwd_e = np.stack([eb + ar, ev + nxt, et + ar, ev + ar], 1)
+    if up.all():  # the usual case: no per-corner choice needed
+        top_v, top_e, bot_v, bot_e = vt + ar, et + ar, vb + rev_v, eb + rev_e
+        side_v, side_e = fwd_v, fwd_e
+    else:
+        top_v = vt + np.where(up, ar, rev_v)
+        top_e = et + np.where(up, ar, rev_e)
+        bot_v = vb + np.where(up, rev_v, ar)
+        bot_e = eb + np.where(up, rev_e, ar)
+        u = up[:, None]
+        side_v = np.where(u, fwd_v, np.stack([vb + ar, vt + ar, vt + nxt, vb + nxt], 1))
+        side_e = np.where(u, fwd_e, np.stack([ev + ar, et + ar, ev + nxt, eb + ar], 1))
     four = np.full(C, 4, dtype=np.int64)
     w0 = m.add_wires(
         np.concatenate([L, L, four]),

@@ -181,7 +181,7 @@ def _check_rings(outer: Wire, holes: list[Wire]) -> _Frame:
     if holes2d:
         poly = shapely.Polygon(outer2d, holes2d)
         if not poly.is_valid:
-            reason = shapely.validation.explain_validity(poly)
+            reason = shapely.is_valid_reason(poly)
             outside = [
                 i
                 for i, q in enumerate(holes2d)
@@ -193,7 +193,7 @@ def _check_rings(outer: Wire, holes: list[Wire]) -> _Frame:
 
 
 def _where(poly: shapely.Polygon, frame: _Frame) -> str:
-    return f" ({_reason(shapely.validation.explain_validity(poly), frame)})"
+    return f" ({_reason(shapely.is_valid_reason(poly), frame)})"
 
 
 def _reason(reason: str, frame: _Frame) -> str:

@@ -10,6 +10,7 @@ import numpy as np
 from pgcad.shapetype import ShapeType
 
 if TYPE_CHECKING:
+    from pgcad.vector import Vector
     from pgcad.labels import Labels
     from pgcad.material import Material
     from pgcad.model import Model
@@ -115,6 +116,15 @@ class Shape:
     def shells(self) -> ShapeList:
         """Unique shells, in order of first appearance."""
         return self._as_list().unfold(ShapeType.SHELL)
+
+    @property
+    def centroid(self) -> Vector:
+        """Centroid (area-weighted for faces and the shapes made of faces)."""
+        from pgcad.measure import centroids
+        from pgcad.vector import Vector
+
+        l = self._as_list()
+        return Vector(centroids(self._model, l.types, l.indices)[0])
 
     @property
     def bbox(self) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,76 @@
+"""Labels: read-only mappings, columnar storage, vectorized selection."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pgcad
+from pgcad import F, Label, ShapeList, ShapeType
+
+
+def test_label_mapping_semantics():
+    lab = Label({"A": 1, "B": "x"})
+    assert lab["Missing"] is None
+    assert "A" in lab and "Missing" not in lab
+    assert dict(lab) == {"A": 1, "B": "x"}
+    with pytest.raises(TypeError):
+        lab["A"] = 2  # type: ignore[index]
+
+
+def test_exists_needs_all_pairs_in_one_label(model):
+    v = pgcad.Vertex(0, 0)
+    v.add_label({"Location": "Side"})
+    v.add_label(RingNumber=0)
+    assert v.labels.exists(Location="Side")
+    assert not v.labels.exists(Location="Side", RingNumber=0)
+    assert not ShapeList([v]).labeled(Location="Side", RingNumber=0)
+    assert v.labels.get("RingNumber") == 0
+    assert v.labels.exists(lambda lab: lab["Location"] == "Side")
+
+
+def test_bool_int_and_str_values_do_not_mix(model):
+    a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(2, 0)
+    a.add_label(K=1)
+    b.add_label(K=True)
+    c.add_label(K="1")
+    s = ShapeList([a, b, c])
+    assert s.labeled(K=1) == ShapeList([a])
+    assert s.labeled(K=True) == ShapeList([b])
+    assert s.labeled(K="1") == ShapeList([c])
+    assert s.labeled(K=1.0) == ShapeList([a])
+
+
+def test_bulk_labels_and_latest_value(model):
+    vs = ShapeList([pgcad.Vertex(x, 0) for x in range(6)])
+    vs.add_label({"Kind": "post"})
+    vs[::2].add_label(lambda v: {"Height": v.position.x * 2})
+    vs[4:].add_label(Height=100)
+    h = vs.label_values("Height")
+    assert np.isnan(h[1]) and h[2] == 4.0 and h[4] == 100 and h[5] == 100
+    assert (F.label("Height") > 3).evaluate(vs).tolist() == [False, False, True, False, True, True]
+    assert len(vs.where(F.label("Kind") == "post")) == 6
+    assert len(vs.where(F.label("Kind") != "post")) == 0
+    assert F.label("Height").exists().evaluate(vs).tolist() == [1, 0, 1, 0, 1, 1]
+    assert vs[4].labels.to_list() == [{"Kind": "post"}, {"Height": 8.0}, {"Height": 100}]
+
+
+def test_bad_label_values_are_rejected(model):
+    v = pgcad.Vertex(0, 0)
+    with pytest.raises(TypeError, match="label value of 'K'"):
+        v.add_label(K=[1, 2])
+    with pytest.raises(TypeError, match="keys"):
+        v.add_label({3: "x"})
+
+
+def test_labels_are_columnar(model):
+    from pgcad.build import faces_from_rings
+
+    n = 1000
+    pos = np.tile(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0]], float), (n, 1))
+    faces = faces_from_rings(pos, np.full(n, 3), np.ones(n, np.int64))
+    pgcad.FaceExtrusion("E", faces).set_value(1.0).apply()
+    batches = sum(len(b) for b in model.labels.batches.values())
+    assert batches < 20  # one batch per kind of created shape, not one per shape
+    edges = ShapeList.all(model, ShapeType.EDGE)
+    assert len(edges.labeled(Location="Side", RingNumber=0)) == 3 * n
