@@ -281,7 +281,11 @@ class Viewer {
     this.colorBy = MATERIAL;
     this.legend = [];
     this.selected = null;
-    this.frame = { center: new THREE.Vector3(), radius: 1, distance: 3 };
+    const unit = [];
+    for (const x of [-1, 1]) for (const y of [-1, 1]) for (const z of [-1, 1]) {
+      unit.push(new THREE.Vector3(x, y, z));
+    }
+    this.frame = { center: new THREE.Vector3(), radius: Math.sqrt(3), corners: unit };
 
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(window.devicePixelRatio || 1);
@@ -510,9 +514,7 @@ class Viewer {
       Math.cos(az) * Math.cos(elv));
     const d = this.fitDistance(dir) * (Number(c.distance) || 1);
     this.camera.position.copy(center).addScaledVector(dir, d);
-    this.camera.near = Math.max(d - radius * 1.5, d / 1000, radius / 1e5);
-    this.camera.far = (d + radius) * 20;
-    this.camera.updateProjectionMatrix();
+    this.updateClipping();
     this.controls.target.copy(center);
     this.controls.maxDistance = (d + radius) * 10;
     this.controls.update();
@@ -524,6 +526,19 @@ class Viewer {
     this.fill.position.copy(center).addScaledVector(fillDir, radius * 4);
     this.fill.target.position.copy(center);
     this.requestRender();
+  }
+
+  /** Near and far planes around the model for the camera's current distance. */
+  updateClipping() {
+    const { center, radius } = this.frame;
+    const d = this.camera.position.distanceTo(center);
+    const near = Math.max(d - radius * 1.5, d / 2000, radius / 1e5);
+    const far = (d + radius) * 4;
+    if (Math.abs(near - this.camera.near) > 1e-9 * near || Math.abs(far - this.camera.far) > 1e-9 * far) {
+      this.camera.near = near;
+      this.camera.far = far;
+      this.camera.updateProjectionMatrix();
+    }
   }
 
   /** Current camera as {azimuth, elevation, distance} (the inverse of setCamera). */
@@ -705,6 +720,7 @@ class Viewer {
   render() {
     if (!this.rendered) { this.rendered = true; mark('first-frame'); }
     this.dirty = false;
+    this.updateClipping();
     if (this.selectionBox) this.selectionBox.update();
     this.renderer.render(this.scene, this.camera);
     if (this.cfg.ui && this.model) {
