@@ -28,22 +28,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"pgcad {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    _add_example(sub)
     _add_view(sub)
     _add_render(sub)
     return parser
-
-
-def _add_example(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("example", help="run the paper's modeling example and print each selection")
-    p.set_defaults(func=_run_example)
-
-
-def _run_example(args: argparse.Namespace) -> int:
-    from pgcad.examples_runner import run_paper_example
-
-    run_paper_example()
-    return 0
 
 
 def _add_view(sub: argparse._SubParsersAction) -> None:
