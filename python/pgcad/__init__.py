@@ -31,6 +31,7 @@ from pgcad.vector import Vector
 from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire  # noqa: I001
 from pgcad.shapelist import ShapeList, create_shape_list
 from pgcad.ops import FaceExtrusion, MaterialApplication, Operation, Transformation
+from pgcad.ops import Projection, TextureMapping
 
 try:
     __version__ = version("pgcad")
@@ -52,12 +53,14 @@ __all__ = [
     "Model",
     "Operation",
     "PgcadError",
+    "Projection",
     "Scope",
     "Shape",
     "ShapeList",
     "ShapeType",
     "Shell",
     "Solid",
+    "TextureMapping",
     "Transform",
     "Transformation",
     "Vector",

@@ -3,6 +3,14 @@
 from pgcad.ops.base import Operation
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.material import MaterialApplication
+from pgcad.ops.texture import Projection, TextureMapping
 from pgcad.ops.transformation import Transformation
 
-__all__ = ["FaceExtrusion", "MaterialApplication", "Operation", "Transformation"]
+__all__ = [
+    "FaceExtrusion",
+    "MaterialApplication",
+    "Operation",
+    "Projection",
+    "TextureMapping",
+    "Transformation",
+]

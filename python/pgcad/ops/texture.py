@@ -1,0 +1,377 @@
+"""TextureMapping: texture coordinates (UVs) per face corner, by projection.
+
+UVs are stored column-wise beside the topology: ``model.uv_start[f]`` is the first row
+of ``model.uv_data`` (an ``(m, 2) float64`` column) holding the UVs of face ``f``'s
+corners, in the canonical corner order of :func:`pgcad.geometry.face_corners` (ring by
+ring, outer ring first, in wire order); ``-1`` means no UVs. Re-mapping a face appends
+new rows and re-points ``uv_start``; old rows are simply no longer referenced.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad.errors import GeometryError
+from pgcad.geometry import face_corners, face_scope
+from pgcad.measure import centroids as _centroids
+from pgcad.measure import expand
+from pgcad.model import Model
+from pgcad.ops.base import Operation, _Repeat
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["KINDS", "Projection", "TextureMapping", "copy_uvs", "project_uvs", "set_face_uvs"]
+
+#: The projection kinds :class:`Projection` knows.
+KINDS: tuple[str, ...] = ("planar", "box", "cylindrical")
+
+_FACE = int(ShapeType.FACE)
+
+
+@dataclass(frozen=True)
+class Projection:
+    """How texture coordinates are computed from positions.
+
+    Parameters
+    ----------
+    kind : {"planar", "box", "cylindrical"}
+        ``planar``: from each face's scope (``u`` along scope x, ``v`` along scope y,
+        measured from the scope origin). ``box``: per face, the dominant axis of its normal
+        is dropped and the two other world axes are used (oriented so the texture is not
+        mirrored seen from outside: normal +x uses (y, z), -x (-y, z), +y (-x, z), -y (x, z),
+        +z (x, y), -z (-x, y)). ``cylindrical``: around a vertical axis through the centroid
+        of the shape the face was selected through: ``u = angle * radius``, ``v = z``, the
+        radius being the mean horizontal distance of the shape's corners from the axis.
+    tile_size : float or (2,) float, optional
+        Metres per texture repeat, one value or ``(tu, tv)``: ``uv = metres / tile_size``.
+        ``None`` fits the texture once: to the face scope (``planar``), to the face's
+        projected bounding box (``box``), or to the shape (``cylindrical``: ``u`` = angle
+        over a full turn, ``v`` over the shape's height), all in 0..1.
+
+    Examples
+    --------
+    >>> Projection("planar", 2.0)
+    Projection(kind='planar', tile_size=(2.0, 2.0))
+    >>> Projection.of("box") == Projection("box")
+    True
+    """
+
+    kind: str
+    tile_size: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown projection {self.kind!r} (known: {', '.join(KINDS)})")
+        ts = self.tile_size
+        if ts is None:
+            return
+        if isinstance(ts, int | float | np.integer | np.floating):
+            t: tuple[float, float] = (float(ts), float(ts))
+        else:
+            vals = tuple(float(x) for x in ts)
+            if len(vals) != 2:
+                raise ValueError(f"tile_size is one number or (tu, tv), got {ts!r}")
+            t = (vals[0], vals[1])
+        if not all(math.isfinite(x) and x > 0 for x in t):
+            raise ValueError(f"tile_size must be positive and finite, got {ts!r}")
+        object.__setattr__(self, "tile_size", t)
+
+    @classmethod
+    def of(cls, value: Any) -> Projection:
+        """Coerce a value: a Projection, a kind name, ``(kind, tile_size)``, or a number
+        or ``(tu, tv)`` (planar with that tile size).
+
+        Examples
+        --------
+        >>> Projection.of(("box", 3)).tile_size, Projection.of(1.5).kind
+        ((3.0, 3.0), 'planar')
+        """
+        if isinstance(value, Projection):
+            return value
+        if isinstance(value, str):
+            return cls(value)
+        if isinstance(value, int | float | np.integer | np.floating):
+            return cls("planar", float(value))  # type: ignore[arg-type]
+        if isinstance(value, Sequence | np.ndarray) and len(value) == 2:
+            a, b = value[0], value[1]
+            if isinstance(a, str):
+                return cls(a, b)
+            return cls("planar", (float(a), float(b)))
+        raise TypeError(f"cannot make a Projection from {value!r}")
+
+
+class TextureMapping(Operation):
+    """Write texture coordinates for every corner of the selected faces.
+
+    Acts on faces, and on shells and solids through their faces. The value is a
+    :class:`Projection` (or its kind's name, e.g. ``"planar"``; a number is a planar
+    projection with that tile size), constant, per shape (callable) or an ``F``
+    expression (numbers: planar tile sizes; objects: anything :meth:`Projection.of`
+    accepts). Geometry is unchanged: ``apply()`` returns the ignored shapes and the
+    operated shapes, and creates nothing. The mapped faces get a label
+    ``{"Operation": tag, "Projection": kind}``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, Vertex, Wire
+    >>> f = Face(Wire([Vertex(0, 0), Vertex(4, 0), Vertex(4, 2), Vertex(0, 2)], closed=True))
+    >>> out = TextureMapping("UV", [f]).set_value(Projection("planar", tile_size=2.0)).apply()
+    >>> f.uvs.tolist()
+    [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]
+    >>> _ = TextureMapping("UV", [f]).set_value("planar").apply()   # fit 0..1
+    >>> f.uvs.tolist(), f.labels[-1]["Projection"]
+    ([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 'planar')
+    """
+
+    acts_on = (ShapeType.FACE, ShapeType.SHELL, ShapeType.SOLID)
+    returns_originals = True
+    default_value: ClassVar[Any] = "planar"
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        m = selected.model
+        if isinstance(values, _Repeat):
+            groups = {Projection.of(values.value): np.arange(len(selected))}
+        else:
+            groups = _group(_projections(values, len(selected)))
+        for proj, pos in groups.items():
+            sub = selected[pos]
+            faces, owner = expand(m, sub.types, sub.indices, _FACE)
+            if not len(faces):
+                continue
+            # One mapping per face: the last shape that reaches a face wins.
+            rev = len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1]
+            keep = np.sort(rev)
+            faces, owner = faces[keep], owner[keep]
+            uv = project_uvs(m, faces, proj, owner=owner, owner_shapes=sub)
+            set_face_uvs(m, faces, uv)
+            m.labels.add_batch(_FACE, faces, self.label(Projection=proj.kind))
+        return ShapeList._from_arrays(m, selected.types[:0], selected.indices[:0])
+
+
+def _projections(values: Any, n: int) -> list[Projection]:
+    if isinstance(values, np.ndarray) and values.dtype != object:
+        if values.shape == (n,):
+            return [Projection("planar", float(v)) for v in values.tolist()]  # type: ignore[arg-type]
+        if values.shape == (n, 2):
+            return [Projection("planar", (float(a), float(b))) for a, b in values.tolist()]
+        raise ValueError(
+            f"TextureMapping values must have shape ({n},) or ({n}, 2), not {values.shape}"
+        )
+    return [Projection.of(v) for v in values]
+
+
+def _group(projs: list[Projection]) -> dict[Projection, NDArray[np.int64]]:
+    out: dict[Projection, list[int]] = {}
+    for i, p in enumerate(projs):
+        out.setdefault(p, []).append(i)
+    return {p: np.asarray(v, dtype=np.int64) for p, v in out.items()}
+
+
+def project_uvs(
+    model: Model,
+    faces: NDArray[np.int64],
+    projection: Projection | str,
+    *,
+    owner: NDArray[np.int64] | None = None,
+    owner_shapes: ShapeList | None = None,
+) -> NDArray[np.float64]:
+    """UVs of every corner of ``faces`` under a projection (vectorized, nothing stored).
+
+    Parameters
+    ----------
+    model : Model
+        The model of the faces.
+    faces : (k,) int64
+        Face indices.
+    projection : Projection or str
+        The projection.
+    owner : (k,) int64, optional
+        For ``cylindrical``: position in ``owner_shapes`` of the shape each face belongs
+        to (the axis passes through that shape's centroid). Default: each face alone.
+    owner_shapes : ShapeList, optional
+        The shapes ``owner`` points into.
+
+    Returns
+    -------
+    (c, 2) float64
+        One row per corner, in :func:`pgcad.geometry.face_corners` order.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [3, 0, 0], [3, 0, 3]], [3], [1])
+    >>> project_uvs(f.model, f.indices, Projection("box", 3.0)).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+    """
+    proj = Projection.of(projection)
+    faces = np.asarray(faces, dtype=np.int64)
+    verts, ring_len, ring_face, _ = face_corners(model, faces)
+    cface = np.repeat(ring_face, ring_len)
+    p = model.pos.view()[verts]
+    k = len(faces)
+    if proj.kind == "planar":
+        origin, axes, size = face_scope(model, faces)
+        d = p - origin[cface]
+        u = np.einsum("ij,ij->i", d, axes[cface, 0])
+        v = np.einsum("ij,ij->i", d, axes[cface, 1])
+        if proj.tile_size is None:
+            u = u / _nonzero(size[cface, 0])
+            v = v / _nonzero(size[cface, 1])
+    elif proj.kind == "box":
+        n = model.f_normal.view()[faces]
+        axis = np.argmax(np.abs(n), axis=1)
+        sign = np.where(n[np.arange(k), axis] < 0, -1.0, 1.0)
+        ca, cs = axis[cface], sign[cface]
+        x, y, z = p[:, 0], p[:, 1], p[:, 2]
+        u = np.select([ca == 0, ca == 1], [cs * y, -cs * x], cs * x)
+        v = np.where(ca == 2, y, z)
+        if proj.tile_size is None:
+            u = _fit(u, cface, k)
+            v = _fit(v, cface, k)
+    else:
+        if owner is None or owner_shapes is None:
+            owner = np.arange(k, dtype=np.int64)
+            cen = model.f_centroid.view()[faces]
+            n_owner = k
+        else:
+            owner = np.asarray(owner, dtype=np.int64)
+            cen = _centroids(model, owner_shapes.types, owner_shapes.indices)
+            n_owner = len(owner_shapes)
+        cown = owner[cface]
+        d = p[:, :2] - cen[cown, :2]
+        ang = np.arctan2(d[:, 1], d[:, 0])
+        # Unwrap around each face's centroid so that no face straddles the seam.
+        fc = model.f_centroid.view()[faces]
+        fang = np.arctan2(fc[:, 1] - cen[owner, 1], fc[:, 0] - cen[owner, 0])[cface]
+        ang = fang + (ang - fang + np.pi) % (2 * np.pi) - np.pi
+        z = p[:, 2]
+        if proj.tile_size is None:
+            u = ang / (2 * np.pi) + 0.5
+            zmin = np.full(n_owner, np.inf)
+            zmax = np.full(n_owner, -np.inf)
+            np.minimum.at(zmin, cown, z)
+            np.maximum.at(zmax, cown, z)
+            v = (z - zmin[cown]) / _nonzero((zmax - zmin)[cown])
+        else:
+            r = np.hypot(d[:, 0], d[:, 1])
+            cnt = np.bincount(cown, minlength=n_owner)
+            radius = np.bincount(cown, weights=r, minlength=n_owner) / np.maximum(cnt, 1)
+            u = ang * radius[cown]
+            v = z
+    uv = np.stack([u, v], axis=1)
+    if proj.tile_size is not None:
+        uv = uv / np.asarray(proj.tile_size)
+    return np.ascontiguousarray(uv, dtype=np.float64)
+
+
+def _nonzero(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.where(np.abs(x) > 1e-12, x, 1.0)
+
+
+def _fit(x: NDArray[np.float64], owner: NDArray[np.int64], k: int) -> NDArray[np.float64]:
+    lo = np.full(k, np.inf)
+    hi = np.full(k, -np.inf)
+    np.minimum.at(lo, owner, x)
+    np.maximum.at(hi, owner, x)
+    return (x - lo[owner]) / _nonzero((hi - lo)[owner])
+
+
+def _corner_counts(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    _, ring_len, ring_face, _ = face_corners(model, faces)
+    return np.bincount(ring_face, weights=ring_len, minlength=len(faces)).astype(np.int64)
+
+
+def _uv_start(model: Model) -> NDArray[np.int64]:
+    n = model.count(ShapeType.FACE)
+    if len(model.uv_start) < n:
+        model.uv_start.extend(np.full(n - len(model.uv_start), -1, dtype=np.int64))
+    return model.uv_start.writable()
+
+
+def set_face_uvs(model: Model, faces: NDArray[np.int64], uv: NDArray[np.float64]) -> None:
+    """Store UVs for faces: ``uv (c, 2)`` holds every corner of ``faces`` in
+    :func:`pgcad.geometry.face_corners` order (rows are appended, ``uv_start`` re-pointed).
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [3], [1])
+    >>> set_face_uvs(f.model, f.indices, np.array([[0, 0], [1, 0], [0, 1.0]]))
+    >>> f.first.uvs.tolist()
+    [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    counts = _corner_counts(model, faces)
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    if len(uv) != int(counts.sum()):
+        raise GeometryError(f"{len(uv)} UV rows for faces with {int(counts.sum())} corners")
+    if not np.isfinite(uv).all():
+        raise GeometryError("texture coordinates are not finite")
+    start = model.uv_data.extend(uv)
+    _uv_start(model)[faces] = start + np.cumsum(counts) - counts
+
+
+def copy_uvs(
+    model: Model,
+    old_faces: NDArray[np.int64],
+    new_faces: NDArray[np.int64],
+    reversed_rings: NDArray[np.bool_] | None = None,
+) -> None:
+    """Give ``new_faces[i]`` the UVs of ``old_faces[i]`` (faces without UVs are skipped).
+
+    Parameters
+    ----------
+    model : Model
+        The model of both face sets.
+    old_faces, new_faces : (k,) int64
+        Source and target faces; a target must have the source's ring sizes.
+    reversed_rings : (k,) bool, optional
+        Where the copy's rings run backwards (``c0, c_{L-1}, ..., c1``: mirrored copies),
+        so that each UV stays with its corner.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [3], [1])
+    >>> _ = TextureMapping("UV", f).set_value("box").apply()
+    >>> import pgcad.copying
+    >>> g = pgcad.copying.copy_shapes(f)
+    >>> g.first.uvs.tolist() == f.first.uvs.tolist()
+    True
+    """
+    old = np.asarray(old_faces, dtype=np.int64)
+    new = np.asarray(new_faces, dtype=np.int64)
+    if len(old) != len(new):
+        raise ValueError(f"{len(old)} source faces for {len(new)} targets")
+    starts = _uv_start(model)[old]
+    has = starts >= 0
+    if not has.any():
+        return
+    old, new, starts = old[has], new[has], starts[has]
+    _, ring_len, ring_face, _ = face_corners(model, old)
+    counts = np.bincount(ring_face, weights=ring_len, minlength=len(old)).astype(np.int64)
+    total = int(counts.sum())
+    face_off = np.cumsum(counts) - counts
+    cface = np.repeat(ring_face, ring_len)
+    src = starts[cface] + np.arange(total) - face_off[cface]
+    if reversed_rings is not None and np.asarray(reversed_rings)[has].any():
+        flip = np.asarray(reversed_rings, dtype=bool)[has]
+        ring_start = np.cumsum(ring_len) - ring_len
+        cring = np.repeat(np.arange(len(ring_len)), ring_len)
+        j = np.arange(total) - ring_start[cring]
+        L = ring_len[cring]
+        perm = np.where(flip[cface], ring_start[cring] + (L - j) % L, np.arange(total))
+        src = src[perm]
+    rows = model.uv_data.view()[src].copy()
+    new_counts = _corner_counts(model, new)
+    if not np.array_equal(new_counts, counts):
+        raise GeometryError("copy_uvs: target faces have other corner counts than the sources")
+    start = model.uv_data.extend(rows)
+    _uv_start(model)[new] = start + face_off
