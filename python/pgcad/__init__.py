@@ -32,6 +32,7 @@ from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wi
 from pgcad.shapelist import ShapeList, create_shape_list
 from pgcad.ops import FaceExtrusion, MaterialApplication, Operation, Transformation
 from pgcad.ops import Projection, TextureMapping
+from pgcad.ops import ConnectNeighbors, StreetContext
 
 try:
     __version__ = version("pgcad")
@@ -40,6 +41,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "Compound",
+    "ConnectNeighbors",
     "Edge",
     "Expr",
     "F",
@@ -60,6 +62,7 @@ __all__ = [
     "ShapeType",
     "Shell",
     "Solid",
+    "StreetContext",
     "TextureMapping",
     "Transform",
     "Transformation",

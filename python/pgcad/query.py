@@ -324,6 +324,15 @@ class _FieldNamespace:
         return _LabelField(key)
 
     @staticmethod
+    def neighbor_count(distance: float, type: Any = None) -> Expr:
+        """Number of shapes (of ``type``, default the shape's own) within ``distance``."""
+        from pgcad.spatial import neighbor_counts
+
+        return _Field(
+            f"neighbor_count({distance!r})", lambda s: neighbor_counts(s, distance, type)
+        )
+
+    @staticmethod
     def const(value: Any) -> Expr:
         """A constant, broadcast to every shape."""
         return _Field(repr(value), lambda s: np.full(len(s), value))

@@ -313,6 +313,39 @@ class ShapeList:
             groups.setdefault(_hashable(v), []).append(i)
         return {k: self[np.array(v, dtype=np.int64)] for k, v in groups.items()}
 
+    # -- spatial queries (see pgcad.spatial) ----------------------------------------------
+    def within(self, distance: float, of: Any) -> ShapeList:
+        """The shapes within ``distance`` of a shape or a point (2.5D distance).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(10)])
+        >>> len(vs.within(2.0, of=(0, 0, 0))), len(vs.within(1.0, of=vs[5]))
+        (3, 3)
+        """
+        from pgcad import spatial
+
+        return self[spatial.within(self, distance, of)]
+
+    def intersecting(self, shape: Any) -> ShapeList:
+        """The shapes that touch or overlap ``shape``."""
+        from pgcad import spatial
+
+        return self[spatial.intersecting(self, shape)]
+
+    def containing(self, point: Any) -> ShapeList:
+        """The shapes whose plan geometry covers ``point`` (within their z range)."""
+        from pgcad import spatial
+
+        return self[spatial.containing(self, point)]
+
+    def nearest(self, point: Any, k: int = 1) -> ShapeList:
+        """The ``k`` shapes nearest to ``point``, nearest first."""
+        from pgcad import spatial
+
+        return self[spatial.nearest(self, point, k)]
+
     # -- vector properties ------------------------------------------------------------
     @property
     def areas(self) -> NDArray[np.float64]:

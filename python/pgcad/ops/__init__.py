@@ -3,10 +3,13 @@
 from pgcad.ops.base import Operation
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.material import MaterialApplication
+from pgcad.ops.neighbors import ConnectNeighbors, StreetContext
 from pgcad.ops.texture import Projection, TextureMapping
 from pgcad.ops.transformation import Transformation
 
 __all__ = [
+    "ConnectNeighbors",
+    "StreetContext",
     "FaceExtrusion",
     "MaterialApplication",
     "Operation",

@@ -1,0 +1,159 @@
+"""Operations that use spatial awareness: ConnectNeighbors and StreetContext."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import shapely
+
+from pgcad.errors import PgcadError
+from pgcad.ops.base import Operation, _Repeat
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+from pgcad.spatial import geometries, pairs_within
+
+__all__ = ["ConnectNeighbors", "StreetContext"]
+
+
+class ConnectNeighbors(Operation):
+    """Connect every selected vertex with each selected vertex within a distance.
+
+    The value is the distance (constant). Creates one labelled edge per pair
+    (``Operation=<tag>``, ``Distance``); returns the vertices, then the edges.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> vs = [pgcad.Vertex(x, 0) for x in range(4)]
+    >>> out = ConnectNeighbors("Link", vs).set_value(1.5).apply()
+    >>> len(out.of_type(pgcad.ShapeType.EDGE)), out.last.labels[0]["Distance"]
+    (3, 1.0)
+    """
+
+    acts_on = (ShapeType.VERTEX,)
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        if not isinstance(values, _Repeat):
+            raise PgcadError("ConnectNeighbors needs one constant distance")
+        m = selected.model
+        i, j = pairs_within(selected, float(values.value))
+        a, b = selected.indices[i], selected.indices[j]
+        pos = m.pos.view()
+        d = np.linalg.norm(pos[a] - pos[b], axis=1)
+        e0 = m.add_edges(np.stack([a, b], axis=1))
+        m.labels.add_batch(int(ShapeType.EDGE), range(e0, e0 + len(a)), self.label(Distance=d))
+        return ShapeList.of_type_range(m, int(ShapeType.EDGE), e0, e0 + len(a))
+
+
+class StreetContext(Operation):
+    """Label walls or footprint edges with the street they face (CityEngine's ``street.front``).
+
+    The value is the road network: a ShapeList of road centre lines (wires, edges) or road
+    surfaces (faces). For each selected *vertical* face (a wall), its outward normal and
+    centroid are used; for each selected *horizontal* face (a footprint), each outer-ring
+    edge is labelled instead (outward normal from the ring's orientation). Labels:
+    ``Street`` = ``Front`` (facing the nearest road within ``max_front_distance``, i.e. the
+    angle between the outward normal and the direction to the road < 60 degrees), ``Back``
+    (facing away, > 120 degrees) or ``Side``; ``StreetDistance`` (metres, in plan);
+    ``StreetName`` when the road has a ``name`` label. Returns the input shapes.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> with pgcad.Model():
+    ...     fp = faces_from_polygons([shapely.box(0, 0, 10, 10)])
+    ...     road = pgcad.Wire([pgcad.Vertex(-50, -5), pgcad.Vertex(50, -5)])
+    ...     _ = StreetContext("Street", fp).set_value(pgcad.ShapeList([road])).apply()
+    ...     labels = [e.labels.get("Street") for e in fp.first.outer.edges]
+    >>> labels
+    ['Side', 'Back', 'Side', 'Front']
+    """
+
+    acts_on = (ShapeType.FACE,)
+    returns_originals = True
+    max_front_distance = 60.0
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        if not isinstance(values, _Repeat) or not isinstance(values.value, ShapeList):
+            raise PgcadError("StreetContext needs a ShapeList of roads as its value")
+        roads: ShapeList = values.value
+        m = selected.model
+        if not len(roads):
+            return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        road_geoms = np.concatenate(
+            [geometries(roads.model, int(t), roads.indices[roads.types == t]) for t in
+             np.unique(roads.types)]
+        )
+        road_order = np.concatenate([np.flatnonzero(roads.types == t) for t in np.unique(roads.types)])
+        names = roads.label_values("name")
+        tree = shapely.STRtree(road_geoms)
+        normals = m.f_normal.view()[selected.indices]
+        vertical = np.abs(normals[:, 2]) < 0.3
+        # Walls: one sample per face.
+        walls = selected.indices[vertical]
+        mid = [m.f_centroid.view()[walls][:, :2]]
+        out_n = [normals[vertical][:, :2]]
+        owners = [(ShapeType.FACE, walls)]
+        # Footprints: one sample per outer-ring edge.
+        flat = selected.indices[~vertical]
+        if len(flat):
+            outer = m.f_w.view()[m.f_woff.view()[flat]]
+            from pgcad._arrays import csr_gather
+
+            edges, owner = csr_gather(m.w_eoff.view(), m.w_e.view(), outer)
+            verts, _ = csr_gather(m.w_voff.view(), m.w_v.view(), outer)
+            pos = m.pos.view()
+            nxt = np.arange(1, len(verts) + 1)
+            ends = np.searchsorted(owner, np.arange(len(outer)), side="right")
+            starts = np.searchsorted(owner, np.arange(len(outer)))
+            nxt[ends - 1] = starts
+            a, b = pos[verts, :2], pos[verts[nxt], :2]
+            d = b - a
+            up = np.sign(normals[~vertical][owner, 2])[:, None]
+            n2 = np.stack([d[:, 1], -d[:, 0]], axis=1) * up
+            n2 /= np.maximum(np.linalg.norm(n2, axis=1, keepdims=True), 1e-300)
+            mid.append((a + b) / 2)
+            out_n.append(n2)
+            owners.append((ShapeType.EDGE, edges))
+        for (t, owner_idx), p, n2 in zip(owners, mid, out_n, strict=True):
+            if not len(owner_idx):
+                continue
+            pts = shapely.points(p)
+            nearest_idx, dist = tree.query_nearest(pts, return_distance=True, all_matches=False)
+            # query_nearest returns (input index, tree index) pairs
+            qi, ri = nearest_idx
+            dist_full = np.full(len(p), np.inf)
+            road_of = np.full(len(p), -1)
+            dist_full[qi] = dist
+            road_of[qi] = ri
+            to_road = shapely.get_coordinates(
+                shapely.shortest_line(pts[qi], road_geoms[ri])
+            ).reshape(-1, 2, 2)
+            vec = np.zeros((len(p), 2))
+            vec[qi] = to_road[:, 1] - to_road[:, 0]
+            nv = np.linalg.norm(vec, axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                cos = np.where(nv > 1e-9, np.einsum("ij,ij->i", vec, n2) / nv, 1.0)
+            kind = np.where(
+                (cos > 0.5) & (dist_full <= self.max_front_distance),
+                "Front",
+                np.where(cos < -0.5, "Back", "Side"),
+            )
+            street = np.empty(len(p), dtype=object)
+            street[:] = None
+            valid = road_of >= 0
+            street[valid] = names[road_order[road_of[valid]]]
+            cols: dict[str, Any] = self.label(Street=kind.astype(object), StreetDistance=dist_full)
+            if any(isinstance(v, str) for v in street):
+                cols_rows = [
+                    {**{"Operation": self.tag, "Street": str(k), "StreetDistance": float(dd)},
+                     **({"StreetName": nm} if isinstance(nm, str) else {})}
+                    for k, dd, nm in zip(kind.tolist(), dist_full.tolist(), street.tolist(), strict=True)
+                ]
+                order = np.argsort(owner_idx, kind="stable")
+                m.labels.add_rows(int(t), owner_idx[order], [cols_rows[i] for i in order])
+            else:
+                m.labels.add_batch(int(t), owner_idx, cols)
+        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))

@@ -1,0 +1,309 @@
+"""Spatial awareness (paper section 3.2): a lazily built, append-aware index per model.
+
+Distances are "2.5D": exact in plan (shapely/GEOS geometry of each shape projected on
+the xy plane: points, lines, polygons with holes, and the convex hull of the vertices
+of shells, solids and compounds), combined with the gap between the shapes' z ranges:
+``d = sqrt(d_xy**2 + d_z**2)``. That is exact for vertices and for shapes on a common
+plane, and what city models (footprints, roads, walls) need.
+
+The index of a shape type is a list of shapely ``STRtree`` chunks over index ranges;
+shapes added later get a new chunk when a query needs them, and chunks are merged
+when there are many, so the index stays valid as the model grows.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.measure import expand
+from pgcad.shapetype import ShapeType
+
+if TYPE_CHECKING:
+    from pgcad.model import Model
+    from pgcad.shapelist import ShapeList
+    from pgcad.topology.shape import Shape
+
+__all__ = [
+    "SpatialIndex",
+    "geometries",
+    "index_of",
+    "neighbor_counts",
+    "neighbors_of",
+    "pairs_within",
+    "z_ranges",
+]
+
+_MAX_CHUNKS = 6
+
+
+def geometries(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray[np.object_]:
+    """Plan-view shapely geometries ``(n,) object`` of shapes of one type."""
+    pos = model.pos.view()
+    idx = np.asarray(idx, dtype=np.int64)
+    n = len(idx)
+    if n == 0:
+        return np.empty(0, dtype=object)
+    if shape_type == 0:
+        return shapely.points(pos[idx, :2])
+    if shape_type == 1:
+        ev = model.ev.view()[idx]
+        coords = pos[ev.reshape(-1), :2]
+        return shapely.linestrings(coords, indices=np.repeat(np.arange(n), 2))
+    if shape_type == 2:
+        v, o = csr_gather(model.w_voff.view(), model.w_v.view(), idx)
+        closed = model.w_closed.view()[idx]
+        # Repeat the first vertex of closed wires so that they draw as rings.
+        first = np.searchsorted(o, np.arange(n))
+        extra_v, extra_o = v[first[closed]], np.flatnonzero(closed)
+        vv = np.concatenate([v, extra_v])
+        oo = np.concatenate([o, extra_o])
+        order = np.argsort(oo, kind="stable")
+        return shapely.linestrings(pos[vv[order], :2], indices=oo[order])
+    if shape_type == 3:
+        from pgcad.geometry import face_corners
+
+        verts, L, ring_face, _ring_no = face_corners(model, idx)
+        p = pos[verts, :2]
+        ring_id = np.repeat(np.arange(len(L)), L)
+        starts = np.cumsum(L) - L
+        # Close each ring.
+        p = np.concatenate([p, p[starts]])
+        rid = np.concatenate([ring_id, np.arange(len(L))])
+        order = np.argsort(rid, kind="stable")
+        rings = shapely.linearrings(p[order], indices=rid[order])
+        polys = shapely.polygons(rings, indices=ring_face)
+        # Vertical faces have no area in plan: use their outline instead.
+        flat = np.abs(model.f_normal.view()[idx, 2]) < 1e-9
+        if flat.any():
+            polys[flat] = shapely.convex_hull(polys[flat].copy())
+        return polys
+    verts, owner = expand(model, np.full(n, shape_type, np.int8), idx, 0)
+    pts = shapely.multipoints(pos[verts, :2], indices=owner)
+    return shapely.convex_hull(pts)
+
+
+def z_ranges(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``(n, 2) float64`` minimum and maximum z of each shape."""
+    idx = np.asarray(idx, dtype=np.int64)
+    pos = model.pos.view()
+    if shape_type == 0:
+        z = pos[idx, 2]
+        return np.stack([z, z], axis=1)
+    verts, owner = expand(model, np.full(len(idx), shape_type, np.int8), idx, 0)
+    z = pos[verts, 2]
+    lo = np.full(len(idx), np.inf)
+    hi = np.full(len(idx), -np.inf)
+    np.minimum.at(lo, owner, z)
+    np.maximum.at(hi, owner, z)
+    return np.stack([lo, hi], axis=1)
+
+
+class SpatialIndex:
+    """The index of one shape type of one model (chunks of shapely STRtrees).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(10)])
+    >>> index_of(m, pgcad.ShapeType.VERTEX).query_within(np.array([[2.0, 0, 0]]), 1.5)[1].tolist()
+    [1, 2, 3]
+    """
+
+    def __init__(self, model: Model, shape_type: int) -> None:
+        self.model = model
+        self.shape_type = int(shape_type)
+        self.chunks: list[tuple[int, int, shapely.STRtree, NDArray[np.object_], NDArray]] = []
+
+    @property
+    def size(self) -> int:
+        return self.chunks[-1][1] if self.chunks else 0
+
+    def refresh(self) -> None:
+        """Index the shapes added since the last query."""
+        n = self.model.count(self.shape_type)
+        if n == self.size:
+            return
+        if len(self.chunks) >= _MAX_CHUNKS:
+            self.chunks = []
+        start = self.size
+        idx = np.arange(start, n, dtype=np.int64)
+        geoms = geometries(self.model, self.shape_type, idx)
+        z = z_ranges(self.model, self.shape_type, idx)
+        self.chunks.append((start, n, shapely.STRtree(geoms), geoms, z))
+
+    def geometry(self, idx: NDArray[np.int64]) -> tuple[NDArray[np.object_], NDArray]:
+        """Plan geometries and z ranges of indexed shapes."""
+        self.refresh()
+        g = np.empty(len(idx), dtype=object)
+        z = np.empty((len(idx), 2))
+        for s, e, _t, geoms, zr in self.chunks:
+            sel = (idx >= s) & (idx < e)
+            g[sel] = geoms[idx[sel] - s]
+            z[sel] = zr[idx[sel] - s]
+        return g, z
+
+    def query_within(
+        self,
+        targets: NDArray[np.object_] | NDArray[np.float64],
+        distance: float,
+        target_z: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Pairs ``(target position, shape index)`` within ``distance`` of each target.
+
+        ``targets`` are shapely geometries, or ``(k, 3)`` points.
+        """
+        self.refresh()
+        if isinstance(targets, np.ndarray) and targets.dtype != object:
+            pts = np.asarray(targets, dtype=float).reshape(-1, 3)
+            target_z = np.stack([pts[:, 2], pts[:, 2]], axis=1)
+            targets = shapely.points(pts[:, :2])
+        if target_z is None:
+            target_z = np.zeros((len(targets), 2))
+        out_t, out_i = [], []
+        for s, _e, tree, geoms, zr in self.chunks:
+            ti, gi = tree.query(targets, predicate="dwithin", distance=distance)
+            if len(ti):
+                dxy = shapely.distance(targets[ti], geoms[gi])
+                gap = np.maximum(0, np.maximum(zr[gi, 0] - target_z[ti, 1], target_z[ti, 0] - zr[gi, 1]))
+                ok = dxy**2 + gap**2 <= distance**2 * (1 + 1e-12)
+                out_t.append(ti[ok])
+                out_i.append(gi[ok] + s)
+        if not out_t:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        t = np.concatenate(out_t)
+        i = np.concatenate(out_i)
+        order = np.lexsort((i, t))
+        return t[order], i[order]
+
+
+def index_of(model: Model, shape_type: ShapeType | int) -> SpatialIndex:
+    """The model's (lazily built) spatial index of one shape type."""
+    indexes: dict[int, SpatialIndex] = model.meta.setdefault("_spatial", {})
+    t = int(shape_type)
+    if t not in indexes:
+        indexes[t] = SpatialIndex(model, t)
+    return indexes[t]
+
+
+def _target(model: Model, of: Any) -> tuple[NDArray[np.object_], NDArray[np.float64]]:
+    from pgcad.topology.shape import Shape
+
+    if isinstance(of, Shape):
+        g, z = index_of(model, int(of.shape_type)).geometry(np.array([of.index]))
+        return g, z
+    p = np.asarray(of, dtype=float).reshape(-1)
+    if p.shape[0] == 2:
+        p = np.append(p, 0.0)
+    return shapely.points(p[None, :2]), np.array([[p[2], p[2]]])
+
+
+def neighbors_of(shape: Shape, distance: float, shape_type: ShapeType | int | None = None) -> ShapeList:
+    """Shapes of ``shape_type`` (default: the shape's own) within ``distance``, itself excluded."""
+    from pgcad.shapelist import ShapeList
+
+    m = shape.model
+    t = int(shape.shape_type if shape_type is None else shape_type)
+    g, z = _target(m, shape)
+    _, hits = index_of(m, t).query_within(g, float(distance), z)
+    if t == int(shape.shape_type):
+        hits = hits[hits != shape.index]
+    return ShapeList._from_arrays(m, np.full(len(hits), t, np.int8), hits)
+
+
+def _per_type(shapes: ShapeList):  # type: ignore[no-untyped-def]
+    for t in np.unique(shapes.types):
+        sel = np.flatnonzero(shapes.types == t)
+        yield int(t), sel, shapes.indices[sel]
+
+
+def within(shapes: ShapeList, distance: float, of: Any) -> NDArray[np.bool_]:
+    """``(n,) bool``: which shapes lie within ``distance`` of a shape or point."""
+    m = shapes.model
+    g, z = _target(m, of)
+    out = np.zeros(len(shapes), dtype=bool)
+    for t, sel, idx in _per_type(shapes):
+        _, hits = index_of(m, t).query_within(g, float(distance), z)
+        out[sel] = np.isin(idx, hits)
+    return out
+
+
+def intersecting(shapes: ShapeList, other: Any) -> NDArray[np.bool_]:
+    """``(n,) bool``: which shapes touch or overlap a shape (distance 0)."""
+    return within(shapes, 0.0, other)
+
+
+def containing(shapes: ShapeList, point: ArrayLike) -> NDArray[np.bool_]:
+    """``(n,) bool``: which shapes contain a point in plan, within their z range."""
+    m = shapes.model
+    p = np.asarray(point, dtype=float).reshape(-1)
+    z = p[2] if len(p) > 2 else 0.0
+    pt = shapely.points(p[:2])
+    out = np.zeros(len(shapes), dtype=bool)
+    for t, sel, idx in _per_type(shapes):
+        g, zr = index_of(m, t).geometry(idx)
+        out[sel] = shapely.covers(g, pt) & (zr[:, 0] - 1e-9 <= z) & (z <= zr[:, 1] + 1e-9)
+    return out
+
+
+def nearest(shapes: ShapeList, point: ArrayLike, k: int = 1) -> NDArray[np.int64]:
+    """Positions (into ``shapes``) of the ``k`` shapes nearest to a point, nearest first."""
+    m = shapes.model
+    p = np.asarray(point, dtype=float).reshape(-1)
+    z = p[2] if len(p) > 2 else 0.0
+    pt = shapely.points(p[:2])
+    d = np.empty(len(shapes))
+    for t, sel, idx in _per_type(shapes):
+        g, zr = index_of(m, t).geometry(idx)
+        gap = np.maximum(0, np.maximum(zr[:, 0] - z, z - zr[:, 1]))
+        d[sel] = np.hypot(shapely.distance(g, pt), gap)
+    return np.argsort(d, kind="stable")[:k]
+
+
+def pairs_within(shapes: ShapeList, distance: float) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """All pairs ``(i, j)``, ``i < j``, of positions in ``shapes`` within ``distance``."""
+    m = shapes.model
+    if len(shapes) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    out_i, out_j = [], []
+    pos_of: dict[int, NDArray[np.int64]] = {}
+    for t, sel, idx in _per_type(shapes):
+        pos_of[t] = sel
+    for t, sel, idx in _per_type(shapes):
+        g, z = index_of(m, t).geometry(idx)
+        for t2, sel2, idx2 in _per_type(shapes):
+            ti, hits = index_of(m, t2).query_within(g, float(distance), z)
+            order = np.argsort(idx2)
+            pos = np.searchsorted(idx2[order], hits)
+            pos[pos >= len(idx2)] = 0
+            ok = idx2[order][pos] == hits
+            i, j = sel[ti[ok]], sel2[order][pos[ok]]
+            keep = i < j
+            out_i.append(i[keep])
+            out_j.append(j[keep])
+    i, j = np.concatenate(out_i), np.concatenate(out_j)
+    key = np.unique(np.stack([i, j], 1), axis=0)
+    return key[:, 0], key[:, 1]
+
+
+def neighbor_counts(
+    shapes: ShapeList, distance: float, shape_type: ShapeType | int | None = None
+) -> NDArray[np.int64]:
+    """``(n,) int64`` number of shapes of ``shape_type`` within ``distance`` of each shape
+    (itself not counted); vectorized, one index query for all shapes."""
+    m = shapes.model
+    out = np.zeros(len(shapes), dtype=np.int64)
+    for t, sel, idx in _per_type(shapes):
+        target_t = t if shape_type is None else int(shape_type)
+        g, z = index_of(m, t).geometry(idx)
+        ti, hits = index_of(m, target_t).query_within(g, float(distance), z)
+        if target_t == t:
+            keep = hits != idx[ti]
+            ti = ti[keep]
+        out[sel] = np.bincount(ti, minlength=len(sel))
+    return out

@@ -1,0 +1,70 @@
+"""Spatial awareness: index, queries, neighbour-dependent values, ConnectNeighbors, StreetContext."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+import pgcad
+from pgcad import F, ShapeList, ShapeType
+from pgcad.build import faces_from_polygons
+from pgcad.ops import ConnectNeighbors, StreetContext
+
+
+@pytest.fixture
+def grid(model):
+    boxes = [shapely.box(x * 12, y * 12, x * 12 + 10, y * 12 + 10) for x in range(5) for y in range(5)]
+    return faces_from_polygons(boxes)
+
+
+def test_queries(grid):
+    centre = grid[12]  # (2, 2)
+    assert len(centre.neighbors(2.9)) == 8  # 4 at 2 m across a gap, 4 diagonal at 2.83 m
+    assert len(centre.neighbors(2.5)) == 4
+    assert len(centre.neighbors(2.0)) == 4
+    assert len(grid.within(0.0, of=(25, 25, 0))) == 1
+    assert grid.containing((25, 25)) == ShapeList([centre])
+    assert len(grid.containing((25, 25, 5))) == 0  # outside the z range
+    assert grid.nearest((0, 0), k=2)[0] == grid[0]
+    assert len(grid.intersecting(centre)) == 1
+
+
+def test_index_follows_new_shapes(grid):
+    m = grid.model
+    assert len(grid[0].neighbors(1.0)) == 0
+    extra = faces_from_polygons([shapely.box(10.5, 0, 11.5, 1)])
+    assert extra.first in grid[0].neighbors(1.0)
+    assert len(pgcad.spatial.index_of(m, ShapeType.FACE).chunks) >= 2
+
+
+def test_neighbour_dependent_values(grid):
+    counts = F.neighbor_count(2.0).evaluate(grid)
+    assert counts.reshape(5, 5)[2, 2] == 4 and counts.reshape(5, 5)[0, 0] == 2
+    out = pgcad.FaceExtrusion("E", grid).set_value(F.neighbor_count(2.0) * 3 + 1).apply()
+    assert sorted(set(out.of_type(ShapeType.SHELL).volumes.round(6))) == [700.0, 1000.0, 1300.0]
+    by_lambda = grid.where(lambda f: len(f.neighbors(2.0)) == 4)
+    assert by_lambda == grid.where(F.neighbor_count(2.0) == 4)
+
+
+def test_connect_neighbors(model):
+    vs = ShapeList([pgcad.Vertex(x, y) for x in range(3) for y in range(3)])
+    out = ConnectNeighbors("Net", vs).set_value(1.01).apply()
+    edges = out.of_type(ShapeType.EDGE)
+    assert len(edges) == 12
+    assert (edges.label_values("Distance") == 1.0).all()
+    assert len(edges.labeled(Operation="Net")) == 12
+
+
+def test_street_context_on_walls(model):
+    fp = faces_from_polygons([shapely.box(0, 0, 10, 8)])
+    road = pgcad.Wire([pgcad.Vertex(-50, -6), pgcad.Vertex(50, -6)])
+    road.add_label(name="Main Street")
+    walls = pgcad.FaceExtrusion("E", fp).set_value(6.0).apply().unfold(ShapeType.FACE).labeled(
+        Location="Side")
+    StreetContext("Street", walls).set_value(ShapeList([road])).apply()
+    front = walls.labeled(Street="Front")
+    assert len(front) == 1 and front.first.normal.is_close((0, -1, 0))
+    assert front.first.labels.get("StreetDistance") == pytest.approx(6.0)
+    assert front.first.labels.get("StreetName") == "Main Street"
+    assert len(walls.labeled(Street="Back")) == 1 and len(walls.labeled(Street="Side")) == 2
