@@ -33,10 +33,10 @@ def unit_squares(n: int):  # type: ignore[no-untyped-def]
 
 
 def run_one(n: int, mode: str) -> dict:
+    from _util import peak_rss_mb
+
     import pgcad
     from pgcad import F, FaceExtrusion, ShapeType
-
-    from _util import peak_rss_mb
 
     res: dict = {"n": n, "mode": mode}
     t0 = time.perf_counter()
@@ -57,7 +57,7 @@ def run_one(n: int, mode: str) -> dict:
     res["selected"] = len(side)
     all_faces = pgcad.ShapeList.all(faces.model, ShapeType.FACE)
     t0 = time.perf_counter()
-    v, tri = all_faces.triangulate()
+    _v, tri = all_faces.triangulate()
     res["triangulate_s"] = time.perf_counter() - t0
     res["faces_triangulated"] = len(all_faces)
     res["triangles"] = len(tri)
@@ -80,13 +80,18 @@ def main() -> None:
         for mode in ("expr", "lambda"):
             p = subprocess.run(
                 [sys.executable, __file__, "--one", str(n), mode],
-                capture_output=True, text=True, check=True,
+                capture_output=True,
+                text=True,
+                check=True,
                 cwd=__import__("os").path.dirname(__file__),
             )
             r = json.loads(p.stdout.strip().splitlines()[-1])
-            print(" ".join(
-                f"{r[c]:>14.3f}" if isinstance(r[c], float) else f"{r[c]!s:>14}" for c in cols
-            ), flush=True)
+            print(
+                " ".join(
+                    f"{r[c]:>14.3f}" if isinstance(r[c], float) else f"{r[c]!s:>14}" for c in cols
+                ),
+                flush=True,
+            )
         n *= 10
 
 

@@ -88,9 +88,11 @@ def run(verbose: bool = True) -> dict[str, int | float]:
         MaterialApplication("Paint", walls).set_value(Material("brick", "#a0522d")).apply()
         show("(11) walls painted brick", walls)
         big = shells.where(F.volume > 100)
-        turned = Transformation("Turn", big).set_value(
-            lambda s: Transform.rotation((0, 0, 1), 30, center=s.centroid)
-        ).apply()
+        turned = (
+            Transformation("Turn", big)
+            .set_value(lambda s: Transform.rotation((0, 0, 1), 30, center=s.centroid))
+            .apply()
+        )
         show("     rotated copies", turned)
         for s in shells:
             counts[f"volume_{s.index}"] = round(s.volume, 9)

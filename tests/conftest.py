@@ -34,15 +34,26 @@ SAMPLES = {
     "ushape": lambda: pgcad.Face(ring_wire(ushape())),
     "tilted": lambda: pgcad.Face(
         pgcad.Wire(
-            [pgcad.Vertex(0, 0, 0), pgcad.Vertex(4, 0, 0), pgcad.Vertex(4, 3, 3), pgcad.Vertex(0, 3, 3)],
+            [
+                pgcad.Vertex(0, 0, 0),
+                pgcad.Vertex(4, 0, 0),
+                pgcad.Vertex(4, 3, 3),
+                pgcad.Vertex(0, 3, 3),
+            ],
             closed=True,
         )
     ),
     "sliver": lambda: pgcad.Face(ring_wire([[0, 0], [100, 0], [100, 0.01], [0, 0.01]])),
-    "near_collinear": lambda: pgcad.Face(ring_wire([[0, 0], [5, 1e-6], [10, 0], [10, 10], [0, 10]])),
+    "near_collinear": lambda: pgcad.Face(
+        ring_wire([[0, 0], [5, 1e-6], [10, 0], [10, 10], [0, 10]])
+    ),
     "circle200": lambda: pgcad.Face(
-        ring_wire(np.column_stack([np.cos(a := np.linspace(0, 2 * np.pi, 200, endpoint=False)),
-                                   np.sin(a)]) * 7)
+        ring_wire(
+            np.column_stack(
+                [np.cos(a := np.linspace(0, 2 * np.pi, 200, endpoint=False)), np.sin(a)]
+            )
+            * 7
+        )
     ),
 }
 

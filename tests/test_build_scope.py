@@ -13,7 +13,10 @@ from pgcad.testing import rectilinear_polygons, ring_area
 
 
 def test_polygons_with_holes_and_labels(model):
-    polys = [shapely.box(0, 0, 10, 10).difference(shapely.box(2, 2, 4, 4)), shapely.box(20, 0, 21, 3)]
+    polys = [
+        shapely.box(0, 0, 10, 10).difference(shapely.box(2, 2, 4, 4)),
+        shapely.box(20, 0, 21, 3),
+    ]
     fs = faces_from_polygons(polys, z=[0.0, 5.0], labels=[{"Id": "a"}, {"Id": "b"}])
     assert fs.areas.tolist() == [96.0, 3.0]
     assert fs[1].centroid.z == 5.0 and len(fs[0].holes) == 1

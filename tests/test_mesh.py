@@ -25,8 +25,10 @@ def check(shapes):
     per_face = np.bincount(mesh.triangle_face, a, minlength=len(faces))
     assert per_face == pytest.approx(faces.areas, rel=1e-9, abs=1e-9)
     t = mesh.triangles
-    n = np.cross(mesh.vertices[t[:, 1]] - mesh.vertices[t[:, 0]],
-                 mesh.vertices[t[:, 2]] - mesh.vertices[t[:, 0]])
+    n = np.cross(
+        mesh.vertices[t[:, 1]] - mesh.vertices[t[:, 0]],
+        mesh.vertices[t[:, 2]] - mesh.vertices[t[:, 0]],
+    )
     assert (np.einsum("ij,ij->i", n, faces.normals[mesh.triangle_face]) > -1e-12).all()
 
 
@@ -38,8 +40,11 @@ def test_sample_faces_and_their_extrusions(sample_face):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.one_of(rectilinear_polygons(), convex_polygons(), star_polygons()),
-       st.floats(-50, 50), st.floats(0.1, 20))
+@given(
+    st.one_of(rectilinear_polygons(), convex_polygons(), star_polygons()),
+    st.floats(-50, 50),
+    st.floats(0.1, 20),
+)
 def test_random_polygons(ring, z, height):
     with pgcad.Model():
         pos = np.column_stack([ring, np.full(len(ring), z)])

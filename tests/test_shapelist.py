@@ -20,7 +20,7 @@ def test_sequence_and_set_operations(model):
     assert s.first == a and s.last == c
     assert b in s and d not in s
     with pytest.raises(IndexError):
-        ShapeList([]).first
+        _ = ShapeList([]).first
     with pytest.raises(IndexError):
         s[3]
 
@@ -49,9 +49,7 @@ def test_unfold_is_unique_in_first_seen_order(sample_face):
 def test_where_sort_group(model):
     from tests.conftest import ring_wire
 
-    fs = ShapeList(
-        [pgcad.Face(ring_wire([[0, 0], [s, 0], [s, s], [0, s]])) for s in (3, 1, 2)]
-    )
+    fs = ShapeList([pgcad.Face(ring_wire([[0, 0], [s, 0], [s, s], [0, s]])) for s in (3, 1, 2)])
     assert fs.sort_by(F.area).areas.tolist() == [1, 4, 9]
     assert fs.sort_by(lambda f: f.area, reverse=True).areas.tolist() == [9, 4, 1]
     fs.add_label(lambda f: {"Size": "big" if f.area > 2 else "small"})

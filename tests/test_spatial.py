@@ -1,8 +1,7 @@
-"""Spatial awareness: index, queries, neighbour-dependent values, ConnectNeighbors, StreetContext."""
+"""Spatial awareness: index, queries, neighbour-dependent values, ConnectNeighbors, streets."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 import shapely
 
@@ -14,7 +13,9 @@ from pgcad.ops import ConnectNeighbors, StreetContext
 
 @pytest.fixture
 def grid(model):
-    boxes = [shapely.box(x * 12, y * 12, x * 12 + 10, y * 12 + 10) for x in range(5) for y in range(5)]
+    boxes = [
+        shapely.box(x * 12, y * 12, x * 12 + 10, y * 12 + 10) for x in range(5) for y in range(5)
+    ]
     return faces_from_polygons(boxes)
 
 
@@ -60,8 +61,13 @@ def test_street_context_on_walls(model):
     fp = faces_from_polygons([shapely.box(0, 0, 10, 8)])
     road = pgcad.Wire([pgcad.Vertex(-50, -6), pgcad.Vertex(50, -6)])
     road.add_label(name="Main Street")
-    walls = pgcad.FaceExtrusion("E", fp).set_value(6.0).apply().unfold(ShapeType.FACE).labeled(
-        Location="Side")
+    walls = (
+        pgcad.FaceExtrusion("E", fp)
+        .set_value(6.0)
+        .apply()
+        .unfold(ShapeType.FACE)
+        .labeled(Location="Side")
+    )
     StreetContext("Street", walls).set_value(ShapeList([road])).apply()
     front = walls.labeled(Street="Front")
     assert len(front) == 1 and front.first.normal.is_close((0, -1, 0))

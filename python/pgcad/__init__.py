@@ -22,17 +22,23 @@ from pgcad.errors import GeometryError, PgcadError
 from pgcad.labels import Label, Labels
 from pgcad.material import Material
 from pgcad.model import Model, current_model
+from pgcad.ops import (
+    ConnectNeighbors,
+    FaceExtrusion,
+    MaterialApplication,
+    Operation,
+    Projection,
+    StreetContext,
+    TextureMapping,
+    Transformation,
+)
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
+from pgcad.shapelist import ShapeList, create_shape_list
 from pgcad.shapetype import ShapeType
+from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire
 from pgcad.transform import Transform
 from pgcad.vector import Vector
-
-from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire  # noqa: I001
-from pgcad.shapelist import ShapeList, create_shape_list
-from pgcad.ops import FaceExtrusion, MaterialApplication, Operation, Transformation
-from pgcad.ops import Projection, TextureMapping
-from pgcad.ops import ConnectNeighbors, StreetContext
 
 try:
     __version__ = version("pgcad")

@@ -83,8 +83,10 @@ def faces_from_rings(
         raise GeometryError(f"face {int(np.flatnonzero(rpf < 1)[0])} has no ring")
     if not np.isfinite(pos).all():
         c = int(np.flatnonzero(~np.isfinite(pos).all(axis=1))[0])
-        raise GeometryError(f"corner {c} (face {ring_face[np.searchsorted(np.cumsum(L), c, 'right')]}) "
-                            "has non-finite coordinates")
+        raise GeometryError(
+            f"corner {c} (face {ring_face[np.searchsorted(np.cumsum(L), c, 'right')]}) "
+            "has non-finite coordinates"
+        )
     ring_start = offsets_from_lengths(L)[:-1]
     cring = np.repeat(np.arange(R), L)
     nxt = ring_next(L)
@@ -99,13 +101,20 @@ def faces_from_rings(
         f = int(np.flatnonzero(norm <= 1e-14 * max(scale, 1.0) ** 2)[0])
         raise GeometryError(f"face {f}: the outer ring has zero area")
     nrm = n_outer / norm[:, None]
-    dev = np.abs(np.einsum("ij,ij->i", pos - pos[ring_start[face_first_ring]][ring_face[cring]],
-                           nrm[ring_face[cring]]))
+    dev = np.abs(
+        np.einsum(
+            "ij,ij->i",
+            pos - pos[ring_start[face_first_ring]][ring_face[cring]],
+            nrm[ring_face[cring]],
+        )
+    )
     tol = 1e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
     if (dev > tol).any():
         c = int(np.flatnonzero(dev > tol)[0])
-        raise GeometryError(f"face {ring_face[cring[c]]}: not planar (corner {c} is {dev[c]:.3g} "
-                            "off the outer ring's plane)")
+        raise GeometryError(
+            f"face {ring_face[cring[c]]}: not planar (corner {c} is {dev[c]:.3g} "
+            "off the outer ring's plane)"
+        )
     # Holes run against the outer ring.
     is_hole = np.ones(R, dtype=bool)
     is_hole[face_first_ring] = False
@@ -167,14 +176,20 @@ def faces_from_polygons(
     polys = np.asarray(polygons, dtype=object)
     k = len(polys)
     if k == 0:
-        return ShapeList._from_arrays(model or current_model(), np.zeros(0, np.int8),
-                                      np.zeros(0, np.int64))
+        return ShapeList._from_arrays(
+            model or current_model(), np.zeros(0, np.int8), np.zeros(0, np.int64)
+        )
     bad = shapely.is_empty(polys) | ~shapely.is_valid(polys) | (shapely.get_type_id(polys) != 3)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise GeometryError(f"polygon {i} is not a valid Polygon: {shapely.is_valid_reason(polys[i])}")
-    polys = shapely.orient_polygons(polys) if hasattr(shapely, "orient_polygons") else np.array(
-        [shapely.geometry.polygon.orient(p, 1.0) for p in polys], dtype=object)
+        raise GeometryError(
+            f"polygon {i} is not a valid Polygon: {shapely.is_valid_reason(polys[i])}"
+        )
+    polys = (
+        shapely.orient_polygons(polys)
+        if hasattr(shapely, "orient_polygons")
+        else np.array([shapely.geometry.polygon.orient(p, 1.0) for p in polys], dtype=object)
+    )
     rings, ring_idx = shapely.get_rings(polys, return_index=True)
     coords, coord_ring = shapely.get_coordinates(rings, return_index=True)
     counts = np.bincount(coord_ring, minlength=len(rings))

@@ -115,9 +115,17 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
         m.labels.copy_labels(st, r.old, r.new)
         ids = m.material_ids(st)
         ids[r.new] = ids[r.old]
-    new_idx = np.array([remaps[int(tt)](np.array([k]), np.array([i]))[0] for k, (tt, i) in
-                        enumerate(zip(t.tolist(), idx.tolist(), strict=True))], dtype=np.int64) \
-        if n < 64 else _top_level(remaps, t, idx)
+    new_idx = (
+        np.array(
+            [
+                remaps[int(tt)](np.array([k]), np.array([i]))[0]
+                for k, (tt, i) in enumerate(zip(t.tolist(), idx.tolist(), strict=True))
+            ],
+            dtype=np.int64,
+        )
+        if n < 64
+        else _top_level(remaps, t, idx)
+    )
     return ShapeList._from_arrays(m, t.copy(), new_idx)
 
 

@@ -129,7 +129,8 @@ def _sum_rows(out: NDArray[np.float64], rows: NDArray[np.int64], vals: NDArray[n
 def face_scope(
     model: Model, faces: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``."""
+    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``.
+    """
     n = len(faces)
     verts, ring_len, ring_face, ring_no = face_corners(model, faces)
     pos = model.pos.view()
@@ -144,7 +145,9 @@ def face_scope(
     d = pos[verts] - p0[corner_face]
     u = np.einsum("ij,ij->i", d, x[corner_face])
     v = np.einsum("ij,ij->i", d, y[corner_face])
-    starts = np.cumsum(np.bincount(corner_face, minlength=n)) - np.bincount(corner_face, minlength=n)
+    starts = np.cumsum(np.bincount(corner_face, minlength=n)) - np.bincount(
+        corner_face, minlength=n
+    )
     umin, umax = np.minimum.reduceat(u, starts), np.maximum.reduceat(u, starts)
     vmin, vmax = np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)
     origin = p0 + umin[:, None] * x + vmin[:, None] * y
@@ -162,7 +165,7 @@ def shell_volumes(model: Model, shells: NDArray[np.int64]) -> NDArray[np.float64
     c = model.f_centroid.view()[faces]
     a = model.f_area.view()[faces]
     w = a * np.einsum("ij,ij->i", n, c) / 3.0
-    return np.bincount(owner, weights=w, minlength=len(shells))
+    return np.asarray(np.bincount(owner, weights=w, minlength=len(shells)), dtype=np.float64)
 
 
 def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray[np.int64]:

@@ -584,6 +584,10 @@ class Label(Mapping[str, LabelValue]):
     def __hash__(self) -> int:
         return hash(tuple(sorted(self._d.items(), key=lambda kv: kv[0])))
 
+    def to_dict(self) -> dict[str, LabelValue]:
+        """A plain dict copy."""
+        return dict(self._d)
+
     def __repr__(self) -> str:
         return f"Label({self._d!r})"
 
@@ -631,7 +635,7 @@ class Labels(Sequence[Label]):
 
     def to_list(self) -> list[dict[str, LabelValue]]:
         """The labels as plain dicts (for JSON)."""
-        return [dict(lab) for lab in self._items]
+        return [lab.to_dict() for lab in self._items]
 
     def __repr__(self) -> str:
         return f"Labels({self.to_list()!r})"
@@ -640,4 +644,3 @@ class Labels(Sequence[Label]):
 def _same(a: Any, b: Any) -> bool:
     b = normalize_value(b)
     return _kind(a) == _kind(b) and a == b
-

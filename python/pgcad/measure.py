@@ -121,9 +121,7 @@ def normals(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ND
     return out
 
 
-def centroids(
-    model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]
-) -> NDArray[np.float64]:
+def centroids(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
     """Centroid per shape ``(n, 3)``: the vertex position, edge midpoint, area centroid of
     faces, area-weighted centroid of the faces of higher shapes, vertex mean of wires."""
     out = np.full((len(idx), 3), np.nan)
@@ -186,4 +184,3 @@ def volumes(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ND
         sign[first] = 1.0
         out[sel] = np.bincount(o, weights=v * sign, minlength=len(sel))
     return out
-

@@ -63,7 +63,9 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     uv = np.take_along_axis(pos, cols, axis=1)
     ring_off = offsets_from_lengths(ring_len)
     poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
-    tris, tri_off = _core.triangulate_batch(np.ascontiguousarray(uv).reshape(-1), ring_off, poly_off)
+    tris, tri_off = _core.triangulate_batch(
+        np.ascontiguousarray(uv).reshape(-1), ring_off, poly_off
+    )
     tri = tris.reshape(-1, 3)
     tri_face = np.repeat(np.arange(len(faces)), np.diff(tri_off))
     # Make every triangle wind counter-clockwise seen from its face's normal.

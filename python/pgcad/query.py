@@ -162,8 +162,11 @@ class Expr:
     def isin(self, values: Iterable[Any]) -> Expr:
         """Whether each value is one of ``values``."""
         vals = list(values)
-        return _Fn(lambda a: np.isin(np.asarray(a, dtype=object), np.array(vals, dtype=object)),
-                   self, "isin")
+        return _Fn(
+            lambda a: np.isin(np.asarray(a, dtype=object), np.array(vals, dtype=object)),
+            self,
+            "isin",
+        )
 
     def __repr__(self) -> str:
         return f"<F expression {self._text()}>"
@@ -328,9 +331,7 @@ class _FieldNamespace:
         """Number of shapes (of ``type``, default the shape's own) within ``distance``."""
         from pgcad.spatial import neighbor_counts
 
-        return _Field(
-            f"neighbor_count({distance!r})", lambda s: neighbor_counts(s, distance, type)
-        )
+        return _Field(f"neighbor_count({distance!r})", lambda s: neighbor_counts(s, distance, type))
 
     @staticmethod
     def const(value: Any) -> Expr:

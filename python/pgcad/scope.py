@@ -64,7 +64,8 @@ def scope_of(shape: Shape) -> Scope:
 def scopes(
     shapes: ShapeList,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Vectorized scopes: origins ``(n, 3)``, unit axes ``(n, 3, 3)`` (rows x, y, z), sizes ``(n, 3)``."""
+    """Vectorized scopes: origins ``(n, 3)``, unit axes ``(n, 3, 3)`` (rows x, y, z) and
+    sizes ``(n, 3)``."""
     m = shapes.model
     t, idx = shapes.types, shapes.indices
     n = len(idx)

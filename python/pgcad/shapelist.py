@@ -43,6 +43,9 @@ class ShapeList:
     """
 
     __slots__ = ("_idx", "_model", "_types")
+    _model: Model | None
+    _types: NDArray[np.int8]
+    _idx: NDArray[np.int64]
 
     def __init__(self, shapes: Iterable[Shape] = ()) -> None:
         if isinstance(shapes, ShapeList):
@@ -253,7 +256,8 @@ class ShapeList:
         Examples
         --------
         >>> import pgcad
-        >>> w = pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)], closed=True)
+        >>> vs = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)]
+        >>> w = pgcad.Wire(vs, closed=True)
         >>> f = pgcad.Face(w)
         >>> len(ShapeList([f, w]).unfold(pgcad.ShapeType.EDGE))
         3
@@ -393,7 +397,9 @@ class ShapeList:
 
     # -- changes that are not geometry -------------------------------------------------
     def add_label(
-        self, label: Mapping[str, Any] | Callable[[Any], Mapping[str, Any]] | None = None, **pairs: Any
+        self,
+        label: Mapping[str, Any] | Callable[[Any], Mapping[str, Any]] | None = None,
+        **pairs: Any,
     ) -> ShapeList:
         """Attach one label to every shape: a mapping (the same for all) or a callable
         giving each shape its own mapping. Returns ``self``.
@@ -467,10 +473,10 @@ class ShapeList:
 
     def _repr_html_(self) -> str | None:
         try:
-            from pgcad.viewer import show_shapes
+            from pgcad.viewer import show
         except ImportError:
             return None
-        return show_shapes(self)._repr_html_()  # type: ignore[no-any-return]
+        return show(self)._repr_html_()
 
 
 def _hashable(v: Any) -> Any:

@@ -170,7 +170,9 @@ class SpatialIndex:
             ti, gi = tree.query(targets, predicate="dwithin", distance=distance)
             if len(ti):
                 dxy = shapely.distance(targets[ti], geoms[gi])
-                gap = np.maximum(0, np.maximum(zr[gi, 0] - target_z[ti, 1], target_z[ti, 0] - zr[gi, 1]))
+                gap = np.maximum(
+                    0, np.maximum(zr[gi, 0] - target_z[ti, 1], target_z[ti, 0] - zr[gi, 1])
+                )
                 ok = dxy**2 + gap**2 <= distance**2 * (1 + 1e-12)
                 out_t.append(ti[ok])
                 out_i.append(gi[ok] + s)
@@ -203,7 +205,9 @@ def _target(model: Model, of: Any) -> tuple[NDArray[np.object_], NDArray[np.floa
     return shapely.points(p[None, :2]), np.array([[p[2], p[2]]])
 
 
-def neighbors_of(shape: Shape, distance: float, shape_type: ShapeType | int | None = None) -> ShapeList:
+def neighbors_of(
+    shape: Shape, distance: float, shape_type: ShapeType | int | None = None
+) -> ShapeList:
     """Shapes of ``shape_type`` (default: the shape's own) within ``distance``, itself excluded."""
     from pgcad.shapelist import ShapeList
 
@@ -271,9 +275,6 @@ def pairs_within(shapes: ShapeList, distance: float) -> tuple[NDArray[np.int64],
     if len(shapes) == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     out_i, out_j = [], []
-    pos_of: dict[int, NDArray[np.int64]] = {}
-    for t, sel, idx in _per_type(shapes):
-        pos_of[t] = sel
     for t, sel, idx in _per_type(shapes):
         g, z = index_of(m, t).geometry(idx)
         for t2, sel2, idx2 in _per_type(shapes):

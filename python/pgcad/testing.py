@@ -43,7 +43,16 @@ def tshape(w: float = 12, h: float = 10, stem: float = 4, bar: float = 3) -> NDA
     """A T-shaped ring ``(8, 2)``."""
     x0, x1 = (w - stem) / 2, (w + stem) / 2
     return np.array(
-        [[x0, 0], [x1, 0], [x1, h - bar], [w, h - bar], [w, h], [0, h], [0, h - bar], [x0, h - bar]],
+        [
+            [x0, 0],
+            [x1, 0],
+            [x1, h - bar],
+            [w, h - bar],
+            [w, h],
+            [0, h],
+            [0, h - bar],
+            [x0, h - bar],
+        ],
         dtype=float,
     )
 

@@ -44,7 +44,9 @@ class Transform:
         return cls(m)
 
     @classmethod
-    def rotation(cls, axis: ArrayLike, degrees: float, center: ArrayLike | None = None) -> Transform:
+    def rotation(
+        cls, axis: ArrayLike, degrees: float, center: ArrayLike | None = None
+    ) -> Transform:
         """Rotation by ``degrees`` about ``axis`` through ``center`` (the origin by default)."""
         a = np.asarray(axis, dtype=float)
         n = np.linalg.norm(a)
@@ -106,7 +108,6 @@ class Transform:
     def apply_vectors(self, vectors: ArrayLike) -> NDArray[np.float64]:
         """Transform ``(n, 3)`` direction vectors (no translation)."""
         return np.asarray(vectors, dtype=np.float64).reshape(-1, 3) @ self.matrix[:3, :3].T
-
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Transform) and bool(np.allclose(self.matrix, other.matrix))

@@ -63,8 +63,12 @@ def test_labels_of_every_created_shape(sample_face):
 def test_values_expression_callable_vector(model):
     from tests.conftest import ring_wire
 
-    fs = ShapeList([ring_face := pgcad.Face(ring_wire([[0, 0], [2, 0], [2, 2], [0, 2]])),
-                    pgcad.Face(ring_wire([[5, 0], [6, 0], [6, 1], [5, 1]]))])
+    fs = ShapeList(
+        [
+            ring_face := pgcad.Face(ring_wire([[0, 0], [2, 0], [2, 2], [0, 2]])),
+            pgcad.Face(ring_wire([[5, 0], [6, 0], [6, 1], [5, 1]])),
+        ]
+    )
     by_expr = FaceExtrusion("A", fs).set_value(F.area * 2).apply().of_type(ShapeType.SHELL)
     assert by_expr.volumes.tolist() == pytest.approx([32.0, 2.0])
     by_fn = FaceExtrusion("B", fs).set_value(lambda f: Vector(1, 0, f.area)).apply()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pgcad
-from pgcad import F, Material, MaterialApplication, ShapeType, Transform, Transformation
+from pgcad import F, Material, MaterialApplication, Transform, Transformation
 
 
 @pytest.mark.parametrize(
@@ -38,11 +38,15 @@ def test_per_shape_transform_about_own_centroid(model):
     faces = pgcad.ShapeList(
         [pgcad.Face(ring_wire([[x, 0], [x + 1, 0], [x + 1, 2], [x, 2]])) for x in (0, 5)]
     )
-    out = Transformation("R", faces).set_value(
-        lambda f: Transform.rotation((0, 0, 1), 90, center=f.centroid)
-    ).apply()
+    out = (
+        Transformation("R", faces)
+        .set_value(lambda f: Transform.rotation((0, 0, 1), 90, center=f.centroid))
+        .apply()
+    )
     assert np.allclose(out.centroids, faces.centroids)
-    assert np.allclose(out.first.scope.size, (2, 1, 0)) or np.allclose(out.first.scope.size, (1, 2, 0))
+    assert np.allclose(out.first.scope.size, (2, 1, 0)) or np.allclose(
+        out.first.scope.size, (1, 2, 0)
+    )
 
 
 def test_material_application(model):

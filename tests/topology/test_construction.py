@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pgcad
-from pgcad import Compound, Edge, Face, GeometryError, Shell, ShapeType, Solid, Vertex, Wire
+from pgcad import Compound, Edge, Face, GeometryError, ShapeType, Shell, Solid, Vertex, Wire
 
 from ..conftest import ring_wire
 
@@ -20,7 +20,10 @@ def test_paper_triangle(model):
     assert F1.normal.is_close((0, 0, -1))  # clockwise seen from +z
     assert F1.outer == W1
     assert [v.position for v in W1.vertices] == [
-        pgcad.Vector(0, 0, 0), pgcad.Vector(0, 5, 0), pgcad.Vector(5, 0, 0)]
+        pgcad.Vector(0, 0, 0),
+        pgcad.Vector(0, 5, 0),
+        pgcad.Vector(5, 0, 0),
+    ]
     assert len(W1.edges) == 3 and W1.is_closed
     assert F1.type is ShapeType.FACE
 
@@ -60,15 +63,24 @@ def test_holes_are_normalised(model):
     [
         (lambda: Face(Wire([Vertex(0, 0), Vertex(1, 0), Vertex(1, 1)])), "open"),
         (lambda: Face(ring_wire([[0, 0], [1, 0], [2, 0]])), "zero"),
-        (lambda: Face(ring_wire([[0, 0], [10, 0], [10, 10], [0, 10], [12, 5]])), r"self-intersects \(Self-intersection at \(10\.0, 5\.83"),
         (
-            lambda: Face(Wire([Vertex(0, 0, 0), Vertex(1, 0, 0), Vertex(1, 1, 0), Vertex(0, 1, 1)],
-                              closed=True)),
+            lambda: Face(ring_wire([[0, 0], [10, 0], [10, 10], [0, 10], [12, 5]])),
+            r"self-intersects \(Self-intersection at \(10\.0, 5\.83",
+        ),
+        (
+            lambda: Face(
+                Wire(
+                    [Vertex(0, 0, 0), Vertex(1, 0, 0), Vertex(1, 1, 0), Vertex(0, 1, 1)],
+                    closed=True,
+                )
+            ),
             "not planar",
         ),
         (
-            lambda: Face(ring_wire([[0, 0], [10, 0], [10, 10], [0, 10]]),
-                         [ring_wire([[20, 20], [22, 20], [22, 22]])]),
+            lambda: Face(
+                ring_wire([[0, 0], [10, 0], [10, 10], [0, 10]]),
+                [ring_wire([[20, 20], [22, 20], [22, 22]])],
+            ),
             "hole 0 is not inside",
         ),
         (lambda: Vertex(math.nan, 0, 0), "finite"),

@@ -69,7 +69,9 @@ def _displacements(values: Any, normals: NDArray[np.float64]) -> NDArray[np.floa
             return normals * values[:, None]
         if values.shape == (k, 3):
             return values.astype(float)
-        raise GeometryError(f"extrusion values must have shape ({k},) or ({k}, 3), not {values.shape}")
+        raise GeometryError(
+            f"extrusion values must have shape ({k},) or ({k}, 3), not {values.shape}"
+        )
     out = np.empty((k, 3))
     for i, v in enumerate(values):
         if isinstance(v, Vector) or np.ndim(v) == 1:
@@ -185,16 +187,34 @@ def extrude_faces(
         store.copy_labels(FACE, faces[cface], f0 + 2 * k + ar)
     ring_c = ring_no[cring]
     lab = m.labels.add_batch
-    V, E, W, Fc = (int(t) for t in (ShapeType.VERTEX, ShapeType.EDGE, ShapeType.WIRE, ShapeType.FACE))
+    V, E, W, Fc = (
+        int(t) for t in (ShapeType.VERTEX, ShapeType.EDGE, ShapeType.WIRE, ShapeType.FACE)
+    )
     for loc, start in (("Bottom", vb), ("Top", vt)):
-        lab(V, range(start, start + C), {**label, "Location": loc, "RingNumber": ring_c, "SideIndex": j})
+        lab(
+            V,
+            range(start, start + C),
+            {**label, "Location": loc, "RingNumber": ring_c, "SideIndex": j},
+        )
     for loc, start in (("Bottom", eb), ("Top", et), ("Side", ev)):
-        lab(E, range(start, start + C), {**label, "Location": loc, "RingNumber": ring_c, "SideIndex": j})
+        lab(
+            E,
+            range(start, start + C),
+            {**label, "Location": loc, "RingNumber": ring_c, "SideIndex": j},
+        )
     lab(W, range(w0, w0 + R), {**label, "Location": "Bottom", "RingNumber": ring_no})
     lab(W, range(w0 + R, w0 + 2 * R), {**label, "Location": "Top", "RingNumber": ring_no})
-    lab(W, range(w0 + 2 * R, w0 + 2 * R + C), {**label, "Location": "Side", "RingNumber": ring_c, "SideIndex": j})
+    lab(
+        W,
+        range(w0 + 2 * R, w0 + 2 * R + C),
+        {**label, "Location": "Side", "RingNumber": ring_c, "SideIndex": j},
+    )
     lab(Fc, range(f0, f0 + k), {**label, "Location": "Bottom"})
     lab(Fc, range(f0 + k, f0 + 2 * k), {**label, "Location": "Top"})
-    lab(Fc, range(f0 + 2 * k, f0 + 2 * k + C), {**label, "Location": "Side", "RingNumber": ring_c, "SideIndex": j})
+    lab(
+        Fc,
+        range(f0 + 2 * k, f0 + 2 * k + C),
+        {**label, "Location": "Side", "RingNumber": ring_c, "SideIndex": j},
+    )
     lab(int(ShapeType.SHELL), range(s0, s0 + k), dict(label))
     return ShapeList.of_type_range(m, int(ShapeType.SHELL), s0, s0 + k)

@@ -83,10 +83,14 @@ class StreetContext(Operation):
         if not len(roads):
             return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
         road_geoms = np.concatenate(
-            [geometries(roads.model, int(t), roads.indices[roads.types == t]) for t in
-             np.unique(roads.types)]
+            [
+                geometries(roads.model, int(t), roads.indices[roads.types == t])
+                for t in np.unique(roads.types)
+            ]
         )
-        road_order = np.concatenate([np.flatnonzero(roads.types == t) for t in np.unique(roads.types)])
+        road_order = np.concatenate(
+            [np.flatnonzero(roads.types == t) for t in np.unique(roads.types)]
+        )
         names = roads.label_values("name")
         tree = shapely.STRtree(road_geoms)
         normals = m.f_normal.view()[selected.indices]
@@ -148,9 +152,13 @@ class StreetContext(Operation):
             cols: dict[str, Any] = self.label(Street=kind.astype(object), StreetDistance=dist_full)
             if any(isinstance(v, str) for v in street):
                 cols_rows = [
-                    {**{"Operation": self.tag, "Street": str(k), "StreetDistance": float(dd)},
-                     **({"StreetName": nm} if isinstance(nm, str) else {})}
-                    for k, dd, nm in zip(kind.tolist(), dist_full.tolist(), street.tolist(), strict=True)
+                    {
+                        **{"Operation": self.tag, "Street": str(k), "StreetDistance": float(dd)},
+                        **({"StreetName": nm} if isinstance(nm, str) else {}),
+                    }
+                    for k, dd, nm in zip(
+                        kind.tolist(), dist_full.tolist(), street.tolist(), strict=True
+                    )
                 ]
                 order = np.argsort(owner_idx, kind="stable")
                 m.labels.add_rows(int(t), owner_idx[order], [cols_rows[i] for i in order])

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pgcad.errors import GeometryError
-from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.topology.shape import Shape
+from pgcad.topology.shape import Shape, shape_list
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = ["Compound"]
 
@@ -29,6 +32,8 @@ class Compound(Shape):
     shape_type = ShapeType.COMPOUND
 
     def __init__(self, shapes: Iterable[Shape]) -> None:
+        from pgcad.shapelist import ShapeList
+
         lst = ShapeList(shapes)
         if len(lst) == 0:
             raise GeometryError("a Compound needs at least one shape")
@@ -42,4 +47,4 @@ class Compound(Shape):
         m = self._model
         off = m.c_off.view()
         s = slice(off[self._index], off[self._index + 1])
-        return ShapeList._from_arrays(m, m.c_t.view()[s].copy(), m.c_i.view()[s].copy())
+        return shape_list(m, m.c_t.view()[s].copy(), m.c_i.view()[s].copy())

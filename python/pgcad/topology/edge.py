@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from pgcad.errors import GeometryError
-from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.topology.shape import Shape
+from pgcad.topology.shape import Shape, shape_list
 from pgcad.topology.vertex import Vertex
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = ["Edge"]
 
@@ -55,7 +59,7 @@ class Edge(Shape):
     def vertices(self) -> ShapeList:
         """The two end vertices."""
         ev = self._model.ev.view()[self._index]
-        return ShapeList._from_arrays(self._model, np.zeros(2, np.int8), ev.astype(np.int64))
+        return shape_list(self._model, np.zeros(2, np.int8), ev.astype(np.int64))
 
     @property
     def length(self) -> float:

@@ -4,17 +4,20 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 from numpy.typing import NDArray
 
 from pgcad.errors import GeometryError
-from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.topology.shape import Shape, wrap
+from pgcad.topology.shape import Shape, shape_list, wrap
 from pgcad.topology.wire import Wire
 from pgcad.vector import Vector
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = ["Face"]
 
@@ -82,7 +85,7 @@ class Face(Shape):
         m = self._model
         off = m.f_woff.view()
         idx = m.f_w.view()[off[self._index] + 1 : off[self._index + 1]]
-        return ShapeList._from_arrays(m, np.full(len(idx), 2, np.int8), idx.copy())
+        return shape_list(m, np.full(len(idx), 2, np.int8), idx.copy())
 
     @property
     def area(self) -> float:

@@ -10,14 +10,14 @@ import numpy as np
 from pgcad.shapetype import ShapeType
 
 if TYPE_CHECKING:
-    from pgcad.vector import Vector
     from pgcad.labels import Labels
     from pgcad.material import Material
     from pgcad.model import Model
     from pgcad.scope import Scope
     from pgcad.shapelist import ShapeList
+    from pgcad.vector import Vector
 
-__all__ = ["Shape", "wrap"]
+__all__ = ["Shape", "shape_list", "wrap"]
 
 _CLASSES: dict[int, type[Shape]] = {}
 
@@ -28,6 +28,13 @@ def wrap(model: Model, shape_type: int, index: int) -> Shape:
     obj._model = model
     obj._index = int(index)
     return obj
+
+
+def shape_list(model: Model, types: np.ndarray, idx: np.ndarray) -> ShapeList:
+    """A ShapeList over stored shapes (imported lazily: shapelist imports this module)."""
+    from pgcad.shapelist import ShapeList
+
+    return ShapeList._from_arrays(model, types, idx)
 
 
 class Shape:
@@ -123,8 +130,8 @@ class Shape:
         from pgcad.measure import centroids
         from pgcad.vector import Vector
 
-        l = self._as_list()
-        return Vector(centroids(self._model, l.types, l.indices)[0])
+        one = self._as_list()
+        return Vector(centroids(self._model, one.types, one.indices)[0])
 
     @property
     def bbox(self) -> tuple[np.ndarray, np.ndarray]:

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pgcad.errors import GeometryError
-from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.face import Face
-from pgcad.topology.shape import Shape
+from pgcad.topology.shape import Shape, shape_list
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = ["Shell"]
 
@@ -50,7 +53,7 @@ class Shell(Shape):
         m = self._model
         off = m.s_foff.view()
         idx = m.s_f.view()[off[self._index] : off[self._index + 1]]
-        return ShapeList._from_arrays(m, np.full(len(idx), 3, np.int8), idx.copy())
+        return shape_list(m, np.full(len(idx), 3, np.int8), idx.copy())
 
     @property
     def is_closed(self) -> bool:

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pgcad.errors import GeometryError
-from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.topology.shape import Shape
+from pgcad.topology.shape import Shape, shape_list
 from pgcad.topology.shell import Shell
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = ["Solid"]
 
@@ -54,7 +57,7 @@ class Solid(Shape):
         m = self._model
         off = m.so_soff.view()
         idx = m.so_s.view()[off[self._index] : off[self._index + 1]]
-        return ShapeList._from_arrays(m, np.full(len(idx), 4, np.int8), idx.copy())
+        return shape_list(m, np.full(len(idx), 4, np.int8), idx.copy())
 
     @property
     def volume(self) -> float:

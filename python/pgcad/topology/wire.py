@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pgcad.errors import GeometryError
-from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.edge import Edge, edge_between
-from pgcad.topology.shape import Shape, wrap
+from pgcad.topology.shape import Shape, shape_list, wrap
 from pgcad.topology.vertex import Vertex
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = ["Wire"]
 
@@ -38,7 +41,7 @@ class Wire(Shape):
     shape_type = ShapeType.WIRE
 
     def __init__(self, items: Sequence[Vertex] | Sequence[Edge], closed: bool = False) -> None:
-        items = list(items)
+        items = list(items)  # type: ignore[assignment]
         if not items:
             raise GeometryError("a Wire needs at least one edge or two vertices")
         if all(isinstance(i, Vertex) for i in items):
@@ -58,7 +61,9 @@ class Wire(Shape):
             model = items[0]._model
             verts, edges, closed = _chain(model, [e._index for e in items], closed)
         else:
-            raise GeometryError("a Wire is built from Vertex objects or from Edge objects, not both")
+            raise GeometryError(
+                "a Wire is built from Vertex objects or from Edge objects, not both"
+            )
         if any(i._model is not model for i in items):
             raise GeometryError("all shapes of a Wire must belong to one model")
         if closed and len(verts) < 3:
@@ -79,7 +84,7 @@ class Wire(Shape):
         m, i = self._model, self._index
         off = m.w_voff.view()
         idx = m.w_v.view()[off[i] : off[i + 1]]
-        return ShapeList._from_arrays(m, np.zeros(len(idx), np.int8), idx.copy())
+        return shape_list(m, np.zeros(len(idx), np.int8), idx.copy())
 
     @property
     def edges(self) -> ShapeList:
@@ -87,7 +92,7 @@ class Wire(Shape):
         m, i = self._model, self._index
         off = m.w_eoff.view()
         idx = m.w_e.view()[off[i] : off[i + 1]]
-        return ShapeList._from_arrays(m, np.ones(len(idx), np.int8), idx.copy())
+        return shape_list(m, np.ones(len(idx), np.int8), idx.copy())
 
     @property
     def positions(self) -> np.ndarray:
