@@ -1,0 +1,13 @@
+"""Virtual cities from GIS data: building semantics (:mod:`pgcad.city.semantics`) and,
+built on them, the city generator.
+
+Examples
+--------
+>>> from pgcad.city import building_parameters
+>>> building_parameters([{"building": "yes", "building:levels": "3"}]).height.tolist()
+[9.0]
+"""
+
+from pgcad.city.semantics import BuildingParameters, building_parameters, parse_building
+
+__all__ = ["BuildingParameters", "building_parameters", "parse_building"]

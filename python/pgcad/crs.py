@@ -1,0 +1,272 @@
+"""Reprojection of real-world data into a local metric frame.
+
+Importers put geometry into *local* coordinates, metres, near the origin (so
+float64 keeps millimetres and the kernel's tolerances work), and remember
+how to get back: ``world = local + origin`` in the CRS ``model.crs``.
+
+By default the frame is a transverse Mercator centred on the data (scale 1 at
+the centre, so lengths and areas are true to well under 0.1 % within tens of
+kilometres); the origin is then 0. A caller may name a projected metric CRS
+instead (``"EPSG:3067"``, ``"EPSG:32635"``, ...): then ``local = projected -
+origin`` with the origin defaulting to the data's bounding box centre, rounded
+to whole metres.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pyproj
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["WGS84", "Frame", "crs_string", "local_frame", "tmerc_crs", "transformer"]
+
+WGS84 = "EPSG:4326"
+
+
+@functools.lru_cache(maxsize=64)
+def _crs(text: str) -> pyproj.CRS:
+    return pyproj.CRS.from_user_input(text)
+
+
+@functools.lru_cache(maxsize=64)
+def transformer(src: str, dst: str) -> pyproj.Transformer:
+    """A cached ``always_xy`` transformer between two CRS given as strings.
+
+    Examples
+    --------
+    >>> t = transformer("EPSG:4326", "EPSG:3857")
+    >>> [round(v) for v in t.transform(0.0, 0.0)]
+    [0, 0]
+    """
+    return pyproj.Transformer.from_crs(_crs(src), _crs(dst), always_xy=True)
+
+
+def crs_string(crs: Any) -> str:
+    """The canonical string of a CRS: ``"EPSG:xxxx"`` when it has a code, else a PROJ string
+    (or WKT when PROJ cannot express it).
+
+    Examples
+    --------
+    >>> crs_string("epsg:3067"), crs_string(pyproj.CRS.from_epsg(32635))
+    ('EPSG:3067', 'EPSG:32635')
+    >>> crs_string("+proj=tmerc +lat_0=60 +lon_0=25 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m")
+    '+proj=tmerc +lat_0=60 +lon_0=25 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m'
+    """
+    if isinstance(crs, str):
+        return _crs_string_of_text(crs)
+    return _crs_string(crs, None)
+
+
+@functools.lru_cache(maxsize=128)
+def _crs_string_of_text(text: str) -> str:
+    return _crs_string(_crs(text), text)
+
+
+def _crs_string(c: pyproj.CRS, text: str | None) -> str:
+    code = c.to_epsg(min_confidence=90)
+    if code is not None:
+        return f"EPSG:{code}"
+    if text is not None and text.lstrip().startswith("+proj="):
+        return " ".join(text.split())
+    return str(c.to_wkt())
+
+
+def tmerc_crs(lon: float, lat: float) -> str:
+    """The PROJ string of a transverse Mercator centred at (lon, lat) (rounded to 1e-6 deg).
+
+    Examples
+    --------
+    >>> tmerc_crs(24.9384, 60.1699)
+    '+proj=tmerc +lat_0=60.1699 +lon_0=24.9384 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m'
+    """
+    return (
+        f"+proj=tmerc +lat_0={_num(lat)} +lon_0={_num(lon)} +k=1 +x_0=0 +y_0=0 +ellps=WGS84 "
+        "+units=m"
+    )
+
+
+def _num(v: float) -> str:
+    s = f"{round(float(v), 6):.6f}".rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def _bbox(points_or_bbox: ArrayLike) -> NDArray[np.float64]:
+    a = np.asarray(points_or_bbox, dtype=np.float64)
+    if a.ndim == 1 and a.shape == (4,):
+        return a
+    a = a.reshape(-1, a.shape[-1])[:, :2]
+    a = a[np.isfinite(a).all(axis=1)]
+    if len(a) == 0:
+        raise ValueError("cannot place a local frame: no finite coordinates")
+    return np.array([a[:, 0].min(), a[:, 1].min(), a[:, 0].max(), a[:, 1].max()])
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A local metric frame: source coordinates -> local metres, and back.
+
+    Attributes
+    ----------
+    crs : str
+        The CRS of world coordinates (``model.crs``): ``"EPSG:xxxx"`` or a PROJ string.
+    origin : (3,) float64
+        World coordinates of the local origin: ``world = local + origin``.
+    source_crs : str
+        The CRS of the input coordinates (WGS84 lon/lat for OSM).
+
+    Examples
+    --------
+    >>> f = local_frame([24.93, 60.16, 24.95, 60.18])
+    >>> f.crs
+    '+proj=tmerc +lat_0=60.17 +lon_0=24.94 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m'
+    >>> xy = f.to_local([24.94, 24.95], [60.17, 60.17])
+    >>> xy.round(1).tolist()
+    [[0.0, 0.0], [555.1, 0.0]]
+    >>> lon, lat = f.to_lonlat(xy[:, 0], xy[:, 1])
+    >>> bool(np.abs(lon - [24.94, 24.95]).max() < 1e-9)
+    True
+    """
+
+    crs: str
+    origin: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    source_crs: str = WGS84
+
+    @property
+    def identity(self) -> bool:
+        """Whether source coordinates are already world coordinates (only the origin moves)."""
+        return self.source_crs == self.crs
+
+    def to_local(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """Source coordinates ``(n,)``, ``(n,)`` -> local ``(n, 2)`` metres."""
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        if self.identity:
+            wx, wy = x, y
+        else:
+            wx, wy = transformer(self.source_crs, self.crs).transform(x, y)
+        return np.column_stack([np.asarray(wx) - self.origin[0], np.asarray(wy) - self.origin[1]])
+
+    def to_world(self, local: ArrayLike) -> NDArray[np.float64]:
+        """Local ``(n, 2)`` or ``(n, 3)`` -> world coordinates (same shape)."""
+        a = np.asarray(local, dtype=np.float64)
+        return a + self.origin[: a.shape[-1]]
+
+    def to_source(self, x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Local ``(n,)``, ``(n,)`` -> source coordinates ``(x, y)``."""
+        wx = np.asarray(x, dtype=np.float64) + self.origin[0]
+        wy = np.asarray(y, dtype=np.float64) + self.origin[1]
+        if self.identity:
+            return wx, wy
+        sx, sy = transformer(self.crs, self.source_crs).transform(wx, wy)
+        return np.asarray(sx), np.asarray(sy)
+
+    def to_lonlat(self, x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Local ``(n,)``, ``(n,)`` -> WGS84 ``(lon, lat)`` degrees."""
+        wx = np.asarray(x, dtype=np.float64) + self.origin[0]
+        wy = np.asarray(y, dtype=np.float64) + self.origin[1]
+        lo, la = transformer(self.crs, WGS84).transform(wx, wy)
+        return np.asarray(lo), np.asarray(la)
+
+    def transform_geometries(self, geoms: ArrayLike) -> NDArray[np.object_]:
+        """Shapely geometries ``(n,)`` in source coordinates -> local metres (z dropped)."""
+        g = np.asarray(geoms, dtype=object)
+        if len(g) == 0:
+            return g
+        return shapely.transform(g, lambda c: self.to_local(c[:, 0], c[:, 1]))
+
+    def apply_to(self, model: Any) -> None:
+        """Set ``model.crs`` and ``model.origin``."""
+        model.crs = self.crs
+        model.origin = np.array(self.origin, dtype=np.float64)
+
+
+def _check_metric(text: str) -> None:
+    c = _crs(text)
+    if c.is_geographic:
+        raise ValueError(
+            f"CRS {text!r} is geographic (degrees); a local frame needs a projected "
+            "metric CRS, e.g. a UTM zone"
+        )
+    units = {(a.unit_name or "").lower() for a in c.axis_info[:2]}
+    if not units <= {"metre", "meter", "m"}:
+        raise ValueError(f"CRS {text!r} has axis units {sorted(units)}; a local frame needs metres")
+
+
+def local_frame(
+    points_or_bbox: ArrayLike,
+    crs: Any = None,
+    *,
+    origin: ArrayLike | None = None,
+    source_crs: Any = WGS84,
+) -> Frame:
+    """Choose the local metric frame for data.
+
+    Parameters
+    ----------
+    points_or_bbox : (4,) or (n, 2) float
+        The data's bounding box ``(xmin, ymin, xmax, ymax)`` or points, in ``source_crs``.
+    crs : str or pyproj.CRS, optional
+        The world CRS (projected, metres). By default a transverse Mercator centred on
+        the data (see :func:`tmerc_crs`) with origin 0.
+    origin : (2,) or (3,) float, optional
+        World coordinates of the local origin. Default: 0 for the default transverse
+        Mercator, else the data's bounding box centre in ``crs`` rounded to metres.
+    source_crs : str or pyproj.CRS
+        CRS of the input coordinates (default WGS84 lon/lat).
+
+    Returns
+    -------
+    Frame
+
+    Raises
+    ------
+    ValueError
+        If ``crs`` is geographic or not metric, or there are no finite coordinates.
+
+    Examples
+    --------
+    >>> f = local_frame([[24.9, 60.1], [25.0, 60.2]], "EPSG:3067")
+    >>> f.crs, f.origin.tolist()
+    ('EPSG:3067', [386182.0, 6669884.0, 0.0])
+    >>> np.round(f.to_local([24.95], [60.15]), 0).tolist()
+    [[4.0, -1.0]]
+    """
+    src = crs_string(source_crs)
+    bb = _bbox(points_or_bbox)
+    if crs is None:
+        if _crs(src).is_geographic:
+            clon, clat = (bb[0] + bb[2]) / 2, (bb[1] + bb[3]) / 2
+        else:
+            lo, la = transformer(src, WGS84).transform(
+                np.array([bb[0], bb[2], bb[0], bb[2]]), np.array([bb[1], bb[1], bb[3], bb[3]])
+            )
+            clon, clat = (np.min(lo) + np.max(lo)) / 2, (np.min(la) + np.max(la)) / 2
+        dst = crs_string(tmerc_crs(clon, clat))
+        o = np.zeros(3) if origin is None else _origin3(origin)
+        return Frame(dst, o, src)
+    dst = crs_string(crs)
+    _check_metric(dst)
+    if origin is not None:
+        return Frame(dst, _origin3(origin), src)
+    if dst == src:
+        cx, cy = (bb[0] + bb[2]) / 2, (bb[1] + bb[3]) / 2
+    else:
+        # Densified box corners and edge midpoints, then the centre of their extent.
+        xs = np.linspace(bb[0], bb[2], 5)
+        ys = np.linspace(bb[1], bb[3], 5)
+        gx, gy = np.meshgrid(xs, ys)
+        px, py = transformer(src, dst).transform(gx.ravel(), gy.ravel())
+        cx, cy = (np.min(px) + np.max(px)) / 2, (np.min(py) + np.max(py)) / 2
+    return Frame(dst, np.array([np.round(cx), np.round(cy), 0.0]), src)
+
+
+def _origin3(origin: ArrayLike) -> NDArray[np.float64]:
+    o = np.asarray(origin, dtype=np.float64).ravel()
+    if o.shape not in ((2,), (3,)) or not np.isfinite(o).all():
+        raise ValueError(f"origin must be 2 or 3 finite numbers, not {origin!r}")
+    return np.concatenate([o, np.zeros(3 - len(o))])

@@ -1,0 +1,623 @@
+"""OpenStreetMap (PBF, XML, ``.osm.bz2``) through pyosmium: buildings, parts, roads, blocks.
+
+One pass over the file (pyosmium ``FileProcessor`` with node locations and
+multipolygon assembly) collects the features; everything after that is
+vectorized (shapely, pyproj): reprojection into a local metric frame
+(:mod:`pgcad.crs`), repair, road buffering, and one bulk face build.
+
+What becomes what (``kinds``):
+
+==================  ==========================================================
+``"building"``      ``building=*`` closed ways and multipolygons -> faces, Kind=Building
+``"building:part"`` ``building:part=*`` (and no ``building``) -> faces, Kind=BuildingPart
+``"highway"``       ``highway=*`` ways buffered to road surfaces (``area=yes``: the polygon)
+                    -> faces, Kind=Road, with ``RoadWidth`` (m)
+``"road_centerline"`` ``highway=*`` ways -> open wires, Kind=RoadCenterline
+``"block"``         ``place=city_block`` polygons -> faces, Kind=Block, BlockSource="osm"
+``"road_block"``    polygons enclosed by the street network (minus road surfaces) -> faces,
+                    Kind=Block, BlockSource="roads"
+==================  ==========================================================
+
+Every shape has one label: ``Source="osm"``, ``Id`` (``"way/123"``,
+``"relation/45"``), ``Kind``, every OSM tag under its own key (as given: strings),
+plus ``HasParts`` (bool) and ``PartCoverage`` (fraction of the outline covered by
+parts) on buildings, ``RoadWidth`` (float, m) on roads and centre lines, and
+``BlockSource`` on blocks.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from pgcad.build import faces_from_polygons
+from pgcad.crs import WGS84, Frame, crs_string, local_frame
+from pgcad.io.report import ImportReport
+from pgcad.io.vector import (
+    add_label_columns,
+    clean_polygons,
+    sparse_columns,
+    take_columns,
+    wires_from_lines,
+)
+from pgcad.labels import _Array, _Coded, _Col, _Const
+from pgcad.model import Model
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = [
+    "BLOCK_HIGHWAYS",
+    "DEFAULT_KINDS",
+    "DEFAULT_ROAD_WIDTH",
+    "KINDS",
+    "LANE_WIDTH",
+    "ROAD_WIDTHS",
+    "read",
+    "road_widths",
+]
+
+KINDS = ("building", "building:part", "highway", "road_centerline", "block", "road_block")
+DEFAULT_KINDS = ("building", "building:part", "highway", "block")
+
+#: Width of one lane (m): ``width = lanes * LANE_WIDTH`` when ``width`` is not tagged.
+LANE_WIDTH = 3.25
+#: Default carriageway width (m) per ``highway`` value.
+ROAD_WIDTHS: dict[str, float] = {
+    "motorway": 12.0, "trunk": 11.0, "primary": 10.0, "secondary": 8.0, "tertiary": 7.0,
+    "motorway_link": 6.0, "trunk_link": 6.0, "primary_link": 6.0, "secondary_link": 5.0,
+    "tertiary_link": 5.0, "unclassified": 6.0, "residential": 6.0, "living_street": 5.0,
+    "pedestrian": 5.0, "busway": 6.0, "bus_guideway": 4.0, "road": 6.0, "service": 4.0,
+    "track": 3.0, "raceway": 8.0, "footway": 2.0, "path": 2.0, "cycleway": 2.0,
+    "bridleway": 2.0, "steps": 2.0, "corridor": 2.0, "sidewalk": 2.0, "crossing": 2.0,
+    "construction": 4.0, "proposed": 4.0, "platform": 3.0,
+}  # fmt: skip
+#: Width (m) of every other ``highway`` value.
+DEFAULT_ROAD_WIDTH = 4.0
+#: Highways whose centre lines bound blocks (``"road_block"``).
+BLOCK_HIGHWAYS = frozenset({
+    "motorway", "trunk", "primary", "secondary", "tertiary", "motorway_link", "trunk_link",
+    "primary_link", "secondary_link", "tertiary_link", "unclassified", "residential",
+    "living_street", "pedestrian", "road", "busway",
+})  # fmt: skip
+#: Road blocks smaller than this (m²) are dropped as traffic islands.
+MIN_BLOCK_AREA = 100.0
+_KIND_NAME = {
+    "building": "Building",
+    "building:part": "BuildingPart",
+    "block": "Block",
+    "highway": "Road",
+}
+
+
+@dataclass
+class _Scan:
+    """What one pass over the file collected (lon/lat WKB, tags)."""
+
+    poly_ids: list[str] = field(default_factory=list)
+    poly_kind: list[str] = field(default_factory=list)
+    poly_tags: list[dict[str, str]] = field(default_factory=list)
+    poly_wkb: list[Any] = field(default_factory=list)  # hex WKB (way ring / multipolygon)
+    poly_is_ring: list[bool] = field(default_factory=list)
+    line_ids: list[str] = field(default_factory=list)
+    line_tags: list[dict[str, str]] = field(default_factory=list)
+    line_wkb: list[Any] = field(default_factory=list)  # hex WKB or a shapely geometry
+    candidates: dict[int, tuple[str, list[int]]] = field(default_factory=dict)
+    assembled: set[int] = field(default_factory=set)
+
+
+_ROADISH = frozenset({"highway", "road_centerline", "road_block"})
+
+
+def _kind_of(tags: Any, want: frozenset[str]) -> str | None:
+    if "building" in tags:
+        return "building" if "building" in want else None
+    if "building:part" in tags:
+        return "building:part" if "building:part" in want else None
+    if "highway" in tags:
+        return "highway" if want & _ROADISH else None
+    if tags.get("place") == "city_block":
+        return "block" if "block" in want else None
+    return None
+
+
+def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
+    import osmium
+
+    keys = ("building", "building:part", "highway", "place")
+    fp = (
+        osmium.FileProcessor(str(path))
+        .with_areas(osmium.filter.KeyFilter(*keys))
+        .with_filter(
+            osmium.filter.EntityFilter(osmium.osm.WAY | osmium.osm.RELATION | osmium.osm.AREA)
+        )
+        .with_filter(osmium.filter.KeyFilter(*keys))
+    )
+    wkb = osmium.geom.WKBFactory()
+    sc = _Scan()
+    o: Any
+    for o in fp:
+        tags = o.tags
+        k = _kind_of(tags, want)
+        if k is None:
+            continue
+        if o.is_area():
+            if o.from_way() or (k == "highway" and tags.get("area") != "yes"):
+                continue
+            rid = o.orig_id()
+            sc.assembled.add(rid)
+            try:
+                g = wkb.create_multipolygon(o)
+            except RuntimeError as e:
+                report.skip(f"relation/{rid}", "broken multipolygon", str(e))
+                continue
+            sc.poly_ids.append(f"relation/{rid}")
+            sc.poly_kind.append(k)
+            sc.poly_tags.append(dict(tags))
+            sc.poly_wkb.append(g)
+            sc.poly_is_ring.append(False)
+        elif o.is_way():
+            wid = f"way/{o.id}"
+            is_area = k != "highway" or (o.is_closed() and tags.get("area") == "yes")
+            if is_area and not o.is_closed():
+                report.skip(wid, "unclosed outline", f"{len(o.nodes)} nodes")
+                continue
+            try:
+                g = wkb.create_linestring(o)
+            except (osmium.InvalidLocationError, RuntimeError) as e:
+                g = _clipped_line(o, wid, report, is_area, str(e))
+                if g is None:
+                    continue
+            if is_area:
+                sc.poly_ids.append(wid)
+                sc.poly_kind.append(k)
+                sc.poly_tags.append(dict(tags))
+                sc.poly_wkb.append(g)
+                sc.poly_is_ring.append(True)
+            else:
+                sc.line_ids.append(wid)
+                sc.line_tags.append(dict(tags))
+                sc.line_wkb.append(g)
+        elif o.is_relation():
+            if tags.get("type") not in ("multipolygon", "boundary"):
+                continue
+            if k == "highway" and tags.get("area") != "yes":
+                continue
+            sc.candidates[o.id] = (k, [m.ref for m in o.members if m.type == "w"])
+    failed = {r: ms for r, (_k, ms) in sc.candidates.items() if r not in sc.assembled}
+    if failed:
+        _diagnose(path, failed, report)
+    return sc
+
+
+def _diagnose(path: Path, failed: dict[int, list[int]], report: ImportReport) -> None:
+    """Report why multipolygons were not assembled: members missing or cut, or bad rings."""
+    import osmium
+
+    members = {w for ms in failed.values() for w in ms}
+    seen: set[int] = set()
+    cut: set[int] = set()
+    fp = (
+        osmium.FileProcessor(str(path), osmium.osm.NODE | osmium.osm.WAY)
+        .with_locations()
+        .with_filter(osmium.filter.EntityFilter(osmium.osm.WAY))
+        .with_filter(osmium.filter.IdFilter(members))
+    )
+    w: Any
+    for w in fp:
+        seen.add(w.id)
+        if not all(n.location.valid() for n in w.nodes):
+            cut.add(w.id)
+    for rid, ms in sorted(failed.items()):
+        n_missing = sum(w not in seen for w in ms)
+        n_cut = sum(w in cut for w in ms)
+        if n_missing or n_cut:
+            report.skip(
+                f"relation/{rid}",
+                "incomplete multipolygon",
+                f"{n_missing} member ways missing, {n_cut} cut by the extract",
+            )
+        else:
+            report.skip(
+                f"relation/{rid}", "broken multipolygon", "its rings do not close or they cross"
+            )
+
+
+def _clipped_line(way: Any, wid: str, report: ImportReport, is_area: bool, err: str) -> Any:
+    """For a way with nodes outside the extract: skip an outline; keep the runs of nodes
+    with locations of a line (reported as repaired)."""
+    runs: list[list[tuple[float, float]]] = [[]]
+    n_bad = 0
+    for n in way.nodes:
+        if n.location.valid():
+            runs[-1].append((n.lon, n.lat))
+        else:
+            n_bad += 1
+            if runs[-1]:
+                runs.append([])
+    if n_bad == 0:
+        report.skip(wid, "degenerate way", err)
+        return None
+    runs = [r for r in runs if len(set(r)) >= 2]
+    if is_area or not runs:
+        report.skip(
+            wid,
+            "incomplete (nodes outside the extract)",
+            f"{n_bad} of {len(way.nodes)} nodes missing",
+        )
+        return None
+    report.repair(
+        wid,
+        "clipped at the extract boundary",
+        f"{len(way.nodes) - n_bad} of {len(way.nodes)} nodes kept",
+    )
+    return shapely.MultiLineString(runs) if len(runs) > 1 else shapely.LineString(runs[0])
+
+
+def road_widths(
+    tags: Sequence[dict[str, Any]],
+    ids: Sequence[str] | None = None,
+    report: ImportReport | None = None,
+) -> NDArray[np.float64]:
+    """Carriageway widths (m): ``width``, else ``lanes * LANE_WIDTH``, else by ``highway``.
+
+    Parameters
+    ----------
+    tags : (n,) mappings of OSM tags
+    ids, report : optional
+        Unparseable ``width``/``lanes`` values are reported (and the next rule used).
+
+    Returns
+    -------
+    (n,) float64
+
+    Examples
+    --------
+    >>> road_widths([{"highway": "primary"}, {"highway": "residential", "lanes": "3"},
+    ...              {"highway": "footway", "width": "1.5 m"}, {"highway": "x", "width": "?"}])
+    array([10.  ,  9.75,  1.5 ,  4.  ])
+    """
+    from pgcad.city.semantics import parse_length, parse_levels
+
+    rep = report if report is not None else ImportReport()
+    out = np.empty(len(tags))
+    cache: dict[tuple[Any, Any, Any], tuple[float, list[tuple[str, Any, str]]]] = {}
+    for i, t in enumerate(tags):
+        key = (t.get("width"), t.get("lanes"), t.get("highway"))
+        r = cache.get(key)
+        if r is None:
+            issues: list[tuple[str, Any, str]] = []
+            w: float | None = None
+            if key[0] is not None:
+                w, why = parse_length(key[0])
+                if w is None or w <= 0:
+                    issues.append(("width", key[0], why or "not positive"))
+                    w = None
+            if w is None and key[1] is not None:
+                lanes, why = parse_levels(key[1])
+                if lanes is None or lanes <= 0:
+                    issues.append(("lanes", key[1], why or "not positive"))
+                else:
+                    w = lanes * LANE_WIDTH
+            if w is None:
+                w = ROAD_WIDTHS.get(str(key[2]), DEFAULT_ROAD_WIDTH)
+            r = cache[key] = (float(w), issues)
+        out[i] = r[0]
+        for k, v, why in r[1]:
+            rep.invalid(ids[i] if ids is not None else str(i), k, v, f"{why}; default used")
+    return out
+
+
+def _polygons_from_scan(sc: _Scan) -> NDArray[np.object_]:
+    n = len(sc.poly_wkb)
+    out = np.full(n, None, dtype=object)
+    if n == 0:
+        return out
+    g = shapely.from_wkb(np.array(sc.poly_wkb, dtype=object))
+    ring = np.array(sc.poly_is_ring, dtype=bool)
+    if ring.any():
+        lines = g[ring]
+        ok = shapely.get_num_coordinates(lines) >= 4
+        coords, idx = shapely.get_coordinates(lines[ok], return_index=True)
+        polys = np.full(int(ring.sum()), None, dtype=object)
+        polys[ok] = shapely.polygons(shapely.linearrings(coords, indices=idx))
+        out[ring] = polys
+    out[~ring] = g[~ring]
+    return out
+
+
+def _has_parts(
+    buildings: NDArray[np.object_], parts: NDArray[np.object_]
+) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """Per building: whether building parts lie in it (>= half of a part's area inside),
+    and the fraction of its area they cover."""
+    has = np.zeros(len(buildings), dtype=bool)
+    cover = np.zeros(len(buildings))
+    if len(buildings) == 0 or len(parts) == 0:
+        return has, cover
+    tree = shapely.STRtree(parts)
+    bi, pi = tree.query(buildings, predicate="intersects")
+    if len(bi) == 0:
+        return has, cover
+    inter = shapely.area(shapely.intersection(buildings[bi], parts[pi]))
+    inside = inter >= 0.5 * shapely.area(parts[pi])
+    bi, pi = bi[inside], pi[inside]
+    has[bi] = True
+    # Parts rarely overlap: the sum of their overlaps with the outline is the coverage.
+    covered = np.bincount(bi, inter[inside], minlength=len(buildings))
+    cover = np.minimum(1.0, covered / np.maximum(shapely.area(buildings), 1e-12))
+    return has, cover
+
+
+def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:
+    """Polygons enclosed by centre lines, minus the road surfaces, largest parts."""
+    if len(lines) == 0:
+        return []
+    noded = shapely.union_all(lines)
+    cells = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
+    if len(cells) == 0:
+        return []
+    roads = shapely.union_all(surfaces) if len(surfaces) else None
+    if roads is not None:
+        cells = shapely.difference(cells, roads)
+    parts = shapely.get_parts(cells)
+    parts = parts[(shapely.get_type_id(parts) == 3) & (shapely.area(parts) >= MIN_BLOCK_AREA)]
+    return list(parts)
+
+
+def read(
+    path: str | os.PathLike[str],
+    *,
+    crs: Any = None,
+    origin: Any = None,
+    bbox: Sequence[float] | None = None,
+    model: Model | None = None,
+    report: ImportReport | None = None,
+    kinds: Iterable[str] = DEFAULT_KINDS,
+) -> ShapeList:
+    """Read buildings, building parts, roads and blocks from an OpenStreetMap file.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        ``.osm.pbf``/``.pbf``, ``.osm`` (XML) or ``.osm.bz2``.
+    crs : str or pyproj.CRS, optional
+        World CRS (projected, metres); default a transverse Mercator centred on the data
+        (or the model's CRS if it has one). See :func:`pgcad.crs.local_frame`.
+    origin : (2,) or (3,) float, optional
+        World coordinates of the local origin (default: 0 for the default transverse
+        Mercator, else the data's bounding box centre rounded to metres).
+    bbox : (4,) float, optional
+        Keep only features intersecting ``(min_lon, min_lat, max_lon, max_lat)``.
+    model : Model, optional
+        Target model (default: a new one).
+    report : ImportReport, optional
+        Receives every skipped/repaired feature and unparseable tag (default: a new one);
+        attached as ``model.meta["import_report"]``.
+    kinds : iterable of str
+        What to import, from :data:`KINDS` (default :data:`DEFAULT_KINDS`).
+
+    Returns
+    -------
+    ShapeList
+        Faces (z = 0, normal +z; buildings, parts, roads, blocks in file order), then the
+        road centre line wires. See the module docstring for the labels.
+
+    Raises
+    ------
+    ValueError
+        For an unknown kind, or a ``crs`` that is not a projected metric CRS.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> shapes = read(pgcad.data.demo_path())
+    >>> len(shapes.labeled(Kind="Building")), len(shapes.labeled(Kind="BuildingPart"))
+    (446, 126)
+    >>> b = shapes.labeled(Kind="Building", building="church")
+    >>> len(b) > 0, b.model.crs.startswith("+proj=tmerc")
+    (True, True)
+    """
+    want = frozenset(kinds)
+    unknown = want - set(KINDS)
+    if unknown:
+        raise ValueError(f"unknown OSM kinds {sorted(unknown)} (known: {', '.join(KINDS)})")
+    p = Path(path)
+    m = model if model is not None else Model()
+    rep = report if report is not None else ImportReport(p.name)
+    sc = _scan(p, want, rep)
+
+    polys_ll = _polygons_from_scan(sc)
+    for i in np.flatnonzero(shapely.is_missing(polys_ll)):
+        rep.skip(sc.poly_ids[i], "degenerate polygon", "fewer than 3 distinct nodes")
+    lines_ll = (
+        shapely.from_wkb(
+            np.array(
+                [g if isinstance(g, str) else shapely.to_wkb(g) for g in sc.line_wkb], dtype=object
+            )
+        )
+        if sc.line_wkb
+        else np.zeros(0, dtype=object)
+    )
+    keep_p = ~shapely.is_missing(polys_ll)
+    keep_l = np.ones(len(lines_ll), dtype=bool)
+    if bbox is not None:
+        box = shapely.box(*np.asarray(bbox, dtype=float))
+        keep_p &= shapely.intersects(polys_ll, box)
+        keep_l &= shapely.intersects(lines_ll, box)
+    pidx, lidx = np.flatnonzero(keep_p), np.flatnonzero(keep_l)
+    all_ll = np.concatenate([polys_ll[pidx], lines_ll[lidx]])
+
+    # The frame.
+    if m.crs is not None:
+        if crs is not None and crs_string(crs) != m.crs:
+            raise ValueError(f"the model's CRS is {m.crs!r}; cannot import into {crs!r}")
+        frame = Frame(m.crs, np.asarray(m.origin, dtype=np.float64), WGS84)
+    elif len(all_ll):
+        frame = local_frame(shapely.total_bounds(all_ll), crs, origin=origin)
+    else:
+        frame = None
+    if frame is not None:
+        frame.apply_to(m)
+        rep.note("frame", f"crs {frame.crs}, origin {frame.origin.tolist()}")
+    local = frame.transform_geometries(all_ll) if frame is not None else all_ll
+    polys_loc, lines_loc = local[: len(pidx)], local[len(pidx) :]
+
+    # Polygon features: buildings, parts, blocks, road areas.
+    pkind = np.array(sc.poly_kind, dtype=object)[pidx] if len(pidx) else np.zeros(0, object)
+    pids = [sc.poly_ids[i] for i in pidx]
+    polys, psrc = clean_polygons(polys_loc, pids, rep)
+    face_kind = pkind[psrc] if len(psrc) else np.zeros(0, object)
+
+    # Roads.
+    ltags = [sc.line_tags[i] for i in lidx]
+    lids = [sc.line_ids[i] for i in lidx]
+    road_area = face_kind == "highway"
+    area_tags = [sc.poly_tags[pidx[s]] for s in psrc[road_area]]
+    widths = road_widths(ltags, lids, rep)
+    area_w = np.full(int(road_area.sum()), np.nan)
+    surfaces = np.zeros(0, object)
+    s_src = np.zeros(0, np.int64)
+    if "highway" in want or "road_block" in want:
+        if len(lines_loc):
+            buf = shapely.buffer(
+                lines_loc, widths / 2, cap_style="flat", join_style="mitre", mitre_limit=2.0
+            )
+            surfaces, s_src = clean_polygons(buf, lids, ImportReport(), assume_valid=True)
+    # Feature table: polygon features then line features (row = feature).
+    feat_tags = [sc.poly_tags[i] for i in pidx] + ltags
+    feat_ids = pids + lids
+    n_poly_feat = len(pidx)
+
+    face_geoms: list[NDArray[np.object_]] = []
+    face_rows: list[NDArray[np.int64]] = []
+    face_kinds: list[NDArray[np.object_]] = []
+    face_width: list[NDArray[np.float64]] = []
+    sel_kinds = [k for k in ("building", "building:part", "block") if k in want]
+    sel = np.isin(face_kind, sel_kinds) if len(face_kind) else np.zeros(0, bool)
+    if "highway" in want:
+        sel |= road_area
+    face_geoms.append(polys[sel])
+    face_rows.append(psrc[sel])
+    face_kinds.append(face_kind[sel])
+    w_poly = np.full(len(polys), np.nan)
+    w_poly[road_area] = area_w
+    face_width.append(w_poly[sel])
+    if "highway" in want and len(surfaces):
+        face_geoms.append(surfaces)
+        face_rows.append(n_poly_feat + s_src)
+        face_kinds.append(np.full(len(surfaces), "highway", dtype=object))
+        face_width.append(widths[s_src])
+    del area_tags
+    fg = np.concatenate(face_geoms)
+    frow = np.concatenate(face_rows)
+    fkind = np.concatenate(face_kinds)
+    fwidth = np.concatenate(face_width)
+
+    # Building parts replace the outlines they lie in.
+    is_b = fkind == "building"
+    is_p = fkind == "building:part"
+    has, cover = _has_parts(fg[is_b], fg[is_p])
+    has_col = np.zeros(len(fg), dtype=bool)
+    has_col[is_b] = has
+    cov_col = np.zeros(len(fg))
+    cov_col[is_b] = cover
+
+    # Road blocks.
+    rb_geoms: list[Any] = []
+    if "road_block" in want and len(lines_loc):
+        blk = np.array([str(t.get("highway")) in BLOCK_HIGHWAYS for t in ltags], dtype=bool)
+        s_blk = blk[s_src] if len(s_src) else np.zeros(0, bool)
+        rb_geoms = _road_blocks(lines_loc[blk], surfaces[s_blk])
+
+    # Tag semantics: report unparseable values of buildings and parts at import.
+    if len(fg):
+        from pgcad.city.semantics import building_parameters
+
+        bp_rows = np.unique(frow[is_b | is_p])
+        rows = [dict(feat_tags[r], Id=feat_ids[r]) for r in bp_rows]
+        building_parameters(rows, report=rep)
+
+    # Labels and the one bulk face build.
+    feat_cols = sparse_columns(feat_tags)
+    feat_cols["Id"] = _Coded.from_values(feat_ids)
+    out: list[ShapeList] = []
+    with m.transaction():
+        n_f = len(fg) + len(rb_geoms)
+        if n_f:
+            all_faces = np.concatenate([fg, np.array(rb_geoms, dtype=object)]) if rb_geoms else fg
+            fs = faces_from_polygons(all_faces, model=m)
+            kind_names = np.array(
+                [_KIND_NAME[k] for k in fkind.tolist()] + ["Block"] * len(rb_geoms), dtype=object
+            )
+            cols: dict[str, _Col] = {}
+            if len(fg):
+                base = take_columns(feat_cols, frow)
+                if rb_geoms:
+                    base = {k: _pad(c, len(rb_geoms)) for k, c in base.items()}
+                cols.update(base)
+            rb_ids = [f"roadblock/{i}" for i in range(len(rb_geoms))]
+            if rb_geoms:
+                ids = np.empty(n_f, dtype=object)
+                ids[: len(fg)] = [feat_ids[r] for r in frow]
+                ids[len(fg) :] = rb_ids
+                cols["Id"] = _Coded.from_values(list(ids))
+            cols["Source"] = _Const("osm")
+            cols["Kind"] = _Coded.from_values(list(kind_names))
+            pad = np.zeros(len(rb_geoms), bool)
+            cols["HasParts"] = _Array(np.concatenate([has_col, pad]), np.concatenate([is_b, pad]))
+            cols["PartCoverage"] = _Array(
+                np.concatenate([cov_col, np.zeros(len(rb_geoms))]), np.concatenate([is_b, pad])
+            )
+            wmask = np.concatenate([np.isfinite(fwidth), pad])
+            cols["RoadWidth"] = _Array(
+                np.concatenate([np.nan_to_num(fwidth), np.zeros(len(rb_geoms))]), wmask
+            )
+            bsrc = np.full(n_f, None, dtype=object)
+            bsrc[: len(fg)][fkind == "block"] = "osm"
+            bsrc[len(fg) :] = "roads"
+            if (bsrc != None).any():  # noqa: E711
+                cols["BlockSource"] = _Coded.from_values(list(bsrc))
+            add_label_columns(m, int(ShapeType.FACE), int(fs.indices[0]), cols, len(fs))
+            for k, c in zip(*np.unique(kind_names, return_counts=True), strict=True):
+                rep.count_read(str(k), int(c))
+            out.append(fs)
+        if "road_centerline" in want and len(lines_loc):
+            parts, li = shapely.get_parts(lines_loc, return_index=True)
+            ok = shapely.get_num_coordinates(shapely.remove_repeated_points(parts, 1e-6)) >= 2
+            parts, li = parts[ok], li[ok]
+            ws = wires_from_lines(parts, model=m)
+            cols = take_columns(feat_cols, n_poly_feat + li)
+            cols["Source"] = _Const("osm")
+            cols["Kind"] = _Const("RoadCenterline")
+            cols["RoadWidth"] = _Array(widths[li])
+            add_label_columns(m, int(ShapeType.WIRE), int(ws.indices[0]), cols, len(ws))
+            rep.count_read("RoadCenterline", len(ws))
+            out.append(ws)
+    m.meta["import_report"] = rep
+    if not out:
+        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+    res = out[0]
+    for s in out[1:]:
+        res = res + s
+    return res
+
+
+def _pad(col: _Col, k: int) -> _Col:
+    """A column with ``k`` absent rows appended."""
+    if isinstance(col, _Const):
+        n = 0
+        raise TypeError(f"cannot pad a constant column by {k} (n={n})")
+    if isinstance(col, _Array):
+        mask = np.ones(len(col.data), bool) if col.mask is None else col.mask
+        return _Array(
+            np.concatenate([col.data, np.zeros(k, col.data.dtype)]),
+            np.concatenate([mask, np.zeros(k, bool)]),
+        )
+    return _Coded(np.concatenate([col.codes, np.full(k, -1, np.int32)]), col.cats)

@@ -1,0 +1,207 @@
+"""Import reports: what an importer read, skipped and repaired, and why.
+
+Importers never fail on bad features: they skip or repair them and record the
+reason in an :class:`ImportReport` (passed in by the caller or created), which
+they attach to the model as ``model.meta["import_report"]``.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Literal
+
+__all__ = ["Action", "ImportReport", "ReportEntry"]
+
+Action = Literal["skipped", "repaired", "invalid", "note"]
+_ACTIONS: tuple[Action, ...] = ("skipped", "repaired", "invalid", "note")
+
+
+@dataclass(frozen=True)
+class ReportEntry:
+    """One reported event.
+
+    Attributes
+    ----------
+    action : {"skipped", "repaired", "invalid", "note"}
+        ``skipped``: the feature was left out; ``repaired``: it was fixed and kept;
+        ``invalid``: an attribute value could not be parsed and was defaulted
+        (the feature was kept); ``note``: information.
+    reason : str
+        A short, stable reason (the grouping key of the summary), e.g.
+        ``"self-intersection"`` or ``"invalid roof:shape"``.
+    id : str or None
+        The feature (e.g. ``"way/123"``), if any.
+    detail : str
+        Free text (the bad value, GEOS's message, ...).
+    """
+
+    action: Action
+    reason: str
+    id: str | None = None
+    detail: str = ""
+
+    def __str__(self) -> str:
+        who = f"{self.id}: " if self.id else ""
+        more = f" ({self.detail})" if self.detail else ""
+        return f"{self.action} {who}{self.reason}{more}"
+
+
+@dataclass
+class ImportReport:
+    """Counts of read features per kind, and every skipped/repaired/invalid event.
+
+    Parameters
+    ----------
+    source : str, optional
+        What was imported (a file name); several imports may share one report.
+
+    Examples
+    --------
+    >>> r = ImportReport("city.osm")
+    >>> r.count_read("Building", 10)
+    >>> r.skip("way/7", "self-intersection", "Ring Self-intersection[1 2]")
+    >>> r.repair("way/8", "self-intersection", "2 parts kept")
+    >>> r.invalid("way/9", "height", "tall")
+    >>> r.n_read, r.n_skipped, r.n_repaired, r.n_invalid
+    (10, 1, 1, 1)
+    >>> print(r)  # doctest: +NORMALIZE_WHITESPACE
+    Import report for city.osm: 10 shapes read (Building 10), 1 skipped, 1 repaired,
+    1 invalid values
+      skipped:
+        1 x self-intersection  (e.g. way/7: Ring Self-intersection[1 2])
+      repaired:
+        1 x self-intersection  (e.g. way/8: 2 parts kept)
+      invalid:
+        1 x invalid height  (e.g. way/9: 'tall')
+    """
+
+    source: str | None = None
+    read: Counter[str] = field(default_factory=Counter)
+    entries: list[ReportEntry] = field(default_factory=list)
+
+    # -- recording ---------------------------------------------------------------
+    def count_read(self, kind: str, n: int = 1) -> None:
+        """Count ``n`` shapes of ``kind`` created."""
+        if n:
+            self.read[kind] += int(n)
+
+    def add(self, action: Action, reason: str, id: str | None = None, detail: str = "") -> None:
+        """Record one event."""
+        if action not in _ACTIONS:
+            raise ValueError(f"unknown report action {action!r} (known: {', '.join(_ACTIONS)})")
+        self.entries.append(ReportEntry(action, reason, id, detail))
+
+    def skip(self, id: str | None, reason: str, detail: str = "") -> None:
+        """Record a feature left out."""
+        self.add("skipped", reason, id, detail)
+
+    def repair(self, id: str | None, reason: str, detail: str = "") -> None:
+        """Record a feature fixed and kept."""
+        self.add("repaired", reason, id, detail)
+
+    def invalid(self, id: str | None, key: str, value: object, detail: str = "") -> None:
+        """Record an attribute value that could not be parsed (and was defaulted)."""
+        more = f"{value!r}" + (f"; {detail}" if detail else "")
+        self.add("invalid", f"invalid {key}", id, more)
+
+    def note(self, reason: str, detail: str = "") -> None:
+        """Record information (e.g. the chosen CRS)."""
+        self.add("note", reason, None, detail)
+
+    def merge(self, other: ImportReport) -> None:
+        """Add another report's counts and entries to this one."""
+        self.read.update(other.read)
+        self.entries.extend(other.entries)
+
+    # -- reading -----------------------------------------------------------------
+    def __iter__(self) -> Iterator[ReportEntry]:
+        return iter(self.entries)
+
+    def __len__(self) -> int:
+        return len(self.entries)
+
+    def of(self, action: Action) -> list[ReportEntry]:
+        """The entries of one action."""
+        return [e for e in self.entries if e.action == action]
+
+    def reasons(self, action: Action) -> Counter[str]:
+        """How many entries of ``action`` there are per reason."""
+        return Counter(e.reason for e in self.entries if e.action == action)
+
+    def ids(self, action: Action, reason: str | None = None) -> list[str]:
+        """The feature ids of the entries of ``action`` (and ``reason``)."""
+        return [
+            e.id
+            for e in self.entries
+            if e.action == action and e.id is not None and (reason is None or e.reason == reason)
+        ]
+
+    @property
+    def n_read(self) -> int:
+        """Shapes created."""
+        return sum(self.read.values())
+
+    @property
+    def n_skipped(self) -> int:
+        """Features left out."""
+        return len(self.of("skipped"))
+
+    @property
+    def n_repaired(self) -> int:
+        """Features fixed and kept."""
+        return len(self.of("repaired"))
+
+    @property
+    def n_invalid(self) -> int:
+        """Attribute values that could not be parsed."""
+        return len(self.of("invalid"))
+
+    def to_dict(self) -> dict[str, object]:
+        """The report as plain data (for JSON)."""
+        return {
+            "source": self.source,
+            "read": dict(self.read),
+            "entries": [
+                {"action": e.action, "reason": e.reason, "id": e.id, "detail": e.detail}
+                for e in self.entries
+            ],
+        }
+
+    def summary(self, examples: int = 1) -> str:
+        """A readable summary: totals, then counts per reason with ``examples`` examples each."""
+        src = f" for {self.source}" if self.source else ""
+        kinds = ", ".join(f"{k} {v}" for k, v in sorted(self.read.items()))
+        head = (
+            f"Import report{src}: {self.n_read} shapes read"
+            + (f" ({kinds})" if kinds else "")
+            + f", {self.n_skipped} skipped, {self.n_repaired} repaired, "
+            f"{self.n_invalid} invalid values"
+        )
+        lines = [head]
+        for action in _ACTIONS:
+            ents = self.of(action)
+            if not ents:
+                continue
+            lines.append(f"  {action}:")
+            by: dict[str, list[ReportEntry]] = {}
+            for e in ents:
+                by.setdefault(e.reason, []).append(e)
+            for reason, es in sorted(by.items(), key=lambda kv: (-len(kv[1]), kv[0])):
+                ex = "; ".join(
+                    (f"{e.id}: " if e.id else "") + e.detail if e.detail else (e.id or "")
+                    for e in es[:examples]
+                )
+                ex = ex.strip("; ")
+                lines.append(f"    {len(es)} x {reason}" + (f"  (e.g. {ex})" if ex else ""))
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
+    def __repr__(self) -> str:
+        return (
+            f"ImportReport(source={self.source!r}, read={self.n_read}, skipped={self.n_skipped}, "
+            f"repaired={self.n_repaired}, invalid={self.n_invalid})"
+        )

@@ -1,0 +1,581 @@
+"""Vector GIS files (GeoJSON, GeoPackage, Shapefile, FlatGeobuf, ...) through pyogrio.
+
+Polygons and multipolygons become horizontal faces (z = 0) with holes, lines
+become open wires (closed rings: closed wires), points become vertices; each
+kind is built in one bulk call. Coordinates are reprojected into a local metric
+frame (see :mod:`pgcad.crs`) which the model remembers (``model.crs``,
+``model.origin``).
+
+Every shape gets one label: ``Source`` (the file name), ``Layer``, ``Id`` (the
+feature id), ``Kind`` when known, and every attribute under its own key.
+
+The helpers here (bulk wire and vertex builders, polygon cleaning, sparse label
+columns) are shared with :mod:`pgcad.io.osm`.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from pgcad.build import faces_from_polygons
+from pgcad.crs import WGS84, Frame, crs_string, local_frame, transformer
+from pgcad.io.report import ImportReport
+from pgcad.labels import LabelBatch, _Array, _Coded, _Col, _Const, normalize_value
+from pgcad.model import Model
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["read", "wires_from_lines", "vertices_from_points"]
+
+#: Smallest polygon area kept (m²); smaller polygons are skipped as degenerate.
+MIN_AREA = 0.1
+
+# Layer-name words -> Kind (for polygon layers; line layers of roads -> RoadCenterline).
+_KIND_WORDS = (
+    (("building_part", "buildingpart", "building:part", "parts"), "BuildingPart"),
+    (("building",), "Building"),
+    (("road", "street", "highway"), "Road"),
+    (("block",), "Block"),
+)
+
+
+# ----------------------------------------------------------------------------- labels
+def array_column(values: NDArray[Any]) -> _Col:
+    """A label column from one value per shape; ``None``/NaN/NaT are absent."""
+    v = np.asarray(values)
+    if v.dtype == np.bool_:
+        return _Array(v.copy())
+    if v.dtype.kind in "iu":
+        return _Array(v.astype(np.int64))
+    if v.dtype.kind == "f":
+        ok = np.isfinite(v)
+        return _Array(v.astype(np.float64), None if ok.all() else ok)
+    if v.dtype.kind == "M":
+        ok = ~np.isnat(v)
+        s = np.datetime_as_string(v).astype(object)
+        s[~ok] = None
+        return _Coded.from_values(list(s))
+    out: list[Any] = []
+    for x in v.tolist():
+        if x is None or (isinstance(x, float) and not np.isfinite(x)):
+            out.append(None)
+        elif isinstance(x, bool | int | float | str):
+            out.append(x)
+        elif isinstance(x, bytes):
+            out.append(x.decode("utf-8", "replace"))
+        else:
+            out.append(str(x))
+    return _Coded.from_values(out)
+
+
+def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, _Col]:
+    """Label columns from one mapping per shape (keys may differ; O(total entries))."""
+    n = len(rows)
+    where: dict[str, tuple[list[int], list[Any]]] = {}
+    for i, r in enumerate(rows):
+        for k, v in r.items():
+            e = where.get(k)
+            if e is None:
+                e = where[k] = ([], [])
+            e[0].append(i)
+            e[1].append(v)
+    cols: dict[str, _Col] = {}
+    for k, (idx, vals) in where.items():
+        if all(type(x) is str for x in vals):
+            index: dict[str, int] = {}
+            sub = np.array([index.setdefault(x, len(index)) for x in vals], dtype=np.int32)
+            cats: list[Any] = list(index)
+        else:
+            c = _Coded.from_values([None if x is None else normalize_value(x, k) for x in vals])
+            sub, cats = c.codes, c.cats
+        if len(idx) == n:
+            codes = sub
+        else:
+            codes = np.full(n, -1, dtype=np.int32)
+            codes[np.asarray(idx, dtype=np.int64)] = sub
+        cols[k] = _Coded(codes, cats)
+    return cols
+
+
+def add_label_columns(
+    model: Model, shape_type: int, start: int, columns: Mapping[str, _Col], n: int
+) -> None:
+    """Give the shapes ``start:start+n`` of a type one label made of ready columns."""
+    if n == 0 or not columns:
+        return
+    for k in columns:
+        if not isinstance(k, str) or not k:
+            raise TypeError(f"label keys must be non-empty strings, not {k!r}")
+    batch = LabelBatch(
+        int(shape_type), range(start, start + n), dict(columns), model.labels.next_seq()
+    )
+    model.labels._append(batch)
+
+
+def take_columns(columns: Mapping[str, _Col], rows: NDArray[np.int64]) -> dict[str, _Col]:
+    """The columns' values at ``rows`` (one row per new shape)."""
+    return {k: c.take(rows) for k, c in columns.items()}
+
+
+# ----------------------------------------------------------------------------- builders
+def wires_from_lines(
+    lines: Sequence[shapely.LineString] | NDArray[np.object_],
+    z: float = 0.0,
+    *,
+    model: Model,
+    tolerance: float = 1e-6,
+) -> ShapeList:
+    """Build wires from shapely line strings in one bulk call.
+
+    Parameters
+    ----------
+    lines : (k,) shapely.LineString
+        Lines with >= 2 distinct points (repeated consecutive points are dropped).
+        A line that returns to its start (>= 3 distinct points) becomes a closed wire.
+    z : float
+        Elevation of 2D lines (3D lines keep their z).
+    model : Model
+        Target model.
+    tolerance : float
+        Consecutive points closer than this are merged.
+
+    Returns
+    -------
+    ShapeList
+        ``k`` wires, in input order.
+
+    Examples
+    --------
+    >>> m = Model()
+    >>> ws = wires_from_lines([shapely.LineString([(0, 0), (3, 0), (3, 4)]),
+    ...                        shapely.LineString([(0, 0), (1, 0), (1, 1), (0, 0)])], model=m)
+    >>> ws.lengths.tolist(), [w.is_closed for w in ws]
+    ([7.0, 3.414213562373095], [False, True])
+    """
+    geoms = np.asarray(lines, dtype=object)
+    k = len(geoms)
+    if k == 0:
+        return ShapeList._from_arrays(model, np.zeros(0, np.int8), np.zeros(0, np.int64))
+    geoms = shapely.remove_repeated_points(geoms, tolerance)
+    coords, ci = shapely.get_coordinates(geoms, include_z=True, return_index=True)
+    coords[np.isnan(coords[:, 2]), 2] = z
+    L = np.bincount(ci, minlength=k)
+    if (L < 2).any():
+        raise ValueError(f"line {int(np.flatnonzero(L < 2)[0])} has fewer than 2 distinct points")
+    start = np.concatenate([[0], np.cumsum(L)[:-1]])
+    last = start + L - 1
+    closed = (L >= 4) & (np.abs(coords[start] - coords[last]).max(axis=1) <= tolerance)
+    keep = np.ones(len(coords), dtype=bool)
+    keep[last[closed]] = False
+    pos = coords[keep]
+    nv = L - closed
+    ne = np.where(closed, nv, nv - 1)
+    # Edge k of a wire joins its vertex k and k+1 (the last of a closed wire back to 0).
+    vstart = np.concatenate([[0], np.cumsum(nv)[:-1]])
+    wire_of_e = np.repeat(np.arange(k), ne)
+    estart = np.concatenate([[0], np.cumsum(ne)[:-1]])
+    j = np.arange(ne.sum()) - estart[wire_of_e]
+    a = vstart[wire_of_e] + j
+    b = vstart[wire_of_e] + (j + 1) % nv[wire_of_e]
+    with model.transaction():
+        v0 = model.add_vertices(pos)
+        e0 = model.add_edges(np.stack([v0 + a, v0 + b], 1))
+        w0 = model.add_wires(nv, v0 + np.arange(len(pos)), ne, e0 + np.arange(len(a)), closed)
+    return ShapeList.of_type_range(model, int(ShapeType.WIRE), w0, w0 + k)
+
+
+def vertices_from_points(
+    points: Sequence[shapely.Point] | NDArray[np.object_], z: float = 0.0, *, model: Model
+) -> ShapeList:
+    """Build vertices from shapely points in one bulk call (2D points get ``z``).
+
+    Examples
+    --------
+    >>> m = Model()
+    >>> vertices_from_points([shapely.Point(1, 2), shapely.Point(3, 4, 5)], model=m).positions
+    array([[1., 2., 0.],
+           [3., 4., 5.]])
+    """
+    geoms = np.asarray(points, dtype=object)
+    coords = shapely.get_coordinates(geoms, include_z=True).reshape(-1, 3)
+    coords[np.isnan(coords[:, 2]), 2] = z
+    with model.transaction():
+        v0 = model.add_vertices(coords)
+    return ShapeList.of_type_range(model, int(ShapeType.VERTEX), v0, v0 + len(coords))
+
+
+def clean_polygons(
+    geoms: NDArray[np.object_],
+    ids: Sequence[Any],
+    report: ImportReport,
+    *,
+    min_area: float = MIN_AREA,
+    assume_valid: bool = False,
+) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
+    """Valid, simple 2D polygons from polygonal geometries, with the feature each came from.
+
+    Invalid geometries are repaired with ``shapely.make_valid`` keeping the polygonal
+    parts (parts under 1 % of the largest part's area are dropped as slivers) and
+    reported as ``repaired``; what cannot be repaired, or is degenerate, is skipped and
+    reported. Multipolygons give one polygon per part.
+
+    Parameters
+    ----------
+    geoms : (n,) shapely geometries
+        Polygons/MultiPolygons (``None`` entries are skipped).
+    ids : (n,) feature ids for the report.
+    report : ImportReport
+    min_area : float
+        Polygons smaller than this are skipped as degenerate.
+    assume_valid : bool
+        Skip the validity test (e.g. for buffers, which GEOS makes valid).
+
+    Returns
+    -------
+    polygons : (k,) shapely.Polygon
+    source : (k,) int64
+        Index into ``geoms`` of each polygon.
+
+    Examples
+    --------
+    >>> bowtie = shapely.Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])
+    >>> r = ImportReport()
+    >>> p, src = clean_polygons(np.array([shapely.box(0, 0, 1, 1), bowtie]), ["a", "b"], r)
+    >>> len(p), src.tolist(), r.reasons("repaired")
+    (3, [0, 1, 1], Counter({'self-intersection': 1}))
+    """
+    g = shapely.force_2d(np.asarray(geoms, dtype=object))
+    n = len(g)
+    if n == 0:
+        return g, np.zeros(0, np.int64)
+    missing = shapely.is_missing(g) | shapely.is_empty(g)
+    for i in np.flatnonzero(missing).tolist():
+        report.skip(_sid(ids[i]), "empty geometry")
+    g = g.copy()
+    g[missing] = None
+    valid = np.ones(n, dtype=bool) if assume_valid else shapely.is_valid(g)
+    bad = np.flatnonzero(~valid & ~missing)
+    if len(bad):
+        reasons = shapely.is_valid_reason(g[bad])
+        fixed = shapely.make_valid(g[bad])
+        for j, i in enumerate(bad.tolist()):
+            polys = _polygonal_parts(fixed[j])
+            why = _reason_class(str(reasons[j]))
+            if not polys:
+                report.skip(_sid(ids[i]), why, f"{reasons[j]}; no polygonal part left")
+                g[i] = None
+                continue
+            areas = np.array([p.area for p in polys])
+            polys = [p for p, a in zip(polys, areas, strict=True) if a >= 0.01 * areas.max()]
+            g[i] = polys[0] if len(polys) == 1 else shapely.MultiPolygon(polys)
+            report.repair(_sid(ids[i]), why, f"{reasons[j]}; {len(polys)} part(s) kept")
+    parts, src = shapely.get_parts(g, return_index=True)
+    if len(parts) and (shapely.get_type_id(parts) != 3).any():
+        keep = shapely.get_type_id(parts) == 3
+        for i in np.unique(src[~keep]):
+            report.skip(_sid(ids[i]), "not polygonal", str(shapely.get_type_id(g[i])))
+        parts, src = parts[keep], src[keep]
+    if len(parts):
+        before = shapely.get_num_coordinates(parts)
+        parts = shapely.remove_repeated_points(parts, 1e-6)
+        changed = np.flatnonzero(shapely.get_num_coordinates(parts) != before)
+    else:
+        changed = np.zeros(0, np.int64)
+    area = shapely.area(parts)
+    tiny = area < min_area
+    if len(changed):
+        tiny[changed] |= ~shapely.is_valid(parts[changed])
+    if tiny.any():
+        for i in np.unique(src[tiny]):
+            if not (~tiny & (src == i)).any():
+                report.skip(_sid(ids[i]), "degenerate polygon", f"area {shapely.area(g[i]):.3g}")
+        parts, src = parts[~tiny], src[~tiny]
+    return parts, src.astype(np.int64)
+
+
+def _polygonal_parts(geom: Any) -> list[Any]:
+    out = []
+    for p in shapely.get_parts(shapely.get_parts(geom)):
+        if shapely.get_type_id(p) == 3 and not p.is_empty:
+            out.append(p)
+        elif shapely.get_type_id(p) == 6:
+            out.extend(shapely.get_parts(p))
+    return out
+
+
+def _reason_class(reason: str) -> str:
+    r = reason.lower()
+    if "self-intersection" in r or "self intersection" in r:
+        return "self-intersection"
+    if "too few points" in r:
+        return "too few points"
+    if "hole" in r or "nested" in r:
+        return "bad hole"
+    return "invalid geometry"
+
+
+def _sid(i: Any) -> str:
+    return str(i)
+
+
+# ----------------------------------------------------------------------------- reader
+def _guess_kind(layer: str, geom_kind: str) -> str | None:
+    name = layer.lower()
+    for words, kind in _KIND_WORDS:
+        if any(w in name for w in words):
+            if kind == "Road" and geom_kind == "line":
+                return "RoadCenterline"
+            return kind if geom_kind == "polygon" else None
+    return None
+
+
+def _layer_frames(
+    layers: list[tuple[str, str | None, NDArray[np.float64]]],
+    crs: Any,
+    origin: Any,
+    model: Model,
+    report: ImportReport,
+) -> tuple[Frame | None, dict[str, Frame | None], NDArray[np.float64]]:
+    """One frame for all layers, and the per-layer frame (source CRS -> that frame)."""
+    georef = [(n, s, b) for n, s, b in layers if s is not None]
+    if model.crs is not None:
+        if crs is not None and crs_string(crs) != model.crs:
+            raise ValueError(f"the model's CRS is {model.crs!r}; cannot import into {crs!r}")
+        base = Frame(model.crs, np.asarray(model.origin, dtype=np.float64), WGS84)
+    elif georef:
+        boxes = []
+        for _n, s, b in georef:
+            if s == WGS84:
+                boxes.append(b)
+            else:
+                lo, la = transformer(s, WGS84).transform(b[[0, 2, 0, 2]], b[[1, 1, 3, 3]])
+                boxes.append(np.array([np.min(lo), np.min(la), np.max(lo), np.max(la)]))
+        bb = np.array(boxes)
+        lonlat = np.array([bb[:, 0].min(), bb[:, 1].min(), bb[:, 2].max(), bb[:, 3].max()])
+        base = local_frame(lonlat, crs, origin=origin)
+    else:
+        base = None
+    frames: dict[str, Frame | None] = {}
+    for n, s_, _b in layers:
+        if s_ is None:
+            if base is not None and crs is None and model.crs is None:
+                report.note("no CRS", f"layer {n!r} has no CRS; coordinates used as they are")
+            frames[n] = None
+        else:
+            assert base is not None
+            frames[n] = Frame(base.crs, base.origin, s_)
+    # Layers without a CRS: origin = the caller's or their bbox centre, rounded.
+    plain = [b for _n, s_, b in layers if s_ is None]
+    if origin is not None:
+        o = np.concatenate([np.asarray(origin, float).ravel(), [0, 0, 0]])[:3]
+    elif base is not None:
+        o = base.origin
+    elif plain:
+        bb = np.array(plain)
+        o = np.array(
+            [
+                np.round((bb[:, 0].min() + bb[:, 2].max()) / 2),
+                np.round((bb[:, 1].min() + bb[:, 3].max()) / 2),
+                0.0,
+            ]
+        )
+    else:
+        o = np.zeros(3)
+    return base, frames, o
+
+
+def read(
+    path: str | os.PathLike[str],
+    layer: str | int | None = None,
+    *,
+    crs: Any = None,
+    origin: Any = None,
+    bbox: Sequence[float] | None = None,
+    model: Model | None = None,
+    report: ImportReport | None = None,
+    kind: str | Mapping[str, str] | None = None,
+) -> ShapeList:
+    """Read a vector GIS file into faces, wires and vertices in a local metric frame.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        Any file GDAL/OGR reads (``.geojson``, ``.gpkg``, ``.shp``, ``.fgb``, ...).
+    layer : str or int, optional
+        The layer to read; by default every layer.
+    crs : str or pyproj.CRS, optional
+        World CRS (projected, metres). Default: a transverse Mercator centred on the data
+        (see :func:`pgcad.crs.local_frame`), or the model's CRS if it has one.
+    origin : (2,) or (3,) float, optional
+        World coordinates of the local origin (default: see :func:`pgcad.crs.local_frame`).
+    bbox : (4,) float, optional
+        Only features intersecting ``(min_lon, min_lat, max_lon, max_lat)`` (WGS84; for
+        layers without a CRS, in file coordinates).
+    model : Model, optional
+        Target model (default: a new one). If it has a CRS the data is put in its frame.
+    report : ImportReport, optional
+        Collects skipped/repaired features (default: a new report); it is attached as
+        ``model.meta["import_report"]``.
+    kind : str or mapping of layer name to str, optional
+        The ``Kind`` label of the layer's shapes. By default guessed from layer names
+        (``building`` -> Building, ``street``/``road`` lines -> RoadCenterline, polygons ->
+        Road, ``block`` -> Block); no ``Kind`` when there is no guess.
+
+    Returns
+    -------
+    ShapeList
+        Faces (z = 0, normal +z; layer by layer), then wires, then vertices. Labels:
+        ``Source`` (file name), ``Layer``, ``Id`` (feature id), ``Kind`` (if known) and
+        every attribute under its own name (attributes named like these are shadowed).
+
+    Examples
+    --------
+    >>> import json, tempfile, os
+    >>> fc = {"type": "FeatureCollection", "features": [
+    ...     {"type": "Feature", "properties": {"name": "a", "levels": 3},
+    ...      "geometry": {"type": "Polygon", "coordinates": [[[24.94, 60.17], [24.9402, 60.17],
+    ...                  [24.9402, 60.1701], [24.94, 60.1701], [24.94, 60.17]]]}},
+    ...     {"type": "Feature", "properties": {"name": "b", "levels": None},
+    ...      "geometry": {"type": "LineString", "coordinates": [[24.94, 60.17], [24.941, 60.17]]}}]}
+    >>> p = os.path.join(tempfile.mkdtemp(), "demo.geojson")
+    >>> with open(p, "w") as f:
+    ...     json.dump(fc, f)
+    >>> shapes = read(p)
+    >>> [s.type.name for s in shapes], shapes.model.crs.split()[:3]
+    (['FACE', 'WIRE'], ['+proj=tmerc', '+lat_0=60.17005', '+lon_0=24.9405'])
+    >>> round(shapes[0].area), shapes[0].labels[0]["levels"], shapes[1].labels[0]["name"]
+    (124, 3.0, 'b')
+    """
+    import pyogrio
+
+    p = Path(path)
+    m = model if model is not None else Model()
+    rep = report if report is not None else ImportReport(p.name)
+    if layer is None:
+        names = [str(x) for x in pyogrio.list_layers(p)[:, 0]]
+    elif isinstance(layer, int):
+        names = [str(pyogrio.list_layers(p)[layer, 0])]
+    else:
+        names = [layer]
+    # Read every layer first: the frame depends on the extent of all of them.
+    raw = []
+    for name in names:
+        lbbox = None
+        if bbox is not None:
+            info = pyogrio.read_info(p, layer=name)
+            src = crs_string(info["crs"]) if info.get("crs") else None
+            b = np.asarray(bbox, dtype=float)
+            if src is not None and src != WGS84:
+                lbbox = tuple(transformer(WGS84, src).transform_bounds(b[0], b[1], b[2], b[3], densify_pts=11))
+            else:
+                lbbox = tuple(b)
+        meta, fids, wkb, fields = pyogrio.raw.read(p, layer=name, bbox=lbbox, return_fids=True)
+        src = crs_string(meta["crs"]) if meta.get("crs") else None
+        geoms = shapely.from_wkb(wkb) if wkb is not None else np.full(len(fids), None, object)
+        if geoms is None:
+            geoms = np.full(len(fids), None, object)
+        tb = shapely.total_bounds(geoms) if len(geoms) else np.full(4, np.nan)
+        raw.append((name, src, tb, meta, fids, np.asarray(geoms, dtype=object), fields))
+    ext = [(r[0], r[1], r[2]) for r in raw if np.isfinite(r[2]).all()]
+    base, frames, plain_origin = _layer_frames(ext, crs, origin, m, rep)
+    if base is not None:
+        base.apply_to(m)
+        rep.note("frame", f"crs {base.crs}, origin {base.origin.tolist()}")
+    elif m.crs is None:
+        m.origin = plain_origin
+    face_parts, wire_parts, vert_parts = [], [], []
+    for name, _src, _tb, meta, fids, geoms, fields in raw:
+        n = len(geoms)
+        if n == 0:
+            continue
+        fr = frames.get(name)
+        if fr is not None:
+            g = fr.transform_geometries(geoms)
+        else:
+            g = shapely.transform(geoms, lambda c: c - plain_origin[:2])
+        ids = [f"{name}/{int(f)}" for f in fids]
+        none = shapely.is_missing(g)
+        for i in np.flatnonzero(none):
+            rep.skip(ids[i], "no geometry")
+        cols: dict[str, _Col] = {}
+        for fname, arr in zip(meta["fields"], fields, strict=True):
+            if str(fname) in ("Source", "Layer", "Id", "Kind"):
+                rep.note("attribute shadowed", f"layer {name!r}: attribute {fname!r}")
+                continue
+            cols[str(fname)] = array_column(arr)
+        cols["Source"] = _Const(p.name)
+        cols["Layer"] = _Const(name)
+        cols["Id"] = _Array(np.asarray(fids, dtype=np.int64))
+        # Flatten collections and multi-geometries, keeping the source row.
+        g = g.copy()
+        g[none] = None
+        parts, row = shapely.get_parts(g, return_index=True)
+        for _ in range(3):
+            multi = shapely.get_type_id(parts) >= 4
+            if not multi.any():
+                break
+            sub, j = shapely.get_parts(parts[multi], return_index=True)
+            parts = np.concatenate([parts[~multi], sub])
+            row = np.concatenate([row[~multi], row[multi][j]])
+            order = np.argsort(row, kind="stable")
+            parts, row = parts[order], row[order]
+        tid = shapely.get_type_id(parts)
+        for gk, mask in (
+            ("polygon", tid == 3),
+            ("line", (tid == 1) | (tid == 2)),
+            ("point", tid == 0),
+        ):
+            if not mask.any():
+                continue
+            k = kind.get(name) if isinstance(kind, Mapping) else kind
+            k = k if k is not None else _guess_kind(name, gk)
+            kcols = dict(cols)
+            if k is not None:
+                kcols["Kind"] = _Const(k)
+            pg, pr = parts[mask], row[mask]
+            if gk == "polygon":
+                # Polygons from multi-geometries keep their source row through cleaning.
+                polys, src_i = clean_polygons(pg, [ids[r] for r in pr], rep)
+                face_parts.append((polys, take_columns(kcols, pr[src_i]), k))
+            elif gk == "line":
+                pg = shapely.force_2d(shapely.remove_repeated_points(pg, 1e-6))
+                ok = shapely.get_num_coordinates(pg) >= 2
+                for r in np.unique(pr[~ok]):
+                    rep.skip(ids[r], "degenerate line")
+                wire_parts.append((pg[ok], take_columns(kcols, pr[ok]), k))
+            else:
+                vert_parts.append((shapely.force_2d(pg), take_columns(kcols, pr), k))
+    out = []
+    with m.transaction():
+        for polys, cols_, k in face_parts:
+            if len(polys):
+                fs = faces_from_polygons(polys, model=m)
+                add_label_columns(m, int(ShapeType.FACE), int(fs.indices[0]), cols_, len(fs))
+                rep.count_read(k or "Face", len(fs))
+                out.append(fs)
+        for lines, cols_, k in wire_parts:
+            if len(lines):
+                ws = wires_from_lines(lines, model=m)
+                add_label_columns(m, int(ShapeType.WIRE), int(ws.indices[0]), cols_, len(ws))
+                rep.count_read(k or "Wire", len(ws))
+                out.append(ws)
+        for pts, cols_, k in vert_parts:
+            if len(pts):
+                vs = vertices_from_points(pts, model=m)
+                add_label_columns(m, int(ShapeType.VERTEX), int(vs.indices[0]), cols_, len(vs))
+                rep.count_read(k or "Vertex", len(vs))
+                out.append(vs)
+    m.meta["import_report"] = rep
+    if not out:
+        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+    res = out[0]
+    for s in out[1:]:
+        res = res + s
+    return res
