@@ -145,6 +145,20 @@ pub fn debug_failure(coords: &[f64], ring_offsets: &[usize], weights: &[f64]) ->
         Some(c) => c,
         None => return Some("cleaning: degenerate polygon".into()),
     };
+    if std::env::var_os("PGCAD_SKDEBUG").is_some() {
+        let n = cl.pts.len();
+        match wavefront::simulate(&cl.pts, &cl.rings, &cl.w, EVENT_TOL * cl.scale, 4 * n * n + 100) {
+            Ok(sim) => {
+                for (i, nd) in sim.nodes.iter().enumerate() {
+                    eprintln!("node {i}: {nd:?}");
+                }
+                for s in &sim.segs {
+                    eprintln!("seg face {} : {} -> {}", s.face, s.a, s.b);
+                }
+            }
+            Err(e) => eprintln!("sim error {e}"),
+        }
+    }
     match solve_cleaned(&cl) {
         Ok(_) => None,
         Err(e) => Some(e.to_string()),

@@ -62,6 +62,8 @@ struct Vx {
     alive: bool,
     ext: f64,
     degen: bool,
+    /// between collinear edges of different weights (t > 0): resolved by relabelling
+    coll: bool,
 }
 
 pub(crate) struct SimOut {
@@ -231,6 +233,14 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
         }
         let t = sim.next_event(eps);
         if !t.is_finite() {
+            if std::env::var_os("PGCAD_SKDEBUG").is_some() {
+                eprintln!("t = {}", sim.t);
+                for (i, v) in sim.vs.iter().enumerate() {
+                    if v.alive {
+                        eprintln!("vx {i}: {:?} at {:?} line in {:?} out {:?}", v, sim.at(i, sim.t), sim.lines[v.ein as usize], sim.lines[v.eout as usize]);
+                    }
+                }
+            }
             return Err("wavefront never collapses");
         }
         if t > sim.t {
@@ -274,6 +284,13 @@ impl Sim {
                 let id = self.push_vx(ein, eout, p, t, node, ext, v, true);
                 Ok((id, id))
             }
+            Vel::Virtual if t > 0.0 => {
+                // the faster edge takes over the slower one's adjacent segment (see `relabel`)
+                let (lf, _) = if la.w > lb.w { (la, lb) } else { (lb, la) };
+                let id = self.push_vx(ein, eout, p, t, node, ext, [lf.n[0] * lf.w, lf.n[1] * lf.w], false);
+                self.vs[id as usize].coll = true;
+                Ok((id, id))
+            }
             Vel::Virtual => {
                 let step = if la.w > lb.w { [-la.n[0], -la.n[1]] } else { la.n };
                 let n = [-step[1], step[0]];
@@ -301,8 +318,83 @@ impl Sim {
     #[allow(clippy::too_many_arguments)]
     fn push_vx(&mut self, ein: u32, eout: u32, p: [f64; 2], t: f64, node: u32, ext: f64, v: [f64; 2], degen: bool) -> u32 {
         let id = self.vs.len() as u32;
-        self.vs.push(Vx { p0: p, t0: t, v, ein, eout, prev: id, next: id, node, alive: true, ext, degen });
+        self.vs.push(Vx { p0: p, t0: t, v, ein, eout, prev: id, next: id, node, alive: true, ext, degen, coll: false });
         id
+    }
+
+    /// Node of vertex `i` at time `t`: its own node if it was born now, else a new node.
+    fn node_now(&mut self, i: usize, t: f64) -> u32 {
+        let v = &self.vs[i];
+        if v.t0 == t && self.nodes[v.node as usize][2] == t {
+            v.node
+        } else {
+            let p = self.at(i, t);
+            self.nodes.push([p[0], p[1], t]);
+            (self.nodes.len() - 1) as u32
+        }
+    }
+
+    /// Vertex `u` sits between collinear edges of different weights: the wavefront
+    /// segment of the slower edge next to `u` is taken over by the faster edge (the
+    /// slower face is capped by that segment at the current height).
+    fn relabel(&mut self, u: usize, t: f64) -> SimResult<()> {
+        let (a, c) = (self.vs[u].ein, self.vs[u].eout);
+        let nu = self.node_now(u, t);
+        let (prev, next) = (self.vs[u].prev as usize, self.vs[u].next as usize);
+        if prev == u || next == u || prev == next {
+            // tiny loop: will be dropped
+            self.vs[u].coll = false;
+            self.vs[u].degen = true;
+            return Ok(());
+        }
+        let ext_u = self.vs[u].ext;
+        if self.lines[a as usize].w > self.lines[c as usize].w {
+            // segment u -> next (edge c) becomes edge a
+            let w = next;
+            let nw = self.node_now(w, t);
+            self.end_arc(u, nu);
+            self.end_arc(w, nw);
+            if nu != nw {
+                self.segs.push(Seg { face: a, a: nu, b: nw });
+                self.segs.push(Seg { face: c, a: nw, b: nu });
+            }
+            let p = [self.nodes[nw as usize][0], self.nodes[nw as usize][1]];
+            let (wout, wnext, wext) = (self.vs[w].eout, self.vs[w].next, self.vs[w].ext);
+            if wout == a {
+                self.vs[prev].next = wnext;
+                self.vs[wnext as usize].prev = prev as u32;
+                return Ok(());
+            }
+            let (f, l) = self.make_vertex(a, wout, p, t, nw, wext + (ext_u - PI))?;
+            self.link(prev as u32, f, l, wnext);
+        } else {
+            // segment prev -> u (edge a) becomes edge c
+            let x = prev;
+            let nx = self.node_now(x, t);
+            self.end_arc(u, nu);
+            self.end_arc(x, nx);
+            if nu != nx {
+                self.segs.push(Seg { face: c, a: nx, b: nu });
+                self.segs.push(Seg { face: a, a: nu, b: nx });
+            }
+            let p = [self.nodes[nx as usize][0], self.nodes[nx as usize][1]];
+            let (xin, xprev, xext) = (self.vs[x].ein, self.vs[x].prev, self.vs[x].ext);
+            if xin == c {
+                self.vs[xprev as usize].next = next as u32;
+                self.vs[next].prev = xprev;
+                return Ok(());
+            }
+            let (f, l) = self.make_vertex(xin, c, p, t, nx, xext + (ext_u - PI))?;
+            self.link(xprev, f, l, next as u32);
+        }
+        Ok(())
+    }
+
+    fn link(&mut self, prev: u32, f: u32, l: u32, next: u32) {
+        self.vs[f as usize].prev = prev;
+        self.vs[prev as usize].next = f;
+        self.vs[l as usize].next = next;
+        self.vs[next as usize].prev = l;
     }
 
     fn end_arc(&mut self, i: usize, node: u32) {
@@ -594,6 +686,17 @@ impl Sim {
                 }
             }
         }
+        // collinear vertices between edges of different weights: the faster edge takes over
+        let mut guard = 0;
+        loop {
+            let Some(u) = (0..self.vs.len()).find(|&i| self.vs[i].alive && self.vs[i].coll) else { break };
+            guard += 1;
+            if guard > 4 * nv + 16 {
+                return Err("relabel cascade");
+            }
+            changed = true;
+            self.relabel(u, t)?;
+        }
         // drop collapsed loops
         let nv = self.vs.len();
         let mut seen = vec![false; nv];
@@ -619,29 +722,12 @@ impl Sim {
                     break;
                 }
             }
-            let mut area = 0.0;
-            let mut perim = 0.0;
-            let mut degen = false;
-            for q in 0..lp.len() {
-                let a = self.at(lp[q] as usize, t);
-                let b = self.at(lp[(q + 1) % lp.len()] as usize, t);
-                area += cross(a, b);
-                perim += dist(a, b);
-                degen |= self.vs[lp[q] as usize].degen;
-            }
-            area *= 0.5;
-            if lp.len() <= 2 || area.abs() <= eps * perim {
+            let degen = lp.iter().any(|&q| self.vs[q as usize].degen);
+            if lp.len() <= 2 {
                 changed = true;
                 let mut nodes_end: Vec<u32> = Vec::with_capacity(lp.len());
                 for &i in &lp {
-                    let v = &self.vs[i as usize];
-                    let nd = if v.t0 == t && self.nodes[v.node as usize][2] == t {
-                        v.node
-                    } else {
-                        let p = self.at(i as usize, t);
-                        self.nodes.push([p[0], p[1], t]);
-                        (self.nodes.len() - 1) as u32
-                    };
+                    let nd = self.node_now(i as usize, t);
                     nodes_end.push(nd);
                 }
                 for q in 0..lp.len() {

@@ -1,0 +1,86 @@
+//! Regression corpus of nasty inputs: every entry must succeed (status 0 or 1).
+
+mod skeleton_common;
+use skeleton_common::*;
+
+fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
+    let mut v: Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> = vec![];
+    v.push(("square", vec![rect(0.0, 0.0, 1.0, 1.0)], None));
+    v.push(("rect", vec![rect(0.0, 0.0, 10.0, 4.0)], None));
+    v.push(("sliver", vec![rect(0.0, 0.0, 100.0, 0.01)], None));
+    v.push(("sliver_tall", vec![rect(0.0, 0.0, 0.01, 100.0)], None));
+    v.push(("cw_square", vec![hole(rect(0.0, 0.0, 3.0, 3.0))], None));
+    v.push(("collinear_run", vec![vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [4.0, 2.0], [2.0, 2.0], [0.0, 2.0], [0.0, 1.0]]], None));
+    v.push(("off_line_1e-6", vec![vec![[0.0, 0.0], [5.0, 1e-6], [10.0, 0.0], [10.0, 4.0], [0.0, 4.0]]], None));
+    v.push(("off_line_in_1e-6", vec![vec![[0.0, 0.0], [5.0, -1e-6], [10.0, 0.0], [10.0, 4.0], [0.0, 4.0]]], None));
+    v.push(("near_parallel", vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 4.0], [0.0, 4.0 + 1e-7]]], None));
+    v.push(("duplicates", vec![vec![[0.0, 0.0], [0.0, 0.0], [4.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0], [0.0, 3.0]]], None));
+    v.push(("near_duplicates", vec![vec![[0.0, 0.0], [1e-9, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]], None));
+    v.push(("closing_duplicate", vec![vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0], [0.0, 0.0]]], None));
+    v.push(("spike_out", vec![vec![[0.0, 0.0], [2.0, 0.0], [2.0, -3.0], [2.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]], None));
+    v.push(("spike_in", vec![vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [2.0, 3.0], [2.0, 1.0], [2.0, 3.0], [0.0, 3.0]]], None));
+    v.push(("spike_collinear", vec![vec![[0.0, 0.0], [3.0, 0.0], [2.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]], None));
+    let l = vec![[0.0, 0.0], [6.0, 0.0], [6.0, 2.0], [2.0, 2.0], [2.0, 6.0], [0.0, 6.0]];
+    v.push(("L", vec![l.clone()], None));
+    v.push(("T", vec![vec![[0.0, 4.0], [3.0, 4.0], [3.0, 0.0], [5.0, 0.0], [5.0, 4.0], [8.0, 4.0], [8.0, 6.0], [0.0, 6.0]]], None));
+    v.push(("U", vec![vec![[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [4.0, 6.0], [4.0, 2.0], [2.0, 2.0], [2.0, 6.0], [0.0, 6.0]]], None));
+    v.push(("H", vec![vec![
+        [0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [4.0, 2.0], [4.0, 0.0], [6.0, 0.0], [6.0, 6.0], [4.0, 6.0], [4.0, 4.0], [2.0, 4.0], [2.0, 6.0], [0.0, 6.0],
+    ]], None));
+    v.push(("plus", vec![vec![
+        [2.0, 0.0], [4.0, 0.0], [4.0, 2.0], [6.0, 2.0], [6.0, 4.0], [4.0, 4.0], [4.0, 6.0], [2.0, 6.0], [2.0, 4.0], [0.0, 4.0], [0.0, 2.0], [2.0, 2.0],
+    ]], None));
+    v.push(("plus_uneven", vec![vec![
+        [2.0, 0.0], [4.0, 0.0], [4.0, 2.0], [7.0, 2.0], [7.0, 3.0], [4.0, 3.0], [4.0, 6.0], [2.0, 6.0], [2.0, 3.0], [0.0, 3.0], [0.0, 2.0], [2.0, 2.0],
+    ]], None));
+    let mut stairs = vec![[0.0, 0.0], [8.0, 0.0]];
+    for k in 0..8 {
+        let k = k as f64;
+        stairs.push([8.0 - k, 1.0 + k]);
+        stairs.push([7.0 - k, 1.0 + k]);
+    }
+    v.push(("stairs", vec![stairs], None));
+    v.push(("circle200", vec![regular(200, 10.0, 0.0, 0.0, 0.1)], None));
+    v.push(("circle200_far", vec![regular(200, 10.0, 1e5, 2e5, 0.0)], None));
+    v.push(("courtyard", vec![rect(0.0, 0.0, 10.0, 10.0), hole(rect(4.0, 4.0, 6.0, 6.0))], None));
+    v.push(("courtyard_offcenter", vec![rect(0.0, 0.0, 10.0, 10.0), hole(rect(2.0, 3.0, 5.0, 7.0))], None));
+    v.push(("courtyard_wrong_hole_orientation", vec![rect(0.0, 0.0, 10.0, 10.0), rect(4.0, 4.0, 6.0, 6.0)], None));
+    v.push(("two_holes", vec![rect(0.0, 0.0, 12.0, 6.0), hole(rect(2.0, 2.0, 4.0, 4.0)), hole(rect(8.0, 2.0, 10.0, 4.0))], None));
+    v.push(("two_holes_uneven", vec![rect(0.0, 0.0, 12.0, 6.0), hole(rect(1.5, 2.0, 4.0, 3.5)), hole(rect(7.0, 1.0, 10.0, 4.0))], None));
+    v.push(("hole_circle", vec![regular(40, 10.0, 0.0, 0.0, 0.0), hole(regular(12, 3.0, 1.0, 0.0, 0.2))], None));
+    for k in 3..13 {
+        let name: &'static str = Box::leak(format!("regular{k}").into_boxed_str());
+        v.push((name, vec![regular(k, 5.0, 1.0, 2.0, 0.3)], None));
+    }
+    v.push(("gable", vec![rect(0.0, 0.0, 10.0, 4.0)], Some(vec![1.0, 0.0, 1.0, 0.0])));
+    v.push(("gable_square", vec![rect(0.0, 0.0, 4.0, 4.0)], Some(vec![1.0, 0.0, 1.0, 0.0])));
+    v.push(("skillion_like", vec![rect(0.0, 0.0, 10.0, 4.0)], Some(vec![1.0, 0.0, 0.3, 0.0])));
+    v.push(("mansard_like", vec![rect(0.0, 0.0, 10.0, 6.0)], Some(vec![2.0, 1.0, 2.0, 1.0])));
+    v.push(("L_gable", vec![l.clone()], Some(vec![1.0, 0.0, 1.0, 1.0, 0.0, 1.0])));
+    v.push(("L_weighted", vec![l.clone()], Some(vec![0.5, 2.0, 1.0, 3.0, 0.2, 1.0])));
+    v.push(("collinear_diff_weights", vec![vec![[0.0, 0.0], [5.0, 0.0], [10.0, 0.0], [10.0, 4.0], [0.0, 4.0]]], Some(vec![1.0, 2.0, 1.0, 1.0, 1.0])));
+    v.push(("triangle", vec![vec![[0.0, 0.0], [5.0, 0.0], [1.0, 3.0]]], None));
+    v.push(("thin_triangle", vec![vec![[0.0, 0.0], [100.0, 0.0], [50.0, 0.01]]], None));
+    v.push(("comb", vec![vec![
+        [0.0, 0.0], [9.0, 0.0], [9.0, 5.0], [8.0, 5.0], [8.0, 1.0], [7.0, 1.0], [7.0, 5.0], [6.0, 5.0], [6.0, 1.0], [5.0, 1.0], [5.0, 5.0],
+        [4.0, 5.0], [4.0, 1.0], [3.0, 1.0], [3.0, 5.0], [2.0, 5.0], [2.0, 1.0], [1.0, 1.0], [1.0, 5.0], [0.0, 5.0],
+    ]], None));
+    v
+}
+
+#[test]
+fn corpus_all_succeed() {
+    let mut failed = vec![];
+    let mut perturbed = 0;
+    let c = corpus();
+    for (name, rings, w) in &c {
+        let st = check(name, rings, w.clone());
+        if st == 2 {
+            failed.push(*name);
+        } else if st == 1 {
+            perturbed += 1;
+        }
+    }
+    eprintln!("{} cases, {} perturbed, failed: {:?}", c.len(), perturbed, failed);
+    assert!(failed.is_empty(), "failed: {failed:?}");
+}

@@ -1,0 +1,118 @@
+//! Property tests: validation always passes (status 0 or 1) and the faces partition the polygon.
+
+mod skeleton_common;
+use proptest::prelude::*;
+use skeleton_common::*;
+
+/// "Double skyline" rectilinear polygon: bottom and top step profiles over random widths.
+fn skyline() -> impl Strategy<Value = Ring> {
+    (1usize..8).prop_flat_map(|k| {
+        (prop::collection::vec(1u32..5, k), prop::collection::vec(1u32..7, k), prop::collection::vec(0u32..6, k)).prop_map(
+            |(ws, top, bot)| {
+                let mut xs = vec![0.0];
+                for w in &ws {
+                    xs.push(xs.last().unwrap() + *w as f64);
+                }
+                let mut r: Ring = vec![];
+                for i in 0..ws.len() {
+                    let y = -(bot[i] as f64);
+                    r.push([xs[i], y]);
+                    r.push([xs[i + 1], y]);
+                }
+                for i in (0..ws.len()).rev() {
+                    let y = top[i] as f64;
+                    r.push([xs[i + 1], y]);
+                    r.push([xs[i], y]);
+                }
+                r
+            },
+        )
+    })
+}
+
+fn ltu() -> impl Strategy<Value = Ring> {
+    (0usize..3, 0.5f64..10.0, 0.5f64..10.0, 0.1f64..0.9, 0.1f64..0.9, 0.1f64..0.9).prop_map(|(kind, a, b, f1, f2, f3)| {
+        match kind {
+            0 => vec![[0.0, 0.0], [a, 0.0], [a, b * f1], [a * f2, b * f1], [a * f2, b], [0.0, b]],
+            1 => {
+                // T: stem from x0..x1 below, bar on top
+                let x0 = a * f1 * 0.5;
+                let x1 = x0 + (a - x0) * f2;
+                let y = b * f3;
+                vec![[x0, 0.0], [x1, 0.0], [x1, y], [a, y], [a, b], [0.0, b], [0.0, y], [x0, y]]
+            }
+            _ => {
+                let x0 = a * f1 * 0.5;
+                let x1 = x0 + (a - x0) * f2;
+                let y = b * f3;
+                vec![[0.0, 0.0], [a, 0.0], [a, b], [x1, b], [x1, y], [x0, y], [x0, b], [0.0, b]]
+            }
+        }
+    })
+}
+
+fn convex() -> impl Strategy<Value = Ring> {
+    (prop::collection::vec(0.0f64..1.0, 3..40), 0.3f64..3.0, 0.5f64..20.0).prop_map(|(mut us, ecc, r)| {
+        us.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        us.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
+        let mut ring: Ring = us
+            .iter()
+            .map(|u| {
+                let a = u * std::f64::consts::TAU;
+                [r * a.cos(), r * ecc * a.sin()]
+            })
+            .collect();
+        if ring.len() < 3 {
+            ring = regular(3, r, 0.0, 0.0, 0.0);
+        }
+        ring
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400), ..ProptestConfig::default() })]
+
+    #[test]
+    fn rectilinear(r in skyline()) {
+        prop_assert!(check("skyline", &[r], None) != 2);
+    }
+
+    #[test]
+    fn rectilinear_noisy(r in skyline(), amp in 1e-6f64..1e-3, seed in any::<u64>()) {
+        prop_assert!(check("skyline_noisy", &[noisy(r, amp, seed)], None) != 2);
+    }
+
+    #[test]
+    fn rectilinear_weighted(r in skyline(), seed in any::<u64>(), zeros in any::<bool>()) {
+        let w = weights(r.len(), seed, zeros, &r);
+        prop_assert!(check("skyline_weighted", &[r], Some(w)) != 2);
+    }
+
+    #[test]
+    fn ltu_shapes(r in ltu(), amp in prop_oneof![Just(0.0), 1e-6f64..1e-3], seed in any::<u64>()) {
+        let r = if amp > 0.0 { noisy(r, amp, seed) } else { r };
+        prop_assert!(check("ltu", &[r], None) != 2);
+    }
+
+    #[test]
+    fn ltu_weighted(r in ltu(), seed in any::<u64>(), zeros in any::<bool>()) {
+        let w = weights(r.len(), seed, zeros, &r);
+        prop_assert!(check("ltu_weighted", &[r], Some(w)) != 2);
+    }
+
+    #[test]
+    fn convex_polygons(r in convex(), seed in any::<u64>(), weighted in any::<bool>(), zeros in any::<bool>()) {
+        let w = if weighted { Some(weights(r.len(), seed, zeros, &r)) } else { None };
+        prop_assert!(check("convex", &[r], w) != 2);
+    }
+
+    #[test]
+    fn courtyards(a in 4.0f64..20.0, b in 4.0f64..20.0, f in prop::collection::vec(0.1f64..0.9, 4), amp in prop_oneof![Just(0.0), 1e-6f64..1e-3], seed in any::<u64>()) {
+        let (x0, x1) = (a * 0.05 + a * 0.4 * f[0], a * 0.55 + a * 0.4 * f[1]);
+        let (y0, y1) = (b * 0.05 + b * 0.4 * f[2], b * 0.55 + b * 0.4 * f[3]);
+        let outer = rect(0.0, 0.0, a, b);
+        let h = hole(rect(x0, y0, x1, y1));
+        let (outer, h) = if amp > 0.0 { (noisy(outer, amp, seed), noisy(h, amp, seed + 1)) } else { (outer, h) };
+        prop_assert!(check("courtyard", &[outer, h], None) != 2);
+    }
+}
