@@ -28,9 +28,76 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"pgcad {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    _add_city(sub)
     _add_view(sub)
     _add_render(sub)
     return parser
+
+
+def _add_city(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "city",
+        help="generate a 3D city from GIS data (OSM .pbf/.osm/.osm.bz2, GeoPackage, GeoJSON, ...)",
+    )
+    p.add_argument("input", nargs="?", help="input GIS file (omit with --demo)")
+    p.add_argument("-o", "--output", help="output file: .glb, .gltf, .city.json, .obj, .stl, .ply")
+    p.add_argument("--recipe", help="a Python file defining recipe(shapes, city)")
+    p.add_argument(
+        "--bbox",
+        nargs=4,
+        type=float,
+        metavar=("MINLON", "MINLAT", "MAXLON", "MAXLAT"),
+        help="only features intersecting this lon/lat box",
+    )
+    p.add_argument(
+        "--demo",
+        action="store_true",
+        help="run on the embedded Helsinki extract; writes helsinki.glb and helsinki.png",
+    )
+    p.add_argument("--png", help="also render a picture of the result (headless Chromium)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_city)
+
+
+def _run_city(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from pgcad.city import run, table
+
+    if args.demo:
+        import pgcad.data
+
+        source = pgcad.data.demo_path()
+        output = args.output or "helsinki.glb"
+        png = args.png or str(Path(output).with_suffix(".png"))
+    elif args.input:
+        source, output, png = args.input, args.output, args.png
+        if output is None:
+            print("pgcad city: -o/--output is required (or use --demo)", file=sys.stderr)
+            return 2
+    else:
+        print("pgcad city: give an INPUT file or --demo", file=sys.stderr)
+        return 2
+    try:
+        city, result = run(
+            source, output, recipe=args.recipe, bbox=args.bbox, progress=not args.quiet
+        )
+    except (OSError, ValueError) as e:
+        print(f"pgcad city: {e}", file=sys.stderr)
+        return 1
+    print(table([(Path(str(source)).name, result)]))
+    print(f"wrote {result.output}" if result.output else "nothing to write")
+    if city.report and len(city.report):
+        print(city.report.summary() if hasattr(city.report, "summary") else city.report)
+    if png and result.output and str(result.output).endswith((".glb", ".gltf")):
+        try:
+            from pgcad.viewer import render
+
+            render(result.output, png, size=(1280, 800), camera=(30, 35, 0.9))
+            print(f"wrote {png}")
+        except Exception as e:  # the picture is a bonus: say why it is missing
+            print(f"no picture: {e}", file=sys.stderr)
+    return 0
 
 
 def _add_view(sub: argparse._SubParsersAction) -> None:

@@ -401,16 +401,20 @@ class ShapeList:
         label: Mapping[str, Any] | Callable[[Any], Mapping[str, Any]] | None = None,
         **pairs: Any,
     ) -> ShapeList:
-        """Attach one label to every shape: a mapping (the same for all) or a callable
-        giving each shape its own mapping. Returns ``self``.
+        """Attach one label to every shape. Returns ``self``.
+
+        ``label`` is a mapping (the same for all shapes; a value may also be an ``(n,)``
+        numpy array giving each shape its own value: the vectorized path) or a callable
+        giving each shape its own mapping.
 
         Examples
         --------
         >>> import pgcad
         >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(3)])
         >>> _ = vs.add_label({"Kind": "post"}).add_label(lambda v: {"X": v.position.x})
-        >>> vs[2].labels.get("X"), len(vs.labeled(Kind="post"))
-        (2.0, 3)
+        >>> _ = vs.add_label({"Level": np.arange(3)})
+        >>> vs[2].labels.get("X"), len(vs.labeled(Kind="post")), vs.label_values("Level").tolist()
+        (2.0, 3, [0.0, 1.0, 2.0])
         """
         store = self.model.labels
         if callable(label):
@@ -421,8 +425,14 @@ class ShapeList:
                 store.add_rows(int(t), self._idx[order], [rows[i] for i in order])
             return self
         data = {**(label or {}), **pairs}
+        n = len(self)
+        for k, v in data.items():
+            if isinstance(v, np.ndarray) and v.shape != (n,):
+                raise ValueError(f"label column {k!r} has shape {v.shape}, expected ({n},)")
         for t in np.unique(self._types):
-            store.add_batch(int(t), self._idx[self._types == t], data)
+            sel = np.flatnonzero(self._types == t)
+            cols = {k: v[sel] if isinstance(v, np.ndarray) else v for k, v in data.items()}
+            store.add_batch(int(t), self._idx[sel], cols)
         return self
 
     def set_material(self, material: Material | None) -> ShapeList:

@@ -1,0 +1,134 @@
+"""The default city recipe: buildings from their OSM tags, roofs, materials, roads, blocks.
+
+A recipe is an ordinary Python file with a function ``recipe(shapes, city)``: it gets the
+imported shapes (faces labelled ``Kind=Building/BuildingPart/Road/Block`` with every OSM
+tag) and a :class:`pgcad.city.City` to register what it builds, and uses the same
+operations as any pgcad script. Copy this file to start your own
+(``pgcad city INPUT -o OUT --recipe my_recipe.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import pgcad
+from pgcad import F, FaceExtrusion, MaterialApplication, Projection, ShapeList, ShapeType
+from pgcad import TextureMapping, Transform, Transformation
+from pgcad.city.semantics import building_parameters
+from pgcad.textures import material
+
+#: Wall material by OSM ``building:material`` (else by building type, else plaster).
+WALL_MATERIALS = {
+    "brick": "brick",
+    "concrete": "concrete",
+    "glass": "glass",
+    "stone": "concrete",
+    "plaster": "plaster",
+    "wood": "plaster",
+    "metal": "concrete",
+}
+ROOF_MATERIALS = {
+    "roof_tiles": "roof_tiles",
+    "tile": "roof_tiles",
+    "glass": "glass",
+    "metal": "concrete",
+    "concrete": "concrete",
+}
+BRICK_TYPES = {"church", "cathedral", "school", "university", "public", "civic"}
+
+
+def recipe(shapes: ShapeList, city: pgcad.city.City) -> None:
+    """Build the city from imported shapes (see the module docstring)."""
+    # 1. Which footprints make buildings: outlines without parts, and the parts.
+    outlines = shapes.labeled(Kind="Building")
+    outlines = outlines.where(~(F.label("HasParts") == True))  # noqa: E712 (an F expression)
+    footprints = outlines | shapes.labeled(Kind="BuildingPart")
+    city.step("footprints")
+
+    # 2. Parse the Simple-3D-Buildings tags of every footprint at once, label them.
+    p = building_parameters(footprints, report=city.report)
+    wall_h = np.maximum(p.height - p.min_height - p.roof_height, 0.5)
+    roof = np.where(p.roof_shape == None, "flat", p.roof_shape).astype(object)  # noqa: E711
+    footprints.add_label(
+        {
+            "BuildingId": np.array(footprints.label_values("Id"), dtype=object),
+            "WallHeight": wall_h,
+            "RoofHeight": p.roof_height,
+            "RoofShape": roof,
+            "MinHeight": p.min_height,
+        }
+    )
+    city.step("parameters")
+
+    # 3. Lift parts that start above ground, then extrude walls.
+    lifted = footprints.where(F.label("MinHeight") > 0)
+    raised = (
+        Transformation("Lift", lifted)
+        .set_value(lambda f: Transform.translation((0, 0, f.labels.get("MinHeight"))))
+        .apply()
+    )
+    bases = (footprints - lifted) + raised
+    walls = FaceExtrusion("Walls", bases).set_value(F.label("WallHeight")).apply()
+    wall_shells = walls.of_type(ShapeType.SHELL)
+    city.add("buildings", wall_shells)
+    city.step("walls")
+
+    # 4. Roofs on the top faces, from roof:shape (flat roofs keep the top face).
+    tops = wall_shells.unfold(ShapeType.FACE).labeled(Operation="Walls", Location="Top")
+    roofs = city.roofs(tops)
+    city.step("roofs")
+
+    # 5. Materials and texture coordinates: facades by building material or type.
+    faces = wall_shells.unfold(ShapeType.FACE)
+    sides = faces.labeled(Location="Side")
+    wall_kind = [
+        _wall_material(b, m)
+        for b, m in zip(
+            np.asarray(sides.label_values("building"), dtype=object).tolist(),
+            np.asarray(sides.label_values("building:material"), dtype=object).tolist(),
+            strict=True,
+        )
+    ]
+    for name, group in _groups(sides, wall_kind).items():
+        MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
+    TextureMapping("Facade", sides).set_value(Projection("planar", tile_size=4.0)).apply()
+    flat = faces.labeled(Location="Top") | faces.labeled(Location="Bottom")
+    MaterialApplication("RoofMaterial", flat).set_value(material("concrete")).apply()
+    if len(roofs):
+        roof_faces = roofs.unfold(ShapeType.FACE)
+        MaterialApplication("RoofMaterial", roof_faces).set_value(material("roof_tiles")).apply()
+        TextureMapping("RoofUV", roof_faces).set_value(Projection("planar", tile_size=2.0)).apply()
+    city.step("materials")
+
+    # 6. Roads and blocks as surfaces, slightly above the ground to avoid z-fighting.
+    roads = shapes.labeled(Kind="Road").of_type(ShapeType.FACE)
+    blocks = shapes.labeled(Kind="Block").of_type(ShapeType.FACE)
+    if len(roads):
+        roads = (
+            Transformation("RoadLevel", roads)
+            .set_value(Transform.translation((0, 0, 0.05)))
+            .apply()
+        )
+        MaterialApplication("RoadMaterial", roads).set_value(material("asphalt")).apply()
+        TextureMapping("RoadUV", roads).set_value(Projection("planar", tile_size=6.0)).apply()
+        city.add("roads", roads)
+    if len(blocks):
+        MaterialApplication("BlockMaterial", blocks).set_value(material("grass")).apply()
+        TextureMapping("BlockUV", blocks).set_value(Projection("planar", tile_size=8.0)).apply()
+        city.add("blocks", blocks)
+    city.step("surfaces")
+
+
+def _wall_material(building: object, tagged: object) -> str:
+    if isinstance(tagged, str) and tagged in WALL_MATERIALS:
+        return WALL_MATERIALS[tagged]
+    if isinstance(building, str) and building in BRICK_TYPES:
+        return "brick"
+    return "plaster"
+
+
+def _groups(shapes: ShapeList, keys: list[str]) -> dict[str, ShapeList]:
+    out: dict[str, list[int]] = {}
+    for i, k in enumerate(keys):
+        out.setdefault(k, []).append(i)
+    return {k: shapes[np.array(v)] for k, v in out.items()}
