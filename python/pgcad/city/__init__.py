@@ -9,5 +9,15 @@ Examples
 """
 
 from pgcad.city.semantics import BuildingParameters, building_parameters, parse_building
+from pgcad.city.generate import City, CityResult, generate, run, table
 
-__all__ = ["BuildingParameters", "building_parameters", "parse_building"]
+__all__ = [
+    "BuildingParameters",
+    "City",
+    "CityResult",
+    "building_parameters",
+    "generate",
+    "parse_building",
+    "run",
+    "table",
+]
