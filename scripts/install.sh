@@ -20,3 +20,15 @@ fi
 # --- end pgcad viewer --------------------------------------------------------------------
 
 python3 -m pip install -e ".[dev]"
+
+# --- pgcad io: Khronos glTF validator for tests/io (npm package gltf-validator) --------
+# Installs tests/io/node/node_modules from its package-lock.json; tests/io/test_gltf.py
+# runs it through node (tests/io/node/validate.js). Without node/npm the validator
+# tests skip with a reason.
+if command -v npm >/dev/null 2>&1; then
+    npm ci --prefix tests/io/node --no-audit --no-fund --loglevel=error \
+        || echo "install.sh: npm ci failed; the glTF validator tests will skip" >&2
+else
+    echo "install.sh: npm not found; the glTF validator tests will skip" >&2
+fi
+# --- end pgcad io ----------------------------------------------------------------------

@@ -1,0 +1,671 @@
+"""Shared machinery of the mesh exporters (glTF, OBJ, STL, PLY).
+
+:func:`collect` turns a selection of shapes into an :class:`ExportMesh`: the faces of
+every node (a top-level shape, or a group of shapes), sorted by node and material,
+triangulated in ONE batch call, with per-corner UVs, the node ids, types and labels.
+Writers only lay these arrays out in their format.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import re
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad.io import FormatError, atomic_open
+from pgcad.labels import LabelBatch, _Array, _Coded, _Const, normalize_value
+from pgcad.material import Material
+from pgcad.measure import expand
+from pgcad.mesh import TriangleMesh, triangulate_faces
+from pgcad.model import Model
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = [
+    "DEFAULT_MATERIAL",
+    "ExportMesh",
+    "GroupBy",
+    "collect",
+    "fill_template",
+    "json_strings",
+    "output_name",
+    "labels_of_many",
+    "shape_id",
+    "write_files",
+]
+
+GroupBy = str | Callable[[Any], Any] | None
+
+#: The material of shapes that have none.
+DEFAULT_MATERIAL = Material("pgcad-default")
+
+_FACE = int(ShapeType.FACE)
+
+
+def shape_id(shape_type: int, index: int) -> str:
+    """The string id of a stored shape, as written by every exporter.
+
+    Examples
+    --------
+    >>> shape_id(4, 12)
+    'Shell#12'
+    """
+    return f"{ShapeType(shape_type).name.capitalize()}#{index}"
+
+
+@dataclass
+class ExportMesh:
+    """A selection of shapes ready to be written as a mesh.
+
+    Faces are sorted by node, then material, so every ``(node, material)`` primitive is
+    one contiguous run of faces, corners and triangles.
+
+    Attributes
+    ----------
+    model : Model
+        The model of the shapes.
+    node_ids, node_types : list of str, (n_nodes,)
+        Id (``"Shell#12"``, or the group value) and ShapeType name (``"COMPOUND"`` for a
+        group) of each node.
+    node_labels_json : list of str, (n_nodes,)
+        The JSON array of the labels of each node, oldest first (a group: its first
+        shape's labels plus ``{group_key: value}``).
+    label_keys : list of str
+        Every label key of the nodes.
+    node_shape_types, node_shape_indices : (n_nodes,) int8, int64
+        The (first) shape of each node.
+    group_key : str or None
+        The label key added to group nodes.
+    group_values : dict of int to value
+        The group value of each group node.
+    materials : list of Material, (n_mat,)
+        The materials used (``DEFAULT_MATERIAL`` for faces without one).
+    faces : (k,) int64
+        Model face indices, sorted by node and material.
+    face_node, face_material : (k,) int64
+        Node and material (index into ``materials``) of each face.
+    mesh : TriangleMesh
+        The triangles of ``faces`` (corners in canonical order, face after face).
+    uv : (c, 2) float64 or None
+        Per-corner texture coordinates (pgcad convention: v up), or None when no face has
+        UVs and no material is textured.
+    prim_node, prim_material : (p,) int64
+        Node and material of each primitive.
+    prim_corners, prim_triangles : (p + 1,) int64
+        CSR offsets of each primitive's corners and triangles.
+    node_prims : (n_nodes + 1,) int64
+        CSR offsets of each node's primitives.
+    """
+
+    model: Model
+    node_ids: list[str]
+    node_types: list[str]
+    node_labels_json: list[str]
+    label_keys: list[str]
+    node_shape_types: NDArray[np.int8]
+    node_shape_indices: NDArray[np.int64]
+    group_key: str | None
+    group_values: dict[int, Any]
+    materials: list[Material]
+    faces: NDArray[np.int64]
+    face_node: NDArray[np.int64]
+    face_material: NDArray[np.int64]
+    mesh: TriangleMesh
+    uv: NDArray[np.float64] | None
+    prim_node: NDArray[np.int64]
+    prim_material: NDArray[np.int64]
+    prim_corners: NDArray[np.int64]
+    prim_triangles: NDArray[np.int64]
+    node_prims: NDArray[np.int64]
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes."""
+        return len(self.node_ids)
+
+    @property
+    def node_labels(self) -> list[list[dict[str, Any]]]:
+        """The labels of each node as lists of dicts."""
+        return [json.loads(t) for t in self.node_labels_json]
+
+    def label_column(self, key: str) -> NDArray[Any]:
+        """``(n_nodes,)`` the most recent value of label ``key`` of each node."""
+        vals = self.model.labels.values(self.node_shape_types, self.node_shape_indices, key)
+        if key == self.group_key and self.group_values:
+            vals = np.asarray(vals, dtype=object)
+            for k, v in self.group_values.items():
+                vals[k] = v
+        return np.asarray(vals)
+
+    @property
+    def corner_node(self) -> NDArray[np.int64]:
+        """``(c,) int64`` node of each corner."""
+        return self.face_node[self.mesh.corner_face]
+
+    @property
+    def triangle_node(self) -> NDArray[np.int64]:
+        """``(m,) int64`` node of each triangle."""
+        return self.face_node[self.mesh.triangle_face]
+
+
+def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:
+    """Codes (first-appearance order, -1 for None/NaN) and the distinct values."""
+    index: dict[Any, int] = {}
+    uniq: list[Any] = []
+    codes = np.empty(len(values), dtype=np.int64)
+    for i, v in enumerate(values):
+        if v is None or (isinstance(v, float) and v != v):
+            codes[i] = -1
+            continue
+        k = (type(v).__name__, tuple(v) if isinstance(v, list | np.ndarray) else v)
+        c = index.get(k)
+        if c is None:
+            c = index[k] = len(uniq)
+            uniq.append(v)
+        codes[i] = c
+    return codes, uniq
+
+
+def _label_value(v: Any) -> Any:
+    try:
+        return normalize_value(v)
+    except TypeError:
+        return str(v)
+
+
+def collect(shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export") -> ExportMesh:
+    """Gather, group, sort and triangulate the faces of a selection.
+
+    Parameters
+    ----------
+    shapes : ShapeList
+        The selection; every shape with faces becomes (part of) a node, shapes without
+        faces (vertices, edges, wires) are left out.
+    group_by : str or callable, optional
+        None: one node per shape. A label key: shapes with the same most recent value of
+        that key share one node (shapes without the key get their own). A callable:
+        ``group_by(shape)`` gives the group value (None: own node).
+    what : str
+        Name of the output, for error messages.
+
+    Returns
+    -------
+    ExportMesh
+
+    Raises
+    ------
+    FormatError
+        If the selection holds no face.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0),
+    ...                               pgcad.Vertex(0, 1)], closed=True))
+    ...     shells = pgcad.FaceExtrusion("E", [f]).set_value(1.0).apply()
+    >>> em = collect(shells.of_type(pgcad.ShapeType.SHELL))
+    >>> em.node_ids, len(em.faces), em.mesh.triangles.shape
+    (['Shell#0'], 5, (8, 3))
+    """
+    model = shapes.model
+    types, idx = shapes.types, shapes.indices
+    faces, owner = expand(model, types, idx, _FACE)
+    if len(faces) == 0:
+        raise FormatError(f"cannot write {what}: the selected shapes have no faces")
+    has_faces = np.bincount(owner, minlength=len(idx)) > 0
+
+    # -- nodes ---------------------------------------------------------------------
+    n = len(idx)
+    key = group_by if isinstance(group_by, str) else "Group"
+    if group_by is None:
+        codes = np.full(n, -1, dtype=np.int64)
+        groups: list[Any] = []
+    else:
+        if isinstance(group_by, str):
+            vals = np.asarray(shapes.label_values(group_by), dtype=object).tolist()
+        elif callable(group_by):
+            vals = [group_by(s) for s in shapes]
+        else:
+            raise TypeError(f"group_by must be a label key or a callable, not {group_by!r}")
+        codes, groups = _factorize(vals)
+        codes[~has_faces] = -1
+    # A node per ungrouped entry with faces and per group, at its first member's place.
+    ent = np.flatnonzero(has_faces)
+    c = codes[ent]
+    lead = c < 0
+    if (~lead).any():
+        _u, first = np.unique(c[~lead], return_index=True)
+        lead[np.flatnonzero(~lead)[first]] = True
+    node_entry = ent[lead]
+    entry_node = np.full(n, -1, dtype=np.int64)
+    entry_node[node_entry] = np.arange(len(node_entry))
+    node_group = codes[node_entry]
+    grouped = np.flatnonzero(codes >= 0)
+    if len(grouped):
+        group_node = np.full(len(groups), -1, dtype=np.int64)
+        gl = node_group >= 0
+        group_node[node_group[gl]] = np.flatnonzero(gl)
+        entry_node[grouped] = group_node[codes[grouped]]
+    ntypes, nidx = types[node_entry], idx[node_entry]
+    labels_json, label_keys = labels_json_of_many(model, ntypes, nidx)
+    names = [f"{t.name.capitalize()}#" for t in ShapeType]
+    tnames = [t.name for t in ShapeType]
+    if len(ntypes) and (ntypes == ntypes[0]).all():
+        t0 = int(ntypes[0])
+        node_ids = list(map(names[t0].__add__, map(str, nidx.tolist())))
+        node_types = [tnames[t0]] * len(ntypes)
+    else:
+        node_ids = [names[t] + str(i) for t, i in zip(ntypes.tolist(), nidx.tolist(), strict=True)]
+        node_types = [tnames[t] for t in ntypes.tolist()]
+    group_values: dict[int, Any] = {}
+    if len(grouped):
+        kj = json_strings([key])[0]
+        if key not in label_keys:
+            label_keys.append(key)
+        for k in np.flatnonzero(node_group >= 0).tolist():
+            v = _label_value(groups[int(node_group[k])])
+            group_values[k] = v
+            node_ids[k] = str(v)
+            node_types[k] = "COMPOUND"
+            lj = labels_json[k]
+            extra = "{" + kj + ":" + (_json_scalars([v])[0] or "null") + "}"
+            labels_json[k] = lj[:-1] + ("," if len(lj) > 2 else "") + extra + "]"
+
+    # -- materials -----------------------------------------------------------------
+    fmat = model.material_ids(_FACE)[faces].astype(np.int64)
+    emat = np.full(n, -1, dtype=np.int64)
+    for t in np.unique(types).tolist():
+        sel = types == t
+        emat[sel] = model.material_ids(int(t))[idx[sel]]
+    eff = np.where(fmat >= 0, fmat, emat[owner])
+    used, mat_code = np.unique(eff, return_inverse=True)
+    materials = [DEFAULT_MATERIAL if u < 0 else model.materials[u] for u in used.tolist()]
+
+    # -- sort faces by (node, material), triangulate once -----------------------------
+    fnode = entry_node[owner]
+    order = np.argsort(fnode * (len(used) + 1) + mat_code, kind="stable")
+    faces, fnode, fmat_c = faces[order], fnode[order], mat_code.reshape(-1)[order]
+    mesh = triangulate_faces(model, faces)
+    k = len(faces)
+    fkey = fnode * (len(used) + 1) + fmat_c
+    starts = np.flatnonzero(np.r_[True, fkey[1:] != fkey[:-1]])
+    corners_per_face = np.bincount(mesh.corner_face, minlength=k)
+    tris_per_face = np.bincount(mesh.triangle_face, minlength=k)
+    cface_off = np.r_[0, np.cumsum(corners_per_face)]
+    tface_off = np.r_[0, np.cumsum(tris_per_face)]
+    bounds = np.r_[starts, k]
+    prim_node = fnode[starts]
+    node_prims = np.searchsorted(prim_node, np.arange(len(node_entry) + 1))
+
+    # -- texture coordinates --------------------------------------------------------
+    uv = None
+    ustart_col = model.uv_start.view()
+    ustart = ustart_col[faces] if len(ustart_col) >= model.count(_FACE) else np.full(k, -1)
+    textured = any(m.texture is not None for m in materials)
+    if (ustart >= 0).any() or textured:
+        uv = _corner_uvs(model, faces, mesh, ustart, cface_off)
+    return ExportMesh(
+        model=model,
+        node_ids=node_ids,
+        node_types=node_types,
+        node_labels_json=labels_json,
+        label_keys=label_keys,
+        node_shape_types=ntypes,
+        node_shape_indices=nidx,
+        group_key=key if len(grouped) else None,
+        group_values=group_values,
+        materials=materials,
+        faces=faces,
+        face_node=fnode,
+        face_material=fmat_c,
+        mesh=mesh,
+        uv=uv,
+        prim_node=prim_node,
+        prim_material=fmat_c[starts],
+        prim_corners=cface_off[bounds],
+        prim_triangles=tface_off[bounds],
+        node_prims=node_prims,
+    )
+
+
+def _corner_uvs(
+    model: Model,
+    faces: NDArray[np.int64],
+    mesh: TriangleMesh,
+    ustart: NDArray[np.int64],
+    cface_off: NDArray[np.int64],
+) -> NDArray[np.float64]:
+    """Stored UVs per corner; faces without UVs get planar ones (metres in the face plane)."""
+    cf = mesh.corner_face
+    k_in_face = np.arange(len(cf)) - cface_off[cf]
+    uv = np.zeros((len(cf), 2))
+    has = ustart[cf] >= 0
+    if has.any():
+        data = model.uv_data.view()
+        uv[has] = data[ustart[cf][has] + k_in_face[has]]
+    if not has.all():
+        from pgcad.geometry import face_scope
+
+        missing = np.flatnonzero(ustart < 0)
+        origin, axes, _size = face_scope(model, faces[missing])
+        slot = np.full(len(faces), -1, dtype=np.int64)
+        slot[missing] = np.arange(len(missing))
+        c = np.flatnonzero(~has)
+        s = slot[cf[c]]
+        d = mesh.vertices[c] - origin[s]
+        uv[c, 0] = np.einsum("ij,ij->i", d, axes[s, 0])
+        uv[c, 1] = np.einsum("ij,ij->i", d, axes[s, 1])
+    return uv
+
+
+# ----------------------------------------------------------------------------- labels
+_NEEDS_ESCAPE = re.compile(r'["\\\x00-\x1f\x7f\u2028\u2029]')
+
+
+def json_strings(values: list[str]) -> list[str]:
+    """JSON string literals of many strings (fast path when nothing needs escaping).
+
+    Examples
+    --------
+    >>> json_strings(["a", 'say "hi"'])
+    ['"a"', '"say \\\\"hi\\\\""']
+    """
+    if not _NEEDS_ESCAPE.search("".join(values)):
+        return ['"' + v + '"' for v in values]
+    return [json.dumps(v, ensure_ascii=False) for v in values]
+
+
+def _json_scalars(values: list[Any]) -> list[str | None]:
+    """JSON tokens of label values (None stays None; non-finite floats become null)."""
+    kinds = set(map(type, values))
+    if kinds == {str}:
+        return json_strings(values)  # type: ignore[return-value]
+    out: list[str | None] = [None] * len(values)
+    strs = [i for i, v in enumerate(values) if isinstance(v, str)]
+    if strs:
+        for i, t in zip(strs, json_strings([values[i] for i in strs]), strict=True):
+            out[i] = t
+    for i, v in enumerate(values):
+        if out[i] is not None or v is None:
+            continue
+        if isinstance(v, bool):
+            out[i] = "true" if v else "false"
+        elif isinstance(v, float):
+            out[i] = repr(v) if math.isfinite(v) else "null"
+        else:
+            out[i] = str(v)
+    return out
+
+
+def _column_tokens(col: Any, rows: NDArray[np.int64]) -> list[str | None]:
+    """JSON tokens of one label column at ``rows`` (None where absent)."""
+    if isinstance(col, _Coded):
+        cats = [*_json_scalars(list(col.cats)), None]
+        codes = col.codes[rows]
+        table = np.empty(len(cats), dtype=object)
+        table[:] = cats
+        return table[codes].tolist()  # type: ignore[no-any-return]
+    if isinstance(col, _Array):
+        data = col.data[rows]
+        if data.dtype == np.bool_:
+            toks: list[str | None] = np.where(data, "true", "false").astype(object).tolist()
+        elif data.dtype.kind in "iu":
+            toks = list(map(str, data.tolist()))
+        else:
+            txt = json.dumps(data.tolist(), allow_nan=True)[1:-1]
+            toks = (
+                ["null" if t in ("NaN", "Infinity", "-Infinity") else t for t in txt.split(", ")]
+                if len(data)
+                else []
+            )
+        if col.mask is not None:
+            m = col.mask[rows].tolist()
+            toks = [t if ok else None for t, ok in zip(toks, m, strict=True)]
+        return toks
+    return _json_scalars(col.values(rows).tolist())
+
+
+def _row_json(b: LabelBatch, rows: NDArray[np.int64]) -> list[str]:
+    """The JSON object text of each row of a batch."""
+    consts = {k: c.value for k, c in b.cols.items() if isinstance(c, _Const)}
+    const_txt = ",".join(
+        f"{json_strings([k])[0]}:{_json_scalars([v])[0]}" for k, v in consts.items()
+    )
+    var = [k for k in b.cols if k not in consts]
+    if not var:
+        return ["{" + const_txt + "}"] * len(rows)
+    keys = json_strings(var)
+    cols = [_column_tokens(b.cols[k], rows) for k in var]
+    ckeys = [k.replace("%", "%%") for k in keys]
+    cconst = const_txt.replace("%", "%%")
+    if all(None not in c for c in cols):
+        tmpl = "{" + ",".join(f"{k}:%s" for k in ckeys) + ("," + cconst if cconst else "") + "}"
+        flat = [t for tup in zip(*cols, strict=True) for t in tup]
+        return ("\x1e".join([tmpl] * len(rows)) % tuple(flat)).split("\x1e")
+    out = []
+    for tup in zip(*cols, strict=True):
+        parts = [f"{k}:{t}" for k, t in zip(keys, tup, strict=True) if t is not None]
+        if const_txt:
+            parts.append(const_txt)
+        out.append("{" + ",".join(parts) + "}")
+    return out
+
+
+def _batch_hits(
+    b: LabelBatch, sub: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Positions in ``sub`` and rows of ``b`` they own (every row of every owner)."""
+    if b.unique or isinstance(b.owners, range):
+        rows = b.locate(sub)
+        hit = np.flatnonzero(rows >= 0)
+        return hit, rows[hit]
+    owners = b.owner_array()
+    o = np.argsort(owners, kind="stable")
+    so = owners[o]
+    left = np.searchsorted(so, sub, "left")
+    cnt = np.searchsorted(so, sub, "right") - left
+    pos = np.repeat(np.arange(len(sub), dtype=np.int64), cnt)
+    run = np.cumsum(cnt) - cnt
+    rows = o[np.arange(int(cnt.sum()), dtype=np.int64) - np.repeat(run - left, cnt)]
+    return pos, rows
+
+
+def labels_json_of_many(
+    model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]
+) -> tuple[list[str], list[str]]:
+    """The labels of many shapes as JSON text, vectorized per label batch.
+
+    Parameters
+    ----------
+    model : Model
+    types : (n,) int8
+    idx : (n,) int64
+
+    Returns
+    -------
+    labels : list of str, (n,)
+        For each shape the JSON array of its labels, oldest first (the JSON text of
+        ``shape.labels.to_list()``; non-finite floats are written as null).
+    keys : list of str
+        Every label key met, in order of first appearance.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> a.add_label(Kind="post"); b.add_label(Kind="rail"); a.add_label(Level=2)
+    >>> labels_json_of_many(m, np.array([0, 0], np.int8), np.array([0, 1]))
+    (['[{"Kind":"post"},{"Level":2}]', '[{"Kind":"rail"}]'], ['Kind', 'Level'])
+    """
+    n = len(idx)
+    pos_parts: list[NDArray[np.int64]] = []
+    seq_parts: list[NDArray[np.int64]] = []
+    texts: list[str] = []
+    keys: dict[str, None] = {}
+    types = np.asarray(types)
+    idx = np.asarray(idx, dtype=np.int64)
+    for t in np.unique(types).tolist():
+        sel = np.flatnonzero(types == t)
+        sub = idx[sel]
+        for b in model.labels.of_type(int(t)):
+            if b.n == 0 or not b.cols:
+                continue
+            hit, rows = _batch_hits(b, sub)
+            if not len(rows):
+                continue
+            keys.update(dict.fromkeys(b.cols))
+            pos_parts.append(sel[hit])
+            seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
+            seq_parts.append(np.asarray(seq, dtype=np.int64))
+            texts.extend(_row_json(b, rows))
+    if not texts:
+        return ["[]"] * n, []
+    pos = np.concatenate(pos_parts)
+    seq = np.concatenate(seq_parts)
+    order = np.lexsort((seq, pos))
+    spos = pos[order]
+    bounds = np.searchsorted(spos, np.arange(n + 1))
+    ordered = np.empty(len(texts), dtype=object)
+    ordered[:] = texts
+    ordered = ordered[order].tolist()
+    b_l = bounds.tolist()
+    counts = np.diff(bounds)
+    k = int(counts[0])
+    if k > 0 and (counts == k).all():
+        # Every shape has k labels: one format call.
+        table = np.empty((n, k), dtype=object)
+        table[:] = np.asarray(ordered, dtype=object).reshape(n, k)
+        tmpl = "[" + ",".join(["%s"] * k) + "]"
+        text = "\x1e".join([tmpl] * n) % tuple(table.ravel().tolist())
+        return text.split("\x1e"), list(keys)
+    return ["[" + ",".join(ordered[b_l[i] : b_l[i + 1]]) + "]" for i in range(n)], list(keys)
+
+
+def labels_of_many(
+    model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]
+) -> list[list[dict[str, Any]]]:
+    """The labels of many shapes as lists of dicts (see :func:`labels_json_of_many`).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     v = pgcad.Vertex(0, 0)
+    >>> v.add_label(Kind="post")
+    >>> labels_of_many(m, np.array([0], np.int8), np.array([0]))
+    [[{'Kind': 'post'}]]
+    """
+    texts, _keys = labels_json_of_many(model, types, idx)
+    return [json.loads(t) for t in texts]
+
+
+def merged_labels(labels: list[dict[str, Any]]) -> dict[str, Any]:
+    """The most recent value of every key of a label list.
+
+    Examples
+    --------
+    >>> merged_labels([{"A": 1, "B": 2}, {"A": 3}])
+    {'A': 3, 'B': 2}
+    """
+    out: dict[str, Any] = {}
+    for lab in labels:
+        out.update(lab)
+    return out
+
+
+# ----------------------------------------------------------------------------- files
+@contextlib.contextmanager
+def write_files(paths: list[Path], modes: list[str] | None = None) -> Iterator[list[IO[Any]]]:
+    """Open several outputs atomically together: all are renamed into place only when the
+    block succeeds, none is left (not even a temporary file) when it raises.
+
+    OS errors become :class:`~pgcad.io.FormatError`.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with write_files([d / "a.txt", d / "b.txt"], ["w", "w"]) as (fa, fb):
+    ...     _ = fa.write("a"); _ = fb.write("b")
+    >>> sorted(os.listdir(d))
+    ['a.txt', 'b.txt']
+    """
+    modes = modes or ["wb"] * len(paths)
+    try:
+        with contextlib.ExitStack() as stack:
+            files = [
+                stack.enter_context(atomic_open(p, m)) for p, m in zip(paths, modes, strict=True)
+            ]
+            yield files
+            # The renames happen as the stack unwinds; a failure before removes every
+            # temporary file.
+    except FormatError:
+        raise
+    except OSError as e:
+        raise FormatError(f"cannot write {str(paths[0])!r}: {e}") from e
+
+
+def fill_template(template: str, columns: list[Any], sep: str | None) -> Any:
+    """``template`` (``%`` placeholders) filled with one row of ``columns`` per item, in
+    one format call.
+
+    Parameters
+    ----------
+    template : str
+        A ``%``-format string for one item.
+    columns : list of sequences, (k,) of (n,)
+        One sequence per placeholder.
+    sep : str or None
+        Join the items with ``sep``; None returns the list of items.
+
+    Examples
+    --------
+    >>> fill_template("%d:%s", [[1, 2], ["a", "b"]], ",")
+    '1:a,2:b'
+    """
+    n = len(columns[0])
+    if n == 0:
+        return "" if sep is not None else []
+    table = np.empty((n, len(columns)), dtype=object)
+    for j, col in enumerate(columns):
+        table[:, j] = col
+    text = ("\x1e".join([template] * n)) % tuple(table.ravel().tolist())
+    return text.replace("\x1e", sep) if sep is not None else text.split("\x1e")
+
+
+def output_name(name: str, taken: set[str]) -> str:
+    """A name without whitespace or ``#`` (OBJ/MTL syntax), unique among ``taken``.
+
+    Examples
+    --------
+    >>> t = set(); output_name("Shell#1", t), output_name("Shell 1", t)
+    ('Shell_1', 'Shell_1_1')
+    """
+    base = re.sub(r"[\s#]", "_", name) or "_"
+    out, k = base, 1
+    while out in taken:
+        out = f"{base}_{k}"
+        k += 1
+    taken.add(out)
+    return out
+
+
+def plain_labels(labels: list[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """JSON-safe copies of label dicts: non-finite floats become None."""
+    out = []
+    for lab in labels:
+        d = {}
+        for k, v in lab.items():
+            d[k] = None if isinstance(v, float) and not np.isfinite(v) else v
+        out.append(d)
+    return out

@@ -1,0 +1,1106 @@
+"""glTF 2.0 (``.gltf``) and GLB (``.glb``) writer and reader.
+
+Writer layout
+-------------
+* One node (with one mesh) per top-level shape of the selection, or per group
+  (``group_by``). Every node's ``extras`` is exactly
+  ``{"pgcad": {"id": "Shell#12", "type": "SHELL", "labels": [{...}, ...]}}``.
+* One primitive per material of a node; flat shading: per-corner ``POSITION``,
+  ``NORMAL``, ``TEXCOORD_0`` (when the model has UVs or a material is textured) and
+  ``_FEATURE_ID_0`` (the node's feature id), ``uint16``/``uint32`` indices.
+* Axes: pgcad is Z-up, glTF Y-up: ``(x, y, z) -> (x, z, -y)``. Coordinates are
+  written relative to a local origin (by default the bounding-box centre) so float32
+  keeps precision; the scene's ``extras`` holds
+  ``{"pgcad": {"origin": [X, Y, Z], "crs": "EPSG:..." | null}}`` with the real-world
+  (Z-up, CRS units) position of the glTF origin: ``world = (gx, -gz, gy) + origin``.
+* Per-feature metadata: ``EXT_mesh_features`` (one feature per node, ``featureId`` =
+  node number) and ``EXT_structural_metadata`` (a property table ``shapes`` of class
+  ``shape`` with one row per node: ``id``, ``type`` and one column per label key
+  holding the node's most recent value of that key).
+* Materials: PBR metallic-roughness from :class:`pgcad.Material`; textures embedded
+  (GLB: in the binary chunk; .gltf: data URIs, or a ``.bin`` sidecar with
+  ``embed=False``).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import re
+import struct
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pgcad.io import FormatError
+from pgcad.io._meshing import (
+    DEFAULT_MATERIAL,
+    ExportMesh,
+    GroupBy,
+    collect,
+    fill_template,
+    json_strings,
+    write_files,
+)
+from pgcad.material import Material
+from pgcad.shapelist import ShapeList
+
+__all__ = ["read", "write"]
+
+_FLOAT, _UINT8, _UINT16, _UINT32 = 5126, 5121, 5123, 5125
+_ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
+_GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = 0x46546C67, 0x4E4F534A, 0x004E4942
+_NAME_RE = re.compile(r"[^A-Za-z0-9_]")
+
+
+# ----------------------------------------------------------------------------- buffer
+class _Buffer:
+    """The binary buffer being assembled: aligned parts, written without concatenation."""
+
+    def __init__(self) -> None:
+        self.parts: list[memoryview] = []
+        self.size = 0
+        self.views: list[dict[str, Any]] = []
+
+    def view(self, data: bytes | NDArray[Any], **extra: Any) -> int:
+        """Append ``data`` (8-byte aligned) as a new buffer view; return its index."""
+        pad = (-self.size) % 8
+        if pad:
+            self.parts.append(memoryview(b"\0" * pad))
+            self.size += pad
+        if isinstance(data, np.ndarray):
+            mv = np.ascontiguousarray(data).data.cast("B")
+        else:
+            mv = memoryview(data).cast("B")
+        self.views.append({"buffer": 0, "byteOffset": self.size, "byteLength": mv.nbytes, **extra})
+        self.parts.append(mv)
+        self.size += mv.nbytes
+        return len(self.views) - 1
+
+    def padded_size(self) -> int:
+        return self.size + (-self.size) % 4
+
+    def tail(self) -> bytes:
+        return b"\0" * ((-self.size) % 4)
+
+    def tobytes(self) -> bytes:
+        return b"".join(self.parts) + self.tail()
+
+
+# ----------------------------------------------------------------------------- images
+def _image_bytes(tex: str | bytes) -> tuple[bytes, str]:
+    if isinstance(tex, bytes | bytearray):
+        data = bytes(tex)
+        where = "texture bytes"
+    else:
+        p = Path(tex)
+        try:
+            data = p.read_bytes()
+        except OSError as e:
+            raise FormatError(f"cannot read texture {str(p)!r}: {e.strerror}") from e
+        where = str(p)
+    if data[:8] == b"\x89PNG\r\n\x1a\n":
+        return data, "image/png"
+    if data[:3] == b"\xff\xd8\xff":
+        return data, "image/jpeg"
+    raise FormatError(f"{where}: glTF textures must be PNG or JPEG images")
+
+
+def _material_json(m: Material, texture: int | None, double_sided: bool) -> dict[str, Any]:
+    pbr: dict[str, Any] = {
+        "baseColorFactor": [float(c) for c in m.base_color],
+        "metallicFactor": float(m.metallic),
+        "roughnessFactor": float(m.roughness),
+    }
+    if texture is not None:
+        pbr["baseColorTexture"] = {"index": texture}
+    out: dict[str, Any] = {"name": m.name, "pbrMetallicRoughness": pbr}
+    if m.base_color[3] < 1.0:
+        out["alphaMode"] = "BLEND"
+    if double_sided:
+        out["doubleSided"] = True
+    extras: dict[str, Any] = {
+        "ambient": m.ambient,
+        "diffuse": m.diffuse,
+        "specular": m.specular,
+        "shininess": m.shininess,
+    }
+    if m is DEFAULT_MATERIAL:
+        extras["default"] = True
+    out["extras"] = {"pgcad": extras}
+    return out
+
+
+# ----------------------------------------------------------------------------- metadata
+def _prop_name(key: str, taken: set[str]) -> str:
+    name = _NAME_RE.sub("_", key) or "_"
+    if name[0].isdigit():
+        name = "_" + name
+    base, k = name, 1
+    while name in taken:
+        name = f"{base}_{k}"
+        k += 1
+    taken.add(name)
+    return name
+
+
+def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
+    """EXT_structural_metadata: a schema and one property table, one row per node."""
+    n = em.n_nodes
+    columns: list[tuple[str, Any]] = [("id", em.node_ids), ("type", em.node_types)]
+    columns += [(k, em.label_column(k)) for k in em.label_keys]
+    taken: set[str] = set()
+    props: dict[str, Any] = {}
+    table: dict[str, Any] = {}
+    for key, vals in columns:
+        name = _prop_name(key, taken)
+        prop: dict[str, Any] = {"name": key}
+        if key not in ("id", "type") or len(columns) < 2:
+            prop["description"] = f"pgcad label {key!r}"
+        arr = np.asarray(vals) if not isinstance(vals, list) else None
+        if arr is not None and arr.dtype == np.bool_:
+            prop["type"] = "BOOLEAN"
+            table[name] = {"values": buf.view(np.packbits(arr, bitorder="little"))}
+        elif arr is not None and arr.dtype.kind == "f":
+            missing = ~np.isfinite(arr)
+            ints = (
+                not missing.all()
+                and bool(
+                    np.all(arr[~missing] == np.round(arr[~missing]))
+                    and np.all(np.abs(arr[~missing]) < 2**53)
+                )
+                and _all_int_labels(em, key)
+            )
+            if ints:
+                nd_i = -(2**63)
+                data = np.where(missing, nd_i, np.nan_to_num(arr)).astype("<i8")
+                data[missing] = nd_i
+                prop.update(type="SCALAR", componentType="INT64")
+                if missing.any():
+                    prop["noData"] = nd_i
+            else:
+                nd_f = -1.7976931348623157e308
+                data = np.where(missing, nd_f, arr).astype("<f8")
+                prop.update(type="SCALAR", componentType="FLOAT64")
+                if missing.any():
+                    prop["noData"] = nd_f
+            table[name] = {"values": buf.view(data)}
+        else:
+            objs = vals if isinstance(vals, list) else np.asarray(vals, dtype=object).tolist()
+            kinds = set(map(type, objs))
+            has_none = type(None) in kinds
+            if kinds == {str}:
+                strs = objs
+            else:
+                strs = [
+                    v if isinstance(v, str) else ("" if v is None else _to_str(v)) for v in objs
+                ]
+            joined = "".join(strs)
+            if joined.isascii():
+                lengths = list(map(len, strs))
+                blob = joined.encode("ascii")
+            else:
+                enc = [x.encode("utf-8") for x in strs]
+                lengths = list(map(len, enc))
+                blob = b"".join(enc)
+            offs = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(lengths, out=offs[1:])
+            if offs[-1] >= 2**32:
+                raise FormatError(f"label {key!r}: too much text for a property table")
+            prop["type"] = "STRING"
+            if has_none:
+                prop["noData"] = ""
+            table[name] = {
+                "values": buf.view(blob or b"\0"),
+                "stringOffsets": buf.view(offs.astype("<u4")),
+                "stringOffsetType": "UINT32",
+            }
+        props[name] = prop
+    return {
+        "schema": {
+            "id": "pgcad",
+            "classes": {"shape": {"name": "pgcad shape", "properties": props}},
+        },
+        "propertyTables": [{"name": "shapes", "class": "shape", "count": n, "properties": table}],
+    }
+
+
+def _all_int_labels(em: ExportMesh, key: str) -> bool:
+    """Whether every stored value of ``key`` is an int (not a float that looks like one)."""
+    from pgcad.labels import _Array, _Const
+
+    for batches in em.model.labels.batches.values():
+        for b in batches:
+            c = b.cols.get(key)
+            if c is None:
+                continue
+            if isinstance(c, _Const):
+                if not isinstance(c.value, int) or isinstance(c.value, bool):
+                    return False
+            elif isinstance(c, _Array):
+                if c.data.dtype.kind not in "iu":
+                    return False
+            else:
+                return False
+    if key == em.group_key:
+        return all(isinstance(v, int) and not isinstance(v, bool) for v in em.group_values.values())
+    return True
+
+
+def _to_str(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return str(v)
+
+
+# ----------------------------------------------------------------------------- writer
+def _yup(p: NDArray[np.float64]) -> NDArray[np.float32]:
+    out = np.empty(p.shape, dtype=np.float32)
+    out[:, 0] = p[:, 0]
+    out[:, 1] = p[:, 2]
+    out[:, 2] = -p[:, 1]
+    return out
+
+
+def build(
+    shapes: ShapeList,
+    *,
+    group_by: GroupBy = None,
+    center: bool | ArrayLike = True,
+    features: bool = True,
+    double_sided: bool = True,
+    image_uris: bool = False,
+    what: str = "glTF",
+) -> tuple[dict[str, Any], dict[str, str], _Buffer]:
+    """The glTF JSON document (without its big arrays), the JSON text of the arrays
+    ``accessors``, ``meshes`` and ``nodes``, and the binary buffer (see :func:`write`)."""
+    em = collect(shapes, group_by, what=what)
+    model = em.model
+    mesh = em.mesh
+    n_nodes = em.n_nodes
+    pos = mesh.vertices
+    pc, pt = em.prim_corners, em.prim_triangles
+    # Per-primitive bounds of the float64 corners; rounding to float32 is monotonic, so the
+    # bounds of the written float32 data follow exactly from them.
+    lo = np.minimum.reduceat(pos, pc[:-1], axis=0)
+    hi = np.maximum.reduceat(pos, pc[:-1], axis=0)
+    if center is True:
+        c = (lo.min(axis=0) + hi.max(axis=0)) / 2.0
+    elif center is False or center is None:
+        c = np.zeros(3)
+    else:
+        c = np.asarray(center, dtype=np.float64).reshape(3)
+    G = _yup(pos - c)
+    N = _yup(mesh.normals)
+    buf = _Buffer()
+    nc = len(G)
+    bv_pos = buf.view(G, byteStride=12, target=_ARRAY_BUFFER)
+    bv_nor = buf.view(N, byteStride=12, target=_ARRAY_BUFFER)
+    bv_uv = None
+    if em.uv is not None:
+        uv = np.empty((nc, 2), dtype=np.float32)
+        uv[:, 0] = em.uv[:, 0]
+        uv[:, 1] = 1.0 - em.uv[:, 1]
+        bv_uv = buf.view(uv, byteStride=8, target=_ARRAY_BUFFER)
+    features = features and n_nodes <= 2**24
+    bv_fid = None
+    if features:
+        bv_fid = buf.view(em.corner_node.astype(np.float32), byteStride=4, target=_ARRAY_BUFFER)
+    n_prim = len(em.prim_node)
+    prim_of_tri = np.repeat(np.arange(n_prim), np.diff(pt))
+    local = mesh.triangles.astype(np.int64) - pc[:-1][prim_of_tri][:, None]
+    small = int(np.diff(pc).max()) <= 65535
+    idx_type, isz = (_UINT16, 2) if small else (_UINT32, 4)
+    bv_idx = buf.view(local.astype(np.uint16 if small else np.uint32), target=_ELEMENT_ARRAY_BUFFER)
+    lo32 = (lo - c).astype(np.float32).astype(np.float64)
+    hi32 = (hi - c).astype(np.float32).astype(np.float64)
+    pmin_t = [lo32[:, 0].tolist(), lo32[:, 2].tolist(), (-hi32[:, 1]).tolist()]
+    pmax_t = [hi32[:, 0].tolist(), hi32[:, 2].tolist(), (-lo32[:, 1]).tolist()]
+
+    # -- materials, images -----------------------------------------------------------
+    images: list[dict[str, Any]] = []
+    textures: list[dict[str, Any]] = []
+    tex_of: dict[int | str | bytes, int] = {}
+    materials = []
+    for m in em.materials:
+        t = None
+        if m.texture is not None:
+            k = m.texture
+            t = tex_of.get(k)
+            if t is None:
+                data, mime = _image_bytes(m.texture)
+                if image_uris:
+                    images.append(
+                        {"uri": f"data:{mime};base64," + base64.b64encode(data).decode("ascii")}
+                    )
+                else:
+                    images.append({"bufferView": buf.view(data), "mimeType": mime})
+                textures.append({"sampler": 0, "source": len(images) - 1})
+                t = tex_of[k] = len(textures) - 1
+        materials.append(_material_json(m, t, double_sided))
+
+    # -- accessors and meshes: one primitive per (node, material), JSON text by template --
+    n_prim = len(em.prim_node)
+    c0 = pc[:-1]
+    cnt = np.diff(pc)
+    per = 3 + (bv_uv is not None) + (bv_fid is not None)
+    acc_base = np.arange(n_prim, dtype=np.int64) * per
+    acc_cols: list[list[Any]] = [
+        (12 * c0).tolist(),
+        cnt.tolist(),
+        *pmin_t,
+        *pmax_t,
+        (12 * c0).tolist(),
+        cnt.tolist(),
+    ]
+    acc_tmpl = [
+        f'{{"bufferView":{bv_pos},"byteOffset":%d,"componentType":{_FLOAT},"count":%d,'
+        '"type":"VEC3","min":[%.9g,%.9g,%.9g],"max":[%.9g,%.9g,%.9g]}',
+        f'{{"bufferView":{bv_nor},"byteOffset":%d,"componentType":{_FLOAT},"count":%d,'
+        '"type":"VEC3"}',
+    ]
+    attrs = '"POSITION":%d,"NORMAL":%d'
+    attr_cols: list[list[Any]] = [acc_base.tolist(), (acc_base + 1).tolist()]
+    nxt = 2
+    if bv_uv is not None:
+        acc_tmpl.append(
+            f'{{"bufferView":{bv_uv},"byteOffset":%d,"componentType":{_FLOAT},'
+            '"count":%d,"type":"VEC2"}'
+        )
+        acc_cols += [(8 * c0).tolist(), cnt.tolist()]
+        attrs += ',"TEXCOORD_0":%d'
+        attr_cols.append((acc_base + nxt).tolist())
+        nxt += 1
+    ext = ""
+    if bv_fid is not None:
+        acc_tmpl.append(
+            f'{{"bufferView":{bv_fid},"byteOffset":%d,"componentType":{_FLOAT},'
+            '"count":%d,"type":"SCALAR"}'
+        )
+        acc_cols += [(4 * c0).tolist(), cnt.tolist()]
+        attrs += ',"_FEATURE_ID_0":%d'
+        attr_cols.append((acc_base + nxt).tolist())
+        nxt += 1
+        ext = (
+            ',"extensions":{"EXT_mesh_features":{"featureIds":[{"featureCount":1,'
+            '"attribute":0,"propertyTable":0}]}}'
+        )
+    acc_tmpl.append(
+        f'{{"bufferView":{bv_idx},"byteOffset":%d,"componentType":{idx_type},'
+        '"count":%d,"type":"SCALAR"}'
+    )
+    acc_cols += [(3 * isz * pt[:-1]).tolist(), (3 * np.diff(pt)).tolist()]
+    acc_txt = fill_template(",".join(acc_tmpl), acc_cols, ",")
+    prim_tmpl = '{"attributes":{' + attrs + '},"indices":%d,"material":%d,"mode":4' + ext + "}"
+    prims = fill_template(
+        prim_tmpl, [*attr_cols, (acc_base + nxt).tolist(), em.prim_material.tolist()], None
+    )
+    names = json_strings(em.node_ids)
+    node_prims = em.node_prims
+    if n_prim == n_nodes:
+        prim_of_node: list[str] = prims
+    else:
+        b = node_prims.tolist()
+        prim_of_node = [",".join(prims[b[k] : b[k + 1]]) for k in range(n_nodes)]
+    mesh_txt = fill_template('{"name":%s,"primitives":[%s]}', [names, prim_of_node], ",")
+    node_txt = fill_template(
+        '{"name":%s,"mesh":%d,"extras":{"pgcad":{"id":%s,"type":"%s","labels":%s}}}',
+        [names, list(range(n_nodes)), names, em.node_types, em.node_labels_json],
+        ",",
+    )
+    origin = (np.asarray(model.origin, dtype=np.float64) + c).tolist()
+    doc: dict[str, Any] = {
+        "asset": {"version": "2.0", "generator": f"pgcad {_version()}"},
+        "scene": 0,
+        "scenes": [
+            {
+                "name": "pgcad",
+                "nodes": list(range(n_nodes)),
+                "extras": {"pgcad": {"origin": origin, "crs": model.crs}},
+            }
+        ],
+        "materials": materials,
+    }
+    if textures:
+        doc["samplers"] = [{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497}]
+        doc["textures"] = textures
+        doc["images"] = images
+    if features:
+        doc["extensionsUsed"] = ["EXT_mesh_features", "EXT_structural_metadata"]
+        doc["extensions"] = {"EXT_structural_metadata": _metadata(em, buf)}
+    doc["bufferViews"] = buf.views
+    doc["buffers"] = [{"byteLength": buf.padded_size()}]
+    big = {"accessors": acc_txt, "meshes": mesh_txt, "nodes": node_txt}
+    return doc, big, buf
+
+
+def _document(doc: dict[str, Any], big: dict[str, str]) -> bytes:
+    """The JSON text: ``doc`` plus the pre-rendered arrays of ``big``."""
+    s = json.dumps(doc, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+    tail = "".join(f',"{k}":[{v}]' for k, v in big.items())
+    return (s[:-1] + tail + "}").encode("utf-8")
+
+
+def _version() -> str:
+    import pgcad
+
+    return str(pgcad.__version__)
+
+
+def write(
+    path: str | Path,
+    shapes: ShapeList | Sequence[Any],
+    *,
+    group_by: GroupBy = None,
+    center: bool | ArrayLike = True,
+    features: bool = True,
+    double_sided: bool = True,
+    embed: bool = True,
+) -> Path:
+    """Write shapes as GLB (``.glb``) or glTF 2.0 JSON (``.gltf``).
+
+    Parameters
+    ----------
+    path : str or Path
+        Output; the suffix chooses GLB (binary, one file) or glTF (JSON).
+    shapes : ShapeList
+        The selection: one node per shape (shapes without faces are left out).
+    group_by : str or callable, optional
+        A label key (e.g. ``"BuildingId"``) or ``callable(shape) -> value``: shapes with
+        the same value share one node; its labels are the first shape's labels plus
+        ``{key: value}`` (``{"Group": value}`` for a callable), its id ``str(value)``,
+        its type ``"COMPOUND"``.
+    center : bool or (3,) float
+        Local origin of the written coordinates: the bounding-box centre (True), the
+        model's local origin (False) or a given local point. Its world position goes
+        into the scene extras.
+    features : bool
+        Write EXT_mesh_features / EXT_structural_metadata (per-node feature ids and a
+        property table of the labels).
+    double_sided : bool
+        Mark materials double sided (open surfaces stay visible from behind).
+    embed : bool
+        ``.gltf`` only: buffer and images as data URIs (True) or in a ``<stem>.bin``
+        sidecar written beside it (False).
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Raises
+    ------
+    FormatError
+        If the selection has no face, a texture is missing or not PNG/JPEG, or the path
+        cannot be written (nothing is left behind).
+
+    Examples
+    --------
+    >>> import pgcad, tempfile, os, json
+    >>> with pgcad.Model() as m:
+    ...     f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0),
+    ...                               pgcad.Vertex(2, 1), pgcad.Vertex(0, 1)], closed=True))
+    >>> f.add_label(BuildingId="B1")
+    >>> p = write(os.path.join(tempfile.mkdtemp(), "f.gltf"), pgcad.ShapeList([f]))
+    >>> doc = json.loads(p.read_text())
+    >>> doc["nodes"][0]["extras"]
+    {'pgcad': {'id': 'Face#0', 'type': 'FACE', 'labels': [{'BuildingId': 'B1'}]}}
+    """
+    p = Path(path)
+    sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
+    if len(sl) == 0:
+        raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
+    glb = p.name.lower().endswith(".glb")
+    sidecar = not glb and not embed
+    doc, big, buf = build(
+        sl,
+        group_by=group_by,
+        center=center,
+        features=features,
+        double_sided=double_sided,
+        image_uris=not glb and embed,
+        what=repr(str(p)),
+    )
+    if glb:
+        js = _document(doc, big)
+        js += b" " * ((-len(js)) % 4)
+        total = 12 + 8 + len(js) + 8 + buf.padded_size()
+        with write_files([p]) as (f,):
+            f.write(struct.pack("<III", _GLB_MAGIC, 2, total))
+            f.write(struct.pack("<II", len(js), _JSON_CHUNK))
+            f.write(js)
+            f.write(struct.pack("<II", buf.padded_size(), _BIN_CHUNK))
+            for part in buf.parts:
+                f.write(part)
+            f.write(buf.tail())
+        return p
+    if sidecar:
+        bin_path = p.with_name(
+            p.name[: -len(".gltf")] + ".bin"
+            if p.name.lower().endswith(".gltf")
+            else p.name + ".bin"
+        )
+        doc["buffers"][0]["uri"] = bin_path.name
+        with write_files([bin_path, p]) as (fb, fj):
+            for part in buf.parts:
+                fb.write(part)
+            fb.write(buf.tail())
+            fj.write(_document(doc, big))
+        return p
+    doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(
+        buf.tobytes()
+    ).decode("ascii")
+    with write_files([p]) as (f,):
+        f.write(_document(doc, big))
+    return p
+
+
+# ----------------------------------------------------------------------------- reader
+_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_DTYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+_NORM = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
+
+
+class _Gltf:
+    """A parsed glTF document with its buffers and an accessor reader."""
+
+    def __init__(self, path: Path) -> None:
+        raw = path.read_bytes()
+        self.path = path
+        binary: bytes | None = None
+        if raw[:4] == b"glTF":
+            if len(raw) < 20:
+                raise FormatError(f"{str(path)!r}: truncated GLB header")
+            _magic, version, length = struct.unpack_from("<III", raw, 0)
+            if version != 2:
+                raise FormatError(f"{str(path)!r}: GLB version {version} (only 2 is supported)")
+            off, js = 12, None
+            while off + 8 <= min(length, len(raw)):
+                clen, ctype = struct.unpack_from("<II", raw, off)
+                chunk = raw[off + 8 : off + 8 + clen]
+                if ctype == _JSON_CHUNK:
+                    js = chunk
+                elif ctype == _BIN_CHUNK and binary is None:
+                    binary = chunk
+                off += 8 + clen
+            if js is None:
+                raise FormatError(f"{str(path)!r}: GLB without a JSON chunk")
+            text = js.decode("utf-8")
+        else:
+            text = raw.decode("utf-8")
+        try:
+            self.doc: dict[str, Any] = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise FormatError(f"{str(path)!r}: invalid glTF JSON ({e})") from e
+        if not str(self.doc.get("asset", {}).get("version", "")).startswith("2"):
+            raise FormatError(f"{str(path)!r}: not a glTF 2.0 asset")
+        self.buffers: list[bytes] = []
+        for i, b in enumerate(self.doc.get("buffers", [])):
+            uri = b.get("uri")
+            if uri is None:
+                if binary is None:
+                    raise FormatError(f"{str(path)!r}: buffer {i} has no data")
+                self.buffers.append(binary)
+            else:
+                self.buffers.append(self._uri(uri))
+
+    def _uri(self, uri: str) -> bytes:
+        if uri.startswith("data:"):
+            head, _, data = uri.partition(",")
+            return base64.b64decode(data) if head.endswith(";base64") else data.encode()
+        from urllib.parse import unquote
+
+        p = self.path.parent / unquote(uri)
+        try:
+            return p.read_bytes()
+        except OSError as e:
+            raise FormatError(f"{str(self.path)!r}: cannot read {uri!r}: {e.strerror}") from e
+
+    def view_bytes(self, i: int) -> tuple[bytes, int, int | None]:
+        bv = self.doc["bufferViews"][i]
+        buf = self.buffers[bv["buffer"]]
+        off = bv.get("byteOffset", 0)
+        return buf, off, bv.get("byteStride")
+
+    def accessor(self, i: int) -> NDArray[Any]:
+        """``(count, components)`` array of an accessor (normalized ints scaled to floats)."""
+        a = self.doc["accessors"][i]
+        k = _COMPONENTS[a["type"]]
+        ct = a["componentType"]
+        dt = np.dtype(_DTYPES[ct])
+        count = a["count"]
+        if "bufferView" in a:
+            buf, off, stride = self.view_bytes(a["bufferView"])
+            off += a.get("byteOffset", 0)
+            item = dt.itemsize * k
+            stride = stride or item
+            if stride == item:
+                out = np.frombuffer(buf, dtype=dt, count=count * k, offset=off).reshape(count, k)
+            else:
+                rows = np.frombuffer(
+                    buf, dtype=np.uint8, count=stride * (count - 1) + item, offset=off
+                )
+                idx = (np.arange(count) * stride)[:, None] + np.arange(item)[None, :]
+                out = rows[idx].copy().view(dt).reshape(count, k)
+        else:
+            out = np.zeros((count, k), dtype=dt)
+        sparse = a.get("sparse")
+        if sparse:
+            out = out.copy()
+            si = sparse["indices"]
+            buf, off, _ = self.view_bytes(si["bufferView"])
+            ind = np.frombuffer(
+                buf,
+                dtype=_DTYPES[si["componentType"]],
+                count=sparse["count"],
+                offset=off + si.get("byteOffset", 0),
+            )
+            sv = sparse["values"]
+            buf, off, _ = self.view_bytes(sv["bufferView"])
+            vals = np.frombuffer(
+                buf, dtype=dt, count=sparse["count"] * k, offset=off + sv.get("byteOffset", 0)
+            ).reshape(-1, k)
+            out[ind.astype(np.int64)] = vals
+        if a.get("normalized") and ct in _NORM:
+            return np.maximum(out.astype(np.float64) / _NORM[ct], -1.0)
+        return out
+
+    def image(self, i: int) -> bytes:
+        im = self.doc["images"][i]
+        if "bufferView" in im:
+            buf, off, _ = self.view_bytes(im["bufferView"])
+            return buf[off : off + self.doc["bufferViews"][im["bufferView"]]["byteLength"]]
+        return self._uri(im["uri"])
+
+
+def _node_matrix(node: dict[str, Any]) -> NDArray[np.float64]:
+    if "matrix" in node:
+        return np.asarray(node["matrix"], dtype=np.float64).reshape(4, 4).T
+    m = np.eye(4)
+    if "scale" in node:
+        m = np.diag([*node["scale"], 1.0]) @ m
+    if "rotation" in node:
+        x, y, z, w = node["rotation"]
+        r = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+        rm = np.eye(4)
+        rm[:3, :3] = r
+        m = rm @ m
+    if "translation" in node:
+        t = np.eye(4)
+        t[:3, 3] = node["translation"]
+        m = t @ m
+    return m
+
+
+def _zup(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    out = np.empty_like(p)
+    out[:, 0] = p[:, 0]
+    out[:, 1] = -p[:, 2]
+    out[:, 2] = p[:, 1]
+    return out
+
+
+def _frame(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    e = np.zeros(3)
+    e[int(np.argmin(np.abs(n)))] = 1.0
+    x = np.cross(n, e)
+    x /= np.linalg.norm(x)
+    return x, np.cross(n, x)
+
+
+def _pgcad_material(g: _Gltf, i: int, cache: dict[int, Material | None]) -> Material | None:
+    if i in cache:
+        return cache[i]
+    mj = g.doc["materials"][i]
+    ex = (mj.get("extras") or {}).get("pgcad") or {}
+    if ex.get("default"):
+        cache[i] = None
+        return None
+    pbr = mj.get("pbrMetallicRoughness", {})
+    tex = None
+    if "baseColorTexture" in pbr:
+        t = g.doc["textures"][pbr["baseColorTexture"]["index"]]
+        if "source" in t:
+            tex = g.image(t["source"])
+    kw: dict[str, Any] = {}
+    for k in ("ambient", "diffuse", "specular", "shininess"):
+        if isinstance(ex.get(k), int | float):
+            kw[k] = float(ex[k])
+    mat = Material(
+        mj.get("name") or f"material{i}",
+        base_color=_rgba(pbr.get("baseColorFactor", [1, 1, 1, 1])),
+        metallic=float(np.clip(pbr.get("metallicFactor", 1.0), 0, 1)),
+        roughness=float(np.clip(pbr.get("roughnessFactor", 1.0), 0, 1)),
+        texture=tex,
+        **kw,
+    )
+    cache[i] = mat
+    return mat
+
+
+def _rgba(v: Any) -> tuple[float, float, float, float]:
+    c = [float(np.clip(x, 0, 1)) for x in list(v)[:4]] + [1.0] * 4
+    return (c[0], c[1], c[2], c[3])
+
+
+def _clean_label(d: Any) -> dict[str, Any] | None:
+    if not isinstance(d, dict):
+        return None
+    out = {}
+    for k, v in d.items():
+        if not isinstance(k, str) or not k or v is None:
+            continue
+        out[k] = v if isinstance(v, bool | int | float | str) else json.dumps(v)
+    return out
+
+
+def read(path: str | Path, *, merge: bool = True) -> ShapeList:
+    """Read a glTF 2.0 / GLB file into pgcad shapes in a new :class:`~pgcad.Model`.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.glb`` or ``.gltf`` file (any glTF 2.0 asset; pgcad's own round-trip exactly).
+    merge : bool
+        Merge adjacent coplanar triangles of a node (same material) back into polygon
+        faces (with holes); False gives one face per triangle.
+
+    Returns
+    -------
+    ShapeList
+        One shape per mesh node of the scene, in node order: a Face (node type ``FACE``
+        with one polygon), a Solid (type ``SOLID`` whose faces close), else a Shell. The
+        labels of the node extras are added to it; materials (textures as bytes) are set
+        on the faces, UVs stored in ``model.uv_start``/``uv_data``; ``model.origin`` and
+        ``model.crs`` come from the scene extras (coordinates are Z-up again). The node
+        ids are in ``model.meta["gltf_ids"]``.
+
+    Raises
+    ------
+    FormatError
+        If the file is not glTF 2.0 or its buffers cannot be read.
+
+    Examples
+    --------
+    >>> import pgcad, tempfile, os
+    >>> with pgcad.Model():
+    ...     f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0),
+    ...                               pgcad.Vertex(2, 1), pgcad.Vertex(0, 1)], closed=True))
+    ...     sh = pgcad.FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(pgcad.ShapeType.SHELL)
+    >>> p = write(os.path.join(tempfile.mkdtemp(), "s.glb"), sh)
+    >>> back = read(p)
+    >>> back[0], len(back[0].faces), round(back[0].volume, 6), back[0].labels.to_list()
+    (Shell#0, 6, 6.0, [{'Operation': 'E'}])
+    """
+    from pgcad.build import faces_from_rings
+    from pgcad.model import Model
+    from pgcad.shapetype import ShapeType
+
+    p = Path(path)
+    try:
+        g = _Gltf(p)
+    except OSError as e:
+        raise FormatError(f"cannot read {str(p)!r}: {e.strerror}") from e
+    doc = g.doc
+    nodes = doc.get("nodes", [])
+    scenes = doc.get("scenes", [])
+    si = doc.get("scene", 0)
+    if scenes:
+        roots = scenes[si].get("nodes", [])
+        scene_extras = (scenes[si].get("extras") or {}).get("pgcad") or {}
+    else:
+        children = {c for n in nodes for c in n.get("children", [])}
+        roots = [i for i in range(len(nodes)) if i not in children]
+        scene_extras = {}
+    model = Model()
+    if isinstance(scene_extras.get("origin"), list) and len(scene_extras["origin"]) == 3:
+        model.origin = np.asarray(scene_extras["origin"], dtype=np.float64)
+    if isinstance(scene_extras.get("crs"), str):
+        model.crs = scene_extras["crs"]
+
+    # -- gather the triangles of every mesh node ----------------------------------------
+    mesh_nodes: list[tuple[int, NDArray[np.float64]]] = []
+    stack = [(i, np.eye(4)) for i in reversed(roots)]
+    seen: set[int] = set()
+    while stack:
+        i, parent = stack.pop()
+        if i in seen:
+            continue
+        seen.add(i)
+        m4 = parent @ _node_matrix(nodes[i])
+        if "mesh" in nodes[i]:
+            mesh_nodes.append((i, m4))
+        stack.extend((c, m4) for c in reversed(nodes[i].get("children", [])))
+    P_parts, N_parts, UV_parts, T_parts, TM_parts, TN_parts = [], [], [], [], [], []
+    has_uv = False
+    base = 0
+    mat_cache: dict[int, Material | None] = {}
+    materials: list[Material | None] = []
+    mat_slot: dict[int, int] = {}
+    for k, (ni, m4) in enumerate(mesh_nodes):
+        for prim in doc["meshes"][nodes[ni]["mesh"]].get("primitives", []):
+            if prim.get("mode", 4) != 4 or "POSITION" not in prim.get("attributes", {}):
+                continue
+            at = prim["attributes"]
+            pos = g.accessor(at["POSITION"]).astype(np.float64)
+            pos = pos @ m4[:3, :3].T + m4[:3, 3]
+            if "indices" in prim:
+                tri = g.accessor(prim["indices"]).astype(np.int64).reshape(-1, 3)
+            else:
+                tri = np.arange(len(pos) - len(pos) % 3, dtype=np.int64).reshape(-1, 3)
+            if "NORMAL" in at:
+                nrm = g.accessor(at["NORMAL"]).astype(np.float64)
+                if not np.allclose(m4[:3, :3], np.eye(3)):
+                    nrm = nrm @ np.linalg.inv(m4[:3, :3])
+            else:
+                nrm = np.full((len(pos), 3), np.nan)
+            if "TEXCOORD_0" in at:
+                uv = g.accessor(at["TEXCOORD_0"]).astype(np.float64)
+                has_uv = True
+            else:
+                uv = np.full((len(pos), 2), np.nan)
+            mi = prim.get("material")
+            if mi is None:
+                slot = -1
+            else:
+                if mi not in mat_slot:
+                    mat_slot[mi] = len(materials)
+                    materials.append(_pgcad_material(g, mi, mat_cache))
+                slot = mat_slot[mi]
+            P_parts.append(_zup(pos))
+            N_parts.append(_zup(nrm))
+            UV_parts.append(uv)
+            T_parts.append(tri + base)
+            TM_parts.append(np.full(len(tri), slot, dtype=np.int64))
+            TN_parts.append(np.full(len(tri), k, dtype=np.int64))
+            base += len(pos)
+    ids: list[str] = []
+    types: list[str] = []
+    labels: list[list[dict[str, Any]]] = []
+    for ni, _m in mesh_nodes:
+        ex = (nodes[ni].get("extras") or {}).get("pgcad") or {}
+        ids.append(str(ex.get("id", nodes[ni].get("name", f"node{ni}"))))
+        types.append(str(ex.get("type", "SHELL")).upper())
+        labs: list[Any] = ex["labels"] if isinstance(ex.get("labels"), list) else []
+        labels.append([c for c in (_clean_label(d) for d in labs) if c])
+    if not T_parts:
+        raise FormatError(f"{str(p)!r}: no triangle mesh in the scene")
+    P = np.concatenate(P_parts)
+    NRM = np.concatenate(N_parts)
+    UV = np.concatenate(UV_parts)
+    T = np.concatenate(T_parts)
+    TM = np.concatenate(TM_parts)
+    TN = np.concatenate(TN_parts)
+
+    # -- planar polygons -------------------------------------------------------------------
+    rings, ring_len, rings_per_face, face_node, face_mat, face_uv = _polygons(
+        P, NRM, UV if has_uv else None, T, TM, TN, merge
+    )
+    n_nodes = len(mesh_nodes)
+    with model.transaction():
+        faces = faces_from_rings(rings, ring_len, rings_per_face, model=model)
+        fidx = faces.indices
+        f0 = int(fidx[0]) if len(fidx) else 0
+        # UVs (glTF v runs down, pgcad's up)
+        if has_uv and len(face_uv):
+            uvc = face_uv.copy()
+            uvc[:, 1] = 1.0 - uvc[:, 1]
+            ok_c = ~np.isnan(uvc).any(axis=1)
+            corners_per_face = np.bincount(
+                np.repeat(np.repeat(np.arange(len(rings_per_face)), rings_per_face), ring_len),
+                minlength=len(rings_per_face),
+            )
+            cstart = np.r_[0, np.cumsum(corners_per_face)[:-1]]
+            face_ok = (
+                np.bincount(
+                    np.repeat(np.arange(len(rings_per_face)), corners_per_face),
+                    weights=ok_c,
+                    minlength=len(rings_per_face),
+                )
+                == corners_per_face
+            )
+            u0 = model.uv_data.extend(np.nan_to_num(uvc))
+            us = model.uv_start.writable()
+            us[f0 : f0 + len(rings_per_face)] = np.where(face_ok, u0 + cstart, -1)
+        # materials
+        mids = model.material_ids(int(ShapeType.FACE))
+        table = np.array(
+            [-1 if m is None else model.material_index(m) for m in materials] + [-1], dtype=np.int32
+        )
+        mids[fidx] = table[face_mat]
+        # one shape per node
+        order = np.argsort(face_node, kind="stable")
+        counts = np.bincount(face_node, minlength=n_nodes)
+        foff = np.r_[0, np.cumsum(counts)]
+        sorted_faces = fidx[order]
+        out_t = np.empty(n_nodes, dtype=np.int8)
+        out_i = np.empty(n_nodes, dtype=np.int64)
+        shell_nodes = [k for k in range(n_nodes) if not (types[k] == "FACE" and counts[k] == 1)]
+        for k in range(n_nodes):
+            if types[k] == "FACE" and counts[k] == 1:
+                out_t[k], out_i[k] = int(ShapeType.FACE), sorted_faces[foff[k]]
+        if shell_nodes:
+            sn = np.asarray(shell_nodes, dtype=np.int64)
+            lens = counts[sn]
+            members = np.concatenate([sorted_faces[foff[k] : foff[k + 1]] for k in shell_nodes])
+            s0 = model.add_shells(lens, members)
+            out_t[sn], out_i[sn] = int(ShapeType.SHELL), s0 + np.arange(len(sn))
+            want_solid = np.array([types[k] == "SOLID" for k in shell_nodes])
+            if want_solid.any():
+                from pgcad.geometry import shells_closed
+
+                shells = s0 + np.flatnonzero(want_solid)
+                closed = shells_closed(model, shells)
+                solid_nodes = sn[want_solid][closed]
+                if len(solid_nodes):
+                    so0 = model.add_solids(
+                        np.ones(len(solid_nodes), dtype=np.int64), shells[closed]
+                    )
+                    out_t[solid_nodes] = int(ShapeType.SOLID)
+                    out_i[solid_nodes] = so0 + np.arange(len(solid_nodes))
+        # labels
+        for t in np.unique(out_t).tolist():
+            owners, rows = [], []
+            for k in np.flatnonzero(out_t == t).tolist():
+                for lab in labels[k]:
+                    owners.append(out_i[k])
+                    rows.append(lab)
+            if rows:
+                model.labels.add_rows(int(t), np.asarray(owners, dtype=np.int64), rows)
+    model.meta["gltf_ids"] = ids
+    return ShapeList._from_arrays(model, out_t, out_i)
+
+
+def _polygons(
+    P: NDArray[np.float64],
+    NRM: NDArray[np.float64],
+    UV: NDArray[np.float64] | None,
+    T: NDArray[np.int64],
+    TM: NDArray[np.int64],
+    TN: NDArray[np.int64],
+    merge: bool,
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+]:
+    """Planar polygons from triangles: ring corners, ring lengths, rings per face, and per
+    face its node and material slot (-1 none), plus per-corner UVs (NaN where none)."""
+    import shapely
+
+    from pgcad.geometry import cross, normalize
+
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    cr = cross(b - a, c - a)
+    area2 = np.linalg.norm(cr, axis=1)
+    scale = max(float(np.abs(P).max()) if len(P) else 1.0, 1.0)
+    keep = area2 > 1e-12 * scale * scale
+    T, TM, TN, cr, area2 = T[keep], TM[keep], TN[keep], cr[keep], area2[keep]
+    n_geo = cr / area2[:, None]
+    n_att = normalize(NRM[T[:, 0]])
+    use_att = (np.einsum("ij,ij->i", np.nan_to_num(n_att), n_geo) > 0.999) & (
+        (NRM[T] == NRM[T[:, :1]]).all(axis=(1, 2))
+    )
+    nkey_f = np.where(use_att[:, None], n_att, n_geo)
+    nq = np.round(nkey_f * 1e6).astype(np.int64)
+    mat_slot = np.where(TM < 0, len(np.unique(TM)) + 10**9, TM)
+    if not merge or len(T) == 0:
+        cluster = np.arange(len(T))
+    else:
+        d = np.einsum("ij,ij->i", nkey_f, P[T[:, 0]])
+        order = np.lexsort((d, nq[:, 2], nq[:, 1], nq[:, 0], mat_slot, TN))
+        keys = np.stack([TN, mat_slot, nq[:, 0], nq[:, 1], nq[:, 2]], axis=1)[order]
+        ds = d[order]
+        new = np.ones(len(T), dtype=bool)
+        new[1:] = (keys[1:] != keys[:-1]).any(axis=1) | (np.diff(ds) > 1e-6 * scale)
+        cid = np.cumsum(new) - 1
+        cluster = np.empty(len(T), dtype=np.int64)
+        cluster[order] = cid
+    n_cl = int(cluster.max()) + 1 if len(T) else 0
+    corder = np.argsort(cluster, kind="stable")
+    cbounds = np.searchsorted(cluster[corder], np.arange(n_cl + 1))
+    ring_pts: list[NDArray[np.float64]] = []
+    ring_uvs: list[NDArray[np.float64]] = []
+    ring_len: list[int] = []
+    rpf: list[int] = []
+    fnode: list[int] = []
+    fmat: list[int] = []
+    vid_cache: dict[bytes, int] = {}
+    for ci in range(n_cl):
+        tris = corder[cbounds[ci] : cbounds[ci + 1]]
+        t0 = int(tris[0])
+        node, mslot = int(TN[t0]), int(TM[t0])
+        if len(tris) == 1:
+            corners = T[t0]
+            pts = P[corners]
+            if np.dot(cross(pts[1:2] - pts[:1], pts[2:3] - pts[:1])[0], nkey_f[t0]) < 0:
+                corners = corners[::-1]
+            ring_pts.append(P[corners])
+            ring_uvs.append(UV[corners] if UV is not None else np.full((3, 2), np.nan))
+            ring_len.append(3)
+            rpf.append(1)
+            fnode.append(node)
+            fmat.append(mslot)
+            continue
+        n = normalize(nkey_f[t0][None])[0]
+        x, y = _frame(n)
+        cidx = np.unique(T[tris].reshape(-1))
+        pts3 = P[cidx]
+        o = pts3[0]
+        uv2 = np.stack([(pts3 - o) @ x, (pts3 - o) @ y], axis=1)
+        lookup: dict[tuple[float, float], int] = {}
+        for j, (u, v) in enumerate(uv2.tolist()):
+            lookup.setdefault((u, v), int(cidx[j]))
+        pos_of = {int(q): j for j, q in enumerate(cidx.tolist())}
+        tri2 = np.array([[uv2[pos_of[int(q)]] for q in row] for row in T[tris].tolist()])
+        polys = shapely.polygons(np.concatenate([tri2, tri2[:, :1]], axis=1))
+        merged = shapely.union_all(polys)
+        parts = [q for q in shapely.get_parts(merged) if q.geom_type == "Polygon" and q.area > 0]
+        for poly in parts:
+            poly = shapely.orient_polygons(poly)
+            rings_here = [poly.exterior, *poly.interiors]
+            nr = 0
+            for ring in rings_here:
+                co = np.asarray(ring.coords)[:-1]
+                if len(co) < 3:
+                    continue
+                idxs = []
+                for u, v in co.tolist():
+                    q = lookup.get((u, v))
+                    idxs.append(-1 if q is None else q)
+                ia = np.asarray(idxs)
+                p3 = np.where(
+                    (ia >= 0)[:, None], P[np.maximum(ia, 0)], o + co[:, :1] * x + co[:, 1:2] * y
+                )
+                ring_pts.append(p3)
+                if UV is not None:
+                    ring_uvs.append(np.where((ia >= 0)[:, None], UV[np.maximum(ia, 0)], np.nan))
+                else:
+                    ring_uvs.append(np.full((len(co), 2), np.nan))
+                ring_len.append(len(co))
+                nr += 1
+            if nr:
+                rpf.append(nr)
+                fnode.append(node)
+                fmat.append(mslot)
+    del vid_cache
+    return (
+        np.concatenate(ring_pts) if ring_pts else np.zeros((0, 3)),
+        np.asarray(ring_len, dtype=np.int64),
+        np.asarray(rpf, dtype=np.int64),
+        np.asarray(fnode, dtype=np.int64),
+        np.asarray(fmat, dtype=np.int64),
+        np.concatenate(ring_uvs) if ring_uvs else np.zeros((0, 2)),
+    )

@@ -1,0 +1,231 @@
+"""Wavefront OBJ + MTL writer, with a ``<name>.labels.json`` sidecar of the labels.
+
+* One group ``g <name>`` per node (a shape, or a group of shapes with ``group_by``);
+  ``<name>`` is the node id (``Shell#12``) with whitespace and ``#`` replaced by ``_``.
+* ``usemtl`` per material (``Kd Ka Ks Ns d illum`` and ``map_Kd`` for textures, whose
+  images are written beside the OBJ as ``<stem>_<material>.png|jpg``).
+* Shared ``v`` (one per model vertex), one ``vn`` per face, one ``vt`` per face corner
+  when the model has UVs or a material is textured. Faces without holes are written as
+  polygons, faces with holes as their triangles.
+* ``<stem>.labels.json``: ``{group name: [label, ...]}`` (the labels of each node).
+
+All files are written atomically together.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pgcad.io import FormatError
+from pgcad.io._meshing import (
+    GroupBy,
+    collect,
+    fill_template,
+    json_strings,
+    output_name,
+    write_files,
+)
+from pgcad.io.stl import _place
+from pgcad.material import Material
+from pgcad.shapelist import ShapeList
+
+__all__ = ["write"]
+
+
+def _stem(p: Path) -> str:
+    return p.name[: -len(p.suffix)] if p.suffix else p.name
+
+
+def _fmt(a: NDArray[np.float64], spec: str) -> str:
+    if len(a) == 0:
+        return ""
+    k = a.shape[1]
+    return fill_template(spec * 1 if k == 0 else spec, [a[:, j].tolist() for j in range(k)], "\n")
+
+
+def write(
+    path: str | Path,
+    shapes: ShapeList | Sequence[Any],
+    *,
+    group_by: GroupBy = None,
+    center: bool | ArrayLike = False,
+    y_up: bool = True,
+    precision: int = 6,
+) -> Path:
+    """Write shapes as Wavefront OBJ with an MTL library and a labels sidecar.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output ``.obj`` file; ``<stem>.mtl``, ``<stem>.labels.json`` and texture images
+        are written beside it.
+    shapes : ShapeList
+        The selection: one group per shape (shapes without faces are left out).
+    group_by : str or callable, optional
+        Group shapes into one ``g`` (see :func:`pgcad.io.gltf.write`).
+    center : bool or (3,) float
+        Subtract the bounding-box centre (True), nothing (False) or a given local point.
+    y_up : bool
+        Write ``(x, z, -y)`` (the usual OBJ convention, Y up) instead of pgcad's Z-up.
+    precision : int
+        Decimals of coordinates.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    FormatError
+        Empty selection, no faces, unreadable texture, or an unwritable path (no file is
+        left behind).
+
+    Examples
+    --------
+    >>> import pgcad, tempfile, os
+    >>> with pgcad.Model():
+    ...     f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0),
+    ...                               pgcad.Vertex(0, 1)], closed=True))
+    >>> f.add_label(Kind="roof")
+    >>> p = write(os.path.join(tempfile.mkdtemp(), "t.obj"), pgcad.ShapeList([f]))
+    >>> [ln for ln in p.read_text().splitlines() if ln[:2] in ("g ", "f ")]
+    ['g Face_0', 'f 1//1 2//1 3//1']
+    >>> (p.parent / "t.labels.json").read_text()
+    '{"Face_0":[{"Kind":"roof"}]}'
+    """
+    from pgcad.io.gltf import _image_bytes
+
+    p = Path(path)
+    sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
+    if len(sl) == 0:
+        raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
+    em = collect(sl, group_by, what=repr(str(p)))
+    model, mesh = em.model, em.mesh
+    stem = _stem(p)
+    mtl_path = p.with_name(stem + ".mtl")
+    labels_path = p.with_name(stem + ".labels.json")
+
+    # -- vertices, normals, uvs ------------------------------------------------------------
+    _uniq, first, inverse = np.unique(mesh.corner_vertex, return_index=True, return_inverse=True)
+    pos, _ = _place(mesh.vertices[first], mesh.normals[first], center, y_up)
+    k = len(em.faces)
+    cf = mesh.corner_face
+    face_first = np.searchsorted(cf, np.arange(k))
+    _, fn = _place(mesh.vertices[face_first], mesh.normals[face_first], False, y_up)
+    prec = int(precision)
+    parts = [
+        "# pgcad OBJ export",
+        f"# crs {model.crs or 'none'}",
+        "# origin " + " ".join(repr(float(v)) for v in model.origin),
+        f"mtllib {mtl_path.name}",
+    ]
+    body = [_fmt(pos, f"v %.{prec}f %.{prec}f %.{prec}f"), _fmt(fn, "vn %.6f %.6f %.6f")]
+    has_uv = em.uv is not None
+    if has_uv:
+        assert em.uv is not None
+        body.append(_fmt(em.uv, "vt %.6f %.6f"))
+
+    # -- face records: polygons (no holes) or triangles (faces with holes) -------------------
+    woff = model.f_woff.view()
+    rings = woff[em.faces + 1] - woff[em.faces]
+    poly = rings == 1
+    vi = inverse.reshape(-1) + 1
+    corner = np.arange(len(cf))
+    items_face: list[NDArray[np.int64]] = []
+    items_text: list[list[str]] = []
+    per_corner = "%d/%d/%d" if has_uv else "%d//%d"
+
+    def records(corners: NDArray[np.int64], face_of: NDArray[np.int64]) -> list[str]:
+        n = corners.shape[1]
+        cols: list[Any] = []
+        for j in range(n):
+            c = corners[:, j]
+            cols.append(vi[c].tolist())
+            if has_uv:
+                cols.append((c + 1).tolist())
+            cols.append((face_of + 1).tolist())
+        return fill_template("f " + " ".join([per_corner] * n), cols, None)  # type: ignore[no-any-return]
+
+    cpf = np.bincount(cf, minlength=k)
+    cstart = np.r_[0, np.cumsum(cpf)[:-1]]
+    for L in np.unique(cpf[poly]).tolist():
+        fsel = np.flatnonzero(poly & (cpf == L))
+        corners = cstart[fsel][:, None] + np.arange(L)[None, :]
+        items_face.append(fsel)
+        items_text.append(records(corners, fsel))
+    tsel = np.flatnonzero(~poly[mesh.triangle_face])
+    if len(tsel):
+        tf = mesh.triangle_face[tsel]
+        items_face.append(tf)
+        items_text.append(records(mesh.triangles[tsel].astype(np.int64), tf))
+    item_face = np.concatenate(items_face)
+    texts = np.empty(len(item_face), dtype=object)
+    texts[:] = [t for lst in items_text for t in lst]
+    order = np.argsort(item_face, kind="stable")
+    item_face, texts = item_face[order], texts[order]
+    del corner
+
+    # -- groups and materials --------------------------------------------------------------
+    taken: set[str] = set()
+    gnames = [output_name(i, taken) for i in em.node_ids]
+    mtaken: set[str] = set()
+    mnames = [output_name(m.name, mtaken) for m in em.materials]
+    prim_face_start = np.searchsorted(
+        em.face_node * (len(em.materials) + 1) + em.face_material,
+        em.prim_node * (len(em.materials) + 1) + em.prim_material,
+    )
+    heads = []
+    prev = -1
+    for node, mat in zip(em.prim_node.tolist(), em.prim_material.tolist(), strict=True):
+        h = f"usemtl {mnames[mat]}"
+        if node != prev:
+            h = f"g {gnames[node]}\n" + h
+            prev = node
+        heads.append(h)
+    at = np.searchsorted(item_face, prim_face_start)
+    lines = np.insert(texts, at, np.asarray(heads, dtype=object))
+    body.append("\n".join(lines.tolist()))
+    obj_text = "\n".join(parts + [b for b in body if b]) + "\n"
+
+    # -- MTL and textures -----------------------------------------------------------------------
+    tex_files: list[tuple[Path, bytes]] = []
+    mtl = ["# pgcad MTL"]
+    for m, name in zip(em.materials, mnames, strict=True):
+        mtl += _mtl_entry(m, name)
+        if m.texture is not None:
+            data, mime = _image_bytes(m.texture)
+            tp = p.with_name(f"{stem}_{name}." + ("png" if mime == "image/png" else "jpg"))
+            tex_files.append((tp, data))
+            mtl.append(f"map_Kd {tp.name}")
+        mtl.append("")
+    keys = json_strings(gnames)
+    labels_text = (
+        "{" + ",".join(f"{k}:{v}" for k, v in zip(keys, em.node_labels_json, strict=True)) + "}"
+    )
+    paths = [*(t[0] for t in tex_files), mtl_path, labels_path, p]
+    with write_files(paths) as files:
+        for f, (_tp, data) in zip(files, tex_files, strict=False):
+            f.write(data)
+        n = len(tex_files)
+        files[n].write("\n".join(mtl).encode("utf-8"))
+        files[n + 1].write(labels_text.encode("utf-8"))
+        files[n + 2].write(obj_text.encode("utf-8"))
+    return p
+
+
+def _mtl_entry(m: Material, name: str) -> list[str]:
+    r, g, b, a = m.base_color
+    return [
+        f"newmtl {name}",
+        f"Ka {m.ambient * r:.6f} {m.ambient * g:.6f} {m.ambient * b:.6f}",
+        f"Kd {r:.6f} {g:.6f} {b:.6f}",
+        f"Ks {m.specular:.6f} {m.specular:.6f} {m.specular:.6f}",
+        f"Ns {m.shininess:.6f}",
+        f"d {a:.6f}",
+        "illum 2",
+    ]
