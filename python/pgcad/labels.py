@@ -114,12 +114,24 @@ class _Array:
 class _Coded:
     """Categorical values (strings or mixed): int32 codes into a list; -1 is absent."""
 
-    __slots__ = ("cats", "codes", "index")
+    __slots__ = ("_index", "cats", "codes")
 
-    def __init__(self, codes: NDArray[np.int32], cats: list[LabelValue]) -> None:
+    def __init__(
+        self,
+        codes: NDArray[np.int32],
+        cats: list[LabelValue],
+        index: dict[tuple[str, LabelValue], int] | None = None,
+    ) -> None:
         self.codes = codes
         self.cats = cats
-        self.index = {(_kind(c), c): i for i, c in enumerate(cats)}
+        self._index = index
+
+    @property
+    def index(self) -> dict[tuple[str, LabelValue], int]:
+        """Category -> code (built on first use, shared by columns taken from this one)."""
+        if self._index is None:
+            self._index = {(_kind(c), c): i for i, c in enumerate(self.cats)}
+        return self._index
 
     @classmethod
     def from_values(cls, values: Sequence[LabelValue | None]) -> _Coded:
@@ -136,7 +148,7 @@ class _Coded:
                 c = index[k] = len(cats)
                 cats.append(v)
             codes[i] = c
-        return cls(codes, cats)
+        return cls(codes, cats, index)
 
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
         return self.codes[rows] >= 0
@@ -146,7 +158,7 @@ class _Coded:
         return False if c is None else self.codes == c
 
     def take(self, rows: NDArray) -> _Coded:
-        return _Coded(self.codes[rows], self.cats)
+        return _Coded(self.codes[rows], self.cats, self.index)
 
     def values(self, rows: NDArray) -> NDArray:
         cats = np.empty(len(self.cats) + 1, dtype=object)
