@@ -22,3 +22,58 @@ def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
     """Positions of the first occurrence of each distinct id in ``0..bound``, in order."""
 
 # --- skeleton section (pgcad_core::skeleton) ---
+
+SKELETON_OK: int  # 0: computed and validated
+SKELETON_PERTURBED: int  # 1: validated after a tiny deterministic perturbation of the input
+SKELETON_FAILED: int  # 2: no valid skeleton (all faces of the polygon are empty)
+
+def skeleton_batch(
+    coords: NDArray[np.float64],
+    ring_offsets: NDArray[np.int64],
+    poly_offsets: NDArray[np.int64],
+    weights: NDArray[np.float64],
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.uint8],
+]:
+    """Weighted straight skeletons of many polygons with holes, in one call.
+
+    Inputs (same CSR layout as :func:`triangulate_batch`):
+
+    * ``coords`` ``(2 * n_vertices,)`` float64, x, y interleaved, every ring vertex.
+    * ``ring_offsets`` ``(n_rings + 1,)`` int64, CSR of the rings into vertices, from 0.
+    * ``poly_offsets`` ``(n_polys + 1,)`` int64, CSR of the polygons into rings, from 0 to
+      ``n_rings``; the first ring of a polygon is its outer ring (any orientation).
+    * ``weights`` ``(n_vertices,)`` float64, one per edge: edge ``j`` of a ring goes from its
+      vertex ``j`` to vertex ``j + 1`` (mod ring length). Weight = edge speed; 0 = gable
+      (the edge does not move, its face is vertical). Negative/NaN -> status 2.
+
+    Returns ``(nodes, node_offsets, face_offsets, face_nodes, status)``:
+
+    * ``nodes`` ``(n_nodes, 3)`` float64 ``(x, y, t)``: ``t`` is the wavefront time at which
+      the node is reached (a point at distance ``d`` from an edge of weight ``w`` has
+      ``t = d / w``); roof height is ``t * tan(pitch)``.
+    * ``node_offsets`` ``(n_polys + 1,)`` int64, CSR of the polygons into ``nodes``. The
+      first nodes of polygon ``p`` are its ORIGINAL input vertices in input order (t = 0,
+      unmodified coordinates), so node ``i`` of polygon ``p`` is its ``i``-th input vertex
+      (counting over all its rings); skeleton nodes (t > 0) follow.
+    * ``face_offsets`` ``(n_vertices + 1,)`` int64, CSR into ``face_nodes``: exactly one face
+      per input edge, in input order (face ``g`` = edge of global vertex ``g``).
+    * ``face_nodes`` int64, node indices LOCAL to the polygon (add ``node_offsets[p]``).
+      A face is a CCW polygon starting with the edge's start and end vertex, then the
+      skeleton nodes. If the ring had the wrong orientation it was reversed, so the face
+      starts ``[end, start, ...]`` (still CCW). Edges removed by cleaning (zero-length
+      edges of duplicate points, a spike's shorter half) have an EMPTY face; a spike's
+      remaining edge ends at the original vertex where the cleaned edge ends. Collinear
+      vertices are kept (each edge keeps its own face; equal weights: the shared plane is
+      split by the perpendicular at the vertex). Faces of weight-0 edges are degenerate in
+      2D (all nodes on the edge line).
+    * ``status`` ``(n_polys,)`` uint8: 0 ok, 1 ok after perturbation (skeleton nodes may be
+      off by ~1e-7..1e-6 of the polygon size), 2 failed (only the input vertices as nodes,
+      all faces empty: fall back to a simpler roof).
+
+    Raises ``ValueError`` on malformed offsets or array lengths.
+    """
