@@ -47,7 +47,7 @@ from pgcad.io.vector import (
     take_columns,
     wires_from_lines,
 )
-from pgcad.labels import _Array, _Coded, _Col, _Const
+from pgcad.labels import _Array, _Coded, _Const
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -92,6 +92,7 @@ _KIND_NAME = {
     "building": "Building",
     "building:part": "BuildingPart",
     "block": "Block",
+    "road_block": "Block",
     "highway": "Road",
 }
 
@@ -475,114 +476,75 @@ def read(
     polys, psrc = clean_polygons(polys_loc, pids, rep)
     face_kind = pkind[psrc] if len(psrc) else np.zeros(0, object)
 
-    # Roads.
+    # Roads: centre lines buffered by their widths.
     ltags = [sc.line_tags[i] for i in lidx]
     lids = [sc.line_ids[i] for i in lidx]
-    road_area = face_kind == "highway"
-    area_tags = [sc.poly_tags[pidx[s]] for s in psrc[road_area]]
     widths = road_widths(ltags, lids, rep)
-    area_w = np.full(int(road_area.sum()), np.nan)
-    surfaces = np.zeros(0, object)
-    s_src = np.zeros(0, np.int64)
-    if "highway" in want or "road_block" in want:
-        if len(lines_loc):
-            buf = shapely.buffer(
-                lines_loc, widths / 2, cap_style="flat", join_style="mitre", mitre_limit=2.0
-            )
-            surfaces, s_src = clean_polygons(buf, lids, ImportReport(), assume_valid=True)
-    # Feature table: polygon features then line features (row = feature).
-    feat_tags = [sc.poly_tags[i] for i in pidx] + ltags
-    feat_ids = pids + lids
-    n_poly_feat = len(pidx)
+    surfaces, s_src = np.zeros(0, object), np.zeros(0, np.int64)
+    if len(lines_loc) and want & {"highway", "road_block"}:
+        buf = shapely.buffer(
+            lines_loc, widths / 2, cap_style="flat", join_style="mitre", mitre_limit=2.0
+        )
+        surfaces, s_src = clean_polygons(buf, lids, ImportReport(), assume_valid=True)
 
-    face_geoms: list[NDArray[np.object_]] = []
-    face_rows: list[NDArray[np.int64]] = []
-    face_kinds: list[NDArray[np.object_]] = []
-    face_width: list[NDArray[np.float64]] = []
-    sel_kinds = [k for k in ("building", "building:part", "block") if k in want]
-    sel = np.isin(face_kind, sel_kinds) if len(face_kind) else np.zeros(0, bool)
-    if "highway" in want:
-        sel |= road_area
-    face_geoms.append(polys[sel])
-    face_rows.append(psrc[sel])
-    face_kinds.append(face_kind[sel])
-    w_poly = np.full(len(polys), np.nan)
-    w_poly[road_area] = area_w
-    face_width.append(w_poly[sel])
-    if "highway" in want and len(surfaces):
-        face_geoms.append(surfaces)
-        face_rows.append(n_poly_feat + s_src)
-        face_kinds.append(np.full(len(surfaces), "highway", dtype=object))
-        face_width.append(widths[s_src])
-    del area_tags
-    fg = np.concatenate(face_geoms)
-    frow = np.concatenate(face_rows)
-    fkind = np.concatenate(face_kinds)
-    fwidth = np.concatenate(face_width)
+    # Blocks enclosed by the street network.
+    rb_geoms = np.zeros(0, object)
+    if "road_block" in want and len(lines_loc):
+        blk = np.array([t.get("highway") in BLOCK_HIGHWAYS for t in ltags], dtype=bool)
+        rb_geoms = np.array(
+            _road_blocks(lines_loc[blk], surfaces[blk[s_src]] if len(s_src) else surfaces),
+            dtype=object,
+        )
+
+    # The feature table (polygon features, line features, road blocks) and the faces.
+    n_pf, n_lf = len(pidx), len(lidx)
+    feat_tags: list[dict[str, str]] = [sc.poly_tags[i] for i in pidx] + ltags
+    feat_tags += [{}] * len(rb_geoms)
+    feat_ids = pids + lids + [f"roadblock/{i}" for i in range(len(rb_geoms))]
+    wanted = [k for k in ("building", "building:part", "block", "highway") if k in want]
+    sel = np.isin(face_kind, wanted) if len(face_kind) else np.zeros(0, bool)
+    parts_g = [polys[sel], surfaces if "highway" in want else surfaces[:0], rb_geoms]
+    fg = np.concatenate(parts_g)
+    frow = np.concatenate([psrc[sel], n_pf + s_src[: len(parts_g[1])],
+                           n_pf + n_lf + np.arange(len(rb_geoms))])  # fmt: skip
+    fkind = np.concatenate([face_kind[sel], np.full(len(parts_g[1]), "highway", object),
+                            np.full(len(rb_geoms), "road_block", object)])  # fmt: skip
+    fwidth = np.concatenate([np.full(int(sel.sum()), np.nan), widths[s_src[: len(parts_g[1])]],
+                             np.full(len(rb_geoms), np.nan)])  # fmt: skip
 
     # Building parts replace the outlines they lie in.
     is_b = fkind == "building"
-    is_p = fkind == "building:part"
-    has, cover = _has_parts(fg[is_b], fg[is_p])
+    has, cover = _has_parts(fg[is_b], fg[fkind == "building:part"])
     has_col = np.zeros(len(fg), dtype=bool)
     has_col[is_b] = has
     cov_col = np.zeros(len(fg))
     cov_col[is_b] = cover
 
-    # Road blocks.
-    rb_geoms: list[Any] = []
-    if "road_block" in want and len(lines_loc):
-        blk = np.array([str(t.get("highway")) in BLOCK_HIGHWAYS for t in ltags], dtype=bool)
-        s_blk = blk[s_src] if len(s_src) else np.zeros(0, bool)
-        rb_geoms = _road_blocks(lines_loc[blk], surfaces[s_blk])
-
     # Tag semantics: report unparseable values of buildings and parts at import.
-    if len(fg):
+    bp_rows = np.unique(frow[is_b | (fkind == "building:part")])
+    if len(bp_rows):
         from pgcad.city.semantics import building_parameters
 
-        bp_rows = np.unique(frow[is_b | is_p])
-        rows = [dict(feat_tags[r], Id=feat_ids[r]) for r in bp_rows]
-        building_parameters(rows, report=rep)
+        building_parameters([dict(feat_tags[r], Id=feat_ids[r]) for r in bp_rows], report=rep)
 
-    # Labels and the one bulk face build.
+    # Labels and the one bulk build per geometry kind.
     feat_cols = sparse_columns(feat_tags)
     feat_cols["Id"] = _Coded.from_values(feat_ids)
     out: list[ShapeList] = []
     with m.transaction():
-        n_f = len(fg) + len(rb_geoms)
-        if n_f:
-            all_faces = np.concatenate([fg, np.array(rb_geoms, dtype=object)]) if rb_geoms else fg
-            fs = faces_from_polygons(all_faces, model=m)
-            kind_names = np.array(
-                [_KIND_NAME[k] for k in fkind.tolist()] + ["Block"] * len(rb_geoms), dtype=object
-            )
-            cols: dict[str, _Col] = {}
-            if len(fg):
-                base = take_columns(feat_cols, frow)
-                if rb_geoms:
-                    base = {k: _pad(c, len(rb_geoms)) for k, c in base.items()}
-                cols.update(base)
-            rb_ids = [f"roadblock/{i}" for i in range(len(rb_geoms))]
-            if rb_geoms:
-                ids = np.empty(n_f, dtype=object)
-                ids[: len(fg)] = [feat_ids[r] for r in frow]
-                ids[len(fg) :] = rb_ids
-                cols["Id"] = _Coded.from_values(list(ids))
+        if len(fg):
+            fs = faces_from_polygons(fg, model=m)
+            kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
+            cols = take_columns(feat_cols, frow)
             cols["Source"] = _Const("osm")
             cols["Kind"] = _Coded.from_values(list(kind_names))
-            pad = np.zeros(len(rb_geoms), bool)
-            cols["HasParts"] = _Array(np.concatenate([has_col, pad]), np.concatenate([is_b, pad]))
-            cols["PartCoverage"] = _Array(
-                np.concatenate([cov_col, np.zeros(len(rb_geoms))]), np.concatenate([is_b, pad])
-            )
-            wmask = np.concatenate([np.isfinite(fwidth), pad])
-            cols["RoadWidth"] = _Array(
-                np.concatenate([np.nan_to_num(fwidth), np.zeros(len(rb_geoms))]), wmask
-            )
-            bsrc = np.full(n_f, None, dtype=object)
-            bsrc[: len(fg)][fkind == "block"] = "osm"
-            bsrc[len(fg) :] = "roads"
-            if (bsrc != None).any():  # noqa: E711
+            cols["HasParts"] = _Array(has_col, is_b)
+            cols["PartCoverage"] = _Array(cov_col, is_b)
+            cols["RoadWidth"] = _Array(np.nan_to_num(fwidth), np.isfinite(fwidth))
+            bsrc = np.full(len(fg), None, dtype=object)
+            bsrc[fkind == "block"] = "osm"
+            bsrc[fkind == "road_block"] = "roads"
+            if np.isin(fkind, ["block", "road_block"]).any():
                 cols["BlockSource"] = _Coded.from_values(list(bsrc))
             add_label_columns(m, int(ShapeType.FACE), int(fs.indices[0]), cols, len(fs))
             for k, c in zip(*np.unique(kind_names, return_counts=True), strict=True):
@@ -590,10 +552,10 @@ def read(
             out.append(fs)
         if "road_centerline" in want and len(lines_loc):
             parts, li = shapely.get_parts(lines_loc, return_index=True)
-            ok = shapely.get_num_coordinates(shapely.remove_repeated_points(parts, 1e-6)) >= 2
+            ok = shapely.length(parts) > 1e-6
             parts, li = parts[ok], li[ok]
             ws = wires_from_lines(parts, model=m)
-            cols = take_columns(feat_cols, n_poly_feat + li)
+            cols = take_columns(feat_cols, n_pf + li)
             cols["Source"] = _Const("osm")
             cols["Kind"] = _Const("RoadCenterline")
             cols["RoadWidth"] = _Array(widths[li])
@@ -604,20 +566,6 @@ def read(
     if not out:
         return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     res = out[0]
-    for s in out[1:]:
-        res = res + s
+    for extra in out[1:]:
+        res = res + extra
     return res
-
-
-def _pad(col: _Col, k: int) -> _Col:
-    """A column with ``k`` absent rows appended."""
-    if isinstance(col, _Const):
-        n = 0
-        raise TypeError(f"cannot pad a constant column by {k} (n={n})")
-    if isinstance(col, _Array):
-        mask = np.ones(len(col.data), bool) if col.mask is None else col.mask
-        return _Array(
-            np.concatenate([col.data, np.zeros(k, col.data.dtype)]),
-            np.concatenate([mask, np.zeros(k, bool)]),
-        )
-    return _Coded(np.concatenate([col.codes, np.full(k, -1, np.int32)]), col.cats)

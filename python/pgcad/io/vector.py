@@ -167,8 +167,9 @@ def wires_from_lines(
     coords, ci = shapely.get_coordinates(geoms, include_z=True, return_index=True)
     coords[np.isnan(coords[:, 2]), 2] = z
     L = np.bincount(ci, minlength=k)
-    if (L < 2).any():
-        raise ValueError(f"line {int(np.flatnonzero(L < 2)[0])} has fewer than 2 distinct points")
+    bad = (L < 2) | (shapely.length(geoms) <= tolerance)
+    if bad.any():
+        raise ValueError(f"line {int(np.flatnonzero(bad)[0])} has fewer than 2 distinct points")
     start = np.concatenate([[0], np.cumsum(L)[:-1]])
     last = start + L - 1
     closed = (L >= 4) & (np.abs(coords[start] - coords[last]).max(axis=1) <= tolerance)
@@ -365,8 +366,7 @@ def _layer_frames(
     frames: dict[str, Frame | None] = {}
     for n, s_, _b in layers:
         if s_ is None:
-            if base is not None and crs is None and model.crs is None:
-                report.note("no CRS", f"layer {n!r} has no CRS; coordinates used as they are")
+            report.note("no CRS", f"layer {n!r} has no CRS; coordinates used as they are")
             frames[n] = None
         else:
             assert base is not None
@@ -473,7 +473,8 @@ def read(
             src = crs_string(info["crs"]) if info.get("crs") else None
             b = np.asarray(bbox, dtype=float)
             if src is not None and src != WGS84:
-                lbbox = tuple(transformer(WGS84, src).transform_bounds(b[0], b[1], b[2], b[3], densify_pts=11))
+                t = transformer(WGS84, src)
+                lbbox = tuple(t.transform_bounds(b[0], b[1], b[2], b[3], densify_pts=11))
             else:
                 lbbox = tuple(b)
         meta, fids, wkb, fields = pyogrio.raw.read(p, layer=name, bbox=lbbox, return_fids=True)
