@@ -1,0 +1,1142 @@
+"""CityJSON: writer (2.0) and reader (1.0, 1.1, 2.0 and CityJSONSeq) of city objects.
+
+Writing (:func:`write`): one ``Building`` per top-level shape, or per value of a label key
+(``group_by=``), with ``BuildingPart`` children when labels say so. Geometry is a
+``Solid`` for closed shells and solids, a ``MultiSolid`` for several, a ``MultiSurface``
+otherwise; faces with holes become surfaces with inner rings. Face labels become
+semantic surfaces (``RoofSurface``, ``WallSurface``, ``GroundSurface``), shape labels
+become attributes, ``model.crs`` the reference system; vertices are real-world
+coordinates (``local + model.origin``), deduplicated and quantized (``scale``).
+
+Reading (:func:`read`): every CityObject geometry becomes a :class:`~pgcad.Shell`
+(a :class:`~pgcad.Solid` when closed, a :class:`~pgcad.Compound` for multi-solids) in a
+new model whose ``origin`` is the dataset's ``translate``, labelled with the object's
+attributes plus ``CityObjectId``, ``CityObjectType`` and ``lod``; faces carry
+``SemanticType`` and ``Location`` labels. Non-planar surfaces are triangulated,
+degenerate ones skipped, and everything is counted in ``model.meta["cityjson"]["report"]``.
+
+Labels used (both directions)
+-----------------------------
+shape  ``CityObjectId``, ``CityObjectType``, ``lod``, ``CityObjectParent`` (id of the
+       parent object), ``CityObjectChildren`` (comma-separated ids), ``GeometryType``
+face   ``SemanticType`` (the CityJSON type), ``Location`` (``Roof``/``Side``/``Bottom``),
+       ``RoofPart`` (present: roof, ``Gable``: wall), ``Triangulated``
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather, offsets_from_lengths
+from pgcad.build import faces_from_rings
+from pgcad.geometry import cross, face_corners, ring_next, shells_closed
+from pgcad.io import FormatError, atomic_open
+from pgcad.measure import expand
+from pgcad.model import Model
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["ReadReport", "crs_from_reference_system", "read", "reference_system", "write"]
+
+_V, _E, _W, _F, _SH, _SO, _C = range(7)
+
+#: Shape label keys with a meaning for CityJSON (not written as attributes).
+RESERVED_KEYS = frozenset(
+    {"CityObjectId", "CityObjectType", "CityObjectParent", "CityObjectChildren", "lod",
+     "GeometryType"}
+)  # fmt: skip
+
+#: CityJSON semantic surface type -> pgcad ``Location`` label.
+SEMANTIC_LOCATION = {
+    "RoofSurface": "Roof",
+    "WallSurface": "Side",
+    "GroundSurface": "Bottom",
+    "OuterCeilingSurface": "Side",
+    "OuterFloorSurface": "Bottom",
+}
+#: The semantic surface types of CityJSON 2.0 (extensions: ``+Name``).
+SEMANTIC_TYPES = frozenset(
+    {"RoofSurface", "GroundSurface", "WallSurface", "ClosureSurface", "OuterCeilingSurface",
+     "OuterFloorSurface", "Window", "Door", "InteriorWallSurface", "CeilingSurface",
+     "FloorSurface", "WaterSurface", "WaterGroundSurface", "WaterClosureSurface", "TrafficArea",
+     "AuxiliaryTrafficArea", "TransportationHole", "TransportationMarking"}
+)  # fmt: skip
+_LOCATION_SEMANTIC = {"Roof": "RoofSurface", "Top": "RoofSurface", "Side": "WallSurface",
+                      "Bottom": "GroundSurface"}  # fmt: skip
+_BUILDING_TYPES = frozenset({"Building", "BuildingPart", "BuildingInstallation",
+                             "BuildingConstructiveElement", "BuildingStorey", "BuildingRoom",
+                             "BuildingUnit"})  # fmt: skip
+# Geometry types the CityJSON 2.0 schema does not allow for some CityObject types.
+_NO_SOLID = frozenset({"Road", "Railway", "TransportSquare", "Waterway", "LandUse", "TINRelief"})
+_NO_MULTISOLID = _NO_SOLID | {"Building", "BuildingPart", "BuildingRoom", "BuildingUnit",
+                              "BuildingStorey", "Tunnel", "TunnelPart", "TunnelHollowSpace",
+                              "Bridge", "BridgePart", "BridgeRoom", "WaterBody"}  # fmt: skip
+_PART_OF = {"BuildingPart": "Building", "BridgePart": "Bridge", "TunnelPart": "Tunnel"}
+
+
+# ============================================================================ CRS
+def reference_system(crs: str | int | None) -> str | None:
+    """The CityJSON ``referenceSystem`` URL of a CRS (``"EPSG:32635"``, ``32635``, a URL).
+
+    Examples
+    --------
+    >>> reference_system("EPSG:32635")
+    'https://www.opengis.net/def/crs/EPSG/0/32635'
+    >>> reference_system(None) is None
+    True
+    """
+    if crs is None:
+        return None
+    if isinstance(crs, int | np.integer):
+        return f"https://www.opengis.net/def/crs/EPSG/0/{int(crs)}"
+    s = str(crs).strip()
+    if s.startswith(("http://", "https://")):
+        return s
+    code = crs_from_reference_system(s)
+    if code is None:
+        m = re.fullmatch(r"(?i)epsg:(\d+)", s)
+        if not m:
+            raise FormatError(f"cannot express CRS {crs!r} as a CityJSON referenceSystem")
+        code = f"EPSG:{m.group(1)}"
+    return f"https://www.opengis.net/def/crs/EPSG/0/{code.split(':')[1]}"
+
+
+def crs_from_reference_system(ref: str | None) -> str | None:
+    """``"EPSG:XXXX"`` from a CityJSON ``referenceSystem`` (any version), else None.
+
+    Examples
+    --------
+    >>> crs_from_reference_system("https://www.opengis.net/def/crs/EPSG/0/7415")
+    'EPSG:7415'
+    >>> crs_from_reference_system("urn:ogc:def:crs:EPSG::28992")
+    'EPSG:28992'
+    """
+    if not ref:
+        return None
+    m = re.search(r"(?i)epsg(?:/\d+(?:\.\d+)*/|:[^:]*:|:)(\d+)\s*$", str(ref))
+    return f"EPSG:{m.group(1)}" if m else None
+
+
+# ============================================================================ writer
+@dataclass
+class _Obj:
+    id: str
+    type: str
+    members: list[tuple[int, int]] = field(default_factory=list)
+    attributes: dict[str, Any] = field(default_factory=dict)
+    parents: list[str] = field(default_factory=list)
+    children: list[str] = field(default_factory=list)
+    lod: str | None = None
+
+
+def _json_safe(v: Any) -> Any:
+    """A JSON scalar, or None when the value cannot be written."""
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, bool | str | int):
+        return v
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    return None
+
+
+def _shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
+    """All label keys of each shape flattened (most recent value wins), JSON-safe only."""
+    out: list[dict[str, Any]] = [{} for _ in range(len(shapes))]
+    if not len(shapes):
+        return out
+    store = shapes.model.labels
+    types = {int(t) for t in np.unique(shapes.types)}
+    keys = [k for k in store.keys if any(k in b.cols for t in types for b in store.of_type(t))]
+    for k in keys:
+        vals = shapes.label_values(k)
+        for i, v in enumerate(vals.tolist()):
+            sv = _json_safe(v)
+            if sv is not None:
+                out[i][k] = sv
+    return out
+
+
+def _flatten_members(m: Model, t: int, i: int) -> list[tuple[int, int]]:
+    """Compounds are replaced by their members (recursively)."""
+    if t != _C:
+        return [(t, i)]
+    off = m.c_off.view()
+    out: list[tuple[int, int]] = []
+    for ct, ci in zip(m.c_t.view()[off[i] : off[i + 1]].tolist(),
+                      m.c_i.view()[off[i] : off[i + 1]].tolist(), strict=True):  # fmt: skip
+        out.extend(_flatten_members(m, int(ct), int(ci)))
+    return out
+
+
+def _unique_id(base: str, used: set[str]) -> str:
+    k, cand = 1, base
+    while cand in used:
+        k += 1
+        cand = f"{base}-{k}"
+    used.add(cand)
+    return cand
+
+
+def _plan(
+    shapes: ShapeList,
+    group_by: str | None,
+    object_type: str,
+    parts: bool,
+    id_key: str,
+) -> list[_Obj]:
+    m = shapes.model
+    labs = _shape_labels(shapes)
+    used: set[str] = set()
+    objs: dict[str, _Obj] = {}
+    order: list[str] = []
+
+    def attrs(lab: Mapping[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in lab.items() if k not in RESERVED_KEYS}
+
+    def new(oid: str, otype: str) -> _Obj:
+        o = _Obj(_unique_id(oid, used), otype)
+        objs[o.id] = o
+        order.append(o.id)
+        return o
+
+    def add_part(parent: _Obj, members: list[tuple[int, int]], lab: dict[str, Any], k: int) -> None:
+        ptype = str(lab.get("CityObjectType") or "")
+        if ptype not in _PART_OF:
+            ptype = next((p for p, root in _PART_OF.items() if root == parent.type), "BuildingPart")
+        pid = str(lab.get(id_key) or f"{parent.id}-part{k}")
+        part = new(pid, ptype)
+        part.members = members
+        part.attributes = attrs(lab)
+        part.lod = None if lab.get("lod") is None else str(lab["lod"])
+        part.parents = [parent.id]
+        parent.children.append(part.id)
+
+    items = list(zip(shapes.types.tolist(), shapes.indices.tolist(), labs, strict=True))
+    if group_by is None:
+        for k, (t, i, lab) in enumerate(items):
+            members = _flatten_members(m, t, i)
+            otype = str(lab.get("CityObjectType") or object_type)
+            parent_id = lab.get("CityObjectParent")
+            if otype in _PART_OF and parent_id is not None:
+                parent = objs.get(str(parent_id))
+                if parent is None:
+                    parent = new(str(parent_id), _PART_OF[otype])
+                    meta = m.meta.get("cityjson", {}).get("objects_without_geometry", {})
+                    info = meta.get(str(parent_id), {})
+                    parent.type = info.get("type", parent.type)
+                    parent.attributes = dict(info.get("attributes", {}))
+                add_part(parent, members, lab, len(parent.children) + 1)
+                continue
+            o = new(str(lab.get(id_key) or f"pgcad_{k}"), otype)
+            o.members = members
+            o.attributes = attrs(lab)
+            o.lod = None if lab.get("lod") is None else str(lab["lod"])
+        return [objs[k] for k in order]
+    groups: dict[Any, list[int]] = {}
+    for k, (_t, _i, lab) in enumerate(items):
+        groups.setdefault(lab.get(group_by), []).append(k)
+    for g, ks in groups.items():
+        gl = [items[k][2] for k in ks]
+        common = dict(gl[0])
+        for lab in gl[1:]:
+            common = {k: v for k, v in common.items() if k in lab and lab[k] == v}
+        gid = str(g) if g is not None else "pgcad_ungrouped"
+        types = {str(lab.get("CityObjectType") or "") for lab in gl}
+        root_type = object_type if types <= {"", object_type, *_PART_OF} else types.pop()
+        o = new(gid, root_type)
+        o.attributes = attrs(common)
+        lods = {str(lab["lod"]) for lab in gl if lab.get("lod") is not None}
+        o.lod = lods.pop() if len(lods) == 1 else None
+        for k in ks:
+            t, i, lab = items[k]
+            is_part = (parts and len(ks) > 1) or lab.get("CityObjectType") in _PART_OF
+            if is_part:
+                add_part(o, _flatten_members(m, t, i), lab, len(o.children) + 1)
+            else:
+                o.members.extend(_flatten_members(m, t, i))
+    return [objs[k] for k in order]
+
+
+def _closed_members(m: Model, members: list[tuple[int, int]]) -> list[list[int]] | None:
+    """Shells (outer first) of each member if every member is a solid or a closed shell."""
+    if not members or any(t not in (_SH, _SO) for t, _ in members):
+        return None
+    out: list[list[int]] = []
+    sh = np.array([i for t, i in members if t == _SH], dtype=np.int64)
+    closed = dict(zip(sh.tolist(), shells_closed(m, sh).tolist(), strict=True)) if len(sh) else {}
+    off, val = m.so_soff.view(), m.so_s.view()
+    for t, i in members:
+        if t == _SH:
+            if not closed[i]:
+                return None
+            out.append([i])
+        else:
+            out.append(val[off[i] : off[i + 1]].tolist())
+    return out
+
+
+def _semantics(faces: ShapeList) -> list[str | None]:
+    """The CityJSON semantic type of each face from its labels."""
+    n = len(faces)
+    if not n:
+        return []
+    sem = faces.label_values("SemanticType")
+    loc = faces.label_values("Location")
+    rp = faces.label_values("RoofPart")
+    out: list[str | None] = []
+    cols = [np.asarray(x, dtype=object).tolist() for x in (sem, loc, rp)]
+    for s, lo, r in zip(*cols, strict=True):
+        if isinstance(s, str) and (s in SEMANTIC_TYPES or re.fullmatch(r"\+\w+", s)):
+            out.append(s)
+        elif isinstance(r, str) and r == "Gable":
+            out.append("WallSurface")
+        elif r is not None and not (isinstance(r, float) and r != r):
+            out.append("RoofSurface")
+        elif isinstance(lo, str) and lo in _LOCATION_SEMANTIC:
+            out.append(_LOCATION_SEMANTIC[lo])
+        else:
+            out.append(None)
+    return out
+
+
+def write(
+    path: str | os.PathLike[str],
+    shapes: Iterable[Any],
+    *,
+    lod: str | float | None = None,
+    crs: str | int | None = None,
+    scale: float | Sequence[float] = 0.001,
+    group_by: str | None = None,
+    parts: bool = False,
+    object_type: str = "Building",
+    id_key: str = "CityObjectId",
+    semantics: bool = True,
+    metadata: Mapping[str, Any] | None = None,
+    indent: int | None = None,
+) -> Path:
+    """Write shapes as a CityJSON 2.0 file (``.city.json``), atomically.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        Output file.
+    shapes : ShapeList or iterable of Shape
+        Top-level shapes (solids, shells, faces, compounds); one CityObject each, or per
+        ``group_by`` value.
+    lod : str or float, optional
+        LoD of every geometry. Default per object: its ``lod`` label, else ``"2"`` when a
+        face has a ``RoofPart`` label or ``Location=Roof``, else ``"1"``.
+    crs : str or int, optional
+        ``"EPSG:XXXX"`` (default ``model.crs``); written as ``metadata.referenceSystem``.
+    scale : float or (3,) float
+        Quantization step of the vertices in CRS units (``transform.scale``).
+    group_by : str, optional
+        A label key (e.g. ``"BuildingId"``): shapes with the same value form one object.
+    parts : bool
+        In groups of several shapes, make each shape a ``BuildingPart`` child of the
+        group's Building (shapes labelled ``CityObjectType=BuildingPart`` always are).
+    object_type : str
+        CityObject type of objects without a ``CityObjectType`` label.
+    id_key : str
+        Label key holding object ids (default ``CityObjectId``); else generated ids.
+    semantics : bool
+        Write semantic surfaces from face labels.
+    metadata : mapping, optional
+        Extra ``metadata`` members (e.g. ``{"title": ...}``).
+    indent : int, optional
+        Pretty-print with this indent (default compact).
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Raises
+    ------
+    FormatError
+        Empty selection, bad folder, or a CRS that cannot be expressed.
+
+    Examples
+    --------
+    >>> import pgcad, tempfile, os, json
+    >>> from pgcad import Face, FaceExtrusion, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     f = Face(Wire([Vertex(0, 0), Vertex(8, 0), Vertex(8, 6), Vertex(0, 6)], closed=True))
+    ...     shell = FaceExtrusion("Extr", [f]).set_value(9.0).apply().of_type(pgcad.ShapeType.SHELL)
+    >>> m.crs, m.origin = "EPSG:32635", np.array([500000.0, 4600000.0, 0.0])
+    >>> p = write(os.path.join(tempfile.mkdtemp(), "b.city.json"), shell)
+    >>> d = json.load(open(p))
+    >>> o = d["CityObjects"]["pgcad_0"]
+    >>> o["type"], o["geometry"][0]["type"], o["geometry"][0]["lod"], len(d["vertices"])
+    ('Building', 'Solid', '1', 8)
+    >>> d["metadata"]["referenceSystem"], d["metadata"]["geographicalExtent"][:2]
+    ('https://www.opengis.net/def/crs/EPSG/0/32635', [500000.0, 4600000.0])
+    """
+    p = Path(path)
+    shapes = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
+    if not len(shapes):
+        raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
+    m = shapes.model
+    ref = reference_system(crs if crs is not None else m.crs)
+    sc = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,)).copy()
+    if not np.all(np.isfinite(sc) & (sc > 0)):
+        raise FormatError(f"cannot write {str(p)!r}: scale must be positive, got {scale!r}")
+    objs = _plan(shapes, group_by, object_type, parts, id_key)
+
+    # Geometry per object: a list of solids (each a list of shells) or a list of faces.
+    geo: list[tuple[str, list[list[NDArray[np.int64]]]] | None] = []
+    all_faces: list[NDArray[np.int64]] = []
+    for o in objs:
+        if not o.members:
+            geo.append(None)
+            continue
+        closed = _closed_members(m, o.members)
+        if closed is not None and o.type in _NO_SOLID:
+            closed = None
+        if closed is not None and len(closed) > 1 and o.type in _NO_MULTISOLID:
+            closed = None
+        sh: list[list[NDArray[np.int64]]]
+        if closed is not None:
+            sh = [[csr_gather(m.s_foff.view(), m.s_f.view(), [s])[0] for s in shells]
+                  for shells in closed]  # fmt: skip
+            kind = "Solid" if len(sh) == 1 else "MultiSolid"
+        else:
+            tt = np.array([t for t, _ in o.members], dtype=np.int8)
+            ii = np.array([i for _, i in o.members], dtype=np.int64)
+            fs, _ = expand(m, tt, ii, _F)
+            fs = fs[np.sort(np.unique(fs, return_index=True)[1])]
+            sh = [[fs]]
+            kind = "CompositeSurface" if o.type == "TINRelief" else "MultiSurface"
+        geo.append((kind, sh))
+        all_faces.extend(f for solid in sh for f in solid)
+    faces = np.concatenate(all_faces) if all_faces else np.zeros(0, np.int64)
+    if not len(faces):
+        raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
+
+    # Rings of every face, quantized and deduplicated at once.
+    verts, ring_len, ring_face, ring_no = face_corners(m, faces)
+    world = m.pos.view()[verts] + np.asarray(m.origin, dtype=np.float64)
+    translate = world.min(axis=0)
+    q = np.rint((world - translate) / sc).astype(np.int64)
+    uq, vid = np.unique(q, axis=0, return_inverse=True)
+    vid = vid.reshape(-1)
+    # Drop repeated consecutive corners (edges shorter than the scale), then short rings.
+    keep = vid != vid[ring_next(ring_len)]
+    cring = np.repeat(np.arange(len(ring_len)), ring_len)
+    new_len = np.bincount(cring[keep], minlength=len(ring_len))
+    ring_ok = new_len >= 3
+    face_ok = np.ones(len(faces), dtype=bool)
+    face_ok[ring_face[(ring_no == 0) & ~ring_ok]] = False
+    keep &= ring_ok[cring] & face_ok[ring_face[cring]]
+    used = np.unique(vid[keep])
+    remap = np.full(len(uq), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    kept_vid = remap[vid[keep]]
+    kept_rings = ring_ok & face_ok[ring_face]
+    ring_lists = np.split(kept_vid, np.cumsum(new_len[kept_rings])[:-1]) if len(kept_vid) else []
+    face_rings: list[list[list[int]]] = [[] for _ in range(len(faces))]
+    for r, lst in zip(np.flatnonzero(kept_rings).tolist(), ring_lists, strict=True):
+        face_rings[int(ring_face[r])].append(lst.tolist())
+    sem_all = _semantics(ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces))
+    fl = ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces)
+    loc = np.asarray(fl.label_values("Location"), dtype=object).tolist()
+    rpv = np.asarray(fl.label_values("RoofPart"), dtype=object).tolist()
+    roof_hint = np.array(
+        [lo == "Roof" or (r is not None and not (isinstance(r, float) and r != r))
+         for lo, r in zip(loc, rpv, strict=True)], dtype=bool
+    )  # fmt: skip
+
+    city: dict[str, Any] = {}
+    dropped: set[str] = set()
+    pos = 0
+    skipped = 0
+    for o, g in zip(objs, geo, strict=True):
+        entry: dict[str, Any] = {"type": o.type}
+        if o.attributes:
+            entry["attributes"] = o.attributes
+        if o.parents:
+            entry["parents"] = o.parents
+        if o.children:
+            entry["children"] = o.children
+        geometry: list[dict[str, Any]] = []
+        if g is not None:
+            kind, solids = g
+            n_faces = sum(len(fs) for solid in solids for fs in solid)
+            span = slice(pos, pos + n_faces)
+            pos += n_faces
+            want_sem = semantics and (
+                o.type in _BUILDING_TYPES or any(x is not None for x in sem_all[span])
+            )
+            boundaries, values, surfaces = _boundaries(kind, solids, face_rings, sem_all, span)
+            skipped += n_faces - _count_surfaces(boundaries, kind)
+            if boundaries:
+                if lod is not None:
+                    glod = str(lod)
+                elif o.lod is not None:
+                    glod = o.lod
+                else:
+                    glod = "2" if roof_hint[span].any() else "1"
+                gd: dict[str, Any] = {"type": kind, "lod": glod, "boundaries": boundaries}
+                if want_sem and surfaces:
+                    gd["semantics"] = {"surfaces": surfaces, "values": values}
+                geometry.append(gd)
+        if geometry:
+            entry["geometry"] = geometry
+        elif g is not None and not o.children:
+            dropped.add(o.id)  # every face collapsed
+        city[o.id] = entry
+    for oid in dropped:
+        for parent in city.pop(oid).get("parents", []):
+            kids = city[parent]["children"]
+            kids.remove(oid)
+            if not kids:
+                del city[parent]["children"]
+    if skipped:
+        warnings.warn(f"{skipped} degenerate faces (shorter than the scale) were not written",
+                      stacklevel=2)  # fmt: skip
+
+    qv = uq[used]
+    lo = qv.min(axis=0) * sc + translate if len(qv) else translate
+    hi = qv.max(axis=0) * sc + translate if len(qv) else translate
+    meta: dict[str, Any] = {"geographicalExtent": [_r(x) for x in (*lo, *hi)]}
+    if ref is not None:
+        meta["referenceSystem"] = ref
+    if metadata:
+        meta.update(metadata)
+    doc = {
+        "type": "CityJSON",
+        "version": "2.0",
+        "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
+        "metadata": meta,
+        "CityObjects": city,
+        "vertices": qv.tolist(),
+    }
+    text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
+    with atomic_open(p, "w") as f:
+        f.write(text)
+    return p
+
+
+def _boundaries(
+    kind: str,
+    solids: list[list[NDArray[np.int64]]],
+    face_rings: list[list[list[int]]],
+    sem_all: list[str | None],
+    span: slice,
+) -> tuple[list[Any], list[Any], list[dict[str, str]]]:
+    """CityJSON ``boundaries``, semantic ``values`` and ``surfaces`` of one geometry whose
+    faces are ``span`` of the flat face arrays (faces without rings are left out)."""
+    surfaces: list[dict[str, str]] = []
+    sidx: dict[str, int] = {}
+    k = span.start
+
+    def shell_of(n: int) -> tuple[list[Any], list[Any]]:
+        nonlocal k
+        b: list[Any] = []
+        v: list[Any] = []
+        for f in range(k, k + n):
+            rings = face_rings[f]
+            if not rings:
+                continue
+            st = sem_all[f]
+            if st is not None and st not in sidx:
+                sidx[st] = len(surfaces)
+                surfaces.append({"type": st})
+            b.append(rings)
+            v.append(None if st is None else sidx[st])
+        k += n
+        return b, v
+
+    if kind in ("MultiSurface", "CompositeSurface"):
+        bnd, val = shell_of(len(solids[0][0]))
+        return bnd, val, surfaces
+    solids_b: list[Any] = []
+    solids_v: list[Any] = []
+    for solid in solids:
+        sb, sv = [], []
+        for shell in solid:
+            b, v = shell_of(len(shell))
+            if b:
+                sb.append(b)
+                sv.append(v)
+        if sb:
+            solids_b.append(sb)
+            solids_v.append(sv)
+    if kind == "Solid":
+        return (solids_b[0], solids_v[0], surfaces) if solids_b else ([], [], surfaces)
+    return solids_b, solids_v, surfaces
+
+
+def _r(x: float) -> float:
+    return float(round(float(x), 6))
+
+
+def _count_surfaces(boundaries: Any, kind: str) -> int:
+    if kind in ("MultiSurface", "CompositeSurface"):
+        return len(boundaries)
+    if kind == "Solid":
+        return sum(len(s) for s in boundaries)
+    return sum(len(s) for solid in boundaries for s in solid)
+
+
+# ============================================================================ reader
+@dataclass
+class ReadReport:
+    """What :func:`read` did: counts of objects, faces and what was repaired or skipped."""
+
+    version: str = ""
+    objects: int = 0
+    objects_with_geometry: int = 0
+    shapes: int = 0
+    solids: int = 0
+    faces: int = 0
+    surfaces: int = 0
+    triangulated_surfaces: int = 0
+    skipped_surfaces: int = 0
+    dropped_holes: int = 0
+    skipped_geometries: int = 0
+    messages: list[str] = field(default_factory=list)
+
+    def note(self, msg: str) -> None:
+        if len(self.messages) < 100:
+            self.messages.append(msg)
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(vars(self))
+
+
+_SURFACE_TYPES = {"MultiSurface": 1, "CompositeSurface": 1, "Solid": 2, "MultiSolid": 3,
+                  "CompositeSolid": 3}  # fmt: skip
+
+
+def _lod_key(lod: Any) -> float:
+    try:
+        return float(str(lod))
+    except ValueError:
+        return -1.0
+
+
+def _flat_attrs(attrs: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in attrs.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(_flat_attrs(v, key + "."))
+            continue
+        sv = _json_safe(v)
+        if sv is not None and key:
+            out[key] = sv
+    return out
+
+
+def _load(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """The CityJSON document, and the CityJSONFeatures of a CityJSONSeq file."""
+    text = path.read_text(encoding="utf-8")
+    try:
+        return json.loads(text), []
+    except json.JSONDecodeError as e:
+        lines = [ln for ln in text.splitlines() if ln.strip()]
+        if len(lines) < 1 or "Extra data" not in str(e):
+            raise FormatError(f"cannot read {str(path)!r}: not JSON ({e})") from e
+    try:
+        docs = [json.loads(ln) for ln in lines]
+    except json.JSONDecodeError as e:
+        raise FormatError(f"cannot read {str(path)!r}: bad CityJSONSeq line ({e})") from e
+    return docs[0], docs[1:]
+
+
+def read(
+    path: str | os.PathLike[str],
+    *,
+    lod: str | float | None = None,
+    model: Model | None = None,
+) -> ShapeList:
+    """Read a CityJSON (1.0/1.1/2.0) or CityJSONSeq (``.jsonl``) file into a new model.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        ``.city.json``, ``.json`` or ``.city.jsonl``.
+    lod : str or float, optional
+        The LoD to read (objects without it are skipped); default the highest per object.
+    model : Model, optional
+        Target model (default a new one). Its ``crs``/``origin`` are set from the file
+        when it has no shapes yet.
+
+    Returns
+    -------
+    ShapeList
+        One shape per CityObject with geometry, in file order: a Solid (closed), a Shell,
+        or a Compound (multi-solids). ``model.meta["cityjson"]`` holds the ``report``
+        (a dict of :class:`ReadReport`), the ``version``, the ``metadata`` and the
+        ``objects_without_geometry`` (id -> type, attributes, children).
+
+    Raises
+    ------
+    FormatError
+        Not a CityJSON file, or an unreadable one.
+
+    Examples
+    --------
+    >>> import pgcad, tempfile, os
+    >>> from pgcad import Face, FaceExtrusion, Vertex, Wire, ShapeType
+    >>> with pgcad.Model():
+    ...     f = Face(Wire([Vertex(0, 0), Vertex(8, 0), Vertex(8, 6), Vertex(0, 6)], closed=True))
+    ...     shell = FaceExtrusion("Extr", [f]).set_value(9.0).apply().of_type(ShapeType.SHELL)
+    >>> p = write(os.path.join(tempfile.mkdtemp(), "b.city.json"), shell)
+    >>> shapes = read(p)
+    >>> s = shapes.first
+    >>> s.type.name, round(s.volume, 6), s.labels.get("CityObjectType"), s.labels.get("lod")
+    ('SOLID', 432.0, 'Building', '1')
+    >>> sorted(set(shapes.unfold(ShapeType.FACE).label_values("Location")))
+    ['Bottom', 'Roof', 'Side']
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FormatError(f"cannot read {str(p)!r}: no such file")
+    doc, features = _load(p)
+    if not isinstance(doc, dict) or doc.get("type") not in ("CityJSON", "CityJSONFeature"):
+        raise FormatError(f"cannot read {str(p)!r}: not a CityJSON document")
+    rep = ReadReport(version=str(doc.get("version", "")))
+    m = model if model is not None else Model()
+    tr = doc.get("transform") or {}
+    scale = np.asarray(tr.get("scale", [1.0, 1.0, 1.0]), dtype=np.float64)
+    translate = np.asarray(tr.get("translate", [0.0, 0.0, 0.0]), dtype=np.float64)
+    # Each source: (CityObjects, world vertices).
+    sources: list[tuple[dict[str, Any], NDArray[np.float64]]] = []
+    for d in [doc, *features]:
+        v = np.asarray(d.get("vertices", []), dtype=np.float64).reshape(-1, 3)
+        sources.append((d.get("CityObjects", {}) or {}, v * scale + translate))
+    all_world = [w for _, w in sources if len(w)]
+    fresh = m.count(ShapeType.VERTEX) == 0
+    if fresh:
+        if tr:
+            m.origin = translate.copy()
+        elif all_world:
+            m.origin = np.min([w.min(axis=0) for w in all_world], axis=0)
+        ref = (doc.get("metadata") or {}).get("referenceSystem")
+        m.crs = crs_from_reference_system(ref) if ref else m.crs
+    origin = np.asarray(m.origin, dtype=np.float64)
+
+    # --- flatten every chosen geometry into rings -----------------------------------
+    ring_len: list[int] = []
+    surf_rings: list[int] = []
+    surf_geo: list[int] = []  # geometry number of each surface
+    surf_solid: list[int] = []
+    surf_shell: list[int] = []
+    surf_label: list[dict[str, Any] | None] = []
+    geos: list[dict[str, Any]] = []  # per geometry: object info and structure
+    no_geo: dict[str, Any] = {}
+    corner_ids: list[int] = []
+    locals_: list[NDArray[np.float64]] = []
+    base = 0
+    for objects, world in sources:
+        base = sum(len(x) for x in locals_)
+        locals_.append(world - origin)
+        n_src = len(world)
+        for oid, o in objects.items():
+            rep.objects += 1
+            otype = str(o.get("type", "GenericCityObject"))
+            attrs = _flat_attrs(o.get("attributes") or {})
+            gs = [g for g in (o.get("geometry") or []) if isinstance(g, dict)]
+            usable = [g for g in gs if g.get("type") in _SURFACE_TYPES]
+            rep.skipped_geometries += len(gs) - len(usable)
+            if lod is not None:
+                chosen = [g for g in usable if str(g.get("lod")) == str(lod)]
+            else:
+                chosen = sorted(usable, key=lambda g: _lod_key(g.get("lod")))[-1:]
+            info = {"type": otype, "attributes": attrs,
+                    "children": list(o.get("children") or []),
+                    "parents": list(o.get("parents") or [])}  # fmt: skip
+            if not chosen:
+                no_geo[str(oid)] = info
+                continue
+            g = chosen[0]
+            gno = len(geos)
+            geos.append({"id": str(oid), "info": info, "type": g["type"], "lod": g.get("lod")})
+            depth = _SURFACE_TYPES[g["type"]]
+            bnd = g.get("boundaries") or []
+            sem = g.get("semantics") or {}
+            surfaces = sem.get("surfaces") or []
+            values = sem.get("values")
+            sem_labels = [_surface_label(x) if isinstance(x, Mapping) else None for x in surfaces]
+            solids = [[bnd]] if depth == 1 else ([bnd] if depth == 2 else bnd)
+            svals = [[values]] if depth == 1 else ([values] if depth == 2 else values)
+            for si, solid in enumerate(solids):
+                for hi, shell in enumerate(solid):
+                    vals = _nested(svals, si, hi)
+                    for k, surface in enumerate(shell):
+                        sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
+                        lab = (
+                            sem_labels[sv]
+                            if isinstance(sv, int) and 0 <= sv < len(sem_labels)
+                            else None
+                        )
+                        try:
+                            ok = len(surface) > 0 and all(
+                                len(r) > 0 and min(r) >= 0 and max(r) < n_src for r in surface
+                            )
+                        except TypeError:
+                            ok = False
+                        if not ok:
+                            rep.note(f"{oid}: surface {k} has no ring or a bad vertex index")
+                            rep.skipped_surfaces += 1
+                            continue
+                        for r in surface:
+                            corner_ids.extend(r if base == 0 else [x + base for x in r])
+                            ring_len.append(len(r))
+                        rings = surface
+                        n_r = len(rings)
+                        surf_rings.append(n_r)
+                        surf_geo.append(gno)
+                        surf_solid.append(si)
+                        surf_shell.append(hi)
+                        surf_label.append(lab)
+    rep.objects_with_geometry = len(geos)
+    rep.surfaces = len(surf_rings)
+    L = np.asarray(ring_len, dtype=np.int64)
+    all_local = np.concatenate(locals_) if locals_ else np.zeros((0, 3))
+    pos = all_local[np.asarray(corner_ids, dtype=np.int64)]
+    face_pos, face_len, face_rpf, face_surf, face_tri, rep_upd = _clean_surfaces(
+        pos, L, np.asarray(surf_rings, dtype=np.int64)
+    )
+    rep.triangulated_surfaces += rep_upd["triangulated"]
+    rep.skipped_surfaces += rep_upd["skipped"]
+    rep.dropped_holes += rep_upd["dropped_holes"]
+
+    with m.transaction():
+        if len(face_rpf):
+            faces = faces_from_rings(face_pos, face_len, face_rpf, model=m)
+        else:
+            faces = ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        rep.faces = len(faces)
+        fidx = faces.indices
+        # Face labels: semantics (+ Triangulated).
+        rows, owners = [], []
+        for k, (s, tri) in enumerate(zip(face_surf.tolist(), face_tri.tolist(), strict=True)):
+            lab = surf_label[s]
+            if lab is None and not tri:
+                continue
+            row = dict(lab) if lab else {}
+            if tri:
+                row["Triangulated"] = True
+            rows.append(row)
+            owners.append(fidx[k])
+        if rows:
+            m.labels.add_rows(_F, np.asarray(owners, dtype=np.int64), rows)
+        # Shells: one per (geometry, solid, shell) in order.
+        sg = np.asarray(surf_geo, dtype=np.int64)[face_surf]
+        ss = np.asarray(surf_solid, dtype=np.int64)[face_surf]
+        sh = np.asarray(surf_shell, dtype=np.int64)[face_surf]
+        out_t: list[int] = []
+        out_i: list[int] = []
+        out_rows: list[dict[str, Any]] = []
+        if len(fidx):
+            key = np.stack([sg, ss, sh], axis=1)
+            brk = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
+            starts = np.flatnonzero(brk)
+            lengths = np.diff(np.r_[starts, len(fidx)])
+            s0 = m.add_shells(lengths, fidx)
+            shell_ids = s0 + np.arange(len(starts))
+            closed = shells_closed(m, shell_ids)
+            sk = key[starts]
+            geo_of_shell = sk[:, 0]
+            bounds = np.searchsorted(geo_of_shell, np.arange(len(geos) + 1))
+        else:
+            bounds = np.zeros(len(geos) + 1, dtype=np.int64)
+        solid_rows: list[tuple[int, list[int]]] = []
+        pending: list[tuple[int, str, list[tuple[str, Any]]]] = []
+        for gno, gi in enumerate(geos):
+            a, b = int(bounds[gno]), int(bounds[gno + 1])
+            if a == b:
+                rep.note(f"{gi['id']}: no valid surface; object skipped")
+                no_geo[gi["id"]] = gi["info"]
+                continue
+            members: list[tuple[str, Any]] = []
+            solid_nos = sk[a:b, 1]
+            for sn in np.unique(solid_nos).tolist():
+                rng_ = np.arange(a, b)[solid_nos == sn]
+                ids = shell_ids[rng_].tolist()
+                if closed[rng_].all():
+                    members.append(("solid", ids))
+                elif len(ids) == 1:
+                    members.append(("shell", ids[0]))
+                else:
+                    fs = np.concatenate([csr_gather(m.s_foff.view(), m.s_f.view(), [i])[0]
+                                         for i in ids])  # fmt: skip
+                    members.append(("shell", m.add_shells(np.array([len(fs)]), fs)))
+            pending.append((gno, gi["id"], members))
+        for _gno, _oid, members in pending:
+            for kind, val in members:
+                if kind == "solid":
+                    solid_rows.append((len(solid_rows), val))
+        if solid_rows:
+            so0 = m.add_solids(np.array([len(v) for _, v in solid_rows]),
+                               np.concatenate([np.asarray(v) for _, v in solid_rows]))  # fmt: skip
+        solid_it = iter(range(len(solid_rows)))
+        comp_lengths: list[int] = []
+        comp_t: list[int] = []
+        comp_i: list[int] = []
+        comp_slots: list[int] = []
+        shell_labels: list[tuple[int, dict[str, Any]]] = []
+        for gno, oid, members in pending:
+            gi = geos[gno]
+            info = gi["info"]
+            olab: dict[str, Any] = dict(info["attributes"])
+            olab.update({"CityObjectId": oid, "CityObjectType": info["type"],
+                        "lod": str(gi["lod"]), "GeometryType": gi["type"]})  # fmt: skip
+            if info["parents"]:
+                olab["CityObjectParent"] = str(info["parents"][0])
+            if info["children"]:
+                olab["CityObjectChildren"] = ",".join(str(c) for c in info["children"])
+            items: list[tuple[int, int]] = []
+            for kind, val in members:
+                if kind == "solid":
+                    items.append((_SO, so0 + next(solid_it)))
+                    shell_labels.extend((int(x), olab) for x in val)
+                    rep.solids += 1
+                else:
+                    items.append((_SH, int(val)))
+            if len(items) == 1:
+                out_t.append(items[0][0])
+                out_i.append(items[0][1])
+            else:
+                comp_slots.append(len(out_t))
+                comp_lengths.append(len(items))
+                comp_t.extend(t for t, _ in items)
+                comp_i.extend(i for _, i in items)
+                out_t.append(_C)
+                out_i.append(-1)
+            out_rows.append(olab)
+        if comp_lengths:
+            c0 = m.add_compounds(np.asarray(comp_lengths), np.asarray(comp_t, dtype=np.int8),
+                                 np.asarray(comp_i, dtype=np.int64))  # fmt: skip
+            for k, slot in enumerate(comp_slots):
+                out_i[slot] = c0 + k
+        tt = np.asarray(out_t, dtype=np.int8)
+        ii = np.asarray(out_i, dtype=np.int64)
+        for t in np.unique(tt).tolist():
+            sel = np.flatnonzero(tt == t)
+            order = sel[np.argsort(ii[sel], kind="stable")]
+            m.labels.add_rows(int(t), ii[order], [out_rows[k] for k in order])
+        if shell_labels:
+            shell_labels.sort(key=lambda x: x[0])
+            m.labels.add_rows(_SH, np.asarray([s for s, _ in shell_labels], dtype=np.int64),
+                              [lab for _, lab in shell_labels])  # fmt: skip
+    rep.shapes = len(out_t)
+    m.meta["cityjson"] = {
+        "version": rep.version,
+        "metadata": doc.get("metadata") or {},
+        "objects_without_geometry": no_geo,
+        "report": rep.as_dict(),
+    }
+    return ShapeList._from_arrays(m, tt, ii)
+
+
+def _nested(vals: Any, si: int, hi: int) -> Any:
+    try:
+        return vals[si][hi]
+    except (IndexError, TypeError, KeyError):
+        return None
+
+
+def _surface_label(s: Mapping[str, Any]) -> dict[str, Any] | None:
+    t = s.get("type")
+    if not isinstance(t, str):
+        return None
+    lab: dict[str, Any] = {"SemanticType": t}
+    loc = SEMANTIC_LOCATION.get(t)
+    if loc:
+        lab["Location"] = loc
+    for k, v in s.items():
+        if k in ("type", "parent", "children"):
+            continue
+        sv = _json_safe(v)
+        if sv is not None and k not in lab:
+            lab[k] = sv
+    return lab
+
+
+def _clean_surfaces(
+    pos: NDArray[np.float64], L: NDArray[np.int64], rps: NDArray[np.int64]
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.bool_],
+    dict[str, int],
+]:
+    """Make surfaces valid faces for :func:`faces_from_rings`.
+
+    Closing corners and repeated consecutive corners are dropped, holes with < 3 corners
+    dropped, surfaces with a degenerate outer ring skipped, non-planar surfaces
+    triangulated (each triangle a face). Returns the face arrays (positions, ring lengths,
+    rings per face), each face's surface number, whether it is a triangle of a
+    triangulated surface, and counts.
+    """
+    counts = {"triangulated": 0, "skipped": 0, "dropped_holes": 0}
+    S = len(rps)
+    empty = (np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros(0, np.int64),
+             np.zeros(0, np.int64), np.zeros(0, bool), counts)  # fmt: skip
+    if S == 0:
+        return empty
+    R = len(L)
+    cring = np.repeat(np.arange(R), L)
+    ring_surf = np.repeat(np.arange(S), rps)
+    # Repeated consecutive corners (and the closing corner) by position.
+    nxt = ring_next(L)
+    keep = np.any(pos != pos[nxt], axis=1)
+    L2 = np.bincount(cring[keep], minlength=R)
+    ring_no = np.arange(R) - np.repeat(offsets_from_lengths(rps)[:-1], rps)
+    bad_ring = L2 < 3
+    bad_surf = np.zeros(S, dtype=bool)
+    bad_surf[ring_surf[bad_ring & (ring_no == 0)]] = True
+    counts["dropped_holes"] += int((bad_ring & (ring_no > 0) & ~bad_surf[ring_surf]).sum())
+    ring_keep = ~bad_ring & ~bad_surf[ring_surf]
+    keep &= ring_keep[cring]
+    pos, cring = pos[keep], cring[keep]
+    L = L2[ring_keep]
+    ring_surf = ring_surf[ring_keep]
+    surf_ids = np.flatnonzero(~bad_surf)
+    rps = np.bincount(ring_surf, minlength=S)[surf_ids]
+    ring_surf = np.searchsorted(surf_ids, ring_surf)
+    counts["skipped"] += int(bad_surf.sum())
+    # Planarity and area, exactly as faces_from_rings checks them (same batch scale).
+    ok, planar = _face_checks(pos, L, rps)
+    degenerate = ~ok
+    counts["skipped"] += int(degenerate.sum())
+    nonplanar = ok & ~planar
+    good = ok & planar
+    ring_good = good[ring_surf]
+    c_good = np.repeat(ring_good, L)
+    out_pos = [pos[c_good]]
+    out_L = [L[ring_good]]
+    out_rpf = [rps[good]]
+    out_surf = [surf_ids[good]]
+    out_tri = [np.zeros(int(good.sum()), dtype=bool)]
+    if nonplanar.any():
+        tp, ts = _triangulate(pos, L, rps, nonplanar)
+        tri_ok = _face_checks(tp, np.full(len(ts), 3), np.ones(len(ts), np.int64))[0] \
+            if len(ts) else np.zeros(0, bool)  # fmt: skip
+        tp = tp.reshape(-1, 3, 3)[tri_ok].reshape(-1, 3)
+        ts = ts[tri_ok]
+        done = np.unique(ts)
+        counts["triangulated"] += len(done)
+        counts["skipped"] += int(nonplanar.sum()) - len(done)
+        out_pos.append(tp)
+        out_L.append(np.full(len(ts), 3, np.int64))
+        out_rpf.append(np.ones(len(ts), np.int64))
+        out_surf.append(surf_ids[np.flatnonzero(nonplanar)][ts] if len(ts) else ts)
+        out_tri.append(np.ones(len(ts), dtype=bool))
+    fpos = np.concatenate(out_pos)
+    fL = np.concatenate(out_L)
+    frpf = np.concatenate(out_rpf)
+    fsurf = np.concatenate(out_surf)
+    ftri = np.concatenate(out_tri)
+    # Keep surfaces in their original order (triangles where their surface was).
+    order = np.argsort(fsurf, kind="stable")
+    if not np.array_equal(order, np.arange(len(order))):
+        ring_off = offsets_from_lengths(frpf)
+        rings, _ = csr_gather(ring_off, np.arange(len(fL)), order)
+        c_off = offsets_from_lengths(fL)
+        corners, _ = csr_gather(c_off, np.arange(len(fpos)), rings)
+        fpos, fL, frpf, fsurf, ftri = (
+            fpos[corners],
+            fL[rings],
+            frpf[order],
+            fsurf[order],
+            ftri[order],
+        )
+    # Re-check the combined batch (its scale may differ) and drop anything still failing.
+    ok2, planar2 = _face_checks(fpos, fL, frpf)
+    good2 = ok2 & planar2
+    if not good2.all():
+        counts["skipped"] += int((~good2).sum())
+        rk = np.repeat(good2, frpf)
+        fpos = fpos[np.repeat(rk, fL)]
+        fL, frpf, fsurf, ftri = fL[rk], frpf[good2], fsurf[good2], ftri[good2]
+    return fpos, fL, frpf, fsurf, ftri, counts
+
+
+def _face_checks(
+    pos: NDArray[np.float64], L: NDArray[np.int64], rpf: NDArray[np.int64]
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Per face: a non-degenerate outer ring, and planarity within faces_from_rings' tolerance."""
+    k, R, C = len(rpf), len(L), len(pos)
+    if k == 0:
+        return np.zeros(0, bool), np.zeros(0, bool)
+    ring_face = np.repeat(np.arange(k), rpf)
+    ring_start = offsets_from_lengths(L)[:-1]
+    cring = np.repeat(np.arange(R), L)
+    nxt = ring_next(L)
+    anchor = pos[ring_start][cring]
+    cr = cross(pos - anchor, pos[nxt] - anchor)
+    va = np.stack([np.bincount(cring, cr[:, i], R) for i in range(3)], 1) / 2
+    first = offsets_from_lengths(rpf)[:-1]
+    n_outer = va[first]
+    norm = np.linalg.norm(n_outer, axis=1)
+    scale = float(np.ptp(pos, axis=0).max()) if C else 1.0
+    # A safety factor over faces_from_rings' own thresholds.
+    ok = norm > 1e-12 * max(scale, 1.0) ** 2
+    nrm = n_outer / np.where(norm > 0, norm, 1.0)[:, None]
+    face_c = ring_face[cring]
+    dev = np.abs(np.einsum("ij,ij->i", pos - pos[ring_start[first]][face_c], nrm[face_c]))
+    tol = 0.5e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
+    bad = np.zeros(k, dtype=bool)
+    np.logical_or.at(bad, face_c, dev > tol)
+    return ok, ~bad
+
+
+def _triangulate(
+    pos: NDArray[np.float64], L: NDArray[np.int64], rps: NDArray[np.int64], which: NDArray[np.bool_]
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Triangles ``(3t, 3)`` of the surfaces ``which`` (projected on their best plane),
+    and for each triangle the rank of its surface among ``which``."""
+    from pgcad import _core
+
+    ring_face = np.repeat(np.arange(len(rps)), rps)
+    sel_r = which[ring_face]
+    c_sel = np.repeat(sel_r, L)
+    p = pos[c_sel]
+    Ls = L[sel_r]
+    rf = np.searchsorted(np.flatnonzero(which), ring_face[sel_r])
+    n = int(which.sum())
+    # Newell normal of each outer ring.
+    cring = np.repeat(np.arange(len(Ls)), Ls)
+    nxt = ring_next(Ls)
+    cr = cross(p, p[nxt])
+    va = np.stack([np.bincount(cring, cr[:, i], len(Ls)) for i in range(3)], 1)
+    first = offsets_from_lengths(np.bincount(rf, minlength=n))[:-1]
+    nrm = va[first]
+    axis = np.argmax(np.abs(nrm), axis=1)
+    planes = np.array([[1, 2], [2, 0], [0, 1]])
+    cols = planes[axis][rf[cring]]
+    uv = np.take_along_axis(p, cols, axis=1)
+    ring_off = offsets_from_lengths(Ls)
+    poly_off = offsets_from_lengths(np.bincount(rf, minlength=n))
+    tris, tri_off = _core.triangulate_batch(np.ascontiguousarray(uv).reshape(-1), ring_off,
+                                            poly_off)  # fmt: skip
+    tri = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+    toff = np.asarray(tri_off, dtype=np.int64)
+    tri_count = toff[1:] - toff[:-1]
+    tri_surf = np.repeat(np.arange(n), tri_count)
+    if not len(tri):
+        return np.zeros((0, 3)), np.zeros(0, np.int64)
+    # Orient every triangle like its surface's normal.
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    flip = np.einsum("ij,ij->i", cross(b - a, c - a), nrm[tri_surf]) < 0
+    tri[flip] = tri[flip][:, ::-1]
+    return p[tri.reshape(-1)], tri_surf
