@@ -138,7 +138,8 @@ def test_helsinki_labels(helsinki: pgcad.ShapeList) -> None:
     has = np.array([bool(v) for v in b.label_values("HasParts")])
     assert 20 < has.sum() < 100
     cov = b.label_values("PartCoverage")
-    assert np.all(cov[has] > 0) and np.all(cov[~has] == 0) and np.median(cov[has]) > 0.5
+    assert np.all(cov[has] >= osm.HAS_PARTS_COVERAGE) and np.median(cov[has]) > 0.9
+    assert np.all(cov[~has] < osm.HAS_PARTS_COVERAGE) and (cov[~has] > 0).any()
     parts = helsinki.labeled(Kind="BuildingPart")
     assert all(v is not None for v in parts.label_values("building:part"))
     r = helsinki.labeled(Kind="Road", highway="primary")

@@ -61,6 +61,7 @@ def geojson(tmp_path: Path) -> Path:
             levels=None,
         ),
         _feature({"type": "Point", "coordinates": [lon, lat]}, name="tree", levels=None),
+        _feature({"type": "LineString", "coordinates": [[lon, lat], [lon, lat]]}, name="dot"),
         _feature(None, name="nothing", levels=None),
     ]
     p = tmp_path / "buildings.geojson"
@@ -92,7 +93,7 @@ def test_geojson_kinds_labels_report(geojson: Path) -> None:
     assert s.of_type(ShapeType.VERTEX)[0].labels[0]["name"] == "tree"
     rep = s.model.meta["import_report"]
     assert rep.reasons("repaired") == {"self-intersection": 1}
-    assert rep.reasons("skipped") == {"no geometry": 1}
+    assert rep.reasons("skipped") == {"no geometry": 1, "degenerate line": 1}
     assert s.model.crs.startswith("+proj=tmerc")
     assert "1 repaired" in str(rep)
 

@@ -56,6 +56,7 @@ __all__ = [
     "BLOCK_HIGHWAYS",
     "DEFAULT_KINDS",
     "DEFAULT_ROAD_WIDTH",
+    "HAS_PARTS_COVERAGE",
     "KINDS",
     "LANE_WIDTH",
     "ROAD_WIDTHS",
@@ -86,6 +87,8 @@ BLOCK_HIGHWAYS = frozenset({
     "primary_link", "secondary_link", "tertiary_link", "unclassified", "residential",
     "living_street", "pedestrian", "road", "busway",
 })  # fmt: skip
+#: An outline is replaced by its parts (``HasParts=True``) when they cover this fraction.
+HAS_PARTS_COVERAGE = 0.5
 #: Road blocks smaller than this (m²) are dropped as traffic islands.
 MIN_BLOCK_AREA = 100.0
 _KIND_NAME = {
@@ -233,9 +236,18 @@ def _diagnose(path: Path, failed: dict[int, list[int]], report: ImportReport) ->
 def _clipped_line(way: Any, wid: str, report: ImportReport, is_area: bool, err: str) -> Any:
     """For a way with nodes outside the extract: skip an outline; keep the runs of nodes
     with locations of a line (reported as repaired)."""
+    nodes = way.nodes
+    if is_area:
+        n_bad = sum(not n.location.valid() for n in nodes)
+        if n_bad:
+            report.skip(wid, "incomplete (nodes outside the extract)",
+                        f"{n_bad} of {len(nodes)} nodes missing")  # fmt: skip
+        else:
+            report.skip(wid, "degenerate way", err)
+        return None
     runs: list[list[tuple[float, float]]] = [[]]
     n_bad = 0
-    for n in way.nodes:
+    for n in nodes:
         if n.location.valid():
             runs[-1].append((n.lon, n.lat))
         else:
@@ -246,7 +258,7 @@ def _clipped_line(way: Any, wid: str, report: ImportReport, is_area: bool, err: 
         report.skip(wid, "degenerate way", err)
         return None
     runs = [r for r in runs if len(set(r)) >= 2]
-    if is_area or not runs:
+    if not runs:
         report.skip(
             wid,
             "incomplete (nodes outside the extract)",
@@ -336,24 +348,22 @@ def _polygons_from_scan(sc: _Scan) -> NDArray[np.object_]:
 def _has_parts(
     buildings: NDArray[np.object_], parts: NDArray[np.object_]
 ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
-    """Per building: whether building parts lie in it (>= half of a part's area inside),
-    and the fraction of its area they cover."""
-    has = np.zeros(len(buildings), dtype=bool)
-    cover = np.zeros(len(buildings))
+    """Per building: whether its parts cover at least :data:`HAS_PARTS_COVERAGE` of it,
+    and the fraction of its area covered by parts (a part belongs to a building when at
+    least half of the part lies in it)."""
+    none = (np.zeros(len(buildings), dtype=bool), np.zeros(len(buildings)))
     if len(buildings) == 0 or len(parts) == 0:
-        return has, cover
+        return none
     tree = shapely.STRtree(parts)
     bi, pi = tree.query(buildings, predicate="intersects")
     if len(bi) == 0:
-        return has, cover
+        return none
     inter = shapely.area(shapely.intersection(buildings[bi], parts[pi]))
     inside = inter >= 0.5 * shapely.area(parts[pi])
-    bi, pi = bi[inside], pi[inside]
-    has[bi] = True
     # Parts rarely overlap: the sum of their overlaps with the outline is the coverage.
-    covered = np.bincount(bi, inter[inside], minlength=len(buildings))
+    covered = np.bincount(bi[inside], inter[inside], minlength=len(buildings))
     cover = np.minimum(1.0, covered / np.maximum(shapely.area(buildings), 1e-12))
-    return has, cover
+    return cover >= HAS_PARTS_COVERAGE, cover
 
 
 def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:

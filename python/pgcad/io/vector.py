@@ -491,7 +491,9 @@ def read(
         rep.note("frame", f"crs {base.crs}, origin {base.origin.tolist()}")
     elif m.crs is None:
         m.origin = plain_origin
-    face_parts, wire_parts, vert_parts = [], [], []
+    face_parts: list[Any] = []
+    wire_parts: list[Any] = []
+    vert_parts: list[Any] = []
     for name, _src, _tb, meta, fids, geoms, fields in raw:
         n = len(geoms)
         if n == 0:
@@ -547,32 +549,31 @@ def read(
                 face_parts.append((polys, take_columns(kcols, pr[src_i]), k))
             elif gk == "line":
                 pg = shapely.force_2d(shapely.remove_repeated_points(pg, 1e-6))
-                ok = shapely.get_num_coordinates(pg) >= 2
+                ok = (shapely.get_num_coordinates(pg) >= 2) & (shapely.length(pg) > 1e-6)
                 for r in np.unique(pr[~ok]):
                     rep.skip(ids[r], "degenerate line")
                 wire_parts.append((pg[ok], take_columns(kcols, pr[ok]), k))
             else:
                 vert_parts.append((shapely.force_2d(pg), take_columns(kcols, pr), k))
+    # One bulk build per geometry kind; then one label batch per layer and kind.
     out = []
+    builders: tuple[tuple[Any, ShapeType, list[Any], str], ...] = (
+        (faces_from_polygons, ShapeType.FACE, face_parts, "Face"),
+        (wires_from_lines, ShapeType.WIRE, wire_parts, "Wire"),
+        (vertices_from_points, ShapeType.VERTEX, vert_parts, "Vertex"),
+    )
     with m.transaction():
-        for polys, cols_, k in face_parts:
-            if len(polys):
-                fs = faces_from_polygons(polys, model=m)
-                add_label_columns(m, int(ShapeType.FACE), int(fs.indices[0]), cols_, len(fs))
-                rep.count_read(k or "Face", len(fs))
-                out.append(fs)
-        for lines, cols_, k in wire_parts:
-            if len(lines):
-                ws = wires_from_lines(lines, model=m)
-                add_label_columns(m, int(ShapeType.WIRE), int(ws.indices[0]), cols_, len(ws))
-                rep.count_read(k or "Wire", len(ws))
-                out.append(ws)
-        for pts, cols_, k in vert_parts:
-            if len(pts):
-                vs = vertices_from_points(pts, model=m)
-                add_label_columns(m, int(ShapeType.VERTEX), int(vs.indices[0]), cols_, len(vs))
-                rep.count_read(k or "Vertex", len(vs))
-                out.append(vs)
+        for build, st, groups, default in builders:
+            groups = [grp for grp in groups if len(grp[0])]
+            if not groups:
+                continue
+            built = build(np.concatenate([grp[0] for grp in groups]), model=m)
+            start = int(built.indices[0])
+            for geoms_, cols_, k in groups:
+                add_label_columns(m, int(st), start, cols_, len(geoms_))
+                rep.count_read(k or default, len(geoms_))
+                start += len(geoms_)
+            out.append(built)
     m.meta["import_report"] = rep
     if not out:
         return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
