@@ -286,3 +286,12 @@ def test_broken_features_are_reported_not_fatal(tmp_path: Path) -> None:
     assert len(road) == 1 and road.label_values("RoadWidth").tolist() == [6.0]
     sq = s.labeled(Id="way/100")
     assert abs(sq.areas[0] - 55.8 * 55.7) < 20  # 0.001 deg x 0.0005 deg at 60 N
+
+
+def test_nothing_selected(tmp_path: Path) -> None:
+    s = osm.read(demo_path(), bbox=(0.0, 0.0, 0.001, 0.001))
+    assert len(s) == 0 and s.model.crs is None
+    p = tmp_path / "empty.osm"
+    p.write_text("<?xml version='1.0' encoding='UTF-8'?><osm version='0.6'></osm>")
+    e = osm.read(p, kinds=osm.KINDS)
+    assert len(e) == 0 and e.model.meta["import_report"].n_read == 0

@@ -184,3 +184,25 @@ def test_prague_geopackage() -> None:
     c = u.centroids[:, :2].mean(axis=0) + u.model.origin[:2]
     lon, lat2 = pyproj.Transformer.from_crs("EPSG:32633", WGS84, always_xy=True).transform(*c)
     assert 14.3 < lon < 14.5 and 50.0 < lat2 < 50.2
+
+
+@pytest.mark.parametrize(("suffix", "driver"), [(".shp", "ESRI Shapefile"), (".fgb", "FlatGeobuf"),
+                                                (".gpkg", "GPKG")])  # fmt: skip
+def test_other_formats(tmp_path: Path, suffix: str, driver: str) -> None:
+    import pyogrio
+
+    p = tmp_path / f"blocks{suffix}"
+    polys = np.array([shapely.box(24.94, 60.17, 24.941, 60.1705),
+                      shapely.box(24.942, 60.17, 24.943, 60.1705)], dtype=object)  # fmt: skip
+    pyogrio.raw.write(p, shapely.to_wkb(polys), [np.array(["a", "b"], dtype=object),
+                      np.array([1.5, 2.5])], ["name", "h"], geometry_type="Polygon",
+                      crs="EPSG:4326", driver=driver)  # fmt: skip
+    s = pgcad.io.read(p)
+    assert len(s) == 2 and set(s.label_values("Kind").tolist()) == {"Block"}
+    assert sorted(s.label_values("h").tolist()) == [1.5, 2.5]  # FlatGeobuf may reorder
+    assert np.allclose(s.areas, s.areas[0]) and 1500 < s.areas[0] < 3500
+
+
+def test_empty_selection(geojson: Path) -> None:
+    s = vector.read(geojson, bbox=(0, 0, 1, 1))
+    assert len(s) == 0 and s.model.meta["import_report"].n_read == 0

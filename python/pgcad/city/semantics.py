@@ -27,13 +27,16 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pgcad.colors import parse_color
 from pgcad.io.report import ImportReport
+
+if TYPE_CHECKING:
+    from pgcad.shapelist import ShapeList
 
 __all__ = [
     "DEFAULT_LEVELS",
@@ -292,13 +295,13 @@ _KEYS = (
 
 
 def _columns(
-    buildings: Any, keys: Sequence[str]
+    buildings: ShapeList | Sequence[Mapping[str, Any]], keys: Sequence[str]
 ) -> tuple[dict[str, NDArray[np.object_]], list[Any]]:
     """Object columns (None = absent) of the tag keys, and the ids, from shapes or mappings."""
-    from pgcad.shapelist import ShapeList
+    from pgcad.shapelist import ShapeList as _ShapeList
 
     cols: dict[str, NDArray[np.object_]] = {}
-    if isinstance(buildings, ShapeList):
+    if isinstance(buildings, _ShapeList):
         n = len(buildings)
         for k in (*keys, "Id"):
             v = np.asarray(buildings.label_values(k), dtype=object) if n else np.zeros(0, object)
@@ -359,7 +362,7 @@ def _rgba(values: list[Any]) -> NDArray[np.float64]:
 
 
 def building_parameters(
-    buildings: Any,
+    buildings: ShapeList | Sequence[Mapping[str, Any]],
     *,
     storey_height: float = STOREY_HEIGHT,
     report: ImportReport | None = None,
