@@ -122,6 +122,9 @@ class ImportReport:
     def __len__(self) -> int:
         return len(self.entries)
 
+    def __bool__(self) -> bool:  # a report without entries is still a report
+        return True
+
     def of(self, action: Action) -> list[ReportEntry]:
         """The entries of one action."""
         return [e for e in self.entries if e.action == action]
