@@ -55,6 +55,7 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         help="run on the embedded Helsinki extract; writes helsinki.glb and helsinki.png",
     )
     p.add_argument("--png", help="also render a picture of the result (headless Chromium)")
+    p.add_argument("--no-png", action="store_true", help="no picture, not even with --demo")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_city)
 
@@ -69,7 +70,7 @@ def _run_city(args: argparse.Namespace) -> int:
 
         source = pgcad.data.demo_path()
         output = args.output or "helsinki.glb"
-        png = args.png or str(Path(output).with_suffix(".png"))
+        png = None if args.no_png else (args.png or str(Path(output).with_suffix(".png")))
     elif args.input:
         source, output, png = args.input, args.output, args.png
         if output is None:

@@ -12,8 +12,17 @@ from __future__ import annotations
 import numpy as np
 
 import pgcad
-from pgcad import F, FaceExtrusion, MaterialApplication, Projection, ShapeList, ShapeType
-from pgcad import TextureMapping, Transform, Transformation
+from pgcad import (
+    F,
+    FaceExtrusion,
+    MaterialApplication,
+    Projection,
+    ShapeList,
+    ShapeType,
+    TextureMapping,
+    Transform,
+    Transformation,
+)
 from pgcad.city.semantics import building_parameters
 from pgcad.textures import material
 

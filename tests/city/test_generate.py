@@ -1,0 +1,112 @@
+"""The city generator end to end on the embedded Helsinki extract."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import shapely
+
+import pgcad
+import pgcad.data
+from pgcad import ShapeType
+from pgcad.build import faces_from_polygons
+from pgcad.city import generate, run, table
+
+
+@pytest.fixture(scope="module")
+def helsinki(tmp_path_factory):
+    out = tmp_path_factory.mktemp("city") / "helsinki.glb"
+    city, result = run(pgcad.data.demo_path(), out)
+    return city, result, out
+
+
+def test_demo_city_is_complete(helsinki):
+    city, result, out = helsinki
+    buildings = city.groups["buildings"]
+    assert len(buildings) > 450  # outlines without parts + parts
+    assert buildings.of_type(ShapeType.SHELL) == buildings
+    assert np.all(pgcad.geometry.shells_closed(buildings.model, buildings.indices))
+    assert (buildings.volumes > 0).all()
+    ids = buildings.label_values("BuildingId")
+    assert all(isinstance(i, str) and i.startswith(("way/", "relation/")) for i in ids)
+    walls = buildings.unfold(ShapeType.FACE).labeled(Location="Side")
+    assert all(m is not None for m in walls[:50].materials)
+    assert walls[0].uvs is not None
+    assert len(city.groups["roads"]) > 1000 and len(city.groups["blocks"]) > 10
+    assert out.exists() and out.stat().st_size > 100_000
+    assert result.buildings == len(buildings) and result.faces > 5000
+    assert "loading (ms)" in table([("helsinki", result)])
+
+
+def test_tagged_heights_are_used(helsinki):
+    city, _, _ = helsinki
+    b = city.groups["buildings"]
+    tagged = b.where(pgcad.F.label("height").exists())
+    heights = np.array(
+        [
+            float(str(h).split()[0].replace(",", "."))
+            for h in tagged.label_values("height")
+            if str(h).replace(".", "", 1).split()[0].isdigit()
+        ]
+    )
+    assert len(heights) > 10
+    tops = b.unfold(ShapeType.FACE).labeled(Operation="Walls", Location="Top")
+    assert tops.centroids[:, 2].max() <= max(heights.max(), 200) + 1e-6
+
+
+def test_custom_recipe_file(tmp_path, model):
+    recipe = tmp_path / "tall.py"
+    recipe.write_text(
+        "import pgcad\n"
+        "def recipe(shapes, city):\n"
+        "    out = pgcad.FaceExtrusion('Tall', shapes).set_value(50.0).apply()\n"
+        "    city.add('buildings', out.of_type(pgcad.ShapeType.SHELL))\n"
+    )
+    fp = faces_from_polygons([shapely.box(0, 0, 10, 10), shapely.box(20, 0, 25, 5)])
+    city = generate(fp, recipe)
+    assert city.groups["buildings"].volumes.tolist() == pytest.approx([5000.0, 1250.0])
+    with pytest.raises(AttributeError, match="recipe"):
+        generate(fp, _write(tmp_path / "bad.py", "x = 1\n"))
+
+
+def _write(p, text):
+    p.write_text(text)
+    return p
+
+
+def test_cli_demo(tmp_path):
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pgcad.cli",
+            "city",
+            "--demo",
+            "--no-png",
+            "--quiet",
+            "-o",
+            str(tmp_path / "demo.glb"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "generation (ms)" in r.stdout and (tmp_path / "demo.glb").exists()
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pgcad.cli",
+            "city",
+            str(tmp_path / "missing.osm"),
+            "-o",
+            str(tmp_path / "x.glb"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode != 0 and "missing.osm" in bad.stderr
