@@ -3,7 +3,8 @@ written as GLB, CityJSON (when ``pgcad.io.cityjson`` exists) and OBJ.
 
 Run: ``python benchmarks/export.py [--sizes 10000 100000]``. Every (N, format) runs in a
 fresh subprocess, so the peak RSS printed is that of one export (model building included).
-Target (2-core machine): GLB export of 10^5 buildings (~10^6 faces) <= 2 s.
+Target (2-core machine): GLB export of 10^5 buildings (~10^6 faces) <= 2 s. ``export_s`` is
+wall time, ``export_cpu_s`` the process's CPU time (the better figure on a busy machine).
 """
 
 from __future__ import annotations
@@ -77,9 +78,11 @@ def run_one(n: int, fmt: str) -> dict:
             return res
     from pgcad.io import write
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     write(path, shells)
     res["export_s"] = time.perf_counter() - t0
+    # CPU time of this process: what the export costs when the machine is shared.
+    res["export_cpu_s"] = time.process_time() - c0
     res["size_mb"] = sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d)) / 2**20
     res["peak_rss_mb"] = peak_rss_mb()
     for f in os.listdir(d):
@@ -97,7 +100,7 @@ def main() -> None:
     if a.one:
         print(json.dumps(run_one(int(a.one[0]), a.one[1])))
         return
-    cols = ["n", "format", "faces", "build_s", "export_s", "size_mb", "peak_rss_mb"]
+    cols = ["n", "format", "faces", "build_s", "export_s", "export_cpu_s", "size_mb", "peak_rss_mb"]
     print(" ".join(f"{c:>12}" for c in cols))
     here = os.path.dirname(os.path.abspath(__file__))
     for n in a.sizes:

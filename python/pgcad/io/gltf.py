@@ -710,11 +710,22 @@ def _zup(p: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _frame(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    e = np.zeros(3)
-    e[int(np.argmin(np.abs(n)))] = 1.0
-    x = np.cross(n, e)
-    x /= np.linalg.norm(x)
-    return x, np.cross(n, x)
+    """Two unit vectors spanning the plane of normal ``n`` (x, y, n right-handed)."""
+    nx, ny, nz = (float(c) for c in n)
+    ln = (nx * nx + ny * ny + nz * nz) ** 0.5
+    nx, ny, nz = nx / ln, ny / ln, nz / ln
+    ax, ay, az = abs(nx), abs(ny), abs(nz)
+    # x = n x e for the axis e along n's smallest component
+    if ax <= ay and ax <= az:
+        x = (0.0, nz, -ny)
+    elif ay <= az:
+        x = (-nz, 0.0, nx)
+    else:
+        x = (ny, -nx, 0.0)
+    lx = (x[0] ** 2 + x[1] ** 2 + x[2] ** 2) ** 0.5
+    x0, x1, x2 = x[0] / lx, x[1] / lx, x[2] / lx
+    y = (ny * x2 - nz * x1, nz * x0 - nx * x2, nx * x1 - ny * x0)
+    return np.array([x0, x1, x2]), np.array(y)
 
 
 def _pgcad_material(g: _Gltf, i: int, cache: dict[int, Material | None]) -> Material | None:
@@ -847,19 +858,21 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     materials: list[Material | None] = []
     mat_slot: dict[int, int] = {}
     for k, (ni, m4) in enumerate(mesh_nodes):
+        identity = bool(np.array_equal(m4, np.eye(4)))
         for prim in doc["meshes"][nodes[ni]["mesh"]].get("primitives", []):
             if prim.get("mode", 4) != 4 or "POSITION" not in prim.get("attributes", {}):
                 continue
             at = prim["attributes"]
             pos = g.accessor(at["POSITION"]).astype(np.float64)
-            pos = pos @ m4[:3, :3].T + m4[:3, 3]
+            if not identity:
+                pos = pos @ m4[:3, :3].T + m4[:3, 3]
             if "indices" in prim:
                 tri = g.accessor(prim["indices"]).astype(np.int64).reshape(-1, 3)
             else:
                 tri = np.arange(len(pos) - len(pos) % 3, dtype=np.int64).reshape(-1, 3)
             if "NORMAL" in at:
                 nrm = g.accessor(at["NORMAL"]).astype(np.float64)
-                if not np.allclose(m4[:3, :3], np.eye(3)):
+                if not identity:
                     nrm = nrm @ np.linalg.inv(m4[:3, :3])
             else:
                 nrm = np.full((len(pos), 3), np.nan)
@@ -1037,34 +1050,59 @@ def _polygons(
     rpf: list[int] = []
     fnode: list[int] = []
     fmat: list[int] = []
-    vid_cache: dict[bytes, int] = {}
-    for ci in range(n_cl):
+    # Fast paths (vectorized): single triangles, and two triangles sharing an edge (quads).
+    size = np.diff(cbounds)
+    first = corder[cbounds[:-1]]
+    slow = size > 2
+    c1 = np.flatnonzero(size == 1)
+    fast_rings = [T[first[c1]]]
+    fast_cl = [c1]
+    c2 = np.flatnonzero(size == 2)
+    if len(c2):
+        rows = np.ascontiguousarray(P).view(np.dtype((np.void, 24))).reshape(-1)
+        _u, vid = np.unique(rows, return_inverse=True)
+        vid = vid.reshape(-1)
+        A, B = T[first[c2]], T[corder[cbounds[c2] + 1]]
+        VA, VB = vid[A], vid[B]
+        quad = np.full((len(c2), 4), -1, dtype=np.int64)
+        found = np.zeros(len(c2), dtype=bool)
+        for r in range(3):
+            for k in range(3):
+                hit = (
+                    ~found
+                    & (VB[:, k] == VA[:, (r + 2) % 3])
+                    & (VB[:, (k + 1) % 3] == VA[:, (r + 1) % 3])
+                    & (VB[:, (k + 2) % 3] != VA[:, r])
+                )
+                quad[hit] = np.stack(
+                    [A[hit, r], A[hit, (r + 1) % 3], B[hit, (k + 2) % 3], A[hit, (r + 2) % 3]], 1
+                )
+                found |= hit
+        slow[c2[~found]] = True
+        fast_rings.append(quad[found])
+        fast_cl.append(c2[found])
+    for rings_k, cl in zip(fast_rings, fast_cl, strict=True):
+        if not len(cl):
+            continue
+        corners = rings_k.reshape(-1)
+        ring_pts.append(P[corners])
+        ring_uvs.append(UV[corners] if UV is not None else np.full((len(corners), 2), np.nan))
+        k = rings_k.shape[1]
+        ring_len.extend([k] * len(cl))
+        rpf.extend([1] * len(cl))
+        fnode.extend(TN[first[cl]].tolist())
+        fmat.extend(TM[first[cl]].tolist())
+    for ci in np.flatnonzero(slow).tolist():
         tris = corder[cbounds[ci] : cbounds[ci + 1]]
         t0 = int(tris[0])
         node, mslot = int(TN[t0]), int(TM[t0])
-        if len(tris) == 1:
-            corners = T[t0]
-            pts = P[corners]
-            if np.dot(cross(pts[1:2] - pts[:1], pts[2:3] - pts[:1])[0], nkey_f[t0]) < 0:
-                corners = corners[::-1]
-            ring_pts.append(P[corners])
-            ring_uvs.append(UV[corners] if UV is not None else np.full((3, 2), np.nan))
-            ring_len.append(3)
-            rpf.append(1)
-            fnode.append(node)
-            fmat.append(mslot)
-            continue
-        n = normalize(nkey_f[t0][None])[0]
-        x, y = _frame(n)
-        cidx = np.unique(T[tris].reshape(-1))
+        x, y = _frame(nkey_f[t0])
+        cidx, loc = np.unique(T[tris].reshape(-1), return_inverse=True)
         pts3 = P[cidx]
         o = pts3[0]
         uv2 = np.stack([(pts3 - o) @ x, (pts3 - o) @ y], axis=1)
-        lookup: dict[tuple[float, float], int] = {}
-        for j, (u, v) in enumerate(uv2.tolist()):
-            lookup.setdefault((u, v), int(cidx[j]))
-        pos_of = {int(q): j for j, q in enumerate(cidx.tolist())}
-        tri2 = np.array([[uv2[pos_of[int(q)]] for q in row] for row in T[tris].tolist()])
+        lookup = dict(zip(map(tuple, uv2.tolist()), cidx.tolist(), strict=True))
+        tri2 = uv2[loc.reshape(-1, 3)]
         polys = shapely.polygons(np.concatenate([tri2, tri2[:, :1]], axis=1))
         merged = shapely.union_all(polys)
         parts = [q for q in shapely.get_parts(merged) if q.geom_type == "Polygon" and q.area > 0]
@@ -1095,7 +1133,6 @@ def _polygons(
                 rpf.append(nr)
                 fnode.append(node)
                 fmat.append(mslot)
-    del vid_cache
     return (
         np.concatenate(ring_pts) if ring_pts else np.zeros((0, 3)),
         np.asarray(ring_len, dtype=np.int64),
