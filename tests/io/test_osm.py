@@ -254,6 +254,9 @@ BROKEN = """<?xml version='1.0' encoding='UTF-8'?>
   <way id="103"><nd ref="21"/><nd ref="22"/><nd ref="23"/><tag k="building" v="yes"/></way>
   <way id="104"><nd ref="31"/><nd ref="32"/><nd ref="999"/>
     <tag k="highway" v="residential"/><tag k="width" v="wide"/></way>
+  <way id="105"><nd ref="31"/><nd ref="32"/><tag k="highway" v="proposed"/></way>
+  <way id="106"><nd ref="1"/><nd ref="2"/><nd ref="3"/><nd ref="1"/><tag k="building" v="no"/>
+    <tag k="amenity" v="parking"/></way>
   <relation id="200"><member type="way" ref="102" role="outer"/>
     <tag k="type" v="multipolygon"/><tag k="building" v="yes"/></relation>
   <relation id="201"><member type="way" ref="998" role="outer"/>

@@ -7,22 +7,35 @@ vectorized (shapely, pyproj): reprojection into a local metric frame
 
 What becomes what (``kinds``):
 
-==================  ==========================================================
-``"building"``      ``building=*`` closed ways and multipolygons -> faces, Kind=Building
-``"building:part"`` ``building:part=*`` (and no ``building``) -> faces, Kind=BuildingPart
-``"highway"``       ``highway=*`` ways buffered to road surfaces (``area=yes``: the polygon)
-                    -> faces, Kind=Road, with ``RoadWidth`` (m)
-``"road_centerline"`` ``highway=*`` ways -> open wires, Kind=RoadCenterline
-``"block"``         ``place=city_block`` polygons -> faces, Kind=Block, BlockSource="osm"
-``"road_block"``    polygons enclosed by the street network (minus road surfaces) -> faces,
-                    Kind=Block, BlockSource="roads"
-==================  ==========================================================
+``"building"``
+    ``building=*`` closed ways and multipolygons -> faces, Kind=Building.
+``"building:part"``
+    ``building:part=*`` (and no ``building``) -> faces, Kind=BuildingPart.
+``"highway"``
+    ``highway=*`` ways (but :data:`NOT_BUILT`) buffered to road surfaces (``area=yes``: the
+    polygon itself) -> faces, Kind=Road, with ``RoadWidth`` (m, see :func:`road_widths`).
+``"road_centerline"``
+    ``highway=*`` ways -> open wires, Kind=RoadCenterline, with ``RoadWidth``.
+``"block"``
+    ``place=city_block`` polygons -> faces, Kind=Block, BlockSource="osm".
+``"road_block"``
+    Polygons enclosed by the street network (:data:`BLOCK_HIGHWAYS`) minus the road
+    surfaces -> faces, Kind=Block, BlockSource="roads".
 
 Every shape has one label: ``Source="osm"``, ``Id`` (``"way/123"``,
 ``"relation/45"``), ``Kind``, every OSM tag under its own key (as given: strings),
 plus ``HasParts`` (bool) and ``PartCoverage`` (fraction of the outline covered by
 parts) on buildings, ``RoadWidth`` (float, m) on roads and centre lines, and
-``BlockSource`` on blocks.
+``BlockSource`` on blocks. ``HasParts`` is true when ``building:part`` polygons cover at
+least :data:`HAS_PARTS_COVERAGE` of the outline: a generator then builds the parts instead.
+
+Nothing in a file is fatal. Outlines cut by the extract boundary are skipped and lines
+clipped to their nodes inside; unclosed outlines, multipolygons that cannot be assembled
+(members missing or rings broken) and degenerate ways are skipped; self-intersecting
+polygons are repaired with ``shapely.make_valid`` (polygonal parts kept); unparseable
+Simple-3D-Buildings values (:mod:`pgcad.city.semantics`) and road widths are reported.
+All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
+``model.meta["import_report"]``.
 """
 
 from __future__ import annotations
@@ -59,6 +72,7 @@ __all__ = [
     "HAS_PARTS_COVERAGE",
     "KINDS",
     "LANE_WIDTH",
+    "NOT_BUILT",
     "ROAD_WIDTHS",
     "read",
     "road_widths",
@@ -119,12 +133,20 @@ class _Scan:
 _ROADISH = frozenset({"highway", "road_centerline", "road_block"})
 
 
+#: ``highway`` values of roads that do not (yet, or any more) exist: not imported.
+NOT_BUILT = frozenset({"proposed", "planned", "abandoned", "razed", "disused", "no"})
+
+
 def _kind_of(tags: Any, want: frozenset[str]) -> str | None:
-    if "building" in tags:
+    """The import kind of an object from its tags (``building=no`` is no building)."""
+    b = tags.get("building")
+    if b is not None and b != "no":
         return "building" if "building" in want else None
-    if "building:part" in tags:
+    bp = tags.get("building:part")
+    if bp is not None and bp != "no":
         return "building:part" if "building:part" in want else None
-    if "highway" in tags:
+    h = tags.get("highway")
+    if h is not None and h not in NOT_BUILT:
         return "highway" if want & _ROADISH else None
     if tags.get("place") == "city_block":
         return "block" if "block" in want else None
