@@ -112,6 +112,60 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
             }
         }
     }
+    // independent global checks on the skeleton nodes
+    if sk.status == STATUS_OK {
+        let segs: Vec<([f64; 2], [f64; 2], f64)> = {
+            let mut v = vec![];
+            let mut g = 0;
+            for r in rings {
+                for i in 0..r.len() {
+                    if !sk.faces[g].is_empty() {
+                        v.push((r[i], r[(i + 1) % r.len()], w[g]));
+                    }
+                    g += 1;
+                }
+            }
+            v
+        };
+        let seg_dist = |p: [f64; 3], a: [f64; 2], b: [f64; 2]| {
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l2 = dx * dx + dy * dy;
+            let u = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
+        };
+        let unit = w.iter().all(|&x| x == 1.0);
+        let convex = rings.len() == 1 && {
+            let r = &rings[0];
+            let m = r.len();
+            let sgn = ring_area(r).signum();
+            (0..m).all(|i| {
+                let (a, b, c) = (r[(i + m - 1) % m], r[i], r[(i + 1) % m]);
+                let cr = sgn * ((b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]));
+                cr > 0.0 || (cr == 0.0 && w[(i + m - 1) % m] == w[i])
+            })
+        };
+        for p in &sk.nodes[n..] {
+            if unit {
+                // the straight-skeleton wavefront lies inside the erosion: t <= dist to boundary
+                let d = segs.iter().map(|s| seg_dist(*p, s.0, s.1)).fold(f64::INFINITY, f64::min);
+                assert!(p[2] <= d + 1e-6 * scale, "{name}: node {p:?} above the distance to the boundary {d}");
+            }
+            if convex && w.iter().all(|&x| x > 0.0) {
+                // convex polygon: the roof is the lower envelope of the edge planes
+                let sgn = ring_area(&rings[0]).signum();
+                let t = segs
+                    .iter()
+                    .filter(|s| (s.1[0] - s.0[0]).hypot(s.1[1] - s.0[1]) > 1e-6 * scale)
+                    .map(|s| {
+                        let (dx, dy) = (s.1[0] - s.0[0], s.1[1] - s.0[1]);
+                        let d = sgn * (dx * (p[1] - s.0[1]) - dy * (p[0] - s.0[0])) / dx.hypot(dy);
+                        d / s.2
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert!((t - p[2]).abs() <= 1e-6 * scale, "{name}: convex node {p:?} vs envelope {t}");
+            }
+        }
+    }
     sk.status
 }
 
@@ -153,3 +207,97 @@ pub fn weights(n: usize, seed: u64, zeros: bool, ring: &Ring) -> Vec<f64> {
     w
 }
 
+
+/// Random 4-connected set of grid cells (no diagonal-only contacts), as rings:
+/// outer ring CCW first, then holes CW. `keep_collinear` keeps every grid vertex.
+pub fn grid_polygon(w: usize, h: usize, n_cells: usize, seed: u64, keep_collinear: bool) -> Option<Vec<Ring>> {
+    let mut s = seed | 1;
+    let mut rnd = |m: usize| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s % m as u64) as usize
+    };
+    let mut g = vec![false; w * h];
+    let (mut x, mut y) = (w / 2, h / 2);
+    g[y * w + x] = true;
+    let mut count = 1;
+    let mut guard = 0;
+    while count < n_cells && guard < 100 * n_cells {
+        guard += 1;
+        match rnd(4) {
+            0 if x + 1 < w => x += 1,
+            1 if x > 0 => x -= 1,
+            2 if y + 1 < h => y += 1,
+            3 if y > 0 => y -= 1,
+            _ => {}
+        }
+        if !g[y * w + x] {
+            g[y * w + x] = true;
+            count += 1;
+        }
+    }
+    let cell = |x: i64, y: i64| x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && g[y as usize * w + x as usize];
+    // reject diagonal-only contacts (pinched boundaries)
+    for yy in -1..h as i64 {
+        for xx in -1..w as i64 {
+            let (a, b, c, d) = (cell(xx, yy), cell(xx + 1, yy), cell(xx, yy + 1), cell(xx + 1, yy + 1));
+            if (a && d && !b && !c) || (b && c && !a && !d) {
+                return None;
+            }
+        }
+    }
+    // directed boundary edges (interior on the left)
+    let mut next: std::collections::HashMap<(i64, i64), (i64, i64)> = Default::default();
+    for yy in 0..h as i64 {
+        for xx in 0..w as i64 {
+            if !cell(xx, yy) {
+                continue;
+            }
+            if !cell(xx, yy - 1) {
+                next.insert((xx, yy), (xx + 1, yy));
+            }
+            if !cell(xx + 1, yy) {
+                next.insert((xx + 1, yy), (xx + 1, yy + 1));
+            }
+            if !cell(xx, yy + 1) {
+                next.insert((xx + 1, yy + 1), (xx, yy + 1));
+            }
+            if !cell(xx - 1, yy) {
+                next.insert((xx, yy + 1), (xx, yy));
+            }
+        }
+    }
+    let mut rings: Vec<Ring> = vec![];
+    let mut keys: Vec<(i64, i64)> = next.keys().copied().collect();
+    keys.sort();
+    let mut used = std::collections::HashSet::new();
+    for k in keys {
+        if used.contains(&k) {
+            continue;
+        }
+        let mut r: Vec<(i64, i64)> = vec![];
+        let mut p = k;
+        while used.insert(p) {
+            r.push(p);
+            p = next[&p];
+        }
+        let m = r.len();
+        let ring: Ring = (0..m)
+            .filter(|&i| {
+                if keep_collinear {
+                    return true;
+                }
+                let (a, b, c) = (r[(i + m - 1) % m], r[i], r[(i + 1) % m]);
+                (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0) != 0
+            })
+            .map(|i| [r[i].0 as f64, r[i].1 as f64])
+            .collect();
+        rings.push(ring);
+    }
+    rings.sort_by(|a, b| ring_area(b).partial_cmp(&ring_area(a)).unwrap());
+    if rings.is_empty() || ring_area(&rings[0]) <= 0.0 || rings[1..].iter().any(|r| ring_area(r) >= 0.0) {
+        return None;
+    }
+    Some(rings)
+}

@@ -116,3 +116,30 @@ proptest! {
         prop_assert!(check("courtyard", &[outer, h], None) != 2);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400), ..ProptestConfig::default() })]
+
+    #[test]
+    fn grid_polygons(w in 2usize..9, h in 2usize..9, frac in 0.2f64..0.9, seed in any::<u64>(), keep in any::<bool>(),
+                     amp in prop_oneof![Just(0.0), Just(0.0), 1e-6f64..1e-3], weighted in any::<bool>()) {
+        let n_cells = ((w * h) as f64 * frac).max(1.0) as usize;
+        if let Some(rings) = grid_polygon(w, h, n_cells, seed, keep) {
+            let rings: Vec<Ring> = if amp > 0.0 {
+                rings.into_iter().enumerate().map(|(k, r)| noisy(r, amp, seed.wrapping_add(k as u64))).collect()
+            } else {
+                rings
+            };
+            let n: usize = rings.iter().map(|r| r.len()).sum();
+            let w = if weighted { Some(weights(n, seed, false, &rings[0])) } else { None };
+            prop_assert!(check("grid", &rings, w) != 2);
+        }
+    }
+
+    #[test]
+    fn near_circles(n in 20usize..240, r in 0.5f64..50.0, amp in prop_oneof![Just(0.0), 1e-6f64..1e-3], seed in any::<u64>()) {
+        let ring = regular(n, r, 3.0, -2.0, 0.37);
+        let ring = if amp > 0.0 { noisy(ring, amp * r, seed) } else { ring };
+        prop_assert!(check("circle", &[ring], None) != 2);
+    }
+}
