@@ -32,3 +32,14 @@ else
     echo "install.sh: npm not found; the glTF validator tests will skip" >&2
 fi
 # --- end pgcad io ----------------------------------------------------------------------
+
+# --- cjval: the official CityJSON validator, used by tests/io/test_cityjson.py ---------------
+# (tests skip when it is missing). Takes a few minutes to compile; skipped if already on PATH.
+if ! command -v cjval >/dev/null 2>&1 && [ ! -x "${CARGO_HOME:-$HOME/.cargo}/bin/cjval" ]; then
+    if command -v cargo >/dev/null 2>&1; then
+        cargo install cjval --features build-binary
+    else
+        echo "install.sh: cargo not found, skipping cjval (CityJSON validation tests will skip)" >&2
+    fi
+fi
+# --- end cjval ---------------------------------------------------------------------------------

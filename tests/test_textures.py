@@ -68,10 +68,15 @@ def test_materials() -> None:
         assert textures.material(n) is m
         assert 0 <= m.roughness <= 1 and 0 <= m.metallic <= 1
         assert n in textures.TILE_SIZE and textures.TILE_SIZE[n] > 0
-    brick = textures.material("brick").base_color
-    assert brick[0] > brick[1] > 0.1 and brick[3] == 1.0
+    assert textures.material("brick").base_color == (1.0, 1.0, 1.0, 1.0)
+    plain = textures.material("brick", textured=False)
+    assert plain.texture is None and plain is not textures.material("brick")
+    r, g, b, a = plain.base_color
+    assert r > g > b > 0.1 and a == 1.0
+    assert textures.material("grass", textured=False).base_color[1] > 0.3
     glass = textures.material("glass")
     assert glass.base_color[3] < 1 and glass.roughness < 0.2
+    assert textures.material("glass", textured=False).base_color[3] == glass.base_color[3]
 
 
 def test_material_on_shapes() -> None:

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from pgcad.material import Material
 
-__all__ = ["NAMES", "TILE_SIZE", "encode_png", "image", "material", "texture"]
+__all__ = ["NAMES", "TILE_SIZE", "encode_png", "image", "material", "mean_color", "texture"]
 
 _Img = NDArray[np.float64]
 
@@ -280,33 +280,58 @@ def texture(name: str, size: int = 256) -> bytes:
     return _texture(name, int(size))
 
 
-@functools.lru_cache(maxsize=64)
-def _material(name: str, size: int) -> Material:
-    _, _, terms, _ = _SPECS[name]
-    mean = _image(name, size).reshape(-1, 3).mean(axis=0) / 255.0
+def mean_color(name: str) -> tuple[float, float, float]:
+    """The average RGB colour of a texture (in [0, 1]), e.g. for untextured renderings.
+
+    Examples
+    --------
+    >>> r, g, b = mean_color("brick")
+    >>> r > g > b
+    True
+    """
+    _check(name, 64)
+    mean = _image(name, 64).reshape(-1, 3).mean(axis=0) / 255.0
     r, g, b = (round(float(c), 4) for c in mean)
-    color = (r, g, b, _ALPHA.get(name, 1.0))
+    return (r, g, b)
+
+
+@functools.lru_cache(maxsize=64)
+def _material(name: str, size: int, textured: bool) -> Material:
+    _, _, terms, _ = _SPECS[name]
+    alpha = _ALPHA.get(name, 1.0)
+    color = (1.0, 1.0, 1.0, alpha) if textured else (*mean_color(name), alpha)
     return Material(
         name,
         base_color=color,
-        texture=_texture(name, size),
+        texture=_texture(name, size) if textured else None,
         shininess=_SHININESS.get(name, 16.0),
         **terms,
     )
 
 
-def material(name: str, size: int = 256) -> Material:
-    """A :class:`~pgcad.Material` with a shipped texture (the same object on every call).
+def material(name: str, size: int = 256, *, textured: bool = True) -> Material:
+    """A :class:`~pgcad.Material` for a shipped texture (the same object on every call).
 
-    ``base_color`` is the texture's mean colour (with alpha 0.55 for glass), a fallback
-    for exporters without textures; renderers that sample ``texture`` should not multiply
-    it by ``base_color`` again (use a white factor, keeping the alpha).
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    size : int
+        Texture size in pixels.
+    textured : bool
+        ``True``: the PNG as ``texture`` and a white ``base_color`` (glTF and MTL multiply
+        the texture by the base colour, so white shows the texture as it is), alpha 0.55
+        for glass. ``False``: no texture, ``base_color`` = the texture's
+        :func:`mean_color` (for untextured exports).
 
     Examples
     --------
     >>> m = material("glass")
-    >>> m.base_color[3], m.roughness, material("glass") is m
-    (0.55, 0.05, True)
+    >>> m.base_color, m.roughness, material("glass") is m
+    ((1.0, 1.0, 1.0, 0.55), 0.05, True)
+    >>> plain = material("brick", textured=False)
+    >>> plain.texture is None, plain.base_color[:3] == mean_color("brick")
+    (True, True)
     """
     _check(name, size)
-    return _material(name, int(size))
+    return _material(name, int(size), bool(textured))

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather, offsets_from_lengths
+from pgcad._arrays import csr_gather, offsets_from_lengths, unique_first
 from pgcad.build import faces_from_rings
 from pgcad.geometry import cross, face_corners, ring_next, shells_closed
 from pgcad.io import FormatError, atomic_open
@@ -269,22 +269,123 @@ def _plan(
     return [objs[k] for k in order]
 
 
-def _closed_members(m: Model, members: list[tuple[int, int]]) -> list[list[int]] | None:
-    """Shells (outer first) of each member if every member is a solid or a closed shell."""
-    if not members or any(t not in (_SH, _SO) for t, _ in members):
-        return None
-    out: list[list[int]] = []
-    sh = np.array([i for t, i in members if t == _SH], dtype=np.int64)
-    closed = dict(zip(sh.tolist(), shells_closed(m, sh).tolist(), strict=True)) if len(sh) else {}
-    off, val = m.so_soff.view(), m.so_s.view()
-    for t, i in members:
-        if t == _SH:
-            if not closed[i]:
-                return None
-            out.append([i])
+def _row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Unique rows of an ``(n, 3)`` int array: the first row of each (sorted) and the
+    inverse, through one packed int64 key when the ranges allow (much faster than
+    ``np.unique(axis=0)``)."""
+    if not len(q):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lo = q.min(axis=0)
+    span = q.max(axis=0) - lo + 1
+    if float(span[0]) * float(span[1]) * float(span[2]) < 2.0**62:
+        d = q - lo
+        key = (d[:, 0] * span[1] + d[:, 1]) * span[2] + d[:, 2]
+        _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+        return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
+    _, first, inv = np.unique(q, axis=0, return_index=True, return_inverse=True)
+    return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
+
+
+def _shells_closed(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance)."""
+    faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells)
+    if not len(faces):
+        return np.zeros(len(shells), dtype=bool)
+    verts, ring_len, ring_face, _ = face_corners(m, faces)
+    p = m.pos.view()[verts]
+    scale = max(float(np.abs(p).max()), 1.0)
+    _, ids = _row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    a, b = ids, ids[ring_next(ring_len)]
+    cs = owner[np.repeat(ring_face, ring_len)]
+    n = int(ids.max()) + 1
+    if float(len(shells)) * n * n >= 2.0**62:
+        return shells_closed(m, shells)
+    ok = a != b
+    key = (cs[ok] * n + np.minimum(a, b)[ok]) * n + np.maximum(a, b)[ok]
+    uk, counts = np.unique(key, return_counts=True)
+    bad = np.zeros(len(shells), dtype=bool)
+    bad[uk[counts != 2] // (n * n)] = True
+    return ~bad
+
+
+def _collect_faces(
+    m: Model, objs: list[_Obj]
+) -> tuple[list[tuple[str, list[list[int]]] | None], NDArray[np.int64]]:
+    """The geometry kind of every object and all faces to write, object after object.
+
+    Returns, per object, ``(kind, face counts per shell per solid)`` (``None`` without
+    members), and the flat face array in that order. Closedness is tested for all shells
+    at once; faces of surface geometries are gathered with one :func:`expand`.
+    """
+    sh_members = np.array([i for o in objs for t, i in o.members if t == _SH], dtype=np.int64)
+    closed_sh = np.zeros(0, dtype=bool)
+    uniq_sh = np.unique(sh_members)
+    if len(uniq_sh):
+        closed_sh = _shells_closed(m, uniq_sh)
+    so_off, so_val = m.so_soff.view(), m.so_s.view()
+    # Segments: (object, solid, shell) -> source; shells by id, surfaces by members.
+    seg_shell: list[int] = []  # shell id, or -1 for a surface segment
+    seg_members: list[tuple[int, int, int]] = []  # (segment, type, index) of surface segments
+    kinds: list[tuple[str, list[int]] | None] = []  # per object: kind, shells per solid
+    for o in objs:
+        if not o.members:
+            kinds.append(None)
+            continue
+        solids: list[list[int]] = []
+        ok = True
+        for t, i in o.members:
+            if t == _SH and closed_sh[int(np.searchsorted(uniq_sh, i))]:
+                solids.append([i])
+            elif t == _SO:
+                solids.append(so_val[so_off[i] : so_off[i + 1]].tolist())
+            else:
+                ok = False
+                break
+        if o.type in _NO_SOLID or (len(solids) > 1 and o.type in _NO_MULTISOLID):
+            ok = False
+        if ok:
+            kinds.append(("Solid" if len(solids) == 1 else "MultiSolid", [len(x) for x in solids]))
+            seg_shell.extend(x for solid in solids for x in solid)
         else:
-            out.append(val[off[i] : off[i + 1]].tolist())
-    return out
+            seg = len(seg_shell)
+            seg_shell.append(-1)
+            seg_members.extend((seg, t, i) for t, i in o.members)
+            kinds.append(("CompositeSurface" if o.type == "TINRelief" else "MultiSurface", [1]))
+    segs = np.asarray(seg_shell, dtype=np.int64)
+    parts_f, parts_s = [], []
+    shell_segs = np.flatnonzero(segs >= 0)
+    if len(shell_segs):
+        f, own = csr_gather(m.s_foff.view(), m.s_f.view(), segs[shell_segs])
+        parts_f.append(f)
+        parts_s.append(shell_segs[own])
+    if seg_members:
+        mem = np.asarray(seg_members, dtype=np.int64)
+        f, own = expand(m, mem[:, 1].astype(np.int8), mem[:, 2], _F)
+        fseg = mem[own, 0]
+        # A face reached twice within one object is written once.
+        keep = unique_first(fseg * (m.count(_F) + 1) + f)
+        parts_f.append(f[keep])
+        parts_s.append(fseg[keep])
+    if not parts_f:
+        return [None for _ in objs], np.zeros(0, np.int64)
+    faces = np.concatenate(parts_f)
+    fseg = np.concatenate(parts_s)
+    order = np.argsort(fseg, kind="stable")
+    faces, fseg = faces[order], fseg[order]
+    seg_len = np.bincount(fseg, minlength=len(segs)).tolist()
+    geo: list[tuple[str, list[list[int]]] | None] = []
+    k = 0
+    for kd in kinds:
+        if kd is None:
+            geo.append(None)
+            continue
+        kind, per_solid = kd
+        counts = []
+        for n_sh in per_solid:
+            counts.append(seg_len[k : k + n_sh])
+            k += n_sh
+        geo.append((kind, counts))
+    return geo, faces
 
 
 def _semantics(faces: ShapeList) -> list[str | None]:
@@ -395,33 +496,7 @@ def write(
         raise FormatError(f"cannot write {str(p)!r}: scale must be positive, got {scale!r}")
     objs = _plan(shapes, group_by, object_type, parts, id_key)
 
-    # Geometry per object: a list of solids (each a list of shells) or a list of faces.
-    geo: list[tuple[str, list[list[NDArray[np.int64]]]] | None] = []
-    all_faces: list[NDArray[np.int64]] = []
-    for o in objs:
-        if not o.members:
-            geo.append(None)
-            continue
-        closed = _closed_members(m, o.members)
-        if closed is not None and o.type in _NO_SOLID:
-            closed = None
-        if closed is not None and len(closed) > 1 and o.type in _NO_MULTISOLID:
-            closed = None
-        sh: list[list[NDArray[np.int64]]]
-        if closed is not None:
-            sh = [[csr_gather(m.s_foff.view(), m.s_f.view(), [s])[0] for s in shells]
-                  for shells in closed]  # fmt: skip
-            kind = "Solid" if len(sh) == 1 else "MultiSolid"
-        else:
-            tt = np.array([t for t, _ in o.members], dtype=np.int8)
-            ii = np.array([i for _, i in o.members], dtype=np.int64)
-            fs, _ = expand(m, tt, ii, _F)
-            fs = fs[np.sort(np.unique(fs, return_index=True)[1])]
-            sh = [[fs]]
-            kind = "CompositeSurface" if o.type == "TINRelief" else "MultiSurface"
-        geo.append((kind, sh))
-        all_faces.extend(f for solid in sh for f in solid)
-    faces = np.concatenate(all_faces) if all_faces else np.zeros(0, np.int64)
+    geo, faces = _collect_faces(m, objs)
     if not len(faces):
         raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
 
@@ -430,8 +505,8 @@ def write(
     world = m.pos.view()[verts] + np.asarray(m.origin, dtype=np.float64)
     translate = world.min(axis=0)
     q = np.rint((world - translate) / sc).astype(np.int64)
-    uq, vid = np.unique(q, axis=0, return_inverse=True)
-    vid = vid.reshape(-1)
+    first, vid = _row_ids(q)
+    uq = q[first]
     # Drop repeated consecutive corners (edges shorter than the scale), then short rings.
     keep = vid != vid[ring_next(ring_len)]
     cring = np.repeat(np.arange(len(ring_len)), ring_len)
@@ -473,7 +548,7 @@ def write(
         geometry: list[dict[str, Any]] = []
         if g is not None:
             kind, solids = g
-            n_faces = sum(len(fs) for solid in solids for fs in solid)
+            n_faces = sum(sum(solid) for solid in solids)
             span = slice(pos, pos + n_faces)
             pos += n_faces
             want_sem = semantics and (
@@ -531,7 +606,7 @@ def write(
 
 def _boundaries(
     kind: str,
-    solids: list[list[NDArray[np.int64]]],
+    solids: list[list[int]],
     face_rings: list[list[list[int]]],
     sem_all: list[str | None],
     span: slice,
@@ -560,14 +635,14 @@ def _boundaries(
         return b, v
 
     if kind in ("MultiSurface", "CompositeSurface"):
-        bnd, val = shell_of(len(solids[0][0]))
+        bnd, val = shell_of(solids[0][0])
         return bnd, val, surfaces
     solids_b: list[Any] = []
     solids_v: list[Any] = []
     for solid in solids:
         sb, sv = [], []
-        for shell in solid:
-            b, v = shell_of(len(shell))
+        for n_faces in solid:
+            b, v = shell_of(n_faces)
             if b:
                 sb.append(b)
                 sv.append(v)
@@ -823,19 +898,9 @@ def read(
             faces = ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
         rep.faces = len(faces)
         fidx = faces.indices
-        # Face labels: semantics (+ Triangulated).
-        rows, owners = [], []
-        for k, (s, tri) in enumerate(zip(face_surf.tolist(), face_tri.tolist(), strict=True)):
-            lab = surf_label[s]
-            if lab is None and not tri:
-                continue
-            row = dict(lab) if lab else {}
-            if tri:
-                row["Triangulated"] = True
-            rows.append(row)
-            owners.append(fidx[k])
-        if rows:
-            m.labels.add_rows(_F, np.asarray(owners, dtype=np.int64), rows)
+        # Face labels: semantics (+ Triangulated), one constant batch per distinct label
+        # when there are few (the common case), else one row per face.
+        _label_faces(m, fidx, [surf_label[k] for k in face_surf.tolist()], face_tri)
         # Shells: one per (geometry, solid, shell) in order.
         sg = np.asarray(surf_geo, dtype=np.int64)[face_surf]
         ss = np.asarray(surf_solid, dtype=np.int64)[face_surf]
@@ -850,7 +915,7 @@ def read(
             lengths = np.diff(np.r_[starts, len(fidx)])
             s0 = m.add_shells(lengths, fidx)
             shell_ids = s0 + np.arange(len(starts))
-            closed = shells_closed(m, shell_ids)
+            closed = _shells_closed(m, shell_ids)
             sk = key[starts]
             geo_of_shell = sk[:, 0]
             bounds = np.searchsorted(geo_of_shell, np.arange(len(geos) + 1))
@@ -943,6 +1008,35 @@ def read(
         "report": rep.as_dict(),
     }
     return ShapeList._from_arrays(m, tt, ii)
+
+
+def _label_faces(
+    m: Model,
+    faces: NDArray[np.int64],
+    labels: list[dict[str, Any] | None],
+    triangulated: NDArray[np.bool_],
+) -> None:
+    """Attach each face's semantic label (plus ``Triangulated=True`` for triangles)."""
+    groups: dict[tuple[Any, ...], list[int]] = {}
+    rows: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for k, (lab, tri) in enumerate(zip(labels, triangulated.tolist(), strict=True)):
+        if lab is None and not tri:
+            continue
+        row = dict(lab) if lab else {}
+        if tri:
+            row["Triangulated"] = True
+        sig = tuple((key, type(v).__name__, v) for key, v in row.items())
+        groups.setdefault(sig, []).append(k)
+        rows.setdefault(sig, row)
+    if not groups:
+        return
+    if len(groups) <= 64:
+        for sig, ks in groups.items():
+            m.labels.add_batch(_F, faces[np.asarray(ks, dtype=np.int64)], rows[sig])
+        return
+    ks_all = sorted(k for ks in groups.values() for k in ks)
+    by_k = {k: rows[sig] for sig, ks in groups.items() for k in ks}
+    m.labels.add_rows(_F, faces[np.asarray(ks_all, dtype=np.int64)], [by_k[k] for k in ks_all])
 
 
 def _nested(vals: Any, si: int, hi: int) -> Any:
