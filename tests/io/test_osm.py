@@ -298,3 +298,12 @@ def test_nothing_selected(tmp_path: Path) -> None:
     p.write_text("<?xml version='1.0' encoding='UTF-8'?><osm version='0.6'></osm>")
     e = osm.read(p, kinds=osm.KINDS)
     assert len(e) == 0 and e.model.meta["import_report"].n_read == 0
+
+
+def test_unreadable(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.osm.pbf"
+    bad.write_bytes(b"garbage")
+    with pytest.raises(pgcad.io.FormatError, match="as OpenStreetMap data"):
+        osm.read(bad)
+    with pytest.raises(pgcad.io.FormatError, match="no such file"):
+        osm.read(tmp_path / "missing.osm")

@@ -206,3 +206,16 @@ def test_other_formats(tmp_path: Path, suffix: str, driver: str) -> None:
 def test_empty_selection(geojson: Path) -> None:
     s = vector.read(geojson, bbox=(0, 0, 1, 1))
     assert len(s) == 0 and s.model.meta["import_report"].n_read == 0
+
+
+def test_unreadable(tmp_path: Path, geojson: Path) -> None:
+    bad = tmp_path / "bad.gpkg"
+    bad.write_bytes(b"not a geopackage")
+    with pytest.raises(pgcad.io.FormatError, match="cannot read"):
+        vector.read(bad)
+    with pytest.raises(pgcad.io.FormatError, match="no layer 3"):
+        vector.read(geojson, layer=3)
+    with pytest.raises(pgcad.io.FormatError, match="cannot read"):
+        vector.read(geojson, layer="roads")
+    with pytest.raises(pgcad.io.FormatError, match="cannot read"):
+        vector.read(tmp_path / "missing.geojson")

@@ -52,6 +52,7 @@ from numpy.typing import NDArray
 
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
+from pgcad.io import FormatError
 from pgcad.io.report import ImportReport
 from pgcad.io.vector import (
     add_label_columns,
@@ -444,8 +445,11 @@ def read(
 
     Raises
     ------
+    pgcad.io.FormatError
+        If the file is missing or is not OSM data (bad features are reported instead).
     ValueError
-        For an unknown kind, or a ``crs`` that is not a projected metric CRS.
+        For an unknown kind, or a ``crs`` that is not a projected metric CRS (or differs
+        from the model's).
 
     Examples
     --------
@@ -464,7 +468,12 @@ def read(
     p = Path(path)
     m = model if model is not None else Model()
     rep = report if report is not None else ImportReport(p.name)
-    sc = _scan(p, want, rep)
+    if not p.is_file():
+        raise FormatError(f"cannot read {str(p)!r}: no such file")
+    try:
+        sc = _scan(p, want, rep)
+    except RuntimeError as e:  # osmium: unreadable or corrupt file
+        raise FormatError(f"cannot read {str(p)!r} as OpenStreetMap data: {e}") from e
 
     polys_ll = _polygons_from_scan(sc)
     for i in np.flatnonzero(shapely.is_missing(polys_ll)):

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame, transformer
+from pgcad.io import FormatError
 from pgcad.io.report import ImportReport
 from pgcad.labels import LabelBatch, _Array, _Coded, _Col, _Const, normalize_value
 from pgcad.model import Model
@@ -435,6 +436,13 @@ def read(
         ``Source`` (file name), ``Layer``, ``Id`` (feature id), ``Kind`` (if known) and
         every attribute under its own name (attributes named like these are shadowed).
 
+    Raises
+    ------
+    pgcad.io.FormatError
+        If the file or layer cannot be opened (bad features are reported instead).
+    ValueError
+        If ``crs`` is not a projected metric CRS or differs from the model's.
+
     Examples
     --------
     >>> import json, tempfile, os
@@ -453,15 +461,37 @@ def read(
     >>> round(shapes[0].area), shapes[0].labels[0]["levels"], shapes[1].labels[0]["name"]
     (124, 3.0, 'b')
     """
-    import pyogrio
+    import pyogrio.errors
 
     p = Path(path)
+    try:
+        return _read(p, layer, crs, origin, bbox, model, report, kind)
+    except (pyogrio.errors.DataSourceError, pyogrio.errors.DataLayerError) as e:
+        raise FormatError(f"cannot read {str(p)!r}: {e}") from e
+
+
+def _read(
+    p: Path,
+    layer: str | int | None,
+    crs: Any,
+    origin: Any,
+    bbox: Sequence[float] | None,
+    model: Model | None,
+    report: ImportReport | None,
+    kind: str | Mapping[str, str] | None,
+) -> ShapeList:
+    import pyogrio
+
     m = model if model is not None else Model()
     rep = report if report is not None else ImportReport(p.name)
     if layer is None:
         names = [str(x) for x in pyogrio.list_layers(p)[:, 0]]
     elif isinstance(layer, int):
-        names = [str(pyogrio.list_layers(p)[layer, 0])]
+        all_names = pyogrio.list_layers(p)[:, 0]
+        if not -len(all_names) <= layer < len(all_names):
+            raise FormatError(f"cannot read {str(p)!r}: no layer {layer} "
+                              f"(it has {len(all_names)})")  # fmt: skip
+        names = [str(all_names[layer])]
     else:
         names = [layer]
     # Read every layer first: the frame depends on the extent of all of them.
