@@ -410,3 +410,99 @@ def test_sidecar_failure_leaves_nothing(town: Sample, tmp_path: Path) -> None:
     with pytest.raises(FormatError):
         gltf.write(tmp_path / "t.gltf", town.shapes, embed=False)
     assert sorted(os.listdir(tmp_path)) in (["t.gltf"], ["t.bin", "t.gltf"])
+
+
+def test_texture_mapping_uvs_round_trip(
+    make_sample: Any, png: bytes, tmp_path: Path, gltf_errors: Any
+) -> None:
+    mapping = getattr(pgcad, "TextureMapping", None)
+    if mapping is None:
+        pytest.skip("pgcad.TextureMapping is not available")
+    s = make_sample("holed")
+    mapping("UV", s.shapes).set_value("planar").apply()
+    s.shapes.set_material(pgcad.Material("wall", texture=png))
+    p = gltf.write(tmp_path / "m.glb", s.shapes)
+    assert gltf_errors(p) == []
+    back = gltf.read(p)
+    m0, m1 = s.model, back.model
+
+    def per_face(shapes: ShapeList, model: pgcad.Model) -> dict[Any, dict[Any, Any]]:
+        out = {}
+        for f in shapes.unfold(ShapeType.FACE):
+            pos = model.pos.view()[f.vertices.indices] + model.origin
+            key = (tuple(np.round(f.centroid + model.origin, 4)), tuple(np.round(f.normal, 4)))
+            corners = [tuple(np.round(q, 4)) for q in pos]
+            out[key] = dict(zip(corners, map(tuple, np.round(f.uvs, 5)), strict=True))
+        return out
+
+    assert per_face(back, m1) == per_face(s.shapes, m0)
+
+
+def test_solids_and_compounds(town: Sample, tmp_path: Path, gltf_errors: Any) -> None:
+    shells = list(town.shapes)
+    with town.model:
+        solid = pgcad.Solid(shells[0])
+        comp = pgcad.Compound([shells[1], shells[2]])
+    solid.add_label(Kind="solid")
+    sel = ShapeList([solid, comp, shells[3]])
+    p = gltf.write(tmp_path / "sc.glb", sel)
+    assert gltf_errors(p) == []
+    doc, _ = load(p)
+    assert [n["extras"]["pgcad"]["type"] for n in doc["nodes"]] == ["SOLID", "COMPOUND", "SHELL"]
+    back = gltf.read(p)
+    assert [s.type for s in back] == [ShapeType.SOLID, ShapeType.SHELL, ShapeType.SHELL]
+    assert back[0].labels.to_list() == [{"Kind": "solid"}]
+    np.testing.assert_allclose(
+        back.volumes,
+        [shells[0].volume, shells[1].volume + shells[2].volume, shells[3].volume],
+        rtol=1e-6,
+    )
+
+
+def test_read_foreign_gltf_with_transforms(tmp_path: Path) -> None:
+    import base64
+
+    # two triangles forming a 2 x 1 rectangle in the glTF x-z plane (y up), no indices,
+    # no normals, under a translated parent node
+    pos = np.array(
+        [[0, 0, 0], [2, 0, 0], [2, 0, -1], [0, 0, 0], [2, 0, -1], [0, 0, -1]], dtype=np.float32
+    )
+    data = pos.tobytes()
+    doc = {
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [
+            {"translation": [10, 5, 0], "children": [1]},
+            {"mesh": 0, "name": "roof", "scale": [1, 1, 1]},
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [
+            {
+                "bufferView": 0,
+                "componentType": 5126,
+                "count": 6,
+                "type": "VEC3",
+                "min": [0, 0, -1],
+                "max": [2, 0, 0],
+            }
+        ],
+        "bufferViews": [{"buffer": 0, "byteLength": len(data)}],
+        "buffers": [
+            {
+                "byteLength": len(data),
+                "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode(),
+            }
+        ],
+    }
+    p = tmp_path / "foreign.gltf"
+    p.write_text(json.dumps(doc))
+    back = pgcad.io.read(p)
+    assert len(back) == 1 and back.model.meta["gltf_ids"] == ["roof"]
+    s = back[0]
+    assert len(s.faces) == 1 and s.area == pytest.approx(2.0)
+    lo, hi = back.bbox
+    # glTF (x, y, z) -> pgcad (x, -z, y); the parent's translation applies
+    np.testing.assert_allclose(lo, [10, 0, 5])
+    np.testing.assert_allclose(hi, [12, 1, 5])
+    np.testing.assert_allclose(s.faces[0].normal, [0, 0, 1], atol=1e-12)

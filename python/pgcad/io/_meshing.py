@@ -137,13 +137,39 @@ class ExportMesh:
         return [json.loads(t) for t in self.node_labels_json]
 
     def label_column(self, key: str) -> NDArray[Any]:
-        """``(n_nodes,)`` the most recent value of label ``key`` of each node."""
-        vals = self.model.labels.values(self.node_shape_types, self.node_shape_indices, key)
-        if key == self.group_key and self.group_values:
-            vals = np.asarray(vals, dtype=object)
+        """``(n_nodes,)`` the most recent value of label ``key`` of each node: float64
+        (NaN where absent) when every value is a number, bool when every node has a
+        boolean, else object (None where absent)."""
+        n = self.n_nodes
+        parts, has = self.model.labels.latest(self.node_shape_types, self.node_shape_indices, key)
+        vals = np.full(n, None, dtype=object)
+        kinds: set[type] = set()
+        for b, pos, rows in parts:
+            c = b.cols[key]
+            if isinstance(c, _Const):
+                vals[pos] = c.value
+                kinds.add(type(c.value))
+            elif isinstance(c, _Array):
+                data = c.data[rows]
+                vals[pos] = data.tolist()
+                kinds.add(bool if data.dtype == np.bool_ else float)
+            else:
+                cats = np.empty(len(c.cats) + 1, dtype=object)
+                cats[:-1] = c.cats
+                vals[pos] = cats[c.codes[rows]]
+                kinds.update(map(type, c.cats))
+        if key == self.group_key:
             for k, v in self.group_values.items():
                 vals[k] = v
-        return np.asarray(vals)
+                kinds.add(type(v))
+            has = has.copy()
+            has[list(self.group_values)] = True
+        kinds.discard(type(None))
+        if kinds and kinds <= {int, float}:
+            return np.array([np.nan if v is None else v for v in vals.tolist()], dtype=np.float64)
+        if kinds == {bool} and has.all():
+            return vals.astype(bool)
+        return vals
 
     @property
     def corner_node(self) -> NDArray[np.int64]:
@@ -287,7 +313,11 @@ def collect(shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export"
         sel = types == t
         emat[sel] = model.material_ids(int(t))[idx[sel]]
     eff = np.where(fmat >= 0, fmat, emat[owner])
-    used, mat_code = np.unique(eff, return_inverse=True)
+    present = np.bincount(eff + 1)
+    used = np.flatnonzero(present) - 1
+    slot = np.zeros(len(present), dtype=np.int64)
+    slot[used + 1] = np.arange(len(used))
+    mat_code = slot[eff + 1]
     materials = [DEFAULT_MATERIAL if u < 0 else model.materials[u] for u in used.tolist()]
 
     # -- sort faces by (node, material), triangulate once -----------------------------
