@@ -52,6 +52,7 @@ def test_helsinki_counts(helsinki: pgcad.ShapeList) -> None:
     assert isinstance(rep, ImportReport)
     # The 48 building ways and 6 multipolygons cut by the extract are reported.
     assert rep.reasons("skipped")["incomplete multipolygon"] == 7  # 6 buildings + 1 part
+    assert rep.reasons("note")["building inside another building"] >= 5  # the cathedral
     cut = set(rep.ids("skipped", "incomplete (nodes outside the extract)"))
     blocks = helsinki.labeled(Kind="Block", BlockSource="osm")
     assert len(blocks) == 29

@@ -389,6 +389,22 @@ def _has_parts(
     return cover >= HAS_PARTS_COVERAGE, cover
 
 
+def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
+    """Pairs ``(inner, outer)`` of polygons with at least half of ``inner`` inside ``outer``
+    (the smaller of two overlapping polygons is the inner one)."""
+    if len(polys) < 2:
+        return []
+    a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
+    keep = a < b
+    a, b = a[keep], b[keep]
+    area = shapely.area(polys)
+    inter = shapely.area(shapely.intersection(polys[a], polys[b]))
+    small = np.where(area[a] <= area[b], a, b)
+    big = np.where(area[a] <= area[b], b, a)
+    hit = inter >= 0.5 * area[small]
+    return list(zip(small[hit].tolist(), big[hit].tolist(), strict=True))
+
+
 def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:
     """Polygons enclosed by centre lines, minus the road surfaces, largest parts."""
     if len(lines) == 0:
@@ -560,6 +576,11 @@ def read(
     has_col[is_b] = has
     cov_col = np.zeros(len(fg))
     cov_col[is_b] = cover
+    b_ids = [feat_ids[r] for r in frow[is_b]]
+    for inner, outer in _nested(fg[is_b]):
+        if b_ids[inner] != b_ids[outer]:
+            rep.add("note", "building inside another building", b_ids[inner],
+                    f"lies in {b_ids[outer]}; tag it building:part?")  # fmt: skip
 
     # Tag semantics: report unparseable values of buildings and parts at import.
     bp_rows = np.unique(frow[is_b | (fkind == "building:part")])
