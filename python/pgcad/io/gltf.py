@@ -394,18 +394,17 @@ def build(
     )
     acc_cols += [(3 * isz * pt[:-1]).tolist(), (3 * np.diff(pt)).tolist()]
     acc_txt = fill_template(",".join(acc_tmpl), acc_cols, ",")
-    prim_tmpl = '{"attributes":{' + attrs + '},"indices":%d,"material":%d,"mode":4' + ext + "}"
-    prims = fill_template(
-        prim_tmpl, [*attr_cols, (acc_base + nxt).tolist(), em.prim_material.tolist()], None
-    )
+    prim_tmpl = '{"attributes":{' + attrs + '},"indices":%d,"material":%d' + ext + "}"
+    prim_cols = [*attr_cols, (acc_base + nxt).tolist(), em.prim_material.tolist()]
     names = json_strings(em.node_ids)
-    node_prims = em.node_prims
     if n_prim == n_nodes:
-        prim_of_node: list[str] = prims
+        mesh_txt = fill_template('{"primitives":[' + prim_tmpl + "]}", prim_cols, ",")
     else:
-        b = node_prims.tolist()
-        prim_of_node = [",".join(prims[b[k] : b[k + 1]]) for k in range(n_nodes)]
-    mesh_txt = fill_template('{"name":%s,"primitives":[%s]}', [names, prim_of_node], ",")
+        prims = fill_template(prim_tmpl, prim_cols, None)
+        b = em.node_prims.tolist()
+        mesh_txt = ",".join(
+            '{"primitives":[' + ",".join(prims[b[k] : b[k + 1]]) + "]}" for k in range(n_nodes)
+        )
     node_txt = fill_template(
         '{"name":%s,"mesh":%d,"extras":{"pgcad":{"id":%s,"type":"%s","labels":%s}}}',
         [names, list(range(n_nodes)), names, em.node_types, em.node_labels_json],
@@ -437,11 +436,16 @@ def build(
     return doc, big, buf
 
 
-def _document(doc: dict[str, Any], big: dict[str, str]) -> bytes:
-    """The JSON text: ``doc`` plus the pre-rendered arrays of ``big``."""
+def _document(doc: dict[str, Any], big: dict[str, str]) -> list[bytes]:
+    """The JSON text in pieces: ``doc`` plus the pre-rendered arrays of ``big``."""
     s = json.dumps(doc, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
-    tail = "".join(f',"{k}":[{v}]' for k, v in big.items())
-    return (s[:-1] + tail + "}").encode("utf-8")
+    out = [s[:-1].encode("utf-8")]
+    for k, v in big.items():
+        out.append(f',"{k}":['.encode())
+        out.append(v.encode("utf-8"))
+        out.append(b"]")
+    out.append(b"}")
+    return out
 
 
 def _version() -> str:
@@ -526,12 +530,15 @@ def write(
     )
     if glb:
         js = _document(doc, big)
-        js += b" " * ((-len(js)) % 4)
-        total = 12 + 8 + len(js) + 8 + buf.padded_size()
+        jlen = sum(len(x) for x in js)
+        js.append(b" " * ((-jlen) % 4))
+        jlen += len(js[-1])
+        total = 12 + 8 + jlen + 8 + buf.padded_size()
         with write_files([p]) as (f,):
             f.write(struct.pack("<III", _GLB_MAGIC, 2, total))
-            f.write(struct.pack("<II", len(js), _JSON_CHUNK))
-            f.write(js)
+            f.write(struct.pack("<II", jlen, _JSON_CHUNK))
+            for piece in js:
+                f.write(piece)
             f.write(struct.pack("<II", buf.padded_size(), _BIN_CHUNK))
             for part in buf.parts:
                 f.write(part)
@@ -548,13 +555,15 @@ def write(
             for part in buf.parts:
                 fb.write(part)
             fb.write(buf.tail())
-            fj.write(_document(doc, big))
+            for piece in _document(doc, big):
+                fj.write(piece)
         return p
     doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(
         buf.tobytes()
     ).decode("ascii")
     with write_files([p]) as (f,):
-        f.write(_document(doc, big))
+        for piece in _document(doc, big):
+            f.write(piece)
     return p
 
 
