@@ -34,8 +34,10 @@ class TriangleMesh:
         Model vertex index of each corner.
     triangle_face : (m,) int64
         Position (in the input face array) of the face of each triangle (provenance).
+    face_normals : (k,) float64
+        Unit normal of each input face.
     normals : (n, 3) float64
-        Face normal at each corner.
+        Face normal at each corner (computed on access).
     """
 
     vertices: NDArray[np.float64]
@@ -43,7 +45,12 @@ class TriangleMesh:
     corner_face: NDArray[np.int64]
     corner_vertex: NDArray[np.int64]
     triangle_face: NDArray[np.int64]
-    normals: NDArray[np.float64]
+    face_normals: NDArray[np.float64]
+
+    @property
+    def normals(self) -> NDArray[np.float64]:
+        """``(n, 3) float64`` the face normal at each corner."""
+        return self.face_normals[self.corner_face]
 
 
 def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
@@ -59,8 +66,12 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     corner_face = np.repeat(ring_face, ring_len)
     # Project every face on the world plane its normal is most aligned with.
     axis = np.argmax(np.abs(normals_f), axis=1)
-    cols = _PLANES[axis][corner_face]
-    uv = np.take_along_axis(pos, cols, axis=1)
+    corner_axis = axis[corner_face]
+    uv = np.empty((len(pos), 2))
+    for a, (i, j) in enumerate(_PLANES):
+        sel = corner_axis == a
+        uv[sel, 0] = pos[sel, i]
+        uv[sel, 1] = pos[sel, j]
     ring_off = offsets_from_lengths(ring_len)
     poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
     tris, tri_off = _core.triangulate_batch(
@@ -80,7 +91,7 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
         corner_face=corner_face,
         corner_vertex=verts,
         triangle_face=tri_face,
-        normals=normals_f[corner_face],
+        face_normals=normals_f,
     )
 
 
