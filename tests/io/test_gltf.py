@@ -506,3 +506,24 @@ def test_read_foreign_gltf_with_transforms(tmp_path: Path) -> None:
     np.testing.assert_allclose(lo, [10, 0, 5])
     np.testing.assert_allclose(hi, [12, 1, 5])
     np.testing.assert_allclose(s.faces[0].normal, [0, 0, 1], atol=1e-12)
+
+
+def test_read_far_from_origin_float32_noise(tmp_path: Path) -> None:
+    # Without centring, UTM-sized coordinates lose precision in float32: the reader
+    # still rebuilds planar faces (projecting noisy corners onto their plane).
+    m = pgcad.Model()
+    import shapely
+
+    from pgcad.build import faces_from_polygons
+
+    poly = shapely.affinity.rotate(shapely.box(0, 0, 7.3, 4.1), 17, origin=(0, 0))
+    poly = shapely.affinity.translate(poly, 512345.678, 4412345.678)
+    faces = faces_from_polygons([poly], model=m)
+    shells = pgcad.FaceExtrusion("E", faces).set_value(5.0).apply().of_type(ShapeType.SHELL)
+    back = gltf.read(gltf.write(tmp_path / "far.glb", shells, center=False))
+    # float32 keeps only ~0.5 m here (hence centre=True by default): the shape is coarse
+    # but every face is planar and valid.
+    assert len(back) == 1 and back[0].area == pytest.approx(shells[0].area, rel=0.3)
+    centred = gltf.read(gltf.write(tmp_path / "near.glb", shells))
+    assert centred[0].area == pytest.approx(shells[0].area, rel=1e-6)
+    assert centred[0].volume == pytest.approx(shells[0].volume, rel=1e-6)

@@ -927,6 +927,7 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     rings, ring_len, rings_per_face, face_node, face_mat, face_uv = _polygons(
         P, NRM, UV if has_uv else None, T, TM, TN, merge
     )
+    rings = _flatten(rings, ring_len, rings_per_face)
     n_nodes = len(mesh_nodes)
     with model.transaction():
         faces = faces_from_rings(rings, ring_len, rings_per_face, model=model)
@@ -1000,6 +1001,43 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
                 model.labels.add_rows(int(t), np.asarray(owners, dtype=np.int64), rows)
     model.meta["gltf_ids"] = ids
     return ShapeList._from_arrays(model, out_t, out_i)
+
+
+def _flatten(
+    pos: NDArray[np.float64], ring_len: NDArray[np.int64], rpf: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """Project the corners of faces that float32 noise made non-planar onto their plane.
+
+    Faces within half the builders' planarity tolerance are left untouched (their corners
+    stay bit-identical to the neighbours' so closed shells stay closed).
+    """
+    from pgcad.geometry import cross, normalize, ring_next
+
+    if len(pos) == 0:
+        return pos
+    k, R = len(rpf), len(ring_len)
+    ring_face = np.repeat(np.arange(k), rpf)
+    cring = np.repeat(np.arange(R), ring_len)
+    cface = ring_face[cring]
+    rstart = np.cumsum(ring_len) - ring_len
+    outer = np.zeros(R, dtype=bool)
+    outer[np.cumsum(rpf) - rpf] = True
+    oc = outer[cring]
+    anchor = pos[rstart][cring]
+    cr = cross(pos - anchor, pos[ring_next(ring_len)] - anchor)
+    nrm = normalize(np.stack([np.bincount(cface[oc], cr[oc, j], k) for j in range(3)], 1))
+    cnt = np.bincount(cface[oc], minlength=k)
+    mid = np.stack([np.bincount(cface[oc], pos[oc, j], k) for j in range(3)], 1) / cnt[:, None]
+    dev = np.einsum("ij,ij->i", pos - mid[cface], nrm[cface])
+    tol = 0.5e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
+    bad = np.zeros(k, dtype=bool)
+    bad[cface[np.abs(dev) > tol]] = True
+    if not bad.any():
+        return pos
+    fix = bad[cface]
+    out = pos.copy()
+    out[fix] -= dev[fix, None] * nrm[cface[fix]]
+    return out
 
 
 def _polygons(
