@@ -499,12 +499,68 @@ def test_real_files_valid_per_cjval(name: str) -> None:
     assert_valid(real(name))
 
 
-def test_textures_of_materials_do_not_break_writer(tmp: Path) -> None:
-    from pgcad import textures
+def test_appearance_round_trip(tmp: Path) -> None:
+    """Materials and textured UVs are written (images beside the file) and read back."""
+    from pgcad import Projection, TextureMapping, textures
 
     m = pgcad.Model()
     shells = blocks(m)
-    shells.set_material(textures.material("brick"))
-    pgcad.TextureMapping("UV", shells).set_value("box").apply()
+    faces = shells.unfold(ShapeType.FACE)
+    walls = faces.labeled(Location="Side")
+    walls.set_material(textures.material("brick"))
+    shells[1:].set_material(textures.material("plaster", textured=False))  # object fallback
+    TextureMapping("UV", walls).set_value(Projection("planar", textures.TILE_SIZE["brick"])).apply()
     p = cj.write(tmp / "tex.city.json", shells)
-    assert json.loads(p.read_text())["CityObjects"]
+    assert sorted(x.name for x in tmp.iterdir()) == ["tex.city.json", "tex_brick.png"]
+    assert (tmp / "tex_brick.png").read_bytes() == textures.texture("brick")
+    if CJVAL:
+        assert_valid(p)
+    d = json.loads(p.read_text())
+    app = d["appearance"]
+    assert [x["name"] for x in app["materials"]] == ["brick", "plaster"]
+    assert app["textures"] == [{"type": "PNG", "image": "tex_brick.png"}]
+    g0 = d["CityObjects"]["pgcad_0"]["geometry"][0]
+    mv = g0["material"]["pgcad"]["values"][0]
+    assert mv[:2] == [None, None] and set(mv[2:]) == {0}
+    tv = g0["texture"]["pgcad"]["values"][0]
+    assert tv[0] == [[None]] and all(len(r) == 5 and r[0] == 0 for s in tv[2:] for r in s)
+    g1 = d["CityObjects"]["pgcad_1"]["geometry"][0]
+    assert set(g1["material"]["pgcad"]["values"][0]) == {0, 1}  # walls brick, others plaster
+    back = cj.read(p)
+    bf = back.unfold(ShapeType.FACE)
+    for a, b in zip(faces, bf, strict=True):
+        if a.uvs is None:
+            assert b.uvs is None
+        else:
+            assert np.allclose(a.uvs, b.uvs, atol=1e-6)
+    mats = bf.materials
+    assert {x.name for x in mats[:10] if x} == {"brick"}
+    brick = bf.labeled(Location="Side").first.material
+    assert brick.texture == str(tmp / "tex_brick.png") and brick.base_color == (1, 1, 1, 1)
+    plain = back[1].shells.first.faces.labeled(Location="Roof").first.material
+    assert plain.name == "plaster"
+    assert plain.base_color[:3] == pytest.approx(textures.mean_color("plaster"), abs=1e-5)
+    # appearance=False writes and reads none of it.
+    p2 = cj.write(tmp / "plain.city.json", shells, appearance=False)
+    assert "appearance" not in json.loads(p2.read_text())
+    assert not (tmp / "plain_brick.png").exists()
+    assert all(x is None for x in cj.read(p, appearance=False).unfold(ShapeType.FACE).materials)
+
+
+def test_real_appearance(tmp: Path) -> None:
+    p = real("rotterdam_subset.city.json")
+    src = json.loads(p.read_text())
+    shapes = cj.read(p)
+    m = shapes.model
+    n_tex = len(src["appearance"]["textures"])
+    assert 0.9 * n_tex <= len(m.materials) <= n_tex  # one per (used) texture image
+    assert (m.uv_start.view() >= 0).sum() > 200
+    msgs = m.meta["cityjson"]["report"]["messages"]
+    assert any("texture image not found" in x for x in msgs)  # the images are not shipped
+    p = real("DH_01_subs.city.json")
+    src = json.loads(p.read_text())
+    shapes = cj.read(p)
+    faces = shapes.unfold(ShapeType.FACE)
+    assert all(x is not None for x in faces.materials)
+    names = {x.name for x in faces.materials}
+    assert names <= {x["name"] for x in src["appearance"]["materials"]}

@@ -25,6 +25,7 @@ face   ``SemanticType`` (the CityJSON type), ``Location`` (``Roof``/``Side``/``B
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -42,6 +43,7 @@ from pgcad._arrays import csr_gather, offsets_from_lengths, unique_first
 from pgcad.build import faces_from_rings
 from pgcad.geometry import cross, face_corners, ring_next, shells_closed
 from pgcad.io import FormatError, atomic_open
+from pgcad.material import Material
 from pgcad.measure import expand
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
@@ -270,16 +272,18 @@ def _plan(
 
 
 def _row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Unique rows of an ``(n, 3)`` int array: the first row of each (sorted) and the
+    """Unique rows of an ``(n, w)`` int array: the first row of each (sorted) and the
     inverse, through one packed int64 key when the ranges allow (much faster than
     ``np.unique(axis=0)``)."""
     if not len(q):
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     lo = q.min(axis=0)
     span = q.max(axis=0) - lo + 1
-    if float(span[0]) * float(span[1]) * float(span[2]) < 2.0**62:
+    if float(np.prod(span.astype(np.float64))) < 2.0**62:
         d = q - lo
-        key = (d[:, 0] * span[1] + d[:, 1]) * span[2] + d[:, 2]
+        key = d[:, 0].copy()
+        for j in range(1, q.shape[1]):
+            key = key * span[j] + d[:, j]
         _, first, inv = np.unique(key, return_index=True, return_inverse=True)
         return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
     _, first, inv = np.unique(q, axis=0, return_index=True, return_inverse=True)
@@ -426,6 +430,7 @@ def write(
     semantics: bool = True,
     metadata: Mapping[str, Any] | None = None,
     indent: int | None = None,
+    appearance: bool = True,
 ) -> Path:
     """Write shapes as a CityJSON 2.0 file (``.city.json``), atomically.
 
@@ -458,6 +463,11 @@ def write(
         Extra ``metadata`` members (e.g. ``{"title": ...}``).
     indent : int, optional
         Pretty-print with this indent (default compact).
+    appearance : bool
+        Write materials (``appearance.materials``, theme ``pgcad``) of faces or of their
+        object's shapes, and textures of textured materials on faces with UVs
+        (``appearance.textures``, ``vertices-texture``); images are written beside the
+        file as ``<stem>_<material>.png|jpg``.
 
     Returns
     -------
@@ -533,6 +543,15 @@ def write(
          for lo, r in zip(loc, rpv, strict=True)], dtype=bool
     )  # fmt: skip
 
+    present = [bool(r) for r in face_rings]
+    face_sem: list[int | None] = [None] * len(faces)
+    app = (
+        _Appearance(m, p, objs, geo, faces, keep, ring_face, ring_len, kept_rings, new_len)
+        if appearance
+        else None
+    )
+    if app is not None and not app.active:
+        app = None
     city: dict[str, Any] = {}
     dropped: set[str] = set()
     pos = 0
@@ -554,7 +573,13 @@ def write(
             want_sem = semantics and (
                 o.type in _BUILDING_TYPES or any(x is not None for x in sem_all[span])
             )
-            boundaries, values, surfaces = _boundaries(kind, solids, face_rings, sem_all, span)
+            boundaries = _nest(kind, solids, span, face_rings, present)
+            sidx: dict[str, int] = {}
+            for f in range(span.start, span.stop):
+                st = sem_all[f]
+                face_sem[f] = None if st is None else sidx.setdefault(st, len(sidx))
+            surfaces = [{"type": st} for st in sidx]
+            values = _nest(kind, solids, span, face_sem, present)
             skipped += n_faces - _count_surfaces(boundaries, kind)
             if boundaries:
                 if lod is not None:
@@ -566,6 +591,8 @@ def write(
                 gd: dict[str, Any] = {"type": kind, "lod": glod, "boundaries": boundaries}
                 if want_sem and surfaces:
                     gd["semantics"] = {"surfaces": surfaces, "values": values}
+                if app is not None:
+                    app.add_to(gd, kind, solids, span, present)
                 geometry.append(gd)
         if geometry:
             entry["geometry"] = geometry
@@ -590,7 +617,7 @@ def write(
         meta["referenceSystem"] = ref
     if metadata:
         meta.update(metadata)
-    doc = {
+    doc: dict[str, Any] = {
         "type": "CityJSON",
         "version": "2.0",
         "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
@@ -598,60 +625,187 @@ def write(
         "CityObjects": city,
         "vertices": qv.tolist(),
     }
+    if app is not None:
+        doc["appearance"] = app.appearance()
+        app.write_images()
     text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
-    with atomic_open(p, "w") as f:
-        f.write(text)
+    with atomic_open(p, "w") as fh:
+        fh.write(text)
     return p
 
 
-def _boundaries(
-    kind: str,
-    solids: list[list[int]],
-    face_rings: list[list[list[int]]],
-    sem_all: list[str | None],
-    span: slice,
-) -> tuple[list[Any], list[Any], list[dict[str, str]]]:
-    """CityJSON ``boundaries``, semantic ``values`` and ``surfaces`` of one geometry whose
-    faces are ``span`` of the flat face arrays (faces without rings are left out)."""
-    surfaces: list[dict[str, str]] = []
-    sidx: dict[str, int] = {}
+class _Appearance:
+    """Materials and textures of the faces being written (theme ``pgcad``)."""
+
+    THEME = "pgcad"
+
+    def __init__(
+        self,
+        m: Model,
+        path: Path,
+        objs: list[_Obj],
+        geo: list[tuple[str, list[list[int]]] | None],
+        faces: NDArray[np.int64],
+        keep: NDArray[np.bool_],
+        ring_face: NDArray[np.int64],
+        ring_len: NDArray[np.int64],
+        kept_rings: NDArray[np.bool_],
+        new_len: NDArray[np.int64],
+    ) -> None:
+        n = len(faces)
+        fmat = m.material_ids(_F)[faces].astype(np.int64)
+        counts = [sum(sum(x) for x in g[1]) if g else 0 for g in geo]
+        obj_mat = np.array([_object_material(m, o.members) for o in objs], dtype=np.int64)
+        fmat = np.where(fmat >= 0, fmat, np.repeat(obj_mat, counts))
+        used = np.unique(fmat[fmat >= 0])
+        self.active = bool(len(used))
+        self.materials = [m.materials[int(i)] for i in used]
+        pos_of = np.full(max(len(m.materials), 1), -1, dtype=np.int64)
+        pos_of[used] = np.arange(len(used))
+        fpos = np.where(fmat >= 0, pos_of[np.maximum(fmat, 0)], -1)
+        self.face_mat: list[int | None] = [None if x < 0 else x for x in fpos.tolist()]
+        # Textures: one image per textured material (bytes or a readable file).
+        stem = path.name
+        for suf in (".city.json", ".cityjson", ".json"):
+            if stem.lower().endswith(suf):
+                stem = stem[: -len(suf)]
+                break
+        self.folder = path.parent
+        self.images: list[tuple[str, bytes]] = []
+        tex_of = np.full(len(used), -1, dtype=np.int64)
+        names: set[str] = set()
+        for k, mat in enumerate(self.materials):
+            data = _image_bytes(mat.texture)
+            if data is None:
+                continue
+            ext = "png" if data[:8] == b"\x89PNG\r\n\x1a\n" else "jpg"
+            base = re.sub(r"[^A-Za-z0-9_.-]+", "_", mat.name) or "texture"
+            fname = _unique_id(f"{stem}_{base}", names) + f".{ext}"
+            tex_of[k] = len(self.images)
+            self.images.append((fname, data))
+        uv_start = m.uv_start.view()
+        fuv = np.full(n, -1, dtype=np.int64)
+        has = faces < len(uv_start)
+        fuv[has] = uv_start[faces[has]]
+        ftex = np.where(fpos >= 0, tex_of[np.maximum(fpos, 0)] if len(tex_of) else -1, -1)
+        textured = (ftex >= 0) & (fuv >= 0)
+        self.face_tex: list[Any] = [[[None]]] * n
+        self.vt: list[list[float]] = []
+        if textured.any():
+            cface = np.repeat(ring_face, ring_len)
+            per_face = np.bincount(ring_face, weights=ring_len, minlength=n).astype(np.int64)
+            rank = np.arange(len(cface)) - offsets_from_lengths(per_face)[:-1][cface]
+            sel = keep & textured[cface]
+            uv = m.uv_data.view()[fuv[cface[sel]] + rank[sel]]
+            first, inv = _row_ids(np.rint(uv * 1e7).astype(np.int64))
+            self.vt = [[_r(a), _r(b)] for a, b in uv[first].tolist()]
+            corner_uv = np.full(len(cface), -1, dtype=np.int64)
+            corner_uv[sel] = inv
+            kept_uv = corner_uv[keep]
+            rings = np.split(kept_uv, np.cumsum(new_len[kept_rings])[:-1])
+            tex_rings: dict[int, list[list[Any]]] = {}
+            for r, lst in zip(np.flatnonzero(kept_rings).tolist(), rings, strict=True):
+                f = int(ring_face[r])
+                if textured[f]:
+                    tex_rings.setdefault(f, []).append([int(ftex[f]), *lst.tolist()])
+            for f, rl in tex_rings.items():
+                self.face_tex[f] = rl
+        self.textured = textured
+
+    def add_to(
+        self, gd: dict[str, Any], kind: str, solids: list[list[int]], span: slice,
+        present: list[bool],
+    ) -> None:  # fmt: skip
+        """Add ``material`` / ``texture`` members to a geometry (faces ``span``)."""
+        if any(self.face_mat[f] is not None for f in range(span.start, span.stop)):
+            vals = _nest(kind, solids, span, self.face_mat, present)
+            gd["material"] = {self.THEME: {"values": vals}}
+        if self.textured[span].any():
+            vals = _nest(kind, solids, span, self.face_tex, present)
+            gd["texture"] = {self.THEME: {"values": vals}}
+
+    def appearance(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"materials": [_material_json(x) for x in self.materials]}
+        if self.images and self.vt:
+            out["textures"] = [
+                {"type": "PNG" if f.endswith(".png") else "JPG", "image": f} for f, _ in self.images
+            ]
+            out["vertices-texture"] = self.vt
+        return out
+
+    def write_images(self) -> None:
+        if not self.vt:
+            return
+        for fname, data in self.images:
+            with atomic_open(self.folder / fname, "wb") as out:
+                out.write(data)
+
+
+def _object_material(m: Model, members: list[tuple[int, int]]) -> int:
+    """The first material set on an object's member shapes (a solid's outer shell too)."""
+    for t, i in members:
+        mid = int(m.material_ids(t)[i])
+        if mid >= 0:
+            return mid
+        if t == _SO:
+            sh = int(m.so_s.view()[m.so_soff.view()[i]])
+            mid = int(m.material_ids(_SH)[sh])
+            if mid >= 0:
+                return mid
+    return -1
+
+
+def _image_bytes(texture: str | bytes | None) -> bytes | None:
+    if texture is None:
+        return None
+    if isinstance(texture, bytes):
+        data = texture
+    else:
+        try:
+            data = Path(texture).read_bytes()
+        except OSError:
+            return None
+    if data[:8] == b"\x89PNG\r\n\x1a\n" or data[:3] == b"\xff\xd8\xff":
+        return data
+    return None
+
+
+def _material_json(mat: Any) -> dict[str, Any]:
+    r, g, b, a = mat.base_color
+    return {
+        "name": mat.name,
+        "ambientIntensity": _r(mat.ambient),
+        "diffuseColor": [_r(r), _r(g), _r(b)],
+        "specularColor": [_r(mat.specular)] * 3,
+        "shininess": _r(min(max(mat.shininess / 128.0, 0.0), 1.0)),
+        "transparency": _r(1.0 - a),
+        "isSmooth": False,
+    }
+
+
+def _nest(
+    kind: str, solids: list[list[int]], span: slice, items: list[Any], present: list[bool]
+) -> list[Any]:
+    """Nest the per-face ``items`` of one geometry (faces ``span`` of the flat arrays) like
+    CityJSON ``boundaries`` of ``kind``; faces not ``present`` and empty shells are left out."""
     k = span.start
 
-    def shell_of(n: int) -> tuple[list[Any], list[Any]]:
+    def shell_of(n: int) -> list[Any]:
         nonlocal k
-        b: list[Any] = []
-        v: list[Any] = []
-        for f in range(k, k + n):
-            rings = face_rings[f]
-            if not rings:
-                continue
-            st = sem_all[f]
-            if st is not None and st not in sidx:
-                sidx[st] = len(surfaces)
-                surfaces.append({"type": st})
-            b.append(rings)
-            v.append(None if st is None else sidx[st])
+        out = [items[f] for f in range(k, k + n) if present[f]]
         k += n
-        return b, v
+        return out
 
     if kind in ("MultiSurface", "CompositeSurface"):
-        bnd, val = shell_of(solids[0][0])
-        return bnd, val, surfaces
-    solids_b: list[Any] = []
-    solids_v: list[Any] = []
+        return shell_of(solids[0][0])
+    nested: list[Any] = []
     for solid in solids:
-        sb, sv = [], []
-        for n_faces in solid:
-            b, v = shell_of(n_faces)
-            if b:
-                sb.append(b)
-                sv.append(v)
-        if sb:
-            solids_b.append(sb)
-            solids_v.append(sv)
+        shells = [x for x in (shell_of(n) for n in solid) if x]
+        if shells:
+            nested.append(shells)
     if kind == "Solid":
-        return (solids_b[0], solids_v[0], surfaces) if solids_b else ([], [], surfaces)
-    return solids_b, solids_v, surfaces
+        return nested[0] if nested else []
+    return nested
 
 
 def _r(x: float) -> float:
@@ -696,6 +850,146 @@ _SURFACE_TYPES = {"MultiSurface": 1, "CompositeSurface": 1, "Solid": 2, "MultiSo
                   "CompositeSolid": 3}  # fmt: skip
 
 
+@dataclass
+class _Src:
+    mat_base: int = 0
+    n_mat: int = 0
+    tex_base: int = 0
+    n_tex: int = 0
+    uv_base: int = 0
+    n_uv: int = 0
+
+    def mat(self, i: Any) -> int:
+        return self.mat_base + i if isinstance(i, int) and 0 <= i < self.n_mat else -1
+
+    def tex(self, i: int) -> int:
+        return self.tex_base + i if 0 <= i < self.n_tex else -1
+
+
+class _Looks:
+    """Appearance of the sources read: materials, texture images and texture vertices."""
+
+    def __init__(self, folder: Path, theme: str | None) -> None:
+        self.folder = folder
+        self.theme = theme
+        self.materials: list[Mapping[str, Any]] = []
+        self.images: list[str | None] = []
+        self.names: list[str] = []
+        self.uv: list[NDArray[np.float64]] = []
+        self.n_uv = 0
+        self.missing: list[str] = []
+        self._seen: dict[int, _Src] = {}
+        self._made: dict[tuple[int, int], Material] = {}
+
+    def add_source(self, app: Any) -> _Src:
+        if not isinstance(app, Mapping):
+            return _Src(len(self.materials), 0, len(self.images), 0, self.n_uv, 0)
+        if id(app) in self._seen:
+            return self._seen[id(app)]
+        mats = [x for x in (app.get("materials") or []) if isinstance(x, Mapping)]
+        texs = [x for x in (app.get("textures") or []) if isinstance(x, Mapping)]
+        try:
+            vt = np.asarray(app.get("vertices-texture") or [], dtype=np.float64).reshape(-1, 2)
+        except (TypeError, ValueError):
+            vt = np.zeros((0, 2))
+        src = _Src(len(self.materials), len(mats), len(self.images), len(texs), self.n_uv, len(vt))
+        self.materials.extend(mats)
+        for t in texs:
+            img = str(t.get("image", ""))
+            path = self.folder / img if img and "://" not in img else None
+            ok = path is not None and path.is_file()
+            self.images.append(str(path) if ok else None)
+            self.names.append(Path(img).stem or "texture")
+            if not ok and img:
+                self.missing.append(img)
+        self.uv.append(vt)
+        self.n_uv += len(vt)
+        self._seen[id(app)] = src
+        return src
+
+    def values(self, member: Any, depth: int) -> tuple[Any, int | None]:
+        """The theme's values of a geometry's ``material``/``texture`` member, wrapped to
+        ``[solid][shell][surface]``, or a constant material ``value``."""
+        if not isinstance(member, Mapping) or not member:
+            return None, None
+        key = self.theme if self.theme in member else next(iter(member))
+        th = member.get(key)
+        if not isinstance(th, Mapping):
+            return None, None
+        if isinstance(th.get("value"), int):
+            return None, int(th["value"])
+        v = th.get("values")
+        return ([[v]] if depth == 1 else ([v] if depth == 2 else v)), None
+
+    def material(self, mi: int, ti: int) -> Material:
+        key = (mi, ti)
+        made = self._made.get(key)
+        if made is not None:
+            return made
+        tex = self.images[ti] if ti >= 0 else None
+        if mi >= 0:
+            made = _material_from_json(self.materials[mi], mi)
+            if tex is not None:
+                made = dataclasses.replace(made, texture=tex)
+        else:
+            made = Material(self.names[ti], base_color=(1.0, 1.0, 1.0, 1.0), texture=tex)
+        self._made[key] = made
+        return made
+
+
+def _material_from_json(d: Mapping[str, Any], k: int) -> Material:
+    def num(key: str, default: float) -> float:
+        v = d.get(key, default)
+        try:
+            return min(max(float(v), 0.0), 1.0)
+        except (TypeError, ValueError):
+            return default
+
+    def rgb(key: str, default: tuple[float, float, float]) -> tuple[float, float, float]:
+        v = d.get(key)
+        try:
+            r, g, b = (min(max(float(c), 0.0), 1.0) for c in v)  # type: ignore[union-attr]
+        except (TypeError, ValueError):
+            return default
+        return (r, g, b)
+
+    r, g, b = rgb("diffuseColor", (0.8, 0.8, 0.8))
+    spec = rgb("specularColor", (0.1, 0.1, 0.1))
+    return Material(
+        str(d.get("name") or f"material{k}"),
+        base_color=(r, g, b, 1.0 - num("transparency", 0.0)),
+        ambient=num("ambientIntensity", 0.2),
+        specular=sum(spec) / 3.0,
+        shininess=128.0 * num("shininess", 0.125),
+    )
+
+
+def _surface_uvs(
+    surface: list[list[int]], tv: Any, uv_base: int, n_uv: int, corner_uv: list[int]
+) -> int:
+    """Append the texture vertex of every corner of a surface (-1: none); return the
+    surface's texture index (-1 when it has no valid texture)."""
+    n = sum(len(r) for r in surface)
+    try:
+        ok = (
+            isinstance(tv, list)
+            and len(tv) == len(surface)
+            and all(
+                isinstance(t, list) and len(t) == len(r) + 1 and isinstance(t[0], int)
+                and t[0] == tv[0][0] and min(t[1:]) >= 0 and max(t[1:]) < n_uv
+                for t, r in zip(tv, surface, strict=True)
+            )
+        )  # fmt: skip
+    except TypeError:
+        ok = False
+    if not ok:
+        corner_uv.extend([-1] * n)
+        return -1
+    for t in tv:
+        corner_uv.extend(x + uv_base for x in t[1:])
+    return int(tv[0][0])
+
+
 def _lod_key(lod: Any) -> float:
     try:
         return float(str(lod))
@@ -737,6 +1031,8 @@ def read(
     *,
     lod: str | float | None = None,
     model: Model | None = None,
+    appearance: bool = True,
+    theme: str | None = None,
 ) -> ShapeList:
     """Read a CityJSON (1.0/1.1/2.0) or CityJSONSeq (``.jsonl``) file into a new model.
 
@@ -749,6 +1045,11 @@ def read(
     model : Model, optional
         Target model (default a new one). Its ``crs``/``origin`` are set from the file
         when it has no shapes yet.
+    appearance : bool
+        Read materials (face materials) and textures (face UVs, and the image path as the
+        material's ``texture`` when the file exists beside the dataset).
+    theme : str, optional
+        The appearance theme to read (default the first of each geometry).
 
     Returns
     -------
@@ -790,11 +1091,11 @@ def read(
     scale = np.asarray(tr.get("scale", [1.0, 1.0, 1.0]), dtype=np.float64)
     translate = np.asarray(tr.get("translate", [0.0, 0.0, 0.0]), dtype=np.float64)
     # Each source: (CityObjects, world vertices).
-    sources: list[tuple[dict[str, Any], NDArray[np.float64]]] = []
+    sources: list[tuple[dict[str, Any], NDArray[np.float64], dict[str, Any]]] = []
     for d in [doc, *features]:
         v = np.asarray(d.get("vertices", []), dtype=np.float64).reshape(-1, 3)
-        sources.append((d.get("CityObjects", {}) or {}, v * scale + translate))
-    all_world = [w for _, w in sources if len(w)]
+        sources.append((d.get("CityObjects", {}) or {}, v * scale + translate, d))
+    all_world = [w for _, w, _ in sources if len(w)]
     fresh = m.count(ShapeType.VERTEX) == 0
     if fresh:
         if tr:
@@ -815,12 +1116,16 @@ def read(
     geos: list[dict[str, Any]] = []  # per geometry: object info and structure
     no_geo: dict[str, Any] = {}
     corner_ids: list[int] = []
+    corner_uv: list[int] = []
+    surf_app: list[tuple[int, int]] = []  # (material, texture) of each surface, -1: none
+    looks = _Looks(p.parent, theme)
     locals_: list[NDArray[np.float64]] = []
     base = 0
-    for objects, world in sources:
+    for objects, world, src_doc in sources:
         base = sum(len(x) for x in locals_)
         locals_.append(world - origin)
         n_src = len(world)
+        src_app = looks.add_source(src_doc.get("appearance") or doc.get("appearance"))
         for oid, o in objects.items():
             rep.objects += 1
             otype = str(o.get("type", "GenericCityObject"))
@@ -849,9 +1154,13 @@ def read(
             sem_labels = [_surface_label(x) if isinstance(x, Mapping) else None for x in surfaces]
             solids = [[bnd]] if depth == 1 else ([bnd] if depth == 2 else bnd)
             svals = [[values]] if depth == 1 else ([values] if depth == 2 else values)
+            mwrap, mconst = looks.values(g.get("material"), depth)
+            twrap, _ = looks.values(g.get("texture"), depth)
             for si, solid in enumerate(solids):
                 for hi, shell in enumerate(solid):
                     vals = _nested(svals, si, hi)
+                    mvals = _nested(mwrap, si, hi)
+                    tvals = _nested(twrap, si, hi)
                     for k, surface in enumerate(shell):
                         sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
                         lab = (
@@ -872,6 +1181,10 @@ def read(
                         for r in surface:
                             corner_ids.extend(r if base == 0 else [x + base for x in r])
                             ring_len.append(len(r))
+                        mi = mvals[k] if isinstance(mvals, list) and k < len(mvals) else mconst
+                        tv = tvals[k] if isinstance(tvals, list) and k < len(tvals) else None
+                        ti = _surface_uvs(surface, tv, src_app.uv_base, src_app.n_uv, corner_uv)
+                        surf_app.append((src_app.mat(mi), src_app.tex(ti)))
                         rings = surface
                         n_r = len(rings)
                         surf_rings.append(n_r)
@@ -884,7 +1197,7 @@ def read(
     L = np.asarray(ring_len, dtype=np.int64)
     all_local = np.concatenate(locals_) if locals_ else np.zeros((0, 3))
     pos = all_local[np.asarray(corner_ids, dtype=np.int64)]
-    face_pos, face_len, face_rpf, face_surf, face_tri, rep_upd = _clean_surfaces(
+    face_pos, face_len, face_rpf, face_src, face_surf, face_tri, rep_upd = _clean_surfaces(
         pos, L, np.asarray(surf_rings, dtype=np.int64)
     )
     rep.triangulated_surfaces += rep_upd["triangulated"]
@@ -901,6 +1214,9 @@ def read(
         # Face labels: semantics (+ Triangulated), one constant batch per distinct label
         # when there are few (the common case), else one row per face.
         _label_faces(m, fidx, [surf_label[k] for k in face_surf.tolist()], face_tri)
+        if appearance and len(fidx) and (looks.materials or looks.images):
+            _apply_looks(m, looks, fidx, face_pos, face_src, face_surf, surf_app,
+                         np.asarray(corner_uv, dtype=np.int64), rep)  # fmt: skip
         # Shells: one per (geometry, solid, shell) in order.
         sg = np.asarray(surf_geo, dtype=np.int64)[face_surf]
         ss = np.asarray(surf_solid, dtype=np.int64)[face_surf]
@@ -1010,6 +1326,59 @@ def read(
     return ShapeList._from_arrays(m, tt, ii)
 
 
+def _apply_looks(
+    m: Model,
+    looks: _Looks,
+    fidx: NDArray[np.int64],
+    face_pos: NDArray[np.float64],
+    face_src: NDArray[np.int64],
+    face_surf: NDArray[np.int64],
+    surf_app: list[tuple[int, int]],
+    corner_uv: NDArray[np.int64],
+    rep: ReadReport,
+) -> None:
+    """Set face materials and UVs from the surfaces' appearance."""
+    from pgcad.ops.texture import set_face_uvs
+
+    sa = np.asarray(surf_app, dtype=np.int64).reshape(-1, 2)[face_surf]
+    ids = np.full(len(fidx), -1, dtype=np.int32)
+    combos, inv = np.unique(sa, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    for k, (mi, ti) in enumerate(combos.tolist()):
+        if mi >= 0 or ti >= 0:
+            ids[inv == k] = m.material_index(looks.material(int(mi), int(ti)))
+    if (ids >= 0).any():
+        m.material_ids(_F)[fidx] = ids
+    for img in dict.fromkeys(looks.missing):
+        rep.note(f"texture image not found: {img}")
+    textured = sa[:, 1] >= 0
+    if not textured.any() or not looks.n_uv:
+        return
+    # UV of every face corner; faces_from_rings may have reversed hole rings.
+    cu = corner_uv[face_src]
+    verts, ring_len, _, _ = face_corners(m, fidx)
+    cring = np.repeat(np.arange(len(ring_len)), ring_len)
+    same = np.all(m.pos.view()[verts] == face_pos, axis=1)
+    flipped = np.bincount(cring, weights=~same, minlength=len(ring_len)) > 0
+    if flipped.any():
+        start = offsets_from_lengths(ring_len)[:-1]
+        j = np.arange(len(cu)) - start[cring]
+        L = ring_len[cring]
+        cu = cu[np.where(flipped[cring], start[cring] + (L - j) % L, np.arange(len(cu)))]
+    corner_face = np.repeat(np.arange(len(fidx)), _corners_per_face(m, fidx))
+    ok = textured.copy()
+    np.logical_and.at(ok, corner_face, cu >= 0)
+    sel = ok[corner_face]
+    if ok.any():
+        uv = np.concatenate(looks.uv)[cu[sel]]
+        set_face_uvs(m, fidx[ok], uv)
+
+
+def _corners_per_face(m: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    _, ring_len, ring_face, _ = face_corners(m, faces)
+    return np.bincount(ring_face, weights=ring_len, minlength=len(faces)).astype(np.int64)
+
+
 def _label_faces(
     m: Model,
     faces: NDArray[np.int64],
@@ -1070,6 +1439,7 @@ def _clean_surfaces(
     NDArray[np.int64],
     NDArray[np.int64],
     NDArray[np.int64],
+    NDArray[np.int64],
     NDArray[np.bool_],
     dict[str, int],
 ]:
@@ -1078,13 +1448,13 @@ def _clean_surfaces(
     Closing corners and repeated consecutive corners are dropped, holes with < 3 corners
     dropped, surfaces with a degenerate outer ring skipped, non-planar surfaces
     triangulated (each triangle a face). Returns the face arrays (positions, ring lengths,
-    rings per face), each face's surface number, whether it is a triangle of a
-    triangulated surface, and counts.
+    rings per face), the input corner of every output corner, each face's surface number,
+    whether it is a triangle of a triangulated surface, and counts.
     """
     counts = {"triangulated": 0, "skipped": 0, "dropped_holes": 0}
     S = len(rps)
     empty = (np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros(0, np.int64),
-             np.zeros(0, np.int64), np.zeros(0, bool), counts)  # fmt: skip
+             np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool), counts)  # fmt: skip
     if S == 0:
         return empty
     R = len(L)
@@ -1101,6 +1471,7 @@ def _clean_surfaces(
     counts["dropped_holes"] += int((bad_ring & (ring_no > 0) & ~bad_surf[ring_surf]).sum())
     ring_keep = ~bad_ring & ~bad_surf[ring_surf]
     keep &= ring_keep[cring]
+    src = np.flatnonzero(keep)
     pos, cring = pos[keep], cring[keep]
     L = L2[ring_keep]
     ring_surf = ring_surf[ring_keep]
@@ -1117,15 +1488,17 @@ def _clean_surfaces(
     ring_good = good[ring_surf]
     c_good = np.repeat(ring_good, L)
     out_pos = [pos[c_good]]
+    out_src = [src[c_good]]
     out_L = [L[ring_good]]
     out_rpf = [rps[good]]
     out_surf = [surf_ids[good]]
     out_tri = [np.zeros(int(good.sum()), dtype=bool)]
     if nonplanar.any():
-        tp, ts = _triangulate(pos, L, rps, nonplanar)
+        tp, ts, tc = _triangulate(pos, L, rps, nonplanar)
         tri_ok = _face_checks(tp, np.full(len(ts), 3), np.ones(len(ts), np.int64))[0] \
             if len(ts) else np.zeros(0, bool)  # fmt: skip
         tp = tp.reshape(-1, 3, 3)[tri_ok].reshape(-1, 3)
+        out_src.append(src[tc.reshape(-1, 3)[tri_ok].reshape(-1)])
         ts = ts[tri_ok]
         done = np.unique(ts)
         counts["triangulated"] += len(done)
@@ -1136,6 +1509,7 @@ def _clean_surfaces(
         out_surf.append(surf_ids[np.flatnonzero(nonplanar)][ts] if len(ts) else ts)
         out_tri.append(np.ones(len(ts), dtype=bool))
     fpos = np.concatenate(out_pos)
+    fsrc = np.concatenate(out_src)
     fL = np.concatenate(out_L)
     frpf = np.concatenate(out_rpf)
     fsurf = np.concatenate(out_surf)
@@ -1147,6 +1521,7 @@ def _clean_surfaces(
         rings, _ = csr_gather(ring_off, np.arange(len(fL)), order)
         c_off = offsets_from_lengths(fL)
         corners, _ = csr_gather(c_off, np.arange(len(fpos)), rings)
+        fsrc = fsrc[corners]
         fpos, fL, frpf, fsurf, ftri = (
             fpos[corners],
             fL[rings],
@@ -1160,9 +1535,10 @@ def _clean_surfaces(
     if not good2.all():
         counts["skipped"] += int((~good2).sum())
         rk = np.repeat(good2, frpf)
-        fpos = fpos[np.repeat(rk, fL)]
+        ck = np.repeat(rk, fL)
+        fpos, fsrc = fpos[ck], fsrc[ck]
         fL, frpf, fsurf, ftri = fL[rk], frpf[good2], fsurf[good2], ftri[good2]
-    return fpos, fL, frpf, fsurf, ftri, counts
+    return fpos, fL, frpf, fsrc, fsurf, ftri, counts
 
 
 def _face_checks(
@@ -1196,9 +1572,10 @@ def _face_checks(
 
 def _triangulate(
     pos: NDArray[np.float64], L: NDArray[np.int64], rps: NDArray[np.int64], which: NDArray[np.bool_]
-) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
     """Triangles ``(3t, 3)`` of the surfaces ``which`` (projected on their best plane),
-    and for each triangle the rank of its surface among ``which``."""
+    for each triangle the rank of its surface among ``which``, and the corner of ``pos``
+    behind every triangle corner."""
     from pgcad import _core
 
     ring_face = np.repeat(np.arange(len(rps)), rps)
@@ -1228,9 +1605,9 @@ def _triangulate(
     tri_count = toff[1:] - toff[:-1]
     tri_surf = np.repeat(np.arange(n), tri_count)
     if not len(tri):
-        return np.zeros((0, 3)), np.zeros(0, np.int64)
+        return np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros(0, np.int64)
     # Orient every triangle like its surface's normal.
     a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
     flip = np.einsum("ij,ij->i", cross(b - a, c - a), nrm[tri_surf]) < 0
     tri[flip] = tri[flip][:, ::-1]
-    return p[tri.reshape(-1)], tri_surf
+    return p[tri.reshape(-1)], tri_surf, np.flatnonzero(c_sel)[tri.reshape(-1)]
