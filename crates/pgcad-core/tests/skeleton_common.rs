@@ -20,15 +20,18 @@ pub fn rings_to_csr(rings: &[Ring]) -> (Vec<f64>, Vec<usize>) {
 
 pub fn ring_area(r: &[[f64; 2]]) -> f64 {
     let n = r.len();
-    (0..n).map(|i| r[i][0] * r[(i + 1) % n][1] - r[i][1] * r[(i + 1) % n][0]).sum::<f64>() * 0.5
+    let o = r[0];
+    let q = |i: usize| [r[i % n][0] - o[0], r[i % n][1] - o[1]];
+    (0..n).map(|i| q(i)[0] * q(i + 1)[1] - q(i)[1] * q(i + 1)[0]).sum::<f64>() * 0.5
 }
 
 pub fn face_area(sk: &Skeleton, f: &[u32]) -> f64 {
     let m = f.len();
+    let o = sk.nodes[f[0] as usize];
     (0..m)
         .map(|i| {
             let (p, q) = (sk.nodes[f[i] as usize], sk.nodes[f[(i + 1) % m] as usize]);
-            p[0] * q[1] - p[1] * q[0]
+            (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
         })
         .sum::<f64>()
         * 0.5
@@ -71,7 +74,11 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         assert_eq!(sk.nodes[i], [c[2 * i], c[2 * i + 1], 0.0], "{name}: input vertex {i}");
     }
     // areas: sum of faces == area of the polygon (abs, orientation fixed by the kernel)
-    let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+    let scale = {
+        let r = &rings[0];
+        let ext = r.iter().fold(0.0f64, |m, p| m.max((p[0] - r[0][0]).abs()).max((p[1] - r[0][1]).abs()));
+        ext.max(1e-300)
+    };
     let mut area = 0.0;
     for (k, r) in rings.iter().enumerate() {
         let a = ring_area(r).abs();
@@ -85,7 +92,7 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         .sum();
     let ext = rings[0].iter().fold(0.0f64, |m, p| m.max((p[0] - rings[0][0][0]).abs()).max((p[1] - rings[0][0][1]).abs()));
     let clean_tol = 2.0 * CLEAN_TOL * ext * perim;
-    let tol = if sk.status == STATUS_OK { 1e-9 * area.abs() + 1e-9 * scale + clean_tol } else { 1e-4 * area.abs() };
+    let tol = if sk.status == STATUS_OK { 1e-9 * area.abs() + 1e-12 * scale * scale + clean_tol } else { 1e-4 * area.abs() };
     assert!((tot - area).abs() <= tol, "{name}: area {tot} vs {area}");
     for (e, f) in sk.faces.iter().enumerate() {
         if f.is_empty() {

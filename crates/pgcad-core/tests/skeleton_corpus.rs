@@ -65,6 +65,14 @@ fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
         [0.0, 0.0], [9.0, 0.0], [9.0, 5.0], [8.0, 5.0], [8.0, 1.0], [7.0, 1.0], [7.0, 5.0], [6.0, 5.0], [6.0, 1.0], [5.0, 1.0], [5.0, 5.0],
         [4.0, 5.0], [4.0, 1.0], [3.0, 1.0], [3.0, 5.0], [2.0, 5.0], [2.0, 1.0], [1.0, 1.0], [1.0, 5.0], [0.0, 5.0],
     ]], None));
+    let shift = |r: &Ring, dx: f64, dy: f64| -> Ring { r.iter().map(|p| [p[0] + dx, p[1] + dy]).collect() };
+    v.push(("utm_rect", vec![shift(&rect(0.0, 0.0, 10.0, 4.0), 500_000.0, 5_400_000.0)], None));
+    v.push(("utm_L", vec![shift(&l, 712_345.25, 5_412_345.75)], None));
+    v.push(("utm_sliver", vec![shift(&rect(0.0, 0.0, 30.0, 0.05), 712_345.25, 5_412_345.75)], None));
+    v.push(("utm_courtyard", vec![shift(&rect(0.0, 0.0, 10.0, 10.0), 6e6, 6e6), shift(&hole(rect(4.0, 4.0, 6.0, 6.0)), 6e6, 6e6)], None));
+    v.push(("utm_circle", vec![regular(64, 7.0, 3_500_000.0, 5_800_000.0, 0.2)], None));
+    v.push(("tiny_mm", vec![rect(0.0, 0.0, 0.004, 0.002)], None));
+    v.push(("huge_km", vec![rect(0.0, 0.0, 4000.0, 2000.0)], None));
     v
 }
 

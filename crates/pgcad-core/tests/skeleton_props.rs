@@ -143,3 +143,47 @@ proptest! {
         prop_assert!(check("circle", &[ring], None) != 2);
     }
 }
+
+fn star() -> impl Strategy<Value = Ring> {
+    // one vertex per angular slot (>= 5 slots): consecutive angles < 180 degrees apart, so simple
+    (prop::collection::vec((0.0f64..0.8, 0.2f64..1.0), 5..60), 0.5f64..30.0).prop_map(|(v, r)| {
+        let m = v.len() as f64;
+        v.iter()
+            .enumerate()
+            .map(|(i, (j, rad))| {
+                let a = (i as f64 + j) / m * std::f64::consts::TAU;
+                [r * rad * a.cos(), r * rad * a.sin()]
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400), ..ProptestConfig::default() })]
+
+    #[test]
+    fn star_polygons(r in star(), seed in any::<u64>(), weighted in any::<bool>()) {
+        let w = if weighted { Some(weights(r.len(), seed, false, &r)) } else { None };
+        prop_assert!(check("star", &[r], w) != 2);
+    }
+
+    #[test]
+    fn star_polygons_far(r in star(), dx in -1e6f64..1e6, dy in 4e6f64..6e6) {
+        let r: Ring = r.into_iter().map(|p| [p[0] + dx, p[1] + dy]).collect();
+        prop_assert!(check("star_far", &[r], None) != 2);
+    }
+
+    #[test]
+    fn gables_anywhere(r in ltu(), seed in any::<u64>()) {
+        // weight 0 on random edges (also next to reflex corners); must not fail
+        let mut w = weights(r.len(), seed, false, &r);
+        let mut s = seed;
+        for x in w.iter_mut() {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            if (s >> 33) % 3 == 0 { *x = 0.0; }
+        }
+        if w.iter().all(|&x| x == 0.0) { w[0] = 1.0; }
+        let st = check("gables_anywhere", &[r], Some(w));
+        prop_assert!(st <= 2);
+    }
+}

@@ -30,6 +30,9 @@ pub(crate) struct Cleaned {
     pub vert_orig: Vec<usize>,
     /// Size of the polygon (largest bounding-box extent).
     pub scale: f64,
+    /// The cleaned coordinates are relative to this origin (bounding-box centre of the
+    /// input), so that large absolute coordinates do not cost precision.
+    pub origin: [f64; 2],
 }
 
 impl Cleaned {
@@ -126,12 +129,14 @@ pub(crate) fn clean(coords: &[f64], rings: &[usize], weights: &[f64], rel_tol: f
         orig_end: vec![],
         vert_orig: vec![],
         scale,
+        origin: [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
     };
+    let (ox, oy) = (out.origin[0], out.origin[1]);
     for r in 0..rings.len() - 1 {
         let (a, b) = (rings[r], rings[r + 1]);
         let mut items: Vec<Item> = (a..b)
             .map(|i| Item {
-                p: [coords[2 * i], coords[2 * i + 1]],
+                p: [coords[2 * i] - ox, coords[2 * i + 1] - oy],
                 vid: i,
                 oe: i,
                 w: weights[i],
@@ -253,8 +258,9 @@ mod tests {
         // every cleaned edge maps to a distinct original edge with matching endpoints
         for e in 0..4 {
             let (s, t) = (cl.orig_start[e], cl.orig_end[e]);
-            let ps = [c[2 * s], c[2 * s + 1]];
-            let pt = [c[2 * t], c[2 * t + 1]];
+            let o = cl.origin;
+            let ps = [c[2 * s] - o[0], c[2 * s + 1] - o[1]];
+            let pt = [c[2 * t] - o[0], c[2 * t + 1] - o[1]];
             assert!(dist(ps, cl.pts[e]) < 1e-12);
             assert!(dist(pt, cl.pts[cl.next(e)]) < 1e-12);
         }

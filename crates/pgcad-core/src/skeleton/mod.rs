@@ -123,7 +123,8 @@ pub fn skeleton_polygon(coords: &[f64], ring_offsets: &[usize], weights: &[f64])
                     (n + k - nc) as u32
                 }
             };
-            sk.nodes.extend(nodes[nc..].iter().copied());
+            let o = cl.origin;
+            sk.nodes.extend(nodes[nc..].iter().map(|p| [p[0] + o[0], p[1] + o[1], p[2]]));
             for (e, f) in faces.iter().enumerate() {
                 let mut out = Vec::with_capacity(f.len());
                 out.push(cl.orig_start[e] as u32);
