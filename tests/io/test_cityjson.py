@@ -252,6 +252,28 @@ def test_tiny_edges_collapse(tmp: Path) -> None:
         assert_valid(p)
 
 
+@needs_cjval
+def test_parent_after_its_part_and_ungrouped(tmp: Path) -> None:
+    m = pgcad.Model()
+    shells = blocks(m)
+    shells[:1].add_label({"CityObjectId": "P-1", "CityObjectType": "BuildingPart",
+                          "CityObjectParent": "P"})  # fmt: skip
+    shells[1:].add_label({"CityObjectId": "P"})
+    p = cj.write(tmp / "order.city.json", shells)
+    assert_valid(p)
+    objs = json.loads(p.read_text())["CityObjects"]
+    assert sorted(objs) == ["P", "P-1"]
+    assert objs["P"]["children"] == ["P-1"] and objs["P"]["geometry"][0]["type"] == "Solid"
+    assert objs["P-1"]["parents"] == ["P"]
+    # group_by: shapes without the key keep their own object.
+    m2 = pgcad.Model()
+    shells2 = blocks(m2)
+    extra = faces_from_rings(square(50, 0, 2), [4], [1], model=m2)
+    p = cj.write(tmp / "ungrouped.city.json", shells2 + extra, group_by="BuildingId")
+    assert list(json.loads(p.read_text())["CityObjects"]) == ["B1", "pgcad_2"]
+    assert_valid(p)
+
+
 # ----------------------------------------------------------------------------- round trip
 @needs_cjval
 def test_round_trip(tmp: Path) -> None:

@@ -226,6 +226,7 @@ def _plan(
         parent.children.append(part.id)
 
     items = list(zip(shapes.types.tolist(), shapes.indices.tolist(), labs, strict=True))
+    stubs: set[str] = set()
     if group_by is None:
         for k, (t, i, lab) in enumerate(items):
             members = _flatten_members(m, t, i)
@@ -239,22 +240,41 @@ def _plan(
                     info = meta.get(str(parent_id), {})
                     parent.type = info.get("type", parent.type)
                     parent.attributes = dict(info.get("attributes", {}))
+                    stubs.add(parent.id)
                 add_part(parent, members, lab, len(parent.children) + 1)
                 continue
-            o = new(str(lab.get(id_key) or f"pgcad_{k}"), otype)
+            oid = str(lab.get(id_key) or f"pgcad_{k}")
+            if oid in stubs:  # a parent met through its parts first
+                stubs.discard(oid)
+                o = objs[oid]
+                o.type = otype
+            else:
+                o = new(oid, otype)
             o.members = members
             o.attributes = attrs(lab)
             o.lod = None if lab.get("lod") is None else str(lab["lod"])
         return [objs[k] for k in order]
     groups: dict[Any, list[int]] = {}
     for k, (_t, _i, lab) in enumerate(items):
-        groups.setdefault(lab.get(group_by), []).append(k)
-    for g, ks in groups.items():
+        # Shapes without the key keep an object of their own.
+        g = lab.get(group_by)
+        groups.setdefault(("own", k) if g is None else ("group", g), []).append(k)
+    for (how, g), ks in groups.items():
+        if how == "own":
+            t, i, lab = items[ks[0]]
+            o = new(
+                str(lab.get(id_key) or f"pgcad_{ks[0]}"),
+                str(lab.get("CityObjectType") or object_type),
+            )
+            o.members = _flatten_members(m, t, i)
+            o.attributes = attrs(lab)
+            o.lod = None if lab.get("lod") is None else str(lab["lod"])
+            continue
         gl = [items[k][2] for k in ks]
         common = dict(gl[0])
         for lab in gl[1:]:
             common = {k: v for k, v in common.items() if k in lab and lab[k] == v}
-        gid = str(g) if g is not None else "pgcad_ungrouped"
+        gid = str(g)
         types = {str(lab.get("CityObjectType") or "") for lab in gl}
         root_type = object_type if types <= {"", object_type, *_PART_OF} else types.pop()
         o = new(gid, root_type)
