@@ -527,3 +527,14 @@ def test_read_far_from_origin_float32_noise(tmp_path: Path) -> None:
     centred = gltf.read(gltf.write(tmp_path / "near.glb", shells))
     assert centred[0].area == pytest.approx(shells[0].area, rel=1e-6)
     assert centred[0].volume == pytest.approx(shells[0].volume, rel=1e-6)
+
+
+def test_label_key_colliding_with_id(make_sample: Any, tmp_path: Path) -> None:
+    s = make_sample("triangle")
+    s.shapes[0].add_label({"id": 7, "9lives": "cat"})
+    doc, binary = load(gltf.write(tmp_path / "t.glb", s.shapes))
+    props = doc["extensions"]["EXT_structural_metadata"]["schema"]["classes"]["shape"]["properties"]
+    assert props["id"]["type"] == "STRING" and props["id_1"]["name"] == "id"
+    assert table_column(doc, binary, "id") == ["Face#0"]
+    assert table_column(doc, binary, "id_1") == [7]
+    assert props["_9lives"]["name"] == "9lives"

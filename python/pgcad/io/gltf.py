@@ -155,11 +155,15 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
     taken: set[str] = set()
     props: dict[str, Any] = {}
     table: dict[str, Any] = {}
-    for key, vals in columns:
+    for j, (key, vals) in enumerate(columns):
         name = _prop_name(key, taken)
         prop: dict[str, Any] = {"name": key}
-        if key not in ("id", "type") or len(columns) < 2:
+        if j >= 2:
             prop["description"] = f"pgcad label {key!r}"
+        else:
+            prop["description"] = (
+                "node id" if key == "id" else "ShapeType name, COMPOUND for a group"
+            )
         arr = np.asarray(vals) if not isinstance(vals, list) else None
         if arr is not None and arr.dtype == np.bool_:
             prop["type"] = "BOOLEAN"
