@@ -74,3 +74,15 @@ def test_labels_are_columnar(model):
     assert batches < 20  # one batch per kind of created shape, not one per shape
     edges = ShapeList.all(model, ShapeType.EDGE)
     assert len(edges.labeled(Location="Side", RingNumber=0)) == 3 * n
+
+
+def test_numeric_values_in_categorical_columns(model):
+    from pgcad.labels import sparse_columns
+
+    vs = ShapeList([pgcad.Vertex(x, 0) for x in range(3)])
+    cols = sparse_columns([{"Level": 2}, {"Level": 5, "Name": "x"}, {}])
+    model.labels.add_columns(int(ShapeType.VERTEX), vs.indices, cols)
+    levels = vs.label_values("Level")
+    assert levels[:2].tolist() == [2.0, 5.0] and np.isnan(levels[2])
+    assert len(vs.where(F.label("Level") > 3)) == 1
+    assert vs.label_values("Name").tolist() == [None, "x", None]

@@ -16,7 +16,19 @@ from typing import Any, TypeAlias
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Label", "LabelBatch", "LabelStore", "Labels", "LabelValue", "normalize_value"]
+__all__ = [
+    "LabelColumn",
+    "Label",
+    "LabelBatch",
+    "LabelStore",
+    "LabelValue",
+    "Labels",
+    "array_column",
+    "const_column",
+    "normalize_value",
+    "sparse_columns",
+    "take_columns",
+]
 
 LabelValue: TypeAlias = str | int | float | bool
 
@@ -206,6 +218,109 @@ def _column_from_array(values: Any, n: int) -> _Col:
     return _Const(normalize_value(values))
 
 
+LabelColumn: TypeAlias = _Col
+"""A label column: one value per row (constant, numeric array or categorical codes)."""
+
+
+def const_column(value: Any) -> LabelColumn:
+    """A column with one value for every row."""
+    return _Const(normalize_value(value))
+
+
+def array_column(values: NDArray[Any], present: NDArray[np.bool_] | None = None) -> LabelColumn:
+    """A label column from one value per shape; ``None``/NaN/NaT (and rows where
+    ``present`` is false) are absent.
+
+    Examples
+    --------
+    >>> c = array_column(np.array([1.5, np.nan]))
+    >>> c.get(0), c.get(1)
+    (1.5, None)
+    """
+    v = np.asarray(values)
+    if present is not None:
+        present = np.asarray(present, dtype=bool)
+        if v.dtype.kind in "biuf":
+            col = array_column(v)
+            if isinstance(col, _Array):
+                mask = present if col.mask is None else (col.mask & present)
+                return _Array(col.data, None if mask.all() else mask)
+        v = v.astype(object)
+        v[~present] = None
+    if v.dtype == np.bool_:
+        return _Array(v.copy())
+    if v.dtype.kind in "iu":
+        return _Array(v.astype(np.int64))
+    if v.dtype.kind == "f":
+        ok = np.isfinite(v)
+        return _Array(v.astype(np.float64), None if ok.all() else ok)
+    if v.dtype.kind == "M":
+        ok = ~np.isnat(v)
+        s = np.datetime_as_string(v).astype(object)
+        s[~ok] = None
+        return _Coded.from_values(list(s))
+    out: list[Any] = []
+    for x in v.tolist():
+        if x is None or (isinstance(x, float) and not np.isfinite(x)):
+            out.append(None)
+        elif isinstance(x, bool | int | float | str):
+            out.append(x)
+        elif isinstance(x, bytes):
+            out.append(x.decode("utf-8", "replace"))
+        else:
+            out.append(str(x))
+    return _Coded.from_values(out)
+
+
+def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, LabelColumn]:
+    """Label columns from one mapping per shape (keys may differ; O(total entries)).
+
+    All-string keys (OSM tags) become categorical codes directly; other keys get the
+    tightest column (integer, float, bool or categorical).
+
+    Examples
+    --------
+    >>> cols = sparse_columns([{"a": "x", "n": 1}, {"a": "y"}])
+    >>> cols["a"].get(1), cols["n"].get(0), cols["n"].get(1)
+    ('y', 1, None)
+    """
+    n = len(rows)
+    where: dict[str, tuple[list[int], list[Any]]] = {}
+    for i, r in enumerate(rows):
+        for k, v in r.items():
+            e = where.get(k)
+            if e is None:
+                e = where[k] = ([], [])
+            e[0].append(i)
+            e[1].append(v)
+    cols: dict[str, LabelColumn] = {}
+    for k, (idx, vals) in where.items():
+        if all(type(x) is str for x in vals):
+            index: dict[str, int] = {}
+            sub = np.array([index.setdefault(x, len(index)) for x in vals], dtype=np.int32)
+            cats: list[Any] = list(index)
+        else:
+            full: list[LabelValue | None] = [None] * n
+            for i, x in zip(idx, vals, strict=True):
+                full[i] = None if x is None else normalize_value(x, k)
+            cols[k] = _column_from_values(full)
+            continue
+        if len(idx) == n:
+            codes = sub
+        else:
+            codes = np.full(n, -1, dtype=np.int32)
+            codes[np.asarray(idx, dtype=np.int64)] = sub
+        cols[k] = _Coded(codes, cats)
+    return cols
+
+
+def take_columns(
+    columns: Mapping[str, LabelColumn], rows: NDArray[np.int64]
+) -> dict[str, LabelColumn]:
+    """The columns' values at ``rows`` (one row per new shape)."""
+    return {k: c.take(rows) for k, c in columns.items()}
+
+
 # ----------------------------------------------------------------------------- batches
 class LabelBatch:
     """Labels of one shape type added together: owners plus one column per key.
@@ -363,6 +478,27 @@ class LabelStore:
         self._append(batch)
         return batch
 
+    def add_columns(
+        self,
+        shape_type: int,
+        owners: range | NDArray[np.int64],
+        columns: Mapping[str, LabelColumn],
+    ) -> LabelBatch | None:
+        """Label ``owners`` (one label each) with ready-made columns of ``len(owners)`` rows
+        (from :func:`array_column`, :func:`sparse_columns`, :func:`const_column`): the
+        fastest path for importers. Array owners must be sorted and unique."""
+        if len(owners) == 0 or not columns:
+            return None
+        for k in columns:
+            _check_key(k)
+        if not isinstance(owners, range):
+            owners = np.asarray(owners, dtype=np.int64)
+            if len(owners) > 1 and not np.all(np.diff(owners) > 0):
+                raise ValueError("add_columns needs sorted, unique owners")
+        batch = LabelBatch(int(shape_type), owners, dict(columns), self.next_seq())
+        self._append(batch)
+        return batch
+
     def add_rows(
         self,
         shape_type: int,
@@ -372,16 +508,12 @@ class LabelStore:
         """Label each owner with its own mapping (keys may differ between rows)."""
         if len(rows) == 0:
             return None
-        keys: dict[str, None] = {}
         for r in rows:
             if not isinstance(r, Mapping):
                 raise TypeError(f"a label must be a mapping, not {type(r).__name__}")
             for k in r:
-                keys[_check_key(k)] = None
-        cols: dict[str, _Col] = {}
-        for k in keys:
-            vals = [None if (v := r.get(k)) is None else normalize_value(v, k) for r in rows]
-            cols[k] = _column_from_values(vals)
+                _check_key(k)
+        cols = sparse_columns(rows)
         owners = np.asarray(owners, dtype=np.int64)
         unique = bool(len(owners) < 2 or np.all(np.diff(owners) > 0))
         batch = LabelBatch(shape_type, owners, cols, self.next_seq(), unique)
@@ -486,14 +618,12 @@ class LabelStore:
         if kinds == {"n"} or (not kinds):
             out = np.full(len(idx), np.nan)
             for b, pos, r in parts:
-                c = b.cols[key]
-                out[pos] = c.value if isinstance(c, _Const) else c.data[r]  # type: ignore[union-attr]
+                out[pos] = _raw(b.cols[key], r, np.float64)
             return out
         if kinds == {"b"} and has.all():
             outb = np.zeros(len(idx), dtype=bool)
             for b, pos, r in parts:
-                c = b.cols[key]
-                outb[pos] = c.value if isinstance(c, _Const) else c.data[r]  # type: ignore[union-attr]
+                outb[pos] = _raw(b.cols[key], r, np.bool_)
             return outb
         outo = np.full(len(idx), None, dtype=object)
         for b, pos, r in parts:
@@ -548,6 +678,15 @@ class LabelStore:
                     nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
                     nb.unique = False
                     self._append(nb)
+
+
+def _raw(col: _Col, rows: NDArray[np.int64], dtype: Any) -> Any:
+    """Values of present rows of a column as a numeric array (or a scalar for constants)."""
+    if isinstance(col, _Const):
+        return col.value
+    if isinstance(col, _Array):
+        return col.data[rows]
+    return np.asarray(col.cats, dtype=dtype)[col.codes[rows]]
 
 
 def _check_key(key: Any) -> str:

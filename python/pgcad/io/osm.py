@@ -54,14 +54,8 @@ from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
 from pgcad.io.report import ImportReport
-from pgcad.io.vector import (
-    add_label_columns,
-    clean_polygons,
-    sparse_columns,
-    take_columns,
-    wires_from_lines,
-)
-from pgcad.labels import _Array, _Coded, _Const
+from pgcad.io.vector import clean_polygons, wires_from_lines
+from pgcad.labels import array_column, const_column, sparse_columns, take_columns
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -591,24 +585,24 @@ def read(
 
     # Labels and the one bulk build per geometry kind.
     feat_cols = sparse_columns(feat_tags)
-    feat_cols["Id"] = _Coded.from_values(feat_ids)
+    feat_cols["Id"] = array_column(np.array(feat_ids, dtype=object))
     out: list[ShapeList] = []
     with m.transaction():
         if len(fg):
             fs = faces_from_polygons(fg, model=m)
             kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
             cols = take_columns(feat_cols, frow)
-            cols["Source"] = _Const("osm")
-            cols["Kind"] = _Coded.from_values(list(kind_names))
-            cols["HasParts"] = _Array(has_col, is_b)
-            cols["PartCoverage"] = _Array(cov_col, is_b)
-            cols["RoadWidth"] = _Array(np.nan_to_num(fwidth), np.isfinite(fwidth))
+            cols["Source"] = const_column("osm")
+            cols["Kind"] = array_column(kind_names)
+            cols["HasParts"] = array_column(has_col, present=is_b)
+            cols["PartCoverage"] = array_column(cov_col, present=is_b)
+            cols["RoadWidth"] = array_column(fwidth)
             bsrc = np.full(len(fg), None, dtype=object)
             bsrc[fkind == "block"] = "osm"
             bsrc[fkind == "road_block"] = "roads"
             if np.isin(fkind, ["block", "road_block"]).any():
-                cols["BlockSource"] = _Coded.from_values(list(bsrc))
-            add_label_columns(m, int(ShapeType.FACE), int(fs.indices[0]), cols, len(fs))
+                cols["BlockSource"] = array_column(bsrc)
+            m.labels.add_columns(int(ShapeType.FACE), fs.indices, cols)
             for k, c in zip(*np.unique(kind_names, return_counts=True), strict=True):
                 rep.count_read(str(k), int(c))
             out.append(fs)
@@ -618,10 +612,10 @@ def read(
             parts, li = parts[ok], li[ok]
             ws = wires_from_lines(parts, model=m)
             cols = take_columns(feat_cols, n_pf + li)
-            cols["Source"] = _Const("osm")
-            cols["Kind"] = _Const("RoadCenterline")
-            cols["RoadWidth"] = _Array(widths[li])
-            add_label_columns(m, int(ShapeType.WIRE), int(ws.indices[0]), cols, len(ws))
+            cols["Source"] = const_column("osm")
+            cols["Kind"] = const_column("RoadCenterline")
+            cols["RoadWidth"] = array_column(widths[li])
+            m.labels.add_columns(int(ShapeType.WIRE), ws.indices, cols)
             rep.count_read("RoadCenterline", len(ws))
             out.append(ws)
     m.meta["import_report"] = rep

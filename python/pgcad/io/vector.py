@@ -28,7 +28,7 @@ from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame, transformer
 from pgcad.io import FormatError
 from pgcad.io.report import ImportReport
-from pgcad.labels import LabelBatch, _Array, _Coded, _Col, _Const, normalize_value
+from pgcad.labels import LabelColumn, array_column, const_column, take_columns
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -45,84 +45,6 @@ _KIND_WORDS = (
     (("road", "street", "highway"), "Road"),
     (("block",), "Block"),
 )
-
-
-# ----------------------------------------------------------------------------- labels
-def array_column(values: NDArray[Any]) -> _Col:
-    """A label column from one value per shape; ``None``/NaN/NaT are absent."""
-    v = np.asarray(values)
-    if v.dtype == np.bool_:
-        return _Array(v.copy())
-    if v.dtype.kind in "iu":
-        return _Array(v.astype(np.int64))
-    if v.dtype.kind == "f":
-        ok = np.isfinite(v)
-        return _Array(v.astype(np.float64), None if ok.all() else ok)
-    if v.dtype.kind == "M":
-        ok = ~np.isnat(v)
-        s = np.datetime_as_string(v).astype(object)
-        s[~ok] = None
-        return _Coded.from_values(list(s))
-    out: list[Any] = []
-    for x in v.tolist():
-        if x is None or (isinstance(x, float) and not np.isfinite(x)):
-            out.append(None)
-        elif isinstance(x, bool | int | float | str):
-            out.append(x)
-        elif isinstance(x, bytes):
-            out.append(x.decode("utf-8", "replace"))
-        else:
-            out.append(str(x))
-    return _Coded.from_values(out)
-
-
-def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, _Col]:
-    """Label columns from one mapping per shape (keys may differ; O(total entries))."""
-    n = len(rows)
-    where: dict[str, tuple[list[int], list[Any]]] = {}
-    for i, r in enumerate(rows):
-        for k, v in r.items():
-            e = where.get(k)
-            if e is None:
-                e = where[k] = ([], [])
-            e[0].append(i)
-            e[1].append(v)
-    cols: dict[str, _Col] = {}
-    for k, (idx, vals) in where.items():
-        if all(type(x) is str for x in vals):
-            index: dict[str, int] = {}
-            sub = np.array([index.setdefault(x, len(index)) for x in vals], dtype=np.int32)
-            cats: list[Any] = list(index)
-        else:
-            c = _Coded.from_values([None if x is None else normalize_value(x, k) for x in vals])
-            sub, cats = c.codes, c.cats
-        if len(idx) == n:
-            codes = sub
-        else:
-            codes = np.full(n, -1, dtype=np.int32)
-            codes[np.asarray(idx, dtype=np.int64)] = sub
-        cols[k] = _Coded(codes, cats)
-    return cols
-
-
-def add_label_columns(
-    model: Model, shape_type: int, start: int, columns: Mapping[str, _Col], n: int
-) -> None:
-    """Give the shapes ``start:start+n`` of a type one label made of ready columns."""
-    if n == 0 or not columns:
-        return
-    for k in columns:
-        if not isinstance(k, str) or not k:
-            raise TypeError(f"label keys must be non-empty strings, not {k!r}")
-    batch = LabelBatch(
-        int(shape_type), range(start, start + n), dict(columns), model.labels.next_seq()
-    )
-    model.labels._append(batch)
-
-
-def take_columns(columns: Mapping[str, _Col], rows: NDArray[np.int64]) -> dict[str, _Col]:
-    """The columns' values at ``rows`` (one row per new shape)."""
-    return {k: c.take(rows) for k, c in columns.items()}
 
 
 # ----------------------------------------------------------------------------- builders
@@ -537,15 +459,15 @@ def _read(
         none = shapely.is_missing(g)
         for i in np.flatnonzero(none):
             rep.skip(ids[i], "no geometry")
-        cols: dict[str, _Col] = {}
+        cols: dict[str, LabelColumn] = {}
         for fname, arr in zip(meta["fields"], fields, strict=True):
             if str(fname) in ("Source", "Layer", "Id", "Kind"):
                 rep.note("attribute shadowed", f"layer {name!r}: attribute {fname!r}")
                 continue
             cols[str(fname)] = array_column(arr)
-        cols["Source"] = _Const(p.name)
-        cols["Layer"] = _Const(name)
-        cols["Id"] = _Array(np.asarray(fids, dtype=np.int64))
+        cols["Source"] = const_column(p.name)
+        cols["Layer"] = const_column(name)
+        cols["Id"] = array_column(np.asarray(fids, dtype=np.int64))
         # Flatten collections and multi-geometries, keeping the source row.
         g = g.copy()
         g[none] = None
@@ -571,7 +493,7 @@ def _read(
             k = k if k is not None else _guess_kind(name, gk)
             kcols = dict(cols)
             if k is not None:
-                kcols["Kind"] = _Const(k)
+                kcols["Kind"] = const_column(k)
             pg, pr = parts[mask], row[mask]
             if gk == "polygon":
                 # Polygons from multi-geometries keep their source row through cleaning.
@@ -600,7 +522,7 @@ def _read(
             built = build(np.concatenate([grp[0] for grp in groups]), model=m)
             start = int(built.indices[0])
             for geoms_, cols_, k in groups:
-                add_label_columns(m, int(st), start, cols_, len(geoms_))
+                m.labels.add_columns(int(st), range(start, start + len(geoms_)), cols_)
                 rep.count_read(k or default, len(geoms_))
                 start += len(geoms_)
             out.append(built)
