@@ -852,48 +852,57 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
         model.crs = scene_extras["crs"]
 
     # -- gather the triangles of every mesh node ----------------------------------------
-    mesh_nodes: list[tuple[int, NDArray[np.float64]]] = []
-    stack = [(i, np.eye(4)) for i in reversed(roots)]
+    # Transforms are None for identity (the common case: no matrix/TRS anywhere).
+    mesh_nodes: list[tuple[int, NDArray[np.float64] | None]] = []
+    stack: list[tuple[int, NDArray[np.float64] | None]] = [(i, None) for i in reversed(roots)]
     seen: set[int] = set()
+    trs = ("matrix", "translation", "rotation", "scale")
     while stack:
         i, parent = stack.pop()
         if i in seen:
             continue
         seen.add(i)
-        m4 = parent @ _node_matrix(nodes[i])
-        if "mesh" in nodes[i]:
+        node = nodes[i]
+        m4 = parent
+        if any(t in node for t in trs):
+            local = _node_matrix(node)
+            m4 = local if parent is None else parent @ local
+        if "mesh" in node:
             mesh_nodes.append((i, m4))
-        stack.extend((c, m4) for c in reversed(nodes[i].get("children", [])))
-    P_parts, N_parts, UV_parts, T_parts, TM_parts, TN_parts = [], [], [], [], [], []
+        stack.extend((c, m4) for c in reversed(node.get("children", [])))
+    P_parts, N_parts, UV_parts, T_parts = [], [], [], []
+    tri_counts: list[int] = []
+    tri_slot: list[int] = []
+    tri_node: list[int] = []
     has_uv = False
     base = 0
     mat_cache: dict[int, Material | None] = {}
     materials: list[Material | None] = []
     mat_slot: dict[int, int] = {}
     for k, (ni, m4) in enumerate(mesh_nodes):
-        identity = bool(np.array_equal(m4, np.eye(4)))
         for prim in doc["meshes"][nodes[ni]["mesh"]].get("primitives", []):
             if prim.get("mode", 4) != 4 or "POSITION" not in prim.get("attributes", {}):
                 continue
             at = prim["attributes"]
-            pos = g.accessor(at["POSITION"]).astype(np.float64)
-            if not identity:
-                pos = pos @ m4[:3, :3].T + m4[:3, 3]
+            pos = g.accessor(at["POSITION"])
+            if m4 is not None:
+                pos = pos.astype(np.float64) @ m4[:3, :3].T + m4[:3, 3]
+            npos = len(pos)
             if "indices" in prim:
-                tri = g.accessor(prim["indices"]).astype(np.int64).reshape(-1, 3)
+                tri = g.accessor(prim["indices"]).reshape(-1, 3)
             else:
-                tri = np.arange(len(pos) - len(pos) % 3, dtype=np.int64).reshape(-1, 3)
+                tri = np.arange(npos - npos % 3, dtype=np.int64).reshape(-1, 3)
             if "NORMAL" in at:
-                nrm = g.accessor(at["NORMAL"]).astype(np.float64)
-                if not identity:
-                    nrm = nrm @ np.linalg.inv(m4[:3, :3])
+                nrm = g.accessor(at["NORMAL"])
+                if m4 is not None:
+                    nrm = nrm.astype(np.float64) @ np.linalg.inv(m4[:3, :3])
             else:
-                nrm = np.full((len(pos), 3), np.nan)
+                nrm = np.full((npos, 3), np.nan)
             if "TEXCOORD_0" in at:
-                uv = g.accessor(at["TEXCOORD_0"]).astype(np.float64)
+                uv = g.accessor(at["TEXCOORD_0"])
                 has_uv = True
             else:
-                uv = np.full((len(pos), 2), np.nan)
+                uv = np.full((npos, 2), np.nan)
             mi = prim.get("material")
             if mi is None:
                 slot = -1
@@ -902,13 +911,14 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
                     mat_slot[mi] = len(materials)
                     materials.append(_pgcad_material(g, mi, mat_cache))
                 slot = mat_slot[mi]
-            P_parts.append(_zup(pos))
-            N_parts.append(_zup(nrm))
+            P_parts.append(pos)
+            N_parts.append(nrm)
             UV_parts.append(uv)
-            T_parts.append(tri + base)
-            TM_parts.append(np.full(len(tri), slot, dtype=np.int64))
-            TN_parts.append(np.full(len(tri), k, dtype=np.int64))
-            base += len(pos)
+            T_parts.append(tri.astype(np.int64) + base)
+            tri_counts.append(len(tri))
+            tri_slot.append(slot)
+            tri_node.append(k)
+            base += npos
     ids: list[str] = []
     types: list[str] = []
     labels: list[list[dict[str, Any]]] = []
@@ -920,12 +930,12 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
         labels.append([c for c in (_clean_label(d) for d in labs) if c])
     if not T_parts:
         raise FormatError(f"{str(p)!r}: no triangle mesh in the scene")
-    P = np.concatenate(P_parts)
-    NRM = np.concatenate(N_parts)
-    UV = np.concatenate(UV_parts)
+    P = _zup(np.concatenate(P_parts).astype(np.float64))
+    NRM = _zup(np.concatenate(N_parts).astype(np.float64))
+    UV = np.concatenate(UV_parts).astype(np.float64)
     T = np.concatenate(T_parts)
-    TM = np.concatenate(TM_parts)
-    TN = np.concatenate(TN_parts)
+    TM = np.repeat(np.asarray(tri_slot, dtype=np.int64), tri_counts)
+    TN = np.repeat(np.asarray(tri_node, dtype=np.int64), tri_counts)
 
     # -- planar polygons -------------------------------------------------------------------
     rings, ring_len, rings_per_face, face_node, face_mat, face_uv = _polygons(
@@ -1044,6 +1054,146 @@ def _flatten(
     return out
 
 
+def _trace_boundaries(
+    P: NDArray[np.float64],
+    T: NDArray[np.int64],
+    vid: NDArray[np.int64],
+    cluster: NDArray[np.int64],
+    want: NDArray[np.bool_],
+    nrm: NDArray[np.float64],
+) -> (
+    tuple[
+        NDArray[np.int64],
+        NDArray[np.int64],
+        NDArray[np.int64],
+        NDArray[np.int64],
+        NDArray[np.int64],
+    ]
+    | None
+):
+    """Polygons of triangle clusters by tracing their boundary edges (vectorized).
+
+    Handles the clusters ``want`` whose boundary is a set of simple rings: one outer ring
+    (counter-clockwise about the cluster normal) with any holes, or several outer rings
+    without holes. Others (non-manifold edges, rings touching at a vertex, several outer
+    rings with holes) are left to the shapely union.
+
+    Returns ring corners (corner indices), ring lengths, rings per face, the cluster of
+    each face and the clusters done; None if there is nothing to do.
+    """
+    from pgcad.geometry import cross
+
+    tri = np.flatnonzero(want[cluster])
+    if not len(tri):
+        return None
+    n_cl = len(want)
+    tc = cluster[tri]
+    a = T[tri]
+    # directed edges (corner from, corner to) and their cluster
+    ea = np.concatenate([a[:, 0], a[:, 1], a[:, 2]])
+    eb = np.concatenate([a[:, 1], a[:, 2], a[:, 0]])
+    ec = np.concatenate([tc, tc, tc])
+    va, vb = vid[ea], vid[eb]
+    lo, hi = np.minimum(va, vb), np.maximum(va, vb)
+    order = np.lexsort((hi, lo, ec))
+    k = np.stack([ec, lo, hi], axis=1)[order]
+    start = np.ones(len(order), dtype=bool)
+    start[1:] = (k[1:] != k[:-1]).any(axis=1)
+    gid = np.cumsum(start) - 1
+    gsize = np.bincount(gid)
+    bad = np.zeros(n_cl, dtype=bool)
+    # an undirected edge used twice must be used in both directions, never more than twice
+    two = gsize[gid] == 2
+    fwd = (va < vb)[order]
+    same_dir = np.zeros(len(gsize), dtype=bool)
+    g2 = np.flatnonzero(start & two)
+    same_dir[gid[g2]] = fwd[g2] == fwd[g2 + 1]
+    bad[k[(gsize[gid] > 2) | (two & same_dir[gid]), 0]] = True
+    boundary = order[gsize[gid] == 1]
+    bc, bva, bvb, bca = ec[boundary], va[boundary], vb[boundary], ea[boundary]
+    # successor: the boundary edge of the same cluster leaving the end vertex
+    V = int(vid.max()) + 1 if len(vid) else 1
+    key_from = bc * V + bva
+    key_to = bc * V + bvb
+    so = np.argsort(key_from, kind="stable")
+    sk = key_from[so]
+    dup = np.zeros(len(sk), dtype=bool)
+    dup[1:] = sk[1:] == sk[:-1]
+    bad[bc[so[dup]]] = True
+    pos = np.searchsorted(sk, key_to)
+    pos[pos >= len(sk)] = 0
+    missing = sk[pos] != key_to
+    bad[bc[missing]] = True
+    succ = so[pos]
+    succ[missing] = np.flatnonzero(missing)
+    ok_e = ~bad[bc]
+    E = len(bc)
+    if not ok_e.any():
+        return None
+    # cycles: label = smallest edge index of the cycle (pointer jumping)
+    label = np.arange(E, dtype=np.int64)
+    jump = succ.copy()
+    for _ in range(max(1, int(np.ceil(np.log2(max(E, 2))))) + 1):
+        label = np.minimum(label, label[jump])
+        jump = jump[jump]
+    # rank of each edge in its cycle, counted from the cycle's smallest edge
+    pred = np.empty(E, dtype=np.int64)
+    pred[succ] = np.arange(E)
+    head = label == np.arange(E)
+    idx = np.arange(E)
+    ptr = np.where(head, idx, pred)
+    d = np.where(head, 0, 1).astype(np.int64)
+    for _ in range(max(1, int(np.ceil(np.log2(max(E, 2))))) + 1):
+        d = d + np.where(ptr == idx, 0, d[ptr])
+        ptr = ptr[ptr]
+    ring_order = np.lexsort((d, label))
+    ring_order = ring_order[ok_e[ring_order]]
+    lab_o = label[ring_order]
+    rstart = np.flatnonzero(np.r_[True, lab_o[1:] != lab_o[:-1]])
+    rlen = np.diff(np.r_[rstart, len(ring_order)])
+    rcl = bc[ring_order[rstart]]
+    corners = bca[ring_order]
+    # signed ring area about the cluster normal: > 0 outer, < 0 hole
+    pts = P[corners]
+    cring = np.repeat(np.arange(len(rlen)), rlen)
+    anchor = pts[rstart][cring]
+    nxt = np.arange(len(corners)) + 1
+    nxt[rstart + rlen - 1] = rstart
+    cr = cross(pts - anchor, pts[nxt] - anchor)
+    first_tri = np.full(n_cl, -1, dtype=np.int64)
+    first_tri[tc[::-1]] = tri[::-1]
+    rn = nrm[first_tri[rcl]]
+    area = np.bincount(cring, np.einsum("ij,ij->i", cr, rn[cring]), len(rlen)) / 2
+    outer = area > 0
+    n_out = np.bincount(rcl, outer, n_cl).astype(np.int64)
+    n_hole = np.bincount(rcl, ~outer, n_cl).astype(np.int64)
+    good_cl = want & ~bad & (n_out >= 1) & ((n_out == 1) | (n_hole == 0))
+    keep_r = good_cl[rcl]
+    if not keep_r.any():
+        return None
+    # faces: per good cluster with one outer ring, outer first then holes; clusters with
+    # several outer rings (no holes): one face per ring
+    rr = np.flatnonzero(keep_r)
+    single = n_out[rcl[rr]] == 1
+    face_key = np.where(single, rcl[rr], -1 - rr)  # several outers: each ring its own face
+    o2 = np.lexsort((~outer[rr], face_key))
+    rr = rr[o2]
+    fk = face_key[o2]
+    fstart = np.flatnonzero(np.r_[True, fk[1:] != fk[:-1]])
+    rpf = np.diff(np.r_[fstart, len(rr)])
+    fcl = rcl[rr[fstart]]
+    cstart = np.r_[0, np.cumsum(rlen)][:-1]
+    sel = _ranges(cstart[rr], rlen[rr])
+    return corners[sel], rlen[rr], rpf, fcl, np.flatnonzero(good_cl)
+
+
+def _ranges(starts: NDArray[np.int64], lengths: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Concatenated ``arange(s, s + n)`` for each start and length."""
+    total = int(lengths.sum())
+    off = np.cumsum(lengths) - lengths
+    return np.arange(total, dtype=np.int64) - np.repeat(off - starts, lengths)
+
+
 def _polygons(
     P: NDArray[np.float64],
     NRM: NDArray[np.float64],
@@ -1109,10 +1259,12 @@ def _polygons(
     fast_rings = [T[first[c1]]]
     fast_cl = [c1]
     c2 = np.flatnonzero(size == 2)
-    if len(c2):
+    vid = np.zeros(0, dtype=np.int64)
+    if len(c2) or slow.any():
         rows = np.ascontiguousarray(P).view(np.dtype((np.void, 24))).reshape(-1)
         _u, vid = np.unique(rows, return_inverse=True)
-        vid = vid.reshape(-1)
+        vid = vid.reshape(-1).astype(np.int64)
+    if len(c2):
         A, B = T[first[c2]], T[corder[cbounds[c2] + 1]]
         VA, VB = vid[A], vid[B]
         quad = np.full((len(c2), 4), -1, dtype=np.int64)
@@ -1132,6 +1284,19 @@ def _polygons(
         slow[c2[~found]] = True
         fast_rings.append(quad[found])
         fast_cl.append(c2[found])
+    if slow.any():
+        traced = _trace_boundaries(P, T, vid, cluster, slow, nkey_f)
+        if traced is not None:
+            corners_t, rlen_t, rpf_t, fcl_t, done = traced
+            ring_pts.append(P[corners_t])
+            ring_uvs.append(
+                UV[corners_t] if UV is not None else np.full((len(corners_t), 2), np.nan)
+            )
+            ring_len.extend(rlen_t.tolist())
+            rpf.extend(rpf_t.tolist())
+            fnode.extend(TN[first[fcl_t]].tolist())
+            fmat.extend(TM[first[fcl_t]].tolist())
+            slow[done] = False
     for rings_k, cl in zip(fast_rings, fast_cl, strict=True):
         if not len(cl):
             continue
