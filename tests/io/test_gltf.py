@@ -538,3 +538,29 @@ def test_label_key_colliding_with_id(make_sample: Any, tmp_path: Path) -> None:
     assert table_column(doc, binary, "id") == ["Face#0"]
     assert table_column(doc, binary, "id_1") == [7]
     assert props["_9lives"]["name"] == "9lives"
+
+
+def test_read_merges_touching_and_nested_rings(tmp_path: Path, monkeypatch: Any) -> None:
+    import shapely
+
+    from pgcad.build import faces_from_polygons
+
+    m = pgcad.Model()
+    polys = [
+        shapely.box(0, 0, 1, 1),
+        shapely.box(1, 1, 2, 2),  # touches the first at one corner
+        shapely.box(5, 0, 9, 4).difference(shapely.box(6, 1, 8, 3)),
+        shapely.box(10, 0, 14, 4).difference(shapely.box(11, 1, 13, 3)),
+    ]
+    # two plane groups: touching squares (z = 0), two holed faces (z = 1)
+    faces = faces_from_polygons(polys, z=np.array([0.0, 0.0, 1.0, 1.0]), model=m)
+    with m:
+        shell = pgcad.Shell(list(faces))
+    unions = []
+    real = shapely.union_all
+    monkeypatch.setattr(shapely, "union_all", lambda g, **k: unions.append(1) or real(g, **k))
+    back = gltf.read(gltf.write(tmp_path / "t.glb", ShapeList([shell])))
+    got = back[0].faces
+    assert len(unions) == 2  # touching rings, several outer rings with holes: shapely
+    assert sorted(np.round(got.areas, 9).tolist()) == [1.0, 1.0, 12.0, 12.0]
+    assert sorted(len(f.holes) for f in got) == [0, 0, 1, 1]
