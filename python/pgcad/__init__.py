@@ -32,6 +32,7 @@ from pgcad.ops import (
     TextureMapping,
     Transformation,
 )
+from pgcad.ops import Roof, RoofConstruction, fuse_shells
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
 from pgcad.shapelist import ShapeList, create_shape_list
@@ -62,6 +63,8 @@ __all__ = [
     "Operation",
     "PgcadError",
     "Projection",
+    "Roof",
+    "RoofConstruction",
     "Scope",
     "Shape",
     "ShapeList",
@@ -77,5 +80,6 @@ __all__ = [
     "Wire",
     "__version__",
     "create_shape_list",
+    "fuse_shells",
     "current_model",
 ]

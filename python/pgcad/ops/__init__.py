@@ -2,8 +2,10 @@
 
 from pgcad.ops.base import Operation
 from pgcad.ops.extrusion import FaceExtrusion
+from pgcad.ops.fuse import fuse_shells
 from pgcad.ops.material import MaterialApplication
 from pgcad.ops.neighbors import ConnectNeighbors, StreetContext
+from pgcad.ops.roof import Roof, RoofConstruction
 from pgcad.ops.texture import Projection, TextureMapping
 from pgcad.ops.transformation import Transformation
 
@@ -14,6 +16,9 @@ __all__ = [
     "MaterialApplication",
     "Operation",
     "Projection",
+    "Roof",
+    "RoofConstruction",
     "TextureMapping",
     "Transformation",
+    "fuse_shells",
 ]

@@ -1,0 +1,142 @@
+"""Fuse of closed shells that touch along coincident faces (an extrusion and its roof)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.geometry import face_corners, quantized_ids
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+from pgcad.topology.shape import Shape
+
+__all__ = ["fuse_shells"]
+
+
+def fuse_shells(
+    a: ShapeList | Shape,
+    b: ShapeList | Shape,
+    tag: str = "Fuse",
+    rel_tol: float = 1e-9,
+) -> Any:
+    """Fuse shells pairwise, dropping their coincident opposite faces.
+
+    Shell ``a[i]`` and ``b[i]`` become one new shell made of the faces (reused, not
+    copied) of both, except the pairs of faces, one from each, with the same corner
+    points (matched by coordinates with :func:`pgcad.geometry.quantized_ids`) and
+    opposite orientation: typically the ``Top`` face of an extrusion and the ``Bottom``
+    face of the roof standing on it (``overhang == 0``). The result is closed when both
+    inputs are, and its volume is the sum of theirs. Shells without such a pair are
+    simply joined (still closed as two components, volumes still add up).
+
+    Parameters
+    ----------
+    a, b : Shell or ShapeList of shells
+        The same number of shells (a single Shell each for the scalar form).
+    tag : str
+        ``Operation`` label of the new shells.
+    rel_tol : float
+        Coordinate tolerance relative to the extent of the points.
+
+    Returns
+    -------
+    Shell or ShapeList
+        A Shell for two Shells, else a ShapeList of ``len(a)`` new shells. The labels of
+        ``a[i]`` then of ``b[i]`` are copied onto the new shell, then ``Operation=tag``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import F, Face, FaceExtrusion, Vertex, Wire, ShapeType
+    >>> from pgcad.ops.roof import RoofConstruction
+    >>> f = Face(Wire([Vertex(0, 0), Vertex(6, 0), Vertex(6, 4), Vertex(0, 4)], closed=True))
+    >>> body = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> top = body.unfold(ShapeType.FACE).labeled(Location="Top")
+    >>> roof = RoofConstruction("R", top).set_value("hipped").apply().of_type(ShapeType.SHELL)
+    >>> house = fuse_shells(body.first, roof.first)
+    >>> house.is_closed, round(house.volume - body.first.volume - roof.first.volume, 9)
+    (True, 0.0)
+    >>> len(house.faces) == len(body.first.faces) + len(roof.first.faces) - 2
+    True
+    """
+    scalar = isinstance(a, Shape) and isinstance(b, Shape)
+    la = a if isinstance(a, ShapeList) else ShapeList([a])
+    lb = b if isinstance(b, ShapeList) else ShapeList([b])
+    if len(la) != len(lb):
+        raise ValueError(f"fuse_shells: {len(la)} shells against {len(lb)}")
+    if la.model is not lb.model:
+        raise ValueError("fuse_shells: the shells belong to different models")
+    S = int(ShapeType.SHELL)
+    if (la.types != S).any() or (lb.types != S).any():
+        raise TypeError("fuse_shells takes shells")
+    m = la.model
+    n = len(la)
+    sa, sb = la.indices, lb.indices
+    soff, sf = m.s_foff.view(), m.s_f.view()
+    fa, oa = csr_gather(soff, sf, sa)
+    fb, ob = csr_gather(soff, sf, sb)
+    faces = np.concatenate([fa, fb])
+    pair = np.concatenate([oa, ob])
+    side = np.concatenate([np.zeros(len(fa), np.int8), np.ones(len(fb), np.int8)])
+    drop = _coincident_opposite(m, faces, pair, side, rel_tol)
+    keep = ~drop
+    # order: pair by pair, a's faces then b's
+    order = np.lexsort((side[keep], pair[keep]))
+    kf = faces[keep][order]
+    counts = np.bincount(pair[keep], minlength=n)
+    s0 = m.add_shells(counts, kf)
+    new = np.arange(s0, s0 + n)
+    store = m.labels
+    store.copy_labels(S, sa, new)
+    store.copy_labels(S, sb, new)
+    store.add_batch(S, range(s0, s0 + n), {"Operation": tag})
+    out = ShapeList.of_type_range(m, S, s0, s0 + n)
+    return out[0] if scalar else out
+
+
+def _coincident_opposite(
+    m: Any,
+    faces: NDArray[np.int64],
+    pair: NDArray[np.int64],
+    side: NDArray[np.int8],
+    rel_tol: float,
+) -> NDArray[np.bool_]:
+    """Faces (of one side) that have a coincident face of opposite normal on the other
+    side of the same pair; both members of each matched couple are flagged."""
+    drop = np.zeros(len(faces), dtype=bool)
+    if len(faces) == 0:
+        return drop
+    verts, L, ring_face, _ = face_corners(m, faces)
+    ids = quantized_ids(m.pos.view()[verts], rel_tol)
+    cface = np.repeat(ring_face, L)
+    # signature: corner count, sorted ids hashed two ways
+    nc = np.bincount(cface, minlength=len(faces))
+    idf = ids.astype(np.float64)
+    h1 = np.bincount(cface, np.mod(ids * 2654435761, 2**31 - 1).astype(np.float64), len(faces))
+    h2 = np.bincount(cface, idf * idf, len(faces))
+    h3 = np.zeros(len(faces), dtype=np.int64)
+    np.minimum.at(h3, cface, 0)
+    mn = np.full(len(faces), np.iinfo(np.int64).max)
+    np.minimum.at(mn, cface, ids)
+    key = np.stack([pair, nc, mn, h1.astype(np.int64), h2.astype(np.int64)], 1)
+    _, grp = np.unique(key, axis=0, return_inverse=True)
+    grp = grp.reshape(-1)
+    normals = m.f_normal.view()[faces]
+    # candidate couples: groups with exactly one face of each side
+    g_a = np.full(grp.max() + 1, -1)
+    g_b = np.full(grp.max() + 1, -1)
+    cnt_a = np.bincount(grp[side == 0], minlength=len(g_a))
+    cnt_b = np.bincount(grp[side == 1], minlength=len(g_b))
+    ia = np.flatnonzero(side == 0)
+    ib = np.flatnonzero(side == 1)
+    g_a[grp[ia]] = ia
+    g_b[grp[ib]] = ib
+    ok = (cnt_a == 1) & (cnt_b == 1)
+    ca, cb = g_a[ok], g_b[ok]
+    opp = np.einsum("ij,ij->i", normals[ca], normals[cb]) < -1 + 1e-6
+    drop[ca[opp]] = True
+    drop[cb[opp]] = True
+    return drop
