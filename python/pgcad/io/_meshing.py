@@ -153,11 +153,15 @@ class ExportMesh:
                 data = c.data[rows]
                 vals[pos] = data.tolist()
                 kinds.add(bool if data.dtype == np.bool_ else float)
-            else:
+            elif isinstance(c, _Coded):
                 cats = np.empty(len(c.cats) + 1, dtype=object)
                 cats[:-1] = c.cats
                 vals[pos] = cats[c.codes[rows]]
                 kinds.update(map(type, c.cats))
+            else:  # any other column kind: its generic reader
+                got = c.values(rows)
+                vals[pos] = got
+                kinds.update(map(type, got.tolist()))
         if key == self.group_key:
             for k, v in self.group_values.items():
                 vals[k] = v
