@@ -1,0 +1,145 @@
+"""Roof benchmark: the Rust straight skeleton and the whole RoofConstruction operation.
+
+Run: ``python benchmarks/roofs.py [--n 10000] [--kinds hipped gabled]``. Prints, by vertex
+count (4, 10, 40, 200), the median and p99 time per footprint of
+
+* ``_core.skeleton_batch`` called on one footprint at a time (per-footprint latency,
+  Python call included) and on a batch (throughput per footprint),
+* the whole ``RoofConstruction`` (topology, labels, validation) over batches of 100,
+
+then one operation over ``--n`` (10^4) mixed ~10-vertex footprints per kind, and the peak
+RSS. Targets (2-core machine): skeleton median <= 30 us for ~10-vertex footprints; the
+whole operation over 10^4 footprints <= 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _util import peak_rss_mb, row
+
+
+def footprints(n_vertices: int, count: int, seed: int = 1) -> list[np.ndarray]:
+    """``count`` CCW rings of ``n_vertices`` corners: rectangles (4), rectilinear
+    staircase-like shapes (10: L/T/U-like), star-shaped polygons (40, 200)."""
+    from pgcad.testing import lshape, tshape, ushape
+
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        if n_vertices == 4:
+            w, h = rng.uniform(5, 30, 2)
+            r = np.array([[0, 0], [w, 0], [w, h], [0, h]], float)
+        elif n_vertices == 10:
+            k = i % 3
+            if k == 0:  # an L with a notch: 10 corners
+                r = lshape(*rng.uniform([10, 10, 3, 3], [30, 30, 6, 6]))
+                r = np.insert(r, 1, [[r[1, 0] * 0.5, 0.0]], axis=0)
+                r = np.insert(r, 5, [[r[4, 0], (r[4, 1] + r[5, 1]) / 2]], axis=0)
+                r = r[:10]
+            elif k == 1:
+                r = tshape(*rng.uniform([10, 10, 3, 3], [30, 25, 8, 6]))
+            else:
+                r = ushape(*rng.uniform([10, 10, 2, 2], [30, 25, 4, 6]))
+        else:
+            a = np.linspace(0, 2 * np.pi, n_vertices, endpoint=False)
+            rad = rng.uniform(8, 12, n_vertices)
+            r = np.column_stack([rad * np.cos(a), rad * np.sin(a)])
+        out.append(r + rng.uniform(-1000, 1000, 2))
+    return out
+
+
+def _csr(rings: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    coords = np.concatenate([r.reshape(-1) for r in rings])
+    lens = np.array([len(r) for r in rings])
+    ro = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
+    po = np.arange(len(rings) + 1, dtype=np.int64)
+    return coords, ro, po, np.ones(int(lens.sum()))
+
+
+def bench_skeleton(nv: int, count: int) -> tuple[float, float, float]:
+    from pgcad import _core
+
+    rings = footprints(nv, count)
+    times = []
+    for r in rings:
+        c, ro, po, w = _csr([r])
+        t0 = time.perf_counter()
+        _core.skeleton_batch(c, ro, po, w)
+        times.append(time.perf_counter() - t0)
+    c, ro, po, w = _csr(rings)
+    t0 = time.perf_counter()
+    _core.skeleton_batch(c, ro, po, w)
+    batch = (time.perf_counter() - t0) / count
+    return statistics.median(times), float(np.percentile(times, 99)), batch
+
+
+def _faces(rings: list[np.ndarray]):  # type: ignore[no-untyped-def]
+    import pgcad
+    from pgcad.build import faces_from_rings
+
+    pos = np.concatenate([np.column_stack([r, np.zeros(len(r))]) for r in rings])
+    return faces_from_rings(
+        pos, [len(r) for r in rings], np.ones(len(rings), np.int64), model=pgcad.Model()
+    )
+
+
+def bench_operation(nv: int, count: int, kind: str, batch: int = 100) -> tuple[float, float]:
+    from pgcad.ops.roof import Roof, RoofConstruction
+
+    rings = footprints(nv, count, seed=2)
+    per = []
+    for i in range(0, count, batch):
+        faces = _faces(rings[i : i + batch])
+        t0 = time.perf_counter()
+        RoofConstruction("Roof", faces).set_value(Roof(kind)).apply()
+        per.append((time.perf_counter() - t0) / len(faces))
+    return statistics.median(per), float(np.percentile(per, 99))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--n", type=int, default=10_000)
+    ap.add_argument("--count", type=int, default=1000, help="footprints per vertex count")
+    ap.add_argument("--kinds", nargs="*", default=["hipped", "gabled", "flat", "mansard", "dome"])
+    args = ap.parse_args()
+    us = 1e6
+    print("Rust skeleton (_core.skeleton_batch), time per footprint in us")
+    print(row("vertices", "median (1 call)", "p99 (1 call)", "batched", widths=(9, 16, 14, 10)))
+    for nv in (4, 10, 40, 200):
+        cnt = args.count if nv < 200 else max(args.count // 5, 50)
+        med, p99, b = bench_skeleton(nv, cnt)
+        print(
+            row(nv, f"{med * us:.1f}", f"{p99 * us:.1f}", f"{b * us:.1f}", widths=(9, 16, 14, 10))
+        )
+    print("\nRoofConstruction (hipped), time per footprint in us over batches of 100")
+    print(row("vertices", "median", "p99", widths=(9, 10, 10)))
+    for nv in (4, 10, 40, 200):
+        cnt = args.count if nv < 200 else max(args.count // 5, 100)
+        med, p99 = bench_operation(nv, cnt, "hipped")
+        print(row(nv, f"{med * us:.0f}", f"{p99 * us:.0f}", widths=(9, 10, 10)))
+    print(f"\n{args.n} mixed ~10-vertex footprints (rectangles, L, T, U) in one operation")
+    from pgcad import ShapeType
+    from pgcad.ops.roof import Roof, RoofConstruction
+
+    rings = footprints(4, args.n // 2, seed=3) + footprints(10, args.n - args.n // 2, seed=4)
+    for kind in args.kinds:
+        faces = _faces(rings)
+        t0 = time.perf_counter()
+        out = RoofConstruction("Roof", faces).set_value(Roof(kind)).apply()
+        dt = time.perf_counter() - t0
+        shells = out.of_type(ShapeType.SHELL)
+        nf = len(shells.unfold(ShapeType.FACE))
+        print(f"  {kind:10s} {dt:6.2f} s  ({nf} faces)  peak RSS {peak_rss_mb():.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()
