@@ -393,6 +393,29 @@ def test_read_messy_surfaces(tmp: Path) -> None:
     assert np.abs(local).max() < 25  # local coordinates stay small
 
 
+def test_read_malformed_objects_never_crash(tmp: Path) -> None:
+    v = [[0, 0, 0], [1000, 0, 0], [1000, 1000, 0], [0, 1000, 0]]
+    objs = {
+        "bad_solid": {"type": "Building", "geometry": [{"type": "Solid", "lod": "1",
+                                                        "boundaries": [1, 2, 3]}]},
+        "not_an_object": 42,
+        "bad_semantics": {"type": "Building", "geometry": [{
+            "type": "MultiSurface", "lod": "1", "boundaries": [[[0, 1, 2, 3]]],
+            "semantics": {"surfaces": "x", "values": 7},
+            "material": {"t": {"values": "nope"}}, "texture": {"t": 5}}]},
+        "good": {"type": "Building", "geometry": [{"type": "MultiSurface", "lod": "1",
+                                                   "boundaries": [[[0, 1, 2, 3]]]}]},
+    }  # fmt: skip
+    p = tmp / "bad.city.json"
+    p.write_text(json.dumps(_doc(CityObjects=objs, vertices=v)))
+    shapes = cj.read(p)
+    assert shapes.label_values("CityObjectId").tolist() == ["bad_semantics", "good"]
+    rep = shapes.model.meta["cityjson"]["report"]
+    assert rep["skipped_geometries"] == 1 and rep["objects"] == 4
+    assert any("malformed geometry" in x for x in rep["messages"])
+    assert "bad_solid" in shapes.model.meta["cityjson"]["objects_without_geometry"]
+
+
 def test_read_lod_choice_v10_and_no_transform(tmp: Path) -> None:
     box = [[[[0, 1, 2, 3]], [[4, 7, 6, 5]], [[0, 4, 5, 1]], [[1, 5, 6, 2]], [[2, 6, 7, 3]],
             [[3, 7, 4, 0]]]]  # fmt: skip

@@ -1046,6 +1046,249 @@ def _load(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     return docs[0], docs[1:]
 
 
+@dataclass
+class _Flat:
+    """Every chosen geometry of a dataset flattened into rings (see :func:`_flatten`)."""
+
+    ring_len: list[int] = field(default_factory=list)
+    corner_ids: list[int] = field(default_factory=list)  # into the concatenated vertices
+    corner_uv: list[int] = field(default_factory=list)  # texture vertex per corner, -1: none
+    surf_rings: list[int] = field(default_factory=list)
+    surf_geo: list[int] = field(default_factory=list)  # geometry number of each surface
+    surf_solid: list[int] = field(default_factory=list)
+    surf_shell: list[int] = field(default_factory=list)
+    surf_label: list[dict[str, Any] | None] = field(default_factory=list)
+    surf_app: list[tuple[int, int]] = field(default_factory=list)  # (material, texture)
+    geos: list[dict[str, Any]] = field(default_factory=list)  # object info per geometry
+    no_geo: dict[str, Any] = field(default_factory=dict)
+    local: list[NDArray[np.float64]] = field(default_factory=list)  # vertices per source
+
+
+def _flatten(
+    sources: list[tuple[dict[str, Any], NDArray[np.float64], dict[str, Any]]],
+    origin: NDArray[np.float64],
+    doc: Mapping[str, Any],
+    lod: str | float | None,
+    looks: _Looks,
+    rep: ReadReport,
+) -> _Flat:
+    """Choose one geometry per CityObject and flatten its surfaces (the only per-surface
+    Python loop of the reader); bad surfaces are counted and left out."""
+    fl = _Flat()
+    geos, no_geo, locals_ = fl.geos, fl.no_geo, fl.local
+    base = 0
+    for objects, world, src_doc in sources:
+        base = sum(len(x) for x in locals_)
+        locals_.append(world - origin)
+        n_src = len(world)
+        src_app = looks.add_source(src_doc.get("appearance") or doc.get("appearance"))
+        for oid, o in objects.items():
+            rep.objects += 1
+            if not isinstance(o, Mapping):
+                rep.note(f"{oid}: not a CityObject")
+                continue
+            otype = str(o.get("type", "GenericCityObject"))
+            attrs = _flat_attrs(o.get("attributes") or {})
+            gs = [g for g in (o.get("geometry") or []) if isinstance(g, dict)]
+            usable = [g for g in gs if g.get("type") in _SURFACE_TYPES]
+            rep.skipped_geometries += len(gs) - len(usable)
+            if lod is not None:
+                chosen = [g for g in usable if str(g.get("lod")) == str(lod)]
+            else:
+                chosen = sorted(usable, key=lambda g: _lod_key(g.get("lod")))[-1:]
+            info = {"type": otype, "attributes": attrs,
+                    "children": list(o.get("children") or []),
+                    "parents": list(o.get("parents") or [])}  # fmt: skip
+            if not chosen:
+                no_geo[str(oid)] = info
+                continue
+            g = chosen[0]
+            gno = len(geos)
+            geos.append({"id": str(oid), "info": info, "type": g["type"], "lod": g.get("lod")})
+            sizes = [len(x) for x in _flat_lists(fl)]
+            try:
+                _add_geometry(fl, g, gno, str(oid), n_src, base, src_app, looks, rep)
+            except (TypeError, ValueError, KeyError, AttributeError, IndexError) as e:
+                for lst, n in zip(_flat_lists(fl), sizes, strict=True):
+                    del lst[n:]
+                geos.pop()
+                no_geo[str(oid)] = info
+                rep.skipped_geometries += 1
+                rep.note(f"{oid}: malformed geometry skipped ({type(e).__name__}: {e})")
+    return fl
+
+
+def _flat_lists(fl: _Flat) -> list[list[Any]]:
+    return [fl.ring_len, fl.corner_ids, fl.corner_uv, fl.surf_rings, fl.surf_geo,
+            fl.surf_solid, fl.surf_shell, fl.surf_label, fl.surf_app]  # fmt: skip
+
+
+def _add_geometry(
+    fl: _Flat,
+    g: Mapping[str, Any],
+    gno: int,
+    oid: str,
+    n_src: int,
+    base: int,
+    src_app: _Src,
+    looks: _Looks,
+    rep: ReadReport,
+) -> None:
+    """Append the surfaces of one geometry (vertex ids offset by ``base``) to ``fl``."""
+    depth = _SURFACE_TYPES[g["type"]]
+    bnd = g.get("boundaries") or []
+    sem = g.get("semantics") or {}
+    surfaces = sem.get("surfaces") or []
+    values = sem.get("values")
+    sem_labels = [_surface_label(x) if isinstance(x, Mapping) else None for x in surfaces]
+    solids = [[bnd]] if depth == 1 else ([bnd] if depth == 2 else bnd)
+    svals = [[values]] if depth == 1 else ([values] if depth == 2 else values)
+    mwrap, mconst = looks.values(g.get("material"), depth)
+    twrap, _ = looks.values(g.get("texture"), depth)
+    for si, solid in enumerate(solids):
+        for hi, shell in enumerate(solid):
+            vals = _nested(svals, si, hi)
+            mvals = _nested(mwrap, si, hi)
+            tvals = _nested(twrap, si, hi)
+            for k, surface in enumerate(shell):
+                sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
+                lab = sem_labels[sv] if isinstance(sv, int) and 0 <= sv < len(sem_labels) else None
+                try:
+                    ok = len(surface) > 0 and all(
+                        len(r) > 0 and min(r) >= 0 and max(r) < n_src for r in surface
+                    )
+                except TypeError:
+                    ok = False
+                if not ok:
+                    rep.note(f"{oid}: surface {k} has no ring or a bad vertex index")
+                    rep.skipped_surfaces += 1
+                    continue
+                for r in surface:
+                    fl.corner_ids.extend(r if base == 0 else [x + base for x in r])
+                    fl.ring_len.append(len(r))
+                mi = mvals[k] if isinstance(mvals, list) and k < len(mvals) else mconst
+                tv = tvals[k] if isinstance(tvals, list) and k < len(tvals) else None
+                ti = _surface_uvs(surface, tv, src_app.uv_base, src_app.n_uv, fl.corner_uv)
+                fl.surf_app.append((src_app.mat(mi), src_app.tex(ti)))
+                rings = surface
+                n_r = len(rings)
+                fl.surf_rings.append(n_r)
+                fl.surf_geo.append(gno)
+                fl.surf_solid.append(si)
+                fl.surf_shell.append(hi)
+                fl.surf_label.append(lab)
+
+
+def _assemble(
+    m: Model, fl: _Flat, fidx: NDArray[np.int64], face_surf: NDArray[np.int64], rep: ReadReport
+) -> tuple[NDArray[np.int8], NDArray[np.int64]]:
+    """Shells, solids and compounds of the built faces, one top-level shape per geometry,
+    labelled with the object's attributes; returns the top-level types and indices."""
+    geos, no_geo = fl.geos, fl.no_geo
+    surf_geo, surf_solid, surf_shell = fl.surf_geo, fl.surf_solid, fl.surf_shell
+    # Shells: one per (geometry, solid, shell) in order.
+    sg = np.asarray(surf_geo, dtype=np.int64)[face_surf]
+    ss = np.asarray(surf_solid, dtype=np.int64)[face_surf]
+    sh = np.asarray(surf_shell, dtype=np.int64)[face_surf]
+    out_t: list[int] = []
+    out_i: list[int] = []
+    out_rows: list[dict[str, Any]] = []
+    if len(fidx):
+        key = np.stack([sg, ss, sh], axis=1)
+        brk = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
+        starts = np.flatnonzero(brk)
+        lengths = np.diff(np.r_[starts, len(fidx)])
+        s0 = m.add_shells(lengths, fidx)
+        shell_ids = s0 + np.arange(len(starts))
+        closed = _shells_closed(m, shell_ids)
+        sk = key[starts]
+        geo_of_shell = sk[:, 0]
+        bounds = np.searchsorted(geo_of_shell, np.arange(len(geos) + 1))
+    else:
+        bounds = np.zeros(len(geos) + 1, dtype=np.int64)
+    solid_rows: list[tuple[int, list[int]]] = []
+    pending: list[tuple[int, str, list[tuple[str, Any]]]] = []
+    for gno, gi in enumerate(geos):
+        a, b = int(bounds[gno]), int(bounds[gno + 1])
+        if a == b:
+            rep.note(f"{gi['id']}: no valid surface; object skipped")
+            no_geo[gi["id"]] = gi["info"]
+            continue
+        members: list[tuple[str, Any]] = []
+        solid_nos = sk[a:b, 1]
+        for sn in np.unique(solid_nos).tolist():
+            rng_ = np.arange(a, b)[solid_nos == sn]
+            ids = shell_ids[rng_].tolist()
+            if closed[rng_].all():
+                members.append(("solid", ids))
+            elif len(ids) == 1:
+                members.append(("shell", ids[0]))
+            else:
+                fs = np.concatenate([csr_gather(m.s_foff.view(), m.s_f.view(), [i])[0]
+                                     for i in ids])  # fmt: skip
+                members.append(("shell", m.add_shells(np.array([len(fs)]), fs)))
+        pending.append((gno, gi["id"], members))
+    for _gno, _oid, members in pending:
+        for kind, val in members:
+            if kind == "solid":
+                solid_rows.append((len(solid_rows), val))
+    if solid_rows:
+        so0 = m.add_solids(np.array([len(v) for _, v in solid_rows]),
+                           np.concatenate([np.asarray(v) for _, v in solid_rows]))  # fmt: skip
+    solid_it = iter(range(len(solid_rows)))
+    comp_lengths: list[int] = []
+    comp_t: list[int] = []
+    comp_i: list[int] = []
+    comp_slots: list[int] = []
+    shell_labels: list[tuple[int, dict[str, Any]]] = []
+    for gno, oid, members in pending:
+        gi = geos[gno]
+        info = gi["info"]
+        olab: dict[str, Any] = dict(info["attributes"])
+        olab.update({"CityObjectId": oid, "CityObjectType": info["type"],
+                    "lod": str(gi["lod"]), "GeometryType": gi["type"]})  # fmt: skip
+        if info["parents"]:
+            olab["CityObjectParent"] = str(info["parents"][0])
+        if info["children"]:
+            olab["CityObjectChildren"] = ",".join(str(c) for c in info["children"])
+        items: list[tuple[int, int]] = []
+        for kind, val in members:
+            if kind == "solid":
+                items.append((_SO, so0 + next(solid_it)))
+                shell_labels.extend((int(x), olab) for x in val)
+                rep.solids += 1
+            else:
+                items.append((_SH, int(val)))
+        if len(items) == 1:
+            out_t.append(items[0][0])
+            out_i.append(items[0][1])
+        else:
+            comp_slots.append(len(out_t))
+            comp_lengths.append(len(items))
+            comp_t.extend(t for t, _ in items)
+            comp_i.extend(i for _, i in items)
+            out_t.append(_C)
+            out_i.append(-1)
+        out_rows.append(olab)
+    if comp_lengths:
+        c0 = m.add_compounds(np.asarray(comp_lengths), np.asarray(comp_t, dtype=np.int8),
+                             np.asarray(comp_i, dtype=np.int64))  # fmt: skip
+        for k, slot in enumerate(comp_slots):
+            out_i[slot] = c0 + k
+    tt = np.asarray(out_t, dtype=np.int8)
+    ii = np.asarray(out_i, dtype=np.int64)
+    for t in np.unique(tt).tolist():
+        sel = np.flatnonzero(tt == t)
+        order = sel[np.argsort(ii[sel], kind="stable")]
+        m.labels.add_rows(int(t), ii[order], [out_rows[k] for k in order])
+    if shell_labels:
+        shell_labels.sort(key=lambda x: x[0])
+        m.labels.add_rows(_SH, np.asarray([s for s, _ in shell_labels], dtype=np.int64),
+                          [lab for _, lab in shell_labels])  # fmt: skip
+    rep.shapes = len(out_t)
+    return tt, ii
+
+
 def read(
     path: str | os.PathLike[str],
     *,
@@ -1126,99 +1369,16 @@ def read(
         m.crs = crs_from_reference_system(ref) if ref else m.crs
     origin = np.asarray(m.origin, dtype=np.float64)
 
-    # --- flatten every chosen geometry into rings -----------------------------------
-    ring_len: list[int] = []
-    surf_rings: list[int] = []
-    surf_geo: list[int] = []  # geometry number of each surface
-    surf_solid: list[int] = []
-    surf_shell: list[int] = []
-    surf_label: list[dict[str, Any] | None] = []
-    geos: list[dict[str, Any]] = []  # per geometry: object info and structure
-    no_geo: dict[str, Any] = {}
-    corner_ids: list[int] = []
-    corner_uv: list[int] = []
-    surf_app: list[tuple[int, int]] = []  # (material, texture) of each surface, -1: none
     looks = _Looks(p.parent, theme)
-    locals_: list[NDArray[np.float64]] = []
-    base = 0
-    for objects, world, src_doc in sources:
-        base = sum(len(x) for x in locals_)
-        locals_.append(world - origin)
-        n_src = len(world)
-        src_app = looks.add_source(src_doc.get("appearance") or doc.get("appearance"))
-        for oid, o in objects.items():
-            rep.objects += 1
-            otype = str(o.get("type", "GenericCityObject"))
-            attrs = _flat_attrs(o.get("attributes") or {})
-            gs = [g for g in (o.get("geometry") or []) if isinstance(g, dict)]
-            usable = [g for g in gs if g.get("type") in _SURFACE_TYPES]
-            rep.skipped_geometries += len(gs) - len(usable)
-            if lod is not None:
-                chosen = [g for g in usable if str(g.get("lod")) == str(lod)]
-            else:
-                chosen = sorted(usable, key=lambda g: _lod_key(g.get("lod")))[-1:]
-            info = {"type": otype, "attributes": attrs,
-                    "children": list(o.get("children") or []),
-                    "parents": list(o.get("parents") or [])}  # fmt: skip
-            if not chosen:
-                no_geo[str(oid)] = info
-                continue
-            g = chosen[0]
-            gno = len(geos)
-            geos.append({"id": str(oid), "info": info, "type": g["type"], "lod": g.get("lod")})
-            depth = _SURFACE_TYPES[g["type"]]
-            bnd = g.get("boundaries") or []
-            sem = g.get("semantics") or {}
-            surfaces = sem.get("surfaces") or []
-            values = sem.get("values")
-            sem_labels = [_surface_label(x) if isinstance(x, Mapping) else None for x in surfaces]
-            solids = [[bnd]] if depth == 1 else ([bnd] if depth == 2 else bnd)
-            svals = [[values]] if depth == 1 else ([values] if depth == 2 else values)
-            mwrap, mconst = looks.values(g.get("material"), depth)
-            twrap, _ = looks.values(g.get("texture"), depth)
-            for si, solid in enumerate(solids):
-                for hi, shell in enumerate(solid):
-                    vals = _nested(svals, si, hi)
-                    mvals = _nested(mwrap, si, hi)
-                    tvals = _nested(twrap, si, hi)
-                    for k, surface in enumerate(shell):
-                        sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
-                        lab = (
-                            sem_labels[sv]
-                            if isinstance(sv, int) and 0 <= sv < len(sem_labels)
-                            else None
-                        )
-                        try:
-                            ok = len(surface) > 0 and all(
-                                len(r) > 0 and min(r) >= 0 and max(r) < n_src for r in surface
-                            )
-                        except TypeError:
-                            ok = False
-                        if not ok:
-                            rep.note(f"{oid}: surface {k} has no ring or a bad vertex index")
-                            rep.skipped_surfaces += 1
-                            continue
-                        for r in surface:
-                            corner_ids.extend(r if base == 0 else [x + base for x in r])
-                            ring_len.append(len(r))
-                        mi = mvals[k] if isinstance(mvals, list) and k < len(mvals) else mconst
-                        tv = tvals[k] if isinstance(tvals, list) and k < len(tvals) else None
-                        ti = _surface_uvs(surface, tv, src_app.uv_base, src_app.n_uv, corner_uv)
-                        surf_app.append((src_app.mat(mi), src_app.tex(ti)))
-                        rings = surface
-                        n_r = len(rings)
-                        surf_rings.append(n_r)
-                        surf_geo.append(gno)
-                        surf_solid.append(si)
-                        surf_shell.append(hi)
-                        surf_label.append(lab)
+    fl = _flatten(sources, origin, doc, lod, looks, rep)
+    geos, surf_label, surf_app = fl.geos, fl.surf_label, fl.surf_app
     rep.objects_with_geometry = len(geos)
-    rep.surfaces = len(surf_rings)
-    L = np.asarray(ring_len, dtype=np.int64)
-    all_local = np.concatenate(locals_) if locals_ else np.zeros((0, 3))
-    pos = all_local[np.asarray(corner_ids, dtype=np.int64)]
+    rep.surfaces = len(fl.surf_rings)
+    L = np.asarray(fl.ring_len, dtype=np.int64)
+    all_local = np.concatenate(fl.local) if fl.local else np.zeros((0, 3))
+    pos = all_local[np.asarray(fl.corner_ids, dtype=np.int64)]
     face_pos, face_len, face_rpf, face_src, face_surf, face_tri, rep_upd = _clean_surfaces(
-        pos, L, np.asarray(surf_rings, dtype=np.int64)
+        pos, L, np.asarray(fl.surf_rings, dtype=np.int64)
     )
     rep.triangulated_surfaces += rep_upd["triangulated"]
     rep.skipped_surfaces += rep_upd["skipped"]
@@ -1236,111 +1396,12 @@ def read(
         _label_faces(m, fidx, [surf_label[k] for k in face_surf.tolist()], face_tri)
         if appearance and len(fidx) and (looks.materials or looks.images):
             _apply_looks(m, looks, fidx, face_pos, face_src, face_surf, surf_app,
-                         np.asarray(corner_uv, dtype=np.int64), rep)  # fmt: skip
-        # Shells: one per (geometry, solid, shell) in order.
-        sg = np.asarray(surf_geo, dtype=np.int64)[face_surf]
-        ss = np.asarray(surf_solid, dtype=np.int64)[face_surf]
-        sh = np.asarray(surf_shell, dtype=np.int64)[face_surf]
-        out_t: list[int] = []
-        out_i: list[int] = []
-        out_rows: list[dict[str, Any]] = []
-        if len(fidx):
-            key = np.stack([sg, ss, sh], axis=1)
-            brk = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
-            starts = np.flatnonzero(brk)
-            lengths = np.diff(np.r_[starts, len(fidx)])
-            s0 = m.add_shells(lengths, fidx)
-            shell_ids = s0 + np.arange(len(starts))
-            closed = _shells_closed(m, shell_ids)
-            sk = key[starts]
-            geo_of_shell = sk[:, 0]
-            bounds = np.searchsorted(geo_of_shell, np.arange(len(geos) + 1))
-        else:
-            bounds = np.zeros(len(geos) + 1, dtype=np.int64)
-        solid_rows: list[tuple[int, list[int]]] = []
-        pending: list[tuple[int, str, list[tuple[str, Any]]]] = []
-        for gno, gi in enumerate(geos):
-            a, b = int(bounds[gno]), int(bounds[gno + 1])
-            if a == b:
-                rep.note(f"{gi['id']}: no valid surface; object skipped")
-                no_geo[gi["id"]] = gi["info"]
-                continue
-            members: list[tuple[str, Any]] = []
-            solid_nos = sk[a:b, 1]
-            for sn in np.unique(solid_nos).tolist():
-                rng_ = np.arange(a, b)[solid_nos == sn]
-                ids = shell_ids[rng_].tolist()
-                if closed[rng_].all():
-                    members.append(("solid", ids))
-                elif len(ids) == 1:
-                    members.append(("shell", ids[0]))
-                else:
-                    fs = np.concatenate([csr_gather(m.s_foff.view(), m.s_f.view(), [i])[0]
-                                         for i in ids])  # fmt: skip
-                    members.append(("shell", m.add_shells(np.array([len(fs)]), fs)))
-            pending.append((gno, gi["id"], members))
-        for _gno, _oid, members in pending:
-            for kind, val in members:
-                if kind == "solid":
-                    solid_rows.append((len(solid_rows), val))
-        if solid_rows:
-            so0 = m.add_solids(np.array([len(v) for _, v in solid_rows]),
-                               np.concatenate([np.asarray(v) for _, v in solid_rows]))  # fmt: skip
-        solid_it = iter(range(len(solid_rows)))
-        comp_lengths: list[int] = []
-        comp_t: list[int] = []
-        comp_i: list[int] = []
-        comp_slots: list[int] = []
-        shell_labels: list[tuple[int, dict[str, Any]]] = []
-        for gno, oid, members in pending:
-            gi = geos[gno]
-            info = gi["info"]
-            olab: dict[str, Any] = dict(info["attributes"])
-            olab.update({"CityObjectId": oid, "CityObjectType": info["type"],
-                        "lod": str(gi["lod"]), "GeometryType": gi["type"]})  # fmt: skip
-            if info["parents"]:
-                olab["CityObjectParent"] = str(info["parents"][0])
-            if info["children"]:
-                olab["CityObjectChildren"] = ",".join(str(c) for c in info["children"])
-            items: list[tuple[int, int]] = []
-            for kind, val in members:
-                if kind == "solid":
-                    items.append((_SO, so0 + next(solid_it)))
-                    shell_labels.extend((int(x), olab) for x in val)
-                    rep.solids += 1
-                else:
-                    items.append((_SH, int(val)))
-            if len(items) == 1:
-                out_t.append(items[0][0])
-                out_i.append(items[0][1])
-            else:
-                comp_slots.append(len(out_t))
-                comp_lengths.append(len(items))
-                comp_t.extend(t for t, _ in items)
-                comp_i.extend(i for _, i in items)
-                out_t.append(_C)
-                out_i.append(-1)
-            out_rows.append(olab)
-        if comp_lengths:
-            c0 = m.add_compounds(np.asarray(comp_lengths), np.asarray(comp_t, dtype=np.int8),
-                                 np.asarray(comp_i, dtype=np.int64))  # fmt: skip
-            for k, slot in enumerate(comp_slots):
-                out_i[slot] = c0 + k
-        tt = np.asarray(out_t, dtype=np.int8)
-        ii = np.asarray(out_i, dtype=np.int64)
-        for t in np.unique(tt).tolist():
-            sel = np.flatnonzero(tt == t)
-            order = sel[np.argsort(ii[sel], kind="stable")]
-            m.labels.add_rows(int(t), ii[order], [out_rows[k] for k in order])
-        if shell_labels:
-            shell_labels.sort(key=lambda x: x[0])
-            m.labels.add_rows(_SH, np.asarray([s for s, _ in shell_labels], dtype=np.int64),
-                              [lab for _, lab in shell_labels])  # fmt: skip
-    rep.shapes = len(out_t)
+                         np.asarray(fl.corner_uv, dtype=np.int64), rep)  # fmt: skip
+        tt, ii = _assemble(m, fl, fidx, face_surf, rep)
     m.meta["cityjson"] = {
         "version": rep.version,
         "metadata": doc.get("metadata") or {},
-        "objects_without_geometry": no_geo,
+        "objects_without_geometry": fl.no_geo,
         "report": rep.as_dict(),
     }
     return ShapeList._from_arrays(m, tt, ii)
