@@ -12,16 +12,16 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
-import pgcad  # noqa: E402
-from pgcad import FaceExtrusion, ShapeType  # noqa: E402
-from pgcad.build import faces_from_rings  # noqa: E402
-from pgcad.mesh import triangulate_faces  # noqa: E402
-from pgcad.ops.roof import KINDS, Roof, RoofConstruction  # noqa: E402
-from pgcad.testing import lshape  # noqa: E402
+import pgcad
+from pgcad import FaceExtrusion, ShapeType
+from pgcad.build import faces_from_rings
+from pgcad.mesh import triangulate_faces
+from pgcad.ops.roof import KINDS, Roof, RoofConstruction
+from pgcad.testing import lshape
 
 OUT = Path(__file__).resolve().parents[1] / "img" / "roofs"
 COLORS = {
@@ -37,7 +37,7 @@ LIGHT = np.array([0.4, -0.6, 0.7]) / np.linalg.norm([0.4, -0.6, 0.7])
 def houses(kind: str) -> tuple[pgcad.Model, pgcad.ShapeList]:
     """A 12 x 7 rectangle and an L-shape side by side, each extruded and roofed."""
     rect = np.array([[0, 0], [12, 0], [12, 7], [0, 7]], float)
-    ell = lshape(12, 11, 6, 5) + [17, -2]
+    ell = lshape(12, 11, 6, 5) + np.array([17.0, -2.0])
     rings = [rect, ell]
     pos = np.concatenate([np.column_stack([r, np.zeros(len(r))]) for r in rings])
     m = pgcad.Model()
