@@ -1,0 +1,78 @@
+"""fuse_shells: bodies and their roofs become one closed shell with additive volume."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pgcad
+from pgcad import FaceExtrusion, ShapeType
+from pgcad.geometry import shell_volumes, shells_closed
+from pgcad.ops.fuse import fuse_shells
+from pgcad.ops.roof import Roof, RoofConstruction, skeleton_available
+from pgcad.testing import lshape
+
+
+def _bodies(rings, height=3.0):
+    m = pgcad.Model()
+    with m:
+        faces = [
+            pgcad.Face(pgcad.Wire([pgcad.Vertex(x, y) for x, y in r], closed=True)) for r in rings
+        ]
+    out = FaceExtrusion("Body", pgcad.ShapeList(faces)).set_value(height).apply()
+    return m, out.of_type(ShapeType.SHELL)
+
+
+def _rect(x0=0.0, w=8.0, h=5.0):
+    return np.array([[x0, 0], [x0 + w, 0], [x0 + w, h], [x0, h]], float)
+
+
+def test_two_extrusions_stacked_fuse_into_one_box():
+    m, low = _bodies([_rect()])
+    top = low.unfold(ShapeType.FACE).labeled(Location="Top")
+    high = FaceExtrusion("Up", top).set_value(2.0).apply().of_type(ShapeType.SHELL)
+    fused = fuse_shells(low.first, high.first)
+    assert isinstance(fused, pgcad.Shell)
+    assert fused.is_closed
+    assert fused.volume == pytest.approx(8 * 5 * 5)
+    assert len(fused.faces) == 6 + 6 - 2
+    assert fused.labels[-1]["Operation"] == "Fuse"
+
+
+@pytest.mark.skipif(not skeleton_available(), reason="needs pgcad._core.skeleton_batch")
+def test_vectorized_pairs_with_roofs_keep_labels():
+    m, bodies = _bodies([_rect(), lshape() + [20, 0], _rect(40, 6, 6)])
+    tops = bodies.unfold(ShapeType.FACE).labeled(Location="Top")
+    roofs = RoofConstruction("R", tops).set_value("gabled").apply().of_type(ShapeType.SHELL)
+    fused = fuse_shells(bodies, roofs, tag="House")
+    assert len(fused) == 3
+    assert shells_closed(m, fused.indices).all()
+    np.testing.assert_allclose(
+        shell_volumes(m, fused.indices),
+        shell_volumes(m, bodies.indices) + shell_volumes(m, roofs.indices),
+        rtol=1e-12,
+    )
+    assert fused.label_values("Operation").tolist() == ["House"] * 3
+    assert fused.label_values("RoofKind").tolist() == ["gabled"] * 3
+    # the remaining faces are reused, not copied
+    assert set(fused.unfold(ShapeType.FACE).indices) <= set(
+        bodies.unfold(ShapeType.FACE).indices
+    ) | set(roofs.unfold(ShapeType.FACE).indices)
+
+
+def test_no_coincident_faces_just_joins():
+    m, bodies = _bodies([_rect()])
+    tops = bodies.unfold(ShapeType.FACE).labeled(Location="Top")
+    roofs = RoofConstruction("R", tops).set_value(Roof("flat", overhang=0.5)).apply()
+    roof = roofs.of_type(ShapeType.SHELL).first
+    fused = fuse_shells(bodies.first, roof)
+    assert len(fused.faces) == len(bodies.first.faces) + len(roof.faces)
+    assert fused.volume == pytest.approx(bodies.first.volume + roof.volume)
+
+
+def test_errors():
+    m, bodies = _bodies([_rect(), _rect(20)])
+    with pytest.raises(ValueError):
+        fuse_shells(bodies, bodies[:1])
+    with pytest.raises(TypeError):
+        fuse_shells(bodies.unfold(ShapeType.FACE)[:2], bodies)
