@@ -28,7 +28,7 @@ def _rect(x0=0.0, w=8.0, h=5.0):
 
 
 def test_two_extrusions_stacked_fuse_into_one_box():
-    m, low = _bodies([_rect()])
+    _, low = _bodies([_rect()])
     top = low.unfold(ShapeType.FACE).labeled(Location="Top")
     high = FaceExtrusion("Up", top).set_value(2.0).apply().of_type(ShapeType.SHELL)
     fused = fuse_shells(low.first, high.first)
@@ -41,7 +41,7 @@ def test_two_extrusions_stacked_fuse_into_one_box():
 
 @pytest.mark.skipif(not skeleton_available(), reason="needs pgcad._core.skeleton_batch")
 def test_vectorized_pairs_with_roofs_keep_labels():
-    m, bodies = _bodies([_rect(), lshape() + [20, 0], _rect(40, 6, 6)])
+    m, bodies = _bodies([_rect(), lshape() + np.array([20.0, 0.0]), _rect(40, 6, 6)])
     tops = bodies.unfold(ShapeType.FACE).labeled(Location="Top")
     roofs = RoofConstruction("R", tops).set_value("gabled").apply().of_type(ShapeType.SHELL)
     fused = fuse_shells(bodies, roofs, tag="House")
@@ -61,7 +61,7 @@ def test_vectorized_pairs_with_roofs_keep_labels():
 
 
 def test_no_coincident_faces_just_joins():
-    m, bodies = _bodies([_rect()])
+    _, bodies = _bodies([_rect()])
     tops = bodies.unfold(ShapeType.FACE).labeled(Location="Top")
     roofs = RoofConstruction("R", tops).set_value(Roof("flat", overhang=0.5)).apply()
     roof = roofs.of_type(ShapeType.SHELL).first
@@ -71,7 +71,7 @@ def test_no_coincident_faces_just_joins():
 
 
 def test_errors():
-    m, bodies = _bodies([_rect(), _rect(20)])
+    _, bodies = _bodies([_rect(), _rect(20)])
     with pytest.raises(ValueError):
         fuse_shells(bodies, bodies[:1])
     with pytest.raises(TypeError):
