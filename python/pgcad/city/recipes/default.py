@@ -44,6 +44,22 @@ ROOF_MATERIALS = {
     "concrete": "concrete",
 }
 BRICK_TYPES = {"church", "cathedral", "school", "university", "public", "civic"}
+#: Roof shape when ``roof:shape`` is not tagged, by ``building`` type (else flat).
+DEFAULT_ROOFS = {
+    "house": "gabled",
+    "detached": "gabled",
+    "semidetached_house": "gabled",
+    "farm": "gabled",
+    "cabin": "gabled",
+    "hut": "gabled",
+    "barn": "gabled",
+    "shed": "skillion",
+    "church": "gabled",
+    "chapel": "gabled",
+    "terrace": "hipped",
+    "bungalow": "hipped",
+    "kiosk": "pyramidal",
+}
 
 
 def recipe(shapes: ShapeList, city: pgcad.city.City) -> None:
@@ -56,8 +72,14 @@ def recipe(shapes: ShapeList, city: pgcad.city.City) -> None:
 
     # 2. Parse the Simple-3D-Buildings tags of every footprint at once, label them.
     p = building_parameters(footprints, report=city.report)
-    wall_h = np.maximum(p.height - p.min_height - p.roof_height, 0.5)
-    roof = np.where(p.roof_shape == None, "flat", p.roof_shape).astype(object)  # noqa: E711
+    tagged = np.asarray(footprints.label_values("roof:shape"), dtype=object)
+    btype = np.asarray(footprints.label_values("building"), dtype=object)
+    default = np.array([DEFAULT_ROOFS.get(b, "flat") for b in btype.tolist()], dtype=object)
+    roof = np.where((tagged == None) | (p.roof_shape == None), default, p.roof_shape)  # noqa: E711
+    roof_h = np.where(
+        (roof != "flat") & (p.roof_height <= 0), np.minimum(3.0, 0.4 * p.height), p.roof_height
+    )
+    wall_h = np.maximum(p.height - p.min_height - roof_h, 0.5)
     footprints.add_label(
         {
             "BuildingId": np.array(footprints.label_values("Id"), dtype=object),
@@ -82,9 +104,12 @@ def recipe(shapes: ShapeList, city: pgcad.city.City) -> None:
     city.add("buildings", wall_shells)
     city.step("walls")
 
-    # 4. Roofs on the top faces, from roof:shape (flat roofs keep the top face).
+    # 4. Roofs on the top faces, from roof:shape (flat roofs keep the top face); each roof
+    #    is fused with its walls into one closed shell where both fit exactly.
     tops = wall_shells.unfold(ShapeType.FACE).labeled(Operation="Walls", Location="Top")
     roofs = city.roofs(tops)
+    if len(roofs):
+        city.groups["buildings"] = _fuse_roofs(wall_shells, roofs)
     city.step("roofs")
 
     # 5. Materials and texture coordinates: facades by building material or type.
@@ -126,6 +151,17 @@ def recipe(shapes: ShapeList, city: pgcad.city.City) -> None:
         TextureMapping("BlockUV", blocks).set_value(Projection("planar", tile_size=8.0)).apply()
         city.add("blocks", blocks)
     city.step("surfaces")
+
+
+def _fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
+    """Walls with their roof fused in (by BuildingId); unfused where the result would leak."""
+    position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
+    pair = np.array([position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()])
+    ok = pair >= 0
+    fused = pgcad.fuse_shells(walls[pair[ok]], roofs[ok], tag="Building")
+    closed = pgcad.geometry.shells_closed(fused.model, fused.indices)
+    replaced = walls[pair[ok][closed]]
+    return (walls - replaced) + fused[closed] + roofs[ok][~closed] + roofs[~ok]
 
 
 def _wall_material(building: object, tagged: object) -> str:
