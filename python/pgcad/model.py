@@ -122,7 +122,8 @@ class Model:
         _CURRENT.reset(self._token.pop())
 
     def __repr__(self) -> str:
-        counts = ", ".join(f"{t.name.lower()}s={self.count(t)}" for t in ShapeType)
+        names = ("vertices", "edges", "wires", "faces", "shells", "solids", "compounds")
+        counts = ", ".join(f"{n}={self.count(t)}" for n, t in zip(names, ShapeType, strict=True))
         return f"Model({counts})"
 
     # -- sizes -------------------------------------------------------------------
