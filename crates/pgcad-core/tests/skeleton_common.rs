@@ -65,6 +65,9 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         eprintln!("{name}: FAILED: {:?}", debug_failure(&c, &o, &w));
         return sk.status;
     }
+    if sk.status == STATUS_PERTURBED && std::env::var_os("SKELETON_STRICT").is_some() {
+        return STATUS_FAILED;
+    }
     if sk.status == STATUS_PERTURBED {
         eprintln!("{name}: perturbed ({:?})", debug_failure(&c, &o, &w));
     }
@@ -210,6 +213,9 @@ pub fn weights(n: usize, seed: u64, zeros: bool, ring: &Ring) -> Vec<f64> {
             }
         }
         w.push(x);
+    }
+    if w.iter().all(|&x| x == 0.0) {
+        w[0] = 1.0;
     }
     w
 }

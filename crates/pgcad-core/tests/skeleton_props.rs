@@ -183,6 +183,7 @@ proptest! {
             if (s >> 33) % 3 == 0 { *x = 0.0; }
         }
         if w.iter().all(|&x| x == 0.0) { w[0] = 1.0; }
+        // status 2 is legitimate here (e.g. an arm enclosed by weight-0 edges is never swept)
         let st = check("gables_anywhere", &[r], Some(w));
         prop_assert!(st <= 2);
     }

@@ -12,8 +12,8 @@
 //!    it and *all* coincidences at that time are resolved together (clustering into one
 //!    node, splitting, re-pairing by angular order of the swept sectors, dropping
 //!    collapsed loops). Simultaneous events (squares, rectangles, rectilinear shapes)
-//!    therefore produce single nodes of any degree. The number of events is capped
-//!    (`4 n² + 100`).
+//!    therefore produce single nodes of any degree. The number of event steps is capped
+//!    (`8 n + 40`, far above what valid inputs need: about `n`), so it never hangs.
 //! 3. **Validation**: the result is accepted only if (a) the face boundaries cancel
 //!    exactly as chains (every interior arc is used once in each direction, the cleaned
 //!    polygon boundary once), (b) every face of a positive-weight edge is a (weakly)
@@ -148,7 +148,7 @@ pub fn debug_failure(coords: &[f64], ring_offsets: &[usize], weights: &[f64]) ->
     };
     if std::env::var_os("PGCAD_SKDEBUG").is_some() {
         let n = cl.pts.len();
-        match wavefront::simulate(&cl.pts, &cl.rings, &cl.w, EVENT_TOL * cl.scale, 4 * n * n + 100) {
+        match wavefront::simulate(&cl.pts, &cl.rings, &cl.w, EVENT_TOL * cl.scale, 8 * n + 40) {
             Ok(sim) => {
                 for (i, nd) in sim.nodes.iter().enumerate() {
                     eprintln!("node {i}: {nd:?}");
@@ -188,7 +188,7 @@ fn perturb(cl: &mut clean::Cleaned, rel: f64) {
 fn solve_cleaned(cl: &clean::Cleaned) -> Result<(Vec<[f64; 3]>, Vec<Vec<u32>>), &'static str> {
     let n = cl.pts.len();
     let eps = EVENT_TOL * cl.scale;
-    let sim = wavefront::simulate(&cl.pts, &cl.rings, &cl.w, eps, 4 * n * n + 100)?;
+    let sim = wavefront::simulate(&cl.pts, &cl.rings, &cl.w, eps, 8 * n + 40)?;
     let faces = validate::build_and_validate(cl, &sim, HEIGHT_TOL * cl.scale)?;
     Ok((sim.nodes, faces))
 }
