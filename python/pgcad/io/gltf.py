@@ -261,11 +261,13 @@ def _to_str(v: Any) -> str:
 
 
 # ----------------------------------------------------------------------------- writer
-def _yup(p: NDArray[np.float64]) -> NDArray[np.float32]:
+def _yup(p: NDArray[np.float64], c: NDArray[np.float64] | None = None) -> NDArray[np.float32]:
+    """``(n, 3)`` float32 ``(x, z, -y)`` of ``p - c`` (no float64 temporary)."""
+    c = np.zeros(3) if c is None else c
     out = np.empty(p.shape, dtype=np.float32)
-    out[:, 0] = p[:, 0]
-    out[:, 1] = p[:, 2]
-    out[:, 2] = -p[:, 1]
+    np.subtract(p[:, 0], c[0], out=out[:, 0], casting="unsafe")
+    np.subtract(p[:, 2], c[2], out=out[:, 1], casting="unsafe")
+    np.subtract(c[1], p[:, 1], out=out[:, 2], casting="unsafe")
     return out
 
 
@@ -297,8 +299,9 @@ def build(
         c = np.zeros(3)
     else:
         c = np.asarray(center, dtype=np.float64).reshape(3)
-    G = _yup(pos - c)
-    N = _yup(mesh.normals)
+    G = _yup(pos, c)
+    # flat normals: convert the faces' normals, then one gather per corner
+    N = _yup(model.f_normal.view()[em.faces])[mesh.corner_face]
     buf = _Buffer()
     nc = len(G)
     bv_pos = buf.view(G, byteStride=12, target=_ARRAY_BUFFER)
@@ -352,18 +355,14 @@ def build(
     cnt = np.diff(pc)
     per = 3 + (bv_uv is not None) + (bv_fid is not None)
     acc_base = np.arange(n_prim, dtype=np.int64) * per
-    acc_cols: list[list[Any]] = [
-        (12 * c0).tolist(),
-        cnt.tolist(),
-        *pmin_t,
-        *pmax_t,
-        (12 * c0).tolist(),
-        cnt.tolist(),
-    ]
+    # numbers used by several accessors are converted to text once
+    off12 = list(map(str, (12 * c0).tolist()))
+    cnts = list(map(str, cnt.tolist()))
+    acc_cols: list[list[Any]] = [off12, cnts, *pmin_t, *pmax_t, off12, cnts]
     acc_tmpl = [
-        f'{{"bufferView":{bv_pos},"byteOffset":%d,"componentType":{_FLOAT},"count":%d,'
+        f'{{"bufferView":{bv_pos},"byteOffset":%s,"componentType":{_FLOAT},"count":%s,'
         '"type":"VEC3","min":[%.9g,%.9g,%.9g],"max":[%.9g,%.9g,%.9g]}',
-        f'{{"bufferView":{bv_nor},"byteOffset":%d,"componentType":{_FLOAT},"count":%d,'
+        f'{{"bufferView":{bv_nor},"byteOffset":%s,"componentType":{_FLOAT},"count":%s,'
         '"type":"VEC3"}',
     ]
     attrs = '"POSITION":%d,"NORMAL":%d'
@@ -372,9 +371,9 @@ def build(
     if bv_uv is not None:
         acc_tmpl.append(
             f'{{"bufferView":{bv_uv},"byteOffset":%d,"componentType":{_FLOAT},'
-            '"count":%d,"type":"VEC2"}'
+            '"count":%s,"type":"VEC2"}'
         )
-        acc_cols += [(8 * c0).tolist(), cnt.tolist()]
+        acc_cols += [(8 * c0).tolist(), cnts]
         attrs += ',"TEXCOORD_0":%d'
         attr_cols.append((acc_base + nxt).tolist())
         nxt += 1
@@ -382,9 +381,9 @@ def build(
     if bv_fid is not None:
         acc_tmpl.append(
             f'{{"bufferView":{bv_fid},"byteOffset":%d,"componentType":{_FLOAT},'
-            '"count":%d,"type":"SCALAR"}'
+            '"count":%s,"type":"SCALAR"}'
         )
-        acc_cols += [(4 * c0).tolist(), cnt.tolist()]
+        acc_cols += [(4 * c0).tolist(), cnts]
         attrs += ',"_FEATURE_ID_0":%d'
         attr_cols.append((acc_base + nxt).tolist())
         nxt += 1
