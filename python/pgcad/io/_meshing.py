@@ -483,8 +483,7 @@ def _row_json(b: LabelBatch, rows: NDArray[np.int64]) -> list[str]:
     cconst = const_txt.replace("%", "%%")
     if all(None not in c for c in cols):
         tmpl = "{" + ",".join(f"{k}:%s" for k in ckeys) + ("," + cconst if cconst else "") + "}"
-        flat = [t for tup in zip(*cols, strict=True) for t in tup]
-        return ("\x1e".join([tmpl] * len(rows)) % tuple(flat)).split("\x1e")
+        return fill_template(tmpl, cols, None)  # type: ignore[no-any-return]
     out = []
     for tup in zip(*cols, strict=True):
         parts = [f"{k}:{t}" for k, t in zip(keys, tup, strict=True) if t is not None]
@@ -576,12 +575,9 @@ def labels_json_of_many(
     counts = np.diff(bounds)
     k = int(counts[0])
     if k > 0 and (counts == k).all():
-        # Every shape has k labels: one format call.
-        table = np.empty((n, k), dtype=object)
-        table[:] = np.asarray(ordered, dtype=object).reshape(n, k)
+        # Every shape has k labels: no per-shape join.
         tmpl = "[" + ",".join(["%s"] * k) + "]"
-        text = "\x1e".join([tmpl] * n) % tuple(table.ravel().tolist())
-        return text.split("\x1e"), list(keys)
+        return fill_template(tmpl, [ordered[j::k] for j in range(k)], None), list(keys)
     return ["[" + ",".join(ordered[b_l[i] : b_l[i + 1]]) + "]" for i in range(n)], list(keys)
 
 
@@ -650,8 +646,8 @@ def write_files(paths: list[Path], modes: list[str] | None = None) -> Iterator[l
 
 
 def fill_template(template: str, columns: list[Any], sep: str | None) -> Any:
-    """``template`` (``%`` placeholders) filled with one row of ``columns`` per item, in
-    one format call.
+    """``template`` (``%`` placeholders) filled with one row of ``columns`` per item (one
+    C-level ``%`` per item, no Python loop body).
 
     Parameters
     ----------
@@ -667,14 +663,8 @@ def fill_template(template: str, columns: list[Any], sep: str | None) -> Any:
     >>> fill_template("%d:%s", [[1, 2], ["a", "b"]], ",")
     '1:a,2:b'
     """
-    n = len(columns[0])
-    if n == 0:
-        return "" if sep is not None else []
-    table = np.empty((n, len(columns)), dtype=object)
-    for j, col in enumerate(columns):
-        table[:, j] = col
-    text = ("\x1e".join([template] * n)) % tuple(table.ravel().tolist())
-    return text.replace("\x1e", sep) if sep is not None else text.split("\x1e")
+    rows = map(template.__mod__, zip(*columns, strict=True))
+    return sep.join(rows) if sep is not None else list(rows)
 
 
 def output_name(name: str, taken: set[str]) -> str:
