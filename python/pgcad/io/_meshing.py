@@ -12,7 +12,7 @@ import contextlib
 import json
 import math
 import re
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -599,20 +599,6 @@ def labels_of_many(
     return [json.loads(t) for t in texts]
 
 
-def merged_labels(labels: list[dict[str, Any]]) -> dict[str, Any]:
-    """The most recent value of every key of a label list.
-
-    Examples
-    --------
-    >>> merged_labels([{"A": 1, "B": 2}, {"A": 3}])
-    {'A': 3, 'B': 2}
-    """
-    out: dict[str, Any] = {}
-    for lab in labels:
-        out.update(lab)
-    return out
-
-
 # ----------------------------------------------------------------------------- files
 @contextlib.contextmanager
 def write_files(paths: list[Path], modes: list[str] | None = None) -> Iterator[list[IO[Any]]]:
@@ -681,15 +667,4 @@ def output_name(name: str, taken: set[str]) -> str:
         out = f"{base}_{k}"
         k += 1
     taken.add(out)
-    return out
-
-
-def plain_labels(labels: list[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """JSON-safe copies of label dicts: non-finite floats become None."""
-    out = []
-    for lab in labels:
-        d = {}
-        for k, v in lab.items():
-            d[k] = None if isinstance(v, float) and not np.isfinite(v) else v
-        out.append(d)
     return out

@@ -271,7 +271,7 @@ def _yup(p: NDArray[np.float64], c: NDArray[np.float64] | None = None) -> NDArra
     return out
 
 
-def build(
+def _build(
     shapes: ShapeList,
     *,
     group_by: GroupBy = None,
@@ -522,7 +522,7 @@ def write(
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
     glb = p.name.lower().endswith(".glb")
     sidecar = not glb and not embed
-    doc, big, buf = build(
+    doc, big, buf = _build(
         sl,
         group_by=group_by,
         center=center,
