@@ -317,6 +317,18 @@ def test_round_trip(tmp: Path) -> None:
     assert list(d2["CityObjects"]) == list(d1["CityObjects"])
 
 
+def test_stdlib_json_path(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without orjson (optional) the stdlib json gives the same documents."""
+    m = pgcad.Model()
+    shells = blocks(m)
+    fast = json.loads(cj.write(tmp / "fast.city.json", shells).read_text())
+    monkeypatch.setattr(cj, "_orjson", None)
+    slow_p = cj.write(tmp / "slow.city.json", shells)
+    assert json.loads(slow_p.read_text()) == fast
+    back = cj.read(slow_p)
+    assert np.allclose(back.volumes, shells.volumes)
+
+
 def test_round_trip_parts(tmp: Path) -> None:
     m = pgcad.Model()
     shells = blocks(m)

@@ -26,6 +26,7 @@ face   ``SemanticType`` (the CityJSON type), ``Location`` (``Roof``/``Side``/``B
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import json
 import math
 import os
@@ -48,6 +49,12 @@ from pgcad.measure import expand
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
+
+_orjson: Any
+try:  # optional, faster JSON
+    _orjson = importlib.import_module("orjson")
+except ImportError:  # pragma: no cover - orjson is not a dependency
+    _orjson = None
 
 __all__ = ["ReadReport", "crs_from_reference_system", "read", "reference_system", "write"]
 
@@ -346,6 +353,7 @@ def _collect_faces(
     uniq_sh = np.unique(sh_members)
     if len(uniq_sh):
         closed_sh = _shells_closed(m, uniq_sh)
+    closed_of = dict(zip(uniq_sh.tolist(), closed_sh.tolist(), strict=True))
     so_off, so_val = m.so_soff.view(), m.so_s.view()
     # Segments: (object, solid, shell) -> source; shells by id, surfaces by members.
     seg_shell: list[int] = []  # shell id, or -1 for a surface segment
@@ -358,7 +366,7 @@ def _collect_faces(
         solids: list[list[int]] = []
         ok = True
         for t, i in o.members:
-            if t == _SH and closed_sh[int(np.searchsorted(uniq_sh, i))]:
+            if t == _SH and closed_of[i]:
                 solids.append([i])
             elif t == _SO:
                 solids.append(so_val[so_off[i] : so_off[i + 1]].tolist())
@@ -550,10 +558,13 @@ def write(
     remap[used] = np.arange(len(used))
     kept_vid = remap[vid[keep]]
     kept_rings = ring_ok & face_ok[ring_face]
-    ring_lists = np.split(kept_vid, np.cumsum(new_len[kept_rings])[:-1]) if len(kept_vid) else []
+    flat_ids = kept_vid.tolist()
+    ends = np.cumsum(new_len[kept_rings]).tolist()
     face_rings: list[list[list[int]]] = [[] for _ in range(len(faces))]
-    for r, lst in zip(np.flatnonzero(kept_rings).tolist(), ring_lists, strict=True):
-        face_rings[int(ring_face[r])].append(lst.tolist())
+    a = 0
+    for f, b in zip(ring_face[kept_rings].tolist(), ends, strict=True):
+        face_rings[f].append(flat_ids[a:b])
+        a = b
     sem_all = _semantics(ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces))
     fl = ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces)
     loc = np.asarray(fl.label_values("Location"), dtype=object).tolist()
@@ -563,6 +574,7 @@ def write(
          for lo, r in zip(loc, rpv, strict=True)], dtype=bool
     )  # fmt: skip
 
+    roof_cum = np.concatenate([[0], np.cumsum(roof_hint)]).tolist()
     present = [bool(r) for r in face_rings]
     face_sem: list[int | None] = [None] * len(faces)
     app = (
@@ -607,7 +619,7 @@ def write(
                 elif o.lod is not None:
                     glod = o.lod
                 else:
-                    glod = "2" if roof_hint[span].any() else "1"
+                    glod = "2" if roof_cum[span.stop] > roof_cum[span.start] else "1"
                 gd: dict[str, Any] = {"type": kind, "lod": glod, "boundaries": boundaries}
                 if want_sem and surfaces:
                     gd["semantics"] = {"surfaces": surfaces, "values": values}
@@ -648,9 +660,13 @@ def write(
     if app is not None:
         doc["appearance"] = app.appearance()
         app.write_images()
-    text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
-    with atomic_open(p, "w") as fh:
-        fh.write(text)
+    if _orjson is not None and not indent:
+        data = _orjson.dumps(doc)
+    else:
+        text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
+        data = text.encode("utf-8")
+    with atomic_open(p, "wb") as fh:
+        fh.write(data)
     return p
 
 
@@ -984,12 +1000,9 @@ def _material_from_json(d: Mapping[str, Any], k: int) -> Material:
     )
 
 
-def _surface_uvs(
-    surface: list[list[int]], tv: Any, uv_base: int, n_uv: int, corner_uv: list[int]
-) -> int:
-    """Append the texture vertex of every corner of a surface (-1: none); return the
-    surface's texture index (-1 when it has no valid texture)."""
-    n = sum(len(r) for r in surface)
+def _surface_uvs(surface: list[list[int]], tv: Any, n_uv: int) -> tuple[int, list[int]]:
+    """The texture index of a surface and the texture vertex of each of its corners
+    (``(-1, [])`` when the surface has no valid texture)."""
     try:
         ok = (
             isinstance(tv, list)
@@ -1003,11 +1016,8 @@ def _surface_uvs(
     except TypeError:
         ok = False
     if not ok:
-        corner_uv.extend([-1] * n)
-        return -1
-    for t in tv:
-        corner_uv.extend(x + uv_base for x in t[1:])
-    return int(tv[0][0])
+        return -1, []
+    return int(tv[0][0]), [x for t in tv for x in t[1:]]
 
 
 def _lod_key(lod: Any) -> float:
@@ -1030,19 +1040,27 @@ def _flat_attrs(attrs: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def _loads(data: bytes | str) -> Any:
+    """JSON decoding (orjson when installed: a few times faster on large files)."""
+    if _orjson is not None:
+        return _orjson.loads(data)
+    return json.loads(data)
+
+
 def _load(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """The CityJSON document, and the CityJSONFeatures of a CityJSONSeq file."""
-    text = path.read_text(encoding="utf-8")
+    data = path.read_bytes()
     try:
-        return json.loads(text), []
-    except json.JSONDecodeError as e:
-        lines = [ln for ln in text.splitlines() if ln.strip()]
-        if len(lines) < 1 or "Extra data" not in str(e):
-            raise FormatError(f"cannot read {str(path)!r}: not JSON ({e})") from e
+        return _loads(data), []
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        err = e
+    lines = [ln for ln in data.splitlines() if ln.strip()]
     try:
-        docs = [json.loads(ln) for ln in lines]
-    except json.JSONDecodeError as e:
-        raise FormatError(f"cannot read {str(path)!r}: bad CityJSONSeq line ({e})") from e
+        docs = [_loads(ln) for ln in lines]
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        docs = []
+    if len(docs) < 2 or not isinstance(docs[0], dict):
+        raise FormatError(f"cannot read {str(path)!r}: not JSON ({err})") from err
     return docs[0], docs[1:]
 
 
@@ -1052,7 +1070,7 @@ class _Flat:
 
     ring_len: list[int] = field(default_factory=list)
     corner_ids: list[int] = field(default_factory=list)  # into the concatenated vertices
-    corner_uv: list[int] = field(default_factory=list)  # texture vertex per corner, -1: none
+    uv_chunks: list[tuple[int, list[int]]] = field(default_factory=list)  # (corner, uv ids)
     surf_rings: list[int] = field(default_factory=list)
     surf_geo: list[int] = field(default_factory=list)  # geometry number of each surface
     surf_solid: list[int] = field(default_factory=list)
@@ -1119,8 +1137,12 @@ def _flatten(
 
 
 def _flat_lists(fl: _Flat) -> list[list[Any]]:
-    return [fl.ring_len, fl.corner_ids, fl.corner_uv, fl.surf_rings, fl.surf_geo,
+    return [fl.ring_len, fl.corner_ids, fl.uv_chunks, fl.surf_rings, fl.surf_geo,
             fl.surf_solid, fl.surf_shell, fl.surf_label, fl.surf_app]  # fmt: skip
+
+
+class _BadIndex(Exception):
+    """A vertex index out of range (the geometry is re-read surface by surface)."""
 
 
 def _add_geometry(
@@ -1134,7 +1156,39 @@ def _add_geometry(
     looks: _Looks,
     rep: ReadReport,
 ) -> None:
-    """Append the surfaces of one geometry (vertex ids offset by ``base``) to ``fl``."""
+    """Append the surfaces of one geometry (vertex ids offset by ``base``) to ``fl``.
+
+    Vertex indices are checked once per geometry; only a geometry with a bad index is
+    re-read with per-surface checks (bad surfaces skipped)."""
+    sizes = [len(x) for x in _flat_lists(fl)]
+    c0 = len(fl.corner_ids)
+    skipped, notes = rep.skipped_surfaces, len(rep.messages)
+    try:
+        _add_surfaces(fl, g, gno, oid, base, src_app, looks, rep, None)
+        ids = fl.corner_ids[c0:]
+        if ids and (min(ids) < base or max(ids) >= base + n_src):
+            raise _BadIndex
+    except (_BadIndex, TypeError):
+        for lst, n in zip(_flat_lists(fl), sizes, strict=True):
+            del lst[n:]
+        rep.skipped_surfaces = skipped
+        del rep.messages[notes:]
+        _add_surfaces(fl, g, gno, oid, base, src_app, looks, rep, n_src)
+
+
+def _add_surfaces(
+    fl: _Flat,
+    g: Mapping[str, Any],
+    gno: int,
+    oid: str,
+    base: int,
+    src_app: _Src,
+    looks: _Looks,
+    rep: ReadReport,
+    check: int | None,
+) -> None:
+    """The surface loop of :func:`_add_geometry`; ``check``: vertex count to validate
+    every ring against (None: no per-ring check)."""
     depth = _SURFACE_TYPES[g["type"]]
     bnd = g.get("boundaries") or []
     sem = g.get("semantics") or {}
@@ -1145,34 +1199,39 @@ def _add_geometry(
     svals = [[values]] if depth == 1 else ([values] if depth == 2 else values)
     mwrap, mconst = looks.values(g.get("material"), depth)
     twrap, _ = looks.values(g.get("texture"), depth)
+    ids, rl = fl.corner_ids, fl.ring_len
     for si, solid in enumerate(solids):
         for hi, shell in enumerate(solid):
             vals = _nested(svals, si, hi)
             mvals = _nested(mwrap, si, hi)
             tvals = _nested(twrap, si, hi)
             for k, surface in enumerate(shell):
-                sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
-                lab = sem_labels[sv] if isinstance(sv, int) and 0 <= sv < len(sem_labels) else None
-                try:
-                    ok = len(surface) > 0 and all(
-                        len(r) > 0 and min(r) >= 0 and max(r) < n_src for r in surface
-                    )
-                except TypeError:
-                    ok = False
-                if not ok:
+                if check is not None:
+                    try:
+                        ok = all(len(r) > 0 and min(r) >= 0 and max(r) < check for r in surface)
+                    except TypeError:
+                        ok = False
+                else:
+                    ok = True
+                if not ok or not isinstance(surface, list) or not surface:
                     rep.note(f"{oid}: surface {k} has no ring or a bad vertex index")
                     rep.skipped_surfaces += 1
                     continue
+                c = len(ids)
                 for r in surface:
-                    fl.corner_ids.extend(r if base == 0 else [x + base for x in r])
-                    fl.ring_len.append(len(r))
+                    ids.extend(r if base == 0 else [x + base for x in r])
+                    rl.append(len(r))
+                sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
+                lab = sem_labels[sv] if isinstance(sv, int) and 0 <= sv < len(sem_labels) else None
+                ti = -1
+                if tvals is not None:
+                    tv = tvals[k] if isinstance(tvals, list) and k < len(tvals) else None
+                    ti, uvs = _surface_uvs(surface, tv, src_app.n_uv)
+                    if ti >= 0:
+                        fl.uv_chunks.append((c, [x + src_app.uv_base for x in uvs]))
                 mi = mvals[k] if isinstance(mvals, list) and k < len(mvals) else mconst
-                tv = tvals[k] if isinstance(tvals, list) and k < len(tvals) else None
-                ti = _surface_uvs(surface, tv, src_app.uv_base, src_app.n_uv, fl.corner_uv)
                 fl.surf_app.append((src_app.mat(mi), src_app.tex(ti)))
-                rings = surface
-                n_r = len(rings)
-                fl.surf_rings.append(n_r)
+                fl.surf_rings.append(len(surface))
                 fl.surf_geo.append(gno)
                 fl.surf_solid.append(si)
                 fl.surf_shell.append(hi)
@@ -1396,7 +1455,7 @@ def read(
         _label_faces(m, fidx, [surf_label[k] for k in face_surf.tolist()], face_tri)
         if appearance and len(fidx) and (looks.materials or looks.images):
             _apply_looks(m, looks, fidx, face_pos, face_src, face_surf, surf_app,
-                         np.asarray(fl.corner_uv, dtype=np.int64), rep)  # fmt: skip
+                         _corner_uvs(fl, len(pos)), rep)  # fmt: skip
         tt, ii = _assemble(m, fl, fidx, face_surf, rep)
     m.meta["cityjson"] = {
         "version": rep.version,
@@ -1405,6 +1464,14 @@ def read(
         "report": rep.as_dict(),
     }
     return ShapeList._from_arrays(m, tt, ii)
+
+
+def _corner_uvs(fl: _Flat, n: int) -> NDArray[np.int64]:
+    """Texture vertex of every flattened corner (-1: none)."""
+    out = np.full(n, -1, dtype=np.int64)
+    for c, uvs in fl.uv_chunks:
+        out[c : c + len(uvs)] = uvs
+    return out
 
 
 def _apply_looks(
