@@ -37,7 +37,9 @@ __all__ = [
     "fill_template",
     "json_strings",
     "output_name",
+    "labels_json_of_many",
     "labels_of_many",
+    "output_names",
     "shape_id",
     "write_files",
 ]
@@ -668,3 +670,19 @@ def output_name(name: str, taken: set[str]) -> str:
         k += 1
     taken.add(out)
     return out
+
+
+def output_names(names: list[str]) -> list[str]:
+    """:func:`output_name` of many names (fast when they are already unique once cleaned).
+
+    Examples
+    --------
+    >>> output_names(["Shell#1", "Shell#2", "a b", "a_b"])
+    ['Shell_1', 'Shell_2', 'a_b', 'a_b_1']
+    """
+    if not re.search(r"\s", "".join(names)):
+        out = [n.replace("#", "_") or "_" for n in names]
+        if len(set(out)) == len(out):
+            return out
+    taken: set[str] = set()
+    return [output_name(n, taken) for n in names]

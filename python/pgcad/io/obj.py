@@ -28,6 +28,7 @@ from pgcad.io._meshing import (
     fill_template,
     json_strings,
     output_name,
+    output_names,
     write_files,
 )
 from pgcad.io.stl import _place
@@ -171,8 +172,7 @@ def write(
     del corner
 
     # -- groups and materials --------------------------------------------------------------
-    taken: set[str] = set()
-    gnames = [output_name(i, taken) for i in em.node_ids]
+    gnames = output_names(em.node_ids)
     mtaken: set[str] = set()
     mnames = [output_name(m.name, mtaken) for m in em.materials]
     prim_face_start = np.searchsorted(
