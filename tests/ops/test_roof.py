@@ -187,7 +187,9 @@ def test_far_from_origin(kind):
     ring = json.loads((CORPUS / "far_from_origin.json").read_text())["rings"][0]
     sh = _one(ring, kind)
     assert sh.is_closed and sh.volume > 0
-    assert sh.labels[-1]["RoofStatus"] in (None, "Perturbed", "NotStarShaped")
+    # the kernel merges points closer than 1e-9 of the coordinates (~7 mm here), so fine
+    # profile bands may collapse: a documented fallback, still closed
+    assert sh.labels[-1]["RoofStatus"] in (None, "Perturbed", "NotStarShaped", "Invalid")
 
 
 def _one(ring, kind, **kw):

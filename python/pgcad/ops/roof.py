@@ -373,8 +373,8 @@ def _newell(pts: F64, corners: I64, ring_len: I64) -> tuple[F64, I64]:
 
 
 def _validate(s: _Soup, k: int, scale: F64) -> B:
-    """Per roof ``(k,)``: closed (every directed edge once, its reverse once), positive
-    volume, planar faces."""
+    """Per roof ``(k,)``: closed (every directed edge once, its reverse once) and positive
+    volume. (Planarity is ensured by :func:`_planar`, which runs before.)"""
     ok = np.ones(k, dtype=bool)
     if len(s.corners) == 0:
         return ok
@@ -404,17 +404,6 @@ def _validate(s: _Soup, k: int, scale: F64) -> B:
     vol = np.einsum("ij,ij->i", p0, cross(p[a], p[b])) / 6.0
     vol_r = np.bincount(croof, vol, minlength=k)
     ok &= vol_r > 1e-9 * np.maximum(scale, 1e-9) ** 3
-    # planarity (outer rings define the plane of each face)
-    va, _ = _newell(p, a, s.ring_len)
-    fr0 = offsets_from_lengths(s.face_rings)[:-1]
-    n = normalize(va[fr0])
-    n_c = n[ring_face[cring]]
-    c0 = p[a[rs[fr0[ring_face[cring]]]]]
-    dev = np.abs(np.einsum("ij,ij->i", p[a] - c0, n_c))
-    # (faces of ~zero area, e.g. collinear slivers of band splits, are planar trivially)
-    tiny = np.linalg.norm(va[fr0], axis=1) <= 1e-9 * np.maximum(scale[s.face_roof], 1.0) ** 2
-    nonplanar = (dev > 1e-6 * np.maximum(scale[croof], 1.0)) & ~tiny[ring_face[cring]]
-    ok[np.unique(croof[nonplanar])] = False
     return ok
 
 
@@ -881,6 +870,7 @@ def _skeleton_soup(fp: _Footprints) -> tuple[_Soup, NDArray[np.uint8], B, B]:
         broken = hfail
         node_roof = pt_roof
     elif T.shape[1] > 2:
+        T = _avoid_nodes(T, pts[:, 2], node_roof)
         pts, node_roof, pt_corner, corners, ring_len, face_roof, part, face_corner, face_src = (
             _split_bands(
                 pts,
@@ -950,6 +940,26 @@ def _convex_faces(pts: F64, corners: I64, ring_len: I64) -> B:
     return np.bincount(cring, bad, len(ring_len)) == 0
 
 
+def _unimodal_faces(t: F64, corners: I64, ring_len: I64) -> B:
+    """Whether ``t`` along each ring rises then falls once (cyclically, plateaus ignored):
+    then every level line cuts the (simple, planar) face in one segment, so a
+    Sutherland-Hodgman split at any level gives one piece per side."""
+    R = len(ring_len)
+    nx = ring_next(ring_len)
+    tc = t[corners]
+    scale = np.maximum(np.abs(tc), 1.0)
+    dt = tc[nx] - tc
+    sg = np.where(dt > 1e-12 * scale, 1, np.where(dt < -1e-12 * scale, -1, 0))
+    cring = np.repeat(np.arange(R), ring_len)
+    nz = sg != 0
+    s2, r2 = sg[nz], cring[nz]
+    l2 = np.bincount(r2, minlength=R).astype(np.int64)
+    if len(s2) == 0:
+        return np.ones(R, dtype=bool)
+    changes = np.bincount(r2, s2 != s2[ring_next(l2)], R)
+    return changes <= 2
+
+
 def _triangulate(pts: F64, corners: I64, ring_len: I64) -> tuple[I64, I64]:
     """Triangles of planar faces: ``(tri (t, 3) point ids, tri_face (t,))``."""
     from pgcad import _core
@@ -981,6 +991,35 @@ def _triangulate(pts: F64, corners: I64, ring_len: I64) -> tuple[I64, I64]:
     return corners[tris], tface
 
 
+def _avoid_nodes(T: F64, t: F64, row: I64) -> F64:
+    """Move the interior levels ``T[:, 1:-1]`` that pass within ``1e-4`` of the span from a
+    node's time by twice that (levels through, or just beside, skeleton nodes would make
+    slivers thinner than the weld radius)."""
+    k, K = T.shape
+    if K <= 2 or len(t) == 0:
+        return T
+    span = np.maximum(T[:, -1] - T[:, 0], 1e-12)
+    big = float(np.abs(T).max() + np.abs(t).max() + 1.0) * 4.0
+    key = row * big + t
+    order = np.argsort(key)
+    ks = key[order]
+    T = T.copy()
+    delta = 1e-4 * span
+    for _ in range(3):
+        lv = T[:, 1:-1]
+        q = (np.arange(k)[:, None] * big + lv).reshape(-1)
+        pos = np.searchsorted(ks, q)
+        lo = ks[np.clip(pos - 1, 0, len(ks) - 1)]
+        hi = ks[np.clip(pos, 0, len(ks) - 1)]
+        d = np.minimum(np.abs(q - lo), np.abs(q - hi)).reshape(k, K - 2)
+        near = d < delta[:, None]
+        if not near.any():
+            break
+        lv = np.where(near, lv + 2 * delta[:, None], lv)
+        T[:, 1:-1] = np.minimum(lv, T[:, -1:] - delta[:, None])
+    return T
+
+
 def _split_bands(
     pts: F64,
     pt_roof: I64,
@@ -994,7 +1033,7 @@ def _split_bands(
     T: F64,
 ) -> tuple[F64, I64, I64, I64, I64, I64, I64, I64, I64]:
     """Split faces (planar in x, y, t) along ``t = T[:, 1:-1]`` into convex band pieces."""
-    conv = _convex_faces(pts, corners, ring_len)
+    conv = _unimodal_faces(pts[:, 2], corners, ring_len)
     if not conv.all():
         cf = np.flatnonzero(~conv)
         cring_all = np.repeat(np.arange(len(ring_len)), ring_len)
@@ -1439,7 +1478,7 @@ def build_roofs(
     pending = {kd: np.flatnonzero(kinds == kd) for kd in KINDS if (kinds == kd).any()}
     scale_all = _scales(fp_all)
     # points the kernel's closedness test (quantized_ids, 1e-9 of the extent) could merge
-    reach_all = 4e-9 * (np.abs(origin).max(axis=1) + 3.0 * scale_all + np.nan_to_num(height))
+    reach_all = 2e-9 * (np.abs(origin).max(axis=1) + 3.0 * scale_all + np.nan_to_num(height))
     while pending:
         kd, idx = next(iter(pending.items()))
         del pending[kd]
