@@ -604,6 +604,27 @@ def test_appearance_round_trip(tmp: Path) -> None:
     assert all(x is None for x in cj.read(p, appearance=False).unfold(ShapeType.FACE).materials)
 
 
+def test_failed_write_leaves_nothing(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from pgcad import TextureMapping, textures
+
+    m = pgcad.Model()
+    shells = blocks(m)
+    shells.set_material(textures.material("brick"))
+    TextureMapping("UV", shells).set_value("box").apply()
+
+    real_open = cj.atomic_open
+
+    def failing_open(path: Any, mode: str = "wb") -> Any:
+        if str(path).endswith(".city.json"):
+            raise FormatError("disk on fire")
+        return real_open(path, mode)
+
+    monkeypatch.setattr(cj, "atomic_open", failing_open)
+    with pytest.raises(FormatError, match="disk on fire"):
+        cj.write(tmp / "x.city.json", shells)
+    assert list(tmp.iterdir()) == []
+
+
 def test_real_appearance(tmp: Path) -> None:
     p = real("rotterdam_subset.city.json")
     src = json.loads(p.read_text())

@@ -25,6 +25,7 @@ face   ``SemanticType`` (the CityJSON type), ``Location`` (``Roof``/``Side``/``B
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib
 import json
@@ -657,15 +658,21 @@ def write(
         "CityObjects": city,
         "vertices": qv.tolist(),
     }
+    images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
-        app.write_images()
+        images = app.files()
     if _orjson is not None and not indent:
         data = _orjson.dumps(doc)
     else:
         text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
         data = text.encode("utf-8")
-    with atomic_open(p, "wb") as fh:
+    # Images and the document are renamed into place together, only on success.
+    with contextlib.ExitStack() as stack:
+        outs = [stack.enter_context(atomic_open(q, "wb")) for q, _ in images]
+        fh = stack.enter_context(atomic_open(p, "wb"))
+        for out, (_q, img) in zip(outs, images, strict=True):
+            out.write(img)
         fh.write(data)
     return p
 
@@ -769,12 +776,11 @@ class _Appearance:
             out["vertices-texture"] = self.vt
         return out
 
-    def write_images(self) -> None:
+    def files(self) -> list[tuple[Path, bytes]]:
+        """The texture images to write beside the document."""
         if not self.vt:
-            return
-        for fname, data in self.images:
-            with atomic_open(self.folder / fname, "wb") as out:
-                out.write(data)
+            return []
+        return [(self.folder / fname, data) for fname, data in self.images]
 
 
 def _object_material(m: Model, members: list[tuple[int, int]]) -> int:
