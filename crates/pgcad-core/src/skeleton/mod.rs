@@ -107,12 +107,16 @@ pub fn skeleton_polygon(coords: &[f64], ring_offsets: &[usize], weights: &[f64])
         Ok(Some(c)) => c,
         _ => return sk,
     };
+    let mut perturbed;
     for attempt in 0..3 {
-        let mut cl = cleaned.clone();
-        if attempt > 0 {
-            perturb(&mut cl, if attempt == 1 { 1e-7 } else { 1e-6 });
-        }
-        let res = catch_unwind(AssertUnwindSafe(|| solve_cleaned(&cl)));
+        let cl = if attempt == 0 {
+            &cleaned
+        } else {
+            perturbed = cleaned.clone();
+            perturb(&mut perturbed, if attempt == 1 { 1e-7 } else { 1e-6 });
+            &perturbed
+        };
+        let res = catch_unwind(AssertUnwindSafe(|| solve_cleaned(cl)));
         if let Ok(Ok((nodes, faces))) = res {
             let nc = cl.pts.len();
             let map = |k: u32| -> u32 {

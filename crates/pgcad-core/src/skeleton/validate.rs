@@ -28,6 +28,22 @@ fn chain(segs: &mut [(u32, u32, bool)], nodes: &[[f64; 3]], prev0: u32, start: u
         }
         let mut best: Option<usize> = None;
         let mut best_cw = f64::INFINITY;
+        let mut n_cand = 0;
+        for (k, s) in segs.iter().enumerate() {
+            if !s.2 && s.0 == cur {
+                n_cand += 1;
+                best = Some(k);
+            }
+        }
+        if n_cand == 1 {
+            let k = best.unwrap_or(0);
+            segs[k].2 = true;
+            out.push(cur);
+            prev = cur;
+            cur = segs[k].1;
+            continue;
+        }
+        best = None;
         let pc = nodes[cur as usize];
         let pp = nodes[prev as usize];
         let back = ang([pp[0] - pc[0], pp[1] - pc[1]]);
@@ -98,17 +114,26 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
         }
     }
     // segments grouped by face
-    let mut segs: Vec<Seg> = sim.segs.iter().copied().filter(|s| s.a != s.b).collect();
-    segs.sort_unstable_by_key(|s| s.face);
+    // counting sort by face
     let mut start = vec![0usize; nl + 1];
-    for s in &segs {
+    for s in &sim.segs {
         if s.face as usize >= nl {
             return Err("bad face id");
         }
-        start[s.face as usize + 1] += 1;
+        if s.a != s.b {
+            start[s.face as usize + 1] += 1;
+        }
     }
     for i in 0..nl {
         start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut segs: Vec<Seg> = vec![Seg { face: 0, a: 0, b: 0 }; start[nl]];
+    for s in &sim.segs {
+        if s.a != s.b {
+            segs[fill[s.face as usize]] = *s;
+            fill[s.face as usize] += 1;
+        }
     }
     let mut buf: Vec<(u32, u32, bool)> = Vec::new();
     let mut faces: Vec<Vec<u32>> = Vec::with_capacity(n);

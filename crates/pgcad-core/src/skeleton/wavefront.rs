@@ -82,6 +82,23 @@ struct Sim {
     // scratch
     pos: Vec<[f64; 2]>,
     uf: Vec<u32>,
+    sc: Scratch,
+}
+
+/// Reused buffers of `resolve`.
+#[derive(Default)]
+struct Scratch {
+    alive: Vec<u32>,
+    touches: Vec<(u32, u32, f64)>,
+    cl_of: Vec<u32>,
+    members: Vec<Vec<u32>>,
+    root_cl: Vec<u32>,
+    count: Vec<u32>,
+    cl_node: Vec<u32>,
+    passes: Vec<Pass>,
+    seen: Vec<bool>,
+    lp: Vec<u32>,
+    nodes_end: Vec<u32>,
 }
 
 #[inline]
@@ -177,6 +194,7 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
         t: 0.0,
         pos: vec![],
         uf: vec![],
+        sc: Scratch::default(),
     };
     for r in 0..rings.len() - 1 {
         let (a, b) = (rings[r], rings[r + 1]);
@@ -469,7 +487,9 @@ impl Sim {
         let mut uf = std::mem::take(&mut self.uf);
         pos.clear();
         uf.clear();
-        let mut alive: Vec<u32> = Vec::with_capacity(nv);
+        let mut sc = std::mem::take(&mut self.sc);
+        let alive = &mut sc.alive;
+        alive.clear();
         for i in 0..nv {
             pos.push(self.at(i, t));
             uf.push(i as u32);
@@ -478,7 +498,7 @@ impl Sim {
             }
         }
         // consecutive vertices
-        for &i in &alive {
+        for &i in alive.iter() {
             let v = &self.vs[i as usize];
             let j = v.next as usize;
             if j == i as usize {
@@ -493,14 +513,15 @@ impl Sim {
             }
         }
         // reflex vertices against other vertices and edges
-        let mut touches: Vec<(u32, u32, f64)> = Vec::new();
-        for &i in &alive {
+        let touches = &mut sc.touches;
+        touches.clear();
+        for &i in alive.iter() {
             let v = &self.vs[i as usize];
             if v.ext > REFLEX_EXT {
                 continue;
             }
             let pi = pos[i as usize];
-            for &k in &alive {
+            for &k in alive.iter() {
                 if k == i {
                     continue;
                 }
@@ -538,11 +559,18 @@ impl Sim {
             }
         }
         // clusters
-        let mut cl_of: Vec<u32> = vec![u32::MAX; nv];
-        let mut cl_members: Vec<Vec<u32>> = Vec::new();
-        let mut root_cl: Vec<u32> = vec![u32::MAX; nv];
-        let mut count: Vec<u32> = vec![0; nv];
-        for &i in &alive {
+        let cl_of = &mut sc.cl_of;
+        cl_of.clear();
+        cl_of.resize(nv, u32::MAX);
+        let cl_members = &mut sc.members;
+        let mut ncl = 0usize;
+        let root_cl = &mut sc.root_cl;
+        root_cl.clear();
+        root_cl.resize(nv, u32::MAX);
+        let count = &mut sc.count;
+        count.clear();
+        count.resize(nv, 0);
+        for &i in alive.iter() {
             let r = find(&mut uf, i);
             count[r as usize] += 1;
         }
@@ -550,22 +578,27 @@ impl Sim {
             let r = find(&mut uf, tch.0);
             tch.0 = r;
         }
-        for &i in &alive {
+        for &i in alive.iter() {
             let r = find(&mut uf, i) as usize;
             if count[r] < 2 && !touches.iter().any(|t| t.0 as usize == r) {
                 continue;
             }
             if root_cl[r] == u32::MAX {
-                root_cl[r] = cl_members.len() as u32;
-                cl_members.push(Vec::new());
+                root_cl[r] = ncl as u32;
+                if cl_members.len() <= ncl {
+                    cl_members.push(Vec::new());
+                }
+                cl_members[ncl].clear();
+                ncl += 1;
             }
             let c = root_cl[r];
             cl_of[i as usize] = c;
             cl_members[c as usize].push(i);
         }
         let mut changed = false;
-        let mut cl_node: Vec<u32> = Vec::with_capacity(cl_members.len());
-        for m in &cl_members {
+        let cl_node = &mut sc.cl_node;
+        cl_node.clear();
+        for m in &cl_members[..ncl] {
             let mut p = [0.0, 0.0];
             for &i in m {
                 p[0] += pos[i as usize][0];
@@ -605,8 +638,8 @@ impl Sim {
             }
         }
         // process clusters
-        let mut passes: Vec<Pass> = Vec::new();
-        for c in 0..cl_members.len() {
+        let passes = &mut sc.passes;
+        for c in 0..ncl {
             let members = std::mem::take(&mut cl_members[c]);
             let node = cl_node[c];
             let cu = c as u32;
@@ -642,6 +675,7 @@ impl Sim {
             for &m in &members {
                 self.end_arc(m as usize, node);
             }
+            cl_members[c] = members;
             changed = true;
             let np = self.nodes[node as usize];
             let p = [np[0], np[1]];
@@ -699,8 +733,10 @@ impl Sim {
         }
         // drop collapsed loops
         let nv = self.vs.len();
-        let mut seen = vec![false; nv];
-        let mut lp: Vec<u32> = Vec::new();
+        let seen = &mut sc.seen;
+        seen.clear();
+        seen.resize(nv, false);
+        let lp = &mut sc.lp;
         for s in 0..nv {
             if !self.vs[s].alive || seen[s] {
                 continue;
@@ -725,8 +761,9 @@ impl Sim {
             let degen = lp.iter().any(|&q| self.vs[q as usize].degen);
             if lp.len() <= 2 {
                 changed = true;
-                let mut nodes_end: Vec<u32> = Vec::with_capacity(lp.len());
-                for &i in &lp {
+                let nodes_end = &mut sc.nodes_end;
+                nodes_end.clear();
+                for &i in lp.iter() {
                     let nd = self.node_now(i as usize, t);
                     nodes_end.push(nd);
                 }
@@ -746,6 +783,7 @@ impl Sim {
         }
         self.pos = pos;
         self.uf = uf;
+        self.sc = sc;
         Ok(changed)
     }
 }
