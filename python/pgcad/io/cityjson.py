@@ -865,7 +865,17 @@ def _count_surfaces(boundaries: Any, kind: str) -> int:
 # ============================================================================ reader
 @dataclass
 class ReadReport:
-    """What :func:`read` did: counts of objects, faces and what was repaired or skipped."""
+    """What :func:`read` did: counts of objects, faces and what was repaired or skipped.
+
+    :func:`read` stores it as a dict in ``model.meta["cityjson"]["report"]``.
+
+    Examples
+    --------
+    >>> rep = ReadReport(version="2.0", objects=3)
+    >>> rep.note("o1: surface 2 has no ring or a bad vertex index")
+    >>> rep.as_dict()["objects"], len(rep.messages)
+    (3, 1)
+    """
 
     version: str = ""
     objects: int = 0
@@ -881,10 +891,12 @@ class ReadReport:
     messages: list[str] = field(default_factory=list)
 
     def note(self, msg: str) -> None:
+        """Keep a message (the first 100)."""
         if len(self.messages) < 100:
             self.messages.append(msg)
 
     def as_dict(self) -> dict[str, Any]:
+        """The counts and messages as a plain dict."""
         return dict(vars(self))
 
 
