@@ -19,7 +19,8 @@ import shapely.affinity
 import pgcad
 from pgcad import FaceExtrusion, ShapeType
 from pgcad.build import faces_from_polygons
-from pgcad.geometry import face_corners, shell_volumes, shells_closed
+from pgcad.geometry import face_corners, shell_volumes
+from pgcad.geometry import shells_closed as kernel_shells_closed
 from pgcad.ops.fuse import fuse_shells
 from pgcad.ops.roof import KINDS, Roof, RoofConstruction, gable_edges, skeleton_available
 from pgcad.testing import lshape, tshape, ushape
@@ -133,6 +134,46 @@ def city():
     tops = bodies.unfold(ShapeType.FACE).labeled(Location="Top")
     assert len(tops) == len(polys)
     return m, bodies, tops, np.array(names)
+
+
+def shells_closed(m, shells_idx: np.ndarray) -> np.ndarray:
+    """:func:`pgcad.geometry.shells_closed` (same quantization, same rule: every edge,
+    matched by end positions, used exactly twice) with 1-D integer keys: much faster on
+    10^5+ faces."""
+    from pgcad._arrays import csr_gather
+    from pgcad.geometry import ring_next
+
+    faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells_idx)
+    verts, L, ring_face, _ = face_corners(m, faces)
+    pts = m.pos.view()[verts]
+    scale = max(float(np.abs(pts).max()), 1.0)
+    q = np.round(pts / (scale * 1e-9)).astype(np.int64)
+    order = np.lexsort((q[:, 2], q[:, 1], q[:, 0]))
+    new = np.ones(len(q), dtype=bool)
+    new[1:] = (q[order][1:] != q[order][:-1]).any(axis=1)
+    ids = np.empty(len(q), dtype=np.int64)
+    ids[order] = np.cumsum(new) - 1
+    a, b = ids, ids[ring_next(L)]
+    shell = owner[np.repeat(ring_face, L)]
+    n = int(ids.max()) + 1
+    key = (shell * n + np.minimum(a, b)) * n + np.maximum(a, b)
+    uk, cnt = np.unique(key[a != b], return_counts=True)
+    bad = np.zeros(len(shells_idx), dtype=bool)
+    bad[uk[cnt != 2] // (n * n)] = True
+    return ~bad
+
+
+def test_fast_closedness_matches_the_kernel():
+    m = pgcad.Model()
+    faces = faces_from_polygons([shapely.box(0, 0, 2, 1), shapely.box(5, 0, 6, 3)], model=m)
+    bodies = FaceExtrusion("E", faces).set_value(1.0).apply().of_type(ShapeType.SHELL)
+    open_shell = pgcad.Shell(list(bodies[0].faces)[:-1])
+    idx = np.array([*bodies.indices, open_shell.index])
+    assert (
+        shells_closed(m, idx).tolist()
+        == kernel_shells_closed(m, idx).tolist()
+        == [True, True, False]
+    )
 
 
 def _planarity(m, shells) -> float:
