@@ -897,11 +897,10 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
                     nrm = nrm.astype(np.float64) @ np.linalg.inv(m4[:3, :3])
             else:
                 nrm = np.full((npos, 3), np.nan)
+            uv: NDArray[Any] | int = npos  # a count: no UVs (NaN rows made only if needed)
             if "TEXCOORD_0" in at:
                 uv = g.accessor(at["TEXCOORD_0"])
                 has_uv = True
-            else:
-                uv = np.full((npos, 2), np.nan)
             mi = prim.get("material")
             if mi is None:
                 slot = -1
@@ -931,14 +930,20 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
         raise FormatError(f"{str(p)!r}: no triangle mesh in the scene")
     P = _zup(np.concatenate(P_parts).astype(np.float64))
     NRM = _zup(np.concatenate(N_parts).astype(np.float64))
-    UV = np.concatenate(UV_parts).astype(np.float64)
+    UV = (
+        np.concatenate(
+            [np.full((u, 2), np.nan) if isinstance(u, int) else u for u in UV_parts]
+        ).astype(np.float64)
+        if has_uv
+        else None
+    )
     T = np.concatenate(T_parts)
     TM = np.repeat(np.asarray(tri_slot, dtype=np.int64), tri_counts)
     TN = np.repeat(np.asarray(tri_node, dtype=np.int64), tri_counts)
 
     # -- planar polygons -------------------------------------------------------------------
     rings, ring_len, rings_per_face, face_node, face_mat, face_uv = _polygons(
-        P, NRM, UV if has_uv else None, T, TM, TN, merge
+        P, NRM, UV, T, TM, TN, merge
     )
     rings = _flatten(rings, ring_len, rings_per_face)
     n_nodes = len(mesh_nodes)
