@@ -207,13 +207,27 @@ def _column_from_values(values: Sequence[LabelValue | None]) -> _Col:
     return _Coded.from_values(values)
 
 
+def _narrow_int(values: NDArray[np.integer]) -> NDArray[np.integer]:
+    """The smallest signed integer dtype that holds the values (labels are read as Python ints)."""
+    lo, hi = int(values.min()), int(values.max())
+    for dt in (np.int8, np.int16, np.int32):
+        info = np.iinfo(dt)
+        if info.min <= lo and hi <= info.max:
+            return values.astype(dt)
+    return values.astype(np.int64)
+
+
 def _column_from_array(values: Any, n: int) -> _Col:
     """A column from a user value: a scalar (constant) or an array of ``n`` values."""
     if isinstance(values, np.ndarray):
         if values.shape != (n,):
             raise ValueError(f"label column has shape {values.shape}, expected ({n},)")
         if values.dtype.kind in "biuf":
-            return _Array(values.astype(np.int64) if values.dtype.kind in "iu" else values)
+            if n and (values == values[0]).all():
+                return _Const(normalize_value(values[0]))  # one value: no column needed
+            if values.dtype.kind in "iu":
+                return _Array(_narrow_int(values))
+            return _Array(values)
         return _Coded.from_values([normalize_value(v) for v in values.tolist()])
     return _Const(normalize_value(values))
 
@@ -555,13 +569,22 @@ class LabelStore:
         for t in np.unique(types):
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
-            hit = np.zeros(len(sel), dtype=bool)
-            for b in self.of_type(int(t)):
-                rm = b.match_mask(pairs) if pairs else True
-                if rm is False:
-                    continue
-                hit |= b.locate(sub, rm) >= 0
-            out[sel] = hit
+            batches = [(b, b.match_mask(pairs) if pairs else True) for b in self.of_type(int(t))]
+            batches = [(b, rm) for b, rm in batches if rm is not False]
+            if not batches:
+                continue
+            bound = int(sub.max()) + 1
+            if len(sub) * 16 >= bound:
+                # Dense query: mark matching owners once, then gather (O(arena + n)).
+                marks = np.zeros(bound, dtype=bool)
+                for b, rm in batches:
+                    _mark(marks, b, rm)
+                out[sel] = marks[sub]
+            else:
+                hit = np.zeros(len(sel), dtype=bool)
+                for b, rm in batches:
+                    hit |= b.locate(sub, rm) >= 0
+                out[sel] = hit
         return out
 
     def latest(
@@ -635,11 +658,26 @@ class LabelStore:
     ) -> NDArray[np.bool_]:
         """Whether each shape's most recent value of ``key`` equals ``value`` (fast path)."""
         value = normalize_value(value, key)
-        parts, _has = self.latest(types, idx, key)
         out = np.zeros(len(idx), dtype=bool)
-        for b, pos, r in parts:
-            m = b.cols[key].eq(value)
-            out[pos] = m if isinstance(m, bool) else m[r]
+        for t in np.unique(types):
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            batches = [b for b in self.of_type(int(t)) if key in b.cols]
+            simple = all(b.unique and isinstance(b.seq, int) for b in batches)
+            bound = int(sub.max()) + 1 if len(sub) else 0
+            if batches and simple and len(sub) * 16 >= bound:
+                # Dense query: later batches overwrite earlier ones, arena-wide.
+                eq = np.zeros(bound, dtype=bool)
+                for b in sorted(batches, key=lambda b: b.seq):
+                    m = b.cols[key].eq(value)
+                    present = b.cols[key].present(slice(None))
+                    _assign(eq, b, m, present)
+                out[sel] = eq[sub]
+                continue
+            parts, _has = self.latest(types[sel], sub, key)
+            for b, pos, r in parts:
+                m = b.cols[key].eq(value)
+                out[sel[pos]] = m if isinstance(m, bool) else m[r]
         return out
 
     def copy_labels(
@@ -678,6 +716,43 @@ class LabelStore:
                     nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
                     nb.unique = False
                     self._append(nb)
+
+
+def _mark(marks: NDArray[np.bool_], b: LabelBatch, rowmask: NDArray[np.bool_] | bool) -> None:
+    """Set ``marks[owner]`` for every row of ``b`` selected by ``rowmask`` (owners < len)."""
+    n = len(marks)
+    o = b.owners
+    if isinstance(o, range):
+        lo, hi = min(o.start, n), min(o.stop, n)
+        if lo >= hi:
+            return
+        if rowmask is True:
+            marks[lo:hi] = True
+        else:
+            marks[lo:hi] |= np.asarray(rowmask)[: hi - lo]
+        return
+    owners = o if rowmask is True else o[np.asarray(rowmask)]
+    marks[owners[owners < n]] = True
+
+
+def _assign(
+    out: NDArray[np.bool_],
+    b: LabelBatch,
+    values: NDArray[np.bool_] | bool,
+    present: NDArray[np.bool_] | bool,
+) -> None:
+    """``out[owner] = value`` for the rows of a unique batch where the key is present."""
+    n = len(out)
+    o = b.owners
+    owners = np.arange(o.start, o.stop) if isinstance(o, range) else o
+    keep = owners < n
+    if present is not True:
+        keep &= np.asarray(present)
+    if isinstance(o, range) and keep.all():
+        out[o.start : o.stop] = values
+        return
+    rows = np.flatnonzero(keep)
+    out[owners[rows]] = values if isinstance(values, bool) else np.asarray(values)[rows]
 
 
 def _raw(col: _Col, rows: NDArray[np.int64], dtype: Any) -> Any:

@@ -53,7 +53,53 @@ class FaceExtrusion(Operation):
         m = selected.model
         normals = m.f_normal.view()[selected.indices]
         disp = _displacements(values, normals)
-        return extrude_faces(selected, disp, self.label(), inherit=self.inherit_labels)
+        _reserve(selected)
+        # Chunks bound the temporaries; the arena was sized once for all of them.
+        parts = [
+            extrude_faces(
+                selected[i : i + CHUNK],
+                disp[i : i + CHUNK],
+                self.label(),
+                inherit=self.inherit_labels,
+            )
+            for i in range(0, len(selected), CHUNK)
+        ]
+        out = parts[0]
+        for extra in parts[1:]:
+            out = out + extra
+        return out
+
+
+#: Faces extruded per vectorized pass (bounds the temporary arrays, not the result).
+CHUNK = 100_000
+
+
+def _reserve(selected: ShapeList) -> None:
+    """Size the model's columns once for the whole extrusion."""
+    m = selected.model
+    woff = m.f_woff.view()
+    idx = selected.indices
+    rings = int((woff[idx + 1] - woff[idx]).sum())
+    if rings == len(idx):  # the usual case: no holes
+        wires = m.f_w.view()[woff[idx]]
+    else:
+        from pgcad._arrays import csr_gather
+
+        wires, _ = csr_gather(woff, m.f_w.view(), idx)
+    vo = m.w_voff.view()
+    corners = int((vo[wires + 1] - vo[wires]).sum())
+    k = len(idx)
+    m.pos.reserve(2 * corners)
+    m.ev.reserve(3 * corners)
+    for col in (m.w_voff, m.w_eoff, m.w_closed):
+        col.reserve(2 * rings + corners)
+    for col in (m.w_v, m.w_e):
+        col.reserve(2 * corners + 4 * corners)
+    for col in (m.f_woff, m.f_normal, m.f_area, m.f_centroid, m.uv_start):
+        col.reserve(2 * k + corners)
+    m.f_w.reserve(2 * rings + corners)
+    m.s_foff.reserve(k)
+    m.s_f.reserve(2 * k + corners)
 
 
 def _displacements(values: Any, normals: NDArray[np.float64]) -> NDArray[np.float64]:
