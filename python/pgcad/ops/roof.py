@@ -332,7 +332,7 @@ class _Soup:
     levels: F64 = field(default_factory=lambda: np.zeros(0))  # unused placeholder
 
 
-def _bottom_faces(fp: _Footprints, base_pt: I64) -> tuple[I64, I64, I64]:
+def _bottom_faces(fp: _Footprints, base_pt: int) -> tuple[I64, I64, I64]:
     """Reversed footprint rings: ``(corners, ring_len, face_rings)`` with point ids
     ``base_pt + corner``."""
     c = np.arange(len(fp.uv))
@@ -696,8 +696,8 @@ def gable_edges(
     if quad_ring.any():
         qr = np.flatnonzero(quad_ring)
         # the 4 runs of each quad ring in ring order: sort runs by (ring, first edge)
-        qruns = np.flatnonzero(valid & quad_ring[run_ring])
-        qruns = qruns[np.lexsort((pos_in_ring[run_first[qruns]], run_ring[qruns]))].reshape(-1, 4)
+        qsel = np.flatnonzero(valid & quad_ring[run_ring])
+        qruns = qsel[np.lexsort((pos_in_ring[run_first[qsel]], run_ring[qsel]))].reshape(-1, 4)
         lens = clen[qruns]
         pair0 = lens[:, 0] + lens[:, 2]
         pair1 = lens[:, 1] + lens[:, 3]
@@ -980,15 +980,16 @@ def _triangulate(pts: F64, corners: I64, ring_len: I64) -> tuple[I64, I64]:
         off.astype(np.int64),
         np.arange(len(ring_len) + 1, dtype=np.int64),
     )
-    tris = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
-    tface = np.repeat(np.arange(len(ring_len)), np.diff(np.asarray(toff)))
+    tri3 = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+    toff64: I64 = np.asarray(toff, dtype=np.int64)
+    tface = np.repeat(np.arange(len(ring_len)), toff64[1:] - toff64[:-1])
     # keep the faces' orientation
-    q = uv[tris]
+    q = uv[tri3]
     ar = (q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1]) - (q[:, 1, 1] - q[:, 0, 1]) * (
         q[:, 2, 0] - q[:, 0, 0]
     )
-    tris = np.where((ar < 0)[:, None], tris[:, [0, 2, 1]], tris)
-    return corners[tris], tface
+    tri3 = np.where((ar < 0)[:, None], tri3[:, [0, 2, 1]], tri3)
+    return corners[tri3], tface
 
 
 def _avoid_nodes(T: F64, t: F64, row: I64) -> F64:
@@ -1537,14 +1538,14 @@ def build_roofs(
         if bad.any():
             status[idx[bad]] = np.where(status[idx[bad]] == "", "Invalid", status[idx[bad]])
         if retry.any() or bad.any():
-            for i in np.flatnonzero(~valid):
-                g = int(idx[i])
+            for ii in np.flatnonzero(~valid).tolist():
+                g = int(idx[ii])
                 if status[g] == "NoGableEnd" and kd in _GABLE_FAMILY and fallback[g] != kd:
                     want = fallback[g]
                 else:
                     want = _NEXT[kd]
                     if status[g] in ("", "Perturbed"):
-                        status[g] = "SkeletonFailed" if failed_sk[i] else "Invalid"
+                        status[g] = "SkeletonFailed" if failed_sk[ii] else "Invalid"
                 if want is None:
                     raise RuntimeError(f"roof of Face#{faces[g]}: even the flat roof failed")
                 fallback[g] = want
