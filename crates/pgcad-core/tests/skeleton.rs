@@ -107,3 +107,91 @@ fn courtyard() {
         assert!((n[2] - 2.0).abs() < 1e-9);
     }
 }
+
+#[test]
+fn batch_layout() {
+    // polygon 0: rectangle; polygon 1: courtyard (outer + hole); polygon 2: degenerate
+    let rings = vec![
+        rect(0.0, 0.0, 10.0, 4.0),
+        rect(0.0, 0.0, 10.0, 10.0),
+        {
+            let mut h = rect(4.0, 4.0, 6.0, 6.0);
+            h.reverse();
+            h
+        },
+        vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]],
+    ];
+    let (c, o) = rings_to_csr(&rings);
+    let n = c.len() / 2;
+    let w = vec![1.0; n];
+    let b = skeleton_batch(&c, &o, &[0, 1, 3, 4], &w).unwrap();
+    assert_eq!(b.status, vec![STATUS_OK, STATUS_OK, STATUS_FAILED]);
+    assert_eq!(b.node_offsets.len(), 4);
+    assert_eq!(b.face_offsets.len(), n + 1);
+    assert_eq!(b.nodes.len(), 3 * b.node_offsets[3]);
+    // input vertices first, per polygon
+    for (p, v0) in [(0usize, 0usize), (1, 4), (2, 12)] {
+        let nb = b.node_offsets[p];
+        let nv = [4, 8, 3][p];
+        for i in 0..nv {
+            assert_eq!(b.nodes[3 * (nb + i)], c[2 * (v0 + i)]);
+            assert_eq!(b.nodes[3 * (nb + i) + 1], c[2 * (v0 + i) + 1]);
+            assert_eq!(b.nodes[3 * (nb + i) + 2], 0.0);
+        }
+    }
+    // faces: one per input edge, local indices, starting with the edge endpoints
+    for g in 0..12 {
+        let f = &b.face_nodes[b.face_offsets[g]..b.face_offsets[g + 1]];
+        let (p, v0, r0, r1) = if g < 4 { (0, 0, 0, 4) } else if g < 8 { (1, 4, 4, 8) } else { (1, 4, 8, 12) };
+        let local = g - v0;
+        let next = if g + 1 == r1 { r0 - v0 } else { local + 1 };
+        assert_eq!(f[0] as usize, local);
+        assert_eq!(f[1] as usize, next);
+        let nn = b.node_offsets[p + 1] - b.node_offsets[p];
+        assert!(f.iter().all(|&k| (k as usize) < nn));
+    }
+    for g in 12..15 {
+        assert_eq!(b.face_offsets[g], b.face_offsets[g + 1]);
+    }
+    assert!(skeleton_batch(&c, &o, &[0, 1, 3], &w).is_err());
+    assert!(skeleton_batch(&c, &o, &[0, 1, 3, 4], &w[1..]).is_err());
+}
+
+#[test]
+fn regular_polygons_meet_at_center() {
+    for k in 3..20 {
+        let r: Vec<[f64; 2]> = (0..k)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / k as f64;
+                [3.0 + 2.0 * a.cos(), -1.0 + 2.0 * a.sin()]
+            })
+            .collect();
+        let sk = run(&[r], None);
+        assert_eq!(sk.status, STATUS_OK, "{k}");
+        assert_eq!(sk.nodes.len(), k + 1, "{k}: one center node");
+        let inr = 2.0 * (std::f64::consts::PI / k as f64).cos();
+        assert!(close(sk.nodes[k], [3.0, -1.0, inr]), "{k}: {:?}", sk.nodes[k]);
+    }
+}
+
+#[test]
+fn two_holes_and_circle() {
+    let mut h1 = rect(2.0, 2.0, 4.0, 4.0);
+    h1.reverse();
+    let mut h2 = rect(8.0, 2.0, 10.0, 4.0);
+    h2.reverse();
+    let sk = run(&[rect(0.0, 0.0, 12.0, 6.0), h1, h2], None);
+    assert_eq!(sk.status, STATUS_OK);
+    let tot: f64 = sk.faces.iter().map(|f| face_area(&sk, f)).sum();
+    assert!((tot - 64.0).abs() < 1e-9);
+    let circ: Vec<[f64; 2]> = (0..200)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / 200.0;
+            [10.0 * a.cos(), 10.0 * a.sin()]
+        })
+        .collect();
+    let sk = run(&[circ], None);
+    assert_eq!(sk.status, STATUS_OK);
+    let top = sk.nodes.iter().map(|n| n[2]).fold(0.0, f64::max);
+    assert!((top - 10.0 * (std::f64::consts::PI / 200.0).cos()).abs() < 1e-9);
+}

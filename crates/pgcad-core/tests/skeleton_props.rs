@@ -188,3 +188,29 @@ proptest! {
         prop_assert!(st <= 2);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400), ..ProptestConfig::default() })]
+
+    /// Arbitrary (self-intersecting, overlapping holes, degenerate) input: never panics,
+    /// never hangs, and a non-failed result still has the documented layout.
+    #[test]
+    fn garbage_never_panics(pts in prop::collection::vec((-10i32..10, -10i32..10), 0..40), split in 0usize..40,
+                            ws in prop::collection::vec(prop_oneof![Just(0.0), 0.0f64..3.0, Just(f64::NAN), Just(-1.0)], 40)) {
+        let n = pts.len();
+        let mut c = vec![];
+        for p in &pts { c.push(p.0 as f64); c.push(p.1 as f64); }
+        let rings = if split > 0 && split < n { vec![0, split, n] } else { vec![0, n] };
+        let t0 = std::time::Instant::now();
+        let sk = pgcad_core::skeleton::skeleton_polygon(&c, &rings, &ws[..n]);
+        prop_assert!(t0.elapsed().as_secs_f64() < 1.0);
+        prop_assert_eq!(sk.faces.len(), n);
+        prop_assert!(sk.nodes.len() >= n);
+        if sk.status == 2 {
+            prop_assert!(sk.faces.iter().all(|f| f.is_empty()));
+        }
+        let b = pgcad_core::skeleton::skeleton_batch(&c, &rings, &[0, rings.len() - 1], &ws[..n]).unwrap();
+        prop_assert_eq!(b.status.len(), 1);
+        prop_assert_eq!(b.face_offsets.len(), n + 1);
+    }
+}

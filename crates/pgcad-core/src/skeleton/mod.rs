@@ -45,7 +45,12 @@
 //!   - Collinear input vertices are kept: the roof plane of two collinear edges of equal
 //!     weight is split by the perpendicular through the shared vertex, each edge keeps
 //!     its own face. If the weights differ, a vertical step is inserted (a virtual
-//!     weight-0 perpendicular edge, whose degenerate face is not returned).
+//!     weight-0 perpendicular edge, whose degenerate face is not returned), so the two
+//!     faces do not share that boundary: the roof has a vertical wall there.
+//!   - When, during the simulation, two collinear wavefront edges of *different* weights
+//!     become adjacent (e.g. a step between them collapsed), the faster edge takes over
+//!     the slower one's wavefront segment: the slower face is capped by a horizontal
+//!     segment at the current height and the faster face continues above it.
 //!   - Faces of weight-0 edges (gables) are degenerate in 2D: all their nodes lie on
 //!     the edge's line (they are vertical in 3D).
 //!
