@@ -55,9 +55,9 @@ ALLOWED = {
 }
 
 #: ``Invalid``: the result did not validate, the next simpler kind was used (documented);
-#: bounded per kind (fraction of the corpus).
-MAX_INVALID = {"half-hipped": 0.05}
-MAX_INVALID_DEFAULT = 0.005
+#: bounded per kind (fraction of the corpus; currently 0 except 1 half-hipped roof).
+MAX_INVALID: dict[str, float] = {}
+MAX_INVALID_DEFAULT = 0.002
 
 
 def corpus_polygons() -> dict[str, shapely.Polygon]:

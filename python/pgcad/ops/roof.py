@@ -587,7 +587,7 @@ def gable_edges(
 ) -> B:
     """Which footprint edges are gable ends (weight 0 in the gabled skeleton).
 
-    The rule works on *runs* (maximal chains of edges within 0.06 degrees of collinear):
+    The rule works on *runs* (maximal chains of edges within 1.1 degrees of collinear):
     a run is a gable end when both its ends are convex corners, its neighbour runs are
     within 20 degrees of perpendicular to it and at least as long as it (the end of a
     wing that is longer than wide). Where two candidate runs are adjacent, only a run
@@ -639,7 +639,7 @@ def gable_edges(
     ep = du[prv]
     sin_c = ep[:, 0] * du[:, 1] - ep[:, 1] * du[:, 0]  # turn at corner c (into edge c)
     cos_c = np.einsum("ij,ij->i", ep, du)
-    brk = (np.abs(sin_c) > 1e-3) | (cos_c < 0)
+    brk = (np.abs(sin_c) > 0.02) | (cos_c < 0)
     brk &= ln > 0
     # runs: ids from cumsum, edges before a ring's first break join the ring's last run
     rid = np.cumsum(brk) - 1
@@ -1276,53 +1276,59 @@ def _half_hip(
         rings.append(ring)
         ring_roof.append(int(pt_roof[p0]))
     fail |= froof
-    # per roof: outer rings (positive area) and holes; one outer ring supported
+    # wavefront polygons: every outer ring (positive area) with the holes inside it
     rr = np.asarray(ring_roof, dtype=np.int64)
     lens = np.asarray([len(x) for x in rings], dtype=np.int64)
     flat = np.asarray([i for x in rings for i in x], dtype=np.int64)
+    ring_poly = np.full(len(rings), -1, dtype=np.int64)
     if len(rings):
         va, _ = _newell(np.column_stack([pts[:, :2], np.zeros(NP)]), flat, lens)
         outer = va[:, 2] > 0
         nout = np.bincount(rr[outer], minlength=k)
-        fail |= nout != 1
+        fail |= (nout == 0) & (tmax > 0)
+        oi = np.flatnonzero(outer)
+        ring_poly[oi] = np.arange(len(oi))
+        holes = np.flatnonzero(~outer)
+        one = nout[rr[holes]] == 1
+        if one.any():  # the roof's only outer ring
+            first_outer = np.full(k, -1, dtype=np.int64)
+            first_outer[rr[oi]] = ring_poly[oi]
+            ring_poly[holes[one]] = first_outer[rr[holes[one]]]
+        if (~one).any():  # several outer rings: the one containing the hole
+            import shapely
+
+            starts = offsets_from_lengths(lens)
+            for h in holes[~one].tolist():
+                q = shapely.Point(pts[flat[starts[h]], :2])
+                for o in oi[rr[oi] == rr[h]].tolist():
+                    poly = shapely.Polygon(pts[flat[starts[o] : starts[o + 1]], :2])
+                    if poly.contains(q):
+                        ring_poly[h] = ring_poly[o]
+                        break
+            fail[rr[ring_poly < 0]] = True
     has_ring = np.bincount(rr, minlength=k) > 0 if len(rings) else np.zeros(k, bool)
     fail |= ~has_ring & (tmax > 0)
-    good_ring = ~fail[rr] if len(rings) else np.zeros(0, bool)
+    good_ring = (~fail[rr] & (ring_poly >= 0)) if len(rings) else np.zeros(0, bool)
     out_pts, out_roof, out_corner = [pts], [pt_roof], [pt_corner]
     up_c, up_l, up_roof, up_corner, up_src = [], [], [], [], []
     H0 = s * t0
     if good_ring.any():
         gr = np.flatnonzero(good_ring)
+        # rings by polygon, outer ring first
+        gr = gr[np.lexsort((~outer[gr], ring_poly[gr]))]
         gl = lens[gr]
         gflat = np.concatenate([np.asarray(rings[i]) for i in gr])
-        groof = rr[gr]
-        outer_g = outer[gr]
-        # order rings per roof: outer first
-        order = np.lexsort((~outer_g, groof))
-        gr, gl, groof = gr[order], gl[order], groof[order]
-        gflat = np.concatenate([np.asarray(rings[i]) for i in gr])
-        roofs_u, rpf = np.unique(groof, return_counts=True)
+        polys_u, rpf = np.unique(ring_poly[gr], return_counts=True)
+        proof = rr[gr][offsets_from_lengths(rpf)[:-1]]  # roof of each polygon
+        npoly = len(polys_u)
         sk = _run_skeleton(pts[gflat, :2], gl, rpf, np.ones(len(gflat)))
-        st = np.repeat(sk.status, rpf)
         sk_ok = sk.status < 2
-        fail[roofs_u[~sk_ok]] = True
-        node_poly = np.repeat(np.arange(len(roofs_u)), np.diff(sk.node_off))
+        fail[proof[~sk_ok]] = True
+        node_poly = np.repeat(np.arange(npoly), np.diff(sk.node_off))
         local = np.arange(len(sk.nodes)) - sk.node_off[:-1][node_poly]
-        nin = (
-            np.bincount(
-                np.repeat(
-                    np.arange(len(roofs_u)),
-                    np.bincount(np.repeat(np.arange(len(gr)), 1), minlength=len(gr))[:0].sum() * 0
-                    + rpf,
-                ),
-                minlength=len(roofs_u),
-            )
-            if False
-            else None
+        ncorner = np.bincount(np.repeat(np.arange(npoly), rpf), weights=gl, minlength=npoly).astype(
+            np.int64
         )
-        ncorner = np.bincount(
-            np.repeat(np.arange(len(roofs_u)), rpf), weights=gl, minlength=len(roofs_u)
-        ).astype(np.int64)
         cstart = offsets_from_lengths(ncorner)[:-1]
         is_in = local < ncorner[node_poly]
         # map nodes: input ones to existing points, new ones appended
@@ -1330,21 +1336,20 @@ def _half_hip(
         gid[is_in] = gflat[cstart[node_poly[is_in]] + local[is_in]]
         newn = np.flatnonzero(~is_in)
         gid[newn] = NP + np.arange(len(newn))
-        nroof = roofs_u[node_poly[newn]]
+        nroof = proof[node_poly[newn]]
         newp = sk.nodes[newn].copy()
         newp[:, 2] = H0[nroof] + s[nroof] * newp[:, 2]
         out_pts.append(newp)
         out_roof.append(nroof)
         out_corner.append(np.full(len(newn), -1))
         fl = np.diff(sk.face_off)
-        fpoly = np.repeat(np.repeat(np.arange(len(roofs_u)), rpf), gl)
+        fpoly = np.repeat(np.repeat(np.arange(npoly), rpf), gl)
         fm = (fl >= 3) & sk_ok[fpoly]
         up_c.append(gid[sk.face_nodes[np.repeat(fm, fl)]])
         up_l.append(fl[fm])
-        up_roof.append(roofs_u[fpoly[fm]])
+        up_roof.append(proof[fpoly[fm]])
         up_corner.append(np.full(int(fm.sum()), -1))
         up_src.append(-(10**9) - np.arange(int(fm.sum())))
-        del st, nin
     # heights of the lower part
     hp = np.concatenate(out_pts)
     proof = np.concatenate(out_roof)
