@@ -409,7 +409,8 @@ def test_sidecar_failure_leaves_nothing(town: Sample, tmp_path: Path) -> None:
     (tmp_path / "t.gltf").mkdir()  # the JSON cannot be renamed into place
     with pytest.raises(FormatError):
         gltf.write(tmp_path / "t.gltf", town.shapes, embed=False)
-    assert sorted(os.listdir(tmp_path)) in (["t.gltf"], ["t.bin", "t.gltf"])
+    assert os.listdir(tmp_path) == ["t.gltf"]  # no .bin, no temporary file
+    assert os.listdir(tmp_path / "t.gltf") == []
 
 
 def test_texture_mapping_uvs_round_trip(

@@ -124,7 +124,7 @@ def test_obj_failure_leaves_nothing(make_sample: Any, tmp_path: Path) -> None:
     s.shapes.set_material(None)
     with pytest.raises(FormatError):
         obj.write(tmp_path / "d.obj", s.shapes)
-    assert sorted(os.listdir(tmp_path)) in (["d.obj"], ["d.labels.json", "d.mtl", "d.obj"])
+    assert os.listdir(tmp_path) == ["d.obj"]  # no .mtl, .labels.json or temporary file
     with pytest.raises(FormatError, match="does not exist"):
         obj.write(tmp_path / "no" / "b.obj", s.shapes)
 
