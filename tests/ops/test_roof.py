@@ -364,6 +364,15 @@ def test_values_callables_strings_and_errors():
         )
         roofs = op.apply().of_type(ShapeType.SHELL)
         assert roofs.label_values("RoofKind").tolist() == ["flat", "skillion", "skillion"]
+    with pgcad.Model():
+        fs = [
+            pgcad.Face(pgcad.Wire([pgcad.Vertex(x + 20 * i, y) for x, y in RECT], closed=True))
+            for i in range(2)
+        ]
+        fs[0].add_label({"roof:shape": "skillion"})
+        op = RoofConstruction("R", fs).set_value(pgcad.F.label("roof:shape"))
+        roofs = op.apply().of_type(ShapeType.SHELL)
+        assert roofs.label_values("RoofKind").tolist() == ["skillion", "flat"]
     with pytest.raises(ValueError):
         Roof("igloo")
     with pytest.raises(ValueError):
@@ -378,6 +387,26 @@ def test_shapes_every_kind_rect_and_l(kind=None):
             assert sh.is_closed and sh.volume > 0, kind
 
 
-@pytest.mark.skipif(True, reason="placeholder")
-def test_pysfcgal_comparison():  # pragma: no cover - dev only
-    pass
+@needs_skeleton
+def test_pysfcgal_comparison():  # pragma: no cover - dev only, pysfcgal is GPL and optional
+    """The hipped roof's interior edges have the length of SFCGAL's straight skeleton."""
+    sfcgal = pytest.importorskip("pysfcgal.sfcgal")
+    rings = [
+        RECT,
+        lshape(),
+        tshape(),
+        ushape(),
+        np.asarray(json.loads((CORPUS / "plus.json").read_text())["rings"][0]),
+    ]
+    for ring in rings:
+        poly = sfcgal.Polygon([tuple(map(float, p)) for p in ring])
+        sk = getattr(poly, "straight_skeleton", None)
+        if sk is None:
+            pytest.skip("this pysfcgal has no straight_skeleton")
+        ref = shapely.from_wkt(sk().wktDecim(10) if hasattr(sk(), "wktDecim") else sk().wkt)
+        sh = _one(ring, "hipped")
+        e = sh.edges.labeled(Location="Roof")
+        ev = sh.model.ev.view()[e.indices]
+        p = sh.model.pos.view()[ev][:, :, :2]
+        ours = float(np.linalg.norm(p[:, 1] - p[:, 0], axis=1).sum())
+        assert ours == pytest.approx(ref.length, rel=1e-6)

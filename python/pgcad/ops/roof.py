@@ -200,6 +200,8 @@ class Roof:
 def _as_roof(v: Any) -> Roof:
     if isinstance(v, Roof):
         return v
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return Roof("flat")  # OSM: no roof:shape means flat
     if isinstance(v, str):
         return Roof(v)
     if isinstance(v, dict):
@@ -210,8 +212,9 @@ def _as_roof(v: Any) -> Roof:
 class RoofConstruction(Operation):
     """Build one closed roof shell on each operated face.
 
-    The value is a :class:`Roof`, a kind string (``"hipped"``), or a per-face callable
-    returning either. ``apply()`` returns the ignored shapes, the operated faces
+    The value is a :class:`Roof`, a kind string (``"hipped"``), a per-face callable
+    returning either, or an ``F`` expression giving kind strings per face (e.g.
+    ``F.label("roof:shape")``; missing values mean ``flat``, as in OSM). ``apply()`` returns the ignored shapes, the operated faces
     (unchanged) and one new :class:`~pgcad.Shell` per face. See the module
     documentation (:mod:`pgcad.ops.roof`) for how each kind is built, the fallbacks and
     the labels.
