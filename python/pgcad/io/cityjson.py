@@ -171,10 +171,26 @@ def _shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
     keys = [k for k in store.keys if any(k in b.cols for t in types for b in store.of_type(t))]
     for k in keys:
         vals = shapes.label_values(k)
-        for i, v in enumerate(vals.tolist()):
-            sv = _json_safe(v)
-            if sv is not None:
-                out[i][k] = sv
+        if vals.dtype.kind == "f":
+            # Numeric columns come back as float64 (NaN: absent); integral values were
+            # (almost always) ints: write them as JSON integers.
+            ok = np.flatnonzero(np.isfinite(vals))
+            v = vals[ok]
+            integral = (v == np.round(v)) & (np.abs(v) < 2.0**53)
+            items: list[Any] = np.where(integral, v, 0).astype(np.int64).tolist()
+            floats = v.tolist()
+            for j, (i, f) in enumerate(zip(ok.tolist(), floats, strict=True)):
+                out[i][k] = items[j] if integral[j] else f
+        elif vals.dtype.kind == "b":
+            for i, b in enumerate(vals.tolist()):
+                out[i][k] = b
+        else:
+            for i, x in enumerate(vals.tolist()):
+                if x is None:
+                    continue
+                sv = _json_safe(x)
+                if sv is not None:
+                    out[i][k] = sv
     return out
 
 
