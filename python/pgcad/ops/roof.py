@@ -214,8 +214,9 @@ class RoofConstruction(Operation):
 
     The value is a :class:`Roof`, a kind string (``"hipped"``), a per-face callable
     returning either, or an ``F`` expression giving kind strings per face (e.g.
-    ``F.label("roof:shape")``; missing values mean ``flat``, as in OSM). ``apply()`` returns the ignored shapes, the operated faces
-    (unchanged) and one new :class:`~pgcad.Shell` per face. See the module
+    ``F.label("roof:shape")``; missing values mean ``flat``, as in OSM). ``apply()``
+    returns the ignored shapes, the operated faces (unchanged) and one new
+    :class:`~pgcad.Shell` per face. See the module
     documentation (:mod:`pgcad.ops.roof`) for how each kind is built, the fallbacks and
     the labels.
 
