@@ -37,7 +37,8 @@ fi
 # (tests skip when it is missing). Takes a few minutes to compile; skipped if already on PATH.
 if ! command -v cjval >/dev/null 2>&1 && [ ! -x "${CARGO_HOME:-$HOME/.cargo}/bin/cjval" ]; then
     if command -v cargo >/dev/null 2>&1; then
-        cargo install cjval --features build-binary
+        cargo install cjval --features build-binary \
+            || echo "install.sh: cargo install cjval failed; CityJSON validation tests will skip" >&2
     else
         echo "install.sh: cargo not found, skipping cjval (CityJSON validation tests will skip)" >&2
     fi
