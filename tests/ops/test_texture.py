@@ -184,6 +184,29 @@ def test_f_expression_tile_sizes() -> None:
         assert np.allclose(f.uvs.max(0), [1, 1])
 
 
+def test_per_face_values_stay_vectorized() -> None:
+    """20 000 distinct tile sizes (an F expression) and mixed kinds (a callable)."""
+    k = 20000
+    rng = np.random.default_rng(2)
+    base = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    pos = (base[None] * rng.uniform(1, 3, (k, 1, 1)) + rng.random((k, 1, 3)) * 100).reshape(-1, 3)
+    with pgcad.Model() as m:
+        faces = faces_from_rings(pos, np.full(k, 4), np.ones(k, int), model=m)
+    t = time.perf_counter()
+    TextureMapping("UV", faces).set_value(F.area**0.5).apply()  # tile = side: fits once
+    assert time.perf_counter() - t < 3.0
+    uv = m.uv_data.view()[m.uv_start.view()[faces.indices[:50]]]
+    assert np.allclose(uv, 0)
+    assert np.allclose(faces[7].uvs.max(0), 1) and np.allclose(faces[k - 1].uvs.max(0), 1)
+    kinds = ["planar", Projection("box", 0.5), "cylindrical"]
+    TextureMapping("UV", faces[:300]).set_value(lambda f: kinds[f.index % 3]).apply()
+    labs = faces[:300].label_values("Projection").tolist()
+    assert labs[:3] == ["planar", "box", "cylindrical"]
+    assert np.allclose(faces[1].uvs, project_uvs(m, faces.indices[1:2], Projection("box", 0.5)))
+    with pytest.raises(ValueError, match="positive"):
+        TextureMapping("UV", faces[:2]).set_value(F.area * 0).apply()
+
+
 def test_remapping_appends_and_repoints() -> None:
     with pgcad.Model() as m:
         f = rect(4, 2, m)

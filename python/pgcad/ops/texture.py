@@ -136,42 +136,47 @@ class TextureMapping(Operation):
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
+        n = len(selected)
         if isinstance(values, _Repeat):
-            groups = {Projection.of(values.value): np.arange(len(selected))}
+            projs = [Projection.of(values.value)]
+            kind_of = np.zeros(n, dtype=np.int64)
         else:
-            groups = _group(_projections(values, len(selected)))
-        for proj, pos in groups.items():
+            projs, kind_of = _projections(values, n)
+        # Per shape: its kind and tile size (NaN: fit), so that shapes are grouped by kind
+        # only and every group is one vectorized projection.
+        tiles = np.array([p.tile_size or (np.nan, np.nan) for p in projs], dtype=np.float64)
+        kinds = np.array([KINDS.index(p.kind) for p in projs], dtype=np.int64)[kind_of]
+        for kcode in np.unique(kinds).tolist():
+            pos = np.flatnonzero(kinds == kcode)
             sub = selected[pos]
             faces, owner = expand(m, sub.types, sub.indices, _FACE)
             if not len(faces):
                 continue
             # One mapping per face: the last shape that reaches a face wins.
-            rev = len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1]
-            keep = np.sort(rev)
+            keep = np.sort(len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1])
             faces, owner = faces[keep], owner[keep]
-            uv = project_uvs(m, faces, proj, owner=owner, owner_shapes=sub)
+            tile = tiles[kind_of[pos]][owner]
+            uv = _project(m, faces, KINDS[kcode], tile, owner, sub)
             set_face_uvs(m, faces, uv)
-            m.labels.add_batch(_FACE, faces, self.label(Projection=proj.kind))
+            m.labels.add_batch(_FACE, faces, self.label(Projection=KINDS[kcode]))
         return ShapeList._from_arrays(m, selected.types[:0], selected.indices[:0])
 
 
-def _projections(values: Any, n: int) -> list[Projection]:
+def _projections(values: Any, n: int) -> tuple[list[Projection], NDArray[np.int64]]:
+    """Distinct projections of per-shape values and, per shape, which one it uses."""
     if isinstance(values, np.ndarray) and values.dtype != object:
-        if values.shape == (n,):
-            return [Projection("planar", float(v)) for v in values.tolist()]  # type: ignore[arg-type]
-        if values.shape == (n, 2):
-            return [Projection("planar", (float(a), float(b))) for a, b in values.tolist()]
-        raise ValueError(
-            f"TextureMapping values must have shape ({n},) or ({n}, 2), not {values.shape}"
-        )
-    return [Projection.of(v) for v in values]
-
-
-def _group(projs: list[Projection]) -> dict[Projection, NDArray[np.int64]]:
-    out: dict[Projection, list[int]] = {}
-    for i, p in enumerate(projs):
-        out.setdefault(p, []).append(i)
-    return {p: np.asarray(v, dtype=np.int64) for p, v in out.items()}
+        v = values.astype(np.float64)
+        if v.shape == (n,):
+            v = np.stack([v, v], axis=1)
+        if v.shape != (n, 2):
+            raise ValueError(
+                f"TextureMapping values must have shape ({n},) or ({n}, 2), not {values.shape}"
+            )
+        uniq, inv = np.unique(v, axis=0, return_inverse=True)
+        return [Projection("planar", (a, b)) for a, b in uniq.tolist()], inv.reshape(-1)
+    found: dict[Projection, int] = {}
+    idx = np.array([found.setdefault(Projection.of(x), len(found)) for x in values], np.int64)
+    return list(found), idx
 
 
 def project_uvs(
@@ -212,19 +217,32 @@ def project_uvs(
     """
     proj = Projection.of(projection)
     faces = np.asarray(faces, dtype=np.int64)
+    tile = np.full((len(faces), 2), np.nan if proj.tile_size is None else 0.0)
+    if proj.tile_size is not None:
+        tile[:] = proj.tile_size
+    return _project(model, faces, proj.kind, tile, owner, owner_shapes)
+
+
+def _project(
+    model: Model,
+    faces: NDArray[np.int64],
+    kind: str,
+    tile: NDArray[np.float64],
+    owner: NDArray[np.int64] | None,
+    owner_shapes: ShapeList | None,
+) -> NDArray[np.float64]:
+    """:func:`project_uvs` with a tile size per face: ``tile (k, 2)``, NaN rows fit 0..1."""
     verts, ring_len, ring_face, _ = face_corners(model, faces)
     cface = np.repeat(ring_face, ring_len)
     p = model.pos.view()[verts]
     k = len(faces)
-    if proj.kind == "planar":
+    if kind == "planar":
         origin, axes, size = face_scope(model, faces)
         d = p - origin[cface]
         u = np.einsum("ij,ij->i", d, axes[cface, 0])
         v = np.einsum("ij,ij->i", d, axes[cface, 1])
-        if proj.tile_size is None:
-            u = u / _nonzero(size[cface, 0])
-            v = v / _nonzero(size[cface, 1])
-    elif proj.kind == "box":
+        fu, fv = u / _nonzero(size[cface, 0]), v / _nonzero(size[cface, 1])
+    elif kind == "box":
         n = model.f_normal.view()[faces]
         axis = np.argmax(np.abs(n), axis=1)
         sign = np.where(n[np.arange(k), axis] < 0, -1.0, 1.0)
@@ -232,9 +250,7 @@ def project_uvs(
         x, y, z = p[:, 0], p[:, 1], p[:, 2]
         u = np.select([ca == 0, ca == 1], [cs * y, -cs * x], cs * x)
         v = np.where(ca == 2, y, z)
-        if proj.tile_size is None:
-            u = _fit(u, cface, k)
-            v = _fit(v, cface, k)
+        fu, fv = _fit(u, cface, k), _fit(v, cface, k)
     else:
         if owner is None or owner_shapes is None:
             owner = np.arange(k, dtype=np.int64)
@@ -252,22 +268,20 @@ def project_uvs(
         fang = np.arctan2(fc[:, 1] - cen[owner, 1], fc[:, 0] - cen[owner, 0])[cface]
         ang = fang + (ang - fang + np.pi) % (2 * np.pi) - np.pi
         z = p[:, 2]
-        if proj.tile_size is None:
-            u = ang / (2 * np.pi) + 0.5
-            zmin = np.full(n_owner, np.inf)
-            zmax = np.full(n_owner, -np.inf)
-            np.minimum.at(zmin, cown, z)
-            np.maximum.at(zmax, cown, z)
-            v = (z - zmin[cown]) / _nonzero((zmax - zmin)[cown])
-        else:
-            r = np.hypot(d[:, 0], d[:, 1])
-            cnt = np.bincount(cown, minlength=n_owner)
-            radius = np.bincount(cown, weights=r, minlength=n_owner) / np.maximum(cnt, 1)
-            u = ang * radius[cown]
-            v = z
-    uv = np.stack([u, v], axis=1)
-    if proj.tile_size is not None:
-        uv = uv / np.asarray(proj.tile_size)
+        zmin = np.full(n_owner, np.inf)
+        zmax = np.full(n_owner, -np.inf)
+        np.minimum.at(zmin, cown, z)
+        np.maximum.at(zmax, cown, z)
+        fu = ang / (2 * np.pi) + 0.5
+        fv = (z - zmin[cown]) / _nonzero((zmax - zmin)[cown])
+        r = np.hypot(d[:, 0], d[:, 1])
+        cnt = np.bincount(cown, minlength=n_owner)
+        radius = np.bincount(cown, weights=r, minlength=n_owner) / np.maximum(cnt, 1)
+        u, v = ang * radius[cown], z
+    t = tile[cface]
+    fit = np.isnan(t[:, 0])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        uv = np.stack([np.where(fit, fu, u / t[:, 0]), np.where(fit, fv, v / t[:, 1])], axis=1)
     return np.ascontiguousarray(uv, dtype=np.float64)
 
 
