@@ -1608,10 +1608,15 @@ def _cluster(pts: F64, group: I64, r: F64) -> I64:
     for off in (0.0, 0.5):
         xc = np.floor(pts[:, 0] / r + off).astype(np.int64)
         order = np.lexsort((pts[:, 1], xc, group))
+        ys, xs, gs, rs = pts[order, 1], xc[order], group[order], r[order]
         for step in range(1, 5):
-            i, j = order[:-step], order[step:]
-            close = (group[i] == group[j]) & (xc[i] == xc[j])
-            close &= (np.abs(pts[i] - pts[j]) < r[i, None]).all(axis=1)
+            # cheap 1-D filters first (sorted by y inside each x cell), then the rest
+            cand = np.flatnonzero(np.abs(ys[step:] - ys[:-step]) < rs[:-step])
+            cand = cand[(xs[cand + step] == xs[cand]) & (gs[cand + step] == gs[cand])]
+            if len(cand) == 0:
+                continue
+            i, j = order[cand], order[cand + step]
+            close = (np.abs(pts[i] - pts[j]) < r[i, None]).all(axis=1)
             if close.any():
                 pi.append(i[close])
                 pj.append(j[close])
@@ -1792,22 +1797,25 @@ def _assemble(
     v0 = m.add_vertices(W)
     e0 = m.add_edges(np.stack([v0 + lo[first], v0 + hi[first]], 1))
     w0 = m.add_wires(ring_len, v0 + corners, ring_len, e0 + inv, True)
-    # face geometry (Newell, outer ring normal; holes subtract)
-    va, cring = _newell(W, corners, ring_len)
+    # face geometry: fans from each ring's first corner (one cross product per corner)
     rface = np.repeat(np.arange(NF), face_rings)
     fr0 = offsets_from_lengths(face_rings)[:-1]
-    nrm = normalize(va[fr0])
-    sa = np.einsum("ij,ij->i", va, nrm[rface])
-    area = np.bincount(rface, sa, NF)
-    # centroid: area-weighted fan centroids
-    p = W[corners]
-    anchor = p[offsets_from_lengths(ring_len)[:-1]][cring]
-    tri_a = np.einsum("ij,ij->i", cross(p - anchor, p[nx] - anchor), nrm[rface[cring]]) / 2.0
-    tc = (anchor + p + p[nx]) / 3.0
+    cring = np.repeat(np.arange(R), ring_len)
     cfc = rface[cring]
+    p = W[corners]
+    rstart = offsets_from_lengths(ring_len)[:-1]
+    anchor = p[rstart][cring]
+    da_ = p - anchor
+    cr2 = cross(da_, da_[nx])  # twice the fan triangles' vector areas
+    va = np.stack([np.bincount(cring, cr2[:, i], R) for i in range(3)], 1) / 2.0
+    nrm = normalize(va[fr0])
+    tri_a = np.einsum("ij,ij->i", cr2, nrm[cfc]) / 2.0
+    area = np.bincount(cfc, tri_a, NF)
+    tc = anchor + (da_ + da_[nx]) / 3.0
     cen = np.stack([np.bincount(cfc, tri_a * tc[:, i], NF) for i in range(3)], 1)
+    first = p[rstart[fr0]]
     with np.errstate(invalid="ignore", divide="ignore"):
-        cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], p[fr0 * 0])
+        cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], first)
     f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=np.abs(area), centroids=cen)
     fcount = np.bincount(face_roof, minlength=k)
     s0 = m.add_shells(fcount, f0 + np.arange(NF))
