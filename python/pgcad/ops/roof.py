@@ -1813,9 +1813,9 @@ def _assemble(
     area = np.bincount(cfc, tri_a, NF)
     tc = anchor + (da_ + da_[nx]) / 3.0
     cen = np.stack([np.bincount(cfc, tri_a * tc[:, i], NF) for i in range(3)], 1)
-    first = p[rstart[fr0]]
+    first_pt = p[rstart[fr0]]
     with np.errstate(invalid="ignore", divide="ignore"):
-        cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], first)
+        cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], first_pt)
     f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=np.abs(area), centroids=cen)
     fcount = np.bincount(face_roof, minlength=k)
     s0 = m.add_shells(fcount, f0 + np.arange(NF))
