@@ -449,6 +449,36 @@ def test_read_lod_choice_v10_and_no_transform(tmp: Path) -> None:
     assert len(cj.read(p, lod=3)) == 0
 
 
+def test_read_geometry_instances(tmp: Path) -> None:
+    """GeometryInstance: the template's vertices through the 4x4 matrix, at the anchor."""
+    cube = [[[[0, 3, 2, 1]], [[4, 5, 6, 7]], [[0, 1, 5, 4]], [[1, 2, 6, 5]], [[2, 3, 7, 6]],
+             [[3, 0, 4, 7]]]]  # fmt: skip
+    tv = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]
+    scale2 = [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 3, 0, 0, 0, 0, 1]
+    ident = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+    objs = {
+        f"tree{k}": {"type": "SolitaryVegetationObject", "geometry": [
+            {"type": "GeometryInstance", "template": 0, "boundaries": [k],
+             "transformationMatrix": m}]}
+        for k, m in enumerate([ident, scale2])
+    }  # fmt: skip
+    objs["bad"] = {"type": "SolitaryVegetationObject", "geometry": [
+        {"type": "GeometryInstance", "template": 7, "boundaries": [0],
+         "transformationMatrix": ident}]}  # fmt: skip
+    d = _doc(CityObjects=objs, vertices=[[0, 0, 0], [10000, 0, 0]])
+    d["geometry-templates"] = {"templates": [{"type": "Solid", "lod": "2", "boundaries": cube}],
+                               "vertices-templates": tv}  # fmt: skip
+    p = tmp / "trees.city.json"
+    p.write_text(json.dumps(d))
+    shapes = cj.read(p)
+    assert len(shapes) == 2 and all(s.type == ShapeType.SOLID for s in shapes)
+    assert np.allclose(shapes.volumes, [1.0, 12.0])
+    lo, hi = shapes[1:].bbox
+    assert np.allclose(lo, [10, 0, 0]) and np.allclose(hi, [12, 2, 3])
+    assert shapes.label_values("lod").tolist() == ["2", "2"]
+    assert shapes.model.meta["cityjson"]["report"]["skipped_geometries"] == 1
+
+
 def test_read_cityjsonseq(tmp: Path) -> None:
     m = pgcad.Model()
     shells = blocks(m)

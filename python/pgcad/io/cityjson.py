@@ -1128,6 +1128,24 @@ def _flatten(
     Python loop of the reader); bad surfaces are counted and left out."""
     fl = _Flat()
     geos, no_geo, locals_ = fl.geos, fl.no_geo, fl.local
+    gt = doc.get("geometry-templates")
+    templates = (gt.get("templates") if isinstance(gt, Mapping) else None) or []
+    try:
+        tverts = np.asarray(gt.get("vertices-templates") or [], np.float64).reshape(-1, 3)  # type: ignore[union-attr]
+    except (AttributeError, TypeError, ValueError):
+        tverts = np.zeros((0, 3))
+
+    def resolve(g: dict[str, Any]) -> dict[str, Any] | None:
+        """The geometry to read: itself, or the template of a GeometryInstance."""
+        if g.get("type") in _SURFACE_TYPES:
+            return g
+        t = g.get("template")
+        if g.get("type") == "GeometryInstance" and isinstance(t, int) and 0 <= t < len(templates):
+            tg = templates[t]
+            if isinstance(tg, dict) and tg.get("type") in _SURFACE_TYPES:
+                return tg
+        return None
+
     base = 0
     for objects, world, src_doc in sources:
         base = sum(len(x) for x in locals_)
@@ -1142,27 +1160,38 @@ def _flatten(
             otype = str(o.get("type", "GenericCityObject"))
             attrs = _flat_attrs(o.get("attributes") or {})
             gs = [g for g in (o.get("geometry") or []) if isinstance(g, dict)]
-            usable = [g for g in gs if g.get("type") in _SURFACE_TYPES]
+            usable = [(g, r) for g in gs if (r := resolve(g)) is not None]
             rep.skipped_geometries += len(gs) - len(usable)
             if lod is not None:
-                chosen = [g for g in usable if str(g.get("lod")) == str(lod)]
+                chosen = [gr for gr in usable if str(gr[1].get("lod")) == str(lod)]
             else:
-                chosen = sorted(usable, key=lambda g: _lod_key(g.get("lod")))[-1:]
+                chosen = sorted(usable, key=lambda gr: _lod_key(gr[1].get("lod")))[-1:]
             info = {"type": otype, "attributes": attrs,
                     "children": list(o.get("children") or []),
                     "parents": list(o.get("parents") or [])}  # fmt: skip
             if not chosen:
                 no_geo[str(oid)] = info
                 continue
-            g = chosen[0]
+            inst, g = chosen[0]
             gno = len(geos)
             geos.append({"id": str(oid), "info": info, "type": g["type"], "lod": g.get("lod")})
             sizes = [len(x) for x in _flat_lists(fl)]
+            n_blocks = len(locals_)
             try:
-                _add_geometry(fl, g, gno, str(oid), n_src, base, src_app, looks, rep)
+                if inst is g:
+                    _add_geometry(fl, g, gno, str(oid), n_src, base, src_app, looks, rep)
+                else:
+                    # A template placed by its 4x4 matrix at the reference point.
+                    mat = np.asarray(inst["transformationMatrix"], np.float64).reshape(4, 4)
+                    ref = world[int(inst["boundaries"][0])]
+                    placed = tverts @ mat[:3, :3].T + mat[:3, 3] + ref - origin
+                    tbase = sum(len(x) for x in locals_)
+                    locals_.append(placed)
+                    _add_geometry(fl, g, gno, str(oid), len(placed), tbase, src_app, looks, rep)
             except (TypeError, ValueError, KeyError, AttributeError, IndexError) as e:
                 for lst, n in zip(_flat_lists(fl), sizes, strict=True):
                     del lst[n:]
+                del locals_[n_blocks:]
                 geos.pop()
                 no_geo[str(oid)] = info
                 rep.skipped_geometries += 1
@@ -1411,7 +1440,7 @@ def read(
     -------
     ShapeList
         One shape per CityObject with geometry, in file order: a Solid (closed), a Shell,
-        or a Compound (multi-solids). ``model.meta["cityjson"]`` holds the ``report``
+        or a Compound (multi-solids); geometry instances are read through their template. ``model.meta["cityjson"]`` holds the ``report``
         (a dict of :class:`ReadReport`), the ``version``, the ``metadata`` and the
         ``objects_without_geometry`` (id -> type, attributes, children).
 
