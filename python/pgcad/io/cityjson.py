@@ -2,18 +2,20 @@
 
 Writing (:func:`write`): one ``Building`` per top-level shape, or per value of a label key
 (``group_by=``), with ``BuildingPart`` children when labels say so. Geometry is a
-``Solid`` for closed shells and solids, a ``MultiSolid`` for several, a ``MultiSurface``
-otherwise; faces with holes become surfaces with inner rings. Face labels become
-semantic surfaces (``RoofSurface``, ``WallSurface``, ``GroundSurface``), shape labels
-become attributes, ``model.crs`` the reference system; vertices are real-world
-coordinates (``local + model.origin``), deduplicated and quantized (``scale``).
+``Solid`` for closed shells and solids, a ``MultiSolid`` for several (where the schema
+allows it), a ``MultiSurface`` otherwise; faces with holes become surfaces with inner
+rings. Face labels become semantic surfaces (``RoofSurface``, ``WallSurface``,
+``GroundSurface``), shape labels become attributes, ``model.crs`` the reference system,
+materials and textured UVs the appearance; vertices are real-world coordinates
+(``local + model.origin``), deduplicated and quantized (``scale``).
 
 Reading (:func:`read`): every CityObject geometry becomes a :class:`~pgcad.Shell`
 (a :class:`~pgcad.Solid` when closed, a :class:`~pgcad.Compound` for multi-solids) in a
 new model whose ``origin`` is the dataset's ``translate``, labelled with the object's
 attributes plus ``CityObjectId``, ``CityObjectType`` and ``lod``; faces carry
-``SemanticType`` and ``Location`` labels. Non-planar surfaces are triangulated,
-degenerate ones skipped, and everything is counted in ``model.meta["cityjson"]["report"]``.
+``SemanticType`` and ``Location`` labels, materials and UVs. Non-planar surfaces are
+triangulated, degenerate ones skipped, and everything is counted in
+``model.meta["cityjson"]["report"]``.
 
 Labels used (both directions)
 -----------------------------
