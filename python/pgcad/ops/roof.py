@@ -1541,7 +1541,8 @@ def build_roofs(
                 fallback[idx[nog]] = alt
                 retry |= nog
         assert soup is not None
-        soup = _planar(_weld(soup, scale_all[idx], reach_all[idx]), scale_all[idx])
+        if kd not in ("flat", "skillion", "pyramidal"):  # planes and fans: exact already
+            soup = _planar(_weld(soup, scale_all[idx], reach_all[idx]), scale_all[idx])
         valid = _validate(soup, len(idx), scale_all[idx]) & ~retry
         bad = ~valid & ~retry
         if bad.any():
