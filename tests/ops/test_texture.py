@@ -288,6 +288,30 @@ def test_copy_uvs_through_copy_shapes() -> None:
     assert copy_shapes(g).first.uvs is None
 
 
+@pytest.mark.parametrize("mirror", [False, True])
+def test_copy_uvs_follow_corners_of_mirrored_copies(mirror: bool) -> None:
+    with pgcad.Model() as m:
+        sq = np.array([[0, 0, 0], [4, 0, 0], [4, 3, 0], [1, 3, 0], [0, 2, 0]], float)
+        hole = np.array([[1, 1, 0], [2, 1, 0], [2, 2, 0]], float)
+        f = faces_from_rings(np.vstack([sq, hole]), [5, 3], [2], model=m)
+        shell = FaceExtrusion("E", f).set_value(2.0).apply().of_type(ShapeType.SHELL)
+    TextureMapping("UV", shell).set_value(Projection("box", 1.0)).apply()
+    mat = np.diag([-1.0 if mirror else 1.0, 1.0, 1.0, 1.0])
+    mat[:3, 3] = [20, 0, 0]
+    copy = copy_shapes(shell, mat[None])
+    for a, b in zip(shell.unfold(ShapeType.FACE), copy.unfold(ShapeType.FACE), strict=True):
+        pa = corner_positions(m, a.index) @ mat[:3, :3].T + mat[:3, 3]
+        pb = corner_positions(m, b.index)
+        # The UV of every copied corner is the UV of the original corner it came from.
+        match = np.argmin(np.linalg.norm(pb[:, None] - pa[None], axis=2), axis=1)
+        assert np.allclose(b.uvs, a.uvs[match])
+    from pgcad.ops.texture import _reversed_copies
+
+    flips = _reversed_copies(m, shell.unfold(ShapeType.FACE).indices,
+                             copy.unfold(ShapeType.FACE).indices)  # fmt: skip
+    assert flips.all() == mirror and flips.any() == mirror
+
+
 def test_copy_uvs_reversed_rings() -> None:
     with pgcad.Model() as m:
         f = rect(2, 1, m)

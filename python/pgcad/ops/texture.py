@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad._arrays import csr_gather
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners, face_scope
 from pgcad.measure import centroids as _centroids
@@ -332,6 +333,36 @@ def set_face_uvs(model: Model, faces: NDArray[np.int64], uv: NDArray[np.float64]
     _uv_start(model)[faces] = start + np.cumsum(counts) - counts
 
 
+def _rank_in_rings(values: NDArray[np.int64], ring: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The rank of every value among the values of its ring (rings are contiguous)."""
+    order = np.lexsort((values, ring))
+    start = np.searchsorted(ring, ring)
+    rank = np.empty(len(values), dtype=np.int64)
+    rank[order] = np.arange(len(values)) - start[order]
+    return rank
+
+
+def _reversed_copies(
+    model: Model, old: NDArray[np.int64], new: NDArray[np.int64]
+) -> NDArray[np.bool_]:
+    """Whether each face ``new[i]`` (a copy of ``old[i]``) runs backwards: its outer ring's
+    edges come in the reverse order of the original's (compared by rank, as copies number
+    their edges in the originals' order)."""
+    fw, fo = model.f_w.view(), model.f_woff.view()
+    eo, ro = csr_gather(model.w_eoff.view(), model.w_e.view(), fw[fo[old]])
+    en, rn = csr_gather(model.w_eoff.view(), model.w_e.view(), fw[fo[new]])
+    k = len(old)
+    if len(eo) != len(en) or not np.array_equal(ro, rn):
+        return np.zeros(k, dtype=bool)
+    rank_o, rank_n = _rank_in_rings(eo, ro), _rank_in_rings(en, rn)
+    start = np.searchsorted(ro, ro)
+    length = np.bincount(ro, minlength=k)[ro]
+    mirrored = start + length - 1 - (np.arange(len(ro)) - start)
+    same = np.bincount(ro, weights=rank_n != rank_o, minlength=k) == 0
+    rev = np.bincount(ro, weights=rank_n != rank_o[mirrored], minlength=k) == 0
+    return rev & ~same
+
+
 def copy_uvs(
     model: Model,
     old_faces: NDArray[np.int64],
@@ -348,7 +379,9 @@ def copy_uvs(
         Source and target faces; a target must have the source's ring sizes.
     reversed_rings : (k,) bool, optional
         Where the copy's rings run backwards (``c0, c_{L-1}, ..., c1``: mirrored copies),
-        so that each UV stays with its corner.
+        so that each UV stays with its corner. Default: inferred from the edge order of the
+        outer rings (:func:`pgcad.copying.copy_shapes` numbers copied edges in the order of
+        the originals, and reverses every ring of a mirrored copy).
 
     Examples
     --------
@@ -375,8 +408,11 @@ def copy_uvs(
     face_off = np.cumsum(counts) - counts
     cface = np.repeat(ring_face, ring_len)
     src = starts[cface] + np.arange(total) - face_off[cface]
-    if reversed_rings is not None and np.asarray(reversed_rings)[has].any():
+    if reversed_rings is None:
+        flip = _reversed_copies(model, old, new)
+    else:
         flip = np.asarray(reversed_rings, dtype=bool)[has]
+    if flip.any():
         ring_start = np.cumsum(ring_len) - ring_len
         cring = np.repeat(np.arange(len(ring_len)), ring_len)
         j = np.arange(total) - ring_start[cring]
