@@ -7,7 +7,7 @@ count (4, 10, 40, 200), the median and p99 time per footprint of
   Python call included) and on a batch (throughput per footprint),
 * the whole ``RoofConstruction`` (topology, labels, validation) over batches of 100,
 
-then one operation over ``--n`` (10^4) mixed ~10-vertex footprints per kind, and the peak
+then one operation over ``--n`` (10^4) footprints (half 4, half 10 corners) per kind, and the peak
 RSS. Targets (2-core machine): skeleton median <= 30 us for ~10-vertex footprints; the
 whole operation over 10^4 footprints <= 1 s.
 """
@@ -28,27 +28,33 @@ from _util import peak_rss_mb, row
 
 
 def footprints(n_vertices: int, count: int, seed: int = 1) -> list[np.ndarray]:
-    """``count`` CCW rings of ``n_vertices`` corners: rectangles (4), rectilinear
-    staircase-like shapes (10: L/T/U-like), star-shaped polygons (40, 200)."""
-    from pgcad.testing import lshape, tshape, ushape
-
+    """``count`` CCW rings of ``n_vertices`` corners: rectangles (4), rectangles with three
+    notched corners (10), star-shaped polygons (40, 200)."""
     rng = np.random.default_rng(seed)
     out = []
-    for i in range(count):
+    for _ in range(count):
         if n_vertices == 4:
             w, h = rng.uniform(5, 30, 2)
             r = np.array([[0, 0], [w, 0], [w, h], [0, h]], float)
         elif n_vertices == 10:
-            k = i % 3
-            if k == 0:  # an L with a notch: 10 corners
-                r = lshape(*rng.uniform([10, 10, 3, 3], [30, 30, 6, 6]))
-                r = np.insert(r, 1, [[r[1, 0] * 0.5, 0.0]], axis=0)
-                r = np.insert(r, 5, [[r[4, 0], (r[4, 1] + r[5, 1]) / 2]], axis=0)
-                r = r[:10]
-            elif k == 1:
-                r = tshape(*rng.uniform([10, 10, 3, 3], [30, 25, 8, 6]))
-            else:
-                r = ushape(*rng.uniform([10, 10, 2, 2], [30, 25, 4, 6]))
+            # a rectangle with three corners notched (rectilinear, 10 corners)
+            w, h = rng.uniform(12, 30), rng.uniform(10, 25)
+            ax, ay, bx, by, cx, cy = rng.uniform(0.15, 0.4, 6) * [w, h, w, h, w, h]
+            r = np.array(
+                [
+                    [0, 0],
+                    [w - ax, 0],
+                    [w - ax, ay],
+                    [w, ay],
+                    [w, h - by],
+                    [w - bx, h - by],
+                    [w - bx, h],
+                    [cx, h],
+                    [cx, h - cy],
+                    [0, h - cy],
+                ],
+                float,
+            )
         else:
             a = np.linspace(0, 2 * np.pi, n_vertices, endpoint=False)
             rad = rng.uniform(8, 12, n_vertices)
@@ -126,7 +132,7 @@ def main() -> None:
         cnt = args.count if nv < 200 else max(args.count // 5, 100)
         med, p99 = bench_operation(nv, cnt, "hipped")
         print(row(nv, f"{med * us:.0f}", f"{p99 * us:.0f}", widths=(9, 10, 10)))
-    print(f"\n{args.n} mixed ~10-vertex footprints (rectangles, L, T, U) in one operation")
+    print(f"\n{args.n} footprints (half rectangles, half 10-corner rectilinear) in one operation")
     from pgcad import ShapeType
     from pgcad.ops.roof import Roof, RoofConstruction
 
