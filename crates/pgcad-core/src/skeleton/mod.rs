@@ -2,7 +2,7 @@
 //!
 //! # Algorithm
 //!
-//! 1. **Cleaning** ([`clean`]): duplicate / near-duplicate points (relative tolerance
+//! 1. **Cleaning** (module `clean`): duplicate / near-duplicate points (relative tolerance
 //!    [`CLEAN_TOL`] of the polygon size) and zero-width spikes are removed, rings that
 //!    become degenerate are dropped and ring orientation is fixed (outer CCW, holes CW).
 //!    Collinear vertices are kept (see "faces" below). Every cleaned edge keeps the

@@ -241,7 +241,16 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
         }
     }
     let mut events = 0usize;
+    let debug = std::env::var_os("PGCAD_SKDEBUG").is_some();
     loop {
+        if debug {
+            eprintln!("--- t = {}", sim.t);
+            for (i, v) in sim.vs.iter().enumerate() {
+                if v.alive {
+                    eprintln!("  vx {i} at {:?} v {:?} in {} out {} prev {} next {} ext {:.4} node {}", sim.at(i, sim.t), v.v, v.ein, v.eout, v.prev, v.next, v.ext, v.node);
+                }
+            }
+        }
         if !sim.vs.iter().any(|v| v.alive) {
             break;
         }
@@ -461,6 +470,10 @@ impl Sim {
                 if dd < -eps {
                     continue;
                 }
+                if dd <= eps && (v.node == s.node || v.node == self.vs[s.next as usize].node) {
+                    // born together at the endpoint of this segment: sectors are disjoint
+                    continue;
+                }
                 let te = t + dd.max(0.0) / -rate;
                 if te >= best {
                     continue;
@@ -527,7 +540,9 @@ impl Sim {
                 }
                 let s = &self.vs[k as usize];
                 let kn = s.next;
-                if kn != i && v.next != k && dist(pi, pos[k as usize]) <= eps {
+                let same_k = v.node == s.node;
+                let same_kn = v.node == self.vs[kn as usize].node;
+                if kn != i && v.next != k && !same_k && dist(pi, pos[k as usize]) <= eps {
                     union(&mut uf, i, k);
                 }
                 if kn == i {
@@ -546,11 +561,11 @@ impl Sim {
                     continue;
                 }
                 if dist(pi, a) <= 2.0 * eps {
-                    if v.next != k {
+                    if v.next != k && !same_k {
                         union(&mut uf, i, k);
                     }
                 } else if dist(pi, b) <= 2.0 * eps {
-                    if v.prev != kn {
+                    if v.prev != kn && !same_kn {
                         union(&mut uf, i, kn);
                     }
                 } else if sa > 0.0 && sa < sb {
