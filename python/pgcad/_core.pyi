@@ -18,6 +18,20 @@ def triangulate_batch(
     offsets into triangles ``(n_polys + 1,)``.
     """
 
+def triangulate_batch_3d(
+    coords: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    ring_offsets: NDArray[np.int64],
+    poly_offsets: NDArray[np.int64],
+) -> tuple[NDArray[np.uint32], NDArray[np.int64]]:
+    """Ear-clip many planar 3D polygons with holes.
+
+    ``coords`` is ``(3 * n_vertices,)`` interleaved x, y, z; ``normals`` ``(3 * n_polys,)``
+    the unit normal of each polygon. Each polygon is projected on its dominant world plane;
+    triangles come back counter-clockwise seen from the normal (same layout as
+    :func:`triangulate_batch`).
+    """
+
 def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
     """Positions of the first occurrence of each distinct id in ``0..bound``, in order."""
 

@@ -64,27 +64,16 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     pos = model.pos.view()[verts]
     normals_f = model.f_normal.view()[faces]
     corner_face = np.repeat(ring_face, ring_len)
-    # Project every face on the world plane its normal is most aligned with.
-    axis = np.argmax(np.abs(normals_f), axis=1)
-    corner_axis = axis[corner_face]
-    uv = np.empty((len(pos), 2))
-    for a, (i, j) in enumerate(_PLANES):
-        sel = corner_axis == a
-        uv[sel, 0] = pos[sel, i]
-        uv[sel, 1] = pos[sel, j]
     ring_off = offsets_from_lengths(ring_len)
     poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
-    tris, tri_off = _core.triangulate_batch(
-        np.ascontiguousarray(uv).reshape(-1), ring_off, poly_off
+    tris, tri_off = _core.triangulate_batch_3d(
+        np.ascontiguousarray(pos).reshape(-1),
+        np.ascontiguousarray(normals_f).reshape(-1),
+        ring_off,
+        poly_off,
     )
     tri = tris.reshape(-1, 3)
     tri_face = np.repeat(np.arange(len(faces)), np.diff(tri_off))
-    # Make every triangle wind counter-clockwise seen from its face's normal.
-    a, b, c = uv[tri[:, 0]], uv[tri[:, 1]], uv[tri[:, 2]]
-    area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    up = np.take_along_axis(normals_f, axis[:, None], axis=1)[:, 0] > 0
-    flip = (area2 < 0) == up[tri_face]
-    tri[flip] = tri[flip][:, ::-1]
     return TriangleMesh(
         vertices=pos,
         triangles=tri,
@@ -93,7 +82,3 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
         triangle_face=tri_face,
         face_normals=normals_f,
     )
-
-
-# For a dominant normal axis, the two other axes in right-handed cyclic order.
-_PLANES = np.array([[1, 2], [2, 0], [0, 1]])

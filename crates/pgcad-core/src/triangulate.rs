@@ -55,6 +55,58 @@ pub fn triangulate_batch(
     Ok((tris, tri_offsets))
 }
 
+/// Triangulate many planar 3D polygons with holes in one call.
+///
+/// * `coords`: flat `x, y, z` of every ring vertex.
+/// * `normals`: flat unit normal `x, y, z` of every polygon (its orientation).
+/// * `ring_offsets`, `poly_offsets`: as in [`triangulate_batch`].
+///
+/// Each polygon is projected on the world plane its normal is most aligned with and
+/// ear-clipped; every triangle is returned counter-clockwise seen from the normal.
+pub fn triangulate_batch_3d(
+    coords: &[f64],
+    normals: &[f64],
+    ring_offsets: &[usize],
+    poly_offsets: &[usize],
+) -> Result<(Vec<u32>, Vec<usize>), String> {
+    let n_polys = poly_offsets.len().saturating_sub(1);
+    if normals.len() != 3 * n_polys {
+        return Err(format!("{} normal components for {n_polys} polygons", normals.len()));
+    }
+    if ring_offsets.last().map_or(0, |&v| v * 3) > coords.len() {
+        return Err("ring offsets point past the coordinates".into());
+    }
+    let nv = coords.len() / 3;
+    let mut uv = vec![0.0f64; 2 * nv];
+    let mut up = vec![true; n_polys];
+    for p in 0..n_polys {
+        let nrm = &normals[3 * p..3 * p + 3];
+        let ax = (0..3).max_by(|&a, &b| nrm[a].abs().total_cmp(&nrm[b].abs())).unwrap_or(2);
+        let (i, j) = [(1, 2), (2, 0), (0, 1)][ax];
+        up[p] = nrm[ax] > 0.0;
+        let (r0, r1) = (poly_offsets[p], poly_offsets[p + 1]);
+        if r1 < r0 || r1 >= ring_offsets.len() {
+            return Err(format!("polygon {p}: ring offsets out of range"));
+        }
+        for v in ring_offsets[r0]..ring_offsets[r1] {
+            uv[2 * v] = coords[3 * v + i];
+            uv[2 * v + 1] = coords[3 * v + j];
+        }
+    }
+    let (mut tris, offs) = triangulate_batch(&uv, ring_offsets, poly_offsets)?;
+    for p in 0..n_polys {
+        for t in offs[p]..offs[p + 1] {
+            let (a, b, c) = (tris[3 * t] as usize, tris[3 * t + 1] as usize, tris[3 * t + 2] as usize);
+            let cr = (uv[2 * b] - uv[2 * a]) * (uv[2 * c + 1] - uv[2 * a + 1])
+                - (uv[2 * b + 1] - uv[2 * a + 1]) * (uv[2 * c] - uv[2 * a]);
+            if (cr < 0.0) == up[p] {
+                tris.swap(3 * t + 1, 3 * t + 2);
+            }
+        }
+    }
+    Ok((tris, offs))
+}
+
 /// Whether a ring (flat x, y pairs) turns the same way at every corner, with no
 /// collinear or repeated corners (so a fan from the first vertex is a valid triangulation).
 fn is_strictly_convex(ring: &[f64]) -> bool {
@@ -134,6 +186,23 @@ mod tests {
         assert!(!is_strictly_convex(&star));
         let quad = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
         assert!(is_strictly_convex(&quad));
+    }
+
+    #[test]
+    fn triangles_follow_the_normal_in_3d() {
+        // A unit square in the xz plane, seen from -y (normal (0, -1, 0)).
+        let c = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+        for sign in [1.0, -1.0] {
+            let (t, _) = triangulate_batch_3d(&c, &[0.0, -sign, 0.0], &[0, 4], &[0, 1]).unwrap();
+            for tri in t.chunks(3) {
+                let p = |k: u32| [c[3 * k as usize], c[3 * k as usize + 1], c[3 * k as usize + 2]];
+                let (a, b, d) = (p(tri[0]), p(tri[1]), p(tri[2]));
+                let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let e2 = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+                let ny = e1[2] * e2[0] - e1[0] * e2[2];
+                assert!(ny * -sign > 0.0);
+            }
+        }
     }
 
     #[test]

@@ -29,6 +29,29 @@ fn triangulate_batch<'py>(
     Ok((tris.into_pyarray_bound(py), offs.into_pyarray_bound(py)))
 }
 
+/// Triangulate many planar 3D polygons with holes (CSR arrays), each counter-clockwise
+/// seen from its normal. Returns `(triangles, triangle_offsets)`.
+#[pyfunction]
+fn triangulate_batch_3d<'py>(
+    py: Python<'py>,
+    coords: PyReadonlyArray1<'py, f64>,
+    normals: PyReadonlyArray1<'py, f64>,
+    ring_offsets: PyReadonlyArray1<'py, i64>,
+    poly_offsets: PyReadonlyArray1<'py, i64>,
+) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>)> {
+    let coords = coords.as_slice()?;
+    let normals = normals.as_slice()?;
+    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
+    let polys = to_usize(poly_offsets.as_slice()?, "poly_offsets")?;
+    let (tris, offs) = py
+        .allow_threads(|| {
+            pgcad_core::triangulate::triangulate_batch_3d(coords, normals, &rings, &polys)
+        })
+        .map_err(PyValueError::new_err)?;
+    let offs: Vec<i64> = offs.into_iter().map(|o| o as i64).collect();
+    Ok((tris.into_pyarray_bound(py), offs.into_pyarray_bound(py)))
+}
+
 /// Positions of the first occurrence of each distinct id (order of first appearance).
 #[pyfunction]
 fn unique_first<'py>(
@@ -55,6 +78,7 @@ fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(triangulate_batch_3d, m)?)?;
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
     skeleton::register(m)?;
     Ok(())
