@@ -55,13 +55,15 @@ def run_one(n: int, mode: str) -> dict:
     res["select_s"] = time.perf_counter() - t0
     res["edges"] = len(edges)
     res["selected"] = len(side)
+    t0 = time.perf_counter()
+    _v, tri = faces.triangulate()
+    res["triangulate_s"] = time.perf_counter() - t0  # the n input faces
     all_faces = pgcad.ShapeList.all(faces.model, ShapeType.FACE)
     t0 = time.perf_counter()
     _v, tri = all_faces.triangulate()
-    res["triangulate_s"] = time.perf_counter() - t0
-    res["faces_triangulated"] = len(all_faces)
+    res["triangulate_all_s"] = time.perf_counter() - t0  # all 7 n faces of the model
     res["triangles"] = len(tri)
-    res["peak_rss_mb"] = peak_rss_mb()
+    res["peak_rss_mb"] = peak_rss_mb()  # of the whole process, triangulation included
     return res
 
 
@@ -73,7 +75,16 @@ def main() -> None:
     if a.one:
         print(json.dumps(run_one(int(a.one[0]), a.one[1])))
         return
-    cols = ["n", "mode", "extrude_s", "unfold_s", "select_s", "triangulate_s", "peak_rss_mb"]
+    cols = [
+        "n",
+        "mode",
+        "extrude_s",
+        "unfold_s",
+        "select_s",
+        "triangulate_s",
+        "triangulate_all_s",
+        "peak_rss_mb",
+    ]
     print(" ".join(f"{c:>14}" for c in cols))
     n = 1000
     while n <= a.max:
