@@ -506,6 +506,40 @@ def test_read_cityjsonseq(tmp: Path) -> None:
     assert back.model.crs == "EPSG:32635"
 
 
+def cjval_seq(path: Path) -> str:
+    assert CJVAL is not None
+    with open(path, "rb") as f:
+        out = subprocess.run([CJVAL, "-s"], stdin=f, capture_output=True, timeout=120)
+    return (out.stdout + out.stderr).decode("utf-8", "replace")
+
+
+def test_write_cityjsonseq(tmp: Path) -> None:
+    from pgcad import TextureMapping, textures
+
+    m = pgcad.Model()
+    shells = blocks(m)
+    shells.set_material(textures.material("brick"))
+    TextureMapping("UV", shells).set_value("box").apply()
+    p = cj.write(tmp / "s.city.jsonl", shells, group_by="BuildingId", parts=True)
+    lines = [json.loads(x) for x in p.read_text().splitlines()]
+    assert [x["type"] for x in lines] == ["CityJSON", "CityJSONFeature"]
+    head, feat = lines
+    assert head["CityObjects"] == {} and head["vertices"] == [] and "transform" in head
+    assert feat["id"] == "B1" and sorted(feat["CityObjects"]) == ["B1", "B1-part1", "B1-part2"]
+    assert len(feat["vertices"]) == 24 and len(feat["appearance"]["vertices-texture"]) > 0
+    if CJVAL:
+        verdict = cjval_seq(p)
+        assert "invalid:  0/2" in verdict and "valid:    2/2" in verdict, verdict
+    back = cj.read(p)
+    assert len(back) == 2 and np.allclose(back.volumes, shells.volumes)
+    bf = back.unfold(ShapeType.FACE)
+    for a, b in zip(shells.unfold(ShapeType.FACE), bf, strict=True):
+        assert np.allclose(a.uvs, b.uvs, atol=1e-6)
+    # seq=True forces it whatever the name.
+    q = cj.write(tmp / "s2.city.json", shells, seq=True)
+    assert len(q.read_text().splitlines()) == 3
+
+
 def test_read_errors(tmp: Path) -> None:
     p = tmp / "x.json"
     p.write_text('{"type": "FeatureCollection", "features": []}')

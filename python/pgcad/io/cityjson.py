@@ -478,6 +478,7 @@ def write(
     metadata: Mapping[str, Any] | None = None,
     indent: int | None = None,
     appearance: bool = True,
+    seq: bool | None = None,
 ) -> Path:
     """Write shapes as a CityJSON 2.0 file (``.city.json``), atomically.
 
@@ -515,6 +516,10 @@ def write(
         object's shapes, and textures of textured materials on faces with UVs
         (``appearance.textures``, ``vertices-texture``); images are written beside the
         file as ``<stem>_<material>.png|jpg``.
+    seq : bool, optional
+        Write CityJSONSeq (a header line, then one ``CityJSONFeature`` per top-level
+        object with its parts, each with its own vertices). Default: when the name ends
+        with ``.jsonl``.
 
     Returns
     -------
@@ -680,11 +685,12 @@ def write(
     if app is not None:
         doc["appearance"] = app.appearance()
         images = app.files()
-    if _orjson is not None and not indent:
-        data = _orjson.dumps(doc)
+    if seq is None:
+        seq = p.name.lower().endswith(".jsonl")
+    if seq:
+        data = b"".join(_dumps(d, None) + b"\n" for d in _sequence(doc))
     else:
-        text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
-        data = text.encode("utf-8")
+        data = _dumps(doc, indent)
     # Images and the document are renamed into place together, only on success.
     with contextlib.ExitStack() as stack:
         outs = [stack.enter_context(atomic_open(q, "wb")) for q, _ in images]
@@ -693,6 +699,86 @@ def write(
             out.write(img)
         fh.write(data)
     return p
+
+
+def _dumps(doc: Any, indent: int | None) -> bytes:
+    """JSON bytes (orjson when installed and no indent is asked for)."""
+    if _orjson is not None and not indent:
+        return bytes(_orjson.dumps(doc))
+    text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
+    return text.encode("utf-8")
+
+
+def _remap(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
+    """``nested`` lists of ints with every int replaced through ``table`` (None kept).
+    ``skip_first``: the first int of the innermost lists (a texture index) is kept."""
+    if isinstance(nested, list):
+        if nested and not isinstance(nested[0], list) and skip_first:
+            head = nested[0]
+            return [head, *(None if x is None else table[x] for x in nested[1:])]
+        return [_remap(x, table, skip_first) for x in nested]
+    return nested if nested is None else table[nested]
+
+
+def _collect(nested: Any, out: dict[int, int], skip_first: bool = False) -> None:
+    if isinstance(nested, list):
+        if nested and not isinstance(nested[0], list) and skip_first:
+            nested = nested[1:]
+        for x in nested:
+            _collect(x, out, skip_first)
+    elif isinstance(nested, int):
+        out.setdefault(nested, len(out))
+
+
+def _sequence(doc: dict[str, Any]) -> list[dict[str, Any]]:
+    """A CityJSON document as CityJSONSeq: the header, then one feature per root object
+    (with all its descendants), vertices (and texture vertices) renumbered per feature."""
+    objs = doc["CityObjects"]
+    header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
+    header["CityObjects"], header["vertices"] = {}, []
+    app = doc.get("appearance") or {}
+    out: list[dict[str, Any]] = [header]
+    for root, o in objs.items():
+        if o.get("parents"):
+            continue
+        ids, k = [root], 0
+        while k < len(ids):
+            ids.extend(c for c in objs[ids[k]].get("children", []) if c in objs)
+            k += 1
+        vt: dict[int, int] = {}
+        uvt: dict[int, int] = {}
+        for i in ids:
+            for g in objs[i].get("geometry", []):
+                _collect(g["boundaries"], vt)
+                for th in g.get("texture", {}).values():
+                    _collect(th["values"], uvt, skip_first=True)
+        feat_objs: dict[str, Any] = {}
+        for i in ids:
+            oo = dict(objs[i])
+            if "geometry" in oo:
+                geoms = []
+                for g in oo["geometry"]:
+                    g = dict(g, boundaries=_remap(g["boundaries"], vt))
+                    if "texture" in g:
+                        g["texture"] = {t: {"values": _remap(th["values"], uvt, True)}
+                                        for t, th in g["texture"].items()}  # fmt: skip
+                    geoms.append(g)
+                oo["geometry"] = geoms
+            feat_objs[i] = oo
+        all_v = doc["vertices"]
+        feat: dict[str, Any] = {
+            "type": "CityJSONFeature",
+            "id": root,
+            "CityObjects": feat_objs,
+            "vertices": [all_v[v] for v in vt],
+        }
+        if app:
+            fa = {k: v for k, v in app.items() if k != "vertices-texture"}
+            if uvt:
+                fa["vertices-texture"] = [app["vertices-texture"][u] for u in uvt]
+            feat["appearance"] = fa
+        out.append(feat)
+    return out
 
 
 class _Appearance:
@@ -1442,9 +1528,10 @@ def read(
     -------
     ShapeList
         One shape per CityObject with geometry, in file order: a Solid (closed), a Shell,
-        or a Compound (multi-solids); geometry instances are read through their template. ``model.meta["cityjson"]`` holds the ``report``
-        (a dict of :class:`ReadReport`), the ``version``, the ``metadata`` and the
-        ``objects_without_geometry`` (id -> type, attributes, children).
+        or a Compound (multi-solids); geometry instances are read through their template.
+        ``model.meta["cityjson"]`` holds the ``report`` (a dict of :class:`ReadReport`),
+        the ``version``, the ``metadata`` and the ``objects_without_geometry``
+        (id -> type, attributes, children).
 
     Raises
     ------
