@@ -692,7 +692,10 @@ class LabelStore:
             return
         old = np.asarray(old, dtype=np.int64)
         new = np.asarray(new, dtype=np.int64)
+        lo, hi = int(old.min()), int(old.max())
         for b in list(self.of_type(shape_type)):
+            if not _may_own(b, lo, hi):
+                continue
             if b.unique:
                 rows = b.locate(old)
                 hit = rows >= 0
@@ -716,6 +719,16 @@ class LabelStore:
                     nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
                     nb.unique = False
                     self._append(nb)
+
+
+def _may_own(b: LabelBatch, lo: int, hi: int) -> bool:
+    """Whether a batch can own any index in ``lo..hi`` (cheap range test)."""
+    o = b.owners
+    if isinstance(o, range):
+        return o.start <= hi and o.stop > lo
+    if b.unique and len(o):
+        return int(o[0]) <= hi and int(o[-1]) >= lo
+    return True
 
 
 def _mark(marks: NDArray[np.bool_], b: LabelBatch, rowmask: NDArray[np.bool_] | bool) -> None:
