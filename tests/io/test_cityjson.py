@@ -191,6 +191,29 @@ def test_group_by_and_parts(tmp: Path) -> None:
     assert objs["B1"]["geometry"][0]["type"] == "Solid" and objs["B1"]["children"] == ["B1-part1"]
 
 
+def test_semantics_precedence() -> None:
+    with pgcad.Model() as m:
+        pos = np.vstack([square(3 * k, 0, 1) for k in range(8)])
+        faces = faces_from_rings(pos, np.full(8, 4), np.ones(8, int), model=m)
+    labels = [
+        {"SemanticType": "WallSurface", "Location": "Roof"},  # a valid type wins
+        {"SemanticType": "Bogus", "Location": "Bottom"},  # invalid type: Location decides
+        {"RoofPart": "Gable", "Location": "Roof"},  # a gable is a wall
+        {"RoofPart": 3},  # any other RoofPart is a roof
+        {"Location": "Top"},
+        {"Location": "Side"},
+        {"Location": "Elsewhere"},
+        {"SemanticType": "+GreenRoof"},  # extension types pass
+    ]
+    m.labels.add_rows(int(ShapeType.FACE), faces.indices, labels)
+    sem, roof = cj._semantics(faces)
+    assert sem == ["WallSurface", "GroundSurface", "WallSurface", "RoofSurface", "RoofSurface",
+                   "WallSurface", None, "+GreenRoof"]  # fmt: skip
+    assert roof.tolist() == [True, False, True, True, False, False, False, False]
+    sem, roof = cj._semantics(faces[:0])
+    assert sem == [] and len(roof) == 0
+
+
 @needs_cjval
 def test_open_shells_faces_compounds_and_types(tmp: Path) -> None:
     m = pgcad.Model()

@@ -439,28 +439,51 @@ def _collect_faces(
     return geo, faces
 
 
-def _semantics(faces: ShapeList) -> list[str | None]:
-    """The CityJSON semantic type of each face from its labels."""
+def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
+    """Distinct values of a label column (None for absent, also NaN) and each row's code."""
+    v = np.asarray(values)
+    if v.dtype.kind == "f":
+        ok = ~np.isnan(v)
+        u, inv = np.unique(v[ok], return_inverse=True)
+        codes = np.full(len(v), len(u), dtype=np.int64)
+        codes[ok] = inv.reshape(-1)
+        return [*u.tolist(), None], codes
+    if v.dtype.kind == "b":
+        return [False, True], v.astype(np.int64)
+    # Object columns: group by the string form, keep one original value per group.
+    u, first, inv = np.unique(v.astype(str), return_index=True, return_inverse=True)
+    cats = [v[i] for i in first.tolist()]
+    return [None if (x is None or (isinstance(x, float) and x != x)) else x for x in cats], (
+        inv.reshape(-1).astype(np.int64)
+    )
+
+
+def _semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
+    """The CityJSON semantic type of each face from its labels, and whether the face hints
+    at a LoD 2 roof (``Location=Roof`` or a ``RoofPart`` label). Decided per distinct
+    label value, so the cost per face is a few array lookups."""
     n = len(faces)
     if not n:
-        return []
-    sem = faces.label_values("SemanticType")
-    loc = faces.label_values("Location")
-    rp = faces.label_values("RoofPart")
-    out: list[str | None] = []
-    cols = [np.asarray(x, dtype=object).tolist() for x in (sem, loc, rp)]
-    for s, lo, r in zip(*cols, strict=True):
-        if isinstance(s, str) and (s in SEMANTIC_TYPES or re.fullmatch(r"\+\w+", s)):
-            out.append(s)
-        elif isinstance(r, str) and r == "Gable":
-            out.append("WallSurface")
-        elif r is not None and not (isinstance(r, float) and r != r):
-            out.append("RoofSurface")
-        elif isinstance(lo, str) and lo in _LOCATION_SEMANTIC:
-            out.append(_LOCATION_SEMANTIC[lo])
-        else:
-            out.append(None)
-    return out
+        return [], np.zeros(0, dtype=bool)
+    (sc, si), (lc, li), (rc, ri) = (
+        _categories(faces.label_values(k)) for k in ("SemanticType", "Location", "RoofPart")
+    )
+    ok_type = [isinstance(x, str) and (x in SEMANTIC_TYPES or bool(re.fullmatch(r"\+\w+", x)))
+               for x in sc]  # fmt: skip
+    valid = np.array([*ok_type, False], dtype=bool)[si]
+    gable = np.array([x == "Gable" for x in rc], dtype=bool)[ri]
+    has_rp = np.array([x is not None for x in rc], dtype=bool)[ri]
+    loc_sem = np.array([_LOCATION_SEMANTIC.get(x) if isinstance(x, str) else None for x in lc]
+                       + [None], dtype=object)[li]  # fmt: skip
+    out = np.array([*sc, None], dtype=object)[si]
+    rest = ~valid
+    out[rest] = None
+    out[rest & gable] = "WallSurface"
+    out[rest & has_rp & ~gable] = "RoofSurface"
+    pick = rest & ~has_rp
+    out[pick] = loc_sem[pick]
+    roof = np.array([x == "Roof" for x in lc], dtype=bool)[li] | has_rp
+    return out.tolist(), roof
 
 
 def write(
@@ -589,15 +612,9 @@ def write(
     for f, b in zip(ring_face[kept_rings].tolist(), ends, strict=True):
         face_rings[f].append(flat_ids[a:b])
         a = b
-    sem_all = _semantics(ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces))
-    fl = ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces)
-    loc = np.asarray(fl.label_values("Location"), dtype=object).tolist()
-    rpv = np.asarray(fl.label_values("RoofPart"), dtype=object).tolist()
-    roof_hint = np.array(
-        [lo == "Roof" or (r is not None and not (isinstance(r, float) and r != r))
-         for lo, r in zip(loc, rpv, strict=True)], dtype=bool
-    )  # fmt: skip
-
+    sem_all, roof_hint = _semantics(
+        ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces)
+    )
     roof_cum = np.concatenate([[0], np.cumsum(roof_hint)]).tolist()
     present = [bool(r) for r in face_rings]
     face_sem: list[int | None] = [None] * len(faces)
