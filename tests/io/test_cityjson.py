@@ -472,6 +472,43 @@ def test_read_lod_choice_v10_and_no_transform(tmp: Path) -> None:
     assert len(cj.read(p, lod=3)) == 0
 
 
+def test_read_voids_and_multisolids(tmp: Path) -> None:
+    def cube(o: int, flip: bool = False) -> list[Any]:
+        faces = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
+        return [[[o + i for i in (f[::-1] if flip else f)]] for f in faces]
+
+    def verts(x0: float, w: float) -> list[list[float]]:
+        c = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]
+        return [[(x0 + w * x) * 1000, w * y * 1000 + (1 - w) * 500, w * z * 1000] for x, y, z in c]
+
+    v = verts(0, 1) + verts(0.25, 0.5) + verts(5, 1) + verts(8, 1)
+    objs = {
+        "void": {"type": "Building", "geometry": [
+            {"type": "Solid", "lod": "1", "boundaries": [cube(0), cube(8, flip=True)]}]},
+        "multi": {"type": "GenericCityObject", "geometry": [
+            {"type": "MultiSolid", "lod": "1", "boundaries": [[cube(16)], [cube(24)]]}]},
+        "open": {"type": "GenericCityObject", "geometry": [
+            {"type": "MultiSolid", "lod": "1", "boundaries": [[cube(16)], [cube(24)[1:]]]}]},
+    }  # fmt: skip
+    p = tmp / "solids.city.json"
+    p.write_text(json.dumps(_doc(CityObjects=objs, vertices=v)))
+    s = cj.read(p)
+    assert [x.type for x in s] == [ShapeType.SOLID, ShapeType.COMPOUND, ShapeType.COMPOUND]
+    assert s[0].volume == pytest.approx(1 - 0.125) and len(s[0].shells) == 2
+    members = s[1:2].unfold(ShapeType.SOLID)
+    assert len(members) == 2 and np.allclose(members.volumes, 1.0)
+    opened = s[2:3]
+    assert len(opened.unfold(ShapeType.SOLID)) == 1 and len(opened.unfold(ShapeType.SHELL)) == 2
+    assert s.model.meta["cityjson"]["report"]["solids"] == 4
+    out = cj.write(tmp / "solids_out.city.json", s)
+    objs_out = json.loads(out.read_text())["CityObjects"]
+    assert objs_out["void"]["geometry"][0]["type"] == "Solid"
+    assert len(objs_out["void"]["geometry"][0]["boundaries"]) == 2  # the void shell
+    assert objs_out["multi"]["geometry"][0]["type"] == "MultiSolid"
+    if CJVAL:
+        assert_valid(out)
+
+
 def test_read_geometry_instances(tmp: Path) -> None:
     """GeometryInstance: the template's vertices through the 4x4 matrix, at the anchor."""
     cube = [[[[0, 3, 2, 1]], [[4, 5, 6, 7]], [[0, 1, 5, 4]], [[1, 2, 6, 5]], [[2, 3, 7, 6]],

@@ -1434,6 +1434,8 @@ def _assemble(
     else:
         bounds = np.zeros(len(geos) + 1, dtype=np.int64)
     solid_rows: list[tuple[int, list[int]]] = []
+    if len(fidx):
+        solid_no, shell_list, closed_list = sk[:, 1].tolist(), shell_ids.tolist(), closed.tolist()
     pending: list[tuple[int, str, list[tuple[str, Any]]]] = []
     for gno, gi in enumerate(geos):
         a, b = int(bounds[gno]), int(bounds[gno + 1])
@@ -1442,18 +1444,21 @@ def _assemble(
             no_geo[gi["id"]] = gi["info"]
             continue
         members: list[tuple[str, Any]] = []
-        solid_nos = sk[a:b, 1]
-        for sn in np.unique(solid_nos).tolist():
-            rng_ = np.arange(a, b)[solid_nos == sn]
-            ids = shell_ids[rng_].tolist()
-            if closed[rng_].all():
+        # Shells of one solid are consecutive (sorted by geometry, solid, shell).
+        k = a
+        while k < b:
+            e = k + 1
+            while e < b and solid_no[e] == solid_no[k]:
+                e += 1
+            ids = shell_list[k:e]
+            if all(closed_list[k:e]):
                 members.append(("solid", ids))
             elif len(ids) == 1:
                 members.append(("shell", ids[0]))
             else:
-                fs = np.concatenate([csr_gather(m.s_foff.view(), m.s_f.view(), [i])[0]
-                                     for i in ids])  # fmt: skip
+                fs = csr_gather(m.s_foff.view(), m.s_f.view(), ids)[0]
                 members.append(("shell", m.add_shells(np.array([len(fs)]), fs)))
+            k = e
         pending.append((gno, gi["id"], members))
     for _gno, _oid, members in pending:
         for kind, val in members:
