@@ -223,6 +223,31 @@ def test_every_kind_over_the_corpus(city, kind):
 
 
 @needs_skeleton
+def test_mixed_kinds_and_overhangs_in_one_operation(city):
+    """Per-face kinds (fallbacks re-queue footprints out of order) and overhangs."""
+    m, _bodies, tops, _names = city
+    rng = np.random.default_rng(3)
+    kinds = rng.choice(KINDS, len(tops))
+    over = np.where(rng.random(len(tops)) < 0.3, 0.4, 0.0)
+    value = {
+        int(f): Roof(str(k), overhang=float(o))
+        for f, k, o in zip(tops.indices, kinds, over, strict=True)
+    }
+    roofs = (
+        RoofConstruction("Mixed", tops)
+        .set_value(lambda f: value[f.index])
+        .apply()
+        .of_type(ShapeType.SHELL)
+    )
+    assert roofs.label_values("RoofKind").tolist() == kinds.tolist()
+    assert shells_closed(m, roofs.indices).all()
+    assert (shell_volumes(m, roofs.indices) > 0).all()
+    status = Counter(str(s) for s in roofs.label_values("RoofStatus"))
+    assert set(status) <= ALLOWED | {"None", "Invalid"}, status
+    assert status["Invalid"] <= 0.002 * len(roofs)
+
+
+@needs_skeleton
 @pytest.mark.parametrize("kind", KINDS)
 def test_far_from_origin(kind):
     ring = json.loads((CORPUS / "far_from_origin.json").read_text())["rings"][0]

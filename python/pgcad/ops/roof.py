@@ -37,12 +37,14 @@ How each kind is built (``s = tan(pitch)``; the straight skeleton is
 ==============  ==========================================================================
 
 Profiles are piecewise linear in the skeleton time ``t``; every skeleton face is split
-along the iso-lines of the breaks (non-convex faces are triangulated first), so every
-face stays planar.
+along the iso-lines of the breaks (faces whose ``t`` along the ring rises and falls more
+than once are triangulated first), so every face stays planar.
 
 Fallbacks (``RoofFallback=<kind used>``, ``RoofStatus=<reason>`` on the shell): a roof
-whose skeleton fails (status 2) or whose result does not validate (closed, positive
-volume, planar) is rebuilt as ``hipped``, then ``flat``. A ``gabled``-family roof with
+whose skeleton fails (``RoofStatus=SkeletonFailed``) or whose result does not validate
+(closed, positive volume; ``RoofStatus=Invalid``) is rebuilt as the next simpler kind:
+half-hipped, gambrel, round, saltbox -> gabled -> hipped -> flat; mansard, dome, onion,
+pyramidal -> hipped; skillion -> flat. A ``gabled``-family roof with
 no gable end found is the hipped roof of its family (``RoofStatus=NoGableEnd``). A
 footprint whose mitred overhang self-intersects gets no overhang
 (``RoofStatus=OverhangDropped``). A skeleton computed after a tiny perturbation has
@@ -333,7 +335,6 @@ class _Soup:
     face_part: I64  # (f,) part codes
     face_corner: I64  # (f,) footprint corner of the edge a face comes from, -1 none
     face_src: I64  # (f,) id of the source face (pieces of one skeleton face share it)
-    levels: F64 = field(default_factory=lambda: np.zeros(0))  # unused placeholder
 
 
 def _bottom_faces(fp: _Footprints, base_pt: int) -> tuple[I64, I64, I64]:
@@ -349,7 +350,7 @@ def _concat_soups(soups: list[_Soup]) -> _Soup:
     if len(soups) == 1:
         return soups[0]
     offp = 0
-    parts: dict[str, list[Any]] = {k: [] for k in _Soup.__dataclass_fields__ if k != "levels"}
+    parts: dict[str, list[Any]] = {k: [] for k in _Soup.__dataclass_fields__}
     for s in soups:
         parts["pts"].append(s.pts)
         parts["pt_roof"].append(s.pt_roof)
@@ -357,14 +358,14 @@ def _concat_soups(soups: list[_Soup]) -> _Soup:
         parts["corners"].append(s.corners + offp)
         for k in ("ring_len", "face_rings", "face_roof", "face_part", "face_corner"):
             parts[k].append(getattr(s, k))
-        parts["face_src"].append(s.face_src + (offp << 20) * 0 + offp * 0)
+        parts["face_src"].append(s.face_src)  # only compared within one roof
         offp += len(s.pts)
-    out = _Soup(**{k: np.concatenate(v) for k, v in parts.items()})
-    return out
+    return _Soup(**{k: np.concatenate(v) for k, v in parts.items()})
 
 
 def _newell(pts: F64, corners: I64, ring_len: I64) -> tuple[F64, I64]:
-    """Vector area (twice? no: exact) of each ring ``(r, 3)`` and the corner ring ids."""
+    """Vector area of each ring ``(r, 3)`` (fan from its first corner) and the ring of
+    each corner ``(c,)``."""
     R = len(ring_len)
     cring = np.repeat(np.arange(R), ring_len)
     p = pts[corners]
@@ -930,20 +931,6 @@ def _interp_rows(t: F64, row: I64, T: F64, H: F64) -> F64:
     return h0 + lam * (h1 - h0)
 
 
-def _convex_faces(pts: F64, corners: I64, ring_len: I64) -> B:
-    """Whether each (single-ring, planar) face is convex in its own plane."""
-    va, cring = _newell(pts, corners, ring_len)
-    n = normalize(va)
-    p = pts[corners]
-    nx = ring_next(ring_len)
-    e = p[nx] - p
-    c = cross(e, e[nx])
-    d = np.einsum("ij,ij->i", c, n[cring])
-    scale = np.linalg.norm(e, axis=1) * np.linalg.norm(e[nx], axis=1)
-    bad = d < -1e-9 * np.maximum(scale, 1e-300)
-    return np.bincount(cring, bad, len(ring_len)) == 0
-
-
 def _unimodal_faces(t: F64, corners: I64, ring_len: I64) -> B:
     """Whether ``t`` along each ring rises then falls once (cyclically, plateaus ignored):
     then every level line cuts the (simple, planar) face in one segment, so a
@@ -1037,7 +1024,8 @@ def _split_bands(
     face_src: I64,
     T: F64,
 ) -> tuple[F64, I64, I64, I64, I64, I64, I64, I64, I64]:
-    """Split faces (planar in x, y, t) along ``t = T[:, 1:-1]`` into convex band pieces."""
+    """Split faces (planar in x, y, t) along ``t = T[:, 1:-1]``: one piece per band and face
+    (faces whose ``t`` is not unimodal along their ring are triangulated first)."""
     conv = _unimodal_faces(pts[:, 2], corners, ring_len)
     if not conv.all():
         cf = np.flatnonzero(~conv)
@@ -1401,10 +1389,7 @@ def _offset(fp: _Footprints, dist: F64) -> tuple[F64, B]:
     off = (n_in + n_out) / np.where(ok_c, den, 1.0)[:, None]
     uv = fp.uv + off * dist[fp.cface][:, None]
     ok = np.bincount(fp.cface, ~ok_c, fp.k) == 0
-    rings = shapely.linearrings(
-        np.vstack([uv, uv[fp.ring_start]]), indices=np.concatenate([fp.cring, np.arange(len(fp.L))])
-    )
-    # closing points were appended at the end: rebuild per ring properly
+    # rings closed by their first corner (appended after all corners, sorted back per ring)
     pts = np.vstack([uv, uv[fp.ring_start]])
     idx = np.concatenate([fp.cring, np.arange(len(fp.L))])
     order = np.argsort(idx, kind="stable")
@@ -1492,6 +1477,7 @@ def build_roofs(
     while pending:
         kd, idx = next(iter(pending.items()))
         del pending[kd]
+        idx = np.unique(idx)  # subsets need footprints in ascending order
         fp = fp_all.subset(idx, kd)
         retry = np.zeros(len(idx), dtype=bool)
         failed_sk = np.zeros(len(idx), dtype=bool)
