@@ -616,7 +616,9 @@ def write(
         ShapeList._from_arrays(m, np.full(len(faces), _F, np.int8), faces)
     )
     roof_cum = np.concatenate([[0], np.cumsum(roof_hint)]).tolist()
-    present = [bool(r) for r in face_rings]
+    present: list[bool] | None = [bool(r) for r in face_rings]
+    if all(present):  # type: ignore[arg-type]
+        present = None  # the common case: _nest slices
     face_sem: list[int | None] = [None] * len(faces)
     app = (
         _Appearance(m, p, objs, geo, faces, keep, ring_face, ring_len, kept_rings, new_len)
@@ -878,7 +880,7 @@ class _Appearance:
 
     def add_to(
         self, gd: dict[str, Any], kind: str, solids: list[list[int]], span: slice,
-        present: list[bool],
+        present: list[bool] | None,
     ) -> None:  # fmt: skip
         """Add ``material`` / ``texture`` members to a geometry (faces ``span``)."""
         if any(self.face_mat[f] is not None for f in range(span.start, span.stop)):
@@ -947,15 +949,23 @@ def _material_json(mat: Any) -> dict[str, Any]:
 
 
 def _nest(
-    kind: str, solids: list[list[int]], span: slice, items: list[Any], present: list[bool]
+    kind: str,
+    solids: list[list[int]],
+    span: slice,
+    items: list[Any],
+    present: list[bool] | None,
 ) -> list[Any]:
     """Nest the per-face ``items`` of one geometry (faces ``span`` of the flat arrays) like
-    CityJSON ``boundaries`` of ``kind``; faces not ``present`` and empty shells are left out."""
+    CityJSON ``boundaries`` of ``kind``; faces not ``present`` (None: all are) and empty
+    shells are left out."""
     k = span.start
 
     def shell_of(n: int) -> list[Any]:
         nonlocal k
-        out = [items[f] for f in range(k, k + n) if present[f]]
+        if present is None:
+            out = items[k : k + n]
+        else:
+            out = [items[f] for f in range(k, k + n) if present[f]]
         k += n
         return out
 
