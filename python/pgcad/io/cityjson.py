@@ -37,6 +37,7 @@ import re
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
@@ -1396,9 +1397,11 @@ def _add_surfaces(
                     rep.skipped_surfaces += 1
                     continue
                 c = len(ids)
-                for r in surface:
-                    ids.extend(r if base == 0 else [x + base for x in r])
-                    rl.append(len(r))
+                if base == 0:
+                    ids.extend(chain.from_iterable(surface))
+                else:
+                    ids.extend(x + base for x in chain.from_iterable(surface))
+                rl.extend(map(len, surface))
                 sv = vals[k] if isinstance(vals, list) and k < len(vals) else None
                 lab = sem_labels[sv] if isinstance(sv, int) and 0 <= sv < len(sem_labels) else None
                 ti = -1
@@ -1718,16 +1721,27 @@ def _label_faces(
     triangulated: NDArray[np.bool_],
 ) -> None:
     """Attach each face's semantic label (plus ``Triangulated=True`` for triangles)."""
-    groups: dict[tuple[Any, ...], list[int]] = {}
-    rows: dict[tuple[Any, ...], dict[str, Any]] = {}
+    # Surfaces share label dicts: group by identity first, by content second.
+    by_id: dict[tuple[int, bool], list[int]] = {}
+    first: dict[tuple[int, bool], dict[str, Any] | None] = {}
     for k, (lab, tri) in enumerate(zip(labels, triangulated.tolist(), strict=True)):
         if lab is None and not tri:
             continue
+        key = (id(lab), tri)
+        lst = by_id.get(key)
+        if lst is None:
+            by_id[key] = lst = []
+            first[key] = lab
+        lst.append(k)
+    groups: dict[tuple[Any, ...], list[int]] = {}
+    rows: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for key, ks in by_id.items():
+        lab = first[key]
         row = dict(lab) if lab else {}
-        if tri:
+        if key[1]:
             row["Triangulated"] = True
-        sig = tuple((key, type(v).__name__, v) for key, v in row.items())
-        groups.setdefault(sig, []).append(k)
+        sig = tuple((k, type(v).__name__, v) for k, v in row.items())
+        groups.setdefault(sig, []).extend(ks)
         rows.setdefault(sig, row)
     if not groups:
         return
