@@ -22,9 +22,13 @@ Examples
 from __future__ import annotations
 
 import functools
+import hashlib
+import os
 import struct
+import tempfile
 import zlib
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -244,9 +248,36 @@ def encode_png(pixels: NDArray[np.uint8]) -> bytes:
     )
 
 
+@functools.lru_cache(maxsize=1)
+def _cache_dir() -> Path:
+    """Where encoded textures are kept between runs: ``$PGCAD_CACHE`` or
+    ``$XDG_CACHE_HOME/pgcad`` (``~/.cache/pgcad``), one folder per version of this module."""
+    root = os.environ.get("PGCAD_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "pgcad"
+    )
+    version = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
+    return Path(root) / "textures" / version
+
+
 @functools.lru_cache(maxsize=64)
 def _texture(name: str, size: int) -> bytes:
-    return encode_png(_image(name, size))
+    """PNG bytes, from the disk cache when an earlier run made them (generation and
+    compression take a few hundred milliseconds per set)."""
+    path = _cache_dir() / f"{name}-{size}.png"
+    try:
+        return path.read_bytes()
+    except OSError:
+        pass
+    png = encode_png(_image(name, size))
+    try:  # a cache that cannot be written is only slower, never an error
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            f.write(png)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return png
 
 
 def texture(name: str, size: int = 256) -> bytes:
