@@ -470,6 +470,7 @@ def test_read_lod_choice_v10_and_no_transform(tmp: Path) -> None:
     assert s1.first.type == ShapeType.SOLID and s1.first.volume == pytest.approx(12.0)
     assert s1.first.labels.get("lod") == "1"
     assert len(cj.read(p, lod=3)) == 0
+    assert len(cj.read(p, lod="1.0")) == 1 and len(cj.read(p, lod=2.0)) == 1
 
 
 def test_read_voids_and_multisolids(tmp: Path) -> None:

@@ -1170,6 +1170,11 @@ def _surface_uvs(surface: list[list[int]], tv: Any, n_uv: int) -> tuple[int, lis
     return int(tv[0][0]), [x for t in tv for x in t[1:]]
 
 
+def _same_lod(a: Any, b: Any) -> bool:
+    """``"2"``, ``2`` and ``2.0`` are the same LoD; ``"2.2"`` is not ``"2"``."""
+    return str(a) == str(b) or (_lod_key(a) == _lod_key(b) and _lod_key(a) >= 0)
+
+
 def _lod_key(lod: Any) -> float:
     try:
         return float(str(lod))
@@ -1279,7 +1284,7 @@ def _flatten(
             usable = [(g, r) for g in gs if (r := resolve(g)) is not None]
             rep.skipped_geometries += len(gs) - len(usable)
             if lod is not None:
-                chosen = [gr for gr in usable if str(gr[1].get("lod")) == str(lod)]
+                chosen = [gr for gr in usable if _same_lod(gr[1].get("lod"), lod)]
             else:
                 chosen = sorted(usable, key=lambda gr: _lod_key(gr[1].get("lod")))[-1:]
             info = {"type": otype, "attributes": attrs,
