@@ -1419,6 +1419,8 @@ def build_roofs(
     m = selected.model
     faces = selected.indices
     k = len(faces)
+    if k == 0:
+        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     verts, L, ring_face, ring_no = face_corners(m, faces)
     P = m.pos.view()[verts]
     Z = m.f_normal.view()[faces]
@@ -1473,7 +1475,9 @@ def build_roofs(
     pending = {kd: np.flatnonzero(kinds == kd) for kd in KINDS if (kinds == kd).any()}
     scale_all = _scales(fp_all)
     # points the kernel's closedness test (quantized_ids, 1e-9 of the extent) could merge
-    reach_all = 2e-9 * (np.abs(origin).max(axis=1) + 3.0 * scale_all + np.nan_to_num(height))
+    # (closedness is often checked over many shells at once: use the whole batch's extent)
+    extent = float((np.abs(origin).max(axis=1) + 3.0 * scale_all + np.nan_to_num(height)).max())
+    reach_all = np.full(k, 2e-9 * extent)
     while pending:
         kd, idx = next(iter(pending.items()))
         del pending[kd]
