@@ -92,7 +92,7 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
         if (uv >= 0).any():
             from pgcad.ops.texture import copy_uvs
 
-            copy_uvs(m, r.old, r.new)
+            copy_uvs(m, r.old, r.new, reversed_rings=flip[r.owner])
     for st, off, val, add in (
         (4, m.s_foff, m.s_f, m.add_shells),
         (5, m.so_soff, m.so_s, m.add_solids),

@@ -21,6 +21,10 @@ __all__ = [
     "face_geometry",
     "face_scope",
     "normalize",
+    "quantized_ids",
+    "shell_volumes",
+    "shells_closed",
+    "unique_rows",
     "ring_next",
 ]
 
@@ -129,8 +133,7 @@ def _sum_rows(out: NDArray[np.float64], rows: NDArray[np.int64], vals: NDArray[n
 def face_scope(
     model: Model, faces: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``.
-    """
+    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``."""
     n = len(faces)
     verts, ring_len, ring_face, ring_no = face_corners(model, faces)
     pos = model.pos.view()
@@ -168,14 +171,50 @@ def shell_volumes(model: Model, shells: NDArray[np.int64]) -> NDArray[np.float64
     return np.asarray(np.bincount(owner, weights=w, minlength=len(shells)), dtype=np.float64)
 
 
+def unique_rows(
+    a: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Distinct rows of an ``(n, k)`` integer array, without ``np.unique(axis=0)``'s slow
+    row comparison: a lexicographic sort of the columns.
+
+    Returns
+    -------
+    first : (u,) int64
+        Position of one occurrence of each distinct row (rows in sorted order).
+    inverse : (n,) int64
+        Distinct-row id of every row.
+    counts : (u,) int64
+        Occurrences of every distinct row.
+
+    Examples
+    --------
+    >>> f, inv, c = unique_rows(np.array([[1, 2], [0, 5], [1, 2]]))
+    >>> inv.tolist(), c.tolist()
+    ([1, 0, 1], [1, 2])
+    """
+    n = len(a)
+    if n == 0:
+        e = np.zeros(0, dtype=np.int64)
+        return e, e, e
+    order = np.lexsort(a.T[::-1])
+    s = a[order]
+    new = np.ones(n, dtype=bool)
+    new[1:] = (s[1:] != s[:-1]).any(axis=1)
+    group = np.cumsum(new) - 1
+    inverse = np.empty(n, dtype=np.int64)
+    inverse[order] = group
+    starts = np.flatnonzero(new)
+    counts = np.diff(np.append(starts, n))
+    return order[starts], inverse, counts
+
+
 def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray[np.int64]:
     """Ids that are equal for points coinciding within ``rel_tol`` of the extent."""
     if len(points) == 0:
         return np.zeros(0, dtype=np.int64)
     scale = max(float(np.abs(points).max()), 1.0)
     q = np.round(points / (scale * rel_tol)).astype(np.int64)
-    _, inv = np.unique(q, axis=0, return_inverse=True)
-    return inv.reshape(-1).astype(np.int64)
+    return unique_rows(q)[1]
 
 
 def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
@@ -189,7 +228,7 @@ def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
     corner_shell = owner[np.repeat(ring_face, ring_len)]
     keys = np.stack([corner_shell, np.minimum(a, b), np.maximum(a, b)], axis=1)
     keys = keys[a != b]
-    uk, counts = np.unique(keys, axis=0, return_counts=True)
+    first, _inv, counts = unique_rows(keys)
     bad = np.zeros(len(shells), dtype=bool)
-    bad[uk[counts != 2, 0]] = True
+    bad[keys[first[counts != 2], 0]] = True
     return ~bad

@@ -454,6 +454,9 @@ class LabelStore:
 
     def __init__(self) -> None:
         self.batches: dict[int, list[LabelBatch]] = {}
+        self._spans: dict[
+            int, tuple[int, LabelBatch | None, NDArray[np.int64], NDArray[np.int64]]
+        ] = {}
         self._seq = itertools.count()
         self.keys: dict[str, None] = {}
 
@@ -546,14 +549,44 @@ class LabelStore:
         """Forget batches added after a snapshot (rollback of a failed bulk operation)."""
         for t, lst in self.batches.items():
             del lst[counts.get(t, 0) :]
+        self._spans.clear()
 
     def snapshot(self) -> dict[int, int]:
         return {t: len(lst) for t, lst in self.batches.items()}
 
     # -- per shape --------------------------------------------------------------
+    def _span_index(self, shape_type: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Per type, the ``[lo, hi]`` owner span of every batch (cached until batches change),
+        so that one shape's labels are found without visiting every batch."""
+        batches = self.of_type(shape_type)
+        cached = self._spans.get(shape_type)
+        if (
+            cached is not None
+            and cached[0] == len(batches)
+            and (not batches or cached[1] is batches[-1])
+        ):
+            return cached[2], cached[3]
+        lo = np.empty(len(batches), dtype=np.int64)
+        hi = np.empty(len(batches), dtype=np.int64)
+        for k, b in enumerate(batches):
+            o = b.owners
+            if isinstance(o, range):
+                lo[k], hi[k] = o.start, o.stop - 1
+            elif len(o) and b.unique:
+                lo[k], hi[k] = o[0], o[-1]
+            elif len(o):
+                lo[k], hi[k] = o.min(), o.max()
+            else:
+                lo[k], hi[k] = 0, -1
+        self._spans[shape_type] = (len(batches), batches[-1] if batches else None, lo, hi)
+        return lo, hi
+
     def labels_of(self, shape_type: int, index: int) -> list[Label]:
         found: list[tuple[int, LabelBatch, int]] = []
-        for b in self.of_type(shape_type):
+        batches = self.of_type(shape_type)
+        lo, hi = self._span_index(shape_type)
+        for k in np.flatnonzero((lo <= index) & (hi >= index)).tolist():
+            b = batches[k]
             for r in b.rows_of(index):
                 found.append((b.row_seq(int(r)), b, int(r)))
         found.sort(key=lambda t: t[0])

@@ -66,23 +66,37 @@ class City:
             self.report.note("roofs unavailable", "pgcad.ops.roof is missing: flat roofs")
             return ShapeList._from_arrays(self.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
         from pgcad.city.semantics import parse_direction
-
-        def value(face: Any) -> Any:
-            lab = face.labels
-            h = lab.get("RoofHeight")
-            direction, _ = parse_direction(lab.get("roof:direction"))
-            orientation = lab.get("roof:orientation")
-            return Roof(
-                lab.get("RoofShape") or "flat",
-                height=float(h) if h and h > 0 else None,
-                direction=direction,
-                orientation=orientation if orientation in ("along", "across") else None,
-            )
-
+        from pgcad.ops.base import PerShape
         from pgcad.query import F
 
-        op = RoofConstruction(tag, tops).set_condition(F.label("RoofShape") != "flat")
-        out = op.set_value(value).apply().of_type(ShapeType.SHELL)
+        # Parameters of all roofs read column-wise; one Roof value per face, no callable.
+        kinds = np.asarray(tops.label_values("RoofShape"), dtype=object)
+        heights = np.asarray(tops.label_values("RoofHeight"), dtype=float)
+        directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
+        orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
+        roofs = []
+        for kind, h, d, o in zip(
+            kinds.tolist(),
+            heights.tolist(),
+            directions.tolist(),
+            orientations.tolist(),
+            strict=True,
+        ):
+            if not isinstance(kind, str) or kind == "flat":
+                roofs.append(None)  # not operated (see the condition)
+                continue
+            roofs.append(
+                Roof(
+                    kind,
+                    height=h if h == h and h > 0 else None,
+                    direction=parse_direction(d)[0] if d is not None else None,
+                    orientation=o if o in ("along", "across") else None,
+                )
+            )
+        op = RoofConstruction(tag, tops).set_condition(
+            (F.label("RoofShape") != "flat") & F.label("RoofShape").exists()
+        )
+        out = op.set_value(PerShape(roofs)).apply().of_type(ShapeType.SHELL)
         return self.add("roofs", out)
 
     @property

@@ -1,6 +1,6 @@
 """Modeling operations as objects: one module per family of operations."""
 
-from pgcad.ops.base import Operation
+from pgcad.ops.base import Operation, PerShape
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.fuse import fuse_shells
 from pgcad.ops.material import MaterialApplication
@@ -15,6 +15,7 @@ __all__ = [
     "FaceExtrusion",
     "MaterialApplication",
     "Operation",
+    "PerShape",
     "Projection",
     "Roof",
     "RoofConstruction",

@@ -13,7 +13,29 @@ from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape
 
-__all__ = ["Operation"]
+__all__ = ["Operation", "PerShape"]
+
+
+class PerShape:
+    """Explicit per-shape values: one entry per input shape of the operation, in order.
+
+    The fast path when values were computed in bulk (e.g. from label arrays): no
+    callable runs per shape. Entries of shapes the operation ignores are never used.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> vs = [pgcad.Face(pgcad.Wire([pgcad.Vertex(x, 0), pgcad.Vertex(x + 1, 0),
+    ...                             pgcad.Vertex(x, 1)], closed=True)) for x in (0, 5)]
+    >>> out = pgcad.FaceExtrusion("E", vs).set_value(PerShape([1.0, 3.0])).apply()
+    >>> out.of_type(pgcad.ShapeType.SHELL).volumes.tolist()
+    [0.5, 1.5]
+    """
+
+    __slots__ = ("values",)
+
+    def __init__(self, values: Any) -> None:
+        self.values = values
 
 
 class Operation:
@@ -81,11 +103,24 @@ class Operation:
             mask[np.flatnonzero(mask)] = sub.mask(self._condition)
         return mask
 
-    def values_for(self, shapes: ShapeList) -> Any:
-        """The value evaluated for each selected shape: an array (``F``), a list (callable)
-        or a list of one repeated constant."""
+    def values_for(self, shapes: ShapeList, positions: NDArray[np.int64] | None = None) -> Any:
+        """The value evaluated for each selected shape: an array (``F`` or :class:`PerShape`
+        arrays), a list (callable, or :class:`PerShape` sequences) or a list of one
+        repeated constant. ``positions`` are the selected shapes' positions in the input
+        (needed for :class:`PerShape`)."""
         if self._value is None:
             raise ValueError(f"{type(self).__name__} {self.tag!r}: set_value(...) was not called")
+        if isinstance(self._value, PerShape):
+            vals = self._value.values
+            if len(vals) != len(self.shapes):
+                raise ValueError(
+                    f"{type(self).__name__} {self.tag!r}: PerShape has {len(vals)} values for "
+                    f"{len(self.shapes)} input shapes"
+                )
+            pos = np.arange(len(shapes)) if positions is None else positions
+            if isinstance(vals, np.ndarray):
+                return vals[pos]
+            return [vals[i] for i in pos.tolist()]
         if isinstance(self._value, Expr):
             return self._value.evaluate(shapes)
         if callable(self._value) and not isinstance(self._value, type):
@@ -109,7 +144,7 @@ class Operation:
             return ignored
         model = s.model
         with model.transaction():
-            created = self._run(selected, self.values_for(selected))
+            created = self._run(selected, self.values_for(selected, np.flatnonzero(mask)))
         out = ignored + selected if self.returns_originals else ignored
         return out + created
 
