@@ -106,7 +106,9 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
             assert!((k as usize) < sk.nodes.len());
         }
         if w[e] > 0.0 {
-            assert!(face_area(&sk, f) > 0.0, "{name}: face {e} not CCW");
+            // after a perturbation the skeleton nodes are off by ~1e-7 of the size
+            let tol = if sk.status == STATUS_OK { 0.0 } else { 1e-5 * scale * scale };
+            assert!(face_area(&sk, f) > -tol, "{name}: face {e} not CCW");
         }
         // height check against the ORIGINAL edge line
         let (s, t) = (f[0] as usize, f[1] as usize);

@@ -71,6 +71,26 @@ fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
     v.push(("utm_sliver", vec![shift(&rect(0.0, 0.0, 30.0, 0.05), 712_345.25, 5_412_345.75)], None));
     v.push(("utm_courtyard", vec![shift(&rect(0.0, 0.0, 10.0, 10.0), 6e6, 6e6), shift(&hole(rect(4.0, 4.0, 6.0, 6.0)), 6e6, 6e6)], None));
     v.push(("utm_circle", vec![regular(64, 7.0, 3_500_000.0, 5_800_000.0, 0.2)], None));
+    // regressions found by the property tests (noise of 1e-6..1e-3 on simultaneous events)
+    v.push(("noisy_square", vec![noisy(vec![[0.0, -3.0], [4.0, -3.0], [4.0, 1.0], [0.0, 1.0]], 0.0007446457653573509, 14209430927523757326)], None));
+    v.push(("noisy_rect_ridge", vec![noisy(rect(0.0, -2.0, 2.0, 3.0), 3.706112125609009e-5, 11609217852337282862)], None));
+    v.push(("noisy_box_on_arm", vec![noisy(vec![[0.0, -5.0], [2.0, -5.0], [2.0, 0.0], [3.0, 0.0], [3.0, 2.0], [2.0, 2.0], [2.0, 6.0], [0.0, 6.0]], 1e-6, 14778800665557698929)], None));
+    v.push(("noisy_skyline_dups", vec![noisy(vec![
+        [0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [5.0, 0.0], [5.0, 0.0], [6.0, 0.0], [6.0, 0.0], [10.0, 0.0], [10.0, 0.0], [12.0, 0.0],
+        [12.0, 1.0], [10.0, 1.0], [10.0, 1.0], [6.0, 1.0], [6.0, 2.0], [5.0, 2.0], [5.0, 2.0], [1.0, 2.0], [1.0, 1.0], [0.0, 1.0],
+    ], 1e-6, 1928927708191940046)], None));
+    {
+        let r = vec![[0.0, 0.0], [1.0, 0.0], [1.0, -2.0], [5.0, -2.0], [5.0, -3.0], [9.0, -3.0], [9.0, 0.0], [10.0, 0.0], [10.0, 1.0], [9.0, 1.0], [9.0, 5.0], [5.0, 5.0], [5.0, 5.0], [1.0, 5.0], [1.0, 1.0], [0.0, 1.0]];
+        let w = weights(r.len(), 13319628590337176177, false, &r);
+        v.push(("weighted_skyline_collinear", vec![r], Some(w)));
+    }
+    {
+        let seed = 5556012204550539218u64;
+        let rings = grid_polygon(8, 7, ((8 * 7) as f64 * 0.8644177104448126) as usize, seed, true).unwrap();
+        let n: usize = rings.iter().map(|r| r.len()).sum();
+        let w = weights(n, seed, false, &rings[0]);
+        v.push(("weighted_grid_with_hole", rings, Some(w)));
+    }
     v.push(("tiny_mm", vec![rect(0.0, 0.0, 0.004, 0.002)], None));
     v.push(("huge_km", vec![rect(0.0, 0.0, 4000.0, 2000.0)], None));
     v

@@ -148,6 +148,12 @@ pub fn skeleton_polygon(coords: &[f64], ring_offsets: &[usize], weights: &[f64])
     sk
 }
 
+/// Whether the `PGCAD_SKDEBUG` environment variable asks for debug traces (read once).
+pub(crate) fn debug_enabled() -> bool {
+    static DEBUG: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *DEBUG.get_or_init(|| std::env::var_os("PGCAD_SKDEBUG").is_some())
+}
+
 /// Debug helper: solve and return the failure reason of the unperturbed attempt.
 #[doc(hidden)]
 pub fn debug_failure(coords: &[f64], ring_offsets: &[usize], weights: &[f64]) -> Option<String> {
@@ -155,7 +161,7 @@ pub fn debug_failure(coords: &[f64], ring_offsets: &[usize], weights: &[f64]) ->
         Some(c) => c,
         None => return Some("cleaning: degenerate polygon".into()),
     };
-    if std::env::var_os("PGCAD_SKDEBUG").is_some() {
+    if crate::skeleton::debug_enabled() {
         let n = cl.pts.len();
         match wavefront::simulate(&cl.pts, &cl.rings, &cl.w, EVENT_TOL * cl.scale, 8 * n + 40) {
             Ok(sim) => {

@@ -146,7 +146,7 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
             let mut f = vec![s];
             chain(&mut buf, nodes, s, t, s, &mut f)?;
             if buf.iter().any(|x| !x.2) {
-                if std::env::var_os("PGCAD_SKDEBUG").is_some() {
+                if crate::skeleton::debug_enabled() {
                     eprintln!("face {e}: chain {f:?}, segs {buf:?}");
                     for x in buf.iter() {
                         eprintln!("   {} {:?} -> {} {:?}", x.0, nodes[x.0 as usize], x.1, nodes[x.1 as usize]);

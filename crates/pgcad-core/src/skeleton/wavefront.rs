@@ -241,7 +241,7 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
         }
     }
     let mut events = 0usize;
-    let debug = std::env::var_os("PGCAD_SKDEBUG").is_some();
+    let debug = crate::skeleton::debug_enabled();
     loop {
         if debug {
             eprintln!("--- t = {}", sim.t);
@@ -260,7 +260,7 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
         }
         let t = sim.next_event(eps);
         if !t.is_finite() {
-            if std::env::var_os("PGCAD_SKDEBUG").is_some() {
+            if crate::skeleton::debug_enabled() {
                 eprintln!("t = {}", sim.t);
                 for (i, v) in sim.vs.iter().enumerate() {
                     if v.alive {
@@ -366,6 +366,9 @@ impl Sim {
     /// slower face is capped by that segment at the current height).
     fn relabel(&mut self, u: usize, t: f64) -> SimResult<()> {
         let (a, c) = (self.vs[u].ein, self.vs[u].eout);
+        if crate::skeleton::debug_enabled() {
+            eprintln!("relabel u={u} a={a} (w {}) c={c} (w {}) prev {} next {} t {t}", self.lines[a as usize].w, self.lines[c as usize].w, self.vs[u].prev, self.vs[u].next);
+        }
         let nu = self.node_now(u, t);
         let (prev, next) = (self.vs[u].prev as usize, self.vs[u].next as usize);
         if prev == u || next == u || prev == next {
@@ -510,6 +513,9 @@ impl Sim {
                 alive.push(i as u32);
             }
         }
+        // positional uncertainty of fast vertices: events within `tau` (time) are simultaneous
+        let tau = 1e-14 * t.abs();
+        let speed = |v: &Vx| (v.v[0] * v.v[0] + v.v[1] * v.v[1]).sqrt();
         // consecutive vertices
         for &i in alive.iter() {
             let v = &self.vs[i as usize];
@@ -517,7 +523,7 @@ impl Sim {
             if j == i as usize {
                 continue;
             }
-            if dist(pos[i as usize], pos[j]) <= eps {
+            if dist(pos[i as usize], pos[j]) <= eps + (speed(v) + speed(&self.vs[j])) * tau {
                 let d = self.lines[v.eout as usize].d;
                 let rate = dot(sub(self.vs[j].v, v.v), d);
                 if rate <= 1e-13 {
@@ -542,7 +548,7 @@ impl Sim {
                 let kn = s.next;
                 let same_k = v.node == s.node;
                 let same_kn = v.node == self.vs[kn as usize].node;
-                if kn != i && v.next != k && !same_k && dist(pi, pos[k as usize]) <= eps {
+                if kn != i && v.next != k && !same_k && dist(pi, pos[k as usize]) <= eps + (speed(v) + speed(s)) * tau {
                     union(&mut uf, i, k);
                 }
                 if kn == i {
