@@ -91,6 +91,9 @@ fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
         let w = weights(n, seed, false, &rings[0]);
         v.push(("weighted_grid_with_hole", rings, Some(w)));
     }
+    v.push(("half_gable", vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 2.0], [10.0, 4.0], [0.0, 4.0]]], Some(vec![1.0, 0.0, 1.0, 1.0, 1.0])));
+    v.push(("gable_next_to_reflex", vec![l.clone()], Some(vec![1.0, 1.0, 0.0, 1.0, 1.0, 1.0])));
+    v.push(("skillion_square", vec![rect(0.0, 0.0, 6.0, 6.0)], Some(vec![1.0, 0.0, 0.0, 0.0])));
     v.push(("tiny_mm", vec![rect(0.0, 0.0, 0.004, 0.002)], None));
     v.push(("huge_km", vec![rect(0.0, 0.0, 4000.0, 2000.0)], None));
     v
