@@ -126,7 +126,7 @@ class _Array:
 class _Coded:
     """Categorical values (strings or mixed): int32 codes into a list; -1 is absent."""
 
-    __slots__ = ("_index", "cats", "codes")
+    __slots__ = ("_index", "_kinds", "cats", "codes")
 
     def __init__(
         self,
@@ -137,6 +137,14 @@ class _Coded:
         self.codes = codes
         self.cats = cats
         self._index = index
+        self._kinds: frozenset[str] | None = None
+
+    @property
+    def kinds(self) -> frozenset[str]:
+        """The kinds of value among the categories (``"s"``, ``"n"``, ``"b"``), cached."""
+        if self._kinds is None:
+            self._kinds = frozenset(_kind(c) for c in self.cats)
+        return self._kinds
 
     @property
     def index(self) -> dict[tuple[str, LabelValue], int]:
@@ -670,7 +678,7 @@ class LabelStore:
             elif isinstance(c, _Const):
                 kinds.add(_kind(c.value))
             else:
-                kinds.update(_kind(v) for v in c.cats)
+                kinds.update(c.kinds)
         if kinds == {"n"} or (not kinds):
             out = np.full(len(idx), np.nan)
             for b, pos, r in parts:
