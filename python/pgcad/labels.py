@@ -178,7 +178,9 @@ class _Coded:
         return False if c is None else self.codes == c
 
     def take(self, rows: NDArray) -> _Coded:
-        return _Coded(self.codes[rows], self.cats, self.index)
+        out = _Coded(self.codes[rows], self.cats, self.index)
+        out._kinds = self._kinds
+        return out
 
     def values(self, rows: NDArray) -> NDArray:
         cats = np.empty(len(self.cats) + 1, dtype=object)
