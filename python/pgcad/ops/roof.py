@@ -1631,16 +1631,10 @@ def _weld(s: _Soup, scale: F64, reach: F64) -> _Soup:
     if len(s.pts) == 0:
         return s
     r = 2.0 * np.maximum(1e-7 * np.maximum(scale, 1e-3), reach)[s.pt_roof]
-    # footprint corners are exact input points: only those next to a near-duplicate
-    # corner (consecutive corner ids) take part, with every other point
+    # footprint corners stay as they are (the bottom face must match the operated face
+    # corner for corner, for fuse_shells); a footprint with near-duplicate corners whose
+    # skeleton dropped the tiny edge fails validation and gets a simpler roof
     cand = s.pt_corner < 0
-    cn = np.flatnonzero(~cand)
-    if len(cn) > 1:
-        cn = cn[np.argsort(s.pt_corner[cn])]
-        near = (np.abs(s.pts[cn[1:]] - s.pts[cn[:-1]]) < r[cn[1:], None]).all(axis=1)
-        near &= s.pt_roof[cn[1:]] == s.pt_roof[cn[:-1]]
-        cand[cn[1:][near]] = True
-        cand[cn[:-1][near]] = True
     sub = np.flatnonzero(cand)
     lab = np.arange(len(s.pts), dtype=np.int64)
     lab[sub] = sub[_cluster(s.pts[sub], s.pt_roof[sub], r[sub])]
