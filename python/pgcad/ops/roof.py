@@ -84,7 +84,7 @@ from pgcad.ops.base import Operation, _Repeat
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["KINDS", "Roof", "RoofConstruction", "gable_edges"]
+__all__ = ["KINDS", "Roof", "RoofConstruction", "build_roofs", "gable_edges", "skeleton_available"]
 
 #: The supported roof kinds (OSM ``roof:shape`` values).
 KINDS: tuple[str, ...] = (
@@ -1413,9 +1413,36 @@ def build_roofs(
     label: dict[str, Any],
     inherit: bool = True,
 ) -> ShapeList:
-    """Vectorized construction of roof shells on faces ``selected``, one :class:`Roof`
-    each. Returns the new shells (in the order of ``selected``). See
-    :class:`RoofConstruction`."""
+    """Vectorized construction of roof shells (what :class:`RoofConstruction` runs).
+
+    Parameters
+    ----------
+    selected : ShapeList
+        ``k`` planar faces of one model (any orientation: roofs rise along the normal).
+    roofs : list of Roof
+        One :class:`Roof` per face.
+    label : dict
+        Columns of every created shape's label (``Operation`` at least).
+    inherit : bool
+        Copy the faces' labels onto the shells and their faces (first).
+
+    Returns
+    -------
+    ShapeList
+        ``k`` new closed shells, in the order of ``selected``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.build import faces_from_rings
+    >>> sq = np.array([[0, 0, 0], [4, 0, 0], [4, 4, 0], [0, 4, 0]], float)
+    >>> fs = faces_from_rings(np.vstack([sq, sq + [6, 0, 0]]), [4, 4], [1, 1],
+    ...                       model=pgcad.Model())
+    >>> out = build_roofs(fs, [Roof("pyramidal", height=3), Roof("flat", height=1)],
+    ...                   {"Operation": "R"})
+    >>> out.volumes.round(9).tolist(), out.label_values("RoofKind").tolist()
+    ([16.0, 16.0], ['pyramidal', 'flat'])
+    """
     m = selected.model
     faces = selected.indices
     k = len(faces)
