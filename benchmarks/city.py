@@ -17,13 +17,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _util import peak_rss_mb
 
 import pgcad
 import pgcad.data
 from pgcad.city import generate, run, table
 from pgcad.city.generate import CityResult
-
-from _util import peak_rss_mb
 
 CENTRE = (24.944298, 60.171631)  # centre of the Helsinki extract
 
@@ -50,11 +49,13 @@ def synthetic(n: int, out: Path) -> CityResult:
     from pgcad.build import faces_from_rings
 
     rng = np.random.default_rng(7)
-    k = int(math.ceil(math.sqrt(n)))
+    k = math.ceil(math.sqrt(n))
     ij = np.stack(np.divmod(np.arange(n), k), axis=1) * 30.0
     w = rng.uniform(8, 20, n)
     d = rng.uniform(8, 20, n)
-    rect = np.stack([np.zeros(n), np.zeros(n), w, np.zeros(n), w, d, np.zeros(n), d], 1).reshape(n, 4, 2)
+    rect = np.stack([np.zeros(n), np.zeros(n), w, np.zeros(n), w, d, np.zeros(n), d], 1).reshape(
+        n, 4, 2
+    )
     pos = np.column_stack([(rect + ij[:, None, :]).reshape(-1, 2), np.zeros(4 * n)])
     shapes_roof = np.array(["flat", "gabled", "hipped", "flat"], dtype=object)
     levels = rng.integers(1, 8, n)
@@ -62,8 +63,13 @@ def synthetic(n: int, out: Path) -> CityResult:
     t0 = time.perf_counter()
     with pgcad.Model() as m:
         labels = [
-            {"Kind": "Building", "Id": f"b{i}", "building": "yes", "building:levels": str(lv),
-             "roof:shape": r}
+            {
+                "Kind": "Building",
+                "Id": f"b{i}",
+                "building": "yes",
+                "building:levels": str(lv),
+                "roof:shape": r,
+            }
             for i, (lv, r) in enumerate(zip(levels.tolist(), roofs.tolist(), strict=True))
         ]
         faces = faces_from_rings(pos, np.full(n, 4), np.ones(n, np.int64), labels=labels)
@@ -75,9 +81,15 @@ def synthetic(n: int, out: Path) -> CityResult:
         t3 = time.perf_counter()
         fcount = len(shapes.unfold(pgcad.ShapeType.FACE))
         return CityResult(
-            area_ha=float(k * 30.0) ** 2 / 1e4, load_s=t1 - t0, generate_s=t2 - t1,
-            export_s=t3 - t2, base_entities=n, faces=fcount,
-            vertices=m.count(pgcad.ShapeType.VERTEX), buildings=n, output=out,
+            area_ha=float(k * 30.0) ** 2 / 1e4,
+            load_s=t1 - t0,
+            generate_s=t2 - t1,
+            export_s=t3 - t2,
+            base_entities=n,
+            faces=fcount,
+            vertices=m.count(pgcad.ShapeType.VERTEX),
+            buildings=n,
+            output=out,
         )
 
 

@@ -29,11 +29,13 @@ from pgcad.ops import (
     Operation,
     PerShape,
     Projection,
+    Roof,
+    RoofConstruction,
     StreetContext,
     TextureMapping,
     Transformation,
+    fuse_shells,
 )
-from pgcad.ops import Roof, RoofConstruction, fuse_shells
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
 from pgcad.shapelist import ShapeList, create_shape_list

@@ -133,7 +133,10 @@ def _sum_rows(out: NDArray[np.float64], rows: NDArray[np.int64], vals: NDArray[n
 def face_scope(
     model: Model, faces: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``."""
+    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``.
+
+    Vectorized over all faces.
+    """
     n = len(faces)
     verts, ring_len, ring_face, ring_no = face_corners(model, faces)
     pos = model.pos.view()

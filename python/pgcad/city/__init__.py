@@ -8,8 +8,8 @@ Examples
 [9.0]
 """
 
-from pgcad.city.semantics import BuildingParameters, building_parameters, parse_building
 from pgcad.city.generate import City, CityResult, generate, run, table
+from pgcad.city.semantics import BuildingParameters, building_parameters, parse_building
 
 __all__ = [
     "BuildingParameters",

@@ -74,7 +74,7 @@ class City:
         heights = np.asarray(tops.label_values("RoofHeight"), dtype=float)
         directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
         orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
-        roofs = []
+        roofs: list[Roof | None] = []
         for kind, h, d, o in zip(
             kinds.tolist(),
             heights.tolist(),

@@ -64,7 +64,7 @@ class Projection:
     """
 
     kind: str
-    tile_size: tuple[float, float] | None = None
+    tile_size: float | tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:

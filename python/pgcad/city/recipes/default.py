@@ -23,6 +23,7 @@ from pgcad import (
     Transform,
     Transformation,
 )
+from pgcad.city.generate import City
 from pgcad.city.semantics import building_parameters
 from pgcad.textures import material
 
@@ -62,7 +63,7 @@ DEFAULT_ROOFS = {
 }
 
 
-def recipe(shapes: ShapeList, city: pgcad.city.City) -> None:
+def recipe(shapes: ShapeList, city: City) -> None:
     """Build the city from imported shapes (see the module docstring)."""
     # 1. Which footprints make buildings: outlines without parts, and the parts.
     outlines = shapes.labeled(Kind="Building")
