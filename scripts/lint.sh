@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Static checks: ruff (lint + format) on the Python code, mypy on the package, rustfmt/clippy-free build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ruff check python/pgcad tests benchmarks examples docs/scripts
+ruff format --check python/pgcad tests benchmarks examples docs/scripts
+mypy
