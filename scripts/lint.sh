@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Static checks: ruff (lint + format) on the Python code, mypy on the package, rustfmt/clippy-free build.
+# Static checks: ruff (lint + format) on the Python code and mypy on the package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ruff check python/pgcad tests benchmarks examples docs/scripts
