@@ -84,7 +84,9 @@ def skeleton_batch(
       remaining edge ends at the original vertex where the cleaned edge ends. Collinear
       vertices are kept (each edge keeps its own face; equal weights: the shared plane is
       split by the perpendicular at the vertex). Faces of weight-0 edges are degenerate in
-      2D (all nodes on the edge line).
+      2D (all nodes on the edge line). With unequal weights a face may enclose other faces;
+      it is then one weakly simple polygon whose inner boundary is joined by a zero-width
+      bridge (two nodes repeated). Earcut-style triangulation handles both.
     * ``status`` ``(n_polys,)`` uint8: 0 ok, 1 ok after perturbation (skeleton nodes may be
       off by ~1e-7..1e-6 of the polygon size), 2 failed (only the input vertices as nodes,
       all faces empty: fall back to a simpler roof).

@@ -214,3 +214,38 @@ proptest! {
         prop_assert_eq!(b.face_offsets.len(), n + 1);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400), ..ProptestConfig::default() })]
+
+    /// Rectangular outer ring with up to 4 rectangular holes in separate grid cells,
+    /// random weights (gables on outer edges), optional noise.
+    #[test]
+    fn multi_hole(a in 6.0f64..40.0, b in 6.0f64..40.0, holes in prop::collection::vec((0.1f64..0.45, 0.1f64..0.45, 0.05f64..0.4, 0.05f64..0.4), 1..5),
+                  seed in any::<u64>(), weighted in any::<bool>(), amp in prop_oneof![Just(0.0), 1e-6f64..1e-3]) {
+        let mut rings = vec![rect(0.0, 0.0, a, b)];
+        for (k, (fx, fy, fw, fh)) in holes.iter().enumerate() {
+            // cell k of a 2x2 grid
+            let (cx, cy) = ((k % 2) as f64 * a / 2.0, (k / 2) as f64 * b / 2.0);
+            let x0 = cx + a / 2.0 * fx;
+            let y0 = cy + b / 2.0 * fy;
+            let x1 = x0 + a / 2.0 * fw;
+            let y1 = y0 + b / 2.0 * fh;
+            rings.push(hole(rect(x0, y0, x1, y1)));
+        }
+        let rings: Vec<Ring> = if amp > 0.0 {
+            rings.into_iter().enumerate().map(|(k, r)| noisy(r, amp, seed.wrapping_add(k as u64))).collect()
+        } else {
+            rings
+        };
+        let n: usize = rings.iter().map(|r| r.len()).sum();
+        let w = if weighted {
+            let mut w = weights(n, seed, false, &rings[0]);
+            if seed % 3 == 0 { w[1] = 0.0; w[3] = 0.0; }
+            Some(w)
+        } else {
+            None
+        };
+        prop_assert!(check("multi_hole", &rings, w) != 2);
+    }
+}

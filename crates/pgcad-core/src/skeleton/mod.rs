@@ -53,6 +53,10 @@
 //!     segment at the current height and the faster face continues above it.
 //!   - Faces of weight-0 edges (gables) are degenerate in 2D: all their nodes lie on
 //!     the edge's line (they are vertical in 3D).
+//!   - With unequal weights a fast edge can flow around other faces (e.g. around a small
+//!     courtyard) and enclose them. Such a face is returned as ONE weakly simple polygon:
+//!     its inner boundary is joined to the outer one by a zero-width bridge (the two
+//!     bridge nodes appear twice). Faces are otherwise simple.
 //!
 //! The weights are edge speeds: weight 0 means the edge does not move (gable), other
 //! positive values give faces of different pitch. Negative or non-finite weights or

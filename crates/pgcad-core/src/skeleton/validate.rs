@@ -93,6 +93,52 @@ fn seg_hit(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
     (o1 == 0.0 && on(a, b, c)) || (o2 == 0.0 && on(a, b, d)) || (o3 == 0.0 && on(c, d, a)) || (o4 == 0.0 && on(c, d, b))
 }
 
+fn point_in(f: &[u32], nodes: &[[f64; 3]], p: [f64; 2]) -> bool {
+    let m = f.len();
+    let mut inside = false;
+    for i in 0..m {
+        let (a, b) = (nodes[f[i] as usize], nodes[f[(i + 1) % m] as usize]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if x > p[0] {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Connect hole cycle `h` (CW) to the face polygon `f` by the shortest zero-width bridge
+/// that stays inside the face; the result starts like `f` (edge endpoints first).
+fn bridge(f: &[u32], h: &[u32], nodes: &[[f64; 3]]) -> R<Vec<u32>> {
+    let mut best: Option<(f64, usize, usize)> = None;
+    let segs_of = |p: &[u32]| -> Vec<(u32, u32)> { (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect() };
+    let all: Vec<(u32, u32)> = segs_of(f).into_iter().chain(segs_of(h)).collect();
+    for (i, &hi) in h.iter().enumerate() {
+        for (j, &fj) in f.iter().enumerate().skip(1) {
+            let (p, q) = (nodes[hi as usize], nodes[fj as usize]);
+            let d = (p[0] - q[0]).hypot(p[1] - q[1]);
+            if best.is_some_and(|b| b.0 <= d) || hi == fj {
+                continue;
+            }
+            let ok = all.iter().all(|&(a, b)| a == hi || a == fj || b == hi || b == fj || !seg_hit(p, q, nodes[a as usize], nodes[b as usize]));
+            let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+            if ok && point_in(f, nodes, mid) && !point_in(h, nodes, mid) {
+                best = Some((d, i, j));
+            }
+        }
+    }
+    let (_, i, j) = best.ok_or("no bridge to a face hole")?;
+    let mut nf = Vec::with_capacity(f.len() + h.len() + 2);
+    nf.extend_from_slice(&f[..=j]);
+    for q in 0..h.len() {
+        nf.push(h[(i + q) % h.len()]);
+    }
+    nf.push(h[i]);
+    nf.extend_from_slice(&f[j..]);
+    Ok(nf)
+}
+
 fn polygon_area(f: &[u32], nodes: &[[f64; 3]]) -> f64 {
     let m = f.len();
     let mut a = 0.0;
@@ -145,6 +191,23 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
             let (s, t) = (e as u32, cl.next(e) as u32);
             let mut f = vec![s];
             chain(&mut buf, nodes, s, t, s, &mut f)?;
+            // extra cycles are holes of the face (a faster edge flowed around other faces,
+            // possible with unequal weights): bridge them into one weakly simple polygon
+            let mut guard = 0;
+            while let Some(k) = buf.iter().position(|x| !x.2) {
+                guard += 1;
+                if guard > 8 {
+                    break;
+                }
+                let (a, b) = (buf[k].0, buf[k].1);
+                buf[k].2 = true;
+                let mut h = vec![a];
+                chain(&mut buf, nodes, a, b, a, &mut h)?;
+                if !(polygon_area(&h, nodes) < 0.0) {
+                    return Err("face with a second outer cycle");
+                }
+                f = bridge(&f, &h, nodes)?;
+            }
             if buf.iter().any(|x| !x.2) {
                 if crate::skeleton::debug_enabled() {
                     eprintln!("face {e}: chain {f:?}, segs {buf:?}");
