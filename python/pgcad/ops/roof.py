@@ -33,7 +33,10 @@ How each kind is built (``s = tan(pitch)``; the straight skeleton is
                 offsets of the footprint).
 ``round``       the same quarter-circle profile on the gabled skeleton: a barrel vault
                 along the ridge (for a rectangle, a half cylinder across the short side).
-``onion``       hipped skeleton with an onion profile (bulb and spire, 8 bands).
+``onion``       star-shaped single-ring footprints: copies of the ring scaled about the
+                centroid (a bulb up to 1.16 times wider, then a spire; 8 bands of
+                trapezoids and a tip), height 1.9 times the smallest centroid-edge
+                distance; other footprints: an onion profile on the hipped skeleton.
 ==============  ==========================================================================
 
 Profiles are piecewise linear in the skeleton time ``t``; every skeleton face is split
@@ -122,6 +125,7 @@ _NEXT: dict[str, str | None] = {
     "mansard": "hipped",
     "dome": "hipped",
     "onion": "hipped",
+    "onion~": "hipped",
     "pyramidal": "hipped",
     "hipped": "flat",
     "skillion": "flat",
@@ -517,6 +521,85 @@ def _flat_soup(fp: _Footprints) -> _Soup:
 # --------------------------------------------------------------------------------------
 
 
+def _star_center(fp: _Footprints) -> tuple[F64, F64, B]:
+    """Per footprint: the centroid ``(k, 2)``, the smallest centroid-edge distance
+    ``(k,)`` and whether the footprint is one ring, star-shaped about its centroid."""
+    a = fp.uv
+    b = fp.uv[fp.nxt]
+    cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    area = np.bincount(fp.cface, cr, fp.k) / 2.0
+    den = 6.0 * np.where(area != 0, area, 1)
+    c = np.column_stack(
+        [
+            np.bincount(fp.cface, (a[:, 0] + b[:, 0]) * cr, fp.k) / den,
+            np.bincount(fp.cface, (a[:, 1] + b[:, 1]) * cr, fp.k) / den,
+        ]
+    )
+    e = b - a
+    ln = np.hypot(e[:, 0], e[:, 1])
+    rel = c[fp.cface] - a
+    dist = (e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]) / np.maximum(ln, 1e-300)
+    scale = _scales(fp)
+    good_c = (dist > 1e-6 * np.maximum(scale[fp.cface], 1.0)) | (ln <= 1e-12)
+    ok = (fp.rings_per_face == 1) & (np.bincount(fp.cface, ~good_c, fp.k) == 0)
+    dmin = np.full(fp.k, np.inf)
+    np.minimum.at(dmin, fp.cface, np.where(ln > 1e-12, dist, np.inf))
+    return c, dmin, ok
+
+
+#: Onion profile (radius factor, height / radius) from the footprint to the tip.
+_ONION_R = np.array([1.0, 1.1, 1.16, 1.12, 0.98, 0.72, 0.42, 0.2, 0.08, 0.0])
+_ONION_Z = np.array([0.0, 0.14, 0.32, 0.52, 0.72, 0.92, 1.1, 1.28, 1.5, 1.9])
+
+
+def _onion_soup(fp: _Footprints) -> tuple[_Soup | None, B]:
+    """Onion domes over star-shaped single-ring footprints: copies of the ring scaled
+    about the centroid (bulging beyond the footprint) stacked to a tip; every band face is
+    a trapezoid (two parallel sides), so planar. Returns ``(soup, ok)`` like pyramids."""
+    cen, dmin, ok = _star_center(fp)
+    if not ok.any():
+        return None, ok
+    sub = fp.subset(np.flatnonzero(ok))
+    cmap = np.flatnonzero(ok[fp.cface])
+    C, k = len(sub.uv), sub.k
+    cen, rad = cen[ok], dmin[ok]
+    top = _ONION_Z[-1]
+    H = np.where(np.isfinite(sub.height), sub.height, rad * top)
+    K = len(_ONION_R)  # rings 0..K-2 are scaled copies, ring K-1 is the tip
+    rel = sub.uv - cen[sub.cface]
+    rings = [np.column_stack([sub.uv, np.zeros(C)])]
+    for i in range(1, K - 1):
+        xy = cen[sub.cface] + _ONION_R[i] * rel
+        rings.append(np.column_stack([xy, (H * _ONION_Z[i] / top)[sub.cface]]))
+    tip = np.column_stack([cen, H])
+    pts = np.concatenate([*rings, tip])
+    nr = K - 1
+    pt_roof = np.concatenate([np.tile(sub.cface, nr), np.arange(k)])
+    pt_corner = np.concatenate([cmap, np.full(C * (nr - 1) + k, -1)])
+    a = np.arange(C)
+    b = sub.nxt
+    quads = [
+        np.stack([a + i * C, b + i * C, b + (i + 1) * C, a + (i + 1) * C], 1) for i in range(nr - 1)
+    ]
+    tri = np.stack([a + (nr - 1) * C, b + (nr - 1) * C, nr * C + sub.cface], 1)
+    bc, bl, bfr = _bottom_faces(sub, 0)
+    nq = C * (nr - 1)
+    side = np.concatenate([np.tile(a, nr - 1), a])
+    soup = _Soup(
+        pts,
+        pt_roof,
+        pt_corner,
+        np.concatenate([bc, *(q.reshape(-1) for q in quads), tri.reshape(-1)]),
+        np.concatenate([bl, np.full(nq, 4), np.full(C, 3)]),
+        np.concatenate([bfr, np.ones(nq + C, np.int64)]),
+        np.concatenate([np.arange(k), sub.cface[side]]),
+        np.concatenate([np.full(k, P_BOTTOM), np.full(nq + C, P_SLOPE)]),
+        np.concatenate([np.full(k, -1), cmap[side]]),
+        np.concatenate([-1 - np.arange(k), side]),
+    )
+    return soup, ok
+
+
 def _pyramid_soup(fp: _Footprints) -> tuple[_Soup | None, B]:
     """Pyramids over star-shaped single-ring footprints; returns ``(soup, ok)`` where
     ``ok (k,)`` marks the footprints built (the soup holds only those, renumbered)."""
@@ -781,8 +864,8 @@ def _profile(fp: _Footprints, tmax: F64) -> tuple[F64, F64]:
         s2 = np.tan(np.radians(fp.pitch / 2.0))
         T = np.stack([np.zeros_like(tmax), f * tmax, tmax], 1)
         H = np.stack([np.zeros_like(tmax), s * f * tmax, s * f * tmax + s2 * (1 - f) * tmax], 1)
-    elif kind in ("dome", "round", "onion"):
-        if kind == "onion":
+    elif kind in ("dome", "round", "onion~"):
+        if kind == "onion~":
             u = np.array([0.0, 0.02, 0.08, 0.2, 0.38, 0.58, 0.75, 0.88, 1.0])
             z = np.array([0.0, 0.3, 0.6, 0.85, 1.0, 1.08, 1.16, 1.3, 1.75])
         else:
@@ -1517,9 +1600,12 @@ def build_roofs(
             soup = _flat_soup(fp)
         elif kd == "skillion":
             soup = _skillion_soup(fp)
-        elif kd == "pyramidal":
-            soup, ok = _pyramid_soup(fp)
-            if (~ok).any():
+        elif kd in ("pyramidal", "onion"):
+            soup, ok = (_pyramid_soup if kd == "pyramidal" else _onion_soup)(fp)
+            if (~ok).any() and kd == "onion":  # the banded onion on the skeleton
+                pending.setdefault("onion~", np.zeros(0, np.int64))
+                pending["onion~"] = np.concatenate([pending["onion~"], idx[~ok]])
+            elif (~ok).any():
                 st = np.where(fp.rings_per_face[~ok] > 1, "HasHole", "NotStarShaped")
                 status[idx[~ok]] = st
                 fallback[idx[~ok]] = "hipped"
