@@ -86,7 +86,7 @@ def skeleton_batch(
       split by the perpendicular at the vertex). Faces of weight-0 edges are degenerate in
       2D (all nodes on the edge line). With unequal weights a face may enclose other faces;
       it is then one weakly simple polygon whose inner boundary is joined by a zero-width
-      bridge (two nodes repeated). Earcut-style triangulation handles both.
+      bridge (two nodes repeated; earcut accepts such rings).
     * ``status`` ``(n_polys,)`` uint8: 0 ok, 1 ok after perturbation (skeleton nodes may be
       off by ~1e-7..1e-6 of the polygon size), 2 failed (only the input vertices as nodes,
       all faces empty: fall back to a simpler roof).

@@ -62,6 +62,9 @@
 //! positive values give faces of different pitch. Negative or non-finite weights or
 //! coordinates give status [`STATUS_FAILED`].
 
+// `!(a > b)` is used on purpose: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub(crate) mod clean;
 mod validate;
 mod wavefront;

@@ -222,9 +222,8 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
             );
             let (la, lb) = (sim.lines[ip], sim.lines[i]);
             let mut turn = cross(la.d, lb.d).atan2(dot(la.d, lb.d));
-            if cr == 0.0 {
-                turn = 0.0;
-            } else if (cr > 0.0) != (turn > 0.0) {
+            // the exact orientation decides convex / reflex / straight
+            if cr == 0.0 || (cr > 0.0) != (turn > 0.0) {
                 turn = 0.0;
             }
             let (f, l) = sim.make_vertex(ip as u32, i as u32, p, 0.0, i as u32, PI + turn)?;
