@@ -267,7 +267,14 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
                     }
                 }
             }
-            return Err("wavefront never collapses");
+            let all_real_zero = sim.vs.iter().filter(|v| v.alive).all(|v| {
+                (v.ein as usize) < n && (v.eout as usize) < n && sim.lines[v.ein as usize].w == 0.0 && sim.lines[v.eout as usize].w == 0.0
+            });
+            return Err(if all_real_zero {
+                "a region enclosed by weight-0 edges is never swept"
+            } else {
+                "wavefront never collapses"
+            });
         }
         if t > sim.t {
             sim.t = t;
