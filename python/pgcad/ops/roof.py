@@ -15,8 +15,9 @@ How each kind is built (``s = tan(pitch)``; the straight skeleton is
                 the longest outer edge, i.e. across the longest side; ``orientation=
                 "along"``: along it) through the lowest corner, plus walls up to the plane.
 ``hipped``      skeleton with all weights 1, height ``s * t``.
-``pyramidal``   triangles from every edge to an apex above the centroid when the footprint
-                is star-shaped about it and has no hole (height ``s * min`` apex-edge
+``pyramidal``   triangles from every edge to an apex above the centroid, or else above the
+                centroid of the footprint's kernel (L and T shapes), when the footprint is
+                star-shaped about it and has no hole (height ``s * min`` apex-edge
                 distance); otherwise the hipped roof (``RoofFallback=hipped``,
                 ``RoofStatus=NotStarShaped``).
 ``gabled``      skeleton with weight 0 on gable ends (see :func:`gable_edges`).
@@ -522,8 +523,9 @@ def _flat_soup(fp: _Footprints) -> _Soup:
 
 
 def _star_center(fp: _Footprints) -> tuple[F64, F64, B]:
-    """Per footprint: the centroid ``(k, 2)``, the smallest centroid-edge distance
-    ``(k,)`` and whether the footprint is one ring, star-shaped about its centroid."""
+    """Per footprint: a center ``(k, 2)`` (the centroid, else the center of the largest
+    inscribed circle), its smallest distance to the edge lines ``(k,)`` and whether the
+    footprint is one ring, star-shaped about that center."""
     a = fp.uv
     b = fp.uv[fp.nxt]
     cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
@@ -537,14 +539,65 @@ def _star_center(fp: _Footprints) -> tuple[F64, F64, B]:
     )
     e = b - a
     ln = np.hypot(e[:, 0], e[:, 1])
-    rel = c[fp.cface] - a
-    dist = (e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]) / np.maximum(ln, 1e-300)
     scale = _scales(fp)
-    good_c = (dist > 1e-6 * np.maximum(scale[fp.cface], 1.0)) | (ln <= 1e-12)
-    ok = (fp.rings_per_face == 1) & (np.bincount(fp.cface, ~good_c, fp.k) == 0)
-    dmin = np.full(fp.k, np.inf)
-    np.minimum.at(dmin, fp.cface, np.where(ln > 1e-12, dist, np.inf))
+    one = fp.rings_per_face == 1
+
+    def test(center: F64) -> tuple[F64, B]:
+        rel = center[fp.cface] - a
+        dist = (e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]) / np.maximum(ln, 1e-300)
+        good_c = (dist > 1e-6 * np.maximum(scale[fp.cface], 1.0)) | (ln <= 1e-12)
+        ok = one & (np.bincount(fp.cface, ~good_c, fp.k) == 0)
+        dmin = np.full(fp.k, np.inf)
+        np.minimum.at(dmin, fp.cface, np.where(ln > 1e-12, np.nan_to_num(dist, nan=-1.0), np.inf))
+        return dmin, ok
+
+    dmin, ok = test(c)
+    retry = np.flatnonzero(one & ~ok)
+    if len(retry):  # the centroid of the kernel (the points that see the whole footprint)
+        c2 = c.copy()
+        c2[retry] = _kernel_centers(fp, retry)
+        d2, ok2 = test(c2)
+        use = ok2 & ~ok
+        c[use], dmin[use], ok = c2[use], d2[use], ok | ok2
     return c, dmin, ok
+
+
+def _kernel_centers(fp: _Footprints, faces: I64) -> F64:
+    """Centroids ``(len(faces), 2)`` of the kernels of single-ring footprints (the
+    polygon clipped by the inner half-plane of every edge at a reflex corner; nan where
+    the kernel is empty). A Python loop over the footprints (shapely per polygon)."""
+    import shapely
+
+    out = np.full((len(faces), 2), np.nan)
+    starts = fp.ring_start
+    ring_of = np.full(fp.k, -1, dtype=np.int64)
+    ring_of[fp.ring_face[::-1]] = np.arange(len(fp.L))[::-1]
+    for n, f in enumerate(faces.tolist()):
+        r = ring_of[f]
+        ring = fp.uv[starts[r] : starts[r] + fp.L[r]]
+        poly = shapely.Polygon(ring)
+        e = np.roll(ring, -1, axis=0) - ring
+        turn = np.roll(e, 1, axis=0)[:, 0] * e[:, 1] - np.roll(e, 1, axis=0)[:, 1] * e[:, 0]
+        reflex = np.flatnonzero(turn < 0)
+        size = float(np.ptp(ring, axis=0).max()) * 4.0 + 1.0
+        ker = poly
+        for j in np.unique(np.concatenate([reflex, (reflex - 1) % len(ring)])).tolist():
+            p0, d = ring[j], e[j] / max(float(np.hypot(*e[j])), 1e-300)
+            nrm = np.array([-d[1], d[0]])  # inward (left) normal
+            half = shapely.Polygon(
+                [
+                    p0 - d * size,
+                    p0 + d * size,
+                    p0 + d * size + nrm * size,
+                    p0 - d * size + nrm * size,
+                ]
+            )
+            ker = shapely.intersection(ker, half)
+            if ker.is_empty:
+                break
+        if not ker.is_empty and ker.area > 0:
+            out[n] = np.asarray(ker.centroid.coords[0])
+    return out
 
 
 #: Onion profile (radius factor, height / radius) from the footprint to the tip.
@@ -603,39 +656,16 @@ def _onion_soup(fp: _Footprints) -> tuple[_Soup | None, B]:
 def _pyramid_soup(fp: _Footprints) -> tuple[_Soup | None, B]:
     """Pyramids over star-shaped single-ring footprints; returns ``(soup, ok)`` where
     ``ok (k,)`` marks the footprints built (the soup holds only those, renumbered)."""
-    one_ring = fp.rings_per_face == 1
-    C = len(fp.uv)
-    a = fp.uv
-    b = fp.uv[fp.nxt]
-    cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    area = np.bincount(fp.cface, cr, fp.k) / 2.0
-    cx = np.bincount(fp.cface, (a[:, 0] + b[:, 0]) * cr, fp.k) / (
-        6.0 * np.where(area != 0, area, 1)
-    )
-    cy = np.bincount(fp.cface, (a[:, 1] + b[:, 1]) * cr, fp.k) / (
-        6.0 * np.where(area != 0, area, 1)
-    )
-    apex = np.column_stack([cx, cy])
-    e = b - a
-    ln = np.hypot(e[:, 0], e[:, 1])
-    rel = apex[fp.cface] - a
-    dist = (e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]) / np.maximum(ln, 1e-300)
-    scale = _scales(fp)
-    good_c = (dist > 1e-6 * np.maximum(scale[fp.cface], 1.0)) | (ln <= 1e-12)
-    ok = one_ring & (np.bincount(fp.cface, ~good_c, fp.k) == 0)
+    apex, dmin, ok = _star_center(fp)
     if not ok.any():
         return None, ok
     sub = fp.subset(np.flatnonzero(ok))
     C = len(sub.uv)
     k = sub.k
     a = sub.uv
-    apex = apex[ok]
+    apex, dmin = apex[ok], dmin[ok]
     e = sub.uv[sub.nxt] - a
     ln = np.hypot(e[:, 0], e[:, 1])
-    rel = apex[sub.cface] - a
-    dist = (e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]) / np.maximum(ln, 1e-300)
-    dmin = np.full(k, np.inf)
-    np.minimum.at(dmin, sub.cface, np.where(ln > 1e-12, dist, np.inf))
     H = np.where(np.isfinite(sub.height), sub.height, np.tan(np.radians(sub.pitch)) * dmin)
     pts = np.concatenate([np.column_stack([a, np.zeros(C)]), np.column_stack([apex, H])])
     pt_roof = np.concatenate([sub.cface, np.arange(k)])
