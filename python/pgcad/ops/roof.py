@@ -34,10 +34,10 @@ How each kind is built (``s = tan(pitch)``; the straight skeleton is
                 offsets of the footprint).
 ``round``       the same quarter-circle profile on the gabled skeleton: a barrel vault
                 along the ridge (for a rectangle, a half cylinder across the short side).
-``onion``       star-shaped single-ring footprints: copies of the ring scaled about the
-                centroid (a bulb up to 1.16 times wider, then a spire; 8 bands of
-                trapezoids and a tip), height 1.9 times the smallest centroid-edge
-                distance; other footprints: an onion profile on the hipped skeleton.
+``onion``       single-ring footprints star-shaped about their centroid: copies of the ring
+                scaled about it (a bulb up to 1.16 times wider, then a spire; 8 bands of
+                trapezoids and a tip), height 1.9 radii of the circle of equal area;
+                other footprints: an onion profile on the hipped skeleton.
 ==============  ==========================================================================
 
 Profiles are piecewise linear in the skeleton time ``t``; every skeleton face is split
@@ -522,7 +522,7 @@ def _flat_soup(fp: _Footprints) -> _Soup:
 # --------------------------------------------------------------------------------------
 
 
-def _star_center(fp: _Footprints) -> tuple[F64, F64, B]:
+def _star_center(fp: _Footprints, kernel: bool = True) -> tuple[F64, F64, B]:
     """Per footprint: a center ``(k, 2)`` (the centroid, else the center of the largest
     inscribed circle), its smallest distance to the edge lines ``(k,)`` and whether the
     footprint is one ring, star-shaped about that center."""
@@ -552,7 +552,7 @@ def _star_center(fp: _Footprints) -> tuple[F64, F64, B]:
         return dmin, ok
 
     dmin, ok = test(c)
-    retry = np.flatnonzero(one & ~ok)
+    retry = np.flatnonzero(one & ~ok) if kernel else np.zeros(0, np.int64)
     if len(retry):  # the centroid of the kernel (the points that see the whole footprint)
         c2 = c.copy()
         c2[retry] = _kernel_centers(fp, retry)
@@ -609,13 +609,16 @@ def _onion_soup(fp: _Footprints) -> tuple[_Soup | None, B]:
     """Onion domes over star-shaped single-ring footprints: copies of the ring scaled
     about the centroid (bulging beyond the footprint) stacked to a tip; every band face is
     a trapezoid (two parallel sides), so planar. Returns ``(soup, ok)`` like pyramids."""
-    cen, dmin, ok = _star_center(fp)
+    cen, _dmin, ok = _star_center(fp, kernel=False)  # a bulb about the centroid only
     if not ok.any():
         return None, ok
     sub = fp.subset(np.flatnonzero(ok))
     cmap = np.flatnonzero(ok[fp.cface])
     C, k = len(sub.uv), sub.k
-    cen, rad = cen[ok], dmin[ok]
+    cen = cen[ok]
+    q = sub.uv[sub.nxt]
+    area = np.bincount(sub.cface, sub.uv[:, 0] * q[:, 1] - sub.uv[:, 1] * q[:, 0], k) / 2.0
+    rad = np.sqrt(np.abs(area) / np.pi)  # radius of the circle of the same area
     top = _ONION_Z[-1]
     H = np.where(np.isfinite(sub.height), sub.height, rad * top)
     K = len(_ONION_R)  # rings 0..K-2 are scaled copies, ring K-1 is the tip
