@@ -91,6 +91,18 @@ fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
         let w = weights(n, seed, false, &rings[0]);
         v.push(("weighted_grid_with_hole", rings, Some(w)));
     }
+    {
+        // weighted courtyard with three holes: the fastest face encloses two of them
+        let (a, b) = (32.07214348195744f64, 16.902624666129235f64);
+        let mut rings = vec![rect(0.0, 0.0, a, b)];
+        for (k, (fx, fy, fw, fh)) in [(0.44841999011205963, 0.26922101586310737, 0.37905015743348297, 0.05), (0.1, 0.1, 0.05, 0.05), (0.1, 0.1, 0.05, 0.05)].iter().enumerate() {
+            let (cx, cy) = ((k % 2) as f64 * a / 2.0, (k / 2) as f64 * b / 2.0);
+            let (x0, y0) = (cx + a / 2.0 * fx, cy + b / 2.0 * fy);
+            rings.push(hole(rect(x0, y0, x0 + a / 2.0 * fw, y0 + b / 2.0 * fh)));
+        }
+        let w = weights(16, 4336511446787270774, false, &rings[0]);
+        v.push(("weighted_three_holes_enclosed", rings, Some(w)));
+    }
     v.push(("half_gable", vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 2.0], [10.0, 4.0], [0.0, 4.0]]], Some(vec![1.0, 0.0, 1.0, 1.0, 1.0])));
     v.push(("gable_next_to_reflex", vec![l.clone()], Some(vec![1.0, 1.0, 0.0, 1.0, 1.0, 1.0])));
     v.push(("skillion_square", vec![rect(0.0, 0.0, 6.0, 6.0)], Some(vec![1.0, 0.0, 0.0, 0.0])));

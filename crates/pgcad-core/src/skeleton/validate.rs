@@ -110,10 +110,13 @@ fn point_in(f: &[u32], nodes: &[[f64; 3]], p: [f64; 2]) -> bool {
 
 /// Connect hole cycle `h` (CW) to the face polygon `f` by the shortest zero-width bridge
 /// that stays inside the face; the result starts like `f` (edge endpoints first).
-fn bridge(f: &[u32], h: &[u32], nodes: &[[f64; 3]]) -> R<Vec<u32>> {
+fn bridge(f: &[u32], h: &[u32], others: &[Vec<u32>], nodes: &[[f64; 3]]) -> R<Vec<u32>> {
     let mut best: Option<(f64, usize, usize)> = None;
     let segs_of = |p: &[u32]| -> Vec<(u32, u32)> { (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect() };
-    let all: Vec<(u32, u32)> = segs_of(f).into_iter().chain(segs_of(h)).collect();
+    let mut all: Vec<(u32, u32)> = segs_of(f).into_iter().chain(segs_of(h)).collect();
+    for o in others {
+        all.extend(segs_of(o));
+    }
     for (i, &hi) in h.iter().enumerate() {
         for (j, &fj) in f.iter().enumerate().skip(1) {
             let (p, q) = (nodes[hi as usize], nodes[fj as usize]);
@@ -123,7 +126,7 @@ fn bridge(f: &[u32], h: &[u32], nodes: &[[f64; 3]]) -> R<Vec<u32>> {
             }
             let ok = all.iter().all(|&(a, b)| a == hi || a == fj || b == hi || b == fj || !seg_hit(p, q, nodes[a as usize], nodes[b as usize]));
             let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
-            if ok && point_in(f, nodes, mid) && !point_in(h, nodes, mid) {
+            if ok && point_in(f, nodes, mid) && !point_in(h, nodes, mid) && !others.iter().any(|o| point_in(o, nodes, mid)) {
                 best = Some((d, i, j));
             }
         }
@@ -193,10 +196,9 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
             chain(&mut buf, nodes, s, t, s, &mut f)?;
             // extra cycles are holes of the face (a faster edge flowed around other faces,
             // possible with unequal weights): bridge them into one weakly simple polygon
-            let mut guard = 0;
+            let mut holes: Vec<Vec<u32>> = Vec::new();
             while let Some(k) = buf.iter().position(|x| !x.2) {
-                guard += 1;
-                if guard > 8 {
+                if holes.len() >= 16 {
                     break;
                 }
                 let (a, b) = (buf[k].0, buf[k].1);
@@ -206,7 +208,10 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
                 if !(polygon_area(&h, nodes) < 0.0) {
                     return Err("face with a second outer cycle");
                 }
-                f = bridge(&f, &h, nodes)?;
+                holes.push(h);
+            }
+            for q in 0..holes.len() {
+                f = bridge(&f, &holes[q], &holes[q + 1..], nodes)?;
             }
             if buf.iter().any(|x| !x.2) {
                 if crate::skeleton::debug_enabled() {
@@ -298,6 +303,12 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
                         continue;
                     }
                     if seg_hit(nodes[a0 as usize], nodes[a1 as usize], nodes[b0 as usize], nodes[b1 as usize]) {
+                        if crate::skeleton::debug_enabled() {
+                            eprintln!("face {e} not simple: {f:?} segs {a0}-{a1} x {b0}-{b1}");
+                            for &k in f.iter() {
+                                eprintln!("   {k}: {:?}", nodes[k as usize]);
+                            }
+                        }
                         return Err("face not simple");
                     }
                 }
