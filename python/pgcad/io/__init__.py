@@ -33,6 +33,8 @@ _WRITERS: dict[str, str] = {
     ".ply": "pgcad.io.ply:write",
     ".city.json": "pgcad.io.cityjson:write",
     ".cityjson": "pgcad.io.cityjson:write",
+    ".city.jsonl": "pgcad.io.cityjson:write",
+    ".jsonl": "pgcad.io.cityjson:write",
 }
 _READERS: dict[str, str] = {
     ".glb": "pgcad.io.gltf:read",
@@ -40,6 +42,8 @@ _READERS: dict[str, str] = {
     ".city.json": "pgcad.io.cityjson:read",
     ".cityjson": "pgcad.io.cityjson:read",
     ".json": "pgcad.io.cityjson:read",
+    ".city.jsonl": "pgcad.io.cityjson:read",
+    ".jsonl": "pgcad.io.cityjson:read",
     ".osm": "pgcad.io.osm:read",
     ".osm.pbf": "pgcad.io.osm:read",
     ".pbf": "pgcad.io.osm:read",
