@@ -142,6 +142,19 @@ fn bridge(f: &[u32], h: &[u32], others: &[Vec<u32>], nodes: &[[f64; 3]]) -> R<Ve
     Ok(nf)
 }
 
+fn point_seg_dist(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let u = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
+}
+
+/// How far two intersecting segments reach across each other: the smallest distance of
+/// an endpoint to the other segment (tiny for numerical grazing at a node).
+fn crossing_depth(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    point_seg_dist(a, c, d).min(point_seg_dist(b, c, d)).min(point_seg_dist(c, a, b)).min(point_seg_dist(d, a, b))
+}
+
 fn polygon_area(f: &[u32], nodes: &[[f64; 3]]) -> f64 {
     let m = f.len();
     let mut a = 0.0;
@@ -270,6 +283,8 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
     }
     // (d) heights, (b) simple CCW faces, (c) areas
     let mut total = 0.0;
+    // crossings shallower than this are numerical grazing of near-coincident nodes
+    let tol_cross = 1e-8 * cl.scale;
     let check_heights = |f: &[u32], e: usize, c: f64| -> R<()> {
         let ln = &sim.lines[e];
         for &k in f {
@@ -302,7 +317,8 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
                     if a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1 {
                         continue;
                     }
-                    if seg_hit(nodes[a0 as usize], nodes[a1 as usize], nodes[b0 as usize], nodes[b1 as usize]) {
+                    let (p0, p1, q0, q1) = (nodes[a0 as usize], nodes[a1 as usize], nodes[b0 as usize], nodes[b1 as usize]);
+                    if seg_hit(p0, p1, q0, q1) && crossing_depth(p0, p1, q0, q1) > tol_cross {
                         if crate::skeleton::debug_enabled() {
                             eprintln!("face {e} not simple: {f:?} segs {a0}-{a1} x {b0}-{b1}");
                             for &k in f.iter() {
