@@ -36,6 +36,10 @@ def test_demo_city_is_complete(helsinki):
     assert all(m is not None for m in walls[:50].materials)
     assert walls[0].uvs is not None
     assert len(city.groups["roads"]) > 1000 and len(city.groups["blocks"]) > 10
+    streets = walls.label_values("Street")
+    assert {"Front", "Side", "Back"} <= set(streets.tolist())
+    front = walls.labeled(Street="Front")
+    assert (front.label_values("StreetDistance") <= 60).all()
     assert out.exists() and out.stat().st_size > 100_000
     assert result.buildings == len(buildings) and result.faces > 5000
     assert "loading (ms)" in table([("helsinki", result)])

@@ -270,6 +270,7 @@ class _Progress:
         "walls",
         "roofs",
         "materials",
+        "streets",
         "surfaces",
         "exported",
     )

@@ -19,6 +19,7 @@ from pgcad import (
     Projection,
     ShapeList,
     ShapeType,
+    StreetContext,
     TextureMapping,
     Transform,
     Transformation,
@@ -135,8 +136,13 @@ def recipe(shapes: ShapeList, city: City) -> None:
         TextureMapping("RoofUV", roof_faces).set_value(Projection("planar", tile_size=2.0)).apply()
     city.step("materials")
 
-    # 6. Roads and blocks as surfaces, slightly above the ground to avoid z-fighting.
+    # 6. Street context: every wall learns whether it faces a street (Street=Front/Side/Back).
     roads = shapes.labeled(Kind="Road").of_type(ShapeType.FACE)
+    if len(roads) and len(sides):
+        StreetContext("Street", sides).set_value(roads).apply()
+    city.step("streets")
+
+    # 7. Roads and blocks as surfaces, slightly above the ground to avoid z-fighting.
     blocks = shapes.labeled(Kind="Block").of_type(ShapeType.FACE)
     if len(roads):
         roads = (
