@@ -56,7 +56,8 @@ class StreetContext(Operation):
     ``Street`` = ``Front`` (facing the nearest road within ``max_front_distance``, i.e. the
     angle between the outward normal and the direction to the road < 60 degrees), ``Back``
     (facing away, > 120 degrees) or ``Side``; ``StreetDistance`` (metres, in plan);
-    ``StreetName`` when the road has a ``name`` label. Returns the input shapes.
+    ``StreetName`` when the road has a ``name`` label; ``Street=Away`` when no road lies
+    within ``max_distance`` (150 m). Returns the input shapes.
 
     Examples
     --------
@@ -74,6 +75,8 @@ class StreetContext(Operation):
     acts_on = (ShapeType.FACE,)
     returns_originals = True
     max_front_distance = 60.0
+    #: Roads farther than this are not looked for (``Street=Away``); it keeps queries fast.
+    max_distance = 150.0
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         if not isinstance(values, _Repeat) or not isinstance(values.value, ShapeList):
@@ -125,7 +128,9 @@ class StreetContext(Operation):
             if not len(owner_idx):
                 continue
             pts = shapely.points(p)
-            nearest_idx, dist = tree.query_nearest(pts, return_distance=True, all_matches=False)
+            nearest_idx, dist = tree.query_nearest(
+                pts, max_distance=self.max_distance, return_distance=True, all_matches=False
+            )
             # query_nearest returns (input index, tree index) pairs
             qi, ri = nearest_idx
             dist_full = np.full(len(p), np.inf)
@@ -143,7 +148,7 @@ class StreetContext(Operation):
             kind = np.where(
                 (cos > 0.5) & (dist_full <= self.max_front_distance),
                 "Front",
-                np.where(cos < -0.5, "Back", "Side"),
+                np.where(road_of < 0, "Away", np.where(cos < -0.5, "Back", "Side")),
             )
             street = np.empty(len(p), dtype=object)
             street[:] = None
