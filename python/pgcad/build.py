@@ -7,6 +7,7 @@ topology as the one-by-one constructors (``Vertex``, ``Wire``, ``Face``).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,7 +21,84 @@ from pgcad.model import Model, current_model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["faces_from_polygons", "faces_from_rings"]
+__all__ = ["RingChecks", "faces_from_polygons", "faces_from_rings", "ring_checks"]
+
+
+@dataclass
+class RingChecks:
+    """Geometry and validity of flat ring corners (see :func:`ring_checks`).
+
+    Attributes
+    ----------
+    vector_areas : (r, 3) float64
+        Vector area of every ring (its normal times its area).
+    normals : (k, 3) float64
+        Unit normal of every face's outer ring (zero where degenerate).
+    area_ok : (k,) bool
+        Whether the outer ring has a non-zero area.
+    corner_ring, corner_face : (c,) int64
+        Ring and face of every corner.
+    deviation, tolerance : (c,) float64
+        Distance of every corner from its face's outer-ring plane, and the allowed one.
+    """
+
+    vector_areas: NDArray[np.float64]
+    normals: NDArray[np.float64]
+    area_ok: NDArray[np.bool_]
+    corner_ring: NDArray[np.int64]
+    corner_face: NDArray[np.int64]
+    deviation: NDArray[np.float64]
+    tolerance: NDArray[np.float64]
+
+    @property
+    def planar_ok(self) -> NDArray[np.bool_]:
+        """``(k,) bool`` whether every corner of a face lies on its plane."""
+        off = self.corner_face[self.deviation > self.tolerance]
+        return np.bincount(off, minlength=len(self.normals)) == 0
+
+
+def ring_checks(
+    positions: ArrayLike,
+    ring_lengths: ArrayLike,
+    rings_per_face: ArrayLike,
+    *,
+    area_margin: float = 1.0,
+    planar_margin: float = 1.0,
+) -> RingChecks:
+    """The checks :func:`faces_from_rings` applies, as arrays (for callers that skip bad
+    faces instead of failing): zero-area outer rings and non-planar corners.
+
+    ``area_margin`` and ``planar_margin`` > 1 make the tests stricter by that factor (a
+    margin over the builder's own thresholds).
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.5]], float)
+    >>> c = ring_checks(sq, [4], [1])
+    >>> c.area_ok.tolist(), c.planar_ok.tolist()
+    ([True], [False])
+    """
+    pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
+    L = np.asarray(ring_lengths, dtype=np.int64)
+    rpf = np.asarray(rings_per_face, dtype=np.int64)
+    k, R, C = len(rpf), len(L), len(pos)
+    ring_face = np.repeat(np.arange(k), rpf)
+    ring_start = offsets_from_lengths(L)[:-1]
+    cring = np.repeat(np.arange(R), L)
+    nxt = ring_next(L)
+    anchor = pos[ring_start][cring]
+    cr = cross(pos - anchor, pos[nxt] - anchor)
+    va = np.stack([np.bincount(cring, cr[:, i], R) for i in range(3)], 1) / 2
+    first = offsets_from_lengths(rpf)[:-1]
+    n_outer = va[first]
+    norm = np.linalg.norm(n_outer, axis=1)
+    scale = float(np.ptp(pos, axis=0).max()) if C else 1.0
+    area_ok = norm > 1e-14 * area_margin * max(scale, 1.0) ** 2
+    nrm = n_outer / np.where(norm > 0, norm, 1.0)[:, None]
+    face_c = ring_face[cring]
+    dev = np.abs(np.einsum("ij,ij->i", pos - pos[ring_start[first]][face_c], nrm[face_c]))
+    tol = 1e-7 / planar_margin * np.maximum(1.0, np.abs(pos).max(axis=1))
+    return RingChecks(va, nrm, area_ok, cring, face_c, dev, tol)
 
 
 def faces_from_rings(
@@ -87,34 +165,22 @@ def faces_from_rings(
             f"corner {c} (face {ring_face[np.searchsorted(np.cumsum(L), c, 'right')]}) "
             "has non-finite coordinates"
         )
-    ring_start = offsets_from_lengths(L)[:-1]
-    cring = np.repeat(np.arange(R), L)
-    nxt = ring_next(L)
-    anchor = pos[ring_start][cring]
-    cr = cross(pos - anchor, pos[nxt] - anchor)
-    va = np.stack([np.bincount(cring, cr[:, i], R) for i in range(3)], 1) / 2
-    face_first_ring = offsets_from_lengths(rpf)[:-1]
-    n_outer = va[face_first_ring]
-    norm = np.linalg.norm(n_outer, axis=1)
-    scale = np.ptp(pos, axis=0).max() if C else 1.0
-    if (norm <= 1e-14 * max(scale, 1.0) ** 2).any():
-        f = int(np.flatnonzero(norm <= 1e-14 * max(scale, 1.0) ** 2)[0])
+    checks = ring_checks(pos, L, rpf)
+    if not checks.area_ok.all():
+        f = int(np.flatnonzero(~checks.area_ok)[0])
         raise GeometryError(f"face {f}: the outer ring has zero area")
-    nrm = n_outer / norm[:, None]
-    dev = np.abs(
-        np.einsum(
-            "ij,ij->i",
-            pos - pos[ring_start[face_first_ring]][ring_face[cring]],
-            nrm[ring_face[cring]],
-        )
-    )
-    tol = 1e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
-    if (dev > tol).any():
-        c = int(np.flatnonzero(dev > tol)[0])
+    off = checks.deviation > checks.tolerance
+    if off.any():
+        c = int(np.flatnonzero(off)[0])
         raise GeometryError(
-            f"face {ring_face[cring[c]]}: not planar (corner {c} is {dev[c]:.3g} "
-            "off the outer ring's plane)"
+            f"face {checks.corner_face[c]}: not planar (corner {c} is "
+            f"{checks.deviation[c]:.3g} off the outer ring's plane)"
         )
+    ring_start = offsets_from_lengths(L)[:-1]
+    cring = checks.corner_ring
+    nxt = ring_next(L)
+    va, nrm = checks.vector_areas, checks.normals
+    face_first_ring = offsets_from_lengths(rpf)[:-1]
     # Holes run against the outer ring.
     is_hole = np.ones(R, dtype=bool)
     is_hole[face_first_ring] = False

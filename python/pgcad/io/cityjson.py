@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather, offsets_from_lengths, unique_first
-from pgcad.build import faces_from_rings
+from pgcad.build import faces_from_rings, ring_checks
 from pgcad.geometry import cross, face_corners, ring_next, shells_closed
 from pgcad.io import FormatError, atomic_open
 from pgcad.material import Material
@@ -1895,30 +1895,12 @@ def _clean_surfaces(
 def _face_checks(
     pos: NDArray[np.float64], L: NDArray[np.int64], rpf: NDArray[np.int64]
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """Per face: a non-degenerate outer ring, and planarity within faces_from_rings' tolerance."""
-    k, R, C = len(rpf), len(L), len(pos)
-    if k == 0:
+    """Per face: a non-degenerate outer ring, and planarity within faces_from_rings'
+    tolerance, with margins over the builder's thresholds (area 100x, planarity 2x)."""
+    if len(rpf) == 0:
         return np.zeros(0, bool), np.zeros(0, bool)
-    ring_face = np.repeat(np.arange(k), rpf)
-    ring_start = offsets_from_lengths(L)[:-1]
-    cring = np.repeat(np.arange(R), L)
-    nxt = ring_next(L)
-    anchor = pos[ring_start][cring]
-    cr = cross(pos - anchor, pos[nxt] - anchor)
-    va = np.stack([np.bincount(cring, cr[:, i], R) for i in range(3)], 1) / 2
-    first = offsets_from_lengths(rpf)[:-1]
-    n_outer = va[first]
-    norm = np.linalg.norm(n_outer, axis=1)
-    scale = float(np.ptp(pos, axis=0).max()) if C else 1.0
-    # A safety factor over faces_from_rings' own thresholds.
-    ok = norm > 1e-12 * max(scale, 1.0) ** 2
-    nrm = n_outer / np.where(norm > 0, norm, 1.0)[:, None]
-    face_c = ring_face[cring]
-    dev = np.abs(np.einsum("ij,ij->i", pos - pos[ring_start[first]][face_c], nrm[face_c]))
-    tol = 0.5e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
-    bad = np.zeros(k, dtype=bool)
-    np.logical_or.at(bad, face_c, dev > tol)
-    return ok, ~bad
+    checks = ring_checks(pos, L, rpf, area_margin=100.0, planar_margin=2.0)
+    return checks.area_ok, checks.planar_ok
 
 
 def _triangulate(
