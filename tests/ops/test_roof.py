@@ -428,7 +428,9 @@ def test_pysfcgal_comparison():  # pragma: no cover - dev only, pysfcgal is GPL 
         sk = getattr(poly, "straight_skeleton", None)
         if sk is None:
             pytest.skip("this pysfcgal has no straight_skeleton")
-        ref = shapely.from_wkt(sk().wktDecim(10) if hasattr(sk(), "wktDecim") else sk().wkt)
+        skel = sk()
+        wkt = skel.to_wkt(10) if hasattr(skel, "to_wkt") else skel.wkt
+        ref = shapely.from_wkt(wkt)
         sh = _one(ring, "hipped")
         e = sh.edges.labeled(Location="Roof")
         ev = sh.model.ev.view()[e.indices]
