@@ -160,10 +160,7 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
             if unit {
                 // the straight-skeleton wavefront lies inside the erosion: t <= dist to boundary
                 let d = segs.iter().map(|s| seg_dist(*p, s.0, s.1)).fold(f64::INFINITY, f64::min);
-                // (2e-5: in rare near-degenerate noisy cases, e.g. the ridge of a strip whose
-                // sides carry 1e-4 noise, nodes end up too high by about the noise amplitude;
-                // the result is still a validated, consistent roof)
-                assert!(p[2] <= d + 2e-5 * scale, "{name}: node {p:?} above the distance to the boundary {d}");
+                assert!(p[2] <= d + 1e-6 * scale, "{name}: node {p:?} above the distance to the boundary {d}");
             }
             if convex && w.iter().all(|&x| x > 0.0) {
                 // convex polygon: the roof is the lower envelope of the edge planes

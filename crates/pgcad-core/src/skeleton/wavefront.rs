@@ -16,8 +16,11 @@
 use std::f64::consts::PI;
 
 const TAU: f64 = 2.0 * PI;
-/// Exterior-angle threshold under which a vertex counts as reflex or straight.
-const REFLEX_EXT: f64 = PI + 1e-4;
+/// Exterior-angle threshold under which a vertex counts as reflex or (nearly) straight and
+/// is tested for split / touch events. Exactly, only exterior angles <= pi can touch
+/// another wavefront part; the margin (0.01 rad) covers nearly straight vertices of noisy
+/// inputs, whose events are numerically delicate.
+const REFLEX_EXT: f64 = PI + 1e-2;
 
 /// An offset line `n·p = c + w·t`, with unit direction `d` and inward normal `n = rot90(d)`.
 #[derive(Clone, Copy, Debug)]
