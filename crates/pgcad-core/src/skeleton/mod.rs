@@ -17,7 +17,9 @@
 //! 3. **Validation**: the result is accepted only if (a) the face boundaries cancel
 //!    exactly as chains (every interior arc is used once in each direction, the cleaned
 //!    polygon boundary once), (b) every face of a positive-weight edge is a (weakly)
-//!    simple CCW polygon, checked with adaptive-exact `orient2d`, (c) the face areas add
+//!    simple CCW polygon, checked with adaptive-exact `orient2d` (crossings shallower
+//!    than 1e-8 of the polygon size, i.e. numerical grazing of near-coincident nodes,
+//!    are tolerated), (c) the face areas add
 //!    up to the polygon area (relative 1e-9), and (d) every node of the face of edge `e`
 //!    satisfies `dist(node, line(e)) == w_e · t` (absolute tolerance [`HEIGHT_TOL`] ×
 //!    polygon size). (a)+(b) imply that the faces partition the polygon.
