@@ -71,7 +71,7 @@ class FaceExtrusion(Operation):
 
 
 #: Faces extruded per vectorized pass (bounds the temporary arrays, not the result).
-CHUNK = 100_000
+CHUNK = 25_000
 
 
 def _reserve(selected: ShapeList) -> None:
