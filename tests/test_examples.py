@@ -37,3 +37,11 @@ def test_example_runs(script, tmp_path):
         timeout=600,
     )
     assert r.returncode == 0, r.stderr[-2000:]
+
+
+def test_readme_quick_start_runs():
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    blocks = [b.split("```", 1)[0] for b in readme.split("```python\n")[1:]]
+    assert blocks, "the README has a Python quick start"
+    for code in blocks:
+        exec(compile(code, "README.md", "exec"), {})
