@@ -189,6 +189,29 @@ class ShapeList:
             m, np.concatenate([self._types, other._types]), np.concatenate([self._idx, other._idx])
         )
 
+    @classmethod
+    def concat(cls, parts: Iterable[ShapeList], model: Model | None = None) -> ShapeList:
+        """Concatenate ShapeLists in one pass (``a + b + c`` copies the arrays each time).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> a, b = ShapeList([pgcad.Vertex(0, 0)]), ShapeList([pgcad.Vertex(1, 0)])
+        >>> len(ShapeList.concat([a, b, a]))
+        3
+        """
+        parts = list(parts)
+        m = model
+        for p in parts:
+            m = p._model if m is None else m
+            if p._model is not None and p._model is not m:
+                raise PgcadError("cannot combine ShapeLists of different models")
+        if not parts:
+            return cls._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        return cls._from_arrays(
+            m, np.concatenate([p._types for p in parts]), np.concatenate([p._idx for p in parts])
+        )
+
     def unique(self) -> ShapeList:
         """Drop repeats, keeping first-seen order."""
         if len(self) < 2:

@@ -102,10 +102,7 @@ class City:
     @property
     def shapes(self) -> ShapeList:
         """Every registered shape, group after group."""
-        out = ShapeList._from_arrays(self.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
-        for s in self.groups.values():
-            out = out + s
-        return out
+        return ShapeList.concat(self.groups.values(), model=self.model)
 
 
 def load_recipe(recipe: str | Path | Recipe | None) -> Recipe:

@@ -619,9 +619,4 @@ def read(
             rep.count_read("RoadCenterline", len(ws))
             out.append(ws)
     m.meta["import_report"] = rep
-    if not out:
-        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
-    res = out[0]
-    for extra in out[1:]:
-        res = res + extra
-    return res
+    return ShapeList.concat(out, model=m)

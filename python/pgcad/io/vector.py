@@ -527,9 +527,4 @@ def _read(
                 start += len(geoms_)
             out.append(built)
     m.meta["import_report"] = rep
-    if not out:
-        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
-    res = out[0]
-    for s in out[1:]:
-        res = res + s
-    return res
+    return ShapeList.concat(out, model=m)

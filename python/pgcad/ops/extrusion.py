@@ -64,10 +64,7 @@ class FaceExtrusion(Operation):
             )
             for i in range(0, len(selected), CHUNK)
         ]
-        out = parts[0]
-        for extra in parts[1:]:
-            out = out + extra
-        return out
+        return ShapeList.concat(parts, model=selected.model)
 
 
 #: Faces extruded per vectorized pass (bounds the temporary arrays, not the result).
