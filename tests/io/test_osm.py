@@ -10,6 +10,7 @@ import numpy as np
 import osmium
 import pytest
 import shapely
+from tests.conftest import shared  # ../shared/data, or skip with the reason
 
 import pgcad
 import pgcad.io
@@ -18,15 +19,6 @@ from pgcad.crs import WGS84, transformer
 from pgcad.data import demo_path
 from pgcad.io import osm
 from pgcad.io.report import ImportReport
-
-SHARED = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
-
-
-def shared(name: str) -> Path:
-    p = SHARED / name
-    if not p.exists():
-        pytest.skip(f"shared test data {name} is absent ({SHARED} is only in the dev setup)")
-    return p
 
 
 @pytest.fixture(scope="module")

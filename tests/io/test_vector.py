@@ -10,6 +10,7 @@ import numpy as np
 import pyproj
 import pytest
 import shapely
+from tests.conftest import shared  # ../shared/data, or skip with the reason
 
 import pgcad
 import pgcad.io
@@ -17,15 +18,6 @@ from pgcad import ShapeType
 from pgcad.crs import WGS84, transformer
 from pgcad.io import vector
 from pgcad.io.report import ImportReport
-
-SHARED = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
-
-
-def shared(name: str) -> Path:
-    p = SHARED / name
-    if not p.exists():
-        pytest.skip(f"shared test data {name} is absent ({SHARED} is only in the dev setup)")
-    return p
 
 
 def _ring(x0: float, y0: float, dx: float, dy: float) -> list[list[float]]:
