@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import pgcad
 from pgcad.testing import lshape, tshape, ushape
+
+# The test command is reproducible: hypothesis draws the same examples on every run (the
+# "ci" profile). `PGCAD_FUZZ=1 bash scripts/test.sh` explores fresh random examples.
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("fuzz", max_examples=500, deadline=None, print_blob=True)
+settings.load_profile("fuzz" if os.environ.get("PGCAD_FUZZ") else "ci")
 
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 

@@ -103,6 +103,10 @@ fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
         let w = weights(16, 4336511446787270774, false, &rings[0]);
         v.push(("weighted_three_holes_enclosed", rings, Some(w)));
     }
+    // CI failure 2026-12: four wavefronts meet near (2.5, 2.5); a node came out above the distance to x = 0
+    v.push(("noisy_skyline_square_meet", vec![noisy(vec![
+        [0.0, -2.0], [2.0, -2.0], [2.0, 0.0], [3.0, 0.0], [3.0, -5.0], [5.0, -5.0], [5.0, 5.0], [3.0, 5.0], [3.0, 6.0], [2.0, 6.0], [2.0, 5.0], [0.0, 5.0],
+    ], 1.6364807544196612e-6, 15950109190033124763)], None));
     v.push(("half_gable", vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 2.0], [10.0, 4.0], [0.0, 4.0]]], Some(vec![1.0, 0.0, 1.0, 1.0, 1.0])));
     v.push(("gable_next_to_reflex", vec![l.clone()], Some(vec![1.0, 1.0, 0.0, 1.0, 1.0, 1.0])));
     v.push(("skillion_square", vec![rect(0.0, 0.0, 6.0, 6.0)], Some(vec![1.0, 0.0, 0.0, 0.0])));

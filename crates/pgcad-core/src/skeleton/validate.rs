@@ -339,5 +339,34 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
     if !((total - area).abs() <= 1e-9 * area.abs() + 1e-12 * cl.scale * cl.scale) {
         return Err("face areas do not add up");
     }
+    check_erosion(cl, nodes, tol_h)?;
     Ok(faces)
+}
+
+/// (e) With equal weights `w`, the wavefront at time `t` lies inside the erosion of the
+/// polygon by `w t`: no skeleton node may be closer to an edge than `w t`. This catches
+/// a consistent but wrong roof, e.g. a near-antiparallel vertex that shot past an event.
+/// `O(nodes × edges)`, like one step of the simulation.
+fn check_erosion(cl: &Cleaned, nodes: &[[f64; 3]], tol_h: f64) -> R<()> {
+    let n = cl.pts.len();
+    let w = cl.w[0];
+    if !(w > 0.0) || cl.w.iter().any(|&x| x != w) {
+        return Ok(());
+    }
+    let segs: Vec<([f64; 3], [f64; 3])> = (0..n)
+        .map(|i| {
+            let (a, b) = (cl.pts[i], cl.pts[cl.next(i)]);
+            ([a[0], a[1], 0.0], [b[0], b[1], 0.0])
+        })
+        .collect();
+    for p in &nodes[n..] {
+        let reach = w * p[2] - tol_h;
+        if reach <= 0.0 {
+            continue;
+        }
+        if segs.iter().any(|&(a, b)| point_seg_dist(*p, a, b) < reach) {
+            return Err("node inside the erosion of the polygon");
+        }
+    }
+    Ok(())
 }
