@@ -88,6 +88,8 @@ def test_validator_reports_no_error(
         {"group_by": lambda s: s.index % 2},
         {"features": False},
         {"center": False},
+        {"merge": True},
+        {"merge": True, "group_by": "BuildingId"},
     ],
 )
 @pytest.mark.parametrize("suffix", [".glb", ".gltf"])
@@ -296,6 +298,44 @@ def test_property_types_and_missing_values(tmp_path: Path, make_sample: Any) -> 
     assert props["Flag"]["type"] == "STRING"  # missing booleans are stored as text
 
 
+def test_merged_mesh_layout(town: Sample, tmp_path: Path) -> None:
+    doc, binary = load(gltf.write(tmp_path / "t.glb", town.shapes, merge=True))
+    assert len(doc["nodes"]) == len(doc["meshes"]) == 1
+    assert doc["scenes"][0]["nodes"] == [0]
+    feats = doc["nodes"][0]["extras"]["pgcad"]["features"]
+    assert feats == {
+        "count": 6,
+        "propertyTable": 0,
+        "id": "id",
+        "type": "type",
+        "labels": "pgcad_labels",
+    }
+    prims = doc["meshes"][0]["primitives"]
+    assert len(prims) == len({p["material"] for p in prims})  # one primitive per material
+    seen: set[int] = set()
+    for p in prims:
+        vals = set(accessor(doc, binary, p["attributes"]["_FEATURE_ID_0"]).ravel().tolist())
+        fid = p["extensions"]["EXT_mesh_features"]["featureIds"][0]
+        assert fid["featureCount"] == len(vals)
+        seen |= vals
+    assert seen == set(range(6))
+    labels = [json.loads(t) for t in table_column(doc, binary, "pgcad_labels")]
+    assert labels == [s.labels.to_list() for s in town.shapes]
+    assert table_column(doc, binary, "id") == [f"Shell#{s.index}" for s in town.shapes]
+
+
+def test_merge_by_default_above_threshold(
+    town: Sample, tmp_path: Path, monkeypatch: Any
+) -> None:
+    monkeypatch.setattr(gltf, "MERGE_ABOVE", 5)
+    doc, _ = load(gltf.write(tmp_path / "t.glb", town.shapes))
+    assert len(doc["nodes"]) == 1
+    doc, _ = load(gltf.write(tmp_path / "g.glb", town.shapes, group_by="BuildingId"))
+    assert len(doc["nodes"]) == 4  # four groups: under the threshold
+    doc, _ = load(gltf.write(tmp_path / "n.glb", town.shapes, merge=False))
+    assert len(doc["nodes"]) == 6
+
+
 def test_features_off(town: Sample, tmp_path: Path) -> None:
     doc, _ = load(gltf.write(tmp_path / "t.glb", town.shapes, features=False))
     assert "extensionsUsed" not in doc
@@ -305,9 +345,10 @@ def test_features_off(town: Sample, tmp_path: Path) -> None:
 
 
 # ----------------------------------------------------------------------------- round trip
+@pytest.mark.parametrize("merge", [False, True], ids=["nodes", "merged"])
 @pytest.mark.parametrize("suffix", [".glb", ".gltf"])
-def test_round_trip(sample: Sample, suffix: str, tmp_path: Path) -> None:
-    p = pgcad.io.write(tmp_path / f"s{suffix}", sample.shapes)
+def test_round_trip(sample: Sample, suffix: str, merge: bool, tmp_path: Path) -> None:
+    p = pgcad.io.write(tmp_path / f"s{suffix}", sample.shapes, merge=merge)
     back = pgcad.io.read(p)
     assert len(back) == len(sample.shapes)
     m = back.model
@@ -328,9 +369,10 @@ def test_round_trip(sample: Sample, suffix: str, tmp_path: Path) -> None:
     assert m.meta["gltf_ids"] == [f"{s.type.name.capitalize()}#{s.index}" for s in sample.shapes]
 
 
-def test_round_trip_materials_and_uvs(tmp_path: Path, make_sample: Any) -> None:
+@pytest.mark.parametrize("merge", [False, True], ids=["nodes", "merged"])
+def test_round_trip_materials_and_uvs(tmp_path: Path, make_sample: Any, merge: bool) -> None:
     s = make_sample("textured")
-    back = gltf.read(gltf.write(tmp_path / "t.glb", s.shapes))
+    back = gltf.read(gltf.write(tmp_path / "t.glb", s.shapes, merge=merge))
     f = back[0]
     assert f.type == ShapeType.FACE
     assert f.material.name == "facade"

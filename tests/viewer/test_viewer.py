@@ -346,3 +346,42 @@ def test_inline_page_works_offline(renderer: viewer.Renderer, glb: Path) -> None
     finally:
         p.close()
     assert not [u for u in requests if u.startswith(("http:", "https:"))]
+
+
+@needs_browser
+def test_merged_mesh_is_split_into_shapes(renderer: viewer.Renderer, tmp_path: Path) -> None:
+    """A GLB written with merge=True (one mesh, shapes as features) shows one shape per
+    feature, with its labels, exactly like a file with a node per shape."""
+    import pgcad
+    from pgcad.io import gltf
+
+    with pgcad.Model():
+        faces = [
+            pgcad.Face(
+                pgcad.Wire(
+                    [pgcad.Vertex(x, 0), pgcad.Vertex(x + 4, 0), pgcad.Vertex(x + 4, 4),
+                     pgcad.Vertex(x, 4)],
+                    closed=True,
+                )
+            )
+            for x in (0.0, 8.0, 16.0)
+        ]
+        for f, name in zip(faces, ["north", "middle", "south"], strict=True):
+            f.add_label(Name=name)
+        shells = pgcad.FaceExtrusion("E", faces).set_value(3.0).apply()
+    shells = shells.of_type(pgcad.ShapeType.SHELL)
+    path = gltf.write(tmp_path / "merged.glb", shells, merge=True)
+    with ViewerServer(path) as srv:
+        p = renderer.open(srv.url, (800, 600))
+        try:
+            assert p.evaluate("window.pgcadError") is None
+            shapes = p.evaluate("pgcadViewer.shapes()")
+            assert sorted(s["id"] for s in shapes) == sorted(f"Shell#{s.index}" for s in shells)
+            assert p.evaluate("pgcadViewer.labelKeys()") == ["Name", "Operation"]
+            pos = p.evaluate(f"pgcadViewer.screenPositionOf('Shell#{shells[1].index}')")
+            p.mouse.click(pos["x"], pos["y"])
+            info = p.locator("#pgcad-info")
+            info.get_by_text("middle").wait_for(timeout=5000)
+            assert "north" not in info.inner_text()
+        finally:
+            p.close()

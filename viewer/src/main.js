@@ -101,10 +101,123 @@ function base64ToArrayBuffer(b64) {
   return bytes.buffer;
 }
 
+/**
+ * A merged mesh (pgcad.io.gltf.write(..., merge=True)) holds many shapes as features: its
+ * node extras say {"pgcad": {"features": {count, propertyTable, id, type, labels}}}, each
+ * corner carries its feature id (_FEATURE_ID_0) and the EXT_structural_metadata property
+ * table holds each feature's id, type and label list (JSON). Split such a node back into
+ * one child per shape (userData.pgcad as for a node per shape), so that picking, colouring
+ * and batching treat both layouts alike. The writer keeps a feature's triangles and
+ * corners contiguous within a primitive, so each run of one feature id is one slice.
+ */
+async function expandFeatures(gltf) {
+  const json = gltf.parser && gltf.parser.json;
+  const meta = json && json.extensions && json.extensions.EXT_structural_metadata;
+  const merged = [];
+  (gltf.scene || gltf.scenes[0]).traverse((o) => {
+    const p = pgcadOf(o);
+    if (p && p.features && typeof p.features === 'object') merged.push(o);
+  });
+  if (!merged.length || !meta) return;
+  const decoder = new TextDecoder();
+  const view = async (i) => {
+    const buf = await gltf.parser.getDependency('bufferView', i);
+    return new Uint8Array(buf);
+  };
+  for (const obj of merged) {
+    const spec = obj.userData.pgcad.features;
+    const table = meta.propertyTables[spec.propertyTable || 0];
+    const strings = async (name) => {
+      const prop = table.properties[name];
+      if (!prop) return new Array(table.count).fill('');
+      const values = await view(prop.values);
+      const raw = await view(prop.stringOffsets);
+      const Offs = { UINT8: Uint8Array, UINT16: Uint16Array, UINT32: Uint32Array }[
+        prop.stringOffsetType || 'UINT32'];
+      const offs = new Offs(raw.buffer, raw.byteOffset, table.count + 1);
+      const out = new Array(table.count);
+      for (let i = 0; i < table.count; i++) out[i] = decoder.decode(values.subarray(offs[i], offs[i + 1]));
+      return out;
+    };
+    const ids = await strings(spec.id || 'id');
+    const types = await strings(spec.type || 'type');
+    const labels = await strings(spec.labels || 'pgcad_labels');
+    const groups = new Array(table.count);
+    const groupOf = (f) => {
+      if (!groups[f]) {
+        let labs = [];
+        try { labs = JSON.parse(labels[f] || '[]'); } catch (e) { labs = []; }
+        const g = new THREE.Group();
+        g.name = ids[f];
+        g.userData.pgcad = { id: ids[f], type: types[f], labels: Array.isArray(labs) ? labs : [] };
+        groups[f] = g;
+      }
+      return groups[f];
+    };
+    // A one-primitive mesh node is loaded as the Mesh itself: hold the shapes in a group
+    // put in its place.
+    let holder = obj;
+    if (obj.isMesh) {
+      holder = new THREE.Group();
+      holder.name = obj.name;
+      holder.position.copy(obj.position);
+      holder.quaternion.copy(obj.quaternion);
+      holder.scale.copy(obj.scale);
+      obj.parent.add(holder);
+    }
+    const meshes = [];
+    obj.traverse((o) => { if (o.isMesh) meshes.push(o); });
+    for (const m of meshes) {
+      const geo = m.geometry;
+      const fid = geo.getAttribute('_feature_id_0');
+      const index = geo.index;
+      if (!fid || !index) continue;
+      const idx = index.array;
+      const names = Object.keys(geo.attributes).filter((k) => k !== '_feature_id_0');
+      let t0 = 0;
+      while (t0 < idx.length) {
+        const f = fid.getX(idx[t0]);
+        let t1 = t0 + 3;
+        while (t1 < idx.length && fid.getX(idx[t1]) === f) t1 += 3;
+        let v0 = Infinity;
+        let v1 = -1;
+        for (let t = t0; t < t1; t++) { v0 = Math.min(v0, idx[t]); v1 = Math.max(v1, idx[t]); }
+        const sub = new THREE.BufferGeometry();
+        for (const k of names) {
+          const a = geo.attributes[k];
+          const data = new a.array.constructor(a.count * a.itemSize === a.array.length
+            ? a.array.subarray(v0 * a.itemSize, (v1 + 1) * a.itemSize)
+            : Array.from({ length: (v1 + 1 - v0) * a.itemSize },
+              (_, j) => a.getComponent(v0 + Math.floor(j / a.itemSize), j % a.itemSize)));
+          sub.setAttribute(k, new THREE.BufferAttribute(data, a.itemSize, a.normalized));
+        }
+        const local = new (v1 - v0 < 65536 ? Uint16Array : Uint32Array)(t1 - t0);
+        for (let t = t0; t < t1; t++) local[t - t0] = idx[t] - v0;
+        sub.setIndex(new THREE.BufferAttribute(local, 1));
+        const part = new THREE.Mesh(sub, m.material);
+        if (m !== obj) {
+          part.position.copy(m.position);
+          part.quaternion.copy(m.quaternion);
+          part.scale.copy(m.scale);
+        }
+        part.name = ids[f];
+        groupOf(f).add(part);
+        t0 = t1;
+      }
+      if (m !== obj) m.removeFromParent();
+      geo.dispose();
+    }
+    delete obj.userData.pgcad;
+    if (obj.isMesh) obj.removeFromParent();
+    for (const g of groups) if (g) holder.add(g);
+  }
+}
+
 /** The pgcad metadata of an object: its own, or null. */
 function pgcadOf(obj) {
   const p = obj && obj.userData ? obj.userData.pgcad : undefined;
-  return p && typeof p === 'object' ? p : null;
+  // the scene's extras ({origin, crs}) are pgcad metadata too, but not a shape
+  return p && typeof p === 'object' && ('id' in p || 'labels' in p || 'features' in p) ? p : null;
 }
 
 /** Walk up from `obj` to the first object carrying userData.pgcad. */
@@ -446,6 +559,7 @@ class Viewer {
       throw new Error('no model given (set PGCAD_CONFIG.modelUrl or ?model=URL)');
     }
     mark('loaded');
+    await expandFeatures(gltf);
     this.setModel(gltf.scene || gltf.scenes[0]);
   }
 

@@ -68,7 +68,9 @@ class ExportMesh:
     """A selection of shapes ready to be written as a mesh.
 
     Faces are sorted by node, then material, so every ``(node, material)`` primitive is
-    one contiguous run of faces, corners and triangles.
+    one contiguous run of faces, corners and triangles. A merged mesh (``merged``) is
+    sorted by material, then node: one primitive per material holds every node's faces
+    of that material (the nodes are then features, told apart by ``corner_node``).
 
     Attributes
     ----------
@@ -100,11 +102,13 @@ class ExportMesh:
         Per-corner texture coordinates (pgcad convention: v up), or None when no face has
         UVs and no material is textured.
     prim_node, prim_material : (p,) int64
-        Node and material of each primitive.
-    prim_corners, prim_triangles : (p + 1,) int64
-        CSR offsets of each primitive's corners and triangles.
+        Node (-1 in a merged mesh) and material of each primitive.
+    prim_corners, prim_triangles, prim_faces : (p + 1,) int64
+        CSR offsets of each primitive's corners, triangles and faces.
     node_prims : (n_nodes + 1,) int64
-        CSR offsets of each node's primitives.
+        CSR offsets of each node's primitives (all zero in a merged mesh).
+    merged : bool
+        Whether the faces are sorted by material first (see above).
     """
 
     model: Model
@@ -126,7 +130,9 @@ class ExportMesh:
     prim_material: NDArray[np.int64]
     prim_corners: NDArray[np.int64]
     prim_triangles: NDArray[np.int64]
+    prim_faces: NDArray[np.int64]
     node_prims: NDArray[np.int64]
+    merged: bool = False
 
     @property
     def n_nodes(self) -> int:
@@ -213,7 +219,9 @@ def _label_value(v: Any) -> Any:
         return str(v)
 
 
-def collect(shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export") -> ExportMesh:
+def collect(
+    shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export", merge: bool = False
+) -> ExportMesh:
     """Gather, group, sort and triangulate the faces of a selection.
 
     Parameters
@@ -227,6 +235,9 @@ def collect(shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export"
         ``group_by(shape)`` gives the group value (None: own node).
     what : str
         Name of the output, for error messages.
+    merge : bool
+        Sort the faces by material first (one primitive per material for all nodes
+        together, ``prim_node`` -1) instead of by node.
 
     Returns
     -------
@@ -328,19 +339,26 @@ def collect(shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export"
 
     # -- sort faces by (node, material), triangulate once -----------------------------
     fnode = entry_node[owner]
-    order = np.argsort(fnode * (len(used) + 1) + mat_code, kind="stable")
-    faces, fnode, fmat_c = faces[order], fnode[order], mat_code.reshape(-1)[order]
+    mat_code = mat_code.reshape(-1)
+    n_nodes = len(node_entry)
+    sort_key = mat_code * n_nodes + fnode if merge else fnode * (len(used) + 1) + mat_code
+    order = np.argsort(sort_key, kind="stable")
+    faces, fnode, fmat_c = faces[order], fnode[order], mat_code[order]
     mesh = triangulate_faces(model, faces)
     k = len(faces)
-    fkey = fnode * (len(used) + 1) + fmat_c
+    fkey = fmat_c if merge else fnode * (len(used) + 1) + fmat_c
     starts = np.flatnonzero(np.r_[True, fkey[1:] != fkey[:-1]])
     corners_per_face = np.bincount(mesh.corner_face, minlength=k)
     tris_per_face = np.bincount(mesh.triangle_face, minlength=k)
     cface_off = np.r_[0, np.cumsum(corners_per_face)]
     tface_off = np.r_[0, np.cumsum(tris_per_face)]
     bounds = np.r_[starts, k]
-    prim_node = fnode[starts]
-    node_prims = np.searchsorted(prim_node, np.arange(len(node_entry) + 1))
+    if merge:
+        prim_node = np.full(len(starts), -1, dtype=np.int64)
+        node_prims = np.zeros(n_nodes + 1, dtype=np.int64)
+    else:
+        prim_node = fnode[starts]
+        node_prims = np.searchsorted(prim_node, np.arange(n_nodes + 1))
 
     # -- texture coordinates --------------------------------------------------------
     uv = None
@@ -369,7 +387,9 @@ def collect(shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export"
         prim_material=fmat_c[starts],
         prim_corners=cface_off[bounds],
         prim_triangles=tface_off[bounds],
+        prim_faces=bounds,
         node_prims=node_prims,
+        merged=merge,
     )
 
 

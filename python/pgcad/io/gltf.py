@@ -8,6 +8,11 @@ Writer layout
 * One primitive per material of a node; flat shading: per-corner ``POSITION``,
   ``NORMAL``, ``TEXCOORD_0`` (when the model has UVs or a material is textured) and
   ``_FEATURE_ID_0`` (the node's feature id), ``uint16``/``uint32`` indices.
+* Merged layout (``merge=True``; by default above :data:`MERGE_ABOVE` nodes): one node,
+  one mesh, one primitive per material; each shape is a feature (its ``_FEATURE_ID_0``
+  row of the property table, whose ``pgcad_labels`` column holds its label list as
+  JSON); the node's extras hold ``{"pgcad": {"features": {...}}}``. :func:`read` and
+  the viewer split it back into shapes.
 * Axes: pgcad is Z-up, glTF Y-up: ``(x, y, z) -> (x, z, -y)``. Coordinates are
   written relative to a local origin (by default the bounding-box centre) so float32
   keeps precision; the scene's ``extras`` holds
@@ -54,6 +59,11 @@ _FLOAT, _UINT8, _UINT16, _UINT32 = 5126, 5121, 5123, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 _GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = 0x46546C67, 0x4E4F534A, 0x004E4942
 _NAME_RE = re.compile(r"[^A-Za-z0-9_]")
+#: Above this many nodes :func:`write` merges them into one mesh by default (viewers
+#: slow down with one draw call and one scene node per shape; the JSON grows with them).
+MERGE_ABOVE = 5000
+#: Property of a merged file's property table holding each shape's labels as JSON.
+_LABELS_PROP = "pgcad_labels"
 
 
 # ----------------------------------------------------------------------------- buffer
@@ -152,13 +162,20 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
     n = em.n_nodes
     columns: list[tuple[str, Any]] = [("id", em.node_ids), ("type", em.node_types)]
     columns += [(k, em.label_column(k)) for k in em.label_keys]
+    if em.merged:
+        columns.append((_LABELS_PROP, em.node_labels_json))
     taken: set[str] = set()
     props: dict[str, Any] = {}
     table: dict[str, Any] = {}
+    if em.merged:
+        taken.add(_LABELS_PROP)  # reserved for the label lists (the last column)
     for j, (key, vals) in enumerate(columns):
-        name = _prop_name(key, taken)
+        last = em.merged and j == len(columns) - 1
+        name = _LABELS_PROP if last else _prop_name(key, taken)
         prop: dict[str, Any] = {"name": key}
-        if j >= 2:
+        if em.merged and j == len(columns) - 1:
+            prop["description"] = "JSON array of the shape's pgcad labels, oldest first"
+        elif j >= 2:
             prop["description"] = f"pgcad label {key!r}"
         else:
             prop["description"] = (
@@ -271,9 +288,35 @@ def _yup(p: NDArray[np.float64], c: NDArray[np.float64] | None = None) -> NDArra
     return out
 
 
+def _node_count(shapes: ShapeList, group_by: GroupBy) -> int:
+    """Upper bound of the nodes of a selection (its shapes; fewer when grouped)."""
+    if group_by is None or callable(group_by):
+        return len(shapes)
+    vals = shapes.label_values(group_by)
+    known = [v for v in np.asarray(vals, dtype=object).tolist() if v is not None]
+    try:
+        distinct = len(set(known))
+    except TypeError:  # unhashable values (lists): count them all
+        distinct = len(known)
+    return distinct + (len(vals) - len(known))
+
+
+def _features_per_primitive(em: ExportMesh) -> NDArray[np.int64]:
+    """``(p,)`` number of distinct nodes (features) in each primitive."""
+    if not em.merged:
+        return np.ones(len(em.prim_node), dtype=np.int64)
+    fn = em.face_node
+    pf = em.prim_faces
+    new = np.r_[True, fn[1:] != fn[:-1]]
+    new[pf[:-1][pf[:-1] < len(fn)]] = True  # faces are sorted by (material, node)
+    c = np.r_[0, np.cumsum(new)]
+    return c[pf[1:]] - c[pf[:-1]]
+
+
 def _build(
     shapes: ShapeList,
     *,
+    merge: bool | None = None,
     group_by: GroupBy = None,
     center: bool | ArrayLike = True,
     features: bool = True,
@@ -283,7 +326,11 @@ def _build(
 ) -> tuple[dict[str, Any], dict[str, str], _Buffer]:
     """The glTF JSON document (without its big arrays), the JSON text of the arrays
     ``accessors``, ``meshes`` and ``nodes``, and the binary buffer (see :func:`write`)."""
-    em = collect(shapes, group_by, what=what)
+    if merge is None:
+        merge = _node_count(shapes, group_by) > MERGE_ABOVE
+    em = collect(shapes, group_by, what=what, merge=merge)
+    if merge and em.n_nodes > 2**24:
+        raise FormatError(f"cannot write {what}: more than 2^24 shapes in one merged mesh")
     model = em.model
     mesh = em.mesh
     n_nodes = em.n_nodes
@@ -312,7 +359,7 @@ def _build(
         uv[:, 0] = em.uv[:, 0]
         uv[:, 1] = 1.0 - em.uv[:, 1]
         bv_uv = buf.view(uv, byteStride=8, target=_ARRAY_BUFFER)
-    features = features and n_nodes <= 2**24
+    features = merge or (features and n_nodes <= 2**24)
     bv_fid = None
     if features:
         bv_fid = buf.view(em.corner_node.astype(np.float32), byteStride=4, target=_ARRAY_BUFFER)
@@ -388,7 +435,7 @@ def _build(
         attr_cols.append((acc_base + nxt).tolist())
         nxt += 1
         ext = (
-            ',"extensions":{"EXT_mesh_features":{"featureIds":[{"featureCount":1,'
+            ',"extensions":{"EXT_mesh_features":{"featureIds":[{"featureCount":%d,'
             '"attribute":0,"propertyTable":0}]}}'
         )
     acc_tmpl.append(
@@ -399,20 +446,49 @@ def _build(
     acc_txt = fill_template(",".join(acc_tmpl), acc_cols, ",")
     prim_tmpl = '{"attributes":{' + attrs + '},"indices":%d,"material":%d' + ext + "}"
     prim_cols = [*attr_cols, (acc_base + nxt).tolist(), em.prim_material.tolist()]
-    names = json_strings(em.node_ids)
-    if n_prim == n_nodes:
-        mesh_txt = fill_template('{"primitives":[' + prim_tmpl + "]}", prim_cols, ",")
-    else:
-        prims = fill_template(prim_tmpl, prim_cols, None)
-        b = em.node_prims.tolist()
-        mesh_txt = ",".join(
-            '{"primitives":[' + ",".join(prims[b[k] : b[k + 1]]) + "]}" for k in range(n_nodes)
+    if ext:
+        prim_cols.append(_features_per_primitive(em).tolist())
+    if merge:
+        n_scene = 1
+        mesh_txt = '{"primitives":[' + fill_template(prim_tmpl, prim_cols, ",") + "]}"
+        node_txt = json.dumps(
+            {
+                "name": "pgcad",
+                "mesh": 0,
+                "extras": {
+                    "pgcad": {
+                        "id": "pgcad",
+                        "type": "COMPOUND",
+                        "labels": [],
+                        "features": {
+                            "count": n_nodes,
+                            "propertyTable": 0,
+                            "id": "id",
+                            "type": "type",
+                            "labels": _LABELS_PROP,
+                        },
+                    }
+                },
+            },
+            separators=(",", ":"),
         )
-    node_txt = fill_template(
-        '{"name":%s,"mesh":%d,"extras":{"pgcad":{"id":%s,"type":"%s","labels":%s}}}',
-        [names, list(range(n_nodes)), names, em.node_types, em.node_labels_json],
-        ",",
-    )
+    else:
+        n_scene = n_nodes
+        names = json_strings(em.node_ids)
+        if n_prim == n_nodes:
+            mesh_txt = fill_template('{"primitives":[' + prim_tmpl + "]}", prim_cols, ",")
+        else:
+            prims = fill_template(prim_tmpl, prim_cols, None)
+            b = em.node_prims.tolist()
+            mesh_txt = ",".join(
+                '{"primitives":[' + ",".join(prims[b[k] : b[k + 1]]) + "]}"
+                for k in range(n_nodes)
+            )
+        node_txt = fill_template(
+            '{"name":%s,"mesh":%d,"extras":{"pgcad":{"id":%s,"type":"%s","labels":%s}}}',
+            [names, list(range(n_nodes)), names, em.node_types, em.node_labels_json],
+            ",",
+        )
     origin = (np.asarray(model.origin, dtype=np.float64) + c).tolist()
     doc: dict[str, Any] = {
         "asset": {"version": "2.0", "generator": f"pgcad {_version()}"},
@@ -420,7 +496,7 @@ def _build(
         "scenes": [
             {
                 "name": "pgcad",
-                "nodes": list(range(n_nodes)),
+                "nodes": list(range(n_scene)),
                 "extras": {"pgcad": {"origin": origin, "crs": model.crs}},
             }
         ],
@@ -466,6 +542,7 @@ def write(
     features: bool = True,
     double_sided: bool = True,
     embed: bool = True,
+    merge: bool | None = None,
 ) -> Path:
     """Write shapes as GLB (``.glb``) or glTF 2.0 JSON (``.gltf``).
 
@@ -492,6 +569,15 @@ def write(
     embed : bool
         ``.gltf`` only: buffer and images as data URIs (True) or in a ``<stem>.bin``
         sidecar written beside it (False).
+    merge : bool or None
+        Write every shape into one mesh (one node, one primitive per material) instead of
+        a node per shape. Each shape stays a feature: its corners carry its feature id
+        (``_FEATURE_ID_0``) and the property table row of that id holds its ``id``,
+        ``type``, latest label values and, in ``pgcad_labels``, its whole label list as
+        JSON; the node's extras say so (``{"pgcad": {"features": {...}}}``). :func:`read`
+        and the viewer split such a mesh back into its shapes. A city of 10^5 buildings
+        loads and draws much faster this way. None (default): merge when there are more
+        than :data:`MERGE_ABOVE` nodes.
 
     Returns
     -------
@@ -524,6 +610,7 @@ def write(
     sidecar = not glb and not embed
     doc, big, buf = _build(
         sl,
+        merge=merge,
         group_by=group_by,
         center=center,
         features=features,
@@ -869,16 +956,32 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
         if "mesh" in node:
             mesh_nodes.append((i, m4))
         stack.extend((c, m4) for c in reversed(node.get("children", [])))
+    # one entry (shape) per mesh node, or per feature of a merged mesh node
+    ids: list[str] = []
+    types: list[str] = []
+    labels: list[list[dict[str, Any]]] = []
     P_parts, N_parts, UV_parts, T_parts = [], [], [], []
     tri_counts: list[int] = []
     tri_slot: list[int] = []
-    tri_node: list[int] = []
+    tri_entry: list[NDArray[np.int64]] = []
     has_uv = False
     base = 0
     mat_cache: dict[int, Material | None] = {}
     materials: list[Material | None] = []
     mat_slot: dict[int, int] = {}
-    for k, (ni, m4) in enumerate(mesh_nodes):
+    for ni, m4 in mesh_nodes:
+        ex = (nodes[ni].get("extras") or {}).get("pgcad") or {}
+        feats = _features_of(g, ex)
+        entry0 = len(ids)
+        if feats is None:
+            ids.append(str(ex.get("id", nodes[ni].get("name", f"node{ni}"))))
+            types.append(str(ex.get("type", "SHELL")).upper())
+            labs: list[Any] = ex["labels"] if isinstance(ex.get("labels"), list) else []
+            labels.append([c for c in (_clean_label(d) for d in labs) if c])
+        else:
+            ids.extend(feats[0])
+            types.extend(feats[1])
+            labels.extend(feats[2])
         for prim in doc["meshes"][nodes[ni]["mesh"]].get("primitives", []):
             if prim.get("mode", 4) != 4 or "POSITION" not in prim.get("attributes", {}):
                 continue
@@ -912,20 +1015,21 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
             P_parts.append(pos)
             N_parts.append(nrm)
             UV_parts.append(uv)
-            T_parts.append(tri.astype(np.int64) + base)
+            tri = tri.astype(np.int64)
+            if feats is None:
+                ent = np.full(len(tri), entry0, dtype=np.int64)
+            else:
+                if "_FEATURE_ID_0" not in at:
+                    raise FormatError(f"{str(p)!r}: a merged mesh primitive has no feature ids")
+                fid = g.accessor(at["_FEATURE_ID_0"]).reshape(-1)[tri[:, 0]]
+                if len(fid) and not (0 <= fid.min() and fid.max() < len(feats[0])):
+                    raise FormatError(f"{str(p)!r}: feature id out of the property table")
+                ent = entry0 + fid.astype(np.int64)
+            T_parts.append(tri + base)
             tri_counts.append(len(tri))
             tri_slot.append(slot)
-            tri_node.append(k)
+            tri_entry.append(ent)
             base += npos
-    ids: list[str] = []
-    types: list[str] = []
-    labels: list[list[dict[str, Any]]] = []
-    for ni, _m in mesh_nodes:
-        ex = (nodes[ni].get("extras") or {}).get("pgcad") or {}
-        ids.append(str(ex.get("id", nodes[ni].get("name", f"node{ni}"))))
-        types.append(str(ex.get("type", "SHELL")).upper())
-        labs: list[Any] = ex["labels"] if isinstance(ex.get("labels"), list) else []
-        labels.append([c for c in (_clean_label(d) for d in labs) if c])
     if not T_parts:
         raise FormatError(f"{str(p)!r}: no triangle mesh in the scene")
     P = _zup(np.concatenate(P_parts).astype(np.float64))
@@ -939,14 +1043,14 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     )
     T = np.concatenate(T_parts)
     TM = np.repeat(np.asarray(tri_slot, dtype=np.int64), tri_counts)
-    TN = np.repeat(np.asarray(tri_node, dtype=np.int64), tri_counts)
+    TN = np.concatenate(tri_entry)
 
     # -- planar polygons -------------------------------------------------------------------
     rings, ring_len, rings_per_face, face_node, face_mat, face_uv = _polygons(
         P, NRM, UV, T, TM, TN, merge
     )
     rings = _flatten(rings, ring_len, rings_per_face)
-    n_nodes = len(mesh_nodes)
+    n_nodes = len(ids)
     with model.transaction():
         faces = faces_from_rings(rings, ring_len, rings_per_face, model=model)
         fidx = faces.indices
@@ -1019,6 +1123,51 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
                 model.labels.add_rows(int(t), np.asarray(owners, dtype=np.int64), rows)
     model.meta["gltf_ids"] = ids
     return ShapeList._from_arrays(model, out_t, out_i)
+
+
+def _features_of(
+    g: _Gltf, ex: dict[str, Any]
+) -> tuple[list[str], list[str], list[list[dict[str, Any]]]] | None:
+    """Ids, types and labels of the features of a merged mesh node (see :func:`write`),
+    or None for a node that is one shape."""
+    spec = ex.get("features")
+    if not isinstance(spec, dict):
+        return None
+    try:
+        ext = g.doc["extensions"]["EXT_structural_metadata"]
+        table = ext["propertyTables"][int(spec.get("propertyTable", 0))]
+        count = int(table["count"])
+        props = table["properties"]
+
+        def strings(name: str) -> list[str]:
+            pr = props[name]
+            buf, off, _ = g.view_bytes(pr["values"])
+            bv = g.doc["bufferViews"][pr["values"]]
+            blob = buf[off : off + bv["byteLength"]]
+            ot = {"UINT8": "<u1", "UINT16": "<u2", "UINT32": "<u4", "UINT64": "<u8"}[
+                pr.get("stringOffsetType", "UINT32")
+            ]
+            obuf, ooff, _ = g.view_bytes(pr["stringOffsets"])
+            offs = np.frombuffer(obuf, dtype=ot, count=count + 1, offset=ooff).tolist()
+            text = blob.decode("utf-8")
+            if text.isascii():
+                return [text[offs[i] : offs[i + 1]] for i in range(count)]
+            return [blob[offs[i] : offs[i + 1]].decode("utf-8") for i in range(count)]
+
+        fids = strings(spec.get("id", "id"))
+        ftypes = [t.upper() for t in strings(spec.get("type", "type"))]
+        ltxt = strings(spec.get("labels", _LABELS_PROP))
+    except (KeyError, IndexError, TypeError, ValueError, UnicodeDecodeError) as e:
+        raise FormatError(f"{str(g.path)!r}: broken feature table of a merged mesh ({e!r})") from e
+    labs: list[list[dict[str, Any]]] = []
+    for t in ltxt:
+        try:
+            got = json.loads(t) if t else []
+        except json.JSONDecodeError:
+            got = []
+        got = got if isinstance(got, list) else []
+        labs.append([c for c in (_clean_label(d) for d in got) if c])
+    return fids, ftypes, labs
 
 
 def _flatten(
