@@ -1,9 +1,10 @@
-"""Export benchmark: N extruded footprints (rectangles and L-shapes, one BuildingId each)
-written as GLB, CityJSON (when ``pgcad.io.cityjson`` exists) and OBJ.
+"""Export benchmark: N extruded footprints (rectangles, L, T and plus shapes, one BuildingId
+each) written as GLB (both layouts), CityJSON and OBJ.
 
 Run: ``python benchmarks/export.py [--sizes 10000 100000]``. Every (N, format) runs in a
 fresh subprocess, so the peak RSS printed is that of one export (model building included).
-Target (2-core machine): GLB export of 10^5 buildings (~10^6 faces) <= 2 s. ``export_s`` is
+Target (2-core machine): GLB export of 10^5 buildings (~10^6 faces) <= 2 s. ``glb`` is
+the default layout (merged into one mesh above 5000 shapes), ``glb-nodes`` a node per shape. ``export_s`` is
 wall time, ``export_cpu_s`` the process's CPU time (the better figure on a busy machine).
 """
 
@@ -19,32 +20,44 @@ import time
 
 import numpy as np
 
-_RECT = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
-_L = np.array([[0, 0], [1, 0], [1, 0.4], [0.4, 0.4], [0.4, 1], [0, 1]], dtype=float)
+_SHAPES = [
+    np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float),  # rectangle: 6 faces
+    np.array([[0, 0], [1, 0], [1, 0.4], [0.4, 0.4], [0.4, 1], [0, 1]], dtype=float),  # L: 8
+    np.array(  # T: 10 faces
+        [[0.3, 0], [0.7, 0], [0.7, 0.6], [1, 0.6], [1, 1], [0, 1], [0, 0.6], [0.3, 0.6]],
+        dtype=float,
+    ),
+    np.array(  # plus: 14 faces
+        [
+            [0.3, 0], [0.7, 0], [0.7, 0.3], [1, 0.3], [1, 0.7], [0.7, 0.7],
+            [0.7, 1], [0.3, 1], [0.3, 0.7], [0, 0.7], [0, 0.3], [0.3, 0.3],
+        ],
+        dtype=float,
+    ),
+]
 
 
 def footprints(n: int):  # type: ignore[no-untyped-def]
-    """N extruded footprints on a grid: even ones 10 x 8 m rectangles, odd ones L-shapes
-    (6 corners), heights 3..30 m; labels BuildingId ("B<i>") and Height on each footprint
-    (inherited by the shell). Returns the extruded shells."""
+    """N extruded footprints on a grid, cycling through a 10 x 8 m rectangle, an L, a T and
+    a plus shape (9.5 faces per building on average: 10^5 buildings are about 10^6 faces),
+    heights 3..30 m; labels BuildingId ("B<i>") and Height on each footprint (inherited
+    by the shell). Returns the extruded shells."""
     import pgcad
     from pgcad import FaceExtrusion, ShapeType
     from pgcad.build import faces_from_rings
 
     k = int(np.ceil(np.sqrt(n)))
     ij = np.stack(np.divmod(np.arange(n), k), axis=1).astype(float) * 20.0
-    is_l = np.arange(n) % 2 == 1
-    size = np.array([10.0, 8.0])
-    n_r, n_l = int((~is_l).sum()), int(is_l.sum())
-    rect = (ij[~is_l][:, None, :] + _RECT[None] * size).reshape(-1, 2)
-    ell = (ij[is_l][:, None, :] + _L[None] * size).reshape(-1, 2)
-    # Interleave in building order: corners of building i are contiguous.
-    lengths = np.where(is_l, 6, 4)
-    xy = np.empty((int(lengths.sum()), 2))
+    kind = np.arange(n) % len(_SHAPES)
+    sizes = np.array([len(s) for s in _SHAPES])
+    lengths = sizes[kind]
     start = np.cumsum(lengths) - lengths
-    cr = np.repeat(start[~is_l], 4) + np.tile(np.arange(4), n_r)
-    cl = np.repeat(start[is_l], 6) + np.tile(np.arange(6), n_l)
-    xy[cr], xy[cl] = rect, ell
+    xy = np.empty((int(lengths.sum()), 2))
+    size = np.array([10.0, 8.0])
+    for j, shape in enumerate(_SHAPES):
+        sel = np.flatnonzero(kind == j)
+        corners = (ij[sel][:, None, :] + shape[None] * size).reshape(-1, 2)
+        xy[(start[sel][:, None] + np.arange(len(shape))).reshape(-1)] = corners
     xy += np.array([500000.0, 4_400_000.0])  # UTM-like magnitudes
     pos = np.column_stack([xy, np.zeros(len(xy))])
     m = pgcad.Model()
@@ -69,7 +82,10 @@ def run_one(n: int, fmt: str) -> dict:
     res["build_s"] = time.perf_counter() - t0
     res["faces"] = len(shells.unfold(__import__("pgcad").ShapeType.FACE))
     d = tempfile.mkdtemp()
-    path = os.path.join(d, {"glb": "b.glb", "obj": "b.obj", "cityjson": "b.city.json"}[fmt])
+    path = os.path.join(
+        d,
+        {"glb": "b.glb", "glb-nodes": "b.glb", "obj": "b.obj", "cityjson": "b.city.json"}[fmt],
+    )
     if fmt == "cityjson":
         try:
             import pgcad.io.cityjson  # noqa: F401
@@ -79,7 +95,7 @@ def run_one(n: int, fmt: str) -> dict:
     from pgcad.io import write
 
     t0, c0 = time.perf_counter(), time.process_time()
-    write(path, shells)
+    write(path, shells, **({"merge": False} if fmt == "glb-nodes" else {}))
     res["export_s"] = time.perf_counter() - t0
     # CPU time of this process: what the export costs when the machine is shared.
     res["export_cpu_s"] = time.process_time() - c0
@@ -94,7 +110,7 @@ def run_one(n: int, fmt: str) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[10**4, 10**5])
-    ap.add_argument("--formats", nargs="+", default=["glb", "cityjson", "obj"])
+    ap.add_argument("--formats", nargs="+", default=["glb", "glb-nodes", "cityjson", "obj"])
     ap.add_argument("--one", nargs=2)
     a = ap.parse_args()
     if a.one:
