@@ -199,10 +199,17 @@ def unique_rows(
     if n == 0:
         e = np.zeros(0, dtype=np.int64)
         return e, e, e
-    order = np.lexsort(a.T[::-1])
-    s = a[order]
     new = np.ones(n, dtype=bool)
-    new[1:] = (s[1:] != s[:-1]).any(axis=1)
+    key = _packed(a)
+    if key is not None:
+        # one int64 per row, ordered like the rows: one sort instead of one per column
+        order = np.argsort(key, kind="stable")
+        sk = key[order]
+        new[1:] = sk[1:] != sk[:-1]
+    else:
+        order = np.lexsort(a.T[::-1])
+        s = a[order]
+        new[1:] = (s[1:] != s[:-1]).any(axis=1)
     group = np.cumsum(new) - 1
     inverse = np.empty(n, dtype=np.int64)
     inverse[order] = group
@@ -211,13 +218,48 @@ def unique_rows(
     return order[starts], inverse, counts
 
 
+def _packed(a: NDArray[np.int64]) -> NDArray[np.int64] | None:
+    """The rows of ``a`` as one int64 each (mixed radix, first column most significant),
+    or None when the columns' ranges do not fit in 62 bits."""
+    a = np.asarray(a)
+    if a.ndim != 2 or a.dtype.kind not in "iu":
+        return None
+    lo = a.min(axis=0)
+    spans = [int(h) - int(m) + 1 for m, h in zip(lo.tolist(), a.max(axis=0).tolist(), strict=True)]
+    total = 1
+    for s_ in spans:
+        total *= s_
+    if total >= 2**62:
+        return None
+    key = np.zeros(len(a), dtype=np.int64)
+    mult = 1
+    for j in range(a.shape[1] - 1, -1, -1):
+        key += (a[:, j].astype(np.int64) - int(lo[j])) * mult
+        mult *= spans[j]
+    return key
+
+
 def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray[np.int64]:
     """Ids that are equal for points coinciding within ``rel_tol`` of the extent."""
     if len(points) == 0:
         return np.zeros(0, dtype=np.int64)
     scale = max(float(np.abs(points).max()), 1.0)
     q = np.round(points / (scale * rel_tol)).astype(np.int64)
-    return unique_rows(q)[1]
+    if _packed(q) is not None or q.ndim != 2:
+        return unique_rows(q)[1]
+    # Too wide to pack: hash each row to one int64 (one sort), then check that every
+    # hash class holds one distinct row; a collision (never seen) takes the exact path.
+    h = np.zeros(len(q), dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        for j, mult in enumerate((0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9)):
+            if j < q.shape[1]:
+                h = (h ^ q[:, j].view(np.uint64)) * np.uint64(mult)
+                h ^= h >> np.uint64(29)
+    _u, first, inv = np.unique(h, return_index=True, return_inverse=True)
+    inv = inv.reshape(-1)
+    if q.shape[1] > 3 or not (q == q[first[inv]]).all():
+        return unique_rows(q)[1]
+    return inv.astype(np.int64)
 
 
 def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:

@@ -10,7 +10,7 @@ a million labelled edges cost a few arrays, not a million dicts.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from typing import Any, TypeAlias
 
 import numpy as np
@@ -143,7 +143,10 @@ class _Coded:
     def kinds(self) -> frozenset[str]:
         """The kinds of value among the categories (``"s"``, ``"n"``, ``"b"``), cached."""
         if self._kinds is None:
-            self._kinds = frozenset(_kind(c) for c in self.cats)
+            types = set(map(type, self.cats))  # C-level: fast over many categories
+            self._kinds = frozenset(
+                "b" if t is bool else "s" if issubclass(t, str) else "n" for t in types
+            )
         return self._kinds
 
     @property
@@ -179,7 +182,7 @@ class _Coded:
 
     def take(self, rows: NDArray) -> _Coded:
         out = _Coded(self.codes[rows], self.cats, self.index)
-        out._kinds = self._kinds
+        out._kinds = self.kinds  # computed once, shared by every column taken from this one
         return out
 
     def values(self, rows: NDArray) -> NDArray:
@@ -639,34 +642,62 @@ class LabelStore:
         take their value from ``rows`` of ``batch`` (later batches win); and a mask of
         the shapes that have the key at all.
         """
-        winner_seq = np.full(len(idx), -1, dtype=np.int64)
-        found: list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]] = []
+        return self.latest_many(types, idx, [key])[key]
+
+    def latest_many(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], keys: Iterable[str]
+    ) -> dict[
+        str,
+        tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]],
+    ]:
+        """:meth:`latest` of several keys at once: each batch locates its rows once."""
+        keys = list(dict.fromkeys(keys))
+        want = set(keys)
+        winner = {k: np.full(len(idx), -1, dtype=np.int64) for k in keys}
+        found: dict[str, list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]]] = {
+            k: [] for k in keys
+        }
         for t in np.unique(types):
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
             for b in self.of_type(int(t)):
-                col = b.cols.get(key)
-                if col is None:
+                ks = [k for k in b.cols if k in want]
+                if not ks:
                     continue
-                pm = col.present(slice(None))
-                rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
-                hit = rows >= 0
-                if not hit.any():
-                    continue
-                pos = sel[hit]
-                r = rows[hit]
+                # a shape owns at most one row of a unique batch: locate it once
+                once = b.unique or isinstance(b.owners, range)
+                base = b.locate(sub) if once else None
+                for k in ks:
+                    pm = b.cols[k].present(slice(None))
+                    if base is not None:
+                        rows = base
+                        hit = rows >= 0
+                        if isinstance(pm, np.ndarray):
+                            hit &= pm[np.where(hit, rows, 0)]
+                    else:
+                        rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
+                        hit = rows >= 0
+                    if not hit.any():
+                        continue
+                    pos = sel[hit]
+                    r = rows[hit]
+                    s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+                    w = winner[k]
+                    newer = s > w[pos]
+                    w[pos[newer]] = s[newer]
+                    found[k].append((b, pos[newer], r[newer]))
+        out = {}
+        for k in keys:
+            # Keep only the final winner of every position.
+            final = []
+            w = winner[k]
+            for b, pos, r in found[k]:
                 s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
-                newer = s > winner_seq[pos]
-                winner_seq[pos[newer]] = s[newer]
-                found.append((b, pos[newer], r[newer]))
-        # Keep only the final winner of every position.
-        final = []
-        for b, pos, r in found:
-            s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
-            keep = winner_seq[pos] == s
-            if keep.any():
-                final.append((b, pos[keep], r[keep]))
-        return final, winner_seq >= 0
+                keep = w[pos] == s
+                if keep.any():
+                    final.append((b, pos[keep], r[keep]))
+            out[k] = (final, w >= 0)
+        return out
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape: float64 (NaN absent) if all numeric,

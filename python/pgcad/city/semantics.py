@@ -307,11 +307,8 @@ def _columns(
             v = np.asarray(buildings.label_values(k), dtype=object) if n else np.zeros(0, object)
             if v.dtype != object or n:
                 v = v.astype(object)
-                v[
-                    np.array(
-                        [x is None or (isinstance(x, float) and x != x) for x in v], dtype=bool
-                    )
-                ] = None
+                # absent: None or NaN (the only value unequal to itself), elementwise in C
+                v[np.equal(v, None) | np.not_equal(v, v)] = None
             cols[k] = v
         ids = [x if x is not None else i for i, x in enumerate(cols.pop("Id").tolist())]
         return cols, ids
@@ -332,21 +329,27 @@ def _parse_column(
     report: ImportReport,
 ) -> list[Any]:
     """Parse every distinct value once; report each building whose value was not clean."""
-    cache: dict[Any, tuple[Any, str | None]] = {}
     out: list[Any] = [None] * len(values)
-    for i, v in enumerate(values.tolist()):
-        if v is None:
-            continue
-        r = cache.get(v)
-        if r is None:
-            r = cache[v] = parser(v)
-        out[i] = r[0]
-        if r[1] is not None:
+    present = np.flatnonzero(~np.equal(values, None))
+    if not len(present):
+        return out
+    vals = values[present].tolist()
+    parsed = {v: parser(v) for v in set(vals)}
+    got = list(map(parsed.__getitem__, vals))
+    arr = np.empty(len(values), dtype=object)
+    arr[:] = None
+    arr[present] = [r[0] for r in got]
+    bad = {v for v, r in parsed.items() if r[1] is not None}
+    if bad:
+        for j, v in enumerate(vals):
+            if v not in bad:
+                continue
+            i, r = int(present[j]), parsed[v]
             if r[0] is None:
                 report.invalid(str(ids[i]), key, v, f"{r[1]}; default used")
             else:
                 report.repair(str(ids[i]), f"{key}: {r[1]}", f"{v!r} read as {r[0]!r}")
-    return out
+    return arr.tolist()  # type: ignore[no-any-return]
 
 
 def _floats(values: list[Any]) -> NDArray[np.float64]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import operator
 import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -148,8 +149,22 @@ class ExportMesh:
         """``(n_nodes,)`` the most recent value of label ``key`` of each node: float64
         (NaN where absent) when every value is a number, bool when every node has a
         boolean, else object (None where absent)."""
+        return self.label_columns([key])[0]
+
+    def label_columns(self, keys: list[str]) -> list[NDArray[Any]]:
+        """:meth:`label_column` of several keys (the label batches are searched once)."""
+        where = self.model.labels.latest_many(
+            self.node_shape_types, self.node_shape_indices, keys
+        )
+        return [self._column(k, *where[k]) for k in keys]
+
+    def _column(
+        self,
+        key: str,
+        parts: list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]],
+        has: NDArray[np.bool_],
+    ) -> NDArray[Any]:
         n = self.n_nodes
-        parts, has = self.model.labels.latest(self.node_shape_types, self.node_shape_indices, key)
         vals = np.full(n, None, dtype=object)
         kinds: set[type] = set()
         for b, pos, rows in parts:
@@ -195,7 +210,26 @@ class ExportMesh:
 
 
 def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:
-    """Codes (first-appearance order, -1 for None/NaN) and the distinct values."""
+    """Codes (first-appearance order, -1 for None/NaN) and the distinct values.
+
+    Examples
+    --------
+    >>> _factorize(["b", None, "a", "b"])
+    (array([ 0, -1,  1,  0]), ['b', 'a'])
+    """
+    arr = np.asarray(values, dtype=object)
+    missing = np.equal(arr, None)
+    kinds = set(map(type, arr[~missing].tolist())) if len(arr) else set()
+    if kinds == {str}:
+        # strings (the usual group keys): vectorized, numbered by first appearance
+        present = np.flatnonzero(~missing)
+        u, first, inv = np.unique(arr[present].astype(str), return_index=True, return_inverse=True)
+        rank = np.empty(len(u), dtype=np.int64)
+        by_first = np.argsort(first, kind="stable")
+        rank[by_first] = np.arange(len(u))
+        codes = np.full(len(arr), -1, dtype=np.int64)
+        codes[present] = rank[inv.reshape(-1)]
+        return codes, arr[present[first[by_first]]].tolist()
     index: dict[Any, int] = {}
     uniq: list[Any] = []
     codes = np.empty(len(values), dtype=np.int64)
@@ -311,17 +345,19 @@ def collect(
         node_types = [tnames[t] for t in ntypes.tolist()]
     group_values: dict[int, Any] = {}
     if len(grouped):
-        kj = json_strings([key])[0]
+        kj = "{" + json_strings([key])[0] + ":"
         if key not in label_keys:
             label_keys.append(key)
-        for k in np.flatnonzero(node_group >= 0).tolist():
-            v = _label_value(groups[int(node_group[k])])
+        gnodes = np.flatnonzero(node_group >= 0).tolist()
+        gvals = [_label_value(groups[g]) for g in node_group[gnodes].tolist()]
+        toks = _json_scalars(gvals)
+        for k, v, tok in zip(gnodes, gvals, toks, strict=True):
             group_values[k] = v
             node_ids[k] = str(v)
             node_types[k] = "COMPOUND"
             lj = labels_json[k]
-            extra = "{" + kj + ":" + (_json_scalars([v])[0] or "null") + "}"
-            labels_json[k] = lj[:-1] + ("," if len(lj) > 2 else "") + extra + "]"
+            sep = "," if len(lj) > 2 else ""
+            labels_json[k] = lj[:-1] + sep + kj + (tok or "null") + "}]"
 
     # -- materials -----------------------------------------------------------------
     fmat = model.material_ids(_FACE)[faces].astype(np.int64)
@@ -465,10 +501,17 @@ def _json_scalars(values: list[Any]) -> list[str | None]:
 def _column_tokens(col: Any, rows: NDArray[np.int64]) -> list[str | None]:
     """JSON tokens of one label column at ``rows`` (None where absent)."""
     if isinstance(col, _Coded):
-        cats = [*_json_scalars(list(col.cats)), None]
         codes = col.codes[rows]
-        table = np.empty(len(cats), dtype=object)
-        table[:] = cats
+        if len(col.cats) <= 2 * len(codes):
+            toks = [*_json_scalars(list(col.cats)), None]
+        else:
+            # many categories (ids shared by the batches of every copy): only the used ones
+            used, inv = np.unique(codes, return_inverse=True)
+            cats = col.cats
+            toks = _json_scalars([None if c < 0 else cats[c] for c in used.tolist()])
+            codes = inv.reshape(-1)
+        table = np.empty(len(toks), dtype=object)
+        table[:] = toks
         return table[codes].tolist()  # type: ignore[no-any-return]
     if isinstance(col, _Array):
         data = col.data[rows]
@@ -506,13 +549,21 @@ def _row_json(b: LabelBatch, rows: NDArray[np.int64]) -> list[str]:
     if all(None not in c for c in cols):
         tmpl = "{" + ",".join(f"{k}:%s" for k in ckeys) + ("," + cconst if cconst else "") + "}"
         return fill_template(tmpl, cols, None)  # type: ignore[no-any-return]
-    out = []
-    for tup in zip(*cols, strict=True):
-        parts = [f"{k}:{t}" for k, t in zip(keys, tup, strict=True) if t is not None]
-        if const_txt:
-            parts.append(const_txt)
-        out.append("{" + ",".join(parts) + "}")
-    return out
+    # Some values are missing: concatenate ",key:token" pieces column by column (object
+    # array additions, no per-row Python), then drop the leading comma.
+    acc = np.full(len(rows), "", dtype=object)
+    for k, col in zip(keys, cols, strict=True):
+        tok = np.empty(len(col), dtype=object)
+        tok[:] = col
+        has = ~np.equal(tok, None)
+        if has.all():
+            acc += ("," + k + ":") + tok
+        elif has.any():
+            acc[has] += ("," + k + ":") + tok[has]
+    if const_txt:
+        acc += "," + const_txt
+    body = list(map(operator.itemgetter(slice(1, None)), acc.tolist()))
+    return fill_template("{%s}", [body], None)  # type: ignore[no-any-return]
 
 
 def _batch_hits(

@@ -161,7 +161,7 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
     """EXT_structural_metadata: a schema and one property table, one row per node."""
     n = em.n_nodes
     columns: list[tuple[str, Any]] = [("id", em.node_ids), ("type", em.node_types)]
-    columns += [(k, em.label_column(k)) for k in em.label_keys]
+    columns += list(zip(em.label_keys, em.label_columns(em.label_keys), strict=True))
     if em.merged:
         columns.append((_LABELS_PROP, em.node_labels_json))
     taken: set[str] = set()
@@ -210,15 +210,17 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
                     prop["noData"] = nd_f
             table[name] = {"values": buf.view(data)}
         else:
-            objs = vals if isinstance(vals, list) else np.asarray(vals, dtype=object).tolist()
-            kinds = set(map(type, objs))
-            has_none = type(None) in kinds
-            if kinds == {str}:
-                strs = objs
-            else:
-                strs = [
-                    v if isinstance(v, str) else ("" if v is None else _to_str(v)) for v in objs
-                ]
+            arr_o = np.empty(len(vals), dtype=object)
+            arr_o[:] = vals
+            none = np.equal(arr_o, None)
+            has_none = bool(none.any())
+            if has_none:
+                arr_o[none] = ""
+            kinds = set(map(type, arr_o.tolist()))
+            if kinds != {str}:
+                other = np.flatnonzero([not isinstance(v, str) for v in arr_o.tolist()])
+                arr_o[other] = [_to_str(v) for v in arr_o[other].tolist()]
+            strs = arr_o.tolist()
             joined = "".join(strs)
             if joined.isascii():
                 lengths = list(map(len, strs))

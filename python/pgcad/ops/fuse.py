@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.geometry import face_corners, quantized_ids
+from pgcad.geometry import face_corners, quantized_ids, unique_rows
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape
@@ -119,8 +119,7 @@ def _coincident_opposite(
     mn = np.full(len(faces), np.iinfo(np.int64).max)
     np.minimum.at(mn, cface, ids)
     key = np.stack([pair, nc, mn, h1.astype(np.int64), h2.astype(np.int64)], 1)
-    _, grp = np.unique(key, axis=0, return_inverse=True)
-    grp = grp.reshape(-1)
+    grp = unique_rows(key)[1]
     normals = m.f_normal.view()[faces]
     # candidate couples: groups with exactly one face of each side
     g_a = np.full(grp.max() + 1, -1)

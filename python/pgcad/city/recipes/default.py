@@ -117,14 +117,10 @@ def recipe(shapes: ShapeList, city: City) -> None:
     # 5. Materials and texture coordinates: facades by building material or type.
     faces = wall_shells.unfold(ShapeType.FACE)
     sides = faces.labeled(Location="Side")
-    wall_kind = [
-        _wall_material(b, m)
-        for b, m in zip(
-            np.asarray(sides.label_values("building"), dtype=object).tolist(),
-            np.asarray(sides.label_values("building:material"), dtype=object).tolist(),
-            strict=True,
-        )
-    ]
+    wall_kind = _wall_materials(
+        np.asarray(sides.label_values("building"), dtype=object),
+        np.asarray(sides.label_values("building:material"), dtype=object),
+    )
     for name, group in _groups(sides, wall_kind).items():
         MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
     TextureMapping("Facade", sides).set_value(Projection("planar", tile_size=4.0)).apply()
@@ -171,16 +167,20 @@ def _fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
     return (walls - replaced) + fused[closed] + roofs[ok][~closed] + roofs[~ok]
 
 
-def _wall_material(building: object, tagged: object) -> str:
-    if isinstance(tagged, str) and tagged in WALL_MATERIALS:
-        return WALL_MATERIALS[tagged]
-    if isinstance(building, str) and building in BRICK_TYPES:
-        return "brick"
-    return "plaster"
+def _wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
+    """``(n,)`` object: the facade material of each wall, from its ``building:material``
+    tag (when known), else ``brick`` for the building types in ``BRICK_TYPES``, else
+    ``plaster`` (elementwise comparisons, no loop over the walls)."""
+    out = np.full(len(building), "plaster", dtype=object)
+    for t in BRICK_TYPES:
+        out[np.equal(building, t)] = "brick"
+    for tag, name in WALL_MATERIALS.items():
+        out[np.equal(tagged, tag)] = name
+    return out
 
 
-def _groups(shapes: ShapeList, keys: list[str]) -> dict[str, ShapeList]:
-    out: dict[str, list[int]] = {}
-    for i, k in enumerate(keys):
-        out.setdefault(k, []).append(i)
-    return {k: shapes[np.array(v)] for k, v in out.items()}
+def _groups(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
+    """The shapes grouped by their key, in order of first appearance."""
+    u, first, inv = np.unique(keys.astype(str), return_index=True, return_inverse=True)
+    inv = inv.reshape(-1)
+    return {str(u[j]): shapes[np.flatnonzero(inv == j)] for j in np.argsort(first).tolist()}
