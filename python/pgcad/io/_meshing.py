@@ -349,7 +349,11 @@ def collect(
         if key not in label_keys:
             label_keys.append(key)
         gnodes = np.flatnonzero(node_group >= 0).tolist()
-        gvals = [_label_value(groups[g]) for g in node_group[gnodes].tolist()]
+        garr = np.empty(len(groups), dtype=object)
+        garr[:] = groups
+        gvals = garr[node_group[gnodes]].tolist()
+        if set(map(type, gvals)) != {str}:
+            gvals = [_label_value(v) for v in gvals]
         toks = _json_scalars(gvals)
         for k, v, tok in zip(gnodes, gvals, toks, strict=True):
             group_values[k] = v
@@ -439,11 +443,14 @@ def _corner_uvs(
     """Stored UVs per corner; faces without UVs get planar ones (metres in the face plane)."""
     cf = mesh.corner_face
     k_in_face = np.arange(len(cf)) - cface_off[cf]
+    us = ustart[cf]
+    has = us >= 0
+    data = model.uv_data.view()
+    if has.all():
+        return np.asarray(data[us + k_in_face], dtype=np.float64)
     uv = np.zeros((len(cf), 2))
-    has = ustart[cf] >= 0
     if has.any():
-        data = model.uv_data.view()
-        uv[has] = data[ustart[cf][has] + k_in_face[has]]
+        uv[has] = data[us[has] + k_in_face[has]]
     if not has.all():
         from pgcad.geometry import face_scope
 
@@ -651,7 +658,21 @@ def labels_json_of_many(
         # Every shape has k labels: no per-shape join.
         tmpl = "[" + ",".join(["%s"] * k) + "]"
         return fill_template(tmpl, [ordered[j::k] for j in range(k)], None), list(keys)
-    return ["[" + ",".join(ordered[b_l[i] : b_l[i + 1]]) + "]" for i in range(n)], list(keys)
+    # shapes with different numbers of labels: each label text gets its separator, then
+    # one object-array reduction per shape concatenates them (no Python loop per shape)
+    has = counts > 0
+    out = np.full(n, "[]", dtype=object)
+    if has.any():
+        sep = np.empty(len(ordered), dtype=object)
+        sep[:] = ","
+        last = bounds[1:][has] - 1
+        sep[last] = "]"
+        pieces = np.empty(len(ordered), dtype=object)
+        pieces[:] = ordered
+        pieces = pieces + sep
+        pieces[bounds[:-1][has]] = "[" + pieces[bounds[:-1][has]]
+        out[has] = np.add.reduceat(pieces, bounds[:-1][has])
+    return out.tolist(), list(keys)
 
 
 def labels_of_many(

@@ -109,6 +109,53 @@ def _coincident_opposite(
     drop = np.zeros(len(faces), dtype=bool)
     if len(faces) == 0:
         return drop
+    cand = _same_area_across(m, faces, pair, side, rel_tol)
+    if not cand.any():
+        return drop
+    sub = np.flatnonzero(cand)
+    drop[sub] = _coincident_opposite_exact(m, faces[sub], pair[sub], side[sub], rel_tol)
+    return drop
+
+
+def _same_area_across(
+    m: Any,
+    faces: NDArray[np.int64],
+    pair: NDArray[np.int64],
+    side: NDArray[np.int8],
+    rel_tol: float,
+) -> NDArray[np.bool_]:
+    """Cheap filter: faces whose area (within a tolerance covering the corner tolerance)
+    is met by a face of the other side of the same pair. Two grids of area cells, the
+    second shifted by half a cell, so that two close areas share a cell in one of them."""
+    area = m.f_area.view()[faces]
+    cen = m.f_centroid.view()[faces]
+    amax = float(area.max()) if len(area) else 0.0
+    extent = float(np.abs(cen).max()) + np.sqrt(amax) if len(cen) else 1.0
+    # corners may move by rel_tol * extent: the area by about that times the perimeter
+    cell = max(1e-6 * amax, 64.0 * rel_tol * max(extent, 1.0) * max(np.sqrt(amax), 1e-9), 1e-300)
+    out = np.zeros(len(faces), dtype=bool)
+    a_side = side == 0
+    for shift in (0.0, 0.5):
+        q = np.floor(area / cell + shift).astype(np.int64)
+        key = pair.astype(np.int64) * (int(q.max()) + 1) + q
+        order = np.argsort(key)
+        sk = key[order]
+        grp = np.cumsum(np.r_[True, sk[1:] != sk[:-1]]) - 1
+        n_a = np.bincount(grp, weights=a_side[order])
+        n_all = np.bincount(grp)
+        both = (n_a > 0) & (n_a < n_all)  # the cell holds faces of both sides
+        out[order[both[grp]]] = True
+    return out
+
+
+def _coincident_opposite_exact(
+    m: Any,
+    faces: NDArray[np.int64],
+    pair: NDArray[np.int64],
+    side: NDArray[np.int8],
+    rel_tol: float,
+) -> NDArray[np.bool_]:
+    drop = np.zeros(len(faces), dtype=bool)
     verts, L, ring_face, _ = face_corners(m, faces)
     ids = quantized_ids(m.pos.view()[verts], rel_tol)
     cface = np.repeat(ring_face, L)
