@@ -75,24 +75,29 @@ class City:
         directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
         orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
         roofs: list[Roof | None] = []
-        for kind, h, d, o in zip(
+        made: dict[tuple[Any, ...], Roof] = {}  # Roof values are immutable: share equal ones
+        for key in zip(
             kinds.tolist(),
             heights.tolist(),
             directions.tolist(),
             orientations.tolist(),
             strict=True,
         ):
+            kind, h, d, o = key
             if not isinstance(kind, str) or kind == "flat":
                 roofs.append(None)  # not operated (see the condition)
                 continue
-            roofs.append(
-                Roof(
+            h = h if h == h and h > 0 else None  # NaN (absent) would never match a key
+            key = (kind, h, d, o)
+            r = made.get(key)
+            if r is None:
+                r = made[key] = Roof(
                     kind,
-                    height=h if h == h and h > 0 else None,
+                    height=h,
                     direction=parse_direction(d)[0] if d is not None else None,
                     orientation=o if o in ("along", "across") else None,
                 )
-            )
+            roofs.append(r)
         op = RoofConstruction(tag, tops).set_condition(
             (F.label("RoofShape") != "flat") & F.label("RoofShape").exists()
         )

@@ -75,7 +75,7 @@ Labels of the operated face are copied onto the roof shell and all its faces fir
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -1977,21 +1977,29 @@ def _assemble(
         owners: I64,
         cols: dict[str, Any],
         by: str | None = None,
-        cat: NDArray[np.object_] | None = None,
+        cat: NDArray[Any] | None = None,
+        names: Sequence[str] | None = None,
     ) -> None:
         """One batch per value of the categorical column ``by`` (constant strings are
-        stored much faster than per-row strings)."""
+        stored much faster than per-row strings). ``cat`` holds the values, or with
+        ``names`` small int codes into them ("" adds no ``by`` key)."""
         if len(owners) == 0:
             return
         if by is None or cat is None:
             store.add_batch(t, owners, cols)
             return
-        u, inv = np.unique(cat.astype(str), return_inverse=True)
-        for i, val in enumerate(u.tolist()):
+        if names is None:
+            u, inv = np.unique(cat.astype(str), return_inverse=True)
+            vals = u.tolist()
+        else:
+            inv = np.asarray(cat)
+            vals = list(names)
+        counts = np.bincount(inv.reshape(-1), minlength=len(vals))
+        for i in np.flatnonzero(counts).tolist():
             msk = inv == i
             sub = {kk: (v[msk] if isinstance(v, np.ndarray) else v) for kk, v in cols.items()}
-            if val:
-                sub[by] = val
+            if vals[i]:
+                sub[by] = vals[i]
             store.add_batch(t, owners[msk], sub)
 
     fids = f0 + np.arange(NF)
@@ -1999,7 +2007,7 @@ def _assemble(
     is_wall = part == P_WALL
     is_roof = ~is_bot & ~is_wall
     has_side = fcorner >= 0
-    pn = _PART_NAMES[part]
+    pnames = _PART_NAMES.tolist()
     lab(FACE, fids[is_bot], {**label, "Location": "Bottom"})
     m_rs = is_roof & has_side
     lab(
@@ -2012,10 +2020,11 @@ def _assemble(
             "SideIndex": c_j[fcorner[m_rs]],
         },
         "RoofPart",
-        pn[m_rs],
+        part[m_rs],
+        pnames,
     )
     m_rn = is_roof & ~has_side
-    lab(FACE, fids[m_rn], {**label, "Location": "Roof"}, "RoofPart", pn[m_rn])
+    lab(FACE, fids[m_rn], {**label, "Location": "Roof"}, "RoofPart", part[m_rn], pnames)
     lab(
         FACE,
         fids[is_wall],
@@ -2028,8 +2037,8 @@ def _assemble(
         },
     )
     # wires
-    wloc = np.where(is_bot, "Bottom", np.where(is_wall, "Side", "Roof"))[rface].astype(object)
-    lab(WIRE, w0 + np.arange(R), dict(label), "Location", wloc)
+    wloc = np.where(is_bot, 0, np.where(is_wall, 1, 2))[rface]
+    lab(WIRE, w0 + np.arange(R), dict(label), "Location", wloc, ["Bottom", "Side", "Roof"])
     # vertices
     onb = pt_corner >= 0
     vids = v0 + np.arange(NP)
@@ -2065,18 +2074,20 @@ def _assemble(
     gable = (p1 == P_GABLE) | (p2 == P_GABLE)
     bottom = (p1 == P_BOTTOM) | (p2 == P_BOTTOM)
     same_src = fsrc[f1] == fsrc[f2]
-    kindv = np.full(NE, "", dtype=object)
-    kindv[both_roof & ~coplanar & horiz & (conv > 0)] = "Ridge"
-    kindv[both_roof & ~coplanar & ~horiz & (conv > 0)] = "Hip"
-    kindv[both_roof & ~coplanar & (conv < 0)] = "Valley"
-    kindv[both_roof & coplanar] = "Seam"
+    ek = ["", "Ridge", "Hip", "Valley", "Seam", "Break", "Eave", "Rake"]
+    E_RIDGE, E_HIP, E_VALLEY, E_SEAM, E_BREAK, E_EAVE, E_RAKE = range(1, 8)
+    kindv = np.zeros(NE, dtype=np.int64)
+    kindv[both_roof & ~coplanar & horiz & (conv > 0)] = E_RIDGE
+    kindv[both_roof & ~coplanar & ~horiz & (conv > 0)] = E_HIP
+    kindv[both_roof & ~coplanar & (conv < 0)] = E_VALLEY
+    kindv[both_roof & coplanar] = E_SEAM
     ss = both_roof & same_src
-    kindv[ss] = np.where(horiz[ss], "Break", "Seam")
+    kindv[ss] = np.where(horiz[ss], E_BREAK, E_SEAM)
     one_surf = surf ^ surf2
     os_ = one_surf & ~gable
-    kindv[os_] = np.where(horiz[os_], "Eave", "Rake")
-    kindv[gable] = "Rake"
-    kindv[(p1 == P_GABLE) & (p2 == P_GABLE)] = "Seam"
+    kindv[os_] = np.where(horiz[os_], E_EAVE, E_RAKE)
+    kindv[gable] = E_RAKE
+    kindv[(p1 == P_GABLE) & (p2 == P_GABLE)] = E_SEAM
     eids = e0 + np.arange(NE)
     # footprint edges: the bottom ring runs reversed, its edge a->b is the footprint edge from b
     cb = np.where(part[f1] == P_BOTTOM, c1, c2)
@@ -2092,12 +2103,13 @@ def _assemble(
         },
         "RoofEdge",
         kindv[bottom],
+        ek,
     )
     rest = ~bottom
     side = rest & (p1 == P_WALL) & (p2 == P_WALL)
     lab(EDGE, eids[side], {**label, "Location": "Side"})
     rr = rest & ~side
-    lab(EDGE, eids[rr], {**label, "Location": "Roof"}, "RoofEdge", kindv[rr])
+    lab(EDGE, eids[rr], {**label, "Location": "Roof"}, "RoofEdge", kindv[rr], ek)
     # shells
     lab(SHELL, s0 + np.arange(k), dict(label), "RoofKind", kinds)
     fb = np.flatnonzero(fallback != "")
