@@ -19,6 +19,7 @@ __all__ = [
     "cross",
     "face_corners",
     "face_geometry",
+    "face_plane_coords",
     "face_scope",
     "normalize",
     "quantized_ids",
@@ -130,12 +131,30 @@ def _sum_rows(out: NDArray[np.float64], rows: NDArray[np.int64], vals: NDArray[n
         out[:, k] += np.bincount(rows, weights=vals[:, k], minlength=out.shape[0])
 
 
-def face_scope(
+def face_plane_coords(
     model: Model, faces: NDArray[np.int64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``.
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """Every corner of ``faces`` in its face's scope frame (see :func:`face_scope`).
 
-    Vectorized over all faces.
+    Returns
+    -------
+    corner_face : (c,) int64
+        Position in ``faces`` of each corner (corners in :func:`face_corners` order).
+    starts : (n,) int64
+        First corner of each face.
+    uv : (c, 2) float64
+        Corner coordinates along the scope's x and y axes, from its origin (so the face
+        spans ``[0, size]`` on each axis).
+    frame : (n, 4, 3) float64
+        Per face: the scope origin, then the unit x, y, z axes.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[1, 1, 0], [4, 1, 0], [4, 3, 0]], [3], [1])
+    >>> cf, st, uv, fr = face_plane_coords(f.model, f.indices)
+    >>> uv.tolist(), fr[0, 0].tolist()
+    ([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0]], [1.0, 1.0, 0.0])
     """
     n = len(faces)
     verts, ring_len, ring_face, ring_no = face_corners(model, faces)
@@ -151,14 +170,38 @@ def face_scope(
     d = pos[verts] - p0[corner_face]
     u = np.einsum("ij,ij->i", d, x[corner_face])
     v = np.einsum("ij,ij->i", d, y[corner_face])
-    starts = np.cumsum(np.bincount(corner_face, minlength=n)) - np.bincount(
-        corner_face, minlength=n
-    )
-    umin, umax = np.minimum.reduceat(u, starts), np.maximum.reduceat(u, starts)
-    vmin, vmax = np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)
+    counts = np.bincount(corner_face, minlength=n)
+    starts = np.cumsum(counts) - counts
+    umin, vmin = np.minimum.reduceat(u, starts), np.minimum.reduceat(v, starts)
+    u -= umin[corner_face]
+    v -= vmin[corner_face]
     origin = p0 + umin[:, None] * x + vmin[:, None] * y
-    size = np.stack([umax - umin, vmax - vmin, np.zeros(n)], axis=1)
-    return origin, np.stack([x, y, z], axis=1), size
+    return corner_face, starts, np.stack([u, v], axis=1), np.stack([origin, x, y, z], axis=1)
+
+
+def face_scope(
+    model: Model, faces: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Scope of faces: ``origin (n, 3)``, unit ``axes (n, 3, 3)`` (rows x, y, z), ``size (n, 3)``.
+
+    Vectorized over all faces: x runs along the first edge of the outer ring, z is the
+    face normal, and the origin is the lower-left corner of the bounding rectangle.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[1, 1, 0], [4, 1, 0], [4, 3, 0]], [3], [1])
+    >>> o, ax, size = face_scope(f.model, f.indices)
+    >>> o.tolist(), size.tolist()
+    ([[1.0, 1.0, 0.0]], [[3.0, 2.0, 0.0]])
+    """
+    n = len(faces)
+    _cf, starts, uv, frame = face_plane_coords(model, faces)
+    size = np.zeros((n, 3))
+    if len(uv):
+        size[:, 0] = np.maximum.reduceat(uv[:, 0], starts)
+        size[:, 1] = np.maximum.reduceat(uv[:, 1], starts)
+    return frame[:, 0], frame[:, 1:], size
 
 
 def shell_volumes(model: Model, shells: NDArray[np.int64]) -> NDArray[np.float64]:

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
 from pgcad.errors import GeometryError
-from pgcad.geometry import face_corners, face_scope
+from pgcad.geometry import face_corners, face_plane_coords
 from pgcad.measure import centroids as _centroids
 from pgcad.measure import expand
 from pgcad.model import Model
@@ -233,17 +233,24 @@ def _project(
     owner_shapes: ShapeList | None,
 ) -> NDArray[np.float64]:
     """:func:`project_uvs` with a tile size per face: ``tile (k, 2)``, NaN rows fit 0..1."""
+    k = len(faces)
+    if kind == "planar":
+        cface, starts, uvp, _frame = face_plane_coords(model, faces)
+        u, v = uvp[:, 0], uvp[:, 1]
+        t = tile[cface]
+        fit = np.isnan(t[:, 0])
+        if not fit.any():  # every face has a tile size: no fitting to 0..1
+            return np.ascontiguousarray(uvp / t)
+        size_u = np.maximum.reduceat(u, starts) if len(u) else np.zeros(k)
+        size_v = np.maximum.reduceat(v, starts) if len(v) else np.zeros(k)
+        fu, fv = u / _nonzero(size_u[cface]), v / _nonzero(size_v[cface])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            uv = np.stack([np.where(fit, fu, u / t[:, 0]), np.where(fit, fv, v / t[:, 1])], 1)
+        return np.ascontiguousarray(uv, dtype=np.float64)
     verts, ring_len, ring_face, _ = face_corners(model, faces)
     cface = np.repeat(ring_face, ring_len)
     p = model.pos.view()[verts]
-    k = len(faces)
-    if kind == "planar":
-        origin, axes, size = face_scope(model, faces)
-        d = p - origin[cface]
-        u = np.einsum("ij,ij->i", d, axes[cface, 0])
-        v = np.einsum("ij,ij->i", d, axes[cface, 1])
-        fu, fv = u / _nonzero(size[cface, 0]), v / _nonzero(size[cface, 1])
-    elif kind == "box":
+    if kind == "box":
         n = model.f_normal.view()[faces]
         axis = np.argmax(np.abs(n), axis=1)
         sign = np.where(n[np.arange(k), axis] < 0, -1.0, 1.0)
