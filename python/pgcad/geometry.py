@@ -306,7 +306,33 @@ def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray
 
 
 def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """Whether each shell is watertight: every edge (matched by end positions) used twice."""
+    """Whether each shell is watertight: every edge (matched by end positions) used twice.
+
+    Known answers come from ``model.s_closed`` (shells never change); the others are
+    computed and remembered there.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> f = Face(Wire([Vertex(0, 0), Vertex(1, 0), Vertex(0, 1)], closed=True))
+    >>> box = FaceExtrusion("E", [f]).set_value(1.0).apply().of_type(ShapeType.SHELL)
+    >>> open_shell = pgcad.Shell(list(box.first.faces)[:-1])
+    >>> shells_closed(f.model, np.array([box.first.index, open_shell.index])).tolist()
+    [True, False]
+    """
+    shells = np.asarray(shells, dtype=np.int64)
+    flags = model.s_closed.view()[shells]
+    todo = np.flatnonzero(flags == 0)
+    out = flags == 1
+    if len(todo):
+        got = _shells_closed(model, shells[todo])
+        out[todo] = got
+        model.s_closed.writable()[shells[todo]] = np.where(got, 1, 2)
+    return out
+
+
+def _shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
     faces, owner = csr_gather(model.s_foff.view(), model.s_f.view(), shells)
     if len(faces) == 0:
         return np.zeros(len(shells), dtype=bool)

@@ -158,6 +158,8 @@ class _Coded:
 
     @classmethod
     def from_values(cls, values: Sequence[LabelValue | None]) -> _Coded:
+        if len(values) > 64 and set(map(type, values)) <= {str, type(None)}:
+            return cls._from_strings(values)
         index: dict[tuple[str, LabelValue], int] = {}
         cats: list[LabelValue] = []
         codes = np.empty(len(values), dtype=np.int32)
@@ -172,6 +174,25 @@ class _Coded:
                 cats.append(v)
             codes[i] = c
         return cls(codes, cats, index)
+
+    @classmethod
+    def _from_strings(cls, values: Sequence[str | None]) -> _Coded:
+        """Strings (and None): vectorized, codes numbered by first appearance."""
+        arr = np.empty(len(values), dtype=object)
+        arr[:] = values
+        present = np.flatnonzero(~np.equal(arr, None))
+        codes = np.full(len(arr), -1, dtype=np.int32)
+        if not len(present):
+            return cls(codes, [])
+        u, first, inv = np.unique(arr[present].astype(str), return_index=True, return_inverse=True)
+        by_first = np.argsort(first, kind="stable")
+        rank = np.empty(len(u), dtype=np.int32)
+        rank[by_first] = np.arange(len(u), dtype=np.int32)
+        codes[present] = rank[inv.reshape(-1)]
+        cats: list[LabelValue] = arr[present[first[by_first]]].tolist()
+        out = cls(codes, cats)
+        out._kinds = frozenset("s")
+        return out
 
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
         return self.codes[rows] >= 0
@@ -241,7 +262,10 @@ def _column_from_array(values: Any, n: int) -> _Col:
             if values.dtype.kind in "iu":
                 return _Array(_narrow_int(values))
             return _Array(values)
-        return _Coded.from_values([normalize_value(v) for v in values.tolist()])
+        vals = values.tolist()
+        if set(map(type, vals)) <= {str, type(None)}:
+            return _Coded.from_values(vals)  # already label values: no per-value check
+        return _Coded.from_values([normalize_value(v) for v in vals])
     return _Const(normalize_value(values))
 
 
@@ -413,6 +437,15 @@ class LabelBatch:
             rev_owners = owners[::-1]
             owners, first = np.unique(rev_owners, return_index=True)
             cand = cand[::-1][first]
+        if len(idx) > 1024 and len(owners):
+            lo, hi = int(owners[0]), int(owners[-1])
+            if hi - lo < 4 * (len(idx) + len(owners)):
+                # dense: a lookup table over the owners' span beats a binary search per query
+                table = np.full(hi - lo + 1, -1, dtype=np.int64)
+                table[owners - lo] = cand
+                inside = (idx >= lo) & (idx <= hi)
+                out[inside] = table[idx[inside] - lo]
+                return out
         pos = np.searchsorted(owners, idx)
         pos[pos >= len(owners)] = 0
         hit = owners[pos] == idx

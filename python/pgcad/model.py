@@ -98,6 +98,9 @@ class Model:
         self.f_area = Column(np.float64)
         self.f_centroid = Column(np.float64, 3)
         self.s_foff, self.s_f = _offsets(), Column(np.int64)
+        # Per shell, whether it is watertight, once known (shells never change): 0 not yet
+        # known, 1 closed, 2 open. Operations that build closed shells say so.
+        self.s_closed = Column(np.int8)
         self.so_soff, self.so_s = _offsets(), Column(np.int64)
         self.c_off, self.c_t, self.c_i = _offsets(), Column(np.int8), Column(np.int64)
         self.labels = LabelStore()
@@ -220,12 +223,26 @@ class Model:
         self.uv_start.extend(np.full(n, -1, dtype=np.int64))
         return start
 
-    def add_shells(self, face_lengths: NDArray[np.int64], faces: NDArray[np.int64]) -> int:
-        """Append shells from per-shell face counts and a flat face list."""
+    def add_shells(
+        self,
+        face_lengths: NDArray[np.int64],
+        faces: NDArray[np.int64],
+        closed: bool | NDArray[np.bool_] | None = None,
+    ) -> int:
+        """Append shells from per-shell face counts and a flat face list.
+
+        ``closed``: whether the new shells are known to be watertight (True: closed by
+        construction; None: not known, found on demand by
+        :func:`pgcad.geometry.shells_closed`)."""
         self._touch()
         start = self.count(ShapeType.SHELL)
+        n = len(face_lengths)
         self.s_foff.extend(self.s_foff.view()[-1] + np.cumsum(face_lengths))
         self.s_f.extend(faces)
+        flags = np.zeros(n, dtype=np.int8)
+        if closed is not None:
+            flags[np.broadcast_to(np.asarray(closed, dtype=bool), (n,))] = 1
+        self.s_closed.extend(flags)
         return start
 
     def add_solids(self, shell_lengths: NDArray[np.int64], shells: NDArray[np.int64]) -> int:

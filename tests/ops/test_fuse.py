@@ -76,3 +76,26 @@ def test_errors():
         fuse_shells(bodies, bodies[:1])
     with pytest.raises(TypeError):
         fuse_shells(bodies.unfold(ShapeType.FACE)[:2], bodies)
+
+
+@pytest.mark.skipif(not skeleton_available(), reason="needs pgcad._core.skeleton_batch")
+@pytest.mark.parametrize("kind", ["gabled", "hipped", "flat", "pyramidal", "mansard"])
+def test_known_closedness_agrees_with_the_test(kind: str) -> None:
+    """Extrusions, roofs and fused houses are flagged closed when built; the flags must
+    agree with the edge test itself (run on the same shells, bypassing the flags)."""
+    from pgcad.geometry import _shells_closed
+
+    m, bodies = _bodies([_rect(), lshape() + np.array([20.0, 0.0]), _rect(40, 6, 6)])
+    tops = bodies.unfold(ShapeType.FACE).labeled(Location="Top")
+    roofs = RoofConstruction("R", tops).set_value(kind).apply().of_type(ShapeType.SHELL)
+    fused = fuse_shells(bodies, roofs)
+    for shells in (bodies, roofs, fused):
+        flags = m.s_closed.view()[shells.indices]
+        assert (flags == 1).all(), (kind, flags)
+        assert _shells_closed(m, shells.indices).all()
+    # an open shell is found open, then remembered as open
+    with m:
+        half = pgcad.Shell(list(bodies.first.faces)[:-1])
+    assert m.s_closed.view()[half.index] == 0
+    assert not half.is_closed
+    assert m.s_closed.view()[half.index] == 2

@@ -219,7 +219,10 @@ def extrude_faces(
     shell_faces[shell_off[:-1] + 1] = f0 + k + np.arange(k)
     face_corner_start = offsets_from_lengths(corners_per_face)[:-1]
     shell_faces[shell_off[cface] + 2 + (ar - face_corner_start[cface])] = f0 + 2 * k + ar
-    s0 = m.add_shells(corners_per_face + 2, shell_faces)
+    # a prism of a valid face is watertight, unless its height vanishes beside its coordinates
+    height = np.abs(np.einsum("ij,ij->i", disp, n))
+    scale = max(float(np.abs(P).max()) if len(P) else 0.0, 1.0)
+    s0 = m.add_shells(corners_per_face + 2, shell_faces, closed=height > 1e-6 * scale)
 
     # Labels: one batch per kind of created shape, owners are index ranges.
     if inherit:

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.geometry import face_corners, quantized_ids, unique_rows
+from pgcad.geometry import face_corners, quantized_ids, shells_closed, unique_rows
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape
@@ -81,13 +81,21 @@ def fuse_shells(
     faces = np.concatenate([fa, fb])
     pair = np.concatenate([oa, ob])
     side = np.concatenate([np.zeros(len(fa), np.int8), np.ones(len(fb), np.int8)])
-    drop = _coincident_opposite(m, faces, pair, side, rel_tol)
+    strict = np.zeros(len(faces), dtype=bool)
+    drop = _coincident_opposite(m, faces, pair, side, rel_tol, strict)
     keep = ~drop
     # order: pair by pair, a's faces then b's
     order = np.lexsort((side[keep], pair[keep]))
     kf = faces[keep][order]
     counts = np.bincount(pair[keep], minlength=n)
-    s0 = m.add_shells(counts, kf)
+    # Closed inputs whose only dropped faces are one couple sharing every edge give a
+    # closed result (known without testing it); anything else is found on demand.
+    n_drop = np.bincount(pair[drop], minlength=n)
+    n_strict = np.bincount(pair[drop & strict], minlength=n)
+    known = (n_drop == 2) & (n_strict == 2)
+    if known.any():
+        known[known] = shells_closed(m, sa[known]) & shells_closed(m, sb[known])
+    s0 = m.add_shells(counts, kf, closed=known)
     new = np.arange(s0, s0 + n)
     store = m.labels
     store.copy_labels(S, sa, new)
@@ -103,6 +111,7 @@ def _coincident_opposite(
     pair: NDArray[np.int64],
     side: NDArray[np.int8],
     rel_tol: float,
+    strict: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.bool_]:
     """Faces (of one side) that have a coincident face of opposite normal on the other
     side of the same pair; both members of each matched couple are flagged."""
@@ -113,7 +122,10 @@ def _coincident_opposite(
     if not cand.any():
         return drop
     sub = np.flatnonzero(cand)
-    drop[sub] = _coincident_opposite_exact(m, faces[sub], pair[sub], side[sub], rel_tol)
+    st = np.zeros(len(sub), dtype=bool)
+    drop[sub] = _coincident_opposite_exact(m, faces[sub], pair[sub], side[sub], rel_tol, st)
+    if strict is not None:
+        strict[sub] = st
     return drop
 
 
@@ -154,7 +166,10 @@ def _coincident_opposite_exact(
     pair: NDArray[np.int64],
     side: NDArray[np.int8],
     rel_tol: float,
+    strict: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.bool_]:
+    """The coincident opposite couples among candidate faces; ``strict`` (if given) is
+    set True for the dropped faces whose couple shares every edge exactly."""
     drop = np.zeros(len(faces), dtype=bool)
     verts, L, ring_face, _ = face_corners(m, faces)
     ids = quantized_ids(m.pos.view()[verts], rel_tol)
@@ -180,6 +195,37 @@ def _coincident_opposite_exact(
     ok = (cnt_a == 1) & (cnt_b == 1)
     ca, cb = g_a[ok], g_b[ok]
     opp = np.einsum("ij,ij->i", normals[ca], normals[cb]) < -1 + 1e-6
-    drop[ca[opp]] = True
-    drop[cb[opp]] = True
+    ca, cb = ca[opp], cb[opp]
+    drop[ca] = True
+    drop[cb] = True
+    if strict is not None:
+        rings = np.bincount(ring_face, minlength=len(faces))
+        strict[ca] = strict[cb] = _reversed_cycles(ids, nc, mn, ca, cb) & (rings[ca] == 1)
     return drop
+
+
+def _reversed_cycles(
+    ids: NDArray[np.int64],
+    nc: NDArray[np.int64],
+    mn: NDArray[np.int64],
+    ca: NDArray[np.int64],
+    cb: NDArray[np.int64],
+) -> NDArray[np.bool_]:
+    """Per couple: whether face ``cb``'s corner ids are face ``ca``'s in reverse cyclic
+    order (single rings, each id once): the two faces then share every edge."""
+    start = np.cumsum(nc) - nc
+    # position of the smallest id in each face (ids of a face are distinct if valid)
+    is_min = ids == np.repeat(mn, nc)
+    face_of = np.repeat(np.arange(len(nc)), nc)
+    n_min = np.bincount(face_of, weights=is_min, minlength=len(nc))
+    kmin = np.zeros(len(nc), dtype=np.int64)
+    pos = np.flatnonzero(is_min)
+    kmin[face_of[pos[::-1]]] = (pos - start[face_of[pos]])[::-1]  # first occurrence wins
+    n = nc[ca]
+    j = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+    na = np.repeat(n, n)
+    a = ids[np.repeat(start[ca], n) + (np.repeat(kmin[ca], n) + j) % na]
+    b = ids[np.repeat(start[cb], n) + (np.repeat(kmin[cb], n) - j) % na]
+    couple = np.repeat(np.arange(len(ca)), n)
+    mismatch = np.bincount(couple, weights=a != b, minlength=len(ca))
+    return (mismatch == 0) & (n_min[ca] == 1) & (n_min[cb] == 1) & (nc[ca] == nc[cb])

@@ -1961,7 +1961,7 @@ def _assemble(
         cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], first_pt)
     f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=np.abs(area), centroids=cen)
     fcount = np.bincount(face_roof, minlength=k)
-    s0 = m.add_shells(fcount, f0 + np.arange(NF))
+    s0 = m.add_shells(fcount, f0 + np.arange(NF), closed=True)  # every roof was validated
     # ---- labels
     store = m.labels
     FACE, EDGE, VERT, WIRE, SHELL = (
