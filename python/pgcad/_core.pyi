@@ -35,6 +35,21 @@ def triangulate_batch_3d(
 def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
     """Positions of the first occurrence of each distinct id in ``0..bound``, in order."""
 
+def plane_coords(
+    pos: NDArray[np.float64],
+    verts: NDArray[np.int64],
+    face_offsets: NDArray[np.int64],
+    frames: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Corners of planar faces in their faces' frames.
+
+    ``pos`` ``(3 nv,)`` vertex coordinates, ``verts`` ``(c,)`` the vertex of each corner
+    (face after face), ``face_offsets`` ``(n + 1,)`` CSR offsets of each face's corners,
+    ``frames`` ``(9 n,)`` per face a plane point and the unit x and y axes. Returns
+    ``uv (2 c,)`` (shifted so that each face starts at 0, 0) and ``mins (2 n,)`` (the
+    shift of each face).
+    """
+
 # --- skeleton section (pgcad_core::skeleton) ---
 
 SKELETON_OK: int  # 0: computed and validated

@@ -156,6 +156,8 @@ def face_plane_coords(
     >>> uv.tolist(), fr[0, 0].tolist()
     ([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0]], [1.0, 1.0, 0.0])
     """
+    from pgcad import _core
+
     n = len(faces)
     verts, ring_len, ring_face, ring_no = face_corners(model, faces)
     pos = model.pos.view()
@@ -166,17 +168,20 @@ def face_plane_coords(
     z = model.f_normal.view()[faces]
     x = normalize(p1 - p0)
     y = cross(z, x)
-    corner_face = np.repeat(ring_face, ring_len)
-    d = pos[verts] - p0[corner_face]
-    u = np.einsum("ij,ij->i", d, x[corner_face])
-    v = np.einsum("ij,ij->i", d, y[corner_face])
-    counts = np.bincount(corner_face, minlength=n)
-    starts = np.cumsum(counts) - counts
-    umin, vmin = np.minimum.reduceat(u, starts), np.minimum.reduceat(v, starts)
-    u -= umin[corner_face]
-    v -= vmin[corner_face]
-    origin = p0 + umin[:, None] * x + vmin[:, None] * y
-    return corner_face, starts, np.stack([u, v], axis=1), np.stack([origin, x, y, z], axis=1)
+    counts = np.bincount(ring_face, weights=ring_len, minlength=n).astype(np.int64)
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    # one pass over the corners in the Rust core (numpy would gather the frame per corner)
+    uv, mins = _core.plane_coords(
+        np.ascontiguousarray(pos).reshape(-1),
+        np.ascontiguousarray(verts, dtype=np.int64),
+        offsets,
+        np.ascontiguousarray(np.concatenate([p0, x, y], axis=1)).reshape(-1),
+    )
+    mins = mins.reshape(n, 2)
+    origin = p0 + mins[:, :1] * x + mins[:, 1:] * y
+    corner_face = np.repeat(np.arange(n), counts)
+    return corner_face, offsets[:-1], uv.reshape(-1, 2), np.stack([origin, x, y, z], axis=1)
 
 
 def face_scope(

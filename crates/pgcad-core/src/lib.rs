@@ -3,6 +3,7 @@
 //! Every entry point works on flat arrays in CSR form so that the Python
 //! side makes one call for thousands of polygons.
 
+pub mod frames;
 pub mod skeleton;
 pub mod triangulate;
 pub mod unique;

@@ -66,6 +66,26 @@ fn unique_first<'py>(
     Ok(out.into_pyarray_bound(py))
 }
 
+/// Corners of planar faces in their faces' frames: `(uv, mins)`, see
+/// `pgcad_core::frames::plane_coords`.
+#[pyfunction]
+fn plane_coords<'py>(
+    py: Python<'py>,
+    pos: PyReadonlyArray1<'py, f64>,
+    verts: PyReadonlyArray1<'py, i64>,
+    face_offsets: PyReadonlyArray1<'py, i64>,
+    frames: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let pos = pos.as_slice()?;
+    let verts = verts.as_slice()?;
+    let offs = to_usize(face_offsets.as_slice()?, "face_offsets")?;
+    let frames = frames.as_slice()?;
+    let (uv, mins) = py
+        .allow_threads(|| pgcad_core::frames::plane_coords(pos, verts, &offs, frames))
+        .map_err(PyValueError::new_err)?;
+    Ok((uv.into_pyarray_bound(py), mins.into_pyarray_bound(py)))
+}
+
 fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
     a.iter()
         .map(|&v| {
@@ -80,6 +100,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(triangulate_batch_3d, m)?)?;
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
+    m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     skeleton::register(m)?;
     Ok(())
 }

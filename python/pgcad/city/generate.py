@@ -87,7 +87,10 @@ class City:
             if not isinstance(kind, str) or kind == "flat":
                 roofs.append(None)  # not operated (see the condition)
                 continue
-            h = h if h == h and h > 0 else None  # NaN (absent) would never match a key
+            # absent values come as None or NaN; NaN would never match a key
+            h = h if h == h and h > 0 else None
+            d = d if d == d else None
+            o = o if o == o else None
             key = (kind, h, d, o)
             r = made.get(key)
             if r is None:
