@@ -217,19 +217,14 @@ def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:
     >>> _factorize(["b", None, "a", "b"])
     (array([ 0, -1,  1,  0]), ['b', 'a'])
     """
-    arr = np.asarray(values, dtype=object)
-    missing = np.equal(arr, None)
-    kinds = set(map(type, arr[~missing].tolist())) if len(arr) else set()
-    if kinds == {str}:
-        # strings (the usual group keys): vectorized, numbered by first appearance
-        present = np.flatnonzero(~missing)
-        u, first, inv = np.unique(arr[present].astype(str), return_index=True, return_inverse=True)
-        rank = np.empty(len(u), dtype=np.int64)
-        by_first = np.argsort(first, kind="stable")
-        rank[by_first] = np.arange(len(u))
-        codes = np.full(len(arr), -1, dtype=np.int64)
-        codes[present] = rank[inv.reshape(-1)]
-        return codes, arr[present[first[by_first]]].tolist()
+    if set(map(type, values)) <= {str, type(None)}:
+        # strings (the usual group keys): a dict lookup per value
+        firsts = dict.fromkeys(values)  # C speed, in order of first appearance
+        firsts.pop(None, None)
+        uniq = list(firsts)
+        index: dict[Any, int] = dict(zip(uniq, range(len(uniq)), strict=True))
+        index[None] = -1
+        return np.fromiter(map(index.__getitem__, values), np.int64, len(values)), uniq
     index: dict[Any, int] = {}
     uniq: list[Any] = []
     codes = np.empty(len(values), dtype=np.int64)
