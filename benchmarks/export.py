@@ -4,8 +4,9 @@ each) written as GLB (both layouts), CityJSON and OBJ.
 Run: ``python benchmarks/export.py [--sizes 10000 100000]``. Every (N, format) runs in a
 fresh subprocess, so the peak RSS printed is that of one export (model building included).
 Target (2-core machine): GLB export of 10^5 buildings (~10^6 faces) <= 2 s. ``glb`` is
-the default layout (merged into one mesh above 5000 shapes), ``glb-nodes`` a node per shape. ``export_s`` is
-wall time, ``export_cpu_s`` the process's CPU time (the better figure on a busy machine).
+the default layout (merged into one mesh above 5000 shapes), ``glb-nodes`` a node per
+shape. ``export_s`` is wall time, ``export_cpu_s`` the process's CPU time (the better
+figure on a busy machine).
 """
 
 from __future__ import annotations
@@ -29,8 +30,18 @@ _SHAPES = [
     ),
     np.array(  # plus: 14 faces
         [
-            [0.3, 0], [0.7, 0], [0.7, 0.3], [1, 0.3], [1, 0.7], [0.7, 0.7],
-            [0.7, 1], [0.3, 1], [0.3, 0.7], [0, 0.7], [0, 0.3], [0.3, 0.3],
+            [0.3, 0],
+            [0.7, 0],
+            [0.7, 0.3],
+            [1, 0.3],
+            [1, 0.7],
+            [0.7, 0.7],
+            [0.7, 1],
+            [0.3, 1],
+            [0.3, 0.7],
+            [0, 0.7],
+            [0, 0.3],
+            [0.3, 0.3],
         ],
         dtype=float,
     ),

@@ -5,10 +5,19 @@ Nothing here knows about shapes; everything works on flat numpy arrays.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
-__all__ = ["Column", "csr_gather", "csr_lengths", "offsets_from_lengths", "unique_first"]
+__all__ = [
+    "Column",
+    "csr_gather",
+    "csr_lengths",
+    "none_mask",
+    "offsets_from_lengths",
+    "unique_first",
+]
 
 
 class Column:
@@ -82,6 +91,20 @@ class Column:
         """Writable view of the stored rows (for columns that are set later, e.g. materials)."""
         self._view = None
         return self._buf[: self._n]
+
+
+_NONE = np.array(None, dtype=object)
+
+
+def none_mask(a: NDArray[Any]) -> NDArray[np.bool_]:
+    """Elementwise ``x is None`` of an object array (one C loop).
+
+    Examples
+    --------
+    >>> none_mask(np.array(["a", None, 1.5], dtype=object)).tolist()
+    [False, True, False]
+    """
+    return np.asarray(np.equal(a, _NONE), dtype=bool)
 
 
 def offsets_from_lengths(lengths: ArrayLike) -> NDArray[np.int64]:

@@ -160,7 +160,7 @@ class _Coded:
     @classmethod
     def from_values(cls, values: Sequence[LabelValue | None]) -> _Coded:
         if len(values) > 64 and set(map(type, values)) <= {str, type(None)}:
-            return cls._from_strings(values)
+            return cls._from_strings(values)  # type: ignore[arg-type]
         index: dict[tuple[str, LabelValue], int] = {}
         cats: list[LabelValue] = []
         codes = np.empty(len(values), dtype=np.int32)
@@ -188,129 +188,6 @@ class _Coded:
         codes = np.fromiter(map(index.__getitem__, values), np.int32, len(values))
         out = cls(codes, cats)
         out._kinds = frozenset("s") if cats else frozenset()
-        return out
-
-    def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
-        return True
-
-    def eq(self, value: LabelValue) -> bool:
-        return _kind(value) == _kind(self.value) and value == self.value
-
-    def take(self, rows: NDArray) -> _Const:
-        return self
-
-    def values(self, rows: NDArray) -> NDArray:
-        out = np.empty(len(rows), dtype=object)
-        out[:] = [self.value] * len(rows)
-        return out
-
-    def get(self, row: int) -> LabelValue | None:
-        return self.value
-
-
-class _Array:
-    """Numeric or boolean values, one per row, with an optional presence mask."""
-
-    __slots__ = ("data", "mask")
-
-    def __init__(self, data: NDArray, mask: NDArray[np.bool_] | None = None) -> None:
-        self.data = data
-        self.mask = mask
-
-    def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
-        return True if self.mask is None else self.mask[rows]
-
-    def eq(self, value: LabelValue) -> NDArray[np.bool_] | bool:
-        is_bool = self.data.dtype == np.bool_
-        if _kind(value) != ("b" if is_bool else "n"):
-            return False
-        hit = self.data == value
-        return hit if self.mask is None else hit & self.mask
-
-    def take(self, rows: NDArray) -> _Array:
-        return _Array(self.data[rows], None if self.mask is None else self.mask[rows])
-
-    def values(self, rows: NDArray) -> NDArray:
-        out = self.data[rows].astype(object)
-        if self.mask is not None:
-            out[~self.mask[rows]] = None
-        return out
-
-    def get(self, row: int) -> LabelValue | None:
-        if self.mask is not None and not self.mask[row]:
-            return None
-        return self.data[row].item()
-
-
-class _Coded:
-    """Categorical values (strings or mixed): int32 codes into a list; -1 is absent."""
-
-    __slots__ = ("_index", "_kinds", "cats", "codes")
-
-    def __init__(
-        self,
-        codes: NDArray[np.int32],
-        cats: list[LabelValue],
-        index: dict[tuple[str, LabelValue], int] | None = None,
-    ) -> None:
-        self.codes = codes
-        self.cats = cats
-        self._index = index
-        self._kinds: frozenset[str] | None = None
-
-    @property
-    def kinds(self) -> frozenset[str]:
-        """The kinds of value among the categories (``"s"``, ``"n"``, ``"b"``), cached."""
-        if self._kinds is None:
-            types = set(map(type, self.cats))  # C-level: fast over many categories
-            self._kinds = frozenset(
-                "b" if t is bool else "s" if issubclass(t, str) else "n" for t in types
-            )
-        return self._kinds
-
-    @property
-    def index(self) -> dict[tuple[str, LabelValue], int]:
-        """Category -> code (built on first use, shared by columns taken from this one)."""
-        if self._index is None:
-            self._index = {(_kind(c), c): i for i, c in enumerate(self.cats)}
-        return self._index
-
-    @classmethod
-    def from_values(cls, values: Sequence[LabelValue | None]) -> _Coded:
-        if len(values) > 64 and set(map(type, values)) <= {str, type(None)}:
-            return cls._from_strings(values)
-        index: dict[tuple[str, LabelValue], int] = {}
-        cats: list[LabelValue] = []
-        codes = np.empty(len(values), dtype=np.int32)
-        for i, v in enumerate(values):
-            if v is None:
-                codes[i] = -1
-                continue
-            k = (_kind(v), v)
-            c = index.get(k)
-            if c is None:
-                c = index[k] = len(cats)
-                cats.append(v)
-            codes[i] = c
-        return cls(codes, cats, index)
-
-    @classmethod
-    def _from_strings(cls, values: Sequence[str | None]) -> _Coded:
-        """Strings (and None): vectorized, codes numbered by first appearance."""
-        arr = np.empty(len(values), dtype=object)
-        arr[:] = values
-        present = np.flatnonzero(~np.equal(arr, None))
-        codes = np.full(len(arr), -1, dtype=np.int32)
-        if not len(present):
-            return cls(codes, [])
-        u, first, inv = np.unique(arr[present].astype(str), return_index=True, return_inverse=True)
-        by_first = np.argsort(first, kind="stable")
-        rank = np.empty(len(u), dtype=np.int32)
-        rank[by_first] = np.arange(len(u), dtype=np.int32)
-        codes[present] = rank[inv.reshape(-1)]
-        cats: list[LabelValue] = arr[present[first[by_first]]].tolist()
-        out = cls(codes, cats)
-        out._kinds = frozenset("s")
         return out
 
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
@@ -463,7 +340,9 @@ def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, LabelColumn]:
             if not keys:
                 return {}
             got = map(operator.itemgetter(*keys), rows) if len(keys) > 1 else None
-            columns = list(zip(*got)) if got is not None else [[r[keys[0]] for r in rows]]
+            columns = (
+                list(zip(*got, strict=True)) if got is not None else [[r[keys[0]] for r in rows]]
+            )
             out: dict[str, LabelColumn] = {}
             for k, col in zip(keys, columns, strict=True):
                 if set(map(type, col)) == {str}:

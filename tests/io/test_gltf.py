@@ -324,9 +324,7 @@ def test_merged_mesh_layout(town: Sample, tmp_path: Path) -> None:
     assert table_column(doc, binary, "id") == [f"Shell#{s.index}" for s in town.shapes]
 
 
-def test_merge_by_default_above_threshold(
-    town: Sample, tmp_path: Path, monkeypatch: Any
-) -> None:
+def test_merge_by_default_above_threshold(town: Sample, tmp_path: Path, monkeypatch: Any) -> None:
     monkeypatch.setattr(gltf, "MERGE_ABOVE", 5)
     doc, _ = load(gltf.write(tmp_path / "t.glb", town.shapes))
     assert len(doc["nodes"]) == 1

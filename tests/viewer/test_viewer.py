@@ -359,8 +359,12 @@ def test_merged_mesh_is_split_into_shapes(renderer: viewer.Renderer, tmp_path: P
         faces = [
             pgcad.Face(
                 pgcad.Wire(
-                    [pgcad.Vertex(x, 0), pgcad.Vertex(x + 4, 0), pgcad.Vertex(x + 4, 4),
-                     pgcad.Vertex(x, 4)],
+                    [
+                        pgcad.Vertex(x, 0),
+                        pgcad.Vertex(x + 4, 0),
+                        pgcad.Vertex(x + 4, 4),
+                        pgcad.Vertex(x, 4),
+                    ],
                     closed=True,
                 )
             )

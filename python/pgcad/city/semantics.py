@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad._arrays import none_mask
 from pgcad.colors import parse_color
 from pgcad.io.report import ImportReport
 
@@ -308,7 +309,7 @@ def _columns(
             if v.dtype != object or n:
                 v = v.astype(object)
                 # absent: None or NaN (the only value unequal to itself), elementwise in C
-                v[np.equal(v, None) | np.not_equal(v, v)] = None
+                v[none_mask(v) | np.not_equal(v, v)] = None
             cols[k] = v
         ids = [x if x is not None else i for i, x in enumerate(cols.pop("Id").tolist())]
         return cols, ids
@@ -330,7 +331,7 @@ def _parse_column(
 ) -> list[Any]:
     """Parse every distinct value once; report each building whose value was not clean."""
     out: list[Any] = [None] * len(values)
-    present = np.flatnonzero(~np.equal(values, None))
+    present = np.flatnonzero(~none_mask(values))
     if not len(present):
         return out
     vals = values[present].tolist()

@@ -21,6 +21,7 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad._arrays import none_mask
 from pgcad.io import FormatError, atomic_open
 from pgcad.labels import LabelBatch, _Array, _Coded, _Const, normalize_value
 from pgcad.material import Material
@@ -153,9 +154,7 @@ class ExportMesh:
 
     def label_columns(self, keys: list[str]) -> list[NDArray[Any]]:
         """:meth:`label_column` of several keys (the label batches are searched once)."""
-        where = self.model.labels.latest_many(
-            self.node_shape_types, self.node_shape_indices, keys
-        )
+        where = self.model.labels.latest_many(self.node_shape_types, self.node_shape_indices, keys)
         return [self._column(k, *where[k]) for k in keys]
 
     def _column(
@@ -221,10 +220,10 @@ def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:
         # strings (the usual group keys): a dict lookup per value
         firsts = dict.fromkeys(values)  # C speed, in order of first appearance
         firsts.pop(None, None)
-        uniq = list(firsts)
-        index: dict[Any, int] = dict(zip(uniq, range(len(uniq)), strict=True))
-        index[None] = -1
-        return np.fromiter(map(index.__getitem__, values), np.int64, len(values)), uniq
+        distinct = list(firsts)
+        code_of: dict[Any, int] = dict(zip(distinct, range(len(distinct)), strict=True))
+        code_of[None] = -1
+        return np.fromiter(map(code_of.__getitem__, values), np.int64, len(values)), distinct
     index: dict[Any, int] = {}
     uniq: list[Any] = []
     codes = np.empty(len(values), dtype=np.int64)
@@ -503,17 +502,17 @@ def _json_scalars(values: list[Any]) -> list[str | None]:
 def _column_tokens(col: Any, rows: NDArray[np.int64]) -> list[str | None]:
     """JSON tokens of one label column at ``rows`` (None where absent)."""
     if isinstance(col, _Coded):
-        codes = col.codes[rows]
+        codes: NDArray[np.int64] = col.codes[rows].astype(np.int64)
         if len(col.cats) <= 2 * len(codes):
-            toks = [*_json_scalars(list(col.cats)), None]
+            cat_toks = [*_json_scalars(list(col.cats)), None]
         else:
             # many categories (ids shared by the batches of every copy): only the used ones
             used, inv = np.unique(codes, return_inverse=True)
             cats = col.cats
-            toks = _json_scalars([None if c < 0 else cats[c] for c in used.tolist()])
+            cat_toks = _json_scalars([None if c < 0 else cats[c] for c in used.tolist()])
             codes = inv.reshape(-1)
-        table = np.empty(len(toks), dtype=object)
-        table[:] = toks
+        table = np.empty(len(cat_toks), dtype=object)
+        table[:] = cat_toks
         return table[codes].tolist()  # type: ignore[no-any-return]
     if isinstance(col, _Array):
         data = col.data[rows]
@@ -557,7 +556,7 @@ def _row_json(b: LabelBatch, rows: NDArray[np.int64]) -> list[str]:
     for k, col in zip(keys, cols, strict=True):
         tok = np.empty(len(col), dtype=object)
         tok[:] = col
-        has = ~np.equal(tok, None)
+        has = ~none_mask(tok)
         if has.all():
             acc += ("," + k + ":") + tok
         elif has.any():
@@ -646,7 +645,6 @@ def labels_json_of_many(
     ordered = np.empty(len(texts), dtype=object)
     ordered[:] = texts
     ordered = ordered[order].tolist()
-    b_l = bounds.tolist()
     counts = np.diff(bounds)
     k = int(counts[0])
     if k > 0 and (counts == k).all():

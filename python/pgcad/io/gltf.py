@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pgcad._arrays import none_mask
 from pgcad.io import FormatError
 from pgcad.io._meshing import (
     DEFAULT_MATERIAL,
@@ -212,7 +213,7 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
         else:
             arr_o = np.empty(len(vals), dtype=object)
             arr_o[:] = vals
-            none = np.equal(arr_o, None)
+            none = none_mask(arr_o)
             has_none = bool(none.any())
             if has_none:
                 arr_o[none] = ""
@@ -483,8 +484,7 @@ def _build(
             prims = fill_template(prim_tmpl, prim_cols, None)
             b = em.node_prims.tolist()
             mesh_txt = ",".join(
-                '{"primitives":[' + ",".join(prims[b[k] : b[k + 1]]) + "]}"
-                for k in range(n_nodes)
+                '{"primitives":[' + ",".join(prims[b[k] : b[k + 1]]) + "]}" for k in range(n_nodes)
             )
         node_txt = fill_template(
             '{"name":%s,"mesh":%d,"extras":{"pgcad":{"id":%s,"type":"%s","labels":%s}}}',
