@@ -86,3 +86,55 @@ def test_numeric_values_in_categorical_columns(model):
     assert levels[:2].tolist() == [2.0, 5.0] and np.isnan(levels[2])
     assert len(vs.where(F.label("Level") > 3)) == 1
     assert vs.label_values("Name").tolist() == [None, "x", None]
+
+
+# ---- fast paths agree with the general ones --------------------------------------------
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from pgcad.labels import LabelBatch, _Coded, sparse_columns  # noqa: E402
+
+_values = st.one_of(st.none(), st.sampled_from(["a", "b", "c", ""]), st.text(max_size=3))
+
+
+def _decode(col, n):  # type: ignore[no-untyped-def]
+    return [col.get(i) for i in range(n)]
+
+
+@given(st.lists(_values, min_size=65, max_size=200))
+def test_string_categories_fast_path(values) -> None:  # type: ignore[no-untyped-def]
+    fast = _Coded._from_strings(values)
+    assert _decode(fast, len(values)) == values
+    # codes follow first appearance, like the general constructor
+    assert fast.cats == list(dict.fromkeys(v for v in values if v is not None))
+
+
+@given(
+    st.lists(
+        st.fixed_dictionaries({"k": _values, "n": st.integers(0, 5), "s": st.sampled_from("xy")}),
+        min_size=65,
+        max_size=150,
+    )
+)
+def test_uniform_rows_fast_path(rows) -> None:  # type: ignore[no-untyped-def]
+    """Rows with the same keys take the column-wise path; the values read back are the
+    same as from rows whose keys differ (the general path)."""
+    cols = sparse_columns(rows)
+    for key in ("k", "n", "s"):
+        assert _decode(cols[key], len(rows)) == [r[key] for r in rows]
+    mixed = [*rows, {"other": 1}]
+    cols2 = sparse_columns(mixed)
+    for key in ("k", "n", "s"):
+        assert _decode(cols2[key], len(rows)) == [r[key] for r in rows]
+
+
+@given(st.lists(st.integers(0, 3000), min_size=1, max_size=3000, unique=True), st.data())
+def test_dense_locate_matches_binary_search(owners, data) -> None:  # type: ignore[no-untyped-def]
+    owners = np.sort(np.asarray(owners, dtype=np.int64))
+    b = LabelBatch(0, owners, {}, 0, True)
+    idx = np.asarray(
+        data.draw(st.lists(st.integers(-5, 3100), min_size=1025, max_size=1500)), dtype=np.int64
+    )
+    got = b.locate(idx)
+    pos = {int(o): i for i, o in enumerate(owners)}
+    assert got.tolist() == [pos.get(int(i), -1) for i in idx]
