@@ -1934,9 +1934,17 @@ def _assemble(
     a, b = corners, corners[nx]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     key = lo * NP + hi
-    ukey, first, inv = np.unique(key, return_index=True, return_inverse=True)
-    inv = inv.reshape(-1)
-    NE = len(ukey)
+    # distinct edges: one stable sort of the keys, reused below to pair each edge's corners
+    korder = np.argsort(key, kind="stable")
+    sk = key[korder]
+    knew = np.ones(len(sk), dtype=bool)
+    knew[1:] = sk[1:] != sk[:-1]
+    kgrp = np.cumsum(knew) - 1
+    inv = np.empty(len(key), dtype=np.int64)
+    inv[korder] = kgrp
+    kstarts = np.flatnonzero(knew)
+    first = korder[kstarts]
+    NE = len(kstarts)
     v0 = m.add_vertices(W)
     e0 = m.add_edges(np.stack([v0 + lo[first], v0 + hi[first]], 1))
     w0 = m.add_wires(ring_len, v0 + corners, ring_len, e0 + inv, True)
@@ -1950,12 +1958,14 @@ def _assemble(
     anchor = p[rstart][cring]
     da_ = p - anchor
     cr2 = cross(da_, da_[nx])  # twice the fan triangles' vector areas
-    va = np.stack([np.bincount(cring, cr2[:, i], R) for i in range(3)], 1) / 2.0
+    # corners are contiguous per ring and rings per face: sums are reductions over runs
+    va = np.add.reduceat(cr2, rstart, axis=0) / 2.0
     nrm = normalize(va[fr0])
     tri_a = np.einsum("ij,ij->i", cr2, nrm[cfc]) / 2.0
-    area = np.bincount(cfc, tri_a, NF)
+    fstart = rstart[fr0]
+    area = np.add.reduceat(tri_a, fstart)
     tc = anchor + (da_ + da_[nx]) / 3.0
-    cen = np.stack([np.bincount(cfc, tri_a * tc[:, i], NF) for i in range(3)], 1)
+    cen = np.add.reduceat(tri_a[:, None] * tc, fstart, axis=0)
     first_pt = p[rstart[fr0]]
     with np.errstate(invalid="ignore", divide="ignore"):
         cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], first_pt)
@@ -2055,8 +2065,7 @@ def _assemble(
     lab(VERT, vids[~onb], {**label, "Location": "Roof"})
     # edges: the two faces of each edge (closed shells: exactly two corner uses)
     cf = rface[cring]
-    order = np.argsort(inv, kind="stable")
-    starts = np.searchsorted(inv[order], np.arange(NE))
+    order, starts = korder, kstarts  # corners sorted by edge (stable), each edge's first
     c1 = order[starts]
     c2 = order[np.minimum(starts + 1, len(order) - 1)]
     f1, f2 = cf[c1], cf[c2]
