@@ -550,6 +550,15 @@ def _row_json(b: LabelBatch, rows: NDArray[np.int64]) -> list[str]:
     if all(None not in c for c in cols):
         tmpl = "{" + ",".join(f"{k}:%s" for k in ckeys) + ("," + cconst if cconst else "") + "}"
         return fill_template(tmpl, cols, None)  # type: ignore[no-any-return]
+    if len(rows) < 64:
+        # few rows (and often many sparse keys, as OSM tags): row by row is cheaper
+        out = []
+        for tup in zip(*cols, strict=True):
+            parts = [f"{k}:{t}" for k, t in zip(keys, tup, strict=True) if t is not None]
+            if const_txt:
+                parts.append(const_txt)
+            out.append("{" + ",".join(parts) + "}")
+        return out
     # Some values are missing: concatenate ",key:token" pieces column by column (object
     # array additions, no per-row Python), then drop the leading comma.
     acc = np.full(len(rows), "", dtype=object)
