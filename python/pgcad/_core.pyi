@@ -50,6 +50,18 @@ def plane_coords(
     shift of each face).
     """
 
+def polygon_geometry(
+    pos: NDArray[np.float64],
+    verts: NDArray[np.int64],
+    ring_offsets: NDArray[np.int64],
+    face_rings: NDArray[np.int64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Unit normals ``(3 n,)``, areas ``(n,)`` (holes subtracted) and centroids ``(3 n,)``
+    of planar polygons with holes: ``verts`` ``(c,)`` the vertex of each ring corner,
+    ``ring_offsets`` ``(r + 1,)`` the corners of each ring, ``face_rings`` ``(n + 1,)`` the
+    rings of each face (outer ring first). The normal follows the outer ring's order.
+    """
+
 # --- skeleton section (pgcad_core::skeleton) ---
 
 SKELETON_OK: int  # 0: computed and validated

@@ -22,6 +22,7 @@ __all__ = [
     "face_plane_coords",
     "face_scope",
     "normalize",
+    "polygon_geometry",
     "quantized_ids",
     "shell_volumes",
     "shells_closed",
@@ -98,37 +99,43 @@ def face_geometry(
     n = len(faces)
     if n == 0:
         return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
-    verts, ring_len, ring_face, ring_no = face_corners(model, faces)
-    pos = model.pos.view()
-    p = pos[verts]
-    ring_start = np.cumsum(ring_len) - ring_len
-    corner_ring = np.repeat(np.arange(len(ring_len)), ring_len)
-    # Fan every ring from the first vertex of the face's outer ring (better conditioned).
-    outer_first = p[ring_start[ring_no == 0]]
-    anchor = outer_first[ring_face[corner_ring]]
-    a = p - anchor
-    b = a[ring_next(ring_len)]
-    cr = cross(a, b)  # twice the vector area of each fan triangle
-    corner_face = ring_face[corner_ring]
-    # Normal from the outer ring alone (its orientation defines the face's).
-    outer = ring_no[corner_ring] == 0
-    vo = np.zeros((n, 3))
-    _sum_rows(vo, corner_face[outer], cr[outer])
-    normals = normalize(vo)
-    w = np.einsum("ij,ij->i", cr, normals[corner_face]) / 2.0  # signed fan areas
-    areas = np.bincount(corner_face, weights=w, minlength=n)
-    tri_c = (a + b) / 3.0
-    cx = np.stack(
-        [np.bincount(corner_face, weights=w * tri_c[:, k], minlength=n) for k in range(3)], axis=1
+    verts, ring_len, ring_face, _ring_no = face_corners(model, faces)
+    return polygon_geometry(model.pos.view(), verts, ring_len, ring_face, n)
+
+
+def polygon_geometry(
+    pos: NDArray[np.float64],
+    corners: NDArray[np.int64],
+    ring_len: NDArray[np.int64],
+    ring_face: NDArray[np.int64],
+    n: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`face_geometry` of polygons given as rings of points (one Rust pass).
+
+    ``pos (p, 3)`` points, ``corners (c,)`` point of each ring corner, ``ring_len (r,)``,
+    ``ring_face (r,)`` the polygon (``0..n``) of each ring, rings of a polygon contiguous
+    and outer ring first.
+
+    Examples
+    --------
+    >>> pos = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]], float)
+    >>> nrm, area, cen = polygon_geometry(pos, np.arange(4), np.array([4]), np.array([0]), 1)
+    >>> nrm.tolist(), area.tolist(), cen.tolist()
+    ([[0.0, 0.0, 1.0]], [2.0], [[1.0, 0.5, 0.0]])
+    """
+    from pgcad import _core
+
+    ring_off = np.zeros(len(ring_len) + 1, dtype=np.int64)
+    np.cumsum(ring_len, out=ring_off[1:])
+    face_rings = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(ring_face, minlength=n), out=face_rings[1:])
+    nrm, area, cen = _core.polygon_geometry(
+        np.ascontiguousarray(pos, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(corners, dtype=np.int64),
+        ring_off,
+        face_rings,
     )
-    with np.errstate(invalid="ignore", divide="ignore"):
-        centroids = np.where(areas[:, None] != 0, cx / areas[:, None], 0.0) + outer_first
-    return normals, np.abs(areas), centroids
-
-
-def _sum_rows(out: NDArray[np.float64], rows: NDArray[np.int64], vals: NDArray[np.float64]) -> None:
-    for k in range(out.shape[1]):
-        out[:, k] += np.bincount(rows, weights=vals[:, k], minlength=out.shape[0])
+    return nrm.reshape(n, 3), area, cen.reshape(n, 3)
 
 
 def face_plane_coords(

@@ -86,3 +86,128 @@ mod tests {
         assert!(plane_coords(&[0.0; 3], &[0], &[0, 2], &[0.0; 9]).is_err());
     }
 }
+
+/// Unit normal, area and centroid of many planar polygons with holes.
+///
+/// * `pos`: interleaved `x, y, z` of the vertices.
+/// * `verts`: the vertex of every ring corner, ring after ring.
+/// * `ring_offsets`: CSR offsets of each ring's corners (length `r + 1`).
+/// * `face_rings`: CSR offsets of each face's rings into the rings (length `n + 1`); the
+///   first ring of a face is its outer ring, holes run the other way.
+///
+/// The normal follows the right-hand rule of the outer ring (zero for a degenerate one);
+/// every ring is fanned from the first vertex of the face's outer ring, so the area (holes
+/// subtracted) and the centroid are exact for planar faces. Returns `(normals, areas,
+/// centroids)` with 3, 1 and 3 values per face; a face of zero area gets its first vertex
+/// as centroid.
+pub fn polygon_geometry(
+    pos: &[f64],
+    verts: &[i64],
+    ring_offsets: &[usize],
+    face_rings: &[usize],
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), String> {
+    let n = face_rings.len().saturating_sub(1);
+    let nr = ring_offsets.len().saturating_sub(1);
+    if face_rings.last().copied().unwrap_or(0) > nr {
+        return Err("face ring offsets point past the rings".into());
+    }
+    if ring_offsets.last().copied().unwrap_or(0) > verts.len() {
+        return Err("ring offsets point past the corners".into());
+    }
+    let nv = pos.len() / 3;
+    let mut normals = vec![0.0f64; 3 * n];
+    let mut areas = vec![0.0f64; n];
+    let mut cents = vec![0.0f64; 3 * n];
+    for f in 0..n {
+        let (r0, r1) = (face_rings[f], face_rings[f + 1]);
+        if r1 <= r0 || ring_offsets[r0 + 1] <= ring_offsets[r0] {
+            continue; // no ring or an empty outer ring: zeros
+        }
+        let o = vertex(pos, verts, nv, ring_offsets[r0])?;
+        let mut vo = [0.0f64; 3];
+        fan(pos, verts, nv, o, ring_offsets[r0], ring_offsets[r0 + 1], |cr, _, _| {
+            for k in 0..3 {
+                vo[k] += cr[k];
+            }
+        })?;
+        let len = (vo[0] * vo[0] + vo[1] * vo[1] + vo[2] * vo[2]).sqrt();
+        let nrm = if len > 0.0 { [vo[0] / len, vo[1] / len, vo[2] / len] } else { [0.0; 3] };
+        let (mut area, mut cx) = (0.0f64, [0.0f64; 3]);
+        for r in r0..r1 {
+            fan(pos, verts, nv, o, ring_offsets[r], ring_offsets[r + 1], |cr, a, b| {
+                let w = (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]) / 2.0;
+                area += w;
+                for k in 0..3 {
+                    cx[k] += w * (a[k] + b[k]) / 3.0;
+                }
+            })?;
+        }
+        normals[3 * f..3 * f + 3].copy_from_slice(&nrm);
+        areas[f] = area.abs();
+        for k in 0..3 {
+            cents[3 * f + k] = o[k] + if area != 0.0 { cx[k] / area } else { 0.0 };
+        }
+    }
+    Ok((normals, areas, cents))
+}
+
+fn vertex(pos: &[f64], verts: &[i64], nv: usize, c: usize) -> Result<[f64; 3], String> {
+    let v = verts[c];
+    if v < 0 || v as usize >= nv {
+        return Err(format!("corner {c}: vertex {v} out of range"));
+    }
+    let i = 3 * v as usize;
+    Ok([pos[i], pos[i + 1], pos[i + 2]])
+}
+
+/// Visit the fan triangles of ring corners `c0..c1` from `o`: `(2 x vector area, a, b)`
+/// with `a`, `b` the triangle's corners relative to `o`.
+fn fan(
+    pos: &[f64],
+    verts: &[i64],
+    nv: usize,
+    o: [f64; 3],
+    c0: usize,
+    c1: usize,
+    mut emit: impl FnMut([f64; 3], [f64; 3], [f64; 3]),
+) -> Result<(), String> {
+    for c in c0..c1 {
+        let p = vertex(pos, verts, nv, c)?;
+        let q = vertex(pos, verts, nv, if c + 1 == c1 { c0 } else { c + 1 })?;
+        let a = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        let b = [q[0] - o[0], q[1] - o[1], q[2] - o[2]];
+        emit([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], a, b);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod geometry_tests {
+    use super::*;
+
+    #[test]
+    fn square_with_a_hole() {
+        // 4 x 4 square (CCW) with a 2 x 2 hole (CW) at (1, 1), in the plane z = 2
+        let pos = [
+            0.0, 0.0, 2.0, 4.0, 0.0, 2.0, 4.0, 4.0, 2.0, 0.0, 4.0, 2.0, //
+            1.0, 1.0, 2.0, 1.0, 3.0, 2.0, 3.0, 3.0, 2.0, 3.0, 1.0, 2.0,
+        ];
+        let verts: Vec<i64> = (0..8).collect();
+        let (n, a, c) = polygon_geometry(&pos, &verts, &[0, 4, 8], &[0, 2]).unwrap();
+        assert_eq!(n, vec![0.0, 0.0, 1.0]);
+        assert!((a[0] - 12.0).abs() < 1e-12);
+        assert!((c[0] - 2.0).abs() < 1e-12 && (c[1] - 2.0).abs() < 1e-12 && (c[2] - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn l_shape_centroid_and_errors() {
+        let pos = [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0, 0.0];
+        let verts: Vec<i64> = (0..6).collect();
+        let (_, a, c) = polygon_geometry(&pos, &verts, &[0, 6], &[0, 1]).unwrap();
+        assert!((a[0] - 3.0).abs() < 1e-12);
+        // centroid of an L of three unit squares: (5/6, 5/6)
+        assert!((c[0] - 5.0 / 6.0).abs() < 1e-12 && (c[1] - 5.0 / 6.0).abs() < 1e-12);
+        assert!(polygon_geometry(&pos, &[7], &[0, 1], &[0, 1]).is_err());
+        assert!(polygon_geometry(&pos, &verts, &[0, 9], &[0, 1]).is_err());
+    }
+}

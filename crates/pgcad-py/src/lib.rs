@@ -86,6 +86,27 @@ fn plane_coords<'py>(
     Ok((uv.into_pyarray_bound(py), mins.into_pyarray_bound(py)))
 }
 
+/// Unit normals, areas and centroids of planar polygons with holes: `(normals, areas,
+/// centroids)`, see `pgcad_core::frames::polygon_geometry`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn polygon_geometry<'py>(
+    py: Python<'py>,
+    pos: PyReadonlyArray1<'py, f64>,
+    verts: PyReadonlyArray1<'py, i64>,
+    ring_offsets: PyReadonlyArray1<'py, i64>,
+    face_rings: PyReadonlyArray1<'py, i64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let pos = pos.as_slice()?;
+    let verts = verts.as_slice()?;
+    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
+    let faces = to_usize(face_rings.as_slice()?, "face_rings")?;
+    let (n, a, c) = py
+        .allow_threads(|| pgcad_core::frames::polygon_geometry(pos, verts, &rings, &faces))
+        .map_err(PyValueError::new_err)?;
+    Ok((n.into_pyarray_bound(py), a.into_pyarray_bound(py), c.into_pyarray_bound(py)))
+}
+
 fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
     a.iter()
         .map(|&v| {
@@ -101,6 +122,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangulate_batch_3d, m)?)?;
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
+    m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
     skeleton::register(m)?;
     Ok(())
 }

@@ -83,7 +83,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import offsets_from_lengths
-from pgcad.geometry import cross, face_corners, normalize, ring_next
+from pgcad.geometry import cross, face_corners, normalize, polygon_geometry, ring_next
 from pgcad.ops.base import Operation, _Repeat
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -1948,28 +1948,11 @@ def _assemble(
     v0 = m.add_vertices(W)
     e0 = m.add_edges(np.stack([v0 + lo[first], v0 + hi[first]], 1))
     w0 = m.add_wires(ring_len, v0 + corners, ring_len, e0 + inv, True)
-    # face geometry: fans from each ring's first corner (one cross product per corner)
+    # face geometry (normals, areas, centroids) in one pass of the Rust core
     rface = np.repeat(np.arange(NF), face_rings)
-    fr0 = offsets_from_lengths(face_rings)[:-1]
     cring = np.repeat(np.arange(R), ring_len)
-    cfc = rface[cring]
-    p = W[corners]
-    rstart = offsets_from_lengths(ring_len)[:-1]
-    anchor = p[rstart][cring]
-    da_ = p - anchor
-    cr2 = cross(da_, da_[nx])  # twice the fan triangles' vector areas
-    # corners are contiguous per ring and rings per face: sums are reductions over runs
-    va = np.add.reduceat(cr2, rstart, axis=0) / 2.0
-    nrm = normalize(va[fr0])
-    tri_a = np.einsum("ij,ij->i", cr2, nrm[cfc]) / 2.0
-    fstart = rstart[fr0]
-    area = np.add.reduceat(tri_a, fstart)
-    tc = anchor + (da_ + da_[nx]) / 3.0
-    cen = np.add.reduceat(tri_a[:, None] * tc, fstart, axis=0)
-    first_pt = p[rstart[fr0]]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cen = np.where(area[:, None] != 0, cen / np.where(area != 0, area, 1)[:, None], first_pt)
-    f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=np.abs(area), centroids=cen)
+    nrm, area, cen = polygon_geometry(W, corners, ring_len, rface, NF)
+    f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=area, centroids=cen)
     fcount = np.bincount(face_roof, minlength=k)
     s0 = m.add_shells(fcount, f0 + np.arange(NF), closed=True)  # every roof was validated
     # ---- labels
