@@ -87,6 +87,9 @@ mod tests {
     }
 }
 
+/// Per polygon: unit normals (3 values), areas, centroids (3 values).
+pub type PolygonGeometry = (Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// Unit normal, area and centroid of many planar polygons with holes.
 ///
 /// * `pos`: interleaved `x, y, z` of the vertices.
@@ -105,7 +108,7 @@ pub fn polygon_geometry(
     verts: &[i64],
     ring_offsets: &[usize],
     face_rings: &[usize],
-) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), String> {
+) -> Result<PolygonGeometry, String> {
     let n = face_rings.len().saturating_sub(1);
     let nr = ring_offsets.len().saturating_sub(1);
     if face_rings.last().copied().unwrap_or(0) > nr {
