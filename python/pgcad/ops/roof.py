@@ -407,12 +407,11 @@ def _validate(s: _Soup, k: int, scale: F64) -> B:
     has_rev = ds[pos] == r
     bad = dup | ~has_rev | (a == b)
     ok[np.unique(croof[bad])] = False
-    # volume from fans (exact for planar polygons of any shape)
-    p = s.pts
-    rs = offsets_from_lengths(s.ring_len)[:-1]
-    p0 = p[a[rs[cring]]]
-    vol = np.einsum("ij,ij->i", p0, cross(p[a], p[b])) / 6.0
-    vol_r = np.bincount(croof, vol, minlength=k)
+    # volume by the divergence theorem over the (planar) faces: one Rust pass
+    nf = len(s.face_rings)
+    nrm, area, cen = polygon_geometry(s.pts, s.corners, s.ring_len, ring_face, nf)
+    vol_f = area * np.einsum("ij,ij->i", nrm, cen) / 3.0
+    vol_r = np.bincount(s.face_roof, vol_f, minlength=k)
     ok &= vol_r > 1e-9 * np.maximum(scale, 1e-9) ** 3
     return ok
 
@@ -1822,10 +1821,12 @@ def _planar(s: _Soup, scale: F64) -> _Soup:
     assumes planar faces). Triangles keep their face's part, side and source."""
     if len(s.corners) == 0:
         return s
-    va, cring = _newell(s.pts, s.corners, s.ring_len)
+    R = len(s.ring_len)
+    cring = np.repeat(np.arange(R), s.ring_len)
     ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
     single = (s.face_rings == 1)[ring_face]
-    n = normalize(va)
+    # the unit normal of every ring (each ring taken as its own polygon)
+    n = polygon_geometry(s.pts, s.corners, s.ring_len, np.arange(R), R)[0]
     p = s.pts[s.corners]
     p0 = p[offsets_from_lengths(s.ring_len)[:-1]]
     dev = np.abs(np.einsum("ij,ij->i", p - p0[cring], n[cring]))
