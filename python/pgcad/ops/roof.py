@@ -397,7 +397,7 @@ def _validate(s: _Soup, k: int, scale: F64) -> B:
     croof = s.face_roof[ring_face[cring]]
     d = a * NP + b
     r = b * NP + a
-    order = np.argsort(d, kind="stable")
+    order = np.argsort(d)  # only equal keys matter: no stable sort needed
     ds = d[order]
     dup = np.zeros(len(d), dtype=bool)
     dup[order[1:]] = ds[1:] == ds[:-1]
