@@ -22,6 +22,7 @@ __all__ = [
     "face_plane_coords",
     "face_scope",
     "normalize",
+    "packed_rows",
     "polygon_geometry",
     "quantized_ids",
     "shell_volumes",
@@ -255,7 +256,7 @@ def unique_rows(
         e = np.zeros(0, dtype=np.int64)
         return e, e, e
     new = np.ones(n, dtype=bool)
-    key = _packed(a)
+    key = packed_rows(a)
     if key is not None:
         # one int64 per row, ordered like the rows: one sort instead of one per column
         order = np.argsort(key, kind="stable")
@@ -273,9 +274,16 @@ def unique_rows(
     return order[starts], inverse, counts
 
 
-def _packed(a: NDArray[np.int64]) -> NDArray[np.int64] | None:
+def packed_rows(a: NDArray[np.int64]) -> NDArray[np.int64] | None:
     """The rows of ``a`` as one int64 each (mixed radix, first column most significant),
-    or None when the columns' ranges do not fit in 62 bits."""
+    or None when the columns' ranges do not fit in 62 bits. Sorting the keys sorts the
+    rows lexicographically.
+
+    Examples
+    --------
+    >>> packed_rows(np.array([[2, 7], [0, 5], [2, 5]])).tolist()
+    [8, 0, 6]
+    """
     a = np.asarray(a)
     if a.ndim != 2 or a.dtype.kind not in "iu":
         return None
@@ -300,7 +308,7 @@ def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray
         return np.zeros(0, dtype=np.int64)
     scale = max(float(np.abs(points).max()), 1.0)
     q = np.round(points / (scale * rel_tol)).astype(np.int64)
-    if _packed(q) is not None or q.ndim != 2:
+    if packed_rows(q) is not None or q.ndim != 2:
         return unique_rows(q)[1]
     # Too wide to pack: hash each row to one int64 (one sort), then check that every
     # hash class holds one distinct row; a collision (never seen) takes the exact path.

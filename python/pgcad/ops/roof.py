@@ -83,7 +83,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import offsets_from_lengths
-from pgcad.geometry import cross, face_corners, normalize, polygon_geometry, ring_next
+from pgcad.geometry import (
+    cross,
+    face_corners,
+    normalize,
+    packed_rows,
+    polygon_geometry,
+    ring_next,
+)
 from pgcad.ops.base import Operation, _Repeat
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -395,17 +402,19 @@ def _validate(s: _Soup, k: int, scale: F64) -> B:
     ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
     cring = np.repeat(np.arange(R), s.ring_len)
     croof = s.face_roof[ring_face[cring]]
-    d = a * NP + b
-    r = b * NP + a
-    order = np.argsort(d)  # only equal keys matter: no stable sort needed
-    ds = d[order]
-    dup = np.zeros(len(d), dtype=bool)
-    dup[order[1:]] = ds[1:] == ds[:-1]
-    dup[order[:-1]] |= ds[1:] == ds[:-1]
-    pos = np.searchsorted(ds, r)
-    pos = np.minimum(pos, len(ds) - 1)
-    has_rev = ds[pos] == r
-    bad = dup | ~has_rev | (a == b)
+    # every directed edge once and its reverse once <=> each undirected edge is used by
+    # exactly two corners, in opposite directions (one sort of the undirected keys)
+    u = np.minimum(a, b) * NP + np.maximum(a, b)
+    order = np.argsort(u)
+    us = u[order]
+    start = np.ones(len(us), dtype=bool)
+    start[1:] = us[1:] != us[:-1]
+    grp = np.cumsum(start) - 1
+    uses = np.bincount(grp)
+    forward = np.bincount(grp, weights=(a < b)[order])
+    bad = np.empty(len(u), dtype=bool)
+    bad[order] = ~((uses == 2) & (forward == 1))[grp]
+    bad |= a == b
     ok[np.unique(croof[bad])] = False
     # volume by the divergence theorem over the (planar) faces: one Rust pass
     nf = len(s.face_rings)
@@ -1743,7 +1752,8 @@ def _cluster(pts: F64, group: I64, r: F64) -> I64:
     pj: list[I64] = []
     for off in (0.0, 0.5):
         xc = np.floor(pts[:, 0] / r + off).astype(np.int64)
-        order = np.lexsort((pts[:, 1], xc, group))
+        cell = packed_rows(np.stack([group, xc], axis=1))  # (group, x cell) as one key
+        order = np.lexsort((pts[:, 1], xc, group) if cell is None else (pts[:, 1], cell))
         ys, xs, gs, rs = pts[order, 1], xc[order], group[order], r[order]
         for step in range(1, 5):
             # cheap 1-D filters first (sorted by y inside each x cell), then the rest
