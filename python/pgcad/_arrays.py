@@ -5,6 +5,7 @@ Nothing here knows about shapes; everything works on flat numpy arrays.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -14,6 +15,8 @@ __all__ = [
     "Column",
     "csr_gather",
     "csr_lengths",
+    "factorize_strings",
+    "hash_columns",
     "none_mask",
     "offsets_from_lengths",
     "unique_first",
@@ -105,6 +108,48 @@ def none_mask(a: NDArray[Any]) -> NDArray[np.bool_]:
     [False, True, False]
     """
     return np.asarray(np.equal(a, _NONE), dtype=bool)
+
+
+def factorize_strings(values: Sequence[str | None]) -> tuple[NDArray[np.int64], list[str]]:
+    """Codes of strings numbered by first appearance (``None``: -1) and the distinct
+    strings: a dict lookup per value (``dict.fromkeys`` runs at C speed), much faster than
+    sorting the strings.
+
+    Examples
+    --------
+    >>> factorize_strings(["b", None, "a", "b"])
+    (array([ 0, -1,  1,  0]), ['b', 'a'])
+    """
+    firsts = dict.fromkeys(values)  # in order of first appearance
+    firsts.pop(None, None)
+    distinct: list[str] = list(firsts)  # type: ignore[arg-type]
+    code_of: dict[Any, int] = dict(zip(distinct, range(len(distinct)), strict=True))
+    code_of[None] = -1
+    return np.fromiter(map(code_of.__getitem__, values), np.int64, len(values)), distinct
+
+
+_HASH_MULTIPLIERS = (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9)
+
+
+def hash_columns(columns: Sequence[ArrayLike]) -> NDArray[np.uint64]:
+    """One 64-bit hash per row of integer columns (multiply and xor-shift per column), to
+    group rows with a single sort. Equal rows hash alike; callers that need exact classes
+    check for collisions.
+
+    Examples
+    --------
+    >>> h = hash_columns([np.array([1, 2, 1]), np.array([5, 5, 5])])
+    >>> bool(h[0] == h[2]), bool(h[0] == h[1])
+    (True, False)
+    """
+    h: NDArray[np.uint64] | None = None
+    with np.errstate(over="ignore"):
+        for j, col in enumerate(columns):
+            c = np.ascontiguousarray(col, dtype=np.int64).view(np.uint64)
+            h = np.zeros(len(c), dtype=np.uint64) if h is None else h
+            h = (h ^ c) * np.uint64(_HASH_MULTIPLIERS[j % len(_HASH_MULTIPLIERS)])
+            h ^= h >> np.uint64(29)
+    return np.zeros(0, dtype=np.uint64) if h is None else h
 
 
 def offsets_from_lengths(lengths: ArrayLike) -> NDArray[np.int64]:

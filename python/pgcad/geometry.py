@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather, offsets_from_lengths
+from pgcad._arrays import csr_gather, hash_columns, offsets_from_lengths
 
 if TYPE_CHECKING:
     from pgcad.model import Model
@@ -312,15 +312,10 @@ def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray
         return unique_rows(q)[1]
     # Too wide to pack: hash each row to one int64 (one sort), then check that every
     # hash class holds one distinct row; a collision (never seen) takes the exact path.
-    h = np.zeros(len(q), dtype=np.uint64)
-    with np.errstate(over="ignore"):
-        for j, mult in enumerate((0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9)):
-            if j < q.shape[1]:
-                h = (h ^ q[:, j].view(np.uint64)) * np.uint64(mult)
-                h ^= h >> np.uint64(29)
+    h = hash_columns(list(q.T))
     _u, first, inv = np.unique(h, return_index=True, return_inverse=True)
     inv = inv.reshape(-1)
-    if q.shape[1] > 3 or not (q == q[first[inv]]).all():
+    if not (q == q[first[inv]]).all():
         return unique_rows(q)[1]
     return inv.astype(np.int64)
 

@@ -17,6 +17,8 @@ from typing import Any, TypeAlias
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad._arrays import factorize_strings
+
 __all__ = [
     "LabelColumn",
     "Label",
@@ -180,13 +182,9 @@ class _Coded:
     def _from_strings(cls, values: Sequence[str | None]) -> _Coded:
         """Strings (and None): codes numbered by first appearance (a dict lookup per
         value is much faster than sorting the strings)."""
-        firsts = dict.fromkeys(values)  # C speed, in order of first appearance
-        firsts.pop(None, None)
-        cats: list[LabelValue] = list(firsts)  # type: ignore[arg-type]
-        index: dict[Any, int] = dict(zip(cats, range(len(cats)), strict=True))
-        index[None] = -1
-        codes = np.fromiter(map(index.__getitem__, values), np.int32, len(values))
-        out = cls(codes, cats)
+        codes, distinct = factorize_strings(values)
+        cats: list[LabelValue] = list(distinct)
+        out = cls(codes.astype(np.int32), cats)
         out._kinds = frozenset("s") if cats else frozenset()
         return out
 

@@ -21,7 +21,7 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import none_mask
+from pgcad._arrays import factorize_strings, none_mask
 from pgcad.io import FormatError, atomic_open
 from pgcad.labels import LabelBatch, _Array, _Coded, _Const, normalize_value
 from pgcad.material import Material
@@ -217,13 +217,8 @@ def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:
     (array([ 0, -1,  1,  0]), ['b', 'a'])
     """
     if set(map(type, values)) <= {str, type(None)}:
-        # strings (the usual group keys): a dict lookup per value
-        firsts = dict.fromkeys(values)  # C speed, in order of first appearance
-        firsts.pop(None, None)
-        distinct = list(firsts)
-        code_of: dict[Any, int] = dict(zip(distinct, range(len(distinct)), strict=True))
-        code_of[None] = -1
-        return np.fromiter(map(code_of.__getitem__, values), np.int64, len(values)), distinct
+        codes, distinct = factorize_strings(values)  # strings: the usual group keys
+        return codes, list(distinct)
     index: dict[Any, int] = {}
     uniq: list[Any] = []
     codes = np.empty(len(values), dtype=np.int64)

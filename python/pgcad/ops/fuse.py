@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather
+from pgcad._arrays import csr_gather, hash_columns
 from pgcad.geometry import face_corners, quantized_ids, shells_closed
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -181,13 +181,7 @@ def _coincident_opposite_exact(
     mn = np.full(len(faces), np.iinfo(np.int64).max)
     np.minimum.at(mn, cface, ids)
     # one 64-bit hash of the (already order-free, hashed) signature: one sort, not five
-    with np.errstate(over="ignore"):
-        h = np.zeros(len(faces), dtype=np.uint64)
-        for col in (pair, nc, mn, h1.astype(np.int64), h2.astype(np.int64)):
-            h = (h ^ np.asarray(col, dtype=np.int64).view(np.uint64)) * np.uint64(
-                0x9E3779B97F4A7C15
-            )
-            h ^= h >> np.uint64(31)
+    h = hash_columns([pair, nc, mn, h1.astype(np.int64), h2.astype(np.int64)])
     grp = np.unique(h, return_inverse=True)[1].reshape(-1)
     normals = m.f_normal.view()[faces]
     # candidate couples: groups with exactly one face of each side
