@@ -120,3 +120,17 @@ def skeleton_batch(
 
     Raises ``ValueError`` on malformed offsets or array lengths.
     """
+
+# --- spatial section (pgcad_core::spatial) ---
+
+def nearest_segments(
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    points: NDArray[np.float64],
+    max_distance: float,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """The nearest of the segments ``a[i]``-``b[i]`` (``(2 m,)`` interleaved x, y) for
+    each of ``points`` ``(2 n,)``, searched up to ``max_distance``: the segment ``(n,)``
+    (-1 when none; ties to the lowest index), its distance ``(n,)`` (inf when none) and
+    the closest point on it ``(2 n,)`` (NaN when none). A bulk-loaded R-tree (rstar).
+    """

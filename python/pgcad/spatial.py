@@ -32,6 +32,7 @@ __all__ = [
     "SpatialIndex",
     "geometries",
     "index_of",
+    "nearest_in_plan",
     "neighbor_counts",
     "neighbors_of",
     "pairs_within",
@@ -308,3 +309,82 @@ def neighbor_counts(
             ti = ti[keep]
         out[sel] = np.bincount(ti, minlength=len(sel))
     return out
+
+
+def nearest_in_plan(
+    geoms: NDArray[np.object_], points: ArrayLike, max_distance: float = np.inf
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """For each point, the nearest of some line or polygon geometries, in plan.
+
+    Every boundary segment goes into one bulk-loaded R-tree of the Rust core
+    (:func:`pgcad._core.nearest_segments`), so a query costs about a microsecond, where a
+    GEOS nearest-neighbour query over whole polygons costs tens. A point inside a polygon
+    is at distance 0 from it (its closest point is itself).
+
+    Parameters
+    ----------
+    geoms : (m,) object
+        shapely geometries: (multi) line strings, (multi) polygons, points.
+    points : (n, 2) float64
+    max_distance : float, optional
+        Geometries farther than this are not looked for.
+
+    Returns
+    -------
+    index : (n,) int64
+        Position in ``geoms`` of the nearest geometry, -1 when none lies within
+        ``max_distance``.
+    distance : (n,) float64
+        Its distance (inf when none).
+    closest : (n, 2) float64
+        The closest point on it (NaN when none).
+
+    Examples
+    --------
+    >>> road = shapely.LineString([(-50, -5), (50, -5)])
+    >>> block = shapely.box(0, 0, 10, 10)
+    >>> i, d, c = nearest_in_plan(np.array([road, block]), [[5, -2], [5, 5], [5, 200]], 100)
+    >>> i.tolist(), d.tolist(), c[:2].tolist()
+    ([1, 1, -1], [2.0, 0.0, inf], [[5.0, 0.0], [5.0, 5.0]])
+    """
+    from pgcad import _core
+
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    geoms = np.asarray(geoms, dtype=object)
+    n = len(pts)
+    # Segments of every boundary (lines as they are, polygon rings); points as
+    # zero-length segments.
+    area = shapely.get_dimensions(geoms) == 2
+    lines = geoms.copy()
+    if area.any():
+        lines[area] = shapely.boundary(geoms[area])
+    parts, part_geom = shapely.get_parts(lines, return_index=True)
+    coords, cpart = shapely.get_coordinates(parts, return_index=True)
+    single = np.bincount(cpart, minlength=len(parts)) == 1
+    if single.any():  # points: a segment from the point to itself
+        first = np.flatnonzero(np.r_[True, cpart[1:] != cpart[:-1]])
+        dup = first[single[cpart[first]]]
+        coords = np.insert(coords, dup, coords[dup], axis=0)
+        cpart = np.insert(cpart, dup, cpart[dup])
+    same = cpart[1:] == cpart[:-1]
+    seg_geom = part_geom[cpart[:-1][same]]
+    a = np.ascontiguousarray(coords[:-1][same]).reshape(-1)
+    b = np.ascontiguousarray(coords[1:][same]).reshape(-1)
+    seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
+    index = np.where(seg >= 0, seg_geom[np.maximum(seg, 0)] if len(seg_geom) else -1, -1)
+    closest = closest.reshape(n, 2)
+    # Points inside a polygon: distance 0 to it (the nearest boundary may belong to
+    # another polygon, so every polygon whose envelope holds the point is tested).
+    if area.any() and n:
+        poly_pos = np.flatnonzero(area)
+        tree = shapely.STRtree(geoms[poly_pos])
+        qi, gi = tree.query(shapely.points(pts), predicate="intersects")
+        if len(qi):
+            order = np.lexsort((gi, qi))
+            qi, gi = qi[order], gi[order]
+            first = np.r_[True, qi[1:] != qi[:-1]]
+            qi, gi = qi[first], gi[first]
+            index[qi] = poly_pos[gi]
+            dist[qi] = 0.0
+            closest[qi] = pts[qi]
+    return index.astype(np.int64), dist, closest

@@ -5,5 +5,6 @@
 
 pub mod frames;
 pub mod skeleton;
+pub mod spatial;
 pub mod triangulate;
 pub mod unique;

@@ -7,6 +7,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 mod skeleton;
+mod spatial;
 
 /// Triangulate many 2D polygons with holes given as CSR arrays.
 ///
@@ -96,7 +97,11 @@ fn polygon_geometry<'py>(
     verts: PyReadonlyArray1<'py, i64>,
     ring_offsets: PyReadonlyArray1<'py, i64>,
     face_rings: PyReadonlyArray1<'py, i64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
     let pos = pos.as_slice()?;
     let verts = verts.as_slice()?;
     let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
@@ -104,13 +109,18 @@ fn polygon_geometry<'py>(
     let (n, a, c) = py
         .allow_threads(|| pgcad_core::frames::polygon_geometry(pos, verts, &rings, &faces))
         .map_err(PyValueError::new_err)?;
-    Ok((n.into_pyarray_bound(py), a.into_pyarray_bound(py), c.into_pyarray_bound(py)))
+    Ok((
+        n.into_pyarray_bound(py),
+        a.into_pyarray_bound(py),
+        c.into_pyarray_bound(py),
+    ))
 }
 
 fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
     a.iter()
         .map(|&v| {
-            usize::try_from(v).map_err(|_| PyValueError::new_err(format!("{name}: negative offset {v}")))
+            usize::try_from(v)
+                .map_err(|_| PyValueError::new_err(format!("{name}: negative offset {v}")))
         })
         .collect()
 }
@@ -124,5 +134,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
     skeleton::register(m)?;
+    spatial::register(m)?;
     Ok(())
 }

@@ -5,13 +5,12 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import shapely
 
 from pgcad.errors import PgcadError
 from pgcad.ops.base import Operation, _Repeat
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.spatial import geometries, pairs_within
+from pgcad.spatial import geometries, nearest_in_plan, pairs_within
 
 __all__ = ["ConnectNeighbors", "StreetContext"]
 
@@ -95,7 +94,6 @@ class StreetContext(Operation):
             [np.flatnonzero(roads.types == t) for t in np.unique(roads.types)]
         )
         names = roads.label_values("name")
-        tree = shapely.STRtree(road_geoms)
         normals = m.f_normal.view()[selected.indices]
         vertical = np.abs(normals[:, 2]) < 0.3
         # Walls: one sample per face.
@@ -127,21 +125,8 @@ class StreetContext(Operation):
         for (t, owner_idx), p, n2 in zip(owners, mid, out_n, strict=True):
             if not len(owner_idx):
                 continue
-            pts = shapely.points(p)
-            nearest_idx, dist = tree.query_nearest(
-                pts, max_distance=self.max_distance, return_distance=True, all_matches=False
-            )
-            # query_nearest returns (input index, tree index) pairs
-            qi, ri = nearest_idx
-            dist_full = np.full(len(p), np.inf)
-            road_of = np.full(len(p), -1)
-            dist_full[qi] = dist
-            road_of[qi] = ri
-            to_road = shapely.get_coordinates(
-                shapely.shortest_line(pts[qi], road_geoms[ri])
-            ).reshape(-1, 2, 2)
-            vec = np.zeros((len(p), 2))
-            vec[qi] = to_road[:, 1] - to_road[:, 0]
+            road_of, dist_full, closest = nearest_in_plan(road_geoms, p, self.max_distance)
+            vec = np.where(road_of[:, None] >= 0, closest - p, 0.0)
             nv = np.linalg.norm(vec, axis=1)
             with np.errstate(invalid="ignore", divide="ignore"):
                 cos = np.where(nv > 1e-9, np.einsum("ij,ij->i", vec, n2) / nv, 1.0)
@@ -155,18 +140,7 @@ class StreetContext(Operation):
             valid = road_of >= 0
             street[valid] = names[road_order[road_of[valid]]]
             cols: dict[str, Any] = self.label(Street=kind.astype(object), StreetDistance=dist_full)
-            if any(isinstance(v, str) for v in street):
-                cols_rows = [
-                    {
-                        **{"Operation": self.tag, "Street": str(k), "StreetDistance": float(dd)},
-                        **({"StreetName": nm} if isinstance(nm, str) else {}),
-                    }
-                    for k, dd, nm in zip(
-                        kind.tolist(), dist_full.tolist(), street.tolist(), strict=True
-                    )
-                ]
-                order = np.argsort(owner_idx, kind="stable")
-                m.labels.add_rows(int(t), owner_idx[order], [cols_rows[i] for i in order])
-            else:
-                m.labels.add_batch(int(t), owner_idx, cols)
+            if any(isinstance(v, str) for v in street.tolist()):
+                cols["StreetName"] = street  # None where the road has no name: absent
+            m.labels.add_batch(int(t), owner_idx, cols)
         return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
