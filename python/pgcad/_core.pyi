@@ -134,3 +134,71 @@ def nearest_segments(
     (-1 when none; ties to the lowest index), its distance ``(n,)`` (inf when none) and
     the closest point on it ``(2 n,)`` (NaN when none). A bulk-loaded R-tree (rstar).
     """
+
+# --- roofs section (pgcad_core::roofs) ---
+
+def band_split(
+    pts: NDArray[np.float64],
+    corners: NDArray[np.int64],
+    ring_offsets: NDArray[np.int64],
+    ring_row: NDArray[np.int64],
+    levels: NDArray[np.float64],
+    m: int,
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+]:
+    """Split rings along the level lines ``t = level`` of their points' third coordinate.
+
+    ``pts`` ``(3 n,)`` interleaved x, y, t; ``corners`` / ``ring_offsets`` ``(r + 1,)``
+    the rings (CSR; ``t`` rises and falls at most once along each ring); ``ring_row``
+    ``(r,)`` the row of ``levels`` of each ring; ``levels`` ``(rows * m,)`` ``m``
+    increasing levels per row. Every ring becomes one piece per band (below the first
+    level, between levels, above the last), its corners in the band with the crossing
+    points inserted; pieces with fewer than 3 corners or no point strictly inside the band
+    are dropped; a point within ``1e-9 max(|level|, 1)`` of a level lies on it. Returns
+    ``(points (3 q,), point_ring (q,), corners, offsets, source)``: the new crossing points
+    (ids ``n..n + q``, shared by the rings of an edge), the ring that made each, the pieces
+    (CSR, ring by ring, bands bottom up) and the input ring of each piece.
+    """
+
+def weld_clusters(
+    pts: NDArray[np.float64],
+    group: NDArray[np.int64],
+    r: NDArray[np.float64],
+) -> NDArray[np.int64]:
+    """Cluster labels ``(n,)`` of points ``(3 n,)``: points of one ``group`` ``(n,)``
+    closer than ``r`` ``(n,)`` in every coordinate are joined (transitively); each point
+    gets the smallest index of its cluster.
+    """
+
+def check_polyhedra(
+    pts: NDArray[np.float64],
+    corners: NDArray[np.int64],
+    ring_offsets: NDArray[np.int64],
+    face_rings: NDArray[np.int64],
+    face_poly: NDArray[np.int64],
+    n_poly: int,
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """Planarity, closedness and volume of polyhedra in one pass: ``pts`` ``(3 n,)``,
+    rings ``corners`` / ``ring_offsets`` ``(r + 1,)``, ``face_rings`` ``(f + 1,)`` the
+    rings of each face (outer first), ``face_poly`` ``(f,)`` the polyhedron of each face.
+    Returns per ring the largest distance of a corner from its plane ``(r,)``, per
+    polyhedron whether every directed edge is used once and its reverse once (no edge from
+    a point to itself) ``(n_poly,)`` and its volume ``(n_poly,)`` (fans from each face's
+    first corner).
+    """
+
+def ring_edges(
+    corners: NDArray[np.int64],
+    ring_offsets: NDArray[np.int64],
+    n_points: int,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Distinct undirected edges of rings (CSR): ``(edge_points (2 e,), corner_edge (c,),
+    edge_corners (2 e,))``: per edge its two points (smaller first; edges numbered in the
+    order of first use), the edge of every corner (to the next corner of its ring), and
+    per edge its first two corners (the first repeated if it has one only).
+    """

@@ -6,6 +6,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+mod roofs;
 mod skeleton;
 mod spatial;
 
@@ -133,6 +134,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
+    roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
     Ok(())

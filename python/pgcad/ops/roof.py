@@ -87,7 +87,6 @@ from pgcad.geometry import (
     cross,
     face_corners,
     normalize,
-    packed_rows,
     polygon_geometry,
     ring_next,
 )
@@ -389,40 +388,36 @@ def _newell(pts: F64, corners: I64, ring_len: I64) -> tuple[F64, I64]:
     return va, cring
 
 
-def _validate(s: _Soup, k: int, scale: F64) -> B:
-    """Per roof ``(k,)``: closed (every directed edge once, its reverse once) and positive
-    volume. (Planarity is ensured by :func:`_planar`, which runs before.)"""
-    ok = np.ones(k, dtype=bool)
+def _check(s: _Soup, k: int) -> tuple[F64, B, F64]:
+    """One pass of the Rust core over the roofs of a soup (``_core.check_polyhedra``):
+    per ring the largest distance of a corner from its plane ``(r,)``, per roof whether
+    it is closed (every directed edge once, its reverse once) ``(k,)`` and its volume
+    ``(k,)``."""
+    from pgcad import _core
+
     if len(s.corners) == 0:
-        return ok
-    NP = len(s.pts)
-    a = s.corners
-    b = a[ring_next(s.ring_len)]
-    R = len(s.ring_len)
-    ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
-    cring = np.repeat(np.arange(R), s.ring_len)
-    croof = s.face_roof[ring_face[cring]]
-    # every directed edge once and its reverse once <=> each undirected edge is used by
-    # exactly two corners, in opposite directions (one sort of the undirected keys)
-    u = np.minimum(a, b) * NP + np.maximum(a, b)
-    order = np.argsort(u)
-    us = u[order]
-    start = np.ones(len(us), dtype=bool)
-    start[1:] = us[1:] != us[:-1]
-    grp = np.cumsum(start) - 1
-    uses = np.bincount(grp)
-    forward = np.bincount(grp, weights=(a < b)[order])
-    bad = np.empty(len(u), dtype=bool)
-    bad[order] = ~((uses == 2) & (forward == 1))[grp]
-    bad |= a == b
-    ok[np.unique(croof[bad])] = False
-    # volume by the divergence theorem over the (planar) faces: one Rust pass
-    nf = len(s.face_rings)
-    nrm, area, cen = polygon_geometry(s.pts, s.corners, s.ring_len, ring_face, nf)
-    vol_f = area * np.einsum("ij,ij->i", nrm, cen) / 3.0
-    vol_r = np.bincount(s.face_roof, vol_f, minlength=k)
-    ok &= vol_r > 1e-9 * np.maximum(scale, 1e-9) ** 3
-    return ok
+        return np.zeros(0), np.ones(k, dtype=bool), np.zeros(k)
+    dev, closed, vol = _core.check_polyhedra(
+        np.ascontiguousarray(s.pts, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(s.corners, dtype=np.int64),
+        offsets_from_lengths(s.ring_len).astype(np.int64),
+        offsets_from_lengths(s.face_rings).astype(np.int64),
+        np.ascontiguousarray(s.face_roof, dtype=np.int64),
+        k,
+    )
+    return dev, closed, vol
+
+
+def _validate(
+    s: _Soup, k: int, scale: F64, check: tuple[F64, B, F64] | None = None
+) -> B:
+    """Per roof ``(k,)``: closed (every directed edge once, its reverse once) and positive
+    volume. (Planarity is ensured by :func:`_planar`, which runs before; ``check`` is its
+    :func:`_check` of this soup, if it made one.)"""
+    if len(s.corners) == 0:
+        return np.ones(k, dtype=bool)
+    _dev, closed, vol = _check(s, k) if check is None else check
+    return closed & (vol > 1e-9 * np.maximum(scale, 1e-9) ** 3)
 
 
 # --------------------------------------------------------------------------------------
@@ -1149,7 +1144,8 @@ def _split_bands(
     T: F64,
 ) -> tuple[F64, I64, I64, I64, I64, I64, I64, I64, I64]:
     """Split faces (planar in x, y, t) along ``t = T[:, 1:-1]``: one piece per band and face
-    (faces whose ``t`` is not unimodal along their ring are triangulated first)."""
+    (faces whose ``t`` is not unimodal along their ring are triangulated first), in one
+    pass of the Rust core (``_core.band_split``; crossing points shared by neighbours)."""
     conv = _unimodal_faces(pts[:, 2], corners, ring_len)
     if not conv.all():
         cf = np.flatnonzero(~conv)
@@ -1168,45 +1164,28 @@ def _split_bands(
             face_corner[idx],
             face_src[idx],
         )
-    pts_l = [pts]
-    roof_l = [pt_roof]
-    corner_l = [pt_corner]
-    npts = len(pts)
-    done: list[tuple[I64, I64, I64]] = []  # (corners, ring_len, face index into attrs)
-    cur_c, cur_l = corners, ring_len
-    cur_idx = np.arange(len(ring_len))
-    allpts = pts
-    for lev in range(1, T.shape[1] - 1):
-        level = T[face_roof[cur_idx], lev]
-        (bc, bl, bi), (ac, al, ai), newp, newroof = _split_once(
-            allpts, cur_c, cur_l, level, npts, face_roof[cur_idx]
-        )
-        if len(newp):
-            pts_l.append(newp)
-            roof_l.append(newroof)
-            corner_l.append(np.full(len(newp), -1))
-            npts += len(newp)
-            allpts = np.concatenate([allpts, newp])
-        done.append((bc, bl, cur_idx[bi]))
-        cur_c, cur_l, cur_idx = ac, al, cur_idx[ai]
-    done.append((cur_c, cur_l, cur_idx))
-    corners = np.concatenate([d[0] for d in done])
-    ring_len = np.concatenate([d[1] for d in done])
-    idx = np.concatenate([d[2] for d in done])
-    order = np.argsort(idx, kind="stable")
-    corners = corners[_ring_gather(ring_len, order)]
-    ring_len = ring_len[order]
-    idx = idx[order]
+    from pgcad import _core
+
+    K = T.shape[1]
+    newp, pring, pc, poff, src = _core.band_split(
+        np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(corners, dtype=np.int64),
+        offsets_from_lengths(ring_len).astype(np.int64),
+        np.ascontiguousarray(face_roof, dtype=np.int64),
+        np.ascontiguousarray(T[:, 1:-1], dtype=np.float64).reshape(-1),
+        K - 2,
+    )
+    newroof = face_roof[pring]
     return (
-        np.concatenate(pts_l),
-        np.concatenate(roof_l),
-        np.concatenate(corner_l),
-        corners,
-        ring_len,
-        face_roof[idx],
-        part[idx],
-        face_corner[idx],
-        face_src[idx],
+        np.concatenate([pts, newp.reshape(-1, 3)]),
+        np.concatenate([pt_roof, newroof]),
+        np.concatenate([pt_corner, np.full(len(newroof), -1, dtype=np.int64)]),
+        pc,
+        np.diff(poff),
+        face_roof[src],
+        part[src],
+        face_corner[src],
+        face_src[src],
     )
 
 
@@ -1215,74 +1194,6 @@ def _ring_gather(ring_len: I64, order: I64) -> I64:
     start = offsets_from_lengths(ring_len)[:-1][order]
     lens = ring_len[order]
     return np.repeat(start - offsets_from_lengths(lens)[:-1], lens) + np.arange(int(lens.sum()))
-
-
-def _split_once(
-    pts: F64,
-    corners: I64,
-    ring_len: I64,
-    level: F64,
-    base: int,
-    face_roof: I64,
-) -> tuple[tuple[I64, I64, I64], tuple[I64, I64, I64], F64, I64]:
-    """Split convex faces at ``t = level (f,)``: below and above pieces
-    ``(corners, ring_len, source face)`` and the new crossing points."""
-    F = len(ring_len)
-    cring = np.repeat(np.arange(F), ring_len)
-    nx = ring_next(ring_len)
-    a, b = corners, corners[nx]
-    t = pts[:, 2]
-    lv = level[cring]
-    eps = 1e-9 * np.maximum(np.abs(lv), 1.0)
-    sa = np.where(t[a] < lv - eps, -1, np.where(t[a] > lv + eps, 1, 0))
-    sb = sa[nx]
-    crossing = sa * sb < 0
-    # crossing points, deduplicated by their arc (unordered point pair)
-    ca, cb = a[crossing], b[crossing]
-    lo, hi = np.minimum(ca, cb), np.maximum(ca, cb)
-    key = lo * (len(pts) + 1) + hi
-    _ukey, first, inv = np.unique(key, return_index=True, return_inverse=True)
-    pa, pb = pts[lo[first]], pts[hi[first]]
-    lvc = lv[crossing][first]
-    lam = (lvc - pa[:, 2]) / (pb[:, 2] - pa[:, 2])
-    newp = pa + lam[:, None] * (pb - pa)
-    newp[:, 2] = lvc
-    newroof = face_roof[cring[crossing][first]]
-    xid = np.full(len(a), -1, dtype=np.int64)
-    xid[crossing] = base + inv.reshape(-1)
-
-    def piece(keep_self: B) -> tuple[I64, I64, I64]:
-        slots = np.stack([a, xid], 1)
-        m = np.stack([keep_self, crossing], 1)
-        c = slots[m]
-        cnt = m.sum(1)
-        ln = np.bincount(cring, cnt, F).astype(np.int64)
-        good = ln >= 3
-        cm = good[np.repeat(np.arange(F), ln)]
-        return c[cm], ln[good], np.flatnonzero(good)
-
-    below = piece(sa <= 0)
-    above = piece(sa >= 0)
-
-    # drop pieces lying entirely on the level (no point strictly inside the half)
-    def strict(pc: tuple[I64, I64, I64], sign: int) -> tuple[I64, I64, I64]:
-        c, ln, fi = pc
-        if not len(ln):
-            return pc
-        cr = np.repeat(np.arange(len(ln)), ln)
-        s = np.where(c < len(pts), np.sign(t[np.minimum(c, len(pts) - 1)] - level[fi][cr]), 0)
-        s = np.where(
-            np.abs(t[np.minimum(c, len(pts) - 1)] - level[fi][cr])
-            <= 1e-9 * np.maximum(np.abs(level[fi][cr]), 1.0),
-            0,
-            s,
-        )
-        s = np.where(c >= len(pts), 0, s)
-        has = np.bincount(cr, s == sign, len(ln)) > 0
-        cm = has[cr]
-        return c[cm], ln[has], fi[has]
-
-    return strict(below, -1), strict(above, 1), newp, newroof
 
 
 # --------------------------------------------------------------------------------------
@@ -1685,9 +1596,10 @@ def build_roofs(
                 fallback[idx[nog]] = alt
                 retry |= nog
         assert soup is not None
+        check = None
         if kd not in ("flat", "skillion", "pyramidal"):  # planes and fans: exact already
-            soup = _planar(_weld(soup, scale_all[idx], reach_all[idx]), scale_all[idx])
-        valid = _validate(soup, len(idx), scale_all[idx]) & ~retry
+            soup, check = _planar(_weld(soup, scale_all[idx], reach_all[idx]), scale_all[idx])
+        valid = _validate(soup, len(idx), scale_all[idx], check) & ~retry
         bad = ~valid & ~retry
         if bad.any():
             status[idx[bad]] = np.where(status[idx[bad]] == "", "Invalid", status[idx[bad]])
@@ -1744,40 +1656,18 @@ def build_roofs(
 
 def _cluster(pts: F64, group: I64, r: F64) -> I64:
     """Cluster labels ``(n,)``: points of one group closer than ``r`` (per point, in every
-    coordinate) share a label (the smallest member index). Two sorts (by x cell, with
-    cells shifted by half, then y) bring every such pair within a few positions."""
-    n = len(pts)
-    lab = np.arange(n, dtype=np.int64)
-    pi: list[I64] = []
-    pj: list[I64] = []
-    for off in (0.0, 0.5):
-        xc = np.floor(pts[:, 0] / r + off).astype(np.int64)
-        cell = packed_rows(np.stack([group, xc], axis=1))  # (group, x cell) as one key
-        order = np.lexsort((pts[:, 1], xc, group) if cell is None else (pts[:, 1], cell))
-        ys, xs, gs, rs = pts[order, 1], xc[order], group[order], r[order]
-        for step in range(1, 5):
-            # cheap 1-D filters first (sorted by y inside each x cell), then the rest
-            cand = np.flatnonzero(np.abs(ys[step:] - ys[:-step]) < rs[:-step])
-            cand = cand[(xs[cand + step] == xs[cand]) & (gs[cand + step] == gs[cand])]
-            if len(cand) == 0:
-                continue
-            i, j = order[cand], order[cand + step]
-            close = (np.abs(pts[i] - pts[j]) < r[i, None]).all(axis=1)
-            if close.any():
-                pi.append(i[close])
-                pj.append(j[close])
-    if not pi:
-        return lab
-    ia, ja = np.concatenate(pi), np.concatenate(pj)
-    while True:  # min-label propagation over the pairs
-        m = np.minimum(lab[ia], lab[ja])
-        new = lab.copy()
-        np.minimum.at(new, ia, m)
-        np.minimum.at(new, ja, m)
-        new = new[new]
-        if (new == lab).all():
-            return lab
-        lab = new
+    coordinate) share a label (the smallest member index), transitively; one sweep of the
+    Rust core over the points sorted by (group, x) (``_core.weld_clusters``)."""
+    from pgcad import _core
+
+    return np.asarray(
+        _core.weld_clusters(
+            np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(group, dtype=np.int64),
+            np.ascontiguousarray(r, dtype=np.float64),
+        ),
+        dtype=np.int64,
+    )
 
 
 def _weld(s: _Soup, scale: F64, reach: F64) -> _Soup:
@@ -1825,27 +1715,24 @@ def _weld(s: _Soup, scale: F64, reach: F64) -> _Soup:
     )
 
 
-def _planar(s: _Soup, scale: F64) -> _Soup:
+def _planar(s: _Soup, scale: F64) -> tuple[_Soup, tuple[F64, B, F64] | None]:
     """Triangulate the single-ring faces whose corners are more than ``1e-10`` of the
     roof size off their plane (skeleton nodes carry ~1e-12 relative noise; the kernel
-    assumes planar faces). Triangles keep their face's part, side and source."""
+    assumes planar faces). Triangles keep their face's part, side and source. Also returns
+    the :func:`_check` of the result when nothing was triangulated (else ``None``)."""
     if len(s.corners) == 0:
-        return s
-    R = len(s.ring_len)
-    cring = np.repeat(np.arange(R), s.ring_len)
+        return s, None
+    k = len(scale)
+    check = _check(s, k)
+    worst = check[0]
     ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
     single = (s.face_rings == 1)[ring_face]
-    # the unit normal of every ring (each ring taken as its own polygon)
-    n = polygon_geometry(s.pts, s.corners, s.ring_len, np.arange(R), R)[0]
-    p = s.pts[s.corners]
-    p0 = p[offsets_from_lengths(s.ring_len)[:-1]]
-    dev = np.abs(np.einsum("ij,ij->i", p - p0[cring], n[cring]))
     tol = 1e-10 * np.maximum(scale, 1.0)[s.face_roof[ring_face]]
-    worst = np.zeros(len(s.ring_len))
-    np.maximum.at(worst, cring, dev)
     bad_r = single & (worst > tol) & (s.ring_len > 3)
     if not bad_r.any():
-        return s
+        return s, check
+    R = len(s.ring_len)
+    cring = np.repeat(np.arange(R), s.ring_len)
     br = np.flatnonzero(bad_r)
     tri, tface = _triangulate(s.pts, s.corners[bad_r[cring]], s.ring_len[br])
     src_face = ring_face[br][tface]
@@ -1853,7 +1740,7 @@ def _planar(s: _Soup, scale: F64) -> _Soup:
     keep_f[ring_face[br]] = False
     kr = keep_f[ring_face]
     idx = np.concatenate([np.flatnonzero(keep_f), src_face])
-    return _Soup(
+    out = _Soup(
         s.pts,
         s.pt_roof,
         s.pt_corner,
@@ -1865,6 +1752,7 @@ def _planar(s: _Soup, scale: F64) -> _Soup:
         s.face_corner[idx],
         s.face_src[idx],
     )
+    return out, None
 
 
 def _keep_roofs(s: _Soup, keep: B) -> _Soup:
