@@ -10,24 +10,31 @@ a million labelled edges cost a few arrays, not a million dicts.
 from __future__ import annotations
 
 import itertools
+import json
+import math
 import operator
+import re
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from typing import Any, TypeAlias
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import factorize_strings
+from pgcad._arrays import csr_gather, factorize_strings
 
 __all__ = [
     "LabelColumn",
     "Label",
     "LabelBatch",
+    "LabelEntries",
     "LabelStore",
     "LabelValue",
     "Labels",
+    "ShapeLabelEntries",
     "array_column",
     "const_column",
+    "json_strings",
+    "json_tokens",
     "normalize_value",
     "sparse_columns",
     "take_columns",
@@ -63,6 +70,59 @@ def _kind(value: LabelValue) -> str:
     if isinstance(value, str):
         return "s"
     return "n"
+
+
+# ----------------------------------------------------------------------------- JSON text
+_NEEDS_ESCAPE = re.compile(r'["\\\x00-\x1f\x7f\u2028\u2029]')
+
+
+def json_strings(values: list[str]) -> list[str]:
+    """JSON string literals of many strings (fast path when nothing needs escaping).
+
+    Examples
+    --------
+    >>> json_strings(["a", 'say "hi"'])
+    ['"a"', '"say \\\\"hi\\\\""']
+    """
+    if not _NEEDS_ESCAPE.search("".join(values)):
+        return ['"' + v + '"' for v in values]
+    return [json.dumps(v, ensure_ascii=False) for v in values]
+
+
+def json_tokens(values: list[Any]) -> list[str | None]:
+    """JSON tokens of label values (None stays None; non-finite floats become null).
+
+    Examples
+    --------
+    >>> json_tokens(["a", 2, 0.5, True, float("nan"), None])
+    ['"a"', '2', '0.5', 'true', 'null', None]
+    """
+    kinds = set(map(type, values))
+    if kinds == {str}:
+        return json_strings(values)  # type: ignore[return-value]
+    out: list[str | None] = [None] * len(values)
+    strs = [i for i, v in enumerate(values) if isinstance(v, str)]
+    if strs:
+        for i, t in zip(strs, json_strings([values[i] for i in strs]), strict=True):
+            out[i] = t
+    for i, v in enumerate(values):
+        if out[i] is not None or v is None:
+            continue
+        if isinstance(v, bool):
+            out[i] = "true" if v else "false"
+        elif isinstance(v, float):
+            out[i] = repr(v) if math.isfinite(v) else "null"
+        else:
+            out[i] = str(v)
+    return out
+
+
+def _float_tokens(data: NDArray[np.floating]) -> list[str]:
+    """JSON tokens of floats (shortest repr, non-finite as null), one C-level dump."""
+    if not len(data):
+        return []
+    txt = json.dumps(data.tolist(), allow_nan=True)[1:-1]
+    return ["null" if t in ("NaN", "Infinity", "-Infinity") else t for t in txt.split(", ")]
 
 
 # ----------------------------------------------------------------------------- columns
@@ -395,7 +455,17 @@ class LabelBatch:
     ``unique`` is true no owner appears twice and an array of owners is sorted.
     """
 
-    __slots__ = ("cols", "n", "owners", "seq", "shape_type", "unique")
+    __slots__ = (
+        "_entries",
+        "cols",
+        "n",
+        "owners",
+        "root",
+        "root_rows",
+        "seq",
+        "shape_type",
+        "unique",
+    )
 
     def __init__(
         self,
@@ -411,6 +481,10 @@ class LabelBatch:
         self.n = len(owners)
         self.seq = seq
         self.unique = unique
+        #: The batch whose rows this one copies (None: its own data), and which rows.
+        self.root: LabelBatch | None = None
+        self.root_rows: NDArray[np.int64] | None = None
+        self._entries: LabelEntries | None = None
 
     # -- lookups ---------------------------------------------------------------
     def owner_array(self) -> NDArray[np.int64]:
@@ -503,7 +577,207 @@ class LabelBatch:
         unique = bool(len(new_owners) < 2 or np.all(np.diff(new_owners) > 0))
         cols = {k: c.take(rows) for k, c in self.cols.items()}
         t = self.shape_type if shape_type is None else shape_type
-        return LabelBatch(t, new_owners, cols, seq, unique)
+        out = LabelBatch(t, new_owners, cols, seq, unique)
+        # Remember the original rows: what is derived from them (entries) is shared.
+        if self.root is None:
+            out.root, out.root_rows = self, rows
+        else:
+            out.root, out.root_rows = self.root, self.root_rows[rows]  # type: ignore[index]
+        return out
+
+    def hits(self, idx: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Every row owned by the shapes ``idx``: positions in ``idx`` and their rows
+        (a shape owning several rows appears once per row, in row order)."""
+        if self.unique or isinstance(self.owners, range):
+            rows = self.locate(idx)
+            hit = np.flatnonzero(rows >= 0)
+            return hit, rows[hit]
+        owners = self.owner_array()
+        o = np.argsort(owners, kind="stable")
+        so = owners[o]
+        left = np.searchsorted(so, idx, "left")
+        cnt = np.searchsorted(so, idx, "right") - left
+        pos = np.repeat(np.arange(len(idx), dtype=np.int64), cnt)
+        run = np.cumsum(cnt) - cnt
+        rows = o[np.arange(int(cnt.sum()), dtype=np.int64) - np.repeat(run - left, cnt)]
+        return pos, rows
+
+    def entries(self) -> tuple[LabelEntries, NDArray[np.int64] | None]:
+        """The present values of this batch in long form, and the rows of it that this
+        batch holds (None: all, in order). Built once per original batch and shared by
+        every copy taken from it."""
+        if self.root is not None:
+            return self.root.entries()[0], self.root_rows
+        if self._entries is None:
+            self._entries = LabelEntries.of(self)
+        return self._entries, None
+
+
+class LabelEntries:
+    """The present values of one label batch in long form, row by row (CSR).
+
+    Attributes
+    ----------
+    keys : list of str, (k,)
+        The batch's keys, in column order.
+    off : (n + 1,) int64
+        Entries of row ``r`` are ``off[r]:off[r + 1]``, in column order.
+    col : (e,) int32
+        Column (index into ``keys``) of each entry.
+    val : (e,) object
+        Its value (str, int, float or bool).
+    tok : (e,) object
+        Its JSON token.
+
+    Examples
+    --------
+    >>> b = LabelBatch(0, range(2), {"K": _Const("x"), "N": _Array(np.array([1, 2]),
+    ...                np.array([False, True]))}, 0)
+    >>> e = LabelEntries.of(b)
+    >>> e.off.tolist(), e.col.tolist(), e.val.tolist(), e.tok.tolist()
+    ([0, 1, 3], [0, 0, 1], ['x', 'x', 2], ['"x"', '"x"', '2'])
+    """
+
+    __slots__ = ("col", "keys", "off", "tok", "val")
+
+    def __init__(
+        self,
+        keys: list[str],
+        off: NDArray[np.int64],
+        col: NDArray[np.int32],
+        val: NDArray[np.object_],
+        tok: NDArray[np.object_],
+    ) -> None:
+        self.keys, self.off, self.col, self.val, self.tok = keys, off, col, val, tok
+
+    @classmethod
+    def of(cls, b: LabelBatch) -> LabelEntries:
+        """The entries of a batch (one pass per column, then one stable sort by row)."""
+        n = b.n
+        rows: list[NDArray[np.int64]] = []
+        vals: list[NDArray[np.object_]] = []
+        toks: list[NDArray[np.object_]] = []
+        for c in b.cols.values():
+            if isinstance(c, _Const):
+                r = np.arange(n, dtype=np.int64)
+                v = np.empty(n, dtype=object)
+                v.fill(c.value)
+                t = np.empty(n, dtype=object)
+                t.fill(json_tokens([c.value])[0])
+            elif isinstance(c, _Array):
+                r = np.arange(n, dtype=np.int64) if c.mask is None else np.flatnonzero(c.mask)
+                data = c.data[r]
+                v = np.empty(len(r), dtype=object)
+                v[:] = data.tolist()
+                t = np.empty(len(r), dtype=object)
+                if data.dtype == np.bool_:
+                    t[:] = np.where(data, "true", "false").tolist()
+                elif data.dtype.kind in "iu":
+                    t[:] = list(map(str, data.tolist()))
+                else:
+                    t[:] = _float_tokens(data)
+            elif isinstance(c, _Coded):
+                r = np.flatnonzero(c.codes >= 0)
+                codes = c.codes[r].astype(np.int64)
+                if len(c.cats) > 2 * len(codes) + 16:
+                    # many categories (shared with the batch this column was taken from)
+                    used, codes = np.unique(codes, return_inverse=True)
+                    cats = [c.cats[u] for u in used.tolist()]
+                else:
+                    cats = c.cats
+                cat_v = np.empty(len(cats), dtype=object)
+                cat_v[:] = cats
+                cat_t = np.empty(len(cats), dtype=object)
+                cat_t[:] = json_tokens(list(cats))
+                v, t = cat_v[codes.reshape(-1)], cat_t[codes.reshape(-1)]
+            else:  # any other column kind: its generic reader
+                allv = c.values(np.arange(n, dtype=np.int64))
+                r = np.flatnonzero([x is not None for x in allv.tolist()])
+                v = allv[r]
+                t = np.empty(len(r), dtype=object)
+                t[:] = json_tokens(v.tolist())
+            rows.append(r)
+            vals.append(v)
+            toks.append(t)
+        if not rows:
+            e = np.zeros(0, dtype=object)
+            return cls([], np.zeros(n + 1, np.int64), np.zeros(0, np.int32), e, e)
+        row = np.concatenate(rows)
+        col = np.repeat(np.arange(len(rows), dtype=np.int32), [len(r) for r in rows])
+        order = np.argsort(row, kind="stable")
+        off = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(row, minlength=n), out=off[1:])
+        return cls(
+            list(b.cols),
+            off,
+            col[order],
+            np.concatenate(vals)[order],
+            np.concatenate(toks)[order],
+        )
+
+
+class ShapeLabelEntries:
+    """Every label value of many shapes in long form, ordered by shape, then label
+    (oldest first), then column: what exporters need to write labels in bulk.
+
+    Attributes
+    ----------
+    n : int
+        Number of shapes.
+    keys : list of str
+        Every key met, in order of first appearance.
+    pos : (e,) int64
+        Shape (position in the query) of each entry.
+    label : (e,) int64
+        Label number of each entry (increasing along the order; a label without any
+        value has one entry with ``key`` -1).
+    key : (e,) int64
+        Index into ``keys`` (-1: the placeholder of an empty label).
+    val, tok : (e,) object
+        Value and JSON token (None for a placeholder).
+    """
+
+    __slots__ = ("key", "keys", "label", "n", "pos", "tok", "val")
+
+    def __init__(
+        self,
+        n: int,
+        keys: list[str],
+        pos: NDArray[np.int64],
+        label: NDArray[np.int64],
+        key: NDArray[np.int64],
+        val: NDArray[np.object_],
+        tok: NDArray[np.object_],
+    ) -> None:
+        self.n, self.keys, self.pos, self.label = n, keys, pos, label
+        self.key, self.val, self.tok = key, val, tok
+
+    def latest(self) -> dict[str, tuple[NDArray[np.int64], NDArray[np.object_]]]:
+        """For each key, the shapes that have it and their most recent value.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> a.add_label(K=1); a.add_label(K=2, J="x"); b.add_label(J="y")
+        >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
+        >>> {k: (p.tolist(), v.tolist()) for k, (p, v) in e.latest().items()}
+        {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
+        """
+        real = np.flatnonzero(self.key >= 0)
+        # by (key, shape), latest label last (the entries are ordered by label already)
+        order = real[np.lexsort((self.label[real], self.pos[real], self.key[real]))]
+        k, p = self.key[order], self.pos[order]
+        last = np.r_[(k[1:] != k[:-1]) | (p[1:] != p[:-1]), True] if len(order) else order
+        sel = order[last.astype(bool)] if len(order) else order
+        ks = self.key[sel]
+        bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1))
+        out = {}
+        for j, key in enumerate(self.keys):
+            s = sel[bounds[j] : bounds[j + 1]]
+            out[key] = (self.pos[s], self.val[s])
+        return out
 
 
 _EMPTY = np.zeros(0, dtype=np.int64)
@@ -747,6 +1021,75 @@ class LabelStore:
                     final.append((b, pos[keep], r[keep]))
             out[k] = (final, w >= 0)
         return out
+
+    def entries_of(self, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ShapeLabelEntries:
+        """Every label value of many shapes in long form (see :class:`ShapeLabelEntries`):
+        one gather per batch from its cached :class:`LabelEntries`, then one sort.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> a.add_label(Kind="post"); b.add_label(Kind="rail"); a.add_label(Level=2)
+        >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
+        >>> e.keys, e.pos.tolist(), e.key.tolist(), e.val.tolist()
+        (['Kind', 'Level'], [0, 0, 1], [0, 1, 0], ['post', 2, 'rail'])
+        """
+        types = np.asarray(types)
+        idx = np.asarray(idx, dtype=np.int64)
+        keymap: dict[str, int] = {}
+        pos_p: list[NDArray[np.int64]] = []
+        seq_p: list[NDArray[np.int64]] = []
+        lab_p: list[NDArray[np.int64]] = []
+        key_p: list[NDArray[np.int64]] = []
+        val_p: list[NDArray[np.object_]] = []
+        tok_p: list[NDArray[np.object_]] = []
+        n_labels = 0
+        for t in np.unique(types).tolist():
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            for b in self.of_type(int(t)):
+                if b.n == 0 or not b.cols:
+                    continue
+                hit, rows = b.hits(sub)
+                if not len(rows):
+                    continue
+                e, rr = b.entries()
+                rr = rows if rr is None else rr[rows]
+                gkey = np.array([keymap.setdefault(k, len(keymap)) for k in e.keys], np.int64)
+                ent, owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+                # a label without any present value keeps a placeholder entry
+                empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
+                seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
+                lab = n_labels + np.arange(len(rows), dtype=np.int64)
+                n_labels += len(rows)
+                owner = np.concatenate([owner, empty])
+                pos_p.append(sel[hit][owner])
+                seq_p.append(np.asarray(seq, dtype=np.int64)[owner])
+                lab_p.append(lab[owner])
+                key_p.append(np.concatenate([gkey[e.col[ent]], np.full(len(empty), -1)]))
+                pad = np.full(len(empty), None, dtype=object)
+                val_p.append(np.concatenate([e.val[ent], pad]))
+                tok_p.append(np.concatenate([e.tok[ent], pad]))
+        if not pos_p:
+            z, o = np.zeros(0, np.int64), np.zeros(0, object)
+            return ShapeLabelEntries(len(idx), [], z, z, z, o, o)
+        pos, seq, lab = np.concatenate(pos_p), np.concatenate(seq_p), np.concatenate(lab_p)
+        # by shape, then label age (seq, then batch order), entries of a label in order
+        order = np.lexsort((lab, seq, pos))
+        # renumber the labels along that order (they stay contiguous)
+        lab_o = lab[order]
+        lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
+        return ShapeLabelEntries(
+            len(idx),
+            list(keymap),
+            pos[order],
+            lab_o,
+            np.concatenate(key_p)[order],
+            np.concatenate(val_p)[order],
+            np.concatenate(tok_p)[order],
+        )
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape: float64 (NaN absent) if all numeric,

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
-import operator
 import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -23,7 +21,8 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import factorize_strings, none_mask
 from pgcad.io import FormatError, atomic_open
-from pgcad.labels import LabelBatch, _Array, _Coded, _Const, normalize_value
+from pgcad.labels import ShapeLabelEntries, json_strings, normalize_value
+from pgcad.labels import json_tokens as _json_scalars
 from pgcad.material import Material
 from pgcad.measure import expand
 from pgcad.mesh import TriangleMesh, triangulate_faces
@@ -39,6 +38,7 @@ __all__ = [
     "fill_template",
     "json_strings",
     "output_name",
+    "labels_json_of_entries",
     "labels_json_of_many",
     "labels_of_many",
     "output_names",
@@ -135,6 +135,7 @@ class ExportMesh:
     prim_faces: NDArray[np.int64]
     node_prims: NDArray[np.int64]
     merged: bool = False
+    label_entries: ShapeLabelEntries | None = None
 
     @property
     def n_nodes(self) -> int:
@@ -153,48 +154,42 @@ class ExportMesh:
         return self.label_columns([key])[0]
 
     def label_columns(self, keys: list[str]) -> list[NDArray[Any]]:
-        """:meth:`label_column` of several keys (the label batches are searched once)."""
-        where = self.model.labels.latest_many(self.node_shape_types, self.node_shape_indices, keys)
-        return [self._column(k, *where[k]) for k in keys]
+        """:meth:`label_column` of several keys (from one long-form pass over the labels)."""
+        return [self._dense(pos, vals) for pos, vals in self.sparse_label_columns(keys)]
 
-    def _column(
-        self,
-        key: str,
-        parts: list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]],
-        has: NDArray[np.bool_],
-    ) -> NDArray[Any]:
+    def sparse_label_columns(
+        self, keys: list[str]
+    ) -> list[tuple[NDArray[np.int64], NDArray[np.object_]]]:
+        """For each key, the nodes that have it (sorted) and their most recent values
+        (a group node's group value for ``group_key``)."""
+        e = self.label_entries
+        if e is None:
+            e = self.label_entries = self.model.labels.entries_of(
+                self.node_shape_types, self.node_shape_indices
+            )
+        latest = e.latest()
+        empty = (np.zeros(0, np.int64), np.zeros(0, object))
+        out = [latest.get(k, empty) for k in keys]
+        if self.group_key in keys and self.group_values:
+            j = keys.index(self.group_key)
+            vals = np.full(self.n_nodes, None, dtype=object)
+            vals[out[j][0]] = out[j][1]
+            vals[list(self.group_values)] = list(self.group_values.values())
+            pos = np.flatnonzero(~none_mask(vals))
+            out[j] = (pos, vals[pos])
+        return out
+
+    def _dense(self, pos: NDArray[np.int64], got: NDArray[np.object_]) -> NDArray[Any]:
         n = self.n_nodes
-        vals = np.full(n, None, dtype=object)
-        kinds: set[type] = set()
-        for b, pos, rows in parts:
-            c = b.cols[key]
-            if isinstance(c, _Const):
-                vals[pos] = c.value
-                kinds.add(type(c.value))
-            elif isinstance(c, _Array):
-                data = c.data[rows]
-                vals[pos] = data.tolist()
-                kinds.add(bool if data.dtype == np.bool_ else float)
-            elif isinstance(c, _Coded):
-                cats = np.empty(len(c.cats) + 1, dtype=object)
-                cats[:-1] = c.cats
-                vals[pos] = cats[c.codes[rows]]
-                kinds.update(map(type, c.cats))
-            else:  # any other column kind: its generic reader
-                got = c.values(rows)
-                vals[pos] = got
-                kinds.update(map(type, got.tolist()))
-        if key == self.group_key:
-            for k, v in self.group_values.items():
-                vals[k] = v
-                kinds.add(type(v))
-            has = has.copy()
-            has[list(self.group_values)] = True
-        kinds.discard(type(None))
+        kinds = set(map(type, got.tolist()))
         if kinds and kinds <= {int, float}:
-            return np.array([np.nan if v is None else v for v in vals.tolist()], dtype=np.float64)
-        if kinds == {bool} and has.all():
-            return vals.astype(bool)
+            out = np.full(n, np.nan)
+            out[pos] = got.astype(np.float64)
+            return out
+        if kinds == {bool} and len(pos) == n:
+            return got.astype(bool)
+        vals = np.full(n, None, dtype=object)
+        vals[pos] = got
         return vals
 
     @property
@@ -322,7 +317,8 @@ def collect(
         group_node[node_group[gl]] = np.flatnonzero(gl)
         entry_node[grouped] = group_node[codes[grouped]]
     ntypes, nidx = types[node_entry], idx[node_entry]
-    labels_json, label_keys = labels_json_of_many(model, ntypes, nidx)
+    entries = model.labels.entries_of(ntypes, nidx)
+    labels_json, label_keys = labels_json_of_entries(entries), list(entries.keys)
     names = [f"{t.name.capitalize()}#" for t in ShapeType]
     tnames = [t.name for t in ShapeType]
     if len(ntypes) and (ntypes == ntypes[0]).all():
@@ -419,6 +415,7 @@ def collect(
         prim_faces=bounds,
         node_prims=node_prims,
         merged=merge,
+        label_entries=entries,
     )
 
 
@@ -456,144 +453,59 @@ def _corner_uvs(
 
 
 # ----------------------------------------------------------------------------- labels
-_NEEDS_ESCAPE = re.compile(r'["\\\x00-\x1f\x7f\u2028\u2029]')
+def labels_json_of_entries(e: ShapeLabelEntries) -> list[str]:
+    """The JSON array text of each shape's labels (oldest first) from their long form.
 
-
-def json_strings(values: list[str]) -> list[str]:
-    """JSON string literals of many strings (fast path when nothing needs escaping).
+    Every entry becomes ``lead + "key":token + tail`` (the lead opens the shape's array or
+    a label, the tail closes them) by object-array additions; the texts are joined once
+    and cut per shape, so no Python code runs per label or per shape but one slice.
 
     Examples
     --------
-    >>> json_strings(["a", 'say "hi"'])
-    ['"a"', '"say \\\\"hi\\\\""']
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(2, 0)
+    >>> a.add_label(Kind="post"); b.add_label(Kind="rail"); a.add_label(Level=2)
+    >>> labels_json_of_entries(m.labels.entries_of(np.zeros(3, np.int8), np.arange(3)))
+    ['[{"Kind":"post"},{"Level":2}]', '[{"Kind":"rail"}]', '[]']
     """
-    if not _NEEDS_ESCAPE.search("".join(values)):
-        return ['"' + v + '"' for v in values]
-    return [json.dumps(v, ensure_ascii=False) for v in values]
-
-
-def _json_scalars(values: list[Any]) -> list[str | None]:
-    """JSON tokens of label values (None stays None; non-finite floats become null)."""
-    kinds = set(map(type, values))
-    if kinds == {str}:
-        return json_strings(values)  # type: ignore[return-value]
-    out: list[str | None] = [None] * len(values)
-    strs = [i for i, v in enumerate(values) if isinstance(v, str)]
-    if strs:
-        for i, t in zip(strs, json_strings([values[i] for i in strs]), strict=True):
-            out[i] = t
-    for i, v in enumerate(values):
-        if out[i] is not None or v is None:
-            continue
-        if isinstance(v, bool):
-            out[i] = "true" if v else "false"
-        elif isinstance(v, float):
-            out[i] = repr(v) if math.isfinite(v) else "null"
-        else:
-            out[i] = str(v)
+    n, k = e.n, len(e.pos)
+    if k == 0:
+        return ["[]"] * n
+    key_tok = np.empty(len(e.keys) + 1, dtype=object)
+    key_tok[:-1] = [t + ":" for t in json_strings(e.keys)]
+    key_tok[-1] = ""  # placeholder of an empty label
+    tok = e.tok.copy()
+    tok[e.key < 0] = ""
+    new_shape = np.r_[True, e.pos[1:] != e.pos[:-1]]
+    new_label = np.r_[True, e.label[1:] != e.label[:-1]]
+    end_label = np.r_[new_label[1:], True]
+    end_shape = np.r_[new_shape[1:], True]
+    lead = np.full(k, ",", dtype=object)
+    lead[new_label] = ",{"
+    lead[new_shape] = "[{"
+    tail = np.full(k, "", dtype=object)
+    tail[end_label] = "}"
+    tail[end_shape] = "}]"
+    texts = (lead + key_tok[e.key] + tok + tail).tolist()
+    big = "".join(texts)
+    lengths = np.fromiter(map(len, texts), dtype=np.int64, count=k)
+    ends = np.cumsum(lengths)
+    starts = ends - lengths
+    first = np.flatnonzero(new_shape)
+    last = np.r_[first[1:], k] - 1
+    out = ["[]"] * n
+    for p, a, b in zip(
+        e.pos[first].tolist(), starts[first].tolist(), ends[last].tolist(), strict=True
+    ):
+        out[p] = big[a:b]
     return out
-
-
-def _column_tokens(col: Any, rows: NDArray[np.int64]) -> list[str | None]:
-    """JSON tokens of one label column at ``rows`` (None where absent)."""
-    if isinstance(col, _Coded):
-        codes: NDArray[np.int64] = col.codes[rows].astype(np.int64)
-        if len(col.cats) <= 2 * len(codes):
-            cat_toks = [*_json_scalars(list(col.cats)), None]
-        else:
-            # many categories (ids shared by the batches of every copy): only the used ones
-            used, inv = np.unique(codes, return_inverse=True)
-            cats = col.cats
-            cat_toks = _json_scalars([None if c < 0 else cats[c] for c in used.tolist()])
-            codes = inv.reshape(-1)
-        table = np.empty(len(cat_toks), dtype=object)
-        table[:] = cat_toks
-        return table[codes].tolist()  # type: ignore[no-any-return]
-    if isinstance(col, _Array):
-        data = col.data[rows]
-        if data.dtype == np.bool_:
-            toks: list[str | None] = np.where(data, "true", "false").astype(object).tolist()
-        elif data.dtype.kind in "iu":
-            toks = list(map(str, data.tolist()))
-        else:
-            txt = json.dumps(data.tolist(), allow_nan=True)[1:-1]
-            toks = (
-                ["null" if t in ("NaN", "Infinity", "-Infinity") else t for t in txt.split(", ")]
-                if len(data)
-                else []
-            )
-        if col.mask is not None:
-            m = col.mask[rows].tolist()
-            toks = [t if ok else None for t, ok in zip(toks, m, strict=True)]
-        return toks
-    return _json_scalars(col.values(rows).tolist())
-
-
-def _row_json(b: LabelBatch, rows: NDArray[np.int64]) -> list[str]:
-    """The JSON object text of each row of a batch."""
-    consts = {k: c.value for k, c in b.cols.items() if isinstance(c, _Const)}
-    const_txt = ",".join(
-        f"{json_strings([k])[0]}:{_json_scalars([v])[0]}" for k, v in consts.items()
-    )
-    var = [k for k in b.cols if k not in consts]
-    if not var:
-        return ["{" + const_txt + "}"] * len(rows)
-    keys = json_strings(var)
-    cols = [_column_tokens(b.cols[k], rows) for k in var]
-    ckeys = [k.replace("%", "%%") for k in keys]
-    cconst = const_txt.replace("%", "%%")
-    if all(None not in c for c in cols):
-        tmpl = "{" + ",".join(f"{k}:%s" for k in ckeys) + ("," + cconst if cconst else "") + "}"
-        return fill_template(tmpl, cols, None)  # type: ignore[no-any-return]
-    if len(rows) < 64:
-        # few rows (and often many sparse keys, as OSM tags): row by row is cheaper
-        out = []
-        for tup in zip(*cols, strict=True):
-            parts = [f"{k}:{t}" for k, t in zip(keys, tup, strict=True) if t is not None]
-            if const_txt:
-                parts.append(const_txt)
-            out.append("{" + ",".join(parts) + "}")
-        return out
-    # Some values are missing: concatenate ",key:token" pieces column by column (object
-    # array additions, no per-row Python), then drop the leading comma.
-    acc = np.full(len(rows), "", dtype=object)
-    for k, col in zip(keys, cols, strict=True):
-        tok = np.empty(len(col), dtype=object)
-        tok[:] = col
-        has = ~none_mask(tok)
-        if has.all():
-            acc += ("," + k + ":") + tok
-        elif has.any():
-            acc[has] += ("," + k + ":") + tok[has]
-    if const_txt:
-        acc += "," + const_txt
-    body = list(map(operator.itemgetter(slice(1, None)), acc.tolist()))
-    return fill_template("{%s}", [body], None)  # type: ignore[no-any-return]
-
-
-def _batch_hits(
-    b: LabelBatch, sub: NDArray[np.int64]
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Positions in ``sub`` and rows of ``b`` they own (every row of every owner)."""
-    if b.unique or isinstance(b.owners, range):
-        rows = b.locate(sub)
-        hit = np.flatnonzero(rows >= 0)
-        return hit, rows[hit]
-    owners = b.owner_array()
-    o = np.argsort(owners, kind="stable")
-    so = owners[o]
-    left = np.searchsorted(so, sub, "left")
-    cnt = np.searchsorted(so, sub, "right") - left
-    pos = np.repeat(np.arange(len(sub), dtype=np.int64), cnt)
-    run = np.cumsum(cnt) - cnt
-    rows = o[np.arange(int(cnt.sum()), dtype=np.int64) - np.repeat(run - left, cnt)]
-    return pos, rows
 
 
 def labels_json_of_many(
     model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]
 ) -> tuple[list[str], list[str]]:
-    """The labels of many shapes as JSON text, vectorized per label batch.
+    """The labels of many shapes as JSON text (see :func:`labels_json_of_entries`).
 
     Parameters
     ----------
@@ -618,58 +530,8 @@ def labels_json_of_many(
     >>> labels_json_of_many(m, np.array([0, 0], np.int8), np.array([0, 1]))
     (['[{"Kind":"post"},{"Level":2}]', '[{"Kind":"rail"}]'], ['Kind', 'Level'])
     """
-    n = len(idx)
-    pos_parts: list[NDArray[np.int64]] = []
-    seq_parts: list[NDArray[np.int64]] = []
-    texts: list[str] = []
-    keys: dict[str, None] = {}
-    types = np.asarray(types)
-    idx = np.asarray(idx, dtype=np.int64)
-    for t in np.unique(types).tolist():
-        sel = np.flatnonzero(types == t)
-        sub = idx[sel]
-        for b in model.labels.of_type(int(t)):
-            if b.n == 0 or not b.cols:
-                continue
-            hit, rows = _batch_hits(b, sub)
-            if not len(rows):
-                continue
-            keys.update(dict.fromkeys(b.cols))
-            pos_parts.append(sel[hit])
-            seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
-            seq_parts.append(np.asarray(seq, dtype=np.int64))
-            texts.extend(_row_json(b, rows))
-    if not texts:
-        return ["[]"] * n, []
-    pos = np.concatenate(pos_parts)
-    seq = np.concatenate(seq_parts)
-    order = np.lexsort((seq, pos))
-    spos = pos[order]
-    bounds = np.searchsorted(spos, np.arange(n + 1))
-    ordered = np.empty(len(texts), dtype=object)
-    ordered[:] = texts
-    ordered = ordered[order].tolist()
-    counts = np.diff(bounds)
-    k = int(counts[0])
-    if k > 0 and (counts == k).all():
-        # Every shape has k labels: no per-shape join.
-        tmpl = "[" + ",".join(["%s"] * k) + "]"
-        return fill_template(tmpl, [ordered[j::k] for j in range(k)], None), list(keys)
-    # shapes with different numbers of labels: each label text gets its separator, then
-    # one object-array reduction per shape concatenates them (no Python loop per shape)
-    has = counts > 0
-    out = np.full(n, "[]", dtype=object)
-    if has.any():
-        sep = np.empty(len(ordered), dtype=object)
-        sep[:] = ","
-        last = bounds[1:][has] - 1
-        sep[last] = "]"
-        pieces = np.empty(len(ordered), dtype=object)
-        pieces[:] = ordered
-        pieces = pieces + sep
-        pieces[bounds[:-1][has]] = "[" + pieces[bounds[:-1][has]]
-        out[has] = np.add.reduceat(pieces, bounds[:-1][has])
-    return out.tolist(), list(keys)
+    e = model.labels.entries_of(types, idx)
+    return labels_json_of_entries(e), list(e.keys)
 
 
 def labels_of_many(

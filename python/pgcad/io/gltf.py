@@ -40,7 +40,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pgcad._arrays import none_mask
 from pgcad.io import FormatError
 from pgcad.io._meshing import (
     DEFAULT_MATERIAL,
@@ -159,22 +158,31 @@ def _prop_name(key: str, taken: set[str]) -> str:
 
 
 def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
-    """EXT_structural_metadata: a schema and one property table, one row per node."""
+    """EXT_structural_metadata: a schema and one property table, one row per node.
+
+    Label columns arrive sparse (the nodes that have the key and their values), so a
+    key held by a few nodes costs what those few values cost.
+    """
     n = em.n_nodes
-    columns: list[tuple[str, Any]] = [("id", em.node_ids), ("type", em.node_types)]
-    columns += list(zip(em.label_keys, em.label_columns(em.label_keys), strict=True))
+    every = np.arange(n, dtype=np.int64)
+    columns: list[tuple[str, NDArray[np.int64], list[Any]]] = [
+        ("id", every, em.node_ids),
+        ("type", every, em.node_types),
+    ]
+    for key, (pos, vals) in zip(em.label_keys, em.sparse_label_columns(em.label_keys), strict=True):
+        columns.append((key, pos, vals.tolist()))
     if em.merged:
-        columns.append((_LABELS_PROP, em.node_labels_json))
+        columns.append((_LABELS_PROP, every, em.node_labels_json))
     taken: set[str] = set()
     props: dict[str, Any] = {}
     table: dict[str, Any] = {}
     if em.merged:
         taken.add(_LABELS_PROP)  # reserved for the label lists (the last column)
-    for j, (key, vals) in enumerate(columns):
+    for j, (key, pos, vals) in enumerate(columns):
         last = em.merged and j == len(columns) - 1
         name = _LABELS_PROP if last else _prop_name(key, taken)
         prop: dict[str, Any] = {"name": key}
-        if em.merged and j == len(columns) - 1:
+        if last:
             prop["description"] = "JSON array of the shape's pgcad labels, oldest first"
         elif j >= 2:
             prop["description"] = f"pgcad label {key!r}"
@@ -182,66 +190,8 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
             prop["description"] = (
                 "node id" if key == "id" else "ShapeType name, COMPOUND for a group"
             )
-        arr = np.asarray(vals) if not isinstance(vals, list) else None
-        if arr is not None and arr.dtype == np.bool_:
-            prop["type"] = "BOOLEAN"
-            table[name] = {"values": buf.view(np.packbits(arr, bitorder="little"))}
-        elif arr is not None and arr.dtype.kind == "f":
-            missing = ~np.isfinite(arr)
-            ints = (
-                not missing.all()
-                and bool(
-                    np.all(arr[~missing] == np.round(arr[~missing]))
-                    and np.all(np.abs(arr[~missing]) < 2**53)
-                )
-                and _all_int_labels(em, key)
-            )
-            if ints:
-                nd_i = -(2**63)
-                data = np.where(missing, nd_i, np.nan_to_num(arr)).astype("<i8")
-                data[missing] = nd_i
-                prop.update(type="SCALAR", componentType="INT64")
-                if missing.any():
-                    prop["noData"] = nd_i
-            else:
-                nd_f = -1.7976931348623157e308
-                data = np.where(missing, nd_f, arr).astype("<f8")
-                prop.update(type="SCALAR", componentType="FLOAT64")
-                if missing.any():
-                    prop["noData"] = nd_f
-            table[name] = {"values": buf.view(data)}
-        else:
-            arr_o = np.empty(len(vals), dtype=object)
-            arr_o[:] = vals
-            none = none_mask(arr_o)
-            has_none = bool(none.any())
-            if has_none:
-                arr_o[none] = ""
-            kinds = set(map(type, arr_o.tolist()))
-            if kinds != {str}:
-                other = np.flatnonzero([not isinstance(v, str) for v in arr_o.tolist()])
-                arr_o[other] = [_to_str(v) for v in arr_o[other].tolist()]
-            strs = arr_o.tolist()
-            joined = "".join(strs)
-            if joined.isascii():
-                lengths = list(map(len, strs))
-                blob = joined.encode("ascii")
-            else:
-                enc = [x.encode("utf-8") for x in strs]
-                lengths = list(map(len, enc))
-                blob = b"".join(enc)
-            offs = np.zeros(n + 1, dtype=np.int64)
-            np.cumsum(lengths, out=offs[1:])
-            if offs[-1] >= 2**32:
-                raise FormatError(f"label {key!r}: too much text for a property table")
-            prop["type"] = "STRING"
-            if has_none:
-                prop["noData"] = ""
-            table[name] = {
-                "values": buf.view(blob or b"\0"),
-                "stringOffsets": buf.view(offs.astype("<u4")),
-                "stringOffsetType": "UINT32",
-            }
+        prop_type, table[name] = _property(key, pos, vals, n, buf)
+        prop.update(prop_type)
         props[name] = prop
     return {
         "schema": {
@@ -252,26 +202,55 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
     }
 
 
-def _all_int_labels(em: ExportMesh, key: str) -> bool:
-    """Whether every stored value of ``key`` is an int (not a float that looks like one)."""
-    from pgcad.labels import _Array, _Const
-
-    for batches in em.model.labels.batches.values():
-        for b in batches:
-            c = b.cols.get(key)
-            if c is None:
-                continue
-            if isinstance(c, _Const):
-                if not isinstance(c.value, int) or isinstance(c.value, bool):
-                    return False
-            elif isinstance(c, _Array):
-                if c.data.dtype.kind not in "iu":
-                    return False
-            else:
-                return False
-    if key == em.group_key:
-        return all(isinstance(v, int) and not isinstance(v, bool) for v in em.group_values.values())
-    return True
+def _property(
+    key: str, pos: NDArray[np.int64], vals: list[Any], n: int, buf: _Buffer
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The class property type and the table property of one column: ``vals`` at rows
+    ``pos`` (sorted) of ``n``, absent elsewhere. All bools (every row) make a BOOLEAN,
+    numbers a SCALAR (INT64 when they are all ints), anything else a STRING."""
+    kinds = set(map(type, vals))
+    complete = len(pos) == n
+    if kinds == {bool} and complete:
+        bits = np.packbits(np.array(vals, dtype=bool), bitorder="little")
+        return {"type": "BOOLEAN"}, {"values": buf.view(bits)}
+    if kinds and kinds <= {int, float}:
+        prop: dict[str, Any] = {"type": "SCALAR"}
+        num = np.array(vals, dtype=np.float64)
+        ok = np.isfinite(num)
+        ints = kinds == {int} and bool(np.all(np.abs(num) < 2**53))
+        nodata: int | float = -(2**63) if ints else -1.7976931348623157e308
+        data = np.full(n, nodata, dtype="<i8" if ints else "<f8")
+        if ints:
+            data[pos] = np.array(vals, dtype=np.int64)
+        else:
+            data[pos[ok]] = num[ok]
+        prop["componentType"] = "INT64" if ints else "FLOAT64"
+        if not complete or not ok.all():
+            prop["noData"] = nodata
+        return prop, {"values": buf.view(data)}
+    strs = vals if kinds <= {str} else [v if isinstance(v, str) else _to_str(v) for v in vals]
+    joined = "".join(strs)
+    if joined.isascii():
+        lengths = np.fromiter(map(len, strs), dtype=np.int64, count=len(strs))
+        blob = joined.encode("ascii")
+    else:
+        enc = [x.encode("utf-8") for x in strs]
+        lengths = np.fromiter(map(len, enc), dtype=np.int64, count=len(enc))
+        blob = b"".join(enc)
+    per_row = np.zeros(n, dtype=np.int64)
+    per_row[pos] = lengths
+    offs = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(per_row, out=offs[1:])
+    if offs[-1] >= 2**32:
+        raise FormatError(f"label {key!r}: too much text for a property table")
+    prop = {"type": "STRING"}
+    if not complete:
+        prop["noData"] = ""
+    return prop, {
+        "values": buf.view(blob or b"\0"),
+        "stringOffsets": buf.view(offs.astype("<u4")),
+        "stringOffsetType": "UINT32",
+    }
 
 
 def _to_str(v: Any) -> str:
