@@ -199,6 +199,30 @@ def ring_edges(
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Distinct undirected edges of rings (CSR): ``(edge_points (2 e,), corner_edge (c,),
     edge_corners (2 e,))``: per edge its two points (smaller first; edges numbered in the
-    order of first use), the edge of every corner (to the next corner of its ring), and
+    order of these pairs), the edge of every corner (to the next corner of its ring), and
     per edge its first two corners (the first repeated if it has one only).
+    """
+
+def edge_dihedrals(
+    pos: NDArray[np.float64],
+    corners: NDArray[np.int64],
+    ring_offsets: NDArray[np.int64],
+    face_rings: NDArray[np.int64],
+    normals: NDArray[np.float64],
+    face_group: NDArray[np.int64],
+    group_up: NDArray[np.float64],
+    edge_corners: NDArray[np.int64],
+) -> tuple[
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+]:
+    """The shape of edges between two faces: ``pos`` ``(3 n,)``, the faces' rings
+    (``corners``, ``ring_offsets``, ``face_rings`` as in :func:`check_polyhedra`), unit
+    ``normals`` ``(3 f,)``, a group per face ``(f,)`` with a unit up vector per group
+    ``(3 g,)``, and per edge two corners using it ``(2 e,)`` (the first gives the edge's
+    direction ``d``). Returns per edge the faces of the two corners, the rise ``d . up /
+    |d|``, the turn ``(n1 x n2) . d`` (positive on convex edges) and ``|n1 x n2|``.
     """

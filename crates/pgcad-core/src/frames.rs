@@ -118,6 +118,15 @@ pub fn polygon_geometry(
         return Err("ring offsets point past the corners".into());
     }
     let nv = pos.len() / 3;
+    if let Some(c) = verts[..ring_offsets.last().copied().unwrap_or(0)]
+        .iter()
+        .position(|&v| v < 0 || v as usize >= nv)
+    {
+        return Err(format!("corner {c}: vertex {} out of range", verts[c]));
+    }
+    if ring_offsets.windows(2).any(|w| w[1] < w[0]) || face_rings.windows(2).any(|w| w[1] < w[0]) {
+        return Err("decreasing offsets".into());
+    }
     let mut normals = vec![0.0f64; 3 * n];
     let mut areas = vec![0.0f64; n];
     let mut cents = vec![0.0f64; 3 * n];
@@ -126,24 +135,24 @@ pub fn polygon_geometry(
         if r1 <= r0 || ring_offsets[r0 + 1] <= ring_offsets[r0] {
             continue; // no ring or an empty outer ring: zeros
         }
-        let o = vertex(pos, verts, nv, ring_offsets[r0])?;
+        let o = vertex(pos, verts, ring_offsets[r0]);
         let mut vo = [0.0f64; 3];
-        fan(pos, verts, nv, o, ring_offsets[r0], ring_offsets[r0 + 1], |cr, _, _| {
+        fan(pos, verts, o, ring_offsets[r0], ring_offsets[r0 + 1], |cr, _, _| {
             for k in 0..3 {
                 vo[k] += cr[k];
             }
-        })?;
+        });
         let len = (vo[0] * vo[0] + vo[1] * vo[1] + vo[2] * vo[2]).sqrt();
         let nrm = if len > 0.0 { [vo[0] / len, vo[1] / len, vo[2] / len] } else { [0.0; 3] };
         let (mut area, mut cx) = (0.0f64, [0.0f64; 3]);
         for r in r0..r1 {
-            fan(pos, verts, nv, o, ring_offsets[r], ring_offsets[r + 1], |cr, a, b| {
+            fan(pos, verts, o, ring_offsets[r], ring_offsets[r + 1], |cr, a, b| {
                 let w = (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]) / 2.0;
                 area += w;
                 for k in 0..3 {
                     cx[k] += w * (a[k] + b[k]) / 3.0;
                 }
-            })?;
+            });
         }
         normals[3 * f..3 * f + 3].copy_from_slice(&nrm);
         areas[f] = area.abs();
@@ -154,34 +163,32 @@ pub fn polygon_geometry(
     Ok((normals, areas, cents))
 }
 
-fn vertex(pos: &[f64], verts: &[i64], nv: usize, c: usize) -> Result<[f64; 3], String> {
-    let v = verts[c];
-    if v < 0 || v as usize >= nv {
-        return Err(format!("corner {c}: vertex {v} out of range"));
-    }
-    let i = 3 * v as usize;
-    Ok([pos[i], pos[i + 1], pos[i + 2]])
+/// The position of corner `c` (its vertex id checked by the caller).
+#[inline]
+fn vertex(pos: &[f64], verts: &[i64], c: usize) -> [f64; 3] {
+    let i = 3 * verts[c] as usize;
+    [pos[i], pos[i + 1], pos[i + 2]]
 }
 
 /// Visit the fan triangles of ring corners `c0..c1` from `o`: `(2 x vector area, a, b)`
 /// with `a`, `b` the triangle's corners relative to `o`.
+#[inline]
 fn fan(
     pos: &[f64],
     verts: &[i64],
-    nv: usize,
     o: [f64; 3],
     c0: usize,
     c1: usize,
     mut emit: impl FnMut([f64; 3], [f64; 3], [f64; 3]),
-) -> Result<(), String> {
+) {
+    let mut p = vertex(pos, verts, c0);
     for c in c0..c1 {
-        let p = vertex(pos, verts, nv, c)?;
-        let q = vertex(pos, verts, nv, if c + 1 == c1 { c0 } else { c + 1 })?;
+        let q = vertex(pos, verts, if c + 1 == c1 { c0 } else { c + 1 });
         let a = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
         let b = [q[0] - o[0], q[1] - o[1], q[2] - o[2]];
         emit([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], a, b);
+        p = q;
     }
-    Ok(())
 }
 
 #[cfg(test)]

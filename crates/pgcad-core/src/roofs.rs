@@ -5,39 +5,99 @@
 //! polygons as rings of point ids in CSR form (`corners`, `ring_offsets`), and, where
 //! faces may have holes, CSR offsets of each face's rings (`face_rings`).
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
-/// A small multiplicative hasher for integer keys (the keys are point ids, not
-/// attacker-controlled data).
-#[derive(Default)]
-struct IdHasher(u64);
-
-impl Hasher for IdHasher {
-    fn finish(&self) -> u64 {
-        self.0
+/// Check that every corner is a point id in `0..n_points` (ids and corners below `2^32`).
+fn check_ids(corners: &[i64], n_points: usize) -> Result<(), String> {
+    if n_points > u32::MAX as usize || corners.len() > u32::MAX as usize {
+        return Err(format!(
+            "{n_points} points, {} corners: at most 2^32 each",
+            corners.len()
+        ));
     }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-    fn write_usize(&mut self, i: usize) {
-        self.write_u64(i as u64);
+    match corners
+        .iter()
+        .position(|&v| v < 0 || v as usize >= n_points)
+    {
+        Some(c) => Err(format!(
+            "corner {c}: point {} out of range 0..{n_points}",
+            corners[c]
+        )),
+        None => Ok(()),
     }
 }
 
-type IdMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
+/// The corner after `c` in its ring `c0..c1`.
+#[inline]
+fn next(c: usize, c0: usize, c1: usize) -> usize {
+    if c + 1 == c1 {
+        c0
+    } else {
+        c + 1
+    }
+}
 
-fn point_id(corners: &[i64], c: usize, n_points: usize) -> Result<usize, String> {
-    let v = corners[c];
-    usize::try_from(v)
-        .ok()
-        .filter(|&u| u < n_points)
-        .ok_or_else(|| format!("corner {c}: point {v} out of range 0..{n_points}"))
+/// The undirected edges of rings, numbered by (smaller point id, larger point id).
+struct EdgeIndex {
+    /// The edge of every corner (from it to the next corner of its ring).
+    corner_edge: Vec<u32>,
+    /// Per edge its two point ids, the smaller first.
+    points: Vec<[u32; 2]>,
+    /// CSR offsets of each edge's corners into `uses`.
+    start: Vec<u32>,
+    /// The corners of every edge, edge after edge, in corner order.
+    uses: Vec<u32>,
+}
+
+/// Bucket the corners by the smaller point of their edge, then sort each (small) bucket
+/// by the larger point and the corner: no hashing, and the edges come out sorted.
+/// The corners must be valid point ids (see [`check_ids`]), fewer than `2^32`.
+fn edge_index(corners: &[i64], ring_offsets: &[usize], n_points: usize) -> EdgeIndex {
+    let nc = corners.len();
+    let nr = ring_offsets.len().saturating_sub(1);
+    let mut bucket = vec![0usize; n_points + 1];
+    for r in 0..nr {
+        let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
+        for c in c0..c1 {
+            let (a, b) = (corners[c] as usize, corners[next(c, c0, c1)] as usize);
+            bucket[a.min(b) + 1] += 1;
+        }
+    }
+    for p in 0..n_points {
+        bucket[p + 1] += bucket[p];
+    }
+    let mut fill = bucket.clone();
+    let mut slots = vec![(0u32, 0u32); nc];
+    for r in 0..nr {
+        let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
+        for c in c0..c1 {
+            let (a, b) = (corners[c] as usize, corners[next(c, c0, c1)] as usize);
+            let lo = a.min(b);
+            slots[fill[lo]] = (a.max(b) as u32, c as u32);
+            fill[lo] += 1;
+        }
+    }
+    let mut corner_edge = vec![0u32; nc];
+    let mut points = Vec::with_capacity(nc / 2 + 1);
+    let mut start = Vec::with_capacity(nc / 2 + 2);
+    let mut uses = Vec::with_capacity(nc);
+    for lo in 0..n_points {
+        let b = &mut slots[bucket[lo]..bucket[lo + 1]];
+        b.sort_unstable();
+        for (i, &(hi, c)) in b.iter().enumerate() {
+            if i == 0 || b[i - 1].0 != hi {
+                start.push(uses.len() as u32);
+                points.push([lo as u32, hi]);
+            }
+            corner_edge[c as usize] = (points.len() - 1) as u32;
+            uses.push(c);
+        }
+    }
+    start.push(uses.len() as u32);
+    EdgeIndex {
+        corner_edge,
+        points,
+        start,
+        uses,
+    }
 }
 
 fn check_offsets(offsets: &[usize], len: usize, what: &str) -> Result<(), String> {
@@ -94,68 +154,73 @@ pub fn band_split(
     let n_points = pts.len() / 3;
     let nr = ring_offsets.len().saturating_sub(1);
     check_offsets(ring_offsets, corners.len(), "ring_offsets")?;
+    check_ids(corners, n_points)?;
     if ring_row.len() != nr {
         return Err(format!("{} ring rows for {nr} rings", ring_row.len()));
     }
-    let rows = if m == 0 { 0 } else { levels.len() / m };
+    let rows = levels.len().checked_div(m).unwrap_or(0);
     if rows * m != levels.len() {
         return Err(format!("{} levels are not rows of {m}", levels.len()));
+    }
+    if let Some(r) = ring_row
+        .iter()
+        .position(|&w| w < 0 || (m > 0 && w as usize >= rows))
+    {
+        return Err(format!("ring {r}: row {} out of range", ring_row[r]));
     }
     let mut out = Bands {
         offsets: vec![0],
         ..Bands::default()
     };
-    let mut cross: IdMap<(usize, usize, usize), usize> = IdMap::default();
+    // the crossings of an edge are made once, by the first ring that uses it: `first[e]`
+    // is the id of the first, in increasing level order (`usize::MAX`: none made yet)
+    let edges = edge_index(corners, ring_offsets, n_points);
+    let mut first = vec![usize::MAX; edges.points.len()];
+    let mut edge_row = vec![usize::MAX; edges.points.len()];
     // the refined ring: (point id, t) with the crossings inserted
     let mut refined: Vec<(usize, f64)> = Vec::new();
+    let mut crossed: Vec<usize> = Vec::with_capacity(m);
     let mut eps = vec![0.0f64; m];
     for r in 0..nr {
         let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
-        let row = usize::try_from(ring_row[r])
-            .ok()
-            .filter(|&u| u < rows || m == 0)
-            .ok_or_else(|| format!("ring {r}: row {} out of range", ring_row[r]))?;
+        let row = ring_row[r] as usize;
         let lv = &levels[row * m..row * m + m];
         for (e, l) in eps.iter_mut().zip(lv) {
             *e = 1e-9 * l.abs().max(1.0);
         }
         refined.clear();
         for c in c0..c1 {
-            let a = point_id(corners, c, n_points)?;
-            let b = point_id(corners, if c + 1 == c1 { c0 } else { c + 1 }, n_points)?;
+            let (a, b) = (corners[c] as usize, corners[next(c, c0, c1)] as usize);
             let (ta, tb) = (pts[3 * a + 2], pts[3 * b + 2]);
             refined.push((a, ta));
-            if a == b {
+            let (lo, hi) = (a.min(b), a.max(b));
+            let (tl, th) = (pts[3 * lo + 2], pts[3 * hi + 2]);
+            let (tmin, tmax) = (tl.min(th), tl.max(th));
+            crossed.clear();
+            crossed.extend((0..m).filter(|&j| tmin < lv[j] - eps[j] && tmax > lv[j] + eps[j]));
+            if a == b || crossed.is_empty() {
                 continue;
             }
-            let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-            let mut visit = |j: usize| {
-                let l = lv[j];
-                let id = *cross.entry((lo, hi, j)).or_insert_with(|| {
-                    let (p, q) = (&pts[3 * lo..3 * lo + 3], &pts[3 * hi..3 * hi + 3]);
-                    let lam = (l - p[2]) / (q[2] - p[2]);
+            let e = edges.corner_edge[c] as usize;
+            if first[e] == usize::MAX || edge_row[e] != row {
+                // new crossings (a second row on one edge only with malformed rows)
+                first[e] = n_points + out.point_ring.len();
+                edge_row[e] = row;
+                let (p, q) = (&pts[3 * lo..3 * lo + 3], &pts[3 * hi..3 * hi + 3]);
+                for &j in &crossed {
+                    let lam = (lv[j] - p[2]) / (q[2] - p[2]);
                     out.points.extend_from_slice(&[
                         p[0] + lam * (q[0] - p[0]),
                         p[1] + lam * (q[1] - p[1]),
-                        l,
+                        lv[j],
                     ]);
                     out.point_ring.push(r);
-                    n_points + out.point_ring.len() - 1
-                });
-                refined.push((id, l));
-            };
-            if ta < tb {
-                for j in 0..m {
-                    if ta < lv[j] - eps[j] && tb > lv[j] + eps[j] {
-                        visit(j);
-                    }
                 }
-            } else {
-                for j in (0..m).rev() {
-                    if tb < lv[j] - eps[j] && ta > lv[j] + eps[j] {
-                        visit(j);
-                    }
-                }
+            }
+            let n = crossed.len();
+            for k in 0..n {
+                let i = if ta < tb { k } else { n - 1 - k };
+                refined.push((first[e] + i, lv[crossed[i]]));
             }
         }
         for band in 0..=m {
@@ -164,7 +229,11 @@ pub fn band_split(
             } else {
                 (lv[band - 1], eps[band - 1])
             };
-            let (hi, ehi) = if band == m { (f64::INFINITY, 0.0) } else { (lv[band], eps[band]) };
+            let (hi, ehi) = if band == m {
+                (f64::INFINITY, 0.0)
+            } else {
+                (lv[band], eps[band])
+            };
             let start = out.corners.len();
             let (mut below_hi, mut above_lo) = (false, false);
             for &(id, t) in &refined {
@@ -194,11 +263,18 @@ pub fn band_split(
 pub fn weld_clusters(pts: &[f64], group: &[i64], r: &[f64]) -> Result<Vec<i64>, String> {
     let n = pts.len() / 3;
     if group.len() != n || r.len() != n {
-        return Err(format!("{n} points, {} groups, {} radii", group.len(), r.len()));
+        return Err(format!(
+            "{n} points, {} groups, {} radii",
+            group.len(),
+            r.len()
+        ));
     }
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_unstable_by(|&i, &j| {
-        group[i].cmp(&group[j]).then(pts[3 * i].total_cmp(&pts[3 * j])).then(i.cmp(&j))
+        group[i]
+            .cmp(&group[j])
+            .then(pts[3 * i].total_cmp(&pts[3 * j]))
+            .then(i.cmp(&j))
     });
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut i: usize) -> usize {
@@ -214,7 +290,8 @@ pub fn weld_clusters(pts: &[f64], group: &[i64], r: &[f64]) -> Result<Vec<i64>, 
             if group[j] != group[i] || pts[3 * j] - pts[3 * i] >= ri {
                 break;
             }
-            if (pts[3 * j + 1] - pts[3 * i + 1]).abs() < ri && (pts[3 * j + 2] - pts[3 * i + 2]).abs() < ri
+            if (pts[3 * j + 1] - pts[3 * i + 1]).abs() < ri
+                && (pts[3 * j + 2] - pts[3 * i + 2]).abs() < ri
             {
                 let (a, b) = (find(&mut parent, i), find(&mut parent, j));
                 if a != b {
@@ -260,43 +337,44 @@ pub fn check_polyhedra(
     let nf = face_rings.len().saturating_sub(1);
     check_offsets(ring_offsets, corners.len(), "ring_offsets")?;
     check_offsets(face_rings, nr, "face_rings")?;
+    check_ids(corners, n_points)?;
     if face_poly.len() != nf {
         return Err(format!("{} face polyhedra for {nf} faces", face_poly.len()));
     }
-    let p = |v: usize| [pts[3 * v], pts[3 * v + 1], pts[3 * v + 2]];
+    if let Some(f) = face_poly
+        .iter()
+        .position(|&g| g < 0 || g as usize >= n_poly)
+    {
+        return Err(format!(
+            "face {f}: polyhedron {} out of range",
+            face_poly[f]
+        ));
+    }
+    let p = |c: usize| {
+        let v = 3 * corners[c] as usize;
+        [pts[v], pts[v + 1], pts[v + 2]]
+    };
     let mut dev = vec![0.0f64; nr];
     let mut volume = vec![0.0f64; n_poly];
     let mut closed = vec![true; n_poly];
-    let mut poly_of = vec![0usize; nf];
-    let mut n_corners = vec![0usize; n_poly + 1];
+    let mut corner_poly = vec![0usize; corners.len()];
     for f in 0..nf {
-        let g = usize::try_from(face_poly[f])
-            .ok()
-            .filter(|&u| u < n_poly)
-            .ok_or_else(|| format!("face {f}: polyhedron {} out of range", face_poly[f]))?;
-        poly_of[f] = g;
+        let g = face_poly[f] as usize;
         let (r0, r1) = (face_rings[f], face_rings[f + 1]);
-        n_corners[g + 1] += ring_offsets[r1] - ring_offsets[r0];
+        corner_poly[ring_offsets[r0]..ring_offsets[r1]].fill(g);
         if r1 == r0 || ring_offsets[r0 + 1] == ring_offsets[r0] {
             continue;
         }
-        let o = p(point_id(corners, ring_offsets[r0], n_points)?);
+        let o = p(ring_offsets[r0]);
         let mut vol = 0.0;
         for (r, d) in dev.iter_mut().enumerate().take(r1).skip(r0) {
             let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
-            let q0 = p(point_id(corners, c0, n_points)?);
+            let q0 = p(c0);
             let mut va = [0.0f64; 3];
             for c in c0..c1 {
-                let a = p(point_id(corners, c, n_points)?);
-                let b = p(point_id(corners, if c + 1 == c1 { c0 } else { c + 1 }, n_points)?);
-                let (a, b, u, w) = (
-                    sub(a, o),
-                    sub(b, o),
-                    sub(a, q0),
-                    sub(b, q0),
-                );
-                vol += dot(o, cross(a, b));
-                let cr = cross(u, w);
+                let (a, b) = (p(c), p(next(c, c0, c1)));
+                vol += dot(o, cross(sub(a, o), sub(b, o)));
+                let cr = cross(sub(a, q0), sub(b, q0));
                 for k in 0..3 {
                     va[k] += cr[k];
                 }
@@ -305,50 +383,26 @@ pub fn check_polyhedra(
             if len > 0.0 {
                 let nrm = [va[0] / len, va[1] / len, va[2] / len];
                 for c in c0..c1 {
-                    let a = p(point_id(corners, c, n_points)?);
-                    *d = d.max(dot(sub(a, q0), nrm).abs());
+                    *d = d.max(dot(sub(p(c), q0), nrm).abs());
                 }
             }
         }
         volume[g] += vol / 6.0;
     }
-    // closedness, polyhedron by polyhedron: bucket the directed edges by polyhedron, then
-    // one small sort each
-    for g in 0..n_poly {
-        n_corners[g + 1] += n_corners[g];
-    }
-    let mut fill = n_corners.clone();
-    let mut edges = vec![(0u64, 0u64); corners.len()];
-    for f in 0..nf {
-        let g = poly_of[f];
-        for r in face_rings[f]..face_rings[f + 1] {
-            let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
-            for c in c0..c1 {
-                let a = point_id(corners, c, n_points)? as u64;
-                let b = point_id(corners, if c + 1 == c1 { c0 } else { c + 1 }, n_points)? as u64;
-                if a == b {
-                    closed[g] = false;
-                }
-                edges[fill[g]] = (a, b);
-                fill[g] += 1;
+    // closedness: every undirected edge used by exactly two corners, in opposite
+    // directions (an edge from a point to itself never is)
+    let edges = edge_index(corners, ring_offsets, n_points);
+    for (e, &[lo, hi]) in edges.points.iter().enumerate() {
+        let u = &edges.uses[edges.start[e] as usize..edges.start[e + 1] as usize];
+        let ok = lo != hi
+            && u.len() == 2
+            && ((corners[u[0] as usize] == i64::from(lo))
+                != (corners[u[1] as usize] == i64::from(lo)));
+        if !ok {
+            for &c in u {
+                closed[corner_poly[c as usize]] = false;
             }
         }
-    }
-    for g in 0..n_poly {
-        if !closed[g] {
-            continue;
-        }
-        let e = &mut edges[n_corners[g]..n_corners[g + 1]];
-        // undirected key first, the direction last: each key must come as (lo, hi), (hi, lo)
-        e.sort_unstable_by_key(|&(a, b)| (a.min(b), a.max(b), a > b));
-        closed[g] = e.len() % 2 == 0
-            && e.chunks_exact(2).all(|w| {
-                let (x, y) = (w[0], w[1]);
-                x.0 < x.1 && y.0 == x.1 && y.1 == x.0
-            })
-            && e.chunks_exact(2).zip(e.chunks_exact(2).skip(1)).all(|(w, v)| {
-                (w[0].0, w[0].1) != (v[0].0, v[0].1)
-            });
     }
     Ok((dev, closed, volume))
 }
@@ -356,7 +410,7 @@ pub fn check_polyhedra(
 /// The distinct undirected edges of rings: `(edge_points, corner_edge, edge_corners)`.
 ///
 /// * `edge_points`: per edge its two point ids, the smaller first (2 values per edge);
-///   edges are numbered in the order of their first use;
+///   edges are numbered in the order of these pairs;
 /// * `corner_edge`: the edge of every corner (from the corner to the next one in its ring);
 /// * `edge_corners`: per edge its first two corners in corner order (the first repeated
 ///   when it has only one).
@@ -370,30 +424,113 @@ pub fn ring_edges(
     n_points: usize,
 ) -> Result<RingEdges, String> {
     check_offsets(ring_offsets, corners.len(), "ring_offsets")?;
+    check_ids(corners, n_points)?;
+    let e = edge_index(corners, ring_offsets, n_points);
+    let points = e
+        .points
+        .iter()
+        .flat_map(|&[a, b]| [i64::from(a), i64::from(b)])
+        .collect();
+    let corner_edge = e.corner_edge.iter().map(|&x| i64::from(x)).collect();
+    let edge_corners = (0..e.points.len())
+        .flat_map(|i| {
+            let (s0, s1) = (e.start[i] as usize, e.start[i + 1] as usize);
+            [
+                i64::from(e.uses[s0]),
+                i64::from(e.uses[if s1 - s0 > 1 { s0 + 1 } else { s0 }]),
+            ]
+        })
+        .collect();
+    Ok((points, corner_edge, edge_corners))
+}
+
+/// Result of [`edge_dihedrals`]: per edge the faces of its two corners, its rise, turn
+/// and the sine of its dihedral angle.
+pub type EdgeDihedrals = (Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The shape of edges between two faces (roof ridges, hips, valleys, eaves).
+///
+/// * `pos`: interleaved `x, y, z`; `corners`, `ring_offsets`, `face_rings`: the faces'
+///   rings (CSR, as in [`check_polyhedra`]);
+/// * `normals`: the unit normal of every face (3 values each);
+/// * `face_group`, `group_up`: a group per face and a unit "up" vector per group;
+/// * `edge_corners`: per edge two corners using it (2 values each; the direction of the
+///   edge is that of the first corner, from it to the next corner of its ring).
+///
+/// Returns `(face1, face2, rise, turn, sine)` per edge: the faces of the two corners, the
+/// component along the first face's up vector of the edge's unit direction `d` (0 for an
+/// edge of zero length), `(n1 x n2) . (b - a)` (positive on convex edges between
+/// outward-facing faces) and `|n1 x n2|` (0 between coplanar faces).
+#[allow(clippy::too_many_arguments)]
+pub fn edge_dihedrals(
+    pos: &[f64],
+    corners: &[i64],
+    ring_offsets: &[usize],
+    face_rings: &[usize],
+    normals: &[f64],
+    face_group: &[i64],
+    group_up: &[f64],
+    edge_corners: &[i64],
+) -> Result<EdgeDihedrals, String> {
+    let n_points = pos.len() / 3;
     let nr = ring_offsets.len().saturating_sub(1);
-    let mut map: IdMap<(usize, usize), usize> = IdMap::default();
-    map.reserve(corners.len() / 2 + 1);
-    let mut edge_points = Vec::with_capacity(corners.len());
-    let mut edge_corners: Vec<i64> = Vec::with_capacity(corners.len());
-    let mut corner_edge = vec![0i64; corners.len()];
-    for r in 0..nr {
-        let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
-        for c in c0..c1 {
-            let a = point_id(corners, c, n_points)?;
-            let b = point_id(corners, if c + 1 == c1 { c0 } else { c + 1 }, n_points)?;
-            let key = (a.min(b), a.max(b));
-            let next = map.len();
-            let e = *map.entry(key).or_insert(next);
-            if e == next {
-                edge_points.extend_from_slice(&[key.0 as i64, key.1 as i64]);
-                edge_corners.extend_from_slice(&[c as i64, c as i64]);
-            } else if edge_corners[2 * e + 1] == edge_corners[2 * e] {
-                edge_corners[2 * e + 1] = c as i64;
+    let nf = face_rings.len().saturating_sub(1);
+    check_offsets(ring_offsets, corners.len(), "ring_offsets")?;
+    check_offsets(face_rings, nr, "face_rings")?;
+    check_ids(corners, n_points)?;
+    if normals.len() != 3 * nf || face_group.len() != nf {
+        return Err(format!(
+            "{} normal values, {} face groups for {nf} faces",
+            normals.len(),
+            face_group.len()
+        ));
+    }
+    let ng = group_up.len() / 3;
+    if let Some(f) = face_group.iter().position(|&g| g < 0 || g as usize >= ng) {
+        return Err(format!("face {f}: group {} out of range", face_group[f]));
+    }
+    let nc = ring_offsets.last().copied().unwrap_or(0);
+    if let Some(i) = edge_corners.iter().position(|&c| c < 0 || c as usize >= nc) {
+        return Err(format!("edge corner {i}: {} out of range", edge_corners[i]));
+    }
+    // the face and the next corner of every corner
+    let mut corner_face = vec![0u32; nc];
+    let mut corner_next = vec![0u32; nc];
+    for f in 0..nf {
+        for r in face_rings[f]..face_rings[f + 1] {
+            let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
+            corner_face[c0..c1].fill(f as u32);
+            for (c, nx) in corner_next.iter_mut().enumerate().take(c1).skip(c0) {
+                *nx = next(c, c0, c1) as u32;
             }
-            corner_edge[c] = e as i64;
         }
     }
-    Ok((edge_points, corner_edge, edge_corners))
+    let ne = edge_corners.len() / 2;
+    let (mut face1, mut face2) = (vec![0i64; ne], vec![0i64; ne]);
+    let (mut rise, mut turn, mut sine) = (vec![0.0; ne], vec![0.0; ne], vec![0.0; ne]);
+    let p = |v: usize| [pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]];
+    let nrm = |f: usize| [normals[3 * f], normals[3 * f + 1], normals[3 * f + 2]];
+    for e in 0..ne {
+        let (c1, c2) = (
+            edge_corners[2 * e] as usize,
+            edge_corners[2 * e + 1] as usize,
+        );
+        let (f1, f2) = (corner_face[c1] as usize, corner_face[c2] as usize);
+        let d = sub(
+            p(corners[corner_next[c1] as usize] as usize),
+            p(corners[c1] as usize),
+        );
+        let g = 3 * face_group[f1] as usize;
+        let hz = dot(d, [group_up[g], group_up[g + 1], group_up[g + 2]]);
+        let len = dot(d, d).sqrt();
+        let cr = cross(nrm(f1), nrm(f2));
+        face1[e] = f1 as i64;
+        face2[e] = f2 as i64;
+        rise[e] = hz / len.max(1e-12);
+        turn[e] = dot(cr, d);
+        sine[e] = dot(cr, cr).sqrt();
+    }
+    Ok((face1, face2, rise, turn, sine))
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -405,7 +542,11 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 #[cfg(test)]
@@ -438,10 +579,11 @@ mod tests {
         let b = band_split(&pts, &[0, 1, 2], &[0, 3], &[0], &[0.5, 1.5], 2).unwrap();
         assert_eq!(b.source, vec![0, 0, 0]);
         assert_eq!(b.offsets, vec![0, 4, 8, 11]);
-        // crossings: on 1-2 at 0.5 (id 3), 1.5 (4); on 2-0 at 1.5 (5), 0.5 (6)
-        assert_eq!(b.corners, vec![0, 1, 3, 6, 3, 4, 5, 6, 4, 2, 5]);
+        // crossings, by edge in increasing level: on 1-2 at 0.5 (id 3), 1.5 (4); on 0-2
+        // at 0.5 (5), 1.5 (6)
+        assert_eq!(b.corners, vec![0, 1, 3, 5, 3, 4, 6, 5, 4, 2, 6]);
         assert_eq!(b.point_ring, vec![0; 4]);
-        let want = [3.5, 0.5, 0.5, 2.5, 1.5, 1.5, 1.5, 1.5, 1.5, 0.5, 0.5, 0.5];
+        let want = [3.5, 0.5, 0.5, 2.5, 1.5, 1.5, 0.5, 0.5, 0.5, 1.5, 1.5, 1.5];
         for (a, w) in b.points.iter().zip(want) {
             assert!((a - w).abs() < 1e-12, "{:?}", b.points);
         }
@@ -463,7 +605,9 @@ mod tests {
 
     #[test]
     fn welds_within_groups_only() {
-        let pts = [0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 1.0, 0.0, 0.0, 2e-9, 1e-9, 0.0, 0.0, 0.0, 0.0];
+        let pts = [
+            0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 1.0, 0.0, 0.0, 2e-9, 1e-9, 0.0, 0.0, 0.0, 0.0,
+        ];
         let lab = weld_clusters(&pts, &[0, 0, 0, 0, 1], &[2e-9; 5]).unwrap();
         assert_eq!(lab, vec![0, 0, 2, 0, 4]);
         assert!(weld_clusters(&pts, &[0], &[1.0]).is_err());
@@ -478,7 +622,8 @@ mod tests {
         assert_eq!(closed, vec![true]);
         assert!((vol[0] - 1.0).abs() < 1e-12);
         // a missing face: open; a flipped face: open
-        let (_, closed, _) = check_polyhedra(&pts, &corners[..20], &offs[..6], &fr[..6], &[0; 5], 1).unwrap();
+        let (_, closed, _) =
+            check_polyhedra(&pts, &corners[..20], &offs[..6], &fr[..6], &[0; 5], 1).unwrap();
         assert_eq!(closed, vec![false]);
         let mut flipped = corners.clone();
         flipped[..4].reverse();
@@ -498,9 +643,58 @@ mod tests {
         let pts = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
         let corners = [0, 1, 2, 0, 2, 1, 0, 1, 2, 0, 2, 1];
         let offs = [0, 3, 6, 9, 12];
-        let (_, closed, vol) = check_polyhedra(&pts, &corners, &offs, &[0, 1, 2, 3, 4], &[0; 4], 1).unwrap();
+        let (_, closed, vol) =
+            check_polyhedra(&pts, &corners, &offs, &[0, 1, 2, 3, 4], &[0; 4], 1).unwrap();
         assert_eq!(closed, vec![false]);
         assert!(vol[0].abs() < 1e-15);
+    }
+
+    #[test]
+    fn dihedrals_of_a_cube() {
+        let (pts, corners, offs) = cube();
+        let fr: Vec<usize> = (0..=6).collect();
+        let normals = [
+            0.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0,
+            0.0,
+        ];
+        let (_, _, ec) = ring_edges(&corners, &offs, 8).unwrap();
+        let (f1, f2, rise, turn, sine) = edge_dihedrals(
+            &pts,
+            &corners,
+            &offs,
+            &fr,
+            &normals,
+            &[0; 6],
+            &[0.0, 0.0, 1.0],
+            &ec,
+        )
+        .unwrap();
+        assert_eq!(f1.len(), 12);
+        for e in 0..12 {
+            assert_ne!(f1[e], f2[e]);
+            assert!(
+                turn[e] > 0.99 && (sine[e] - 1.0).abs() < 1e-12,
+                "every cube edge is convex"
+            );
+        }
+        // the vertical edges 0-4, 1-5, 2-6, 3-7 rise, the others are horizontal
+        let vertical = rise
+            .iter()
+            .filter(|r| (r.abs() - 1.0).abs() < 1e-12)
+            .count();
+        assert_eq!(vertical, 4);
+        assert_eq!(rise.iter().filter(|r| r.abs() < 1e-12).count(), 8);
+        assert!(edge_dihedrals(
+            &pts,
+            &corners,
+            &offs,
+            &fr,
+            &normals,
+            &[1; 6],
+            &[0.0, 0.0, 1.0],
+            &ec
+        )
+        .is_err());
     }
 
     #[test]
@@ -508,7 +702,7 @@ mod tests {
         let (_, corners, offs) = cube();
         let (ep, ce, ec) = ring_edges(&corners, &offs, 8).unwrap();
         assert_eq!(ep.len(), 24); // 12 edges
-        assert_eq!(&ep[..4], &[0, 2, 2, 3]);
+        assert_eq!(&ep[..6], &[0, 1, 0, 2, 0, 4]); // sorted pairs
         for (c, &e) in ce.iter().enumerate() {
             let e = e as usize;
             assert!(ec[2 * e] as usize == c || ec[2 * e + 1] as usize == c);

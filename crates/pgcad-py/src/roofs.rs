@@ -42,8 +42,12 @@ fn band_split<'py>(
     levels: PyReadonlyArray1<'py, f64>,
     m: usize,
 ) -> PyResult<BandArrays<'py>> {
-    let (pts, corners, ring_row, levels) =
-        (pts.as_slice()?, corners.as_slice()?, ring_row.as_slice()?, levels.as_slice()?);
+    let (pts, corners, ring_row, levels) = (
+        pts.as_slice()?,
+        corners.as_slice()?,
+        ring_row.as_slice()?,
+        levels.as_slice()?,
+    );
     let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
     let b = py
         .allow_threads(|| pgcad_core::roofs::band_split(pts, corners, &rings, ring_row, levels, m))
@@ -96,7 +100,11 @@ fn check_polyhedra<'py>(
             pgcad_core::roofs::check_polyhedra(pts, corners, &rings, &faces, face_poly, n_poly)
         })
         .map_err(PyValueError::new_err)?;
-    Ok((dev.into_pyarray_bound(py), closed.into_pyarray_bound(py), vol.into_pyarray_bound(py)))
+    Ok((
+        dev.into_pyarray_bound(py),
+        closed.into_pyarray_bound(py),
+        vol.into_pyarray_bound(py),
+    ))
 }
 
 /// Distinct undirected edges of rings: `(edge_points, corner_edge, edge_corners)`, see
@@ -113,7 +121,62 @@ fn ring_edges<'py>(
     let (ep, ce, ec) = py
         .allow_threads(|| pgcad_core::roofs::ring_edges(corners, &rings, n_points))
         .map_err(PyValueError::new_err)?;
-    Ok((ep.into_pyarray_bound(py), ce.into_pyarray_bound(py), ec.into_pyarray_bound(py)))
+    Ok((
+        ep.into_pyarray_bound(py),
+        ce.into_pyarray_bound(py),
+        ec.into_pyarray_bound(py),
+    ))
+}
+
+type DihedralArrays<'py> = (
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+/// The shape of edges between two faces: `(face1, face2, rise, turn, sine)`, see
+/// `pgcad_core::roofs::edge_dihedrals`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn edge_dihedrals<'py>(
+    py: Python<'py>,
+    pos: PyReadonlyArray1<'py, f64>,
+    corners: PyReadonlyArray1<'py, i64>,
+    ring_offsets: PyReadonlyArray1<'py, i64>,
+    face_rings: PyReadonlyArray1<'py, i64>,
+    normals: PyReadonlyArray1<'py, f64>,
+    face_group: PyReadonlyArray1<'py, i64>,
+    group_up: PyReadonlyArray1<'py, f64>,
+    edge_corners: PyReadonlyArray1<'py, i64>,
+) -> PyResult<DihedralArrays<'py>> {
+    let (pos, corners, normals) = (pos.as_slice()?, corners.as_slice()?, normals.as_slice()?);
+    let (face_group, group_up) = (face_group.as_slice()?, group_up.as_slice()?);
+    let edge_corners = edge_corners.as_slice()?;
+    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
+    let faces = to_usize(face_rings.as_slice()?, "face_rings")?;
+    let (f1, f2, rise, turn, sine) = py
+        .allow_threads(|| {
+            pgcad_core::roofs::edge_dihedrals(
+                pos,
+                corners,
+                &rings,
+                &faces,
+                normals,
+                face_group,
+                group_up,
+                edge_corners,
+            )
+        })
+        .map_err(PyValueError::new_err)?;
+    Ok((
+        f1.into_pyarray_bound(py),
+        f2.into_pyarray_bound(py),
+        rise.into_pyarray_bound(py),
+        turn.into_pyarray_bound(py),
+        sine.into_pyarray_bound(py),
+    ))
 }
 
 fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
@@ -131,5 +194,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(weld_clusters, m)?)?;
     m.add_function(wrap_pyfunction!(check_polyhedra, m)?)?;
     m.add_function(wrap_pyfunction!(ring_edges, m)?)?;
+    m.add_function(wrap_pyfunction!(edge_dihedrals, m)?)?;
     Ok(())
 }

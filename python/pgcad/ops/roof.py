@@ -1828,28 +1828,19 @@ def _assemble(
     ex = (pt_corner >= 0) & exact[pt_roof] & (np.abs(pts[:, 2]) == 0)
     W[ex] = P[pt_corner[ex]]
     NP, R, NF = len(W), len(ring_len), len(face_rings)
-    # edges
-    nx = ring_next(ring_len)
-    a, b = corners, corners[nx]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    key = lo * NP + hi
-    # distinct edges: one stable sort of the keys, reused below to pair each edge's corners
-    korder = np.argsort(key, kind="stable")
-    sk = key[korder]
-    knew = np.ones(len(sk), dtype=bool)
-    knew[1:] = sk[1:] != sk[:-1]
-    kgrp = np.cumsum(knew) - 1
-    inv = np.empty(len(key), dtype=np.int64)
-    inv[korder] = kgrp
-    kstarts = np.flatnonzero(knew)
-    first = korder[kstarts]
-    NE = len(kstarts)
+    # distinct edges (sorted by their point pair) and each edge's first two corners: one
+    # pass of the Rust core
+    from pgcad import _core
+
+    ring_off = offsets_from_lengths(ring_len).astype(np.int64)
+    ep, cedge, ec = _core.ring_edges(np.ascontiguousarray(corners, dtype=np.int64), ring_off, NP)
+    ep, ec = ep.reshape(-1, 2), ec.reshape(-1, 2)
+    NE = len(ep)
     v0 = m.add_vertices(W)
-    e0 = m.add_edges(np.stack([v0 + lo[first], v0 + hi[first]], 1))
-    w0 = m.add_wires(ring_len, v0 + corners, ring_len, e0 + inv, True)
+    e0 = m.add_edges(v0 + ep)
+    w0 = m.add_wires(ring_len, v0 + corners, ring_len, e0 + cedge, True)
     # face geometry (normals, areas, centroids) in one pass of the Rust core
     rface = np.repeat(np.arange(NF), face_rings)
-    cring = np.repeat(np.arange(R), ring_len)
     nrm, area, cen = polygon_geometry(W, corners, ring_len, rface, NF)
     f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=area, centroids=cen)
     fcount = np.bincount(face_roof, minlength=k)
@@ -1945,20 +1936,22 @@ def _assemble(
         },
     )
     lab(VERT, vids[~onb], {**label, "Location": "Roof"})
-    # edges: the two faces of each edge (closed shells: exactly two corner uses)
-    cf = rface[cring]
-    order, starts = korder, kstarts  # corners sorted by edge (stable), each edge's first
-    c1 = order[starts]
-    c2 = order[np.minimum(starts + 1, len(order) - 1)]
-    f1, f2 = cf[c1], cf[c2]
+    # edges: the two faces of each edge (closed shells: exactly two corner uses), its rise,
+    # convexity and dihedral angle (one pass of the Rust core)
+    c1, c2 = ec[:, 0], ec[:, 1]
+    f1, f2, rise, conv, sine = _core.edge_dihedrals(
+        np.ascontiguousarray(W).reshape(-1),
+        np.ascontiguousarray(corners, dtype=np.int64),
+        ring_off,
+        offsets_from_lengths(face_rings).astype(np.int64),
+        np.ascontiguousarray(nrm).reshape(-1),
+        np.ascontiguousarray(face_roof, dtype=np.int64),
+        np.ascontiguousarray(Z, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(ec).reshape(-1),
+    )
     p1, p2 = part[f1], part[f2]
-    da = W[b[c1]] - W[a[c1]]
-    hz = np.einsum("ij,ij->i", da, Z[face_roof[f1]])
-    elen = np.linalg.norm(da, axis=1)
-    horiz = np.abs(hz) <= 1e-7 * np.maximum(elen, 1e-12)
-    crn = cross(nrm[f1], nrm[f2])
-    conv = np.einsum("ij,ij->i", crn, da)
-    coplanar = np.linalg.norm(crn, axis=1) < 1e-6
+    horiz = np.abs(rise) <= 1e-7
+    coplanar = sine < 1e-6
     surf = (p1 == P_SLOPE) | (p1 == P_FLAT)
     surf2 = (p2 == P_SLOPE) | (p2 == P_FLAT)
     both_roof = surf & surf2
@@ -1981,16 +1974,18 @@ def _assemble(
     kindv[(p1 == P_GABLE) & (p2 == P_GABLE)] = E_SEAM
     eids = e0 + np.arange(NE)
     # footprint edges: the bottom ring runs reversed, its edge a->b is the footprint edge from b
-    cb = np.where(part[f1] == P_BOTTOM, c1, c2)
-    fc = np.maximum(pt_corner[b[cb]], 0)
+    cb = np.where(part[f1] == P_BOTTOM, c1, c2)[bottom]
+    rb = np.searchsorted(ring_off, cb, side="right") - 1  # the ring of each (few)
+    nb = np.where(cb + 1 < ring_off[rb + 1], cb + 1, ring_off[rb])
+    fc = np.maximum(pt_corner[corners[nb]], 0)
     lab(
         EDGE,
         eids[bottom],
         {
             **label,
             "Location": "Bottom",
-            "RingNumber": c_ring_no[fc[bottom]],
-            "SideIndex": c_j[fc[bottom]],
+            "RingNumber": c_ring_no[fc],
+            "SideIndex": c_j[fc],
         },
         "RoofEdge",
         kindv[bottom],
