@@ -148,6 +148,22 @@ def _kind_of(tags: Any, want: frozenset[str]) -> str | None:
     return None
 
 
+def _tag_dict(o: Any) -> dict[str, str]:
+    """The tags of an osmium object as a dict (straight through the C++ tag iterator,
+    without building a ``Tag`` wrapper per tag in Python)."""
+    data = getattr(o, "_pyosmium_data", None)
+    if data is None:  # pyosmium < 4: tags are a C++ list of Tag
+        return {t.k: t.v for t in o.tags}
+    it, nxt = data.tags_begin(), data.tags_next
+    out: dict[str, str] = {}
+    try:
+        while True:
+            k, v = nxt(it)
+            out[k] = v
+    except StopIteration:
+        return out
+
+
 def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
     import osmium
 
@@ -161,36 +177,42 @@ def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
         .with_filter(osmium.filter.KeyFilter(*keys))
     )
     wkb = osmium.geom.WKBFactory()
+    make_line, make_multi = wkb.create_linestring, wkb.create_multipolygon
+    Area, Way, Relation = osmium.osm.Area, osmium.osm.Way, osmium.osm.Relation
     sc = _Scan()
     o: Any
     for o in fp:
-        tags = o.tags
+        cls = type(o)
+        if cls is Area and o.from_way():
+            continue  # closed ways come as ways (one object each, no area assembly needed)
+        tags = _tag_dict(o)
         k = _kind_of(tags, want)
         if k is None:
             continue
-        if o.is_area():
-            if o.from_way() or (k == "highway" and tags.get("area") != "yes"):
+        if cls is Area:
+            if k == "highway" and tags.get("area") != "yes":
                 continue
             rid = o.orig_id()
             sc.assembled.add(rid)
             try:
-                g = wkb.create_multipolygon(o)
+                g = make_multi(o)
             except RuntimeError as e:
                 report.skip(f"relation/{rid}", "broken multipolygon", str(e))
                 continue
             sc.poly_ids.append(f"relation/{rid}")
             sc.poly_kind.append(k)
-            sc.poly_tags.append(dict(tags))
+            sc.poly_tags.append(tags)
             sc.poly_wkb.append(g)
             sc.poly_is_ring.append(False)
-        elif o.is_way():
+        elif cls is Way:
             wid = f"way/{o.id}"
-            is_area = k != "highway" or (o.is_closed() and tags.get("area") == "yes")
-            if is_area and not o.is_closed():
+            closed = o.is_closed()
+            is_area = k != "highway" or (closed and tags.get("area") == "yes")
+            if is_area and not closed:
                 report.skip(wid, "unclosed outline", f"{len(o.nodes)} nodes")
                 continue
             try:
-                g = wkb.create_linestring(o)
+                g = make_line(o)
             except (osmium.InvalidLocationError, RuntimeError) as e:
                 g = _clipped_line(o, wid, report, is_area, str(e))
                 if g is None:
@@ -198,14 +220,14 @@ def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
             if is_area:
                 sc.poly_ids.append(wid)
                 sc.poly_kind.append(k)
-                sc.poly_tags.append(dict(tags))
+                sc.poly_tags.append(tags)
                 sc.poly_wkb.append(g)
                 sc.poly_is_ring.append(True)
             else:
                 sc.line_ids.append(wid)
-                sc.line_tags.append(dict(tags))
+                sc.line_tags.append(tags)
                 sc.line_wkb.append(g)
-        elif o.is_relation():
+        elif cls is Relation:
             if tags.get("type") not in ("multipolygon", "boundary"):
                 continue
             if k == "highway" and tags.get("area") != "yes":
@@ -373,6 +395,9 @@ def _has_parts(
         return none
     tree = shapely.STRtree(parts)
     bi, pi = tree.query(buildings, predicate="intersects")
+    # only pairs whose interiors overlap (neighbours that merely touch are most pairs)
+    deep = shapely.relate_pattern(buildings[bi], parts[pi], "2********")
+    bi, pi = bi[deep], pi[deep]
     if len(bi) == 0:
         return none
     inter = shapely.area(shapely.intersection(buildings[bi], parts[pi]))
@@ -391,6 +416,9 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
     a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
     keep = a < b
     a, b = a[keep], b[keep]
+    # only pairs whose interiors overlap (terraced neighbours merely touch)
+    deep = shapely.relate_pattern(polys[a], polys[b], "2********")
+    a, b = a[deep], b[deep]
     area = shapely.area(polys)
     inter = shapely.area(shapely.intersection(polys[a], polys[b]))
     small = np.where(area[a] <= area[b], a, b)
