@@ -50,6 +50,16 @@ def plane_coords(
     shift of each face).
     """
 
+def frame_points(
+    local: NDArray[np.float64],
+    group: NDArray[np.int64],
+    frames: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """World coordinates ``(3 n,)`` of points ``local`` ``(3 n,)`` (u, v, w) given in the
+    frames ``group`` ``(n,)``: ``o + u x + v y + w z`` with per frame ``(12 k,)`` the
+    origin ``o`` and the axes ``x``, ``y``, ``z``.
+    """
+
 def polygon_geometry(
     pos: NDArray[np.float64],
     verts: NDArray[np.int64],
@@ -131,7 +141,7 @@ def nearest_segments(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """The nearest of the segments ``a[i]``-``b[i]`` (``(2 m,)`` interleaved x, y) for
     each of ``points`` ``(2 n,)``, searched up to ``max_distance``: the segment ``(n,)``
-    (-1 when none; ties to the lowest index), its distance ``(n,)`` (inf when none) and
+    (-1 when none; one of equally near ones, the same on every run), its distance ``(n,)`` (inf when none) and
     the closest point on it ``(2 n,)`` (NaN when none). A bulk-loaded R-tree (rstar).
     """
 
@@ -203,7 +213,7 @@ def ring_edges(
     per edge its first two corners (the first repeated if it has one only).
     """
 
-def edge_dihedrals(
+def roof_edge_kinds(
     pos: NDArray[np.float64],
     corners: NDArray[np.int64],
     ring_offsets: NDArray[np.int64],
@@ -211,18 +221,29 @@ def edge_dihedrals(
     normals: NDArray[np.float64],
     face_group: NDArray[np.int64],
     group_up: NDArray[np.float64],
+    face_part: NDArray[np.int64],
+    face_src: NDArray[np.int64],
     edge_corners: NDArray[np.int64],
-) -> tuple[
-    NDArray[np.int64],
-    NDArray[np.int64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-]:
-    """The shape of edges between two faces: ``pos`` ``(3 n,)``, the faces' rings
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.uint8]]:
+    """Classify the edges of roof shells: ``pos`` ``(3 n,)``, the faces' rings
     (``corners``, ``ring_offsets``, ``face_rings`` as in :func:`check_polyhedra`), unit
-    ``normals`` ``(3 f,)``, a group per face ``(f,)`` with a unit up vector per group
-    ``(3 g,)``, and per edge two corners using it ``(2 e,)`` (the first gives the edge's
-    direction ``d``). Returns per edge the faces of the two corners, the rise ``d . up /
-    |d|``, the turn ``(n1 x n2) . d`` (positive on convex edges) and ``|n1 x n2|``.
+    ``normals`` ``(3 f,)``, the roof of each face ``(f,)`` with a unit up vector per roof
+    ``(3 k,)``, part codes per face (0 bottom, 1 slope, 2 gable, 3 flat, 4 wall), a source
+    per face (pieces of one skeleton face share it), and per edge two corners using it
+    ``(2 e,)`` (the first gives its direction). Returns per edge the faces of the two
+    corners and its kind: 0 none, 1 ridge, 2 hip, 3 valley, 4 seam, 5 break, 6 eave,
+    7 rake (see ``pgcad_core::roofs::roof_edge_kinds``).
+    """
+
+def piecewise_linear(
+    t: NDArray[np.float64],
+    row: NDArray[np.int64],
+    knots: NDArray[np.float64],
+    values: NDArray[np.float64],
+    m: int,
+) -> NDArray[np.float64]:
+    """Piecewise linear functions, one per row of ``m`` increasing ``knots`` and
+    ``values`` (``(rows * m,)`` each), at ``t`` ``(n,)`` with the row of each ``(n,)``;
+    extended linearly beyond the first and last segments (a segment of zero width gives
+    its first value).
     """

@@ -18,7 +18,10 @@ pub fn plane_coords(
 ) -> Result<(Vec<f64>, Vec<f64>), String> {
     let n = face_offsets.len().saturating_sub(1);
     if frames.len() != 9 * n {
-        return Err(format!("{} frame values for {n} faces (9 each)", frames.len()));
+        return Err(format!(
+            "{} frame values for {n} faces (9 each)",
+            frames.len()
+        ));
     }
     if face_offsets.last().copied().unwrap_or(0) > verts.len() {
         return Err("face offsets point past the corners".into());
@@ -61,6 +64,30 @@ pub fn plane_coords(
     Ok((uv, mins))
 }
 
+/// Points given in local frames, in world coordinates: `o + u x + v y + w z`.
+///
+/// * `local`: interleaved `u, v, w` of the points; `group`: the frame of each point;
+/// * `frames`: per frame 12 values: the origin `o`, then the axes `x`, `y`, `z`.
+pub fn frame_points(local: &[f64], group: &[i64], frames: &[f64]) -> Result<Vec<f64>, String> {
+    let n = local.len() / 3;
+    if group.len() != n || 3 * n != local.len() {
+        return Err(format!("{} coordinates, {} frames of points", local.len(), group.len()));
+    }
+    let nf = frames.len() / 12;
+    if let Some(i) = group.iter().position(|&g| g < 0 || g as usize >= nf) {
+        return Err(format!("point {i}: frame {} out of range 0..{nf}", group[i]));
+    }
+    let mut out = vec![0.0f64; 3 * n];
+    for (i, (q, &g)) in out.chunks_exact_mut(3).zip(group).enumerate() {
+        let f = &frames[12 * g as usize..12 * g as usize + 12];
+        let (u, v, w) = (local[3 * i], local[3 * i + 1], local[3 * i + 2]);
+        for k in 0..3 {
+            q[k] = f[k] + u * f[3 + k] + v * f[6 + k] + w * f[9 + k];
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,6 +104,15 @@ mod tests {
             assert!((a - b).abs() < 1e-12, "{uv:?}");
         }
         assert!((mins[0] - 2f64.sqrt()).abs() < 1e-12 && (mins[1] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn points_in_a_rotated_frame() {
+        // origin (1, 2, 3), x = +y, y = -x, z = +z
+        let frames = [1.0, 2.0, 3.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        let w = frame_points(&[1.0, 0.0, 0.0, 0.0, 2.0, 5.0], &[0, 0], &frames).unwrap();
+        assert_eq!(w, vec![1.0, 3.0, 3.0, -1.0, 2.0, 8.0]);
+        assert!(frame_points(&[0.0; 3], &[1], &frames).is_err());
     }
 
     #[test]
@@ -137,22 +173,40 @@ pub fn polygon_geometry(
         }
         let o = vertex(pos, verts, ring_offsets[r0]);
         let mut vo = [0.0f64; 3];
-        fan(pos, verts, o, ring_offsets[r0], ring_offsets[r0 + 1], |cr, _, _| {
-            for k in 0..3 {
-                vo[k] += cr[k];
-            }
-        });
+        fan(
+            pos,
+            verts,
+            o,
+            ring_offsets[r0],
+            ring_offsets[r0 + 1],
+            |cr, _, _| {
+                for k in 0..3 {
+                    vo[k] += cr[k];
+                }
+            },
+        );
         let len = (vo[0] * vo[0] + vo[1] * vo[1] + vo[2] * vo[2]).sqrt();
-        let nrm = if len > 0.0 { [vo[0] / len, vo[1] / len, vo[2] / len] } else { [0.0; 3] };
+        let nrm = if len > 0.0 {
+            [vo[0] / len, vo[1] / len, vo[2] / len]
+        } else {
+            [0.0; 3]
+        };
         let (mut area, mut cx) = (0.0f64, [0.0f64; 3]);
         for r in r0..r1 {
-            fan(pos, verts, o, ring_offsets[r], ring_offsets[r + 1], |cr, a, b| {
-                let w = (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]) / 2.0;
-                area += w;
-                for k in 0..3 {
-                    cx[k] += w * (a[k] + b[k]) / 3.0;
-                }
-            });
+            fan(
+                pos,
+                verts,
+                o,
+                ring_offsets[r],
+                ring_offsets[r + 1],
+                |cr, a, b| {
+                    let w = (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]) / 2.0;
+                    area += w;
+                    for k in 0..3 {
+                        cx[k] += w * (a[k] + b[k]) / 3.0;
+                    }
+                },
+            );
         }
         normals[3 * f..3 * f + 3].copy_from_slice(&nrm);
         areas[f] = area.abs();
@@ -186,7 +240,15 @@ fn fan(
         let q = vertex(pos, verts, if c + 1 == c1 { c0 } else { c + 1 });
         let a = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
         let b = [q[0] - o[0], q[1] - o[1], q[2] - o[2]];
-        emit([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], a, b);
+        emit(
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ],
+            a,
+            b,
+        );
         p = q;
     }
 }
@@ -206,12 +268,17 @@ mod geometry_tests {
         let (n, a, c) = polygon_geometry(&pos, &verts, &[0, 4, 8], &[0, 2]).unwrap();
         assert_eq!(n, vec![0.0, 0.0, 1.0]);
         assert!((a[0] - 12.0).abs() < 1e-12);
-        assert!((c[0] - 2.0).abs() < 1e-12 && (c[1] - 2.0).abs() < 1e-12 && (c[2] - 2.0).abs() < 1e-12);
+        assert!(
+            (c[0] - 2.0).abs() < 1e-12 && (c[1] - 2.0).abs() < 1e-12 && (c[2] - 2.0).abs() < 1e-12
+        );
     }
 
     #[test]
     fn l_shape_centroid_and_errors() {
-        let pos = [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0, 0.0];
+        let pos = [
+            0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0,
+            0.0,
+        ];
         let verts: Vec<i64> = (0..6).collect();
         let (_, a, c) = polygon_geometry(&pos, &verts, &[0, 6], &[0, 1]).unwrap();
         assert!((a[0] - 3.0).abs() < 1e-12);

@@ -269,13 +269,19 @@ pub fn weld_clusters(pts: &[f64], group: &[i64], r: &[f64]) -> Result<Vec<i64>, 
             r.len()
         ));
     }
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_unstable_by(|&i, &j| {
-        group[i]
-            .cmp(&group[j])
-            .then(pts[3 * i].total_cmp(&pts[3 * j]))
-            .then(i.cmp(&j))
-    });
+    // sort by (group, x): keys in one contiguous array (x as order-preserving bits)
+    let bits = |x: f64| {
+        let b = x.to_bits();
+        if b >> 63 == 1 {
+            !b
+        } else {
+            b | (1 << 63)
+        }
+    };
+    let mut keys: Vec<(i64, u64, usize)> =
+        (0..n).map(|i| (group[i], bits(pts[3 * i]), i)).collect();
+    keys.sort_unstable();
+    let order: Vec<usize> = keys.into_iter().map(|k| k.2).collect();
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -302,6 +308,48 @@ pub fn weld_clusters(pts: &[f64], group: &[i64], r: &[f64]) -> Result<Vec<i64>, 
         }
     }
     Ok((0..n).map(|i| find(&mut parent, i) as i64).collect())
+}
+
+/// Piecewise linear functions, one per row: `h(t)` through the breakpoints
+/// `(knots[row][i], values[row][i])`, `m` per row (increasing knots), extended linearly
+/// beyond the first and last segment; a segment of zero width gives its first value.
+///
+/// * `t`, `row`: the arguments and the row of each.
+pub fn piecewise_linear(
+    t: &[f64],
+    row: &[i64],
+    knots: &[f64],
+    values: &[f64],
+    m: usize,
+) -> Result<Vec<f64>, String> {
+    if t.len() != row.len() {
+        return Err(format!("{} arguments, {} rows", t.len(), row.len()));
+    }
+    let rows = knots.len().checked_div(m).unwrap_or(0);
+    if m < 2 || rows * m != knots.len() || values.len() != knots.len() {
+        return Err(format!(
+            "{} knots, {} values: rows of {m} >= 2 each",
+            knots.len(),
+            values.len()
+        ));
+    }
+    if let Some(i) = row.iter().position(|&r| r < 0 || r as usize >= rows) {
+        return Err(format!("argument {i}: row {} out of range", row[i]));
+    }
+    Ok(t.iter()
+        .zip(row)
+        .map(|(&x, &r)| {
+            let (k, v) = (
+                &knots[r as usize * m..][..m],
+                &values[r as usize * m..][..m],
+            );
+            // the segment: the number of inner knots below x
+            let s = k[1..m - 1].iter().filter(|&&ki| x > ki).count();
+            let (t0, t1, h0, h1) = (k[s], k[s + 1], v[s], v[s + 1]);
+            let lam = if t1 > t0 { (x - t0) / (t1 - t0) } else { 0.0 };
+            h0 + lam * (h1 - h0)
+        })
+        .collect())
 }
 
 /// Result of [`check_polyhedra`]: per ring the largest distance of a corner from the
@@ -357,11 +405,9 @@ pub fn check_polyhedra(
     let mut dev = vec![0.0f64; nr];
     let mut volume = vec![0.0f64; n_poly];
     let mut closed = vec![true; n_poly];
-    let mut corner_poly = vec![0usize; corners.len()];
     for f in 0..nf {
         let g = face_poly[f] as usize;
         let (r0, r1) = (face_rings[f], face_rings[f + 1]);
-        corner_poly[ring_offsets[r0]..ring_offsets[r1]].fill(g);
         if r1 == r0 || ring_offsets[r0 + 1] == ring_offsets[r0] {
             continue;
         }
@@ -389,20 +435,43 @@ pub fn check_polyhedra(
         }
         volume[g] += vol / 6.0;
     }
-    // closedness: every undirected edge used by exactly two corners, in opposite
-    // directions (an edge from a point to itself never is)
-    let edges = edge_index(corners, ring_offsets, n_points);
-    for (e, &[lo, hi]) in edges.points.iter().enumerate() {
-        let u = &edges.uses[edges.start[e] as usize..edges.start[e + 1] as usize];
-        let ok = lo != hi
-            && u.len() == 2
-            && ((corners[u[0] as usize] == i64::from(lo))
-                != (corners[u[1] as usize] == i64::from(lo)));
-        if !ok {
-            for &c in u {
-                closed[corner_poly[c as usize]] = false;
+    // closedness, polyhedron by polyhedron (faces bucketed by polyhedron, one small sort
+    // each): every undirected edge used by exactly two corners, in opposite directions
+    let mut fstart = vec![0usize; n_poly + 1];
+    for &g in face_poly {
+        fstart[g as usize + 1] += 1;
+    }
+    for g in 0..n_poly {
+        fstart[g + 1] += fstart[g];
+    }
+    let mut fill = fstart.clone();
+    let mut forder = vec![0u32; nf];
+    for (f, &g) in face_poly.iter().enumerate() {
+        forder[fill[g as usize]] = f as u32;
+        fill[g as usize] += 1;
+    }
+    let mut buf: Vec<(u64, bool)> = Vec::new();
+    for g in 0..n_poly {
+        buf.clear();
+        for &f in &forder[fstart[g]..fstart[g + 1]] {
+            let f = f as usize;
+            for r in face_rings[f]..face_rings[f + 1] {
+                let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
+                for c in c0..c1 {
+                    let (a, b) = (corners[c] as u64, corners[next(c, c0, c1)] as u64);
+                    closed[g] &= a != b;
+                    buf.push(((a.min(b) << 32) | a.max(b), a > b));
+                }
             }
         }
+        if !closed[g] {
+            continue;
+        }
+        buf.sort_unstable();
+        closed[g] = buf.len() % 2 == 0
+            && buf.chunks_exact(2).enumerate().all(|(i, w)| {
+                w[0].0 == w[1].0 && !w[0].1 && w[1].1 && (i == 0 || buf[2 * i - 1].0 != w[0].0)
+            });
     }
     Ok((dev, closed, volume))
 }
@@ -444,25 +513,56 @@ pub fn ring_edges(
     Ok((points, corner_edge, edge_corners))
 }
 
-/// Result of [`edge_dihedrals`]: per edge the faces of its two corners, its rise, turn
-/// and the sine of its dihedral angle.
-pub type EdgeDihedrals = (Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>, Vec<f64>);
+/// Face part codes of [`roof_edge_kinds`] (`pgcad.ops.roof`'s `P_*`).
+pub const PART_BOTTOM: i64 = 0;
+/// A roof slope.
+pub const PART_SLOPE: i64 = 1;
+/// A vertical gable.
+pub const PART_GABLE: i64 = 2;
+/// A flat roof top.
+pub const PART_FLAT: i64 = 3;
+/// A vertical wall (skillion and flat roofs).
+pub const PART_WALL: i64 = 4;
 
-/// The shape of edges between two faces (roof ridges, hips, valleys, eaves).
+/// Edge kind codes of [`roof_edge_kinds`]: 0 none, then these (`RoofEdge` labels).
+pub const EDGE_RIDGE: u8 = 1;
+/// A sloped convex edge between roof surfaces.
+pub const EDGE_HIP: u8 = 2;
+/// A concave edge between roof surfaces.
+pub const EDGE_VALLEY: u8 = 3;
+/// A coplanar split, a triangulation diagonal or an edge between gables.
+pub const EDGE_SEAM: u8 = 4;
+/// A horizontal pitch change inside one skeleton face.
+pub const EDGE_BREAK: u8 = 5;
+/// The horizontal boundary edge of a roof surface.
+pub const EDGE_EAVE: u8 = 6;
+/// An edge of a gable, or a sloped boundary edge of a roof surface.
+pub const EDGE_RAKE: u8 = 7;
+
+/// Result of [`roof_edge_kinds`]: per edge the faces of its two corners and its kind.
+pub type RoofEdgeKinds = (Vec<i64>, Vec<i64>, Vec<u8>);
+
+/// Classify the edges of roof shells (ridges, hips, valleys, eaves, ...).
 ///
 /// * `pos`: interleaved `x, y, z`; `corners`, `ring_offsets`, `face_rings`: the faces'
 ///   rings (CSR, as in [`check_polyhedra`]);
 /// * `normals`: the unit normal of every face (3 values each);
-/// * `face_group`, `group_up`: a group per face and a unit "up" vector per group;
-/// * `edge_corners`: per edge two corners using it (2 values each; the direction of the
-///   edge is that of the first corner, from it to the next corner of its ring).
+/// * `face_group`, `group_up`: the roof of each face and the unit "up" vector of each
+///   roof;
+/// * `face_part`: the part code of each face (`PART_*`); `face_src`: the source of each
+///   face (pieces of one skeleton face share it);
+/// * `edge_corners`: per edge two corners using it (2 values each; the direction `d` of
+///   the edge is that of the first corner, from it to the next corner of its ring).
 ///
-/// Returns `(face1, face2, rise, turn, sine)` per edge: the faces of the two corners, the
-/// component along the first face's up vector of the edge's unit direction `d` (0 for an
-/// edge of zero length), `(n1 x n2) . (b - a)` (positive on convex edges between
-/// outward-facing faces) and `|n1 x n2|` (0 between coplanar faces).
+/// An edge is horizontal when `|d . up| <= 1e-7 |d|` (up of the first face's roof), its
+/// faces coplanar when `|n1 x n2| < 1e-6`, and convex when `(n1 x n2) . d > 0`. Between
+/// two roof surfaces (slopes or flat tops) it is a `Break` (horizontal) or `Seam` when
+/// both come from one source, else a `Seam` (coplanar), `Ridge` (convex, horizontal),
+/// `Hip` (convex) or `Valley` (concave); between a roof surface and a bottom or wall an
+/// `Eave` (horizontal) or `Rake`; on a gable a `Rake` (a `Seam` between two gables);
+/// otherwise 0. Returns `(face1, face2, kind)` per edge.
 #[allow(clippy::too_many_arguments)]
-pub fn edge_dihedrals(
+pub fn roof_edge_kinds(
     pos: &[f64],
     corners: &[i64],
     ring_offsets: &[usize],
@@ -470,19 +570,27 @@ pub fn edge_dihedrals(
     normals: &[f64],
     face_group: &[i64],
     group_up: &[f64],
+    face_part: &[i64],
+    face_src: &[i64],
     edge_corners: &[i64],
-) -> Result<EdgeDihedrals, String> {
+) -> Result<RoofEdgeKinds, String> {
     let n_points = pos.len() / 3;
     let nr = ring_offsets.len().saturating_sub(1);
     let nf = face_rings.len().saturating_sub(1);
     check_offsets(ring_offsets, corners.len(), "ring_offsets")?;
     check_offsets(face_rings, nr, "face_rings")?;
     check_ids(corners, n_points)?;
-    if normals.len() != 3 * nf || face_group.len() != nf {
+    if normals.len() != 3 * nf
+        || face_group.len() != nf
+        || face_part.len() != nf
+        || face_src.len() != nf
+    {
         return Err(format!(
-            "{} normal values, {} face groups for {nf} faces",
+            "{} normal values, {} groups, {} parts, {} sources for {nf} faces",
             normals.len(),
-            face_group.len()
+            face_group.len(),
+            face_part.len(),
+            face_src.len()
         ));
     }
     let ng = group_up.len() / 3;
@@ -506,31 +614,66 @@ pub fn edge_dihedrals(
         }
     }
     let ne = edge_corners.len() / 2;
-    let (mut face1, mut face2) = (vec![0i64; ne], vec![0i64; ne]);
-    let (mut rise, mut turn, mut sine) = (vec![0.0; ne], vec![0.0; ne], vec![0.0; ne]);
+    let (mut face1, mut face2, mut kind) = (vec![0i64; ne], vec![0i64; ne], vec![0u8; ne]);
     let p = |v: usize| [pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]];
     let nrm = |f: usize| [normals[3 * f], normals[3 * f + 1], normals[3 * f + 2]];
+    let surface = |part: i64| part == PART_SLOPE || part == PART_FLAT;
     for e in 0..ne {
         let (c1, c2) = (
             edge_corners[2 * e] as usize,
             edge_corners[2 * e + 1] as usize,
         );
         let (f1, f2) = (corner_face[c1] as usize, corner_face[c2] as usize);
+        face1[e] = f1 as i64;
+        face2[e] = f2 as i64;
+        let (p1, p2) = (face_part[f1], face_part[f2]);
+        let (s1, s2) = (surface(p1), surface(p2));
+        let gable = p1 == PART_GABLE || p2 == PART_GABLE;
+        if !(s1 || s2 || gable) {
+            continue;
+        }
         let d = sub(
             p(corners[corner_next[c1] as usize] as usize),
             p(corners[c1] as usize),
         );
         let g = 3 * face_group[f1] as usize;
         let hz = dot(d, [group_up[g], group_up[g + 1], group_up[g + 2]]);
-        let len = dot(d, d).sqrt();
-        let cr = cross(nrm(f1), nrm(f2));
-        face1[e] = f1 as i64;
-        face2[e] = f2 as i64;
-        rise[e] = hz / len.max(1e-12);
-        turn[e] = dot(cr, d);
-        sine[e] = dot(cr, cr).sqrt();
+        let horizontal = hz.abs() <= 1e-7 * dot(d, d).sqrt().max(1e-12);
+        kind[e] = if gable {
+            if p1 == PART_GABLE && p2 == PART_GABLE {
+                EDGE_SEAM
+            } else {
+                EDGE_RAKE
+            }
+        } else if s1 && s2 {
+            let cr = cross(nrm(f1), nrm(f2));
+            let turn = dot(cr, d);
+            if face_src[f1] == face_src[f2] {
+                if horizontal {
+                    EDGE_BREAK
+                } else {
+                    EDGE_SEAM
+                }
+            } else if dot(cr, cr).sqrt() < 1e-6 {
+                EDGE_SEAM
+            } else if turn > 0.0 {
+                if horizontal {
+                    EDGE_RIDGE
+                } else {
+                    EDGE_HIP
+                }
+            } else if turn < 0.0 {
+                EDGE_VALLEY
+            } else {
+                0
+            }
+        } else if horizontal {
+            EDGE_EAVE
+        } else {
+            EDGE_RAKE
+        };
     }
-    Ok((face1, face2, rise, turn, sine))
+    Ok((face1, face2, kind))
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -604,6 +747,23 @@ mod tests {
     }
 
     #[test]
+    fn piecewise_linear_rows() {
+        let knots = [0.0, 1.0, 3.0, 0.0, 2.0, 2.0];
+        let values = [0.0, 2.0, 3.0, 0.0, 1.0, 5.0];
+        let h = piecewise_linear(
+            &[0.5, 2.0, 4.0, -1.0, 1.0, 2.0],
+            &[0, 0, 0, 0, 1, 1],
+            &knots,
+            &values,
+            3,
+        )
+        .unwrap();
+        assert_eq!(h, vec![1.0, 2.5, 3.5, -2.0, 0.5, 1.0]);
+        assert!(piecewise_linear(&[0.0], &[2], &knots, &values, 3).is_err());
+        assert!(piecewise_linear(&[0.0], &[0], &knots, &values[..5], 3).is_err());
+    }
+
+    #[test]
     fn welds_within_groups_only() {
         let pts = [
             0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 1.0, 0.0, 0.0, 2e-9, 1e-9, 0.0, 0.0, 0.0, 0.0,
@@ -650,51 +810,54 @@ mod tests {
     }
 
     #[test]
-    fn dihedrals_of_a_cube() {
+    fn edge_kinds_of_a_hipped_box() {
+        // the cube's bottom (part 0), four slopes (walls of the box taken as slopes) and a
+        // flat top: the vertical edges are hips, the top ones ridges, the bottom ones eaves
         let (pts, corners, offs) = cube();
         let fr: Vec<usize> = (0..=6).collect();
         let normals = [
             0.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0,
             0.0,
         ];
+        let part = [
+            PART_BOTTOM,
+            PART_FLAT,
+            PART_SLOPE,
+            PART_SLOPE,
+            PART_SLOPE,
+            PART_SLOPE,
+        ];
+        let src = [0, 1, 2, 3, 4, 5];
         let (_, _, ec) = ring_edges(&corners, &offs, 8).unwrap();
-        let (f1, f2, rise, turn, sine) = edge_dihedrals(
-            &pts,
-            &corners,
-            &offs,
-            &fr,
-            &normals,
-            &[0; 6],
-            &[0.0, 0.0, 1.0],
-            &ec,
-        )
-        .unwrap();
-        assert_eq!(f1.len(), 12);
-        for e in 0..12 {
-            assert_ne!(f1[e], f2[e]);
-            assert!(
-                turn[e] > 0.99 && (sine[e] - 1.0).abs() < 1e-12,
-                "every cube edge is convex"
-            );
-        }
-        // the vertical edges 0-4, 1-5, 2-6, 3-7 rise, the others are horizontal
-        let vertical = rise
-            .iter()
-            .filter(|r| (r.abs() - 1.0).abs() < 1e-12)
-            .count();
-        assert_eq!(vertical, 4);
-        assert_eq!(rise.iter().filter(|r| r.abs() < 1e-12).count(), 8);
-        assert!(edge_dihedrals(
-            &pts,
-            &corners,
-            &offs,
-            &fr,
-            &normals,
-            &[1; 6],
-            &[0.0, 0.0, 1.0],
-            &ec
-        )
-        .is_err());
+        let up = [0.0, 0.0, 1.0];
+        let run = |part: &[i64], src: &[i64]| {
+            roof_edge_kinds(
+                &pts, &corners, &offs, &fr, &normals, &[0; 6], &up, part, src, &ec,
+            )
+        };
+        let (f1, f2, kind) = run(&part, &src).unwrap();
+        let count = |k: u8| kind.iter().filter(|&&x| x == k).count();
+        assert_eq!(
+            (count(EDGE_HIP), count(EDGE_RIDGE), count(EDGE_EAVE)),
+            (4, 4, 4)
+        );
+        assert!(f1.iter().zip(&f2).all(|(a, b)| a != b));
+        // one source for all roof surfaces: breaks (horizontal) and seams
+        let (_, _, kind) = run(&part, &[0, 1, 1, 1, 1, 1]).unwrap();
+        assert_eq!(kind.iter().filter(|&&x| x == EDGE_BREAK).count(), 4);
+        assert_eq!(kind.iter().filter(|&&x| x == EDGE_SEAM).count(), 4);
+        // two gables: rakes, no seam (they do not touch)
+        let gabled = [
+            PART_BOTTOM,
+            PART_FLAT,
+            PART_GABLE,
+            PART_GABLE,
+            PART_SLOPE,
+            PART_SLOPE,
+        ];
+        let (_, _, kind) = run(&gabled, &src).unwrap();
+        assert_eq!(kind.iter().filter(|&&x| x == EDGE_RAKE).count(), 8);
+        assert!(run(&part[..5], &src).is_err());
     }
 
     #[test]

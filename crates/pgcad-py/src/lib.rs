@@ -88,6 +88,22 @@ fn plane_coords<'py>(
     Ok((uv.into_pyarray_bound(py), mins.into_pyarray_bound(py)))
 }
 
+/// Points in local frames, in world coordinates (`o + u x + v y + w z`), see
+/// `pgcad_core::frames::frame_points`.
+#[pyfunction]
+fn frame_points<'py>(
+    py: Python<'py>,
+    local: PyReadonlyArray1<'py, f64>,
+    group: PyReadonlyArray1<'py, i64>,
+    frames: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (local, group, frames) = (local.as_slice()?, group.as_slice()?, frames.as_slice()?);
+    let w = py
+        .allow_threads(|| pgcad_core::frames::frame_points(local, group, frames))
+        .map_err(PyValueError::new_err)?;
+    Ok(w.into_pyarray_bound(py))
+}
+
 /// Unit normals, areas and centroids of planar polygons with holes: `(normals, areas,
 /// centroids)`, see `pgcad_core::frames::polygon_geometry`.
 #[pyfunction]
@@ -134,6 +150,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
+    m.add_function(wrap_pyfunction!(frame_points, m)?)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;

@@ -128,19 +128,17 @@ fn ring_edges<'py>(
     ))
 }
 
-type DihedralArrays<'py> = (
+type EdgeKindArrays<'py> = (
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<u8>>,
 );
 
-/// The shape of edges between two faces: `(face1, face2, rise, turn, sine)`, see
-/// `pgcad_core::roofs::edge_dihedrals`.
+/// Classify the edges of roof shells: `(face1, face2, kind)`, see
+/// `pgcad_core::roofs::roof_edge_kinds`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-fn edge_dihedrals<'py>(
+fn roof_edge_kinds<'py>(
     py: Python<'py>,
     pos: PyReadonlyArray1<'py, f64>,
     corners: PyReadonlyArray1<'py, i64>,
@@ -149,16 +147,19 @@ fn edge_dihedrals<'py>(
     normals: PyReadonlyArray1<'py, f64>,
     face_group: PyReadonlyArray1<'py, i64>,
     group_up: PyReadonlyArray1<'py, f64>,
+    face_part: PyReadonlyArray1<'py, i64>,
+    face_src: PyReadonlyArray1<'py, i64>,
     edge_corners: PyReadonlyArray1<'py, i64>,
-) -> PyResult<DihedralArrays<'py>> {
+) -> PyResult<EdgeKindArrays<'py>> {
     let (pos, corners, normals) = (pos.as_slice()?, corners.as_slice()?, normals.as_slice()?);
     let (face_group, group_up) = (face_group.as_slice()?, group_up.as_slice()?);
+    let (face_part, face_src) = (face_part.as_slice()?, face_src.as_slice()?);
     let edge_corners = edge_corners.as_slice()?;
     let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
     let faces = to_usize(face_rings.as_slice()?, "face_rings")?;
-    let (f1, f2, rise, turn, sine) = py
+    let (f1, f2, kind) = py
         .allow_threads(|| {
-            pgcad_core::roofs::edge_dihedrals(
+            pgcad_core::roofs::roof_edge_kinds(
                 pos,
                 corners,
                 &rings,
@@ -166,6 +167,8 @@ fn edge_dihedrals<'py>(
                 normals,
                 face_group,
                 group_up,
+                face_part,
+                face_src,
                 edge_corners,
             )
         })
@@ -173,10 +176,31 @@ fn edge_dihedrals<'py>(
     Ok((
         f1.into_pyarray_bound(py),
         f2.into_pyarray_bound(py),
-        rise.into_pyarray_bound(py),
-        turn.into_pyarray_bound(py),
-        sine.into_pyarray_bound(py),
+        kind.into_pyarray_bound(py),
     ))
+}
+
+/// Piecewise linear functions, one per row (`m` knots and values per row), at `t`:
+/// see `pgcad_core::roofs::piecewise_linear`.
+#[pyfunction]
+fn piecewise_linear<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    row: PyReadonlyArray1<'py, i64>,
+    knots: PyReadonlyArray1<'py, f64>,
+    values: PyReadonlyArray1<'py, f64>,
+    m: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (t, row, knots, values) = (
+        t.as_slice()?,
+        row.as_slice()?,
+        knots.as_slice()?,
+        values.as_slice()?,
+    );
+    let h = py
+        .allow_threads(|| pgcad_core::roofs::piecewise_linear(t, row, knots, values, m))
+        .map_err(PyValueError::new_err)?;
+    Ok(h.into_pyarray_bound(py))
 }
 
 fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
@@ -194,6 +218,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(weld_clusters, m)?)?;
     m.add_function(wrap_pyfunction!(check_polyhedra, m)?)?;
     m.add_function(wrap_pyfunction!(ring_edges, m)?)?;
-    m.add_function(wrap_pyfunction!(edge_dihedrals, m)?)?;
+    m.add_function(wrap_pyfunction!(roof_edge_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(piecewise_linear, m)?)?;
     Ok(())
 }

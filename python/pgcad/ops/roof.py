@@ -139,6 +139,14 @@ _NEXT: dict[str, str | None] = {
     "flat": None,
 }
 _GABLE_FAMILY = {"gabled", "half-hipped", "saltbox", "gambrel", "round"}
+#: The hipped member of each gabled kind (used when a footprint has no gable end).
+_NO_GABLE = {
+    "gabled": "hipped",
+    "saltbox": "hipped",
+    "half-hipped": "hipped",
+    "gambrel": "mansard",
+    "round": "dome",
+}
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
@@ -938,10 +946,12 @@ def _weights(fp: _Footprints) -> tuple[F64, B]:
     return w, found
 
 
-def _skeleton_soup(fp: _Footprints) -> tuple[_Soup, NDArray[np.uint8], B, B]:
+def _skeleton_soup(
+    fp: _Footprints, weights: tuple[F64, B] | None = None
+) -> tuple[_Soup, NDArray[np.uint8], B, B]:
     """Roofs of a skeleton kind; returns ``(soup, skeleton status (k,), gable found (k,),
     broken (k,))`` (broken: the half-hip's upper part could not be built)."""
-    w, found = _weights(fp)
+    w, found = _weights(fp) if weights is None else weights
     sk = _run_skeleton(fp.uv, fp.L, fp.rings_per_face, w)
     C = len(fp.uv)
     k = fp.k
@@ -1034,20 +1044,20 @@ def _skeleton_soup(fp: _Footprints) -> tuple[_Soup, NDArray[np.uint8], B, B]:
 
 
 def _interp_rows(t: F64, row: I64, T: F64, H: F64) -> F64:
-    """Piecewise linear ``H(t)`` with per-row breakpoints ``T (k, K)``."""
+    """Piecewise linear ``H(t)`` with per-row breakpoints ``T (k, K)`` (one pass of the
+    Rust core, ``_core.piecewise_linear``)."""
+    from pgcad import _core
+
     K = T.shape[1]
-    if K == 2:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = np.where(T[:, 1] > 0, H[:, 1] / np.where(T[:, 1] > 0, T[:, 1], 1.0), 0.0)
-        return t * s[row]
-    Tr, Hr = T[row], H[row]
-    seg = np.clip((t[:, None] > Tr[:, 1:-1]).sum(1), 0, K - 2)
-    i = np.arange(len(t))
-    t0, t1 = Tr[i, seg], Tr[i, seg + 1]
-    h0, h1 = Hr[i, seg], Hr[i, seg + 1]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        lam = np.where(t1 > t0, (t - t0) / np.where(t1 > t0, t1 - t0, 1.0), 0.0)
-    return h0 + lam * (h1 - h0)
+    return np.asarray(
+        _core.piecewise_linear(
+            np.ascontiguousarray(t, dtype=np.float64),
+            np.ascontiguousarray(row, dtype=np.int64),
+            np.ascontiguousarray(T, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(H, dtype=np.float64).reshape(-1),
+            K,
+        )
+    )
 
 
 def _unimodal_faces(t: F64, corners: I64, ring_len: I64) -> B:
@@ -1574,7 +1584,25 @@ def build_roofs(
                     "RoofConstruction: pgcad._core.skeleton_batch is needed for "
                     f"{kd!r} roofs (rebuild the extension)"
                 )
-            soup, sk_status, found, broken = _skeleton_soup(fp)
+            weights = None
+            if kd in _GABLE_FAMILY:
+                # footprints without a gable end go to the hipped member of the family
+                # straight away (with all weights 1, their skeleton is the hipped one)
+                w, found = _weights(fp)
+                if not found.all():
+                    alt = _NO_GABLE[kd]
+                    nog = idx[~found]
+                    status[nog] = "NoGableEnd"
+                    fallback[nog] = alt
+                    pending[alt] = np.concatenate([pending.get(alt, np.zeros(0, np.int64)), nog])
+                    if not found.any():
+                        continue
+                    w = w[found[fp.cface]]
+                    fp = fp.subset(np.flatnonzero(found), kd)
+                    idx = idx[found]
+                    retry = np.zeros(len(idx), dtype=bool)
+                weights = (w, np.ones(len(idx), dtype=bool))
+            soup, sk_status, found, broken = _skeleton_soup(fp, weights)
             failed = sk_status >= 2
             failed_sk = failed
             retry |= failed
@@ -1585,15 +1613,8 @@ def build_roofs(
             nog = ~found & ~failed
             if nog.any() and kd in _GABLE_FAMILY:
                 # no gable end: the hipped member of the family
-                alt = {
-                    "gabled": "hipped",
-                    "saltbox": "hipped",
-                    "half-hipped": "hipped",
-                    "gambrel": "mansard",
-                    "round": "dome",
-                }[kd]
                 status[idx[nog]] = "NoGableEnd"
-                fallback[idx[nog]] = alt
+                fallback[idx[nog]] = _NO_GABLE[kd]
                 retry |= nog
         assert soup is not None
         check = None
@@ -1679,10 +1700,11 @@ def _weld(s: _Soup, scale: F64, reach: F64) -> _Soup:
     # footprint corners stay as they are (the bottom face must match the operated face
     # corner for corner, for fuse_shells); a footprint with near-duplicate corners whose
     # skeleton dropped the tiny edge fails validation and gets a simpler roof
-    cand = s.pt_corner < 0
-    sub = np.flatnonzero(cand)
-    lab = np.arange(len(s.pts), dtype=np.int64)
-    lab[sub] = sub[_cluster(s.pts[sub], s.pt_roof[sub], r[sub])]
+    ids = np.arange(len(s.pts), dtype=np.int64)
+    group = np.where(s.pt_corner < 0, s.pt_roof, -1 - ids)  # corners: a group each
+    lab = _cluster(s.pts, group, r)
+    if (lab == ids).all():
+        return s
     first, inv = np.unique(lab, return_inverse=True)
     inv = inv.reshape(-1)
     if len(first) == len(s.pts):
@@ -1819,19 +1841,19 @@ def _assemble(
     pt_roof = s.pt_roof[porder]
     pt_corner = s.pt_corner[porder]
     # world positions
-    W = (
-        origin[pt_roof]
-        + pts[:, :1] * X[pt_roof]
-        + pts[:, 1:2] * Y[pt_roof]
-        + pts[:, 2:3] * Z[pt_roof]
-    )
+    from pgcad import _core
+
+    frames = np.ascontiguousarray(np.concatenate([origin, X, Y, Z], axis=1), dtype=np.float64)
+    W = _core.frame_points(
+        np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(pt_roof, dtype=np.int64),
+        frames.reshape(-1),
+    ).reshape(-1, 3)
     ex = (pt_corner >= 0) & exact[pt_roof] & (np.abs(pts[:, 2]) == 0)
     W[ex] = P[pt_corner[ex]]
     NP, R, NF = len(W), len(ring_len), len(face_rings)
     # distinct edges (sorted by their point pair) and each edge's first two corners: one
     # pass of the Rust core
-    from pgcad import _core
-
     ring_off = offsets_from_lengths(ring_len).astype(np.int64)
     ep, cedge, ec = _core.ring_edges(np.ascontiguousarray(corners, dtype=np.int64), ring_off, NP)
     ep, ec = ep.reshape(-1, 2), ec.reshape(-1, 2)
@@ -1936,10 +1958,10 @@ def _assemble(
         },
     )
     lab(VERT, vids[~onb], {**label, "Location": "Roof"})
-    # edges: the two faces of each edge (closed shells: exactly two corner uses), its rise,
-    # convexity and dihedral angle (one pass of the Rust core)
+    # edges: the two faces of each edge (closed shells: exactly two corner uses) and its
+    # RoofEdge kind, from its rise, convexity and dihedral angle (one pass of the Rust core)
     c1, c2 = ec[:, 0], ec[:, 1]
-    f1, f2, rise, conv, sine = _core.edge_dihedrals(
+    f1, f2, kindv = _core.roof_edge_kinds(
         np.ascontiguousarray(W).reshape(-1),
         np.ascontiguousarray(corners, dtype=np.int64),
         ring_off,
@@ -1947,34 +1969,16 @@ def _assemble(
         np.ascontiguousarray(nrm).reshape(-1),
         np.ascontiguousarray(face_roof, dtype=np.int64),
         np.ascontiguousarray(Z, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(part, dtype=np.int64),
+        np.ascontiguousarray(fsrc, dtype=np.int64),
         np.ascontiguousarray(ec).reshape(-1),
     )
     p1, p2 = part[f1], part[f2]
-    horiz = np.abs(rise) <= 1e-7
-    coplanar = sine < 1e-6
-    surf = (p1 == P_SLOPE) | (p1 == P_FLAT)
-    surf2 = (p2 == P_SLOPE) | (p2 == P_FLAT)
-    both_roof = surf & surf2
-    gable = (p1 == P_GABLE) | (p2 == P_GABLE)
     bottom = (p1 == P_BOTTOM) | (p2 == P_BOTTOM)
-    same_src = fsrc[f1] == fsrc[f2]
     ek = ["", "Ridge", "Hip", "Valley", "Seam", "Break", "Eave", "Rake"]
-    E_RIDGE, E_HIP, E_VALLEY, E_SEAM, E_BREAK, E_EAVE, E_RAKE = range(1, 8)
-    kindv = np.zeros(NE, dtype=np.int64)
-    kindv[both_roof & ~coplanar & horiz & (conv > 0)] = E_RIDGE
-    kindv[both_roof & ~coplanar & ~horiz & (conv > 0)] = E_HIP
-    kindv[both_roof & ~coplanar & (conv < 0)] = E_VALLEY
-    kindv[both_roof & coplanar] = E_SEAM
-    ss = both_roof & same_src
-    kindv[ss] = np.where(horiz[ss], E_BREAK, E_SEAM)
-    one_surf = surf ^ surf2
-    os_ = one_surf & ~gable
-    kindv[os_] = np.where(horiz[os_], E_EAVE, E_RAKE)
-    kindv[gable] = E_RAKE
-    kindv[(p1 == P_GABLE) & (p2 == P_GABLE)] = E_SEAM
     eids = e0 + np.arange(NE)
     # footprint edges: the bottom ring runs reversed, its edge a->b is the footprint edge from b
-    cb = np.where(part[f1] == P_BOTTOM, c1, c2)[bottom]
+    cb = np.where(p1[bottom] == P_BOTTOM, c1[bottom], c2[bottom])
     rb = np.searchsorted(ring_off, cb, side="right") - 1  # the ring of each (few)
     nb = np.where(cb + 1 < ring_off[rb + 1], cb + 1, ring_off[rb])
     fc = np.maximum(pt_corner[corners[nb]], 0)
