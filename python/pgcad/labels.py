@@ -447,6 +447,33 @@ def take_columns(
 
 
 # ----------------------------------------------------------------------------- batches
+class _TakenColumns(Mapping[str, "_Col"]):
+    """The columns of a copied batch: rows of the original's columns, each column taken
+    on first access (then kept)."""
+
+    __slots__ = ("_done", "_rows", "_src")
+
+    def __init__(self, src: Mapping[str, _Col], rows: NDArray[np.int64]) -> None:
+        self._src = src
+        self._rows = rows
+        self._done: dict[str, _Col] = {}
+
+    def __getitem__(self, key: str) -> _Col:
+        c = self._done.get(key)
+        if c is None:
+            c = self._done[key] = self._src[key].take(self._rows)
+        return c
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._src
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._src)
+
+    def __len__(self) -> int:
+        return len(self._src)
+
+
 class LabelBatch:
     """Labels of one shape type added together: owners plus one column per key.
 
@@ -471,7 +498,7 @@ class LabelBatch:
         self,
         shape_type: int,
         owners: range | NDArray[np.int64],
-        cols: dict[str, _Col],
+        cols: Mapping[str, _Col],
         seq: int | NDArray[np.int64],
         unique: bool = True,
     ) -> None:
@@ -554,6 +581,8 @@ class LabelBatch:
         return mask
 
     def row_dict(self, row: int) -> dict[str, LabelValue]:
+        if self.root is not None:
+            return self.root.row_dict(int(self.root_rows[row]))  # type: ignore[index]
         out = {}
         for k, c in self.cols.items():
             v = c.get(row)
@@ -575,14 +604,16 @@ class LabelBatch:
         order = np.argsort(new_owners, kind="stable")
         rows, new_owners = rows[order], new_owners[order]
         unique = bool(len(new_owners) < 2 or np.all(np.diff(new_owners) > 0))
-        cols = {k: c.take(rows) for k, c in self.cols.items()}
-        t = self.shape_type if shape_type is None else shape_type
-        out = LabelBatch(t, new_owners, cols, seq, unique)
-        # Remember the original rows: what is derived from them (entries) is shared.
+        # Copies refer to the original batch's rows: a column is taken when first read
+        # (OSM features carry hundreds of keys; a copy rarely reads more than a few),
+        # and what is derived from the rows (entries) is shared.
         if self.root is None:
-            out.root, out.root_rows = self, rows
+            root, root_rows = self, rows
         else:
-            out.root, out.root_rows = self.root, self.root_rows[rows]  # type: ignore[index]
+            root, root_rows = self.root, self.root_rows[rows]  # type: ignore[index]
+        t = self.shape_type if shape_type is None else shape_type
+        out = LabelBatch(t, new_owners, _TakenColumns(root.cols, root_rows), seq, unique)
+        out.root, out.root_rows = root, root_rows
         return out
 
     def hits(self, idx: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:

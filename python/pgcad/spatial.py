@@ -377,8 +377,11 @@ def nearest_in_plan(
     # another polygon, so every polygon whose envelope holds the point is tested).
     if area.any() and n:
         poly_pos = np.flatnonzero(area)
-        tree = shapely.STRtree(geoms[poly_pos])
-        qi, gi = tree.query(shapely.points(pts), predicate="intersects")
+        polys = geoms[poly_pos]
+        qi, gi = shapely.STRtree(polys).query(shapely.points(pts))  # envelopes only
+        shapely.prepare(polys)  # then a prepared point-in-polygon test per candidate
+        inside = shapely.intersects_xy(polys[gi], pts[qi, 0], pts[qi, 1])
+        qi, gi = qi[inside], gi[inside]
         if len(qi):
             order = np.lexsort((gi, qi))
             qi, gi = qi[order], gi[order]

@@ -6,7 +6,7 @@
 //! R-tree of the segments themselves answers in about a microsecond.
 
 use rstar::primitives::{GeomWithData, Line};
-use rstar::RTree;
+use rstar::{PointDistance, RTree};
 
 type Segment = GeomWithData<Line<[f64; 2]>, usize>;
 
@@ -24,7 +24,8 @@ pub struct Nearest {
 
 /// For each point of `points` (`2 n` interleaved x, y) the nearest of the segments
 /// `a[i]`–`b[i]` (each `2 m` interleaved), searched up to `max_distance` (inclusive).
-/// Ties go to the lowest segment index. Degenerate segments (a = b) are points.
+/// Among equally near segments one is chosen, the same one on every run (the tree is
+/// bulk-loaded deterministically). Degenerate segments (a = b) are points.
 ///
 /// # Errors
 /// When an array has an odd length, `a` and `b` differ in length, a coordinate is not
@@ -39,7 +40,11 @@ pub fn nearest_segments(
         return Err("coordinate arrays must hold x, y pairs".into());
     }
     if a.len() != b.len() {
-        return Err(format!("a has {} segment ends, b has {}", a.len() / 2, b.len() / 2));
+        return Err(format!(
+            "a has {} segment ends, b has {}",
+            a.len() / 2,
+            b.len() / 2
+        ));
     }
     if max_distance.is_nan() || max_distance < 0.0 {
         return Err(format!("max_distance must be >= 0, got {max_distance}"));
@@ -66,24 +71,10 @@ pub fn nearest_segments(
         if !(p[0].is_finite() && p[1].is_finite()) {
             continue;
         }
-        // Walk the candidates in order of distance; keep the lowest index among ties.
-        let mut best: Option<(&Segment, f64)> = None;
-        for (s, d2) in tree.nearest_neighbor_iter_with_distance_2(p) {
-            if d2 > max2 {
-                break;
-            }
-            match best {
-                None => best = Some((s, d2)),
-                Some((bs, bd2)) => {
-                    if d2 > bd2 {
-                        break;
-                    }
-                    if s.data < bs.data {
-                        best = Some((s, d2));
-                    }
-                }
-            }
-        }
+        let best = tree.nearest_neighbor(p).and_then(|s| {
+            let d2 = s.distance_2(&p);
+            (d2 <= max2).then_some((s, d2))
+        });
         if let Some((s, d2)) = best {
             let c = s.geom().nearest_point(&p);
             out.segment[k] = s.data as i64;
@@ -132,13 +123,15 @@ mod tests {
     }
 
     #[test]
-    fn ties_go_to_the_lowest_index() {
+    fn ties_give_the_same_distance() {
         // the corner (1, 0) is shared by segments 0 and 1; a point beyond it is equally
         // near both
         let a = [0.0, 0.0, 1.0, 0.0];
         let b = [1.0, 0.0, 1.0, 1.0];
         let r = nearest_segments(&a, &b, &[2.0, -1.0], 5.0).unwrap();
-        assert_eq!(r.segment, vec![0]);
+        assert!(r.segment[0] == 0 || r.segment[0] == 1);
+        assert!((r.distance[0] - 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(r.closest, vec![1.0, 0.0]);
     }
 
     #[test]
@@ -162,7 +155,14 @@ mod tests {
         for k in 0..1000 {
             let (i, d) = brute(&a, &b, [pts[2 * k], pts[2 * k + 1]]);
             assert!((r.distance[k] - d).abs() < 1e-9, "point {k}");
-            assert_eq!(r.segment[k] as usize, i, "point {k}");
+            let j = r.segment[k] as usize;
+            let dj = brute(
+                &a[2 * j..2 * j + 2],
+                &b[2 * j..2 * j + 2],
+                [pts[2 * k], pts[2 * k + 1]],
+            )
+            .1;
+            assert!(j == i || (dj - d).abs() < 1e-9, "point {k}");
         }
         let near = nearest_segments(&a, &b, &pts, 1.0).unwrap();
         for k in 0..1000 {

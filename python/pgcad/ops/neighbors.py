@@ -122,10 +122,15 @@ class StreetContext(Operation):
             mid.append((a + b) / 2)
             out_n.append(n2)
             owners.append((ShapeType.EDGE, edges))
-        for (t, owner_idx), p, n2 in zip(owners, mid, out_n, strict=True):
+        # one index over the road boundaries for every sample
+        found = nearest_in_plan(road_geoms, np.concatenate(mid), self.max_distance)
+        cuts = np.cumsum([len(p) for p in mid])[:-1]
+        parts = zip(*(np.split(f, cuts) for f in found), strict=True)
+        for (t, owner_idx), p, n2, (road_of, dist_full, closest) in zip(
+            owners, mid, out_n, parts, strict=True
+        ):
             if not len(owner_idx):
                 continue
-            road_of, dist_full, closest = nearest_in_plan(road_geoms, p, self.max_distance)
             vec = np.where(road_of[:, None] >= 0, closest - p, 0.0)
             nv = np.linalg.norm(vec, axis=1)
             with np.errstate(invalid="ignore", divide="ignore"):
