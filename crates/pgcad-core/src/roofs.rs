@@ -35,22 +35,11 @@ fn next(c: usize, c0: usize, c1: usize) -> usize {
     }
 }
 
-/// The undirected edges of rings, numbered by (smaller point id, larger point id).
-struct EdgeIndex {
-    /// The edge of every corner (from it to the next corner of its ring).
-    corner_edge: Vec<u32>,
-    /// Per edge its two point ids, the smaller first.
-    points: Vec<[u32; 2]>,
-    /// CSR offsets of each edge's corners into `uses`.
-    start: Vec<u32>,
-    /// The corners of every edge, edge after edge, in corner order.
-    uses: Vec<u32>,
-}
-
 /// Bucket the corners by the smaller point of their edge, then sort each (small) bucket
-/// by the larger point and the corner: no hashing, and the edges come out sorted.
-/// The corners must be valid point ids (see [`check_ids`]), fewer than `2^32`.
-fn edge_index(corners: &[i64], ring_offsets: &[usize], n_points: usize) -> EdgeIndex {
+/// by the larger point and the corner: no hashing, and the edges come out sorted by
+/// their point pair. Returns [`RingEdges`]; the corners must be valid point ids (see
+/// [`check_ids`]).
+fn edge_index(corners: &[i64], ring_offsets: &[usize], n_points: usize) -> RingEdges {
     let nc = corners.len();
     let nr = ring_offsets.len().saturating_sub(1);
     let mut bucket = vec![0usize; n_points + 1];
@@ -65,7 +54,7 @@ fn edge_index(corners: &[i64], ring_offsets: &[usize], n_points: usize) -> EdgeI
         bucket[p + 1] += bucket[p];
     }
     let mut fill = bucket.clone();
-    let mut slots = vec![(0u32, 0u32); nc];
+    let mut slots = vec![(0u32, 0u32); bucket[n_points]];
     for r in 0..nr {
         let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
         for c in c0..c1 {
@@ -75,29 +64,29 @@ fn edge_index(corners: &[i64], ring_offsets: &[usize], n_points: usize) -> EdgeI
             fill[lo] += 1;
         }
     }
-    let mut corner_edge = vec![0u32; nc];
-    let mut points = Vec::with_capacity(nc / 2 + 1);
-    let mut start = Vec::with_capacity(nc / 2 + 2);
-    let mut uses = Vec::with_capacity(nc);
+    drop(fill);
+    let mut corner_edge = vec![0i64; nc];
+    let mut points: Vec<i64> = Vec::with_capacity(nc + 2);
+    let mut edge_corners: Vec<i64> = Vec::with_capacity(nc + 2);
     for lo in 0..n_points {
         let b = &mut slots[bucket[lo]..bucket[lo + 1]];
         b.sort_unstable();
+        let mut uses = 0;
         for (i, &(hi, c)) in b.iter().enumerate() {
             if i == 0 || b[i - 1].0 != hi {
-                start.push(uses.len() as u32);
-                points.push([lo as u32, hi]);
+                points.extend_from_slice(&[lo as i64, i64::from(hi)]);
+                edge_corners.extend_from_slice(&[i64::from(c), i64::from(c)]);
+                uses = 0;
             }
-            corner_edge[c as usize] = (points.len() - 1) as u32;
-            uses.push(c);
+            uses += 1;
+            let e = points.len() / 2 - 1;
+            if uses == 2 {
+                edge_corners[2 * e + 1] = i64::from(c);
+            }
+            corner_edge[c as usize] = e as i64;
         }
     }
-    start.push(uses.len() as u32);
-    EdgeIndex {
-        corner_edge,
-        points,
-        start,
-        uses,
-    }
+    (points, corner_edge, edge_corners)
 }
 
 fn check_offsets(offsets: &[usize], len: usize, what: &str) -> Result<(), String> {
@@ -108,6 +97,45 @@ fn check_offsets(offsets: &[usize], len: usize, what: &str) -> Result<(), String
         return Err(format!("{what}: offsets point past the end ({len})"));
     }
     Ok(())
+}
+
+/// Per point the sorted list of points its ring edges go to (`incoming`: come from):
+/// `(neighbours, offsets)` in CSR form (corners must be valid point ids).
+fn neighbours(
+    corners: &[i64],
+    ring_offsets: &[usize],
+    n_points: usize,
+    incoming: bool,
+) -> (Vec<u32>, Vec<usize>) {
+    let nr = ring_offsets.len().saturating_sub(1);
+    let mut start = vec![0usize; n_points + 1];
+    let each = |f: &mut dyn FnMut(usize, usize)| {
+        for r in 0..nr {
+            let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
+            for c in c0..c1 {
+                let (a, b) = (corners[c] as usize, corners[next(c, c0, c1)] as usize);
+                if incoming {
+                    f(b, a)
+                } else {
+                    f(a, b)
+                }
+            }
+        }
+    };
+    each(&mut |a, _| start[a + 1] += 1);
+    for v in 0..n_points {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut nb = vec![0u32; start[n_points]];
+    each(&mut |a, b| {
+        nb[fill[a]] = b as u32;
+        fill[a] += 1;
+    });
+    for v in 0..n_points {
+        nb[start[v]..start[v + 1]].sort_unstable();
+    }
+    (nb, start)
 }
 
 /// Pieces of polygons split along level lines of their third coordinate.
@@ -174,9 +202,10 @@ pub fn band_split(
     };
     // the crossings of an edge are made once, by the first ring that uses it: `first[e]`
     // is the id of the first, in increasing level order (`usize::MAX`: none made yet)
-    let edges = edge_index(corners, ring_offsets, n_points);
-    let mut first = vec![usize::MAX; edges.points.len()];
-    let mut edge_row = vec![usize::MAX; edges.points.len()];
+    let (edge_points, corner_edge, _) = edge_index(corners, ring_offsets, n_points);
+    let mut first = vec![usize::MAX; edge_points.len() / 2];
+    let mut edge_row = vec![usize::MAX; edge_points.len() / 2];
+    drop(edge_points);
     // the refined ring: (point id, t) with the crossings inserted
     let mut refined: Vec<(usize, f64)> = Vec::new();
     let mut crossed: Vec<usize> = Vec::with_capacity(m);
@@ -201,7 +230,7 @@ pub fn band_split(
             if a == b || crossed.is_empty() {
                 continue;
             }
-            let e = edges.corner_edge[c] as usize;
+            let e = corner_edge[c] as usize;
             if first[e] == usize::MAX || edge_row[e] != row {
                 // new crossings (a second row on one edge only with malformed rows)
                 first[e] = n_points + out.point_ring.len();
@@ -259,7 +288,8 @@ pub fn band_split(
 /// cluster.
 ///
 /// * `pts`: interleaved `x, y, z`; `group`: a group id per point (points of different
-///   groups are never joined); `r`: a radius per point (the same within a group).
+///   groups are never joined, points of a negative group never); `r`: a radius per point
+///   (the same within a group).
 pub fn weld_clusters(pts: &[f64], group: &[i64], r: &[f64]) -> Result<Vec<i64>, String> {
     let n = pts.len() / 3;
     if group.len() != n || r.len() != n {
@@ -269,19 +299,30 @@ pub fn weld_clusters(pts: &[f64], group: &[i64], r: &[f64]) -> Result<Vec<i64>, 
             r.len()
         ));
     }
-    // sort by (group, x): keys in one contiguous array (x as order-preserving bits)
-    let bits = |x: f64| {
-        let b = x.to_bits();
-        if b >> 63 == 1 {
-            !b
-        } else {
-            b | (1 << 63)
+    // bucket the points by group (negative groups: never joined), then sort each bucket
+    // by x (a few dozen points each)
+    let ng = group.iter().map(|&g| g + 1).max().unwrap_or(0).max(0) as usize;
+    let mut start = vec![0usize; ng + 1];
+    for &g in group {
+        if g >= 0 {
+            start[g as usize + 1] += 1;
         }
-    };
-    let mut keys: Vec<(i64, u64, usize)> =
-        (0..n).map(|i| (group[i], bits(pts[3 * i]), i)).collect();
-    keys.sort_unstable();
-    let order: Vec<usize> = keys.into_iter().map(|k| k.2).collect();
+    }
+    for g in 0..ng {
+        start[g + 1] += start[g];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0usize; start[ng]];
+    for (i, &g) in group.iter().enumerate() {
+        if g >= 0 {
+            order[fill[g as usize]] = i;
+            fill[g as usize] += 1;
+        }
+    }
+    for g in 0..ng {
+        order[start[g]..start[g + 1]]
+            .sort_unstable_by(|&i, &j| pts[3 * i].total_cmp(&pts[3 * j]).then(i.cmp(&j)));
+    }
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -435,43 +476,27 @@ pub fn check_polyhedra(
         }
         volume[g] += vol / 6.0;
     }
-    // closedness, polyhedron by polyhedron (faces bucketed by polyhedron, one small sort
-    // each): every undirected edge used by exactly two corners, in opposite directions
-    let mut fstart = vec![0usize; n_poly + 1];
-    for &g in face_poly {
-        fstart[g as usize + 1] += 1;
-    }
-    for g in 0..n_poly {
-        fstart[g + 1] += fstart[g];
-    }
-    let mut fill = fstart.clone();
-    let mut forder = vec![0u32; nf];
-    for (f, &g) in face_poly.iter().enumerate() {
-        forder[fill[g as usize]] = f as u32;
-        fill[g as usize] += 1;
-    }
-    let mut buf: Vec<(u64, bool)> = Vec::new();
-    for g in 0..n_poly {
-        buf.clear();
-        for &f in &forder[fstart[g]..fstart[g + 1]] {
-            let f = f as usize;
-            for r in face_rings[f]..face_rings[f + 1] {
-                let (c0, c1) = (ring_offsets[r], ring_offsets[r + 1]);
-                for c in c0..c1 {
-                    let (a, b) = (corners[c] as u64, corners[next(c, c0, c1)] as u64);
-                    closed[g] &= a != b;
-                    buf.push(((a.min(b) << 32) | a.max(b), a > b));
-                }
-            }
+    // closedness: every directed edge a -> b once and b -> a once <=> for every point,
+    // the points it has edges to (no repeats) are the points that have edges to it;
+    // both lists bucketed by point, then compared point by point (a few entries each)
+    let (out_nb, out_start) = neighbours(corners, ring_offsets, n_points, false);
+    let (in_nb, in_start) = neighbours(corners, ring_offsets, n_points, true);
+    let mut corner_poly = vec![u32::MAX; n_points];
+    for f in 0..nf {
+        let (c0, c1) = (ring_offsets[face_rings[f]], ring_offsets[face_rings[f + 1]]);
+        for &v in &corners[c0..c1] {
+            corner_poly[v as usize] = face_poly[f] as u32;
         }
-        if !closed[g] {
-            continue;
+    }
+    for v in 0..n_points {
+        let (o, i) = (
+            &out_nb[out_start[v]..out_start[v + 1]],
+            &in_nb[in_start[v]..in_start[v + 1]],
+        );
+        let ok = o == i && o.iter().all(|&w| w as usize != v) && o.windows(2).all(|w| w[0] != w[1]);
+        if !ok && corner_poly[v] != u32::MAX {
+            closed[corner_poly[v] as usize] = false;
         }
-        buf.sort_unstable();
-        closed[g] = buf.len() % 2 == 0
-            && buf.chunks_exact(2).enumerate().all(|(i, w)| {
-                w[0].0 == w[1].0 && !w[0].1 && w[1].1 && (i == 0 || buf[2 * i - 1].0 != w[0].0)
-            });
     }
     Ok((dev, closed, volume))
 }
@@ -494,23 +519,7 @@ pub fn ring_edges(
 ) -> Result<RingEdges, String> {
     check_offsets(ring_offsets, corners.len(), "ring_offsets")?;
     check_ids(corners, n_points)?;
-    let e = edge_index(corners, ring_offsets, n_points);
-    let points = e
-        .points
-        .iter()
-        .flat_map(|&[a, b]| [i64::from(a), i64::from(b)])
-        .collect();
-    let corner_edge = e.corner_edge.iter().map(|&x| i64::from(x)).collect();
-    let edge_corners = (0..e.points.len())
-        .flat_map(|i| {
-            let (s0, s1) = (e.start[i] as usize, e.start[i + 1] as usize);
-            [
-                i64::from(e.uses[s0]),
-                i64::from(e.uses[if s1 - s0 > 1 { s0 + 1 } else { s0 }]),
-            ]
-        })
-        .collect();
-    Ok((points, corner_edge, edge_corners))
+    Ok(edge_index(corners, ring_offsets, n_points))
 }
 
 /// Face part codes of [`roof_edge_kinds`] (`pgcad.ops.roof`'s `P_*`).
@@ -770,6 +779,8 @@ mod tests {
         ];
         let lab = weld_clusters(&pts, &[0, 0, 0, 0, 1], &[2e-9; 5]).unwrap();
         assert_eq!(lab, vec![0, 0, 2, 0, 4]);
+        let lab = weld_clusters(&pts, &[-1, 0, 0, 0, -1], &[2e-9; 5]).unwrap();
+        assert_eq!(lab, vec![0, 1, 2, 1, 4]);
         assert!(weld_clusters(&pts, &[0], &[1.0]).is_err());
     }
 

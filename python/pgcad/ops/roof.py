@@ -1676,9 +1676,10 @@ def build_roofs(
 
 
 def _cluster(pts: F64, group: I64, r: F64) -> I64:
-    """Cluster labels ``(n,)``: points of one group closer than ``r`` (per point, in every
-    coordinate) share a label (the smallest member index), transitively; one sweep of the
-    Rust core over the points sorted by (group, x) (``_core.weld_clusters``)."""
+    """Cluster labels ``(n,)``: points of one group (``>= 0``; negative: alone) closer than
+    ``r`` (per point, in every coordinate) share a label (the smallest member index),
+    transitively; one sweep of the Rust core over each group sorted by x
+    (``_core.weld_clusters``)."""
     from pgcad import _core
 
     return np.asarray(
@@ -1700,10 +1701,9 @@ def _weld(s: _Soup, scale: F64, reach: F64) -> _Soup:
     # footprint corners stay as they are (the bottom face must match the operated face
     # corner for corner, for fuse_shells); a footprint with near-duplicate corners whose
     # skeleton dropped the tiny edge fails validation and gets a simpler roof
-    ids = np.arange(len(s.pts), dtype=np.int64)
-    group = np.where(s.pt_corner < 0, s.pt_roof, -1 - ids)  # corners: a group each
+    group = np.where(s.pt_corner < 0, s.pt_roof, -1)  # -1: never welded
     lab = _cluster(s.pts, group, r)
-    if (lab == ids).all():
+    if (lab == np.arange(len(s.pts))).all():
         return s
     first, inv = np.unique(lab, return_inverse=True)
     inv = inv.reshape(-1)
