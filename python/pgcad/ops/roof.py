@@ -1199,13 +1199,6 @@ def _split_bands(
     )
 
 
-def _ring_gather(ring_len: I64, order: I64) -> I64:
-    """Corner positions of rings ``order`` (in that order) in a flat ring array."""
-    start = offsets_from_lengths(ring_len)[:-1][order]
-    lens = ring_len[order]
-    return np.repeat(start - offsets_from_lengths(lens)[:-1], lens) + np.arange(int(lens.sum()))
-
-
 # --------------------------------------------------------------------------------------
 # Half-hipped roofs
 # --------------------------------------------------------------------------------------
@@ -1820,26 +1813,11 @@ def _assemble(
     inherit: bool,
 ) -> ShapeList:
     k = len(faces)
-    # order everything by roof: points, faces
-    porder = np.argsort(s.pt_roof, kind="stable")
-    pnew = np.empty_like(porder)
-    pnew[porder] = np.arange(len(porder))
-    forder = np.argsort(s.face_roof, kind="stable")
-    ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
-    # rings in face order: a stable sort of rings by the new face position
-    fpos = np.empty_like(forder)
-    fpos[forder] = np.arange(len(forder))
-    rorder = np.argsort(fpos[ring_face], kind="stable")
-    corners = pnew[s.corners[_ring_gather(s.ring_len, rorder)]]
-    ring_len = s.ring_len[rorder]
-    face_rings = s.face_rings[forder]
-    face_roof = s.face_roof[forder]
-    part = s.face_part[forder]
-    fcorner = s.face_corner[forder]
-    fsrc = s.face_src[forder]
-    pts = s.pts[porder]
-    pt_roof = s.pt_roof[porder]
-    pt_corner = s.pt_corner[porder]
+    # the soup's order is kept (vertices, edges, wires and faces of a roof need not be
+    # contiguous); each shell lists its faces in soup order
+    corners, ring_len, face_rings, face_roof = s.corners, s.ring_len, s.face_rings, s.face_roof
+    part, fcorner, fsrc = s.face_part, s.face_corner, s.face_src
+    pts, pt_roof, pt_corner = s.pts, s.pt_roof, s.pt_corner
     # world positions
     from pgcad import _core
 
@@ -1866,7 +1844,8 @@ def _assemble(
     nrm, area, cen = polygon_geometry(W, corners, ring_len, rface, NF)
     f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=area, centroids=cen)
     fcount = np.bincount(face_roof, minlength=k)
-    s0 = m.add_shells(fcount, f0 + np.arange(NF), closed=True)  # every roof was validated
+    forder = np.argsort(face_roof, kind="stable")
+    s0 = m.add_shells(fcount, f0 + forder, closed=True)  # every roof was validated
     # ---- labels
     store = m.labels
     FACE, EDGE, VERT, WIRE, SHELL = (
