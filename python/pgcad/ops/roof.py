@@ -42,7 +42,10 @@ How each kind is built (``s = tan(pitch)``; the straight skeleton is
 
 Profiles are piecewise linear in the skeleton time ``t``; every skeleton face is split
 along the iso-lines of the breaks (faces whose ``t`` along the ring rises and falls more
-than once are triangulated first), so every face stays planar.
+than once are triangulated first), so every face stays planar. Banding, welding, the
+validation and the edge classification are batch kernels of the Rust core
+(``pgcad._core.band_split``, ``weld_clusters``, ``check_polyhedra``, ``ring_edges``,
+``roof_edge_kinds``), one call per kind for all footprints.
 
 Fallbacks (``RoofFallback=<kind used>``, ``RoofStatus=<reason>`` on the shell): a roof
 whose skeleton fails (``RoofStatus=SkeletonFailed``) or whose result does not validate
