@@ -419,9 +419,7 @@ def _check(s: _Soup, k: int) -> tuple[F64, B, F64]:
     return dev, closed, vol
 
 
-def _validate(
-    s: _Soup, k: int, scale: F64, check: tuple[F64, B, F64] | None = None
-) -> B:
+def _validate(s: _Soup, k: int, scale: F64, check: tuple[F64, B, F64] | None = None) -> B:
     """Per roof ``(k,)``: closed (every directed edge once, its reverse once) and positive
     volume. (Planarity is ensured by :func:`_planar`, which runs before; ``check`` is its
     :func:`_check` of this soup, if it made one.)"""
@@ -1587,10 +1585,10 @@ def build_roofs(
                 w, found = _weights(fp)
                 if not found.all():
                     alt = _NO_GABLE[kd]
-                    nog = idx[~found]
-                    status[nog] = "NoGableEnd"
-                    fallback[nog] = alt
-                    pending[alt] = np.concatenate([pending.get(alt, np.zeros(0, np.int64)), nog])
+                    to_alt = idx[~found]
+                    status[to_alt] = "NoGableEnd"
+                    fallback[to_alt] = alt
+                    pending[alt] = np.concatenate([pending.get(alt, np.zeros(0, np.int64)), to_alt])
                     if not found.any():
                         continue
                     w = w[found[fp.cface]]
