@@ -1,5 +1,7 @@
 """Typed stub of the Rust extension module ``pgcad._core`` (crate ``pgcad-py``)."""
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -141,8 +143,9 @@ def nearest_segments(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """The nearest of the segments ``a[i]``-``b[i]`` (``(2 m,)`` interleaved x, y) for
     each of ``points`` ``(2 n,)``, searched up to ``max_distance``: the segment ``(n,)``
-    (-1 when none; one of equally near ones, the same on every run), its distance ``(n,)`` (inf when none) and
-    the closest point on it ``(2 n,)`` (NaN when none). A bulk-loaded R-tree (rstar).
+    (-1 when none; one of equally near ones, the same on every run), its distance
+    ``(n,)`` (inf when none) and the closest point on it ``(2 n,)`` (NaN when none). A
+    bulk-loaded R-tree (rstar).
     """
 
 # --- roofs section (pgcad_core::roofs) ---
@@ -246,4 +249,22 @@ def piecewise_linear(
     ``values`` (``(rows * m,)`` each), at ``t`` ``(n,)`` with the row of each ``(n,)``;
     extended linearly beyond the first and last segments (a segment of zero width gives
     its first value).
+    """
+
+# --- osm section (pgcad_core::osm) ---
+
+def read_osm_pbf(path: str, keys: list[str]) -> dict[str, Any]:
+    """Every way and area relation (``type=multipolygon|boundary``) of an OpenStreetMap
+    PBF file carrying one of the tag ``keys``, as flat arrays: ``kind`` ``(n,)`` uint8
+    (0 way, 1 relation; ways first), ``id`` ``(n,)`` int64, ``tag_offsets`` ``(n + 1,)``
+    into the str lists ``keys`` and ``values``, ``point_offsets`` ``(n + 1,)`` into
+    ``coords`` ``(2 p,)`` (lon, lat; NaN for a node not in the file; runs of repeated
+    locations collapsed), ``closed`` ``(n,)`` bool (first node = last node), ``n_nodes``
+    ``(n,)`` uint32 (nodes of a way, member ways of a relation), ``missing`` ``(n,)``
+    uint32 (nodes of a way, member ways of a relation, not in the file), ``cut``
+    ``(n,)`` uint32 (member ways with missing nodes), ``assembled`` ``(n,)`` bool (the
+    members joined into closed rings), ``ring_feature`` ``(r,)`` int64,
+    ``ring_offsets`` ``(r + 1,)`` into ``ring_coords`` ``(2 q,)`` (closed rings).
+
+    Raises OSError when the file cannot be read as PBF.
     """

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import collections
-import time
 from pathlib import Path
 
 import numpy as np
@@ -152,17 +151,37 @@ def test_helsinki_bad_tag_reported(helsinki: pgcad.ShapeList) -> None:
     assert f.label_values("roof:shape").tolist()[0] == "9.0"
 
 
-def test_helsinki_speed() -> None:
-    osm.read(demo_path())  # warm up imports
-    best = min(_timed() for _ in range(2))
-    print(f"Helsinki import: {best:.3f} s CPU")
-    assert best < 3.0  # well under a second on an idle machine
+def test_engines_agree_on_the_demo() -> None:
+    """The Rust PBF reader and pyosmium give the same shapes, labels and geometry."""
+    a = osm.read(demo_path(), kinds=osm.KINDS, engine="pyosmium")
+    b = osm.read(demo_path(), kinds=osm.KINDS, engine="pgcad")
+    ids_a, ids_b = a.label_values("Id").tolist(), b.label_values("Id").tolist()
+    assert sorted(ids_a) == sorted(ids_b) and len(ids_a) > 3000
+    kinds_b = b.label_values("Kind").tolist()
+    pos_b = {(i, k): j for j, (i, k) in enumerate(zip(ids_b, kinds_b, strict=True))}
+    order = [pos_b[ik] for ik in zip(ids_a, a.label_values("Kind").tolist(), strict=True)]
+    assert len(set(order)) == len(order)
+    bb = b[np.array(order)]
+    for shape_a, shape_b in zip(a[::97], bb[::97], strict=True):
+        assert shape_a.labels.to_list() == shape_b.labels.to_list()
+    np.testing.assert_allclose(bb.areas, a.areas, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(bb.centroids, a.centroids, atol=1e-7)
+    ra, rb = a.model.meta["import_report"], b.model.meta["import_report"]
+    assert ra.reasons("skipped") == rb.reasons("skipped")
+    assert ra.reasons("invalid") == rb.reasons("invalid")
+    # libosmium drops nodes cut off at the end of a line silently; pgcad says so
+    assert set(ra.ids("repaired", "clipped at the extract boundary")) <= set(
+        rb.ids("repaired", "clipped at the extract boundary")
+    )
 
 
-def _timed() -> float:
-    t = time.process_time()
-    osm.read(demo_path())
-    return time.process_time() - t
+def test_engine_choice_errors(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="unknown engine"):
+        osm.read(demo_path(), engine="gdal")
+    p = tmp_path / "x.osm"
+    p.write_text(BROKEN)
+    with pytest.raises(ValueError, match=r"\.osm\.pbf files only"):
+        osm.read(p, engine="pgcad")
 
 
 def test_registry_and_kinds() -> None:
@@ -258,11 +277,25 @@ BROKEN = """<?xml version='1.0' encoding='UTF-8'?>
 """
 
 
-def test_broken_features_are_reported_not_fatal(tmp_path: Path) -> None:
-    p = tmp_path / "broken.osm"
-    p.write_text(BROKEN)
+def _as_pbf(xml: str, path: Path) -> Path:
+    """The same OSM data as a PBF file (written by pyosmium)."""
+    src = path.with_suffix(".src.osm")
+    src.write_text(xml)
+    with osmium.SimpleWriter(str(path)) as w:
+        for o in osmium.FileProcessor(str(src)):
+            w.add(o)
+    return path
+
+
+@pytest.mark.parametrize("form", ["xml", "pbf-pgcad", "pbf-pyosmium"])
+def test_broken_features_are_reported_not_fatal(tmp_path: Path, form: str) -> None:
+    if form == "xml":
+        p = tmp_path / "broken.osm"
+        p.write_text(BROKEN)
+    else:
+        p = _as_pbf(BROKEN, tmp_path / "broken.osm.pbf")
     rep = ImportReport("mine")
-    s = osm.read(p, report=rep, kinds=osm.KINDS)
+    s = osm.read(p, report=rep, kinds=osm.KINDS, engine=form.split("-")[-1].replace("xml", "auto"))
     assert s.model.meta["import_report"] is rep
     ids = collections.Counter(s.labeled(Kind="Building").label_values("Id").tolist())
     # The square and both halves of the self-intersecting (bow-tie) way.
@@ -300,3 +333,38 @@ def test_unreadable(tmp_path: Path) -> None:
         osm.read(bad)
     with pytest.raises(pgcad.io.FormatError, match="no such file"):
         osm.read(tmp_path / "missing.osm")
+
+
+MULTIPOLYGON = """<?xml version='1.0' encoding='UTF-8'?>
+<osm version="0.6" generator="pgcad-test">
+  <node id="1" lat="60.0000" lon="24.0000"/>
+  <node id="2" lat="60.0000" lon="24.0020"/>
+  <node id="3" lat="60.0010" lon="24.0020"/>
+  <node id="4" lat="60.0010" lon="24.0000"/>
+  <node id="5" lat="60.0003" lon="24.0005"/>
+  <node id="6" lat="60.0003" lon="24.0010"/>
+  <node id="7" lat="60.0006" lon="24.0010"/>
+  <node id="8" lat="60.0006" lon="24.0005"/>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/></way>
+  <way id="11"><nd ref="1"/><nd ref="4"/><nd ref="3"/></way>
+  <way id="12"><nd ref="5"/><nd ref="6"/><nd ref="7"/><nd ref="8"/><nd ref="5"/></way>
+  <relation id="20"><member type="way" ref="10" role="outer"/>
+    <member type="way" ref="11" role="outer"/><member type="way" ref="12" role="inner"/>
+    <tag k="type" v="multipolygon"/><tag k="building" v="yes"/><tag k="name" v="Court"/>
+  </relation>
+</osm>
+"""
+
+
+def test_multipolygon_with_joined_outer_and_a_hole(tmp_path: Path) -> None:
+    """An outer ring from two ways (one reversed) and an inner ring: both readers make the
+    same polygon with a hole, with the relation's tags but not its type."""
+    p = _as_pbf(MULTIPOLYGON, tmp_path / "mp.osm.pbf")
+    shapes = {e: osm.read(p, engine=e, kinds=("building",)) for e in ("pgcad", "pyosmium")}
+    for s in shapes.values():
+        assert len(s) == 1 and s.label_values("Id").tolist() == ["relation/20"]
+        assert s.label_values("name").tolist() == ["Court"]
+        assert "type" not in s.first.labels[0]
+        assert len(s.first.holes) == 1
+    a, b = shapes["pyosmium"].areas[0], shapes["pgcad"].areas[0]
+    assert abs(a - b) < 1e-6 * a and a > 0

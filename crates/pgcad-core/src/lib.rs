@@ -4,6 +4,7 @@
 //! side makes one call for thousands of polygons.
 
 pub mod frames;
+pub mod osm;
 pub mod roofs;
 pub mod skeleton;
 pub mod spatial;

@@ -36,7 +36,7 @@ pub fn nearest_segments(
     points: &[f64],
     max_distance: f64,
 ) -> Result<Nearest, String> {
-    if a.len() % 2 != 0 || b.len() % 2 != 0 || points.len() % 2 != 0 {
+    if !a.len().is_multiple_of(2) || !b.len().is_multiple_of(2) || !points.len().is_multiple_of(2) {
         return Err("coordinate arrays must hold x, y pairs".into());
     }
     if a.len() != b.len() {

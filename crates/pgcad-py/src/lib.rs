@@ -6,6 +6,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+mod osm;
 mod roofs;
 mod skeleton;
 mod spatial;
@@ -154,5 +155,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
+    osm::register(m)?;
     Ok(())
 }

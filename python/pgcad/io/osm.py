@@ -40,6 +40,7 @@ All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -123,6 +124,9 @@ class _Scan:
     line_wkb: list[Any] = field(default_factory=list)  # hex WKB or a shapely geometry
     candidates: dict[int, tuple[str, list[int]]] = field(default_factory=dict)
     assembled: set[int] = field(default_factory=set)
+    #: lon/lat geometries already built (the PBF reader), instead of the WKB lists
+    poly_geoms: NDArray[np.object_] | None = None
+    line_geoms: NDArray[np.object_] | None = None
 
 
 _ROADISH = frozenset({"highway", "road_centerline", "road_block"})
@@ -164,10 +168,168 @@ def _tag_dict(o: Any) -> dict[str, str]:
         return out
 
 
+#: The tag keys that make an object worth reading (see :func:`_kind_of`).
+_SCAN_KEYS = ("building", "building:part", "highway", "place")
+
+
+def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
+    """The objects of a PBF file, read in bulk by the Rust core (``_core.read_osm_pbf``):
+    the same features, tags and reports as :func:`_scan` (pyosmium), several times faster.
+    Multipolygon rings are joined at shared end nodes and filled even-odd."""
+    from pgcad import _core
+
+    try:
+        x = _core.read_osm_pbf(str(path), list(_SCAN_KEYS))
+    except OSError as e:
+        raise RuntimeError(str(e)) from e
+    keys, values = x["keys"], x["values"]
+    toff = x["tag_offsets"].tolist()
+    kind, ids = x["kind"].tolist(), x["id"].tolist()
+    closed, n_nodes = x["closed"].tolist(), x["n_nodes"].tolist()
+    missing, cut, assembled = x["missing"].tolist(), x["cut"].tolist(), x["assembled"].tolist()
+    poff = x["point_offsets"].tolist()
+    coords = x["coords"].reshape(-1, 2)
+    sc = _Scan()
+    ring_rows: list[int] = []  # closed ways kept as areas
+    line_rows: list[int] = []  # open ways kept as lines (complete)
+    clipped: list[Any] = []  # lines cut by the extract, as shapely geometries
+    clipped_at: list[int] = []
+    rel_rows: list[int] = []  # assembled relations kept as areas
+    for i in range(len(kind)):
+        tags = dict(zip(keys[toff[i] : toff[i + 1]], values[toff[i] : toff[i + 1]], strict=True))
+        k = _kind_of(tags, want)
+        if k is None:
+            continue
+        if kind[i] == 1:
+            rid = ids[i]
+            if k == "highway" and tags.get("area") != "yes":
+                continue
+            if not assembled[i]:
+                if missing[i] or cut[i]:
+                    why = f"{missing[i]} member ways missing, {cut[i]} cut by the extract"
+                    report.skip(f"relation/{rid}", "incomplete multipolygon", why)
+                else:
+                    why = "its rings do not close or they cross"
+                    report.skip(f"relation/{rid}", "broken multipolygon", why)
+                continue
+            del tags["type"]  # as libosmium's areas: the relation type is not a feature tag
+            sc.poly_ids.append(f"relation/{rid}")
+            sc.poly_kind.append(k)
+            sc.poly_tags.append(tags)
+            sc.poly_is_ring.append(False)
+            rel_rows.append(i)
+            continue
+        wid = f"way/{ids[i]}"
+        is_area = k != "highway" or (closed[i] and tags.get("area") == "yes")
+        if is_area and not closed[i]:
+            report.skip(wid, "unclosed outline", f"{n_nodes[i]} nodes")
+            continue
+        pts = coords[poff[i] : poff[i + 1]]
+        if missing[i]:
+            if is_area:
+                report.skip(wid, "incomplete (nodes outside the extract)",
+                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
+                continue
+            g = _clipped_pbf_line(pts, wid, n_nodes[i], missing[i], report)
+            if g is None:
+                continue
+            clipped.append(g)
+            clipped_at.append(len(sc.line_ids))
+        elif len(pts) < 2:
+            report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
+            continue
+        if is_area:
+            sc.poly_ids.append(wid)
+            sc.poly_kind.append(k)
+            sc.poly_tags.append(tags)
+            sc.poly_is_ring.append(True)
+            ring_rows.append(i)
+        else:
+            sc.line_ids.append(wid)
+            sc.line_tags.append(tags)
+            if not missing[i]:
+                line_rows.append(i)
+    sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows)
+    lines = np.empty(len(sc.line_ids), dtype=object)
+    is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
+    is_clipped[clipped_at] = True
+    lines[is_clipped] = clipped
+    lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
+    sc.line_geoms = lines
+    return sc
+
+
+def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], make: Any) -> Any:
+    """One geometry per feature row from its CSR points (``make``: linestrings/-rings)."""
+    if not rows:
+        return np.zeros(0, dtype=object)
+    r = np.asarray(rows, dtype=np.int64)
+    off = np.asarray(poff, dtype=np.int64)
+    from pgcad._arrays import csr_gather
+
+    pts, owner = csr_gather(off, coords, r)
+    return make(pts, indices=owner) if len(pts) else np.zeros(0, dtype=object)
+
+
+def _pbf_polygons(
+    x: dict[str, Any], coords: NDArray[np.float64], poff: list[int], ring_rows: list[int],
+    rel_rows: list[int],
+) -> NDArray[np.object_]:  # fmt: skip
+    """Polygons of the kept closed ways (None when fewer than 4 points) then of the kept
+    relations (their rings filled even-odd, as nested outer and inner rings)."""
+    out = np.full(len(ring_rows) + len(rel_rows), None, dtype=object)
+    if ring_rows:
+        r = np.asarray(ring_rows, dtype=np.int64)
+        off = np.asarray(poff, dtype=np.int64)
+        ok = (off[r + 1] - off[r]) >= 4
+        rings = _csr_geoms(coords, poff, r[ok].tolist(), shapely.linearrings)
+        slot = np.flatnonzero(ok)
+        out[slot] = shapely.polygons(rings) if len(rings) else rings
+    if rel_rows:
+        rf = x["ring_feature"]
+        roff = x["ring_offsets"]
+        rc = x["ring_coords"].reshape(-1, 2)
+        rings = shapely.linearrings(rc, indices=np.repeat(np.arange(len(rf)), np.diff(roff)))
+        polys = shapely.polygons(rings)
+        order = np.argsort(rf, kind="stable")
+        rows = np.asarray(rel_rows, dtype=np.int64)
+        lo = np.searchsorted(rf[order], rows, "left")
+        hi = np.searchsorted(rf[order], rows, "right")
+        for j, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
+            mine = polys[order[a:b]]
+            if len(mine) == 1:
+                g = mine[0]
+            elif len(mine):
+                # even-odd: a ring inside an odd number of rings is a hole
+                g = functools.reduce(shapely.symmetric_difference, shapely.make_valid(mine))
+            else:
+                g = None
+            out[len(ring_rows) + j] = g
+    return out
+
+
+def _clipped_pbf_line(
+    pts: NDArray[np.float64], wid: str, n: int, n_bad: int, report: ImportReport
+) -> Any:
+    """The runs of a line's points inside the extract (NaN marks a missing node), as
+    :func:`_clipped_line` does for pyosmium."""
+    # runs between missing nodes; repeated locations are already collapsed, so two
+    # points are two distinct points
+    runs = [
+        r[1:] if i else r for i, r in enumerate(np.split(pts, np.flatnonzero(np.isnan(pts[:, 0]))))
+    ]
+    runs = [r for r in runs if len(r) >= 2]
+    if not runs:
+        report.skip(wid, "incomplete (nodes outside the extract)", f"{n_bad} of {n} nodes missing")
+        return None
+    report.repair(wid, "clipped at the extract boundary", f"{n - n_bad} of {n} nodes kept")
+    return shapely.MultiLineString(runs) if len(runs) > 1 else shapely.LineString(runs[0])
+
+
 def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
     import osmium
 
-    keys = ("building", "building:part", "highway", "place")
+    keys = _SCAN_KEYS
     fp = (
         osmium.FileProcessor(str(path))
         .with_areas(osmium.filter.KeyFilter(*keys))
@@ -367,6 +529,8 @@ def road_widths(
 
 
 def _polygons_from_scan(sc: _Scan) -> NDArray[np.object_]:
+    if sc.poly_geoms is not None:
+        return sc.poly_geoms
     n = len(sc.poly_wkb)
     out = np.full(n, None, dtype=object)
     if n == 0:
@@ -452,6 +616,7 @@ def read(
     model: Model | None = None,
     report: ImportReport | None = None,
     kinds: Iterable[str] = DEFAULT_KINDS,
+    engine: str = "auto",
 ) -> ShapeList:
     """Read buildings, building parts, roads and blocks from an OpenStreetMap file.
 
@@ -474,6 +639,13 @@ def read(
         attached as ``model.meta["import_report"]``.
     kinds : iterable of str
         What to import, from :data:`KINDS` (default :data:`DEFAULT_KINDS`).
+    engine : {"auto", "pgcad", "pyosmium"}
+        Who reads the file. ``"pgcad"``: the Rust core's bulk PBF reader (``.osm.pbf``
+        only; multipolygon rings joined at shared end nodes, filled even-odd); it gives
+        the same features, tags and reports as pyosmium, several times faster.
+        ``"pyosmium"``: libosmium through pyosmium (every format: PBF, XML, ``.bz2``;
+        libosmium's multipolygon assembler). ``"auto"`` (default): pgcad for PBF files,
+        pyosmium for the rest.
 
     Returns
     -------
@@ -508,16 +680,24 @@ def read(
     rep = report if report is not None else ImportReport(p.name)
     if not p.is_file():
         raise FormatError(f"cannot read {str(p)!r}: no such file")
+    if engine not in ("auto", "pgcad", "pyosmium"):
+        raise ValueError(f"unknown engine {engine!r} (known: auto, pgcad, pyosmium)")
+    is_pbf = p.name.lower().endswith(".pbf")
+    if engine == "pgcad" and not is_pbf:
+        raise ValueError(f"engine 'pgcad' reads .osm.pbf files only, not {p.name!r}")
+    scan = _scan_pbf if engine == "pgcad" or (engine == "auto" and is_pbf) else _scan
     try:
-        sc = _scan(p, want, rep)
-    except RuntimeError as e:  # osmium: unreadable or corrupt file
+        sc = scan(p, want, rep)
+    except RuntimeError as e:  # unreadable or corrupt file
         raise FormatError(f"cannot read {str(p)!r} as OpenStreetMap data: {e}") from e
 
     polys_ll = _polygons_from_scan(sc)
     for i in np.flatnonzero(shapely.is_missing(polys_ll)):
         rep.skip(sc.poly_ids[i], "degenerate polygon", "fewer than 3 distinct nodes")
     lines_ll = (
-        shapely.from_wkb(
+        sc.line_geoms
+        if sc.line_geoms is not None
+        else shapely.from_wkb(
             np.array(
                 [g if isinstance(g, str) else shapely.to_wkb(g) for g in sc.line_wkb], dtype=object
             )

@@ -1,0 +1,58 @@
+//! Bindings of the OpenStreetMap PBF reader (`pgcad_core::osm`).
+
+use numpy::IntoPyArray;
+use pyo3::exceptions::PyOSError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn offsets(v: Vec<usize>) -> Vec<i64> {
+    v.into_iter().map(|x| x as i64).collect()
+}
+
+/// Every way and area relation of a PBF file with one of the tag `keys`, as flat arrays.
+///
+/// Returns a dict: `kind` uint8 (0 way, 1 relation), `id` int64, `tag_offsets` int64,
+/// `keys`/`values` lists of str, `point_offsets` int64 and `coords` float64 (lon, lat
+/// interleaved; NaN for nodes not in the file), `closed`/`assembled` bool, `n_nodes`/`missing`/`cut`
+/// uint32, `ring_feature`/`ring_offsets` int64 and `ring_coords` float64 (the closed rings
+/// of assembled relations). See `pgcad_core::osm::Extract`.
+#[pyfunction]
+fn read_osm_pbf<'py>(
+    py: Python<'py>,
+    path: &str,
+    keys: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let k: Vec<&str> = keys.iter().map(String::as_str).collect();
+    let x = py
+        .allow_threads(|| pgcad_core::osm::read_pbf(path, &k))
+        .map_err(PyOSError::new_err)?;
+    let d = PyDict::new_bound(py);
+    d.set_item("kind", x.kind.into_pyarray_bound(py))?;
+    d.set_item("id", x.id.into_pyarray_bound(py))?;
+    d.set_item("tag_offsets", offsets(x.tag_offsets).into_pyarray_bound(py))?;
+    d.set_item("keys", x.keys)?;
+    d.set_item("values", x.values)?;
+    d.set_item(
+        "point_offsets",
+        offsets(x.point_offsets).into_pyarray_bound(py),
+    )?;
+    d.set_item("coords", x.coords.into_pyarray_bound(py))?;
+    d.set_item("closed", x.closed.into_pyarray_bound(py))?;
+    d.set_item("n_nodes", x.n_nodes.into_pyarray_bound(py))?;
+    d.set_item("missing", x.missing.into_pyarray_bound(py))?;
+    d.set_item("cut", x.cut.into_pyarray_bound(py))?;
+    d.set_item("assembled", x.assembled.into_pyarray_bound(py))?;
+    let rf: Vec<i64> = x.ring_feature.into_iter().map(|v| v as i64).collect();
+    d.set_item("ring_feature", rf.into_pyarray_bound(py))?;
+    d.set_item(
+        "ring_offsets",
+        offsets(x.ring_offsets).into_pyarray_bound(py),
+    )?;
+    d.set_item("ring_coords", x.ring_coords.into_pyarray_bound(py))?;
+    Ok(d)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(read_osm_pbf, m)?)?;
+    Ok(())
+}
