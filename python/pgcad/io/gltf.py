@@ -169,8 +169,9 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
         ("id", every, em.node_ids),
         ("type", every, em.node_types),
     ]
-    for key, (pos, vals) in zip(em.label_keys, em.sparse_label_columns(em.label_keys), strict=True):
-        columns.append((key, pos, vals.tolist()))
+    sparse = em.sparse_label_columns(em.label_keys)
+    for key, (at, got) in zip(em.label_keys, sparse, strict=True):
+        columns.append((key, at, got.tolist()))
     if em.merged:
         columns.append((_LABELS_PROP, every, em.node_labels_json))
     taken: set[str] = set()
