@@ -138,3 +138,46 @@ def test_dense_locate_matches_binary_search(owners, data) -> None:  # type: igno
     got = b.locate(idx)
     pos = {int(o): i for i, o in enumerate(owners)}
     assert got.tolist() == [pos.get(int(i), -1) for i in idx]
+
+
+_sparse_rows = st.lists(
+    st.dictionaries(
+        st.sampled_from([f"k{i}" for i in range(24)]),
+        st.one_of(st.text(max_size=3), st.integers(-5, 5), st.booleans(), st.floats(-2, 2)),
+        max_size=6,
+    ),
+    min_size=1,
+    max_size=40,
+)
+
+
+@given(_sparse_rows, st.data())
+def test_sparse_batches_copies_and_long_form_agree(rows, data) -> None:  # type: ignore[no-untyped-def]
+    """Many sparse keys (the OSM case): labels read back row by row, through copies of
+    copies (columns taken lazily) and in long form (``entries_of``) are the same."""
+    with pgcad.Model() as m:
+        vs = [pgcad.Vertex(float(i), 0.0) for i in range(len(rows))]
+    m.labels.add_rows(0, np.arange(len(rows)), rows)
+    expect = [[r] if r else [{}] for r in rows]
+    assert [v.labels.to_list() for v in vs] == expect
+    # copy some vertices twice over (their labels follow them)
+    pick = np.array(data.draw(st.lists(st.integers(0, len(rows) - 1), min_size=1)))
+    with m:
+        first = [pgcad.Vertex(9.0, float(i)) for i in range(len(pick))]
+        second = [pgcad.Vertex(8.0, float(i)) for i in range(len(pick))]
+    n0 = len(rows)
+    m.labels.copy_labels(0, pick, np.arange(n0, n0 + len(pick)))
+    m.labels.copy_labels(
+        0, np.arange(n0, n0 + len(pick)), np.arange(n0 + len(pick), n0 + 2 * len(pick))
+    )
+    for v, p in zip(second, pick.tolist(), strict=True):
+        assert v.labels.to_list() == expect[p]
+    idx = np.arange(m.count(ShapeType.VERTEX))
+    e = m.labels.entries_of(np.zeros(len(idx), np.int8), idx)
+    for i in idx.tolist():
+        got = {
+            e.keys[k]: v for k, v, p in zip(e.key, e.val, e.pos, strict=True) if p == i and k >= 0
+        }
+        want = {k: v for lab in m.labels.labels_of(0, i) for k, v in lab.items()}
+        assert got == want
+    assert len(first) == len(second)

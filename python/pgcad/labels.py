@@ -583,6 +583,14 @@ class LabelBatch:
     def row_dict(self, row: int) -> dict[str, LabelValue]:
         if self.root is not None:
             return self.root.row_dict(int(self.root_rows[row]))  # type: ignore[index]
+        if len(self.cols) > 16:
+            # many sparse keys (imported tags): the present ones, from the long form
+            e = self.entries()[0]
+            a, b = int(e.off[row]), int(e.off[row + 1])
+            keys = e.keys
+            return {
+                keys[j]: v for j, v in zip(e.col[a:b].tolist(), e.val[a:b].tolist(), strict=True)
+            }
         out = {}
         for k, c in self.cols.items():
             v = c.get(row)

@@ -16,6 +16,7 @@ from pgcad import (
     F,
     FaceExtrusion,
     MaterialApplication,
+    PerShape,
     Projection,
     ShapeList,
     ShapeType,
@@ -95,11 +96,8 @@ def recipe(shapes: ShapeList, city: City) -> None:
 
     # 3. Lift parts that start above ground, then extrude walls.
     lifted = footprints.where(F.label("MinHeight") > 0)
-    raised = (
-        Transformation("Lift", lifted)
-        .set_value(lambda f: Transform.translation((0, 0, f.labels.get("MinHeight"))))
-        .apply()
-    )
+    lift = [Transform.translation((0, 0, h)) for h in lifted.label_values("MinHeight").tolist()]
+    raised = Transformation("Lift", lifted).set_value(PerShape(lift)).apply()
     bases = (footprints - lifted) + raised
     walls = FaceExtrusion("Walls", bases).set_value(F.label("WallHeight")).apply()
     wall_shells = walls.of_type(ShapeType.SHELL)
