@@ -846,21 +846,22 @@ class LabelStore:
         n = len(owners)
         if n == 0 or not columns:
             return None
+        cols: dict[str, _Col] = {}
         if not isinstance(owners, range):
             owners = np.asarray(owners, dtype=np.int64)
-            order = np.argsort(owners, kind="stable")
-            owners = owners[order]
-            keep = np.ones(n, dtype=bool)
-            keep[1:] = owners[1:] != owners[:-1]
-            cols = {}
-            for k, v in columns.items():
-                _check_key(k)
-                if isinstance(v, np.ndarray):
-                    v = v[order][keep]
-                cols[k] = _column_from_array(v, int(keep.sum()))
-            owners = owners[keep]
-        else:
-            cols = {}
+            # owners already sorted and unique (the usual case) keep their order
+            if not bool(np.all(owners[1:] > owners[:-1])):
+                order = np.argsort(owners, kind="stable")
+                owners = owners[order]
+                keep = np.ones(n, dtype=bool)
+                keep[1:] = owners[1:] != owners[:-1]
+                for k, v in columns.items():
+                    _check_key(k)
+                    if isinstance(v, np.ndarray):
+                        v = v[order][keep]
+                    cols[k] = _column_from_array(v, int(keep.sum()))
+                owners = owners[keep]
+        if not cols:
             for k, v in columns.items():
                 _check_key(k)
                 cols[k] = _column_from_array(v, n)
