@@ -71,6 +71,7 @@ pub(crate) mod clean;
 mod validate;
 mod wavefront;
 
+use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Status: the skeleton was computed and validated.
@@ -280,17 +281,24 @@ pub fn skeleton_batch(
     };
     out.node_offsets.push(0);
     out.face_offsets.push(0);
-    let mut local: Vec<usize> = Vec::new();
-    for p in 0..n_polys {
+    let one = |p: usize| -> (Skeleton, bool) {
         let (r0, r1) = (poly_offsets[p], poly_offsets[p + 1]);
         let (v0, v1) = (ring_offsets[r0], ring_offsets[r1]);
-        local.clear();
-        local.extend(ring_offsets[r0..=r1].iter().map(|&o| o - v0));
-        let sk = if r1 > r0 {
-            skeleton_polygon(&coords[2 * v0..2 * v1], &local, &weights[v0..v1])
+        let local: Vec<usize> = ring_offsets[r0..=r1].iter().map(|&o| o - v0).collect();
+        if r1 > r0 {
+            (skeleton_polygon(&coords[2 * v0..2 * v1], &local, &weights[v0..v1]), true)
         } else {
-            Skeleton::default()
-        };
+            (Skeleton::default(), false)
+        }
+    };
+    // Polygons are independent: big batches are solved on every core (rayon), the
+    // results gathered in input order, so the output does not depend on the threads.
+    let solved: Vec<(Skeleton, bool)> = if n_polys >= PARALLEL_MIN {
+        (0..n_polys).into_par_iter().with_min_len(64).map(one).collect()
+    } else {
+        (0..n_polys).map(one).collect()
+    };
+    for (sk, has_rings) in solved {
         for nd in &sk.nodes {
             out.nodes.extend_from_slice(nd);
         }
@@ -299,7 +307,10 @@ pub fn skeleton_batch(
             out.face_nodes.extend_from_slice(f);
             out.face_offsets.push(out.face_nodes.len());
         }
-        out.status.push(if r1 > r0 { sk.status } else { STATUS_FAILED });
+        out.status.push(if has_rings { sk.status } else { STATUS_FAILED });
     }
     Ok(out)
 }
+
+/// Batches of at least this many polygons are solved in parallel.
+const PARALLEL_MIN: usize = 256;
