@@ -245,7 +245,10 @@ def run(
     out_shapes = city.shapes
     path = None
     if output is not None and len(out_shapes):
-        opts = {"group_by": "BuildingId"} if str(output).lower().endswith((".glb", ".gltf")) else {}
+        # glTF: one mesh (a primitive per material) in which every building, road and
+        # block is a feature with its labels: a few draw calls for a whole city
+        gltf = str(output).lower().endswith((".glb", ".gltf"))
+        opts: dict[str, Any] = {"group_by": "BuildingId", "merge": True} if gltf else {}
         opts.update(export_options or {})
         path = pgcad.io.write(output, out_shapes, **opts)
     t3 = time.perf_counter()

@@ -80,6 +80,9 @@ class ImportReport:
     source: str | None = None
     read: Counter[str] = field(default_factory=Counter)
     entries: list[ReportEntry] = field(default_factory=list)
+    _seen: set[tuple[str, str, str | None, str]] = field(
+        default_factory=set, repr=False, compare=False
+    )
 
     # -- recording ---------------------------------------------------------------
     def count_read(self, kind: str, n: int = 1) -> None:
@@ -91,6 +94,10 @@ class ImportReport:
         """Record one event."""
         if action not in _ACTIONS:
             raise ValueError(f"unknown report action {action!r} (known: {', '.join(_ACTIONS)})")
+        key = (action, reason, id, detail)
+        if id is not None and key in self._seen:
+            return  # the same event about the same feature, met twice (import, recipe)
+        self._seen.add(key)
         self.entries.append(ReportEntry(action, reason, id, detail))
 
     def skip(self, id: str | None, reason: str, detail: str = "") -> None:
@@ -113,7 +120,8 @@ class ImportReport:
     def merge(self, other: ImportReport) -> None:
         """Add another report's counts and entries to this one."""
         self.read.update(other.read)
-        self.entries.extend(other.entries)
+        for e in other.entries:
+            self.add(e.action, e.reason, e.id, e.detail)
 
     # -- reading -----------------------------------------------------------------
     def __iter__(self) -> Iterator[ReportEntry]:
