@@ -559,17 +559,51 @@ def _has_parts(
         return none
     tree = shapely.STRtree(parts)
     bi, pi = tree.query(buildings, predicate="intersects")
-    # only pairs whose interiors overlap (neighbours that merely touch are most pairs)
-    deep = shapely.relate_pattern(buildings[bi], parts[pi], "2********")
-    bi, pi = bi[deep], pi[deep]
+    # a part whose envelope overlap with the outline is under half its area cannot count
+    p_area = shapely.area(parts)
+    maybe = _envelope_overlap(buildings[bi], parts[pi]) >= 0.5 * p_area[pi]
+    bi, pi = bi[maybe], pi[maybe]
     if len(bi) == 0:
         return none
-    inter = shapely.area(shapely.intersection(buildings[bi], parts[pi]))
-    inside = inter >= 0.5 * shapely.area(parts[pi])
+    inter = _overlap_areas(buildings[bi], parts[pi])
+    deep = inter > 0
+    bi, pi, inter = bi[deep], pi[deep], inter[deep]
+    if len(bi) == 0:
+        return none
+    inside = inter >= 0.5 * p_area[pi]
     # Parts rarely overlap: the sum of their overlaps with the outline is the coverage.
     covered = np.bincount(bi[inside], inter[inside], minlength=len(buildings))
     cover = np.minimum(1.0, covered / np.maximum(shapely.area(buildings), 1e-12))
     return cover >= HAS_PARTS_COVERAGE, cover
+
+
+def _envelope_overlap(a: NDArray[np.object_], b: NDArray[np.object_]) -> NDArray[np.float64]:
+    """Area of the overlap of the envelopes of ``a[i]`` and ``b[i]`` (an upper bound of
+    the area of ``a[i] & b[i]``)."""
+    ba, bb = shapely.bounds(a), shapely.bounds(b)
+    w = np.minimum(ba[:, 2], bb[:, 2]) - np.maximum(ba[:, 0], bb[:, 0])
+    h = np.minimum(ba[:, 3], bb[:, 3]) - np.maximum(ba[:, 1], bb[:, 1])
+    return np.maximum(w, 0.0) * np.maximum(h, 0.0)
+
+
+def _overlap_areas(a: NDArray[np.object_], b: NDArray[np.object_]) -> NDArray[np.float64]:
+    """Area of ``a[i] & b[i]`` for pairs of polygons, computing few intersections: one
+    DE-9IM matrix per pair tells pairs that merely touch (0) and pairs where one lies in
+    the other (the smaller area) from the partial overlaps (intersected)."""
+    out = np.zeros(len(a))
+    if len(a) == 0:
+        return out
+    m = shapely.relate(a, b).tolist()
+    deep = np.array([x[0] == "2" for x in m], dtype=bool)  # interiors overlap in 2D
+    b_in_a = np.array([x[6] == "F" and x[7] == "F" for x in m], dtype=bool)
+    a_in_b = np.array([x[2] == "F" and x[5] == "F" for x in m], dtype=bool)
+    out[deep & b_in_a] = shapely.area(b[deep & b_in_a])
+    only_a = deep & a_in_b & ~b_in_a
+    out[only_a] = shapely.area(a[only_a])
+    cut = deep & ~a_in_b & ~b_in_a
+    if cut.any():
+        out[cut] = shapely.area(shapely.intersection(a[cut], b[cut]))
+    return out
 
 
 def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
@@ -580,14 +614,14 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
     a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
     keep = a < b
     a, b = a[keep], b[keep]
-    # only pairs whose interiors overlap (terraced neighbours merely touch)
-    deep = shapely.relate_pattern(polys[a], polys[b], "2********")
-    a, b = a[deep], b[deep]
     area = shapely.area(polys)
-    inter = shapely.area(shapely.intersection(polys[a], polys[b]))
+    # neighbours that touch overlap in a sliver of their envelopes: not nested
+    maybe = _envelope_overlap(polys[a], polys[b]) >= 0.5 * np.minimum(area[a], area[b])
+    a, b = a[maybe], b[maybe]
+    inter = _overlap_areas(polys[a], polys[b])
     small = np.where(area[a] <= area[b], a, b)
     big = np.where(area[a] <= area[b], b, a)
-    hit = inter >= 0.5 * area[small]
+    hit = (inter > 0) & (inter >= 0.5 * area[small])
     return list(zip(small[hit].tolist(), big[hit].tolist(), strict=True))
 
 
