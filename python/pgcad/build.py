@@ -214,6 +214,7 @@ def faces_from_polygons(
     *,
     model: Model | None = None,
     labels: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    validate: bool = True,
 ) -> ShapeList:
     """Build horizontal faces (normal +z) from shapely polygons.
 
@@ -227,6 +228,9 @@ def faces_from_polygons(
         Target model.
     labels : mapping or sequence of mappings, optional
         One label for all faces, or one per polygon.
+    validate : bool
+        Check that every polygon is a valid, non-empty Polygon (GEOS). Pass False only
+        for polygons known to be valid, e.g. from :func:`pgcad.io.vector.clean_polygons`.
 
     Raises
     ------
@@ -245,7 +249,9 @@ def faces_from_polygons(
         return ShapeList._from_arrays(
             model or current_model(), np.zeros(0, np.int8), np.zeros(0, np.int64)
         )
-    bad = shapely.is_empty(polys) | ~shapely.is_valid(polys) | (shapely.get_type_id(polys) != 3)
+    bad = shapely.is_empty(polys) | (shapely.get_type_id(polys) != 3)
+    if validate:
+        bad |= ~shapely.is_valid(polys)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise GeometryError(

@@ -831,7 +831,7 @@ def read(
     out: list[ShapeList] = []
     with m.transaction():
         if len(fg):
-            fs = faces_from_polygons(fg, model=m)
+            fs = faces_from_polygons(fg, model=m, validate=False)  # cleaned above
             kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
             cols = take_columns(feat_cols, frow)
             cols["Source"] = const_column("osm")
