@@ -143,9 +143,8 @@ def nearest_segments(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """The nearest of the segments ``a[i]``-``b[i]`` (``(2 m,)`` interleaved x, y) for
     each of ``points`` ``(2 n,)``, searched up to ``max_distance``: the segment ``(n,)``
-    (-1 when none; one of equally near ones, the same on every run), its distance
-    ``(n,)`` (inf when none) and the closest point on it ``(2 n,)`` (NaN when none). A
-    bulk-loaded R-tree (rstar).
+    (-1 when none; ties to the lowest index), its distance ``(n,)`` (inf when none) and
+    the closest point on it ``(2 n,)`` (NaN when none). A uniform grid of the segments.
     """
 
 # --- roofs section (pgcad_core::roofs) ---

@@ -316,10 +316,11 @@ def nearest_in_plan(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """For each point, the nearest of some line or polygon geometries, in plan.
 
-    Every boundary segment goes into one bulk-loaded R-tree of the Rust core
+    Every boundary segment goes into one uniform grid of the Rust core
     (:func:`pgcad._core.nearest_segments`), so a query costs about a microsecond, where a
     GEOS nearest-neighbour query over whole polygons costs tens. A point inside a polygon
-    is at distance 0 from it (its closest point is itself).
+    is at distance 0 from it (its closest point is itself). Ties go to the geometry of
+    the lowest segment.
 
     Parameters
     ----------

@@ -1,14 +1,11 @@
-//! Nearest-segment queries for many points at once (a bulk-loaded R-tree, `rstar`).
+//! Nearest-segment queries for many points at once (a uniform grid of the segments).
 //!
 //! Street context asks, for every wall of a city, which road boundary segment is nearest
 //! and where on it. GEOS answers one point at a time through a priority queue over
-//! polygon envelopes (about 20 us a point on a city's road network); a bulk-loaded
-//! R-tree of the segments themselves answers in about a microsecond.
-
-use rstar::primitives::{GeomWithData, Line};
-use rstar::{PointDistance, RTree};
-
-type Segment = GeomWithData<Line<[f64; 2]>, usize>;
+//! polygon envelopes (about 20 us a point on a city's road network). Road boundaries are
+//! many short segments spread over a plane, the case a uniform grid suits best: built in
+//! one counting pass, it answers a query from the few cells around the point (rstar's
+//! R-tree took ten times as long to build for the same answers on a city's roads).
 
 /// The nearest segment of each query point.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,8 +21,7 @@ pub struct Nearest {
 
 /// For each point of `points` (`2 n` interleaved x, y) the nearest of the segments
 /// `a[i]`–`b[i]` (each `2 m` interleaved), searched up to `max_distance` (inclusive).
-/// Among equally near segments one is chosen, the same one on every run (the tree is
-/// bulk-loaded deterministically). Degenerate segments (a = b) are points.
+/// Ties go to the lowest segment index. Degenerate segments (a = b) are points.
 ///
 /// # Errors
 /// When an array has an odd length, `a` and `b` differ in length, a coordinate is not
@@ -52,38 +48,187 @@ pub fn nearest_segments(
     if let Some(i) = a.iter().chain(b).position(|v| !v.is_finite()) {
         return Err(format!("segment coordinate {i} is not finite"));
     }
-    let segs: Vec<Segment> = (0..a.len() / 2)
-        .map(|i| {
-            let (p, q) = ([a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
-            GeomWithData::new(Line::new(p, q), i)
-        })
-        .collect();
-    let tree = RTree::bulk_load(segs);
+    let m = a.len() / 2;
     let n = points.len() / 2;
     let mut out = Nearest {
         segment: vec![-1; n],
         distance: vec![f64::INFINITY; n],
         closest: vec![f64::NAN; 2 * n],
     };
-    let max2 = max_distance * max_distance;
+    if m == 0 {
+        return Ok(out);
+    }
+    let grid = Grid::new(a, b);
     for k in 0..n {
         let p = [points[2 * k], points[2 * k + 1]];
         if !(p[0].is_finite() && p[1].is_finite()) {
             continue;
         }
-        let best = tree.nearest_neighbor(p).and_then(|s| {
-            let d2 = s.distance_2(&p);
-            (d2 <= max2).then_some((s, d2))
-        });
-        if let Some((s, d2)) = best {
-            let c = s.geom().nearest_point(&p);
-            out.segment[k] = s.data as i64;
-            out.distance[k] = d2.sqrt();
+        if let Some((s, d, c)) = grid.nearest(a, b, p, max_distance) {
+            out.segment[k] = s as i64;
+            out.distance[k] = d;
             out.closest[2 * k] = c[0];
             out.closest[2 * k + 1] = c[1];
         }
     }
     Ok(out)
+}
+
+/// Squared distance from `p` to the segment `a`–`b`, and the closest point.
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = [a[0] + t * dx, a[1] + t * dy];
+    let (ex, ey) = (p[0] - c[0], p[1] - c[1]);
+    (ex * ex + ey * ey, c)
+}
+
+/// Segments bucketed by the square cells their bounding boxes overlap (CSR).
+struct Grid {
+    x0: f64,
+    y0: f64,
+    h: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<usize>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    fn new(a: &[f64], b: &[f64]) -> Grid {
+        let m = a.len() / 2;
+        let (mut x0, mut y0, mut x1, mut y1) = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
+        let mut total_len = 0.0;
+        for i in 0..m {
+            let (p, q) = ([a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
+            x0 = x0.min(p[0]).min(q[0]);
+            y0 = y0.min(p[1]).min(q[1]);
+            x1 = x1.max(p[0]).max(q[0]);
+            y1 = y1.max(p[1]).max(q[1]);
+            total_len += (q[0] - p[0]).abs() + (q[1] - p[1]).abs();
+        }
+        // cells about the size of a segment, and not many more cells than segments
+        let extent = (x1 - x0).max(y1 - y0).max(1e-9);
+        let by_count = ((x1 - x0).max(1e-9) * (y1 - y0).max(1e-9) / m as f64).sqrt();
+        let h = (total_len / m as f64)
+            .max(by_count)
+            .max(extent / 2048.0)
+            .max(1e-9);
+        let nx = ((x1 - x0) / h) as usize + 1;
+        let ny = ((y1 - y0) / h) as usize + 1;
+        let cell = |v: f64, o: f64, k: usize| (((v - o) / h) as usize).min(k - 1);
+        let span = |i: usize| {
+            let (p, q) = ([a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
+            (
+                cell(p[0].min(q[0]), x0, nx),
+                cell(p[0].max(q[0]), x0, nx),
+                cell(p[1].min(q[1]), y0, ny),
+                cell(p[1].max(q[1]), y0, ny),
+            )
+        };
+        let mut count = vec![0usize; nx * ny + 1];
+        for i in 0..m {
+            let (cx0, cx1, cy0, cy1) = span(i);
+            for cy in cy0..=cy1 {
+                for cx in cx0..=cx1 {
+                    count[cy * nx + cx + 1] += 1;
+                }
+            }
+        }
+        for c in 1..count.len() {
+            count[c] += count[c - 1];
+        }
+        let start = count.clone();
+        let mut fill = count;
+        let mut items = vec![0u32; start[nx * ny]];
+        for i in 0..m {
+            let (cx0, cx1, cy0, cy1) = span(i);
+            for cy in cy0..=cy1 {
+                for cx in cx0..=cx1 {
+                    let c = cy * nx + cx;
+                    items[fill[c]] = i as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        Grid {
+            x0,
+            y0,
+            h,
+            nx,
+            ny,
+            start,
+            items,
+        }
+    }
+
+    /// The nearest segment to `p` within `max_d`: rings of cells around the point's cell,
+    /// until no unvisited cell can hold anything nearer. Ties go to the lowest index.
+    fn nearest(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        p: [f64; 2],
+        max_d: f64,
+    ) -> Option<(usize, f64, [f64; 2])> {
+        let fx = (p[0] - self.x0) / self.h;
+        let fy = (p[1] - self.y0) / self.h;
+        let cx = fx.floor().clamp(0.0, (self.nx - 1) as f64) as i64;
+        let cy = fy.floor().clamp(0.0, (self.ny - 1) as f64) as i64;
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let mut best: Option<(usize, f64, [f64; 2])> = None;
+        let max2 = max_d * max_d;
+        for r in 0i64.. {
+            let (lx, hx, ly, hy) = (cx - r, cx + r, cy - r, cy + r);
+            if lx < 0 && ly < 0 && hx >= nx && hy >= ny && r > 0 {
+                break; // the whole grid is visited
+            }
+            for y in ly.max(0)..=hy.min(ny - 1) {
+                let on_edge_row = y == ly || y == hy;
+                let mut x = lx.max(0);
+                while x <= hx.min(nx - 1) {
+                    if on_edge_row || x == lx || x == hx {
+                        let c = (y * nx + x) as usize;
+                        for &i in &self.items[self.start[c]..self.start[c + 1]] {
+                            let i = i as usize;
+                            let (d2, q) =
+                                to_segment(p, [a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
+                            let better = match best {
+                                None => true,
+                                Some((j, bd2, _)) => d2 < bd2 || (d2 == bd2 && i < j),
+                            };
+                            if better && d2 <= max2 {
+                                best = Some((i, d2, q));
+                            }
+                        }
+                        x += 1;
+                    } else {
+                        x = hx; // the inside of the ring was visited before
+                    }
+                }
+            }
+            // every unvisited cell lies outside the square of rings 0..=r
+            let gap = (fx - lx as f64)
+                .min(hx as f64 + 1.0 - fx)
+                .min(fy - ly as f64)
+                .min(hy as f64 + 1.0 - fy)
+                * self.h;
+            if gap > max_d || best.is_some_and(|(_, d2, _)| d2.sqrt() <= gap) {
+                break;
+            }
+        }
+        best.map(|(i, d2, q)| (i, d2.sqrt(), q))
+    }
 }
 
 #[cfg(test)]
@@ -123,15 +268,36 @@ mod tests {
     }
 
     #[test]
-    fn ties_give_the_same_distance() {
+    fn ties_go_to_the_lowest_index() {
         // the corner (1, 0) is shared by segments 0 and 1; a point beyond it is equally
         // near both
         let a = [0.0, 0.0, 1.0, 0.0];
         let b = [1.0, 0.0, 1.0, 1.0];
         let r = nearest_segments(&a, &b, &[2.0, -1.0], 5.0).unwrap();
-        assert!(r.segment[0] == 0 || r.segment[0] == 1);
+        assert_eq!(r.segment, vec![0]);
         assert!((r.distance[0] - 2f64.sqrt()).abs() < 1e-12);
         assert_eq!(r.closest, vec![1.0, 0.0]);
+    }
+
+    #[test]
+    fn far_points_and_long_segments() {
+        // one long segment across many cells and many short ones; points far outside
+        let mut a = vec![-1000.0, 0.0];
+        let mut b = vec![1000.0, 0.0];
+        for i in 0..100 {
+            a.extend([i as f64, 50.0]);
+            b.extend([i as f64 + 0.5, 50.0]);
+        }
+        let pts = [0.0, 5.0, 5000.0, 5000.0, 10.2, 49.0, -3000.0, 0.0];
+        let r = nearest_segments(&a, &b, &pts, f64::INFINITY).unwrap();
+        assert_eq!(r.segment[0], 0);
+        assert_eq!(r.distance[0], 5.0);
+        assert_eq!(r.segment[2], 11); // the short segment from (10, 50)
+        assert_eq!(r.segment[3], 0);
+        assert_eq!(r.distance[3], 2000.0);
+        let bounded = nearest_segments(&a, &b, &pts, 100.0).unwrap();
+        assert_eq!(bounded.segment[1], -1);
+        assert_eq!(bounded.segment[0], 0);
     }
 
     #[test]
@@ -155,14 +321,7 @@ mod tests {
         for k in 0..1000 {
             let (i, d) = brute(&a, &b, [pts[2 * k], pts[2 * k + 1]]);
             assert!((r.distance[k] - d).abs() < 1e-9, "point {k}");
-            let j = r.segment[k] as usize;
-            let dj = brute(
-                &a[2 * j..2 * j + 2],
-                &b[2 * j..2 * j + 2],
-                [pts[2 * k], pts[2 * k + 1]],
-            )
-            .1;
-            assert!(j == i || (dj - d).abs() < 1e-9, "point {k}");
+            assert_eq!(r.segment[k] as usize, i, "point {k}");
         }
         let near = nearest_segments(&a, &b, &pts, 1.0).unwrap();
         for k in 0..1000 {

@@ -14,7 +14,7 @@ type NearestArrays<'py> = (
 ///
 /// Arguments: `a`, `b` float64 `[2 * m]` (x, y interleaved) the ends of the segments,
 /// `points` float64 `[2 * n]`. Returns `(segment, distance, closest)`: int64 `[n]` the
-/// nearest segment (-1 if none within `max_distance`; one of equally near ones), float64
+/// nearest segment (-1 if none within `max_distance`; ties to the lowest index), float64
 /// `[n]` its distance (inf if none), float64 `[2 * n]` the closest point on it (NaN if none).
 #[pyfunction]
 fn nearest_segments<'py>(
