@@ -252,9 +252,13 @@ def piecewise_linear(
 
 # --- osm section (pgcad_core::osm) ---
 
-def read_osm_pbf(path: str, keys: list[str]) -> dict[str, Any]:
+def read_osm_pbf(
+    path: str, keys: list[str], bbox: tuple[float, float, float, float] | None = None
+) -> dict[str, Any]:
     """Every way and area relation (``type=multipolygon|boundary``) of an OpenStreetMap
-    PBF file carrying one of the tag ``keys``, as flat arrays: ``kind`` ``(n,)`` uint8
+    PBF file carrying one of the tag ``keys`` (and, with ``bbox`` ``(min_lon, min_lat,
+    max_lon, max_lat)``, whose located nodes' bounding box meets it), as flat arrays:
+    ``kind`` ``(n,)`` uint8
     (0 way, 1 relation; ways first), ``id`` ``(n,)`` int64, ``tag_offsets`` ``(n + 1,)``
     into the str lists ``keys`` and ``values``, ``point_offsets`` ``(n + 1,)`` into
     ``coords`` ``(2 p,)`` (lon, lat; NaN for a node not in the file; runs of repeated

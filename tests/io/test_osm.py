@@ -175,6 +175,19 @@ def test_engines_agree_on_the_demo() -> None:
     )
 
 
+@pytest.mark.parametrize("half", [0.0005, 0.004])
+def test_engines_agree_in_a_bbox(half: float) -> None:
+    """The Rust reader leaves out features far from the bbox before the exact test: the
+    same features remain."""
+    c = (24.944298, 60.171631)
+    bbox = (c[0] - 2 * half, c[1] - half, c[0] + 2 * half, c[1] + half)
+    ids = [
+        sorted(osm.read(demo_path(), bbox=bbox, engine=e, kinds=osm.KINDS).label_values("Id"))
+        for e in ("pyosmium", "pgcad")
+    ]
+    assert ids[0] == ids[1] and len(ids[0]) > 10
+
+
 def test_engine_choice_errors(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="unknown engine"):
         osm.read(demo_path(), engine="gdal")

@@ -15,7 +15,7 @@ fn main() {
             .unwrap();
         let t1 = t.elapsed();
         let t = Instant::now();
-        let x = pgcad_core::osm::read_pbf(path, &["building", "building:part", "highway", "place"])
+        let x = pgcad_core::osm::read_pbf(path, &["building", "building:part", "highway", "place"], None)
             .unwrap();
         println!(
             "one decode pass {:?} ({n} elements); read_pbf {:?} ({} features)",

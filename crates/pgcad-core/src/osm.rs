@@ -107,11 +107,14 @@ fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
 
 /// Read a PBF file: every way and every area relation with at least one tag key in `keys`.
 ///
+/// With `bbox` (`[min_lon, min_lat, max_lon, max_lat]`), features whose located nodes'
+/// bounding box misses it are left out (a cheap, conservative cut before the exact test
+/// of the caller; features without any located node are kept, to be reported).
 /// The blocks are decoded in parallel (rayon) and merged in file order.
 ///
 /// # Errors
 /// When the file cannot be opened or is not a valid PBF file.
-pub fn read_pbf(path: &str, keys: &[&str]) -> Result<Extract, String> {
+pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract, String> {
     let wanted: HashSet<&str> = keys.iter().copied().collect();
     let err = |e: osmpbf::Error| format!("{path}: {e}");
     let blobs: Vec<Blob> = BlobReader::from_path(path)
@@ -146,6 +149,18 @@ pub fn read_pbf(path: &str, keys: &[&str]) -> Result<Extract, String> {
             .map(|i| (nodes[i].1, nodes[i].2))
     };
 
+    // whether the located nodes of some ways have a bounding box that misses `bbox`
+    let outside = |refs: &mut dyn Iterator<Item = i64>| -> bool {
+        let Some(q) = bbox else { return false };
+        let (mut x0, mut y0, mut x1, mut y1) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
+        for r in refs {
+            if let Some((x, y)) = locate(r) {
+                (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+            }
+        }
+        let deg = |v: i32| f64::from(v) / 1e7;
+        x0 <= x1 && (deg(x1) < q[0] || deg(x0) > q[2] || deg(y1) < q[1] || deg(y0) > q[3])
+    };
     let mut out = Extract {
         tag_offsets: vec![0],
         point_offsets: vec![0],
@@ -160,6 +175,9 @@ pub fn read_pbf(path: &str, keys: &[&str]) -> Result<Extract, String> {
     };
     for (id, refs, tags) in ways.iter_mut() {
         let Some(tags) = tags.take() else { continue };
+        if outside(&mut refs.iter().copied()) {
+            continue;
+        }
         let id = *id;
         out.kind.push(0);
         out.id.push(id);
@@ -195,6 +213,13 @@ pub fn read_pbf(path: &str, keys: &[&str]) -> Result<Extract, String> {
         out.assembled.push(false);
     }
     for (id, tags, ms) in rels {
+        let mut member_nodes = ms
+            .iter()
+            .filter_map(|w| all_refs.get(w))
+            .flat_map(|&i| ways[i].1.iter().copied());
+        if outside(&mut member_nodes) {
+            continue;
+        }
         let f = out.kind.len();
         out.kind.push(1);
         out.id.push(id);
@@ -331,7 +356,7 @@ mod tests {
 
     #[test]
     fn missing_file_is_an_error() {
-        let e = read_pbf("/nonexistent/x.osm.pbf", &["building"]).unwrap_err();
+        let e = read_pbf("/nonexistent/x.osm.pbf", &["building"], None).unwrap_err();
         assert!(e.contains("/nonexistent/x.osm.pbf"));
     }
 
@@ -345,7 +370,8 @@ mod tests {
         if !std::path::Path::new(path).exists() {
             return;
         }
-        let x = read_pbf(path, &["building", "building:part", "highway", "place"]).unwrap();
+        let keys = ["building", "building:part", "highway", "place"];
+        let x = read_pbf(path, &keys, None).unwrap();
         let n = x.kind.len();
         assert!(n > 3000, "{n} features");
         assert_eq!(x.tag_offsets.len(), n + 1);
@@ -359,5 +385,11 @@ mod tests {
             let (a, b) = (2 * x.ring_offsets[r], 2 * x.ring_offsets[r + 1]);
             assert_eq!(x.ring_coords[a..a + 2], x.ring_coords[b - 2..b]);
         }
+        // a box around the centre keeps fewer features, a box elsewhere none
+        let centre = read_pbf(path, &keys, Some([24.94, 60.17, 24.945, 60.172])).unwrap();
+        assert!(centre.kind.len() < n && !centre.kind.is_empty());
+        let none = read_pbf(path, &keys, Some([0.0, 0.0, 1.0, 1.0])).unwrap();
+        // (what is left has no node in the file at all, to be reported)
+        assert!(none.missing.iter().zip(&none.n_nodes).all(|(m, n)| m == n));
     }
 }

@@ -9,7 +9,8 @@ fn offsets(v: Vec<usize>) -> Vec<i64> {
     v.into_iter().map(|x| x as i64).collect()
 }
 
-/// Every way and area relation of a PBF file with one of the tag `keys`, as flat arrays.
+/// Every way and area relation of a PBF file with one of the tag `keys`, as flat arrays
+/// (only those whose nodes' bounding box meets `bbox`, when given).
 ///
 /// Returns a dict: `kind` uint8 (0 way, 1 relation), `id` int64, `tag_offsets` int64,
 /// `keys`/`values` lists of str, `point_offsets` int64 and `coords` float64 (lon, lat
@@ -17,14 +18,16 @@ fn offsets(v: Vec<usize>) -> Vec<i64> {
 /// uint32, `ring_feature`/`ring_offsets` int64 and `ring_coords` float64 (the closed rings
 /// of assembled relations). See `pgcad_core::osm::Extract`.
 #[pyfunction]
+#[pyo3(signature = (path, keys, bbox=None))]
 fn read_osm_pbf<'py>(
     py: Python<'py>,
     path: &str,
     keys: Vec<String>,
+    bbox: Option<[f64; 4]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let k: Vec<&str> = keys.iter().map(String::as_str).collect();
     let x = py
-        .allow_threads(|| pgcad_core::osm::read_pbf(path, &k))
+        .allow_threads(|| pgcad_core::osm::read_pbf(path, &k, bbox))
         .map_err(PyOSError::new_err)?;
     let d = PyDict::new_bound(py);
     d.set_item("kind", x.kind.into_pyarray_bound(py))?;

@@ -172,14 +172,15 @@ def _tag_dict(o: Any) -> dict[str, str]:
 _SCAN_KEYS = ("building", "building:part", "highway", "place")
 
 
-def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
+def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any = None) -> _Scan:
     """The objects of a PBF file, read in bulk by the Rust core (``_core.read_osm_pbf``):
     the same features, tags and reports as :func:`_scan` (pyosmium), several times faster.
     Multipolygon rings are joined at shared end nodes and filled even-odd."""
     from pgcad import _core
 
     try:
-        x = _core.read_osm_pbf(str(path), list(_SCAN_KEYS))
+        box = None if bbox is None else tuple(float(v) for v in bbox)
+        x = _core.read_osm_pbf(str(path), list(_SCAN_KEYS), box)
     except OSError as e:
         raise RuntimeError(str(e)) from e
     keys, values = x["keys"], x["values"]
@@ -719,9 +720,12 @@ def read(
     is_pbf = p.name.lower().endswith(".pbf")
     if engine == "pgcad" and not is_pbf:
         raise ValueError(f"engine 'pgcad' reads .osm.pbf files only, not {p.name!r}")
-    scan = _scan_pbf if engine == "pgcad" or (engine == "auto" and is_pbf) else _scan
     try:
-        sc = scan(p, want, rep)
+        if engine == "pgcad" or (engine == "auto" and is_pbf):
+            # features far from the bbox are not even looked at (the exact test follows)
+            sc = _scan_pbf(p, want, rep, bbox)
+        else:
+            sc = _scan(p, want, rep)
     except RuntimeError as e:  # unreadable or corrupt file
         raise FormatError(f"cannot read {str(p)!r} as OpenStreetMap data: {e}") from e
 
