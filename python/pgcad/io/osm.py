@@ -301,12 +301,27 @@ def _pbf_polygons(
             if len(mine) == 1:
                 g = mine[0]
             elif len(mine):
-                # even-odd: a ring inside an odd number of rings is a hole
-                g = functools.reduce(shapely.symmetric_difference, shapely.make_valid(mine))
+                g = _even_odd(mine)
             else:
                 g = None
             out[len(ring_rows) + j] = g
     return out
+
+
+def _even_odd(rings: NDArray[np.object_]) -> Any:
+    """The area of some ring polygons filled even-odd (a ring inside an odd number of
+    rings is a hole). The usual case, one outer ring holding disjoint inner ones (a
+    courtyard building), is built directly; anything else by symmetric differences."""
+    area = shapely.area(rings)
+    k = int(np.argmax(area))
+    shell, others = rings[k], np.delete(rings, k)
+    if shapely.is_valid(shell) and shapely.contains_properly(shell, others).all():
+        g = shapely.Polygon(
+            shapely.get_exterior_ring(shell), [shapely.get_exterior_ring(o) for o in others]
+        )
+        if shapely.is_valid(g):
+            return g
+    return functools.reduce(shapely.symmetric_difference, shapely.make_valid(rings))
 
 
 def _clipped_pbf_line(
