@@ -179,7 +179,10 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
     from pgcad import _core
 
     try:
-        box = None if bbox is None else tuple(float(v) for v in bbox)
+        box = None
+        if bbox is not None:
+            b0, b1, b2, b3 = (float(v) for v in bbox)
+            box = (b0, b1, b2, b3)
         x = _core.read_osm_pbf(str(path), list(_SCAN_KEYS), box)
     except OSError as e:
         raise RuntimeError(str(e)) from e
