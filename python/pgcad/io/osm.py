@@ -128,6 +128,34 @@ class _Scan:
     poly_geoms: NDArray[np.object_] | None = None
     line_geoms: NDArray[np.object_] | None = None
 
+    def add_area(
+        self, fid: str, kind: str, tags: dict[str, str], ring: bool, wkb: Any = None
+    ) -> None:
+        """Record an area feature (a closed way's ring, or a multipolygon)."""
+        self.poly_ids.append(fid)
+        self.poly_kind.append(kind)
+        self.poly_tags.append(tags)
+        self.poly_is_ring.append(ring)
+        if wkb is not None:
+            self.poly_wkb.append(wkb)
+
+    def add_line(self, fid: str, tags: dict[str, str], wkb: Any = None) -> None:
+        """Record a line feature (a road centre line)."""
+        self.line_ids.append(fid)
+        self.line_tags.append(tags)
+        if wkb is not None:
+            self.line_wkb.append(wkb)
+
+
+def _report_unassembled(report: ImportReport, rid: int, n_missing: int, n_cut: int) -> None:
+    """Say why a multipolygon relation was not assembled."""
+    if n_missing or n_cut:
+        why = f"{n_missing} member ways missing, {n_cut} cut by the extract"
+        report.skip(f"relation/{rid}", "incomplete multipolygon", why)
+    else:
+        why = "its rings do not close or they cross"
+        report.skip(f"relation/{rid}", "broken multipolygon", why)
+
 
 _ROADISH = frozenset({"highway", "road_centerline", "road_block"})
 
@@ -209,18 +237,10 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
             if k == "highway" and tags.get("area") != "yes":
                 continue
             if not assembled[i]:
-                if missing[i] or cut[i]:
-                    why = f"{missing[i]} member ways missing, {cut[i]} cut by the extract"
-                    report.skip(f"relation/{rid}", "incomplete multipolygon", why)
-                else:
-                    why = "its rings do not close or they cross"
-                    report.skip(f"relation/{rid}", "broken multipolygon", why)
+                _report_unassembled(report, rid, missing[i], cut[i])
                 continue
             del tags["type"]  # as libosmium's areas: the relation type is not a feature tag
-            sc.poly_ids.append(f"relation/{rid}")
-            sc.poly_kind.append(k)
-            sc.poly_tags.append(tags)
-            sc.poly_is_ring.append(False)
+            sc.add_area(f"relation/{rid}", k, tags, ring=False)
             rel_rows.append(i)
             continue
         wid = f"way/{ids[i]}"
@@ -243,14 +263,10 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
             report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
             continue
         if is_area:
-            sc.poly_ids.append(wid)
-            sc.poly_kind.append(k)
-            sc.poly_tags.append(tags)
-            sc.poly_is_ring.append(True)
+            sc.add_area(wid, k, tags, ring=True)
             ring_rows.append(i)
         else:
-            sc.line_ids.append(wid)
-            sc.line_tags.append(tags)
+            sc.add_line(wid, tags)
             if not missing[i]:
                 line_rows.append(i)
     sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows)
@@ -380,11 +396,7 @@ def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
             except RuntimeError as e:
                 report.skip(f"relation/{rid}", "broken multipolygon", str(e))
                 continue
-            sc.poly_ids.append(f"relation/{rid}")
-            sc.poly_kind.append(k)
-            sc.poly_tags.append(tags)
-            sc.poly_wkb.append(g)
-            sc.poly_is_ring.append(False)
+            sc.add_area(f"relation/{rid}", k, tags, ring=False, wkb=g)
         elif cls is Way:
             wid = f"way/{o.id}"
             closed = o.is_closed()
@@ -399,15 +411,9 @@ def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
                 if g is None:
                     continue
             if is_area:
-                sc.poly_ids.append(wid)
-                sc.poly_kind.append(k)
-                sc.poly_tags.append(tags)
-                sc.poly_wkb.append(g)
-                sc.poly_is_ring.append(True)
+                sc.add_area(wid, k, tags, ring=True, wkb=g)
             else:
-                sc.line_ids.append(wid)
-                sc.line_tags.append(tags)
-                sc.line_wkb.append(g)
+                sc.add_line(wid, tags, wkb=g)
         elif cls is Relation:
             if tags.get("type") not in ("multipolygon", "boundary"):
                 continue
@@ -441,16 +447,7 @@ def _diagnose(path: Path, failed: dict[int, list[int]], report: ImportReport) ->
     for rid, ms in sorted(failed.items()):
         n_missing = sum(w not in seen for w in ms)
         n_cut = sum(w in cut for w in ms)
-        if n_missing or n_cut:
-            report.skip(
-                f"relation/{rid}",
-                "incomplete multipolygon",
-                f"{n_missing} member ways missing, {n_cut} cut by the extract",
-            )
-        else:
-            report.skip(
-                f"relation/{rid}", "broken multipolygon", "its rings do not close or they cross"
-            )
+        _report_unassembled(report, rid, n_missing, n_cut)
 
 
 def _clipped_line(way: Any, wid: str, report: ImportReport, is_area: bool, err: str) -> Any:
