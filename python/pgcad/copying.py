@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -82,10 +84,11 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     if 3 in remaps:
         r = remaps[3]
         w, wo = csr_gather(m.f_woff.view(), m.f_w.view(), r.old)
-        start = m.add_faces(np.bincount(wo, minlength=len(r.old)), remaps[2](r.owner[wo], w))
-        if matrices is None:
-            pass
-        else:
+        geometry = _moved_geometry(m, r, matrices)
+        start = m.add_faces(
+            np.bincount(wo, minlength=len(r.old)), remaps[2](r.owner[wo], w), *geometry
+        )
+        if matrices is not None and geometry[0] is None:
             # Keep exact areas/centroids from the freshly computed geometry (already done).
             m.f_normal.writable()[start:] = normalize(m.f_normal.view()[start:])
         uv = m.uv_start.view()[r.old]
@@ -127,6 +130,32 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
         else _top_level(remaps, t, idx)
     )
     return ShapeList._from_arrays(m, t.copy(), new_idx)
+
+
+def _moved_geometry(
+    m: Any, r: _Remap, matrices: NDArray[np.float64] | None
+) -> tuple[Any, Any, Any]:
+    """Normals, areas and centroids of copied faces, when they follow from the originals'
+    (plain copies; rotations, translations and uniform scalings): ``(None, None, None)``
+    when they must be computed afresh (mirrors, shears, non-uniform scalings)."""
+    normals, areas, centroids = (
+        m.f_normal.view()[r.old],
+        m.f_area.view()[r.old],
+        m.f_centroid.view()[r.old],
+    )
+    if matrices is None:
+        return normals.copy(), areas.copy(), centroids.copy()
+    lin = matrices[:, :3, :3]
+    gram = np.einsum("nki,nkj->nij", lin, lin)
+    s2 = gram[:, 0, 0]
+    similar = np.allclose(gram, s2[:, None, None] * np.eye(3), rtol=1e-12, atol=1e-12 * s2.max())
+    if not similar or (np.linalg.det(lin) <= 0).any():
+        return None, None, None
+    mat = matrices[r.owner]
+    nrm = np.einsum("nij,nj->ni", mat[:, :3, :3], normals)
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    cen = np.einsum("nij,nj->ni", mat[:, :3, :3], centroids) + mat[:, :3, 3]
+    return nrm, areas * s2[r.owner], cen
 
 
 def _top_level(remaps: dict[int, _Remap], t: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray:

@@ -1,0 +1,37 @@
+"""Deep copies: the face geometry of moved copies equals the geometry computed afresh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+import pgcad
+from pgcad import Transform, Transformation
+from pgcad.build import faces_from_polygons
+from pgcad.geometry import face_geometry
+
+MOVES = {
+    "translation": Transform.translation((5, 1, 2)),
+    "rotation-and-scale": Transform.rotation((1, 2, 3), 33, center=(1, 1, 0))
+    @ Transform.scaling(2.5),
+    "non-uniform scale": Transform.scaling((1, 2, 3)),
+    "mirror": Transform.mirror((1, 0, 0)),
+}
+
+
+@pytest.mark.parametrize("name", list(MOVES))
+def test_moved_copies_keep_exact_face_geometry(name: str) -> None:
+    with pgcad.Model() as m:
+        holed = shapely.Polygon(
+            [(0, 0), (4, 0), (4, 4), (2, 1), (0, 4)], [[(0.5, 0.2), (1, 0.2), (1, 0.5)]]
+        )
+        fs = faces_from_polygons([shapely.box(0, 0, 3, 2), holed])
+        shells = pgcad.FaceExtrusion("E", fs).set_value(2.0).apply().of_type(pgcad.ShapeType.SHELL)
+        copies = Transformation("M", shells).set_value(MOVES[name]).apply()
+    faces = copies.unfold(pgcad.ShapeType.FACE)
+    normals, areas, centroids = face_geometry(m, faces.indices)
+    np.testing.assert_allclose(m.f_normal.view()[faces.indices], normals, atol=1e-12)
+    np.testing.assert_allclose(m.f_area.view()[faces.indices], areas, rtol=1e-12)
+    np.testing.assert_allclose(m.f_centroid.view()[faces.indices], centroids, atol=1e-12)
+    assert np.all(copies.volumes > 0)
