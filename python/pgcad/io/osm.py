@@ -40,6 +40,7 @@ All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
 import os
 from collections.abc import Iterable, Sequence
@@ -641,6 +642,15 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
     return list(zip(small[hit].tolist(), big[hit].tolist(), strict=True))
 
 
+def _road_surfaces(
+    lines: NDArray[np.object_], widths: NDArray[np.float64], ids: list[str]
+) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
+    """Road surfaces: the centre lines buffered by half their widths (flat ends, mitred
+    joins), as clean polygons with the index of their line."""
+    buf = shapely.buffer(lines, widths / 2, cap_style="flat", join_style="mitre", mitre_limit=2.0)
+    return clean_polygons(buf, ids, ImportReport(), assume_valid=True)
+
+
 def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:
     """Polygons enclosed by centre lines, minus the road surfaces, largest parts."""
     if len(lines) == 0:
@@ -782,22 +792,46 @@ def read(
     local = frame.transform_geometries(all_ll) if frame is not None else all_ll
     polys_loc, lines_loc = local[: len(pidx)], local[len(pidx) :]
 
+    # Roads: centre lines buffered by their widths, in a second thread (GEOS releases the
+    # GIL) while this one cleans the polygons and looks at building parts.
+    ltags = [sc.line_tags[i] for i in lidx]
+    lids = [sc.line_ids[i] for i in lidx]
+    widths = road_widths(ltags, lids, rep)
+    buffering = None
+    if len(lines_loc) and want & {"highway", "road_block"}:
+        pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
+        buffering = pool.submit(_road_surfaces, lines_loc, widths, lids)
+        pool.shutdown(wait=False)
+
     # Polygon features: buildings, parts, blocks, road areas.
     pkind = np.array(sc.poly_kind, dtype=object)[pidx] if len(pidx) else np.zeros(0, object)
     pids = [sc.poly_ids[i] for i in pidx]
     polys, psrc = clean_polygons(polys_loc, pids, rep)
     face_kind = pkind[psrc] if len(psrc) else np.zeros(0, object)
+    wanted = [k for k in ("building", "building:part", "block", "highway") if k in want]
+    sel = np.isin(face_kind, wanted) if len(face_kind) else np.zeros(0, bool)
 
-    # Roads: centre lines buffered by their widths.
-    ltags = [sc.line_tags[i] for i in lidx]
-    lids = [sc.line_ids[i] for i in lidx]
-    widths = road_widths(ltags, lids, rep)
+    # Building parts replace the outlines they lie in.
+    is_b_poly = sel & (face_kind == "building")
+    is_p_poly = sel & (face_kind == "building:part")
+    has, cover = _has_parts(polys[is_b_poly], polys[is_p_poly])
+    b_ids = [pids[r] for r in psrc[is_b_poly]]
+    for inner, outer in _nested(polys[is_b_poly]):
+        if b_ids[inner] != b_ids[outer]:
+            rep.add("note", "building inside another building", b_ids[inner],
+                    f"lies in {b_ids[outer]}; tag it building:part?")  # fmt: skip
+
+    # Tag semantics: report unparseable values of buildings and parts at import.
+    bp_rows = np.unique(psrc[is_b_poly | is_p_poly])
+    if len(bp_rows):
+        from pgcad.city.semantics import building_parameters
+
+        bp_tags = [dict(sc.poly_tags[pidx[r]], Id=pids[r]) for r in bp_rows.tolist()]
+        building_parameters(bp_tags, report=rep)
+
     surfaces, s_src = np.zeros(0, object), np.zeros(0, np.int64)
-    if len(lines_loc) and want & {"highway", "road_block"}:
-        buf = shapely.buffer(
-            lines_loc, widths / 2, cap_style="flat", join_style="mitre", mitre_limit=2.0
-        )
-        surfaces, s_src = clean_polygons(buf, lids, ImportReport(), assume_valid=True)
+    if buffering is not None:
+        surfaces, s_src = buffering.result()
 
     # Blocks enclosed by the street network.
     rb_geoms = np.zeros(0, object)
@@ -813,8 +847,6 @@ def read(
     feat_tags: list[dict[str, str]] = [sc.poly_tags[i] for i in pidx] + ltags
     feat_tags += [{}] * len(rb_geoms)
     feat_ids = pids + lids + [f"roadblock/{i}" for i in range(len(rb_geoms))]
-    wanted = [k for k in ("building", "building:part", "block", "highway") if k in want]
-    sel = np.isin(face_kind, wanted) if len(face_kind) else np.zeros(0, bool)
     parts_g = [polys[sel], surfaces if "highway" in want else surfaces[:0], rb_geoms]
     fg = np.concatenate(parts_g)
     frow = np.concatenate([psrc[sel], n_pf + s_src[: len(parts_g[1])],
@@ -823,26 +855,11 @@ def read(
                             np.full(len(rb_geoms), "road_block", object)])  # fmt: skip
     fwidth = np.concatenate([np.full(int(sel.sum()), np.nan), widths[s_src[: len(parts_g[1])]],
                              np.full(len(rb_geoms), np.nan)])  # fmt: skip
-
-    # Building parts replace the outlines they lie in.
     is_b = fkind == "building"
-    has, cover = _has_parts(fg[is_b], fg[fkind == "building:part"])
     has_col = np.zeros(len(fg), dtype=bool)
     has_col[is_b] = has
     cov_col = np.zeros(len(fg))
     cov_col[is_b] = cover
-    b_ids = [feat_ids[r] for r in frow[is_b]]
-    for inner, outer in _nested(fg[is_b]):
-        if b_ids[inner] != b_ids[outer]:
-            rep.add("note", "building inside another building", b_ids[inner],
-                    f"lies in {b_ids[outer]}; tag it building:part?")  # fmt: skip
-
-    # Tag semantics: report unparseable values of buildings and parts at import.
-    bp_rows = np.unique(frow[is_b | (fkind == "building:part")])
-    if len(bp_rows):
-        from pgcad.city.semantics import building_parameters
-
-        building_parameters([dict(feat_tags[r], Id=feat_ids[r]) for r in bp_rows], report=rep)
 
     # Labels and the one bulk build per geometry kind.
     feat_cols = sparse_columns(feat_tags)
