@@ -225,9 +225,10 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
     sc = _Scan()
     ring_rows: list[int] = []  # closed ways kept as areas
     line_rows: list[int] = []  # open ways kept as lines (complete)
-    clipped: list[Any] = []  # lines cut by the extract, as shapely geometries
+    clipped: list[int] = []  # lines cut by the extract (their feature rows)
     clipped_at: list[int] = []
     rel_rows: list[int] = []  # assembled relations kept as areas
+    cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
     for i in range(len(kind)):
         tags = dict(zip(keys[toff[i] : toff[i + 1]], values[toff[i] : toff[i + 1]], strict=True))
         k = _kind_of(tags, want)
@@ -255,10 +256,13 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
                 report.skip(wid, "incomplete (nodes outside the extract)",
                             f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
                 continue
-            g = _clipped_pbf_line(pts, wid, n_nodes[i], missing[i], report)
-            if g is None:
+            if not cut_runs.n_runs.get(i):
+                report.skip(wid, "incomplete (nodes outside the extract)",
+                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
                 continue
-            clipped.append(g)
+            report.repair(wid, "clipped at the extract boundary",
+                          f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
+            clipped.append(i)
             clipped_at.append(len(sc.line_ids))
         elif len(pts) < 2:
             report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
@@ -274,7 +278,7 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
     lines = np.empty(len(sc.line_ids), dtype=object)
     is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
     is_clipped[clipped_at] = True
-    lines[is_clipped] = clipped
+    lines[is_clipped] = cut_runs.geometries(clipped)
     lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
     sc.line_geoms = lines
     return sc
@@ -344,22 +348,51 @@ def _even_odd(rings: NDArray[np.object_]) -> Any:
     return functools.reduce(shapely.symmetric_difference, shapely.make_valid(rings))
 
 
-def _clipped_pbf_line(
-    pts: NDArray[np.float64], wid: str, n: int, n_bad: int, report: ImportReport
-) -> Any:
-    """The runs of a line's points inside the extract (NaN marks a missing node), as
-    :func:`_clipped_line` does for pyosmium."""
-    # runs between missing nodes; repeated locations are already collapsed, so two
-    # points are two distinct points
-    runs = [
-        r[1:] if i else r for i, r in enumerate(np.split(pts, np.flatnonzero(np.isnan(pts[:, 0]))))
-    ]
-    runs = [r for r in runs if len(r) >= 2]
-    if not runs:
-        report.skip(wid, "incomplete (nodes outside the extract)", f"{n_bad} of {n} nodes missing")
-        return None
-    report.repair(wid, "clipped at the extract boundary", f"{n - n_bad} of {n} nodes kept")
-    return shapely.MultiLineString(runs) if len(runs) > 1 else shapely.LineString(runs[0])
+class _CutRuns:
+    """The runs of points inside the extract of lines cut by it (NaN marks a missing
+    node), found for all such lines at once. Repeated locations are already collapsed,
+    so a run of two points has two distinct points; shorter runs are dropped."""
+
+    def __init__(self, coords: NDArray[np.float64], poff: list[int], rows: NDArray[np.int64]):
+        from pgcad._arrays import csr_gather
+
+        pts, owner = csr_gather(np.asarray(poff, dtype=np.int64), coords, rows)
+        bad = np.isnan(pts[:, 0])
+        # a new run after every missing node and at every line's first point
+        start = bad | np.r_[True, owner[1:] != owner[:-1]]
+        run = np.cumsum(start) - 1
+        ok = ~bad
+        pts, owner, run = pts[ok], owner[ok], run[ok]
+        size = np.bincount(run, minlength=int(run.max()) + 1 if len(run) else 0)
+        keep = size[run] >= 2
+        self.pts, self.run, self.line = pts[keep], run[keep], rows[owner[keep]]
+        first = np.r_[True, self.run[1:] != self.run[:-1]] if len(self.run) else self.run
+        run_line = self.line[first.astype(bool)] if len(self.run) else self.line
+        lines, counts = np.unique(run_line, return_counts=True)
+        #: number of kept runs per feature row
+        self.n_runs = dict(zip(lines.tolist(), counts.tolist(), strict=True))
+
+    def geometries(self, rows: list[int]) -> NDArray[np.object_]:
+        """A LineString (one run) or MultiLineString per feature row of ``rows``."""
+        out = np.empty(len(rows), dtype=object)
+        if not rows:
+            return out
+        want = np.isin(self.line, rows)
+        _ids, run_idx = np.unique(self.run[want], return_inverse=True)
+        parts = shapely.linestrings(self.pts[want], indices=run_idx.reshape(-1))
+        first = np.r_[True, np.diff(run_idx.reshape(-1)) != 0]
+        part_line = self.line[want][first]
+        slot = {r: j for j, r in enumerate(rows)}
+        part_slot = np.array([slot[r] for r in part_line.tolist()], dtype=np.int64)
+        n_parts = np.bincount(part_slot, minlength=len(rows))
+        single = n_parts[part_slot] == 1
+        out[part_slot[single]] = parts[single]
+        multi = np.flatnonzero(n_parts > 1)
+        if len(multi):
+            sel = ~single
+            m_idx = np.searchsorted(multi, part_slot[sel])
+            out[multi] = shapely.multilinestrings(parts[sel], indices=m_idx)
+        return out
 
 
 def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
