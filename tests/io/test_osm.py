@@ -381,3 +381,29 @@ def test_multipolygon_with_joined_outer_and_a_hole(tmp_path: Path) -> None:
         assert len(s.first.holes) == 1
     a, b = shapes["pyosmium"].areas[0], shapes["pgcad"].areas[0]
     assert abs(a - b) < 1e-6 * a and a > 0
+
+
+CUT_LINE = """<?xml version='1.0' encoding='UTF-8'?>
+<osm version="0.6" generator="pgcad-test">
+  <node id="1" lat="60.0000" lon="24.0000"/>
+  <node id="2" lat="60.0000" lon="24.0010"/>
+  <node id="4" lat="60.0000" lon="24.0030"/>
+  <node id="5" lat="60.0000" lon="24.0040"/>
+  <node id="6" lat="60.0000" lon="24.0050"/>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/><nd ref="4"/><nd ref="5"/>
+    <tag k="highway" v="residential"/></way>
+  <way id="11"><nd ref="1"/><nd ref="3"/><nd ref="6"/><tag k="highway" v="service"/></way>
+</osm>
+"""
+
+
+def test_lines_cut_in_the_middle_keep_both_runs(tmp_path: Path) -> None:
+    """A missing node inside a line splits it into the runs on either side; a line with
+    no run of two nodes left is skipped. Both reports say so."""
+    p = _as_pbf(CUT_LINE, tmp_path / "cut.osm.pbf")
+    rep = ImportReport()
+    s = osm.read(p, engine="pgcad", kinds=("road_centerline",), report=rep)
+    assert s.label_values("Id").tolist() == ["way/10", "way/10"]  # two wires, one per run
+    assert sorted(len(w.vertices) for w in s) == [2, 2]
+    assert rep.ids("repaired", "clipped at the extract boundary") == ["way/10"]
+    assert rep.ids("skipped", "incomplete (nodes outside the extract)") == ["way/11"]
