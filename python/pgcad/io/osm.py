@@ -311,24 +311,50 @@ def _pbf_polygons(
         slot = np.flatnonzero(ok)
         out[slot] = shapely.polygons(rings) if len(rings) else rings
     if rel_rows:
-        rf = x["ring_feature"]
-        roff = x["ring_offsets"]
-        rc = x["ring_coords"].reshape(-1, 2)
-        rings = shapely.linearrings(rc, indices=np.repeat(np.arange(len(rf)), np.diff(roff)))
-        polys = shapely.polygons(rings)
-        order = np.argsort(rf, kind="stable")
-        rows = np.asarray(rel_rows, dtype=np.int64)
-        lo = np.searchsorted(rf[order], rows, "left")
-        hi = np.searchsorted(rf[order], rows, "right")
-        for j, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
-            mine = polys[order[a:b]]
-            if len(mine) == 1:
-                g = mine[0]
-            elif len(mine):
-                g = _even_odd(mine)
-            else:
-                g = None
-            out[len(ring_rows) + j] = g
+        out[len(ring_rows) :] = _relation_polygons(x, np.asarray(rel_rows, dtype=np.int64))
+    return out
+
+
+def _relation_polygons(x: dict[str, Any], rows: NDArray[np.int64]) -> NDArray[np.object_]:
+    """The areas of assembled relations from their rings, filled even-odd. The usual case
+    (one outer ring holding disjoint inner ones: courtyards) is built for all relations
+    at once; the others ring by ring (:func:`_even_odd`)."""
+    rf = x["ring_feature"]
+    roff = x["ring_offsets"]
+    rc = x["ring_coords"].reshape(-1, 2)
+    out = np.full(len(rows), None, dtype=object)
+    if len(rf) == 0:
+        return out
+    rings = shapely.linearrings(rc, indices=np.repeat(np.arange(len(rf)), np.diff(roff)))
+    polys = shapely.polygons(rings)
+    area = shapely.area(polys)
+    slot = np.full(int(rf.max()) + 1, -1, dtype=np.int64)
+    slot[rows] = np.arange(len(rows))
+    rs = slot[rf]  # the output slot of each ring (-1: a relation not kept)
+    keep = np.flatnonzero(rs >= 0)
+    # rings by relation, the largest first: the candidate shell
+    keep = keep[np.lexsort((-area[keep], rs[keep]))]
+    ks = rs[keep]
+    first = np.r_[True, ks[1:] != ks[:-1]]
+    shell_of = keep[first][np.cumsum(first) - 1]  # per kept ring, its relation's shell
+    inner = ~first
+    ok = np.ones(len(rows), dtype=bool)
+    ok[ks[first]] = shapely.is_valid(polys[keep[first]])
+    if inner.any():
+        inside = shapely.contains_properly(polys[shell_of[inner]], polys[keep[inner]])
+        ok[ks[inner][~inside]] = False
+    simple = ok[ks]
+    built = shapely.polygons(rings[keep[simple]], indices=ks[simple])
+    # shapely.polygons with indices fills slots 0..max: take the kept relations' slots
+    has = np.unique(ks[simple])
+    out[has] = built[has]
+    # holes touching or overlapping each other: not a valid polygon; fall back
+    redo = np.flatnonzero(~ok)
+    if len(has):
+        bad = has[~shapely.is_valid(out[has])]
+        redo = np.union1d(redo, bad)
+    for j in redo.tolist():
+        out[j] = _even_odd(polys[keep[ks == j]])
     return out
 
 
