@@ -407,3 +407,33 @@ def test_lines_cut_in_the_middle_keep_both_runs(tmp_path: Path) -> None:
     assert sorted(len(w.vertices) for w in s) == [2, 2]
     assert rep.ids("repaired", "clipped at the extract boundary") == ["way/10"]
     assert rep.ids("skipped", "incomplete (nodes outside the extract)") == ["way/11"]
+
+
+TWO_OUTERS = """<?xml version='1.0' encoding='UTF-8'?>
+<osm version="0.6" generator="pgcad-test">
+  <node id="1" lat="60.0000" lon="24.0000"/>
+  <node id="2" lat="60.0000" lon="24.0010"/>
+  <node id="3" lat="60.0005" lon="24.0010"/>
+  <node id="4" lat="60.0005" lon="24.0000"/>
+  <node id="5" lat="60.0000" lon="24.0020"/>
+  <node id="6" lat="60.0000" lon="24.0030"/>
+  <node id="7" lat="60.0005" lon="24.0030"/>
+  <node id="8" lat="60.0005" lon="24.0020"/>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/><nd ref="4"/><nd ref="1"/></way>
+  <way id="11"><nd ref="5"/><nd ref="6"/><nd ref="7"/><nd ref="8"/><nd ref="5"/></way>
+  <relation id="20"><member type="way" ref="10" role="outer"/>
+    <member type="way" ref="11" role="outer"/>
+    <tag k="type" v="multipolygon"/><tag k="building" v="yes"/></relation>
+</osm>
+"""
+
+
+def test_multipolygon_with_two_outer_rings(tmp_path: Path) -> None:
+    """Two disjoint outer rings (not one shell with holes): both readers make the same
+    two faces of one relation."""
+    p = _as_pbf(TWO_OUTERS, tmp_path / "two.osm.pbf")
+    shapes = {e: osm.read(p, engine=e, kinds=("building",)) for e in ("pgcad", "pyosmium")}
+    for s in shapes.values():
+        assert s.label_values("Id").tolist() == ["relation/20", "relation/20"]
+    a, b = np.sort(shapes["pyosmium"].areas), np.sort(shapes["pgcad"].areas)
+    np.testing.assert_allclose(a, b, rtol=1e-9)
