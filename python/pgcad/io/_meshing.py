@@ -21,8 +21,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import factorize_strings, none_mask
 from pgcad.io import FormatError, atomic_open
-from pgcad.labels import ShapeLabelEntries, json_strings, normalize_value
-from pgcad.labels import json_tokens as _json_scalars
+from pgcad.labels import ShapeLabelEntries, json_strings, json_tokens, normalize_value
 from pgcad.material import Material
 from pgcad.measure import expand
 from pgcad.mesh import TriangleMesh, triangulate_faces
@@ -339,7 +338,7 @@ def collect(
         gvals = garr[node_group[gnodes]].tolist()
         if set(map(type, gvals)) != {str}:
             gvals = [_label_value(v) for v in gvals]
-        toks = _json_scalars(gvals)
+        toks = json_tokens(gvals)
         for k, v, tok in zip(gnodes, gvals, toks, strict=True):
             group_values[k] = v
             node_ids[k] = str(v)
