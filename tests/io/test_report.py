@@ -1,4 +1,4 @@
-"""The import report: counting, de-duplication, merging."""
+"""The import report (counting, de-duplication, merging) and atomic output files."""
 
 from __future__ import annotations
 
@@ -21,3 +21,18 @@ def test_the_same_event_counts_once() -> None:
     other.count_read("Building", 4)
     r.merge(other)
     assert r.n_invalid == 2 and r.n_skipped == 1 and r.n_read == 4
+
+
+def test_written_files_get_the_usual_mode(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Atomic writes go through a private temporary file; the output itself gets the
+    mode any new file gets (0666 minus the umask), not the temporary's 0600."""
+    import os
+    import stat
+
+    from pgcad.io import _UMASK, atomic_open
+
+    target = tmp_path / "out.txt"
+    with atomic_open(target, "w") as f:
+        f.write("x")
+    assert stat.S_IMODE(os.stat(target).st_mode) == 0o666 & ~_UMASK
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]

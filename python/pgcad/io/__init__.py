@@ -120,6 +120,17 @@ def read(path: str | os.PathLike[str], **options: Any) -> Any:
     return reader(p, **options)
 
 
+def _read_umask() -> int:
+    """The process's file mode creation mask (read by setting and restoring it)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: Read once at import: setting the mask to read it is not safe while other threads run.
+_UMASK = _read_umask()
+
+
 @contextlib.contextmanager
 def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[Any]]:
     """Open a temporary file beside ``path``; rename it onto ``path`` only on success.
@@ -144,6 +155,8 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[A
     try:
         with os.fdopen(fd, mode) as f:
             yield f
+        # mkstemp makes the file private (0600); the output gets the usual mode (umask)
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, p)
     except BaseException:
         with contextlib.suppress(OSError):
