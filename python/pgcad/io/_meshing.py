@@ -146,16 +146,6 @@ class ExportMesh:
         """The labels of each node as lists of dicts."""
         return [json.loads(t) for t in self.node_labels_json]
 
-    def label_column(self, key: str) -> NDArray[Any]:
-        """``(n_nodes,)`` the most recent value of label ``key`` of each node: float64
-        (NaN where absent) when every value is a number, bool when every node has a
-        boolean, else object (None where absent)."""
-        return self.label_columns([key])[0]
-
-    def label_columns(self, keys: list[str]) -> list[NDArray[Any]]:
-        """:meth:`label_column` of several keys (from one long-form pass over the labels)."""
-        return [self._dense(pos, vals) for pos, vals in self.sparse_label_columns(keys)]
-
     def sparse_label_columns(
         self, keys: list[str]
     ) -> list[tuple[NDArray[np.int64], NDArray[np.object_]]]:
@@ -177,19 +167,6 @@ class ExportMesh:
             pos = np.flatnonzero(~none_mask(vals))
             out[j] = (pos, vals[pos])
         return out
-
-    def _dense(self, pos: NDArray[np.int64], got: NDArray[np.object_]) -> NDArray[Any]:
-        n = self.n_nodes
-        kinds = set(map(type, got.tolist()))
-        if kinds and kinds <= {int, float}:
-            out = np.full(n, np.nan)
-            out[pos] = got.astype(np.float64)
-            return out
-        if kinds == {bool} and len(pos) == n:
-            return got.astype(bool)
-        vals = np.full(n, None, dtype=object)
-        vals[pos] = got
-        return vals
 
     @property
     def corner_node(self) -> NDArray[np.int64]:

@@ -52,6 +52,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad._arrays import csr_gather
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
@@ -290,8 +291,6 @@ def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], ma
         return np.zeros(0, dtype=object)
     r = np.asarray(rows, dtype=np.int64)
     off = np.asarray(poff, dtype=np.int64)
-    from pgcad._arrays import csr_gather
-
     pts, owner = csr_gather(off, coords, r)
     return make(pts, indices=owner) if len(pts) else np.zeros(0, dtype=object)
 
@@ -380,8 +379,6 @@ class _CutRuns:
     so a run of two points has two distinct points; shorter runs are dropped."""
 
     def __init__(self, coords: NDArray[np.float64], poff: list[int], rows: NDArray[np.int64]):
-        from pgcad._arrays import csr_gather
-
         pts, owner = csr_gather(np.asarray(poff, dtype=np.int64), coords, rows)
         bad = np.isnan(pts[:, 0])
         # a new run after every missing node and at every line's first point
