@@ -26,6 +26,11 @@ __all__ = [
 class Column:
     """An append-only numpy column with amortised O(1) growth.
 
+    Bulk appends (:meth:`extend`) copy into a numpy buffer that grows by half its size;
+    single rows (:meth:`append`, :meth:`append_many`) go to a Python list first and are
+    moved into the buffer in one copy at the next read, so building shapes one at a time
+    costs a list append per row, not a numpy call.
+
     Parameters
     ----------
     dtype : numpy dtype
@@ -38,24 +43,35 @@ class Column:
     >>> c = Column(np.float64, 3)
     >>> c.extend([[0, 0, 0], [1, 2, 3]])
     0
-    >>> c.view().shape
-    (2, 3)
+    >>> c.append((4.0, 5.0, 6.0))
+    2
+    >>> c.item(2), c.view().shape, c.item(2)
+    ((4.0, 5.0, 6.0), (3, 3), [4.0, 5.0, 6.0])
     """
 
-    __slots__ = ("_buf", "_n", "_version", "_view")
+    __slots__ = ("_buf", "_n", "_pending", "_view")
 
     def __init__(self, dtype: DTypeLike, width: int = 0) -> None:
         shape = (16, width) if width else (16,)
         self._buf = np.empty(shape, dtype=dtype)
         self._n = 0
+        self._pending: list[Any] = []
         self._view: NDArray | None = None
 
     def __len__(self) -> int:
-        return self._n
+        return self._n + len(self._pending)
 
-    def extend(self, values: ArrayLike) -> int:
-        """Append rows and return the index of the first one."""
-        values = np.asarray(values, dtype=self._buf.dtype)
+    @property
+    def dtype(self) -> np.dtype:
+        """The element type."""
+        return self._buf.dtype
+
+    def _flush(self) -> None:
+        rows = self._pending
+        self._pending = []
+        self._extend(np.asarray(rows, dtype=self._buf.dtype))
+
+    def _extend(self, values: NDArray) -> int:
         k = values.shape[0] if values.ndim else 1
         start = self._n
         need = start + k
@@ -69,8 +85,52 @@ class Column:
         self._view = None
         return start
 
+    def extend(self, values: ArrayLike) -> int:
+        """Append rows and return the index of the first one."""
+        if self._pending:
+            self._flush()
+        return self._extend(np.asarray(values, dtype=self._buf.dtype))
+
+    def append(self, row: Any) -> int:
+        """Append one row (a scalar, or a tuple of ``width`` values); return its index."""
+        p = self._pending
+        p.append(row)
+        return self._n + len(p) - 1
+
+    def append_many(self, rows: list[Any]) -> int:
+        """Append a few rows given as a Python list; return the index of the first one."""
+        p = self._pending
+        start = self._n + len(p)
+        p.extend(rows)
+        return start
+
+    def item(self, i: int) -> Any:
+        """Row ``i`` as a Python value (a tuple or list for rows of width > 0), without a
+        flush."""
+        n = self._n
+        if i >= n:
+            return self._pending[i - n]
+        if i < 0:
+            return self.item(len(self) + i)
+        return self._buf[i].tolist()
+
+    def items(self, a: int, b: int) -> list[Any]:
+        """Rows ``a:b`` as a Python list, without a flush."""
+        n = self._n
+        if a >= n:
+            return self._pending[a - n : b - n]
+        if b <= n:
+            return self._buf[a:b].tolist()  # type: ignore[no-any-return]
+        return self._buf[a:n].tolist() + self._pending[: b - n]  # type: ignore[no-any-return]
+
+    def last(self) -> Any:
+        """The last row as a Python value (for offset columns)."""
+        return self._pending[-1] if self._pending else self._buf[self._n - 1].tolist()
+
     def reserve(self, n: int) -> None:
         """Make room for ``n`` more rows without further reallocation."""
+        if self._pending:
+            self._flush()
         need = self._n + n
         if need > self._buf.shape[0]:
             new = np.empty((need, *self._buf.shape[1:]), dtype=self._buf.dtype)
@@ -79,11 +139,15 @@ class Column:
 
     def truncate(self, n: int) -> None:
         """Drop every row from ``n`` on (used to roll back a failed bulk append)."""
+        if self._pending:
+            self._flush()
         self._n = min(n, self._n)
         self._view = None
 
     def view(self) -> NDArray:
         """Read-only view of the stored rows (valid until the next append)."""
+        if self._pending:
+            self._flush()
         if self._view is None:
             v = self._buf[: self._n]
             v.flags.writeable = False
@@ -92,8 +156,19 @@ class Column:
 
     def writable(self) -> NDArray:
         """Writable view of the stored rows (for columns that are set later, e.g. materials)."""
+        if self._pending:
+            self._flush()
         self._view = None
         return self._buf[: self._n]
+
+    def copy(self) -> NDArray:
+        """A copy of the stored rows (for snapshots)."""
+        return self.view().copy()
+
+    def restore(self, rows: NDArray) -> None:
+        """Replace the stored rows by ``rows`` (the inverse of :meth:`copy`)."""
+        self.truncate(0)
+        self._extend(np.asarray(rows, dtype=self._buf.dtype))
 
 
 _NONE = np.array(None, dtype=object)

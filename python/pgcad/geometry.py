@@ -10,21 +10,25 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather, hash_columns, offsets_from_lengths
+from pgcad._arrays import csr_gather, hash_columns, offsets_from_lengths, unique_first
+from pgcad.errors import GeometryError
 
 if TYPE_CHECKING:
     from pgcad.model import Model
 
 __all__ = [
     "cross",
+    "face_components",
     "face_corners",
     "face_geometry",
     "face_plane_coords",
     "face_scope",
     "normalize",
+    "orientation_flips",
     "packed_rows",
     "polygon_geometry",
     "quantized_ids",
+    "shell_defect",
     "shell_volumes",
     "shells_closed",
     "unique_rows",
@@ -321,7 +325,8 @@ def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray
 
 
 def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """Whether each shell is watertight: every edge (matched by end positions) used twice.
+    """Whether each shell is watertight and consistently oriented: every edge (matched by
+    end positions) used exactly twice, once in each direction.
 
     Known answers come from ``model.s_closed`` (shells never change); the others are
     computed and remembered there.
@@ -351,13 +356,149 @@ def _shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]
     faces, owner = csr_gather(model.s_foff.view(), model.s_f.view(), shells)
     if len(faces) == 0:
         return np.zeros(len(shells), dtype=bool)
+    keys, sign, _face = _directed_edges(model, faces, owner)
+    first, inv, counts = unique_rows(keys)
+    # every edge used exactly twice, once in each direction
+    turns = np.bincount(inv, weights=sign, minlength=len(first))
+    bad_edge = (counts != 2) | (turns != 0)
+    bad = np.zeros(len(shells), dtype=bool)
+    bad[keys[first[bad_edge], 0]] = True
+    return ~bad
+
+
+def _directed_edges(
+    model: Model, faces: NDArray[np.int64], group: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Ring edges of ``faces`` matched by end positions: ``(group, lo, hi)`` keys
+    ``(e, 3)``, direction ``+1`` (lo -> hi) or ``-1``, and the position in ``faces`` of
+    each edge's face. Zero-length edges are left out."""
     verts, ring_len, ring_face, _ = face_corners(model, faces)
     ids = quantized_ids(model.pos.view()[verts])
     a, b = ids, ids[ring_next(ring_len)]
-    corner_shell = owner[np.repeat(ring_face, ring_len)]
-    keys = np.stack([corner_shell, np.minimum(a, b), np.maximum(a, b)], axis=1)
-    keys = keys[a != b]
-    first, _inv, counts = unique_rows(keys)
-    bad = np.zeros(len(shells), dtype=bool)
-    bad[keys[first[counts != 2], 0]] = True
-    return ~bad
+    corner_face = np.repeat(ring_face, ring_len)
+    keep = a != b
+    a, b, corner_face = a[keep], b[keep], corner_face[keep]
+    keys = np.stack([group[corner_face], np.minimum(a, b), np.maximum(a, b)], axis=1)
+    return keys, np.where(a < b, 1, -1), corner_face
+
+
+def face_components(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Edge-connected components of a set of faces ``(k,)``: a component id per face,
+    numbered from 0 in order of first appearance. Faces sharing an edge (matched by end
+    positions) are connected.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> tri = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    >>> fs = pgcad.build.faces_from_rings(
+    ...     np.array(tri + [[1, 0, 0], [1, 1, 0], [0, 1, 0]] + [[5, 5, 0], [6, 5, 0], [5, 6, 0]]),
+    ...     [3, 3, 3], [1, 1, 1])
+    >>> face_components(fs.model, fs.indices).tolist()
+    [0, 0, 1]
+    """
+    k = len(faces)
+    if k == 0:
+        return np.zeros(0, dtype=np.int64)
+    keys, _sign, face = _directed_edges(model, faces, np.zeros(len(faces), np.int64))
+    _first, inv, _counts = unique_rows(keys)
+    # faces of the same edge: link each to the smallest face of that edge
+    low = np.full(int(inv.max()) + 1 if len(inv) else 0, k, dtype=np.int64)
+    np.minimum.at(low, inv, face)
+    a, b = face, low[inv]
+    label = np.arange(k, dtype=np.int64)
+    while True:
+        old = label.copy()
+        np.minimum.at(label, a, label[b])
+        np.minimum.at(label, b, label[a])
+        label = label[label]  # pointer jumping
+        if (label == old).all():
+            break
+    _u, comp = np.unique(label, return_inverse=True)
+    comp = comp.reshape(-1)
+    firsts = unique_first(comp)
+    rank = np.empty(len(firsts), dtype=np.int64)
+    rank[comp[firsts]] = np.arange(len(firsts))
+    return rank[comp]
+
+
+def orientation_flips(model: Model, faces: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """Which faces ``(k,)`` to reverse so that every shared edge runs once each way
+    (the first face keeps its orientation; faces must be edge-connected).
+
+    Raises
+    ------
+    GeometryError
+        The faces cannot be oriented consistently (an edge shared by more than two faces,
+        or a one-sided surface), naming a face at fault.
+    """
+    k = len(faces)
+    keys, sign, face = _directed_edges(model, faces, np.zeros(k, np.int64))
+    _first, inv, counts = unique_rows(keys)
+    many = np.flatnonzero(counts > 2)
+    if len(many):
+        f = int(faces[face[np.flatnonzero(inv == many[0])[0]]])
+        raise GeometryError(f"Face#{f} has an edge shared by {counts[many[0]]} faces")
+    order = np.argsort(inv, kind="stable")
+    pairs = inv[order]
+    two = np.flatnonzero((counts == 2)[pairs])
+    starts = two[::2]
+    fa, fb = face[order[starts]], face[order[starts + 1]]
+    same = sign[order[starts]] == sign[order[starts + 1]]  # needs a relative flip
+    adj: list[list[tuple[int, bool]]] = [[] for _ in range(k)]
+    for x, y, s_ in zip(fa.tolist(), fb.tolist(), same.tolist(), strict=True):
+        adj[x].append((y, s_))
+        adj[y].append((x, s_))
+    flip: list[bool | None] = [None] * k
+    for root in range(k):
+        if flip[root] is not None:
+            continue
+        flip[root] = False
+        stack = [root]
+        while stack:
+            x = stack.pop()
+            for y, s_ in adj[x]:
+                want = flip[x] ^ s_  # type: ignore[operator]
+                if flip[y] is None:
+                    flip[y] = want
+                    stack.append(y)
+                elif flip[y] != want:
+                    raise GeometryError(
+                        f"Face#{int(faces[y])} cannot be oriented consistently with its "
+                        "neighbours (a one-sided surface)"
+                    )
+    return np.array(flip, dtype=bool)
+
+
+def shell_defect(model: Model, shell: int) -> str | None:
+    """Why a shell is not closed and consistently oriented (``None`` if it is): the first
+    edge used by one face, by more than two, or twice in the same direction, with the
+    faces that use it.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> f = Face(Wire([Vertex(0, 0), Vertex(1, 0), Vertex(0, 1)], closed=True))
+    >>> box = FaceExtrusion("E", [f]).set_value(1.0).apply().of_type(ShapeType.SHELL).first
+    >>> shell_defect(f.model, box.index) is None
+    True
+    """
+    faces, _ = csr_gather(model.s_foff.view(), model.s_f.view(), np.array([shell]))
+    if len(faces) == 0:
+        return "it has no faces"
+    keys, sign, face = _directed_edges(model, faces, np.zeros(len(faces), np.int64))
+    first, inv, counts = unique_rows(keys)
+    turns = np.bincount(inv, weights=sign, minlength=len(first))
+    bad = np.flatnonzero((counts != 2) | (turns != 0))
+    if not len(bad):
+        return None
+    e = int(bad[0])
+    users = ", ".join(f"Face#{int(faces[i])}" for i in face[inv == e])
+    if counts[e] == 1:
+        return f"an edge is used by one face only ({users}): the shell is open"
+    if counts[e] > 2:
+        return f"an edge is shared by {counts[e]} faces ({users})"
+    return (
+        f"{users} run the same way along their shared edge: the shell is not consistently oriented"
+    )

@@ -112,9 +112,10 @@ class Model:
         self.crs: str | None = None
         self.origin = np.zeros(3)
         self.meta: dict[str, Any] = {}
+        #: Edges built one at a time, by their sorted vertex pair, so that interactively
+        #: built wires share their edges (see :class:`pgcad.Edge`).
+        self.edge_lookup: dict[tuple[int, int], int] = {}
         self._token: list[contextvars.Token] = []
-        self._cache: dict[str, Any] = {}
-        self._generation = 0
 
     # -- context -----------------------------------------------------------------
     def __enter__(self) -> Model:
@@ -152,32 +153,116 @@ class Model:
 
     @contextlib.contextmanager
     def transaction(self) -> Iterator[None]:
-        """Roll every column back if the block raises: nothing half-built stays."""
-        sizes = [(c, len(c)) for c in self._columns()]
-        labels = self.labels.snapshot()
+        """Roll back everything the block wrote if it raises: nothing half-built stays.
+
+        Restored on failure: every column (topology, geometry, UVs, material ids, both
+        the rows appended and the rows rewritten in place), the label store, the
+        material table, the interactive edge lookup, the spatial indexes, ``crs``,
+        ``origin`` and the keys added to ``meta``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> m = pgcad.Model()
+        >>> try:
+        ...     with m.transaction():
+        ...         _ = m.add_vertices([[0.0, 0.0, 0.0]])
+        ...         m.materials.append(pgcad.Material("brick"))
+        ...         raise RuntimeError("the operation failed")
+        ... except RuntimeError:
+        ...     pass
+        >>> m.count(pgcad.ShapeType.VERTEX), len(m.materials)
+        (0, 0)
+        """
+        snap = self._snapshot()
         try:
             yield
         except BaseException:
-            for c, n in sizes:
-                c.truncate(n)
-            self.labels.truncate(labels)
+            self._rollback(snap)
             raise
-        finally:
-            self._touch()
 
-    def _touch(self) -> None:
-        self._generation += 1
-        self._cache.clear()
+    def _snapshot(self) -> dict[str, Any]:
+        rewritable = {"uv_start": self.uv_start.copy()}
+        mats = {t: c.copy() for t, c in self._material_ids.items()}
+        return {
+            "sizes": [(c, len(c)) for c in self._columns()],
+            "labels": self.labels.snapshot(),
+            "materials": list(self.materials),
+            "material_ids": mats,
+            "rewritable": rewritable,
+            "edges": len(self.edge_lookup),
+            "meta": dict(self.meta),
+            "crs": self.crs,
+            "origin": self.origin.copy(),
+        }
+
+    def _rollback(self, snap: dict[str, Any]) -> None:
+        for c, n in snap["sizes"]:
+            c.truncate(n)
+        self.uv_start.restore(snap["rewritable"]["uv_start"])
+        self.labels.truncate(snap["labels"])
+        self.materials[:] = snap["materials"]
+        self._material_ids = {}
+        for t, rows in snap["material_ids"].items():
+            col = self._material_ids[t] = Column(np.int32)
+            col.extend(rows)
+        while len(self.edge_lookup) > snap["edges"]:
+            self.edge_lookup.popitem()
+        self.meta.clear()
+        self.meta.update(snap["meta"])
+        self.meta.pop("_spatial", None)  # spatial indexes are rebuilt on demand
+        self.crs = snap["crs"]
+        self.origin = snap["origin"]
+
+    # -- single appends (one shape at a time; callers validate) ---------------------
+    def add_vertex(self, x: float, y: float, z: float) -> int:
+        """Append one vertex; return its index (a list append, moved to numpy in bulk)."""
+        return self.pos.append((x, y, z))
+
+    def add_edge(self, a: int, b: int) -> int:
+        """Append one edge between vertices ``a`` and ``b``; return its index."""
+        return self.ev.append((a, b))
+
+    def add_wire(self, verts: list[int], edges: list[int], closed: bool) -> int:
+        """Append one wire from its vertex and edge index lists; return its index."""
+        self.w_voff.append(self.w_voff.last() + len(verts))
+        self.w_v.append_many(verts)
+        self.w_eoff.append(self.w_eoff.last() + len(edges))
+        self.w_e.append_many(edges)
+        return self.w_closed.append(bool(closed))
+
+    def add_face(
+        self,
+        wires: list[int],
+        normal: tuple[float, float, float],
+        area: float,
+        centroid: tuple[float, float, float],
+    ) -> int:
+        """Append one face (outer wire first) with its geometry; return its index."""
+        self.f_woff.append(self.f_woff.last() + len(wires))
+        self.f_w.append_many(wires)
+        self.f_normal.append(normal)
+        self.f_centroid.append(centroid)
+        self.uv_start.append(-1)
+        return self.f_area.append(area)
+
+    def wire_vertices(self, wire: int) -> list[int]:
+        """The vertex indices of a wire, in order (a Python list, no numpy call)."""
+        a, b = self.w_voff.item(wire), self.w_voff.item(wire + 1)
+        return self.w_v.items(a, b)  # type: ignore[no-any-return]
+
+    def positions(self, verts: list[int]) -> list[Any]:
+        """The coordinates of a few vertices as ``(x, y, z)`` sequences (no numpy call)."""
+        item = self.pos.item
+        return [item(v) for v in verts]
 
     # -- bulk appends (callers validate) ------------------------------------------
     def add_vertices(self, pos: NDArray[np.float64]) -> int:
         """Append ``(n, 3)`` positions; return the first new index."""
-        self._touch()
         return self.pos.extend(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
 
     def add_edges(self, pairs: NDArray[np.int64]) -> int:
         """Append ``(n, 2)`` vertex index pairs; return the first new index."""
-        self._touch()
         return self.ev.extend(np.asarray(pairs, dtype=np.int64).reshape(-1, 2))
 
     def add_wires(
@@ -189,7 +274,6 @@ class Model:
         closed: NDArray[np.bool_] | bool,
     ) -> int:
         """Append wires given per-wire vertex and edge counts and flat index lists."""
-        self._touch()
         n = len(vert_lengths)
         start = len(self.w_closed)
         self.w_voff.extend(self.w_voff.view()[-1] + np.cumsum(vert_lengths))
@@ -208,7 +292,6 @@ class Model:
         centroids: NDArray[np.float64] | None = None,
     ) -> int:
         """Append faces (first wire of each is the outer ring); geometry computed if omitted."""
-        self._touch()
         n = len(wire_lengths)
         start = len(self.f_area)
         self.f_woff.extend(self.f_woff.view()[-1] + np.cumsum(wire_lengths))
@@ -234,7 +317,6 @@ class Model:
         ``closed``: whether the new shells are known to be watertight (True: closed by
         construction; None: not known, found on demand by
         :func:`pgcad.geometry.shells_closed`)."""
-        self._touch()
         start = self.count(ShapeType.SHELL)
         n = len(face_lengths)
         self.s_foff.extend(self.s_foff.view()[-1] + np.cumsum(face_lengths))
@@ -247,7 +329,6 @@ class Model:
 
     def add_solids(self, shell_lengths: NDArray[np.int64], shells: NDArray[np.int64]) -> int:
         """Append solids from per-solid shell counts and a flat shell list (outer first)."""
-        self._touch()
         start = self.count(ShapeType.SOLID)
         self.so_soff.extend(self.so_soff.view()[-1] + np.cumsum(shell_lengths))
         self.so_s.extend(shells)
@@ -257,7 +338,6 @@ class Model:
         self, lengths: NDArray[np.int64], types: NDArray[np.int8], idx: NDArray[np.int64]
     ) -> int:
         """Append compounds from per-compound member counts and flat member types/indices."""
-        self._touch()
         start = self.count(ShapeType.COMPOUND)
         self.c_off.extend(self.c_off.view()[-1] + np.cumsum(lengths))
         self.c_t.extend(types)

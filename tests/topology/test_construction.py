@@ -61,11 +61,11 @@ def test_holes_are_normalised(model):
 @pytest.mark.parametrize(
     ("build", "message"),
     [
-        (lambda: Face(Wire([Vertex(0, 0), Vertex(1, 0), Vertex(1, 1)])), "open"),
+        (lambda: Face(Wire([Vertex(0, 0), Vertex(1, 0)])), "open with 2 vertices"),
         (lambda: Face(ring_wire([[0, 0], [1, 0], [2, 0]])), "zero"),
         (
             lambda: Face(ring_wire([[0, 0], [10, 0], [10, 10], [0, 10], [12, 5]])),
-            r"self-intersects \(Self-intersection at \(10\.0, 5\.83",
+            r"self-intersects: edges 1 and 3 meet at \(10\.0, 5\.83",
         ),
         (
             lambda: Face(

@@ -12,9 +12,10 @@ from pgcad.topology.shape import Shape, shape_list
 from pgcad.topology.vertex import Vertex
 
 if TYPE_CHECKING:
+    from pgcad.model import Model
     from pgcad.shapelist import ShapeList
 
-__all__ = ["Edge"]
+__all__ = ["Edge", "edge_between", "edge_index"]
 
 
 def edge_between(a: Vertex, b: Vertex) -> int:
@@ -24,11 +25,16 @@ def edge_between(a: Vertex, b: Vertex) -> int:
         raise GeometryError(f"{a!r} and {b!r} belong to different models")
     if a._index == b._index:
         raise GeometryError(f"an edge needs two distinct vertices, got {a!r} twice")
-    key = (min(a._index, b._index), max(a._index, b._index))
-    lookup: dict[tuple[int, int], int] = m.meta.setdefault("_edge_lookup", {})
-    e = lookup.get(key)
+    return edge_index(m, a._index, b._index)
+
+
+def edge_index(m: Model, a: int, b: int) -> int:
+    """Index of the edge joining vertex indices ``a`` and ``b`` (distinct), reusing one
+    built interactively before (``m.edge_lookup``)."""
+    key = (a, b) if a < b else (b, a)
+    e = m.edge_lookup.get(key)
     if e is None:
-        e = lookup[key] = m.add_edges(np.array([[a._index, b._index]]))
+        e = m.edge_lookup[key] = m.ev.append((a, b))
     return e
 
 

@@ -2,24 +2,24 @@
 
 from __future__ import annotations
 
-import re
+import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-import shapely
 from numpy.typing import NDArray
 
 from pgcad.errors import GeometryError
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape, shape_list, wrap
-from pgcad.topology.wire import Wire
+from pgcad.topology.wire import Wire, wire_from_vertices
+from pgcad.validation import GeometryWarning, check_ring, validate_rings
 from pgcad.vector import Vector
 
 if TYPE_CHECKING:
     from pgcad.shapelist import ShapeList
 
-__all__ = ["Face"]
+__all__ = ["Face", "reversed_face"]
 
 
 class Face(Shape):
@@ -29,18 +29,27 @@ class Face(Shape):
     be given in either orientation; they are stored running opposite to the
     outer wire (a reversed wire sharing the same edges is made when needed).
 
+    An open wire whose ends are distinct vertices is closed by an edge from its last
+    vertex back to its first, as in the paper: ``F1 = Face(Wire(L1))``; the face's
+    outer wire is then a new closed wire over the same vertices.
+
+    Rings are checked by :mod:`pgcad.validation` (the same checks as the bulk builders):
+    consecutive duplicate corners and spikes are removed (a :class:`GeometryWarning`
+    says how many; the face then has a new wire without them), everything else that is
+    not a valid planar polygon is refused.
+
     Parameters
     ----------
     outer : Wire
-        Closed outer boundary.
+        Outer boundary (closed, or open with distinct ends).
     holes : sequence of Wire
-        Closed inner boundaries, inside ``outer``, coplanar with it.
+        Inner boundaries, inside ``outer``, coplanar with it.
 
     Raises
     ------
     GeometryError
-        Open or degenerate wire, fewer than 3 vertices, non-planar, self-intersecting,
-        hole outside the outer wire; the message says where.
+        Fewer than 3 distinct vertices, zero area, non-planar, self-intersecting, hole
+        outside the outer wire or overlapping another hole; the message says where.
 
     Examples
     --------
@@ -52,6 +61,14 @@ class Face(Shape):
     (96.0, Vector(0.0, 0.0, 1.0), Vector(5.0, 5.0, 0.0))
     >>> len(f.holes), len(f.edges)
     (1, 8)
+
+    The paper's equations 1-3, literally:
+
+    >>> L1 = [Vertex(0, 0, 0), Vertex(0, 5, 0), Vertex(5, 5, 0), Vertex(5, 0, 0)]
+    >>> W1 = Wire(L1)
+    >>> F1 = Face(W1)
+    >>> W1.is_closed, F1.outer.is_closed, F1.area, len(F1.edges)
+    (False, True, 25.0, 4)
     """
 
     __slots__ = ()
@@ -60,18 +77,29 @@ class Face(Shape):
     def __init__(self, outer: Wire, holes: Sequence[Wire] = ()) -> None:
         if not isinstance(outer, Wire):
             raise GeometryError(f"Face needs a Wire as outer boundary, got {type(outer).__name__}")
-        holes = list(holes)
         m = outer._model
-        for k, h in enumerate(holes):
-            if not isinstance(h, Wire) or h._model is not m:
-                raise GeometryError(f"hole {k} must be a Wire of the same model as the outer wire")
-        frame = _check_rings(outer, holes)
-        with m.transaction():
-            wires = [outer._index]
-            for h, ccw in zip(holes, frame.hole_ccw, strict=True):
-                wires.append(_reversed_wire(h) if ccw else h._index)
+        wi = outer._index
+        if holes:
             self._model = m
-            self._index = m.add_faces(np.array([len(wires)]), np.array(wires))
+            self._index = _face_with_holes(outer, list(holes))
+            return
+        verts = m.wire_vertices(wi)
+        closed = m.w_closed.item(wi)
+        if not closed and len(verts) < 3:
+            raise GeometryError(
+                f"the outer wire (Wire#{wi}) is open with {len(verts)} vertices; a Face needs >= 3"
+            )
+        try:
+            fix = check_ring(m.positions(verts))
+        except GeometryError as e:
+            raise GeometryError(f"the outer wire (Wire#{wi}) {e}") from None
+        if fix.removed:
+            _warn_repair(fix.removed, wi)
+            wi = wire_from_vertices(m, [verts[k] for k in fix.kept], True)
+        elif not closed:
+            wi = wire_from_vertices(m, verts, True)
+        self._model = m
+        self._index = m.add_face([wi], fix.normal, fix.area, fix.centroid)
 
     @property
     def outer(self) -> Wire:
@@ -117,101 +145,69 @@ class Face(Shape):
         return self._as_list().triangulate()
 
 
-class _Frame:
-    __slots__ = ("hole_ccw", "origin", "x", "y")
-
-    def __init__(self, origin: NDArray, x: NDArray, y: NDArray) -> None:
-        self.origin, self.x, self.y = origin, x, y
-        self.hole_ccw: list[bool] = []
-
-    def to2d(self, p: NDArray) -> NDArray:
-        d = p - self.origin
-        return np.stack([d @ self.x, d @ self.y], axis=1)
-
-    def to3d(self, u: float, v: float) -> tuple[float, ...]:
-        return tuple(float(c) for c in (self.origin + u * self.x + v * self.y).round(9))
+def _warn_repair(removed: int, wire: int) -> None:
+    warnings.warn(
+        f"Face: {removed} duplicate or spike corner(s) of Wire#{wire} removed",
+        GeometryWarning,
+        stacklevel=3,
+    )
 
 
-def _ring_positions(w: Wire, what: str) -> NDArray:
-    if not w.is_closed:
-        raise GeometryError(f"the {what} of a Face must be a closed Wire (Wire#{w.index} is open)")
-    p = w.positions
-    if len(p) < 3:
-        raise GeometryError(f"the {what} (Wire#{w.index}) has {len(p)} vertices; a Face needs >= 3")
-    return p
-
-
-def _check_rings(outer: Wire, holes: list[Wire]) -> _Frame:
-    p = _ring_positions(outer, "outer wire")
-    c = p - p[0]
-    nv = np.cross(c, np.roll(c, -1, axis=0)).sum(axis=0)
-    size = float(np.ptp(p, axis=0).max())
-    if np.linalg.norm(nv) <= 1e-12 * max(size, 1e-300) ** 2:
-        raise GeometryError(f"the outer wire (Wire#{outer.index}) is degenerate: its area is zero")
-    n = nv / np.linalg.norm(nv)
-    k = int(np.argmax(np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1) > 0))
-    x = p[(k + 1) % len(p)] - p[k]
-    x = x - (x @ n) * n
-    x /= np.linalg.norm(x)
-    frame = _Frame(p[0], x, np.cross(n, x))
-    tol = 1e-7 * max(size, 1.0)
-
-    def planar(q: NDArray, what: str) -> None:
-        dev = np.abs((q - p[0]) @ n)
-        j = int(np.argmax(dev))
-        if dev[j] > tol:
-            raise GeometryError(
-                f"the {what} is not planar: vertex {j} at {tuple(q[j].round(9))} is "
-                f"{dev[j]:.3g} off the plane of the outer wire"
-            )
-
-    planar(p, f"outer wire (Wire#{outer.index})")
-    outer2d = frame.to2d(p)
-    ring = shapely.LinearRing(outer2d)
-    if not ring.is_simple:
-        where = _where(shapely.Polygon(outer2d), frame)
-        raise GeometryError(f"the outer wire (Wire#{outer.index}) self-intersects{where}")
-    holes2d = []
-    for i, h in enumerate(holes):
-        q = _ring_positions(h, f"hole {i}")
-        planar(q, f"hole {i} (Wire#{h.index})")
-        q2 = frame.to2d(q)
-        if not shapely.LinearRing(q2).is_simple:
-            where = _where(shapely.Polygon(q2), frame)
-            raise GeometryError(f"hole {i} (Wire#{h.index}) self-intersects{where}")
-        frame.hole_ccw.append(bool(shapely.LinearRing(q2).is_ccw))
-        holes2d.append(q2)
-    if holes2d:
-        poly = shapely.Polygon(outer2d, holes2d)
-        if not poly.is_valid:
-            reason = shapely.is_valid_reason(poly)
-            outside = [
-                i
-                for i, q in enumerate(holes2d)
-                if not shapely.Polygon(outer2d).contains(shapely.Polygon(q))
-            ]
-            what = f"hole {outside[0]} is not inside the outer wire" if outside else "invalid holes"
-            raise GeometryError(f"{what}: {_reason(reason, frame)}")
-    return frame
-
-
-def _where(poly: shapely.Polygon, frame: _Frame) -> str:
-    return f" ({_reason(shapely.is_valid_reason(poly), frame)})"
-
-
-def _reason(reason: str, frame: _Frame) -> str:
-    m = re.search(r"\[([-\d.eE+]+) ([-\d.eE+]+)\]", reason)
-    if not m:
-        return reason
-    return f"{reason[: m.start()]} at {frame.to3d(float(m.group(1)), float(m.group(2)))}"
+def _face_with_holes(outer: Wire, holes: list[Wire]) -> int:
+    """Validate (numpy batch path, one face) and store a face with holes."""
+    m = outer._model
+    for k, h in enumerate(holes):
+        if not isinstance(h, Wire) or h._model is not m:
+            raise GeometryError(f"hole {k} must be a Wire of the same model as the outer wire")
+    wires = [outer, *holes]
+    rings = [m.wire_vertices(w._index) for w in wires]
+    for k, (w, r) in enumerate(zip(wires, rings, strict=True)):
+        if len(r) < 3:
+            what = "the outer wire" if k == 0 else f"hole {k - 1}"
+            raise GeometryError(f"{what} (Wire#{w.index}) has {len(r)} vertices; a Face needs >= 3")
+    flat = [v for r in rings for v in r]
+    lengths = [len(r) for r in rings]
+    v = validate_rings(np.array(m.positions(flat), dtype=float), lengths, [len(rings)])
+    if v.reasons:
+        names = ", ".join(f"Wire#{w.index}" for w in wires)
+        raise GeometryError(f"Face ({names}): {v.reasons[0]}")
+    src = v.corner_source.tolist()
+    out, pos = [], 0
+    removed = int(v.removed[0])
+    for k, (w, n_kept, flip) in enumerate(
+        zip(wires, v.ring_lengths.tolist(), v.hole_flip.tolist(), strict=True)
+    ):
+        kept = [flat[c] for c in src[pos : pos + n_kept]]
+        pos += n_kept
+        if n_kept == lengths[k] and m.w_closed.item(w.index):
+            out.append(_reversed_wire(w) if flip else w.index)
+        else:
+            if flip:
+                kept = [kept[0], *kept[:0:-1]]
+            out.append(wire_from_vertices(m, kept, True))
+    if removed:
+        _warn_repair(removed, outer.index)
+    return m.add_faces(np.array([len(out)]), np.array(out))
 
 
 def _reversed_wire(w: Wire) -> int:
     """A new wire over the same vertices and edges, in the opposite direction."""
     m = w._model
-    vo, eo = m.w_voff.view(), m.w_eoff.view()
-    v = m.w_v.view()[vo[w.index] : vo[w.index + 1]]
-    e = m.w_e.view()[eo[w.index] : eo[w.index + 1]]
-    rv = np.concatenate([v[:1], v[:0:-1]])
-    re_ = e[::-1].copy()
-    return m.add_wires(np.array([len(rv)]), rv, np.array([len(re_)]), re_, True)
+    v = m.wire_vertices(w.index)
+    a, b = m.w_eoff.item(w.index), m.w_eoff.item(w.index + 1)
+    e = m.w_e.items(a, b)
+    return m.add_wire([v[0], *v[:0:-1]], e[::-1], True)
+
+
+def reversed_face(f: Face) -> Face:
+    """A new face over the same vertices and edges with every ring reversed (normal
+    negated); labels are copied."""
+    m = f._model
+    a, b = m.f_woff.item(f._index), m.f_woff.item(f._index + 1)
+    wires = [_reversed_wire(wrap(m, 2, w)) for w in m.f_w.items(a, b)]  # type: ignore[arg-type]
+    nx, ny, nz = m.f_normal.item(f._index)
+    i = m.add_face(
+        wires, (-nx, -ny, -nz), m.f_area.item(f._index), tuple(m.f_centroid.item(f._index))
+    )
+    m.labels.copy_labels(int(ShapeType.FACE), np.array([f._index]), np.array([i]))
+    return wrap(m, 3, i)  # type: ignore[return-value]

@@ -54,10 +54,10 @@ class Shape:
         if "shape_type" in cls.__dict__:
             _CLASSES[int(cls.shape_type)] = cls
 
-    def __new__(cls, *args: Any, **kwargs: Any) -> Shape:
-        if cls is Shape:
-            raise TypeError("Shape is abstract: build a Vertex, Edge, Wire, Face, ... instead")
-        return super().__new__(cls)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        # every concrete shape defines its own __init__ (no __new__: a Python-level
+        # __new__ would cost every construction a call)
+        raise TypeError("Shape is abstract: build a Vertex, Edge, Wire, Face, ... instead")
 
     # -- identity ----------------------------------------------------------------
     @property
@@ -156,10 +156,8 @@ class Shape:
 
     def add_label(self, label: Mapping[str, Any] | None = None, **pairs: Any) -> None:
         """Attach one label (a mapping and/or keyword pairs) to this shape."""
-        data = {**(label or {}), **pairs}
-        self._model.labels.add_rows(
-            int(self.shape_type), np.array([self._index], dtype=np.int64), [data]
-        )
+        data = {**label, **pairs} if label else pairs
+        self._model.labels.add_rows(int(self.shape_type), np.array([self._index]), [data])
 
     @property
     def material(self) -> Material | None:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pgcad.errors import GeometryError
+from pgcad.geometry import shell_defect
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape, shape_list
 from pgcad.topology.shell import Shell
@@ -24,7 +25,7 @@ class Solid(Shape):
     Raises
     ------
     GeometryError
-        If a shell is not closed.
+        If a shell is not closed and consistently oriented (naming the faces at fault).
 
     Examples
     --------
@@ -46,7 +47,8 @@ class Solid(Shape):
                 raise GeometryError(f"Solid needs Shell objects, got {type(s).__name__}")
             if not s.is_closed:
                 what = "outer shell" if k == 0 else f"void shell {k - 1}"
-                raise GeometryError(f"the {what} of a Solid (Shell#{s.index}) is not closed")
+                why = shell_defect(s._model, s._index)
+                raise GeometryError(f"the {what} of a Solid (Shell#{s.index}) is not closed: {why}")
         m = shell._model
         self._model = m
         self._index = m.add_solids(np.array([len(shells)]), np.array([s._index for s in shells]))

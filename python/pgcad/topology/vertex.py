@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import math
+from math import isfinite
 from typing import TYPE_CHECKING
-
-import numpy as np
 
 from pgcad.errors import GeometryError
 from pgcad.model import current_model
@@ -39,12 +37,12 @@ class Vertex(Shape):
     shape_type = ShapeType.VERTEX
 
     def __init__(self, x: float, y: float, z: float = 0.0, *, model: Model | None = None) -> None:
-        coords = (float(x), float(y), float(z))
-        if not all(math.isfinite(c) for c in coords):
-            raise GeometryError(f"Vertex coordinates must be finite, got {coords}")
+        x, y, z = float(x), float(y), float(z)
+        if not (isfinite(x) and isfinite(y) and isfinite(z)):
+            raise GeometryError(f"Vertex coordinates must be finite, got {(x, y, z)}")
         m = model or current_model()
         self._model = m
-        self._index = m.add_vertices(np.array([coords]))
+        self._index = m.pos.append((x, y, z))
 
     @property
     def position(self) -> Vector:

@@ -9,14 +9,15 @@ import numpy as np
 
 from pgcad.errors import GeometryError
 from pgcad.shapetype import ShapeType
-from pgcad.topology.edge import Edge, edge_between
-from pgcad.topology.shape import Shape, shape_list, wrap
+from pgcad.topology.edge import Edge
+from pgcad.topology.shape import Shape, shape_list
 from pgcad.topology.vertex import Vertex
 
 if TYPE_CHECKING:
+    from pgcad.model import Model
     from pgcad.shapelist import ShapeList
 
-__all__ = ["Wire"]
+__all__ = ["Wire", "wire_from_vertices"]
 
 
 class Wire(Shape):
@@ -44,34 +45,38 @@ class Wire(Shape):
         items = list(items)  # type: ignore[assignment]
         if not items:
             raise GeometryError("a Wire needs at least one edge or two vertices")
-        if all(isinstance(i, Vertex) for i in items):
-            verts = [v._index for v in items]  # type: ignore[union-attr]
-            model = items[0]._model
+        model = items[0]._model
+        if isinstance(items[0], Vertex):
+            verts = []
+            for v in items:
+                if not isinstance(v, Vertex):
+                    raise GeometryError(
+                        "a Wire is built from Vertex objects or from Edge objects, not both"
+                    )
+                if v._model is not model:
+                    raise GeometryError("all shapes of a Wire must belong to one model")
+                verts.append(v._index)
             if len(verts) > 2 and verts[0] == verts[-1]:
-                verts, closed = verts[:-1], True
+                verts.pop()
+                closed = True
             if len(verts) < 2:
                 raise GeometryError("a Wire needs at least two vertices")
-            pairs = list(zip(verts, verts[1:] + verts[:1] if closed else verts[1:], strict=False))
-            vs = [wrap(model, 0, i) for i in verts]
-            edges = [
-                edge_between(vs[k], vs[(k + 1) % len(vs)])  # type: ignore[arg-type]
-                for k in range(len(pairs))
-            ]
-        elif all(isinstance(i, Edge) for i in items):
-            model = items[0]._model
-            verts, edges, closed = _chain(model, [e._index for e in items], closed)
-        else:
+            if closed and len(verts) < 3:
+                raise GeometryError(f"a closed Wire needs at least 3 vertices, got {len(verts)}")
+            self._model = model
+            self._index = wire_from_vertices(model, verts, closed)
+            return
+        if not all(isinstance(i, Edge) for i in items):
             raise GeometryError(
                 "a Wire is built from Vertex objects or from Edge objects, not both"
             )
         if any(i._model is not model for i in items):
             raise GeometryError("all shapes of a Wire must belong to one model")
+        verts, edges, closed = _chain(model, [e._index for e in items], closed)
         if closed and len(verts) < 3:
             raise GeometryError(f"a closed Wire needs at least 3 vertices, got {len(verts)}")
         self._model = model
-        self._index = model.add_wires(
-            np.array([len(verts)]), np.array(verts), np.array([len(edges)]), np.array(edges), closed
-        )
+        self._index = model.add_wire(verts, edges, closed)
 
     @property
     def is_closed(self) -> bool:
@@ -98,6 +103,38 @@ class Wire(Shape):
     def positions(self) -> np.ndarray:
         """``(n, 3) float64`` vertex coordinates in wire order."""
         return self._model.pos.view()[self.vertices.indices]
+
+
+def wire_from_vertices(model: Model, verts: list[int], closed: bool) -> int:
+    """Store a wire through vertex indices ``verts`` (edges shared with the wires built
+    one at a time before); return its index.
+
+    Raises
+    ------
+    GeometryError
+        Two consecutive vertices are the same vertex.
+    """
+    ends = verts[1:] + verts[:1] if closed else verts[1:]
+    edges = []
+    lookup = model.edge_lookup
+    base = len(model.ev)
+    new: list[tuple[int, int]] = []
+    for a, b in zip(verts, ends, strict=False):
+        key = (a, b) if a < b else (b, a)
+        e = lookup.get(key)
+        if e is None:
+            if a == b:
+                for _ in new:  # forget the edges this call would have made
+                    lookup.popitem()
+                raise GeometryError(
+                    f"an edge needs two distinct vertices, got Vertex#{a} twice in a row"
+                )
+            e = lookup[key] = base + len(new)
+            new.append((a, b))
+        edges.append(e)
+    if new:
+        model.ev.append_many(new)
+    return model.add_wire(verts, edges, closed)
 
 
 def _chain(model, edges: list[int], closed: bool) -> tuple[list[int], list[int], bool]:  # type: ignore[no-untyped-def]
