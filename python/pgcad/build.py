@@ -7,8 +7,8 @@ topology as the one-by-one constructors (``Vertex``, ``Wire``, ``Face``).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
 import shapely
@@ -20,8 +20,15 @@ from pgcad.geometry import cross, ring_next
 from pgcad.model import Model, current_model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
+from pgcad.validation import AREA_REL, PLANAR_REL, validate_rings
 
-__all__ = ["RingChecks", "faces_from_polygons", "faces_from_rings", "ring_checks"]
+__all__ = [
+    "BuildReport",
+    "RingChecks",
+    "faces_from_polygons",
+    "faces_from_rings",
+    "ring_checks",
+]
 
 
 @dataclass
@@ -81,7 +88,7 @@ def ring_checks(
     pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
     L = np.asarray(ring_lengths, dtype=np.int64)
     rpf = np.asarray(rings_per_face, dtype=np.int64)
-    k, R, C = len(rpf), len(L), len(pos)
+    k, R = len(rpf), len(L)
     ring_face = np.repeat(np.arange(k), rpf)
     ring_start = offsets_from_lengths(L)[:-1]
     cring = np.repeat(np.arange(R), L)
@@ -92,13 +99,53 @@ def ring_checks(
     first = offsets_from_lengths(rpf)[:-1]
     n_outer = va[first]
     norm = np.linalg.norm(n_outer, axis=1)
-    scale = float(np.ptp(pos, axis=0).max()) if C else 1.0
-    area_ok = norm > 1e-14 * area_margin * max(scale, 1.0) ** 2
+    # thresholds relative to each face's own outer ring (pgcad.validation), never the batch
+    outer_c = np.isin(cring, first)
+    size = np.zeros(k)
+    if outer_c.any():
+        po, fo = pos[outer_c], ring_face[cring[outer_c]]
+        lo = np.full((k, 3), np.inf)
+        hi = np.full((k, 3), -np.inf)
+        np.minimum.at(lo, fo, po)
+        np.maximum.at(hi, fo, po)
+        size = np.where(np.isfinite(hi - lo), hi - lo, 0.0).max(axis=1)
+    area_ok = norm > AREA_REL * area_margin * size * size
     nrm = n_outer / np.where(norm > 0, norm, 1.0)[:, None]
     face_c = ring_face[cring]
     dev = np.abs(np.einsum("ij,ij->i", pos - pos[ring_start[first]][face_c], nrm[face_c]))
-    tol = 1e-7 / planar_margin * np.maximum(1.0, np.abs(pos).max(axis=1))
+    tol = PLANAR_REL / planar_margin * np.maximum(size, 1.0)[face_c]
     return RingChecks(va, nrm, area_ok, cring, face_c, dev, tol)
+
+
+@dataclass
+class BuildReport:
+    """What a bulk builder repaired and skipped (pass one as ``report=`` to fill it).
+
+    Attributes
+    ----------
+    built : (k',) int64
+        Input index of each face built, in order.
+    skipped : dict of int to str
+        Input faces not built (``on_invalid="skip"``), with the reason.
+    repaired : dict of int to int
+        Input faces whose rings lost corners (duplicates and spikes), with the count.
+    corner_source : (c',) int64
+        Input corner of each stored corner (ring by ring, before holes are reversed).
+
+    Examples
+    --------
+    >>> rep = BuildReport()
+    >>> sq = [[0, 0, 0], [1, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> bad = [[0, 0, 0], [1, 1, 0], [2, 2, 0]]
+    >>> fs = faces_from_rings(sq + bad, [5, 3], [1, 1], on_invalid="skip", report=rep)
+    >>> len(fs), rep.built.tolist(), rep.repaired, list(rep.skipped)
+    (1, [0], {0: 1}, [1])
+    """
+
+    built: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    skipped: dict[int, str] = field(default_factory=dict)
+    repaired: dict[int, int] = field(default_factory=dict)
+    corner_source: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
 
 
 def faces_from_rings(
@@ -108,8 +155,14 @@ def faces_from_rings(
     *,
     model: Model | None = None,
     labels: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    on_invalid: Literal["raise", "skip"] = "raise",
+    report: BuildReport | None = None,
 ) -> ShapeList:
     """Build faces from flat ring corners.
+
+    Every face goes through :func:`pgcad.validation.validate_rings` (the validation
+    ``Face`` applies too): duplicate corners and spikes are removed (counted in
+    ``report.repaired``); a face that is still not a valid planar polygon is refused.
 
     Parameters
     ----------
@@ -122,18 +175,26 @@ def faces_from_rings(
     model : Model, optional
         Target model (the current one by default).
     labels : mapping or sequence of mappings, optional
-        One label for all faces, or one per face.
+        One label for all faces, or one per input face.
+    on_invalid : {"raise", "skip"}
+        ``"raise"`` (strict, the default): the first invalid face raises, naming its
+        index, and nothing is built. ``"skip"``: invalid faces cost only themselves; they
+        are left out and listed in ``report.skipped``.
+    report : BuildReport, optional
+        Filled with what was built, repaired and skipped.
 
     Returns
     -------
     ShapeList
-        The ``k`` new faces. Holes are re-oriented against the outer ring.
+        The new faces, in input order (the skipped ones left out). Holes are re-oriented
+        against the outer ring.
 
     Raises
     ------
     GeometryError
-        Non-finite coordinates, rings with fewer than 3 corners, zero-area or
-        non-planar faces (naming the first offending face).
+        Inconsistent array lengths; with ``on_invalid="raise"``, the first invalid face
+        (non-finite corners, rings of fewer than 3 corners, zero area, not planar,
+        self-intersecting, hole outside its outer ring).
 
     Examples
     --------
@@ -143,67 +204,45 @@ def faces_from_rings(
     >>> fs.areas.tolist()
     [3.0, 4.0]
     """
+    if on_invalid not in ("raise", "skip"):
+        raise ValueError(f"on_invalid must be 'raise' or 'skip', not {on_invalid!r}")
     m = model or current_model()
-    pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
-    L = np.asarray(ring_lengths, dtype=np.int64)
-    rpf = np.asarray(rings_per_face, dtype=np.int64)
+    k_in = len(np.asarray(rings_per_face).reshape(-1))
+    v = validate_rings(positions, ring_lengths, rings_per_face)
+    if v.reasons and on_invalid == "raise":
+        f, why = next(iter(v.reasons.items()))
+        raise GeometryError(f"face {f}: {why}")
+    if report is not None:
+        report.built = v.face_source
+        report.skipped = dict(v.reasons)
+        fixed = v.face_source[v.removed[v.face_source] > 0]
+        report.repaired = {int(i): int(v.removed[i]) for i in fixed}
+        report.corner_source = v.corner_source
+    if labels is not None and not isinstance(labels, Mapping):
+        if len(labels) != k_in:
+            raise ValueError(f"{len(labels)} labels for {k_in} faces")
+        labels = [labels[i] for i in v.face_source.tolist()]
+    pos, L, rpf = v.positions, v.ring_lengths, v.rings_per_face
     k, R, C = len(rpf), len(L), len(pos)
-    if L.sum() != C or rpf.sum() != R:
-        raise GeometryError(
-            f"inconsistent ring arrays: {C} corners for ring lengths summing to {L.sum()}, "
-            f"{R} rings for faces needing {rpf.sum()}"
-        )
-    ring_face = np.repeat(np.arange(k), rpf)
-    if (L < 3).any():
-        r = int(np.flatnonzero(L < 3)[0])
-        raise GeometryError(f"face {ring_face[r]}: ring with {L[r]} corners; a ring needs >= 3")
-    if (rpf < 1).any():
-        raise GeometryError(f"face {int(np.flatnonzero(rpf < 1)[0])} has no ring")
-    if not np.isfinite(pos).all():
-        c = int(np.flatnonzero(~np.isfinite(pos).all(axis=1))[0])
-        raise GeometryError(
-            f"corner {c} (face {ring_face[np.searchsorted(np.cumsum(L), c, 'right')]}) "
-            "has non-finite coordinates"
-        )
-    checks = ring_checks(pos, L, rpf)
-    if not checks.area_ok.all():
-        f = int(np.flatnonzero(~checks.area_ok)[0])
-        raise GeometryError(f"face {f}: the outer ring has zero area")
-    off = checks.deviation > checks.tolerance
-    if off.any():
-        c = int(np.flatnonzero(off)[0])
-        raise GeometryError(
-            f"face {checks.corner_face[c]}: not planar (corner {c} is "
-            f"{checks.deviation[c]:.3g} off the outer ring's plane)"
-        )
     ring_start = offsets_from_lengths(L)[:-1]
-    cring = checks.corner_ring
+    cring = np.repeat(np.arange(R), L)
     nxt = ring_next(L)
-    va, nrm = checks.vector_areas, checks.normals
-    face_first_ring = offsets_from_lengths(rpf)[:-1]
-    # Holes run against the outer ring.
-    is_hole = np.ones(R, dtype=bool)
-    is_hole[face_first_ring] = False
-    flip = is_hole & (np.einsum("ij,ij->i", va, nrm[ring_face]) > 0)
-    order = np.arange(C)
+    flip = v.hole_flip  # holes run against the outer ring
     if flip.any():
         fc = flip[cring]
-        j = order - ring_start[cring]
-        order = np.where(fc, ring_start[cring] + (L[cring] - j) % L[cring], order)
+        j = np.arange(C) - ring_start[cring]
+        order = np.where(fc, ring_start[cring] + (L[cring] - j) % L[cring], np.arange(C))
         pos = pos[order]
-        nxt = ring_next(L)
     with m.transaction():
         v0 = m.add_vertices(pos)
         e0 = m.add_edges(np.stack([v0 + np.arange(C), v0 + nxt], 1))
         w0 = m.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
         f0 = m.add_faces(rpf, w0 + np.arange(R))
         faces = ShapeList.of_type_range(m, int(ShapeType.FACE), f0, f0 + k)
-        if labels is not None:
+        if labels is not None and k:
             if isinstance(labels, Mapping):
                 faces.add_label(labels)
             else:
-                if len(labels) != k:
-                    raise ValueError(f"{len(labels)} labels for {k} faces")
                 m.labels.add_rows(int(ShapeType.FACE), faces.indices, list(labels))
     return faces
 
@@ -215,13 +254,18 @@ def faces_from_polygons(
     model: Model | None = None,
     labels: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
     validate: bool = True,
+    on_invalid: Literal["raise", "skip"] = "raise",
+    report: BuildReport | None = None,
 ) -> ShapeList:
     """Build horizontal faces (normal +z) from shapely polygons.
+
+    The polygons' rings go through the same validation as :func:`faces_from_rings`
+    (which this calls): duplicates and spikes are removed, anything else invalid refused.
 
     Parameters
     ----------
     polygons : sequence of shapely.Polygon
-        Valid polygons (holes become face holes). Closing points are dropped.
+        Polygons (holes become face holes). Closing points are dropped.
     z : float or (k,) float
         Elevation of each face.
     model : Model, optional
@@ -229,13 +273,17 @@ def faces_from_polygons(
     labels : mapping or sequence of mappings, optional
         One label for all faces, or one per polygon.
     validate : bool
-        Check that every polygon is a valid, non-empty Polygon (GEOS). Pass False only
-        for polygons known to be valid, e.g. from :func:`pgcad.io.vector.clean_polygons`.
+        Kept for compatibility: the shared validation always runs.
+    on_invalid : {"raise", "skip"}
+        As in :func:`faces_from_rings`; empty geometries and non-polygons are invalid too.
+    report : BuildReport, optional
+        Filled with what was built, repaired and skipped (indices into ``polygons``).
 
     Raises
     ------
     GeometryError
-        If a polygon is empty or invalid (naming it and GEOS's reason).
+        With ``on_invalid="raise"``: the first polygon that is empty, not a Polygon or
+        not a valid face (naming it and why).
 
     Examples
     --------
@@ -243,26 +291,27 @@ def faces_from_polygons(
     >>> fs.areas.tolist(), fs.normals[:, 2].tolist()
     ([8.0, 1.0], [1.0, 1.0])
     """
-    polys = np.asarray(polygons, dtype=object)
+    del validate
+    polys = np.asarray(polygons, dtype=object).reshape(-1)
     k = len(polys)
+    m = model or current_model()
     if k == 0:
-        return ShapeList._from_arrays(
-            model or current_model(), np.zeros(0, np.int8), np.zeros(0, np.int64)
-        )
-    bad = shapely.is_empty(polys) | (shapely.get_type_id(polys) != 3)
-    if validate:
-        bad |= ~shapely.is_valid(polys)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise GeometryError(
-            f"polygon {i} is not a valid Polygon: {shapely.is_valid_reason(polys[i])}"
-        )
-    polys = (
-        shapely.orient_polygons(polys)
+        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+    not_geom = np.array([not isinstance(p, shapely.Geometry) for p in polys.tolist()])
+    polys = np.where(not_geom, None, polys)
+    bad = not_geom | shapely.is_empty(polys) | (shapely.get_type_id(polys) != 3)
+    pre = {int(i): "is empty or not a Polygon" for i in np.flatnonzero(bad)}
+    if pre and on_invalid == "raise":
+        i = next(iter(pre))
+        raise GeometryError(f"polygon {i} is not a valid Polygon: it {pre[i]}")
+    good = np.flatnonzero(~bad)
+    gp = polys[good]
+    gp = (
+        shapely.orient_polygons(gp)
         if hasattr(shapely, "orient_polygons")
-        else np.array([shapely.geometry.polygon.orient(p, 1.0) for p in polys], dtype=object)
+        else np.array([shapely.geometry.polygon.orient(p, 1.0) for p in gp], dtype=object)
     )
-    rings, ring_idx = shapely.get_rings(polys, return_index=True)
+    rings, ring_idx = shapely.get_rings(gp, return_index=True)
     coords, coord_ring = shapely.get_coordinates(rings, return_index=True)
     counts = np.bincount(coord_ring, minlength=len(rings))
     # Drop each ring's closing point.
@@ -270,7 +319,27 @@ def faces_from_polygons(
     keep[np.cumsum(counts) - 1] = False
     coords = coords[keep]
     L = counts - 1
-    rpf = np.bincount(ring_idx, minlength=k)
-    zc = np.broadcast_to(np.asarray(z, dtype=float), (k,))[np.repeat(ring_idx, L)]
+    rpf = np.bincount(ring_idx, minlength=len(good))
+    zc = np.broadcast_to(np.asarray(z, dtype=float), (k,))[good][np.repeat(ring_idx, L)]
     pos = np.column_stack([coords, zc])
-    return faces_from_rings(pos, L, rpf, model=model, labels=labels)
+    if labels is not None and not isinstance(labels, Mapping):
+        if len(labels) != k:
+            raise ValueError(f"{len(labels)} labels for {k} polygons")
+        labels = [labels[i] for i in good.tolist()]
+    inner = BuildReport()
+    try:
+        faces = faces_from_rings(
+            pos, L, rpf, model=m, labels=labels, on_invalid=on_invalid, report=inner
+        )
+    except GeometryError as e:
+        f = int(str(e).split(":")[0].split()[-1])
+        why = str(e).split(": ", 1)[1]
+        raise GeometryError(f"polygon {int(good[f])} is not a valid Polygon: {why}") from None
+    if report is not None:
+        report.built = good[inner.built]
+        report.skipped = dict(
+            sorted({**pre, **{int(good[i]): r for i, r in inner.skipped.items()}}.items())
+        )
+        report.repaired = {int(good[i]): n for i, n in inner.repaired.items()}
+        report.corner_source = inner.corner_source
+    return faces

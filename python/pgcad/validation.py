@@ -435,18 +435,21 @@ class RingValidation:
 def _reduce_rings(
     x: NDArray[np.float64], lengths: NDArray[np.int64], op: np.ufunc
 ) -> NDArray[np.float64]:
-    """``op.reduceat`` of ``x`` over consecutive runs of ``lengths`` (empty runs: 0)."""
-    out = np.zeros((len(lengths), *x.shape[1:]))
+    """``op.reduceat`` of a 1-D ``x`` over consecutive runs of ``lengths`` (empty: 0)."""
+    out = np.zeros(len(lengths))
     nz = lengths > 0
     if nz.any():
         starts = offsets_from_lengths(lengths)[:-1]
-        out[nz] = op.reduceat(x, starts[nz], axis=0)
+        out[nz] = op.reduceat(x, starts[nz])
     return out
 
 
 def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
-    ext = _reduce_rings(p, lengths, np.maximum) - _reduce_rings(p, lengths, np.minimum)
-    return np.maximum(np.maximum(ext[:, 0], ext[:, 1]), ext[:, 2])
+    ext = [
+        _reduce_rings(c, lengths, np.maximum) - _reduce_rings(c, lengths, np.minimum)
+        for c in (np.ascontiguousarray(p[:, i]) for i in range(3))
+    ]
+    return np.maximum(np.maximum(ext[0], ext[1]), ext[2])
 
 
 def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -455,8 +458,8 @@ def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[n
     ends = np.cumsum(lengths)
     nz = lengths > 0
     nxt[ends[nz] - 1] = (ends - lengths)[nz]
-    prv = np.empty(total, dtype=np.int64)
-    prv[nxt] = np.arange(total, dtype=np.int64)
+    prv = np.arange(-1, total - 1, dtype=np.int64)
+    prv[(ends - lengths)[nz]] = ends[nz] - 1
     return nxt, prv
 
 
@@ -468,26 +471,29 @@ def _clean_batch(
     R = len(lengths)
     keep_idx = np.arange(len(pos), dtype=np.int64)
     L = lengths.copy()
+    cols = [np.ascontiguousarray(pos[:, i]) for i in range(3)]
+    cring = np.repeat(np.arange(R), L)
     while True:
-        cring = np.repeat(np.arange(R), L)
-        p = pos[keep_idx]
-        nxt, _ = _next_prev(L)
-        d = p[nxt] - p
-        dup = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2] > tol2[cring]
+        x, y, z = (c[keep_idx] for c in cols) if len(keep_idx) != len(pos) else cols
+        nxt, prv = _next_prev(L)
+        dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
+        dup = dx * dx + dy * dy + dz * dz > tol2[cring]
         changed = not dup.all()
         if changed:
-            keep_idx, cring, p = keep_idx[dup], cring[dup], p[dup]
+            keep_idx, cring = keep_idx[dup], cring[dup]
             L = np.bincount(cring, minlength=R)
-        nxt, prv = _next_prev(L)
-        u = p - p[prv]
-        v = p[nxt] - p
-        cx = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
-        cy = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
-        cz = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-        uu = u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1] + u[:, 2] * u[:, 2]
-        vv = v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]
-        dot = u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1] + u[:, 2] * v[:, 2]
-        spike = (cx * cx + cy * cy + cz * cz <= _SPIKE2 * uu * vv) & (dot < 0)
+            x, y, z = (c[keep_idx] for c in cols)
+            nxt, prv = _next_prev(L)
+            dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
+        ux, uy, uz = dx[prv], dy[prv], dz[prv]  # the edge into each corner
+        cx = uy * dz - uz * dy
+        cy = uz * dx - ux * dz
+        cz = ux * dy - uy * dx
+        uu = ux * ux + uy * uy + uz * uz
+        vv = dx * dx + dy * dy + dz * dz
+        spike = (cx * cx + cy * cy + cz * cz <= _SPIKE2 * uu * vv) & (
+            ux * dx + uy * dy + uz * dz < 0
+        )
         if spike.any():
             changed = True
             keep_idx, cring = keep_idx[~spike], cring[~spike]
@@ -634,6 +640,10 @@ def validate_rings(
     bad = rpf < 1
     for f in np.flatnonzero(bad).tolist():
         reasons[f] = "has no ring"
+    for r in np.flatnonzero(L < 3).tolist():
+        f = int(ring_face[r])
+        reasons.setdefault(f, f"a ring with {L[r]} corners (a ring needs >= 3)")
+        bad[f] = True
     finite = np.isfinite(pos).all(axis=1)
     if not finite.all():
         c = np.flatnonzero(~finite)
@@ -647,7 +657,8 @@ def validate_rings(
     tol = DUPLICATE_REL * size0
     keep, L2 = _clean_batch(pos, L, (tol * tol)[ring_face])
     removed = np.bincount(ring_face, weights=L - L2, minlength=k).astype(np.int64)
-    p = pos[keep]
+    untouched = len(keep) == C  # the usual case: nothing removed
+    p = pos if untouched else pos[keep]
     cring2 = np.repeat(np.arange(R), L2)
     short = L2 < 3
     if short.any():
@@ -656,32 +667,27 @@ def validate_rings(
             what = "the outer ring" if is_outer[r] else f"hole {r - face_first[f] - 1}"
             reasons.setdefault(
                 f,
-                f"{what} is degenerate (zero area): {L2[r]} corners left after removing duplicates and spikes",
+                f"{what} is degenerate (zero area): {L2[r]} corners left after removing "
+                "duplicates and spikes",
             )
         bad[ring_face[short]] = True
     # vector areas (fan from the first corner of every ring)
     start2 = offsets_from_lengths(L2)[:-1]
     nxt, _ = _next_prev(L2)
-    anchor = p[start2[cring2]] if len(p) else p
-    a = p - anchor
-    b = p[nxt] - anchor
-    va = (
-        np.stack(
-            [
-                np.bincount(cring2, a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], R),
-                np.bincount(cring2, a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2], R),
-                np.bincount(cring2, a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], R),
-            ],
-            axis=1,
-        )
-        / 2
-        if R
-        else np.zeros((0, 3))
-    )
+    x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
+    first_c = start2[cring2]
+    ax, ay, az = x - x[first_c], y - y[first_c], z - z[first_c]
+    bx, by, bz = ax[nxt], ay[nxt], az[nxt]
+    va = np.zeros((R, 3))
+    if len(p):
+        va[:, 0] = np.bincount(cring2, ay * bz - az * by, R)
+        va[:, 1] = np.bincount(cring2, az * bx - ax * bz, R)
+        va[:, 2] = np.bincount(cring2, ax * by - ay * bx, R)
+    va /= 2
     fo = face_first.clip(0, max(R - 1, 0))
-    vo = va[fo] if R else np.zeros((k, 3))
+    vo = va[fo]
     area = np.sqrt(vo[:, 0] * vo[:, 0] + vo[:, 1] * vo[:, 1] + vo[:, 2] * vo[:, 2])
-    size = _ring_size(p, L2)[fo] if R else np.zeros(k)
+    size = size0 if untouched else _ring_size(p, L2)[fo]
     flat = ~(area > AREA_REL * size * size) & ~bad
     for f in np.flatnonzero(flat).tolist():
         reasons.setdefault(f, "the outer ring is degenerate: its area is zero")
@@ -690,13 +696,9 @@ def validate_rings(
     # planarity of every corner against its face's outer plane
     cface = ring_face[cring2]
     if len(p):
-        o = p[start2[fo]][cface]
-        nf = nrm[cface]
-        dev = np.abs(
-            (p[:, 0] - o[:, 0]) * nf[:, 0]
-            + (p[:, 1] - o[:, 1]) * nf[:, 1]
-            + (p[:, 2] - o[:, 2]) * nf[:, 2]
-        )
+        o = np.minimum(start2[fo], len(p) - 1)[cface]
+        nx, ny, nz = nrm[cface, 0], nrm[cface, 1], nrm[cface, 2]
+        dev = np.abs((x - x[o]) * nx + (y - y[o]) * ny + (z - z[o]) * nz)
         off = (dev > PLANAR_REL * np.maximum(size, 1.0)[cface]) & ~bad[cface]
         if off.any():
             for c in np.flatnonzero(off).tolist():
@@ -708,9 +710,10 @@ def validate_rings(
                     )
             bad[cface[off]] = True
     # simplicity in the plane of the dominant normal component
-    drop = np.argmax(np.abs(nrm), axis=1) if k else np.zeros(0, np.int64)
-    dc = drop[cface]
-    q2 = np.stack([p[np.arange(len(p)), (dc + 1) % 3], p[np.arange(len(p)), (dc + 2) % 3]], axis=1)
+    dc = np.argmax(np.abs(nrm), axis=1)[cface]
+    qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
+    qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
+    q2 = np.stack([qu, qv], axis=1)
     single = (rpf == 1) & ~bad
     rs = face_first[single]
     if len(rs):
