@@ -16,7 +16,8 @@ Examples
 3
 """
 
-from importlib.metadata import PackageNotFoundError, version
+import importlib
+from typing import Any
 
 from pgcad.errors import GeometryError, PgcadError
 from pgcad.labels import Label, Labels
@@ -42,12 +43,64 @@ from pgcad.shapelist import ShapeList, create_shape_list
 from pgcad.shapetype import ShapeType
 from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire
 from pgcad.transform import Transform
+from pgcad.validation import GeometryWarning
 from pgcad.vector import Vector
 
-try:
-    __version__ = version("pgcad")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
+#: Subpackages and modules that ``import pgcad`` gives on first attribute access (PEP 562),
+#: so that ``pgcad.io.write(...)`` works after ``import pgcad`` without paying for the
+#: readers, the city generator or the viewer at import time.
+_LAZY = frozenset(
+    {
+        "build",
+        "city",
+        "cli",
+        "colors",
+        "copying",
+        "crs",
+        "geometry",
+        "io",
+        "labels",
+        "material",
+        "measure",
+        "mesh",
+        "model",
+        "ops",
+        "query",
+        "scope",
+        "shapelist",
+        "spatial",
+        "testing",
+        "textures",
+        "topology",
+        "transform",
+        "validation",
+        "vector",
+        "viewer",
+    }
+)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            v = version("pgcad")
+        except PackageNotFoundError:  # pragma: no cover - running from a source tree
+            v = "0.0.0"
+        globals()["__version__"] = v
+        return v
+    if name in _LAZY:
+        module = importlib.import_module(f"pgcad.{name}")
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'pgcad' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | _LAZY)
+
+
 
 __all__ = [
     "Compound",
@@ -58,6 +111,7 @@ __all__ = [
     "Face",
     "FaceExtrusion",
     "GeometryError",
+    "GeometryWarning",
     "Label",
     "Labels",
     "Material",

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.geometry import shell_volumes
+from pgcad.geometry import shell_volumes, shells_closed
 
 if TYPE_CHECKING:
     from pgcad.model import Model
@@ -171,10 +171,16 @@ def lengths(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ND
 
 
 def volumes(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Enclosed volume per shape ``(n,)``: shells (signed) and solids (outer minus voids)."""
+    """Enclosed volume per shape ``(n,)``: shells (signed) and solids (outer minus voids).
+
+    Only closed, consistently oriented shells have a volume: open or misoriented shells
+    (and shapes of other types) get NaN, never a wrong number.
+    """
     out = np.full(len(idx), np.nan)
     sel = _by_type(types, _SH)
-    out[sel] = shell_volumes(model, idx[sel])
+    if len(sel):
+        closed = shells_closed(model, idx[sel])
+        out[sel[closed]] = shell_volumes(model, idx[sel][closed])
     sel = _by_type(types, _SO)
     if len(sel):
         shells, o = csr_gather(model.so_soff.view(), model.so_s.view(), idx[sel])

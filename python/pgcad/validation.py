@@ -731,7 +731,7 @@ def validate_rings(
         big = rs[Lr > SMALL_RING]
         if len(big):
             sel_c = np.isin(cring2, big)
-            rings = shapely.linearrings(q2[sel_c], indices=cring2[sel_c])
+            rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
             simple = shapely.is_simple(rings)
             for r, ring in zip(big[~simple].tolist(), rings[~simple], strict=True):
                 why = shapely.is_valid_reason(shapely.Polygon(ring))
@@ -741,7 +741,7 @@ def validate_rings(
     if len(holed):
         sel_r = np.isin(ring_face, holed)
         sel_c = sel_r[cring2]
-        rings = shapely.linearrings(q2[sel_c], indices=cring2[sel_c])
+        rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
         rf = ring_face[sel_r]
         _, poly_idx = np.unique(rf, return_inverse=True)
         polys = shapely.polygons(rings, indices=poly_idx.reshape(-1))
@@ -781,3 +781,8 @@ def _hole_reason(poly: shapely.Polygon) -> str:
         if not shell.contains(hp):
             return f"hole {i} is not inside the outer ring"
     return f"invalid holes ({shapely.is_valid_reason(poly)})"
+
+
+def _dense(ids: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Sorted ids renumbered 0, 1, 2, ... (shapely wants every index present)."""
+    return np.unique(ids, return_inverse=True)[1].reshape(-1)

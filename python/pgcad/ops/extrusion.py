@@ -203,8 +203,14 @@ def extrude_faces(
     Pn = P[nxt]
     side_va = 0.5 * cross(Pn + D - P, P + D - Pn) * s[cface][:, None]
     side_area = np.linalg.norm(side_va, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        side_n = side_va / side_area[:, None]
+    if not (side_area > 0).all():
+        # faces pass pgcad.validation (no zero-length edge); this guards faces stored
+        # by other means, so that no NaN normal is ever stored
+        c = int(np.flatnonzero(~(side_area > 0))[0])
+        raise GeometryError(
+            f"extrusion of Face#{faces[cface[c]]}: its ring edge {int(j[c])} has zero length"
+        )
+    side_n = side_va / side_area[:, None]
     f0 = m.add_faces(
         np.concatenate([rings_per_face, rings_per_face, np.ones(C, np.int64)]),
         np.concatenate([w0 + np.arange(R), w0 + R + np.arange(R), w0 + 2 * R + ar]),
