@@ -101,7 +101,6 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | _LAZY)
 
 
-
 __all__ = [
     "Compound",
     "ConnectNeighbors",

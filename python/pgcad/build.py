@@ -300,10 +300,7 @@ def faces_from_polygons(
     not_geom = np.array([not isinstance(p, shapely.Geometry) for p in polys.tolist()])
     polys = np.where(not_geom, None, polys)
     bad = not_geom | shapely.is_empty(polys) | (shapely.get_type_id(polys) != 3)
-    pre = {int(i): "is empty or not a Polygon" for i in np.flatnonzero(bad)}
-    if pre and on_invalid == "raise":
-        i = next(iter(pre))
-        raise GeometryError(f"polygon {i} is not a valid Polygon: it {pre[i]}")
+    pre = {int(i): "it is empty or not a Polygon" for i in np.flatnonzero(bad)}
     good = np.flatnonzero(~bad)
     gp = polys[good]
     gp = (
@@ -326,6 +323,11 @@ def faces_from_polygons(
         if len(labels) != k:
             raise ValueError(f"{len(labels)} labels for {k} polygons")
         labels = [labels[i] for i in good.tolist()]
+    if pre and on_invalid == "raise":  # name the first invalid polygon, of either kind
+        found = {int(good[f]): r for f, r in validate_rings(pos, L, rpf).reasons.items()}
+        i = min([*pre, *found])
+        why = pre.get(i) or found[i]
+        raise GeometryError(f"polygon {i} is not a valid Polygon: {why}")
     inner = BuildReport()
     try:
         faces = faces_from_rings(
