@@ -41,8 +41,10 @@ __all__ = [
     "PLANAR_REL",
     "SMALL_RING",
     "SPIKE_REL",
+    "FaceFix",
     "RingFix",
     "RingValidation",
+    "check_face",
     "check_ring",
     "validate_rings",
 ]
@@ -385,6 +387,138 @@ def check_ring(points: Sequence[Sequence[float]]) -> RingFix:
         cz += t * (az + bz)
     w *= 3
     return RingFix(idx, (nx, ny, nz), area, (x0 + cx / w, y0 + cy / w, z0 + cz / w), n)
+
+
+@dataclass
+class FaceFix:
+    """What :func:`check_face` found for a valid face with holes.
+
+    Attributes
+    ----------
+    kept : list of list of int
+        Per ring (outer first), the positions of the corners kept.
+    hole_flip : list of bool
+        Per hole, whether it runs like the outer ring (to be reversed).
+    normal, area, centroid
+        The face's unit normal, area (holes subtracted) and area centroid.
+    removed : int
+        Corners removed in all rings.
+    """
+
+    kept: list[list[int]]
+    hole_flip: list[bool]
+    normal: Point
+    area: float
+    centroid: Point
+    removed: int
+
+
+def _fan(xs: Sequence[float], ys: Sequence[float], zs: Sequence[float], n: Point) -> tuple:
+    """Signed doubled area along ``n`` and the area centroid of a ring (triangle fan)."""
+    x0, y0, z0 = xs[0], ys[0], zs[0]
+    w = cx = cy = cz = 0.0
+    for k in range(1, len(xs) - 1):
+        ax, ay, az = xs[k] - x0, ys[k] - y0, zs[k] - z0
+        bx, by, bz = xs[k + 1] - x0, ys[k + 1] - y0, zs[k + 1] - z0
+        t = (ay * bz - az * by) * n[0] + (az * bx - ax * bz) * n[1] + (ax * by - ay * bx) * n[2]
+        w += t
+        cx += t * (ax + bx)
+        cy += t * (ay + by)
+        cz += t * (az + bz)
+    if w == 0:
+        return 0.0, (x0, y0, z0)
+    return w, (x0 + cx / (3 * w), y0 + cy / (3 * w), z0 + cz / (3 * w))
+
+
+def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
+    """Validate and repair a face with holes (pure Python; the twin of
+    :func:`validate_rings` for one face: the same verdicts).
+
+    Parameters
+    ----------
+    rings : sequence of rings of (x, y, z)
+        The outer ring, then the holes, each without a repeated closing point.
+
+    Raises
+    ------
+    GeometryError
+        With the same reason :func:`validate_rings` gives.
+
+    Examples
+    --------
+    >>> sq = [(0, 0, 0), (4, 0, 0), (4, 4, 0), (0, 4, 0)]
+    >>> hole = [(1, 1, 0), (2, 1, 0), (2, 2, 0), (1, 2, 0)]
+    >>> fix = check_face([sq, hole])
+    >>> fix.area, fix.hole_flip, fix.normal
+    (15.0, [True], (0.0, 0.0, 1.0))
+    """
+    for r in rings:
+        if len(r) < 3:
+            raise GeometryError(f"a ring with {len(r)} corners (a ring needs >= 3)")
+    cols = [tuple(zip(*r, strict=True)) for r in rings]
+    xs, ys, zs = cols[0]
+    size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
+    tol = DUPLICATE_REL * size
+    kept: list[list[int]] = []
+    clean: list[tuple[Sequence[float], Sequence[float], Sequence[float]]] = []
+    removed = 0
+    for k, (cx_, cy_, cz_) in enumerate(cols):
+        idx = _clean(cx_, cy_, cz_, tol * tol)
+        if idx is None:
+            idx = list(range(len(cx_)))
+        else:
+            removed += len(cx_) - len(idx)
+        if len(idx) < 3:
+            what = "the outer ring" if k == 0 else f"hole {k - 1}"
+            raise GeometryError(
+                f"{what} is degenerate (zero area): {len(idx)} corners left after removing "
+                "duplicates and spikes"
+            )
+        kept.append(idx)
+        clean.append(([cx_[i] for i in idx], [cy_[i] for i in idx], [cz_[i] for i in idx]))
+    xs, ys, zs = clean[0]
+    if removed:
+        size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
+    x0, y0, z0 = xs[0], ys[0], zs[0]
+    sx = sy = sz = 0.0
+    rx = [x - x0 for x in xs]
+    ry = [y - y0 for y in ys]
+    rz = [z - z0 for z in zs]
+    for ax, ay, az, bx, by, bz in zip(
+        rx, ry, rz, rx[1:] + rx[:1], ry[1:] + ry[:1], rz[1:] + rz[:1], strict=True
+    ):
+        sx += ay * bz - az * by
+        sy += az * bx - ax * bz
+        sz += ax * by - ay * bx
+    vx, vy, vz = sx / 2, sy / 2, sz / 2
+    area = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if not area > AREA_REL * size * size:
+        raise GeometryError("the outer ring is degenerate: its area is zero")
+    n = (vx / area, vy / area, vz / area)
+    ptol = PLANAR_REL * max(size, 1.0)
+    for k, (qx, qy, qz) in enumerate(clean):
+        for j in range(len(qx)):
+            dev = abs((qx[j] - x0) * n[0] + (qy[j] - y0) * n[1] + (qz[j] - z0) * n[2])
+            if dev > ptol:
+                q = (qx[j], qy[j], qz[j])
+                raise GeometryError(
+                    f"not planar: corner {kept[k][j]} of ring {k} at {q} is {dev:.3g} off its plane"
+                )
+    drop = _drop_axis(*n)
+    u, v = (drop + 1) % 3, (drop + 2) % 3
+    proj = [list(zip(c[u], c[v], strict=True)) for c in clean]
+    poly = shapely.Polygon(proj[0], proj[1:])
+    if not poly.is_valid:
+        raise GeometryError(_hole_reason(poly))
+    w_o, c_o = _fan(*clean[0], n)
+    flips, total, acc = [], w_o, [c * w_o for c in c_o]
+    for c in clean[1:]:
+        w, cen = _fan(*c, n)
+        flips.append(w > 0)
+        total -= abs(w)
+        acc = [a - b * abs(w) for a, b in zip(acc, cen, strict=True)]
+    centroid = (acc[0] / total, acc[1] / total, acc[2] / total)
+    return FaceFix(kept, flips, n, total / 2, centroid, removed)
 
 
 @dataclass

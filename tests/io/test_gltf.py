@@ -596,7 +596,7 @@ def test_read_merges_touching_and_nested_rings(tmp_path: Path, monkeypatch: Any)
     # two plane groups: touching squares (z = 0), two holed faces (z = 1)
     faces = faces_from_polygons(polys, z=np.array([0.0, 0.0, 1.0, 1.0]), model=m)
     with m:
-        shell = pgcad.Shell(list(faces))
+        shell = pgcad.Compound(list(faces))  # disconnected faces: not a Shell
     unions = []
     real = shapely.union_all
     monkeypatch.setattr(shapely, "union_all", lambda g, **k: unions.append(1) or real(g, **k))

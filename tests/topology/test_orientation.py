@@ -39,7 +39,7 @@ def test_box_with_one_face_reversed_is_not_closed(model):
     with pytest.raises(GeometryError, match=rf"Face#{bad[0].index}"):
         Solid(shell)
     with pytest.raises(GeometryError, match="no volume"):
-        shell.volume
+        _ = shell.volume
     assert np.isnan(pgcad.ShapeList([shell]).volumes[0])
 
 

@@ -13,7 +13,7 @@ from pgcad.errors import GeometryError
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape, shape_list, wrap
 from pgcad.topology.wire import Wire, wire_from_vertices
-from pgcad.validation import GeometryWarning, check_ring, validate_rings
+from pgcad.validation import GeometryWarning, check_face, check_ring
 from pgcad.vector import Vector
 
 if TYPE_CHECKING:
@@ -154,7 +154,7 @@ def _warn_repair(removed: int, wire: int) -> None:
 
 
 def _face_with_holes(outer: Wire, holes: list[Wire]) -> int:
-    """Validate (numpy batch path, one face) and store a face with holes."""
+    """Validate (:func:`pgcad.validation.check_face`) and store a face with holes."""
     m = outer._model
     for k, h in enumerate(holes):
         if not isinstance(h, Wire) or h._model is not m:
@@ -165,29 +165,22 @@ def _face_with_holes(outer: Wire, holes: list[Wire]) -> int:
         if len(r) < 3:
             what = "the outer wire" if k == 0 else f"hole {k - 1}"
             raise GeometryError(f"{what} (Wire#{w.index}) has {len(r)} vertices; a Face needs >= 3")
-    flat = [v for r in rings for v in r]
-    lengths = [len(r) for r in rings]
-    v = validate_rings(np.array(m.positions(flat), dtype=float), lengths, [len(rings)])
-    if v.reasons:
+    try:
+        fix = check_face([m.positions(r) for r in rings])
+    except GeometryError as e:
         names = ", ".join(f"Wire#{w.index}" for w in wires)
-        raise GeometryError(f"Face ({names}): {v.reasons[0]}")
-    src = v.corner_source.tolist()
-    out, pos = [], 0
-    removed = int(v.removed[0])
-    for k, (w, n_kept, flip) in enumerate(
-        zip(wires, v.ring_lengths.tolist(), v.hole_flip.tolist(), strict=True)
-    ):
-        kept = [flat[c] for c in src[pos : pos + n_kept]]
-        pos += n_kept
-        if n_kept == lengths[k] and m.w_closed.item(w.index):
+        raise GeometryError(f"Face ({names}): {e}") from None
+    out = []
+    for k, (w, r, kept) in enumerate(zip(wires, rings, fix.kept, strict=True)):
+        flip = k > 0 and fix.hole_flip[k - 1]
+        if len(kept) == len(r) and m.w_closed.item(w.index):
             out.append(_reversed_wire(w) if flip else w.index)
         else:
-            if flip:
-                kept = [kept[0], *kept[:0:-1]]
-            out.append(wire_from_vertices(m, kept, True))
-    if removed:
-        _warn_repair(removed, outer.index)
-    return m.add_faces(np.array([len(out)]), np.array(out))
+            vs = [r[i] for i in kept]
+            out.append(wire_from_vertices(m, [vs[0], *vs[:0:-1]] if flip else vs, True))
+    if fix.removed:
+        _warn_repair(fix.removed, outer.index)
+    return m.add_face(out, fix.normal, fix.area, fix.centroid)
 
 
 def _reversed_wire(w: Wire) -> int:
