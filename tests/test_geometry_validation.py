@@ -145,3 +145,28 @@ def test_holes_inside_and_oriented():
 def test_star_with_all_turns_one_way_is_not_convex():
     hept = [(math.cos(4 * math.pi * i / 7), math.sin(4 * math.pi * i / 7), 0.0) for i in range(7)]
     assert _single(hept)[0] == "error" and _batch(hept)[0] == "error"
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.tuples(coord, coord), min_size=3, max_size=8),
+    st.lists(st.lists(st.tuples(coord, coord), min_size=3, max_size=5), min_size=1, max_size=2),
+    tilt,
+)
+def test_face_with_holes_single_and_batch_agree(outer, holes, slope):
+    from pgcad.validation import check_face
+
+    a, b = slope
+    rings = [[(x, y, a * x + b * y) for x, y in r] for r in [outer, *holes]]
+    try:
+        fix = check_face(rings)
+        single = [k for r in fix.kept for k in r]
+    except GeometryError:
+        single = None
+    flat = np.array([p for r in rings for p in r], float)
+    v = validate_rings(flat, [len(r) for r in rings], [len(rings)])
+    batch = None if v.reasons else v.corner_source.tolist()
+    if single is not None:  # kept positions per ring -> flat corner indices
+        starts = np.cumsum([0] + [len(r) for r in rings]).tolist()
+        single = [starts[i] + k for i, r in enumerate(fix.kept) for k in r]
+    assert single == batch

@@ -496,7 +496,8 @@ def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
         raise GeometryError("the outer ring is degenerate: its area is zero")
     n = (vx / area, vy / area, vz / area)
     ptol = PLANAR_REL * max(size, 1.0)
-    for k, (qx, qy, qz) in enumerate(clean):
+    flat = all(min(c[2]) == max(c[2]) == z0 for c in clean)  # deviations are exact zeros
+    for k, (qx, qy, qz) in enumerate([] if flat else clean):
         for j in range(len(qx)):
             dev = abs((qx[j] - x0) * n[0] + (qy[j] - y0) * n[1] + (qz[j] - z0) * n[2])
             if dev > ptol:
