@@ -38,11 +38,22 @@ from pgcad.ops import (
 )
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
-from pgcad.shapelist import ShapeList, create_shape_list
+from pgcad.shapelist import ShapeList, create_shape_list, set_display_hook
 from pgcad.shapetype import ShapeType
 from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire
 from pgcad.transform import Transform
 from pgcad.vector import Vector
+
+
+
+def _show_in_viewer(shapes: ShapeList, **options: object) -> object:
+    # The package facade sits above every layer: the one place that may name the viewer.
+    from pgcad.viewer import show
+
+    return show(shapes, **options)  # type: ignore[arg-type]
+
+
+set_display_hook(_show_in_viewer)
 
 try:
     __version__ = version("pgcad")

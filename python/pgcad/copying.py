@@ -93,7 +93,7 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
             m.f_normal.writable()[start:] = normalize(m.f_normal.view()[start:])
         uv = m.uv_start.view()[r.old]
         if (uv >= 0).any():
-            from pgcad.ops.texture import copy_uvs
+            from pgcad.uvs import copy_uvs
 
             copy_uvs(m, r.old, r.new, reversed_rings=flip[r.owner])
     for st, off, val, add in (

@@ -10,20 +10,20 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pgcad import measure
 from pgcad._arrays import unique_first
 from pgcad.errors import PgcadError
 from pgcad.shapetype import ShapeType
-from pgcad.topology.shape import Shape, wrap
+from pgcad.topology.shape import Shape, register_list_type, wrap
 
 if TYPE_CHECKING:
     from pgcad.material import Material
     from pgcad.model import Model
     from pgcad.query import Expr
 
-__all__ = ["ShapeList", "create_shape_list"]
+__all__ = ["ShapeList", "create_shape_list", "set_display_hook"]
 
 
 class ShapeList:
@@ -67,14 +67,36 @@ class ShapeList:
         self._idx.flags.writeable = False
 
     @classmethod
-    def _from_arrays(
-        cls, model: Model | None, types: NDArray[np.int8], idx: NDArray[np.int64]
-    ) -> ShapeList:
+    def from_arrays(cls, model: Model | None, types: ArrayLike, indices: ArrayLike) -> ShapeList:
+        """A ShapeList over the stored shapes ``(types[i], indices[i])`` of ``model``.
+
+        The arrays are taken as they are (no copy, no check): this is the constructor
+        for code that already holds valid index arrays, such as operations and readers.
+
+        Parameters
+        ----------
+        model : Model or None
+            The model of the shapes (``None`` only for an empty list).
+        types : (n,) int8
+            Shape type codes (:class:`~pgcad.ShapeType` values).
+        indices : (n,) int64
+            Indices into the model's arrays of each type.
+
+        Examples
+        --------
+        >>> import numpy as np, pgcad
+        >>> a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> s = ShapeList.from_arrays(a.model, np.zeros(2, np.int8), [a.index, b.index])
+        >>> len(s), s.last == b
+        (2, True)
+        """
         obj = object.__new__(cls)
         obj._model = model
         obj._types = np.asarray(types, dtype=np.int8)
-        obj._idx = np.asarray(idx, dtype=np.int64)
+        obj._idx = np.asarray(indices, dtype=np.int64)
         return obj
+
+    _from_arrays = from_arrays
 
     @classmethod
     def of_type_range(cls, model: Model, shape_type: int, start: int, stop: int) -> ShapeList:
@@ -504,12 +526,42 @@ class ShapeList:
         mesh = triangulate_faces(self.model, faces.indices)
         return mesh.vertices, mesh.triangles
 
-    def _repr_html_(self) -> str | None:
-        try:
-            from pgcad.viewer import show
-        except ImportError:
-            return None
-        return show(self)._repr_html_()
+    def show(self, **options: Any) -> Any:
+        """Display the shapes in a 3D view (in a notebook: inline).
+
+        The display is done by the hook registered with :func:`set_display_hook` (``import
+        pgcad`` registers the viewer's, loaded on first use), so this module never imports
+        the viewer above it.
+
+        Parameters
+        ----------
+        **options
+            Passed to the hook (for the viewer: ``height``, ``camera``, ``color_by``, ...).
+        """
+        if not _DISPLAY_HOOK:
+            raise PgcadError("no display hook is registered (see set_display_hook)")
+        return _DISPLAY_HOOK[0](self, **options)
+
+
+_DISPLAY_HOOK: list[Callable[..., Any]] = []
+
+
+def set_display_hook(hook: Callable[..., Any] | None) -> None:
+    """Register the function that :meth:`ShapeList.show` calls as ``hook(shapes, **options)``
+    (``None`` removes it).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> seen = []
+    >>> old = list(_DISPLAY_HOOK)
+    >>> set_display_hook(lambda shapes, **kw: seen.append(len(shapes)))
+    >>> ShapeList([pgcad.Vertex(0, 0)]).show()
+    >>> seen
+    [1]
+    >>> _DISPLAY_HOOK[:] = old
+    """
+    _DISPLAY_HOOK[:] = [] if hook is None else [hook]
 
 
 def _hashable(v: Any) -> Any:
@@ -535,3 +587,6 @@ def create_shape_list(shapes: Iterable[Shape], shape_type: ShapeType) -> ShapeLi
     3
     """
     return ShapeList(shapes).unfold(shape_type)
+
+
+register_list_type(ShapeList)

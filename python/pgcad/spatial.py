@@ -26,7 +26,6 @@ from pgcad.shapetype import ShapeType
 if TYPE_CHECKING:
     from pgcad.model import Model
     from pgcad.shapelist import ShapeList
-    from pgcad.topology.shape import Shape
 
 __all__ = [
     "SpatialIndex",
@@ -195,9 +194,9 @@ def index_of(model: Model, shape_type: ShapeType | int) -> SpatialIndex:
 
 
 def _target(model: Model, of: Any) -> tuple[NDArray[np.object_], NDArray[np.float64]]:
-    from pgcad.topology.shape import Shape
-
-    if isinstance(of, Shape):
+    """The plan geometry and z range of a shape handle (anything with ``shape_type`` and
+    ``index``) or of a point ``(x, y[, z])``."""
+    if hasattr(of, "shape_type") and hasattr(of, "index"):
         g, z = index_of(model, int(of.shape_type)).geometry(np.array([of.index]))
         return g, z
     p = np.asarray(of, dtype=float).reshape(-1)
@@ -207,18 +206,24 @@ def _target(model: Model, of: Any) -> tuple[NDArray[np.object_], NDArray[np.floa
 
 
 def neighbors_of(
-    shape: Shape, distance: float, shape_type: ShapeType | int | None = None
-) -> ShapeList:
-    """Shapes of ``shape_type`` (default: the shape's own) within ``distance``, itself excluded."""
-    from pgcad.shapelist import ShapeList
+    model: Model, shape_type: ShapeType | int, index: int, distance: float, of_type: int
+) -> NDArray[np.int64]:
+    """``(k,) int64`` indices of the shapes of type ``of_type`` within ``distance`` of shape
+    ``(shape_type, index)``, the shape itself excluded.
 
-    m = shape.model
-    t = int(shape.shape_type if shape_type is None else shape_type)
-    g, z = _target(m, shape)
-    _, hits = index_of(m, t).query_within(g, float(distance), z)
-    if t == int(shape.shape_type):
-        hits = hits[hits != shape.index]
-    return ShapeList._from_arrays(m, np.full(len(hits), t, np.int8), hits)
+    Examples
+    --------
+    >>> import pgcad
+    >>> a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(9, 0)
+    >>> neighbors_of(a.model, 0, a.index, 2.0, 0).tolist() == [b.index]
+    True
+    """
+    t, o = int(shape_type), int(of_type)
+    g, z = index_of(model, t).geometry(np.array([index]))
+    _, hits = index_of(model, o).query_within(g, float(distance), z)
+    if o == t:
+        hits = hits[hits != index]
+    return np.asarray(hits, dtype=np.int64)
 
 
 def _per_type(shapes: ShapeList):  # type: ignore[no-untyped-def]

@@ -305,9 +305,9 @@ def test_copy_uvs_follow_corners_of_mirrored_copies(mirror: bool) -> None:
         # The UV of every copied corner is the UV of the original corner it came from.
         match = np.argmin(np.linalg.norm(pb[:, None] - pa[None], axis=2), axis=1)
         assert np.allclose(b.uvs, a.uvs[match])
-    from pgcad.ops.texture import _reversed_copies
+    from pgcad.uvs import reversed_copies
 
-    flips = _reversed_copies(m, shell.unfold(ShapeType.FACE).indices,
+    flips = reversed_copies(m, shell.unfold(ShapeType.FACE).indices,
                              copy.unfold(ShapeType.FACE).indices)  # fmt: skip
     assert flips.all() == mirror and flips.any() == mirror
 

@@ -32,14 +32,19 @@ class Compound(Shape):
     shape_type = ShapeType.COMPOUND
 
     def __init__(self, shapes: Iterable[Shape]) -> None:
-        from pgcad.shapelist import ShapeList
-
-        lst = ShapeList(shapes)
-        if len(lst) == 0:
+        items = list(shapes)
+        if not items:
             raise GeometryError("a Compound needs at least one shape")
-        m = lst.model
+        for k, s in enumerate(items):
+            if not isinstance(s, Shape):
+                raise TypeError(f"member {k} of a Compound is {type(s).__name__}, not a Shape")
+            if s._model is not items[0]._model:
+                raise GeometryError(f"member {k} of a Compound belongs to another model")
+        m = items[0]._model
+        types = np.array([int(s.shape_type) for s in items], dtype=np.int8)
+        idx = np.array([s._index for s in items], dtype=np.int64)
         self._model = m
-        self._index = m.add_compounds(np.array([len(lst)]), lst.types, lst.indices)
+        self._index = m.add_compounds(np.array([len(items)]), types, idx)
 
     @property
     def members(self) -> ShapeList:

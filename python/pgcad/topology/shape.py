@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from pgcad.shapetype import ShapeType
+from pgcad.spatial import neighbors_of
 
 if TYPE_CHECKING:
     from pgcad.labels import Labels
@@ -30,11 +31,29 @@ def wrap(model: Model, shape_type: int, index: int) -> Shape:
     return obj
 
 
-def shape_list(model: Model, types: np.ndarray, idx: np.ndarray) -> ShapeList:
-    """A ShapeList over stored shapes (imported lazily: shapelist imports this module)."""
-    from pgcad.shapelist import ShapeList
+_LIST_TYPE: list[Any] = []
 
-    return ShapeList._from_arrays(model, types, idx)
+
+def register_list_type(cls: Any) -> None:
+    """Name the class whose ``from_arrays(model, types, indices)`` makes the ShapeLists that
+    shape methods return. :mod:`pgcad.shapelist` registers :class:`~pgcad.ShapeList` when
+    it is imported (which ``import pgcad`` does), so that this module, below it, never
+    imports it."""
+    _LIST_TYPE[:] = [cls]
+
+
+def shape_list(model: Model, types: np.ndarray, idx: np.ndarray) -> ShapeList:
+    """A ShapeList over stored shapes ``(types[i], idx[i])`` of ``model``.
+
+    Examples
+    --------
+    >>> import numpy as np, pgcad
+    >>> v = pgcad.Vertex(1, 2, 3)
+    >>> s = shape_list(v.model, np.array([0], np.int8), np.array([v.index]))
+    >>> s.first == v
+    True
+    """
+    return _LIST_TYPE[0].from_arrays(model, types, idx)  # type: ignore[no-any-return]
 
 
 class Shape:
@@ -91,9 +110,7 @@ class Shape:
 
     # -- sub-shapes ----------------------------------------------------------------
     def _as_list(self) -> ShapeList:
-        from pgcad.shapelist import ShapeList
-
-        return ShapeList._from_arrays(
+        return shape_list(
             self._model,
             np.array([int(self.shape_type)], dtype=np.int8),
             np.array([self._index], dtype=np.int64),
@@ -175,9 +192,10 @@ class Shape:
 
     def neighbors(self, distance: float, type: ShapeType | None = None) -> ShapeList:
         """Shapes of the model within ``distance`` of this one (``type`` defaults to its own)."""
-        from pgcad.spatial import neighbors_of
+        t = int(self.shape_type if type is None else type)
+        hits = neighbors_of(self._model, self.shape_type, self._index, distance, t)
+        return shape_list(self._model, np.full(len(hits), t, np.int8), hits)
 
-        return neighbors_of(self, distance, type)
-
-    def _repr_html_(self) -> str | None:
-        return self._as_list()._repr_html_()
+    def show(self, **options: Any) -> Any:
+        """Display this shape in a 3D view (see :meth:`pgcad.ShapeList.show`)."""
+        return self._as_list().show(**options)
