@@ -39,7 +39,7 @@ from pgcad.ops import (
 )
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
-from pgcad.shapelist import ShapeList, create_shape_list
+from pgcad.shapelist import ShapeList, create_shape_list, set_display_hook
 from pgcad.shapetype import ShapeType
 from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire
 from pgcad.transform import Transform
@@ -100,6 +100,15 @@ def __getattr__(name: str) -> Any:
 def __dir__() -> list[str]:
     return sorted(set(globals()) | _LAZY)
 
+
+def _show_in_viewer(shapes: ShapeList, **options: object) -> object:
+    # The package facade sits above every layer: the one place that may name the viewer.
+    from pgcad.viewer import show
+
+    return show(shapes, **options)  # type: ignore[arg-type]
+
+
+set_display_hook(_show_in_viewer)
 
 __all__ = [
     "Compound",
