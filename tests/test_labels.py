@@ -92,7 +92,7 @@ def test_numeric_values_in_categorical_columns(model):
 from hypothesis import given  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from pgcad.labels import LabelBatch, _Coded, sparse_columns  # noqa: E402
+from pgcad.labels import CodedColumn, LabelBatch, sparse_columns  # noqa: E402
 
 _values = st.one_of(st.none(), st.sampled_from(["a", "b", "c", ""]), st.text(max_size=3))
 
@@ -103,7 +103,7 @@ def _decode(col, n):  # type: ignore[no-untyped-def]
 
 @given(st.lists(_values, min_size=65, max_size=200))
 def test_string_categories_fast_path(values) -> None:  # type: ignore[no-untyped-def]
-    fast = _Coded._from_strings(values)
+    fast = CodedColumn.from_strings(values)
     assert _decode(fast, len(values)) == values
     # codes follow first appearance, like the general constructor
     assert fast.cats == list(dict.fromkeys(v for v in values if v is not None))

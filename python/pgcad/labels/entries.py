@@ -1,0 +1,184 @@
+"""Labels in long form: one entry per present value, what exporters write in bulk.
+
+:class:`LabelEntries` is the long form of one batch's columns (built once per original batch,
+shared by its copies); :class:`ShapeLabelEntries` gathers those of many shapes, ordered by
+shape, then label age.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad.labels.columns import ArrayColumn, CodedColumn, ConstColumn, LabelColumn
+from pgcad.labels.jsontext import float_tokens, json_tokens
+
+__all__ = ["LabelEntries", "ShapeLabelEntries"]
+
+
+class LabelEntries:
+    """The present values of one label batch in long form, row by row (CSR).
+
+    Attributes
+    ----------
+    keys : list of str, (k,)
+        The batch's keys, in column order.
+    off : (n + 1,) int64
+        Entries of row ``r`` are ``off[r]:off[r + 1]``, in column order.
+    col : (e,) int32
+        Column (index into ``keys``) of each entry.
+    val : (e,) object
+        Its value (str, int, float or bool).
+    tok : (e,) object
+        Its JSON token.
+
+    Examples
+    --------
+    >>> cols = {"K": ConstColumn("x"), "N": ArrayColumn(np.array([1, 2]), np.array([False, True]))}
+    >>> e = LabelEntries.of(cols, 2)
+    >>> e.off.tolist(), e.col.tolist(), e.val.tolist(), e.tok.tolist()
+    ([0, 1, 3], [0, 0, 1], ['x', 'x', 2], ['"x"', '"x"', '2'])
+    """
+
+    __slots__ = ("col", "keys", "off", "tok", "val")
+
+    def __init__(
+        self,
+        keys: list[str],
+        off: NDArray[np.int64],
+        col: NDArray[np.int32],
+        val: NDArray[np.object_],
+        tok: NDArray[np.object_],
+    ) -> None:
+        self.keys, self.off, self.col, self.val, self.tok = keys, off, col, val, tok
+
+    @classmethod
+    def of(cls, columns: Mapping[str, LabelColumn], n: int) -> LabelEntries:
+        """The entries of ``n`` rows of columns (one pass per column, then one stable sort
+        by row)."""
+        rows: list[NDArray[np.int64]] = []
+        vals: list[NDArray[np.object_]] = []
+        toks: list[NDArray[np.object_]] = []
+        for c in columns.values():
+            if isinstance(c, ConstColumn):
+                r = np.arange(n, dtype=np.int64)
+                v = np.empty(n, dtype=object)
+                v.fill(c.value)
+                t = np.empty(n, dtype=object)
+                t.fill(json_tokens([c.value])[0])
+            elif isinstance(c, ArrayColumn):
+                r = np.arange(n, dtype=np.int64) if c.mask is None else np.flatnonzero(c.mask)
+                data = c.data[r]
+                v = np.empty(len(r), dtype=object)
+                v[:] = data.tolist()
+                t = np.empty(len(r), dtype=object)
+                if data.dtype == np.bool_:
+                    t[:] = np.where(data, "true", "false").tolist()
+                elif data.dtype.kind in "iu":
+                    t[:] = list(map(str, data.tolist()))
+                else:
+                    t[:] = float_tokens(data)
+            elif isinstance(c, CodedColumn):
+                r = np.flatnonzero(c.codes >= 0)
+                codes = c.codes[r].astype(np.int64)
+                if len(c.cats) > 2 * len(codes) + 16:
+                    # many categories (shared with the batch this column was taken from)
+                    used, codes = np.unique(codes, return_inverse=True)
+                    cats = [c.cats[u] for u in used.tolist()]
+                else:
+                    cats = c.cats
+                cat_v = np.empty(len(cats), dtype=object)
+                cat_v[:] = cats
+                cat_t = np.empty(len(cats), dtype=object)
+                cat_t[:] = json_tokens(list(cats))
+                v, t = cat_v[codes.reshape(-1)], cat_t[codes.reshape(-1)]
+            else:  # any other column kind: its generic reader
+                allv = c.values(np.arange(n, dtype=np.int64))
+                r = np.flatnonzero([x is not None for x in allv.tolist()])
+                v = allv[r]
+                t = np.empty(len(r), dtype=object)
+                t[:] = json_tokens(v.tolist())
+            rows.append(r)
+            vals.append(v)
+            toks.append(t)
+        if not rows:
+            e = np.zeros(0, dtype=object)
+            return cls([], np.zeros(n + 1, np.int64), np.zeros(0, np.int32), e, e)
+        row = np.concatenate(rows)
+        col = np.repeat(np.arange(len(rows), dtype=np.int32), [len(r) for r in rows])
+        order = np.argsort(row, kind="stable")
+        off = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(row, minlength=n), out=off[1:])
+        return cls(
+            list(columns),
+            off,
+            col[order],
+            np.concatenate(vals)[order],
+            np.concatenate(toks)[order],
+        )
+
+
+class ShapeLabelEntries:
+    """Every label value of many shapes in long form, ordered by shape, then label
+    (oldest first), then column: what exporters need to write labels in bulk.
+
+    Attributes
+    ----------
+    n : int
+        Number of shapes.
+    keys : list of str
+        Every key met, in order of first appearance.
+    pos : (e,) int64
+        Shape (position in the query) of each entry.
+    label : (e,) int64
+        Label number of each entry (increasing along the order; a label without any
+        value has one entry with ``key`` -1).
+    key : (e,) int64
+        Index into ``keys`` (-1: the placeholder of an empty label).
+    val, tok : (e,) object
+        Value and JSON token (None for a placeholder).
+    """
+
+    __slots__ = ("key", "keys", "label", "n", "pos", "tok", "val")
+
+    def __init__(
+        self,
+        n: int,
+        keys: list[str],
+        pos: NDArray[np.int64],
+        label: NDArray[np.int64],
+        key: NDArray[np.int64],
+        val: NDArray[np.object_],
+        tok: NDArray[np.object_],
+    ) -> None:
+        self.n, self.keys, self.pos, self.label = n, keys, pos, label
+        self.key, self.val, self.tok = key, val, tok
+
+    def latest(self) -> dict[str, tuple[NDArray[np.int64], NDArray[np.object_]]]:
+        """For each key, the shapes that have it and their most recent value.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> a.add_label(K=1); a.add_label(K=2, J="x"); b.add_label(J="y")
+        >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
+        >>> {k: (p.tolist(), v.tolist()) for k, (p, v) in e.latest().items()}
+        {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
+        """
+        real = np.flatnonzero(self.key >= 0)
+        # by (key, shape), latest label last (the entries are ordered by label already)
+        order = real[np.lexsort((self.label[real], self.pos[real], self.key[real]))]
+        k, p = self.key[order], self.pos[order]
+        last = np.r_[(k[1:] != k[:-1]) | (p[1:] != p[:-1]), True] if len(order) else order
+        sel = order[last.astype(bool)] if len(order) else order
+        ks = self.key[sel]
+        bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1))
+        out = {}
+        for j, key in enumerate(self.keys):
+            s = sel[bounds[j] : bounds[j + 1]]
+            out[key] = (self.pos[s], self.val[s])
+        return out

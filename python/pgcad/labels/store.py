@@ -1,0 +1,521 @@
+"""The label store of a model: every label of every shape, by shape type.
+
+Bulk writes (operations, importers) add one :class:`~pgcad.labels.LabelBatch` each;
+per-shape writes go to :class:`~pgcad.labels.shape_index.ShapeRows`. Reads come two ways:
+vectorized over many shapes (``labeled``, ``F.label``, exporters), batch by batch; or one
+shape at a time (``shape.labels``) through an :class:`~pgcad.labels.shape_index.OwnerIndex`,
+in time independent of the number of shapes and batches in the model.
+"""
+
+from __future__ import annotations
+
+import itertools
+import operator
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own
+from pgcad.labels.columns import (
+    ArrayColumn,
+    ConstColumn,
+    LabelColumn,
+    column_from_array,
+    raw_values,
+    sparse_columns,
+)
+from pgcad.labels.entries import ShapeLabelEntries
+from pgcad.labels.shape_index import OwnerIndex, ShapeRows
+from pgcad.labels.values import Label, LabelValue, check_key, normalize_value, value_kind
+
+__all__ = ["LabelSnapshot", "LabelStore"]
+
+_seq_of = operator.itemgetter(0)
+
+
+@dataclass(frozen=True)
+class LabelSnapshot:
+    """What :meth:`LabelStore.restore` goes back to: the number of batches and of per-shape
+    labels of each shape type, and of keys, when :meth:`LabelStore.snapshot` was taken."""
+
+    batches: dict[int, int]
+    rows: dict[int, int]
+    keys: int
+
+
+class LabelStore:
+    """All labels of one model: lists of :class:`LabelBatch` per shape type, and the
+    labels added one shape at a time.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> a.add_label(Kind="post")
+    >>> _ = m.labels.add_batch(0, range(0, 2), {"Level": np.array([1, 2])})
+    >>> [lab.to_dict() for lab in m.labels.labels_of(0, 0)]
+    [{'Kind': 'post'}, {'Level': 1}]
+    >>> m.labels.values(np.zeros(2, np.int8), np.arange(2), "Level").tolist()
+    [1.0, 2.0]
+    """
+
+    def __init__(self) -> None:
+        self.batches: dict[int, list[LabelBatch]] = {}
+        #: per shape type, the labels added one shape at a time
+        self.rows: dict[int, ShapeRows] = {}
+        self._index: dict[int, OwnerIndex] = {}
+        self._seq = itertools.count()
+        self.keys: dict[str, None] = {}
+
+    def next_seq(self) -> int:
+        """A new label age (sequence number): later labels win."""
+        return next(self._seq)
+
+    def add_batch(
+        self,
+        shape_type: int,
+        owners: range | NDArray[np.int64],
+        columns: Mapping[str, Any],
+    ) -> LabelBatch | None:
+        """Label ``owners`` (one label each) with ``columns``: key -> scalar or (n,) array."""
+        n = len(owners)
+        if n == 0 or not columns:
+            return None
+        cols: dict[str, LabelColumn] = {}
+        if not isinstance(owners, range):
+            owners = np.asarray(owners, dtype=np.int64)
+            # owners already sorted and unique (the usual case) keep their order
+            if not bool(np.all(owners[1:] > owners[:-1])):
+                order = np.argsort(owners, kind="stable")
+                owners = owners[order]
+                keep = np.ones(n, dtype=bool)
+                keep[1:] = owners[1:] != owners[:-1]
+                for k, v in columns.items():
+                    check_key(k)
+                    if isinstance(v, np.ndarray):
+                        v = v[order][keep]
+                    cols[k] = column_from_array(v, int(keep.sum()))
+                owners = owners[keep]
+        if not cols:
+            for k, v in columns.items():
+                check_key(k)
+                cols[k] = column_from_array(v, n)
+        batch = LabelBatch(shape_type, owners, cols, self.next_seq())
+        self._append(batch)
+        return batch
+
+    def add_columns(
+        self,
+        shape_type: int,
+        owners: range | NDArray[np.int64],
+        columns: Mapping[str, LabelColumn],
+    ) -> LabelBatch | None:
+        """Label ``owners`` (one label each) with ready-made columns of ``len(owners)`` rows
+        (from :func:`array_column`, :func:`sparse_columns`, :func:`const_column`): the
+        fastest path for importers. Array owners must be sorted and unique."""
+        if len(owners) == 0 or not columns:
+            return None
+        for k in columns:
+            check_key(k)
+        if not isinstance(owners, range):
+            owners = np.asarray(owners, dtype=np.int64)
+            if len(owners) > 1 and not np.all(np.diff(owners) > 0):
+                raise ValueError("add_columns needs sorted, unique owners")
+        batch = LabelBatch(int(shape_type), owners, dict(columns), self.next_seq())
+        self._append(batch)
+        return batch
+
+    def add_rows(
+        self,
+        shape_type: int,
+        owners: NDArray[np.int64],
+        rows: Sequence[Mapping[str, Any]],
+    ) -> LabelBatch | None:
+        """Label each owner with its own mapping (keys may differ between rows)."""
+        if len(rows) == 0:
+            return None
+        if len(rows) == 1 and len(owners) == 1:  # one shape's label: no batch, no arrays
+            self.add_label(shape_type, int(owners[0]), rows[0])
+            return None
+        keys: set[Any] = set()
+        for r in rows:
+            if type(r) is not dict and not isinstance(r, Mapping):
+                raise TypeError(f"a label must be a mapping, not {type(r).__name__}")
+            keys.update(r)
+        for k in keys:  # each distinct key once
+            check_key(k)
+        cols = sparse_columns(rows)
+        owners = np.asarray(owners, dtype=np.int64)
+        unique = bool(len(owners) < 2 or np.all(np.diff(owners) > 0))
+        batch = LabelBatch(shape_type, owners, cols, self.next_seq(), unique)
+        self._append(batch)
+        return batch
+
+    def _append(self, batch: LabelBatch) -> None:
+        self.batches.setdefault(batch.shape_type, []).append(batch)
+        for k in batch.cols:
+            self.keys[k] = None
+
+    def of_type(self, shape_type: int) -> list[LabelBatch]:
+        """Every batch of a shape type, the per-shape labels included (as merged batches)."""
+        t = int(shape_type)
+        lst = self.batches.get(t, [])
+        rows = self.rows.get(t)
+        if rows is None or not len(rows):
+            return lst
+        return lst + rows.batches()
+
+    # -- rollback ---------------------------------------------------------------
+    def snapshot(self) -> LabelSnapshot:
+        """A mark to :meth:`restore` to: what the store holds now.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> store.add_label(0, 1, {"K": 1})
+        >>> mark = store.snapshot()
+        >>> _ = store.add_batch(0, range(3), {"J": "x"}); store.add_label(0, 1, {"K": 2})
+        >>> store.restore(mark)
+        >>> store.labels_of(0, 1), list(store.keys)
+        ([Label({'K': 1})], ['K'])
+        """
+        return LabelSnapshot(
+            {t: len(lst) for t, lst in self.batches.items()},
+            {t: len(r) for t, r in self.rows.items()},
+            len(self.keys),
+        )
+
+    def restore(self, snapshot: LabelSnapshot) -> None:
+        """Forget every label added after ``snapshot`` (the rollback of a failed operation):
+        batches, per-shape labels and keys first met since."""
+        for t, lst in self.batches.items():
+            n = snapshot.batches.get(t, 0)
+            if n < len(lst):
+                idx = self._index.get(t)
+                if idx is not None:
+                    idx.truncate(lst, n)
+                del lst[n:]
+        for t, rows in self.rows.items():
+            rows.truncate(snapshot.rows.get(t, 0))
+        for k in list(self.keys)[snapshot.keys :]:
+            del self.keys[k]
+
+    def truncate(self, snapshot: LabelSnapshot) -> None:
+        """The same as :meth:`restore` (the name ``Model.transaction`` calls)."""
+        self.restore(snapshot)
+
+    # -- per shape --------------------------------------------------------------
+    def add_label(self, shape_type: int, index: int, label: Mapping[str, Any]) -> None:
+        """Give shape ``index`` of ``shape_type`` one more label (amortised O(1): no batch,
+        no array; the vectorized paths see it as part of a few merged batches).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> store.add_label(0, 5, {"Kind": "post", "Gone": None})
+        >>> store.labels_of(0, 5)
+        [Label({'Kind': 'post'})]
+        """
+        if type(label) is not dict and not isinstance(label, Mapping):
+            raise TypeError(f"a label must be a mapping, not {type(label).__name__}")
+        data: dict[str, LabelValue] = {}
+        keys = self.keys
+        for k, v in label.items():
+            if k not in keys:
+                check_key(k)
+                keys[k] = None
+            if v is not None:
+                data[k] = normalize_value(v, k)
+        shape_type = int(shape_type)
+        rows = self.rows.get(shape_type)
+        if rows is None:
+            rows = self.rows[shape_type] = ShapeRows(shape_type)
+        rows.add(int(index), next(self._seq), data)
+
+    def labels_of(self, shape_type: int, index: int) -> list[Label]:
+        """The labels of one shape, oldest first (independent of the model's size).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(3, range(10), {"Location": "Side"})
+        >>> store.add_label(3, 4, {"Height": 3.5})
+        >>> store.labels_of(3, 4), store.labels_of(3, 12)
+        ([Label({'Location': 'Side'}), Label({'Height': 3.5})], [])
+        """
+        rows = self.rows.get(shape_type)
+        found = rows.of(index) if rows is not None else []
+        batches = self.batches.get(shape_type)
+        if batches:
+            idx = self._index.get(shape_type)
+            if idx is None:
+                idx = self._index[shape_type] = OwnerIndex()
+            for b in idx.candidates(batches, index):
+                for r in b.rows_of(index):
+                    found.append((b.row_seq(r), b.row_dict(r)))
+            if len(found) > 1:
+                found.sort(key=_seq_of)
+        return [Label.wrap(d) for _, d in found]
+
+    # -- vectorized -------------------------------------------------------------
+    def match(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], pairs: Mapping[str, LabelValue]
+    ) -> NDArray[np.bool_]:
+        """For each shape, whether one of its labels holds every pair."""
+        pairs = {k: normalize_value(v, k) for k, v in pairs.items()}
+        out = np.zeros(len(idx), dtype=bool)
+        for t in np.unique(types):
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            batches = [(b, b.match_mask(pairs) if pairs else True) for b in self.of_type(int(t))]
+            batches = [(b, rm) for b, rm in batches if rm is not False]
+            if not batches:
+                continue
+            bound = int(sub.max()) + 1
+            if len(sub) * 16 >= bound:
+                # Dense query: mark matching owners once, then gather (O(arena + n)).
+                marks = np.zeros(bound, dtype=bool)
+                for b, rm in batches:
+                    mark_owners(marks, b, rm)
+                out[sel] = marks[sub]
+            else:
+                hit = np.zeros(len(sel), dtype=bool)
+                for b, rm in batches:
+                    hit |= b.locate(sub, rm) >= 0
+                out[sel] = hit
+        return out
+
+    def latest(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str
+    ) -> tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]]:
+        """Where each shape's most recent value of ``key`` lives.
+
+        Returns a list of ``(batch, positions, rows)``: the shapes at ``positions``
+        take their value from ``rows`` of ``batch`` (later batches win); and a mask of
+        the shapes that have the key at all.
+        """
+        return self.latest_many(types, idx, [key])[key]
+
+    def latest_many(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], keys: Iterable[str]
+    ) -> dict[
+        str,
+        tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]],
+    ]:
+        """:meth:`latest` of several keys at once: each batch locates its rows once."""
+        keys = list(dict.fromkeys(keys))
+        want = set(keys)
+        winner = {k: np.full(len(idx), -1, dtype=np.int64) for k in keys}
+        found: dict[str, list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]]] = {
+            k: [] for k in keys
+        }
+        for t in np.unique(types):
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            for b in self.of_type(int(t)):
+                ks = [k for k in b.cols if k in want]
+                if not ks:
+                    continue
+                # a shape owns at most one row of a unique batch: locate it once
+                once = b.unique or isinstance(b.owners, range)
+                base = b.locate(sub) if once else None
+                for k in ks:
+                    pm = b.cols[k].present(slice(None))
+                    if base is not None:
+                        rows = base
+                        hit = rows >= 0
+                        if isinstance(pm, np.ndarray):
+                            hit &= pm[np.where(hit, rows, 0)]
+                    else:
+                        rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
+                        hit = rows >= 0
+                    if not hit.any():
+                        continue
+                    pos = sel[hit]
+                    r = rows[hit]
+                    s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+                    w = winner[k]
+                    newer = s > w[pos]
+                    w[pos[newer]] = s[newer]
+                    found[k].append((b, pos[newer], r[newer]))
+        out = {}
+        for k in keys:
+            # Keep only the final winner of every position.
+            final = []
+            w = winner[k]
+            for b, pos, r in found[k]:
+                s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+                keep = w[pos] == s
+                if keep.any():
+                    final.append((b, pos[keep], r[keep]))
+            out[k] = (final, w >= 0)
+        return out
+
+    def entries_of(self, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ShapeLabelEntries:
+        """Every label value of many shapes in long form (see :class:`ShapeLabelEntries`):
+        one gather per batch from its cached :class:`LabelEntries`, then one sort.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> a.add_label(Kind="post"); b.add_label(Kind="rail"); a.add_label(Level=2)
+        >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
+        >>> e.keys, e.pos.tolist(), e.key.tolist(), e.val.tolist()
+        (['Kind', 'Level'], [0, 0, 1], [0, 1, 0], ['post', 2, 'rail'])
+        """
+        types = np.asarray(types)
+        idx = np.asarray(idx, dtype=np.int64)
+        keymap: dict[str, int] = {}
+        pos_p: list[NDArray[np.int64]] = []
+        seq_p: list[NDArray[np.int64]] = []
+        lab_p: list[NDArray[np.int64]] = []
+        key_p: list[NDArray[np.int64]] = []
+        val_p: list[NDArray[np.object_]] = []
+        tok_p: list[NDArray[np.object_]] = []
+        n_labels = 0
+        for t in np.unique(types).tolist():
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            for b in self.of_type(int(t)):
+                if b.n == 0 or not b.cols:
+                    continue
+                hit, rows = b.hits(sub)
+                if not len(rows):
+                    continue
+                e, rr = b.entries()
+                rr = rows if rr is None else rr[rows]
+                gkey = np.array([keymap.setdefault(k, len(keymap)) for k in e.keys], np.int64)
+                ent, owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+                # a label without any present value keeps a placeholder entry
+                empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
+                seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
+                lab = n_labels + np.arange(len(rows), dtype=np.int64)
+                n_labels += len(rows)
+                owner = np.concatenate([owner, empty])
+                pos_p.append(sel[hit][owner])
+                seq_p.append(np.asarray(seq, dtype=np.int64)[owner])
+                lab_p.append(lab[owner])
+                key_p.append(np.concatenate([gkey[e.col[ent]], np.full(len(empty), -1)]))
+                pad = np.full(len(empty), None, dtype=object)
+                val_p.append(np.concatenate([e.val[ent], pad]))
+                tok_p.append(np.concatenate([e.tok[ent], pad]))
+        if not pos_p:
+            z, o = np.zeros(0, np.int64), np.zeros(0, object)
+            return ShapeLabelEntries(len(idx), [], z, z, z, o, o)
+        pos, seq, lab = np.concatenate(pos_p), np.concatenate(seq_p), np.concatenate(lab_p)
+        # by shape, then label age (seq, then batch order), entries of a label in order
+        order = np.lexsort((lab, seq, pos))
+        # renumber the labels along that order (they stay contiguous)
+        lab_o = lab[order]
+        lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
+        return ShapeLabelEntries(
+            len(idx),
+            list(keymap),
+            pos[order],
+            lab_o,
+            np.concatenate(key_p)[order],
+            np.concatenate(val_p)[order],
+            np.concatenate(tok_p)[order],
+        )
+
+    def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
+        """The most recent value of ``key`` per shape: float64 (NaN absent) if all numeric,
+        bool if all boolean and present, else object (``None`` absent)."""
+        parts, has = self.latest(types, idx, key)
+        kinds = set()
+        for b, _pos, _r in parts:
+            c = b.cols[key]
+            if isinstance(c, ArrayColumn):
+                kinds.add("b" if c.data.dtype == np.bool_ else "n")
+            elif isinstance(c, ConstColumn):
+                kinds.add(value_kind(c.value))
+            else:
+                kinds.update(c.kinds)
+        if kinds == {"n"} or (not kinds):
+            out = np.full(len(idx), np.nan)
+            for b, pos, r in parts:
+                out[pos] = raw_values(b.cols[key], r, np.float64)
+            return out
+        if kinds == {"b"} and has.all():
+            outb = np.zeros(len(idx), dtype=bool)
+            for b, pos, r in parts:
+                outb[pos] = raw_values(b.cols[key], r, np.bool_)
+            return outb
+        outo = np.full(len(idx), None, dtype=object)
+        for b, pos, r in parts:
+            outo[pos] = b.cols[key].values(r)
+        return outo
+
+    def equals(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str, value: LabelValue
+    ) -> NDArray[np.bool_]:
+        """Whether each shape's most recent value of ``key`` equals ``value`` (fast path)."""
+        value = normalize_value(value, key)
+        out = np.zeros(len(idx), dtype=bool)
+        for t in np.unique(types):
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
+            batches = [b for b in self.of_type(int(t)) if key in b.cols]
+            simple = all(b.unique and isinstance(b.seq, int) for b in batches)
+            bound = int(sub.max()) + 1 if len(sub) else 0
+            if batches and simple and len(sub) * 16 >= bound:
+                # Dense query: later batches overwrite earlier ones, arena-wide.
+                eq = np.zeros(bound, dtype=bool)
+                for b in sorted(batches, key=lambda b: b.seq):
+                    m = b.cols[key].eq(value)
+                    present = b.cols[key].present(slice(None))
+                    assign_owners(eq, b, m, present)
+                out[sel] = eq[sub]
+                continue
+            parts, _has = self.latest(types[sel], sub, key)
+            for b, pos, r in parts:
+                m = b.cols[key].eq(value)
+                out[sel[pos]] = m if isinstance(m, bool) else m[r]
+        return out
+
+    def copy_labels(
+        self,
+        shape_type: int,
+        old: NDArray[np.int64],
+        new: NDArray[np.int64],
+        new_type: int | None = None,
+    ) -> None:
+        """Give ``new[i]`` (of ``new_type``, default the same type) every label of ``old[i]``."""
+        if len(old) == 0:
+            return
+        old = np.asarray(old, dtype=np.int64)
+        new = np.asarray(new, dtype=np.int64)
+        lo, hi = int(old.min()), int(old.max())
+        for b in list(self.of_type(shape_type)):
+            if not may_own(b, lo, hi):
+                continue
+            if b.unique:
+                rows = b.locate(old)
+                hit = rows >= 0
+                if hit.any():
+                    nb = b.take(rows[hit], new[hit], b.row_seq(int(rows[hit][0])), new_type)
+                    if not isinstance(b.seq, int):
+                        nb.seq = b.seq[rows[hit]][np.argsort(new[hit], kind="stable")]
+                    self._append(nb)
+            else:
+                owners = b.owner_array()
+                order = np.argsort(old, kind="stable")
+                so = old[order]
+                pos = np.searchsorted(so, owners)
+                pos[pos >= len(so)] = 0
+                hit = so[pos] == owners
+                rows = np.flatnonzero(hit)
+                if len(rows):
+                    targets = new[order][pos[hit]]
+                    nb = b.take(rows, targets, 0, new_type)
+                    seqs = b.seq if not isinstance(b.seq, int) else np.full(b.n, b.seq)
+                    nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
+                    nb.unique = False
+                    self._append(nb)
