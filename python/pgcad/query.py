@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from pgcad.shapelist import ShapeList
     from pgcad.topology.shape import Shape
 
-__all__ = ["Expr", "F"]
+__all__ = ["Expr", "F", "per_shape_broadcast"]
 
 
 def _arr(x: Any) -> Any:
@@ -179,6 +179,32 @@ def _eval(x: Any, shapes: ShapeList) -> Any:
     return x.evaluate(shapes) if isinstance(x, Expr) else _arr(x)
 
 
+def per_shape_broadcast(a: Any, a_per_shape: bool, b: Any, b_per_shape: bool) -> tuple[Any, Any]:
+    """Align two operands of a binary expression shape by shape.
+
+    A per-shape operand (an expression's value) has one row per shape: ``(n,)`` for a
+    scalar, ``(n, k)`` for a vector. A constant is a scalar or one ``(k,)`` vector for every
+    shape. A per-shape scalar meeting a vector (per-shape or constant) becomes ``(n, 1)``,
+    so that it scales each shape's row, at every ``n`` (also ``n == k``).
+
+    Examples
+    --------
+    >>> normals, heights = np.eye(3), np.array([1.0, 2.0, 3.0])
+    >>> a, b = per_shape_broadcast(normals, True, heights, True)
+    >>> (a * b).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]]
+    >>> a, b = per_shape_broadcast(heights, True, [0.0, 0.0, 1.0], False)
+    >>> (a * b).shape
+    (3, 3)
+    """
+    na, nb = np.ndim(a), np.ndim(b)
+    if a_per_shape and na == 1 and (nb == 2 or (nb == 1 and not b_per_shape)):
+        a = np.asarray(a)[:, None]
+    elif b_per_shape and nb == 1 and (na == 2 or (na == 1 and not a_per_shape)):
+        b = np.asarray(b)[:, None]
+    return a, b
+
+
 class _Bin(Expr):
     __slots__ = ("a", "b", "name", "op")
 
@@ -187,8 +213,7 @@ class _Bin(Expr):
 
     def evaluate(self, shapes: ShapeList) -> NDArray:
         a, b = _eval(self.a, shapes), _eval(self.b, shapes)
-        if isinstance(a, np.ndarray) and a.ndim == 2 and np.ndim(b) == 1 and len(b) == 3:
-            b = np.asarray(b)[None, :]
+        a, b = per_shape_broadcast(a, isinstance(self.a, Expr), b, isinstance(self.b, Expr))
         with np.errstate(invalid="ignore", divide="ignore"):
             out = self.op(a, b)
         return np.asarray(out)
@@ -223,7 +248,15 @@ class _Component(Expr):
         self.a, self.k = a, k
 
     def evaluate(self, shapes: ShapeList) -> NDArray:
-        return self.a.evaluate(shapes)[:, self.k]
+        v = self.a.evaluate(shapes)
+        if v.ndim != 2:
+            if not len(v):
+                return np.zeros(0)
+            raise TypeError(
+                f"{self._text()}: components need a vector expression; "
+                f"{self.a._text()} has one value per shape"
+            )
+        return v[:, self.k]
 
     def _text(self) -> str:
         return f"{self.a._text()}.{'xyz'[self.k]}"
