@@ -505,15 +505,17 @@ class LabelStore:
                         nb.seq = b.seq[rows[hit]][np.argsort(new[hit], kind="stable")]
                     self._append(nb)
             else:
+                # every row goes to every new shape copied from its owner (``old`` may
+                # repeat a shape: one face's labels onto each of its side faces)
                 owners = b.owner_array()
                 order = np.argsort(old, kind="stable")
                 so = old[order]
-                pos = np.searchsorted(so, owners)
-                pos[pos >= len(so)] = 0
-                hit = so[pos] == owners
-                rows = np.flatnonzero(hit)
+                left = np.searchsorted(so, owners, "left")
+                cnt = np.searchsorted(so, owners, "right") - left
+                rows = np.repeat(np.arange(b.n, dtype=np.int64), cnt)
                 if len(rows):
-                    targets = new[order][pos[hit]]
+                    within = np.arange(len(rows)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+                    targets = new[order][np.repeat(left, cnt) + within]
                     nb = b.take(rows, targets, 0, new_type)
                     seqs = b.seq if not isinstance(b.seq, int) else np.full(b.n, b.seq)
                     nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
