@@ -11,7 +11,9 @@ subprocess (peak RSS per size). Steps, on N unit squares built in bulk:
   iteration of every label on faces the extrusion created (operation outputs derived from
   per-shape-labelled inputs);
 - ``vec_get_s`` / ``vec_sel_s``: the vectorized paths on those outputs
-  (``F.label("height")`` over all faces, ``labeled(Location="Side")``).
+  (``F.label("height")`` over all faces, ``labeled(Location="Side")``);
+- ``roof_s`` / ``roof_get_us``: a hipped ``RoofConstruction`` on the same per-shape-labelled
+  footprints in the same model, then ``labels.get`` on the roof faces (the case of issue 9).
 
 Target: the per-shape columns stay flat from 10^3 to 10^5 (O(1) per shape, whatever the
 history); the last lines print the 10^5 / 10^3 ratio of each per-shape column.
@@ -85,6 +87,15 @@ def run_one(n: int, reads: int) -> dict:
     res["vec_sel_s"] = time.perf_counter() - t0
     assert len(side) == 4 * n
     res["shells"] = len(out)
+    from pgcad.ops.roof import Roof, RoofConstruction
+
+    t0 = time.perf_counter()
+    roofs = RoofConstruction("Roof", faces).set_value(Roof("hipped", height=2.0)).apply()
+    res["roof_s"] = time.perf_counter() - t0
+    roof_faces = roofs.unfold(ShapeType.FACE)
+    sample = [roof_faces[i] for i in rng.integers(0, len(roof_faces), reads).tolist()]
+    res["roof_get_us"] = _per(lambda f: f.labels.get("height"), sample)
+    assert sample[0].labels.get("height") is not None
     res["peak_rss_mb"] = peak_rss_mb()
     return res
 
@@ -99,6 +110,8 @@ COLS = [
     "out_iter_us",
     "vec_get_s",
     "vec_sel_s",
+    "roof_s",
+    "roof_get_us",
     "peak_rss_mb",
 ]
 
@@ -126,14 +139,16 @@ def main() -> None:
         r = json.loads(p.stdout.strip().splitlines()[-1])
         results.append(r)
         print(
-            " ".join(f"{r[c]:>13.3f}" if isinstance(r[c], float) else f"{r[c]!s:>13}" for c in COLS),
+            " ".join(
+                f"{r[c]:>13.3f}" if isinstance(r[c], float) else f"{r[c]!s:>13}" for c in COLS
+            ),
             flush=True,
         )
         n *= 10
     if len(results) > 1:
         lo, hi = results[0], results[-1]
         print(f"ratio n={hi['n']} / n={lo['n']} (per-shape columns; 1.0 = flat):")
-        for c in ("add_us", "get_us", "out_get_us", "out_exists_us", "out_iter_us"):
+        for c in ("add_us", "get_us", "out_get_us", "out_exists_us", "out_iter_us", "roof_get_us"):
             print(f"  {c:>13}: {hi[c] / lo[c]:.2f}")
 
 
