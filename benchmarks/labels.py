@@ -7,6 +7,8 @@ subprocess (peak RSS per size). Steps, on N unit squares built in bulk:
 - ``get_us``: ``face.labels.get("height")`` on the labelled faces (per read);
 - ``extrude_s``: ``FaceExtrusion`` of all N faces (inherits the per-shape labels: the bulk
   copy path);
+- ``first_ms``: the first read after the extrusion, which files the operation's new batches
+  in the owner index (once; O(labelled shapes / 64) list appends);
 - ``out_get_us`` / ``out_exists_us`` / ``out_iter_us``: ``labels.get``, ``labels.exists`` and
   iteration of every label on faces the extrusion created (operation outputs derived from
   per-shape-labelled inputs);
@@ -16,7 +18,9 @@ subprocess (peak RSS per size). Steps, on N unit squares built in bulk:
   footprints in the same model, then ``labels.get`` on the roof faces (the case of issue 9).
 
 Target: the per-shape columns stay flat from 10^3 to 10^5 (O(1) per shape, whatever the
-history); the last lines print the 10^5 / 10^3 ratio of each per-shape column.
+history); the last lines print the 10^5 / 10^3 ratio of each per-shape column. ``vs200`` is
+the cost of ``labels.get`` on extrusion outputs of this model over that on a 200-footprint
+model with the same history, timed alternately in the same process (1.0 = flat).
 """
 
 from __future__ import annotations
@@ -74,6 +78,10 @@ def run_one(n: int, reads: int) -> dict:
     m = faces.model
     created = ShapeList.all(m, ShapeType.FACE)[n:]
     sample = [created[i] for i in rng.integers(0, len(created), reads).tolist()]
+    sample_out = sample
+    t0 = time.perf_counter()
+    created[0].labels.get("height")  # files the new batches in the owner index (once)
+    res["first_ms"] = (time.perf_counter() - t0) * 1e3
     res["out_get_us"] = _per(lambda f: f.labels.get("height"), sample)
     res["out_exists_us"] = _per(lambda f: f.labels.exists(Location="Side"), sample)
     res["out_iter_us"] = _per(lambda f: [dict(lab) for lab in f.labels], sample)
@@ -97,6 +105,19 @@ def run_one(n: int, reads: int) -> dict:
     res["roof_get_us"] = _per(lambda f: f.labels.get("height"), sample)
     assert sample[0].labels.get("height") is not None
     res["peak_rss_mb"] = peak_rss_mb()
+    # The same history on 200 footprints, read in the same process right after: the ratio
+    # of the two read costs does not drift with the machine's load between processes.
+    small = unit_squares(200)
+    for f, h in zip(small, heights, strict=False):
+        f.add_label(height=h, Name="footprint")
+    FaceExtrusion("Extr1", small).set_value(F.label("height")).apply()
+    small_out = ShapeList.all(small.model, ShapeType.FACE)[200:]
+    small_sample = [small_out[i] for i in rng.integers(0, len(small_out), reads).tolist()]
+    big, little = [], []
+    for _ in range(3):
+        big.append(_per(lambda f: f.labels.get("height"), sample_out))
+        little.append(_per(lambda f: f.labels.get("height"), small_sample))
+    res["vs200"] = min(big) / min(little)
     return res
 
 
@@ -105,6 +126,7 @@ COLS = [
     "add_us",
     "get_us",
     "extrude_s",
+    "first_ms",
     "out_get_us",
     "out_exists_us",
     "out_iter_us",
@@ -112,6 +134,7 @@ COLS = [
     "vec_sel_s",
     "roof_s",
     "roof_get_us",
+    "vs200",
     "peak_rss_mb",
 ]
 
