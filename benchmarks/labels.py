@@ -20,7 +20,8 @@ subprocess (peak RSS per size). Steps, on N unit squares built in bulk:
 Target: the per-shape columns stay flat from 10^3 to 10^5 (O(1) per shape, whatever the
 history); the last lines print the 10^5 / 10^3 ratio of each per-shape column. ``vs200`` is
 the cost of ``labels.get`` on extrusion outputs of this model over that on a 200-footprint
-model with the same history, timed alternately in the same process (1.0 = flat).
+model with the same history, timed alternately in the same process (1.0 = flat);
+``add_vs200`` the same for ``add_label``.
 """
 
 from __future__ import annotations
@@ -113,12 +114,19 @@ def run_one(n: int, reads: int) -> dict:
     FaceExtrusion("Extr1", small).set_value(F.label("height")).apply()
     small_out = ShapeList.all(small.model, ShapeType.FACE)[200:]
     small_sample = [small_out[i] for i in rng.integers(0, len(small_out), reads).tolist()]
-    big, little = [], []
-    for _ in range(3):
-        big.append(_per(lambda f: f.labels.get("height"), sample_out))
-        little.append(_per(lambda f: f.labels.get("height"), small_sample))
-    res["vs200"] = min(big) / min(little)
+    res["vs200"] = _alternate(lambda f: f.labels.get("height"), sample_out, small_sample)
+    res["add_vs200"] = _alternate(lambda f: f.add_label(Extra=1), shapes[: len(small)], list(small))
     return res
+
+
+def _alternate(fn, big, small) -> float:  # type: ignore[no-untyped-def]
+    """Cost of ``fn`` on shapes of the big model over that on the small one, timed
+    alternately (best of 3 each), so that load changes do not bias the ratio."""
+    b, s = [], []
+    for _ in range(3):
+        b.append(_per(fn, big))
+        s.append(_per(fn, small))
+    return min(b) / min(s)
 
 
 COLS = [
@@ -135,6 +143,7 @@ COLS = [
     "roof_s",
     "roof_get_us",
     "vs200",
+    "add_vs200",
     "peak_rss_mb",
 ]
 
