@@ -112,7 +112,8 @@ def run_one(n: int, reads: int) -> dict:
     for f, h in zip(small, heights, strict=False):
         f.add_label(height=h, Name="footprint")
     FaceExtrusion("Extr1", small).set_value(F.label("height")).apply()
-    small_out = ShapeList.all(small.model, ShapeType.FACE)[200:]
+    small_out = ShapeList.all(small.model, ShapeType.FACE)[200 : 200 + 6 * 200]
+    RoofConstruction("Roof", small).set_value(Roof("hipped", height=2.0)).apply()
     small_sample = [small_out[i] for i in rng.integers(0, len(small_out), reads).tolist()]
     res["vs200"] = _alternate(lambda f: f.labels.get("height"), sample_out, small_sample)
     res["add_vs200"] = _alternate(lambda f: f.add_label(Extra=1), shapes[: len(small)], list(small))
