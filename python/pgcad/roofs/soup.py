@@ -1,0 +1,331 @@
+"""Roof soups: polyhedra as flat arrays (points, rings of point ids, per-face data).
+
+A :class:`Soup` holds the roofs of one batch before they become topology; a
+:class:`Pieces` the single-ring roof faces of skeleton kinds while they are cut into
+bands. Here too: welding near points (:func:`weld`), making faces planar
+(:func:`planar`), triangulation, and the validation (closed and consistently oriented,
+positive volume) in one pass of the Rust core (:func:`check_soup`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from pgcad import _core
+from pgcad._arrays import offsets_from_lengths
+from pgcad.geometry import cross, ring_next
+from pgcad.roofs.footprint import Footprints
+from pgcad.roofs.params import F64, I64, B
+
+__all__ = [
+    "Pieces",
+    "Soup",
+    "bottom_faces",
+    "check_soup",
+    "cluster",
+    "concat_soups",
+    "keep_roofs",
+    "newell",
+    "planar",
+    "triangulate",
+    "validate",
+    "weld",
+]
+
+
+@dataclass
+class Soup:
+    """Roof polyhedra of one batch: points, faces (rings of point ids), per-face data.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> box = np.vstack([sq, sq + [0, 0, 1]])
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> s = Soup(box, np.zeros(8, np.int64), np.full(8, -1), np.ravel(rings),
+    ...          np.full(6, 4), np.ones(6, np.int64), np.zeros(6, np.int64),
+    ...          np.ones(6, np.int64), np.full(6, -1), np.arange(6))
+    >>> _dev, closed, vol = check_soup(s, 1)
+    >>> closed.tolist(), vol.round(12).tolist()
+    ([True], [1.0])
+    """
+
+    pts: F64  # (p, 3) local u, v, h
+    pt_roof: I64  # (p,) roof (footprint position in the batch)
+    pt_corner: I64  # (p,) footprint corner (batch-local) of boundary points, -1 otherwise
+    corners: I64  # flat ring corners (point ids)
+    ring_len: I64  # (r,)
+    face_rings: I64  # (f,) rings per face
+    face_roof: I64  # (f,)
+    face_part: I64  # (f,) part codes
+    face_corner: I64  # (f,) footprint corner of the edge a face comes from, -1 none
+    face_src: I64  # (f,) id of the source face (pieces of one skeleton face share it)
+
+
+@dataclass
+class Pieces:
+    """Single-ring roof faces of skeleton kinds (the soup before its bottom faces).
+
+    Attributes
+    ----------
+    pts : (p, 3) float64
+        ``x, y, t`` (skeleton time) while banding, then ``u, v, h``.
+    pt_roof, pt_corner : (p,) int64
+        The roof of every point; the footprint corner of corner points, -1 otherwise.
+    corners : (c,) int64
+        Ring corners (point ids), ring after ring.
+    ring_len, face_roof, part, face_corner, face_src : (f,) int64
+        Per face: its corner count, roof, part code, the footprint corner of the edge it
+        comes from (-1 none) and the id of the skeleton face it is a piece of.
+    """
+
+    pts: F64
+    pt_roof: I64
+    pt_corner: I64
+    corners: I64
+    ring_len: I64
+    face_roof: I64
+    part: I64
+    face_corner: I64
+    face_src: I64
+
+    def faces(self, idx: I64, corners: I64, ring_len: I64) -> Pieces:
+        """The same points with faces ``corners``/``ring_len`` whose per-face data is
+        that of the faces ``idx``."""
+        return Pieces(
+            self.pts,
+            self.pt_roof,
+            self.pt_corner,
+            corners,
+            ring_len,
+            self.face_roof[idx],
+            self.part[idx],
+            self.face_corner[idx],
+            self.face_src[idx],
+        )
+
+
+def bottom_faces(fp: Footprints, base_pt: int) -> tuple[I64, I64, I64]:
+    """Reversed footprint rings: ``(corners, ring_len, face_rings)`` with point ids
+    ``base_pt + corner``."""
+    c = np.arange(len(fp.uv))
+    rev = fp.ring_start[fp.cring] + (fp.L[fp.cring] - fp.j) % fp.L[fp.cring]
+    # rings ordered by face, as the footprint's rings already are
+    return base_pt + rev[c], fp.L.copy(), fp.rings_per_face
+
+
+def concat_soups(soups: list[Soup]) -> Soup:
+    """The soups one after the other (point ids shifted)."""
+    if len(soups) == 1:
+        return soups[0]
+    offp = 0
+    parts: dict[str, list[Any]] = {f.name: [] for f in fields(Soup)}
+    for s in soups:
+        parts["pts"].append(s.pts)
+        parts["pt_roof"].append(s.pt_roof)
+        parts["pt_corner"].append(s.pt_corner)
+        parts["corners"].append(s.corners + offp)
+        for k in ("ring_len", "face_rings", "face_roof", "face_part", "face_corner"):
+            parts[k].append(getattr(s, k))
+        parts["face_src"].append(s.face_src)  # only compared within one roof
+        offp += len(s.pts)
+    return Soup(**{k: np.concatenate(v) for k, v in parts.items()})
+
+
+def newell(pts: F64, corners: I64, ring_len: I64) -> tuple[F64, I64]:
+    """Vector area of each ring ``(r, 3)`` (fan from its first corner) and the ring of
+    each corner ``(c,)``."""
+    R = len(ring_len)
+    cring = np.repeat(np.arange(R), ring_len)
+    p = pts[corners]
+    anchor = p[offsets_from_lengths(ring_len)[:-1]][cring]
+    a = p - anchor
+    b = a[ring_next(ring_len)]
+    cr = cross(a, b)
+    va = np.stack([np.bincount(cring, cr[:, i], R) for i in range(3)], 1) / 2.0
+    return va, cring
+
+
+def check_soup(s: Soup, k: int) -> tuple[F64, B, F64]:
+    """One pass of the Rust core over the roofs of a soup (``_core.check_polyhedra``):
+    per ring the largest distance of a corner from its plane ``(r,)``, per roof whether
+    it is closed (every directed edge once, its reverse once) ``(k,)`` and its volume
+    ``(k,)``."""
+    if len(s.corners) == 0:
+        return np.zeros(0), np.ones(k, dtype=bool), np.zeros(k)
+    dev, closed, vol = _core.check_polyhedra(
+        np.ascontiguousarray(s.pts, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(s.corners, dtype=np.int64),
+        offsets_from_lengths(s.ring_len).astype(np.int64),
+        offsets_from_lengths(s.face_rings).astype(np.int64),
+        np.ascontiguousarray(s.face_roof, dtype=np.int64),
+        k,
+    )
+    return dev, closed, vol
+
+
+def validate(s: Soup, k: int, scale: F64, check: tuple[F64, B, F64] | None = None) -> B:
+    """Per roof ``(k,)``: closed (every directed edge once, its reverse once) and positive
+    volume. (Planarity is ensured by :func:`planar`, which runs before; ``check`` is its
+    :func:`check_soup` of this soup, if it made one.)"""
+    if len(s.corners) == 0:
+        return np.ones(k, dtype=bool)
+    _dev, closed, vol = check_soup(s, k) if check is None else check
+    return closed & (vol > 1e-9 * np.maximum(scale, 1e-9) ** 3)
+
+
+def cluster(pts: F64, group: I64, r: F64) -> I64:
+    """Cluster labels ``(n,)``: points of one group (``>= 0``; negative: alone) closer than
+    ``r`` (per point, in every coordinate) share a label (the smallest member index),
+    transitively; one sweep of the Rust core over each group sorted by x
+    (``_core.weld_clusters``)."""
+    return np.asarray(
+        _core.weld_clusters(
+            np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(group, dtype=np.int64),
+            np.ascontiguousarray(r, dtype=np.float64),
+        ),
+        dtype=np.int64,
+    )
+
+
+def weld(s: Soup, scale: F64, reach: F64) -> Soup:
+    """Merge the points of one roof closer than ``max(1e-7 size, reach)`` (``(k,)`` each),
+    drop repeated ring corners and rings (faces) left with fewer than three."""
+    if len(s.pts) == 0:
+        return s
+    r = 2.0 * np.maximum(1e-7 * np.maximum(scale, 1e-3), reach)[s.pt_roof]
+    # footprint corners stay as they are (the bottom face must match the operated face
+    # corner for corner, for fuse_shells); a footprint with near-duplicate corners whose
+    # skeleton dropped the tiny edge fails validation and gets a simpler roof
+    group = np.where(s.pt_corner < 0, s.pt_roof, -1)  # -1: never welded
+    lab = cluster(s.pts, group, r)
+    if (lab == np.arange(len(s.pts))).all():
+        return s
+    first, inv = np.unique(lab, return_inverse=True)
+    inv = inv.reshape(-1)
+    if len(first) == len(s.pts):
+        return s
+    corner = np.full(len(first), -1, dtype=np.int64)
+    np.maximum.at(corner, inv, s.pt_corner)
+    c = inv[s.corners]
+    nx = ring_next(s.ring_len)
+    keepc = c != c[nx]
+    R = len(s.ring_len)
+    cring = np.repeat(np.arange(R), s.ring_len)
+    ln = np.bincount(cring, keepc, R).astype(np.int64)
+    ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
+    fr0 = offsets_from_lengths(s.face_rings)[:-1]
+    face_ok = ln[fr0] >= 3
+    ring_ok = (ln >= 3) & face_ok[ring_face]
+    keepc &= ring_ok[cring]
+    face_rings = np.bincount(ring_face[ring_ok], minlength=len(s.face_rings)).astype(np.int64)
+    return Soup(
+        s.pts[first],
+        s.pt_roof[first],
+        corner,
+        c[keepc],
+        ln[ring_ok],
+        face_rings[face_ok],
+        s.face_roof[face_ok],
+        s.face_part[face_ok],
+        s.face_corner[face_ok],
+        s.face_src[face_ok],
+    )
+
+
+def planar(s: Soup, scale: F64) -> tuple[Soup, tuple[F64, B, F64] | None]:
+    """Triangulate the single-ring faces whose corners are more than ``1e-10`` of the
+    roof size off their plane (skeleton nodes carry ~1e-12 relative noise; the kernel
+    assumes planar faces). Triangles keep their face's part, side and source. Also returns
+    the :func:`check_soup` of the result when nothing was triangulated (else ``None``)."""
+    if len(s.corners) == 0:
+        return s, None
+    k = len(scale)
+    check = check_soup(s, k)
+    worst = check[0]
+    ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
+    single = (s.face_rings == 1)[ring_face]
+    tol = 1e-10 * np.maximum(scale, 1.0)[s.face_roof[ring_face]]
+    bad_r = single & (worst > tol) & (s.ring_len > 3)
+    if not bad_r.any():
+        return s, check
+    R = len(s.ring_len)
+    cring = np.repeat(np.arange(R), s.ring_len)
+    br = np.flatnonzero(bad_r)
+    tri, tface = triangulate(s.pts, s.corners[bad_r[cring]], s.ring_len[br])
+    src_face = ring_face[br][tface]
+    keep_f = np.ones(len(s.face_rings), dtype=bool)
+    keep_f[ring_face[br]] = False
+    kr = keep_f[ring_face]
+    idx = np.concatenate([np.flatnonzero(keep_f), src_face])
+    out = Soup(
+        s.pts,
+        s.pt_roof,
+        s.pt_corner,
+        np.concatenate([s.corners[kr[cring]], tri.reshape(-1)]),
+        np.concatenate([s.ring_len[kr], np.full(len(tri), 3)]),
+        np.concatenate([s.face_rings[keep_f], np.ones(len(tri), np.int64)]),
+        s.face_roof[idx],
+        s.face_part[idx],
+        s.face_corner[idx],
+        s.face_src[idx],
+    )
+    return out, None
+
+
+def keep_roofs(s: Soup, keep: B) -> Soup:
+    """The soup restricted to roofs ``keep (k,)``, renumbered 0..keep.sum()."""
+    newid = np.cumsum(keep) - 1
+    fk = keep[s.face_roof]
+    ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
+    rk = fk[ring_face]
+    ck = np.repeat(rk, s.ring_len)
+    pk = keep[s.pt_roof]
+    pid = np.cumsum(pk) - 1
+    return Soup(
+        s.pts[pk],
+        newid[s.pt_roof[pk]],
+        s.pt_corner[pk],
+        pid[s.corners[ck]],
+        s.ring_len[rk],
+        s.face_rings[fk],
+        newid[s.face_roof[fk]],
+        s.face_part[fk],
+        s.face_corner[fk],
+        s.face_src[fk],
+    )
+
+
+def triangulate(pts: F64, corners: I64, ring_len: I64) -> tuple[I64, I64]:
+    """Triangles of planar faces: ``(tri (t, 3) point ids, tri_face (t,))``."""
+    va, cring = newell(pts, corners, ring_len)
+    ax = np.argmax(np.abs(va), axis=1)
+    keep = [np.array([1, 2]), np.array([2, 0]), np.array([0, 1])]
+    p = pts[corners]
+    uv = np.empty((len(corners), 2))
+    for a in range(3):
+        m = ax[cring] == a
+        uv[m] = p[m][:, keep[a]]
+    flip = va[np.arange(len(ring_len)), ax] < 0
+    uv[flip[cring], 0] *= -1.0
+    off = offsets_from_lengths(ring_len)
+    tris, toff = _core.triangulate_batch(
+        np.ascontiguousarray(uv.reshape(-1)),
+        off.astype(np.int64),
+        np.arange(len(ring_len) + 1, dtype=np.int64),
+    )
+    tri3 = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+    toff64: I64 = np.asarray(toff, dtype=np.int64)
+    tface = np.repeat(np.arange(len(ring_len)), toff64[1:] - toff64[:-1])
+    # keep the faces' orientation
+    q = uv[tri3]
+    ar = (q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1]) - (q[:, 1, 1] - q[:, 0, 1]) * (
+        q[:, 2, 0] - q[:, 0, 0]
+    )
+    tri3 = np.where((ar < 0)[:, None], tri3[:, [0, 2, 1]], tri3)
+    return corners[tri3], tface
