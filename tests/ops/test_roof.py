@@ -52,6 +52,7 @@ ALLOWED = {
     "HasHole",  # pyramidal -> hipped
     "Perturbed",  # skeleton solved after a tiny perturbation (same kind)
     "OverhangDropped",  # mitred overhang self-intersects
+    "MergedCorners",  # consecutive corners closer than the weld radius, merged
 }
 
 #: ``Invalid``: the result did not validate, the next simpler kind was used (documented);

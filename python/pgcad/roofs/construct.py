@@ -15,16 +15,35 @@ import numpy as np
 
 from pgcad.roofs.assemble import Outcome, assemble
 from pgcad.roofs.bands import skeleton_available
-from pgcad.roofs.footprint import Footprints, Frames, local_frames, overhang_offset, scales
+from pgcad.roofs.footprint import (
+    Footprints,
+    Frames,
+    local_frames,
+    merge_close_corners,
+    overhang_offset,
+    scales,
+)
 from pgcad.roofs.kinds import (
     edge_weights,
+    fit_height,
+    flat0_soup,
     flat_soup,
     onion_soup,
     pyramid_soup,
     skeleton_soup,
     skillion_soup,
 )
-from pgcad.roofs.params import GABLE_FAMILY, I64, KINDS, NEXT_KIND, NO_GABLE, B, Roof
+from pgcad.roofs.params import (
+    GABLE_FAMILY,
+    I64,
+    KINDS,
+    MIN_HEIGHT,
+    NEXT_KIND,
+    NO_GABLE,
+    B,
+    Roof,
+    public_kind,
+)
 from pgcad.roofs.soup import Soup, concat_soups, keep_roofs, planar, validate, weld
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -78,6 +97,15 @@ class _Queue:
         self.status = np.full(k, "", dtype=object)
         self.fallback = np.full(k, "", dtype=object)
 
+    def take(self, idx: I64) -> None:
+        """Remove footprints ``idx`` from every kind's queue."""
+        for kd in list(self.pending):
+            rest = self.pending[kd][~np.isin(self.pending[kd], idx)]
+            if len(rest):
+                self.pending[kd] = rest
+            else:
+                del self.pending[kd]
+
     def push(self, kind: str, idx: I64 | list[int]) -> None:
         old = self.pending.get(kind, np.zeros(0, np.int64))
         self.pending[kind] = np.concatenate([old, np.asarray(idx, dtype=np.int64)])
@@ -103,6 +131,8 @@ def _build_kind(
     corners the soup's ``pt_corner``/``face_corner`` number, idx of the soup's roofs,
     retry (roofs to rebuild as another kind), skeleton failed)``."""
     none = np.zeros(len(idx), dtype=bool)
+    if kd == "flat0":
+        return flat0_soup(fp), fp, idx, none, none
     if kd == "flat":
         return flat_soup(fp), fp, idx, none, none
     if kd == "skillion":
@@ -197,22 +227,33 @@ def build_roofs(
     kinds = np.array([r.kind for r in roofs], dtype=object)
     overhang = np.array([float(r.overhang) for r in roofs])
     q = _Queue(kinds)
-    cface = fr.cface
     # overhangs
     has_oh = overhang > 0
     if has_oh.any():
         new_uv, ok = overhang_offset(fp_all, overhang)
         use = has_oh & ok
-        fp_all.uv = np.where(use[cface][:, None], new_uv, fr.uv)
+        fp_all.uv = np.where(use[fr.cface][:, None], new_uv, fr.uv)
         q.status[has_oh & ~ok] = "OverhangDropped"
         has_oh = use
     exact = ~has_oh  # corners at the face's own points
     scale_all = scales(fp_all)
-    # points the kernel's closedness test (quantized_ids, 1e-9 of the extent) could merge
-    # (closedness is often checked over many shells at once: use the whole batch's extent)
+    # the weld radius of each roof: 1e-7 of its size, or the coordinate resolution of the
+    # kernel's closedness test (quantized_ids, 1e-9 of the extent) at the face's distance
+    # from the origin; each roof by itself, never by its batch
     height = fp_all.height
-    extent = float((np.abs(fr.origin).max(axis=1) + 3.0 * scale_all + np.nan_to_num(height)).max())
-    reach_all = np.full(k, 2e-9 * extent)
+    extent = np.abs(fr.origin).max(axis=1) + 3.0 * scale_all + np.nan_to_num(height)
+    radius_all = 2.0 * np.maximum(1e-7 * np.maximum(scale_all, 1e-3), 2e-9 * extent)
+    fp_all.radius = radius_all
+    # consecutive corners closer than that (duplicates; a mitred overhang closing a short
+    # edge) would give zero-length edges and degenerate walls: merge them
+    fp_all, merged = merge_close_corners(fp_all, radius_all)
+    q.status[merged] = "MergedCorners"
+    # zero heights: a flat roof of zero thickness
+    zero = np.isfinite(height) & (height <= np.maximum(MIN_HEIGHT * scale_all, radius_all))
+    if zero.any():
+        q.take(np.flatnonzero(zero))
+        q.route(np.flatnonzero(zero & (kinds != "flat")), "flat0", "ZeroHeight")
+        q.route(np.flatnonzero(zero & (kinds == "flat")), "flat0", "ZeroHeight", fallback=False)
     soups: list[Soup] = []
     while q.pending:
         kd, idx = q.pop()
@@ -220,27 +261,31 @@ def build_roofs(
         soup, fp, idx, retry, failed_sk = _build_kind(kd, fp, idx, q)
         if soup is None:
             continue
+        fit_height(soup, height[idx])
         check = None
-        if kd not in ("flat", "skillion", "pyramidal"):  # planes and fans: exact already
-            soup, check = planar(weld(soup, scale_all[idx], reach_all[idx]), scale_all[idx])
-        valid = validate(soup, len(idx), scale_all[idx], check) & ~retry
+        radius = radius_all[idx]
+        if kd not in ("flat", "flat0", "skillion", "pyramidal"):  # planes, fans: exact
+            soup, check = planar(weld(soup, radius), scale_all[idx])
+        if kd == "flat0":  # closed by construction (see flat0_soup), volume 0
+            valid = np.ones(len(idx), dtype=bool)
+        else:
+            valid = validate(soup, len(idx), scale_all[idx], check) & ~retry
         bad = ~valid & ~retry
         if bad.any():
             st = q.status[idx[bad]]
-            q.status[idx[bad]] = np.where(st == "", "Invalid", st)
-        if retry.any() or bad.any():
-            for ii in np.flatnonzero(~valid).tolist():
-                g = int(idx[ii])
-                if q.status[g] == "NoGableEnd" and kd in GABLE_FAMILY and q.fallback[g] != kd:
-                    want = q.fallback[g]
-                else:
-                    want = NEXT_KIND[kd]
-                    if q.status[g] in ("", "Perturbed"):
-                        q.status[g] = "SkeletonFailed" if failed_sk[ii] else "Invalid"
-                if want is None:
-                    raise RuntimeError(f"roof of Face#{faces[g]}: even the flat roof failed")
-                q.fallback[g] = want
-                q.push(want, [g])
+            q.status[idx[bad]] = np.where(np.isin(st, ["", "MergedCorners"]), "Invalid", st)
+        for ii in np.flatnonzero(~valid).tolist():
+            g = int(idx[ii])
+            if q.status[g] == "NoGableEnd" and kd in GABLE_FAMILY and q.fallback[g] != kd:
+                want = q.fallback[g]
+            else:
+                want = NEXT_KIND[kd]
+                if q.status[g] in ("", "Perturbed", "MergedCorners"):
+                    q.status[g] = "SkeletonFailed" if failed_sk[ii] else "Invalid"
+            assert want is not None  # flat0 is always valid
+            q.fallback[g] = want
+            q.push(want, [g])
+        if not valid.all():
             soup = keep_roofs(soup, valid)
             idx = idx[valid]
         if len(idx):
@@ -253,5 +298,6 @@ def build_roofs(
                 soup.face_corner >= 0, src[np.maximum(soup.face_corner, 0)], -1
             )
             soups.append(soup)
-    out = Outcome(kinds, q.status, q.fallback, exact)
+    fallback = np.array([public_kind(f) for f in q.fallback.tolist()], dtype=object)
+    out = Outcome(kinds, q.status, fallback, exact)
     return assemble(m, faces, concat_soups(soups), fr, out, label, inherit)

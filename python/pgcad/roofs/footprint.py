@@ -130,6 +130,9 @@ class Footprints:
         ``orientation``: 0 default, 1 along, 2 across.
     kind : str
         The kind being built.
+    radius : (k,) float64, optional
+        The weld radius of every footprint: points of one roof closer than this (in every
+        coordinate) are one point (default ``2e-7`` of the footprint's size).
     cring, cface, nxt, prv, ring_start, j : int64
         Derived: per corner its ring, face, next and previous corner and position in its
         ring ``(c,)``; the first corner of every ring ``(r,)``.
@@ -155,6 +158,7 @@ class Footprints:
     dirv: F64  # (k, 2) unit direction vector in the frame, nan when not given
     orient: NDArray[np.int8]  # (k,) 0 default, 1 along, 2 across
     kind: str
+    radius: F64 | None = None
     cring: I64 = field(init=False)
     cface: I64 = field(init=False)
     nxt: I64 = field(init=False)
@@ -171,6 +175,8 @@ class Footprints:
         self.prv = np.empty_like(self.nxt)
         self.prv[self.nxt] = np.arange(len(self.nxt))
         self.j = np.arange(len(self.uv)) - self.ring_start[self.cring]
+        if self.radius is None:
+            self.radius = 2e-7 * np.maximum(scales(self), 1e-3)
 
     def subset(self, faces: I64, kind: str | None = None) -> Footprints:
         """The footprints of faces ``faces`` (positions 0..k), renumbered."""
@@ -193,6 +199,7 @@ class Footprints:
             self.dirv[faces],
             self.orient[faces],
             kind or self.kind,
+            None if self.radius is None else self.radius[faces],
         )
 
     def without_corners(self, drop: B) -> Footprints:
@@ -210,6 +217,7 @@ class Footprints:
             self.dirv,
             self.orient,
             self.kind,
+            self.radius,
         )
 
     @property

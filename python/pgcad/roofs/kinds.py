@@ -19,7 +19,6 @@ from pgcad.roofs.footprint import (
     Footprints,
     gable_edges,
     longest_outer_edge,
-    scales,
     star_center,
 )
 from pgcad.roofs.params import (
@@ -37,6 +36,8 @@ from pgcad.roofs.soup import Pieces, Soup, bottom_faces
 
 __all__ = [
     "edge_weights",
+    "fit_height",
+    "flat0_soup",
     "flat_soup",
     "onion_soup",
     "prism_soup",
@@ -49,10 +50,12 @@ __all__ = [
 
 def prism_soup(fp: Footprints, h: F64, top_part: int) -> Soup:
     """A footprint under a plane: top (lifted rings), walls where the height is > 0,
-    bottom. ``h`` is the height per corner ``(c,)``."""
+    bottom. ``h`` is the height per corner ``(c,)``; heights within the weld radius
+    (``fp.radius``) are 0. With every height 0 the top face shares the bottom face's
+    points: a closed roof of zero thickness (``flat0``)."""
     C = len(fp.uv)
-    scale = scales(fp)
-    zero = h <= 1e-9 * np.maximum(scale[fp.cface], 1.0)
+    assert fp.radius is not None
+    zero = h <= fp.radius[fp.cface]
     h = np.where(zero, 0.0, h)
     # points: footprint corners 0..C-1, then lifted corners for non-zero heights
     lifted = np.flatnonzero(~zero)
@@ -116,6 +119,34 @@ def skillion_soup(fp: Footprints) -> Soup:
     s = np.tan(np.radians(fp.pitch))
     hh = np.where(np.isfinite(fp.height), fp.height / span, s)
     return prism_soup(fp, run * hh[fp.cface], P_SLOPE)
+
+
+def flat0_soup(fp: Footprints) -> Soup:
+    """Flat roofs of zero thickness: the top face on the bottom face's points (every edge
+    used once in each direction: closed, volume 0). The last fallback, always valid."""
+    return prism_soup(fp, np.zeros(len(fp.uv)), P_FLAT)
+
+
+def fit_height(s: Soup, height: F64) -> None:
+    """Scale the heights of each roof of ``s`` (in place) so that its highest point is
+    ``height (k,)`` where given (finite): a uniform scaling along the normal keeps every
+    face planar and the roof closed; ``pitch`` then only shapes the roof.
+
+    >>> from pgcad.roofs.soup import Soup
+    >>> s = Soup(np.array([[0, 0, 0.0], [1, 0, 3.0], [5, 0, 2.0]]), np.array([0, 0, 1]),
+    ...          np.full(3, -1), np.array([0, 1, 2]), *[np.zeros(0, np.int64)] * 6)
+    >>> fit_height(s, np.array([1.5, np.nan]))
+    >>> s.pts[:, 2].tolist()
+    [0.0, 1.5, 2.0]
+    """
+    k = len(height)
+    if not len(s.corners) or not np.isfinite(height).any():
+        return
+    top = np.zeros(k)  # over the points the faces use (a half-hip leaves some unused)
+    np.maximum.at(top, s.pt_roof[s.corners], s.pts[s.corners, 2])
+    f = np.where(np.isfinite(height) & (top > 0), height / np.where(top > 0, top, 1.0), 1.0)
+    if (f != 1.0).any():
+        s.pts[:, 2] *= f[s.pt_roof]
 
 
 def flat_soup(fp: Footprints) -> Soup:

@@ -86,7 +86,8 @@ NEXT_KIND: dict[str, str | None] = {
     "pyramidal": "hipped",
     "hipped": "flat",
     "skillion": "flat",
-    "flat": None,
+    "flat": "flat0",
+    "flat0": None,
 }
 #: Kinds built on the gabled skeleton (gable ends get weight 0).
 GABLE_FAMILY = frozenset({"gabled", "half-hipped", "saltbox", "gambrel", "round"})
@@ -108,8 +109,8 @@ STATUSES: dict[str, str] = {
     "Invalid": "the result did not validate: the next simpler kind",
     "OverhangDropped": "the mitred overhang self-intersects: no overhang",
     "MergedCorners": "consecutive footprint corners closer than 1e-7 of its size were merged",
-    "ZeroHeight": "height is zero (at most 1e-6 of the footprint's size): a flat roof of "
-    "zero thickness",
+    "ZeroHeight": "height is zero (at most 1e-6 of the footprint's size, or below the "
+    "coordinate resolution there): a flat roof of zero thickness",
 }
 
 # Face part codes.

@@ -193,15 +193,15 @@ def cluster(pts: F64, group: I64, r: F64) -> I64:
     )
 
 
-def weld(s: Soup, scale: F64, reach: F64) -> Soup:
-    """Merge the points of one roof closer than ``max(1e-7 size, reach)`` (``(k,)`` each),
+def weld(s: Soup, radius: F64) -> Soup:
+    """Merge the points of one roof closer than its ``radius (k,)`` in every coordinate,
     drop repeated ring corners and rings (faces) left with fewer than three."""
     if len(s.pts) == 0:
         return s
-    r = 2.0 * np.maximum(1e-7 * np.maximum(scale, 1e-3), reach)[s.pt_roof]
+    r = radius[s.pt_roof]
     # footprint corners stay as they are (the bottom face must match the operated face
-    # corner for corner, for fuse_shells); a footprint with near-duplicate corners whose
-    # skeleton dropped the tiny edge fails validation and gets a simpler roof
+    # corner for corner, for fuse_shells; consecutive corners closer than the radius were
+    # merged before, see pgcad.roofs.footprint.merge_close_corners)
     group = np.where(s.pt_corner < 0, s.pt_roof, -1)  # -1: never welded
     lab = cluster(s.pts, group, r)
     if (lab == np.arange(len(s.pts))).all():
