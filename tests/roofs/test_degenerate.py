@@ -6,14 +6,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import pgcad
 from pgcad import ShapeType
-from pgcad.build import faces_from_rings
+from pgcad.build import faces_from_polygons, faces_from_rings
 from pgcad.geometry import shell_volumes
 from pgcad.ops.base import PerShape
 from pgcad.ops.roof import KINDS, STATUSES, Roof, RoofConstruction, skeleton_available
 from tests.roofs.checks import check_roofs, roof_tops
+from tests.roofs.test_heights import footprint, valid_polygons
 
 pytestmark = pytest.mark.skipif(
     not skeleton_available(), reason="pgcad._core.skeleton_batch missing"
@@ -136,3 +139,29 @@ def test_every_status_is_documented():
     doc = (Path(__file__).resolve().parents[2] / "docs" / "roofs.md").read_text()
     for s in STATUSES:
         assert f"`{s}`" in doc, s
+
+
+@settings(max_examples=40, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    polys=st.lists(footprint(), min_size=1, max_size=3),
+    kind=st.sampled_from(KINDS),
+    height=st.one_of(st.none(), st.just(0.0), st.floats(1e-12, 1e4)),
+    pitch=st.one_of(st.none(), st.floats(0.01, 89.99)),
+    overhang=st.one_of(st.just(0.0), st.floats(0.0, 50.0)),
+    direction=st.one_of(st.none(), st.floats(-720, 720)),
+    orientation=st.sampled_from([None, "along", "across"]),
+)
+def test_any_parameters_give_closed_roofs(
+    polys, kind, height, pitch, overhang, direction, orientation
+):
+    """Extreme but legal parameters: never an exception, always closed labelled roofs."""
+    polys = valid_polygons(polys)
+    if not polys:
+        return
+    m = pgcad.Model()
+    faces = faces_from_polygons(polys, model=m)
+    r = Roof(kind, pitch, height, overhang, direction, orientation)
+    roofs = _roofs(faces, [r] * len(polys))
+    h = np.full(len(polys), np.inf if height is None else height)
+    check_roofs(m, faces, roofs, h, zero_ok=True)
+    assert set(map(str, roofs.label_values("RoofStatus"))) <= {*STATUSES, "None", "nan"}

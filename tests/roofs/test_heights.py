@@ -77,7 +77,7 @@ def footprint(draw) -> shapely.Polygon:  # type: ignore[no-untyped-def]
     return shapely.affinity.affine_transform(poly, [c, -s, s, c, dx, dy])
 
 
-def _valid(polys: list[shapely.Polygon]) -> list[shapely.Polygon]:
+def valid_polygons(polys: list[shapely.Polygon]) -> list[shapely.Polygon]:
     return [p for p in polys if p.geom_type == "Polygon" and p.is_valid and p.area > 0.1]
 
 
@@ -94,7 +94,7 @@ def _roofs(faces, values):  # type: ignore[no-untyped-def]
     overhang=st.sampled_from([0.0, 0.0, 0.4]),
 )
 def test_every_kind_tops_out_at_its_height(polys, heights, pitch, overhang):
-    polys = _valid(polys)
+    polys = valid_polygons(polys)
     if not polys:
         return
     h = heights[: len(polys)]
@@ -108,7 +108,7 @@ def test_every_kind_tops_out_at_its_height(polys, heights, pitch, overhang):
 @settings(max_examples=30, suppress_health_check=[HealthCheck.too_slow])
 @given(polys=st.lists(footprint(), min_size=1, max_size=4), pitch=st.floats(5, 80))
 def test_without_height_every_kind_is_closed_and_above_the_face(polys, pitch):
-    polys = _valid(polys)
+    polys = valid_polygons(polys)
     if not polys:
         return
     m = pgcad.Model()

@@ -48,15 +48,23 @@ validation and the edge classification are batch kernels of the Rust core
 (``pgcad._core.band_split``, ``weld_clusters``, ``check_polyhedra``, ``ring_edges``,
 ``roof_edge_kinds``), one call per kind for all footprints.
 
-Fallbacks (``RoofFallback=<kind used>``, ``RoofStatus=<reason>`` on the shell): a roof
-whose skeleton fails (``RoofStatus=SkeletonFailed``) or whose result does not validate
-(closed, positive volume; ``RoofStatus=Invalid``) is rebuilt as the next simpler kind:
-half-hipped, gambrel, round, saltbox -> gabled -> hipped -> flat; mansard, dome, onion,
-pyramidal -> hipped; skillion -> flat. A ``gabled``-family roof with
-no gable end found is the hipped roof of its family (``RoofStatus=NoGableEnd``). A
-footprint whose mitred overhang self-intersects gets no overhang
-(``RoofStatus=OverhangDropped``). A skeleton computed after a tiny perturbation has
-``RoofStatus=Perturbed`` (it is still the requested kind).
+``height`` is the highest roof point above the face for every kind: the shape is built
+(from ``pitch``, the skeleton, the profile), then scaled along the normal to ``height``.
+
+Fallbacks (``RoofFallback=<kind used>``, ``RoofStatus=<reason>`` on the shell, the values
+in :data:`STATUSES`): a roof whose skeleton fails (``RoofStatus=SkeletonFailed``) or whose
+result does not validate (closed and consistently oriented, positive volume;
+``RoofStatus=Invalid``) is rebuilt as the next simpler kind: half-hipped, gambrel, round,
+saltbox -> gabled -> hipped -> flat -> the flat roof of zero thickness; mansard, dome,
+onion, pyramidal -> hipped; skillion -> flat. A ``gabled``-family roof with no gable end
+found is the hipped roof of its family (``RoofStatus=NoGableEnd``). A footprint whose
+mitred overhang self-intersects gets no overhang (``RoofStatus=OverhangDropped``);
+consecutive corners closer than the roof's weld radius are merged
+(``RoofStatus=MergedCorners``). A skeleton computed after a tiny perturbation has
+``RoofStatus=Perturbed`` (it is still the requested kind). A zero ``height`` (at most 1e-6
+of the footprint's size) gives a flat roof of zero thickness, its top face on the bottom
+face's points (``RoofStatus=ZeroHeight``). Every failure stays with its footprint: no
+footprint makes the operation raise.
 
 Labels of created shapes (besides ``Operation``):
 
