@@ -1,14 +1,17 @@
 """Roof benchmark: the Rust straight skeleton and the whole RoofConstruction operation.
 
-Run: ``python benchmarks/roofs.py [--n 10000] [--kinds hipped gabled]``. Prints, by vertex
-count (4, 10, 40, 200), the median and p99 time per footprint of
+Run: ``python benchmarks/roofs.py [--n 10000] [--kinds hipped gabled | all] [--repeat 3]
+[--no-vertices]``. Prints, by vertex count (4, 10, 40, 200), the median and p99 time per
+footprint of
 
 * ``_core.skeleton_batch`` called on one footprint at a time (per-footprint latency,
   Python call included) and on a batch (throughput per footprint),
 * the whole ``RoofConstruction`` (topology, labels, validation) over batches of 100,
 
-then one operation over ``--n`` (10^4) footprints (half 4, half 10 corners) per kind, and the peak
-RSS. Targets (2-core machine): skeleton median <= 30 us for ~10-vertex footprints; the
+then one operation over ``--n`` (10^4) footprints (half 4, half 10 corners) per kind (the
+median of ``--repeat`` runs), and the peak RSS. To compare two versions of pgcad in the
+same minutes, run this script with ``PYTHONPATH`` pointing at each in turn, alternately.
+Targets (2-core machine): skeleton median <= 30 us for ~10-vertex footprints; the
 whole operation over 10^4 footprints <= 1 s.
 """
 
@@ -116,12 +119,25 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10_000)
     ap.add_argument("--count", type=int, default=1000, help="footprints per vertex count")
     ap.add_argument("--kinds", nargs="*", default=["hipped", "gabled", "flat", "mansard", "dome"])
+    ap.add_argument("--repeat", type=int, default=1, help="runs per kind (the median is printed)")
+    ap.add_argument("--no-vertices", action="store_true", help="only the 10^4-footprint runs")
     args = ap.parse_args()
+    if args.kinds == ["all"]:
+        from pgcad.ops.roof import KINDS
+
+        args.kinds = list(KINDS)
+    if not args.no_vertices:
+        per_vertex(args.count)
+    big_runs(args.n, args.kinds, args.repeat)
+
+
+def per_vertex(count: int) -> None:
+    """Skeleton and whole-operation times per footprint by vertex count."""
     us = 1e6
     print("Rust skeleton (_core.skeleton_batch), time per footprint in us")
     print(row("vertices", "median (1 call)", "p99 (1 call)", "batched", widths=(9, 16, 14, 10)))
     for nv in (4, 10, 40, 200):
-        cnt = args.count if nv < 200 else max(args.count // 5, 50)
+        cnt = count if nv < 200 else max(count // 5, 50)
         med, p99, b = bench_skeleton(nv, cnt)
         print(
             row(nv, f"{med * us:.1f}", f"{p99 * us:.1f}", f"{b * us:.1f}", widths=(9, 16, 14, 10))
@@ -129,22 +145,29 @@ def main() -> None:
     print("\nRoofConstruction (hipped), time per footprint in us over batches of 100")
     print(row("vertices", "median", "p99", widths=(9, 10, 10)))
     for nv in (4, 10, 40, 200):
-        cnt = args.count if nv < 200 else max(args.count // 5, 100)
+        cnt = count if nv < 200 else max(count // 5, 100)
         med, p99 = bench_operation(nv, cnt, "hipped")
         print(row(nv, f"{med * us:.0f}", f"{p99 * us:.0f}", widths=(9, 10, 10)))
-    print(f"\n{args.n} footprints (half rectangles, half 10-corner rectilinear) in one operation")
+
+
+def big_runs(n: int, kinds: list[str], repeat: int) -> None:
+    """One operation over ``n`` footprints per kind (median of ``repeat`` runs)."""
+    print(f"\n{n} footprints (half rectangles, half 10-corner rectilinear) in one operation")
     from pgcad import ShapeType
     from pgcad.ops.roof import Roof, RoofConstruction
 
-    rings = footprints(4, args.n // 2, seed=3) + footprints(10, args.n - args.n // 2, seed=4)
-    for kind in args.kinds:
-        faces = _faces(rings)
-        t0 = time.perf_counter()
-        out = RoofConstruction("Roof", faces).set_value(Roof(kind)).apply()
-        dt = time.perf_counter() - t0
+    rings = footprints(4, n // 2, seed=3) + footprints(10, n - n // 2, seed=4)
+    for kind in kinds:
+        times = []
+        for _ in range(repeat):
+            faces = _faces(rings)
+            t0 = time.perf_counter()
+            out = RoofConstruction("Roof", faces).set_value(Roof(kind)).apply()
+            times.append(time.perf_counter() - t0)
         shells = out.of_type(ShapeType.SHELL)
         nf = len(shells.unfold(ShapeType.FACE))
-        print(f"  {kind:10s} {dt:6.2f} s  ({nf} faces)  peak RSS {peak_rss_mb():.0f} MiB")
+        dt = statistics.median(times)
+        print(f"  {kind:12s} {dt:6.2f} s  ({nf} faces)  peak RSS {peak_rss_mb():.0f} MiB")
 
 
 if __name__ == "__main__":

@@ -56,7 +56,7 @@ ALLOWED = {
 }
 
 #: ``Invalid``: the result did not validate, the next simpler kind was used (documented);
-#: bounded per kind (fraction of the corpus; currently 0 except 1 half-hipped roof).
+#: bounded per kind (fraction of the corpus; currently 0).
 MAX_INVALID: dict[str, float] = {}
 MAX_INVALID_DEFAULT = 0.002
 

@@ -62,13 +62,17 @@ class RoofConstruction(Operation):
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         if isinstance(values, np.ndarray) and values.dtype != object:
             raise TypeError("RoofConstruction values are Roof objects or kind strings, not numbers")
-        # one conversion per distinct value object (a constant value is one object; the
-        # dict keeps each value alive, so its id is not reused)
-        made: dict[int, tuple[Any, Roof]] = {}
-        roofs = []
-        for v in values:
-            hit = made.get(id(v))
-            if hit is None:
-                hit = made[id(v)] = (v, as_roof(v))
-            roofs.append(hit[1])
+        values = list(values)
+        if len(set(map(id, values))) <= 1:  # one value for every face: convert it once
+            roofs = [as_roof(values[0])] * len(values) if values else []
+        else:
+            # one conversion per distinct value object (the dict keeps each value alive,
+            # so its id is not reused)
+            made: dict[int, tuple[Any, Roof]] = {}
+            roofs = []
+            for v in values:
+                hit = made.get(id(v))
+                if hit is None:
+                    hit = made[id(v)] = (v, as_roof(v))
+                roofs.append(hit[1])
         return build_roofs(selected, roofs, self.label(), inherit=self.inherit_labels)

@@ -107,16 +107,20 @@ class _Queue:
                 del self.pending[kd]
 
     def push(self, kind: str, idx: I64 | list[int]) -> None:
+        """Queue footprints ``idx`` for ``kind``."""
         old = self.pending.get(kind, np.zeros(0, np.int64))
         self.pending[kind] = np.concatenate([old, np.asarray(idx, dtype=np.int64)])
 
     def pop(self) -> tuple[str, I64]:
+        """The next kind and its footprints (sorted, unique)."""
         kd, idx = next(iter(self.pending.items()))
         del self.pending[kd]
         return kd, np.unique(idx)  # subsets need footprints in ascending order
 
     def route(self, idx: I64, kind: str, status: str | np.ndarray, fallback: bool = True) -> None:
         """Send footprints ``idx`` to ``kind`` with a reason."""
+        if not len(idx):
+            return
         self.status[idx] = status
         if fallback:
             self.fallback[idx] = kind
@@ -298,6 +302,8 @@ def build_roofs(
                 soup.face_corner >= 0, src[np.maximum(soup.face_corner, 0)], -1
             )
             soups.append(soup)
-    fallback = np.array([public_kind(f) for f in q.fallback.tolist()], dtype=object)
+    fallback = q.fallback
+    for internal in ("flat0", "onion~"):  # internal kinds are labelled by their public name
+        fallback = np.where(fallback == internal, public_kind(internal), fallback)
     out = Outcome(kinds, q.status, fallback, exact)
     return assemble(m, faces, concat_soups(soups), fr, out, label, inherit)

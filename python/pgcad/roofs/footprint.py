@@ -132,7 +132,8 @@ class Footprints:
         The kind being built.
     radius : (k,) float64, optional
         The weld radius of every footprint: points of one roof closer than this (in every
-        coordinate) are one point (default ``2e-7`` of the footprint's size).
+        coordinate) are one point (:meth:`weld_radius`: by default ``2e-7`` of the
+        footprint's size).
     cring, cface, nxt, prv, ring_start, j : int64
         Derived: per corner its ring, face, next and previous corner and position in its
         ring ``(c,)``; the first corner of every ring ``(r,)``.
@@ -175,8 +176,6 @@ class Footprints:
         self.prv = np.empty_like(self.nxt)
         self.prv[self.nxt] = np.arange(len(self.nxt))
         self.j = np.arange(len(self.uv)) - self.ring_start[self.cring]
-        if self.radius is None:
-            self.radius = 2e-7 * np.maximum(scales(self), 1e-3)
 
     def subset(self, faces: I64, kind: str | None = None) -> Footprints:
         """The footprints of faces ``faces`` (positions 0..k), renumbered."""
@@ -201,6 +200,13 @@ class Footprints:
             kind or self.kind,
             None if self.radius is None else self.radius[faces],
         )
+
+    def weld_radius(self) -> F64:
+        """``(k,)`` the weld radius of every footprint (``radius``, or by default 2e-7 of
+        the footprint's size)."""
+        if self.radius is None:
+            return 2e-7 * np.maximum(scales(self), 1e-3)
+        return self.radius
 
     def without_corners(self, drop: B) -> Footprints:
         """The footprints without the corners ``drop (c,)`` (rings keep their order)."""
@@ -230,7 +236,11 @@ def scales(fp: Footprints) -> F64:
     """A size per footprint ``(k,)`` (max |coordinate| in the local frame)."""
     m = np.abs(fp.uv).max(axis=1) if len(fp.uv) else np.zeros(0)
     out = np.zeros(fp.k)
-    np.maximum.at(out, fp.cface, m)
+    n = np.bincount(fp.cface, minlength=fp.k)
+    if len(m) and (n > 0).all() and (np.diff(fp.cface) >= 0).all():  # corners by face
+        out[:] = np.maximum.reduceat(m, offsets_from_lengths(n)[:-1])
+    else:
+        np.maximum.at(out, fp.cface, m)
     return out
 
 

@@ -54,8 +54,7 @@ def prism_soup(fp: Footprints, h: F64, top_part: int) -> Soup:
     (``fp.radius``) are 0. With every height 0 the top face shares the bottom face's
     points: a closed roof of zero thickness (``flat0``)."""
     C = len(fp.uv)
-    assert fp.radius is not None
-    zero = h <= fp.radius[fp.cface]
+    zero = h <= fp.weld_radius()[fp.cface]
     h = np.where(zero, 0.0, h)
     # points: footprint corners 0..C-1, then lifted corners for non-zero heights
     lifted = np.flatnonzero(~zero)
