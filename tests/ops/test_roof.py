@@ -52,10 +52,11 @@ ALLOWED = {
     "HasHole",  # pyramidal -> hipped
     "Perturbed",  # skeleton solved after a tiny perturbation (same kind)
     "OverhangDropped",  # mitred overhang self-intersects
+    "MergedCorners",  # consecutive corners closer than the weld radius, merged
 }
 
 #: ``Invalid``: the result did not validate, the next simpler kind was used (documented);
-#: bounded per kind (fraction of the corpus; currently 0 except 1 half-hipped roof).
+#: bounded per kind (fraction of the corpus; currently 0).
 MAX_INVALID: dict[str, float] = {}
 MAX_INVALID_DEFAULT = 0.002
 
