@@ -18,7 +18,7 @@ Examples
 
 from importlib.metadata import PackageNotFoundError, version
 
-from pgcad.errors import GeometryError, PgcadError
+from pgcad.errors import FormatError, GeometryError, PgcadError
 from pgcad.labels import Label, Labels
 from pgcad.material import Material
 from pgcad.model import Model, current_model
@@ -57,6 +57,7 @@ __all__ = [
     "F",
     "Face",
     "FaceExtrusion",
+    "FormatError",
     "GeometryError",
     "Label",
     "Labels",

@@ -15,13 +15,11 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from pgcad.errors import PgcadError
+from pgcad.errors import FormatError
 
-__all__ = ["FormatError", "atomic_open", "formats", "read", "write"]
-
-
-class FormatError(PgcadError, ValueError):
-    """A file could not be written or read: unknown suffix, bad content, empty selection."""
+__all__ = [
+    "FormatError", "atomic_open", "formats", "read", "read_beside", "resolve_beside", "write",
+]  # fmt: skip
 
 
 # suffix -> "module:function"; modules are imported on first use.
@@ -98,7 +96,7 @@ def write(path: str | os.PathLike[str], shapes: Iterable[Any], **options: Any) -
     >>> write("model.xyz", [])
     Traceback (most recent call last):
     ...
-    pgcad.io.FormatError: cannot write 'model.xyz': unknown file suffix (known: ...)
+    pgcad.errors.FormatError: cannot write 'model.xyz': unknown file suffix (known: ...)
     """
     p = Path(path)
     writer = _lookup(_WRITERS, p, "write")
@@ -111,13 +109,140 @@ def write(path: str | os.PathLike[str], shapes: Iterable[Any], **options: Any) -
     return p
 
 
-def read(path: str | os.PathLike[str], **options: Any) -> Any:
-    """Read a file into pgcad shapes (a ShapeList in a new model); format from the suffix."""
+def read(path: str | os.PathLike[str], *, strict: bool = False, **options: Any) -> Any:
+    """Read a file into pgcad shapes (a ShapeList in a new model); format from the suffix.
+
+    Nothing in a file is fatal unless the whole file is unreadable: bad features are
+    skipped, repaired or have values clamped, each recorded in the
+    :class:`~pgcad.io.report.ImportReport` attached as ``model.meta["import_report"]``.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        An OSM (``.osm.pbf``, ``.osm``, ``.osm.bz2``), vector (``.gpkg``, ``.geojson``,
+        ``.shp``, ``.fgb``), CityJSON (``.city.json``, ``.city.jsonl``) or glTF
+        (``.glb``, ``.gltf``) file.
+    strict : bool
+        Raise a :class:`~pgcad.errors.FormatError` listing the report's skipped,
+        repaired and invalid entries instead of returning shapes with a report.
+    **options
+        Reader options (see each reader), e.g. ``report=`` (an
+        :class:`~pgcad.io.report.ImportReport` to fill).
+
+    Returns
+    -------
+    ShapeList
+
+    Raises
+    ------
+    pgcad.errors.FormatError
+        The only exception a bad file gives (no such file, unknown suffix, a file that
+        cannot be read at all, or with ``strict=True`` any report entry); bad reader
+        options raise ``ValueError``/``TypeError`` before the file is opened.
+
+    Examples
+    --------
+    >>> import pgcad, pgcad.data
+    >>> shapes = read(pgcad.data.demo_path())
+    >>> rep = shapes.model.meta["import_report"]
+    >>> rep.n_read == len(shapes), rep.n_skipped > 0
+    (True, True)
+    >>> read(pgcad.data.demo_path(), strict=True)
+    Traceback (most recent call last):
+    ...
+    pgcad.errors.FormatError: cannot read '...': ... entries in the import report (strict): ...
+    """
+    from pgcad.io.report import ImportReport, guarded
+
     p = Path(path)
     reader = _lookup(_READERS, p, "read")
-    if not p.exists():
-        raise FormatError(f"cannot read {str(p)!r}: no such file")
-    return reader(p, **options)
+    if not p.is_file():
+        raise FormatError("no such file", path=p)
+    rep = options.pop("report", None)
+    if rep is None:
+        rep = ImportReport(p.name)
+    shapes = guarded(reader, p, report=rep, **options)
+    if strict:
+        bad = [e for e in rep.entries if e.action != "note"]
+        if bad:
+            shown = "; ".join(str(e) for e in bad[:5]) + ("; ..." if len(bad) > 5 else "")
+            raise FormatError(f"{len(bad)} entries in the import report (strict): {shown}", path=p)
+    return shapes
+
+
+def resolve_beside(
+    base: str | os.PathLike[str], ref: str, where: str, *, raw: str | None = None
+) -> Path:
+    """The file ``ref`` names, relative to the folder of ``base``, refused if outside it.
+
+    A model file references its buffers and images by relative paths; a file from
+    elsewhere must not make a reader open local files. Refused (as
+    :class:`~pgcad.errors.FormatError`): URLs with a scheme (``file:``, ``http:``, ...),
+    absolute paths, drive letters, and any path that resolves (``..``, symbolic links)
+    outside the folder of ``base``.
+
+    Parameters
+    ----------
+    base : str or PathLike
+        The referencing file.
+    ref : str
+        The reference (already URI-decoded).
+    where : str
+        Its place in ``base`` for the message (e.g. the JSON pointer ``/images/0/uri``).
+    raw : str, optional
+        The reference as written (for the message; default ``ref``).
+
+    Returns
+    -------
+    Path
+        The resolved path (it may not exist).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> resolve_beside(os.path.join(d, "m.gltf"), "tex/a.png", "/images/0/uri").name
+    'a.png'
+    >>> resolve_beside(os.path.join(d, "m.gltf"), "../secret.png", "/images/0/uri")
+    Traceback (most recent call last):
+    ...
+    pgcad.errors.FormatError: cannot read '...m.gltf' at /images/0/uri: '../secret.png' is ...
+    """
+    shown = raw if raw is not None else ref
+    why = None
+    if "://" in ref or ref.lower().startswith(("file:", "http:", "https:", "ftp:")):
+        why = "URLs are not followed (only files beside the model and data: URIs are read)"
+    elif ref.startswith(("/", "\\")) or (len(ref) > 1 and ref[1] == ":") or "\0" in ref:
+        why = "absolute paths are refused (only files beside the model are read)"
+    folder = Path(base).parent.resolve()
+    target = (folder / ref).resolve() if why is None else folder
+    if why is None and not target.is_relative_to(folder):
+        why = "is outside the model's folder (only files beside the model are read)"
+        raise FormatError(f"{shown!r} {why}", path=base, where=where)
+    if why is not None:
+        raise FormatError(f"{shown!r}: {why}", path=base, where=where)
+    return target
+
+
+def read_beside(
+    base: str | os.PathLike[str], ref: str, where: str, *, raw: str | None = None
+) -> bytes:
+    """The bytes of the file ``ref`` beside ``base`` (see :func:`resolve_beside`).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> _ = open(os.path.join(d, "b.bin"), "wb").write(b"abc")
+    >>> read_beside(os.path.join(d, "m.gltf"), "b.bin", "/buffers/0/uri")
+    b'abc'
+    """
+    p = resolve_beside(base, ref, where, raw=raw)
+    try:
+        return p.read_bytes()
+    except OSError as e:
+        shown = raw if raw is not None else ref
+        raise FormatError(f"cannot read {shown!r}: {e.strerror}", path=base, where=where) from e
 
 
 def _read_umask() -> int:

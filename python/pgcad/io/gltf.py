@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pgcad.io import FormatError
+from pgcad.io import FormatError, read_beside
 from pgcad.io._meshing import (
     DEFAULT_MATERIAL,
     ExportMesh,
@@ -50,6 +50,7 @@ from pgcad.io._meshing import (
     json_strings,
     write_files,
 )
+from pgcad.io.report import ImportReport
 from pgcad.material import Material
 from pgcad.shapelist import ShapeList
 
@@ -651,6 +652,7 @@ class _Gltf:
     def __init__(self, path: Path) -> None:
         raw = path.read_bytes()
         self.path = path
+        self.folder = path.parent.resolve()
         binary: bytes | None = None
         if raw[:4] == b"glTF":
             if len(raw) < 20:
@@ -669,36 +671,48 @@ class _Gltf:
                 off += 8 + clen
             if js is None:
                 raise FormatError(f"{str(path)!r}: GLB without a JSON chunk")
-            text = js.decode("utf-8")
+            where = "byte 20 (the JSON chunk)"
         else:
-            text = raw.decode("utf-8")
+            js, where = raw, "byte 0"
+        try:
+            text = js.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise FormatError(f"the glTF JSON is not UTF-8 ({e.reason} at its byte {e.start})",
+                              path=path, where=where) from e  # fmt: skip
         try:
             self.doc: dict[str, Any] = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise FormatError(f"{str(path)!r}: invalid glTF JSON ({e})") from e
-        if not str(self.doc.get("asset", {}).get("version", "")).startswith("2"):
-            raise FormatError(f"{str(path)!r}: not a glTF 2.0 asset")
+        except (json.JSONDecodeError, RecursionError) as e:
+            raise FormatError(f"invalid glTF JSON ({e})", path=path, where=where) from e
+        asset = self.doc.get("asset") if isinstance(self.doc, dict) else None
+        if not isinstance(asset, dict) or not str(asset.get("version", "")).startswith("2"):
+            raise FormatError("not a glTF 2.0 asset", path=path, where="/asset/version")
         self.buffers: list[bytes] = []
-        for i, b in enumerate(self.doc.get("buffers", [])):
-            uri = b.get("uri")
+        bufs = self.doc.get("buffers", [])
+        for i, b in enumerate(bufs if isinstance(bufs, list) else []):
+            uri = b.get("uri") if isinstance(b, dict) else None
             if uri is None:
                 if binary is None:
-                    raise FormatError(f"{str(path)!r}: buffer {i} has no data")
+                    raise FormatError("buffer has no data", path=path, where=f"/buffers/{i}")
                 self.buffers.append(binary)
             else:
-                self.buffers.append(self._uri(uri))
+                self.buffers.append(self.uri(uri, f"/buffers/{i}/uri"))
 
-    def _uri(self, uri: str) -> bytes:
+    def uri(self, uri: Any, where: str) -> bytes:
+        """The bytes of a ``data:`` URI, or of a file in the model's own folder.
+
+        Absolute paths, ``..`` escapes, ``file:`` and network URLs are refused (a
+        model from elsewhere must not read local files)."""
+        if not isinstance(uri, str):
+            raise FormatError("the URI is not a string", path=self.path, where=where)
         if uri.startswith("data:"):
             head, _, data = uri.partition(",")
-            return base64.b64decode(data) if head.endswith(";base64") else data.encode()
+            try:
+                return base64.b64decode(data) if head.endswith(";base64") else data.encode()
+            except ValueError as e:
+                raise FormatError(f"bad base64 data URI ({e})", path=self.path, where=where) from e
         from urllib.parse import unquote
 
-        p = self.path.parent / unquote(uri)
-        try:
-            return p.read_bytes()
-        except OSError as e:
-            raise FormatError(f"{str(self.path)!r}: cannot read {uri!r}: {e.strerror}") from e
+        return read_beside(self.path, unquote(uri), where, raw=uri)
 
     def view_bytes(self, i: int) -> tuple[bytes, int, int | None]:
         bv = self.doc["bufferViews"][i]
@@ -754,7 +768,7 @@ class _Gltf:
         if "bufferView" in im:
             buf, off, _ = self.view_bytes(im["bufferView"])
             return buf[off : off + self.doc["bufferViews"][im["bufferView"]]["byteLength"]]
-        return self._uri(im["uri"])
+        return self.uri(im.get("uri"), f"/images/{i}/uri")
 
 
 def _node_matrix(node: dict[str, Any]) -> NDArray[np.float64]:
@@ -855,7 +869,7 @@ def _clean_label(d: Any) -> dict[str, Any] | None:
     return out
 
 
-def read(path: str | Path, *, merge: bool = True) -> ShapeList:
+def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = None) -> ShapeList:
     """Read a glTF 2.0 / GLB file into pgcad shapes in a new :class:`~pgcad.Model`.
 
     Parameters
@@ -865,6 +879,10 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     merge : bool
         Merge adjacent coplanar triangles of a node (same material) back into polygon
         faces (with holes); False gives one face per triangle.
+    report : ImportReport, optional
+        Receives what was skipped (broken nodes, primitives and materials, triangles
+        with non-finite corners, faces the builders refuse); attached as
+        ``model.meta["import_report"]``.
 
     Returns
     -------
@@ -879,7 +897,8 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     Raises
     ------
     FormatError
-        If the file is not glTF 2.0 or its buffers cannot be read.
+        If the file is not glTF 2.0, its buffers cannot be read, or a URI points
+        outside the file's folder (see :func:`pgcad.io.resolve_beside`).
 
     Examples
     --------
@@ -893,29 +912,43 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     >>> back[0], len(back[0].faces), round(back[0].volume, 6), back[0].labels.to_list()
     (Shell#0, 6, 6.0, [{'Operation': 'E'}])
     """
-    from pgcad.build import faces_from_rings
+    from pgcad.io.salvage import faces_from_rings_salvaged
     from pgcad.model import Model
     from pgcad.shapetype import ShapeType
 
     p = Path(path)
+    rep = report if report is not None else ImportReport(p.name)
     try:
         g = _Gltf(p)
     except OSError as e:
         raise FormatError(f"cannot read {str(p)!r}: {e.strerror}") from e
     doc = g.doc
-    nodes = doc.get("nodes", [])
-    scenes = doc.get("scenes", [])
-    si = doc.get("scene", 0)
-    if scenes:
-        roots = scenes[si].get("nodes", [])
-        scene_extras = (scenes[si].get("extras") or {}).get("pgcad") or {}
-    else:
-        children = {c for n in nodes for c in n.get("children", [])}
-        roots = [i for i in range(len(nodes)) if i not in children]
-        scene_extras = {}
+    try:
+        nodes = list(doc.get("nodes", []))
+        scenes = list(doc.get("scenes", []))
+        si = doc.get("scene", 0)
+        if scenes:
+            roots = list(scenes[si].get("nodes", []))
+            scene_extras = (scenes[si].get("extras") or {}).get("pgcad") or {}
+        else:
+            children = {c for n in nodes for c in n.get("children", [])}
+            roots = [i for i in range(len(nodes)) if i not in children]
+            scene_extras = {}
+        if not isinstance(scene_extras, dict):
+            scene_extras = {}
+    except (AttributeError, TypeError, IndexError, KeyError) as e:
+        raise FormatError(f"broken scene or node list ({e!r})", path=p, where="/scenes") from e
     model = Model()
-    if isinstance(scene_extras.get("origin"), list) and len(scene_extras["origin"]) == 3:
-        model.origin = np.asarray(scene_extras["origin"], dtype=np.float64)
+    origin = scene_extras.get("origin")
+    if isinstance(origin, list) and len(origin) == 3:
+        try:
+            o = np.asarray(origin, dtype=np.float64)
+        except (TypeError, ValueError):
+            o = np.full(3, np.nan)
+        if np.isfinite(o).all():
+            model.origin = o
+        else:
+            rep.invalid(None, "scene origin", origin, "not 3 finite numbers; 0 used")
     if isinstance(scene_extras.get("crs"), str):
         model.crs = scene_extras["crs"]
 
@@ -927,17 +960,24 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     trs = ("matrix", "translation", "rotation", "scale")
     while stack:
         i, parent = stack.pop()
-        if i in seen:
+        if not isinstance(i, int) or i in seen:
             continue
         seen.add(i)
-        node = nodes[i]
-        m4 = parent
-        if any(t in node for t in trs):
-            local = _node_matrix(node)
-            m4 = local if parent is None else parent @ local
+        try:
+            node = nodes[i]
+            m4 = parent
+            if any(t in node for t in trs):
+                local = _node_matrix(node)
+                if not np.isfinite(local).all():
+                    raise ValueError("non-finite transform")
+                m4 = local if parent is None else parent @ local
+            kids = list(reversed(node.get("children", [])))
+        except (AttributeError, TypeError, IndexError, KeyError, ValueError) as e:
+            rep.skip(f"node {i}", "broken node", f"/nodes/{i}: {e!r}; its subtree left out")
+            continue
         if "mesh" in node:
             mesh_nodes.append((i, m4))
-        stack.extend((c, m4) for c in reversed(node.get("children", [])))
+        stack.extend((c, m4) for c in kids)
     # one entry (shape) per mesh node, or per feature of a merged mesh node
     ids: list[str] = []
     types: list[str] = []
@@ -953,8 +993,14 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     mat_slot: dict[int, int] = {}
     for ni, m4 in mesh_nodes:
         ex = (nodes[ni].get("extras") or {}).get("pgcad") or {}
+        ex = ex if isinstance(ex, dict) else {}
         feats = _features_of(g, ex)
         entry0 = len(ids)
+        try:
+            prims = list(doc["meshes"][nodes[ni]["mesh"]].get("primitives", []))
+        except (AttributeError, TypeError, IndexError, KeyError) as e:
+            rep.skip(f"node {ni}", "broken mesh", f"/nodes/{ni}/mesh: {e!r}")
+            continue
         if feats is None:
             ids.append(str(ex.get("id", nodes[ni].get("name", f"node{ni}"))))
             types.append(str(ex.get("type", "SHELL")).upper())
@@ -964,56 +1010,39 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
             ids.extend(feats[0])
             types.extend(feats[1])
             labels.extend(feats[2])
-        for prim in doc["meshes"][nodes[ni]["mesh"]].get("primitives", []):
-            if prim.get("mode", 4) != 4 or "POSITION" not in prim.get("attributes", {}):
+        for pj, prim in enumerate(prims):
+            try:
+                got = _primitive(g, prim, m4, feats, entry0, mat_slot, materials, mat_cache, rep)
+            except FormatError:
+                raise
+            except (AttributeError, TypeError, IndexError, KeyError, ValueError,
+                    OverflowError, np.linalg.LinAlgError) as e:  # fmt: skip
+                mesh = nodes[ni]["mesh"]
+                rep.skip(f"node {ni}", "broken primitive",
+                         f"/meshes/{mesh}/primitives/{pj}: {type(e).__name__}: {e}")  # fmt: skip
                 continue
-            at = prim["attributes"]
-            pos = g.accessor(at["POSITION"])
-            if m4 is not None:
-                pos = pos.astype(np.float64) @ m4[:3, :3].T + m4[:3, 3]
-            npos = len(pos)
-            if "indices" in prim:
-                tri = g.accessor(prim["indices"]).reshape(-1, 3)
-            else:
-                tri = np.arange(npos - npos % 3, dtype=np.int64).reshape(-1, 3)
-            if "NORMAL" in at:
-                nrm = g.accessor(at["NORMAL"])
-                if m4 is not None:
-                    nrm = nrm.astype(np.float64) @ np.linalg.inv(m4[:3, :3])
-            else:
-                nrm = np.full((npos, 3), np.nan)
-            uv: NDArray[Any] | int = npos  # a count: no UVs (NaN rows made only if needed)
-            if "TEXCOORD_0" in at:
-                uv = g.accessor(at["TEXCOORD_0"])
+            if got is None:
+                continue
+            pos, nrm, uv, tri, ent, slot = got
+            if isinstance(uv, np.ndarray):
                 has_uv = True
-            mi = prim.get("material")
-            if mi is None:
-                slot = -1
-            else:
-                if mi not in mat_slot:
-                    mat_slot[mi] = len(materials)
-                    materials.append(_pgcad_material(g, mi, mat_cache))
-                slot = mat_slot[mi]
+            bad = ~np.isfinite(pos).all(axis=1)
+            if bad.any():
+                drop = bad[tri].any(axis=1)
+                why = f"{int(bad.sum())} vertices, {int(drop.sum())} triangles left out"
+                rep.skip(f"node {ni}", "non-finite vertices", why)
+                tri, ent = tri[~drop], ent[~drop]
+                pos = np.where(bad[:, None], 0.0, pos)
             P_parts.append(pos)
             N_parts.append(nrm)
             UV_parts.append(uv)
-            tri = tri.astype(np.int64)
-            if feats is None:
-                ent = np.full(len(tri), entry0, dtype=np.int64)
-            else:
-                if "_FEATURE_ID_0" not in at:
-                    raise FormatError(f"{str(p)!r}: a merged mesh primitive has no feature ids")
-                fid = g.accessor(at["_FEATURE_ID_0"]).reshape(-1)[tri[:, 0]]
-                if len(fid) and not (0 <= fid.min() and fid.max() < len(feats[0])):
-                    raise FormatError(f"{str(p)!r}: feature id out of the property table")
-                ent = entry0 + fid.astype(np.int64)
             T_parts.append(tri + base)
             tri_counts.append(len(tri))
             tri_slot.append(slot)
             tri_entry.append(ent)
-            base += npos
+            base += len(pos)
     if not T_parts:
-        raise FormatError(f"{str(p)!r}: no triangle mesh in the scene")
+        raise FormatError("no readable triangle mesh in the scene", path=p, where="/meshes")
     P = _zup(np.concatenate(P_parts).astype(np.float64))
     NRM = _zup(np.concatenate(N_parts).astype(np.float64))
     UV = (
@@ -1034,7 +1063,19 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
     rings = _flatten(rings, ring_len, rings_per_face)
     n_nodes = len(ids)
     with model.transaction():
-        faces = faces_from_rings(rings, ring_len, rings_per_face, model=model)
+        faces, kept = faces_from_rings_salvaged(
+            rings, ring_len, rings_per_face, model=model, report=rep,
+            face_id=lambda f: f"{ids[face_node[f]]} face {f}",
+        )  # fmt: skip
+        if len(kept) < len(rings_per_face):
+            ring_face = np.repeat(np.arange(len(rings_per_face)), rings_per_face)
+            keep_f = np.zeros(len(rings_per_face), dtype=bool)
+            keep_f[kept] = True
+            keep_c = np.repeat(keep_f[ring_face], ring_len)
+            if has_uv and len(face_uv):
+                face_uv = face_uv[keep_c]
+            ring_len, rings_per_face = ring_len[keep_f[ring_face]], rings_per_face[kept]
+            face_node, face_mat = face_node[kept], face_mat[kept]
         fidx = faces.indices
         f0 = int(fidx[0]) if len(fidx) else 0
         # UVs (glTF v runs down, pgcad's up)
@@ -1103,8 +1144,83 @@ def read(path: str | Path, *, merge: bool = True) -> ShapeList:
                     rows.append(lab)
             if rows:
                 model.labels.add_rows(int(t), np.asarray(owners, dtype=np.int64), rows)
+    empty = counts[: len(ids)] == 0
+    for k in np.flatnonzero(empty).tolist():
+        rep.note("empty node", f"{ids[k]}: no face left")
+    for t, c in zip(*np.unique(out_t[~empty], return_counts=True), strict=True):
+        rep.count_read(ShapeType(int(t)).name.title(), int(c))
     model.meta["gltf_ids"] = ids
+    model.meta["import_report"] = rep
     return ShapeList._from_arrays(model, out_t, out_i)
+
+
+def _primitive(
+    g: _Gltf,
+    prim: Any,
+    m4: NDArray[np.float64] | None,
+    feats: Any,
+    entry0: int,
+    mat_slot: dict[int, int],
+    materials: list[Material | None],
+    mat_cache: dict[int, Material | None],
+    rep: ImportReport,
+) -> tuple[Any, ...] | None:
+    """Positions, normals, UVs (or their count), triangles, entries and material slot of
+    one triangle primitive (None for other primitives); raises on broken data."""
+    if prim.get("mode", 4) != 4 or "POSITION" not in prim.get("attributes", {}):
+        return None
+    at = prim["attributes"]
+    pos = g.accessor(at["POSITION"]).astype(np.float64)
+    if pos.shape[1] != 3:
+        raise ValueError(f"POSITION has {pos.shape[1]} components")
+    if m4 is not None:
+        pos = pos @ m4[:3, :3].T + m4[:3, 3]
+    npos = len(pos)
+    if "indices" in prim:
+        tri = g.accessor(prim["indices"]).reshape(-1, 3).astype(np.int64)
+        if len(tri) and (tri.min() < 0 or tri.max() >= npos):
+            raise IndexError(f"a vertex index is out of range (0..{npos - 1})")
+    else:
+        tri = np.arange(npos - npos % 3, dtype=np.int64).reshape(-1, 3)
+    if "NORMAL" in at:
+        nrm = g.accessor(at["NORMAL"]).astype(np.float64)
+        if nrm.shape != (npos, 3):
+            raise ValueError("NORMAL does not match POSITION")
+        if m4 is not None:
+            nrm = nrm @ np.linalg.inv(m4[:3, :3])
+    else:
+        nrm = np.full((npos, 3), np.nan)
+    uv: NDArray[Any] | int = npos  # a count: no UVs (NaN rows made only if needed)
+    if "TEXCOORD_0" in at:
+        uv = g.accessor(at["TEXCOORD_0"]).astype(np.float64)
+        if uv.shape != (npos, 2):
+            raise ValueError("TEXCOORD_0 does not match POSITION")
+    mi = prim.get("material")
+    if mi is None:
+        slot = -1
+    else:
+        if mi not in mat_slot:
+            try:
+                mat = _pgcad_material(g, mi, mat_cache)
+            except (AttributeError, TypeError, IndexError, KeyError, ValueError) as e:
+                rep.invalid(None, "material", mi, f"/materials/{mi}: {e!r}; default used")
+                mat = None
+            mat_slot[mi] = len(materials)
+            materials.append(mat)
+        slot = mat_slot[mi]
+    if feats is None:
+        ent = np.full(len(tri), entry0, dtype=np.int64)
+    else:
+        if "_FEATURE_ID_0" not in at:
+            raise ValueError("a merged mesh primitive has no feature ids")
+        fid = g.accessor(at["_FEATURE_ID_0"]).reshape(-1)
+        if len(fid) != npos:
+            raise ValueError("_FEATURE_ID_0 does not match POSITION")
+        fid = fid[tri[:, 0]]
+        if len(fid) and not (0 <= fid.min() and fid.max() < len(feats[0])):
+            raise ValueError("feature id out of the property table")
+        ent = entry0 + fid.astype(np.int64)
+    return pos, nrm, uv, tri, ent, slot
 
 
 def _features_of(

@@ -7,12 +7,15 @@ they attach to the model as ``model.meta["import_report"]``.
 
 from __future__ import annotations
 
+import os
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
-__all__ = ["Action", "ImportReport", "ReportEntry"]
+from pgcad.errors import FormatError, PgcadError
+
+__all__ = ["Action", "ImportReport", "ReportEntry", "guarded"]
 
 Action = Literal["skipped", "repaired", "invalid", "note"]
 _ACTIONS: tuple[Action, ...] = ("skipped", "repaired", "invalid", "note")
@@ -216,3 +219,54 @@ class ImportReport:
             f"ImportReport(source={self.source!r}, read={self.n_read}, skipped={self.n_skipped}, "
             f"repaired={self.n_repaired}, invalid={self.n_invalid})"
         )
+
+
+def guarded(reader: Callable[..., Any], path: str | os.PathLike[str], **options: Any) -> Any:
+    """Call ``reader(path, **options)``; every failure leaves as a :class:`FormatError`.
+
+    A reader raises :class:`~pgcad.errors.FormatError` for what it knows to be wrong;
+    anything else escaping it (a ``RecursionError`` from deep nesting, a numpy
+    ``ValueError`` from a short buffer, a GEOS or PROJ error, a panic of the Rust core)
+    is turned into one, naming the file and the original error (kept as ``__cause__``).
+    Unknown options raise ``TypeError`` before the reader runs.
+
+    Parameters
+    ----------
+    reader : callable
+        ``reader(path, **options)``, e.g. :func:`pgcad.io.osm.read`.
+    path : str or PathLike
+    **options
+        Passed on.
+
+    Returns
+    -------
+    What ``reader`` returns.
+
+    Examples
+    --------
+    >>> def bad(path):
+    ...     return [1, 2][5]
+    >>> guarded(bad, "x.glb")
+    Traceback (most recent call last):
+    ...
+    pgcad.errors.FormatError: cannot read 'x.glb': unreadable (IndexError: list index out of range)
+    """
+    import inspect
+
+    try:
+        inspect.signature(reader).bind(path, **options)
+    except TypeError as e:
+        raise TypeError(f"{getattr(reader, '__module__', '')}.read: {e}") from None
+    try:
+        return reader(path, **options)
+    except FormatError as e:
+        if e.path is None and str(path) not in str(e):
+            raise FormatError(str(e), path=path) from e
+        raise
+    except PgcadError as e:  # a GeometryError from a builder: the file's geometry
+        raise FormatError(f"bad geometry ({e})", path=path) from e
+    except (KeyboardInterrupt, SystemExit, GeneratorExit):
+        raise
+    except BaseException as e:  # anything else, Rust panics included
+        msg = str(e).splitlines()[0][:300] if str(e) else ""
+        raise FormatError(f"unreadable ({type(e).__name__}: {msg})", path=path) from e
