@@ -342,7 +342,7 @@ def test_nothing_selected(tmp_path: Path) -> None:
 def test_unreadable(tmp_path: Path) -> None:
     bad = tmp_path / "bad.osm.pbf"
     bad.write_bytes(b"garbage")
-    with pytest.raises(pgcad.io.FormatError, match="as OpenStreetMap data"):
+    with pytest.raises(pgcad.io.FormatError, match="at byte 0: blob header length"):
         osm.read(bad)
     with pytest.raises(pgcad.io.FormatError, match="no such file"):
         osm.read(tmp_path / "missing.osm")

@@ -19,6 +19,8 @@ Rules (https://wiki.openstreetmap.org/wiki/Simple_3D_Buildings):
   height above ``min_height``).
 * Lengths accept ``m``, ``ft``/``feet``/``'`` and ``ft'in"``; a decimal comma is
   accepted and reported.
+* Implausible values are reported and defaulted like unparseable ones: heights above
+  :data:`MAX_HEIGHT` (the tallest building is 828 m), levels above :data:`MAX_LEVELS`.
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_LEVELS",
     "DEFAULT_LEVELS_OTHER",
+    "MAX_HEIGHT",
+    "MAX_LEVELS",
     "ROOF_SHAPES",
     "STOREY_HEIGHT",
     "BuildingParameters",
@@ -55,6 +59,12 @@ __all__ = [
 
 #: Height of one storey (m), used with ``building:levels`` and friends.
 STOREY_HEIGHT = 3.0
+#: ``height``, ``min_height`` and ``roof:height`` above this (m) are implausible:
+#: reported and defaulted (the tallest building, Burj Khalifa, is 828 m).
+MAX_HEIGHT = 1000.0
+#: ``building:levels``, ``building:min_level`` and ``roof:levels`` above this are
+#: implausible: reported and defaulted (the most storeys of any building are 163).
+MAX_LEVELS = 200.0
 
 #: The roof shapes of Simple 3D Buildings that generators are expected to know.
 ROOF_SHAPES = (
@@ -142,6 +152,18 @@ def parse_length(text: Any) -> tuple[float | None, str | None]:
     if v < 0:
         return None, "negative"
     return round(v, 6), problem
+
+
+def _at_most(parser: Any, limit: float, unit: str) -> Any:
+    """``parser`` refusing values above ``limit`` (problem ``"implausible"``)."""
+
+    def parse(text: Any) -> tuple[Any, str | None]:
+        v, problem = parser(text)
+        if v is not None and v > limit:
+            return None, f"implausible (above {limit:g}{unit})"
+        return v, problem
+
+    return parse
 
 
 def parse_levels(text: Any) -> tuple[float | None, str | None]:
@@ -403,6 +425,10 @@ def building_parameters(
     (['gabled', 'flat', None, 'hipped'], 45.0, [1.0, 0.0, 0.0, 1.0])
     >>> sorted(p.report.reasons("invalid")), p.report.n_repaired
     (['invalid height', 'invalid roof:shape'], 1)
+    >>> q = building_parameters([{"building": "yes", "height": "1000000000"},
+    ...                          {"building": "yes", "building:levels": "100000"}])
+    >>> q.height.tolist(), [e.detail for e in q.report]
+    ([9.0, 9.0], ["'1000000000'; implausible (above 1000 m); default used", "'100000'; implausible (above 200 levels); default used"])
     """
     rep = report if report is not None else ImportReport()
     cols, ids = _columns(buildings, _KEYS)
@@ -411,12 +437,14 @@ def building_parameters(
     def col(key: str, parser: Any) -> list[Any]:
         return _parse_column(cols[key], parser, key, ids, rep)
 
-    height = _floats(col("height", parse_length))
-    min_h = _floats(col("min_height", parse_length))
-    levels = _floats(col("building:levels", parse_levels))
-    min_level = _floats(col("building:min_level", parse_levels))
-    roof_levels = _floats(col("roof:levels", parse_levels))
-    roof_h = _floats(col("roof:height", parse_length))
+    length = _at_most(parse_length, MAX_HEIGHT, " m")
+    count = _at_most(parse_levels, MAX_LEVELS, " levels")
+    height = _floats(col("height", length))
+    min_h = _floats(col("min_height", length))
+    levels = _floats(col("building:levels", count))
+    min_level = _floats(col("building:min_level", count))
+    roof_levels = _floats(col("roof:levels", count))
+    roof_h = _floats(col("roof:height", length))
     shape_raw = col("roof:shape", parse_roof_shape)
     roof_dir = _floats(col("roof:direction", parse_direction))
     orient = np.array(col("roof:orientation", _parse_orientation) or [], dtype=object)

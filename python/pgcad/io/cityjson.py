@@ -45,9 +45,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather, offsets_from_lengths, unique_first
-from pgcad.build import faces_from_rings, ring_checks
+from pgcad.build import ring_checks
 from pgcad.geometry import cross, face_corners, ring_next, shells_closed
-from pgcad.io import FormatError, atomic_open
+from pgcad.io import FormatError, atomic_open, resolve_beside
+from pgcad.io.report import ImportReport
+from pgcad.io.salvage import face_masks, faces_from_rings_salvaged
 from pgcad.material import Material
 from pgcad.measure import expand
 from pgcad.model import Model
@@ -60,7 +62,7 @@ try:  # optional, faster JSON
 except ImportError:  # pragma: no cover - orjson is not a dependency
     _orjson = None
 
-__all__ = ["ReadReport", "crs_from_reference_system", "read", "reference_system", "write"]
+__all__ = ["READ_COUNTS", "crs_from_reference_system", "read", "reference_system", "write"]
 
 _V, _E, _W, _F, _SH, _SO, _C = range(7)
 
@@ -995,41 +997,30 @@ def _count_surfaces(boundaries: Any, kind: str) -> int:
 
 
 # ============================================================================ reader
-@dataclass
-class ReadReport:
-    """What :func:`read` did: counts of objects, faces and what was repaired or skipped.
+#: The counts of :func:`read` in ``report.counts`` (and ``meta["cityjson"]["report"]``).
+READ_COUNTS = ("objects", "objects_with_geometry", "shapes", "solids", "faces", "surfaces",
+               "triangulated_surfaces", "skipped_surfaces", "dropped_holes",
+               "skipped_geometries")  # fmt: skip
+#: Vertices farther than this from 0 (CRS units) are refused (reported).
+MAX_COORDINATE = 1e9
+#: Attributes nested deeper than this are not read (reported).
+MAX_ATTRIBUTE_DEPTH = 32
 
-    :func:`read` stores it as a dict in ``model.meta["cityjson"]["report"]``.
 
-    Examples
-    --------
-    >>> rep = ReadReport(version="2.0", objects=3)
-    >>> rep.note("o1: surface 2 has no ring or a bad vertex index")
-    >>> rep.as_dict()["objects"], len(rep.messages)
-    (3, 1)
-    """
+def __getattr__(name: str) -> Any:
+    if name == "ReadReport":  # merged into ImportReport (counts in ``report.counts``)
+        warnings.warn("pgcad.io.cityjson.ReadReport is deprecated: read() fills an "
+                      "ImportReport (pgcad.io.report)", DeprecationWarning, stacklevel=2)  # fmt: skip
+        return ImportReport
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-    version: str = ""
-    objects: int = 0
-    objects_with_geometry: int = 0
-    shapes: int = 0
-    solids: int = 0
-    faces: int = 0
-    surfaces: int = 0
-    triangulated_surfaces: int = 0
-    skipped_surfaces: int = 0
-    dropped_holes: int = 0
-    skipped_geometries: int = 0
-    messages: list[str] = field(default_factory=list)
 
-    def note(self, msg: str) -> None:
-        """Keep a message (the first 100)."""
-        if len(self.messages) < 100:
-            self.messages.append(msg)
-
-    def as_dict(self) -> dict[str, Any]:
-        """The counts and messages as a plain dict."""
-        return dict(vars(self))
+def _report_dict(rep: ImportReport, version: str) -> dict[str, Any]:
+    """The plain-data summary kept in ``model.meta["cityjson"]["report"]``."""
+    out: dict[str, Any] = {"version": version}
+    out.update({k: int(rep.counts[k]) for k in READ_COUNTS})
+    out["messages"] = [str(e) for e in rep.entries[:100]]
+    return out
 
 
 _SURFACE_TYPES = {"MultiSurface": 1, "CompositeSurface": 1, "Solid": 2, "MultiSolid": 3,
@@ -1055,8 +1046,9 @@ class _Src:
 class _Looks:
     """Appearance of the sources read: materials, texture images and texture vertices."""
 
-    def __init__(self, folder: Path, theme: str | None) -> None:
-        self.folder = folder
+    def __init__(self, source: Path, theme: str | None, report: ImportReport) -> None:
+        self.source = source
+        self.report = report
         self.theme = theme
         self.materials: list[Mapping[str, Any]] = []
         self.images: list[str | None] = []
@@ -1080,13 +1072,18 @@ class _Looks:
             vt = np.zeros((0, 2))
         src = _Src(len(self.materials), len(mats), len(self.images), len(texs), self.n_uv, len(vt))
         self.materials.extend(mats)
-        for t in texs:
+        for k, t in enumerate(texs):
             img = str(t.get("image", ""))
-            path = self.folder / img if img and "://" not in img else None
+            path = None
+            if img:
+                try:
+                    path = resolve_beside(self.source, img, f"/appearance/textures/{k}/image")
+                except FormatError as e:
+                    self.report.skip(None, "texture outside the dataset's folder", e.what)
             ok = path is not None and path.is_file()
             self.images.append(str(path) if ok else None)
             self.names.append(Path(img).stem or "texture")
-            if not ok and img:
+            if not ok and img and path is not None:
                 self.missing.append(img)
         self.uv.append(vt)
         self.n_uv += len(vt)
@@ -1182,12 +1179,19 @@ def _lod_key(lod: Any) -> float:
         return -1.0
 
 
-def _flat_attrs(attrs: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+def _flat_attrs(
+    attrs: Mapping[str, Any], prefix: str = "", *, deep: list[str], depth: int = 0
+) -> dict[str, Any]:
+    """Nested attributes as ``a.b.c`` keys (deeper than :data:`MAX_ATTRIBUTE_DEPTH`:
+    left out, their keys appended to ``deep``)."""
     out: dict[str, Any] = {}
     for k, v in attrs.items():
         key = f"{prefix}{k}"
         if isinstance(v, Mapping):
-            out.update(_flat_attrs(v, key + "."))
+            if depth >= MAX_ATTRIBUTE_DEPTH:
+                deep.append(key)
+                continue
+            out.update(_flat_attrs(v, key + ".", deep=deep, depth=depth + 1))
             continue
         sv = _json_safe(v)
         if sv is not None and key:
@@ -1205,18 +1209,57 @@ def _loads(data: bytes | str) -> Any:
 def _load(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """The CityJSON document, and the CityJSONFeatures of a CityJSONSeq file."""
     data = path.read_bytes()
+    err: Exception
     try:
         return _loads(data), []
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:
         err = e
     lines = [ln for ln in data.splitlines() if ln.strip()]
     try:
         docs = [_loads(ln) for ln in lines]
-    except (json.JSONDecodeError, UnicodeDecodeError):
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
         docs = []
     if len(docs) < 2 or not isinstance(docs[0], dict):
-        raise FormatError(f"cannot read {str(path)!r}: not JSON ({err})") from err
+        where = f"byte {err.pos}" if isinstance(err, json.JSONDecodeError) else None
+        if isinstance(err, RecursionError):
+            why = "JSON nested too deeply"
+        elif isinstance(err, UnicodeDecodeError):
+            why, where = f"not UTF-8 ({err.reason})", f"byte {err.start}"
+        else:
+            why = f"not JSON ({err})"
+        raise FormatError(why, path=path, where=where) from err
+    bad = [k for k, d in enumerate(docs[1:]) if not isinstance(d, dict)]
+    if bad:
+        raise FormatError("a line is not a JSON object", path=path, where=f"line {bad[0] + 2}")
     return docs[0], docs[1:]
+
+
+def _triples(v: Any, path: Path, where: str) -> NDArray[np.float64]:
+    """A JSON list of ``[x, y, z]`` as a ``(n, 3)`` float64 array (FormatError if not)."""
+    try:
+        a = np.asarray(v if v is not None else [], dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as e:
+        raise FormatError(f"not a list of numbers ({e})", path=path, where=where) from e
+    if a.size == 0:
+        return np.zeros((0, 3))
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise FormatError(f"not a list of [x, y, z] (shape {a.shape})", path=path, where=where)
+    return a
+
+
+def _transform(doc: Mapping[str, Any], path: Path) -> tuple[NDArray[np.float64], ...]:
+    """The ``scale`` and ``translate`` of a document (finite; scale not zero)."""
+    tr = doc.get("transform") or {}
+    if not isinstance(tr, Mapping):
+        raise FormatError("not an object", path=path, where="/transform")
+    out = []
+    for key, default in (("scale", 1.0), ("translate", 0.0)):
+        v = _triples([tr.get(key, [default] * 3)], path, f"/transform/{key}")[0]
+        if not np.isfinite(v).all() or (key == "scale" and (v == 0).any()):
+            raise FormatError(f"{key} {v.tolist()} is not usable", path=path,
+                              where=f"/transform/{key}")  # fmt: skip
+        out.append(v)
+    return out[0], out[1]
 
 
 @dataclass
@@ -1243,7 +1286,7 @@ def _flatten(
     doc: Mapping[str, Any],
     lod: str | float | None,
     looks: _Looks,
-    rep: ReadReport,
+    rep: ImportReport,
 ) -> _Flat:
     """Choose one geometry per CityObject and flatten its surfaces (the only per-surface
     Python loop of the reader); bad surfaces are counted and left out."""
@@ -1274,15 +1317,20 @@ def _flatten(
         n_src = len(world)
         src_app = looks.add_source(src_doc.get("appearance") or doc.get("appearance"))
         for oid, o in objects.items():
-            rep.objects += 1
+            rep.counts["objects"] += 1
             if not isinstance(o, Mapping):
-                rep.note(f"{oid}: not a CityObject")
+                rep.skip(str(oid), "not a CityObject", f"/CityObjects/{oid}")
                 continue
             otype = str(o.get("type", "GenericCityObject"))
-            attrs = _flat_attrs(o.get("attributes") or {})
+            attrs_in = o.get("attributes") or {}
+            deep: list[str] = []
+            attrs = _flat_attrs(attrs_in, deep=deep) if isinstance(attrs_in, Mapping) else {}
+            if deep:
+                rep.invalid(str(oid), "attribute", deep[0],
+                            f"nested deeper than {MAX_ATTRIBUTE_DEPTH} levels; left out")  # fmt: skip
             gs = [g for g in (o.get("geometry") or []) if isinstance(g, dict)]
             usable = [(g, r) for g in gs if (r := resolve(g)) is not None]
-            rep.skipped_geometries += len(gs) - len(usable)
+            rep.counts["skipped_geometries"] += len(gs) - len(usable)
             if lod is not None:
                 chosen = [gr for gr in usable if _same_lod(gr[1].get("lod"), lod)]
             else:
@@ -1309,14 +1357,15 @@ def _flatten(
                     tbase = sum(len(x) for x in locals_)
                     locals_.append(placed)
                     _add_geometry(fl, g, gno, str(oid), len(placed), tbase, src_app, looks, rep)
-            except (TypeError, ValueError, KeyError, AttributeError, IndexError) as e:
+            except (TypeError, ValueError, KeyError, AttributeError, IndexError,
+                    OverflowError, RecursionError) as e:  # fmt: skip
                 for lst, n in zip(_flat_lists(fl), sizes, strict=True):
                     del lst[n:]
                 del locals_[n_blocks:]
                 geos.pop()
                 no_geo[str(oid)] = info
-                rep.skipped_geometries += 1
-                rep.note(f"{oid}: malformed geometry skipped ({type(e).__name__}: {e})")
+                rep.counts["skipped_geometries"] += 1
+                rep.skip(str(oid), "malformed geometry", f"{type(e).__name__}: {e}")
     return fl
 
 
@@ -1338,7 +1387,7 @@ def _add_geometry(
     base: int,
     src_app: _Src,
     looks: _Looks,
-    rep: ReadReport,
+    rep: ImportReport,
 ) -> None:
     """Append the surfaces of one geometry (vertex ids offset by ``base``) to ``fl``.
 
@@ -1346,7 +1395,7 @@ def _add_geometry(
     re-read with per-surface checks (bad surfaces skipped)."""
     sizes = [len(x) for x in _flat_lists(fl)]
     c0 = len(fl.corner_ids)
-    skipped, notes = rep.skipped_surfaces, len(rep.messages)
+    mark = rep.checkpoint()
     try:
         _add_surfaces(fl, g, gno, oid, base, src_app, looks, rep, None)
         ids = fl.corner_ids[c0:]
@@ -1355,8 +1404,7 @@ def _add_geometry(
     except (_BadIndex, TypeError):
         for lst, n in zip(_flat_lists(fl), sizes, strict=True):
             del lst[n:]
-        rep.skipped_surfaces = skipped
-        del rep.messages[notes:]
+        rep.rollback(mark)
         _add_surfaces(fl, g, gno, oid, base, src_app, looks, rep, n_src)
 
 
@@ -1368,7 +1416,7 @@ def _add_surfaces(
     base: int,
     src_app: _Src,
     looks: _Looks,
-    rep: ReadReport,
+    rep: ImportReport,
     check: int | None,
 ) -> None:
     """The surface loop of :func:`_add_geometry`; ``check``: vertex count to validate
@@ -1398,8 +1446,8 @@ def _add_surfaces(
                 else:
                     ok = True
                 if not ok or not isinstance(surface, list) or not surface:
-                    rep.note(f"{oid}: surface {k} has no ring or a bad vertex index")
-                    rep.skipped_surfaces += 1
+                    rep.skip(oid, "bad surface", f"surface {k} has no ring or a bad vertex index")
+                    rep.counts["skipped_surfaces"] += 1
                     continue
                 c = len(ids)
                 if base == 0:
@@ -1425,7 +1473,7 @@ def _add_surfaces(
 
 
 def _assemble(
-    m: Model, fl: _Flat, fidx: NDArray[np.int64], face_surf: NDArray[np.int64], rep: ReadReport
+    m: Model, fl: _Flat, fidx: NDArray[np.int64], face_surf: NDArray[np.int64], rep: ImportReport
 ) -> tuple[NDArray[np.int8], NDArray[np.int64]]:
     """Shells, solids and compounds of the built faces, one top-level shape per geometry,
     labelled with the object's attributes; returns the top-level types and indices."""
@@ -1458,7 +1506,7 @@ def _assemble(
     for gno, gi in enumerate(geos):
         a, b = int(bounds[gno]), int(bounds[gno + 1])
         if a == b:
-            rep.note(f"{gi['id']}: no valid surface; object skipped")
+            rep.skip(gi["id"], "no valid surface")
             no_geo[gi["id"]] = gi["info"]
             continue
         members: list[tuple[str, Any]] = []
@@ -1506,7 +1554,7 @@ def _assemble(
             if kind == "solid":
                 items.append((_SO, so0 + next(solid_it)))
                 shell_labels.extend((int(x), olab) for x in val)
-                rep.solids += 1
+                rep.counts["solids"] += 1
             else:
                 items.append((_SH, int(val)))
         if len(items) == 1:
@@ -1535,7 +1583,9 @@ def _assemble(
         shell_labels.sort(key=lambda x: x[0])
         m.labels.add_rows(_SH, np.asarray([s for s, _ in shell_labels], dtype=np.int64),
                           [lab for _, lab in shell_labels])  # fmt: skip
-    rep.shapes = len(out_t)
+    rep.counts["shapes"] = len(out_t)
+    for row in out_rows:
+        rep.count_read(str(row["CityObjectType"]))
     return tt, ii
 
 
@@ -1546,6 +1596,7 @@ def read(
     model: Model | None = None,
     appearance: bool = True,
     theme: str | None = None,
+    report: ImportReport | None = None,
 ) -> ShapeList:
     """Read a CityJSON (1.0/1.1/2.0) or CityJSONSeq (``.jsonl``) file into a new model.
 
@@ -1563,20 +1614,28 @@ def read(
         material's ``texture`` when the file exists beside the dataset).
     theme : str, optional
         The appearance theme to read (default the first of each geometry).
+    report : ImportReport, optional
+        Receives every skipped surface, geometry and object, dropped hole and refused
+        texture, with the counts of :data:`READ_COUNTS` in ``report.counts``; attached
+        as ``model.meta["import_report"]``.
 
     Returns
     -------
     ShapeList
         One shape per CityObject with geometry, in file order: a Solid (closed), a Shell,
         or a Compound (multi-solids); geometry instances are read through their template.
-        ``model.meta["cityjson"]`` holds the ``report`` (a dict of :class:`ReadReport`),
+        ``model.meta["cityjson"]`` holds the ``report`` (the counts and first 100
+        entries of the import report as plain data),
         the ``version``, the ``metadata`` and the ``objects_without_geometry``
         (id -> type, attributes, children).
 
     Raises
     ------
     FormatError
-        Not a CityJSON file, or an unreadable one.
+        Not a CityJSON file, or an unreadable one (not JSON, nested too deeply, a
+        ``transform`` or ``vertices`` list that is not numbers); bad objects and
+        surfaces are reported instead. Texture images outside the dataset's folder
+        (absolute paths, ``..``, URLs) are not read (reported).
 
     Examples
     --------
@@ -1599,48 +1658,67 @@ def read(
     doc, features = _load(p)
     if not isinstance(doc, dict) or doc.get("type") not in ("CityJSON", "CityJSONFeature"):
         raise FormatError(f"cannot read {str(p)!r}: not a CityJSON document")
-    rep = ReadReport(version=str(doc.get("version", "")))
+    version = str(doc.get("version", ""))
+    rep = report if report is not None else ImportReport(p.name)
     m = model if model is not None else Model()
     tr = doc.get("transform") or {}
-    scale = np.asarray(tr.get("scale", [1.0, 1.0, 1.0]), dtype=np.float64)
-    translate = np.asarray(tr.get("translate", [0.0, 0.0, 0.0]), dtype=np.float64)
+    scale, translate = _transform(doc, p)
     # Each source: (CityObjects, world vertices).
     sources: list[tuple[dict[str, Any], NDArray[np.float64], dict[str, Any]]] = []
-    for d in [doc, *features]:
-        v = np.asarray(d.get("vertices", []), dtype=np.float64).reshape(-1, 3)
-        sources.append((d.get("CityObjects", {}) or {}, v * scale + translate, d))
-    all_world = [w for _, w, _ in sources if len(w)]
+    for k, d in enumerate([doc, *features]):
+        where = "/vertices" if k == 0 else f"line {k + 1}: /vertices"
+        with np.errstate(over="ignore", invalid="ignore"):
+            w = _triples(d.get("vertices"), p, where) * scale + translate
+        bad = ~np.isfinite(w).all(axis=1) | (np.abs(w) > MAX_COORDINATE).any(axis=1)
+        if bad.any():
+            w[bad] = np.nan  # their surfaces are skipped (non-finite corners)
+            rep.invalid(None, "vertices", f"{int(bad.sum())} of {len(w)}",
+                        f"{where}: not finite or beyond {MAX_COORDINATE:g}; "
+                        "their surfaces are left out")  # fmt: skip
+        objs = d.get("CityObjects", {}) or {}
+        if not isinstance(objs, Mapping):
+            raise FormatError("not an object", path=p, where=where.replace("vertices", "CityObjects"))
+        sources.append((dict(objs), w, d))
+    all_world = [w for _, w, _ in sources if np.isfinite(w).any()]
     fresh = m.count(ShapeType.VERTEX) == 0
     if fresh:
         if tr:
             m.origin = translate.copy()
         elif all_world:
-            m.origin = np.min([w.min(axis=0) for w in all_world], axis=0)
+            m.origin = np.min([np.nanmin(w, axis=0) for w in all_world], axis=0)
         ref = (doc.get("metadata") or {}).get("referenceSystem")
         m.crs = crs_from_reference_system(ref) if ref else m.crs
     origin = np.asarray(m.origin, dtype=np.float64)
 
-    looks = _Looks(p.parent, theme)
+    looks = _Looks(p, theme, rep)
     fl = _flatten(sources, origin, doc, lod, looks, rep)
     geos, surf_label, surf_app = fl.geos, fl.surf_label, fl.surf_app
-    rep.objects_with_geometry = len(geos)
-    rep.surfaces = len(fl.surf_rings)
+    rep.counts["objects_with_geometry"] = len(geos)
+    rep.counts["surfaces"] = len(fl.surf_rings)
     L = np.asarray(fl.ring_len, dtype=np.int64)
     all_local = np.concatenate(fl.local) if fl.local else np.zeros((0, 3))
     pos = all_local[np.asarray(fl.corner_ids, dtype=np.int64)]
     face_pos, face_len, face_rpf, face_src, face_surf, face_tri, rep_upd = _clean_surfaces(
         pos, L, np.asarray(fl.surf_rings, dtype=np.int64)
     )
-    rep.triangulated_surfaces += rep_upd["triangulated"]
-    rep.skipped_surfaces += rep_upd["skipped"]
-    rep.dropped_holes += rep_upd["dropped_holes"]
+    rep.counts["triangulated_surfaces"] += rep_upd["triangulated"]
+    rep.counts["skipped_surfaces"] += rep_upd["skipped"]
+    rep.counts["dropped_holes"] += rep_upd["dropped_holes"]
+    surf_oid = [geos[g]["id"] for g in fl.surf_geo]
+    for k in rep_upd["outside_holes"]:
+        rep.repair(surf_oid[k], "hole outside its outer ring", "the hole was dropped")
 
     with m.transaction():
-        if len(face_rpf):
-            faces = faces_from_rings(face_pos, face_len, face_rpf, model=m)
-        else:
-            faces = ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
-        rep.faces = len(faces)
+        faces, kept = faces_from_rings_salvaged(
+            face_pos, face_len, face_rpf, model=m, report=rep,
+            face_id=lambda f: surf_oid[face_surf[f]],
+        )  # fmt: skip
+        if len(kept) < len(face_rpf):
+            rep.counts["skipped_surfaces"] += len(face_rpf) - len(kept)
+            keep_c, keep_r = face_masks(kept, face_len, face_rpf)
+            face_pos, face_src, face_len = face_pos[keep_c], face_src[keep_c], face_len[keep_r]
+            face_rpf, face_surf, face_tri = face_rpf[kept], face_surf[kept], face_tri[kept]
+        rep.counts["faces"] = len(faces)
         fidx = faces.indices
         # Face labels: semantics (+ Triangulated), one constant batch per distinct label
         # when there are few (the common case), else one row per face.
@@ -1650,11 +1728,12 @@ def read(
                          _corner_uvs(fl, len(pos)), rep)  # fmt: skip
         tt, ii = _assemble(m, fl, fidx, face_surf, rep)
     m.meta["cityjson"] = {
-        "version": rep.version,
+        "version": version,
         "metadata": doc.get("metadata") or {},
         "objects_without_geometry": fl.no_geo,
-        "report": rep.as_dict(),
+        "report": _report_dict(rep, version),
     }
+    m.meta["import_report"] = rep
     return ShapeList._from_arrays(m, tt, ii)
 
 
@@ -1675,7 +1754,7 @@ def _apply_looks(
     face_surf: NDArray[np.int64],
     surf_app: list[tuple[int, int]],
     corner_uv: NDArray[np.int64],
-    rep: ReadReport,
+    rep: ImportReport,
 ) -> None:
     """Set face materials and UVs from the surfaces' appearance."""
     from pgcad.ops.texture import set_face_uvs
@@ -1690,7 +1769,7 @@ def _apply_looks(
     if (ids >= 0).any():
         m.material_ids(_F)[fidx] = ids
     for img in dict.fromkeys(looks.missing):
-        rep.note(f"texture image not found: {img}")
+        rep.note("texture image not found", img)
     textured = sa[:, 1] >= 0
     if not textured.any() or not looks.n_uv:
         return
@@ -1802,7 +1881,8 @@ def _clean_surfaces(
     rings per face), the input corner of every output corner, each face's surface number,
     whether it is a triangle of a triangulated surface, and counts.
     """
-    counts = {"triangulated": 0, "skipped": 0, "dropped_holes": 0}
+    counts: dict[str, Any] = {"triangulated": 0, "skipped": 0, "dropped_holes": 0,
+                              "outside_holes": []}  # fmt: skip
     S = len(rps)
     empty = (np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros(0, np.int64),
              np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool), counts)  # fmt: skip
@@ -1830,6 +1910,14 @@ def _clean_surfaces(
     rps = np.bincount(ring_surf, minlength=S)[surf_ids]
     ring_surf = np.searchsorted(surf_ids, ring_surf)
     counts["skipped"] += int(bad_surf.sum())
+    # Holes must lie in their outer ring (in the plane of the outer ring).
+    out_h = _holes_outside(pos, L, rps)
+    if out_h.any():
+        counts["dropped_holes"] += int(out_h.sum())
+        counts["outside_holes"] = surf_ids[ring_surf[out_h]].tolist()
+        ck = ~out_h[np.repeat(np.arange(len(L)), L)]
+        pos, src, L, ring_surf = pos[ck], src[ck], L[~out_h], ring_surf[~out_h]
+        rps = np.bincount(ring_surf, minlength=len(rps))
     # Planarity and area, exactly as faces_from_rings checks them (same batch scale).
     ok, planar = _face_checks(pos, L, rps)
     degenerate = ~ok
@@ -1890,6 +1978,45 @@ def _clean_surfaces(
         fpos, fsrc = fpos[ck], fsrc[ck]
         fL, frpf, fsurf, ftri = fL[rk], frpf[good2], fsurf[good2], ftri[good2]
     return fpos, fL, frpf, fsrc, fsurf, ftri, counts
+
+
+def _holes_outside(
+    pos: NDArray[np.float64], L: NDArray[np.int64], rps: NDArray[np.int64]
+) -> NDArray[np.bool_]:
+    """Per ring: a hole not covered by its outer ring (both projected on the plane
+    most perpendicular to the outer ring's Newell normal)."""
+    import shapely
+
+    R = len(L)
+    out = np.zeros(R, dtype=bool)
+    ring_face = np.repeat(np.arange(len(rps)), rps)
+    multi = rps[ring_face] > 1
+    if not multi.any():
+        return out
+    first = offsets_from_lengths(rps)[:-1]
+    cring = np.repeat(np.arange(R), L)
+    sel_c = multi[cring]
+    p, cr = pos[sel_c], cring[sel_c]
+    nxt = ring_next(L)[sel_c]
+    c = cross(pos[sel_c], pos[nxt])
+    va = np.stack([np.bincount(cr, c[:, i], R) for i in range(3)], 1)
+    axis = np.argmax(np.abs(va[first[ring_face]]), axis=1)  # per ring: its outer's axis
+    planes = np.array([[1, 2], [2, 0], [0, 1]])
+    uv = np.take_along_axis(p, planes[axis[cr]], axis=1)
+    rings_r = np.flatnonzero(multi)
+    _, idx = np.unique(cr, return_inverse=True)
+    with np.errstate(invalid="ignore"):
+        polys = shapely.polygons(shapely.linearrings(uv, indices=idx.reshape(-1)))
+    slot = np.full(R, -1, dtype=np.int64)
+    slot[rings_r] = np.arange(len(rings_r))
+    is_hole = np.ones(R, dtype=bool)
+    is_hole[first] = False
+    holes = rings_r[is_hole[rings_r]]
+    outer = slot[first[ring_face[holes]]]
+    with np.errstate(invalid="ignore"):
+        ok = shapely.covers(shapely.make_valid(polys[outer]), polys[slot[holes]])
+    out[holes[~ok]] = True
+    return out
 
 
 def _face_checks(

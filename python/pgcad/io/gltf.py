@@ -1202,6 +1202,8 @@ def _primitive(
         if mi not in mat_slot:
             try:
                 mat = _pgcad_material(g, mi, mat_cache)
+            except FormatError:  # an image URI outside the model's folder
+                raise
             except (AttributeError, TypeError, IndexError, KeyError, ValueError) as e:
                 rep.invalid(None, "material", mi, f"/materials/{mi}: {e!r}; default used")
                 mat = None

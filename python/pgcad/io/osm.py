@@ -72,6 +72,9 @@ __all__ = [
     "LANE_WIDTH",
     "NOT_BUILT",
     "ROAD_WIDTHS",
+    "MAX_LANES",
+    "MAX_ROAD_WIDTH",
+    "check_pbf_framing",
     "read",
     "road_widths",
 ]
@@ -81,6 +84,10 @@ DEFAULT_KINDS = ("building", "building:part", "highway", "block")
 
 #: Width of one lane (m): ``width = lanes * LANE_WIDTH`` when ``width`` is not tagged.
 LANE_WIDTH = 3.25
+#: ``width`` above this (m) is implausible for one road: reported, the next rule used.
+MAX_ROAD_WIDTH = 100.0
+#: ``lanes`` above this is implausible: reported, the next rule used.
+MAX_LANES = 30
 #: Default carriageway width (m) per ``highway`` value.
 ROAD_WIDTHS: dict[str, float] = {
     "motorway": 12.0, "trunk": 11.0, "primary": 10.0, "secondary": 8.0, "tertiary": 7.0,
@@ -208,6 +215,7 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
     Multipolygon rings are joined at shared end nodes and filled even-odd."""
     from pgcad import _core
 
+    check_pbf_framing(path)
     try:
         box = None
         if bbox is not None:
@@ -275,7 +283,8 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
             sc.add_line(wid, tags)
             if not missing[i]:
                 line_rows.append(i)
-    sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows)
+    rel_ids = [f"relation/{ids[i]}" for i in rel_rows]
+    sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows, rel_ids, report)
     lines = np.empty(len(sc.line_ids), dtype=object)
     is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
     is_clipped[clipped_at] = True
@@ -283,6 +292,103 @@ def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any 
     lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
     sc.line_geoms = lines
     return sc
+
+
+#: The OSM PBF format's limits: BlobHeader at most 64 KiB, Blob at most 32 MiB.
+_MAX_BLOB_HEADER, _MAX_BLOB = 64 * 1024, 32 * 1024 * 1024
+
+
+def check_pbf_framing(path: str | os.PathLike[str]) -> int:
+    """Check the blob framing of an OSM PBF file: every blob complete, nothing after.
+
+    Reads only the blob headers (a few bytes per 8,000 objects). A file cut inside a
+    blob, or a few bytes into the length prefix of the next one, would otherwise read
+    as a smaller valid file.
+
+    Parameters
+    ----------
+    path : str or PathLike
+
+    Returns
+    -------
+    int
+        The number of blobs (the OSMHeader one included).
+
+    Raises
+    ------
+    FormatError
+        Naming the byte offset of the blob that is cut or malformed.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> check_pbf_framing(pgcad.data.demo_path()) > 1
+    True
+    """
+    p = Path(path)
+    size = p.stat().st_size
+    n = 0
+    with open(p, "rb") as f:
+        off = 0
+        while off < size:
+            if off + 4 > size:
+                raise FormatError(f"truncated: {size - off} bytes of a 4-byte blob length",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            f.seek(off)
+            hl = int.from_bytes(f.read(4), "big")
+            if not 0 < hl <= _MAX_BLOB_HEADER:
+                raise FormatError(f"blob header length {hl} is not in 1..{_MAX_BLOB_HEADER}",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            head = f.read(hl)
+            if len(head) < hl:
+                raise FormatError(f"truncated blob header ({len(head)} of {hl} bytes)",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            ds = _blob_datasize(head)
+            if ds is None or not 0 <= ds <= _MAX_BLOB:
+                raise FormatError("malformed blob header (no valid datasize)",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            end = off + 4 + hl + ds
+            if end > size:
+                raise FormatError(f"truncated blob ({size - off - 4 - hl} of {ds} bytes)",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            off, n = end, n + 1
+    if n == 0:
+        raise FormatError("empty file", path=p, where="byte 0")
+    return n
+
+
+def _varint(b: bytes, i: int) -> tuple[int, int]:
+    v = shift = 0
+    while True:
+        if i >= len(b) or shift > 63:
+            raise IndexError("varint")
+        c = b[i]
+        i += 1
+        v |= (c & 0x7F) << shift
+        shift += 7
+        if c < 0x80:
+            return v, i
+
+
+def _blob_datasize(head: bytes) -> int | None:
+    """Field 3 (``datasize``) of a protobuf ``BlobHeader``, None if malformed."""
+    i = 0
+    try:
+        while i < len(head):
+            key, i = _varint(head, i)
+            field_no, wire = key >> 3, key & 7
+            if wire == 0:
+                v, i = _varint(head, i)
+                if field_no == 3:
+                    return v
+            elif wire == 2:
+                ln, i = _varint(head, i)
+                i += ln
+            else:
+                return None
+    except IndexError:
+        return None
+    return None
 
 
 def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], make: Any) -> Any:
@@ -297,7 +403,7 @@ def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], ma
 
 def _pbf_polygons(
     x: dict[str, Any], coords: NDArray[np.float64], poff: list[int], ring_rows: list[int],
-    rel_rows: list[int],
+    rel_rows: list[int], rel_ids: list[str], report: ImportReport,
 ) -> NDArray[np.object_]:  # fmt: skip
     """Polygons of the kept closed ways (None when fewer than 4 points) then of the kept
     relations (their rings filled even-odd, as nested outer and inner rings)."""
@@ -310,14 +416,22 @@ def _pbf_polygons(
         slot = np.flatnonzero(ok)
         out[slot] = shapely.polygons(rings) if len(rings) else rings
     if rel_rows:
-        out[len(ring_rows) :] = _relation_polygons(x, np.asarray(rel_rows, dtype=np.int64))
+        out[len(ring_rows) :] = _relation_polygons(
+            x, np.asarray(rel_rows, dtype=np.int64), rel_ids, report
+        )
     return out
 
 
-def _relation_polygons(x: dict[str, Any], rows: NDArray[np.int64]) -> NDArray[np.object_]:
+def _relation_polygons(
+    x: dict[str, Any],
+    rows: NDArray[np.int64],
+    ids: Sequence[str] | None = None,
+    report: ImportReport | None = None,
+) -> NDArray[np.object_]:
     """The areas of assembled relations from their rings, filled even-odd. The usual case
     (one outer ring holding disjoint inner ones: courtyards) is built for all relations
-    at once; the others ring by ring (:func:`_even_odd`)."""
+    at once; the others ring by ring (:func:`_even_odd`), reported as repaired (``ids``:
+    the feature id of each row)."""
     rf = x["ring_feature"]
     roff = x["ring_offsets"]
     rc = x["ring_coords"].reshape(-1, 2)
@@ -343,10 +457,10 @@ def _relation_polygons(x: dict[str, Any], rows: NDArray[np.int64]) -> NDArray[np
         inside = shapely.contains_properly(polys[shell_of[inner]], polys[keep[inner]])
         ok[ks[inner][~inside]] = False
     simple = ok[ks]
-    built = shapely.polygons(rings[keep[simple]], indices=ks[simple])
-    # shapely.polygons with indices fills slots 0..max: take the kept relations' slots
-    has = np.unique(ks[simple])
-    out[has] = built[has]
+    # shapely.polygons with indices wants every slot 0..max used: build compacted slots
+    has, dense = np.unique(ks[simple], return_inverse=True)
+    if len(has):
+        out[has] = shapely.polygons(rings[keep[simple]], indices=dense.reshape(-1))
     # holes touching or overlapping each other: not a valid polygon; fall back
     redo = np.flatnonzero(~ok)
     if len(has):
@@ -354,6 +468,11 @@ def _relation_polygons(x: dict[str, Any], rows: NDArray[np.int64]) -> NDArray[np
         redo = np.union1d(redo, bad)
     for j in redo.tolist():
         out[j] = _even_odd(polys[keep[ks == j]])
+        if report is not None and ids is not None:
+            n = int((ks == j).sum())
+            bad = int((~shapely.is_valid(polys[keep[ks == j]])).sum())
+            why = f"{n} rings filled even-odd" + (f", {bad} self-intersecting" if bad else "")
+            report.repair(ids[j], "irregular multipolygon", why)
     return out
 
 
@@ -583,11 +702,15 @@ def road_widths(
             w: float | None = None
             if key[0] is not None:
                 w, why = parse_length(key[0])
+                if w is not None and w > MAX_ROAD_WIDTH:
+                    w, why = None, f"implausible (above {MAX_ROAD_WIDTH:g} m)"
                 if w is None or w <= 0:
                     issues.append(("width", key[0], why or "not positive"))
                     w = None
             if w is None and key[1] is not None:
                 lanes, why = parse_levels(key[1])
+                if lanes is not None and lanes > MAX_LANES:
+                    lanes, why = None, f"implausible (above {MAX_LANES})"
                 if lanes is None or lanes <= 0:
                     issues.append(("lanes", key[1], why or "not positive"))
                 else:
@@ -599,6 +722,29 @@ def road_widths(
         for k, v, why in r[1]:
             rep.invalid(ids[i] if ids is not None else str(i), k, v, f"{why}; default used")
     return out
+
+
+def _drop_empty_keys(sc: _Scan, report: ImportReport) -> None:
+    """Tags with an empty key (``k=""``) are dropped (reported): no label can hold them."""
+    for ids, tags in ((sc.poly_ids, sc.poly_tags), (sc.line_ids, sc.line_tags)):
+        for fid, t in zip(ids, tags, strict=True):
+            if "" in t:
+                report.repair(fid, "empty tag key", f"tag ''={t.pop('')!r} dropped")
+
+
+def _in_range(geoms: NDArray[np.object_], ids: list[str], report: ImportReport) -> Any:
+    """Per lon/lat geometry: whether all its coordinates are finite longitudes in
+    [-180, 180] and latitudes in [-90, 90] (the others are reported and skipped)."""
+    if len(geoms) == 0:
+        return np.zeros(0, dtype=bool)
+    with np.errstate(invalid="ignore"):
+        b = shapely.bounds(geoms)
+        ok = (b[:, 0] >= -180) & (b[:, 2] <= 180) & (b[:, 1] >= -90) & (b[:, 3] <= 90)
+    ok |= shapely.is_missing(geoms)
+    for i in np.flatnonzero(~ok).tolist():
+        report.skip(ids[i], "coordinates out of range",
+                    f"lon {b[i, 0]:g}..{b[i, 2]:g}, lat {b[i, 1]:g}..{b[i, 3]:g}")  # fmt: skip
+    return ok
 
 
 def _polygons_from_scan(sc: _Scan) -> NDArray[np.object_]:
@@ -809,6 +955,13 @@ def read(
             sc = _scan(p, want, rep)
     except RuntimeError as e:  # unreadable or corrupt file
         raise FormatError(f"cannot read {str(p)!r} as OpenStreetMap data: {e}") from e
+    except Exception as e:
+        import osmium
+
+        if isinstance(e, osmium.InvalidLocationError):  # libosmium's XML parser stops
+            raise FormatError(f"a node location cannot be parsed ({e})", path=p) from e
+        raise
+    _drop_empty_keys(sc, rep)
 
     polys_ll = _polygons_from_scan(sc)
     for i in np.flatnonzero(shapely.is_missing(polys_ll)):
@@ -824,8 +977,8 @@ def read(
         if sc.line_wkb
         else np.zeros(0, dtype=object)
     )
-    keep_p = ~shapely.is_missing(polys_ll)
-    keep_l = np.ones(len(lines_ll), dtype=bool)
+    keep_p = ~shapely.is_missing(polys_ll) & _in_range(polys_ll, sc.poly_ids, rep)
+    keep_l = _in_range(lines_ll, sc.line_ids, rep)
     if bbox is not None:
         box = shapely.box(*np.asarray(bbox, dtype=float))
         keep_p &= shapely.intersects(polys_ll, box)

@@ -60,6 +60,14 @@ class ImportReport:
     source : str, optional
         What was imported (a file name); several imports may share one report.
 
+    Attributes
+    ----------
+    read : Counter
+        Shapes created per kind.
+    counts : Counter
+        Reader statistics (e.g. CityJSON's ``surfaces``, ``triangulated_surfaces``).
+    entries : list of ReportEntry
+
     Examples
     --------
     >>> r = ImportReport("city.osm")
@@ -83,6 +91,7 @@ class ImportReport:
     source: str | None = None
     read: Counter[str] = field(default_factory=Counter)
     entries: list[ReportEntry] = field(default_factory=list)
+    counts: Counter[str] = field(default_factory=Counter)
     _seen: set[tuple[str, str, str | None, str]] = field(
         default_factory=set, repr=False, compare=False
     )
@@ -123,8 +132,31 @@ class ImportReport:
     def merge(self, other: ImportReport) -> None:
         """Add another report's counts and entries to this one."""
         self.read.update(other.read)
+        self.counts.update(other.counts)
         for e in other.entries:
             self.add(e.action, e.reason, e.id, e.detail)
+
+    def checkpoint(self) -> tuple[int, Counter[str]]:
+        """A mark to :meth:`rollback` to (entries and counts as they are now).
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> mark = r.checkpoint()
+        >>> r.skip("o1", "bad surface"); r.counts["surfaces"] += 1
+        >>> r.rollback(mark)
+        >>> len(r), r.counts["surfaces"]
+        (0, 0)
+        """
+        return len(self.entries), Counter(self.counts)
+
+    def rollback(self, mark: tuple[int, Counter[str]]) -> None:
+        """Forget the entries and counts recorded since :meth:`checkpoint`."""
+        n, counts = mark
+        for e in self.entries[n:]:
+            self._seen.discard((e.action, e.reason, e.id, e.detail))
+        del self.entries[n:]
+        self.counts = Counter(counts)
 
     # -- reading -----------------------------------------------------------------
     def __iter__(self) -> Iterator[ReportEntry]:
@@ -177,6 +209,7 @@ class ImportReport:
         return {
             "source": self.source,
             "read": dict(self.read),
+            "counts": dict(self.counts),
             "entries": [
                 {"action": e.action, "reason": e.reason, "id": e.id, "detail": e.detail}
                 for e in self.entries

@@ -28,6 +28,7 @@ from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame, transformer
 from pgcad.io import FormatError
 from pgcad.io.report import ImportReport
+from pgcad.io.salvage import build_salvaged
 from pgcad.labels import LabelColumn, array_column, const_column, take_columns
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
@@ -392,6 +393,68 @@ def read(
         raise FormatError(f"cannot read {str(p)!r}: {e}") from e
 
 
+def _layer_crs(crs: Any, p: Path, layer: str) -> str | None:
+    """The layer's CRS as a string (None: no CRS); an unknown CRS is a FormatError."""
+    if not crs:
+        return None
+    from pyproj.exceptions import CRSError
+
+    try:
+        return crs_string(crs)
+    except CRSError as e:
+        raise FormatError(f"layer {layer!r} has an unknown CRS ({e})", path=p) from e
+
+
+def _is_geographic(crs: str) -> bool:
+    from pyproj import CRS
+
+    return bool(CRS.from_user_input(crs).is_geographic)
+
+
+def _geometries(wkb: Any, n: int, ids: list[str], report: ImportReport) -> NDArray[np.object_]:
+    """The geometries of a layer's WKB; unreadable ones (an unclosed ring, a bad byte)
+    are closed when GEOS can (repaired), else skipped (reported, None)."""
+    if wkb is None:
+        return np.full(n, None, dtype=object)
+    wkb = np.asarray(wkb, dtype=object)
+    try:
+        return np.asarray(shapely.from_wkb(wkb), dtype=object)
+    except shapely.errors.GEOSException:
+        pass
+    g = np.asarray(shapely.from_wkb(wkb, on_invalid="ignore"), dtype=object)
+    for i in np.flatnonzero(shapely.is_missing(g) & ~np.equal(wkb, None)).tolist():
+        try:
+            g[i] = shapely.from_wkb(wkb[i], on_invalid="fix")
+        except shapely.errors.GEOSException as e:
+            report.skip(ids[i], "unreadable geometry", str(e))
+            continue
+        if g[i] is None:
+            report.skip(ids[i], "unreadable geometry", "GEOS could not parse its WKB")
+        else:
+            report.repair(ids[i], "unreadable geometry", "unclosed ring closed")
+    return g
+
+
+def _lonlat_in_range(
+    g: NDArray[np.object_], ids: list[str], report: ImportReport
+) -> NDArray[np.object_]:
+    """Geometries with longitudes beyond +-180 or latitudes beyond +-90 (in a geographic
+    CRS) are reported and skipped (None)."""
+    if len(g) == 0:
+        return g
+    with np.errstate(invalid="ignore"):
+        b = shapely.bounds(g)
+        bad = ~((b[:, 0] >= -180) & (b[:, 2] <= 180) & (b[:, 1] >= -90) & (b[:, 3] <= 90))
+    bad &= ~shapely.is_missing(g)
+    if bad.any():
+        g = g.copy()
+        for i in np.flatnonzero(bad).tolist():
+            report.skip(ids[i], "coordinates out of range",
+                        f"lon {b[i, 0]:g}..{b[i, 2]:g}, lat {b[i, 1]:g}..{b[i, 3]:g}")  # fmt: skip
+        g[bad] = None
+    return g
+
+
 def _read(
     p: Path,
     layer: str | int | None,
@@ -430,10 +493,10 @@ def _read(
             else:
                 lbbox = tuple(b)
         meta, fids, wkb, fields = pyogrio.raw.read(p, layer=name, bbox=lbbox, return_fids=True)
-        src = crs_string(meta["crs"]) if meta.get("crs") else None
-        geoms = shapely.from_wkb(wkb) if wkb is not None else np.full(len(fids), None, object)
-        if geoms is None:
-            geoms = np.full(len(fids), None, object)
+        src = _layer_crs(meta.get("crs"), p, name)
+        geoms = _geometries(wkb, len(fids), [f"{name}/{int(f)}" for f in fids], rep)
+        if src is not None and _is_geographic(src):
+            geoms = _lonlat_in_range(geoms, [f"{name}/{int(f)}" for f in fids], rep)
         tb = shapely.total_bounds(geoms) if len(geoms) else np.full(4, np.nan)
         raw.append((name, src, tb, meta, fids, np.asarray(geoms, dtype=object), fields))
     ext = [(r[0], r[1], r[2]) for r in raw if np.isfinite(r[2]).all()]
@@ -457,8 +520,14 @@ def _read(
             g = shapely.transform(geoms, lambda c: c - plain_origin[:2])
         ids = [f"{name}/{int(f)}" for f in fids]
         none = shapely.is_missing(g)
-        for i in np.flatnonzero(none):
-            rep.skip(ids[i], "no geometry")
+        for i in np.flatnonzero(none & ~shapely.is_missing(geoms)):
+            rep.skip(ids[i], "no geometry", "not representable in the model's CRS")
+        missing = np.flatnonzero(shapely.is_missing(geoms))
+        if len(missing):
+            told = set(rep.ids("skipped"))
+            for i in missing.tolist():
+                if ids[i] not in told:
+                    rep.skip(ids[i], "no geometry")
         cols: dict[str, LabelColumn] = {}
         for fname, arr in zip(meta["fields"], fields, strict=True):
             if str(fname) in ("Source", "Layer", "Id", "Kind"):
@@ -498,15 +567,16 @@ def _read(
             if gk == "polygon":
                 # Polygons from multi-geometries keep their source row through cleaning.
                 polys, src_i = clean_polygons(pg, [ids[r] for r in pr], rep)
-                face_parts.append((polys, take_columns(kcols, pr[src_i]), k))
+                face_parts.append((polys, take_columns(kcols, pr[src_i]), k,
+                                   [ids[r] for r in pr[src_i]]))  # fmt: skip
             elif gk == "line":
                 pg = shapely.force_2d(shapely.remove_repeated_points(pg, 1e-6))
                 ok = (shapely.get_num_coordinates(pg) >= 2) & (shapely.length(pg) > 1e-6)
                 for r in np.unique(pr[~ok]):
                     rep.skip(ids[r], "degenerate line")
-                wire_parts.append((pg[ok], take_columns(kcols, pr[ok]), k))
+                wire_parts.append((pg[ok], take_columns(kcols, pr[ok]), k, None))
             else:
-                vert_parts.append((shapely.force_2d(pg), take_columns(kcols, pr), k))
+                vert_parts.append((shapely.force_2d(pg), take_columns(kcols, pr), k, None))
     # One bulk build per geometry kind; then one label batch per layer and kind.
     out = []
     builders: tuple[tuple[Any, ShapeType, list[Any], str], ...] = (
@@ -519,12 +589,25 @@ def _read(
             groups = [grp for grp in groups if len(grp[0])]
             if not groups:
                 continue
-            built = build(np.concatenate([grp[0] for grp in groups]), model=m)
-            start = int(built.indices[0])
-            for geoms_, cols_, k in groups:
-                m.labels.add_columns(int(st), range(start, start + len(geoms_)), cols_)
-                rep.count_read(k or default, len(geoms_))
-                start += len(geoms_)
+            allg = np.concatenate([grp[0] for grp in groups])
+            if st == ShapeType.FACE:  # one face the builder refuses costs only itself
+                fids_ = [x for grp in groups for x in grp[3]]
+                built, kept = build_salvaged(
+                    lambda a, b: faces_from_polygons(allg[a:b], model=m, validate=False),
+                    len(allg), model=m, report=rep, item_id=fids_,
+                )  # fmt: skip
+            else:
+                built, kept = build(allg, model=m), np.arange(len(allg))
+            idx = built.indices
+            g0 = 0
+            for geoms_, cols_, k, _ids in groups:
+                sel = (kept >= g0) & (kept < g0 + len(geoms_))
+                rows = kept[sel] - g0
+                if len(rows):
+                    cols_k = cols_ if len(rows) == len(geoms_) else take_columns(cols_, rows)
+                    m.labels.add_columns(int(st), idx[sel], cols_k)
+                    rep.count_read(k or default, len(rows))
+                g0 += len(geoms_)
             out.append(built)
     m.meta["import_report"] = rep
     return ShapeList.concat(out, model=m)
