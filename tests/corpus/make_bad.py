@@ -22,7 +22,9 @@ EXPECT: dict[str, Any] = {}
 
 
 def osm(body: str) -> str:
-    return f"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='t'>\n{body}</osm>\n"
+    return (
+        f"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='t'>\n{body}</osm>\n"
+    )
 
 
 def square_nodes(first: int, lon: float, lat: float, d: float = 0.0002) -> str:
@@ -114,7 +116,11 @@ def make_osm() -> None:
     put("huge_longitude.osm", osm(body), ("error", "node location"))
     body = good_building(1, 1) + square_nodes(11, 24.95, 95.0)
     body += way(2, [11, 12, 13, 14, 11], {"building": "yes"})
-    put("latitude_beyond_90.osm", osm(body), ("report", ["incomplete (nodes outside the extract)"], 1))
+    put(
+        "latitude_beyond_90.osm",
+        osm(body),
+        ("report", ["incomplete (nodes outside the extract)"], 1),
+    )
 
     body = good_building(1, 1) + square_nodes(11, 24.95, 60.17)
     body += way(2, [11, 12, 13, 14, 11], {"building": "yes", "height": "1000000000"})
@@ -199,12 +205,18 @@ def make_cityjson() -> None:
     o = box_object()
     o["attributes"] = {"a": "DEEP"}
     deep_d = '{"b": ' * 3000 + "1" + "}" * 3000
-    put("deep_attributes.city.json",
-        cityjson({"b": o}, BOX_V).replace('"DEEP"', deep_d), ("report", ["invalid attribute"], 1))
+    put(
+        "deep_attributes.city.json",
+        cityjson({"b": o}, BOX_V).replace('"DEEP"', deep_d),
+        ("report", ["invalid attribute"], 1),
+    )
     o = box_object()
     o["geometry"].append({"type": "MultiSurface", "lod": "2", "boundaries": "DEEP"})
-    put("deep_boundaries.city.json",
-        cityjson({"b": o}, BOX_V).replace('"DEEP"', deep), ("report", ["bad surface", "no valid surface"], 0))
+    put(
+        "deep_boundaries.city.json",
+        cityjson({"b": o}, BOX_V).replace('"DEEP"', deep),
+        ("report", ["bad surface", "no valid surface"], 0),
+    )
     d = json.loads(cityjson({"b": box_object()}, BOX_V))
     d["transform"]["scale"] = [1e300, 1e300, 1e300]
     put("scale_1e300.city.json", json.dumps(d), ("report", ["invalid vertices"], 0))
@@ -236,7 +248,12 @@ def glb(doc: dict[str, Any], binary: bytes) -> bytes:
     js = json.dumps(doc).encode()
     js += b" " * (-len(js) % 4)
     binary += b"\x00" * (-len(binary) % 4)
-    body = struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(binary), 0x004E4942) + binary
+    body = (
+        struct.pack("<II", len(js), 0x4E4F534A)
+        + js
+        + struct.pack("<II", len(binary), 0x004E4942)
+        + binary
+    )
     return struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body
 
 
@@ -289,16 +306,20 @@ def make_gltf() -> None:
     doc["buffers"][0]["byteLength"] = len(data) + 8
     put("index_out_of_range.glb", glb(doc, data + idx + b"\0\0"),
         ("report", ["broken primitive"], 1))  # fmt: skip
-    for name, uri in [("uri_parent.gltf", "../../secret/x.bin"), ("uri_absolute.gltf", "/etc/passwd"),
-                      ("uri_file_url.gltf", "file:///etc/passwd"),
-                      ("uri_http.gltf", "http://example.com/x.bin")]:  # fmt: skip
+    uris = {
+        "uri_parent.gltf": "../../secret/x.bin",
+        "uri_absolute.gltf": "/etc/passwd",
+        "uri_file_url.gltf": "file:///etc/passwd",
+        "uri_http.gltf": "http://example.com/x.bin",
+    }
+    for name, uri in uris.items():
         doc, data = two_triangles()
         doc["buffers"][0]["uri"] = uri
         put(name, json.dumps(doc), ("error", "/buffers/0/uri"))
     doc, data = two_triangles()
-    doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(
-        data
-    ).decode()
+    doc["buffers"][0]["uri"] = (
+        "data:application/octet-stream;base64," + base64.b64encode(data).decode()
+    )
     doc["images"] = [{"uri": "../x.png"}]
     doc["textures"] = [{"source": 0}]
     doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]

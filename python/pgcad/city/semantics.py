@@ -427,8 +427,12 @@ def building_parameters(
     (['invalid height', 'invalid roof:shape'], 1)
     >>> q = building_parameters([{"building": "yes", "height": "1000000000"},
     ...                          {"building": "yes", "building:levels": "100000"}])
-    >>> q.height.tolist(), [e.detail for e in q.report]
-    ([9.0, 9.0], ["'1000000000'; implausible (above 1000 m); default used", "'100000'; implausible (above 200 levels); default used"])
+    >>> q.height.tolist()
+    [9.0, 9.0]
+    >>> for e in q.report:
+    ...     print(e)
+    invalid 0: invalid height ('1000000000'; implausible (above 1000 m); default used)
+    invalid 1: invalid building:levels ('100000'; implausible (above 200 levels); default used)
     """
     rep = report if report is not None else ImportReport()
     cols, ids = _columns(buildings, _KEYS)

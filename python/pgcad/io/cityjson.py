@@ -1009,8 +1009,8 @@ MAX_ATTRIBUTE_DEPTH = 32
 
 def __getattr__(name: str) -> Any:
     if name == "ReadReport":  # merged into ImportReport (counts in ``report.counts``)
-        warnings.warn("pgcad.io.cityjson.ReadReport is deprecated: read() fills an "
-                      "ImportReport (pgcad.io.report)", DeprecationWarning, stacklevel=2)  # fmt: skip
+        msg = "pgcad.io.cityjson.ReadReport is deprecated: read() fills an ImportReport"
+        warnings.warn(msg, DeprecationWarning, stacklevel=2)
         return ImportReport
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
@@ -1326,8 +1326,8 @@ def _flatten(
             deep: list[str] = []
             attrs = _flat_attrs(attrs_in, deep=deep) if isinstance(attrs_in, Mapping) else {}
             if deep:
-                rep.invalid(str(oid), "attribute", deep[0],
-                            f"nested deeper than {MAX_ATTRIBUTE_DEPTH} levels; left out")  # fmt: skip
+                why = f"nested deeper than {MAX_ATTRIBUTE_DEPTH} levels; left out"
+                rep.invalid(str(oid), "attribute", deep[0], why)
             gs = [g for g in (o.get("geometry") or []) if isinstance(g, dict)]
             usable = [(g, r) for g in gs if (r := resolve(g)) is not None]
             rep.counts["skipped_geometries"] += len(gs) - len(usable)
@@ -1677,7 +1677,9 @@ def read(
                         "their surfaces are left out")  # fmt: skip
         objs = d.get("CityObjects", {}) or {}
         if not isinstance(objs, Mapping):
-            raise FormatError("not an object", path=p, where=where.replace("vertices", "CityObjects"))
+            raise FormatError(
+                "not an object", path=p, where=where.replace("vertices", "CityObjects")
+            )
         sources.append((dict(objs), w, d))
     all_world = [w for _, w, _ in sources if np.isfinite(w).any()]
     fresh = m.count(ShapeType.VERTEX) == 0
@@ -1871,7 +1873,7 @@ def _clean_surfaces(
     NDArray[np.int64],
     NDArray[np.int64],
     NDArray[np.bool_],
-    dict[str, int],
+    dict[str, Any],
 ]:
     """Make surfaces valid faces for :func:`faces_from_rings`.
 

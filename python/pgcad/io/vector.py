@@ -15,6 +15,7 @@ columns) are shared with :mod:`pgcad.io.osm`.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -393,6 +394,11 @@ def read(
         raise FormatError(f"cannot read {str(p)!r}: {e}") from e
 
 
+def _faces_between(polys: NDArray[np.object_], m: Model, a: int, b: int) -> ShapeList:
+    """Faces of the (cleaned) polygons ``a..b-1``."""
+    return faces_from_polygons(polys[a:b], model=m, validate=False)
+
+
 def _layer_crs(crs: Any, p: Path, layer: str) -> str | None:
     """The layer's CRS as a string (None: no CRS); an unknown CRS is a FormatError."""
     if not crs:
@@ -422,7 +428,8 @@ def _geometries(wkb: Any, n: int, ids: list[str], report: ImportReport) -> NDArr
     except shapely.errors.GEOSException:
         pass
     g = np.asarray(shapely.from_wkb(wkb, on_invalid="ignore"), dtype=object)
-    for i in np.flatnonzero(shapely.is_missing(g) & ~np.equal(wkb, None)).tolist():
+    given = np.array([w is not None for w in wkb.tolist()], dtype=bool)
+    for i in np.flatnonzero(shapely.is_missing(g) & given).tolist():
         try:
             g[i] = shapely.from_wkb(wkb[i], on_invalid="fix")
         except shapely.errors.GEOSException as e:
@@ -525,9 +532,9 @@ def _read(
         missing = np.flatnonzero(shapely.is_missing(geoms))
         if len(missing):
             told = set(rep.ids("skipped"))
-            for i in missing.tolist():
-                if ids[i] not in told:
-                    rep.skip(ids[i], "no geometry")
+            for j in missing.tolist():
+                if ids[j] not in told:
+                    rep.skip(ids[j], "no geometry")
         cols: dict[str, LabelColumn] = {}
         for fname, arr in zip(meta["fields"], fields, strict=True):
             if str(fname) in ("Source", "Layer", "Id", "Kind"):
@@ -593,7 +600,7 @@ def _read(
             if st == ShapeType.FACE:  # one face the builder refuses costs only itself
                 fids_ = [x for grp in groups for x in grp[3]]
                 built, kept = build_salvaged(
-                    lambda a, b: faces_from_polygons(allg[a:b], model=m, validate=False),
+                    functools.partial(_faces_between, allg, m),
                     len(allg), model=m, report=rep, item_id=fids_,
                 )  # fmt: skip
             else:
