@@ -12,6 +12,7 @@ derandomized ones per format).
 from __future__ import annotations
 
 import atexit
+import copy
 import json
 import os
 import shutil
@@ -348,7 +349,8 @@ def _paths(doc: Any, prefix: tuple[Any, ...] = (), out: list[Any] | None = None)
 def _json_edit(data: bytes, picks: list[tuple[int, Any, int]]) -> bytes:
     """Replace (or delete) the values at some JSON paths."""
     doc = json.loads(data)
-    for where, value, how in picks:
+    for where, shared, how in picks:
+        value = copy.deepcopy(shared)  # sampled values are shared between examples
         paths = _paths(doc)
         if not paths:
             break

@@ -31,7 +31,8 @@ from pgcad.io._meshing import (
     output_names,
     write_files,
 )
-from pgcad.io.stl import _place
+from pgcad.io.images import texture_image
+from pgcad.io.placement import place
 from pgcad.material import Material
 from pgcad.shapelist import ShapeList
 
@@ -99,8 +100,6 @@ def write(
     >>> (p.parent / "t.labels.json").read_text()
     '{"Face_0":[{"Kind":"roof"}]}'
     """
-    from pgcad.io.gltf import _image_bytes
-
     p = Path(path)
     sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
     if len(sl) == 0:
@@ -113,11 +112,11 @@ def write(
 
     # -- vertices, normals, uvs ------------------------------------------------------------
     _uniq, first, inverse = np.unique(mesh.corner_vertex, return_index=True, return_inverse=True)
-    pos, _ = _place(mesh.vertices[first], mesh.normals[first], center, y_up)
+    pos, _ = place(mesh.vertices[first], mesh.normals[first], center, y_up)
     k = len(em.faces)
     cf = mesh.corner_face
     face_first = np.searchsorted(cf, np.arange(k))
-    _, fn = _place(mesh.vertices[face_first], mesh.normals[face_first], False, y_up)
+    _, fn = place(mesh.vertices[face_first], mesh.normals[face_first], False, y_up)
     prec = int(precision)
     parts = [
         "# pgcad OBJ export",
@@ -198,7 +197,7 @@ def write(
     for m, name in zip(em.materials, mnames, strict=True):
         mtl += _mtl_entry(m, name)
         if m.texture is not None:
-            data, mime = _image_bytes(m.texture)
+            data, mime = texture_image(m.texture)
             tp = p.with_name(f"{stem}_{name}." + ("png" if mime == "image/png" else "jpg"))
             tex_files.append((tp, data))
             mtl.append(f"map_Kd {tp.name}")

@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 
 from pgcad.io import FormatError
 from pgcad.io._meshing import GroupBy, collect, write_files
-from pgcad.io.stl import _place
+from pgcad.io.placement import place
 from pgcad.shapelist import ShapeList
 
 __all__ = ["write"]
@@ -77,7 +77,7 @@ def write(
     em = collect(sl, group_by, what=repr(str(p)))
     mesh = em.mesh
     _uniq, first, inverse = np.unique(mesh.corner_vertex, return_index=True, return_inverse=True)
-    pos, _n = _place(mesh.vertices[first], mesh.normals[first], center, y_up)
+    pos, _n = place(mesh.vertices[first], mesh.normals[first], center, y_up)
     tri = inverse.reshape(-1)[mesh.triangles.astype(np.int64)]
     ft = "<f8" if double else "<f4"
     vert = pos.astype(ft)

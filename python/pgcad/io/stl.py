@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 
 from pgcad.io import FormatError
 from pgcad.io._meshing import collect, write_files
+from pgcad.io.placement import place
 from pgcad.shapelist import ShapeList
 
 __all__ = ["write"]
@@ -68,7 +69,7 @@ def write(
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
     em = collect(sl, what=repr(str(p)))
     mesh = em.mesh
-    pos, nrm = _place(mesh.vertices, mesh.normals, center, y_up)
+    pos, nrm = place(mesh.vertices, mesh.normals, center, y_up)
     tri = mesh.triangles.astype(np.int64)
     rec = np.zeros(len(tri), dtype=_RECORD)
     rec["normal"] = nrm[tri[:, 0]]
@@ -79,20 +80,3 @@ def write(
         f.write(struct.pack("<I", len(tri)))
         f.write(rec.data.cast("B"))
     return p
-
-
-def _place(
-    pos: np.ndarray, nrm: np.ndarray, center: bool | ArrayLike, y_up: bool
-) -> tuple[np.ndarray, np.ndarray]:
-    """Centred (optionally) and axis-converted positions and normals (float64)."""
-    if center is True:
-        c = (pos.min(axis=0) + pos.max(axis=0)) / 2.0
-    elif center is False or center is None:
-        c = np.zeros(3)
-    else:
-        c = np.asarray(center, dtype=np.float64).reshape(3)
-    q = pos - c
-    if y_up:
-        q = np.stack([q[:, 0], q[:, 2], -q[:, 1]], axis=1)
-        nrm = np.stack([nrm[:, 0], nrm[:, 2], -nrm[:, 1]], axis=1)
-    return q, nrm
