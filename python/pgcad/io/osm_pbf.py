@@ -1,0 +1,386 @@
+"""OSM PBF files read in bulk by the Rust core (``_core.read_osm_pbf``).
+
+:func:`scan_pbf` gives the same features, tags and reports as the pyosmium scanner
+(:func:`pgcad.io.osm_scan.scan_osmium`), several times faster; multipolygon rings are
+joined at shared end nodes and filled even-odd. :func:`check_pbf_framing` checks the
+blob framing first, so a cut file is refused instead of read as a smaller one.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.errors import FormatError
+from pgcad.io.osm_scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
+from pgcad.io.report import ImportReport
+
+__all__ = ["check_pbf_framing", "scan_pbf"]
+
+
+def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any = None) -> OsmScan:
+    """The features of a PBF file, read in bulk by the Rust core (``_core.read_osm_pbf``).
+
+    The same features, tags and reports as :func:`~pgcad.io.osm_scan.scan_osmium`,
+    several times faster. Multipolygon rings are joined at shared end nodes and filled
+    even-odd (relations whose rings are not one shell with disjoint holes inside it are
+    reported as repaired, ``irregular multipolygon``).
+
+    Parameters
+    ----------
+    path : Path
+    want : frozenset of str
+        The kinds to read.
+    report : ImportReport
+    bbox : (4,) float, optional
+        ``(min_lon, min_lat, max_lon, max_lat)``: features far from it are not read.
+
+    Returns
+    -------
+    OsmScan
+        With ``poly_geoms`` and ``line_geoms`` set.
+
+    Raises
+    ------
+    FormatError
+        A file whose blob framing is broken (:func:`check_pbf_framing`).
+    RuntimeError
+        Another unreadable file (the Rust reader's message).
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> sc = scan_pbf(pgcad.data.demo_path(), frozenset({"building"}), ImportReport())
+    >>> len(sc.poly_geoms) == len(sc.poly_ids) > 400
+    True
+    """
+    from pgcad import _core
+
+    check_pbf_framing(path)
+    try:
+        box = None
+        if bbox is not None:
+            b0, b1, b2, b3 = (float(v) for v in bbox)
+            box = (b0, b1, b2, b3)
+        x = _core.read_osm_pbf(str(path), list(SCAN_KEYS), box)
+    except OSError as e:
+        raise RuntimeError(str(e)) from e
+    keys, values = x["keys"], x["values"]
+    toff = x["tag_offsets"].tolist()
+    kind, ids = x["kind"].tolist(), x["id"].tolist()
+    closed, n_nodes = x["closed"].tolist(), x["n_nodes"].tolist()
+    missing, cut, assembled = x["missing"].tolist(), x["cut"].tolist(), x["assembled"].tolist()
+    poff = x["point_offsets"].tolist()
+    coords = x["coords"].reshape(-1, 2)
+    sc = OsmScan()
+    ring_rows: list[int] = []  # closed ways kept as areas
+    line_rows: list[int] = []  # open ways kept as lines (complete)
+    clipped: list[int] = []  # lines cut by the extract (their feature rows)
+    clipped_at: list[int] = []
+    rel_rows: list[int] = []  # assembled relations kept as areas
+    cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
+    for i in range(len(kind)):
+        tags = dict(zip(keys[toff[i] : toff[i + 1]], values[toff[i] : toff[i + 1]], strict=True))
+        k = kind_of(tags, want)
+        if k is None:
+            continue
+        if kind[i] == 1:
+            rid = ids[i]
+            if k == "highway" and tags.get("area") != "yes":
+                continue
+            if not assembled[i]:
+                report_unassembled(report, rid, missing[i], cut[i])
+                continue
+            del tags["type"]  # as libosmium's areas: the relation type is not a feature tag
+            sc.add_area(f"relation/{rid}", k, tags, ring=False)
+            rel_rows.append(i)
+            continue
+        wid = f"way/{ids[i]}"
+        is_area = k != "highway" or (closed[i] and tags.get("area") == "yes")
+        if is_area and not closed[i]:
+            report.skip(wid, "unclosed outline", f"{n_nodes[i]} nodes")
+            continue
+        pts = coords[poff[i] : poff[i + 1]]
+        if missing[i]:
+            if is_area:
+                report.skip(wid, "incomplete (nodes outside the extract)",
+                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
+                continue
+            if not cut_runs.n_runs.get(i):
+                report.skip(wid, "incomplete (nodes outside the extract)",
+                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
+                continue
+            report.repair(wid, "clipped at the extract boundary",
+                          f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
+            clipped.append(i)
+            clipped_at.append(len(sc.line_ids))
+        elif len(pts) < 2:
+            report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
+            continue
+        if is_area:
+            sc.add_area(wid, k, tags, ring=True)
+            ring_rows.append(i)
+        else:
+            sc.add_line(wid, tags)
+            if not missing[i]:
+                line_rows.append(i)
+    rel_ids = [f"relation/{ids[i]}" for i in rel_rows]
+    sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows, rel_ids, report)
+    lines = np.empty(len(sc.line_ids), dtype=object)
+    is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
+    is_clipped[clipped_at] = True
+    lines[is_clipped] = cut_runs.geometries(clipped)
+    lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
+    sc.line_geoms = lines
+    return sc
+
+
+#: The OSM PBF format's limits: BlobHeader at most 64 KiB, Blob at most 32 MiB.
+_MAX_BLOB_HEADER, _MAX_BLOB = 64 * 1024, 32 * 1024 * 1024
+
+
+def check_pbf_framing(path: str | os.PathLike[str]) -> int:
+    """Check the blob framing of an OSM PBF file: every blob complete, nothing after.
+
+    Reads only the blob headers (a few bytes per 8,000 objects). A file cut inside a
+    blob, or a few bytes into the length prefix of the next one, would otherwise read
+    as a smaller valid file.
+
+    Parameters
+    ----------
+    path : str or PathLike
+
+    Returns
+    -------
+    int
+        The number of blobs (the OSMHeader one included).
+
+    Raises
+    ------
+    FormatError
+        Naming the byte offset of the blob that is cut or malformed.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> check_pbf_framing(pgcad.data.demo_path()) > 1
+    True
+    """
+    p = Path(path)
+    size = p.stat().st_size
+    n = 0
+    with open(p, "rb") as f:
+        off = 0
+        while off < size:
+            if off + 4 > size:
+                raise FormatError(f"truncated: {size - off} bytes of a 4-byte blob length",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            f.seek(off)
+            hl = int.from_bytes(f.read(4), "big")
+            if not 0 < hl <= _MAX_BLOB_HEADER:
+                raise FormatError(f"blob header length {hl} is not in 1..{_MAX_BLOB_HEADER}",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            head = f.read(hl)
+            if len(head) < hl:
+                raise FormatError(f"truncated blob header ({len(head)} of {hl} bytes)",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            ds = _blob_datasize(head)
+            if ds is None or not 0 <= ds <= _MAX_BLOB:
+                raise FormatError("malformed blob header (no valid datasize)",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            end = off + 4 + hl + ds
+            if end > size:
+                raise FormatError(f"truncated blob ({size - off - 4 - hl} of {ds} bytes)",
+                                  path=p, where=f"byte {off}")  # fmt: skip
+            off, n = end, n + 1
+    if n == 0:
+        raise FormatError("empty file", path=p, where="byte 0")
+    return n
+
+
+def _varint(b: bytes, i: int) -> tuple[int, int]:
+    v = shift = 0
+    while True:
+        if i >= len(b) or shift > 63:
+            raise IndexError("varint")
+        c = b[i]
+        i += 1
+        v |= (c & 0x7F) << shift
+        shift += 7
+        if c < 0x80:
+            return v, i
+
+
+def _blob_datasize(head: bytes) -> int | None:
+    """Field 3 (``datasize``) of a protobuf ``BlobHeader``, None if malformed."""
+    i = 0
+    try:
+        while i < len(head):
+            key, i = _varint(head, i)
+            field_no, wire = key >> 3, key & 7
+            if wire == 0:
+                v, i = _varint(head, i)
+                if field_no == 3:
+                    return v
+            elif wire == 2:
+                ln, i = _varint(head, i)
+                i += ln
+            else:
+                return None
+    except IndexError:
+        return None
+    return None
+
+
+def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], make: Any) -> Any:
+    """One geometry per feature row from its CSR points (``make``: linestrings/-rings)."""
+    if not rows:
+        return np.zeros(0, dtype=object)
+    r = np.asarray(rows, dtype=np.int64)
+    off = np.asarray(poff, dtype=np.int64)
+    pts, owner = csr_gather(off, coords, r)
+    return make(pts, indices=owner) if len(pts) else np.zeros(0, dtype=object)
+
+
+def _pbf_polygons(
+    x: dict[str, Any], coords: NDArray[np.float64], poff: list[int], ring_rows: list[int],
+    rel_rows: list[int], rel_ids: list[str], report: ImportReport,
+) -> NDArray[np.object_]:  # fmt: skip
+    """Polygons of the kept closed ways (None when fewer than 4 points) then of the kept
+    relations (their rings filled even-odd, as nested outer and inner rings)."""
+    out = np.full(len(ring_rows) + len(rel_rows), None, dtype=object)
+    if ring_rows:
+        r = np.asarray(ring_rows, dtype=np.int64)
+        off = np.asarray(poff, dtype=np.int64)
+        ok = (off[r + 1] - off[r]) >= 4
+        rings = _csr_geoms(coords, poff, r[ok].tolist(), shapely.linearrings)
+        slot = np.flatnonzero(ok)
+        out[slot] = shapely.polygons(rings) if len(rings) else rings
+    if rel_rows:
+        out[len(ring_rows) :] = _relation_polygons(
+            x, np.asarray(rel_rows, dtype=np.int64), rel_ids, report
+        )
+    return out
+
+
+def _relation_polygons(
+    x: dict[str, Any],
+    rows: NDArray[np.int64],
+    ids: Sequence[str] | None = None,
+    report: ImportReport | None = None,
+) -> NDArray[np.object_]:
+    """The areas of assembled relations from their rings, filled even-odd. The usual case
+    (one outer ring holding disjoint inner ones: courtyards) is built for all relations
+    at once; the others ring by ring (:func:`_even_odd`), reported as repaired (``ids``:
+    the feature id of each row)."""
+    rf = x["ring_feature"]
+    roff = x["ring_offsets"]
+    rc = x["ring_coords"].reshape(-1, 2)
+    out = np.full(len(rows), None, dtype=object)
+    if len(rf) == 0:
+        return out
+    rings = shapely.linearrings(rc, indices=np.repeat(np.arange(len(rf)), np.diff(roff)))
+    polys = shapely.polygons(rings)
+    area = shapely.area(polys)
+    slot = np.full(int(rf.max()) + 1, -1, dtype=np.int64)
+    slot[rows] = np.arange(len(rows))
+    rs = slot[rf]  # the output slot of each ring (-1: a relation not kept)
+    keep = np.flatnonzero(rs >= 0)
+    # rings by relation, the largest first: the candidate shell
+    keep = keep[np.lexsort((-area[keep], rs[keep]))]
+    ks = rs[keep]
+    first = np.r_[True, ks[1:] != ks[:-1]]
+    shell_of = keep[first][np.cumsum(first) - 1]  # per kept ring, its relation's shell
+    inner = ~first
+    ok = np.ones(len(rows), dtype=bool)
+    ok[ks[first]] = shapely.is_valid(polys[keep[first]])
+    if inner.any():
+        inside = shapely.contains_properly(polys[shell_of[inner]], polys[keep[inner]])
+        ok[ks[inner][~inside]] = False
+    simple = ok[ks]
+    # shapely.polygons with indices wants every slot 0..max used: build compacted slots
+    has, dense = np.unique(ks[simple], return_inverse=True)
+    if len(has):
+        out[has] = shapely.polygons(rings[keep[simple]], indices=dense.reshape(-1))
+    # holes touching or overlapping each other: not a valid polygon; fall back
+    redo = np.flatnonzero(~ok)
+    if len(has):
+        bad = has[~shapely.is_valid(out[has])]
+        redo = np.union1d(redo, bad)
+    for j in redo.tolist():
+        out[j] = _even_odd(polys[keep[ks == j]])
+        if report is not None and ids is not None:
+            n = int((ks == j).sum())
+            bad = int((~shapely.is_valid(polys[keep[ks == j]])).sum())
+            why = f"{n} rings filled even-odd" + (f", {bad} self-intersecting" if bad else "")
+            report.repair(ids[j], "irregular multipolygon", why)
+    return out
+
+
+def _even_odd(rings: NDArray[np.object_]) -> Any:
+    """The area of some ring polygons filled even-odd (a ring inside an odd number of
+    rings is a hole). The usual case, one outer ring holding disjoint inner ones (a
+    courtyard building), is built directly; anything else by symmetric differences."""
+    area = shapely.area(rings)
+    k = int(np.argmax(area))
+    shell, others = rings[k], np.delete(rings, k)
+    if shapely.is_valid(shell) and shapely.contains_properly(shell, others).all():
+        g = shapely.Polygon(
+            shapely.get_exterior_ring(shell), [shapely.get_exterior_ring(o) for o in others]
+        )
+        if shapely.is_valid(g):
+            return g
+    return functools.reduce(shapely.symmetric_difference, shapely.make_valid(rings))
+
+
+class _CutRuns:
+    """The runs of points inside the extract of lines cut by it (NaN marks a missing
+    node), found for all such lines at once. Repeated locations are already collapsed,
+    so a run of two points has two distinct points; shorter runs are dropped."""
+
+    def __init__(self, coords: NDArray[np.float64], poff: list[int], rows: NDArray[np.int64]):
+        pts, owner = csr_gather(np.asarray(poff, dtype=np.int64), coords, rows)
+        bad = np.isnan(pts[:, 0])
+        # a new run after every missing node and at every line's first point
+        start = bad | np.r_[True, owner[1:] != owner[:-1]]
+        run = np.cumsum(start) - 1
+        ok = ~bad
+        pts, owner, run = pts[ok], owner[ok], run[ok]
+        size = np.bincount(run, minlength=int(run.max()) + 1 if len(run) else 0)
+        keep = size[run] >= 2
+        self.pts, self.run, self.line = pts[keep], run[keep], rows[owner[keep]]
+        first = np.r_[True, self.run[1:] != self.run[:-1]] if len(self.run) else self.run
+        run_line = self.line[first.astype(bool)] if len(self.run) else self.line
+        lines, counts = np.unique(run_line, return_counts=True)
+        #: number of kept runs per feature row
+        self.n_runs = dict(zip(lines.tolist(), counts.tolist(), strict=True))
+
+    def geometries(self, rows: list[int]) -> NDArray[np.object_]:
+        """A LineString (one run) or MultiLineString per feature row of ``rows``."""
+        out = np.empty(len(rows), dtype=object)
+        if not rows:
+            return out
+        want = np.isin(self.line, rows)
+        _ids, run_idx = np.unique(self.run[want], return_inverse=True)
+        parts = shapely.linestrings(self.pts[want], indices=run_idx.reshape(-1))
+        first = np.r_[True, np.diff(run_idx.reshape(-1)) != 0]
+        part_line = self.line[want][first]
+        slot = {r: j for j, r in enumerate(rows)}
+        part_slot = np.array([slot[r] for r in part_line.tolist()], dtype=np.int64)
+        n_parts = np.bincount(part_slot, minlength=len(rows))
+        single = n_parts[part_slot] == 1
+        out[part_slot[single]] = parts[single]
+        multi = np.flatnonzero(n_parts > 1)
+        if len(multi):
+            sel = ~single
+            m_idx = np.searchsorted(multi, part_slot[sel])
+            out[multi] = shapely.multilinestrings(parts[sel], indices=m_idx)
+        return out
