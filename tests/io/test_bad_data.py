@@ -463,3 +463,21 @@ def test_fuzz_osm_attribute_edits(
             a, b = hits[nth % len(hits)]
             text = text[:a] + value + text[b:]
     read_checked(_write(tmp_path, name, text.encode()))
+
+
+def test_gltf_mirroring_node_keeps_faces_outward(tmp_path: Path) -> None:
+    """A node with a negative-determinant transform reverses the winding (glTF 3.7.2.1):
+    the shell read back keeps its positive volume (it came back inside out before)."""
+    with pgcad.Model():
+        pts = [(0, 0), (2, 0), (2, 1), (0, 1)]
+        f = pgcad.Face(pgcad.Wire([pgcad.Vertex(x, y) for x, y in pts], closed=True))
+        ext = pgcad.FaceExtrusion("E", [f]).set_value(3.0).apply()
+        sh = ext.of_type(ShapeType.SHELL)
+    p = pgcad.io.write(tmp_path / "s.gltf", sh)
+    doc = json.loads(p.read_text())
+    for n in doc["nodes"]:
+        if "mesh" in n:
+            n["scale"] = [-1, 1, 1]
+    p.write_text(json.dumps(doc))
+    s = pgcad.io.read(p)
+    assert s.volumes.tolist() == pytest.approx([6.0])

@@ -1182,6 +1182,8 @@ def _primitive(
             raise IndexError(f"a vertex index is out of range (0..{npos - 1})")
     else:
         tri = np.arange(npos - npos % 3, dtype=np.int64).reshape(-1, 3)
+    if m4 is not None and np.linalg.det(m4[:3, :3]) < 0:
+        tri = tri[:, ::-1]  # a mirroring transform reverses the winding (glTF 2.0, 3.7.2.1)
     if "NORMAL" in at:
         nrm = g.accessor(at["NORMAL"]).astype(np.float64)
         if nrm.shape != (npos, 3):

@@ -154,6 +154,7 @@ def build_salvaged(
         return ShapeList.of_type_range(model, int(ShapeType.FACE), k, k), np.zeros(0, np.int64)
     return ShapeList.concat(built, model=model), np.concatenate(kept)
 
+
 def face_masks(
     kept: ArrayLike, ring_lengths: ArrayLike, rings_per_face: ArrayLike
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:

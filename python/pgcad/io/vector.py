@@ -411,6 +411,7 @@ def _layer_crs(crs: Any, p: Path, layer: str) -> str | None:
         raise FormatError(f"layer {layer!r} has an unknown CRS ({e})", path=p) from e
 
 
+@functools.lru_cache(maxsize=64)
 def _is_geographic(crs: str) -> bool:
     from pyproj import CRS
 
