@@ -137,6 +137,23 @@ def test_unexpected_errors_become_format_errors(monkeypatch: Any, tmp_path: Path
         pgcad.io.read(p)
     assert isinstance(ei.value.__cause__, RecursionError)
 
+    class PanicException(BaseException):  # what a Rust panic raises through pyo3
+        pass
+
+    def panic(path: Any, **kw: Any) -> Any:
+        raise PanicException("index out of bounds")
+
+    monkeypatch.setattr(gltf, "read", panic)
+    with pytest.raises(pgcad.FormatError, match="PanicException: index out of bounds"):
+        pgcad.io.read(p)
+
+    def interrupted(path: Any, **kw: Any) -> Any:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(gltf, "read", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        pgcad.io.read(p)
+
 
 def test_nan_vertex_costs_only_its_triangle(tmp_path: Path) -> None:
     p = tmp_path / "n.glb"

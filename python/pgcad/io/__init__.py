@@ -137,8 +137,9 @@ def read(path: str | os.PathLike[str], *, strict: bool = False, **options: Any) 
     ------
     pgcad.errors.FormatError
         The only exception a bad file gives (no such file, unknown suffix, a file that
-        cannot be read at all, or with ``strict=True`` any report entry); bad reader
-        options raise ``ValueError``/``TypeError`` before the file is opened.
+        cannot be read at all, or with ``strict=True`` any report entry). An unknown
+        option raises ``TypeError`` before the file is opened; a bad option value
+        (e.g. an unknown OSM kind) a ``FormatError`` too (it is a ``ValueError``).
 
     Examples
     --------

@@ -994,7 +994,11 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     for ni, m4 in mesh_nodes:
         ex = (nodes[ni].get("extras") or {}).get("pgcad") or {}
         ex = ex if isinstance(ex, dict) else {}
-        feats = _features_of(g, ex)
+        try:
+            feats = _features_of(g, ex)
+        except FormatError as e:  # one broken merged node costs only itself
+            rep.skip(f"node {ni}", "broken feature table", e.what)
+            continue
         entry0 = len(ids)
         try:
             prims = list(doc["meshes"][nodes[ni]["mesh"]].get("primitives", []))
@@ -1260,7 +1264,7 @@ def _features_of(
         ftypes = [t.upper() for t in strings(spec.get("type", "type"))]
         ltxt = strings(spec.get("labels", _LABELS_PROP))
     except (KeyError, IndexError, TypeError, ValueError, UnicodeDecodeError) as e:
-        raise FormatError(f"{str(g.path)!r}: broken feature table of a merged mesh ({e!r})") from e
+        raise FormatError(f"broken feature table of a merged mesh ({e!r})", path=g.path) from e
     labs: list[list[dict[str, Any]]] = []
     for t in ltxt:
         try:
