@@ -498,3 +498,46 @@ def test_gltf_mirroring_node_keeps_faces_outward(tmp_path: Path) -> None:
     p.write_text(json.dumps(doc))
     s = pgcad.io.read(p)
     assert s.volumes.tolist() == pytest.approx([6.0])
+
+
+@pytest.mark.parametrize("reader", ["osm", "vector"])
+def test_a_face_the_builder_refuses_costs_only_itself(
+    reader: str, monkeypatch: Any, tmp_path: Path
+) -> None:
+    """Until the builders judge each face alone, a batch they refuse is split until the
+    refused face is found (pgcad.io.salvage); its feature is reported, the rest kept."""
+    import importlib
+
+    import shapely
+
+    from pgcad.errors import GeometryError
+
+    mod = importlib.import_module(f"pgcad.io.{reader}")
+    if reader == "osm":
+        p = tmp_path / "m.osm.pbf"
+        shutil.copy(CORPUS / "bad_multipolygon.osm.pbf", p)
+    else:
+        feats = [
+            {"type": "Feature", "properties": {"n": i},
+             "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [d, 0], [d, d], [0, 0]]]}}
+            for i, d in enumerate([1.0, 2.0, 3.0])
+        ]  # fmt: skip
+        p = tmp_path / "t.geojson"
+        p.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    good = pgcad.io.read(p)
+    areas = good.areas
+    k = next(i for i, a in enumerate(areas) if np.isclose(areas, a).sum() == 1)
+    real = mod.faces_from_polygons
+
+    def picky(polys: Any, *args: Any, **kw: Any) -> Any:
+        if np.isclose(shapely.area(np.asarray(polys, dtype=object)), areas[k]).any():
+            raise GeometryError("face 0: refused for the test")
+        return real(polys, *args, **kw)
+
+    monkeypatch.setattr(mod, "faces_from_polygons", picky)
+    s = pgcad.io.read(p)
+    assert len(s) == len(good) - 1
+    ids = good.label_values("Id").tolist()
+    assert s.label_values("Id").tolist() == ids[:k] + ids[k + 1 :]
+    (e,) = s.model.meta["import_report"].of("skipped")[-1:]
+    assert e.reason == "invalid face" and e.detail == "refused for the test"

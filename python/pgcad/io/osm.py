@@ -41,6 +41,7 @@ All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -56,6 +57,7 @@ from pgcad.io import FormatError
 from pgcad.io.osm_pbf import check_pbf_framing, scan_pbf
 from pgcad.io.osm_scan import NOT_BUILT, drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.report import ImportReport
+from pgcad.io.salvage import build_salvaged
 from pgcad.io.vector import clean_polygons, wires_from_lines
 from pgcad.labels import array_column, const_column, sparse_columns, take_columns
 from pgcad.model import Model
@@ -293,6 +295,11 @@ def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> l
     return list(parts)
 
 
+def _faces_between(polys: NDArray[np.object_], m: Model, a: int, b: int) -> ShapeList:
+    """Faces of the (cleaned) polygons ``a..b-1``."""
+    return faces_from_polygons(polys[a:b], model=m, validate=False)
+
+
 def read(
     path: str | os.PathLike[str],
     *,
@@ -500,7 +507,14 @@ def read(
     out: list[ShapeList] = []
     with m.transaction():
         if len(fg):
-            fs = faces_from_polygons(fg, model=m, validate=False)  # cleaned above
+            # cleaned above; a face the builder still refuses costs only itself
+            fs, kept = build_salvaged(
+                functools.partial(_faces_between, fg, m), len(fg), model=m, report=rep,
+                item_id=[feat_ids[r] for r in frow.tolist()],
+            )  # fmt: skip
+            if len(kept) < len(fg):
+                fg, frow, fkind, fwidth = fg[kept], frow[kept], fkind[kept], fwidth[kept]
+                is_b, has_col, cov_col = is_b[kept], has_col[kept], cov_col[kept]
             kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
             cols = take_columns(feat_cols, frow)
             cols["Source"] = const_column("osm")
