@@ -19,7 +19,7 @@ Examples
 import importlib
 from typing import Any
 
-from pgcad.errors import GeometryError, PgcadError
+from pgcad.errors import FormatError, GeometryError, PgcadError
 from pgcad.labels import Label, Labels
 from pgcad.material import Material
 from pgcad.model import Model, current_model
@@ -118,6 +118,7 @@ __all__ = [
     "F",
     "Face",
     "FaceExtrusion",
+    "FormatError",
     "GeometryError",
     "GeometryWarning",
     "Label",

@@ -44,7 +44,6 @@ import concurrent.futures
 import functools
 import os
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -52,11 +51,13 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
+from pgcad.io.osm_pbf import check_pbf_framing, scan_pbf
+from pgcad.io.osm_scan import NOT_BUILT, drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.report import ImportReport
+from pgcad.io.salvage import build_salvaged
 from pgcad.io.vector import clean_polygons, wires_from_lines
 from pgcad.labels import array_column, const_column, sparse_columns, take_columns
 from pgcad.model import Model
@@ -72,6 +73,9 @@ __all__ = [
     "LANE_WIDTH",
     "NOT_BUILT",
     "ROAD_WIDTHS",
+    "MAX_LANES",
+    "MAX_ROAD_WIDTH",
+    "check_pbf_framing",
     "read",
     "road_widths",
 ]
@@ -81,6 +85,10 @@ DEFAULT_KINDS = ("building", "building:part", "highway", "block")
 
 #: Width of one lane (m): ``width = lanes * LANE_WIDTH`` when ``width`` is not tagged.
 LANE_WIDTH = 3.25
+#: ``width`` above this (m) is implausible for one road: reported, the next rule used.
+MAX_ROAD_WIDTH = 100.0
+#: ``lanes`` above this is implausible: reported, the next rule used.
+MAX_LANES = 30
 #: Default carriageway width (m) per ``highway`` value.
 ROAD_WIDTHS: dict[str, float] = {
     "motorway": 12.0, "trunk": 11.0, "primary": 10.0, "secondary": 8.0, "tertiary": 7.0,
@@ -110,441 +118,6 @@ _KIND_NAME = {
     "road_block": "Block",
     "highway": "Road",
 }
-
-
-@dataclass
-class _Scan:
-    """What one pass over the file collected (lon/lat WKB, tags)."""
-
-    poly_ids: list[str] = field(default_factory=list)
-    poly_kind: list[str] = field(default_factory=list)
-    poly_tags: list[dict[str, str]] = field(default_factory=list)
-    poly_wkb: list[Any] = field(default_factory=list)  # hex WKB (way ring / multipolygon)
-    poly_is_ring: list[bool] = field(default_factory=list)
-    line_ids: list[str] = field(default_factory=list)
-    line_tags: list[dict[str, str]] = field(default_factory=list)
-    line_wkb: list[Any] = field(default_factory=list)  # hex WKB or a shapely geometry
-    candidates: dict[int, tuple[str, list[int]]] = field(default_factory=dict)
-    assembled: set[int] = field(default_factory=set)
-    #: lon/lat geometries already built (the PBF reader), instead of the WKB lists
-    poly_geoms: NDArray[np.object_] | None = None
-    line_geoms: NDArray[np.object_] | None = None
-
-    def add_area(
-        self, fid: str, kind: str, tags: dict[str, str], ring: bool, wkb: Any = None
-    ) -> None:
-        """Record an area feature (a closed way's ring, or a multipolygon)."""
-        self.poly_ids.append(fid)
-        self.poly_kind.append(kind)
-        self.poly_tags.append(tags)
-        self.poly_is_ring.append(ring)
-        if wkb is not None:
-            self.poly_wkb.append(wkb)
-
-    def add_line(self, fid: str, tags: dict[str, str], wkb: Any = None) -> None:
-        """Record a line feature (a road centre line)."""
-        self.line_ids.append(fid)
-        self.line_tags.append(tags)
-        if wkb is not None:
-            self.line_wkb.append(wkb)
-
-
-def _report_unassembled(report: ImportReport, rid: int, n_missing: int, n_cut: int) -> None:
-    """Say why a multipolygon relation was not assembled."""
-    if n_missing or n_cut:
-        why = f"{n_missing} member ways missing, {n_cut} cut by the extract"
-        report.skip(f"relation/{rid}", "incomplete multipolygon", why)
-    else:
-        why = "its rings do not close or they cross"
-        report.skip(f"relation/{rid}", "broken multipolygon", why)
-
-
-_ROADISH = frozenset({"highway", "road_centerline", "road_block"})
-
-
-#: ``highway`` values of roads that do not (yet, or any more) exist: not imported.
-NOT_BUILT = frozenset({"proposed", "planned", "abandoned", "razed", "disused", "no"})
-
-
-def _kind_of(tags: Any, want: frozenset[str]) -> str | None:
-    """The import kind of an object from its tags (``building=no`` is no building)."""
-    b = tags.get("building")
-    if b is not None and b != "no":
-        return "building" if "building" in want else None
-    bp = tags.get("building:part")
-    if bp is not None and bp != "no":
-        return "building:part" if "building:part" in want else None
-    h = tags.get("highway")
-    if h is not None and h not in NOT_BUILT:
-        return "highway" if want & _ROADISH else None
-    if tags.get("place") == "city_block":
-        return "block" if "block" in want else None
-    return None
-
-
-def _tag_dict(o: Any) -> dict[str, str]:
-    """The tags of an osmium object as a dict (straight through the C++ tag iterator,
-    without building a ``Tag`` wrapper per tag in Python)."""
-    data = getattr(o, "_pyosmium_data", None)
-    if data is None:  # pyosmium < 4: tags are a C++ list of Tag
-        return {t.k: t.v for t in o.tags}
-    it, nxt = data.tags_begin(), data.tags_next
-    out: dict[str, str] = {}
-    try:
-        while True:
-            k, v = nxt(it)
-            out[k] = v
-    except StopIteration:
-        return out
-
-
-#: The tag keys that make an object worth reading (see :func:`_kind_of`).
-_SCAN_KEYS = ("building", "building:part", "highway", "place")
-
-
-def _scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any = None) -> _Scan:
-    """The objects of a PBF file, read in bulk by the Rust core (``_core.read_osm_pbf``):
-    the same features, tags and reports as :func:`_scan` (pyosmium), several times faster.
-    Multipolygon rings are joined at shared end nodes and filled even-odd."""
-    from pgcad import _core
-
-    try:
-        box = None
-        if bbox is not None:
-            b0, b1, b2, b3 = (float(v) for v in bbox)
-            box = (b0, b1, b2, b3)
-        x = _core.read_osm_pbf(str(path), list(_SCAN_KEYS), box)
-    except OSError as e:
-        raise RuntimeError(str(e)) from e
-    keys, values = x["keys"], x["values"]
-    toff = x["tag_offsets"].tolist()
-    kind, ids = x["kind"].tolist(), x["id"].tolist()
-    closed, n_nodes = x["closed"].tolist(), x["n_nodes"].tolist()
-    missing, cut, assembled = x["missing"].tolist(), x["cut"].tolist(), x["assembled"].tolist()
-    poff = x["point_offsets"].tolist()
-    coords = x["coords"].reshape(-1, 2)
-    sc = _Scan()
-    ring_rows: list[int] = []  # closed ways kept as areas
-    line_rows: list[int] = []  # open ways kept as lines (complete)
-    clipped: list[int] = []  # lines cut by the extract (their feature rows)
-    clipped_at: list[int] = []
-    rel_rows: list[int] = []  # assembled relations kept as areas
-    cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
-    for i in range(len(kind)):
-        tags = dict(zip(keys[toff[i] : toff[i + 1]], values[toff[i] : toff[i + 1]], strict=True))
-        k = _kind_of(tags, want)
-        if k is None:
-            continue
-        if kind[i] == 1:
-            rid = ids[i]
-            if k == "highway" and tags.get("area") != "yes":
-                continue
-            if not assembled[i]:
-                _report_unassembled(report, rid, missing[i], cut[i])
-                continue
-            del tags["type"]  # as libosmium's areas: the relation type is not a feature tag
-            sc.add_area(f"relation/{rid}", k, tags, ring=False)
-            rel_rows.append(i)
-            continue
-        wid = f"way/{ids[i]}"
-        is_area = k != "highway" or (closed[i] and tags.get("area") == "yes")
-        if is_area and not closed[i]:
-            report.skip(wid, "unclosed outline", f"{n_nodes[i]} nodes")
-            continue
-        pts = coords[poff[i] : poff[i + 1]]
-        if missing[i]:
-            if is_area:
-                report.skip(wid, "incomplete (nodes outside the extract)",
-                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
-                continue
-            if not cut_runs.n_runs.get(i):
-                report.skip(wid, "incomplete (nodes outside the extract)",
-                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
-                continue
-            report.repair(wid, "clipped at the extract boundary",
-                          f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
-            clipped.append(i)
-            clipped_at.append(len(sc.line_ids))
-        elif len(pts) < 2:
-            report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
-            continue
-        if is_area:
-            sc.add_area(wid, k, tags, ring=True)
-            ring_rows.append(i)
-        else:
-            sc.add_line(wid, tags)
-            if not missing[i]:
-                line_rows.append(i)
-    sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows)
-    lines = np.empty(len(sc.line_ids), dtype=object)
-    is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
-    is_clipped[clipped_at] = True
-    lines[is_clipped] = cut_runs.geometries(clipped)
-    lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
-    sc.line_geoms = lines
-    return sc
-
-
-def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], make: Any) -> Any:
-    """One geometry per feature row from its CSR points (``make``: linestrings/-rings)."""
-    if not rows:
-        return np.zeros(0, dtype=object)
-    r = np.asarray(rows, dtype=np.int64)
-    off = np.asarray(poff, dtype=np.int64)
-    pts, owner = csr_gather(off, coords, r)
-    return make(pts, indices=owner) if len(pts) else np.zeros(0, dtype=object)
-
-
-def _pbf_polygons(
-    x: dict[str, Any], coords: NDArray[np.float64], poff: list[int], ring_rows: list[int],
-    rel_rows: list[int],
-) -> NDArray[np.object_]:  # fmt: skip
-    """Polygons of the kept closed ways (None when fewer than 4 points) then of the kept
-    relations (their rings filled even-odd, as nested outer and inner rings)."""
-    out = np.full(len(ring_rows) + len(rel_rows), None, dtype=object)
-    if ring_rows:
-        r = np.asarray(ring_rows, dtype=np.int64)
-        off = np.asarray(poff, dtype=np.int64)
-        ok = (off[r + 1] - off[r]) >= 4
-        rings = _csr_geoms(coords, poff, r[ok].tolist(), shapely.linearrings)
-        slot = np.flatnonzero(ok)
-        out[slot] = shapely.polygons(rings) if len(rings) else rings
-    if rel_rows:
-        out[len(ring_rows) :] = _relation_polygons(x, np.asarray(rel_rows, dtype=np.int64))
-    return out
-
-
-def _relation_polygons(x: dict[str, Any], rows: NDArray[np.int64]) -> NDArray[np.object_]:
-    """The areas of assembled relations from their rings, filled even-odd. The usual case
-    (one outer ring holding disjoint inner ones: courtyards) is built for all relations
-    at once; the others ring by ring (:func:`_even_odd`)."""
-    rf = x["ring_feature"]
-    roff = x["ring_offsets"]
-    rc = x["ring_coords"].reshape(-1, 2)
-    out = np.full(len(rows), None, dtype=object)
-    if len(rf) == 0:
-        return out
-    rings = shapely.linearrings(rc, indices=np.repeat(np.arange(len(rf)), np.diff(roff)))
-    polys = shapely.polygons(rings)
-    area = shapely.area(polys)
-    slot = np.full(int(rf.max()) + 1, -1, dtype=np.int64)
-    slot[rows] = np.arange(len(rows))
-    rs = slot[rf]  # the output slot of each ring (-1: a relation not kept)
-    keep = np.flatnonzero(rs >= 0)
-    # rings by relation, the largest first: the candidate shell
-    keep = keep[np.lexsort((-area[keep], rs[keep]))]
-    ks = rs[keep]
-    first = np.r_[True, ks[1:] != ks[:-1]]
-    shell_of = keep[first][np.cumsum(first) - 1]  # per kept ring, its relation's shell
-    inner = ~first
-    ok = np.ones(len(rows), dtype=bool)
-    ok[ks[first]] = shapely.is_valid(polys[keep[first]])
-    if inner.any():
-        inside = shapely.contains_properly(polys[shell_of[inner]], polys[keep[inner]])
-        ok[ks[inner][~inside]] = False
-    simple = ok[ks]
-    built = shapely.polygons(rings[keep[simple]], indices=ks[simple])
-    # shapely.polygons with indices fills slots 0..max: take the kept relations' slots
-    has = np.unique(ks[simple])
-    out[has] = built[has]
-    # holes touching or overlapping each other: not a valid polygon; fall back
-    redo = np.flatnonzero(~ok)
-    if len(has):
-        bad = has[~shapely.is_valid(out[has])]
-        redo = np.union1d(redo, bad)
-    for j in redo.tolist():
-        out[j] = _even_odd(polys[keep[ks == j]])
-    return out
-
-
-def _even_odd(rings: NDArray[np.object_]) -> Any:
-    """The area of some ring polygons filled even-odd (a ring inside an odd number of
-    rings is a hole). The usual case, one outer ring holding disjoint inner ones (a
-    courtyard building), is built directly; anything else by symmetric differences."""
-    area = shapely.area(rings)
-    k = int(np.argmax(area))
-    shell, others = rings[k], np.delete(rings, k)
-    if shapely.is_valid(shell) and shapely.contains_properly(shell, others).all():
-        g = shapely.Polygon(
-            shapely.get_exterior_ring(shell), [shapely.get_exterior_ring(o) for o in others]
-        )
-        if shapely.is_valid(g):
-            return g
-    return functools.reduce(shapely.symmetric_difference, shapely.make_valid(rings))
-
-
-class _CutRuns:
-    """The runs of points inside the extract of lines cut by it (NaN marks a missing
-    node), found for all such lines at once. Repeated locations are already collapsed,
-    so a run of two points has two distinct points; shorter runs are dropped."""
-
-    def __init__(self, coords: NDArray[np.float64], poff: list[int], rows: NDArray[np.int64]):
-        pts, owner = csr_gather(np.asarray(poff, dtype=np.int64), coords, rows)
-        bad = np.isnan(pts[:, 0])
-        # a new run after every missing node and at every line's first point
-        start = bad | np.r_[True, owner[1:] != owner[:-1]]
-        run = np.cumsum(start) - 1
-        ok = ~bad
-        pts, owner, run = pts[ok], owner[ok], run[ok]
-        size = np.bincount(run, minlength=int(run.max()) + 1 if len(run) else 0)
-        keep = size[run] >= 2
-        self.pts, self.run, self.line = pts[keep], run[keep], rows[owner[keep]]
-        first = np.r_[True, self.run[1:] != self.run[:-1]] if len(self.run) else self.run
-        run_line = self.line[first.astype(bool)] if len(self.run) else self.line
-        lines, counts = np.unique(run_line, return_counts=True)
-        #: number of kept runs per feature row
-        self.n_runs = dict(zip(lines.tolist(), counts.tolist(), strict=True))
-
-    def geometries(self, rows: list[int]) -> NDArray[np.object_]:
-        """A LineString (one run) or MultiLineString per feature row of ``rows``."""
-        out = np.empty(len(rows), dtype=object)
-        if not rows:
-            return out
-        want = np.isin(self.line, rows)
-        _ids, run_idx = np.unique(self.run[want], return_inverse=True)
-        parts = shapely.linestrings(self.pts[want], indices=run_idx.reshape(-1))
-        first = np.r_[True, np.diff(run_idx.reshape(-1)) != 0]
-        part_line = self.line[want][first]
-        slot = {r: j for j, r in enumerate(rows)}
-        part_slot = np.array([slot[r] for r in part_line.tolist()], dtype=np.int64)
-        n_parts = np.bincount(part_slot, minlength=len(rows))
-        single = n_parts[part_slot] == 1
-        out[part_slot[single]] = parts[single]
-        multi = np.flatnonzero(n_parts > 1)
-        if len(multi):
-            sel = ~single
-            m_idx = np.searchsorted(multi, part_slot[sel])
-            out[multi] = shapely.multilinestrings(parts[sel], indices=m_idx)
-        return out
-
-
-def _scan(path: Path, want: frozenset[str], report: ImportReport) -> _Scan:
-    import osmium
-
-    keys = _SCAN_KEYS
-    fp = (
-        osmium.FileProcessor(str(path))
-        .with_areas(osmium.filter.KeyFilter(*keys))
-        .with_filter(
-            osmium.filter.EntityFilter(osmium.osm.WAY | osmium.osm.RELATION | osmium.osm.AREA)
-        )
-        .with_filter(osmium.filter.KeyFilter(*keys))
-    )
-    wkb = osmium.geom.WKBFactory()
-    make_line, make_multi = wkb.create_linestring, wkb.create_multipolygon
-    Area, Way, Relation = osmium.osm.Area, osmium.osm.Way, osmium.osm.Relation
-    sc = _Scan()
-    o: Any
-    for o in fp:
-        cls = type(o)
-        if cls is Area and o.from_way():
-            continue  # closed ways come as ways (one object each, no area assembly needed)
-        tags = _tag_dict(o)
-        k = _kind_of(tags, want)
-        if k is None:
-            continue
-        if cls is Area:
-            if k == "highway" and tags.get("area") != "yes":
-                continue
-            rid = o.orig_id()
-            sc.assembled.add(rid)
-            try:
-                g = make_multi(o)
-            except RuntimeError as e:
-                report.skip(f"relation/{rid}", "broken multipolygon", str(e))
-                continue
-            sc.add_area(f"relation/{rid}", k, tags, ring=False, wkb=g)
-        elif cls is Way:
-            wid = f"way/{o.id}"
-            closed = o.is_closed()
-            is_area = k != "highway" or (closed and tags.get("area") == "yes")
-            if is_area and not closed:
-                report.skip(wid, "unclosed outline", f"{len(o.nodes)} nodes")
-                continue
-            try:
-                g = make_line(o)
-            except (osmium.InvalidLocationError, RuntimeError) as e:
-                g = _clipped_line(o, wid, report, is_area, str(e))
-                if g is None:
-                    continue
-            if is_area:
-                sc.add_area(wid, k, tags, ring=True, wkb=g)
-            else:
-                sc.add_line(wid, tags, wkb=g)
-        elif cls is Relation:
-            if tags.get("type") not in ("multipolygon", "boundary"):
-                continue
-            if k == "highway" and tags.get("area") != "yes":
-                continue
-            sc.candidates[o.id] = (k, [m.ref for m in o.members if m.type == "w"])
-    failed = {r: ms for r, (_k, ms) in sc.candidates.items() if r not in sc.assembled}
-    if failed:
-        _diagnose(path, failed, report)
-    return sc
-
-
-def _diagnose(path: Path, failed: dict[int, list[int]], report: ImportReport) -> None:
-    """Report why multipolygons were not assembled: members missing or cut, or bad rings."""
-    import osmium
-
-    members = {w for ms in failed.values() for w in ms}
-    seen: set[int] = set()
-    cut: set[int] = set()
-    fp = (
-        osmium.FileProcessor(str(path), osmium.osm.NODE | osmium.osm.WAY)
-        .with_locations()
-        .with_filter(osmium.filter.EntityFilter(osmium.osm.WAY))
-        .with_filter(osmium.filter.IdFilter(members))
-    )
-    w: Any
-    for w in fp:
-        seen.add(w.id)
-        if not all(n.location.valid() for n in w.nodes):
-            cut.add(w.id)
-    for rid, ms in sorted(failed.items()):
-        n_missing = sum(w not in seen for w in ms)
-        n_cut = sum(w in cut for w in ms)
-        _report_unassembled(report, rid, n_missing, n_cut)
-
-
-def _clipped_line(way: Any, wid: str, report: ImportReport, is_area: bool, err: str) -> Any:
-    """For a way with nodes outside the extract: skip an outline; keep the runs of nodes
-    with locations of a line (reported as repaired)."""
-    nodes = way.nodes
-    if is_area:
-        n_bad = sum(not n.location.valid() for n in nodes)
-        if n_bad:
-            report.skip(wid, "incomplete (nodes outside the extract)",
-                        f"{n_bad} of {len(nodes)} nodes missing")  # fmt: skip
-        else:
-            report.skip(wid, "degenerate way", err)
-        return None
-    runs: list[list[tuple[float, float]]] = [[]]
-    n_bad = 0
-    for n in nodes:
-        if n.location.valid():
-            runs[-1].append((n.lon, n.lat))
-        else:
-            n_bad += 1
-            if runs[-1]:
-                runs.append([])
-    if n_bad == 0:
-        report.skip(wid, "degenerate way", err)
-        return None
-    runs = [r for r in runs if len(set(r)) >= 2]
-    if not runs:
-        report.skip(
-            wid,
-            "incomplete (nodes outside the extract)",
-            f"{n_bad} of {len(way.nodes)} nodes missing",
-        )
-        return None
-    report.repair(
-        wid,
-        "clipped at the extract boundary",
-        f"{len(way.nodes) - n_bad} of {len(way.nodes)} nodes kept",
-    )
-    return shapely.MultiLineString(runs) if len(runs) > 1 else shapely.LineString(runs[0])
 
 
 def road_widths(
@@ -583,11 +156,15 @@ def road_widths(
             w: float | None = None
             if key[0] is not None:
                 w, why = parse_length(key[0])
+                if w is not None and w > MAX_ROAD_WIDTH:
+                    w, why = None, f"implausible (above {MAX_ROAD_WIDTH:g} m)"
                 if w is None or w <= 0:
                     issues.append(("width", key[0], why or "not positive"))
                     w = None
             if w is None and key[1] is not None:
                 lanes, why = parse_levels(key[1])
+                if lanes is not None and lanes > MAX_LANES:
+                    lanes, why = None, f"implausible (above {MAX_LANES})"
                 if lanes is None or lanes <= 0:
                     issues.append(("lanes", key[1], why or "not positive"))
                 else:
@@ -601,24 +178,19 @@ def road_widths(
     return out
 
 
-def _polygons_from_scan(sc: _Scan) -> NDArray[np.object_]:
-    if sc.poly_geoms is not None:
-        return sc.poly_geoms
-    n = len(sc.poly_wkb)
-    out = np.full(n, None, dtype=object)
-    if n == 0:
-        return out
-    g = shapely.from_wkb(np.array(sc.poly_wkb, dtype=object))
-    ring = np.array(sc.poly_is_ring, dtype=bool)
-    if ring.any():
-        lines = g[ring]
-        ok = shapely.get_num_coordinates(lines) >= 4
-        coords, idx = shapely.get_coordinates(lines[ok], return_index=True)
-        polys = np.full(int(ring.sum()), None, dtype=object)
-        polys[ok] = shapely.polygons(shapely.linearrings(coords, indices=idx))
-        out[ring] = polys
-    out[~ring] = g[~ring]
-    return out
+def _in_range(geoms: NDArray[np.object_], ids: list[str], report: ImportReport) -> Any:
+    """Per lon/lat geometry: whether all its coordinates are finite longitudes in
+    [-180, 180] and latitudes in [-90, 90] (the others are reported and skipped)."""
+    if len(geoms) == 0:
+        return np.zeros(0, dtype=bool)
+    with np.errstate(invalid="ignore"):
+        b = shapely.bounds(geoms)
+        ok = (b[:, 0] >= -180) & (b[:, 2] <= 180) & (b[:, 1] >= -90) & (b[:, 3] <= 90)
+    ok |= shapely.is_missing(geoms)
+    for i in np.flatnonzero(~ok).tolist():
+        report.skip(ids[i], "coordinates out of range",
+                    f"lon {b[i, 0]:g}..{b[i, 2]:g}, lat {b[i, 1]:g}..{b[i, 3]:g}")  # fmt: skip
+    return ok
 
 
 def _has_parts(
@@ -723,6 +295,11 @@ def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> l
     return list(parts)
 
 
+def _faces_between(polys: NDArray[np.object_], m: Model, a: int, b: int) -> ShapeList:
+    """Faces of the (cleaned) polygons ``a..b-1``."""
+    return faces_from_polygons(polys[a:b], model=m, validate=False)
+
+
 def read(
     path: str | os.PathLike[str],
     *,
@@ -804,13 +381,20 @@ def read(
     try:
         if engine == "pgcad" or (engine == "auto" and is_pbf):
             # features far from the bbox are not even looked at (the exact test follows)
-            sc = _scan_pbf(p, want, rep, bbox)
+            sc = scan_pbf(p, want, rep, bbox)
         else:
-            sc = _scan(p, want, rep)
+            sc = scan_osmium(p, want, rep)
     except RuntimeError as e:  # unreadable or corrupt file
         raise FormatError(f"cannot read {str(p)!r} as OpenStreetMap data: {e}") from e
+    except Exception as e:
+        import osmium
 
-    polys_ll = _polygons_from_scan(sc)
+        if isinstance(e, osmium.InvalidLocationError):  # libosmium's XML parser stops
+            raise FormatError(f"a node location cannot be parsed ({e})", path=p) from e
+        raise
+    drop_empty_keys(sc, rep)
+
+    polys_ll = polygons_from_scan(sc)
     for i in np.flatnonzero(shapely.is_missing(polys_ll)):
         rep.skip(sc.poly_ids[i], "degenerate polygon", "fewer than 3 distinct nodes")
     lines_ll = (
@@ -824,8 +408,8 @@ def read(
         if sc.line_wkb
         else np.zeros(0, dtype=object)
     )
-    keep_p = ~shapely.is_missing(polys_ll)
-    keep_l = np.ones(len(lines_ll), dtype=bool)
+    keep_p = ~shapely.is_missing(polys_ll) & _in_range(polys_ll, sc.poly_ids, rep)
+    keep_l = _in_range(lines_ll, sc.line_ids, rep)
     if bbox is not None:
         box = shapely.box(*np.asarray(bbox, dtype=float))
         keep_p &= shapely.intersects(polys_ll, box)
@@ -923,7 +507,14 @@ def read(
     out: list[ShapeList] = []
     with m.transaction():
         if len(fg):
-            fs = faces_from_polygons(fg, model=m, validate=False)  # cleaned above
+            # cleaned above; a face the builder still refuses costs only itself
+            fs, kept = build_salvaged(
+                functools.partial(_faces_between, fg, m), len(fg), model=m, report=rep,
+                item_id=[feat_ids[r] for r in frow.tolist()],
+            )  # fmt: skip
+            if len(kept) < len(fg):
+                fg, frow, fkind, fwidth = fg[kept], frow[kept], fkind[kept], fwidth[kept]
+                is_b, has_col, cov_col = is_b[kept], has_col[kept], cov_col[kept]
             kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
             cols = take_columns(feat_cols, frow)
             cols["Source"] = const_column("osm")
