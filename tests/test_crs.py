@@ -1,4 +1,4 @@
-"""Local metric frames: default transverse Mercator, named CRS, round trips."""
+"""Local metric frames: default UTM zone (an EPSG code), named CRS, custom PROJ, round trips."""
 
 from __future__ import annotations
 
@@ -6,7 +6,17 @@ import numpy as np
 import pyproj
 import pytest
 
-from pgcad.crs import WGS84, Frame, crs_string, local_frame, tmerc_crs, transformer
+from pgcad.crs import (
+    WGS84,
+    Frame,
+    crs_string,
+    is_projected_metric,
+    local_frame,
+    metric_crs,
+    tmerc_crs,
+    transformer,
+    utm_crs,
+)
 
 HELSINKI = [24.92, 60.16, 24.96, 60.18]
 
@@ -16,8 +26,42 @@ def _lonlat_grid() -> tuple[np.ndarray, np.ndarray]:
     return rng.uniform(24.92, 24.96, 500), rng.uniform(60.16, 60.18, 500)
 
 
-def test_default_frame_is_tmerc_centred_on_data() -> None:
+def test_default_frame_is_the_utm_zone_of_the_data() -> None:
     f = local_frame(HELSINKI)
+    assert f.crs == "EPSG:32635"
+    t = pyproj.Transformer.from_crs("EPSG:4326", "EPSG:32635", always_xy=True)
+    cx, cy = t.transform(24.94, 60.17)
+    # world = local + origin; the origin is the bbox centre rounded to whole metres
+    assert f.origin[2] == 0.0 and np.all(f.origin == np.round(f.origin))
+    assert np.abs(f.origin[:2] - [cx, cy]).max() < 60
+    xy = f.to_local([24.94], [60.17])[0]
+    assert np.allclose(xy + f.origin[:2], [cx, cy])
+    # UTM scale near the central meridian (27 E): 0.9996-ish, lengths true to 0.1 %
+    d = f.to_local([24.94, 24.94], [60.165, 60.175])
+    assert abs((d[1, 1] - d[0, 1]) / 1113.0 - 1.0) < 2e-3
+    for lon, lat, code in [
+        (-122.27, 37.8, 32610),  # Oakland
+        (151.2, -33.9, 32756),  # Sydney: south
+        (-0.1, 51.5, 32630),  # London, just west of Greenwich
+        (5.3, 60.4, 32632),  # Bergen: the widened 32V
+        (15.6, 78.2, 32633),  # Longyearbyen: Svalbard's 33X
+        (179.9, 0.0, 32660),
+        (-180.0, 0.0, 32601),
+    ]:
+        assert utm_crs(lon, lat) == f"EPSG:{code}"
+        if abs(lon) < 179:
+            assert local_frame([lon - 0.01, lat - 0.01, lon + 0.01, lat + 0.01]).crs == (
+                f"EPSG:{code}"
+            )
+    assert utm_crs(10, 85) == "EPSG:5041" and utm_crs(10, -85) == "EPSG:5042"
+    with pytest.raises(ValueError, match="no UTM zone"):
+        utm_crs(float("nan"), 0)
+    with pytest.raises(ValueError, match="no UTM zone"):
+        utm_crs(0, 91)
+
+
+def test_custom_proj_frame_stays_possible() -> None:
+    f = local_frame(HELSINKI, tmerc_crs(24.94, 60.17), origin=(0, 0))
     assert f.crs == tmerc_crs(24.94, 60.17)
     assert f.crs.startswith("+proj=tmerc +lat_0=60.17 +lon_0=24.94 ")
     assert f.origin.tolist() == [0.0, 0.0, 0.0]
@@ -57,9 +101,24 @@ def test_explicit_origin_and_source_crs() -> None:
     assert f.identity
     assert f.to_local([600], [700]).tolist() == [[100.0, 200.0]]
     assert f.to_source([100.0], [200.0])[0].tolist() == [600.0]
-    # A projected source with the default frame: centred tmerc.
-    g = local_frame([2776000, 8437000, 2778000, 8439000], source_crs="EPSG:3857")
-    assert g.crs.startswith("+proj=tmerc") and g.source_crs == "EPSG:3857"
+    # A projected, true-to-scale source keeps its CRS as the world frame.
+    g = local_frame([380000, 6670000, 390000, 6680000], source_crs="EPSG:3067")
+    assert g.crs == "EPSG:3067" and g.origin.tolist() == [385000.0, 6675000.0, 0.0]
+    # Web Mercator is projected and metric but 2x too large at 60 N: UTM instead.
+    h = local_frame([2776000, 8437000, 2778000, 8439000], source_crs="EPSG:3857")
+    assert h.crs == "EPSG:32635" and h.source_crs == "EPSG:3857"
+    # US survey feet: not metric, UTM instead
+    k = local_frame([6050000, 2110000, 6060000, 2120000], source_crs="EPSG:2227")
+    assert k.crs == "EPSG:32610"
+
+
+def test_metric_crs_checks() -> None:
+    assert metric_crs("epsg:3067") == "EPSG:3067" and is_projected_metric("EPSG:32635")
+    assert not is_projected_metric("EPSG:4326") and not is_projected_metric("EPSG:2227")
+    with pytest.raises(ValueError, match="unknown CRS"):
+        metric_crs("EPSG:999999")
+    with pytest.raises(ValueError, match="geographic"):
+        metric_crs("EPSG:4979")
 
 
 def test_bad_crs_and_inputs() -> None:

@@ -4,12 +4,21 @@ Importers put geometry into *local* coordinates, metres, near the origin (so
 float64 keeps millimetres and the kernel's tolerances work), and remember
 how to get back: ``world = local + origin`` in the CRS ``model.crs``.
 
-By default the frame is a transverse Mercator centred on the data (scale 1 at
-the centre, so lengths and areas are true to well under 0.1 % within tens of
-kilometres); the origin is then 0. A caller may name a projected metric CRS
-instead (``"EPSG:3067"``, ``"EPSG:32635"``, ...): then ``local = projected -
-origin`` with the origin defaulting to the data's bounding box centre, rounded
-to whole metres.
+By default the world CRS is a projected CRS with an EPSG code, so that every
+writer can state the frame (CityJSON ``referenceSystem``, 3D Tiles, glTF
+extras): the UTM zone of the data's centre on WGS 84 (``EPSG:326xx`` north,
+``EPSG:327xx`` south, with the Norway and Svalbard exceptions; the polar
+stereographic ``EPSG:5041``/``EPSG:5042`` beyond 84 N / 80 S), see
+:func:`utm_crs`. UTM's scale is 0.9996 on the central meridian and at most
+about 1.001 at the edge of a zone, so lengths are true to 0.1 %. Readers whose
+source already has a projected metric CRS keep it instead. A caller may name
+any projected metric CRS (``"EPSG:3067"``, ...) or a custom PROJ frame (e.g.
+:func:`tmerc_crs`, scale 1 at the data's centre); writers that cannot express a
+frame without an EPSG code say so.
+
+In every case ``local = world - origin``, the origin being the data's bounding
+box centre in the world CRS rounded to whole metres (z = 0), so that float64
+keeps sub-millimetre precision and the kernel's tolerances work.
 """
 
 from __future__ import annotations
@@ -23,7 +32,17 @@ import pyproj
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["WGS84", "Frame", "crs_string", "local_frame", "tmerc_crs", "transformer"]
+__all__ = [
+    "WGS84",
+    "Frame",
+    "crs_string",
+    "is_projected_metric",
+    "local_frame",
+    "metric_crs",
+    "tmerc_crs",
+    "transformer",
+    "utm_crs",
+]
 
 WGS84 = "EPSG:4326"
 
@@ -90,6 +109,45 @@ def tmerc_crs(lon: float, lat: float) -> str:
     )
 
 
+def utm_crs(lon: float, lat: float) -> str:
+    """The EPSG code of the WGS 84 UTM zone of a point, as ``"EPSG:326xx"`` / ``"EPSG:327xx"``.
+
+    Zones follow the standard grid, with its exceptions (zone 32V widened over south-west
+    Norway, zones 31X-37X over Svalbard); beyond UTM's latitude range (84 N, 80 S) the
+    universal polar stereographic CRS ``EPSG:5041`` (north) / ``EPSG:5042`` (south).
+
+    Parameters
+    ----------
+    lon, lat : float
+        WGS 84 degrees.
+
+    Raises
+    ------
+    ValueError
+        If the point is not finite or outside [-180, 180] x [-90, 90].
+
+    Examples
+    --------
+    >>> utm_crs(24.94, 60.17), utm_crs(-122.27, 37.80), utm_crs(151.2, -33.9)
+    ('EPSG:32635', 'EPSG:32610', 'EPSG:32756')
+    >>> utm_crs(5.3, 60.4), utm_crs(15.6, 78.2), utm_crs(0.0, 89.0)
+    ('EPSG:32632', 'EPSG:32633', 'EPSG:5041')
+    """
+    lon, lat = float(lon), float(lat)
+    if not (np.isfinite(lon) and np.isfinite(lat)) or abs(lat) > 90 or abs(lon) > 180:
+        raise ValueError(f"no UTM zone for lon {lon}, lat {lat}: not a WGS 84 position")
+    if lat >= 84.0:
+        return "EPSG:5041"
+    if lat < -80.0:
+        return "EPSG:5042"
+    zone = min(int((lon + 180.0) // 6.0) + 1, 60)
+    if 56.0 <= lat < 64.0 and 3.0 <= lon < 12.0:
+        zone = 32
+    elif 72.0 <= lat < 84.0 and 0.0 <= lon < 42.0:
+        zone = 31 if lon < 9.0 else 33 if lon < 21.0 else 35 if lon < 33.0 else 37
+    return f"EPSG:{(32600 if lat >= 0 else 32700) + zone}"
+
+
 def _num(v: float) -> str:
     s = f"{round(float(v), 6):.6f}".rstrip("0").rstrip(".")
     return "0" if s in ("-0", "") else s
@@ -121,7 +179,7 @@ class Frame:
 
     Examples
     --------
-    >>> f = local_frame([24.93, 60.16, 24.95, 60.18])
+    >>> f = local_frame([24.93, 60.16, 24.95, 60.18], tmerc_crs(24.94, 60.17), origin=(0, 0))
     >>> f.crs
     '+proj=tmerc +lat_0=60.17 +lon_0=24.94 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m'
     >>> xy = f.to_local([24.94, 24.95], [60.17, 60.17])
@@ -185,16 +243,62 @@ class Frame:
         model.origin = np.array(self.origin, dtype=np.float64)
 
 
-def _check_metric(text: str) -> None:
+def metric_crs(crs: Any) -> str:
+    """The canonical string of a projected CRS in metres; refuse any other.
+
+    Parameters
+    ----------
+    crs : str or pyproj.CRS
+        ``"EPSG:XXXX"``, a PROJ string, WKT, or a CRS object.
+
+    Returns
+    -------
+    str
+        As :func:`crs_string`.
+
+    Raises
+    ------
+    ValueError
+        If the CRS is unknown, geographic (degrees), or its axes are not in metres.
+
+    Examples
+    --------
+    >>> metric_crs("epsg:32635")
+    'EPSG:32635'
+    >>> metric_crs("EPSG:4326")
+    Traceback (most recent call last):
+    ...
+    ValueError: CRS 'EPSG:4326' is geographic (degrees); a local frame needs a projected metric CRS, e.g. a UTM zone
+    """
+    try:
+        text = crs_string(crs)
+    except pyproj.exceptions.CRSError as e:
+        raise ValueError(f"unknown CRS {crs!r}: {str(e).splitlines()[0]}") from e
     c = _crs(text)
-    if c.is_geographic:
+    if c.is_geographic or not c.is_projected:
+        kind = "geographic (degrees)" if c.is_geographic else "not projected"
         raise ValueError(
-            f"CRS {text!r} is geographic (degrees); a local frame needs a projected "
-            "metric CRS, e.g. a UTM zone"
+            f"CRS {text!r} is {kind}; a local frame needs a projected metric CRS, e.g. a UTM zone"
         )
     units = {(a.unit_name or "").lower() for a in c.axis_info[:2]}
     if not units <= {"metre", "meter", "m"}:
         raise ValueError(f"CRS {text!r} has axis units {sorted(units)}; a local frame needs metres")
+    return text
+
+
+def is_projected_metric(crs: Any) -> bool:
+    """Whether ``crs`` is a projected CRS with metre axes (see :func:`metric_crs`).
+
+    Examples
+    --------
+    >>> is_projected_metric("EPSG:3067"), is_projected_metric("EPSG:4326")
+    (True, False)
+    """
+    try:
+        metric_crs(crs)
+    except ValueError:
+        return False
+    return True
 
 
 def local_frame(
@@ -211,11 +315,13 @@ def local_frame(
     points_or_bbox : (4,) or (n, 2) float
         The data's bounding box ``(xmin, ymin, xmax, ymax)`` or points, in ``source_crs``.
     crs : str or pyproj.CRS, optional
-        The world CRS (projected, metres). By default a transverse Mercator centred on
-        the data (see :func:`tmerc_crs`) with origin 0.
+        The world CRS (projected, metres): an EPSG code or a custom PROJ frame such as
+        :func:`tmerc_crs`. By default ``source_crs`` itself when it is projected,
+        metric and true to scale at the data (within :data:`SCALE_TOLERANCE`; Web
+        Mercator is not), else the UTM zone of the data's centre (:func:`utm_crs`).
     origin : (2,) or (3,) float, optional
-        World coordinates of the local origin. Default: 0 for the default transverse
-        Mercator, else the data's bounding box centre in ``crs`` rounded to metres.
+        World coordinates of the local origin. Default: the data's bounding box centre
+        in the world CRS, rounded to whole metres, z = 0.
     source_crs : str or pyproj.CRS
         CRS of the input coordinates (default WGS84 lon/lat).
 
@@ -230,15 +336,22 @@ def local_frame(
 
     Examples
     --------
-    >>> f = local_frame([[24.9, 60.1], [25.0, 60.2]], "EPSG:3067")
+    >>> f = local_frame([[24.9, 60.1], [25.0, 60.2]])
     >>> f.crs, f.origin.tolist()
+    ('EPSG:32635', [386182.0, 6669884.0, 0.0])
+    >>> g = local_frame([[24.9, 60.1], [25.0, 60.2]], "EPSG:3067")  # Finland's TM35FIN
+    >>> g.crs, g.origin.tolist()
     ('EPSG:3067', [386182.0, 6669884.0, 0.0])
-    >>> np.round(f.to_local([24.95], [60.15]), 0).tolist()
+    >>> np.round(g.to_local([24.95], [60.15]), 0).tolist()
     [[4.0, -1.0]]
+    >>> local_frame([380000, 6670000, 390000, 6680000], source_crs="EPSG:3067").crs
+    'EPSG:3067'
     """
     src = crs_string(source_crs)
     bb = _bbox(points_or_bbox)
-    if crs is None:
+    if crs is not None:
+        dst = metric_crs(crs)
+    else:
         if _crs(src).is_geographic:
             clon, clat = (bb[0] + bb[2]) / 2, (bb[1] + bb[3]) / 2
         else:
@@ -246,11 +359,7 @@ def local_frame(
                 np.array([bb[0], bb[2], bb[0], bb[2]]), np.array([bb[1], bb[1], bb[3], bb[3]])
             )
             clon, clat = (np.min(lo) + np.max(lo)) / 2, (np.min(la) + np.max(la)) / 2
-        dst = crs_string(tmerc_crs(clon, clat))
-        o = np.zeros(3) if origin is None else _origin3(origin)
-        return Frame(dst, o, src)
-    dst = crs_string(crs)
-    _check_metric(dst)
+        dst = src if _true_scale(src, clon, clat) else utm_crs(clon, clat)
     if origin is not None:
         return Frame(dst, _origin3(origin), src)
     if dst == src:
@@ -262,7 +371,26 @@ def local_frame(
         gx, gy = np.meshgrid(xs, ys)
         px, py = transformer(src, dst).transform(gx.ravel(), gy.ravel())
         cx, cy = (np.min(px) + np.max(px)) / 2, (np.min(py) + np.max(py)) / 2
+    if not (np.isfinite(cx) and np.isfinite(cy)):
+        raise ValueError(f"cannot place a local frame in {dst}: the data is outside its area")
     return Frame(dst, np.array([np.round(cx), np.round(cy), 0.0]), src)
+
+
+#: How far from 1 a source CRS's point scale may be for it to become the world frame.
+SCALE_TOLERANCE = 0.005
+
+
+def _true_scale(crs: str, lon: float, lat: float) -> bool:
+    """Whether ``crs`` is projected, metric, and true to scale within
+    :data:`SCALE_TOLERANCE` at (lon, lat) (Web Mercator is not: 2.0 at 60 N)."""
+    if not is_projected_metric(crs):
+        return False
+    try:
+        f = pyproj.Proj(_crs(crs)).get_factors(lon, lat)
+    except (pyproj.exceptions.ProjError, pyproj.exceptions.CRSError):
+        return False
+    scales = np.array([f.meridional_scale, f.parallel_scale], dtype=np.float64)
+    return bool(np.isfinite(scales).all() and np.abs(scales - 1.0).max() <= SCALE_TOLERANCE)
 
 
 def _origin3(origin: ArrayLike) -> NDArray[np.float64]:

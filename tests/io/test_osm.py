@@ -97,7 +97,7 @@ def test_helsinki_geometry_is_metric(helsinki: pgcad.ShapeList) -> None:
 
 def test_helsinki_crs_round_trip(helsinki: pgcad.ShapeList) -> None:
     m = helsinki.model
-    assert m.crs.startswith("+proj=tmerc") and m.origin.shape == (3,)
+    assert m.crs == "EPSG:32635" and m.origin.shape == (3,)
     # The first building way's nodes, from the file, against its face's corners.
     b = helsinki.labeled(Kind="Building")
     f = next(s for s in b if s.labels[0]["Id"].startswith("way/"))
@@ -251,7 +251,7 @@ def test_west_oakland_bz2() -> None:
     s = pgcad.io.read(shared("osm/west_oakland.osm.bz2"))
     k = kinds(s)
     assert k["Building"] == 23 and k["Road"] == 31
-    assert s.model.crs.startswith("+proj=tmerc +lat_0=37.8")
+    assert s.model.crs == "EPSG:32610"
 
 
 # ----------------------------------------------------------------------------- broken data

@@ -86,7 +86,7 @@ def test_geojson_kinds_labels_report(geojson: Path) -> None:
     rep = s.model.meta["import_report"]
     assert rep.reasons("repaired") == {"self-intersection": 1}
     assert rep.reasons("skipped") == {"no geometry": 1, "degenerate line": 1}
-    assert s.model.crs.startswith("+proj=tmerc")
+    assert s.model.crs == "EPSG:32635"
     assert "1 repaired" in str(rep)
 
 

@@ -784,8 +784,8 @@ def read(
     >>> len(shapes.labeled(Kind="Building")), len(shapes.labeled(Kind="BuildingPart"))
     (446, 126)
     >>> b = shapes.labeled(Kind="Building", building="church")
-    >>> len(b) > 0, b.model.crs.startswith("+proj=tmerc")
-    (True, True)
+    >>> len(b) > 0, b.model.crs
+    (True, 'EPSG:32635')
     """
     want = frozenset(kinds)
     unknown = want - set(KINDS)

@@ -284,6 +284,11 @@ def _layer_frames(
         bb = np.array(boxes)
         lonlat = np.array([bb[:, 0].min(), bb[:, 1].min(), bb[:, 2].max(), bb[:, 3].max()])
         base = local_frame(lonlat, crs, origin=origin)
+        own = {s for _n, s, _b in georef}
+        if crs is None and len(own) == 1:  # one source CRS: kept when projected, true to scale
+            ob = np.array([b for _n, _s, b in georef])
+            box = [ob[:, 0].min(), ob[:, 1].min(), ob[:, 2].max(), ob[:, 3].max()]
+            base = local_frame(box, origin=origin, source_crs=own.pop())
     else:
         base = None
     frames: dict[str, Frame | None] = {}
@@ -378,8 +383,8 @@ def read(
     >>> with open(p, "w") as f:
     ...     json.dump(fc, f)
     >>> shapes = read(p)
-    >>> [s.type.name for s in shapes], shapes.model.crs.split()[:3]
-    (['FACE', 'WIRE'], ['+proj=tmerc', '+lat_0=60.17005', '+lon_0=24.9405'])
+    >>> [s.type.name for s in shapes], shapes.model.crs
+    (['FACE', 'WIRE'], 'EPSG:32635')
     >>> round(shapes[0].area), shapes[0].labels[0]["levels"], shapes[1].labels[0]["name"]
     (124, 3.0, 'b')
     """
