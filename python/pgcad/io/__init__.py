@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from pgcad.errors import PgcadError
+from pgcad.io.tempnames import TEMP_SUFFIX, temp_prefix
 
 __all__ = ["FormatError", "atomic_open", "formats", "read", "write"]
 
@@ -149,7 +150,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[A
     if not folder.is_dir():
         raise FormatError(f"cannot write {str(p)!r}: folder {str(folder)!r} does not exist")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=temp_prefix(p), suffix=TEMP_SUFFIX, dir=folder)
     except OSError as e:
         raise FormatError(f"cannot write {str(p)!r}: {e.strerror}") from e
     try:

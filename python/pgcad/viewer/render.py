@@ -1,4 +1,10 @@
-"""Headless snapshots of the viewer page (``pgcad render``), with Playwright + Chromium."""
+"""Headless snapshots of the viewer page (``pgcad render``) in the system Chromium.
+
+By default Chromium is driven directly over its DevTools pipe
+(:class:`pgcad.viewer.chromium.HeadlessChromium`), so a plain ``pip install pgcad``
+plus a system Chromium is enough; ``engine="playwright"`` uses Playwright for Python
+instead (optional; it also gives the interactive page to tests and tools).
+"""
 
 from __future__ import annotations
 
@@ -13,14 +19,16 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from pgcad.io.tempnames import TEMP_SUFFIX, temp_prefix
 from pgcad.viewer._model import ViewerError
 from pgcad.viewer._page import camera_config
+from pgcad.viewer.chromium import HeadlessChromium
 from pgcad.viewer.server import ViewerServer
 
 __all__ = ["CHROMIUM_ARGS", "Renderer", "find_chromium", "render"]
 
 #: Chromium flags for an offline, root-friendly browser with software WebGL (SwiftShader).
-#: Playwright adds ``--headless`` and a fresh temporary ``--user-data-dir`` itself.
+#: Both engines add ``--headless`` and a fresh temporary ``--user-data-dir`` themselves.
 CHROMIUM_ARGS: tuple[str, ...] = (
     "--no-sandbox",
     "--disable-gpu",
@@ -60,7 +68,7 @@ def find_chromium() -> str | None:
 
 def _write_atomic(data: bytes, out: Path) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(out), suffix=TEMP_SUFFIX, dir=out.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -68,6 +76,12 @@ def _write_atomic(data: bytes, out: Path) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+#: What the page says when it has drawn the model, or failed to.
+_DONE = "(window.pgcadReady === true || !!window.pgcadError)"
+
+ENGINES = ("chromium", "playwright")
 
 
 class Renderer:
@@ -78,7 +92,17 @@ class Renderer:
     chromium : str, optional
         The browser executable (default :func:`find_chromium`).
     timeout : float
-        Seconds to wait for a model to be drawn.
+        Seconds to wait for the browser and for a model to be drawn.
+    engine : {"chromium", "playwright"}
+        ``"chromium"`` (the default) drives the browser over its DevTools pipe with no
+        other package; ``"playwright"`` needs Playwright for Python and gives
+        :attr:`browser` and :meth:`open` (interactive pages, for tests and tools).
+
+    Raises
+    ------
+    ViewerError
+        If no Chromium is found, Playwright is missing for ``engine="playwright"``, or
+        the browser does not start.
 
     Examples
     --------
@@ -87,21 +111,34 @@ class Renderer:
     ...     r.render("city.glb", "b.png", color_by="kind")
     """
 
-    def __init__(self, chromium: str | None = None, *, timeout: float = 60.0) -> None:
+    def __init__(
+        self, chromium: str | None = None, *, timeout: float = 60.0, engine: str = "chromium"
+    ) -> None:
+        if engine not in ENGINES:
+            raise ValueError(f"engine must be one of {ENGINES}, not {engine!r}")
         exe = chromium or find_chromium()
         if exe is None:
             raise ViewerError(
                 "no Chromium found: install it (Debian: apt-get install -y chromium) "
-                "or set PGCAD_CHROMIUM"
+                "or set PGCAD_CHROMIUM to its path"
             )
+        self.timeout = timeout
+        self.engine = engine
+        self._pw: Any = None
+        self._browser: Any = None
+        self._cdp: HeadlessChromium | None = None
+        self._count = 0
+        if engine == "chromium":
+            self._cdp = HeadlessChromium(exe, CHROMIUM_ARGS, timeout=timeout)
+            return
         try:
             from playwright.sync_api import sync_playwright
         except ImportError as exc:
             raise ViewerError(
-                "pgcad render needs Playwright for Python: pip install playwright "
-                "(do not run `playwright install`; the system Chromium is used)"
+                "the playwright engine needs Playwright for Python: pip install playwright "
+                "(do not run `playwright install`; the system Chromium is used), "
+                "or use the default engine"
             ) from exc
-        self.timeout = timeout
         self._pw = sync_playwright().start()
         try:
             self._browser = self._pw.chromium.launch(
@@ -116,11 +153,14 @@ class Renderer:
 
     @property
     def browser(self) -> Any:
-        """The Playwright ``Browser`` (for tests and tools)."""
+        """The Playwright ``Browser`` (``engine="playwright"`` only; for tests and tools)."""
+        if self._browser is None:
+            raise ViewerError("Renderer.browser needs engine='playwright'")
         return self._browser
 
     def open(self, url: str, size: tuple[int, int] = (1024, 768)) -> Any:
-        """Open ``url`` in a new page of ``size`` and wait until the model is drawn.
+        """Open ``url`` in a new page of ``size`` and wait until the model is drawn
+        (``engine="playwright"`` only).
 
         Returns
         -------
@@ -128,12 +168,10 @@ class Renderer:
             The page; the caller closes it.
         """
         w, h = (int(v) for v in size)
-        page = self._browser.new_page(viewport={"width": w, "height": h}, device_scale_factor=1)
+        page = self.browser.new_page(viewport={"width": w, "height": h}, device_scale_factor=1)
         try:
             page.goto(url, wait_until="load", timeout=self.timeout * 1000)
-            page.wait_for_function(
-                "window.pgcadReady === true || !!window.pgcadError", timeout=self.timeout * 1000
-            )
+            page.wait_for_function(_DONE, timeout=self.timeout * 1000)
             error = page.evaluate("window.pgcadError")
         except Exception as exc:
             page.close()
@@ -147,6 +185,26 @@ class Renderer:
             page.close()
             raise ViewerError(f"the viewer could not show the model: {error}")
         return page
+
+    def _snapshot_cdp(self, url: str, size: tuple[int, int], color_by: str | None) -> Any:
+        """Load the viewer page in the pipe-driven browser; return the snapshot data URL."""
+        assert self._cdp is not None
+        self._count += 1
+        token = f"pgcadRender={self._count}"
+        url = f"{url}&{token}"
+        b = self._cdp
+        b.resize(size)
+        b.navigate(url)
+        try:
+            b.wait_for(f"location.href.endsWith({token!r}) && {_DONE}", self.timeout)
+        except ViewerError as exc:
+            raise ViewerError(f"the viewer did not draw {url} within {self.timeout} s") from exc
+        error = b.evaluate("window.pgcadError || null")
+        if error:
+            raise ViewerError(f"the viewer could not show the model: {error}")
+        if color_by is not None:
+            _check_key(color_by, b.evaluate("pgcadViewer.labelKeys()"))
+        return b.evaluate("pgcadViewer.snapshot()")
 
     def render(
         self,
@@ -170,20 +228,19 @@ class Renderer:
             query["background"] = background
         if color_by and color_by != "material":
             query["colorBy"] = color_by
+        key = query.get("colorBy")
         with ViewerServer(path) as server:
-            page = self.open(server.url + "?" + urllib.parse.urlencode(query), (w, h))
-            try:
-                if "colorBy" in query:
-                    keys = page.evaluate("pgcadViewer.labelKeys()")
-                    if color_by not in keys:
-                        raise ViewerError(
-                            f"no label key {color_by!r} in the model; keys: {', '.join(keys)}"
-                            if keys
-                            else f"no label key {color_by!r}: the model has no labels"
-                        )
-                url = page.evaluate("pgcadViewer.snapshot()")
-            finally:
-                page.close()
+            page_url = server.url + "?" + urllib.parse.urlencode(query)
+            if self._cdp is not None:
+                url = self._snapshot_cdp(page_url, (w, h), key)
+            else:
+                page = self.open(page_url, (w, h))
+                try:
+                    if key is not None:
+                        _check_key(key, page.evaluate("pgcadViewer.labelKeys()"))
+                    url = page.evaluate("pgcadViewer.snapshot()")
+                finally:
+                    page.close()
         prefix = "data:image/png;base64,"
         if not isinstance(url, str) or not url.startswith(prefix):
             raise ViewerError("the viewer returned no PNG snapshot")
@@ -193,6 +250,9 @@ class Renderer:
 
     def close(self) -> None:
         """Close the browser."""
+        if self._cdp is not None:
+            self._cdp.close()
+            return
         try:
             self._browser.close()
         finally:
@@ -205,10 +265,20 @@ class Renderer:
         self.close()
 
 
+def _check_key(key: str, keys: list[str]) -> None:
+    if key not in keys:
+        raise ViewerError(
+            f"no label key {key!r} in the model; keys: {', '.join(keys)}"
+            if keys
+            else f"no label key {key!r}: the model has no labels"
+        )
+
+
 def _render(*args: Any, **kwargs: Any) -> Path:
     chromium = kwargs.pop("chromium", None)
     timeout = kwargs.pop("timeout", 60.0)
-    with Renderer(chromium, timeout=timeout) as r:
+    engine = kwargs.pop("engine", "chromium")
+    with Renderer(chromium, timeout=timeout, engine=engine) as r:
         return r.render(*args, **kwargs)
 
 
@@ -222,6 +292,7 @@ def render(
     background: str | None = None,
     chromium: str | None = None,
     timeout: float = 60.0,
+    engine: str = "chromium",
 ) -> Path:
     """Render a model to a PNG picture with the viewer in headless Chromium.
 
@@ -247,6 +318,8 @@ def render(
         The browser executable (default :func:`find_chromium`).
     timeout : float
         Seconds to wait for the browser and the model.
+    engine : {"chromium", "playwright"}
+        How to drive the browser (see :class:`Renderer`); the default needs no package.
 
     Returns
     -------
@@ -256,7 +329,7 @@ def render(
     Raises
     ------
     ViewerError
-        If Chromium or Playwright is missing, the model cannot be loaded, or
+        If Chromium (or Playwright, for that engine) is missing, the model cannot be loaded, or
         ``color_by`` is not a label key of the model.
     """
     if not Path(path).is_file():
@@ -268,11 +341,13 @@ def render(
         "background": background,
         "chromium": chromium,
         "timeout": timeout,
+        "engine": engine,
     }
     try:
         asyncio.get_running_loop()
     except RuntimeError:
         return _render(path, out_png, **kwargs)
-    # Playwright's sync API refuses to run inside an asyncio loop (e.g. Jupyter).
+    # Playwright's sync API refuses to run inside an asyncio loop (e.g. Jupyter); the
+    # pipe engine blocks: both run in a worker thread there.
     with concurrent.futures.ThreadPoolExecutor(1) as pool:
         return pool.submit(_render, path, out_png, **kwargs).result()
