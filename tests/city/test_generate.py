@@ -13,7 +13,7 @@ import pgcad
 import pgcad.data
 from pgcad import ShapeType
 from pgcad.build import faces_from_polygons
-from pgcad.city import generate, run, table
+from pgcad.city import RecipeError, generate, run, table
 
 
 @pytest.fixture(scope="module")
@@ -72,8 +72,14 @@ def test_custom_recipe_file(tmp_path, model):
     fp = faces_from_polygons([shapely.box(0, 0, 10, 10), shapely.box(20, 0, 25, 5)])
     city = generate(fp, recipe)
     assert city.groups["buildings"].volumes.tolist() == pytest.approx([5000.0, 1250.0])
-    with pytest.raises(AttributeError, match="recipe"):
+    with pytest.raises(RecipeError, match=r"bad.py' defines no function recipe"):
         generate(fp, _write(tmp_path / "bad.py", "x = 1\n"))
+    with pytest.raises(RecipeError, match=r"syntax.py' line 2: "):
+        generate(fp, _write(tmp_path / "syntax.py", "x = 1\ndef recipe(:\n"))
+    with pytest.raises(RecipeError, match=r"raises.py' line 2 failed to load: ZeroDivisionError"):
+        generate(fp, _write(tmp_path / "raises.py", "x = 1\ny = 1 / 0\n"))
+    with pytest.raises(RecipeError, match="does not exist"):
+        generate(fp, tmp_path / "missing.py")
 
 
 def _write(p, text):

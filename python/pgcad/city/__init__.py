@@ -8,7 +8,8 @@ Examples
 [9.0]
 """
 
-from pgcad.city.generate import City, CityResult, generate, run, table
+from pgcad.city.generate import CityResult, generate, load_recipe, run, table
+from pgcad.city.recipe import City, Recipe, RecipeError
 from pgcad.city.semantics import BuildingParameters, building_parameters, parse_building
 
 __all__ = [
@@ -16,7 +17,10 @@ __all__ = [
     "City",
     "CityResult",
     "building_parameters",
+    "Recipe",
+    "RecipeError",
     "generate",
+    "load_recipe",
     "parse_building",
     "run",
     "table",

@@ -8,131 +8,58 @@ timings. ``run(input, output, ...)`` is the whole job: import, generate, export;
 
 from __future__ import annotations
 
-import importlib.util
+import math
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from pgcad.city.recipe import City, Recipe, load_recipe_file
+from pgcad.city.recipes.default import recipe as default_recipe
+from pgcad.errors import PgcadError
 from pgcad.io.report import ImportReport
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["City", "CityResult", "generate", "load_recipe", "run", "table"]
+__all__ = [
+    "DEMO_CENTRE",
+    "TABLE1_HECTARES",
+    "CityResult",
+    "generate",
+    "load_recipe",
+    "run",
+    "same_file",
+    "square_bbox",
+    "table",
+]
 
-Recipe = Callable[[ShapeList, "City"], Any]
-
-
-@dataclass
-class City:
-    """What a recipe builds: named groups of shapes, timings of its steps, a report.
-
-    Recipes call :meth:`add` to register output groups (``"buildings"``, ``"roofs"``,
-    ``"roads"``, ...), :meth:`step` to time their stages, and :meth:`roofs` to roof
-    top faces by their ``RoofShape`` labels.
-    """
-
-    model: Any
-    groups: dict[str, ShapeList] = field(default_factory=dict)
-    timings: dict[str, float] = field(default_factory=dict)
-    report: ImportReport = field(default_factory=ImportReport)
-    progress: Callable[[str], None] | None = None
-    _t: float = field(default_factory=time.perf_counter)
-
-    def add(self, name: str, shapes: ShapeList) -> ShapeList:
-        """Register shapes under a group name (appends to an existing group)."""
-        self.groups[name] = self.groups[name] + shapes if name in self.groups else shapes
-        return shapes
-
-    def step(self, name: str) -> None:
-        """Record the time since the previous step under ``name``."""
-        now = time.perf_counter()
-        self.timings[name] = self.timings.get(name, 0.0) + now - self._t
-        self._t = now
-        if self.progress:
-            self.progress(name)
-
-    def roofs(self, tops: ShapeList, tag: str = "Roof") -> ShapeList:
-        """Roof the given top faces from their labels ``RoofShape``, ``RoofHeight``,
-        ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. The roof
-        shells go into the ``roofs`` group and are returned."""
-        try:
-            from pgcad.ops.roof import Roof, RoofConstruction
-        except ImportError:  # pragma: no cover - roofs not available
-            self.report.note("roofs unavailable", "pgcad.ops.roof is missing: flat roofs")
-            return ShapeList._from_arrays(self.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
-        from pgcad.city.semantics import parse_direction
-        from pgcad.ops.base import PerShape
-        from pgcad.query import F
-
-        # Parameters of all roofs read column-wise; one Roof value per face, no callable.
-        kinds = np.asarray(tops.label_values("RoofShape"), dtype=object)
-        heights = np.asarray(tops.label_values("RoofHeight"), dtype=float)
-        directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
-        orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
-        roofs: list[Roof | None] = []
-        made: dict[tuple[Any, ...], Roof] = {}  # Roof values are immutable: share equal ones
-        for key in zip(
-            kinds.tolist(),
-            heights.tolist(),
-            directions.tolist(),
-            orientations.tolist(),
-            strict=True,
-        ):
-            kind, h, d, o = key
-            if not isinstance(kind, str) or kind == "flat":
-                roofs.append(None)  # not operated (see the condition)
-                continue
-            # absent values come as None or NaN; NaN would never match a key
-            h = h if h == h and h > 0 else None
-            d = d if d == d else None
-            o = o if o == o else None
-            key = (kind, h, d, o)
-            r = made.get(key)
-            if r is None:
-                r = made[key] = Roof(
-                    kind,
-                    height=h,
-                    direction=parse_direction(d)[0] if d is not None else None,
-                    orientation=o if o in ("along", "across") else None,
-                )
-            roofs.append(r)
-        op = RoofConstruction(tag, tops).set_condition(
-            (F.label("RoofShape") != "flat") & F.label("RoofShape").exists()
-        )
-        out = op.set_value(PerShape(roofs)).apply().of_type(ShapeType.SHELL)
-        return self.add("roofs", out)
-
-    @property
-    def shapes(self) -> ShapeList:
-        """Every registered shape, group after group."""
-        return ShapeList.concat(self.groups.values(), model=self.model)
+#: Lon/lat centre of the embedded Helsinki extract: the Table 1 cuts are squares around it.
+DEMO_CENTRE = (24.944298, 60.171631)
+#: The areas of the paper's Table 1 rows, hectares.
+TABLE1_HECTARES = (1, 5, 10, 100)
 
 
 def load_recipe(recipe: str | Path | Recipe | None) -> Recipe:
-    """The recipe function: the default one, a callable, or ``recipe`` from a Python file."""
-    if recipe is None:
-        from pgcad.city.recipes.default import recipe as default
+    """The recipe to run: the default one (None), a callable, or ``recipe`` from a file.
 
-        return default
+    Raises
+    ------
+    RecipeError
+        For a file that cannot be used (see :func:`pgcad.city.recipe.load_recipe_file`).
+
+    Examples
+    --------
+    >>> load_recipe(None).__module__
+    'pgcad.city.recipes.default'
+    """
+    if recipe is None:
+        return default_recipe
     if callable(recipe):
         return recipe
-    path = Path(recipe)
-    if not path.is_file():
-        raise FileNotFoundError(f"recipe file {str(path)!r} does not exist")
-    spec = importlib.util.spec_from_file_location(f"pgcad_recipe_{path.stem}", path)
-    if spec is None or spec.loader is None:
-        raise ImportError(f"cannot load recipe {str(path)!r}")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    fn = getattr(module, "recipe", None)
-    if not callable(fn):
-        raise AttributeError(f"recipe file {str(path)!r} defines no function recipe(shapes, city)")
-    return fn  # type: ignore[no-any-return]
+    return load_recipe_file(recipe)
 
 
 def generate(
@@ -140,8 +67,25 @@ def generate(
     recipe: str | Path | Recipe | None = None,
     *,
     progress: Callable[[str], None] | None = None,
+    city: City | None = None,
 ) -> City:
     """Run a recipe over imported shapes and return the :class:`City` it built.
+
+    Parameters
+    ----------
+    shapes : ShapeList
+        The imported shapes; their model's ``meta["import_report"]`` becomes the
+        city's report.
+    recipe : str, Path or Recipe, optional
+        The default recipe, a Python file defining ``recipe(shapes, city)``, or a callable.
+    progress : callable, optional
+        Called with each step name.
+    city : City, optional
+        The city to build into (default a new one).
+
+    Returns
+    -------
+    City
 
     Examples
     --------
@@ -154,11 +98,13 @@ def generate(
     >>> round(float(city.groups["buildings"].volumes.sum()), 6)
     720.0
     """
-    city = City(model=shapes.model, progress=progress)
+    fn = load_recipe(recipe)
+    if city is None:
+        city = City(model=shapes.model, progress=progress)
     rep = shapes.model.meta.get("import_report")
     if isinstance(rep, ImportReport):
         city.report = rep
-    load_recipe(recipe)(shapes, city)
+    fn(shapes, city)
     return city
 
 
@@ -220,35 +166,120 @@ def _area_ha(shapes: ShapeList) -> float:
     return float((hi[0] - lo[0]) * (hi[1] - lo[1]) / 1e4)
 
 
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """Whether two paths name the same file: after resolving ``..`` and symlinks, or
+    (when both exist) the same inode, which also catches hard links and other spellings
+    on case-insensitive file systems.
+
+    Examples
+    --------
+    >>> same_file("a/../x.glb", "x.glb"), same_file("x.glb", "y.glb")
+    (True, False)
+    """
+    pa, pb = Path(a).expanduser(), Path(b).expanduser()
+    if pa.resolve() == pb.resolve():
+        return True
+    try:
+        return os.path.samefile(pa, pb)
+    except OSError:
+        return False
+
+
+def square_bbox(centre: Sequence[float], hectares: float) -> tuple[float, float, float, float]:
+    """A lon/lat box of ``hectares`` (a square, on a sphere of 6,371 km) around ``centre``.
+
+    Examples
+    --------
+    >>> [round(v, 5) for v in square_bbox((24.94, 60.17), 1)]
+    [24.939, 60.16955, 24.941, 60.17045]
+    """
+    lon, lat = float(centre[0]), float(centre[1])
+    half = math.sqrt(hectares * 1e4) / 2
+    dlat = half / 111_320.0
+    dlon = half / (111_320.0 * math.cos(math.radians(lat)))
+    return (lon - dlon, lat - dlat, lon + dlon, lat + dlat)
+
+
 def run(
     input: str | Path,
     output: str | Path | None,
     *,
     recipe: str | Path | Recipe | None = None,
     bbox: Sequence[float] | None = None,
+    crs: Any = None,
     progress: bool = False,
     export_options: dict[str, Any] | None = None,
 ) -> tuple[City, CityResult]:
-    """Import ``input``, generate the city, write ``output`` (any pgcad.io format)."""
+    """Import ``input``, generate the city, write ``output`` (any pgcad.io format).
+
+    Parameters
+    ----------
+    input : str or Path
+        A GIS file :func:`pgcad.io.read` reads (OSM PBF/XML, GeoPackage, GeoJSON, ...).
+    output : str or Path or None
+        The file to write (format from the suffix), or None to write nothing. Never the
+        input itself.
+    recipe : str, Path or Recipe, optional
+        See :func:`generate`.
+    bbox : (4,) float, optional
+        Only features intersecting this lon/lat box ``(minlon, minlat, maxlon, maxlat)``.
+    crs : str, optional
+        The world CRS of the model (``"EPSG:XXXX"``, projected, metres) instead of the
+        default frame (see :func:`pgcad.crs.local_frame`).
+    progress : bool
+        Show a progress bar on a terminal.
+    export_options : dict, optional
+        Options for the writer, over the defaults: for glTF ``merge=True`` and the
+        recipe's ``group_by`` (:meth:`City.plan`), e.g. ``{"merge": False}`` for a node
+        per building or ``{"center": False}``.
+
+    Returns
+    -------
+    (City, CityResult)
+        ``CityResult.output`` is None when nothing was written (no output, or no shapes).
+
+    Raises
+    ------
+    PgcadError
+        If ``output`` is ``input``; import and export errors (``pgcad.io.FormatError``).
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> city, r = run(pgcad.data.demo_path(), None, bbox=square_bbox(DEMO_CENTRE, 1))
+    >>> r.buildings > 0, r.output is None, city.shapes.model.crs
+    (True, True, 'EPSG:32635')
+    """
     import pgcad.io
 
+    if output is not None and same_file(input, output):
+        raise PgcadError(f"refusing to overwrite the input {str(input)!r} with the output")
     say = _Progress(enabled=progress)
     t0 = time.perf_counter()
     kw: dict[str, Any] = {}
     if bbox is not None:
         kw["bbox"] = tuple(bbox)
+    if crs is not None:
+        kw["crs"] = crs
     shapes = pgcad.io.read(input, **kw)
     t1 = time.perf_counter()
     say("loaded")
-    city = generate(shapes, recipe, progress=say)
+    city = City(model=shapes.model, progress=say)
+    say.city = city
+    generate(shapes, recipe, city=city)
     t2 = time.perf_counter()
     out_shapes = city.shapes
     path = None
     if output is not None and len(out_shapes):
-        # glTF: one mesh (a primitive per material) in which every building, road and
-        # block is a feature with its labels: a few draw calls for a whole city
+        # glTF: one mesh (a primitive per material) in which every feature (e.g. every
+        # building, road and block of the default recipe) carries its labels: a few
+        # draw calls for a whole city
         gltf = str(output).lower().endswith((".glb", ".gltf"))
-        opts: dict[str, Any] = {"group_by": "BuildingId", "merge": True} if gltf else {}
+        opts: dict[str, Any] = {}
+        if gltf:
+            opts["merge"] = True
+            if city.group_by is not None:
+                opts["group_by"] = city.group_by
         opts.update(export_options or {})
         path = pgcad.io.write(output, out_shapes, **opts)
     t3 = time.perf_counter()
@@ -269,24 +300,19 @@ def run(
 
 
 class _Progress:
-    """A one-line progress display on stderr (only when enabled and a terminal)."""
-
-    steps = (
-        "loaded",
-        "footprints",
-        "parameters",
-        "walls",
-        "roofs",
-        "materials",
-        "streets",
-        "surfaces",
-        "exported",
-    )
+    """A one-line progress display on stderr (only when enabled and a terminal); the
+    steps between loading and export are those the recipe announced (:meth:`City.plan`)."""
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled and sys.stderr.isatty()
         self.t0 = time.perf_counter()
         self.i = 0
+        self.city: City | None = None
+
+    @property
+    def steps(self) -> tuple[str, ...]:
+        planned = self.city.steps if self.city is not None else ()
+        return ("loaded", *planned, "exported")
 
     def __call__(self, name: str) -> None:
         if not self.enabled:

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pgcad.errors import PgcadError
+
 __all__ = ["ViewerError", "Model", "prepare_model", "model_bytes", "STATIC_DIR", "viewer_js"]
 
 #: Folder of the bundled viewer assets (``viewer.js``, built by ``viewer/build.sh``).
@@ -19,7 +21,7 @@ STATIC_DIR = Path(__file__).with_name("static")
 GLTF_SUFFIXES = (".glb", ".gltf")
 
 
-class ViewerError(RuntimeError):
+class ViewerError(PgcadError, RuntimeError):
     """A model cannot be shown or rendered (missing file, converter, browser...)."""
 
 

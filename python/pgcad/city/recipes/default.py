@@ -25,7 +25,7 @@ from pgcad import (
     Transform,
     Transformation,
 )
-from pgcad.city.generate import City
+from pgcad.city.recipe import City
 from pgcad.city.semantics import building_parameters
 from pgcad.textures import material
 
@@ -65,8 +65,26 @@ DEFAULT_ROOFS = {
 }
 
 
+#: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
+STEPS = ("footprints", "parameters", "walls", "roofs", "materials", "streets", "surfaces")
+
+
 def recipe(shapes: ShapeList, city: City) -> None:
-    """Build the city from imported shapes (see the module docstring)."""
+    """Build the city from imported shapes (see the module docstring).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> with pgcad.Model() as m:
+    ...     fp = faces_from_polygons([shapely.box(0, 0, 10, 8)], labels=[
+    ...         {"Kind": "Building", "Id": "way/1", "building": "house"}])
+    ...     city = City(m)
+    ...     recipe(fp, city)
+    >>> city.group_by, list(city.groups), len(city.timings) == len(city.steps)
+    ('BuildingId', ['buildings', 'roofs'], True)
+    """
+    city.plan(*STEPS, group_by="BuildingId")  # one exported feature per building
     # 1. Which footprints make buildings: outlines without parts, and the parts.
     outlines = shapes.labeled(Kind="Building")
     outlines = outlines.where(~(F.label("HasParts") == True))  # noqa: E712 (an F expression)

@@ -1,0 +1,228 @@
+"""What a city recipe sees: the :class:`City` it fills, the :class:`Recipe` protocol, and
+the loading of recipe files.
+
+This module sits below the recipes (``pgcad.city.recipes.*`` import it) and knows none
+of them; :mod:`pgcad.city.generate` picks the default recipe and runs it.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from pgcad.errors import PgcadError
+from pgcad.io.report import ImportReport
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["City", "Recipe", "RecipeError", "load_recipe_file"]
+
+
+class Recipe(Protocol):
+    """A city recipe: a callable ``recipe(shapes, city)`` that builds into ``city``.
+
+    ``shapes`` are the imported shapes (faces labelled ``Kind=Building/BuildingPart/
+    Road/Block`` with their source tags); the recipe registers what it builds with
+    :meth:`City.add` and may announce its steps and feature grouping with
+    :meth:`City.plan`. Its return value is ignored.
+
+    Examples
+    --------
+    >>> def boxes(shapes: ShapeList, city: City) -> None:
+    ...     city.add("all", shapes)
+    >>> r: Recipe = boxes
+    """
+
+    def __call__(self, shapes: ShapeList, city: City, /) -> object:
+        """Build the city from ``shapes`` into ``city``."""
+
+
+class RecipeError(PgcadError, ValueError):
+    """A recipe file cannot be used: missing, not Python, or without ``recipe``."""
+
+
+@dataclass
+class City:
+    """What a recipe builds: named groups of shapes, timings of its steps, a report.
+
+    Recipes call :meth:`plan` to name their steps and how an export groups shapes into
+    features, :meth:`add` to register output groups (``"buildings"``, ``"roofs"``,
+    ``"roads"``, ...), :meth:`step` to time their stages, and :meth:`roofs` to roof
+    top faces by their ``RoofShape`` labels.
+
+    Attributes
+    ----------
+    model : pgcad.Model
+        The model the shapes live in.
+    groups : dict of str to ShapeList
+        The registered output groups, in order.
+    timings : dict of str to float
+        Seconds per step name.
+    report : ImportReport
+        The import report, which the recipe extends.
+    steps : tuple of str
+        The step names the recipe announced (:meth:`plan`), for progress displays.
+    group_by : str or None
+        The label key whose equal values make one exported feature (e.g. one glTF
+        feature per building), or None: one feature per shape.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> with pgcad.Model() as m:
+    ...     city = City(m)
+    ...     city.plan("boxes", group_by="Id")
+    ...     _ = city.add("boxes", faces_from_polygons([shapely.box(0, 0, 1, 1)]))
+    ...     city.step("boxes")
+    >>> city.steps, city.group_by, len(city.shapes), list(city.timings)
+    (('boxes',), 'Id', 1, ['boxes'])
+    """
+
+    model: Any
+    groups: dict[str, ShapeList] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    report: ImportReport = field(default_factory=ImportReport)
+    progress: Callable[[str], None] | None = None
+    steps: tuple[str, ...] = ()
+    group_by: str | None = None
+    _t: float = field(default_factory=time.perf_counter)
+
+    def plan(self, *steps: str, group_by: str | None = None) -> None:
+        """Announce the names of the recipe's steps (in the order of its :meth:`step`
+        calls) and the label key that groups exported shapes into features."""
+        self.steps = tuple(str(s) for s in steps)
+        self.group_by = group_by
+
+    def add(self, name: str, shapes: ShapeList) -> ShapeList:
+        """Register shapes under a group name (appends to an existing group); returns them."""
+        self.groups[name] = self.groups[name] + shapes if name in self.groups else shapes
+        return shapes
+
+    def step(self, name: str) -> None:
+        """Record the time since the previous step under ``name``."""
+        now = time.perf_counter()
+        self.timings[name] = self.timings.get(name, 0.0) + now - self._t
+        self._t = now
+        if self.progress:
+            self.progress(name)
+
+    def roofs(self, tops: ShapeList, tag: str = "Roof") -> ShapeList:
+        """Roof the given top faces from their labels ``RoofShape``, ``RoofHeight``,
+        ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. The roof
+        shells go into the ``roofs`` group and are returned."""
+        try:
+            from pgcad.ops.roof import Roof, RoofConstruction
+        except ImportError:  # pragma: no cover - roofs not available
+            self.report.note("roofs unavailable", "pgcad.ops.roof is missing: flat roofs")
+            return ShapeList._from_arrays(self.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        from pgcad.city.semantics import parse_direction
+        from pgcad.ops.base import PerShape
+        from pgcad.query import F
+
+        # Parameters of all roofs read column-wise; one Roof value per face, no callable.
+        kinds = np.asarray(tops.label_values("RoofShape"), dtype=object)
+        heights = np.asarray(tops.label_values("RoofHeight"), dtype=float)
+        directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
+        orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
+        roofs: list[Roof | None] = []
+        made: dict[tuple[Any, ...], Roof] = {}  # Roof values are immutable: share equal ones
+        for key in zip(
+            kinds.tolist(),
+            heights.tolist(),
+            directions.tolist(),
+            orientations.tolist(),
+            strict=True,
+        ):
+            kind, h, d, o = key
+            if not isinstance(kind, str) or kind == "flat":
+                roofs.append(None)  # not operated (see the condition)
+                continue
+            # absent values come as None or NaN; NaN would never match a key
+            h = h if h == h and h > 0 else None
+            d = d if d == d else None
+            o = o if o == o else None
+            key = (kind, h, d, o)
+            r = made.get(key)
+            if r is None:
+                r = made[key] = Roof(
+                    kind,
+                    height=h,
+                    direction=parse_direction(d)[0] if d is not None else None,
+                    orientation=o if o in ("along", "across") else None,
+                )
+            roofs.append(r)
+        op = RoofConstruction(tag, tops).set_condition(
+            (F.label("RoofShape") != "flat") & F.label("RoofShape").exists()
+        )
+        out = op.set_value(PerShape(roofs)).apply().of_type(ShapeType.SHELL)
+        return self.add("roofs", out)
+
+    @property
+    def shapes(self) -> ShapeList:
+        """Every registered shape, group after group."""
+        return ShapeList.concat(self.groups.values(), model=self.model)
+
+
+def load_recipe_file(path: str | Path) -> Recipe:
+    """The function ``recipe`` of a Python file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A Python file defining ``recipe(shapes, city)``.
+
+    Returns
+    -------
+    Recipe
+
+    Raises
+    ------
+    RecipeError
+        If the file is missing, does not compile or fails while loading (the message
+        names the file and line), or defines no callable ``recipe``.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "mine.py")
+    >>> _ = open(p, "w").write("def recipe(shapes, city):\\n    city.add('all', shapes)\\n")
+    >>> load_recipe_file(p).__name__
+    'recipe'
+    >>> _ = open(p, "w").write("def build(shapes, city): pass\\n")
+    >>> load_recipe_file(p)
+    Traceback (most recent call last):
+    ...
+    pgcad.city.recipe.RecipeError: recipe file '...mine.py' defines no function recipe(shapes, city)
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise RecipeError(f"recipe file {str(p)!r} does not exist")
+    spec = importlib.util.spec_from_file_location(f"pgcad_recipe_{p.stem}", p)
+    if spec is None or spec.loader is None:
+        raise RecipeError(f"recipe file {str(p)!r} is not a Python file")
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except SyntaxError as e:
+        raise RecipeError(f"recipe file {str(p)!r} line {e.lineno}: {e.msg}") from e
+    except Exception as e:
+        line = next(
+            (f.lineno for f in reversed(traceback.extract_tb(e.__traceback__)) if f.filename
+             == str(p)), None
+        )  # fmt: skip
+        at = f" line {line}" if line else ""
+        raise RecipeError(
+            f"recipe file {str(p)!r}{at} failed to load: {type(e).__name__}: {e}"
+        ) from e
+    fn = getattr(module, "recipe", None)
+    if not callable(fn):
+        raise RecipeError(f"recipe file {str(p)!r} defines no function recipe(shapes, city)")
+    return fn  # type: ignore[no-any-return]
