@@ -1,16 +1,66 @@
 """The ``pgcad`` command line.
 
-Each subcommand is a small function registered in :func:`build_parser`; the
-work itself lives in the library so that scripts and the CLI share one code path.
+Each subcommand is a small function registered in :func:`build_parser`; the work
+itself lives in the library so that scripts and the CLI share one code path.
+
+Every command exits 0 only when it wrote what was asked. Any failure, and any run that
+writes nothing, prints one line ``pgcad COMMAND: what went wrong`` on standard error
+(no traceback; ``PGCAD_TRACEBACK=1`` shows it for unexpected errors) and exits 1 (2 for
+bad arguments, 130 on Ctrl-C, 143 on SIGTERM). SIGTERM and SIGINT unwind like errors,
+so atomic writes remove their temporary files and ``pgcad view`` its converted model;
+temporary files left by a killed run (SIGKILL) are removed by the next run that writes
+into the same folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import math
+import os
+import signal
 import sys
-from collections.abc import Sequence
+import tempfile
+import threading
+import traceback
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
 
-__all__ = ["build_parser", "main"]
+__all__ = ["FORMATS", "CliError", "build_parser", "main"]
+
+#: ``--format`` names and the file suffix (for 3D Tiles: the file in the output folder).
+FORMATS: dict[str, str] = {
+    "glb": ".glb",
+    "gltf": ".gltf",
+    "cityjson": ".city.json",
+    "cityjsonl": ".city.jsonl",
+    "obj": ".obj",
+    "stl": ".stl",
+    "ply": ".ply",
+    "3dtiles": "tileset.json",
+}
+_GLTF = ("glb", "gltf")
+#: Inputs that are already 3D models in their own frame: --crs and --bbox do not apply.
+_MESH_INPUTS = (".glb", ".gltf", ".city.json", ".cityjson", ".city.jsonl", ".jsonl", ".json")
+
+
+class CliError(Exception):
+    """A failure the command reports in one line, with its exit code (2: bad arguments).
+
+    Examples
+    --------
+    >>> CliError("no input").code
+    1
+    """
+
+    def __init__(self, message: str, code: int = 1) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+class _Terminated(BaseException):
+    """Raised by the SIGTERM handler so that every ``finally`` and cleanup runs."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,13 +84,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# ---- pgcad city ---------------------------------------------------------------------
+
+
 def _add_city(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "city",
         help="generate a 3D city from GIS data (OSM .pbf/.osm/.osm.bz2, GeoPackage, GeoJSON, ...)",
+        description="Import GIS data, run a city recipe, write a 3D model. Exits non-zero "
+        "(with one line on stderr) when anything fails or nothing is written.",
     )
     p.add_argument("input", nargs="?", help="input GIS file (omit with --demo)")
-    p.add_argument("-o", "--output", help="output file: .glb, .gltf, .city.json, .obj, .stl, .ply")
+    p.add_argument(
+        "-o",
+        "--output",
+        help="output file (.glb, .gltf, .city.json, .city.jsonl, .obj, .stl, .ply), or a "
+        "folder with --format 3dtiles",
+    )
+    p.add_argument(
+        "--format",
+        choices=sorted(FORMATS),
+        help="output format (default: from the suffix of -o; glb for --demo)",
+    )
     p.add_argument("--recipe", help="a Python file defining recipe(shapes, city)")
     p.add_argument(
         "--bbox",
@@ -50,9 +115,29 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         help="only features intersecting this lon/lat box",
     )
     p.add_argument(
+        "--crs",
+        metavar="EPSG:XXXX",
+        help="projected metric CRS of the output (default: the UTM zone of the data's "
+        "centre, or the input's own projected CRS)",
+    )
+    p.add_argument(
+        "--center",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="glTF: move the model's centre to x = z = 0, ground at y = 0 (default: on)",
+    )
+    p.add_argument(
+        "--merge",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="glTF: one mesh per material with a feature per building (default), or "
+        "--no-merge: a node per building",
+    )
+    p.add_argument(
         "--demo",
         action="store_true",
-        help="run on the embedded Helsinki extract; writes helsinki.glb and helsinki.png",
+        help="run on the embedded Helsinki extract: prints the paper's Table 1 rows "
+        "(1, 5, 10, 100 ha) and writes helsinki.glb and helsinki.png",
     )
     p.add_argument("--png", help="also render a picture of the result (headless Chromium)")
     p.add_argument("--no-png", action="store_true", help="no picture, not even with --demo")
@@ -60,45 +145,233 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_city)
 
 
+def _check_bbox(bbox: Sequence[float] | None) -> tuple[float, ...] | None:
+    if bbox is None:
+        return None
+    b = tuple(float(v) for v in bbox)
+    text = " ".join(f"{v:g}" for v in b)
+    if not all(math.isfinite(v) for v in b):
+        raise CliError(f"--bbox {text}: every value must be a finite number", 2)
+    if not (
+        -180 <= b[0] <= 180 and -180 <= b[2] <= 180 and -90 <= b[1] <= 90 and -90 <= b[3] <= 90
+    ):
+        raise CliError(
+            f"--bbox {text}: longitudes must be in [-180, 180], latitudes in [-90, 90]", 2
+        )
+    if b[0] >= b[2] or b[1] >= b[3]:
+        raise CliError(
+            f"--bbox {text}: need MINLON < MAXLON and MINLAT < MAXLAT (the box is "
+            + ("inverted" if b[0] > b[2] or b[1] > b[3] else "empty")
+            + ")",
+            2,
+        )
+    return b
+
+
+def _format_of(path: str) -> str | None:
+    name = path.lower()
+    if Path(name).name == "tileset.json":
+        return "3dtiles"
+    best = None
+    for fmt, suffix in FORMATS.items():
+        if suffix.startswith(".") and name.endswith(suffix):
+            if best is None or len(suffix) > len(FORMATS[best]):
+                best = fmt
+    return best
+
+
+def _output_path(output: str | None, fmt: str | None, demo: bool) -> tuple[Path, str]:
+    """The file to write and its format, from -o and --format."""
+    if output is None:
+        if not demo:
+            raise CliError("-o/--output is required (or use --demo)", 2)
+        fmt = fmt or "glb"
+        suffix = FORMATS[fmt]
+        return (Path("helsinki") / suffix if fmt == "3dtiles" else Path("helsinki" + suffix)), fmt
+    named = _format_of(output)
+    if fmt is None:
+        if named is None:
+            known = ", ".join(s for s in FORMATS.values() if s.startswith("."))
+            raise CliError(
+                f"cannot tell the format of -o {output!r}: give a suffix ({known}) or --format", 2
+            )
+        return Path(output), named
+    if named is not None and named != fmt:
+        raise CliError(f"-o {output!r} is {named} but --format is {fmt}", 2)
+    if named == fmt:
+        return Path(output), fmt
+    if fmt == "3dtiles":
+        return Path(output) / FORMATS[fmt], fmt
+    return Path(output + FORMATS[fmt]), fmt
+
+
+def _beside(output: Path, fmt: str, suffix: str) -> Path:
+    """``helsinki.city.json`` -> ``helsinki.png``; a 3D Tiles folder ``out/`` -> ``out.png``.
+
+    Examples
+    --------
+    >>> str(_beside(Path("a/helsinki.city.json"), "cityjson", ".png"))
+    'a/helsinki.png'
+    >>> str(_beside(Path("out/tileset.json"), "3dtiles", ".png"))
+    'out.png'
+    """
+    if fmt == "3dtiles":
+        return output.parent.with_name(output.parent.name + suffix)
+    return output.with_name(output.name[: -len(FORMATS[fmt])] + suffix)
+
+
+def _export_options(args: argparse.Namespace, fmt: str) -> dict[str, Any]:
+    opts: dict[str, Any] = {}
+    for flag in ("center", "merge"):
+        value = getattr(args, flag)
+        if value is None:
+            continue
+        if fmt not in _GLTF:
+            word = flag if value else f"no-{flag}"
+            raise CliError(f"--{word} applies to glTF output (.glb/.gltf), not {fmt}", 2)
+        opts[flag] = value
+    return opts
+
+
+def _prepare_folder(target: Path, fmt: str) -> bool:
+    """Make sure the output folder exists (3D Tiles: create it); remove temporary files
+    of killed runs there. Returns whether the folder was created."""
+    from pgcad.io.tempnames import remove_stale_temp_files
+
+    folder = target.parent if str(target.parent) else Path(".")
+    made = False
+    if fmt == "3dtiles" and not folder.exists():
+        folder.mkdir(parents=True)
+        made = True
+    if not folder.is_dir():
+        raise CliError(f"cannot write {str(target)!r}: folder {str(folder)!r} does not exist")
+    for p in remove_stale_temp_files(folder):
+        print(f"removed {p} (left by a killed run)", file=sys.stderr)
+    return made
+
+
 def _run_city(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from pgcad.city import run, table
+    from pgcad.city.generate import same_file
 
+    bbox = _check_bbox(args.bbox)
+    crs = _check_crs(args.crs)
     if args.demo:
         import pgcad.data
 
+        if args.input:
+            raise CliError("give an INPUT file or --demo, not both", 2)
         source = pgcad.data.demo_path()
-        output = args.output or "helsinki.glb"
-        png = None if args.no_png else (args.png or str(Path(output).with_suffix(".png")))
     elif args.input:
-        source, output, png = args.input, args.output, args.png
-        if output is None:
-            print("pgcad city: -o/--output is required (or use --demo)", file=sys.stderr)
-            return 2
+        source = Path(args.input)
     else:
-        print("pgcad city: give an INPUT file or --demo", file=sys.stderr)
-        return 2
+        raise CliError("give an INPUT file or --demo", 2)
+    if (crs is not None or bbox is not None) and source.name.lower().endswith(_MESH_INPUTS):
+        flag = "--crs" if crs is not None else "--bbox"
+        raise CliError(f"{flag} applies to GIS inputs (OSM, GeoPackage, GeoJSON, ...), "
+                       f"not {source.name!r}", 2)  # fmt: skip
+    output, fmt = _output_path(args.output, args.format, args.demo)
+    png = None if args.no_png else args.png
+    if args.demo and png is None and not args.no_png:
+        png = str(_beside(output, fmt, ".png"))
+    for what, path in (("output", output), ("--png", png)):
+        if path is not None and same_file(source, path):
+            raise CliError(f"refusing to overwrite the input {str(source)!r} with the {what}", 2)
+    if png is not None and same_file(output, png):
+        raise CliError(f"--png {png!r} is the output file", 2)
+    opts = _export_options(args, fmt)
+    made = _prepare_folder(output, fmt)
+    if png is not None:
+        _prepare_folder(Path(png), "png")
+
+    if args.demo:
+        rows = _table1_rows(source, args.recipe, crs, fmt, opts)
+    else:
+        rows = []
     try:
         city, result = run(
-            source, output, recipe=args.recipe, bbox=args.bbox, progress=not args.quiet
+            source,
+            output,
+            recipe=args.recipe,
+            bbox=bbox,
+            crs=crs,
+            progress=not args.quiet,
+            export_options=opts,
         )
-    except (OSError, ValueError) as e:
-        print(f"pgcad city: {e}", file=sys.stderr)
-        return 1
-    print(table([(Path(str(source)).name, result)]))
-    print(f"wrote {result.output}" if result.output else "nothing to write")
-    if city.report and len(city.report):
-        print(city.report.summary() if hasattr(city.report, "summary") else city.report)
-    if png and result.output and str(result.output).endswith((".glb", ".gltf")):
-        try:
-            from pgcad.viewer import render
+    except BaseException:
+        if made:
+            with contextlib.suppress(OSError):
+                output.parent.rmdir()  # only if empty
+        raise
+    name = "whole extract" if args.demo else source.name
+    print(table([*rows, (name, result)]))
+    if city.report is not None and len(city.report):
+        print(city.report.summary())
+    if result.output is None:
+        if made:
+            with contextlib.suppress(OSError):
+                output.parent.rmdir()
+        where = " inside --bbox" if bbox is not None else ""
+        if result.base_entities == 0:
+            raise CliError(f"nothing to write: {source.name!r} has no features{where}")
+        raise CliError(
+            f"nothing to write: the recipe built no shapes from {result.base_entities} "
+            f"features of {source.name!r}"
+        )
+    print(f"wrote {result.output}")
+    if png is not None:
+        from pgcad.viewer import ViewerError, render
 
+        try:
             render(result.output, png, size=(1280, 800), camera=(30, 35, 0.9))
-            print(f"wrote {png}")
-        except Exception as e:  # the picture is a bonus: say why it is missing
-            print(f"no picture: {e}", file=sys.stderr)
+        except ViewerError as e:
+            hint = " (--no-png skips the picture)" if args.demo else ""
+            raise CliError(f"wrote {result.output} but no picture: {_one_line(e)}{hint}") from e
+        print(f"wrote {png}")
     return 0
+
+
+def _check_crs(crs: str | None) -> str | None:
+    if crs is None:
+        return None
+    from pgcad.crs import metric_crs
+
+    try:
+        return metric_crs(crs)
+    except ValueError as e:
+        raise CliError(f"--crs: {e}", 2) from e
+
+
+def _table1_rows(
+    source: Path, recipe: str | None, crs: str | None, fmt: str, opts: dict[str, Any]
+) -> list[tuple[str, Any]]:
+    """The paper's Table 1 rows: squares of 1, 5, 10 and 100 ha cut from the demo data,
+    each imported, generated and exported (into a temporary folder)."""
+    from pgcad.city import run
+    from pgcad.city.generate import DEMO_CENTRE, TABLE1_HECTARES, square_bbox
+
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="pgcad-table1-") as tmp:
+        for ha in TABLE1_HECTARES:
+            name = f"{ha} ha"
+            out = Path(tmp) / f"{ha}ha" / FORMATS[fmt] if fmt == "3dtiles" else None
+            if out is None:
+                out = Path(tmp) / f"{ha}ha{FORMATS[fmt]}"
+            else:
+                out.parent.mkdir()
+            _city, r = run(
+                source,
+                out,
+                recipe=recipe,
+                bbox=square_bbox(DEMO_CENTRE, ha),
+                crs=crs,
+                export_options=opts,
+            )
+            rows.append((name, r))
+    return rows
+
+
+# ---- pgcad view / render ------------------------------------------------------------
 
 
 def _add_view(sub: argparse._SubParsersAction) -> None:
@@ -122,20 +395,16 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--verbose", action="store_true", help="log every request")
 
     def run(args: argparse.Namespace) -> int:
-        from pgcad.viewer import ViewerError, serve
+        from pgcad.viewer import serve
 
-        try:
-            serve(
-                args.path,
-                port=args.port,
-                open_browser=not args.no_browser,
-                camera=args.camera,
-                color_by=args.color_by,
-                verbose=args.verbose,
-            )
-        except (ViewerError, OSError) as exc:
-            print(f"pgcad view: {exc}", file=sys.stderr)
-            return 1
+        serve(
+            args.path,
+            port=args.port,
+            open_browser=not args.no_browser,
+            camera=args.camera,
+            color_by=args.color_by,
+            verbose=args.verbose,
+        )
         return 0
 
     p.set_defaults(func=run)
@@ -146,7 +415,7 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
         "render",
         help="render a model to a PNG picture (headless Chromium)",
         description="Render PATH to a PNG with the pgcad viewer in headless Chromium "
-        "(needs /usr/bin/chromium and `pip install playwright`).",
+        "(the system browser, e.g. /usr/bin/chromium; no other package needed).",
     )
     p.add_argument("path", metavar="PATH", help="model file (.glb, .gltf, .city.json, ...)")
     p.add_argument("-o", "--output", required=True, metavar="PNG", help="picture to write")
@@ -166,35 +435,110 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--timeout", type=float, default=60.0, help="seconds (default 60)")
 
     def run(args: argparse.Namespace) -> int:
-        from pgcad.viewer import ViewerError, render
+        from pgcad.city.generate import same_file
+        from pgcad.viewer import render
 
-        try:
-            out = render(
-                args.path,
-                args.output,
-                size=tuple(args.size),
-                camera=args.camera,
-                color_by=args.color_by,
-                background=args.background,
-                timeout=args.timeout,
-            )
-        except (ViewerError, OSError, ValueError) as exc:
-            print(f"pgcad render: {exc}", file=sys.stderr)
-            return 1
+        if same_file(args.path, args.output):
+            raise CliError(f"refusing to overwrite the input {args.path!r} with the picture", 2)
+        _prepare_folder(Path(args.output), "png")
+        out = render(
+            args.path,
+            args.output,
+            size=tuple(args.size),
+            camera=args.camera,
+            color_by=args.color_by,
+            background=args.background,
+            timeout=args.timeout,
+        )
         print(out)
         return 0
 
     p.set_defaults(func=run)
 
 
+# ---- errors, signals, main ----------------------------------------------------------
+
+
+def _one_line(exc: BaseException, command: str | None = None) -> str:
+    """The message of ``exc`` on one line, without a repeated ``pgcad COMMAND:`` prefix."""
+    text = " ".join(str(exc).split())
+    if command is not None:
+        for prefix in (f"pgcad {command}:", f"pgcad {command}"):
+            if text.lower().startswith(prefix):
+                text = text[len(prefix) :].lstrip(" :")
+    return text or type(exc).__name__
+
+
+def _where(exc: BaseException) -> str:
+    """`` (file.py line N)`` of the innermost frame outside pgcad and the standard
+    library: e.g. the line of a user's recipe that raised."""
+    import pgcad
+
+    root = str(Path(pgcad.__file__).parent)
+    stdlib = os.path.dirname(os.__file__)
+    for f in reversed(traceback.extract_tb(exc.__traceback__)):
+        if not f.filename.startswith((root, stdlib, "<")) and "site-packages" not in f.filename:
+            return f" (in {f.filename} line {f.lineno})"
+    return ""
+
+
+@contextlib.contextmanager
+def _signals_unwind() -> Iterator[None]:
+    """SIGTERM raises :class:`_Terminated` (SIGINT already raises KeyboardInterrupt), so
+    that temporary files and folders are removed as on any error."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_term(signum: int, frame: Any) -> None:
+        raise _Terminated
+
+    old = signal.signal(signal.SIGTERM, on_term)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the ``pgcad`` command line and return its exit code."""
+    """Run the ``pgcad`` command line and return its exit code.
+
+    Examples
+    --------
+    >>> main(["city", "--demo", "--bbox", "25", "60", "24", "61"])
+    2
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "func"):
         parser.print_help()
         return 0
-    return int(args.func(args) or 0)
+    from pgcad.errors import PgcadError
+
+    name = args.command
+    try:
+        with _signals_unwind():
+            return int(args.func(args) or 0)
+    except CliError as e:
+        print(f"pgcad {name}: {_one_line(e, name)}", file=sys.stderr)
+        return e.code
+    except KeyboardInterrupt:
+        print(f"pgcad {name}: interrupted", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print(f"pgcad {name}: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
+    except (PgcadError, OSError, ValueError, ImportError, SyntaxError) as e:
+        print(f"pgcad {name}: {_one_line(e, name)}{_where(e)}", file=sys.stderr)
+        return 1
+    except Exception as e:
+        if os.environ.get("PGCAD_TRACEBACK"):
+            traceback.print_exc()
+        else:
+            hint = " (PGCAD_TRACEBACK=1 shows the traceback)"
+            print(f"pgcad {name}: {type(e).__name__}: {_one_line(e)}{_where(e)}{hint}",
+                  file=sys.stderr)  # fmt: skip
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

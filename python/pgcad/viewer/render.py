@@ -13,13 +13,12 @@ import base64
 import concurrent.futures
 import os
 import shutil
-import tempfile
 import urllib.parse
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from pgcad.io.tempnames import TEMP_SUFFIX, temp_prefix
+from pgcad.io import atomic_open
 from pgcad.viewer._model import ViewerError
 from pgcad.viewer._page import camera_config
 from pgcad.viewer.chromium import HeadlessChromium
@@ -68,14 +67,8 @@ def find_chromium() -> str | None:
 
 def _write_atomic(data: bytes, out: Path) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(out), suffix=TEMP_SUFFIX, dir=out.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_open(out, "wb") as f:
+        f.write(data)
 
 
 #: What the page says when it has drawn the model, or failed to.
