@@ -1,8 +1,8 @@
 """The pgcad viewer: local server, page in headless Chromium, renders, notebook embedding.
 
-Browser tests need Debian's Chromium (``apt-get install -y chromium``) and
-Playwright for Python (``pip install playwright``; never ``playwright install``):
-they skip with the reason when either is missing.
+Renders need Debian's Chromium (``apt-get install -y chromium``), driven over its
+DevTools pipe; the interactive page tests also need Playwright for Python (``pip install
+playwright``; never ``playwright install``). They skip with the reason when one is missing.
 """
 
 from __future__ import annotations
@@ -46,7 +46,24 @@ def glb(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def renderer() -> Iterator[viewer.Renderer]:
     if CHROMIUM is None or not HAVE_PLAYWRIGHT:
         pytest.skip("no Chromium or Playwright")
-    with viewer.Renderer(timeout=45) as r:
+    with viewer.Renderer(timeout=45, engine="playwright") as r:
+        yield r
+
+
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="renders need Chromium (apt-get install -y chromium)"
+)
+
+
+@pytest.fixture(scope="module", params=["chromium", "playwright"])
+def any_renderer(request: pytest.FixtureRequest) -> Iterator[viewer.Renderer]:
+    """A renderer of each engine: the pipe-driven default and Playwright."""
+    if CHROMIUM is None:
+        pytest.skip("no Chromium found (apt-get install -y chromium)")
+    if request.param == "playwright":  # one Playwright per thread: share the module's
+        yield request.getfixturevalue("renderer")
+        return
+    with viewer.Renderer(timeout=45, engine=request.param) as r:
         yield r
 
 
@@ -126,8 +143,41 @@ def test_gltf_with_external_buffer(tmp_path: Path) -> None:
         assert _get(s, "/model/bin/demo.bin")[1] == (tmp_path / "m/bin/demo.bin").read_bytes()
         assert _get(s, "/model/../secret.txt")[0] == 404
         assert _get(s, "/model/%2e%2e/secret.txt")[0] == 404
+        assert _get(s, "/model/./bin/demo.bin")[0] == 200  # the same file, spelled longer
+
+
+def test_server_serves_only_what_the_model_references(tmp_path: Path) -> None:
+    gltf = write_gltf(tmp_path / "m")
+    (tmp_path / "m" / "notes.txt").write_text("private, beside the model")
+    (tmp_path / "m" / "bin" / "other.bin").write_bytes(b"not referenced")
+    (tmp_path / "outside.png").write_bytes(b"\x89PNG outside")
+    (tmp_path / "m" / "link.png").symlink_to(tmp_path / "outside.png")
+    doc = json.loads(gltf.read_text())
+    doc["images"] = [
+        {"uri": "link.png"},  # a symlink out of the folder
+        {"uri": "../outside.png"},
+        {"uri": str(tmp_path / "outside.png")},
+        {"uri": "file://" + str(tmp_path / "outside.png")},
+        {"uri": "bin%2Fdemo.bin"},  # percent-encoded, inside: fine
+    ]
+    gltf.write_text(json.dumps(doc))
+    with ViewerServer(gltf) as s:
+        assert _get(s, "/model/demo.gltf")[0] == 200
+        assert _get(s, "/model/bin/demo.bin")[0] == 200
+        for path in (
+            "/model/notes.txt",
+            "/model/bin/other.bin",
+            "/model/link.png",
+            "/model/../outside.png",
+            "/model/" + str(tmp_path / "outside.png"),
+            "/model/",
+        ):
+            assert _get(s, path)[0] == 404, path
+    # The same rule for the inline (notebook) embedding: no file from outside the folder.
+    with pytest.raises(ViewerError, match="link.png"):
+        viewer.model_bytes(gltf)
     # Inline: the buffer becomes a data URI, so the page needs no other file.
-    doc = json.loads(viewer.model_bytes(gltf))
+    doc = json.loads(viewer.model_bytes(write_gltf(tmp_path / "clean")))
     assert doc["buffers"][0]["uri"].startswith("data:application/octet-stream;base64,")
 
 
@@ -290,8 +340,8 @@ def _check_picture(path: Path, size: tuple[int, int]) -> set[tuple[int, int, int
     return colours
 
 
-@needs_browser
-def test_render_png(renderer: viewer.Renderer, glb: Path, tmp_path: Path) -> None:
+def test_render_png(any_renderer: viewer.Renderer, glb: Path, tmp_path: Path) -> None:
+    renderer = any_renderer
     out = renderer.render(glb, tmp_path / "a.png", size=(320, 240))
     assert out == tmp_path / "a.png"
     plain = _check_picture(out, (320, 240))
@@ -310,7 +360,7 @@ def test_render_png(renderer: viewer.Renderer, glb: Path, tmp_path: Path) -> Non
     assert not (tmp_path / "d.png").exists()
 
 
-@needs_browser
+@needs_chromium
 def test_render_function_and_cli(glb: Path, tmp_path: Path) -> None:
     out = tmp_path / "cli.png"
     assert main(["render", str(glb), "-o", str(out), "--size", "160", "120"]) == 0

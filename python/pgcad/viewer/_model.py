@@ -6,14 +6,25 @@ import base64
 import json
 import mimetypes
 import os
+import posixpath
+import struct
 import tempfile
+import urllib.parse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from pgcad.errors import PgcadError
 
-__all__ = ["ViewerError", "Model", "prepare_model", "model_bytes", "STATIC_DIR", "viewer_js"]
+__all__ = [
+    "STATIC_DIR",
+    "Model",
+    "ViewerError",
+    "model_bytes",
+    "prepare_model",
+    "referenced_files",
+    "viewer_js",
+]
 
 #: Folder of the bundled viewer assets (``viewer.js``, built by ``viewer/build.sh``).
 STATIC_DIR = Path(__file__).with_name("static")
@@ -126,16 +137,79 @@ def prepare_model(
     return Model(out, source, converted=True)
 
 
+def _gltf_json(path: Path) -> dict[str, Any]:
+    """The JSON document of a ``.gltf`` file or of a GLB's JSON chunk ({} if unreadable)."""
+    try:
+        data = path.read_bytes()
+        if data[:4] == b"glTF":
+            (length, kind) = struct.unpack("<II", data[12:20])
+            if kind != 0x4E4F534A:  # "JSON"
+                return {}
+            data = data[20 : 20 + length]
+        doc = json.loads(data)
+    except (OSError, ValueError, struct.error):
+        return {}
+    return doc if isinstance(doc, dict) else {}
+
+
+def referenced_files(path: str | os.PathLike[str]) -> dict[str, Path]:
+    """The files a glTF model may load: itself and the relative buffer and image URIs it
+    names that resolve inside its own folder (absolute paths, ``..`` escapes, symlinks out
+    of the folder, ``file:``/network URLs and ``data:`` URIs are left out).
+
+    Parameters
+    ----------
+    path : str or PathLike
+        A ``.glb`` or ``.gltf`` file.
+
+    Returns
+    -------
+    dict of str to Path
+        The URL path below the model's folder (percent-decoded, normalised) -> the file.
+
+    Examples
+    --------
+    >>> import json, tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> (d / "m.bin").write_bytes(b"1234")
+    4
+    >>> doc = {"buffers": [{"uri": "m.bin"}, {"uri": "../x.bin"}, {"uri": "/etc/passwd"}]}
+    >>> _ = (d / "m.gltf").write_text(json.dumps(doc))
+    >>> sorted(referenced_files(d / "m.gltf"))
+    ['m.bin', 'm.gltf']
+    """
+    model = Path(path).resolve()
+    root = model.parent
+    files = {model.name: model}
+    doc = _gltf_json(model)
+    for item in [*doc.get("buffers", []), *doc.get("images", [])]:
+        uri = item.get("uri") if isinstance(item, dict) else None
+        if not isinstance(uri, str) or not uri or uri.startswith("data:"):
+            continue
+        if urllib.parse.urlsplit(uri).scheme or uri.startswith(("/", "\\")):
+            continue  # file:, http:, absolute paths
+        rel = posixpath.normpath(urllib.parse.unquote(uri))
+        if rel.startswith("../") or rel == ".." or "\\" in rel:
+            continue
+        target = (root / rel).resolve()
+        if root in target.parents and target.is_file():
+            files[rel] = target
+    return files
+
+
 def _inline_gltf(path: Path) -> bytes:
     """A ``.gltf`` file with its external buffers and images turned into data URIs."""
     doc = json.loads(path.read_text(encoding="utf-8"))
+    refs = referenced_files(path)
     for item in [*doc.get("buffers", []), *doc.get("images", [])]:
         uri = item.get("uri")
         if not uri or uri.startswith("data:"):
             continue
-        ref = (path.parent / uri).resolve()
-        if not ref.is_file():
-            raise ViewerError(f"{path} refers to a missing file: {uri}")
+        ref = refs.get(posixpath.normpath(urllib.parse.unquote(uri)))
+        if ref is None:
+            raise ViewerError(
+                f"{path} refers to {uri!r}: missing, or not a relative path inside its folder"
+            )
         mime = item.get("mimeType") or mimetypes.guess_type(ref.name)[0]
         mime = mime or "application/octet-stream"
         item["uri"] = f"data:{mime};base64," + base64.b64encode(ref.read_bytes()).decode("ascii")

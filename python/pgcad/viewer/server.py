@@ -1,14 +1,16 @@
 """A local, offline HTTP server for the viewer page and one model.
 
 It binds to 127.0.0.1 only, serves nothing but the page, the bundled
-``viewer.js`` and the model (with, for a ``.gltf``, the files beside it), and
-rejects requests whose ``Host`` header is not the loopback address it listens on.
+``viewer.js``, the model and the buffers and images the model names inside its own
+folder (:func:`pgcad.viewer._model.referenced_files`; never the rest of that folder),
+and rejects requests whose ``Host`` header is not the loopback address it listens on.
 """
 
 from __future__ import annotations
 
 import mimetypes
 import os
+import posixpath
 import shutil
 import sys
 import tempfile
@@ -20,7 +22,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
-from pgcad.viewer._model import STATIC_DIR, Model, ViewerError, prepare_model
+from pgcad.viewer._model import STATIC_DIR, Model, ViewerError, prepare_model, referenced_files
 from pgcad.viewer._page import camera_config, page_html
 
 __all__ = ["HOST", "ViewerServer", "serve"]
@@ -100,21 +102,15 @@ class _Server(ThreadingHTTPServer):
 
     def __init__(self, port: int, model: Model, page: str, verbose: bool) -> None:
         self.model = model
+        self.files = referenced_files(model.path)
         self.page = page
         self.verbose = verbose
         super().__init__((HOST, port), _Handler)
 
     def model_file(self, rel: str) -> Path | None:
-        """The model file named ``rel``; for a .gltf, a file in or below its folder."""
-        if rel == self.model.path.name:
-            return self.model.path
-        if self.model.path.suffix.lower() != ".gltf":
-            return None
-        root = self.model.path.parent
-        candidate = (root / rel).resolve()
-        if candidate == root or root not in candidate.parents:
-            return None
-        return candidate
+        """The model, or a file it references, named ``rel`` (a URL path below the model's
+        folder); None for anything else."""
+        return self.files.get(posixpath.normpath(rel)) if rel else None
 
 
 class ViewerServer:
