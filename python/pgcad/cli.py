@@ -23,6 +23,7 @@ import sys
 import tempfile
 import threading
 import traceback
+import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -516,6 +517,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     from pgcad.errors import PgcadError
 
     name = args.command
+
+    def one_line_warning(message: Any, category: Any, *rest: Any, **kw: Any) -> str:
+        return f"pgcad {name}: warning: {_one_line(Warning(message))}\n"
+
+    warnings.formatwarning = one_line_warning
     try:
         with _signals_unwind():
             return int(args.func(args) or 0)

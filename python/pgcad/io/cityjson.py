@@ -120,7 +120,10 @@ def reference_system(crs: str | int | None) -> str | None:
     if code is None:
         m = re.fullmatch(r"(?i)epsg:(\d+)", s)
         if not m:
-            raise FormatError(f"cannot express CRS {crs!r} as a CityJSON referenceSystem")
+            raise FormatError(
+                f"cannot express CRS {crs!r} as a CityJSON referenceSystem (it needs an EPSG "
+                "code): import with crs='EPSG:XXXX' (pgcad city --crs EPSG:XXXX)"
+            )
         code = f"EPSG:{m.group(1)}"
     return f"https://www.opengis.net/def/crs/EPSG/0/{code.split(':')[1]}"
 
