@@ -265,10 +265,10 @@ def metric_crs(crs: Any) -> str:
     --------
     >>> metric_crs("epsg:32635")
     'EPSG:32635'
-    >>> metric_crs("EPSG:4326")
+    >>> metric_crs("EPSG:4326")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: CRS 'EPSG:4326' is geographic (degrees); a local frame needs a projected metric CRS, e.g. a UTM zone
+    ValueError: CRS 'EPSG:4326' is geographic (degrees); a local frame needs a projected ...
     """
     try:
         text = crs_string(crs)

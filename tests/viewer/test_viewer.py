@@ -174,7 +174,7 @@ def test_server_serves_only_what_the_model_references(tmp_path: Path) -> None:
         ):
             assert _get(s, path)[0] == 404, path
     # The same rule for the inline (notebook) embedding: no file from outside the folder.
-    with pytest.raises(ViewerError, match="link.png"):
+    with pytest.raises(ViewerError, match=r"link\.png"):
         viewer.model_bytes(gltf)
     # Inline: the buffer becomes a data URI, so the page needs no other file.
     doc = json.loads(viewer.model_bytes(write_gltf(tmp_path / "clean")))
