@@ -143,3 +143,39 @@ def test_crs_string_and_apply() -> None:
     m = M()
     Frame("EPSG:3067", np.array([1.0, 2.0, 3.0])).apply_to(m)
     assert m.crs == "EPSG:3067" and m.origin.tolist() == [1.0, 2.0, 3.0]
+
+
+def test_read_crs_override_and_default() -> None:
+    import pgcad.data
+    import pgcad.io
+    from pgcad.city.generate import DEMO_CENTRE, square_bbox
+
+    box = square_bbox(DEMO_CENTRE, 1)
+    default = pgcad.io.read(pgcad.data.demo_path(), bbox=box)
+    assert default.model.crs == "EPSG:32635"
+    named = pgcad.io.read(pgcad.data.demo_path(), bbox=box, crs="EPSG:3067")
+    assert named.model.crs == "EPSG:3067"
+    # TM35FIN is UTM 35 on ETRS89: the same frame to a few decimetres, same shapes
+    assert np.abs(named.model.origin - default.model.origin).max() < 2.0
+    assert np.allclose(named.areas, default.areas, rtol=1e-6)
+    custom = pgcad.io.read(pgcad.data.demo_path(), bbox=box, crs=tmerc_crs(*DEMO_CENTRE))
+    assert custom.model.crs.startswith("+proj=tmerc")
+    # UTM's scale near 25 E is 0.99976: areas 0.05 % below the true-scale tmerc's
+    ratio = default.areas.sum() / custom.areas.sum()
+    assert 0.9993 < ratio < 0.9997
+
+
+def test_writer_that_cannot_state_a_custom_frame_suggests_crs(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import pgcad.data
+    import pgcad.io
+    from pgcad.city import run
+    from pgcad.city.generate import DEMO_CENTRE, square_bbox
+
+    with pytest.raises(pgcad.io.FormatError, match=r"--crs EPSG:XXXX"):
+        run(
+            pgcad.data.demo_path(),
+            tmp_path / "x.city.json",
+            bbox=square_bbox(DEMO_CENTRE, 1),
+            crs=tmerc_crs(*DEMO_CENTRE),
+        )
+    assert list(tmp_path.iterdir()) == []
