@@ -118,13 +118,9 @@ class City:
         """Roof the given top faces from their labels ``RoofShape``, ``RoofHeight``,
         ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. The roof
         shells go into the ``roofs`` group and are returned."""
-        try:
-            from pgcad.ops.roof import Roof, RoofConstruction
-        except ImportError:  # pragma: no cover - roofs not available
-            self.report.note("roofs unavailable", "pgcad.ops.roof is missing: flat roofs")
-            return ShapeList._from_arrays(self.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
         from pgcad.city.semantics import parse_direction
         from pgcad.ops.base import PerShape
+        from pgcad.ops.roof import Roof, RoofConstruction
         from pgcad.query import F
 
         # Parameters of all roofs read column-wise; one Roof value per face, no callable.
