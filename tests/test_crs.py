@@ -179,3 +179,18 @@ def test_writer_that_cannot_state_a_custom_frame_suggests_crs(tmp_path) -> None:
             crs=tmerc_crs(*DEMO_CENTRE),
         )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_grid_north_is_the_meridian_convergence() -> None:
+    from pgcad.crs import grid_north
+
+    t = transformer(WGS84, "EPSG:32635")
+    assert abs(grid_north("EPSG:32635", t.transform(27.0, 45.0))) < 1e-6  # central meridian
+    # West of the central meridian, north: true north leans east of grid north, by about
+    # (lon - lon0) * sin(lat); east of it, west; south of the equator the other way round.
+    g = grid_north("EPSG:32635", t.transform(24.94, 60.17))
+    assert g > 0 and abs(g - 2.06 * np.sin(np.radians(60.17))) < 0.02
+    assert grid_north("EPSG:32635", t.transform(29.0, 60.17)) < 0
+    south = transformer(WGS84, "EPSG:32735").transform(25.0, -30.0)
+    assert grid_north("EPSG:32735", south) < 0
+    assert grid_north(tmerc_crs(24.94, 60.17)) == pytest.approx(0.0, abs=1e-9)

@@ -36,6 +36,7 @@ __all__ = [
     "WGS84",
     "Frame",
     "crs_string",
+    "grid_north",
     "is_projected_metric",
     "local_frame",
     "metric_crs",
@@ -146,6 +147,37 @@ def utm_crs(lon: float, lat: float) -> str:
     elif 72.0 <= lat < 84.0 and 0.0 <= lon < 42.0:
         zone = 31 if lon < 9.0 else 33 if lon < 21.0 else 35 if lon < 33.0 else 37
     return f"EPSG:{(32600 if lat >= 0 else 32700) + zone}"
+
+
+def grid_north(crs: Any, origin: ArrayLike = (0.0, 0.0)) -> float:
+    """The direction of true north at ``origin`` in a projected CRS: degrees clockwise from
+    the grid's +y axis (the meridian convergence; 0 on a UTM zone's central meridian).
+
+    A compass bearing ``b`` (clockwise from true north, e.g. OSM ``roof:direction``) is the
+    grid bearing ``b + grid_north(crs, origin)``.
+
+    Parameters
+    ----------
+    crs : str or pyproj.CRS
+        A projected CRS (``model.crs``).
+    origin : (2,) or (3,) float
+        World coordinates of the point (``model.origin``).
+
+    Examples
+    --------
+    >>> t = transformer(WGS84, "EPSG:32635")
+    >>> round(grid_north("EPSG:32635", t.transform(27.0, 60.0)), 6)
+    0.0
+    >>> round(grid_north("EPSG:32635", t.transform(24.94, 60.17)), 2)  # west of 27 E
+    1.79
+    """
+    o = np.asarray(origin, dtype=np.float64).ravel()
+    c = crs_string(crs)
+    lon, lat = transformer(c, WGS84).transform(o[0], o[1])
+    step = 1e-4 if lat < 89.0 else -1e-4
+    x1, y1 = transformer(WGS84, c).transform(lon, lat + step)
+    dx, dy = (x1 - o[0]) * np.sign(step), (y1 - o[1]) * np.sign(step)
+    return float(np.degrees(np.arctan2(dx, dy)))
 
 
 def _num(v: float) -> str:

@@ -120,3 +120,37 @@ def test_cli_demo(tmp_path):
         text=True,
     )
     assert bad.returncode != 0 and "missing.osm" in bad.stderr
+
+
+def test_roof_direction_is_a_compass_bearing_in_a_utm_frame():
+    """roof:direction counts from true north; the frame's +y is grid north, 1.79 degrees
+    west of it at Helsinki in UTM 35N: the slope turns by the meridian convergence."""
+    from pgcad.crs import grid_north, transformer
+
+    def slope_bearing(crs, origin):
+        with pgcad.Model() as m:
+            m.crs, m.origin = crs, np.array([*origin, 0.0])
+            fp = faces_from_polygons(
+                [shapely.box(0, 0, 12, 12)],
+                labels=[
+                    {
+                        "Kind": "Building",
+                        "Id": "way/1",
+                        "building": "yes",
+                        "height": "10",
+                        "roof:shape": "skillion",
+                        "roof:height": "3",
+                        "roof:direction": "0",
+                    }
+                ],
+            )
+            faces = generate(fp).shapes.unfold(ShapeType.FACE)
+            n = np.array([f.normal for f in faces])
+            sloped = n[(n[:, 2] > 0.1) & (n[:, 2] < 0.99)]
+            assert len(sloped) == 1
+            return float(np.degrees(np.arctan2(sloped[0, 0], sloped[0, 1])))
+
+    origin = transformer("EPSG:4326", "EPSG:32635").transform(24.94, 60.17)
+    north = grid_north("EPSG:32635", origin)
+    assert slope_bearing("EPSG:32635", origin) == pytest.approx(north, abs=0.01)
+    assert slope_bearing(None, (0.0, 0.0)) == pytest.approx(0.0, abs=0.01)  # no CRS: +y

@@ -119,6 +119,7 @@ class City:
         ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. The roof
         shells go into the ``roofs`` group and are returned."""
         from pgcad.city.semantics import parse_direction
+        from pgcad.crs import grid_north
         from pgcad.ops.base import PerShape
         from pgcad.ops.roof import Roof, RoofConstruction
         from pgcad.query import F
@@ -128,6 +129,8 @@ class City:
         heights = np.asarray(tops.label_values("RoofHeight"), dtype=float)
         directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
         orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
+        # roof:direction is a compass bearing; the frame's +y is grid north
+        north = grid_north(self.model.crs, self.model.origin) if self.model.crs else 0.0
         roofs: list[Roof | None] = []
         made: dict[tuple[Any, ...], Roof] = {}  # Roof values are immutable: share equal ones
         for key in zip(
@@ -151,7 +154,7 @@ class City:
                 r = made[key] = Roof(
                     kind,
                     height=h,
-                    direction=parse_direction(d)[0] if d is not None else None,
+                    direction=_grid_bearing(parse_direction(d)[0], north),
                     orientation=o if o in ("along", "across") else None,
                 )
             roofs.append(r)
@@ -165,6 +168,11 @@ class City:
     def shapes(self) -> ShapeList:
         """Every registered shape, group after group."""
         return ShapeList.concat(self.groups.values(), model=self.model)
+
+
+def _grid_bearing(bearing: float | None, north: float) -> float | None:
+    """A compass bearing (degrees) as a bearing from the grid's +y axis."""
+    return None if bearing is None else (bearing + north) % 360.0
 
 
 def load_recipe_file(path: str | Path) -> Recipe:
