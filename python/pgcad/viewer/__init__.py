@@ -4,7 +4,8 @@
   browser: orbit/pan/zoom, PBR materials, click a shape to see its labels, colour
   the shapes by a label key.
 * :func:`render` (``pgcad render PATH -o out.png``) takes a snapshot of the same
-  page in headless Chromium (Playwright); :class:`Renderer` reuses one browser.
+  page in the system's headless Chromium, driven over its DevTools pipe
+  (:class:`HeadlessChromium`; Playwright optional); :class:`Renderer` reuses one browser.
 * :func:`show` displays a model inline in Jupyter, with no server and no network.
 
 The viewer reads the pgcad metadata of each glTF node,
@@ -14,7 +15,14 @@ The page itself is ``static/viewer.js``, three.js bundled by ``viewer/build.sh``
 
 from __future__ import annotations
 
-from pgcad.viewer._model import STATIC_DIR, ViewerError, model_bytes, prepare_model
+from pgcad.viewer._model import (
+    STATIC_DIR,
+    ViewerError,
+    model_bytes,
+    prepare_model,
+    referenced_files,
+)
+from pgcad.viewer.chromium import HeadlessChromium
 from pgcad.viewer.notebook import InlineViewer, show
 from pgcad.viewer.render import CHROMIUM_ARGS, Renderer, find_chromium, render
 from pgcad.viewer.server import HOST, ViewerServer, serve
@@ -22,6 +30,7 @@ from pgcad.viewer.server import HOST, ViewerServer, serve
 __all__ = [
     "CHROMIUM_ARGS",
     "HOST",
+    "HeadlessChromium",
     "STATIC_DIR",
     "InlineViewer",
     "Renderer",
@@ -30,6 +39,7 @@ __all__ = [
     "find_chromium",
     "model_bytes",
     "prepare_model",
+    "referenced_files",
     "render",
     "serve",
     "show",
