@@ -13,7 +13,7 @@ import pgcad
 import pgcad.data
 from pgcad import ShapeType
 from pgcad.build import faces_from_polygons
-from pgcad.city import generate, run, table
+from pgcad.city import RecipeError, generate, run, table
 
 
 @pytest.fixture(scope="module")
@@ -72,8 +72,14 @@ def test_custom_recipe_file(tmp_path, model):
     fp = faces_from_polygons([shapely.box(0, 0, 10, 10), shapely.box(20, 0, 25, 5)])
     city = generate(fp, recipe)
     assert city.groups["buildings"].volumes.tolist() == pytest.approx([5000.0, 1250.0])
-    with pytest.raises(AttributeError, match="recipe"):
+    with pytest.raises(RecipeError, match=r"bad.py' defines no function recipe"):
         generate(fp, _write(tmp_path / "bad.py", "x = 1\n"))
+    with pytest.raises(RecipeError, match=r"syntax.py' line 2: "):
+        generate(fp, _write(tmp_path / "syntax.py", "x = 1\ndef recipe(:\n"))
+    with pytest.raises(RecipeError, match=r"raises.py' line 2 failed to load: ZeroDivisionError"):
+        generate(fp, _write(tmp_path / "raises.py", "x = 1\ny = 1 / 0\n"))
+    with pytest.raises(RecipeError, match="does not exist"):
+        generate(fp, tmp_path / "missing.py")
 
 
 def _write(p, text):
@@ -114,3 +120,37 @@ def test_cli_demo(tmp_path):
         text=True,
     )
     assert bad.returncode != 0 and "missing.osm" in bad.stderr
+
+
+def test_roof_direction_is_a_compass_bearing_in_a_utm_frame():
+    """roof:direction counts from true north; the frame's +y is grid north, 1.79 degrees
+    west of it at Helsinki in UTM 35N: the slope turns by the meridian convergence."""
+    from pgcad.crs import grid_north, transformer
+
+    def slope_bearing(crs, origin):
+        with pgcad.Model() as m:
+            m.crs, m.origin = crs, np.array([*origin, 0.0])
+            fp = faces_from_polygons(
+                [shapely.box(0, 0, 12, 12)],
+                labels=[
+                    {
+                        "Kind": "Building",
+                        "Id": "way/1",
+                        "building": "yes",
+                        "height": "10",
+                        "roof:shape": "skillion",
+                        "roof:height": "3",
+                        "roof:direction": "0",
+                    }
+                ],
+            )
+            faces = generate(fp).shapes.unfold(ShapeType.FACE)
+            n = np.array([f.normal for f in faces])
+            sloped = n[(n[:, 2] > 0.1) & (n[:, 2] < 0.99)]
+            assert len(sloped) == 1
+            return float(np.degrees(np.arctan2(sloped[0, 0], sloped[0, 1])))
+
+    origin = transformer("EPSG:4326", "EPSG:32635").transform(24.94, 60.17)
+    north = grid_north("EPSG:32635", origin)
+    assert slope_bearing("EPSG:32635", origin) == pytest.approx(north, abs=0.01)
+    assert slope_bearing(None, (0.0, 0.0)) == pytest.approx(0.0, abs=0.01)  # no CRS: +y
