@@ -166,7 +166,10 @@ def test_node_extras_layout(sample: Sample, tmp_path: Path) -> None:
     origin = doc["scenes"][0]["extras"]["pgcad"]
     assert origin["crs"] == sample.model.crs
     lo, hi = sample.world_bbox
-    np.testing.assert_allclose(origin["origin"], (lo + hi) / 2)
+    want = (lo + hi) / 2
+    want[2] = sample.model.origin[2]  # plan centre only: the ground stays at y = 0
+    np.testing.assert_allclose(origin["origin"], want)
+    assert doc["asset"]["extras"]["pgcad"]["origin"] == origin["origin"]
 
 
 def test_y_up_and_local_origin(sample: Sample, tmp_path: Path) -> None:
@@ -187,10 +190,12 @@ def test_y_up_and_local_origin(sample: Sample, tmp_path: Path) -> None:
         ],
         axis=0,
     )
-    # glTF (x, y, z) = pgcad (x, z, -y) about the bbox centre
-    size = sample.shapes.bbox[1] - sample.shapes.bbox[0]
+    # glTF (x, y, z) = pgcad (x, z, -y) about the plan centre of the bbox, heights kept
+    blo, bhi = sample.shapes.bbox
+    size = bhi - blo
     np.testing.assert_allclose(hi - lo, [size[0], size[2], size[1]], atol=1e-5)
-    np.testing.assert_allclose(hi + lo, 0, atol=1e-5)
+    np.testing.assert_allclose((hi + lo)[[0, 2]], 0, atol=1e-5)
+    np.testing.assert_allclose([lo[1], hi[1]], [blo[2], bhi[2]], atol=1e-5)
     # min/max are exact bounds of the data
     for m in doc["meshes"]:
         for p in m["primitives"]:

@@ -14,10 +14,12 @@ Writer layout
   JSON); the node's extras hold ``{"pgcad": {"features": {...}}}``. :func:`read` and
   the viewer split it back into shapes.
 * Axes: pgcad is Z-up, glTF Y-up: ``(x, y, z) -> (x, z, -y)``. Coordinates are
-  written relative to a local origin (by default the bounding-box centre) so float32
-  keeps precision; the scene's ``extras`` holds
-  ``{"pgcad": {"origin": [X, Y, Z], "crs": "EPSG:..." | null}}`` with the real-world
-  (Z-up, CRS units) position of the glTF origin: ``world = (gx, -gz, gy) + origin``.
+  written relative to a local origin (by default the plan centre of the bounding box
+  at height 0, so the ground stays at y = 0) so float32 keeps precision; the scene's
+  ``extras`` holds ``{"pgcad": {"origin": [X, Y, Z], "crs": "EPSG:..." | null}}`` with
+  the real-world (Z-up, CRS units) position of the glTF origin:
+  ``world = (gx, -gz, gy) + origin``; ``asset.extras.pgcad`` repeats it with the
+  ``epsg`` code (null for a custom frame).
 * Per-feature metadata: ``EXT_mesh_features`` (one feature per node, ``featureId`` =
   node number) and ``EXT_structural_metadata`` (a property table ``shapes`` of class
   ``shape`` with one row per node: ``id``, ``type`` and one column per label key
@@ -53,7 +55,7 @@ from pgcad.io._meshing import (
 from pgcad.material import Material
 from pgcad.shapelist import ShapeList
 
-__all__ = ["read", "write"]
+__all__ = ["epsg_code", "read", "write"]
 
 _FLOAT, _UINT8, _UINT16, _UINT32 = 5126, 5121, 5123, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -323,8 +325,9 @@ def _build(
     # bounds of the written float32 data follow exactly from them.
     lo = np.minimum.reduceat(pos, pc[:-1], axis=0)
     hi = np.maximum.reduceat(pos, pc[:-1], axis=0)
-    if center is True:
+    if center is True:  # plan centre; heights stay as they are (ground at y = 0)
         c = (lo.min(axis=0) + hi.max(axis=0)) / 2.0
+        c[2] = 0.0
     elif center is False or center is None:
         c = np.zeros(3)
     else:
@@ -472,8 +475,13 @@ def _build(
             ",",
         )
     origin = (np.asarray(model.origin, dtype=np.float64) + c).tolist()
+    place = {"origin": origin, "crs": model.crs, "epsg": epsg_code(model.crs)}
     doc: dict[str, Any] = {
-        "asset": {"version": "2.0", "generator": f"pgcad {_version()}"},
+        "asset": {
+            "version": "2.0",
+            "generator": f"pgcad {_version()}",
+            "extras": {"pgcad": place},
+        },
         "scene": 0,
         "scenes": [
             {
@@ -509,6 +517,38 @@ def _document(doc: dict[str, Any], big: dict[str, str]) -> list[bytes]:
     return out
 
 
+def epsg_code(crs: str | None) -> int | None:
+    """The EPSG code of a CRS string, or None (no CRS, or a custom PROJ frame).
+
+    Parameters
+    ----------
+    crs : str or None
+        ``"EPSG:32635"``, a PROJ string or WKT (as in ``model.crs``).
+
+    Returns
+    -------
+    int or None
+
+    Examples
+    --------
+    >>> epsg_code("EPSG:32635"), epsg_code(None)
+    (32635, None)
+    >>> epsg_code("+proj=tmerc +lat_0=60 +lon_0=25 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m")
+    """
+    if crs is None:
+        return None
+    head, _, code = crs.partition(":")
+    if head.upper() == "EPSG" and code.isdigit():
+        return int(code)
+    import pyproj
+
+    try:
+        found = pyproj.CRS.from_user_input(crs).to_epsg()
+    except pyproj.exceptions.CRSError:
+        return None
+    return None if found is None else int(found)
+
+
 def _version() -> str:
     import pgcad
 
@@ -540,9 +580,10 @@ def write(
         ``{key: value}`` (``{"Group": value}`` for a callable), its id ``str(value)``,
         its type ``"COMPOUND"``.
     center : bool or (3,) float
-        Local origin of the written coordinates: the bounding-box centre (True), the
-        model's local origin (False) or a given local point. Its world position goes
-        into the scene extras.
+        Local origin of the written coordinates: the plan centre of the bounding box at
+        height 0, so the ground stays at y = 0 (True), the model's local origin (False)
+        or a given local point. Its world position goes into the scene extras and,
+        with the CRS and its EPSG code, into ``asset.extras.pgcad`` (no ``CESIUM_RTC``).
     features : bool
         Write EXT_mesh_features / EXT_structural_metadata (per-node feature ids and a
         property table of the labels).
