@@ -35,6 +35,7 @@ _WRITERS: dict[str, str] = {
     ".cityjson": "pgcad.io.cityjson:write",
     ".city.jsonl": "pgcad.io.cityjson:write",
     ".jsonl": "pgcad.io.cityjson:write",
+    "tileset.json": "pgcad.io.tiles3d:write",
 }
 _READERS: dict[str, str] = {
     ".glb": "pgcad.io.gltf:read",

@@ -32,6 +32,7 @@ Writer layout
 from __future__ import annotations
 
 import base64
+import functools
 import json
 import re
 import struct
@@ -173,7 +174,11 @@ def _metadata(em: ExportMesh, buf: _Buffer) -> dict[str, Any]:
     ]
     sparse = em.sparse_label_columns(em.label_keys)
     for key, (at, got) in zip(em.label_keys, sparse, strict=True):
-        columns.append((key, at, got.tolist()))
+        vals = got.tolist()
+        # a column without a value (a key of other shapes of the model, or only empty
+        # strings) would need an empty buffer view, which glTF forbids: leave it out
+        if any(v != "" for v in vals):
+            columns.append((key, at, vals))
     if em.merged:
         columns.append((_LABELS_PROP, every, em.node_labels_json))
     taken: set[str] = set()
@@ -517,6 +522,7 @@ def _document(doc: dict[str, Any], big: dict[str, str]) -> list[bytes]:
     return out
 
 
+@functools.lru_cache(maxsize=64)
 def epsg_code(crs: str | None) -> int | None:
     """The EPSG code of a CRS string, or None (no CRS, or a custom PROJ frame).
 

@@ -1,0 +1,231 @@
+"""3D Tiles writer: the official validator, tileset structure, placement on the globe."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import shapely
+
+import pgcad
+import pgcad.data
+import pgcad.io
+from pgcad.crs import transformer
+from pgcad.io import FormatError, gltf, tiles3d
+from pgcad.io.tiles3d import Tile
+from pgcad import FaceExtrusion
+from pgcad.shapetype import ShapeType
+from pgcad.build import faces_from_polygons
+
+UTM35 = "EPSG:32635"
+ORIGIN = (385_000.0, 6_672_000.0, 0.0)  # Helsinki, UTM zone 35N
+
+
+def validator_home() -> Path:
+    """Where ``3d-tiles-validator/install.sh`` (../shared/tools, scripts/install.sh) puts it."""
+    env = os.environ.get("TILES_VALIDATOR_HOME")
+    if env:
+        return Path(env)
+    cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache")
+    return Path(cache) / "3d-tiles-validator"
+
+
+@pytest.fixture(scope="session")
+def tiles_validator() -> Any:
+    """``validate(tileset) -> report``: the official 3D Tiles validator (CesiumGS), which
+    also runs the Khronos glTF validator on every GLB content."""
+    node = shutil.which("node")
+    home = validator_home()
+    if node is None:
+        pytest.skip("node is not installed: the 3D Tiles validator cannot run")
+    if not (home / "node_modules" / ".installed").exists():
+        pytest.skip(f"3d-tiles-validator is not installed in {home}: run scripts/install.sh")
+
+    def validate(path: Path) -> dict[str, Any]:
+        r = subprocess.run(
+            [node, str(home / "build" / "main.js"), "--tilesetFile", str(path)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        start = r.stdout.find("{")
+        assert start >= 0, r.stdout + r.stderr
+        return json.loads(r.stdout[start:])  # type: ignore[no-any-return]
+
+    return validate
+
+
+def grid_town(n: int = 6, crs: str | None = UTM35) -> pgcad.ShapeList:
+    """``n * n`` buildings of two shells each (BuildingId shared) on a 30 m grid."""
+    m = pgcad.Model()
+    polys, labels = [], []
+    for i in range(n):
+        for j in range(n):
+            for k in range(2):  # two parts per building
+                x, y = 30.0 * i + 8 * k, 30.0 * j
+                polys.append(shapely.box(x, y, x + 8, y + 12))
+                labels.append(
+                    {"BuildingId": f"way/{i * n + j}", "Height": 5.0 + i + k, "name": f"B{i}{j}"}
+                )
+    faces = faces_from_polygons(polys, model=m, labels=labels)
+    shells = FaceExtrusion("E", faces).set_value(pgcad.F.label("Height")).apply()
+    if crs is not None:
+        m.crs, m.origin = crs, np.array(ORIGIN)
+    return shells.of_type(ShapeType.SHELL)
+
+
+def walk(tile: dict[str, Any], depth: int = 0) -> list[tuple[int, dict[str, Any]]]:
+    out = [(depth, tile)]
+    for c in tile.get("children", []):
+        out += walk(c, depth + 1)
+    return out
+
+
+def ecef_of(doc: dict[str, Any], leaf: dict[str, Any], p: np.ndarray) -> np.ndarray:
+    """ECEF of a point of a leaf's content frame (z-up), through root and leaf transforms."""
+    root = np.array(doc["root"]["transform"]).reshape(4, 4).T
+    own = np.array(leaf["transform"]).reshape(4, 4).T
+    return (root @ own @ np.r_[p, 1.0])[:3]
+
+
+# ----------------------------------------------------------------------------- validity
+def test_validator_reports_no_error(tiles_validator: Any, tmp_path: Path) -> None:
+    p = pgcad.io.write(tmp_path / "tileset.json", grid_town(), max_features=8)
+    report = tiles_validator(p)
+    assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]
+    assert len(list((tmp_path / "tileset").glob("*.glb"))) > 4
+
+
+def test_validator_on_demo_city(tiles_validator: Any, tmp_path: Path) -> None:
+    from pgcad.city.generate import run
+
+    city, _ = run(pgcad.data.demo_path(), None)
+    p = tiles3d.write(tmp_path / "tileset.json", city.shapes, max_features=400)
+    report = tiles_validator(p)
+    assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]
+
+
+# ----------------------------------------------------------------------------- structure
+def test_quadtree_errors_and_boxes(tmp_path: Path) -> None:
+    town = grid_town()
+    p = pgcad.io.write(tmp_path / "tileset.json", town, max_features=8)
+    doc = json.loads(p.read_text())
+    assert doc["asset"]["version"] == "1.1"
+    nodes = walk(doc["root"])
+    leaves = [t for _, t in nodes if "content" in t]
+    assert len(leaves) >= 5 and max(d for d, _ in nodes) >= 2
+    for _, t in nodes:
+        if "content" in t:
+            assert t["geometricError"] == 0 and "children" not in t
+        else:
+            assert "content" not in t and t["refine"] == "ADD"
+            for c in t["children"]:
+                assert c["geometricError"] <= t["geometricError"]
+    assert doc["geometricError"] >= doc["root"]["geometricError"] > 0
+    # every feature once; a building (two shells) is one feature
+    metas = []
+    for leaf in leaves:
+        back = gltf.read(tmp_path / leaf["content"]["uri"])
+        metas += back.label_values("BuildingId").tolist()
+        # the content lies in the leaf's box (leaf frame: local minus its translation),
+        # and the box is tight
+        lo, hi = back.bbox
+        own = np.array(leaf["transform"]).reshape(4, 4).T[:3, 3]
+        shift = np.asarray(back.model.origin) - np.array(ORIGIN) - own
+        box = np.array(leaf["boundingVolume"]["box"])
+        c, half = box[:3], np.diag(box[3:].reshape(3, 3))
+        assert np.all(lo + shift >= c - half - 1e-4) and np.all(hi + shift <= c + half + 1e-4)
+        np.testing.assert_allclose(hi - lo, 2 * half, atol=0.02)
+    assert sorted(metas) == sorted({f"way/{k}" for k in range(36)})
+
+
+def test_leaf_geometric_error_is_largest_feature(tmp_path: Path) -> None:
+    p = pgcad.io.write(tmp_path / "tileset.json", grid_town(2), max_features=100)
+    doc = json.loads(p.read_text())
+    # one leaf; largest building: two 8 x 12 parts side by side, 7 m high
+    assert len([t for _, t in walk(doc["root"]) if "content" in t]) == 1
+    assert doc["root"]["geometricError"] == pytest.approx(np.linalg.norm([16, 12, 7]))
+
+
+def test_root_transform_places_local_frame_in_ecef(tmp_path: Path) -> None:
+    town = grid_town()
+    p = pgcad.io.write(tmp_path / "tileset.json", town, max_features=8)
+    doc = json.loads(p.read_text())
+    to_ecef = transformer(UTM35, "EPSG:4978")
+    for leaf in [t for _, t in walk(doc["root"]) if "content" in t]:
+        box = np.array(leaf["boundingVolume"]["box"])
+        for corner in (box[:3] - np.diag(box[3:].reshape(3, 3)), box[:3]):
+            got = ecef_of(doc, leaf, corner)
+            own = np.array(leaf["transform"]).reshape(4, 4).T[:3, 3]
+            world = corner + own + np.array(ORIGIN)
+            want = np.array(to_ecef.transform(*world))
+            assert np.linalg.norm(got - want) < 0.01  # a 180 m town: curvature < 1 cm
+    # z is up: the local z axis maps to the ellipsoid normal at the site
+    m = np.array(doc["root"]["transform"]).reshape(4, 4).T
+    up = m[:3, 2] / np.linalg.norm(m[:3, 2])
+    lon, lat = transformer(UTM35, "EPSG:4326").transform(*ORIGIN[:2])
+    normal = [
+        np.cos(np.radians(lat)) * np.cos(np.radians(lon)),
+        np.cos(np.radians(lat)) * np.sin(np.radians(lon)),
+        np.sin(np.radians(lat)),
+    ]
+    assert float(up @ normal) > 1 - 1e-9
+
+
+def test_tile_contents_keep_features_and_labels(tmp_path: Path) -> None:
+    t = tiles3d.write_tile(tmp_path / "a.glb", grid_town(2), uri="x/a.glb")
+    assert t.uri == "x/a.glb" and t.features == 4
+    doc, _ = _glb_json(tmp_path / "a.glb")
+    assert "EXT_mesh_features" in doc["extensionsUsed"]
+    table = doc["extensions"]["EXT_structural_metadata"]["propertyTables"][0]
+    assert table["count"] == 4
+    props = doc["extensions"]["EXT_structural_metadata"]["schema"]["classes"]["shape"]
+    assert {"BuildingId", "Height", "name"} <= {v["name"] for v in props["properties"].values()}
+    assert "CESIUM_RTC" not in json.dumps(doc)
+
+
+def test_write_tile_is_deterministic(tmp_path: Path) -> None:
+    town = grid_town(3)
+    tiles3d.write_tile(tmp_path / "a.glb", town)
+    tiles3d.write_tile(tmp_path / "b.glb", town)
+    assert (tmp_path / "a.glb").read_bytes() == (tmp_path / "b.glb").read_bytes()
+
+
+def test_tileset_from_descriptors(tmp_path: Path) -> None:
+    """The distributed path: tiles written apart, the index assembled from descriptors."""
+    town = grid_town(4)
+    west = town.where(lambda s: s.centroid[0] < 60)
+    east = town.where(lambda s: s.centroid[0] >= 60)
+    (tmp_path / "t").mkdir()
+    tiles = [
+        Tile.from_dict(tiles3d.write_tile(tmp_path / "t" / f"{k}.glb", s, uri=f"t/{k}.glb").as_dict())
+        for k, s in enumerate([west, east])
+    ]
+    p = tiles3d.write_tileset(tmp_path / "tileset.json", tiles, crs=UTM35, origin=ORIGIN)
+    doc = json.loads(p.read_text())
+    assert [c["content"]["uri"] for c in doc["root"]["children"]] == ["t/0.glb", "t/1.glb"]
+
+
+def test_refused_without_crs(tmp_path: Path) -> None:
+    with pytest.raises(FormatError, match="no CRS"):
+        pgcad.io.write(tmp_path / "tileset.json", grid_town(2, crs=None))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_refused_with_unusable_crs(tmp_path: Path) -> None:
+    town = grid_town(2, crs="EPSG:4326")  # degrees: no local metric frame
+    town.model.origin = np.array([500.0, 500.0, 0.0])
+    with pytest.raises(FormatError, match="cannot place CRS"):
+        pgcad.io.write(tmp_path / "tileset.json", town)
+
+
+def _glb_json(path: Path) -> tuple[dict[str, Any], bytes]:
+    data = path.read_bytes()
+    n = int.from_bytes(data[12:16], "little")
+    return json.loads(data[20 : 20 + n]), data[20 + n :]
