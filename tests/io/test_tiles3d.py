@@ -16,12 +16,12 @@ import shapely
 import pgcad
 import pgcad.data
 import pgcad.io
+from pgcad import FaceExtrusion
+from pgcad.build import faces_from_polygons
 from pgcad.crs import transformer
 from pgcad.io import FormatError, gltf, tiles3d
 from pgcad.io.tiles3d import Tile
-from pgcad import FaceExtrusion
 from pgcad.shapetype import ShapeType
-from pgcad.build import faces_from_polygons
 
 UTM35 = "EPSG:32635"
 ORIGIN = (385_000.0, 6_672_000.0, 0.0)  # Helsinki, UTM zone 35N
@@ -204,7 +204,9 @@ def test_tileset_from_descriptors(tmp_path: Path) -> None:
     east = town.where(lambda s: s.centroid[0] >= 60)
     (tmp_path / "t").mkdir()
     tiles = [
-        Tile.from_dict(tiles3d.write_tile(tmp_path / "t" / f"{k}.glb", s, uri=f"t/{k}.glb").as_dict())
+        Tile.from_dict(
+            tiles3d.write_tile(tmp_path / "t" / f"{k}.glb", s, uri=f"t/{k}.glb").as_dict()
+        )
         for k, s in enumerate([west, east])
     ]
     p = tiles3d.write_tileset(tmp_path / "tileset.json", tiles, crs=UTM35, origin=ORIGIN)

@@ -419,7 +419,9 @@ def _tree(
     thi = np.max([tiles[int(i)].hi for i in members], axis=0)
     return {
         "boundingVolume": {"box": _box(tlo, thi, np.zeros(3))},
-        "geometricError": max(_error_of(ch, tiles, g) for ch, g in zip(children, groups, strict=True)),
+        "geometricError": max(
+            _error_of(ch, tiles, g) for ch, g in zip(children, groups, strict=True)
+        ),
         "refine": "ADD",
         "children": children,
     }
@@ -477,7 +479,9 @@ def tileset_document(
     if "content" in root:  # one tile: wrap it, so the root holds the placement only
         leaf = root
         root = {
-            "boundingVolume": {"box": _box(np.asarray(tiles[0].lo), np.asarray(tiles[0].hi), np.zeros(3))},
+            "boundingVolume": {
+                "box": _box(np.asarray(tiles[0].lo), np.asarray(tiles[0].hi), np.zeros(3))
+            },
             "geometricError": float(tiles[0].error),
             "refine": "ADD",
             "children": [leaf],
@@ -606,6 +610,8 @@ def write(
     for level, x, y, members in sorted(quadtree(xy, max_features), key=lambda t: t[:3]):
         name = f"{level}-{x}-{y}.glb"
         sel = np.isin(feature, members)
-        tiles.append(write_tile(folder / name, sl[sel], uri=f"{folder_name}/{name}", group_by=group_by))
+        tiles.append(
+            write_tile(folder / name, sl[sel], uri=f"{folder_name}/{name}", group_by=group_by)
+        )
     origin = [float(v) for v in np.asarray(model.origin, dtype=np.float64).reshape(3)]
     return write_tileset(p, tiles, crs=str(model.crs), origin=origin)
