@@ -87,3 +87,6 @@ __all__ = [
     "fuse_shells",
     "current_model",
 ]
+
+# The interchange layer registers ShapeList.to_geodataframe / to_shapely / to_trimesh.
+import pgcad.io  # noqa: F401

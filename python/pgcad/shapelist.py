@@ -23,7 +23,12 @@ if TYPE_CHECKING:
     from pgcad.model import Model
     from pgcad.query import Expr
 
-__all__ = ["ShapeList", "create_shape_list"]
+__all__ = ["CONVERSIONS", "ShapeList", "create_shape_list"]
+
+#: Conversions to other libraries, ``name -> function(shapes, **options)``: the
+#: interchange layer registers ``to_geodataframe``, ``to_shapely`` and ``to_trimesh``
+#: (:mod:`pgcad.io.geopandas`, loaded with :mod:`pgcad.io`), so no import points up.
+CONVERSIONS: dict[str, Callable[..., Any]] = {}
 
 
 class ShapeList:
@@ -503,6 +508,50 @@ class ShapeList:
         faces = self.unfold(ShapeType.FACE)
         mesh = triangulate_faces(self.model, faces.indices)
         return mesh.vertices, mesh.triangles
+
+    # -- conversions (registered by pgcad.io, see CONVERSIONS) ---------------------------
+    def _convert(self, name: str, **options: Any) -> Any:
+        fn = CONVERSIONS.get(name)
+        if fn is None:
+            raise PgcadError(f"ShapeList.{name} needs pgcad.io: import pgcad.io first")
+        return fn(self, **options)
+
+    def to_geodataframe(self, **options: Any) -> Any:
+        """A GeoDataFrame of the shapes (see :func:`pgcad.io.to_geodataframe`).
+
+        Examples
+        --------
+        >>> import pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0),
+        ...                           pgcad.Vertex(0, 2)], closed=True))
+        >>> ShapeList([f]).to_geodataframe().area.tolist()
+        [2.0]
+        """
+        return self._convert("to_geodataframe", **options)
+
+    def to_shapely(self, **options: Any) -> Any:
+        """``(n,)`` shapely geometries of the shapes (see :func:`pgcad.io.to_shapely`).
+
+        Examples
+        --------
+        >>> import pgcad, pgcad.io
+        >>> ShapeList([pgcad.Vertex(1, 2, 3)]).to_shapely()[0].wkt
+        'POINT Z (1 2 3)'
+        """
+        return self._convert("to_shapely", **options)
+
+    def to_trimesh(self, **options: Any) -> Any:
+        """A ``trimesh.Trimesh`` of the shapes' faces (see :func:`pgcad.io.to_trimesh`).
+
+        Examples
+        --------
+        >>> import pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0),
+        ...                           pgcad.Vertex(0, 2)], closed=True))
+        >>> float(ShapeList([f]).to_trimesh().area)
+        2.0
+        """
+        return self._convert("to_trimesh", **options)
 
     def _repr_html_(self) -> str | None:
         try:

@@ -17,7 +17,17 @@ from typing import IO, Any
 
 from pgcad.errors import PgcadError
 
-__all__ = ["FormatError", "atomic_open", "formats", "read", "write"]
+__all__ = [
+    "FormatError",
+    "atomic_open",
+    "formats",
+    "from_geodataframe",
+    "read",
+    "to_geodataframe",
+    "to_shapely",
+    "to_trimesh",
+    "write",
+]
 
 
 class FormatError(PgcadError, ValueError):
@@ -113,7 +123,12 @@ def write(path: str | os.PathLike[str], shapes: Iterable[Any], **options: Any) -
 
 
 def read(path: str | os.PathLike[str], **options: Any) -> Any:
-    """Read a file into pgcad shapes (a ShapeList in a new model); format from the suffix."""
+    """Read a file into pgcad shapes (a ShapeList in a new model); format from the suffix.
+
+    A GeoDataFrame instead of a path goes to :func:`from_geodataframe`.
+    """
+    if is_geodataframe(path):
+        return from_geodataframe(path, **options)
     p = Path(path)
     reader = _lookup(_READERS, p, "read")
     if not p.exists():
@@ -163,3 +178,14 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[A
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+# GeoPandas / shapely / trimesh bridges (geopandas and trimesh are imported when used);
+# importing them registers the ShapeList conversion methods.
+from pgcad.io.geopandas import (  # noqa: E402
+    from_geodataframe,
+    is_geodataframe,
+    to_geodataframe,
+    to_shapely,
+    to_trimesh,
+)

@@ -116,6 +116,32 @@ class Face(Shape):
         """Triangulate the face: vertices ``(n, 3) float64`` and triangles ``(m, 3) uint32``."""
         return self._as_list().triangulate()
 
+    @property
+    def __geo_interface__(self) -> dict[str, object]:
+        """The face as a GeoJSON-like ``Polygon`` (the ``__geo_interface__`` protocol).
+
+        Coordinates are ``(x, y, z)`` in the model's CRS (``local + model.origin``),
+        each ring closed, outer ring first, so ``shapely.geometry.shape(face)`` works.
+
+        Examples
+        --------
+        >>> from pgcad import Vertex, Wire
+        >>> f = Face(Wire([Vertex(0, 0), Vertex(2, 0), Vertex(0, 2)], closed=True))
+        >>> f.__geo_interface__["coordinates"][0]
+        ((0.0, 0.0, 0.0), (2.0, 0.0, 0.0), (0.0, 2.0, 0.0), (0.0, 0.0, 0.0))
+        """
+        from pgcad.geometry import face_corners
+
+        m = self._model
+        verts, lengths, _rf, _rn = face_corners(m, np.array([self._index]))
+        p = (m.pos.view()[verts] + np.asarray(m.origin, dtype=np.float64)).tolist()
+        rings, at = [], 0
+        for n in lengths.tolist():
+            ring = [tuple(c) for c in p[at : at + n]]
+            rings.append((*ring, ring[0]))
+            at += n
+        return {"type": "Polygon", "coordinates": tuple(rings)}
+
 
 class _Frame:
     __slots__ = ("hole_ccw", "origin", "x", "y")
