@@ -48,6 +48,7 @@ from pgcad._arrays import csr_gather, offsets_from_lengths, unique_first
 from pgcad.build import faces_from_rings, ring_checks
 from pgcad.geometry import cross, face_corners, ring_next, shells_closed
 from pgcad.io import FormatError, atomic_open
+from pgcad.io.cityjson_city import city_labels, uses_city_labels
 from pgcad.material import Material
 from pgcad.measure import expand
 from pgcad.model import Model
@@ -165,35 +166,18 @@ def _json_safe(v: Any) -> Any:
 
 
 def _shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
-    """All label keys of each shape flattened (most recent value wins), JSON-safe only."""
+    """All label keys of each shape flattened (most recent value wins), JSON-safe only.
+
+    One pass over the label entries of the selection (not one per key)."""
     out: list[dict[str, Any]] = [{} for _ in range(len(shapes))]
     if not len(shapes):
         return out
-    store = shapes.model.labels
-    types = {int(t) for t in np.unique(shapes.types)}
-    keys = [k for k in store.keys if any(k in b.cols for t in types for b in store.of_type(t))]
-    for k in keys:
-        vals = shapes.label_values(k)
-        if vals.dtype.kind == "f":
-            # Numeric columns come back as float64 (NaN: absent); integral values were
-            # (almost always) ints: write them as JSON integers.
-            ok = np.flatnonzero(np.isfinite(vals))
-            v = vals[ok]
-            integral = (v == np.round(v)) & (np.abs(v) < 2.0**53)
-            items: list[Any] = np.where(integral, v, 0).astype(np.int64).tolist()
-            floats = v.tolist()
-            for j, (i, f) in enumerate(zip(ok.tolist(), floats, strict=True)):
-                out[i][k] = items[j] if integral[j] else f
-        elif vals.dtype.kind == "b":
-            for i, b in enumerate(vals.tolist()):
-                out[i][k] = b
-        else:
-            for i, x in enumerate(vals.tolist()):
-                if x is None:
-                    continue
-                sv = _json_safe(x)
-                if sv is not None:
-                    out[i][k] = sv
+    latest = shapes.model.labels.entries_of(shapes.types, shapes.indices).latest()
+    for k, (pos, vals) in latest.items():
+        for i, x in zip(pos.tolist(), vals.tolist(), strict=True):
+            sv = _json_safe(x)
+            if sv is not None:
+                out[i][k] = sv
     return out
 
 
@@ -224,9 +208,13 @@ def _plan(
     object_type: str,
     parts: bool,
     id_key: str,
+    labs: list[dict[str, Any]] | None = None,
+    parent_info: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> list[_Obj]:
     m = shapes.model
-    labs = _shape_labels(shapes)
+    labs = _shape_labels(shapes) if labs is None else labs
+    known = dict(m.meta.get("cityjson", {}).get("objects_without_geometry", {}))
+    known.update(parent_info or {})
     used: set[str] = set()
     objs: dict[str, _Obj] = {}
     order: list[str] = []
@@ -254,29 +242,37 @@ def _plan(
 
     items = list(zip(shapes.types.tolist(), shapes.indices.tolist(), labs, strict=True))
     stubs: set[str] = set()
+
+    def parent_of(parent_id: str, part_type: str) -> _Obj:
+        """The parent object of a part: already planned, or a stub without geometry
+        (filled in when the parent itself comes later)."""
+        parent = objs.get(parent_id)
+        if parent is None:
+            parent = new(parent_id, _PART_OF[part_type])
+            info = known.get(parent_id, {})
+            parent.type = info.get("type", parent.type)
+            parent.attributes = dict(info.get("attributes", {}))
+            stubs.add(parent.id)
+        return parent
+
+    def planned(oid: str, otype: str) -> _Obj:
+        if oid in stubs:  # a parent met through its parts first
+            stubs.discard(oid)
+            o = objs[oid]
+            o.type = otype
+            return o
+        return new(oid, otype)
+
     if group_by is None:
         for k, (t, i, lab) in enumerate(items):
             members = _flatten_members(m, t, i)
             otype = str(lab.get("CityObjectType") or object_type)
             parent_id = lab.get("CityObjectParent")
             if otype in _PART_OF and parent_id is not None:
-                parent = objs.get(str(parent_id))
-                if parent is None:
-                    parent = new(str(parent_id), _PART_OF[otype])
-                    meta = m.meta.get("cityjson", {}).get("objects_without_geometry", {})
-                    info = meta.get(str(parent_id), {})
-                    parent.type = info.get("type", parent.type)
-                    parent.attributes = dict(info.get("attributes", {}))
-                    stubs.add(parent.id)
+                parent = parent_of(str(parent_id), otype)
                 add_part(parent, members, lab, len(parent.children) + 1)
                 continue
-            oid = str(lab.get(id_key) or f"pgcad_{k}")
-            if oid in stubs:  # a parent met through its parts first
-                stubs.discard(oid)
-                o = objs[oid]
-                o.type = otype
-            else:
-                o = new(oid, otype)
+            o = planned(str(lab.get(id_key) or f"pgcad_{k}"), otype)
             o.members = members
             o.attributes = attrs(lab)
             o.lod = None if lab.get("lod") is None else str(lab["lod"])
@@ -301,10 +297,17 @@ def _plan(
         common = dict(gl[0])
         for lab in gl[1:]:
             common = {k: v for k, v in common.items() if k in lab and lab[k] == v}
-        gid = str(g)
         types = {str(lab.get("CityObjectType") or "") for lab in gl}
+        parent_id = common.get("CityObjectParent")
+        if len(types) == 1 and (pt := next(iter(types))) in _PART_OF and parent_id is not None:
+            # a part of several shapes (walls, roof) under its parent
+            parent = parent_of(str(parent_id), pt)
+            members = [x for k in ks for x in _flatten_members(m, items[k][0], items[k][1])]
+            add_part(parent, members, {id_key: str(g), **common}, len(parent.children) + 1)
+            continue
+        gid = str(g)
         root_type = object_type if types <= {"", object_type, *_PART_OF} else types.pop()
-        o = new(gid, root_type)
+        o = planned(gid, root_type)
         o.attributes = attrs(common)
         lods = {str(lab["lod"]) for lab in gl if lab.get("lod") is not None}
         o.lod = lods.pop() if len(lods) == 1 else None
@@ -503,6 +506,7 @@ def write(
     indent: int | None = None,
     appearance: bool = True,
     seq: bool | None = None,
+    city: bool | None = None,
 ) -> Path:
     """Write shapes as a CityJSON 2.0 file (``.city.json``), atomically.
 
@@ -544,6 +548,14 @@ def write(
         Write CityJSONSeq (a header line, then one ``CityJSONFeature`` per top-level
         object with its parts, each with its own vertices). Default: when the name ends
         with ``.jsonl``.
+    city : bool, optional
+        Read pgcad's city labels (:mod:`pgcad.io.cityjson_city`): object types from
+        ``Kind`` (``Building``, ``BuildingPart`` children of their building, ``Road``,
+        ``TransportSquare``, ``LandUse``), ids from ``Source:Id`` (``osm:way/123``), one
+        object per id (walls and roof together; ``group_by`` defaults to
+        ``CityObjectId``), the tags and ``measuredHeight``/``roofType``/
+        ``storeysAboveGround`` as attributes, LoD 2 for buildings with a modelled roof,
+        ``TrafficArea`` surfaces on roads. Default: when some shape has a ``Kind``.
 
     Returns
     -------
@@ -553,7 +565,8 @@ def write(
     Raises
     ------
     FormatError
-        Empty selection, bad folder, or a CRS that cannot be expressed.
+        Empty selection, bad folder, or a CRS that cannot be expressed (with a hint to
+        choose an EPSG frame).
 
     Examples
     --------
@@ -576,11 +589,23 @@ def write(
     if not len(shapes):
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
     m = shapes.model
-    ref = reference_system(crs if crs is not None else m.crs)
+    try:
+        ref = reference_system(crs if crs is not None else m.crs)
+    except FormatError as e:
+        raise FormatError(
+            f"cannot write {str(p)!r}: {e}; import with an EPSG frame (pgcad.io.read(..., "
+            "crs='EPSG:32635'), `pgcad city --crs EPSG:XXXX`) or pass crs='EPSG:XXXX'"
+        ) from e
     sc = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,)).copy()
     if not np.all(np.isfinite(sc) & (sc > 0)):
         raise FormatError(f"cannot write {str(p)!r}: scale must be positive, got {scale!r}")
-    objs = _plan(shapes, group_by, object_type, parts, id_key)
+    use_city = uses_city_labels(shapes) if city is None else city
+    labs, parent_info = None, None
+    if use_city:
+        labs, parent_info = city_labels(shapes, _shape_labels(shapes))
+        if group_by is None:
+            group_by = "CityObjectId"
+    objs = _plan(shapes, group_by, object_type, parts, id_key, labs, parent_info)
 
     geo, faces = _collect_faces(m, objs)
     if not len(faces):
@@ -628,7 +653,7 @@ def write(
     )
     if app is not None and not app.active:
         app = None
-    city: dict[str, Any] = {}
+    city_objects: dict[str, Any] = {}
     dropped: set[str] = set()
     pos = 0
     skipped = 0
@@ -646,6 +671,10 @@ def write(
             n_faces = sum(sum(solid) for solid in solids)
             span = slice(pos, pos + n_faces)
             pos += n_faces
+            if use_city and o.type in ("Road", "TransportSquare"):
+                for f in range(span.start, span.stop):
+                    if sem_all[f] is None:
+                        sem_all[f] = "TrafficArea"
             want_sem = semantics and (
                 o.type in _BUILDING_TYPES or any(x is not None for x in sem_all[span])
             )
@@ -674,13 +703,13 @@ def write(
             entry["geometry"] = geometry
         elif g is not None and not o.children:
             dropped.add(o.id)  # every face collapsed
-        city[o.id] = entry
+        city_objects[o.id] = entry
     for oid in dropped:
-        for parent in city.pop(oid).get("parents", []):
-            kids = city[parent]["children"]
+        for parent in city_objects.pop(oid).get("parents", []):
+            kids = city_objects[parent]["children"]
             kids.remove(oid)
             if not kids:
-                del city[parent]["children"]
+                del city_objects[parent]["children"]
     if skipped:
         warnings.warn(f"{skipped} degenerate faces (shorter than the scale) were not written",
                       stacklevel=2)  # fmt: skip
@@ -698,7 +727,7 @@ def write(
         "version": "2.0",
         "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
         "metadata": meta,
-        "CityObjects": city,
+        "CityObjects": city_objects,
         "vertices": qv.tolist(),
     }
     images: list[tuple[Path, bytes]] = []
@@ -833,7 +862,7 @@ class _Appearance:
         self.face_mat: list[int | None] = [None if x < 0 else x for x in fpos.tolist()]
         # Textures: one image per textured material (bytes or a readable file).
         stem = path.name
-        for suf in (".city.json", ".cityjson", ".json"):
+        for suf in (".city.jsonl", ".city.json", ".cityjson", ".jsonl", ".json"):
             if stem.lower().endswith(suf):
                 stem = stem[: -len(suf)]
                 break
