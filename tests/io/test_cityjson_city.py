@@ -196,3 +196,17 @@ def test_cli_demo_city_json_is_valid(tmp_path: Path) -> None:
     assert_valid(out)
     types = {o["type"] for o in json.loads(out.read_text())["CityObjects"].values()}
     assert {"Building", "BuildingPart", "Road", "LandUse"} <= types
+
+
+@needs_cjval
+def test_window_and_door_faces(tmp_path: Path) -> None:
+    shapes = small_city(pgcad.Model())
+    shell = shapes[0]
+    walls = pgcad.ShapeList([f for f in shell.faces if abs(f.normal.z) < 0.5])
+    walls[0].add_label(Kind="Window")
+    walls[1].add_label(Kind="Door")
+    p = pgcad.io.write(tmp_path / "o.city.json", shapes)
+    assert_valid(p)
+    g = json.loads(p.read_text())["CityObjects"]["osm:way/2"]["geometry"][0]
+    sem = {s["type"] for s in g["semantics"]["surfaces"]}
+    assert {"Window", "Door", "WallSurface", "RoofSurface", "GroundSurface"} <= sem

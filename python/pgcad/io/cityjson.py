@@ -463,8 +463,9 @@ def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
 
 
 def _semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
-    """The CityJSON semantic type of each face from its labels, and whether the face hints
-    at a LoD 2 roof (``Location=Roof`` or a ``RoofPart`` label). Decided per distinct
+    """The CityJSON semantic type of each face from its labels (``SemanticType``, else
+    ``Kind=Window/Door``, ``RoofPart``, ``Location``), and whether the face hints at a
+    LoD 2 roof (``Location=Roof`` or a ``RoofPart`` label). Decided per distinct
     label value, so the cost per face is a few array lookups."""
     n = len(faces)
     if not n:
@@ -486,6 +487,12 @@ def _semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
     out[rest & has_rp & ~gable] = "RoofSurface"
     pick = rest & ~has_rp
     out[pick] = loc_sem[pick]
+    # openings: a face labelled Kind=Window/Door (e.g. by a facade recipe) is one
+    kc, ki = _categories(faces.label_values("Kind"))
+    opening = np.array([x if x in ("Window", "Door") else None for x in kc] + [None],
+                       dtype=object)[ki]  # fmt: skip
+    hit = rest & (opening != None)  # noqa: E711
+    out[hit] = opening[hit]
     roof = np.array([x == "Roof" for x in lc], dtype=bool)[li] | has_rp
     return out.tolist(), roof
 
