@@ -18,7 +18,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from _util import peak_rss_mb, row  # noqa: E402
+from _util import peak_rss_mb, row
 
 
 def main() -> None:
