@@ -10,13 +10,10 @@ peak RSS of the process.
 from __future__ import annotations
 
 import argparse
-import sys
 import tempfile
 import time
 import warnings
 from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).parent))
 
 from _util import peak_rss_mb, row
 
