@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad._arrays import factorize_strings
 from pgcad.io import FormatError, atomic_open
 from pgcad.io._meshing import GroupBy
 from pgcad.io.gltf import write as write_glb
@@ -168,34 +169,47 @@ def feature_bounds(
         keys = np.asarray(shapes.label_values(group_by), dtype=object).tolist()
     else:
         keys = [group_by(s) for s in shapes]
-    code: dict[Any, int] = {}
+    codes = _group_codes(keys)
+    # one key per feature: the group's code, or a fresh one for a shape on its own
+    key = np.where(codes >= 0, codes, int(codes.max(initial=-1)) + 1 + np.arange(n))
     feature = np.full(n, -1, dtype=np.int64)
-    k = 0
-    for i, (key, ok) in enumerate(zip(keys, has_faces.tolist(), strict=True)):
-        if not ok:
-            continue
-        hashable = key is not None and not (isinstance(key, float) and key != key)
-        if hashable:
-            try:
-                hash(key)
-            except TypeError:
-                key = json.dumps(key, sort_keys=True, default=str)
-            got = code.get(key)
-            if got is not None:
-                feature[i] = got
-                continue
-            code[key] = k
-        feature[i] = k
-        k += 1
+    sel = np.flatnonzero(has_faces)
+    _u, first, inv = np.unique(key[sel], return_index=True, return_inverse=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))  # first-appearance order
+    feature[sel] = rank[inv.reshape(-1)]
+    k = len(first)
     verts, owner = expand(model, types, idx, int(ShapeType.VERTEX))
-    pos = model.pos.view()[verts]
-    fv = feature[owner]
-    keep = fv >= 0
     lo = np.full((k, 3), np.inf)
     hi = np.full((k, 3), -np.inf)
-    np.minimum.at(lo, fv[keep], pos[keep])
-    np.maximum.at(hi, fv[keep], pos[keep])
+    if len(verts):
+        # bounds per run of one shape's vertices (contiguous), then per feature
+        pos = model.pos.view()[verts]
+        starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+        fv = feature[owner[starts]]
+        keep = fv >= 0
+        np.minimum.at(lo, fv[keep], np.minimum.reduceat(pos, starts, axis=0)[keep])
+        np.maximum.at(hi, fv[keep], np.maximum.reduceat(pos, starts, axis=0)[keep])
     return feature, lo, hi
+
+
+def _group_codes(keys: list[Any]) -> NDArray[np.int64]:
+    """``(n,)`` group code of each value (-1: None/NaN, no group), equal values equal."""
+    keys = [None if isinstance(v, float) and v != v else v for v in keys]
+    if set(map(type, keys)) <= {str, type(None)}:
+        codes, _ = factorize_strings(keys)
+        return codes
+    out = np.full(len(keys), -1, dtype=np.int64)
+    seen: dict[Any, int] = {}
+    for i, v in enumerate(keys):
+        if v is None or (isinstance(v, float) and v != v):
+            continue
+        try:
+            hash(v)
+        except TypeError:
+            v = json.dumps(v, sort_keys=True, default=str)
+        out[i] = seen.setdefault((type(v).__name__, v), len(seen))
+    return out
 
 
 def quadtree(
