@@ -15,23 +15,24 @@ The ``ShapeList`` methods of the same names call these (registered in
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
 from numpy.typing import NDArray
 
 from pgcad.build import faces_from_polygons
-from pgcad.crs import Frame, crs_string, local_frame
 from pgcad.geometry import face_corners
 from pgcad.io import FormatError
-from pgcad.io.report import ImportReport
-from pgcad.io.vector import clean_polygons, vertices_from_points, wires_from_lines
 from pgcad.labels import LabelColumn, array_column, const_column, take_columns
 from pgcad.measure import expand
 from pgcad.model import Model
 from pgcad.shapelist import CONVERSIONS, ShapeList
 from pgcad.shapetype import ShapeType
+
+if TYPE_CHECKING:
+    from pgcad.crs import Frame
+    from pgcad.io.report import ImportReport
 
 __all__ = [
     "from_geodataframe",
@@ -66,6 +67,8 @@ def _column(gdf: Any, name: str) -> NDArray[Any]:
 def _frame(gdf: Any, crs: Any, origin: Any, model: Model) -> Frame | None:
     """The local frame: the model's, the caller's, the data's projected CRS, or the
     default frame for geographic data; None for data without a CRS."""
+    from pgcad.crs import Frame, crs_string, local_frame  # pyproj: only when used
+
     src = crs_string(gdf.crs) if gdf.crs is not None else None
     if model.crs is not None:
         if crs is not None and crs_string(crs) != model.crs:
@@ -148,6 +151,9 @@ def from_geodataframe(
     gpd = _geopandas()
     if not isinstance(gdf, gpd.GeoDataFrame):
         raise FormatError(f"from_geodataframe needs a GeoDataFrame, not {type(gdf).__name__}")
+    from pgcad.io.report import ImportReport
+    from pgcad.io.vector import clean_polygons, vertices_from_points, wires_from_lines
+
     m = model if model is not None else Model()
     rep = report if report is not None else ImportReport("GeoDataFrame")
     geom_name = gdf.geometry.name
