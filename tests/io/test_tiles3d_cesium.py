@@ -7,6 +7,7 @@ request leaving localhost fails the test.
 
 from __future__ import annotations
 
+import base64
 import functools
 import http.server
 import io
@@ -41,6 +42,7 @@ PAGE = """<!doctype html>
       navigationHelpButton: false, fullscreenButton: false, selectionIndicator: false,
       terrainProvider: new Cesium.EllipsoidTerrainProvider(), skyBox: false,
       skyAtmosphere: false, contextOptions: { webgl: { preserveDrawingBuffer: true } },
+      requestRenderMode: true, maximumRenderTimeChange: Infinity,  // software GL: no idle frames
     });
     viewer.scene.globe.baseColor = Cesium.Color.fromCssColorString("#b0b0b0");
     viewer.scene.globe.showGroundAtmosphere = false;
@@ -48,7 +50,9 @@ PAGE = """<!doctype html>
     const tileset = await Cesium.Cesium3DTileset.fromUrl("/ts/tileset.json");
     tileset.tileFailed.addEventListener((e) => failed.push(String(e.message)));
     viewer.scene.primitives.add(tileset);
-    window.pgcadShow = (on) => { tileset.show = on; viewer.scene.requestRender(); };
+    window.pgcadShow = (on) => { tileset.show = on; };
+    // one frame drawn now, read back from the canvas (no wait for the compositor)
+    window.pgcadShot = () => { viewer.render(); return viewer.canvas.toDataURL("image/png"); };
     tileset.allTilesLoaded.addEventListener(() => {
       if (window.pgcadDone) return;
       let features = 0, tiles = 0, ids = [];
@@ -115,6 +119,12 @@ def served(demo_tileset: Path, tmp_path: Path) -> Iterator[str]:
         thread.join(timeout=10)
 
 
+def _png(data_url: str) -> bytes:
+    head, _, body = data_url.partition(",")
+    assert head == "data:image/png;base64", head[:40]
+    return base64.b64decode(body)
+
+
 def _pixels(png: bytes) -> np.ndarray:
     from PIL import Image
 
@@ -140,6 +150,7 @@ def test_demo_tileset_loads_and_draws_in_cesium(
         browser = pw.chromium.launch(executable_path=chromium, args=list(CHROMIUM_ARGS))
         try:
             page = browser.new_page(viewport={"width": 800, "height": 600})
+            page.set_default_timeout(180_000)  # software WebGL on a busy machine
 
             def only_local(route: Any) -> None:
                 url = route.request.url
@@ -157,11 +168,9 @@ def test_demo_tileset_loads_and_draws_in_cesium(
             err = page.evaluate("window.pgcadError || null")
             assert err is None, err
             done = page.evaluate("window.pgcadDone")
-            page.wait_for_timeout(500)
-            with_tiles = page.screenshot()
+            with_tiles = _png(page.evaluate("window.pgcadShot()"))
             page.evaluate("window.pgcadShow(false)")
-            page.wait_for_timeout(1000)
-            without = page.screenshot()
+            without = _png(page.evaluate("window.pgcadShot()"))
         finally:
             browser.close()
     (tmp_path / "cesium.png").write_bytes(with_tiles)
