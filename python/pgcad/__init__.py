@@ -39,7 +39,7 @@ from pgcad.ops import (
 )
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
-from pgcad.shapelist import ShapeList, create_shape_list, set_display_hook
+from pgcad.shapelist import CONVERSIONS, ShapeList, create_shape_list, set_display_hook
 from pgcad.shapetype import ShapeType
 from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire
 from pgcad.transform import Transform
@@ -109,6 +109,21 @@ def _show_in_viewer(shapes: ShapeList, **options: object) -> object:
 
 
 set_display_hook(_show_in_viewer)
+
+
+def _conversion(name: str) -> Any:
+    # ShapeList.to_geodataframe / to_shapely / to_trimesh live in the interchange layer,
+    # loaded on first use (``import pgcad`` stays light).
+    def convert(shapes: ShapeList, **options: Any) -> Any:
+        from pgcad.io import geopandas
+
+        return getattr(geopandas, name)(shapes, **options)
+
+    return convert
+
+
+for _name in ("to_geodataframe", "to_shapely", "to_trimesh"):
+    CONVERSIONS.setdefault(_name, _conversion(_name))
 
 __all__ = [
     "Compound",

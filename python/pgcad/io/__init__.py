@@ -19,8 +19,18 @@ from pgcad.errors import FormatError
 from pgcad.io.tempnames import TEMP_SUFFIX, temp_prefix
 
 __all__ = [
-    "FormatError", "atomic_open", "formats", "read", "read_beside", "resolve_beside", "write",
-]  # fmt: skip
+    "FormatError",
+    "atomic_open",
+    "formats",
+    "from_geodataframe",
+    "read",
+    "read_beside",
+    "resolve_beside",
+    "to_geodataframe",
+    "to_shapely",
+    "to_trimesh",
+    "write",
+]
 
 
 # suffix -> "module:function"; modules are imported on first use.
@@ -34,6 +44,7 @@ _WRITERS: dict[str, str] = {
     ".cityjson": "pgcad.io.cityjson:write",
     ".city.jsonl": "pgcad.io.cityjson:write",
     ".jsonl": "pgcad.io.cityjson:write",
+    "tileset.json": "pgcad.io.tiles3d:write",
 }
 _READERS: dict[str, str] = {
     ".glb": "pgcad.io.gltf:read",
@@ -119,10 +130,11 @@ def read(path: str | os.PathLike[str], *, strict: bool = False, **options: Any) 
 
     Parameters
     ----------
-    path : str or PathLike
+    path : str, PathLike or GeoDataFrame
         An OSM (``.osm.pbf``, ``.osm``, ``.osm.bz2``), vector (``.gpkg``, ``.geojson``,
         ``.shp``, ``.fgb``), CityJSON (``.city.json``, ``.city.jsonl``) or glTF
         (``.glb``, ``.gltf``) file.
+        A GeoDataFrame instead of a path goes to :func:`from_geodataframe`.
     strict : bool
         Raise a :class:`~pgcad.errors.FormatError` listing the report's skipped,
         repaired and invalid entries instead of returning shapes with a report.
@@ -154,6 +166,8 @@ def read(path: str | os.PathLike[str], *, strict: bool = False, **options: Any) 
     ...
     pgcad.errors.FormatError: cannot read '...': ... entries in the import report (strict): ...
     """
+    if is_geodataframe(path):
+        return from_geodataframe(path, **options)
     from pgcad.io.report import ImportReport, guarded
 
     p = Path(path)
@@ -289,3 +303,14 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[A
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+# GeoPandas / shapely / trimesh bridges (geopandas and trimesh are imported when used);
+# importing them registers the ShapeList conversion methods.
+from pgcad.io.geopandas import (  # noqa: E402
+    from_geodataframe,
+    is_geodataframe,
+    to_geodataframe,
+    to_shapely,
+    to_trimesh,
+)
