@@ -3,16 +3,26 @@
 from pgcad.ops.base import Operation, PerShape
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.fuse import fuse_shells
+from pgcad.ops.inset import Inset
 from pgcad.ops.material import MaterialApplication
 from pgcad.ops.neighbors import ConnectNeighbors, StreetContext
+from pgcad.ops.opening import Opening
 from pgcad.ops.roof import Roof, RoofConstruction
+from pgcad.ops.sizes import Floating, Relative, Repeat
+from pgcad.ops.split import Split
 from pgcad.ops.texture import Projection, TextureMapping
 from pgcad.ops.transformation import Transformation
 
 __all__ = [
     "ConnectNeighbors",
+    "Floating",
+    "Relative",
+    "Repeat",
+    "Split",
     "StreetContext",
     "FaceExtrusion",
+    "Inset",
+    "Opening",
     "MaterialApplication",
     "Operation",
     "PerShape",

@@ -1,0 +1,198 @@
+"""Inset: a face shrunk (or grown) by a distance per edge, with its border ring as faces."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import offsets_from_lengths
+from pgcad.build import faces_from_rings
+from pgcad.errors import GeometryError
+from pgcad.geometry import face_corners, ring_next
+from pgcad.ops.base import Operation
+from pgcad.ops.pieces import face_planes, label_pieces
+from pgcad.ops.rebuild import rebuild_shells
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["Inset", "inset_rings"]
+
+
+class Inset(Operation):
+    """Offset each face's outer ring inwards by a distance: an inner face and its border.
+
+    The value is a distance in metres, or a list of one distance per outer-ring edge
+    (``SideIndex`` order). Corners move along mitred bisectors, so every border piece is
+    a quadrilateral between an edge and its offset (edges with distance 0 give none).
+    Positive distances shrink the face: the inner face (``Location="Inner"``) and the
+    border faces (``Location="Border"``, ``SideIndex``) tile it, and a face of a closed
+    shell rebuilds that shell with them. Negative distances grow the face (CGA's
+    offset): the grown face and the ring around the original are returned, and no shell
+    is rebuilt (they do not tile the original). Faces with holes are refused.
+
+    Raises
+    ------
+    GeometryError
+        Holes, mixed signs on one face, a wrong number of per-edge distances, or a
+        distance that collapses or folds the inner ring (named by face).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import ShapeType
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(4, 0), pgcad.Vertex(4, 3),
+    ...                pgcad.Vertex(0, 3)], closed=True))
+    >>> out = Inset("I", [f]).set_value(0.5).apply()
+    >>> inner = out.labeled(Location="Inner")
+    >>> inner.areas.tolist(), round(float(out.labeled(Location="Border").areas.sum()), 9)
+    ([6.0], 6.0)
+    """
+
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        m = selected.model
+        faces = selected.indices
+        _v, ring_len, ring_face, _rn = face_corners(m, faces)
+        if len(ring_len) != len(faces):
+            i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
+            raise GeometryError(f"Inset {self.tag!r}: Face#{faces[i]} has holes")
+        dist = _edge_distances(self.tag, faces, ring_len, values)
+        P, Q, sign = inset_rings(m, faces, ring_len, dist)
+        C = len(P)
+        cface = np.repeat(np.arange(len(faces)), ring_len)
+        nxt = ring_next(ring_len)
+        inner = faces_from_rings(Q, ring_len, np.ones(len(faces), np.int64), model=m)
+        has = np.abs(dist) > 1e-12
+        grow = sign[cface] < 0
+        quads = np.where(
+            grow[:, None, None],
+            np.stack([P[nxt], P, Q, Q[nxt]], axis=1),
+            np.stack([P, P[nxt], Q[nxt], Q], axis=1),
+        )[has]
+        nb = int(has.sum())
+        border = faces_from_rings(
+            quads.reshape(-1, 3), np.full(nb, 4), np.ones(nb, np.int64), model=m
+        )
+        j = np.arange(C) - offsets_from_lengths(ring_len)[:-1][cface]
+        lab = self.label()
+        label_pieces(m, inner, faces, {**lab, "Location": "Inner"}, self.inherit_labels)
+        label_pieces(
+            m,
+            border,
+            faces[cface[has]],
+            {**lab, "Location": "Border", "SideIndex": j[has]},
+            self.inherit_labels,
+        )
+        # replacements: inner then borders, for shrinking faces only
+        bf = cface[has]
+        counts = 1 + np.bincount(bf, minlength=len(faces))
+        counts[sign < 0] = 0
+        offsets = offsets_from_lengths(counts)
+        flat = np.empty(int(offsets[-1]), dtype=np.int64)
+        shrink = sign > 0
+        flat[offsets[:-1][shrink]] = inner.indices[shrink]
+        bsel = shrink[bf]
+        within = (
+            np.arange(len(bf)) - offsets_from_lengths(np.bincount(bf, minlength=len(faces)))[bf]
+        )
+        flat[offsets[bf[bsel]] + 1 + within[bsel]] = border.indices[bsel]
+        shells = rebuild_shells(m, faces, offsets, flat, lab)
+        return ShapeList.concat([inner, border, shells], model=m)
+
+
+def _edge_distances(
+    tag: str, faces: NDArray[np.int64], ring_len: NDArray[np.int64], values: Any
+) -> NDArray[np.float64]:
+    """``(c,)`` distance per outer-ring edge from scalar or per-edge values."""
+    if isinstance(values, np.ndarray) and values.dtype != object and values.ndim == 1:
+        d = np.repeat(values.astype(float), ring_len)
+    else:
+        parts = []
+        for i, v in enumerate(values):
+            a = np.atleast_1d(np.asarray(v, dtype=float))
+            if a.size == 1:
+                a = np.full(int(ring_len[i]), float(a[0]))
+            elif a.size != ring_len[i]:
+                raise GeometryError(
+                    f"Inset {tag!r}: Face#{faces[i]} has {ring_len[i]} edges but {a.size} distances"
+                )
+            parts.append(a)
+        d = np.concatenate(parts) if parts else np.zeros(0)
+    if not np.isfinite(d).all():
+        raise GeometryError(f"Inset {tag!r}: distances must be finite")
+    return d
+
+
+def inset_rings(
+    model: Any, faces: NDArray[np.int64], ring_len: NDArray[np.int64], dist: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+    """Outer-ring corners ``P (c, 3)``, their offsets ``Q (c, 3)`` (edge ``i`` moved
+    inwards by ``dist[i]``, corners on the intersections of consecutive offset edges) and
+    the sign ``(k,)`` of each face's distances (+1 shrink, -1 grow, 0 none).
+
+    Raises
+    ------
+    GeometryError
+        Mixed signs, parallel consecutive edges with different distances, or an inner
+        ring that collapses or folds.
+    """
+    fp = face_planes(model, faces)
+    verts, _rl, _rf, _rn = face_corners(model, faces)
+    P = model.pos.view()[verts]
+    cface = np.repeat(np.arange(len(faces)), ring_len)
+    fr = fp.frames[cface]
+    uv = np.stack(
+        [
+            np.einsum("ij,ij->i", P - fr[:, 0], fr[:, 1]),
+            np.einsum("ij,ij->i", P - fr[:, 0], fr[:, 2]),
+        ],
+        1,
+    )
+    nxt = ring_next(ring_len)
+    start = offsets_from_lengths(ring_len)[:-1]
+    j = np.arange(len(P)) - start[cface]
+    prv = start[cface] + (j - 1) % ring_len[cface]
+    t = uv[nxt] - uv
+    ln = np.hypot(t[:, 0], t[:, 1])
+    t = t / np.where(ln > 0, ln, 1)[:, None]
+    nrm = np.stack([-t[:, 1], t[:, 0]], 1)  # inward (left of a counter-clockwise ring)
+    pos_d = np.bincount(cface, weights=(dist > 1e-12), minlength=len(faces)) > 0
+    neg_d = np.bincount(cface, weights=(dist < -1e-12), minlength=len(faces)) > 0
+    if (pos_d & neg_d).any():
+        i = int(np.flatnonzero(pos_d & neg_d)[0])
+        raise GeometryError(f"Inset: Face#{faces[i]} mixes positive and negative distances")
+    sign = np.where(pos_d, 1, np.where(neg_d, -1, 0)).astype(np.int64)
+    # corner i: offset line of edge prv (point a + s t_p) meets offset line of edge i
+    tp, dp, np_ = t[prv], dist[prv], nrm[prv]
+    tn, dn, nn = t, dist, nrm
+    a = uv + dp[:, None] * np_
+    b = uv + dn[:, None] * nn
+    den = tp[:, 0] * tn[:, 1] - tp[:, 1] * tn[:, 0]
+    par = np.abs(den) < 1e-9
+    if (par & (np.abs(dp - dn) > 1e-12)).any():
+        c = int(np.flatnonzero(par & (np.abs(dp - dn) > 1e-12))[0])
+        raise GeometryError(
+            f"Inset: Face#{faces[cface[c]]} has collinear edges with different distances"
+        )
+    diff = b - a
+    s = (diff[:, 0] * tn[:, 1] - diff[:, 1] * tn[:, 0]) / np.where(par, 1, den)
+    q = np.where(par[:, None], a, a + s[:, None] * tp)
+    # the inner ring must keep every edge's direction and a positive area
+    qt = q[nxt] - q
+    dots = np.einsum("ij,ij->i", qt, t)
+    area2 = np.bincount(
+        cface, weights=q[:, 0] * q[nxt, 1] - q[nxt, 0] * q[:, 1], minlength=len(faces)
+    )
+    bad = np.bincount(cface, weights=(dots <= 1e-9 * (1 + ln)), minlength=len(faces)) > 0
+    bad |= area2 <= 1e-12
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise GeometryError(
+            f"Inset: the distance collapses Face#{faces[i]} (scope {fp.sizes[i, 0]:.3g} x "
+            f"{fp.sizes[i, 1]:.3g} m)"
+        )
+    Q = fr[:, 0] + q[:, :1] * fr[:, 1] + q[:, 1:] * fr[:, 2]
+    return P, Q, sign

@@ -1,0 +1,326 @@
+"""Watertight by construction: closed shells rebuilt with operated faces replaced by pieces.
+
+Every face-level grammar operation (split, inset, setback, opening) hands its pieces to
+:func:`rebuild_shells`. For every operated face that belongs to a closed shell, the newest
+such shell is rebuilt once per operation: its operated faces are replaced by their pieces,
+and every face of the result whose edges carry a vertex of a neighbouring face in their
+interior (a T-junction: a wall split into floors puts new corners on the edges of the
+walls beside it) is rebuilt with those vertices inserted, so that every edge is used by
+exactly two faces in opposite directions. The pieces keep their parents' orientation,
+so the result is closed and consistently oriented whenever the input shell was.
+
+Faces rebuilt for T-junctions stand for the face they copy: the model remembers that face
+(``model.meta["pgcad.face_root"]``), so operating later on the original face, or on one of
+its copies, rebuilds the newest shell holding either.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather, offsets_from_lengths
+from pgcad.build import faces_from_rings
+from pgcad.errors import GeometryError
+from pgcad.geometry import face_corners, ring_next, shells_closed, unique_rows
+from pgcad.model import Model
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["conform_faces", "face_roots", "rebuild_shells"]
+
+_ROOT_KEY = "pgcad.face_root"
+
+
+def face_roots(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    """``(k,) int64``: the face each of ``faces`` stands for (itself unless it is a copy
+    made for T-junctions).
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [3], [1])
+    >>> face_roots(f.model, f.indices).tolist() == f.indices.tolist()
+    True
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    table = model.meta.get(_ROOT_KEY)
+    out = faces.copy()
+    if table is None:
+        return out
+    inside = faces < len(table)
+    r = table[faces[inside]]
+    out[inside] = np.where(r >= 0, r, faces[inside])
+    return out
+
+
+def _set_roots(model: Model, copies: NDArray[np.int64], roots: NDArray[np.int64]) -> None:
+    n = model.count(ShapeType.FACE)
+    table = model.meta.get(_ROOT_KEY)
+    if table is None or len(table) < n:
+        grown = np.full(max(n, 16), -1, dtype=np.int64)
+        if table is not None:
+            grown[: len(table)] = table
+        table = grown
+    table[copies] = roots
+    model.meta[_ROOT_KEY] = table
+
+
+def rebuild_shells(
+    model: Model,
+    operated: NDArray[np.int64],
+    piece_offsets: NDArray[np.int64],
+    pieces: NDArray[np.int64],
+    label: dict[str, Any],
+) -> ShapeList:
+    """Rebuild the closed shells holding ``operated`` faces with their pieces.
+
+    Parameters
+    ----------
+    model : Model
+        The model of all faces.
+    operated : (k,) int64
+        Operated faces (their roots are matched against the shells' faces).
+    piece_offsets : (k + 1,) int64
+        CSR offsets into ``pieces``: the faces replacing ``operated[i]`` (they must tile
+        it, with the same orientation). Faces with no pieces are not replaced.
+    pieces : (p,) int64
+        Replacing faces.
+    label : dict
+        Label of the rebuilt shells (``Operation=tag``); the old shell's labels are copied
+        first.
+
+    Returns
+    -------
+    ShapeList
+        The rebuilt shells, one per closed shell touched, ordered by the old shells.
+
+    Raises
+    ------
+    GeometryError
+        If a rebuilt shell is not closed (the pieces do not tile their faces).
+    """
+    operated = np.asarray(operated, dtype=np.int64)
+    has = np.diff(piece_offsets) > 0
+    empty = ShapeList.of_type_range(model, int(ShapeType.SHELL), 0, 0)
+    if not has.any() or model.count(ShapeType.SHELL) == 0:
+        return empty
+    nf = model.count(ShapeType.FACE)
+    roots = face_roots(model, operated)
+    # root -> operated position (first wins)
+    op_of_root = np.full(nf, -1, dtype=np.int64)
+    sel = np.flatnonzero(has)[::-1]
+    op_of_root[roots[sel]] = sel
+    s_f = model.s_f.view()
+    s_off = model.s_foff.view()
+    sf_roots = face_roots(model, s_f)
+    hit = np.flatnonzero(op_of_root[sf_roots] >= 0)
+    if not len(hit):
+        return empty
+    hit_shell = np.searchsorted(s_off, hit, side="right") - 1
+    cand = np.unique(hit_shell)
+    closed = shells_closed(model, cand)
+    ok_shell = np.zeros(model.count(ShapeType.SHELL), dtype=bool)
+    ok_shell[cand[closed]] = True
+    keep = ok_shell[hit_shell]
+    hit, hit_shell = hit[keep], hit_shell[keep]
+    if not len(hit):
+        return empty
+    # the newest closed shell holding each root
+    newest = np.full(nf, -1, dtype=np.int64)
+    np.maximum.at(newest, sf_roots[hit], hit_shell)
+    chosen = np.unique(newest[sf_roots[hit]])
+    faces, owner = csr_gather(s_off, s_f, chosen)
+    fr = face_roots(model, faces)
+    rep = (op_of_root[fr] >= 0) & (newest[fr] == chosen[owner])
+    kept_f, kept_o = faces[~rep], owner[~rep]
+    rep_op = op_of_root[fr[rep]]
+    # each root replaced once per shell
+    pair = np.unique(np.stack([owner[rep], rep_op], 1), axis=0)
+    pc, po = csr_gather(piece_offsets, pieces, pair[:, 1])
+    all_f = np.concatenate([kept_f, pc])
+    all_o = np.concatenate([kept_o, pair[po, 0]])
+    order = np.argsort(all_o, kind="stable")
+    all_f, all_o = all_f[order], all_o[order]
+    all_f = conform_faces(model, all_f, all_o)
+    lengths = np.bincount(all_o, minlength=len(chosen))
+    s0 = model.add_shells(lengths, all_f)
+    new = np.arange(s0, s0 + len(chosen))
+    SHELL = int(ShapeType.SHELL)
+    model.labels.copy_labels(SHELL, chosen, new)
+    model.labels.add_batch(SHELL, range(s0, s0 + len(chosen)), label)
+    closed = shells_closed(model, new)
+    if not closed.all():
+        bad = int(chosen[np.flatnonzero(~closed)[0]])
+        raise GeometryError(
+            f"{label.get('Operation', '?')}: Shell#{bad} rebuilt with the pieces is not closed "
+            "(the pieces do not tile the operated faces)"
+        )
+    return ShapeList.of_type_range(model, SHELL, s0, s0 + len(chosen))
+
+
+def conform_faces(
+    model: Model, faces: NDArray[np.int64], owner: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """Resolve T-junctions inside groups of faces.
+
+    Parameters
+    ----------
+    model : Model
+        The model of the faces.
+    faces : (n,) int64
+        Faces, grouped by ``owner``.
+    owner : (n,) int64
+        Group (shell) of each face; only faces of one group are matched.
+
+    Returns
+    -------
+    (n,) int64
+        ``faces`` with every face that has a vertex of its group lying inside one of its
+        edges replaced by a new face with those vertices inserted (labels and materials
+        copied).
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> fs = pgcad.build.faces_from_rings(
+    ...     [[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0],
+    ...      [0, 0, 0], [0, -1, 0], [1, -1, 0], [1, 0, 0]], [4, 4], [1, 1])
+    >>> out = conform_faces(fs.model, fs.indices, np.zeros(2, np.int64))
+    >>> pgcad.ShapeList.of_type_range(fs.model, 3, out[0], out[0] + 1).first.vertices.positions.shape
+    (5, 3)
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    verts, ring_len, ring_face, _rn = face_corners(model, faces)
+    if not len(verts):
+        return faces
+    P = model.pos.view()[verts]
+    nxt = ring_next(ring_len)
+    A, B = P, P[nxt]
+    cring = np.repeat(np.arange(len(ring_len)), ring_len)
+    grp = owner[ring_face[cring]]
+    d = B - A
+    ln = np.linalg.norm(d, axis=1)
+    good = ln > 0
+    u = np.zeros_like(d)
+    u[good] = d[good] / ln[good, None]
+    big = np.argmax(np.abs(u), axis=1)
+    sgn = np.where(u[np.arange(len(u)), big] < 0, -1.0, 1.0)
+    u *= sgn[:, None]
+    ta = np.einsum("ij,ij->i", A, u)
+    tb = np.einsum("ij,ij->i", B, u)
+    foot = A - ta[:, None] * u
+    scale = max(float(np.abs(P).max()), 1.0)
+    tol = 1e-6 + 1e-11 * scale
+    cand_e: list[NDArray[np.int64]] = []
+    cand_p: list[NDArray[np.int64]] = []
+    for shift in (0.0, 0.5):
+        e, p = _line_candidates(grp, u, foot, ta, tb, good, nxt, tol, shift)
+        cand_e.append(e)
+        cand_p.append(p)
+    ce = np.concatenate(cand_e)
+    cp = np.concatenate(cand_p)
+    if not len(ce):
+        return faces
+    # the candidate point is a corner start (A of corner cp): check it lies on edge ce
+    Q = A[cp]
+    off = Q - A[ce]
+    t = np.einsum("ij,ij->i", off, d[ce]) / ln[ce] ** 2
+    dist = np.linalg.norm(off - t[:, None] * d[ce], axis=1)
+    span_eps = tol / ln[ce]
+    ok = (dist <= tol) & (t > span_eps) & (t < 1 - span_eps)
+    ce, cp, t = ce[ok], cp[ok], t[ok]
+    if not len(ce):
+        return faces
+    order = np.lexsort((t, ce))
+    ce, cp, t = ce[order], cp[order], t[order]
+    dup = np.r_[False, (ce[1:] == ce[:-1]) & ((t[1:] - t[:-1]) * ln[ce[1:]] <= tol)]
+    ce, cp = ce[~dup], cp[~dup]
+    # rebuild the faces owning an edge with insertions
+    cface = ring_face[cring]
+    touched = np.unique(cface[ce])
+    is_t = np.zeros(len(faces), dtype=bool)
+    is_t[touched] = True
+    corner_sel = is_t[cface]
+    ins_count = np.bincount(ce, minlength=len(P))
+    # new corner sequence: each corner, then its insertions
+    cidx = np.flatnonzero(corner_sel)
+    key_c = np.stack([cidx, np.zeros(len(cidx), np.int64)], 1)
+    rank = np.arange(len(ce)) - offsets_from_lengths(np.bincount(ce, minlength=len(P)))[ce]
+    key_i = np.stack([ce, rank + 1], 1)
+    keys = np.concatenate([key_c, key_i])
+    pts = np.concatenate([P[cidx], A[cp]])
+    o = np.lexsort((keys[:, 1], keys[:, 0]))
+    pts = pts[o]
+    rings_sel = np.flatnonzero(is_t[ring_face])
+    new_len = (
+        ring_len[rings_sel]
+        + np.bincount(cring, weights=ins_count, minlength=len(ring_len)).astype(np.int64)[rings_sel]
+    )
+    rpf = np.bincount(ring_face[rings_sel], minlength=len(faces))[touched]
+    new_faces = faces_from_rings(pts, new_len, rpf, model=model).indices
+    old = faces[touched]
+    FACE = int(ShapeType.FACE)
+    model.labels.copy_labels(FACE, old, new_faces)
+    mids = model.material_ids(FACE)
+    mids[new_faces] = mids[old]
+    _set_roots(model, new_faces, face_roots(model, old))
+    out = faces.copy()
+    out[touched] = new_faces
+    return out
+
+
+def _line_candidates(
+    grp: NDArray[np.int64],
+    u: NDArray[np.float64],
+    foot: NDArray[np.float64],
+    ta: NDArray[np.float64],
+    tb: NDArray[np.float64],
+    good: NDArray[np.bool_],
+    nxt: NDArray[np.int64],
+    tol: float,
+    shift: float,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Pairs (edge, corner) whose corner start lies on the edge's line inside its span,
+    found by grouping edges by their supporting line (quantized, grid shifted by
+    ``shift`` cells) and searching sorted line parameters."""
+    qd, qf = 1e-6, 4 * tol
+    kd = np.floor(u / qd + shift).astype(np.int64)
+    kf = np.floor(foot / qf + shift).astype(np.int64)
+    rows = np.concatenate([grp[:, None], kd, kf], axis=1)[good]
+    gidx = np.flatnonzero(good)
+    _first, line, _counts = unique_rows(rows)
+    line = np.asarray(line, dtype=np.int64)
+    nl = int(line.max()) + 1
+    # points of a line: the starts and the ends of its edges, parameter along the line
+    pt_line = np.concatenate([line, line])
+    pt_t = np.concatenate([ta[gidx], tb[gidx]])
+    pt_corner = np.concatenate([gidx, nxt[gidx]])
+    tmin = np.full(nl, np.inf)
+    np.minimum.at(tmin, pt_line, pt_t)
+    qt = tol / 8
+    span = float((pt_t - tmin[pt_line]).max()) / qt + 64
+    M = int(np.ceil(span))
+    if nl * M > 2**62:  # pragma: no cover - astronomically large groups
+        raise GeometryError("T-junction search: coordinate range too large")
+    pk = pt_line * M + np.round((pt_t - tmin[pt_line]) / qt).astype(np.int64)
+    order = np.argsort(pk, kind="stable")
+    pk, pc = pk[order], pt_corner[order]
+    lo_t = np.minimum(ta[gidx], tb[gidx])
+    hi_t = np.maximum(ta[gidx], tb[gidx])
+    base = line * M
+    eps_q = 8
+    klo = base + np.round((lo_t - tmin[line]) / qt).astype(np.int64) + eps_q
+    khi = base + np.round((hi_t - tmin[line]) / qt).astype(np.int64) - eps_q
+    a = np.searchsorted(pk, klo, side="left")
+    b = np.searchsorted(pk, khi, side="right")
+    cnt = np.maximum(b - a, 0)
+    if not cnt.any():
+        z = np.zeros(0, dtype=np.int64)
+        return z, z
+    e = np.repeat(gidx, cnt)
+    start = np.repeat(a, cnt)
+    within = np.arange(int(cnt.sum())) - np.repeat(offsets_from_lengths(cnt)[:-1], cnt)
+    return e, pc[start + within]

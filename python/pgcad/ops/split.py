@@ -1,0 +1,153 @@
+"""Split: faces cut into pieces along a scope axis, closed shells cut into floors."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from pgcad.errors import GeometryError
+from pgcad.ops.base import Operation
+from pgcad.ops.pieces import build_pieces, face_planes, label_pieces
+from pgcad.ops.rebuild import rebuild_shells
+from pgcad.ops.sizes import Piece, resolve_pattern
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["Split", "split_faces"]
+
+
+class Split(Operation):
+    """Split faces along their scope's x or y axis.
+
+    The value is a split pattern: a list of sizes (floats in metres,
+    :class:`~pgcad.Relative`, :class:`~pgcad.Floating`, at most one
+    :class:`~pgcad.Repeat`), resolved per shape by :func:`pgcad.ops.sizes.resolve_pattern`
+    over the scope size (the pieces always tile the scope: sizes past its end are
+    clipped, a gap left by absolute sizes becomes a last piece labelled
+    ``SplitRemainder=True``).
+
+    Faces split into faces (``axis="x"`` along the first edge, ``"y"`` up a wall). A face
+    of a closed shell also rebuilds that shell once with the face replaced by its pieces
+    (see :mod:`pgcad.ops.rebuild`), so ``apply()`` returns the ignored shapes, the operated
+    originals, the pieces, then the rebuilt shells. (Shells are not split into closed
+    floor slabs yet; split their walls along ``"y"`` instead.)
+
+    Labels of the pieces (on top of the parent's): ``SplitIndex`` (0 first),
+    ``SplitCount``, ``PatternIndex`` (the size's position in its pattern, the inner one in
+    a Repeat), ``RepeatIndex`` (only inside a Repeat), ``Axis``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import F, Floating, Repeat, ShapeType
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(10, 0), pgcad.Vertex(10, 6),
+    ...                pgcad.Vertex(0, 6)], closed=True))
+    >>> box = pgcad.FaceExtrusion("E", [f]).set_value(9.0).apply().of_type(ShapeType.SHELL)
+    >>> walls = box.unfold(ShapeType.FACE).labeled(Location="Side")
+    >>> out = Split("Floors", walls).set_value([4.0, Repeat([Floating(2.5)])]).set_axis("y").apply()
+    >>> floors = out.of_type(ShapeType.FACE).labeled(Operation="Floors")
+    >>> len(floors), round(float(floors.areas.sum()), 9) == round(float(walls.areas.sum()), 9)
+    (12, True)
+    >>> house = out.of_type(ShapeType.SHELL).last
+    >>> house.is_closed, round(house.volume, 9)
+    (True, 540.0)
+    """
+
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
+
+    def __init__(self, tag: str, shapes: Any, axis: str = "x") -> None:
+        super().__init__(tag, shapes)
+        self.set_axis(axis)
+
+    def set_axis(self, axis: str) -> Split:
+        """The split axis: ``"x"`` (along the first edge) or ``"y"`` (up a wall)."""
+        if axis not in ("x", "y"):
+            raise ValueError(f"Split {self.tag!r}: axis is 'x' or 'y', not {axis!r}")
+        self.axis = axis
+        return self
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        pieces, offsets, flat = split_faces(
+            selected, list(values), self.axis, self.label(), self.inherit_labels
+        )
+        shells = rebuild_shells(selected.model, selected.indices, offsets, flat, self.label())
+        return ShapeList.concat([pieces, shells], model=selected.model)
+
+
+def split_faces(
+    faces: ShapeList,
+    patterns: list[Any],
+    axis: str,
+    label: dict[str, Any],
+    inherit: bool = True,
+) -> tuple[ShapeList, NDArray[np.int64], NDArray[np.int64]]:
+    """Split ``faces`` by one pattern each along scope ``axis`` (``"x"`` or ``"y"``).
+
+    Returns
+    -------
+    pieces : ShapeList
+        The new faces, face after face, in pattern order.
+    offsets : (k + 1,) int64
+        CSR offsets of each face's pieces in ``pieces``.
+    flat : (p,) int64
+        Model indices of ``pieces`` (for :func:`pgcad.ops.rebuild.rebuild_shells`).
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [4, 0, 0], [4, 2, 0], [0, 2, 0]], [4], [1])
+    >>> p, off, _ = split_faces(f, [[1.0, pgcad.Relative(0.5)]], "x", {"Operation": "S"})
+    >>> p.areas.tolist(), off.tolist(), p.label_values("SplitRemainder").tolist()
+    ([2.0, 4.0, 2.0], [0, 3], [None, None, True])
+    """
+    m = faces.model
+    fp = face_planes(m, faces.indices)
+    ax = 0 if axis == "x" else 1
+    cols: dict[str, list[Any]] = {k: [] for k in ("f", "a", "b", "i", "n", "p", "r", "rem")}
+    for i, pat in enumerate(patterns):
+        length = float(fp.sizes[i, ax])
+        if length <= 1e-9:
+            raise GeometryError(f"Split: Face#{faces.indices[i]} has zero size along {axis}")
+        ps: list[Piece] = resolve_pattern(pat, length)
+        for j, pc in enumerate(ps):
+            cols["f"].append(i)
+            cols["a"].append(pc.start)
+            cols["b"].append(pc.stop)
+            cols["i"].append(j)
+            cols["n"].append(len(ps))
+            cols["p"].append(pc.pattern_index)
+            cols["r"].append(pc.repeat_index)
+            cols["rem"].append(pc.remainder)
+    f = np.asarray(cols["f"], dtype=np.int64)
+    a, b = np.asarray(cols["a"]), np.asarray(cols["b"])
+    pad = 1.0 + fp.sizes[f].max(axis=1)
+    if ax == 0:
+        boxes = shapely.box(a, -pad, b, fp.sizes[f, 1] + pad)
+    else:
+        boxes = shapely.box(-pad, a, fp.sizes[f, 0] + pad, b)
+    cut = shapely.intersection(fp.polygons[f], boxes)
+    pieces, src = build_pieces(m, cut, fp.frames[f])
+    r = np.asarray(cols["r"], dtype=np.int64)[src]
+    rem = np.asarray(cols["rem"], dtype=bool)[src]
+    label_pieces(
+        m,
+        pieces,
+        faces.indices[f[src]],
+        {
+            **label,
+            "SplitIndex": np.asarray(cols["i"], dtype=np.int64)[src],
+            "SplitCount": np.asarray(cols["n"], dtype=np.int64)[src],
+            "PatternIndex": np.asarray(cols["p"], dtype=np.int64)[src],
+            "RepeatIndex": r,
+            "SplitRemainder": rem,
+            "Axis": axis,
+        },
+        inherit,
+        present={"RepeatIndex": r >= 0, "SplitRemainder": rem},
+    )
+    offsets = np.zeros(len(faces) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(f[src], minlength=len(faces)), out=offsets[1:])
+    return pieces, offsets, pieces.indices
