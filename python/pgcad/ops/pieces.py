@@ -126,7 +126,8 @@ def build_pieces(
     >>> import pgcad.build
     >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [4, 0, 0], [4, 2, 0], [0, 2, 0]], [4], [1])
     >>> fp = face_planes(f.model, f.indices)
-    >>> cut = shapely.intersection(fp.polygons[[0, 0]], [shapely.box(0, 0, 1, 2), shapely.box(1, 0, 4, 2)])
+    >>> boxes = [shapely.box(0, 0, 1, 2), shapely.box(1, 0, 4, 2)]
+    >>> cut = shapely.intersection(fp.polygons[[0, 0]], boxes)
     >>> fs, src = build_pieces(f.model, cut, fp.frames[[0, 0]])
     >>> fs.areas.tolist(), src.tolist()
     ([2.0, 6.0], [0, 1])

@@ -189,8 +189,8 @@ def conform_faces(
     ...     [[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0],
     ...      [0, 0, 0], [0, -1, 0], [1, -1, 0], [1, 0, 0]], [4, 4], [1, 1])
     >>> out = conform_faces(fs.model, fs.indices, np.zeros(2, np.int64))
-    >>> pgcad.ShapeList.of_type_range(fs.model, 3, out[0], out[0] + 1).first.vertices.positions.shape
-    (5, 3)
+    >>> len(pgcad.ShapeList.of_type_range(fs.model, 3, out[0], out[0] + 1).first.vertices)
+    5
     """
     faces = np.asarray(faces, dtype=np.int64)
     verts, ring_len, ring_face, _rn = face_corners(model, faces)

@@ -168,7 +168,7 @@ def resolve_pattern(pattern: Sequence[Any], length: float) -> list[Piece]:
         if r_float > 0 or floating > 0:
             count = max(1, round(avail / width)) if avail > 0 else 0
         else:
-            count = max(int(math.floor(avail / width + 1e-9)), 0)
+            count = max(math.floor(avail / width + 1e-9), 0)
         fixed += count * r_fixed
         floating += count * r_float
     stretch = (length - fixed) / floating if floating > 0 else 0.0
