@@ -60,8 +60,21 @@ class Inset(Operation):
             i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
             raise GeometryError(f"Inset {self.tag!r}: Face#{faces[i]} has holes")
         dist = _edge_distances(self.tag, faces, ring_len, values)
-        P, Q, sign = inset_rings(m, faces, ring_len, dist)
-        C = len(P)
+        verts, _rl, _rf, _rn = face_corners(m, faces)
+        P0 = m.pos.view()[verts]
+        j0 = np.arange(len(P0)) - np.repeat(offsets_from_lengths(ring_len)[:-1], ring_len)
+        # corners between collinear edges of equal distance (T-junction corners) are not
+        # corners of the offset: drop them (the rebuild puts them back where needed)
+        keep = ~_straight_corners(P0, ring_len, dist)
+        ring_len = np.bincount(
+            np.repeat(np.arange(len(faces)), ring_len)[keep], minlength=len(faces)
+        )
+        if (ring_len < 3).any():
+            i = int(np.flatnonzero(ring_len < 3)[0])
+            raise GeometryError(f"Inset {self.tag!r}: Face#{faces[i]} is degenerate")
+        fp = face_planes(m, faces)
+        P, Q, sign = inset_rings(P0[keep], ring_len, fp.frames, dist[keep], faces, fp.sizes)
+        dist, j0 = dist[keep], j0[keep]
         cface = np.repeat(np.arange(len(faces)), ring_len)
         nxt = ring_next(ring_len)
         inner = faces_from_rings(Q, ring_len, np.ones(len(faces), np.int64), model=m)
@@ -76,7 +89,7 @@ class Inset(Operation):
         border = faces_from_rings(
             quads.reshape(-1, 3), np.full(nb, 4), np.ones(nb, np.int64), model=m
         )
-        j = np.arange(C) - offsets_from_lengths(ring_len)[:-1][cface]
+        j = j0
         lab = self.label()
         label_pieces(m, inner, faces, {**lab, "Location": "Inner"}, self.inherit_labels)
         label_pieces(
@@ -112,7 +125,7 @@ def _edge_distances(
     else:
         parts = []
         for i, v in enumerate(values):
-            a = np.atleast_1d(np.asarray(v, dtype=float))
+            a = np.asarray(v, dtype=float).ravel()
             if a.size == 1:
                 a = np.full(int(ring_len[i]), float(a[0]))
             elif a.size != ring_len[i]:
@@ -126,24 +139,54 @@ def _edge_distances(
     return d
 
 
+def _straight_corners(
+    P: NDArray[np.float64], ring_len: NDArray[np.int64], dist: NDArray[np.float64]
+) -> NDArray[np.bool_]:
+    """``(c,) bool``: corners whose two edges run on in the same direction with equal
+    distances."""
+    nxt = ring_next(ring_len)
+    start = offsets_from_lengths(ring_len)[:-1]
+    cr = np.repeat(np.arange(len(ring_len)), ring_len)
+    j = np.arange(len(P)) - start[cr]
+    prv = start[cr] + (j - 1) % ring_len[cr]
+    a = P - P[prv]
+    b = P[nxt] - P
+    la, lb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+    cr3 = np.linalg.norm(np.cross(a, b), axis=1)
+    straight = (cr3 <= 1e-9 * np.maximum(la * lb, 1e-300)) & (np.einsum("ij,ij->i", a, b) > 0)
+    return straight & (np.abs(dist[prv] - dist) <= 1e-12)
+
+
 def inset_rings(
-    model: Any, faces: NDArray[np.int64], ring_len: NDArray[np.int64], dist: NDArray[np.float64]
+    P: NDArray[np.float64],
+    ring_len: NDArray[np.int64],
+    frames: NDArray[np.float64],
+    dist: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    sizes: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
-    """Outer-ring corners ``P (c, 3)``, their offsets ``Q (c, 3)`` (edge ``i`` moved
-    inwards by ``dist[i]``, corners on the intersections of consecutive offset edges) and
-    the sign ``(k,)`` of each face's distances (+1 shrink, -1 grow, 0 none).
+    """Offset outer rings: corners ``P (c, 3)`` (``ring_len`` per face, in the faces'
+    ``frames (k, 4, 3)``), their offsets ``Q (c, 3)`` (edge ``i`` moved inwards by
+    ``dist[i]``, corners on the intersections of consecutive offset edges) and the sign
+    ``(k,)`` of each face's distances (+1 shrink, -1 grow, 0 none).
 
     Raises
     ------
     GeometryError
         Mixed signs, parallel consecutive edges with different distances, or an inner
-        ring that collapses or folds.
+        ring that collapses or folds (naming ``faces[i]`` and its scope ``sizes[i]``).
+
+    Examples
+    --------
+    >>> P = np.array([[0, 0, 0], [4, 0, 0], [4, 2, 0], [0, 2, 0]], float)
+    >>> fr = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]], float)
+    >>> _P, Q, sign = inset_rings(P, np.array([4]), fr, np.full(4, 0.5), np.array([0]),
+    ...                          np.array([[4.0, 2.0]]))
+    >>> Q[:, :2].tolist(), sign.tolist()
+    ([[0.5, 0.5], [3.5, 0.5], [3.5, 1.5], [0.5, 1.5]], [1])
     """
-    fp = face_planes(model, faces)
-    verts, _rl, _rf, _rn = face_corners(model, faces)
-    P = model.pos.view()[verts]
-    cface = np.repeat(np.arange(len(faces)), ring_len)
-    fr = fp.frames[cface]
+    cface = np.repeat(np.arange(len(ring_len)), ring_len)
+    fr = frames[cface]
     uv = np.stack(
         [
             np.einsum("ij,ij->i", P - fr[:, 0], fr[:, 1]),
@@ -191,8 +234,8 @@ def inset_rings(
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise GeometryError(
-            f"Inset: the distance collapses Face#{faces[i]} (scope {fp.sizes[i, 0]:.3g} x "
-            f"{fp.sizes[i, 1]:.3g} m)"
+            f"Inset: the distance collapses Face#{faces[i]} (scope {sizes[i, 0]:.3g} x "
+            f"{sizes[i, 1]:.3g} m)"
         )
     Q = fr[:, 0] + q[:, :1] * fr[:, 1] + q[:, 1:] * fr[:, 2]
     return P, Q, sign

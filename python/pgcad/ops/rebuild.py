@@ -19,12 +19,13 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.build import faces_from_rings
 from pgcad.errors import GeometryError
-from pgcad.geometry import face_corners, ring_next, shells_closed, unique_rows
+from pgcad.geometry import face_corners, quantized_ids, ring_next, shells_closed, unique_rows
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -144,6 +145,8 @@ def rebuild_shells(
     all_o = np.concatenate([kept_o, pair[po, 0]])
     order = np.argsort(all_o, kind="stable")
     all_f, all_o = all_f[order], all_o[order]
+    keep_f = ~coincident_pairs(model, all_f, all_o)
+    all_f, all_o = cancel_coplanar(model, all_f[keep_f], all_o[keep_f])
     all_f = conform_faces(model, all_f, all_o)
     lengths = np.bincount(all_o, minlength=len(chosen))
     s0 = model.add_shells(lengths, all_f)
@@ -159,6 +162,173 @@ def rebuild_shells(
             "(the pieces do not tile the operated faces)"
         )
     return ShapeList.of_type_range(model, SHELL, s0, s0 + len(chosen))
+
+
+def coincident_pairs(
+    model: Model, faces: NDArray[np.int64], owner: NDArray[np.int64]
+) -> NDArray[np.bool_]:
+    """``(n,) bool``: faces of a group with the same corner points as another face of
+    the group and the opposite orientation (paired off once each).
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> sq = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> fs = pgcad.build.faces_from_rings(sq + sq[::-1] + sq, [4, 4, 4], [1, 1, 1])
+    >>> coincident_pairs(fs.model, fs.indices, np.zeros(3, np.int64)).tolist()
+    [True, True, False]
+    """
+    n = len(faces)
+    out = np.zeros(n, dtype=bool)
+    if n < 2:
+        return out
+    cen = model.f_centroid.view()[faces]
+    area = model.f_area.view()[faces]
+    nrm = model.f_normal.view()[faces]
+    scale = max(float(np.abs(cen).max()), 1.0)
+    q = np.round(cen / (1e-7 * scale)).astype(np.int64)
+    qa = np.round(area / (1e-7 * max(float(area.max()), 1.0))).astype(np.int64)
+    _first, inv, counts = unique_rows(np.column_stack([owner, q, qa]))
+    cand = np.flatnonzero(counts[inv] > 1)
+    if not len(cand):
+        return out
+    verts, ring_len, ring_face, _rn = face_corners(model, faces[cand])
+    ids = quantized_ids(model.pos.view()[verts])
+    bounds = offsets_from_lengths(np.bincount(np.repeat(ring_face, ring_len), minlength=len(cand)))
+    sets: dict[tuple[int, ...], list[int]] = {}
+    for i in range(len(cand)):
+        key = (int(inv[cand[i]]), *sorted(ids[bounds[i] : bounds[i + 1]].tolist()))
+        sets.setdefault(key, []).append(int(cand[i]))
+    for group in sets.values():
+        used: set[int] = set()
+        for a in group:
+            for b in group:
+                if a < b and a not in used and b not in used and nrm[a] @ nrm[b] < -0.999:
+                    used.update((a, b))
+        out[list(used)] = True
+    return out
+
+
+def cancel_coplanar(
+    model: Model, faces: NDArray[np.int64], owner: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Cancel the overlap of coplanar faces of opposite orientation inside each group.
+
+    Two openings side by side give two reveals on the same plane facing each other: a
+    zero-thickness wall, where the shell would use an edge four times. Each such face is
+    replaced by its part outside the opposite faces of its group (nothing when they
+    cover it: coincident pairs vanish), built with shapely in the plane's frame; the
+    remainders keep their face's labels and materials.
+
+    Parameters
+    ----------
+    model : Model
+        The model of the faces.
+    faces, owner : (n,) int64
+        Faces and their groups (shells), sorted by group.
+
+    Returns
+    -------
+    faces, owner : (m,) int64
+        The faces left, with remainders in place of the overlapped faces.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> sq = [[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]]
+    >>> half = [[0, 0, 0], [0, 1, 0], [1, 1, 0], [1, 0, 0]]
+    >>> fs = pgcad.build.faces_from_rings(sq + half, [4, 4], [1, 1])
+    >>> f, o = cancel_coplanar(fs.model, fs.indices, np.zeros(2, np.int64))
+    >>> len(f), float(fs.model.f_area.view()[f[0]])
+    (1, 1.0)
+    """
+    n = len(faces)
+    if n < 2:
+        return faces, owner
+    nrm = model.f_normal.view()[faces]
+    cen = model.f_centroid.view()[faces]
+    big = np.argmax(np.abs(nrm), axis=1)
+    sgn = np.where(nrm[np.arange(n), big] < 0, -1, 1)
+    cn = nrm * sgn[:, None]
+    off = np.einsum("ij,ij->i", cn, cen)
+    scale = max(float(np.abs(cen).max()), 1.0)
+    key = np.column_stack(
+        [owner, np.round(cn / 1e-7).astype(np.int64), np.round(off / (1e-7 * scale))]
+    ).astype(np.int64)
+    _first, inv, _counts = unique_rows(key)
+    pos = np.bincount(inv, weights=sgn > 0)
+    neg = np.bincount(inv, weights=sgn < 0)
+    both = (pos > 0) & (neg > 0)
+    cand = np.flatnonzero(both[inv])
+    if not len(cand):
+        return faces, owner
+    from pgcad.ops.pieces import build_pieces, face_planes
+
+    # a shared frame per plane: u, v with u x v = the canonical normal
+    g = inv[cand]
+    c = cn[cand]
+    ref = np.where(np.abs(c[:, 2:3]) < 0.9, [[0.0, 0, 1]], [[1.0, 0, 0]])
+    u = np.cross(ref, c)
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    v = np.cross(c, u)
+    fp = face_planes(model, faces[cand])
+    # face polygons in the shared frame: map the scope frame's corners
+    polys = np.empty(len(cand), dtype=object)
+    for i in range(len(cand)):
+        o, x, y = fp.frames[i, 0], fp.frames[i, 1], fp.frames[i, 2]
+        a = np.array([[x @ u[i], y @ u[i]], [x @ v[i], y @ v[i]]])
+        polys[i] = shapely.transform(
+            fp.polygons[i], lambda p, a=a, o=o, i=i: p @ a.T + [o @ u[i], o @ v[i]]
+        )
+    out_poly = np.empty(len(cand), dtype=object)
+    changed = np.zeros(len(cand), dtype=bool)
+    for grp in np.unique(g):
+        members = np.flatnonzero(g == grp)
+        up = members[sgn[cand[members]] > 0]
+        dn = members[sgn[cand[members]] < 0]
+        try:
+            areas = shapely.area(polys[members])
+            if shapely.union_all(polys[up]).area < areas[np.isin(members, up)].sum() - 1e-9 or (
+                shapely.union_all(polys[dn]).area < areas[np.isin(members, dn)].sum() - 1e-9
+            ):
+                continue  # faces overlap on one side: self-intersecting input, left as it is
+            for mine, other in ((up, dn), (dn, up)):
+                cover = shapely.union_all(polys[other])
+                for i in mine:
+                    if shapely.intersection(polys[i], cover).area <= 1e-9:
+                        continue
+                    out_poly[i] = shapely.difference(polys[i], cover)
+                    changed[i] = True
+        except shapely.errors.GEOSException:  # invalid (self-intersecting) faces
+            changed[members] = False
+    ch = np.flatnonzero(changed)
+    if not len(ch):
+        return faces, owner
+    # remainders in each face's own orientation: mirror v for faces facing -normal
+    frames = np.stack([off[cand][:, None] * c, u, v, c], axis=1)[ch]
+    flip = sgn[cand[ch]] < 0
+    frames[flip, 2] *= -1
+    frames[flip, 3] *= -1
+    mirrored = np.array(
+        [
+            shapely.transform(p, lambda q: q * [1.0, -1.0]) if f else p
+            for p, f in zip(out_poly[ch], flip, strict=True)
+        ],
+        dtype=object,
+    )
+    pieces, src = build_pieces(model, mirrored, frames, min_area=1e-9 * scale)
+    parents = faces[cand[ch]][src]
+    FACE = int(ShapeType.FACE)
+    model.labels.copy_labels(FACE, parents, pieces.indices)
+    mids = model.material_ids(FACE)
+    mids[pieces.indices] = mids[parents]
+    _set_roots(model, pieces.indices, face_roots(model, parents))
+    drop = np.zeros(n, dtype=bool)
+    drop[cand[ch]] = True
+    new_f = np.concatenate([faces[~drop], pieces.indices])
+    new_o = np.concatenate([owner[~drop], owner[cand[ch]][src]])
+    order = np.argsort(new_o, kind="stable")
+    return new_f[order], new_o[order]
 
 
 def conform_faces(
