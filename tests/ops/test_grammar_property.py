@@ -61,9 +61,11 @@ def test_random_facade_sequences_stay_watertight(seed, steps):
             faces = shell.faces
             # the walls and their pieces (not the reveals and backs of earlier openings)
             walls = faces.where(
-                lambda f: abs(f.normal.z) < 1e-9
-                and f.area > 1.0
-                and f.labels[-1].get("Location") not in ("Reveal", "Back")
+                lambda f: (
+                    abs(f.normal.z) < 1e-9
+                    and f.area > 1.0
+                    and f.labels[-1].get("Location") not in ("Reveal", "Back")
+                )
             )
             if not len(walls):
                 break

@@ -67,3 +67,13 @@ def test_opening_outside_a_shell_makes_no_shell():
         out = Opening("O", f).set_value(0.1).apply()
         assert len(out.of_type(T.SHELL)) == 0
         assert len(out.labeled(Location="Reveal")) == 4
+
+
+def test_grammar_house_example_is_one_watertight_solid():
+    import runpy
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "grammar_house.py"
+    c = runpy.run_path(str(path))["run"](verbose=False)
+    assert c["closed"] == 1.0 and c["doors"] == 1.0 and c["windows"] == 32.0
+    assert c["volume"] == pytest.approx(c["mass_volume"] - c["recess"])

@@ -108,7 +108,9 @@ def test_split_y_then_x_on_concave_footprint():
 
 
 def test_split_face_with_hole_and_gable():
-    outer = shapely.Polygon([(0, 0), (6, 0), (6, 4), (3, 6), (0, 4)], holes=[[(1, 1), (2, 1), (2, 2), (1, 2)]])
+    outer = shapely.Polygon(
+        [(0, 0), (6, 0), (6, 4), (3, 6), (0, 4)], holes=[[(1, 1), (2, 1), (2, 2), (1, 2)]]
+    )
     with pgcad.Model():
         f = faces_from_polygons([outer])
         out = Split("S", f).set_value([Repeat([Floating(1.5)])]).set_axis("y").apply()
