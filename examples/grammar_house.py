@@ -27,8 +27,6 @@ def run(verbose: bool = True) -> dict[str, float]:
         house = pgcad.fuse_shells(body.first, roof.first, tag="House")
         mass_volume = house.volume
         walls = house.faces.labeled(Location="Side")
-        # the street front is the wall facing -y
-        front = walls.where(F.normal.y < -0.5)
 
         # floors: a 3.5 m ground floor and two upper floors
         floors = Split("Floors", walls, axis="y").set_value([3.5, Repeat([Floating(2.75)])])

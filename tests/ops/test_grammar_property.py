@@ -30,7 +30,7 @@ def oriented_closed(shell) -> bool:
     a, b = a[keep], b[keep]
     fwd = a * (ids.max() + 1) + b
     bwd = b * (ids.max() + 1) + a
-    uf, cf = np.unique(fwd, return_counts=True)
+    _uf, cf = np.unique(fwd, return_counts=True)
     if (cf != 1).any():
         return False
     return bool(np.array_equal(np.sort(fwd), np.sort(bwd)))
