@@ -23,6 +23,7 @@ from pgcad.labels import Label, Labels
 from pgcad.material import Material
 from pgcad.model import Model, current_model
 from pgcad.ops import (
+    Boolean,
     ConnectNeighbors,
     FaceExtrusion,
     Floating,
@@ -56,6 +57,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0"
 
 __all__ = [
+    "Boolean",
     "Compound",
     "ConnectNeighbors",
     "Edge",

@@ -1,6 +1,7 @@
 """Modeling operations as objects: one module per family of operations."""
 
 from pgcad.ops.base import Operation, PerShape
+from pgcad.ops.boolean import Boolean
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.fuse import fuse_shells
 from pgcad.ops.inset import Inset
@@ -14,6 +15,7 @@ from pgcad.ops.texture import Projection, TextureMapping
 from pgcad.ops.transformation import Transformation
 
 __all__ = [
+    "Boolean",
     "ConnectNeighbors",
     "Floating",
     "Relative",
