@@ -9,6 +9,7 @@ from pgcad.ops.material import MaterialApplication
 from pgcad.ops.neighbors import ConnectNeighbors, StreetContext
 from pgcad.ops.opening import Opening
 from pgcad.ops.roof import Roof, RoofConstruction
+from pgcad.ops.shared_walls import SharedWalls
 from pgcad.ops.sizes import Floating, Relative, Repeat
 from pgcad.ops.split import Split
 from pgcad.ops.texture import Projection, TextureMapping
@@ -20,6 +21,7 @@ __all__ = [
     "Floating",
     "Relative",
     "Repeat",
+    "SharedWalls",
     "Split",
     "StreetContext",
     "FaceExtrusion",

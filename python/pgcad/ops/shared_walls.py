@@ -1,0 +1,224 @@
+"""SharedWalls: walls lying on another building's wall split into shared and exposed pieces."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from pgcad._arrays import offsets_from_lengths
+from pgcad.errors import GeometryError
+from pgcad.geometry import face_corners
+from pgcad.model import Model
+from pgcad.ops.base import Operation
+from pgcad.ops.pieces import build_pieces, label_pieces
+from pgcad.ops.rebuild import face_roots, rebuild_shells
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["SharedWalls", "building_ids"]
+
+
+class SharedWalls(Operation):
+    """Split walls that lie on another building's wall into shared and exposed pieces.
+
+    The value is a tolerance in metres (constant): two vertical faces of different
+    buildings share wall where they face each other (opposite normals) on planes less
+    than the tolerance apart. Each such wall is split into the pieces covered by a
+    neighbour's wall (``Wall="Shared"``, ``Neighbor=<id of the other building>``) and the
+    rest (``Wall="Exposed"``); a wall of a closed shell rebuilds that shell with its
+    pieces (see :mod:`pgcad.ops.rebuild`). Walls that share nothing are labelled
+    ``Wall="Exposed"`` in place (no new geometry) and returned among the originals.
+    Non-vertical faces are ignored.
+
+    The building of a wall is the value of the label ``by`` (e.g. ``"osm_id"``) when
+    given, else the index of the newest closed shell holding the wall.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad import ShapeType
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 6, 8), shapely.box(6, 2, 12, 6)])
+    >>> boxes = pgcad.FaceExtrusion("E", fp).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> walls = boxes.unfold(ShapeType.FACE).labeled(Location="Side")
+    >>> out = SharedWalls("Party", walls).set_value(0.05).apply()
+    >>> shared = out.labeled(Wall="Shared")
+    >>> len(shared), sorted(shared.areas.tolist())
+    (2, [12.0, 12.0])
+    >>> [s.is_closed for s in out.of_type(ShapeType.SHELL).labeled(Operation="Party")]
+    [True, True]
+    """
+
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
+    default_value = 0.05
+
+    def __init__(self, tag: str, shapes: Any, by: str | None = None) -> None:
+        super().__init__(tag, shapes)
+        self.by = by
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        m = selected.model
+        vals = {float(v) for v in values}
+        if len(vals) != 1:
+            raise GeometryError(f"SharedWalls {self.tag!r}: the tolerance is one constant")
+        tol = vals.pop()
+        if not tol >= 0:
+            raise GeometryError(f"SharedWalls {self.tag!r}: the tolerance must be >= 0")
+        faces = selected.indices
+        nrm = m.f_normal.view()[faces]
+        vertical = np.abs(nrm[:, 2]) < 1e-6
+        walls = faces[vertical]
+        bid = building_ids(m, walls, self.by)
+        polys, frames = _wall_planes(m, walls)
+        # candidate pairs: plan footprints of the walls within the tolerance
+        plan = _plan_segments(m, walls)
+        tree = shapely.STRtree(plan)
+        ia, ib = tree.query(plan, predicate="dwithin", distance=tol + 1e-9)
+        n = nrm[vertical]
+        cen = m.f_centroid.view()[walls]
+        ok = (ia != ib) & (bid[ia] != bid[ib])
+        ok &= np.einsum("ij,ij->i", n[ia], n[ib]) < -0.999
+        ok &= np.abs(np.einsum("ij,ij->i", n[ia], cen[ib] - cen[ia])) <= tol + 1e-9
+        ia, ib = ia[ok], ib[ok]
+        lab = self.label()
+        out_polys: list[Any] = []
+        out_src: list[int] = []
+        out_shared: list[bool] = []
+        out_nb: list[Any] = []
+        order = np.argsort(ia, kind="stable")
+        ia, ib = ia[order], ib[order]
+        starts = np.searchsorted(ia, np.arange(len(walls) + 1))
+        split = np.zeros(len(walls), dtype=bool)
+        for a in np.flatnonzero(np.diff(starts) > 0):
+            rest = polys[a]
+            for b in ib[starts[a] : starts[a + 1]]:
+                proj = _project(m, walls[b], frames[a])
+                piece = shapely.intersection(rest, proj)
+                if piece.area <= 1e-9:
+                    continue
+                out_polys.append(piece)
+                out_src.append(int(a))
+                out_shared.append(True)
+                out_nb.append(bid[b].item() if isinstance(bid[b], np.generic) else bid[b])
+                rest = shapely.difference(rest, proj)
+            if len(out_src) and out_src[-1] == a:
+                split[a] = True
+                if rest.area > 1e-9:
+                    out_polys.append(rest)
+                    out_src.append(int(a))
+                    out_shared.append(False)
+                    out_nb.append(None)
+        FACE = int(ShapeType.FACE)
+        plain = walls[~split]
+        if len(plain):
+            m.labels.add_batch(FACE, np.sort(plain), {**lab, "Wall": "Exposed"})
+        if not out_src:
+            return ShapeList.of_type_range(m, FACE, 0, 0)
+        src = np.asarray(out_src, dtype=np.int64)
+        pieces, psrc = build_pieces(m, np.asarray(out_polys, dtype=object), frames[src])
+        shared = np.asarray(out_shared, dtype=bool)[psrc]
+        nb = np.asarray(out_nb, dtype=object)[psrc]
+        if not shared.all():
+            nb[~shared] = None
+        label_pieces(
+            m,
+            pieces,
+            walls[src[psrc]],
+            {**lab, "Wall": np.where(shared, "Shared", "Exposed").astype(object), "Neighbor": nb},
+            self.inherit_labels,
+            present={"Neighbor": shared},
+        )
+        owner = src[psrc]
+        counts = np.bincount(owner, minlength=len(walls))
+        shells = rebuild_shells(
+            m,
+            walls,
+            offsets_from_lengths(counts),
+            pieces.indices[np.argsort(owner, kind="stable")],
+            lab,
+        )
+        return ShapeList.concat([pieces, shells], model=m)
+
+
+def building_ids(model: Model, faces: NDArray[np.int64], by: str | None) -> NDArray[Any]:
+    """``(n,)`` the building of each face: its label ``by``, else the newest closed shell
+    holding it (-1 when none).
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [3], [1],
+    ...                                  labels={"osm_id": "w1"})
+    >>> building_ids(f.model, f.indices, "osm_id").tolist()
+    ['w1']
+    >>> building_ids(f.model, f.indices, None).tolist()
+    [-1]
+    """
+    if by is not None:
+        types = np.full(len(faces), int(ShapeType.FACE), dtype=np.int8)
+        vals = model.labels.values(types, faces, by)
+        return np.asarray(vals, dtype=object)
+    from pgcad.geometry import shells_closed
+
+    out = np.full(len(faces), -1, dtype=np.int64)
+    if model.count(ShapeType.SHELL) == 0:
+        return out
+    roots = face_roots(model, faces)
+    s_f, s_off = model.s_f.view(), model.s_foff.view()
+    sf_roots = face_roots(model, s_f)
+    want = np.zeros(model.count(ShapeType.FACE), dtype=bool)
+    want[roots] = True
+    hit = np.flatnonzero(want[sf_roots])
+    shell = np.searchsorted(s_off, hit, side="right") - 1
+    closed = np.zeros(model.count(ShapeType.SHELL), dtype=bool)
+    cand = np.unique(shell)
+    closed[cand] = shells_closed(model, cand)
+    keep = closed[shell]
+    newest = np.full(model.count(ShapeType.FACE), -1, dtype=np.int64)
+    np.maximum.at(newest, sf_roots[hit[keep]], shell[keep])
+    return newest[roots]
+
+
+def _wall_planes(model: Model, walls: NDArray[np.int64]) -> tuple[NDArray[np.object_], NDArray]:
+    """Polygons of vertical faces in a frame with x horizontal along the wall and y up."""
+    n = model.f_normal.view()[walls]
+    z = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    x = np.cross(z, n)
+    x /= np.linalg.norm(x, axis=1)[:, None]
+    origin = model.f_centroid.view()[walls]
+    frames = np.stack([origin, x, np.ascontiguousarray(z), n], axis=1)
+    polys = np.array([_project(model, f, frames[i]) for i, f in enumerate(walls)], dtype=object)
+    return polys, frames
+
+
+def _project(model: Model, face: int, frame: NDArray[np.float64]) -> Any:
+    """The polygon of one face (outer ring and holes) in ``frame`` coordinates."""
+    verts, ring_len, _rf, _rn = face_corners(model, np.array([face]))
+    P = model.pos.view()[verts] - frame[0]
+    uv = np.stack([P @ frame[1], P @ frame[2]], 1)
+    bounds = offsets_from_lengths(ring_len)
+    rings = [uv[bounds[i] : bounds[i + 1]] for i in range(len(ring_len))]
+    return shapely.make_valid(shapely.Polygon(rings[0], rings[1:]))
+
+
+def _plan_segments(model: Model, walls: NDArray[np.int64]) -> NDArray[np.object_]:
+    """Plan-view line of each vertical face (the extent of its corners along the wall)."""
+    verts, ring_len, ring_face, _rn = face_corners(model, walls)
+    owner = np.repeat(ring_face, ring_len)
+    P = model.pos.view()[verts]
+    n = model.f_normal.view()[walls]
+    x = np.stack([-n[:, 1], n[:, 0]], 1)
+    x /= np.maximum(np.linalg.norm(x, axis=1), 1e-300)[:, None]
+    t = np.einsum("ij,ij->i", P[:, :2], x[owner])
+    lo = np.full(len(walls), np.inf)
+    hi = np.full(len(walls), -np.inf)
+    np.minimum.at(lo, owner, t)
+    np.maximum.at(hi, owner, t)
+    base = model.f_centroid.view()[walls][:, :2]
+    tc = np.einsum("ij,ij->i", base, x)
+    a = base + (lo - tc)[:, None] * x
+    b = base + (hi - tc)[:, None] * x
+    return shapely.linestrings(np.stack([a, b], 1))
