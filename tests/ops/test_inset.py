@@ -75,3 +75,24 @@ def test_inset_on_wall_rebuilds_shell():
         # a negative inset does not tile the wall: no shell
         grown = Inset("G", walls).set_value(-0.3).apply()
         assert len(grown.of_type(T.SHELL)) == 0
+
+
+def test_setback_on_street_edges_of_a_footprint_in_a_shell():
+    from pgcad import F, Setback
+
+    with pgcad.Model():
+        fp = faces_from_polygons([shapely.box(0, 0, 10, 8)])
+        box = pgcad.FaceExtrusion("E", fp).set_value(6.0).apply().of_type(T.SHELL)
+        top = box.unfold(T.FACE).labeled(Location="Top")
+        out = Setback("SB", top).on(F.centroid.y < 0.5).set_value(2.0).apply()
+        strip = out.labeled(Location="Setback")
+        rest = out.labeled(Location="Remainder")
+        assert strip.areas.tolist() == pytest.approx([20.0])
+        assert rest.areas.tolist() == pytest.approx([60.0])
+        s = out.of_type(T.SHELL).first
+        assert s.is_closed and s.volume == pytest.approx(480.0)
+        # all edges by default: a 1 m ring
+        ring = Setback("All", top).set_value(1.0).apply().labeled(Location="Setback")
+        assert len(ring) == 4 and ring.areas.sum() == pytest.approx(80 - 48)
+        with pytest.raises(GeometryError, match=">= 0"):
+            Setback("N", top).set_value(-1.0).apply()

@@ -4,7 +4,7 @@ from pgcad.ops.base import Operation, PerShape
 from pgcad.ops.boolean import Boolean
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.fuse import fuse_shells
-from pgcad.ops.inset import Inset
+from pgcad.ops.inset import Inset, Setback
 from pgcad.ops.material import MaterialApplication
 from pgcad.ops.neighbors import ConnectNeighbors, StreetContext
 from pgcad.ops.opening import Opening
@@ -21,6 +21,7 @@ __all__ = [
     "Floating",
     "Relative",
     "Repeat",
+    "Setback",
     "SharedWalls",
     "Split",
     "StreetContext",

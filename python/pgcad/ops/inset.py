@@ -7,7 +7,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import offsets_from_lengths
+from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.build import faces_from_rings
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners, ring_next
@@ -17,7 +17,7 @@ from pgcad.ops.rebuild import rebuild_shells
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["Inset", "inset_rings"]
+__all__ = ["Inset", "Setback", "inset_rings"]
 
 
 class Inset(Operation):
@@ -60,6 +60,19 @@ class Inset(Operation):
             i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
             raise GeometryError(f"Inset {self.tag!r}: Face#{faces[i]} has holes")
         dist = _edge_distances(self.tag, faces, ring_len, values)
+        return self._offset(selected, ring_len, dist, "Inner", "Border")
+
+    def _offset(
+        self,
+        selected: ShapeList,
+        ring_len: NDArray[np.int64],
+        dist: NDArray[np.float64],
+        inner_loc: str,
+        border_loc: str,
+    ) -> ShapeList:
+        """Build the offset faces of ``selected`` (distances per outer-ring edge)."""
+        m = selected.model
+        faces = selected.indices
         verts, _rl, _rf, _rn = face_corners(m, faces)
         P0 = m.pos.view()[verts]
         j0 = np.arange(len(P0)) - np.repeat(offsets_from_lengths(ring_len)[:-1], ring_len)
@@ -91,12 +104,12 @@ class Inset(Operation):
         )
         j = j0
         lab = self.label()
-        label_pieces(m, inner, faces, {**lab, "Location": "Inner"}, self.inherit_labels)
+        label_pieces(m, inner, faces, {**lab, "Location": inner_loc}, self.inherit_labels)
         label_pieces(
             m,
             border,
             faces[cface[has]],
-            {**lab, "Location": "Border", "SideIndex": j[has]},
+            {**lab, "Location": border_loc, "SideIndex": j[has]},
             self.inherit_labels,
         )
         # replacements: inner then borders, for shrinking faces only
@@ -114,6 +127,56 @@ class Inset(Operation):
         flat[offsets[bf[bsel]] + 1 + within[bsel]] = border.indices[bsel]
         shells = rebuild_shells(m, faces, offsets, flat, lab)
         return ShapeList.concat([inner, border, shells], model=m)
+
+
+class Setback(Inset):
+    """Set a face back by a distance from the outer-ring edges that meet a condition.
+
+    The value is a distance in metres (or one per outer-ring edge); only the edges that
+    meet ``.on(edge_condition)`` (an ``F`` expression or callable on the ring's edges,
+    e.g. ``F.label("Street") == "Front"``; all edges by default) move. The strips along
+    them are ``Location="Setback"`` faces (``SideIndex`` their edge), the rest is the
+    ``Location="Remainder"`` face; together they tile the face, and a face of a closed
+    shell rebuilds that shell with them. Corners between two set-back edges are mitred.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import F
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(10, 0), pgcad.Vertex(10, 8),
+    ...                pgcad.Vertex(0, 8)], closed=True))
+    >>> out = Setback("SB", [f]).on(F.centroid.y < 0.5).set_value(3.0).apply()
+    >>> out.labeled(Location="Setback").areas.tolist()
+    [30.0]
+    >>> out.labeled(Location="Remainder").areas.tolist()
+    [50.0]
+    """
+
+    def __init__(self, tag: str, shapes: Any) -> None:
+        super().__init__(tag, shapes)
+        self._edge_condition: Any = None
+
+    def on(self, edge_condition: Any) -> Setback:
+        """Only the outer-ring edges meeting ``edge_condition`` move (None: all)."""
+        self._edge_condition = edge_condition
+        return self
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        m = selected.model
+        faces = selected.indices
+        _v, ring_len, ring_face, _rn = face_corners(m, faces)
+        if len(ring_len) != len(faces):
+            i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
+            raise GeometryError(f"Setback {self.tag!r}: Face#{faces[i]} has holes")
+        dist = _edge_distances(self.tag, faces, ring_len, values)
+        if (dist < 0).any():
+            raise GeometryError(f"Setback {self.tag!r}: distances must be >= 0")
+        if self._edge_condition is not None:
+            wires = m.f_w.view()[m.f_woff.view()[faces]]
+            edges, _o = csr_gather(m.w_eoff.view(), m.w_e.view(), wires)
+            ring_edges = ShapeList.all(m, ShapeType.EDGE)[edges]
+            dist = np.where(ring_edges.mask(self._edge_condition), dist, 0.0)
+        return self._offset(selected, ring_len, dist, "Remainder", "Setback")
 
 
 def _edge_distances(
