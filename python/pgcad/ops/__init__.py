@@ -12,6 +12,7 @@ from pgcad.ops.roof import Roof, RoofConstruction
 from pgcad.ops.shared_walls import SharedWalls
 from pgcad.ops.sizes import Floating, Relative, Repeat
 from pgcad.ops.split import Split
+from pgcad.ops.taper import Taper
 from pgcad.ops.texture import Projection, TextureMapping
 from pgcad.ops.transformation import Transformation
 
@@ -34,6 +35,7 @@ __all__ = [
     "Projection",
     "Roof",
     "RoofConstruction",
+    "Taper",
     "TextureMapping",
     "Transformation",
     "fuse_shells",
