@@ -4,6 +4,7 @@ from pgcad.ops.base import Operation, PerShape
 from pgcad.ops.boolean import Boolean
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.fuse import fuse_shells
+from pgcad.ops.insert import Insert
 from pgcad.ops.inset import Inset, Setback
 from pgcad.ops.material import MaterialApplication
 from pgcad.ops.neighbors import ConnectNeighbors, StreetContext
@@ -27,6 +28,7 @@ __all__ = [
     "Split",
     "StreetContext",
     "FaceExtrusion",
+    "Insert",
     "Inset",
     "Opening",
     "MaterialApplication",

@@ -1,0 +1,154 @@
+"""Insert: an asset (shapes, possibly of another model) copied into each face's scope."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad.build import faces_from_rings
+from pgcad.copying import copy_shapes
+from pgcad.errors import GeometryError
+from pgcad.geometry import face_corners
+from pgcad.measure import expand
+from pgcad.model import Model
+from pgcad.ops.base import Operation
+from pgcad.scope import scopes
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["Insert", "import_shapes"]
+
+
+class Insert(Operation):
+    """Place a copy of an asset in the scope of each face (CGA's ``i(...)``).
+
+    The asset is a ShapeList of faces or shells, possibly of another model (it is
+    imported once, with its labels and materials). Its bounding box is mapped onto each
+    face's scope: asset x along the scope's x, y along y (up a wall), z along the face's
+    normal (outwards). ``fit="stretch"`` scales x and y to the scope's size and keeps the
+    asset's depth; ``fit="keep"`` keeps the asset's size and centres it in the scope.
+    The copies carry the asset's labels and materials plus ``Operation=<tag>`` and
+    ``InsertFace`` (the index of the face they were placed on). To insert a file, read it
+    first: ``Insert(tag, faces, pgcad.io.read("window.glb"))``. The value is unused.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import ShapeType
+    >>> from pgcad.assets import window_frame
+    >>> wall = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0, 0), pgcad.Vertex(2, 0, 0),
+    ...                   pgcad.Vertex(2, 0, 1.5), pgcad.Vertex(0, 0, 1.5)], closed=True))
+    >>> out = Insert("Win", [wall], window_frame()).apply()
+    >>> frame = out.of_type(ShapeType.SHELL).first
+    >>> lo, hi = frame.faces.bbox  # the wall faces -y: the frame stands out along -y
+    >>> lo.round(6).tolist(), hi.round(6).tolist(), frame.labels[-1]["Operation"]
+    ([0.0, -0.1, 0.0], [2.0, 0.0, 1.5], 'Win')
+    """
+
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
+    default_value = True
+
+    def __init__(self, tag: str, shapes: Any, asset: ShapeList, fit: str = "stretch") -> None:
+        super().__init__(tag, shapes)
+        if fit not in ("stretch", "keep"):
+            raise ValueError(f"Insert {tag!r}: fit is 'stretch' or 'keep', not {fit!r}")
+        if not isinstance(asset, ShapeList) or not len(asset):
+            raise GeometryError(f"Insert {tag!r}: the asset must be a non-empty ShapeList")
+        self.asset = asset
+        self.fit = fit
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        m = selected.model
+        asset = self.asset
+        if asset.model is not m:
+            asset = import_shapes(asset, m)
+        lo, hi = asset.bbox
+        size = hi - lo
+        if (size[:2] <= 1e-12).any():
+            raise GeometryError(f"Insert {self.tag!r}: the asset is flat in x or y")
+        origin, axes, ssize = scopes(selected)
+        k, a = len(selected), len(asset)
+        scale = np.ones((k, 3))
+        shift = np.zeros((k, 3))
+        if self.fit == "stretch":
+            scale[:, :2] = ssize[:, :2] / size[:2]
+        else:
+            shift[:, :2] = (ssize[:, :2] - size[:2]) / 2
+        # local = (p - lo) * scale + shift ; world = origin + local @ axes
+        mats = np.zeros((k, 4, 4))
+        lin = axes.transpose(0, 2, 1) * scale[:, None, :]
+        mats[:, :3, :3] = lin
+        mats[:, :3, 3] = origin + np.einsum("nij,nj->ni", axes.transpose(0, 2, 1), shift)
+        mats[:, :3, 3] -= np.einsum("nij,j->ni", lin, lo)
+        mats[:, 3, 3] = 1.0
+        reps = asset[np.tile(np.arange(a), k)]
+        copies = copy_shapes(reps, np.ascontiguousarray(np.repeat(mats, a, axis=0)))
+        _label_by_owner(copies, np.repeat(selected.indices, a), self.label())
+        return copies
+
+
+def _label_by_owner(copies: ShapeList, face: NDArray[np.int64], label: dict[str, Any]) -> None:
+    m = copies.model
+    for t in np.unique(copies.types):
+        sel = copies.types == t
+        m.labels.add_batch(int(t), copies.indices[sel], {**label, "InsertFace": face[sel]})
+
+
+def import_shapes(shapes: ShapeList, model: Model) -> ShapeList:
+    """Rebuild faces and shells of another model in ``model`` with their labels and
+    materials (top-level faces and shells; other types are refused).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.assets import door
+    >>> d = door()
+    >>> with pgcad.Model() as m:
+    ...     c = import_shapes(d, m)
+    >>> c.model is m, len(c) == len(d), bool(abs(c.volumes.sum() - d.volumes.sum()) < 1e-9)
+    (True, True, True)
+    """
+    src = shapes.model
+    t = shapes.types
+    FACE, SHELL = int(ShapeType.FACE), int(ShapeType.SHELL)
+    if not np.isin(t, [FACE, SHELL]).all():
+        raise GeometryError("an asset is made of faces and shells")
+    faces, owner = expand(src, t, shapes.indices, FACE)
+    verts, ring_len, ring_face, _rn = face_corners(src, faces)
+    rpf = np.bincount(ring_face, minlength=len(faces))
+    new = faces_from_rings(src.pos.view()[verts], ring_len, rpf, model=model)
+    rows = []
+    for f in faces.tolist():
+        row: dict[str, Any] = {}
+        for lab in src.labels.labels_of(FACE, f):
+            row.update(lab.to_dict())
+        rows.append(row)
+    if any(rows):
+        model.labels.add_rows(FACE, new.indices, rows)
+    mids = src.material_ids(FACE)[faces]
+    if (mids >= 0).any():
+        table = np.array([model.material_index(mat) for mat in src.materials] or [-1])
+        dst = model.material_ids(FACE)
+        dst[new.indices] = np.where(mids >= 0, table[np.maximum(mids, 0)], -1)
+    out_t, out_i = [], []
+    for pos, (ty, ix) in enumerate(zip(t.tolist(), shapes.indices.tolist(), strict=True)):
+        mine = new.indices[owner == pos]
+        if ty == FACE:
+            out_t.append(FACE)
+            out_i.append(int(mine[0]))
+        else:
+            closed = src.s_closed.view()[ix] == 1
+            s = model.add_shells(np.array([len(mine)]), mine, closed=bool(closed) or None)
+            labs: dict[str, Any] = {}
+            for lab in src.labels.labels_of(SHELL, ix):
+                labs.update(lab.to_dict())
+            if labs:
+                model.labels.add_rows(SHELL, np.array([s]), [labs])
+            out_t.append(SHELL)
+            out_i.append(s)
+    parts = [
+        ShapeList.of_type_range(model, ty, ix, ix + 1) for ty, ix in zip(out_t, out_i, strict=True)
+    ]
+    return ShapeList.concat(parts, model=model)
