@@ -123,7 +123,30 @@ def test_split_bad_axis_and_tiny_face():
     with pgcad.Model():
         f = faces_from_polygons([shapely.box(0, 0, 1e-3, 1e-3)])
         with pytest.raises(ValueError, match="axis"):
-            Split("S", f, axis="z")
+            Split("S", f, axis="w")
         out = Split("S", f).set_value([1.0]).apply()  # larger than the scope: one piece
         assert len(out.labeled(Operation="S")) == 1
         assert out.labeled(Operation="S").areas[0] == pytest.approx(1e-6)
+
+
+def test_split_shell_into_closed_floors_with_caps():
+    with pgcad.Model():
+        box = _box(shapely.Polygon([(0, 0), (12, 0), (12, 8), (5, 8), (5, 12), (0, 12)]), h=10.0)
+        out = Split("Floors", box, axis="z").set_value([4.0, Repeat([Floating(3.0)])]).apply()
+        floors = out.of_type(T.SHELL).labeled(Operation="Floors")
+        assert len(floors) == 3
+        assert all(s.is_closed for s in floors)
+        assert floors.volumes.sum() == pytest.approx(box.first.volume)
+        area = 12 * 8 + 5 * 4
+        assert floors.volumes.tolist() == pytest.approx([4.0 * area, 3.0 * area, 3.0 * area])
+        assert [s.labels[-1]["SplitIndex"] for s in floors] == [0, 1, 2]
+        caps = floors[0].faces.labeled(Location="Cap")
+        assert len(caps) == 1 and caps.areas[0] == pytest.approx(area)
+        assert caps.normals[0].tolist() == pytest.approx([0, 0, 1])
+        # faces keep the labels of the faces they come from
+        assert len(floors[1].faces.labeled(Location="Side")) == 6
+        with pytest.raises(GeometryError, match="'z' only"):
+            Split("S", box, axis="x").set_value([1.0]).apply()
+        walls = box.unfold(T.FACE)
+        with pytest.raises(GeometryError, match="'z' splits shells"):
+            Split("S", walls, axis="z").set_value([1.0]).apply()

@@ -26,7 +26,7 @@ from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape
 
-__all__ = ["Boolean", "boolean_shells"]
+__all__ = ["Boolean", "boolean_shells", "split_shells_z"]
 
 _OPS = {
     "union": manifold3d.OpType.Add,
@@ -150,23 +150,37 @@ def _from_manifold(
     src_shell: int,
     label: dict[str, Any],
     inherit: bool,
+    id_offset: int = 0,
+    cap_label: dict[str, Any] | None = None,
 ) -> ShapeList | None:
+    """One closed shell from a manifold whose triangles carry ``face_id - id_offset`` as
+    positions in ``src_faces`` (ids below ``id_offset``: caps of a plane cut, horizontal,
+    labelled ``cap_label``)."""
     mesh = man.to_mesh64()
     tri = np.asarray(mesh.tri_verts, dtype=np.int64)
     if not len(tri):
         return None
     V = np.asarray(mesh.vert_properties)[:, :3]
-    fid = np.asarray(mesh.face_id, dtype=np.int64)
-    origin = src_faces[fid]
+    fid = np.asarray(mesh.face_id, dtype=np.int64) - id_offset
+    cap = fid < 0
+    origin = np.where(cap, -1, src_faces[np.maximum(fid, 0)])
     P = V[tri]  # (t, 3, 3)
     tn = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    ref = np.where(cap[:, None], [[0.0, 0.0, 1.0]], model.f_normal.view()[np.maximum(origin, 0)])
     # a face of a subtracted shell comes out reversed: group by face and side
-    flipped = np.einsum("ij,ij->i", tn, model.f_normal.view()[origin]) < 0
-    key = origin * 2 + flipped
+    flipped = np.einsum("ij,ij->i", tn, ref) < 0
+    key = (origin + 1) * 2 + flipped
     keys, inv = np.unique(key, return_inverse=True)
-    groups, gflip = keys // 2, (keys % 2).astype(bool)
-    fp = face_planes(model, groups)
-    frames = fp.frames.copy()
+    groups, gflip = keys // 2 - 1, (keys % 2).astype(bool)
+    frames = np.broadcast_to(
+        np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]), (len(groups), 4, 3)
+    ).copy()
+    real = groups >= 0
+    # caps are horizontal: their frame sits at their height
+    zc = np.bincount(inv, weights=P[:, :, 2].mean(axis=1), minlength=len(groups))
+    frames[~real, 0, 2] = (zc / np.bincount(inv, minlength=len(groups)))[~real]
+    if real.any():
+        frames[real] = face_planes(model, groups[real]).frames
     frames[gflip, 2] *= -1  # mirrored frame: (x, -y, -z)
     frames[gflip, 3] *= -1
     # triangles in their group's frame, unioned per group
@@ -183,7 +197,16 @@ def _from_manifold(
         part = tris[order[bounds[g] : bounds[g + 1]]]
         merged[g] = shapely.union_all(shapely.make_valid(part[shapely.area(part) > 0]))
     pieces, src = build_pieces(model, merged, frames, min_area=1e-12)
-    label_pieces(model, pieces, groups[src], dict(label), inherit)
+    is_cap = groups[src] < 0
+    if is_cap.any():
+        # build_pieces numbers pieces in group order; caps (group -1) come first
+        n_cap = int(is_cap.sum())
+        caps, rest = pieces[:n_cap], pieces[n_cap:]
+        FACE = int(ShapeType.FACE)
+        model.labels.add_batch(FACE, caps.indices, {**label, **(cap_label or {})})
+        label_pieces(model, rest, groups[src[n_cap:]], dict(label), inherit)
+    else:
+        label_pieces(model, pieces, groups[src], dict(label), inherit)
     faces = conform_faces(model, pieces.indices, np.zeros(len(pieces), dtype=np.int64))
     s0 = model.add_shells(np.array([len(faces)]), faces)
     SHELL = int(ShapeType.SHELL)
@@ -195,3 +218,50 @@ def _from_manifold(
             f"{label.get('Operation', 'Boolean')}: the result for Shell#{src_shell} is not closed"
         )
     return ShapeList.of_type_range(model, SHELL, s0, s0 + 1)
+
+
+def split_shells_z(
+    shells: ShapeList, patterns: list[Any], label: dict[str, Any], inherit: bool = True
+) -> ShapeList:
+    """Cut closed shells into closed horizontal slabs (floors) by split patterns over
+    their height (see :class:`~pgcad.ops.split.Split`): each slab's faces carry the labels
+    of the faces they come from, the cut faces ``Location="Cap"``; every slab has
+    ``SplitIndex``, ``SplitCount``, ``PatternIndex``, ``Axis="z"`` (and ``RepeatIndex``
+    inside a Repeat).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad import ShapeType
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)])
+    >>> box = pgcad.FaceExtrusion("E", fp).set_value(9.0).apply().of_type(ShapeType.SHELL)
+    >>> fl = split_shells_z(box, [[pgcad.Repeat([3.0])]], {"Operation": "F"})
+    >>> [round(s.volume, 9) for s in fl], [s.is_closed for s in fl]
+    ([36.0, 36.0, 36.0], [True, True, True])
+    >>> len(fl[0].faces.labeled(Location="Cap")), len(fl[1].faces.labeled(Location="Cap"))
+    (1, 2)
+    """
+    from pgcad.ops.sizes import resolve_pattern
+
+    m = shells.model
+    out: list[ShapeList] = []
+    for s, pat in zip(shells.indices.tolist(), patterns, strict=True):
+        man, faces = _manifold(m, np.array([s]), 1)
+        (x0, y0, z0, x1, y1, z1) = man.bounding_box()
+        pieces = resolve_pattern(pat, float(z1 - z0))
+        rest = man
+        for i, pc in enumerate(pieces):
+            if i < len(pieces) - 1:
+                above, slab = rest.split_by_plane((0.0, 0.0, 1.0), float(z0 + pc.stop))
+                rest = above
+            else:
+                slab = rest
+            lab = {**label, "SplitIndex": i, "SplitCount": len(pieces), "Axis": "z"}
+            lab["PatternIndex"] = pc.pattern_index
+            if pc.repeat_index >= 0:
+                lab["RepeatIndex"] = pc.repeat_index
+            sh = _from_manifold(m, slab, faces, s, lab, inherit, 1, {"Location": "Cap"})
+            if sh is not None:
+                out.append(sh)
+    return ShapeList.concat(out, model=m)

@@ -20,7 +20,7 @@ __all__ = ["Split", "split_faces"]
 
 
 class Split(Operation):
-    """Split faces along their scope's x or y axis.
+    """Split faces along their scope's x or y axis, or closed shells along world z.
 
     The value is a split pattern: a list of sizes (floats in metres,
     :class:`~pgcad.Relative`, :class:`~pgcad.Floating`, at most one
@@ -32,8 +32,9 @@ class Split(Operation):
     Faces split into faces (``axis="x"`` along the first edge, ``"y"`` up a wall). A face
     of a closed shell also rebuilds that shell once with the face replaced by its pieces
     (see :mod:`pgcad.ops.rebuild`), so ``apply()`` returns the ignored shapes, the operated
-    originals, the pieces, then the rebuilt shells. (Shells are not split into closed
-    floor slabs yet; split their walls along ``"y"`` instead.)
+    originals, the pieces, then the rebuilt shells. Closed shells split along ``axis="z"``
+    into closed slabs (floors) from their lowest point up, with ``Location="Cap"`` faces on
+    the cuts (manifold3d; see :func:`pgcad.ops.boolean.split_shells_z`).
 
     Labels of the pieces (on top of the parent's): ``SplitIndex`` (0 first),
     ``SplitCount``, ``PatternIndex`` (the size's position in its pattern, the inner one in
@@ -56,25 +57,48 @@ class Split(Operation):
     (True, 540.0)
     """
 
-    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE, ShapeType.SHELL)
 
     def __init__(self, tag: str, shapes: Any, axis: str = "x") -> None:
         super().__init__(tag, shapes)
         self.set_axis(axis)
 
     def set_axis(self, axis: str) -> Split:
-        """The split axis: ``"x"`` (along the first edge) or ``"y"`` (up a wall)."""
-        if axis not in ("x", "y"):
-            raise ValueError(f"Split {self.tag!r}: axis is 'x' or 'y', not {axis!r}")
+        """The split axis: ``"x"`` (along a face's first edge), ``"y"`` (up a wall) or
+        ``"z"`` (shells, world z)."""
+        if axis not in ("x", "y", "z"):
+            raise ValueError(f"Split {self.tag!r}: axis is 'x', 'y' or 'z', not {axis!r}")
         self.axis = axis
         return self
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        pieces, offsets, flat = split_faces(
-            selected, list(values), self.axis, self.label(), self.inherit_labels
-        )
-        shells = rebuild_shells(selected.model, selected.indices, offsets, flat, self.label())
-        return ShapeList.concat([pieces, shells], model=selected.model)
+        vals = list(values)
+        t = selected.types
+        m = selected.model
+        parts: list[ShapeList] = []
+        fsel = np.flatnonzero(t == int(ShapeType.FACE))
+        ssel = np.flatnonzero(t == int(ShapeType.SHELL))
+        if len(fsel):
+            if self.axis == "z":
+                raise GeometryError(
+                    f"Split {self.tag!r}: faces split along 'x' or 'y'; 'z' splits shells"
+                )
+            faces = selected[fsel]
+            pieces, offsets, flat = split_faces(
+                faces, [vals[i] for i in fsel], self.axis, self.label(), self.inherit_labels
+            )
+            parts += [pieces, rebuild_shells(m, faces.indices, offsets, flat, self.label())]
+        if len(ssel):
+            if self.axis != "z":
+                raise GeometryError(f"Split {self.tag!r}: shells split along axis 'z' only")
+            from pgcad.ops.boolean import split_shells_z
+
+            parts.append(
+                split_shells_z(
+                    selected[ssel], [vals[i] for i in ssel], self.label(), self.inherit_labels
+                )
+            )
+        return ShapeList.concat(parts, model=m)
 
 
 def split_faces(
