@@ -65,7 +65,7 @@ def window_frame(
             {"Asset": "WindowFrame", "Part": "Mullion"},
         ],
     )
-    out.unfold(ShapeType.FACE).set_material(Material("frame", base_color=(0.95, 0.95, 0.93)))
+    out.unfold(ShapeType.FACE).set_material(Material("frame", base_color=(0.95, 0.95, 0.93, 1.0)))
     return out
 
 
@@ -100,8 +100,8 @@ def door(
         thickness + 0.04,
         [{"Asset": "Door", "Part": "Handle"}],
     )
-    panel.unfold(ShapeType.FACE).set_material(Material("door", base_color=(0.45, 0.3, 0.2)))
-    handle.unfold(ShapeType.FACE).set_material(Material("metal", base_color=(0.7, 0.7, 0.72)))
+    panel.unfold(ShapeType.FACE).set_material(Material("door", base_color=(0.45, 0.3, 0.2, 1.0)))
+    handle.unfold(ShapeType.FACE).set_material(Material("metal", base_color=(0.7, 0.7, 0.72, 1.0)))
     return panel + handle
 
 

@@ -28,10 +28,9 @@ def test_stretch_fits_each_scope():
         assert len(shells) == 2 * len(walls)
         assert all(s.is_closed and s.volume > 0 for s in shells)
         assert shells.model is m
-        for i, w in enumerate(walls):
+        for w in walls:
             mine = shells.labeled(InsertFace=w.index)
             lo, hi = mine.unfold(T.FACE).bbox
-            wlo, whi = w.vertices.bbox
             # across and up the wall exactly; 0.1 m out along the outward normal
             n = np.asarray(w.normal)
             span = hi - lo

@@ -248,7 +248,7 @@ def split_shells_z(
     out: list[ShapeList] = []
     for s, pat in zip(shells.indices.tolist(), patterns, strict=True):
         man, faces = _manifold(m, np.array([s]), 1)
-        (x0, y0, z0, x1, y1, z1) = man.bounding_box()
+        z0, z1 = man.bounding_box()[2], man.bounding_box()[5]
         pieces = resolve_pattern(pat, float(z1 - z0))
         rest = man
         for i, pc in enumerate(pieces):
