@@ -22,7 +22,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather, offsets_from_lengths
+from pgcad._arrays import csr_gather, hash_columns, offsets_from_lengths
 from pgcad.build import faces_from_rings
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners, quantized_ids, ring_next, shells_closed, unique_rows
@@ -147,7 +147,7 @@ def rebuild_shells(
     all_f, all_o = all_f[order], all_o[order]
     keep_f = ~coincident_pairs(model, all_f, all_o)
     all_f, all_o = cancel_coplanar(model, all_f[keep_f], all_o[keep_f])
-    all_f = conform_faces(model, all_f, all_o)
+    all_f = conform_faces(model, all_f, all_o, ~np.isin(all_f, kept_f))
     lengths = np.bincount(all_o, minlength=len(chosen))
     s0 = model.add_shells(lengths, all_f)
     new = np.arange(s0, s0 + len(chosen))
@@ -332,7 +332,10 @@ def cancel_coplanar(
 
 
 def conform_faces(
-    model: Model, faces: NDArray[np.int64], owner: NDArray[np.int64]
+    model: Model,
+    faces: NDArray[np.int64],
+    owner: NDArray[np.int64],
+    fresh: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.int64]:
     """Resolve T-junctions inside groups of faces.
 
@@ -344,6 +347,9 @@ def conform_faces(
         Faces, grouped by ``owner``.
     owner : (n,) int64
         Group (shell) of each face; only faces of one group are matched.
+    fresh : (n,) bool, optional
+        The new faces; when given, the other faces are taken to be conforming among
+        themselves (only lines holding an edge of a new face are searched).
 
     Returns
     -------
@@ -384,10 +390,11 @@ def conform_faces(
     foot = A - ta[:, None] * u
     scale = max(float(np.abs(P).max()), 1.0)
     tol = 1e-6 + 1e-11 * scale
+    fresh_c = None if fresh is None else np.asarray(fresh, dtype=bool)[ring_face[cring]]
     cand_e: list[NDArray[np.int64]] = []
     cand_p: list[NDArray[np.int64]] = []
     for shift in (0.0, 0.5):
-        e, p = _line_candidates(grp, u, foot, ta, tb, good, nxt, tol, shift)
+        e, p = _line_candidates(grp, u, foot, ta, tb, good, nxt, tol, shift, fresh_c)
         cand_e.append(e)
         cand_p.append(p)
     ce = np.concatenate(cand_e)
@@ -452,6 +459,7 @@ def _line_candidates(
     nxt: NDArray[np.int64],
     tol: float,
     shift: float,
+    fresh: NDArray[np.bool_] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Pairs (edge, corner) whose corner start lies on the edge's line inside its span,
     found by grouping edges by their supporting line (quantized, grid shifted by
@@ -459,17 +467,28 @@ def _line_candidates(
     qd, qf = 1e-6, 4 * tol
     kd = np.floor(u / qd + shift).astype(np.int64)
     kf = np.floor(foot / qf + shift).astype(np.int64)
-    rows = np.concatenate([grp[:, None], kd, kf], axis=1)[good]
-    gidx = np.flatnonzero(good)
-    _first, line, _counts = unique_rows(rows)
-    line = np.asarray(line, dtype=np.int64)
+    # one hash per supporting line (a collision only adds candidates, checked later)
+    h = hash_columns([grp, kd[:, 0], kd[:, 1], kd[:, 2], kf[:, 0], kf[:, 1], kf[:, 2]])
+    if fresh is not None:
+        # only lines holding an edge of a new face can hold a T-junction
+        keep = good & np.isin(h, h[fresh & good])
+    else:
+        keep = good
+    gidx = np.flatnonzero(keep)
+    if not len(gidx):
+        z = np.zeros(0, dtype=np.int64)
+        return z, z
+    _u, line = np.unique(h[gidx], return_inverse=True)
+    line = np.asarray(line, dtype=np.int64).reshape(-1)
     nl = int(line.max()) + 1
     # points of a line: the starts and the ends of its edges, parameter along the line
     pt_line = np.concatenate([line, line])
     pt_t = np.concatenate([ta[gidx], tb[gidx]])
     pt_corner = np.concatenate([gidx, nxt[gidx]])
-    tmin = np.full(nl, np.inf)
-    np.minimum.at(tmin, pt_line, pt_t)
+    lo_order = np.argsort(pt_line, kind="stable")
+    tmin = np.minimum.reduceat(
+        pt_t[lo_order], np.searchsorted(pt_line[lo_order], np.arange(nl))
+    )
     qt = tol / 8
     span = float((pt_t - tmin[pt_line]).max()) / qt + 64
     M = int(np.ceil(span))

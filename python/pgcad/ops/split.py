@@ -152,7 +152,18 @@ def split_faces(
         boxes = shapely.box(a, -pad, b, fp.sizes[f, 1] + pad)
     else:
         boxes = shapely.box(-pad, a, fp.sizes[f, 0] + pad, b)
-    cut = shapely.intersection(fp.polygons[f], boxes)
+    # rectangles in their frame (the usual wall pieces, collinear corners allowed): the
+    # pieces are the boxes themselves; other faces are cut by shapely
+    area = m.f_area.view()[faces.indices]
+    rect = np.abs(area - fp.sizes[:, 0] * fp.sizes[:, 1]) <= 1e-9 * np.maximum(area, 1.0)
+    rect &= shapely.get_num_interior_rings(fp.polygons) == 0
+    rr = rect[f]
+    cut = np.empty(len(f), dtype=object)
+    if ax == 0:
+        cut[rr] = shapely.box(a[rr], 0.0, b[rr], fp.sizes[f[rr], 1])
+    else:
+        cut[rr] = shapely.box(0.0, a[rr], fp.sizes[f[rr], 0], b[rr])
+    cut[~rr] = shapely.intersection(fp.polygons[f[~rr]], boxes[~rr])
     pieces, src = build_pieces(m, cut, fp.frames[f])
     r = np.asarray(cols["r"], dtype=np.int64)[src]
     rem = np.asarray(cols["rem"], dtype=bool)[src]
