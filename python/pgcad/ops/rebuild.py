@@ -486,9 +486,7 @@ def _line_candidates(
     pt_t = np.concatenate([ta[gidx], tb[gidx]])
     pt_corner = np.concatenate([gidx, nxt[gidx]])
     lo_order = np.argsort(pt_line, kind="stable")
-    tmin = np.minimum.reduceat(
-        pt_t[lo_order], np.searchsorted(pt_line[lo_order], np.arange(nl))
-    )
+    tmin = np.minimum.reduceat(pt_t[lo_order], np.searchsorted(pt_line[lo_order], np.arange(nl)))
     qt = tol / 8
     span = float((pt_t - tmin[pt_line]).max()) / qt + 64
     M = int(np.ceil(span))
