@@ -1,6 +1,6 @@
 """Modeling operations as objects: one module per family of operations."""
 
-from pgcad.ops.base import Operation, PerShape
+from pgcad.ops.base import ConstantValue, Operation, PerShape
 from pgcad.ops.boolean import Boolean
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.ops.fuse import fuse_shells
@@ -19,6 +19,7 @@ from pgcad.ops.transformation import Transformation
 
 __all__ = [
     "Boolean",
+    "ConstantValue",
     "ConnectNeighbors",
     "Floating",
     "Relative",

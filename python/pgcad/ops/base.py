@@ -13,7 +13,7 @@ from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape
 
-__all__ = ["Operation", "PerShape"]
+__all__ = ["ConstantValue", "Operation", "PerShape"]
 
 
 class PerShape:
@@ -125,7 +125,7 @@ class Operation:
             return self._value.evaluate(shapes)
         if callable(self._value) and not isinstance(self._value, type):
             return [self._value(s) for s in shapes]
-        return _Repeat(self._value, len(shapes))
+        return ConstantValue(self._value, len(shapes))
 
     def label(self, **keys: Any) -> dict[str, Any]:
         """The label columns of created shapes: ``Operation`` plus ``keys``."""
@@ -155,8 +155,21 @@ class Operation:
         return f"{type(self).__name__}({self.tag!r}, {len(self.shapes)} shapes)"
 
 
-class _Repeat(list):  # type: ignore[type-arg]
-    """A constant value for every shape (a list that knows it is constant)."""
+class ConstantValue(list):  # type: ignore[type-arg]
+    """The values an operation's shapes get when one value was set for all of them.
+
+    :meth:`Operation.values_for` returns one: a list of ``n`` times ``value`` that knows
+    it is constant, so an operation can take its fast path (one transform for all, one
+    material, one distance) with ``isinstance(values, ConstantValue)`` and read
+    ``values.value``, while per-shape values (an ``F`` expression, a callable, a
+    :class:`PerShape`) come as arrays or lists.
+
+    Examples
+    --------
+    >>> v = ConstantValue(3.0, 2)
+    >>> list(v), v.value, isinstance(v, list)
+    ([3.0, 3.0], 3.0, True)
+    """
 
     def __init__(self, value: Any, n: int) -> None:
         super().__init__([value] * n)

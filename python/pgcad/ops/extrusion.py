@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 from pgcad._arrays import offsets_from_lengths
 from pgcad.errors import GeometryError
 from pgcad.geometry import cross, face_corners, ring_next
-from pgcad.ops.base import Operation, _Repeat
+from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.vector import Vector
@@ -102,7 +102,7 @@ def _reserve(selected: ShapeList) -> None:
 def _displacements(values: Any, normals: NDArray[np.float64]) -> NDArray[np.float64]:
     """Per-face displacement ``(k, 3)`` from distances or vectors."""
     k = len(normals)
-    if isinstance(values, _Repeat):
+    if isinstance(values, ConstantValue):
         v = values.value
         if isinstance(v, Vector) or np.ndim(v) == 1:
             return np.broadcast_to(np.asarray(v, dtype=float)[:3], (k, 3)).copy()

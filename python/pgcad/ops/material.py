@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from pgcad.material import Material
-from pgcad.ops.base import Operation, _Repeat
+from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 
 __all__ = ["MaterialApplication"]
@@ -30,7 +30,7 @@ class MaterialApplication(Operation):
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
-        if isinstance(values, _Repeat):
+        if isinstance(values, ConstantValue):
             selected.set_material(_check(values.value))
             return ShapeList._from_arrays(m, selected.types[:0], selected.indices[:0])
         ids = np.array([m.material_index(_check(v)) if v is not None else -1 for v in values])

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from pgcad.errors import PgcadError
-from pgcad.ops.base import Operation, _Repeat
+from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.spatial import geometries, nearest_in_plan, pairs_within
@@ -33,7 +33,7 @@ class ConnectNeighbors(Operation):
     acts_on = (ShapeType.VERTEX,)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        if not isinstance(values, _Repeat):
+        if not isinstance(values, ConstantValue):
             raise PgcadError("ConnectNeighbors needs one constant distance")
         m = selected.model
         i, j = pairs_within(selected, float(values.value))
@@ -78,7 +78,7 @@ class StreetContext(Operation):
     max_distance = 150.0
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        if not isinstance(values, _Repeat) or not isinstance(values.value, ShapeList):
+        if not isinstance(values, ConstantValue) or not isinstance(values.value, ShapeList):
             raise PgcadError("StreetContext needs a ShapeList of roads as its value")
         roads: ShapeList = values.value
         m = selected.model

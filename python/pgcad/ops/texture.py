@@ -21,7 +21,7 @@ from pgcad.geometry import face_corners, face_plane_coords
 from pgcad.measure import centroids as _centroids
 from pgcad.measure import expand
 from pgcad.model import Model
-from pgcad.ops.base import Operation, _Repeat
+from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 from pgcad.uvs import copy_uvs, set_face_uvs
@@ -137,7 +137,7 @@ class TextureMapping(Operation):
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
         n = len(selected)
-        if isinstance(values, _Repeat):
+        if isinstance(values, ConstantValue):
             projs = [Projection.of(values.value)]
             kind_of = np.zeros(n, dtype=np.int64)
         else:

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from pgcad.copying import copy_shapes
-from pgcad.ops.base import Operation, _Repeat
+from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 from pgcad.transform import Transform
 
@@ -37,7 +37,7 @@ class Transformation(Operation):
     returns_originals = False
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        if isinstance(values, _Repeat):
+        if isinstance(values, ConstantValue):
             mats = np.broadcast_to(_check(values.value).matrix, (len(selected), 4, 4))
         else:
             mats = np.stack([_check(v).matrix for v in values])
