@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pgcad._arrays import offsets_from_lengths
 from pgcad.errors import GeometryError
-from pgcad.geometry import cross, ring_next
+from pgcad.geometry import cross, ring_next, wire_geometry
 from pgcad.model import Model, current_model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -237,7 +237,7 @@ def faces_from_rings(
         v0 = m.add_vertices(pos)
         e0 = m.add_edges(np.stack([v0 + np.arange(C), v0 + nxt], 1))
         w0 = m.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
-        f0 = m.add_faces(rpf, w0 + np.arange(R))
+        f0 = m.add_faces(rpf, w0 + np.arange(R), *wire_geometry(m, rpf, w0 + np.arange(R)))
         faces = ShapeList.of_type_range(m, int(ShapeType.FACE), f0, f0 + k)
         if labels is not None and k:
             if isinstance(labels, Mapping):

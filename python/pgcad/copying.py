@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.geometry import normalize
+from pgcad.geometry import wire_geometry
 from pgcad.measure import expand
 from pgcad.shapelist import ShapeList
 
@@ -85,12 +85,10 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
         r = remaps[3]
         w, wo = csr_gather(m.f_woff.view(), m.f_w.view(), r.old)
         geometry = _moved_geometry(m, r, matrices)
-        start = m.add_faces(
-            np.bincount(wo, minlength=len(r.old)), remaps[2](r.owner[wo], w), *geometry
-        )
-        if matrices is not None and geometry[0] is None:
-            # Keep exact areas/centroids from the freshly computed geometry (already done).
-            m.f_normal.writable()[start:] = normalize(m.f_normal.view()[start:])
+        counts, new_wires = np.bincount(wo, minlength=len(r.old)), remaps[2](r.owner[wo], w)
+        if geometry[0] is None:
+            geometry = wire_geometry(m, counts, new_wires)
+        m.add_faces(counts, new_wires, *geometry)
         uv = m.uv_start.view()[r.old]
         if (uv >= 0).any():
             from pgcad.uvs import copy_uvs

@@ -108,6 +108,34 @@ def face_geometry(
     return polygon_geometry(model.pos.view(), verts, ring_len, ring_face, n)
 
 
+def wire_geometry(
+    model: Model, wire_lengths: NDArray[np.int64], wires: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`face_geometry` of faces not stored yet, given as their stored wires.
+
+    ``wire_lengths (n,)`` wires per face and ``wires (w,)`` the wire indices, face by face
+    (outer wire first), exactly what :meth:`pgcad.Model.add_faces` takes.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [2, 0, 0], [2, 1, 0]], [3], [1])
+    >>> m, i = f.model, f.first.index
+    >>> nrm, area, cen = wire_geometry(m, np.array([1]), m.f_w.view()[m.f_woff.view()[i]][None])
+    >>> nrm.tolist(), area.tolist()
+    ([[0.0, 0.0, 1.0]], [1.0])
+    """
+    wire_lengths = np.asarray(wire_lengths, dtype=np.int64)
+    wires = np.asarray(wires, dtype=np.int64)
+    n = len(wire_lengths)
+    if n == 0:
+        return np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+    woff = model.w_voff.view()
+    verts, _ = csr_gather(woff, model.w_v.view(), wires)
+    ring_face = np.repeat(np.arange(n), wire_lengths)
+    return polygon_geometry(model.pos.view(), verts, woff[wires + 1] - woff[wires], ring_face, n)
+
+
 def polygon_geometry(
     pos: NDArray[np.float64],
     corners: NDArray[np.int64],

@@ -287,19 +287,17 @@ class Model:
         self,
         wire_lengths: NDArray[np.int64],
         wires: NDArray[np.int64],
-        normals: NDArray[np.float64] | None = None,
-        areas: NDArray[np.float64] | None = None,
-        centroids: NDArray[np.float64] | None = None,
+        normals: NDArray[np.float64],
+        areas: NDArray[np.float64],
+        centroids: NDArray[np.float64],
     ) -> int:
-        """Append faces (first wire of each is the outer ring); geometry computed if omitted."""
+        """Append faces (first wire of each is the outer ring) with their geometry: unit
+        normals ``(n, 3)``, areas ``(n,)`` and centroids ``(n, 3)``
+        (:func:`pgcad.geometry.wire_geometry` computes them from the wires)."""
         n = len(wire_lengths)
         start = len(self.f_area)
         self.f_woff.extend(self.f_woff.view()[-1] + np.cumsum(wire_lengths))
         self.f_w.extend(wires)
-        if normals is None or areas is None or centroids is None:
-            from pgcad.geometry import face_geometry
-
-            normals, areas, centroids = face_geometry(self, np.arange(start, start + n))
         self.f_normal.extend(normals)
         self.f_area.extend(areas)
         self.f_centroid.extend(centroids)

@@ -118,8 +118,8 @@ class City:
         """Roof the given top faces from their labels ``RoofShape``, ``RoofHeight``,
         ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. The roof
         shells go into the ``roofs`` group and are returned."""
-        from pgcad.city.semantics import parse_direction
         from pgcad.crs import grid_north
+        from pgcad.io.osm_semantics import parse_direction
         from pgcad.ops.base import PerShape
         from pgcad.ops.roof import Roof, RoofConstruction
         from pgcad.query import F
