@@ -142,7 +142,6 @@ def per_shape() -> None:
 
 
 def labels_part() -> None:
-    import pgcad
     from pgcad import FaceExtrusion, ShapeType
 
     print("per-shape labels (us per call)")
@@ -166,7 +165,6 @@ def labels_part() -> None:
             s_.labels.get("height")
         get_d = (time.perf_counter() - t0) / len(derived) * 1e6
         print(f"  {n:>7} {add:>10.1f} {get:>8.1f} {get_d:>12.1f}")
-        del pgcad
 
 
 def _footprints(n: int) -> list[list[tuple[float, float]]]:

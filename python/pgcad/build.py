@@ -298,7 +298,8 @@ def faces_from_polygons(
     if k == 0:
         return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     not_geom = np.array([not isinstance(p, shapely.Geometry) for p in polys.tolist()])
-    polys = np.where(not_geom, None, polys)
+    polys = polys.copy()
+    polys[not_geom] = None
     bad = not_geom | shapely.is_empty(polys) | (shapely.get_type_id(polys) != 3)
     pre = {int(i): "it is empty or not a Polygon" for i in np.flatnonzero(bad)}
     good = np.flatnonzero(~bad)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import shapely
@@ -182,7 +183,7 @@ def _hit(
     )
 
 
-def _convex(us: Sequence[float], vs: Sequence[float]) -> bool:
+def _convex(us: Any, vs: Any) -> bool:
     """Whether a projected ring is strictly convex and winds once: every turn strictly to
     the same side, and its edges' u components change sign exactly twice (a simple ring,
     no pairwise test needed)."""
@@ -230,7 +231,7 @@ def _drop_axis(nx: float, ny: float, nz: float) -> int:
     return 1 if ay >= az else 2
 
 
-def _check_flat(xs: Sequence[float], ys: Sequence[float], z: float, size: float) -> RingFix | None:
+def _check_flat(xs: Any, ys: Any, z: float, size: float) -> RingFix | None:
     """:func:`check_ring` of a horizontal ring with nothing to repair, in one pass (the
     same floating-point operations as the general path, whose z terms are exact zeros
     here); ``None`` when a corner must be removed (the general path repairs it)."""
@@ -319,6 +320,9 @@ def check_ring(points: Sequence[Sequence[float]]) -> RingFix:
     n = len(points)
     if n == 0:
         raise GeometryError("has no corners")
+    xs: Any
+    ys: Any
+    zs: Any
     xs, ys, zs = zip(*points, strict=True)
     zlo, zhi = min(zs), max(zs)
     size = max(max(xs) - min(xs), max(ys) - min(ys), zhi - zlo)
@@ -456,6 +460,9 @@ def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
         if len(r) < 3:
             raise GeometryError(f"a ring with {len(r)} corners (a ring needs >= 3)")
     cols = [tuple(zip(*r, strict=True)) for r in rings]
+    xs: Any
+    ys: Any
+    zs: Any
     xs, ys, zs = cols[0]
     size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
     tol = DUPLICATE_REL * size
@@ -772,14 +779,14 @@ def validate_rings(
     face_first = offsets_from_lengths(rpf)[:-1]
     is_outer = np.zeros(R, dtype=bool)
     is_outer[face_first[rpf > 0]] = True
-    bad = rpf < 1
+    bad: NDArray[np.bool_] = np.asarray(rpf < 1)
     for f in np.flatnonzero(bad).tolist():
         reasons[f] = "has no ring"
     for r in np.flatnonzero(L < 3).tolist():
         f = int(ring_face[r])
         reasons.setdefault(f, f"a ring with {L[r]} corners (a ring needs >= 3)")
         bad[f] = True
-    finite = np.isfinite(pos).all(axis=1)
+    finite: NDArray[np.bool_] = np.asarray(np.isfinite(pos).all(axis=1))
     if not finite.all():
         c = np.flatnonzero(~finite)
         for f, cc in zip(ring_face[cring[c]].tolist(), c.tolist(), strict=True):
@@ -836,12 +843,12 @@ def validate_rings(
         dev = np.abs((x - x[o]) * nx + (y - y[o]) * ny + (z - z[o]) * nz)
         off = (dev > PLANAR_REL * np.maximum(size, 1.0)[cface]) & ~bad[cface]
         if off.any():
-            for c in np.flatnonzero(off).tolist():
-                f = int(cface[c])
+            for ci in np.flatnonzero(off).tolist():
+                f = int(cface[ci])
                 if f not in reasons:
                     reasons[f] = (
-                        f"not planar: corner {int(keep[c])} at {tuple(p[c].tolist())} "
-                        f"is {dev[c]:.3g} off its plane"
+                        f"not planar: corner {int(keep[ci])} at {tuple(p[ci].tolist())} "
+                        f"is {dev[ci]:.3g} off its plane"
                     )
             bad[cface[off]] = True
     # simplicity in the plane of the dominant normal component
