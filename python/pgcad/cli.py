@@ -285,11 +285,8 @@ def _run_city(args: argparse.Namespace) -> int:
     if png is not None:
         _prepare_folder(Path(png), "png")
 
-    if args.demo:
-        rows = _table1_rows(source, args.recipe, crs, fmt, opts)
-    else:
-        rows = []
     try:
+        rows = _table1_rows(source, args.recipe, crs, fmt, opts) if args.demo else []
         city, result = run(
             source,
             output,
@@ -304,7 +301,7 @@ def _run_city(args: argparse.Namespace) -> int:
             with contextlib.suppress(OSError):
                 output.parent.rmdir()  # only if empty
         raise
-    name = "whole extract" if args.demo else source.name
+    name = source.name if not args.demo else "whole extract" if bbox is None else "--bbox"
     print(table([*rows, (name, result)]))
     if city.report is not None and len(city.report):
         print(city.report.summary())
