@@ -469,17 +469,24 @@ def _line_candidates(
     kf = np.floor(foot / qf + shift).astype(np.int64)
     # one hash per supporting line (a collision only adds candidates, checked later)
     h = hash_columns([grp, kd[:, 0], kd[:, 1], kd[:, 2], kf[:, 0], kf[:, 1], kf[:, 2]])
+    keep = good
     if fresh is not None:
         # only lines holding an edge of a new face can hold a T-junction
-        keep = good & np.isin(h, h[fresh & good])
-    else:
-        keep = good
+        keep = keep & np.isin(h, h[fresh & good])
+    if shift:
+        # the shifted grid only has to rejoin lines the first grid may have cut: those
+        # with an edge whose key lies near a cell boundary of the first grid
+        fr = np.concatenate([u / qd, foot / qf], axis=1)
+        near = (np.abs(fr - np.round(fr)) < 0.1).any(axis=1)
+        keep = keep & np.isin(h, h[near & keep])
     gidx = np.flatnonzero(keep)
     if not len(gidx):
         z = np.zeros(0, dtype=np.int64)
         return z, z
     _u, line = np.unique(h[gidx], return_inverse=True)
     line = np.asarray(line, dtype=np.int64).reshape(-1)
+    by_line = np.argsort(line, kind="stable")  # sorted queries search faster
+    gidx, line = gidx[by_line], line[by_line]
     nl = int(line.max()) + 1
     # points of a line: the starts and the ends of its edges, parameter along the line
     pt_line = np.concatenate([line, line])
