@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pgcad import GeometryError
-from pgcad.validation import SMALL_RING, check_ring, validate_rings
+from pgcad.validation import SMALL_RING, check_ring
+from pgcad.validation_batch import validate_rings
 
 
 def _single(points):

@@ -74,6 +74,7 @@ _LAZY = frozenset(
         "topology",
         "transform",
         "validation",
+        "validation_batch",
         "vector",
         "viewer",
     }

@@ -20,7 +20,8 @@ from pgcad.geometry import cross, ring_next
 from pgcad.model import Model, current_model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.validation import AREA_REL, PLANAR_REL, validate_rings
+from pgcad.validation import AREA_REL, PLANAR_REL
+from pgcad.validation_batch import validate_rings
 
 __all__ = [
     "BuildReport",
