@@ -85,6 +85,7 @@ _LAZY = frozenset(
         "topology",
         "transform",
         "validation",
+        "validation_batch",
         "vector",
         "viewer",
     }
