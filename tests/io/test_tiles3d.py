@@ -231,3 +231,13 @@ def _glb_json(path: Path) -> tuple[dict[str, Any], bytes]:
     data = path.read_bytes()
     n = int.from_bytes(data[12:16], "little")
     return json.loads(data[20 : 20 + n]), data[20 + n :]
+
+
+def test_rewrite_leaves_only_the_tiles_in_use(tmp_path: Path) -> None:
+    town = grid_town()
+    pgcad.io.write(tmp_path / "tileset.json", town, max_features=4)
+    p = pgcad.io.write(tmp_path / "tileset.json", town, max_features=100)
+    uris = [
+        t["content"]["uri"] for _, t in walk(json.loads(p.read_text())["root"]) if "content" in t
+    ]
+    assert sorted(f"tileset/{f.name}" for f in (tmp_path / "tileset").iterdir()) == sorted(uris)

@@ -26,6 +26,7 @@ Layout
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,6 +62,7 @@ _PAD = 0.005
 #: Deepest quadtree level (features sharing a plan centre stay together below it).
 _MAX_LEVEL = 20
 _ECEF = "EPSG:4978"
+_TILE_NAME = re.compile(r"\d+-\d+-\d+\.glb")
 
 
 @dataclass(frozen=True)
@@ -565,7 +567,8 @@ def write(
     """Write shapes as a 3D Tiles 1.1 tileset: ``path`` plus a folder of GLB tiles.
 
     Tile contents go to the folder named after the file (``out/tileset.json`` ->
-    ``out/tileset/LEVEL-X-Y.glb``), the tileset last. See the module documentation.
+    ``out/tileset/LEVEL-X-Y.glb``), the tileset last; tiles of an earlier run in that
+    folder that the new tileset does not use are removed. See the module documentation.
 
     Parameters
     ----------
@@ -628,4 +631,10 @@ def write(
             write_tile(folder / name, sl[sel], uri=f"{folder_name}/{name}", group_by=group_by)
         )
     origin = [float(v) for v in np.asarray(model.origin, dtype=np.float64).reshape(3)]
-    return write_tileset(p, tiles, crs=str(model.crs), origin=origin)
+    out = write_tileset(p, tiles, crs=str(model.crs), origin=origin)
+    # tiles of an earlier run into the same folder that the new tileset does not use
+    written = {t.uri.rsplit("/", 1)[-1] for t in tiles}
+    for old in folder.iterdir():
+        if _TILE_NAME.fullmatch(old.name) and old.name not in written:
+            old.unlink(missing_ok=True)
+    return out
