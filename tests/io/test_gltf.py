@@ -172,6 +172,23 @@ def test_node_extras_layout(sample: Sample, tmp_path: Path) -> None:
     assert doc["asset"]["extras"]["pgcad"]["origin"] == origin["origin"]
 
 
+@pytest.mark.parametrize(
+    ("crs", "epsg"),
+    [("EPSG:32635", 32635), ("+proj=tmerc +lat_0=60 +lon_0=25 +k=1 +ellps=WGS84 +units=m", None)],
+)
+def test_ground_at_y0_and_placement_in_asset_extras(
+    town: Sample, tmp_path: Path, crs: str, epsg: int | None
+) -> None:
+    town.model.crs, town.model.origin = crs, np.array([385_000.0, 6_672_000.0, 12.0])
+    doc, _ = load(gltf.write(tmp_path / "t.glb", town.shapes))
+    ys = [doc["accessors"][p["attributes"]["POSITION"]]["min"][1]
+          for m in doc["meshes"] for p in m["primitives"]]  # fmt: skip
+    assert min(ys) == 0.0  # the ground (local z = 0) stays at y = 0, no CESIUM_RTC
+    assert "CESIUM_RTC" not in json.dumps(doc)
+    place = doc["asset"]["extras"]["pgcad"]
+    assert place["crs"] == crs and place["epsg"] == epsg and place["origin"][2] == 12.0
+
+
 def test_y_up_and_local_origin(sample: Sample, tmp_path: Path) -> None:
     doc, binary = load(gltf.write(tmp_path / "s.glb", sample.shapes))
     lo = np.min(
