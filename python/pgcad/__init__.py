@@ -17,37 +17,12 @@ Examples
 """
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pgcad.errors import FormatError, GeometryError, PgcadError
 from pgcad.labels import Label, Labels
 from pgcad.material import Material
 from pgcad.model import Model, current_model
-from pgcad.ops import (
-    Boolean,
-    ConnectNeighbors,
-    FaceExtrusion,
-    Floating,
-    Insert,
-    Inset,
-    MaterialApplication,
-    Opening,
-    Operation,
-    PerShape,
-    Projection,
-    Relative,
-    Repeat,
-    Roof,
-    RoofConstruction,
-    Setback,
-    SharedWalls,
-    Split,
-    StreetContext,
-    Taper,
-    TextureMapping,
-    Transformation,
-    fuse_shells,
-)
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
 from pgcad.shapelist import CONVERSIONS, ShapeList, create_shape_list, set_display_hook
@@ -56,6 +31,63 @@ from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wi
 from pgcad.transform import Transform
 from pgcad.validation import GeometryWarning
 from pgcad.vector import Vector
+
+if TYPE_CHECKING:
+    from pgcad.ops import (
+        Boolean,
+        ConnectNeighbors,
+        FaceExtrusion,
+        Floating,
+        Insert,
+        Inset,
+        MaterialApplication,
+        Opening,
+        Operation,
+        PerShape,
+        Projection,
+        Relative,
+        Repeat,
+        Roof,
+        RoofConstruction,
+        Setback,
+        SharedWalls,
+        Split,
+        StreetContext,
+        Taper,
+        TextureMapping,
+        Transformation,
+        fuse_shells,
+    )
+
+#: The operations, loaded with :mod:`pgcad.ops` on first use (``pgcad.FaceExtrusion``,
+#: ``from pgcad import Roof``): ``import pgcad`` need not load every operation family.
+_FROM_OPS = frozenset(
+    {
+        "Boolean",
+        "ConnectNeighbors",
+        "FaceExtrusion",
+        "Floating",
+        "Insert",
+        "Inset",
+        "MaterialApplication",
+        "Opening",
+        "Operation",
+        "PerShape",
+        "Projection",
+        "Relative",
+        "Repeat",
+        "Roof",
+        "RoofConstruction",
+        "Setback",
+        "SharedWalls",
+        "Split",
+        "StreetContext",
+        "Taper",
+        "TextureMapping",
+        "Transformation",
+        "fuse_shells",
+    }
+)
 
 #: Subpackages and modules that ``import pgcad`` gives on first attribute access (PEP 562),
 #: so that ``pgcad.io.write(...)`` works after ``import pgcad`` without paying for the
@@ -102,6 +134,10 @@ def __getattr__(name: str) -> Any:
             v = "0.0.0"
         globals()["__version__"] = v
         return v
+    if name in _FROM_OPS:
+        value = getattr(importlib.import_module("pgcad.ops"), name)
+        globals()[name] = value
+        return value
     if name in _LAZY:
         module = importlib.import_module(f"pgcad.{name}")
         globals()[name] = module
@@ -110,7 +146,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | _LAZY)
+    return sorted(set(globals()) | _LAZY | _FROM_OPS)
 
 
 def _show_in_viewer(shapes: ShapeList, **options: object) -> object:
