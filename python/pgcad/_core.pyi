@@ -1,9 +1,41 @@
-"""Typed stub of the Rust extension module ``pgcad._core`` (crate ``pgcad-py``)."""
+"""Typed stub of the Rust extension module ``pgcad._core`` (crate ``pgcad-py``).
+
+Every function checks its arguments before it reads them (``pgcad_core::validate``):
+arrays must be 1-D numpy arrays of the dtype shown (another dtype or a list is a
+``TypeError`` naming the argument; non-contiguous arrays are copied); CSR offsets start
+at 0, never decrease and end at the length of what they index; indices are in range;
+coordinates are finite; sizes are Python ints in ``0..2**63`` and no larger than the other
+arguments can need. A bad argument is a ``ValueError`` whose message starts with the
+argument's name (``OSError`` for a file that cannot be read); no argument makes a
+function panic, abort or run forever. Checked by ``python -m mypy.stubtest pgcad._core``.
+"""
 
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+__all__ = [
+    "__version__",
+    "triangulate_batch",
+    "triangulate_batch_3d",
+    "unique_first",
+    "plane_coords",
+    "polygon_geometry",
+    "frame_points",
+    "band_split",
+    "weld_clusters",
+    "check_polyhedra",
+    "ring_edges",
+    "roof_edge_kinds",
+    "piecewise_linear",
+    "SKELETON_OK",
+    "SKELETON_PERTURBED",
+    "SKELETON_FAILED",
+    "skeleton_batch",
+    "nearest_segments",
+    "read_osm_pbf",
+]
 
 __version__: str
 
@@ -18,6 +50,11 @@ def triangulate_batch(
     CSR into vertices; ``poly_offsets`` ``(n_polys + 1,)`` CSR into rings (outer ring first).
     Returns the flat triangle vertex indices ``(3 * n_triangles,)`` and per polygon the CSR
     offsets into triangles ``(n_polys + 1,)``.
+
+    Degenerate rings cost only themselves: repeated consecutive vertices are skipped, a
+    hole with fewer than 3 distinct vertices, no area, or a vertex outside the outer ring
+    is left out, and a polygon whose outer ring has fewer than 3 distinct vertices or no
+    area gets no triangles (its two offsets are equal).
     """
 
 def triangulate_batch_3d(
@@ -35,7 +72,10 @@ def triangulate_batch_3d(
     """
 
 def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
-    """Positions of the first occurrence of each distinct id in ``0..bound``, in order."""
+    """Positions of the first occurrence of each distinct id in ``0..bound``, in order.
+
+    Memory is proportional to ``ids`` whatever ``bound`` is (sparse ids are sorted).
+    """
 
 def plane_coords(
     pos: NDArray[np.float64],
@@ -130,7 +170,8 @@ def skeleton_batch(
       off by ~1e-7..1e-6 of the polygon size), 2 failed (only the input vertices as nodes,
       all faces empty: fall back to a simpler roof).
 
-    Raises ``ValueError`` on malformed offsets or array lengths.
+    Raises ``ValueError`` on malformed offsets or array lengths and non-finite
+    coordinates (negative or non-finite weights fail their polygon only: status 2).
     """
 
 # --- spatial section (pgcad_core::spatial) ---
@@ -144,7 +185,8 @@ def nearest_segments(
     """The nearest of the segments ``a[i]``-``b[i]`` (``(2 m,)`` interleaved x, y) for
     each of ``points`` ``(2 n,)``, searched up to ``max_distance``: the segment ``(n,)``
     (-1 when none; ties to the lowest index), its distance ``(n,)`` (inf when none) and
-    the closest point on it ``(2 n,)`` (NaN when none). A uniform grid of the segments.
+    the closest point on it ``(2 n,)`` (NaN when none; also for a query point that is
+    not finite). A uniform grid of the segments.
     """
 
 # --- roofs section (pgcad_core::roofs) ---
@@ -201,7 +243,7 @@ def check_polyhedra(
     Returns per ring the largest distance of a corner from its plane ``(r,)``, per
     polyhedron whether every directed edge is used once and its reverse once (no edge from
     a point to itself) ``(n_poly,)`` and its volume ``(n_poly,)`` (fans from each face's
-    first corner).
+    first corner). ``n_poly`` is at most the number of faces plus the number of points.
     """
 
 def ring_edges(
@@ -212,7 +254,8 @@ def ring_edges(
     """Distinct undirected edges of rings (CSR): ``(edge_points (2 e,), corner_edge (c,),
     edge_corners (2 e,))``: per edge its two points (smaller first; edges numbered in the
     order of these pairs), the edge of every corner (to the next corner of its ring), and
-    per edge its first two corners (the first repeated if it has one only).
+    per edge its first two corners (the first repeated if it has one only). ``n_points``
+    only bounds the corners (memory follows the points used).
     """
 
 def roof_edge_kinds(
@@ -269,5 +312,6 @@ def read_osm_pbf(
     members joined into closed rings), ``ring_feature`` ``(r,)`` int64,
     ``ring_offsets`` ``(r + 1,)`` into ``ring_coords`` ``(2 q,)`` (closed rings).
 
-    Raises OSError when the file cannot be read as PBF.
+    Raises OSError when the file cannot be read as PBF, ValueError when ``bbox`` is not
+    finite or its minimum exceeds its maximum.
     """

@@ -15,8 +15,12 @@ fn main() {
             .unwrap();
         let t1 = t.elapsed();
         let t = Instant::now();
-        let x = pgcad_core::osm::read_pbf(path, &["building", "building:part", "highway", "place"], None)
-            .unwrap();
+        let x = pgcad_core::osm::read_pbf(
+            path,
+            &["building", "building:part", "highway", "place"],
+            None,
+        )
+        .unwrap();
         println!(
             "one decode pass {:?} ({n} elements); read_pbf {:?} ({} features)",
             t1,

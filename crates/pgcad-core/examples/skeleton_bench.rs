@@ -16,7 +16,10 @@ fn regular(n: usize, r: f64) -> Vec<f64> {
 fn main() {
     let rect = vec![0.0, 0.0, 12.0, 0.0, 12.0, 7.0, 0.0, 7.0];
     // 10-vertex rectilinear footprint (T-like with a notch)
-    let ten = vec![0.0, 0.0, 10.0, 0.0, 10.0, 6.0, 7.0, 6.0, 7.0, 9.0, 4.0, 9.0, 4.0, 6.0, 2.0, 6.0, 2.0, 4.0, 0.0, 4.0];
+    let ten = vec![
+        0.0, 0.0, 10.0, 0.0, 10.0, 6.0, 7.0, 6.0, 7.0, 9.0, 4.0, 9.0, 4.0, 6.0, 2.0, 6.0, 2.0, 4.0,
+        0.0, 4.0,
+    ];
     // 40 vertices: comb-like rectilinear footprint
     let mut forty = vec![0.0, 0.0, 20.0, 0.0, 20.0, 5.0];
     let mut x = 20.0;
@@ -45,6 +48,10 @@ fn main() {
             times.push(t0.elapsed().as_secs_f64() / reps as f64);
         }
         times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        println!("{name:>4} vertices (actual {n:>3}): median {:8.2} us / polygon, status {}", times[25] * 1e6, sk.status);
+        println!(
+            "{name:>4} vertices (actual {n:>3}): median {:8.2} us / polygon, status {}",
+            times[25] * 1e6,
+            sk.status
+        );
     }
 }

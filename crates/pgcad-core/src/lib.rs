@@ -1,12 +1,19 @@
 //! Pure-Rust geometry kernels of pgcad.
 //!
-//! Every entry point works on flat arrays in CSR form so that the Python
-//! side makes one call for thousands of polygons.
+//! Every entry point works on flat arrays in CSR form so that the Python side makes one
+//! call for thousands of polygons, checks its arguments with [`validate`] before it
+//! indexes anything, and reports a malformed argument as a [`error::CoreError`] naming
+//! it: no panic, abort or endless loop for any argument values.
 
+pub mod error;
 pub mod frames;
 pub mod osm;
+pub mod polygons;
 pub mod roofs;
 pub mod skeleton;
 pub mod spatial;
-pub mod triangulate;
 pub mod unique;
+pub mod validate;
+pub mod vector;
+
+pub use error::{CoreError, Result};

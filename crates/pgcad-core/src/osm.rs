@@ -12,6 +12,10 @@
 //! locations are collapsed, as libosmium's geometry factories do.
 
 use std::collections::{HashMap, HashSet};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::error::{CoreError, Result};
+use crate::validate;
 
 use osmpbf::{Blob, BlobDecode, BlobReader, Element, RelMemberType};
 use rayon::prelude::*;
@@ -113,10 +117,32 @@ fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
 /// The blocks are decoded in parallel (rayon) and merged in file order.
 ///
 /// # Errors
-/// When the file cannot be opened or is not a valid PBF file.
-pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract, String> {
+/// [`CoreError::Io`] when the file cannot be opened or is not a valid PBF file (a
+/// decoder that panics on damaged data included), [`CoreError::Invalid`] naming `bbox`
+/// when it is not finite or its minimum exceeds its maximum.
+pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
+    if let Some(b) = bbox {
+        validate::finite("bbox", &b)?;
+        if b[0] > b[2] || b[1] > b[3] {
+            return Err(CoreError::invalid(
+                "bbox",
+                format!("{b:?}: the minimum exceeds the maximum"),
+            ));
+        }
+    }
+    catch_unwind(AssertUnwindSafe(|| read_checked(path, keys, bbox))).unwrap_or_else(|_| {
+        Err(CoreError::Io {
+            detail: format!("{path}: damaged PBF data (the decoder failed)"),
+        })
+    })
+}
+
+/// [`read_pbf`] on a checked `bbox`.
+fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
     let wanted: HashSet<&str> = keys.iter().copied().collect();
-    let err = |e: osmpbf::Error| format!("{path}: {e}");
+    let err = |e: osmpbf::Error| CoreError::Io {
+        detail: format!("{path}: {e}"),
+    };
     let blobs: Vec<Blob> = BlobReader::from_path(path)
         .map_err(err)?
         .collect::<osmpbf::Result<_>>()
@@ -357,7 +383,7 @@ mod tests {
     #[test]
     fn missing_file_is_an_error() {
         let e = read_pbf("/nonexistent/x.osm.pbf", &["building"], None).unwrap_err();
-        assert!(e.contains("/nonexistent/x.osm.pbf"));
+        assert!(e.to_string().contains("/nonexistent/x.osm.pbf"));
     }
 
     #[test]

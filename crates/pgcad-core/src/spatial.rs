@@ -7,6 +7,9 @@
 //! one counting pass, it answers a query from the few cells around the point (rstar's
 //! R-tree took ten times as long to build for the same answers on a city's roads).
 
+use crate::error::{CoreError, Result};
+use crate::validate;
+
 /// The nearest segment of each query point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Nearest {
@@ -23,31 +26,29 @@ pub struct Nearest {
 /// `a[i]`–`b[i]` (each `2 m` interleaved), searched up to `max_distance` (inclusive).
 /// Ties go to the lowest segment index. Degenerate segments (a = b) are points.
 ///
+/// A point with a non-finite coordinate has no nearest segment.
+///
 /// # Errors
-/// When an array has an odd length, `a` and `b` differ in length, a coordinate is not
-/// finite, or `max_distance` is negative or NaN.
+/// [`CoreError`] naming the argument when an array has an odd length, `a` and `b`
+/// differ in length, a segment coordinate is not finite, or `max_distance` is negative
+/// or NaN.
 pub fn nearest_segments(
     a: &[f64],
     b: &[f64],
     points: &[f64],
     max_distance: f64,
-) -> Result<Nearest, String> {
-    if !a.len().is_multiple_of(2) || !b.len().is_multiple_of(2) || !points.len().is_multiple_of(2) {
-        return Err("coordinate arrays must hold x, y pairs".into());
-    }
-    if a.len() != b.len() {
-        return Err(format!(
-            "a has {} segment ends, b has {}",
-            a.len() / 2,
-            b.len() / 2
+) -> Result<Nearest> {
+    let m = validate::tuples("a", a.len(), 2)?;
+    validate::length("b", b.len(), 2 * m, "as many segment ends as a")?;
+    validate::tuples("points", points.len(), 2)?;
+    if max_distance.is_nan() || max_distance < 0.0 {
+        return Err(CoreError::invalid(
+            "max_distance",
+            format!("must be >= 0, got {max_distance}"),
         ));
     }
-    if max_distance.is_nan() || max_distance < 0.0 {
-        return Err(format!("max_distance must be >= 0, got {max_distance}"));
-    }
-    if let Some(i) = a.iter().chain(b).position(|v| !v.is_finite()) {
-        return Err(format!("segment coordinate {i} is not finite"));
-    }
+    validate::finite("a", a)?;
+    validate::finite("b", b)?;
     let m = a.len() / 2;
     let n = points.len() / 2;
     let mut out = Nearest {

@@ -88,7 +88,14 @@ fn gable() {
 
 #[test]
 fn l_shape() {
-    let l = vec![[0.0, 0.0], [6.0, 0.0], [6.0, 2.0], [2.0, 2.0], [2.0, 6.0], [0.0, 6.0]];
+    let l = vec![
+        [0.0, 0.0],
+        [6.0, 0.0],
+        [6.0, 2.0],
+        [2.0, 2.0],
+        [2.0, 6.0],
+        [0.0, 6.0],
+    ];
     let sk = run(&[l], None);
     assert_eq!(sk.status, STATUS_OK);
     let tot: f64 = sk.faces.iter().map(|f| face_area(&sk, f)).sum();
@@ -142,7 +149,13 @@ fn batch_layout() {
     // faces: one per input edge, local indices, starting with the edge endpoints
     for g in 0..12 {
         let f = &b.face_nodes[b.face_offsets[g]..b.face_offsets[g + 1]];
-        let (p, v0, r0, r1) = if g < 4 { (0, 0, 0, 4) } else if g < 8 { (1, 4, 4, 8) } else { (1, 4, 8, 12) };
+        let (p, v0, r0, r1) = if g < 4 {
+            (0, 0, 0, 4)
+        } else if g < 8 {
+            (1, 4, 4, 8)
+        } else {
+            (1, 4, 8, 12)
+        };
         let local = g - v0;
         let next = if g + 1 == r1 { r0 - v0 } else { local + 1 };
         assert_eq!(f[0] as usize, local);
@@ -170,7 +183,11 @@ fn regular_polygons_meet_at_center() {
         assert_eq!(sk.status, STATUS_OK, "{k}");
         assert_eq!(sk.nodes.len(), k + 1, "{k}: one center node");
         let inr = 2.0 * (std::f64::consts::PI / k as f64).cos();
-        assert!(close(sk.nodes[k], [3.0, -1.0, inr]), "{k}: {:?}", sk.nodes[k]);
+        assert!(
+            close(sk.nodes[k], [3.0, -1.0, inr]),
+            "{k}: {:?}",
+            sk.nodes[k]
+        );
     }
 }
 

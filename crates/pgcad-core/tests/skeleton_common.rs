@@ -22,7 +22,10 @@ pub fn ring_area(r: &[[f64; 2]]) -> f64 {
     let n = r.len();
     let o = r[0];
     let q = |i: usize| [r[i % n][0] - o[0], r[i % n][1] - o[1]];
-    (0..n).map(|i| q(i)[0] * q(i + 1)[1] - q(i)[1] * q(i + 1)[0]).sum::<f64>() * 0.5
+    (0..n)
+        .map(|i| q(i)[0] * q(i + 1)[1] - q(i)[1] * q(i + 1)[0])
+        .sum::<f64>()
+        * 0.5
 }
 
 pub fn face_area(sk: &Skeleton, f: &[u32]) -> f64 {
@@ -74,12 +77,18 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
     assert_eq!(sk.faces.len(), n);
     assert!(sk.nodes.len() >= n);
     for i in 0..n {
-        assert_eq!(sk.nodes[i], [c[2 * i], c[2 * i + 1], 0.0], "{name}: input vertex {i}");
+        assert_eq!(
+            sk.nodes[i],
+            [c[2 * i], c[2 * i + 1], 0.0],
+            "{name}: input vertex {i}"
+        );
     }
     // areas: sum of faces == area of the polygon (abs, orientation fixed by the kernel)
     let scale = {
         let r = &rings[0];
-        let ext = r.iter().fold(0.0f64, |m, p| m.max((p[0] - r[0][0]).abs()).max((p[1] - r[0][1]).abs()));
+        let ext = r.iter().fold(0.0f64, |m, p| {
+            m.max((p[0] - r[0][0]).abs()).max((p[1] - r[0][1]).abs())
+        });
         ext.max(1e-300)
     };
     let mut area = 0.0;
@@ -87,15 +96,33 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         let a = ring_area(r).abs();
         area += if k == 0 { a } else { -a };
     }
-    let tot: f64 = sk.faces.iter().filter(|f| !f.is_empty()).map(|f| face_area(&sk, f)).sum();
+    let tot: f64 = sk
+        .faces
+        .iter()
+        .filter(|f| !f.is_empty())
+        .map(|f| face_area(&sk, f))
+        .sum();
     // cleaning may move vertices by up to CLEAN_TOL * size (near-duplicates merged)
     let perim: f64 = rings
         .iter()
-        .map(|r| (0..r.len()).map(|i| (r[i][0] - r[(i + 1) % r.len()][0]).hypot(r[i][1] - r[(i + 1) % r.len()][1])).sum::<f64>())
+        .map(|r| {
+            (0..r.len())
+                .map(|i| {
+                    (r[i][0] - r[(i + 1) % r.len()][0]).hypot(r[i][1] - r[(i + 1) % r.len()][1])
+                })
+                .sum::<f64>()
+        })
         .sum();
-    let ext = rings[0].iter().fold(0.0f64, |m, p| m.max((p[0] - rings[0][0][0]).abs()).max((p[1] - rings[0][0][1]).abs()));
+    let ext = rings[0].iter().fold(0.0f64, |m, p| {
+        m.max((p[0] - rings[0][0][0]).abs())
+            .max((p[1] - rings[0][0][1]).abs())
+    });
     let clean_tol = 2.0 * CLEAN_TOL * ext * perim;
-    let tol = if sk.status == STATUS_OK { 1e-9 * area.abs() + 1e-12 * scale * scale + clean_tol } else { 1e-4 * area.abs() };
+    let tol = if sk.status == STATUS_OK {
+        1e-9 * area.abs() + 1e-12 * scale * scale + clean_tol
+    } else {
+        1e-4 * area.abs()
+    };
     assert!((tot - area).abs() <= tol, "{name}: area {tot} vs {area}");
     for (e, f) in sk.faces.iter().enumerate() {
         if f.is_empty() {
@@ -107,7 +134,11 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         }
         if w[e] > 0.0 {
             // after a perturbation the skeleton nodes are off by ~1e-7 of the size
-            let tol = if sk.status == STATUS_OK { 0.0 } else { 1e-5 * scale * scale };
+            let tol = if sk.status == STATUS_OK {
+                0.0
+            } else {
+                1e-5 * scale * scale
+            };
             assert!(face_area(&sk, f) > -tol, "{name}: face {e} not CCW");
         }
         // height check against the ORIGINAL edge line
@@ -120,7 +151,11 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
                 let p = sk.nodes[k as usize];
                 let d = (dx * (p[1] - ps[1]) - dy * (p[0] - ps[0])) / l;
                 let we = w[e];
-                assert!((d - we * p[2]).abs() <= 1e-5 * scale, "{name}: face {e} node {k} d={d} t={}", p[2]);
+                assert!(
+                    (d - we * p[2]).abs() <= 1e-5 * scale,
+                    "{name}: face {e} node {k} d={d} t={}",
+                    p[2]
+                );
             }
         }
     }
@@ -142,7 +177,11 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         let seg_dist = |p: [f64; 3], a: [f64; 2], b: [f64; 2]| {
             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
             let l2 = dx * dx + dy * dy;
-            let u = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            let u = if l2 > 0.0 {
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
         };
         let unit = w.iter().all(|&x| x == 1.0);
@@ -159,8 +198,14 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
         for p in &sk.nodes[n..] {
             if unit {
                 // the straight-skeleton wavefront lies inside the erosion: t <= dist to boundary
-                let d = segs.iter().map(|s| seg_dist(*p, s.0, s.1)).fold(f64::INFINITY, f64::min);
-                assert!(p[2] <= d + 1e-6 * scale, "{name}: node {p:?} above the distance to the boundary {d}");
+                let d = segs
+                    .iter()
+                    .map(|s| seg_dist(*p, s.0, s.1))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    p[2] <= d + 1e-6 * scale,
+                    "{name}: node {p:?} above the distance to the boundary {d}"
+                );
             }
             if convex && w.iter().all(|&x| x > 0.0) {
                 // convex polygon: the roof is the lower envelope of the edge planes
@@ -174,7 +219,10 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
                         d / s.2
                     })
                     .fold(f64::INFINITY, f64::min);
-                assert!((t - p[2]).abs() <= 1e-6 * scale, "{name}: convex node {p:?} vs envelope {t}");
+                assert!(
+                    (t - p[2]).abs() <= 1e-6 * scale,
+                    "{name}: convex node {p:?} vs envelope {t}"
+                );
             }
         }
     }
@@ -182,12 +230,16 @@ pub fn check(name: &str, rings: &[Ring], w: Option<Vec<f64>>) -> u8 {
 }
 
 pub fn noisy(r: Ring, amp: f64, seed: u64) -> Ring {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     r.into_iter()
         .map(|p| {
             let mut q = p;
             for c in q.iter_mut() {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 let u = (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
                 *c += u * amp;
             }
@@ -200,7 +252,9 @@ pub fn weights(n: usize, seed: u64, zeros: bool, ring: &Ring) -> Vec<f64> {
     let mut s = seed ^ 0x1234_5678;
     let mut w = vec![];
     for i in 0..n {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let u = (s >> 11) as f64 / (1u64 << 53) as f64;
         let mut x = 0.2 + 2.8 * u;
         if zeros && (s >> 7) % 5 == 0 {
@@ -222,10 +276,15 @@ pub fn weights(n: usize, seed: u64, zeros: bool, ring: &Ring) -> Vec<f64> {
     w
 }
 
-
 /// Random 4-connected set of grid cells (no diagonal-only contacts), as rings:
 /// outer ring CCW first, then holes CW. `keep_collinear` keeps every grid vertex.
-pub fn grid_polygon(w: usize, h: usize, n_cells: usize, seed: u64, keep_collinear: bool) -> Option<Vec<Ring>> {
+pub fn grid_polygon(
+    w: usize,
+    h: usize,
+    n_cells: usize,
+    seed: u64,
+    keep_collinear: bool,
+) -> Option<Vec<Ring>> {
     let mut s = seed | 1;
     let mut rnd = |m: usize| {
         s ^= s << 13;
@@ -252,11 +311,18 @@ pub fn grid_polygon(w: usize, h: usize, n_cells: usize, seed: u64, keep_collinea
             count += 1;
         }
     }
-    let cell = |x: i64, y: i64| x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && g[y as usize * w + x as usize];
+    let cell = |x: i64, y: i64| {
+        x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && g[y as usize * w + x as usize]
+    };
     // reject diagonal-only contacts (pinched boundaries)
     for yy in -1..h as i64 {
         for xx in -1..w as i64 {
-            let (a, b, c, d) = (cell(xx, yy), cell(xx + 1, yy), cell(xx, yy + 1), cell(xx + 1, yy + 1));
+            let (a, b, c, d) = (
+                cell(xx, yy),
+                cell(xx + 1, yy),
+                cell(xx, yy + 1),
+                cell(xx + 1, yy + 1),
+            );
             if (a && d && !b && !c) || (b && c && !a && !d) {
                 return None;
             }
@@ -311,7 +377,10 @@ pub fn grid_polygon(w: usize, h: usize, n_cells: usize, seed: u64, keep_collinea
         rings.push(ring);
     }
     rings.sort_by(|a, b| ring_area(b).partial_cmp(&ring_area(a)).unwrap());
-    if rings.is_empty() || ring_area(&rings[0]) <= 0.0 || rings[1..].iter().any(|r| ring_area(r) >= 0.0) {
+    if rings.is_empty()
+        || ring_area(&rings[0]) <= 0.0
+        || rings[1..].iter().any(|r| ring_area(r) >= 0.0)
+    {
         return None;
     }
     Some(rings)

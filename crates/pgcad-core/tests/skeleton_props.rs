@@ -7,8 +7,12 @@ use skeleton_common::*;
 /// "Double skyline" rectilinear polygon: bottom and top step profiles over random widths.
 fn skyline() -> impl Strategy<Value = Ring> {
     (1usize..8).prop_flat_map(|k| {
-        (prop::collection::vec(1u32..5, k), prop::collection::vec(1u32..7, k), prop::collection::vec(0u32..6, k)).prop_map(
-            |(ws, top, bot)| {
+        (
+            prop::collection::vec(1u32..5, k),
+            prop::collection::vec(1u32..7, k),
+            prop::collection::vec(0u32..6, k),
+        )
+            .prop_map(|(ws, top, bot)| {
                 let mut xs = vec![0.0];
                 for w in &ws {
                     xs.push(xs.last().unwrap() + *w as f64);
@@ -25,48 +29,85 @@ fn skyline() -> impl Strategy<Value = Ring> {
                     r.push([xs[i], y]);
                 }
                 r
-            },
-        )
+            })
     })
 }
 
 fn ltu() -> impl Strategy<Value = Ring> {
-    (0usize..3, 0.5f64..10.0, 0.5f64..10.0, 0.1f64..0.9, 0.1f64..0.9, 0.1f64..0.9).prop_map(|(kind, a, b, f1, f2, f3)| {
-        match kind {
-            0 => vec![[0.0, 0.0], [a, 0.0], [a, b * f1], [a * f2, b * f1], [a * f2, b], [0.0, b]],
-            1 => {
-                // T: stem from x0..x1 below, bar on top
-                let x0 = a * f1 * 0.5;
-                let x1 = x0 + (a - x0) * f2;
-                let y = b * f3;
-                vec![[x0, 0.0], [x1, 0.0], [x1, y], [a, y], [a, b], [0.0, b], [0.0, y], [x0, y]]
+    (
+        0usize..3,
+        0.5f64..10.0,
+        0.5f64..10.0,
+        0.1f64..0.9,
+        0.1f64..0.9,
+        0.1f64..0.9,
+    )
+        .prop_map(|(kind, a, b, f1, f2, f3)| {
+            match kind {
+                0 => vec![
+                    [0.0, 0.0],
+                    [a, 0.0],
+                    [a, b * f1],
+                    [a * f2, b * f1],
+                    [a * f2, b],
+                    [0.0, b],
+                ],
+                1 => {
+                    // T: stem from x0..x1 below, bar on top
+                    let x0 = a * f1 * 0.5;
+                    let x1 = x0 + (a - x0) * f2;
+                    let y = b * f3;
+                    vec![
+                        [x0, 0.0],
+                        [x1, 0.0],
+                        [x1, y],
+                        [a, y],
+                        [a, b],
+                        [0.0, b],
+                        [0.0, y],
+                        [x0, y],
+                    ]
+                }
+                _ => {
+                    let x0 = a * f1 * 0.5;
+                    let x1 = x0 + (a - x0) * f2;
+                    let y = b * f3;
+                    vec![
+                        [0.0, 0.0],
+                        [a, 0.0],
+                        [a, b],
+                        [x1, b],
+                        [x1, y],
+                        [x0, y],
+                        [x0, b],
+                        [0.0, b],
+                    ]
+                }
             }
-            _ => {
-                let x0 = a * f1 * 0.5;
-                let x1 = x0 + (a - x0) * f2;
-                let y = b * f3;
-                vec![[0.0, 0.0], [a, 0.0], [a, b], [x1, b], [x1, y], [x0, y], [x0, b], [0.0, b]]
-            }
-        }
-    })
+        })
 }
 
 fn convex() -> impl Strategy<Value = Ring> {
-    (prop::collection::vec(0.0f64..1.0, 3..40), 0.3f64..3.0, 0.5f64..20.0).prop_map(|(mut us, ecc, r)| {
-        us.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        us.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
-        let mut ring: Ring = us
-            .iter()
-            .map(|u| {
-                let a = u * std::f64::consts::TAU;
-                [r * a.cos(), r * ecc * a.sin()]
-            })
-            .collect();
-        if ring.len() < 3 {
-            ring = regular(3, r, 0.0, 0.0, 0.0);
-        }
-        ring
-    })
+    (
+        prop::collection::vec(0.0f64..1.0, 3..40),
+        0.3f64..3.0,
+        0.5f64..20.0,
+    )
+        .prop_map(|(mut us, ecc, r)| {
+            us.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            us.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
+            let mut ring: Ring = us
+                .iter()
+                .map(|u| {
+                    let a = u * std::f64::consts::TAU;
+                    [r * a.cos(), r * ecc * a.sin()]
+                })
+                .collect();
+            if ring.len() < 3 {
+                ring = regular(3, r, 0.0, 0.0, 0.0);
+            }
+            ring
+        })
 }
 
 proptest! {
@@ -146,16 +187,20 @@ proptest! {
 
 fn star() -> impl Strategy<Value = Ring> {
     // one vertex per angular slot (>= 5 slots): consecutive angles < 180 degrees apart, so simple
-    (prop::collection::vec((0.0f64..0.8, 0.2f64..1.0), 5..60), 0.5f64..30.0).prop_map(|(v, r)| {
-        let m = v.len() as f64;
-        v.iter()
-            .enumerate()
-            .map(|(i, (j, rad))| {
-                let a = (i as f64 + j) / m * std::f64::consts::TAU;
-                [r * rad * a.cos(), r * rad * a.sin()]
-            })
-            .collect()
-    })
+    (
+        prop::collection::vec((0.0f64..0.8, 0.2f64..1.0), 5..60),
+        0.5f64..30.0,
+    )
+        .prop_map(|(v, r)| {
+            let m = v.len() as f64;
+            v.iter()
+                .enumerate()
+                .map(|(i, (j, rad))| {
+                    let a = (i as f64 + j) / m * std::f64::consts::TAU;
+                    [r * rad * a.cos(), r * rad * a.sin()]
+                })
+                .collect()
+        })
 }
 
 proptest! {

@@ -1,15 +1,18 @@
 //! Python bindings of `pgcad-core`, importable as `pgcad._core`.
 //!
-//! This crate only converts arrays and errors; every algorithm lives in `pgcad-core`.
+//! This crate only converts arrays and errors (module `convert`); every algorithm, and
+//! every check of the arrays' contents, lives in `pgcad-core`.
 
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+mod convert;
 mod osm;
 mod roofs;
 mod skeleton;
 mod spatial;
+
+use convert::{offsets, run, size, slice, usize_array, Arr};
 
 /// Triangulate many 2D polygons with holes given as CSR arrays.
 ///
@@ -18,18 +21,17 @@ mod spatial;
 #[pyfunction]
 fn triangulate_batch<'py>(
     py: Python<'py>,
-    coords: PyReadonlyArray1<'py, f64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    poly_offsets: PyReadonlyArray1<'py, i64>,
+    coords: Arr<'py, f64>,
+    ring_offsets: Arr<'py, i64>,
+    poly_offsets: Arr<'py, i64>,
 ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>)> {
-    let coords = coords.as_slice()?;
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let polys = to_usize(poly_offsets.as_slice()?, "poly_offsets")?;
-    let (tris, offs) = py
-        .allow_threads(|| pgcad_core::triangulate::triangulate_batch(coords, &rings, &polys))
-        .map_err(PyValueError::new_err)?;
-    let offs: Vec<i64> = offs.into_iter().map(|o| o as i64).collect();
-    Ok((tris.into_pyarray_bound(py), offs.into_pyarray_bound(py)))
+    let coords = slice(&coords, "coords")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let polys = offsets(&poly_offsets, "poly_offsets")?;
+    let (tris, offs) = run(py, "triangulate_batch", || {
+        pgcad_core::polygons::triangulate::triangulate_batch(&coords, &rings, &polys)
+    })?;
+    Ok((tris.into_pyarray_bound(py), usize_array(py, offs)))
 }
 
 /// Triangulate many planar 3D polygons with holes (CSR arrays), each counter-clockwise
@@ -37,35 +39,33 @@ fn triangulate_batch<'py>(
 #[pyfunction]
 fn triangulate_batch_3d<'py>(
     py: Python<'py>,
-    coords: PyReadonlyArray1<'py, f64>,
-    normals: PyReadonlyArray1<'py, f64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    poly_offsets: PyReadonlyArray1<'py, i64>,
+    coords: Arr<'py, f64>,
+    normals: Arr<'py, f64>,
+    ring_offsets: Arr<'py, i64>,
+    poly_offsets: Arr<'py, i64>,
 ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>)> {
-    let coords = coords.as_slice()?;
-    let normals = normals.as_slice()?;
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let polys = to_usize(poly_offsets.as_slice()?, "poly_offsets")?;
-    let (tris, offs) = py
-        .allow_threads(|| {
-            pgcad_core::triangulate::triangulate_batch_3d(coords, normals, &rings, &polys)
-        })
-        .map_err(PyValueError::new_err)?;
-    let offs: Vec<i64> = offs.into_iter().map(|o| o as i64).collect();
-    Ok((tris.into_pyarray_bound(py), offs.into_pyarray_bound(py)))
+    let coords = slice(&coords, "coords")?;
+    let normals = slice(&normals, "normals")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let polys = offsets(&poly_offsets, "poly_offsets")?;
+    let (tris, offs) = run(py, "triangulate_batch_3d", || {
+        pgcad_core::polygons::triangulate::triangulate_batch_3d(&coords, &normals, &rings, &polys)
+    })?;
+    Ok((tris.into_pyarray_bound(py), usize_array(py, offs)))
 }
 
 /// Positions of the first occurrence of each distinct id (order of first appearance).
 #[pyfunction]
 fn unique_first<'py>(
     py: Python<'py>,
-    ids: PyReadonlyArray1<'py, i64>,
-    bound: usize,
+    ids: Arr<'py, i64>,
+    bound: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-    let ids = ids.as_slice()?;
-    let out = py
-        .allow_threads(|| pgcad_core::unique::unique_first(ids, bound))
-        .map_err(PyValueError::new_err)?;
+    let ids = slice(&ids, "ids")?;
+    let bound = size(bound, "bound")?;
+    let out = run(py, "unique_first", || {
+        pgcad_core::unique::unique_first(&ids, bound)
+    })?;
     Ok(out.into_pyarray_bound(py))
 }
 
@@ -74,18 +74,18 @@ fn unique_first<'py>(
 #[pyfunction]
 fn plane_coords<'py>(
     py: Python<'py>,
-    pos: PyReadonlyArray1<'py, f64>,
-    verts: PyReadonlyArray1<'py, i64>,
-    face_offsets: PyReadonlyArray1<'py, i64>,
-    frames: PyReadonlyArray1<'py, f64>,
+    pos: Arr<'py, f64>,
+    verts: Arr<'py, i64>,
+    face_offsets: Arr<'py, i64>,
+    frames: Arr<'py, f64>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-    let pos = pos.as_slice()?;
-    let verts = verts.as_slice()?;
-    let offs = to_usize(face_offsets.as_slice()?, "face_offsets")?;
-    let frames = frames.as_slice()?;
-    let (uv, mins) = py
-        .allow_threads(|| pgcad_core::frames::plane_coords(pos, verts, &offs, frames))
-        .map_err(PyValueError::new_err)?;
+    let pos = slice(&pos, "pos")?;
+    let verts = slice(&verts, "verts")?;
+    let offs = offsets(&face_offsets, "face_offsets")?;
+    let frames = slice(&frames, "frames")?;
+    let (uv, mins) = run(py, "plane_coords", || {
+        pgcad_core::frames::plane_coords(&pos, &verts, &offs, &frames)
+    })?;
     Ok((uv.into_pyarray_bound(py), mins.into_pyarray_bound(py)))
 }
 
@@ -94,53 +94,47 @@ fn plane_coords<'py>(
 #[pyfunction]
 fn frame_points<'py>(
     py: Python<'py>,
-    local: PyReadonlyArray1<'py, f64>,
-    group: PyReadonlyArray1<'py, i64>,
-    frames: PyReadonlyArray1<'py, f64>,
+    local: Arr<'py, f64>,
+    group: Arr<'py, i64>,
+    frames: Arr<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (local, group, frames) = (local.as_slice()?, group.as_slice()?, frames.as_slice()?);
-    let w = py
-        .allow_threads(|| pgcad_core::frames::frame_points(local, group, frames))
-        .map_err(PyValueError::new_err)?;
+    let local = slice(&local, "local")?;
+    let group = slice(&group, "group")?;
+    let frames = slice(&frames, "frames")?;
+    let w = run(py, "frame_points", || {
+        pgcad_core::frames::frame_points(&local, &group, &frames)
+    })?;
     Ok(w.into_pyarray_bound(py))
 }
 
+type GeometryArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
 /// Unit normals, areas and centroids of planar polygons with holes: `(normals, areas,
-/// centroids)`, see `pgcad_core::frames::polygon_geometry`.
+/// centroids)`, see `pgcad_core::polygons::geometry::polygon_geometry`.
 #[pyfunction]
-#[allow(clippy::type_complexity)]
 fn polygon_geometry<'py>(
     py: Python<'py>,
-    pos: PyReadonlyArray1<'py, f64>,
-    verts: PyReadonlyArray1<'py, i64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    face_rings: PyReadonlyArray1<'py, i64>,
-) -> PyResult<(
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-)> {
-    let pos = pos.as_slice()?;
-    let verts = verts.as_slice()?;
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let faces = to_usize(face_rings.as_slice()?, "face_rings")?;
-    let (n, a, c) = py
-        .allow_threads(|| pgcad_core::frames::polygon_geometry(pos, verts, &rings, &faces))
-        .map_err(PyValueError::new_err)?;
+    pos: Arr<'py, f64>,
+    verts: Arr<'py, i64>,
+    ring_offsets: Arr<'py, i64>,
+    face_rings: Arr<'py, i64>,
+) -> PyResult<GeometryArrays<'py>> {
+    let pos = slice(&pos, "pos")?;
+    let verts = slice(&verts, "verts")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let faces = offsets(&face_rings, "face_rings")?;
+    let (n, a, c) = run(py, "polygon_geometry", || {
+        pgcad_core::polygons::geometry::polygon_geometry(&pos, &verts, &rings, &faces)
+    })?;
     Ok((
         n.into_pyarray_bound(py),
         a.into_pyarray_bound(py),
         c.into_pyarray_bound(py),
     ))
-}
-
-fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
-    a.iter()
-        .map(|&v| {
-            usize::try_from(v)
-                .map_err(|_| PyValueError::new_err(format!("{name}: negative offset {v}")))
-        })
-        .collect()
 }
 
 #[pymodule]

@@ -1,13 +1,10 @@
 //! Bindings of the OpenStreetMap PBF reader (`pgcad_core::osm`).
 
 use numpy::IntoPyArray;
-use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-fn offsets(v: Vec<usize>) -> Vec<i64> {
-    v.into_iter().map(|x| x as i64).collect()
-}
+use crate::convert::{run, usize_array};
 
 /// Every way and area relation of a PBF file with one of the tag `keys`, as flat arrays
 /// (only those whose nodes' bounding box meets `bbox`, when given).
@@ -26,35 +23,29 @@ fn read_osm_pbf<'py>(
     bbox: Option<[f64; 4]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let k: Vec<&str> = keys.iter().map(String::as_str).collect();
-    let x = py
-        .allow_threads(|| pgcad_core::osm::read_pbf(path, &k, bbox))
-        .map_err(PyOSError::new_err)?;
+    let x = run(py, "read_osm_pbf", || {
+        pgcad_core::osm::read_pbf(path, &k, bbox)
+    })?;
     let d = PyDict::new_bound(py);
     d.set_item("kind", x.kind.into_pyarray_bound(py))?;
     d.set_item("id", x.id.into_pyarray_bound(py))?;
-    d.set_item("tag_offsets", offsets(x.tag_offsets).into_pyarray_bound(py))?;
+    d.set_item("tag_offsets", usize_array(py, x.tag_offsets))?;
     d.set_item("keys", x.keys)?;
     d.set_item("values", x.values)?;
-    d.set_item(
-        "point_offsets",
-        offsets(x.point_offsets).into_pyarray_bound(py),
-    )?;
+    d.set_item("point_offsets", usize_array(py, x.point_offsets))?;
     d.set_item("coords", x.coords.into_pyarray_bound(py))?;
     d.set_item("closed", x.closed.into_pyarray_bound(py))?;
     d.set_item("n_nodes", x.n_nodes.into_pyarray_bound(py))?;
     d.set_item("missing", x.missing.into_pyarray_bound(py))?;
     d.set_item("cut", x.cut.into_pyarray_bound(py))?;
     d.set_item("assembled", x.assembled.into_pyarray_bound(py))?;
-    let rf: Vec<i64> = x.ring_feature.into_iter().map(|v| v as i64).collect();
-    d.set_item("ring_feature", rf.into_pyarray_bound(py))?;
-    d.set_item(
-        "ring_offsets",
-        offsets(x.ring_offsets).into_pyarray_bound(py),
-    )?;
+    d.set_item("ring_feature", usize_array(py, x.ring_feature))?;
+    d.set_item("ring_offsets", usize_array(py, x.ring_offsets))?;
     d.set_item("ring_coords", x.ring_coords.into_pyarray_bound(py))?;
     Ok(d)
 }
 
+/// Register the PBF reader on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_osm_pbf, m)?)?;
     Ok(())

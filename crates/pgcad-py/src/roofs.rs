@@ -1,8 +1,9 @@
 //! Bindings of the roof construction kernels (`pgcad_core::roofs`).
 
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
+
+use crate::convert::{offsets, run, size, slice, usize_array, Arr};
 
 type BandArrays<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -35,30 +36,26 @@ type EdgeArrays<'py> = (
 #[pyfunction]
 fn band_split<'py>(
     py: Python<'py>,
-    pts: PyReadonlyArray1<'py, f64>,
-    corners: PyReadonlyArray1<'py, i64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    ring_row: PyReadonlyArray1<'py, i64>,
-    levels: PyReadonlyArray1<'py, f64>,
-    m: usize,
+    pts: Arr<'py, f64>,
+    corners: Arr<'py, i64>,
+    ring_offsets: Arr<'py, i64>,
+    ring_row: Arr<'py, i64>,
+    levels: Arr<'py, f64>,
+    m: &Bound<'py, PyAny>,
 ) -> PyResult<BandArrays<'py>> {
-    let (pts, corners, ring_row, levels) = (
-        pts.as_slice()?,
-        corners.as_slice()?,
-        ring_row.as_slice()?,
-        levels.as_slice()?,
-    );
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let b = py
-        .allow_threads(|| pgcad_core::roofs::band_split(pts, corners, &rings, ring_row, levels, m))
-        .map_err(PyValueError::new_err)?;
-    let to_i64 = |v: Vec<usize>| -> Vec<i64> { v.into_iter().map(|o| o as i64).collect() };
+    let (pts, corners) = (slice(&pts, "pts")?, slice(&corners, "corners")?);
+    let (ring_row, levels) = (slice(&ring_row, "ring_row")?, slice(&levels, "levels")?);
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let m = size(m, "m")?;
+    let b = run(py, "band_split", || {
+        pgcad_core::roofs::band_split(&pts, &corners, &rings, &ring_row, &levels, m)
+    })?;
     Ok((
         b.points.into_pyarray_bound(py),
-        to_i64(b.point_ring).into_pyarray_bound(py),
+        usize_array(py, b.point_ring),
         b.corners.into_pyarray_bound(py),
-        to_i64(b.offsets).into_pyarray_bound(py),
-        to_i64(b.source).into_pyarray_bound(py),
+        usize_array(py, b.offsets),
+        usize_array(py, b.source),
     ))
 }
 
@@ -68,14 +65,18 @@ fn band_split<'py>(
 #[pyfunction]
 fn weld_clusters<'py>(
     py: Python<'py>,
-    pts: PyReadonlyArray1<'py, f64>,
-    group: PyReadonlyArray1<'py, i64>,
-    r: PyReadonlyArray1<'py, f64>,
+    pts: Arr<'py, f64>,
+    group: Arr<'py, i64>,
+    r: Arr<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-    let (pts, group, r) = (pts.as_slice()?, group.as_slice()?, r.as_slice()?);
-    let lab = py
-        .allow_threads(|| pgcad_core::roofs::weld_clusters(pts, group, r))
-        .map_err(PyValueError::new_err)?;
+    let (pts, group, r) = (
+        slice(&pts, "pts")?,
+        slice(&group, "group")?,
+        slice(&r, "r")?,
+    );
+    let lab = run(py, "weld_clusters", || {
+        pgcad_core::roofs::weld_clusters(&pts, &group, &r)
+    })?;
     Ok(lab.into_pyarray_bound(py))
 }
 
@@ -85,21 +86,21 @@ fn weld_clusters<'py>(
 #[pyfunction]
 fn check_polyhedra<'py>(
     py: Python<'py>,
-    pts: PyReadonlyArray1<'py, f64>,
-    corners: PyReadonlyArray1<'py, i64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    face_rings: PyReadonlyArray1<'py, i64>,
-    face_poly: PyReadonlyArray1<'py, i64>,
-    n_poly: usize,
+    pts: Arr<'py, f64>,
+    corners: Arr<'py, i64>,
+    ring_offsets: Arr<'py, i64>,
+    face_rings: Arr<'py, i64>,
+    face_poly: Arr<'py, i64>,
+    n_poly: &Bound<'py, PyAny>,
 ) -> PyResult<CheckArrays<'py>> {
-    let (pts, corners, face_poly) = (pts.as_slice()?, corners.as_slice()?, face_poly.as_slice()?);
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let faces = to_usize(face_rings.as_slice()?, "face_rings")?;
-    let (dev, closed, vol) = py
-        .allow_threads(|| {
-            pgcad_core::roofs::check_polyhedra(pts, corners, &rings, &faces, face_poly, n_poly)
-        })
-        .map_err(PyValueError::new_err)?;
+    let (pts, corners) = (slice(&pts, "pts")?, slice(&corners, "corners")?);
+    let face_poly = slice(&face_poly, "face_poly")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let faces = offsets(&face_rings, "face_rings")?;
+    let n_poly = size(n_poly, "n_poly")?;
+    let (dev, closed, vol) = run(py, "check_polyhedra", || {
+        pgcad_core::roofs::check_polyhedra(&pts, &corners, &rings, &faces, &face_poly, n_poly)
+    })?;
     Ok((
         dev.into_pyarray_bound(py),
         closed.into_pyarray_bound(py),
@@ -112,15 +113,16 @@ fn check_polyhedra<'py>(
 #[pyfunction]
 fn ring_edges<'py>(
     py: Python<'py>,
-    corners: PyReadonlyArray1<'py, i64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    n_points: usize,
+    corners: Arr<'py, i64>,
+    ring_offsets: Arr<'py, i64>,
+    n_points: &Bound<'py, PyAny>,
 ) -> PyResult<EdgeArrays<'py>> {
-    let corners = corners.as_slice()?;
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let (ep, ce, ec) = py
-        .allow_threads(|| pgcad_core::roofs::ring_edges(corners, &rings, n_points))
-        .map_err(PyValueError::new_err)?;
+    let corners = slice(&corners, "corners")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let n_points = size(n_points, "n_points")?;
+    let (ep, ce, ec) = run(py, "ring_edges", || {
+        pgcad_core::roofs::ring_edges(&corners, &rings, n_points)
+    })?;
     Ok((
         ep.into_pyarray_bound(py),
         ce.into_pyarray_bound(py),
@@ -140,39 +142,44 @@ type EdgeKindArrays<'py> = (
 #[allow(clippy::too_many_arguments)]
 fn roof_edge_kinds<'py>(
     py: Python<'py>,
-    pos: PyReadonlyArray1<'py, f64>,
-    corners: PyReadonlyArray1<'py, i64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    face_rings: PyReadonlyArray1<'py, i64>,
-    normals: PyReadonlyArray1<'py, f64>,
-    face_group: PyReadonlyArray1<'py, i64>,
-    group_up: PyReadonlyArray1<'py, f64>,
-    face_part: PyReadonlyArray1<'py, i64>,
-    face_src: PyReadonlyArray1<'py, i64>,
-    edge_corners: PyReadonlyArray1<'py, i64>,
+    pos: Arr<'py, f64>,
+    corners: Arr<'py, i64>,
+    ring_offsets: Arr<'py, i64>,
+    face_rings: Arr<'py, i64>,
+    normals: Arr<'py, f64>,
+    face_group: Arr<'py, i64>,
+    group_up: Arr<'py, f64>,
+    face_part: Arr<'py, i64>,
+    face_src: Arr<'py, i64>,
+    edge_corners: Arr<'py, i64>,
 ) -> PyResult<EdgeKindArrays<'py>> {
-    let (pos, corners, normals) = (pos.as_slice()?, corners.as_slice()?, normals.as_slice()?);
-    let (face_group, group_up) = (face_group.as_slice()?, group_up.as_slice()?);
-    let (face_part, face_src) = (face_part.as_slice()?, face_src.as_slice()?);
-    let edge_corners = edge_corners.as_slice()?;
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let faces = to_usize(face_rings.as_slice()?, "face_rings")?;
-    let (f1, f2, kind) = py
-        .allow_threads(|| {
-            pgcad_core::roofs::roof_edge_kinds(
-                pos,
-                corners,
-                &rings,
-                &faces,
-                normals,
-                face_group,
-                group_up,
-                face_part,
-                face_src,
-                edge_corners,
-            )
-        })
-        .map_err(PyValueError::new_err)?;
+    let (pos, corners) = (slice(&pos, "pos")?, slice(&corners, "corners")?);
+    let normals = slice(&normals, "normals")?;
+    let (face_group, group_up) = (
+        slice(&face_group, "face_group")?,
+        slice(&group_up, "group_up")?,
+    );
+    let (face_part, face_src) = (
+        slice(&face_part, "face_part")?,
+        slice(&face_src, "face_src")?,
+    );
+    let edge_corners = slice(&edge_corners, "edge_corners")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let faces = offsets(&face_rings, "face_rings")?;
+    let (f1, f2, kind) = run(py, "roof_edge_kinds", || {
+        pgcad_core::roofs::roof_edge_kinds(
+            &pos,
+            &corners,
+            &rings,
+            &faces,
+            &normals,
+            &face_group,
+            &group_up,
+            &face_part,
+            &face_src,
+            &edge_corners,
+        )
+    })?;
     Ok((
         f1.into_pyarray_bound(py),
         f2.into_pyarray_bound(py),
@@ -185,31 +192,19 @@ fn roof_edge_kinds<'py>(
 #[pyfunction]
 fn piecewise_linear<'py>(
     py: Python<'py>,
-    t: PyReadonlyArray1<'py, f64>,
-    row: PyReadonlyArray1<'py, i64>,
-    knots: PyReadonlyArray1<'py, f64>,
-    values: PyReadonlyArray1<'py, f64>,
-    m: usize,
+    t: Arr<'py, f64>,
+    row: Arr<'py, i64>,
+    knots: Arr<'py, f64>,
+    values: Arr<'py, f64>,
+    m: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (t, row, knots, values) = (
-        t.as_slice()?,
-        row.as_slice()?,
-        knots.as_slice()?,
-        values.as_slice()?,
-    );
-    let h = py
-        .allow_threads(|| pgcad_core::roofs::piecewise_linear(t, row, knots, values, m))
-        .map_err(PyValueError::new_err)?;
+    let (t, row) = (slice(&t, "t")?, slice(&row, "row")?);
+    let (knots, values) = (slice(&knots, "knots")?, slice(&values, "values")?);
+    let m = size(m, "m")?;
+    let h = run(py, "piecewise_linear", || {
+        pgcad_core::roofs::piecewise_linear(&t, &row, &knots, &values, m)
+    })?;
     Ok(h.into_pyarray_bound(py))
-}
-
-fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
-    a.iter()
-        .map(|&v| {
-            usize::try_from(v)
-                .map_err(|_| PyValueError::new_err(format!("{name}: negative offset {v}")))
-        })
-        .collect()
 }
 
 /// Register the roof kernels on the `pgcad._core` module.

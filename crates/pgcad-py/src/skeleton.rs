@@ -1,8 +1,9 @@
 //! Bindings of the straight-skeleton kernel (`pgcad_core::skeleton`).
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
+
+use crate::convert::{offsets, run, slice, usize_array, Arr};
 
 type SkeletonArrays<'py> = (
     Bound<'py, PyArray2<f64>>,
@@ -28,35 +29,28 @@ type SkeletonArrays<'py> = (
 #[pyfunction]
 fn skeleton_batch<'py>(
     py: Python<'py>,
-    coords: PyReadonlyArray1<'py, f64>,
-    ring_offsets: PyReadonlyArray1<'py, i64>,
-    poly_offsets: PyReadonlyArray1<'py, i64>,
-    weights: PyReadonlyArray1<'py, f64>,
+    coords: Arr<'py, f64>,
+    ring_offsets: Arr<'py, i64>,
+    poly_offsets: Arr<'py, i64>,
+    weights: Arr<'py, f64>,
 ) -> PyResult<SkeletonArrays<'py>> {
-    let coords = coords.as_slice()?;
-    let weights = weights.as_slice()?;
-    let rings = to_usize(ring_offsets.as_slice()?, "ring_offsets")?;
-    let polys = to_usize(poly_offsets.as_slice()?, "poly_offsets")?;
-    let out = py
-        .allow_threads(|| pgcad_core::skeleton::skeleton_batch(coords, &rings, &polys, weights))
-        .map_err(PyValueError::new_err)?;
+    let coords = slice(&coords, "coords")?;
+    let weights = slice(&weights, "weights")?;
+    let rings = offsets(&ring_offsets, "ring_offsets")?;
+    let polys = offsets(&poly_offsets, "poly_offsets")?;
+    let out = run(py, "skeleton_batch", || {
+        pgcad_core::skeleton::skeleton_batch(&coords, &rings, &polys, &weights)
+    })?;
     let n_nodes = out.nodes.len() / 3;
     let nodes = out.nodes.into_pyarray_bound(py).reshape([n_nodes, 3])?;
-    let to_i64 = |v: Vec<usize>| -> Vec<i64> { v.into_iter().map(|o| o as i64).collect() };
     let face_nodes: Vec<i64> = out.face_nodes.into_iter().map(i64::from).collect();
     Ok((
         nodes,
-        to_i64(out.node_offsets).into_pyarray_bound(py),
-        to_i64(out.face_offsets).into_pyarray_bound(py),
+        usize_array(py, out.node_offsets),
+        usize_array(py, out.face_offsets),
         face_nodes.into_pyarray_bound(py),
         out.status.into_pyarray_bound(py),
     ))
-}
-
-fn to_usize(a: &[i64], name: &str) -> PyResult<Vec<usize>> {
-    a.iter()
-        .map(|&v| usize::try_from(v).map_err(|_| PyValueError::new_err(format!("{name}: negative offset {v}"))))
-        .collect()
 }
 
 /// Register the skeleton functions on the `pgcad._core` module.

@@ -1,8 +1,9 @@
 //! Bindings of the spatial kernels (`pgcad_core::spatial`).
 
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
+
+use crate::convert::{run, slice, Arr};
 
 type NearestArrays<'py> = (
     Bound<'py, PyArray1<i64>>,
@@ -19,15 +20,15 @@ type NearestArrays<'py> = (
 #[pyfunction]
 fn nearest_segments<'py>(
     py: Python<'py>,
-    a: PyReadonlyArray1<'py, f64>,
-    b: PyReadonlyArray1<'py, f64>,
-    points: PyReadonlyArray1<'py, f64>,
+    a: Arr<'py, f64>,
+    b: Arr<'py, f64>,
+    points: Arr<'py, f64>,
     max_distance: f64,
 ) -> PyResult<NearestArrays<'py>> {
-    let (a, b, points) = (a.as_slice()?, b.as_slice()?, points.as_slice()?);
-    let r = py
-        .allow_threads(|| pgcad_core::spatial::nearest_segments(a, b, points, max_distance))
-        .map_err(PyValueError::new_err)?;
+    let (a, b, points) = (slice(&a, "a")?, slice(&b, "b")?, slice(&points, "points")?);
+    let r = run(py, "nearest_segments", || {
+        pgcad_core::spatial::nearest_segments(&a, &b, &points, max_distance)
+    })?;
     Ok((
         r.segment.into_pyarray_bound(py),
         r.distance.into_pyarray_bound(py),
@@ -35,6 +36,7 @@ fn nearest_segments<'py>(
     ))
 }
 
+/// Register the spatial kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nearest_segments, m)?)?;
     Ok(())

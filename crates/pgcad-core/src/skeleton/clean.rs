@@ -99,12 +99,22 @@ fn c(p: [f64; 2]) -> Coord<f64> {
 ///
 /// Returns `None` when the polygon is degenerate (no usable outer ring) or has
 /// non-finite input.
-pub(crate) fn clean(coords: &[f64], rings: &[usize], weights: &[f64], rel_tol: f64) -> Option<Cleaned> {
+pub(crate) fn clean(
+    coords: &[f64],
+    rings: &[usize],
+    weights: &[f64],
+    rel_tol: f64,
+) -> Option<Cleaned> {
     let n = rings.last().copied().unwrap_or(0);
     if n < 3 || coords.len() < 2 * n || weights.len() < n {
         return None;
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut y0, mut x1, mut y1) = (
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    );
     for i in 0..n {
         let (x, y) = (coords[2 * i], coords[2 * i + 1]);
         if !x.is_finite() || !y.is_finite() || !weights[i].is_finite() || weights[i] < 0.0 {
@@ -210,7 +220,9 @@ pub(crate) fn clean(coords: &[f64], rings: &[usize], weights: &[f64], rel_tol: f
         }
         let pts: Vec<[f64; 2]> = items.iter().map(|it| it.p).collect();
         let area = ring_area(&pts);
-        let perim: f64 = (0..pts.len()).map(|i| dist(pts[i], pts[(i + 1) % pts.len()])).sum();
+        let perim: f64 = (0..pts.len())
+            .map(|i| dist(pts[i], pts[(i + 1) % pts.len()]))
+            .sum();
         if area.abs() <= tol * perim {
             if r == 0 {
                 return None;
@@ -225,7 +237,14 @@ pub(crate) fn clean(coords: &[f64], rings: &[usize], weights: &[f64], rel_tol: f
             for i in 0..m {
                 let ov = old[m - 1 - i];
                 let oe = old[(2 * m - 2 - i) % m];
-                items[i] = Item { p: ov.p, vid: ov.vid, oe: oe.oe, w: oe.w, os: oe.oend, oend: oe.os };
+                items[i] = Item {
+                    p: ov.p,
+                    vid: ov.vid,
+                    oe: oe.oe,
+                    w: oe.w,
+                    os: oe.oend,
+                    oend: oe.os,
+                };
             }
         }
         for it in &items {

@@ -71,6 +71,8 @@ pub(crate) mod clean;
 mod validate;
 mod wavefront;
 
+use crate::error::Result as CoreResult;
+use crate::validate as check;
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -111,14 +113,20 @@ pub struct Skeleton {
 /// Never panics; the result's `status` tells whether it is valid (see module docs).
 pub fn skeleton_polygon(coords: &[f64], ring_offsets: &[usize], weights: &[f64]) -> Skeleton {
     let n = ring_offsets.last().copied().unwrap_or(0);
-    let mut sk = Skeleton { nodes: Vec::with_capacity(3 * n), faces: vec![Vec::new(); n], status: STATUS_FAILED };
+    let mut sk = Skeleton {
+        nodes: Vec::with_capacity(3 * n),
+        faces: vec![Vec::new(); n],
+        status: STATUS_FAILED,
+    };
     if coords.len() < 2 * n || weights.len() < n || ring_offsets.first() != Some(&0) {
         return sk;
     }
     for i in 0..n {
         sk.nodes.push([coords[2 * i], coords[2 * i + 1], 0.0]);
     }
-    let cleaned = match catch_unwind(AssertUnwindSafe(|| clean::clean(coords, ring_offsets, weights, CLEAN_TOL))) {
+    let cleaned = match catch_unwind(AssertUnwindSafe(|| {
+        clean::clean(coords, ring_offsets, weights, CLEAN_TOL)
+    })) {
         Ok(Some(c)) => c,
         _ => return sk,
     };
@@ -143,7 +151,8 @@ pub fn skeleton_polygon(coords: &[f64], ring_offsets: &[usize], weights: &[f64])
                 }
             };
             let o = cl.origin;
-            sk.nodes.extend(nodes[nc..].iter().map(|p| [p[0] + o[0], p[1] + o[1], p[2]]));
+            sk.nodes
+                .extend(nodes[nc..].iter().map(|p| [p[0] + o[0], p[1] + o[1], p[2]]));
             for (e, f) in faces.iter().enumerate() {
                 let mut out = Vec::with_capacity(f.len());
                 out.push(cl.orig_start[e] as u32);
@@ -151,7 +160,11 @@ pub fn skeleton_polygon(coords: &[f64], ring_offsets: &[usize], weights: &[f64])
                 out.extend(f[2..].iter().map(|&k| map(k)));
                 sk.faces[cl.orig_edge[e]] = out;
             }
-            sk.status = if attempt == 0 { STATUS_OK } else { STATUS_PERTURBED };
+            sk.status = if attempt == 0 {
+                STATUS_OK
+            } else {
+                STATUS_PERTURBED
+            };
             return sk;
         }
     }
@@ -245,32 +258,23 @@ pub struct SkeletonBatch {
 /// * `weights`: one per vertex (= per edge: edge `j` of a ring goes from vertex `j` to
 ///   vertex `j + 1` modulo the ring length); `0` = gable (the edge does not move).
 ///
-/// Errors only on malformed offsets / lengths. Per-polygon failures are reported in
-/// [`SkeletonBatch::status`]; a failed polygon still has its input vertices as nodes
+/// # Errors
+/// [`CoreError`](crate::error::CoreError) naming the argument on malformed offsets or
+/// lengths and non-finite coordinates. Per-polygon failures (negative or non-finite
+/// weights included) are reported in [`SkeletonBatch::status`]; a failed polygon still has its input vertices as nodes
 /// but only empty faces. See the [module docs](self) for the face conventions.
 pub fn skeleton_batch(
     coords: &[f64],
     ring_offsets: &[usize],
     poly_offsets: &[usize],
     weights: &[f64],
-) -> Result<SkeletonBatch, String> {
-    let n_rings = ring_offsets.len().saturating_sub(1);
-    let n_vertices = ring_offsets.last().copied().unwrap_or(0);
-    if ring_offsets.first().copied().unwrap_or(0) != 0 || ring_offsets.windows(2).any(|w| w[1] < w[0]) {
-        return Err("ring_offsets must start at 0 and be non-decreasing".into());
-    }
-    if poly_offsets.first().copied().unwrap_or(0) != 0
-        || poly_offsets.windows(2).any(|w| w[1] < w[0])
-        || poly_offsets.last().copied().unwrap_or(0) != n_rings
-    {
-        return Err("poly_offsets must go from 0 to n_rings and be non-decreasing".into());
-    }
-    if coords.len() != 2 * n_vertices {
-        return Err(format!("coords has {} values, expected {}", coords.len(), 2 * n_vertices));
-    }
-    if weights.len() != n_vertices {
-        return Err(format!("weights has {} values, expected {}", weights.len(), n_vertices));
-    }
+) -> CoreResult<SkeletonBatch> {
+    let n_vertices = check::tuples("coords", coords.len(), 2)?;
+    check::fits_u32("coords", n_vertices)?;
+    let n_rings = check::csr("ring_offsets", ring_offsets, n_vertices)?;
+    check::csr("poly_offsets", poly_offsets, n_rings)?;
+    check::length("weights", weights.len(), n_vertices, "one per vertex")?;
+    check::finite("coords", coords)?;
     let n_polys = poly_offsets.len().saturating_sub(1);
     let mut out = SkeletonBatch {
         nodes: Vec::with_capacity(n_vertices * 6),
@@ -286,7 +290,10 @@ pub fn skeleton_batch(
         let (v0, v1) = (ring_offsets[r0], ring_offsets[r1]);
         let local: Vec<usize> = ring_offsets[r0..=r1].iter().map(|&o| o - v0).collect();
         if r1 > r0 {
-            (skeleton_polygon(&coords[2 * v0..2 * v1], &local, &weights[v0..v1]), true)
+            (
+                skeleton_polygon(&coords[2 * v0..2 * v1], &local, &weights[v0..v1]),
+                true,
+            )
         } else {
             (Skeleton::default(), false)
         }
@@ -294,7 +301,11 @@ pub fn skeleton_batch(
     // Polygons are independent: big batches are solved on every core (rayon), the
     // results gathered in input order, so the output does not depend on the threads.
     let solved: Vec<(Skeleton, bool)> = if n_polys >= PARALLEL_MIN {
-        (0..n_polys).into_par_iter().with_min_len(64).map(one).collect()
+        (0..n_polys)
+            .into_par_iter()
+            .with_min_len(64)
+            .map(one)
+            .collect()
     } else {
         (0..n_polys).map(one).collect()
     };
@@ -307,7 +318,8 @@ pub fn skeleton_batch(
             out.face_nodes.extend_from_slice(f);
             out.face_offsets.push(out.face_nodes.len());
         }
-        out.status.push(if has_rings { sk.status } else { STATUS_FAILED });
+        out.status
+            .push(if has_rings { sk.status } else { STATUS_FAILED });
     }
     Ok(out)
 }

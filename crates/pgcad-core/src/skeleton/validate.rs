@@ -17,7 +17,14 @@ fn ang(d: [f64; 2]) -> f64 {
 
 /// Follow the unused segments of one face from `start` until `stop` is reached.
 /// `segs` are the face's segments `(a, b, used)`.
-fn chain(segs: &mut [(u32, u32, bool)], nodes: &[[f64; 3]], prev0: u32, start: u32, stop: u32, out: &mut Vec<u32>) -> R<()> {
+fn chain(
+    segs: &mut [(u32, u32, bool)],
+    nodes: &[[f64; 3]],
+    prev0: u32,
+    start: u32,
+    stop: u32,
+    out: &mut Vec<u32>,
+) -> R<()> {
     let mut prev = prev0;
     let mut cur = start;
     let mut guard = 0;
@@ -84,13 +91,21 @@ fn seg_hit(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
     let o2 = orient2d(cc(a), cc(b), cc(d));
     let o3 = orient2d(cc(c), cc(d), cc(a));
     let o4 = orient2d(cc(c), cc(d), cc(b));
-    if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)) {
+    if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0))
+        && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0))
+    {
         return true;
     }
     let on = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
-        r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+        r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
     };
-    (o1 == 0.0 && on(a, b, c)) || (o2 == 0.0 && on(a, b, d)) || (o3 == 0.0 && on(c, d, a)) || (o4 == 0.0 && on(c, d, b))
+    (o1 == 0.0 && on(a, b, c))
+        || (o2 == 0.0 && on(a, b, d))
+        || (o3 == 0.0 && on(c, d, a))
+        || (o4 == 0.0 && on(c, d, b))
 }
 
 fn point_in(f: &[u32], nodes: &[[f64; 3]], p: [f64; 2]) -> bool {
@@ -112,7 +127,9 @@ fn point_in(f: &[u32], nodes: &[[f64; 3]], p: [f64; 2]) -> bool {
 /// that stays inside the face; the result starts like `f` (edge endpoints first).
 fn bridge(f: &[u32], h: &[u32], others: &[Vec<u32>], nodes: &[[f64; 3]]) -> R<Vec<u32>> {
     let mut best: Option<(f64, usize, usize)> = None;
-    let segs_of = |p: &[u32]| -> Vec<(u32, u32)> { (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect() };
+    let segs_of = |p: &[u32]| -> Vec<(u32, u32)> {
+        (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect()
+    };
     let mut all: Vec<(u32, u32)> = segs_of(f).into_iter().chain(segs_of(h)).collect();
     for o in others {
         all.extend(segs_of(o));
@@ -124,9 +141,19 @@ fn bridge(f: &[u32], h: &[u32], others: &[Vec<u32>], nodes: &[[f64; 3]]) -> R<Ve
             if best.is_some_and(|b| b.0 <= d) || hi == fj {
                 continue;
             }
-            let ok = all.iter().all(|&(a, b)| a == hi || a == fj || b == hi || b == fj || !seg_hit(p, q, nodes[a as usize], nodes[b as usize]));
+            let ok = all.iter().all(|&(a, b)| {
+                a == hi
+                    || a == fj
+                    || b == hi
+                    || b == fj
+                    || !seg_hit(p, q, nodes[a as usize], nodes[b as usize])
+            });
             let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
-            if ok && point_in(f, nodes, mid) && !point_in(h, nodes, mid) && !others.iter().any(|o| point_in(o, nodes, mid)) {
+            if ok
+                && point_in(f, nodes, mid)
+                && !point_in(h, nodes, mid)
+                && !others.iter().any(|o| point_in(o, nodes, mid))
+            {
                 best = Some((d, i, j));
             }
         }
@@ -145,14 +172,21 @@ fn bridge(f: &[u32], h: &[u32], others: &[Vec<u32>], nodes: &[[f64; 3]]) -> R<Ve
 fn point_seg_dist(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
-    let u = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let u = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
 }
 
 /// How far two intersecting segments reach across each other: the smallest distance of
 /// an endpoint to the other segment (tiny for numerical grazing at a node).
 fn crossing_depth(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
-    point_seg_dist(a, c, d).min(point_seg_dist(b, c, d)).min(point_seg_dist(c, a, b)).min(point_seg_dist(d, a, b))
+    point_seg_dist(a, c, d)
+        .min(point_seg_dist(b, c, d))
+        .min(point_seg_dist(c, a, b))
+        .min(point_seg_dist(d, a, b))
 }
 
 fn polygon_area(f: &[u32], nodes: &[[f64; 3]]) -> f64 {
@@ -190,7 +224,14 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
         start[i + 1] += start[i];
     }
     let mut fill = start.clone();
-    let mut segs: Vec<Seg> = vec![Seg { face: 0, a: 0, b: 0 }; start[nl]];
+    let mut segs: Vec<Seg> = vec![
+        Seg {
+            face: 0,
+            a: 0,
+            b: 0
+        };
+        start[nl]
+    ];
     for s in &sim.segs {
         if s.a != s.b {
             segs[fill[s.face as usize]] = *s;
@@ -202,7 +243,11 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
     let mut vfaces: Vec<(usize, Vec<u32>)> = Vec::new();
     for e in 0..nl {
         buf.clear();
-        buf.extend(segs[start[e]..start[e + 1]].iter().map(|s| (s.a, s.b, false)));
+        buf.extend(
+            segs[start[e]..start[e + 1]]
+                .iter()
+                .map(|s| (s.a, s.b, false)),
+        );
         if e < n {
             let (s, t) = (e as u32, cl.next(e) as u32);
             let mut f = vec![s];
@@ -230,7 +275,10 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
                 if crate::skeleton::debug_enabled() {
                     eprintln!("face {e}: chain {f:?}, segs {buf:?}");
                     for x in buf.iter() {
-                        eprintln!("   {} {:?} -> {} {:?}", x.0, nodes[x.0 as usize], x.1, nodes[x.1 as usize]);
+                        eprintln!(
+                            "   {} {:?} -> {} {:?}",
+                            x.0, nodes[x.0 as usize], x.1, nodes[x.1 as usize]
+                        );
                     }
                 }
                 return Err("unused face segments");
@@ -317,7 +365,12 @@ pub(crate) fn build_and_validate(cl: &Cleaned, sim: &SimOut, tol_h: f64) -> R<Ve
                     if a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1 {
                         continue;
                     }
-                    let (p0, p1, q0, q1) = (nodes[a0 as usize], nodes[a1 as usize], nodes[b0 as usize], nodes[b1 as usize]);
+                    let (p0, p1, q0, q1) = (
+                        nodes[a0 as usize],
+                        nodes[a1 as usize],
+                        nodes[b0 as usize],
+                        nodes[b1 as usize],
+                    );
                     if seg_hit(p0, p1, q0, q1) && crossing_depth(p0, p1, q0, q1) > tol_cross {
                         if crate::skeleton::debug_enabled() {
                             eprintln!("face {e} not simple: {f:?} segs {a0}-{a1} x {b0}-{b1}");

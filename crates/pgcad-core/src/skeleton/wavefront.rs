@@ -13,6 +13,7 @@
 //! dropped (their edges become ridges). This handles edge events, split events,
 //! vertex events and arbitrarily many simultaneous events uniformly.
 
+use crate::vector::v2::{cross, dist, dot, sub};
 use std::f64::consts::PI;
 
 const TAU: f64 = 2.0 * PI;
@@ -40,7 +41,12 @@ impl Line {
         }
         let d = [dx / l, dy / l];
         let n = [-d[1], d[0]];
-        Some(Line { d, n, c: n[0] * p[0] + n[1] * p[1], w })
+        Some(Line {
+            d,
+            n,
+            c: n[0] * p[0] + n[1] * p[1],
+            w,
+        })
     }
 }
 
@@ -104,23 +110,6 @@ struct Scratch {
     nodes_end: Vec<u32>,
 }
 
-#[inline]
-fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-#[inline]
-fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-#[inline]
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-#[inline]
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = sub(a, b);
-    (d[0] * d[0] + d[1] * d[1]).sqrt()
-}
 fn angle(d: [f64; 2]) -> f64 {
     let a = d[1].atan2(d[0]);
     if a < 0.0 {
@@ -187,7 +176,13 @@ pub(crate) type SimResult<T> = Result<T, &'static str>;
 
 /// Simulate the wavefront of a cleaned polygon. `pts`/`rings` as in [`super::clean::Cleaned`],
 /// `w` one weight per cleaned edge, `eps` the distance tolerance.
-pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, max_events: usize) -> SimResult<SimOut> {
+pub(crate) fn simulate(
+    pts: &[[f64; 2]],
+    rings: &[usize],
+    w: &[f64],
+    eps: f64,
+    max_events: usize,
+) -> SimResult<SimOut> {
     let n = pts.len();
     let mut sim = Sim {
         lines: Vec::with_capacity(n + 4),
@@ -203,7 +198,8 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
         let (a, b) = (rings[r], rings[r + 1]);
         for i in a..b {
             let j = if i + 1 == b { a } else { i + 1 };
-            sim.lines.push(Line::through(pts[i], pts[j], w[i]).ok_or("zero-length edge")?);
+            sim.lines
+                .push(Line::through(pts[i], pts[j], w[i]).ok_or("zero-length edge")?);
         }
     }
     for (i, p) in pts.iter().enumerate() {
@@ -249,7 +245,17 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
             eprintln!("--- t = {}", sim.t);
             for (i, v) in sim.vs.iter().enumerate() {
                 if v.alive {
-                    eprintln!("  vx {i} at {:?} v {:?} in {} out {} prev {} next {} ext {:.4} node {}", sim.at(i, sim.t), v.v, v.ein, v.eout, v.prev, v.next, v.ext, v.node);
+                    eprintln!(
+                        "  vx {i} at {:?} v {:?} in {} out {} prev {} next {} ext {:.4} node {}",
+                        sim.at(i, sim.t),
+                        v.v,
+                        v.ein,
+                        v.eout,
+                        v.prev,
+                        v.next,
+                        v.ext,
+                        v.node
+                    );
                 }
             }
         }
@@ -266,12 +272,21 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
                 eprintln!("t = {}", sim.t);
                 for (i, v) in sim.vs.iter().enumerate() {
                     if v.alive {
-                        eprintln!("vx {i}: {:?} at {:?} line in {:?} out {:?}", v, sim.at(i, sim.t), sim.lines[v.ein as usize], sim.lines[v.eout as usize]);
+                        eprintln!(
+                            "vx {i}: {:?} at {:?} line in {:?} out {:?}",
+                            v,
+                            sim.at(i, sim.t),
+                            sim.lines[v.ein as usize],
+                            sim.lines[v.eout as usize]
+                        );
                     }
                 }
             }
             let all_real_zero = sim.vs.iter().filter(|v| v.alive).all(|v| {
-                (v.ein as usize) < n && (v.eout as usize) < n && sim.lines[v.ein as usize].w == 0.0 && sim.lines[v.eout as usize].w == 0.0
+                (v.ein as usize) < n
+                    && (v.eout as usize) < n
+                    && sim.lines[v.ein as usize].w == 0.0
+                    && sim.lines[v.eout as usize].w == 0.0
             });
             return Err(if all_real_zero {
                 "a region enclosed by weight-0 edges is never swept"
@@ -295,7 +310,11 @@ pub(crate) fn simulate(pts: &[[f64; 2]], rings: &[usize], w: &[f64], eps: f64, m
             return Err("stalled event");
         }
     }
-    Ok(SimOut { nodes: sim.nodes, segs: sim.segs, lines: sim.lines })
+    Ok(SimOut {
+        nodes: sim.nodes,
+        segs: sim.segs,
+        lines: sim.lines,
+    })
 }
 
 impl Sim {
@@ -309,7 +328,15 @@ impl Sim {
     /// Create the vertex between lines `ein` and `eout` at `p`, time `t`, node `node`.
     /// Returns the first and last created vertex (two when a virtual edge is needed),
     /// linked to each other but not to the rest of the loop.
-    fn make_vertex(&mut self, ein: u32, eout: u32, p: [f64; 2], t: f64, node: u32, ext: f64) -> SimResult<(u32, u32)> {
+    fn make_vertex(
+        &mut self,
+        ein: u32,
+        eout: u32,
+        p: [f64; 2],
+        t: f64,
+        node: u32,
+        ext: f64,
+    ) -> SimResult<(u32, u32)> {
         let (la, lb) = (self.lines[ein as usize], self.lines[eout as usize]);
         match velocity(&la, &lb) {
             Vel::Ok(v) => {
@@ -323,16 +350,38 @@ impl Sim {
             Vel::Virtual if t > 0.0 => {
                 // the faster edge takes over the slower one's adjacent segment (see `relabel`)
                 let (lf, _) = if la.w > lb.w { (la, lb) } else { (lb, la) };
-                let id = self.push_vx(ein, eout, p, t, node, ext, [lf.n[0] * lf.w, lf.n[1] * lf.w], false);
+                let id = self.push_vx(
+                    ein,
+                    eout,
+                    p,
+                    t,
+                    node,
+                    ext,
+                    [lf.n[0] * lf.w, lf.n[1] * lf.w],
+                    false,
+                );
                 self.vs[id as usize].coll = true;
                 Ok((id, id))
             }
             Vel::Virtual => {
-                let step = if la.w > lb.w { [-la.n[0], -la.n[1]] } else { la.n };
+                let step = if la.w > lb.w {
+                    [-la.n[0], -la.n[1]]
+                } else {
+                    la.n
+                };
                 let n = [-step[1], step[0]];
                 let pid = self.lines.len() as u32;
-                self.lines.push(Line { d: step, n, c: dot(n, p), w: 0.0 });
-                let (ea, eb) = if la.w > lb.w { (PI * 0.5, PI * 1.5) } else { (PI * 1.5, PI * 0.5) };
+                self.lines.push(Line {
+                    d: step,
+                    n,
+                    c: dot(n, p),
+                    w: 0.0,
+                });
+                let (ea, eb) = if la.w > lb.w {
+                    (PI * 0.5, PI * 1.5)
+                } else {
+                    (PI * 1.5, PI * 0.5)
+                };
                 let lp = self.lines[pid as usize];
                 let va = match velocity(&la, &lp) {
                     Vel::Ok(v) => v,
@@ -352,9 +401,32 @@ impl Sim {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn push_vx(&mut self, ein: u32, eout: u32, p: [f64; 2], t: f64, node: u32, ext: f64, v: [f64; 2], degen: bool) -> u32 {
+    fn push_vx(
+        &mut self,
+        ein: u32,
+        eout: u32,
+        p: [f64; 2],
+        t: f64,
+        node: u32,
+        ext: f64,
+        v: [f64; 2],
+        degen: bool,
+    ) -> u32 {
         let id = self.vs.len() as u32;
-        self.vs.push(Vx { p0: p, t0: t, v, ein, eout, prev: id, next: id, node, alive: true, ext, degen, coll: false });
+        self.vs.push(Vx {
+            p0: p,
+            t0: t,
+            v,
+            ein,
+            eout,
+            prev: id,
+            next: id,
+            node,
+            alive: true,
+            ext,
+            degen,
+            coll: false,
+        });
         id
     }
 
@@ -376,7 +448,13 @@ impl Sim {
     fn relabel(&mut self, u: usize, t: f64) -> SimResult<()> {
         let (a, c) = (self.vs[u].ein, self.vs[u].eout);
         if crate::skeleton::debug_enabled() {
-            eprintln!("relabel u={u} a={a} (w {}) c={c} (w {}) prev {} next {} t {t}", self.lines[a as usize].w, self.lines[c as usize].w, self.vs[u].prev, self.vs[u].next);
+            eprintln!(
+                "relabel u={u} a={a} (w {}) c={c} (w {}) prev {} next {} t {t}",
+                self.lines[a as usize].w,
+                self.lines[c as usize].w,
+                self.vs[u].prev,
+                self.vs[u].next
+            );
         }
         let nu = self.node_now(u, t);
         let (prev, next) = (self.vs[u].prev as usize, self.vs[u].next as usize);
@@ -394,8 +472,16 @@ impl Sim {
             self.end_arc(u, nu);
             self.end_arc(w, nw);
             if nu != nw {
-                self.segs.push(Seg { face: a, a: nu, b: nw });
-                self.segs.push(Seg { face: c, a: nw, b: nu });
+                self.segs.push(Seg {
+                    face: a,
+                    a: nu,
+                    b: nw,
+                });
+                self.segs.push(Seg {
+                    face: c,
+                    a: nw,
+                    b: nu,
+                });
             }
             let p = [self.nodes[nw as usize][0], self.nodes[nw as usize][1]];
             let (wout, wnext, wext) = (self.vs[w].eout, self.vs[w].next, self.vs[w].ext);
@@ -413,8 +499,16 @@ impl Sim {
             self.end_arc(u, nu);
             self.end_arc(x, nx);
             if nu != nx {
-                self.segs.push(Seg { face: c, a: nx, b: nu });
-                self.segs.push(Seg { face: a, a: nu, b: nx });
+                self.segs.push(Seg {
+                    face: c,
+                    a: nx,
+                    b: nu,
+                });
+                self.segs.push(Seg {
+                    face: a,
+                    a: nu,
+                    b: nx,
+                });
             }
             let p = [self.nodes[nx as usize][0], self.nodes[nx as usize][1]];
             let (xin, xprev, xext) = (self.vs[x].ein, self.vs[x].prev, self.vs[x].ext);
@@ -439,8 +533,16 @@ impl Sim {
     fn end_arc(&mut self, i: usize, node: u32) {
         let v = &self.vs[i];
         if v.node != node {
-            self.segs.push(Seg { face: v.ein, a: v.node, b: node });
-            self.segs.push(Seg { face: v.eout, a: node, b: v.node });
+            self.segs.push(Seg {
+                face: v.ein,
+                a: v.node,
+                b: node,
+            });
+            self.segs.push(Seg {
+                face: v.eout,
+                a: node,
+                b: v.node,
+            });
         }
         self.vs[i].alive = false;
     }
@@ -557,7 +659,11 @@ impl Sim {
                 let kn = s.next;
                 let same_k = v.node == s.node;
                 let same_kn = v.node == self.vs[kn as usize].node;
-                if kn != i && v.next != k && !same_k && dist(pi, pos[k as usize]) <= eps + (speed(v) + speed(s)) * tau {
+                if kn != i
+                    && v.next != k
+                    && !same_k
+                    && dist(pi, pos[k as usize]) <= eps + (speed(v) + speed(s)) * tau
+                {
                     union(&mut uf, i, k);
                 }
                 if kn == i {
@@ -639,7 +745,10 @@ impl Sim {
             self.nodes.push([p[0] / k, p[1] / k, t]);
         }
         // insert touch points (split the touched edges), sorted along each edge
-        touches.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.partial_cmp(&b.2).unwrap_or(std::cmp::Ordering::Equal)));
+        touches.sort_by(|a, b| {
+            a.1.cmp(&b.1)
+                .then(a.2.partial_cmp(&b.2).unwrap_or(std::cmp::Ordering::Equal))
+        });
         touches.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
         {
             let mut q = 0;
@@ -654,7 +763,16 @@ impl Sim {
                     let c = root_cl[root as usize];
                     let a = pos[k as usize];
                     let p = [a[0] + ln.d[0] * sa, a[1] + ln.d[1] * sa];
-                    let x = self.push_vx(e, e, p, t, cl_node[c as usize], PI, [ln.n[0] * ln.w, ln.n[1] * ln.w], false);
+                    let x = self.push_vx(
+                        e,
+                        e,
+                        p,
+                        t,
+                        cl_node[c as usize],
+                        PI,
+                        [ln.n[0] * ln.w, ln.n[1] * ln.w],
+                        false,
+                    );
                     pos.push(p);
                     cl_of.push(c);
                     cl_members[c as usize].push(x);
@@ -717,7 +835,11 @@ impl Sim {
                 a.start
                     .partial_cmp(&b.start)
                     .unwrap_or(std::cmp::Ordering::Equal)
-                    .then(a.ext.partial_cmp(&b.ext).unwrap_or(std::cmp::Ordering::Equal))
+                    .then(
+                        a.ext
+                            .partial_cmp(&b.ext)
+                            .unwrap_or(std::cmp::Ordering::Equal),
+                    )
             });
             for j in 0..k {
                 let jn = (j + 1) % k;
@@ -731,7 +853,13 @@ impl Sim {
                     }
                     gap -= passes[j].ext;
                     let gap = gap.clamp(0.0, TAU);
-                    (passes[jn].ein, passes[j].eout, passes[jn].prev, passes[j].next, TAU - gap)
+                    (
+                        passes[jn].ein,
+                        passes[j].eout,
+                        passes[jn].prev,
+                        passes[j].next,
+                        TAU - gap,
+                    )
                 };
                 if ein == eout {
                     // the same edge continues through the node: no vertex
@@ -753,7 +881,9 @@ impl Sim {
         // collinear vertices between edges of different weights: the faster edge takes over
         let mut guard = 0;
         loop {
-            let Some(u) = (0..self.vs.len()).find(|&i| self.vs[i].alive && self.vs[i].coll) else { break };
+            let Some(u) = (0..self.vs.len()).find(|&i| self.vs[i].alive && self.vs[i].coll) else {
+                break;
+            };
             guard += 1;
             if guard > 4 * nv + 16 {
                 return Err("relabel cascade");
@@ -817,4 +947,3 @@ impl Sim {
         Ok(changed)
     }
 }
-

@@ -1,0 +1,390 @@
+"""Every entry point of the Rust core (``pgcad._core``) refuses bad arguments with a
+``ValueError`` naming the argument (``TypeError`` for a wrong dtype, ``OSError`` for an
+unreadable file): never a ``PanicException`` (a ``BaseException``), an abort or a hang.
+
+Each entry point has a small valid call (``CALLS``) and a description of its arguments
+(``KINDS``: float arrays, CSR offsets, index arrays, sizes); the tests derive the bad
+calls from them: 2-D, empty and wrongly typed arrays, NaN and infinite coordinates,
+offsets that do not start at 0, decrease or end past the data, out-of-range and
+negative indices, negative and huge sizes, and random arrays of random lengths
+(hypothesis).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pgcad import _core
+
+F = np.float64
+I = np.int64  # noqa: E741
+
+
+def f64(*v: float) -> np.ndarray:
+    return np.array(v, dtype=F)
+
+
+def i64(*v: int) -> np.ndarray:
+    return np.array(v, dtype=I)
+
+
+# a unit square and a unit cube, the data of the valid calls
+SQ2 = f64(0, 0, 1, 0, 1, 1, 0, 1)
+SQ3 = f64(0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0)
+CUBE_PTS = np.array([[(i & 1), (i >> 1) & 1, (i >> 2) & 1] for i in range(8)], dtype=F).ravel()
+CUBE_FACES = i64(0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5)
+SIX = np.arange(0, 25, 4, dtype=I)
+EDGES = _core.ring_edges(CUBE_FACES, SIX, 8)[2]
+
+# per entry point: a valid call (positional arguments) ...
+CALLS: dict[str, tuple[Any, ...]] = {
+    "triangulate_batch": (SQ2, i64(0, 4), i64(0, 1)),
+    "triangulate_batch_3d": (SQ3, f64(0, 0, 1), i64(0, 4), i64(0, 1)),
+    "unique_first": (i64(3, 1, 3), 4),
+    "plane_coords": (SQ3, i64(0, 1, 2, 3), i64(0, 4), f64(0, 0, 0, 1, 0, 0, 0, 1, 0)),
+    "frame_points": (f64(1, 2, 3), i64(0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
+    "polygon_geometry": (SQ3, i64(0, 1, 2, 3), i64(0, 4), i64(0, 1)),
+    "skeleton_batch": (SQ2, i64(0, 4), i64(0, 1), f64(1, 1, 1, 1)),
+    "nearest_segments": (f64(0, 0), f64(1, 0), f64(0.5, 1), 2.0),
+    "band_split": (f64(0, 0, 0, 4, 0, 0, 2, 2, 2), i64(0, 1, 2), i64(0, 3), i64(0), f64(1), 1),
+    "weld_clusters": (f64(0, 0, 0, 1e-9, 0, 0), i64(0, 0), f64(1e-6, 1e-6)),
+    "check_polyhedra": (CUBE_PTS, CUBE_FACES, SIX, np.arange(7, dtype=I), np.zeros(6, I), 1),
+    "ring_edges": (CUBE_FACES, SIX, 8),
+    "roof_edge_kinds": (
+        CUBE_PTS,
+        CUBE_FACES,
+        SIX,
+        np.arange(7, dtype=I),
+        np.tile(f64(0, 0, 1), 6),
+        np.zeros(6, I),
+        f64(0, 0, 1),
+        i64(0, 3, 1, 1, 1, 1),
+        np.arange(6, dtype=I),
+        EDGES,
+    ),
+    "piecewise_linear": (f64(0.5), i64(0), f64(0, 1), f64(0, 2), 2),
+}
+
+# ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
+# allowed (per-item status), "o" CSR offsets, "i" index array, "v" int values, "n" size,
+# "x" a float scalar
+KINDS: dict[str, tuple[tuple[str, str], ...]] = {
+    "triangulate_batch": (("coords", "f"), ("ring_offsets", "o"), ("poly_offsets", "o")),
+    "triangulate_batch_3d": (
+        ("coords", "f"),
+        ("normals", "f"),
+        ("ring_offsets", "o"),
+        ("poly_offsets", "o"),
+    ),
+    "unique_first": (("ids", "i"), ("bound", "n")),
+    "plane_coords": (("pos", "f"), ("verts", "i"), ("face_offsets", "o"), ("frames", "f")),
+    "frame_points": (("local", "f"), ("group", "i"), ("frames", "f")),
+    "polygon_geometry": (("pos", "f"), ("verts", "i"), ("ring_offsets", "o"), ("face_rings", "o")),
+    "skeleton_batch": (
+        ("coords", "f"),
+        ("ring_offsets", "o"),
+        ("poly_offsets", "o"),
+        ("weights", "f*"),
+    ),
+    "nearest_segments": (("a", "f"), ("b", "f"), ("points", "f*"), ("max_distance", "x")),
+    "band_split": (
+        ("pts", "f"),
+        ("corners", "i"),
+        ("ring_offsets", "o"),
+        ("ring_row", "i"),
+        ("levels", "f"),
+        ("m", "n"),
+    ),
+    "weld_clusters": (("pts", "f"), ("group", "v"), ("r", "f")),
+    "check_polyhedra": (
+        ("pts", "f"),
+        ("corners", "i"),
+        ("ring_offsets", "o"),
+        ("face_rings", "o"),
+        ("face_poly", "i"),
+        ("n_poly", "n"),
+    ),
+    "ring_edges": (("corners", "i"), ("ring_offsets", "o"), ("n_points", "n")),
+    "roof_edge_kinds": (
+        ("pos", "f"),
+        ("corners", "i"),
+        ("ring_offsets", "o"),
+        ("face_rings", "o"),
+        ("normals", "f"),
+        ("face_group", "i"),
+        ("group_up", "f"),
+        ("face_part", "v"),
+        ("face_src", "v"),
+        ("edge_corners", "i"),
+    ),
+    "piecewise_linear": (("t", "f"), ("row", "i"), ("knots", "f"), ("values", "f"), ("m", "n")),
+}
+
+ARRAY_KINDS = {"f", "f*", "o", "i", "v"}
+
+
+def call(name: str, args: tuple[Any, ...]) -> Any:
+    """Call ``_core.name``; a panic (``BaseException`` that is no ``Exception``) fails."""
+    try:
+        return getattr(_core, name)(*args)
+    except Exception:
+        raise
+    except BaseException as e:  # pyo3's PanicException
+        pytest.fail(f"{name} panicked: {type(e).__name__}: {e}")
+
+
+def refuses(name: str, args: tuple[Any, ...], arg: str, exc: type[Exception] = ValueError) -> None:
+    """``_core.name(*args)`` raises ``exc`` naming ``arg``."""
+    with pytest.raises(exc) as info:
+        call(name, args)
+    assert arg in str(info.value), f"{name}: {info.value!r} does not name {arg}"
+
+
+def replaced(name: str, k: int, value: Any) -> tuple[Any, ...]:
+    args = list(CALLS[name])
+    args[k] = value
+    return tuple(args)
+
+
+def cases(kinds: set[str]) -> list[tuple[str, int, str]]:
+    return [
+        (name, k, arg)
+        for name, spec in KINDS.items()
+        for k, (arg, kind) in enumerate(spec)
+        if kind in kinds
+    ]
+
+
+def ids(c: tuple[str, int, str]) -> str:
+    return f"{c[0]}-{c[2]}"
+
+
+def test_every_entry_point_is_covered() -> None:
+    functions = {n for n in dir(_core) if callable(getattr(_core, n)) and not n.startswith("_")}
+    assert functions == set(KINDS) | {"read_osm_pbf"}
+    for name, args in CALLS.items():
+        assert len(args) == len(KINDS[name]), name
+        call(name, args)  # the valid calls work
+
+
+@pytest.mark.parametrize("case", cases(ARRAY_KINDS), ids=ids)
+def test_arrays_must_be_one_dimensional(case: tuple[str, int, str]) -> None:
+    name, k, arg = case
+    a = CALLS[name][k]
+    refuses(name, replaced(name, k, np.stack([a, a])), arg)
+    refuses(name, replaced(name, k, a.reshape(1, -1)), arg)
+
+
+@pytest.mark.parametrize("case", cases(ARRAY_KINDS), ids=ids)
+def test_wrong_dtypes_are_type_errors_naming_the_argument(case: tuple[str, int, str]) -> None:
+    name, k, arg = case
+    a = CALLS[name][k]
+    other = a.astype(np.int32) if a.dtype == F else a.astype(F)
+    refuses(name, replaced(name, k, other), arg, TypeError)
+    refuses(name, replaced(name, k, a.tolist()), arg, TypeError)
+
+
+@pytest.mark.parametrize("case", cases(ARRAY_KINDS), ids=ids)
+def test_non_contiguous_arrays_are_read_correctly(case: tuple[str, int, str]) -> None:
+    name, k, _arg = case
+    a = CALLS[name][k]
+    strided = np.repeat(a, 2)[::2]
+    assert not strided.flags.c_contiguous or len(a) <= 1
+    want, got = call(name, CALLS[name]), call(name, replaced(name, k, strided))
+    for w, g in zip(want, got, strict=True) if isinstance(want, tuple) else [(want, got)]:
+        np.testing.assert_array_equal(w, g)
+
+
+# the arrays that may be empty while the others of the valid call are not: nothing to
+# query or classify
+MAY_BE_EMPTY = {
+    ("nearest_segments", "points"),
+    ("roof_edge_kinds", "edge_corners"),
+    ("unique_first", "ids"),
+}
+
+
+@pytest.mark.parametrize("case", cases(ARRAY_KINDS), ids=ids)
+def test_empty_arrays_are_refused_or_give_empty_results(case: tuple[str, int, str]) -> None:
+    name, k, arg = case
+    a = CALLS[name][k]
+    if (name, arg) not in MAY_BE_EMPTY:
+        with pytest.raises(ValueError):
+            call(name, replaced(name, k, a[:0]))
+        return
+    out = call(name, replaced(name, k, a[:0]))
+    assert all(len(o) == 0 for o in (out if isinstance(out, tuple) else (out,)))
+
+
+@pytest.mark.parametrize("case", cases({"f"}), ids=ids)
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_coordinates_are_refused(case: tuple[str, int, str], bad: float) -> None:
+    name, k, arg = case
+    a = CALLS[name][k].copy()
+    a[-1] = bad
+    refuses(name, replaced(name, k, a), arg)
+
+
+@pytest.mark.parametrize("case", cases({"o"}), ids=ids)
+def test_malformed_offsets_are_refused(case: tuple[str, int, str]) -> None:
+    name, k, arg = case
+    o = CALLS[name][k]
+    bad = {
+        "negative": np.concatenate([[-1], o[1:]]),
+        "not from 0": o + 1,
+        "decreasing": np.concatenate([o[:1], [o[-1] + 5], o[1:]]),
+        "short end": np.concatenate([o[:-1], [o[-1] - 1]]) if o[-1] > 0 else o + 1,
+        "long end": np.concatenate([o[:-1], [o[-1] + 1]]),
+        "huge": np.concatenate([o[:-1], [2**62]]),
+        "empty": o[:0],
+    }
+    for what, v in bad.items():
+        with pytest.raises(ValueError) as info:
+            call(name, replaced(name, k, v.astype(I)))
+        assert arg in str(info.value), (what, str(info.value))
+
+
+@pytest.mark.parametrize("case", cases({"i"}), ids=ids)
+@pytest.mark.parametrize("bad", [-1, 2**31, 2**62, -(2**63)])
+def test_out_of_range_indices_are_refused(case: tuple[str, int, str], bad: int) -> None:
+    name, k, arg = case
+    a = CALLS[name][k].copy()
+    a[-1] = bad
+    refuses(name, replaced(name, k, a), arg)
+
+
+@pytest.mark.parametrize("case", cases({"n"}), ids=ids)
+@pytest.mark.parametrize("bad", [-1, -(2**70), 2**64, 2**70])
+def test_sizes_out_of_range_are_refused(case: tuple[str, int, str], bad: int) -> None:
+    name, k, arg = case
+    refuses(name, replaced(name, k, bad), arg)
+
+
+def test_huge_sizes_allocate_nothing_or_are_refused() -> None:
+    # unique_first used to allocate a mark array of `bound` bytes (abort at 2**40)
+    assert call("unique_first", (i64(3, 1, 3), 2**40)).tolist() == [0, 1]
+    assert call("unique_first", (i64(2**40 - 1, 5, 2**40 - 1), 2**40)).tolist() == [0, 1]
+    # ring_edges sizes its buckets by the points used, not by n_points
+    assert len(call("ring_edges", (CUBE_FACES, SIX, 2**40))[0]) == 24
+    # check_polyhedra: more polyhedra than faces and points can describe
+    refuses("check_polyhedra", replaced("check_polyhedra", 5, 2**40), "n_poly")
+    # band_split / piecewise_linear: `m` never sizes an allocation by itself
+    refuses("band_split", replaced("band_split", 5, 2**40), "levels")
+    empty = (f64(), i64(), i64(0), i64(), f64(), 2**40)
+    assert len(call("band_split", empty)[3]) == 1
+    assert len(call("piecewise_linear", (f64(), i64(), f64(), f64(), 2**40))) == 0
+    # weld_clusters renumbers sparse groups instead of a bucket per group id
+    lab = call("weld_clusters", replaced("weld_clusters", 1, i64(2**62, 2**62)))
+    assert lab.tolist() == [0, 0]
+
+
+def test_value_checks_of_parameters() -> None:
+    refuses("nearest_segments", replaced("nearest_segments", 3, float("nan")), "max_distance")
+    refuses("nearest_segments", replaced("nearest_segments", 3, -1.0), "max_distance")
+    refuses("nearest_segments", replaced("nearest_segments", 1, f64(1, 0, 2, 0)), "b")
+    refuses("weld_clusters", replaced("weld_clusters", 2, f64(1, -1)), "r")
+    refuses("band_split", (*replaced("band_split", 4, f64(2, 1))[:5], 2), "levels")
+    refuses("piecewise_linear", replaced("piecewise_linear", 2, f64(1, 0)), "knots")
+    refuses("piecewise_linear", replaced("piecewise_linear", 4, 1), "m")
+    refuses("plane_coords", replaced("plane_coords", 3, f64(0, 0, 0)), "frames")
+    refuses("triangulate_batch_3d", replaced("triangulate_batch_3d", 1, f64(0, 1)), "normals")
+    refuses("skeleton_batch", replaced("skeleton_batch", 3, f64(1, 1)), "weights")
+    refuses("frame_points", replaced("frame_points", 0, f64(1, 2)), "local")
+
+
+def test_nan_where_it_is_a_per_item_status() -> None:
+    # a NaN weight fails only its polygon; a NaN query point has no nearest segment
+    *_, status = call("skeleton_batch", replaced("skeleton_batch", 3, f64(1, np.nan, 1, 1)))
+    assert status.tolist() == [_core.SKELETON_FAILED]
+    seg, dist, _ = call("nearest_segments", replaced("nearest_segments", 2, f64(np.nan, 0)))
+    assert seg.tolist() == [-1] and np.isinf(dist[0])
+
+
+def test_osm_reader_arguments(tmp_path: Any) -> None:
+    missing = str(tmp_path / "missing.osm.pbf")
+    with pytest.raises(OSError, match=r"missing\.osm\.pbf"):
+        call("read_osm_pbf", (missing, ["building"]))
+    for bbox in [(0, 0, float("nan"), 1), (0, 0, float("inf"), 1), (1, 0, 0, 1)]:
+        refuses("read_osm_pbf", (missing, ["building"], bbox), "bbox")
+    junk = tmp_path / "junk.osm.pbf"
+    for data in [b"", b"\x00\x00\x00\x0e\x0a\x09OSMHeader", bytes(range(256)) * 4]:
+        junk.write_bytes(data)
+        try:
+            call("read_osm_pbf", (str(junk), ["building"]))
+        except OSError:
+            pass
+
+
+def test_degenerate_rings_terminate_and_cost_only_themselves() -> None:
+    # earcut looped forever on degenerate holes (1-2 points, repeated corners, outside
+    # the outer ring); run in a subprocess so that a regression fails instead of hanging
+    code = """
+import numpy as np
+from pgcad import _core
+rings = [
+    [8.911272873731255, 9.781111877004136, 3.67724622858563, 2.5166517758152427,
+     1.1082077354630926, 4.362319172994092],
+    [3.0, 3.0, 3.0, 3.0],
+    [3.0, 2.0, 3.0, 3.0, 3.0, 3.0, 0.0, 0.0],
+    [0, 0, 10, 0, 10, 10, 0, 10], [4, 4], [5, 5, 6, 6],
+    [0, 0, 1, 1],
+]
+c = np.concatenate([np.array(r, float) for r in rings])
+off = np.cumsum([0] + [len(r) // 2 for r in rings])
+t, o = _core.triangulate_batch(c, off, np.array([0, 3, 6, 7]))
+print(o.tolist())
+"""
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
+    )
+    # the triangle (its holes left out), the square (its 1- and 2-point holes left
+    # out: two triangles), the 2-point polygon (no triangles)
+    assert out.stdout.strip() == "[0, 1, 3, 3]"
+
+
+def _array(kind: str) -> st.SearchStrategy[np.ndarray]:
+    n = st.integers(0, 12)
+    if kind in ("f", "f*"):
+        el = st.one_of(
+            st.floats(allow_nan=True, allow_infinity=True),
+            st.sampled_from([0.0, 1.0, 2.0]),
+        )
+        return n.flatmap(lambda k: st.lists(el, min_size=k, max_size=k)).map(
+            lambda v: np.array(v, dtype=F)
+        )
+    el = st.one_of(st.integers(-3, 12), st.sampled_from([-(2**63), 2**40, 2**63 - 1]))
+    return n.flatmap(lambda k: st.lists(el, min_size=k, max_size=k)).map(
+        lambda v: np.array(v, dtype=I)
+    )
+
+
+def _arg(kind: str) -> st.SearchStrategy[Any]:
+    if kind == "n":
+        return st.one_of(st.integers(-2, 20), st.sampled_from([2**40, 2**64]))
+    if kind == "x":
+        return st.floats(allow_nan=True, allow_infinity=True)
+    return _array(kind)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_random_arguments_never_panic(data: st.DataObject) -> None:
+    name = data.draw(st.sampled_from(sorted(KINDS)))
+    args = tuple(data.draw(_arg(kind), label=arg) for arg, kind in KINDS[name])
+    fn: Callable[..., Any] = getattr(_core, name)
+    try:
+        fn(*args)
+    except ValueError:
+        pass
+    except Exception as e:
+        pytest.fail(f"{name}: {type(e).__name__}: {e}")
+    except BaseException as e:
+        pytest.fail(f"{name} panicked: {type(e).__name__}: {e}")
