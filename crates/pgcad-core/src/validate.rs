@@ -78,7 +78,7 @@ pub fn finite_points(arg: &'static str, pos: &[f64], dim: usize, ids: &[i64]) ->
 
 /// Check that an array of `len` values holds whole tuples of `k`; returns their number.
 pub fn tuples(arg: &'static str, len: usize, k: usize) -> Result<usize> {
-    if len % k != 0 {
+    if !len.is_multiple_of(k) {
         return Err(CoreError::Length {
             arg,
             len,

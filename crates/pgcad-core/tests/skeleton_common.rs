@@ -257,7 +257,7 @@ pub fn weights(n: usize, seed: u64, zeros: bool, ring: &Ring) -> Vec<f64> {
             .wrapping_add(1442695040888963407);
         let u = (s >> 11) as f64 / (1u64 << 53) as f64;
         let mut x = 0.2 + 2.8 * u;
-        if zeros && (s >> 7) % 5 == 0 {
+        if zeros && (s >> 7).is_multiple_of(5) {
             // gable only on edges between two convex corners
             let m = ring.len();
             let conv = |k: usize| {

@@ -3,8 +3,13 @@
 mod skeleton_common;
 use skeleton_common::*;
 
-fn corpus() -> Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> {
-    let mut v: Vec<(&'static str, Vec<Ring>, Option<Vec<f64>>)> = vec![];
+/// A named polygon (its rings) and optional edge weights.
+type Case = (&'static str, Vec<Ring>, Option<Vec<f64>>);
+
+// one case per line, some built from loops: pushes read better than one literal
+#[allow(clippy::vec_init_then_push)]
+fn corpus() -> Vec<Case> {
+    let mut v: Vec<Case> = vec![];
     v.push(("square", vec![rect(0.0, 0.0, 1.0, 1.0)], None));
     v.push(("rect", vec![rect(0.0, 0.0, 10.0, 4.0)], None));
     v.push(("sliver", vec![rect(0.0, 0.0, 100.0, 0.01)], None));

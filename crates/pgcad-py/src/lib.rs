@@ -3,6 +3,9 @@
 //! This crate only converts arrays and errors (module `convert`); every algorithm, and
 //! every check of the arrays' contents, lives in `pgcad-core`.
 
+// pyo3 0.22's `#[pyfunction]` expansion converts `PyErr` into itself
+#![allow(clippy::useless_conversion)]
+
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
@@ -14,6 +17,12 @@ mod spatial;
 
 use convert::{offsets, run, size, slice, usize_array, Arr};
 
+/// Triangles (`uint32`, three per triangle) and their offsets per polygon.
+type TriangleArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>);
+
+/// Corner coordinates in face frames and the shift of each face.
+type PlaneArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// Triangulate many 2D polygons with holes given as CSR arrays.
 ///
 /// Returns `(triangles, triangle_offsets)`: flat `uint32` vertex indices, three per
@@ -24,7 +33,7 @@ fn triangulate_batch<'py>(
     coords: Arr<'py, f64>,
     ring_offsets: Arr<'py, i64>,
     poly_offsets: Arr<'py, i64>,
-) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<TriangleArrays<'py>> {
     let coords = slice(&coords, "coords")?;
     let rings = offsets(&ring_offsets, "ring_offsets")?;
     let polys = offsets(&poly_offsets, "poly_offsets")?;
@@ -43,7 +52,7 @@ fn triangulate_batch_3d<'py>(
     normals: Arr<'py, f64>,
     ring_offsets: Arr<'py, i64>,
     poly_offsets: Arr<'py, i64>,
-) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<TriangleArrays<'py>> {
     let coords = slice(&coords, "coords")?;
     let normals = slice(&normals, "normals")?;
     let rings = offsets(&ring_offsets, "ring_offsets")?;
@@ -78,7 +87,7 @@ fn plane_coords<'py>(
     verts: Arr<'py, i64>,
     face_offsets: Arr<'py, i64>,
     frames: Arr<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<PlaneArrays<'py>> {
     let pos = slice(&pos, "pos")?;
     let verts = slice(&verts, "verts")?;
     let offs = offsets(&face_offsets, "face_offsets")?;

@@ -223,7 +223,10 @@ fn perturb(cl: &mut clean::Cleaned, rel: f64) {
 }
 
 /// Simulate, build faces (local to the cleaned polygon) and validate.
-fn solve_cleaned(cl: &clean::Cleaned) -> Result<(Vec<[f64; 3]>, Vec<Vec<u32>>), &'static str> {
+/// The nodes and the faces of a solved skeleton (local to the cleaned polygon).
+type Solved = (Vec<[f64; 3]>, Vec<Vec<u32>>);
+
+fn solve_cleaned(cl: &clean::Cleaned) -> Result<Solved, &'static str> {
     let n = cl.pts.len();
     let eps = EVENT_TOL * cl.scale;
     let sim = wavefront::simulate(&cl.pts, &cl.rings, &cl.w, eps, 8 * n + 40)?;

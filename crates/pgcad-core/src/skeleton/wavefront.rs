@@ -880,10 +880,7 @@ impl Sim {
         }
         // collinear vertices between edges of different weights: the faster edge takes over
         let mut guard = 0;
-        loop {
-            let Some(u) = (0..self.vs.len()).find(|&i| self.vs[i].alive && self.vs[i].coll) else {
-                break;
-            };
+        while let Some(u) = (0..self.vs.len()).find(|&i| self.vs[i].alive && self.vs[i].coll) {
             guard += 1;
             if guard > 4 * nv + 16 {
                 return Err("relabel cascade");
