@@ -80,7 +80,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "triangulate_batch": (("coords", "f"), ("ring_offsets", "o"), ("poly_offsets", "o")),
     "triangulate_batch_3d": (
         ("coords", "f"),
-        ("normals", "f"),
+        ("normals", "f*"),
         ("ring_offsets", "o"),
         ("poly_offsets", "o"),
     ),
@@ -301,6 +301,12 @@ def test_value_checks_of_parameters() -> None:
 
 
 def test_nan_where_it_is_a_per_item_status() -> None:
+    # a zero normal: the polygon's own orients it; a NaN normal: a broken face, no triangles
+    tris, off = call("triangulate_batch_3d", replaced("triangulate_batch_3d", 1, f64(0, 0, 0)))
+    assert off.tolist() == [0, 2] and sorted(set(tris.tolist())) == [0, 1, 2, 3]
+    for bad in ([np.nan, 0, 1], [np.inf, 1, 1]):
+        tris, off = call("triangulate_batch_3d", replaced("triangulate_batch_3d", 1, f64(*bad)))
+        assert off.tolist() == [0, 0] and len(tris) == 0
     # a NaN weight fails only its polygon; a NaN query point has no nearest segment
     *_, status = call("skeleton_batch", replaced("skeleton_batch", 3, f64(1, np.nan, 1, 1)))
     assert status.tolist() == [_core.SKELETON_FAILED]

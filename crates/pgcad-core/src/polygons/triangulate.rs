@@ -2,7 +2,7 @@
 
 use crate::error::Result;
 use crate::validate;
-use crate::vector::v2;
+use crate::vector::{v2, v3};
 
 /// Triangulate many polygons with holes in one call.
 ///
@@ -23,8 +23,9 @@ use crate::vector::v2;
 /// the report). The other polygons of the batch are triangulated as usual.
 ///
 /// # Errors
-/// [`CoreError`](crate::error::CoreError) naming the argument when `coords` has an odd length, more than `2^32`
-/// vertices or a non-finite value, or an offsets array is not CSR as above.
+/// [`CoreError`](crate::error::CoreError) naming the argument when `coords` has an odd
+/// length, more than `2^32` vertices or a non-finite value, or an offsets array is not
+/// CSR as above.
 pub fn triangulate_batch(
     coords: &[f64],
     ring_offsets: &[usize],
@@ -180,7 +181,9 @@ fn ring_area2(ring: &[f64]) -> f64 {
 /// Triangulate many planar 3D polygons with holes in one call.
 ///
 /// * `coords`: flat `x, y, z` of every ring vertex, finite.
-/// * `normals`: flat `x, y, z` of the normal of every polygon (its orientation), finite.
+/// * `normals`: flat `x, y, z` of the normal of every polygon (its orientation); where
+///   it is zero, the Newell normal of the polygon's outer ring is used; a polygon whose
+///   normal is not finite (a broken face) gets no triangles.
 /// * `ring_offsets`, `poly_offsets`: as in [`triangulate_batch`].
 ///
 /// Each polygon is projected on the world plane its normal is most aligned with and
@@ -188,8 +191,8 @@ fn ring_area2(ring: &[f64]) -> f64 {
 /// Degenerate rings are handled per ring as in [`triangulate_batch`].
 ///
 /// # Errors
-/// [`CoreError`](crate::error::CoreError) naming the argument when an array has the wrong length or a non-finite
-/// value, or an offsets array is not CSR.
+/// [`CoreError`](crate::error::CoreError) naming the argument when an array has the
+/// wrong length, a coordinate is not finite, or an offsets array is not CSR.
 pub fn triangulate_batch_3d(
     coords: &[f64],
     normals: &[f64],
@@ -202,23 +205,49 @@ pub fn triangulate_batch_3d(
     let n_polys = validate::csr("poly_offsets", poly_offsets, nr)?;
     validate::length("normals", normals.len(), 3 * n_polys, "3 per polygon")?;
     validate::finite("coords", coords)?;
-    validate::finite("normals", normals)?;
     let mut uv = vec![0.0f64; 2 * nv];
     let mut up = vec![true; n_polys];
+    let mut skip = vec![false; n_polys];
     for p in 0..n_polys {
-        let nrm = &normals[3 * p..3 * p + 3];
+        let (r0, r1) = (poly_offsets[p], poly_offsets[p + 1]);
+        let mut nrm = v3::at(normals, p);
+        if !nrm.iter().all(|c| c.is_finite()) {
+            skip[p] = true; // a broken face: no triangles
+            continue;
+        }
+        if nrm == [0.0; 3] {
+            // no orientation given: the outer ring's own (Newell) normal
+            if r1 > r0 {
+                let (c0, c1) = (ring_offsets[r0], ring_offsets[r0 + 1]);
+                for c in c0..c1 {
+                    let a = v3::at(coords, c);
+                    let b = v3::at(coords, if c + 1 == c1 { c0 } else { c + 1 });
+                    nrm = v3::add(nrm, v3::cross(a, b));
+                }
+            }
+        }
         let ax = (0..3)
             .max_by(|&a, &b| nrm[a].abs().total_cmp(&nrm[b].abs()))
             .unwrap_or(2);
         let (i, j) = [(1, 2), (2, 0), (0, 1)][ax];
         up[p] = nrm[ax] > 0.0;
-        let (r0, r1) = (poly_offsets[p], poly_offsets[p + 1]);
         for v in ring_offsets[r0]..ring_offsets[r1] {
             uv[2 * v] = coords[3 * v + i];
             uv[2 * v + 1] = coords[3 * v + j];
         }
     }
-    let (mut tris, offs) = triangulate_checked(&uv, ring_offsets, poly_offsets);
+    let (mut tris, mut offs) = triangulate_checked(&uv, ring_offsets, poly_offsets);
+    if skip.iter().any(|&s| s) {
+        let mut kept = Vec::with_capacity(tris.len());
+        let mut o = vec![0usize; n_polys + 1];
+        for p in 0..n_polys {
+            if !skip[p] {
+                kept.extend_from_slice(&tris[3 * offs[p]..3 * offs[p + 1]]);
+            }
+            o[p + 1] = kept.len() / 3;
+        }
+        (tris, offs) = (kept, o);
+    }
     for p in 0..n_polys {
         for t in offs[p]..offs[p + 1] {
             let (a, b, c) = (
@@ -370,6 +399,15 @@ mod tests {
         );
         let e = triangulate_batch_3d(&[0.0; 12], &[0.0, 0.0], &[0, 4], &[0, 1]).unwrap_err();
         assert_eq!(e.arg(), "normals");
+        // a zero normal: the ring's own; a NaN normal: no triangles for that polygon
+        let sq3 = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0];
+        let (t, _) = triangulate_batch_3d(&sq3, &[0.0; 3], &[0, 4], &[0, 1]).unwrap();
+        assert_eq!(t.len(), 6);
+        let two = [sq3, sq3].concat();
+        let nrm = [f64::NAN, 0.0, 1.0, 0.0, 0.0, 1.0];
+        let (t, o) = triangulate_batch_3d(&two, &nrm, &[0, 4, 8], &[0, 1, 2]).unwrap();
+        assert_eq!((t.len(), o), (6, vec![0, 0, 2]));
+        assert!(t.iter().all(|&v| v >= 4));
         let e = triangulate_batch_3d(&[0.0; 12], &[0.0, 0.0, 1.0], &[0, 5, 4], &[0, 2]);
         assert_eq!(e.unwrap_err().arg(), "ring_offsets");
         assert_eq!(triangulate_batch(&[], &[0], &[0]), Ok((vec![], vec![0])));
