@@ -12,13 +12,22 @@ from pgcad.build import faces_from_rings
 from .conftest import ring_wire
 
 
+def _label_counts(snap) -> dict:
+    """The label store's counts, types without labels left out."""
+    return {
+        "batches": {t: n for t, n in snap.batches.items() if n},
+        "rows": {t: n for t, n in snap.rows.items() if n},
+        "keys": snap.keys,
+    }
+
+
 def _state(m: pgcad.Model) -> dict:
     return {
         "counts": [m.count(t) for t in ShapeType],
         "columns": {name: c.view().copy() for name, c in vars(m).items() if hasattr(c, "view")},
         "materials": list(m.materials),
         "material_ids": {t: c.view().copy() for t, c in m._material_ids.items()},
-        "labels": {t: n for t, n in m.labels.snapshot().items() if n},
+        "labels": _label_counts(m.labels.snapshot()),
         "edges": dict(m.edge_lookup),
         "meta": set(m.meta) - {"_spatial"},
         "crs": m.crs,

@@ -200,7 +200,7 @@ class Model:
         for c, n in snap["sizes"]:
             c.truncate(n)
         self.uv_start.restore(snap["rewritable"]["uv_start"])
-        self.labels.truncate(snap["labels"])
+        self.labels.restore(snap["labels"])
         self.materials[:] = snap["materials"]
         self._material_ids = {}
         for t, rows in snap["material_ids"].items():

@@ -214,8 +214,9 @@ def neighbors_of(
     Examples
     --------
     >>> import pgcad
-    >>> a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(9, 0)
-    >>> neighbors_of(a.model, 0, a.index, 2.0, 0).tolist() == [b.index]
+    >>> with pgcad.Model() as m:
+    ...     a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(9, 0)
+    >>> neighbors_of(m, 0, a.index, 2.0, 0).tolist() == [b.index]
     True
     """
     t, o = int(shape_type), int(of_type)
