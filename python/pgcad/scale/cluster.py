@@ -1,0 +1,340 @@
+"""Tiled runs on every core or on a Dask cluster: plan the tiles, run them, write the index.
+
+``run(input, out_dir, tile_size=...)`` is ``pgcad city INPUT -o OUT/ --tile-size METRES``:
+
+1. **Plan** (the client): the input's extent gives one frame for the whole run (the
+   output CRS and a local origin, :func:`pgcad.crs.local_frame`), the extent in that
+   frame the tiles (:class:`~pgcad.scale.grid.TileGrid`).
+2. **Run** (the workers): each tile is a :class:`~pgcad.scale.tiles.TileJob` handed to
+   :func:`~pgcad.scale.tiles.run_tile`, which reads only its tile plus halo (a bbox
+   read), generates, and writes its content and record straight into the output folder.
+   Tasks run through ``dask.distributed``: a ``LocalCluster`` of ``workers`` processes by
+   default, or an existing scheduler (``scheduler="tcp://host:8786"`` or the environment
+   variable ``PGCAD_SCHEDULER``). A worker that dies costs only its running tiles, which
+   Dask runs again elsewhere; a tile whose data is broken is recorded and skipped.
+3. **Index** (the client, last): ``manifest.json`` lists every tile with its record, so a
+   folder with a manifest is complete; ``resume=True`` skips the tiles whose record and
+   content are already there.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pgcad.crs import WGS84, local_frame, transformer
+from pgcad.errors import PgcadError
+from pgcad.ops.neighbors import StreetContext
+from pgcad.scale.grid import TileGrid
+from pgcad.scale.tiles import TileJob, job_dict, read_record, run_tile, write_record
+
+__all__ = ["DEFAULT_HALO", "TiledRun", "input_bounds", "plan", "run"]
+
+#: Default halo: the farthest context any step of the default recipe looks at (the
+#: street a wall faces may be this far away).
+DEFAULT_HALO = StreetContext.max_distance
+
+
+@dataclass
+class TiledRun:
+    """What a tiled run did.
+
+    Attributes
+    ----------
+    jobs : list of TileJob
+        Every tile of the plan.
+    records : list of dict
+        One record per tile (see :func:`~pgcad.scale.tiles.run_tile`), in plan order.
+    skipped : int
+        Tiles found complete and not run again (``resume``).
+    seconds : float
+        Wall time of the run.
+    manifest : Path
+        The index written last.
+    """
+
+    jobs: list[TileJob]
+    records: list[dict[str, Any]] = field(default_factory=list)
+    skipped: int = 0
+    seconds: float = 0.0
+    manifest: Path | None = None
+
+    @property
+    def buildings(self) -> int:
+        return sum(int(r.get("buildings", 0)) for r in self.records)
+
+    @property
+    def failed(self) -> list[dict[str, Any]]:
+        return [r for r in self.records if r.get("error")]
+
+
+def input_bounds(path: str | os.PathLike[str]) -> tuple[float, float, float, float]:
+    """The lon/lat extent of an input file, read cheaply (file header or layer metadata;
+    a scan of node locations for OSM files without a header box).
+
+    Raises
+    ------
+    pgcad.io.FormatError
+        If the extent cannot be found (no data).
+    """
+    from pgcad.io import FormatError
+
+    p = Path(path)
+    name = p.name.lower()
+    if name.endswith((".pbf", ".osm", ".osm.bz2")):
+        import osmium
+
+        try:
+            box = osmium.io.Reader(str(p), osmium.osm.osm_entity_bits.NOTHING).header().box()
+            if box.valid():
+                return (box.bottom_left.lon, box.bottom_left.lat,
+                        box.top_right.lon, box.top_right.lat)  # fmt: skip
+            lo = [math.inf, math.inf]
+            hi = [-math.inf, -math.inf]
+            for n in osmium.FileProcessor(str(p), osmium.osm.NODE):
+                loc = n.location
+                if loc.valid():
+                    lo = [min(lo[0], loc.lon), min(lo[1], loc.lat)]
+                    hi = [max(hi[0], loc.lon), max(hi[1], loc.lat)]
+        except (RuntimeError, osmium.InvalidLocationError) as e:
+            raise FormatError(f"cannot read {str(p)!r}: {e}") from e
+        if not math.isfinite(lo[0]):
+            raise FormatError(f"cannot read {str(p)!r}: no node has a location")
+        return (lo[0], lo[1], hi[0], hi[1])
+    import pyogrio
+
+    try:
+        info = pyogrio.read_info(p)
+    except Exception as e:  # pyogrio raises its own DataSourceError family
+        raise FormatError(f"cannot read {str(p)!r}: {e}") from e
+    b = np.asarray(info.get("total_bounds"), dtype=float)
+    if b.shape != (4,) or not np.isfinite(b).all():
+        raise FormatError(f"cannot read {str(p)!r}: the layer has no extent")
+    src = info.get("crs") or WGS84
+    lon, lat = transformer(src, WGS84).transform(b[[0, 2, 0, 2]], b[[1, 1, 3, 3]])
+    return (float(min(lon)), float(min(lat)), float(max(lon)), float(max(lat)))
+
+
+def plan(
+    input: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    tile_size: float,
+    halo: float = DEFAULT_HALO,
+    crs: Any = None,
+    suffix: str = ".glb",
+    recipe: str | None = None,
+    options: dict[str, Any] | None = None,
+) -> list[TileJob]:
+    """The tiles of a run over ``input``, each a :class:`TileJob`, row by row.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> jobs = plan(pgcad.data.demo_path(), "out", tile_size=500.0)
+    >>> len(jobs) > 4, jobs[0].crs, jobs[0].grid.halo
+    (True, 'EPSG:32635', 150.0)
+    """
+    bounds = input_bounds(input)
+    frame = local_frame(np.array(bounds, dtype=float), crs)
+    origin = tuple(float(v) for v in frame.origin)
+    corners = frame.to_local(
+        np.array([bounds[0], bounds[2], bounds[0], bounds[2]]),
+        np.array([bounds[1], bounds[1], bounds[3], bounds[3]]),
+    )
+    ext = (*corners[:, :2].min(axis=0), *corners[:, :2].max(axis=0))
+    grid = TileGrid(float(tile_size), float(halo))
+    return [
+        TileJob(
+            str(Path(input).resolve()),
+            key,
+            grid,
+            frame.crs,
+            origin,  # type: ignore[arg-type]
+            str(Path(out_dir).resolve()),
+            suffix,
+            recipe,
+            dict(options or {}),
+        )
+        for key in grid.covering(ext)
+    ]
+
+
+def _client(workers: int, scheduler: str | None) -> Any:
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler)
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    return Client(cluster)
+
+
+class _Progress:
+    """One line on stderr: tiles done/total, buildings per second, ETA."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total, self.enabled = total, enabled and sys.stderr.isatty()
+        self.done = self.buildings = 0
+        self.t0 = time.perf_counter()
+
+    def __call__(self, record: dict[str, Any]) -> None:
+        self.done += 1
+        self.buildings += int(record.get("buildings", 0))
+        if not self.enabled:
+            return
+        dt = max(time.perf_counter() - self.t0, 1e-9)
+        eta = dt / self.done * (self.total - self.done)
+        sys.stderr.write(
+            f"\rtiles {self.done}/{self.total}  {self.buildings / dt:,.0f} buildings/s  "
+            f"ETA {time.strftime('%H:%M:%S', time.gmtime(eta))} "
+        )
+        if self.done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def run(
+    input: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    tile_size: float,
+    halo: float = DEFAULT_HALO,
+    crs: Any = None,
+    suffix: str = ".glb",
+    recipe: str | None = None,
+    options: dict[str, Any] | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: bool = False,
+    on_record: Callable[[dict[str, Any]], None] | None = None,
+) -> TiledRun:
+    """Run the city generator over ``input`` tile by tile and write ``out_dir``.
+
+    Parameters
+    ----------
+    input : str or PathLike
+        An OSM/GIS file :func:`pgcad.io.read` reads with a ``bbox``.
+    out_dir : str or PathLike
+        The output folder: ``tiles/`` (one content file and one record per tile) and
+        ``manifest.json`` (written last).
+    tile_size : float
+        Tile edge in metres in the output CRS.
+    halo : float
+        Context read around each tile, metres (default :data:`DEFAULT_HALO`).
+    crs : str, optional
+        Output CRS (default: the UTM zone of the data's centre).
+    suffix : str
+        Format of the tile contents (any :func:`pgcad.io.write` suffix).
+    recipe : str, optional
+        Recipe file (default: the built-in recipe).
+    options : dict, optional
+        Writer options.
+    workers : int, optional
+        Worker processes of the local cluster (default: the core count); ``0`` runs the
+        tiles one after the other in this process (no Dask).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (default: ``$PGCAD_SCHEDULER``, else a
+        local cluster).
+    resume : bool
+        Skip tiles already written completely by an earlier run.
+    progress : bool
+        Show tiles done/total, buildings per second and the ETA on a terminal.
+
+    Returns
+    -------
+    TiledRun
+
+    Examples
+    --------
+    >>> import pgcad.data, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     r = run(pgcad.data.demo_path(), d, tile_size=800.0, workers=0)
+    ...     ok = r.manifest.is_file()
+    >>> ok, r.buildings > 400, r.failed
+    (True, True, [])
+    """
+    t0 = time.perf_counter()
+    jobs = plan(
+        input, out_dir, tile_size=tile_size, halo=halo, crs=crs, suffix=suffix,
+        recipe=recipe, options=options,
+    )  # fmt: skip
+    result = TiledRun(jobs)
+    records: dict[str, dict[str, Any]] = {}
+    todo: list[TileJob] = []
+    for job in jobs:
+        done = read_record(job) if resume else None
+        if done is not None and not done.get("error"):
+            records[job.name] = done
+        else:
+            todo.append(job)
+    result.skipped = len(records)
+    say = _Progress(len(todo), progress)
+
+    def got(record: dict[str, Any]) -> None:
+        records[record["name"]] = record
+        say(record)
+        if on_record is not None:
+            on_record(record)
+
+    scheduler = scheduler or os.environ.get("PGCAD_SCHEDULER") or None
+    if workers == 0 and not scheduler:
+        for job in todo:
+            got(run_tile(job))
+    elif todo:
+        _run_on_dask(todo, workers or os.cpu_count() or 1, scheduler, got)
+    result.records = [records[j.name] for j in jobs if j.name in records]
+    result.seconds = time.perf_counter() - t0
+    result.manifest = _write_manifest(Path(out_dir), jobs, result)
+    return result
+
+
+def _run_on_dask(
+    jobs: Sequence[TileJob], workers: int, scheduler: str | None,
+    got: Callable[[dict[str, Any]], None],
+) -> None:  # fmt: skip
+    from distributed import as_completed
+
+    with _client(workers, scheduler) as client:
+        futures = {client.submit(run_tile, job, pure=False, key=f"pgcad-tile-{job.name}-"
+                                 f"{time.time_ns()}"): job for job in jobs}  # fmt: skip
+        for fut in as_completed(futures):
+            job = futures[fut]
+            try:
+                got(fut.result())
+            except Exception as e:  # the task failed for good (Dask retried lost workers)
+                record = {"key": list(job.key), "name": job.name, "buildings": 0, "faces": 0,
+                          "content": None, "error": f"{type(e).__name__}: {e}"}  # fmt: skip
+                write_record(job.record_path, record)
+                got(record)
+
+
+def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) -> Path:
+    if not jobs:
+        raise PgcadError("nothing to run: the input has no extent")
+    first = jobs[0]
+    manifest = {
+        "generator": "pgcad",
+        "input": first.input,
+        "crs": first.crs,
+        "origin": list(first.origin),
+        "grid": {"size": first.grid.size, "halo": first.grid.halo},
+        "format": first.suffix,
+        "tiles": list(result.records),
+        "buildings": result.buildings,
+        "failed": [r["name"] for r in result.failed],
+        "plan": [job_dict(j)["key"] for j in jobs],
+    }
+    path = out_dir / "manifest.json"
+    write_record(path, manifest)
+    return path

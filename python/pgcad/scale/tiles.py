@@ -1,0 +1,218 @@
+"""One tile of a tiled run: read the tile and its halo, generate, keep and write its own.
+
+:func:`tile_shapes` and :func:`run_tile` are pure functions of a :class:`TileJob` (the
+input, the tile, the recipe, the frame and the options): no global state, so any worker
+of any machine can run any tile, a rerun gives the same bytes, and a tile that fails
+costs only itself.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pgcad.crs import WGS84, transformer
+from pgcad.errors import PgcadError
+from pgcad.scale.grid import TileGrid, TileKey
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["FEATURE_KINDS", "TileJob", "lonlat_bounds", "run_tile", "tile_shapes"]
+
+#: The imported feature kinds that tiles own (by their footprint's centroid).
+FEATURE_KINDS = ("Building", "BuildingPart", "Road", "Block")
+
+
+@dataclass(frozen=True)
+class TileJob:
+    """Everything one tile needs (picklable; sent to a worker as it is).
+
+    Attributes
+    ----------
+    input : str
+        The input file (any :func:`pgcad.io.read` format that takes ``bbox``).
+    key : (int, int)
+        The tile.
+    grid : TileGrid
+        Tile size and halo.
+    crs : str
+        The output CRS (projected, metres), shared by every tile.
+    origin : (3,) float
+        World coordinates of the local origin, shared by every tile.
+    out_dir : str
+        The run's output folder; the tile writes ``tiles/NAME.SUFFIX`` and
+        ``tiles/NAME.json`` (its record, written last) below it.
+    suffix : str
+        Output format of the tile content (``".glb"``, ``".city.json"``, ``".obj"``, ...).
+    recipe : str, optional
+        A recipe file (default: the built-in recipe).
+    options : dict
+        Writer options.
+    """
+
+    input: str
+    key: TileKey
+    grid: TileGrid
+    crs: str
+    origin: tuple[float, float, float]
+    out_dir: str
+    suffix: str = ".glb"
+    recipe: str | None = None
+    options: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return TileGrid.name(self.key)
+
+    @property
+    def content_path(self) -> Path:
+        return Path(self.out_dir) / "tiles" / f"{self.name}{self.suffix}"
+
+    @property
+    def record_path(self) -> Path:
+        return Path(self.out_dir) / "tiles" / f"{self.name}.json"
+
+
+def lonlat_bounds(
+    crs: str, origin: tuple[float, float, float], local: tuple[float, float, float, float]
+) -> tuple[float, float, float, float]:
+    """The lon/lat box holding a local-frame rectangle (its edges sampled, so the box
+    holds the whole curved outline).
+
+    Examples
+    --------
+    >>> b = lonlat_bounds("EPSG:32635", (386182.0, 6669884.0, 0.0), (-500, -500, 500, 500))
+    >>> [round(v, 3) for v in b]
+    [24.941, 60.145, 24.959, 60.155]
+    """
+    x0, y0, x1, y1 = local
+    t = np.linspace(0.0, 1.0, 9)
+    xs = np.concatenate([x0 + (x1 - x0) * t, np.full(9, x1), x1 - (x1 - x0) * t, np.full(9, x0)])
+    ys = np.concatenate([np.full(9, y0), y0 + (y1 - y0) * t, np.full(9, y1), y1 - (y1 - y0) * t])
+    lon, lat = transformer(crs, WGS84).transform(xs + origin[0], ys + origin[1])
+    return (float(np.min(lon)), float(np.min(lat)), float(np.max(lon)), float(np.max(lat)))
+
+
+def _owned_ids(shapes: ShapeList, grid: TileGrid, key: TileKey) -> set[Any]:
+    """Ids of the features whose footprint centroid (area-weighted over all their faces)
+    lies in the tile."""
+    faces = shapes.of_type(ShapeType.FACE)
+    kinds = np.asarray(faces.label_values("Kind"), dtype=object)
+    faces = faces[np.isin(kinds, FEATURE_KINDS)]
+    if not len(faces):
+        return set()
+    ids = np.asarray(faces.label_values("Id"), dtype=object).astype(str)
+    m = faces.model
+    area = m.f_area.view()[faces.indices]
+    cxy = m.f_centroid.view()[faces.indices][:, :2]
+    uid, inv = np.unique(ids, return_inverse=True)
+    w = np.bincount(inv, weights=area, minlength=len(uid))
+    w = np.where(w > 0, w, 1.0)
+    cx = np.bincount(inv, weights=area * cxy[:, 0], minlength=len(uid)) / w
+    cy = np.bincount(inv, weights=area * cxy[:, 1], minlength=len(uid)) / w
+    mine = (grid.keys_of(np.stack([cx, cy], 1)) == np.asarray(key)).all(axis=1)
+    return set(uid[mine].tolist())
+
+
+def tile_shapes(job: TileJob) -> ShapeList:
+    """Generate one tile: read the tile plus its halo, run the recipe on all of it, and
+    return the output shapes of the features the tile owns.
+
+    A feature (building, part, road, block) is owned by the tile holding the
+    area-weighted centroid of its footprint, so every feature is output by exactly one
+    tile, whole, and was generated with all its context within the halo around it.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> job = TileJob(str(pgcad.data.demo_path()), (0, 0), TileGrid(200.0, 150.0),
+    ...               "EPSG:32635", (386182.0, 6672600.0, 0.0), "unused")
+    >>> shapes = tile_shapes(job)
+    >>> len(shapes) > 0, shapes.model.crs
+    (True, 'EPSG:32635')
+    """
+    import pgcad.io
+    from pgcad.city import generate
+
+    bbox = lonlat_bounds(job.crs, job.origin, job.grid.read_bounds(job.key))
+    shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin))
+    owned = _owned_ids(shapes, job.grid, job.key)
+    if not owned:
+        return ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
+    city = generate(shapes, job.recipe)
+    out = city.shapes
+    bid = np.asarray(out.label_values("BuildingId"), dtype=object)
+    fid = np.asarray(out.label_values("Id"), dtype=object)
+    ident = np.where(np.equal(bid, None), fid, bid).astype(str)
+    return out[np.isin(ident, np.array(sorted(owned), dtype=str))]
+
+
+def run_tile(job: TileJob) -> dict[str, Any]:
+    """Generate and write one tile; return (and write, last) its record.
+
+    The content goes to ``job.content_path`` and the record to ``job.record_path``, both
+    atomically, the record after the content: a tile with a record is complete. A tile
+    whose data is broken (a pgcad error) is reported in its record (``"error"``) and
+    writes no content.
+
+    Returns
+    -------
+    dict
+        ``key``, ``name``, ``features`` (owned buildings and other features written),
+        ``faces``, ``content`` (path relative to the output folder, or None), ``seconds``,
+        ``error`` (or None).
+    """
+    import pgcad.io
+
+    t0 = time.perf_counter()
+    record: dict[str, Any] = {"key": list(job.key), "name": job.name, "error": None}
+    try:
+        shapes = tile_shapes(job)
+        faces = shapes.unfold(ShapeType.FACE)
+        ids = np.asarray(shapes.label_values("BuildingId"), dtype=object)
+        record["buildings"] = len({b for b in ids.tolist() if b is not None})
+        record["faces"] = len(faces)
+        record["content"] = None
+        if len(shapes):
+            job.content_path.parent.mkdir(parents=True, exist_ok=True)
+            pgcad.io.write(job.content_path, shapes, **job.options)
+            record["content"] = job.content_path.relative_to(job.out_dir).as_posix()
+    except PgcadError as e:
+        record.update(buildings=0, faces=0, content=None, error=f"{type(e).__name__}: {e}")
+    record["seconds"] = round(time.perf_counter() - t0, 3)
+    write_record(job.record_path, record)
+    return record
+
+
+def write_record(path: Path, record: dict[str, Any]) -> None:
+    """Write a JSON record atomically (sorted keys: the same record gives the same bytes)."""
+    from pgcad.io import atomic_open
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_open(path, "w") as f:
+        json.dump(record, f, sort_keys=True, indent=1)
+        f.write("\n")
+
+
+def read_record(job: TileJob) -> dict[str, Any] | None:
+    """The record of a completed tile (its content present), or None."""
+    try:
+        record = json.loads(job.record_path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    content = record.get("content")
+    if content is not None and not (Path(job.out_dir) / content).is_file():
+        return None
+    return record if isinstance(record, dict) else None
+
+
+def job_dict(job: TileJob) -> dict[str, Any]:
+    """A job as plain data (for the manifest)."""
+    d = asdict(job)
+    d["grid"] = {"size": job.grid.size, "halo": job.grid.halo}
+    return d
