@@ -82,7 +82,7 @@ def test_tiled_run_two_workers_same_bytes_and_resume(tmp_path):
     serial = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0)
     assert serial.manifest is not None and serial.manifest.is_file()
     assert not serial.failed and serial.buildings > 400
-    parallel = run(DEMO, tmp_path / "parallel", tile_size=TILE, workers=2)
+    run(DEMO, tmp_path / "parallel", tile_size=TILE, workers=2)
     assert _digests(tmp_path / "serial") == _digests(tmp_path / "parallel")
     assert len(_digests(tmp_path / "serial")) >= 4
 
@@ -115,7 +115,7 @@ def test_a_killed_worker_costs_only_a_rerun(tmp_path):
     r = run(DEMO, tmp_path / "killed", tile_size=TILE, workers=2, on_record=kill_one)
     assert killed
     assert not r.failed
-    ref = run(DEMO, tmp_path / "ref", tile_size=TILE, workers=0)
+    run(DEMO, tmp_path / "ref", tile_size=TILE, workers=0)
     assert _digests(tmp_path / "killed") == _digests(tmp_path / "ref")
 
 
