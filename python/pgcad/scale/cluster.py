@@ -19,11 +19,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -168,15 +169,22 @@ def plan(
     ]
 
 
-def _client(workers: int, scheduler: str | None) -> Any:
+@contextlib.contextmanager
+def _client(workers: int, scheduler: str | None) -> Iterator[Any]:
+    """A Dask client of an existing scheduler, or of a local cluster closed afterwards."""
     from distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler)
-    cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
-    )
-    return Client(cluster)
+        with Client(scheduler) as client:
+            yield client
+        return
+    with (
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client
 
 
 class _Progress:
@@ -290,7 +298,10 @@ def run(
     scheduler = scheduler or os.environ.get("PGCAD_SCHEDULER") or None
     if workers == 0 and not scheduler:
         for job in todo:
-            got(run_tile(job))
+            try:
+                got(run_tile(job))
+            except Exception as e:  # a bug met by one tile's data costs only that tile
+                got(_failure(job, e))
     elif todo:
         _run_on_dask(todo, workers or os.cpu_count() or 1, scheduler, got)
     result.records = [records[j.name] for j in jobs if j.name in records]
@@ -309,14 +320,20 @@ def _run_on_dask(
         futures = {client.submit(run_tile, job, pure=False, key=f"pgcad-tile-{job.name}-"
                                  f"{time.time_ns()}"): job for job in jobs}  # fmt: skip
         for fut in as_completed(futures):
-            job = futures[fut]
             try:
                 got(fut.result())
             except Exception as e:  # the task failed for good (Dask retried lost workers)
-                record = {"key": list(job.key), "name": job.name, "buildings": 0, "faces": 0,
-                          "content": None, "error": f"{type(e).__name__}: {e}"}  # fmt: skip
-                write_record(job.record_path, record)
-                got(record)
+                got(_failure(futures[fut], e))
+
+
+def _failure(job: TileJob, error: Exception) -> dict[str, Any]:
+    """The record of a tile that raised: written like any record, so the run goes on."""
+    record = {
+        "key": list(job.key), "name": job.name, "buildings": 0, "faces": 0, "content": None,
+        "error": f"{type(error).__name__}: {error}", "seconds": None,
+    }  # fmt: skip
+    write_record(job.record_path, record)
+    return record
 
 
 def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) -> Path:
