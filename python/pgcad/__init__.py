@@ -16,34 +16,100 @@ Examples
 3
 """
 
-from importlib.metadata import PackageNotFoundError, version
+import importlib
+from typing import Any
 
-from pgcad.errors import GeometryError, PgcadError
+from pgcad.errors import FormatError, GeometryError, PgcadError
 from pgcad.labels import Label, Labels
 from pgcad.material import Material
 from pgcad.model import Model, current_model
 from pgcad.ops import (
+    Boolean,
     ConnectNeighbors,
     FaceExtrusion,
+    Floating,
+    Insert,
+    Inset,
     MaterialApplication,
+    Opening,
     Operation,
     PerShape,
     Projection,
+    Relative,
+    Repeat,
     Roof,
     RoofConstruction,
+    Setback,
+    SharedWalls,
+    Split,
     StreetContext,
+    Taper,
     TextureMapping,
     Transformation,
     fuse_shells,
 )
 from pgcad.query import Expr, F
 from pgcad.scope import Scope
-from pgcad.shapelist import ShapeList, create_shape_list, set_display_hook
+from pgcad.shapelist import CONVERSIONS, ShapeList, create_shape_list, set_display_hook
 from pgcad.shapetype import ShapeType
 from pgcad.topology import Compound, Edge, Face, Shape, Shell, Solid, Vertex, Wire
 from pgcad.transform import Transform
+from pgcad.validation import GeometryWarning
 from pgcad.vector import Vector
 
+#: Subpackages and modules that ``import pgcad`` gives on first attribute access (PEP 562),
+#: so that ``pgcad.io.write(...)`` works after ``import pgcad`` without paying for the
+#: readers, the city generator or the viewer at import time.
+_LAZY = frozenset(
+    {
+        "build",
+        "city",
+        "cli",
+        "colors",
+        "copying",
+        "crs",
+        "geometry",
+        "io",
+        "labels",
+        "material",
+        "measure",
+        "mesh",
+        "model",
+        "ops",
+        "query",
+        "scope",
+        "shapelist",
+        "spatial",
+        "testing",
+        "textures",
+        "topology",
+        "transform",
+        "validation",
+        "vector",
+        "viewer",
+    }
+)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            v = version("pgcad")
+        except PackageNotFoundError:  # pragma: no cover - running from a source tree
+            v = "0.0.0"
+        globals()["__version__"] = v
+        return v
+    if name in _LAZY:
+        module = importlib.import_module(f"pgcad.{name}")
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'pgcad' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | _LAZY)
 
 
 def _show_in_viewer(shapes: ShapeList, **options: object) -> object:
@@ -55,12 +121,23 @@ def _show_in_viewer(shapes: ShapeList, **options: object) -> object:
 
 set_display_hook(_show_in_viewer)
 
-try:
-    __version__ = version("pgcad")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
+
+def _conversion(name: str) -> Any:
+    # ShapeList.to_geodataframe / to_shapely / to_trimesh live in the interchange layer,
+    # loaded on first use (``import pgcad`` stays light).
+    def convert(shapes: ShapeList, **options: Any) -> Any:
+        from pgcad.io import geopandas
+
+        return getattr(geopandas, name)(shapes, **options)
+
+    return convert
+
+
+for _name in ("to_geodataframe", "to_shapely", "to_trimesh"):
+    CONVERSIONS.setdefault(_name, _conversion(_name))
 
 __all__ = [
+    "Boolean",
     "Compound",
     "ConnectNeighbors",
     "Edge",
@@ -68,16 +145,24 @@ __all__ = [
     "F",
     "Face",
     "FaceExtrusion",
+    "Floating",
+    "FormatError",
+    "Insert",
+    "Inset",
     "GeometryError",
+    "GeometryWarning",
     "Label",
     "Labels",
     "Material",
     "MaterialApplication",
     "Model",
+    "Opening",
     "Operation",
     "PerShape",
     "PgcadError",
     "Projection",
+    "Relative",
+    "Repeat",
     "Roof",
     "RoofConstruction",
     "Scope",
@@ -86,7 +171,11 @@ __all__ = [
     "ShapeType",
     "Shell",
     "Solid",
+    "Setback",
+    "SharedWalls",
+    "Split",
     "StreetContext",
+    "Taper",
     "TextureMapping",
     "Transform",
     "Transformation",

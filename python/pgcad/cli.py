@@ -23,6 +23,7 @@ import sys
 import tempfile
 import threading
 import traceback
+import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -284,11 +285,8 @@ def _run_city(args: argparse.Namespace) -> int:
     if png is not None:
         _prepare_folder(Path(png), "png")
 
-    if args.demo:
-        rows = _table1_rows(source, args.recipe, crs, fmt, opts)
-    else:
-        rows = []
     try:
+        rows = _table1_rows(source, args.recipe, crs, fmt, opts) if args.demo else []
         city, result = run(
             source,
             output,
@@ -303,7 +301,7 @@ def _run_city(args: argparse.Namespace) -> int:
             with contextlib.suppress(OSError):
                 output.parent.rmdir()  # only if empty
         raise
-    name = "whole extract" if args.demo else source.name
+    name = source.name if not args.demo else "whole extract" if bbox is None else "--bbox"
     print(table([*rows, (name, result)]))
     if city.report is not None and len(city.report):
         print(city.report.summary())
@@ -516,6 +514,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     from pgcad.errors import PgcadError
 
     name = args.command
+
+    def one_line_warning(message: Any, category: Any, *rest: Any, **kw: Any) -> str:
+        return f"pgcad {name}: warning: {_one_line(Warning(message))}\n"
+
+    warnings.formatwarning = one_line_warning
     try:
         with _signals_unwind():
             return int(args.func(args) or 0)

@@ -7,12 +7,15 @@ they attach to the model as ``model.meta["import_report"]``.
 
 from __future__ import annotations
 
+import os
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
-__all__ = ["Action", "ImportReport", "ReportEntry"]
+from pgcad.errors import FormatError, PgcadError
+
+__all__ = ["Action", "ImportReport", "ReportEntry", "guarded"]
 
 Action = Literal["skipped", "repaired", "invalid", "note"]
 _ACTIONS: tuple[Action, ...] = ("skipped", "repaired", "invalid", "note")
@@ -57,6 +60,14 @@ class ImportReport:
     source : str, optional
         What was imported (a file name); several imports may share one report.
 
+    Attributes
+    ----------
+    read : Counter
+        Shapes created per kind.
+    counts : Counter
+        Reader statistics (e.g. CityJSON's ``surfaces``, ``triangulated_surfaces``).
+    entries : list of ReportEntry
+
     Examples
     --------
     >>> r = ImportReport("city.osm")
@@ -80,6 +91,7 @@ class ImportReport:
     source: str | None = None
     read: Counter[str] = field(default_factory=Counter)
     entries: list[ReportEntry] = field(default_factory=list)
+    counts: Counter[str] = field(default_factory=Counter)
     _seen: set[tuple[str, str, str | None, str]] = field(
         default_factory=set, repr=False, compare=False
     )
@@ -120,8 +132,31 @@ class ImportReport:
     def merge(self, other: ImportReport) -> None:
         """Add another report's counts and entries to this one."""
         self.read.update(other.read)
+        self.counts.update(other.counts)
         for e in other.entries:
             self.add(e.action, e.reason, e.id, e.detail)
+
+    def checkpoint(self) -> tuple[int, Counter[str]]:
+        """A mark to :meth:`rollback` to (entries and counts as they are now).
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> mark = r.checkpoint()
+        >>> r.skip("o1", "bad surface"); r.counts["surfaces"] += 1
+        >>> r.rollback(mark)
+        >>> len(r), r.counts["surfaces"]
+        (0, 0)
+        """
+        return len(self.entries), Counter(self.counts)
+
+    def rollback(self, mark: tuple[int, Counter[str]]) -> None:
+        """Forget the entries and counts recorded since :meth:`checkpoint`."""
+        n, counts = mark
+        for e in self.entries[n:]:
+            self._seen.discard((e.action, e.reason, e.id, e.detail))
+        del self.entries[n:]
+        self.counts = Counter(counts)
 
     # -- reading -----------------------------------------------------------------
     def __iter__(self) -> Iterator[ReportEntry]:
@@ -174,6 +209,7 @@ class ImportReport:
         return {
             "source": self.source,
             "read": dict(self.read),
+            "counts": dict(self.counts),
             "entries": [
                 {"action": e.action, "reason": e.reason, "id": e.id, "detail": e.detail}
                 for e in self.entries
@@ -216,3 +252,54 @@ class ImportReport:
             f"ImportReport(source={self.source!r}, read={self.n_read}, skipped={self.n_skipped}, "
             f"repaired={self.n_repaired}, invalid={self.n_invalid})"
         )
+
+
+def guarded(reader: Callable[..., Any], path: str | os.PathLike[str], **options: Any) -> Any:
+    """Call ``reader(path, **options)``; every failure leaves as a :class:`FormatError`.
+
+    A reader raises :class:`~pgcad.errors.FormatError` for what it knows to be wrong;
+    anything else escaping it (a ``RecursionError`` from deep nesting, a numpy
+    ``ValueError`` from a short buffer, a GEOS or PROJ error, a panic of the Rust core)
+    is turned into one, naming the file and the original error (kept as ``__cause__``).
+    Unknown options raise ``TypeError`` before the reader runs.
+
+    Parameters
+    ----------
+    reader : callable
+        ``reader(path, **options)``, e.g. :func:`pgcad.io.osm.read`.
+    path : str or PathLike
+    **options
+        Passed on.
+
+    Returns
+    -------
+    What ``reader`` returns.
+
+    Examples
+    --------
+    >>> def bad(path):
+    ...     return [1, 2][5]
+    >>> guarded(bad, "x.glb")
+    Traceback (most recent call last):
+    ...
+    pgcad.errors.FormatError: cannot read 'x.glb': unreadable (IndexError: list index out of range)
+    """
+    import inspect
+
+    try:
+        inspect.signature(reader).bind(path, **options)
+    except TypeError as e:
+        raise TypeError(f"{getattr(reader, '__module__', '')}.read: {e}") from None
+    try:
+        return reader(path, **options)
+    except FormatError as e:
+        if e.path is None and str(path) not in str(e):
+            raise FormatError(str(e), path=path) from e
+        raise
+    except PgcadError as e:  # a GeometryError from a builder: the file's geometry
+        raise FormatError(f"bad geometry ({e})", path=path) from e
+    except (KeyboardInterrupt, SystemExit, GeneratorExit):
+        raise
+    except BaseException as e:  # anything else, Rust panics included
+        msg = str(e).splitlines()[0][:300] if str(e) else ""
+        raise FormatError(f"unreadable ({type(e).__name__}: {msg})", path=path) from e
