@@ -139,3 +139,26 @@ def test_a_broken_tile_is_reported_and_skipped(tmp_path):
     ok = [x for x in r.records if not x["error"] and x["content"]]
     assert ok and all((tmp_path / "out" / x["content"]).is_file() for x in ok)
     assert np.all([x["content"] is None for x in r.failed])
+
+
+def test_tiled_3d_tiles_validate(tmp_path, tiles_validator):
+    r = run(DEMO, tmp_path / "t", tile_size=TILE, suffix="3dtiles", workers=0)
+    tileset = tmp_path / "t" / "tileset.json"
+    assert tileset.is_file() and not r.failed
+    import json
+
+    doc = json.loads(tileset.read_text())
+    uris = []
+
+    def walk(node):
+        if "content" in node:
+            uris.append(node["content"]["uri"])
+        for c in node.get("children", []):
+            walk(c)
+
+    walk(doc["root"])
+    written = sorted(x["content"] for x in r.records if x["content"])
+    assert sorted(uris) == written
+    assert doc["root"]["transform"], "placed on the globe (ECEF)"
+    report = tiles_validator(tileset)
+    assert report["numErrors"] == 0, report

@@ -35,7 +35,7 @@ from pgcad.crs import WGS84, local_frame, transformer
 from pgcad.errors import PgcadError
 from pgcad.ops.neighbors import StreetContext
 from pgcad.scale.grid import TileGrid
-from pgcad.scale.tiles import TileJob, job_dict, read_record, run_tile, write_record
+from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
 
 __all__ = ["DEFAULT_HALO", "TiledRun", "input_bounds", "plan", "run"]
 
@@ -234,8 +234,8 @@ def run(
     input : str or PathLike
         An OSM/GIS file :func:`pgcad.io.read` reads with a ``bbox``.
     out_dir : str or PathLike
-        The output folder: ``tiles/`` (one content file and one record per tile) and
-        ``manifest.json`` (written last).
+        The output folder: ``tiles/`` (one content file and one record per tile), for 3D
+        Tiles ``tileset.json``, and ``manifest.json`` (written last).
     tile_size : float
         Tile edge in metres in the output CRS.
     halo : float
@@ -243,7 +243,8 @@ def run(
     crs : str, optional
         Output CRS (default: the UTM zone of the data's centre).
     suffix : str
-        Format of the tile contents (any :func:`pgcad.io.write` suffix).
+        Format of the tile contents (any :func:`pgcad.io.write` suffix, or ``"3dtiles"``
+        for one 3D Tiles 1.1 tileset).
     recipe : str, optional
         Recipe file (default: the built-in recipe).
     options : dict, optional
@@ -340,6 +341,12 @@ def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) ->
     if not jobs:
         raise PgcadError("nothing to run: the input has no extent")
     first = jobs[0]
+    if first.suffix == TILES3D:
+        from pgcad.io.tiles3d import Tile, write_tileset
+
+        tiles = [Tile.from_dict(r["tile"]) for r in result.records if r.get("tile")]
+        if tiles:
+            write_tileset(out_dir / "tileset.json", tiles, crs=first.crs, origin=first.origin)
     manifest = {
         "generator": "pgcad",
         "input": first.input,

@@ -22,8 +22,10 @@ from pgcad.scale.grid import TileGrid, TileKey
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["FEATURE_KINDS", "TileJob", "lonlat_bounds", "run_tile", "tile_shapes"]
+__all__ = ["FEATURE_KINDS", "TILES3D", "TileJob", "lonlat_bounds", "run_tile", "tile_shapes"]
 
+#: The ``suffix`` of 3D Tiles runs.
+TILES3D = "3dtiles"
 #: The imported feature kinds that tiles own (by their footprint's centroid).
 FEATURE_KINDS = ("Building", "BuildingPart", "Road", "Block")
 
@@ -48,7 +50,9 @@ class TileJob:
         The run's output folder; the tile writes ``tiles/NAME.SUFFIX`` and
         ``tiles/NAME.json`` (its record, written last) below it.
     suffix : str
-        Output format of the tile content (``".glb"``, ``".city.json"``, ``".obj"``, ...).
+        Output format of the tile contents: any :func:`pgcad.io.write` suffix (``".glb"``,
+        ``".city.json"``, ``".obj"``, ...), or ``"3dtiles"``: a GLB content per tile with
+        its buildings as features, gathered by one ``tileset.json``.
     recipe : str, optional
         A recipe file (default: the built-in recipe).
     options : dict
@@ -71,7 +75,8 @@ class TileJob:
 
     @property
     def content_path(self) -> Path:
-        return Path(self.out_dir) / "tiles" / f"{self.name}{self.suffix}"
+        ext = ".glb" if self.suffix == TILES3D else self.suffix
+        return Path(self.out_dir) / "tiles" / f"{self.name}{ext}"
 
     @property
     def record_path(self) -> Path:
@@ -180,8 +185,14 @@ def run_tile(job: TileJob) -> dict[str, Any]:
         record["content"] = None
         if len(shapes):
             job.content_path.parent.mkdir(parents=True, exist_ok=True)
-            pgcad.io.write(job.content_path, shapes, **job.options)
-            record["content"] = job.content_path.relative_to(job.out_dir).as_posix()
+            uri = job.content_path.relative_to(job.out_dir).as_posix()
+            if job.suffix == TILES3D:
+                from pgcad.io.tiles3d import write_tile
+
+                record["tile"] = write_tile(job.content_path, shapes, uri=uri).as_dict()
+            else:
+                pgcad.io.write(job.content_path, shapes, **job.options)
+            record["content"] = uri
     except PgcadError as e:
         record.update(buildings=0, faces=0, content=None, error=f"{type(e).__name__}: {e}")
     record["seconds"] = round(time.perf_counter() - t0, 3)
