@@ -143,6 +143,27 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--png", help="also render a picture of the result (headless Chromium)")
     p.add_argument("--no-png", action="store_true", help="no picture, not even with --demo")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    tiles = p.add_argument_group(
+        "tiled runs", "with --tile-size, -o is a folder: one file per tile (or one 3D Tiles "
+        "tileset) and manifest.json, the tiles generated in parallel through Dask"
+    )  # fmt: skip
+    tiles.add_argument("--tile-size", type=float, metavar="METRES", help="tile edge in metres")
+    tiles.add_argument(
+        "--halo", type=float, metavar="METRES",
+        help="context read around each tile (default: the recipe's farthest look, 150 m)",
+    )  # fmt: skip
+    tiles.add_argument(
+        "--workers", type=int, metavar="N",
+        help="local worker processes (default: the core count; 0: in this process)",
+    )  # fmt: skip
+    tiles.add_argument(
+        "--scheduler", metavar="ADDRESS",
+        help="an existing Dask scheduler, e.g. tcp://host:8786 (default: $PGCAD_SCHEDULER, "
+        "else a local cluster)",
+    )  # fmt: skip
+    tiles.add_argument(
+        "--resume", action="store_true", help="skip the tiles an earlier run wrote completely"
+    )
     p.set_defaults(func=_run_city)
 
 
@@ -271,6 +292,13 @@ def _run_city(args: argparse.Namespace) -> int:
         flag = "--crs" if crs is not None else "--bbox"
         raise CliError(f"{flag} applies to GIS inputs (OSM, GeoPackage, GeoJSON, ...), "
                        f"not {source.name!r}", 2)  # fmt: skip
+    if args.tile_size is not None:
+        return _run_tiled(args, source, crs)
+    for flag in ("halo", "workers", "scheduler"):
+        if getattr(args, flag) is not None:
+            raise CliError(f"--{flag} applies to tiled runs (--tile-size)", 2)
+    if args.resume:
+        raise CliError("--resume applies to tiled runs (--tile-size)", 2)
     output, fmt = _output_path(args.output, args.format, args.demo)
     png = None if args.no_png else args.png
     if args.demo and png is None and not args.no_png:
@@ -327,6 +355,56 @@ def _run_city(args: argparse.Namespace) -> int:
             raise CliError(f"wrote {result.output} but no picture: {_one_line(e)}{hint}") from e
         print(f"wrote {png}")
     return 0
+
+
+def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
+    """``pgcad city INPUT -o OUT/ --tile-size METRES``: :func:`pgcad.scale.run`."""
+    if args.bbox is not None:
+        raise CliError("--bbox does not apply to tiled runs (the tiles cover the input)", 2)
+    if args.demo and args.output is None:
+        raise CliError("a tiled run needs -o FOLDER", 2)
+    if args.output is None:
+        raise CliError("-o/--output FOLDER is required", 2)
+    if not (math.isfinite(args.tile_size) and args.tile_size > 0):
+        raise CliError(f"--tile-size {args.tile_size:g}: must be a positive number of metres", 2)
+    if args.workers is not None and args.workers < 0:
+        raise CliError(f"--workers {args.workers}: must be 0 or more", 2)
+    fmt = args.format or "glb"
+    out_dir = Path(args.output)
+    if out_dir.suffix and _format_of(str(out_dir)) is not None:
+        raise CliError(f"-o {args.output!r}: a tiled run writes a folder (--format {fmt})", 2)
+    if same_path_inside(source, out_dir):
+        raise CliError(f"-o {args.output!r}: the output folder holds the input", 2)
+    try:
+        from pgcad.scale import DEFAULT_HALO, run
+    except ImportError as e:  # dask is the optional 'scale' extra
+        raise CliError(f"tiled runs need Dask: pip install 'pgcad[scale]' ({e})") from e
+    suffix = "3dtiles" if fmt == "3dtiles" else FORMATS[fmt]
+    result = run(
+        source, out_dir, tile_size=args.tile_size,
+        halo=DEFAULT_HALO if args.halo is None else args.halo, crs=crs, suffix=suffix,
+        recipe=args.recipe, options=_export_options(args, fmt), workers=args.workers,
+        scheduler=args.scheduler, resume=args.resume, progress=not args.quiet,
+    )  # fmt: skip
+    for r in result.failed:
+        print(f"pgcad city: tile {r['name']} skipped: {r['error']}", file=sys.stderr)
+    written = sum(1 for r in result.records if r.get("content"))
+    print(
+        f"{len(result.jobs)} tiles ({result.skipped} already done, {written} written, "
+        f"{len(result.failed)} failed), {result.buildings:,} buildings in "
+        f"{result.seconds:.1f} s; wrote {result.manifest}"
+    )
+    if written == 0:
+        raise CliError(f"nothing to write: no tile of {source.name!r} built any shape")
+    return 1 if result.failed else 0
+
+
+def same_path_inside(path: Path, folder: Path) -> bool:
+    """Whether ``path`` lies inside ``folder`` (after resolving both)."""
+    try:
+        return path.resolve().is_relative_to(folder.resolve())
+    except OSError:
+        return False
 
 
 def _check_crs(crs: str | None) -> str | None:

@@ -162,3 +162,21 @@ def test_tiled_3d_tiles_validate(tmp_path, tiles_validator):
     assert doc["root"]["transform"], "placed on the globe (ECEF)"
     report = tiles_validator(tileset)
     assert report["numErrors"] == 0, report
+
+
+def test_cli_tiled_run(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "tiles"
+    cmd = [sys.executable, "-m", "pgcad.cli", "city", str(DEMO), "-o", str(out),
+           "--tile-size", str(TILE), "--workers", "0", "--quiet"]  # fmt: skip
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    assert "tiles (0 already done" in r.stdout and (out / "manifest.json").is_file()
+    again = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr
+    assert "0 written" in again.stdout or "already done" in again.stdout
+    bad = subprocess.run([*cmd[:-4], "--tile-size", "-5"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--tile-size" in bad.stderr
+    assert "Traceback" not in bad.stderr

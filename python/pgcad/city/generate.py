@@ -34,6 +34,7 @@ __all__ = [
     "same_file",
     "square_bbox",
     "table",
+    "writer_options",
 ]
 
 #: Lon/lat centre of the embedded Helsinki extract: the Table 1 cuts are squares around it.
@@ -200,6 +201,31 @@ def square_bbox(centre: Sequence[float], hectares: float) -> tuple[float, float,
     return (lon - dlon, lat - dlat, lon + dlon, lat + dlat)
 
 
+def writer_options(
+    city: City, output: str | Path, export_options: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """The writer options of a city's output: for glTF one mesh (a primitive per
+    material) in which every feature (each building, road and block of the default
+    recipe: the recipe's ``group_by``) carries its labels, a few draw calls for a whole
+    city; then ``export_options`` over these defaults.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> city = City(pgcad.Model())
+    >>> city.plan("walls", group_by="BuildingId")
+    >>> writer_options(city, "x.glb"), writer_options(city, "x.obj", {"a": 1})
+    ({'merge': True, 'group_by': 'BuildingId'}, {'a': 1})
+    """
+    opts: dict[str, Any] = {}
+    if str(output).lower().endswith((".glb", ".gltf")):
+        opts["merge"] = True
+        if city.group_by is not None:
+            opts["group_by"] = city.group_by
+    opts.update(export_options or {})
+    return opts
+
+
 def run(
     input: str | Path,
     output: str | Path | None,
@@ -274,13 +300,7 @@ def run(
         # glTF: one mesh (a primitive per material) in which every feature (e.g. every
         # building, road and block of the default recipe) carries its labels: a few
         # draw calls for a whole city
-        gltf = str(output).lower().endswith((".glb", ".gltf"))
-        opts: dict[str, Any] = {}
-        if gltf:
-            opts["merge"] = True
-            if city.group_by is not None:
-                opts["group_by"] = city.group_by
-        opts.update(export_options or {})
+        opts = writer_options(city, output, export_options)
         path = pgcad.io.write(output, out_shapes, **opts)
     t3 = time.perf_counter()
     say("exported")

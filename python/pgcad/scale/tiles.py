@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from pgcad.city.generate import writer_options
+from pgcad.city.recipe import City
 from pgcad.crs import WGS84, transformer
 from pgcad.errors import PgcadError
 from pgcad.scale.grid import TileGrid, TileKey
@@ -141,6 +143,10 @@ def tile_shapes(job: TileJob) -> ShapeList:
     >>> len(shapes) > 0, shapes.model.crs
     (True, 'EPSG:32635')
     """
+    return _generate(job)[0]
+
+
+def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     import pgcad.io
     from pgcad.city import generate
 
@@ -148,13 +154,14 @@ def tile_shapes(job: TileJob) -> ShapeList:
     shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin))
     owned = _owned_ids(shapes, job.grid, job.key)
     if not owned:
-        return ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        empty = ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        return empty, None
     city = generate(shapes, job.recipe)
     out = city.shapes
     bid = np.asarray(out.label_values("BuildingId"), dtype=object)
     fid = np.asarray(out.label_values("Id"), dtype=object)
     ident = np.where(np.equal(bid, None), fid, bid).astype(str)
-    return out[np.isin(ident, np.array(sorted(owned), dtype=str))]
+    return out[np.isin(ident, np.array(sorted(owned), dtype=str))], city
 
 
 def run_tile(job: TileJob) -> dict[str, Any]:
@@ -177,7 +184,7 @@ def run_tile(job: TileJob) -> dict[str, Any]:
     t0 = time.perf_counter()
     record: dict[str, Any] = {"key": list(job.key), "name": job.name, "error": None}
     try:
-        shapes = tile_shapes(job)
+        shapes, city = _generate(job)
         faces = shapes.unfold(ShapeType.FACE)
         ids = np.asarray(shapes.label_values("BuildingId"), dtype=object)
         record["buildings"] = len({b for b in ids.tolist() if b is not None})
@@ -189,9 +196,13 @@ def run_tile(job: TileJob) -> dict[str, Any]:
             if job.suffix == TILES3D:
                 from pgcad.io.tiles3d import write_tile
 
-                record["tile"] = write_tile(job.content_path, shapes, uri=uri).as_dict()
+                group_by = city.group_by if city is not None else None
+                tile = write_tile(job.content_path, shapes, uri=uri, group_by=group_by)
+                record["tile"] = tile.as_dict()
             else:
-                pgcad.io.write(job.content_path, shapes, **job.options)
+                assert city is not None
+                opts = writer_options(city, job.content_path, job.options)
+                pgcad.io.write(job.content_path, shapes, **opts)
             record["content"] = uri
     except PgcadError as e:
         record.update(buildings=0, faces=0, content=None, error=f"{type(e).__name__}: {e}")
