@@ -67,7 +67,8 @@ def triangulate_batch_3d(
 
     ``coords`` is ``(3 * n_vertices,)`` interleaved x, y, z; ``normals`` ``(3 * n_polys,)``
     the unit normal of each polygon (where it is zero, the Newell normal of the polygon's
-    outer ring is used; a polygon whose normal is not finite gets no triangles). Each polygon is projected on its dominant world plane;
+    outer ring is used; a polygon whose normal is not finite gets no triangles). Each
+    polygon is projected on its dominant world plane;
     triangles come back counter-clockwise seen from the normal (same layout as
     :func:`triangulate_batch`).
     """

@@ -101,7 +101,7 @@ def input_bounds(path: str | os.PathLike[str]) -> tuple[float, float, float, flo
             lo = [math.inf, math.inf]
             hi = [-math.inf, -math.inf]
             for n in osmium.FileProcessor(str(p), osmium.osm.NODE):
-                loc = n.location
+                loc = n.location  # type: ignore[union-attr]
                 if loc.valid():
                     lo = [min(lo[0], loc.lon), min(lo[1], loc.lat)]
                     hi = [max(hi[0], loc.lon), max(hi[1], loc.lat)]

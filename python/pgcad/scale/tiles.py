@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from pgcad._arrays import none_mask
 from pgcad.city.generate import writer_options
 from pgcad.city.recipe import City
 from pgcad.crs import WGS84, transformer
@@ -160,7 +161,7 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     out = city.shapes
     bid = np.asarray(out.label_values("BuildingId"), dtype=object)
     fid = np.asarray(out.label_values("Id"), dtype=object)
-    ident = np.where(np.equal(bid, None), fid, bid).astype(str)
+    ident = np.where(none_mask(bid), fid, bid).astype(str)
     return out[np.isin(ident, np.array(sorted(owned), dtype=str))], city
 
 
