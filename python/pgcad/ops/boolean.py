@@ -49,7 +49,7 @@ class Boolean(Operation):
     ----------
     tag : str
         The ``Operation`` label.
-    shells : iterable of Shell
+    shapes : iterable of Shell
         The shells to operate on (closed).
     op : str
         ``"union"``, ``"difference"`` or ``"intersection"``.
