@@ -1,0 +1,397 @@
+"""Every public name of pgcad has a numpydoc docstring with an ``Examples`` section.
+
+The public names are those in the ``__all__`` of every module of the package (the
+compiled ``pgcad._core`` excepted: its typed stub is ``_core.pyi``) that are classes or
+functions defined in pgcad, and the public methods (functions, class and static methods)
+of those classes. They need a docstring with an ``Examples`` section (doctested by the
+suite's ``--doctest-modules``). Public properties need a docstring; their examples are
+those of their class. Data (constants, tables) is documented by ``#:`` comments and not
+checked here. ``scripts/docs.sh`` renders the same names into the API reference.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import pkgutil
+import re
+from collections.abc import Iterator
+from typing import Any
+
+import pgcad
+
+#: Names still missing a docstring or an ``Examples`` section, as ``module.qualname``.
+#: This set must only shrink: document a name, then delete it here (the test fails on an
+#: entry that is documented or gone, so the set never hides a fixed name). Never add to it:
+#: a new public name comes with its docstring and example.
+MISSING_DOCS: set[str] = {
+    "pgcad._arrays.Column.append",
+    "pgcad._arrays.Column.append_many",
+    "pgcad._arrays.Column.copy",
+    "pgcad._arrays.Column.extend",
+    "pgcad._arrays.Column.item",
+    "pgcad._arrays.Column.items",
+    "pgcad._arrays.Column.last",
+    "pgcad._arrays.Column.reserve",
+    "pgcad._arrays.Column.restore",
+    "pgcad._arrays.Column.truncate",
+    "pgcad._arrays.Column.view",
+    "pgcad._arrays.Column.writable",
+    "pgcad._arrays.csr_lengths",
+    "pgcad.build.RingChecks",
+    "pgcad.city.generate.CityResult",
+    "pgcad.city.generate.CityResult.total_s",
+    "pgcad.city.generate.table",
+    "pgcad.city.recipe.City.add",
+    "pgcad.city.recipe.City.plan",
+    "pgcad.city.recipe.City.roofs",
+    "pgcad.city.recipe.City.step",
+    "pgcad.city.recipe.RecipeError",
+    "pgcad.copying.copy_shapes",
+    "pgcad.crs.Frame.apply_to",
+    "pgcad.crs.Frame.to_local",
+    "pgcad.crs.Frame.to_lonlat",
+    "pgcad.crs.Frame.to_source",
+    "pgcad.crs.Frame.to_world",
+    "pgcad.crs.Frame.transform_geometries",
+    "pgcad.errors.PgcadError",
+    "pgcad.geometry.cross",
+    "pgcad.geometry.face_corners",
+    "pgcad.geometry.face_geometry",
+    "pgcad.geometry.normalize",
+    "pgcad.geometry.orientation_flips",
+    "pgcad.geometry.quantized_ids",
+    "pgcad.geometry.shell_volumes",
+    "pgcad.io._meshing.ExportMesh",
+    "pgcad.io._meshing.ExportMesh.sparse_label_columns",
+    "pgcad.io.osm_scan.OsmScan.add_area",
+    "pgcad.io.osm_scan.OsmScan.add_line",
+    "pgcad.io.osm_semantics.BuildingParameters",
+    "pgcad.io.osm_semantics.BuildingParameters.row",
+    "pgcad.io.report.ImportReport.add",
+    "pgcad.io.report.ImportReport.count_read",
+    "pgcad.io.report.ImportReport.ids",
+    "pgcad.io.report.ImportReport.invalid",
+    "pgcad.io.report.ImportReport.merge",
+    "pgcad.io.report.ImportReport.note",
+    "pgcad.io.report.ImportReport.of",
+    "pgcad.io.report.ImportReport.reasons",
+    "pgcad.io.report.ImportReport.repair",
+    "pgcad.io.report.ImportReport.rollback",
+    "pgcad.io.report.ImportReport.skip",
+    "pgcad.io.report.ImportReport.summary",
+    "pgcad.io.report.ImportReport.to_dict",
+    "pgcad.io.report.ReportEntry",
+    "pgcad.io.tiles3d.Tile.as_dict",
+    "pgcad.io.tiles3d.Tile.from_dict",
+    "pgcad.labels.batch.LabelBatch.entries",
+    "pgcad.labels.batch.LabelBatch.hits",
+    "pgcad.labels.batch.LabelBatch.locate",
+    "pgcad.labels.batch.LabelBatch.match_mask",
+    "pgcad.labels.batch.LabelBatch.owner_array",
+    "pgcad.labels.batch.LabelBatch.row_dict",
+    "pgcad.labels.batch.LabelBatch.row_seq",
+    "pgcad.labels.batch.LabelBatch.rows_of",
+    "pgcad.labels.batch.LabelBatch.take",
+    "pgcad.labels.columns.ArrayColumn.eq",
+    "pgcad.labels.columns.ArrayColumn.get",
+    "pgcad.labels.columns.ArrayColumn.present",
+    "pgcad.labels.columns.ArrayColumn.take",
+    "pgcad.labels.columns.ArrayColumn.values",
+    "pgcad.labels.columns.CodedColumn.eq",
+    "pgcad.labels.columns.CodedColumn.from_values",
+    "pgcad.labels.columns.CodedColumn.get",
+    "pgcad.labels.columns.CodedColumn.present",
+    "pgcad.labels.columns.CodedColumn.take",
+    "pgcad.labels.columns.CodedColumn.values",
+    "pgcad.labels.columns.ConstColumn.eq",
+    "pgcad.labels.columns.ConstColumn.get",
+    "pgcad.labels.columns.ConstColumn.present",
+    "pgcad.labels.columns.ConstColumn.take",
+    "pgcad.labels.columns.ConstColumn.values",
+    "pgcad.labels.entries.LabelEntries.of",
+    "pgcad.labels.entries.ShapeLabelEntries",
+    "pgcad.labels.shape_index.OwnerIndex.candidates",
+    "pgcad.labels.shape_index.OwnerIndex.truncate",
+    "pgcad.labels.shape_index.ShapeRows.add",
+    "pgcad.labels.shape_index.ShapeRows.batches",
+    "pgcad.labels.shape_index.ShapeRows.of",
+    "pgcad.labels.shape_index.ShapeRows.truncate",
+    "pgcad.labels.store.LabelSnapshot",
+    "pgcad.labels.store.LabelStore.add_batch",
+    "pgcad.labels.store.LabelStore.add_columns",
+    "pgcad.labels.store.LabelStore.add_rows",
+    "pgcad.labels.store.LabelStore.copy_labels",
+    "pgcad.labels.store.LabelStore.equals",
+    "pgcad.labels.store.LabelStore.latest",
+    "pgcad.labels.store.LabelStore.latest_many",
+    "pgcad.labels.store.LabelStore.match",
+    "pgcad.labels.store.LabelStore.next_seq",
+    "pgcad.labels.store.LabelStore.of_type",
+    "pgcad.labels.store.LabelStore.restore",
+    "pgcad.labels.store.LabelStore.truncate",
+    "pgcad.labels.store.LabelStore.values",
+    "pgcad.labels.values.Label.to_dict",
+    "pgcad.labels.views.Labels.exists",
+    "pgcad.labels.views.Labels.get",
+    "pgcad.labels.views.Labels.to_list",
+    "pgcad.measure.areas",
+    "pgcad.measure.centroids",
+    "pgcad.measure.expand",
+    "pgcad.measure.lengths",
+    "pgcad.measure.normals",
+    "pgcad.measure.volumes",
+    "pgcad.mesh.TriangleMesh",
+    "pgcad.mesh.triangulate_faces",
+    "pgcad.model.Model.add_compounds",
+    "pgcad.model.Model.add_edge",
+    "pgcad.model.Model.add_edges",
+    "pgcad.model.Model.add_face",
+    "pgcad.model.Model.add_faces",
+    "pgcad.model.Model.add_shells",
+    "pgcad.model.Model.add_solids",
+    "pgcad.model.Model.add_vertex",
+    "pgcad.model.Model.add_vertices",
+    "pgcad.model.Model.add_wire",
+    "pgcad.model.Model.add_wires",
+    "pgcad.model.Model.count",
+    "pgcad.model.Model.material_ids",
+    "pgcad.model.Model.material_index",
+    "pgcad.model.Model.positions",
+    "pgcad.model.Model.wire_vertices",
+    "pgcad.ops.base.Operation.apply",
+    "pgcad.ops.base.Operation.label",
+    "pgcad.ops.base.Operation.selection",
+    "pgcad.ops.base.Operation.set_condition",
+    "pgcad.ops.base.Operation.set_value",
+    "pgcad.ops.base.Operation.values_for",
+    "pgcad.ops.boolean.boolean_shells",
+    "pgcad.ops.extrusion.extrude_faces",
+    "pgcad.ops.inset.Setback.on",
+    "pgcad.ops.pieces.FacePlanes",
+    "pgcad.ops.pieces.label_pieces",
+    "pgcad.ops.rebuild.rebuild_shells",
+    "pgcad.ops.sizes.Piece",
+    "pgcad.ops.split.Split.set_axis",
+    "pgcad.query.Expr.dot",
+    "pgcad.query.Expr.evaluate",
+    "pgcad.query.Expr.is_close",
+    "pgcad.query.Expr.isin",
+    "pgcad.roofs.assemble.Outcome",
+    "pgcad.roofs.assemble.assemble",
+    "pgcad.roofs.bands.Skeleton",
+    "pgcad.roofs.bands.avoid_nodes",
+    "pgcad.roofs.bands.half_hip",
+    "pgcad.roofs.bands.interp_rows",
+    "pgcad.roofs.bands.quiet_level",
+    "pgcad.roofs.bands.skeleton_available",
+    "pgcad.roofs.bands.split_bands",
+    "pgcad.roofs.bands.unimodal_faces",
+    "pgcad.roofs.footprint.Footprints.subset",
+    "pgcad.roofs.footprint.Footprints.weld_radius",
+    "pgcad.roofs.footprint.Footprints.without_corners",
+    "pgcad.roofs.footprint.Frames",
+    "pgcad.roofs.footprint.kernel_centers",
+    "pgcad.roofs.footprint.longest_outer_edge",
+    "pgcad.roofs.footprint.overhang_offset",
+    "pgcad.roofs.footprint.scales",
+    "pgcad.roofs.footprint.star_center",
+    "pgcad.roofs.kinds.edge_weights",
+    "pgcad.roofs.kinds.fit_height",
+    "pgcad.roofs.kinds.flat0_soup",
+    "pgcad.roofs.kinds.flat_soup",
+    "pgcad.roofs.kinds.onion_soup",
+    "pgcad.roofs.kinds.prism_soup",
+    "pgcad.roofs.kinds.profile",
+    "pgcad.roofs.kinds.pyramid_soup",
+    "pgcad.roofs.kinds.skeleton_soup",
+    "pgcad.roofs.kinds.skillion_soup",
+    "pgcad.roofs.params.Roof.pitch_or_default",
+    "pgcad.roofs.params.as_roof",
+    "pgcad.roofs.params.public_kind",
+    "pgcad.roofs.soup.Pieces",
+    "pgcad.roofs.soup.Pieces.faces",
+    "pgcad.roofs.soup.bottom_faces",
+    "pgcad.roofs.soup.check_soup",
+    "pgcad.roofs.soup.cluster",
+    "pgcad.roofs.soup.concat_soups",
+    "pgcad.roofs.soup.keep_roofs",
+    "pgcad.roofs.soup.newell",
+    "pgcad.roofs.soup.planar",
+    "pgcad.roofs.soup.triangulate",
+    "pgcad.roofs.soup.validate",
+    "pgcad.roofs.soup.weld",
+    "pgcad.scope.Scope.to_local",
+    "pgcad.scope.scope_of",
+    "pgcad.scope.scopes",
+    "pgcad.shapelist.ShapeList.all",
+    "pgcad.shapelist.ShapeList.containing",
+    "pgcad.shapelist.ShapeList.group_by",
+    "pgcad.shapelist.ShapeList.intersecting",
+    "pgcad.shapelist.ShapeList.label_values",
+    "pgcad.shapelist.ShapeList.mask",
+    "pgcad.shapelist.ShapeList.nearest",
+    "pgcad.shapelist.ShapeList.of_type",
+    "pgcad.shapelist.ShapeList.of_type_range",
+    "pgcad.shapelist.ShapeList.set_material",
+    "pgcad.shapelist.ShapeList.show",
+    "pgcad.shapelist.ShapeList.sort_by",
+    "pgcad.shapelist.ShapeList.unique",
+    "pgcad.shapelist.ShapeList.values",
+    "pgcad.spatial.SpatialIndex.geometry",
+    "pgcad.spatial.SpatialIndex.query_within",
+    "pgcad.spatial.SpatialIndex.refresh",
+    "pgcad.spatial.SpatialIndex.size",
+    "pgcad.spatial.geometries",
+    "pgcad.spatial.index_of",
+    "pgcad.spatial.neighbor_counts",
+    "pgcad.spatial.pairs_within",
+    "pgcad.spatial.z_ranges",
+    "pgcad.testing.convex_polygons",
+    "pgcad.testing.lshape",
+    "pgcad.testing.rectilinear_polygons",
+    "pgcad.testing.ring_area",
+    "pgcad.testing.star_polygons",
+    "pgcad.testing.tshape",
+    "pgcad.testing.ushape",
+    "pgcad.topology.edge.edge_between",
+    "pgcad.topology.edge.edge_index",
+    "pgcad.topology.face.Face.triangulate",
+    "pgcad.topology.face.reversed_face",
+    "pgcad.topology.shape.Shape",
+    "pgcad.topology.shape.Shape.add_label",
+    "pgcad.topology.shape.Shape.neighbors",
+    "pgcad.topology.shape.Shape.show",
+    "pgcad.topology.shape.wrap",
+    "pgcad.topology.wire.wire_from_vertices",
+    "pgcad.transform.Transform.apply",
+    "pgcad.transform.Transform.apply_vectors",
+    "pgcad.transform.Transform.identity",
+    "pgcad.transform.Transform.inverse",
+    "pgcad.transform.Transform.mirror",
+    "pgcad.transform.Transform.rotation",
+    "pgcad.transform.Transform.scaling",
+    "pgcad.transform.Transform.translation",
+    "pgcad.validation.FaceFix",
+    "pgcad.validation.GeometryWarning",
+    "pgcad.validation.RingFix",
+    "pgcad.validation.RingValidation",
+    "pgcad.vector.Vector.cross",
+    "pgcad.vector.Vector.dot",
+    "pgcad.vector.Vector.is_close",
+    "pgcad.vector.Vector.normalized",
+    "pgcad.viewer._model.Model",
+    "pgcad.viewer._model.ViewerError",
+    "pgcad.viewer._model.model_bytes",
+    "pgcad.viewer._model.prepare_model",
+    "pgcad.viewer._model.viewer_js",
+    "pgcad.viewer._page.page_html",
+    "pgcad.viewer._page.script_safe",
+    "pgcad.viewer.chromium.HeadlessChromium.close",
+    "pgcad.viewer.chromium.HeadlessChromium.evaluate",
+    "pgcad.viewer.chromium.HeadlessChromium.navigate",
+    "pgcad.viewer.chromium.HeadlessChromium.resize",
+    "pgcad.viewer.chromium.HeadlessChromium.send",
+    "pgcad.viewer.chromium.HeadlessChromium.wait_for",
+    "pgcad.viewer.notebook.InlineViewer",
+    "pgcad.viewer.notebook.InlineViewer.html",
+    "pgcad.viewer.notebook.InlineViewer.save",
+    "pgcad.viewer.render.Renderer.close",
+    "pgcad.viewer.render.Renderer.open",
+    "pgcad.viewer.render.Renderer.render",
+    "pgcad.viewer.render.find_chromium",
+    "pgcad.viewer.render.render",
+    "pgcad.viewer.server.ViewerServer.serve_forever",
+    "pgcad.viewer.server.ViewerServer.start",
+    "pgcad.viewer.server.ViewerServer.stop",
+    "pgcad.viewer.server.serve",
+}
+
+_EXAMPLES = re.compile(r"^Examples\n-{3,}\n", re.MULTILINE)
+
+
+def _modules() -> Iterator[Any]:
+    yield pgcad
+    for info in pkgutil.walk_packages(pgcad.__path__, "pgcad."):
+        if info.name == "pgcad._core":
+            continue
+        yield importlib.import_module(info.name)
+
+
+def _own_doc(obj: Any) -> str:
+    """The object's own docstring (not one inherited from a base class), dedented."""
+    doc = vars(obj).get("__doc__") if inspect.isclass(obj) else obj.__doc__
+    return inspect.cleandoc(doc) if isinstance(doc, str) else ""
+
+
+def public_names() -> dict[str, tuple[Any, bool]]:
+    """``module.qualname`` -> (object, whether it needs an ``Examples`` section).
+
+    Examples
+    --------
+    >>> names = public_names()
+    >>> names["pgcad.topology.face.Face"][1], names["pgcad.topology.face.Face.area"][1]
+    (True, False)
+    """
+    names: dict[str, tuple[Any, bool]] = {}
+    for module in _modules():
+        for name in getattr(module, "__all__", ()):
+            obj = getattr(module, name, None)
+            if not (inspect.isclass(obj) or inspect.isfunction(obj)):
+                continue
+            if not getattr(obj, "__module__", "").startswith("pgcad"):
+                continue
+            key = f"{obj.__module__}.{obj.__qualname__}"
+            names[key] = (obj, True)
+            if not inspect.isclass(obj):
+                continue
+            for attr, member in vars(obj).items():
+                if attr.startswith("_"):
+                    continue
+                if isinstance(member, staticmethod | classmethod):
+                    member = member.__func__
+                if inspect.isfunction(member):
+                    names[f"{key}.{attr}"] = (member, True)
+                elif isinstance(member, property):
+                    names[f"{key}.{attr}"] = (member, False)
+    return names
+
+
+def missing_docs() -> dict[str, str]:
+    """``module.qualname`` -> what is missing (``"docstring"`` or ``"Examples"``).
+
+    Examples
+    --------
+    >>> set(missing_docs().values()) <= {"docstring", "Examples"}
+    True
+    """
+    missing: dict[str, str] = {}
+    for key, (obj, needs_examples) in public_names().items():
+        doc = _own_doc(obj)
+        if not doc:
+            missing[key] = "docstring"
+        elif needs_examples and not _EXAMPLES.search(doc):
+            missing[key] = "Examples"
+    return missing
+
+
+def test_public_names_are_found() -> None:
+    names = public_names()
+    assert len(names) > 400
+    for key in ("pgcad.shapelist.ShapeList", "pgcad.io.write", "pgcad.ops.split.Split"):
+        assert key in names
+
+
+def test_every_public_name_has_a_docstring_with_an_example() -> None:
+    missing = missing_docs()
+    new = {k: v for k, v in missing.items() if k not in MISSING_DOCS}
+    report = "\n".join(f"  {k}: no {v}" for k, v in sorted(new.items()))
+    assert not new, f"{len(new)} public names lack documentation:\n{report}"
+
+
+def test_the_allowlist_only_shrinks() -> None:
+    stale = sorted(MISSING_DOCS - set(missing_docs()))
+    assert not stale, (
+        "documented (or gone) but still in MISSING_DOCS; delete them there:\n  "
+        + "\n  ".join(stale)
+    )
