@@ -86,27 +86,59 @@ class Column:
         return start
 
     def extend(self, values: ArrayLike) -> int:
-        """Append rows and return the index of the first one."""
+        """Append rows and return the index of the first one.
+
+        Parameters
+        ----------
+        values : array_like, shape (k,) or (k, width)
+            The rows.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([5, 6, 7]), c.extend([8]), c.view()
+        (0, 3, array([5, 6, 7, 8]))
+        """
         if self._pending:
             self._flush()
         return self._extend(np.asarray(values, dtype=self._buf.dtype))
 
     def append(self, row: Any) -> int:
-        """Append one row (a scalar, or a tuple of ``width`` values); return its index."""
+        """Append one row (a scalar, or a tuple of ``width`` values); return its index.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.append(4), c.append(9), c.view()
+        (0, 1, array([4, 9]))
+        """
         p = self._pending
         p.append(row)
         return self._n + len(p) - 1
 
     def append_many(self, rows: list[Any]) -> int:
-        """Append a few rows given as a Python list; return the index of the first one."""
+        """Append a few rows given as a Python list; return the index of the first one.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.append(1), c.append_many([2, 3]), len(c)
+        (0, 1, 3)
+        """
         p = self._pending
         start = self._n + len(p)
         p.extend(rows)
         return start
 
     def item(self, i: int) -> Any:
-        """Row ``i`` as a Python value (a tuple or list for rows of width > 0), without a
-        flush."""
+        """Row ``i`` as a Python value (a tuple or list for rows of width > 0), without a flush.
+
+        Examples
+        --------
+        >>> c = Column(np.float64, 2)
+        >>> c.extend([[0, 1], [2, 3]]), c.item(1), c.item(-1)
+        (0, [2.0, 3.0], [2.0, 3.0])
+        """
         n = self._n
         if i >= n:
             return self._pending[i - n]
@@ -115,7 +147,14 @@ class Column:
         return self._buf[i].tolist()
 
     def items(self, a: int, b: int) -> list[Any]:
-        """Rows ``a:b`` as a Python list, without a flush."""
+        """Rows ``a:b`` as a Python list, without a flush.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2, 3]), c.append(4), c.items(1, 4)
+        (0, 3, [2, 3, 4])
+        """
         n = self._n
         if a >= n:
             return self._pending[a - n : b - n]
@@ -124,11 +163,26 @@ class Column:
         return self._buf[a:n].tolist() + self._pending[: b - n]  # type: ignore[no-any-return]
 
     def last(self) -> Any:
-        """The last row as a Python value (for offset columns)."""
+        """The last row as a Python value (for offset columns).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([0, 3]), c.last()
+        (0, 3)
+        """
         return self._pending[-1] if self._pending else self._buf[self._n - 1].tolist()
 
     def reserve(self, n: int) -> None:
-        """Make room for ``n`` more rows without further reallocation."""
+        """Make room for ``n`` more rows without further reallocation.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.reserve(1000)
+        >>> c.extend(np.arange(1000)), len(c)
+        (0, 1000)
+        """
         if self._pending:
             self._flush()
         need = self._n + n
@@ -138,14 +192,34 @@ class Column:
             self._buf = new
 
     def truncate(self, n: int) -> None:
-        """Drop every row from ``n`` on (used to roll back a failed bulk append)."""
+        """Drop every row from ``n`` on (used to roll back a failed bulk append).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2, 3, 4]), c.truncate(2), c.view()
+        (0, None, array([1, 2]))
+        """
         if self._pending:
             self._flush()
         self._n = min(n, self._n)
         self._view = None
 
     def view(self) -> NDArray:
-        """Read-only view of the stored rows (valid until the next append)."""
+        """Read-only view of the stored rows (valid until the next append).
+
+        Returns
+        -------
+        ndarray, shape (n,) or (n, width)
+            The rows, not writeable.
+
+        Examples
+        --------
+        >>> c = Column(np.float64, 3)
+        >>> v = c.extend([[1, 2, 3]]) or c.view()
+        >>> v.shape, v.flags.writeable
+        ((1, 3), False)
+        """
         if self._pending:
             self._flush()
         if self._view is None:
@@ -155,18 +229,48 @@ class Column:
         return self._view
 
     def writable(self) -> NDArray:
-        """Writable view of the stored rows (for columns that are set later, e.g. materials)."""
+        """Writable view of the stored rows (for columns that are set later, e.g. materials).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([0, 0, 0])
+        0
+        >>> c.writable()[1] = 7
+        >>> c.view()
+        array([0, 7, 0])
+        """
         if self._pending:
             self._flush()
         self._view = None
         return self._buf[: self._n]
 
     def copy(self) -> NDArray:
-        """A copy of the stored rows (for snapshots)."""
+        """A copy of the stored rows (for snapshots).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2])
+        0
+        >>> saved = c.copy()
+        >>> c.append(3), saved
+        (2, array([1, 2]))
+        """
         return self.view().copy()
 
     def restore(self, rows: NDArray) -> None:
-        """Replace the stored rows by ``rows`` (the inverse of :meth:`copy`)."""
+        """Replace the stored rows by ``rows`` (the inverse of :meth:`copy`).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2])
+        0
+        >>> saved = c.copy()
+        >>> c.extend([3, 4]), c.restore(saved), c.view()
+        (2, None, array([1, 2]))
+        """
         self.truncate(0)
         self._extend(np.asarray(rows, dtype=self._buf.dtype))
 
@@ -243,7 +347,25 @@ def offsets_from_lengths(lengths: ArrayLike) -> NDArray[np.int64]:
 
 
 def csr_lengths(offsets: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Lengths of the given CSR rows."""
+    """Lengths of the given CSR rows.
+
+    Parameters
+    ----------
+    offsets : ndarray of int64, shape (n + 1,)
+        CSR offsets.
+    rows : ndarray of int64, shape (k,)
+        Row numbers.
+
+    Returns
+    -------
+    ndarray of int64, shape (k,)
+        ``offsets[rows + 1] - offsets[rows]``.
+
+    Examples
+    --------
+    >>> csr_lengths(np.array([0, 3, 4, 8]), np.array([2, 0]))
+    array([4, 3])
+    """
     return offsets[rows + 1] - offsets[rows]
 
 

@@ -232,7 +232,24 @@ class Frame:
         return self.source_crs == self.crs
 
     def to_local(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
-        """Source coordinates ``(n,)``, ``(n,)`` -> local ``(n, 2)`` metres."""
+        """Source coordinates -> local metres.
+
+        Parameters
+        ----------
+        x, y : array_like, shape (n,)
+            Source coordinates (lon, lat degrees for OSM).
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            Local x, y in metres.
+
+        Examples
+        --------
+        >>> f = local_frame([24.93, 60.16, 24.95, 60.18], tmerc_crs(24.94, 60.17), origin=(0, 0))
+        >>> f.to_local([24.94], [60.17])
+        array([[0., 0.]])
+        """
         x = np.asarray(x, dtype=np.float64)
         y = np.asarray(y, dtype=np.float64)
         if self.identity:
@@ -242,12 +259,28 @@ class Frame:
         return np.column_stack([np.asarray(wx) - self.origin[0], np.asarray(wy) - self.origin[1]])
 
     def to_world(self, local: ArrayLike) -> NDArray[np.float64]:
-        """Local ``(n, 2)`` or ``(n, 3)`` -> world coordinates (same shape)."""
+        """Local ``(n, 2)`` or ``(n, 3)`` -> world coordinates (same shape): ``local + origin``.
+
+        Examples
+        --------
+        >>> f = Frame("EPSG:32635", origin=np.array([385944.0, 6672301.0, 0.0]))
+        >>> f.to_world([[0.0, 0.0], [10.0, 5.0]])
+        array([[ 385944., 6672301.],
+               [ 385954., 6672306.]])
+        """
         a = np.asarray(local, dtype=np.float64)
         return a + self.origin[: a.shape[-1]]
 
     def to_source(self, x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], ...]:
-        """Local ``(n,)``, ``(n,)`` -> source coordinates ``(x, y)``."""
+        """Local ``(n,)``, ``(n,)`` -> source coordinates ``(x, y)``.
+
+        Examples
+        --------
+        >>> f = local_frame([24.93, 60.16, 24.95, 60.18], tmerc_crs(24.94, 60.17), origin=(0, 0))
+        >>> x, y = f.to_source([0.0], [0.0])
+        >>> x.round(9).tolist(), y.round(9).tolist()
+        ([24.94], [60.17])
+        """
         wx = np.asarray(x, dtype=np.float64) + self.origin[0]
         wy = np.asarray(y, dtype=np.float64) + self.origin[1]
         if self.identity:
@@ -256,21 +289,47 @@ class Frame:
         return np.asarray(sx), np.asarray(sy)
 
     def to_lonlat(self, x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], ...]:
-        """Local ``(n,)``, ``(n,)`` -> WGS84 ``(lon, lat)`` degrees."""
+        """Local ``(n,)``, ``(n,)`` -> WGS84 ``(lon, lat)`` degrees.
+
+        Examples
+        --------
+        >>> f = local_frame([24.93, 60.16, 24.95, 60.18], tmerc_crs(24.94, 60.17), origin=(0, 0))
+        >>> lon, lat = f.to_lonlat([0.0], [0.0])
+        >>> lon.round(9).tolist(), lat.round(9).tolist()
+        ([24.94], [60.17])
+        """
         wx = np.asarray(x, dtype=np.float64) + self.origin[0]
         wy = np.asarray(y, dtype=np.float64) + self.origin[1]
         lo, la = transformer(self.crs, WGS84).transform(wx, wy)
         return np.asarray(lo), np.asarray(la)
 
     def transform_geometries(self, geoms: ArrayLike) -> NDArray[np.object_]:
-        """Shapely geometries ``(n,)`` in source coordinates -> local metres (z dropped)."""
+        """Shapely geometries ``(n,)`` in source coordinates -> local metres (z dropped).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> f = local_frame([24.93, 60.16, 24.95, 60.18], tmerc_crs(24.94, 60.17), origin=(0, 0))
+        >>> (g,) = f.transform_geometries([shapely.Point(24.94, 60.17)])
+        >>> g.x, g.y
+        (0.0, 0.0)
+        """
         g = np.asarray(geoms, dtype=object)
         if len(g) == 0:
             return g
         return shapely.transform(g, lambda c: self.to_local(c[:, 0], c[:, 1]))
 
     def apply_to(self, model: Any) -> None:
-        """Set ``model.crs`` and ``model.origin``."""
+        """Set ``model.crs`` and ``model.origin``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> m = pgcad.Model()
+        >>> Frame("EPSG:32635", origin=np.array([385944.0, 6672301.0, 0.0])).apply_to(m)
+        >>> m.crs, m.origin.tolist()
+        ('EPSG:32635', [385944.0, 6672301.0, 0.0])
+        """
         model.crs = self.crs
         model.origin = np.array(self.origin, dtype=np.float64)
 

@@ -8,7 +8,20 @@ __all__ = ["FormatError", "GeometryError", "PgcadError"]
 
 
 class PgcadError(Exception):
-    """Base class of every error pgcad raises on purpose."""
+    """Base class of every error pgcad raises on purpose.
+
+    Catch it to handle any pgcad failure at once; the subclasses say what kind.
+
+    Examples
+    --------
+    >>> issubclass(GeometryError, PgcadError), issubclass(FormatError, PgcadError)
+    (True, True)
+    >>> try:
+    ...     raise FormatError("no such format")
+    ... except PgcadError as e:
+    ...     print(e)
+    no such format
+    """
 
 
 class GeometryError(PgcadError, ValueError):

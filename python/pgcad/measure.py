@@ -30,6 +30,35 @@ def expand(
     Returns the sub-shape indices and, for each, the position in the input of the
     shape it came from. Shapes of a lower type than ``target`` contribute nothing;
     shapes of type ``target`` contribute themselves.
+
+    Parameters
+    ----------
+    model : Model
+    types : ndarray of int8, shape (n,)
+        Shape types (``ShapeType`` values).
+    idx : ndarray of int64, shape (n,)
+        Shape indices.
+    target : int
+        The sub-shape type wanted.
+
+    Returns
+    -------
+    indices : ndarray of int64, shape (k,)
+        The sub-shapes.
+    owner : ndarray of int64, shape (k,)
+        Per sub-shape, the position in ``idx`` of the shape it belongs to.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    ...     box = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> faces, owner = expand(m, box.types, box.indices, int(ShapeType.FACE))
+    >>> len(faces), owner.tolist()
+    (6, [0, 0, 0, 0, 0, 0])
     """
     t = np.asarray(types, dtype=np.int8)
     i = np.asarray(idx, dtype=np.int64)
@@ -101,7 +130,21 @@ def _by_type(types: NDArray[np.int8], t: int) -> NDArray[np.int64]:
 
 
 def areas(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Area per shape ``(n,)``: faces; shells, solids and compounds sum their faces."""
+    """Area per shape ``(n,)``: faces; shells, solids and compounds sum their faces.
+
+    NaN for shapes without an area (vertices, edges, wires).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    ...     box = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> areas(m, box.types, box.indices)
+    array([22.])
+    """
     out = np.full(len(idx), np.nan)
     fa = model.f_area.view()
     sel = _by_type(types, _F)
@@ -114,7 +157,20 @@ def areas(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDAr
 
 
 def normals(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Unit normal per shape ``(n, 3)`` for faces (NaN rows for other shapes)."""
+    """Unit normal per shape ``(n, 3)`` for faces (NaN rows for other shapes).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    ...     box = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> top = box.unfold(ShapeType.FACE).labeled(Location="Top")
+    >>> normals(m, top.types, top.indices)
+    array([[0., 0., 1.]])
+    """
     out = np.full((len(idx), 3), np.nan)
     sel = _by_type(types, _F)
     out[sel] = model.f_normal.view()[idx[sel]]
@@ -122,8 +178,22 @@ def normals(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ND
 
 
 def centroids(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Centroid per shape ``(n, 3)``: the vertex position, edge midpoint, area centroid of
-    faces, area-weighted centroid of the faces of higher shapes, vertex mean of wires."""
+    """Centroid per shape ``(n, 3)``.
+
+    The vertex position, edge midpoint, area centroid of faces, area-weighted centroid
+    of the faces of higher shapes, vertex mean of wires.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    ...     box = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> centroids(m, box.types, box.indices)
+    array([[1. , 0.5, 1.5]])
+    """
     out = np.full((len(idx), 3), np.nan)
     pos = model.pos.view()
     sel = _by_type(types, _V)
@@ -153,7 +223,20 @@ def centroids(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> 
 
 
 def lengths(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Length per shape ``(n,)``: edges, and wires (sum of their edges)."""
+    """Length per shape ``(n,)``: edges, and wires (sum of their edges); NaN for others.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    ...     box = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> w = f.outer
+    >>> lengths(m, np.array([int(w.type)], np.int8), np.array([w.index]))
+    array([6.])
+    """
     out = np.full(len(idx), np.nan)
     pos = model.pos.view()
     ev = model.ev.view()
@@ -175,6 +258,17 @@ def volumes(model: Model, types: NDArray[np.int8], idx: NDArray[np.int64]) -> ND
 
     Only closed, consistently oriented shells have a volume: open or misoriented shells
     (and shapes of other types) get NaN, never a wrong number.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, FaceExtrusion, ShapeType, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    ...     box = FaceExtrusion("E", [f]).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> volumes(m, box.types, box.indices)
+    array([6.])
     """
     out = np.full(len(idx), np.nan)
     sel = _by_type(types, _SH)

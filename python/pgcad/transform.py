@@ -33,12 +33,24 @@ class Transform:
 
     @classmethod
     def identity(cls) -> Transform:
-        """The identity."""
+        """The identity.
+
+        Examples
+        --------
+        >>> Transform.identity().apply([[1.0, 2.0, 3.0]])
+        array([[1., 2., 3.]])
+        """
         return cls()
 
     @classmethod
     def translation(cls, v: ArrayLike) -> Transform:
-        """Translation by ``v``."""
+        """Translation by ``v``, a 3-vector.
+
+        Examples
+        --------
+        >>> Transform.translation((1, 0, 0)).apply([[0.0, 0.0, 0.0]])
+        array([[1., 0., 0.]])
+        """
         m = np.eye(4)
         m[:3, 3] = np.asarray(v, dtype=float)[:3]
         return cls(m)
@@ -47,7 +59,14 @@ class Transform:
     def rotation(
         cls, axis: ArrayLike, degrees: float, center: ArrayLike | None = None
     ) -> Transform:
-        """Rotation by ``degrees`` about ``axis`` through ``center`` (the origin by default)."""
+        """Rotation by ``degrees`` about ``axis`` through ``center`` (the origin by default).
+
+        Examples
+        --------
+        >>> t = Transform.rotation((0, 0, 1), 90, center=(1, 0, 0))
+        >>> t.apply([[2.0, 0.0, 0.0]]).round(9)
+        array([[1., 1., 0.]])
+        """
         a = np.asarray(axis, dtype=float)
         n = np.linalg.norm(a)
         if n == 0:
@@ -65,14 +84,29 @@ class Transform:
 
     @classmethod
     def scaling(cls, s: float | ArrayLike, center: ArrayLike | None = None) -> Transform:
-        """Uniform (a number) or per-axis (3 numbers) scaling about ``center``."""
+        """Uniform (a number) or per-axis (3 numbers) scaling about ``center``.
+
+        Examples
+        --------
+        >>> Transform.scaling(2).apply([[1.0, 1.0, 1.0]])
+        array([[2., 2., 2.]])
+        >>> Transform.scaling((1, 1, 3), center=(0, 0, 1)).apply([[1.0, 1.0, 2.0]])
+        array([[1., 1., 4.]])
+        """
         m = np.eye(4)
         m[:3, :3] = np.diag(np.broadcast_to(np.asarray(s, dtype=float), (3,)))
         return cls._about(m, center)
 
     @classmethod
     def mirror(cls, normal: ArrayLike, point: ArrayLike = (0, 0, 0)) -> Transform:
-        """Reflection in the plane through ``point`` with ``normal``."""
+        """Reflection in the plane through ``point`` with ``normal``.
+
+        Examples
+        --------
+        >>> m = Transform.mirror((1, 0, 0), point=(1, 0, 0))
+        >>> m.apply([[3.0, 2.0, 0.0]]), m.is_orientation_reversing
+        (array([[-1.,  2.,  0.]]), True)
+        """
         nv = np.asarray(normal, dtype=float)
         nv = nv / np.linalg.norm(nv)
         m = np.eye(4)
@@ -92,7 +126,14 @@ class Transform:
         return Transform(self.matrix @ other.matrix)
 
     def inverse(self) -> Transform:
-        """The inverse transform."""
+        """The inverse transform.
+
+        Examples
+        --------
+        >>> t = Transform.translation((1, 2, 3)) @ Transform.scaling(2)
+        >>> (t.inverse() @ t) == Transform.identity()
+        True
+        """
         return Transform(np.linalg.inv(self.matrix))
 
     @property
@@ -101,12 +142,46 @@ class Transform:
         return bool(np.linalg.det(self.matrix[:3, :3]) < 0)
 
     def apply(self, points: ArrayLike) -> NDArray[np.float64]:
-        """Transform ``(n, 3)`` points."""
+        """Transform points.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 3)
+            Points.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            The transformed points.
+
+        Examples
+        --------
+        >>> Transform.translation((0, 0, 5)).apply([[1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+        array([[1., 1., 5.],
+               [0., 0., 6.]])
+        """
         p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         return p @ self.matrix[:3, :3].T + self.matrix[:3, 3]
 
     def apply_vectors(self, vectors: ArrayLike) -> NDArray[np.float64]:
-        """Transform ``(n, 3)`` direction vectors (no translation)."""
+        """Transform direction vectors (the linear part only: no translation).
+
+        Parameters
+        ----------
+        vectors : array_like, shape (n, 3)
+            Directions.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            The transformed directions (not renormalised).
+
+        Examples
+        --------
+        >>> t = Transform.translation((5, 5, 5)) @ Transform.scaling(2)
+        >>> t.apply_vectors([[0.0, 0.0, 1.0]])
+        array([[0., 0., 2.]])
+        """
         return np.asarray(vectors, dtype=np.float64).reshape(-1, 3) @ self.matrix[:3, :3].T
 
     def __eq__(self, other: object) -> bool:

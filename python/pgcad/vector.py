@@ -45,18 +45,41 @@ class Vector:
         return math.sqrt(sum(c * c for c in self._v))
 
     def normalized(self) -> Vector:
-        """This vector scaled to length 1."""
+        """This vector scaled to length 1.
+
+        Raises
+        ------
+        ValueError
+            For the zero vector.
+
+        Examples
+        --------
+        >>> Vector(3, 0, 4).normalized()
+        Vector(0.6, 0.0, 0.8)
+        """
         n = self.length
         if n == 0:
             raise ValueError("cannot normalise a zero-length Vector")
         return self / n
 
     def dot(self, other: ArrayLike) -> float:
-        """Dot product."""
+        """Dot product with a vector or any 3-sequence.
+
+        Examples
+        --------
+        >>> Vector(1, 2, 3).dot((4, 5, 6))
+        32.0
+        """
         return float(np.dot(self._v, np.asarray(other, dtype=float)))
 
     def cross(self, other: ArrayLike) -> Vector:
-        """Cross product."""
+        """Cross product with a vector or any 3-sequence.
+
+        Examples
+        --------
+        >>> Vector(0, 1, 0).cross((0, 0, 1))
+        Vector(1.0, 0.0, 0.0)
+        """
         return Vector(np.cross(self._v, np.asarray(other, dtype=float)))
 
     def __array__(self, dtype: Any = None, copy: Any = None) -> NDArray[np.float64]:
@@ -102,7 +125,13 @@ class Vector:
         return hash(self._v)
 
     def is_close(self, o: ArrayLike, tol: float = 1e-9) -> bool:
-        """Whether ``o`` is within ``tol`` of this vector."""
+        """Whether ``o`` is within ``tol`` of this vector (absolute, per component).
+
+        Examples
+        --------
+        >>> Vector(1, 0, 0).is_close((1, 1e-12, 0)), Vector(1, 0, 0).is_close((1.1, 0, 0))
+        (True, False)
+        """
         return bool(np.allclose(self._v, np.asarray(o, dtype=float), atol=tol, rtol=0))
 
     def __repr__(self) -> str:
