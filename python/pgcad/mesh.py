@@ -34,10 +34,23 @@ class TriangleMesh:
         Model vertex index of each corner.
     triangle_face : (m,) int64
         Position (in the input face array) of the face of each triangle (provenance).
-    face_normals : (k,) float64
+    face_normals : (k, 3) float64
         Unit normal of each input face.
     normals : (n, 3) float64
         Face normal at each corner (computed on access).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    >>> mesh = triangulate_faces(m, np.array([f.index]))
+    >>> mesh.vertices.shape, mesh.triangles.shape, mesh.triangle_face.tolist()
+    ((4, 3), (2, 3), [0, 0])
+    >>> mesh.normals[0]
+    array([0., 0., 1.])
     """
 
     vertices: NDArray[np.float64]
@@ -54,10 +67,32 @@ class TriangleMesh:
 
 
 def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
-    """Triangulate faces ``(k,) int64`` of a model in one batch call.
+    """Triangulate faces of a model in one batch call.
 
     Each face is projected into its own plane (x along its first edge, y = normal x x)
     and ear-clipped with holes by ``pgcad._core.triangulate_batch``.
+
+    Parameters
+    ----------
+    model : Model
+    faces : ndarray of int64, shape (k,)
+        Face indices.
+
+    Returns
+    -------
+    TriangleMesh
+        The corners and triangles, with the face of each.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     ring = [Vertex(0, 0, 0), Vertex(2, 0, 0), Vertex(2, 1, 0), Vertex(0, 1, 0)]
+    ...     f = Face(Wire(ring, closed=True))
+    >>> mesh = triangulate_faces(m, np.array([f.index, f.index]))
+    >>> len(mesh.triangles), mesh.triangle_face.tolist()
+    (4, [0, 0, 1, 1])
     """
     faces = np.asarray(faces, dtype=np.int64)
     verts, ring_len, ring_face, _ring_no = face_corners(model, faces)

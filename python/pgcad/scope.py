@@ -44,13 +44,41 @@ class Scope:
     size: tuple[float, float, float]
 
     def to_local(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``(n, 3)`` world points in scope coordinates (metres along x, y, z)."""
+        """World points in scope coordinates (metres along x, y, z from the origin).
+
+        Parameters
+        ----------
+        points : ndarray, shape (n, 3)
+            World points.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(1, 0), pgcad.Vertex(5, 0), pgcad.Vertex(5, 2),
+        ...                pgcad.Vertex(1, 2)], closed=True))
+        >>> f.scope.to_local(np.array([[5.0, 2.0, 0.0]]))
+        array([[4., 2., 0.]])
+        """
         axes = np.array([self.x, self.y, self.z])
         return (np.asarray(points, dtype=float) - np.asarray(self.origin)) @ axes.T
 
 
 def scope_of(shape: Shape) -> Scope:
-    """The scope of one shape."""
+    """The scope of one shape.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(1, 0), pgcad.Vertex(5, 0), pgcad.Vertex(5, 2),
+    ...                pgcad.Vertex(1, 2)], closed=True))
+    >>> s = scope_of(f)
+    >>> s.origin, s.size
+    (Vector(1.0, 0.0, 0.0), (4.0, 2.0, 0.0))
+    """
     o, axes, size = scopes(shape._as_list())
     return Scope(
         Vector(o[0]),
@@ -64,8 +92,29 @@ def scope_of(shape: Shape) -> Scope:
 def scopes(
     shapes: ShapeList,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Vectorized scopes: origins ``(n, 3)``, unit axes ``(n, 3, 3)`` (rows x, y, z) and
-    sizes ``(n, 3)``."""
+    """Vectorized scopes of many shapes.
+
+    Parameters
+    ----------
+    shapes : ShapeList
+        Shapes of one model, any types.
+
+    Returns
+    -------
+    origins : ndarray, shape (n, 3)
+    axes : ndarray, shape (n, 3, 3)
+        Unit axes, rows x, y, z.
+    sizes : ndarray, shape (n, 3)
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(1, 0), pgcad.Vertex(5, 0), pgcad.Vertex(5, 2),
+    ...                pgcad.Vertex(1, 2)], closed=True))
+    >>> origins, axes, sizes = scopes(pgcad.ShapeList([f]))
+    >>> origins, sizes
+    (array([[1., 0., 0.]]), array([[4., 2., 0.]]))
+    """
     m = shapes.model
     t, idx = shapes.types, shapes.indices
     n = len(idx)

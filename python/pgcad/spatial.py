@@ -42,7 +42,29 @@ _MAX_CHUNKS = 6
 
 
 def geometries(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray[np.object_]:
-    """Plan-view shapely geometries ``(n,) object`` of shapes of one type."""
+    """Plan-view shapely geometries of shapes of one type.
+
+    Parameters
+    ----------
+    model : Model
+    shape_type : int
+        A ``ShapeType`` value.
+    idx : ndarray of int64, shape (n,)
+        Shape indices.
+
+    Returns
+    -------
+    ndarray of object, shape (n,)
+        Points, lines or polygons in x, y.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+    >>> [g.wkt for g in geometries(m, int(pgcad.ShapeType.VERTEX), np.array([0, 3]))]
+    ['POINT (0 0)', 'POINT (3 0)']
+    """
     pos = model.pos.view()
     idx = np.asarray(idx, dtype=np.int64)
     n = len(idx)
@@ -88,7 +110,16 @@ def geometries(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray
 
 
 def z_ranges(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray[np.float64]:
-    """``(n, 2) float64`` minimum and maximum z of each shape."""
+    """Minimum and maximum z of each shape: ``(n, 2) float64``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     e = pgcad.Edge(pgcad.Vertex(0, 0, 1), pgcad.Vertex(1, 0, 4))
+    >>> z_ranges(m, int(pgcad.ShapeType.EDGE), np.array([e.index]))
+    array([[1., 4.]])
+    """
     idx = np.asarray(idx, dtype=np.int64)
     pos = model.pos.view()
     if shape_type == 0:
@@ -122,10 +153,25 @@ class SpatialIndex:
 
     @property
     def size(self) -> int:
+        """Number of shapes indexed so far (those added later are indexed at the next query)."""
         return self.chunks[-1][1] if self.chunks else 0
 
     def refresh(self) -> None:
-        """Index the shapes added since the last query."""
+        """Index the shapes added since the last query.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+        >>> ix = index_of(m, pgcad.ShapeType.VERTEX)
+        >>> ix.refresh(); ix.size
+        5
+        >>> with m:
+        ...     v = pgcad.Vertex(9, 0)
+        >>> ix.refresh(); ix.size
+        6
+        """
         n = self.model.count(self.shape_type)
         if n == self.size:
             return
@@ -138,7 +184,28 @@ class SpatialIndex:
         self.chunks.append((start, n, shapely.STRtree(geoms), geoms, z))
 
     def geometry(self, idx: NDArray[np.int64]) -> tuple[NDArray[np.object_], NDArray]:
-        """Plan geometries and z ranges of indexed shapes."""
+        """Plan geometries and z ranges of indexed shapes.
+
+        Parameters
+        ----------
+        idx : ndarray of int64, shape (n,)
+            Shape indices.
+
+        Returns
+        -------
+        geometries : ndarray of object, shape (n,)
+        z : ndarray of float64, shape (n, 2)
+            Minimum and maximum z.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+        >>> g, z = index_of(m, pgcad.ShapeType.VERTEX).geometry(np.array([4]))
+        >>> g[0].wkt, z.tolist()
+        ('POINT (4 0)', [[0.0, 0.0]])
+        """
         self.refresh()
         g = np.empty(len(idx), dtype=object)
         z = np.empty((len(idx), 2))
@@ -154,9 +221,32 @@ class SpatialIndex:
         distance: float,
         target_z: NDArray[np.float64] | None = None,
     ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """Pairs ``(target position, shape index)`` within ``distance`` of each target.
+        """Pairs ``(target position, shape index)`` within ``distance`` of each target (in 3D).
 
-        ``targets`` are shapely geometries, or ``(k, 3)`` points.
+        Parameters
+        ----------
+        targets : ndarray of object, shape (k,), or ndarray of float64, shape (k, 3)
+            Shapely geometries (with ``target_z``), or points.
+        distance : float
+        target_z : ndarray of float64, shape (k, 2), optional
+            Minimum and maximum z of each target geometry (default 0).
+
+        Returns
+        -------
+        target : ndarray of int64, shape (p,)
+            Position in ``targets``.
+        index : ndarray of int64, shape (p,)
+            Index of a shape within ``distance`` of it.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+        >>> ix = index_of(m, pgcad.ShapeType.VERTEX)
+        >>> t, i = ix.query_within(np.array([[0.0, 0, 0], [4, 0, 0]]), 1)
+        >>> t.tolist(), i.tolist()
+        ([0, 0, 1, 1], [0, 1, 3, 4])
         """
         self.refresh()
         if isinstance(targets, np.ndarray) and targets.dtype != object:
@@ -185,7 +275,17 @@ class SpatialIndex:
 
 
 def index_of(model: Model, shape_type: ShapeType | int) -> SpatialIndex:
-    """The model's (lazily built) spatial index of one shape type."""
+    """The model's (lazily built) spatial index of one shape type.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+    >>> ix = index_of(m, pgcad.ShapeType.VERTEX)
+    >>> ix is index_of(m, pgcad.ShapeType.VERTEX), ix.shape_type
+    (True, 0)
+    """
     indexes: dict[int, SpatialIndex] = model.meta.setdefault("_spatial", {})
     t = int(shape_type)
     if t not in indexes:
@@ -276,7 +376,21 @@ def nearest(shapes: ShapeList, point: ArrayLike, k: int = 1) -> NDArray[np.int64
 
 
 def pairs_within(shapes: ShapeList, distance: float) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """All pairs ``(i, j)``, ``i < j``, of positions in ``shapes`` within ``distance``."""
+    """All pairs ``(i, j)``, ``i < j``, of positions in ``shapes`` within ``distance``.
+
+    Returns
+    -------
+    i, j : ndarray of int64, shape (p,)
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+    >>> i, j = pairs_within(vs, 1.0)
+    >>> list(zip(i.tolist(), j.tolist()))
+    [(0, 1), (1, 2), (2, 3), (3, 4)]
+    """
     m = shapes.model
     if len(shapes) == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
@@ -301,8 +415,19 @@ def pairs_within(shapes: ShapeList, distance: float) -> tuple[NDArray[np.int64],
 def neighbor_counts(
     shapes: ShapeList, distance: float, shape_type: ShapeType | int | None = None
 ) -> NDArray[np.int64]:
-    """``(n,) int64`` number of shapes of ``shape_type`` within ``distance`` of each shape
-    (itself not counted); vectorized, one index query for all shapes."""
+    """Number of shapes of ``shape_type`` within ``distance`` of each shape: ``(n,) int64``.
+
+    The shape itself is not counted; vectorized, one index query for all shapes.
+    ``shape_type`` defaults to each shape's own type.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(5)])
+    >>> neighbor_counts(vs, 1.0)
+    array([1, 2, 2, 2, 1])
+    """
     m = shapes.model
     out = np.zeros(len(shapes), dtype=np.int64)
     for t, sel, idx in _per_type(shapes):
