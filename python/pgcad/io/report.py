@@ -38,6 +38,11 @@ class ReportEntry:
         The feature (e.g. ``"way/123"``), if any.
     detail : str
         Free text (the bad value, GEOS's message, ...).
+
+    Examples
+    --------
+    >>> print(ReportEntry("skipped", "incomplete", "way/7", "1 of 2 nodes missing"))
+    skipped way/7: incomplete (1 of 2 nodes missing)
     """
 
     action: Action
@@ -98,12 +103,33 @@ class ImportReport:
 
     # -- recording ---------------------------------------------------------------
     def count_read(self, kind: str, n: int = 1) -> None:
-        """Count ``n`` shapes of ``kind`` created."""
+        """Count ``n`` shapes of ``kind`` created.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.count_read("Road", 3); r.count_read("Road")
+        >>> r.read["Road"], r.n_read
+        (4, 4)
+        """
         if n:
             self.read[kind] += int(n)
 
     def add(self, action: Action, reason: str, id: str | None = None, detail: str = "") -> None:
-        """Record one event."""
+        """Record one event; the same event about the same feature is recorded once.
+
+        Raises
+        ------
+        ValueError
+            For an unknown ``action``.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.add("skipped", "empty", "way/1"); r.add("skipped", "empty", "way/1")
+        >>> len(r), r.n_skipped
+        (1, 1)
+        """
         if action not in _ACTIONS:
             raise ValueError(f"unknown report action {action!r} (known: {', '.join(_ACTIONS)})")
         key = (action, reason, id, detail)
@@ -113,24 +139,65 @@ class ImportReport:
         self.entries.append(ReportEntry(action, reason, id, detail))
 
     def skip(self, id: str | None, reason: str, detail: str = "") -> None:
-        """Record a feature left out."""
+        """Record a feature left out.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.skip("way/4", "too small", "area 0.01 m2")
+        >>> r.ids("skipped")
+        ['way/4']
+        """
         self.add("skipped", reason, id, detail)
 
     def repair(self, id: str | None, reason: str, detail: str = "") -> None:
-        """Record a feature fixed and kept."""
+        """Record a feature fixed and kept.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.repair("way/5", "clipped at the extract boundary")
+        >>> r.n_repaired, r.of("repaired")[0].reason
+        (1, 'clipped at the extract boundary')
+        """
         self.add("repaired", reason, id, detail)
 
     def invalid(self, id: str | None, key: str, value: object, detail: str = "") -> None:
-        """Record an attribute value that could not be parsed (and was defaulted)."""
+        """Record an attribute value that could not be parsed (and was defaulted).
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.invalid("way/6", "height", "tall", "default used")
+        >>> str(r.of("invalid")[0])
+        "invalid way/6: invalid height ('tall'; default used)"
+        """
         more = f"{value!r}" + (f"; {detail}" if detail else "")
         self.add("invalid", f"invalid {key}", id, more)
 
     def note(self, reason: str, detail: str = "") -> None:
-        """Record information (e.g. the chosen CRS)."""
+        """Record information (e.g. the chosen CRS).
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.note("frame", "crs EPSG:32635")
+        >>> r.reasons("note")
+        Counter({'frame': 1})
+        """
         self.add("note", reason, None, detail)
 
     def merge(self, other: ImportReport) -> None:
-        """Add another report's counts and entries to this one."""
+        """Add another report's counts and entries to this one.
+
+        Examples
+        --------
+        >>> a, b = ImportReport("a.osm"), ImportReport("b.gpkg")
+        >>> a.count_read("Building", 2); b.count_read("Building", 3); b.skip("f/1", "empty")
+        >>> a.merge(b)
+        >>> a.n_read, a.n_skipped
+        (5, 1)
+        """
         self.read.update(other.read)
         self.counts.update(other.counts)
         for e in other.entries:
@@ -151,7 +218,18 @@ class ImportReport:
         return len(self.entries), Counter(self.counts)
 
     def rollback(self, mark: tuple[int, Counter[str]]) -> None:
-        """Forget the entries and counts recorded since :meth:`checkpoint`."""
+        """Forget the entries and counts recorded since :meth:`checkpoint`.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.skip("way/1", "empty")
+        >>> mark = r.checkpoint()
+        >>> r.skip("way/2", "empty")
+        >>> r.rollback(mark)
+        >>> r.ids("skipped")
+        ['way/1']
+        """
         n, counts = mark
         for e in self.entries[n:]:
             self._seen.discard((e.action, e.reason, e.id, e.detail))
@@ -169,15 +247,39 @@ class ImportReport:
         return True
 
     def of(self, action: Action) -> list[ReportEntry]:
-        """The entries of one action."""
+        """The entries of one action.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.skip("way/1", "empty"); r.repair("way/2", "clipped")
+        >>> [e.id for e in r.of("repaired")]
+        ['way/2']
+        """
         return [e for e in self.entries if e.action == action]
 
     def reasons(self, action: Action) -> Counter[str]:
-        """How many entries of ``action`` there are per reason."""
+        """How many entries of ``action`` there are per reason.
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.skip("way/1", "empty"); r.skip("way/2", "empty"); r.skip("way/3", "incomplete")
+        >>> r.reasons("skipped")
+        Counter({'empty': 2, 'incomplete': 1})
+        """
         return Counter(e.reason for e in self.entries if e.action == action)
 
     def ids(self, action: Action, reason: str | None = None) -> list[str]:
-        """The feature ids of the entries of ``action`` (and ``reason``)."""
+        """The feature ids of the entries of ``action`` (and ``reason``).
+
+        Examples
+        --------
+        >>> r = ImportReport()
+        >>> r.skip("way/1", "empty"); r.skip("way/2", "incomplete")
+        >>> r.ids("skipped"), r.ids("skipped", "incomplete")
+        (['way/1', 'way/2'], ['way/2'])
+        """
         return [
             e.id
             for e in self.entries
@@ -205,7 +307,16 @@ class ImportReport:
         return len(self.of("invalid"))
 
     def to_dict(self) -> dict[str, object]:
-        """The report as plain data (for JSON)."""
+        """The report as plain data (for JSON).
+
+        Examples
+        --------
+        >>> r = ImportReport("x.osm")
+        >>> r.count_read("Road"); r.skip("way/1", "empty")
+        >>> r.to_dict()
+        {'source': 'x.osm', 'read': {'Road': 1}, 'counts': {},
+         'entries': [{'action': 'skipped', 'reason': 'empty', 'id': 'way/1', 'detail': ''}]}
+        """
         return {
             "source": self.source,
             "read": dict(self.read),
@@ -217,7 +328,17 @@ class ImportReport:
         }
 
     def summary(self, examples: int = 1) -> str:
-        """A readable summary: totals, then counts per reason with ``examples`` examples each."""
+        """A readable summary: totals, then counts per reason with ``examples`` examples each.
+
+        Examples
+        --------
+        >>> r = ImportReport("x.osm")
+        >>> r.skip("way/1", "empty"); r.skip("way/2", "empty")
+        >>> print(r.summary(examples=2))
+        Import report for x.osm: 0 shapes read, 2 skipped, 0 repaired, 0 invalid values
+          skipped:
+            2 x empty  (e.g. way/1; way/2)
+        """
         src = f" for {self.source}" if self.source else ""
         kinds = ", ".join(f"{k} {v}" for k, v in sorted(self.read.items()))
         head = (
