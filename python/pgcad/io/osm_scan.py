@@ -66,7 +66,27 @@ class OsmScan:
     def add_area(
         self, fid: str, kind: str, tags: dict[str, str], ring: bool, wkb: Any = None
     ) -> None:
-        """Record an area feature (a closed way's ring, or a multipolygon)."""
+        """Record an area feature (a closed way's ring, or a multipolygon).
+
+        Parameters
+        ----------
+        fid : str
+            The feature id (``"way/1"``, ``"relation/2"``).
+        kind : str
+            What it becomes (``"building"``, ``"building:part"``, ...).
+        tags : dict of str to str
+        ring : bool
+            Whether it is one closed way (not a multipolygon relation).
+        wkb : optional
+            Its hex WKB in lon/lat (pyosmium scans); the PBF reader sets ``poly_geoms`` instead.
+
+        Examples
+        --------
+        >>> sc = OsmScan()
+        >>> sc.add_area("relation/9", "building", {"type": "multipolygon"}, ring=False)
+        >>> sc.poly_ids, sc.poly_kind, sc.poly_is_ring
+        (['relation/9'], ['building'], [False])
+        """
         self.poly_ids.append(fid)
         self.poly_kind.append(kind)
         self.poly_tags.append(tags)
@@ -75,7 +95,15 @@ class OsmScan:
             self.poly_wkb.append(wkb)
 
     def add_line(self, fid: str, tags: dict[str, str], wkb: Any = None) -> None:
-        """Record a line feature (a road centre line)."""
+        """Record a line feature (a road centre line).
+
+        Examples
+        --------
+        >>> sc = OsmScan()
+        >>> sc.add_line("way/2", {"highway": "primary"}, wkb="0102")
+        >>> sc.line_ids, sc.line_wkb
+        (['way/2'], ['0102'])
+        """
         self.line_ids.append(fid)
         self.line_tags.append(tags)
         if wkb is not None:

@@ -252,6 +252,8 @@ def _parse_material(text: Any) -> tuple[str | None, str | None]:
 class BuildingParameters:
     """Parsed Simple-3D-Buildings parameters of ``n`` buildings (arrays, one row each).
 
+    Made by :func:`building_parameters`.
+
     Attributes
     ----------
     height, min_height, roof_height : (n,) float64
@@ -273,6 +275,12 @@ class BuildingParameters:
         Lower-case strings or ``None``.
     report : ImportReport
         Every value that was not clean.
+
+    Examples
+    --------
+    >>> p = building_parameters([{"building": "yes", "height": "12"}, {"building": "house"}])
+    >>> len(p), p.height.tolist()[0], p.height_source.tolist(), p.roof_colour.shape
+    (2, 12.0, ['height', 'default'], (2, 4))
     """
 
     height: NDArray[np.float64]
@@ -295,7 +303,15 @@ class BuildingParameters:
         return len(self.height)
 
     def row(self, i: int) -> dict[str, Any]:
-        """The parameters of building ``i`` as a dict of Python values."""
+        """The parameters of building ``i`` as a dict of Python values (NaN -> ``None``).
+
+        Examples
+        --------
+        >>> p = building_parameters([{"building": "yes", "height": "12", "roof:colour": "red"}])
+        >>> r = p.row(0)
+        >>> r["height"], r["roof_direction"], r["roof_colour"]
+        (12.0, None, (1.0, 0.0, 0.0, 1.0))
+        """
         out: dict[str, Any] = {}
         for k, v in vars(self).items():
             if k == "report":
