@@ -50,20 +50,56 @@ class ConstColumn:
         self.value = value
 
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
+        """Whether each of ``rows`` has a value: always ``True`` for a constant.
+
+        Examples
+        --------
+        >>> ConstColumn("Side").present(np.arange(3))
+        True
+        """
         return True
 
     def eq(self, value: LabelValue) -> bool:
+        """Whether the rows equal ``value`` (one answer for all rows; ``1`` is not ``True``).
+
+        Examples
+        --------
+        >>> ConstColumn(1).eq(1), ConstColumn(1).eq(True)
+        (True, False)
+        """
         return value_kind(value) == value_kind(self.value) and value == self.value
 
     def take(self, rows: NDArray) -> ConstColumn:
+        """The column at ``rows``: itself (a constant needs no copy).
+
+        Examples
+        --------
+        >>> c = ConstColumn("Top")
+        >>> c.take(np.array([0, 0, 0])) is c
+        True
+        """
         return self
 
     def values(self, rows: NDArray) -> NDArray:
+        """The value at each of ``rows``: ``(len(rows),) object``.
+
+        Examples
+        --------
+        >>> ConstColumn(2.5).values(np.arange(2))
+        array([2.5, 2.5], dtype=object)
+        """
         out = np.empty(len(rows), dtype=object)
         out[:] = [self.value] * len(rows)
         return out
 
     def get(self, row: int) -> LabelValue | None:
+        """The value of row ``row``.
+
+        Examples
+        --------
+        >>> ConstColumn("Top").get(41)
+        'Top'
+        """
         return self.value
 
 
@@ -91,9 +127,28 @@ class ArrayColumn:
         self.mask = mask
 
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
+        """Whether each of ``rows`` has a value: ``(len(rows),) bool``, or ``True`` without a mask.
+
+        Examples
+        --------
+        >>> ArrayColumn(np.array([1, 2]), np.array([True, False])).present(np.array([1, 0]))
+        array([False,  True])
+        >>> ArrayColumn(np.array([1, 2])).present(np.arange(2))
+        True
+        """
         return True if self.mask is None else self.mask[rows]
 
     def eq(self, value: LabelValue) -> NDArray[np.bool_] | bool:
+        """Per row, whether it holds ``value`` (absent rows never do): ``(n,) bool`` or ``False``.
+
+        A number never equals a boolean label and the reverse.
+
+        Examples
+        --------
+        >>> c = ArrayColumn(np.array([3, 4, 3]))
+        >>> c.eq(3), c.eq("3")
+        (array([ True, False,  True]), False)
+        """
         is_bool = self.data.dtype == np.bool_
         if value_kind(value) != ("b" if is_bool else "n"):
             return False
@@ -101,15 +156,36 @@ class ArrayColumn:
         return hit if self.mask is None else hit & self.mask
 
     def take(self, rows: NDArray) -> ArrayColumn:
+        """A new column of the values at ``rows``.
+
+        Examples
+        --------
+        >>> ArrayColumn(np.array([5, 6, 7])).take(np.array([2, 2])).data
+        array([7, 7])
+        """
         return ArrayColumn(self.data[rows], None if self.mask is None else self.mask[rows])
 
     def values(self, rows: NDArray) -> NDArray:
+        """The values at ``rows`` as Python objects, ``None`` where absent: ``(len(rows),) object``.
+
+        Examples
+        --------
+        >>> ArrayColumn(np.array([1.5, 2.0]), np.array([True, False])).values(np.arange(2))
+        array([1.5, None], dtype=object)
+        """
         out = self.data[rows].astype(object)
         if self.mask is not None:
             out[~self.mask[rows]] = None
         return out
 
     def get(self, row: int) -> LabelValue | None:
+        """The value of row ``row`` as a Python number or bool, ``None`` where absent.
+
+        Examples
+        --------
+        >>> ArrayColumn(np.array([True, False])).get(0)
+        True
+        """
         if self.mask is not None and not self.mask[row]:
             return None
         return self.data[row].item()
@@ -164,6 +240,16 @@ class CodedColumn:
 
     @classmethod
     def from_values(cls, values: Sequence[LabelValue | None]) -> CodedColumn:
+        """Codes and categories of a list of label values (``None`` = absent, code -1).
+
+        Values of different kinds stay distinct (``1`` and ``True`` are two categories).
+
+        Examples
+        --------
+        >>> c = CodedColumn.from_values([1, True, None, 1])
+        >>> c.codes.tolist(), c.cats
+        ([0, 1, -1, 0], [1, True])
+        """
         if len(values) > 64 and set(map(type, values)) <= {str, type(None)}:
             return cls.from_strings(values)  # type: ignore[arg-type]
         index: dict[tuple[str, LabelValue], int] = {}
@@ -198,24 +284,63 @@ class CodedColumn:
         return out
 
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
+        """Whether each of ``rows`` has a value (code >= 0): ``(len(rows),) bool``.
+
+        Examples
+        --------
+        >>> CodedColumn.from_values(["a", None]).present(np.arange(2))
+        array([ True, False])
+        """
         return self.codes[rows] >= 0
 
     def eq(self, value: LabelValue) -> NDArray[np.bool_] | bool:
+        """Per row, whether it holds ``value``: ``(n,) bool``, or ``False`` if no row can.
+
+        Examples
+        --------
+        >>> c = CodedColumn.from_values(["a", "b", "a"])
+        >>> c.eq("a"), c.eq("z")
+        (array([ True, False,  True]), False)
+        """
         c = self.index.get((value_kind(value), value))
         return False if c is None else self.codes == c
 
     def take(self, rows: NDArray) -> CodedColumn:
+        """A new column of the codes at ``rows`` (sharing the categories).
+
+        Examples
+        --------
+        >>> c = CodedColumn.from_values(["a", "b"])
+        >>> t = c.take(np.array([1, 1, 0]))
+        >>> t.codes.tolist(), t.cats is c.cats
+        ([1, 1, 0], True)
+        """
         out = CodedColumn(self.codes[rows], self.cats, self.index)
         out._kinds = self.kinds  # computed once, shared by every column taken from this one
         return out
 
     def values(self, rows: NDArray) -> NDArray:
+        """The values at ``rows``, ``None`` where absent: ``(len(rows),) object``.
+
+        Examples
+        --------
+        >>> CodedColumn.from_values(["a", None, "b"]).values(np.array([2, 1, 0]))
+        array(['b', None, 'a'], dtype=object)
+        """
         cats = np.empty(len(self.cats) + 1, dtype=object)
         cats[:-1] = self.cats
         cats[-1] = None
         return cats[self.codes[rows]]
 
     def get(self, row: int) -> LabelValue | None:
+        """The value of row ``row``, ``None`` where absent.
+
+        Examples
+        --------
+        >>> c = CodedColumn.from_values(["a", None])
+        >>> c.get(0), c.get(1)
+        ('a', None)
+        """
         c = int(self.codes[row])
         return None if c < 0 else self.cats[c]
 
