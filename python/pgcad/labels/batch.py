@@ -120,14 +120,28 @@ class LabelBatch:
 
     # -- lookups ---------------------------------------------------------------
     def owner_array(self) -> NDArray[np.int64]:
-        """The owners as an int64 array (a range is expanded)."""
+        """The owners as an int64 array (a range is expanded).
+
+        Examples
+        --------
+        >>> LabelBatch(0, range(3, 6), {}, 0).owner_array()
+        array([3, 4, 5])
+        """
         if isinstance(self.owners, range):
             return np.arange(self.owners.start, self.owners.stop, dtype=np.int64)
         return self.owners
 
     def rows_of(self, index: int) -> list[int]:
-        """Rows owned by one shape, in creation order (O(log n): one shape's read does not
-        scan the batch)."""
+        """Rows owned by one shape, in creation order.
+
+        O(log n): one shape's read does not scan the batch.
+
+        Examples
+        --------
+        >>> b = LabelBatch(0, np.array([7, 3, 7]), {}, 0, unique=False)
+        >>> b.rows_of(7), b.rows_of(3), b.rows_of(1)
+        ([0, 2], [1], [])
+        """
         o = self.owners
         if isinstance(o, range):
             return [index - o.start] if o.start <= index < o.stop else []
@@ -144,7 +158,29 @@ class LabelBatch:
     def locate(
         self, idx: NDArray[np.int64], rowmask: NDArray[np.bool_] | bool = True
     ) -> NDArray[np.int64]:
-        """For each shape index, the last row among ``rowmask`` that it owns, or -1."""
+        """For each shape index, the last row among ``rowmask`` that it owns, or -1.
+
+        Parameters
+        ----------
+        idx : ndarray of int64, shape (n,)
+            Shape indices.
+        rowmask : ndarray of bool, shape (rows,), or bool
+            The rows to consider (``True``: all).
+
+        Returns
+        -------
+        ndarray of int64, shape (n,)
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import CodedColumn
+        >>> cols = {"K": CodedColumn.from_values(["a", "b", "a"])}
+        >>> b = LabelBatch(3, np.array([2, 5, 9]), cols, seq=4)
+        >>> b.locate(np.array([9, 5, 0])).tolist()
+        [2, 1, -1]
+        >>> b.locate(np.array([9, 5]), rowmask=b.cols["K"].eq("a")).tolist()
+        [2, -1]
+        """
         o = self.owners
         out = np.full(len(idx), -1, dtype=np.int64)
         if isinstance(o, range) and (rowmask is True or self.n == 0):
@@ -180,7 +216,16 @@ class LabelBatch:
         return out
 
     def match_mask(self, pairs: Mapping[str, LabelValue]) -> NDArray[np.bool_] | bool:
-        """Rows whose label holds every pair (scalar when the answer is the same for all)."""
+        """Rows whose label holds every pair (scalar when the answer is the same for all).
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import CodedColumn
+        >>> cols = {"K": CodedColumn.from_values(["a", "b", "a"])}
+        >>> b = LabelBatch(3, np.array([2, 5, 9]), cols, seq=4)
+        >>> b.match_mask({"K": "a"}), b.match_mask({"Other": 1})
+        (array([ True, False,  True]), False)
+        """
         mask: NDArray[np.bool_] | bool = True
         for key, value in pairs.items():
             col = self.cols.get(key)
@@ -193,7 +238,16 @@ class LabelBatch:
         return mask
 
     def row_dict(self, row: int) -> dict[str, LabelValue]:
-        """The present values of one row (shared with the store: do not change it)."""
+        """The present values of one row (shared with the store: do not change it).
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import CodedColumn
+        >>> cols = {"K": CodedColumn.from_values(["a", "b", "a"])}
+        >>> b = LabelBatch(3, np.array([2, 5, 9]), cols, seq=4)
+        >>> b.row_dict(1)
+        {'K': 'b'}
+        """
         if self.root is not None:
             return self.root.row_dict(int(self.root_rows[row]))  # type: ignore[index]
         if self.row_data is not None:
@@ -214,7 +268,16 @@ class LabelBatch:
         return out
 
     def row_seq(self, row: int) -> int:
-        """The age (sequence number) of one row's label."""
+        """The age (sequence number) of one row's label.
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import CodedColumn
+        >>> cols = {"K": CodedColumn.from_values(["a", "b", "a"])}
+        >>> b = LabelBatch(3, np.array([2, 5, 9]), cols, seq=4)
+        >>> b.row_seq(2)
+        4
+        """
         return int(self.seq if isinstance(self.seq, int) else self.seq[row])
 
     def take(
@@ -224,7 +287,33 @@ class LabelBatch:
         seq: int,
         shape_type: int | None = None,
     ) -> LabelBatch:
-        """Copy the given rows onto other owners (labels follow copied shapes)."""
+        """Copy the given rows onto other owners (labels follow copied shapes).
+
+        Parameters
+        ----------
+        rows : ndarray of int64, shape (k,)
+            Rows of this batch.
+        new_owners : ndarray of int64, shape (k,)
+            The shape each copied row goes to.
+        seq : int
+            The age of the copies.
+        shape_type : int, optional
+            The owners' type (default: this batch's).
+
+        Returns
+        -------
+        LabelBatch
+            Refers to this batch's rows: a column is taken when first read.
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import CodedColumn
+        >>> cols = {"K": CodedColumn.from_values(["a", "b", "a"])}
+        >>> b = LabelBatch(3, np.array([2, 5, 9]), cols, seq=4)
+        >>> c = b.take(np.array([1, 0]), np.array([20, 10]), seq=5)
+        >>> c.owner_array().tolist(), c.row_dict(0), c.row_dict(1)
+        ([10, 20], {'K': 'a'}, {'K': 'b'})
+        """
         order = np.argsort(new_owners, kind="stable")
         rows, new_owners = rows[order], new_owners[order]
         unique = bool(len(new_owners) < 2 or np.all(np.diff(new_owners) > 0))
@@ -241,8 +330,21 @@ class LabelBatch:
         return out
 
     def hits(self, idx: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """Every row owned by the shapes ``idx``: positions in ``idx`` and their rows
-        (a shape owning several rows appears once per row, in row order)."""
+        """Every row owned by the shapes ``idx``: positions in ``idx`` and their rows.
+
+        A shape owning several rows appears once per row, in row order.
+
+        Returns
+        -------
+        positions, rows : ndarray of int64, shape (k,)
+
+        Examples
+        --------
+        >>> b = LabelBatch(0, np.array([7, 3, 7]), {}, 0, unique=False)
+        >>> pos, rows = b.hits(np.array([3, 7]))
+        >>> pos.tolist(), rows.tolist()
+        ([0, 1, 1], [1, 0, 2])
+        """
         if self.unique or isinstance(self.owners, range):
             rows = self.locate(idx)
             hit = np.flatnonzero(rows >= 0)
@@ -258,9 +360,20 @@ class LabelBatch:
         return pos, rows
 
     def entries(self) -> tuple[LabelEntries, NDArray[np.int64] | None]:
-        """The present values of this batch in long form, and the rows of it that this
-        batch holds (None: all, in order). Built once per original batch and shared by
-        every copy taken from it."""
+        """The present values of this batch in long form, and the rows of it that this batch holds.
+
+        The rows are None when the batch holds its own data (all rows, in order). Built once per
+        original batch and shared by every copy taken from it.
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import CodedColumn
+        >>> cols = {"K": CodedColumn.from_values(["a", "b", "a"])}
+        >>> b = LabelBatch(3, np.array([2, 5, 9]), cols, seq=4)
+        >>> e, rows = b.entries()
+        >>> e.off.tolist(), rows
+        ([0, 1, 2, 3], None)
+        """
         if self.root is not None:
             return self.root.entries()[0], self.root_rows
         if self._entries is None:
