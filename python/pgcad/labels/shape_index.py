@@ -63,7 +63,24 @@ class ShapeRows:
         return len(self.data)
 
     def add(self, index: int, seq: int, data: dict[str, LabelValue]) -> None:
-        """Append one label (checked values, handed over) of shape ``index``."""
+        """Append one label (checked values, handed over) of shape ``index``.
+
+        Parameters
+        ----------
+        index : int
+            The shape.
+        seq : int
+            The label's age.
+        data : dict of str to label value
+            The values (kept as given: the caller does not change them afterwards).
+
+        Examples
+        --------
+        >>> rows = ShapeRows(0)
+        >>> rows.add(4, 0, {"A": 1}); rows.add(4, 1, {"B": 2})
+        >>> len(rows), rows.of(4)
+        (2, [(0, {'A': 1}), (1, {'B': 2})])
+        """
         r = len(self.data)
         self.owners.append(index)
         self.seqs.append(seq)
@@ -75,7 +92,15 @@ class ShapeRows:
             rows.append(r)
 
     def of(self, index: int) -> list[tuple[int, dict[str, LabelValue]]]:
-        """``(seq, values)`` of every label of shape ``index``, oldest first."""
+        """``(seq, values)`` of every label of shape ``index``, oldest first.
+
+        Examples
+        --------
+        >>> rows = ShapeRows(0)
+        >>> rows.add(2, 5, {"A": "x"})
+        >>> rows.of(2), rows.of(3)
+        ([(5, {'A': 'x'})], [])
+        """
         rows = self.by_owner.get(index)
         if rows is None:
             return []
@@ -83,7 +108,16 @@ class ShapeRows:
         return [(seqs[r], data[r]) for r in rows]
 
     def batches(self) -> list[LabelBatch]:
-        """The labels as batches (freezes the labels added since the last call)."""
+        """The labels as batches (freezes the labels added since the last call).
+
+        Examples
+        --------
+        >>> rows = ShapeRows(1)
+        >>> rows.add(9, 0, {"A": "x"}); rows.add(2, 1, {"A": "y"})
+        >>> (b,) = rows.batches()
+        >>> b.shape_type, b.owners.tolist(), b.row_dict(0)
+        (1, [2, 9], {'A': 'y'})
+        """
         segs = self.segments
         n = len(self.data)
         frozen = segs[-1][1] if segs else 0
@@ -107,7 +141,16 @@ class ShapeRows:
         return out
 
     def truncate(self, n: int) -> None:
-        """Forget every label from the ``n``-th on (a rollback)."""
+        """Forget every label from the ``n``-th on (a rollback).
+
+        Examples
+        --------
+        >>> rows = ShapeRows(0)
+        >>> rows.add(1, 0, {"A": 1}); rows.add(1, 1, {"A": 2}); rows.add(5, 2, {})
+        >>> rows.truncate(1)
+        >>> len(rows), rows.of(1), rows.of(5)
+        (1, [(0, {'A': 1})], [])
+        """
         for r in range(len(self.data) - 1, n - 1, -1):
             o = self.owners[r]
             rows = self.by_owner[o]
@@ -187,7 +230,14 @@ class OwnerIndex:
         self.filed = len(batches)
 
     def candidates(self, batches: list[LabelBatch], index: int) -> Iterator[LabelBatch]:
-        """The batches of ``batches`` (this index's list) whose owner span holds ``index``."""
+        """The batches of ``batches`` (this index's list) whose owner span holds ``index``.
+
+        Examples
+        --------
+        >>> batches = [LabelBatch(0, range(0, 10), {}, 0), LabelBatch(0, range(500, 600), {}, 1)]
+        >>> [b.seq for b in OwnerIndex().candidates(batches, 550)]
+        [1]
+        """
         if self.filed < len(batches):
             self._file(batches)
         lo, hi = self.lo, self.hi
@@ -196,7 +246,19 @@ class OwnerIndex:
                 yield batches[k]
 
     def truncate(self, batches: list[LabelBatch], n: int) -> None:
-        """Unfile the batches from position ``n`` on (call before removing them)."""
+        """Unfile the batches from position ``n`` on (call before removing them).
+
+        Examples
+        --------
+        >>> batches = [LabelBatch(0, range(0, 10), {}, 0), LabelBatch(0, range(5, 8), {}, 1)]
+        >>> idx = OwnerIndex()
+        >>> len(list(idx.candidates(batches, 6)))
+        2
+        >>> idx.truncate(batches, 1)
+        >>> del batches[1:]
+        >>> [b.seq for b in idx.candidates(batches, 6)]
+        [0]
+        """
         for k in range(min(self.filed, len(batches)) - 1, n - 1, -1):
             for bk in owner_buckets(batches[k]):
                 lst = self.buckets[bk]
