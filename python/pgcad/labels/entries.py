@@ -56,8 +56,14 @@ class LabelEntries:
 
     @classmethod
     def of(cls, columns: Mapping[str, LabelColumn], n: int) -> LabelEntries:
-        """The entries of ``n`` rows of columns (one pass per column, then one stable sort
-        by row)."""
+        """The entries of ``n`` rows of columns (one pass per column, then one stable sort by row).
+
+        Examples
+        --------
+        >>> e = LabelEntries.of({"A": ConstColumn(True), "B": ConstColumn(1.5)}, 2)
+        >>> e.off.tolist(), e.col.tolist(), e.tok.tolist()
+        ([0, 2, 4], [0, 1, 0, 1], ['true', '1.5', 'true', '1.5'])
+        """
         rows: list[NDArray[np.int64]] = []
         vals: list[NDArray[np.object_]] = []
         toks: list[NDArray[np.object_]] = []
@@ -121,8 +127,10 @@ class LabelEntries:
 
 
 class ShapeLabelEntries:
-    """Every label value of many shapes in long form, ordered by shape, then label
-    (oldest first), then column: what exporters need to write labels in bulk.
+    """Every label value of many shapes in long form, ordered by shape, then label, then column.
+
+    Labels come oldest first: what exporters need to write labels in bulk. Made by
+    :meth:`~pgcad.labels.store.LabelStore.entries_of`.
 
     Attributes
     ----------
@@ -139,6 +147,13 @@ class ShapeLabelEntries:
         Index into ``keys`` (-1: the placeholder of an empty label).
     val, tok : (e,) object
         Value and JSON token (None for a placeholder).
+
+    Examples
+    --------
+    >>> e = ShapeLabelEntries(2, ["K"], np.array([0, 1]), np.array([0, 1]), np.array([0, 0]),
+    ...                       np.array(["a", "b"], object), np.array(['"a"', '"b"'], object))
+    >>> e.latest()["K"][1].tolist()
+    ['a', 'b']
     """
 
     __slots__ = ("key", "keys", "label", "n", "pos", "tok", "val")

@@ -39,8 +39,18 @@ _seq_of = operator.itemgetter(0)
 
 @dataclass(frozen=True)
 class LabelSnapshot:
-    """What :meth:`LabelStore.restore` goes back to: the number of batches and of per-shape
-    labels of each shape type, and of keys, when :meth:`LabelStore.snapshot` was taken."""
+    """What :meth:`LabelStore.restore` goes back to.
+
+    The number of batches and of per-shape labels of each shape type, and of keys, when
+    :meth:`LabelStore.snapshot` was taken.
+
+    Examples
+    --------
+    >>> store = LabelStore()
+    >>> _ = store.add_batch(0, range(2), {"K": 1})
+    >>> store.snapshot()
+    LabelSnapshot(batches={0: 1}, rows={}, keys=1)
+    """
 
     batches: dict[int, int]
     rows: dict[int, int]
@@ -73,7 +83,14 @@ class LabelStore:
         self.keys: dict[str, None] = {}
 
     def next_seq(self) -> int:
-        """A new label age (sequence number): later labels win."""
+        """A new label age (sequence number): later labels win.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> store.next_seq(), store.next_seq()
+        (0, 1)
+        """
         return next(self._seq)
 
     def add_batch(
@@ -82,7 +99,28 @@ class LabelStore:
         owners: range | NDArray[np.int64],
         columns: Mapping[str, Any],
     ) -> LabelBatch | None:
-        """Label ``owners`` (one label each) with ``columns``: key -> scalar or (n,) array."""
+        """Label ``owners`` (one label each) with ``columns``.
+
+        Parameters
+        ----------
+        shape_type : int
+        owners : range or ndarray of int64, shape (n,)
+            The shapes (repeats: the first one's values are kept).
+        columns : mapping of str to a scalar or an ndarray of shape (n,)
+            One value for all, or one per owner.
+
+        Returns
+        -------
+        LabelBatch or None
+            None when there is nothing to add.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> b = store.add_batch(3, np.array([5, 2]), {"Side": np.array(["b", "a"]), "Op": "E"})
+        >>> b.owner_array().tolist(), store.labels_of(3, 5)
+        ([2, 5], [Label({'Side': 'b', 'Op': 'E'})])
+        """
         n = len(owners)
         if n == 0 or not columns:
             return None
@@ -115,9 +153,23 @@ class LabelStore:
         owners: range | NDArray[np.int64],
         columns: Mapping[str, LabelColumn],
     ) -> LabelBatch | None:
-        """Label ``owners`` (one label each) with ready-made columns of ``len(owners)`` rows
-        (from :func:`array_column`, :func:`sparse_columns`, :func:`const_column`): the
-        fastest path for importers. Array owners must be sorted and unique."""
+        """Label ``owners`` (one label each) with ready-made columns of ``len(owners)`` rows.
+
+        The columns come from :func:`~pgcad.labels.columns.array_column`,
+        :func:`~pgcad.labels.columns.sparse_columns` or
+        :func:`~pgcad.labels.columns.const_column`: the fastest path for importers. Array
+        owners must be sorted and unique.
+
+        Examples
+        --------
+        >>> from pgcad.labels.columns import array_column, const_column
+        >>> store = LabelStore()
+        >>> height = array_column(np.array([3.0, np.nan]))
+        >>> cols = {"Height": height, "Kind": const_column("Building")}
+        >>> _ = store.add_columns(3, range(2), cols)
+        >>> store.labels_of(3, 1)
+        [Label({'Kind': 'Building'})]
+        """
         if len(owners) == 0 or not columns:
             return None
         for k in columns:
@@ -136,7 +188,15 @@ class LabelStore:
         owners: NDArray[np.int64],
         rows: Sequence[Mapping[str, Any]],
     ) -> LabelBatch | None:
-        """Label each owner with its own mapping (keys may differ between rows)."""
+        """Label each owner with its own mapping (keys may differ between rows).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_rows(3, np.array([0, 1]), [{"building": "yes"}, {"highway": "primary"}])
+        >>> store.labels_of(3, 1)
+        [Label({'highway': 'primary'})]
+        """
         if len(rows) == 0:
             return None
         if len(rows) == 1 and len(owners) == 1:  # one shape's label: no batch, no arrays
@@ -162,7 +222,16 @@ class LabelStore:
             self.keys[k] = None
 
     def of_type(self, shape_type: int) -> list[LabelBatch]:
-        """Every batch of a shape type, the per-shape labels included (as merged batches)."""
+        """Every batch of a shape type, the per-shape labels included (as merged batches).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> store.add_label(0, 9, {"Kind": "rail"})
+        >>> [b.owner_array().tolist() for b in store.of_type(0)]
+        [[0, 1, 2, 3], [9]]
+        """
         t = int(shape_type)
         lst = self.batches.get(t, [])
         rows = self.rows.get(t)
@@ -191,8 +260,20 @@ class LabelStore:
         )
 
     def restore(self, snapshot: LabelSnapshot) -> None:
-        """Forget every label added after ``snapshot`` (the rollback of a failed operation):
-        batches, per-shape labels and keys first met since."""
+        """Forget every label added after ``snapshot`` (the rollback of a failed operation).
+
+        Batches, per-shape labels and the keys first met since are all forgotten.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> mark = store.snapshot()
+        >>> _ = store.add_batch(0, range(2), {"New": True})
+        >>> store.restore(mark)
+        >>> list(store.keys), len(store.of_type(0))
+        (['Kind', 'Level'], 1)
+        """
         for t, lst in self.batches.items():
             n = snapshot.batches.get(t, 0)
             if n < len(lst):
@@ -206,7 +287,18 @@ class LabelStore:
             del self.keys[k]
 
     def truncate(self, snapshot: LabelSnapshot) -> None:
-        """The same as :meth:`restore` (the name ``Model.transaction`` calls)."""
+        """The same as :meth:`restore` (the name ``Model.transaction`` calls).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> mark = store.snapshot()
+        >>> store.add_label(0, 1, {"Kind": "rail"})
+        >>> store.truncate(mark)
+        >>> store.labels_of(0, 1)
+        [Label({'Kind': 'post', 'Level': 2})]
+        """
         self.restore(snapshot)
 
     # -- per shape --------------------------------------------------------------
@@ -266,7 +358,25 @@ class LabelStore:
     def match(
         self, types: NDArray[np.int8], idx: NDArray[np.int64], pairs: Mapping[str, LabelValue]
     ) -> NDArray[np.bool_]:
-        """For each shape, whether one of its labels holds every pair."""
+        """For each shape, whether one of its labels holds every pair.
+
+        Parameters
+        ----------
+        types : ndarray of int8, shape (n,)
+        idx : ndarray of int64, shape (n,)
+        pairs : mapping of str to label value
+
+        Returns
+        -------
+        ndarray of bool, shape (n,)
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> store.match(np.zeros(5, np.int8), np.arange(5), {"Kind": "post", "Level": 2})
+        array([False,  True, False, False, False])
+        """
         pairs = {k: normalize_value(v, k) for k, v in pairs.items()}
         out = np.zeros(len(idx), dtype=bool)
         for t in np.unique(types):
@@ -295,9 +405,22 @@ class LabelStore:
     ) -> tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]]:
         """Where each shape's most recent value of ``key`` lives.
 
-        Returns a list of ``(batch, positions, rows)``: the shapes at ``positions``
-        take their value from ``rows`` of ``batch`` (later batches win); and a mask of
-        the shapes that have the key at all.
+        Returns
+        -------
+        parts : list of (LabelBatch, ndarray of int64, ndarray of int64)
+            ``(batch, positions, rows)``: the shapes at ``positions`` take their value from
+            ``rows`` of ``batch`` (later batches win).
+        has : ndarray of bool, shape (n,)
+            The shapes that have the key at all.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> store.add_label(0, 2, {"Level": 30})
+        >>> parts, has = store.latest(np.zeros(5, np.int8), np.arange(5), "Level")
+        >>> [(pos.tolist(), rows.tolist()) for _, pos, rows in parts], has.tolist()
+        ([([0, 1, 3], [0, 1, 3]), ([2], [0])], [True, True, True, True, False])
         """
         return self.latest_many(types, idx, [key])[key]
 
@@ -307,7 +430,21 @@ class LabelStore:
         str,
         tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]],
     ]:
-        """:meth:`latest` of several keys at once: each batch locates its rows once."""
+        """:meth:`latest` of several keys at once: each batch locates its rows once.
+
+        Returns
+        -------
+        dict of str to (parts, has)
+            For each key, what :meth:`latest` returns.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> out = store.latest_many(np.zeros(2, np.int8), np.arange(2), ["Kind", "Gone"])
+        >>> out["Kind"][1].tolist(), out["Gone"]
+        ([True, True], ([], array([False, False])))
+        """
         keys = list(dict.fromkeys(keys))
         want = set(keys)
         winner = {k: np.full(len(idx), -1, dtype=np.int64) for k in keys}
@@ -426,8 +563,23 @@ class LabelStore:
         )
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
-        """The most recent value of ``key`` per shape: float64 (NaN absent) if all numeric,
-        bool if all boolean and present, else object (``None`` absent)."""
+        """The most recent value of ``key`` per shape.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            float64 (NaN absent) if all values are numbers, bool if all are booleans and
+            present, else object (``None`` absent).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> store.values(np.zeros(5, np.int8), np.arange(5), "Level")
+        array([ 1.,  2.,  3.,  4., nan])
+        >>> store.values(np.zeros(5, np.int8), np.arange(5), "Kind")
+        array(['post', 'post', 'post', 'post', None], dtype=object)
+        """
         parts, has = self.latest(types, idx, key)
         kinds = set()
         for b, _pos, _r in parts:
@@ -456,7 +608,16 @@ class LabelStore:
     def equals(
         self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str, value: LabelValue
     ) -> NDArray[np.bool_]:
-        """Whether each shape's most recent value of ``key`` equals ``value`` (fast path)."""
+        """Whether each shape's most recent value of ``key`` equals ``value`` (fast path).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> store.add_label(0, 0, {"Kind": "rail"})
+        >>> store.equals(np.zeros(3, np.int8), np.arange(3), "Kind", "post")
+        array([False,  True,  True])
+        """
         value = normalize_value(value, key)
         out = np.zeros(len(idx), dtype=bool)
         for t in np.unique(types):
@@ -487,7 +648,16 @@ class LabelStore:
         new: NDArray[np.int64],
         new_type: int | None = None,
     ) -> None:
-        """Give ``new[i]`` (of ``new_type``, default the same type) every label of ``old[i]``."""
+        """Give ``new[i]`` (of ``new_type``, default the same type) every label of ``old[i]``.
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(4), {"Kind": "post", "Level": np.array([1, 2, 3, 4])})
+        >>> store.copy_labels(0, np.array([1, 1]), np.array([10, 11]))
+        >>> store.labels_of(0, 11)
+        [Label({'Kind': 'post', 'Level': 2})]
+        """
         if len(old) == 0:
             return
         old = np.asarray(old, dtype=np.int64)

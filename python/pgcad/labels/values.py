@@ -137,7 +137,15 @@ class Label(Mapping[str, LabelValue]):
         return hash(tuple(sorted(self._d.items(), key=lambda kv: kv[0])))
 
     def to_dict(self) -> dict[str, LabelValue]:
-        """A plain dict copy."""
+        """A plain dict copy.
+
+        Examples
+        --------
+        >>> d = Label({"K": 1}).to_dict()
+        >>> d["J"] = 2
+        >>> d
+        {'K': 1, 'J': 2}
+        """
         return dict(self._d)
 
     def __repr__(self) -> str:

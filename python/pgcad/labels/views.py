@@ -36,7 +36,17 @@ class Labels(Sequence[Label]):
         return len(self._items)
 
     def exists(self, predicate: Callable[[Label], bool] | None = None, **pairs: Any) -> bool:
-        """Whether one label satisfies ``predicate`` and holds all ``pairs``."""
+        """Whether one label satisfies ``predicate`` and holds all ``pairs``.
+
+        Examples
+        --------
+        >>> from pgcad.labels.values import Label
+        >>> labs = Labels([Label({"Kind": "corner", "Level": 1}), Label({"Level": 2})])
+        >>> labs.exists(Kind="corner", Level=1), labs.exists(Kind="corner", Level=2)
+        (True, False)
+        >>> labs.exists(lambda lab: lab["Level"] > 1)
+        True
+        """
         for lab in self._items:
             if predicate is not None and not predicate(lab):
                 continue
@@ -45,14 +55,30 @@ class Labels(Sequence[Label]):
         return False
 
     def get(self, key: str, default: Any = None) -> Any:
-        """The value of ``key`` in the most recent label that has it."""
+        """The value of ``key`` in the most recent label that has it, else ``default``.
+
+        Examples
+        --------
+        >>> from pgcad.labels.values import Label
+        >>> labs = Labels([Label({"Kind": "corner", "Level": 1}), Label({"Level": 2})])
+        >>> labs.get("Level"), labs.get("Kind"), labs.get("Color", "grey")
+        (2, 'corner', 'grey')
+        """
         for lab in reversed(self._items):
             if key in lab:
                 return lab[key]
         return default
 
     def to_list(self) -> list[dict[str, LabelValue]]:
-        """The labels as plain dicts (for JSON)."""
+        """The labels as plain dicts (for JSON).
+
+        Examples
+        --------
+        >>> from pgcad.labels.values import Label
+        >>> labs = Labels([Label({"Kind": "corner", "Level": 1}), Label({"Level": 2})])
+        >>> labs.to_list()
+        [{'Kind': 'corner', 'Level': 1}, {'Level': 2}]
+        """
         return [lab.to_dict() for lab in self._items]
 
     def __repr__(self) -> str:
