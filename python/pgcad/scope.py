@@ -58,8 +58,9 @@ class Scope:
         Examples
         --------
         >>> import pgcad
-        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(1, 0), pgcad.Vertex(5, 0), pgcad.Vertex(5, 2),
-        ...                pgcad.Vertex(1, 2)], closed=True))
+        >>> with pgcad.Model():  # a model of its own
+        ...     ring = [pgcad.Vertex(x, y) for x, y in [(1, 0), (5, 0), (5, 2), (1, 2)]]
+        ...     f = pgcad.Face(pgcad.Wire(ring, closed=True))
         >>> f.scope.to_local(np.array([[5.0, 2.0, 0.0]]))
         array([[4., 2., 0.]])
         """
@@ -73,8 +74,9 @@ def scope_of(shape: Shape) -> Scope:
     Examples
     --------
     >>> import pgcad
-    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(1, 0), pgcad.Vertex(5, 0), pgcad.Vertex(5, 2),
-    ...                pgcad.Vertex(1, 2)], closed=True))
+    >>> with pgcad.Model():  # a model of its own
+    ...     ring = [pgcad.Vertex(x, y) for x, y in [(1, 0), (5, 0), (5, 2), (1, 2)]]
+    ...     f = pgcad.Face(pgcad.Wire(ring, closed=True))
     >>> s = scope_of(f)
     >>> s.origin, s.size
     (Vector(1.0, 0.0, 0.0), (4.0, 2.0, 0.0))
@@ -109,8 +111,9 @@ def scopes(
     Examples
     --------
     >>> import pgcad
-    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(1, 0), pgcad.Vertex(5, 0), pgcad.Vertex(5, 2),
-    ...                pgcad.Vertex(1, 2)], closed=True))
+    >>> with pgcad.Model():  # a model of its own
+    ...     ring = [pgcad.Vertex(x, y) for x, y in [(1, 0), (5, 0), (5, 2), (1, 2)]]
+    ...     f = pgcad.Face(pgcad.Wire(ring, closed=True))
     >>> origins, axes, sizes = scopes(pgcad.ShapeList([f]))
     >>> origins, sizes
     (array([[1., 0., 0.]]), array([[4., 2., 0.]]))

@@ -314,7 +314,8 @@ def neighbors_of(
     Examples
     --------
     >>> import pgcad
-    >>> a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(9, 0)
+    >>> with pgcad.Model():  # a model of its own: no other shape near a
+    ...     a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(9, 0)
     >>> neighbors_of(a.model, 0, a.index, 2.0, 0).tolist() == [b.index]
     True
     """
