@@ -34,7 +34,7 @@ plugins:
             docstring_style: numpy
             show_source: false
             show_root_heading: true
-            show_root_full_path: false
+            show_root_full_path: true
             show_symbol_type_heading: true
             show_symbol_type_toc: true
             members_order: source
