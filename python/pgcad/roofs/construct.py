@@ -15,6 +15,7 @@ import numpy as np
 
 from pgcad.roofs.assemble import Outcome, assemble
 from pgcad.roofs.bands import skeleton_available
+from pgcad.roofs.context import context_directions, default_directions, label_choice
 from pgcad.roofs.footprint import (
     Footprints,
     Frames,
@@ -70,7 +71,7 @@ def footprints_of(fr: Frames, roofs: list[Roof]) -> Footprints:
     height = np.array([np.nan if r.height is None else float(r.height) for r in roofs])
     dirv = np.full((k, 2), np.nan)
     for i, r in enumerate(roofs):
-        if r.direction is not None:
+        if r.direction is not None and r.direction != "auto":
             a = math.radians(float(r.direction))
             dw = np.array([math.sin(a), math.cos(a), 0.0])
             dl = np.array([dw @ fr.X[i], dw @ fr.Y[i]])
@@ -78,7 +79,8 @@ def footprints_of(fr: Frames, roofs: list[Roof]) -> Footprints:
             if nrm > 1e-9:
                 dirv[i] = dl / nrm
     orient = np.array(
-        [{None: 0, "along": 1, "across": 2}[r.orientation] for r in roofs], dtype=np.int8
+        [{None: 0, "along": 1, "across": 2, "auto": 0}[r.orientation] for r in roofs],
+        dtype=np.int8,
     )
     C = len(fr.uv)
     return Footprints(
@@ -229,6 +231,12 @@ def build_roofs(
     fr = local_frames(m, faces)
     fp_all = footprints_of(fr, roofs)
     kinds = np.array([r.kind for r in roofs], dtype=object)
+    auto = np.fromiter((r.is_auto for r in roofs), dtype=bool, count=k)
+    ctx = None
+    if auto.any():  # ridge / downhill from context, on the footprints before any overhang
+        ctx = context_directions(m, faces, fr, auto, kinds, default_directions(fp_all))
+        chosen = np.isfinite(ctx.dirv[:, 0])
+        fp_all.dirv[chosen] = ctx.dirv[chosen]
     overhang = np.array([float(r.overhang) for r in roofs])
     q = _Queue(kinds)
     # overhangs
@@ -306,4 +314,7 @@ def build_roofs(
     for internal in ("flat0", "onion~"):  # internal kinds are labelled by their public name
         fallback = np.where(fallback == internal, public_kind(internal), fallback)
     out = Outcome(kinds, q.status, fallback, exact)
-    return assemble(m, faces, concat_soups(soups), fr, out, label, inherit)
+    shells = assemble(m, faces, concat_soups(soups), fr, out, label, inherit)
+    if ctx is not None:
+        label_choice(shells, auto, kinds, ctx, fp_all, fr)
+    return shells

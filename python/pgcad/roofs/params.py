@@ -147,13 +147,20 @@ class Roof:
         (``RoofStatus=ZeroHeight``).
     overhang : float
         Horizontal offset of the eaves beyond the face's boundary (mitred).
-    direction : float, optional
+    direction : float or "auto", optional
         OSM ``roof:direction``: compass degrees (0 north = +y, 90 east = +x) that the
         slope faces. Skillion: the downhill direction; saltbox: the long slope's;
         gabled-family quadrilaterals: slopes face it (the ridge runs across it).
-    orientation : {"along", "across"}, optional
+        ``"auto"``: chosen from context (see ``orientation="auto"``).
+    orientation : {"along", "across", "auto"}, optional
         OSM ``roof:orientation``: the ridge along (default) or across the longest side of
         a quadrilateral; skillion: the slope across (default) or along the longest side.
+        ``"auto"`` (with no numeric ``direction``): the ridge, or a skillion's downhill
+        direction, from context (:mod:`pgcad.roofs.context`): gable ends on walls
+        shared with neighbours, else the ridge parallel to the street front, else the
+        rule above; a skillion's high side against its tallest neighbour. Labelled
+        ``RoofOrientationReason`` (``SharedWalls``, ``Street``, ``Footprint``),
+        ``RoofOrientation`` / ``RoofDirection``.
 
     Raises
     ------
@@ -169,13 +176,15 @@ class Roof:
     'half-hipped'
     >>> Roof("skillion", height=0.0).height
     0.0
+    >>> Roof("gabled", orientation="auto").is_auto, Roof("gabled").is_auto
+    (True, False)
     """
 
     kind: str = "gabled"
     pitch: float | None = None
     height: float | None = None
     overhang: float = 0.0
-    direction: float | None = None
+    direction: float | str | None = None
     orientation: str | None = None
 
     def __post_init__(self) -> None:
@@ -192,8 +201,27 @@ class Roof:
             raise ValueError(f"roof height must be finite and >= 0, not {self.height}")
         if not (float(self.overhang) >= 0.0 and math.isfinite(self.overhang)):
             raise ValueError(f"roof overhang must be >= 0, not {self.overhang}")
-        if self.orientation not in (None, "along", "across"):
-            raise ValueError(f"roof orientation is 'along' or 'across', not {self.orientation!r}")
+        if self.orientation not in (None, "along", "across", "auto"):
+            raise ValueError(
+                f"roof orientation is 'along', 'across' or 'auto', not {self.orientation!r}"
+            )
+        if isinstance(self.direction, str):
+            if self.direction != "auto":
+                raise ValueError(
+                    f"roof direction is compass degrees or 'auto', not {self.direction!r}"
+                )
+
+    @property
+    def is_auto(self) -> bool:
+        """Whether the ridge / downhill direction is chosen from context: ``direction``
+        is ``"auto"``, or ``orientation`` is ``"auto"`` without a numeric direction.
+
+        >>> Roof("skillion", direction="auto").is_auto, Roof(orientation="auto", direction=90).is_auto
+        (True, False)
+        """
+        if self.direction == "auto":
+            return True
+        return self.orientation == "auto" and self.direction is None
 
     def pitch_or_default(self) -> float:
         """The pitch in degrees (the kind's default when not given).

@@ -1,0 +1,451 @@
+"""Roof orientation from context (``Roof(..., orientation="auto")``).
+
+For every footprint asking for ``"auto"`` the ridge (gabled family, saltbox) or the
+downhill direction (skillion) is chosen from its surroundings, in plan, with vectorized
+shapely queries over every footprint of the operation and every building footprint of
+the model (faces labelled ``Kind=Building`` / ``Kind=BuildingPart``):
+
+1. **SharedWalls**: footprint edges lying on another footprint's edge (a strip of
+   :data:`SHARED_TOLERANCE` outside the edge covered by the other footprint, over at
+   least half the edge or 2 m). Gable ends go on the longest shared wall, so the ridge
+   runs perpendicular to it and continues across a row of terraced houses. A skillion's
+   high side goes against the shared wall of the tallest neighbour (the building it
+   leans on).
+2. **Street**: otherwise the ridge is parallel to the street front, the edge facing the
+   nearest road (faces labelled ``Kind=Road`` or wires/edges ``Kind=RoadCenterline``
+   within :data:`STREET_DISTANCE`).
+3. **Footprint**: otherwise today's rule (the ridge along the longest side).
+
+Footprints that are not horizontal keep the ``Footprint`` rule; the gabled family uses
+the choice on convex quadrilaterals only (as it does ``direction``), other outlines keep
+their wing-tip gables (``Footprint``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import shapely
+
+from pgcad.geometry import ring_next
+from pgcad.roofs.footprint import Footprints, Frames, longest_outer_edge
+from pgcad.roofs.params import F64, I64, B
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+from pgcad.spatial import geometries
+
+__all__ = [
+    "SHARED_TOLERANCE",
+    "STREET_DISTANCE",
+    "Context",
+    "context_directions",
+    "default_directions",
+    "label_choice",
+    "shared_edges",
+]
+
+#: Width (m) of the strip outside a footprint edge that a neighbour must cover.
+SHARED_TOLERANCE = 0.5
+#: Roads farther than this (m) from a footprint are not its street.
+STREET_DISTANCE = 150.0
+#: Kinds that take a ridge orientation from context (gables on the chosen pair).
+RIDGE_KINDS = frozenset({"gabled", "half-hipped", "gambrel", "round", "saltbox"})
+
+
+class Context:
+    """The choice made for each of ``k`` footprints (from :func:`context_directions`).
+
+    Attributes
+    ----------
+    dirv : (k, 2) float64
+        The ``direction`` vector to use, in each face's frame (nan rows: no choice, the
+        footprint's own rule).
+    reason : (k,) object
+        ``"SharedWalls"``, ``"Street"``, ``"Footprint"`` ("" for footprints not asking).
+    quad : (k,) bool
+        Single-ring convex quadrilaterals (where the gabled family uses ``dirv``).
+    """
+
+    def __init__(self, dirv: F64, reason: np.ndarray, quad: B) -> None:
+        self.dirv = dirv
+        self.reason = reason
+        self.quad = quad
+
+
+def _plan_edges(fr: Frames) -> tuple[F64, F64, F64, F64, I64, B]:
+    """Outer-ring edges in plan: start ``a``, end ``b`` (c, 2), outward unit normals
+    ``n`` (c, 2), lengths (c,), the face of each corner and whether it is an outer-ring
+    corner."""
+    L = fr.L
+    nxt = ring_next(L)
+    xy = fr.P[:, :2]
+    a, b = xy, xy[nxt]
+    e = b - a
+    ln = np.hypot(e[:, 0], e[:, 1])
+    cring = np.repeat(np.arange(len(L)), L)
+    cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    sgn = np.sign(np.bincount(cring, cr, len(L)))[cring]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        n = np.column_stack([e[:, 1], -e[:, 0]]) * (sgn / ln)[:, None]
+    n = np.nan_to_num(n)
+    outer = fr.ring_no[cring] == 0
+    return a, b, n, ln, fr.ring_face[cring], outer
+
+
+def _quads(fr: Frames, a: F64, b: F64, sgn_ok: B) -> B:
+    """``(k,)`` single-ring convex quadrilaterals (four corners turning by more than about
+    1.1 degrees, all convex), the footprints whose gables follow ``direction``."""
+    k = len(fr.origin)
+    L = fr.L
+    nxt = ring_next(L)
+    prv = np.empty_like(nxt)
+    prv[nxt] = np.arange(len(nxt))
+    e = b - a
+    ln = np.hypot(e[:, 0], e[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        du = np.nan_to_num(e / ln[:, None])
+    ep = du[prv]
+    sin_c = ep[:, 0] * du[:, 1] - ep[:, 1] * du[:, 0]
+    cos_c = np.einsum("ij,ij->i", ep, du)
+    cring = np.repeat(np.arange(len(L)), L)
+    area = np.bincount(cring, a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], len(L))
+    sin_c = sin_c * np.sign(area)[cring]
+    brk = ((np.abs(sin_c) > 0.02) | (cos_c < 0)) & (ln > 0)
+    cface = fr.ring_face[cring]
+    rings = np.bincount(fr.ring_face, minlength=k)
+    nbrk = np.bincount(cface, brk, k)
+    nconvex = np.bincount(cface, brk & (sin_c > 0.02), k)
+    return (rings == 1) & (nbrk == 4) & (nconvex == 4) & sgn_ok
+
+
+def shared_edges(
+    m: Any, faces: I64, fr: Frames, tol: float = SHARED_TOLERANCE
+) -> tuple[F64, F64]:
+    """Per footprint corner (its outer-ring edge to the next corner): the length shared
+    with other footprints and the highest ``z`` of the footprints sharing it.
+
+    The other footprints are every face of ``faces`` and every face of the model labelled
+    ``Kind=Building`` or ``Kind=BuildingPart`` (horizontal), except those overlapping the
+    footprint itself by more than a tenth of the smaller area (its own body, its
+    building's outline). An edge's shared length is the area of the strip of width
+    ``tol`` outside it covered by those footprints, divided by ``tol`` (at most the edge's
+    length).
+
+    Parameters
+    ----------
+    m : Model
+    faces : (k,) int64
+        The operated faces.
+    fr : Frames
+        Their frames (:func:`~pgcad.roofs.footprint.local_frames`).
+    tol : float
+        Strip width (m).
+
+    Returns
+    -------
+    shared : (c,) float64
+        Shared length of every corner's edge (0 for hole edges).
+    top : (c,) float64
+        The highest centroid ``z`` of the footprints sharing it (nan: none).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> from pgcad.roofs.footprint import local_frames
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 5, 8), shapely.box(5, 0, 10, 8)])
+    >>> sh, _ = shared_edges(fs.model, fs.indices, local_frames(fs.model, fs.indices))
+    >>> sh.round(6).tolist()
+    [8.0, 0.0, 0.0, 0.0, 0.0, 0.0, 8.0, 0.0]
+    """
+    a, b, n, ln, cface, outer = _plan_edges(fr)
+    C = len(a)
+    shared = np.zeros(C)
+    top = np.full(C, np.nan)
+    k = len(faces)
+    FACE = int(ShapeType.FACE)
+    horiz = np.abs(fr.Z[:, 2]) > 0.99
+    # the operation's footprints (outer rings) and the model's building footprints
+    ring_o = np.flatnonzero(fr.ring_no == 0)
+    cring = np.repeat(np.arange(len(fr.L)), fr.L)
+    keep_c = outer
+    starts = np.cumsum(fr.L) - fr.L
+    ring_pts = np.concatenate([a[keep_c], a[starts[ring_o]]])
+    ring_ids = np.concatenate([cring[keep_c], ring_o])
+    order = np.argsort(ring_ids, kind="stable")
+    rings = shapely.linearrings(ring_pts[order], indices=ring_ids[order])
+    own = np.empty(k, dtype=object)
+    own[fr.ring_face[ring_o]] = shapely.polygons(rings)
+    own_z = fr.origin[:, 2]
+    every = ShapeList.all(m, FACE)
+    bld = np.union1d(
+        every.labeled(Kind="Building").indices, every.labeled(Kind="BuildingPart").indices
+    )
+    bld = np.setdiff1d(bld, faces)
+    bld = bld[np.abs(m.f_normal.view()[bld, 2]) > 0.99]
+    others = np.concatenate([own[horiz], geometries(m, FACE, bld)])
+    other_face = np.concatenate([np.flatnonzero(horiz), np.full(len(bld), -1)])
+    other_z = np.concatenate([own_z[horiz], m.f_centroid.view()[bld, 2]])
+    good = shapely.is_valid(others) & ~shapely.is_empty(others)
+    others, other_face, other_z = others[good], other_face[good], other_z[good]
+    # strips of width tol outside every outer edge of a horizontal footprint
+    ce = np.flatnonzero(outer & horiz[cface] & (ln > 1e-9))
+    if not len(ce) or not len(others):
+        return shared, top
+    quad = np.stack([a[ce], b[ce], b[ce] + n[ce] * tol, a[ce] + n[ce] * tol], axis=1)
+    strips = shapely.polygons(quad)
+    tree = shapely.STRtree(others)
+    pe, pj = tree.query(strips, predicate="intersects")
+    f = cface[ce[pe]]
+    ok = other_face[pj] != f
+    pe, pj, f = pe[ok], pj[ok], f[ok]
+    if not len(pe):
+        return shared, top
+    # pairs (footprint, other) overlapping the footprint itself: not neighbours
+    key = f * np.int64(len(others)) + pj
+    ukey, inv = np.unique(key, return_inverse=True)
+    uf, uj = ukey // len(others), ukey % len(others)
+    inter = shapely.area(shapely.intersection(own[uf], others[uj]))
+    smaller = np.minimum(shapely.area(own[uf]), shapely.area(others[uj]))
+    neighbour = (inter <= 0.1 * smaller)[inv]
+    pe, pj = pe[neighbour], pj[neighbour]
+    cov = shapely.area(shapely.intersection(strips[pe], others[pj]))
+    hit = cov > 1e-9 * tol
+    pe, pj, cov = pe[hit], pj[hit], cov[hit]
+    shared[ce] = np.minimum(np.bincount(pe, cov, len(ce)) / tol, ln[ce])
+    t = np.full(len(ce), -np.inf)
+    np.maximum.at(t, pe, other_z[pj])
+    top[ce] = np.where(np.isfinite(t), t, np.nan)
+    return shared, top
+
+
+def _street_normals(m: Any, fr: Frames, faces_sel: I64) -> F64:
+    """Outward plan normals ``(len(faces_sel), 2)`` of the street front of footprints
+    ``faces_sel`` (positions in the frames): the outer edge facing the nearest road
+    (within 60 degrees) with the smallest distance to it; nan rows where no road lies
+    within :data:`STREET_DISTANCE` or no edge faces it."""
+    out = np.full((len(faces_sel), 2), np.nan)
+    if not len(faces_sel):
+        return out
+    FACE, WIRE, EDGE = int(ShapeType.FACE), int(ShapeType.WIRE), int(ShapeType.EDGE)
+    roads = []
+    every = ShapeList.all(m, FACE)
+    rf = every.labeled(Kind="Road").indices
+    if len(rf):
+        roads.append(geometries(m, FACE, rf))
+    for t in (WIRE, EDGE):
+        rc = ShapeList.all(m, t).labeled(Kind="RoadCenterline").indices
+        if len(rc):
+            roads.append(geometries(m, t, rc))
+    if not roads:
+        return out
+    road = np.concatenate(roads)
+    a, b, n, ln, cface, outer = _plan_edges(fr)
+    pos = np.full(len(fr.origin), -1)
+    pos[faces_sel] = np.arange(len(faces_sel))
+    ce = np.flatnonzero(outer & (pos[cface] >= 0) & (ln > 1e-9))
+    centre = shapely.points(fr.origin[faces_sel, :2])
+    tree = shapely.STRtree(road)
+    qi, qj = tree.query_nearest(centre, max_distance=STREET_DISTANCE, all_matches=False)
+    near = np.full(len(faces_sel), -1)
+    near[qi] = qj
+    ce = ce[near[pos[cface[ce]]] >= 0]
+    if not len(ce):
+        return out
+    mid = shapely.points((a[ce] + b[ce]) / 2.0)
+    line = shapely.shortest_line(mid, road[near[pos[cface[ce]]]])
+    xy = shapely.get_coordinates(line).reshape(-1, 2, 2)
+    d = xy[:, 1] - xy[:, 0]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        facing = np.einsum("ij,ij->i", n[ce], d) / dist > 0.5
+    facing &= dist > 0
+    ce, dist = ce[facing], dist[facing]
+    fsel = pos[cface[ce]]
+    order = np.lexsort((-ln[ce], dist, fsel))
+    first = order[np.unique(fsel[order], return_index=True)[1]]
+    out[fsel[first]] = n[ce[first]]
+    return out
+
+
+def context_directions(
+    m: Any, faces: I64, fr: Frames, auto: B, kinds: np.ndarray, default_dir: F64
+) -> Context:
+    """The ``direction`` vectors chosen from context for the footprints with ``auto``.
+
+    Parameters
+    ----------
+    m : Model
+    faces : (k,) int64
+        The operated faces; ``fr`` their frames.
+    fr : Frames
+    auto : (k,) bool
+        The footprints asking for ``"auto"``.
+    kinds : (k,) object
+        Their roof kinds.
+    default_dir : (k, 2) float64
+        The direction each footprint would use by its own rule, in its frame (the
+        skillion's downhill and saltbox's long-slope vector; its sign orients the chosen
+        saltbox axis).
+
+    Returns
+    -------
+    Context
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> from pgcad.roofs.footprint import local_frames
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 8, 5), shapely.box(8, 0, 16, 5)])
+    >>> fr = local_frames(fs.model, fs.indices)
+    >>> ctx = context_directions(fs.model, fs.indices, fr, np.ones(2, bool),
+    ...                          np.array(["gabled"] * 2, object), np.full((2, 2), np.nan))
+    >>> ctx.reason.tolist(), np.abs(ctx.dirv).round(6).tolist()
+    (['SharedWalls', 'SharedWalls'], [[0.0, 1.0], [0.0, 1.0]])
+    """
+    k = len(faces)
+    dirv = np.full((k, 2), np.nan)
+    reason = np.full(k, "", dtype=object)
+    reason[auto] = "Footprint"
+    horiz = np.abs(fr.Z[:, 2]) > 0.99
+    a, b, n, ln, cface, outer = _plan_edges(fr)
+    quad = _quads(fr, a, b, horiz)
+    want = auto & horiz
+    if not want.any():
+        return Context(dirv, reason, quad)
+    ridge = want & np.isin(kinds, list(RIDGE_KINDS)) & quad
+    skill = want & (kinds == "skillion")
+    use = ridge | skill
+    if not use.any():
+        return Context(dirv, reason, quad)
+    shared, top = shared_edges(m, faces, fr)
+    thr = np.minimum(2.0, 0.5 * ln)
+    is_sh = outer & use[cface] & (shared >= thr) & (ln > 0)
+    world = np.full((k, 2), np.nan)
+    cs = np.flatnonzero(is_sh)
+    if len(cs):
+        fs = cface[cs]
+        e = (b[cs] - a[cs]) / ln[cs, None]
+        # gables: the longest shared wall
+        order = np.lexsort((-shared[cs], fs))
+        first = order[np.unique(fs[order], return_index=True)[1]]
+        fr_ = fs[first]
+        sel = ridge[fr_]
+        world[fr_[sel]] = e[first[sel]]
+        # skillions: the high side against the tallest neighbour (then the longest wall)
+        tz = np.nan_to_num(top[cs], nan=-np.inf)
+        order = np.lexsort((-shared[cs], -tz, fs))
+        first = order[np.unique(fs[order], return_index=True)[1]]
+        fr_ = fs[first]
+        sel = skill[fr_]
+        world[fr_[sel]] = -n[cs[first[sel]]]
+        reason[fr_] = "SharedWalls"
+    street = ridge & ~np.isfinite(world[:, 0])
+    if street.any():
+        sel = np.flatnonzero(street)
+        nv = _street_normals(m, fr, sel)
+        found = np.isfinite(nv[:, 0])
+        world[sel[found]] = nv[found]
+        reason[sel[found]] = "Street"
+    got = np.flatnonzero(np.isfinite(world[:, 0]))
+    w3 = np.column_stack([world[got], np.zeros(len(got))])
+    dl = np.column_stack(
+        [np.einsum("ij,ij->i", w3, fr.X[got]), np.einsum("ij,ij->i", w3, fr.Y[got])]
+    )
+    dl /= np.maximum(np.hypot(dl[:, 0], dl[:, 1]), 1e-300)[:, None]
+    # a saltbox's long slope keeps the side of its own rule
+    salt = kinds[got] == "saltbox"
+    dd = np.nan_to_num(default_dir[got])
+    flip = salt & (np.einsum("ij,ij->i", dl, dd) < 0)
+    dl[flip] *= -1.0
+    dirv[got] = dl
+    return Context(dirv, reason, quad)
+
+
+def default_directions(fp: Footprints) -> F64:
+    """``(k, 2)`` the direction each footprint uses by its own rule, in its frame: the
+    given ``direction``, else the outward normal of the longest outer edge (along that
+    edge for ``orientation="along"``), as :func:`~pgcad.roofs.kinds.skillion_soup`.
+
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> sq = np.array([[0, 0], [4, 0], [4, 2], [0, 2]], float)
+    >>> fp = Footprints(sq, np.array([4]), np.array([0]), np.array([0]), np.arange(4), 1,
+    ...                 np.array([15.0]), np.array([np.nan]), np.full((1, 2), np.nan),
+    ...                 np.zeros(1, np.int8), "skillion")
+    >>> default_directions(fp).round(6).tolist()
+    [[0.0, -1.0]]
+    """
+    _, ev = longest_outer_edge(fp)
+    d = np.where((fp.orient == 1)[:, None], ev, np.column_stack([ev[:, 1], -ev[:, 0]]))
+    return np.where(np.isfinite(fp.dirv[:, :1]), fp.dirv, d)
+
+
+def _azimuth(fr: Frames, d: F64, rows: I64) -> F64:
+    """Compass degrees (0 = +y, 90 = +x) of frame vectors ``d`` of faces ``rows``."""
+    w = d[:, :1] * fr.X[rows] + d[:, 1:2] * fr.Y[rows]
+    return np.degrees(np.arctan2(w[:, 0], w[:, 1])) % 360.0
+
+
+def label_choice(
+    shells: ShapeList, auto: B, kinds: np.ndarray, ctx: Context, fp: Footprints, fr: Frames
+) -> None:
+    """Label the shells of the ``auto`` roofs with the choice: ``RoofOrientationReason``;
+    gabled-family quadrilaterals ``RoofOrientation`` (``along`` / ``across`` the longest
+    side) and ``RoofRidgeAzimuth`` (compass degrees in [0, 180)); skillions
+    ``RoofDirection`` (compass degrees of the downhill direction).
+
+    Parameters
+    ----------
+    shells : ShapeList
+        The ``k`` roof shells, in the order of the faces.
+    auto : (k,) bool
+    kinds : (k,) object
+    ctx : Context
+    fp : Footprints
+        The footprints with the directions used (``fp.dirv``).
+    fr : Frames
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 8, 5), shapely.box(8, 0, 16, 5)])
+    >>> out = pgcad.RoofConstruction("R", fs).set_value(
+    ...     pgcad.Roof("gabled", orientation="auto")).apply().of_type(pgcad.ShapeType.SHELL)
+    >>> out.label_values("RoofOrientationReason").tolist()
+    ['SharedWalls', 'SharedWalls']
+    >>> out.label_values("RoofOrientation").tolist(), out.label_values("RoofRidgeAzimuth").tolist()
+    (['along', 'along'], [90.0, 90.0])
+    """
+    m = shells.model
+    store = m.labels
+    SHELL = int(ShapeType.SHELL)
+    owners = shells.indices
+    for r in ("SharedWalls", "Street", "Footprint"):
+        sel = np.flatnonzero(auto & (ctx.reason == r))
+        if len(sel):
+            store.add_batch(SHELL, owners[sel], {"RoofOrientationReason": r})
+    _, ev = longest_outer_edge(fp)
+    ridge = np.flatnonzero(auto & np.isin(kinds, list(RIDGE_KINDS)) & ctx.quad)
+    if len(ridge):
+        d = fp.dirv[ridge]
+        has = np.isfinite(d[:, 0])
+        e = ev[ridge]
+        # the ridge runs across ``direction``; without one, along the longest side
+        # (``across`` asked explicitly cannot reach here: "auto" replaced it)
+        rv = np.where(has[:, None], np.column_stack([-d[:, 1], d[:, 0]]), e)
+        along = np.abs(np.einsum("ij,ij->i", rv, e)) >= np.sqrt(0.5)
+        az = np.round(_azimuth(fr, rv, ridge) % 180.0, 9) % 180.0
+        store.add_batch(
+            SHELL,
+            owners[ridge],
+            {"RoofOrientation": np.where(along, "along", "across").astype(object),
+             "RoofRidgeAzimuth": az},
+        )
+    sk = np.flatnonzero(auto & (kinds == "skillion"))
+    if len(sk):
+        d = default_directions(fp)[sk]
+        az = np.round(_azimuth(fr, d, sk), 9) % 360.0
+        store.add_batch(SHELL, owners[sk], {"RoofDirection": az})
