@@ -96,7 +96,7 @@ def test_terraced_row_skillion_against_taller_neighbour(w, d):
     # the last one (no taller neighbour) on its only neighbour, the left one
     n = 6
     z = 5.0 + np.arange(n)
-    m, tops = row(n, w, d, z=z)
+    _m, tops = row(n, w, d, z=z)
     out = roofs(tops, Roof("skillion", orientation="auto", pitch=10))
     assert all(s.is_closed for s in out)
     assert set(out.label_values("RoofOrientationReason").tolist()) == {"SharedWalls"}
@@ -111,7 +111,7 @@ def test_terraced_row_skillion_against_taller_neighbour(w, d):
 
 
 def test_skillion_direction_auto_alone():
-    m, tops = row(3, 5.0, 11.0)
+    _m, tops = row(3, 5.0, 11.0)
     a = roofs(tops, Roof("skillion", direction="auto"))
     b = roofs(tops, Roof("skillion", orientation="auto"))
     assert a.label_values("RoofDirection").tolist() == b.label_values("RoofDirection").tolist()
@@ -133,7 +133,9 @@ def test_model_buildings_count_as_neighbours():
     m = pgcad.Model()
     me = faces_from_polygons([shapely.box(0, 0, 5, 11)], 6.0, model=m)
     faces_from_polygons(
-        [shapely.box(-5, 0, 0, 11), shapely.box(5, 0, 10, 11)], 0.0, model=m,
+        [shapely.box(-5, 0, 0, 11), shapely.box(5, 0, 10, 11)],
+        0.0,
+        model=m,
         labels={"Kind": "Building"},
     )
     faces_from_polygons([shapely.box(20, 0, 25, 11)], 0.0, model=m)  # no Kind: ignored
@@ -149,8 +151,9 @@ def test_own_building_outline_is_no_neighbour():
     m = pgcad.Model()
     faces_from_polygons([shapely.box(-2, -2, 12, 8)], 0.0, model=m, labels={"Kind": "Building"})
     faces_from_polygons([shapely.box(0, 0, 4, 6)], 0.0, model=m, labels={"Kind": "BuildingPart"})
-    part = faces_from_polygons([shapely.box(0, 0, 4, 6)], 6.0, model=m,
-                               labels={"Kind": "BuildingPart"})
+    part = faces_from_polygons(
+        [shapely.box(0, 0, 4, 6)], 6.0, model=m, labels={"Kind": "BuildingPart"}
+    )
     out = roofs(part, Roof("gabled", orientation="auto"))
     assert out.label_values("RoofOrientationReason").tolist() == ["Footprint"]
 
@@ -164,8 +167,9 @@ def test_ridge_parallel_to_street():
             [shapely.box(0, 0, 6, 12), shapely.box(20, 0, 26, 12)], 6.0, model=m
         )
         if road == "face":
-            faces_from_polygons([shapely.box(-50, -12, 80, -4)], 0.0, model=m,
-                                labels={"Kind": "Road"})
+            faces_from_polygons(
+                [shapely.box(-50, -12, 80, -4)], 0.0, model=m, labels={"Kind": "Road"}
+            )
         else:
             w = pgcad.Wire([pgcad.Vertex(-50, -8, 0, model=m), pgcad.Vertex(80, -8, 0, model=m)])
             w.add_label(Kind="RoadCenterline")
@@ -174,13 +178,16 @@ def test_ridge_parallel_to_street():
         assert out.label_values("RoofOrientation").tolist() == ["across"] * 2
         _, nrm = gable_normals(m, out)
         np.testing.assert_allclose(np.abs(nrm[:, 0]), 1.0, atol=1e-9)  # gables to the side
-        ro, rd = ridge_dirs(m, out)
+        _ro, rd = ridge_dirs(m, out)
         np.testing.assert_allclose(np.abs(rd[:, 0]), 1.0, atol=1e-9)  # ridge along the road
 
 
 def test_no_neighbour_keeps_todays_roof():
-    polys = [shapely.box(0, 0, 6, 12), shapely.box(30, 0, 45, 8),
-             shapely.Polygon([(60, 0), (70, 0), (70, 4), (64, 4), (64, 10), (60, 10)])]
+    polys = [
+        shapely.box(0, 0, 6, 12),
+        shapely.box(30, 0, 45, 8),
+        shapely.Polygon([(60, 0), (70, 0), (70, 4), (64, 4), (64, 10), (60, 10)]),
+    ]
     for kind in ["gabled", "half-hipped", "gambrel", "saltbox", "skillion", "hipped"]:
         res = []
         for value in (Roof(kind), Roof(kind, orientation="auto")):
@@ -215,3 +222,28 @@ def test_saltbox_gables_on_shared_walls():
     assert all(s.is_closed for s in out)
     _, nrm = gable_normals(m, out)
     np.testing.assert_allclose(np.abs(nrm[:, 0]), 1.0, atol=1e-9)
+
+
+def test_annex_wall_is_a_facade():
+    # a deep house (5 x 11) with a porch (2.5 x 1.5) on its short front: the porch is an
+    # annex, its wall a facade, so the ridge runs parallel to it (gables on the long
+    # sides, as in a terraced row whose party walls are not in the data); the porch's
+    # skillion leans on the house
+    m = pgcad.Model()
+    house = faces_from_polygons([shapely.box(0, 0, 5, 11)], 6.0, model=m)
+    porch = faces_from_polygons(
+        [shapely.box(1.2, -1.5, 3.7, 0)], 2.5, model=m, labels={"Kind": "BuildingPart"}
+    )
+    out = roofs(house, Roof("gabled", orientation="auto"))
+    assert out.label_values("RoofOrientationReason").tolist() == ["Annex"]
+    assert out.label_values("RoofOrientation").tolist() == ["across"]
+    _, nrm = gable_normals(m, out)
+    np.testing.assert_allclose(np.abs(nrm[:, 0]), 1.0, atol=1e-9)
+    # the porch's neighbours: the house is operated with it here
+    both = pgcad.ShapeList.concat([house, porch])
+    sk = roofs(
+        both,
+        pgcad.PerShape([Roof("gabled", orientation="auto"), Roof("skillion", orientation="auto")]),
+    )
+    assert sk.label_values("RoofOrientationReason").tolist() == ["Annex", "SharedWalls"]
+    assert sk.label_values("RoofDirection").tolist()[1] == pytest.approx(180.0)

@@ -10,7 +10,9 @@ the model (faces labelled ``Kind=Building`` / ``Kind=BuildingPart``):
    least half the edge or 2 m). Gable ends go on the longest shared wall, so the ridge
    runs perpendicular to it and continues across a row of terraced houses. A skillion's
    high side goes against the shared wall of the tallest neighbour (the building it
-   leans on).
+   leans on). A neighbour smaller than :data:`ANNEX_RATIO` of the footprint's area is
+   an annex (a porch, a bay, a rear extension): its wall is a facade, not a party wall,
+   so the ridge runs parallel to it (**Annex**).
 2. **Street**: otherwise the ridge is parallel to the street front, the edge facing the
    nearest road (faces labelled ``Kind=Road`` or wires/edges ``Kind=RoadCenterline``
    within :data:`STREET_DISTANCE`).
@@ -36,6 +38,7 @@ from pgcad.shapetype import ShapeType
 from pgcad.spatial import geometries
 
 __all__ = [
+    "ANNEX_RATIO",
     "SHARED_TOLERANCE",
     "STREET_DISTANCE",
     "Context",
@@ -49,6 +52,9 @@ __all__ = [
 SHARED_TOLERANCE = 0.5
 #: Roads farther than this (m) from a footprint are not its street.
 STREET_DISTANCE = 150.0
+#: Neighbours smaller than this fraction of a footprint's area are annexes: their walls
+#: are the footprint's facades, not party walls.
+ANNEX_RATIO = 0.25
 #: Kinds that take a ridge orientation from context (gables on the chosen pair).
 RIDGE_KINDS = frozenset({"gabled", "half-hipped", "gambrel", "round", "saltbox"})
 
@@ -62,7 +68,8 @@ class Context:
         The ``direction`` vector to use, in each face's frame (nan rows: no choice, the
         footprint's own rule).
     reason : (k,) object
-        ``"SharedWalls"``, ``"Street"``, ``"Footprint"`` ("" for footprints not asking).
+        ``"SharedWalls"``, ``"Annex"``, ``"Street"``, ``"Footprint"`` ("" for footprints
+        not asking).
     quad : (k,) bool
         Single-ring convex quadrilaterals (where the gabled family uses ``dirv``).
     """
@@ -121,7 +128,7 @@ def _quads(fr: Frames, a: F64, b: F64, sgn_ok: B) -> B:
 
 def shared_edges(
     m: Any, faces: I64, fr: Frames, tol: float = SHARED_TOLERANCE
-) -> tuple[F64, F64]:
+) -> tuple[F64, F64, F64]:
     """Per footprint corner (its outer-ring edge to the next corner): the length shared
     with other footprints and the highest ``z`` of the footprints sharing it.
 
@@ -148,6 +155,9 @@ def shared_edges(
         Shared length of every corner's edge (0 for hole edges).
     top : (c,) float64
         The highest centroid ``z`` of the footprints sharing it (nan: none).
+    size : (c,) float64
+        The largest area of the footprints sharing it, relative to the footprint's own
+        (0: none).
 
     Examples
     --------
@@ -155,7 +165,7 @@ def shared_edges(
     >>> from pgcad.build import faces_from_polygons
     >>> from pgcad.roofs.footprint import local_frames
     >>> fs = faces_from_polygons([shapely.box(0, 0, 5, 8), shapely.box(5, 0, 10, 8)])
-    >>> sh, _ = shared_edges(fs.model, fs.indices, local_frames(fs.model, fs.indices))
+    >>> sh, _, size = shared_edges(fs.model, fs.indices, local_frames(fs.model, fs.indices))
     >>> sh.round(6).tolist()
     [8.0, 0.0, 0.0, 0.0, 0.0, 0.0, 8.0, 0.0]
     """
@@ -163,6 +173,7 @@ def shared_edges(
     C = len(a)
     shared = np.zeros(C)
     top = np.full(C, np.nan)
+    size = np.zeros(C)
     k = len(faces)
     FACE = int(ShapeType.FACE)
     horiz = np.abs(fr.Z[:, 2]) > 0.99
@@ -192,7 +203,7 @@ def shared_edges(
     # strips of width tol outside every outer edge of a horizontal footprint
     ce = np.flatnonzero(outer & horiz[cface] & (ln > 1e-9))
     if not len(ce) or not len(others):
-        return shared, top
+        return shared, top, size
     quad = np.stack([a[ce], b[ce], b[ce] + n[ce] * tol, a[ce] + n[ce] * tol], axis=1)
     strips = shapely.polygons(quad)
     tree = shapely.STRtree(others)
@@ -201,7 +212,7 @@ def shared_edges(
     ok = other_face[pj] != f
     pe, pj, f = pe[ok], pj[ok], f[ok]
     if not len(pe):
-        return shared, top
+        return shared, top, size
     # pairs (footprint, other) overlapping the footprint itself: not neighbours
     key = f * np.int64(len(others)) + pj
     ukey, inv = np.unique(key, return_inverse=True)
@@ -217,7 +228,11 @@ def shared_edges(
     t = np.full(len(ce), -np.inf)
     np.maximum.at(t, pe, other_z[pj])
     top[ce] = np.where(np.isfinite(t), t, np.nan)
-    return shared, top
+    rel = shapely.area(others[pj]) / np.maximum(shapely.area(own[cface[ce[pe]]]), 1e-300)
+    sz = np.zeros(len(ce))
+    np.maximum.at(sz, pe, rel)
+    size[ce] = sz
+    return shared, top, size
 
 
 def _street_normals(m: Any, fr: Frames, faces_sel: I64) -> F64:
@@ -320,28 +335,36 @@ def context_directions(
     use = ridge | skill
     if not use.any():
         return Context(dirv, reason, quad)
-    shared, top = shared_edges(m, faces, fr)
+    shared, top, size = shared_edges(m, faces, fr)
     thr = np.minimum(2.0, 0.5 * ln)
     is_sh = outer & use[cface] & (shared >= thr) & (ln > 0)
+    party = is_sh & (size >= ANNEX_RATIO)
     world = np.full((k, 2), np.nan)
-    cs = np.flatnonzero(is_sh)
-    if len(cs):
+
+    def best(cs: I64, *keys: F64) -> tuple[I64, I64]:
+        """Per footprint among corners ``cs``: the corner sorting first by ``keys``."""
         fs = cface[cs]
-        e = (b[cs] - a[cs]) / ln[cs, None]
-        # gables: the longest shared wall
-        order = np.lexsort((-shared[cs], fs))
+        order = np.lexsort((*(key[cs] for key in keys[::-1]), fs))
         first = order[np.unique(fs[order], return_index=True)[1]]
-        fr_ = fs[first]
-        sel = ridge[fr_]
-        world[fr_[sel]] = e[first[sel]]
-        # skillions: the high side against the tallest neighbour (then the longest wall)
-        tz = np.nan_to_num(top[cs], nan=-np.inf)
-        order = np.lexsort((-shared[cs], -tz, fs))
-        first = order[np.unique(fs[order], return_index=True)[1]]
-        fr_ = fs[first]
-        sel = skill[fr_]
-        world[fr_[sel]] = -n[cs[first[sel]]]
-        reason[fr_] = "SharedWalls"
+        return fs[first], cs[first]
+
+    # gables on the longest party wall
+    f_, c_ = best(np.flatnonzero(party & ridge[cface]), -shared)
+    world[f_] = (b[c_] - a[c_]) / ln[c_, None]
+    reason[f_] = "SharedWalls"
+    # walls shared only with an annex (a porch, a bay, an extension) are facades: the
+    # ridge runs parallel to the longest of them
+    annex = is_sh & ~party & ridge[cface] & ~np.isfinite(world[cface, 0])
+    f_, c_ = best(np.flatnonzero(annex), -shared)
+    world[f_] = n[c_]
+    reason[f_] = "Annex"
+    # skillions: the high side against the tallest neighbour, then the longest wall, among
+    # the party walls and the walls of taller neighbours
+    tz = np.nan_to_num(top, nan=-np.inf)
+    lean = is_sh & skill[cface] & (party | (tz > fr.origin[cface, 2]))
+    f_, c_ = best(np.flatnonzero(lean), -tz, -shared)
+    world[f_] = -n[c_]
+    reason[f_] = "SharedWalls"
     street = ridge & ~np.isfinite(world[:, 0])
     if street.any():
         sel = np.flatnonzero(street)
@@ -423,7 +446,7 @@ def label_choice(
     store = m.labels
     SHELL = int(ShapeType.SHELL)
     owners = shells.indices
-    for r in ("SharedWalls", "Street", "Footprint"):
+    for r in ("SharedWalls", "Annex", "Street", "Footprint"):
         sel = np.flatnonzero(auto & (ctx.reason == r))
         if len(sel):
             store.add_batch(SHELL, owners[sel], {"RoofOrientationReason": r})
@@ -441,8 +464,10 @@ def label_choice(
         store.add_batch(
             SHELL,
             owners[ridge],
-            {"RoofOrientation": np.where(along, "along", "across").astype(object),
-             "RoofRidgeAzimuth": az},
+            {
+                "RoofOrientation": np.where(along, "along", "across").astype(object),
+                "RoofRidgeAzimuth": az,
+            },
         )
     sk = np.flatnonzero(auto & (kinds == "skillion"))
     if len(sk):

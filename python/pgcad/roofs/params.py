@@ -216,8 +216,10 @@ class Roof:
         """Whether the ridge / downhill direction is chosen from context: ``direction``
         is ``"auto"``, or ``orientation`` is ``"auto"`` without a numeric direction.
 
-        >>> Roof("skillion", direction="auto").is_auto, Roof(orientation="auto", direction=90).is_auto
-        (True, False)
+        >>> Roof("skillion", direction="auto").is_auto
+        True
+        >>> Roof(orientation="auto", direction=90).is_auto
+        False
         """
         if self.direction == "auto":
             return True
