@@ -1,7 +1,7 @@
 """Roof benchmark: the Rust straight skeleton and the whole RoofConstruction operation.
 
 Run: ``python benchmarks/roofs.py [--n 10000] [--kinds hipped gabled | all] [--repeat 3]
-[--no-vertices]``. Prints, by vertex count (4, 10, 40, 200), the median and p99 time per
+[--no-vertices] [--orientation auto]``. Prints, by vertex count (4, 10, 40, 200), the median and p99 time per
 footprint of
 
 * ``_core.skeleton_batch`` called on one footprint at a time (per-footprint latency,
@@ -9,7 +9,10 @@ footprint of
 * the whole ``RoofConstruction`` (topology, labels, validation) over batches of 100,
 
 then one operation over ``--n`` (10^4) footprints (half 4, half 10 corners) per kind (the
-median of ``--repeat`` runs), and the peak RSS. To compare two versions of pgcad in the
+median of ``--repeat`` runs), and the peak RSS. ``--orientation auto`` instead times
+``Roof(kind)`` against ``Roof(kind, orientation="auto")`` on a town of ``--n`` footprints
+(terraced rows and detached houses along ``Kind=Road`` streets), alternately, and prints
+the ratio and the choices made. To compare two versions of pgcad in the
 same minutes, run this script with ``PYTHONPATH`` pointing at each in turn, alternately.
 Targets (2-core machine): skeleton median <= 30 us for ~10-vertex footprints; the
 whole operation over 10^4 footprints <= 1 s.
@@ -121,7 +124,14 @@ def main() -> None:
     ap.add_argument("--kinds", nargs="*", default=["hipped", "gabled", "flat", "mansard", "dome"])
     ap.add_argument("--repeat", type=int, default=1, help="runs per kind (the median is printed)")
     ap.add_argument("--no-vertices", action="store_true", help="only the 10^4-footprint runs")
+    ap.add_argument(
+        "--orientation", choices=["auto"], help="time orientation='auto' against the default"
+    )
     args = ap.parse_args()
+    if args.orientation:
+        kinds = args.kinds if "--kinds" in sys.argv else ["gabled", "skillion"]
+        orientation_runs(args.n, kinds, max(args.repeat, 3))
+        return
     if args.kinds == ["all"]:
         from pgcad.ops.roof import KINDS
 
@@ -168,6 +178,62 @@ def big_runs(n: int, kinds: list[str], repeat: int) -> None:
         nf = len(shells.unfold(ShapeType.FACE))
         dt = statistics.median(times)
         print(f"  {kind:12s} {dt:6.2f} s  ({nf} faces)  peak RSS {peak_rss_mb():.0f} MiB")
+
+
+def town(n: int, seed: int = 5):  # type: ignore[no-untyped-def]
+    """``n`` footprint faces in a new model: blocks of 8 terraced houses (3 blocks in 4)
+    or 8 detached ones, in rows along streets (``Kind=Road`` faces, not operated)."""
+    import shapely
+
+    import pgcad
+    from pgcad.build import faces_from_polygons
+
+    rng = np.random.default_rng(seed)
+    m = pgcad.Model()
+    polys, roads = [], []
+    per_row = 8  # blocks per street
+    nb = -(-n // 8)
+    for b in range(nb):
+        bx, by = (b % per_row) * 60.0, (b // per_row) * 40.0
+        w, d = rng.uniform(4, 8), rng.uniform(7, 12)
+        gap = 0.0 if b % 4 else 3.0
+        for i in range(8):
+            x = bx + i * (w + gap)
+            polys.append(shapely.box(x, by, x + w, by + d))
+        if b % per_row == 0:
+            roads.append(shapely.box(-10, by - 9, per_row * 60.0, by - 2))
+    faces = faces_from_polygons(polys[:n], 6.0, model=m)
+    faces_from_polygons(roads, 0.0, model=m, labels={"Kind": "Road"})
+    return faces
+
+
+def orientation_runs(n: int, kinds: list[str], repeat: int) -> None:
+    """The extra cost of ``orientation="auto"`` over the default on a town of ``n``
+    footprints, per kind: medians of ``repeat`` alternate runs and their ratio."""
+    from collections import Counter
+
+    from pgcad import ShapeType
+    from pgcad.ops.roof import Roof, RoofConstruction
+
+    print(f"{n} footprints (a town: terraced rows, detached houses, streets), one operation")
+    print(row("kind", "default (s)", "auto (s)", "ratio", "choices", widths=(12, 12, 10, 7, 0)))
+    for kind in kinds:
+        t: dict[str, list[float]] = {"default": [], "auto": []}
+        reasons: Counter[str] = Counter()
+        for _ in range(repeat):
+            for mode in ("default", "auto"):
+                faces = town(n)
+                value = Roof(kind, orientation="auto" if mode == "auto" else None)
+                t0 = time.perf_counter()
+                out = RoofConstruction("Roof", faces).set_value(value).apply()
+                t[mode].append(time.perf_counter() - t0)
+                if mode == "auto":
+                    shells = out.of_type(ShapeType.SHELL)
+                    reasons = Counter(shells.label_values("RoofOrientationReason").tolist())
+        d, a = statistics.median(t["default"]), statistics.median(t["auto"])
+        ch = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
+        print(row(kind, f"{d:.3f}", f"{a:.3f}", f"{a / d:.2f}", ch, widths=(12, 12, 10, 7, 0)))
+    print(f"peak RSS {peak_rss_mb():.0f} MiB")
 
 
 if __name__ == "__main__":

@@ -5,9 +5,9 @@ downhill direction (skillion) is chosen from its surroundings, in plan, with vec
 shapely queries over every footprint of the operation and every building footprint of
 the model (faces labelled ``Kind=Building`` / ``Kind=BuildingPart``):
 
-1. **SharedWalls**: footprint edges lying on another footprint's edge (a strip of
-   :data:`SHARED_TOLERANCE` outside the edge covered by the other footprint, over at
-   least half the edge or 2 m). Gable ends go on the longest shared wall, so the ridge
+1. **SharedWalls**: footprint edges lying on another footprint's edge (running the
+   other way, within :data:`SHARED_TOLERANCE` of its line, over at least half the edge
+   or 2 m; :func:`shared_edges`). Gable ends go on the longest shared wall, so the ridge
    runs perpendicular to it and continues across a row of terraced houses. A skillion's
    high side goes against the shared wall of the tallest neighbour (the building it
    leans on). A neighbour smaller than :data:`ANNEX_RATIO` of the footprint's area is
@@ -130,14 +130,16 @@ def shared_edges(
     m: Any, faces: I64, fr: Frames, tol: float = SHARED_TOLERANCE
 ) -> tuple[F64, F64, F64]:
     """Per footprint corner (its outer-ring edge to the next corner): the length shared
-    with other footprints and the highest ``z`` of the footprints sharing it.
+    with other footprints, the highest ``z`` and the largest relative area of the
+    footprints sharing it.
 
-    The other footprints are every face of ``faces`` and every face of the model labelled
-    ``Kind=Building`` or ``Kind=BuildingPart`` (horizontal), except those overlapping the
-    footprint itself by more than a tenth of the smaller area (its own body, its
-    building's outline). An edge's shared length is the area of the strip of width
-    ``tol`` outside it covered by those footprints, divided by ``tol`` (at most the edge's
-    length).
+    The other footprints are every face of ``faces`` and every horizontal face of the
+    model labelled ``Kind=Building`` or ``Kind=BuildingPart``. An edge shares the part
+    of its length that an outer edge of another footprint covers running the other way
+    (outward normals within 8 degrees of opposite, so the other footprint lies outside:
+    its own body, footprint face and building outline never count), both ends of the
+    other edge less than ``tol`` from this edge's line. Candidates come from one STRtree
+    query; the tests are numpy on the candidate pairs.
 
     Parameters
     ----------
@@ -147,12 +149,13 @@ def shared_edges(
     fr : Frames
         Their frames (:func:`~pgcad.roofs.footprint.local_frames`).
     tol : float
-        Strip width (m).
+        Distance (m) between two walls that are one.
 
     Returns
     -------
     shared : (c,) float64
-        Shared length of every corner's edge (0 for hole edges).
+        Shared length of every corner's edge (0 for hole edges and non-horizontal
+        faces), at most the edge's length.
     top : (c,) float64
         The highest centroid ``z`` of the footprints sharing it (nan: none).
     size : (c,) float64
@@ -164,82 +167,89 @@ def shared_edges(
     >>> import pgcad, shapely
     >>> from pgcad.build import faces_from_polygons
     >>> from pgcad.roofs.footprint import local_frames
-    >>> fs = faces_from_polygons([shapely.box(0, 0, 5, 8), shapely.box(5, 0, 10, 8)])
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 5, 8), shapely.box(5, 2, 10, 6)])
     >>> sh, _, size = shared_edges(fs.model, fs.indices, local_frames(fs.model, fs.indices))
-    >>> sh.round(6).tolist()
-    [8.0, 0.0, 0.0, 0.0, 0.0, 0.0, 8.0, 0.0]
+    >>> sh.round(6).tolist(), size.round(3).tolist()
+    ([4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0], [0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0])
     """
     a, b, n, ln, cface, outer = _plan_edges(fr)
     C = len(a)
     shared = np.zeros(C)
     top = np.full(C, np.nan)
     size = np.zeros(C)
-    k = len(faces)
     FACE = int(ShapeType.FACE)
     horiz = np.abs(fr.Z[:, 2]) > 0.99
-    # the operation's footprints (outer rings) and the model's building footprints
-    ring_o = np.flatnonzero(fr.ring_no == 0)
-    cring = np.repeat(np.arange(len(fr.L)), fr.L)
-    keep_c = outer
-    starts = np.cumsum(fr.L) - fr.L
-    ring_pts = np.concatenate([a[keep_c], a[starts[ring_o]]])
-    ring_ids = np.concatenate([cring[keep_c], ring_o])
-    order = np.argsort(ring_ids, kind="stable")
-    rings = shapely.linearrings(ring_pts[order], indices=ring_ids[order])
-    own = np.empty(k, dtype=object)
-    own[fr.ring_face[ring_o]] = shapely.polygons(rings)
-    own_z = fr.origin[:, 2]
+    # the other footprints' outer edges: the operation's and the model's buildings'
     every = ShapeList.all(m, FACE)
     bld = np.union1d(
         every.labeled(Kind="Building").indices, every.labeled(Kind="BuildingPart").indices
     )
     bld = np.setdiff1d(bld, faces)
     bld = bld[np.abs(m.f_normal.view()[bld, 2]) > 0.99]
-    others = np.concatenate([own[horiz], geometries(m, FACE, bld)])
-    other_face = np.concatenate([np.flatnonzero(horiz), np.full(len(bld), -1)])
-    other_z = np.concatenate([own_z[horiz], m.f_centroid.view()[bld, 2]])
-    good = shapely.is_valid(others) & ~shapely.is_empty(others)
-    others, other_face, other_z = others[good], other_face[good], other_z[good]
-    # strips of width tol outside every outer edge of a horizontal footprint
-    ce = np.flatnonzero(outer & horiz[cface] & (ln > 1e-9))
-    if not len(ce) or not len(others):
+    polys = geometries(m, FACE, bld)
+    ext = shapely.get_exterior_ring(polys)
+    xy, pid = shapely.get_coordinates(ext, return_index=True)
+    same = pid[1:] == pid[:-1]  # consecutive coordinates of one closed ring: an edge
+    oa, ob, opoly = xy[:-1][same], xy[1:][same], pid[:-1][same]
+    ccw = shapely.is_ccw(ext)
+    oe = ob - oa
+    oln = np.hypot(oe[:, 0], oe[:, 1])
+    flip = np.where(ccw[opoly], 1.0, -1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        on = np.nan_to_num(np.column_stack([oe[:, 1], -oe[:, 0]]) * (flip / oln)[:, None])
+    mine = outer & horiz[cface] & (ln > 1e-9)
+    ce = np.flatnonzero(mine)
+    if not len(ce):
         return shared, top, size
-    quad = np.stack([a[ce], b[ce], b[ce] + n[ce] * tol, a[ce] + n[ce] * tol], axis=1)
-    strips = shapely.polygons(quad)
-    tree = shapely.STRtree(others)
-    pe, pj = tree.query(strips, predicate="intersects")
-    f = cface[ce[pe]]
-    ok = other_face[pj] != f
-    pe, pj, f = pe[ok], pj[ok], f[ok]
-    if not len(pe):
+    # my own area per face (outer ring, shoelace in plan)
+    cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    my_area = np.abs(np.bincount(cface, np.where(outer, cr, 0.0), len(faces))) / 2.0
+    o_area = shapely.area(polys)
+    z_bld = m.f_centroid.view()[bld, 2]
+    # every edge: mine first (face = position in faces), then the model's (face -1)
+    ea = np.concatenate([a[ce], oa])
+    eb = np.concatenate([b[ce], ob])
+    en = np.concatenate([n[ce], on])
+    e_face = np.concatenate([cface[ce], np.full(len(oa), -1)])
+    e_area = np.concatenate([my_area[cface[ce]], o_area[opoly]])
+    e_z = np.concatenate([fr.origin[cface[ce], 2], z_bld[opoly]])
+    # candidates: bounding boxes (grown by tol) of my edges meeting any edge's
+    lo = np.minimum(a[ce], b[ce]) - tol
+    hi = np.maximum(a[ce], b[ce]) + tol
+    tree = shapely.STRtree(shapely.linestrings(np.stack([ea, eb], axis=1)))
+    pi, pj = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+    keep = e_face[pj] != e_face[pi]
+    pi, pj = pi[keep], pj[keep]
+    # opposite outward normals, the other edge on my edge's line
+    keep = np.einsum("ij,ij->i", en[pi], en[pj]) < -0.99
+    pi, pj = pi[keep], pj[keep]
+    ci = ce[pi]
+    du = (b[ci] - a[ci]) / ln[ci, None]
+    r0, r1 = ea[pj] - a[ci], eb[pj] - a[ci]
+    d0 = np.einsum("ij,ij->i", r0, n[ci])
+    d1 = np.einsum("ij,ij->i", r1, n[ci])
+    t0 = np.einsum("ij,ij->i", r0, du)
+    t1 = np.einsum("ij,ij->i", r1, du)
+    ov = np.minimum(np.maximum(t0, t1), ln[ci]) - np.maximum(np.minimum(t0, t1), 0.0)
+    keep = (np.abs(d0) < tol) & (np.abs(d1) < tol) & (ov > 1e-9)
+    pi, pj, ov = pi[keep], pj[keep], ov[keep]
+    if not len(pi):
         return shared, top, size
-    # pairs (footprint, other) overlapping the footprint itself: not neighbours
-    key = f * np.int64(len(others)) + pj
-    ukey, inv = np.unique(key, return_inverse=True)
-    uf, uj = ukey // len(others), ukey % len(others)
-    inter = shapely.area(shapely.intersection(own[uf], others[uj]))
-    smaller = np.minimum(shapely.area(own[uf]), shapely.area(others[uj]))
-    neighbour = (inter <= 0.1 * smaller)[inv]
-    pe, pj = pe[neighbour], pj[neighbour]
-    cov = shapely.area(shapely.intersection(strips[pe], others[pj]))
-    hit = cov > 1e-9 * tol
-    pe, pj, cov = pe[hit], pj[hit], cov[hit]
-    shared[ce] = np.minimum(np.bincount(pe, cov, len(ce)) / tol, ln[ce])
+    shared[ce] = np.minimum(np.bincount(pi, ov, len(ce)), ln[ce])
     t = np.full(len(ce), -np.inf)
-    np.maximum.at(t, pe, other_z[pj])
+    np.maximum.at(t, pi, e_z[pj])
     top[ce] = np.where(np.isfinite(t), t, np.nan)
-    rel = shapely.area(others[pj]) / np.maximum(shapely.area(own[cface[ce[pe]]]), 1e-300)
     sz = np.zeros(len(ce))
-    np.maximum.at(sz, pe, rel)
+    np.maximum.at(sz, pi, e_area[pj] / np.maximum(e_area[pi], 1e-300))
     size[ce] = sz
     return shared, top, size
 
 
 def _street_normals(m: Any, fr: Frames, faces_sel: I64) -> F64:
     """Outward plan normals ``(len(faces_sel), 2)`` of the street front of footprints
-    ``faces_sel`` (positions in the frames): the outer edge facing the nearest road
-    (within 60 degrees) with the smallest distance to it; nan rows where no road lies
-    within :data:`STREET_DISTANCE` or no edge faces it."""
+    ``faces_sel`` (positions in the frames): the outer edge whose outward normal is
+    closest to the direction from the centroid to the nearest road (within 60 degrees);
+    nan rows where no road lies within :data:`STREET_DISTANCE` or no edge faces it."""
     out = np.full((len(faces_sel), 2), np.nan)
     if not len(faces_sel):
         return out
@@ -257,28 +267,25 @@ def _street_normals(m: Any, fr: Frames, faces_sel: I64) -> F64:
         return out
     road = np.concatenate(roads)
     a, b, n, ln, cface, outer = _plan_edges(fr)
-    pos = np.full(len(fr.origin), -1)
-    pos[faces_sel] = np.arange(len(faces_sel))
-    ce = np.flatnonzero(outer & (pos[cface] >= 0) & (ln > 1e-9))
     centre = shapely.points(fr.origin[faces_sel, :2])
     tree = shapely.STRtree(road)
     qi, qj = tree.query_nearest(centre, max_distance=STREET_DISTANCE, all_matches=False)
-    near = np.full(len(faces_sel), -1)
-    near[qi] = qj
-    ce = ce[near[pos[cface[ce]]] >= 0]
-    if not len(ce):
+    if not len(qi):
         return out
-    mid = shapely.points((a[ce] + b[ce]) / 2.0)
-    line = shapely.shortest_line(mid, road[near[pos[cface[ce]]]])
-    xy = shapely.get_coordinates(line).reshape(-1, 2, 2)
+    # the direction from the footprint's centroid to the nearest point of its road
+    xy = shapely.get_coordinates(shapely.shortest_line(centre[qi], road[qj])).reshape(-1, 2, 2)
     d = xy[:, 1] - xy[:, 0]
     dist = np.hypot(d[:, 0], d[:, 1])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        facing = np.einsum("ij,ij->i", n[ce], d) / dist > 0.5
-    facing &= dist > 0
-    ce, dist = ce[facing], dist[facing]
+    towards = np.full((len(faces_sel), 2), np.nan)
+    towards[qi] = d / np.where(dist > 0, dist, np.nan)[:, None]  # inside a road: none
+    pos = np.full(len(fr.origin), -1)
+    pos[faces_sel] = np.arange(len(faces_sel))
+    ce = np.flatnonzero(outer & (pos[cface] >= 0) & (ln > 1e-9))
     fsel = pos[cface[ce]]
-    order = np.lexsort((-ln[ce], dist, fsel))
+    facing = np.einsum("ij,ij->i", n[ce], towards[fsel])
+    ok = facing > 0.5  # nan (no road) is never
+    ce, fsel, facing = ce[ok], fsel[ok], facing[ok]
+    order = np.lexsort((-ln[ce], -facing, fsel))
     first = order[np.unique(fsel[order], return_index=True)[1]]
     out[fsel[first]] = n[ce[first]]
     return out
