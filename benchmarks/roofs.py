@@ -1,8 +1,8 @@
 """Roof benchmark: the Rust straight skeleton and the whole RoofConstruction operation.
 
 Run: ``python benchmarks/roofs.py [--n 10000] [--kinds hipped gabled | all] [--repeat 3]
-[--no-vertices] [--orientation auto]``. Prints, by vertex count (4, 10, 40, 200), the median and p99 time per
-footprint of
+[--no-vertices] [--orientation auto]``. Prints, by vertex count (4, 10, 40, 200), the
+median and p99 time per footprint of
 
 * ``_core.skeleton_batch`` called on one footprint at a time (per-footprint latency,
   Python call included) and on a batch (throughput per footprint),

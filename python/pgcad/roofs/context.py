@@ -266,7 +266,7 @@ def _street_normals(m: Any, fr: Frames, faces_sel: I64) -> F64:
     if not roads:
         return out
     road = np.concatenate(roads)
-    a, b, n, ln, cface, outer = _plan_edges(fr)
+    _, _, n, ln, cface, outer = _plan_edges(fr)
     centre = shapely.points(fr.origin[faces_sel, :2])
     tree = shapely.STRtree(road)
     qi, qj = tree.query_nearest(centre, max_distance=STREET_DISTANCE, all_matches=False)
