@@ -79,13 +79,18 @@ Labels of created shapes (besides ``Operation``):
   skeleton face), ``Seam`` (coplanar splits, triangulation diagonals).
 * vertices: ``Location`` = ``Bottom`` (footprint corners, with ``RingNumber``/
   ``SideIndex``) or ``Roof``; wires: ``Location`` like their face.
-* shell: ``RoofKind`` (the requested kind), ``RoofFallback``/``RoofStatus`` when used.
+* shell: ``RoofKind`` (the requested kind), ``RoofFallback``/``RoofStatus`` when used;
+  with ``orientation="auto"`` / ``direction="auto"``: ``RoofOrientationReason``
+  (``SharedWalls``, ``Annex``, ``Street``, ``Footprint``) and ``RoofOrientation`` /
+  ``RoofRidgeAzimuth`` (gabled family) or ``RoofDirection`` (skillion), see
+  :mod:`~pgcad.roofs.context`.
 
 Labels of the operated face are copied onto the roof shell and all its faces first.
 
 The package, bottom to top: :mod:`~pgcad.roofs.params` (kinds, defaults, fallback
 tables, :class:`Roof`), :mod:`~pgcad.roofs.footprint` (local frames, footprint analysis,
-gable ends, overhangs), :mod:`~pgcad.roofs.soup` (the roof soup record, welding,
+gable ends, overhangs), :mod:`~pgcad.roofs.context` (ridge and downhill direction
+from the neighbours and streets), :mod:`~pgcad.roofs.soup` (the roof soup record, welding,
 validation), :mod:`~pgcad.roofs.bands` (skeleton, profile bands, half-hips),
 :mod:`~pgcad.roofs.kinds` (per-kind builders), :mod:`~pgcad.roofs.assemble` (soup ->
 topology and labels) and :mod:`~pgcad.roofs.construct` (:func:`build_roofs`: the
