@@ -247,3 +247,16 @@ def test_annex_wall_is_a_facade():
     )
     assert sk.label_values("RoofOrientationReason").tolist() == ["Annex", "SharedWalls"]
     assert sk.label_values("RoofDirection").tolist()[1] == pytest.approx(180.0)
+
+
+def test_slightly_skewed_long_neighbour_wall():
+    # the neighbour's wall is 40 m long and 1 degree off: it lies on this house's wall
+    # where they overlap (0.09-0.28 m off, within the 0.5 m tolerance) though its far end
+    # is 0.7 m away
+    m = pgcad.Model()
+    me = faces_from_polygons([shapely.box(0, 0, 5, 11)], 6.0, model=m)
+    t = np.tan(np.radians(1.0))
+    long_bld = shapely.Polygon([(5, -5), (30, -5), (30, 35), (5 + 40 * t, 35)])
+    faces_from_polygons([long_bld], 0.0, model=m, labels={"Kind": "Building"})
+    out = roofs(me, Roof("gabled", orientation="auto"))
+    assert out.label_values("RoofOrientationReason").tolist() == ["SharedWalls"]

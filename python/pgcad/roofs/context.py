@@ -137,8 +137,8 @@ def shared_edges(
     model labelled ``Kind=Building`` or ``Kind=BuildingPart``. An edge shares the part
     of its length that an outer edge of another footprint covers running the other way
     (outward normals within 8 degrees of opposite, so the other footprint lies outside:
-    its own body, footprint face and building outline never count), both ends of the
-    other edge less than ``tol`` from this edge's line. Candidates come from one STRtree
+    its own body, footprint face and building outline never count), less than ``tol``
+    from this edge's line along the whole overlap. Candidates come from one STRtree
     query; the tests are numpy on the candidate pairs.
 
     Parameters
@@ -230,8 +230,15 @@ def shared_edges(
     d1 = np.einsum("ij,ij->i", r1, n[ci])
     t0 = np.einsum("ij,ij->i", r0, du)
     t1 = np.einsum("ij,ij->i", r1, du)
-    ov = np.minimum(np.maximum(t0, t1), ln[ci]) - np.maximum(np.minimum(t0, t1), 0.0)
-    keep = (np.abs(d0) < tol) & (np.abs(d1) < tol) & (ov > 1e-9)
+    ts = np.maximum(np.minimum(t0, t1), 0.0)
+    te = np.minimum(np.maximum(t0, t1), ln[ci])
+    ov = te - ts
+    # the other edge's distance from my line at both ends of the overlap (linear in t)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        slope = (d1 - d0) / (t1 - t0)
+    slope = np.nan_to_num(slope, nan=0.0, posinf=0.0, neginf=0.0)
+    ds, de = d0 + slope * (ts - t0), d0 + slope * (te - t0)
+    keep = (np.abs(ds) < tol) & (np.abs(de) < tol) & (ov > 1e-9)
     pi, pj, ov = pi[keep], pj[keep], ov[keep]
     if not len(pi):
         return shared, top, size
