@@ -39,6 +39,9 @@ class RoofConstruction(Operation):
     :class:`~pgcad.Shell` per face. See :mod:`pgcad.roofs` for how each kind is built,
     the fallbacks and the labels. A footprint whose roof cannot be built as asked gets a
     simpler, labelled one (``RoofFallback``, ``RoofStatus``): it never fails the batch.
+    ``Roof(kind, orientation="auto")`` chooses each ridge (a skillion's downhill
+    direction) from the other footprints of the operation, the model's building
+    footprints and its roads (:mod:`pgcad.roofs.context`, ``RoofOrientationReason``).
 
     Examples
     --------
