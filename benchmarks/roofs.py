@@ -216,7 +216,8 @@ def orientation_runs(n: int, kinds: list[str], repeat: int) -> None:
     from pgcad.ops.roof import Roof, RoofConstruction
 
     print(f"{n} footprints (a town: terraced rows, detached houses, streets), one operation")
-    print(row("kind", "default (s)", "auto (s)", "ratio", "choices", widths=(12, 12, 10, 7, 0)))
+    w = (12, 12, 10, 7, 14, 0)
+    print(row("kind", "default (s)", "auto (s)", "ratio", "extra us/fp", "choices", widths=w))
     for kind in kinds:
         t: dict[str, list[float]] = {"default": [], "auto": []}
         reasons: Counter[str] = Counter()
@@ -232,7 +233,8 @@ def orientation_runs(n: int, kinds: list[str], repeat: int) -> None:
                     reasons = Counter(shells.label_values("RoofOrientationReason").tolist())
         d, a = statistics.median(t["default"]), statistics.median(t["auto"])
         ch = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
-        print(row(kind, f"{d:.3f}", f"{a:.3f}", f"{a / d:.2f}", ch, widths=(12, 12, 10, 7, 0)))
+        extra = (a - d) / n * 1e6
+        print(row(kind, f"{d:.3f}", f"{a:.3f}", f"{a / d:.2f}", f"{extra:.0f}", ch, widths=w))
     print(f"peak RSS {peak_rss_mb():.0f} MiB")
 
 
