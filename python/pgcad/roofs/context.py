@@ -72,6 +72,12 @@ class Context:
         not asking).
     quad : (k,) bool
         Single-ring convex quadrilaterals (where the gabled family uses ``dirv``).
+
+    Examples
+    --------
+    >>> c = Context(np.full((1, 2), np.nan), np.array(["Footprint"], object), np.ones(1, bool))
+    >>> c.reason.tolist(), bool(np.isnan(c.dirv).all())
+    (['Footprint'], True)
     """
 
     def __init__(self, dirv: F64, reason: np.ndarray, quad: B) -> None:
