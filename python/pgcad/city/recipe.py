@@ -116,8 +116,10 @@ class City:
 
     def roofs(self, tops: ShapeList, tag: str = "Roof") -> ShapeList:
         """Roof the given top faces from their labels ``RoofShape``, ``RoofHeight``,
-        ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. The roof
-        shells go into the ``roofs`` group and are returned."""
+        ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. Where the
+        data gives no orientation or direction, the roof takes it from its context
+        (``Roof(orientation="auto")``: gable ends on shared walls, ridges parallel to the
+        street). The roof shells go into the ``roofs`` group and are returned."""
         from pgcad.crs import grid_north
         from pgcad.io.osm_semantics import parse_direction
         from pgcad.ops.base import PerShape
@@ -155,7 +157,7 @@ class City:
                     kind,
                     height=h,
                     direction=_grid_bearing(parse_direction(d)[0], north),
-                    orientation=o if o in ("along", "across") else None,
+                    orientation=o if o in ("along", "across") else "auto",
                 )
             roofs.append(r)
         op = RoofConstruction(tag, tops).set_condition(
