@@ -108,6 +108,8 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         help="output format (default: from the suffix of -o; glb for --demo)",
     )
     p.add_argument("--recipe", help="a Python file defining recipe(shapes, city)")
+    p.add_argument("--lod", type=int, choices=(2, 3), default=2,
+                   help="default recipe: 2 massing with roofs (default), 3 with facades")
     p.add_argument(
         "--bbox",
         nargs=4,
@@ -285,12 +287,17 @@ def _run_city(args: argparse.Namespace) -> int:
     if png is not None:
         _prepare_folder(Path(png), "png")
 
+    recipe = args.recipe
+    if args.lod == 3:
+        from pgcad.city.recipes.detail import recipe as detail  # the LoD3 default recipe
+
+        recipe = detail if recipe is None else _lod_conflict()
     try:
-        rows = _table1_rows(source, args.recipe, crs, fmt, opts) if args.demo else []
+        rows = _table1_rows(source, recipe, crs, fmt, opts) if args.demo else []
         city, result = run(
             source,
             output,
-            recipe=args.recipe,
+            recipe=recipe,
             bbox=bbox,
             crs=crs,
             progress=not args.quiet,
@@ -340,8 +347,12 @@ def _check_crs(crs: str | None) -> str | None:
         raise CliError(f"--crs: {e}", 2) from e
 
 
+def _lod_conflict() -> Any:
+    raise CliError("--lod 3 selects the default LoD3 recipe: give --lod or --recipe", 2)
+
+
 def _table1_rows(
-    source: Path, recipe: str | None, crs: str | None, fmt: str, opts: dict[str, Any]
+    source: Path, recipe: Any, crs: str | None, fmt: str, opts: dict[str, Any]
 ) -> list[tuple[str, Any]]:
     """The paper's Table 1 rows: squares of 1, 5, 10 and 100 ha cut from the demo data,
     each imported, generated and exported (into a temporary folder)."""

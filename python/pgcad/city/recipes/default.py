@@ -26,7 +26,7 @@ from pgcad import (
     Transformation,
 )
 from pgcad.city.recipe import City
-from pgcad.io.osm_semantics import building_parameters
+from pgcad.io.osm_semantics import BuildingParameters, building_parameters
 from pgcad.textures import material
 
 #: Wall material by OSM ``building:material`` (else by building type, else plaster).
@@ -85,13 +85,55 @@ def recipe(shapes: ShapeList, city: City) -> None:
     ('BuildingId', ['buildings', 'roofs'], True)
     """
     city.plan(*STEPS, group_by="BuildingId")  # one exported feature per building
-    # 1. Which footprints make buildings: outlines without parts, and the parts.
+    footprints = select_footprints(shapes)
+    city.step("footprints")
+    label_parameters(footprints, city)
+    city.step("parameters")
+    wall_shells = extrude_walls(footprints)
+    city.add("buildings", wall_shells)
+    city.step("walls")
+    roofs = roof_buildings(wall_shells, city)
+    city.step("roofs")
+
+    # 5. Materials and texture coordinates: facades by building material or type.
+    faces = wall_shells.unfold(ShapeType.FACE)
+    sides = faces.labeled(Location="Side")
+    wall_kind = wall_materials(
+        np.asarray(sides.label_values("building"), dtype=object),
+        np.asarray(sides.label_values("building:material"), dtype=object),
+    )
+    for name, group in groups_by(sides, wall_kind).items():
+        MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
+    TextureMapping("Facade", sides).set_value(Projection("planar", tile_size=4.0)).apply()
+    flat = faces.labeled(Location="Top") | faces.labeled(Location="Bottom")
+    MaterialApplication("RoofMaterial", flat).set_value(material("concrete")).apply()
+    if len(roofs):
+        roof_faces = roofs.unfold(ShapeType.FACE)
+        MaterialApplication("RoofMaterial", roof_faces).set_value(material("roof_tiles")).apply()
+        TextureMapping("RoofUV", roof_faces).set_value(Projection("planar", tile_size=2.0)).apply()
+    city.step("materials")
+
+    # 6. Street context: every wall learns whether it faces a street (Street=Front/Side/Back).
+    roads = shapes.labeled(Kind="Road").of_type(ShapeType.FACE)
+    if len(roads) and len(sides):
+        StreetContext("Street", sides).set_value(roads).apply()
+    city.step("streets")
+
+    surfaces(shapes, city)
+    city.step("surfaces")
+
+
+def select_footprints(shapes: ShapeList) -> ShapeList:
+    """Step 1: the footprints that make buildings: outlines without parts, and the parts."""
     outlines = shapes.labeled(Kind="Building")
     outlines = outlines.where(~(F.label("HasParts") == True))  # noqa: E712 (an F expression)
-    footprints = outlines | shapes.labeled(Kind="BuildingPart")
-    city.step("footprints")
+    return outlines | shapes.labeled(Kind="BuildingPart")
 
-    # 2. Parse the Simple-3D-Buildings tags of every footprint at once, label them.
+
+def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
+    """Step 2: parse the Simple-3D-Buildings tags of every footprint at once and label
+    the footprints with ``BuildingId``, ``WallHeight``, ``RoofHeight``, ``RoofShape``,
+    ``MinHeight``; returns the parsed parameters."""
     p = building_parameters(footprints, report=city.report)
     tagged = np.asarray(footprints.label_values("roof:shape"), dtype=object)
     btype = np.asarray(footprints.label_values("building"), dtype=object)
@@ -110,51 +152,34 @@ def recipe(shapes: ShapeList, city: City) -> None:
             "MinHeight": p.min_height,
         }
     )
-    city.step("parameters")
+    return p
 
-    # 3. Lift parts that start above ground, then extrude walls.
+
+def extrude_walls(footprints: ShapeList) -> ShapeList:
+    """Step 3: lift parts that start above ground, extrude to ``WallHeight``; the closed
+    wall shells."""
     lifted = footprints.where(F.label("MinHeight") > 0)
     lift = [Transform.translation((0, 0, h)) for h in lifted.label_values("MinHeight").tolist()]
     raised = Transformation("Lift", lifted).set_value(PerShape(lift)).apply()
     bases = (footprints - lifted) + raised
     walls = FaceExtrusion("Walls", bases).set_value(F.label("WallHeight")).apply()
-    wall_shells = walls.of_type(ShapeType.SHELL)
-    city.add("buildings", wall_shells)
-    city.step("walls")
+    return walls.of_type(ShapeType.SHELL)
 
-    # 4. Roofs on the top faces, from roof:shape (flat roofs keep the top face); each roof
-    #    is fused with its walls into one closed shell where both fit exactly.
+
+def roof_buildings(wall_shells: ShapeList, city: City) -> ShapeList:
+    """Step 4: roofs on the top faces from ``RoofShape`` (flat roofs keep the top face);
+    each roof is fused with its walls into one closed shell where both fit exactly (the
+    ``buildings`` group is updated). Returns the roof shells."""
     tops = wall_shells.unfold(ShapeType.FACE).labeled(Operation="Walls", Location="Top")
     roofs = city.roofs(tops)
     if len(roofs):
-        city.groups["buildings"] = _fuse_roofs(wall_shells, roofs)
-    city.step("roofs")
+        city.groups["buildings"] = fuse_roofs(wall_shells, roofs)
+    return roofs
 
-    # 5. Materials and texture coordinates: facades by building material or type.
-    faces = wall_shells.unfold(ShapeType.FACE)
-    sides = faces.labeled(Location="Side")
-    wall_kind = _wall_materials(
-        np.asarray(sides.label_values("building"), dtype=object),
-        np.asarray(sides.label_values("building:material"), dtype=object),
-    )
-    for name, group in _groups(sides, wall_kind).items():
-        MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
-    TextureMapping("Facade", sides).set_value(Projection("planar", tile_size=4.0)).apply()
-    flat = faces.labeled(Location="Top") | faces.labeled(Location="Bottom")
-    MaterialApplication("RoofMaterial", flat).set_value(material("concrete")).apply()
-    if len(roofs):
-        roof_faces = roofs.unfold(ShapeType.FACE)
-        MaterialApplication("RoofMaterial", roof_faces).set_value(material("roof_tiles")).apply()
-        TextureMapping("RoofUV", roof_faces).set_value(Projection("planar", tile_size=2.0)).apply()
-    city.step("materials")
-
-    # 6. Street context: every wall learns whether it faces a street (Street=Front/Side/Back).
+def surfaces(shapes: ShapeList, city: City) -> None:
+    """Step 7: roads and blocks as surfaces (groups ``roads``, ``blocks``), slightly
+    above the ground to avoid z-fighting."""
     roads = shapes.labeled(Kind="Road").of_type(ShapeType.FACE)
-    if len(roads) and len(sides):
-        StreetContext("Street", sides).set_value(roads).apply()
-    city.step("streets")
-
-    # 7. Roads and blocks as surfaces, slightly above the ground to avoid z-fighting.
     blocks = shapes.labeled(Kind="Block").of_type(ShapeType.FACE)
     if len(roads):
         roads = (
@@ -169,10 +194,9 @@ def recipe(shapes: ShapeList, city: City) -> None:
         MaterialApplication("BlockMaterial", blocks).set_value(material("grass")).apply()
         TextureMapping("BlockUV", blocks).set_value(Projection("planar", tile_size=8.0)).apply()
         city.add("blocks", blocks)
-    city.step("surfaces")
 
 
-def _fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
+def fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
     """Walls with their roof fused in (by BuildingId); unfused where the result would leak."""
     position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
     pair = np.array([position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()])
@@ -183,7 +207,7 @@ def _fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
     return (walls - replaced) + fused[closed] + roofs[ok][~closed] + roofs[~ok]
 
 
-def _wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
+def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
     """``(n,)`` object: the facade material of each wall, from its ``building:material``
     tag (when known), else ``brick`` for the building types in ``BRICK_TYPES``, else
     ``plaster`` (elementwise comparisons, no loop over the walls)."""
@@ -195,7 +219,7 @@ def _wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
     return out
 
 
-def _groups(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
+def groups_by(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
     """The shapes grouped by their key, in order of first appearance."""
     u, first, inv = np.unique(keys.astype(str), return_index=True, return_inverse=True)
     inv = inv.reshape(-1)

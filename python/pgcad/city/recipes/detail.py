@@ -1,0 +1,439 @@
+"""The LoD3 city recipe: the default massing plus facades (``pgcad city ... --lod 3``).
+
+On top of the default recipe's footprints, parameters, walls and roofs
+(:mod:`pgcad.city.recipes.default`), every building gets
+
+1. street context (``Street=Front/Side/Back`` on its walls) and shared walls
+   (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank);
+2. floors on its exposed walls: ``building:levels`` storeys (else height / 3 m), the
+   ground floor 1.25 times as tall as the others (``roof:levels`` go into the roof);
+3. window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window row on
+   the ground floor of ``shop=*`` / ``amenity=*`` buildings, and one door on the
+   longest street-front ground floor;
+4. windows and the door as :class:`~pgcad.Opening` recesses (the building stays one
+   closed shell: its volume is the mass volume minus the recesses) and a window-frame
+   :class:`~pgcad.Insert` on each window;
+5. materials from ``building:material`` / ``roof:material`` tinted by
+   ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``);
+6. CityJSON semantics: ``SemanticType`` = ``WallSurface`` (walls, reveals),
+   ``RoofSurface``, ``GroundSurface``, ``Window`` and ``Door`` (the recess backs).
+
+Each step is one function; the grammar operations run once per step over all
+buildings, so each step rebuilds every touched shell once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from typing import Any
+
+import numpy as np
+
+from pgcad import (
+    F,
+    Floating,
+    Insert,
+    MaterialApplication,
+    Opening,
+    PerShape,
+    Projection,
+    Repeat,
+    SharedWalls,
+    ShapeList,
+    ShapeType,
+    Split,
+    StreetContext,
+    TextureMapping,
+)
+from pgcad.assets import window_frame
+from pgcad.city.recipe import City
+from pgcad.city.recipes.default import (
+    ROOF_MATERIALS,
+    extrude_walls,
+    groups_by,
+    label_parameters,
+    roof_buildings,
+    select_footprints,
+    surfaces,
+    wall_materials,
+)
+from pgcad.colors import parse_color
+from pgcad.io.osm_semantics import BuildingParameters
+from pgcad.material import Material
+from pgcad.textures import TILE_SIZE, material
+
+T = ShapeType
+
+#: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
+STEPS = (
+    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "floors",
+    "tiles", "openings", "frames", "materials", "surfaces",
+)  # fmt: skip
+
+#: Facade sizes in metres: window tile, window, sill, door, shop window, recess depths.
+WINDOW_WIDTH = 1.2
+WINDOW_HEIGHT = 1.4
+SILL = 0.9
+TILE_MARGIN = 1.0
+DOOR_WIDTH = 1.2
+DOOR_HEIGHT = 2.2
+SHOP_WIDTH = 3.0
+SHOP_SILL = 0.4
+WINDOW_DEPTH = 0.2
+DOOR_DEPTH = 0.3
+GROUND_FACTOR = 1.25
+SHARED_TOLERANCE = 0.3
+#: Walls shorter (along x) than this get no tiles.
+MIN_WALL = TILE_MARGIN + WINDOW_WIDTH
+
+
+def recipe(shapes: ShapeList, city: City) -> None:
+    """Build a detailed (LoD3) city from imported shapes (see the module docstring).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> with pgcad.Model() as m:
+    ...     fp = faces_from_polygons([shapely.box(0, 0, 10, 8)], labels=[{"Kind": "Building",
+    ...         "Id": "way/1", "building": "yes", "building:levels": "3"}])
+    ...     city = City(m)
+    ...     recipe(fp, city)
+    ...     house = city.groups["buildings"].first
+    ...     windows = house.faces.labeled(SemanticType="Window")
+    >>> house.is_closed, len(windows), len(city.timings) == len(city.steps)
+    (True, 30, True)
+    """
+    city.plan(*STEPS, group_by="BuildingId")
+    footprints = select_footprints(shapes)
+    city.step("footprints")
+    p = label_parameters(footprints, city)
+    label_floors(footprints, p)
+    city.step("parameters")
+    walls = extrude_walls(footprints)
+    city.add("buildings", walls)
+    city.step("walls")
+    roofs = roof_buildings(walls, city)
+    city.step("roofs")
+    buildings = city.groups["buildings"].of_type(T.SHELL)
+    buildings = buildings.where(F.label("BuildingId").exists())
+    sides = buildings.unfold(T.FACE).labeled(Location="Side")
+    street_context(sides, shapes)
+    city.step("streets")
+    exposed, buildings = shared_walls(sides, buildings)
+    city.step("shared walls")
+    floors, buildings = split_floors(exposed, buildings)
+    city.step("floors")
+    windows, doors, buildings = split_tiles(floors, buildings)
+    city.step("tiles")
+    buildings = open_recesses(windows, doors, buildings)
+    city.step("openings")
+    frames = frame_windows(windows)
+    city.step("frames")
+    city.groups["buildings"] = newest(city.groups["buildings"], buildings)
+    apply_materials(buildings, roofs, frames)
+    if len(frames):
+        city.add("frames", frames)
+    city.step("materials")
+    surfaces(shapes, city)
+    city.step("surfaces")
+
+
+def newest(shells: ShapeList, rebuilt: ShapeList) -> ShapeList:
+    """``shells`` with each shell replaced by the rebuilt shell of the same
+    ``BuildingId`` (the last one wins); shells without a rebuilt version are kept.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 2, 2), shapely.box(5, 0, 7, 2)],
+    ...                          labels=[{"BuildingId": "a"}, {"BuildingId": "b"}])
+    >>> s = pgcad.FaceExtrusion("E", fp).set_value(3.0).apply().of_type(ShapeType.SHELL)
+    >>> newest(s, s[1:]).label_values("BuildingId").tolist()
+    ['a', 'b']
+    """
+    if not len(rebuilt):
+        return shells
+    old = np.asarray(shells.label_values("BuildingId"), dtype=object)
+    new = np.asarray(rebuilt.label_values("BuildingId"), dtype=object)
+    replaced = np.isin(old.astype(str), new.astype(str)) & (shells.types == int(T.SHELL))
+    ids = new.astype(str)
+    last = len(ids) - 1 - np.unique(ids[::-1], return_index=True)[1]
+    return shells[np.flatnonzero(~replaced)] + rebuilt[np.sort(last)]
+
+
+def latest(shapes: ShapeList, **pairs: Any) -> ShapeList:
+    """The shapes whose most recent value of every label key equals the given value
+    (unlike :meth:`~pgcad.ShapeList.labeled`, an older label of a piece's parent does not
+    count).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> v = pgcad.Vertex(0, 0); v.add_label(Operation="A"); v.add_label(Operation="B")
+    >>> len(latest(ShapeList([v]), Operation="A")), len(latest(ShapeList([v]), Operation="B"))
+    (0, 1)
+    """
+    keep = np.ones(len(shapes), dtype=bool)
+    for k, v in pairs.items():
+        keep &= np.asarray(shapes.label_values(k), dtype=object) == v
+    return shapes[np.flatnonzero(keep)]
+
+
+def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
+    """Label each footprint with its facade storeys: ``Levels`` (``building:levels``,
+    else height / 3 m), ``GroundHeight`` (``GROUND_FACTOR`` times an upper storey),
+    ``StoreyHeight``, and ``Shop`` (tagged ``shop=*`` or ``amenity=*``). ``roof:levels``
+    are in the roof (its height), not on the walls."""
+    wall_h = np.asarray(footprints.label_values("WallHeight"), dtype=float)
+    levels = np.maximum(np.round(np.nan_to_num(p.levels, nan=1.0)), 1.0)
+    levels = np.minimum(levels, np.maximum(np.floor(wall_h / 2.2), 1.0))  # >= 2.2 m storeys
+    storey = wall_h / (levels + GROUND_FACTOR - 1.0)
+    ground = np.where(levels > 1, GROUND_FACTOR * storey, wall_h)
+    shop = np.array(
+        [isinstance(a, str) or isinstance(b, str) for a, b in zip(
+            footprints.label_values("shop").tolist(),
+            footprints.label_values("amenity").tolist(), strict=True)],
+        dtype=bool,
+    )  # fmt: skip
+    footprints.add_label(
+        {"Levels": levels, "GroundHeight": ground, "StoreyHeight": storey, "Shop": shop}
+    )
+
+
+def street_context(sides: ShapeList, shapes: ShapeList) -> None:
+    """Label the walls ``Street=Front/Side/Back`` from the roads among ``shapes``."""
+    roads = shapes.labeled(Kind="Road").of_type(T.FACE)
+    if len(roads) and len(sides):
+        StreetContext("Street", sides).set_value(roads).apply()
+
+
+def shared_walls(sides: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList]:
+    """Split the walls into shared and exposed pieces; returns the exposed walls of the
+    (rebuilt) buildings and the buildings."""
+    if not len(sides):
+        return sides, buildings
+    out = SharedWalls("Party", sides, by="BuildingId").set_value(SHARED_TOLERANCE).apply()
+    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Party"))
+    faces = buildings.unfold(T.FACE)
+    return faces.labeled(Location="Side").where(~(F.label("Wall") == "Shared")), buildings
+
+
+def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Scope width, height and whether each face fills its scope rectangle."""
+    from pgcad.scope import scopes
+
+    if not len(faces):
+        z = np.zeros(0)
+        return z, z, np.zeros(0, dtype=bool)
+    size = scopes(faces)[2]
+    w, h = size[:, 0], size[:, 1]
+    return w, h, np.abs(faces.areas - w * h) <= 1e-3 * np.maximum(w * h, 1e-9)
+
+
+def split_floors(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList]:
+    """Split the exposed walls into floors (a ``GroundHeight`` ground floor, then
+    ``StoreyHeight`` storeys stretched to fill the wall); returns the floor faces of the
+    rebuilt buildings (``Floor`` = 0 for the ground floor) and the buildings."""
+    w, h, _ = _rectangular(walls)
+    walls = walls[np.flatnonzero((w >= MIN_WALL) & (h > 0.5))]
+    if not len(walls):
+        return walls, buildings
+    ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
+    storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
+    made: dict[tuple[float, float], list[Any]] = {}
+    values = []
+    for g, s in zip(np.round(ground, 3).tolist(), np.round(storey, 3).tolist(), strict=True):
+        v = made.get((g, s))
+        if v is None:
+            v = made[(g, s)] = [g, Repeat([Floating(s)])] if s < g * 0.99 else [Floating(g)]
+        values.append(v)
+    out = Split("Floors", walls, axis="y").set_value(PerShape(values)).apply()
+    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Floors"))
+    floors = latest(buildings.unfold(T.FACE), Operation="Floors", Location="Side")
+    return floors, buildings
+
+
+def _door_floors(floors: ShapeList, width: np.ndarray) -> np.ndarray:
+    """``(n,) bool``: the one ground floor per building that gets the door: the widest
+    rectangular street-front ground floor."""
+    bid = np.asarray(floors.label_values("BuildingId"), dtype=object).astype(str)
+    ground = np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
+    front = np.asarray(floors.label_values("Street"), dtype=object) == "Front"
+    cand = np.flatnonzero(ground & front & (width >= DOOR_WIDTH + 2 * 0.3))
+    out = np.zeros(len(floors), dtype=bool)
+    if len(cand):
+        order = cand[np.lexsort((-width[cand], bid[cand]))]
+        first = np.unique(bid[order], return_index=True)[1]
+        out[order[first]] = True
+    return out
+
+
+def split_tiles(
+    floors: ShapeList, buildings: ShapeList
+) -> tuple[ShapeList, ShapeList, ShapeList]:
+    """Split the floors into tiles (windows; a shop-window row on shop ground floors;
+    the door tile) and the tiles' window columns into sill, pane and lintel. Returns the
+    window panes and door faces (labelled ``Opening=Window/Door``) of the rebuilt
+    buildings, and the buildings."""
+    empty = floors[:0]
+    w, h, rect = _rectangular(floors)
+    ok = rect & (w >= MIN_WALL) & (h >= 2.0)
+    door = _door_floors(floors, w) & ok
+    shop = (np.asarray(floors.label_values("Shop"), dtype=object) == True) & (  # noqa: E712
+        np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
+    )
+    sel = np.flatnonzero(ok)
+    if not len(sel):
+        return empty, empty, buildings
+    door_v = [Floating(1.0), DOOR_WIDTH, Floating(1.0)]
+    shop_v = [Repeat([Floating(0.5), SHOP_WIDTH, Floating(0.5)])]
+    win_v = [Repeat([Floating(TILE_MARGIN), WINDOW_WIDTH, Floating(TILE_MARGIN)])]
+    kind = np.where(door, "Door", np.where(shop, "Shop", "Window"))[sel]
+    pick = {"Door": door_v, "Shop": shop_v, "Window": win_v}
+    cols = floors[sel]
+    cols.add_label({"Opening": kind, "FloorHeight": h[sel]})
+    out = Split("Tiles", cols).set_value(PerShape([pick[k] for k in kind.tolist()])).apply()
+    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Tiles"))
+    faces = latest(buildings.unfold(T.FACE), Operation="Tiles", PatternIndex=1)
+    faces = faces.where(F.label("Opening").exists())
+    if not len(faces):
+        return empty, empty, buildings
+    fh = np.asarray(faces.label_values("FloorHeight"), dtype=float)
+    what = np.asarray(faces.label_values("Opening"), dtype=object)
+    values = []
+    for k, fl in zip(what.tolist(), fh.tolist(), strict=True):
+        if k == "Door":
+            values.append([min(DOOR_HEIGHT, 0.85 * fl), Floating(1.0)])
+        elif k == "Shop":
+            values.append([min(SHOP_SILL, 0.15 * fl), min(fl - 0.8, 0.75 * fl), Floating(0.4)])
+        else:
+            values.append([min(SILL, 0.3 * fl), min(WINDOW_HEIGHT, 0.5 * fl), Floating(0.5)])
+    out = Split("Panes", faces, axis="y").set_value(PerShape(values)).apply()
+    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Panes"))
+    panes = latest(buildings.unfold(T.FACE), Operation="Panes")
+    idx = np.asarray(panes.label_values("SplitIndex"), dtype=object)
+    what = np.asarray(panes.label_values("Opening"), dtype=object)
+    is_door = (what == "Door") & (idx == 0)
+    is_win = (what != "Door") & (idx == 1)
+    return panes[np.flatnonzero(is_win)], panes[np.flatnonzero(is_door)], buildings
+
+
+def open_recesses(windows: ShapeList, doors: ShapeList, buildings: ShapeList) -> ShapeList:
+    """Recess windows (``WINDOW_DEPTH``) and doors (``DOOR_DEPTH``) into their buildings
+    with one :class:`~pgcad.Opening`; the backs get ``SemanticType=Window/Door``, the
+    reveals ``WallSurface``. Returns the rebuilt buildings."""
+    faces = windows + doors
+    if not len(faces):
+        return buildings
+    depth = np.r_[np.full(len(windows), WINDOW_DEPTH), np.full(len(doors), DOOR_DEPTH)]
+    out = Opening("Recess", faces).set_value(PerShape(depth.tolist())).apply()
+    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Recess"))
+    made = latest(buildings.unfold(T.FACE), Operation="Recess")
+    back = latest(made, Location="Back")
+    kind = np.asarray(back.label_values("Opening"), dtype=object)
+    back.add_label({"SemanticType": np.where(kind == "Door", "Door", "Window").astype(object)})
+    latest(made, Location="Reveal").add_label({"SemanticType": "WallSurface"})
+    return buildings
+
+
+def frame_windows(windows: ShapeList) -> ShapeList:
+    """A window-frame :class:`~pgcad.Insert` on every window pane (the pane's face in
+    the wall plane); the frames carry the pane's ``BuildingId``."""
+    if not len(windows):
+        return windows
+    frames = Insert("Frame", windows, window_frame()).apply().of_type(T.SHELL)
+    on = np.asarray(frames.label_values("InsertFace"), dtype=np.int64)
+    pos = np.searchsorted(windows.indices, on) if np.all(
+        np.diff(windows.indices) > 0) else None  # fmt: skip
+    bid = np.asarray(windows.label_values("BuildingId"), dtype=object)
+    if pos is None:
+        where = {int(f): i for i, f in enumerate(windows.indices.tolist())}
+        pos = np.array([where[int(f)] for f in on.tolist()], dtype=np.int64)
+    frames.add_label({"BuildingId": bid[pos], "SemanticType": "Window"})
+    return frames
+
+
+def tag_colour(values: Any) -> np.ndarray:
+    """``(n, 4)`` RGBA of colour tags (CSS names, ``#rgb``, ``#rrggbb``, ``rgb(r, g, b)``);
+    NaN rows where untagged or unknown.
+
+    Examples
+    --------
+    >>> tag_colour(["red", "rgb(0, 128, 255)", None, "nonsense"]).round(2).tolist()[:2]
+    [[1.0, 0.0, 0.0, 1.0], [0.0, 0.5, 1.0, 1.0]]
+    """
+    vals = list(values)
+    out = np.full((len(vals), 4), np.nan)
+    for i, v in enumerate(vals):
+        if not isinstance(v, str):
+            continue
+        m = re.fullmatch(r"\s*rgba?\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*(?:,[^)]*)?\)\s*", v)
+        try:
+            out[i] = (*(min(int(c), 255) / 255 for c in m.groups()), 1.0) if m else parse_color(v)
+        except ValueError:
+            continue
+    return out
+
+
+def _tinted(name: str, rgba: np.ndarray) -> Material:
+    """The shipped material ``name``, tinted by ``rgba`` (unchanged for a NaN colour)."""
+    base = material(name)
+    if np.isnan(rgba).any():
+        return base
+    hexa = "".join(f"{round(255 * c):02x}" for c in rgba[:3])
+    return dataclasses.replace(base, name=f"{base.name}-{hexa}", base_color=tuple(rgba))
+
+
+def _apply(tag: str, faces: ShapeList, names: np.ndarray, colours: np.ndarray) -> None:
+    """One MaterialApplication per distinct (material, colour) of the faces."""
+    if not len(faces):
+        return
+    keys = np.array([f"{n}|{c}" for n, c in zip(names.tolist(), colours.round(3).tolist(),
+                                                  strict=True)], dtype=object)  # fmt: skip
+    for key, group in groups_by(faces, keys).items():
+        i = int(np.flatnonzero(keys == key)[0])
+        MaterialApplication(tag, group).set_value(_tinted(str(names[i]), colours[i])).apply()
+
+
+def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -> None:
+    """Materials and texture coordinates: walls by ``building:material`` (else type)
+    tinted by ``building:colour``, roofs by ``roof:material`` tinted by ``roof:colour``,
+    glass on windows, plain frames and doors."""
+    faces = buildings.unfold(T.FACE)
+    sem = np.asarray(faces.label_values("SemanticType"), dtype=object)
+    loc = np.asarray(faces.label_values("Location"), dtype=object)
+    rp = np.asarray(faces.label_values("RoofPart"), dtype=object)
+    is_roof = (sem == "RoofSurface") | (loc == "Roof") | (loc == "Top") | (
+        (rp != None) & (rp != "Gable")  # noqa: E711
+    )
+    is_open = (sem == "Window") | (sem == "Door")
+    walls = faces[np.flatnonzero(~is_roof & ~is_open & (loc != "Bottom"))]
+    wall_kind = wall_materials(
+        np.asarray(walls.label_values("building"), dtype=object),
+        np.asarray(walls.label_values("building:material"), dtype=object),
+    )
+    _apply("WallMaterial", walls, wall_kind, tag_colour(walls.label_values("building:colour")))
+    tops = faces[np.flatnonzero(is_roof)]
+    if len(roofs):
+        tops = tops + roofs.unfold(T.FACE)
+    tagged = np.asarray(tops.label_values("roof:material"), dtype=object)
+    default = np.where(np.asarray(tops.label_values("Location"), dtype=object) == "Top",
+                       "concrete", "roof_tiles")  # fmt: skip
+    roof_kind = np.array([ROOF_MATERIALS.get(t, d) for t, d in zip(
+        tagged.tolist(), default.tolist(), strict=True)], dtype=object)  # fmt: skip
+    _apply("RoofMaterial", tops, roof_kind, tag_colour(tops.label_values("roof:colour")))
+    glass = faces[np.flatnonzero(sem == "Window")]
+    if len(glass):
+        MaterialApplication("Glass", glass).set_value(material("glass", textured=False)).apply()
+    door = faces[np.flatnonzero(sem == "Door")]
+    if len(door):
+        wood = Material("door", base_color=(0.42, 0.26, 0.15, 1.0))
+        MaterialApplication("DoorMaterial", door).set_value(wood).apply()
+    TextureMapping("Facade", walls).set_value(Projection("planar", tile_size=4.0)).apply()
+    TextureMapping("RoofUV", tops).set_value(
+        Projection("planar", tile_size=TILE_SIZE.get("roof_tiles", 2.0))
+    ).apply()
+    del frames  # frames keep the asset's own material
