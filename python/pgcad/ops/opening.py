@@ -86,7 +86,8 @@ class Opening(Operation):
             self.inherit_labels,
         )
         offsets, flat = _replacement(back.indices, reveals.indices, cface, len(faces))
-        shells = rebuild_shells(m, faces, offsets, flat, lab)
+        # the reveals start on the face's own ring: no new T-junctions to resolve
+        shells = rebuild_shells(m, faces, offsets, flat, lab, conform=False)
         return ShapeList.concat([reveals, back, shells], model=m)
 
 

@@ -130,21 +130,33 @@ def split_faces(
     m = faces.model
     fp = face_planes(m, faces.indices)
     ax = 0 if axis == "x" else 1
-    cols: dict[str, list[Any]] = {k: [] for k in ("f", "a", "b", "i", "n", "p", "r", "rem")}
+    # one resolution per distinct (pattern, length): walls of one building share sizes
+    resolved: dict[tuple[int, float], tuple[NDArray[np.float64], ...]] = {}
+    chunks: list[tuple[NDArray[np.float64], ...]] = []
+    sizes = fp.sizes[:, ax].tolist()
     for i, pat in enumerate(patterns):
-        length = float(fp.sizes[i, ax])
+        length = float(sizes[i])
         if length <= 1e-9:
             raise GeometryError(f"Split: Face#{faces.indices[i]} has zero size along {axis}")
-        ps: list[Piece] = resolve_pattern(pat, length)
-        for j, pc in enumerate(ps):
-            cols["f"].append(i)
-            cols["a"].append(pc.start)
-            cols["b"].append(pc.stop)
-            cols["i"].append(j)
-            cols["n"].append(len(ps))
-            cols["p"].append(pc.pattern_index)
-            cols["r"].append(pc.repeat_index)
-            cols["rem"].append(pc.remainder)
+        key = (id(pat), round(length, 9))
+        cols = resolved.get(key)
+        if cols is None:
+            ps: list[Piece] = resolve_pattern(pat, length)
+            k = len(ps)
+            cols = resolved[key] = (
+                np.array([pc.start for pc in ps], dtype=float),
+                np.array([pc.stop for pc in ps], dtype=float),
+                np.arange(k, dtype=float),
+                np.full(k, float(k)),
+                np.array([pc.pattern_index for pc in ps], dtype=float),
+                np.array([pc.repeat_index for pc in ps], dtype=float),
+                np.array([pc.remainder for pc in ps], dtype=float),
+            )
+        chunks.append(cols)
+    counts = np.array([len(c[0]) for c in chunks], dtype=np.int64)
+    table = [np.concatenate([c[j] for c in chunks]) if chunks else np.zeros(0) for j in range(7)]
+    cols = {"f": np.repeat(np.arange(len(chunks)), counts), "a": table[0], "b": table[1],
+            "i": table[2], "n": table[3], "p": table[4], "r": table[5], "rem": table[6]}  # fmt: skip
     f = np.asarray(cols["f"], dtype=np.int64)
     a, b = np.asarray(cols["a"]), np.asarray(cols["b"])
     pad = 1.0 + fp.sizes[f].max(axis=1)
@@ -166,7 +178,7 @@ def split_faces(
     cut[~rr] = shapely.intersection(fp.polygons[f[~rr]], boxes[~rr])
     pieces, src = build_pieces(m, cut, fp.frames[f])
     r = np.asarray(cols["r"], dtype=np.int64)[src]
-    rem = np.asarray(cols["rem"], dtype=bool)[src]
+    rem = np.asarray(cols["rem"]).astype(bool)[src]
     label_pieces(
         m,
         pieces,
