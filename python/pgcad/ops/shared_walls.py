@@ -92,10 +92,11 @@ class SharedWalls(Operation):
         ia, ib = ia[order], ib[order]
         starts = np.searchsorted(ia, np.arange(len(walls) + 1))
         split = np.zeros(len(walls), dtype=bool)
+        projected = _project_many(m, walls[ib], frames[ia])  # wall b in the frame of wall a
         for a in np.flatnonzero(np.diff(starts) > 0):
             rest = polys[a]
-            for b in ib[starts[a] : starts[a + 1]]:
-                proj = _project(m, walls[b], frames[a])
+            for k in range(starts[a], starts[a + 1]):
+                b, proj = ib[k], projected[k]
                 piece = shapely.intersection(rest, proj)
                 if piece.area <= 1e-9:
                     continue
@@ -190,18 +191,35 @@ def _wall_planes(model: Model, walls: NDArray[np.int64]) -> tuple[NDArray[np.obj
     x /= np.linalg.norm(x, axis=1)[:, None]
     origin = model.f_centroid.view()[walls]
     frames = np.stack([origin, x, np.ascontiguousarray(z), n], axis=1)
-    polys = np.array([_project(model, f, frames[i]) for i, f in enumerate(walls)], dtype=object)
-    return polys, frames
+    return _project_many(model, walls, frames), frames
 
 
-def _project(model: Model, face: int, frame: NDArray[np.float64]) -> Any:
-    """The polygon of one face (outer ring and holes) in ``frame`` coordinates."""
-    verts, ring_len, _rf, _rn = face_corners(model, np.array([face]))
-    P = model.pos.view()[verts] - frame[0]
-    uv = np.stack([P @ frame[1], P @ frame[2]], 1)
-    bounds = offsets_from_lengths(ring_len)
-    rings = [uv[bounds[i] : bounds[i + 1]] for i in range(len(ring_len))]
-    return shapely.make_valid(shapely.Polygon(rings[0], rings[1:]))
+def _project_many(
+    model: Model, faces: NDArray[np.int64], frames: NDArray[np.float64]
+) -> NDArray[np.object_]:
+    """``(n,)`` the polygon of each face (outer ring and holes) in its frame ``(n, 4, 3)``
+    (origin, x, y, normal) coordinates, all faces at once."""
+    out = np.empty(len(faces), dtype=object)
+    if not len(faces):
+        return out
+    verts, ring_len, ring_face, ring_no = face_corners(model, np.asarray(faces, np.int64))
+    owner = np.repeat(ring_face, ring_len)
+    P = model.pos.view()[verts] - frames[owner, 0]
+    uv = np.stack(
+        [np.einsum("ij,ij->i", P, frames[owner, 1]), np.einsum("ij,ij->i", P, frames[owner, 2])],
+        1,
+    )
+    ring_of = np.repeat(np.arange(len(ring_len)), ring_len)
+    rings = shapely.linearrings(uv, indices=ring_of)
+    outer = np.flatnonzero(ring_no == 0)
+    holes = np.bincount(ring_face, minlength=len(faces)) > 1
+    plain = ~holes[ring_face[outer]]
+    out[ring_face[outer[plain]]] = shapely.polygons(rings[outer[plain]])
+    bounds = np.searchsorted(ring_face, np.arange(len(faces) + 1))
+    for f in np.flatnonzero(holes):  # faces with holes (rare): one polygon each
+        r = rings[bounds[f] : bounds[f + 1]]
+        out[f] = shapely.Polygon(r[0], list(r[1:]))
+    return shapely.make_valid(out)  # type: ignore[no-any-return]
 
 
 def _plan_segments(model: Model, walls: NDArray[np.int64]) -> NDArray[np.object_]:
