@@ -96,3 +96,27 @@ def test_setback_on_street_edges_of_a_footprint_in_a_shell():
         assert len(ring) == 4 and ring.areas.sum() == pytest.approx(80 - 48)
         with pytest.raises(GeometryError, match=">= 0"):
             Setback("N", top).set_value(-1.0).apply()
+
+
+def test_setback_with_no_edge_selected_is_a_no_op_on_a_closed_shell():
+    """A face none of whose edges meets the condition is left unchanged (it used to build
+    zero-width strips and fail the shell rebuild)."""
+    import shapely
+
+    from pgcad import Setback, ShapeType
+    from pgcad.build import faces_from_polygons
+
+    with pgcad.Model():
+        fp = faces_from_polygons([shapely.box(0, 0, 12, 8), shapely.box(20, 0, 30, 8)])
+        b = pgcad.FaceExtrusion("M", fp).set_value(6.0).apply().of_type(ShapeType.SHELL)
+        tops = b.unfold(ShapeType.FACE).labeled(Location="Top")
+        out = Setback("B", tops).set_value(2.0).on(lambda e: False).apply()
+        assert len(out) == 2 and not len(out.labeled(Location="Setback"))
+        # only the first box's front edge (y = 0, x < 12) moves
+        out = Setback("B", tops).set_value(2.0).on(
+            lambda e: e.centroid[1] < 0.1 and e.centroid[0] < 12
+        ).apply()
+        shells = out.of_type(ShapeType.SHELL)
+        assert len(shells) == 1 and shells.first.is_closed
+        assert shells.first.volume == pytest.approx(12 * 8 * 6)
+        assert float(out.labeled(Location="Setback").areas.sum()) == pytest.approx(24.0)

@@ -176,6 +176,13 @@ class Setback(Inset):
             edges, _o = csr_gather(m.w_eoff.view(), m.w_e.view(), wires)
             ring_edges = ShapeList.all(m, ShapeType.EDGE)[edges]
             dist = np.where(ring_edges.mask(self._edge_condition), dist, 0.0)
+        # a face none of whose edges moves is left as it is (no zero-width strips)
+        moves = np.add.reduceat(dist > 0, offsets_from_lengths(ring_len)[:-1]) > 0
+        if not moves.all():
+            if not moves.any():
+                return ShapeList.of_type_range(m, int(ShapeType.FACE), 0, 0)
+            corner = np.repeat(moves, ring_len)
+            selected, ring_len, dist = selected[np.flatnonzero(moves)], ring_len[moves], dist[corner]
         return self._offset(selected, ring_len, dist, "Remainder", "Setback")
 
 
