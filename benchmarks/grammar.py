@@ -237,14 +237,18 @@ def main() -> None:
         steps = r3["steps"]
         assert isinstance(steps, dict)
         top = sorted(steps.items(), key=lambda kv: -kv[1])[:5]
-        print(f"   {int(nb)} buildings ({int(r3['closed_of_200'])} of the first 200 closed); "
-              "slowest LoD3 steps: " + ", ".join(f"{k} {v:.2f} s" for k, v in top))
+        print(
+            f"   {int(nb)} buildings ({int(r3['closed_of_200'])} of the first 200 closed); "
+            "slowest LoD3 steps: " + ", ".join(f"{k} {v:.2f} s" for k, v in top)
+        )
     if not args.no_cli:
         c2, c3 = cli_demo(2), cli_demo(3)
         print()
         print(f"pgcad city --demo --lod 2: {c2['s']:.2f} s, {c2['rss']:.0f} MiB peak RSS")
-        print(f"pgcad city --demo --lod 3: {c3['s']:.2f} s, {c3['rss']:.0f} MiB peak RSS "
-              f"({c3['s'] / c2['s']:.1f}x the time of --lod 2; target <= 2 s)")
+        print(
+            f"pgcad city --demo --lod 3: {c3['s']:.2f} s, {c3['rss']:.0f} MiB peak RSS "
+            f"({c3['s'] / c2['s']:.1f}x the time of --lod 2; target <= 2 s)"
+        )
 
 
 if __name__ == "__main__":

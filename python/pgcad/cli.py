@@ -108,8 +108,13 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         help="output format (default: from the suffix of -o; glb for --demo)",
     )
     p.add_argument("--recipe", help="a Python file defining recipe(shapes, city)")
-    p.add_argument("--lod", type=int, choices=(2, 3), default=2,
-                   help="default recipe: 2 massing with roofs (default), 3 with facades")
+    p.add_argument(
+        "--lod",
+        type=int,
+        choices=(2, 3),
+        default=2,
+        help="default recipe: 2 massing with roofs (default), 3 with facades",
+    )
     p.add_argument(
         "--bbox",
         nargs=4,

@@ -170,7 +170,7 @@ def test_cli_lod3_flag(tmp_path):
     out = tmp_path / "x.glb"
     lo, la, hi, ha = square_bbox(DEMO_CENTRE, 1)
     cmd = [sys.executable, "-m", "pgcad.cli", "city", str(pgcad.data.demo_path()), "-o",
-           str(out), "--lod", "3", "--bbox", str(lo), str(la), str(hi), str(ha), "--quiet"]  # fmt: skip
+           str(out), "--lod", "3", "--quiet", "--bbox", *map(str, (lo, la, hi, ha))]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert out.stat().st_size > 0

@@ -113,9 +113,12 @@ def test_setback_with_no_edge_selected_is_a_no_op_on_a_closed_shell():
         out = Setback("B", tops).set_value(2.0).on(lambda e: False).apply()
         assert len(out) == 2 and not len(out.labeled(Location="Setback"))
         # only the first box's front edge (y = 0, x < 12) moves
-        out = Setback("B", tops).set_value(2.0).on(
-            lambda e: e.centroid[1] < 0.1 and e.centroid[0] < 12
-        ).apply()
+        out = (
+            Setback("B", tops)
+            .set_value(2.0)
+            .on(lambda e: e.centroid[1] < 0.1 and e.centroid[0] < 12)
+            .apply()
+        )
         shells = out.of_type(ShapeType.SHELL)
         assert len(shells) == 1 and shells.first.is_closed
         assert shells.first.volume == pytest.approx(12 * 8 * 6)

@@ -182,7 +182,11 @@ class Setback(Inset):
             if not moves.any():
                 return ShapeList.of_type_range(m, int(ShapeType.FACE), 0, 0)
             corner = np.repeat(moves, ring_len)
-            selected, ring_len, dist = selected[np.flatnonzero(moves)], ring_len[moves], dist[corner]
+            selected, ring_len, dist = (
+                selected[np.flatnonzero(moves)],
+                ring_len[moves],
+                dist[corner],
+            )
         return self._offset(selected, ring_len, dist, "Remainder", "Setback")
 
 

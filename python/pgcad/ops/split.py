@@ -139,11 +139,11 @@ def split_faces(
         if length <= 1e-9:
             raise GeometryError(f"Split: Face#{faces.indices[i]} has zero size along {axis}")
         key = (id(pat), round(length, 9))
-        cols = resolved.get(key)
-        if cols is None:
+        res = resolved.get(key)
+        if res is None:
             ps: list[Piece] = resolve_pattern(pat, length)
             k = len(ps)
-            cols = resolved[key] = (
+            res = resolved[key] = (
                 np.array([pc.start for pc in ps], dtype=float),
                 np.array([pc.stop for pc in ps], dtype=float),
                 np.arange(k, dtype=float),
@@ -152,11 +152,11 @@ def split_faces(
                 np.array([pc.repeat_index for pc in ps], dtype=float),
                 np.array([pc.remainder for pc in ps], dtype=float),
             )
-        chunks.append(cols)
+        chunks.append(res)
     counts = np.array([len(c[0]) for c in chunks], dtype=np.int64)
     table = [np.concatenate([c[j] for c in chunks]) if chunks else np.zeros(0) for j in range(7)]
-    cols = {"f": np.repeat(np.arange(len(chunks)), counts), "a": table[0], "b": table[1],
-            "i": table[2], "n": table[3], "p": table[4], "r": table[5], "rem": table[6]}  # fmt: skip
+    cols = dict(zip(("a", "b", "i", "n", "p", "r", "rem"), table, strict=True))
+    cols["f"] = np.repeat(np.arange(len(chunks)), counts)
     f = np.asarray(cols["f"], dtype=np.int64)
     a, b = np.asarray(cols["a"]), np.asarray(cols["b"])
     pad = 1.0 + fp.sizes[f].max(axis=1)

@@ -176,6 +176,7 @@ def roof_buildings(wall_shells: ShapeList, city: City) -> ShapeList:
         city.groups["buildings"] = fuse_roofs(wall_shells, roofs)
     return roofs
 
+
 def surfaces(shapes: ShapeList, city: City) -> None:
     """Step 7: roads and blocks as surfaces (groups ``roads``, ``blocks``), slightly
     above the ground to avoid z-fighting."""

@@ -39,9 +39,9 @@ from pgcad import (
     PerShape,
     Projection,
     Repeat,
-    SharedWalls,
     ShapeList,
     ShapeType,
+    SharedWalls,
     Split,
     StreetContext,
     TextureMapping,
@@ -110,6 +110,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("footprints")
     p = label_parameters(footprints, city)
     label_floors(footprints, p)
+    label_roof_orientation(footprints)
     city.step("parameters")
     walls = extrude_walls(footprints)
     city.add("buildings", walls)
@@ -203,6 +204,39 @@ def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     )
 
 
+def auto_orientation() -> bool:
+    """Whether :class:`~pgcad.Roof` knows ``orientation="auto"`` (context-aware ridges).
+
+    THE ONE PLACE where the LoD3 recipe switches context-aware roofs on: while the roof
+    module does not accept ``"auto"``, untagged roofs keep the footprint-only guess.
+
+    Examples
+    --------
+    >>> isinstance(auto_orientation(), bool)
+    True
+    """
+    from pgcad.ops.roof import Roof
+
+    try:
+        Roof("gabled", orientation="auto")
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def label_roof_orientation(footprints: ShapeList) -> None:
+    """``roof:orientation=auto`` on footprints without ``roof:orientation`` or
+    ``roof:direction`` when :func:`auto_orientation` holds (else nothing)."""
+    if not len(footprints) or not auto_orientation():
+        return
+    o = np.asarray(footprints.label_values("roof:orientation"), dtype=object)
+    d = np.asarray(footprints.label_values("roof:direction"), dtype=object)
+    untagged = np.array([not isinstance(a, str) and not isinstance(b, str)
+                         for a, b in zip(o.tolist(), d.tolist(), strict=True)])  # fmt: skip
+    if untagged.any():
+        footprints[np.flatnonzero(untagged)].add_label({"roof:orientation": "auto"})
+
+
 def street_context(sides: ShapeList, shapes: ShapeList) -> None:
     """Label the walls ``Street=Front/Side/Back`` from the roads among ``shapes``."""
     roads = shapes.labeled(Kind="Road").of_type(T.FACE)
@@ -271,9 +305,7 @@ def _door_floors(floors: ShapeList, width: np.ndarray) -> np.ndarray:
     return out
 
 
-def split_tiles(
-    floors: ShapeList, buildings: ShapeList
-) -> tuple[ShapeList, ShapeList, ShapeList]:
+def split_tiles(floors: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
     """Split the floors into tiles (windows; a shop-window row on shop ground floors;
     the door tile) and the tiles' window columns into sill, pane and lintel. Returns the
     window panes and door faces (labelled ``Opening=Window/Door``) of the rebuilt
@@ -406,8 +438,13 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -
     sem = np.asarray(faces.label_values("SemanticType"), dtype=object)
     loc = np.asarray(faces.label_values("Location"), dtype=object)
     rp = np.asarray(faces.label_values("RoofPart"), dtype=object)
-    is_roof = (sem == "RoofSurface") | (loc == "Roof") | (loc == "Top") | (
-        (rp != None) & (rp != "Gable")  # noqa: E711
+    is_roof = (
+        (sem == "RoofSurface")
+        | (loc == "Roof")
+        | (loc == "Top")
+        | (
+            (rp != None) & (rp != "Gable")  # noqa: E711
+        )
     )
     is_open = (sem == "Window") | (sem == "Door")
     walls = faces[np.flatnonzero(~is_roof & ~is_open & (loc != "Bottom"))]
