@@ -88,6 +88,7 @@ def recipe(n: int, seed: int = 1) -> dict[str, float]:
         }
         current = walls
         last = None
+        cpu0 = time.process_time()
         for name, make in steps:
             t0 = time.perf_counter()
             res = make(current).apply()
@@ -95,6 +96,7 @@ def recipe(n: int, seed: int = 1) -> dict[str, float]:
             if name in pick:
                 current = pick[name](res)
             last = res
+        out["cpu"] = time.process_time() - cpu0
         assert last is not None
         final = last.of_type(T.SHELL)
         out["buildings"] = float(len(final))
@@ -141,20 +143,21 @@ def city_recipe(n: int, lod: int) -> dict[str, float]:
         shapes = faces_from_polygons(polys, labels=tags)
         faces0 = m.count(T.FACE)
         city = City(m)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         (detail.recipe if lod == 3 else default.recipe)(shapes, city)
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         b = city.groups["buildings"].of_type(T.SHELL)
         closed = float(np.count_nonzero([s.is_closed for s in b[:200]]))
         return {"s": dt, "faces": float(m.count(T.FACE) - faces0), "buildings": float(len(b)),
-                "closed_of_200": closed, "rss": peak_rss_mb(),
+                "closed_of_200": closed, "rss": peak_rss_mb(), "cpu": cpu,
                 "steps": city.timings}  # type: ignore[dict-item]  # fmt: skip
 
 
 def _child(args: list[str]) -> dict[str, float]:
     """Run this script on one measurement in a fresh process; its JSON result."""
-    out = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True,
-                         check=True)  # fmt: skip
+    out = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True)
+    if out.returncode:
+        raise SystemExit(f"{' '.join(args)} failed:\n{out.stderr[-3000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
 
 
@@ -220,7 +223,9 @@ def main() -> None:
         )
         print(
             f"   {int(r['buildings'])} closed buildings rebuilt, {int(r['windows'])} windows, "
-            f"{r['faces_per_building']:.0f} faces per building"
+            f"{r['faces_per_building']:.0f} faces per building; CPU "
+            f"{1000 * r['cpu'] / n:.1f} ms per building (the machine is shared: wall time "
+            "includes waiting)"
         )
     if args.lod3:
         w2 = (8, 10, 10, 10, 12, 10, 10, 10)

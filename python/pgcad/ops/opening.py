@@ -86,8 +86,7 @@ class Opening(Operation):
             self.inherit_labels,
         )
         offsets, flat = _replacement(back.indices, reveals.indices, cface, len(faces))
-        # the reveals start on the face's own ring: no new T-junctions to resolve
-        shells = rebuild_shells(m, faces, offsets, flat, lab, conform=False)
+        shells = rebuild_shells(m, faces, offsets, flat, lab)
         return ShapeList.concat([reveals, back, shells], model=m)
 
 

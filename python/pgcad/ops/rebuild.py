@@ -75,7 +75,6 @@ def rebuild_shells(
     piece_offsets: NDArray[np.int64],
     pieces: NDArray[np.int64],
     label: dict[str, Any],
-    conform: bool = True,
 ) -> ShapeList:
     """Rebuild the closed shells holding ``operated`` faces with their pieces.
 
@@ -93,11 +92,6 @@ def rebuild_shells(
     label : dict
         Label of the rebuilt shells (``Operation=tag``); the old shell's labels are copied
         first.
-    conform : bool
-        Resolve T-junctions between the pieces and the rest of the shell. ``False`` when
-        the pieces' outer boundary is exactly the operated face's ring (e.g. an opening's
-        reveals): no vertex can then land inside another face's edge. The closedness check
-        runs either way.
 
     Returns
     -------
@@ -153,8 +147,7 @@ def rebuild_shells(
     all_f, all_o = all_f[order], all_o[order]
     keep_f = ~coincident_pairs(model, all_f, all_o)
     all_f, all_o = cancel_coplanar(model, all_f[keep_f], all_o[keep_f])
-    if conform:
-        all_f = conform_faces(model, all_f, all_o, ~np.isin(all_f, kept_f))
+    all_f = conform_faces(model, all_f, all_o, ~np.isin(all_f, kept_f))
     lengths = np.bincount(all_o, minlength=len(chosen))
     s0 = model.add_shells(lengths, all_f)
     new = np.arange(s0, s0 + len(chosen))

@@ -317,6 +317,7 @@ def split_tiles(floors: ShapeList, buildings: ShapeList) -> tuple[ShapeList, Sha
     shop = (np.asarray(floors.label_values("Shop"), dtype=object) == True) & (  # noqa: E712
         np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
     )
+    shop &= w >= SHOP_WIDTH + 1.0  # a shop window keeps clear of the wall's ends
     sel = np.flatnonzero(ok)
     if not len(sel):
         return empty, empty, buildings
