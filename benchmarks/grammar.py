@@ -243,6 +243,10 @@ def main() -> None:
         assert isinstance(steps, dict)
         top = sorted(steps.items(), key=lambda kv: -kv[1])[:5]
         print(
+            f"   CPU: LoD2 {r2['cpu']:.2f} s, LoD3 {r3['cpu']:.2f} s "
+            f"({1000 * r3['cpu'] / nb:.1f} ms per building, {r3['cpu'] / r2['cpu']:.0f}x LoD2)"
+        )
+        print(
             f"   {int(nb)} buildings ({int(r3['closed_of_200'])} of the first 200 closed); "
             "slowest LoD3 steps: " + ", ".join(f"{k} {v:.2f} s" for k, v in top)
         )
