@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import tempfile
@@ -162,16 +161,26 @@ def _child(args: list[str]) -> dict[str, float]:
 
 
 def cli_demo(lod: int) -> dict[str, float]:
-    """``pgcad city --demo --lod N``: wall time and peak RSS of the whole process."""
+    """``pgcad city --demo --lod N``: wall time and peak RSS of the whole process (the
+    CLI runs under a wrapper that prints its own peak RSS, so earlier children do not
+    count)."""
+    wrapper = (
+        "import resource, runpy, sys\n"
+        "try:\n    runpy.run_module('pgcad.cli', run_name='__main__')\n"
+        "finally:\n"
+        "    print('PEAK_RSS_KB', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "
+        "file=sys.stderr)\n"
+    )
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "pgcad.cli", "city", "--demo", "--lod", str(lod), "-o",
+        cmd = [sys.executable, "-c", wrapper, "city", "--demo", "--lod", str(lod), "-o",
                f"{tmp}/h.glb", "--no-png", "--quiet"]  # fmt: skip
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True)
+        out = subprocess.run(cmd, capture_output=True, text=True)
         dt = time.perf_counter() - t0
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return {"s": dt, "rss": max(peak, before) / 1024.0}
+    if out.returncode:
+        raise SystemExit(f"pgcad city --demo --lod {lod} failed:\n{out.stderr[-3000:]}")
+    kb = [ln.split()[1] for ln in out.stderr.splitlines() if ln.startswith("PEAK_RSS_KB")]
+    return {"s": dt, "rss": float(kb[-1]) / 1024.0}
 
 
 def main() -> None:
