@@ -110,7 +110,6 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("footprints")
     p = label_parameters(footprints, city)
     label_floors(footprints, p)
-    label_roof_orientation(footprints)
     city.step("parameters")
     walls = extrude_walls(footprints)
     city.add("buildings", walls)
@@ -202,39 +201,6 @@ def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     footprints.add_label(
         {"Levels": levels, "GroundHeight": ground, "StoreyHeight": storey, "Shop": shop}
     )
-
-
-def auto_orientation() -> bool:
-    """Whether :class:`~pgcad.Roof` knows ``orientation="auto"`` (context-aware ridges).
-
-    THE ONE PLACE where the LoD3 recipe switches context-aware roofs on: while the roof
-    module does not accept ``"auto"``, untagged roofs keep the footprint-only guess.
-
-    Examples
-    --------
-    >>> isinstance(auto_orientation(), bool)
-    True
-    """
-    from pgcad.ops.roof import Roof
-
-    try:
-        Roof("gabled", orientation="auto")
-    except (TypeError, ValueError):
-        return False
-    return True
-
-
-def label_roof_orientation(footprints: ShapeList) -> None:
-    """``roof:orientation=auto`` on footprints without ``roof:orientation`` or
-    ``roof:direction`` when :func:`auto_orientation` holds (else nothing)."""
-    if not len(footprints) or not auto_orientation():
-        return
-    o = np.asarray(footprints.label_values("roof:orientation"), dtype=object)
-    d = np.asarray(footprints.label_values("roof:direction"), dtype=object)
-    untagged = np.array([not isinstance(a, str) and not isinstance(b, str)
-                         for a, b in zip(o.tolist(), d.tolist(), strict=True)])  # fmt: skip
-    if untagged.any():
-        footprints[np.flatnonzero(untagged)].add_label({"roof:orientation": "auto"})
 
 
 def street_context(sides: ShapeList, shapes: ShapeList) -> None:
