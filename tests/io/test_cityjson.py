@@ -18,6 +18,9 @@ from pgcad import FaceExtrusion, ShapeList, ShapeType
 from pgcad.build import faces_from_rings
 from pgcad.io import FormatError
 from pgcad.io import cityjson as cj
+from pgcad.io.cityjson import common as cj_common
+from pgcad.io.cityjson import writer as cj_writer
+from pgcad.io.cityjson.semantics import surface_semantics
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO.parent / "shared" / "data" / "cityjson"
@@ -206,11 +209,11 @@ def test_semantics_precedence() -> None:
         {"SemanticType": "+GreenRoof"},  # extension types pass
     ]
     m.labels.add_rows(int(ShapeType.FACE), faces.indices, labels)
-    sem, roof = cj._semantics(faces)
+    sem, roof = surface_semantics(faces)
     assert sem == ["WallSurface", "GroundSurface", "WallSurface", "RoofSurface", "RoofSurface",
                    "WallSurface", None, "+GreenRoof"]  # fmt: skip
     assert roof.tolist() == [True, False, True, True, False, False, False, False]
-    sem, roof = cj._semantics(faces[:0])
+    sem, roof = surface_semantics(faces[:0])
     assert sem == [] and len(roof) == 0
 
 
@@ -345,7 +348,7 @@ def test_stdlib_json_path(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     m = pgcad.Model()
     shells = blocks(m)
     fast = json.loads(cj.write(tmp / "fast.city.json", shells).read_text())
-    monkeypatch.setattr(cj, "_orjson", None)
+    monkeypatch.setattr(cj_common, "_orjson", None)
     slow_p = cj.write(tmp / "slow.city.json", shells)
     assert json.loads(slow_p.read_text()) == fast
     back = cj.read(slow_p)
@@ -737,14 +740,14 @@ def test_failed_write_leaves_nothing(tmp: Path, monkeypatch: pytest.MonkeyPatch)
     shells.set_material(textures.material("brick"))
     TextureMapping("UV", shells).set_value("box").apply()
 
-    real_open = cj.atomic_open
+    real_open = cj_writer.atomic_open
 
     def failing_open(path: Any, mode: str = "wb") -> Any:
         if str(path).endswith(".city.json"):
             raise FormatError("disk on fire")
         return real_open(path, mode)
 
-    monkeypatch.setattr(cj, "atomic_open", failing_open)
+    monkeypatch.setattr(cj_writer, "atomic_open", failing_open)
     with pytest.raises(FormatError, match="disk on fire"):
         cj.write(tmp / "x.city.json", shells)
     assert list(tmp.iterdir()) == []

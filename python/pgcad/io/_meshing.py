@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,11 +35,9 @@ __all__ = [
     "collect",
     "fill_template",
     "json_strings",
-    "output_name",
     "labels_json_of_entries",
     "labels_json_of_many",
     "labels_of_many",
-    "output_names",
     "shape_id",
     "write_files",
 ]
@@ -580,36 +577,3 @@ def fill_template(template: str, columns: list[Any], sep: str | None) -> Any:
     """
     rows = map(template.__mod__, zip(*columns, strict=True))
     return sep.join(rows) if sep is not None else list(rows)
-
-
-def output_name(name: str, taken: set[str]) -> str:
-    """A name without whitespace or ``#`` (OBJ/MTL syntax), unique among ``taken``.
-
-    Examples
-    --------
-    >>> t = set(); output_name("Shell#1", t), output_name("Shell 1", t)
-    ('Shell_1', 'Shell_1_1')
-    """
-    base = re.sub(r"[\s#]", "_", name) or "_"
-    out, k = base, 1
-    while out in taken:
-        out = f"{base}_{k}"
-        k += 1
-    taken.add(out)
-    return out
-
-
-def output_names(names: list[str]) -> list[str]:
-    """:func:`output_name` of many names (fast when they are already unique once cleaned).
-
-    Examples
-    --------
-    >>> output_names(["Shell#1", "Shell#2", "a b", "a_b"])
-    ['Shell_1', 'Shell_2', 'a_b', 'a_b_1']
-    """
-    if not re.search(r"\s", "".join(names)):
-        out = [n.replace("#", "_") or "_" for n in names]
-        if len(set(out)) == len(out):
-            return out
-    taken: set[str] = set()
-    return [output_name(n, taken) for n in names]

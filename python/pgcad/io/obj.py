@@ -27,20 +27,15 @@ from pgcad.io._meshing import (
     collect,
     fill_template,
     json_strings,
-    output_name,
-    output_names,
     write_files,
 )
 from pgcad.io.images import texture_image
+from pgcad.io.naming import output_name, output_names, output_stem
 from pgcad.io.placement import place
 from pgcad.material import Material
 from pgcad.shapelist import ShapeList
 
 __all__ = ["write"]
-
-
-def _stem(p: Path) -> str:
-    return p.name[: -len(p.suffix)] if p.suffix else p.name
 
 
 def _fmt(a: NDArray[np.float64], spec: str) -> str:
@@ -106,7 +101,7 @@ def write(
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
     em = collect(sl, group_by, what=repr(str(p)))
     model, mesh = em.model, em.mesh
-    stem = _stem(p)
+    stem = output_stem(p)
     mtl_path = p.with_name(stem + ".mtl")
     labels_path = p.with_name(stem + ".labels.json")
 

@@ -1,0 +1,99 @@
+"""Helpers shared by the CityJSON writer and reader: shape-type codes, JSON encoding
+(orjson when installed), rounding, row ids and closed-shell checks.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.geometry import face_corners, ring_next, shells_closed
+from pgcad.model import Model
+from pgcad.shapetype import ShapeType
+
+_orjson: Any
+try:  # optional, faster JSON
+    _orjson = importlib.import_module("orjson")
+except ImportError:  # pragma: no cover - orjson is not a dependency
+    _orjson = None
+
+
+#: The shape-type codes as plain ints (the model's arrays are indexed by them).
+VERTEX, EDGE, WIRE, FACE, SHELL, SOLID, COMPOUND = (int(t) for t in ShapeType)
+
+
+def json_safe(v: Any) -> Any:
+    """A JSON scalar, or None when the value cannot be written."""
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, bool | str | int):
+        return v
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    return None
+
+
+def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Unique rows of an ``(n, w)`` int array: the first row of each (sorted) and the
+    inverse, through one packed int64 key when the ranges allow (much faster than
+    ``np.unique(axis=0)``)."""
+    if not len(q):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lo = q.min(axis=0)
+    span = q.max(axis=0) - lo + 1
+    if float(np.prod(span.astype(np.float64))) < 2.0**62:
+        d = q - lo
+        key = d[:, 0].copy()
+        for j in range(1, q.shape[1]):
+            key = key * span[j] + d[:, j]
+        _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+        return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
+    _, first, inv = np.unique(q, axis=0, return_index=True, return_inverse=True)
+    return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
+
+
+def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance)."""
+    faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells)
+    if not len(faces):
+        return np.zeros(len(shells), dtype=bool)
+    verts, ring_len, ring_face, _ = face_corners(m, faces)
+    p = m.pos.view()[verts]
+    scale = max(float(np.abs(p).max()), 1.0)
+    _, ids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    a, b = ids, ids[ring_next(ring_len)]
+    cs = owner[np.repeat(ring_face, ring_len)]
+    n = int(ids.max()) + 1
+    if float(len(shells)) * n * n >= 2.0**62:
+        return shells_closed(m, shells)
+    ok = a != b
+    key = (cs[ok] * n + np.minimum(a, b)[ok]) * n + np.maximum(a, b)[ok]
+    uk, counts = np.unique(key, return_counts=True)
+    bad = np.zeros(len(shells), dtype=bool)
+    bad[uk[counts != 2] // (n * n)] = True
+    return ~bad
+
+
+def dumps(doc: Any, indent: int | None) -> bytes:
+    """JSON bytes (orjson when installed and no indent is asked for)."""
+    if _orjson is not None and not indent:
+        return bytes(_orjson.dumps(doc))
+    text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
+    return text.encode("utf-8")
+
+
+def rounded(x: float) -> float:
+    return float(round(float(x), 6))
+
+
+def loads(data: bytes | str) -> Any:
+    """JSON decoding (orjson when installed: a few times faster on large files)."""
+    if _orjson is not None:
+        return _orjson.loads(data)
+    return json.loads(data)

@@ -1,0 +1,310 @@
+"""The writer's city objects: which shapes become which object (``group_by``, parts),
+their attributes, and the faces and boundaries of their geometries.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather, unique_first
+from pgcad.io.cityjson.common import (
+    COMPOUND,
+    FACE,
+    SHELL,
+    SOLID,
+    closed_shells,
+    json_safe,
+)
+from pgcad.io.cityjson.semantics import NO_MULTISOLID, NO_SOLID, PART_OF, RESERVED_KEYS
+from pgcad.io.naming import unique_name
+from pgcad.measure import expand
+from pgcad.model import Model
+from pgcad.shapelist import ShapeList
+
+
+# ============================================================================ writer
+@dataclass
+class CityObject:
+    id: str
+    type: str
+    members: list[tuple[int, int]] = field(default_factory=list)
+    attributes: dict[str, Any] = field(default_factory=dict)
+    parents: list[str] = field(default_factory=list)
+    children: list[str] = field(default_factory=list)
+    lod: str | None = None
+
+
+def shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
+    """All label keys of each shape flattened (most recent value wins), JSON-safe only.
+
+    One pass over the label entries of the selection (not one per key)."""
+    out: list[dict[str, Any]] = [{} for _ in range(len(shapes))]
+    if not len(shapes):
+        return out
+    latest = shapes.model.labels.entries_of(shapes.types, shapes.indices).latest()
+    for k, (pos, vals) in latest.items():
+        for i, x in zip(pos.tolist(), vals.tolist(), strict=True):
+            sv = json_safe(x)
+            if sv is not None:
+                out[i][k] = sv
+    return out
+
+
+def _flatten_members(m: Model, t: int, i: int) -> list[tuple[int, int]]:
+    """Compounds are replaced by their members (recursively)."""
+    if t != COMPOUND:
+        return [(t, i)]
+    off = m.c_off.view()
+    out: list[tuple[int, int]] = []
+    for ct, ci in zip(m.c_t.view()[off[i] : off[i + 1]].tolist(),
+                      m.c_i.view()[off[i] : off[i + 1]].tolist(), strict=True):  # fmt: skip
+        out.extend(_flatten_members(m, int(ct), int(ci)))
+    return out
+
+
+def plan_objects(
+    shapes: ShapeList,
+    group_by: str | None,
+    object_type: str,
+    parts: bool,
+    id_key: str,
+    labs: list[dict[str, Any]] | None = None,
+    parent_info: Mapping[str, Mapping[str, Any]] | None = None,
+) -> list[CityObject]:
+    m = shapes.model
+    labs = shape_labels(shapes) if labs is None else labs
+    known = dict(m.meta.get("cityjson", {}).get("objects_without_geometry", {}))
+    known.update(parent_info or {})
+    used: set[str] = set()
+    objs: dict[str, CityObject] = {}
+    order: list[str] = []
+
+    def attrs(lab: Mapping[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in lab.items() if k not in RESERVED_KEYS}
+
+    def new(oid: str, otype: str) -> CityObject:
+        o = CityObject(unique_name(oid, used, sep="-", start=2), otype)
+        objs[o.id] = o
+        order.append(o.id)
+        return o
+
+    def add_part(
+        parent: CityObject, members: list[tuple[int, int]], lab: dict[str, Any], k: int
+    ) -> None:
+        ptype = str(lab.get("CityObjectType") or "")
+        if ptype not in PART_OF:
+            ptype = next((p for p, root in PART_OF.items() if root == parent.type), "BuildingPart")
+        pid = str(lab.get(id_key) or f"{parent.id}-part{k}")
+        part = new(pid, ptype)
+        part.members = members
+        part.attributes = attrs(lab)
+        part.lod = None if lab.get("lod") is None else str(lab["lod"])
+        part.parents = [parent.id]
+        parent.children.append(part.id)
+
+    items = list(zip(shapes.types.tolist(), shapes.indices.tolist(), labs, strict=True))
+    stubs: set[str] = set()
+
+    def parent_of(parent_id: str, part_type: str) -> CityObject:
+        """The parent object of a part: already planned, or a stub without geometry
+        (filled in when the parent itself comes later)."""
+        parent = objs.get(parent_id)
+        if parent is None:
+            parent = new(parent_id, PART_OF[part_type])
+            info = known.get(parent_id, {})
+            parent.type = info.get("type", parent.type)
+            parent.attributes = dict(info.get("attributes", {}))
+            stubs.add(parent.id)
+        return parent
+
+    def planned(oid: str, otype: str) -> CityObject:
+        if oid in stubs:  # a parent met through its parts first
+            stubs.discard(oid)
+            o = objs[oid]
+            o.type = otype
+            return o
+        return new(oid, otype)
+
+    if group_by is None:
+        for k, (t, i, lab) in enumerate(items):
+            members = _flatten_members(m, t, i)
+            otype = str(lab.get("CityObjectType") or object_type)
+            parent_id = lab.get("CityObjectParent")
+            if otype in PART_OF and parent_id is not None:
+                parent = parent_of(str(parent_id), otype)
+                add_part(parent, members, lab, len(parent.children) + 1)
+                continue
+            o = planned(str(lab.get(id_key) or f"pgcad_{k}"), otype)
+            o.members = members
+            o.attributes = attrs(lab)
+            o.lod = None if lab.get("lod") is None else str(lab["lod"])
+        return [objs[k] for k in order]
+    groups: dict[Any, list[int]] = {}
+    for k, (_t, _i, lab) in enumerate(items):
+        # Shapes without the key keep an object of their own.
+        g = lab.get(group_by)
+        groups.setdefault(("own", k) if g is None else ("group", g), []).append(k)
+    for (how, g), ks in groups.items():
+        if how == "own":
+            t, i, lab = items[ks[0]]
+            o = new(
+                str(lab.get(id_key) or f"pgcad_{ks[0]}"),
+                str(lab.get("CityObjectType") or object_type),
+            )
+            o.members = _flatten_members(m, t, i)
+            o.attributes = attrs(lab)
+            o.lod = None if lab.get("lod") is None else str(lab["lod"])
+            continue
+        gl = [items[k][2] for k in ks]
+        common = dict(gl[0])
+        for lab in gl[1:]:
+            common = {k: v for k, v in common.items() if k in lab and lab[k] == v}
+        types = {str(lab.get("CityObjectType") or "") for lab in gl}
+        parent_id = common.get("CityObjectParent")
+        if len(types) == 1 and (pt := next(iter(types))) in PART_OF and parent_id is not None:
+            # a part of several shapes (walls, roof) under its parent
+            parent = parent_of(str(parent_id), pt)
+            members = [x for k in ks for x in _flatten_members(m, items[k][0], items[k][1])]
+            add_part(parent, members, {id_key: str(g), **common}, len(parent.children) + 1)
+            continue
+        gid = str(g)
+        root_type = object_type if types <= {"", object_type, *PART_OF} else types.pop()
+        o = planned(gid, root_type)
+        o.attributes = attrs(common)
+        lods = {str(lab["lod"]) for lab in gl if lab.get("lod") is not None}
+        o.lod = lods.pop() if len(lods) == 1 else None
+        for k in ks:
+            t, i, lab = items[k]
+            is_part = (parts and len(ks) > 1) or lab.get("CityObjectType") in PART_OF
+            if is_part:
+                add_part(o, _flatten_members(m, t, i), lab, len(o.children) + 1)
+            else:
+                o.members.extend(_flatten_members(m, t, i))
+    return [objs[k] for k in order]
+
+
+def collect_faces(
+    m: Model, objs: list[CityObject]
+) -> tuple[list[tuple[str, list[list[int]]] | None], NDArray[np.int64]]:
+    """The geometry kind of every object and all faces to write, object after object.
+
+    Returns, per object, ``(kind, face counts per shell per solid)`` (``None`` without
+    members), and the flat face array in that order. Closedness is tested for all shells
+    at once; faces of surface geometries are gathered with one :func:`expand`.
+    """
+    sh_members = np.array([i for o in objs for t, i in o.members if t == SHELL], dtype=np.int64)
+    closed_sh = np.zeros(0, dtype=bool)
+    uniq_sh = np.unique(sh_members)
+    if len(uniq_sh):
+        closed_sh = closed_shells(m, uniq_sh)
+    closed_of = dict(zip(uniq_sh.tolist(), closed_sh.tolist(), strict=True))
+    so_off, so_val = m.so_soff.view(), m.so_s.view()
+    # Segments: (object, solid, shell) -> source; shells by id, surfaces by members.
+    seg_shell: list[int] = []  # shell id, or -1 for a surface segment
+    seg_members: list[tuple[int, int, int]] = []  # (segment, type, index) of surface segments
+    kinds: list[tuple[str, list[int]] | None] = []  # per object: kind, shells per solid
+    for o in objs:
+        if not o.members:
+            kinds.append(None)
+            continue
+        solids: list[list[int]] = []
+        ok = True
+        for t, i in o.members:
+            if t == SHELL and closed_of[i]:
+                solids.append([i])
+            elif t == SOLID:
+                solids.append(so_val[so_off[i] : so_off[i + 1]].tolist())
+            else:
+                ok = False
+                break
+        if o.type in NO_SOLID or (len(solids) > 1 and o.type in NO_MULTISOLID):
+            ok = False
+        if ok:
+            kinds.append(("Solid" if len(solids) == 1 else "MultiSolid", [len(x) for x in solids]))
+            seg_shell.extend(x for solid in solids for x in solid)
+        else:
+            seg = len(seg_shell)
+            seg_shell.append(-1)
+            seg_members.extend((seg, t, i) for t, i in o.members)
+            kinds.append(("CompositeSurface" if o.type == "TINRelief" else "MultiSurface", [1]))
+    segs = np.asarray(seg_shell, dtype=np.int64)
+    parts_f, parts_s = [], []
+    shell_segs = np.flatnonzero(segs >= 0)
+    if len(shell_segs):
+        f, own = csr_gather(m.s_foff.view(), m.s_f.view(), segs[shell_segs])
+        parts_f.append(f)
+        parts_s.append(shell_segs[own])
+    if seg_members:
+        mem = np.asarray(seg_members, dtype=np.int64)
+        f, own = expand(m, mem[:, 1].astype(np.int8), mem[:, 2], FACE)
+        fseg = mem[own, 0]
+        # A face reached twice within one object is written once.
+        keep = unique_first(fseg * (m.count(FACE) + 1) + f)
+        parts_f.append(f[keep])
+        parts_s.append(fseg[keep])
+    if not parts_f:
+        return [None for _ in objs], np.zeros(0, np.int64)
+    faces = np.concatenate(parts_f)
+    fseg = np.concatenate(parts_s)
+    order = np.argsort(fseg, kind="stable")
+    faces, fseg = faces[order], fseg[order]
+    seg_len = np.bincount(fseg, minlength=len(segs)).tolist()
+    geo: list[tuple[str, list[list[int]]] | None] = []
+    k = 0
+    for kd in kinds:
+        if kd is None:
+            geo.append(None)
+            continue
+        kind, per_solid = kd
+        counts = []
+        for n_sh in per_solid:
+            counts.append(seg_len[k : k + n_sh])
+            k += n_sh
+        geo.append((kind, counts))
+    return geo, faces
+
+
+def nest_values(
+    kind: str,
+    solids: list[list[int]],
+    span: slice,
+    items: list[Any],
+    present: list[bool] | None,
+) -> list[Any]:
+    """Nest the per-face ``items`` of one geometry (faces ``span`` of the flat arrays) like
+    CityJSON ``boundaries`` of ``kind``; faces not ``present`` (None: all are) and empty
+    shells are left out."""
+    k = span.start
+
+    def shell_of(n: int) -> list[Any]:
+        nonlocal k
+        if present is None:
+            out = items[k : k + n]
+        else:
+            out = [items[f] for f in range(k, k + n) if present[f]]
+        k += n
+        return out
+
+    if kind in ("MultiSurface", "CompositeSurface"):
+        return shell_of(solids[0][0])
+    nested: list[Any] = []
+    for solid in solids:
+        shells = [x for x in (shell_of(n) for n in solid) if x]
+        if shells:
+            nested.append(shells)
+    if kind == "Solid":
+        return nested[0] if nested else []
+    return nested
+
+
+def count_surfaces(boundaries: Any, kind: str) -> int:
+    if kind in ("MultiSurface", "CompositeSurface"):
+        return len(boundaries)
+    if kind == "Solid":
+        return sum(len(s) for s in boundaries)
+    return sum(len(s) for solid in boundaries for s in solid)

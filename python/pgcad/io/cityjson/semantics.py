@@ -1,0 +1,132 @@
+"""CityJSON semantic surfaces and object types: face labels <-> ``RoofSurface``,
+``WallSurface``, ``GroundSurface`` and the geometry kinds each object type allows.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad.io.cityjson.common import json_safe
+from pgcad.shapelist import ShapeList
+
+#: Shape label keys with a meaning for CityJSON (not written as attributes).
+RESERVED_KEYS = frozenset(
+    {"CityObjectId", "CityObjectType", "CityObjectParent", "CityObjectChildren", "lod",
+     "GeometryType"}
+)  # fmt: skip
+
+
+#: CityJSON semantic surface type -> pgcad ``Location`` label.
+SEMANTIC_LOCATION = {
+    "RoofSurface": "Roof",
+    "WallSurface": "Side",
+    "GroundSurface": "Bottom",
+    "OuterCeilingSurface": "Side",
+    "OuterFloorSurface": "Bottom",
+}
+
+
+#: The semantic surface types of CityJSON 2.0 (extensions: ``+Name``).
+SEMANTIC_TYPES = frozenset(
+    {"RoofSurface", "GroundSurface", "WallSurface", "ClosureSurface", "OuterCeilingSurface",
+     "OuterFloorSurface", "Window", "Door", "InteriorWallSurface", "CeilingSurface",
+     "FloorSurface", "WaterSurface", "WaterGroundSurface", "WaterClosureSurface", "TrafficArea",
+     "AuxiliaryTrafficArea", "TransportationHole", "TransportationMarking"}
+)  # fmt: skip
+
+
+_LOCATION_SEMANTIC = {"Roof": "RoofSurface", "Top": "RoofSurface", "Side": "WallSurface",
+                      "Bottom": "GroundSurface"}  # fmt: skip
+
+
+BUILDING_TYPES = frozenset({"Building", "BuildingPart", "BuildingInstallation",
+                             "BuildingConstructiveElement", "BuildingStorey", "BuildingRoom",
+                             "BuildingUnit"})  # fmt: skip
+
+
+# Geometry types the CityJSON 2.0 schema does not allow for some CityObject types.
+NO_SOLID = frozenset({"Road", "Railway", "TransportSquare", "Waterway", "LandUse", "TINRelief"})
+
+
+NO_MULTISOLID = NO_SOLID | {"Building", "BuildingPart", "BuildingRoom", "BuildingUnit",
+                              "BuildingStorey", "Tunnel", "TunnelPart", "TunnelHollowSpace",
+                              "Bridge", "BridgePart", "BridgeRoom", "WaterBody"}  # fmt: skip
+
+
+PART_OF = {"BuildingPart": "Building", "BridgePart": "Bridge", "TunnelPart": "Tunnel"}
+
+
+def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
+    """Distinct values of a label column (None for absent, also NaN) and each row's code."""
+    v = np.asarray(values)
+    if v.dtype.kind == "f":
+        ok = ~np.isnan(v)
+        u, inv = np.unique(v[ok], return_inverse=True)
+        codes = np.full(len(v), len(u), dtype=np.int64)
+        codes[ok] = inv.reshape(-1)
+        return [*u.tolist(), None], codes
+    if v.dtype.kind == "b":
+        return [False, True], v.astype(np.int64)
+    # Object columns: group by the string form, keep one original value per group.
+    u, first, inv = np.unique(v.astype(str), return_index=True, return_inverse=True)
+    cats = [v[i] for i in first.tolist()]
+    return [None if (x is None or (isinstance(x, float) and x != x)) else x for x in cats], (
+        inv.reshape(-1).astype(np.int64)
+    )
+
+
+def surface_semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
+    """The CityJSON semantic type of each face from its labels (``SemanticType``, else
+    ``Kind=Window/Door``, ``RoofPart``, ``Location``), and whether the face hints at a
+    LoD 2 roof (``Location=Roof`` or a ``RoofPart`` label). Decided per distinct
+    label value, so the cost per face is a few array lookups."""
+    n = len(faces)
+    if not n:
+        return [], np.zeros(0, dtype=bool)
+    (sc, si), (lc, li), (rc, ri) = (
+        _categories(faces.label_values(k)) for k in ("SemanticType", "Location", "RoofPart")
+    )
+    ok_type = [isinstance(x, str) and (x in SEMANTIC_TYPES or bool(re.fullmatch(r"\+\w+", x)))
+               for x in sc]  # fmt: skip
+    valid = np.array([*ok_type, False], dtype=bool)[si]
+    gable = np.array([x == "Gable" for x in rc], dtype=bool)[ri]
+    has_rp = np.array([x is not None for x in rc], dtype=bool)[ri]
+    loc_sem = np.array([_LOCATION_SEMANTIC.get(x) if isinstance(x, str) else None for x in lc]
+                       + [None], dtype=object)[li]  # fmt: skip
+    out = np.array([*sc, None], dtype=object)[si]
+    rest = ~valid
+    out[rest] = None
+    out[rest & gable] = "WallSurface"
+    out[rest & has_rp & ~gable] = "RoofSurface"
+    pick = rest & ~has_rp
+    out[pick] = loc_sem[pick]
+    # openings: a face labelled Kind=Window/Door (e.g. by a facade recipe) is one
+    kc, ki = _categories(faces.label_values("Kind"))
+    opening = np.array([x if x in ("Window", "Door") else None for x in kc] + [None],
+                       dtype=object)[ki]  # fmt: skip
+    hit = rest & (opening != None)  # noqa: E711
+    out[hit] = opening[hit]
+    roof = np.array([x == "Roof" for x in lc], dtype=bool)[li] | has_rp
+    return out.tolist(), roof
+
+
+def surface_label(s: Mapping[str, Any]) -> dict[str, Any] | None:
+    t = s.get("type")
+    if not isinstance(t, str):
+        return None
+    lab: dict[str, Any] = {"SemanticType": t}
+    loc = SEMANTIC_LOCATION.get(t)
+    if loc:
+        lab["Location"] = loc
+    for k, v in s.items():
+        if k in ("type", "parent", "children"):
+            continue
+        sv = json_safe(v)
+        if sv is not None and k not in lab:
+            lab[k] = sv
+    return lab

@@ -1,0 +1,360 @@
+"""The CityJSON 2.0 writer (:func:`write`), CityJSONSeq included."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pgcad.geometry import face_corners, ring_next
+from pgcad.io import FormatError, atomic_open
+from pgcad.io.cityjson.appearance import Appearance
+from pgcad.io.cityjson.city import city_labels, uses_city_labels
+from pgcad.io.cityjson.common import FACE, dumps, rounded, row_ids
+from pgcad.io.cityjson.metadata import reference_system
+from pgcad.io.cityjson.objects import (
+    collect_faces,
+    count_surfaces,
+    nest_values,
+    plan_objects,
+    shape_labels,
+)
+from pgcad.io.cityjson.semantics import BUILDING_TYPES, surface_semantics
+from pgcad.shapelist import ShapeList
+
+
+def write(
+    path: str | os.PathLike[str],
+    shapes: Iterable[Any],
+    *,
+    lod: str | float | None = None,
+    crs: str | int | None = None,
+    scale: float | Sequence[float] = 0.001,
+    group_by: str | None = None,
+    parts: bool = False,
+    object_type: str = "Building",
+    id_key: str = "CityObjectId",
+    semantics: bool = True,
+    metadata: Mapping[str, Any] | None = None,
+    indent: int | None = None,
+    appearance: bool = True,
+    seq: bool | None = None,
+    city: bool | None = None,
+) -> Path:
+    """Write shapes as a CityJSON 2.0 file (``.city.json``), atomically.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        Output file.
+    shapes : ShapeList or iterable of Shape
+        Top-level shapes (solids, shells, faces, compounds); one CityObject each, or per
+        ``group_by`` value.
+    lod : str or float, optional
+        LoD of every geometry. Default per object: its ``lod`` label, else ``"2"`` when a
+        face has a ``RoofPart`` label or ``Location=Roof``, else ``"1"``.
+    crs : str or int, optional
+        ``"EPSG:XXXX"`` (default ``model.crs``); written as ``metadata.referenceSystem``.
+    scale : float or (3,) float
+        Quantization step of the vertices in CRS units (``transform.scale``).
+    group_by : str, optional
+        A label key (e.g. ``"BuildingId"``): shapes with the same value form one object.
+    parts : bool
+        In groups of several shapes, make each shape a ``BuildingPart`` child of the
+        group's Building (shapes labelled ``CityObjectType=BuildingPart`` always are).
+    object_type : str
+        CityObject type of objects without a ``CityObjectType`` label.
+    id_key : str
+        Label key holding object ids (default ``CityObjectId``); else generated ids.
+    semantics : bool
+        Write semantic surfaces from face labels.
+    metadata : mapping, optional
+        Extra ``metadata`` members (e.g. ``{"title": ...}``).
+    indent : int, optional
+        Pretty-print with this indent (default compact).
+    appearance : bool
+        Write materials (``appearance.materials``, theme ``pgcad``) of faces or of their
+        object's shapes, and textures of textured materials on faces with UVs
+        (``appearance.textures``, ``vertices-texture``); images are written beside the
+        file as ``<stem>_<material>.png|jpg``.
+    seq : bool, optional
+        Write CityJSONSeq (a header line, then one ``CityJSONFeature`` per top-level
+        object with its parts, each with its own vertices). Default: when the name ends
+        with ``.jsonl``.
+    city : bool, optional
+        Read pgcad's city labels (:mod:`pgcad.io.cityjson_city`): object types from
+        ``Kind`` (``Building``, ``BuildingPart`` children of their building, ``Road``,
+        ``TransportSquare``, ``LandUse``), ids from ``Source:Id`` (``osm:way/123``), one
+        object per id (walls and roof together; ``group_by`` defaults to
+        ``CityObjectId``), the tags and ``measuredHeight``/``roofType``/
+        ``storeysAboveGround`` as attributes, LoD 2 for buildings with a modelled roof,
+        ``TrafficArea`` surfaces on roads. Default: when some shape has a ``Kind``.
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Raises
+    ------
+    FormatError
+        Empty selection, bad folder, or a CRS that cannot be expressed (with a hint to
+        choose an EPSG frame).
+
+    Examples
+    --------
+    >>> import pgcad, tempfile, os, json
+    >>> from pgcad import Face, FaceExtrusion, Vertex, Wire
+    >>> with pgcad.Model() as m:
+    ...     f = Face(Wire([Vertex(0, 0), Vertex(8, 0), Vertex(8, 6), Vertex(0, 6)], closed=True))
+    ...     shell = FaceExtrusion("Extr", [f]).set_value(9.0).apply().of_type(pgcad.ShapeType.SHELL)
+    >>> m.crs, m.origin = "EPSG:32635", np.array([500000.0, 4600000.0, 0.0])
+    >>> p = write(os.path.join(tempfile.mkdtemp(), "b.city.json"), shell)
+    >>> d = json.load(open(p))
+    >>> o = d["CityObjects"]["pgcad_0"]
+    >>> o["type"], o["geometry"][0]["type"], o["geometry"][0]["lod"], len(d["vertices"])
+    ('Building', 'Solid', '1', 8)
+    >>> d["metadata"]["referenceSystem"], d["metadata"]["geographicalExtent"][:2]
+    ('https://www.opengis.net/def/crs/EPSG/0/32635', [500000.0, 4600000.0])
+    """
+    p = Path(path)
+    shapes = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
+    if not len(shapes):
+        raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
+    m = shapes.model
+    try:
+        ref = reference_system(crs if crs is not None else m.crs)
+    except FormatError as e:
+        raise FormatError(
+            f"cannot write {str(p)!r}: {e}; import with an EPSG frame (pgcad.io.read(..., "
+            "crs='EPSG:32635'), `pgcad city --crs EPSG:XXXX`) or pass crs='EPSG:XXXX'"
+        ) from e
+    sc = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,)).copy()
+    if not np.all(np.isfinite(sc) & (sc > 0)):
+        raise FormatError(f"cannot write {str(p)!r}: scale must be positive, got {scale!r}")
+    use_city = uses_city_labels(shapes) if city is None else city
+    labs, parent_info = None, None
+    if use_city:
+        labs, parent_info = city_labels(shapes, shape_labels(shapes))
+        if group_by is None:
+            group_by = "CityObjectId"
+    objs = plan_objects(shapes, group_by, object_type, parts, id_key, labs, parent_info)
+
+    geo, faces = collect_faces(m, objs)
+    if not len(faces):
+        raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
+
+    # Rings of every face, quantized and deduplicated at once.
+    verts, ring_len, ring_face, ring_no = face_corners(m, faces)
+    world = m.pos.view()[verts] + np.asarray(m.origin, dtype=np.float64)
+    translate = world.min(axis=0)
+    q = np.rint((world - translate) / sc).astype(np.int64)
+    first, vid = row_ids(q)
+    uq = q[first]
+    # Drop repeated consecutive corners (edges shorter than the scale), then short rings.
+    keep = vid != vid[ring_next(ring_len)]
+    cring = np.repeat(np.arange(len(ring_len)), ring_len)
+    new_len = np.bincount(cring[keep], minlength=len(ring_len))
+    ring_ok = new_len >= 3
+    face_ok = np.ones(len(faces), dtype=bool)
+    face_ok[ring_face[(ring_no == 0) & ~ring_ok]] = False
+    keep &= ring_ok[cring] & face_ok[ring_face[cring]]
+    used = np.unique(vid[keep])
+    remap = np.full(len(uq), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    kept_vid = remap[vid[keep]]
+    kept_rings = ring_ok & face_ok[ring_face]
+    flat_ids = kept_vid.tolist()
+    ends = np.cumsum(new_len[kept_rings]).tolist()
+    face_rings: list[list[list[int]]] = [[] for _ in range(len(faces))]
+    a = 0
+    for f, b in zip(ring_face[kept_rings].tolist(), ends, strict=True):
+        face_rings[f].append(flat_ids[a:b])
+        a = b
+    sem_all, roof_hint = surface_semantics(
+        ShapeList._from_arrays(m, np.full(len(faces), FACE, np.int8), faces)
+    )
+    roof_cum = np.concatenate([[0], np.cumsum(roof_hint)]).tolist()
+    present: list[bool] | None = [bool(r) for r in face_rings]
+    if all(present):  # type: ignore[arg-type]
+        present = None  # the common case: nest_values slices
+    face_sem: list[int | None] = [None] * len(faces)
+    app = (
+        Appearance(m, p, objs, geo, faces, keep, ring_face, ring_len, kept_rings, new_len)
+        if appearance
+        else None
+    )
+    if app is not None and not app.active:
+        app = None
+    city_objects: dict[str, Any] = {}
+    dropped: set[str] = set()
+    pos = 0
+    skipped = 0
+    for o, g in zip(objs, geo, strict=True):
+        entry: dict[str, Any] = {"type": o.type}
+        if o.attributes:
+            entry["attributes"] = o.attributes
+        if o.parents:
+            entry["parents"] = o.parents
+        if o.children:
+            entry["children"] = o.children
+        geometry: list[dict[str, Any]] = []
+        if g is not None:
+            kind, solids = g
+            n_faces = sum(sum(solid) for solid in solids)
+            span = slice(pos, pos + n_faces)
+            pos += n_faces
+            if use_city and o.type in ("Road", "TransportSquare"):
+                for f in range(span.start, span.stop):
+                    if sem_all[f] is None:
+                        sem_all[f] = "TrafficArea"
+            want_sem = semantics and (
+                o.type in BUILDING_TYPES or any(x is not None for x in sem_all[span])
+            )
+            boundaries = nest_values(kind, solids, span, face_rings, present)
+            sidx: dict[str, int] = {}
+            for f in range(span.start, span.stop):
+                st = sem_all[f]
+                face_sem[f] = None if st is None else sidx.setdefault(st, len(sidx))
+            surfaces = [{"type": st} for st in sidx]
+            values = nest_values(kind, solids, span, face_sem, present)
+            skipped += n_faces - count_surfaces(boundaries, kind)
+            if boundaries:
+                if lod is not None:
+                    glod = str(lod)
+                elif o.lod is not None:
+                    glod = o.lod
+                else:
+                    glod = "2" if roof_cum[span.stop] > roof_cum[span.start] else "1"
+                gd: dict[str, Any] = {"type": kind, "lod": glod, "boundaries": boundaries}
+                if want_sem and surfaces:
+                    gd["semantics"] = {"surfaces": surfaces, "values": values}
+                if app is not None:
+                    app.add_to(gd, kind, solids, span, present)
+                geometry.append(gd)
+        if geometry:
+            entry["geometry"] = geometry
+        elif g is not None and not o.children:
+            dropped.add(o.id)  # every face collapsed
+        city_objects[o.id] = entry
+    for oid in dropped:
+        for parent in city_objects.pop(oid).get("parents", []):
+            kids = city_objects[parent]["children"]
+            kids.remove(oid)
+            if not kids:
+                del city_objects[parent]["children"]
+    if skipped:
+        warnings.warn(f"{skipped} degenerate faces (shorter than the scale) were not written",
+                      stacklevel=2)  # fmt: skip
+
+    qv = uq[used]
+    lo = qv.min(axis=0) * sc + translate if len(qv) else translate
+    hi = qv.max(axis=0) * sc + translate if len(qv) else translate
+    meta: dict[str, Any] = {"geographicalExtent": [rounded(x) for x in (*lo, *hi)]}
+    if ref is not None:
+        meta["referenceSystem"] = ref
+    if metadata:
+        meta.update(metadata)
+    doc: dict[str, Any] = {
+        "type": "CityJSON",
+        "version": "2.0",
+        "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
+        "metadata": meta,
+        "CityObjects": city_objects,
+        "vertices": qv.tolist(),
+    }
+    images: list[tuple[Path, bytes]] = []
+    if app is not None:
+        doc["appearance"] = app.appearance()
+        images = app.files()
+    if seq is None:
+        seq = p.name.lower().endswith(".jsonl")
+    if seq:
+        data = b"".join(dumps(d, None) + b"\n" for d in sequence_documents(doc))
+    else:
+        data = dumps(doc, indent)
+    # Images and the document are renamed into place together, only on success.
+    with contextlib.ExitStack() as stack:
+        outs = [stack.enter_context(atomic_open(q, "wb")) for q, _ in images]
+        fh = stack.enter_context(atomic_open(p, "wb"))
+        for out, (_q, img) in zip(outs, images, strict=True):
+            out.write(img)
+        fh.write(data)
+    return p
+
+
+def remap_ids(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
+    """``nested`` lists of ints with every int replaced through ``table`` (None kept).
+    ``skip_first``: the first int of the innermost lists (a texture index) is kept."""
+    if isinstance(nested, list):
+        if nested and not isinstance(nested[0], list) and skip_first:
+            head = nested[0]
+            return [head, *(None if x is None else table[x] for x in nested[1:])]
+        return [remap_ids(x, table, skip_first) for x in nested]
+    return nested if nested is None else table[nested]
+
+
+def collect_ids(nested: Any, out: dict[int, int], skip_first: bool = False) -> None:
+    if isinstance(nested, list):
+        if nested and not isinstance(nested[0], list) and skip_first:
+            nested = nested[1:]
+        for x in nested:
+            collect_ids(x, out, skip_first)
+    elif isinstance(nested, int):
+        out.setdefault(nested, len(out))
+
+
+def sequence_documents(doc: dict[str, Any]) -> list[dict[str, Any]]:
+    """A CityJSON document as CityJSONSeq: the header, then one feature per root object
+    (with all its descendants), vertices (and texture vertices) renumbered per feature."""
+    objs = doc["CityObjects"]
+    header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
+    header["CityObjects"], header["vertices"] = {}, []
+    app = doc.get("appearance") or {}
+    out: list[dict[str, Any]] = [header]
+    for root, o in objs.items():
+        if o.get("parents"):
+            continue
+        ids, k = [root], 0
+        while k < len(ids):
+            ids.extend(c for c in objs[ids[k]].get("children", []) if c in objs)
+            k += 1
+        vt: dict[int, int] = {}
+        uvt: dict[int, int] = {}
+        for i in ids:
+            for g in objs[i].get("geometry", []):
+                collect_ids(g["boundaries"], vt)
+                for th in g.get("texture", {}).values():
+                    collect_ids(th["values"], uvt, skip_first=True)
+        feat_objs: dict[str, Any] = {}
+        for i in ids:
+            oo = dict(objs[i])
+            if "geometry" in oo:
+                geoms = []
+                for g in oo["geometry"]:
+                    g = dict(g, boundaries=remap_ids(g["boundaries"], vt))
+                    if "texture" in g:
+                        g["texture"] = {t: {"values": remap_ids(th["values"], uvt, True)}
+                                        for t, th in g["texture"].items()}  # fmt: skip
+                    geoms.append(g)
+                oo["geometry"] = geoms
+            feat_objs[i] = oo
+        all_v = doc["vertices"]
+        feat: dict[str, Any] = {
+            "type": "CityJSONFeature",
+            "id": root,
+            "CityObjects": feat_objs,
+            "vertices": [all_v[v] for v in vt],
+        }
+        if app:
+            fa = {k: v for k, v in app.items() if k != "vertices-texture"}
+            if uvt:
+                fa["vertices-texture"] = [app["vertices-texture"][u] for u in uvt]
+            feat["appearance"] = fa
+        out.append(feat)
+    return out
