@@ -14,6 +14,7 @@ import pytest
 import pgcad
 from pgcad import ShapeList, ShapeType
 from pgcad.io import FormatError, gltf
+from pgcad.io.gltf import writer as gltf_writer
 
 Sample = Any
 
@@ -347,7 +348,7 @@ def test_merged_mesh_layout(town: Sample, tmp_path: Path) -> None:
 
 
 def test_merge_by_default_above_threshold(town: Sample, tmp_path: Path, monkeypatch: Any) -> None:
-    monkeypatch.setattr(gltf, "MERGE_ABOVE", 5)
+    monkeypatch.setattr(gltf_writer, "MERGE_ABOVE", 5)
     doc, _ = load(gltf.write(tmp_path / "t.glb", town.shapes))
     assert len(doc["nodes"]) == 1
     doc, _ = load(gltf.write(tmp_path / "g.glb", town.shapes, group_by="BuildingId"))
