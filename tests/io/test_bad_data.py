@@ -500,7 +500,7 @@ def test_gltf_mirroring_node_keeps_faces_outward(tmp_path: Path) -> None:
     assert s.volumes.tolist() == pytest.approx([6.0])
 
 
-@pytest.mark.parametrize("reader", ["osm", "vector"])
+@pytest.mark.parametrize("reader", ["osm.reader", "vector"])
 def test_a_face_the_builder_refuses_costs_only_itself(
     reader: str, monkeypatch: Any, tmp_path: Path
 ) -> None:
@@ -513,7 +513,7 @@ def test_a_face_the_builder_refuses_costs_only_itself(
     from pgcad.errors import GeometryError
 
     mod = importlib.import_module(f"pgcad.io.{reader}")
-    if reader == "osm":
+    if reader == "osm.reader":
         p = tmp_path / "m.osm.pbf"
         shutil.copy(CORPUS / "bad_multipolygon.osm.pbf", p)
     else:

@@ -3,7 +3,7 @@
 :class:`OsmScan` holds what a scanner collected (ids, kinds, tags and lon/lat
 geometries of area and line features); :func:`scan_osmium` fills it through pyosmium
 (every format: PBF, XML, ``.osm.bz2``; libosmium's multipolygon assembler), and
-:func:`pgcad.io.osm_pbf.scan_pbf` through the Rust core's bulk PBF reader.
+:func:`pgcad.io.osm.pbf.scan_pbf` through the Rust core's bulk PBF reader.
 :func:`pgcad.io.osm.read` turns a scan into shapes.
 """
 

@@ -1,7 +1,7 @@
 """OSM PBF files read in bulk by the Rust core (``_core.read_osm_pbf``).
 
 :func:`scan_pbf` gives the same features, tags and reports as the pyosmium scanner
-(:func:`pgcad.io.osm_scan.scan_osmium`), several times faster; multipolygon rings are
+(:func:`pgcad.io.osm.scan.scan_osmium`), several times faster; multipolygon rings are
 joined at shared end nodes and filled even-odd. :func:`check_pbf_framing` checks the
 blob framing first, so a cut file is refused instead of read as a smaller one.
 """
@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
-from pgcad.io.osm_scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
+from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
 from pgcad.io.report import ImportReport
 
 __all__ = ["check_pbf_framing", "scan_pbf"]
@@ -29,7 +29,7 @@ __all__ = ["check_pbf_framing", "scan_pbf"]
 def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any = None) -> OsmScan:
     """The features of a PBF file, read in bulk by the Rust core (``_core.read_osm_pbf``).
 
-    The same features, tags and reports as :func:`~pgcad.io.osm_scan.scan_osmium`,
+    The same features, tags and reports as :func:`~pgcad.io.osm.scan.scan_osmium`,
     several times faster. Multipolygon rings are joined at shared end nodes and filled
     even-odd (relations whose rings are not one shell with disjoint holes inside it are
     reported as repaired, ``irregular multipolygon``).

@@ -33,7 +33,7 @@ Nothing in a file is fatal. Outlines cut by the extract boundary are skipped and
 clipped to their nodes inside; unclosed outlines, multipolygons that cannot be assembled
 (members missing or rings broken) and degenerate ways are skipped; self-intersecting
 polygons are repaired with ``shapely.make_valid`` (polygonal parts kept); unparseable
-Simple-3D-Buildings values (:mod:`pgcad.io.osm_semantics`) and road widths are reported.
+Simple-3D-Buildings values (:mod:`pgcad.io.osm.semantics`) and road widths are reported.
 All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 ``model.meta["import_report"]``.
 """
@@ -54,8 +54,8 @@ from numpy.typing import NDArray
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
-from pgcad.io.osm_pbf import check_pbf_framing, scan_pbf
-from pgcad.io.osm_scan import NOT_BUILT, drop_empty_keys, polygons_from_scan, scan_osmium
+from pgcad.io.osm.pbf import check_pbf_framing, scan_pbf
+from pgcad.io.osm.scan import NOT_BUILT, drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.report import ImportReport
 from pgcad.io.salvage import build_salvaged
 from pgcad.io.vector import clean_polygons, wires_from_lines
@@ -143,7 +143,7 @@ def road_widths(
     ...              {"highway": "footway", "width": "1.5 m"}, {"highway": "x", "width": "?"}])
     array([10.  ,  9.75,  1.5 ,  4.  ])
     """
-    from pgcad.io.osm_semantics import parse_length, parse_levels
+    from pgcad.io.osm.semantics import parse_length, parse_levels
 
     rep = report if report is not None else ImportReport()
     out = np.empty(len(tags))
@@ -464,7 +464,7 @@ def read(
     # Tag semantics: report unparseable values of buildings and parts at import.
     bp_rows = np.unique(psrc[is_b_poly | is_p_poly])
     if len(bp_rows):
-        from pgcad.io.osm_semantics import building_parameters
+        from pgcad.io.osm.semantics import building_parameters
 
         bp_tags = [dict(sc.poly_tags[pidx[r]], Id=pids[r]) for r in bp_rows.tolist()]
         building_parameters(bp_tags, report=rep)
