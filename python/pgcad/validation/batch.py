@@ -1,0 +1,411 @@
+"""The same ring checks over many rings at once (:func:`validate_rings`, vectorized with
+numpy and shapely), as the bulk face builders use them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from pgcad._arrays import offsets_from_lengths
+from pgcad.errors import GeometryError
+from pgcad.validation.rings import (
+    AREA_REL,
+    DUPLICATE_REL,
+    PLANAR_REL,
+    SMALL_RING,
+    SMALL_RING_PAIRS,
+    SPIKE_REL2,
+    hole_reason,
+    meet_point,
+)
+
+
+@dataclass
+class RingValidation:
+    """The verdict of :func:`validate_rings` on a batch of faces, and the repaired rings of
+    the valid ones.
+
+    Attributes
+    ----------
+    positions : (c', 3) float64
+        Corners of the valid faces' rings after repair, ring after ring.
+    corner_source : (c',) int64
+        Input corner of each kept corner.
+    ring_lengths : (r',) int64
+        Corners per kept ring.
+    rings_per_face : (k',) int64
+        Rings per valid face (outer first).
+    face_source : (k',) int64
+        Input face of each valid face.
+    normals : (k', 3) float64
+        Unit normal of each valid face's outer ring.
+    hole_flip : (r',) bool
+        Hole rings wound like their outer ring (to be reversed before storing).
+    removed : (k,) int64
+        Corners removed per input face (duplicates and spikes).
+    reasons : dict of int to str
+        Why each refused input face was refused.
+    """
+
+    positions: NDArray[np.float64]
+    corner_source: NDArray[np.int64]
+    ring_lengths: NDArray[np.int64]
+    rings_per_face: NDArray[np.int64]
+    face_source: NDArray[np.int64]
+    normals: NDArray[np.float64]
+    hole_flip: NDArray[np.bool_]
+    removed: NDArray[np.int64]
+    reasons: dict[int, str] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> NDArray[np.bool_]:
+        """``(k,) bool`` whether each input face is valid."""
+        out = np.ones(len(self.removed), dtype=bool)
+        out[list(self.reasons)] = False
+        return out
+
+
+def _reduce_rings(
+    x: NDArray[np.float64], lengths: NDArray[np.int64], op: np.ufunc
+) -> NDArray[np.float64]:
+    """``op.reduceat`` of a 1-D ``x`` over consecutive runs of ``lengths`` (empty: 0)."""
+    out = np.zeros(len(lengths))
+    nz = lengths > 0
+    if nz.any():
+        starts = offsets_from_lengths(lengths)[:-1]
+        out[nz] = op.reduceat(x, starts[nz])
+    return out
+
+
+def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
+    ext = [
+        _reduce_rings(c, lengths, np.maximum) - _reduce_rings(c, lengths, np.minimum)
+        for c in (np.ascontiguousarray(p[:, i]) for i in range(3))
+    ]
+    return np.maximum(np.maximum(ext[0], ext[1]), ext[2])
+
+
+def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    total = int(lengths.sum())
+    nxt = np.arange(1, total + 1, dtype=np.int64)
+    ends = np.cumsum(lengths)
+    nz = lengths > 0
+    nxt[ends[nz] - 1] = (ends - lengths)[nz]
+    prv = np.arange(-1, total - 1, dtype=np.int64)
+    prv[(ends - lengths)[nz]] = ends[nz] - 1
+    return nxt, prv
+
+
+def _clean_batch(
+    pos: NDArray[np.float64], lengths: NDArray[np.int64], tol2: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Vectorized :func:`_clean`: kept corner indices and the new ring lengths
+    (``tol2`` per ring)."""
+    R = len(lengths)
+    keep_idx = np.arange(len(pos), dtype=np.int64)
+    L = lengths.copy()
+    cols = [np.ascontiguousarray(pos[:, i]) for i in range(3)]
+    cring = np.repeat(np.arange(R), L)
+    while True:
+        x, y, z = (c[keep_idx] for c in cols) if len(keep_idx) != len(pos) else cols
+        nxt, prv = _next_prev(L)
+        dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
+        dup = dx * dx + dy * dy + dz * dz > tol2[cring]
+        changed = not dup.all()
+        if changed:
+            keep_idx, cring = keep_idx[dup], cring[dup]
+            L = np.bincount(cring, minlength=R)
+            x, y, z = (c[keep_idx] for c in cols)
+            nxt, prv = _next_prev(L)
+            dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
+        ux, uy, uz = dx[prv], dy[prv], dz[prv]  # the edge into each corner
+        cx = uy * dz - uz * dy
+        cy = uz * dx - ux * dz
+        cz = ux * dy - uy * dx
+        uu = ux * ux + uy * uy + uz * uz
+        vv = dx * dx + dy * dy + dz * dz
+        spike = (cx * cx + cy * cy + cz * cz <= SPIKE_REL2 * uu * vv) & (
+            ux * dx + uy * dy + uz * dz < 0
+        )
+        if spike.any():
+            changed = True
+            keep_idx, cring = keep_idx[~spike], cring[~spike]
+            L = np.bincount(cring, minlength=R)
+        if not changed:
+            return keep_idx, L
+
+
+def _hit_batch(a: NDArray, b: NDArray, c: NDArray, d: NDArray) -> NDArray[np.bool_]:
+    """Vectorized :func:`_hit` over ``(n, 2)`` segment end arrays."""
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    cx, cy, dx, dy = c[:, 0], c[:, 1], d[:, 0], d[:, 1]
+    d1 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d2 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    d3 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d4 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    proper = (((d1 > 0) & (d2 < 0)) | ((d1 < 0) & (d2 > 0))) & (
+        ((d3 > 0) & (d4 < 0)) | ((d3 < 0) & (d4 > 0))
+    )
+
+    def on(p: NDArray, q: NDArray, r: NDArray) -> NDArray[np.bool_]:
+        return (
+            (np.minimum(p[:, 0], q[:, 0]) <= r[:, 0])
+            & (r[:, 0] <= np.maximum(p[:, 0], q[:, 0]))
+            & (np.minimum(p[:, 1], q[:, 1]) <= r[:, 1])
+            & (r[:, 1] <= np.maximum(p[:, 1], q[:, 1]))
+        )
+
+    apart = (
+        (np.maximum(ax, bx) < np.minimum(cx, dx))
+        | (np.maximum(cx, dx) < np.minimum(ax, bx))
+        | (np.maximum(ay, by) < np.minimum(cy, dy))
+        | (np.maximum(cy, dy) < np.minimum(ay, by))
+    )
+    return ~apart & (
+        proper
+        | ((d1 == 0) & on(c, d, a))
+        | ((d2 == 0) & on(c, d, b))
+        | ((d3 == 0) & on(a, b, c))
+        | ((d4 == 0) & on(a, b, d))
+    )
+
+
+def _small_rings_simple(
+    q2: NDArray[np.float64], starts: NDArray[np.int64], m: int
+) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+    """For rings of ``m`` corners starting at ``starts``: simple, and the first bad pair."""
+    bad = np.zeros(len(starts), dtype=bool)
+    first = np.full(len(starts), -1, dtype=np.int64)
+    corners = starts[:, None] + np.arange(m)
+    q = q2[corners]  # (g, m, 2)
+    e = np.roll(q, -1, axis=1) - q
+    eu, ev = e[..., 0], e[..., 1]
+    t = np.roll(eu, 1, axis=1) * ev - np.roll(ev, 1, axis=1) * eu
+    turns_one_way = (t > 0).all(axis=1) | (t < 0).all(axis=1)
+    todo = np.flatnonzero(~turns_one_way | ~_winds_once_batch(eu))
+    for k, (i, j) in enumerate(SMALL_RING_PAIRS[m]):
+        s = starts[todo]
+        h = _hit_batch(q2[s + i], q2[s + (i + 1) % m], q2[s + j], q2[s + (j + 1) % m])
+        hit = todo[h]
+        first[hit[~bad[hit]]] = k
+        bad[hit] = True
+    return ~bad, first
+
+
+def _winds_once_batch(eu: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether the edges' u components ``(g, m)`` change sign exactly twice around each
+    ring (zeros skipped): with all turns to one side, the ring winds once."""
+    g = eu.shape[0]
+    nz = eu != 0
+    ring = np.repeat(np.arange(g), nz.sum(axis=1))
+    signs = eu[nz] > 0
+    nxt, _ = _next_prev(np.bincount(ring, minlength=g))
+    changes = np.bincount(ring, signs != signs[nxt], minlength=g)
+    return np.asarray(changes == 2)
+
+
+def validate_rings(
+    positions: ArrayLike, ring_lengths: ArrayLike, rings_per_face: ArrayLike
+) -> RingValidation:
+    """Validate and repair the rings of many faces at once (numpy; the batch twin of
+    :func:`check_ring`, with identical verdicts).
+
+    Parameters
+    ----------
+    positions : (c, 3) float64
+        Corners of every ring, ring after ring (no repeated closing point).
+    ring_lengths : (r,) int
+        Corners per ring.
+    rings_per_face : (k,) int
+        Rings per face, outer ring first.
+
+    Returns
+    -------
+    RingValidation
+        The repaired rings of the valid faces, and why the others were refused.
+
+    Raises
+    ------
+    GeometryError
+        Only if the arrays do not describe faces at all (inconsistent lengths).
+
+    Examples
+    --------
+    >>> sq = [[0, 0, 0], [4, 0, 0], [4, 4, 0], [0, 4, 0]]
+    >>> out = [[5, 5, 0], [6, 5, 0], [6, 6, 0]]  # a "hole" outside its outer ring
+    >>> dup = [[0, 0, 0], [1, 0, 0], [1, 0, 0], [0, 1, 0]]
+    >>> v = validate_rings(np.array(sq + out + dup, float), [4, 3, 4], [2, 1])
+    >>> v.face_source.tolist(), v.removed.tolist(), v.ring_lengths.tolist()
+    ([1], [0, 1], [3])
+    >>> v.reasons[0]
+    'hole 0 is not inside the outer ring'
+    """
+    pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
+    L = np.asarray(ring_lengths, dtype=np.int64).reshape(-1)
+    rpf = np.asarray(rings_per_face, dtype=np.int64).reshape(-1)
+    k, R, C = len(rpf), len(L), len(pos)
+    if (L < 0).any() or (rpf < 0).any() or int(L.sum()) != C or int(rpf.sum()) != R:
+        raise GeometryError(
+            f"inconsistent ring arrays: {C} corners for ring lengths summing to {L.sum()}, "
+            f"{R} rings for faces needing {rpf.sum()}"
+        )
+    reasons: dict[int, str] = {}
+    if k == 0 or C == 0:
+        e = np.zeros(0, np.int64)
+        for f in range(k):
+            reasons[f] = "has no ring" if rpf[f] == 0 else "the outer ring has no corners"
+        return RingValidation(
+            np.zeros((0, 3)),
+            e,
+            e,
+            e,
+            e,
+            np.zeros((0, 3)),
+            np.zeros(0, bool),
+            np.zeros(k, np.int64),
+            reasons,
+        )
+    ring_face = np.repeat(np.arange(k), rpf)
+    cring = np.repeat(np.arange(R), L)
+    face_first = offsets_from_lengths(rpf)[:-1]
+    is_outer = np.zeros(R, dtype=bool)
+    is_outer[face_first[rpf > 0]] = True
+    bad: NDArray[np.bool_] = np.asarray(rpf < 1)
+    for f in np.flatnonzero(bad).tolist():
+        reasons[f] = "has no ring"
+    for r in np.flatnonzero(L < 3).tolist():
+        f = int(ring_face[r])
+        reasons.setdefault(f, f"a ring with {L[r]} corners (a ring needs >= 3)")
+        bad[f] = True
+    finite: NDArray[np.bool_] = np.asarray(np.isfinite(pos).all(axis=1))
+    if not finite.all():
+        c = np.flatnonzero(~finite)
+        for f, cc in zip(ring_face[cring[c]].tolist(), c.tolist(), strict=True):
+            reasons.setdefault(f, f"corner {cc} has non-finite coordinates")
+        bad[ring_face[cring[c]]] = True
+        pos = np.where(finite[:, None], pos, 0.0)
+    # duplicates are judged against the outer ring's size before repair
+    size0 = _ring_size(pos, L)[face_first.clip(0, max(R - 1, 0))] if R else np.zeros(k)
+    size0 = np.where(rpf > 0, size0, 0.0) if k else size0
+    tol = DUPLICATE_REL * size0
+    keep, L2 = _clean_batch(pos, L, (tol * tol)[ring_face])
+    removed = np.bincount(ring_face, weights=L - L2, minlength=k).astype(np.int64)
+    untouched = len(keep) == C  # the usual case: nothing removed
+    p = pos if untouched else pos[keep]
+    cring2 = np.repeat(np.arange(R), L2)
+    short = L2 < 3
+    if short.any():
+        for r in np.flatnonzero(short).tolist():
+            f = int(ring_face[r])
+            what = "the outer ring" if is_outer[r] else f"hole {r - face_first[f] - 1}"
+            reasons.setdefault(
+                f,
+                f"{what} is degenerate (zero area): {L2[r]} corners left after removing "
+                "duplicates and spikes",
+            )
+        bad[ring_face[short]] = True
+    # vector areas (fan from the first corner of every ring)
+    start2 = offsets_from_lengths(L2)[:-1]
+    nxt, _ = _next_prev(L2)
+    x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
+    first_c = start2[cring2]
+    ax, ay, az = x - x[first_c], y - y[first_c], z - z[first_c]
+    bx, by, bz = ax[nxt], ay[nxt], az[nxt]
+    va = np.zeros((R, 3))
+    if len(p):
+        va[:, 0] = np.bincount(cring2, ay * bz - az * by, R)
+        va[:, 1] = np.bincount(cring2, az * bx - ax * bz, R)
+        va[:, 2] = np.bincount(cring2, ax * by - ay * bx, R)
+    va /= 2
+    fo = face_first.clip(0, max(R - 1, 0))
+    vo = va[fo]
+    area = np.sqrt(vo[:, 0] * vo[:, 0] + vo[:, 1] * vo[:, 1] + vo[:, 2] * vo[:, 2])
+    size = size0 if untouched else _ring_size(p, L2)[fo]
+    flat = ~(area > AREA_REL * size * size) & ~bad
+    for f in np.flatnonzero(flat).tolist():
+        reasons.setdefault(f, "the outer ring is degenerate: its area is zero")
+    bad |= flat
+    nrm = vo / np.where(area > 0, area, 1.0)[:, None]
+    # planarity of every corner against its face's outer plane
+    cface = ring_face[cring2]
+    if len(p):
+        o = np.minimum(start2[fo], len(p) - 1)[cface]
+        nx, ny, nz = nrm[cface, 0], nrm[cface, 1], nrm[cface, 2]
+        dev = np.abs((x - x[o]) * nx + (y - y[o]) * ny + (z - z[o]) * nz)
+        off = (dev > PLANAR_REL * np.maximum(size, 1.0)[cface]) & ~bad[cface]
+        if off.any():
+            for ci in np.flatnonzero(off).tolist():
+                f = int(cface[ci])
+                if f not in reasons:
+                    reasons[f] = (
+                        f"not planar: corner {int(keep[ci])} at {tuple(p[ci].tolist())} "
+                        f"is {dev[ci]:.3g} off its plane"
+                    )
+            bad[cface[off]] = True
+    # simplicity in the plane of the dominant normal component
+    dc = np.argmax(np.abs(nrm), axis=1)[cface]
+    qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
+    qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
+    q2 = np.stack([qu, qv], axis=1)
+    single = (rpf == 1) & ~bad
+    rs = face_first[single]
+    if len(rs):
+        Lr = L2[rs]
+        for m in np.unique(Lr[Lr <= SMALL_RING]).tolist():
+            sel = rs[Lr == m]
+            ok, first = _small_rings_simple(q2, start2[sel], m)
+            for r, kk in zip(sel[~ok].tolist(), first[~ok].tolist(), strict=True):
+                i, j = SMALL_RING_PAIRS[m][kk]
+                s0 = int(start2[r])
+                pr = [tuple(x) for x in p[s0 : s0 + m].tolist()]
+                qr = [tuple(x) for x in q2[s0 : s0 + m].tolist()]
+                reasons[int(ring_face[r])] = "the outer ring " + meet_point(pr, qr, m, i, j)
+                bad[ring_face[r]] = True
+        big = rs[Lr > SMALL_RING]
+        if len(big):
+            sel_c = np.isin(cring2, big)
+            rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
+            simple = shapely.is_simple(rings)
+            for r, ring in zip(big[~simple].tolist(), rings[~simple], strict=True):
+                why = shapely.is_valid_reason(shapely.Polygon(ring))
+                reasons[int(ring_face[r])] = f"the outer ring self-intersects ({why})"
+                bad[ring_face[r]] = True
+    holed = np.flatnonzero((rpf > 1) & ~bad)
+    if len(holed):
+        sel_r = np.isin(ring_face, holed)
+        sel_c = sel_r[cring2]
+        rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
+        rf = ring_face[sel_r]
+        _, poly_idx = np.unique(rf, return_inverse=True)
+        polys = shapely.polygons(rings, indices=poly_idx.reshape(-1))
+        valid = shapely.is_valid(polys)
+        for f, poly in zip(holed[~valid].tolist(), polys[~valid], strict=True):
+            reasons[f] = hole_reason(poly)
+            bad[f] = True
+    ok = ~bad
+    face_source = np.flatnonzero(ok)
+    ring_ok = ok[ring_face]
+    corner_ok = ring_ok[cring2]
+    hole_flip = np.zeros(R, dtype=bool)
+    if R:
+        hole_flip = ~is_outer & (np.einsum("ij,ij->i", va, nrm[ring_face]) > 0)
+    return RingValidation(
+        positions=np.ascontiguousarray(p[corner_ok]),
+        corner_source=keep[corner_ok],
+        ring_lengths=L2[ring_ok],
+        rings_per_face=rpf[ok],
+        face_source=face_source,
+        normals=nrm[ok],
+        hole_flip=hole_flip[ring_ok],
+        removed=removed,
+        reasons=dict(sorted(reasons.items())),
+    )
+
+
+def _dense(ids: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Sorted ids renumbered 0, 1, 2, ... (shapely wants every index present)."""
+    return np.unique(ids, return_inverse=True)[1].reshape(-1)
