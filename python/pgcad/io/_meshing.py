@@ -138,11 +138,6 @@ class ExportMesh:
         """Number of nodes."""
         return len(self.node_ids)
 
-    @property
-    def node_labels(self) -> list[list[dict[str, Any]]]:
-        """The labels of each node as lists of dicts."""
-        return [json.loads(t) for t in self.node_labels_json]
-
     def sparse_label_columns(
         self, keys: list[str]
     ) -> list[tuple[NDArray[np.int64], NDArray[np.object_]]]:

@@ -152,7 +152,12 @@ def from_geodataframe(
     if not isinstance(gdf, gpd.GeoDataFrame):
         raise FormatError(f"from_geodataframe needs a GeoDataFrame, not {type(gdf).__name__}")
     from pgcad.io.report import ImportReport
-    from pgcad.io.vector import clean_polygons, vertices_from_points, wires_from_lines
+    from pgcad.io.vector import (
+        clean_polygons,
+        geometry_parts,
+        vertices_from_points,
+        wires_from_lines,
+    )
 
     m = model if model is not None else Model()
     rep = report if report is not None else ImportReport("GeoDataFrame")
@@ -216,16 +221,7 @@ def from_geodataframe(
         rep.skip(ids[i], "no geometry")
     g = g.copy()
     g[missing] = None
-    parts, row = shapely.get_parts(g, return_index=True)
-    for _ in range(3):  # collections of multi-geometries
-        multi = shapely.get_type_id(parts) >= 4
-        if not multi.any():
-            break
-        sub, j = shapely.get_parts(parts[multi], return_index=True)
-        parts = np.concatenate([parts[~multi], sub])
-        row = np.concatenate([row[~multi], row[multi][j]])
-        order = np.argsort(row, kind="stable")
-        parts, row = parts[order], row[order]
+    parts, row = geometry_parts(g)
     tid = shapely.get_type_id(parts)
     building = _column(gdf, "building") if "building" in columns else None
     built: list[ShapeList] = []

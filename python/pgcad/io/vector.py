@@ -35,7 +35,7 @@ from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["read", "wires_from_lines", "vertices_from_points"]
+__all__ = ["geometry_parts", "read", "wires_from_lines", "vertices_from_points"]
 
 #: Smallest polygon area kept (m²); smaller polygons are skipped as degenerate.
 MIN_AREA = 0.1
@@ -224,6 +224,43 @@ def clean_polygons(
                 report.skip(_sid(ids[i]), "degenerate polygon", f"area {shapely.area(g[i]):.3g}")
         parts, src = parts[~tiny], src[~tiny]
     return parts, src.astype(np.int64)
+
+
+def geometry_parts(g: NDArray[np.object_]) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
+    """The single-part geometries of ``g`` and the row each comes from, in row order.
+
+    Multi-geometries and collections are taken apart (collections of multi-geometries
+    too, three levels deep); missing geometries give no part.
+
+    Parameters
+    ----------
+    g : (n,) object array of shapely geometries or None
+
+    Returns
+    -------
+    parts : (k,) object array
+        Points, line strings, polygons.
+    row : (k,) int64 array
+        The index into ``g`` of each part (non-decreasing).
+
+    Examples
+    --------
+    >>> g = np.array([shapely.MultiPoint([(0, 0), (1, 1)]), None, shapely.Point(2, 2)])
+    >>> parts, row = geometry_parts(g)
+    >>> [p.wkt for p in parts], row.tolist()
+    (['POINT (0 0)', 'POINT (1 1)', 'POINT (2 2)'], [0, 0, 2])
+    """
+    parts, row = shapely.get_parts(g, return_index=True)
+    for _ in range(3):  # collections of multi-geometries
+        multi = shapely.get_type_id(parts) >= 4
+        if not multi.any():
+            break
+        sub, j = shapely.get_parts(parts[multi], return_index=True)
+        parts = np.concatenate([parts[~multi], sub])
+        row = np.concatenate([row[~multi], row[multi][j]])
+        order = np.argsort(row, kind="stable")
+        parts, row = parts[order], row[order]
+    return parts, row.astype(np.int64, copy=False)
 
 
 def _polygonal_parts(geom: Any) -> list[Any]:
@@ -553,16 +590,7 @@ def _read(
         # Flatten collections and multi-geometries, keeping the source row.
         g = g.copy()
         g[none] = None
-        parts, row = shapely.get_parts(g, return_index=True)
-        for _ in range(3):
-            multi = shapely.get_type_id(parts) >= 4
-            if not multi.any():
-                break
-            sub, j = shapely.get_parts(parts[multi], return_index=True)
-            parts = np.concatenate([parts[~multi], sub])
-            row = np.concatenate([row[~multi], row[multi][j]])
-            order = np.argsort(row, kind="stable")
-            parts, row = parts[order], row[order]
+        parts, row = geometry_parts(g)
         tid = shapely.get_type_id(parts)
         for gk, mask in (
             ("polygon", tid == 3),

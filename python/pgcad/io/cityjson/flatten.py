@@ -229,9 +229,9 @@ def _add_surfaces(
     ids, rl = fl.corner_ids, fl.ring_len
     for si, solid in enumerate(solids):
         for hi, shell in enumerate(solid):
-            vals = nested_values(svals, si, hi)
-            mvals = nested_values(mwrap, si, hi)
-            tvals = nested_values(twrap, si, hi)
+            vals = _nested(svals, si, hi)
+            mvals = _nested(mwrap, si, hi)
+            tvals = _nested(twrap, si, hi)
             for k, surface in enumerate(shell):
                 if check is not None:
                     try:
@@ -275,7 +275,7 @@ def corner_uvs(fl: Flat, n: int) -> NDArray[np.int64]:
     return out
 
 
-def nested_values(vals: Any, si: int, hi: int) -> Any:
+def _nested(vals: Any, si: int, hi: int) -> Any:
     try:
         return vals[si][hi]
     except (IndexError, TypeError, KeyError):

@@ -45,7 +45,7 @@ def _report_dict(rep: ImportReport, version: str) -> dict[str, Any]:
     return out
 
 
-def load_document(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+def _load(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """The CityJSON document, and the CityJSONFeatures of a CityJSONSeq file."""
     data = path.read_bytes()
     err: Exception
@@ -257,7 +257,7 @@ def read(
     p = Path(path)
     if not p.exists():
         raise FormatError(f"cannot read {str(p)!r}: no such file")
-    doc, features = load_document(p)
+    doc, features = _load(p)
     if not isinstance(doc, dict) or doc.get("type") not in ("CityJSON", "CityJSONFeature"):
         raise FormatError(f"cannot read {str(p)!r}: not a CityJSON document")
     version = str(doc.get("version", ""))

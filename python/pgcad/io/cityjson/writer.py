@@ -275,7 +275,7 @@ def write(
     if seq is None:
         seq = p.name.lower().endswith(".jsonl")
     if seq:
-        data = b"".join(dumps(d, None) + b"\n" for d in sequence_documents(doc))
+        data = b"".join(dumps(d, None) + b"\n" for d in _sequence(doc))
     else:
         data = dumps(doc, indent)
     # Images and the document are renamed into place together, only on success.
@@ -288,28 +288,28 @@ def write(
     return p
 
 
-def remap_ids(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
+def _remap(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
     """``nested`` lists of ints with every int replaced through ``table`` (None kept).
     ``skip_first``: the first int of the innermost lists (a texture index) is kept."""
     if isinstance(nested, list):
         if nested and not isinstance(nested[0], list) and skip_first:
             head = nested[0]
             return [head, *(None if x is None else table[x] for x in nested[1:])]
-        return [remap_ids(x, table, skip_first) for x in nested]
+        return [_remap(x, table, skip_first) for x in nested]
     return nested if nested is None else table[nested]
 
 
-def collect_ids(nested: Any, out: dict[int, int], skip_first: bool = False) -> None:
+def _collect(nested: Any, out: dict[int, int], skip_first: bool = False) -> None:
     if isinstance(nested, list):
         if nested and not isinstance(nested[0], list) and skip_first:
             nested = nested[1:]
         for x in nested:
-            collect_ids(x, out, skip_first)
+            _collect(x, out, skip_first)
     elif isinstance(nested, int):
         out.setdefault(nested, len(out))
 
 
-def sequence_documents(doc: dict[str, Any]) -> list[dict[str, Any]]:
+def _sequence(doc: dict[str, Any]) -> list[dict[str, Any]]:
     """A CityJSON document as CityJSONSeq: the header, then one feature per root object
     (with all its descendants), vertices (and texture vertices) renumbered per feature."""
     objs = doc["CityObjects"]
@@ -328,18 +328,18 @@ def sequence_documents(doc: dict[str, Any]) -> list[dict[str, Any]]:
         uvt: dict[int, int] = {}
         for i in ids:
             for g in objs[i].get("geometry", []):
-                collect_ids(g["boundaries"], vt)
+                _collect(g["boundaries"], vt)
                 for th in g.get("texture", {}).values():
-                    collect_ids(th["values"], uvt, skip_first=True)
+                    _collect(th["values"], uvt, skip_first=True)
         feat_objs: dict[str, Any] = {}
         for i in ids:
             oo = dict(objs[i])
             if "geometry" in oo:
                 geoms = []
                 for g in oo["geometry"]:
-                    g = dict(g, boundaries=remap_ids(g["boundaries"], vt))
+                    g = dict(g, boundaries=_remap(g["boundaries"], vt))
                     if "texture" in g:
-                        g["texture"] = {t: {"values": remap_ids(th["values"], uvt, True)}
+                        g["texture"] = {t: {"values": _remap(th["values"], uvt, True)}
                                         for t, th in g["texture"].items()}  # fmt: skip
                     geoms.append(g)
                 oo["geometry"] = geoms

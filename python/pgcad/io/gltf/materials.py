@@ -61,7 +61,7 @@ def pgcad_material(g: GltfDocument, i: int, cache: dict[int, Material | None]) -
             kw[k] = float(ex[k])
     mat = Material(
         mj.get("name") or f"material{i}",
-        base_color=rgba(pbr.get("baseColorFactor", [1, 1, 1, 1])),
+        base_color=_rgba(pbr.get("baseColorFactor", [1, 1, 1, 1])),
         metallic=float(np.clip(pbr.get("metallicFactor", 1.0), 0, 1)),
         roughness=float(np.clip(pbr.get("roughnessFactor", 1.0), 0, 1)),
         texture=tex,
@@ -71,6 +71,6 @@ def pgcad_material(g: GltfDocument, i: int, cache: dict[int, Material | None]) -
     return mat
 
 
-def rgba(v: Any) -> tuple[float, float, float, float]:
+def _rgba(v: Any) -> tuple[float, float, float, float]:
     c = [float(np.clip(x, 0, 1)) for x in list(v)[:4]] + [1.0] * 4
     return (c[0], c[1], c[2], c[3])

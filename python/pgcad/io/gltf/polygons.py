@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-def plane_frame(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _frame(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Two unit vectors spanning the plane of normal ``n`` (x, y, n right-handed)."""
     nx, ny, nz = (float(c) for c in n)
     ln = (nx * nx + ny * ny + nz * nz) ** 0.5
@@ -283,7 +283,7 @@ def polygons_of(
         tris = corder[cbounds[ci] : cbounds[ci + 1]]
         t0 = int(tris[0])
         node, mslot = int(TN[t0]), int(TM[t0])
-        x, y = plane_frame(nkey_f[t0])
+        x, y = _frame(nkey_f[t0])
         cidx, loc = np.unique(T[tris].reshape(-1), return_inverse=True)
         pts3 = P[cidx]
         o = pts3[0]

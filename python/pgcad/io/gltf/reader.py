@@ -45,7 +45,7 @@ def _node_matrix(node: dict[str, Any]) -> NDArray[np.float64]:
     return m
 
 
-def z_up(p: NDArray[np.float64]) -> NDArray[np.float64]:
+def _zup(p: NDArray[np.float64]) -> NDArray[np.float64]:
     out = np.empty_like(p)
     out[:, 0] = p[:, 0]
     out[:, 1] = -p[:, 2]
@@ -201,9 +201,7 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
             labels.extend(feats[2])
         for pj, prim in enumerate(prims):
             try:
-                got = read_primitive(
-                    g, prim, m4, feats, entry0, mat_slot, materials, mat_cache, rep
-                )
+                got = _primitive(g, prim, m4, feats, entry0, mat_slot, materials, mat_cache, rep)
             except FormatError:
                 raise
             except (AttributeError, TypeError, IndexError, KeyError, ValueError,
@@ -234,8 +232,8 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
             base += len(pos)
     if not T_parts:
         raise FormatError("no readable triangle mesh in the scene", path=p, where="/meshes")
-    P = z_up(np.concatenate(P_parts).astype(np.float64))
-    NRM = z_up(np.concatenate(N_parts).astype(np.float64))
+    P = _zup(np.concatenate(P_parts).astype(np.float64))
+    NRM = _zup(np.concatenate(N_parts).astype(np.float64))
     UV = (
         np.concatenate(
             [np.full((u, 2), np.nan) if isinstance(u, int) else u for u in UV_parts]
@@ -251,7 +249,7 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     rings, ring_len, rings_per_face, face_node, face_mat, face_uv = polygons_of(
         P, NRM, UV, T, TM, TN, merge
     )
-    rings = flatten_nodes(rings, ring_len, rings_per_face)
+    rings = _flatten(rings, ring_len, rings_per_face)
     n_nodes = len(ids)
     with model.transaction():
         faces, kept = faces_from_rings_salvaged(
@@ -345,7 +343,7 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     return ShapeList._from_arrays(model, out_t, out_i)
 
 
-def read_primitive(
+def _primitive(
     g: GltfDocument,
     prim: Any,
     m4: NDArray[np.float64] | None,
@@ -418,7 +416,7 @@ def read_primitive(
     return pos, nrm, uv, tri, ent, slot
 
 
-def flatten_nodes(
+def _flatten(
     pos: NDArray[np.float64], ring_len: NDArray[np.int64], rpf: NDArray[np.int64]
 ) -> NDArray[np.float64]:
     """Project the corners of faces that float32 noise made non-planar onto their plane.

@@ -45,7 +45,7 @@ MERGE_ABOVE = 5000
 
 
 # ----------------------------------------------------------------------------- writer
-def y_up(p: NDArray[np.float64], c: NDArray[np.float64] | None = None) -> NDArray[np.float32]:
+def _yup(p: NDArray[np.float64], c: NDArray[np.float64] | None = None) -> NDArray[np.float32]:
     """``(n, 3)`` float32 ``(x, z, -y)`` of ``p - c`` (no float64 temporary)."""
     c = np.zeros(3) if c is None else c
     out = np.empty(p.shape, dtype=np.float32)
@@ -80,7 +80,7 @@ def _features_per_primitive(em: ExportMesh) -> NDArray[np.int64]:
     return c[pf[1:]] - c[pf[:-1]]
 
 
-def build_document(
+def _build(
     shapes: ShapeList,
     *,
     merge: bool | None = None,
@@ -114,9 +114,9 @@ def build_document(
         c = np.zeros(3)
     else:
         c = np.asarray(center, dtype=np.float64).reshape(3)
-    G = y_up(pos, c)
+    G = _yup(pos, c)
     # flat normals: convert the faces' normals, then one gather per corner
-    N = y_up(model.f_normal.view()[em.faces])[mesh.corner_face]
+    N = _yup(model.f_normal.view()[em.faces])[mesh.corner_face]
     buf = Buffer()
     nc = len(G)
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
@@ -261,7 +261,7 @@ def build_document(
     doc: dict[str, Any] = {
         "asset": {
             "version": "2.0",
-            "generator": f"pgcad {pgcad_version()}",
+            "generator": f"pgcad {_version()}",
             "extras": {"pgcad": place},
         },
         "scene": 0,
@@ -287,7 +287,7 @@ def build_document(
     return doc, big, buf
 
 
-def pgcad_version() -> str:
+def _version() -> str:
     import pgcad
 
     return str(pgcad.__version__)
@@ -369,7 +369,7 @@ def write(
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
     glb = p.name.lower().endswith(".glb")
     sidecar = not glb and not embed
-    doc, big, buf = build_document(
+    doc, big, buf = _build(
         sl,
         merge=merge,
         group_by=group_by,
