@@ -87,7 +87,7 @@ def write(
         object with its parts, each with its own vertices). Default: when the name ends
         with ``.jsonl``.
     city : bool, optional
-        Read pgcad's city labels (:mod:`pgcad.io.cityjson_city`): object types from
+        Read pgcad's city labels (:mod:`pgcad.io.cityjson.city`): object types from
         ``Kind`` (``Building``, ``BuildingPart`` children of their building, ``Road``,
         ``TransportSquare``, ``LandUse``), ids from ``Source:Id`` (``osm:way/123``), one
         object per id (walls and roof together; ``group_by`` defaults to
