@@ -12,7 +12,7 @@ What becomes what (``kinds``):
 ``"building:part"``
     ``building:part=*`` (and no ``building``) -> faces, Kind=BuildingPart.
 ``"highway"``
-    ``highway=*`` ways (but :data:`NOT_BUILT`) buffered to road surfaces (``area=yes``: the
+    ``highway=*`` ways (but :data:`~pgcad.io.osm.scan.NOT_BUILT`) buffered to road surfaces (``area=yes``: the
     polygon itself) -> faces, Kind=Road, with ``RoadWidth`` (m, see :func:`road_widths`).
 ``"road_centerline"``
     ``highway=*`` ways -> open wires, Kind=RoadCenterline, with ``RoadWidth``.
@@ -54,8 +54,8 @@ from numpy.typing import NDArray
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
-from pgcad.io.osm.pbf import check_pbf_framing, scan_pbf
-from pgcad.io.osm.scan import NOT_BUILT, drop_empty_keys, polygons_from_scan, scan_osmium
+from pgcad.io.osm.pbf import scan_pbf
+from pgcad.io.osm.scan import drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.report import ImportReport
 from pgcad.io.salvage import build_salvaged
 from pgcad.io.vector import clean_polygons, wires_from_lines
@@ -63,22 +63,6 @@ from pgcad.labels import array_column, const_column, sparse_columns, take_column
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-
-__all__ = [
-    "BLOCK_HIGHWAYS",
-    "DEFAULT_KINDS",
-    "DEFAULT_ROAD_WIDTH",
-    "HAS_PARTS_COVERAGE",
-    "KINDS",
-    "LANE_WIDTH",
-    "NOT_BUILT",
-    "ROAD_WIDTHS",
-    "MAX_LANES",
-    "MAX_ROAD_WIDTH",
-    "check_pbf_framing",
-    "read",
-    "road_widths",
-]
 
 KINDS = ("building", "building:part", "highway", "road_centerline", "block", "road_block")
 DEFAULT_KINDS = ("building", "building:part", "highway", "block")
