@@ -12,8 +12,9 @@ What becomes what (``kinds``):
 ``"building:part"``
     ``building:part=*`` (and no ``building``) -> faces, Kind=BuildingPart.
 ``"highway"``
-    ``highway=*`` ways (but :data:`~pgcad.io.osm.scan.NOT_BUILT`) buffered to road surfaces (``area=yes``: the
-    polygon itself) -> faces, Kind=Road, with ``RoadWidth`` (m, see :func:`road_widths`).
+    ``highway=*`` ways (but :data:`~pgcad.io.osm.scan.NOT_BUILT`) buffered to road
+    surfaces (``area=yes``: the polygon itself) -> faces, Kind=Road, with ``RoadWidth``
+    (m, see :func:`road_widths`).
 ``"road_centerline"``
     ``highway=*`` ways -> open wires, Kind=RoadCenterline, with ``RoadWidth``.
 ``"block"``
