@@ -158,7 +158,6 @@ MISSING_DOCS: set[str] = {
     "pgcad.validation.FaceFix",
     "pgcad.validation.GeometryWarning",
     "pgcad.validation.RingFix",
-    "pgcad.validation.RingValidation",
     "pgcad.viewer._model.Model",
     "pgcad.viewer._model.ViewerError",
     "pgcad.viewer._model.model_bytes",

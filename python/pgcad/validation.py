@@ -211,7 +211,14 @@ def _convex(us: Any, vs: Any) -> bool:
 
 
 def meet_message(p: list[Point], q2: list[tuple[float, float]], m: int, i: int, j: int) -> str:
-    """Where edges ``i`` and ``j`` of a ring meet, as a message (3-D, on edge ``i``)."""
+    """Where edges ``i`` and ``j`` of a ring meet, as a message (3-D, on edge ``i``).
+
+    Examples
+    --------
+    >>> p = [(0.0, 0.0, 0.0), (2.0, 2.0, 0.0), (2.0, 0.0, 0.0), (0.0, 2.0, 0.0)]
+    >>> meet_message(p, [q[:2] for q in p], 4, 0, 2)
+    'self-intersects: edges 0 and 2 meet at (1.0, 1.0, 0.0)'
+    """
     (ax, ay), (bx, by) = q2[i], q2[(i + 1) % m]
     (cx, cy), (dx, dy) = q2[j], q2[(j + 1) % m]
     den = (bx - ax) * (dy - cy) - (by - ay) * (dx - cx)
@@ -532,7 +539,14 @@ def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
 
 
 def hole_reason(poly: shapely.Polygon) -> str:
-    """Why a polygon with holes is invalid, naming the first hole at fault."""
+    """Why a polygon with holes is invalid, naming the first hole at fault.
+
+    Examples
+    --------
+    >>> outer = [(0, 0), (10, 0), (10, 10), (0, 10)]
+    >>> hole_reason(shapely.Polygon(outer, [[(20, 20), (21, 20), (21, 21)]]))
+    'hole 0 is not inside the outer ring'
+    """
     shell = shapely.Polygon(poly.exterior)
     if not shell.is_valid:
         return f"the outer ring self-intersects ({shapely.is_valid_reason(shell)})"

@@ -30,6 +30,14 @@ class RingValidation:
     """The verdict of :func:`validate_rings` on a batch of faces, and the repaired rings of
     the valid ones.
 
+    Examples
+    --------
+    >>> import numpy as np
+    >>> v = validate_rings(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 0]], float),
+    ...                    np.array([4]), np.array([1]))
+    >>> v.ring_lengths.tolist(), v.face_source.tolist()
+    ([3], [0])
+
     Attributes
     ----------
     positions : (c', 3) float64

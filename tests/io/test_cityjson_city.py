@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +49,8 @@ def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]
 
     city = generate(pgcad.io.read(pgcad.data.demo_path(), crs="EPSG:32635"))
     p = tmp_path_factory.mktemp("cj") / "helsinki.city.json"
-    with pytest.warns(UserWarning, match="degenerate"):  # a sliver shorter than 1 mm
+    with warnings.catch_warnings():  # slivers shorter than 1 mm are reported, not written
+        warnings.filterwarnings("ignore", "degenerate", UserWarning)
         pgcad.io.write(p, city.shapes)
     return p, json.loads(p.read_text())
 

@@ -412,6 +412,8 @@ def default_directions(fp: Footprints) -> F64:
     given ``direction``, else the outward normal of the longest outer edge (along that
     edge for ``orientation="along"``), as :func:`~pgcad.roofs.kinds.skillion_soup`.
 
+    Examples
+    --------
     >>> from pgcad.roofs.footprint import Footprints
     >>> sq = np.array([[0, 0], [4, 0], [4, 2], [0, 2]], float)
     >>> fp = Footprints(sq, np.array([4]), np.array([0]), np.array([0]), np.arange(4), 1,

@@ -60,6 +60,13 @@ class TiledRun:
         Wall time of the run.
     manifest : Path
         The index written last.
+
+    Examples
+    --------
+    >>> r = TiledRun([], records=[{"buildings": 3, "error": None}, {"buildings": 0,
+    ...                                                        "error": "FormatError: x"}])
+    >>> r.buildings, len(r.failed)
+    (3, 1)
     """
 
     jobs: list[TileJob]
@@ -70,10 +77,12 @@ class TiledRun:
 
     @property
     def buildings(self) -> int:
+        """Buildings written by all tiles."""
         return sum(int(r.get("buildings", 0)) for r in self.records)
 
     @property
     def failed(self) -> list[dict[str, Any]]:
+        """The records of the tiles that failed (reported and skipped)."""
         return [r for r in self.records if r.get("error")]
 
 
@@ -85,6 +94,12 @@ def input_bounds(path: str | os.PathLike[str]) -> tuple[float, float, float, flo
     ------
     pgcad.io.FormatError
         If the extent cannot be found (no data).
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> [round(v, 2) for v in input_bounds(pgcad.data.demo_path())]
+    [24.94, 60.16, 24.95, 60.18]
     """
     from pgcad.io import FormatError
 

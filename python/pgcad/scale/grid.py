@@ -54,24 +54,48 @@ class TileGrid:
             raise ValueError(f"tile halo must be a non-negative distance, got {self.halo!r}")
 
     def keys_of(self, xy: ArrayLike) -> NDArray[np.int64]:
-        """``(n, 2) int64``: the key of the tile holding each point ``(n, 2)``."""
+        """``(n, 2) int64``: the key of the tile holding each point ``(n, 2)``.
+
+        Examples
+        --------
+        >>> TileGrid(10.0).keys_of([[5.0, -5.0]]).tolist()
+        [[0, -1]]
+        """
         p = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         return np.floor(p / self.size).astype(np.int64)
 
     def bounds(self, key: TileKey) -> tuple[float, float, float, float]:
-        """``(xmin, ymin, xmax, ymax)`` of a tile (half-open on the max sides)."""
+        """``(xmin, ymin, xmax, ymax)`` of a tile (half-open on the max sides).
+
+        Examples
+        --------
+        >>> TileGrid(10.0).bounds((2, -1))
+        (20.0, -10.0, 30.0, 0.0)
+        """
         ix, iy = key
         s = self.size
         return (ix * s, iy * s, (ix + 1) * s, (iy + 1) * s)
 
     def read_bounds(self, key: TileKey) -> tuple[float, float, float, float]:
-        """The tile's bounds grown by the halo: what a tile reads."""
+        """The tile's bounds grown by the halo: what a tile reads.
+
+        Examples
+        --------
+        >>> TileGrid(10.0, halo=1.0).read_bounds((0, 0))
+        (-1.0, -1.0, 11.0, 11.0)
+        """
         x0, y0, x1, y1 = self.bounds(key)
         h = self.halo
         return (x0 - h, y0 - h, x1 + h, y1 + h)
 
     def covering(self, bounds: ArrayLike) -> list[TileKey]:
-        """Every tile key meeting ``(xmin, ymin, xmax, ymax)``, row by row."""
+        """Every tile key meeting ``(xmin, ymin, xmax, ymax)``, row by row.
+
+        Examples
+        --------
+        >>> TileGrid(10.0).covering((5, 5, 15, 8))
+        [(0, 0), (1, 0)]
+        """
         x0, y0, x1, y1 = (float(v) for v in np.asarray(bounds, dtype=float).reshape(4))
         lo = self.keys_of([[x0, y0]])[0]
         hi = self.keys_of([[x1, y1]])[0]
@@ -83,5 +107,11 @@ class TileGrid:
 
     @staticmethod
     def name(key: TileKey) -> str:
-        """A file-name-safe name of a tile key (``m`` for minus)."""
+        """A file-name-safe name of a tile key (``m`` for minus).
+
+        Examples
+        --------
+        >>> TileGrid.name((3, -12))
+        '3_m12'
+        """
         return "_".join(str(v).replace("-", "m") for v in key)

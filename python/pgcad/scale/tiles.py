@@ -60,6 +60,13 @@ class TileJob:
         A recipe file (default: the built-in recipe).
     options : dict
         Writer options.
+
+    Examples
+    --------
+    >>> job = TileJob("in.osm.pbf", (1, -2), TileGrid(500.0, 150.0), "EPSG:32635",
+    ...               (386000.0, 6672000.0, 0.0), "/out", ".city.jsonl")
+    >>> job.name, job.content_path.as_posix(), job.record_path.name
+    ('1_m2', '/out/tiles/1_m2.city.jsonl', '1_m2.json')
     """
 
     input: str
@@ -74,15 +81,18 @@ class TileJob:
 
     @property
     def name(self) -> str:
+        """The tile's name in file names (:meth:`TileGrid.name`)."""
         return TileGrid.name(self.key)
 
     @property
     def content_path(self) -> Path:
+        """Where the tile's content goes: ``OUT/tiles/NAME.EXT`` (a GLB for 3D Tiles)."""
         ext = ".glb" if self.suffix == TILES3D else self.suffix
         return Path(self.out_dir) / "tiles" / f"{self.name}{ext}"
 
     @property
     def record_path(self) -> Path:
+        """Where the tile's record goes, after its content: ``OUT/tiles/NAME.json``."""
         return Path(self.out_dir) / "tiles" / f"{self.name}.json"
 
 
@@ -179,6 +189,16 @@ def run_tile(job: TileJob) -> dict[str, Any]:
         ``key``, ``name``, ``features`` (owned buildings and other features written),
         ``faces``, ``content`` (path relative to the output folder, or None), ``seconds``,
         ``error`` (or None).
+
+    Examples
+    --------
+    >>> import pgcad.data, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> job = TileJob(str(pgcad.data.demo_path()), (0, 0), TileGrid(200.0, 150.0),
+    ...               "EPSG:32635", (386182.0, 6672600.0, 0.0), d)
+    >>> r = run_tile(job)
+    >>> r["content"], r["error"], r["buildings"] > 0, job.record_path.is_file()
+    ('tiles/0_0.glb', None, True, True)
     """
     import pgcad.io
 
