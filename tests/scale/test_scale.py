@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.io.test_tiles3d import tiles_validator  # noqa: F401  (the validator fixture)
 
 import pgcad.data
 import pgcad.io
@@ -141,7 +142,7 @@ def test_a_broken_tile_is_reported_and_skipped(tmp_path):
     assert np.all([x["content"] is None for x in r.failed])
 
 
-def test_tiled_3d_tiles_validate(tmp_path, tiles_validator):
+def test_tiled_3d_tiles_validate(tmp_path, tiles_validator):  # noqa: F811
     r = run(DEMO, tmp_path / "t", tile_size=TILE, suffix="3dtiles", workers=0)
     tileset = tmp_path / "t" / "tileset.json"
     assert tileset.is_file() and not r.failed
