@@ -1,5 +1,5 @@
 """Helpers shared by the CityJSON writer and reader: shape-type codes, JSON encoding
-(orjson when installed), rounding, row ids and closed-shell checks.
+(orjson), rounding, row ids and closed-shell checks.
 """
 
 from __future__ import annotations
@@ -17,11 +17,7 @@ from pgcad.geometry import face_corners, ring_next, shells_closed
 from pgcad.model import Model
 from pgcad.shapetype import ShapeType
 
-_orjson: Any
-try:  # optional, faster JSON
-    _orjson = importlib.import_module("orjson")
-except ImportError:  # pragma: no cover - orjson is not a dependency
-    _orjson = None
+_orjson: Any = importlib.import_module("orjson")  # a dependency: fast, one nesting limit
 
 
 #: The shape-type codes as plain ints (the model's arrays are indexed by them).
@@ -81,8 +77,8 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 
 def dumps(doc: Any, indent: int | None) -> bytes:
-    """JSON bytes (orjson when installed and no indent is asked for)."""
-    if _orjson is not None and not indent:
+    """JSON bytes (orjson unless an indent is asked for)."""
+    if not indent:
         return bytes(_orjson.dumps(doc))
     text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
     return text.encode("utf-8")
@@ -93,7 +89,6 @@ def rounded(x: float) -> float:
 
 
 def loads(data: bytes | str) -> Any:
-    """JSON decoding (orjson when installed: a few times faster on large files)."""
-    if _orjson is not None:
-        return _orjson.loads(data)
-    return json.loads(data)
+    """JSON decoding with orjson (a few times faster than the standard library on large files;
+    nesting beyond 1024 levels is refused the same way everywhere)."""
+    return _orjson.loads(data)
