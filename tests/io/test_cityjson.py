@@ -18,7 +18,6 @@ from pgcad import FaceExtrusion, ShapeList, ShapeType
 from pgcad.build import faces_from_rings
 from pgcad.io import FormatError
 from pgcad.io import cityjson as cj
-from pgcad.io.cityjson import common as cj_common
 from pgcad.io.cityjson import writer as cj_writer
 from pgcad.io.cityjson.semantics import surface_semantics
 
@@ -343,13 +342,13 @@ def test_round_trip(tmp: Path) -> None:
     assert list(d2["CityObjects"]) == list(d1["CityObjects"])
 
 
-def test_stdlib_json_path(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Without orjson (optional) the stdlib json gives the same documents."""
+def test_indented_output_is_the_same_document(tmp: Path) -> None:
+    """The pretty-printed file (stdlib json) holds the same document as the compact one
+    (orjson)."""
     m = pgcad.Model()
     shells = blocks(m)
     fast = json.loads(cj.write(tmp / "fast.city.json", shells).read_text())
-    monkeypatch.setattr(cj_common, "_orjson", None)
-    slow_p = cj.write(tmp / "slow.city.json", shells)
+    slow_p = cj.write(tmp / "slow.city.json", shells, indent=2)
     assert json.loads(slow_p.read_text()) == fast
     back = cj.read(slow_p)
     assert np.allclose(back.volumes, shells.volumes)
