@@ -10,7 +10,7 @@ Examples
 
 from pgcad.city.generate import CityResult, generate, load_recipe, run, table
 from pgcad.city.recipe import City, Recipe, RecipeError
-from pgcad.io.osm_semantics import BuildingParameters, building_parameters, parse_building
+from pgcad.io.osm.semantics import BuildingParameters, building_parameters, parse_building
 
 __all__ = [
     "BuildingParameters",

@@ -121,7 +121,7 @@ class City:
         (``Roof(orientation="auto")``: gable ends on shared walls, ridges parallel to the
         street). The roof shells go into the ``roofs`` group and are returned."""
         from pgcad.crs import grid_north
-        from pgcad.io.osm_semantics import parse_direction
+        from pgcad.io.osm.semantics import parse_direction
         from pgcad.ops.base import PerShape
         from pgcad.ops.roof import Roof, RoofConstruction
         from pgcad.query import F

@@ -1,5 +1,5 @@
 """OSM building semantics, kept here under its old name: the parsing of Simple 3D Buildings
-tags lives with the OSM reader, in :mod:`pgcad.io.osm_semantics` (the interchange layer),
+tags lives with the OSM reader, in :mod:`pgcad.io.osm.semantics` (the interchange layer),
 and recipes may import it from either place.
 
 Examples
@@ -9,7 +9,7 @@ Examples
 [12.0]
 """
 
-from pgcad.io.osm_semantics import (
+from pgcad.io.osm.semantics import (
     DEFAULT_LEVELS,
     DEFAULT_LEVELS_OTHER,
     MAX_HEIGHT,

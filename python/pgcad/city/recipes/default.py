@@ -26,7 +26,7 @@ from pgcad import (
     Transformation,
 )
 from pgcad.city.recipe import City
-from pgcad.io.osm_semantics import BuildingParameters, building_parameters
+from pgcad.io.osm.semantics import BuildingParameters, building_parameters
 from pgcad.textures import material
 
 #: Wall material by OSM ``building:material`` (else by building type, else plaster).

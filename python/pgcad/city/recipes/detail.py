@@ -59,7 +59,7 @@ from pgcad.city.recipes.default import (
     wall_materials,
 )
 from pgcad.colors import parse_color
-from pgcad.io.osm_semantics import BuildingParameters
+from pgcad.io.osm.semantics import BuildingParameters
 from pgcad.material import Material
 from pgcad.textures import TILE_SIZE, material
 
