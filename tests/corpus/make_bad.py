@@ -208,14 +208,14 @@ def make_cityjson() -> None:
     put(
         "deep_attributes.city.json",
         cityjson({"b": o}, BOX_V).replace('"DEEP"', deep_d),
-        ("report", ["invalid attribute"], 1),
+        ("error", "depth"),  # orjson refuses nesting beyond its depth limit
     )
     o = box_object()
     o["geometry"].append({"type": "MultiSurface", "lod": "2", "boundaries": "DEEP"})
     put(
         "deep_boundaries.city.json",
         cityjson({"b": o}, BOX_V).replace('"DEEP"', deep),
-        ("report", ["bad surface", "no valid surface"], 0),
+        ("error", "depth"),
     )
     d = json.loads(cityjson({"b": box_object()}, BOX_V))
     d["transform"]["scale"] = [1e300, 1e300, 1e300]
