@@ -210,6 +210,25 @@ def _convex(us: Any, vs: Any) -> bool:
     return changes == 2
 
 
+def _relative(xs: list[float], ys: list[float], zs: list[float]) -> tuple[list[float], ...]:
+    """The corners relative to the first one (as the batch path computes them)."""
+    x0, y0, z0 = xs[0], ys[0], zs[0]
+    return [x - x0 for x in xs], [y - y0 for y in ys], [z - z0 for z in zs]
+
+
+def _vector_area(rx: list[float], ry: list[float], rz: list[float]) -> tuple[float, float, float]:
+    """Half the Newell sum of a ring of relative corners: the vector area, whose length is
+    the area (the same operations, in the same order, as the batch path)."""
+    sx = sy = sz = 0.0
+    for ax, ay, az, bx, by, bz in zip(
+        rx, ry, rz, rx[1:] + rx[:1], ry[1:] + ry[:1], rz[1:] + rz[:1], strict=True
+    ):
+        sx += ay * bz - az * by
+        sy += az * bx - ax * bz
+        sz += ax * by - ay * bx
+    return sx / 2, sy / 2, sz / 2
+
+
 def meet_message(p: list[Point], q2: list[tuple[float, float]], m: int, i: int, j: int) -> str:
     """Where edges ``i`` and ``j`` of a ring meet, as a message (3-D, on edge ``i``).
 
@@ -354,17 +373,8 @@ def check_ring(points: Sequence[Sequence[float]]) -> RingFix:
     if cleaned is not None:
         size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
     x0, y0, z0 = xs[0], ys[0], zs[0]
-    rx = [x - x0 for x in xs]
-    ry = [y - y0 for y in ys]
-    rz = [z - z0 for z in zs]
-    sx = sy = sz = 0.0
-    for ax, ay, az, bx, by, bz in zip(
-        rx, ry, rz, rx[1:] + rx[:1], ry[1:] + ry[:1], rz[1:] + rz[:1], strict=True
-    ):
-        sx += ay * bz - az * by
-        sy += az * bx - ax * bz
-        sz += ax * by - ay * bx
-    vx, vy, vz = sx / 2, sy / 2, sz / 2
+    rx, ry, rz = _relative(xs, ys, zs)
+    vx, vy, vz = _vector_area(rx, ry, rz)
     area = math.sqrt(vx * vx + vy * vy + vz * vz)
     if not area > AREA_REL * size * size:
         raise GeometryError("is degenerate: its area is zero")
@@ -496,17 +506,8 @@ def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
     if removed:
         size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
     x0, y0, z0 = xs[0], ys[0], zs[0]
-    sx = sy = sz = 0.0
-    rx = [x - x0 for x in xs]
-    ry = [y - y0 for y in ys]
-    rz = [z - z0 for z in zs]
-    for ax, ay, az, bx, by, bz in zip(
-        rx, ry, rz, rx[1:] + rx[:1], ry[1:] + ry[:1], rz[1:] + rz[:1], strict=True
-    ):
-        sx += ay * bz - az * by
-        sy += az * bx - ax * bz
-        sz += ax * by - ay * bx
-    vx, vy, vz = sx / 2, sy / 2, sz / 2
+    rx, ry, rz = _relative(xs, ys, zs)
+    vx, vy, vz = _vector_area(rx, ry, rz)
     area = math.sqrt(vx * vx + vy * vy + vz * vz)
     if not area > AREA_REL * size * size:
         raise GeometryError("the outer ring is degenerate: its area is zero")
