@@ -55,10 +55,7 @@ class Inset(Operation):
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
         faces = selected.indices
-        _v, ring_len, ring_face, _rn = face_corners(m, faces)
-        if len(ring_len) != len(faces):
-            i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
-            raise GeometryError(f"Inset {self.tag!r}: Face#{faces[i]} has holes")
+        ring_len = _ring_lengths_without_holes(m, faces, f"Inset {self.tag!r}")
         dist = _edge_distances(self.tag, faces, ring_len, values)
         return self._offset(selected, ring_len, dist, "Inner", "Border")
 
@@ -164,10 +161,7 @@ class Setback(Inset):
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
         faces = selected.indices
-        _v, ring_len, ring_face, _rn = face_corners(m, faces)
-        if len(ring_len) != len(faces):
-            i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
-            raise GeometryError(f"Setback {self.tag!r}: Face#{faces[i]} has holes")
+        ring_len = _ring_lengths_without_holes(m, faces, f"Setback {self.tag!r}")
         dist = _edge_distances(self.tag, faces, ring_len, values)
         if (dist < 0).any():
             raise GeometryError(f"Setback {self.tag!r}: distances must be >= 0")
@@ -188,6 +182,15 @@ class Setback(Inset):
                 dist[corner],
             )
         return self._offset(selected, ring_len, dist, "Remainder", "Setback")
+
+
+def _ring_lengths_without_holes(m: Any, faces: NDArray[np.int64], what: str) -> NDArray[np.int64]:
+    """``(k,)`` corners of each face's outer ring; a face with holes is refused."""
+    _v, ring_len, ring_face, _rn = face_corners(m, faces)
+    if len(ring_len) != len(faces):
+        i = int(np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)[0])
+        raise GeometryError(f"{what}: Face#{faces[i]} has holes")
+    return ring_len
 
 
 def _edge_distances(
