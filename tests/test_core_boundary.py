@@ -148,6 +148,36 @@ def refuses(name: str, args: tuple[Any, ...], arg: str, exc: type[Exception] = V
     assert arg in str(info.value), f"{name}: {info.value!r} does not name {arg}"
 
 
+# per-shape entry points: small Python sequences in, a few floats or None out
+PER_SHAPE = {"check_flat_ring": 1, "check_flat_face": 2}
+
+point = st.tuples(*[st.floats(allow_nan=True, allow_infinity=True)] * 3)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(point, max_size=20))
+def test_per_shape_ring_check_never_panics(ring: list[tuple[float, float, float]]) -> None:
+    out = call("check_flat_ring", (ring,))
+    assert out is None or (len(out) == 5 and out[1] > 0)
+    if any(not np.isfinite(c) for p in ring for c in p):
+        assert out is None  # a non-finite corner is left to the general path
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.lists(point, max_size=8), max_size=4))
+def test_per_shape_face_check_never_panics(rings: list[list[tuple[float, float, float]]]) -> None:
+    out = call("check_flat_face", (rings,))
+    assert out is None or (len(out[3]) == len(rings) - 1 and out[1] > 0)
+
+
+@pytest.mark.parametrize("name", sorted(PER_SHAPE))
+@pytest.mark.parametrize("bad", [None, 3, "abc", [(1.0, 2.0)], [[1.0, "x", 2.0]], [None]])
+def test_per_shape_checks_refuse_what_is_not_points(name: str, bad: Any) -> None:
+    arg = [bad] if name == "check_flat_face" and isinstance(bad, list) else bad
+    with pytest.raises((TypeError, ValueError)):
+        call(name, (arg,))
+
+
 def replaced(name: str, k: int, value: Any) -> tuple[Any, ...]:
     args = list(CALLS[name])
     args[k] = value
@@ -169,7 +199,7 @@ def ids(c: tuple[str, int, str]) -> str:
 
 def test_every_entry_point_is_covered() -> None:
     functions = {n for n in dir(_core) if callable(getattr(_core, n)) and not n.startswith("_")}
-    assert functions == set(KINDS) | {"read_osm_pbf"}
+    assert functions == set(KINDS) | {"read_osm_pbf"} | set(PER_SHAPE)
     for name, args in CALLS.items():
         assert len(args) == len(KINDS[name]), name
         call(name, args)  # the valid calls work

@@ -171,3 +171,55 @@ def test_face_with_holes_single_and_batch_agree(outer, holes, slope):
         starts = np.cumsum([0] + [len(r) for r in rings]).tolist()
         single = [starts[i] + k for i, r in enumerate(fix.kept) for k in r]
     assert single == batch
+
+
+def _both_paths(fn, arg):
+    """``fn(arg)`` through the Rust fast path and through pure Python only."""
+    import pgcad.validation as validation
+
+    def run():
+        try:
+            return fn(arg)
+        except GeometryError as e:
+            return str(e)
+
+    fast = run()
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(validation, "check_flat_ring", lambda points: None)
+        m.setattr(validation, "check_flat_face", lambda rings: None)
+        slow = run()
+    return fast, slow
+
+
+real = st.floats(-1e3, 1e3, allow_nan=False, allow_subnormal=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(real, real), min_size=3, max_size=SMALL_RING + 6), real)
+def test_rust_fast_path_equals_the_python_path(ring, z):
+    """Bit for bit: the same kept corners, normal, area and centroid, or the same error."""
+    fast, slow = _both_paths(check_ring, [(x, y, z) for x, y in ring])
+    assert fast == slow
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.tuples(coord, coord), min_size=3, max_size=8),
+    st.lists(st.lists(st.tuples(coord, coord), min_size=3, max_size=5), min_size=1, max_size=3),
+    st.floats(0.01, 100.0),
+)
+def test_rust_face_fast_path_equals_the_python_path(outer, holes, scale):
+    from pgcad.validation import check_face
+
+    rings = [[(x * scale, y * scale, 1.5) for x, y in r] for r in [outer, *holes]]
+    fast, slow = _both_paths(check_face, rings)
+    if isinstance(fast, str) or isinstance(slow, str):
+        assert fast == slow
+    else:
+        assert (fast.kept, fast.hole_flip, fast.removed) == (
+            slow.kept,
+            slow.hole_flip,
+            slow.removed,
+        )
+        assert fast.normal == slow.normal and fast.area == slow.area
+        assert fast.centroid == slow.centroid

@@ -10,6 +10,7 @@ argument's name (``OSError`` for a file that cannot be read); no argument makes 
 function panic, abort or run forever. Checked by ``python -m mypy.stubtest pgcad._core``.
 """
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,8 @@ __all__ = [
     "plane_coords",
     "polygon_geometry",
     "frame_points",
+    "check_flat_ring",
+    "check_flat_face",
     "band_split",
     "weld_clusters",
     "check_polyhedra",
@@ -93,6 +96,22 @@ def plane_coords(
     ``uv (2 c,)`` (shifted so that each face starts at 0, 0) and ``mins (2 n,)`` (the
     shift of each face).
     """
+
+def check_flat_ring(
+    points: Sequence[Sequence[float]],
+) -> tuple[float, float, float, float, float] | None:
+    """The check of one horizontal ring with nothing to repair: ``(nz, area, cx, cy, cz)``
+    for a valid ring of corners ``(x, y, z)``, ``None`` when the general path of
+    :func:`pgcad.validation.check_ring` must decide (not horizontal, a repair, degenerate,
+    self-intersecting)."""
+
+def check_flat_face(
+    rings: Sequence[Sequence[Sequence[float]]],
+) -> tuple[tuple[float, float, float], float, tuple[float, float, float], list[bool]] | None:
+    """A horizontal face with holes (outer ring first) with nothing to repair and rings
+    apart: ``(normal, area, centroid, flips)``, ``flips[k]`` when hole ``k`` runs like the
+    outer ring; ``None`` when the general path of :func:`pgcad.validation.check_face`
+    must decide."""
 
 def frame_points(
     local: NDArray[np.float64],

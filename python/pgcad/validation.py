@@ -15,8 +15,10 @@ repaired where the repair is unambiguous and refused otherwise:
 other faces of a batch or on where the face lies.
 
 Two implementations give identical verdicts (the same floating-point operations in the
-same order): :func:`check_ring` and :func:`check_face` in pure Python for one face at a
-time (what ``Face`` calls: no numpy call on a tiny array) and
+same order): :func:`check_ring` and :func:`check_face` for one face at a time (what
+``Face`` calls: no numpy call on a tiny array; a horizontal ring with nothing to repair,
+the usual footprint, is decided by ``pgcad._core.check_flat_ring``, a Rust port of
+``_check_flat``, everything else in pure Python) and
 :func:`pgcad.validation_batch.validate_rings` in numpy for batches (what the bulk builders
 call). Simplicity is tested by pairwise segment tests for rings of
 up to ``SMALL_RING`` corners and by GEOS for longer ones and for faces with holes, in both.
@@ -31,6 +33,7 @@ from typing import Any
 
 import shapely
 
+from pgcad._core import check_flat_face, check_flat_ring
 from pgcad.errors import GeometryError
 
 __all__ = [
@@ -348,6 +351,13 @@ def check_ring(points: Sequence[Sequence[float]]) -> RingFix:
     n = len(points)
     if n == 0:
         raise GeometryError("has no corners")
+    try:
+        flat = check_flat_ring(points)  # the horizontal fast path, in the Rust core
+    except (TypeError, ValueError):  # not (x, y, z) numbers: the Python path says why
+        flat = None
+    if flat is not None:
+        nz, area, cx, cy, cz = flat
+        return RingFix(list(range(n)), (0.0, 0.0, nz), area, (cx, cy, cz), n)
     xs: Any
     ys: Any
     zs: Any
@@ -454,7 +464,8 @@ def _fan(xs: Sequence[float], ys: Sequence[float], zs: Sequence[float], n: Point
 
 
 def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
-    """Validate and repair a face with holes (pure Python; the twin of
+    """Validate and repair a face with holes (horizontal faces with rings apart in the
+    Rust core, the others in pure Python; the twin of
     :func:`pgcad.validation_batch.validate_rings` for one face: the same verdicts).
 
     Parameters
@@ -478,6 +489,13 @@ def check_face(rings: Sequence[Sequence[Sequence[float]]]) -> FaceFix:
     for r in rings:
         if len(r) < 3:
             raise GeometryError(f"a ring with {len(r)} corners (a ring needs >= 3)")
+    try:
+        fast = check_flat_face(rings)  # the horizontal fast path, in the Rust core
+    except (TypeError, ValueError):  # not (x, y, z) numbers: the Python path says why
+        fast = None
+    if fast is not None:
+        normal, area, centroid, flips = fast
+        return FaceFix([list(range(len(r))) for r in rings], flips, normal, area, centroid, 0)
     cols = [tuple(zip(*r, strict=True)) for r in rings]
     xs: Any
     ys: Any

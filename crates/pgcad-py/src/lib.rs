@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 
 mod convert;
 mod osm;
+mod rings;
 mod roofs;
 mod skeleton;
 mod spatial;
@@ -155,6 +156,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(frame_points, m)?)?;
+    m.add_function(wrap_pyfunction!(rings::check_flat_ring, m)?)?;
+    m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;

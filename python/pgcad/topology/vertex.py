@@ -38,7 +38,9 @@ class Vertex(Shape):
 
     def __init__(self, x: float, y: float, z: float = 0.0, *, model: Model | None = None) -> None:
         x, y, z = float(x), float(y), float(z)
-        if not (isfinite(x) and isfinite(y) and isfinite(z)):
+        # one test for the usual case: a sum of finite values times zero is zero, an
+        # infinity or NaN anywhere makes it NaN (an overflowing sum is re-checked)
+        if (x + y + z) * 0.0 != 0.0 and not (isfinite(x) and isfinite(y) and isfinite(z)):
             raise GeometryError(f"Vertex coordinates must be finite, got {(x, y, z)}")
         m = model or current_model()
         self._model = m

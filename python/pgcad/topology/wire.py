@@ -47,15 +47,9 @@ class Wire(Shape):
             raise GeometryError("a Wire needs at least one edge or two vertices")
         model = items[0]._model
         if isinstance(items[0], Vertex):
-            verts = []
-            for v in items:
-                if not isinstance(v, Vertex):
-                    raise GeometryError(
-                        "a Wire is built from Vertex objects or from Edge objects, not both"
-                    )
-                if v._model is not model:
-                    raise GeometryError("all shapes of a Wire must belong to one model")
-                verts.append(v._index)
+            verts = [v._index for v in items if isinstance(v, Vertex) and v._model is model]
+            if len(verts) != len(items):
+                _refuse_mixed(items, model)
             if len(verts) > 2 and verts[0] == verts[-1]:
                 verts.pop()
                 closed = True
@@ -117,24 +111,34 @@ def wire_from_vertices(model: Model, verts: list[int], closed: bool) -> int:
     ends = verts[1:] + verts[:1] if closed else verts[1:]
     edges = []
     lookup = model.edge_lookup
-    base = len(model.ev)
+    fresh = len(model.ev)
     new: list[tuple[int, int]] = []
     for a, b in zip(verts, ends, strict=False):
-        key = (a, b) if a < b else (b, a)
-        e = lookup.get(key)
-        if e is None:
-            if a == b:
-                for _ in new:  # forget the edges this call would have made
-                    lookup.popitem()
-                raise GeometryError(
-                    f"an edge needs two distinct vertices, got Vertex#{a} twice in a row"
-                )
-            e = lookup[key] = base + len(new)
+        if a == b:
+            for _ in new:  # forget the edges this call made
+                lookup.popitem()
+            raise GeometryError(
+                f"an edge needs two distinct vertices, got Vertex#{a} twice in a row"
+            )
+        e = lookup.setdefault((a, b) if a < b else (b, a), fresh)
+        if e == fresh:
             new.append((a, b))
+            fresh += 1
         edges.append(e)
     if new:
         model.ev.append_many(new)
     return model.add_wire(verts, edges, closed)
+
+
+def _refuse_mixed(items: Sequence[Shape], model: Model) -> None:
+    """Say why a list starting with a vertex cannot make a Wire."""
+    for v in items:
+        if not isinstance(v, Vertex):
+            raise GeometryError(
+                "a Wire is built from Vertex objects or from Edge objects, not both"
+            )
+        if v._model is not model:
+            raise GeometryError("all shapes of a Wire must belong to one model")
 
 
 def _chain(model, edges: list[int], closed: bool) -> tuple[list[int], list[int], bool]:  # type: ignore[no-untyped-def]
