@@ -115,9 +115,23 @@ def per_shape() -> None:
             [Wire([Vertex(x, y, 0.0) for x, y in hole], closed=True)],
         )
 
+    import trimesh
+
     with pgcad.Model():
+        base = Face(Wire([Vertex(x, y, 0.0) for x, y in outer], closed=True))
+        box = list(pgcad.FaceExtrusion("E", [base]).set_value(1.0).apply().first.faces)
+        tm = trimesh.creation.box()
+        tv, tf = tm.vertices.copy(), tm.faces.copy()
+        labelled = [Face(Wire([Vertex(x, y, 0.0) for x, y in outer], closed=True))]
+        labelled[0].add_label(height=3.0)
         t = _interleaved(
             {
+                "edge": lambda: pgcad.Edge(Vertex(0.0, 0.0, 0.0), Vertex(1.0, 2.0, 3.0)),
+                "shapely_linestring": lambda: shapely.LineString([(0, 0, 0), (1, 2, 3)]).is_valid,
+                "shell_of_box": lambda: pgcad.Shell(box).is_closed,
+                "trimesh_box": lambda: trimesh.Trimesh(tv, tf, process=False).is_watertight,
+                "add_label": lambda: base.add_label(height=3.0),
+                "labels_get": lambda: labelled[0].labels.get("height"),
                 "vertex": lambda: Vertex(1.0, 2.0, 3.0),
                 "shapely_point": lambda: shapely.Point(1.0, 2.0, 3.0).is_valid,
                 "face_hexagon": face(hexagon),
@@ -134,6 +148,10 @@ def per_shape() -> None:
         ("face_hexagon", "shapely_hexagon"),
         ("face_lshape", "shapely_lshape"),
         ("face_with_hole", "shapely_with_hole"),
+        ("edge", "shapely_linestring"),
+        ("shell_of_box", "trimesh_box"),
+        ("add_label", "shapely_hexagon"),
+        ("labels_get", "shapely_hexagon"),
     ):
         print(
             f"  {ours:<16} {t[ours]:9.1f}   {theirs:<18} {t[theirs]:9.1f}"

@@ -29,6 +29,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         "array services",
         [
             "geometry",
+            "shell_edges",
             "validation",
             "validation_batch",
             "measure",

@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather, hash_columns, offsets_from_lengths, unique_first
 from pgcad.errors import GeometryError
+from pgcad.shell_edges import SMALL_FACES, components_small, shell_closed_small
 
 if TYPE_CHECKING:
     from pgcad.model import Model
@@ -381,6 +382,10 @@ def shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 
 def _shells_closed(model: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
+    if len(shells) == 1:
+        a, b = model.s_foff.item(int(shells[0])), model.s_foff.item(int(shells[0]) + 1)
+        if b - a <= SMALL_FACES:  # one small shell: no numpy on tiny arrays
+            return np.array([shell_closed_small(model, model.s_f.items(a, b))])
     faces, owner = csr_gather(model.s_foff.view(), model.s_f.view(), shells)
     if len(faces) == 0:
         return np.zeros(len(shells), dtype=bool)
@@ -428,6 +433,8 @@ def face_components(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]
     k = len(faces)
     if k == 0:
         return np.zeros(0, dtype=np.int64)
+    if k <= SMALL_FACES:  # a few faces (a Shell built by hand): no numpy on tiny arrays
+        return np.array(components_small(model, np.asarray(faces).tolist()), dtype=np.int64)
     keys, _sign, face = _directed_edges(model, faces, np.zeros(len(faces), np.int64))
     _first, inv, _counts = unique_rows(keys)
     # faces of the same edge: link each to the smallest face of that edge
