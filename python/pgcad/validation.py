@@ -38,6 +38,7 @@ from pgcad.errors import GeometryError
 
 __all__ = [
     "AREA_REL",
+    "check_flat_ring",
     "DUPLICATE_REL",
     "GeometryWarning",
     "PLANAR_REL",

@@ -13,7 +13,7 @@ from pgcad.errors import GeometryError
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape, shape_list, wrap
 from pgcad.topology.wire import Wire, wire_from_vertices
-from pgcad.validation import GeometryWarning, check_face, check_ring
+from pgcad.validation import GeometryWarning, check_face, check_flat_ring, check_ring
 from pgcad.vector import Vector
 
 if TYPE_CHECKING:
@@ -89,8 +89,16 @@ class Face(Shape):
             raise GeometryError(
                 f"the outer wire (Wire#{wi}) is open with {len(verts)} vertices; a Face needs >= 3"
             )
+        points = m.positions(verts)
+        if closed:
+            flat = check_flat_ring(points)  # a horizontal ring with nothing to repair
+            if flat is not None:
+                nz, area, cx, cy, cz = flat
+                self._model = m
+                self._index = m.add_face([wi], (0.0, 0.0, nz), area, (cx, cy, cz))
+                return
         try:
-            fix = check_ring(m.positions(verts))
+            fix = check_ring(points)
         except GeometryError as e:
             raise GeometryError(f"the outer wire (Wire#{wi}) {e}") from None
         if fix.removed:
