@@ -21,6 +21,9 @@ per-shape parts (issue 9), each against its baseline in the same run:
   label per face), extruded with ``F.normal * F.label("height")``, side faces selected,
   against its bulk twin (``faces_from_rings`` with per-face labels).
 * ``import``: ``import pgcad`` against ``import numpy, shapely`` (target < 0.3 s).
+* ``instructions``: the per-shape faces again, counted in CPU instructions under
+  valgrind's callgrind (deterministic, whatever else the machine runs): each case runs
+  N times in a fresh interpreter, minus the same interpreter running no case.
 """
 
 from __future__ import annotations
@@ -291,13 +294,63 @@ def import_time() -> None:
     print(f"import pgcad {ours:.3f} s, import numpy+shapely {base:.3f} s, ratio {ours / base:.2f}")
 
 
+_CASES = {
+    "face_hexagon": "Face(Wire([Vertex(x, y, 0.0) for x, y in HEX], closed=True))",
+    "shapely_hexagon": "shapely.Polygon(HEX).is_valid",
+    "face_lshape": "Face(Wire([Vertex(x, y, 0.0) for x, y in LSHAPE], closed=True))",
+    "shapely_lshape": "shapely.Polygon(LSHAPE).is_valid",
+    "face_with_hole": (
+        "Face(Wire([Vertex(x, y, 0.0) for x, y in OUTER], closed=True),"
+        " [Wire([Vertex(x, y, 0.0) for x, y in HOLE], closed=True)])"
+    ),
+    "shapely_with_hole": "shapely.Polygon(OUTER, [HOLE]).is_valid",
+}
+
+_SETUP = """
+import math, sys, shapely, pgcad
+from pgcad import Face, Vertex, Wire
+HEX = [(10 * math.cos(t) + 3, 10 * math.sin(t) + 1) for t in
+       [k * math.pi / 3 for k in range(6)]]
+LSHAPE = [(0.0, 0.0), (10.0, 0.0), (10.0, 4.0), (4.0, 4.0), (4.0, 9.0), (0.0, 9.0)]
+OUTER = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]
+HOLE = [(4.0, 4.0), (6.0, 4.0), (6.0, 6.0), (4.0, 6.0)]
+with pgcad.Model():
+    for _ in range(int(sys.argv[1])):
+        {case}
+"""
+
+
+def instructions(n: int = 3000) -> None:
+    import re
+    import shutil
+
+    if shutil.which("valgrind") is None:
+        print("instructions: skipped (valgrind is not installed)")
+        return
+
+    def count(case: str, k: int) -> int:
+        out = subprocess.run(
+            ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
+             "-c", _SETUP.format(case=case), str(k)],
+            capture_output=True, text=True, check=True,
+        )  # fmt: skip
+        return int(re.search(r"Collected : (\d+)", out.stderr).group(1))  # type: ignore[union-attr]
+
+    base = count("pass", n)
+    per = {name: (count(code, n) - base) / n for name, code in _CASES.items()}
+    print(f"per-shape construction in CPU instructions per object (callgrind, n={n})")
+    for ours, theirs in zip(list(per)[::2], list(per)[1::2], strict=True):
+        print(f"  {ours:<16} {per[ours]:9.0f}   {theirs:<18} {per[theirs]:9.0f}"
+              f"   ratio {per[ours] / per[theirs]:5.2f}")  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--max", type=int, default=10**6)
     ap.add_argument("--one", nargs=2)
     ap.add_argument(
         "--part",
-        choices=["bulk", "per-shape", "labels", "end-to-end", "import", "all"],
+        choices=["bulk", "per-shape", "labels", "end-to-end", "import", "instructions", "all"],
         default="bulk",
     )
     a = ap.parse_args()
@@ -306,6 +359,7 @@ def main() -> None:
         "labels": labels_part,
         "end-to-end": end_to_end,
         "import": import_time,
+        "instructions": instructions,
     }
     if a.part != "bulk":
         for name, fn in parts.items():
