@@ -213,7 +213,7 @@ def test_missing_or_unconvertible_model(tmp_path: Path) -> None:
 
 
 def test_inline_viewer_html(glb: Path) -> None:
-    v = viewer.show(glb, height=300, color_by="kind", camera=(10, 20, 1.2))
+    v = viewer.show(glb, height=300, color_by="kind", camera=(10, 20, 1.2), widget=False)
     assert v.data == glb.read_bytes()
     frame = v._repr_html_()
     assert frame.startswith("<iframe srcdoc=") and "height:300px" in frame
@@ -223,7 +223,7 @@ def test_inline_viewer_html(glb: Path) -> None:
     cfg = json.loads(re.search(r"PGCAD_CONFIG = (\{.*?\});</script>", doc).group(1))  # type: ignore[union-attr]
     assert cfg["colorBy"] == "kind"
     assert cfg["camera"] == {"azimuth": 10.0, "elevation": 20.0, "distance": 1.2}
-    assert viewer.show(glb.read_bytes()).data == glb.read_bytes()
+    assert viewer.show(glb.read_bytes(), widget=False).data == glb.read_bytes()
 
 
 def test_cli_parser() -> None:
@@ -385,7 +385,7 @@ def test_inline_page_works_offline(renderer: viewer.Renderer, glb: Path) -> None
     try:
         p.route(re.compile(r"^https?://"), lambda route: route.abort())
         # Exactly what Jupyter shows: the iframe of _repr_html_.
-        p.set_content(viewer.show(glb, height=400)._repr_html_())
+        p.set_content(viewer.show(glb, height=400, widget=False)._repr_html_())
         frame = p.frame_locator("iframe")
         frame.locator("#pgcad-root canvas").wait_for(timeout=45_000)
         inner = p.frames[1]

@@ -1,10 +1,11 @@
-"""Inline, offline display of a model in Jupyter (an ``<iframe srcdoc>``)."""
+"""Inline display of a model in Jupyter: the anywidget view, or a self-contained iframe."""
 
 from __future__ import annotations
 
 import base64
 import html
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -83,8 +84,16 @@ def show(
     camera: Any = None,
     color_by: str | None = None,
     title: str | None = None,
-) -> InlineViewer:
-    """Display a model inline in a notebook, offline.
+    widget: bool | None = None,
+) -> Any:
+    """Display a model inline in a notebook.
+
+    With anywidget installed (``pip install 'pgcad[notebook]'``) the view is a widget
+    (:func:`pgcad.viewer.widget.widget_class`): the model travels as binary GLB bytes, the
+    viewer module is sent once per notebook page, and the cell output is a small reference,
+    so a notebook with many views stays light. Without it (or with ``widget=False``) the
+    view is an :class:`InlineViewer`, a self-contained ``<iframe>`` that carries the viewer
+    (about 0.8 MB) and the model in base64 in every cell: it needs no kernel to display.
 
     Parameters
     ----------
@@ -99,19 +108,41 @@ def show(
         Label key to colour by at start.
     title : str, optional
         Title (default: the file name).
+    widget : bool, optional
+        True: the anywidget view (a :class:`~pgcad.viewer.ViewerError` if anywidget is
+        missing); False: the self-contained iframe; None (default): the widget when
+        anywidget is installed, else the iframe with a warning.
 
     Returns
     -------
-    InlineViewer
-        An object that Jupyter shows through ``_repr_html_``.
+    ModelWidget or InlineViewer
+        An object that Jupyter displays; both have ``html()`` and ``save(path)`` for a
+        standalone offline page.
 
     Examples
     --------
-    >>> view = show("model.glb", color_by="kind")  # doctest: +SKIP
-    >>> view  # in a notebook cell: the interactive viewer  # doctest: +SKIP
+    >>> import pgcad
+    >>> box = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0),
+    ...                              pgcad.Vertex(1, 1)], closed=True))
+    >>> view = show(pgcad.ShapeList([box]), widget=False, color_by="kind")
+    >>> view.data[:4], "<iframe srcdoc=" in view._repr_html_()
+    (b'glTF', True)
+    >>> view = show("model.glb", color_by="kind")  # in a notebook: a widget  # doctest: +SKIP
     """
+    from pgcad.viewer import widget as widget_module
+
     if title is None:
         title = Path(model).name if isinstance(model, str | os.PathLike) else "pgcad model"
-    return InlineViewer(
-        model_bytes(model), height=height, camera=camera, color_by=color_by, title=title
-    )
+    if widget is None:
+        widget = widget_module.HAVE_ANYWIDGET
+        if not widget:
+            warnings.warn(
+                "pgcad.viewer.show: anywidget is not installed, so the view embeds the "
+                "0.8 MB viewer in the cell; pip install 'pgcad[notebook]' for a light widget",
+                stacklevel=2,
+            )
+    data = model_bytes(model)
+    if widget:
+        cls = widget_module.widget_class()
+        return cls(data, height=height, camera=camera, color_by=color_by, title=title)
+    return InlineViewer(data, height=height, camera=camera, color_by=color_by, title=title)
