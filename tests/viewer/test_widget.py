@@ -275,3 +275,38 @@ def test_two_views_in_chromium_load_the_viewer_once(widget_site: str) -> None:
         # Cleanup (the cell is cleared): the view and its WebGL context go.
         b.evaluate("window.cleanups[1]()")
         assert b.evaluate(f"{hosts}.length") == 1
+
+
+# ---- in a real kernel ---------------------------------------------------------------------
+
+
+def test_saved_notebook_stays_light(glb: Path) -> None:
+    """Three views executed in an IPython kernel (nbclient): the saved notebook holds a
+    reference per view; with the widget state saved too, each model once and no viewer."""
+    nbformat = pytest.importorskip("nbformat", reason="pip install nbclient")
+    nbclient = pytest.importorskip("nbclient", reason="pip install nbclient")
+    pytest.importorskip("ipykernel", reason="pip install ipykernel")
+    cells = [
+        "import pgcad, pgcad.viewer\n"
+        "w = pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(4, 0), pgcad.Vertex(4, 3)],"
+        " closed=True)\nshapes = pgcad.ShapeList([pgcad.Face(w)])\nshapes",
+        "shapes.show()",
+        f"pgcad.viewer.show({str(glb)!r}, color_by='kind')",
+        f"pgcad.viewer.show({str(glb)!r}, height=300)",
+    ]
+    sizes = {}
+    for store in (False, True):
+        nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in cells])
+        client = nbclient.NotebookClient(nb, timeout=120, store_widget_state=store)
+        client.execute()
+        text = nbformat.writes(nb)
+        sizes[store] = len(text)
+        assert "PGCAD_CONFIG" not in text and "srcdoc" not in text
+        repr_out = nb.cells[0].outputs[0]["data"]
+        assert set(repr_out) == {"text/plain"} and "ShapeList(1 shapes" in repr_out["text/plain"]
+        for cell in nb.cells[1:]:
+            (out,) = cell.outputs
+            assert set(out["data"]) == {"text/plain", "application/vnd.jupyter.widget-view+json"}
+    models = 2 * len(glb.read_bytes()) * 4 / 3 + 2_000  # base64 of the two file views, + ours
+    assert sizes[False] < 5_000, sizes
+    assert sizes[True] < models + 3 * 8_000 < MODULE_SIZE, sizes

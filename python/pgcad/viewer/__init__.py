@@ -6,7 +6,9 @@
 * :func:`render` (``pgcad render PATH -o out.png``) takes a snapshot of the same
   page in the system's headless Chromium, driven over its DevTools pipe
   (:class:`HeadlessChromium`; Playwright optional); :class:`Renderer` reuses one browser.
-* :func:`show` displays a model inline in Jupyter, with no server and no network.
+* :func:`show` displays a model inline in Jupyter: an anywidget view (``pgcad[notebook]``,
+  :mod:`pgcad.viewer.widget`) that sends the model as binary and the viewer once per
+  notebook page, or a self-contained ``<iframe>`` (no server, no network, no kernel).
 
 The viewer reads the pgcad metadata of each glTF node,
 ``extras = {"pgcad": {"id": ..., "type": ..., "labels": [{key: value}, ...]}}``.
