@@ -47,7 +47,16 @@ class Expr:
     """
 
     def evaluate(self, shapes: ShapeList) -> NDArray:
-        """One value (or row) per shape."""
+        """One value (or row) per shape.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(3)])
+        >>> F.centroid.evaluate(vs).shape, F.centroid.x.evaluate(vs).tolist()  # (n, 3), (n,)
+        ((3, 3), [0.0, 1.0, 2.0])
+        """
         raise NotImplementedError
 
     def __call__(self, shape: Shape) -> Any:
@@ -146,11 +155,32 @@ class Expr:
         return _Component(self, 2)
 
     def dot(self, v: Any) -> Expr:
-        """Row-wise dot product of a vector expression with a vector."""
+        """Row-wise dot product of a vector expression with a vector.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> F.normal.dot((0, 0, 1)).evaluate(pgcad.ShapeList([f])).tolist()
+        [1.0]
+        """
         return _Fn(lambda a: a @ np.asarray(v, dtype=float), self, "dot")
 
     def is_close(self, v: Any, tol: float = 1e-6) -> Expr:
-        """Whether each row is within ``tol`` of ``v`` (scalars or vectors)."""
+        """Whether each row is within ``tol`` of ``v`` (scalars or vectors).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in (0, 1e-9, 1)])
+        >>> F.centroid.x.is_close(0).evaluate(vs).tolist()
+        [True, True, False]
+        >>> F.centroid.is_close((1, 0, 0)).evaluate(vs).tolist()
+        [False, False, True]
+        """
         target = np.asarray(v, dtype=float)
 
         def close(a: NDArray) -> NDArray:
@@ -160,7 +190,16 @@ class Expr:
         return _Fn(close, self, "is_close")
 
     def isin(self, values: Iterable[Any]) -> Expr:
-        """Whether each value is one of ``values``."""
+        """Whether each value is one of ``values``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> vs = pgcad.ShapeList([pgcad.Vertex(x, 0) for x in range(4)])
+        >>> F.centroid.x.isin([1, 3]).evaluate(vs).tolist()
+        [False, True, False, True]
+        """
         vals = list(values)
         return _Fn(
             lambda a: np.isin(np.asarray(a, dtype=object), np.array(vals, dtype=object)),

@@ -105,7 +105,19 @@ class ShapeList:
 
     @classmethod
     def of_type_range(cls, model: Model, shape_type: int, start: int, stop: int) -> ShapeList:
-        """The stored shapes ``start:stop`` of one type (used by operations)."""
+        """The stored shapes ``start:stop`` of one type (used by operations).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from pgcad.model import Model
+        >>> m = Model()
+        >>> m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]))
+        0
+        >>> vs = ShapeList.of_type_range(m, 0, 1, 3)  # vertices 1 and 2
+        >>> vs, [v.position.x for v in vs]
+        (ShapeList(2 shapes; VERTEX: 2), [1.0, 2.0])
+        """
         n = stop - start
         return cls._from_arrays(
             model, np.full(n, shape_type, np.int8), np.arange(start, stop, dtype=np.int64)
@@ -113,7 +125,16 @@ class ShapeList:
 
     @classmethod
     def all(cls, model: Model, shape_type: ShapeType | int) -> ShapeList:
-        """Every stored shape of a type in a model."""
+        """Every stored shape of a type in a model.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> vs = ShapeList.all(a.model, pgcad.ShapeType.VERTEX)
+        >>> len(vs) >= 2 and a in vs and b in vs
+        True
+        """
         return cls.of_type_range(model, int(shape_type), 0, model.count(shape_type))
 
     # -- sequence protocol ------------------------------------------------------------
@@ -240,7 +261,15 @@ class ShapeList:
         )
 
     def unique(self) -> ShapeList:
-        """Drop repeats, keeping first-seen order."""
+        """Drop repeats, keeping first-seen order.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> ShapeList([a, b, a, b, a]).unique() == ShapeList([a, b])
+        True
+        """
         if len(self) < 2:
             return self
         k = unique_first(self.keys)
@@ -261,7 +290,16 @@ class ShapeList:
 
     # -- queries ---------------------------------------------------------------------
     def mask(self, predicate: Callable[[Any], Any] | Expr) -> NDArray[np.bool_]:
-        """``(n,) bool``: the predicate evaluated on every shape (vectorized for ``F``)."""
+        """``(n,) bool``: the predicate evaluated on every shape (vectorized for ``F``).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(4)])
+        >>> vs.mask(F.centroid.x >= 2).tolist(), vs.mask(lambda v: v.position.x == 0).tolist()
+        ([False, False, True, True], [True, False, False, False])
+        """
         from pgcad.query import Expr
 
         if isinstance(predicate, Expr):
@@ -285,7 +323,18 @@ class ShapeList:
         return self[self.mask(predicate)]
 
     def values(self, value: Callable[[Any], Any] | Expr | Any) -> Any:
-        """Evaluate a per-shape value: an ``F`` expression, a callable, or a constant."""
+        """Evaluate a per-shape value: an ``F`` expression, a callable, or a constant.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(3)])
+        >>> vs.values(F.centroid.x * 10).tolist(), vs.values(lambda v: v.position.x > 0)
+        ([0.0, 10.0, 20.0], [False, True, True])
+        >>> vs.values(7)
+        [7, 7, 7]
+        """
         from pgcad.query import Expr
 
         if isinstance(value, Expr):
@@ -295,7 +344,18 @@ class ShapeList:
         return [value] * len(self)
 
     def of_type(self, *shape_types: ShapeType) -> ShapeList:
-        """The shapes of the given type(s)."""
+        """The shapes of the given type(s).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> v = pgcad.Vertex(0, 0)
+        >>> w = pgcad.Wire([v, pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)], closed=True)
+        >>> mixed = ShapeList([pgcad.Face(w), w, v])
+        >>> T = pgcad.ShapeType
+        >>> mixed.of_type(T.FACE), len(mixed.of_type(T.WIRE, T.VERTEX))
+        (ShapeList(1 shapes; FACE: 1), 2)
+        """
         return self[np.isin(self._types, [int(t) for t in shape_types])]
 
     def unfold(self, shape_type: ShapeType) -> ShapeList:
@@ -336,7 +396,16 @@ class ShapeList:
         return self[self.model.labels.match(self._types, self._idx, pairs)]
 
     def label_values(self, key: str) -> NDArray:
-        """``(n,)`` the most recent value of label ``key`` per shape (NaN / None if absent)."""
+        """``(n,)`` the most recent value of label ``key`` per shape (NaN / None if absent).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(3)])
+        >>> vs[0].add_label(Height=3.0); vs[1].add_label(Height=4.0); vs[1].add_label(Height=5.0)
+        >>> vs.label_values("Height").tolist()  # (3,): the latest value, NaN where absent
+        [3.0, 5.0, nan]
+        """
         return self.model.labels.values(self._types, self._idx, key)
 
     def _sort_values(self, key: Callable[[Any], Any] | Expr | str) -> Any:
@@ -345,7 +414,18 @@ class ShapeList:
         return self.values(key)
 
     def sort_by(self, key: Callable[[Any], Any] | Expr | str, reverse: bool = False) -> ShapeList:
-        """Stable sort by a per-shape key (callable, ``F`` expression, or label key)."""
+        """Stable sort by a per-shape key (callable, ``F`` expression, or label key).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in (2, 0, 1)])
+        >>> [v.position.x for v in vs.sort_by(F.centroid.x)]
+        [0.0, 1.0, 2.0]
+        >>> [v.position.x for v in vs.sort_by(lambda v: v.position.x, reverse=True)]
+        [2.0, 1.0, 0.0]
+        """
         vals = self._sort_values(key)
         if isinstance(vals, np.ndarray) and vals.dtype != object:
             order = np.argsort(-vals if reverse else vals, kind="stable")
@@ -358,7 +438,18 @@ class ShapeList:
 
     def group_by(self, key: Callable[[Any], Any] | Expr | str) -> dict[Any, ShapeList]:
         """Split into groups of equal key (callable, ``F`` expression or label key), in order
-        of first appearance."""
+        of first appearance.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(4)])
+        >>> _ = vs.add_label(lambda v: {"Side": "left" if v.position.x < 2 else "right"})
+        >>> {k: len(g) for k, g in vs.group_by("Side").items()}
+        {'left': 2, 'right': 2}
+        >>> sorted(vs.group_by(lambda v: v.position.x % 2))
+        [0.0, 1.0]
+        """
         vals = self._sort_values(key)
         groups: dict[Any, list[int]] = {}
         for i, v in enumerate(np.asarray(vals, dtype=object).tolist()):
@@ -383,19 +474,51 @@ class ShapeList:
         return self[spatial.within(self, distance, of)]
 
     def intersecting(self, shape: Any) -> ShapeList:
-        """The shapes that touch or overlap ``shape``."""
+        """The shapes that touch or overlap ``shape``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> def square(x0):
+        ...     vs = [pgcad.Vertex(x0, 0), pgcad.Vertex(x0 + 2, 0), pgcad.Vertex(x0 + 2, 2),
+        ...           pgcad.Vertex(x0, 2)]
+        ...     return pgcad.Face(pgcad.Wire(vs, closed=True))
+        >>> faces = ShapeList([square(0), square(1), square(10)])
+        >>> faces.intersecting(faces[0]) == ShapeList(faces[:2])
+        True
+        """
         from pgcad import spatial
 
         return self[spatial.intersecting(self, shape)]
 
     def containing(self, point: Any) -> ShapeList:
-        """The shapes whose plan geometry covers ``point`` (within their z range)."""
+        """The shapes whose plan geometry covers ``point`` (within their z range).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> def square(x0):
+        ...     vs = [pgcad.Vertex(x0, 0), pgcad.Vertex(x0 + 2, 0), pgcad.Vertex(x0 + 2, 2),
+        ...           pgcad.Vertex(x0, 2)]
+        ...     return pgcad.Face(pgcad.Wire(vs, closed=True))
+        >>> faces = ShapeList([square(0), square(10)])
+        >>> faces.containing((11, 1, 0)) == ShapeList([faces[1]])
+        True
+        """
         from pgcad import spatial
 
         return self[spatial.containing(self, point)]
 
     def nearest(self, point: Any, k: int = 1) -> ShapeList:
-        """The ``k`` shapes nearest to ``point``, nearest first."""
+        """The ``k`` shapes nearest to ``point``, nearest first.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in (0, 5, 9)])
+        >>> [v.position.x for v in vs.nearest((6, 0, 0), k=2)]
+        [5.0, 9.0]
+        """
         from pgcad import spatial
 
         return self[spatial.nearest(self, point, k)]
@@ -486,7 +609,16 @@ class ShapeList:
         return self
 
     def set_material(self, material: Material | None) -> ShapeList:
-        """Set the material of every shape. Returns ``self``."""
+        """Set the material of every shape. Returns ``self``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> brick = pgcad.Material("brick", base_color=(0.7, 0.3, 0.2, 1.0))
+        >>> vs = ShapeList([pgcad.Vertex(0, 0)]).set_material(brick)
+        >>> vs[0].material.name
+        'brick'
+        """
         m = self.model
         mid = -1 if material is None else m.material_index(material)
         for t in np.unique(self._types):
@@ -586,6 +718,15 @@ class ShapeList:
         ----------
         **options
             Passed to the hook (for the viewer: ``height``, ``camera``, ``color_by``, ...).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> view = ShapeList([f]).show(widget=False)  # in a notebook: ShapeList([f]).show()
+        >>> view.data[:4]
+        b'glTF'
         """
         if not _DISPLAY_HOOK:
             raise PgcadError("no display hook is registered (see set_display_hook)")

@@ -29,18 +29,40 @@ __all__ = [
 
 
 def ring_area(ring: NDArray[np.float64]) -> float:
-    """Signed shoelace area of an ``(n, 2)`` ring (positive counter-clockwise)."""
+    """Signed shoelace area of an ``(n, 2)`` ring (positive counter-clockwise).
+
+    Examples
+    --------
+    >>> ring_area(np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]))
+    2.0
+    >>> ring_area(lshape()[::-1])  # clockwise: negative
+    -50.0
+    """
     x, y = ring[:, 0], ring[:, 1]
     return float(0.5 * (np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
 def lshape(w: float = 10, h: float = 8, a: float = 4, b: float = 3) -> NDArray[np.float64]:
-    """An L-shaped ring ``(6, 2)``: a ``w x h`` box minus its upper-right ``(w-a) x (h-b)``."""
+    """An L-shaped ring ``(6, 2)``: a ``w x h`` box minus its upper-right ``(w-a) x (h-b)``.
+
+    Examples
+    --------
+    >>> ring = lshape(10, 8, 4, 3)
+    >>> ring.shape, ring.dtype, ring_area(ring)
+    ((6, 2), dtype('float64'), 50.0)
+    """
     return np.array([[0, 0], [w, 0], [w, b], [a, b], [a, h], [0, h]], dtype=float)
 
 
 def tshape(w: float = 12, h: float = 10, stem: float = 4, bar: float = 3) -> NDArray[np.float64]:
-    """A T-shaped ring ``(8, 2)``."""
+    """A T-shaped ring ``(8, 2)``.
+
+    Examples
+    --------
+    >>> ring = tshape()
+    >>> ring.shape, ring_area(ring)
+    ((8, 2), 64.0)
+    """
     x0, x1 = (w - stem) / 2, (w + stem) / 2
     return np.array(
         [
@@ -58,7 +80,14 @@ def tshape(w: float = 12, h: float = 10, stem: float = 4, bar: float = 3) -> NDA
 
 
 def ushape(w: float = 12, h: float = 10, arm: float = 3, base: float = 3) -> NDArray[np.float64]:
-    """A U-shaped ring ``(8, 2)``."""
+    """A U-shaped ring ``(8, 2)``.
+
+    Examples
+    --------
+    >>> ring = ushape()
+    >>> ring.shape, ring_area(ring)
+    ((8, 2), 78.0)
+    """
     return np.array(
         [[0, 0], [w, 0], [w, h], [w - arm, h], [w - arm, base], [arm, base], [arm, h], [0, h]],
         dtype=float,
@@ -76,6 +105,15 @@ def rectilinear_polygons(max_steps: int = 6):  # type: ignore[no-untyped-def]
 
     Built as the union of a random set of grid rectangles touching the x axis and
     y axis staircase, so the ring is simple; coordinates are integers times a scale.
+
+    Examples
+    --------
+    >>> from hypothesis import given
+    >>> @given(rectilinear_polygons(max_steps=4))
+    ... def test_axis_aligned(ring):
+    ...     d = np.diff(np.vstack([ring, ring[:1]]), axis=0)
+    ...     assert ((d[:, 0] == 0) | (d[:, 1] == 0)).all() and ring_area(ring) > 0
+    >>> test_axis_aligned()
     """
     st = _strategies()
 
@@ -107,7 +145,17 @@ def rectilinear_polygons(max_steps: int = 6):  # type: ignore[no-untyped-def]
 
 
 def convex_polygons(min_vertices: int = 3, max_vertices: int = 24):  # type: ignore[no-untyped-def]
-    """Random convex polygons (points on an ellipse at sorted random angles)."""
+    """Random convex polygons (points on an ellipse at sorted random angles).
+
+    Examples
+    --------
+    >>> from hypothesis import given
+    >>> @given(convex_polygons(max_vertices=8))
+    ... def test_convex(ring):
+    ...     assert ring.ndim == 2 and ring.shape[1] == 2 and 3 <= len(ring) <= 8
+    ...     assert ring_area(ring) > 0
+    >>> test_convex()
+    """
     st = _strategies()
 
     @st.composite
@@ -125,7 +173,17 @@ def convex_polygons(min_vertices: int = 3, max_vertices: int = 24):  # type: ign
 
 
 def star_polygons(max_vertices: int = 30):  # type: ignore[no-untyped-def]
-    """Random star-shaped (radially monotone) simple polygons, often concave."""
+    """Random star-shaped (radially monotone) simple polygons, often concave.
+
+    Examples
+    --------
+    >>> from hypothesis import given
+    >>> import shapely
+    >>> @given(star_polygons(max_vertices=12))
+    ... def test_simple(ring):
+    ...     assert shapely.Polygon(ring).is_valid and ring_area(ring) > 0
+    >>> test_simple()
+    """
     st = _strategies()
 
     @st.composite

@@ -19,7 +19,16 @@ __all__ = ["Edge", "edge_between", "edge_index"]
 
 
 def edge_between(a: Vertex, b: Vertex) -> int:
-    """Index of the edge joining two vertices, reusing one built interactively before."""
+    """Index of the edge joining two vertices, reusing one built interactively before.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> e = pgcad.Edge(a, b)
+    >>> edge_between(a, b) == e.index, edge_between(b, a) == e.index
+    (True, True)
+    """
     m = a._model
     if b._model is not m:
         raise GeometryError(f"{a!r} and {b!r} belong to different models")
@@ -30,7 +39,16 @@ def edge_between(a: Vertex, b: Vertex) -> int:
 
 def edge_index(m: Model, a: int, b: int) -> int:
     """Index of the edge joining vertex indices ``a`` and ``b`` (distinct), reusing one
-    built interactively before (``m.edge_lookup``)."""
+    built interactively before (``m.edge_lookup``).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> i = edge_index(a.model, a.index, b.index)
+    >>> i == edge_index(a.model, b.index, a.index) == pgcad.Edge(a, b).index
+    True
+    """
     key = (a, b) if a < b else (b, a)
     e = m.edge_lookup.get(key)
     if e is None:

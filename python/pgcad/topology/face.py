@@ -141,7 +141,16 @@ class Face(Shape):
         return m.uv_data.view()[start : start + n].copy()
 
     def triangulate(self) -> tuple[NDArray[np.float64], NDArray[np.uint32]]:
-        """Triangulate the face: vertices ``(n, 3) float64`` and triangles ``(m, 3) uint32``."""
+        """Triangulate the face: vertices ``(n, 3) float64`` and triangles ``(m, 3) uint32``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+        >>> verts, tris = pgcad.Face(pgcad.Wire(sq, closed=True)).triangulate()
+        >>> verts.shape, verts.dtype, tris.shape, tris.dtype
+        ((4, 3), dtype('float64'), (2, 3), dtype('uint32'))
+        """
         return self._as_list().triangulate()
 
     @property
@@ -220,7 +229,18 @@ def _reversed_wire(w: Wire) -> int:
 
 def reversed_face(f: Face) -> Face:
     """A new face over the same vertices and edges with every ring reversed (normal
-    negated); labels are copied."""
+    negated); labels are copied.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> f.add_label(Kind="roof")
+    >>> r = reversed_face(f)
+    >>> f.normal.z, r.normal.z, r.labels.get("Kind")
+    (1.0, -1.0, 'roof')
+    """
     m = f._model
     a, b = m.f_woff.item(f._index), m.f_woff.item(f._index + 1)
     wires = [_reversed_wire(wrap(m, 2, w)) for w in m.f_w.items(a, b)]  # type: ignore[arg-type]

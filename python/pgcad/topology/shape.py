@@ -24,7 +24,16 @@ _CLASSES: dict[int, type[Shape]] = {}
 
 
 def wrap(model: Model, shape_type: int, index: int) -> Shape:
-    """A handle of the stored shape ``(shape_type, index)`` of ``model``."""
+    """A handle of the stored shape ``(shape_type, index)`` of ``model``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> v = pgcad.Vertex(1, 2, 3)
+    >>> w = wrap(v.model, int(pgcad.ShapeType.VERTEX), v.index)
+    >>> w == v, type(w).__name__
+    (True, 'Vertex')
+    """
     obj = object.__new__(_CLASSES[int(shape_type)])
     obj._model = model
     obj._index = int(index)
@@ -61,6 +70,15 @@ class Shape:
 
     Equality and hashing are by identity of the stored shape: two handles of
     the same shape are equal. Construct shapes through the subclasses.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> v = pgcad.Vertex(1, 2, 3)  # a Shape subclass: stored in v.model, v is a handle
+    >>> v.shape_type, v.index == v.model.count(pgcad.ShapeType.VERTEX) - 1
+    (<ShapeType.VERTEX: 0>, True)
+    >>> v == pgcad.ShapeList([v])[0]  # another handle of the same stored shape
+    True
     """
 
     __slots__ = ("_index", "_model")
@@ -172,7 +190,16 @@ class Shape:
         return Labels(self._model.labels.labels_of(int(self.shape_type), self._index))
 
     def add_label(self, label: Mapping[str, Any] | None = None, **pairs: Any) -> None:
-        """Attach one label (a mapping and/or keyword pairs) to this shape."""
+        """Attach one label (a mapping and/or keyword pairs) to this shape.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> v = pgcad.Vertex(0, 0)
+        >>> v.add_label({"Kind": "post"}, Height=3)
+        >>> v.labels.get("Kind"), v.labels.get("Height")
+        ('post', 3)
+        """
         data = {**label, **pairs} if label else pairs
         self._model.labels.add_rows(int(self.shape_type), np.array([self._index]), [data])
 
@@ -189,11 +216,29 @@ class Shape:
         ids[self._index] = -1 if value is None else self._model.material_index(value)
 
     def neighbors(self, distance: float, type: ShapeType | None = None) -> ShapeList:
-        """Shapes of the model within ``distance`` of this one (``type`` defaults to its own)."""
+        """Shapes of the model within ``distance`` of this one (``type`` defaults to its own).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> a, b, c = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(50, 0)
+        >>> near = a.neighbors(2.0)
+        >>> b in near, c in near
+        (True, False)
+        """
         t = int(self.shape_type if type is None else type)
         hits = neighbors_of(self._model, self.shape_type, self._index, distance, t)
         return shape_list(self._model, np.full(len(hits), t, np.int8), hits)
 
     def show(self, **options: Any) -> Any:
-        """Display this shape in a 3D view (see :meth:`pgcad.ShapeList.show`)."""
+        """Display this shape in a 3D view (see :meth:`pgcad.ShapeList.show`).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> f.show(widget=False).data[:4]  # in a notebook: f.show()
+        b'glTF'
+        """
         return self._as_list().show(**options)

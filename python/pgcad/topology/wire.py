@@ -113,6 +113,15 @@ def wire_from_vertices(model: Model, verts: list[int], closed: bool) -> int:
     ------
     GeometryError
         Two consecutive vertices are the same vertex.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> vs = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)]
+    >>> m = vs[0].model
+    >>> w = wire_from_vertices(m, [v.index for v in vs], closed=True)
+    >>> m.wire_vertices(w) == [v.index for v in vs]
+    True
     """
     ends = verts[1:] + verts[:1] if closed else verts[1:]
     edges = []
