@@ -48,6 +48,16 @@ class RingChecks:
         Ring and face of every corner.
     deviation, tolerance : (c,) float64
         Distance of every corner from its face's outer-ring plane, and the allowed one.
+
+    Examples
+    --------
+    >>> pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.5],  # face 0: a bent quad
+    ...                 [0, 0, 0], [1, 0, 0], [2, 0, 0]], float)     # face 1: collinear
+    >>> rc = ring_checks(pts, [4, 3], [1, 1])
+    >>> rc.area_ok.tolist(), bool((rc.deviation > rc.tolerance)[:4].any())
+    ([True, False], True)
+    >>> rc.vector_areas.shape, rc.corner_face.tolist()  # (r, 3), (c,)
+    ((2, 3), [0, 0, 0, 0, 1, 1, 1])
     """
 
     vector_areas: NDArray[np.float64]

@@ -45,6 +45,18 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     -------
     ShapeList
         The copies, in the order of ``shapes``; labels, materials and UVs are copied too.
+
+    Examples
+    --------
+    >>> import numpy as np, pgcad
+    >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+    >>> out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(3.0)
+    >>> shell = out.apply().of_type(pgcad.ShapeType.SHELL).first
+    >>> moves = np.eye(4)[None].repeat(2, axis=0)  # (2, 4, 4): stay, then 10 m along x
+    >>> moves[1, 0, 3] = 10.0
+    >>> copies = copy_shapes(pgcad.ShapeList([shell, shell]), moves)
+    >>> copies.volumes.tolist(), [c.centroid.x for c in copies]
+    ([12.0, 12.0], [1.0, 11.0])
     """
     m = shapes.model
     t, idx = shapes.types, shapes.indices

@@ -37,7 +37,14 @@ __all__ = [
 
 
 def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Row-wise cross product of two ``(n, 3)`` arrays (faster than ``np.cross``)."""
+    """Row-wise cross product of two ``(n, 3)`` arrays (faster than ``np.cross``).
+
+    Examples
+    --------
+    >>> cross(np.array([[1.0, 0, 0], [0, 1, 0]]), np.array([[0.0, 1, 0], [0, 1, 0]]))  # (n, 3)
+    array([[0., 0., 1.],
+           [0., 0., 0.]])
+    """
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
@@ -46,7 +53,14 @@ def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]
 
 
 def normalize(v: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Unit vectors of ``(n, 3)`` rows; zero rows stay zero."""
+    """Unit vectors of ``(n, 3)`` rows; zero rows stay zero.
+
+    Examples
+    --------
+    >>> normalize(np.array([[3.0, 4.0, 0.0], [0.0, 0.0, 0.0]]))  # (n, 3) float64
+    array([[0.6, 0.8, 0. ],
+           [0. , 0. , 0. ]])
+    """
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(n > 0, v / np.where(n > 0, n, 1), 0.0)
@@ -83,6 +97,15 @@ def face_corners(
         Position in ``faces`` of each ring's face.
     ring_number : (r,) int64
         0 for an outer ring, k for the k-th hole.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+    >>> f = pgcad.Face(pgcad.Wire(sq, closed=True))
+    >>> verts, ring_lengths, ring_face, ring_number = face_corners(f.model, np.array([f.index]))
+    >>> verts.tolist() == [v.index for v in sq], ring_lengths.tolist(), ring_number.tolist()
+    (True, [4], [0])
     """
     wires, ring_face = csr_gather(model.f_woff.view(), model.f_w.view(), faces)
     woff = model.w_voff.view()
@@ -100,6 +123,15 @@ def face_geometry(
 
     The normal follows the right-hand rule of the outer ring's order; hole rings
     are expected to run the other way (``Face`` normalises them).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+    >>> f = pgcad.Face(pgcad.Wire(sq, closed=True))
+    >>> normals, areas, centroids = face_geometry(f.model, np.array([f.index]))
+    >>> normals.tolist(), areas.tolist(), centroids.tolist()  # (n, 3), (n,), (n, 3)
+    ([[0.0, 0.0, 1.0]], [4.0], [[1.0, 1.0, 0.0]])
     """
     n = len(faces)
     if n == 0:
@@ -253,6 +285,15 @@ def shell_volumes(model: Model, shells: NDArray[np.int64]) -> NDArray[np.float64
     """Signed enclosed volume per shell ``(n,)``: positive for outward-oriented closed shells.
 
     Uses the divergence theorem on planar faces: ``V = sum(A_f * (n_f . c_f)) / 3``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+    >>> out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(3.0)
+    >>> shell = out.apply().of_type(pgcad.ShapeType.SHELL).first
+    >>> shell_volumes(shell.model, np.array([shell.index]))  # (n,) float64
+    array([12.])
     """
     faces, owner = csr_gather(model.s_foff.view(), model.s_f.view(), shells)
     n = model.f_normal.view()[faces]
@@ -335,7 +376,13 @@ def packed_rows(a: NDArray[np.int64]) -> NDArray[np.int64] | None:
 
 
 def quantized_ids(points: NDArray[np.float64], rel_tol: float = 1e-9) -> NDArray[np.int64]:
-    """Ids that are equal for points coinciding within ``rel_tol`` of the extent."""
+    """Ids that are equal for points coinciding within ``rel_tol`` of the extent.
+
+    Examples
+    --------
+    >>> quantized_ids(np.array([[0.0, 0, 0], [1e-12, 0, 0], [1.0, 0, 0]])).tolist()  # (n,) int64
+    [0, 0, 1]
+    """
     if len(points) == 0:
         return np.zeros(0, dtype=np.int64)
     scale = max(float(np.abs(points).max()), 1.0)
@@ -459,6 +506,20 @@ def orientation_flips(model: Model, faces: NDArray[np.int64]) -> NDArray[np.bool
     GeometryError
         The faces cannot be oriented consistently (an edge shared by more than two faces,
         or a one-sided surface), naming a face at fault.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.topology.face import reversed_face
+    >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+    >>> out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(3.0)
+    >>> faces = out.apply().of_type(pgcad.ShapeType.SHELL).first.faces
+    >>> idx = np.array([f.index for f in faces])
+    >>> bool(orientation_flips(faces.model, idx).any())  # a closed box, oriented
+    False
+    >>> idx[1] = reversed_face(faces[1]).index  # one face turned inside out
+    >>> orientation_flips(faces.model, idx).tolist()  # (k,) bool
+    [False, True, False, False, False, False]
     """
     k = len(faces)
     keys, sign, face = _directed_edges(model, faces, np.zeros(k, np.int64))

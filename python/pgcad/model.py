@@ -132,7 +132,15 @@ class Model:
 
     # -- sizes -------------------------------------------------------------------
     def count(self, shape_type: ShapeType | int) -> int:
-        """Number of stored shapes of a type."""
+        """Number of stored shapes of a type.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.zeros((4, 3)))
+        >>> m.count(ShapeType.VERTEX), m.count(ShapeType.FACE)
+        (4, 0)
+        """
         t = int(shape_type)
         if t == 0:
             return len(self.pos)
@@ -216,15 +224,39 @@ class Model:
 
     # -- single appends (one shape at a time; callers validate) ---------------------
     def add_vertex(self, x: float, y: float, z: float) -> int:
-        """Append one vertex; return its index (a list append, moved to numpy in bulk)."""
+        """Append one vertex; return its index (a list append, moved to numpy in bulk).
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> m.add_vertex(1.0, 2.0, 3.0), m.add_vertex(4.0, 5.0, 6.0), m.count(ShapeType.VERTEX)
+        (0, 1, 2)
+        """
         return self.pos.append((x, y, z))
 
     def add_edge(self, a: int, b: int) -> int:
-        """Append one edge between vertices ``a`` and ``b``; return its index."""
+        """Append one edge between vertices ``a`` and ``b``; return its index.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0]]))
+        >>> m.add_edge(0, 1), m.count(ShapeType.EDGE)
+        (0, 1)
+        """
         return self.ev.append((a, b))
 
     def add_wire(self, verts: list[int], edges: list[int], closed: bool) -> int:
-        """Append one wire from its vertex and edge index lists; return its index."""
+        """Append one wire from its vertex and edge index lists; return its index.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]]))
+        >>> _ = m.add_edges(np.array([[0, 1], [1, 2], [2, 0]]))
+        >>> m.add_wire([0, 1, 2], [0, 1, 2], closed=True), m.wire_vertices(0)
+        (0, [0, 1, 2])
+        """
         self.w_voff.append(self.w_voff.last() + len(verts))
         self.w_v.append_many(verts)
         self.w_eoff.append(self.w_eoff.last() + len(edges))
@@ -238,7 +270,20 @@ class Model:
         area: float,
         centroid: tuple[float, float, float],
     ) -> int:
-        """Append one face (outer wire first) with its geometry; return its index."""
+        """Append one face (outer wire first) with its geometry; return its index.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]))
+        >>> _ = m.add_edges(np.array([[0, 1], [1, 2], [2, 0]]))
+        >>> w = m.add_wire([0, 1, 2], [0, 1, 2], closed=True)
+        >>> m.add_face([w], (0.0, 0.0, 1.0), 0.5, (1 / 3, 1 / 3, 0.0))
+        0
+        >>> from pgcad.shapelist import ShapeList
+        >>> ShapeList.all(m, ShapeType.FACE).areas.tolist()
+        [0.5]
+        """
         self.f_woff.append(self.f_woff.last() + len(wires))
         self.f_w.append_many(wires)
         self.f_normal.append(normal)
@@ -247,22 +292,57 @@ class Model:
         return self.f_area.append(area)
 
     def wire_vertices(self, wire: int) -> list[int]:
-        """The vertex indices of a wire, in order (a Python list, no numpy call)."""
+        """The vertex indices of a wire, in order (a Python list, no numpy call).
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]]))
+        >>> _ = m.add_edges(np.array([[1, 2], [2, 0], [0, 1]]))
+        >>> _ = m.add_wire([1, 2, 0], [0, 1, 2], closed=True)
+        >>> m.wire_vertices(0)
+        [1, 2, 0]
+        """
         a, b = self.w_voff.item(wire), self.w_voff.item(wire + 1)
         return self.w_v.items(a, b)  # type: ignore[no-any-return]
 
     def positions(self, verts: list[int]) -> list[Any]:
-        """The coordinates of a few vertices as ``(x, y, z)`` sequences (no numpy call)."""
+        """The coordinates of a few vertices as ``(x, y, z)`` sequences (no numpy call).
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 2, 3]]))
+        >>> [tuple(map(float, p)) for p in m.positions([1, 0])]
+        [(1.0, 2.0, 3.0), (0.0, 0.0, 0.0)]
+        """
         item = self.pos.item
         return [item(v) for v in verts]
 
     # -- bulk appends (callers validate) ------------------------------------------
     def add_vertices(self, pos: NDArray[np.float64]) -> int:
-        """Append ``(n, 3)`` positions; return the first new index."""
+        """Append ``(n, 3)`` positions; return the first new index.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0]])), m.add_vertices(np.zeros((3, 3)))
+        (0, 2)
+        >>> m.count(ShapeType.VERTEX)
+        5
+        """
         return self.pos.extend(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
 
     def add_edges(self, pairs: NDArray[np.int64]) -> int:
-        """Append ``(n, 2)`` vertex index pairs; return the first new index."""
+        """Append ``(n, 2)`` vertex index pairs; return the first new index.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]]))
+        >>> m.add_edges(np.array([[0, 1], [1, 2], [2, 0]])), m.count(ShapeType.EDGE)  # (n, 2) int64
+        (0, 3)
+        """
         return self.ev.extend(np.asarray(pairs, dtype=np.int64).reshape(-1, 2))
 
     def add_wires(
@@ -273,7 +353,19 @@ class Model:
         edges: NDArray[np.int64],
         closed: NDArray[np.bool_] | bool,
     ) -> int:
-        """Append wires given per-wire vertex and edge counts and flat index lists."""
+        """Append wires given per-wire vertex and edge counts and flat index lists.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]))
+        >>> _ = m.add_edges(np.array([[0, 1], [1, 2], [2, 0], [2, 3], [3, 0]]))
+        >>> m.add_wires(np.array([3, 3]), np.array([0, 1, 2, 0, 2, 3]),  # two triangles
+        ...             np.array([3, 3]), np.array([0, 1, 2, 2, 3, 4]), True)
+        0
+        >>> m.wire_vertices(1)
+        [0, 2, 3]
+        """
         n = len(vert_lengths)
         start = len(self.w_closed)
         self.w_voff.extend(self.w_voff.view()[-1] + np.cumsum(vert_lengths))
@@ -293,7 +385,21 @@ class Model:
     ) -> int:
         """Append faces (first wire of each is the outer ring) with their geometry: unit
         normals ``(n, 3)``, areas ``(n,)`` and centroids ``(n, 3)``
-        (:func:`pgcad.geometry.wire_geometry` computes them from the wires)."""
+        (:func:`pgcad.geometry.wire_geometry` computes them from the wires).
+
+        Examples
+        --------
+        >>> from pgcad.geometry import wire_geometry
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]))
+        >>> _ = m.add_edges(np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+        >>> w = m.add_wire([0, 1, 2, 3], [0, 1, 2, 3], closed=True)
+        >>> normals, areas, centroids = wire_geometry(m, np.array([1]), np.array([w]))
+        >>> m.add_faces(np.array([1]), np.array([w]), normals, areas, centroids)
+        0
+        >>> m.count(ShapeType.FACE), areas.tolist()
+        (1, [1.0])
+        """
         n = len(wire_lengths)
         start = len(self.f_area)
         self.f_woff.extend(self.f_woff.view()[-1] + np.cumsum(wire_lengths))
@@ -314,7 +420,20 @@ class Model:
 
         ``closed``: whether the new shells are known to be watertight (True: closed by
         construction; None: not known, found on demand by
-        :func:`pgcad.geometry.shells_closed`)."""
+        :func:`pgcad.geometry.shells_closed`).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(1, 1), pgcad.Vertex(0, 1)]
+        >>> out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(1.0)
+        >>> box = out.apply().of_type(ShapeType.SHELL).first
+        >>> m = box.model
+        >>> s = m.add_shells(np.array([6]), np.array([f.index for f in box.faces]), closed=True)
+        >>> from pgcad.shapelist import ShapeList
+        >>> ShapeList.of_type_range(m, int(ShapeType.SHELL), s, s + 1).volumes.tolist()
+        [1.0]
+        """
         start = self.count(ShapeType.SHELL)
         n = len(face_lengths)
         self.s_foff.extend(self.s_foff.view()[-1] + np.cumsum(face_lengths))
@@ -326,7 +445,18 @@ class Model:
         return start
 
     def add_solids(self, shell_lengths: NDArray[np.int64], shells: NDArray[np.int64]) -> int:
-        """Append solids from per-solid shell counts and a flat shell list (outer first)."""
+        """Append solids from per-solid shell counts and a flat shell list (outer first).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(1, 1), pgcad.Vertex(0, 1)]
+        >>> out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(1.0)
+        >>> box = out.apply().of_type(ShapeType.SHELL).first
+        >>> s = box.model.add_solids(np.array([1]), np.array([box.index]))
+        >>> box.model.count(ShapeType.SOLID) == s + 1
+        True
+        """
         start = self.count(ShapeType.SOLID)
         self.so_soff.extend(self.so_soff.view()[-1] + np.cumsum(shell_lengths))
         self.so_s.extend(shells)
@@ -335,7 +465,16 @@ class Model:
     def add_compounds(
         self, lengths: NDArray[np.int64], types: NDArray[np.int8], idx: NDArray[np.int64]
     ) -> int:
-        """Append compounds from per-compound member counts and flat member types/indices."""
+        """Append compounds from per-compound member counts and flat member types/indices.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0]]))
+        >>> c = m.add_compounds(np.array([2]), np.zeros(2, np.int8), np.array([0, 1]))  # 2 vertices
+        >>> c, m.count(ShapeType.COMPOUND)
+        (0, 1)
+        """
         start = self.count(ShapeType.COMPOUND)
         self.c_off.extend(self.c_off.view()[-1] + np.cumsum(lengths))
         self.c_t.extend(types)
@@ -344,7 +483,18 @@ class Model:
 
     # -- per-shape properties stored beside the topology ----------------------------
     def material_ids(self, shape_type: int) -> NDArray[np.int32]:
-        """Material id per stored shape of a type (-1: none), grown to the current count."""
+        """Material id per stored shape of a type (-1: none), grown to the current count.
+
+        Examples
+        --------
+        >>> from pgcad.material import Material
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.zeros((3, 3)))
+        >>> ids = m.material_ids(int(ShapeType.VERTEX))  # (n,) int32, -1: no material
+        >>> ids[1] = m.material_index(Material("brick"))
+        >>> m.material_ids(int(ShapeType.VERTEX)).tolist()
+        [-1, 0, -1]
+        """
         col = self._material_ids.get(shape_type)
         if col is None:
             col = self._material_ids[shape_type] = Column(np.int32)
@@ -354,7 +504,16 @@ class Model:
         return col.writable()
 
     def material_index(self, material: Material) -> int:
-        """The id of a material in this model's table (added on first use)."""
+        """The id of a material in this model's table (added on first use).
+
+        Examples
+        --------
+        >>> from pgcad.material import Material
+        >>> m = Model()
+        >>> brick, glass = Material("brick"), Material("glass")
+        >>> m.material_index(brick), m.material_index(glass), m.material_index(brick)
+        (0, 1, 0)
+        """
         for i, m in enumerate(self.materials):
             if m is material or m == material:
                 return i

@@ -66,7 +66,18 @@ SPIKE2 = SPIKE_REL * SPIKE_REL
 
 
 class GeometryWarning(UserWarning):
-    """Geometry was repaired (duplicate corners or spikes removed) on construction."""
+    """Geometry was repaired (duplicate corners or spikes removed) on construction.
+
+    Examples
+    --------
+    >>> import warnings, pgcad
+    >>> vs = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)]
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = pgcad.Face(pgcad.Wire(vs, closed=True))
+    >>> caught[0].category.__name__, len(f.vertices)
+    ('GeometryWarning', 3)
+    """
 
 
 Point = tuple[float, float, float]
@@ -86,6 +97,12 @@ class RingFix:
         Area of the ring.
     centroid : (3,) tuple of float
         Area centroid.
+
+    Examples
+    --------
+    >>> fix = check_ring([(0, 0, 0), (2, 0, 0), (2, 0, 0), (2, 2, 0), (0, 2, 0)])
+    >>> fix.kept, fix.area, fix.normal
+    ([0, 2, 3, 4], 4.0, (0.0, 0.0, 1.0))
     """
 
     kept: list[int]
@@ -426,6 +443,14 @@ class FaceFix:
         The face's unit normal, area (holes subtracted) and area centroid.
     removed : int
         Corners removed in all rings.
+
+    Examples
+    --------
+    >>> sq = [(0, 0, 0), (4, 0, 0), (4, 4, 0), (0, 4, 0)]
+    >>> hole = [(1, 1, 0), (1, 2, 0), (2, 2, 0), (2, 1, 0)]
+    >>> fix = check_face([sq, hole])
+    >>> fix.kept, fix.hole_flip, fix.area, fix.removed
+    ([[0, 1, 2, 3], [0, 1, 2, 3]], [False], 15.0, 0)
     """
 
     kept: list[list[int]]

@@ -111,7 +111,15 @@ def generate(
 
 @dataclass
 class CityResult:
-    """Figures of one run (the columns of the paper's Table 1)."""
+    """Figures of one run (the columns of the paper's Table 1).
+
+    Examples
+    --------
+    >>> r = CityResult(area_ha=1.0, load_s=0.1, generate_s=0.25, export_s=0.05, base_entities=40,
+    ...                faces=900, vertices=2000, buildings=30, output=None)
+    >>> round(r.total_s, 3)
+    0.4
+    """
 
     area_ha: float
     load_s: float
@@ -125,11 +133,22 @@ class CityResult:
 
     @property
     def total_s(self) -> float:
+        """Seconds of the whole run: loading, generation and export."""
         return self.load_s + self.generate_s + self.export_s
 
 
 def table(rows: Sequence[tuple[str, CityResult]]) -> str:
-    """The paper's Table 1 for some runs, as text."""
+    """The paper's Table 1 for some runs, as text.
+
+    Examples
+    --------
+    >>> r = CityResult(area_ha=1.0, load_s=0.1, generate_s=0.25, export_s=0.05, base_entities=40,
+    ...                faces=900, vertices=2000, buildings=30, output=None)
+    >>> print(table([("1 ha", r)]))  # doctest: +NORMALIZE_WHITESPACE
+    case  area (ha)  total (ms)  loading (ms)  generation (ms)  export (ms)  base entities
+    buildings  faces  vertices
+    1 ha  1.0  400  100  250  50  40  30  900  2000
+    """
     head = (
         "case",
         "area (ha)",

@@ -45,7 +45,19 @@ class Recipe(Protocol):
 
 
 class RecipeError(PgcadError, ValueError):
-    """A recipe file cannot be used: missing, not Python, or without ``recipe``."""
+    """A recipe file cannot be used: missing, not Python, or without ``recipe``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "broken.py")
+    >>> _ = open(p, "w").write("def recipe(shapes, city)\\n")
+    >>> try:
+    ...     load_recipe_file(p)
+    ... except RecipeError as e:
+    ...     print(str(e).endswith("broken.py' line 1: expected ':'"))
+    True
+    """
 
 
 @dataclass
@@ -97,17 +109,47 @@ class City:
 
     def plan(self, *steps: str, group_by: str | None = None) -> None:
         """Announce the names of the recipe's steps (in the order of its :meth:`step`
-        calls) and the label key that groups exported shapes into features."""
+        calls) and the label key that groups exported shapes into features.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> city = City(pgcad.Model())
+        >>> city.plan("footprints", "walls", "roofs", group_by="BuildingId")
+        >>> city.steps, city.group_by
+        (('footprints', 'walls', 'roofs'), 'BuildingId')
+        """
         self.steps = tuple(str(s) for s in steps)
         self.group_by = group_by
 
     def add(self, name: str, shapes: ShapeList) -> ShapeList:
-        """Register shapes under a group name (appends to an existing group); returns them."""
+        """Register shapes under a group name (appends to an existing group); returns them.
+
+        Examples
+        --------
+        >>> import pgcad, shapely
+        >>> from pgcad.build import faces_from_polygons
+        >>> with pgcad.Model() as m:
+        ...     city = City(m)
+        ...     a = city.add("lots", faces_from_polygons([shapely.box(0, 0, 1, 1)]))
+        ...     _ = city.add("lots", faces_from_polygons([shapely.box(2, 0, 3, 1)]))
+        >>> len(a), len(city.groups["lots"])
+        (1, 2)
+        """
         self.groups[name] = self.groups[name] + shapes if name in self.groups else shapes
         return shapes
 
     def step(self, name: str) -> None:
-        """Record the time since the previous step under ``name``."""
+        """Record the time since the previous step under ``name``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> city = City(pgcad.Model())
+        >>> city.step("load"); city.step("walls")
+        >>> list(city.timings), all(t >= 0 for t in city.timings.values())
+        (['load', 'walls'], True)
+        """
         now = time.perf_counter()
         self.timings[name] = self.timings.get(name, 0.0) + now - self._t
         self._t = now
@@ -119,7 +161,23 @@ class City:
         ``roof:direction``, ``roof:orientation``; flat roofs keep the top face. Where the
         data gives no orientation or direction, the roof takes it from its context
         (``Roof(orientation="auto")``: gable ends on shared walls, ridges parallel to the
-        street). The roof shells go into the ``roofs`` group and are returned."""
+        street). The roof shells go into the ``roofs`` group and are returned.
+
+        Examples
+        --------
+        >>> import pgcad, shapely
+        >>> from pgcad.build import faces_from_polygons
+        >>> with pgcad.Model() as m:
+        ...     city = City(m)
+        ...     lots = faces_from_polygons([shapely.box(0, 0, 10, 6)])
+        ...     out = pgcad.FaceExtrusion("Walls", lots).set_value(3.0).apply()
+        ...     shell = out.of_type(pgcad.ShapeType.SHELL).first
+        ...     tops = shell.faces.labeled(Location="Top")
+        ...     _ = tops.add_label({"RoofShape": "gabled", "RoofHeight": 2.0})
+        ...     roofs = city.roofs(tops)
+        >>> len(roofs), round(float(roofs.volumes[0]), 6), len(city.groups["roofs"])
+        (1, 60.0, 1)
+        """
         from pgcad.crs import grid_north
         from pgcad.io.osm.semantics import parse_direction
         from pgcad.ops.base import PerShape
