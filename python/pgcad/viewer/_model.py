@@ -33,7 +33,18 @@ GLTF_SUFFIXES = (".glb", ".gltf")
 
 
 class ViewerError(PgcadError, RuntimeError):
-    """A model cannot be shown or rendered (missing file, converter, browser...)."""
+    """A model cannot be shown or rendered (missing file, converter, browser...).
+
+    Examples
+    --------
+    >>> try:
+    ...     prepare_model("no/such/model.glb")
+    ... except ViewerError as e:
+    ...     print(e)
+    no such model file: no/such/model.glb
+    >>> issubclass(ViewerError, PgcadError)
+    True
+    """
 
 
 @dataclass(frozen=True)
@@ -48,6 +59,16 @@ class Model:
         The file the user named.
     converted : bool
         True when ``path`` was written by :func:`pgcad.io.write`.
+
+    Examples
+    --------
+    >>> import tempfile, pgcad, pgcad.io
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> glb = pgcad.io.write(Path(tempfile.mkdtemp()) / "tri.glb", pgcad.ShapeList([f]))
+    >>> m = Model(Path(glb), Path(glb))
+    >>> m.path.suffix, m.converted
+    ('.glb', False)
     """
 
     path: Path
@@ -62,6 +83,12 @@ def viewer_js() -> str:
     ------
     ViewerError
         If ``static/viewer.js`` is missing (rebuild it with ``bash viewer/build.sh``).
+
+    Examples
+    --------
+    >>> js = viewer_js()
+    >>> len(js) > 100_000, "pgcadReady" in js
+    (True, True)
     """
     js = STATIC_DIR / "viewer.js"
     if not js.is_file():
@@ -124,6 +151,19 @@ def prepare_model(
     ------
     ViewerError
         If the file does not exist or cannot be converted.
+
+    Examples
+    --------
+    >>> import tempfile, pgcad, pgcad.io
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> d = Path(tempfile.mkdtemp())
+    >>> src = pgcad.io.write(d / "tri.city.json", pgcad.ShapeList([f]))
+    >>> m = prepare_model(src, workdir=d)  # CityJSON: converted to GLB in workdir
+    >>> m.path.name, m.source.name, m.converted
+    ('tri.glb', 'tri.city.json', True)
+    >>> prepare_model(m.path).converted  # a glTF file is served as it is
+    False
     """
     source = Path(path).expanduser().resolve()
     if not source.is_file():
@@ -230,6 +270,15 @@ def model_bytes(model: Any) -> bytes:
     -------
     bytes
         Data that three.js's ``GLTFLoader.parse`` loads with no other request.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> data = model_bytes(pgcad.ShapeList([f]))  # shapes: written as GLB
+    >>> data[:4], model_bytes(data) == data
+    (b'glTF', True)
     """
     if isinstance(model, bytes | bytearray | memoryview):
         return bytes(model)

@@ -10,7 +10,13 @@ __all__ = ["camera_config", "page_html", "script_safe"]
 
 
 def script_safe(text: str) -> str:
-    """Make ``text`` safe inside an HTML ``<script>`` element (no early ``</script>``)."""
+    """Make ``text`` safe inside an HTML ``<script>`` element (no early ``</script>``).
+
+    Examples
+    --------
+    >>> print(script_safe('var s = "</script><!-- x";'))
+    var s = "<\\/script><\\!-- x";
+    """
     return text.replace("</", "<\\/").replace("<!--", "<\\!--")
 
 
@@ -61,6 +67,14 @@ def page_html(
         The viewer script itself, inlined (offline embedding).
     title : str
         The page title.
+
+    Examples
+    --------
+    >>> page = page_html({"modelUrl": "model.glb"}, script_src="viewer.js", title="demo")
+    >>> '<script src="viewer.js"></script>' in page, '"modelUrl":"model.glb"' in page
+    (True, True)
+    >>> "<title>demo</title>" in page_html({}, script_text="console.log(1)", title="demo")
+    True
     """
     if (script_src is None) == (script_text is None):
         raise ValueError("give exactly one of script_src and script_text")

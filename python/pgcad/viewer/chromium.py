@@ -133,6 +133,12 @@ class HeadlessChromium:
         ------
         ViewerError
             If the browser replies with an error, exits, or does not reply in time.
+
+        Examples
+        --------
+        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
+        ...     b.send("Browser.getVersion")["product"].startswith("Chrome/")
+        True
         """
         self._next_id += 1
         mid = self._next_id
@@ -162,7 +168,15 @@ class HeadlessChromium:
             return dict(reply.get("result", {}))
 
     def resize(self, size: tuple[int, int]) -> None:
-        """Set the viewport to ``(width, height)`` CSS pixels, device scale factor 1."""
+        """Set the viewport to ``(width, height)`` CSS pixels, device scale factor 1.
+
+        Examples
+        --------
+        >>> with HeadlessChromium("/usr/bin/chromium", size=(320, 240)) as b:  # doctest: +SKIP
+        ...     b.resize((200, 100))
+        ...     b.evaluate("[innerWidth, innerHeight]")
+        [200, 100]
+        """
         w, h = (int(v) for v in size)
         self.send(
             "Emulation.setDeviceMetricsOverride",
@@ -173,7 +187,16 @@ class HeadlessChromium:
         )
 
     def navigate(self, url: str) -> None:
-        """Load ``url`` in the page (returns when the navigation has started)."""
+        """Load ``url`` in the page (returns when the navigation has started).
+
+        Examples
+        --------
+        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
+        ...     b.navigate("data:text/html,<p>hi</p>")
+        ...     b.wait_for("document.body && document.body.textContent")
+        ...     b.evaluate("document.body.textContent")
+        'hi'
+        """
         res = self.send("Page.navigate", url=url)
         if res.get("errorText"):
             raise ViewerError(f"could not load {url}: {res['errorText']}")
@@ -185,6 +208,12 @@ class HeadlessChromium:
         ------
         ViewerError
             If the expression throws.
+
+        Examples
+        --------
+        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
+        ...     b.evaluate("new Promise((ok) => setTimeout(() => ok(6 * 7), 10))")
+        42
         """
         res = self.send(
             "Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True
@@ -202,6 +231,12 @@ class HeadlessChromium:
         ------
         ViewerError
             If it is still falsy after ``timeout`` seconds (default: the browser's).
+
+        Examples
+        --------
+        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
+        ...     b.navigate("data:text/html,<script>setTimeout(() => done = true, 50)</script>")
+        ...     b.wait_for("window.done === true", timeout=10)  # no error: it became true
         """
         limit = self.timeout if timeout is None else float(timeout)
         deadline = time.monotonic() + limit
@@ -211,7 +246,13 @@ class HeadlessChromium:
             time.sleep(0.05)
 
     def close(self) -> None:
-        """End the browser and remove its temporary profile."""
+        """End the browser and remove its temporary profile.
+
+        Examples
+        --------
+        >>> b = HeadlessChromium("/usr/bin/chromium")  # doctest: +SKIP
+        >>> b.close()  # ends the browser, removes its profile  # doctest: +SKIP
+        """
         with contextlib.suppress(ViewerError, OSError):
             if self._proc.poll() is None:
                 self._session = None

@@ -33,6 +33,17 @@ class InlineViewer:
         Label key to colour by at start.
     title : str
         Title of the page.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.viewer import model_bytes
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> v = InlineViewer(model_bytes(pgcad.ShapeList([f])), height=300, color_by="kind")
+    >>> frame = v._repr_html_()  # what Jupyter shows
+    >>> frame.startswith("<iframe srcdoc="), "height:300px" in frame
+    (True, True)
     """
 
     def __init__(
@@ -51,7 +62,18 @@ class InlineViewer:
         self.title = title
 
     def html(self) -> str:
-        """Return the complete standalone HTML page of the viewer with the model."""
+        """Return the complete standalone HTML page of the viewer with the model.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad.viewer import model_bytes
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> page = InlineViewer(model_bytes(pgcad.ShapeList([f])), title="triangle").html()
+        >>> page.startswith("<!DOCTYPE"), "<title>triangle</title>" in page, "modelBase64" in page
+        (True, True, True)
+        """
         config = {
             "modelBase64": base64.b64encode(self.data).decode("ascii"),
             "camera": self.camera,
@@ -60,7 +82,19 @@ class InlineViewer:
         return page_html(config, script_text=viewer_js(), title=self.title)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write :meth:`html` to ``path`` (a page that works offline) and return it."""
+        """Write :meth:`html` to ``path`` (a page that works offline) and return it.
+
+        Examples
+        --------
+        >>> import tempfile, pgcad
+        >>> from pgcad.viewer import model_bytes
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> view = InlineViewer(model_bytes(pgcad.ShapeList([f])))
+        >>> out = view.save(Path(tempfile.mkdtemp()) / "t.html")
+        >>> out.name, out.stat().st_size > 100_000  # the viewer and the model: works offline
+        ('t.html', True)
+        """
         out = Path(path)
         out.write_text(self.html(), encoding="utf-8")
         return out

@@ -51,6 +51,12 @@ def find_chromium() -> str | None:
 
     ``$PGCAD_CHROMIUM`` wins, then Debian's ``/usr/bin/chromium`` and a few usual
     names on ``PATH``.
+
+    Examples
+    --------
+    >>> exe = find_chromium()
+    >>> exe is None or os.access(exe, os.X_OK)
+    True
     """
     env = os.environ.get("PGCAD_CHROMIUM")
     if env:
@@ -159,6 +165,13 @@ class Renderer:
         -------
         playwright.sync_api.Page
             The page; the caller closes it.
+
+        Examples
+        --------
+        >>> with ViewerServer("model.glb") as s, Renderer(engine="playwright") as r:  # doctest: +SKIP
+        ...     page = r.open(s.url, (800, 600))
+        ...     keys = page.evaluate("pgcadViewer.labelKeys()")
+        ...     page.close()
         """
         w, h = (int(v) for v in size)
         page = self.browser.new_page(viewport={"width": w, "height": h}, device_scale_factor=1)
@@ -209,7 +222,14 @@ class Renderer:
         *,
         background: str | None = None,
     ) -> Path:
-        """Render ``path`` to ``out_png``; see :func:`render`."""
+        """Render ``path`` to ``out_png``; see :func:`render`.
+
+        Examples
+        --------
+        >>> with Renderer() as r:  # one browser, many pictures  # doctest: +SKIP
+        ...     for az in (0, 90, 180, 270):
+        ...         _ = r.render("model.glb", f"view-{az}.png", size=(640, 480), camera=(az, 30, 1))
+        """
         w, h = (int(v) for v in size)
         if w <= 0 or h <= 0 or w > 8192 or h > 8192:
             raise ValueError(f"size must be between 1 and 8192 pixels, not {size}")
@@ -242,7 +262,14 @@ class Renderer:
         return out
 
     def close(self) -> None:
-        """Close the browser."""
+        """Close the browser.
+
+        Examples
+        --------
+        >>> r = Renderer()  # doctest: +SKIP
+        >>> _ = r.render("model.glb", "model.png")  # doctest: +SKIP
+        >>> r.close()  # the browser process ends; `with Renderer() as r:` does it  # doctest: +SKIP
+        """
         if self._cdp is not None:
             self._cdp.close()
             return
@@ -324,6 +351,11 @@ def render(
     ViewerError
         If Chromium (or Playwright, for that engine) is missing, the model cannot be loaded, or
         ``color_by`` is not a label key of the model.
+
+    Examples
+    --------
+    >>> render("model.glb", "model.png", size=(800, 600), color_by="kind")  # doctest: +SKIP
+    PosixPath('model.png')
     """
     if not Path(path).is_file():
         raise ViewerError(f"no such model file: {path}")

@@ -184,7 +184,20 @@ class ViewerServer:
         return f"http://{HOST}:{self.port}/"
 
     def start(self) -> ViewerServer:
-        """Serve in a background thread and return ``self``."""
+        """Serve in a background thread and return ``self``.
+
+        Examples
+        --------
+        >>> import tempfile, urllib.request, pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> glb = pgcad.io.write(Path(tempfile.mkdtemp()) / "tri.glb", pgcad.ShapeList([f]))
+        >>> server = ViewerServer(glb).start()
+        >>> with urllib.request.urlopen(server.url) as page:
+        ...     page.status, b"PGCAD_CONFIG" in page.read()
+        (200, True)
+        >>> server.stop()
+        """
         if self._thread is None:
             self._thread = threading.Thread(
                 target=self._httpd.serve_forever, name="pgcad-viewer", daemon=True
@@ -193,14 +206,32 @@ class ViewerServer:
         return self
 
     def serve_forever(self) -> None:
-        """Serve in this thread until interrupted (Ctrl-C), then clean up."""
+        """Serve in this thread until interrupted (Ctrl-C), then clean up.
+
+        Examples
+        --------
+        >>> ViewerServer("model.glb").serve_forever()  # blocks until Ctrl-C  # doctest: +SKIP
+        """
         try:
             self._httpd.serve_forever()
         finally:
             self.stop()
 
     def stop(self) -> None:
-        """Stop serving and remove any converted model."""
+        """Stop serving and remove any converted model.
+
+        Examples
+        --------
+        >>> import tempfile, pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> src = pgcad.io.write(Path(tempfile.mkdtemp()) / "tri.city.json", pgcad.ShapeList([f]))
+        >>> server = ViewerServer(src).start()  # converted to a temporary GLB
+        >>> converted = server.model.path
+        >>> server.stop()
+        >>> converted.exists()
+        False
+        """
         if self._thread is not None:
             self._httpd.shutdown()
             self._thread.join(timeout=5)
@@ -254,6 +285,11 @@ def serve(
         If the model cannot be found or converted.
     OSError
         If the port is taken.
+
+    Examples
+    --------
+    >>> serve("city.city.json", color_by="kind")  # blocks until Ctrl-C  # doctest: +SKIP
+    pgcad viewer: http://127.0.0.1:...
     """
     server = ViewerServer(path, port=port, camera=camera, color_by=color_by, verbose=verbose)
     print(f"pgcad viewer: {server.url}  (model {server.model.source.name}; Ctrl-C to stop)")
