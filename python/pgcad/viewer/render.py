@@ -168,7 +168,7 @@ class Renderer:
 
         Examples
         --------
-        >>> with ViewerServer("model.glb") as s, Renderer(engine="playwright") as r:  # doctest: +SKIP
+        >>> with ViewerServer("m.glb") as s, Renderer(engine="playwright") as r:  # doctest: +SKIP
         ...     page = r.open(s.url, (800, 600))
         ...     keys = page.evaluate("pgcadViewer.labelKeys()")
         ...     page.close()
