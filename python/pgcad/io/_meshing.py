@@ -107,6 +107,17 @@ class ExportMesh:
         CSR offsets of each node's primitives (all zero in a merged mesh).
     merged : bool
         Whether the faces are sorted by material first (see above).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     fs = [pgcad.Face(pgcad.Wire([pgcad.Vertex(x, 0), pgcad.Vertex(x + 2, 0),
+    ...                                  pgcad.Vertex(x, 2)], closed=True)) for x in (0, 5, 10)]
+    ...     fs[0].add_label(Kind="roof"); fs[2].add_label(Kind="roof")
+    >>> em = collect(pgcad.ShapeList(fs), group_by="Kind")  # one node per Kind, or per shape
+    >>> em.node_ids, em.face_node.tolist(), em.mesh.triangles.shape
+    (['roof', 'Face#1'], [0, 0, 1], (3, 3))
     """
 
     model: Model
@@ -142,7 +153,20 @@ class ExportMesh:
         self, keys: list[str]
     ) -> list[tuple[NDArray[np.int64], NDArray[np.object_]]]:
         """For each key, the nodes that have it (sorted) and their most recent values
-        (a group node's group value for ``group_key``)."""
+        (a group node's group value for ``group_key``).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     fs = [pgcad.Face(pgcad.Wire([pgcad.Vertex(x, 0), pgcad.Vertex(x + 2, 0),
+        ...                                  pgcad.Vertex(x, 2)], closed=True)) for x in (0, 5, 10)]
+        ...     fs[0].add_label(Kind="roof"); fs[2].add_label(Kind="wall")
+        >>> em = collect(pgcad.ShapeList(fs))
+        >>> (nodes, values), (none, _) = em.sparse_label_columns(["Kind", "Height"])
+        >>> nodes.tolist(), values.tolist(), none.tolist()
+        ([0, 2], ['roof', 'wall'], [])
+        """
         e = self.label_entries
         if e is None:
             e = self.label_entries = self.model.labels.entries_of(

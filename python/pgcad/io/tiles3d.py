@@ -98,7 +98,14 @@ class Tile:
     features: int
 
     def as_dict(self) -> dict[str, Any]:
-        """The tile as plain JSON values (for manifests of distributed runs)."""
+        """The tile as plain JSON values (for manifests of distributed runs).
+
+        Examples
+        --------
+        >>> Tile("t/0-0-0.glb", (0, 0, 0), (10, 20, 5), (5, 10, 2.5), 12.0, 3).as_dict()
+        {'uri': 't/0-0-0.glb', 'lo': [0, 0, 0], 'hi': [10, 20, 5], 'center': [5, 10, 2.5],
+         'error': 12.0, 'features': 3}
+        """
         return {
             "uri": self.uri,
             "lo": list(self.lo),
@@ -110,7 +117,15 @@ class Tile:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Tile:
-        """A tile from :meth:`as_dict`'s output."""
+        """A tile from :meth:`as_dict`'s output.
+
+        Examples
+        --------
+        >>> d = {"uri": "t/1-0-1.glb", "lo": [0, 0, 0], "hi": [1, 2, 3], "center": [0.5, 1, 1.5],
+        ...      "error": 2.5, "features": 1}
+        >>> Tile.from_dict(d).hi, Tile.from_dict(d) == Tile.from_dict(json.loads(json.dumps(d)))
+        ((1.0, 2.0, 3.0), True)
+        """
 
         def v3(x: Any) -> tuple[float, float, float]:
             a, b, c = (float(t) for t in x)

@@ -81,19 +81,55 @@ class Operation:
         self.inherit_labels = True
 
     def set_condition(self, condition: Callable[[Any], Any] | Expr | None) -> Self:
-        """Only act on shapes for which ``condition`` holds (callable or ``F`` expression)."""
+        """Only act on shapes for which ``condition`` holds (callable or ``F`` expression).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> V = pgcad.Vertex
+        >>> big = pgcad.Face(pgcad.Wire([V(0, 0), V(2, 0), V(0, 2)], closed=True))
+        >>> small = pgcad.Face(pgcad.Wire([V(5, 0), V(6, 0), V(5, 1)], closed=True))
+        >>> op = pgcad.FaceExtrusion("E", [big, small]).set_value(1.0)
+        >>> op.set_condition(pgcad.F.area > 1).selection().tolist()
+        [True, False]
+        >>> op.set_condition(lambda f: f.centroid.x > 4).selection().tolist()
+        [False, True]
+        """
         if condition is not None and not (callable(condition) or isinstance(condition, Expr)):
             raise TypeError("a condition is a callable or an F expression")
         self._condition = condition
         return self
 
     def set_value(self, value: Any) -> Self:
-        """The operation's parameter: a constant, a per-shape callable or an ``F`` expression."""
+        """The operation's parameter: a constant, a per-shape callable or an ``F`` expression.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2),
+        ...                           pgcad.Vertex(0, 2)], closed=True))
+        >>> for value in (3.0, pgcad.F.area / 2, lambda face: 2 * face.area):  # 12, 8, 32 m³
+        ...     out = pgcad.FaceExtrusion("E", [f]).set_value(value).apply()
+        ...     print(out.of_type(pgcad.ShapeType.SHELL).volumes.tolist())
+        [12.0]
+        [8.0]
+        [32.0]
+        """
         self._value = value
         return self
 
     def selection(self) -> NDArray[np.bool_]:
-        """``(n,) bool``: which input shapes the operation acts on."""
+        """``(n,) bool``: which input shapes the operation acts on.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> op = pgcad.FaceExtrusion("E", [f, f.vertices[0]])  # acts on faces only
+        >>> op.selection().tolist()
+        [True, False]
+        """
         s = self.shapes
         mask = np.ones(len(s), dtype=bool)
         if self.acts_on is not None:
@@ -107,7 +143,20 @@ class Operation:
         """The value evaluated for each selected shape: an array (``F`` or :class:`PerShape`
         arrays), a list (callable, or :class:`PerShape` sequences) or a list of one
         repeated constant. ``positions`` are the selected shapes' positions in the input
-        (needed for :class:`PerShape`)."""
+        (needed for :class:`PerShape`).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> V = pgcad.Vertex
+        >>> fs = [pgcad.Face(pgcad.Wire([V(x, 0), V(x + 2, 0), V(x, s)], closed=True))
+        ...       for x, s in ((0, 1), (5, 3))]
+        >>> op = pgcad.FaceExtrusion("E", fs).set_value(pgcad.F.area * 10)
+        >>> op.values_for(op.shapes).tolist()  # (n,) float64 for an F expression
+        [10.0, 30.0]
+        >>> list(op.set_value(2.0).values_for(op.shapes))  # a constant, repeated
+        [2.0, 2.0]
+        """
         if self._value is None:
             raise ValueError(f"{type(self).__name__} {self.tag!r}: set_value(...) was not called")
         if isinstance(self._value, PerShape):
@@ -128,12 +177,31 @@ class Operation:
         return ConstantValue(self._value, len(shapes))
 
     def label(self, **keys: Any) -> dict[str, Any]:
-        """The label columns of created shapes: ``Operation`` plus ``keys``."""
+        """The label columns of created shapes: ``Operation`` plus ``keys``.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> pgcad.FaceExtrusion("Walls", []).label(Floor=2)
+        {'Operation': 'Walls', 'Floor': 2}
+        """
         return {"Operation": self.tag, **keys}
 
     def apply(self) -> ShapeList:
         """Run the operation: the ignored shapes, then (for most operations) the operated
-        originals, then the created shapes."""
+        originals, then the created shapes.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> V = pgcad.Vertex
+        >>> sq = pgcad.Face(pgcad.Wire([V(0, 0), V(2, 0), V(2, 2), V(0, 2)], closed=True))
+        >>> tri = pgcad.Face(pgcad.Wire([V(5, 0), V(6, 0), V(5, 1)], closed=True))
+        >>> out = pgcad.FaceExtrusion("E", [sq, tri]).set_condition(pgcad.F.area > 1).set_value(3.0)
+        >>> out = out.apply()  # ignored (tri), operated original (sq), created shell
+        >>> out, out[0] == tri, out[1] == sq
+        (ShapeList(3 shapes; FACE: 2, SHELL: 1), True, True)
+        """
         s = self.shapes
         if not len(s):
             return s

@@ -129,7 +129,21 @@ def boolean_shells(
     inherit: bool = True,
 ) -> ShapeList:
     """``shells[i] op union(other)`` for every shell, as new labelled shells (see
-    :class:`Boolean`)."""
+    :class:`Boolean`).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> def box(x0):
+    ...     sq = [pgcad.Vertex(x0, 0), pgcad.Vertex(x0 + 2, 0), pgcad.Vertex(x0 + 2, 2),
+    ...           pgcad.Vertex(x0, 2)]
+    ...     out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(2.0)
+    ...     return out.apply().of_type(ShapeType.SHELL)
+    >>> a, b = box(0), box(1)  # two 8 m³ boxes overlapping by half
+    >>> cut = boolean_shells(a, b, "difference", {"Operation": "Cut"})
+    >>> cut.volumes.tolist(), cut.first.labels[-1]["Operation"]
+    ([4.0], 'Cut')
+    """
     m = shells.model
     b_man, b_faces = _manifold(m, other.indices, 0)
     out: list[ShapeList] = []

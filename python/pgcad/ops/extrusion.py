@@ -133,6 +133,16 @@ def extrude_faces(
     """Vectorized extrusion of faces ``selected`` by displacements ``disp (k, 3)``.
 
     Returns the new shells. See :class:`FaceExtrusion` for the topology and labels.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> sq = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2),
+    ...                            pgcad.Vertex(0, 2)], closed=True))
+    >>> up = np.array([[0.0, 0.0, 2.0]])  # (k, 3) float64
+    >>> shells = extrude_faces(pgcad.ShapeList([sq]), up, {"Operation": "X"})
+    >>> shells, shells.volumes.tolist(), shells.first.is_closed
+    (ShapeList(1 shapes; SHELL: 1), [8.0], True)
     """
     m = selected.model
     faces = selected.indices

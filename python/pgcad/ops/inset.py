@@ -154,7 +154,19 @@ class Setback(Inset):
         self._edge_condition: Any = None
 
     def on(self, edge_condition: Any) -> Setback:
-        """Only the outer-ring edges meeting ``edge_condition`` move (None: all)."""
+        """Only the outer-ring edges meeting ``edge_condition`` move (None: all).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import F
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(10, 0), pgcad.Vertex(10, 8),
+        ...                           pgcad.Vertex(0, 8)], closed=True))
+        >>> front = Setback("SB", [f]).on(F.centroid.y < 0.5).set_value(2.0).apply()  # the y=0 edge
+        >>> every = Setback("SB", [f]).on(None).set_value(2.0).apply()  # all four edges
+        >>> [out.labeled(Location="Remainder").areas.tolist() for out in (front, every)]
+        [[60.0], [24.0]]
+        """
         self._edge_condition = edge_condition
         return self
 

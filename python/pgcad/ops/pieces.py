@@ -42,6 +42,16 @@ class FacePlanes:
         Scope origin, then unit x, y, z (normal) axes.
     sizes : (k, 2) float64
         Scope sizes along x and y.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [4, 0, 0], [4, 2, 0], [0, 2, 0]], [4], [1])
+    >>> fp = face_planes(f.model, f.indices)
+    >>> fp.faces.tolist() == f.indices.tolist(), fp.frames.shape, fp.sizes.tolist()
+    (True, (1, 4, 3), [[4.0, 2.0]])
+    >>> fp.polygons[0].bounds  # in scope coordinates: [0, size] along x and y
+    (0.0, 0.0, 4.0, 2.0)
     """
 
     faces: NDArray[np.int64]
@@ -189,7 +199,20 @@ def label_pieces(
 ) -> None:
     """Give ``pieces`` (a contiguous run of new faces) their parents' labels (when
     ``inherit``) and materials, then one label of ``columns`` (key -> scalar or ``(n,)``
-    array; ``present[key]`` masks the rows that carry the key)."""
+    array; ``present[key]`` masks the rows that carry the key).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     parent = faces_from_rings([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], [4], [1])
+    ...     _ = parent.add_label({"Kind": "roof"})
+    ...     halves = faces_from_rings([[0, 0, 0], [1, 0, 0], [1, 2, 0], [0, 2, 0],
+    ...                                [1, 0, 0], [2, 0, 0], [2, 2, 0], [1, 2, 0]], [4, 4], [1, 1])
+    >>> label_pieces(m, halves, np.repeat(parent.indices, 2), {"Part": np.array([0, 1])})
+    >>> halves.label_values("Kind").tolist(), halves.label_values("Part").tolist()
+    (['roof', 'roof'], [0.0, 1.0])
+    """
     FACE = int(ShapeType.FACE)
     idx = pieces.indices
     if not len(idx):

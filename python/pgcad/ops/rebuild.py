@@ -102,6 +102,19 @@ def rebuild_shells(
     ------
     GeometryError
         If a rebuilt shell is not closed (the pieces do not tile their faces).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.ops.split import split_faces
+    >>> sq = [pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(2, 2), pgcad.Vertex(0, 2)]
+    >>> out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))]).set_value(2.0)
+    >>> box = out.apply().of_type(ShapeType.SHELL)
+    >>> top = box.first.faces.labeled(Location="Top")
+    >>> pieces, offsets, flat = split_faces(top, [[1.0, 1.0]], "x", {"Operation": "S"})
+    >>> new = rebuild_shells(box.model, top.indices, offsets, flat, {"Operation": "S"})
+    >>> new.volumes.tolist(), len(new.first.faces), new.first.is_closed  # the top in 2 pieces
+    ([8.0], 7, True)
     """
     operated = np.asarray(operated, dtype=np.int64)
     has = np.diff(piece_offsets) > 0

@@ -85,6 +85,12 @@ class Piece:
     ``pattern_index`` is the item's position in its pattern (the inner one inside a
     Repeat), ``repeat_index`` the repetition (-1 outside a Repeat) and ``remainder``
     tells the piece left over by sizes that do not fill the scope.
+
+    Examples
+    --------
+    >>> pieces = resolve_pattern([1.0, Repeat([Floating(1.5)])], 4.0)
+    >>> [(p.start, p.stop, p.pattern_index, p.repeat_index) for p in pieces]
+    [(0.0, 1.0, 0, -1), (1.0, 2.5, 0, 0), (2.5, 4.0, 0, 1)]
     """
 
     start: float

@@ -65,7 +65,19 @@ class Split(Operation):
 
     def set_axis(self, axis: str) -> Split:
         """The split axis: ``"x"`` (along a face's first edge), ``"y"`` (up a wall) or
-        ``"z"`` (shells, world z)."""
+        ``"z"`` (shells, world z).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> from pgcad import ShapeType
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(6, 0), pgcad.Vertex(6, 2),
+        ...                           pgcad.Vertex(0, 2)], closed=True))
+        >>> along_x = Split("S", [f]).set_value([2.0, 2.0, 2.0]).set_axis("x").apply()
+        >>> along_y = Split("S", [f]).set_value([1.0, 1.0]).set_axis("y").apply()
+        >>> [out.labeled(Operation="S").areas.tolist() for out in (along_x, along_y)]
+        [[4.0, 4.0, 4.0], [6.0, 6.0]]
+        """
         if axis not in ("x", "y", "z"):
             raise ValueError(f"Split {self.tag!r}: axis is 'x', 'y' or 'z', not {axis!r}")
         self.axis = axis
