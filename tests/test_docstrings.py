@@ -20,56 +20,10 @@ from typing import Any
 
 import pgcad
 
-#: Names still missing a docstring or an ``Examples`` section, as ``module.qualname``.
-#: This set must only shrink: document a name, then delete it here (the test fails on an
-#: entry that is documented or gone, so the set never hides a fixed name). Never add to it:
-#: a new public name comes with its docstring and example.
-MISSING_DOCS: set[str] = {
-    "pgcad.roofs.assemble.Outcome",
-    "pgcad.roofs.assemble.assemble",
-    "pgcad.roofs.bands.Skeleton",
-    "pgcad.roofs.bands.avoid_nodes",
-    "pgcad.roofs.bands.half_hip",
-    "pgcad.roofs.bands.interp_rows",
-    "pgcad.roofs.bands.quiet_level",
-    "pgcad.roofs.bands.skeleton_available",
-    "pgcad.roofs.bands.split_bands",
-    "pgcad.roofs.bands.unimodal_faces",
-    "pgcad.roofs.footprint.Footprints.subset",
-    "pgcad.roofs.footprint.Footprints.weld_radius",
-    "pgcad.roofs.footprint.Footprints.without_corners",
-    "pgcad.roofs.footprint.Frames",
-    "pgcad.roofs.footprint.kernel_centers",
-    "pgcad.roofs.footprint.longest_outer_edge",
-    "pgcad.roofs.footprint.overhang_offset",
-    "pgcad.roofs.footprint.scales",
-    "pgcad.roofs.footprint.star_center",
-    "pgcad.roofs.kinds.edge_weights",
-    "pgcad.roofs.kinds.fit_height",
-    "pgcad.roofs.kinds.flat0_soup",
-    "pgcad.roofs.kinds.flat_soup",
-    "pgcad.roofs.kinds.onion_soup",
-    "pgcad.roofs.kinds.prism_soup",
-    "pgcad.roofs.kinds.profile",
-    "pgcad.roofs.kinds.pyramid_soup",
-    "pgcad.roofs.kinds.skeleton_soup",
-    "pgcad.roofs.kinds.skillion_soup",
-    "pgcad.roofs.params.Roof.pitch_or_default",
-    "pgcad.roofs.params.as_roof",
-    "pgcad.roofs.params.public_kind",
-    "pgcad.roofs.soup.Pieces",
-    "pgcad.roofs.soup.Pieces.faces",
-    "pgcad.roofs.soup.bottom_faces",
-    "pgcad.roofs.soup.check_soup",
-    "pgcad.roofs.soup.cluster",
-    "pgcad.roofs.soup.concat_soups",
-    "pgcad.roofs.soup.keep_roofs",
-    "pgcad.roofs.soup.newell",
-    "pgcad.roofs.soup.planar",
-    "pgcad.roofs.soup.triangulate",
-    "pgcad.roofs.soup.validate",
-    "pgcad.roofs.soup.weld",
-}
+#: Names still missing a docstring or an ``Examples`` section, as ``module.qualname``:
+#: none. The set stays empty: a new public name comes with its docstring and example (the
+#: test fails on an entry that is documented or gone, so the set never hides a fixed name).
+MISSING_DOCS: set[str] = set()
 
 _EXAMPLES = re.compile(r"^Examples\n-{3,}\n", re.MULTILINE)
 

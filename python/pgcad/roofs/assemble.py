@@ -43,6 +43,13 @@ class Outcome(NamedTuple):
     exact : (k,) bool
         Whether the roof stands on the face's own corner points (no overhang): its
         bottom corners then take the face's positions bit for bit.
+
+    Examples
+    --------
+    >>> out = Outcome(np.array(["gabled"], object), np.array([""], object),
+    ...               np.array([""], object), np.ones(1, bool))
+    >>> out.kinds.tolist(), out.exact.tolist()
+    (['gabled'], [True])
     """
 
     kinds: NDArray[np.object_]
@@ -63,7 +70,27 @@ def assemble(
     """Add the roofs of soup ``s`` (one per face of ``faces (k,)``, points in the local
     frames ``fr``) to model ``m`` as closed shells, labelled; returns the ``k`` shells.
     Every roof of the soup was validated (closed and consistently oriented), so the
-    shells are stored as known closed."""
+    shells are stored as known closed.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.build import faces_from_rings
+    >>> from pgcad.roofs.footprint import Footprints, local_frames
+    >>> from pgcad.roofs.kinds import skeleton_soup
+    >>> with pgcad.Model() as m:
+    ...     fs = faces_from_rings([[0, 0, 0], [4, 0, 0], [4, 2, 0], [0, 2, 0]], [4], [1])
+    >>> fr = local_frames(m, fs.indices)
+    >>> fp = Footprints(fr.uv, fr.L, fr.ring_face, fr.ring_no, np.arange(4), 1,
+    ...                 np.array([45.0]), np.array([np.nan]), np.full((1, 2), np.nan),
+    ...                 np.zeros(1, np.int8), "gabled")
+    >>> soup = skeleton_soup(fp)[0]
+    >>> out = Outcome(np.array(["gabled"], object), np.array([""], object),
+    ...               np.array([""], object), np.ones(1, bool))
+    >>> shells = assemble(m, fs.indices, soup, fr, out, {"Operation": "Roof"}, True)
+    >>> shells.volumes.round(9).tolist(), shells.first.is_closed, len(shells.first.faces)
+    ([4.0], True, 5)
+    """
     k = len(faces)
     # the soup's order is kept (vertices, edges, wires and faces of a roof need not be
     # contiguous); each shell lists its faces in soup order

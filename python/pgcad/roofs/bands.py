@@ -47,6 +47,8 @@ def _skeleton_fn() -> Callable[..., Any]:
 def skeleton_available() -> bool:
     """Whether the Rust straight skeleton is in this build of ``pgcad._core``.
 
+    Examples
+    --------
     >>> skeleton_available()
     True
     """
@@ -69,6 +71,13 @@ class Skeleton:
         Global node ids of the faces.
     status : (k,) uint8
         0 solved, 1 solved after a tiny perturbation, 2 failed.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
+    >>> sk = run_skeleton(sq, np.array([4]), np.array([1]), np.ones(4))
+    >>> sk.nodes.shape[1], sk.node_off.tolist(), np.diff(sk.face_off).tolist(), sk.status.tolist()
+    (3, [0, 5], [3, 3, 3, 3], [0])
     """
 
     nodes: F64
@@ -112,6 +121,8 @@ def interp_rows(t: F64, row: I64, T: F64, H: F64) -> F64:
     """Piecewise linear ``H(t)`` with per-row breakpoints ``T (k, K)`` (one pass of the
     Rust core, ``_core.piecewise_linear``).
 
+    Examples
+    --------
     >>> interp_rows(np.array([0.5, 2.0]), np.array([0, 0]), np.array([[0.0, 1.0, 3.0]]),
     ...             np.array([[0.0, 2.0, 3.0]])).tolist()
     [1.0, 2.5]
@@ -131,7 +142,14 @@ def interp_rows(t: F64, row: I64, T: F64, H: F64) -> F64:
 def unimodal_faces(t: F64, corners: I64, ring_len: I64) -> B:
     """Whether ``t`` along each ring rises then falls once (cyclically, plateaus ignored):
     then every level line cuts the (simple, planar) face in one segment, so a
-    Sutherland-Hodgman split at any level gives one piece per side."""
+    Sutherland-Hodgman split at any level gives one piece per side.
+
+    Examples
+    --------
+    >>> t = np.array([0, 1, 2, 1, 0, 1, 0, 1.0])  # a ring rising once, a ring with two peaks
+    >>> unimodal_faces(t, np.arange(8), np.array([4, 4])).tolist()
+    [True, False]
+    """
     R = len(ring_len)
     nx = ring_next(ring_len)
     tc = t[corners]
@@ -151,7 +169,14 @@ def unimodal_faces(t: F64, corners: I64, ring_len: I64) -> B:
 def avoid_nodes(T: F64, t: F64, row: I64) -> F64:
     """Move the interior levels ``T[:, 1:-1]`` that pass within ``1e-4`` of the span from a
     node's time by twice that (levels through, or just beside, skeleton nodes would make
-    slivers thinner than the weld radius)."""
+    slivers thinner than the weld radius).
+
+    Examples
+    --------
+    >>> T = np.array([[0.0, 0.5, 1.0]])  # (k, K) levels; a node at t = 0.50001
+    >>> avoid_nodes(T, np.array([0.50001]), np.array([0])).round(6).tolist()
+    [[0.0, 0.5002, 1.0]]
+    """
     k, K = T.shape
     if K <= 2 or len(t) == 0:
         return T
@@ -181,7 +206,19 @@ def split_bands(pc: Pieces, T: F64) -> Pieces:
     """Split faces (planar in x, y, t) along ``t = T[:, 1:-1]`` (``T (k, K)`` per roof):
     one piece per band and face (faces whose ``t`` is not unimodal along their ring are
     triangulated first), in one pass of the Rust core (``_core.band_split``; crossing
-    points shared by neighbours)."""
+    points shared by neighbours).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.soup import Pieces
+    >>> P = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 1]], float)  # x, y, t
+    >>> pc = Pieces(P, np.zeros(5, np.int64), np.array([0, 1, 2, 3, -1]),  # 4 hip triangles
+    ...             np.array([0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4]), np.full(4, 3),
+    ...             np.zeros(4, np.int64), np.ones(4, np.int64), np.arange(4), np.arange(4))
+    >>> out = split_bands(pc, np.array([[0.0, 0.5, 1.0]]))  # cut every face at t = 0.5
+    >>> out.ring_len.tolist(), out.face_src.tolist()  # a trapezoid and a triangle per face
+    ([4, 3, 4, 3, 4, 3, 4, 3], [0, 0, 1, 1, 2, 2, 3, 3])
+    """
     corners, ring_len = pc.corners, pc.ring_len
     conv = unimodal_faces(pc.pts[:, 2], corners, ring_len)
     if not conv.all():
@@ -220,7 +257,14 @@ def split_bands(pc: Pieces, T: F64) -> Pieces:
 
 def quiet_level(t: F64, row: I64, tmax: F64, lo: float, hi: float) -> F64:
     """Per row ``(k,)``: the middle of the widest gap between node times inside
-    ``[lo, hi] * tmax`` (a level far from skeleton events: no tiny wavefront edges)."""
+    ``[lo, hi] * tmax`` (a level far from skeleton events: no tiny wavefront edges).
+
+    Examples
+    --------
+    >>> t = np.array([0.0, 0.1, 0.2, 0.8, 1.0])  # node times of one roof
+    >>> quiet_level(t, np.zeros(5, np.int64), np.array([1.0]), 0.1, 0.9)  # (k,)
+    array([0.5])
+    """
     k = len(tmax)
     a, b = lo * tmax, hi * tmax
     inside = (t > a[row]) & (t < b[row])
@@ -376,7 +420,20 @@ def half_hip(fp: Footprints, pc: Pieces, tmax: F64) -> tuple[Pieces, B]:
     """The gabled skeleton ``pc`` (points ``x, y, t``) below a level ``t0`` about half of
     ``tmax (k,)``, the hipped skeleton of the wavefront at ``t0`` above it. Returns the
     pieces with their heights (``tan(pitch) * t`` below, continued above) and per roof
-    ``(k,)`` a failure flag (the upper part could not be built)."""
+    ``(k,)`` a failure flag (the upper part could not be built).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.kinds import skeleton_soup
+    >>> from pgcad.roofs.soup import check_soup
+    >>> rect = np.array([[-3, -1], [3, -1], [3, 1], [-3, 1]], float)
+    >>> fp = Footprints(rect, np.array([4]), np.array([0]), np.array([0]), np.arange(4), 1,
+    ...                 np.array([45.0]), np.array([np.nan]), np.full((1, 2), np.nan),
+    ...                 np.zeros(1, np.int8), "half-hipped")
+    >>> s, status, gable, broken = skeleton_soup(fp)  # calls half_hip on the gabled skeleton
+    >>> broken.tolist(), check_soup(s, 1)[1].tolist(), check_soup(s, 1)[2].round(4).tolist()
+    ([False], [True], [5.9167])
+    """
     k = fp.k
     s = np.tan(np.radians(fp.pitch))
     t0 = quiet_level(pc.pts[:, 2], pc.pt_roof, tmax, 0.4, 0.6)  # not through a node

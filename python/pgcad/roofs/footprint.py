@@ -46,6 +46,16 @@ class Frames(NamedTuple):
         Corner coordinates in the frames.
     L, ring_face, ring_no : (r,) int64
         Ring lengths, the face (0..k) of each ring, 0 for outer rings / j for the j-th hole.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.build import faces_from_rings
+    >>> wall = np.array([[0, 0, 0], [4, 0, 0], [4, 0, 3], [0, 0, 3]], float)  # a vertical face
+    >>> fs = faces_from_rings(wall, [4], [1], model=pgcad.Model())
+    >>> fr = local_frames(fs.model, fs.indices)
+    >>> fr.P.shape, fr.origin.tolist(), fr.Z.tolist(), fr.uv.shape  # (c, 3), (k, 3), (c, 2)
+    ((4, 3), [[2.0, 0.0, 1.5]], [[0.0, -1.0, 0.0]], (4, 2))
     """
 
     P: F64
@@ -178,7 +188,19 @@ class Footprints:
         self.j = np.arange(len(self.uv)) - self.ring_start[self.cring]
 
     def subset(self, faces: I64, kind: str | None = None) -> Footprints:
-        """The footprints of faces ``faces`` (positions 0..k), renumbered."""
+        """The footprints of faces ``faces`` (positions 0..k), renumbered.
+
+        Examples
+        --------
+        >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)
+        >>> two = np.vstack([rect, rect + [10, 0]])  # two footprints
+        >>> fp = Footprints(two, np.array([4, 4]), np.array([0, 1]), np.array([0, 0]), np.arange(8),
+        ...                 2, np.array([30.0, 45.0]), np.full(2, np.nan), np.full((2, 2), np.nan),
+        ...                 np.zeros(2, np.int8), "hipped")
+        >>> second = fp.subset(np.array([1]), kind="gabled")
+        >>> second.k, second.kind, second.pitch.tolist(), second.src.tolist()
+        (1, 'gabled', [45.0], [4, 5, 6, 7])
+        """
         fmask = np.zeros(self.k, dtype=bool)
         fmask[faces] = True
         rmask = fmask[self.ring_face]
@@ -203,13 +225,34 @@ class Footprints:
 
     def weld_radius(self) -> F64:
         """``(k,)`` the weld radius of every footprint (``radius``, or by default 2e-7 of
-        the footprint's size)."""
+        the footprint's size).
+
+        Examples
+        --------
+        >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+        >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+        ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+        ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "hipped")
+        >>> fp.weld_radius()  # 2e-7 of the 2 m size
+        array([4.e-07])
+        """
         if self.radius is None:
             return 2e-7 * np.maximum(scales(self), 1e-3)
         return self.radius
 
     def without_corners(self, drop: B) -> Footprints:
-        """The footprints without the corners ``drop (c,)`` (rings keep their order)."""
+        """The footprints without the corners ``drop (c,)`` (rings keep their order).
+
+        Examples
+        --------
+        >>> ring = np.array([[0, 0], [1, 0], [2, 0], [2, 2], [0, 2]], float)  # (1, 0): collinear
+        >>> fp = Footprints(ring, np.array([5]), np.array([0]), np.array([0]), np.arange(5), 1,
+        ...                 np.array([30.0]), np.array([np.nan]), np.full((1, 2), np.nan),
+        ...                 np.zeros(1, np.int8), "hipped")
+        >>> out = fp.without_corners(np.array([False, True, False, False, False]))
+        >>> out.uv.tolist(), out.L.tolist(), out.src.tolist()
+        ([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], [4], [0, 2, 3, 4])
+        """
         keep = ~drop
         return Footprints(
             self.uv[keep],
@@ -233,7 +276,18 @@ class Footprints:
 
 
 def scales(fp: Footprints) -> F64:
-    """A size per footprint ``(k,)`` (max |coordinate| in the local frame)."""
+    """A size per footprint ``(k,)`` (max |coordinate| in the local frame).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "hipped")
+    >>> scales(fp)  # (k,) float64
+    array([2.])
+    """
     m = np.abs(fp.uv).max(axis=1) if len(fp.uv) else np.zeros(0)
     out = np.zeros(fp.k)
     n = np.bincount(fp.cface, minlength=fp.k)
@@ -245,7 +299,19 @@ def scales(fp: Footprints) -> F64:
 
 
 def longest_outer_edge(fp: Footprints) -> tuple[I64, F64]:
-    """Per footprint: the corner starting the longest outer-ring edge and its unit vector."""
+    """Per footprint: the corner starting the longest outer-ring edge and its unit vector.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "gabled")
+    >>> corner, direction = longest_outer_edge(fp)
+    >>> corner.tolist(), direction.tolist()  # (k,) int64, (k, 2) float64
+    ([0], [[1.0, 0.0]])
+    """
     e = fp.uv[fp.nxt] - fp.uv
     ln = np.hypot(e[:, 0], e[:, 1])
     ln = np.where(fp.ring_no[fp.cring] == 0, ln, -1.0)
@@ -258,7 +324,19 @@ def longest_outer_edge(fp: Footprints) -> tuple[I64, F64]:
 def star_center(fp: Footprints, kernel: bool = True) -> tuple[F64, F64, B]:
     """Per footprint: a center ``(k, 2)`` (the centroid, else the center of the largest
     inscribed circle), its smallest distance to the edge lines ``(k,)`` and whether the
-    footprint is one ring, star-shaped about that center."""
+    footprint is one ring, star-shaped about that center.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "pyramidal")
+    >>> center, clearance, star = star_center(fp)
+    >>> center.tolist(), clearance.tolist(), star.tolist()
+    ([[0.0, 0.0]], [1.0], [True])
+    """
     a = fp.uv
     b = fp.uv[fp.nxt]
     cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
@@ -298,7 +376,18 @@ def star_center(fp: Footprints, kernel: bool = True) -> tuple[F64, F64, B]:
 def kernel_centers(fp: Footprints, faces: I64) -> F64:
     """Centroids ``(len(faces), 2)`` of the kernels of single-ring footprints (the
     polygon clipped by the inner half-plane of every edge at a reflex corner; nan where
-    the kernel is empty). A Python loop over the footprints (shapely per polygon)."""
+    the kernel is empty). A Python loop over the footprints (shapely per polygon).
+
+    Examples
+    --------
+    >>> from pgcad.testing import lshape
+    >>> ring = lshape() - [5, 4]  # an L: its kernel is the corner square
+    >>> fp = Footprints(ring, np.array([len(ring)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(ring)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "pyramidal")
+    >>> kernel_centers(fp, np.array([0]))  # (k, 2) float64
+    array([[-3. , -2.5]])
+    """
     import shapely
 
     out = np.full((len(faces), 2), np.nan)
@@ -472,7 +561,19 @@ def gable_edges(
 
 def overhang_offset(fp: Footprints, dist: F64) -> tuple[F64, B]:
     """Mitred outward offset of every corner by ``dist (k,)``; and per footprint whether
-    the result is a valid polygon with the same corners."""
+    the result is a valid polygon with the same corners.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "hipped")
+    >>> out, ok = overhang_offset(fp, np.array([0.5]))  # (c, 2) float64, (k,) bool
+    >>> out.tolist(), ok.tolist()
+    ([[-2.5, -1.5], [2.5, -1.5], [2.5, 1.5], [-2.5, 1.5]], [True])
+    """
     import shapely
 
     e = fp.uv[fp.nxt] - fp.uv

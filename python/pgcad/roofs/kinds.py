@@ -52,7 +52,21 @@ def prism_soup(fp: Footprints, h: F64, top_part: int) -> Soup:
     """A footprint under a plane: top (lifted rings), walls where the height is > 0,
     bottom. ``h`` is the height per corner ``(c,)``; heights within the weld radius
     (``fp.radius``) are 0. With every height 0 the top face shares the bottom face's
-    points: a closed roof of zero thickness (``flat0``)."""
+    points: a closed roof of zero thickness (``flat0``).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "skillion")
+    >>> from pgcad.roofs.soup import check_soup
+    >>> s = prism_soup(fp, np.array([0.0, 1.0, 1.0, 0.0]), 1)  # (c,): 1 m high on the right
+    >>> _dev, closed, volume = check_soup(s, 1)
+    >>> closed.tolist(), volume.round(9).tolist()
+    ([True], [4.0])
+    """
     C = len(fp.uv)
     zero = h <= fp.weld_radius()[fp.cface]
     h = np.where(zero, 0.0, h)
@@ -103,6 +117,22 @@ def prism_soup(fp: Footprints, h: F64, top_part: int) -> Soup:
 
 
 def skillion_soup(fp: Footprints) -> Soup:
+    """Skillion (shed) roofs: one plane at ``pitch`` sloping along ``direction`` (by
+    default across the longest outer edge), with walls below it.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "skillion")
+    >>> from pgcad.roofs.soup import check_soup
+    >>> s = skillion_soup(fp)  # 45 degrees over the 2 m depth: up to 2 m
+    >>> _dev, closed, volume = check_soup(s, 1)
+    >>> closed.tolist(), volume.round(9).tolist(), round(float(s.pts[:, 2].max()), 9)
+    ([True], [8.0], 2.0)
+    """
     _, ev = longest_outer_edge(fp)
     outward = np.column_stack([ev[:, 1], -ev[:, 0]])  # right normal = outward for CCW
     d = np.where((fp.orient == 1)[:, None], ev, outward)
@@ -122,7 +152,20 @@ def skillion_soup(fp: Footprints) -> Soup:
 
 def flat0_soup(fp: Footprints) -> Soup:
     """Flat roofs of zero thickness: the top face on the bottom face's points (every edge
-    used once in each direction: closed, volume 0). The last fallback, always valid."""
+    used once in each direction: closed, volume 0). The last fallback, always valid.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([0.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "flat")
+    >>> from pgcad.roofs.soup import check_soup
+    >>> _dev, closed, volume = check_soup(flat0_soup(fp), 1)
+    >>> closed.tolist(), volume.tolist()
+    ([True], [0.0])
+    """
     return prism_soup(fp, np.zeros(len(fp.uv)), P_FLAT)
 
 
@@ -131,6 +174,8 @@ def fit_height(s: Soup, height: F64) -> None:
     ``height (k,)`` where given (finite): a uniform scaling along the normal keeps every
     face planar and the roof closed; ``pitch`` then only shapes the roof.
 
+    Examples
+    --------
     >>> from pgcad.roofs.soup import Soup
     >>> s = Soup(np.array([[0, 0, 0.0], [1, 0, 3.0], [5, 0, 2.0]]), np.array([0, 0, 1]),
     ...          np.full(3, -1), np.array([0, 1, 2]), *[np.zeros(0, np.int64)] * 6)
@@ -149,6 +194,22 @@ def fit_height(s: Soup, height: F64) -> None:
 
 
 def flat_soup(fp: Footprints) -> Soup:
+    """Flat roofs: a slab of ``height`` (by default 0.3 m) over the footprint, a flat
+    top and walls (:func:`prism_soup` with one height).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([0.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "flat")
+    >>> s = flat_soup(fp)
+    >>> from pgcad.roofs.soup import check_soup
+    >>> _dev, closed, volume = check_soup(s, 1)
+    >>> closed.tolist(), volume.round(9).tolist(), float(s.pts[:, 2].max())  # 8 m² x 0.3 m
+    ([True], [2.4], 0.3)
+    """
     h = np.where(np.isfinite(fp.height), fp.height, FLAT_HEIGHT)
     return prism_soup(fp, h[fp.cface].astype(float), P_FLAT)
 
@@ -161,7 +222,21 @@ _ONION_Z = np.array([0.0, 0.14, 0.32, 0.52, 0.72, 0.92, 1.1, 1.28, 1.5, 1.9])
 def onion_soup(fp: Footprints) -> tuple[Soup | None, B]:
     """Onion domes over star-shaped single-ring footprints: copies of the ring scaled
     about the centroid (bulging beyond the footprint) stacked to a tip; every band face is
-    a trapezoid (two parallel sides), so planar. Returns ``(soup, ok)`` like pyramids."""
+    a trapezoid (two parallel sides), so planar. Returns ``(soup, ok)`` like pyramids.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "onion")
+    >>> from pgcad.roofs.soup import check_soup
+    >>> s, ok = onion_soup(fp)
+    >>> _dev, closed, volume = check_soup(s, 1)
+    >>> ok.tolist(), closed.tolist(), bool(volume[0] > 8.0)  # bulges beyond the footprint
+    ([True], [True], True)
+    """
     cen, _dmin, ok = star_center(fp, kernel=False)  # a bulb about the centroid only
     if not ok.any():
         return None, ok
@@ -211,7 +286,21 @@ def onion_soup(fp: Footprints) -> tuple[Soup | None, B]:
 
 def pyramid_soup(fp: Footprints) -> tuple[Soup | None, B]:
     """Pyramids over star-shaped single-ring footprints; returns ``(soup, ok)`` where
-    ``ok (k,)`` marks the footprints built (the soup holds only those, renumbered)."""
+    ``ok (k,)`` marks the footprints built (the soup holds only those, renumbered).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "pyramidal")
+    >>> from pgcad.roofs.soup import check_soup
+    >>> s, ok = pyramid_soup(fp)  # 45 degrees: the apex 1 m up
+    >>> _dev, closed, volume = check_soup(s, 1)
+    >>> ok.tolist(), closed.tolist(), volume.round(6).tolist()  # 8 m² x 1 m / 3
+    ([True], [True], [2.666667])
+    """
     apex, dmin, ok = star_center(fp)
     if not ok.any():
         return None, ok
@@ -248,7 +337,19 @@ def pyramid_soup(fp: Footprints) -> tuple[Soup | None, B]:
 
 
 def profile(fp: Footprints, tmax: F64) -> tuple[F64, F64]:
-    """Breakpoints ``T (k, K)`` in skeleton time and heights ``H (k, K)`` of the kind."""
+    """Breakpoints ``T (k, K)`` in skeleton time and heights ``H (k, K)`` of the kind.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "gambrel")
+    >>> T, H = profile(fp, np.array([1.0]))  # (k, K): a steep lower and a flat upper slope
+    >>> T.tolist(), H.round(6).tolist()
+    ([[0.0, 0.5, 1.0]], [[0.0, 0.5, 0.707107]])
+    """
     kind = fp.kind
     s = np.tan(np.radians(fp.pitch))
     given = np.isfinite(fp.height)
@@ -275,7 +376,19 @@ def profile(fp: Footprints, tmax: F64) -> tuple[F64, F64]:
 
 
 def edge_weights(fp: Footprints) -> tuple[F64, B]:
-    """Edge weights of the kind and, per footprint, whether a gable end was found."""
+    """Edge weights of the kind and, per footprint, whether a gable end was found.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "gabled")
+    >>> w, found = edge_weights(fp)  # gable ends (weight 0) on the short sides
+    >>> w.tolist(), found.tolist()
+    ([1.0, 0.0, 1.0, 0.0], [True])
+    """
     C = len(fp.uv)
     w = np.ones(C)
     if fp.kind not in GABLE_FAMILY:
@@ -301,7 +414,20 @@ def skeleton_soup(
     """Roofs of a skeleton kind (``fp.kind``) with the edge ``weights`` of
     :func:`edge_weights` (computed when not given); returns ``(soup, skeleton status (k,),
     gable found (k,), broken (k,))`` (broken: the half-hip's upper part could not be
-    built)."""
+    built).
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "gabled")
+    >>> from pgcad.roofs.soup import check_soup
+    >>> s, status, gable, broken = skeleton_soup(fp)  # 45 degrees: the ridge 1 m up
+    >>> status.tolist(), gable.tolist(), broken.tolist(), check_soup(s, 1)[2].round(9).tolist()
+    ([0], [True], [False], [4.0])
+    """
     w, found = edge_weights(fp) if weights is None else weights
     sk = run_skeleton(fp.uv, fp.L, fp.rings_per_face, w)
     C = len(fp.uv)

@@ -121,6 +121,8 @@ PART_NAMES = np.array(["Bottom", "Slope", "Gable", "Flat", "Wall"], dtype=object
 def public_kind(kind: str) -> str:
     """The public name of a kind (internal kinds ``onion~`` and ``flat0`` included).
 
+    Examples
+    --------
     >>> public_kind("flat0"), public_kind("onion~"), public_kind("gabled")
     ('flat', 'onion', 'gabled')
     """
@@ -228,6 +230,8 @@ class Roof:
     def pitch_or_default(self) -> float:
         """The pitch in degrees (the kind's default when not given).
 
+        Examples
+        --------
         >>> Roof("mansard").pitch_or_default()
         70.0
         """
@@ -238,6 +242,8 @@ def as_roof(v: Any) -> Roof:
     """A :class:`Roof` from a Roof, a kind string, a dict of its fields, or None/NaN
     (no ``roof:shape``: flat, as in OSM).
 
+    Examples
+    --------
     >>> as_roof("hip").kind, as_roof(None).kind, as_roof({"kind": "dome"}).kind
     ('hipped', 'flat', 'dome')
     """

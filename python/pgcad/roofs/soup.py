@@ -81,6 +81,16 @@ class Pieces:
     ring_len, face_roof, part, face_corner, face_src : (f,) int64
         Per face: its corner count, roof, part code, the footprint corner of the edge it
         comes from (-1 none) and the id of the skeleton face it is a piece of.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.soup import Pieces
+    >>> P = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 1]], float)  # x, y, t
+    >>> pc = Pieces(P, np.zeros(5, np.int64), np.array([0, 1, 2, 3, -1]),  # 4 hip triangles
+    ...             np.array([0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4]), np.full(4, 3),
+    ...             np.zeros(4, np.int64), np.ones(4, np.int64), np.arange(4), np.arange(4))
+    >>> len(pc.ring_len), pc.pts.shape, int((pc.pt_corner >= 0).sum())
+    (4, (5, 3), 4)
     """
 
     pts: F64
@@ -95,7 +105,18 @@ class Pieces:
 
     def faces(self, idx: I64, corners: I64, ring_len: I64) -> Pieces:
         """The same points with faces ``corners``/``ring_len`` whose per-face data is
-        that of the faces ``idx``."""
+        that of the faces ``idx``.
+
+        Examples
+        --------
+        >>> P = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 1]], float)  # x, y, t
+        >>> pc = Pieces(P, np.zeros(5, np.int64), np.array([0, 1, 2, 3, -1]),  # 4 hip triangles
+        ...             np.array([0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4]), np.full(4, 3),
+        ...             np.zeros(4, np.int64), np.ones(4, np.int64), np.arange(4), np.arange(4))
+        >>> one = pc.faces(np.array([2]), pc.corners[6:9], np.array([3]))  # the third triangle
+        >>> one.corners.tolist(), one.face_corner.tolist(), len(one.pts)  # same points
+        ([2, 3, 4], [2], 5)
+        """
         return Pieces(
             self.pts,
             self.pt_roof,
@@ -111,7 +132,19 @@ class Pieces:
 
 def bottom_faces(fp: Footprints, base_pt: int) -> tuple[I64, I64, I64]:
     """Reversed footprint rings: ``(corners, ring_len, face_rings)`` with point ids
-    ``base_pt + corner``."""
+    ``base_pt + corner``.
+
+    Examples
+    --------
+    >>> from pgcad.roofs.footprint import Footprints
+    >>> rect = np.array([[-2, -1], [2, -1], [2, 1], [-2, 1]], float)  # (c, 2): 4 m x 2 m
+    >>> fp = Footprints(rect, np.array([len(rect)]), np.array([0]), np.array([0]),
+    ...                 np.arange(len(rect)), 1, np.array([45.0]), np.array([np.nan]),
+    ...                 np.full((1, 2), np.nan), np.zeros(1, np.int8), "hipped")
+    >>> corners, ring_len, face_rings = bottom_faces(fp, 10)  # point ids from 10
+    >>> corners.tolist(), ring_len.tolist(), face_rings.tolist()
+    ([10, 13, 12, 11], [4], [1])
+    """
     c = np.arange(len(fp.uv))
     rev = fp.ring_start[fp.cring] + (fp.L[fp.cring] - fp.j) % fp.L[fp.cring]
     # rings ordered by face, as the footprint's rings already are
@@ -119,7 +152,21 @@ def bottom_faces(fp: Footprints, base_pt: int) -> tuple[I64, I64, I64]:
 
 
 def concat_soups(soups: list[Soup]) -> Soup:
-    """The soups one after the other (point ids shifted)."""
+    """The soups one after the other (point ids shifted).
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> def box(x, roof):
+    ...     return Soup(np.vstack([sq, sq + [0, 0, 1]]) + [x, 0, 0], np.full(8, roof),
+    ...                 np.full(8, -1), np.ravel(rings), np.full(6, 4), np.ones(6, np.int64),
+    ...                 np.full(6, roof), np.ones(6, np.int64), np.full(6, -1), np.arange(6))
+    >>> s = concat_soups([box(0, 0), box(5, 1)])  # roof ids are the soups' own
+    >>> len(s.pts), int(s.corners.max()), check_soup(s, 2)[1].tolist()
+    (16, 15, [True, True])
+    """
     if len(soups) == 1:
         return soups[0]
     offp = 0
@@ -138,7 +185,15 @@ def concat_soups(soups: list[Soup]) -> Soup:
 
 def newell(pts: F64, corners: I64, ring_len: I64) -> tuple[F64, I64]:
     """Vector area of each ring ``(r, 3)`` (fan from its first corner) and the ring of
-    each corner ``(c,)``."""
+    each corner ``(c,)``.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], float)
+    >>> area, ring = newell(sq, np.arange(4), np.array([4]))  # (r, 3), (c,)
+    >>> area.tolist(), ring.tolist()
+    ([[0.0, 0.0, 4.0]], [0, 0, 0, 0])
+    """
     R = len(ring_len)
     cring = np.repeat(np.arange(R), ring_len)
     p = pts[corners]
@@ -154,7 +209,20 @@ def check_soup(s: Soup, k: int) -> tuple[F64, B, F64]:
     """One pass of the Rust core over the roofs of a soup (``_core.check_polyhedra``):
     per ring the largest distance of a corner from its plane ``(r,)``, per roof whether
     it is closed (every directed edge once, its reverse once) ``(k,)`` and its volume
-    ``(k,)``."""
+    ``(k,)``.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> s = Soup(np.vstack([sq, sq + [0, 0, 2]]), np.zeros(8, np.int64), np.full(8, -1),
+    ...          np.ravel(rings), np.full(6, 4), np.ones(6, np.int64), np.zeros(6, np.int64),
+    ...          np.ones(6, np.int64), np.full(6, -1), np.arange(6))
+    >>> deviation, closed, volume = check_soup(s, 1)  # (r,), (k,), (k,)
+    >>> float(deviation.max()), closed.tolist(), volume.round(12).tolist()
+    (0.0, [True], [2.0])
+    """
     if len(s.corners) == 0:
         return np.zeros(0), np.ones(k, dtype=bool), np.zeros(k)
     dev, closed, vol = _core.check_polyhedra(
@@ -171,7 +239,22 @@ def check_soup(s: Soup, k: int) -> tuple[F64, B, F64]:
 def validate(s: Soup, k: int, scale: F64, check: tuple[F64, B, F64] | None = None) -> B:
     """Per roof ``(k,)``: closed (every directed edge once, its reverse once) and positive
     volume. (Planarity is ensured by :func:`planar`, which runs before; ``check`` is its
-    :func:`check_soup` of this soup, if it made one.)"""
+    :func:`check_soup` of this soup, if it made one.)
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> s = Soup(np.vstack([sq, sq + [0, 0, 1]]), np.zeros(8, np.int64), np.full(8, -1),
+    ...          np.ravel(rings), np.full(6, 4), np.ones(6, np.int64), np.zeros(6, np.int64),
+    ...          np.ones(6, np.int64), np.full(6, -1), np.arange(6))
+    >>> validate(s, 1, np.array([1.0])).tolist()
+    [True]
+    >>> s.corners = np.ravel([r[::-1] for r in rings])  # inside out: negative volume
+    >>> validate(s, 1, np.array([1.0])).tolist()
+    [False]
+    """
     if len(s.corners) == 0:
         return np.ones(k, dtype=bool)
     _dev, closed, vol = check_soup(s, k) if check is None else check
@@ -182,7 +265,14 @@ def cluster(pts: F64, group: I64, r: F64) -> I64:
     """Cluster labels ``(n,)``: points of one group (``>= 0``; negative: alone) closer than
     ``r`` (per point, in every coordinate) share a label (the smallest member index),
     transitively; one sweep of the Rust core over each group sorted by x
-    (``_core.weld_clusters``)."""
+    (``_core.weld_clusters``).
+
+    Examples
+    --------
+    >>> pts = np.array([[0, 0, 0], [1e-9, 0, 0], [1, 0, 0]], float)
+    >>> cluster(pts, np.zeros(3, np.int64), np.full(3, 1e-6)).tolist()  # (n,) int64
+    [0, 0, 2]
+    """
     return np.asarray(
         _core.weld_clusters(
             np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
@@ -195,7 +285,23 @@ def cluster(pts: F64, group: I64, r: F64) -> I64:
 
 def weld(s: Soup, radius: F64) -> Soup:
     """Merge the points of one roof closer than its ``radius (k,)`` in every coordinate,
-    drop repeated ring corners and rings (faces) left with fewer than three."""
+    drop repeated ring corners and rings (faces) left with fewer than three.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> rings[2][0] = 8  # a ninth point, 1e-9 from point 0: the box is not closed
+    >>> pts = np.vstack([sq, sq + [0, 0, 1], [[1e-9, 0, 0]]])
+    >>> s = Soup(pts, np.zeros(9, np.int64), np.full(9, -1), np.ravel(rings), np.full(6, 4),
+    ...          np.ones(6, np.int64), np.zeros(6, np.int64), np.ones(6, np.int64),
+    ...          np.full(6, -1), np.arange(6))
+    >>> check_soup(s, 1)[1].tolist(), check_soup(weld(s, np.array([1e-6])), 1)[1].tolist()
+    ([False], [True])
+    >>> len(weld(s, np.array([1e-6])).pts)
+    8
+    """
     if len(s.pts) == 0:
         return s
     r = radius[s.pt_roof]
@@ -242,7 +348,22 @@ def planar(s: Soup, scale: F64) -> tuple[Soup, tuple[F64, B, F64] | None]:
     """Triangulate the single-ring faces whose corners are more than ``1e-10`` of the
     roof size off their plane (skeleton nodes carry ~1e-12 relative noise; the kernel
     assumes planar faces). Triangles keep their face's part, side and source. Also returns
-    the :func:`check_soup` of the result when nothing was triangulated (else ``None``)."""
+    the :func:`check_soup` of the result when nothing was triangulated (else ``None``).
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> pts = np.vstack([sq, sq + [0, 0, 1]])
+    >>> pts[6, 2] = 1.5  # lift one top corner: the top is no longer planar
+    >>> s = Soup(pts, np.zeros(8, np.int64), np.full(8, -1), np.ravel(rings), np.full(6, 4),
+    ...          np.ones(6, np.int64), np.zeros(6, np.int64), np.ones(6, np.int64),
+    ...          np.full(6, -1), np.arange(6))
+    >>> out, check = planar(s, np.array([1.0]))
+    >>> len(s.ring_len), len(out.ring_len), check is None  # the top: two triangles
+    (6, 7, True)
+    """
     if len(s.corners) == 0:
         return s, None
     k = len(scale)
@@ -279,7 +400,21 @@ def planar(s: Soup, scale: F64) -> tuple[Soup, tuple[F64, B, F64] | None]:
 
 
 def keep_roofs(s: Soup, keep: B) -> Soup:
-    """The soup restricted to roofs ``keep (k,)``, renumbered 0..keep.sum()."""
+    """The soup restricted to roofs ``keep (k,)``, renumbered 0..keep.sum().
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    >>> rings = [[3, 2, 1, 0], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+    ...          [3, 0, 4, 7]]
+    >>> def box(x, roof):
+    ...     return Soup(np.vstack([sq, sq + [0, 0, 1]]) + [x, 0, 0], np.full(8, roof),
+    ...                 np.full(8, -1), np.ravel(rings), np.full(6, 4), np.ones(6, np.int64),
+    ...                 np.full(6, roof), np.ones(6, np.int64), np.full(6, -1), np.arange(6))
+    >>> s = keep_roofs(concat_soups([box(0, 0), box(5, 1)]), np.array([False, True]))
+    >>> len(s.pts), int(s.pt_roof.max()), float(s.pts[:, 0].min())  # the second box: roof 0
+    (8, 0, 5.0)
+    """
     newid = np.cumsum(keep) - 1
     fk = keep[s.face_roof]
     ring_face = np.repeat(np.arange(len(s.face_rings)), s.face_rings)
@@ -302,7 +437,15 @@ def keep_roofs(s: Soup, keep: B) -> Soup:
 
 
 def triangulate(pts: F64, corners: I64, ring_len: I64) -> tuple[I64, I64]:
-    """Triangles of planar faces: ``(tri (t, 3) point ids, tri_face (t,))``."""
+    """Triangles of planar faces: ``(tri (t, 3) point ids, tri_face (t,))``.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], float)
+    >>> tri, tri_face = triangulate(sq, np.arange(4), np.array([4]))
+    >>> tri.tolist(), tri_face.tolist()  # (t, 3), (t,)
+    ([[0, 1, 2], [0, 2, 3]], [0, 0])
+    """
     va, cring = newell(pts, corners, ring_len)
     ax = np.argmax(np.abs(va), axis=1)
     keep = [np.array([1, 2]), np.array([2, 0]), np.array([0, 1])]
