@@ -80,7 +80,7 @@ def _ask_for_module(w: Any) -> None:
 def test_show_gives_a_widget_with_the_model_as_bytes(glb: Path) -> None:
     w = viewer.show(glb, height=300, color_by="kind", camera=(10, 20, 1.2))
     assert isinstance(w, anywidget.AnyWidget)
-    assert w.glb == glb.read_bytes() and isinstance(w.glb, bytes)
+    assert w.glb == glb.read_bytes() and isinstance(w.glb, bytes) and w.data == w.glb
     assert (w.height, w.color_by) == (300, "kind")
     assert w.camera == {"azimuth": 10.0, "elevation": 20.0, "distance": 1.2}
     from ipywidgets.widgets.widget import _remove_buffers

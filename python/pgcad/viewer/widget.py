@@ -95,7 +95,7 @@ def widget_class() -> type[Any]:
     (int), ``camera`` (dict or None), ``color_by`` (str) and ``background`` (str) are
     synced with the view, so assigning one (``w.color_by = "kind"``) updates the view.
     ``w.html()`` and ``w.save(path)`` give the standalone offline page of the same model
-    (:class:`pgcad.viewer.InlineViewer`).
+    (:class:`pgcad.viewer.InlineViewer`); ``w.data`` is the model's GLB bytes.
 
     Returns
     -------
@@ -109,9 +109,14 @@ def widget_class() -> type[Any]:
 
     Examples
     --------
-    >>> ModelWidget = widget_class()  # doctest: +SKIP
-    >>> w = ModelWidget(open("model.glb", "rb").read(), color_by="kind")  # doctest: +SKIP
-    >>> w  # in a notebook cell: the interactive view  # doctest: +SKIP
+    >>> import pgcad
+    >>> from pgcad.viewer import model_bytes
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> if HAVE_ANYWIDGET:  # pip install 'pgcad[notebook]'
+    ...     w = widget_class()(model_bytes(pgcad.ShapeList([f])), color_by="kind")
+    ...     assert w.glb[:4] == b"glTF" and w.color_by == "kind" and w.height == 480
+    ...     w.color_by = "material"  # the view follows
     """
     try:
         import anywidget
@@ -161,6 +166,11 @@ def widget_class() -> type[Any]:
                     self.send({"type": MODULE_MESSAGE, "error": str(exc)})
                     return
                 self.send({"type": MODULE_MESSAGE}, buffers=[module])
+
+        @property
+        def data(self) -> bytes:
+            """The model's GLB bytes (``glb``; as :attr:`InlineViewer.data`)."""
+            return bytes(self.glb)
 
         def html(self) -> str:
             """Return the standalone offline HTML page of this model."""
