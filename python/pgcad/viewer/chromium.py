@@ -136,9 +136,12 @@ class HeadlessChromium:
 
         Examples
         --------
-        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
-        ...     b.send("Browser.getVersion")["product"].startswith("Chrome/")
-        True
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         version = b.send("Browser.getVersion")
+        ...         assert "Chrome" in version["product"] and version["protocolVersion"]
         """
         self._next_id += 1
         mid = self._next_id
@@ -172,10 +175,12 @@ class HeadlessChromium:
 
         Examples
         --------
-        >>> with HeadlessChromium("/usr/bin/chromium", size=(320, 240)) as b:  # doctest: +SKIP
-        ...     b.resize((200, 100))
-        ...     b.evaluate("[innerWidth, innerHeight]")
-        [200, 100]
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS, size=(320, 240)) as b:
+        ...         b.resize((200, 100))
+        ...         assert b.evaluate("[innerWidth, innerHeight]") == [200, 100]
         """
         w, h = (int(v) for v in size)
         self.send(
@@ -191,11 +196,13 @@ class HeadlessChromium:
 
         Examples
         --------
-        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
-        ...     b.navigate("data:text/html,<p>hi</p>")
-        ...     b.wait_for("document.body && document.body.textContent")
-        ...     b.evaluate("document.body.textContent")
-        'hi'
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         b.navigate("data:text/html,<p>hi</p>")
+        ...         b.wait_for("document.body && document.body.textContent")
+        ...         assert b.evaluate("document.body.textContent") == "hi"
         """
         res = self.send("Page.navigate", url=url)
         if res.get("errorText"):
@@ -211,9 +218,11 @@ class HeadlessChromium:
 
         Examples
         --------
-        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
-        ...     b.evaluate("new Promise((ok) => setTimeout(() => ok(6 * 7), 10))")
-        42
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         assert b.evaluate("new Promise((ok) => setTimeout(() => ok(6 * 7), 10))") == 42
         """
         res = self.send(
             "Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True
@@ -234,9 +243,12 @@ class HeadlessChromium:
 
         Examples
         --------
-        >>> with HeadlessChromium("/usr/bin/chromium") as b:  # doctest: +SKIP
-        ...     b.navigate("data:text/html,<script>setTimeout(() => done = true, 50)</script>")
-        ...     b.wait_for("window.done === true", timeout=10)  # no error: it became true
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         b.navigate("data:text/html,<script>setTimeout(() => done = true, 50)</script>")
+        ...         b.wait_for("window.done === true", timeout=10)  # no error: it became true
         """
         limit = self.timeout if timeout is None else float(timeout)
         deadline = time.monotonic() + limit
@@ -250,8 +262,12 @@ class HeadlessChromium:
 
         Examples
         --------
-        >>> b = HeadlessChromium("/usr/bin/chromium")  # doctest: +SKIP
-        >>> b.close()  # ends the browser, removes its profile  # doctest: +SKIP
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     b = HeadlessChromium(exe, CHROMIUM_ARGS)
+        ...     b.close()  # ends the browser, removes its profile
+        ...     b.close()  # again: nothing left to do
         """
         with contextlib.suppress(ViewerError, OSError):
             if self._proc.poll() is None:

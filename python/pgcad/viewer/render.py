@@ -168,10 +168,16 @@ class Renderer:
 
         Examples
         --------
-        >>> with ViewerServer("m.glb") as s, Renderer(engine="playwright") as r:  # doctest: +SKIP
-        ...     page = r.open(s.url, (800, 600))
-        ...     keys = page.evaluate("pgcadViewer.labelKeys()")
-        ...     page.close()
+        >>> import importlib.util, tempfile, pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> f.add_label(Kind="roof")
+        >>> glb = pgcad.io.write(Path(tempfile.mkdtemp()) / "tri.glb", pgcad.ShapeList([f]))
+        >>> if find_chromium() and importlib.util.find_spec("playwright"):
+        ...     with ViewerServer(glb) as s, Renderer(engine="playwright") as r:
+        ...         page = r.open(s.url, (320, 240))
+        ...         assert page.evaluate("pgcadViewer.labelKeys()") == ["Kind"]
+        ...         page.close()
         """
         w, h = (int(v) for v in size)
         page = self.browser.new_page(viewport={"width": w, "height": h}, device_scale_factor=1)
@@ -226,9 +232,16 @@ class Renderer:
 
         Examples
         --------
-        >>> with Renderer() as r:  # one browser, many pictures  # doctest: +SKIP
-        ...     for az in (0, 90, 180, 270):
-        ...         _ = r.render("model.glb", f"view-{az}.png", size=(640, 480), camera=(az, 30, 1))
+        >>> import tempfile, pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> d = Path(tempfile.mkdtemp())
+        >>> glb = pgcad.io.write(d / "tri.glb", pgcad.ShapeList([f]))
+        >>> if find_chromium():  # one browser, many pictures
+        ...     with Renderer() as r:
+        ...         for az in (0, 90):
+        ...             out = r.render(glb, d / f"{az}.png", size=(160, 120), camera=(az, 60, 1))
+        ...             assert out.read_bytes()[1:4] == b"PNG"
         """
         w, h = (int(v) for v in size)
         if w <= 0 or h <= 0 or w > 8192 or h > 8192:
@@ -266,9 +279,10 @@ class Renderer:
 
         Examples
         --------
-        >>> r = Renderer()  # doctest: +SKIP
-        >>> _ = r.render("model.glb", "model.png")  # doctest: +SKIP
-        >>> r.close()  # the browser process ends; `with Renderer() as r:` does it  # doctest: +SKIP
+        >>> if find_chromium():
+        ...     r = Renderer()
+        ...     r.close()  # the browser process ends; `with Renderer() as r:` does it
+        ...     r.close()  # closing again does nothing
         """
         if self._cdp is not None:
             self._cdp.close()
@@ -354,8 +368,14 @@ def render(
 
     Examples
     --------
-    >>> render("model.glb", "model.png", size=(800, 600), color_by="kind")  # doctest: +SKIP
-    PosixPath('model.png')
+    >>> import tempfile, pgcad, pgcad.io
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> d = Path(tempfile.mkdtemp())
+    >>> glb = pgcad.io.write(d / "tri.glb", pgcad.ShapeList([f]))
+    >>> if find_chromium():  # the example runs where a Chromium is installed
+    ...     out = render(glb, d / "tri.png", size=(160, 120), camera=(0, 90, 1))
+    ...     assert out == d / "tri.png" and out.read_bytes()[1:4] == b"PNG"
     """
     if not Path(path).is_file():
         raise ViewerError(f"no such model file: {path}")
