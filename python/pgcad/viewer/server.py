@@ -292,11 +292,15 @@ def serve(
     pgcad viewer: http://127.0.0.1:...
     """
     server = ViewerServer(path, port=port, camera=camera, color_by=color_by, verbose=verbose)
-    print(f"pgcad viewer: {server.url}  (model {server.model.source.name}; Ctrl-C to stop)")
-    sys.stdout.flush()
-    if open_browser:
-        threading.Timer(0.2, webbrowser.open, args=(server.url,)).start()
+    # From here on a signal (Ctrl-C, or SIGTERM unwinding through pgcad.cli) may arrive at
+    # any point, also just after the URL is printed: the converted model is removed then too.
     try:
+        print(f"pgcad viewer: {server.url}  (model {server.model.source.name}; Ctrl-C to stop)")
+        sys.stdout.flush()
+        if open_browser:
+            threading.Timer(0.2, webbrowser.open, args=(server.url,)).start()
         server.serve_forever()
     except KeyboardInterrupt:
         print("\npgcad viewer: stopped")
+    finally:
+        server.stop()
