@@ -133,6 +133,15 @@ class HeadlessChromium:
         ------
         ViewerError
             If the browser replies with an error, exits, or does not reply in time.
+
+        Examples
+        --------
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         version = b.send("Browser.getVersion")
+        ...         assert "Chrome" in version["product"] and version["protocolVersion"]
         """
         self._next_id += 1
         mid = self._next_id
@@ -162,7 +171,17 @@ class HeadlessChromium:
             return dict(reply.get("result", {}))
 
     def resize(self, size: tuple[int, int]) -> None:
-        """Set the viewport to ``(width, height)`` CSS pixels, device scale factor 1."""
+        """Set the viewport to ``(width, height)`` CSS pixels, device scale factor 1.
+
+        Examples
+        --------
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS, size=(320, 240)) as b:
+        ...         b.resize((200, 100))
+        ...         assert b.evaluate("[innerWidth, innerHeight]") == [200, 100]
+        """
         w, h = (int(v) for v in size)
         self.send(
             "Emulation.setDeviceMetricsOverride",
@@ -173,7 +192,18 @@ class HeadlessChromium:
         )
 
     def navigate(self, url: str) -> None:
-        """Load ``url`` in the page (returns when the navigation has started)."""
+        """Load ``url`` in the page (returns when the navigation has started).
+
+        Examples
+        --------
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         b.navigate("data:text/html,<p>hi</p>")
+        ...         b.wait_for("document.body && document.body.textContent")
+        ...         assert b.evaluate("document.body.textContent") == "hi"
+        """
         res = self.send("Page.navigate", url=url)
         if res.get("errorText"):
             raise ViewerError(f"could not load {url}: {res['errorText']}")
@@ -185,6 +215,14 @@ class HeadlessChromium:
         ------
         ViewerError
             If the expression throws.
+
+        Examples
+        --------
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         assert b.evaluate("new Promise((ok) => setTimeout(() => ok(6 * 7), 10))") == 42
         """
         res = self.send(
             "Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True
@@ -202,6 +240,15 @@ class HeadlessChromium:
         ------
         ViewerError
             If it is still falsy after ``timeout`` seconds (default: the browser's).
+
+        Examples
+        --------
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     with HeadlessChromium(exe, CHROMIUM_ARGS) as b:
+        ...         b.navigate("data:text/html,<script>setTimeout(() => done = true, 50)</script>")
+        ...         b.wait_for("window.done === true", timeout=10)  # no error: it became true
         """
         limit = self.timeout if timeout is None else float(timeout)
         deadline = time.monotonic() + limit
@@ -211,7 +258,17 @@ class HeadlessChromium:
             time.sleep(0.05)
 
     def close(self) -> None:
-        """End the browser and remove its temporary profile."""
+        """End the browser and remove its temporary profile.
+
+        Examples
+        --------
+        >>> from pgcad.viewer import CHROMIUM_ARGS, find_chromium
+        >>> exe = find_chromium()  # the examples run where a Chromium is installed
+        >>> if exe:
+        ...     b = HeadlessChromium(exe, CHROMIUM_ARGS)
+        ...     b.close()  # ends the browser, removes its profile
+        ...     b.close()  # again: nothing left to do
+        """
         with contextlib.suppress(ViewerError, OSError):
             if self._proc.poll() is None:
                 self._session = None

@@ -51,6 +51,12 @@ def find_chromium() -> str | None:
 
     ``$PGCAD_CHROMIUM`` wins, then Debian's ``/usr/bin/chromium`` and a few usual
     names on ``PATH``.
+
+    Examples
+    --------
+    >>> exe = find_chromium()
+    >>> exe is None or os.access(exe, os.X_OK)
+    True
     """
     env = os.environ.get("PGCAD_CHROMIUM")
     if env:
@@ -159,6 +165,19 @@ class Renderer:
         -------
         playwright.sync_api.Page
             The page; the caller closes it.
+
+        Examples
+        --------
+        >>> import importlib.util, tempfile, pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> f.add_label(Kind="roof")
+        >>> glb = pgcad.io.write(Path(tempfile.mkdtemp()) / "tri.glb", pgcad.ShapeList([f]))
+        >>> if find_chromium() and importlib.util.find_spec("playwright"):
+        ...     with ViewerServer(glb) as s, Renderer(engine="playwright") as r:
+        ...         page = r.open(s.url, (320, 240))
+        ...         assert page.evaluate("pgcadViewer.labelKeys()") == ["Kind"]
+        ...         page.close()
         """
         w, h = (int(v) for v in size)
         page = self.browser.new_page(viewport={"width": w, "height": h}, device_scale_factor=1)
@@ -209,7 +228,21 @@ class Renderer:
         *,
         background: str | None = None,
     ) -> Path:
-        """Render ``path`` to ``out_png``; see :func:`render`."""
+        """Render ``path`` to ``out_png``; see :func:`render`.
+
+        Examples
+        --------
+        >>> import tempfile, pgcad, pgcad.io
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+        ...                           closed=True))
+        >>> d = Path(tempfile.mkdtemp())
+        >>> glb = pgcad.io.write(d / "tri.glb", pgcad.ShapeList([f]))
+        >>> if find_chromium():  # one browser, many pictures
+        ...     with Renderer() as r:
+        ...         for az in (0, 90):
+        ...             out = r.render(glb, d / f"{az}.png", size=(160, 120), camera=(az, 60, 1))
+        ...             assert out.read_bytes()[1:4] == b"PNG"
+        """
         w, h = (int(v) for v in size)
         if w <= 0 or h <= 0 or w > 8192 or h > 8192:
             raise ValueError(f"size must be between 1 and 8192 pixels, not {size}")
@@ -242,7 +275,15 @@ class Renderer:
         return out
 
     def close(self) -> None:
-        """Close the browser."""
+        """Close the browser.
+
+        Examples
+        --------
+        >>> if find_chromium():
+        ...     r = Renderer()
+        ...     r.close()  # the browser process ends; `with Renderer() as r:` does it
+        ...     r.close()  # closing again does nothing
+        """
         if self._cdp is not None:
             self._cdp.close()
             return
@@ -324,6 +365,17 @@ def render(
     ViewerError
         If Chromium (or Playwright, for that engine) is missing, the model cannot be loaded, or
         ``color_by`` is not a label key of the model.
+
+    Examples
+    --------
+    >>> import tempfile, pgcad, pgcad.io
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(0, 1)],
+    ...                           closed=True))
+    >>> d = Path(tempfile.mkdtemp())
+    >>> glb = pgcad.io.write(d / "tri.glb", pgcad.ShapeList([f]))
+    >>> if find_chromium():  # the example runs where a Chromium is installed
+    ...     out = render(glb, d / "tri.png", size=(160, 120), camera=(0, 90, 1))
+    ...     assert out == d / "tri.png" and out.read_bytes()[1:4] == b"PNG"
     """
     if not Path(path).is_file():
         raise ViewerError(f"no such model file: {path}")
