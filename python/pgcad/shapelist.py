@@ -219,7 +219,11 @@ class ShapeList:
             return "ShapeList([])"
         counts = np.bincount(self._types, minlength=7)
         parts = ", ".join(f"{ShapeType(t).name}: {c}" for t, c in enumerate(counts) if c)
-        return f"ShapeList({len(self)} shapes; {parts})"
+        keys = self._model.labels.keys_of(self._types, self._idx) if self._model else []
+        if len(keys) > 8:
+            keys = [*keys[:8], f"... {len(keys) - 8} more"]
+        labels = f"; labels: {', '.join(keys)}" if keys else ""
+        return f"ShapeList({len(self)} shapes; {parts}{labels})"
 
     # -- combination --------------------------------------------------------------
     def _model_with(self, other: ShapeList) -> Model | None:

@@ -562,6 +562,35 @@ class LabelStore:
             np.concatenate(tok_p)[order],
         )
 
+    def keys_of(self, types: NDArray[np.int8], idx: NDArray[np.int64]) -> list[str]:
+        """The label keys that any of many shapes has a value for, sorted.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> a.add_label(Kind="post"); b.add_label(Level=2)
+        >>> m.labels.keys_of(np.array([0], np.int8), np.array([0]))
+        ['Kind']
+        """
+        types = np.asarray(types)
+        idx = np.asarray(idx, dtype=np.int64)
+        found: set[str] = set()
+        for t in np.unique(types).tolist():
+            sub = idx[types == t]
+            for b in self.of_type(int(t)):
+                if b.n == 0 or not b.cols:
+                    continue
+                _hit, rows = b.hits(sub)
+                if not len(rows):
+                    continue
+                e, rr = b.entries()
+                rr = rows if rr is None else rr[rows]
+                ent, _owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+                found.update(e.keys[c] for c in np.unique(e.col[ent]).tolist())
+        return sorted(found)
+
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape.
 

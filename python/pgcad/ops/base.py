@@ -200,7 +200,7 @@ class Operation:
         >>> out = pgcad.FaceExtrusion("E", [sq, tri]).set_condition(pgcad.F.area > 1).set_value(3.0)
         >>> out = out.apply()  # ignored (tri), operated original (sq), created shell
         >>> out, out[0] == tri, out[1] == sq
-        (ShapeList(3 shapes; FACE: 2, SHELL: 1), True, True)
+        (ShapeList(3 shapes; FACE: 2, SHELL: 1; labels: Operation), True, True)
         """
         s = self.shapes
         if not len(s):

@@ -142,7 +142,7 @@ def extrude_faces(
     >>> up = np.array([[0.0, 0.0, 2.0]])  # (k, 3) float64
     >>> shells = extrude_faces(pgcad.ShapeList([sq]), up, {"Operation": "X"})
     >>> shells, shells.volumes.tolist(), shells.first.is_closed
-    (ShapeList(1 shapes; SHELL: 1), [8.0], True)
+    (ShapeList(1 shapes; SHELL: 1; labels: Operation), [8.0], True)
     """
     m = selected.model
     faces = selected.indices
