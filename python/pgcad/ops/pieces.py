@@ -18,13 +18,13 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import offsets_from_lengths
 from pgcad.build import faces_from_rings
-from pgcad.geometry import face_corners, face_plane_coords
+from pgcad.geometry import face_corners, face_plane_coords, ring_next, wire_geometry
 from pgcad.labels import array_column, const_column
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["FacePlanes", "build_pieces", "face_planes", "label_pieces"]
+__all__ = ["FacePlanes", "build_pieces", "face_planes", "label_pieces", "trusted_faces"]
 
 
 @dataclass
@@ -206,3 +206,56 @@ def label_pieces(
         for k, v in columns.items()
     }
     model.labels.add_columns(FACE, idx, cols)
+
+
+def trusted_faces(
+    model: Model,
+    positions: NDArray[np.float64],
+    ring_lengths: NDArray[np.int64],
+    rings_per_face: NDArray[np.int64],
+) -> ShapeList:
+    """Faces from flat ring corners that are valid by construction (no validation pass).
+
+    The bulk grammar operations build pieces whose validity follows from their
+    construction (axis-aligned rectangles in a valid face's plane, quads between two
+    such rings); they skip :func:`pgcad.build.faces_from_rings`'s checks, which cost
+    about ten times the building itself. Holes must already run against their outer
+    ring. Anything else goes through :func:`pgcad.build.faces_from_rings`.
+
+    Parameters
+    ----------
+    model : Model
+        Where the faces are built.
+    positions : (c, 3) float64
+        Ring corners, ring after ring (no repeated closing point).
+    ring_lengths : (r,) int64
+        Corners per ring (>= 3).
+    rings_per_face : (k,) int64
+        Rings per face (the outer ring first).
+
+    Returns
+    -------
+    ShapeList
+        The new faces, in order.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     sq = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]], float)
+    ...     fs = trusted_faces(m, sq, np.array([4]), np.array([1]))
+    >>> fs.areas.tolist(), m.f_normal.view()[fs.indices].tolist()
+    ([2.0], [[0.0, 0.0, 1.0]])
+    """
+    L = np.asarray(ring_lengths, dtype=np.int64)
+    rpf = np.asarray(rings_per_face, dtype=np.int64)
+    C, R, k = len(positions), len(L), len(rpf)
+    if not k:
+        return ShapeList.of_type_range(model, int(ShapeType.FACE), 0, 0)
+    with model.transaction():
+        v0 = model.add_vertices(np.ascontiguousarray(positions, dtype=np.float64))
+        e0 = model.add_edges(np.stack([v0 + np.arange(C), v0 + ring_next(L)], 1))
+        w0 = model.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
+        wires = w0 + np.arange(R)
+        f0 = model.add_faces(rpf, wires, *wire_geometry(model, rpf, wires))
+    return ShapeList.of_type_range(model, int(ShapeType.FACE), f0, f0 + k)

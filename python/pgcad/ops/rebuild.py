@@ -30,7 +30,7 @@ from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["conform_faces", "face_roots", "rebuild_shells"]
+__all__ = ["conform_faces", "face_roots", "rebuild_shells", "set_face_roots", "target_shells"]
 
 _ROOT_KEY = "pgcad.face_root"
 
@@ -67,6 +67,84 @@ def _set_roots(model: Model, copies: NDArray[np.int64], roots: NDArray[np.int64]
         table = grown
     table[copies] = roots
     model.meta[_ROOT_KEY] = table
+
+
+
+def set_face_roots(model: Model, copies: NDArray[np.int64], roots: NDArray[np.int64]) -> None:
+    """Remember that the new faces ``copies`` stand for the faces ``roots`` (see
+    :func:`face_roots`): operating later on either rebuilds the newest shell holding
+    one of them.
+
+    Examples
+    --------
+    >>> import pgcad.build
+    >>> f = pgcad.build.faces_from_rings([[0, 0, 0], [1, 0, 0], [0, 1, 0]] * 2, [3, 3], [1, 1])
+    >>> set_face_roots(f.model, f.indices[1:], f.indices[:1])
+    >>> (face_roots(f.model, f.indices) == f.indices[0]).all()
+    np.True_
+    """
+    _set_roots(model, np.asarray(copies, dtype=np.int64), face_roots(model, roots))
+
+
+def target_shells(
+    model: Model, operated: NDArray[np.int64], has: NDArray[np.bool_] | None = None
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None:
+    """The closed shells an operation on ``operated`` faces rebuilds: for every operated
+    face (where ``has``), the newest closed shell holding it or a copy of it.
+
+    Returns
+    -------
+    None or tuple
+        ``None`` when no closed shell holds an operated face; else ``chosen (s,)`` the
+        shells, then ``faces (f,)`` and ``owner (f,)`` (position in ``chosen``) of all
+        their faces, and ``operated_at (f,)``: the position in ``operated`` of the
+        operated face each face stands for (-1 for faces that are kept).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(2, 0), pgcad.Vertex(0, 2)],
+    ...                closed=True))
+    >>> box = pgcad.FaceExtrusion("E", [f]).set_value(1.0).apply().of_type(ShapeType.SHELL)
+    >>> wall = box.unfold(ShapeType.FACE).labeled(Location="Side", SideIndex=0)
+    >>> chosen, faces, owner, at = target_shells(f.model, wall.indices)
+    >>> chosen.tolist() == [box.first.index], int((at >= 0).sum())
+    (True, 1)
+    """
+    operated = np.asarray(operated, dtype=np.int64)
+    if has is None:
+        has = np.ones(len(operated), dtype=bool)
+    if not has.any() or model.count(ShapeType.SHELL) == 0:
+        return None
+    nf = model.count(ShapeType.FACE)
+    roots = face_roots(model, operated)
+    # root -> operated position (first wins)
+    op_of_root = np.full(nf, -1, dtype=np.int64)
+    sel = np.flatnonzero(has)[::-1]
+    op_of_root[roots[sel]] = sel
+    s_f = model.s_f.view()
+    s_off = model.s_foff.view()
+    sf_roots = face_roots(model, s_f)
+    hit = np.flatnonzero(op_of_root[sf_roots] >= 0)
+    if not len(hit):
+        return None
+    hit_shell = np.searchsorted(s_off, hit, side="right") - 1
+    cand = np.unique(hit_shell)
+    closed = shells_closed(model, cand)
+    ok_shell = np.zeros(model.count(ShapeType.SHELL), dtype=bool)
+    ok_shell[cand[closed]] = True
+    keep = ok_shell[hit_shell]
+    hit, hit_shell = hit[keep], hit_shell[keep]
+    if not len(hit):
+        return None
+    # the newest closed shell holding each root
+    newest = np.full(nf, -1, dtype=np.int64)
+    np.maximum.at(newest, sf_roots[hit], hit_shell)
+    chosen = np.unique(newest[sf_roots[hit]])
+    faces, owner = csr_gather(s_off, s_f, chosen)
+    fr = face_roots(model, faces)
+    rep = (op_of_root[fr] >= 0) & (newest[fr] == chosen[owner])
+    return chosen, faces, owner, np.where(rep, op_of_root[fr], -1)
 
 
 def rebuild_shells(
@@ -106,38 +184,13 @@ def rebuild_shells(
     operated = np.asarray(operated, dtype=np.int64)
     has = np.diff(piece_offsets) > 0
     empty = ShapeList.of_type_range(model, int(ShapeType.SHELL), 0, 0)
-    if not has.any() or model.count(ShapeType.SHELL) == 0:
+    target = target_shells(model, operated, has)
+    if target is None:
         return empty
-    nf = model.count(ShapeType.FACE)
-    roots = face_roots(model, operated)
-    # root -> operated position (first wins)
-    op_of_root = np.full(nf, -1, dtype=np.int64)
-    sel = np.flatnonzero(has)[::-1]
-    op_of_root[roots[sel]] = sel
-    s_f = model.s_f.view()
-    s_off = model.s_foff.view()
-    sf_roots = face_roots(model, s_f)
-    hit = np.flatnonzero(op_of_root[sf_roots] >= 0)
-    if not len(hit):
-        return empty
-    hit_shell = np.searchsorted(s_off, hit, side="right") - 1
-    cand = np.unique(hit_shell)
-    closed = shells_closed(model, cand)
-    ok_shell = np.zeros(model.count(ShapeType.SHELL), dtype=bool)
-    ok_shell[cand[closed]] = True
-    keep = ok_shell[hit_shell]
-    hit, hit_shell = hit[keep], hit_shell[keep]
-    if not len(hit):
-        return empty
-    # the newest closed shell holding each root
-    newest = np.full(nf, -1, dtype=np.int64)
-    np.maximum.at(newest, sf_roots[hit], hit_shell)
-    chosen = np.unique(newest[sf_roots[hit]])
-    faces, owner = csr_gather(s_off, s_f, chosen)
-    fr = face_roots(model, faces)
-    rep = (op_of_root[fr] >= 0) & (newest[fr] == chosen[owner])
+    chosen, faces, owner, op_pos = target
+    rep = op_pos >= 0
     kept_f, kept_o = faces[~rep], owner[~rep]
-    rep_op = op_of_root[fr[rep]]
+    rep_op = op_pos[rep]
     # each root replaced once per shell
     pair = np.unique(np.stack([owner[rep], rep_op], 1), axis=0)
     pc, po = csr_gather(piece_offsets, pieces, pair[:, 1])
