@@ -36,6 +36,8 @@ if TYPE_CHECKING:
     from pgcad.ops import (
         Boolean,
         ConnectNeighbors,
+        Facade,
+        FacadeLayout,
         FaceExtrusion,
         Floating,
         Insert,
@@ -65,6 +67,8 @@ _FROM_OPS = frozenset(
     {
         "Boolean",
         "ConnectNeighbors",
+        "Facade",
+        "FacadeLayout",
         "FaceExtrusion",
         "Floating",
         "Insert",
@@ -182,6 +186,8 @@ __all__ = [
     "F",
     "Face",
     "FaceExtrusion",
+    "Facade",
+    "FacadeLayout",
     "Floating",
     "FormatError",
     "Insert",

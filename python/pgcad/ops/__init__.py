@@ -3,6 +3,7 @@
 from pgcad.ops.base import ConstantValue, Operation, PerShape
 from pgcad.ops.boolean import Boolean
 from pgcad.ops.extrusion import FaceExtrusion
+from pgcad.ops.facade import Facade, FacadeLayout
 from pgcad.ops.fuse import fuse_shells
 from pgcad.ops.insert import Insert
 from pgcad.ops.inset import Inset, Setback
@@ -21,6 +22,8 @@ __all__ = [
     "Boolean",
     "ConstantValue",
     "ConnectNeighbors",
+    "Facade",
+    "FacadeLayout",
     "Floating",
     "Relative",
     "Repeat",

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.errors import GeometryError
+from pgcad.labels import CodedColumn
 from pgcad.geometry import face_corners, face_plane_coords, quantized_ids, ring_next, shells_closed
 from pgcad.ops.base import Operation
 from pgcad.ops.pieces import label_pieces, trusted_faces
@@ -30,9 +31,9 @@ from pgcad.shapetype import ShapeType
 __all__ = ["Facade", "FacadeLayout"]
 
 #: ``Part`` label values of the wall pieces, by code.
-PARTS = np.array(["Wall", "Margin", "Sill", "Lintel"], dtype=object)
+PARTS = ["Wall", "Margin", "Sill", "Lintel"]
 #: ``Opening`` label values by floor kind (blank floors carry none).
-KINDS = np.array([None, "Window", "Door", "Shop"], dtype=object)
+KINDS = ["Window", "Door", "Shop"]
 _MIN_MARGIN = 0.05
 _Q = 1e5  # quantization of scope coordinates (0.01 mm) when matching corners on lines
 
@@ -426,11 +427,12 @@ def _facade(
         has = tl >= 0
         tt = np.maximum(tl, 0)
         c.update({key: a[tt] for key, a in t_cols.items()})
-        c["Opening"] = KINDS[floors["kind"][fl]]
-        return c, {"Tile": has, "TileCount": has, "Opening": has}
+        kind = floors["kind"][fl]
+        c["Opening"] = CodedColumn((kind - 1).astype(np.int32), list(KINDS))
+        return c, {"Tile": has, "TileCount": has}
 
     c, pres = cols(r.floor, r.tile)
-    label_pieces(m, pieces, walls[r.wall], {**label, **c, "Part": PARTS[r.part]}, inherit, pres)
+    label_pieces(m, pieces, walls[r.wall], {**label, **c, "Part": CodedColumn(r.part.astype(np.int32), list(PARTS))}, inherit, pres)
     c, pres = cols(panes.floor[rv_pane], rv_pane)
     label_pieces(m, reveals, walls[panes.wall[rv_pane]],
                  {**label, **c, "Location": "Reveal", "SideIndex": rv_side}, inherit, pres)  # fmt: skip

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from pgcad._arrays import offsets_from_lengths
 from pgcad.build import faces_from_rings
 from pgcad.geometry import face_corners, face_plane_coords, ring_next, wire_geometry
-from pgcad.labels import array_column, const_column
+from pgcad.labels import ArrayColumn, CodedColumn, ConstColumn, array_column, const_column
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -188,8 +188,9 @@ def label_pieces(
     present: dict[str, NDArray[np.bool_]] | None = None,
 ) -> None:
     """Give ``pieces`` (a contiguous run of new faces) their parents' labels (when
-    ``inherit``) and materials, then one label of ``columns`` (key -> scalar or ``(n,)``
-    array; ``present[key]`` masks the rows that carry the key)."""
+    ``inherit``) and materials, then one label of ``columns`` (key -> scalar, ``(n,)``
+    array or a ready label column such as a :class:`~pgcad.labels.CodedColumn`;
+    ``present[key]`` masks the rows of arrays that carry the key)."""
     FACE = int(ShapeType.FACE)
     idx = pieces.indices
     if not len(idx):
@@ -200,7 +201,9 @@ def label_pieces(
     mids[idx] = mids[parents]
     present = present or {}
     cols = {
-        k: array_column(np.asarray(v), present.get(k))
+        k: v
+        if isinstance(v, ArrayColumn | CodedColumn | ConstColumn)
+        else array_column(np.asarray(v), present.get(k))
         if isinstance(v, np.ndarray)
         else const_column(v)
         for k, v in columns.items()

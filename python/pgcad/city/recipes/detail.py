@@ -32,17 +32,14 @@ import numpy as np
 
 from pgcad import (
     F,
-    Floating,
+    Facade,
+    FacadeLayout,
     Insert,
     MaterialApplication,
-    Opening,
-    PerShape,
     Projection,
-    Repeat,
     ShapeList,
     ShapeType,
     SharedWalls,
-    Split,
     StreetContext,
     TextureMapping,
 )
@@ -67,8 +64,8 @@ T = ShapeType
 
 #: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
 STEPS = (
-    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "floors",
-    "tiles", "openings", "frames", "materials", "surfaces",
+    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "facade",
+    "frames", "materials", "surfaces",
 )  # fmt: skip
 
 #: Facade sizes in metres: window tile, window, sill, door, shop window, recess depths.
@@ -123,12 +120,8 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("streets")
     exposed, buildings = shared_walls(sides, buildings)
     city.step("shared walls")
-    floors, buildings = split_floors(exposed, buildings)
-    city.step("floors")
-    windows, doors, buildings = split_tiles(floors, buildings)
-    city.step("tiles")
-    buildings = open_recesses(windows, doors, buildings)
-    city.step("openings")
+    windows, doors, buildings = facade(exposed, buildings)
+    city.step("facade")
     frames = frame_windows(windows)
     city.step("frames")
     city.groups["buildings"] = newest(city.groups["buildings"], buildings)
@@ -233,109 +226,54 @@ def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return w, h, np.abs(faces.areas - w * h) <= 1e-3 * np.maximum(w * h, 1e-9)
 
 
-def split_floors(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList]:
-    """Split the exposed walls into floors (a ``GroundHeight`` ground floor, then
-    ``StoreyHeight`` storeys stretched to fill the wall); returns the floor faces of the
-    rebuilt buildings (``Floor`` = 0 for the ground floor) and the buildings."""
-    w, h, _ = _rectangular(walls)
-    walls = walls[np.flatnonzero((w >= MIN_WALL) & (h > 0.5))]
+def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
+    """Floors, window tiles, shop windows, the door and the recesses of every exposed
+    wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
+    ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
+    the ground floor of ``Shop`` buildings; one door per building on its widest
+    street-front wall. The backs get ``SemanticType=Window/Door``, the reveals
+    ``WallSurface``. Returns the window backs, the door backs and the buildings."""
+    empty = walls[:0]
     if not len(walls):
-        return walls, buildings
+        return empty, empty, buildings
+    w, h, rect = _rectangular(walls)
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
-    made: dict[tuple[float, float], list[Any]] = {}
-    values = []
-    for g, s in zip(np.round(ground, 3).tolist(), np.round(storey, 3).tolist(), strict=True):
-        v = made.get((g, s))
-        if v is None:
-            v = made[(g, s)] = [g, Repeat([Floating(s)])] if s < g * 0.99 else [Floating(g)]
-        values.append(v)
-    out = Split("Floors", walls, axis="y").set_value(PerShape(values)).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Floors"))
-    floors = latest(buildings.unfold(T.FACE), Operation="Floors", Location="Side")
-    return floors, buildings
+    shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
+    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0))
+    layout = FacadeLayout(
+        ground=ground, storey=storey, window_width=WINDOW_WIDTH,
+        window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
+        door=door, door_width=DOOR_WIDTH, door_height=DOOR_HEIGHT, door_depth=DOOR_DEPTH,
+        shop=shop, shop_width=SHOP_WIDTH, shop_sill=SHOP_SILL,
+    )  # fmt: skip
+    out = Facade("Facade", walls).set_value(layout).apply()
+    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Facade"))
+    made = out.of_type(T.FACE)
+    made = made[np.flatnonzero(np.asarray(made.label_values("Operation"), dtype=object)
+                               == "Facade")]  # fmt: skip
+    loc = np.asarray(made.label_values("Location"), dtype=object)
+    kind = np.asarray(made.label_values("Opening"), dtype=object)
+    back = loc == "Back"
+    is_door = back & (kind == "Door")
+    sem = np.where(is_door, "Door", "Window").astype(object)
+    made[np.flatnonzero(back)].add_label({"SemanticType": sem[back]})
+    made[np.flatnonzero(loc == "Reveal")].add_label({"SemanticType": "WallSurface"})
+    return made[np.flatnonzero(back & ~is_door)], made[np.flatnonzero(is_door)], buildings
 
 
-def _door_floors(floors: ShapeList, width: np.ndarray) -> np.ndarray:
-    """``(n,) bool``: the one ground floor per building that gets the door: the widest
-    rectangular street-front ground floor."""
-    bid = np.asarray(floors.label_values("BuildingId"), dtype=object).astype(str)
-    ground = np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
-    front = np.asarray(floors.label_values("Street"), dtype=object) == "Front"
-    cand = np.flatnonzero(ground & front & (width >= DOOR_WIDTH + 2 * 0.3))
-    out = np.zeros(len(floors), dtype=bool)
+def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
+    """``(n,) bool``: the one wall per building that gets the door: the widest
+    rectangular street-front wall wide enough for it."""
+    bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
+    front = np.asarray(walls.label_values("Street"), dtype=object) == "Front"
+    cand = np.flatnonzero(front & (width >= DOOR_WIDTH + 2 * 0.3))
+    out = np.zeros(len(walls), dtype=bool)
     if len(cand):
         order = cand[np.lexsort((-width[cand], bid[cand]))]
         first = np.unique(bid[order], return_index=True)[1]
         out[order[first]] = True
     return out
-
-
-def split_tiles(floors: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
-    """Split the floors into tiles (windows; a shop-window row on shop ground floors;
-    the door tile) and the tiles' window columns into sill, pane and lintel. Returns the
-    window panes and door faces (labelled ``Opening=Window/Door``) of the rebuilt
-    buildings, and the buildings."""
-    empty = floors[:0]
-    w, h, rect = _rectangular(floors)
-    ok = rect & (w >= MIN_WALL) & (h >= 2.0)
-    door = _door_floors(floors, w) & ok
-    shop = (np.asarray(floors.label_values("Shop"), dtype=object) == True) & (  # noqa: E712
-        np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
-    )
-    shop &= w >= SHOP_WIDTH + 1.0  # a shop window keeps clear of the wall's ends
-    sel = np.flatnonzero(ok)
-    if not len(sel):
-        return empty, empty, buildings
-    door_v = [Floating(1.0), DOOR_WIDTH, Floating(1.0)]
-    shop_v = [Repeat([Floating(0.5), SHOP_WIDTH, Floating(0.5)])]
-    win_v = [Repeat([Floating(TILE_MARGIN), WINDOW_WIDTH, Floating(TILE_MARGIN)])]
-    kind = np.where(door, "Door", np.where(shop, "Shop", "Window"))[sel]
-    pick = {"Door": door_v, "Shop": shop_v, "Window": win_v}
-    cols = floors[sel]
-    cols.add_label({"Opening": kind, "FloorHeight": h[sel]})
-    out = Split("Tiles", cols).set_value(PerShape([pick[k] for k in kind.tolist()])).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Tiles"))
-    faces = latest(buildings.unfold(T.FACE), Operation="Tiles", PatternIndex=1)
-    faces = faces.where(F.label("Opening").exists())
-    if not len(faces):
-        return empty, empty, buildings
-    fh = np.asarray(faces.label_values("FloorHeight"), dtype=float)
-    what = np.asarray(faces.label_values("Opening"), dtype=object)
-    values = []
-    for k, fl in zip(what.tolist(), fh.tolist(), strict=True):
-        if k == "Door":
-            values.append([min(DOOR_HEIGHT, 0.85 * fl), Floating(1.0)])
-        elif k == "Shop":
-            values.append([min(SHOP_SILL, 0.15 * fl), min(fl - 0.8, 0.75 * fl), Floating(0.4)])
-        else:
-            values.append([min(SILL, 0.3 * fl), min(WINDOW_HEIGHT, 0.5 * fl), Floating(0.5)])
-    out = Split("Panes", faces, axis="y").set_value(PerShape(values)).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Panes"))
-    panes = latest(buildings.unfold(T.FACE), Operation="Panes")
-    idx = np.asarray(panes.label_values("SplitIndex"), dtype=object)
-    what = np.asarray(panes.label_values("Opening"), dtype=object)
-    is_door = (what == "Door") & (idx == 0)
-    is_win = (what != "Door") & (idx == 1)
-    return panes[np.flatnonzero(is_win)], panes[np.flatnonzero(is_door)], buildings
-
-
-def open_recesses(windows: ShapeList, doors: ShapeList, buildings: ShapeList) -> ShapeList:
-    """Recess windows (``WINDOW_DEPTH``) and doors (``DOOR_DEPTH``) into their buildings
-    with one :class:`~pgcad.Opening`; the backs get ``SemanticType=Window/Door``, the
-    reveals ``WallSurface``. Returns the rebuilt buildings."""
-    faces = windows + doors
-    if not len(faces):
-        return buildings
-    depth = np.r_[np.full(len(windows), WINDOW_DEPTH), np.full(len(doors), DOOR_DEPTH)]
-    out = Opening("Recess", faces).set_value(PerShape(depth.tolist())).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Recess"))
-    made = latest(buildings.unfold(T.FACE), Operation="Recess")
-    back = latest(made, Location="Back")
-    kind = np.asarray(back.label_values("Opening"), dtype=object)
-    back.add_label({"SemanticType": np.where(kind == "Door", "Door", "Window").astype(object)})
-    latest(made, Location="Reveal").add_label({"SemanticType": "WallSurface"})
-    return buildings
 
 
 def frame_windows(windows: ShapeList) -> ShapeList:
@@ -364,16 +302,20 @@ def tag_colour(values: Any) -> np.ndarray:
     >>> tag_colour(["red", "rgb(0, 128, 255)", None, "nonsense"]).round(2).tolist()[:2]
     [[1.0, 0.0, 0.0, 1.0], [0.0, 0.5, 1.0, 1.0]]
     """
-    vals = list(values)
+    vals = np.asarray(list(values), dtype=object)
     out = np.full((len(vals), 4), np.nan)
-    for i, v in enumerate(vals):
-        if not isinstance(v, str):
-            continue
+    is_str = np.array([isinstance(v, str) for v in vals.tolist()], dtype=bool)
+    if not is_str.any():
+        return out
+    distinct, inv = np.unique(vals[is_str].astype(str), return_inverse=True)
+    table = np.full((len(distinct), 4), np.nan)
+    for i, v in enumerate(distinct.tolist()):  # once per distinct tag value
         m = re.fullmatch(r"\s*rgba?\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*(?:,[^)]*)?\)\s*", v)
         try:
-            out[i] = (*(min(int(c), 255) / 255 for c in m.groups()), 1.0) if m else parse_color(v)
+            table[i] = (*(min(int(c), 255) / 255 for c in m.groups()), 1.0) if m else parse_color(v)
         except ValueError:
             continue
+    out[is_str] = table[inv.reshape(-1)]
     return out
 
 
@@ -387,14 +329,20 @@ def _tinted(name: str, rgba: np.ndarray) -> Material:
 
 
 def _apply(tag: str, faces: ShapeList, names: np.ndarray, colours: np.ndarray) -> None:
-    """One MaterialApplication per distinct (material, colour) of the faces."""
+    """One MaterialApplication per distinct (material, colour) of the faces (grouped by
+    codes, not by a key string per face)."""
     if not len(faces):
         return
-    keys = np.array([f"{n}|{c}" for n, c in zip(names.tolist(), colours.round(3).tolist(),
-                                                  strict=True)], dtype=object)  # fmt: skip
-    for key, group in groups_by(faces, keys).items():
-        i = int(np.flatnonzero(keys == key)[0])
-        MaterialApplication(tag, group).set_value(_tinted(str(names[i]), colours[i])).apply()
+    _u, name_code = np.unique(names.astype(str), return_inverse=True)
+    rgba = np.nan_to_num(colours.round(3), nan=-1.0)
+    _c, colour_code = np.unique(rgba, axis=0, return_inverse=True)
+    key = name_code.reshape(-1) * (len(_c) + 1) + colour_code.reshape(-1)
+    order = np.argsort(key, kind="stable")
+    bounds = np.flatnonzero(np.r_[True, key[order][1:] != key[order][:-1], True])
+    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True):
+        rows = np.sort(order[a:b])
+        i = int(rows[0])
+        MaterialApplication(tag, faces[rows]).set_value(_tinted(str(names[i]), colours[i])).apply()
 
 
 def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -> None:
@@ -426,8 +374,9 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -
     tagged = np.asarray(tops.label_values("roof:material"), dtype=object)
     default = np.where(np.asarray(tops.label_values("Location"), dtype=object) == "Top",
                        "concrete", "roof_tiles")  # fmt: skip
-    roof_kind = np.array([ROOF_MATERIALS.get(t, d) for t, d in zip(
-        tagged.tolist(), default.tolist(), strict=True)], dtype=object)  # fmt: skip
+    roof_kind = default.astype(object)
+    for t, name in ROOF_MATERIALS.items():
+        roof_kind[np.equal(tagged, t)] = name
     _apply("RoofMaterial", tops, roof_kind, tag_colour(tops.label_values("roof:colour")))
     glass = faces[np.flatnonzero(sem == "Window")]
     if len(glass):
