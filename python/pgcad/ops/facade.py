@@ -420,7 +420,7 @@ def _facade(
     # labels
     fl_cols = {"Floor": floors["index"], "FloorCount": floors["count"],
                "FloorHeight": floors["height"]}  # fmt: skip
-    t_cols = {"Tile": tiles["index"], "TileCount": tiles["count"]}
+    t_cols = {"Tile": np.r_[tiles["index"], 0], "TileCount": np.r_[tiles["count"], 0]}
 
     def cols(fl: NDArray[np.int64], tl: NDArray[np.int64]) -> tuple[dict[str, Any], Any]:
         c: dict[str, Any] = {key: a[fl] for key, a in fl_cols.items()}
