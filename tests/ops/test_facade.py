@@ -67,7 +67,7 @@ def test_random_footprints_stay_closed_with_mass_minus_recesses(seed):
         n = len(walls)
         lay = FacadeLayout(ground=float(rng.uniform(2.6, 4.5)), storey=2.9,
                            door=rng.random(n) < 0.3, shop=rng.random(n) < 0.3)  # fmt: skip
-        out = Facade("F", walls).set_value(lay).apply()
+        out = Facade("F", walls, verify=True).set_value(lay).apply()
         rebuilt = out.of_type(T.SHELL)
         assert len(rebuilt) == len(shells)
         backs = out.labeled(Location="Back")

@@ -131,8 +131,10 @@ class Facade(Operation):
     A wall of a closed shell rebuilds that shell once with the wall replaced by its
     pieces, reveals and backs (faces beside the walls get the new corners on their
     edges), so the shell stays closed and oriented and loses ``pane area x depth`` per
-    window. ``apply()`` returns the ignored shapes, the walls, the wall pieces, the
-    reveals, the backs and the rebuilt shells.
+    window. The rebuilt shells are closed by construction; ``verify=True`` re-checks
+    every edge (:func:`pgcad.geometry.shells_closed`, a third of the operation's time)
+    and raises :class:`~pgcad.GeometryError` on a leak. ``apply()`` returns the ignored
+    shapes, the walls, the wall pieces, the reveals, the backs and the rebuilt shells.
 
     Labels (on top of the wall's): wall pieces ``Part`` = ``Wall`` (blank floors),
     ``Margin``, ``Sill``, ``Lintel``; reveals ``Location="Reveal"`` with ``SideIndex``;
@@ -157,6 +159,10 @@ class Facade(Operation):
 
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
 
+    def __init__(self, tag: str, shapes: Any, verify: bool = False) -> None:
+        super().__init__(tag, shapes)
+        self.verify = verify
+
     def selection(self) -> NDArray[np.bool_]:
         """The faces the facade applies to (see the class docstring)."""
         mask = super().selection()
@@ -175,8 +181,7 @@ class Facade(Operation):
         return self._value.per_shape(len(self.shapes), pos)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        lay: FacadeLayout = self._value
-        return _facade(selected, values, lay, self.label(), self.inherit_labels)
+        return _facade(selected, values, self.label(), self.inherit_labels, self.verify)
 
 
 def _walls_ok(model: Any, faces: NDArray[np.int64], min_width: float) -> NDArray[np.bool_]:
@@ -365,8 +370,8 @@ def _to_world(frame: NDArray[np.float64], wall: NDArray[np.int64], uv: NDArray[n
 
 
 def _facade(
-    selected: ShapeList, v: dict[str, NDArray[Any]], lay: FacadeLayout, label: dict[str, Any],
-    inherit: bool,
+    selected: ShapeList, v: dict[str, NDArray[Any]], label: dict[str, Any], inherit: bool,
+    verify: bool,
 ) -> ShapeList:  # fmt: skip
     m = selected.model
     walls = selected.indices
@@ -441,7 +446,7 @@ def _facade(
     created = [pieces, reveals, backs]
     if target is not None and twin is not None:
         created.append(_rebuild(m, walls, target, twin, r, pieces, rv_pane, reveals, backs,
-                                panes, door_bottom, P, Q, label))  # fmt: skip
+                                panes, door_bottom, P, Q, label, verify))  # fmt: skip
     return ShapeList.concat(created, model=m)
 
 
@@ -543,7 +548,7 @@ def _rebuild(
     m: Any, walls: NDArray[np.int64], target: Any, tw: dict[str, Any], r: _Rects,
     pieces: ShapeList, rv_pane: NDArray[np.int64], reveals: ShapeList, backs: ShapeList,
     panes: _Rects, door_bottom: NDArray[np.bool_], P: NDArray[np.float64],
-    Q: NDArray[np.float64], label: dict[str, Any],
+    Q: NDArray[np.float64], label: dict[str, Any], verify: bool,
 ) -> ShapeList:  # fmt: skip
     """Rebuild every target shell once: walls replaced by their pieces, reveals and
     backs; faces beside them rebuilt with the new corners (and door notches)."""
@@ -653,7 +658,9 @@ def _rebuild(
     all_o = np.concatenate([ko, remap[owner[rw]][ro]])
     order = np.argsort(all_o, kind="stable")
     all_f, all_o = all_f[order], all_o[order]
-    s0 = m.add_shells(np.bincount(all_o, minlength=len(sh)), all_f)
+    # closed by construction (each wall's pieces tile it, every new corner is inserted
+    # into the faces beside it); ``verify`` re-checks every edge
+    s0 = m.add_shells(np.bincount(all_o, minlength=len(sh)), all_f, closed=None if verify else True)
     new = np.arange(s0, s0 + len(sh))
     SHELL = int(ShapeType.SHELL)
     m.labels.copy_labels(SHELL, chosen[sh], new)

@@ -14,11 +14,12 @@ from pgcad.geometry import face_corners
 from pgcad.measure import expand
 from pgcad.model import Model
 from pgcad.ops.base import Operation
+from pgcad.ops.pieces import trusted_faces
 from pgcad.scope import scopes
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["Insert", "import_shapes"]
+__all__ = ["Insert", "import_shapes", "placed_copies"]
 
 
 class Insert(Operation):
@@ -84,7 +85,9 @@ class Insert(Operation):
         mats[:, :3, 3] -= np.einsum("nij,j->ni", lin, lo)
         mats[:, 3, 3] = 1.0
         reps = asset[np.tile(np.arange(a), k)]
-        copies = copy_shapes(reps, np.ascontiguousarray(np.repeat(mats, a, axis=0)))
+        copies = placed_copies(asset, mats)
+        if copies is None:  # assets with texture coordinates: the generic copy
+            copies = copy_shapes(reps, np.ascontiguousarray(np.repeat(mats, a, axis=0)))
         _label_by_owner(copies, np.repeat(selected.indices, a), self.label())
         return copies
 
@@ -152,3 +155,70 @@ def import_shapes(shapes: ShapeList, model: Model) -> ShapeList:
         ShapeList.of_type_range(model, ty, ix, ix + 1) for ty, ix in zip(out_t, out_i, strict=True)
     ]
     return ShapeList.concat(parts, model=model)
+
+
+def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList | None:
+    """``k`` copies of an asset of faces and shells, copy ``i`` moved by
+    ``matrices[i]`` ``(k, 4, 4)``, built in bulk: every corner transformed at once, the
+    faces built without re-validation (an affine map keeps a valid planar face valid),
+    labels and materials copied, closed shells known closed. Copy-major order (copy 0's
+    shapes in asset order, then copy 1's, ...). ``None`` when an asset face has texture
+    coordinates (use :func:`pgcad.copying.copy_shapes`).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.assets import door
+    >>> d = door()
+    >>> mats = np.stack([np.eye(4)] * 2); mats[1, :3, 3] = [5, 0, 0]
+    >>> c = placed_copies(d, mats)
+    >>> len(c) == 2 * len(d), bool(abs(c.volumes.sum() - 2 * d.volumes.sum()) < 1e-9)
+    (True, True)
+    """
+    m = asset.model
+    t = asset.types
+    FACE, SHELL = int(ShapeType.FACE), int(ShapeType.SHELL)
+    if not np.isin(t, [FACE, SHELL]).all():
+        return None
+    faces, owner = expand(m, t, asset.indices, FACE)
+    if (m.uv_start.view()[faces] >= 0).any():
+        return None
+    k, nf = len(matrices), len(faces)
+    verts, ring_len, ring_face, _rn = face_corners(m, faces)
+    P = m.pos.view()[verts]
+    lin, shift = matrices[:, :3, :3], matrices[:, :3, 3]
+    Pk = np.matmul(P, lin.transpose(0, 2, 1)) + shift[:, None, :]
+    flip = np.linalg.det(lin) < 0
+    if flip.any():  # mirrored copies: reverse every ring so faces keep facing outwards
+        start = np.repeat(np.cumsum(ring_len) - ring_len, ring_len)
+        L = np.repeat(ring_len, ring_len)
+        j = np.arange(len(P)) - start
+        Pk[flip] = Pk[flip][:, start + (L - j) % L]
+    rpf = np.bincount(ring_face, minlength=nf)
+    new = trusted_faces(m, Pk.reshape(-1, 3), np.tile(ring_len, k), np.tile(rpf, k))
+    src = np.tile(faces, k)
+    m.labels.copy_labels(FACE, src, new.indices)
+    mids = m.material_ids(FACE)
+    mids[new.indices] = mids[src]
+    f0 = int(new.indices[0]) if len(new) else 0
+    a = len(t)
+    out_idx = np.empty((k, a), dtype=np.int64)
+    copy_base = (np.arange(k) * nf)[:, None]
+    is_face = t == FACE
+    if is_face.any():
+        first = np.searchsorted(owner, np.flatnonzero(is_face))  # owner is sorted
+        out_idx[:, is_face] = f0 + copy_base + first[None, :]
+    is_shell = t == SHELL
+    if is_shell.any():
+        items = np.flatnonzero(is_shell)
+        mine = np.isin(owner, items)
+        members = np.flatnonzero(mine)
+        lengths = np.bincount(owner[members], minlength=a)[items]
+        flat = (f0 + copy_base + members[None, :]).ravel()
+        old_shells = asset.indices[items]
+        closed = np.tile(m.s_closed.view()[old_shells] == 1, k)
+        s0 = m.add_shells(np.tile(lengths, k), flat, closed=closed)
+        new_shells = np.arange(s0, s0 + k * len(items))
+        m.labels.copy_labels(SHELL, np.tile(old_shells, k), new_shells)
+        out_idx[:, is_shell] = new_shells.reshape(k, len(items))
+    return ShapeList.from_arrays(m, np.tile(t, k), out_idx.ravel())

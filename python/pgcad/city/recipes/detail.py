@@ -55,6 +55,7 @@ from pgcad.city.recipes.default import (
     surfaces,
     wall_materials,
 )
+from pgcad._arrays import factorize_strings
 from pgcad.colors import parse_color
 from pgcad.io.osm.semantics import BuildingParameters
 from pgcad.material import Material
@@ -302,21 +303,19 @@ def tag_colour(values: Any) -> np.ndarray:
     >>> tag_colour(["red", "rgb(0, 128, 255)", None, "nonsense"]).round(2).tolist()[:2]
     [[1.0, 0.0, 0.0, 1.0], [0.0, 0.5, 1.0, 1.0]]
     """
-    vals = np.asarray(list(values), dtype=object)
+    vals = [v if isinstance(v, str) else None for v in values]
     out = np.full((len(vals), 4), np.nan)
-    is_str = np.array([isinstance(v, str) for v in vals.tolist()], dtype=bool)
-    if not is_str.any():
+    inv, distinct = factorize_strings(vals)  # a dict lookup per value, no string sort
+    if not distinct:
         return out
-    distinct, inv = np.unique(vals[is_str].astype(str), return_inverse=True)
-    table = np.full((len(distinct), 4), np.nan)
-    for i, v in enumerate(distinct.tolist()):  # once per distinct tag value
+    table = np.full((len(distinct) + 1, 4), np.nan)  # the last row: untagged
+    for i, v in enumerate(distinct):  # once per distinct tag value
         m = re.fullmatch(r"\s*rgba?\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*(?:,[^)]*)?\)\s*", v)
         try:
             table[i] = (*(min(int(c), 255) / 255 for c in m.groups()), 1.0) if m else parse_color(v)
         except ValueError:
             continue
-    out[is_str] = table[inv.reshape(-1)]
-    return out
+    return table[inv]
 
 
 def _tinted(name: str, rgba: np.ndarray) -> Material:
@@ -328,21 +327,23 @@ def _tinted(name: str, rgba: np.ndarray) -> Material:
     return dataclasses.replace(base, name=f"{base.name}-{hexa}", base_color=tuple(rgba))
 
 
-def _apply(tag: str, faces: ShapeList, names: np.ndarray, colours: np.ndarray) -> None:
-    """One MaterialApplication per distinct (material, colour) of the faces (grouped by
-    codes, not by a key string per face)."""
+def _apply(tag: str, faces: ShapeList, names: np.ndarray, colour_tags: Any) -> None:
+    """One MaterialApplication per distinct (material, colour tag) of the faces (grouped
+    by codes; each distinct colour tag parsed once)."""
     if not len(faces):
         return
-    _u, name_code = np.unique(names.astype(str), return_inverse=True)
-    rgba = np.nan_to_num(colours.round(3), nan=-1.0)
-    _c, colour_code = np.unique(rgba, axis=0, return_inverse=True)
-    key = name_code.reshape(-1) * (len(_c) + 1) + colour_code.reshape(-1)
+    name_code, _names = factorize_strings(names.tolist())
+    tags = [v if isinstance(v, str) else None for v in colour_tags]
+    colour_code, distinct = factorize_strings(tags)
+    rgba = np.vstack([tag_colour(distinct), np.full((1, 4), np.nan)])  # -1: untagged
+    key = (name_code + 1) * (len(distinct) + 2) + colour_code + 1
     order = np.argsort(key, kind="stable")
     bounds = np.flatnonzero(np.r_[True, key[order][1:] != key[order][:-1], True])
-    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True):
-        rows = np.sort(order[a:b])
+    for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True):
+        rows = np.sort(order[lo:hi])
         i = int(rows[0])
-        MaterialApplication(tag, faces[rows]).set_value(_tinted(str(names[i]), colours[i])).apply()
+        mat = _tinted(str(names[i]), rgba[colour_code[i]])
+        MaterialApplication(tag, faces[rows]).set_value(mat).apply()
 
 
 def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -> None:
@@ -367,7 +368,7 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -
         np.asarray(walls.label_values("building"), dtype=object),
         np.asarray(walls.label_values("building:material"), dtype=object),
     )
-    _apply("WallMaterial", walls, wall_kind, tag_colour(walls.label_values("building:colour")))
+    _apply("WallMaterial", walls, wall_kind, walls.label_values("building:colour").tolist())
     tops = faces[np.flatnonzero(is_roof)]
     if len(roofs):
         tops = tops + roofs.unfold(T.FACE)
@@ -377,7 +378,7 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -
     roof_kind = default.astype(object)
     for t, name in ROOF_MATERIALS.items():
         roof_kind[np.equal(tagged, t)] = name
-    _apply("RoofMaterial", tops, roof_kind, tag_colour(tops.label_values("roof:colour")))
+    _apply("RoofMaterial", tops, roof_kind, tops.label_values("roof:colour").tolist())
     glass = faces[np.flatnonzero(sem == "Window")]
     if len(glass):
         MaterialApplication("Glass", glass).set_value(material("glass", textured=False)).apply()
