@@ -134,7 +134,10 @@ class Facade(Operation):
     window. The rebuilt shells are closed by construction; ``verify=True`` re-checks
     every edge (:func:`pgcad.geometry.shells_closed`, a third of the operation's time)
     and raises :class:`~pgcad.GeometryError` on a leak. ``apply()`` returns the ignored
-    shapes, the walls, the wall pieces, the reveals, the backs and the rebuilt shells.
+    shapes, the walls, the wall pieces, the reveals, the backs and the rebuilt shells;
+    after ``apply()`` the operation also holds them as ``pieces``, ``reveals``,
+    ``backs`` and ``rebuilt`` (ShapeLists), so a recipe needs no label query to find
+    them.
 
     Labels (on top of the wall's): wall pieces ``Part`` = ``Wall`` (blank floors),
     ``Margin``, ``Sill``, ``Lintel``; reveals ``Location="Reveal"`` with ``SideIndex``;
@@ -162,6 +165,9 @@ class Facade(Operation):
     def __init__(self, tag: str, shapes: Any, verify: bool = False) -> None:
         super().__init__(tag, shapes)
         self.verify = verify
+        empty = ShapeList.of_type_range(self.shapes.model, int(ShapeType.FACE), 0, 0)
+        self.pieces = self.reveals = self.backs = empty
+        self.rebuilt = ShapeList.of_type_range(self.shapes.model, int(ShapeType.SHELL), 0, 0)
 
     def selection(self) -> NDArray[np.bool_]:
         """The faces the facade applies to (see the class docstring)."""
@@ -181,7 +187,9 @@ class Facade(Operation):
         return self._value.per_shape(len(self.shapes), pos)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        return _facade(selected, values, self.label(), self.inherit_labels, self.verify)
+        parts = _facade(selected, values, self.label(), self.inherit_labels, self.verify)
+        self.pieces, self.reveals, self.backs, self.rebuilt = parts
+        return ShapeList.concat(list(parts), model=selected.model)
 
 
 def _walls_ok(model: Any, faces: NDArray[np.int64], min_width: float) -> NDArray[np.bool_]:
@@ -372,7 +380,7 @@ def _to_world(frame: NDArray[np.float64], wall: NDArray[np.int64], uv: NDArray[n
 def _facade(
     selected: ShapeList, v: dict[str, NDArray[Any]], label: dict[str, Any], inherit: bool,
     verify: bool,
-) -> ShapeList:  # fmt: skip
+) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:  # fmt: skip
     m = selected.model
     walls = selected.indices
     k = len(walls)
@@ -443,11 +451,11 @@ def _facade(
                  {**label, **c, "Location": "Reveal", "SideIndex": rv_side}, inherit, pres)  # fmt: skip
     c, pres = cols(panes.floor, np.arange(npn))
     label_pieces(m, backs, walls[panes.wall], {**label, **c, "Location": "Back"}, inherit, pres)
-    created = [pieces, reveals, backs]
+    shells = ShapeList.of_type_range(m, int(ShapeType.SHELL), 0, 0)
     if target is not None and twin is not None:
-        created.append(_rebuild(m, walls, target, twin, r, pieces, rv_pane, reveals, backs,
-                                panes, door_bottom, P, Q, label, verify))  # fmt: skip
-    return ShapeList.concat(created, model=m)
+        shells = _rebuild(m, walls, target, twin, r, pieces, rv_pane, reveals, backs, panes,
+                          door_bottom, P, Q, label, verify)  # fmt: skip
+    return pieces, reveals, backs, shells
 
 
 def _twins(

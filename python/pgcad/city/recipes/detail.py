@@ -65,8 +65,8 @@ T = ShapeType
 
 #: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
 STEPS = (
-    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "facade",
-    "frames", "materials", "surfaces",
+    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "materials",
+    "facade", "frames", "textures", "surfaces",
 )  # fmt: skip
 
 #: Facade sizes in metres: window tile, window, sill, door, shop window, recess depths.
@@ -121,15 +121,17 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("streets")
     exposed, buildings = shared_walls(sides, buildings)
     city.step("shared walls")
+    kinds = apply_materials(buildings, roofs)
+    city.step("materials")
     windows, doors, buildings = facade(exposed, buildings)
     city.step("facade")
     frames = frame_windows(windows)
     city.step("frames")
     city.groups["buildings"] = newest(city.groups["buildings"], buildings)
-    apply_materials(buildings, roofs, frames)
+    texture(buildings, roofs, windows, doors, kinds)
     if len(frames):
         city.add("frames", frames)
-    city.step("materials")
+    city.step("textures")
     surfaces(shapes, city)
     city.step("surfaces")
 
@@ -248,19 +250,14 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
         door=door, door_width=DOOR_WIDTH, door_height=DOOR_HEIGHT, door_depth=DOOR_DEPTH,
         shop=shop, shop_width=SHOP_WIDTH, shop_sill=SHOP_SILL,
     )  # fmt: skip
-    out = Facade("Facade", walls).set_value(layout).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Facade"))
-    made = out.of_type(T.FACE)
-    made = made[np.flatnonzero(np.asarray(made.label_values("Operation"), dtype=object)
-                               == "Facade")]  # fmt: skip
-    loc = np.asarray(made.label_values("Location"), dtype=object)
-    kind = np.asarray(made.label_values("Opening"), dtype=object)
-    back = loc == "Back"
-    is_door = back & (kind == "Door")
-    sem = np.where(is_door, "Door", "Window").astype(object)
-    made[np.flatnonzero(back)].add_label({"SemanticType": sem[back]})
-    made[np.flatnonzero(loc == "Reveal")].add_label({"SemanticType": "WallSurface"})
-    return made[np.flatnonzero(back & ~is_door)], made[np.flatnonzero(is_door)], buildings
+    op = Facade("Facade", walls).set_value(layout)
+    op.apply()
+    buildings = newest(buildings, op.rebuilt)
+    backs = op.backs
+    is_door = np.asarray(backs.label_values("Opening"), dtype=object) == "Door"
+    backs.add_label({"SemanticType": np.where(is_door, "Door", "Window").astype(object)})
+    op.reveals.add_label({"SemanticType": "WallSurface"})
+    return backs[np.flatnonzero(~is_door)], backs[np.flatnonzero(is_door)], buildings
 
 
 def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
@@ -346,24 +343,16 @@ def _apply(tag: str, faces: ShapeList, names: np.ndarray, colour_tags: Any) -> N
         MaterialApplication(tag, faces[rows]).set_value(mat).apply()
 
 
-def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -> None:
-    """Materials and texture coordinates: walls by ``building:material`` (else type)
-    tinted by ``building:colour``, roofs by ``roof:material`` tinted by ``roof:colour``,
-    glass on windows, plain frames and doors."""
+def apply_materials(buildings: ShapeList, roofs: ShapeList) -> tuple[np.ndarray, np.ndarray]:
+    """Materials, before the facade (its pieces inherit their wall's): walls by
+    ``building:material`` (else type) tinted by ``building:colour``, roofs by
+    ``roof:material`` tinted by ``roof:colour`` (flat tops concrete). Returns the
+    material ids given to walls and to roofs."""
     faces = buildings.unfold(T.FACE)
-    sem = np.asarray(faces.label_values("SemanticType"), dtype=object)
     loc = np.asarray(faces.label_values("Location"), dtype=object)
     rp = np.asarray(faces.label_values("RoofPart"), dtype=object)
-    is_roof = (
-        (sem == "RoofSurface")
-        | (loc == "Roof")
-        | (loc == "Top")
-        | (
-            (rp != None) & (rp != "Gable")  # noqa: E711
-        )
-    )
-    is_open = (sem == "Window") | (sem == "Door")
-    walls = faces[np.flatnonzero(~is_roof & ~is_open & (loc != "Bottom"))]
+    is_roof = (loc == "Roof") | (loc == "Top") | ((rp != None) & (rp != "Gable"))  # noqa: E711
+    walls = faces[np.flatnonzero(~is_roof & (loc != "Bottom"))]
     wall_kind = wall_materials(
         np.asarray(walls.label_values("building"), dtype=object),
         np.asarray(walls.label_values("building:material"), dtype=object),
@@ -379,15 +368,34 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -
     for t, name in ROOF_MATERIALS.items():
         roof_kind[np.equal(tagged, t)] = name
     _apply("RoofMaterial", tops, roof_kind, tops.label_values("roof:colour").tolist())
-    glass = faces[np.flatnonzero(sem == "Window")]
-    if len(glass):
-        MaterialApplication("Glass", glass).set_value(material("glass", textured=False)).apply()
-    door = faces[np.flatnonzero(sem == "Door")]
-    if len(door):
+    ids = walls.model.material_ids(int(T.FACE))
+    return np.unique(ids[walls.indices]), np.unique(ids[tops.indices])
+
+
+def texture(
+    buildings: ShapeList, roofs: ShapeList, windows: ShapeList, doors: ShapeList,
+    kinds: tuple[np.ndarray, np.ndarray],
+) -> None:  # fmt: skip
+    """After the facade: glass on the windows, wood on the doors, and planar texture
+    coordinates on every wall and roof face, told apart by their material ids (``kinds``:
+    the wall and the roof material ids of :func:`apply_materials`; a vertical face with
+    a material of both is a wall), so no label is read per face."""
+    if len(windows):
+        MaterialApplication("Glass", windows).set_value(material("glass", textured=False)).apply()
+    if len(doors):
         wood = Material("door", base_color=(0.42, 0.26, 0.15, 1.0))
-        MaterialApplication("DoorMaterial", door).set_value(wood).apply()
+        MaterialApplication("DoorMaterial", doors).set_value(wood).apply()
+    faces = buildings.unfold(T.FACE)
+    if len(roofs):
+        faces = faces + roofs.unfold(T.FACE)
+    m = faces.model
+    mids = m.material_ids(int(T.FACE))[faces.indices]
+    in_wall, in_roof = np.isin(mids, kinds[0]), np.isin(mids, kinds[1])
+    vertical = np.abs(m.f_normal.view()[faces.indices, 2]) < 1e-6
+    is_wall = in_wall & (~in_roof | vertical)
+    walls = faces[np.flatnonzero(is_wall)]
+    tops = faces[np.flatnonzero(in_roof & ~is_wall)]
     TextureMapping("Facade", walls).set_value(Projection("planar", tile_size=4.0)).apply()
     TextureMapping("RoofUV", tops).set_value(
         Projection("planar", tile_size=TILE_SIZE.get("roof_tiles", 2.0))
     ).apply()
-    del frames  # frames keep the asset's own material
