@@ -84,39 +84,45 @@ class SharedWalls(Operation):
         ok &= np.abs(np.einsum("ij,ij->i", n[ia], cen[ib] - cen[ia])) <= tol + 1e-9
         ia, ib = ia[ok], ib[ok]
         lab = self.label()
-        out_polys: list[Any] = []
-        out_src: list[int] = []
-        out_shared: list[bool] = []
-        out_nb: list[Any] = []
         order = np.argsort(ia, kind="stable")
         ia, ib = ia[order], ib[order]
-        starts = np.searchsorted(ia, np.arange(len(walls) + 1))
-        split = np.zeros(len(walls), dtype=bool)
         projected = _project_many(m, walls[ib], frames[ia])  # wall b in the frame of wall a
-        for a in np.flatnonzero(np.diff(starts) > 0):
-            rest = polys[a]
-            for k in range(starts[a], starts[a + 1]):
-                b, proj = ib[k], projected[k]
-                piece = shapely.intersection(rest, proj)
-                if piece.area <= 1e-9:
-                    continue
-                out_polys.append(piece)
-                out_src.append(int(a))
-                out_shared.append(True)
-                out_nb.append(bid[b].item() if isinstance(bid[b], np.generic) else bid[b])
-                rest = shapely.difference(rest, proj)
-            if len(out_src) and out_src[-1] == a:
-                split[a] = True
-                if rest.area > 1e-9:
-                    out_polys.append(rest)
-                    out_src.append(int(a))
-                    out_shared.append(False)
-                    out_nb.append(None)
+        # the k-th partner of every wall in one vectorised round (k = 0, 1, ...): the
+        # shared piece is what is left of the wall inside the partner's projection
+        rank = np.arange(len(ia)) - np.searchsorted(ia, ia)
+        rest = polys.copy()
+        got_p: list[NDArray[np.object_]] = []
+        got_src: list[NDArray[np.int64]] = []
+        got_nb: list[NDArray[np.int64]] = []
+        for r in range(int(rank.max()) + 1 if len(rank) else 0):
+            sel = np.flatnonzero(rank == r)
+            a_, proj = ia[sel], projected[sel]
+            piece = shapely.intersection(rest[a_], proj)
+            hit = shapely.area(piece) > 1e-9
+            got_p.append(piece[hit])
+            got_src.append(a_[hit])
+            got_nb.append(ib[sel][hit])
+            rest[a_[hit]] = shapely.difference(rest[a_[hit]], proj[hit])
+        shared_src = np.concatenate(got_src) if got_src else np.zeros(0, np.int64)
+        split = np.zeros(len(walls), dtype=bool)
+        split[shared_src] = True
+        left = np.flatnonzero(split)
+        left = left[shapely.area(rest[left]) > 1e-9]
+        out_polys = np.concatenate([*got_p, rest[left]]) if len(shared_src) else np.zeros(0, object)
+        out_src = np.concatenate([shared_src, left])
+        out_shared = np.r_[np.ones(len(shared_src), bool), np.zeros(len(left), bool)]
+        nb_idx = np.concatenate([*got_nb, np.full(len(left), -1)]) if len(shared_src) else []
+        # pieces in wall order, shared ones first (as the partners come), then the rest
+        o = np.lexsort((~out_shared, out_src)) if len(out_src) else np.zeros(0, np.int64)
+        out_polys, out_src, out_shared = out_polys[o], out_src[o], out_shared[o]
+        nb_all = np.asarray(bid, dtype=object)
+        out_nb = np.where(out_shared, nb_all[np.asarray(nb_idx, dtype=np.int64)[o]]
+                          if len(o) else [], None)  # fmt: skip
         FACE = int(ShapeType.FACE)
         plain = walls[~split]
         if len(plain):
             m.labels.add_batch(FACE, np.sort(plain), {**lab, "Wall": "Exposed"})
-        if not out_src:
+        if not len(out_src):
             return ShapeList.of_type_range(m, FACE, 0, 0)
         src = np.asarray(out_src, dtype=np.int64)
         pieces, psrc = build_pieces(m, np.asarray(out_polys, dtype=object), frames[src])
