@@ -28,7 +28,7 @@ def _depths(backs):
 
 def test_same_windows_and_volume_as_the_generic_chain():
     with pgcad.Model() as m:
-        shells, walls = _houses(m, [shapely.box(0, 0, 11, 7)], [9.5])
+        _shells, walls = _houses(m, [shapely.box(0, 0, 11, 7)], [9.5])
         out = Facade("F", walls).set_value(FacadeLayout(ground=3.5, storey=3.0)).apply()
         fast = out.of_type(T.SHELL).last
         backs = out.labeled(Location="Back")
@@ -58,7 +58,7 @@ def test_random_footprints_stay_closed_with_mass_minus_recesses(seed):
     rng = np.random.default_rng(seed)
     polys, heights = [], []
     for i in range(8):
-        pts = rng.uniform(0, 18, (7, 2)) + [40 * i, 0]
+        pts = rng.uniform(0, 18, (7, 2)) + np.array([40.0 * i, 0.0])
         hull = shapely.convex_hull(shapely.MultiPoint(pts))
         polys.append(hull)
         heights.append(float(rng.uniform(2.5, 16)))
@@ -84,7 +84,7 @@ def test_random_footprints_stay_closed_with_mass_minus_recesses(seed):
 
 def test_door_notches_the_ground_and_labels():
     with pgcad.Model() as m:
-        shells, walls = _houses(m, [shapely.box(0, 0, 10, 8)], [7.0])
+        _shells, walls = _houses(m, [shapely.box(0, 0, 10, 8)], [7.0])
         door = np.array([True, False, False, False])
         out = Facade("F", walls).set_value(FacadeLayout(ground=3.5, storey=3.0, door=door)).apply()
         house = out.of_type(T.SHELL).last
@@ -105,7 +105,7 @@ def test_door_notches_the_ground_and_labels():
 
 def test_low_floors_stay_blank_and_narrow_walls_are_ignored():
     with pgcad.Model() as m:
-        shells, walls = _houses(m, [shapely.box(0, 0, 10, 1.5)], [1.8])
+        _shells, walls = _houses(m, [shapely.box(0, 0, 10, 1.5)], [1.8])
         out = Facade("F", walls).set_value(FacadeLayout()).apply()
         made = out.labeled(Operation="F")
         parts = set(made.of_type(T.FACE).label_values("Part").tolist())

@@ -99,3 +99,30 @@ def test_known_closedness_agrees_with_the_test(kind: str) -> None:
     assert m.s_closed.view()[half.index] == 0
     assert not half.is_closed
     assert m.s_closed.view()[half.index] == 2
+
+
+def test_overlapping_parts_fuse_to_their_exact_union():
+    """Two overlapping boxes (building parts) fuse to the volume of their union, not the
+    sum; touching pairs (a roof on its walls) keep the face-dropping fuse."""
+    import shapely
+
+    import pgcad
+    from pgcad import ShapeType
+    from pgcad.build import faces_from_polygons
+    from pgcad.geometry import shell_defect
+
+    with pgcad.Model() as m:
+        fp = faces_from_polygons(
+            [shapely.box(0, 0, 2, 2), shapely.box(1, 1, 3, 3), shapely.box(10, 0, 12, 2),
+             shapely.box(12, 0, 14, 2)],
+            labels=[{"Part": "a"}, {"Part": "b"}, {"Part": "c"}, {"Part": "d"}],
+        )  # fmt: skip
+        s = pgcad.FaceExtrusion("E", fp).set_value(2.0).apply().of_type(ShapeType.SHELL)
+        out = pgcad.fuse_shells(s[[0, 2]], s[[1, 3]], tag="Parts")
+        assert len(out) == 2
+        u, side = out
+        assert shell_defect(m, u.index) is None
+        assert u.volume == pytest.approx(14.0, rel=1e-12)  # 8 + 8 - 2
+        assert sorted(set(u.faces.label_values("Part").tolist())) == ["a", "b"]
+        assert u.labels[-1]["Operation"] == "Parts"
+        assert side.volume == pytest.approx(16.0)  # side by side: the sum, joined

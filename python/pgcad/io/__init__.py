@@ -49,6 +49,7 @@ _WRITERS: dict[str, str] = {
 _READERS: dict[str, str] = {
     ".glb": "pgcad.io.gltf:read",
     ".gltf": "pgcad.io.gltf:read",
+    ".obj": "pgcad.io.obj_read:read",
     ".city.json": "pgcad.io.cityjson:read",
     ".cityjson": "pgcad.io.cityjson:read",
     ".json": "pgcad.io.cityjson:read",
@@ -132,8 +133,8 @@ def read(path: str | os.PathLike[str], *, strict: bool = False, **options: Any) 
     ----------
     path : str, PathLike or GeoDataFrame
         An OSM (``.osm.pbf``, ``.osm``, ``.osm.bz2``), vector (``.gpkg``, ``.geojson``,
-        ``.shp``, ``.fgb``), CityJSON (``.city.json``, ``.city.jsonl``) or glTF
-        (``.glb``, ``.gltf``) file.
+        ``.shp``, ``.fgb``), CityJSON (``.city.json``, ``.city.jsonl``), glTF
+        (``.glb``, ``.gltf``) or Wavefront OBJ (``.obj``) file.
         A GeoDataFrame instead of a path goes to :func:`from_geodataframe`.
     strict : bool
         Raise a :class:`~pgcad.errors.FormatError` listing the report's skipped,
@@ -314,3 +315,8 @@ from pgcad.io.geopandas import (  # noqa: E402
     to_shapely,
     to_trimesh,
 )
+
+# Insert takes asset files (.glb, .gltf, .obj) through this module's reader.
+from pgcad.ops.insert import register_asset_reader  # noqa: E402
+
+register_asset_reader((".glb", ".gltf", ".obj"), read)

@@ -20,8 +20,8 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.errors import GeometryError
-from pgcad.labels import CodedColumn
 from pgcad.geometry import face_corners, face_plane_coords, quantized_ids, ring_next, shells_closed
+from pgcad.labels import CodedColumn
 from pgcad.ops.base import Operation
 from pgcad.ops.pieces import label_pieces, trusted_faces
 from pgcad.ops.rebuild import rebuild_shells, set_face_roots, target_shells
@@ -94,7 +94,15 @@ class FacadeLayout:
         return round(self.window_width + 2 * self.margin, 12)
 
     def per_shape(self, n: int, positions: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
-        """Every field as an array over the selected shapes (``positions`` in the input)."""
+        """Every field as an array over the selected shapes (``positions`` in the input of
+        ``n`` shapes).
+
+        Examples
+        --------
+        >>> v = FacadeLayout(ground=np.array([3.0, 4.0, 5.0])).per_shape(3, np.array([2, 0]))
+        >>> v["ground"].tolist(), v["storey"].tolist()
+        ([5.0, 3.0], [3.0, 3.0])
+        """
         out: dict[str, NDArray[Any]] = {}
         for f in fields(self):
             v = np.asarray(getattr(self, f.name))
@@ -156,7 +164,8 @@ class Facade(Operation):
     >>> out = Facade("Facade", walls).set_value(FacadeLayout(ground=3.5, storey=3.0)).apply()
     >>> backs = out.labeled(Location="Back")
     >>> house = out.of_type(ShapeType.SHELL).last
-    >>> len(backs), house.is_closed, bool(abs(house.volume - (570 - 0.2 * backs.areas.sum())) < 1e-6)
+    >>> lost = 0.2 * backs.areas.sum()  # 0.2 m deep windows
+    >>> len(backs), house.is_closed, bool(abs(house.volume - (570 - lost)) < 1e-6)
     (30, True, True)
     """
 
@@ -170,7 +179,19 @@ class Facade(Operation):
         self.rebuilt = ShapeList.of_type_range(self.shapes.model, int(ShapeType.SHELL), 0, 0)
 
     def selection(self) -> NDArray[np.bool_]:
-        """The faces the facade applies to (see the class docstring)."""
+        """``(n,) bool``: the faces the facade applies to: rectangular vertical faces at
+        least ``margin + window_width`` wide and 0.5 m tall (see the class docstring).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(9, 0),
+        ...                pgcad.Vertex(9, 1.5)], closed=True))
+        >>> box = pgcad.FaceExtrusion("E", [f]).set_value(5.0).apply()
+        >>> faces = box.of_type(ShapeType.SHELL).unfold(ShapeType.FACE)
+        >>> Facade("F", faces).set_value(FacadeLayout()).selection().tolist()
+        [False, False, True, False, True]
+        """
         mask = super().selection()
         idx = np.flatnonzero(mask)
         if not len(idx) or not isinstance(self._value, FacadeLayout):
@@ -181,6 +202,18 @@ class Facade(Operation):
         return mask
 
     def values_for(self, shapes: ShapeList, positions: NDArray[np.int64] | None = None) -> Any:
+        """The layout's fields as arrays over the selected ``shapes`` (see
+        :meth:`FacadeLayout.per_shape`).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(9, 0),
+        ...                pgcad.Vertex(9, 4)], closed=True))
+        >>> op = Facade("F", [f]).set_value(FacadeLayout(storey=2.8))
+        >>> op.values_for(op.shapes)["storey"].tolist()
+        [2.8]
+        """
         if not isinstance(self._value, FacadeLayout):
             raise ValueError(f"Facade {self.tag!r}: the value is a FacadeLayout")
         pos = np.arange(len(shapes)) if positions is None else positions
@@ -269,14 +302,23 @@ def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray
     cx1 = cx0 + ow[tf]
     flt, tk = fl[tf], kind[tf]
     sill = np.choose(
-        tk, [0.0, np.minimum(float(v["sill"][0]), 0.3 * flt), 0.0,
-             np.minimum(float(v["shop_sill"][0]), 0.15 * flt)],
-    )  # fmt: skip
+        tk,
+        [
+            0.0,
+            np.minimum(float(v["sill"][0]), 0.3 * flt),
+            0.0,
+            np.minimum(float(v["shop_sill"][0]), 0.15 * flt),
+        ],
+    )
     ph = np.choose(
-        tk, [0.0, np.minimum(float(v["window_height"][0]), 0.5 * flt),
-             np.minimum(float(v["door_height"][0]), 0.85 * flt),
-             np.minimum(flt - 0.8, 0.75 * flt)],
-    )  # fmt: skip
+        tk,
+        [
+            0.0,
+            np.minimum(float(v["window_height"][0]), 0.5 * flt),
+            np.minimum(float(v["door_height"][0]), 0.85 * flt),
+            np.minimum(flt - 0.8, 0.75 * flt),
+        ],
+    )
     py0 = bot[tf] + sill
     py1 = py0 + ph
     depth = np.where(tk == 2, v["door_depth"][fw[tf]], v["depth"][fw[tf]]).astype(float)
@@ -294,8 +336,7 @@ def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray
     part = np.concatenate([np.zeros(len(blank), np.int64), np.tile([1, 1, 2, 3], nt)])
     keep = np.ones(len(pw), dtype=bool)
     keep[len(blank) + 4 * np.arange(nt) + 2] = has_sill
-    r = _Rects(pw[keep], x0[keep], y0[keep], x1[keep], y1[keep], pfl[keep], ptl[keep],
-               part[keep])  # fmt: skip
+    r = _Rects(pw[keep], x0[keep], y0[keep], x1[keep], y1[keep], pfl[keep], ptl[keep], part[keep])
     panes = _Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
     floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
     tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
@@ -323,9 +364,11 @@ def _line_points(
 
 
 def _between(
-    key: NDArray[np.int64], line: NDArray[np.int64], ta: NDArray[np.float64],
+    key: NDArray[np.int64],
+    line: NDArray[np.int64],
+    ta: NDArray[np.float64],
     tb: NDArray[np.float64],
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:  # fmt: skip
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Index range ``[lo, hi)`` of sorted point ``key`` strictly inside ``(ta, tb)`` on
     ``line`` (``ta < tb``)."""
     base = line.astype(np.int64) << 32
@@ -340,8 +383,8 @@ def _between(
 def _rings(r: _Rects, hp: Any, vp: Any) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Every rectangle's ring in scope coordinates with the points of its wall lying
     inside its edges inserted; ``(c, 2)`` corners and ``(p,)`` ring lengths."""
-    hkey, hc, ht, hline = hp
-    vkey, vc, vt, vline = vp
+    hkey, _hc, ht, hline = hp
+    vkey, _vc, vt, vline = vp
     n = len(r.wall)
     # edges: bottom (+x), right (+y), top (-x), left (-y)
     lo_b, hi_b = _between(hkey, hline(r.wall, r.y0), r.x0, r.x1)
@@ -378,9 +421,12 @@ def _to_world(frame: NDArray[np.float64], wall: NDArray[np.int64], uv: NDArray[n
 
 
 def _facade(
-    selected: ShapeList, v: dict[str, NDArray[Any]], label: dict[str, Any], inherit: bool,
+    selected: ShapeList,
+    v: dict[str, NDArray[Any]],
+    label: dict[str, Any],
+    inherit: bool,
     verify: bool,
-) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:  # fmt: skip
+) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:
     m = selected.model
     walls = selected.indices
     k = len(walls)
@@ -393,14 +439,25 @@ def _facade(
     wall_uv = uv.reshape(k, 4, 2)
     d = np.roll(wall_uv, -1, axis=1) - wall_uv
     # side of ring edge j: 0 bottom (+u), 1 right (+v), 2 top (-u), 3 left (-v)
-    side = np.where(np.abs(d[..., 0]) >= np.abs(d[..., 1]), np.where(d[..., 0] > 0, 0, 2),
-                    np.where(d[..., 1] > 0, 1, 3))  # fmt: skip
+    side = np.where(
+        np.abs(d[..., 0]) >= np.abs(d[..., 1]),
+        np.where(d[..., 0] > 0, 0, 2),
+        np.where(d[..., 1] > 0, 1, 3),
+    )
     # own points: every piece and pane corner
     pts_w = np.concatenate([np.repeat(r.wall, 4), np.repeat(panes.wall, 4)])
-    pu = np.concatenate([np.stack([r.x0, r.x1, r.x1, r.x0], 1).ravel(),
-                         np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel()])  # fmt: skip
-    pv = np.concatenate([np.stack([r.y0, r.y0, r.y1, r.y1], 1).ravel(),
-                         np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel()])  # fmt: skip
+    pu = np.concatenate(
+        [
+            np.stack([r.x0, r.x1, r.x1, r.x0], 1).ravel(),
+            np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel(),
+        ]
+    )
+    pv = np.concatenate(
+        [
+            np.stack([r.y0, r.y0, r.y1, r.y1], 1).ravel(),
+            np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel(),
+        ]
+    )
     hp = _line_points(pts_w, pv, pu)
     vp = _line_points(pts_w, pu, pv)
     twin = None
@@ -413,13 +470,25 @@ def _facade(
             hp = _line_points(pts_w, pv, pu)
             vp = _line_points(pts_w, pu, pv)
     ring_uv, ring_len = _rings(r, hp, vp)
-    pieces = trusted_faces(m, _to_world(frame, np.repeat(r.wall, ring_len), ring_uv), ring_len,
-                           np.ones(len(ring_len), np.int64))  # fmt: skip
+    pieces = trusted_faces(
+        m,
+        _to_world(frame, np.repeat(r.wall, ring_len), ring_uv),
+        ring_len,
+        np.ones(len(ring_len), np.int64),
+    )
     # reveals and backs
     npn = len(panes.wall)
-    P = _to_world(frame, np.repeat(panes.wall, 4), np.stack(
-        [np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel(),
-         np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel()], 1)).reshape(npn, 4, 3)  # fmt: skip
+    P = _to_world(
+        frame,
+        np.repeat(panes.wall, 4),
+        np.stack(
+            [
+                np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel(),
+                np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel(),
+            ],
+            1,
+        ),
+    ).reshape(npn, 4, 3)
     Q = P - (tiles["depth"][:, None] * frame[panes.wall, 3])[:, None, :]
     nxt = [1, 2, 3, 0]
     quads = np.stack([P, P[:, nxt], Q[:, nxt], Q], axis=2)  # (npn, 4 sides, 4, 3)
@@ -427,12 +496,19 @@ def _facade(
     rv_keep = np.ones((npn, 4), dtype=bool)
     rv_keep[:, 0] = ~door_bottom
     rv_pane, rv_side = np.nonzero(rv_keep)
-    reveals = trusted_faces(m, quads[rv_pane, rv_side].reshape(-1, 3), np.full(len(rv_pane), 4),
-                            np.ones(len(rv_pane), np.int64))  # fmt: skip
+    reveals = trusted_faces(
+        m,
+        quads[rv_pane, rv_side].reshape(-1, 3),
+        np.full(len(rv_pane), 4),
+        np.ones(len(rv_pane), np.int64),
+    )
     backs = trusted_faces(m, Q.reshape(-1, 3), np.full(npn, 4), np.ones(npn, np.int64))
     # labels
-    fl_cols = {"Floor": floors["index"], "FloorCount": floors["count"],
-               "FloorHeight": floors["height"]}  # fmt: skip
+    fl_cols = {
+        "Floor": floors["index"],
+        "FloorCount": floors["count"],
+        "FloorHeight": floors["height"],
+    }
     t_cols = {"Tile": np.r_[tiles["index"], 0], "TileCount": np.r_[tiles["count"], 0]}
 
     def cols(fl: NDArray[np.int64], tl: NDArray[np.int64]) -> tuple[dict[str, Any], Any]:
@@ -445,27 +521,61 @@ def _facade(
         return c, {"Tile": has, "TileCount": has}
 
     c, pres = cols(r.floor, r.tile)
-    label_pieces(m, pieces, walls[r.wall], {**label, **c, "Part": CodedColumn(r.part.astype(np.int32), list(PARTS))}, inherit, pres)
+    label_pieces(
+        m,
+        pieces,
+        walls[r.wall],
+        {**label, **c, "Part": CodedColumn(r.part.astype(np.int32), list(PARTS))},
+        inherit,
+        pres,
+    )
     c, pres = cols(panes.floor[rv_pane], rv_pane)
-    label_pieces(m, reveals, walls[panes.wall[rv_pane]],
-                 {**label, **c, "Location": "Reveal", "SideIndex": rv_side}, inherit, pres)  # fmt: skip
+    label_pieces(
+        m,
+        reveals,
+        walls[panes.wall[rv_pane]],
+        {**label, **c, "Location": "Reveal", "SideIndex": rv_side},
+        inherit,
+        pres,
+    )
     c, pres = cols(panes.floor, np.arange(npn))
     label_pieces(m, backs, walls[panes.wall], {**label, **c, "Location": "Back"}, inherit, pres)
     shells = ShapeList.of_type_range(m, int(ShapeType.SHELL), 0, 0)
     if target is not None and twin is not None:
-        shells = _rebuild(m, walls, target, twin, r, pieces, rv_pane, reveals, backs, panes,
-                          door_bottom, P, Q, label, verify)  # fmt: skip
+        shells = _rebuild(
+            m,
+            walls,
+            target,
+            twin,
+            r,
+            pieces,
+            rv_pane,
+            reveals,
+            backs,
+            panes,
+            door_bottom,
+            P,
+            Q,
+            label,
+            verify,
+        )
     return pieces, reveals, backs, shells
 
 
 def _twins(
-    m: Any, walls: NDArray[np.int64], target: Any, side: NDArray[np.int64],
-    W: NDArray[np.float64], H: NDArray[np.float64], hp: Any, vp: Any,
+    m: Any,
+    walls: NDArray[np.int64],
+    target: Any,
+    side: NDArray[np.int64],
+    W: NDArray[np.float64],
+    H: NDArray[np.float64],
+    hp: Any,
+    vp: Any,
     frame: NDArray[np.float64],
-) -> dict[str, Any]:  # fmt: skip
+) -> dict[str, Any]:
     """Match every wall ring edge with the opposite edge of its shell; returns the
     points to inject into operated twin walls and the insertion list of kept faces."""
-    chosen, faces, owner, at = target
+    _chosen, faces, owner, at = target
     k = len(walls)
     # the wall's instance in its shell must be the wall itself (not a conformed copy)
     inst = np.full(k, -1, dtype=np.int64)
@@ -484,8 +594,9 @@ def _twins(
     # wall edges a -> b (the wall's own corners among the shell's corners)
     fpos = np.full(m.count(ShapeType.FACE), -1, dtype=np.int64)
     fpos[faces] = np.arange(len(faces))
-    corner_start = offsets_from_lengths(np.bincount(ring_face, weights=ring_len,
-                                                    minlength=len(faces)).astype(np.int64))  # fmt: skip
+    corner_start = offsets_from_lengths(
+        np.bincount(ring_face, weights=ring_len, minlength=len(faces)).astype(np.int64)
+    )
     wf = np.flatnonzero(fast_wall & (wall_shell >= 0))
     wc = corner_start[fpos[walls[wf]]][:, None] + np.arange(4)  # (n, 4) corner rows
     a_ids, b_ids = ids[wc], ids[nxt[wc]]
@@ -496,13 +607,15 @@ def _twins(
     i = np.minimum(np.searchsorted(sk_v, q_v), len(sk_v) - 1)
     found = sk_v[i] == q_v
     twin_corner = np.where(found, order[i], -1).reshape(-1, 4)
-    twin_face = np.where(twin_corner >= 0, np.repeat(ring_face, ring_len)[np.maximum(twin_corner, 0)], -1)
-    ok_wall = (twin_corner >= 0).all(axis=1)
+    twin_face = np.where(
+        twin_corner >= 0, np.repeat(ring_face, ring_len)[np.maximum(twin_corner, 0)], -1
+    )
+    ok_wall = np.asarray((twin_corner >= 0).all(axis=1), dtype=bool)
     # boundary points of each wall edge (own points strictly inside), by side
     ew = np.repeat(wf, 4)
     es = side[wf].ravel()
-    hkey, hc, ht, hline = hp
-    vkey, vc, vt, vline = vp
+    hkey, _hc, ht, hline = hp
+    vkey, _vc, vt, vline = vp
     c = np.choose(es, [0.0, W[ew], H[ew], 0.0])
     horiz = es % 2 == 0
     span = np.where(horiz, W[ew], H[ew])
@@ -544,20 +657,43 @@ def _twins(
         inject = (t_w, iu, iv)
     kept_twin = ok & (tw < 0)
     return {
-        "ok_wall": ok_wall, "wf": wf, "fast_wall": fast_wall, "wall_shell": wall_shell,
-        "inject": inject, "ins_face": tf[kept_twin], "ins_corner": tcorner[kept_twin],
-        "ins_t": tpar[kept_twin], "ins_pos": world[kept_twin], "twin_corner": twin_corner,
-        "twin_face": twin_face, "side": side, "corner_start": corner_start, "fpos": fpos,
-        "verts": verts, "ring_len": ring_len, "ring_face": ring_face,
-    }  # fmt: skip
+        "ok_wall": ok_wall,
+        "wf": wf,
+        "fast_wall": fast_wall,
+        "wall_shell": wall_shell,
+        "inject": inject,
+        "ins_face": tf[kept_twin],
+        "ins_corner": tcorner[kept_twin],
+        "ins_t": tpar[kept_twin],
+        "ins_pos": world[kept_twin],
+        "twin_corner": twin_corner,
+        "twin_face": twin_face,
+        "side": side,
+        "corner_start": corner_start,
+        "fpos": fpos,
+        "verts": verts,
+        "ring_len": ring_len,
+        "ring_face": ring_face,
+    }
 
 
 def _rebuild(
-    m: Any, walls: NDArray[np.int64], target: Any, tw: dict[str, Any], r: _Rects,
-    pieces: ShapeList, rv_pane: NDArray[np.int64], reveals: ShapeList, backs: ShapeList,
-    panes: _Rects, door_bottom: NDArray[np.bool_], P: NDArray[np.float64],
-    Q: NDArray[np.float64], label: dict[str, Any], verify: bool,
-) -> ShapeList:  # fmt: skip
+    m: Any,
+    walls: NDArray[np.int64],
+    target: Any,
+    tw: dict[str, Any],
+    r: _Rects,
+    pieces: ShapeList,
+    rv_pane: NDArray[np.int64],
+    reveals: ShapeList,
+    backs: ShapeList,
+    panes: _Rects,
+    door_bottom: NDArray[np.bool_],
+    P: NDArray[np.float64],
+    Q: NDArray[np.float64],
+    label: dict[str, Any],
+    verify: bool,
+) -> ShapeList:
     """Rebuild every target shell once: walls replaced by their pieces, reveals and
     backs; faces beside them rebuilt with the new corners (and door notches)."""
     chosen, faces, owner, at = target
@@ -584,9 +720,12 @@ def _rebuild(
         extra = np.flatnonzero(door_bottom & slow_walls[panes.wall])
         ef = np.zeros(0, np.int64)
         if len(extra):
-            bottom = trusted_faces(m, np.stack([P[extra, 0], P[extra, 1], Q[extra, 1],
-                                                Q[extra, 0]], 1).reshape(-1, 3),
-                                   np.full(len(extra), 4), np.ones(len(extra), np.int64))  # fmt: skip
+            bottom = trusted_faces(
+                m,
+                np.stack([P[extra, 0], P[extra, 1], Q[extra, 1], Q[extra, 0]], 1).reshape(-1, 3),
+                np.full(len(extra), 4),
+                np.ones(len(extra), np.int64),
+            )
             m.labels.copy_labels(int(ShapeType.FACE), walls[panes.wall[extra]], bottom.indices)
             ef = bottom.indices
         fw2 = np.concatenate([fw, panes.wall[extra]])
@@ -603,12 +742,17 @@ def _rebuild(
     ins_face = tw["ins_face"]
     ok_ins = shell_fast[owner[ins_face]] if len(ins_face) else np.zeros(0, bool)
     ins_face = ins_face[ok_ins]
-    ins_corner, ins_t, ins_pos = tw["ins_corner"][ok_ins], tw["ins_t"][ok_ins], tw["ins_pos"][ok_ins]
+    ins_corner, ins_t, ins_pos = (
+        tw["ins_corner"][ok_ins],
+        tw["ins_t"][ok_ins],
+        tw["ins_pos"][ok_ins],
+    )
     sub = np.zeros(len(ins_face))
     # door notches: after the corner of the wall's bottom edge, in the twin's direction
     # (decreasing t): P1, Q1 at t = x1, then Q0, P0 at t = x0
-    db = np.flatnonzero(door_bottom & fast[panes.wall] & shell_fast[
-        np.maximum(tw["wall_shell"][panes.wall], 0)])  # fmt: skip
+    db = np.flatnonzero(
+        door_bottom & fast[panes.wall] & shell_fast[np.maximum(tw["wall_shell"][panes.wall], 0)]
+    )
     if len(db):
         wall_of = panes.wall[db]
         row = np.searchsorted(wf, wall_of)
@@ -676,7 +820,8 @@ def _rebuild(
     closed = shells_closed(m, new)
     if not closed.all():
         bad = int(chosen[sh][np.flatnonzero(~closed)[0]])
-        raise GeometryError(f"{label.get('Operation', '?')}: Shell#{bad} rebuilt by the facade "
-                            "is not closed")  # fmt: skip
+        raise GeometryError(
+            f"{label.get('Operation', '?')}: Shell#{bad} rebuilt by the facade is not closed"
+        )
     out.append(ShapeList.of_type_range(m, SHELL, s0, s0 + len(sh)))
     return ShapeList.concat(out, model=m)

@@ -1,4 +1,5 @@
-"""Fuse of closed shells that touch along coincident faces (an extrusion and its roof)."""
+"""Fuse of closed shells: touching ones along coincident faces (an extrusion and its
+roof), overlapping ones by their exact union."""
 
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ def fuse_shells(
     tag: str = "Fuse",
     rel_tol: float = 1e-9,
 ) -> Any:
-    """Fuse shells pairwise, dropping their coincident opposite faces.
+    """Fuse shells pairwise: touching shells by dropping their coincident opposite
+    faces, overlapping ones by their exact union.
 
     Shell ``a[i]`` and ``b[i]`` become one new shell made of the faces (reused, not
     copied) of both, except the pairs of faces, one from each, with the same corner
@@ -30,7 +32,10 @@ def fuse_shells(
     opposite orientation: typically the ``Top`` face of an extrusion and the ``Bottom``
     face of the roof standing on it (``overhang == 0``). The result is closed when both
     inputs are, and its volume is the sum of theirs. Shells without such a pair are
-    simply joined (still closed as two components, volumes still add up).
+    simply joined (still closed as two components, volumes still add up). Closed shells
+    whose bounding boxes share a volume (overlapping building parts) are united with
+    :func:`pgcad.ops.boolean.boolean_shells` (manifold3d) instead, so the volume of the
+    result is the volume of the union, not the sum; the faces keep their labels.
 
     Parameters
     ----------
@@ -102,7 +107,56 @@ def fuse_shells(
     store.copy_labels(S, sb, new)
     store.add_batch(S, range(s0, s0 + n), {"Operation": tag})
     out = ShapeList.of_type_range(m, S, s0, s0 + n)
+    over = np.flatnonzero(_overlapping(m, sa, sb, rel_tol))
+    if len(over):
+        out = _unite(out, la, lb, over, tag)
     return out[0] if scalar else out
+
+
+def _overlapping(
+    m: Any, sa: NDArray[np.int64], sb: NDArray[np.int64], rel_tol: float
+) -> NDArray[np.bool_]:
+    """``(n,) bool``: pairs of closed shells whose bounding boxes share a volume (their
+    interiors may overlap); boxes meeting in a plane (a roof on its walls) do not."""
+    from pgcad.measure import expand
+
+    S = int(ShapeType.SHELL)
+    n = len(sa)
+    lo = np.zeros((2, n, 3))
+    hi = np.zeros((2, n, 3))
+    for k, s in enumerate((sa, sb)):
+        verts, owner = expand(m, np.full(n, S, np.int8), s, int(ShapeType.VERTEX))
+        p = m.pos.view()[verts]
+        lo[k] = np.inf
+        hi[k] = -np.inf
+        np.minimum.at(lo[k], owner, p)
+        np.maximum.at(hi[k], owner, p)
+    ext = float(np.abs(np.concatenate([lo, hi])).max()) if n else 1.0
+    eps = max(1e-9, 1e3 * rel_tol * ext)
+    thick = np.minimum(hi[0], hi[1]) - np.maximum(lo[0], lo[1])
+    out = (thick > eps).all(axis=1)
+    if out.any():
+        out[out] = shells_closed(m, sa[out]) & shells_closed(m, sb[out])
+    return out
+
+
+def _unite(
+    out: ShapeList, la: ShapeList, lb: ShapeList, over: NDArray[np.int64], tag: str
+) -> ShapeList:
+    """``out`` with the shells of the overlapping pairs ``over`` replaced by the exact
+    union of the pair (:func:`pgcad.ops.boolean.boolean_shells`, manifold3d)."""
+    from pgcad.ops.boolean import boolean_shells
+
+    m = out.model
+    S = int(ShapeType.SHELL)
+    idx = out.indices.copy()
+    for k in over.tolist():
+        u = boolean_shells(la[k : k + 1], lb[k : k + 1], "union", {"Operation": tag})
+        new = u.indices[-1:]
+        m.labels.copy_labels(S, lb.indices[k : k + 1], new)
+        m.labels.add_batch(S, new, {"Operation": tag})
+        idx[k] = int(new[0])
+    return ShapeList.from_arrays(m, np.full(len(idx), S, np.int8), idx)
 
 
 def _coincident_opposite(

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -19,7 +22,65 @@ from pgcad.scope import scopes
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["Insert", "import_shapes", "placed_copies"]
+__all__ = ["Insert", "import_shapes", "placed_copies", "read_asset", "register_asset_reader"]
+
+#: Asset file readers by suffix (``pgcad.io`` registers ``.glb``, ``.gltf``, ``.obj``).
+ASSET_READERS: dict[str, Callable[[Path], ShapeList]] = {}
+
+
+def register_asset_reader(suffixes: Iterable[str], reader: Callable[[Path], ShapeList]) -> None:
+    """Let :class:`Insert` take asset files with these suffixes, read by ``reader``
+    (``path -> ShapeList``). :mod:`pgcad.io` registers its reader for ``.glb``,
+    ``.gltf`` and ``.obj`` when imported (the construction layer does not import the
+    interchange layer itself).
+
+    Examples
+    --------
+    >>> import pgcad.io
+    >>> sorted(s for s in ASSET_READERS if s in (".glb", ".gltf", ".obj"))
+    ['.glb', '.gltf', '.obj']
+    """
+    for s in suffixes:
+        ASSET_READERS[s.lower()] = reader
+
+
+def read_asset(path: str | os.PathLike[str], tag: str = "Insert") -> ShapeList:
+    """The faces and shells of an asset file (solids give their shells), read with the
+    reader registered for its suffix.
+
+    Raises
+    ------
+    GeometryError
+        No reader is registered for the suffix (``import pgcad.io`` registers
+        ``.glb``, ``.gltf``, ``.obj``), or the file holds no face or shell.
+
+    Examples
+    --------
+    >>> import os, tempfile, pgcad, pgcad.io
+    >>> from pgcad.assets import door
+    >>> p = pgcad.io.write(os.path.join(tempfile.mkdtemp(), "door.obj"), door())
+    >>> a = read_asset(p)
+    >>> len(a) == len(door()), bool(abs(a.volumes.sum() - door().volumes.sum()) < 1e-6)
+    (True, True)
+    """
+    p = Path(path)
+    reader = ASSET_READERS.get(p.suffix.lower())
+    if reader is None:
+        known = ", ".join(sorted(ASSET_READERS)) or "none: import pgcad.io first"
+        raise GeometryError(f"Insert {tag!r}: no asset reader for {p.name!r} (known: {known})")
+    shapes = reader(p)
+    t = shapes.types
+    SOLID = int(ShapeType.SOLID)
+    if (t == SOLID).any():
+        shells, _o = expand(shapes.model, t, shapes.indices, int(ShapeType.SHELL))
+        rest = shapes[np.flatnonzero(t != SOLID)]
+        shapes = rest + ShapeList.from_arrays(
+            shapes.model, np.full(len(shells), int(ShapeType.SHELL), np.int8), shells
+        )
+    keep = np.isin(shapes.types, [int(ShapeType.FACE), int(ShapeType.SHELL)])
+    if not keep.any():
+        raise GeometryError(f"Insert {tag!r}: {p.name!r} holds no face or shell")
+    return shapes[np.flatnonzero(keep)]
 
 
 class Insert(Operation):
@@ -31,8 +92,10 @@ class Insert(Operation):
     normal (outwards). ``fit="stretch"`` scales x and y to the scope's size and keeps the
     asset's depth; ``fit="keep"`` keeps the asset's size and centres it in the scope.
     The copies carry the asset's labels and materials plus ``Operation=<tag>`` and
-    ``InsertFace`` (the index of the face they were placed on). To insert a file, read it
-    first: ``Insert(tag, faces, pgcad.io.read("window.glb"))``. The value is unused.
+    ``InsertFace`` (the index of the face they were placed on). The asset may also be a
+    path to a ``.glb``, ``.gltf`` or ``.obj`` file, read once with :func:`pgcad.io.read`
+    (importing :mod:`pgcad.io` registers those readers, see
+    :func:`register_asset_reader`). The value is unused.
 
     Examples
     --------
@@ -51,10 +114,15 @@ class Insert(Operation):
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
     default_value = True
 
-    def __init__(self, tag: str, shapes: Any, asset: ShapeList, fit: str = "stretch") -> None:
+    def __init__(
+        self, tag: str, shapes: Any, asset: ShapeList | str | os.PathLike[str],
+        fit: str = "stretch",
+    ) -> None:  # fmt: skip
         super().__init__(tag, shapes)
         if fit not in ("stretch", "keep"):
             raise ValueError(f"Insert {tag!r}: fit is 'stretch' or 'keep', not {fit!r}")
+        if isinstance(asset, str | os.PathLike):
+            asset = read_asset(asset, tag)
         if not isinstance(asset, ShapeList) or not len(asset):
             raise GeometryError(f"Insert {tag!r}: the asset must be a non-empty ShapeList")
         self.asset = asset

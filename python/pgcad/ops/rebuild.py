@@ -69,7 +69,6 @@ def _set_roots(model: Model, copies: NDArray[np.int64], roots: NDArray[np.int64]
     model.meta[_ROOT_KEY] = table
 
 
-
 def set_face_roots(model: Model, copies: NDArray[np.int64], roots: NDArray[np.int64]) -> None:
     """Remember that the new faces ``copies`` stand for the faces ``roots`` (see
     :func:`face_roots`): operating later on either rebuilds the newest shell holding

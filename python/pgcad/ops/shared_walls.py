@@ -111,13 +111,17 @@ class SharedWalls(Operation):
         out_polys = np.concatenate([*got_p, rest[left]]) if len(shared_src) else np.zeros(0, object)
         out_src = np.concatenate([shared_src, left])
         out_shared = np.r_[np.ones(len(shared_src), bool), np.zeros(len(left), bool)]
-        nb_idx = np.concatenate([*got_nb, np.full(len(left), -1)]) if len(shared_src) else []
+        nb_idx: NDArray[np.int64] = (
+            np.concatenate([*got_nb, np.full(len(left), -1)]).astype(np.int64)
+            if len(shared_src)
+            else np.zeros(0, np.int64)
+        )
         # pieces in wall order, shared ones first (as the partners come), then the rest
         o = np.lexsort((~out_shared, out_src)) if len(out_src) else np.zeros(0, np.int64)
         out_polys, out_src, out_shared = out_polys[o], out_src[o], out_shared[o]
         nb_all = np.asarray(bid, dtype=object)
-        out_nb = np.where(out_shared, nb_all[np.asarray(nb_idx, dtype=np.int64)[o]]
-                          if len(o) else [], None)  # fmt: skip
+        out_nb = nb_all[nb_idx[o]]
+        out_nb[~out_shared] = None
         FACE = int(ShapeType.FACE)
         plain = walls[~split]
         if len(plain):

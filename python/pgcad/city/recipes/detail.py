@@ -43,19 +43,18 @@ from pgcad import (
     StreetContext,
     TextureMapping,
 )
+from pgcad._arrays import factorize_strings
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
 from pgcad.city.recipes.default import (
     ROOF_MATERIALS,
     extrude_walls,
-    groups_by,
     label_parameters,
     roof_buildings,
     select_footprints,
     surfaces,
     wall_materials,
 )
-from pgcad._arrays import factorize_strings
 from pgcad.colors import parse_color
 from pgcad.io.osm.semantics import BuildingParameters
 from pgcad.material import Material
