@@ -1,27 +1,31 @@
-"""Grammar benchmark: a facade recipe on many extruded footprints.
+"""Grammar benchmark: facades on many extruded footprints, the LoD3 city recipe, the demo.
 
-Run: ``python benchmarks/grammar.py [--n 1000 10000] [--lod3 1000 10000] [--no-cli]``.
+Run: ``python benchmarks/grammar.py [--n 1000 10000] [--chain 1000] [--lod3 1000 10000]
+[--no-cli]``.
 
-Part 1, the facade steps. For each count, rectangular
-footprints (5-30 m) are extruded to 6-15 m and every wall goes through the recipe
+Part 1, facades. Rectangular footprints (5-30 m) extruded to 6-15 m; every wall gets
+3.5 m ground floor and 3 m floors, window tiles ``Repeat([Floating(1), 1.2,
+Floating(1)])``, sill 0.9 m / window 1.4 m / lintel, windows recessed 0.2 m, each
+building staying one closed shell:
 
-1. ``Split(y)`` into a 3.5 m ground floor and 3 m floors (``Repeat([Floating(3)])``),
-2. ``Split(x)`` into window tiles ``Repeat([Floating(1), 1.2, Floating(1)])``,
-3. ``Split(y)`` of the window column: sill 0.9 m, window 1.4 m, lintel,
-4. ``Inset`` of the windows by 0.06 m (frames), ``Opening`` of the glass by 0.2 m,
+* ``Facade`` (:class:`pgcad.Facade`, one bulk pass, each shell rebuilt once) on ``--n``
+  footprints;
+* the same rule as the generic chain ``Split(y)`` -> ``Split(x)`` -> ``Split(y)`` ->
+  ``Opening`` (each step rebuilding every shell) on ``--chain`` footprints (it needs
+  about 2.5 GB per 1,000 buildings: keep it small).
 
-each step rebuilding every building's closed shell. Prints the time per step, per
-building, the faces made per second, the peak RSS, and the ratio to the baseline in the
-same run: ``FaceExtrusion`` of the same footprints (the bulk kernel operation).
-The reference for scale: CityEngine's PRT with its example facade rule takes 180-300 ms
-per building on this machine.
+Prints the time, CPU time per building, faces made per second, peak RSS, the ratio of
+the two, the ratio to the baseline in the same run (``FaceExtrusion`` of the same
+footprints) and to CityEngine's PRT with its example facade rule (candler: about 24,000
+faces a building, 180-300 ms per building on this machine, 80,000-133,000 faces/s).
 
 Part 2, the LoD3 city recipe (:mod:`pgcad.city.recipes.detail`) on synthetic terraced
 streets (rows of 10 houses sharing walls, 2-5 levels, a road in front of each row, some
-shops): time per building, faces per second, peak RSS, and the ratio to the LoD2 default
-recipe on the same footprints. Part 3, the whole process ``pgcad city --demo --lod 3``
-against ``--lod 2`` (wall time and peak RSS of the child process). Each measurement runs
-in its own process, so every peak RSS is that run's own.
+shops): time and CPU per building, faces per second, peak RSS, and the ratio to the LoD2
+default recipe on the same footprints. Part 3, the whole process ``pgcad city --demo
+--lod 3`` against ``--lod 2`` (wall time and peak RSS of the child process; the demo
+runs the paper's Table 1: four squares cut from the extract, then the whole extract).
+Each measurement runs in its own process, so every peak RSS is that run's own.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import shapely
@@ -42,19 +47,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _util import peak_rss_mb, row
 
 import pgcad
-from pgcad import Floating, Inset, Opening, Repeat, ShapeType, Split
+from pgcad import Facade, FacadeLayout, Floating, Opening, Repeat, ShapeType, Split
 from pgcad.build import faces_from_polygons
+from pgcad.geometry import shell_defect
 
 T = ShapeType
 
 
-def recipe(n: int, seed: int = 1) -> dict[str, float]:
-    """Run the recipe on ``n`` footprints; return seconds per step and counts."""
+def _footprints(n: int, seed: int = 1) -> tuple[Any, np.ndarray]:
     rng = np.random.default_rng(seed)
     x = np.arange(n) * 40.0
     w, d = rng.uniform(5, 30, n), rng.uniform(5, 30, n)
-    h = rng.uniform(6, 15, n)
-    polys = shapely.box(x, 0, x + w, d)
+    return shapely.box(x, 0, x + w, d), rng.uniform(6, 15, n)
+
+
+def facades(n: int, kind: str) -> dict[str, float]:
+    """The facade rule on ``n`` footprints, by ``Facade`` (``kind="bulk"``) or by the
+    generic chain (``kind="chain"``); seconds, CPU, faces, closed shells."""
+    polys, h = _footprints(n)
     out: dict[str, float] = {}
     with pgcad.Model() as m:
         t0 = time.perf_counter()
@@ -64,45 +74,29 @@ def recipe(n: int, seed: int = 1) -> dict[str, float]:
         shells = body.of_type(T.SHELL)
         walls = shells.unfold(T.FACE).labeled(Location="Side")
         faces0 = m.count(T.FACE)
-        steps = [
-            (
-                "floors",
-                lambda s: Split("Floors", s, axis="y").set_value([3.5, Repeat([Floating(3.0)])]),
-            ),
-            (
-                "tiles",
-                lambda s: Split("Tiles", s).set_value(
-                    [Repeat([Floating(1.0), 1.2, Floating(1.0)])]
-                ),
-            ),
-            ("sills", lambda s: Split("Sills", s, axis="y").set_value([0.9, 1.4, Floating(0.5)])),
-            ("frames", lambda s: Inset("Frames", s).set_value(0.06)),
-            ("openings", lambda s: Opening("Windows", s).set_value(0.2)),
-        ]
-        pick = {
-            "floors": lambda r: r.of_type(T.FACE).labeled(Operation="Floors"),
-            "tiles": lambda r: r.of_type(T.FACE).labeled(Operation="Tiles", PatternIndex=1),
-            "sills": lambda r: r.of_type(T.FACE).labeled(Operation="Sills", SplitIndex=1),
-            "frames": lambda r: r.of_type(T.FACE).labeled(Location="Inner"),
-        }
-        current = walls
-        last = None
-        cpu0 = time.process_time()
-        for name, make in steps:
-            t0 = time.perf_counter()
-            res = make(current).apply()
-            out[name] = time.perf_counter() - t0
-            if name in pick:
-                current = pick[name](res)
-            last = res
-        out["cpu"] = time.process_time() - cpu0
-        assert last is not None
-        final = last.of_type(T.SHELL)
+        t0, c0 = time.perf_counter(), time.process_time()
+        if kind == "bulk":
+            op = Facade("Facade", walls).set_value(FacadeLayout(ground=3.5, storey=3.0))
+            op.apply()
+            final, windows = op.rebuilt, len(op.backs)
+        else:
+            fl = Split("Floors", walls, axis="y").set_value([3.5, Repeat([Floating(3.0)])])
+            floors = fl.apply().of_type(T.FACE).labeled(Operation="Floors")
+            tl = Split("Tiles", floors).set_value([Repeat([Floating(1.0), 1.2, Floating(1.0)])])
+            cols = tl.apply().of_type(T.FACE).labeled(Operation="Tiles", PatternIndex=1)
+            pn = Split("Panes", cols, axis="y").set_value([0.9, 1.4, Floating(0.5)]).apply()
+            panes = pn.of_type(T.FACE).labeled(Operation="Panes", SplitIndex=1)
+            res = Opening("Windows", panes).set_value(0.2).apply()
+            final, windows = res.of_type(T.SHELL), len(panes)
+        out["s"] = time.perf_counter() - t0
+        out["cpu"] = time.process_time() - c0
         out["buildings"] = float(len(final))
-        out["closed"] = float(sum(final.labeled(Operation="Windows").volumes > 0))
-        out["windows"] = float(len(current))
+        out["closed_of_200"] = float(
+            sum(shell_defect(m, int(i)) is None for i in final.indices[:200])
+        )
+        out["windows"] = float(windows)
         out["faces"] = float(m.count(T.FACE) - faces0)
-        out["faces_per_building"] = float(np.mean([len(s.faces) for s in final[:50]]))
+        out["faces_per_building"] = float(np.mean([len(x.faces) for x in final[:50]]))
     return out
 
 
@@ -183,88 +177,77 @@ def cli_demo(lod: int) -> dict[str, float]:
     return {"s": dt, "rss": float(kb[-1]) / 1024.0}
 
 
+def _prt(ms: float) -> str:
+    """The ratio of PRT's 180-300 ms per building to ``ms``."""
+    return f"{180 / ms:.0f}-{300 / ms:.0f}x"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, nargs="*", default=[1000, 10000])
+    ap.add_argument("--chain", type=int, nargs="*", default=[1000])
     ap.add_argument("--lod3", type=int, nargs="*", default=[1000, 10000])
     ap.add_argument("--no-cli", action="store_true", help="skip pgcad city --demo")
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:  # one measurement, printed as JSON
         kind, n = args.child[0], int(args.child[1])
-        r = recipe(n) if kind == "facade" else city_recipe(n, int(kind[-1]))
+        if kind in ("bulk", "chain"):
+            r = facades(n, kind)
+        else:
+            r = city_recipe(n, int(kind[-1]))
         r["rss"] = peak_rss_mb()
         print(json.dumps(r))
         return
-    widths = (10, 10, 10, 10, 10, 10, 10, 12, 12, 12, 10)
-    print(
-        row(
-            "n",
-            "extrude",
-            "floors",
-            "tiles",
-            "sills",
-            "frames",
-            "openings",
-            "ms/bldg",
-            "faces/s",
-            "vs extrude",
-            "RSS MiB",
-            widths=widths,
-        )
-    )
-    for n in args.n:
-        r = _child(["--child", "facade", str(n)])
-        total = sum(r[k] for k in ("floors", "tiles", "sills", "frames", "openings"))
-        print(
-            row(
-                n,
-                *(
-                    f"{r[k]:.3f}"
-                    for k in ("extrude", "floors", "tiles", "sills", "frames", "openings")
-                ),
-                f"{1000 * total / n:.3f}",
-                f"{r['faces'] / total:,.0f}",
-                f"{total / r['extrude']:.1f}x",
-                f"{r['rss']:.0f}",
-                widths=widths,
-            )
-        )
-        print(
-            f"   {int(r['buildings'])} closed buildings rebuilt, {int(r['windows'])} windows, "
-            f"{r['faces_per_building']:.0f} faces per building; CPU "
-            f"{1000 * r['cpu'] / n:.1f} ms per building (the machine is shared: wall time "
-            "includes waiting)"
-        )
+    w = (8, 10, 8, 9, 11, 10, 12, 11, 10, 9)
+    print("Part 1: facades (floors, window tiles, recessed windows), one closed shell each")
+    print(row("n", "op", "s", "CPU s", "ms/bldg", "faces/bldg", "faces/s", "vs extrude",
+              "vs PRT", "RSS MiB", widths=w))  # fmt: skip
+    bulk: dict[int, dict[str, float]] = {}
+    for kind, counts in (("bulk", args.n), ("chain", args.chain)):
+        for n in counts:
+            r = _child(["--child", kind, str(n)])
+            ms = 1000 * r["cpu"] / n
+            if kind == "bulk":
+                bulk[n] = r
+            print(row(n, "Facade" if kind == "bulk" else "chain", f"{r['s']:.3f}",
+                      f"{r['cpu']:.3f}", f"{ms:.3f}", f"{r['faces'] / n:.0f}",
+                      f"{r['faces'] / r['cpu']:,.0f}", f"{r['cpu'] / r['extrude']:.0f}x",
+                      _prt(ms), f"{r['rss']:.0f}", widths=w))  # fmt: skip
+            print(f"   {int(r['buildings'])} buildings rebuilt ({int(r['closed_of_200'])} of "
+                  f"the first 200 checked closed edge by edge), {int(r['windows'])} windows"
+                  + (f"; Facade {r['cpu'] / bulk[n]['cpu']:.0f}x faster (CPU)"
+                     if kind == "chain" and n in bulk else ""))  # fmt: skip
     if args.lod3:
-        w2 = (8, 10, 10, 10, 12, 10, 10, 10)
+        w2 = (8, 10, 10, 10, 10, 12, 10, 10, 10)
         print()
-        print(row("n", "LoD2 s", "LoD3 s", "ratio", "LoD3 ms/b", "faces/s", "RSS2 MiB",
-                  "RSS3 MiB", widths=w2))  # fmt: skip
+        print("Part 2: the LoD3 city recipe on terraced streets (CPU time; the machine is shared)")
+        print(row("n", "LoD2 s", "LoD3 s", "ratio", "LoD3 ms/b", "faces/s", "vs PRT",
+                  "RSS2 MiB", "RSS3 MiB", widths=w2))  # fmt: skip
     for n in args.lod3:
         r2 = _child(["--child", "lod2", str(n)])
         r3 = _child(["--child", "lod3", str(n)])
         nb = max(r3["buildings"], 1.0)
-        print(row(n, f"{r2['s']:.2f}", f"{r3['s']:.2f}", f"{r3['s'] / r2['s']:.1f}x",
-                  f"{1000 * r3['s'] / nb:.2f}", f"{r3['faces'] / r3['s']:,.0f}",
+        ms = 1000 * r3["cpu"] / nb
+        print(row(n, f"{r2['cpu']:.2f}", f"{r3['cpu']:.2f}", f"{r3['cpu'] / r2['cpu']:.0f}x",
+                  f"{ms:.2f}", f"{r3['faces'] / r3['cpu']:,.0f}", _prt(ms),
                   f"{r2['rss']:.0f}", f"{r3['rss']:.0f}", widths=w2))  # fmt: skip
         steps = r3["steps"]
         assert isinstance(steps, dict)
         top = sorted(steps.items(), key=lambda kv: -kv[1])[:5]
         print(
-            f"   CPU: LoD2 {r2['cpu']:.2f} s, LoD3 {r3['cpu']:.2f} s "
-            f"({1000 * r3['cpu'] / nb:.1f} ms per building, {r3['cpu'] / r2['cpu']:.0f}x LoD2)"
-        )
-        print(
-            f"   {int(nb)} buildings ({int(r3['closed_of_200'])} of the first 200 closed); "
-            "slowest LoD3 steps: " + ", ".join(f"{k} {v:.2f} s" for k, v in top)
+            f"   wall time LoD3 {r3['s']:.2f} s; {int(nb)} buildings "
+            f"({int(r3['closed_of_200'])} of the first 200 closed), "
+            f"{r3['faces'] / nb:.0f} faces each; target 0.5 ms per building "
+            f"({ms / 0.5:.1f}x off); slowest steps (wall): "
+            + ", ".join(f"{k} {v:.2f} s" for k, v in top)
         )
     if not args.no_cli:
         c2, c3 = cli_demo(2), cli_demo(3)
         print()
-        print(f"pgcad city --demo --lod 2: {c2['s']:.2f} s, {c2['rss']:.0f} MiB peak RSS")
+        print(f"Part 3: pgcad city --demo --lod 2: {c2['s']:.2f} s, {c2['rss']:.0f} MiB peak RSS")
         print(
-            f"pgcad city --demo --lod 3: {c3['s']:.2f} s, {c3['rss']:.0f} MiB peak RSS "
+            f"        pgcad city --demo --lod 3: {c3['s']:.2f} s, {c3['rss']:.0f} MiB peak RSS "
             f"({c3['s'] / c2['s']:.1f}x the time of --lod 2; target <= 2 s)"
         )
 

@@ -416,8 +416,9 @@ def _rings(r: _Rects, hp: Any, vp: Any) -> tuple[NDArray[np.float64], NDArray[np
 
 
 def _to_world(frame: NDArray[np.float64], wall: NDArray[np.int64], uv: NDArray[np.float64]) -> Any:
-    f = frame[wall]
-    return f[:, 0] + uv[:, :1] * f[:, 1] + uv[:, 1:2] * f[:, 2]
+    """World points of scope coordinates ``uv (n, 2)`` of walls ``wall (n,)``."""
+    f = np.ascontiguousarray(frame[:, :3]).reshape(len(frame), 9)[wall]
+    return f[:, 0:3] + uv[:, :1] * f[:, 3:6] + uv[:, 1:2] * f[:, 6:9]
 
 
 def _facade(
@@ -458,17 +459,19 @@ def _facade(
             np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel(),
         ]
     )
-    hp = _line_points(pts_w, pv, pu)
-    vp = _line_points(pts_w, pu, pv)
     twin = None
     if target is not None:
-        twin = _twins(m, walls, target, side, W, H, hp, vp, frame)
+        # the wall's own points on its boundary (exactly 0, W or H by construction)
+        on = (pu == 0.0) | (pu == W[pts_w]) | (pv == 0.0) | (pv == H[pts_w])
+        bw, bu, bv = pts_w[on], pu[on], pv[on]
+        twin = _twins(m, walls, target, side, W, H, _line_points(bw, bv, bu),
+                      _line_points(bw, bu, bv), frame)  # fmt: skip
         if twin["inject"] is not None:
             iw, iu, iv = twin["inject"]
             pts_w = np.concatenate([pts_w, iw])
             pu, pv = np.concatenate([pu, iu]), np.concatenate([pv, iv])
-            hp = _line_points(pts_w, pv, pu)
-            vp = _line_points(pts_w, pu, pv)
+    hp = _line_points(pts_w, pv, pu)
+    vp = _line_points(pts_w, pu, pv)
     ring_uv, ring_len = _rings(r, hp, vp)
     pieces = trusted_faces(
         m,
