@@ -50,6 +50,7 @@ import pgcad
 from pgcad import Facade, FacadeLayout, Floating, Opening, Repeat, ShapeType, Split
 from pgcad.build import faces_from_polygons
 from pgcad.geometry import shell_defect
+from pgcad.scope import scopes
 
 T = ShapeType
 
@@ -84,7 +85,10 @@ def facades(n: int, kind: str) -> dict[str, float]:
             floors = fl.apply().of_type(T.FACE).labeled(Operation="Floors")
             tl = Split("Tiles", floors).set_value([Repeat([Floating(1.0), 1.2, Floating(1.0)])])
             cols = tl.apply().of_type(T.FACE).labeled(Operation="Tiles", PatternIndex=1)
-            pn = Split("Panes", cols, axis="y").set_value([0.9, 1.4, Floating(0.5)]).apply()
+            # the window column as Facade sizes it: sill min(0.9, 0.3 fl), pane min(1.4, 0.5 fl)
+            fl = scopes(cols)[2][:, 1]
+            sizes = [[min(0.9, 0.3 * f), min(1.4, 0.5 * f), Floating(0.5)] for f in fl.tolist()]
+            pn = Split("Panes", cols, axis="y").set_value(pgcad.PerShape(sizes)).apply()
             panes = pn.of_type(T.FACE).labeled(Operation="Panes", SplitIndex=1)
             res = Opening("Windows", panes).set_value(0.2).apply()
             final, windows = res.of_type(T.SHELL), len(panes)

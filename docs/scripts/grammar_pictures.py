@@ -26,6 +26,8 @@ import pgcad
 from pgcad import (
     Boolean,
     F,
+    Facade,
+    FacadeLayout,
     Floating,
     Insert,
     Inset,
@@ -132,6 +134,27 @@ def insert() -> None:
                OUT / "insert.png")  # fmt: skip
 
 
+def facade() -> None:
+    with pgcad.Model() as m:
+        walls = _box(m, 12.0, 8.0, 10.0).unfold(T.FACE).labeled(Location="Side")
+        door = np.asarray(walls.label_values("SideIndex"), dtype=object) == 0
+        op = Facade("Facade", walls).set_value(FacadeLayout(ground=4.0, storey=3.0, door=door))
+        op.apply()
+        house = op.rebuilt.last
+        ax = _ax()
+        colour = by_label("Part", ["Margin", "Sill", "Lintel"])
+
+        def colours(fs: ShapeList) -> list:  # type: ignore[type-arg]
+            base = colour(fs)
+            where = np.asarray(fs.label_values("Location"), dtype=object)
+            return [PALETTE[3] if w == "Back" else (0.3, 0.3, 0.3) if w == "Reveal" else c
+                    for w, c in zip(where.tolist(), base, strict=True)]  # fmt: skip
+
+        pts = draw(ax, house.faces, colours)
+        title = f"Facade: Margin red, Sill blue, Lintel green, {len(op.backs)} Backs yellow"
+        finish(ax, pts, f"{title} (closed: {house.is_closed})", OUT / "facade.png")
+
+
 def boolean() -> None:
     with pgcad.Model() as m:
         fp = faces_from_polygons([shapely.box(0, 0, 6, 6)], model=m, labels={"Part": "A"})
@@ -160,7 +183,7 @@ def shared_walls() -> None:
 
 
 def main() -> None:
-    for fn in (split, inset, setback, taper, opening, insert, boolean, shared_walls):
+    for fn in (split, inset, setback, taper, opening, insert, facade, boolean, shared_walls):
         fn()
         print("wrote", OUT / f"{fn.__name__}.png")
 
