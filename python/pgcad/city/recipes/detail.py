@@ -5,21 +5,24 @@ On top of the default recipe's footprints, parameters, walls and roofs
 
 1. street context (``Street=Front/Side/Back`` on its walls) and shared walls
    (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank);
-2. floors on its exposed walls: ``building:levels`` storeys (else height / 3 m), the
-   ground floor 1.25 times as tall as the others (``roof:levels`` go into the roof);
-3. window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window row on
-   the ground floor of ``shop=*`` / ``amenity=*`` buildings, and one door on the
-   longest street-front ground floor;
-4. windows and the door as :class:`~pgcad.Opening` recesses (the building stays one
-   closed shell: its volume is the mass volume minus the recesses) and a window-frame
-   :class:`~pgcad.Insert` on each window;
-5. materials from ``building:material`` / ``roof:material`` tinted by
-   ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``);
-6. CityJSON semantics: ``SemanticType`` = ``WallSurface`` (walls, reveals),
+2. materials from ``building:material`` / ``roof:material`` tinted by
+   ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``),
+   set before the facade so that its pieces inherit them;
+3. one :class:`~pgcad.Facade` pass over its exposed walls: ``building:levels`` storeys
+   (else height / 3 m) over a ground floor 1.25 times as tall (``roof:levels`` go into
+   the roof), window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window
+   row on the ground floor of ``shop=*`` / ``amenity=*`` buildings, one door on the
+   widest street-front wall, windows and the door recessed (the building stays one
+   closed shell: its volume is the mass volume minus the recesses);
+4. a window-frame :class:`~pgcad.Insert` on each window, glass, wooden doors and
+   texture coordinates;
+5. CityJSON semantics: ``SemanticType`` = ``WallSurface`` (walls, reveals),
    ``RoofSurface``, ``GroundSurface``, ``Window`` and ``Door`` (the recess backs).
 
 Each step is one function; the grammar operations run once per step over all
-buildings, so each step rebuilds every touched shell once.
+buildings, so each step rebuilds every touched shell once (the facade, the costly part,
+is one bulk operation; the same rule with the generic ``Split`` / ``Opening`` chain is
+in ``benchmarks/grammar.py``).
 """
 
 from __future__ import annotations
