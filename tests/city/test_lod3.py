@@ -21,6 +21,7 @@ from pgcad.city import City, run
 from pgcad.city.generate import DEMO_CENTRE, square_bbox
 from pgcad.city.recipes import detail
 from pgcad.city.recipes.detail import DOOR_DEPTH, WINDOW_DEPTH, tag_colour
+from pgcad.geometry import shell_defect
 
 T = ShapeType
 
@@ -53,6 +54,9 @@ def test_every_building_is_closed(demo):
     shells = _buildings(city)
     assert len(shells) >= 2
     assert all(s.is_closed for s in shells)
+    # the Facade marks its shells closed by construction: check every edge independently
+    defects = {int(s.index): shell_defect(s.model, s.index) for s in shells}
+    assert all(d is None for d in defects.values()), defects
 
 
 def _recessed(shell: pgcad.Shape) -> float:
