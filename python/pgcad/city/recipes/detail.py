@@ -5,21 +5,24 @@ On top of the default recipe's footprints, parameters, walls and roofs
 
 1. street context (``Street=Front/Side/Back`` on its walls) and shared walls
    (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank);
-2. floors on its exposed walls: ``building:levels`` storeys (else height / 3 m), the
-   ground floor 1.25 times as tall as the others (``roof:levels`` go into the roof);
-3. window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window row on
-   the ground floor of ``shop=*`` / ``amenity=*`` buildings, and one door on the
-   longest street-front ground floor;
-4. windows and the door as :class:`~pgcad.Opening` recesses (the building stays one
-   closed shell: its volume is the mass volume minus the recesses) and a window-frame
-   :class:`~pgcad.Insert` on each window;
-5. materials from ``building:material`` / ``roof:material`` tinted by
-   ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``);
-6. CityJSON semantics: ``SemanticType`` = ``WallSurface`` (walls, reveals),
+2. materials from ``building:material`` / ``roof:material`` tinted by
+   ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``),
+   set before the facade so that its pieces inherit them;
+3. one :class:`~pgcad.Facade` pass over its exposed walls: ``building:levels`` storeys
+   (else height / 3 m) over a ground floor 1.25 times as tall (``roof:levels`` go into
+   the roof), window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window
+   row on the ground floor of ``shop=*`` / ``amenity=*`` buildings, one door on the
+   widest street-front wall, windows and the door recessed (the building stays one
+   closed shell: its volume is the mass volume minus the recesses);
+4. a window-frame :class:`~pgcad.Insert` on each window, glass, wooden doors and
+   texture coordinates;
+5. CityJSON semantics: ``SemanticType`` = ``WallSurface`` (walls, reveals),
    ``RoofSurface``, ``GroundSurface``, ``Window`` and ``Door`` (the recess backs).
 
 Each step is one function; the grammar operations run once per step over all
-buildings, so each step rebuilds every touched shell once.
+buildings, so each step rebuilds every touched shell once (the facade, the costly part,
+is one bulk operation; the same rule with the generic ``Split`` / ``Opening`` chain is
+in ``benchmarks/grammar.py``).
 """
 
 from __future__ import annotations
@@ -32,26 +35,23 @@ import numpy as np
 
 from pgcad import (
     F,
-    Floating,
+    Facade,
+    FacadeLayout,
     Insert,
     MaterialApplication,
-    Opening,
-    PerShape,
     Projection,
-    Repeat,
     ShapeList,
     ShapeType,
     SharedWalls,
-    Split,
     StreetContext,
     TextureMapping,
 )
+from pgcad._arrays import factorize_strings
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
 from pgcad.city.recipes.default import (
     ROOF_MATERIALS,
     extrude_walls,
-    groups_by,
     label_parameters,
     roof_buildings,
     select_footprints,
@@ -67,8 +67,8 @@ T = ShapeType
 
 #: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
 STEPS = (
-    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "floors",
-    "tiles", "openings", "frames", "materials", "surfaces",
+    "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "materials",
+    "facade", "frames", "textures", "surfaces",
 )  # fmt: skip
 
 #: Facade sizes in metres: window tile, window, sill, door, shop window, recess depths.
@@ -123,19 +123,17 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("streets")
     exposed, buildings = shared_walls(sides, buildings)
     city.step("shared walls")
-    floors, buildings = split_floors(exposed, buildings)
-    city.step("floors")
-    windows, doors, buildings = split_tiles(floors, buildings)
-    city.step("tiles")
-    buildings = open_recesses(windows, doors, buildings)
-    city.step("openings")
+    kinds = apply_materials(buildings, roofs)
+    city.step("materials")
+    windows, doors, buildings = facade(exposed, buildings)
+    city.step("facade")
     frames = frame_windows(windows)
     city.step("frames")
     city.groups["buildings"] = newest(city.groups["buildings"], buildings)
-    apply_materials(buildings, roofs, frames)
+    texture(buildings, roofs, windows, doors, kinds)
     if len(frames):
         city.add("frames", frames)
-    city.step("materials")
+    city.step("textures")
     surfaces(shapes, city)
     city.step("surfaces")
 
@@ -233,109 +231,49 @@ def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return w, h, np.abs(faces.areas - w * h) <= 1e-3 * np.maximum(w * h, 1e-9)
 
 
-def split_floors(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList]:
-    """Split the exposed walls into floors (a ``GroundHeight`` ground floor, then
-    ``StoreyHeight`` storeys stretched to fill the wall); returns the floor faces of the
-    rebuilt buildings (``Floor`` = 0 for the ground floor) and the buildings."""
-    w, h, _ = _rectangular(walls)
-    walls = walls[np.flatnonzero((w >= MIN_WALL) & (h > 0.5))]
+def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
+    """Floors, window tiles, shop windows, the door and the recesses of every exposed
+    wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
+    ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
+    the ground floor of ``Shop`` buildings; one door per building on its widest
+    street-front wall. The backs get ``SemanticType=Window/Door``, the reveals
+    ``WallSurface``. Returns the window backs, the door backs and the buildings."""
+    empty = walls[:0]
     if not len(walls):
-        return walls, buildings
+        return empty, empty, buildings
+    w, h, rect = _rectangular(walls)
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
-    made: dict[tuple[float, float], list[Any]] = {}
-    values = []
-    for g, s in zip(np.round(ground, 3).tolist(), np.round(storey, 3).tolist(), strict=True):
-        v = made.get((g, s))
-        if v is None:
-            v = made[(g, s)] = [g, Repeat([Floating(s)])] if s < g * 0.99 else [Floating(g)]
-        values.append(v)
-    out = Split("Floors", walls, axis="y").set_value(PerShape(values)).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Floors"))
-    floors = latest(buildings.unfold(T.FACE), Operation="Floors", Location="Side")
-    return floors, buildings
+    shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
+    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0))
+    layout = FacadeLayout(
+        ground=ground, storey=storey, window_width=WINDOW_WIDTH,
+        window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
+        door=door, door_width=DOOR_WIDTH, door_height=DOOR_HEIGHT, door_depth=DOOR_DEPTH,
+        shop=shop, shop_width=SHOP_WIDTH, shop_sill=SHOP_SILL,
+    )  # fmt: skip
+    op = Facade("Facade", walls).set_value(layout)
+    op.apply()
+    buildings = newest(buildings, op.rebuilt)
+    backs = op.backs
+    is_door = np.asarray(backs.label_values("Opening"), dtype=object) == "Door"
+    backs.add_label({"SemanticType": np.where(is_door, "Door", "Window").astype(object)})
+    op.reveals.add_label({"SemanticType": "WallSurface"})
+    return backs[np.flatnonzero(~is_door)], backs[np.flatnonzero(is_door)], buildings
 
 
-def _door_floors(floors: ShapeList, width: np.ndarray) -> np.ndarray:
-    """``(n,) bool``: the one ground floor per building that gets the door: the widest
-    rectangular street-front ground floor."""
-    bid = np.asarray(floors.label_values("BuildingId"), dtype=object).astype(str)
-    ground = np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
-    front = np.asarray(floors.label_values("Street"), dtype=object) == "Front"
-    cand = np.flatnonzero(ground & front & (width >= DOOR_WIDTH + 2 * 0.3))
-    out = np.zeros(len(floors), dtype=bool)
+def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
+    """``(n,) bool``: the one wall per building that gets the door: the widest
+    rectangular street-front wall wide enough for it."""
+    bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
+    front = np.asarray(walls.label_values("Street"), dtype=object) == "Front"
+    cand = np.flatnonzero(front & (width >= DOOR_WIDTH + 2 * 0.3))
+    out = np.zeros(len(walls), dtype=bool)
     if len(cand):
         order = cand[np.lexsort((-width[cand], bid[cand]))]
         first = np.unique(bid[order], return_index=True)[1]
         out[order[first]] = True
     return out
-
-
-def split_tiles(floors: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
-    """Split the floors into tiles (windows; a shop-window row on shop ground floors;
-    the door tile) and the tiles' window columns into sill, pane and lintel. Returns the
-    window panes and door faces (labelled ``Opening=Window/Door``) of the rebuilt
-    buildings, and the buildings."""
-    empty = floors[:0]
-    w, h, rect = _rectangular(floors)
-    ok = rect & (w >= MIN_WALL) & (h >= 2.0)
-    door = _door_floors(floors, w) & ok
-    shop = (np.asarray(floors.label_values("Shop"), dtype=object) == True) & (  # noqa: E712
-        np.asarray(floors.label_values("SplitIndex"), dtype=object) == 0
-    )
-    shop &= w >= SHOP_WIDTH + 1.0  # a shop window keeps clear of the wall's ends
-    sel = np.flatnonzero(ok)
-    if not len(sel):
-        return empty, empty, buildings
-    door_v = [Floating(1.0), DOOR_WIDTH, Floating(1.0)]
-    shop_v = [Repeat([Floating(0.5), SHOP_WIDTH, Floating(0.5)])]
-    win_v = [Repeat([Floating(TILE_MARGIN), WINDOW_WIDTH, Floating(TILE_MARGIN)])]
-    kind = np.where(door, "Door", np.where(shop, "Shop", "Window"))[sel]
-    pick = {"Door": door_v, "Shop": shop_v, "Window": win_v}
-    cols = floors[sel]
-    cols.add_label({"Opening": kind, "FloorHeight": h[sel]})
-    out = Split("Tiles", cols).set_value(PerShape([pick[k] for k in kind.tolist()])).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Tiles"))
-    faces = latest(buildings.unfold(T.FACE), Operation="Tiles", PatternIndex=1)
-    faces = faces.where(F.label("Opening").exists())
-    if not len(faces):
-        return empty, empty, buildings
-    fh = np.asarray(faces.label_values("FloorHeight"), dtype=float)
-    what = np.asarray(faces.label_values("Opening"), dtype=object)
-    values = []
-    for k, fl in zip(what.tolist(), fh.tolist(), strict=True):
-        if k == "Door":
-            values.append([min(DOOR_HEIGHT, 0.85 * fl), Floating(1.0)])
-        elif k == "Shop":
-            values.append([min(SHOP_SILL, 0.15 * fl), min(fl - 0.8, 0.75 * fl), Floating(0.4)])
-        else:
-            values.append([min(SILL, 0.3 * fl), min(WINDOW_HEIGHT, 0.5 * fl), Floating(0.5)])
-    out = Split("Panes", faces, axis="y").set_value(PerShape(values)).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Panes"))
-    panes = latest(buildings.unfold(T.FACE), Operation="Panes")
-    idx = np.asarray(panes.label_values("SplitIndex"), dtype=object)
-    what = np.asarray(panes.label_values("Opening"), dtype=object)
-    is_door = (what == "Door") & (idx == 0)
-    is_win = (what != "Door") & (idx == 1)
-    return panes[np.flatnonzero(is_win)], panes[np.flatnonzero(is_door)], buildings
-
-
-def open_recesses(windows: ShapeList, doors: ShapeList, buildings: ShapeList) -> ShapeList:
-    """Recess windows (``WINDOW_DEPTH``) and doors (``DOOR_DEPTH``) into their buildings
-    with one :class:`~pgcad.Opening`; the backs get ``SemanticType=Window/Door``, the
-    reveals ``WallSurface``. Returns the rebuilt buildings."""
-    faces = windows + doors
-    if not len(faces):
-        return buildings
-    depth = np.r_[np.full(len(windows), WINDOW_DEPTH), np.full(len(doors), DOOR_DEPTH)]
-    out = Opening("Recess", faces).set_value(PerShape(depth.tolist())).apply()
-    buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Recess"))
-    made = latest(buildings.unfold(T.FACE), Operation="Recess")
-    back = latest(made, Location="Back")
-    kind = np.asarray(back.label_values("Opening"), dtype=object)
-    back.add_label({"SemanticType": np.where(kind == "Door", "Door", "Window").astype(object)})
-    latest(made, Location="Reveal").add_label({"SemanticType": "WallSurface"})
-    return buildings
 
 
 def frame_windows(windows: ShapeList) -> ShapeList:
@@ -364,17 +302,19 @@ def tag_colour(values: Any) -> np.ndarray:
     >>> tag_colour(["red", "rgb(0, 128, 255)", None, "nonsense"]).round(2).tolist()[:2]
     [[1.0, 0.0, 0.0, 1.0], [0.0, 0.5, 1.0, 1.0]]
     """
-    vals = list(values)
+    vals = [v if isinstance(v, str) else None for v in values]
     out = np.full((len(vals), 4), np.nan)
-    for i, v in enumerate(vals):
-        if not isinstance(v, str):
-            continue
+    inv, distinct = factorize_strings(vals)  # a dict lookup per value, no string sort
+    if not distinct:
+        return out
+    table = np.full((len(distinct) + 1, 4), np.nan)  # the last row: untagged
+    for i, v in enumerate(distinct):  # once per distinct tag value
         m = re.fullmatch(r"\s*rgba?\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*(?:,[^)]*)?\)\s*", v)
         try:
-            out[i] = (*(min(int(c), 255) / 255 for c in m.groups()), 1.0) if m else parse_color(v)
+            table[i] = (*(min(int(c), 255) / 255 for c in m.groups()), 1.0) if m else parse_color(v)
         except ValueError:
             continue
-    return out
+    return table[inv]
 
 
 def _tinted(name: str, rgba: np.ndarray) -> Material:
@@ -386,58 +326,78 @@ def _tinted(name: str, rgba: np.ndarray) -> Material:
     return dataclasses.replace(base, name=f"{base.name}-{hexa}", base_color=tuple(rgba))
 
 
-def _apply(tag: str, faces: ShapeList, names: np.ndarray, colours: np.ndarray) -> None:
-    """One MaterialApplication per distinct (material, colour) of the faces."""
+def _apply(tag: str, faces: ShapeList, names: np.ndarray, colour_tags: Any) -> None:
+    """One MaterialApplication per distinct (material, colour tag) of the faces (grouped
+    by codes; each distinct colour tag parsed once)."""
     if not len(faces):
         return
-    keys = np.array([f"{n}|{c}" for n, c in zip(names.tolist(), colours.round(3).tolist(),
-                                                  strict=True)], dtype=object)  # fmt: skip
-    for key, group in groups_by(faces, keys).items():
-        i = int(np.flatnonzero(keys == key)[0])
-        MaterialApplication(tag, group).set_value(_tinted(str(names[i]), colours[i])).apply()
+    name_code, _names = factorize_strings(names.tolist())
+    tags = [v if isinstance(v, str) else None for v in colour_tags]
+    colour_code, distinct = factorize_strings(tags)
+    rgba = np.vstack([tag_colour(distinct), np.full((1, 4), np.nan)])  # -1: untagged
+    key = (name_code + 1) * (len(distinct) + 2) + colour_code + 1
+    order = np.argsort(key, kind="stable")
+    bounds = np.flatnonzero(np.r_[True, key[order][1:] != key[order][:-1], True])
+    for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True):
+        rows = np.sort(order[lo:hi])
+        i = int(rows[0])
+        mat = _tinted(str(names[i]), rgba[colour_code[i]])
+        MaterialApplication(tag, faces[rows]).set_value(mat).apply()
 
 
-def apply_materials(buildings: ShapeList, roofs: ShapeList, frames: ShapeList) -> None:
-    """Materials and texture coordinates: walls by ``building:material`` (else type)
-    tinted by ``building:colour``, roofs by ``roof:material`` tinted by ``roof:colour``,
-    glass on windows, plain frames and doors."""
+def apply_materials(buildings: ShapeList, roofs: ShapeList) -> tuple[np.ndarray, np.ndarray]:
+    """Materials, before the facade (its pieces inherit their wall's): walls by
+    ``building:material`` (else type) tinted by ``building:colour``, roofs by
+    ``roof:material`` tinted by ``roof:colour`` (flat tops concrete). Returns the
+    material ids given to walls and to roofs."""
     faces = buildings.unfold(T.FACE)
-    sem = np.asarray(faces.label_values("SemanticType"), dtype=object)
     loc = np.asarray(faces.label_values("Location"), dtype=object)
     rp = np.asarray(faces.label_values("RoofPart"), dtype=object)
-    is_roof = (
-        (sem == "RoofSurface")
-        | (loc == "Roof")
-        | (loc == "Top")
-        | (
-            (rp != None) & (rp != "Gable")  # noqa: E711
-        )
-    )
-    is_open = (sem == "Window") | (sem == "Door")
-    walls = faces[np.flatnonzero(~is_roof & ~is_open & (loc != "Bottom"))]
+    is_roof = (loc == "Roof") | (loc == "Top") | ((rp != None) & (rp != "Gable"))  # noqa: E711
+    walls = faces[np.flatnonzero(~is_roof & (loc != "Bottom"))]
     wall_kind = wall_materials(
         np.asarray(walls.label_values("building"), dtype=object),
         np.asarray(walls.label_values("building:material"), dtype=object),
     )
-    _apply("WallMaterial", walls, wall_kind, tag_colour(walls.label_values("building:colour")))
+    _apply("WallMaterial", walls, wall_kind, walls.label_values("building:colour").tolist())
     tops = faces[np.flatnonzero(is_roof)]
     if len(roofs):
         tops = tops + roofs.unfold(T.FACE)
     tagged = np.asarray(tops.label_values("roof:material"), dtype=object)
     default = np.where(np.asarray(tops.label_values("Location"), dtype=object) == "Top",
                        "concrete", "roof_tiles")  # fmt: skip
-    roof_kind = np.array([ROOF_MATERIALS.get(t, d) for t, d in zip(
-        tagged.tolist(), default.tolist(), strict=True)], dtype=object)  # fmt: skip
-    _apply("RoofMaterial", tops, roof_kind, tag_colour(tops.label_values("roof:colour")))
-    glass = faces[np.flatnonzero(sem == "Window")]
-    if len(glass):
-        MaterialApplication("Glass", glass).set_value(material("glass", textured=False)).apply()
-    door = faces[np.flatnonzero(sem == "Door")]
-    if len(door):
+    roof_kind = default.astype(object)
+    for t, name in ROOF_MATERIALS.items():
+        roof_kind[np.equal(tagged, t)] = name
+    _apply("RoofMaterial", tops, roof_kind, tops.label_values("roof:colour").tolist())
+    ids = walls.model.material_ids(int(T.FACE))
+    return np.unique(ids[walls.indices]), np.unique(ids[tops.indices])
+
+
+def texture(
+    buildings: ShapeList, roofs: ShapeList, windows: ShapeList, doors: ShapeList,
+    kinds: tuple[np.ndarray, np.ndarray],
+) -> None:  # fmt: skip
+    """After the facade: glass on the windows, wood on the doors, and planar texture
+    coordinates on every wall and roof face, told apart by their material ids (``kinds``:
+    the wall and the roof material ids of :func:`apply_materials`; a vertical face with
+    a material of both is a wall), so no label is read per face."""
+    if len(windows):
+        MaterialApplication("Glass", windows).set_value(material("glass", textured=False)).apply()
+    if len(doors):
         wood = Material("door", base_color=(0.42, 0.26, 0.15, 1.0))
-        MaterialApplication("DoorMaterial", door).set_value(wood).apply()
+        MaterialApplication("DoorMaterial", doors).set_value(wood).apply()
+    faces = buildings.unfold(T.FACE)
+    if len(roofs):
+        faces = faces + roofs.unfold(T.FACE)
+    m = faces.model
+    mids = m.material_ids(int(T.FACE))[faces.indices]
+    in_wall, in_roof = np.isin(mids, kinds[0]), np.isin(mids, kinds[1])
+    vertical = np.abs(m.f_normal.view()[faces.indices, 2]) < 1e-6
+    is_wall = in_wall & (~in_roof | vertical)
+    walls = faces[np.flatnonzero(is_wall)]
+    tops = faces[np.flatnonzero(in_roof & ~is_wall)]
     TextureMapping("Facade", walls).set_value(Projection("planar", tile_size=4.0)).apply()
     TextureMapping("RoofUV", tops).set_value(
         Projection("planar", tile_size=TILE_SIZE.get("roof_tiles", 2.0))
     ).apply()
-    del frames  # frames keep the asset's own material

@@ -1,0 +1,480 @@
+"""Facade: walls split into floors and window tiles with recessed windows, in one pass.
+
+The bulk form of the classic facade rule (CGA's floors, tiles, windows), which the
+generic chain spells ``Split(y)`` into floors, ``Split(x)`` into tiles, ``Split(y)`` of
+the window column and ``Opening`` of the pane, each step rebuilding every building. Here
+one pass over flat arrays computes every wall's floors, every floor's tiles and every
+window rectangle, builds the pieces (axis-aligned rectangles in each wall's scope frame,
+valid by construction), resolves the T-junctions between them by sorting their corners
+along each line, and rebuilds each closed shell once. Geometry and sizes follow the
+generic chain (see :class:`Facade`); the labels are one label per piece.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import offsets_from_lengths
+from pgcad.errors import GeometryError
+from pgcad.geometry import face_corners, face_plane_coords
+from pgcad.labels import CodedColumn
+from pgcad.ops.base import Operation
+from pgcad.ops.facade_shells import (
+    Rects,
+    line_points,
+    match_twins,
+    piece_rings,
+    rebuild_walls,
+    to_world,
+)
+from pgcad.ops.pieces import label_pieces, trusted_faces
+from pgcad.ops.rebuild import target_shells
+from pgcad.shapelist import ShapeList
+from pgcad.shapetype import ShapeType
+
+__all__ = ["Facade", "FacadeLayout"]
+
+#: ``Part`` label values of the wall pieces, by code.
+PARTS = ["Wall", "Margin", "Sill", "Lintel"]
+#: ``Opening`` label values by floor kind (blank floors carry none).
+KINDS = ["Window", "Door", "Shop"]
+_MIN_MARGIN = 0.05
+
+
+@dataclass(frozen=True)
+class FacadeLayout:
+    """The sizes of a :class:`Facade` in metres.
+
+    ``ground``, ``storey``, ``door`` and ``shop`` may be arrays with one entry per input
+    shape of the operation; the others are scalars.
+
+    Attributes
+    ----------
+    ground : float or (n,) float
+        Ground-floor height.
+    storey : float or (n,) float
+        Nominal upper-storey height (stretched so the storeys fill the wall).
+    window_width, window_height, sill : float
+        Window pane size and sill height (at most half / 0.3 of the floor height).
+    margin : float
+        Nominal wall margin on each side of a window (stretched to fill the floor).
+    depth : float
+        Window recess depth.
+    door : bool or (n,) bool
+        The wall's ground floor holds one centred door (width ``door_width``, height
+        ``door_height``, at most 0.85 of the floor, recessed by ``door_depth``).
+    shop : bool or (n,) bool
+        The wall's ground floor holds shop windows (``shop_width`` wide, sill
+        ``shop_sill``) where it is at least ``shop_width + 1`` wide.
+    min_floor : float
+        Floors lower than this stay blank.
+
+    Examples
+    --------
+    >>> FacadeLayout(storey=2.8).tile_width
+    3.2
+    """
+
+    ground: Any = 3.5
+    storey: Any = 3.0
+    window_width: float = 1.2
+    window_height: float = 1.4
+    sill: float = 0.9
+    margin: float = 1.0
+    depth: float = 0.2
+    door: Any = False
+    door_width: float = 1.2
+    door_height: float = 2.2
+    door_depth: float = 0.3
+    shop: Any = False
+    shop_width: float = 3.0
+    shop_sill: float = 0.4
+    min_floor: float = 2.0
+
+    @property
+    def tile_width(self) -> float:
+        """Nominal width of a window tile: the window and its two margins."""
+        return round(self.window_width + 2 * self.margin, 12)
+
+    def per_shape(self, n: int, positions: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
+        """Every field as an array over the selected shapes (``positions`` in the input of
+        ``n`` shapes).
+
+        Examples
+        --------
+        >>> v = FacadeLayout(ground=np.array([3.0, 4.0, 5.0])).per_shape(3, np.array([2, 0]))
+        >>> v["ground"].tolist(), v["storey"].tolist()
+        ([5.0, 3.0], [3.0, 3.0])
+        """
+        out: dict[str, NDArray[Any]] = {}
+        for f in fields(self):
+            v = np.asarray(getattr(self, f.name))
+            if v.ndim == 0:
+                out[f.name] = np.full(len(positions), v[()])
+            elif len(v) != n:
+                raise ValueError(f"FacadeLayout.{f.name} has {len(v)} values for {n} shapes")
+            else:
+                out[f.name] = v[positions]
+        return out
+
+
+class Facade(Operation):
+    """Split walls into floors and window tiles and recess the windows, in one pass.
+
+    The value is a :class:`FacadeLayout`. Acts on rectangular vertical faces (four
+    corners, no holes, scope y up) at least ``margin + window_width`` wide and 0.5 m tall;
+    other faces are ignored. Per wall:
+
+    * floors: a ``ground`` floor, then ``round((H - ground) / storey)`` equal storeys
+      filling the wall (one floor when none fits): the generic
+      ``Split(y)`` by ``[ground, Repeat([Floating(storey)])]``;
+    * tiles: ``max(1, round(W / tile_width))`` equal tiles per floor, each a margin, the
+      window column and a margin (``Repeat([Floating(margin), window_width,
+      Floating(margin)])``), fewer where a margin would be under 5 cm; the ground floor
+      may hold a door or shop windows instead; floors under ``min_floor`` stay blank;
+    * window columns: sill ``min(sill, 0.3 fl)``, pane ``min(window_height, 0.5 fl)``,
+      lintel (shops: ``min(shop_sill, 0.15 fl)``, ``min(fl - 0.8, 0.75 fl)``; doors:
+      ``min(door_height, 0.85 fl)`` from the floor);
+    * every pane recessed like :class:`~pgcad.Opening`: four reveals facing into the
+      recess and a back face; a door's bottom reveal is left out and the face below the
+      wall (the ground) gets the door's notch instead.
+
+    A wall of a closed shell rebuilds that shell once with the wall replaced by its
+    pieces, reveals and backs (faces beside the walls get the new corners on their
+    edges), so the shell stays closed and oriented and loses ``pane area x depth`` per
+    window. The rebuilt shells are closed by construction; ``verify=True`` re-checks
+    every edge (:func:`pgcad.geometry.shells_closed`, a third of the operation's time)
+    and raises :class:`~pgcad.GeometryError` on a leak. ``apply()`` returns the ignored
+    shapes, the walls, the wall pieces, the reveals, the backs and the rebuilt shells;
+    after ``apply()`` the operation also holds them as ``pieces``, ``reveals``,
+    ``backs`` and ``rebuilt`` (ShapeLists), so a recipe needs no label query to find
+    them.
+
+    Labels (on top of the wall's): wall pieces ``Part`` = ``Wall`` (blank floors),
+    ``Margin``, ``Sill``, ``Lintel``; reveals ``Location="Reveal"`` with ``SideIndex``;
+    backs ``Location="Back"``; all with ``Floor`` (0 the ground floor), ``FloorCount``,
+    ``FloorHeight``, and on tiled floors ``Tile``, ``TileCount``, ``Opening`` =
+    ``Window`` / ``Door`` / ``Shop``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import ShapeType
+    >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(10, 0), pgcad.Vertex(10, 6),
+    ...                pgcad.Vertex(0, 6)], closed=True))
+    >>> box = pgcad.FaceExtrusion("E", [f]).set_value(9.5).apply().of_type(ShapeType.SHELL)
+    >>> walls = box.unfold(ShapeType.FACE).labeled(Location="Side")
+    >>> out = Facade("Facade", walls).set_value(FacadeLayout(ground=3.5, storey=3.0)).apply()
+    >>> backs = out.labeled(Location="Back")
+    >>> house = out.of_type(ShapeType.SHELL).last
+    >>> lost = 0.2 * backs.areas.sum()  # 0.2 m deep windows
+    >>> len(backs), house.is_closed, bool(abs(house.volume - (570 - lost)) < 1e-6)
+    (30, True, True)
+    """
+
+    acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
+
+    def __init__(self, tag: str, shapes: Any, verify: bool = False) -> None:
+        super().__init__(tag, shapes)
+        self.verify = verify
+        empty = ShapeList.of_type_range(self.shapes.model, int(ShapeType.FACE), 0, 0)
+        self.pieces = self.reveals = self.backs = empty
+        self.rebuilt = ShapeList.of_type_range(self.shapes.model, int(ShapeType.SHELL), 0, 0)
+
+    def selection(self) -> NDArray[np.bool_]:
+        """``(n,) bool``: the faces the facade applies to: rectangular vertical faces at
+        least ``margin + window_width`` wide and 0.5 m tall (see the class docstring).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(9, 0),
+        ...                pgcad.Vertex(9, 1.5)], closed=True))
+        >>> box = pgcad.FaceExtrusion("E", [f]).set_value(5.0).apply()
+        >>> faces = box.of_type(ShapeType.SHELL).unfold(ShapeType.FACE)
+        >>> Facade("F", faces).set_value(FacadeLayout()).selection().tolist()
+        [False, False, True, False, True]
+        """
+        mask = super().selection()
+        idx = np.flatnonzero(mask)
+        if not len(idx) or not isinstance(self._value, FacadeLayout):
+            return mask
+        m = self.shapes.model
+        faces = self.shapes.indices[idx]
+        mask[idx] = _walls_ok(m, faces, self._value.margin + self._value.window_width)
+        return mask
+
+    def values_for(self, shapes: ShapeList, positions: NDArray[np.int64] | None = None) -> Any:
+        """The layout's fields as arrays over the selected ``shapes`` (see
+        :meth:`FacadeLayout.per_shape`).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> f = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0), pgcad.Vertex(9, 0),
+        ...                pgcad.Vertex(9, 4)], closed=True))
+        >>> op = Facade("F", [f]).set_value(FacadeLayout(storey=2.8))
+        >>> op.values_for(op.shapes)["storey"].tolist()
+        [2.8]
+        """
+        if not isinstance(self._value, FacadeLayout):
+            raise ValueError(f"Facade {self.tag!r}: the value is a FacadeLayout")
+        pos = np.arange(len(shapes)) if positions is None else positions
+        return self._value.per_shape(len(self.shapes), pos)
+
+    def _run(self, selected: ShapeList, values: Any) -> ShapeList:
+        parts = _facade(selected, values, self.label(), self.inherit_labels, self.verify)
+        self.pieces, self.reveals, self.backs, self.rebuilt = parts
+        return ShapeList.concat(list(parts), model=selected.model)
+
+
+def _walls_ok(model: Any, faces: NDArray[np.int64], min_width: float) -> NDArray[np.bool_]:
+    """``(k,) bool``: rectangular vertical faces, y up, at least ``min_width`` x 0.5 m."""
+    _cf, starts, uv, frame = face_plane_coords(model, faces)
+    _v, ring_len, ring_face, _rn = face_corners(model, faces)
+    rings = np.bincount(ring_face, minlength=len(faces))
+    corners = np.bincount(ring_face, weights=ring_len, minlength=len(faces))
+    ok = (rings == 1) & (corners == 4)
+    W = np.zeros(len(faces))
+    H = np.zeros(len(faces))
+    if len(uv):
+        W = np.maximum.reduceat(uv[:, 0], starts)
+        H = np.maximum.reduceat(uv[:, 1], starts)
+    area = model.f_area.view()[faces]
+    ok &= np.abs(area - W * H) <= 1e-6 * np.maximum(W * H, 1.0)
+    ok &= frame[:, 2, 2] > 1 - 1e-9  # scope y is world up: a vertical wall
+    return ok & (W >= min_width - 1e-9) & (H > 0.5)
+
+
+def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray[Any]]) -> Any:
+    """Floors, tiles, wall pieces and panes of every wall (all in scope coordinates)."""
+    k = len(W)
+    g, s = v["ground"].astype(float), v["storey"].astype(float)
+    if (g <= 0).any() or (s <= 0).any() or not (np.isfinite(g).all() and np.isfinite(s).all()):
+        raise GeometryError("Facade: ground and storey heights must be finite and > 0")
+    avail = H - g
+    up = np.where(avail > 1e-6, np.round(avail / s), 0).astype(np.int64)
+    nf = 1 + up
+    fw = np.repeat(np.arange(k), nf)
+    fi = np.arange(len(fw)) - np.repeat(offsets_from_lengths(nf)[:-1], nf)
+    hu = avail / np.maximum(up, 1)
+    top = np.where(up[fw] > 0, g[fw] + fi * hu[fw], H[fw])
+    last = fi == nf[fw] - 1
+    top[last] = H[fw[last]]
+    bot = np.r_[0.0, top[:-1]]
+    bot[fi == 0] = 0.0
+    fl = top - bot
+    Wf = W[fw]
+    # floor kind: 0 blank, 1 window, 2 door, 3 shop
+    kind = np.ones(len(fw), dtype=np.int64)
+    ground = fi == 0
+    dw, sw = float(v["door_width"][0]), float(v["shop_width"][0])
+    ww, mg = float(v["window_width"][0]), float(v["margin"][0])
+    kind[ground & v["shop"][fw].astype(bool) & (Wf >= sw + 1.0)] = 3
+    kind[ground & v["door"][fw].astype(bool) & (Wf >= dw + 2 * _MIN_MARGIN)] = 2
+    kind[fl < float(v["min_floor"][0])] = 0
+    ow = np.choose(kind, [ww, ww, dw, sw])
+    tw = np.choose(kind, [1.0, ww + 2 * mg, dw, sw + 1.0])
+    count = np.maximum(np.round(Wf / tw), 1)
+    count = np.minimum(count, np.floor((Wf - 2 * _MIN_MARGIN) / (ow + 2 * _MIN_MARGIN)))
+    count[kind == 2] = 1
+    kind[count < 1] = 0
+    count = np.where(kind == 0, 0, count).astype(np.int64)
+    # tiles
+    tf = np.repeat(np.arange(len(fw)), count)
+    ti = np.arange(len(tf)) - np.repeat(offsets_from_lengths(count)[:-1], count)
+    step = Wf[tf] / count[tf]
+    tx0 = ti * step
+    tx1 = np.where(ti + 1 == count[tf], Wf[tf], (ti + 1) * step)
+    margin = (Wf[tf] - count[tf] * ow[tf]) / (2 * count[tf])
+    cx0 = tx0 + margin
+    cx1 = cx0 + ow[tf]
+    flt, tk = fl[tf], kind[tf]
+    sill = np.choose(
+        tk,
+        [
+            0.0,
+            np.minimum(float(v["sill"][0]), 0.3 * flt),
+            0.0,
+            np.minimum(float(v["shop_sill"][0]), 0.15 * flt),
+        ],
+    )
+    ph = np.choose(
+        tk,
+        [
+            0.0,
+            np.minimum(float(v["window_height"][0]), 0.5 * flt),
+            np.minimum(float(v["door_height"][0]), 0.85 * flt),
+            np.minimum(flt - 0.8, 0.75 * flt),
+        ],
+    )
+    py0 = bot[tf] + sill
+    py1 = py0 + ph
+    depth = np.where(tk == 2, v["door_depth"][fw[tf]], v["depth"][fw[tf]]).astype(float)
+    # wall pieces: blank floors, then per tile margin, margin, sill, lintel
+    blank = np.flatnonzero(kind == 0)
+    nt = len(tf)
+    has_sill = sill > 1e-9
+    pw = np.concatenate([fw[blank], np.repeat(fw[tf], 4)])
+    x0 = np.concatenate([np.zeros(len(blank)), np.stack([tx0, cx1, cx0, cx0], 1).ravel()])
+    x1 = np.concatenate([Wf[blank], np.stack([cx0, tx1, cx1, cx1], 1).ravel()])
+    y0 = np.concatenate([bot[blank], np.stack([bot[tf], bot[tf], bot[tf], py1], 1).ravel()])
+    y1 = np.concatenate([top[blank], np.stack([top[tf], top[tf], py0, top[tf]], 1).ravel()])
+    pfl = np.concatenate([blank, np.repeat(tf, 4)])
+    ptl = np.concatenate([np.full(len(blank), -1), np.repeat(np.arange(nt), 4)])
+    part = np.concatenate([np.zeros(len(blank), np.int64), np.tile([1, 1, 2, 3], nt)])
+    keep = np.ones(len(pw), dtype=bool)
+    keep[len(blank) + 4 * np.arange(nt) + 2] = has_sill
+    r = Rects(pw[keep], x0[keep], y0[keep], x1[keep], y1[keep], pfl[keep], ptl[keep], part[keep])
+    panes = Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
+    floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
+    tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
+    return r, panes, floors, tiles
+
+
+def _facade(
+    selected: ShapeList,
+    v: dict[str, NDArray[Any]],
+    label: dict[str, Any],
+    inherit: bool,
+    verify: bool,
+) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:
+    m = selected.model
+    walls = selected.indices
+    k = len(walls)
+    _cf, starts, uv, frame = face_plane_coords(m, walls)
+    W = np.maximum.reduceat(uv[:, 0], starts)
+    H = np.maximum.reduceat(uv[:, 1], starts)
+    r, panes, floors, tiles = _layout(W, H, v)
+    # the shells to rebuild, and each wall's four boundary edges in its ring
+    target = target_shells(m, walls)
+    wall_uv = uv.reshape(k, 4, 2)
+    d = np.roll(wall_uv, -1, axis=1) - wall_uv
+    # side of ring edge j: 0 bottom (+u), 1 right (+v), 2 top (-u), 3 left (-v)
+    side = np.where(
+        np.abs(d[..., 0]) >= np.abs(d[..., 1]),
+        np.where(d[..., 0] > 0, 0, 2),
+        np.where(d[..., 1] > 0, 1, 3),
+    )
+    # own points: every piece and pane corner
+    pts_w = np.concatenate([np.repeat(r.wall, 4), np.repeat(panes.wall, 4)])
+    pu = np.concatenate(
+        [
+            np.stack([r.x0, r.x1, r.x1, r.x0], 1).ravel(),
+            np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel(),
+        ]
+    )
+    pv = np.concatenate(
+        [
+            np.stack([r.y0, r.y0, r.y1, r.y1], 1).ravel(),
+            np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel(),
+        ]
+    )
+    twin = None
+    if target is not None:
+        # the wall's own points on its boundary (exactly 0, W or H by construction)
+        on = (pu == 0.0) | (pu == W[pts_w]) | (pv == 0.0) | (pv == H[pts_w])
+        bw, bu, bv = pts_w[on], pu[on], pv[on]
+        twin = match_twins(m, walls, target, side, W, H, line_points(bw, bv, bu),
+                      line_points(bw, bu, bv), frame)  # fmt: skip
+        if twin["inject"] is not None:
+            iw, iu, iv = twin["inject"]
+            pts_w = np.concatenate([pts_w, iw])
+            pu, pv = np.concatenate([pu, iu]), np.concatenate([pv, iv])
+    hp = line_points(pts_w, pv, pu)
+    vp = line_points(pts_w, pu, pv)
+    ring_uv, ring_len = piece_rings(r, hp, vp)
+    pieces = trusted_faces(
+        m,
+        to_world(frame, np.repeat(r.wall, ring_len), ring_uv),
+        ring_len,
+        np.ones(len(ring_len), np.int64),
+    )
+    # reveals and backs
+    npn = len(panes.wall)
+    P = to_world(
+        frame,
+        np.repeat(panes.wall, 4),
+        np.stack(
+            [
+                np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel(),
+                np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel(),
+            ],
+            1,
+        ),
+    ).reshape(npn, 4, 3)
+    Q = P - (tiles["depth"][:, None] * frame[panes.wall, 3])[:, None, :]
+    nxt = [1, 2, 3, 0]
+    quads = np.stack([P, P[:, nxt], Q[:, nxt], Q], axis=2)  # (npn, 4 sides, 4, 3)
+    door_bottom = tiles["door"] & (panes.y0 <= 1e-9)
+    rv_keep = np.ones((npn, 4), dtype=bool)
+    rv_keep[:, 0] = ~door_bottom
+    rv_pane, rv_side = np.nonzero(rv_keep)
+    reveals = trusted_faces(
+        m,
+        quads[rv_pane, rv_side].reshape(-1, 3),
+        np.full(len(rv_pane), 4),
+        np.ones(len(rv_pane), np.int64),
+    )
+    backs = trusted_faces(m, Q.reshape(-1, 3), np.full(npn, 4), np.ones(npn, np.int64))
+    # labels
+    fl_cols = {
+        "Floor": floors["index"],
+        "FloorCount": floors["count"],
+        "FloorHeight": floors["height"],
+    }
+    t_cols = {"Tile": np.r_[tiles["index"], 0], "TileCount": np.r_[tiles["count"], 0]}
+
+    def cols(fl: NDArray[np.int64], tl: NDArray[np.int64]) -> tuple[dict[str, Any], Any]:
+        c: dict[str, Any] = {key: a[fl] for key, a in fl_cols.items()}
+        has = tl >= 0
+        tt = np.maximum(tl, 0)
+        c.update({key: a[tt] for key, a in t_cols.items()})
+        kind = floors["kind"][fl]
+        c["Opening"] = CodedColumn((kind - 1).astype(np.int32), list(KINDS))
+        return c, {"Tile": has, "TileCount": has}
+
+    c, pres = cols(r.floor, r.tile)
+    label_pieces(
+        m,
+        pieces,
+        walls[r.wall],
+        {**label, **c, "Part": CodedColumn(r.part.astype(np.int32), list(PARTS))},
+        inherit,
+        pres,
+    )
+    c, pres = cols(panes.floor[rv_pane], rv_pane)
+    label_pieces(
+        m,
+        reveals,
+        walls[panes.wall[rv_pane]],
+        {**label, **c, "Location": "Reveal", "SideIndex": rv_side},
+        inherit,
+        pres,
+    )
+    c, pres = cols(panes.floor, np.arange(npn))
+    label_pieces(m, backs, walls[panes.wall], {**label, **c, "Location": "Back"}, inherit, pres)
+    shells = ShapeList.of_type_range(m, int(ShapeType.SHELL), 0, 0)
+    if target is not None and twin is not None:
+        shells = rebuild_walls(
+            m,
+            walls,
+            target,
+            twin,
+            r,
+            pieces,
+            rv_pane,
+            reveals,
+            backs,
+            panes,
+            door_bottom,
+            P,
+            Q,
+            label,
+            verify,
+        )
+    return pieces, reveals, backs, shells
