@@ -29,6 +29,7 @@ __all__ = [
     "faces_from_polygons",
     "faces_from_rings",
     "ring_checks",
+    "store_soup",
 ]
 
 
@@ -237,7 +238,6 @@ def faces_from_rings(
     k, R, C = len(rpf), len(L), len(pos)
     ring_start = offsets_from_lengths(L)[:-1]
     cring = np.repeat(np.arange(R), L)
-    nxt = ring_next(L)
     flip = v.hole_flip  # holes run against the outer ring
     if flip.any():
         fc = flip[cring]
@@ -245,10 +245,7 @@ def faces_from_rings(
         order = np.where(fc, ring_start[cring] + (L[cring] - j) % L[cring], np.arange(C))
         pos = pos[order]
     with m.transaction():
-        v0 = m.add_vertices(pos)
-        e0 = m.add_edges(np.stack([v0 + np.arange(C), v0 + nxt], 1))
-        w0 = m.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
-        f0 = m.add_faces(rpf, w0 + np.arange(R), *wire_geometry(m, rpf, w0 + np.arange(R)))
+        f0 = store_soup(m, pos, L, rpf)[3]
         faces = ShapeList.of_type_range(m, int(ShapeType.FACE), f0, f0 + k)
         if labels is not None and k:
             if isinstance(labels, Mapping):
@@ -256,6 +253,85 @@ def faces_from_rings(
             else:
                 m.labels.add_rows(int(ShapeType.FACE), faces.indices, list(labels))
     return faces
+
+
+def store_soup(
+    model: Model,
+    points: NDArray[np.float64],
+    ring_lengths: NDArray[np.int64],
+    rings_per_face: NDArray[np.int64],
+    corners: NDArray[np.int64] | None = None,
+    geometry: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
+    edges: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None,
+) -> tuple[int, int, int, int]:
+    """Store a polygon soup as vertices, edges, wires and faces, in bulk: the one
+    soup-to-topology step of the builders (:func:`faces_from_rings`, the mesh readers
+    through it), the roofs and the grammar's pieces. Nothing is validated here: callers
+    pass soups they validated or built valid (holes running against their outer ring).
+
+    Parameters
+    ----------
+    model : Model
+        Where the shapes are stored.
+    points : (p, 3) float64
+        Without ``corners``: the corners themselves, ring after ring (each corner its own
+        vertex, each ring its own edges). With ``corners``: shared points.
+    ring_lengths : (r,) int64
+        Corners per ring (>= 3).
+    rings_per_face : (k,) int64
+        Rings per face, the outer ring first.
+    corners : (c,) int64, optional
+        The point of each corner: faces then share vertices and, where two rings run
+        along the same pair of points, edges (distinct edges from the Rust core).
+    geometry : tuple of (k, 3), (k,), (k, 3) float64, optional
+        The faces' unit normals, areas and centroids, when the caller has them;
+        otherwise computed from the stored wires.
+    edges : tuple of (e, 2) and (c,) int64, optional
+        With ``corners``: the distinct edges as point pairs and the edge of each corner
+        (from corner ``i`` to the next of its ring), when the caller has them
+        (``pgcad._core.ring_edges`` computes them otherwise).
+
+    Returns
+    -------
+    v0, e0, w0, f0 : int
+        The first new vertex, edge, wire and face (each kind stored contiguously, faces
+        in input order).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0]], float)
+    >>> with pgcad.Model() as m:  # two squares sharing the edge 1-2
+    ...     v0, e0, w0, f0 = store_soup(m, pts, np.array([4, 4]), np.array([1, 1]),
+    ...                                 corners=np.array([0, 1, 2, 3, 1, 4, 5, 2]))
+    >>> len(m.pos), len(m.ev), m.f_area.view().tolist()
+    (6, 7, [1.0, 1.0])
+    """
+    from pgcad import _core
+
+    L = np.asarray(ring_lengths, dtype=np.int64)
+    rpf = np.asarray(rings_per_face, dtype=np.int64)
+    R = len(L)
+    v0 = model.add_vertices(np.ascontiguousarray(points, dtype=np.float64))
+    if corners is None:
+        C = int(L.sum())
+        e0 = model.add_edges(np.stack([v0 + np.arange(C), v0 + ring_next(L)], 1))
+        w0 = model.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
+    else:
+        corners = np.ascontiguousarray(corners, dtype=np.int64)
+        if edges is None:
+            ring_off = offsets_from_lengths(L).astype(np.int64)
+            ep, cedge, _ec = _core.ring_edges(corners, ring_off, len(points))
+        else:
+            ep, cedge = edges
+        e0 = model.add_edges(v0 + np.asarray(ep).reshape(-1, 2))
+        w0 = model.add_wires(L, v0 + corners, L, e0 + cedge, True)
+    wires = w0 + np.arange(R)
+    if geometry is None:
+        geometry = wire_geometry(model, rpf, wires)
+    nrm, area, cen = geometry
+    f0 = model.add_faces(rpf, wires, normals=nrm, areas=area, centroids=cen)
+    return v0, e0, w0, f0
 
 
 def faces_from_polygons(

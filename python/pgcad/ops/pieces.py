@@ -17,8 +17,8 @@ import shapely
 from numpy.typing import NDArray
 
 from pgcad._arrays import offsets_from_lengths
-from pgcad.build import faces_from_rings
-from pgcad.geometry import face_corners, face_plane_coords, ring_next, wire_geometry
+from pgcad.build import faces_from_rings, store_soup
+from pgcad.geometry import face_corners, face_plane_coords
 from pgcad.labels import ArrayColumn, CodedColumn, ConstColumn, array_column, const_column
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
@@ -275,13 +275,9 @@ def trusted_faces(
     """
     L = np.asarray(ring_lengths, dtype=np.int64)
     rpf = np.asarray(rings_per_face, dtype=np.int64)
-    C, R, k = len(positions), len(L), len(rpf)
+    k = len(rpf)
     if not k:
         return ShapeList.of_type_range(model, int(ShapeType.FACE), 0, 0)
     with model.transaction():
-        v0 = model.add_vertices(np.ascontiguousarray(positions, dtype=np.float64))
-        e0 = model.add_edges(np.stack([v0 + np.arange(C), v0 + ring_next(L)], 1))
-        w0 = model.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
-        wires = w0 + np.arange(R)
-        f0 = model.add_faces(rpf, wires, *wire_geometry(model, rpf, wires))
+        f0 = store_soup(model, positions, L, rpf)[3]
     return ShapeList.of_type_range(model, int(ShapeType.FACE), f0, f0 + k)

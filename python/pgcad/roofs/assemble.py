@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from pgcad import _core
 from pgcad._arrays import offsets_from_lengths
+from pgcad.build import store_soup
 from pgcad.geometry import polygon_geometry
 from pgcad.roofs.footprint import Frames
 from pgcad.roofs.params import I64, P_BOTTOM, P_WALL, PART_NAMES, B
@@ -116,13 +117,12 @@ def assemble(
     ep, cedge, ec = _core.ring_edges(np.ascontiguousarray(corners, dtype=np.int64), ring_off, NP)
     ep, ec = ep.reshape(-1, 2), ec.reshape(-1, 2)
     NE = len(ep)
-    v0 = m.add_vertices(W)
-    e0 = m.add_edges(v0 + ep)
-    w0 = m.add_wires(ring_len, v0 + corners, ring_len, e0 + cedge, True)
     # face geometry (normals, areas, centroids) in one pass of the Rust core
     rface = np.repeat(np.arange(NF), face_rings)
     nrm, area, cen = polygon_geometry(W, corners, ring_len, rface, NF)
-    f0 = m.add_faces(face_rings, w0 + np.arange(R), normals=nrm, areas=area, centroids=cen)
+    v0, e0, w0, f0 = store_soup(
+        m, W, ring_len, face_rings, corners=corners, geometry=(nrm, area, cen), edges=(ep, cedge)
+    )
     fcount = np.bincount(face_roof, minlength=k)
     forder = np.argsort(face_roof, kind="stable")
     s0 = m.add_shells(fcount, f0 + forder, closed=True)  # every roof was validated
