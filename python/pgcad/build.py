@@ -383,7 +383,7 @@ def faces_from_polygons(
     k = len(polys)
     m = model or current_model()
     if k == 0:
-        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     not_geom = np.array([not isinstance(p, shapely.Geometry) for p in polys.tolist()])
     polys = polys.copy()
     polys[not_geom] = None

@@ -139,7 +139,7 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
         if n < 64
         else _top_level(remaps, t, idx)
     )
-    return ShapeList._from_arrays(m, t.copy(), new_idx)
+    return ShapeList.from_arrays(m, t.copy(), new_idx)
 
 
 def _moved_geometry(

@@ -101,7 +101,6 @@ class ShapeList:
         obj._idx = np.asarray(indices, dtype=np.int64)
         return obj
 
-    _from_arrays = from_arrays
 
     @classmethod
     def of_type_range(cls, model: Model, shape_type: int, start: int, stop: int) -> ShapeList:
@@ -119,7 +118,7 @@ class ShapeList:
         (ShapeList(2 shapes; VERTEX: 2), [1.0, 2.0])
         """
         n = stop - start
-        return cls._from_arrays(
+        return cls.from_arrays(
             model, np.full(n, shape_type, np.int8), np.arange(start, stop, dtype=np.int64)
         )
 
@@ -180,7 +179,7 @@ class ShapeList:
             if not -n <= i < n:
                 raise IndexError(f"ShapeList index {i} out of range for {n} shapes")
             return wrap(self._model, int(self._types[i]), int(self._idx[i]))  # type: ignore[arg-type]
-        return ShapeList._from_arrays(self._model, self._types[i], self._idx[i])
+        return ShapeList.from_arrays(self._model, self._types[i], self._idx[i])
 
     def __contains__(self, shape: object) -> bool:
         return (
@@ -237,7 +236,7 @@ class ShapeList:
 
     def __add__(self, other: ShapeList) -> ShapeList:
         m = self._model_with(other)
-        return ShapeList._from_arrays(
+        return ShapeList.from_arrays(
             m, np.concatenate([self._types, other._types]), np.concatenate([self._idx, other._idx])
         )
 
@@ -259,8 +258,8 @@ class ShapeList:
             if p._model is not None and p._model is not m:
                 raise PgcadError("cannot combine ShapeLists of different models")
         if not parts:
-            return cls._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
-        return cls._from_arrays(
+            return cls.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        return cls.from_arrays(
             m, np.concatenate([p._types for p in parts]), np.concatenate([p._idx for p in parts])
         )
 
@@ -382,7 +381,7 @@ class ShapeList:
         idx, _owner = measure.expand(self.model, self._types, self._idx, t)
         keep = unique_first(idx, self.model.count(t))
         sub = idx[keep]
-        return ShapeList._from_arrays(self._model, np.full(len(sub), t, np.int8), sub)
+        return ShapeList.from_arrays(self._model, np.full(len(sub), t, np.int8), sub)
 
     def labeled(self, **pairs: Any) -> ShapeList:
         """The shapes with one label holding every ``key=value`` pair.

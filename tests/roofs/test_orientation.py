@@ -36,7 +36,7 @@ def shell_faces(m, shells):
 def gable_normals(m, shells):
     """Per shell the plan normals (unit) of its Gable faces."""
     f, owner = shell_faces(m, shells)
-    sl = pgcad.ShapeList._from_arrays(m, np.full(len(f), int(ShapeType.FACE), np.int8), f)
+    sl = pgcad.ShapeList.from_arrays(m, np.full(len(f), int(ShapeType.FACE), np.int8), f)
     part = sl.label_values("RoofPart")
     g = part == "Gable"
     return owner[g], m.f_normal.view()[f[g], :2]

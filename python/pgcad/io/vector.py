@@ -87,7 +87,7 @@ def wires_from_lines(
     geoms = np.asarray(lines, dtype=object)
     k = len(geoms)
     if k == 0:
-        return ShapeList._from_arrays(model, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        return ShapeList.from_arrays(model, np.zeros(0, np.int8), np.zeros(0, np.int64))
     geoms = shapely.remove_repeated_points(geoms, tolerance)
     coords, ci = shapely.get_coordinates(geoms, include_z=True, return_index=True)
     coords[np.isnan(coords[:, 2]), 2] = z

@@ -32,12 +32,12 @@ class MaterialApplication(Operation):
         m = selected.model
         if isinstance(values, ConstantValue):
             selected.set_material(_check(values.value))
-            return ShapeList._from_arrays(m, selected.types[:0], selected.indices[:0])
+            return ShapeList.from_arrays(m, selected.types[:0], selected.indices[:0])
         ids = np.array([m.material_index(_check(v)) if v is not None else -1 for v in values])
         for t in np.unique(selected.types):
             sel = selected.types == t
             m.material_ids(int(t))[selected.indices[sel]] = ids[sel]
-        return ShapeList._from_arrays(m, selected.types[:0], selected.indices[:0])
+        return ShapeList.from_arrays(m, selected.types[:0], selected.indices[:0])
 
 
 def _check(v: Any) -> Material:

@@ -83,7 +83,7 @@ class StreetContext(Operation):
         roads: ShapeList = values.value
         m = selected.model
         if not len(roads):
-            return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+            return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
         road_geoms = np.concatenate(
             [
                 geometries(roads.model, int(t), roads.indices[roads.types == t])
@@ -148,4 +148,4 @@ class StreetContext(Operation):
             if any(isinstance(v, str) for v in street.tolist()):
                 cols["StreetName"] = street  # None where the road has no name: absent
             m.labels.add_batch(int(t), owner_idx, cols)
-        return ShapeList._from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+        return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))

@@ -159,7 +159,7 @@ class TextureMapping(Operation):
             uv = _project(m, faces, KINDS[kcode], tile, owner, sub)
             set_face_uvs(m, faces, uv)
             m.labels.add_batch(_FACE, faces, self.label(Projection=KINDS[kcode]))
-        return ShapeList._from_arrays(m, selected.types[:0], selected.indices[:0])
+        return ShapeList.from_arrays(m, selected.types[:0], selected.indices[:0])
 
 
 def _projections(values: Any, n: int) -> tuple[list[Projection], NDArray[np.int64]]:

@@ -338,7 +338,7 @@ def read(
         "report": _report_dict(rep, version),
     }
     m.meta["import_report"] = rep
-    return ShapeList._from_arrays(m, tt, ii)
+    return ShapeList.from_arrays(m, tt, ii)
 
 
 def _label_faces(

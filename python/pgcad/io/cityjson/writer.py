@@ -177,7 +177,7 @@ def write(
         face_rings[f].append(flat_ids[a:b])
         a = b
     sem_all, roof_hint = surface_semantics(
-        ShapeList._from_arrays(m, np.full(len(faces), FACE, np.int8), faces)
+        ShapeList.from_arrays(m, np.full(len(faces), FACE, np.int8), faces)
     )
     roof_cum = np.concatenate([[0], np.cumsum(roof_hint)]).tolist()
     present: list[bool] | None = [bool(r) for r in face_rings]

@@ -340,7 +340,7 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
         rep.count_read(ShapeType(int(t)).name.title(), int(c))
     model.meta["gltf_ids"] = ids
     model.meta["import_report"] = rep
-    return ShapeList._from_arrays(model, out_t, out_i)
+    return ShapeList.from_arrays(model, out_t, out_i)
 
 
 def _primitive(
