@@ -171,6 +171,10 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
     tiles.add_argument(
         "--resume", action="store_true", help="skip the tiles an earlier run wrote completely"
     )
+    tiles.add_argument(
+        "--cache-dir", metavar="FOLDER",
+        help="where an OSM PBF input is cut into tiles once (default: .pgcad-cache beside it)",
+    )  # fmt: skip
     p.set_defaults(func=_run_city)
 
 
@@ -301,9 +305,9 @@ def _run_city(args: argparse.Namespace) -> int:
                        f"not {source.name!r}", 2)  # fmt: skip
     if args.tile_size is not None:
         return _run_tiled(args, source, crs)
-    for flag in ("halo", "workers", "scheduler"):
+    for flag in ("halo", "workers", "scheduler", "cache_dir"):
         if getattr(args, flag) is not None:
-            raise CliError(f"--{flag} applies to tiled runs (--tile-size)", 2)
+            raise CliError(f"--{flag.replace('_', '-')} applies to tiled runs (--tile-size)", 2)
     if args.resume:
         raise CliError("--resume applies to tiled runs (--tile-size)", 2)
     output, fmt = _output_path(args.output, args.format, args.demo)
@@ -397,6 +401,7 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
         halo=DEFAULT_HALO if args.halo is None else args.halo, crs=crs, suffix=suffix,
         recipe=args.recipe, options=_export_options(args, fmt), workers=args.workers,
         scheduler=args.scheduler, resume=args.resume, progress=not args.quiet,
+        cache_dir=args.cache_dir,
     )  # fmt: skip
     for r in result.failed:
         print(f"pgcad city: tile {r['name']} skipped: {r['error']}", file=sys.stderr)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 import signal
@@ -15,7 +16,10 @@ import pgcad.data
 import pgcad.io
 from pgcad import ShapeType
 from pgcad.city import generate
+from pgcad.io.osm.extract import feature_bounds, load_extract, save_extract, take_features
+from pgcad.io.osm.pbf import read_extract
 from pgcad.scale import TileGrid, plan, run, tile_shapes
+from pgcad.scale.cache import build_cache, cache_folder, tile_pairs
 
 DEMO = pgcad.data.demo_path()
 TILE = 450.0
@@ -63,9 +67,11 @@ def test_grid_keys_and_bounds():
         TileGrid(10.0, halo=float("nan"))
 
 
-def test_tiles_equal_a_single_model_run():
+def test_tiles_equal_a_single_model_run(tmp_path):
     jobs = plan(DEMO, "unused", tile_size=TILE)
     assert len(jobs) >= 9
+    folder, _index = build_cache(jobs, tmp_path)  # each tile reads its own features
+    jobs = [dataclasses.replace(j, cache=str(folder)) for j in jobs]
     single = pgcad.io.read(DEMO, crs=jobs[0].crs, origin=list(jobs[0].origin))
     expected = _per_building(generate(single).shapes)
     got: dict[str, tuple[float, int, str]] = {}
@@ -80,10 +86,10 @@ def test_tiles_equal_a_single_model_run():
 
 
 def test_tiled_run_two_workers_same_bytes_and_resume(tmp_path):
-    serial = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0)
+    serial = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0, cache_dir=tmp_path)
     assert serial.manifest is not None and serial.manifest.is_file()
     assert not serial.failed and serial.buildings > 400
-    run(DEMO, tmp_path / "parallel", tile_size=TILE, workers=2)
+    run(DEMO, tmp_path / "parallel", tile_size=TILE, workers=2, cache_dir=tmp_path)
     assert _digests(tmp_path / "serial") == _digests(tmp_path / "parallel")
     assert len(_digests(tmp_path / "serial")) >= 4
 
@@ -92,7 +98,7 @@ def test_tiled_run_two_workers_same_bytes_and_resume(tmp_path):
     (tmp_path / "serial" / lost["content"]).unlink()
     seen: list[str] = []
     again = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0, resume=True,
-                on_record=lambda r: seen.append(r["name"]))  # fmt: skip
+                on_record=lambda r: seen.append(r["name"]), cache_dir=tmp_path)  # fmt: skip
     assert seen == [lost["name"]]
     assert again.skipped == len(serial.jobs) - 1
     assert _digests(tmp_path / "serial") == _digests(tmp_path / "parallel")
@@ -113,10 +119,12 @@ def test_a_killed_worker_costs_only_a_rerun(tmp_path):
         killed.append(victim.pid)
         os.kill(victim.pid, signal.SIGKILL)
 
-    r = run(DEMO, tmp_path / "killed", tile_size=TILE, workers=2, on_record=kill_one)
+    r = run(
+        DEMO, tmp_path / "killed", tile_size=TILE, workers=2, on_record=kill_one, cache_dir=tmp_path
+    )
     assert killed
     assert not r.failed
-    run(DEMO, tmp_path / "ref", tile_size=TILE, workers=0)
+    run(DEMO, tmp_path / "ref", tile_size=TILE, workers=0, cache_dir=tmp_path)
     assert _digests(tmp_path / "killed") == _digests(tmp_path / "ref")
 
 
@@ -132,7 +140,9 @@ def test_a_broken_tile_is_reported_and_skipped(tmp_path):
         "        raise PgcadError('corrupt feature way/8042215')\n"
         "    default(shapes, city)\n"
     )
-    r = run(DEMO, tmp_path / "out", tile_size=TILE, workers=0, recipe=str(recipe))
+    r = run(
+        DEMO, tmp_path / "out", tile_size=TILE, workers=0, recipe=str(recipe), cache_dir=tmp_path
+    )
     assert r.failed, "the tile holding the corrupt feature is reported"
     assert all("corrupt feature" in f["error"] for f in r.failed)
     assert len(r.failed) < len(r.jobs)
@@ -143,7 +153,7 @@ def test_a_broken_tile_is_reported_and_skipped(tmp_path):
 
 
 def test_tiled_3d_tiles_validate(tmp_path, tiles_validator):  # noqa: F811
-    r = run(DEMO, tmp_path / "t", tile_size=TILE, suffix="3dtiles", workers=0)
+    r = run(DEMO, tmp_path / "t", tile_size=TILE, suffix="3dtiles", workers=0, cache_dir=tmp_path)
     tileset = tmp_path / "t" / "tileset.json"
     assert tileset.is_file() and not r.failed
     import json
@@ -171,13 +181,84 @@ def test_cli_tiled_run(tmp_path):
 
     out = tmp_path / "tiles"
     cmd = [sys.executable, "-m", "pgcad.cli", "city", str(DEMO), "-o", str(out),
-           "--tile-size", str(TILE), "--workers", "0", "--quiet"]  # fmt: skip
+           "--tile-size", str(TILE), "--workers", "0", "--quiet",
+           "--cache-dir", str(tmp_path / "cache")]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr
     assert "tiles (0 already done" in r.stdout and (out / "manifest.json").is_file()
     again = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=900)
     assert again.returncode == 0, again.stderr
     assert "0 written" in again.stdout or "already done" in again.stdout
-    bad = subprocess.run([*cmd[:-4], "--tile-size", "-5"], capture_output=True, text=True)
+    assert (tmp_path / "cache").is_dir()
+    bad = subprocess.run([*cmd[:-6], "--tile-size", "-5"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--tile-size" in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+def test_extract_subsets_round_trip(tmp_path):
+    x = read_extract(DEMO)
+    rows = sorted([*np.flatnonzero(x["kind"] == 1)[:5].tolist(), 0, 7])
+    sub = take_features(x, rows)
+    save_extract(tmp_path / "x.npz", sub)
+    y = load_extract(tmp_path / "x.npz")
+    assert y["id"].tolist() == x["id"][rows].tolist()
+    toff = x["tag_offsets"]
+    assert y["keys"] == [k for r in rows for k in x["keys"][toff[r] : toff[r + 1]]]
+    assert len(y["ring_offsets"]) == len(y["ring_feature"]) + 1 and len(y["ring_feature"])
+    # the relations' rings read back as the same polygons
+    from pgcad.io.osm.pbf import scan_extract
+    from pgcad.io.report import ImportReport
+
+    want = frozenset({"building", "building:part", "highway", "block"})
+    a = scan_extract(y, want, ImportReport())
+    b = scan_extract(x, want, ImportReport())
+    keep = [i for i, f in enumerate(b.poly_ids) if f in set(a.poly_ids)]
+    assert a.poly_ids == [b.poly_ids[i] for i in keep]
+    assert all(g.equals(b.poly_geoms[i]) for g, i in zip(a.poly_geoms, keep, strict=True))
+    (tmp_path / "bad.npz").write_bytes(b"PK\x03\x04 not a zip")
+    with pytest.raises(pgcad.PgcadError, match="not a stored OSM extract"):
+        load_extract(tmp_path / "bad.npz")
+
+
+def test_cache_assignment_is_the_readers_bbox_test():
+    """A tile's cached rows are exactly the rows a bbox read of the file keeps (bar rows
+    with no location, which a bbox read keeps only to report them)."""
+    x = read_extract(DEMO)
+    b = feature_bounds(x)
+    located = np.isfinite(b).all(axis=1)
+    lo, hi = np.nanmin(b[:, :2], axis=0), np.nanmax(b[:, 2:], axis=0)
+    rng = np.random.default_rng(7)
+    boxes = []
+    for _ in range(12):
+        p, q = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        boxes.append([*np.minimum(p, q), *np.maximum(p, q)])
+    boxes.append(b[np.flatnonzero(located)[3]].tolist())  # a box touching one feature
+    fi, ti = tile_pairs(b, np.array(boxes))
+    for t, box in enumerate(boxes):
+        y = read_extract(DEMO, box)
+        got = x["id"][fi[ti == t]].tolist()
+        kinds = x["kind"][fi[ti == t]].tolist()
+        ok = np.isfinite(feature_bounds(y)).all(axis=1)
+        expected = list(zip(y["kind"][ok].tolist(), y["id"][ok].tolist(), strict=True))
+        assert list(zip(kinds, got, strict=True)) == expected
+
+
+def test_cached_tiles_write_the_bytes_of_bbox_reads_and_are_reused(tmp_path):
+    bbox = run(DEMO, tmp_path / "bbox", tile_size=TILE, workers=0, cache=False)
+    assert bbox.cache is None
+    cached = run(DEMO, tmp_path / "cached", tile_size=TILE, workers=0, cache_dir=tmp_path / "c")
+    assert cached.cache is not None and not cached.cache["reused"]
+    assert _digests(tmp_path / "bbox") == _digests(tmp_path / "cached")
+    again = run(DEMO, tmp_path / "again", tile_size=TILE, workers=0, cache_dir=tmp_path / "c")
+    assert again.cache is not None and again.cache["reused"]
+    assert again.cache["folder"] == cached.cache["folder"]
+    # another grid, another cache
+    other = plan(DEMO, "unused", tile_size=TILE + 50)
+    assert str(cache_folder(other, tmp_path / "c")) != cached.cache["folder"]
+    # a damaged tile file costs that tile only, reported
+    folder = Path(cached.cache["folder"])
+    victim = next(r for r in cached.records if r["content"])
+    (folder / f"{victim['name']}.npz").write_bytes(b"damaged")
+    broken = run(DEMO, tmp_path / "broken", tile_size=TILE, workers=0, cache_dir=tmp_path / "c")
+    assert [r["name"] for r in broken.failed] == [victim["name"]]
+    assert "not a stored OSM extract" in broken.failed[0]["error"]

@@ -4,13 +4,15 @@
 (:class:`TileGrid`), generates each tile with its halo of context as an independent task
 (:class:`TileJob`, :func:`run_tile`), and writes the tiles straight into the output
 folder, then ``manifest.json``. ``pgcad city INPUT -o OUT/ --tile-size METRES`` calls it.
+An OSM PBF input is read once into a tile cache (:mod:`~pgcad.scale.cache`) from which
+each tile reads only its own features.
 
 Examples
 --------
 >>> import pgcad.data, tempfile
 >>> from pgcad.scale import run
 >>> with tempfile.TemporaryDirectory() as d:
-...     r = run(pgcad.data.demo_path(), d, tile_size=1000.0, workers=0)
+...     r = run(pgcad.data.demo_path(), d, tile_size=1000.0, workers=0, cache_dir=d)
 >>> len(r.records) == len(r.jobs), r.failed
 (True, [])
 """

@@ -7,7 +7,9 @@
    frame the tiles (:class:`~pgcad.scale.grid.TileGrid`).
 2. **Run** (the workers): each tile is a :class:`~pgcad.scale.tiles.TileJob` handed to
    :func:`~pgcad.scale.tiles.run_tile`, which reads only its tile plus halo (a bbox
-   read), generates, and writes its content and record straight into the output folder.
+   read, or for an OSM PBF its own features from the tile cache the client wrote in one
+   pass over the file, :mod:`~pgcad.scale.cache`), generates, and writes its content and
+   record straight into the output folder.
    Tasks run through ``dask.distributed``: a ``LocalCluster`` of ``workers`` processes by
    default, or an existing scheduler (``scheduler="tcp://host:8786"`` or the environment
    variable ``PGCAD_SCHEDULER``). A worker that dies costs only its running tiles, which
@@ -20,6 +22,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
 import sys
@@ -34,6 +37,7 @@ import numpy as np
 from pgcad.crs import WGS84, local_frame, transformer
 from pgcad.errors import PgcadError
 from pgcad.ops.neighbors import StreetContext
+from pgcad.scale.cache import build_cache, is_cached_input
 from pgcad.scale.grid import TileGrid
 from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
 
@@ -60,6 +64,9 @@ class TiledRun:
         Wall time of the run.
     manifest : Path
         The index written last.
+    cache : dict, optional
+        The tile cache's index (OSM PBF inputs, :func:`~pgcad.scale.cache.build_cache`):
+        ``folder``, ``features``, ``seconds`` (the pre-pass), ``reused``.
 
     Examples
     --------
@@ -74,6 +81,7 @@ class TiledRun:
     skipped: int = 0
     seconds: float = 0.0
     manifest: Path | None = None
+    cache: dict[str, Any] | None = None
 
     @property
     def buildings(self) -> int:
@@ -241,6 +249,8 @@ def run(
     resume: bool = False,
     progress: bool = False,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    cache: bool = True,
+    cache_dir: str | os.PathLike[str] | None = None,
 ) -> TiledRun:
     """Run the city generator over ``input`` tile by tile and write ``out_dir``.
 
@@ -274,6 +284,16 @@ def run(
         Skip tiles already written completely by an earlier run.
     progress : bool
         Show tiles done/total, buildings per second and the ETA on a terminal.
+    on_record : callable, optional
+        Called with each tile's record as it completes.
+    cache : bool
+        OSM PBF inputs: read the file once into a tile cache
+        (:func:`~pgcad.scale.cache.build_cache`) that each tile reads its own features
+        from (default), instead of a bbox read of the whole file per tile. The output
+        is the same either way.
+    cache_dir : str or PathLike, optional
+        Where the tile cache goes (default ``.pgcad-cache/`` beside the input, see
+        :func:`~pgcad.scale.cache.cache_folder`); workers must be able to read it.
 
     Returns
     -------
@@ -283,10 +303,10 @@ def run(
     --------
     >>> import pgcad.data, tempfile
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     r = run(pgcad.data.demo_path(), d, tile_size=800.0, workers=0)
+    ...     r = run(pgcad.data.demo_path(), d, tile_size=800.0, workers=0, cache_dir=d)
     ...     ok = r.manifest.is_file()
-    >>> ok, r.buildings > 400, r.failed
-    (True, True, [])
+    >>> ok, r.buildings > 400, r.failed, r.cache["features"] > 3000
+    (True, True, [], True)
     """
     t0 = time.perf_counter()
     jobs = plan(
@@ -303,6 +323,10 @@ def run(
         else:
             todo.append(job)
     result.skipped = len(records)
+    if todo and cache and is_cached_input(input):
+        folder, index = build_cache(jobs, cache_dir)
+        result.cache = {"folder": str(folder), **{k: v for k, v in index.items() if k != "tiles"}}
+        todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
     say = _Progress(len(todo), progress)
 
     def got(record: dict[str, Any]) -> None:

@@ -60,6 +60,9 @@ class TileJob:
         A recipe file (default: the built-in recipe).
     options : dict
         Writer options.
+    cache : str, optional
+        The run's tile cache (:func:`pgcad.scale.cache.build_cache`): the tile reads its
+        features from ``cache/NAME.npz`` instead of the input (OSM PBF inputs).
 
     Examples
     --------
@@ -78,6 +81,7 @@ class TileJob:
     suffix: str = ".glb"
     recipe: str | None = None
     options: dict[str, Any] = field(default_factory=dict)
+    cache: str | None = None
 
     @property
     def name(self) -> str:
@@ -89,6 +93,11 @@ class TileJob:
         """Where the tile's content goes: ``OUT/tiles/NAME.EXT`` (a GLB for 3D Tiles)."""
         ext = ".glb" if self.suffix == TILES3D else self.suffix
         return Path(self.out_dir) / "tiles" / f"{self.name}{ext}"
+
+    @property
+    def cache_path(self) -> Path | None:
+        """The tile's features in the run's tile cache (None: read from the input)."""
+        return None if self.cache is None else Path(self.cache) / f"{self.name}.npz"
 
     @property
     def record_path(self) -> Path:
@@ -162,7 +171,12 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     from pgcad.city import generate
 
     bbox = lonlat_bounds(job.crs, job.origin, job.grid.read_bounds(job.key))
-    shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin))
+    opts: dict[str, Any] = {}
+    if job.cache_path is not None:  # the tile's own features, cut from the input once
+        from pgcad.io.osm.extract import load_extract
+
+        opts["extract"] = load_extract(job.cache_path)
+    shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
     owned = _owned_ids(shapes, job.grid, job.key)
     if not owned:
         empty = ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))

@@ -23,7 +23,7 @@ from pgcad.errors import FormatError
 from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
 from pgcad.io.report import ImportReport
 
-__all__ = ["check_pbf_framing", "scan_pbf"]
+__all__ = ["check_pbf_framing", "read_extract", "scan_extract", "scan_pbf"]
 
 
 def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any = None) -> OsmScan:
@@ -62,6 +62,42 @@ def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any =
     >>> len(sc.poly_geoms) == len(sc.poly_ids) > 400
     True
     """
+    return scan_extract(read_extract(path, bbox), want, report)
+
+
+def read_extract(path: str | os.PathLike[str], bbox: Any = None) -> dict[str, Any]:
+    """The raw features of a PBF file (the Rust core's flat arrays: an *extract*, see
+    :mod:`pgcad.io.osm.extract`): every way and area relation with a key of
+    :data:`~pgcad.io.osm.scan.SCAN_KEYS`, in file order.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    bbox : (4,) float, optional
+        ``(min_lon, min_lat, max_lon, max_lat)``: rows whose located nodes' box misses it
+        are left out (rows with no location are kept).
+
+    Returns
+    -------
+    dict
+        ``kind``, ``id``, ``tag_offsets``/``keys``/``values``, ``point_offsets``/``coords``,
+        ``closed``, ``n_nodes``, ``missing``, ``cut``, ``assembled``,
+        ``ring_feature``/``ring_offsets``/``ring_coords``.
+
+    Raises
+    ------
+    FormatError
+        A file whose blob framing is broken (:func:`check_pbf_framing`).
+    RuntimeError
+        Another unreadable file (the Rust reader's message).
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> x = read_extract(pgcad.data.demo_path())
+    >>> len(x["id"]) + 1 == len(x["tag_offsets"]) == len(x["point_offsets"])
+    True
+    """
     from pgcad import _core
 
     check_pbf_framing(path)
@@ -70,9 +106,24 @@ def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any =
         if bbox is not None:
             b0, b1, b2, b3 = (float(v) for v in bbox)
             box = (b0, b1, b2, b3)
-        x = _core.read_osm_pbf(str(path), list(SCAN_KEYS), box)
+        x: dict[str, Any] = _core.read_osm_pbf(str(path), list(SCAN_KEYS), box)
     except OSError as e:
         raise RuntimeError(str(e)) from e
+    return x
+
+
+def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) -> OsmScan:
+    """The features of an extract (:func:`read_extract`, or one stored by
+    :func:`pgcad.io.osm.extract.save_extract`): what :func:`scan_pbf` gives for its file.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> x = read_extract(pgcad.data.demo_path())
+    >>> sc = scan_extract(x, frozenset({"building"}), ImportReport())
+    >>> len(sc.poly_ids) > 400
+    True
+    """
     keys, values = x["keys"], x["values"]
     toff = x["tag_offsets"].tolist()
     kind, ids = x["kind"].tolist(), x["id"].tolist()

@@ -55,7 +55,7 @@ from numpy.typing import NDArray
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
-from pgcad.io.osm.pbf import scan_pbf
+from pgcad.io.osm.pbf import scan_extract, scan_pbf
 from pgcad.io.osm.scan import drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.report import ImportReport
 from pgcad.io.salvage import build_salvaged
@@ -295,6 +295,7 @@ def read(
     report: ImportReport | None = None,
     kinds: Iterable[str] = DEFAULT_KINDS,
     engine: str = "auto",
+    extract: dict[str, Any] | None = None,
 ) -> ShapeList:
     """Read buildings, building parts, roads and blocks from an OpenStreetMap file.
 
@@ -324,6 +325,10 @@ def read(
         ``"pyosmium"``: libosmium through pyosmium (every format: PBF, XML, ``.bz2``;
         libosmium's multipolygon assembler). ``"auto"`` (default): pgcad for PBF files,
         pyosmium for the rest.
+    extract : dict, optional
+        The file's features already read by the pgcad engine (an extract of ``path``,
+        :mod:`pgcad.io.osm.extract`, e.g. one tile of a tiled run's cache): used instead
+        of reading ``path`` again, with the same result.
 
     Returns
     -------
@@ -364,7 +369,9 @@ def read(
     if engine == "pgcad" and not is_pbf:
         raise ValueError(f"engine 'pgcad' reads .osm.pbf files only, not {p.name!r}")
     try:
-        if engine == "pgcad" or (engine == "auto" and is_pbf):
+        if extract is not None:
+            sc = scan_extract(extract, want, rep)
+        elif engine == "pgcad" or (engine == "auto" and is_pbf):
             # features far from the bbox are not even looked at (the exact test follows)
             sc = scan_pbf(p, want, rep, bbox)
         else:

@@ -1,0 +1,219 @@
+"""Extracts: the flat feature arrays the Rust PBF reader returns, cut and stored.
+
+An *extract* is the dict :func:`pgcad.io.osm.pbf.read_extract` returns (one row per way
+or area relation with a scanned key: ``kind``, ``id``, tags as CSR ``tag_offsets`` into
+``keys``/``values``, located points as CSR ``point_offsets`` into ``coords``, the rings
+of assembled relations as ``ring_feature``/``ring_offsets``/``ring_coords``).
+:func:`~pgcad.io.osm.pbf.scan_extract` turns one into an
+:class:`~pgcad.io.osm.scan.OsmScan`, so a stored extract reads exactly as the file does.
+
+:func:`feature_bounds` gives each row's lon/lat box (the box the reader's ``bbox`` test
+uses), :func:`take_features` a subset of rows (file order kept), and
+:func:`save_extract`/:func:`load_extract` store one in a ``.npz`` file (no pickle).
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad._arrays import csr_gather
+from pgcad.errors import FormatError
+
+__all__ = ["ROW_FIELDS", "empty_extract", "feature_bounds", "load_extract", "save_extract",
+           "take_features"]  # fmt: skip
+
+#: The per-row arrays of an extract, with their dtypes.
+ROW_FIELDS: dict[str, type] = {
+    "kind": np.uint8, "id": np.int64, "closed": np.bool_, "n_nodes": np.uint32,
+    "missing": np.uint32, "cut": np.uint32, "assembled": np.bool_,
+}  # fmt: skip
+
+
+def empty_extract() -> dict[str, Any]:
+    """An extract with no rows.
+
+    Examples
+    --------
+    >>> x = empty_extract()
+    >>> len(x["id"]), x["tag_offsets"].tolist(), x["keys"]
+    (0, [0], [])
+    """
+    x: dict[str, Any] = {k: np.zeros(0, dtype=t) for k, t in ROW_FIELDS.items()}
+    for k in ("tag_offsets", "point_offsets", "ring_offsets"):
+        x[k] = np.zeros(1, dtype=np.int64)
+    x["keys"], x["values"] = [], []
+    x["coords"] = np.zeros(0, dtype=np.float64)
+    x["ring_feature"] = np.zeros(0, dtype=np.int64)
+    x["ring_coords"] = np.zeros(0, dtype=np.float64)
+    return x
+
+
+def _segment_bounds(pts: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``(n, 4)`` box of the finite points of each CSR segment (NaN when it has none)."""
+    n = len(offsets) - 1
+    out = np.full((n, 4), np.nan)
+    size = np.diff(offsets)
+    has = np.flatnonzero(size > 0)
+    if len(has) == 0:
+        return out
+    starts = offsets[:-1][has]
+    with np.errstate(invalid="ignore"):
+        out[has, 0] = np.fmin.reduceat(pts[:, 0], starts)
+        out[has, 1] = np.fmin.reduceat(pts[:, 1], starts)
+        out[has, 2] = np.fmax.reduceat(pts[:, 0], starts)
+        out[has, 3] = np.fmax.reduceat(pts[:, 1], starts)
+    return out
+
+
+def feature_bounds(x: dict[str, Any]) -> NDArray[np.float64]:
+    """``(n, 4)`` lon/lat box ``(min_lon, min_lat, max_lon, max_lat)`` of each row.
+
+    Ways: their located nodes (the box the Rust reader's ``bbox`` test uses). Relations:
+    their assembled rings. NaN for rows with no location (ways whose nodes are all
+    missing, relations not assembled).
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> from pgcad.io.osm.pbf import read_extract
+    >>> x = read_extract(pgcad.data.demo_path())
+    >>> b = feature_bounds(x)
+    >>> located = ~np.isnan(b[:, 0])
+    >>> b.shape == (len(x["id"]), 4), bool((b[located, 0] <= b[located, 2]).all())
+    (True, True)
+    >>> int((~located).sum())  # ways whose nodes are all outside the extract
+    12
+    """
+    pts = np.asarray(x["coords"], dtype=np.float64).reshape(-1, 2)
+    out = _segment_bounds(pts, np.asarray(x["point_offsets"], dtype=np.int64))
+    rf = np.asarray(x["ring_feature"], dtype=np.int64)
+    if len(rf):
+        rb = _segment_bounds(
+            np.asarray(x["ring_coords"], dtype=np.float64).reshape(-1, 2),
+            np.asarray(x["ring_offsets"], dtype=np.int64),
+        )
+        for j, f in ((0, np.fmin), (1, np.fmin), (2, np.fmax), (3, np.fmax)):
+            col = out[:, j].copy()
+            f.at(col, rf, rb[:, j])
+            out[:, j] = col
+    return out
+
+
+def _take_csr(
+    offsets: NDArray[np.int64], values: Any, rows: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], Any]:
+    sizes = offsets[rows + 1] - offsets[rows]
+    new_off = np.zeros(len(rows) + 1, dtype=np.int64)
+    np.cumsum(sizes, out=new_off[1:])
+    got, _owner = csr_gather(offsets, values, rows)
+    return new_off, got
+
+
+def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
+    """The extract of rows ``rows`` of ``x`` (ascending: the file order is kept), with
+    their tags, points and rings.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> from pgcad.io.osm.pbf import read_extract
+    >>> x = read_extract(pgcad.data.demo_path())
+    >>> sub = take_features(x, [0, 5])
+    >>> sub["id"].tolist() == x["id"][[0, 5]].tolist(), len(sub["tag_offsets"])
+    (True, 3)
+    """
+    r = np.asarray(rows, dtype=np.int64).reshape(-1)
+    if len(r) > 1 and not (np.diff(r) > 0).all():
+        raise ValueError("take_features: rows must be ascending and distinct")
+    out: dict[str, Any] = {k: np.asarray(x[k])[r] for k in ROW_FIELDS}
+    keys = np.asarray(x["keys"], dtype=object)
+    values = np.asarray(x["values"], dtype=object)
+    toff = np.asarray(x["tag_offsets"], dtype=np.int64)
+    out["tag_offsets"], k = _take_csr(toff, keys, r)
+    _o, v = _take_csr(toff, values, r)
+    out["keys"], out["values"] = k.tolist(), v.tolist()
+    pts = np.asarray(x["coords"], dtype=np.float64).reshape(-1, 2)
+    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
+    out["point_offsets"], out["coords"] = poff, p.reshape(-1)
+    rf = np.asarray(x["ring_feature"], dtype=np.int64)
+    ring_rows = np.flatnonzero(np.isin(rf, r))
+    out["ring_feature"] = np.searchsorted(r, rf[ring_rows]).astype(np.int64)
+    rpts = np.asarray(x["ring_coords"], dtype=np.float64).reshape(-1, 2)
+    roff = np.asarray(x["ring_offsets"], dtype=np.int64)
+    if len(rf) == 0:
+        out["ring_offsets"], out["ring_coords"] = np.zeros(1, np.int64), np.zeros(0)
+    else:
+        ro, rp = _take_csr(roff, rpts, ring_rows)
+        out["ring_offsets"], out["ring_coords"] = ro, rp.reshape(-1)
+    return out
+
+
+def _pack_strings(strings: list[str]) -> tuple[NDArray[np.uint8], NDArray[np.int64]]:
+    """UTF-8 bytes of the concatenated strings and the strings' lengths (in characters)."""
+    blob = "".join(strings).encode("utf-8", "surrogatepass")
+    lens = np.fromiter(map(len, strings), dtype=np.int64, count=len(strings))
+    return np.frombuffer(blob, dtype=np.uint8), lens
+
+
+def _unpack_strings(blob: NDArray[np.uint8], lens: NDArray[np.int64]) -> list[str]:
+    text = blob.tobytes().decode("utf-8", "surrogatepass")
+    ends = np.cumsum(lens).tolist()
+    starts = [0, *ends[:-1]]
+    return [text[a:b] for a, b in zip(starts, ends, strict=True)]
+
+
+def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
+    """Store an extract in a ``.npz`` file (plain arrays: tags as UTF-8 with lengths).
+
+    Examples
+    --------
+    >>> import os, tempfile, pgcad.data
+    >>> from pgcad.io.osm.pbf import read_extract
+    >>> x = read_extract(pgcad.data.demo_path())
+    >>> p = os.path.join(tempfile.mkdtemp(), "t.npz")
+    >>> save_extract(p, x)
+    >>> y = load_extract(p)
+    >>> y["keys"] == x["keys"], np.array_equal(y["coords"], x["coords"], equal_nan=True)
+    (True, True)
+    """
+    arrays = {k: np.asarray(v) for k, v in x.items() if k not in ("keys", "values")}
+    for k in ("keys", "values"):
+        arrays[f"{k}_utf8"], arrays[f"{k}_len"] = _pack_strings(list(x[k]))
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)  # type: ignore[arg-type]
+
+
+def load_extract(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """An extract stored by :func:`save_extract`.
+
+    Raises
+    ------
+    FormatError
+        If the file is missing or is not a stored extract.
+
+    Examples
+    --------
+    >>> load_extract("/nonexistent.npz")
+    Traceback (most recent call last):
+    ...
+    pgcad.errors.FormatError: cannot read '/nonexistent.npz': not a stored OSM extract (...)
+    """
+    p = Path(path)
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        x: dict[str, Any] = {k: v for k, v in arrays.items() if not k.endswith(("_utf8", "_len"))}
+        for k in ("keys", "values"):
+            x[k] = _unpack_strings(arrays[f"{k}_utf8"], arrays[f"{k}_len"])
+        missing = set(empty_extract()) - set(x)
+    except (OSError, ValueError, KeyError, EOFError, UnicodeDecodeError, zipfile.BadZipFile) as e:
+        raise FormatError(f"not a stored OSM extract ({type(e).__name__}: {e})", path=p) from e
+    if missing:
+        raise FormatError(f"not a stored OSM extract (no {sorted(missing)})", path=p)
+    return x

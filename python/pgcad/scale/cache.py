@@ -1,0 +1,221 @@
+"""The tile cache of a tiled run over an OSM PBF: the file read once, cut into tiles.
+
+A PBF file has no spatial index: read with a bbox, every tile would decode the whole
+file again. :func:`build_cache` reads it once instead (the Rust core's bulk reader: node
+locations indexed, ways located, multipolygon rings joined), gives every way and area
+relation to each tile whose read box (tile plus halo, in lon/lat) meets the box of its
+located nodes, the test a bbox read makes, and stores one extract per tile
+(:mod:`pgcad.io.osm.extract`, a ``.npz`` file of plain arrays). A tile then reads only
+its own file: the same features in the same order as a bbox read of the PBF, so the
+same output bytes, and a worker holds one tile's features, not the input's.
+
+The cache lives in ``.pgcad-cache/`` beside the input (or the output folder when the
+input's folder is read-only, or ``cache_dir``), in a folder named by the input's name
+and a key of its size, modification time, the grid and the frame: a rerun of the same
+input and grid reuses it, any change makes a new one. It is written into a temporary
+folder renamed into place when complete (``index.json`` last), so a cache that exists
+is whole.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from pgcad.io.osm.extract import feature_bounds, save_extract, take_features
+from pgcad.scale.tiles import TileJob, lonlat_bounds
+
+__all__ = ["CACHE_VERSION", "build_cache", "cache_folder", "is_cached_input", "tile_pairs"]
+
+#: Bumped whenever the stored layout changes (old caches are then not reused).
+CACHE_VERSION = 1
+
+
+def is_cached_input(path: str | os.PathLike[str]) -> bool:
+    """Whether tiled runs over ``path`` go through a tile cache (OSM PBF files; vector
+    files are read per tile through their own spatial index instead).
+
+    Examples
+    --------
+    >>> is_cached_input("x.osm.pbf"), is_cached_input("x.gpkg")
+    (True, False)
+    """
+    return Path(path).name.lower().endswith(".pbf")
+
+
+def _key(jobs: Sequence[TileJob]) -> str:
+    job = jobs[0]
+    st = Path(job.input).stat()
+    doc = {
+        "version": CACHE_VERSION, "size": st.st_size, "mtime_ns": st.st_mtime_ns,
+        "tile": job.grid.size, "halo": job.grid.halo, "crs": job.crs,
+        "origin": list(job.origin), "tiles": sorted(j.name for j in jobs),
+    }  # fmt: skip
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _writable(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(folder, os.W_OK)
+
+
+def cache_folder(jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | None = None) -> Path:
+    """Where the tile cache of a run's tiles lives (it may not exist yet).
+
+    ``cache_dir/NAME.KEY``, by default in ``.pgcad-cache/`` beside the input, else (a
+    read-only input folder) in the output folder.
+
+    Examples
+    --------
+    >>> import pgcad.data, tempfile
+    >>> from pgcad.scale import plan
+    >>> jobs = plan(pgcad.data.demo_path(), "unused", tile_size=500.0)
+    >>> d = tempfile.mkdtemp()
+    >>> f = cache_folder(jobs, d)
+    >>> f.parent == Path(d), f.name.startswith("helsinki")
+    (True, True)
+    """
+    inp = Path(jobs[0].input)
+    if cache_dir is not None:
+        base = Path(cache_dir)
+    else:
+        base = inp.parent / ".pgcad-cache"
+        if not _writable(base):
+            base = Path(jobs[0].out_dir) / ".pgcad-cache"
+    return base / f"{inp.name}.{_key(jobs)}"
+
+
+def tile_pairs(
+    bounds: NDArray[np.float64], boxes: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Pairs ``(feature, tile)`` of feature boxes meeting tile boxes (touching counts, as
+    in a bbox read); features with NaN boxes (no location) meet none.
+
+    Parameters
+    ----------
+    bounds : (n, 4) float
+        Feature boxes ``(xmin, ymin, xmax, ymax)``.
+    boxes : (t, 4) float
+        Tile boxes.
+
+    Returns
+    -------
+    feature, tile : (k,) int64
+        Sorted by tile, then feature.
+
+    Examples
+    --------
+    >>> f = np.array([[0, 0, 1, 1], [5, 5, 5, 5], [np.nan] * 4])
+    >>> t = np.array([[1, 1, 4, 4], [4, 4, 9, 9]])
+    >>> [a.tolist() for a in tile_pairs(f, t)]
+    [[0, 1], [0, 1]]
+    """
+    ok = np.flatnonzero(np.isfinite(bounds).all(axis=1))
+    if len(ok) == 0 or len(boxes) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    tree = shapely.STRtree(shapely.box(*boxes.T))
+    fi, ti = tree.query(shapely.box(*bounds[ok].T))  # envelopes: candidates
+    fi = ok[fi]
+    b, q = bounds[fi], boxes[ti]
+    meet = ~((b[:, 2] < q[:, 0]) | (b[:, 0] > q[:, 2]) | (b[:, 3] < q[:, 1]) | (b[:, 1] > q[:, 3]))
+    fi, ti = fi[meet], ti[meet]
+    order = np.lexsort((fi, ti))
+    return fi[order].astype(np.int64), ti[order].astype(np.int64)
+
+
+def build_cache(
+    jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | None = None
+) -> tuple[Path, dict[str, Any]]:
+    """Read the input of ``jobs`` once and store each tile's features (see the module
+    docstring); reuse the cache when it exists.
+
+    Parameters
+    ----------
+    jobs : sequence of TileJob
+        The tiles of one run (one input, grid and frame).
+    cache_dir : str or PathLike, optional
+        Parent folder of the cache (default: see :func:`cache_folder`).
+
+    Returns
+    -------
+    folder : Path
+        The cache: ``NAME.npz`` per tile and ``index.json``.
+    index : dict
+        ``features`` (rows read), ``unlocated`` (rows with no location, in no tile),
+        ``tiles`` (rows per tile name), ``seconds``, ``reused``.
+
+    Raises
+    ------
+    pgcad.errors.FormatError
+        If the input cannot be read as a PBF file.
+
+    Examples
+    --------
+    >>> import pgcad.data, tempfile
+    >>> from pgcad.scale import plan
+    >>> jobs = plan(pgcad.data.demo_path(), "unused", tile_size=500.0)
+    >>> d = tempfile.mkdtemp()
+    >>> folder, index = build_cache(jobs, d)
+    >>> sorted(index["tiles"]) == sorted(j.name for j in jobs), index["reused"]
+    (True, False)
+    >>> build_cache(jobs, d)[1]["reused"]
+    True
+    """
+    from pgcad.errors import FormatError
+    from pgcad.io.osm.pbf import read_extract
+
+    folder = cache_folder(jobs, cache_dir)
+    index_path = folder / "index.json"
+    if index_path.is_file():
+        index = json.loads(index_path.read_text(encoding="utf-8"))
+        return folder, dict(index, reused=True)
+    t0 = time.perf_counter()
+    inp = Path(jobs[0].input)
+    try:
+        x = read_extract(inp)
+    except RuntimeError as e:
+        raise FormatError(f"cannot read {str(inp)!r} as OpenStreetMap data: {e}") from e
+    x["keys"] = np.asarray(x["keys"], dtype=object)
+    x["values"] = np.asarray(x["values"], dtype=object)
+    bounds = feature_bounds(x)
+    boxes = np.array(
+        [lonlat_bounds(j.crs, j.origin, j.grid.read_bounds(j.key)) for j in jobs], dtype=float
+    ).reshape(-1, 4)
+    fi, ti = tile_pairs(bounds, boxes)
+    cut = np.searchsorted(ti, np.arange(len(jobs) + 1))
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = folder.with_name(f"{folder.name}.tmp-{os.getpid()}-{time.time_ns()}")
+    tmp.mkdir()
+    try:
+        tiles: dict[str, int] = {}
+        for t, job in enumerate(jobs):
+            rows = fi[cut[t] : cut[t + 1]]
+            save_extract(tmp / f"{job.name}.npz", take_features(x, rows))
+            tiles[job.name] = len(rows)
+        index = {
+            "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
+            "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()), "tiles": tiles,
+            "seconds": round(time.perf_counter() - t0, 3),
+        }  # fmt: skip
+        (tmp / "index.json").write_text(json.dumps(index, sort_keys=True, indent=1) + "\n")
+        try:
+            os.rename(tmp, folder)
+        except OSError:  # another run finished the same cache first: use it
+            if not index_path.is_file():
+                raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return folder, dict(index, reused=False)
