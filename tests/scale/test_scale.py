@@ -20,6 +20,7 @@ from pgcad.io.osm.extract import feature_bounds, load_extract, save_extract, tak
 from pgcad.io.osm.pbf import read_extract
 from pgcad.scale import TileGrid, plan, run, tile_shapes
 from pgcad.scale.cache import build_cache, cache_folder, tile_pairs
+from pgcad.scale.clip import face_boxes
 
 DEMO = pgcad.data.demo_path()
 TILE = 450.0
@@ -50,6 +51,10 @@ def _per_building(shapes: pgcad.ShapeList) -> dict[str, tuple[float, int, str]]:
     return {b: (round(v, 6), n, ",".join(sorted(r))) for b, (v, n, r) in out.items()}
 
 
+def _road_faces(shapes: pgcad.ShapeList) -> pgcad.ShapeList:
+    return shapes.labeled(Kind="Road").of_type(ShapeType.FACE)
+
+
 def _digests(folder: Path) -> dict[str, str]:
     return {
         p.name: hashlib.sha256(p.read_bytes()).hexdigest()
@@ -73,13 +78,33 @@ def test_tiles_equal_a_single_model_run(tmp_path):
     folder, _index = build_cache(jobs, tmp_path)  # each tile reads its own features
     jobs = [dataclasses.replace(j, cache=str(folder)) for j in jobs]
     single = pgcad.io.read(DEMO, crs=jobs[0].crs, origin=list(jobs[0].origin))
-    expected = _per_building(generate(single).shapes)
+    single_out = generate(single).shapes
+    expected = _per_building(single_out)
     got: dict[str, tuple[float, int, str]] = {}
+    road_area: dict[str, float] = {}
     for job in jobs:
-        per = _per_building(tile_shapes(job))
+        shapes = tile_shapes(job)
+        per = _per_building(shapes)
         assert not set(per) & set(got), "a building was written by two tiles"
         got.update(per)
+        # roads: cut at the tile's edges, every piece inside it, named by its road
+        roads = _road_faces(shapes)
+        if len(roads):
+            x0, y0, x1, y1 = job.grid.bounds(job.key)
+            b = face_boxes(roads)
+            assert (b[:, 0] >= x0 - 1e-6).all() and (b[:, 2] <= x1 + 1e-6).all()
+            assert (b[:, 1] >= y0 - 1e-6).all() and (b[:, 3] <= y1 + 1e-6).all()
+            for i, a in zip(roads.label_values("Id").tolist(), roads.areas.tolist(), strict=True):
+                road_area[i] = road_area.get(i, 0.0) + a
     assert len(expected) > 400
+    # the pieces of every road add up to the road of the single run
+    whole: dict[str, float] = {}
+    single_roads = _road_faces(single_out)
+    for i, a in zip(single_roads.label_values("Id").tolist(), single_roads.areas.tolist(),
+                    strict=True):  # fmt: skip
+        whole[i] = whole.get(i, 0.0) + a
+    assert set(road_area) == set(whole) and len(whole) > 100
+    assert all(abs(road_area[i] - whole[i]) <= 1e-6 * max(1.0, whole[i]) for i in whole)
     # Same buildings, same volumes (roofs included), same street fronts, same roof kinds:
     # every building saw its whole context through the halo.
     assert got == expected

@@ -21,6 +21,7 @@ from pgcad.city.generate import writer_options
 from pgcad.city.recipe import City
 from pgcad.crs import WGS84, transformer
 from pgcad.errors import PgcadError
+from pgcad.scale.clip import clip_faces, face_boxes
 from pgcad.scale.grid import TileGrid, TileKey
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -29,8 +30,9 @@ __all__ = ["FEATURE_KINDS", "TILES3D", "TileJob", "lonlat_bounds", "run_tile", "
 
 #: The ``suffix`` of 3D Tiles runs.
 TILES3D = "3dtiles"
-#: The imported feature kinds that tiles own (by their footprint's centroid).
-FEATURE_KINDS = ("Building", "BuildingPart", "Road", "Block")
+#: The imported feature kinds that tiles own (by their footprint's centroid); roads
+#: (``Kind=Road`` faces) are clipped to the tiles instead (:func:`~pgcad.scale.clip.clip_faces`).
+FEATURE_KINDS = ("Building", "BuildingPart", "Block")
 
 
 @dataclass(frozen=True)
@@ -150,9 +152,11 @@ def tile_shapes(job: TileJob) -> ShapeList:
     """Generate one tile: read the tile plus its halo, run the recipe on all of it, and
     return the output shapes of the features the tile owns.
 
-    A feature (building, part, road, block) is owned by the tile holding the
-    area-weighted centroid of its footprint, so every feature is output by exactly one
-    tile, whole, and was generated with all its context within the halo around it.
+    A feature (building, part, block) is owned by the tile holding the area-weighted
+    centroid of its footprint, so every feature is output by exactly one tile, whole, and
+    was generated with all its context within the halo around it. Road surfaces are cut
+    at the tile's edges instead (:func:`~pgcad.scale.clip.clip_faces`): each tile writes
+    the pieces inside it, labelled with their road's ``Id`` and ``ClippedTo``.
 
     Examples
     --------
@@ -178,7 +182,8 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
         opts["extract"] = load_extract(job.cache_path)
     shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
     owned = _owned_ids(shapes, job.grid, job.key)
-    if not owned:
+    rect = job.grid.bounds(job.key)
+    if not owned and not _meets(shapes.labeled(Kind="Road").of_type(ShapeType.FACE), rect):
         empty = ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
         return empty, None
     city = generate(shapes, job.recipe)
@@ -186,7 +191,18 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     bid = np.asarray(out.label_values("BuildingId"), dtype=object)
     fid = np.asarray(out.label_values("Id"), dtype=object)
     ident = np.where(none_mask(bid), fid, bid).astype(str)
-    return out[np.isin(ident, np.array(sorted(owned), dtype=str))], city
+    kind = np.asarray(out.label_values("Kind"), dtype=object)
+    is_road = (kind == "Road") & (out.types == int(ShapeType.FACE))
+    mine = np.isin(ident, np.array(sorted(owned), dtype=str)) & ~is_road
+    roads = clip_faces(out[is_road], rect, job.name)
+    return ShapeList.concat([out[mine], roads], model=out.model), city
+
+
+def _meets(faces: ShapeList, rect: tuple[float, float, float, float]) -> bool:
+    """Whether some face's box overlaps ``rect`` with some area."""
+    b = face_boxes(faces)
+    x0, y0, x1, y1 = rect
+    return bool(((b[:, 2] > x0) & (b[:, 0] < x1) & (b[:, 3] > y0) & (b[:, 1] < y1)).any())
 
 
 def run_tile(job: TileJob) -> dict[str, Any]:
