@@ -6,7 +6,8 @@ copied ``ceil(N / buildings per copy)`` times). Every copy is shifted on a squar
 the extract's own extent (plus a 2 % street gap) and gets fresh, dense ids (nodes, ways
 and relations renumbered copy by copy, so the file stays sorted by type and id as PBF
 readers expect). Tags, roads and multipolygon relations are kept, so scale runs use
-real footprints, tags and roads. Prints the time taken and the peak RSS.
+real footprints, tags and roads. The header holds the file's box, as real extracts do.
+Prints the time taken and the peak RSS.
 """
 
 from __future__ import annotations
@@ -76,7 +77,12 @@ def write(n_buildings: int, out: Path, source: Path | None = None) -> dict[str, 
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".part.osm.pbf")
     tmp.unlink(missing_ok=True)
-    writer = osmium.SimpleWriter(str(tmp))
+    # the header box (as in real extracts): readers find the extent without a node scan
+    rows = math.ceil(copies / side)
+    header = osmium.io.Header()
+    header.set("generator", "pgcad benchmarks/synthetic_osm.py")
+    header.add_box(osmium.osm.Box(x0, y0, x1 + (min(copies, side) - 1) * dx, y1 + (rows - 1) * dy))
+    writer = osmium.SimpleWriter(str(tmp), header=header)
     try:
         for k in range(copies):
             ox, oy = (k % side) * dx, (k // side) * dy
