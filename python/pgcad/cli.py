@@ -386,10 +386,11 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
     if args.workers is not None and args.workers < 0:
         raise CliError(f"--workers {args.workers}: must be 0 or more", 2)
     fmt = args.format or "glb"
-    out_dir = Path(args.output)
-    if out_dir.suffix and _format_of(str(out_dir)) is not None:
+    url = "://" in args.output  # an fsspec URL (s3://bucket/run): written through fsspec
+    out_dir: Path | str = args.output if url else Path(args.output)
+    if isinstance(out_dir, Path) and out_dir.suffix and _format_of(str(out_dir)) is not None:
         raise CliError(f"-o {args.output!r}: a tiled run writes a folder (--format {fmt})", 2)
-    if same_path_inside(source, out_dir):
+    if isinstance(out_dir, Path) and same_path_inside(source, out_dir):
         raise CliError(f"-o {args.output!r}: the output folder holds the input", 2)
     try:
         from pgcad.scale import DEFAULT_HALO, run

@@ -287,3 +287,37 @@ def test_cached_tiles_write_the_bytes_of_bbox_reads_and_are_reused(tmp_path):
     broken = run(DEMO, tmp_path / "broken", tile_size=TILE, workers=0, cache_dir=tmp_path / "c")
     assert [r["name"] for r in broken.failed] == [victim["name"]]
     assert "not a stored OSM extract" in broken.failed[0]["error"]
+
+
+def test_fsspec_outputs(tmp_path):
+    """Tiles written through fsspec: memory:// in this process, and a local:// URL (the
+    fsspec route, not the local folder one) from two worker processes."""
+    import fsspec
+
+    ref = run(DEMO, tmp_path / "ref", tile_size=TILE, workers=0, cache_dir=tmp_path)
+    url = f"memory://pgcad-test-{os.getpid()}/run"
+    mem = run(DEMO, url, tile_size=TILE, workers=0, cache_dir=tmp_path)
+    assert mem.manifest == f"{url}/manifest.json"
+    fs = fsspec.filesystem("memory")
+    root = url[len("memory://") :]
+    for r in ref.records:
+        if r["content"]:
+            local = (tmp_path / "ref" / r["content"]).read_bytes()
+            assert fs.cat_file(f"{root}/{r['content']}") == local
+    assert fs.isfile(f"{root}/manifest.json")
+    # resume reads the records back through fsspec: nothing left to do
+    seen: list[str] = []
+    again = run(DEMO, url, tile_size=TILE, workers=0, resume=True, cache_dir=tmp_path,
+                on_record=lambda r: seen.append(r["name"]))  # fmt: skip
+    assert seen == [] and again.skipped == len(ref.jobs)
+    # two workers writing through fsspec: the same bytes
+    remote = run(DEMO, f"local://{tmp_path}/remote", tile_size=TILE, workers=2,
+                 cache_dir=tmp_path, suffix="3dtiles")  # fmt: skip
+    assert not remote.failed and (tmp_path / "remote" / "tileset.json").is_file()
+    run(DEMO, tmp_path / "ref3", tile_size=TILE, workers=0, cache_dir=tmp_path,
+        suffix="3dtiles")  # fmt: skip
+    assert _digests(tmp_path / "remote") == _digests(tmp_path / "ref3")
+    tileset = (tmp_path / "remote" / "tileset.json").read_bytes()
+    assert tileset == (tmp_path / "ref3" / "tileset.json").read_bytes()
+    with pytest.raises(ValueError, match="cannot write to"):
+        run(DEMO, "nosuchprotocol://x", tile_size=TILE, workers=0, cache_dir=tmp_path)

@@ -23,6 +23,7 @@ import hashlib
 import json
 import os
 import shutil
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -76,7 +77,8 @@ def cache_folder(jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | No
     """Where the tile cache of a run's tiles lives (it may not exist yet).
 
     ``cache_dir/NAME.KEY``, by default in ``.pgcad-cache/`` beside the input, else (a
-    read-only input folder) in the output folder.
+    read-only input folder) in the output folder (the temporary folder for an fsspec
+    output).
 
     Examples
     --------
@@ -94,7 +96,8 @@ def cache_folder(jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | No
     else:
         base = inp.parent / ".pgcad-cache"
         if not _writable(base):
-            base = Path(jobs[0].out_dir) / ".pgcad-cache"
+            out = jobs[0].out_dir
+            base = (Path(out) if "://" not in out else Path(tempfile.gettempdir())) / ".pgcad-cache"
     return base / f"{inp.name}.{_key(jobs)}"
 
 

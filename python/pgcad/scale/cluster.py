@@ -39,6 +39,7 @@ from pgcad.errors import PgcadError
 from pgcad.ops.neighbors import StreetContext
 from pgcad.scale.cache import build_cache, is_cached_input
 from pgcad.scale.grid import TileGrid
+from pgcad.scale.store import OutputStore
 from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
 
 __all__ = ["DEFAULT_HALO", "TiledRun", "input_bounds", "plan", "run"]
@@ -62,8 +63,8 @@ class TiledRun:
         Tiles found complete and not run again (``resume``).
     seconds : float
         Wall time of the run.
-    manifest : Path
-        The index written last.
+    manifest : Path or str
+        The index written last (a URL for an fsspec output).
     cache : dict, optional
         The tile cache's index (OSM PBF inputs, :func:`~pgcad.scale.cache.build_cache`):
         ``folder``, ``features``, ``seconds`` (the pre-pass), ``reused``.
@@ -80,7 +81,7 @@ class TiledRun:
     records: list[dict[str, Any]] = field(default_factory=list)
     skipped: int = 0
     seconds: float = 0.0
-    manifest: Path | None = None
+    manifest: Path | str | None = None
     cache: dict[str, Any] | None = None
 
     @property
@@ -183,7 +184,7 @@ def plan(
             grid,
             frame.crs,
             origin,  # type: ignore[arg-type]
-            str(Path(out_dir).resolve()),
+            OutputStore(out_dir).url,
             suffix,
             recipe,
             dict(options or {}),
@@ -259,8 +260,9 @@ def run(
     input : str or PathLike
         An OSM/GIS file :func:`pgcad.io.read` reads with a ``bbox``.
     out_dir : str or PathLike
-        The output folder: ``tiles/`` (one content file and one record per tile), for 3D
-        Tiles ``tileset.json``, and ``manifest.json`` (written last).
+        The output folder, or an fsspec URL (``s3://bucket/run``, ``memory://run``; see
+        :class:`~pgcad.scale.store.OutputStore`): ``tiles/`` (one content file and one
+        record per tile), for 3D Tiles ``tileset.json``, and ``manifest.json`` (last).
     tile_size : float
         Tile edge in metres in the output CRS.
     halo : float
@@ -346,7 +348,7 @@ def run(
         _run_on_dask(todo, workers or os.cpu_count() or 1, scheduler, got)
     result.records = [records[j.name] for j in jobs if j.name in records]
     result.seconds = time.perf_counter() - t0
-    result.manifest = _write_manifest(Path(out_dir), jobs, result)
+    result.manifest = _write_manifest(OutputStore(out_dir), jobs, result)
     return result
 
 
@@ -372,11 +374,13 @@ def _failure(job: TileJob, error: Exception) -> dict[str, Any]:
         "key": list(job.key), "name": job.name, "buildings": 0, "faces": 0, "content": None,
         "error": f"{type(error).__name__}: {error}", "seconds": None,
     }  # fmt: skip
-    write_record(job.record_path, record)
+    write_record(OutputStore(job.out_dir), job.record_rel, record)
     return record
 
 
-def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) -> Path:
+def _write_manifest(
+    store: OutputStore, jobs: Sequence[TileJob], result: TiledRun
+) -> Path | str:  # fmt: skip
     if not jobs:
         raise PgcadError("nothing to run: the input has no extent")
     first = jobs[0]
@@ -385,7 +389,8 @@ def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) ->
 
         tiles = [Tile.from_dict(r["tile"]) for r in result.records if r.get("tile")]
         if tiles:
-            write_tileset(out_dir / "tileset.json", tiles, crs=first.crs, origin=first.origin)
+            with store.writing("tileset.json") as path:
+                write_tileset(path, tiles, crs=first.crs, origin=first.origin)
     manifest = {
         "generator": "pgcad",
         "input": first.input,
@@ -398,6 +403,5 @@ def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) ->
         "failed": [r["name"] for r in result.failed],
         "plan": [job_dict(j)["key"] for j in jobs],
     }
-    path = out_dir / "manifest.json"
-    write_record(path, manifest)
-    return path
+    write_record(store, "manifest.json", manifest)
+    return store.local / "manifest.json" if store.local is not None else store.join("manifest.json")

@@ -23,6 +23,7 @@ from pgcad.crs import WGS84, transformer
 from pgcad.errors import PgcadError
 from pgcad.scale.clip import clip_faces, face_boxes
 from pgcad.scale.grid import TileGrid, TileKey
+from pgcad.scale.store import OutputStore
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
@@ -52,8 +53,9 @@ class TileJob:
     origin : (3,) float
         World coordinates of the local origin, shared by every tile.
     out_dir : str
-        The run's output folder; the tile writes ``tiles/NAME.SUFFIX`` and
-        ``tiles/NAME.json`` (its record, written last) below it.
+        The run's output folder or fsspec URL (:class:`~pgcad.scale.store.OutputStore`);
+        the tile writes ``tiles/NAME.SUFFIX`` and ``tiles/NAME.json`` (its record,
+        written last) below it.
     suffix : str
         Output format of the tile contents: any :func:`pgcad.io.write` suffix (``".glb"``,
         ``".city.json"``, ``".obj"``, ...), or ``"3dtiles"``: a GLB content per tile with
@@ -91,10 +93,20 @@ class TileJob:
         return TileGrid.name(self.key)
 
     @property
-    def content_path(self) -> Path:
-        """Where the tile's content goes: ``OUT/tiles/NAME.EXT`` (a GLB for 3D Tiles)."""
+    def content_rel(self) -> str:
+        """The tile's content below the output: ``tiles/NAME.EXT`` (a GLB for 3D Tiles)."""
         ext = ".glb" if self.suffix == TILES3D else self.suffix
-        return Path(self.out_dir) / "tiles" / f"{self.name}{ext}"
+        return f"tiles/{self.name}{ext}"
+
+    @property
+    def record_rel(self) -> str:
+        """The tile's record below the output: ``tiles/NAME.json``."""
+        return f"tiles/{self.name}.json"
+
+    @property
+    def content_path(self) -> Path:
+        """Where the tile's content goes in a local output folder: ``OUT/tiles/NAME.EXT``."""
+        return Path(self.out_dir) / self.content_rel
 
     @property
     def cache_path(self) -> Path | None:
@@ -103,8 +115,9 @@ class TileJob:
 
     @property
     def record_path(self) -> Path:
-        """Where the tile's record goes, after its content: ``OUT/tiles/NAME.json``."""
-        return Path(self.out_dir) / "tiles" / f"{self.name}.json"
+        """Where the tile's record goes in a local output folder, after its content:
+        ``OUT/tiles/NAME.json``."""
+        return Path(self.out_dir) / self.record_rel
 
 
 def lonlat_bounds(
@@ -233,6 +246,7 @@ def run_tile(job: TileJob) -> dict[str, Any]:
     import pgcad.io
 
     t0 = time.perf_counter()
+    store = OutputStore(job.out_dir)
     record: dict[str, Any] = {"key": list(job.key), "name": job.name, "error": None}
     try:
         shapes, city = _generate(job)
@@ -242,46 +256,46 @@ def run_tile(job: TileJob) -> dict[str, Any]:
         record["faces"] = len(faces)
         record["content"] = None
         if len(shapes):
-            job.content_path.parent.mkdir(parents=True, exist_ok=True)
-            uri = job.content_path.relative_to(job.out_dir).as_posix()
-            if job.suffix == TILES3D:
-                from pgcad.io.tiles3d import write_tile
+            uri = job.content_rel
+            with store.writing(uri) as target:
+                if job.suffix == TILES3D:
+                    from pgcad.io.tiles3d import write_tile
 
-                group_by = city.group_by if city is not None else None
-                tile = write_tile(job.content_path, shapes, uri=uri, group_by=group_by)
-                record["tile"] = tile.as_dict()
-            else:
-                assert city is not None
-                opts = writer_options(city, job.content_path, job.options)
-                pgcad.io.write(job.content_path, shapes, **opts)
+                    group_by = city.group_by if city is not None else None
+                    tile = write_tile(target, shapes, uri=uri, group_by=group_by)
+                    record["tile"] = tile.as_dict()
+                else:
+                    assert city is not None
+                    opts = writer_options(city, target, job.options)
+                    pgcad.io.write(target, shapes, **opts)
             record["content"] = uri
     except PgcadError as e:
+        record.pop("tile", None)
         record.update(buildings=0, faces=0, content=None, error=f"{type(e).__name__}: {e}")
     record["seconds"] = round(time.perf_counter() - t0, 3)
-    write_record(job.record_path, record)
+    write_record(store, job.record_rel, record)
     return record
 
 
-def write_record(path: Path, record: dict[str, Any]) -> None:
+def write_record(store: OutputStore, rel: str, record: dict[str, Any]) -> None:
     """Write a JSON record atomically (sorted keys: the same record gives the same bytes)."""
-    from pgcad.io import atomic_open
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_open(path, "w") as f:
-        json.dump(record, f, sort_keys=True, indent=1)
-        f.write("\n")
+    store.write_text(rel, json.dumps(record, sort_keys=True, indent=1) + "\n")
 
 
 def read_record(job: TileJob) -> dict[str, Any] | None:
     """The record of a completed tile (its content present), or None."""
+    store = OutputStore(job.out_dir)
+    text = store.read_text(job.record_rel)
     try:
-        record = json.loads(job.record_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        record = json.loads(text) if text is not None else None
+    except ValueError:
+        return None
+    if not isinstance(record, dict):
         return None
     content = record.get("content")
-    if content is not None and not (Path(job.out_dir) / content).is_file():
+    if content is not None and not store.exists(str(content)):
         return None
-    return record if isinstance(record, dict) else None
+    return record
 
 
 def job_dict(job: TileJob) -> dict[str, Any]:
