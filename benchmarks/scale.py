@@ -12,7 +12,8 @@ then measures, each in a fresh process so that peaks do not mix:
 Every tiled run starts without a tile cache, so its time includes the pre-pass (the PBF
 read once and cut into tiles, printed apart). Printed per run: wall time, seconds per
 building, buildings per second per core used, and the peak RSS of the whole run (this
-process and all its children, sampled every 0.1 s) and of the largest process; then
+process and all its children, sampled every 0.1 s), of the largest process and of the
+largest child process (a worker); then
 the ratios 2 workers / 1 worker and tiled / single.
 """
 
@@ -50,10 +51,11 @@ def _synthetic(n: int) -> Path:
 
 
 class _Sampler:
-    """Peak RSS of this process plus its children (the whole run), and of the largest one."""
+    """Peak RSS of this process plus its children (the whole run), of the largest process,
+    and of the largest child (a Dask worker, nanny or the scheduler's process)."""
 
     def __init__(self) -> None:
-        self.total = self.largest = 0
+        self.total = self.largest = self.child = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
 
@@ -68,6 +70,7 @@ class _Sampler:
                     pass
             self.total = max(self.total, sum(rss))
             self.largest = max(self.largest, max(rss, default=0))
+            self.child = max(self.child, max(rss[1:], default=0))
             self._stop.wait(0.1)
 
     def __enter__(self) -> _Sampler:
@@ -111,7 +114,7 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
     finally:
         shutil.rmtree(out, ignore_errors=True)
     return {"how": how, "seconds": dt, "buildings": buildings, "rss_total": s.total,
-            "rss_largest": s.largest, **extra}  # fmt: skip
+            "rss_largest": s.largest, "rss_child": s.child, **extra}  # fmt: skip
 
 
 def _measure(path: Path, how: str, tile_size: float, suffix: str) -> dict:
@@ -149,7 +152,8 @@ def main() -> None:
                 f"  {how:>6}: {dt:7.1f} s, {b:,} buildings, {dt / b * 1e3:.2f} ms/building, "
                 f"{b / dt / used:,.0f} buildings/s/core, peak RSS whole run "
                 f"{r['rss_total'] / 2**20:,.0f} MB (largest process "
-                f"{r['rss_largest'] / 2**20:,.0f} MB){tiles}"
+                f"{r['rss_largest'] / 2**20:,.0f} MB, largest worker "
+                f"{r['rss_child'] / 2**20:,.0f} MB){tiles}"
             )
         if "1" in rows and "2" in rows:
             print(f"  2 workers / 1 worker: {rows['1']['seconds'] / rows['2']['seconds']:.2f}x")
