@@ -80,7 +80,13 @@ class OutputStore:
         return self.local is not None
 
     def join(self, rel: str) -> str:
-        """The URL (or local path) of ``rel`` below the output."""
+        """The URL (or local path) of ``rel`` below the output.
+
+        Examples
+        --------
+        >>> OutputStore("memory://pgcad-doc/j").join("manifest.json")
+        'memory://pgcad-doc/j/manifest.json'
+        """
         if self.local is not None:
             return str(self.local / rel)
         return f"{self.url}/{rel}"
@@ -94,13 +100,27 @@ class OutputStore:
         return path
 
     def exists(self, rel: str) -> bool:
-        """Whether the file ``rel`` exists."""
+        """Whether the file ``rel`` exists.
+
+        Examples
+        --------
+        >>> s = OutputStore("memory://pgcad-doc/e")
+        >>> s.write_text("a.json", "1")
+        >>> s.exists("a.json"), s.exists("b.json")
+        (True, False)
+        """
         if self.local is not None:
             return (self.local / rel).is_file()
         return bool(self._fs.isfile(self._remote(rel)))
 
     def read_text(self, rel: str) -> str | None:
-        """The text of ``rel``, or None if it cannot be read."""
+        """The text of ``rel``, or None if it cannot be read.
+
+        Examples
+        --------
+        >>> OutputStore("memory://pgcad-doc/r").read_text("missing.json") is None
+        True
+        """
         try:
             if self.local is not None:
                 return (self.local / rel).read_text(encoding="utf-8")
@@ -110,7 +130,16 @@ class OutputStore:
             return None
 
     def write_text(self, rel: str, text: str) -> None:
-        """Write ``rel`` atomically."""
+        """Write ``rel`` atomically (a local file renamed into place, or one object put).
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> s = OutputStore(tempfile.mkdtemp())
+        >>> s.write_text("tiles/x.json", "{}")
+        >>> (s.local / "tiles" / "x.json").read_text()
+        '{}'
+        """
         if self.local is not None:
             from pgcad.io import atomic_open
 
@@ -146,7 +175,18 @@ class OutputStore:
 
     def put(self, local: Path, rel: str) -> None:
         """Copy the local file ``local`` to ``rel`` (atomically; a no-op when it is
-        already there)."""
+        already there).
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> f = pathlib.Path(tempfile.mkdtemp()) / "t.glb"
+        >>> _ = f.write_bytes(b"glTF")
+        >>> s = OutputStore("memory://pgcad-doc/p")
+        >>> s.put(f, "tiles/t.glb")
+        >>> s.exists("tiles/t.glb")
+        True
+        """
         if self.local is not None:
             target = self.local / rel
             if target.resolve() == local.resolve():
