@@ -171,6 +171,10 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
     tiles.add_argument(
         "--resume", action="store_true", help="skip the tiles an earlier run wrote completely"
     )
+    tiles.add_argument(
+        "--cache-dir", metavar="FOLDER",
+        help="where an OSM PBF input is cut into tiles once (default: .pgcad-cache beside it)",
+    )  # fmt: skip
     p.set_defaults(func=_run_city)
 
 
@@ -301,9 +305,9 @@ def _run_city(args: argparse.Namespace) -> int:
                        f"not {source.name!r}", 2)  # fmt: skip
     if args.tile_size is not None:
         return _run_tiled(args, source, crs)
-    for flag in ("halo", "workers", "scheduler"):
+    for flag in ("halo", "workers", "scheduler", "cache_dir"):
         if getattr(args, flag) is not None:
-            raise CliError(f"--{flag} applies to tiled runs (--tile-size)", 2)
+            raise CliError(f"--{flag.replace('_', '-')} applies to tiled runs (--tile-size)", 2)
     if args.resume:
         raise CliError("--resume applies to tiled runs (--tile-size)", 2)
     output, fmt = _output_path(args.output, args.format, args.demo)
@@ -382,10 +386,11 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
     if args.workers is not None and args.workers < 0:
         raise CliError(f"--workers {args.workers}: must be 0 or more", 2)
     fmt = args.format or "glb"
-    out_dir = Path(args.output)
-    if out_dir.suffix and _format_of(str(out_dir)) is not None:
+    url = "://" in args.output  # an fsspec URL (s3://bucket/run): written through fsspec
+    out_dir: Path | str = args.output if url else Path(args.output)
+    if isinstance(out_dir, Path) and out_dir.suffix and _format_of(str(out_dir)) is not None:
         raise CliError(f"-o {args.output!r}: a tiled run writes a folder (--format {fmt})", 2)
-    if same_path_inside(source, out_dir):
+    if isinstance(out_dir, Path) and same_path_inside(source, out_dir):
         raise CliError(f"-o {args.output!r}: the output folder holds the input", 2)
     try:
         from pgcad.scale import DEFAULT_HALO, run
@@ -397,6 +402,7 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
         halo=DEFAULT_HALO if args.halo is None else args.halo, crs=crs, suffix=suffix,
         recipe=args.recipe, options=_export_options(args, fmt), workers=args.workers,
         scheduler=args.scheduler, resume=args.resume, progress=not args.quiet,
+        cache_dir=args.cache_dir,
     )  # fmt: skip
     for r in result.failed:
         print(f"pgcad city: tile {r['name']} skipped: {r['error']}", file=sys.stderr)

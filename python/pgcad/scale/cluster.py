@@ -7,7 +7,9 @@
    frame the tiles (:class:`~pgcad.scale.grid.TileGrid`).
 2. **Run** (the workers): each tile is a :class:`~pgcad.scale.tiles.TileJob` handed to
    :func:`~pgcad.scale.tiles.run_tile`, which reads only its tile plus halo (a bbox
-   read), generates, and writes its content and record straight into the output folder.
+   read, or for an OSM PBF its own features from the tile cache the client wrote in one
+   pass over the file, :mod:`~pgcad.scale.cache`), generates, and writes its content and
+   record straight into the output folder.
    Tasks run through ``dask.distributed``: a ``LocalCluster`` of ``workers`` processes by
    default, or an existing scheduler (``scheduler="tcp://host:8786"`` or the environment
    variable ``PGCAD_SCHEDULER``). A worker that dies costs only its running tiles, which
@@ -20,6 +22,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
 import sys
@@ -34,7 +37,9 @@ import numpy as np
 from pgcad.crs import WGS84, local_frame, transformer
 from pgcad.errors import PgcadError
 from pgcad.ops.neighbors import StreetContext
+from pgcad.scale.cache import build_cache, is_cached_input
 from pgcad.scale.grid import TileGrid
+from pgcad.scale.store import OutputStore
 from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
 
 __all__ = ["DEFAULT_HALO", "TiledRun", "input_bounds", "plan", "run"]
@@ -58,8 +63,11 @@ class TiledRun:
         Tiles found complete and not run again (``resume``).
     seconds : float
         Wall time of the run.
-    manifest : Path
-        The index written last.
+    manifest : Path or str
+        The index written last (a URL for an fsspec output).
+    cache : dict, optional
+        The tile cache's index (OSM PBF inputs, :func:`~pgcad.scale.cache.build_cache`):
+        ``folder``, ``features``, ``seconds`` (the pre-pass), ``reused``.
 
     Examples
     --------
@@ -73,7 +81,8 @@ class TiledRun:
     records: list[dict[str, Any]] = field(default_factory=list)
     skipped: int = 0
     seconds: float = 0.0
-    manifest: Path | None = None
+    manifest: Path | str | None = None
+    cache: dict[str, Any] | None = None
 
     @property
     def buildings(self) -> int:
@@ -175,7 +184,7 @@ def plan(
             grid,
             frame.crs,
             origin,  # type: ignore[arg-type]
-            str(Path(out_dir).resolve()),
+            OutputStore(out_dir).url,
             suffix,
             recipe,
             dict(options or {}),
@@ -241,6 +250,8 @@ def run(
     resume: bool = False,
     progress: bool = False,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    cache: bool = True,
+    cache_dir: str | os.PathLike[str] | None = None,
 ) -> TiledRun:
     """Run the city generator over ``input`` tile by tile and write ``out_dir``.
 
@@ -249,8 +260,9 @@ def run(
     input : str or PathLike
         An OSM/GIS file :func:`pgcad.io.read` reads with a ``bbox``.
     out_dir : str or PathLike
-        The output folder: ``tiles/`` (one content file and one record per tile), for 3D
-        Tiles ``tileset.json``, and ``manifest.json`` (written last).
+        The output folder, or an fsspec URL (``s3://bucket/run``, ``memory://run``; see
+        :class:`~pgcad.scale.store.OutputStore`): ``tiles/`` (one content file and one
+        record per tile), for 3D Tiles ``tileset.json``, and ``manifest.json`` (last).
     tile_size : float
         Tile edge in metres in the output CRS.
     halo : float
@@ -274,6 +286,16 @@ def run(
         Skip tiles already written completely by an earlier run.
     progress : bool
         Show tiles done/total, buildings per second and the ETA on a terminal.
+    on_record : callable, optional
+        Called with each tile's record as it completes.
+    cache : bool
+        OSM PBF inputs: read the file once into a tile cache
+        (:func:`~pgcad.scale.cache.build_cache`) that each tile reads its own features
+        from (default), instead of a bbox read of the whole file per tile. The output
+        is the same either way.
+    cache_dir : str or PathLike, optional
+        Where the tile cache goes (default ``.pgcad-cache/`` beside the input, see
+        :func:`~pgcad.scale.cache.cache_folder`); workers must be able to read it.
 
     Returns
     -------
@@ -283,10 +305,10 @@ def run(
     --------
     >>> import pgcad.data, tempfile
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     r = run(pgcad.data.demo_path(), d, tile_size=800.0, workers=0)
+    ...     r = run(pgcad.data.demo_path(), d, tile_size=800.0, workers=0, cache_dir=d)
     ...     ok = r.manifest.is_file()
-    >>> ok, r.buildings > 400, r.failed
-    (True, True, [])
+    >>> ok, r.buildings > 400, r.failed, r.cache["features"] > 3000
+    (True, True, [], True)
     """
     t0 = time.perf_counter()
     jobs = plan(
@@ -303,6 +325,10 @@ def run(
         else:
             todo.append(job)
     result.skipped = len(records)
+    if todo and cache and is_cached_input(input):
+        folder, index = build_cache(jobs, cache_dir)
+        result.cache = {"folder": str(folder), **{k: v for k, v in index.items() if k != "tiles"}}
+        todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
     say = _Progress(len(todo), progress)
 
     def got(record: dict[str, Any]) -> None:
@@ -322,7 +348,7 @@ def run(
         _run_on_dask(todo, workers or os.cpu_count() or 1, scheduler, got)
     result.records = [records[j.name] for j in jobs if j.name in records]
     result.seconds = time.perf_counter() - t0
-    result.manifest = _write_manifest(Path(out_dir), jobs, result)
+    result.manifest = _write_manifest(OutputStore(out_dir), jobs, result)
     return result
 
 
@@ -348,11 +374,13 @@ def _failure(job: TileJob, error: Exception) -> dict[str, Any]:
         "key": list(job.key), "name": job.name, "buildings": 0, "faces": 0, "content": None,
         "error": f"{type(error).__name__}: {error}", "seconds": None,
     }  # fmt: skip
-    write_record(job.record_path, record)
+    write_record(OutputStore(job.out_dir), job.record_rel, record)
     return record
 
 
-def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) -> Path:
+def _write_manifest(
+    store: OutputStore, jobs: Sequence[TileJob], result: TiledRun
+) -> Path | str:  # fmt: skip
     if not jobs:
         raise PgcadError("nothing to run: the input has no extent")
     first = jobs[0]
@@ -361,7 +389,8 @@ def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) ->
 
         tiles = [Tile.from_dict(r["tile"]) for r in result.records if r.get("tile")]
         if tiles:
-            write_tileset(out_dir / "tileset.json", tiles, crs=first.crs, origin=first.origin)
+            with store.writing("tileset.json") as path:
+                write_tileset(path, tiles, crs=first.crs, origin=first.origin)
     manifest = {
         "generator": "pgcad",
         "input": first.input,
@@ -374,6 +403,5 @@ def _write_manifest(out_dir: Path, jobs: Sequence[TileJob], result: TiledRun) ->
         "failed": [r["name"] for r in result.failed],
         "plan": [job_dict(j)["key"] for j in jobs],
     }
-    path = out_dir / "manifest.json"
-    write_record(path, manifest)
-    return path
+    write_record(store, "manifest.json", manifest)
+    return store.local / "manifest.json" if store.local is not None else store.join("manifest.json")

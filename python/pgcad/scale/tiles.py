@@ -21,7 +21,9 @@ from pgcad.city.generate import writer_options
 from pgcad.city.recipe import City
 from pgcad.crs import WGS84, transformer
 from pgcad.errors import PgcadError
+from pgcad.scale.clip import clip_faces, face_boxes
 from pgcad.scale.grid import TileGrid, TileKey
+from pgcad.scale.store import OutputStore
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
@@ -29,8 +31,9 @@ __all__ = ["FEATURE_KINDS", "TILES3D", "TileJob", "lonlat_bounds", "run_tile", "
 
 #: The ``suffix`` of 3D Tiles runs.
 TILES3D = "3dtiles"
-#: The imported feature kinds that tiles own (by their footprint's centroid).
-FEATURE_KINDS = ("Building", "BuildingPart", "Road", "Block")
+#: The imported feature kinds that tiles own (by their footprint's centroid); roads
+#: (``Kind=Road`` faces) are clipped to the tiles instead (:func:`~pgcad.scale.clip.clip_faces`).
+FEATURE_KINDS = ("Building", "BuildingPart", "Block")
 
 
 @dataclass(frozen=True)
@@ -50,8 +53,9 @@ class TileJob:
     origin : (3,) float
         World coordinates of the local origin, shared by every tile.
     out_dir : str
-        The run's output folder; the tile writes ``tiles/NAME.SUFFIX`` and
-        ``tiles/NAME.json`` (its record, written last) below it.
+        The run's output folder or fsspec URL (:class:`~pgcad.scale.store.OutputStore`);
+        the tile writes ``tiles/NAME.SUFFIX`` and ``tiles/NAME.json`` (its record,
+        written last) below it.
     suffix : str
         Output format of the tile contents: any :func:`pgcad.io.write` suffix (``".glb"``,
         ``".city.json"``, ``".obj"``, ...), or ``"3dtiles"``: a GLB content per tile with
@@ -60,6 +64,9 @@ class TileJob:
         A recipe file (default: the built-in recipe).
     options : dict
         Writer options.
+    cache : str, optional
+        The run's tile cache (:func:`pgcad.scale.cache.build_cache`): the tile reads its
+        features from ``cache/NAME.npz`` instead of the input (OSM PBF inputs).
 
     Examples
     --------
@@ -78,6 +85,7 @@ class TileJob:
     suffix: str = ".glb"
     recipe: str | None = None
     options: dict[str, Any] = field(default_factory=dict)
+    cache: str | None = None
 
     @property
     def name(self) -> str:
@@ -85,15 +93,31 @@ class TileJob:
         return TileGrid.name(self.key)
 
     @property
-    def content_path(self) -> Path:
-        """Where the tile's content goes: ``OUT/tiles/NAME.EXT`` (a GLB for 3D Tiles)."""
+    def content_rel(self) -> str:
+        """The tile's content below the output: ``tiles/NAME.EXT`` (a GLB for 3D Tiles)."""
         ext = ".glb" if self.suffix == TILES3D else self.suffix
-        return Path(self.out_dir) / "tiles" / f"{self.name}{ext}"
+        return f"tiles/{self.name}{ext}"
+
+    @property
+    def record_rel(self) -> str:
+        """The tile's record below the output: ``tiles/NAME.json``."""
+        return f"tiles/{self.name}.json"
+
+    @property
+    def content_path(self) -> Path:
+        """Where the tile's content goes in a local output folder: ``OUT/tiles/NAME.EXT``."""
+        return Path(self.out_dir) / self.content_rel
+
+    @property
+    def cache_path(self) -> Path | None:
+        """The tile's features in the run's tile cache (None: read from the input)."""
+        return None if self.cache is None else Path(self.cache) / f"{self.name}.npz"
 
     @property
     def record_path(self) -> Path:
-        """Where the tile's record goes, after its content: ``OUT/tiles/NAME.json``."""
-        return Path(self.out_dir) / "tiles" / f"{self.name}.json"
+        """Where the tile's record goes in a local output folder, after its content:
+        ``OUT/tiles/NAME.json``."""
+        return Path(self.out_dir) / self.record_rel
 
 
 def lonlat_bounds(
@@ -141,9 +165,11 @@ def tile_shapes(job: TileJob) -> ShapeList:
     """Generate one tile: read the tile plus its halo, run the recipe on all of it, and
     return the output shapes of the features the tile owns.
 
-    A feature (building, part, road, block) is owned by the tile holding the
-    area-weighted centroid of its footprint, so every feature is output by exactly one
-    tile, whole, and was generated with all its context within the halo around it.
+    A feature (building, part, block) is owned by the tile holding the area-weighted
+    centroid of its footprint, so every feature is output by exactly one tile, whole, and
+    was generated with all its context within the halo around it. Road surfaces are cut
+    at the tile's edges instead (:func:`~pgcad.scale.clip.clip_faces`): each tile writes
+    the pieces inside it, labelled with their road's ``Id`` and ``ClippedTo``.
 
     Examples
     --------
@@ -162,9 +188,15 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     from pgcad.city import generate
 
     bbox = lonlat_bounds(job.crs, job.origin, job.grid.read_bounds(job.key))
-    shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin))
+    opts: dict[str, Any] = {}
+    if job.cache_path is not None:  # the tile's own features, cut from the input once
+        from pgcad.io.osm.extract import load_extract
+
+        opts["extract"] = load_extract(job.cache_path)
+    shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
     owned = _owned_ids(shapes, job.grid, job.key)
-    if not owned:
+    rect = job.grid.bounds(job.key)
+    if not owned and not _meets(shapes.labeled(Kind="Road").of_type(ShapeType.FACE), rect):
         empty = ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
         return empty, None
     city = generate(shapes, job.recipe)
@@ -172,7 +204,18 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     bid = np.asarray(out.label_values("BuildingId"), dtype=object)
     fid = np.asarray(out.label_values("Id"), dtype=object)
     ident = np.where(none_mask(bid), fid, bid).astype(str)
-    return out[np.isin(ident, np.array(sorted(owned), dtype=str))], city
+    kind = np.asarray(out.label_values("Kind"), dtype=object)
+    is_road = (kind == "Road") & (out.types == int(ShapeType.FACE))
+    mine = np.isin(ident, np.array(sorted(owned), dtype=str)) & ~is_road
+    roads = clip_faces(out[is_road], rect, job.name)
+    return ShapeList.concat([out[mine], roads], model=out.model), city
+
+
+def _meets(faces: ShapeList, rect: tuple[float, float, float, float]) -> bool:
+    """Whether some face's box overlaps ``rect`` with some area."""
+    b = face_boxes(faces)
+    x0, y0, x1, y1 = rect
+    return bool(((b[:, 2] > x0) & (b[:, 0] < x1) & (b[:, 3] > y0) & (b[:, 1] < y1)).any())
 
 
 def run_tile(job: TileJob) -> dict[str, Any]:
@@ -203,6 +246,7 @@ def run_tile(job: TileJob) -> dict[str, Any]:
     import pgcad.io
 
     t0 = time.perf_counter()
+    store = OutputStore(job.out_dir)
     record: dict[str, Any] = {"key": list(job.key), "name": job.name, "error": None}
     try:
         shapes, city = _generate(job)
@@ -212,46 +256,46 @@ def run_tile(job: TileJob) -> dict[str, Any]:
         record["faces"] = len(faces)
         record["content"] = None
         if len(shapes):
-            job.content_path.parent.mkdir(parents=True, exist_ok=True)
-            uri = job.content_path.relative_to(job.out_dir).as_posix()
-            if job.suffix == TILES3D:
-                from pgcad.io.tiles3d import write_tile
+            uri = job.content_rel
+            with store.writing(uri) as target:
+                if job.suffix == TILES3D:
+                    from pgcad.io.tiles3d import write_tile
 
-                group_by = city.group_by if city is not None else None
-                tile = write_tile(job.content_path, shapes, uri=uri, group_by=group_by)
-                record["tile"] = tile.as_dict()
-            else:
-                assert city is not None
-                opts = writer_options(city, job.content_path, job.options)
-                pgcad.io.write(job.content_path, shapes, **opts)
+                    group_by = city.group_by if city is not None else None
+                    tile = write_tile(target, shapes, uri=uri, group_by=group_by)
+                    record["tile"] = tile.as_dict()
+                else:
+                    assert city is not None
+                    opts = writer_options(city, target, job.options)
+                    pgcad.io.write(target, shapes, **opts)
             record["content"] = uri
     except PgcadError as e:
+        record.pop("tile", None)
         record.update(buildings=0, faces=0, content=None, error=f"{type(e).__name__}: {e}")
     record["seconds"] = round(time.perf_counter() - t0, 3)
-    write_record(job.record_path, record)
+    write_record(store, job.record_rel, record)
     return record
 
 
-def write_record(path: Path, record: dict[str, Any]) -> None:
+def write_record(store: OutputStore, rel: str, record: dict[str, Any]) -> None:
     """Write a JSON record atomically (sorted keys: the same record gives the same bytes)."""
-    from pgcad.io import atomic_open
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_open(path, "w") as f:
-        json.dump(record, f, sort_keys=True, indent=1)
-        f.write("\n")
+    store.write_text(rel, json.dumps(record, sort_keys=True, indent=1) + "\n")
 
 
 def read_record(job: TileJob) -> dict[str, Any] | None:
     """The record of a completed tile (its content present), or None."""
+    store = OutputStore(job.out_dir)
+    text = store.read_text(job.record_rel)
     try:
-        record = json.loads(job.record_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        record = json.loads(text) if text is not None else None
+    except ValueError:
+        return None
+    if not isinstance(record, dict):
         return None
     content = record.get("content")
-    if content is not None and not (Path(job.out_dir) / content).is_file():
+    if content is not None and not store.exists(str(content)):
         return None
-    return record if isinstance(record, dict) else None
+    return record
 
 
 def job_dict(job: TileJob) -> dict[str, Any]:
