@@ -12,6 +12,7 @@ pub mod polygons;
 pub mod roofs;
 pub mod skeleton;
 pub mod spatial;
+pub mod text;
 pub mod unique;
 pub mod validate;
 pub mod vector;

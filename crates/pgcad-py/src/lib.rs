@@ -14,6 +14,7 @@ mod osm;
 mod roofs;
 mod skeleton;
 mod spatial;
+mod text;
 
 use convert::{offsets, run, size, slice, usize_array, Arr};
 
@@ -159,5 +160,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skeleton::register(m)?;
     spatial::register(m)?;
     osm::register(m)?;
+    text::register(m)?;
     Ok(())
 }

@@ -21,14 +21,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pgcad import _core
 from pgcad.io import FormatError
-from pgcad.io._meshing import (
-    GroupBy,
-    collect,
-    fill_template,
-    json_strings,
-    write_files,
-)
+from pgcad.io._meshing import GroupBy, collect, json_strings, write_files
 from pgcad.io.images import texture_image
 from pgcad.io.naming import output_name, output_names, output_stem
 from pgcad.io.placement import place
@@ -38,11 +33,9 @@ from pgcad.shapelist import ShapeList
 __all__ = ["write"]
 
 
-def _fmt(a: NDArray[np.float64], spec: str) -> str:
-    if len(a) == 0:
-        return ""
-    k = a.shape[1]
-    return fill_template(spec * 1 if k == 0 else spec, [a[:, j].tolist() for j in range(k)], "\n")
+def _flat(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rows of coordinates as one contiguous float64 array (what the Rust encoders take)."""
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
 
 
 def write(
@@ -105,65 +98,53 @@ def write(
     mtl_path = p.with_name(stem + ".mtl")
     labels_path = p.with_name(stem + ".labels.json")
 
-    # -- vertices, normals, uvs ------------------------------------------------------------
+    # -- vertices, normals, uvs (one Rust call per block: C's %.Nf, digit for digit) -------
+    prec = int(precision)
+    if not 0 <= prec <= 17:
+        raise FormatError(f"cannot write {str(p)!r}: precision must be 0..17, got {precision!r}")
     _uniq, first, inverse = np.unique(mesh.corner_vertex, return_index=True, return_inverse=True)
     pos, _ = place(mesh.vertices[first], mesh.normals[first], center, y_up)
     k = len(em.faces)
     cf = mesh.corner_face
     face_first = np.searchsorted(cf, np.arange(k))
     _, fn = place(mesh.vertices[face_first], mesh.normals[face_first], False, y_up)
-    prec = int(precision)
-    parts = [
+    head = [
         "# pgcad OBJ export",
         f"# crs {model.crs or 'none'}",
         "# origin " + " ".join(repr(float(v)) for v in model.origin),
         f"mtllib {mtl_path.name}",
     ]
-    body = [_fmt(pos, f"v %.{prec}f %.{prec}f %.{prec}f"), _fmt(fn, "vn %.6f %.6f %.6f")]
     has_uv = em.uv is not None
-    if has_uv:
-        assert em.uv is not None
-        body.append(_fmt(em.uv, "vt %.6f %.6f"))
+    try:
+        blocks = [
+            ("\n".join(head) + "\n").encode("utf-8"),
+            _core.fixed_lines(_flat(pos), 3, prec, "v "),
+            _core.fixed_lines(_flat(fn), 3, 6, "vn "),
+        ]
+        if em.uv is not None:
+            blocks.append(_core.fixed_lines(_flat(em.uv), 2, 6, "vt "))
+    except ValueError as e:
+        raise FormatError(f"cannot write {str(p)!r}: a coordinate is not finite ({e})") from e
 
-    # -- face records: polygons (no holes) or triangles (faces with holes) -------------------
+    # -- face records: polygons (no holes) or triangles (faces with holes), face by face ---
     woff = model.f_woff.view()
-    rings = woff[em.faces + 1] - woff[em.faces]
-    poly = rings == 1
-    vi = inverse.reshape(-1) + 1
-    corner = np.arange(len(cf))
-    items_face: list[NDArray[np.int64]] = []
-    items_text: list[list[str]] = []
-    per_corner = "%d/%d/%d" if has_uv else "%d//%d"
-
-    def records(corners: NDArray[np.int64], face_of: NDArray[np.int64]) -> list[str]:
-        n = corners.shape[1]
-        cols: list[Any] = []
-        for j in range(n):
-            c = corners[:, j]
-            cols.append(vi[c].tolist())
-            if has_uv:
-                cols.append((c + 1).tolist())
-            cols.append((face_of + 1).tolist())
-        return fill_template("f " + " ".join([per_corner] * n), cols, None)  # type: ignore[no-any-return]
-
+    poly = (woff[em.faces + 1] - woff[em.faces]) == 1
+    vi = inverse.reshape(-1).astype(np.int64) + 1
     cpf = np.bincount(cf, minlength=k)
-    cstart = np.r_[0, np.cumsum(cpf)[:-1]]
-    for L in np.unique(cpf[poly]).tolist():
-        fsel = np.flatnonzero(poly & (cpf == L))
-        corners = cstart[fsel][:, None] + np.arange(L)[None, :]
-        items_face.append(fsel)
-        items_text.append(records(corners, fsel))
     tsel = np.flatnonzero(~poly[mesh.triangle_face])
-    if len(tsel):
-        tf = mesh.triangle_face[tsel]
-        items_face.append(tf)
-        items_text.append(records(mesh.triangles[tsel].astype(np.int64), tf))
-    item_face = np.concatenate(items_face)
-    texts = np.empty(len(item_face), dtype=object)
-    texts[:] = [t for lst in items_text for t in lst]
-    order = np.argsort(item_face, kind="stable")
-    item_face, texts = item_face[order], texts[order]
-    del corner
+    poly_f = np.flatnonzero(poly)
+    src = np.concatenate(  # corners of every record, polygons first, then triangles
+        [np.flatnonzero(poly[cf]), mesh.triangles[tsel].reshape(-1).astype(np.int64)]
+    )
+    rec_face = np.concatenate([poly_f, mesh.triangle_face[tsel].astype(np.int64)])
+    rec_len = np.concatenate([cpf[poly_f], np.full(len(tsel), 3, dtype=np.int64)])
+    rec_start = np.cumsum(rec_len) - rec_len
+    order = np.argsort(rec_face, kind="stable")
+    rec_face, rec_len, rec_start = rec_face[order], rec_len[order], rec_start[order]
+    offsets = np.concatenate([[0], np.cumsum(rec_len)]).astype(np.int64)
+    corners = src[np.repeat(rec_start - offsets[:-1], rec_len) + np.arange(offsets[-1])]
+    fields = [vi[corners], corners + 1 if has_uv else np.zeros(0, np.int64)]
+    fields.append(np.repeat(rec_face, rec_len) + 1)
 
     # -- groups and materials --------------------------------------------------------------
     gnames = output_names(em.node_ids)
@@ -181,10 +162,9 @@ def write(
             h = f"g {gnames[node]}\n" + h
             prev = node
         heads.append(h)
-    at = np.searchsorted(item_face, prim_face_start)
-    lines = np.insert(texts, at, np.asarray(heads, dtype=object))
-    body.append("\n".join(lines.tolist()))
-    obj_text = "\n".join(parts + [b for b in body if b]) + "\n"
+    at = np.searchsorted(rec_face, prim_face_start).astype(np.int64)
+    blocks.append(_core.index_records("f ", offsets, fields, heads, at))
+    obj_data = b"".join(blocks)
 
     # -- MTL and textures -----------------------------------------------------------------------
     tex_files: list[tuple[Path, bytes]] = []
@@ -208,7 +188,7 @@ def write(
         n = len(tex_files)
         files[n].write("\n".join(mtl).encode("utf-8"))
         files[n + 1].write(labels_text.encode("utf-8"))
-        files[n + 2].write(obj_text.encode("utf-8"))
+        files[n + 2].write(obj_data)
     return p
 
 
