@@ -1,12 +1,15 @@
-"""Export benchmark: N extruded footprints (rectangles, L, T and plus shapes, one BuildingId
-each) written as GLB (both layouts), CityJSON and OBJ.
+"""Export benchmark: N extruded and roofed footprints (rectangles, L, T and plus shapes, one
+BuildingId each; hipped and gabled roofs in turn) written as GLB (both layouts), OBJ,
+CityJSON and CityJSON Sequence (``.city.jsonl``), all from the same model.
 
-Run: ``python benchmarks/export.py [--sizes 10000 100000]``. Every (N, format) runs in a
-fresh subprocess, so the peak RSS printed is that of one export (model building included).
-Target (2-core machine): GLB export of 10^5 buildings (~10^6 faces) <= 2 s. ``glb`` is
-the default layout (merged into one mesh above 5000 shapes), ``glb-nodes`` a node per
-shape. ``export_s`` is wall time, ``export_cpu_s`` the process's CPU time (the better
-figure on a busy machine).
+Run: ``python benchmarks/export.py [--sizes 10000 100000] [--no-roofs]``. Every
+(N, format) runs in a fresh subprocess, so the peak RSS printed is that of one export
+(model building included). ``glb`` is the default layout (merged into one mesh above
+5000 shapes), ``glb-nodes`` a node per shape. ``export_s`` is wall time,
+``export_cpu_s`` the process's CPU time (the better figure on a busy machine), ``x_glb``
+the CPU time over that of ``glb`` at the same N (the first format of the run is the
+baseline). Targets (2-core machine): GLB export of 10^5 buildings <= 2 s; OBJ, CityJSON
+and CityJSONSeq each within 2x of GLB (issue 13).
 """
 
 from __future__ import annotations
@@ -84,20 +87,41 @@ def footprints(n: int):  # type: ignore[no-untyped-def]
     return out.of_type(ShapeType.SHELL)
 
 
-def run_one(n: int, fmt: str) -> dict:
+def roofed(n: int):  # type: ignore[no-untyped-def]
+    """:func:`footprints` with a roof shell on each top face (hipped and gabled in turn;
+    the roofs inherit BuildingId): the walls' shells then the roofs' shells."""
+    from pgcad import ShapeType
+    from pgcad.ops.base import PerShape
+    from pgcad.ops.roof import Roof, RoofConstruction
+
+    shells = footprints(n)
+    tops = shells.unfold(ShapeType.FACE).labeled(Location="Top")
+    kinds = [Roof("hipped"), Roof("gabled")]
+    values = PerShape([kinds[i % 2] for i in range(len(tops))])
+    roofs = RoofConstruction("Roof", tops).set_value(values).apply().of_type(ShapeType.SHELL)
+    return shells + roofs
+
+
+def run_one(n: int, fmt: str, roofs: bool = True) -> dict:
     from _util import peak_rss_mb
 
     res: dict = {"n": n, "format": fmt}
     t0 = time.perf_counter()
-    shells = footprints(n)
+    shells = roofed(n) if roofs else footprints(n)
     res["build_s"] = time.perf_counter() - t0
     res["faces"] = len(shells.unfold(__import__("pgcad").ShapeType.FACE))
     d = tempfile.mkdtemp()
     path = os.path.join(
         d,
-        {"glb": "b.glb", "glb-nodes": "b.glb", "obj": "b.obj", "cityjson": "b.city.json"}[fmt],
+        {
+            "glb": "b.glb",
+            "glb-nodes": "b.glb",
+            "obj": "b.obj",
+            "cityjson": "b.city.json",
+            "cityjsonseq": "b.city.jsonl",
+        }[fmt],
     )
-    if fmt == "cityjson":
+    if fmt.startswith("cityjson"):
         try:
             import pgcad.io.cityjson  # noqa: F401
         except ImportError:
@@ -121,19 +145,25 @@ def run_one(n: int, fmt: str) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[10**4, 10**5])
-    ap.add_argument("--formats", nargs="+", default=["glb", "glb-nodes", "cityjson", "obj"])
+    ap.add_argument(
+        "--formats", nargs="+", default=["glb", "glb-nodes", "obj", "cityjson", "cityjsonseq"]
+    )
+    ap.add_argument("--no-roofs", action="store_true", help="extruded footprints only")
     ap.add_argument("--one", nargs=2)
     a = ap.parse_args()
     if a.one:
-        print(json.dumps(run_one(int(a.one[0]), a.one[1])))
+        print(json.dumps(run_one(int(a.one[0]), a.one[1], not a.no_roofs)))
         return
-    cols = ["n", "format", "faces", "build_s", "export_s", "export_cpu_s", "size_mb", "peak_rss_mb"]
+    cols = ["n", "format", "faces", "build_s", "export_s", "export_cpu_s", "x_glb", "size_mb",
+            "peak_rss_mb"]  # fmt: skip
     print(" ".join(f"{c:>12}" for c in cols))
     here = os.path.dirname(os.path.abspath(__file__))
     for n in a.sizes:
+        base = None
         for fmt in a.formats:
             p = subprocess.run(
-                [sys.executable, os.path.abspath(__file__), "--one", str(n), fmt],
+                [sys.executable, os.path.abspath(__file__), "--one", str(n), fmt]
+                + (["--no-roofs"] if a.no_roofs else []),
                 capture_output=True,
                 text=True,
                 cwd=here,
@@ -145,6 +175,8 @@ def main() -> None:
             if "skipped" in r:
                 print(f"{n:>12} {fmt:>12} skipped: {r['skipped']}")
                 continue
+            base = r["export_cpu_s"] if base is None else base
+            r["x_glb"] = r["export_cpu_s"] / base
             print(
                 " ".join(
                     f"{r[c]:>12.3f}" if isinstance(r[c], float) else f"{r[c]!s:>12}" for c in cols

@@ -44,6 +44,9 @@ class Appearance:
         kept_rings: NDArray[np.bool_],
         new_len: NDArray[np.int64],
     ) -> None:
+        if not m.materials:  # nothing to write (the common case: no per-object lookups)
+            self.active = False
+            return
         n = len(faces)
         fmat = m.material_ids(FACE)[faces].astype(np.int64)
         counts = [sum(sum(x) for x in g[1]) if g else 0 for g in geo]

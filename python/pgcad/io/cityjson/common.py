@@ -60,9 +60,15 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
     if not len(faces):
         return np.zeros(len(shells), dtype=bool)
     verts, ring_len, ring_face, _ = face_corners(m, faces)
-    p = m.pos.view()[verts]
+    # Quantize each vertex used once (not each corner): a mark array over vertex ids.
+    mark = np.zeros(m.count(VERTEX), dtype=bool)
+    mark[verts] = True
+    used = np.flatnonzero(mark)
+    slot = np.cumsum(mark) - 1
+    p = m.pos.view()[used]
     scale = max(float(np.abs(p).max()), 1.0)
-    _, ids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    _, vids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    ids = vids[slot[verts]]
     a, b = ids, ids[ring_next(ring_len)]
     cs = owner[np.repeat(ring_face, ring_len)]
     n = int(ids.max()) + 1
@@ -77,9 +83,11 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 
 def dumps(doc: Any, indent: int | None) -> bytes:
-    """JSON bytes (orjson unless an indent is asked for)."""
+    """JSON bytes (orjson unless an indent is asked for; ``orjson.Fragment`` texts
+    are re-read for an indented document)."""
     if not indent:
         return bytes(_orjson.dumps(doc))
+    doc = _orjson.loads(_orjson.dumps(doc))
     text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
     return text.encode("utf-8")
 

@@ -49,8 +49,10 @@ def shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
     latest = shapes.model.labels.entries_of(shapes.types, shapes.indices).latest()
     for k, (pos, vals) in latest.items():
         for i, x in zip(pos.tolist(), vals.tolist(), strict=True):
-            sv = json_safe(x)
-            if sv is not None:
+            t = type(x)
+            if t is str or t is int or t is bool:  # the common cases, without a call
+                out[i][k] = x
+            elif (sv := json_safe(x)) is not None:
                 out[i][k] = sv
     return out
 

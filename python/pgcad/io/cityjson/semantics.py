@@ -72,7 +72,18 @@ def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
         return [*u.tolist(), None], codes
     if v.dtype.kind == "b":
         return [False, True], v.astype(np.int64)
-    # Object columns: group by the string form, keep one original value per group.
+    # Object columns: hashable values factorized with a dict (one pass); else grouped
+    # by their string form, one original value kept per group.
+    seen: dict[Any, int] = {}
+    try:
+        codes = np.fromiter(
+            (seen.setdefault(x, len(seen)) for x in v.tolist()), dtype=np.int64, count=len(v)
+        )
+    except TypeError:
+        pass
+    else:
+        cats = [None if (x is None or (isinstance(x, float) and x != x)) else x for x in seen]
+        return cats, codes
     u, first, inv = np.unique(v.astype(str), return_index=True, return_inverse=True)
     cats = [v[i] for i in first.tolist()]
     return [None if (x is None or (isinstance(x, float) and x != x)) else x for x in cats], (
@@ -83,11 +94,42 @@ def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
 def surface_semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
     """The CityJSON semantic type of each face from its labels (``SemanticType``, else
     ``Kind=Window/Door``, ``RoofPart``, ``Location``), and whether the face hints at a
-    LoD 2 roof (``Location=Roof`` or a ``RoofPart`` label). Decided per distinct
-    label value, so the cost per face is a few array lookups."""
+    LoD 2 roof (``Location=Roof`` or a ``RoofPart`` label). See
+    :func:`surface_semantic_codes` (the same as codes)."""
+    names, codes, roof = surface_semantic_codes(faces)
+    table = np.array([*names, None], dtype=object)
+    return table[codes].tolist(), roof
+
+
+def surface_semantic_codes(
+    faces: ShapeList,
+) -> tuple[list[str], NDArray[np.int64], NDArray[np.bool_]]:
+    """:func:`surface_semantics` as codes: the distinct types, each face's index into
+    them (-1: none) ``(n,)`` and the roof hint ``(n,)``. Decided per distinct label
+    value, so the cost per face is a few array lookups.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad import Face, Vertex, Wire
+    >>> f = Face(Wire([Vertex(0, 0), Vertex(1, 0), Vertex(0, 1)], closed=True))
+    >>> f.add_label(Location="Bottom")
+    >>> names, codes, roof = surface_semantic_codes(pgcad.ShapeList([f]))
+    >>> [names[c] for c in codes], roof.tolist()
+    (['GroundSurface'], [False])
+    """
     n = len(faces)
     if not n:
-        return [], np.zeros(0, dtype=bool)
+        return [], np.zeros(0, dtype=np.int64), np.zeros(0, dtype=bool)
+    index: dict[str, int] = {}
+
+    def codes_of(values: list[Any]) -> NDArray[np.int64]:
+        """Codes of a category list, one more entry (-1) for the absent value."""
+        return np.array(
+            [-1 if x is None else index.setdefault(x, len(index)) for x in values] + [-1],
+            dtype=np.int64,
+        )
+
     (sc, si), (lc, li), (rc, ri) = (
         _categories(faces.label_values(k)) for k in ("SemanticType", "Location", "RoofPart")
     )
@@ -96,23 +138,23 @@ def surface_semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bo
     valid = np.array([*ok_type, False], dtype=bool)[si]
     gable = np.array([x == "Gable" for x in rc], dtype=bool)[ri]
     has_rp = np.array([x is not None for x in rc], dtype=bool)[ri]
-    loc_sem = np.array([_LOCATION_SEMANTIC.get(x) if isinstance(x, str) else None for x in lc]
-                       + [None], dtype=object)[li]  # fmt: skip
-    out = np.array([*sc, None], dtype=object)[si]
+    loc_sem = codes_of([_LOCATION_SEMANTIC.get(x) if isinstance(x, str) else None for x in lc])[li]
+    out = codes_of([x if ok else None for x, ok in zip(sc, ok_type, strict=True)])[si]
+    wall, roof_s = codes_of(["WallSurface", "RoofSurface"])[:2]
     rest = ~valid
-    out[rest] = None
-    out[rest & gable] = "WallSurface"
-    out[rest & has_rp & ~gable] = "RoofSurface"
+    out[rest] = -1
+    out[rest & gable] = wall
+    out[rest & has_rp & ~gable] = roof_s
     pick = rest & ~has_rp
     out[pick] = loc_sem[pick]
     # openings: a face labelled Kind=Window/Door (e.g. by a facade recipe) is one
     kc, ki = _categories(faces.label_values("Kind"))
-    opening = np.array([x if x in ("Window", "Door") else None for x in kc] + [None],
-                       dtype=object)[ki]  # fmt: skip
-    hit = rest & (opening != None)  # noqa: E711
+    opening = codes_of([x if x in ("Window", "Door") else None for x in kc])[ki]
+    hit = rest & (opening >= 0)
     out[hit] = opening[hit]
     roof = np.array([x == "Roof" for x in lc], dtype=bool)[li] | has_rp
-    return out.tolist(), roof
+    names = list(index)
+    return names, out, roof
 
 
 def surface_label(s: Mapping[str, Any]) -> dict[str, Any] | None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import importlib
 import os
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
@@ -10,22 +11,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pgcad.geometry import face_corners, ring_next
 from pgcad.io import FormatError, atomic_open
 from pgcad.io.cityjson.appearance import Appearance
 from pgcad.io.cityjson.city import city_labels, uses_city_labels
-from pgcad.io.cityjson.common import FACE, dumps, rounded, row_ids
+from pgcad.io.cityjson.common import FACE, VERTEX, dumps, loads, rounded, row_ids
+from pgcad.io.cityjson.encode import encode, layout, local_ids, semantic_indices, vertex_texts
 from pgcad.io.cityjson.metadata import reference_system
-from pgcad.io.cityjson.objects import (
-    collect_faces,
-    count_surfaces,
-    nest_values,
-    plan_objects,
-    shape_labels,
-)
-from pgcad.io.cityjson.semantics import BUILDING_TYPES, surface_semantics
+from pgcad.io.cityjson.objects import CityObject, collect_faces, plan_objects, shape_labels
+from pgcad.io.cityjson.semantics import surface_semantic_codes
 from pgcad.shapelist import ShapeList
+
+_orjson_fragment: Any = importlib.import_module("orjson").Fragment  # JSON text kept as is
 
 
 def write(
@@ -150,11 +149,16 @@ def write(
         raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
 
     # Rings of every face, quantized and deduplicated at once.
+    # Each model vertex is quantized once (not once per corner): a mark array over ids.
     verts, ring_len, ring_face, ring_no = face_corners(m, faces)
-    world = m.pos.view()[verts] + np.asarray(m.origin, dtype=np.float64)
+    mark = np.zeros(m.count(VERTEX), dtype=bool)
+    mark[verts] = True
+    slot = np.cumsum(mark) - 1
+    world = m.pos.view()[np.flatnonzero(mark)] + np.asarray(m.origin, dtype=np.float64)
     translate = world.min(axis=0)
     q = np.rint((world - translate) / sc).astype(np.int64)
-    first, vid = row_ids(q)
+    first, qid = row_ids(q)
+    vid = qid[slot[verts]]
     uq = q[first]
     # Drop repeated consecutive corners (edges shorter than the scale), then short rings.
     keep = vid != vid[ring_next(ring_len)]
@@ -164,26 +168,26 @@ def write(
     face_ok = np.ones(len(faces), dtype=bool)
     face_ok[ring_face[(ring_no == 0) & ~ring_ok]] = False
     keep &= ring_ok[cring] & face_ok[ring_face[cring]]
-    used = np.unique(vid[keep])
-    remap = np.full(len(uq), -1, dtype=np.int64)
-    remap[used] = np.arange(len(used))
+    in_use = np.zeros(len(uq), dtype=bool)
+    in_use[vid[keep]] = True
+    used = np.flatnonzero(in_use)
+    remap = np.cumsum(in_use) - 1
     kept_vid = remap[vid[keep]]
     kept_rings = ring_ok & face_ok[ring_face]
-    flat_ids = kept_vid.tolist()
-    ends = np.cumsum(new_len[kept_rings]).tolist()
-    face_rings: list[list[list[int]]] = [[] for _ in range(len(faces))]
-    a = 0
-    for f, b in zip(ring_face[kept_rings].tolist(), ends, strict=True):
-        face_rings[f].append(flat_ids[a:b])
-        a = b
-    sem_all, roof_hint = surface_semantics(
+    kept_ring_face = ring_face[kept_rings]
+    kept_ring_len = new_len[kept_rings]
+    lay = layout(geo)
+    if seq is None:
+        seq = p.name.lower().endswith(".jsonl")
+    names, codes, roof_hint = surface_semantic_codes(
         ShapeList._from_arrays(m, np.full(len(faces), FACE, np.int8), faces)
     )
-    roof_cum = np.concatenate([[0], np.cumsum(roof_hint)]).tolist()
-    present: list[bool] | None = [bool(r) for r in face_rings]
-    if all(present):  # type: ignore[arg-type]
-        present = None  # the common case: nest_values slices
-    face_sem: list[int | None] = [None] * len(faces)
+    if use_city:  # road surfaces without a semantic are traffic areas
+        road = np.array([o.type in ("Road", "TransportSquare") for o in objs], dtype=bool)
+        free = (codes < 0) & road[lay.face_obj]
+        if free.any():
+            names = [*names, "TrafficArea"] if "TrafficArea" not in names else names
+            codes[free] = names.index("TrafficArea")
     app = (
         Appearance(m, p, objs, geo, faces, keep, ring_face, ring_len, kept_rings, new_len)
         if appearance
@@ -191,11 +195,25 @@ def write(
     )
     if app is not None and not app.active:
         app = None
+    # CityJSONSeq: each feature (a root object and its descendants) numbers its own
+    # vertices; texture vertices are renumbered on the nested lists (_sequence).
+    feature = _features(objs) if seq and (app is None or not app.vt) else None
+    if feature is not None:
+        corner_obj = np.repeat(lay.face_obj[kept_ring_face], kept_ring_len)
+        local, feat_voff, feat_v = local_ids(feature[corner_obj], kept_vid, len(used))
+        boundaries, present = encode(lay, kept_ring_face, kept_ring_len, local)
+    else:
+        boundaries, present = encode(lay, kept_ring_face, kept_ring_len, kept_vid)
+    sem_idx, surfaces = semantic_indices(lay, codes, names)
+    values = encode(lay, kept_ring_face, kept_ring_len, kept_vid, sem_idx)[0] if semantics else None
+    roof_obj = np.bincount(lay.face_obj, weights=roof_hint, minlength=len(objs)) > 0
+    skipped = int(len(present) - present.sum())
+    present_l: list[bool] | None = present.tolist() if app is not None else None
+    obj_start = lay.obj_start.tolist()
     city_objects: dict[str, Any] = {}
     dropped: set[str] = set()
-    pos = 0
-    skipped = 0
-    for o, g in zip(objs, geo, strict=True):
+    frag = _orjson_fragment
+    for k, (o, g) in enumerate(zip(objs, geo, strict=True)):
         entry: dict[str, Any] = {"type": o.type}
         if o.attributes:
             entry["attributes"] = o.attributes
@@ -203,42 +221,22 @@ def write(
             entry["parents"] = o.parents
         if o.children:
             entry["children"] = o.children
-        geometry: list[dict[str, Any]] = []
-        if g is not None:
-            kind, solids = g
-            n_faces = sum(sum(solid) for solid in solids)
-            span = slice(pos, pos + n_faces)
-            pos += n_faces
-            if use_city and o.type in ("Road", "TransportSquare"):
-                for f in range(span.start, span.stop):
-                    if sem_all[f] is None:
-                        sem_all[f] = "TrafficArea"
-            want_sem = semantics and (
-                o.type in BUILDING_TYPES or any(x is not None for x in sem_all[span])
-            )
-            boundaries = nest_values(kind, solids, span, face_rings, present)
-            sidx: dict[str, int] = {}
-            for f in range(span.start, span.stop):
-                st = sem_all[f]
-                face_sem[f] = None if st is None else sidx.setdefault(st, len(sidx))
-            surfaces = [{"type": st} for st in sidx]
-            values = nest_values(kind, solids, span, face_sem, present)
-            skipped += n_faces - count_surfaces(boundaries, kind)
-            if boundaries:
-                if lod is not None:
-                    glod = str(lod)
-                elif o.lod is not None:
-                    glod = o.lod
-                else:
-                    glod = "2" if roof_cum[span.stop] > roof_cum[span.start] else "1"
-                gd: dict[str, Any] = {"type": kind, "lod": glod, "boundaries": boundaries}
-                if want_sem and surfaces:
-                    gd["semantics"] = {"surfaces": surfaces, "values": values}
-                if app is not None:
-                    app.add_to(gd, kind, solids, span, present)
-                geometry.append(gd)
-        if geometry:
-            entry["geometry"] = geometry
+        bnd = boundaries[k]
+        if g is not None and bnd is not None:
+            if lod is not None:
+                glod = str(lod)
+            elif o.lod is not None:
+                glod = o.lod
+            else:
+                glod = "2" if roof_obj[k] else "1"
+            gd: dict[str, Any] = {"type": g[0], "lod": glod, "boundaries": frag(bnd)}
+            srf = surfaces[k]
+            if values is not None and srf is not None:
+                gd["semantics"] = {"surfaces": frag(srf), "values": frag(values[k])}
+            if app is not None:
+                span = slice(obj_start[k], obj_start[k + 1])
+                app.add_to(gd, g[0], g[1], span, present_l)
+            entry["geometry"] = [gd]
         elif g is not None and not o.children:
             dropped.add(o.id)  # every face collapsed
         city_objects[o.id] = entry
@@ -266,16 +264,17 @@ def write(
         "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
         "metadata": meta,
         "CityObjects": city_objects,
-        "vertices": qv.tolist(),
+        "vertices": [] if feature is not None else frag(_vertices_json(qv)),
     }
     images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
         images = app.files()
-    if seq is None:
-        seq = p.name.lower().endswith(".jsonl")
-    if seq:
-        data = b"".join(dumps(d, None) + b"\n" for d in _sequence(doc))
+    if feature is not None:
+        vtexts = vertex_texts(qv[feat_v], feat_voff, int(feature.max()) + 1 if len(feature) else 0)
+        data = _sequence_local(doc, objs, feature, vtexts)
+    elif seq:
+        data = b"".join(dumps(d, None) + b"\n" for d in _sequence(loads(dumps(doc, None))))
     else:
         data = dumps(doc, indent)
     # Images and the document are renamed into place together, only on success.
@@ -286,6 +285,73 @@ def write(
             out.write(img)
         fh.write(data)
     return p
+
+
+def _vertices_json(qv: NDArray[np.int64]) -> bytes:
+    """The ``vertices`` array of ``qv`` (n, 3) as JSON."""
+    return vertex_texts(qv, np.array([0, len(qv)], dtype=np.int64), 1)[0]  # type: ignore[no-any-return]
+
+
+def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
+    """The CityJSONSeq feature of every object: the root it descends from (roots
+    numbered in order), or None when the hierarchy is not a forest (an object with
+    several parents, or not reached from a root), left to :func:`_sequence`."""
+    index = {o.id: k for k, o in enumerate(objs)}
+    feature = np.full(len(objs), -1, dtype=np.int64)
+    n = 0
+    for k, o in enumerate(objs):
+        if o.parents:
+            continue
+        stack = [k]
+        while stack:
+            j = stack.pop()
+            if feature[j] >= 0:
+                return None
+            feature[j] = n
+            stack.extend(index[c] for c in objs[j].children if c in index)
+        n += 1
+    if (feature < 0).any() or any(len(o.parents) > 1 for o in objs):
+        return None
+    return feature
+
+
+def _sequence_local(
+    doc: dict[str, Any], objs: list[CityObject], feature: NDArray[np.int64], vtexts: list[Any]
+) -> bytes:
+    """CityJSONSeq bytes of a document whose boundaries are numbered per feature: the
+    header line, then one ``CityJSONFeature`` per root object (its descendants after
+    it, breadth first) with the feature's ``vertices`` (``vtexts``)."""
+    objects = doc["CityObjects"]
+    index = {o.id: k for k, o in enumerate(objs)}
+    header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
+    header["CityObjects"], header["vertices"] = {}, []
+    app = doc.get("appearance") or {}
+    fa = {k: v for k, v in app.items() if k != "vertices-texture"}
+    tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}"
+    lines = [dumps(header, None)]
+    feat_of = feature.tolist()
+    for root, o in objects.items():
+        if "parents" in o:
+            continue
+        if "children" in o:
+            ids, k = [root], 0
+            while k < len(ids):
+                ids.extend(c for c in objects[ids[k]].get("children", ()) if c in objects)
+                k += 1
+            members = {i: objects[i] for i in ids}
+        else:
+            members = {root: o}
+        # the bytes orjson writes for the feature's dict, without building it
+        lines.append(
+            b'{"type":"CityJSONFeature","id":'
+            + dumps(root, None)
+            + b',"CityObjects":'
+            + dumps(members, None)
+            + b',"vertices":'
+            + vtexts[feat_of[index[root]]]
+            + tail
+        )
+    return b"\n".join(lines) + b"\n"
 
 
 def _remap(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:

@@ -1,0 +1,200 @@
+"""The writer's geometry encoding in bulk: CityJSON ``boundaries`` and semantic ``values``
+of every object as JSON texts, from flat arrays (no Python loop per face or ring).
+
+The faces to write come object after object, shell after shell (see
+:func:`pgcad.io.cityjson.objects.collect_faces`); the rings kept after quantization and
+the vertex id of each kept corner are flat arrays. Each geometry kind is one call of
+:func:`pgcad._core.json_int_lists` with the CSR offsets of its nesting levels
+(rings -> surfaces -> shells -> solids -> geometry). Faces without a ring left
+(collapsed) are left out, and so are shells and solids left empty, exactly as the
+nested-list code did.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad import _core
+from pgcad._arrays import unique_first
+from pgcad.io.cityjson.common import dumps
+
+#: Geometry kinds by nesting depth (surfaces, shells of surfaces, solids of shells).
+_KINDS = {"MultiSurface": 0, "CompositeSurface": 0, "Solid": 1, "MultiSolid": 2}
+
+
+@dataclass
+class Layout:
+    """Where each face sits: its segment (shell, or the surfaces of a surface geometry),
+    the segment's solid and the solid's object (see :func:`layout`)."""
+
+    obj_kind: NDArray[np.int64]  # (objects,) nesting depth, -1 without geometry
+    face_seg: NDArray[np.int64]  # (faces,)
+    seg_solid: NDArray[np.int64]  # (segments,)
+    solid_obj: NDArray[np.int64]  # (solids,)
+    face_obj: NDArray[np.int64]  # (faces,)
+    obj_start: NDArray[np.int64]  # (objects + 1,) face offsets per object
+
+
+def layout(geo: list[tuple[str, list[list[int]]] | None]) -> Layout:
+    """The :class:`Layout` of the per-object ``(kind, faces per shell per solid)`` list."""
+    kinds = np.full(len(geo), -1, dtype=np.int64)
+    seg_nf: list[int] = []
+    seg_solid: list[int] = []
+    solid_obj: list[int] = []
+    for oi, g in enumerate(geo):
+        if g is None:
+            continue
+        kinds[oi] = _KINDS[g[0]]
+        for solid in g[1]:
+            seg_solid.extend([len(solid_obj)] * len(solid))
+            solid_obj.append(oi)
+            seg_nf.extend(solid)
+    nf = np.asarray(seg_nf, dtype=np.int64)
+    ss = np.asarray(seg_solid, dtype=np.int64)
+    so = np.asarray(solid_obj, dtype=np.int64)
+    face_seg = np.repeat(np.arange(len(nf)), nf)
+    face_obj = so[ss[face_seg]] if len(face_seg) else np.zeros(0, np.int64)
+    counts = np.bincount(face_obj, minlength=len(geo))
+    return Layout(kinds, face_seg, ss, so, face_obj, np.concatenate([[0], np.cumsum(counts)]))
+
+
+def _offsets(counts: NDArray[np.int64]) -> NDArray[np.int64]:
+    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+
+def encode(
+    lay: Layout,
+    ring_face: NDArray[np.int64],
+    ring_len: NDArray[np.int64],
+    vids: NDArray[np.int64],
+    face_values: NDArray[np.int64] | None = None,
+) -> tuple[list[bytes | None], NDArray[np.bool_]]:
+    """JSON ``boundaries`` of every object (None: no geometry or nothing left), and
+    whether each face is written.
+
+    Parameters
+    ----------
+    lay : Layout
+    ring_face, ring_len : (r,) int
+        The face and corner count of every kept ring, rings in face order.
+    vids : (sum(ring_len),) int
+        The vertex id of every kept corner.
+    face_values : (faces,) int, optional
+        Instead of boundaries, nest one value per face (semantic surface index, -1 for
+        ``null``) the same way (the geometry's ``semantics.values``).
+
+    Returns
+    -------
+    texts : list of bytes or None, (objects,)
+    present : (faces,) bool
+    """
+    n_obj, n_face = len(lay.obj_kind), len(lay.face_seg)
+    n_seg, n_solid = len(lay.seg_solid), len(lay.solid_obj)
+    face_rings = np.bincount(ring_face, minlength=n_face)
+    present = face_rings > 0
+    seg_n = np.bincount(lay.face_seg[present], minlength=n_seg)
+    seg_kept = seg_n > 0
+    solid_n = np.bincount(lay.seg_solid[seg_kept], minlength=n_solid)
+    solid_kept = solid_n > 0
+    seg_obj = lay.solid_obj[lay.seg_solid] if n_seg else np.zeros(0, np.int64)
+    out: list[bytes | None] = [None] * n_obj
+    face_kind = lay.obj_kind[lay.face_obj] if n_face else np.zeros(0, np.int64)
+    ring_kind = face_kind[ring_face]
+    corner_kind = np.repeat(ring_kind, ring_len)
+    for depth in (0, 1, 2):
+        objs = np.flatnonzero(lay.obj_kind == depth)
+        if not len(objs):
+            continue
+        in_obj = lay.obj_kind == depth
+        pf = present & (face_kind == depth)
+        levels: list[NDArray[np.int64]] = []
+        if face_values is None:
+            values = vids[corner_kind == depth]
+            levels += [_offsets(ring_len[ring_kind == depth]), _offsets(face_rings[pf])]
+        else:
+            values = face_values[pf]
+        if depth == 0:
+            levels.append(_offsets(np.bincount(lay.face_obj[pf], minlength=n_obj)[in_obj]))
+        else:
+            sk = seg_kept & in_obj[seg_obj]
+            levels.append(_offsets(seg_n[sk]))
+            if depth == 1:
+                levels.append(_offsets(np.bincount(seg_obj[sk], minlength=n_obj)[in_obj]))
+            else:
+                ok = solid_kept & in_obj[lay.solid_obj]
+                levels.append(_offsets(solid_n[ok]))
+                levels.append(_offsets(np.bincount(lay.solid_obj[ok], minlength=n_obj)[in_obj]))
+        texts = _core.json_int_lists(values.astype(np.int64), levels)
+        for oi, t in zip(objs.tolist(), texts, strict=True):
+            if t != b"[]":
+                out[oi] = t
+    return out, present
+
+
+def semantic_indices(
+    lay: Layout, codes: NDArray[np.int64], names: list[str]
+) -> tuple[NDArray[np.int64], list[bytes | None]]:
+    """Per face, the index of its semantic type in its object's ``surfaces`` (types in
+    order of first appearance among the object's faces; -1: none), and per object the
+    JSON of its ``surfaces`` list (None when it has none).
+
+    ``codes`` (faces,) index ``names`` (-1: no semantic type)."""
+    n_obj = len(lay.obj_kind)
+    out = np.full(len(codes), -1, dtype=np.int64)
+    surfaces: list[bytes | None] = [None] * n_obj
+    has = codes >= 0
+    if not has.any():
+        return out, surfaces
+    t = len(names)
+    key = lay.face_obj[has] * t + codes[has]
+    firsts = key[unique_first(key, n_obj * t)]  # (object, type) pairs, objects ascending
+    fo = firsts // t
+    rank = np.arange(len(firsts)) - np.searchsorted(fo, fo, side="left")
+    srt = np.argsort(firsts)
+    out[has] = rank[srt][np.searchsorted(firsts[srt], key)]
+    made: dict[tuple[int, ...], bytes] = {}
+    starts = np.flatnonzero(np.r_[True, fo[1:] != fo[:-1]])
+    ends = np.r_[starts[1:], len(fo)]
+    fcodes = (firsts % t).tolist()
+    for oi, a, b in zip(fo[starts].tolist(), starts.tolist(), ends.tolist(), strict=True):
+        combo = tuple(fcodes[a:b])
+        txt = made.get(combo)
+        if txt is None:
+            txt = made[combo] = dumps([{"type": names[c]} for c in combo], None)
+        surfaces[oi] = txt
+    return out, surfaces
+
+
+def local_ids(
+    feature: NDArray[np.int64], vids: NDArray[np.int64], n_vertices: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Vertex ids renumbered per feature (CityJSONSeq: every feature has its own
+    vertices): ``(local, feature_vertex_offsets, feature_vertices)``.
+
+    ``feature`` and ``vids`` are per corner; each feature's vertices are numbered in
+    the order of their global ids; ``feature_vertices`` are the global ids of the
+    features' vertices, feature after feature (``feature_vertex_offsets`` CSR, one entry
+    more than features)."""
+    n_feat = int(feature.max()) + 1 if len(feature) else 0
+    key = feature * max(n_vertices, 1) + vids
+    uk, inv = np.unique(key, return_inverse=True)
+    kf = uk // max(n_vertices, 1)
+    start = np.searchsorted(kf, np.arange(n_feat + 1))
+    local = np.arange(len(uk)) - start[kf]
+    return local[inv.reshape(-1)], start.astype(np.int64), uk % max(n_vertices, 1)
+
+
+def vertex_texts(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: int) -> list[Any]:
+    """JSON ``vertices`` of each feature: rows of ``q`` (n, 3) grouped by ``offsets``
+    (features without vertices get ``[]``)."""
+    off = np.asarray(offsets, dtype=np.int64)
+    if len(off) < n_features + 1:
+        off = np.concatenate([off, np.full(n_features + 1 - len(off), off[-1] if len(off) else 0)])
+    return _core.json_int_lists(
+        np.ascontiguousarray(q, dtype=np.int64).reshape(-1),
+        [np.arange(0, 3 * len(q) + 1, 3, dtype=np.int64), off],
+    )
