@@ -150,7 +150,8 @@ def test_leaf_geometric_error_is_largest_feature(tmp_path: Path) -> None:
     doc = json.loads(p.read_text())
     # one leaf; largest building: two 8 x 12 parts side by side, 7 m high
     assert len([t for _, t in walk(doc["root"]) if "content" in t]) == 1
-    assert doc["root"]["geometricError"] == pytest.approx(np.linalg.norm([16, 12, 7]))
+    # in the tileset frame's metres: the projection's scale factor (1 + 5e-6 here) apart
+    assert doc["root"]["geometricError"] == pytest.approx(np.linalg.norm([16, 12, 7]), rel=1e-4)
 
 
 def test_root_transform_places_local_frame_in_ecef(tmp_path: Path) -> None:
@@ -241,3 +242,62 @@ def test_rewrite_leaves_only_the_tiles_in_use(tmp_path: Path) -> None:
         t["content"]["uri"] for _, t in walk(json.loads(p.read_text())["root"]) if "content" in t
     ]
     assert sorted(f"tileset/{f.name}" for f in (tmp_path / "tileset").iterdir()) == sorted(uris)
+
+
+def _glb_positions(path: Path) -> np.ndarray:
+    """Every POSITION of a GLB's primitives, in the content's z-up frame (n, 3)."""
+    doc, rest = _glb_json(path)
+    blob = rest[8:]  # the BIN chunk's data
+    out = []
+    for mesh in doc["meshes"]:
+        for prim in mesh["primitives"]:
+            acc = doc["accessors"][prim["attributes"]["POSITION"]]
+            view = doc["bufferViews"][acc["bufferView"]]
+            start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
+            stride = view.get("byteStride", 12) // 4
+            raw = np.frombuffer(blob, np.float32, count=acc["count"] * stride, offset=start)
+            xyz = raw.reshape(-1, stride)[:, :3].astype(np.float64)
+            out.append(np.stack([xyz[:, 0], -xyz[:, 2], xyz[:, 1]], axis=1))  # y-up -> z-up
+    return np.concatenate(out)
+
+
+def test_vertices_land_where_pyproj_puts_them_km_from_the_origin(
+    tiles_validator: Any, tmp_path: Path
+) -> None:
+    """A projected frame is not affine to ECEF (the Earth's curvature alone is 2 m at
+    5 km), so every content vertex goes through pyproj: within 5 cm everywhere."""
+    m = pgcad.Model()
+    sites = [(0.0, 0.0), (6000.0, 4000.0), (-7000.0, 3000.0), (2500.0, -9000.0)]
+    polys = [shapely.box(x, y, x + 10, y + 12) for x, y in sites]
+    labels = [{"BuildingId": f"b{k}", "Height": 9.0} for k in range(len(sites))]
+    faces = faces_from_polygons(polys, model=m, labels=labels)
+    town = FaceExtrusion("E", faces).set_value(pgcad.F.label("Height")).apply()
+    m.crs, m.origin = UTM35, np.array(ORIGIN)
+    p = pgcad.io.write(tmp_path / "tileset.json", town.of_type(ShapeType.SHELL), max_features=1)
+    doc = json.loads(p.read_text())
+    root = np.array(doc["root"]["transform"]).reshape(4, 4).T
+    to_ecef = transformer(UTM35, "EPSG:4978")
+    world = m.pos.view() + np.array(ORIGIN)
+    want = np.stack(to_ecef.transform(world[:, 0], world[:, 1], world[:, 2]), axis=1)
+    leaves = [t for _, t in walk(doc["root"]) if "content" in t]
+    assert len(leaves) == len(sites)
+    far = 0.0
+    for leaf in leaves:
+        local = _glb_positions(tmp_path / leaf["content"]["uri"])
+        own = np.array(leaf["transform"]).reshape(4, 4).T
+        got = (root @ own @ np.c_[local, np.ones(len(local))].T).T[:, :3]
+        d = np.linalg.norm(got[:, None, :] - want[None, :, :], axis=2)
+        assert d.min(axis=1).max() <= 0.05  # every written vertex is a model vertex
+        hit = np.flatnonzero(d.min(axis=0) <= 0.05)
+        assert len(np.unique(world[hit].round(3), axis=0)) == 8  # its building's corners
+        far = max(far, float(np.linalg.norm(world[hit[0], :2] - np.array(ORIGIN[:2]))))
+        # the leaf's box holds the content
+        box = np.array(leaf["boundingVolume"]["box"])
+        half = np.diag(box[3:].reshape(3, 3))
+        assert np.all(np.abs(local - box[:3]) <= half + 1e-4)
+    assert far > 9000.0
+    # the same vertices through the root's affine map alone are metres off out there
+    naive = (root @ np.c_[m.pos.view(), np.ones(len(world))].T).T[:, :3]
+    assert np.linalg.norm(naive - want, axis=1).max() > 1.0
+    report = tiles_validator(p)
+    assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]

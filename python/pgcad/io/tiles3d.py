@@ -13,14 +13,23 @@ Layout
   ``EXT_structural_metadata`` property table with each feature's id, type and latest
   label values. Coordinates are relative to the tile's box centre (float32 keeps
   millimetres) and glTF's y-up axes; the runtime turns them back to z-up, the leaf's
-  ``transform`` translates them to the model's local frame.
-* The root ``transform`` maps the local frame (``world = local + model.origin`` in
-  ``model.crs``) to ECEF (EPSG:4978): an affine map fitted through pyproj on the
-  tileset's extent (heights are read as ellipsoidal heights). Intermediate tiles have
-  no content and refine by ``ADD``.
+  ``transform`` translates them into the tileset frame.
+* Placement, exact everywhere: the root ``transform`` is one affine map ``A`` from the
+  *tileset frame* to ECEF (EPSG:4978), fitted through pyproj at the local frame's
+  origin (:func:`frame_transform`; it depends on ``model.crs`` and ``model.origin``
+  only, so tiles written apart agree on it). A projected frame is not an affine image
+  of ECEF (the Earth's curvature alone is ``d**2 / 12700 km`` off at ``d`` from the
+  fitting point: 2 m at 5 km), so the tile contents are not the local coordinates
+  themselves but ``A^-1(ecef(world))``, each vertex taken through pyproj
+  (:func:`frame_positions`): every vertex lands where pyproj puts it, to float32
+  rounding of the tile-centred coordinates (sub-millimetre), at any distance. The
+  frame differs from the local one by the curvature drop (metres at 5 km), smoothly,
+  so boxes in it are as tight; normals keep the local frame's (a tilt of
+  ``d / 6371 km``: 0.05 degrees at 5 km). Heights are read as ellipsoidal heights.
+  Intermediate tiles have no content and refine by ``ADD``.
 * Geometric errors: 0 on leaves; a tile without content has the size (box diagonal)
   of the largest feature beneath it, the error made by drawing nothing in its place.
-* Bounding volumes are tight boxes (axis-aligned in the local frame) of the vertices.
+* Bounding volumes are tight boxes (axis-aligned in the tileset frame) of the vertices.
 """
 
 from __future__ import annotations
@@ -33,13 +42,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pgcad._arrays import factorize_strings
 from pgcad.io import FormatError, atomic_open
 from pgcad.io._meshing import GroupBy
 from pgcad.io.gltf import write as write_glb
 from pgcad.measure import expand
+from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
@@ -48,6 +58,8 @@ __all__ = [
     "Tile",
     "ecef_transform",
     "feature_bounds",
+    "frame_positions",
+    "frame_transform",
     "quadtree",
     "tileset_document",
     "write",
@@ -62,6 +74,8 @@ _PAD = 0.005
 #: Deepest quadtree level (features sharing a plan centre stay together below it).
 _MAX_LEVEL = 20
 _ECEF = "EPSG:4978"
+#: Half size (metres) of the box about the local origin :func:`frame_transform` fits on.
+_FRAME_HALF = np.array([50.0, 50.0, 5.0])
 _TILE_NAME = re.compile(r"\d+-\d+-\d+\.glb")
 
 
@@ -128,7 +142,9 @@ class Tile:
 
 # ----------------------------------------------------------------------------- features
 def feature_bounds(
-    shapes: ShapeList, group_by: GroupBy = "BuildingId"
+    shapes: ShapeList,
+    group_by: GroupBy = "BuildingId",
+    positions: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """The feature of every shape and each feature's bounding box.
 
@@ -142,6 +158,9 @@ def feature_bounds(
         The selection, n shapes.
     group_by : str, callable or None
         Label key (or ``callable(shape) -> value``) that groups shapes into features.
+    positions : (m, 3) float64, optional
+        Positions of the model's vertices to bound (default ``model.pos``), e.g.
+        :func:`frame_positions`.
 
     Returns
     -------
@@ -186,7 +205,7 @@ def feature_bounds(
     hi = np.full((k, 3), -np.inf)
     if len(verts):
         # bounds per run of one shape's vertices (contiguous), then per feature
-        pos = model.pos.view()[verts]
+        pos = (model.pos.view() if positions is None else positions)[verts]
         starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
         fv = feature[owner[starts]]
         keep = fv >= 0
@@ -274,14 +293,17 @@ def write_tile(
     *,
     uri: str | None = None,
     group_by: GroupBy = "BuildingId",
+    positions: NDArray[np.float64] | None = None,
 ) -> Tile:
     """Write one tile's content (a GLB) and describe it for :func:`write_tileset`.
 
     The GLB is :func:`pgcad.io.gltf.write`'s merged layout: every feature (a building:
     the shapes sharing a ``group_by`` value; any other shape) has its feature id and
-    its property table row of labels. Coordinates are relative to the box centre.
-    The file is written atomically; the function is pure (same shapes, same bytes), so
-    distributed runs can write tiles in any order and place.
+    its property table row of labels. Coordinates are the vertices' positions in the
+    tileset frame (:func:`frame_positions`; the local ones when the model has no CRS)
+    relative to the box centre. The file is written atomically; the function is pure
+    (same shapes, same bytes), so distributed runs can write tiles in any order and
+    place.
 
     Parameters
     ----------
@@ -294,6 +316,9 @@ def write_tile(
         the file name).
     group_by : str, callable or None
         Label key grouping shapes into one feature.
+    positions : (m, 3) float64, optional
+        :func:`frame_positions` of the model's vertices, when already computed (a
+        tileset of many tiles from one model); default: computed for these shapes.
 
     Returns
     -------
@@ -318,12 +343,17 @@ def write_tile(
     sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
     if len(sl) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
-    feature, lo, hi = feature_bounds(sl, group_by)
+    if positions is None:
+        verts, _ = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
+        positions = frame_positions(sl.model, verts)
+    feature, lo, hi = feature_bounds(sl, group_by, positions)
     if len(lo) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selected shapes have no faces")
     blo, bhi = lo.min(axis=0), hi.max(axis=0)
     center = (blo + bhi) / 2.0
-    write_glb(p, sl[feature >= 0], group_by=group_by, center=center, merge=True)
+    write_glb(
+        p, sl[feature >= 0], group_by=group_by, center=center, merge=True, positions=positions
+    )
     error = float(np.linalg.norm(hi - lo, axis=1).max())
 
     def v3(a: NDArray[np.float64]) -> tuple[float, float, float]:
@@ -335,7 +365,7 @@ def write_tile(
 
 # ----------------------------------------------------------------------------- tileset
 def ecef_transform(
-    crs: str, origin: Sequence[float], lo: Sequence[float], hi: Sequence[float]
+    crs: str, origin: ArrayLike, lo: ArrayLike, hi: ArrayLike
 ) -> NDArray[np.float64]:
     """The affine map from a local frame to ECEF (EPSG:4978), fitted on a box.
 
@@ -390,6 +420,101 @@ def ecef_transform(
     m[:3, :3] = sol[:3].T
     m[:3, 3] = sol[3] - m[:3, :3] @ c
     return m
+
+
+def frame_transform(crs: str, origin: ArrayLike) -> NDArray[np.float64]:
+    """The tileset frame's map to ECEF: :func:`ecef_transform` fitted at the local
+    frame's origin (a box of 100 x 100 x 10 m about it).
+
+    It depends on the frame only (``crs``, ``origin``), so tiles written on different
+    machines and the tileset agree on it; :func:`frame_positions` makes it exact.
+
+    Parameters
+    ----------
+    crs : str
+        The local frame's CRS, projected, metres.
+    origin : (3,) float
+        The local frame's origin in ``crs``.
+
+    Returns
+    -------
+    (4, 4) float64
+        Row-major ``M`` with ``ecef = M @ [x, y, z, 1]`` for tileset-frame points.
+
+    Examples
+    --------
+    >>> M = frame_transform("EPSG:32635", [385000, 6672000, 0])
+    >>> bool(np.allclose(M, ecef_transform("EPSG:32635", [385000, 6672000, 0],
+    ...                                    [-50, -50, -5], [50, 50, 5])))
+    True
+    """
+    return ecef_transform(crs, origin, -_FRAME_HALF, _FRAME_HALF)
+
+
+def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[np.float64]:
+    """Positions of a model's vertices in the tileset frame: ``A^-1(ecef(world))`` with
+    ``A`` = :func:`frame_transform` and ``ecef`` pyproj's transformation of
+    ``world = local + origin`` (``model.crs`` -> EPSG:4978, heights ellipsoidal).
+
+    Placed by ``A`` (the tileset's root transform), every vertex lands exactly where
+    pyproj puts it, however far from the origin; the frame differs from the local one
+    by the Earth's curvature (``d**2 / 12700 km`` at ``d`` from the origin) and the
+    projection's scale change, smoothly.
+
+    Parameters
+    ----------
+    model : Model
+        With ``crs`` and ``origin``; without a CRS the local positions are returned.
+    vertices : (k,) int, optional
+        The vertices to convert (default: all); the other rows keep their local
+        positions.
+
+    Returns
+    -------
+    (m, 3) float64
+        One row per vertex of the model.
+
+    Raises
+    ------
+    FormatError
+        If the CRS cannot be placed on the globe.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     v = pgcad.Vertex(5000.0, 0.0)
+    ...     m.crs, m.origin = "EPSG:32635", [385000.0, 6672000.0, 0.0]
+    >>> p = frame_positions(m)
+    >>> M = frame_transform(m.crs, m.origin)
+    >>> from pgcad.crs import transformer
+    >>> exact = transformer(m.crs, "EPSG:4978").transform(390000.0, 6672000.0, 0.0)
+    >>> bool(np.linalg.norm(M[:3, :3] @ p[0] + M[:3, 3] - exact) < 1e-6)
+    True
+    >>> bool(abs(p[0, 2]) > 1.0)  # the frame drops with the Earth's curvature
+    True
+    """
+    pos = np.array(model.pos.view(), dtype=np.float64).reshape(-1, 3)
+    if not model.crs or not len(pos):
+        return pos
+    ids = np.arange(len(pos)) if vertices is None else np.unique(np.asarray(vertices, np.int64))
+    if not len(ids):
+        return pos
+    crs = str(model.crs)
+    origin = np.asarray(model.origin, dtype=np.float64).reshape(3)
+    m = frame_transform(crs, origin)
+    world = pos[ids] + origin
+    from pgcad.crs import transformer
+
+    try:
+        ex, ey, ez = transformer(crs, _ECEF).transform(world[:, 0], world[:, 1], world[:, 2])
+    except Exception as e:  # pyproj raises CRSError / ProjError
+        raise FormatError(f"cannot place CRS {crs!r} on the globe: {e}") from e
+    ecef = np.stack([np.asarray(ex), np.asarray(ey), np.asarray(ez)], axis=1)
+    if not np.isfinite(ecef).all():
+        raise FormatError(f"cannot place CRS {crs!r} on the globe: a vertex is out of range")
+    pos[ids] = np.linalg.solve(m[:3, :3], (ecef - m[:3, 3]).T).T
+    return pos
 
 
 def _box(lo: NDArray[np.float64], hi: NDArray[np.float64], at: NDArray[np.float64]) -> list[float]:
@@ -457,7 +582,8 @@ def tileset_document(
 
     The tiles become the leaves of a quadtree on their box centres; inner tiles have
     no content (``refine: ADD``) and the geometric error of the largest feature below
-    them; the root's ``transform`` is :func:`ecef_transform` on the union box.
+    them; the root's ``transform`` is :func:`frame_transform` (the tiles' contents are
+    in its frame, see :func:`write_tile`).
 
     Parameters
     ----------
@@ -504,7 +630,7 @@ def tileset_document(
         }
     lo = np.min([t.lo for t in tiles], axis=0)
     hi = np.max([t.hi for t in tiles], axis=0)
-    root["transform"] = _column_major(ecef_transform(crs, origin, lo, hi))
+    root["transform"] = _column_major(frame_transform(crs, origin))
     size = float(np.linalg.norm(hi - lo))
     return {
         "asset": {"version": "1.1", "generator": generator},
@@ -623,12 +749,20 @@ def write(
     folder = p.parent / folder_name
     folder.mkdir(exist_ok=True)
     xy = (lo[:, :2] + hi[:, :2]) / 2.0
+    verts, _ = expand(model, sl.types, sl.indices, int(ShapeType.VERTEX))
+    positions = frame_positions(model, verts)  # once for every tile
     tiles = []
     for level, x, y, members in sorted(quadtree(xy, max_features), key=lambda t: t[:3]):
         name = f"{level}-{x}-{y}.glb"
         sel = np.isin(feature, members)
         tiles.append(
-            write_tile(folder / name, sl[sel], uri=f"{folder_name}/{name}", group_by=group_by)
+            write_tile(
+                folder / name,
+                sl[sel],
+                uri=f"{folder_name}/{name}",
+                group_by=group_by,
+                positions=positions,
+            )
         )
     origin = [float(v) for v in np.asarray(model.origin, dtype=np.float64).reshape(3)]
     out = write_tileset(p, tiles, crs=str(model.crs), origin=origin)

@@ -90,6 +90,7 @@ def _build(
     double_sided: bool = True,
     image_uris: bool = False,
     what: str = "glTF",
+    positions: NDArray[np.float64] | None = None,
 ) -> tuple[dict[str, Any], dict[str, str], Buffer]:
     """The glTF JSON document (without its big arrays), the JSON text of the arrays
     ``accessors``, ``meshes`` and ``nodes``, and the binary buffer (see :func:`write`)."""
@@ -101,7 +102,7 @@ def _build(
     model = em.model
     mesh = em.mesh
     n_nodes = em.n_nodes
-    pos = mesh.vertices
+    pos = mesh.vertices if positions is None else _positions(positions, mesh.corner_vertex, what)
     pc, pt = em.prim_corners, em.prim_triangles
     # Per-primitive bounds of the float64 corners; rounding to float32 is monotonic, so the
     # bounds of the written float32 data follow exactly from them.
@@ -293,6 +294,23 @@ def _version() -> str:
     return str(pgcad.__version__)
 
 
+def _positions(
+    positions: NDArray[np.float64], corner_vertex: NDArray[np.int64], what: str
+) -> NDArray[np.float64]:
+    """The corners' positions taken from ``positions`` (one row per model vertex)."""
+    if positions.ndim != 2 or positions.shape[1] != 3:
+        raise FormatError(f"cannot write {what}: positions must be (n, 3), not {positions.shape}")
+    if len(corner_vertex) and int(corner_vertex.max()) >= len(positions):
+        raise FormatError(
+            f"cannot write {what}: positions has {len(positions)} rows, the model's "
+            f"vertex {int(corner_vertex.max())} is used"
+        )
+    out = positions[corner_vertex]
+    if not np.isfinite(out).all():
+        raise FormatError(f"cannot write {what}: positions of used vertices are not finite")
+    return out
+
+
 def write(
     path: str | Path,
     shapes: ShapeList | Sequence[Any],
@@ -303,6 +321,7 @@ def write(
     double_sided: bool = True,
     embed: bool = True,
     merge: bool | None = None,
+    positions: ArrayLike | None = None,
 ) -> Path:
     """Write shapes as GLB (``.glb``) or glTF 2.0 JSON (``.gltf``).
 
@@ -339,6 +358,10 @@ def write(
         and the viewer split such a mesh back into its shapes. A city of 10^5 buildings
         loads and draws much faster this way. None (default): merge when there are more
         than :data:`MERGE_ABOVE` nodes.
+    positions : (m, 3) float, optional
+        Positions (local frame, Z up) of the model's m vertices to write instead of
+        the model's own, e.g. the 3D Tiles writer's exactly projected ones
+        (:func:`pgcad.io.tiles3d.frame_positions`); normals stay the model's.
 
     Returns
     -------
@@ -378,6 +401,7 @@ def write(
         double_sided=double_sided,
         image_uris=not glb and embed,
         what=repr(str(p)),
+        positions=None if positions is None else np.asarray(positions, dtype=np.float64),
     )
     if glb:
         js = document_bytes(doc, big)
