@@ -29,7 +29,14 @@ _KINDS = {"MultiSurface": 0, "CompositeSurface": 0, "Solid": 1, "MultiSolid": 2}
 @dataclass
 class Layout:
     """Where each face sits: its segment (shell, or the surfaces of a surface geometry),
-    the segment's solid and the solid's object (see :func:`layout`)."""
+    the segment's solid and the solid's object (see :func:`layout`).
+
+    Examples
+    --------
+    >>> lay = layout([("Solid", [[2]]), None, ("MultiSurface", [[1]])])
+    >>> lay.obj_kind.tolist(), lay.face_obj.tolist(), lay.obj_start.tolist()
+    ([1, -1, 0], [0, 0, 2], [0, 2, 2, 3])
+    """
 
     obj_kind: NDArray[np.int64]  # (objects,) nesting depth, -1 without geometry
     face_seg: NDArray[np.int64]  # (faces,)
@@ -40,7 +47,14 @@ class Layout:
 
 
 def layout(geo: list[tuple[str, list[list[int]]] | None]) -> Layout:
-    """The :class:`Layout` of the per-object ``(kind, faces per shell per solid)`` list."""
+    """The :class:`Layout` of the per-object ``(kind, faces per shell per solid)`` list
+    (None: an object without geometry).
+
+    Examples
+    --------
+    >>> layout([("MultiSolid", [[1], [1, 1]])]).seg_solid.tolist()
+    [0, 1, 1]
+    """
     kinds = np.full(len(geo), -1, dtype=np.int64)
     seg_nf: list[int] = []
     seg_solid: list[int] = []
@@ -91,6 +105,16 @@ def encode(
     -------
     texts : list of bytes or None, (objects,)
     present : (faces,) bool
+
+    Examples
+    --------
+    >>> lay = layout([("Solid", [[2]]), ("MultiSurface", [[1]])])
+    >>> ring_face, ring_len = np.array([0, 1, 2]), np.array([3, 3, 3])
+    >>> texts, present = encode(lay, ring_face, ring_len, np.arange(9) % 4)
+    >>> texts
+    [b'[[[[0,1,2]],[[3,0,1]]]]', b'[[[2,3,0]]]']
+    >>> encode(lay, ring_face, ring_len, np.arange(9), np.array([0, -1, 0]))[0]
+    [b'[[0,null]]', b'[0]']
     """
     n_obj, n_face = len(lay.obj_kind), len(lay.face_seg)
     n_seg, n_solid = len(lay.seg_solid), len(lay.solid_obj)
@@ -142,7 +166,15 @@ def semantic_indices(
     order of first appearance among the object's faces; -1: none), and per object the
     JSON of its ``surfaces`` list (None when it has none).
 
-    ``codes`` (faces,) index ``names`` (-1: no semantic type)."""
+    ``codes`` (faces,) index ``names`` (-1: no semantic type).
+
+    Examples
+    --------
+    >>> lay = layout([("Solid", [[3]]), ("Solid", [[1]])])
+    >>> idx, surfaces = semantic_indices(lay, np.array([1, 0, 1, -1]), ["Roof", "Wall"])
+    >>> idx.tolist(), surfaces
+    ([0, 1, 0, -1], [b'[{"type":"Wall"},{"type":"Roof"}]', None])
+    """
     n_obj = len(lay.obj_kind)
     out = np.full(len(codes), -1, dtype=np.int64)
     surfaces: list[bytes | None] = [None] * n_obj
@@ -178,7 +210,14 @@ def local_ids(
     ``feature`` and ``vids`` are per corner; each feature's vertices are numbered in
     the order of their global ids; ``feature_vertices`` are the global ids of the
     features' vertices, feature after feature (``feature_vertex_offsets`` CSR, one entry
-    more than features)."""
+    more than features).
+
+    Examples
+    --------
+    >>> local, off, glob = local_ids(np.array([0, 0, 1, 1]), np.array([5, 2, 5, 7]), 8)
+    >>> local.tolist(), off.tolist(), glob.tolist()
+    ([1, 0, 0, 1], [0, 2, 4], [2, 5, 5, 7])
+    """
     n_feat = int(feature.max()) + 1 if len(feature) else 0
     key = feature * max(n_vertices, 1) + vids
     uk, inv = np.unique(key, return_inverse=True)
@@ -190,7 +229,13 @@ def local_ids(
 
 def vertex_texts(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: int) -> list[Any]:
     """JSON ``vertices`` of each feature: rows of ``q`` (n, 3) grouped by ``offsets``
-    (features without vertices get ``[]``)."""
+    (features without vertices get ``[]``).
+
+    Examples
+    --------
+    >>> vertex_texts(np.array([[1, 2, 3], [4, 5, 6]]), np.array([0, 2, 2]), 2)
+    [b'[[1,2,3],[4,5,6]]', b'[]']
+    """
     off = np.asarray(offsets, dtype=np.int64)
     if len(off) < n_features + 1:
         off = np.concatenate([off, np.full(n_features + 1 - len(off), off[-1] if len(off) else 0)])
