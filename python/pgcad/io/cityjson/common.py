@@ -4,10 +4,13 @@
 
 from __future__ import annotations
 
+import functools
+import gc
 import importlib
 import json
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import Any, ParamSpec, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +25,40 @@ _orjson: Any = importlib.import_module("orjson")  # a dependency: fast, one nest
 
 #: The shape-type codes as plain ints (the model's arrays are indexed by them).
 VERTEX, EDGE, WIRE, FACE, SHELL, SOLID, COMPOUND = (int(t) for t in ShapeType)
+
+
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
+
+
+def gc_paused(fn: Callable[_P, _R]) -> Callable[_P, _R]:
+    """``fn`` run with Python's cyclic garbage collector paused (restored after).
+
+    The writer builds a few small dicts and lists per object, none of them cyclic; with
+    10^5 objects alive the collector would otherwise rescan them again and again (a
+    quarter of the writer's time at 10^5 objects). Reference counting still frees
+    everything as usual.
+
+    Examples
+    --------
+    >>> @gc_paused
+    ... def f() -> bool:
+    ...     return gc.isenabled()
+    >>> f(), gc.isenabled()
+    (False, True)
+    """
+
+    @functools.wraps(fn)
+    def run(*args: _P.args, **kwargs: _P.kwargs) -> _R:
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            if was:
+                gc.enable()
+
+    return run
 
 
 def json_safe(v: Any) -> Any:

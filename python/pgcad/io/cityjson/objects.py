@@ -134,17 +134,24 @@ def plan_objects(
 
     if group_by is None:
         for k, (t, i, lab) in enumerate(items):
-            members = _flatten_members(m, t, i)
+            members = [(t, i)] if t != COMPOUND else _flatten_members(m, t, i)
             otype = str(lab.get("CityObjectType") or object_type)
             parent_id = lab.get("CityObjectParent")
             if otype in PART_OF and parent_id is not None:
                 parent = parent_of(str(parent_id), otype)
                 add_part(parent, members, lab, len(parent.children) + 1)
                 continue
-            o = planned(str(lab.get(id_key) or f"pgcad_{k}"), otype)
+            oid = str(lab.get(id_key) or f"pgcad_{k}")
+            if oid in stubs or oid in used:
+                o = planned(oid, otype)
+            else:  # a fresh id (the common case), without the helpers' calls
+                used.add(oid)
+                o = objs[oid] = CityObject(oid, otype)
+                order.append(oid)
             o.members = members
-            o.attributes = attrs(lab)
-            o.lod = None if lab.get("lod") is None else str(lab["lod"])
+            o.attributes = {a: v for a, v in lab.items() if a not in RESERVED_KEYS}
+            lod_v = lab.get("lod")
+            o.lod = None if lod_v is None else str(lod_v)
         return [objs[k] for k in order]
     groups: dict[Any, list[int]] = {}
     for k, (_t, _i, lab) in enumerate(items):
@@ -210,10 +217,17 @@ def collect_faces(
     seg_shell: list[int] = []  # shell id, or -1 for a surface segment
     seg_members: list[tuple[int, int, int]] = []  # (segment, type, index) of surface segments
     kinds: list[tuple[str, list[int]] | None] = []  # per object: kind, shells per solid
+    one_solid = ("Solid", [1])  # shared by every object of one closed shell (read only)
     for o in objs:
-        if not o.members:
+        om = o.members
+        if not om:
             kinds.append(None)
             continue
+        if len(om) == 1 and om[0][0] == SHELL and o.type not in NO_SOLID:
+            if closed_of[om[0][1]]:  # the common case: one closed shell, a Solid
+                kinds.append(one_solid)
+                seg_shell.append(om[0][1])
+                continue
         solids: list[list[int]] = []
         ok = True
         for t, i in o.members:

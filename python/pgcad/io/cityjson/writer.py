@@ -17,7 +17,7 @@ from pgcad.geometry import face_corners, ring_next
 from pgcad.io import FormatError, atomic_open
 from pgcad.io.cityjson.appearance import Appearance
 from pgcad.io.cityjson.city import city_labels, uses_city_labels
-from pgcad.io.cityjson.common import FACE, VERTEX, dumps, loads, rounded, row_ids
+from pgcad.io.cityjson.common import FACE, VERTEX, dumps, gc_paused, loads, rounded, row_ids
 from pgcad.io.cityjson.encode import encode, layout, local_ids, semantic_indices, vertex_texts
 from pgcad.io.cityjson.metadata import reference_system
 from pgcad.io.cityjson.objects import CityObject, collect_faces, plan_objects, shape_labels
@@ -25,8 +25,10 @@ from pgcad.io.cityjson.semantics import surface_semantic_codes
 from pgcad.shapelist import ShapeList
 
 _orjson_fragment: Any = importlib.import_module("orjson").Fragment  # JSON text kept as is
+_orjson_dumps: Any = importlib.import_module("orjson").dumps
 
 
+@gc_paused
 def write(
     path: str | os.PathLike[str],
     shapes: Iterable[Any],
@@ -330,6 +332,7 @@ def _sequence_local(
     tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}"
     lines = [dumps(header, None)]
     feat_of = feature.tolist()
+    od = _orjson_dumps
     for root, o in objects.items():
         if "parents" in o:
             continue
@@ -343,13 +346,17 @@ def _sequence_local(
             members = {root: o}
         # the bytes orjson writes for the feature's dict, without building it
         lines.append(
-            b'{"type":"CityJSONFeature","id":'
-            + dumps(root, None)
-            + b',"CityObjects":'
-            + dumps(members, None)
-            + b',"vertices":'
-            + vtexts[feat_of[index[root]]]
-            + tail
+            b"".join(
+                (
+                    b'{"type":"CityJSONFeature","id":',
+                    od(root),
+                    b',"CityObjects":',
+                    od(members),
+                    b',"vertices":',
+                    vtexts[feat_of[index[root]]],
+                    tail,
+                )
+            )
         )
     return b"\n".join(lines) + b"\n"
 
