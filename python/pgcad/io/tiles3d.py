@@ -88,9 +88,11 @@ class Tile:
     uri : str
         The content's URI relative to the ``tileset.json`` (``"tileset/2-1-3.glb"``).
     lo, hi : tuple of 3 float
-        Bounding box of the content's vertices in the model's local frame.
+        Bounding box of the content's vertices in the tileset frame
+        (:func:`frame_positions`: the local frame corrected to place exactly).
     center : tuple of 3 float
-        Local point the content's coordinates are relative to (the leaf's translation).
+        Tileset-frame point the content's coordinates are relative to (the leaf's
+        translation).
     error : float
         Size (box diagonal) of the largest feature: the geometric error of drawing
         nothing in this tile's place.
