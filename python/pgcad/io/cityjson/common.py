@@ -87,8 +87,24 @@ def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]
             key = key * span[j] + d[:, j]
         _, first, inv = np.unique(key, return_index=True, return_inverse=True)
         return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
-    _, first, inv = np.unique(q, axis=0, return_index=True, return_inverse=True)
-    return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
+    # A stable lexicographic sort (the same ids as np.unique(axis=0), a few times faster);
+    # leading columns packed into one key while they fit.
+    d = q - lo
+    keys = [d[:, 0].copy()]
+    width = float(span[0])
+    for j in range(1, q.shape[1]):
+        if width * float(span[j]) < 2.0**62:
+            keys[-1] = keys[-1] * span[j] + d[:, j]
+            width *= float(span[j])
+        else:
+            keys.append(d[:, j].copy())
+            width = float(span[j])
+    order = np.lexsort(keys[::-1])
+    s = np.stack([k[order] for k in keys], axis=1)
+    new = np.r_[True, np.any(s[1:] != s[:-1], axis=1)]
+    inv = np.empty(len(q), dtype=np.int64)
+    inv[order] = np.cumsum(new) - 1
+    return order[new].astype(np.int64), inv
 
 
 def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
