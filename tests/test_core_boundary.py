@@ -71,11 +71,15 @@ CALLS: dict[str, tuple[Any, ...]] = {
         EDGES,
     ),
     "piecewise_linear": (f64(0.5), i64(0), f64(0, 1), f64(0, 2), 2),
+    "fixed_lines": (f64(1, 2, 3), 3, 6, "v "),
+    "index_records": ("f ", i64(0, 3), [i64(1, 2, 3), i64(), i64(7, 7, 7)], ["g a"], i64(0)),
+    "json_int_lists": (i64(0, 1, 2, -1), [i64(0, 2, 4), i64(0, 2)]),
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
 # allowed (per-item status), "o" CSR offsets, "i" index array, "v" int values, "n" size,
-# "x" a float scalar
+# "x" a float scalar, "s" a str, "S" a list of str, "I" a list of int arrays, "O" a list
+# of CSR offsets
 KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "triangulate_batch": (("coords", "f"), ("ring_offsets", "o"), ("poly_offsets", "o")),
     "triangulate_batch_3d": (
@@ -126,6 +130,15 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("edge_corners", "i"),
     ),
     "piecewise_linear": (("t", "f"), ("row", "i"), ("knots", "f"), ("values", "f"), ("m", "n")),
+    "fixed_lines": (("values", "f"), ("ncols", "n"), ("decimals", "n"), ("prefix", "s")),
+    "index_records": (
+        ("prefix", "s"),
+        ("offsets", "o"),
+        ("fields", "I"),
+        ("heads", "S"),
+        ("head_at", "i"),
+    ),
+    "json_int_lists": (("values", "v"), ("levels", "O")),
 }
 
 ARRAY_KINDS = {"f", "f*", "o", "i", "v"}
@@ -209,6 +222,7 @@ MAY_BE_EMPTY = {
     ("nearest_segments", "points"),
     ("roof_edge_kinds", "edge_corners"),
     ("unique_first", "ids"),
+    ("fixed_lines", "values"),
 }
 
 
@@ -314,6 +328,31 @@ def test_nan_where_it_is_a_per_item_status() -> None:
     assert seg.tolist() == [-1] and np.isinf(dist[0])
 
 
+def test_text_encoders_list_and_value_arguments() -> None:
+    # lists of arrays: each element is checked like an array argument
+    fields = CALLS["index_records"][2]
+    bad_2d = [np.stack([fields[0], fields[0]]), *fields[1:]]
+    refuses("index_records", replaced("index_records", 2, bad_2d), "fields")
+    as_float = [fields[0].astype(F)]
+    refuses("index_records", replaced("index_records", 2, as_float), "fields", TypeError)
+    refuses("index_records", replaced("index_records", 2, [fields[0], i64(1, 2)]), "fields")
+    refuses("index_records", replaced("index_records", 2, [i64(1, 2)]), "offsets")
+    refuses("index_records", replaced("index_records", 2, []), "fields")
+    refuses("index_records", replaced("index_records", 4, i64(0, 0)), "head_at")
+    levels = CALLS["json_int_lists"][1]
+    refuses("json_int_lists", replaced("json_int_lists", 1, [levels[0].reshape(1, -1)]), "levels")
+    refuses("json_int_lists", replaced("json_int_lists", 1, [levels[0] + 1]), "levels")
+    refuses("json_int_lists", replaced("json_int_lists", 1, [i64(0, 4)] * 17), "levels")
+    refuses("json_int_lists", replaced("json_int_lists", 1, [f64(0, 4)]), "levels", TypeError)
+    refuses("fixed_lines", replaced("fixed_lines", 1, 2), "values")  # 3 values, 2 per row
+    refuses("fixed_lines", replaced("fixed_lines", 1, 0), "ncols")
+    refuses("fixed_lines", replaced("fixed_lines", 2, 18), "decimals")
+    # the valid calls' results
+    assert call("fixed_lines", CALLS["fixed_lines"]) == b"v 1.000000 2.000000 3.000000\n"
+    assert call("index_records", CALLS["index_records"]) == b"g a\nf 1//7 2//7 3//7\n"
+    assert call("json_int_lists", CALLS["json_int_lists"]) == [b"[[0,1],[2,null]]"]
+
+
 def test_osm_reader_arguments(tmp_path: Any) -> None:
     missing = str(tmp_path / "missing.osm.pbf")
     with pytest.raises(OSError, match=r"missing\.osm\.pbf"):
@@ -373,6 +412,12 @@ def _array(kind: str) -> st.SearchStrategy[np.ndarray]:
 
 
 def _arg(kind: str) -> st.SearchStrategy[Any]:
+    if kind == "s":
+        return st.text(max_size=4)
+    if kind == "S":
+        return st.lists(st.text(max_size=3), max_size=3)
+    if kind in ("I", "O"):
+        return st.lists(_array("i"), max_size=4)
     if kind == "n":
         return st.one_of(st.integers(-2, 20), st.sampled_from([2**40, 2**64]))
     if kind == "x":
