@@ -219,12 +219,20 @@ def local_ids(
     ([1, 0, 0, 1], [0, 2, 4], [2, 5, 5, 7])
     """
     n_feat = int(feature.max()) + 1 if len(feature) else 0
-    key = feature * max(n_vertices, 1) + vids
-    uk, inv = np.unique(key, return_inverse=True)
-    kf = uk // max(n_vertices, 1)
+    nv = max(n_vertices, 1)
+    key = feature * nv + vids
+    # np.unique(return_inverse=True) by hand: a stable sort (timsort runs: the corners
+    # come object after object) is about twice as fast on these keys
+    order = np.argsort(key, kind="stable")
+    sk = key[order]
+    new = np.r_[True, sk[1:] != sk[:-1]] if len(sk) else np.zeros(0, dtype=bool)
+    inv = np.empty(len(key), dtype=np.int64)
+    inv[order] = np.cumsum(new) - 1
+    uk = sk[new]
+    kf = uk // nv
     start = np.searchsorted(kf, np.arange(n_feat + 1))
     local = np.arange(len(uk)) - start[kf]
-    return local[inv.reshape(-1)], start.astype(np.int64), uk % max(n_vertices, 1)
+    return local[inv], start.astype(np.int64), uk % nv
 
 
 def vertex_texts(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: int) -> list[Any]:
