@@ -316,11 +316,3 @@ def nest_values(
     if kind == "Solid":
         return nested[0] if nested else []
     return nested
-
-
-def count_surfaces(boundaries: Any, kind: str) -> int:
-    if kind in ("MultiSurface", "CompositeSurface"):
-        return len(boundaries)
-    if kind == "Solid":
-        return sum(len(s) for s in boundaries)
-    return sum(len(s) for solid in boundaries for s in solid)
