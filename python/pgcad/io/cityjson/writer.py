@@ -298,6 +298,8 @@ def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
     """The CityJSONSeq feature of every object: the root it descends from (roots
     numbered in order), or None when the hierarchy is not a forest (an object with
     several parents, or not reached from a root), left to :func:`_sequence`."""
+    if not any(o.parents or o.children for o in objs):  # flat: one object per feature
+        return np.arange(len(objs), dtype=np.int64)
     index = {o.id: k for k, o in enumerate(objs)}
     feature = np.full(len(objs), -1, dtype=np.int64)
     n = 0
@@ -336,22 +338,23 @@ def _sequence_local(
     for root, o in objects.items():
         if "parents" in o:
             continue
+        rj = od(root)
         if "children" in o:
             ids, k = [root], 0
             while k < len(ids):
                 ids.extend(c for c in objects[ids[k]].get("children", ()) if c in objects)
                 k += 1
-            members = {i: objects[i] for i in ids}
+            members = od({i: objects[i] for i in ids})
         else:
-            members = {root: o}
+            members = b"".join((b"{", rj, b":", od(o), b"}"))
         # the bytes orjson writes for the feature's dict, without building it
         lines.append(
             b"".join(
                 (
                     b'{"type":"CityJSONFeature","id":',
-                    od(root),
+                    rj,
                     b',"CityObjects":',
-                    od(members),
+                    members,
                     b',"vertices":',
                     vtexts[feat_of[index[root]]],
                     tail,
