@@ -101,7 +101,6 @@ class ShapeList:
         obj._idx = np.asarray(indices, dtype=np.int64)
         return obj
 
-
     @classmethod
     def of_type_range(cls, model: Model, shape_type: int, start: int, stop: int) -> ShapeList:
         """The stored shapes ``start:stop`` of one type (used by operations).

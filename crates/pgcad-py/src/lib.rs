@@ -15,6 +15,7 @@ mod rings;
 mod roofs;
 mod skeleton;
 mod spatial;
+mod text;
 
 use convert::{offsets, run, size, slice, usize_array, Arr};
 
@@ -162,5 +163,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skeleton::register(m)?;
     spatial::register(m)?;
     osm::register(m)?;
+    text::register(m)?;
     Ok(())
 }

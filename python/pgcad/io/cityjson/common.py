@@ -4,10 +4,13 @@
 
 from __future__ import annotations
 
+import functools
+import gc
 import importlib
 import json
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import Any, ParamSpec, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +25,40 @@ _orjson: Any = importlib.import_module("orjson")  # a dependency: fast, one nest
 
 #: The shape-type codes as plain ints (the model's arrays are indexed by them).
 VERTEX, EDGE, WIRE, FACE, SHELL, SOLID, COMPOUND = (int(t) for t in ShapeType)
+
+
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
+
+
+def gc_paused(fn: Callable[_P, _R]) -> Callable[_P, _R]:
+    """``fn`` run with Python's cyclic garbage collector paused (restored after).
+
+    The writer builds a few small dicts and lists per object, none of them cyclic; with
+    10^5 objects alive the collector would otherwise rescan them again and again (a
+    quarter of the writer's time at 10^5 objects). Reference counting still frees
+    everything as usual.
+
+    Examples
+    --------
+    >>> @gc_paused
+    ... def f() -> bool:
+    ...     return gc.isenabled()
+    >>> f(), gc.isenabled()
+    (False, True)
+    """
+
+    @functools.wraps(fn)
+    def run(*args: _P.args, **kwargs: _P.kwargs) -> _R:
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            if was:
+                gc.enable()
+
+    return run
 
 
 def json_safe(v: Any) -> Any:
@@ -50,8 +87,24 @@ def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]
             key = key * span[j] + d[:, j]
         _, first, inv = np.unique(key, return_index=True, return_inverse=True)
         return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
-    _, first, inv = np.unique(q, axis=0, return_index=True, return_inverse=True)
-    return first.astype(np.int64), inv.reshape(-1).astype(np.int64)
+    # A stable lexicographic sort (the same ids as np.unique(axis=0), a few times faster);
+    # leading columns packed into one key while they fit.
+    d = q - lo
+    keys = [d[:, 0].copy()]
+    width = float(span[0])
+    for j in range(1, q.shape[1]):
+        if width * float(span[j]) < 2.0**62:
+            keys[-1] = keys[-1] * span[j] + d[:, j]
+            width *= float(span[j])
+        else:
+            keys.append(d[:, j].copy())
+            width = float(span[j])
+    order = np.lexsort(keys[::-1])
+    s = np.stack([k[order] for k in keys], axis=1)
+    new = np.r_[True, np.any(s[1:] != s[:-1], axis=1)]
+    inv = np.empty(len(q), dtype=np.int64)
+    inv[order] = np.cumsum(new) - 1
+    return order[new].astype(np.int64), inv
 
 
 def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
@@ -60,9 +113,15 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
     if not len(faces):
         return np.zeros(len(shells), dtype=bool)
     verts, ring_len, ring_face, _ = face_corners(m, faces)
-    p = m.pos.view()[verts]
+    # Quantize each vertex used once (not each corner): a mark array over vertex ids.
+    mark = np.zeros(m.count(VERTEX), dtype=bool)
+    mark[verts] = True
+    used = np.flatnonzero(mark)
+    slot = np.cumsum(mark) - 1
+    p = m.pos.view()[used]
     scale = max(float(np.abs(p).max()), 1.0)
-    _, ids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    _, vids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    ids = vids[slot[verts]]
     a, b = ids, ids[ring_next(ring_len)]
     cs = owner[np.repeat(ring_face, ring_len)]
     n = int(ids.max()) + 1
@@ -77,9 +136,11 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 
 def dumps(doc: Any, indent: int | None) -> bytes:
-    """JSON bytes (orjson unless an indent is asked for)."""
+    """JSON bytes (orjson unless an indent is asked for; ``orjson.Fragment`` texts
+    are re-read for an indented document)."""
     if not indent:
         return bytes(_orjson.dumps(doc))
+    doc = _orjson.loads(_orjson.dumps(doc))
     text = json.dumps(doc, indent=indent, separators=None if indent else (",", ":"))
     return text.encode("utf-8")
 
