@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import operator
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,7 +28,7 @@ from pgcad.labels.columns import (
     raw_values,
     sparse_columns,
 )
-from pgcad.labels.entries import ShapeLabelEntries
+from pgcad.labels.entries import LabelEntries, ShapeLabelEntries
 from pgcad.labels.shape_index import OwnerIndex, ShapeRows
 from pgcad.labels.values import Label, LabelValue, check_key, normalize_value, value_kind
 
@@ -507,8 +507,6 @@ class LabelStore:
         >>> e.keys, e.pos.tolist(), e.key.tolist(), e.val.tolist()
         (['Kind', 'Level'], [0, 0, 1], [0, 1, 0], ['post', 2, 'rail'])
         """
-        types = np.asarray(types)
-        idx = np.asarray(idx, dtype=np.int64)
         keymap: dict[str, int] = {}
         pos_p: list[NDArray[np.int64]] = []
         seq_p: list[NDArray[np.int64]] = []
@@ -517,32 +515,22 @@ class LabelStore:
         val_p: list[NDArray[np.object_]] = []
         tok_p: list[NDArray[np.object_]] = []
         n_labels = 0
-        for t in np.unique(types).tolist():
-            sel = np.flatnonzero(types == t)
-            sub = idx[sel]
-            for b in self.of_type(int(t)):
-                if b.n == 0 or not b.cols:
-                    continue
-                hit, rows = b.hits(sub)
-                if not len(rows):
-                    continue
-                e, rr = b.entries()
-                rr = rows if rr is None else rr[rows]
-                gkey = np.array([keymap.setdefault(k, len(keymap)) for k in e.keys], np.int64)
-                ent, owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
-                # a label without any present value keeps a placeholder entry
-                empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
-                seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
-                lab = n_labels + np.arange(len(rows), dtype=np.int64)
-                n_labels += len(rows)
-                owner = np.concatenate([owner, empty])
-                pos_p.append(sel[hit][owner])
-                seq_p.append(np.asarray(seq, dtype=np.int64)[owner])
-                lab_p.append(lab[owner])
-                key_p.append(np.concatenate([gkey[e.col[ent]], np.full(len(empty), -1)]))
-                pad = np.full(len(empty), None, dtype=object)
-                val_p.append(np.concatenate([e.val[ent], pad]))
-                tok_p.append(np.concatenate([e.tok[ent], pad]))
+        for sel, hit, rows, b, e, rr in self._hit_entries(types, idx):
+            gkey = np.array([keymap.setdefault(k, len(keymap)) for k in e.keys], np.int64)
+            ent, owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+            # a label without any present value keeps a placeholder entry
+            empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
+            seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
+            lab = n_labels + np.arange(len(rows), dtype=np.int64)
+            n_labels += len(rows)
+            owner = np.concatenate([owner, empty])
+            pos_p.append(sel[hit][owner])
+            seq_p.append(np.asarray(seq, dtype=np.int64)[owner])
+            lab_p.append(lab[owner])
+            key_p.append(np.concatenate([gkey[e.col[ent]], np.full(len(empty), -1)]))
+            pad = np.full(len(empty), None, dtype=object)
+            val_p.append(np.concatenate([e.val[ent], pad]))
+            tok_p.append(np.concatenate([e.tok[ent], pad]))
         if not pos_p:
             z, o = np.zeros(0, np.int64), np.zeros(0, object)
             return ShapeLabelEntries(len(idx), [], z, z, z, o, o)
@@ -574,22 +562,40 @@ class LabelStore:
         >>> m.labels.keys_of(np.array([0], np.int8), np.array([0]))
         ['Kind']
         """
+        found: set[str] = set()
+        for _sel, _hit, _rows, _b, e, rr in self._hit_entries(types, idx):
+            ent, _owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+            found.update(e.keys[c] for c in np.unique(e.col[ent]).tolist())
+        return sorted(found)
+
+    def _hit_entries(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64]
+    ) -> Iterator[
+        tuple[
+            NDArray[np.int64],
+            NDArray[np.int64],
+            NDArray[np.int64],
+            LabelBatch,
+            LabelEntries,
+            NDArray[np.int64],
+        ]
+    ]:
+        """Per label batch holding any of the shapes ``(types, idx)``: the positions
+        ``sel`` of the shapes of the batch's type, the hits ``hit`` among them and their
+        rows, the batch, its long-form entries and the rows of those entries."""
         types = np.asarray(types)
         idx = np.asarray(idx, dtype=np.int64)
-        found: set[str] = set()
         for t in np.unique(types).tolist():
-            sub = idx[types == t]
+            sel = np.flatnonzero(types == t)
+            sub = idx[sel]
             for b in self.of_type(int(t)):
                 if b.n == 0 or not b.cols:
                     continue
-                _hit, rows = b.hits(sub)
+                hit, rows = b.hits(sub)
                 if not len(rows):
                     continue
                 e, rr = b.entries()
-                rr = rows if rr is None else rr[rows]
-                ent, _owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
-                found.update(e.keys[c] for c in np.unique(e.col[ent]).tolist())
-        return sorted(found)
+                yield sel, hit, rows, b, e, (rows if rr is None else rr[rows])
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape.
