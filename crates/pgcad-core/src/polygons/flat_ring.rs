@@ -32,12 +32,12 @@ pub struct FlatRing {
 /// Returns `Some` for a valid horizontal ring with nothing to repair, `None` when the
 /// general path must decide (see the module documentation). Never panics.
 pub fn check_flat_ring(pts: &[[f64; 3]]) -> Option<FlatRing> {
-    check_flat_ring_sized(pts, None)
+    check_flat_ring_sized(pts, None).map(|(r, _)| r)
 }
 
 /// [`check_flat_ring`] with the duplicate tolerance taken from `size` (the outer ring's
-/// size, for a hole) instead of the ring's own extent.
-fn check_flat_ring_sized(pts: &[[f64; 3]], size: Option<f64>) -> Option<FlatRing> {
+/// size, for a hole) instead of the ring's own extent; also returns that own extent.
+fn check_flat_ring_sized(pts: &[[f64; 3]], size: Option<f64>) -> Option<(FlatRing, f64)> {
     let n = pts.len();
     let first = pts.first()?;
     if n < 3 {
@@ -124,11 +124,14 @@ fn check_flat_ring_sized(pts: &[[f64; 3]], size: Option<f64>) -> Option<FlatRing
         return None;
     }
     let w = 3.0 * sz;
-    Some(FlatRing {
-        nz,
-        area,
-        centroid: [x0 + cx / w, y0 + cy / w, z],
-    })
+    Some((
+        FlatRing {
+            nz,
+            area,
+            centroid: [x0 + cx / w, y0 + cy / w, z],
+        },
+        own,
+    ))
 }
 
 /// A valid horizontal face with holes: the normal, area (holes subtracted), centroid and,
@@ -163,18 +166,7 @@ pub fn check_flat_face(rings: &[Vec<[f64; 3]>]) -> Option<FlatFace> {
         return None;
     }
     let z0 = outer.first()?[2];
-    let o = check_flat_ring(outer)?;
-    let (xlo, xhi) = outer
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p[0]), hi.max(p[0]))
-        });
-    let (ylo, yhi) = outer
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p[1]), hi.max(p[1]))
-        });
-    let size = (xhi - xlo).max(yhi - ylo).max(0.0);
+    let (o, size) = check_flat_ring_sized(outer, None)?;
     for h in &rings[1..] {
         if h.first()?[2] != z0 {
             return None;
