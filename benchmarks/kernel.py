@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import subprocess
 import sys
 import time
@@ -97,17 +98,24 @@ def _interleaved(fns: dict, n: int = 200, trials: int = 25) -> dict:
     return best
 
 
+#: The per-shape rings (plain floats), shared by the timed and the counted parts.
+RINGS = {
+    "HEX": [
+        (10 * math.cos(k * math.pi / 3) + 3, 10 * math.sin(k * math.pi / 3) + 1) for k in range(6)
+    ],
+    "LSHAPE": [(0.0, 0.0), (10.0, 0.0), (10.0, 4.0), (4.0, 4.0), (4.0, 9.0), (0.0, 9.0)],
+    "OUTER": [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)],
+    "HOLE": [(4.0, 4.0), (6.0, 4.0), (6.0, 6.0), (4.0, 6.0)],
+}
+
+
 def per_shape() -> None:
     import shapely
 
     import pgcad
     from pgcad import Face, Vertex, Wire
 
-    a = np.linspace(0, 2 * np.pi, 6, endpoint=False)
-    hexagon = [(10 * np.cos(t) + 3, 10 * np.sin(t) + 1) for t in a.tolist()]
-    lshape = [(0.0, 0.0), (10.0, 0.0), (10.0, 4.0), (4.0, 4.0), (4.0, 9.0), (0.0, 9.0)]
-    outer = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]
-    hole = [(4.0, 4.0), (6.0, 4.0), (6.0, 6.0), (4.0, 6.0)]
+    hexagon, lshape, outer, hole = (RINGS[k] for k in ("HEX", "LSHAPE", "OUTER", "HOLE"))
 
     def face(ring):  # type: ignore[no-untyped-def]
         return lambda: Face(Wire([Vertex(x, y, 0.0) for x, y in ring], closed=True))
@@ -307,13 +315,9 @@ _CASES = {
 }
 
 _SETUP = """
-import math, sys, shapely, pgcad
+import sys, shapely, pgcad
 from pgcad import Face, Vertex, Wire
-HEX = [(10 * math.cos(t) + 3, 10 * math.sin(t) + 1) for t in
-       [k * math.pi / 3 for k in range(6)]]
-LSHAPE = [(0.0, 0.0), (10.0, 0.0), (10.0, 4.0), (4.0, 4.0), (4.0, 9.0), (0.0, 9.0)]
-OUTER = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]
-HOLE = [(4.0, 4.0), (6.0, 4.0), (6.0, 6.0), (4.0, 6.0)]
+{rings}
 with pgcad.Model():
     for _ in range(int(sys.argv[1])):
         {case}
@@ -328,10 +332,12 @@ def instructions(n: int = 3000) -> None:
         print("instructions: skipped (valgrind is not installed)")
         return
 
+    rings = "\n".join(f"{name} = {ring!r}" for name, ring in RINGS.items())
+
     def count(case: str, k: int) -> int:
         out = subprocess.run(
             ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
-             "-c", _SETUP.format(case=case), str(k)],
+             "-c", _SETUP.format(case=case, rings=rings), str(k)],
             capture_output=True, text=True, check=True,
         )  # fmt: skip
         return int(re.search(r"Collected : (\d+)", out.stderr).group(1))  # type: ignore[union-attr]
