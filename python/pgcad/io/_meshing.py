@@ -383,7 +383,8 @@ def collect(
     ustart = ustart_col[faces] if len(ustart_col) >= model.count(_FACE) else np.full(k, -1)
     textured = any(m.texture is not None for m in materials)
     if (ustart >= 0).any() or textured:
-        uv = _corner_uvs(model, faces, mesh, ustart, cface_off)
+        has_tex = np.array([m.texture is not None for m in materials], dtype=bool)
+        uv = _corner_uvs(model, faces, mesh, ustart, cface_off, has_tex[fmat_c])
     return ExportMesh(
         model=model,
         node_ids=node_ids,
@@ -417,8 +418,12 @@ def _corner_uvs(
     mesh: TriangleMesh,
     ustart: NDArray[np.int64],
     cface_off: NDArray[np.int64],
+    textured: NDArray[np.bool_],
 ) -> NDArray[np.float64]:
-    """Stored UVs per corner; faces without UVs get planar ones (metres in the face plane)."""
+    """Stored UVs per corner; faces without UVs get planar ones (metres in the face
+    plane) when their material has a texture (``textured``, per face), else (0, 0): no
+    texture reads them, so the face scopes of, say, thousands of plain window frames are
+    not computed."""
     cf = mesh.corner_face
     k_in_face = np.arange(len(cf)) - cface_off[cf]
     us = ustart[cf]
@@ -432,11 +437,13 @@ def _corner_uvs(
     if not has.all():
         from pgcad.geometry import face_scope
 
-        missing = np.flatnonzero(ustart < 0)
+        missing = np.flatnonzero((ustart < 0) & textured)
+        if not len(missing):
+            return uv
         origin, axes, _size = face_scope(model, faces[missing])
         slot = np.full(len(faces), -1, dtype=np.int64)
         slot[missing] = np.arange(len(missing))
-        c = np.flatnonzero(~has)
+        c = np.flatnonzero(~has & textured[cf])
         s = slot[cf[c]]
         d = mesh.vertices[c] - origin[s]
         uv[c, 0] = np.einsum("ij,ij->i", d, axes[s, 0])
