@@ -397,6 +397,10 @@ def csr_gather(
     ([20, 21, 22, 10, 11], [0, 0, 0, 1, 1])
     """
     rows = np.asarray(rows, dtype=np.int64)
+    if values.dtype == np.int64 and values.ndim == 1 and offsets.dtype == np.int64:
+        from pgcad import _core  # one pass; reads only the offsets of ``rows``
+
+        return _core.csr_gather(offsets, values, rows)
     starts = offsets[rows]
     lengths = offsets[rows + 1] - starts
     total = int(lengths.sum())

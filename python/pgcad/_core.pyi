@@ -85,6 +85,21 @@ def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
     Memory is proportional to ``ids`` whatever ``bound`` is (sparse ids are sorted).
     """
 
+def csr_gather(
+    offsets: NDArray[np.int64], values: NDArray[np.int64], rows: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The CSR rows ``rows`` concatenated, and per value the position of its row in
+    ``rows``; only the gathered rows' offsets are read and checked."""
+
+def face_rings(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    faces: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The ring corners of ``faces``: ``(verts, ring_lengths, ring_face, ring_number)``."""
+
 def plane_coords(
     pos: NDArray[np.float64],
     verts: NDArray[np.int64],

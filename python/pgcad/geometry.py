@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather, hash_columns, offsets_from_lengths, unique_first
+from pgcad._arrays import csr_gather, hash_columns, unique_first
 from pgcad.errors import GeometryError
 from pgcad.shell_edges import SMALL_FACES, components_small, shell_closed_small
 
@@ -108,13 +108,15 @@ def face_corners(
     >>> verts.tolist() == [v.index for v in sq], ring_lengths.tolist(), ring_number.tolist()
     (True, [4], [0])
     """
-    wires, ring_face = csr_gather(model.f_woff.view(), model.f_w.view(), faces)
-    woff = model.w_voff.view()
-    ring_lengths = woff[wires + 1] - woff[wires]
-    verts, _ = csr_gather(woff, model.w_v.view(), wires)
-    foff = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
-    ring_number = np.arange(len(wires)) - np.repeat(foff[:-1], np.diff(foff))
-    return verts, ring_lengths, ring_face, ring_number
+    from pgcad import _core  # faces -> wires -> vertices in one pass
+
+    return _core.face_rings(
+        model.f_woff.view(),
+        model.f_w.view(),
+        model.w_voff.view(),
+        model.w_v.view(),
+        np.asarray(faces, dtype=np.int64),
+    )
 
 
 def face_geometry(

@@ -10,6 +10,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
 mod convert;
+mod csr;
 mod osm;
 mod rings;
 mod roofs;
@@ -154,6 +155,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(triangulate_batch_3d, m)?)?;
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
+    m.add_function(wrap_pyfunction!(csr::csr_gather, m)?)?;
+    m.add_function(wrap_pyfunction!(csr::face_rings, m)?)?;
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(frame_points, m)?)?;
