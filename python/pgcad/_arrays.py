@@ -26,7 +26,9 @@ __all__ = [
 class Column:
     """An append-only numpy column with amortised O(1) growth.
 
-    Bulk appends (:meth:`extend`) copy into a numpy buffer that grows by half its size;
+    Bulk appends (:meth:`extend`) copy into a numpy buffer that doubles when full (the
+    capacity beyond the rows is never written, so the operating system does not back it
+    with memory: doubling halves the copies of growing by half at no resident cost);
     single rows (:meth:`append`, :meth:`append_many`) go to a Python list first and are
     moved into the buffer in one copy at the next read, so building shapes one at a time
     costs a list append per row, not a numpy call.
@@ -76,7 +78,7 @@ class Column:
         start = self._n
         need = start + k
         if need > self._buf.shape[0]:
-            cap = max(need, self._buf.shape[0] + self._buf.shape[0] // 2)
+            cap = max(need, 2 * self._buf.shape[0])
             new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[:start] = self._buf[:start]
             self._buf = new

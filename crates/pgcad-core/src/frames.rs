@@ -88,6 +88,30 @@ pub fn frame_points(local: &[f64], group: &[i64], frames: &[f64]) -> Result<Vec<
     Ok(out)
 }
 
+/// Every point of `points` (`(c, 3)`) in every frame of `frames` (`(k, 12)`: origin,
+/// then the images of the x, y and z axes): `k * c` points, copy after copy, point `j`
+/// of copy `i` at `o_i + p_j.x x_i + p_j.y y_i + p_j.z z_i` (an affine map per copy:
+/// the placement of `k` copies of an asset, without tiling its points `k` times).
+///
+/// # Errors
+/// [`CoreError`](crate::error::CoreError) naming `points` or `frames` when their
+/// length is not a multiple of 3 / 12 or a value is not finite.
+pub fn copies_in_frames(points: &[f64], frames: &[f64]) -> Result<Vec<f64>> {
+    let c = validate::tuples("points", points.len(), 3)?;
+    let k = validate::tuples("frames", frames.len(), 12)?;
+    validate::finite("points", points)?;
+    validate::finite("frames", frames)?;
+    let mut out = Vec::with_capacity(3 * c * k);
+    for f in frames.chunks_exact(12) {
+        for p in points.chunks_exact(3) {
+            for a in 0..3 {
+                out.push(f[a] + p[0] * f[3 + a] + p[1] * f[6 + a] + p[2] * f[9 + a]);
+            }
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,5 +172,31 @@ mod tests {
         assert_eq!(e.arg(), "group");
         let e = frame_points(&[f64::NAN, 0.0, 0.0], &[0], &[0.0; 12]).unwrap_err();
         assert_eq!(e.arg(), "local");
+    }
+
+    #[test]
+    fn copies_of_points_in_frames() {
+        let pts = [1.0, 0.0, 0.0, 0.0, 2.0, 3.0];
+        // copy 0: identity; copy 1: shifted by (10, 0, 0), x and y swapped
+        let frames = [
+            0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, //
+            10.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ];
+        let out = copies_in_frames(&pts, &frames).unwrap();
+        let want = [1.0, 0.0, 0.0, 0.0, 2.0, 3.0, 10.0, 1.0, 0.0, 12.0, 0.0, 3.0];
+        assert_eq!(out, want);
+        assert_eq!(
+            copies_in_frames(&pts[..4], &frames).unwrap_err().arg(),
+            "points"
+        );
+        assert_eq!(
+            copies_in_frames(&pts, &frames[..11]).unwrap_err().arg(),
+            "frames"
+        );
+        assert_eq!(
+            copies_in_frames(&[f64::NAN; 3], &frames).unwrap_err().arg(),
+            "points"
+        );
+        assert!(copies_in_frames(&pts, &[]).unwrap().is_empty());
     }
 }

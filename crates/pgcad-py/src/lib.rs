@@ -119,6 +119,22 @@ fn frame_points<'py>(
     Ok(w.into_pyarray_bound(py))
 }
 
+/// Every point of an asset placed by every frame (origin, x, y, z images), copy after
+/// copy, see `pgcad_core::frames::copies_in_frames`.
+#[pyfunction]
+fn copies_in_frames<'py>(
+    py: Python<'py>,
+    points: Arr<'py, f64>,
+    frames: Arr<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let points = slice(&points, "points")?;
+    let frames = slice(&frames, "frames")?;
+    let w = run(py, "copies_in_frames", || {
+        pgcad_core::frames::copies_in_frames(&points, &frames)
+    })?;
+    Ok(w.into_pyarray_bound(py))
+}
+
 type GeometryArrays<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -160,6 +176,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(frame_points, m)?)?;
+    m.add_function(wrap_pyfunction!(copies_in_frames, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_ring, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     roofs::register(m)?;

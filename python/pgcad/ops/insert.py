@@ -10,6 +10,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad.build import faces_from_rings
 from pgcad.copying import copy_shapes
 from pgcad.errors import GeometryError
@@ -255,7 +256,12 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     verts, ring_len, ring_face, _rn = face_corners(m, faces)
     P = m.pos.view()[verts]
     lin, shift = matrices[:, :3, :3], matrices[:, :3, 3]
-    Pk = np.matmul(P, lin.transpose(0, 2, 1)) + shift[:, None, :]
+    # copy i's frame: its origin, then the images of the x, y, z axes (lin's columns)
+    frames = np.concatenate([shift[:, None, :], lin.transpose(0, 2, 1)], axis=1)
+    Pk = _core.copies_in_frames(
+        np.ascontiguousarray(P, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
+    ).reshape(k, len(P), 3)
     flip = np.linalg.det(lin) < 0
     if flip.any():  # mirrored copies: reverse every ring so faces keep facing outwards
         start = np.repeat(np.cumsum(ring_len) - ring_len, ring_len)
