@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather
+from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.geometry import shell_volumes, shells_closed
 
 if TYPE_CHECKING:
@@ -73,27 +73,28 @@ def expand(
             t, i, o = _children(model, int(t[0]), i, target)
             owner = owner[o]
             continue
-        # Mixed kinds: gather per kind, then restore each item's place.
-        parts_t, parts_i, parts_o, parts_key = [], [], [], []
-        pos = np.arange(len(i))
+        # Mixed kinds: gather per kind, then scatter every child to its item's place
+        # (CSR offsets over the items in input order: no sort).
         keep = t == target
-        parts_t.append(t[keep])
-        parts_i.append(i[keep])
-        parts_o.append(owner[keep])
-        parts_key.append(np.stack([pos[keep], np.zeros(keep.sum(), np.int64)], axis=1))
-        for st in np.unique(t[higher]):
+        counts = keep.astype(np.int64)
+        parts = []
+        for st in np.unique(t[higher]).tolist():
             sel = np.flatnonzero(t == st)
-            ct, ci, rank_owner = _children(model, int(st), i[sel], target)
-            rank = np.arange(len(ci)) - np.searchsorted(rank_owner, rank_owner, side="left")
-            parts_t.append(ct)
-            parts_i.append(ci)
-            parts_o.append(owner[sel][rank_owner])
-            parts_key.append(np.stack([sel[rank_owner], rank], axis=1))
-        key = np.concatenate(parts_key)
-        order = np.lexsort((key[:, 1], key[:, 0]))
-        t = np.concatenate(parts_t)[order]
-        i = np.concatenate(parts_i)[order]
-        owner = np.concatenate(parts_o)[order]
+            ct, ci, row = _children(model, int(st), i[sel], target)
+            per_row = np.bincount(row, minlength=len(sel))
+            counts[sel] = per_row
+            parts.append((sel, ct, ci, row, offsets_from_lengths(per_row)[:-1]))
+        off = offsets_from_lengths(counts)
+        total = int(off[-1])
+        nt = np.empty(total, dtype=np.int8)
+        ni = np.empty(total, dtype=np.int64)
+        no = np.empty(total, dtype=np.int64)
+        k = np.flatnonzero(keep)
+        nt[off[k]], ni[off[k]], no[off[k]] = t[k], i[k], owner[k]
+        for sel, ct, ci, row, row_start in parts:
+            dest = off[sel][row] + (np.arange(len(ci)) - row_start[row])
+            nt[dest], ni[dest], no[dest] = ct, ci, owner[sel][row]
+        t, i, owner = nt, ni, no
 
 
 def _children(
