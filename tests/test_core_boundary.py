@@ -51,6 +51,9 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "unique_first": (i64(3, 1, 3), 4),
     "plane_coords": (SQ3, i64(0, 1, 2, 3), i64(0, 4), f64(0, 0, 0, 1, 0, 0, 0, 1, 0)),
     "frame_points": (f64(1, 2, 3), i64(0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
+    "copies_in_frames": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
+    "csr_gather": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(1, 0)),
+    "face_rings": (i64(0, 1, 3), i64(0, 1, 2), i64(0, 3, 7, 10), np.arange(10, dtype=I), i64(1, 0)),
     "polygon_geometry": (SQ3, i64(0, 1, 2, 3), i64(0, 4), i64(0, 1)),
     "skeleton_batch": (SQ2, i64(0, 4), i64(0, 1), f64(1, 1, 1, 1)),
     "nearest_segments": (f64(0, 0), f64(1, 0), f64(0.5, 1), 2.0),
@@ -77,7 +80,8 @@ CALLS: dict[str, tuple[Any, ...]] = {
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
-# allowed (per-item status), "o" CSR offsets, "i" index array, "v" int values, "n" size,
+# allowed (per-item status), "o" CSR offsets, "g" CSR offsets read (and checked) only at
+# the rows gathered, "i" index array, "v" int values, "n" size,
 # "x" a float scalar, "s" a str, "S" a list of str, "I" a list of int arrays, "O" a list
 # of CSR offsets
 KINDS: dict[str, tuple[tuple[str, str], ...]] = {
@@ -91,6 +95,9 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "unique_first": (("ids", "i"), ("bound", "n")),
     "plane_coords": (("pos", "f"), ("verts", "i"), ("face_offsets", "o"), ("frames", "f")),
     "frame_points": (("local", "f"), ("group", "i"), ("frames", "f")),
+    "copies_in_frames": (("points", "f"), ("frames", "f")),
+    "csr_gather": (("offsets", "g"), ("values", "v"), ("rows", "i")),
+    "face_rings": (("f_woff", "g"), ("f_w", "i"), ("w_voff", "g"), ("w_v", "v"), ("faces", "i")),
     "polygon_geometry": (("pos", "f"), ("verts", "i"), ("ring_offsets", "o"), ("face_rings", "o")),
     "skeleton_batch": (
         ("coords", "f"),
@@ -141,7 +148,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "json_int_lists": (("values", "v"), ("levels", "O")),
 }
 
-ARRAY_KINDS = {"f", "f*", "o", "i", "v"}
+ARRAY_KINDS = {"f", "f*", "o", "g", "i", "v"}
 
 
 def call(name: str, args: tuple[Any, ...]) -> Any:
@@ -253,6 +260,10 @@ MAY_BE_EMPTY = {
     ("roof_edge_kinds", "edge_corners"),
     ("unique_first", "ids"),
     ("fixed_lines", "values"),
+    ("copies_in_frames", "points"),
+    ("copies_in_frames", "frames"),
+    ("csr_gather", "rows"),
+    ("face_rings", "faces"),
 }
 
 
@@ -294,6 +305,32 @@ def test_malformed_offsets_are_refused(case: tuple[str, int, str]) -> None:
         with pytest.raises(ValueError) as info:
             call(name, replaced(name, k, v.astype(I)))
         assert arg in str(info.value), (what, str(info.value))
+
+
+@pytest.mark.parametrize("case", cases({"g"}), ids=ids)
+def test_gathered_rows_with_malformed_offsets_are_refused(case: tuple[str, int, str]) -> None:
+    name, k, arg = case
+    o = CALLS[name][k]
+    bad = {
+        "negative": np.concatenate([[-1], o[1:]]),
+        "decreasing": np.concatenate([o[:1], [o[-1] + 5], o[1:]]),
+        "beyond the values": np.concatenate([o[:-1], [o[-1] + 1]]),
+        "huge": np.concatenate([o[:-1], [2**62]]),
+    }
+    for what, v in bad.items():
+        with pytest.raises(ValueError) as info:
+            call(name, replaced(name, k, v.astype(I)))
+        assert arg in str(info.value) or "rows" in str(info.value), (what, str(info.value))
+
+
+def test_gathers_read_only_the_rows_they_take() -> None:
+    # a malformed row that is not gathered is not read (no whole-model pass per call)
+    g, owner = call("csr_gather", (i64(0, 2, -7), i64(1, 2), i64(0, 0)))
+    assert g.tolist() == [1, 2, 1, 2] and owner.tolist() == [0, 0, 1, 1]
+    verts, ring_len, ring_face, ring_no = call("face_rings", CALLS["face_rings"])
+    assert verts.tolist() == [3, 4, 5, 6, 7, 8, 9, 0, 1, 2]
+    assert ring_len.tolist() == [4, 3, 3] and ring_face.tolist() == [0, 0, 1]
+    assert ring_no.tolist() == [0, 1, 0]
 
 
 @pytest.mark.parametrize("case", cases({"i"}), ids=ids)

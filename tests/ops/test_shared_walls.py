@@ -31,10 +31,29 @@ def test_terraced_row():
         # untouched walls are labelled exposed in place
         exposed = walls.labeled(Wall="Exposed")
         assert len(exposed) == 12 - 4
+        # every party wall lies whole on its neighbour's: labelled in place, so the
+        # walls are the originals and no shell is rebuilt
+        assert set(shared.indices.tolist()) <= set(walls.indices.tolist())
+        assert len(out.of_type(T.SHELL).labeled(Operation="Party")) == 0
+        assert all(s.is_closed for s in shells)
+        assert sorted(shells.volumes.tolist()) == pytest.approx([324.0] * 3)
+
+
+def test_wall_covered_whole_is_labelled_in_place_its_neighbour_split():
+    with pgcad.Model():
+        # the small house's wall at x = 6 lies whole on the big house's
+        shells, walls = _row([shapely.box(0, 0, 6, 9), shapely.box(6, 2, 10, 6)])
+        out = SharedWalls("Party", walls).set_value(0.05).apply()
+        shared = out.labeled(Wall="Shared")
+        assert sorted(shared.areas.tolist()) == pytest.approx([24.0, 24.0])
+        small_wall = walls.indices[(walls.label_values("Wall") == "Shared")]
+        assert len(small_wall) == 1  # the original wall, labelled in place
+        assert shared.label_values("Neighbor").tolist().count(shells.indices[0]) == 1
         rebuilt = out.of_type(T.SHELL).labeled(Operation="Party")
-        assert len(rebuilt) == 3
-        assert all(s.is_closed for s in rebuilt)
-        assert sorted(rebuilt.volumes.tolist()) == pytest.approx([324.0] * 3)
+        assert len(rebuilt) == 1 and rebuilt.first.is_closed  # only the big house
+        assert rebuilt.volumes.tolist() == pytest.approx([6 * 9 * 6.0])
+        pieces = (out - walls).labeled(Wall="Exposed")
+        assert sorted(pieces.areas.tolist()) == pytest.approx([12.0, 18.0])
 
 
 def test_partial_overlap_and_heights():

@@ -30,7 +30,9 @@ class SharedWalls(Operation):
     neighbour's wall (``Wall="Shared"``, ``Neighbor=<id of the other building>``) and the
     rest (``Wall="Exposed"``); a wall of a closed shell rebuilds that shell with its
     pieces (see :mod:`pgcad.ops.rebuild`). Walls that share nothing are labelled
-    ``Wall="Exposed"`` in place (no new geometry) and returned among the originals.
+    ``Wall="Exposed"`` in place, and walls lying whole on one neighbour's wall
+    ``Wall="Shared"`` (with ``Neighbor``) in place: no new geometry, their shells are not
+    rebuilt, and they are returned among the originals.
     Non-vertical faces are ignored.
 
     The building of a wall is the value of the label ``by`` (e.g. ``"osm_id"``) when
@@ -48,8 +50,10 @@ class SharedWalls(Operation):
     >>> shared = out.labeled(Wall="Shared")
     >>> len(shared), sorted(shared.areas.tolist())
     (2, [12.0, 12.0])
+    >>> # the small box's wall lies whole on the big one's: labelled in place, only the
+    >>> # big box is rebuilt with its wall split
     >>> [s.is_closed for s in out.of_type(ShapeType.SHELL).labeled(Operation="Party")]
-    [True, True]
+    [True]
     """
 
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
@@ -104,6 +108,26 @@ class SharedWalls(Operation):
             got_nb.append(ib[sel][hit])
             rest[a_[hit]] = shapely.difference(rest[a_[hit]], proj[hit])
         shared_src = np.concatenate(got_src) if got_src else np.zeros(0, np.int64)
+        shared_nb = np.concatenate(got_nb) if got_nb else np.zeros(0, np.int64)
+        # a wall lying whole on one neighbour's wall is labelled in place: no pieces, and
+        # its shell is not rebuilt (the common party wall of two equal row houses)
+        n_got = np.bincount(shared_src, minlength=len(walls))
+        whole = (n_got == 1) & (shapely.area(rest) <= 1e-9)
+        in_place = whole[shared_src]
+        if in_place.any():
+            w_idx = shared_src[in_place]
+            order_w = np.argsort(walls[w_idx], kind="stable")
+            m.labels.add_batch(
+                int(ShapeType.FACE),
+                walls[w_idx][order_w],
+                {**lab, "Wall": "Shared",
+                 "Neighbor": np.asarray(bid, dtype=object)[shared_nb[in_place]][order_w]},
+            )  # fmt: skip
+            keep_p = ~in_place
+            got_p = [np.concatenate(got_p)[keep_p]]
+            got_src = [shared_src[keep_p]]
+            got_nb = [shared_nb[keep_p]]
+            shared_src = got_src[0]
         split = np.zeros(len(walls), dtype=bool)
         split[shared_src] = True
         left = np.flatnonzero(split)
@@ -123,7 +147,7 @@ class SharedWalls(Operation):
         out_nb = nb_all[nb_idx[o]]
         out_nb[~out_shared] = None
         FACE = int(ShapeType.FACE)
-        plain = walls[~split]
+        plain = walls[~split & ~whole]
         if len(plain):
             m.labels.add_batch(FACE, np.sort(plain), {**lab, "Wall": "Exposed"})
         if not len(out_src):
