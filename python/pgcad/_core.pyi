@@ -131,7 +131,9 @@ def check_flat_face(
     outer ring; ``None`` when the general path of :func:`pgcad.validation.check_face`
     must decide."""
 
-def copies_in_frames(points: NDArray[np.float64], frames: NDArray[np.float64]) -> NDArray[np.float64]:
+def copies_in_frames(
+    points: NDArray[np.float64], frames: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """Every point ``(c, 3)`` (flat) in every frame ``(k, 12)`` (origin, x, y, z images):
     ``(k * c * 3,)``, copy after copy."""
 
