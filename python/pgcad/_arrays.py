@@ -23,12 +23,18 @@ __all__ = [
 ]
 
 
+#: Buffers of at least this many bytes grow four-fold instead of two-fold.
+_BIG = 1 << 26
+
+
 class Column:
     """An append-only numpy column with amortised O(1) growth.
 
-    Bulk appends (:meth:`extend`) copy into a numpy buffer that doubles when full (the
-    capacity beyond the rows is never written, so the operating system does not back it
-    with memory: doubling halves the copies of growing by half at no resident cost);
+    Bulk appends (:meth:`extend`) copy into a numpy buffer that doubles when full, and
+    quadruples once it holds 64 MiB: the capacity beyond the rows is never written, so
+    the operating system backs it with no memory, while every move of a big buffer
+    writes all of it into fresh pages (the costly part of growing a model's corner
+    columns);
     single rows (:meth:`append`, :meth:`append_many`) go to a Python list first and are
     moved into the buffer in one copy at the next read, so building shapes one at a time
     costs a list append per row, not a numpy call.
@@ -78,7 +84,8 @@ class Column:
         start = self._n
         need = start + k
         if need > self._buf.shape[0]:
-            cap = max(need, 2 * self._buf.shape[0])
+            grow = 4 if self._buf.nbytes >= _BIG else 2
+            cap = max(need, grow * self._buf.shape[0])
             new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[:start] = self._buf[:start]
             self._buf = new
