@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pgcad._arrays import offsets_from_lengths
 from pgcad.errors import GeometryError
-from pgcad.geometry import cross, ring_next, wire_geometry
+from pgcad.geometry import cross, polygon_geometry, ring_next, wire_geometry
 from pgcad.model import Model, current_model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -327,7 +327,11 @@ def store_soup(
         e0 = model.add_edges(v0 + np.asarray(ep).reshape(-1, 2))
         w0 = model.add_wires(L, v0 + corners, L, e0 + cedge, True)
     wires = w0 + np.arange(R)
-    if geometry is None:
+    if geometry is None and corners is None:  # the soup's own corners: no gather
+        geometry = polygon_geometry(
+            points, np.arange(len(points)), L, np.repeat(np.arange(len(rpf)), rpf), len(rpf)
+        )
+    elif geometry is None:
         geometry = wire_geometry(model, rpf, wires)
     nrm, area, cen = geometry
     f0 = model.add_faces(rpf, wires, normals=nrm, areas=area, centroids=cen)

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners, quantized_ids, ring_next, shells_closed
@@ -115,9 +116,15 @@ def piece_rings(r: Rects, hp: Any, vp: Any) -> tuple[NDArray[np.float64], NDArra
 
 
 def to_world(frame: NDArray[np.float64], wall: NDArray[np.int64], uv: NDArray[np.float64]) -> Any:
-    """World points of scope coordinates ``uv (n, 2)`` of walls ``wall (n,)``."""
-    f = np.ascontiguousarray(frame[:, :3]).reshape(len(frame), 9)[wall]
-    return f[:, 0:3] + uv[:, :1] * f[:, 3:6] + uv[:, 1:2] * f[:, 6:9]
+    """World points of scope coordinates ``uv (n, 2)`` of walls ``wall (n,)`` (one Rust
+    pass: ``origin + u x + v y`` of each point's wall frame)."""
+    local = np.zeros((len(uv), 3))
+    local[:, :2] = uv
+    return _core.frame_points(
+        local.reshape(-1),
+        np.ascontiguousarray(wall, dtype=np.int64),
+        np.ascontiguousarray(frame, dtype=np.float64).reshape(-1),
+    ).reshape(-1, 3)
 
 
 def match_twins(
