@@ -78,9 +78,12 @@ class SharedWalls(Operation):
         bid = building_ids(m, walls, self.by)
         polys, frames = _wall_planes(m, walls)
         # candidate pairs: plan footprints of the walls within the tolerance
-        plan = _plan_segments(m, walls)
-        tree = shapely.STRtree(plan)
-        ia, ib = tree.query(plan, predicate="dwithin", distance=tol + 1e-9)
+        # (their bounding boxes grown by the tolerance overlap: a superset of the pairs
+        # within the tolerance; the plane and overlap tests below keep the true ones)
+        lo, hi = _plan_extents(m, walls)
+        tree = shapely.STRtree(shapely.box(*lo.T, *hi.T))
+        grown = tol + 1e-9
+        ia, ib = tree.query(shapely.box(*(lo - grown).T, *(hi + grown).T))
         n = nrm[vertical]
         cen = m.f_centroid.view()[walls]
         ok = (ia != ib) & (bid[ia] != bid[ib])
@@ -256,8 +259,11 @@ def _project_many(
     return shapely.make_valid(out)  # type: ignore[no-any-return]
 
 
-def _plan_segments(model: Model, walls: NDArray[np.int64]) -> NDArray[np.object_]:
-    """Plan-view line of each vertical face (the extent of its corners along the wall)."""
+def _plan_extents(
+    model: Model, walls: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(n, 2)`` lower and upper corners of the plan-view bounding box of each vertical
+    face (the box of its plan line: the extent of its corners along the wall)."""
     verts, ring_len, ring_face, _rn = face_corners(model, walls)
     owner = np.repeat(ring_face, ring_len)
     P = model.pos.view()[verts]
@@ -265,12 +271,12 @@ def _plan_segments(model: Model, walls: NDArray[np.int64]) -> NDArray[np.object_
     x = np.stack([-n[:, 1], n[:, 0]], 1)
     x /= np.maximum(np.linalg.norm(x, axis=1), 1e-300)[:, None]
     t = np.einsum("ij,ij->i", P[:, :2], x[owner])
-    lo = np.full(len(walls), np.inf)
-    hi = np.full(len(walls), -np.inf)
-    np.minimum.at(lo, owner, t)
-    np.maximum.at(hi, owner, t)
+    if not len(walls):
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    starts = np.searchsorted(owner, np.arange(len(walls)))  # corners run face by face
+    lo, hi = np.minimum.reduceat(t, starts), np.maximum.reduceat(t, starts)
     base = model.f_centroid.view()[walls][:, :2]
     tc = np.einsum("ij,ij->i", base, x)
     a = base + (lo - tc)[:, None] * x
     b = base + (hi - tc)[:, None] * x
-    return shapely.linestrings(np.stack([a, b], 1))
+    return np.minimum(a, b), np.maximum(a, b)
