@@ -53,6 +53,15 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "frame_points": (f64(1, 2, 3), i64(0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
     "copies_in_frames": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
     "csr_gather": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(1, 0)),
+    "face_planes": (
+        i64(0, 1, 2),
+        i64(0, 1),
+        i64(0, 3, 7),
+        i64(0, 1, 2, 3, 4, 5, 6),
+        f64(1, 1, 0, 4, 1, 0, 4, 3, 0, 0, 0, 0, 2, 0, 0, 2, 0, 3, 0, 0, 3),
+        f64(0, 0, 1, 0, -1, 0),
+        i64(1, 0),
+    ),
     "face_rings": (i64(0, 1, 3), i64(0, 1, 2), i64(0, 3, 7, 10), np.arange(10, dtype=I), i64(1, 0)),
     "polygon_geometry": (SQ3, i64(0, 1, 2, 3), i64(0, 4), i64(0, 1)),
     "skeleton_batch": (SQ2, i64(0, 4), i64(0, 1), f64(1, 1, 1, 1)),
@@ -97,6 +106,15 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "frame_points": (("local", "f"), ("group", "i"), ("frames", "f")),
     "copies_in_frames": (("points", "f"), ("frames", "f")),
     "csr_gather": (("offsets", "g"), ("values", "v"), ("rows", "i")),
+    "face_planes": (
+        ("f_woff", "g"),
+        ("f_w", "i"),
+        ("w_voff", "g"),
+        ("w_v", "i"),
+        ("pos", "f"),
+        ("normals", "f"),
+        ("faces", "i"),
+    ),
     "face_rings": (("f_woff", "g"), ("f_w", "i"), ("w_voff", "g"), ("w_v", "v"), ("faces", "i")),
     "polygon_geometry": (("pos", "f"), ("verts", "i"), ("ring_offsets", "o"), ("face_rings", "o")),
     "skeleton_batch": (
@@ -264,6 +282,7 @@ MAY_BE_EMPTY = {
     ("copies_in_frames", "frames"),
     ("csr_gather", "rows"),
     ("face_rings", "faces"),
+    ("face_planes", "faces"),
 }
 
 
@@ -331,6 +350,9 @@ def test_gathers_read_only_the_rows_they_take() -> None:
     assert verts.tolist() == [3, 4, 5, 6, 7, 8, 9, 0, 1, 2]
     assert ring_len.tolist() == [4, 3, 3] and ring_face.tolist() == [0, 0, 1]
     assert ring_no.tolist() == [0, 1, 0]
+    uv, frames, starts, corner_face = call("face_planes", CALLS["face_planes"])
+    assert starts.tolist() == [0, 4] and corner_face.tolist() == [0, 0, 0, 0, 1, 1, 1]
+    assert uv[:8].tolist() == [0, 0, 2, 0, 2, 3, 0, 3] and frames[12:15].tolist() == [1, 1, 0]
 
 
 @pytest.mark.parametrize("case", cases({"i"}), ids=ids)

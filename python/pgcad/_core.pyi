@@ -137,6 +137,19 @@ def copies_in_frames(
     """Every point ``(c, 3)`` (flat) in every frame ``(k, 12)`` (origin, x, y, z images):
     ``(k * c * 3,)``, copy after copy."""
 
+def face_planes(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    pos: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    faces: NDArray[np.int64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
+    """Scope frames of ``faces`` and their corners in them (flat): ``(uv, frames,
+    starts, corner_face)``, frames 12 per face (origin, x, y, z), ``starts`` the first
+    corner of each face."""
+
 def frame_points(
     local: NDArray[np.float64],
     group: NDArray[np.int64],

@@ -231,32 +231,18 @@ def face_plane_coords(
     >>> uv.tolist(), fr[0, 0].tolist()
     ([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0]], [1.0, 1.0, 0.0])
     """
-    from pgcad import _core
+    from pgcad import _core  # faces -> rings -> corners -> frames, one Rust pass
 
-    n = len(faces)
-    verts, ring_len, ring_face, ring_no = face_corners(model, faces)
-    pos = model.pos.view()
-    outer_rings = np.flatnonzero(ring_no == 0)
-    ring_start = np.cumsum(ring_len) - ring_len
-    p0 = pos[verts[ring_start[outer_rings]]]
-    p1 = pos[verts[ring_start[outer_rings] + 1]]
-    z = model.f_normal.view()[faces]
-    x = normalize(p1 - p0)
-    y = cross(z, x)
-    counts = np.bincount(ring_face, weights=ring_len, minlength=n).astype(np.int64)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    # one pass over the corners in the Rust core (numpy would gather the frame per corner)
-    uv, mins = _core.plane_coords(
-        np.ascontiguousarray(pos).reshape(-1),
-        np.ascontiguousarray(verts, dtype=np.int64),
-        offsets,
-        np.ascontiguousarray(np.concatenate([p0, x, y], axis=1)).reshape(-1),
+    uv, frames, starts, corner_face = _core.face_planes(
+        model.f_woff.view(),
+        model.f_w.view(),
+        model.w_voff.view(),
+        model.w_v.view(),
+        np.ascontiguousarray(model.pos.view()).reshape(-1),
+        np.ascontiguousarray(model.f_normal.view()).reshape(-1),
+        np.asarray(faces, dtype=np.int64),
     )
-    mins = mins.reshape(n, 2)
-    origin = p0 + mins[:, :1] * x + mins[:, 1:] * y
-    corner_face = np.repeat(np.arange(n), counts)
-    return corner_face, offsets[:-1], uv.reshape(-1, 2), np.stack([origin, x, y, z], axis=1)
+    return corner_face, starts, uv.reshape(-1, 2), frames.reshape(-1, 4, 3)
 
 
 def face_scope(

@@ -112,6 +112,117 @@ pub fn copies_in_frames(points: &[f64], frames: &[f64]) -> Result<Vec<f64>> {
     Ok(out)
 }
 
+/// The scope frames of faces and their corners in them, in one pass over the model's
+/// face, wire and vertex arrays (see [`crate::csr::face_rings`] for their layout).
+///
+/// Per face: the frame's x axis runs along the first edge of the outer ring, z is the
+/// face's stored normal (`normals`, 3 per face of the model) and y = z x x; corners are
+/// then as in [`plane_coords`], shifted to the face's bounding rectangle, whose
+/// lower-left corner is the frame's origin.
+///
+/// # Errors
+/// [`CoreError`](crate::error::CoreError) naming the argument when a face, wire or
+/// vertex id is out of range, a gathered CSR row is malformed, `normals` or `pos` are
+/// not whole points, or a used coordinate is not finite.
+pub fn face_planes(
+    f_woff: &[i64],
+    f_w: &[i64],
+    w_voff: &[i64],
+    w_v: &[i64],
+    pos: &[f64],
+    normals: &[f64],
+    faces: &[i64],
+) -> Result<FacePlanes> {
+    let rc = crate::csr::face_rings(f_woff, f_w, w_voff, w_v, faces)?;
+    let nv = validate::tuples("pos", pos.len(), 3)?;
+    let nn = validate::tuples("normals", normals.len(), 3)?;
+    validate::indices("faces", faces, nn)?;
+    validate::indices("w_v", &rc.verts, nv)?;
+    validate::finite_points("pos", pos, 3, &rc.verts)?;
+    let n = faces.len();
+    let mut offsets = vec![0i64; n + 1];
+    for (&len, &f) in rc.ring_len.iter().zip(&rc.ring_face) {
+        offsets[f as usize + 1] += len;
+    }
+    for f in 0..n {
+        offsets[f + 1] += offsets[f];
+    }
+    let mut frames = vec![0.0f64; 12 * n];
+    let mut uv = vec![0.0f64; 2 * rc.verts.len()];
+    let mut corner_face = vec![0i64; rc.verts.len()];
+    for f in 0..n {
+        let (c0, c1) = (offsets[f] as usize, offsets[f + 1] as usize);
+        let z = v3::at(normals, faces[f] as usize);
+        if !z.iter().all(|c| c.is_finite()) {
+            return Err(crate::error::CoreError::NotFinite {
+                arg: "normals",
+                at: 3 * faces[f] as usize,
+            });
+        }
+        let p0 = if c1 > c0 {
+            v3::at(pos, rc.verts[c0] as usize)
+        } else {
+            [0.0; 3]
+        };
+        let x = if c1 > c0 + 1 {
+            let d = v3::sub(v3::at(pos, rc.verts[c0 + 1] as usize), p0);
+            let len = v3::norm(d);
+            if len > 0.0 {
+                [d[0] / len, d[1] / len, d[2] / len]
+            } else {
+                [0.0; 3]
+            }
+        } else {
+            [0.0; 3]
+        };
+        let y = v3::cross(z, x);
+        let (mut umin, mut vmin) = (f64::INFINITY, f64::INFINITY);
+        for c in c0..c1 {
+            let d = v3::sub(v3::at(pos, rc.verts[c] as usize), p0);
+            let (u, w) = (v3::dot(d, x), v3::dot(d, y));
+            uv[2 * c] = u;
+            uv[2 * c + 1] = w;
+            umin = umin.min(u);
+            vmin = vmin.min(w);
+            corner_face[c] = f as i64;
+        }
+        if c1 == c0 {
+            (umin, vmin) = (0.0, 0.0);
+        }
+        for c in c0..c1 {
+            uv[2 * c] -= umin;
+            uv[2 * c + 1] -= vmin;
+        }
+        let fr = &mut frames[12 * f..12 * f + 12];
+        for a in 0..3 {
+            fr[a] = p0[a] + umin * x[a] + vmin * y[a];
+            fr[3 + a] = x[a];
+            fr[6 + a] = y[a];
+            fr[9 + a] = z[a];
+        }
+    }
+    offsets.pop();
+    Ok(FacePlanes {
+        uv,
+        frames,
+        starts: offsets,
+        corner_face,
+    })
+}
+
+/// The result of [`face_planes`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FacePlanes {
+    /// Interleaved `u, v` of every corner (face after face, rings in order).
+    pub uv: Vec<f64>,
+    /// Per face 12 values: the scope origin, then the unit x, y and z axes.
+    pub frames: Vec<f64>,
+    /// The first corner of each face (`n`; the corners run face after face).
+    pub starts: Vec<i64>,
+    /// The position in the queried faces of every corner's face.
+    pub corner_face: Vec<i64>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -198,5 +309,33 @@ mod tests {
             "points"
         );
         assert!(copies_in_frames(&pts, &[]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn face_planes_of_a_tilted_face_and_a_holed_one() {
+        // face 0: a right triangle in z = 0 from (1, 1); face 1: a wall in y = 0
+        let pos = [
+            1.0, 1.0, 0.0, 4.0, 1.0, 0.0, 4.0, 3.0, 0.0, //
+            0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 3.0, 0.0, 0.0, 3.0,
+        ];
+        let normals = [0.0, 0.0, 1.0, 0.0, -1.0, 0.0];
+        let (f_woff, f_w, w_voff, w_v) = ([0, 1, 2], [0, 1], [0, 3, 7], [0, 1, 2, 3, 4, 5, 6]);
+        let r = face_planes(&f_woff, &f_w, &w_voff, &w_v, &pos, &normals, &[1, 0]).unwrap();
+        assert_eq!(r.starts, vec![0, 4]);
+        assert_eq!(r.corner_face, vec![0, 0, 0, 0, 1, 1, 1]);
+        // the wall: x along +x, y = z x x = (0, -1, 0) x (1, 0, 0) = (0, 0, 1): up
+        assert_eq!(&r.uv[..8], &[0.0, 0.0, 2.0, 0.0, 2.0, 3.0, 0.0, 3.0]);
+        assert_eq!(
+            &r.frames[..12],
+            &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0]
+        );
+        assert_eq!(&r.uv[8..], &[0.0, 0.0, 3.0, 0.0, 3.0, 2.0]);
+        assert_eq!(&r.frames[12..15], &[1.0, 1.0, 0.0]);
+        let e = face_planes(&f_woff, &f_w, &w_voff, &w_v, &pos, &normals[..3], &[1]);
+        assert_eq!(e.unwrap_err().arg(), "faces");
+        let mut bad = pos;
+        bad[0] = f64::NAN;
+        let e = face_planes(&f_woff, &f_w, &w_voff, &w_v, &bad, &normals, &[0]);
+        assert_eq!(e.unwrap_err().arg(), "pos");
     }
 }

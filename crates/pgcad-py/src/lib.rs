@@ -135,6 +135,46 @@ fn copies_in_frames<'py>(
     Ok(w.into_pyarray_bound(py))
 }
 
+/// Scope frames of faces and their corners in them: `(uv, frames, starts,
+/// corner_face)`, see `pgcad_core::frames::face_planes`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn face_planes<'py>(
+    py: Python<'py>,
+    f_woff: Arr<'py, i64>,
+    f_w: Arr<'py, i64>,
+    w_voff: Arr<'py, i64>,
+    w_v: Arr<'py, i64>,
+    pos: Arr<'py, f64>,
+    normals: Arr<'py, f64>,
+    faces: Arr<'py, i64>,
+) -> PyResult<FacePlaneArrays<'py>> {
+    let f_woff = slice(&f_woff, "f_woff")?;
+    let f_w = slice(&f_w, "f_w")?;
+    let w_voff = slice(&w_voff, "w_voff")?;
+    let w_v = slice(&w_v, "w_v")?;
+    let pos = slice(&pos, "pos")?;
+    let normals = slice(&normals, "normals")?;
+    let faces = slice(&faces, "faces")?;
+    let r = run(py, "face_planes", || {
+        pgcad_core::frames::face_planes(&f_woff, &f_w, &w_voff, &w_v, &pos, &normals, &faces)
+    })?;
+    Ok((
+        r.uv.into_pyarray_bound(py),
+        r.frames.into_pyarray_bound(py),
+        r.starts.into_pyarray_bound(py),
+        r.corner_face.into_pyarray_bound(py),
+    ))
+}
+
+/// Corner coordinates, frames, first corners and corner faces of [`face_planes`].
+type FacePlaneArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+);
+
 type GeometryArrays<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -177,6 +217,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(polygon_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(frame_points, m)?)?;
     m.add_function(wrap_pyfunction!(copies_in_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(face_planes, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_ring, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     roofs::register(m)?;
