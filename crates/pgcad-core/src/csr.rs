@@ -4,6 +4,7 @@
 //! Only the offsets of the rows gathered are read and checked, so a gather of a few rows
 //! from a large model costs what it gathers, not the size of the model.
 
+use crate::buffers;
 use crate::error::{CoreError, Result};
 
 /// Start and end of row `r` (at position `at` of the query) of CSR `offsets` into `len`
@@ -59,8 +60,8 @@ fn spans(
 /// row's offsets are negative, reversed or beyond `values`.
 pub fn gather(offsets: &[i64], values: &[i64], rows: &[i64]) -> Result<(Vec<i64>, Vec<i64>)> {
     let (spans, total) = spans(("rows", "offsets"), offsets, values.len(), rows)?;
-    let mut out = Vec::with_capacity(total);
-    let mut owner = Vec::with_capacity(total);
+    let mut out = buffers::with_capacity(total);
+    let mut owner = buffers::with_capacity(total);
     for (i, &(a, b)) in spans.iter().enumerate() {
         out.extend_from_slice(&values[a..b]);
         owner.extend(std::iter::repeat_n(i as i64, b - a));
@@ -102,7 +103,7 @@ pub fn face_rings(
             total += e - s;
         }
     }
-    let mut verts = Vec::with_capacity(total);
+    let mut verts = buffers::with_capacity(total);
     for &(s, e) in &wire_spans {
         verts.extend_from_slice(&w_v[s..e]);
     }

@@ -1,6 +1,7 @@
 //! Corners of planar faces in their faces' plane frames, and points of local frames in
 //! world coordinates.
 
+use crate::buffers;
 use crate::error::Result;
 use crate::validate;
 use crate::vector::v3;
@@ -32,7 +33,7 @@ pub fn plane_coords(
     validate::indices("verts", verts, nv)?;
     validate::finite_points("pos", pos, 3, verts)?;
     validate::finite("frames", frames)?;
-    let mut uv = vec![0.0f64; 2 * verts.len()];
+    let mut uv = buffers::filled(2 * verts.len(), 0.0f64);
     let mut mins = vec![0.0f64; 2 * n];
     for f in 0..n {
         let (c0, c1) = (face_offsets[f], face_offsets[f + 1]);
@@ -77,7 +78,7 @@ pub fn frame_points(local: &[f64], group: &[i64], frames: &[f64]) -> Result<Vec<
     validate::indices("group", group, nf)?;
     validate::finite("local", local)?;
     validate::finite("frames", frames)?;
-    let mut out = vec![0.0f64; 3 * n];
+    let mut out = buffers::filled(3 * n, 0.0f64);
     for (i, (q, &g)) in out.chunks_exact_mut(3).zip(group).enumerate() {
         let f = &frames[12 * g as usize..12 * g as usize + 12];
         let (u, v, w) = (local[3 * i], local[3 * i + 1], local[3 * i + 2]);
@@ -101,7 +102,7 @@ pub fn copies_in_frames(points: &[f64], frames: &[f64]) -> Result<Vec<f64>> {
     let k = validate::tuples("frames", frames.len(), 12)?;
     validate::finite("points", points)?;
     validate::finite("frames", frames)?;
-    let mut out = Vec::with_capacity(3 * c * k);
+    let mut out = buffers::with_capacity(3 * c * k);
     for f in frames.chunks_exact(12) {
         for p in points.chunks_exact(3) {
             for a in 0..3 {
@@ -147,9 +148,9 @@ pub fn face_planes(
     for f in 0..n {
         offsets[f + 1] += offsets[f];
     }
-    let mut frames = vec![0.0f64; 12 * n];
-    let mut uv = vec![0.0f64; 2 * rc.verts.len()];
-    let mut corner_face = vec![0i64; rc.verts.len()];
+    let mut frames = buffers::filled(12 * n, 0.0f64);
+    let mut uv = buffers::filled(2 * rc.verts.len(), 0.0f64);
+    let mut corner_face = buffers::filled(rc.verts.len(), 0i64);
     for f in 0..n {
         let (c0, c1) = (offsets[f] as usize, offsets[f + 1] as usize);
         let z = v3::at(normals, faces[f] as usize);

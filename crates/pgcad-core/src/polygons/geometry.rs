@@ -1,5 +1,6 @@
 //! Normals, areas and centroids of planar polygons with holes.
 
+use crate::buffers;
 use crate::error::Result;
 use crate::validate;
 use crate::vector::v3;
@@ -37,9 +38,9 @@ pub fn polygon_geometry(
     let n = validate::csr("face_rings", face_rings, nr)?;
     validate::indices("verts", verts, nv)?;
     validate::finite_points("pos", pos, 3, verts)?;
-    let mut normals = vec![0.0f64; 3 * n];
-    let mut areas = vec![0.0f64; n];
-    let mut cents = vec![0.0f64; 3 * n];
+    let mut normals = buffers::filled(3 * n, 0.0f64);
+    let mut areas = buffers::filled(n, 0.0f64);
+    let mut cents = buffers::filled(3 * n, 0.0f64);
     let vertex = |c: usize| v3::at(pos, verts[c] as usize);
     for f in 0..n {
         let (r0, r1) = (face_rings[f], face_rings[f + 1]);

@@ -1,5 +1,6 @@
 //! Batch ear-clipping triangulation of planar polygons with holes.
 
+use crate::buffers;
 use crate::error::Result;
 use crate::validate;
 use crate::vector::{v2, v3};
@@ -46,7 +47,7 @@ fn triangulate_checked(
     poly_offsets: &[usize],
 ) -> (Vec<u32>, Vec<usize>) {
     let n_polys = poly_offsets.len() - 1;
-    let mut tris: Vec<u32> = Vec::with_capacity(coords.len() * 3 / 2);
+    let mut tris: Vec<u32> = buffers::with_capacity(coords.len() * 3 / 2);
     let mut tri_offsets = Vec::with_capacity(n_polys + 1);
     tri_offsets.push(0usize);
     let mut buf: Vec<f64> = Vec::new();
@@ -205,7 +206,7 @@ pub fn triangulate_batch_3d(
     let n_polys = validate::csr("poly_offsets", poly_offsets, nr)?;
     validate::length("normals", normals.len(), 3 * n_polys, "3 per polygon")?;
     validate::finite("coords", coords)?;
-    let mut uv = vec![0.0f64; 2 * nv];
+    let mut uv = buffers::filled(2 * nv, 0.0f64);
     let mut up = vec![true; n_polys];
     let mut skip = vec![false; n_polys];
     for p in 0..n_polys {
