@@ -101,15 +101,31 @@ class SharedWalls(Operation):
         got_p: list[NDArray[np.object_]] = []
         got_src: list[NDArray[np.int64]] = []
         got_nb: list[NDArray[np.int64]] = []
+        proj_box, proj_rect = _rectangles(projected)
         for r in range(int(rank.max()) + 1 if len(rank) else 0):
             sel = np.flatnonzero(rank == r)
             a_, proj = ia[sel], projected[sel]
-            piece = shapely.intersection(rest[a_], proj)
+            # two rectangles (the usual walls) meet in a rectangle: no GEOS call, and a
+            # rest covered whole needs no difference
+            rest_box, rest_rect = _rectangles(rest[a_])
+            both = rest_rect & proj_rect[sel]
+            lo = np.maximum(rest_box[:, :2], proj_box[sel, :2])
+            hi = np.minimum(rest_box[:, 2:], proj_box[sel, 2:])
+            piece = np.empty(len(sel), dtype=object)
+            box = both & (hi > lo).all(axis=1)
+            piece[box] = shapely.box(lo[box, 0], lo[box, 1], hi[box, 0], hi[box, 1])
+            piece[both & ~box] = shapely.Polygon()
+            piece[~both] = shapely.intersection(rest[a_[~both]], proj[~both])
             hit = shapely.area(piece) > 1e-9
             got_p.append(piece[hit])
             got_src.append(a_[hit])
             got_nb.append(ib[sel][hit])
-            rest[a_[hit]] = shapely.difference(rest[a_[hit]], proj[hit])
+            covered = (
+                box & (lo == rest_box[:, :2]).all(axis=1) & (hi == rest_box[:, 2:]).all(axis=1)
+            )
+            rest[a_[hit & covered]] = shapely.Polygon()
+            cut = hit & ~covered
+            rest[a_[cut]] = shapely.difference(rest[a_[cut]], proj[cut])
         shared_src = np.concatenate(got_src) if got_src else np.zeros(0, np.int64)
         shared_nb = np.concatenate(got_nb) if got_nb else np.zeros(0, np.int64)
         # a wall lying whole on one neighbour's wall is labelled in place: no pieces, and
@@ -257,6 +273,17 @@ def _project_many(
         r = rings[bounds[f] : bounds[f + 1]]
         out[f] = shapely.Polygon(r[0], list(r[1:]))
     return shapely.make_valid(out)  # type: ignore[no-any-return]
+
+
+def _rectangles(polys: NDArray[np.object_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """``(n, 4)`` bounds of polygons and whether each fills its bounding box (is that
+    axis-aligned rectangle)."""
+    if not len(polys):
+        return np.zeros((0, 4)), np.zeros(0, dtype=bool)
+    b = shapely.bounds(polys)
+    box_area = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
+    area = shapely.area(polys)
+    return b, (area > 0) & (np.abs(area - box_area) <= 1e-12 * np.maximum(box_area, 1.0))
 
 
 def _plan_extents(
