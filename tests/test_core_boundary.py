@@ -49,6 +49,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "triangulate_batch": (SQ2, i64(0, 4), i64(0, 1)),
     "triangulate_batch_3d": (SQ3, f64(0, 0, 1), i64(0, 4), i64(0, 1)),
     "unique_first": (i64(3, 1, 3), 4),
+    "line_points": (i64(1, 1, 0), f64(0, 0, 0.5), f64(2, 1, 3), 10.0),
     "plane_coords": (SQ3, i64(0, 1, 2, 3), i64(0, 4), f64(0, 0, 0, 1, 0, 0, 0, 1, 0)),
     "frame_points": (f64(1, 2, 3), i64(0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
     "copies_in_frames": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
@@ -102,6 +103,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("poly_offsets", "o"),
     ),
     "unique_first": (("ids", "i"), ("bound", "n")),
+    "line_points": (("wall", "v"), ("c", "f"), ("t", "f"), ("q", "x")),
     "plane_coords": (("pos", "f"), ("verts", "i"), ("face_offsets", "o"), ("frames", "f")),
     "frame_points": (("local", "f"), ("group", "i"), ("frames", "f")),
     "copies_in_frames": (("points", "f"), ("frames", "f")),
@@ -401,6 +403,10 @@ def test_value_checks_of_parameters() -> None:
     refuses("triangulate_batch_3d", replaced("triangulate_batch_3d", 1, f64(0, 1)), "normals")
     refuses("skeleton_batch", replaced("skeleton_batch", 3, f64(1, 1)), "weights")
     refuses("frame_points", replaced("frame_points", 0, f64(1, 2)), "local")
+    for q in (0.0, -1.0, float("nan"), float("inf")):
+        refuses("line_points", replaced("line_points", 3, q), "q")
+    refuses("line_points", replaced("line_points", 1, f64(0, 0)), "c")
+    assert all(len(o) == 0 for o in call("line_points", (i64(), f64(), f64(), 1.0)))
 
 
 def test_nan_where_it_is_a_per_item_status() -> None:

@@ -85,6 +85,13 @@ def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
     Memory is proportional to ``ids`` whatever ``bound`` is (sparse ids are sorted).
     """
 
+def line_points(
+    wall: NDArray[np.int64], c: NDArray[np.float64], t: NDArray[np.float64], q: float
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Distinct points on lines ``(wall, round(c q))`` sorted by ``round(t q)``: the sorted
+    line keys, the point keys ``(line rank << 32) + round(t q)`` and each one's first
+    input point."""
+
 def csr_gather(
     offsets: NDArray[np.int64], values: NDArray[np.int64], rows: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:

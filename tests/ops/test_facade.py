@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import pgcad
 from pgcad import Facade, FacadeLayout, Floating, Opening, Repeat, ShapeType, Split
@@ -123,3 +125,27 @@ def test_bad_values_are_refused():
             Facade("F", walls).set_value(FacadeLayout(ground=np.ones(2))).apply()
         with pytest.raises(pgcad.GeometryError, match="heights"):
             Facade("F", walls).set_value(FacadeLayout(storey=0.0)).apply()
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 5), st.integers(-300, 300), st.integers(-300, 300)),
+        max_size=60,
+    )
+)
+def test_line_points_equal_the_numpy_definition(rows: list[tuple[int, int, int]]) -> None:
+    from pgcad.ops.facade_shells import _Q, line_points
+
+    wall = np.array([r[0] for r in rows], dtype=np.int64)
+    c = np.array([r[1] for r in rows], dtype=np.float64) / 7.0  # repeats and near-ties
+    t = np.array([r[2] for r in rows], dtype=np.float64) / 3.0
+    key, cc, tt, line_of = line_points(wall, c, t)
+    qc = np.round(c * _Q).astype(np.int64)
+    qt = np.round(t * _Q).astype(np.int64)
+    _lines, line = np.unique((wall << 32) + qc, return_inverse=True)
+    want, first = np.unique((line.astype(np.int64) << 32) + qt, return_index=True)
+    assert key.tolist() == want.tolist()
+    assert cc.tolist() == c[first].tolist() and tt.tolist() == t[first].tolist()
+    if len(rows):
+        assert line_of(wall, c).tolist() == line.tolist()

@@ -1,6 +1,6 @@
 //! Order-preserving de-duplication of integer ids in O(n).
 
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::validate;
 
 /// Positions of the first occurrence of each distinct id, in order of first appearance.
@@ -43,9 +43,65 @@ pub fn unique_first(ids: &[i64], bound: usize) -> Result<Vec<i64>> {
     Ok(out)
 }
 
+/// Distinct points on lines, sorted: point `i` lies on line `(wall[i], c[i])` at `t[i]`,
+/// coordinates quantized to `1 / q` (rounded half to even, as numpy does).
+///
+/// Returns `(lines, keys, first)`: the distinct line keys `(wall << 32) + round(c q)`
+/// sorted, then per distinct point (sorted by line, then by `t`) the key
+/// `(line rank << 32) + round(t q)` and the first input point holding it. One sort of
+/// `(line, t)` pairs instead of two sorting passes.
+///
+/// # Errors
+/// [`CoreError`] naming `c` or `t` when a length differs from `wall`'s or a value is not
+/// finite, or `q` when it is not a finite positive number.
+pub fn line_points(
+    wall: &[i64],
+    c: &[f64],
+    t: &[f64],
+    q: f64,
+) -> Result<(Vec<i64>, Vec<i64>, Vec<i64>)> {
+    let n = wall.len();
+    validate::length("c", c.len(), n, "one per point")?;
+    validate::length("t", t.len(), n, "one per point")?;
+    validate::finite("c", c)?;
+    validate::finite("t", t)?;
+    if !(q.is_finite() && q > 0.0) {
+        return Err(CoreError::invalid(
+            "q",
+            format!("must be finite and > 0, not {q}"),
+        ));
+    }
+    let quant = |v: f64| (v * q).round_ties_even() as i64;
+    let mut pts: Vec<(i64, i64, usize)> = (0..n)
+        .map(|i| {
+            (
+                wall[i].wrapping_shl(32).wrapping_add(quant(c[i])),
+                quant(t[i]),
+                i,
+            )
+        })
+        .collect();
+    pts.sort_unstable();
+    let mut lines = Vec::new();
+    let mut keys = Vec::new();
+    let mut first = Vec::new();
+    for (k, &(lk, qt, i)) in pts.iter().enumerate() {
+        let new_line = k == 0 || pts[k - 1].0 != lk;
+        if new_line {
+            lines.push(lk);
+        }
+        if new_line || pts[k - 1].1 != qt {
+            let rank = (lines.len() - 1) as i64;
+            keys.push(rank.wrapping_shl(32).wrapping_add(qt));
+            first.push(i as i64);
+        }
+    }
+    Ok((lines, keys, first))
+}
+
 #[cfg(test)]
 mod tests {
-    use super::unique_first;
+    use super::{line_points, unique_first};
 
     #[test]
     fn keeps_first_seen_order() {
@@ -64,5 +120,30 @@ mod tests {
         let ids = [big, 7, big, 7, 2, big - 1];
         assert_eq!(unique_first(&ids, 1 << 40).unwrap(), vec![0, 1, 4, 5]);
         assert_eq!(unique_first(&[3, 3], usize::MAX).unwrap(), vec![0]);
+    }
+
+    #[test]
+    fn line_points_sort_and_deduplicate_per_line() {
+        // wall 1 line c=0: t 2, 1, 2 (repeat); wall 0 line c=0.5: t 3
+        let (lines, keys, first) = line_points(
+            &[1, 1, 0, 1],
+            &[0.0, 0.0, 0.5, 0.0],
+            &[2.0, 1.0, 3.0, 2.0],
+            10.0,
+        )
+        .unwrap();
+        assert_eq!(lines, vec![5, 1 << 32]);
+        assert_eq!(keys, vec![30, (1 << 32) + 10, (1 << 32) + 20]);
+        assert_eq!(first, vec![2, 1, 0]);
+        // half to even, as numpy's round
+        let (_, k, _) = line_points(&[0, 0], &[0.0, 0.0], &[0.25, 0.35], 10.0).unwrap();
+        assert_eq!(k, vec![2, 4]);
+        assert_eq!(line_points(&[0], &[], &[0.0], 1.0).unwrap_err().arg(), "c");
+        assert_eq!(
+            line_points(&[0], &[0.0], &[f64::NAN], 1.0)
+                .unwrap_err()
+                .arg(),
+            "t"
+        );
     }
 }

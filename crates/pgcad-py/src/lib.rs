@@ -81,6 +81,31 @@ fn unique_first<'py>(
     Ok(out.into_pyarray_bound(py))
 }
 
+/// Distinct points on lines, sorted: `(lines, keys, first)`, see
+/// `pgcad_core::unique::line_points`.
+#[pyfunction]
+fn line_points<'py>(
+    py: Python<'py>,
+    wall: Arr<'py, i64>,
+    c: Arr<'py, f64>,
+    t: Arr<'py, f64>,
+    q: f64,
+) -> PyResult<(Int64Array<'py>, Int64Array<'py>, Int64Array<'py>)> {
+    let wall = slice(&wall, "wall")?;
+    let c = slice(&c, "c")?;
+    let t = slice(&t, "t")?;
+    let (lines, keys, first) = run(py, "line_points", || {
+        pgcad_core::unique::line_points(&wall, &c, &t, q)
+    })?;
+    Ok((
+        lines.into_pyarray_bound(py),
+        keys.into_pyarray_bound(py),
+        first.into_pyarray_bound(py),
+    ))
+}
+
+type Int64Array<'py> = Bound<'py, PyArray1<i64>>;
+
 /// Corners of planar faces in their faces' frames: `(uv, mins)`, see
 /// `pgcad_core::frames::plane_coords`.
 #[pyfunction]
@@ -211,6 +236,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(triangulate_batch_3d, m)?)?;
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
+    m.add_function(wrap_pyfunction!(line_points, m)?)?;
     m.add_function(wrap_pyfunction!(csr::csr_gather, m)?)?;
     m.add_function(wrap_pyfunction!(csr::face_rings, m)?)?;
     m.add_function(wrap_pyfunction!(plane_coords, m)?)?;

@@ -48,12 +48,12 @@ def line_points(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], Any]:
     """Distinct points on lines ``(wall, c)`` sorted by ``t``; returns their sort keys,
     ``c`` and ``t``, and a function mapping query lines to line ids (-1 unknown)."""
-    qc = np.round(c * _Q).astype(np.int64)
-    qt = np.round(t * _Q).astype(np.int64)
-    lk = (wall.astype(np.int64) << 32) + qc
-    ulines, line = np.unique(lk, return_inverse=True)
-    key = (line.astype(np.int64) << 32) + qt
-    key, first = np.unique(key, return_index=True)
+    ulines, key, first = _core.line_points(  # one sort of (line, t) in the Rust core
+        np.ascontiguousarray(wall, dtype=np.int64),
+        np.ascontiguousarray(c, dtype=np.float64),
+        np.ascontiguousarray(t, dtype=np.float64),
+        _Q,
+    )
 
     def line_of(w: NDArray[np.int64], cc: NDArray[np.float64]) -> NDArray[np.int64]:
         q = (w.astype(np.int64) << 32) + np.round(cc * _Q).astype(np.int64)
