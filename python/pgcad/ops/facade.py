@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import offsets_from_lengths
 from pgcad.errors import GeometryError
-from pgcad.geometry import face_corners, face_plane_coords
+from pgcad.geometry import cross, face_corners, face_plane_coords
 from pgcad.labels import CodedColumn
 from pgcad.ops.base import Operation
 from pgcad.ops.facade_shells import (
@@ -388,11 +388,19 @@ def _facade(
     hp = line_points(pts_w, pv, pu)
     vp = line_points(pts_w, pu, pv)
     ring_uv, ring_len = piece_rings(r, hp, vp)
+    # every piece is a rectangle in its wall's plane (the corners inserted on its edges
+    # change nothing): the wall's normal, its own area and centre
+    wall_normal = np.ascontiguousarray(frame[:, 3])
     pieces = trusted_faces(
         m,
         to_world(frame, np.repeat(r.wall, ring_len), ring_uv),
         ring_len,
         np.ones(len(ring_len), np.int64),
+        geometry=(
+            wall_normal[r.wall],
+            (r.x1 - r.x0) * (r.y1 - r.y0),
+            to_world(frame, r.wall, np.stack([(r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2], 1)),
+        ),
     )
     # reveals and backs
     npn = len(panes.wall)
@@ -414,13 +422,27 @@ def _facade(
     rv_keep = np.ones((npn, 4), dtype=bool)
     rv_keep[:, 0] = ~door_bottom
     rv_pane, rv_side = np.nonzero(rv_keep)
+    rq = quads[rv_pane, rv_side]  # (r, 4, 3) rectangles: vector area = half the
+    va = 0.5 * cross(rq[:, 2] - rq[:, 0], rq[:, 3] - rq[:, 1])  # diagonals' cross product
+    rv_area = np.sqrt(np.einsum("ij,ij->i", va, va))
     reveals = trusted_faces(
         m,
-        quads[rv_pane, rv_side].reshape(-1, 3),
+        rq.reshape(-1, 3),
         np.full(len(rv_pane), 4),
         np.ones(len(rv_pane), np.int64),
+        geometry=(va / np.maximum(rv_area, 1e-300)[:, None], rv_area, rq.mean(axis=1)),
     )
-    backs = trusted_faces(m, Q.reshape(-1, 3), np.full(npn, 4), np.ones(npn, np.int64))
+    backs = trusted_faces(
+        m,
+        Q.reshape(-1, 3),
+        np.full(npn, 4),
+        np.ones(npn, np.int64),
+        geometry=(
+            wall_normal[panes.wall],
+            (panes.x1 - panes.x0) * (panes.y1 - panes.y0),
+            Q.mean(axis=1),
+        ),
+    )
     # labels
     fl_cols = {
         "Floor": floors["index"],

@@ -239,6 +239,7 @@ def trusted_faces(
     positions: NDArray[np.float64],
     ring_lengths: NDArray[np.int64],
     rings_per_face: NDArray[np.int64],
+    geometry: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> ShapeList:
     """Faces from flat ring corners that are valid by construction (no validation pass).
 
@@ -258,6 +259,10 @@ def trusted_faces(
         Corners per ring (>= 3).
     rings_per_face : (k,) int64
         Rings per face (the outer ring first).
+    geometry : tuple of (k, 3), (k,), (k, 3) float64, optional
+        The faces' unit normals, areas and centroids when the caller knows them exactly
+        (a piece in its wall's plane has the wall's normal); computed from the corners
+        otherwise.
 
     Returns
     -------
@@ -279,5 +284,5 @@ def trusted_faces(
     if not k:
         return ShapeList.of_type_range(model, int(ShapeType.FACE), 0, 0)
     with model.transaction():
-        f0 = store_soup(model, positions, L, rpf)[3]
+        f0 = store_soup(model, positions, L, rpf, geometry=geometry)[3]
     return ShapeList.of_type_range(model, int(ShapeType.FACE), f0, f0 + k)
