@@ -94,6 +94,27 @@ class Column:
         self._view = None
         return start
 
+    def reserve(self, rows: int) -> None:
+        """Make room for ``rows`` more rows, so that appending them moves no data.
+
+        The room is never written until rows arrive, so an over-estimate costs address
+        space, not memory.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.reserve(1000); c.extend(np.arange(1000)), len(c)
+        (0, 1000)
+        """
+        if self._pending:
+            self._flush()
+        need = self._n + max(int(rows), 0)
+        if need > self._buf.shape[0]:
+            new = np.empty((need, *self._buf.shape[1:]), dtype=self._buf.dtype)
+            new[: self._n] = self._buf[: self._n]
+            self._buf = new
+            self._view = None
+
     def extend(self, values: ArrayLike) -> int:
         """Append rows and return the index of the first one.
 

@@ -320,6 +320,30 @@ class Model:
         return [item(v) for v in verts]
 
     # -- bulk appends (callers validate) ------------------------------------------
+    def reserve(self, corners: int = 0, faces: int = 0, shells: int = 0) -> None:
+        """Make room for about ``corners`` more face corners (each a vertex, an edge and
+        a wire entry, as the bulk builders make them), ``faces`` more faces (each with a
+        wire) and ``shells`` more shells, so that a large operation's output moves none
+        of the model's columns. A hint: more shapes than reserved still fit, and the room
+        costs no memory until it is written.
+
+        Examples
+        --------
+        >>> m = Model()
+        >>> m.reserve(corners=4000, faces=1000)
+        >>> m.add_vertices(np.zeros((4000, 3))), m.count(ShapeType.VERTEX)
+        (0, 4000)
+        """
+        for col, rows in (
+            (self.pos, corners), (self.ev, corners), (self.w_v, corners),
+            (self.w_e, corners), (self.uv_data, corners), (self.w_voff, faces),
+            (self.w_eoff, faces), (self.w_closed, faces), (self.f_woff, faces),
+            (self.f_w, faces), (self.f_normal, faces), (self.f_area, faces),
+            (self.f_centroid, faces), (self.uv_start, faces), (self.s_foff, shells),
+            (self.s_f, faces), (self.s_closed, shells),
+        ):  # fmt: skip
+            col.reserve(rows)
+
     def add_vertices(self, pos: NDArray[np.float64]) -> int:
         """Append ``(n, 3)`` positions; return the first new index.
 

@@ -72,16 +72,34 @@ pub fn line_points(
         ));
     }
     let quant = |v: f64| (v * q).round_ties_even() as i64;
-    let mut pts: Vec<(i64, i64, usize)> = (0..n)
-        .map(|i| {
-            (
-                wall[i].wrapping_shl(32).wrapping_add(quant(c[i])),
-                quant(t[i]),
-                i,
-            )
-        })
-        .collect();
-    pts.sort_unstable();
+    let lk = |i: usize| wall[i].wrapping_shl(32).wrapping_add(quant(c[i]));
+    let max = wall.iter().copied().max().unwrap_or(0);
+    let dense = wall.iter().all(|&w| w >= 0) && (max as u64) < 4 * n as u64 + 1024;
+    let mut pts: Vec<(i64, i64, usize)> = Vec::with_capacity(n);
+    if dense {
+        // bucket the points by wall (a counting sort), then sort each wall's few points:
+        // far cheaper than one sort of them all (each wall holds a few dozen)
+        let mut start = vec![0usize; max as usize + 2];
+        for &w in wall {
+            start[w as usize + 1] += 1;
+        }
+        for k in 1..start.len() {
+            start[k] += start[k - 1];
+        }
+        let mut at = start.clone();
+        pts.resize(n, (0, 0, 0));
+        for i in 0..n {
+            let w = wall[i] as usize;
+            pts[at[w]] = (lk(i), quant(t[i]), i);
+            at[w] += 1;
+        }
+        for k in 0..start.len() - 1 {
+            pts[start[k]..start[k + 1]].sort_unstable();
+        }
+    } else {
+        pts.extend((0..n).map(|i| (lk(i), quant(t[i]), i)));
+        pts.sort_unstable();
+    }
     let mut lines = Vec::new();
     let mut keys = Vec::new();
     let mut first = Vec::new();
@@ -145,5 +163,15 @@ mod tests {
                 .arg(),
             "t"
         );
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = line_points(&[0], &[0.0], &[0.0], bad).unwrap_err();
+            assert_eq!(e.arg(), "q");
+        }
+        // sparse or negative walls take the one-sort path: the same kind of result
+        let (l1, k1, f1) =
+            line_points(&[1 << 40, 1 << 40, -3], &[0.0; 3], &[2.0, 1.0, 0.0], 1.0).unwrap();
+        assert_eq!(l1.len(), 2);
+        assert_eq!(f1, vec![2, 1, 0]);
+        assert_eq!(k1, vec![0, (1 << 32) + 1, (1 << 32) + 2]);
     }
 }

@@ -59,6 +59,7 @@ from pgcad.city.recipes.default import (
     wall_materials,
 )
 from pgcad.colors import parse_color
+from pgcad.geometry import face_corners, ring_next
 from pgcad.io.osm.semantics import BuildingParameters
 from pgcad.material import Material
 from pgcad.textures import TILE_SIZE, material
@@ -110,6 +111,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("footprints")
     p = label_parameters(footprints, city)
     label_floors(footprints, p)
+    reserve_room(footprints)
     city.step("parameters")
     walls = extrude_walls(footprints)
     city.add("buildings", walls)
@@ -199,6 +201,27 @@ def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     footprints.add_label(
         {"Levels": levels, "GroundHeight": ground, "StoreyHeight": storey, "Shop": shop}
     )
+
+
+def reserve_room(footprints: ShapeList) -> None:
+    """Reserve the model's columns for the facades and frames about to be made (about a
+    window per 9.6 m^2 of wall: a 3.2 m tile of a 3 m storey), so that they fill the
+    columns without moving them (:meth:`pgcad.Model.reserve`; room never written costs
+    no memory)."""
+    if not len(footprints):
+        return
+    m = footprints.model
+    verts, ring_len, ring_face, _rn = face_corners(m, footprints.indices)
+    P = m.pos.view()[verts]
+    edge = np.linalg.norm(P[ring_next(ring_len)] - P, axis=1)
+    perimeter = np.bincount(np.repeat(ring_face, ring_len), weights=edge, minlength=len(footprints))
+    height = np.nan_to_num(np.asarray(footprints.label_values("WallHeight"), dtype=float))
+    windows = float(np.sum(perimeter * height)) / 9.6
+    n = len(footprints)
+    # per window: wall pieces, reveals, back and a 16-face frame; per building: walls,
+    # roof, the shells rebuilt by each step
+    m.reserve(corners=int(110 * windows + 200 * n), faces=int(26 * windows + 60 * n),
+              shells=int(2 * windows + 5 * n))  # fmt: skip
 
 
 def street_context(sides: ShapeList, shapes: ShapeList) -> None:
