@@ -94,27 +94,6 @@ class Column:
         self._view = None
         return start
 
-    def reserve(self, rows: int) -> None:
-        """Make room for ``rows`` more rows, so that appending them moves no data.
-
-        The room is never written until rows arrive, so an over-estimate costs address
-        space, not memory.
-
-        Examples
-        --------
-        >>> c = Column(np.int64)
-        >>> c.reserve(1000); c.extend(np.arange(1000)), len(c)
-        (0, 1000)
-        """
-        if self._pending:
-            self._flush()
-        need = self._n + max(int(rows), 0)
-        if need > self._buf.shape[0]:
-            new = np.empty((need, *self._buf.shape[1:]), dtype=self._buf.dtype)
-            new[: self._n] = self._buf[: self._n]
-            self._buf = new
-            self._view = None
-
     def extend(self, values: ArrayLike) -> int:
         """Append rows and return the index of the first one.
 
@@ -204,7 +183,8 @@ class Column:
         return self._pending[-1] if self._pending else self._buf[self._n - 1].tolist()
 
     def reserve(self, n: int) -> None:
-        """Make room for ``n`` more rows without further reallocation.
+        """Make room for ``n`` more rows without further reallocation (the room is not
+        written until rows arrive, so an over-estimate costs address space, not memory).
 
         Examples
         --------
@@ -215,11 +195,12 @@ class Column:
         """
         if self._pending:
             self._flush()
-        need = self._n + n
+        need = self._n + max(int(n), 0)
         if need > self._buf.shape[0]:
             new = np.empty((need, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[: self._n] = self._buf[: self._n]
             self._buf = new
+            self._view = None
 
     def truncate(self, n: int) -> None:
         """Drop every row from ``n`` on (used to roll back a failed bulk append).
