@@ -209,7 +209,7 @@ def main() -> None:
               "vs PRT", "RSS MiB", widths=w))  # fmt: skip
     bulk: dict[int, dict[str, float]] = {}
     for kind, counts in (("bulk", args.n), ("chain", args.chain)):
-        for n in counts:
+        for n in (c for c in counts if c > 0):
             r = _child(["--child", kind, str(n)])
             ms = 1000 * r["cpu"] / n
             if kind == "bulk":
@@ -228,7 +228,7 @@ def main() -> None:
         print("Part 2: the LoD3 city recipe on terraced streets (CPU time; the machine is shared)")
         print(row("n", "LoD2 s", "LoD3 s", "ratio", "LoD3 ms/b", "faces/s", "vs PRT",
                   "RSS2 MiB", "RSS3 MiB", widths=w2))  # fmt: skip
-    for n in args.lod3:
+    for n in (c for c in args.lod3 if c > 0):
         r2 = _child(["--child", "lod2", str(n)])
         r3 = _child(["--child", "lod3", str(n)])
         nb = max(r3["buildings"], 1.0)
