@@ -41,6 +41,7 @@ __all__ = [
     "fixed_lines",
     "index_records",
     "json_int_lists",
+    "local_ids",
 ]
 
 __version__: str
@@ -367,4 +368,15 @@ def json_int_lists(values: NDArray[np.int64], levels: list[NDArray[np.int64]]) -
     """Nested JSON arrays of ints: ``levels[0]`` (CSR offsets) groups ``values`` into
     lists, ``levels[1]`` groups those, ... (at most 16 levels); one compact JSON text per
     group of the last level. Negative values are written as ``null``.
+    """
+
+def local_ids(
+    group: NDArray[np.int64], ids: NDArray[np.int64], n_groups: int, n_ids: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices):
+    ``(local, offsets, members)``. ``group`` and ``ids`` are per item; each group's
+    distinct ids are numbered in ascending order; ``local`` is every item's number in its
+    group, ``members`` the groups' distinct ids group after group (CSR ``offsets``,
+    ``n_groups + 1`` entries). ValueError for a group outside ``0..n_groups`` or an id
+    outside ``0..n_ids``.
     """

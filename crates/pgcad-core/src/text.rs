@@ -11,6 +11,8 @@
 //!   header lines (`g`, `usemtl`) between them.
 //! * [`json_int_lists`]: nested JSON arrays of integers (CityJSON `boundaries`,
 //!   semantic `values`) described by CSR offsets, one JSON text per outermost list.
+//! * [`local_ids`]: ids renumbered per group (CityJSONSeq: every feature line numbers
+//!   its own vertices), the renumbering those texts are written with.
 
 use crate::error::{CoreError, Result};
 use crate::validate;
@@ -258,6 +260,77 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
     Ok(texts)
 }
 
+/// Ids renumbered per group: CityJSONSeq features each number their own vertices.
+///
+/// `group` and `ids` are per item (a corner: its feature and its global vertex id). Each
+/// group's distinct ids are numbered in ascending order; returns `(local, offsets,
+/// members)`: the local number of every item, and the groups' distinct ids group after
+/// group (`members`, CSR `offsets`, `n_groups + 1` entries). The same as a `np.unique`
+/// with `return_inverse` over `(group, id)` keys, in one pass per group (the items of a
+/// group need not be contiguous; they usually are).
+///
+/// # Errors
+/// [`CoreError`] naming `group` (a group outside `0..n_groups`, or not one per id) or
+/// `ids` (negative or `>= n_ids`).
+///
+/// # Examples
+/// ```
+/// let (local, off, members) =
+///     pgcad_core::text::local_ids(&[0, 0, 1, 1], &[5, 2, 5, 7], 2, 8).unwrap();
+/// assert_eq!((local, off, members), (vec![1, 0, 0, 1], vec![0, 2, 4], vec![2, 5, 5, 7]));
+/// ```
+pub fn local_ids(
+    group: &[i64],
+    ids: &[i64],
+    n_groups: usize,
+    n_ids: usize,
+) -> Result<(Vec<i64>, Vec<i64>, Vec<i64>)> {
+    validate::length("group", group.len(), ids.len(), "one group per id")?;
+    validate::indices("group", group, n_groups)?;
+    validate::indices("ids", ids, n_ids)?;
+    // items grouped (a stable counting sort; skipped when the groups come in order)
+    let sorted = group.windows(2).all(|w| w[0] <= w[1]);
+    let mut start = vec![0usize; n_groups + 1];
+    for &g in group {
+        start[g as usize + 1] += 1;
+    }
+    for g in 0..n_groups {
+        start[g + 1] += start[g];
+    }
+    let order: Vec<usize> = if sorted {
+        Vec::new()
+    } else {
+        let mut next = start.clone();
+        let mut o = vec![0usize; group.len()];
+        for (i, &g) in group.iter().enumerate() {
+            o[next[g as usize]] = i;
+            next[g as usize] += 1;
+        }
+        o
+    };
+    let item = |k: usize| if sorted { k } else { order[k] };
+    let mut local = vec![0i64; ids.len()];
+    let mut offsets = Vec::with_capacity(n_groups + 1);
+    let mut members = Vec::with_capacity(ids.len());
+    let mut buf: Vec<i64> = Vec::new();
+    offsets.push(0i64);
+    for g in 0..n_groups {
+        let (a, b) = (start[g], start[g + 1]);
+        buf.clear();
+        buf.extend((a..b).map(|k| ids[item(k)]));
+        buf.sort_unstable();
+        buf.dedup();
+        for k in a..b {
+            let i = item(k);
+            // present by construction
+            local[i] = buf.binary_search(&ids[i]).unwrap_or(0) as i64;
+        }
+        members.extend_from_slice(&buf);
+        offsets.push(members.len() as i64);
+    }
+    Ok((local, offsets, members))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -405,5 +478,22 @@ mod tests {
             "levels"
         );
         assert!(json_int_lists(&[], &[vec![0]]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn local_numbering() {
+        // groups out of order, repeated ids, an empty group
+        let (local, off, members) =
+            local_ids(&[1, 0, 1, 0, 1, 0], &[9, 4, 3, 4, 9, 1], 3, 10).unwrap();
+        assert_eq!(local, vec![1, 1, 0, 1, 1, 0]);
+        assert_eq!(off, vec![0, 2, 4, 4]);
+        assert_eq!(members, vec![1, 4, 3, 9]);
+        let (local, off, members) = local_ids(&[], &[], 0, 0).unwrap();
+        assert!(local.is_empty() && members.is_empty());
+        assert_eq!(off, vec![0]);
+        assert_eq!(local_ids(&[0], &[0, 1], 1, 2).unwrap_err().arg(), "group");
+        assert_eq!(local_ids(&[1], &[0], 1, 2).unwrap_err().arg(), "group");
+        assert_eq!(local_ids(&[0], &[2], 1, 2).unwrap_err().arg(), "ids");
+        assert_eq!(local_ids(&[0], &[-1], 1, 2).unwrap_err().arg(), "ids");
     }
 }

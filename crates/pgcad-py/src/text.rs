@@ -1,5 +1,6 @@
 //! Bindings of the text encoders (`pgcad_core::text`).
 
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
@@ -72,10 +73,38 @@ fn json_int_lists<'py>(
     ))
 }
 
+/// Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices):
+/// `(local, offsets, members)`, see `pgcad_core::text::local_ids`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn local_ids<'py>(
+    py: Python<'py>,
+    group: Arr<'py, i64>,
+    ids: Arr<'py, i64>,
+    n_groups: &Bound<'py, PyAny>,
+    n_ids: &Bound<'py, PyAny>,
+) -> PyResult<(
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+)> {
+    let (group, ids) = (slice(&group, "group")?, slice(&ids, "ids")?);
+    let (n_groups, n_ids) = (size(n_groups, "n_groups")?, size(n_ids, "n_ids")?);
+    let (local, offs, members) = run(py, "local_ids", || {
+        pgcad_core::text::local_ids(&group, &ids, n_groups, n_ids)
+    })?;
+    Ok((
+        local.into_pyarray_bound(py),
+        offs.into_pyarray_bound(py),
+        members.into_pyarray_bound(py),
+    ))
+}
+
 /// Register the text encoders on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fixed_lines, m)?)?;
     m.add_function(wrap_pyfunction!(index_records, m)?)?;
     m.add_function(wrap_pyfunction!(json_int_lists, m)?)?;
+    m.add_function(wrap_pyfunction!(local_ids, m)?)?;
     Ok(())
 }

@@ -219,20 +219,14 @@ def local_ids(
     ([1, 0, 0, 1], [0, 2, 4], [2, 5, 5, 7])
     """
     n_feat = int(feature.max()) + 1 if len(feature) else 0
-    nv = max(n_vertices, 1)
-    key = feature * nv + vids
-    # np.unique(return_inverse=True) by hand: a stable sort (timsort runs: the corners
-    # come object after object) is about twice as fast on these keys
-    order = np.argsort(key, kind="stable")
-    sk = key[order]
-    new = np.r_[True, sk[1:] != sk[:-1]] if len(sk) else np.zeros(0, dtype=bool)
-    inv = np.empty(len(key), dtype=np.int64)
-    inv[order] = np.cumsum(new) - 1
-    uk = sk[new]
-    kf = uk // nv
-    start = np.searchsorted(kf, np.arange(n_feat + 1))
-    local = np.arange(len(uk)) - start[kf]
-    return local[inv], start.astype(np.int64), uk % nv
+    # one pass per feature in Rust (a global sort of (feature, vertex) keys cost more)
+    local, off, glob = _core.local_ids(
+        np.ascontiguousarray(feature, dtype=np.int64),
+        np.ascontiguousarray(vids, dtype=np.int64),
+        n_feat,
+        n_vertices,
+    )
+    return local, off, glob
 
 
 def vertex_texts(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: int) -> list[Any]:

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad.io.cityjson.common import json_safe
+from pgcad.labels.columns import CodedColumn, ConstColumn
 from pgcad.shapelist import ShapeList
 
 #: Shape label keys with a meaning for CityJSON (not written as attributes).
@@ -91,6 +92,84 @@ def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
     )
 
 
+def label_codes(shapes: ShapeList, key: str) -> tuple[list[Any], NDArray[np.int64]]:
+    """:func:`_categories` of ``shapes.label_values(key)``, read from the label columns:
+    the distinct values (the last one ``None``, for absent) and each shape's index into
+    them ``(n,)``. Constant and categorical columns cost a few array operations per
+    label batch, not a Python step per shape.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     vs = [pgcad.Vertex(i, 0) for i in range(3)]
+    >>> vs[0].add_label(Kind="post"); vs[2].add_label(Kind="rail")
+    >>> cats, codes = label_codes(pgcad.ShapeList(vs), "Kind")
+    >>> [cats[c] for c in codes.tolist()]
+    ['post', None, 'rail']
+    """
+    n = len(shapes)
+    index: dict[Any, int] = {}
+    cats: list[Any] = []
+
+    def code(x: Any) -> int:
+        if isinstance(x, np.generic):
+            x = x.item()
+        if x is None or (isinstance(x, float) and x != x):
+            return -1
+        c = index.get(x)
+        if c is None:
+            c = index[x] = len(cats)
+            cats.append(x)
+        return c
+
+    def row_codes(col: Any, rows: NDArray[np.int64]) -> NDArray[np.int64] | int:
+        """Codes of ``col`` at ``rows`` (-1: absent; one int for a constant)."""
+        if isinstance(col, ConstColumn):
+            return code(col.value)
+        if isinstance(col, CodedColumn):
+            table = np.array([*(code(x) for x in col.cats), -1], dtype=np.int64)
+            return table[col.codes[rows]]  # type: ignore[no-any-return]
+        sub_cats, sub = _categories(col.values(rows))
+        return np.array([*(code(x) for x in sub_cats), -1], dtype=np.int64)[sub]  # type: ignore[no-any-return]
+
+    out = np.full(n, -1, dtype=np.int64)
+    if not n:
+        return [None], out
+    store = shapes.model.labels
+    types, idx = shapes.types, shapes.indices
+    rest = np.ones(n, dtype=bool)
+    for t in np.unique(types).tolist():
+        sel = np.flatnonzero(types == t)
+        sub = idx[sel]
+        batches = [b for b in store.of_type(int(t)) if key in b.cols]
+        bound = int(sub.max()) + 1
+        if not all(b.unique and isinstance(b.seq, int) for b in batches) or len(sub) * 16 < bound:
+            continue
+        # Dense: later batches overwrite earlier ones over all shapes of the type (as
+        # LabelStore.equals does), then one gather; a shape owns one row of a batch.
+        arena = np.full(bound, -1, dtype=np.int64)
+        for b in sorted(batches, key=lambda b: b.seq):
+            c = row_codes(b.cols[key], np.arange(b.n))
+            o = b.owners
+            if isinstance(c, int) and isinstance(o, range):
+                arena[o.start : min(o.stop, bound)] = c
+                continue
+            owners = np.arange(o.start, o.stop) if isinstance(o, range) else np.asarray(o)
+            c = np.broadcast_to(np.asarray(c, dtype=np.int64), owners.shape)
+            ok = (owners < bound) & (c >= 0)
+            arena[owners[ok]] = c[ok]
+        out[sel] = arena[sub]
+        rest[sel] = False
+    left = np.flatnonzero(rest)
+    if len(left):
+        parts, _has = store.latest(types[left], idx[left], key)
+        for b, pos, r in parts:
+            out[left[pos]] = row_codes(b.cols[key], r)
+    out[out < 0] = len(cats)
+    return [*cats, None], out
+
+
 def surface_semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
     """The CityJSON semantic type of each face from its labels (``SemanticType``, else
     ``Kind=Window/Door``, ``RoofPart``, ``Location``), and whether the face hints at a
@@ -131,7 +210,7 @@ def surface_semantic_codes(
         )
 
     (sc, si), (lc, li), (rc, ri) = (
-        _categories(faces.label_values(k)) for k in ("SemanticType", "Location", "RoofPart")
+        label_codes(faces, k) for k in ("SemanticType", "Location", "RoofPart")
     )
     ok_type = [isinstance(x, str) and (x in SEMANTIC_TYPES or bool(re.fullmatch(r"\+\w+", x)))
                for x in sc]  # fmt: skip
@@ -148,7 +227,7 @@ def surface_semantic_codes(
     pick = rest & ~has_rp
     out[pick] = loc_sem[pick]
     # openings: a face labelled Kind=Window/Door (e.g. by a facade recipe) is one
-    kc, ki = _categories(faces.label_values("Kind"))
+    kc, ki = label_codes(faces, "Kind")
     opening = codes_of([x if x in ("Window", "Door") else None for x in kc])[ki]
     hit = rest & (opening >= 0)
     out[hit] = opening[hit]
