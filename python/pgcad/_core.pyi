@@ -42,6 +42,7 @@ __all__ = [
     "index_records",
     "json_int_lists",
     "local_ids",
+    "json_objects",
 ]
 
 __version__: str
@@ -379,4 +380,13 @@ def local_ids(
     group, ``members`` the groups' distinct ids group after group (CSR ``offsets``,
     ``n_groups + 1`` entries). ValueError for a group outside ``0..n_groups`` or an id
     outside ``0..n_ids``.
+    """
+
+def json_objects(
+    codes: NDArray[np.int64], n_rows: int, blob: bytes, offsets: NDArray[np.int64]
+) -> list[bytes]:
+    """One JSON object per row from member texts (``blob`` cut at the CSR ``offsets``,
+    each a ``"key":value`` member): row ``r`` joins the pieces ``codes[k * n_rows + r]``
+    of every key ``k`` in order (negative: absent) in ``{...}``; a row without members
+    gives ``b""``. ValueError for a code past the pieces or bad offsets.
     """

@@ -11,6 +11,8 @@
 //!   header lines (`g`, `usemtl`) between them.
 //! * [`json_int_lists`]: nested JSON arrays of integers (CityJSON `boundaries`,
 //!   semantic `values`) described by CSR offsets, one JSON text per outermost list.
+//! * [`json_objects`]: JSON objects of one row each from per-key member texts (CityJSON
+//!   `attributes` from label columns).
 //! * [`local_ids`]: ids renumbered per group (CityJSONSeq: every feature line numbers
 //!   its own vertices), the renumbering those texts are written with.
 
@@ -260,6 +262,61 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
     Ok(texts)
 }
 
+/// One JSON object per row from member texts: row `r`'s members are the texts
+/// `pieces[c]` (`pieces` is `blob` cut at the CSR `offsets`, each text a `"key":value`
+/// member) of `codes[k * n_rows + r]` for every key `k` in order (negative: absent),
+/// joined by `,` in `{...}`. A row without members gives an empty text (not `{}`).
+///
+/// # Errors
+/// [`CoreError`] naming `offsets` (not CSR over `blob`) or `codes` (not a multiple of
+/// `n_rows` long, or a code past the pieces).
+///
+/// # Examples
+/// ```
+/// let blob = br#""a":1"b":"x""#;
+/// let t = pgcad_core::text::json_objects(&[0, -1, 1, 1], 2, blob, &[0, 5, 12]).unwrap();
+/// assert_eq!(t, vec![br#"{"a":1,"b":"x"}"#.to_vec(), br#"{"b":"x"}"#.to_vec()]);
+/// ```
+pub fn json_objects(
+    codes: &[i64],
+    n_rows: usize,
+    blob: &[u8],
+    offsets: &[usize],
+) -> Result<Vec<Vec<u8>>> {
+    let n_pieces = validate::csr("offsets", offsets, blob.len())?;
+    let n_keys = if n_rows == 0 {
+        0
+    } else {
+        validate::tuples("codes", codes.len(), n_rows)?
+    };
+    if let Some(at) = codes.iter().position(|&c| c >= n_pieces as i64) {
+        return Err(CoreError::Index {
+            arg: "codes",
+            at,
+            value: codes[at],
+            bound: n_pieces,
+        });
+    }
+    let mut out = Vec::with_capacity(n_rows);
+    for r in 0..n_rows {
+        let mut t = Vec::new();
+        for k in 0..n_keys {
+            let c = codes[k * n_rows + r];
+            if c < 0 {
+                continue;
+            }
+            t.push(if t.is_empty() { b'{' } else { b',' });
+            let c = c as usize;
+            t.extend_from_slice(&blob[offsets[c]..offsets[c + 1]]);
+        }
+        if !t.is_empty() {
+            t.push(b'}');
+        }
+        out.push(t);
+    }
+    Ok(out)
+}
+
 /// Ids renumbered per group: CityJSONSeq features each number their own vertices.
 ///
 /// `group` and `ids` are per item (a corner: its feature and its global vertex id). Each
@@ -495,5 +552,20 @@ mod tests {
         assert_eq!(local_ids(&[1], &[0], 1, 2).unwrap_err().arg(), "group");
         assert_eq!(local_ids(&[0], &[2], 1, 2).unwrap_err().arg(), "ids");
         assert_eq!(local_ids(&[0], &[-1], 1, 2).unwrap_err().arg(), "ids");
+    }
+
+    #[test]
+    fn objects_of_members() {
+        let blob = br#""k":1"k":2"j":true"#;
+        let off = [0, 5, 10, 18];
+        let t = json_objects(&[0, 1, -1, 2, -1, -1], 3, blob, &off).unwrap();
+        assert_eq!(
+            t,
+            vec![br#"{"k":1,"j":true}"#.to_vec(), br#"{"k":2}"#.to_vec(), vec![]]
+        );
+        assert!(json_objects(&[], 0, b"", &[0]).unwrap().is_empty());
+        assert_eq!(json_objects(&[3], 1, blob, &off).unwrap_err().arg(), "codes");
+        assert_eq!(json_objects(&[0, 0, 0], 2, blob, &off).unwrap_err().arg(), "codes");
+        assert_eq!(json_objects(&[0], 1, blob, &[0, 30]).unwrap_err().arg(), "offsets");
     }
 }

@@ -73,6 +73,29 @@ fn json_int_lists<'py>(
     ))
 }
 
+/// One JSON object per row from member texts (`blob` cut at `offsets`): row `r` joins
+/// the pieces `codes[k * n_rows + r]` of every key `k` (negative: absent) in `{...}`;
+/// a row without members is an empty text.
+#[pyfunction]
+fn json_objects<'py>(
+    py: Python<'py>,
+    codes: Arr<'py, i64>,
+    n_rows: &Bound<'py, PyAny>,
+    blob: &[u8],
+    offsets: Arr<'py, i64>,
+) -> PyResult<Bound<'py, PyList>> {
+    let codes = slice(&codes, "codes")?;
+    let n_rows = size(n_rows, "n_rows")?;
+    let offs = crate::convert::offsets(&offsets, "offsets")?;
+    let texts = run(py, "json_objects", || {
+        pgcad_core::text::json_objects(&codes, n_rows, blob, &offs)
+    })?;
+    Ok(PyList::new_bound(
+        py,
+        texts.iter().map(|t| PyBytes::new_bound(py, t)),
+    ))
+}
+
 /// Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices):
 /// `(local, offsets, members)`, see `pgcad_core::text::local_ids`.
 #[pyfunction]
@@ -106,5 +129,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(index_records, m)?)?;
     m.add_function(wrap_pyfunction!(json_int_lists, m)?)?;
     m.add_function(wrap_pyfunction!(local_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(json_objects, m)?)?;
     Ok(())
 }

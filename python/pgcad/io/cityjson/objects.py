@@ -20,6 +20,7 @@ from pgcad.io.cityjson.common import (
     closed_shells,
     json_safe,
 )
+from pgcad.io.cityjson.labelcodes import attribute_texts, label_codes, label_keys
 from pgcad.io.cityjson.semantics import NO_MULTISOLID, NO_SOLID, PART_OF, RESERVED_KEYS
 from pgcad.io.naming import unique_name
 from pgcad.measure import expand
@@ -37,6 +38,7 @@ class CityObject:
     parents: list[str] = field(default_factory=list)
     children: list[str] = field(default_factory=list)
     lod: str | None = None
+    attributes_json: bytes = b""  # the attributes as JSON text (instead of the dict)
 
 
 def shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
@@ -79,6 +81,10 @@ def plan_objects(
     parent_info: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> list[CityObject]:
     m = shapes.model
+    if group_by is None and labs is None:
+        flat = _plan_flat(shapes, object_type, id_key)
+        if flat is not None:
+            return flat
     labs = shape_labels(shapes) if labs is None else labs
     known = dict(m.meta.get("cityjson", {}).get("objects_without_geometry", {}))
     known.update(parent_info or {})
@@ -195,6 +201,47 @@ def plan_objects(
             else:
                 o.members.extend(_flatten_members(m, t, i))
     return [objs[k] for k in order]
+
+
+def _plan_flat(shapes: ShapeList, object_type: str, id_key: str) -> list[CityObject] | None:
+    """:func:`plan_objects` without ``group_by`` or city labels, read by label column
+    (the attributes as JSON texts); None when some shape is a part with a parent (left
+    to the general planner)."""
+    m = shapes.model
+    n = len(shapes)
+    keys = label_keys(shapes)
+
+    def column(key: str, how: Any) -> NDArray[np.object_]:
+        """Per shape, ``how`` of its JSON-safe value of ``key`` (None when absent)."""
+        if key not in keys:
+            return np.full(n, how(None), dtype=object)
+        cats, codes = label_codes(shapes, key)
+        table = np.empty(len(cats), dtype=object)
+        table[:] = [how(None if x is None else json_safe(x)) for x in cats]
+        return table[codes]  # type: ignore[no-any-return]
+
+    otypes = column("CityObjectType", lambda v: str(v or object_type))
+    has_parent = column("CityObjectParent", lambda v: v is not None)
+    is_part = np.isin(otypes, list(PART_OF))
+    if (is_part & has_parent.astype(bool)).any():
+        return None
+    ids = column(id_key, lambda v: str(v) if v else None).tolist()
+    lods = column("lod", lambda v: None if v is None else str(v)).tolist()
+    attrs = attribute_texts(shapes, [k for k in keys if k not in RESERVED_KEYS])
+    used: set[str] = set()
+    out: list[CityObject] = []
+    rows = zip(shapes.types.tolist(), shapes.indices.tolist(), ids, otypes.tolist(), lods,
+               attrs, strict=True)  # fmt: skip
+    for k, (t, i, oid, otype, lod, at) in enumerate(rows):
+        if oid is None:
+            oid = f"pgcad_{k}"
+        if oid in used:
+            oid = unique_name(oid, used, sep="-", start=2)
+        else:
+            used.add(oid)
+        members = [(t, i)] if t != COMPOUND else _flatten_members(m, t, i)
+        out.append(CityObject(oid, otype, members, lod=lod, attributes_json=at))
+    return out
 
 
 def collect_faces(

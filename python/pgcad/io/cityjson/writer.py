@@ -217,7 +217,9 @@ def write(
     frag = _orjson_fragment
     for k, (o, g) in enumerate(zip(objs, geo, strict=True)):
         entry: dict[str, Any] = {"type": o.type}
-        if o.attributes:
+        if o.attributes_json:
+            entry["attributes"] = frag(o.attributes_json)
+        elif o.attributes:
             entry["attributes"] = o.attributes
         if o.parents:
             entry["parents"] = o.parents
