@@ -120,19 +120,39 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
     slot = np.cumsum(mark) - 1
     p = m.pos.view()[used]
     scale = max(float(np.abs(p).max()), 1.0)
-    _, vids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    vids = _row_inverse(np.round(p / (scale * 1e-9)).astype(np.int64))
     ids = vids[slot[verts]]
-    a, b = ids, ids[ring_next(ring_len)]
-    cs = owner[np.repeat(ring_face, ring_len)]
     n = int(ids.max()) + 1
     if float(len(shells)) * n * n >= 2.0**62:
         return shells_closed(m, shells)
-    ok = a != b
-    key = (cs[ok] * n + np.minimum(a, b)[ok]) * n + np.maximum(a, b)[ok]
-    uk, counts = np.unique(key, return_counts=True)
+    nxt = ids[ring_next(ring_len)]
+    # the shell of every corner: gathered per ring, then repeated
+    cs = np.repeat(owner[ring_face], ring_len)
+    key = (cs * n + np.minimum(ids, nxt)) * n + np.maximum(ids, nxt)
+    key = np.sort(key[ids != nxt])
+    # every edge of a closed shell is used exactly twice
+    start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0, int)
+    counts = np.diff(np.r_[start, len(key)])
     bad = np.zeros(len(shells), dtype=bool)
-    bad[uk[counts != 2] // (n * n)] = True
+    bad[key[start[counts != 2]] // (n * n)] = True
     return ~bad
+
+
+def _row_inverse(q: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The inverse of :func:`row_ids` alone (the same ids; an unstable sort is enough)."""
+    lo = q.min(axis=0)
+    span = q.max(axis=0) - lo + 1
+    if float(np.prod(span.astype(np.float64))) >= 2.0**62:
+        return row_ids(q)[1]
+    d = q - lo
+    key = d[:, 0].copy()
+    for j in range(1, q.shape[1]):
+        key = key * span[j] + d[:, j]
+    order = np.argsort(key)
+    sk = key[order]
+    inv = np.empty(len(q), dtype=np.int64)
+    inv[order] = np.cumsum(np.r_[True, sk[1:] != sk[:-1]]) - 1
+    return inv
 
 
 def dumps(doc: Any, indent: int | None) -> bytes:

@@ -84,6 +84,7 @@ def label_codes(shapes: ShapeList, key: str) -> tuple[list[Any], NDArray[np.int6
     n = len(shapes)
     index: dict[tuple[type, Any], int] = {}
     cats: list[Any] = []
+    tables: dict[int, tuple[list[Any], NDArray[np.int64]]] = {}
 
     def code(x: Any) -> int:
         if isinstance(x, np.generic):
@@ -101,20 +102,39 @@ def label_codes(shapes: ShapeList, key: str) -> tuple[list[Any], NDArray[np.int6
             cats.append(x)
         return c
 
+    def codes_for(values: list[Any]) -> list[int]:
+        """:func:`code` of many values (the common types without a call)."""
+        out = []
+        for x in values:
+            t = type(x)
+            if t is str or t is int or t is bool:
+                c = index.get((t, x))
+                if c is None:
+                    c = index[t, x] = len(cats)
+                    cats.append(x)
+                out.append(c)
+            else:
+                out.append(code(x))
+        return out
+
     def row_codes(col: Any, rows: NDArray[np.int64]) -> NDArray[np.int64] | int:
         """Codes of ``col`` at ``rows`` (-1: absent; one int for a constant)."""
         if isinstance(col, ConstColumn):
             return code(col.value)
         if isinstance(col, CodedColumn):
-            table = np.array([*(code(x) for x in col.cats), -1], dtype=np.int64)
-            return table[col.codes[rows]]  # type: ignore[no-any-return]
+            # columns taken from one batch (copied shapes) share their category list
+            hit = tables.get(id(col.cats))
+            if hit is None or hit[0] is not col.cats:
+                table = np.array([*codes_for(col.cats), -1], dtype=np.int64)
+                hit = tables[id(col.cats)] = (col.cats, table)
+            return hit[1][col.codes[rows]]  # type: ignore[no-any-return]
         if isinstance(col, ArrayColumn):
             sub_cats, sub = _categories(col.data[rows])
             if col.mask is not None:
                 sub = np.where(col.mask[rows], sub, len(sub_cats))
         else:
             sub_cats, sub = _categories(col.values(rows))
-        table = np.array([*(code(x) for x in sub_cats), -1], dtype=np.int64)
+        table = np.array([*codes_for(sub_cats), -1], dtype=np.int64)
         return table[sub]  # type: ignore[no-any-return]
 
     out = np.full(n, -1, dtype=np.int64)
@@ -212,7 +232,8 @@ def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
         head = _orjson_dumps(k) + b":"
         table = np.full(len(cats), -1, dtype=np.int64)
         for i, x in enumerate(cats):
-            sv = None if x is None else json_safe(x)
+            t = type(x)
+            sv = x if t is str or t is int or t is bool else json_safe(x)
             if sv is not None:
                 table[i] = len(pieces)
                 pieces.append(head + _orjson_dumps(sv))

@@ -228,20 +228,19 @@ def _plan_flat(shapes: ShapeList, object_type: str, id_key: str) -> list[CityObj
     ids = column(id_key, lambda v: str(v) if v else None).tolist()
     lods = column("lod", lambda v: None if v is None else str(v)).tolist()
     attrs = attribute_texts(shapes, [k for k in keys if k not in RESERVED_KEYS])
-    used: set[str] = set()
-    out: list[CityObject] = []
-    rows = zip(shapes.types.tolist(), shapes.indices.tolist(), ids, otypes.tolist(), lods,
-               attrs, strict=True)  # fmt: skip
-    for k, (t, i, oid, otype, lod, at) in enumerate(rows):
-        if oid is None:
-            oid = f"pgcad_{k}"
-        if oid in used:
-            oid = unique_name(oid, used, sep="-", start=2)
-        else:
-            used.add(oid)
-        members = [(t, i)] if t != COMPOUND else _flatten_members(m, t, i)
-        out.append(CityObject(oid, otype, members, lod=lod, attributes_json=at))
-    return out
+    ids = [f"pgcad_{k}" if x is None else x for k, x in enumerate(ids)]
+    used: set[str] = set(ids)
+    if len(used) < n:  # repeated ids: the later ones renamed, as plan_objects does
+        used = set()
+        ids = [unique_name(x, used, sep="-", start=2) for x in ids]
+    types = shapes.types.tolist()
+    if COMPOUND in types:
+        members = [_flatten_members(m, t, i) for t, i in zip(types, shapes.indices.tolist(),
+                                                            strict=True)]  # fmt: skip
+    else:
+        members = [[(t, i)] for t, i in zip(types, shapes.indices.tolist(), strict=True)]
+    rows = zip(ids, otypes.tolist(), members, lods, attrs, strict=True)
+    return [CityObject(oid, ot, mem, lod=lod, attributes_json=at) for oid, ot, mem, lod, at in rows]
 
 
 def collect_faces(
@@ -254,27 +253,35 @@ def collect_faces(
     at once; faces of surface geometries are gathered with one :func:`expand`.
     """
     sh_members = np.array([i for o in objs for t, i in o.members if t == SHELL], dtype=np.int64)
-    closed_sh = np.zeros(0, dtype=bool)
-    uniq_sh = np.unique(sh_members)
-    if len(uniq_sh):
-        closed_sh = closed_shells(m, uniq_sh)
-    closed_of = dict(zip(uniq_sh.tolist(), closed_sh.tolist(), strict=True))
+    srt = np.sort(sh_members)
+    uniq_sh = srt[np.r_[True, srt[1:] != srt[:-1]]] if len(srt) else srt
+    closed_sh = closed_shells(m, uniq_sh) if len(uniq_sh) else np.zeros(0, dtype=bool)
     so_off, so_val = m.so_soff.view(), m.so_s.view()
+    # The common case, vectorized: one closed shell, a Solid (one segment: the shell).
+    one = [o.members[0] if len(o.members) == 1 else (-1, -1) for o in objs]
+    one_t = np.array([t for t, _ in one], dtype=np.int64)
+    one_i = np.array([i for _, i in one], dtype=np.int64)
+    may_solid = np.array([o.type not in NO_SOLID for o in objs], dtype=bool)
+    simple = (one_t == SHELL) & may_solid
+    if simple.any():
+        at = np.searchsorted(uniq_sh, one_i[simple])
+        simple[simple] = closed_sh[at]
+    closed_of = {}
+    if not simple.all():
+        closed_of = dict(zip(uniq_sh.tolist(), closed_sh.tolist(), strict=True))
     # Segments: (object, solid, shell) -> source; shells by id, surfaces by members.
-    seg_shell: list[int] = []  # shell id, or -1 for a surface segment
-    seg_members: list[tuple[int, int, int]] = []  # (segment, type, index) of surface segments
-    kinds: list[tuple[str, list[int]] | None] = []  # per object: kind, shells per solid
+    # Per object: its segments (shell ids, -1 for a surface segment) and kind.
+    obj_segs: dict[int, list[int]] = {}
+    obj_members: dict[int, list[tuple[int, int]]] = {}  # of a surface segment
+    kinds: list[tuple[str, list[int]] | None] = [None] * len(objs)
     one_solid = ("Solid", [1])  # shared by every object of one closed shell (read only)
-    for o in objs:
-        om = o.members
-        if not om:
-            kinds.append(None)
+    for k in np.flatnonzero(simple).tolist():
+        kinds[k] = one_solid
+    for k in np.flatnonzero(~simple).tolist():
+        o = objs[k]
+        if not o.members:
+            obj_segs[k] = []
             continue
-        if len(om) == 1 and om[0][0] == SHELL and o.type not in NO_SOLID:
-            if closed_of[om[0][1]]:  # the common case: one closed shell, a Solid
-                kinds.append(one_solid)
-                seg_shell.append(om[0][1])
-                continue
         solids: list[list[int]] = []
         ok = True
         for t, i in o.members:
@@ -288,14 +295,25 @@ def collect_faces(
         if o.type in NO_SOLID or (len(solids) > 1 and o.type in NO_MULTISOLID):
             ok = False
         if ok:
-            kinds.append(("Solid" if len(solids) == 1 else "MultiSolid", [len(x) for x in solids]))
-            seg_shell.extend(x for solid in solids for x in solid)
+            kinds[k] = ("Solid" if len(solids) == 1 else "MultiSolid", [len(x) for x in solids])
+            obj_segs[k] = [x for solid in solids for x in solid]
         else:
-            seg = len(seg_shell)
-            seg_shell.append(-1)
-            seg_members.extend((seg, t, i) for t, i in o.members)
-            kinds.append(("CompositeSurface" if o.type == "TINRelief" else "MultiSurface", [1]))
-    segs = np.asarray(seg_shell, dtype=np.int64)
+            obj_segs[k] = [-1]
+            obj_members[k] = o.members
+            kinds[k] = ("CompositeSurface" if o.type == "TINRelief" else "MultiSurface", [1])
+    n_seg = np.ones(len(objs), dtype=np.int64)
+    for k, sg in obj_segs.items():
+        n_seg[k] = len(sg)
+    seg_start = np.concatenate([[0], np.cumsum(n_seg)])
+    seg_shell_a = np.empty(int(seg_start[-1]), dtype=np.int64)
+    seg_shell_a[seg_start[:-1][simple]] = one_i[simple]
+    seg_members: list[tuple[int, int, int]] = []  # (segment, type, index) of surface segments
+    for k, sg in obj_segs.items():
+        seg_shell_a[seg_start[k] : seg_start[k + 1]] = sg
+        if k in obj_members:
+            seg = int(seg_start[k])
+            seg_members.extend((seg, t, i) for t, i in obj_members[k])
+    segs = seg_shell_a
     parts_f, parts_s = [], []
     shell_segs = np.flatnonzero(segs >= 0)
     if len(shell_segs):
@@ -316,19 +334,24 @@ def collect_faces(
     fseg = np.concatenate(parts_s)
     order = np.argsort(fseg, kind="stable")
     faces, fseg = faces[order], fseg[order]
-    seg_len = np.bincount(fseg, minlength=len(segs)).tolist()
-    geo: list[tuple[str, list[list[int]]] | None] = []
-    k = 0
-    for kd in kinds:
+    seg_len_a = np.bincount(fseg, minlength=len(segs) + 1)
+    seg_len = seg_len_a.tolist()
+    geo: list[tuple[str, list[list[int]]] | None] = [None] * len(objs)
+    first_len = seg_len_a[seg_start[:-1]].tolist()
+    for k in np.flatnonzero(simple).tolist():
+        geo[k] = ("Solid", [[first_len[k]]])
+    starts = seg_start.tolist()
+    for k in obj_segs:
+        kd = kinds[k]
         if kd is None:
-            geo.append(None)
             continue
         kind, per_solid = kd
         counts = []
+        j = starts[k]
         for n_sh in per_solid:
-            counts.append(seg_len[k : k + n_sh])
-            k += n_sh
-        geo.append((kind, counts))
+            counts.append(seg_len[j : j + n_sh])
+            j += n_sh
+        geo[k] = (kind, counts)
     return geo, faces
 
 
