@@ -212,10 +212,18 @@ def write(
     skipped = int(len(present) - present.sum())
     present_l: list[bool] | None = present.tolist() if app is not None else None
     obj_start = lay.obj_start.tolist()
-    city_objects: dict[str, Any] = {}
+    glods = _lods(objs, lod, roof_obj)
+    if app is None and not any(o.parents or o.children for o in objs):
+        # flat objects: each written as one text, without a dict per object
+        texts = _object_texts(objs, geo, glods, boundaries, surfaces, values)
+        city_objects: Any = None
+    else:
+        texts, city_objects = None, {}
     dropped: set[str] = set()
     frag = _orjson_fragment
     for k, (o, g) in enumerate(zip(objs, geo, strict=True)):
+        if texts is not None:
+            break
         entry: dict[str, Any] = {"type": o.type}
         if o.attributes_json:
             entry["attributes"] = frag(o.attributes_json)
@@ -227,13 +235,7 @@ def write(
             entry["children"] = o.children
         bnd = boundaries[k]
         if g is not None and bnd is not None:
-            if lod is not None:
-                glod = str(lod)
-            elif o.lod is not None:
-                glod = o.lod
-            else:
-                glod = "2" if roof_obj[k] else "1"
-            gd: dict[str, Any] = {"type": g[0], "lod": glod, "boundaries": frag(bnd)}
+            gd: dict[str, Any] = {"type": g[0], "lod": glods[k], "boundaries": frag(bnd)}
             srf = surfaces[k]
             if values is not None and srf is not None:
                 gd["semantics"] = {"surfaces": frag(srf), "values": frag(values[k])}
@@ -267,7 +269,7 @@ def write(
         "version": "2.0",
         "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
         "metadata": meta,
-        "CityObjects": city_objects,
+        "CityObjects": city_objects if texts is None else frag(_join_objects(texts)),
         "vertices": [] if feature is not None else frag(_vertices_json(qv)),
     }
     images: list[tuple[Path, bytes]] = []
@@ -276,7 +278,7 @@ def write(
         images = app.files()
     if feature is not None:
         vtexts = vertex_texts(qv[feat_v], feat_voff, int(feature.max()) + 1 if len(feature) else 0)
-        data = _sequence_local(doc, objs, feature, vtexts)
+        data = _sequence_local(doc, objs, feature, vtexts, texts)
     elif seq:
         data = b"".join(dumps(d, None) + b"\n" for d in _sequence(loads(dumps(doc, None))))
     else:
@@ -294,6 +296,72 @@ def write(
 def _vertices_json(qv: NDArray[np.int64]) -> bytes:
     """The ``vertices`` array of ``qv`` (n, 3) as JSON."""
     return vertex_texts(qv, np.array([0, len(qv)], dtype=np.int64), 1)[0]  # type: ignore[no-any-return]
+
+
+def _lods(
+    objs: list[CityObject], lod: str | float | None, roof_obj: NDArray[np.bool_]
+) -> list[str]:
+    """The LoD of every object's geometry: ``lod``, else the object's, else ``"2"`` with
+    a roof hint, else ``"1"``."""
+    if lod is not None:
+        return [str(lod)] * len(objs)
+    hint = np.where(roof_obj, "2", "1").tolist()
+    return [h if o.lod is None else o.lod for o, h in zip(objs, hint, strict=True)]
+
+
+def _object_texts(
+    objs: list[CityObject],
+    geo: list[tuple[str, list[list[int]]] | None],
+    glods: list[str],
+    boundaries: list[bytes | None],
+    surfaces: list[bytes | None],
+    values: list[bytes | None] | None,
+) -> list[tuple[int, bytes, bytes]]:
+    """``(index, id JSON, object JSON)`` of every object written, for objects without
+    parents, children or appearance: the bytes orjson writes for the object's dict
+    (see the loop of :func:`write`), without building it. Objects whose faces all
+    collapsed are left out."""
+    od = _orjson_dumps
+    memo: dict[str, bytes] = {}
+
+    def js(x: str) -> bytes:
+        t = memo.get(x)
+        if t is None:
+            t = memo[x] = od(x)
+        return t
+
+    out: list[tuple[int, bytes, bytes]] = []
+    for k, (o, g, bnd) in enumerate(zip(objs, geo, boundaries, strict=True)):
+        srf = surfaces[k]
+        if o.attributes_json and g is not None and bnd is not None and srf and values:
+            # the common case in one join
+            t = (b'{"type":', js(o.type), b',"attributes":', o.attributes_json,
+                 b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+                 b',"boundaries":', bnd, b',"semantics":{"surfaces":', srf, b',"values":',
+                 values[k], b"}}]}")  # fmt: skip
+            out.append((k, od(o.id), b"".join(t)))  # type: ignore[arg-type]
+            continue
+        parts = [b'{"type":', js(o.type)]
+        if o.attributes_json:
+            parts += [b',"attributes":', o.attributes_json]
+        elif o.attributes:
+            parts += [b',"attributes":', od(o.attributes)]
+        if g is not None:
+            if bnd is None:
+                continue  # every face collapsed
+            parts += [b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+                      b',"boundaries":', bnd]  # fmt: skip
+            if values is not None and srf is not None:
+                parts += [b',"semantics":{"surfaces":', srf, b',"values":', values[k], b"}"]  # type: ignore[list-item]
+            parts.append(b"}]")
+        parts.append(b"}")
+        out.append((k, od(o.id), b"".join(parts)))
+    return out
+
+
+def _join_objects(texts: list[tuple[int, bytes, bytes]]) -> bytes:
+    """The ``CityObjects`` member of :func:`_object_texts` as one JSON object."""
+    return b"{" + b",".join(b"".join((rj, b":", t)) for _k, rj, t in texts) + b"}"
 
 
 def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
@@ -322,19 +390,31 @@ def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
 
 
 def _sequence_local(
-    doc: dict[str, Any], objs: list[CityObject], feature: NDArray[np.int64], vtexts: list[Any]
+    doc: dict[str, Any],
+    objs: list[CityObject],
+    feature: NDArray[np.int64],
+    vtexts: list[Any],
+    texts: list[tuple[int, bytes, bytes]] | None = None,
 ) -> bytes:
     """CityJSONSeq bytes of a document whose boundaries are numbered per feature: the
     header line, then one ``CityJSONFeature`` per root object (its descendants after
-    it, breadth first) with the feature's ``vertices`` (``vtexts``)."""
+    it, breadth first) with the feature's ``vertices`` (``vtexts``). ``texts``: the
+    objects of a flat document as :func:`_object_texts` (then one feature each)."""
     objects = doc["CityObjects"]
-    index = {o.id: k for k, o in enumerate(objs)}
     header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
     header["CityObjects"], header["vertices"] = {}, []
     app = doc.get("appearance") or {}
     fa = {k: v for k, v in app.items() if k != "vertices-texture"}
     tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}"
     lines = [dumps(header, None)]
+    if texts is not None:
+        fl = feature.tolist()
+        head = b'{"type":"CityJSONFeature","id":'
+        mid, vkey = b',"CityObjects":{', b'},"vertices":'
+        for k, rj, t in texts:
+            lines.append(b"".join((head, rj, mid, rj, b":", t, vkey, vtexts[fl[k]], tail)))
+        return b"\n".join(lines) + b"\n"
+    index = {o.id: k for k, o in enumerate(objs)}
     feat_of = feature.tolist()
     od = _orjson_dumps
     for root, o in objects.items():
