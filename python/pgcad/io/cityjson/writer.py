@@ -216,6 +216,8 @@ def write(
     if app is None and not any(o.parents or o.children for o in objs):
         # flat objects: each written as one text, without a dict per object
         texts = _object_texts(objs, geo, glods, boundaries, surfaces, values)
+        for done in (boundaries, values or []):
+            done.clear()  # held in the texts now (peak memory)
         city_objects: Any = None
     else:
         texts, city_objects = None, {}
@@ -269,9 +271,12 @@ def write(
         "version": "2.0",
         "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
         "metadata": meta,
-        "CityObjects": city_objects if texts is None else frag(_join_objects(texts)),
+        "CityObjects": city_objects,
         "vertices": [] if feature is not None else frag(_vertices_json(qv)),
     }
+    if texts is not None and feature is None:
+        doc["CityObjects"] = frag(_join_objects(texts))
+        texts.clear()
     images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
@@ -316,8 +321,8 @@ def _object_texts(
     boundaries: list[bytes | None],
     surfaces: list[bytes | None],
     values: list[bytes | None] | None,
-) -> list[tuple[int, bytes, bytes]]:
-    """``(index, id JSON, object JSON)`` of every object written, for objects without
+) -> list[tuple[int, str, bytes]]:
+    """``(index, id, object JSON)`` of every object written, for objects without
     parents, children or appearance: the bytes orjson writes for the object's dict
     (see the loop of :func:`write`), without building it. Objects whose faces all
     collapsed are left out."""
@@ -330,7 +335,7 @@ def _object_texts(
             t = memo[x] = od(x)
         return t
 
-    out: list[tuple[int, bytes, bytes]] = []
+    out: list[tuple[int, str, bytes]] = []
     for k, (o, g, bnd) in enumerate(zip(objs, geo, boundaries, strict=True)):
         srf = surfaces[k]
         if o.attributes_json and g is not None and bnd is not None and srf and values:
@@ -339,7 +344,7 @@ def _object_texts(
                  b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
                  b',"boundaries":', bnd, b',"semantics":{"surfaces":', srf, b',"values":',
                  values[k], b"}}]}")  # fmt: skip
-            out.append((k, od(o.id), b"".join(t)))  # type: ignore[arg-type]
+            out.append((k, o.id, b"".join(t)))  # type: ignore[arg-type]
             continue
         parts = [b'{"type":', js(o.type)]
         if o.attributes_json:
@@ -355,13 +360,15 @@ def _object_texts(
                 parts += [b',"semantics":{"surfaces":', srf, b',"values":', values[k], b"}"]  # type: ignore[list-item]
             parts.append(b"}]")
         parts.append(b"}")
-        out.append((k, od(o.id), b"".join(parts)))
+        out.append((k, o.id, b"".join(parts)))
     return out
 
 
-def _join_objects(texts: list[tuple[int, bytes, bytes]]) -> bytes:
+def _join_objects(texts: list[tuple[int, str, bytes]]) -> bytes:
     """The ``CityObjects`` member of :func:`_object_texts` as one JSON object."""
-    return b"{" + b",".join(b"".join((rj, b":", t)) for _k, rj, t in texts) + b"}"
+    # (orjson's small outputs keep a 1 KiB buffer: they are joined, never kept)
+    od = _orjson_dumps
+    return b"{" + b",".join(b"".join((od(i), b":", t)) for _k, i, t in texts) + b"}"
 
 
 def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
@@ -394,7 +401,7 @@ def _sequence_local(
     objs: list[CityObject],
     feature: NDArray[np.int64],
     vtexts: list[Any],
-    texts: list[tuple[int, bytes, bytes]] | None = None,
+    texts: list[tuple[int, str, bytes]] | None = None,
 ) -> bytes:
     """CityJSONSeq bytes of a document whose boundaries are numbered per feature: the
     header line, then one ``CityJSONFeature`` per root object (its descendants after
@@ -411,7 +418,9 @@ def _sequence_local(
         fl = feature.tolist()
         head = b'{"type":"CityJSONFeature","id":'
         mid, vkey = b',"CityObjects":{', b'},"vertices":'
-        for k, rj, t in texts:
+        od = _orjson_dumps
+        for k, i, t in texts:
+            rj = od(i)
             lines.append(b"".join((head, rj, mid, rj, b":", t, vkey, vtexts[fl[k]], tail)))
         return b"\n".join(lines) + b"\n"
     index = {o.id: k for k, o in enumerate(objs)}
