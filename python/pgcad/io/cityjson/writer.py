@@ -283,18 +283,18 @@ def write(
         images = app.files()
     if feature is not None:
         vtexts = vertex_texts(qv[feat_v], feat_voff, int(feature.max()) + 1 if len(feature) else 0)
-        data = _sequence_local(doc, objs, feature, vtexts, texts)
+        chunks = _sequence_local(doc, objs, feature, vtexts, texts)
     elif seq:
-        data = b"".join(dumps(d, None) + b"\n" for d in _sequence(loads(dumps(doc, None))))
+        chunks = [dumps(d, None) + b"\n" for d in _sequence(loads(dumps(doc, None)))]
     else:
-        data = dumps(doc, indent)
+        chunks = [dumps(doc, indent)]
     # Images and the document are renamed into place together, only on success.
     with contextlib.ExitStack() as stack:
         outs = [stack.enter_context(atomic_open(q, "wb")) for q, _ in images]
         fh = stack.enter_context(atomic_open(p, "wb"))
         for out, (_q, img) in zip(outs, images, strict=True):
             out.write(img)
-        fh.write(data)
+        fh.writelines(chunks)  # CityJSONSeq: line by line, never joined
     return p
 
 
@@ -402,18 +402,19 @@ def _sequence_local(
     feature: NDArray[np.int64],
     vtexts: list[Any],
     texts: list[tuple[int, str, bytes]] | None = None,
-) -> bytes:
-    """CityJSONSeq bytes of a document whose boundaries are numbered per feature: the
-    header line, then one ``CityJSONFeature`` per root object (its descendants after
-    it, breadth first) with the feature's ``vertices`` (``vtexts``). ``texts``: the
-    objects of a flat document as :func:`_object_texts` (then one feature each)."""
+) -> list[bytes]:
+    """CityJSONSeq lines (each ending in a newline) of a document whose boundaries are
+    numbered per feature: the header line, then one ``CityJSONFeature`` per root object
+    (its descendants after it, breadth first) with the feature's ``vertices``
+    (``vtexts``). ``texts``: the objects of a flat document as :func:`_object_texts`
+    (then one feature each)."""
     objects = doc["CityObjects"]
     header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
     header["CityObjects"], header["vertices"] = {}, []
     app = doc.get("appearance") or {}
     fa = {k: v for k, v in app.items() if k != "vertices-texture"}
-    tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}"
-    lines = [dumps(header, None)]
+    tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}\n"
+    lines = [dumps(header, None) + b"\n"]
     if texts is not None:
         fl = feature.tolist()
         head = b'{"type":"CityJSONFeature","id":'
@@ -422,7 +423,7 @@ def _sequence_local(
         for k, i, t in texts:
             rj = od(i)
             lines.append(b"".join((head, rj, mid, rj, b":", t, vkey, vtexts[fl[k]], tail)))
-        return b"\n".join(lines) + b"\n"
+        return lines
     index = {o.id: k for k, o in enumerate(objs)}
     feat_of = feature.tolist()
     od = _orjson_dumps
@@ -452,7 +453,7 @@ def _sequence_local(
                 )
             )
         )
-    return b"\n".join(lines) + b"\n"
+    return lines
 
 
 def _remap(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
