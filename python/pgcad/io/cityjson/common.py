@@ -72,14 +72,37 @@ def json_safe(v: Any) -> Any:
     return None
 
 
+def column_min(a: NDArray[Any]) -> NDArray[Any]:
+    """``a.min(axis=0)`` of an ``(n, w)`` array, column by column (a reduction along a
+    strided column is a few times faster than along the short axis).
+
+    Examples
+    --------
+    >>> column_min(np.array([[3, 1], [2, 5]])).tolist()
+    [2, 1]
+    """
+    return np.array([a[:, j].min() for j in range(a.shape[1])], dtype=a.dtype)
+
+
+def column_max(a: NDArray[Any]) -> NDArray[Any]:
+    """``a.max(axis=0)`` column by column (see :func:`column_min`).
+
+    Examples
+    --------
+    >>> column_max(np.array([[3, 1], [2, 5]])).tolist()
+    [3, 5]
+    """
+    return np.array([a[:, j].max() for j in range(a.shape[1])], dtype=a.dtype)
+
+
 def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Unique rows of an ``(n, w)`` int array: the first row of each (sorted) and the
     inverse, through one packed int64 key when the ranges allow (much faster than
     ``np.unique(axis=0)``)."""
     if not len(q):
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    lo = q.min(axis=0)
-    span = q.max(axis=0) - lo + 1
+    lo = column_min(q)
+    span = column_max(q) - lo + 1
     if float(np.prod(span.astype(np.float64))) < 2.0**62:
         d = q - lo
         key = d[:, 0].copy()
@@ -140,8 +163,8 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 def _row_inverse(q: NDArray[np.int64]) -> NDArray[np.int64]:
     """The inverse of :func:`row_ids` alone (the same ids; an unstable sort is enough)."""
-    lo = q.min(axis=0)
-    span = q.max(axis=0) - lo + 1
+    lo = column_min(q)
+    span = column_max(q) - lo + 1
     if float(np.prod(span.astype(np.float64))) >= 2.0**62:
         return row_ids(q)[1]
     d = q - lo

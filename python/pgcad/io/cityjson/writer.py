@@ -17,7 +17,17 @@ from pgcad.geometry import face_corners, ring_next
 from pgcad.io import FormatError, atomic_open
 from pgcad.io.cityjson.appearance import Appearance
 from pgcad.io.cityjson.city import city_labels, uses_city_labels
-from pgcad.io.cityjson.common import FACE, VERTEX, dumps, gc_paused, loads, rounded, row_ids
+from pgcad.io.cityjson.common import (
+    FACE,
+    VERTEX,
+    column_max,
+    column_min,
+    dumps,
+    gc_paused,
+    loads,
+    rounded,
+    row_ids,
+)
 from pgcad.io.cityjson.encode import encode, layout, local_ids, semantic_indices, vertex_texts
 from pgcad.io.cityjson.metadata import reference_system
 from pgcad.io.cityjson.objects import CityObject, collect_faces, plan_objects, shape_labels
@@ -157,7 +167,7 @@ def write(
     mark[verts] = True
     slot = np.cumsum(mark) - 1
     world = m.pos.view()[np.flatnonzero(mark)] + np.asarray(m.origin, dtype=np.float64)
-    translate = world.min(axis=0)
+    translate = column_min(world)
     q = np.rint((world - translate) / sc).astype(np.int64)
     first, qid = row_ids(q)
     vid = qid[slot[verts]]
@@ -259,8 +269,8 @@ def write(
                       stacklevel=2)  # fmt: skip
 
     qv = uq[used]
-    lo = qv.min(axis=0) * sc + translate if len(qv) else translate
-    hi = qv.max(axis=0) * sc + translate if len(qv) else translate
+    lo = column_min(qv) * sc + translate if len(qv) else translate
+    hi = column_max(qv) * sc + translate if len(qv) else translate
     meta: dict[str, Any] = {"geographicalExtent": [rounded(x) for x in (*lo, *hi)]}
     if ref is not None:
         meta["referenceSystem"] = ref
