@@ -130,12 +130,44 @@ def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]
     return order[new].astype(np.int64), inv
 
 
-def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance)."""
+#: The faces of some shells (:func:`pgcad._arrays.csr_gather` over the shell faces:
+#: faces, owner) and what :func:`pgcad.geometry.face_corners` gives for those faces.
+ShellCorners = tuple[
+    NDArray[np.int64],
+    NDArray[np.int64],
+    tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]],
+]
+
+
+def shell_corners(m: Model, shells: NDArray[np.int64]) -> ShellCorners:
+    """The faces of ``shells`` (shell after shell), their shell and their corners.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     sq = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(1, 1), pgcad.Vertex(0, 1)]
+    ...     out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))])
+    ...     shell = out.set_value(1.0).apply().of_type(pgcad.ShapeType.SHELL).first
+    >>> faces, owner, (verts, ring_len, _rf, _rn) = shell_corners(m, np.array([shell.index]))
+    >>> len(faces), owner.tolist(), int(ring_len.sum())
+    (6, [0, 0, 0, 0, 0, 0], 24)
+    """
     faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells)
+    return faces, owner, face_corners(m, faces)
+
+
+def closed_shells(
+    m: Model, shells: NDArray[np.int64], corners: ShellCorners | None = None
+) -> NDArray[np.bool_]:
+    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance).
+
+    ``corners``: :func:`shell_corners` of ``shells`` when already known."""
+    faces, owner, (verts, ring_len, ring_face, _) = (
+        shell_corners(m, shells) if corners is None else corners
+    )
     if not len(faces):
         return np.zeros(len(shells), dtype=bool)
-    verts, ring_len, ring_face, _ = face_corners(m, faces)
     # Quantize each vertex used once (not each corner): a mark array over vertex ids.
     mark = np.zeros(m.count(VERTEX), dtype=bool)
     mark[verts] = True

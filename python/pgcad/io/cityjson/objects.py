@@ -19,6 +19,7 @@ from pgcad.io.cityjson.common import (
     SOLID,
     closed_shells,
     json_safe,
+    shell_corners,
 )
 from pgcad.io.cityjson.labelcodes import attribute_texts, label_codes, label_keys
 from pgcad.io.cityjson.semantics import NO_MULTISOLID, NO_SOLID, PART_OF, RESERVED_KEYS
@@ -245,17 +246,25 @@ def _plan_flat(shapes: ShapeList, object_type: str, id_key: str) -> list[CityObj
 
 def collect_faces(
     m: Model, objs: list[CityObject]
-) -> tuple[list[tuple[str, list[list[int]]] | None], NDArray[np.int64]]:
+) -> tuple[
+    list[tuple[str, list[list[int]]] | None],
+    NDArray[np.int64],
+    tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None,
+]:
     """The geometry kind of every object and all faces to write, object after object.
 
     Returns, per object, ``(kind, face counts per shell per solid)`` (``None`` without
-    members), and the flat face array in that order. Closedness is tested for all shells
-    at once; faces of surface geometries are gathered with one :func:`expand`.
+    members), the flat face array in that order, and the
+    :func:`pgcad.geometry.face_corners` of those faces when the closedness test read
+    them already (the objects' shells in ascending order), else None. Closedness is
+    tested for all shells at once; faces of surface geometries are gathered with one
+    :func:`expand`.
     """
     sh_members = np.array([i for o in objs for t, i in o.members if t == SHELL], dtype=np.int64)
     srt = np.sort(sh_members)
     uniq_sh = srt[np.r_[True, srt[1:] != srt[:-1]]] if len(srt) else srt
-    closed_sh = closed_shells(m, uniq_sh) if len(uniq_sh) else np.zeros(0, dtype=bool)
+    sc = shell_corners(m, uniq_sh)
+    closed_sh = closed_shells(m, uniq_sh, sc) if len(uniq_sh) else np.zeros(0, dtype=bool)
     so_off, so_val = m.so_soff.view(), m.so_s.view()
     # The common case, vectorized: one closed shell, a Solid (one segment: the shell).
     one = [o.members[0] if len(o.members) == 1 else (-1, -1) for o in objs]
@@ -329,7 +338,7 @@ def collect_faces(
         parts_f.append(f[keep])
         parts_s.append(fseg[keep])
     if not parts_f:
-        return [None for _ in objs], np.zeros(0, np.int64)
+        return [None for _ in objs], np.zeros(0, np.int64), None
     faces = np.concatenate(parts_f)
     fseg = np.concatenate(parts_s)
     order = np.argsort(fseg, kind="stable")
@@ -352,7 +361,8 @@ def collect_faces(
             counts.append(seg_len[j : j + n_sh])
             j += n_sh
         geo[k] = (kind, counts)
-    return geo, faces
+    same = len(faces) == len(sc[0]) and bool(np.array_equal(faces, sc[0]))
+    return geo, faces, sc[2] if same else None
 
 
 def nest_values(

@@ -156,13 +156,13 @@ def write(
             group_by = "CityObjectId"
     objs = plan_objects(shapes, group_by, object_type, parts, id_key, labs, parent_info)
 
-    geo, faces = collect_faces(m, objs)
+    geo, faces, corners = collect_faces(m, objs)
     if not len(faces):
         raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
 
     # Rings of every face, quantized and deduplicated at once.
     # Each model vertex is quantized once (not once per corner): a mark array over ids.
-    verts, ring_len, ring_face, ring_no = face_corners(m, faces)
+    verts, ring_len, ring_face, ring_no = face_corners(m, faces) if corners is None else corners
     mark = np.zeros(m.count(VERTEX), dtype=bool)
     mark[verts] = True
     slot = np.cumsum(mark) - 1
