@@ -561,11 +561,24 @@ mod tests {
         let t = json_objects(&[0, 1, -1, 2, -1, -1], 3, blob, &off).unwrap();
         assert_eq!(
             t,
-            vec![br#"{"k":1,"j":true}"#.to_vec(), br#"{"k":2}"#.to_vec(), vec![]]
+            vec![
+                br#"{"k":1,"j":true}"#.to_vec(),
+                br#"{"k":2}"#.to_vec(),
+                vec![]
+            ]
         );
         assert!(json_objects(&[], 0, b"", &[0]).unwrap().is_empty());
-        assert_eq!(json_objects(&[3], 1, blob, &off).unwrap_err().arg(), "codes");
-        assert_eq!(json_objects(&[0, 0, 0], 2, blob, &off).unwrap_err().arg(), "codes");
-        assert_eq!(json_objects(&[0], 1, blob, &[0, 30]).unwrap_err().arg(), "offsets");
+        assert_eq!(
+            json_objects(&[3], 1, blob, &off).unwrap_err().arg(),
+            "codes"
+        );
+        assert_eq!(
+            json_objects(&[0, 0, 0], 2, blob, &off).unwrap_err().arg(),
+            "codes"
+        );
+        assert_eq!(
+            json_objects(&[0], 1, blob, &[0, 30]).unwrap_err().arg(),
+            "offsets"
+        );
     }
 }
