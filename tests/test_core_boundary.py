@@ -74,12 +74,14 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "fixed_lines": (f64(1, 2, 3), 3, 6, "v "),
     "index_records": ("f ", i64(0, 3), [i64(1, 2, 3), i64(), i64(7, 7, 7)], ["g a"], i64(0)),
     "json_int_lists": (i64(0, 1, 2, -1), [i64(0, 2, 4), i64(0, 2)]),
+    "local_ids": (i64(0, 2, 4), i64(5, 2, 5, 7), 8),
+    "json_objects": (i64(0, -1, 1, 1), 2, b'"a":1"b":"x"', i64(0, 5, 12)),
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
 # allowed (per-item status), "o" CSR offsets, "i" index array, "v" int values, "n" size,
 # "x" a float scalar, "s" a str, "S" a list of str, "I" a list of int arrays, "O" a list
-# of CSR offsets
+# of CSR offsets, "b" bytes
 KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "triangulate_batch": (("coords", "f"), ("ring_offsets", "o"), ("poly_offsets", "o")),
     "triangulate_batch_3d": (
@@ -139,6 +141,8 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("head_at", "i"),
     ),
     "json_int_lists": (("values", "v"), ("levels", "O")),
+    "local_ids": (("offsets", "o"), ("ids", "i"), ("n_ids", "n")),
+    "json_objects": (("codes", "v"), ("n_keys", "n"), ("blob", "b"), ("offsets", "o")),
 }
 
 ARRAY_KINDS = {"f", "f*", "o", "i", "v"}
@@ -253,6 +257,7 @@ MAY_BE_EMPTY = {
     ("roof_edge_kinds", "edge_corners"),
     ("unique_first", "ids"),
     ("fixed_lines", "values"),
+    ("json_objects", "codes"),
 }
 
 
@@ -381,6 +386,16 @@ def test_text_encoders_list_and_value_arguments() -> None:
     assert call("fixed_lines", CALLS["fixed_lines"]) == b"v 1.000000 2.000000 3.000000\n"
     assert call("index_records", CALLS["index_records"]) == b"g a\nf 1//7 2//7 3//7\n"
     assert call("json_int_lists", CALLS["json_int_lists"]) == [b"[[0,1],[2,null]]"]
+    local, off, members = call("local_ids", CALLS["local_ids"])
+    assert (local.tolist(), off.tolist(), members.tolist()) == (
+        [1, 0, 0, 1],
+        [0, 2, 4],
+        [2, 5, 5, 7],
+    )
+    assert call("json_objects", CALLS["json_objects"]) == [b'{"a":1,"b":"x"}', b'{"b":"x"}']
+    refuses("json_objects", replaced("json_objects", 0, i64(0, 0, 0)), "codes")  # 2 keys
+    refuses("json_objects", replaced("json_objects", 0, i64(2, 0)), "codes")  # 2 pieces
+    refuses("json_objects", replaced("json_objects", 1, 0), "codes")
 
 
 def test_osm_reader_arguments(tmp_path: Any) -> None:
@@ -444,6 +459,8 @@ def _array(kind: str) -> st.SearchStrategy[np.ndarray]:
 def _arg(kind: str) -> st.SearchStrategy[Any]:
     if kind == "s":
         return st.text(max_size=4)
+    if kind == "b":
+        return st.binary(max_size=8)
     if kind == "S":
         return st.lists(st.text(max_size=3), max_size=3)
     if kind in ("I", "O"):

@@ -372,21 +372,22 @@ def json_int_lists(values: NDArray[np.int64], levels: list[NDArray[np.int64]]) -
     """
 
 def local_ids(
-    group: NDArray[np.int64], ids: NDArray[np.int64], n_groups: int, n_ids: int
+    offsets: NDArray[np.int64], ids: NDArray[np.int64], n_ids: int
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices):
-    ``(local, offsets, members)``. ``group`` and ``ids`` are per item; each group's
-    distinct ids are numbered in ascending order; ``local`` is every item's number in its
-    group, ``members`` the groups' distinct ids group after group (CSR ``offsets``,
-    ``n_groups + 1`` entries). ValueError for a group outside ``0..n_groups`` or an id
-    outside ``0..n_ids``.
+    the items come group after group (CSR ``offsets``); returns ``(local, group_offsets,
+    members)``: every item's number among its group's distinct ids (numbered in
+    ascending order), and those ids group after group (CSR ``group_offsets``).
+    ValueError for bad offsets or an id outside ``0..n_ids``.
     """
 
 def json_objects(
-    codes: NDArray[np.int64], n_rows: int, blob: bytes, offsets: NDArray[np.int64]
+    codes: NDArray[np.int64], n_keys: int, blob: bytes, offsets: NDArray[np.int64]
 ) -> list[bytes]:
     """One JSON object per row from member texts (``blob`` cut at the CSR ``offsets``,
-    each a ``"key":value`` member): row ``r`` joins the pieces ``codes[k * n_rows + r]``
-    of every key ``k`` in order (negative: absent) in ``{...}``; a row without members
-    gives ``b""``. ValueError for a code past the pieces or bad offsets.
+    each a ``"key":value`` member): ``codes`` holds ``n_keys`` blocks of one code per
+    row; row ``r`` joins the pieces ``codes[k * n_rows + r]`` of every key ``k`` in
+    order (negative: absent) in ``{...}``; a row without members gives ``b""``.
+    ValueError for a code past the pieces, bad offsets or a length that is not a
+    multiple of ``n_keys``.
     """

@@ -262,14 +262,15 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
     Ok(texts)
 }
 
-/// One JSON object per row from member texts: row `r`'s members are the texts
-/// `pieces[c]` (`pieces` is `blob` cut at the CSR `offsets`, each text a `"key":value`
-/// member) of `codes[k * n_rows + r]` for every key `k` in order (negative: absent),
-/// joined by `,` in `{...}`. A row without members gives an empty text (not `{}`).
+/// One JSON object per row from member texts: with `codes` key-major (`n_keys` blocks of
+/// one code per row), row `r`'s members are the texts `pieces[c]` (`pieces` is `blob`
+/// cut at the CSR `offsets`, each text a `"key":value` member) of `codes[k * n_rows + r]`
+/// for every key `k` in order (negative: absent), joined by `,` in `{...}`. A row
+/// without members gives an empty text (not `{}`).
 ///
 /// # Errors
 /// [`CoreError`] naming `offsets` (not CSR over `blob`) or `codes` (not a multiple of
-/// `n_rows` long, or a code past the pieces).
+/// `n_keys` long, or a code past the pieces).
 ///
 /// # Examples
 /// ```
@@ -279,16 +280,16 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
 /// ```
 pub fn json_objects(
     codes: &[i64],
-    n_rows: usize,
+    n_keys: usize,
     blob: &[u8],
     offsets: &[usize],
 ) -> Result<Vec<Vec<u8>>> {
     let n_pieces = validate::csr("offsets", offsets, blob.len())?;
-    let n_keys = if n_rows == 0 {
-        0
-    } else {
-        validate::tuples("codes", codes.len(), n_rows)?
-    };
+    if n_keys == 0 {
+        validate::length("codes", codes.len(), 0, "no codes without keys")?;
+        return Ok(Vec::new());
+    }
+    let n_rows = validate::tuples("codes", codes.len(), n_keys)?;
     if let Some(at) = codes.iter().position(|&c| c >= n_pieces as i64) {
         return Err(CoreError::Index {
             arg: "codes",
@@ -319,73 +320,48 @@ pub fn json_objects(
 
 /// Ids renumbered per group: CityJSONSeq features each number their own vertices.
 ///
-/// `group` and `ids` are per item (a corner: its feature and its global vertex id). Each
-/// group's distinct ids are numbered in ascending order; returns `(local, offsets,
-/// members)`: the local number of every item, and the groups' distinct ids group after
-/// group (`members`, CSR `offsets`, `n_groups + 1` entries). The same as a `np.unique`
-/// with `return_inverse` over `(group, id)` keys, in one pass per group (the items of a
-/// group need not be contiguous; they usually are).
+/// The items come group after group (CSR `offsets`; an item is a corner, its id a
+/// global vertex id). Each group's distinct ids are numbered in ascending order;
+/// returns `(local, group_offsets, members)`: the local number of every item, and the
+/// groups' distinct ids group after group (`members`, CSR `group_offsets`). The same as
+/// `np.unique` with `return_inverse` over `(group, id)` keys, in one pass per group.
 ///
 /// # Errors
-/// [`CoreError`] naming `group` (a group outside `0..n_groups`, or not one per id) or
-/// `ids` (negative or `>= n_ids`).
+/// [`CoreError`] naming `offsets` (not CSR over the ids) or `ids` (negative or
+/// `>= n_ids`).
 ///
 /// # Examples
 /// ```
 /// let (local, off, members) =
-///     pgcad_core::text::local_ids(&[0, 0, 1, 1], &[5, 2, 5, 7], 2, 8).unwrap();
+///     pgcad_core::text::local_ids(&[0, 2, 4], &[5, 2, 5, 7], 8).unwrap();
 /// assert_eq!((local, off, members), (vec![1, 0, 0, 1], vec![0, 2, 4], vec![2, 5, 5, 7]));
 /// ```
 pub fn local_ids(
-    group: &[i64],
+    offsets: &[usize],
     ids: &[i64],
-    n_groups: usize,
     n_ids: usize,
 ) -> Result<(Vec<i64>, Vec<i64>, Vec<i64>)> {
-    validate::length("group", group.len(), ids.len(), "one group per id")?;
-    validate::indices("group", group, n_groups)?;
+    let n_groups = validate::csr("offsets", offsets, ids.len())?;
     validate::indices("ids", ids, n_ids)?;
-    // items grouped (a stable counting sort; skipped when the groups come in order)
-    let sorted = group.windows(2).all(|w| w[0] <= w[1]);
-    let mut start = vec![0usize; n_groups + 1];
-    for &g in group {
-        start[g as usize + 1] += 1;
-    }
-    for g in 0..n_groups {
-        start[g + 1] += start[g];
-    }
-    let order: Vec<usize> = if sorted {
-        Vec::new()
-    } else {
-        let mut next = start.clone();
-        let mut o = vec![0usize; group.len()];
-        for (i, &g) in group.iter().enumerate() {
-            o[next[g as usize]] = i;
-            next[g as usize] += 1;
-        }
-        o
-    };
-    let item = |k: usize| if sorted { k } else { order[k] };
     let mut local = vec![0i64; ids.len()];
-    let mut offsets = Vec::with_capacity(n_groups + 1);
+    let mut group_offsets = Vec::with_capacity(n_groups + 1);
     let mut members = Vec::with_capacity(ids.len());
     let mut buf: Vec<i64> = Vec::new();
-    offsets.push(0i64);
+    group_offsets.push(0i64);
     for g in 0..n_groups {
-        let (a, b) = (start[g], start[g + 1]);
+        let (a, b) = (offsets[g], offsets[g + 1]);
         buf.clear();
-        buf.extend((a..b).map(|k| ids[item(k)]));
+        buf.extend_from_slice(&ids[a..b]);
         buf.sort_unstable();
         buf.dedup();
-        for k in a..b {
-            let i = item(k);
+        for i in a..b {
             // present by construction
             local[i] = buf.binary_search(&ids[i]).unwrap_or(0) as i64;
         }
         members.extend_from_slice(&buf);
-        offsets.push(members.len() as i64);
+        group_offsets.push(members.len() as i64);
     }
-    Ok((local, offsets, members))
+    Ok((local, group_offsets, members))
 }
 
 #[cfg(test)]
@@ -539,26 +515,24 @@ mod tests {
 
     #[test]
     fn local_numbering() {
-        // groups out of order, repeated ids, an empty group
-        let (local, off, members) =
-            local_ids(&[1, 0, 1, 0, 1, 0], &[9, 4, 3, 4, 9, 1], 3, 10).unwrap();
-        assert_eq!(local, vec![1, 1, 0, 1, 1, 0]);
-        assert_eq!(off, vec![0, 2, 4, 4]);
-        assert_eq!(members, vec![1, 4, 3, 9]);
-        let (local, off, members) = local_ids(&[], &[], 0, 0).unwrap();
+        // repeated ids, an empty group
+        let (local, off, members) = local_ids(&[0, 3, 3, 6], &[9, 3, 9, 4, 4, 1], 10).unwrap();
+        assert_eq!(local, vec![1, 0, 1, 1, 1, 0]);
+        assert_eq!(off, vec![0, 2, 2, 4]);
+        assert_eq!(members, vec![3, 9, 1, 4]);
+        let (local, off, members) = local_ids(&[0], &[], 0).unwrap();
         assert!(local.is_empty() && members.is_empty());
         assert_eq!(off, vec![0]);
-        assert_eq!(local_ids(&[0], &[0, 1], 1, 2).unwrap_err().arg(), "group");
-        assert_eq!(local_ids(&[1], &[0], 1, 2).unwrap_err().arg(), "group");
-        assert_eq!(local_ids(&[0], &[2], 1, 2).unwrap_err().arg(), "ids");
-        assert_eq!(local_ids(&[0], &[-1], 1, 2).unwrap_err().arg(), "ids");
+        assert_eq!(local_ids(&[0, 1], &[0, 1], 2).unwrap_err().arg(), "offsets");
+        assert_eq!(local_ids(&[0, 1], &[2], 2).unwrap_err().arg(), "ids");
+        assert_eq!(local_ids(&[0, 1], &[-1], 2).unwrap_err().arg(), "ids");
     }
 
     #[test]
     fn objects_of_members() {
         let blob = br#""k":1"k":2"j":true"#;
         let off = [0, 5, 10, 18];
-        let t = json_objects(&[0, 1, -1, 2, -1, -1], 3, blob, &off).unwrap();
+        let t = json_objects(&[0, 1, -1, 2, -1, -1], 2, blob, &off).unwrap();
         assert_eq!(
             t,
             vec![
@@ -568,6 +542,11 @@ mod tests {
             ]
         );
         assert!(json_objects(&[], 0, b"", &[0]).unwrap().is_empty());
+        assert!(json_objects(&[], 3, b"", &[0]).unwrap().is_empty());
+        assert_eq!(
+            json_objects(&[0], 0, blob, &off).unwrap_err().arg(),
+            "codes"
+        );
         assert_eq!(
             json_objects(&[3], 1, blob, &off).unwrap_err().arg(),
             "codes"

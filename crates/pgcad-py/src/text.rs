@@ -73,22 +73,23 @@ fn json_int_lists<'py>(
     ))
 }
 
-/// One JSON object per row from member texts (`blob` cut at `offsets`): row `r` joins
-/// the pieces `codes[k * n_rows + r]` of every key `k` (negative: absent) in `{...}`;
-/// a row without members is an empty text.
+/// One JSON object per row from member texts (`blob` cut at `offsets`): with `codes`
+/// key-major (`n_keys` blocks of one code per row), row `r` joins the pieces
+/// `codes[k * n_rows + r]` of every key `k` (negative: absent) in `{...}`; a row without
+/// members is an empty text.
 #[pyfunction]
 fn json_objects<'py>(
     py: Python<'py>,
     codes: Arr<'py, i64>,
-    n_rows: &Bound<'py, PyAny>,
+    n_keys: &Bound<'py, PyAny>,
     blob: &[u8],
     offsets: Arr<'py, i64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let codes = slice(&codes, "codes")?;
-    let n_rows = size(n_rows, "n_rows")?;
+    let n_keys = size(n_keys, "n_keys")?;
     let offs = crate::convert::offsets(&offsets, "offsets")?;
     let texts = run(py, "json_objects", || {
-        pgcad_core::text::json_objects(&codes, n_rows, blob, &offs)
+        pgcad_core::text::json_objects(&codes, n_keys, blob, &offs)
     })?;
     Ok(PyList::new_bound(
         py,
@@ -96,29 +97,30 @@ fn json_objects<'py>(
     ))
 }
 
-/// Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices):
-/// `(local, offsets, members)`, see `pgcad_core::text::local_ids`.
+/// Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices): the
+/// items group after group (CSR `offsets`); `(local, group_offsets, members)`, see
+/// `pgcad_core::text::local_ids`.
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 fn local_ids<'py>(
     py: Python<'py>,
-    group: Arr<'py, i64>,
+    offsets: Arr<'py, i64>,
     ids: Arr<'py, i64>,
-    n_groups: &Bound<'py, PyAny>,
     n_ids: &Bound<'py, PyAny>,
 ) -> PyResult<(
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
 )> {
-    let (group, ids) = (slice(&group, "group")?, slice(&ids, "ids")?);
-    let (n_groups, n_ids) = (size(n_groups, "n_groups")?, size(n_ids, "n_ids")?);
-    let (local, offs, members) = run(py, "local_ids", || {
-        pgcad_core::text::local_ids(&group, &ids, n_groups, n_ids)
+    let offs = crate::convert::offsets(&offsets, "offsets")?;
+    let ids = slice(&ids, "ids")?;
+    let n_ids = size(n_ids, "n_ids")?;
+    let (local, goff, members) = run(py, "local_ids", || {
+        pgcad_core::text::local_ids(&offs, &ids, n_ids)
     })?;
     Ok((
         local.into_pyarray_bound(py),
-        offs.into_pyarray_bound(py),
+        goff.into_pyarray_bound(py),
         members.into_pyarray_bound(py),
     ))
 }

@@ -219,13 +219,20 @@ def local_ids(
     ([1, 0, 0, 1], [0, 2, 4], [2, 5, 5, 7])
     """
     n_feat = int(feature.max()) + 1 if len(feature) else 0
-    # one pass per feature in Rust (a global sort of (feature, vertex) keys cost more)
-    local, off, glob = _core.local_ids(
-        np.ascontiguousarray(feature, dtype=np.int64),
-        np.ascontiguousarray(vids, dtype=np.int64),
-        n_feat,
-        n_vertices,
-    )
+    feature = np.asarray(feature, dtype=np.int64)
+    vids = np.asarray(vids, dtype=np.int64)
+    # corners feature after feature (they usually come so), then one pass per feature
+    # in Rust (a global sort of (feature, vertex) keys costs more)
+    order = None if np.all(feature[1:] >= feature[:-1]) else np.argsort(feature, kind="stable")
+    if order is not None:
+        feature, vids = feature[order], vids[order]
+    offsets = np.zeros(n_feat + 1, dtype=np.int64)
+    np.cumsum(np.bincount(feature, minlength=n_feat), out=offsets[1:])
+    local, off, glob = _core.local_ids(offsets, vids, n_vertices)
+    if order is not None:
+        back = np.empty_like(local)
+        back[order] = local
+        local = back
     return local, off, glob
 
 

@@ -240,4 +240,6 @@ def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
         codes[j] = table[c]
     offsets = np.zeros(len(pieces) + 1, dtype=np.int64)
     np.cumsum([len(p) for p in pieces], out=offsets[1:])
-    return _core.json_objects(codes.reshape(-1), n, b"".join(pieces), offsets)
+    if not keys:
+        return [b""] * n
+    return _core.json_objects(codes.reshape(-1), len(keys), b"".join(pieces), offsets)
