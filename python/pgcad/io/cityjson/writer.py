@@ -233,9 +233,8 @@ def write(
         texts, city_objects = None, {}
     dropped: set[str] = set()
     frag = _orjson_fragment
-    for k, (o, g) in enumerate(zip(objs, geo, strict=True)):
-        if texts is not None:
-            break
+    # the objects as dicts (unless written as texts above)
+    for k, (o, g) in enumerate(zip(objs, geo, strict=True)) if texts is None else ():
         entry: dict[str, Any] = {"type": o.type}
         if o.attributes_json:
             entry["attributes"] = frag(o.attributes_json)
