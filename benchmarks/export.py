@@ -2,8 +2,9 @@
 BuildingId each; hipped and gabled roofs in turn) written as GLB (both layouts), OBJ,
 CityJSON and CityJSON Sequence (``.city.jsonl``), all from the same model.
 
-Run: ``python benchmarks/export.py [--sizes 10000 100000] [--no-roofs]``. Every
-(N, format) runs in a fresh subprocess, so the peak RSS printed is that of one export
+Run: ``python benchmarks/export.py [--sizes 10000 100000] [--no-roofs] [--repeat 3]``.
+Every (N, format) runs in a fresh subprocess (``--repeat``: rounds of all formats in
+turn, the median CPU time's row shown), so the peak RSS printed is that of one export
 (model building included). ``glb`` is the default layout (merged into one mesh above
 5000 shapes), ``glb-nodes`` a node per shape. ``export_s`` is wall time,
 ``export_cpu_s`` the process's CPU time (the better figure on a busy machine), ``x_glb``
@@ -149,6 +150,12 @@ def main() -> None:
         "--formats", nargs="+", default=["glb", "glb-nodes", "obj", "cityjson", "cityjsonseq"]
     )
     ap.add_argument("--no-roofs", action="store_true", help="extruded footprints only")
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="rounds of every format, interleaved; the row with the median CPU time is shown",
+    )
     ap.add_argument("--one", nargs=2)
     a = ap.parse_args()
     if a.one:
@@ -160,18 +167,26 @@ def main() -> None:
     here = os.path.dirname(os.path.abspath(__file__))
     for n in a.sizes:
         base = None
+        # rounds of all formats in turn: a busy machine slows every format alike
+        runs: dict[str, list[dict]] = {fmt: [] for fmt in a.formats}
+        for _round in range(max(a.repeat, 1)):
+            for fmt in a.formats:
+                p = subprocess.run(
+                    [sys.executable, os.path.abspath(__file__), "--one", str(n), fmt]
+                    + (["--no-roofs"] if a.no_roofs else []),
+                    capture_output=True,
+                    text=True,
+                    cwd=here,
+                )
+                if p.returncode != 0:
+                    print(f"{n:>12} {fmt:>12} failed: {p.stderr.strip().splitlines()[-1:]}")
+                    continue
+                runs[fmt].append(json.loads(p.stdout.strip().splitlines()[-1]))
         for fmt in a.formats:
-            p = subprocess.run(
-                [sys.executable, os.path.abspath(__file__), "--one", str(n), fmt]
-                + (["--no-roofs"] if a.no_roofs else []),
-                capture_output=True,
-                text=True,
-                cwd=here,
-            )
-            if p.returncode != 0:
-                print(f"{n:>12} {fmt:>12} failed: {p.stderr.strip().splitlines()[-1:]}")
+            if not runs[fmt]:
                 continue
-            r = json.loads(p.stdout.strip().splitlines()[-1])
+            done = sorted(runs[fmt], key=lambda r: r.get("export_cpu_s", 0.0))
+            r = done[len(done) // 2]
             if "skipped" in r:
                 print(f"{n:>12} {fmt:>12} skipped: {r['skipped']}")
                 continue
