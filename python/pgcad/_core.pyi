@@ -46,6 +46,8 @@ __all__ = [
     "fixed_lines",
     "index_records",
     "json_int_lists",
+    "local_ids",
+    "json_objects",
 ]
 
 __version__: str
@@ -413,4 +415,25 @@ def json_int_lists(values: NDArray[np.int64], levels: list[NDArray[np.int64]]) -
     """Nested JSON arrays of ints: ``levels[0]`` (CSR offsets) groups ``values`` into
     lists, ``levels[1]`` groups those, ... (at most 16 levels); one compact JSON text per
     group of the last level. Negative values are written as ``null``.
+    """
+
+def local_ids(
+    offsets: NDArray[np.int64], ids: NDArray[np.int64], n_ids: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Ids renumbered per group (CityJSONSeq: each feature numbers its own vertices):
+    the items come group after group (CSR ``offsets``); returns ``(local, group_offsets,
+    members)``: every item's number among its group's distinct ids (numbered in
+    ascending order), and those ids group after group (CSR ``group_offsets``).
+    ValueError for bad offsets or an id outside ``0..n_ids``.
+    """
+
+def json_objects(
+    codes: NDArray[np.int64], n_keys: int, blob: bytes, offsets: NDArray[np.int64]
+) -> list[bytes]:
+    """One JSON object per row from member texts (``blob`` cut at the CSR ``offsets``,
+    each a ``"key":value`` member): ``codes`` holds ``n_keys`` blocks of one code per
+    row; row ``r`` joins the pieces ``codes[k * n_rows + r]`` of every key ``k`` in
+    order (negative: absent) in ``{...}``; a row without members gives ``b""``.
+    ValueError for a code past the pieces, bad offsets or a length that is not a
+    multiple of ``n_keys``.
     """

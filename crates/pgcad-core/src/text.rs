@@ -11,6 +11,10 @@
 //!   header lines (`g`, `usemtl`) between them.
 //! * [`json_int_lists`]: nested JSON arrays of integers (CityJSON `boundaries`,
 //!   semantic `values`) described by CSR offsets, one JSON text per outermost list.
+//! * [`json_objects`]: JSON objects of one row each from per-key member texts (CityJSON
+//!   `attributes` from label columns).
+//! * [`local_ids`]: ids renumbered per group (CityJSONSeq: every feature line numbers
+//!   its own vertices), the renumbering those texts are written with.
 
 use crate::error::{CoreError, Result};
 use crate::validate;
@@ -258,6 +262,108 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
     Ok(texts)
 }
 
+/// One JSON object per row from member texts: with `codes` key-major (`n_keys` blocks of
+/// one code per row), row `r`'s members are the texts `pieces[c]` (`pieces` is `blob`
+/// cut at the CSR `offsets`, each text a `"key":value` member) of `codes[k * n_rows + r]`
+/// for every key `k` in order (negative: absent), joined by `,` in `{...}`. A row
+/// without members gives an empty text (not `{}`).
+///
+/// # Errors
+/// [`CoreError`] naming `offsets` (not CSR over `blob`) or `codes` (not a multiple of
+/// `n_keys` long, or a code past the pieces).
+///
+/// # Examples
+/// ```
+/// let blob = br#""a":1"b":"x""#;
+/// let t = pgcad_core::text::json_objects(&[0, -1, 1, 1], 2, blob, &[0, 5, 12]).unwrap();
+/// assert_eq!(t, vec![br#"{"a":1,"b":"x"}"#.to_vec(), br#"{"b":"x"}"#.to_vec()]);
+/// ```
+pub fn json_objects(
+    codes: &[i64],
+    n_keys: usize,
+    blob: &[u8],
+    offsets: &[usize],
+) -> Result<Vec<Vec<u8>>> {
+    let n_pieces = validate::csr("offsets", offsets, blob.len())?;
+    if n_keys == 0 {
+        validate::length("codes", codes.len(), 0, "no codes without keys")?;
+        return Ok(Vec::new());
+    }
+    let n_rows = validate::tuples("codes", codes.len(), n_keys)?;
+    if let Some(at) = codes.iter().position(|&c| c >= n_pieces as i64) {
+        return Err(CoreError::Index {
+            arg: "codes",
+            at,
+            value: codes[at],
+            bound: n_pieces,
+        });
+    }
+    let mut out = Vec::with_capacity(n_rows);
+    for r in 0..n_rows {
+        let mut t = Vec::new();
+        for k in 0..n_keys {
+            let c = codes[k * n_rows + r];
+            if c < 0 {
+                continue;
+            }
+            t.push(if t.is_empty() { b'{' } else { b',' });
+            let c = c as usize;
+            t.extend_from_slice(&blob[offsets[c]..offsets[c + 1]]);
+        }
+        if !t.is_empty() {
+            t.push(b'}');
+        }
+        out.push(t);
+    }
+    Ok(out)
+}
+
+/// Ids renumbered per group: CityJSONSeq features each number their own vertices.
+///
+/// The items come group after group (CSR `offsets`; an item is a corner, its id a
+/// global vertex id). Each group's distinct ids are numbered in ascending order;
+/// returns `(local, group_offsets, members)`: the local number of every item, and the
+/// groups' distinct ids group after group (`members`, CSR `group_offsets`). The same as
+/// `np.unique` with `return_inverse` over `(group, id)` keys, in one pass per group.
+///
+/// # Errors
+/// [`CoreError`] naming `offsets` (not CSR over the ids) or `ids` (negative or
+/// `>= n_ids`).
+///
+/// # Examples
+/// ```
+/// let (local, off, members) =
+///     pgcad_core::text::local_ids(&[0, 2, 4], &[5, 2, 5, 7], 8).unwrap();
+/// assert_eq!((local, off, members), (vec![1, 0, 0, 1], vec![0, 2, 4], vec![2, 5, 5, 7]));
+/// ```
+pub fn local_ids(
+    offsets: &[usize],
+    ids: &[i64],
+    n_ids: usize,
+) -> Result<(Vec<i64>, Vec<i64>, Vec<i64>)> {
+    let n_groups = validate::csr("offsets", offsets, ids.len())?;
+    validate::indices("ids", ids, n_ids)?;
+    let mut local = vec![0i64; ids.len()];
+    let mut group_offsets = Vec::with_capacity(n_groups + 1);
+    let mut members = Vec::with_capacity(ids.len());
+    let mut buf: Vec<i64> = Vec::new();
+    group_offsets.push(0i64);
+    for g in 0..n_groups {
+        let (a, b) = (offsets[g], offsets[g + 1]);
+        buf.clear();
+        buf.extend_from_slice(&ids[a..b]);
+        buf.sort_unstable();
+        buf.dedup();
+        for i in a..b {
+            // present by construction
+            local[i] = buf.binary_search(&ids[i]).unwrap_or(0) as i64;
+        }
+        members.extend_from_slice(&buf);
+        group_offsets.push(members.len() as i64);
+    }
+    Ok((local, group_offsets, members))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -405,5 +511,53 @@ mod tests {
             "levels"
         );
         assert!(json_int_lists(&[], &[vec![0]]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn local_numbering() {
+        // repeated ids, an empty group
+        let (local, off, members) = local_ids(&[0, 3, 3, 6], &[9, 3, 9, 4, 4, 1], 10).unwrap();
+        assert_eq!(local, vec![1, 0, 1, 1, 1, 0]);
+        assert_eq!(off, vec![0, 2, 2, 4]);
+        assert_eq!(members, vec![3, 9, 1, 4]);
+        let (local, off, members) = local_ids(&[0], &[], 0).unwrap();
+        assert!(local.is_empty() && members.is_empty());
+        assert_eq!(off, vec![0]);
+        assert_eq!(local_ids(&[0, 1], &[0, 1], 2).unwrap_err().arg(), "offsets");
+        assert_eq!(local_ids(&[0, 1], &[2], 2).unwrap_err().arg(), "ids");
+        assert_eq!(local_ids(&[0, 1], &[-1], 2).unwrap_err().arg(), "ids");
+    }
+
+    #[test]
+    fn objects_of_members() {
+        let blob = br#""k":1"k":2"j":true"#;
+        let off = [0, 5, 10, 18];
+        let t = json_objects(&[0, 1, -1, 2, -1, -1], 2, blob, &off).unwrap();
+        assert_eq!(
+            t,
+            vec![
+                br#"{"k":1,"j":true}"#.to_vec(),
+                br#"{"k":2}"#.to_vec(),
+                vec![]
+            ]
+        );
+        assert!(json_objects(&[], 0, b"", &[0]).unwrap().is_empty());
+        assert!(json_objects(&[], 3, b"", &[0]).unwrap().is_empty());
+        assert_eq!(
+            json_objects(&[0], 0, blob, &off).unwrap_err().arg(),
+            "codes"
+        );
+        assert_eq!(
+            json_objects(&[3], 1, blob, &off).unwrap_err().arg(),
+            "codes"
+        );
+        assert_eq!(
+            json_objects(&[0, 0, 0], 2, blob, &off).unwrap_err().arg(),
+            "codes"
+        );
+        assert_eq!(
+            json_objects(&[0], 1, blob, &[0, 30]).unwrap_err().arg(),
+            "offsets"
+        );
     }
 }

@@ -72,14 +72,37 @@ def json_safe(v: Any) -> Any:
     return None
 
 
+def column_min(a: NDArray[Any]) -> NDArray[Any]:
+    """``a.min(axis=0)`` of an ``(n, w)`` array, column by column (a reduction along a
+    strided column is a few times faster than along the short axis).
+
+    Examples
+    --------
+    >>> column_min(np.array([[3, 1], [2, 5]])).tolist()
+    [2, 1]
+    """
+    return np.array([a[:, j].min() for j in range(a.shape[1])], dtype=a.dtype)
+
+
+def column_max(a: NDArray[Any]) -> NDArray[Any]:
+    """``a.max(axis=0)`` column by column (see :func:`column_min`).
+
+    Examples
+    --------
+    >>> column_max(np.array([[3, 1], [2, 5]])).tolist()
+    [3, 5]
+    """
+    return np.array([a[:, j].max() for j in range(a.shape[1])], dtype=a.dtype)
+
+
 def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Unique rows of an ``(n, w)`` int array: the first row of each (sorted) and the
     inverse, through one packed int64 key when the ranges allow (much faster than
     ``np.unique(axis=0)``)."""
     if not len(q):
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    lo = q.min(axis=0)
-    span = q.max(axis=0) - lo + 1
+    lo = column_min(q)
+    span = column_max(q) - lo + 1
     if float(np.prod(span.astype(np.float64))) < 2.0**62:
         d = q - lo
         key = d[:, 0].copy()
@@ -107,12 +130,44 @@ def row_ids(q: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]
     return order[new].astype(np.int64), inv
 
 
-def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance)."""
+#: The faces of some shells (:func:`pgcad._arrays.csr_gather` over the shell faces:
+#: faces, owner) and what :func:`pgcad.geometry.face_corners` gives for those faces.
+ShellCorners = tuple[
+    NDArray[np.int64],
+    NDArray[np.int64],
+    tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]],
+]
+
+
+def shell_corners(m: Model, shells: NDArray[np.int64]) -> ShellCorners:
+    """The faces of ``shells`` (shell after shell), their shell and their corners.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     sq = [pgcad.Vertex(0, 0), pgcad.Vertex(1, 0), pgcad.Vertex(1, 1), pgcad.Vertex(0, 1)]
+    ...     out = pgcad.FaceExtrusion("E", [pgcad.Face(pgcad.Wire(sq, closed=True))])
+    ...     shell = out.set_value(1.0).apply().of_type(pgcad.ShapeType.SHELL).first
+    >>> faces, owner, (verts, ring_len, _rf, _rn) = shell_corners(m, np.array([shell.index]))
+    >>> len(faces), owner.tolist(), int(ring_len.sum())
+    (6, [0, 0, 0, 0, 0, 0], 24)
+    """
     faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells)
+    return faces, owner, face_corners(m, faces)
+
+
+def closed_shells(
+    m: Model, shells: NDArray[np.int64], corners: ShellCorners | None = None
+) -> NDArray[np.bool_]:
+    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance).
+
+    ``corners``: :func:`shell_corners` of ``shells`` when already known."""
+    faces, owner, (verts, ring_len, ring_face, _) = (
+        shell_corners(m, shells) if corners is None else corners
+    )
     if not len(faces):
         return np.zeros(len(shells), dtype=bool)
-    verts, ring_len, ring_face, _ = face_corners(m, faces)
     # Quantize each vertex used once (not each corner): a mark array over vertex ids.
     mark = np.zeros(m.count(VERTEX), dtype=bool)
     mark[verts] = True
@@ -120,19 +175,39 @@ def closed_shells(m: Model, shells: NDArray[np.int64]) -> NDArray[np.bool_]:
     slot = np.cumsum(mark) - 1
     p = m.pos.view()[used]
     scale = max(float(np.abs(p).max()), 1.0)
-    _, vids = row_ids(np.round(p / (scale * 1e-9)).astype(np.int64))
+    vids = _row_inverse(np.round(p / (scale * 1e-9)).astype(np.int64))
     ids = vids[slot[verts]]
-    a, b = ids, ids[ring_next(ring_len)]
-    cs = owner[np.repeat(ring_face, ring_len)]
     n = int(ids.max()) + 1
     if float(len(shells)) * n * n >= 2.0**62:
         return shells_closed(m, shells)
-    ok = a != b
-    key = (cs[ok] * n + np.minimum(a, b)[ok]) * n + np.maximum(a, b)[ok]
-    uk, counts = np.unique(key, return_counts=True)
+    nxt = ids[ring_next(ring_len)]
+    # the shell of every corner: gathered per ring, then repeated
+    cs = np.repeat(owner[ring_face], ring_len)
+    key = (cs * n + np.minimum(ids, nxt)) * n + np.maximum(ids, nxt)
+    key = np.sort(key[ids != nxt])
+    # every edge of a closed shell is used exactly twice
+    start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0, int)
+    counts = np.diff(np.r_[start, len(key)])
     bad = np.zeros(len(shells), dtype=bool)
-    bad[uk[counts != 2] // (n * n)] = True
+    bad[key[start[counts != 2]] // (n * n)] = True
     return ~bad
+
+
+def _row_inverse(q: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The inverse of :func:`row_ids` alone (the same ids; an unstable sort is enough)."""
+    lo = column_min(q)
+    span = column_max(q) - lo + 1
+    if float(np.prod(span.astype(np.float64))) >= 2.0**62:
+        return row_ids(q)[1]
+    d = q - lo
+    key = d[:, 0].copy()
+    for j in range(1, q.shape[1]):
+        key = key * span[j] + d[:, j]
+    order = np.argsort(key)
+    sk = key[order]
+    inv = np.empty(len(q), dtype=np.int64)
+    inv[order] = np.cumsum(np.r_[True, sk[1:] != sk[:-1]]) - 1
+    return inv
 
 
 def dumps(doc: Any, indent: int | None) -> bytes:

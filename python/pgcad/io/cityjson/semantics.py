@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad.io.cityjson.common import json_safe
+from pgcad.io.cityjson.labelcodes import label_codes
 from pgcad.shapelist import ShapeList
 
 #: Shape label keys with a meaning for CityJSON (not written as attributes).
@@ -61,36 +62,6 @@ NO_MULTISOLID = NO_SOLID | {"Building", "BuildingPart", "BuildingRoom", "Buildin
 PART_OF = {"BuildingPart": "Building", "BridgePart": "Bridge", "TunnelPart": "Tunnel"}
 
 
-def _categories(values: NDArray[Any]) -> tuple[list[Any], NDArray[np.int64]]:
-    """Distinct values of a label column (None for absent, also NaN) and each row's code."""
-    v = np.asarray(values)
-    if v.dtype.kind == "f":
-        ok = ~np.isnan(v)
-        u, inv = np.unique(v[ok], return_inverse=True)
-        codes = np.full(len(v), len(u), dtype=np.int64)
-        codes[ok] = inv.reshape(-1)
-        return [*u.tolist(), None], codes
-    if v.dtype.kind == "b":
-        return [False, True], v.astype(np.int64)
-    # Object columns: hashable values factorized with a dict (one pass); else grouped
-    # by their string form, one original value kept per group.
-    seen: dict[Any, int] = {}
-    try:
-        codes = np.fromiter(
-            (seen.setdefault(x, len(seen)) for x in v.tolist()), dtype=np.int64, count=len(v)
-        )
-    except TypeError:
-        pass
-    else:
-        cats = [None if (x is None or (isinstance(x, float) and x != x)) else x for x in seen]
-        return cats, codes
-    u, first, inv = np.unique(v.astype(str), return_index=True, return_inverse=True)
-    cats = [v[i] for i in first.tolist()]
-    return [None if (x is None or (isinstance(x, float) and x != x)) else x for x in cats], (
-        inv.reshape(-1).astype(np.int64)
-    )
-
-
 def surface_semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
     """The CityJSON semantic type of each face from its labels (``SemanticType``, else
     ``Kind=Window/Door``, ``RoofPart``, ``Location``), and whether the face hints at a
@@ -131,7 +102,7 @@ def surface_semantic_codes(
         )
 
     (sc, si), (lc, li), (rc, ri) = (
-        _categories(faces.label_values(k)) for k in ("SemanticType", "Location", "RoofPart")
+        label_codes(faces, k) for k in ("SemanticType", "Location", "RoofPart")
     )
     ok_type = [isinstance(x, str) and (x in SEMANTIC_TYPES or bool(re.fullmatch(r"\+\w+", x)))
                for x in sc]  # fmt: skip
@@ -148,7 +119,7 @@ def surface_semantic_codes(
     pick = rest & ~has_rp
     out[pick] = loc_sem[pick]
     # openings: a face labelled Kind=Window/Door (e.g. by a facade recipe) is one
-    kc, ki = _categories(faces.label_values("Kind"))
+    kc, ki = label_codes(faces, "Kind")
     opening = codes_of([x if x in ("Window", "Door") else None for x in kc])[ki]
     hit = rest & (opening >= 0)
     out[hit] = opening[hit]

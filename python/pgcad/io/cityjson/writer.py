@@ -17,7 +17,17 @@ from pgcad.geometry import face_corners, ring_next
 from pgcad.io import FormatError, atomic_open
 from pgcad.io.cityjson.appearance import Appearance
 from pgcad.io.cityjson.city import city_labels, uses_city_labels
-from pgcad.io.cityjson.common import FACE, VERTEX, dumps, gc_paused, loads, rounded, row_ids
+from pgcad.io.cityjson.common import (
+    FACE,
+    VERTEX,
+    column_max,
+    column_min,
+    dumps,
+    gc_paused,
+    loads,
+    rounded,
+    row_ids,
+)
 from pgcad.io.cityjson.encode import encode, layout, local_ids, semantic_indices, vertex_texts
 from pgcad.io.cityjson.metadata import reference_system
 from pgcad.io.cityjson.objects import CityObject, collect_faces, plan_objects, shape_labels
@@ -146,18 +156,18 @@ def write(
             group_by = "CityObjectId"
     objs = plan_objects(shapes, group_by, object_type, parts, id_key, labs, parent_info)
 
-    geo, faces = collect_faces(m, objs)
+    geo, faces, corners = collect_faces(m, objs)
     if not len(faces):
         raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
 
     # Rings of every face, quantized and deduplicated at once.
     # Each model vertex is quantized once (not once per corner): a mark array over ids.
-    verts, ring_len, ring_face, ring_no = face_corners(m, faces)
+    verts, ring_len, ring_face, ring_no = face_corners(m, faces) if corners is None else corners
     mark = np.zeros(m.count(VERTEX), dtype=bool)
     mark[verts] = True
     slot = np.cumsum(mark) - 1
     world = m.pos.view()[np.flatnonzero(mark)] + np.asarray(m.origin, dtype=np.float64)
-    translate = world.min(axis=0)
+    translate = column_min(world)
     q = np.rint((world - translate) / sc).astype(np.int64)
     first, qid = row_ids(q)
     vid = qid[slot[verts]]
@@ -212,12 +222,23 @@ def write(
     skipped = int(len(present) - present.sum())
     present_l: list[bool] | None = present.tolist() if app is not None else None
     obj_start = lay.obj_start.tolist()
-    city_objects: dict[str, Any] = {}
+    glods = _lods(objs, lod, roof_obj)
+    if app is None and not any(o.parents or o.children for o in objs):
+        # flat objects: each written as one text, without a dict per object
+        texts = _object_texts(objs, geo, glods, boundaries, surfaces, values)
+        for done in (boundaries, values or []):
+            done.clear()  # held in the texts now (peak memory)
+        city_objects: Any = None
+    else:
+        texts, city_objects = None, {}
     dropped: set[str] = set()
     frag = _orjson_fragment
-    for k, (o, g) in enumerate(zip(objs, geo, strict=True)):
+    # the objects as dicts (unless written as texts above)
+    for k, (o, g) in enumerate(zip(objs, geo, strict=True)) if texts is None else ():
         entry: dict[str, Any] = {"type": o.type}
-        if o.attributes:
+        if o.attributes_json:
+            entry["attributes"] = frag(o.attributes_json)
+        elif o.attributes:
             entry["attributes"] = o.attributes
         if o.parents:
             entry["parents"] = o.parents
@@ -225,13 +246,7 @@ def write(
             entry["children"] = o.children
         bnd = boundaries[k]
         if g is not None and bnd is not None:
-            if lod is not None:
-                glod = str(lod)
-            elif o.lod is not None:
-                glod = o.lod
-            else:
-                glod = "2" if roof_obj[k] else "1"
-            gd: dict[str, Any] = {"type": g[0], "lod": glod, "boundaries": frag(bnd)}
+            gd: dict[str, Any] = {"type": g[0], "lod": glods[k], "boundaries": frag(bnd)}
             srf = surfaces[k]
             if values is not None and srf is not None:
                 gd["semantics"] = {"surfaces": frag(srf), "values": frag(values[k])}
@@ -253,8 +268,8 @@ def write(
                       stacklevel=2)  # fmt: skip
 
     qv = uq[used]
-    lo = qv.min(axis=0) * sc + translate if len(qv) else translate
-    hi = qv.max(axis=0) * sc + translate if len(qv) else translate
+    lo = column_min(qv) * sc + translate if len(qv) else translate
+    hi = column_max(qv) * sc + translate if len(qv) else translate
     meta: dict[str, Any] = {"geographicalExtent": [rounded(x) for x in (*lo, *hi)]}
     if ref is not None:
         meta["referenceSystem"] = ref
@@ -268,30 +283,101 @@ def write(
         "CityObjects": city_objects,
         "vertices": [] if feature is not None else frag(_vertices_json(qv)),
     }
+    if texts is not None and feature is None:
+        doc["CityObjects"] = frag(_join_objects(texts))
+        texts.clear()
     images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
         images = app.files()
     if feature is not None:
         vtexts = vertex_texts(qv[feat_v], feat_voff, int(feature.max()) + 1 if len(feature) else 0)
-        data = _sequence_local(doc, objs, feature, vtexts)
+        chunks = _sequence_local(doc, objs, feature, vtexts, texts)
     elif seq:
-        data = b"".join(dumps(d, None) + b"\n" for d in _sequence(loads(dumps(doc, None))))
+        chunks = [dumps(d, None) + b"\n" for d in _sequence(loads(dumps(doc, None)))]
     else:
-        data = dumps(doc, indent)
+        chunks = [dumps(doc, indent)]
     # Images and the document are renamed into place together, only on success.
     with contextlib.ExitStack() as stack:
         outs = [stack.enter_context(atomic_open(q, "wb")) for q, _ in images]
         fh = stack.enter_context(atomic_open(p, "wb"))
         for out, (_q, img) in zip(outs, images, strict=True):
             out.write(img)
-        fh.write(data)
+        fh.writelines(chunks)  # CityJSONSeq: line by line, never joined
     return p
 
 
 def _vertices_json(qv: NDArray[np.int64]) -> bytes:
     """The ``vertices`` array of ``qv`` (n, 3) as JSON."""
     return vertex_texts(qv, np.array([0, len(qv)], dtype=np.int64), 1)[0]  # type: ignore[no-any-return]
+
+
+def _lods(
+    objs: list[CityObject], lod: str | float | None, roof_obj: NDArray[np.bool_]
+) -> list[str]:
+    """The LoD of every object's geometry: ``lod``, else the object's, else ``"2"`` with
+    a roof hint, else ``"1"``."""
+    if lod is not None:
+        return [str(lod)] * len(objs)
+    hint = np.where(roof_obj, "2", "1").tolist()
+    return [h if o.lod is None else o.lod for o, h in zip(objs, hint, strict=True)]
+
+
+def _object_texts(
+    objs: list[CityObject],
+    geo: list[tuple[str, list[list[int]]] | None],
+    glods: list[str],
+    boundaries: list[bytes | None],
+    surfaces: list[bytes | None],
+    values: list[bytes | None] | None,
+) -> list[tuple[int, str, bytes]]:
+    """``(index, id, object JSON)`` of every object written, for objects without
+    parents, children or appearance: the bytes orjson writes for the object's dict
+    (see the loop of :func:`write`), without building it. Objects whose faces all
+    collapsed are left out."""
+    od = _orjson_dumps
+    memo: dict[str, bytes] = {}
+
+    def js(x: str) -> bytes:
+        t = memo.get(x)
+        if t is None:
+            t = memo[x] = od(x)
+        return t
+
+    out: list[tuple[int, str, bytes]] = []
+    for k, (o, g, bnd) in enumerate(zip(objs, geo, boundaries, strict=True)):
+        srf = surfaces[k]
+        if o.attributes_json and g is not None and bnd is not None and srf and values:
+            # the common case in one join
+            t = (b'{"type":', js(o.type), b',"attributes":', o.attributes_json,
+                 b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+                 b',"boundaries":', bnd, b',"semantics":{"surfaces":', srf, b',"values":',
+                 values[k], b"}}]}")  # fmt: skip
+            out.append((k, o.id, b"".join(t)))  # type: ignore[arg-type]
+            continue
+        parts = [b'{"type":', js(o.type)]
+        if o.attributes_json:
+            parts += [b',"attributes":', o.attributes_json]
+        elif o.attributes:
+            parts += [b',"attributes":', od(o.attributes)]
+        if g is not None:
+            if bnd is None:
+                continue  # every face collapsed
+            parts += [b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+                      b',"boundaries":', bnd]  # fmt: skip
+            if values is not None and srf is not None:
+                parts += [b',"semantics":{"surfaces":', srf, b',"values":', values[k], b"}"]  # type: ignore[list-item]
+            parts.append(b"}]")
+        parts.append(b"}")
+        out.append((k, o.id, b"".join(parts)))
+    return out
+
+
+def _join_objects(texts: list[tuple[int, str, bytes]]) -> bytes:
+    """The ``CityObjects`` member of :func:`_object_texts` as one JSON object."""
+    # (orjson's small outputs keep a 1 KiB buffer: they are joined, never kept)
+    od = _orjson_dumps
+    return b"{" + b",".join(b"".join((od(i), b":", t)) for _k, i, t in texts) + b"}"
 
 
 def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
@@ -320,19 +406,34 @@ def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
 
 
 def _sequence_local(
-    doc: dict[str, Any], objs: list[CityObject], feature: NDArray[np.int64], vtexts: list[Any]
-) -> bytes:
-    """CityJSONSeq bytes of a document whose boundaries are numbered per feature: the
-    header line, then one ``CityJSONFeature`` per root object (its descendants after
-    it, breadth first) with the feature's ``vertices`` (``vtexts``)."""
+    doc: dict[str, Any],
+    objs: list[CityObject],
+    feature: NDArray[np.int64],
+    vtexts: list[Any],
+    texts: list[tuple[int, str, bytes]] | None = None,
+) -> list[bytes]:
+    """CityJSONSeq lines (each ending in a newline) of a document whose boundaries are
+    numbered per feature: the header line, then one ``CityJSONFeature`` per root object
+    (its descendants after it, breadth first) with the feature's ``vertices``
+    (``vtexts``). ``texts``: the objects of a flat document as :func:`_object_texts`
+    (then one feature each)."""
     objects = doc["CityObjects"]
-    index = {o.id: k for k, o in enumerate(objs)}
     header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
     header["CityObjects"], header["vertices"] = {}, []
     app = doc.get("appearance") or {}
     fa = {k: v for k, v in app.items() if k != "vertices-texture"}
-    tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}"
-    lines = [dumps(header, None)]
+    tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}\n"
+    lines = [dumps(header, None) + b"\n"]
+    if texts is not None:
+        fl = feature.tolist()
+        head = b'{"type":"CityJSONFeature","id":'
+        mid, vkey = b',"CityObjects":{', b'},"vertices":'
+        od = _orjson_dumps
+        for k, i, t in texts:
+            rj = od(i)
+            lines.append(b"".join((head, rj, mid, rj, b":", t, vkey, vtexts[fl[k]], tail)))
+        return lines
+    index = {o.id: k for k, o in enumerate(objs)}
     feat_of = feature.tolist()
     od = _orjson_dumps
     for root, o in objects.items():
@@ -361,7 +462,7 @@ def _sequence_local(
                 )
             )
         )
-    return b"\n".join(lines) + b"\n"
+    return lines
 
 
 def _remap(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
