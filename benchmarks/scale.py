@@ -1,7 +1,8 @@
 """Tiled runs at scale: the cost curve, peak RSS of the whole run, 1 against 2 workers.
 
 Usage: ``python benchmarks/scale.py [N ...] [--tile-size M] [--format .glb]
-[--runs single,serial,1,2]``. For each ``N`` (default 10^4) it writes a synthetic PBF of
+[--runs single,serial,1,2] [--repeat K]``.
+For each ``N`` (default 10^4) it writes a synthetic PBF of
 about N buildings (``benchmarks/synthetic_osm.py``, cached in ``$TMPDIR/pgcad-bench``),
 then measures, each in a fresh process so that peaks do not mix:
 
@@ -11,10 +12,14 @@ then measures, each in a fresh process so that peaks do not mix:
 
 Every tiled run starts without a tile cache, so its time includes the pre-pass (the PBF
 read once and cut into tiles, printed apart). Printed per run: wall time, seconds per
-building, buildings per second per core used, and the peak RSS of the whole run (this
-process and all its children, sampled every 0.1 s), of the largest process and of the
-largest child process (a worker); then
-the ratios 2 workers / 1 worker and tiled / single.
+building, the CPU seconds of the whole run (this process and every process it started:
+client, scheduler, nannies, workers) per building, buildings per second per core used,
+the peak RSS of the whole run (all those processes, sampled every 0.1 s), of the largest
+process and of the largest child process (a worker), and the load average around it;
+then the ratios 2 workers / 1 worker and tiled / single. With ``--repeat K`` the runs
+are interleaved K times (``single, serial, 1, 2, single, ...``) and each figure is the
+median, each ratio the median of the K ratios of runs made side by side: on a shared
+machine the wall times of one run vary by 2x, the CPU time and the paired ratios less.
 """
 
 from __future__ import annotations
@@ -23,7 +28,9 @@ import argparse
 import importlib.util
 import json
 import os
+import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -85,6 +92,7 @@ class _Sampler:
 def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
     """One measured run in this process (called in a fresh subprocess)."""
     out = Path(tempfile.mkdtemp(prefix="pgcad-scale-"))
+    load0 = os.getloadavg()[0]
     try:
         with _Sampler() as s:
             t = time.perf_counter()
@@ -113,8 +121,13 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
             dt = time.perf_counter() - t
     finally:
         shutil.rmtree(out, ignore_errors=True)
-    return {"how": how, "seconds": dt, "buildings": buildings, "rss_total": s.total,
-            "rss_largest": s.largest, "rss_child": s.child, **extra}  # fmt: skip
+    # every process of the run has ended (the cluster is closed) and been waited for
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+    return {"how": how, "seconds": dt, "cpu": cpu, "buildings": buildings, "rss_total": s.total,
+            "rss_largest": s.largest, "rss_child": s.child,
+            "load": [load0, os.getloadavg()[0]], **extra}  # fmt: skip
 
 
 def _measure(path: Path, how: str, tile_size: float, suffix: str) -> dict:
@@ -126,12 +139,22 @@ def _measure(path: Path, how: str, tile_size: float, suffix: str) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+def _median(rows: list[dict], key: str) -> float:
+    return statistics.median(float(r[key]) for r in rows)
+
+
+def _paired(a: list[dict], b: list[dict], key: str = "seconds") -> float:
+    """The median over repetitions of ``a[i][key] / b[i][key]`` (runs made side by side)."""
+    return statistics.median(float(x[key]) / float(y[key]) for x, y in zip(a, b, strict=True))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("n", nargs="*", default=["10000"])
     ap.add_argument("--tile-size", type=float, default=1000.0)
     ap.add_argument("--format", default=".glb")
     ap.add_argument("--runs", default="single,serial,1,2")
+    ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--one", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
@@ -139,30 +162,48 @@ def main() -> None:
         return
     cores = os.cpu_count() or 1
     print(f"cores: {cores}, load average {os.getloadavg()[0]:.2f}")
+    hows = args.runs.split(",")
     for n in (int(v) for v in args.n):
         path = _synthetic(n)
         print(f"{path.name}: {path.stat().st_size / 1e6:.1f} MB, tiles of {args.tile_size:g} m")
-        rows = {}
-        for how in args.runs.split(","):
-            r = rows[how] = _measure(path, how, args.tile_size, args.format)
+        rows: dict[str, list[dict]] = {how: [] for how in hows}
+        for rep in range(args.repeat):
+            for how in hows:
+                r = _measure(path, how, args.tile_size, args.format)
+                rows[how].append(r)
+                lo, hi = r["load"]
+                print(f"    [{rep + 1}/{args.repeat}] {how:>6}: {r['seconds']:7.1f} s, "
+                      f"CPU {r['cpu']:7.1f} s, load {lo:.1f}-{hi:.1f}")  # fmt: skip
+                sys.stdout.flush()
+        for how in hows:
+            rs = rows[how]
             used = max(int(how), 1) if how.isdigit() else 1
-            b, dt = r["buildings"], r["seconds"]
-            tiles = f", {r['tiles']} tiles, pre-pass {r['prepass']:.1f} s" if "tiles" in r else ""
+            b, dt, cpu = rs[0]["buildings"], _median(rs, "seconds"), _median(rs, "cpu")
+            r = rs[0]
+            tiles = (f", {r['tiles']} tiles, pre-pass {_median(rs, 'prepass'):.1f} s"
+                     if "tiles" in r else "")  # fmt: skip
             print(
                 f"  {how:>6}: {dt:7.1f} s, {b:,} buildings, {dt / b * 1e3:.2f} ms/building, "
-                f"{b / dt / used:,.0f} buildings/s/core, peak RSS whole run "
-                f"{r['rss_total'] / 2**20:,.0f} MB (largest process "
-                f"{r['rss_largest'] / 2**20:,.0f} MB, largest worker "
-                f"{r['rss_child'] / 2**20:,.0f} MB){tiles}"
+                f"CPU {cpu / b * 1e3:.2f} ms/building, {b / dt / used:,.0f} buildings/s/core, "
+                f"peak RSS whole run {max(x['rss_total'] for x in rs) / 2**20:,.0f} MB "
+                f"(largest process {max(x['rss_largest'] for x in rs) / 2**20:,.0f} MB, "
+                f"largest worker {max(x['rss_child'] for x in rs) / 2**20:,.0f} MB){tiles}"
             )
         if "1" in rows and "2" in rows:
-            print(f"  2 workers / 1 worker: {rows['1']['seconds'] / rows['2']['seconds']:.2f}x")
+            print(f"  2 workers / 1 worker: {_paired(rows['1'], rows['2']):.2f}x faster")
+        if "serial" in rows and "1" in rows:
+            print(f"  1 worker / serial: time {_paired(rows['1'], rows['serial']):.2f}x, "
+                  f"CPU {_paired(rows['1'], rows['serial'], 'cpu'):.2f}x")  # fmt: skip
         if "single" in rows:
             for how in ("serial", "1", "2"):
                 if how in rows:
-                    ratio = rows[how]["seconds"] / rows["single"]["seconds"]
-                    mem = rows[how]["rss_total"] / rows["single"]["rss_total"]
-                    print(f"  {how} / single: time {ratio:.2f}x, peak RSS {mem:.2f}x")
+                    ratio = _paired(rows[how], rows["single"])
+                    cpu = _paired(rows[how], rows["single"], "cpu")
+                    mem = max(x["rss_total"] for x in rows[how]) / max(
+                        x["rss_total"] for x in rows["single"]
+                    )
+                    print(f"  {how} / single: time {ratio:.2f}x, CPU {cpu:.2f}x, "
+                          f"peak RSS {mem:.2f}x")  # fmt: skip
         sys.stdout.flush()
 
 

@@ -28,6 +28,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -193,22 +194,84 @@ def plan(
     ]
 
 
-@contextlib.contextmanager
-def _client(workers: int, scheduler: str | None) -> Iterator[Any]:
-    """A Dask client of an existing scheduler, or of a local cluster closed afterwards."""
+#: Modules every local worker imports as it starts (while the client runs the pre-pass),
+#: so that no tile pays for them.
+WORKER_PRELOAD = (
+    "pgcad.scale.tiles", "pgcad.io", "pgcad.io.osm.reader", "pgcad.io.gltf.writer",
+    "pgcad.city.recipes.default",
+)  # fmt: skip
+
+
+def local_config() -> dict[str, Any]:
+    """The Dask settings of a local cluster's workers, as a ``dask.config.set`` mapping.
+
+    A tile is one long task of Python and numpy, so two of Dask's defaults cost without
+    serving it: the worker's statistical profiler (a thread that takes the GIL every
+    10 ms to walk the task's stack) and ``MALLOC_TRIM_THRESHOLD_=65536`` in the workers'
+    environment, which makes glibc hand freed memory back to the system at once, so
+    every array of the next step is faulted in again (3-4x the system time of a tile
+    run in-process). A worker's memory is bounded by its tile either way.
+
+    Examples
+    --------
+    >>> cfg = local_config()
+    >>> cfg["distributed.worker.profile.enabled"]
+    False
+    >>> "MALLOC_TRIM_THRESHOLD_" in cfg["distributed.nanny.pre-spawn-environ"]
+    False
+    """
+    import dask
+
+    env = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    env.pop("MALLOC_TRIM_THRESHOLD_", None)
+    return {
+        "distributed.worker.profile.enabled": False,
+        "distributed.nanny.pre-spawn-environ": env,
+    }
+
+
+def _open_client(workers: int, scheduler: str | None) -> tuple[Any, Any]:
+    """A Dask client of an existing scheduler, or of a new local cluster (returned too,
+    to be closed after the client)."""
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
-        with Client(scheduler) as client:
-            yield client
-        return
-    with (
-        LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        yield client
+        return Client(scheduler), None
+    with dask.config.set(local_config()):
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+            preload=list(WORKER_PRELOAD),
+        )  # fmt: skip
+    try:
+        return Client(cluster), cluster
+    except BaseException:
+        cluster.close()
+        raise
+
+
+@contextlib.contextmanager
+def _client_soon(workers: int, scheduler: str | None) -> Iterator[Callable[[], Any]]:
+    """Start a Dask client in the background; yield a function that waits for it.
+
+    A local cluster's start-up (spawning the workers, their imports) then overlaps what
+    the client does meanwhile (the tile cache's pre-pass). The client and its cluster are
+    closed on exit, whether or not they were used.
+    """
+    pool = ThreadPoolExecutor(1, thread_name_prefix="pgcad-dask-start")
+    starting = pool.submit(_open_client, workers, scheduler)
+    pool.shutdown(wait=False)
+    try:
+        yield lambda: starting.result()[0]
+    finally:
+        try:
+            client, cluster = starting.result()
+        except Exception:  # it failed to start: what used it has raised already
+            client = cluster = None
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 class _Progress:
@@ -325,27 +388,37 @@ def run(
         else:
             todo.append(job)
     result.skipped = len(records)
-    if todo and cache and is_cached_input(input):
-        folder, index = build_cache(jobs, cache_dir)
-        result.cache = {"folder": str(folder), **{k: v for k, v in index.items() if k != "tiles"}}
-        todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
-    say = _Progress(len(todo), progress)
-
-    def got(record: dict[str, Any]) -> None:
-        records[record["name"]] = record
-        say(record)
-        if on_record is not None:
-            on_record(record)
-
     scheduler = scheduler or os.environ.get("PGCAD_SCHEDULER") or None
-    if workers == 0 and not scheduler:
-        for job in todo:
-            try:
-                got(run_tile(job))
-            except Exception as e:  # a bug met by one tile's data costs only that tile
-                got(_failure(job, e))
-    elif todo:
-        _run_on_dask(todo, workers or os.cpu_count() or 1, scheduler, got)
+    on_dask = bool(todo) and (workers != 0 or bool(scheduler))
+    with contextlib.ExitStack() as stack:
+        client = (
+            stack.enter_context(_client_soon(workers or os.cpu_count() or 1, scheduler))
+            if on_dask
+            else None
+        )
+        cost: dict[str, int] = {}
+        if todo and cache and is_cached_input(input):
+            folder, index = build_cache(jobs, cache_dir)
+            result.cache = {"folder": str(folder),
+                            **{k: v for k, v in index.items() if k != "tiles"}}  # fmt: skip
+            todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
+            cost = {str(k): int(v) for k, v in index.get("tiles", {}).items()}
+        say = _Progress(len(todo), progress)
+
+        def got(record: dict[str, Any]) -> None:
+            records[record["name"]] = record
+            say(record)
+            if on_record is not None:
+                on_record(record)
+
+        if client is None:
+            for job in todo:
+                try:
+                    got(run_tile(job))
+                except Exception as e:  # a bug met by one tile's data costs only that tile
+                    got(_failure(job, e))
+        else:
+            _run_on_dask(client(), todo, cost, got)
     result.records = [records[j.name] for j in jobs if j.name in records]
     result.seconds = time.perf_counter() - t0
     result.manifest = _write_manifest(OutputStore(out_dir), jobs, result)
@@ -353,19 +426,25 @@ def run(
 
 
 def _run_on_dask(
-    jobs: Sequence[TileJob], workers: int, scheduler: str | None,
+    client: Any, jobs: Sequence[TileJob], cost: dict[str, int],
     got: Callable[[dict[str, Any]], None],
 ) -> None:  # fmt: skip
+    """Run the tiles on ``client``'s workers, the costliest first (``cost``: rows read
+    per tile name, from the tile cache), so that no large tile is left for the end while
+    the other workers idle; the bytes of each tile do not depend on the order."""
     from distributed import as_completed
 
-    with _client(workers, scheduler) as client:
-        futures = {client.submit(run_tile, job, pure=False, key=f"pgcad-tile-{job.name}-"
-                                 f"{time.time_ns()}"): job for job in jobs}  # fmt: skip
-        for fut in as_completed(futures):
-            try:
-                got(fut.result())
-            except Exception as e:  # the task failed for good (Dask retried lost workers)
-                got(_failure(futures[fut], e))
+    futures = {
+        client.submit(run_tile, job, pure=False, priority=cost.get(job.name, 0),
+                      key=f"pgcad-tile-{job.name}-{time.time_ns()}"): job
+        for job in jobs
+    }  # fmt: skip
+    for fut in as_completed(futures):
+        try:
+            got(fut.result())
+        except Exception as e:  # the task failed for good (Dask retried lost workers)
+            got(_failure(futures[fut], e))
+        fut.release()
 
 
 def _failure(job: TileJob, error: Exception) -> dict[str, Any]:

@@ -115,6 +115,20 @@ def _take_csr(
     return new_off, got
 
 
+def _rows_of(owner: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Ascending indices ``i`` with ``owner[i]`` in ``rows`` (ascending). The reader
+    writes the rings feature by feature, so ``owner`` is sorted and each row's rings are
+    one run found by bisection: a tile's cut costs its own rings, not a scan of all."""
+    if len(owner) == 0 or len(rows) == 0:
+        return np.zeros(0, dtype=np.int64)
+    if len(owner) > 1 and (np.diff(owner) < 0).any():
+        return np.flatnonzero(np.isin(owner, rows))
+    lo = np.searchsorted(owner, rows, side="left")
+    hi = np.searchsorted(owner, rows, side="right")
+    n = hi - lo
+    return (np.repeat(lo - np.cumsum(n) + n, n) + np.arange(int(n.sum()))).astype(np.int64)
+
+
 def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     """The extract of rows ``rows`` of ``x`` (ascending: the file order is kept), with
     their tags, points and rings.
@@ -142,7 +156,7 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
     out["point_offsets"], out["coords"] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
-    ring_rows = np.flatnonzero(np.isin(rf, r))
+    ring_rows = _rows_of(rf, r)
     out["ring_feature"] = np.searchsorted(r, rf[ring_rows]).astype(np.int64)
     rpts = np.asarray(x["ring_coords"], dtype=np.float64).reshape(-1, 2)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
