@@ -59,10 +59,12 @@ def _synthetic(n: int) -> Path:
 
 class _Sampler:
     """Peak RSS of this process plus its children (the whole run), of the largest process,
-    and of the largest child (a Dask worker, nanny or the scheduler's process)."""
+    and of the largest child (a Dask worker, nanny or the scheduler's process), and the CPU time
+    of each process as last seen (sampled every 0.1 s), by depth below this process."""
 
     def __init__(self) -> None:
         self.total = self.largest = self.child = 0
+        self.cpu: dict[int, tuple[int, float]] = {}  # pid: (depth below this process, CPU s)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
 
@@ -73,6 +75,9 @@ class _Sampler:
             for p in [me, *me.children(recursive=True)]:
                 try:
                     rss.append(p.memory_info().rss)
+                    t = p.cpu_times()
+                    depth = 0 if p.pid == me.pid else 1 + (p.ppid() != me.pid)
+                    self.cpu[p.pid] = (depth, t.user + t.system)
                 except psutil.Error:
                     pass
             self.total = max(self.total, sum(rss))
@@ -125,6 +130,8 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
     me = resource.getrusage(resource.RUSAGE_SELF)
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+    by_depth = [sum(c for d, c in s.cpu.values() if d == k) for k in range(3)]
+    extra["cpu_split"] = by_depth  # this process (client, scheduler), nannies, workers
     return {"how": how, "seconds": dt, "cpu": cpu, "buildings": buildings, "rss_total": s.total,
             "rss_largest": s.largest, "rss_child": s.child,
             "load": [load0, os.getloadavg()[0]], **extra}  # fmt: skip
@@ -172,8 +179,10 @@ def main() -> None:
                 r = _measure(path, how, args.tile_size, args.format)
                 rows[how].append(r)
                 lo, hi = r["load"]
+                c, n_, w = r["cpu_split"]
                 print(f"    [{rep + 1}/{args.repeat}] {how:>6}: {r['seconds']:7.1f} s, "
-                      f"CPU {r['cpu']:7.1f} s, load {lo:.1f}-{hi:.1f}")  # fmt: skip
+                      f"CPU {r['cpu']:7.1f} s (client {c:.1f}, nannies {n_:.1f}, workers "
+                      f"{w:.1f}), load {lo:.1f}-{hi:.1f}")  # fmt: skip
                 sys.stdout.flush()
         for how in hows:
             rs = rows[how]

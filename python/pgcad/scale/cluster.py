@@ -43,7 +43,15 @@ from pgcad.scale.grid import TileGrid
 from pgcad.scale.store import OutputStore
 from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
 
-__all__ = ["DEFAULT_HALO", "TiledRun", "input_bounds", "plan", "run"]
+__all__ = [
+    "DEFAULT_HALO",
+    "WORKER_PRELOAD",
+    "TiledRun",
+    "input_bounds",
+    "local_config",
+    "plan",
+    "run",
+]
 
 #: Default halo: the farthest context any step of the default recipe looks at (the
 #: street a wall faces may be this far away).
