@@ -131,7 +131,8 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
     by_depth = [sum(c for d, c in s.cpu.values() if d == k) for k in range(3)]
-    extra["cpu_split"] = by_depth  # this process (client, scheduler), nannies, workers
+    # this process (client, scheduler and a LocalCluster's nannies), workers, their children
+    extra["cpu_split"] = by_depth
     return {"how": how, "seconds": dt, "cpu": cpu, "buildings": buildings, "rss_total": s.total,
             "rss_largest": s.largest, "rss_child": s.child,
             "load": [load0, os.getloadavg()[0]], **extra}  # fmt: skip
@@ -179,10 +180,10 @@ def main() -> None:
                 r = _measure(path, how, args.tile_size, args.format)
                 rows[how].append(r)
                 lo, hi = r["load"]
-                c, n_, w = r["cpu_split"]
+                c, w, _ = r["cpu_split"]
                 print(f"    [{rep + 1}/{args.repeat}] {how:>6}: {r['seconds']:7.1f} s, "
-                      f"CPU {r['cpu']:7.1f} s (client {c:.1f}, nannies {n_:.1f}, workers "
-                      f"{w:.1f}), load {lo:.1f}-{hi:.1f}")  # fmt: skip
+                      f"CPU {r['cpu']:7.1f} s (client {c:.1f}, workers {w:.1f}), "
+                      f"load {lo:.1f}-{hi:.1f}")  # fmt: skip
                 sys.stdout.flush()
         for how in hows:
             rs = rows[how]
