@@ -39,27 +39,39 @@ pub fn plane_coords(
         let (c0, c1) = (face_offsets[f], face_offsets[f + 1]);
         let fr = &frames[9 * f..9 * f + 9];
         let (o, x, y) = (v3::at(fr, 0), v3::at(fr, 1), v3::at(fr, 2));
-        let (mut umin, mut vmin) = (f64::INFINITY, f64::INFINITY);
-        for c in c0..c1 {
-            let d = v3::sub(v3::at(pos, verts[c] as usize), o);
-            let (u, w) = (v3::dot(d, x), v3::dot(d, y));
-            uv[2 * c] = u;
-            uv[2 * c + 1] = w;
-            umin = umin.min(u);
-            vmin = vmin.min(w);
-        }
-        if c1 == c0 {
-            umin = 0.0;
-            vmin = 0.0;
-        }
-        for c in c0..c1 {
-            uv[2 * c] -= umin;
-            uv[2 * c + 1] -= vmin;
-        }
+        let (umin, vmin) = shifted_coords(pos, &verts[c0..c1], o, x, y, &mut uv[2 * c0..2 * c1]);
         mins[2 * f] = umin;
         mins[2 * f + 1] = vmin;
     }
     Ok((uv, mins))
+}
+
+/// One face's corners `verts` in the frame (`o`, `x`, `y`), written to `uv` (two per
+/// corner) shifted so that the face starts at its bounding rectangle's lower-left
+/// corner; returns that corner `(umin, vmin)` (0, 0 for no corners).
+fn shifted_coords(
+    pos: &[f64],
+    verts: &[i64],
+    o: [f64; 3],
+    x: [f64; 3],
+    y: [f64; 3],
+    uv: &mut [f64],
+) -> (f64, f64) {
+    if verts.is_empty() {
+        return (0.0, 0.0);
+    }
+    let (mut umin, mut vmin) = (f64::INFINITY, f64::INFINITY);
+    for (q, &v) in uv.chunks_exact_mut(2).zip(verts) {
+        let d = v3::sub(v3::at(pos, v as usize), o);
+        (q[0], q[1]) = (v3::dot(d, x), v3::dot(d, y));
+        umin = umin.min(q[0]);
+        vmin = vmin.min(q[1]);
+    }
+    for q in uv.chunks_exact_mut(2) {
+        q[0] -= umin;
+        q[1] -= vmin;
+    }
+    (umin, vmin)
 }
 
 /// Points given in local frames, in world coordinates: `o + u x + v y + w z`.
@@ -177,23 +189,9 @@ pub fn face_planes(
             [0.0; 3]
         };
         let y = v3::cross(z, x);
-        let (mut umin, mut vmin) = (f64::INFINITY, f64::INFINITY);
-        for c in c0..c1 {
-            let d = v3::sub(v3::at(pos, rc.verts[c] as usize), p0);
-            let (u, w) = (v3::dot(d, x), v3::dot(d, y));
-            uv[2 * c] = u;
-            uv[2 * c + 1] = w;
-            umin = umin.min(u);
-            vmin = vmin.min(w);
-            corner_face[c] = f as i64;
-        }
-        if c1 == c0 {
-            (umin, vmin) = (0.0, 0.0);
-        }
-        for c in c0..c1 {
-            uv[2 * c] -= umin;
-            uv[2 * c + 1] -= vmin;
-        }
+        let (umin, vmin) =
+            shifted_coords(pos, &rc.verts[c0..c1], p0, x, y, &mut uv[2 * c0..2 * c1]);
+        corner_face[c0..c1].fill(f as i64);
         let fr = &mut frames[12 * f..12 * f + 12];
         for a in 0..3 {
             fr[a] = p0[a] + umin * x[a] + vmin * y[a];
