@@ -126,8 +126,10 @@ class SharedWalls(Operation):
             rest[a_[hit & covered]] = shapely.Polygon()
             cut = hit & ~covered
             rest[a_[cut]] = shapely.difference(rest[a_[cut]], proj[cut])
+        shared_p = np.concatenate(got_p) if got_p else np.zeros(0, object)
         shared_src = np.concatenate(got_src) if got_src else np.zeros(0, np.int64)
         shared_nb = np.concatenate(got_nb) if got_nb else np.zeros(0, np.int64)
+        nb_all = np.asarray(bid, dtype=object)
         # a wall lying whole on one neighbour's wall is labelled in place: no pieces, and
         # its shell is not rebuilt (the common party wall of two equal row houses)
         n_got = np.bincount(shared_src, minlength=len(walls))
@@ -139,30 +141,22 @@ class SharedWalls(Operation):
             m.labels.add_batch(
                 int(ShapeType.FACE),
                 walls[w_idx][order_w],
-                {**lab, "Wall": "Shared",
-                 "Neighbor": np.asarray(bid, dtype=object)[shared_nb[in_place]][order_w]},
-            )  # fmt: skip
-            keep_p = ~in_place
-            got_p = [np.concatenate(got_p)[keep_p]]
-            got_src = [shared_src[keep_p]]
-            got_nb = [shared_nb[keep_p]]
-            shared_src = got_src[0]
+                {**lab, "Wall": "Shared", "Neighbor": nb_all[shared_nb[in_place]][order_w]},
+            )
+            shared_p = shared_p[~in_place]
+            shared_src = shared_src[~in_place]
+            shared_nb = shared_nb[~in_place]
         split = np.zeros(len(walls), dtype=bool)
         split[shared_src] = True
         left = np.flatnonzero(split)
         left = left[shapely.area(rest[left]) > 1e-9]
-        out_polys = np.concatenate([*got_p, rest[left]]) if len(shared_src) else np.zeros(0, object)
+        out_polys = np.concatenate([shared_p, rest[left]])
         out_src = np.concatenate([shared_src, left])
         out_shared = np.r_[np.ones(len(shared_src), bool), np.zeros(len(left), bool)]
-        nb_idx: NDArray[np.int64] = (
-            np.concatenate([*got_nb, np.full(len(left), -1)]).astype(np.int64)
-            if len(shared_src)
-            else np.zeros(0, np.int64)
-        )
+        nb_idx = np.concatenate([shared_nb, np.full(len(left), -1)]).astype(np.int64)
         # pieces in wall order, shared ones first (as the partners come), then the rest
         o = np.lexsort((~out_shared, out_src)) if len(out_src) else np.zeros(0, np.int64)
         out_polys, out_src, out_shared = out_polys[o], out_src[o], out_shared[o]
-        nb_all = np.asarray(bid, dtype=object)
         out_nb = nb_all[nb_idx[o]]
         out_nb[~out_shared] = None
         FACE = int(ShapeType.FACE)
