@@ -375,7 +375,8 @@ def read_osm_pbf(
     max_lon, max_lat)``, whose located nodes' bounding box meets it), as flat arrays:
     ``kind`` ``(n,)`` uint8
     (0 way, 1 relation; ways first), ``id`` ``(n,)`` int64, ``tag_offsets`` ``(n + 1,)``
-    into the str lists ``keys`` and ``values``, ``point_offsets`` ``(n + 1,)`` into
+    into ``key_codes`` and ``value_codes`` ``(t,)`` uint32 (indices into ``strings``, the
+    distinct tag texts, a list of str), ``point_offsets`` ``(n + 1,)`` into
     ``coords`` ``(2 p,)`` (lon, lat; NaN for a node not in the file; runs of repeated
     locations collapsed), ``closed`` ``(n,)`` bool (first node = last node), ``n_nodes``
     ``(n,)`` uint32 (nodes of a way, member ways of a relation), ``missing`` ``(n,)``

@@ -10,13 +10,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from tests.io.test_tiles3d import tiles_validator  # noqa: F401  (the validator fixture)
 
 import pgcad.data
 import pgcad.io
 from pgcad import ShapeType
 from pgcad.city import generate
-from pgcad.io.osm.extract import feature_bounds, load_extract, save_extract, take_features
+from pgcad.io.osm.extract import (
+    decode_tags,
+    feature_bounds,
+    load_extract,
+    save_extract,
+    take_features,
+)
 from pgcad.io.osm.pbf import read_extract
 from pgcad.scale import TileGrid, plan, run, tile_shapes
 from pgcad.scale.cache import build_cache, cache_folder, tile_pairs
@@ -243,6 +251,47 @@ def test_extract_subsets_round_trip(tmp_path):
     (tmp_path / "bad.npz").write_bytes(b"PK\x03\x04 not a zip")
     with pytest.raises(pgcad.PgcadError, match="not a stored OSM extract"):
         load_extract(tmp_path / "bad.npz")
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.integers(0, 60), st.integers(1, 25), st.sampled_from([0.0, 0.1, 1.0, 5.0]),
+    st.sampled_from([0.5, 2.0, 8.0]), st.booleans(), st.integers(0, 2**32 - 1),
+)  # fmt: skip
+def test_tile_pairs_are_every_meeting_pair(nf, nt, fsize, tsize, grid, seed):
+    """The bucket hash finds exactly the pairs of boxes that meet (touching included),
+    each once, whatever the boxes' sizes and overlaps."""
+    rng = np.random.default_rng(seed)
+
+    def boxes(n: int, size: float) -> np.ndarray:
+        p = rng.uniform(0, 10, (n, 2))
+        if grid:
+            p = np.round(p)
+        s = rng.exponential(size, (n, 2)) if size else np.zeros((n, 2))
+        return np.column_stack([p, p + (np.round(s) if grid else s)])
+
+    f, t = boxes(nf, fsize), boxes(nt, tsize)
+    if nf:
+        f[rng.integers(0, nf)] = np.nan  # a feature with no location meets nothing
+    meet = ~(
+        (f[:, None, 2] < t[None, :, 0]) | (f[:, None, 0] > t[None, :, 2])
+        | (f[:, None, 3] < t[None, :, 1]) | (f[:, None, 1] > t[None, :, 3])
+    ) & np.isfinite(f).all(axis=1)[:, None]  # fmt: skip
+    ef, et = np.nonzero(meet)
+    order = np.lexsort((ef, et))
+    fi, ti = tile_pairs(f, t)
+    assert fi.tolist() == ef[order].tolist() and ti.tolist() == et[order].tolist()
+
+
+def test_coded_extracts_read_and_store_as_decoded_ones(tmp_path):
+    x, c = read_extract(DEMO), read_extract(DEMO, coded=True)
+    assert "keys" not in c and c["key_codes"].dtype == np.uint32
+    assert len(c["strings"]) == len(set(c["strings"])) < len(x["keys"]) / 10
+    assert decode_tags(c)["keys"] == x["keys"] and decode_tags(c)["values"] == x["values"]
+    rows = np.array([0, 7, len(x["id"]) - 1])
+    save_extract(tmp_path / "a.npz", take_features(x, rows))
+    save_extract(tmp_path / "b.npz", take_features(c, rows))
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
 
 
 def test_cache_assignment_is_the_readers_bbox_test():

@@ -14,6 +14,7 @@
 use std::collections::{HashMap, HashSet};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use crate::buffers;
 use crate::error::{CoreError, Result};
 use crate::validate;
 
@@ -21,16 +22,24 @@ use osmpbf::{Blob, BlobDecode, BlobReader, Element, RelMemberType};
 use rayon::prelude::*;
 
 /// What [`read_pbf`] found.
+///
+/// Tags are interned: each distinct key or value text is stored once in `strings`, and
+/// every tag is a pair of codes into it, so the memory of a large file's tags follows its
+/// distinct texts (a few kinds of keys and values repeat millions of times), not its
+/// number of tags.
 #[derive(Debug, Default, Clone, PartialEq)]
 pub struct Extract {
     /// Per feature: 0 a way, 1 a relation (ways first, each group in file order).
     pub kind: Vec<u8>,
     /// Per feature: its OSM id.
     pub id: Vec<i64>,
-    /// Per feature: its tags are `keys[tag_offsets[i]..tag_offsets[i + 1]]` (and values).
+    /// Per feature: its tags are `key_codes[tag_offsets[i]..tag_offsets[i + 1]]` (and
+    /// `value_codes`), each an index into `strings`.
     pub tag_offsets: Vec<usize>,
-    pub keys: Vec<String>,
-    pub values: Vec<String>,
+    pub key_codes: Vec<u32>,
+    pub value_codes: Vec<u32>,
+    /// The distinct tag texts, keys and values together, in order of first use.
+    pub strings: Vec<String>,
     /// Per feature: its points are `coords[2 * point_offsets[i]..2 * point_offsets[i + 1]]`
     /// (lon, lat; NaN for a node that is not in the file; none for relations).
     pub point_offsets: Vec<usize>,
@@ -57,43 +66,150 @@ pub struct Extract {
     pub ring_coords: Vec<f64>,
 }
 
+impl Extract {
+    /// The tags of feature `i` as texts.
+    ///
+    /// # Panics
+    /// If `i` is not a feature index.
+    #[must_use]
+    pub fn tags(&self, i: usize) -> Vec<(&str, &str)> {
+        let (a, b) = (self.tag_offsets[i], self.tag_offsets[i + 1]);
+        self.key_codes[a..b]
+            .iter()
+            .zip(&self.value_codes[a..b])
+            .map(|(&k, &v)| {
+                (
+                    self.strings[k as usize].as_str(),
+                    self.strings[v as usize].as_str(),
+                )
+            })
+            .collect()
+    }
+}
+
 /// Whether a relation is an area relation (libosmium's multipolygon assembler takes
 /// `type=multipolygon` and `type=boundary`).
 fn is_area_relation<'a>(mut tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
     tags.any(|(k, v)| k == "type" && (v == "multipolygon" || v == "boundary"))
 }
 
-type Tags = Vec<(String, String)>;
-
-/// What one decoded block holds: node locations, ways (refs; tags when wanted) and the
-/// area relations with a wanted key (their member ways).
+/// Distinct texts and their codes, in order of first use.
 #[derive(Default)]
-struct Part {
-    nodes: Vec<(i64, i32, i32)>,
-    ways: Vec<(i64, Vec<i64>, Option<Tags>)>,
-    rels: Vec<(i64, Tags, Vec<i64>)>,
+struct Interner {
+    codes: HashMap<String, u32>,
+    strings: Vec<String>,
 }
 
-fn owned<'a>(tags: impl Iterator<Item = (&'a str, &'a str)>) -> Tags {
-    tags.map(|(k, v)| (k.to_owned(), v.to_owned())).collect()
+impl Interner {
+    fn code(&mut self, s: &str) -> u32 {
+        if let Some(&c) = self.codes.get(s) {
+            return c;
+        }
+        let c = u32::try_from(self.strings.len()).expect("fewer than 2^32 distinct tag texts");
+        self.codes.insert(s.to_owned(), c);
+        self.strings.push(s.to_owned());
+        c
+    }
+}
+
+/// Tags as code pairs (into an [`Interner`]) with CSR offsets.
+#[derive(Default)]
+struct TagRuns {
+    offsets: Vec<usize>,
+    keys: Vec<u32>,
+    values: Vec<u32>,
+}
+
+impl TagRuns {
+    fn push<'a>(&mut self, texts: &mut Interner, tags: impl Iterator<Item = (&'a str, &'a str)>) {
+        if self.offsets.is_empty() {
+            self.offsets.push(0);
+        }
+        for (k, v) in tags {
+            self.keys.push(texts.code(k));
+            self.values.push(texts.code(v));
+        }
+        self.offsets.push(self.keys.len());
+    }
+
+    fn range(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i]..self.offsets[i + 1]
+    }
+}
+
+/// What one decoded block holds: node locations, ways (refs flat; tags when wanted) and
+/// the area relations with a wanted key (their member ways); tag texts interned within
+/// the block. The blocks are kept as they are (no merged copy of the file's nodes and
+/// ways): [`PartIndex`] finds an id across them.
+#[derive(Default)]
+struct Part {
+    node_ids: Vec<i64>,
+    /// `(lon, lat)` in 1e-7 degrees, per node of `node_ids`.
+    node_locs: Vec<(i32, i32)>,
+    way_ids: Vec<i64>,
+    way_ref_offsets: Vec<usize>,
+    way_refs: Vec<i64>,
+    /// Per way: its run in `tags`, or `u32::MAX` for a way without a wanted key.
+    way_tags: Vec<u32>,
+    rels: Vec<(i64, u32, Vec<i64>)>,
+    tags: TagRuns,
+    texts: Interner,
+    /// The block's text codes in the file's [`Interner`] (set when the block is merged).
+    recode: Vec<u32>,
+}
+
+impl Part {
+    fn refs(&self, w: usize) -> &[i64] {
+        &self.way_refs[self.way_ref_offsets[w]..self.way_ref_offsets[w + 1]]
+    }
+
+    /// Drop the slack of growing vectors (a block's are small: cheap to move).
+    fn shrink(&mut self) {
+        self.node_ids.shrink_to_fit();
+        self.node_locs.shrink_to_fit();
+        self.way_ids.shrink_to_fit();
+        self.way_ref_offsets.shrink_to_fit();
+        self.way_refs.shrink_to_fit();
+        self.way_tags.shrink_to_fit();
+        self.tags.keys.shrink_to_fit();
+        self.tags.values.shrink_to_fit();
+        self.tags.offsets.shrink_to_fit();
+        self.texts.codes = HashMap::new();
+    }
 }
 
 fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
-    let mut part = Part::default();
+    let mut part = Part {
+        way_ref_offsets: vec![0],
+        ..Part::default()
+    };
     let BlobDecode::OsmData(block) = blob.decode()? else {
         return Ok(part);
     };
     let has_key = |k: &str| wanted.contains(k);
+    let run = |p: &Part| u32::try_from(p.tags.offsets.len().saturating_sub(1)).expect("runs");
     block.for_each_element(|el| match el {
-        Element::DenseNode(n) => part
-            .nodes
-            .push((n.id(), n.decimicro_lon(), n.decimicro_lat())),
-        Element::Node(n) => part
-            .nodes
-            .push((n.id(), n.decimicro_lon(), n.decimicro_lat())),
+        Element::DenseNode(n) => {
+            part.node_ids.push(n.id());
+            part.node_locs.push((n.decimicro_lon(), n.decimicro_lat()));
+        }
+        Element::Node(n) => {
+            part.node_ids.push(n.id());
+            part.node_locs.push((n.decimicro_lon(), n.decimicro_lat()));
+        }
         Element::Way(w) => {
-            let tags = w.tags().any(|(k, _)| has_key(k)).then(|| owned(w.tags()));
-            part.ways.push((w.id(), w.refs().collect(), tags));
+            let tagged = w.tags().any(|(k, _)| has_key(k));
+            let code = if tagged {
+                let r = run(&part);
+                part.tags.push(&mut part.texts, w.tags());
+                r
+            } else {
+                u32::MAX
+            };
+            part.way_ids.push(w.id());
+            part.way_refs.extend(w.refs());
+            part.way_ref_offsets.push(part.way_refs.len());
+            part.way_tags.push(code);
         }
         Element::Relation(r) => {
             if r.tags().any(|(k, _)| has_key(k)) && is_area_relation(r.tags()) {
@@ -102,19 +218,92 @@ fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
                     .filter(|m| m.member_type == RelMemberType::Way)
                     .map(|m| m.member_id)
                     .collect();
-                part.rels.push((r.id(), owned(r.tags()), ms));
+                let code = run(&part);
+                part.tags.push(&mut part.texts, r.tags());
+                part.rels.push((r.id(), code, ms));
             }
         }
     });
+    part.shrink();
     Ok(part)
 }
+
+/// Where an id is among blocks of sorted ids (a block's nodes or ways), by bisection:
+/// the runs of a file sorted by id (as PBF files are: the `Sort.Type_then_ID` feature) are
+/// used in place; other files get one sorted table (the last of a repeated id wins, as a
+/// map insert would).
+enum PartIndex {
+    /// `(first id, last id, block)` of each block's strictly increasing run, increasing.
+    Runs(Vec<(i64, i64, u32)>),
+    /// `(id, block, position)` sorted by id.
+    Table(Vec<(i64, u32, u32)>),
+}
+
+impl PartIndex {
+    fn new<T>(blocks: &[T], ids: impl Fn(&T) -> &[i64]) -> Self {
+        let mut runs: Vec<(i64, i64, u32)> = Vec::new();
+        let mut sorted = true;
+        for (p, block) in blocks.iter().enumerate() {
+            let v = ids(block);
+            let (Some(&a), Some(&b)) = (v.first(), v.last()) else {
+                continue;
+            };
+            if !v.windows(2).all(|w| w[0] < w[1]) || runs.last().is_some_and(|r| r.1 >= a) {
+                sorted = false;
+                break;
+            }
+            runs.push((a, b, u32::try_from(p).expect("blocks")));
+        }
+        if sorted {
+            return Self::Runs(runs);
+        }
+        let mut table: Vec<(i64, u32, u32)> = Vec::new();
+        for (p, block) in blocks.iter().enumerate() {
+            let p = u32::try_from(p).expect("blocks");
+            table.extend(
+                ids(block)
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &id)| (id, p, u32::try_from(i).expect("block size"))),
+            );
+        }
+        table.sort_by_key(|e| e.0); // stable: the last of equal ids stays last
+        Self::Table(table)
+    }
+
+    /// `(block, position)` of `id`.
+    fn find<T>(&self, blocks: &[T], ids: impl Fn(&T) -> &[i64], id: i64) -> Option<(usize, usize)> {
+        match self {
+            Self::Runs(runs) => {
+                let r = runs.partition_point(|r| r.0 <= id).checked_sub(1)?;
+                let (_, last, p) = runs[r];
+                if id > last {
+                    return None;
+                }
+                let p = p as usize;
+                ids(&blocks[p]).binary_search(&id).ok().map(|i| (p, i))
+            }
+            Self::Table(table) => {
+                let hi = table.partition_point(|e| e.0 <= id);
+                let e = table.get(hi.checked_sub(1)?)?;
+                (e.0 == id).then_some((e.1 as usize, e.2 as usize))
+            }
+        }
+    }
+}
+
+/// How many blobs are decoded at a time: enough to keep every thread busy, few enough
+/// that the compressed file is never held whole.
+const BLOBS_PER_BATCH: usize = 256;
 
 /// Read a PBF file: every way and every area relation with at least one tag key in `keys`.
 ///
 /// With `bbox` (`[min_lon, min_lat, max_lon, max_lat]`), features whose located nodes'
 /// bounding box misses it are left out (a cheap, conservative cut before the exact test
 /// of the caller; features without any located node are kept, to be reported).
-/// The blocks are decoded in parallel (rayon) and merged in file order.
+/// The blocks are decoded in parallel (rayon), a batch at a time, in file order; what is
+/// held of the file is each block's node locations (16 bytes a node), its ways' node
+/// lists and its wanted tags as codes, and the output is reserved at its final size.
 ///
 /// # Errors
 /// [`CoreError::Io`] when the file cannot be opened or is not a valid PBF file (a
@@ -137,176 +326,324 @@ pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
     })
 }
 
-/// [`read_pbf`] on a checked `bbox`.
-fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
-    let wanted: HashSet<&str> = keys.iter().copied().collect();
+/// Decode every block of the file (in file order), their texts coded in `texts`.
+fn read_blocks(path: &str, wanted: &HashSet<&str>, texts: &mut Interner) -> Result<Vec<Part>> {
     let err = |e: osmpbf::Error| CoreError::Io {
         detail: format!("{path}: {e}"),
     };
-    let blobs: Vec<Blob> = BlobReader::from_path(path)
-        .map_err(err)?
-        .collect::<osmpbf::Result<_>>()
-        .map_err(err)?;
-    let parts: Vec<Part> = blobs
-        .par_iter()
-        .map(|b| read_block(b, &wanted))
-        .collect::<osmpbf::Result<_>>()
-        .map_err(err)?;
-    let mut nodes: Vec<(i64, i32, i32)> = Vec::new();
-    let mut all_refs: HashMap<i64, usize> = HashMap::new();
-    let mut ways: Vec<(i64, Vec<i64>, Option<Tags>)> = Vec::new();
-    let mut rels: Vec<(i64, Tags, Vec<i64>)> = Vec::new();
-    for p in parts {
-        nodes.extend(p.nodes);
-        for w in p.ways {
-            all_refs.insert(w.0, ways.len());
-            ways.push(w);
+    let mut blobs = BlobReader::from_path(path).map_err(err)?;
+    let mut parts: Vec<Part> = Vec::new();
+    loop {
+        let batch: Vec<Blob> = blobs
+            .by_ref()
+            .take(BLOBS_PER_BATCH)
+            .collect::<osmpbf::Result<_>>()
+            .map_err(err)?;
+        if batch.is_empty() {
+            break;
         }
-        rels.extend(p.rels);
+        let decoded: Vec<Part> = batch
+            .par_iter()
+            .map(|b| read_block(b, wanted))
+            .collect::<osmpbf::Result<_>>()
+            .map_err(err)?;
+        drop(batch);
+        for mut p in decoded {
+            p.recode = p.texts.strings.iter().map(|s| texts.code(s)).collect();
+            p.texts.strings = Vec::new();
+            parts.push(p);
+        }
+        buffers::release_free_memory(); // the batch's blobs and decoding scratch
     }
-    if !nodes.windows(2).all(|p| p[0].0 < p[1].0) {
-        nodes.sort_unstable_by_key(|n| n.0);
-        nodes.dedup_by_key(|n| n.0);
-    }
-    let locate = |id: i64| -> Option<(i32, i32)> {
-        nodes
-            .binary_search_by_key(&id, |n| n.0)
-            .ok()
-            .map(|i| (nodes[i].1, nodes[i].2))
-    };
+    Ok(parts)
+}
 
-    // whether the located nodes of some ways have a bounding box that misses `bbox`
-    let outside = |refs: &mut dyn Iterator<Item = i64>| -> bool {
+/// One block's node locations.
+struct NodeBlock {
+    ids: Vec<i64>,
+    locs: Vec<(i32, i32)>,
+}
+
+fn node_ids(b: &NodeBlock) -> &[i64] {
+    &b.ids
+}
+
+fn way_ids(p: &Part) -> &[i64] {
+    &p.way_ids
+}
+
+/// The file's node locations: the blocks as they are when sorted by id, else one sorted
+/// copy.
+enum Nodes {
+    Blocks(Vec<NodeBlock>, PartIndex),
+    Sorted(Vec<(i64, i32, i32)>),
+}
+
+impl Nodes {
+    /// The node locations taken out of `parts`.
+    fn new(parts: &mut [Part]) -> Self {
+        let blocks: Vec<NodeBlock> = parts
+            .iter_mut()
+            .map(|p| NodeBlock {
+                ids: std::mem::take(&mut p.node_ids),
+                locs: std::mem::take(&mut p.node_locs),
+            })
+            .collect();
+        match PartIndex::new(&blocks, node_ids) {
+            index @ PartIndex::Runs(_) => Self::Blocks(blocks, index),
+            PartIndex::Table(_) => {
+                let mut nodes: Vec<(i64, i32, i32)> = blocks
+                    .into_iter()
+                    .flat_map(|b| b.ids.into_iter().zip(b.locs))
+                    .map(|(id, (x, y))| (id, x, y))
+                    .collect();
+                nodes.sort_unstable_by_key(|n| n.0);
+                nodes.dedup_by_key(|n| n.0);
+                Self::Sorted(nodes)
+            }
+        }
+    }
+
+    fn locate(&self, id: i64) -> Option<(i32, i32)> {
+        match self {
+            Self::Blocks(blocks, index) => index
+                .find(blocks, node_ids, id)
+                .map(|(p, i)| blocks[p].locs[i]),
+            Self::Sorted(nodes) => nodes
+                .binary_search_by_key(&id, |n| n.0)
+                .ok()
+                .map(|i| (nodes[i].1, nodes[i].2)),
+        }
+    }
+
+    /// Whether the located nodes among `refs` have a bounding box that misses `bbox`.
+    fn outside(&self, bbox: Option<[f64; 4]>, refs: impl Iterator<Item = i64>) -> bool {
         let Some(q) = bbox else { return false };
         let (mut x0, mut y0, mut x1, mut y1) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
         for r in refs {
-            if let Some((x, y)) = locate(r) {
+            if let Some((x, y)) = self.locate(r) {
                 (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
             }
         }
         let deg = |v: i32| f64::from(v) / 1e7;
         x0 <= x1 && (deg(x1) < q[0] || deg(x0) > q[2] || deg(y1) < q[1] || deg(y0) > q[3])
-    };
-    let mut out = Extract {
-        tag_offsets: vec![0],
-        point_offsets: vec![0],
-        ..Default::default()
-    };
-    let push_tags = |out: &mut Extract, tags: Vec<(String, String)>| {
-        for (k, v) in tags {
-            out.keys.push(k);
-            out.values.push(v);
+    }
+}
+
+impl Extract {
+    fn start() -> Self {
+        Self {
+            tag_offsets: vec![0],
+            point_offsets: vec![0],
+            ring_offsets: vec![0],
+            ..Default::default()
         }
-        out.tag_offsets.push(out.keys.len());
-    };
-    for (id, refs, tags) in ways.iter_mut() {
-        let Some(tags) = tags.take() else { continue };
-        if outside(&mut refs.iter().copied()) {
-            continue;
+    }
+
+    fn push_tags(&mut self, p: &Part, run: u32) {
+        let r = p.tags.range(run as usize);
+        let code = |c: &u32| p.recode[*c as usize];
+        self.key_codes
+            .extend(p.tags.keys[r.clone()].iter().map(code));
+        self.value_codes.extend(p.tags.values[r].iter().map(code));
+        self.tag_offsets.push(self.key_codes.len());
+    }
+
+    /// Reserve room for every tagged way and relation of `parts` (a read without a box
+    /// keeps them all: no growth slack).
+    fn reserve_for(&mut self, parts: &[Part]) {
+        let (mut n, mut pts, mut tags) = (0, 0, 0);
+        for p in parts {
+            for (w, &run) in p.way_tags.iter().enumerate() {
+                if run != u32::MAX {
+                    n += 1;
+                    pts += p.way_ref_offsets[w + 1] - p.way_ref_offsets[w];
+                    tags += p.tags.range(run as usize).len();
+                }
+            }
+            n += p.rels.len();
+            tags += p
+                .rels
+                .iter()
+                .map(|r| p.tags.range(r.1 as usize).len())
+                .sum::<usize>();
         }
-        let id = *id;
-        out.kind.push(0);
-        out.id.push(id);
-        push_tags(&mut out, tags);
+        self.coords.reserve_exact(2 * pts);
+        self.key_codes.reserve_exact(tags);
+        self.value_codes.reserve_exact(tags);
+        for v in [&mut self.tag_offsets, &mut self.point_offsets] {
+            v.reserve_exact(n);
+        }
+        self.id.reserve_exact(n);
+        self.kind.reserve_exact(n);
+    }
+
+    /// Way `w` of block `p`: its tags, located points and counts.
+    fn push_way(&mut self, p: &Part, w: usize, nodes: &Nodes) {
+        let refs = p.refs(w);
+        self.kind.push(0);
+        self.id.push(p.way_ids[w]);
+        self.push_tags(p, p.way_tags[w]);
         let mut missing = 0u32;
         let mut last: Option<(i32, i32)> = None;
-        let mut n_points = out.coords.len() / 2;
-        for &r in refs.iter() {
-            match locate(r) {
-                Some(p) => {
-                    if last != Some(p) {
-                        out.coords
-                            .extend([f64::from(p.0) / 1e7, f64::from(p.1) / 1e7]);
+        let mut n_points = self.coords.len() / 2;
+        for &r in refs {
+            match nodes.locate(r) {
+                Some(q) => {
+                    if last != Some(q) {
+                        self.coords
+                            .extend([f64::from(q.0) / 1e7, f64::from(q.1) / 1e7]);
                         n_points += 1;
                     }
-                    last = Some(p);
+                    last = Some(q);
                 }
                 None => {
                     missing += 1;
-                    out.coords.extend([f64::NAN, f64::NAN]);
+                    self.coords.extend([f64::NAN, f64::NAN]);
                     n_points += 1;
                     last = None;
                 }
             }
         }
-        out.point_offsets.push(n_points);
-        out.closed
+        self.point_offsets.push(n_points);
+        self.closed
             .push(refs.len() > 1 && refs.first() == refs.last());
-        out.n_nodes
+        self.n_nodes
             .push(u32::try_from(refs.len()).unwrap_or(u32::MAX));
-        out.missing.push(missing);
-        out.cut.push(0);
-        out.assembled.push(false);
+        self.missing.push(missing);
+        self.cut.push(0);
+        self.assembled.push(false);
     }
-    for (id, tags, ms) in rels {
-        let mut member_nodes = ms
-            .iter()
-            .filter_map(|w| all_refs.get(w))
-            .flat_map(|&i| ways[i].1.iter().copied());
-        if outside(&mut member_nodes) {
-            continue;
-        }
-        let f = out.kind.len();
-        out.kind.push(1);
-        out.id.push(id);
-        push_tags(&mut out, tags);
-        out.point_offsets.push(out.coords.len() / 2);
-        out.closed.push(false);
-        out.n_nodes
+
+    /// A relation of block `p` (`run` its tags, `ms` its member ways), its rings joined
+    /// from the member ways found through `find_way`.
+    fn push_relation<'w>(
+        &mut self,
+        (p, id, run, ms): (&Part, i64, u32, &[i64]),
+        find_way: impl Fn(i64) -> Option<&'w [i64]>,
+        nodes: &Nodes,
+    ) {
+        let f = self.kind.len();
+        self.kind.push(1);
+        self.id.push(id);
+        self.push_tags(p, run);
+        self.point_offsets.push(self.coords.len() / 2);
+        self.closed.push(false);
+        self.n_nodes
             .push(u32::try_from(ms.len()).unwrap_or(u32::MAX));
         let mut chains: Vec<Vec<i64>> = Vec::new();
         let (mut missing, mut cut) = (0u32, 0u32);
         let mut seen: HashSet<i64> = HashSet::new();
-        for w in ms {
+        for &w in ms {
             if !seen.insert(w) {
                 continue; // a way listed twice is one ring piece
             }
-            match all_refs.get(&w).map(|&i| &ways[i].1) {
+            match find_way(w) {
                 None => missing += 1,
                 Some(refs) => {
-                    if refs.iter().any(|&r| locate(r).is_none()) {
+                    if refs.iter().any(|&r| nodes.locate(r).is_none()) {
                         cut += 1;
                     } else if refs.len() >= 2 {
-                        chains.push(refs.clone());
+                        chains.push(refs.to_vec());
                     }
                 }
             }
         }
-        out.missing.push(missing);
-        out.cut.push(cut);
+        self.missing.push(missing);
+        self.cut.push(cut);
         let rings = if missing == 0 && cut == 0 {
             join_rings(chains)
         } else {
             None
         };
-        out.assembled.push(rings.is_some());
+        self.assembled.push(rings.is_some());
         for ring in rings.unwrap_or_default() {
-            out.ring_feature.push(f);
-            if out.ring_offsets.is_empty() {
-                out.ring_offsets.push(0);
-            }
             let mut last: Option<(i32, i32)> = None;
-            let start = out.ring_coords.len();
+            let start = self.ring_coords.len();
             for r in ring {
-                let p = locate(r).expect("checked above");
-                if last != Some(p) {
-                    out.ring_coords
-                        .extend([f64::from(p.0) / 1e7, f64::from(p.1) / 1e7]);
+                let q = nodes.locate(r).expect("checked above");
+                if last != Some(q) {
+                    self.ring_coords
+                        .extend([f64::from(q.0) / 1e7, f64::from(q.1) / 1e7]);
                 }
-                last = Some(p);
+                last = Some(q);
             }
             // a ring of fewer than 4 points (3 distinct) is no ring
-            if out.ring_coords.len() - start < 8 {
-                out.ring_coords.truncate(start);
-                out.ring_feature.pop();
+            if self.ring_coords.len() - start < 8 {
+                self.ring_coords.truncate(start);
                 continue;
             }
-            out.ring_offsets.push(out.ring_coords.len() / 2);
+            self.ring_feature.push(f);
+            self.ring_offsets.push(self.ring_coords.len() / 2);
         }
     }
-    if out.ring_offsets.is_empty() {
-        out.ring_offsets.push(0);
+
+    /// Append the relations `rels` (read into their own extract, after the ways).
+    fn append_relations(&mut self, rels: Self) {
+        let (n, tags, points) = (self.kind.len(), self.key_codes.len(), self.coords.len() / 2);
+        self.kind.extend(rels.kind);
+        self.id.extend(rels.id);
+        self.tag_offsets
+            .extend(rels.tag_offsets[1..].iter().map(|&o| o + tags));
+        self.key_codes.extend(rels.key_codes);
+        self.value_codes.extend(rels.value_codes);
+        self.point_offsets
+            .extend(rels.point_offsets[1..].iter().map(|&o| o + points));
+        self.closed.extend(rels.closed);
+        self.n_nodes.extend(rels.n_nodes);
+        self.missing.extend(rels.missing);
+        self.cut.extend(rels.cut);
+        self.assembled.extend(rels.assembled);
+        self.ring_feature
+            .extend(rels.ring_feature.iter().map(|&f| f + n));
+        self.ring_offsets = rels.ring_offsets;
+        self.ring_coords = rels.ring_coords;
     }
+}
+
+/// [`read_pbf`] on a checked `bbox`. The relations are read first (they need the member
+/// ways' node lists); then each block's tagged ways are written out and the block
+/// dropped, so the blocks' node lists and the output are not both held whole.
+fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
+    let wanted: HashSet<&str> = keys.iter().copied().collect();
+    let mut texts = Interner::default();
+    let mut parts = read_blocks(path, &wanted, &mut texts)?;
+    texts.codes = HashMap::new();
+    let nodes = Nodes::new(&mut parts);
+    let mut rels = Extract::start();
+    {
+        let ways = PartIndex::new(&parts, way_ids);
+        let find_way = |id: i64| {
+            ways.find(&parts, way_ids, id)
+                .map(|(q, i)| parts[q].refs(i))
+        };
+        for p in &parts {
+            for (id, run, ms) in &p.rels {
+                let members = ms.iter().filter_map(|&w| find_way(w)).flatten().copied();
+                if !nodes.outside(bbox, members) {
+                    rels.push_relation((p, *id, *run, ms), find_way, &nodes);
+                }
+            }
+        }
+    }
+    let mut out = Extract::start();
+    if bbox.is_none() {
+        out.reserve_for(&parts);
+    }
+    for (i, p) in parts.into_iter().enumerate() {
+        for w in 0..p.way_ids.len() {
+            if p.way_tags[w] != u32::MAX && !nodes.outside(bbox, p.refs(w).iter().copied()) {
+                out.push_way(&p, w, &nodes);
+            }
+        }
+        drop(p);
+        if i % 64 == 63 {
+            buffers::release_free_memory();
+        }
+    }
+    buffers::release_free_memory();
+    out.append_relations(rels);
+    out.strings = texts.strings;
     Ok(out)
 }
 
@@ -380,6 +717,86 @@ mod tests {
         assert_eq!(join_rings(vec![]).unwrap(), Vec::<Vec<i64>>::new());
     }
 
+    fn block(ids: &[i64]) -> NodeBlock {
+        NodeBlock {
+            ids: ids.to_vec(),
+            locs: ids
+                .iter()
+                .map(|&i| (i32::try_from(i).unwrap(), 0))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn sorted_blocks_are_searched_in_place() {
+        let blocks = [block(&[1, 3, 5]), block(&[]), block(&[8, 9])];
+        let index = PartIndex::new(&blocks, node_ids);
+        assert!(matches!(index, PartIndex::Runs(_)));
+        let find = |id| index.find(&blocks, node_ids, id);
+        assert_eq!(find(3), Some((0, 1)));
+        assert_eq!(find(9), Some((2, 1)));
+        for missing in [0, 2, 6, 7, 10] {
+            assert_eq!(find(missing), None, "{missing}");
+        }
+    }
+
+    #[test]
+    fn unsorted_blocks_get_a_table_where_the_last_repeat_wins() {
+        // blocks out of order, one unsorted within, and id 5 twice
+        let blocks = [block(&[7, 5]), block(&[1, 5])];
+        let index = PartIndex::new(&blocks, node_ids);
+        assert!(matches!(index, PartIndex::Table(_)));
+        let find = |id| index.find(&blocks, node_ids, id);
+        assert_eq!(find(7), Some((0, 0)));
+        assert_eq!(find(5), Some((1, 1)));
+        assert_eq!(find(1), Some((1, 0)));
+        assert_eq!(find(6), None);
+        // overlapping runs of sorted blocks are not searched in place either
+        let blocks = [block(&[1, 5]), block(&[4, 6])];
+        assert!(matches!(
+            PartIndex::new(&blocks, node_ids),
+            PartIndex::Table(_)
+        ));
+    }
+
+    #[test]
+    fn unsorted_nodes_are_located_from_one_sorted_copy() {
+        let mut parts: Vec<Part> = [vec![9, 2], vec![4]]
+            .into_iter()
+            .map(|ids: Vec<i64>| Part {
+                node_locs: ids
+                    .iter()
+                    .map(|&i| (i32::try_from(i).unwrap(), 1))
+                    .collect(),
+                node_ids: ids,
+                ..Part::default()
+            })
+            .collect();
+        let nodes = Nodes::new(&mut parts);
+        assert!(matches!(nodes, Nodes::Sorted(_)));
+        assert!(parts.iter().all(|p| p.node_ids.is_empty()));
+        assert_eq!(nodes.locate(2), Some((2, 1)));
+        assert_eq!(nodes.locate(9), Some((9, 1)));
+        assert_eq!(nodes.locate(3), None);
+        assert!(!nodes.outside(Some([0.0, 0.0, 1.0, 1.0]), [2, 4].into_iter()));
+        assert!(nodes.outside(Some([1.0, 1.0, 2.0, 2.0]), [2, 4].into_iter()));
+    }
+
+    #[test]
+    fn interned_texts_are_stored_once() {
+        let mut texts = Interner::default();
+        let mut runs = TagRuns::default();
+        runs.push(
+            &mut texts,
+            [("building", "yes"), ("name", "yes")].into_iter(),
+        );
+        runs.push(&mut texts, [("building", "house")].into_iter());
+        assert_eq!(texts.strings, ["building", "yes", "name", "house"]);
+        assert_eq!(runs.keys, [0, 2, 0]);
+        assert_eq!(runs.values, [1, 1, 3]);
+        assert_eq!(runs.range(1), 2..3);
+    }
+
     #[test]
     fn missing_file_is_an_error() {
         let e = read_pbf("/nonexistent/x.osm.pbf", &["building"], None).unwrap_err();
@@ -404,6 +821,10 @@ mod tests {
         assert_eq!(x.point_offsets.len(), n + 1);
         assert_eq!(x.coords.len(), 2 * x.point_offsets[n]);
         assert!(x.kind.iter().filter(|&&k| k == 1).count() > 50);
+        assert_eq!(x.key_codes.len(), x.tag_offsets[n]);
+        assert_eq!(x.value_codes.len(), x.tag_offsets[n]);
+        // every way and relation carries one of the keys asked for
+        assert!((0..n).all(|i| x.tags(i).iter().any(|(k, _)| keys.contains(k))));
         assert!(x.assembled.iter().filter(|&&a| a).count() > 50);
         assert_eq!(x.ring_offsets.len(), x.ring_feature.len() + 1);
         // every ring is closed

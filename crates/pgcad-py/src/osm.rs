@@ -10,7 +10,8 @@ use crate::convert::{run, usize_array};
 /// (only those whose nodes' bounding box meets `bbox`, when given).
 ///
 /// Returns a dict: `kind` uint8 (0 way, 1 relation), `id` int64, `tag_offsets` int64,
-/// `keys`/`values` lists of str, `point_offsets` int64 and `coords` float64 (lon, lat
+/// `key_codes`/`value_codes` uint32 (indices into `strings`, the distinct tag texts: a list
+/// of str), `point_offsets` int64 and `coords` float64 (lon, lat
 /// interleaved; NaN for nodes not in the file), `closed`/`assembled` bool, `n_nodes`/`missing`/`cut`
 /// uint32, `ring_feature`/`ring_offsets` int64 and `ring_coords` float64 (the closed rings
 /// of assembled relations). See `pgcad_core::osm::Extract`.
@@ -30,8 +31,9 @@ fn read_osm_pbf<'py>(
     d.set_item("kind", x.kind.into_pyarray_bound(py))?;
     d.set_item("id", x.id.into_pyarray_bound(py))?;
     d.set_item("tag_offsets", usize_array(py, x.tag_offsets))?;
-    d.set_item("keys", x.keys)?;
-    d.set_item("values", x.values)?;
+    d.set_item("key_codes", x.key_codes.into_pyarray_bound(py))?;
+    d.set_item("value_codes", x.value_codes.into_pyarray_bound(py))?;
+    d.set_item("strings", x.strings)?;
     d.set_item("point_offsets", usize_array(py, x.point_offsets))?;
     d.set_item("coords", x.coords.into_pyarray_bound(py))?;
     d.set_item("closed", x.closed.into_pyarray_bound(py))?;

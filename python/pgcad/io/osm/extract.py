@@ -2,8 +2,10 @@
 
 An *extract* is the dict :func:`pgcad.io.osm.pbf.read_extract` returns (one row per way
 or area relation with a scanned key: ``kind``, ``id``, tags as CSR ``tag_offsets`` into
-``keys``/``values``, located points as CSR ``point_offsets`` into ``coords``, the rings
-of assembled relations as ``ring_feature``/``ring_offsets``/``ring_coords``).
+``keys``/``values`` (or, *coded*, into ``key_codes``/``value_codes``: indices into the
+distinct texts ``strings``, see :func:`decode_tags`), located points as CSR
+``point_offsets`` into ``coords``, the rings of assembled relations as
+``ring_feature``/``ring_offsets``/``ring_coords``).
 :func:`~pgcad.io.osm.pbf.scan_extract` turns one into an
 :class:`~pgcad.io.osm.scan.OsmScan`, so a stored extract reads exactly as the file does.
 
@@ -25,8 +27,8 @@ from numpy.typing import NDArray
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
 
-__all__ = ["ROW_FIELDS", "empty_extract", "feature_bounds", "load_extract", "save_extract",
-           "take_features"]  # fmt: skip
+__all__ = ["ROW_FIELDS", "decode_tags", "empty_extract", "feature_bounds", "load_extract",
+           "save_extract", "take_features"]  # fmt: skip
 
 #: The per-row arrays of an extract, with their dtypes.
 ROW_FIELDS: dict[str, type] = {
@@ -52,6 +54,33 @@ def empty_extract() -> dict[str, Any]:
     x["ring_feature"] = np.zeros(0, dtype=np.int64)
     x["ring_coords"] = np.zeros(0, dtype=np.float64)
     return x
+
+
+def decode_tags(x: dict[str, Any]) -> dict[str, Any]:
+    """``x`` with its tags as the lists ``keys``/``values`` (an extract that has them is
+    returned as it is; a coded one gets them from ``key_codes``/``value_codes`` into
+    ``strings``, a list or an object array, whose entries the lists share rather than
+    copy).
+
+    Examples
+    --------
+    >>> x = dict(empty_extract(), tag_offsets=np.array([0, 2]), strings=["building", "yes"],
+    ...          key_codes=np.array([0, 0], np.uint32), value_codes=np.array([1, 0], np.uint32))
+    >>> del x["keys"], x["values"]
+    >>> y = decode_tags(x)
+    >>> y["keys"], y["values"], "key_codes" in y
+    (['building', 'building'], ['yes', 'building'], False)
+    """
+    if "keys" in x:
+        return x
+    y = {k: v for k, v in x.items() if k not in ("key_codes", "value_codes", "strings")}
+    table = x["strings"]
+    if not isinstance(table, np.ndarray):  # (a caller cutting many extracts passes one)
+        table = np.empty(len(x["strings"]), dtype=object)
+        table[:] = x["strings"]
+    y["keys"] = table[np.asarray(x["key_codes"], dtype=np.intp)].tolist()
+    y["values"] = table[np.asarray(x["value_codes"], dtype=np.intp)].tolist()
+    return y
 
 
 def _segment_bounds(pts: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -131,7 +160,7 @@ def _rows_of(owner: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.in
 
 def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     """The extract of rows ``rows`` of ``x`` (ascending: the file order is kept), with
-    their tags, points and rings.
+    their tags (coded when ``x`` is, sharing its ``strings``), points and rings.
 
     Examples
     --------
@@ -146,12 +175,15 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     if len(r) > 1 and not (np.diff(r) > 0).all():
         raise ValueError("take_features: rows must be ascending and distinct")
     out: dict[str, Any] = {k: np.asarray(x[k])[r] for k in ROW_FIELDS}
-    keys = np.asarray(x["keys"], dtype=object)
-    values = np.asarray(x["values"], dtype=object)
     toff = np.asarray(x["tag_offsets"], dtype=np.int64)
-    out["tag_offsets"], k = _take_csr(toff, keys, r)
-    _o, v = _take_csr(toff, values, r)
-    out["keys"], out["values"] = k.tolist(), v.tolist()
+    if "keys" in x:
+        out["tag_offsets"], k = _take_csr(toff, np.asarray(x["keys"], dtype=object), r)
+        _o, v = _take_csr(toff, np.asarray(x["values"], dtype=object), r)
+        out["keys"], out["values"] = k.tolist(), v.tolist()
+    else:  # coded: the codes gathered, the texts shared
+        out["tag_offsets"], out["key_codes"] = _take_csr(toff, x["key_codes"], r)
+        _o, out["value_codes"] = _take_csr(toff, x["value_codes"], r)
+        out["strings"] = x["strings"]
     pts = np.asarray(x["coords"], dtype=np.float64).reshape(-1, 2)
     poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
     out["point_offsets"], out["coords"] = poff, p.reshape(-1)
@@ -183,7 +215,8 @@ def _unpack_strings(blob: NDArray[np.uint8], lens: NDArray[np.int64]) -> list[st
 
 
 def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
-    """Store an extract in a ``.npz`` file (plain arrays: tags as UTF-8 with lengths).
+    """Store an extract in a ``.npz`` file (plain arrays: tags as UTF-8 with lengths; a
+    coded extract is stored as its texts, so both read back the same).
 
     Examples
     --------
@@ -196,6 +229,7 @@ def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
     >>> y["keys"] == x["keys"], np.array_equal(y["coords"], x["coords"], equal_nan=True)
     (True, True)
     """
+    x = decode_tags(x)
     arrays = {k: np.asarray(v) for k, v in x.items() if k not in ("keys", "values")}
     for k in ("keys", "values"):
         arrays[f"{k}_utf8"], arrays[f"{k}_len"] = _pack_strings(list(x[k]))

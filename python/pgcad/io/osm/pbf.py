@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
+from pgcad.io.osm.extract import decode_tags
 from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
 from pgcad.io.report import ImportReport
 
@@ -65,7 +66,9 @@ def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any =
     return scan_extract(read_extract(path, bbox), want, report)
 
 
-def read_extract(path: str | os.PathLike[str], bbox: Any = None) -> dict[str, Any]:
+def read_extract(
+    path: str | os.PathLike[str], bbox: Any = None, *, coded: bool = False
+) -> dict[str, Any]:
     """The raw features of a PBF file (the Rust core's flat arrays: an *extract*, see
     :mod:`pgcad.io.osm.extract`): every way and area relation with a key of
     :data:`~pgcad.io.osm.scan.SCAN_KEYS`, in file order.
@@ -76,11 +79,17 @@ def read_extract(path: str | os.PathLike[str], bbox: Any = None) -> dict[str, An
     bbox : (4,) float, optional
         ``(min_lon, min_lat, max_lon, max_lat)``: rows whose located nodes' box misses it
         are left out (rows with no location are kept).
+    coded : bool, default False
+        Give the tags as the reader interns them: ``key_codes``/``value_codes`` ``(t,)``
+        uint32 indices into ``strings`` (the distinct texts, a list of str) instead of
+        the lists ``keys``/``values``. A large file's tags then cost 8 bytes each, not
+        two list entries (:mod:`pgcad.scale.cache` reads whole countries this way).
 
     Returns
     -------
     dict
-        ``kind``, ``id``, ``tag_offsets``/``keys``/``values``, ``point_offsets``/``coords``,
+        ``kind``, ``id``, ``tag_offsets``/``keys``/``values`` (or
+        ``key_codes``/``value_codes``/``strings``), ``point_offsets``/``coords``,
         ``closed``, ``n_nodes``, ``missing``, ``cut``, ``assembled``,
         ``ring_feature``/``ring_offsets``/``ring_coords``.
 
@@ -97,6 +106,9 @@ def read_extract(path: str | os.PathLike[str], bbox: Any = None) -> dict[str, An
     >>> x = read_extract(pgcad.data.demo_path())
     >>> len(x["id"]) + 1 == len(x["tag_offsets"]) == len(x["point_offsets"])
     True
+    >>> c = read_extract(pgcad.data.demo_path(), coded=True)
+    >>> [c["strings"][k] for k in c["key_codes"][:3]] == x["keys"][:3]
+    True
     """
     from pgcad import _core
 
@@ -109,7 +121,7 @@ def read_extract(path: str | os.PathLike[str], bbox: Any = None) -> dict[str, An
         x: dict[str, Any] = _core.read_osm_pbf(str(path), list(SCAN_KEYS), box)
     except OSError as e:
         raise RuntimeError(str(e)) from e
-    return x
+    return x if coded else decode_tags(x)
 
 
 def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) -> OsmScan:
