@@ -377,13 +377,14 @@ def read_osm_pbf(
     (0 way, 1 relation; ways first), ``id`` ``(n,)`` int64, ``tag_offsets`` ``(n + 1,)``
     into ``key_codes`` and ``value_codes`` ``(t,)`` uint32 (indices into ``strings``, the
     distinct tag texts, a list of str), ``point_offsets`` ``(n + 1,)`` into
-    ``coords`` ``(2 p,)`` (lon, lat; NaN for a node not in the file; runs of repeated
-    locations collapsed), ``closed`` ``(n,)`` bool (first node = last node), ``n_nodes``
+    ``coords_e7`` ``(2 p,)`` int32 (lon, lat in OSM's fixed point, 1e-7 degrees;
+    ``-2**31`` for a node not in the file; runs of repeated locations collapsed),
+    ``closed`` ``(n,)`` bool (first node = last node), ``n_nodes``
     ``(n,)`` uint32 (nodes of a way, member ways of a relation), ``missing`` ``(n,)``
     uint32 (nodes of a way, member ways of a relation, not in the file), ``cut``
     ``(n,)`` uint32 (member ways with missing nodes), ``assembled`` ``(n,)`` bool (the
     members joined into closed rings), ``ring_feature`` ``(r,)`` int64,
-    ``ring_offsets`` ``(r + 1,)`` into ``ring_coords`` ``(2 q,)`` (closed rings).
+    ``ring_offsets`` ``(r + 1,)`` into ``ring_coords_e7`` ``(2 q,)`` int32 (closed rings).
 
     Raises OSError when the file cannot be read as PBF, ValueError when ``bbox`` is not
     finite or its minimum exceeds its maximum.

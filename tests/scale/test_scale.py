@@ -19,6 +19,7 @@ import pgcad.io
 from pgcad import ShapeType
 from pgcad.city import generate
 from pgcad.io.osm.extract import (
+    decode_coords,
     decode_tags,
     feature_bounds,
     load_extract,
@@ -288,6 +289,9 @@ def test_coded_extracts_read_and_store_as_decoded_ones(tmp_path):
     assert "keys" not in c and c["key_codes"].dtype == np.uint32
     assert len(c["strings"]) == len(set(c["strings"])) < len(x["keys"]) / 10
     assert decode_tags(c)["keys"] == x["keys"] and decode_tags(c)["values"] == x["values"]
+    assert c["coords_e7"].dtype == np.int32 and "coords" not in c
+    assert np.array_equal(decode_coords(c)["coords"], x["coords"], equal_nan=True)
+    assert np.array_equal(feature_bounds(c), feature_bounds(x), equal_nan=True)
     rows = np.array([0, 7, len(x["id"]) - 1])
     save_extract(tmp_path / "a.npz", take_features(x, rows))
     save_extract(tmp_path / "b.npz", take_features(c, rows))

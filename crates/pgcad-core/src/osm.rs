@@ -41,9 +41,10 @@ pub struct Extract {
     /// The distinct tag texts, keys and values together, in order of first use.
     pub strings: Vec<String>,
     /// Per feature: its points are `coords[2 * point_offsets[i]..2 * point_offsets[i + 1]]`
-    /// (lon, lat; NaN for a node that is not in the file; none for relations).
+    /// (lon, lat in OSM's fixed point, 1e-7 degrees: [`degrees`] gives libosmium's
+    /// coordinates; [`MISSING`] for a node that is not in the file; none for relations).
     pub point_offsets: Vec<usize>,
-    pub coords: Vec<f64>,
+    pub coords: Vec<i32>,
     /// Per feature: a way whose first and last node are the same node.
     pub closed: Vec<bool>,
     /// Per feature: the number of nodes of a way (before repeated locations are
@@ -63,7 +64,22 @@ pub struct Extract {
     /// (closed: the last point repeats the first).
     pub ring_feature: Vec<usize>,
     pub ring_offsets: Vec<usize>,
-    pub ring_coords: Vec<f64>,
+    pub ring_coords: Vec<i32>,
+}
+
+/// The fixed-point coordinate of a node that is not in the file (no location is this
+/// far below -180 degrees).
+pub const MISSING: i32 = i32::MIN;
+
+/// A fixed-point coordinate in degrees, exactly as libosmium computes it (`v / 1e7`);
+/// NaN for [`MISSING`].
+#[must_use]
+pub fn degrees(v: i32) -> f64 {
+    if v == MISSING {
+        f64::NAN
+    } else {
+        f64::from(v) / 1e7
+    }
 }
 
 impl Extract {
@@ -491,15 +507,14 @@ impl Extract {
             match nodes.locate(r) {
                 Some(q) => {
                     if last != Some(q) {
-                        self.coords
-                            .extend([f64::from(q.0) / 1e7, f64::from(q.1) / 1e7]);
+                        self.coords.extend([q.0, q.1]);
                         n_points += 1;
                     }
                     last = Some(q);
                 }
                 None => {
                     missing += 1;
-                    self.coords.extend([f64::NAN, f64::NAN]);
+                    self.coords.extend([MISSING, MISSING]);
                     n_points += 1;
                     last = None;
                 }
@@ -563,8 +578,7 @@ impl Extract {
             for r in ring {
                 let q = nodes.locate(r).expect("checked above");
                 if last != Some(q) {
-                    self.ring_coords
-                        .extend([f64::from(q.0) / 1e7, f64::from(q.1) / 1e7]);
+                    self.ring_coords.extend([q.0, q.1]);
                 }
                 last = Some(q);
             }

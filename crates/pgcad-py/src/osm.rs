@@ -11,10 +11,11 @@ use crate::convert::{run, usize_array};
 ///
 /// Returns a dict: `kind` uint8 (0 way, 1 relation), `id` int64, `tag_offsets` int64,
 /// `key_codes`/`value_codes` uint32 (indices into `strings`, the distinct tag texts: a list
-/// of str), `point_offsets` int64 and `coords` float64 (lon, lat
-/// interleaved; NaN for nodes not in the file), `closed`/`assembled` bool, `n_nodes`/`missing`/`cut`
-/// uint32, `ring_feature`/`ring_offsets` int64 and `ring_coords` float64 (the closed rings
-/// of assembled relations). See `pgcad_core::osm::Extract`.
+/// of str), `point_offsets` int64 and `coords_e7` int32 (lon, lat interleaved, in 1e-7
+/// degrees; `i32::MIN` for nodes not in the file), `closed`/`assembled` bool,
+/// `n_nodes`/`missing`/`cut` uint32, `ring_feature`/`ring_offsets` int64 and
+/// `ring_coords_e7` int32 (the closed rings of assembled relations). See
+/// `pgcad_core::osm::Extract`.
 #[pyfunction]
 #[pyo3(signature = (path, keys, bbox=None))]
 fn read_osm_pbf<'py>(
@@ -35,7 +36,7 @@ fn read_osm_pbf<'py>(
     d.set_item("value_codes", x.value_codes.into_pyarray_bound(py))?;
     d.set_item("strings", x.strings)?;
     d.set_item("point_offsets", usize_array(py, x.point_offsets))?;
-    d.set_item("coords", x.coords.into_pyarray_bound(py))?;
+    d.set_item("coords_e7", x.coords.into_pyarray_bound(py))?;
     d.set_item("closed", x.closed.into_pyarray_bound(py))?;
     d.set_item("n_nodes", x.n_nodes.into_pyarray_bound(py))?;
     d.set_item("missing", x.missing.into_pyarray_bound(py))?;
@@ -43,7 +44,7 @@ fn read_osm_pbf<'py>(
     d.set_item("assembled", x.assembled.into_pyarray_bound(py))?;
     d.set_item("ring_feature", usize_array(py, x.ring_feature))?;
     d.set_item("ring_offsets", usize_array(py, x.ring_offsets))?;
-    d.set_item("ring_coords", x.ring_coords.into_pyarray_bound(py))?;
+    d.set_item("ring_coords_e7", x.ring_coords.into_pyarray_bound(py))?;
     Ok(d)
 }
 

@@ -4,7 +4,8 @@ An *extract* is the dict :func:`pgcad.io.osm.pbf.read_extract` returns (one row 
 or area relation with a scanned key: ``kind``, ``id``, tags as CSR ``tag_offsets`` into
 ``keys``/``values`` (or, *coded*, into ``key_codes``/``value_codes``: indices into the
 distinct texts ``strings``, see :func:`decode_tags`), located points as CSR
-``point_offsets`` into ``coords``, the rings of assembled relations as
+``point_offsets`` into ``coords`` (degrees; or as the reader gives them, ``coords_e7`` in
+OSM's fixed point, see :func:`decode_coords`), the rings of assembled relations as
 ``ring_feature``/``ring_offsets``/``ring_coords``).
 :func:`~pgcad.io.osm.pbf.scan_extract` turns one into an
 :class:`~pgcad.io.osm.scan.OsmScan`, so a stored extract reads exactly as the file does.
@@ -27,8 +28,9 @@ from numpy.typing import NDArray
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
 
-__all__ = ["ROW_FIELDS", "decode_tags", "empty_extract", "feature_bounds", "load_extract",
-           "save_extract", "take_features"]  # fmt: skip
+__all__ = ["MISSING_E7", "ROW_FIELDS", "decode_coords", "decode_tags", "degrees",
+           "empty_extract", "feature_bounds", "load_extract", "save_extract",
+           "take_features"]  # fmt: skip
 
 #: The per-row arrays of an extract, with their dtypes.
 ROW_FIELDS: dict[str, type] = {
@@ -83,8 +85,48 @@ def decode_tags(x: dict[str, Any]) -> dict[str, Any]:
     return y
 
 
-def _segment_bounds(pts: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDArray[np.float64]:
-    """``(n, 4)`` box of the finite points of each CSR segment (NaN when it has none)."""
+#: The fixed-point coordinate of a node missing from the file (``coords_e7``).
+MISSING_E7 = np.iinfo(np.int32).min
+
+
+def degrees(e7: NDArray[np.int32]) -> NDArray[np.float64]:
+    """OSM fixed-point coordinates (1e-7 degrees) in degrees, exactly as libosmium
+    computes them (``v / 1e7``); NaN for :data:`MISSING_E7`.
+
+    Examples
+    --------
+    >>> degrees(np.array([249384512, MISSING_E7], np.int32)).tolist()
+    [24.9384512, nan]
+    """
+    out = np.asarray(e7, dtype=np.float64) / 1e7
+    out[np.asarray(e7) == MISSING_E7] = np.nan
+    return out
+
+
+def decode_coords(x: dict[str, Any]) -> dict[str, Any]:
+    """``x`` with its points in degrees, ``coords``/``ring_coords`` float64 (an extract that
+    has them is returned as it is; one with the reader's fixed-point ``coords_e7``/
+    ``ring_coords_e7`` gets them through :func:`degrees`).
+
+    Examples
+    --------
+    >>> x = dict(empty_extract(), coords_e7=np.array([10, MISSING_E7], np.int32))
+    >>> del x["coords"]
+    >>> decode_coords(x)["coords"].tolist()
+    [1e-06, nan]
+    """
+    if "coords_e7" not in x and "ring_coords_e7" not in x:
+        return x
+    y = dict(x)
+    for k in ("coords", "ring_coords"):
+        if f"{k}_e7" in y:
+            y[k] = degrees(y.pop(f"{k}_e7"))
+    return y
+
+
+def _segment_bounds(pts: NDArray[Any], offsets: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``(n, 4)`` box of the located points of each CSR segment (NaN when it has none);
+    ``pts`` ``(p, 2)`` in degrees (NaN: missing) or fixed point (``MISSING_E7``)."""
     n = len(offsets) - 1
     out = np.full((n, 4), np.nan)
     size = np.diff(offsets)
@@ -92,6 +134,16 @@ def _segment_bounds(pts: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDA
     if len(has) == 0:
         return out
     starts = offsets[:-1][has]
+    if pts.dtype == np.int32:  # the fixed point's order is the degrees' order
+        top = np.iinfo(np.int32).max
+        for j in (0, 1):
+            v = pts[:, j]
+            lo = np.minimum.reduceat(np.where(v == MISSING_E7, top, v), starts)
+            hi = np.maximum.reduceat(v, starts)  # MISSING_E7 is the least value
+            none = hi == MISSING_E7
+            out[has, j] = np.where(none, np.nan, lo / 1e7)
+            out[has, j + 2] = np.where(none, np.nan, hi / 1e7)
+        return out
     with np.errstate(invalid="ignore"):
         out[has, 0] = np.fmin.reduceat(pts[:, 0], starts)
         out[has, 1] = np.fmin.reduceat(pts[:, 1], starts)
@@ -119,14 +171,16 @@ def feature_bounds(x: dict[str, Any]) -> NDArray[np.float64]:
     >>> int((~located).sum())  # ways whose nodes are all outside the extract
     12
     """
-    pts = np.asarray(x["coords"], dtype=np.float64).reshape(-1, 2)
-    out = _segment_bounds(pts, np.asarray(x["point_offsets"], dtype=np.int64))
+
+    def points(key: str) -> NDArray[Any]:
+        if f"{key}_e7" in x:
+            return np.asarray(x[f"{key}_e7"], dtype=np.int32).reshape(-1, 2)
+        return np.asarray(x[key], dtype=np.float64).reshape(-1, 2)
+
+    out = _segment_bounds(points("coords"), np.asarray(x["point_offsets"], dtype=np.int64))
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
     if len(rf):
-        rb = _segment_bounds(
-            np.asarray(x["ring_coords"], dtype=np.float64).reshape(-1, 2),
-            np.asarray(x["ring_offsets"], dtype=np.int64),
-        )
+        rb = _segment_bounds(points("ring_coords"), np.asarray(x["ring_offsets"], dtype=np.int64))
         for j, f in ((0, np.fmin), (1, np.fmin), (2, np.fmax), (3, np.fmax)):
             col = out[:, j].copy()
             f.at(col, rf, rb[:, j])
@@ -160,7 +214,8 @@ def _rows_of(owner: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.in
 
 def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     """The extract of rows ``rows`` of ``x`` (ascending: the file order is kept), with
-    their tags (coded when ``x`` is, sharing its ``strings``), points and rings.
+    their tags (coded when ``x`` is, sharing its ``strings``), points and rings (in
+    degrees, also from a fixed-point ``x``).
 
     Examples
     --------
@@ -184,19 +239,25 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
         out["tag_offsets"], out["key_codes"] = _take_csr(toff, x["key_codes"], r)
         _o, out["value_codes"] = _take_csr(toff, x["value_codes"], r)
         out["strings"] = x["strings"]
-    pts = np.asarray(x["coords"], dtype=np.float64).reshape(-1, 2)
-    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
+
+    def points(key: str) -> NDArray[Any]:  # as stored: in degrees or fixed point
+        v = x[f"{key}_e7"] if f"{key}_e7" in x else np.asarray(x[key], dtype=np.float64)
+        return np.asarray(v).reshape(-1, 2)
+
+    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), points("coords"), r)
     out["point_offsets"], out["coords"] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
     ring_rows = _rows_of(rf, r)
     out["ring_feature"] = np.searchsorted(r, rf[ring_rows]).astype(np.int64)
-    rpts = np.asarray(x["ring_coords"], dtype=np.float64).reshape(-1, 2)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     if len(rf) == 0:
         out["ring_offsets"], out["ring_coords"] = np.zeros(1, np.int64), np.zeros(0)
     else:
-        ro, rp = _take_csr(roff, rpts, ring_rows)
+        ro, rp = _take_csr(roff, points("ring_coords"), ring_rows)
         out["ring_offsets"], out["ring_coords"] = ro, rp.reshape(-1)
+    for k in ("coords", "ring_coords"):  # the rows taken are small: in degrees
+        if out[k].dtype == np.int32:
+            out[k] = degrees(out[k])
     return out
 
 
@@ -229,7 +290,7 @@ def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
     >>> y["keys"] == x["keys"], np.array_equal(y["coords"], x["coords"], equal_nan=True)
     (True, True)
     """
-    x = decode_tags(x)
+    x = decode_coords(decode_tags(x))
     arrays = {k: np.asarray(v) for k, v in x.items() if k not in ("keys", "values")}
     for k in ("keys", "values"):
         arrays[f"{k}_utf8"], arrays[f"{k}_len"] = _pack_strings(list(x[k]))

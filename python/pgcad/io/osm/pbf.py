@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
-from pgcad.io.osm.extract import decode_tags
+from pgcad.io.osm.extract import decode_coords, decode_tags
 from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
 from pgcad.io.report import ImportReport
 
@@ -82,16 +82,20 @@ def read_extract(
     coded : bool, default False
         Give the tags as the reader interns them: ``key_codes``/``value_codes`` ``(t,)``
         uint32 indices into ``strings`` (the distinct texts, a list of str) instead of
-        the lists ``keys``/``values``. A large file's tags then cost 8 bytes each, not
-        two list entries (:mod:`pgcad.scale.cache` reads whole countries this way).
+        the lists ``keys``/``values``, and the points in OSM's fixed point,
+        ``coords_e7``/``ring_coords_e7`` int32 (1e-7 degrees), instead of degrees. A large
+        file's tags then cost 8 bytes each, not two list entries, and its points 8 bytes,
+        not 16 (:mod:`pgcad.scale.cache` reads whole countries this way;
+        :func:`~pgcad.io.osm.extract.take_features` gives rows in degrees).
 
     Returns
     -------
     dict
         ``kind``, ``id``, ``tag_offsets``/``keys``/``values`` (or
-        ``key_codes``/``value_codes``/``strings``), ``point_offsets``/``coords``,
+        ``key_codes``/``value_codes``/``strings``), ``point_offsets``/``coords`` (or
+        ``coords_e7``),
         ``closed``, ``n_nodes``, ``missing``, ``cut``, ``assembled``,
-        ``ring_feature``/``ring_offsets``/``ring_coords``.
+        ``ring_feature``/``ring_offsets``/``ring_coords`` (or ``ring_coords_e7``).
 
     Raises
     ------
@@ -121,11 +125,11 @@ def read_extract(
         x: dict[str, Any] = _core.read_osm_pbf(str(path), list(SCAN_KEYS), box)
     except OSError as e:
         raise RuntimeError(str(e)) from e
-    return x if coded else decode_tags(x)
+    return x if coded else decode_coords(decode_tags(x))
 
 
 def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) -> OsmScan:
-    """The features of an extract (:func:`read_extract`, or one stored by
+    """The features of an extract (:func:`read_extract`, coded or not, or one stored by
     :func:`pgcad.io.osm.extract.save_extract`): what :func:`scan_pbf` gives for its file.
 
     Examples
@@ -136,6 +140,7 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     >>> len(sc.poly_ids) > 400
     True
     """
+    x = decode_coords(decode_tags(x))
     keys, values = x["keys"], x["values"]
     toff = x["tag_offsets"].tolist()
     kind, ids = x["kind"].tolist(), x["id"].tolist()
