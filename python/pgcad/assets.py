@@ -15,6 +15,7 @@ from pgcad.model import Model
 from pgcad.ops.extrusion import FaceExtrusion
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
+from pgcad.topology.shell import Shell
 
 __all__ = ["balcony", "door", "window_frame"]
 
@@ -35,18 +36,30 @@ def window_frame(
     depth: float = 0.1,
     bar: float = 0.06,
     model: Model | None = None,
+    seated: bool = False,
 ) -> ShapeList:
-    """A window frame: a rectangular ring of ``bar`` metres with a middle mullion, lying
-    from ``z = 0`` to ``z = depth`` (one shell with a hole, one mullion shell).
+    """A window frame: a rectangular ring of ``bar`` metres with a middle mullion (half a
+    bar wide), lying from ``z = 0`` to ``z = depth``.
 
-    Labels: ``Asset="WindowFrame"``, ``Part="Frame"`` / ``"Mullion"``; material
-    ``frame`` (white).
+    By default two closed shells: the ring (a prism with a hole) and the mullion (16
+    faces). ``seated=True`` gives the frame as seen when it sits in a window recess
+    at least as deep as the frame, its back on the pane and its outer sides on the
+    recess's reveals: one open shell of the 9 faces that stay visible there, the front
+    (the ring and the mullion as one face with the two panes as holes) and the 8 faces
+    around the panes, facing into them. The faces it leaves out would lie on the pane
+    and on the reveals (hidden, and flickering against them when drawn).
+
+    Labels: ``Asset="WindowFrame"``, ``Part="Frame"`` / ``"Mullion"`` (seated: ``Part=
+    "Frame"``); material ``frame`` (white).
 
     Examples
     --------
     >>> f = window_frame()
     >>> len(f), all(s.is_closed for s in f), f.first.labels[0]["Asset"]
     (2, True, 'WindowFrame')
+    >>> s = window_frame(seated=True)
+    >>> len(s), len(s.first.faces), s.first.is_closed, s.bbox[1].round(6).tolist()
+    (1, 9, False, [1.0, 1.0, 0.1])
     """
     m = model or Model()
     if min(width, height) <= 2 * bar or bar <= 0 or depth <= 0:
@@ -55,6 +68,19 @@ def window_frame(
         shapely.box(bar, bar, width - bar, height - bar)
     )
     mullion = shapely.box(width / 2 - bar / 4, bar, width / 2 + bar / 4, height - bar)
+    frame_material = Material("frame", base_color=(0.95, 0.95, 0.93, 1.0))
+    if seated:
+        front = ring.union(mullion)
+        solid = _prisms(m, [front], 0.0, depth, [{"Asset": "WindowFrame", "Part": "Frame"}])
+        faces = solid.unfold(ShapeType.FACE)
+        loc = np.asarray(faces.label_values("Location"), dtype=object)
+        ring_no = np.asarray(faces.label_values("RingNumber"), dtype=object)
+        inner = (loc == "Side") & np.array([r is not None and r > 0 for r in ring_no.tolist()])
+        visible = faces[np.flatnonzero((loc == "Top") | inner)]
+        visible.set_material(frame_material)
+        shell = Shell(list(visible))
+        shell.add_label(Asset="WindowFrame", Part="Frame")
+        return ShapeList([shell])
     out = _prisms(
         m,
         [ring, mullion],
@@ -65,7 +91,7 @@ def window_frame(
             {"Asset": "WindowFrame", "Part": "Mullion"},
         ],
     )
-    out.unfold(ShapeType.FACE).set_material(Material("frame", base_color=(0.95, 0.95, 0.93, 1.0)))
+    out.unfold(ShapeType.FACE).set_material(frame_material)
     return out
 
 

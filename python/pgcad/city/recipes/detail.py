@@ -300,11 +300,13 @@ def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
 
 
 def frame_windows(windows: ShapeList) -> ShapeList:
-    """A window-frame :class:`~pgcad.Insert` on every window pane (the pane's face in
-    the wall plane); the frames carry the pane's ``BuildingId``."""
+    """A window-frame :class:`~pgcad.Insert` on every window pane (the back of its
+    recess): the seated frame (``window_frame(seated=True)``: 9 faces; its back and
+    outer sides would lie on the pane and the reveals of the ``WINDOW_DEPTH`` recess,
+    deeper than the 0.1 m frame); the frames carry the pane's ``BuildingId``."""
     if not len(windows):
         return windows
-    frames = Insert("Frame", windows, window_frame()).apply().of_type(T.SHELL)
+    frames = Insert("Frame", windows, window_frame(seated=True)).apply().of_type(T.SHELL)
     on = np.asarray(frames.label_values("InsertFace"), dtype=np.int64)
     pos = np.searchsorted(windows.indices, on) if np.all(
         np.diff(windows.indices) > 0) else None  # fmt: skip
