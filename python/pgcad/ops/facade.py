@@ -154,6 +154,15 @@ class Facade(Operation):
     ``backs`` and ``rebuilt`` (ShapeLists), so a recipe needs no label query to find
     them.
 
+    ``holes=True`` keeps each wall one face: the wall with its windows as holes (the door
+    as a notch in its bottom edge) instead of the margin, sill and lintel pieces, with
+    the same reveals, backs, volume and visible surface but about half the faces and a
+    third of the corners (no T-junction corners either); the wall face is labelled
+    ``Part="Wall"`` and ``FloorCount`` (no ``Floor``, ``Tile`` or ``Opening``: those
+    stay on the reveals and backs). Walls whose windows would touch their boundary
+    (a zero sill), or whose edges get corners from another wall of the operation, make
+    the whole operation fall back to the pieces.
+
     Labels (on top of the wall's): wall pieces ``Part`` = ``Wall`` (blank floors),
     ``Margin``, ``Sill``, ``Lintel``; reveals ``Location="Reveal"`` with ``SideIndex``;
     backs ``Location="Back"``; all with ``Floor`` (0 the ground floor), ``FloorCount``,
@@ -174,13 +183,18 @@ class Facade(Operation):
     >>> lost = 0.2 * backs.areas.sum()  # 0.2 m deep windows
     >>> len(backs), house.is_closed, bool(abs(house.volume - (570 - lost)) < 1e-6)
     (30, True, True)
+    >>> op = Facade("F", walls, holes=True).set_value(FacadeLayout(ground=3.5, storey=3.0))
+    >>> out = op.apply()
+    >>> len(op.pieces), len(op.backs), op.rebuilt.first.is_closed, len(op.pieces.first.wires)
+    (4, 30, True, 10)
     """
 
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
 
-    def __init__(self, tag: str, shapes: Any, verify: bool = False) -> None:
+    def __init__(self, tag: str, shapes: Any, verify: bool = False, holes: bool = False) -> None:
         super().__init__(tag, shapes)
         self.verify = verify
+        self.holes = holes
         empty = ShapeList.of_type_range(self.shapes.model, int(ShapeType.FACE), 0, 0)
         self.pieces = self.reveals = self.backs = empty
         self.rebuilt = ShapeList.of_type_range(self.shapes.model, int(ShapeType.SHELL), 0, 0)
@@ -227,7 +241,9 @@ class Facade(Operation):
         return self._value.per_shape(len(self.shapes), pos)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        parts = _facade(selected, values, self.label(), self.inherit_labels, self.verify)
+        parts = _facade(
+            selected, values, self.label(), self.inherit_labels, self.verify, self.holes
+        )
         self.pieces, self.reveals, self.backs, self.rebuilt = parts
         return ShapeList.concat(list(parts), model=selected.model)
 
@@ -342,6 +358,7 @@ def _facade(
     label: dict[str, Any],
     inherit: bool,
     verify: bool,
+    holes: bool = False,
 ) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:
     m = selected.model
     walls = selected.indices
@@ -350,6 +367,14 @@ def _facade(
     W = np.maximum.reduceat(uv[:, 0], starts)
     H = np.maximum.reduceat(uv[:, 1], starts)
     r, panes, floors, tiles = _layout(W, H, v)
+    door_bottom = tiles["door"] & (panes.y0 <= 1e-9)
+    if holes and not np.any(~door_bottom & (panes.y0 <= 1e-9)):
+        # one piece per wall: the whole wall (its windows become holes below)
+        first_floor = offsets_from_lengths(np.bincount(floors["wall"], minlength=k))[:-1]
+        z = np.zeros(k)
+        r = Rects(np.arange(k), z, z, W, H, first_floor, np.full(k, -1), np.zeros(k, np.int64))
+    else:
+        holes = False
     # the shells to rebuild, and each wall's four boundary edges in its ring
     target = target_shells(m, walls)
     wall_uv = uv.reshape(k, 4, 2)
@@ -381,6 +406,8 @@ def _facade(
         bw, bu, bv = pts_w[on], pu[on], pv[on]
         twin = match_twins(m, walls, target, side, W, H, line_points(bw, bv, bu),
                       line_points(bw, bu, bv), frame)  # fmt: skip
+        if twin["inject"] is not None and holes:  # corners on a holed wall's edges
+            return _facade(selected, v, label, inherit, verify, holes=False)
         if twin["inject"] is not None:
             iw, iu, iv = twin["inject"]
             pts_w = np.concatenate([pts_w, iw])
@@ -391,17 +418,20 @@ def _facade(
     # every piece is a rectangle in its wall's plane (the corners inserted on its edges
     # change nothing): the wall's normal, its own area and centre
     wall_normal = np.ascontiguousarray(frame[:, 3])
-    pieces = trusted_faces(
-        m,
-        to_world(frame, np.repeat(r.wall, ring_len), ring_uv),
-        ring_len,
-        np.ones(len(ring_len), np.int64),
-        geometry=(
-            wall_normal[r.wall],
-            (r.x1 - r.x0) * (r.y1 - r.y0),
-            to_world(frame, r.wall, np.stack([(r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2], 1)),
-        ),
-    )
+    if holes:
+        pieces = _holed_walls(m, frame, W, H, ring_uv, ring_len, panes, door_bottom)
+    else:
+        pieces = trusted_faces(
+            m,
+            to_world(frame, np.repeat(r.wall, ring_len), ring_uv),
+            ring_len,
+            np.ones(len(ring_len), np.int64),
+            geometry=(
+                wall_normal[r.wall],
+                (r.x1 - r.x0) * (r.y1 - r.y0),
+                to_world(frame, r.wall, np.stack([(r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2], 1)),
+            ),
+        )
     # reveals and backs
     npn = len(panes.wall)
     P = to_world(
@@ -418,7 +448,6 @@ def _facade(
     Q = P - (tiles["depth"][:, None] * frame[panes.wall, 3])[:, None, :]
     nxt = [1, 2, 3, 0]
     quads = np.stack([P, P[:, nxt], Q[:, nxt], Q], axis=2)  # (npn, 4 sides, 4, 3)
-    door_bottom = tiles["door"] & (panes.y0 <= 1e-9)
     rv_keep = np.ones((npn, 4), dtype=bool)
     rv_keep[:, 0] = ~door_bottom
     rv_pane, rv_side = np.nonzero(rv_keep)
@@ -460,12 +489,16 @@ def _facade(
         c["Opening"] = CodedColumn((kind - 1).astype(np.int32), list(KINDS))
         return c, {"Tile": has, "TileCount": has}
 
-    c, pres = cols(r.floor, r.tile)
+    if holes:
+        wall_cols = {"FloorCount": floors["count"][r.floor]}
+        pres: dict[str, NDArray[np.bool_]] | None = None
+    else:
+        wall_cols, pres = cols(r.floor, r.tile)
     label_pieces(
         m,
         pieces,
         walls[r.wall],
-        {**label, **c, "Part": CodedColumn(r.part.astype(np.int32), list(PARTS))},
+        {**label, **wall_cols, "Part": CodedColumn(r.part.astype(np.int32), list(PARTS))},
         inherit,
         pres,
     )
@@ -500,3 +533,78 @@ def _facade(
             verify,
         )
     return pieces, reveals, backs, shells
+
+
+def _holed_walls(
+    m: Any,
+    frame: NDArray[np.float64],
+    W: NDArray[np.float64],
+    H: NDArray[np.float64],
+    ring_uv: NDArray[np.float64],
+    ring_len: NDArray[np.int64],
+    panes: Rects,
+    door_bottom: NDArray[np.bool_],
+) -> ShapeList:
+    """One face per wall (``Facade(holes=True)``): the wall's outer ring (``ring_uv``,
+    ``ring_len``: its corners with the points of the faces beside it inserted) with the
+    door notched into its bottom edge, and each other pane as a hole running against it."""
+    k = len(W)
+    # the outer rings, door notches inserted after the door's left bottom corner
+    rc = np.repeat(np.arange(k), ring_len)
+    at = np.arange(len(rc)) - offsets_from_lengths(ring_len)[:-1][rc]
+    door = np.full(k, -1, dtype=np.int64)
+    db = np.flatnonzero(door_bottom)
+    door[panes.wall[db]] = db
+    d = door[rc]
+    u, vv = ring_uv[:, 0], ring_uv[:, 1]
+    has = d >= 0
+    dd = np.maximum(d, 0)
+    x0, x1, y1 = panes.x0[dd], panes.x1[dd], panes.y1[dd]
+    bottom = has & (np.abs(vv) <= 1e-9)
+    drop = bottom & (u > x0 + 1e-6) & (u < x1 - 1e-6)
+    left = np.flatnonzero(bottom & (np.abs(u - x0) <= 1e-6))
+    if len(left) != len(db):
+        raise GeometryError("Facade: a door's corner is missing from its wall's bottom edge")
+    keep = np.flatnonzero(~drop)
+    w_of = np.concatenate([rc[keep], np.repeat(rc[left], 2)])
+    key = np.concatenate(
+        [at[keep].astype(float), np.stack([at[left] + 0.25, at[left] + 0.5], 1).ravel()]
+    )
+    pu = np.concatenate([u[keep], np.stack([x0[left], x1[left]], 1).ravel()])
+    pv = np.concatenate([vv[keep], np.repeat(y1[left], 2)])
+    outer_len = np.bincount(w_of, minlength=k)
+    # holes: every pane but the doors, clockwise in the wall's frame
+    hole = np.flatnonzero(~door_bottom)
+    hw = panes.wall[hole]
+    hu = np.stack([panes.x0, panes.x0, panes.x1, panes.x1], 1)[hole].ravel()
+    hv = np.stack([panes.y0, panes.y1, panes.y1, panes.y0], 1)[hole].ravel()
+    # corners face by face: the outer ring (sorted by its key), then the holes
+    cw = np.concatenate([w_of, np.repeat(hw, 4)])
+    ring_rank = np.concatenate([np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)])
+    ckey = np.concatenate([key, np.tile(np.arange(4.0), len(hole))])
+    order = np.lexsort((ckey, ring_rank, cw))
+    uv = np.stack([np.concatenate([pu, hu]), np.concatenate([pv, hv])], 1)[order]
+    holes_per = np.bincount(hw, minlength=k)
+    ring_rank_r = np.r_[np.zeros(k), 1.0 + np.arange(len(hole))]
+    ring_lengths = np.r_[outer_len, np.full(len(hole), 4)][
+        np.lexsort((ring_rank_r, np.r_[np.arange(k), hw]))
+    ]
+    # area and centroid: the wall's rectangle minus every pane (the door's notch too)
+    pa = (panes.x1 - panes.x0) * (panes.y1 - panes.y0)
+    pc = np.stack([(panes.x0 + panes.x1) / 2, (panes.y0 + panes.y1) / 2], 1)
+    area = W * H - np.bincount(panes.wall, weights=pa, minlength=k)
+    mom = np.stack([W * H * W / 2, W * H * H / 2], 1) - np.stack(
+        [np.bincount(panes.wall, weights=pa * pc[:, j], minlength=k) for j in range(2)], 1
+    )
+    centre = mom / area[:, None]
+    return trusted_faces(
+        m,
+        to_world(frame, cw[order], uv),
+        ring_lengths.astype(np.int64),
+        (1 + holes_per).astype(np.int64),
+        geometry=(
+            np.ascontiguousarray(frame[:, 3]),
+            area,
+            to_world(frame, np.arange(k), centre),
+        ),
+    )

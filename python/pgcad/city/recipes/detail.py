@@ -13,7 +13,8 @@ On top of the default recipe's footprints, parameters, walls and roofs
    the roof), window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window
    row on the ground floor of ``shop=*`` / ``amenity=*`` buildings, one door on the
    widest street-front wall, windows and the door recessed (the building stays one
-   closed shell: its volume is the mass volume minus the recesses);
+   closed shell: its volume is the mass volume minus the recesses); each wall stays
+   one face with its windows as holes (``Facade(holes=True)``);
 4. a window-frame :class:`~pgcad.Insert` on each window, glass, wooden doors and
    texture coordinates;
 5. CityJSON semantics: ``SemanticType`` = ``WallSurface`` (walls, reveals),
@@ -275,7 +276,7 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
         door=door, door_width=DOOR_WIDTH, door_height=DOOR_HEIGHT, door_depth=DOOR_DEPTH,
         shop=shop, shop_width=SHOP_WIDTH, shop_sill=SHOP_SILL,
     )  # fmt: skip
-    op = Facade("Facade", walls).set_value(layout)
+    op = Facade("Facade", walls, holes=True).set_value(layout)
     op.apply()
     buildings = newest(buildings, op.rebuilt)
     backs = op.backs
