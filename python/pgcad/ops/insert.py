@@ -11,14 +11,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad import _core
-from pgcad.build import faces_from_rings
+from pgcad.build import faces_from_rings, store_soup
 from pgcad.copying import copy_shapes
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners
 from pgcad.measure import expand
 from pgcad.model import Model
 from pgcad.ops.base import Operation
-from pgcad.ops.pieces import trusted_faces
 from pgcad.scope import scopes
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -253,28 +252,70 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     if (m.uv_start.view()[faces] >= 0).any():
         return None
     k, nf = len(matrices), len(faces)
+    if not k or not nf:
+        return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     verts, ring_len, ring_face, _rn = face_corners(m, faces)
-    P = m.pos.view()[verts]
+    # the asset's own points and edges, shared by its faces as in the asset: each copy
+    # transforms its nv points once and reuses the asset's corner and edge numbering
+    uniq, local = np.unique(verts, return_inverse=True)
+    nv = len(uniq)
+    ring_off = np.zeros(len(ring_len) + 1, dtype=np.int64)
+    np.cumsum(ring_len, out=ring_off[1:])
+    ep, cedge, _ec = _core.ring_edges(local.astype(np.int64), ring_off, nv)
+    ne = len(ep) // 2
     lin, shift = matrices[:, :3, :3], matrices[:, :3, 3]
     # copy i's frame: its origin, then the images of the x, y, z axes (lin's columns)
     frames = np.concatenate([shift[:, None, :], lin.transpose(0, 2, 1)], axis=1)
     Pk = _core.copies_in_frames(
-        np.ascontiguousarray(P, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(m.pos.view()[uniq], dtype=np.float64).reshape(-1),
         np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
-    ).reshape(k, len(P), 3)
-    flip = np.linalg.det(lin) < 0
+    ).reshape(k * nv, 3)
+    col = lin.transpose(0, 2, 1)  # col[:, j] = L e_j; cof e_i = L e_j x L e_k (no inverse)
+    cof = np.stack(
+        [np.cross(col[:, 1], col[:, 2]), np.cross(col[:, 2], col[:, 0]),
+         np.cross(col[:, 0], col[:, 1])], axis=2,
+    )  # fmt: skip
+    det = np.einsum("ki,ki->k", col[:, 0], cof[:, :, 0])  # L e0 . (L e1 x L e2)
+    flip = det < 0
+    corners = (local[None, :] + nv * np.arange(k)[:, None]).reshape(k, -1)
+    edges: tuple[NDArray[np.int64], NDArray[np.int64]] | None = (
+        (ep.reshape(1, -1, 2) + nv * np.arange(k)[:, None, None]).reshape(-1, 2),
+        (cedge[None, :] + ne * np.arange(k)[:, None]).ravel(),
+    )
     if flip.any():  # mirrored copies: reverse every ring so faces keep facing outwards
-        start = np.repeat(np.cumsum(ring_len) - ring_len, ring_len)
+        start = np.repeat(ring_off[:-1], ring_len)
         L = np.repeat(ring_len, ring_len)
-        j = np.arange(len(P)) - start
-        Pk[flip] = Pk[flip][:, start + (L - j) % L]
+        j = np.arange(len(verts)) - start
+        corners[flip] = corners[flip][:, start + (L - j) % L]
+        edges = None  # the reversed rings' edges: found again
+    # each copy's face geometry from the asset's: normals by the cofactor matrix
+    # det(L) L^-T (reversed for mirrored copies), areas scaled by its length, centroids
+    # mapped (an affine map keeps area centroids)
+    a_nrm = m.f_normal.view()[faces]
+    a_area = m.f_area.view()[faces]
+    a_cen = m.f_centroid.view()[faces]
+    cof[flip] *= -1.0
+    zero = np.zeros((k, 1, 3))
+    n_img = _core.copies_in_frames(  # cof @ n per copy and face (the frame map, no shift)
+        np.ascontiguousarray(a_nrm, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(np.concatenate([zero, cof.transpose(0, 2, 1)], axis=1)).reshape(-1),
+    ).reshape(-1, 3)
+    scale = np.sqrt(np.einsum("ij,ij->i", n_img, n_img))
+    nrm = n_img / np.maximum(scale, 1e-300)[:, None]
+    area = scale * np.tile(a_area, k)
+    cen = _core.copies_in_frames(
+        np.ascontiguousarray(a_cen, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
+    ).reshape(-1, 3)
     rpf = np.bincount(ring_face, minlength=nf)
-    new = trusted_faces(m, Pk.reshape(-1, 3), np.tile(ring_len, k), np.tile(rpf, k))
+    with m.transaction():
+        f0 = store_soup(m, Pk, np.tile(ring_len, k), np.tile(rpf, k), corners=corners.ravel(),
+                        geometry=(nrm, area, cen), edges=edges)[3]  # fmt: skip
+    new = ShapeList.of_type_range(m, FACE, f0, f0 + k * nf)
     src = np.tile(faces, k)
     m.labels.copy_labels(FACE, src, new.indices)
     mids = m.material_ids(FACE)
     mids[new.indices] = mids[src]
-    f0 = int(new.indices[0]) if len(new) else 0
     a = len(t)
     out_idx = np.empty((k, a), dtype=np.int64)
     copy_base = (np.arange(k) * nf)[:, None]
