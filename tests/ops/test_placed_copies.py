@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import pgcad
 from pgcad import ShapeType
 from pgcad.assets import balcony, door, window_frame
 from pgcad.copying import copy_shapes
 from pgcad.geometry import face_geometry, shell_defect
-from pgcad.ops.insert import placed_copies
+from pgcad.ops.insert import import_shapes, placed_copies
 
 T = ShapeType
 
@@ -50,3 +51,11 @@ def test_copies_equal_the_generic_copy(make):
             assert a.volume == pytest.approx(b.volume, rel=1e-9)
     # the copies share their points as the asset does
     assert len(fast.unfold(T.VERTEX)) == 7 * len(asset.unfold(T.VERTEX))
+
+
+def test_an_imported_asset_shares_its_points():
+    with pgcad.Model() as m:
+        asset = import_shapes(window_frame(seated=True), m)  # rebuilt corner by corner
+        copies = placed_copies(asset, _matrices(3, 1))
+    assert len(asset.unfold(T.VERTEX)) == 44
+    assert len(copies.unfold(T.VERTEX)) == 3 * 20 and len(copies.unfold(T.FACE)) == 27

@@ -227,9 +227,11 @@ def import_shapes(shapes: ShapeList, model: Model) -> ShapeList:
 
 def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList | None:
     """``k`` copies of an asset of faces and shells, copy ``i`` moved by
-    ``matrices[i]`` ``(k, 4, 4)``, built in bulk: every corner transformed at once, the
-    faces built without re-validation (an affine map keeps a valid planar face valid),
-    labels and materials copied, closed shells known closed. Copy-major order (copy 0's
+    ``matrices[i]`` ``(k, 4, 4)``, built in bulk: the distinct points of each asset shape
+    transformed at once and shared by its faces in every copy (with their edges), the
+    faces built without re-validation (an affine map keeps a valid planar face valid)
+    and their normals, areas and centroids mapped from the asset's, labels and materials
+    copied, closed shells known closed. Copy-major order (copy 0's
     shapes in asset order, then copy 1's, ...). ``None`` when an asset face has texture
     coordinates (use :func:`pgcad.copying.copy_shapes`).
 
@@ -255,10 +257,14 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     if not k or not nf:
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     verts, ring_len, ring_face, _rn = face_corners(m, faces)
-    # the asset's own points and edges, shared by its faces as in the asset: each copy
+    # the distinct points and edges of each asset shape, shared by its faces: each copy
     # transforms its nv points once and reuses the asset's corner and edge numbering
-    uniq, local = np.unique(verts, return_inverse=True)
-    nv = len(uniq)
+    # (points told apart by position, so an asset imported corner by corner shares them)
+    corner_owner = owner[np.repeat(ring_face, ring_len)].astype(np.float64)
+    keyed = np.column_stack([corner_owner, m.pos.view()[verts]])
+    pts_k, local = np.unique(keyed, axis=0, return_inverse=True)
+    pts, local = pts_k[:, 1:], local.ravel()
+    nv = len(pts)
     ring_off = np.zeros(len(ring_len) + 1, dtype=np.int64)
     np.cumsum(ring_len, out=ring_off[1:])
     ep, cedge, _ec = _core.ring_edges(local.astype(np.int64), ring_off, nv)
@@ -267,7 +273,7 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     # copy i's frame: its origin, then the images of the x, y, z axes (lin's columns)
     frames = np.concatenate([shift[:, None, :], lin.transpose(0, 2, 1)], axis=1)
     Pk = _core.copies_in_frames(
-        np.ascontiguousarray(m.pos.view()[uniq], dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
         np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
     ).reshape(k * nv, 3)
     col = lin.transpose(0, 2, 1)  # col[:, j] = L e_j; cof e_i = L e_j x L e_k (no inverse)
