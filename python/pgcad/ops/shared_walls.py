@@ -13,7 +13,7 @@ from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners
 from pgcad.model import Model
 from pgcad.ops.base import Operation
-from pgcad.ops.pieces import build_pieces, label_pieces
+from pgcad.ops.pieces import build_pieces, label_pieces, trusted_faces
 from pgcad.ops.rebuild import face_roots, rebuild_shells
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -166,7 +166,7 @@ class SharedWalls(Operation):
         if not len(out_src):
             return ShapeList.of_type_range(m, FACE, 0, 0)
         src = np.asarray(out_src, dtype=np.int64)
-        pieces, psrc = build_pieces(m, np.asarray(out_polys, dtype=object), frames[src])
+        pieces, psrc = _pieces(m, np.asarray(out_polys, dtype=object), frames[src])
         shared = np.asarray(out_shared, dtype=bool)[psrc]
         nb = np.asarray(out_nb, dtype=object)[psrc]
         if not shared.all():
@@ -188,7 +188,8 @@ class SharedWalls(Operation):
             pieces.indices[np.argsort(owner, kind="stable")],
             lab,
         )
-        return ShapeList.concat([pieces, shells], model=m)
+        # the pieces in wall order, as the partners come
+        return ShapeList.concat([pieces[np.argsort(psrc, kind="stable")], shells], model=m)
 
 
 def building_ids(model: Model, faces: NDArray[np.int64], by: str | None) -> NDArray[Any]:
@@ -256,17 +257,67 @@ def _project_many(
         [np.einsum("ij,ij->i", P, frames[owner, 1]), np.einsum("ij,ij->i", P, frames[owner, 2])],
         1,
     )
+    # faces that are rectangles along the frame's axes (most walls): boxes, no GEOS
+    # ring building or validation; every corner exactly on the box
+    n = len(faces)
+    starts = offsets_from_lengths(np.bincount(owner, minlength=n))[:-1]
+    lo = np.stack([np.minimum.reduceat(uv[:, j], starts) for j in range(2)], 1)
+    hi = np.stack([np.maximum.reduceat(uv[:, j], starts) for j in range(2)], 1)
+    on = ((uv == lo[owner]) | (uv == hi[owner])).all(axis=1)
+    corners = np.bincount(owner, minlength=n)
+    rect = (np.bincount(ring_face, minlength=n) == 1) & (corners == 4)
+    rect &= np.bincount(owner, weights=on, minlength=n) == 4
+    rect &= (hi > lo).all(axis=1)
+    if rect.any():
+        out[rect] = shapely.box(lo[rect, 0], lo[rect, 1], hi[rect, 0], hi[rect, 1])
+    if rect.all():
+        return out
     ring_of = np.repeat(np.arange(len(ring_len)), ring_len)
     rings = shapely.linearrings(uv, indices=ring_of)
     outer = np.flatnonzero(ring_no == 0)
     holes = np.bincount(ring_face, minlength=len(faces)) > 1
-    plain = ~holes[ring_face[outer]]
+    plain = ~holes[ring_face[outer]] & ~rect[ring_face[outer]]
     out[ring_face[outer[plain]]] = shapely.polygons(rings[outer[plain]])
     bounds = np.searchsorted(ring_face, np.arange(len(faces) + 1))
     for f in np.flatnonzero(holes):  # faces with holes (rare): one polygon each
         r = rings[bounds[f] : bounds[f + 1]]
         out[f] = shapely.Polygon(r[0], list(r[1:]))
-    return shapely.make_valid(out)  # type: ignore[no-any-return]
+    other = np.flatnonzero(~rect)
+    out[other] = shapely.make_valid(out[other])
+    return out
+
+
+def _pieces(
+    model: Model, polys: NDArray[np.object_], frames: NDArray[np.float64]
+) -> tuple[ShapeList, NDArray[np.int64]]:
+    """:func:`~pgcad.ops.pieces.build_pieces` with the pieces that fill their bounding
+    box (most: a rectangle wall meets a rectangle neighbour in a rectangle) built as
+    rectangles in their frame without GEOS or validation; the pieces (new faces in
+    index order) and the position in ``polys`` of each."""
+    box, rect = _rectangles(polys)
+    fast = np.flatnonzero(rect)
+    slow = np.flatnonzero(~rect)
+    parts: list[ShapeList] = []
+    srcs: list[NDArray[np.int64]] = []
+    if len(fast):
+        b, fr = box[fast], frames[fast]
+        uv = np.stack([b[:, [0, 2, 2, 0]], b[:, [1, 1, 3, 3]]], axis=2)  # (k, 4, 2) ccw
+        pos = fr[:, None, 0] + uv[..., :1] * fr[:, None, 1] + uv[..., 1:] * fr[:, None, 2]
+        c = (b[:, :2] + b[:, 2:]) / 2
+        parts.append(
+            trusted_faces(
+                model, pos.reshape(-1, 3), np.full(len(fast), 4), np.ones(len(fast), np.int64),
+                geometry=(np.ascontiguousarray(fr[:, 3]), (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1]),
+                          fr[:, 0] + c[:, :1] * fr[:, 1] + c[:, 1:] * fr[:, 2]),
+            )
+        )  # fmt: skip
+        srcs.append(fast)
+    if len(slow):
+        faces, src = build_pieces(model, polys[slow], frames[slow])
+        parts.append(faces)
+        srcs.append(slow[src])
+    src = np.concatenate(srcs) if srcs else np.zeros(0, np.int64)
+    return ShapeList.concat(parts, model=model), src
 
 
 def _rectangles(polys: NDArray[np.object_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
