@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import offsets_from_lengths
+from pgcad.build import store_soup
 from pgcad.errors import GeometryError
 from pgcad.geometry import cross, face_corners, face_plane_coords
 from pgcad.labels import CodedColumn
@@ -400,20 +401,24 @@ def _facade(
         ]
     )
     twin = None
+    # the wall's own points on its boundary (exactly 0, W or H by construction)
+    on = (pu == 0.0) | (pu == W[pts_w]) | (pv == 0.0) | (pv == H[pts_w])
+    bw, bu, bv = pts_w[on], pu[on], pv[on]
+    boundary = None
     if target is not None:
-        # the wall's own points on its boundary (exactly 0, W or H by construction)
-        on = (pu == 0.0) | (pu == W[pts_w]) | (pv == 0.0) | (pv == H[pts_w])
-        bw, bu, bv = pts_w[on], pu[on], pv[on]
-        twin = match_twins(m, walls, target, side, W, H, line_points(bw, bv, bu),
-                      line_points(bw, bu, bv), frame)  # fmt: skip
+        boundary = (line_points(bw, bv, bu), line_points(bw, bu, bv))
+        twin = match_twins(m, walls, target, side, W, H, *boundary, frame)
         if twin["inject"] is not None and holes:  # corners on a holed wall's edges
             return _facade(selected, v, label, inherit, verify, holes=False)
         if twin["inject"] is not None:
             iw, iu, iv = twin["inject"]
             pts_w = np.concatenate([pts_w, iw])
             pu, pv = np.concatenate([pu, iu]), np.concatenate([pv, iv])
-    hp = line_points(pts_w, pv, pu)
-    vp = line_points(pts_w, pu, pv)
+    if holes:  # a whole wall's ring only takes the points on its boundary
+        hp, vp = boundary or (line_points(bw, bv, bu), line_points(bw, bu, bv))
+    else:
+        hp = line_points(pts_w, pv, pu)
+        vp = line_points(pts_w, pu, pv)
     ring_uv, ring_len = piece_rings(r, hp, vp)
     # every piece is a rectangle in its wall's plane (the corners inserted on its edges
     # change nothing): the wall's normal, its own area and centre
@@ -454,24 +459,28 @@ def _facade(
     rq = quads[rv_pane, rv_side]  # (r, 4, 3) rectangles: vector area = half the
     va = 0.5 * cross(rq[:, 2] - rq[:, 0], rq[:, 3] - rq[:, 1])  # diagonals' cross product
     rv_area = np.sqrt(np.einsum("ij,ij->i", va, va))
-    reveals = trusted_faces(
-        m,
-        rq.reshape(-1, 3),
-        np.full(len(rv_pane), 4),
-        np.ones(len(rv_pane), np.int64),
-        geometry=(va / np.maximum(rv_area, 1e-300)[:, None], rv_area, rq.mean(axis=1)),
+    # reveals then backs in one soup: a pane's 8 points (P, then Q) shared by its
+    # reveals and its back, as their edges are
+    nr = len(rv_pane)
+    pq = 8 * np.arange(npn)
+    i0, i1 = rv_side, (rv_side + 1) % 4
+    base = pq[rv_pane]
+    rv_corners = np.stack([base + i0, base + i1, base + 4 + i1, base + 4 + i0], 1).ravel()
+    bk_corners = (pq[:, None] + 4 + np.arange(4)).ravel()
+    geometry = (
+        np.concatenate([va / np.maximum(rv_area, 1e-300)[:, None], wall_normal[panes.wall]]),
+        np.concatenate([rv_area, (panes.x1 - panes.x0) * (panes.y1 - panes.y0)]),
+        np.concatenate([0.25 * rq.sum(axis=1), 0.25 * Q.sum(axis=1)]),
     )
-    backs = trusted_faces(
-        m,
-        Q.reshape(-1, 3),
-        np.full(npn, 4),
-        np.ones(npn, np.int64),
-        geometry=(
-            wall_normal[panes.wall],
-            (panes.x1 - panes.x0) * (panes.y1 - panes.y0),
-            Q.mean(axis=1),
-        ),
-    )
+    with m.transaction():
+        f0 = store_soup(
+            m, np.concatenate([P, Q], axis=1).reshape(-1, 3), np.full(nr + npn, 4),
+            np.ones(nr + npn, np.int64), corners=np.concatenate([rv_corners, bk_corners]),
+            geometry=geometry,
+        )[3]  # fmt: skip
+    FACE = int(ShapeType.FACE)
+    reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)
+    backs = ShapeList.of_type_range(m, FACE, f0 + nr, f0 + nr + npn)
     # labels
     fl_cols = {
         "Floor": floors["index"],
