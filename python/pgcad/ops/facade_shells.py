@@ -153,9 +153,18 @@ def match_twins(
     ids = quantized_ids(m.pos.view()[verts])
     nxt = ring_next(ring_len)
     cown = owner[np.repeat(ring_face, ring_len)]
-    ekey = np.stack([cown, ids, ids[nxt]], 1)
-    order = np.lexsort((ekey[:, 2], ekey[:, 1], ekey[:, 0]))
-    sk = ekey[order]
+    # directed edges (shell, a, b) as one int64 each (ids are dense): one integer sort and
+    # integer searches; rows searched lexicographically when they do not fit
+    n_id = int(ids.max()) + 1 if len(ids) else 1
+    packed = (int(cown.max()) + 1 if len(cown) else 1) * n_id * n_id < 2**62
+    if packed:
+        pk = (cown * n_id + ids) * n_id + ids[nxt]
+        order = np.argsort(pk, kind="stable")
+        sk = pk[order]
+    else:
+        ekey = np.stack([cown, ids, ids[nxt]], 1)
+        order = np.lexsort((ekey[:, 2], ekey[:, 1], ekey[:, 0]))
+        sk = ekey[order]
     # wall edges a -> b (the wall's own corners among the shell's corners)
     fpos = np.full(m.count(ShapeType.FACE), -1, dtype=np.int64)
     fpos[faces] = np.arange(len(faces))
@@ -166,9 +175,11 @@ def match_twins(
     wc = corner_start[fpos[walls[wf]]][:, None] + np.arange(4)  # (n, 4) corner rows
     a_ids, b_ids = ids[wc], ids[nxt[wc]]
     q = np.stack([np.repeat(wall_shell[wf], 4), b_ids.ravel(), a_ids.ravel()], 1)
-    # search q among sk (lexicographic): pack with np.searchsorted on a structured view
-    sk_v = np.ascontiguousarray(sk).view([("s", "i8"), ("a", "i8"), ("b", "i8")]).ravel()
-    q_v = np.ascontiguousarray(q).view([("s", "i8"), ("a", "i8"), ("b", "i8")]).ravel()
+    if packed:
+        sk_v, q_v = sk, (q[:, 0] * n_id + q[:, 1]) * n_id + q[:, 2]
+    else:  # search q among sk (lexicographic): a structured view
+        sk_v = np.ascontiguousarray(sk).view([("s", "i8"), ("a", "i8"), ("b", "i8")]).ravel()
+        q_v = np.ascontiguousarray(q).view([("s", "i8"), ("a", "i8"), ("b", "i8")]).ravel()
     i = np.minimum(np.searchsorted(sk_v, q_v), len(sk_v) - 1)
     found = sk_v[i] == q_v
     twin_corner = np.where(found, order[i], -1).reshape(-1, 4)
