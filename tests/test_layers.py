@@ -22,7 +22,17 @@ PACKAGE = Path(__file__).resolve().parents[1] / "python" / "pgcad"
 LAYERS: list[tuple[str, list[str]]] = [
     (
         "primitives",
-        ["errors", "shapetype", "vector", "transform", "colors", "_arrays", "_core", "data"],
+        [
+            "errors",
+            "shapetype",
+            "vector",
+            "transform",
+            "colors",
+            "_arrays",
+            "_core",
+            "data",
+            "heap",
+        ],
     ),
     ("storage", ["labels", "material", "model"]),
     (

@@ -20,6 +20,7 @@ from typing import Any
 from pgcad.city.recipe import City, Recipe, load_recipe_file
 from pgcad.city.recipes.default import recipe as default_recipe
 from pgcad.errors import PgcadError
+from pgcad.heap import bulk_phase
 from pgcad.io.report import ImportReport
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -306,21 +307,22 @@ def run(
         kw["bbox"] = tuple(bbox)
     if crs is not None:
         kw["crs"] = crs
-    shapes = pgcad.io.read(input, **kw)
-    t1 = time.perf_counter()
-    say("loaded")
-    city = City(model=shapes.model, progress=say)
-    say.city = city
-    generate(shapes, recipe, city=city)
-    t2 = time.perf_counter()
-    out_shapes = city.shapes
-    path = None
-    if output is not None and len(out_shapes):
-        # glTF: one mesh (a primitive per material) in which every feature (e.g. every
-        # building, road and block of the default recipe) carries its labels: a few
-        # draw calls for a whole city
-        opts = writer_options(city, output, export_options)
-        path = pgcad.io.write(output, out_shapes, **opts)
+    with bulk_phase():  # fewer full garbage collections over the growing heap
+        shapes = pgcad.io.read(input, **kw)
+        t1 = time.perf_counter()
+        say("loaded")
+        city = City(model=shapes.model, progress=say)
+        say.city = city
+        generate(shapes, recipe, city=city)
+        t2 = time.perf_counter()
+        out_shapes = city.shapes
+        path = None
+        if output is not None and len(out_shapes):
+            # glTF: one mesh (a primitive per material) in which every feature (e.g. every
+            # building, road and block of the default recipe) carries its labels: a few
+            # draw calls for a whole city
+            opts = writer_options(city, output, export_options)
+            path = pgcad.io.write(output, out_shapes, **opts)
     t3 = time.perf_counter()
     say("exported")
     faces = out_shapes.unfold(ShapeType.FACE)

@@ -21,6 +21,7 @@ from pgcad.city.generate import writer_options
 from pgcad.city.recipe import City
 from pgcad.crs import WGS84, transformer
 from pgcad.errors import PgcadError
+from pgcad.heap import bulk_phase
 from pgcad.scale.clip import clip_faces, face_boxes
 from pgcad.scale.grid import TileGrid, TileKey
 from pgcad.scale.store import OutputStore
@@ -249,26 +250,27 @@ def run_tile(job: TileJob) -> dict[str, Any]:
     store = OutputStore(job.out_dir)
     record: dict[str, Any] = {"key": list(job.key), "name": job.name, "error": None}
     try:
-        shapes, city = _generate(job)
-        faces = shapes.unfold(ShapeType.FACE)
-        ids = np.asarray(shapes.label_values("BuildingId"), dtype=object)
-        record["buildings"] = len({b for b in ids.tolist() if b is not None})
-        record["faces"] = len(faces)
-        record["content"] = None
-        if len(shapes):
-            uri = job.content_rel
-            with store.writing(uri) as target:
-                if job.suffix == TILES3D:
-                    from pgcad.io.tiles3d import write_tile
+        with bulk_phase():  # fewer full garbage collections
+            shapes, city = _generate(job)
+            faces = shapes.unfold(ShapeType.FACE)
+            ids = np.asarray(shapes.label_values("BuildingId"), dtype=object)
+            record["buildings"] = len({b for b in ids.tolist() if b is not None})
+            record["faces"] = len(faces)
+            record["content"] = None
+            if len(shapes):
+                uri = job.content_rel
+                with store.writing(uri) as target:
+                    if job.suffix == TILES3D:
+                        from pgcad.io.tiles3d import write_tile
 
-                    group_by = city.group_by if city is not None else None
-                    tile = write_tile(target, shapes, uri=uri, group_by=group_by)
-                    record["tile"] = tile.as_dict()
-                else:
-                    assert city is not None
-                    opts = writer_options(city, target, job.options)
-                    pgcad.io.write(target, shapes, **opts)
-            record["content"] = uri
+                        group_by = city.group_by if city is not None else None
+                        tile = write_tile(target, shapes, uri=uri, group_by=group_by)
+                        record["tile"] = tile.as_dict()
+                    else:
+                        assert city is not None
+                        opts = writer_options(city, target, job.options)
+                        pgcad.io.write(target, shapes, **opts)
+                record["content"] = uri
     except PgcadError as e:
         record.pop("tile", None)
         record.update(buildings=0, faces=0, content=None, error=f"{type(e).__name__}: {e}")

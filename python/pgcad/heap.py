@@ -1,0 +1,68 @@
+"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`).
+
+A city run allocates millions of container objects that live until the run ends (tag
+dicts, label categories, shapely geometries' wrappers, lists of ids). CPython's
+collector runs a full collection whenever the objects that survived since the last one
+exceed a quarter of the long-lived heap: while the heap grows, every few hundred
+thousand allocations, each walking the whole heap. Measured on a single-model run of
+10^4 buildings: 16 full collections, 1.0 s of 12.9 s CPU; 12 % at 10^5. Nearly none of
+it finds garbage (the model's data are numpy arrays and objects freed by reference
+counting).
+
+:func:`bulk_phase` freezes the objects that exist when it starts (imported modules,
+the caller's data: :func:`gc.freeze`, so no collection walks them) and raises the
+thresholds to ``(10000, 20, 20)`` (the young generations are still collected, the full
+collection comes after about 4 x 10^6 net allocations instead of 7 x 10^4); on exit the
+previous thresholds come back and the frozen objects are collectable again. The output
+of the code run inside does not change; only when collections happen.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+from collections.abc import Iterator
+
+__all__ = ["BULK_THRESHOLDS", "bulk_phase"]
+
+#: The collector's thresholds inside :func:`bulk_phase` (generation 0, 1, 2).
+BULK_THRESHOLDS = (10000, 20, 20)
+
+_depth = 0
+
+
+@contextlib.contextmanager
+def bulk_phase() -> Iterator[None]:
+    """Run the body with fewer cyclic garbage collections (see the module docstring).
+
+    Nested uses are one phase (the outermost one restores the collector). Not
+    thread-safe across threads entering and leaving at once (the collector is global).
+
+    Examples
+    --------
+    >>> import gc
+    >>> before = gc.get_threshold()
+    >>> with bulk_phase():
+    ...     gc.get_threshold() == BULK_THRESHOLDS
+    True
+    >>> gc.get_threshold() == before
+    True
+    """
+    global _depth
+    if _depth:
+        _depth += 1
+        try:
+            yield
+        finally:
+            _depth -= 1
+        return
+    saved = gc.get_threshold()
+    gc.freeze()
+    gc.set_threshold(*BULK_THRESHOLDS)
+    _depth = 1
+    try:
+        yield
+    finally:
+        _depth = 0
+        gc.set_threshold(*saved)
+        gc.unfreeze()
