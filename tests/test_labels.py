@@ -128,6 +128,32 @@ def test_uniform_rows_fast_path(rows) -> None:  # type: ignore[no-untyped-def]
         assert _decode(cols2[key], len(rows)) == [r[key] for r in rows]
 
 
+_tag_rows = st.lists(
+    st.dictionaries(st.sampled_from(["a", "b", "c", "d"]), st.sampled_from(["x", "y", "", "z"])),
+    max_size=150,
+)
+
+
+@given(_tag_rows)
+def test_string_rows_with_differing_keys(rows) -> None:  # type: ignore[no-untyped-def]
+    """Rows of string values whose keys differ (OSM tags) take the flattened path: each
+    column reads back its rows' values, categories in order of first appearance, keys
+    in order of first appearance; the same as the general path of a non-string row."""
+    n = len(rows)
+    cols = sparse_columns(rows)
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    assert list(cols) == keys
+    for key in keys:
+        want = [r.get(key) for r in rows]
+        assert _decode(cols[key], n) == want
+        assert cols[key].cats == list(dict.fromkeys(v for v in want if v is not None))
+        assert cols[key].codes.dtype == np.int32
+    general = sparse_columns([*rows, {"zz": 1}])  # one non-string value: the general path
+    for key in keys:
+        assert general[key].cats == cols[key].cats
+        assert general[key].codes[:n].tolist() == cols[key].codes.tolist()
+
+
 @given(st.lists(st.integers(0, 3000), min_size=1, max_size=3000, unique=True), st.data())
 def test_dense_locate_matches_binary_search(owners, data) -> None:  # type: ignore[no-untyped-def]
     owners = np.sort(np.asarray(owners, dtype=np.int64))

@@ -42,6 +42,7 @@ __all__ = [
     "SKELETON_FAILED",
     "skeleton_batch",
     "nearest_segments",
+    "box_pairs",
     "read_osm_pbf",
     "fixed_lines",
     "index_records",
@@ -247,6 +248,16 @@ def skeleton_batch(
     """
 
 # --- spatial section (pgcad_core::spatial) ---
+
+def box_pairs(
+    query: NDArray[np.float64], tree: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Every pair ``(i, j)`` of intersecting boxes of ``query`` ``(4 m,)`` and ``tree``
+    ``(4 n,)`` (``xmin, ymin, xmax, ymax`` per box; boundaries included), as two int64
+    arrays sorted by ``i`` then ``j``. A uniform grid of the tree boxes. ``ValueError``
+    naming the argument for a length that is not a multiple of 4, a value that is not
+    finite or a box whose minimum is above its maximum.
+    """
 
 def nearest_segments(
     a: NDArray[np.float64],

@@ -29,6 +29,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "SpatialIndex",
+    "box_pairs",
     "geometries",
     "index_of",
     "nearest_in_plan",
@@ -523,3 +524,41 @@ def nearest_in_plan(
             dist[qi] = 0.0
             closest[qi] = pts[qi]
     return index.astype(np.int64), dist, closest
+
+
+def box_pairs(query: ArrayLike, tree: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Every pair of intersecting axis-aligned boxes between two sets, in plan.
+
+    The pairs a shapely ``STRtree`` of geometries with these envelopes would give for a
+    query by geometries with the ``query`` envelopes (boundaries included: touching and
+    zero-width boxes count), without making any geometry: a uniform grid of the Rust
+    core (:func:`pgcad._core.box_pairs`).
+
+    Parameters
+    ----------
+    query : (m, 4) float64
+        ``xmin, ymin, xmax, ymax`` per box.
+    tree : (n, 4) float64
+        The same for the other set.
+
+    Returns
+    -------
+    i, j : (p,) int64
+        The query box and the tree box of each pair, sorted by ``i``, then ``j``.
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite, or a box has its minimum above its maximum.
+
+    Examples
+    --------
+    >>> i, j = box_pairs([[0, 0, 1, 1], [5, 5, 6, 6]], [[1, 1, 2, 2], [0.5, 0, 0.5, 3]])
+    >>> i.tolist(), j.tolist()
+    ([0, 0], [0, 1])
+    """
+    from pgcad import _core
+
+    q = np.ascontiguousarray(np.asarray(query, dtype=np.float64).reshape(-1, 4))
+    t = np.ascontiguousarray(np.asarray(tree, dtype=np.float64).reshape(-1, 4))
+    return _core.box_pairs(q.reshape(-1), t.reshape(-1))

@@ -5,6 +5,7 @@
 //! indexes anything, and reports a malformed argument as a [`error::CoreError`] naming
 //! it: no panic, abort or endless loop for any argument values.
 
+pub mod boxes;
 pub mod buffers;
 pub mod csr;
 pub mod error;

@@ -9,6 +9,7 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+mod boxes;
 mod convert;
 mod csr;
 mod osm;
@@ -246,6 +247,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(face_planes, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_ring, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
+    boxes::register(m)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;

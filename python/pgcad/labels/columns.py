@@ -8,6 +8,7 @@ values, numpy arrays or per-shape mappings.
 
 from __future__ import annotations
 
+import itertools
 import operator
 from collections.abc import Mapping, Sequence
 from typing import Any, TypeAlias
@@ -459,8 +460,11 @@ def array_column(values: NDArray[Any], present: NDArray[np.bool_] | None = None)
         s = np.datetime_as_string(v).astype(object)
         s[~ok] = None
         return CodedColumn.from_values(list(s))
+    vals = v.tolist()
+    if set(map(type, vals)) <= {str, type(None)}:
+        return CodedColumn.from_values(vals)  # what the loop below would make of them
     out: list[Any] = []
-    for x in v.tolist():
+    for x in vals:
         if x is None or (isinstance(x, float) and not np.isfinite(x)):
             out.append(None)
         elif isinstance(x, bool | int | float | str):
@@ -505,6 +509,10 @@ def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, LabelColumn]:
                         [None if x is None else normalize_value(x, k) for x in col]
                     )
             return out
+    keys = list(itertools.chain.from_iterable(rows))
+    vals = list(itertools.chain.from_iterable(map(operator.methodcaller("values"), rows)))
+    if vals and set(map(type, vals)) == {str}:
+        return _string_columns(rows, keys, vals)
     where: dict[str, tuple[list[int], list[Any]]] = {}
     for i, r in enumerate(rows):
         for k, v in r.items():
@@ -530,6 +538,37 @@ def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, LabelColumn]:
         else:
             codes = np.full(n, -1, dtype=np.int32)
             codes[np.asarray(idx, dtype=np.int64)] = sub
+        cols[k] = CodedColumn(codes, cats)
+    return cols
+
+
+def _string_columns(
+    rows: Sequence[Mapping[str, Any]], keys: list[str], vals: list[str]
+) -> dict[str, LabelColumn]:
+    """:func:`sparse_columns` of rows whose values are all strings, from the rows' keys
+    and values flattened row after row: one C-speed coding of all keys and of all
+    values, then numpy per key (categories in order of first appearance, as the
+    general path numbers them)."""
+    n = len(rows)
+    kc, key_names = factorize_strings(keys)
+    vc, distinct = factorize_strings(vals)
+    row = np.repeat(np.arange(n), np.fromiter(map(len, rows), np.int64, n))
+    order = np.argsort(kc, kind="stable")  # per key, its rows in row order
+    bounds = np.searchsorted(kc[order], np.arange(len(key_names) + 1))
+    cols: dict[str, LabelColumn] = {}
+    for g, k in enumerate(key_names):
+        at = order[bounds[g] : bounds[g + 1]]
+        u, first, inv = np.unique(vc[at], return_index=True, return_inverse=True)
+        by_first = np.argsort(first)
+        rank = np.empty(len(u), dtype=np.int32)
+        rank[by_first] = np.arange(len(u), dtype=np.int32)
+        sub = rank[inv.reshape(-1)]
+        cats: list[Any] = [distinct[c] for c in u[by_first].tolist()]
+        if len(at) == n:
+            codes = sub
+        else:
+            codes = np.full(n, -1, dtype=np.int32)
+            codes[row[at]] = sub
         cols[k] = CodedColumn(codes, cats)
     return cols
 

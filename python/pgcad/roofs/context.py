@@ -35,7 +35,7 @@ from pgcad.roofs.footprint import Footprints, Frames, longest_outer_edge
 from pgcad.roofs.params import F64, I64, B
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.spatial import geometries
+from pgcad.spatial import box_pairs, geometries
 
 __all__ = [
     "ANNEX_RATIO",
@@ -144,8 +144,9 @@ def shared_edges(
     of its length that an outer edge of another footprint covers running the other way
     (outward normals within 8 degrees of opposite, so the other footprint lies outside:
     its own body, footprint face and building outline never count), less than ``tol``
-    from this edge's line along the whole overlap. Candidates come from one STRtree
-    query; the tests are numpy on the candidate pairs.
+    from this edge's line along the whole overlap. Candidates come from one query of
+    the edges' boxes (:func:`pgcad.spatial.box_pairs`); the tests are numpy on the
+    candidate pairs.
 
     Parameters
     ----------
@@ -222,8 +223,7 @@ def shared_edges(
     # candidates: bounding boxes (grown by tol) of my edges meeting any edge's
     lo = np.minimum(a[ce], b[ce]) - tol
     hi = np.maximum(a[ce], b[ce]) + tol
-    tree = shapely.STRtree(shapely.linestrings(np.stack([ea, eb], axis=1)))
-    pi, pj = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+    pi, pj = box_pairs(np.hstack([lo, hi]), np.hstack([np.minimum(ea, eb), np.maximum(ea, eb)]))
     keep = e_face[pj] != e_face[pi]
     pi, pj = pi[keep], pj[keep]
     # opposite outward normals, the other edge on my edge's line
