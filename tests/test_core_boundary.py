@@ -67,6 +67,8 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "polygon_geometry": (SQ3, i64(0, 1, 2, 3), i64(0, 4), i64(0, 1)),
     "skeleton_batch": (SQ2, i64(0, 4), i64(0, 1), f64(1, 1, 1, 1)),
     "nearest_segments": (f64(0, 0), f64(1, 0), f64(0.5, 1), 2.0),
+    "box_pairs": (f64(0, 0, 1, 1), f64(0.5, 0.5, 2, 2, 3, 3, 4, 4)),
+    "small_ring_crossings": (f64(0, 0, 4, 4, 4, 0, 0, 4), i64(0), i64(4)),
     "band_split": (f64(0, 0, 0, 4, 0, 0, 2, 2, 2), i64(0, 1, 2), i64(0, 3), i64(0), f64(1), 1),
     "weld_clusters": (f64(0, 0, 0, 1e-9, 0, 0), i64(0, 0), f64(1e-6, 1e-6)),
     "check_polyhedra": (CUBE_PTS, CUBE_FACES, SIX, np.arange(7, dtype=I), np.zeros(6, I), 1),
@@ -128,6 +130,8 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("weights", "f*"),
     ),
     "nearest_segments": (("a", "f"), ("b", "f"), ("points", "f*"), ("max_distance", "x")),
+    "box_pairs": (("query", "f"), ("tree", "f")),
+    "small_ring_crossings": (("q", "f"), ("starts", "v"), ("lengths", "v")),
     "band_split": (
         ("pts", "f"),
         ("corners", "i"),
@@ -281,6 +285,8 @@ def test_non_contiguous_arrays_are_read_correctly(case: tuple[str, int, str]) ->
 # query or classify
 MAY_BE_EMPTY = {
     ("nearest_segments", "points"),
+    ("box_pairs", "query"),
+    ("box_pairs", "tree"),
     ("roof_edge_kinds", "edge_corners"),
     ("unique_first", "ids"),
     ("fixed_lines", "values"),

@@ -43,6 +43,7 @@ __all__ = [
     "skeleton_batch",
     "nearest_segments",
     "box_pairs",
+    "small_ring_crossings",
     "read_osm_pbf",
     "fixed_lines",
     "index_records",
@@ -257,6 +258,17 @@ def box_pairs(
     arrays sorted by ``i`` then ``j``. A uniform grid of the tree boxes. ``ValueError``
     naming the argument for a length that is not a multiple of 4, a value that is not
     finite or a box whose minimum is above its maximum.
+    """
+
+def small_ring_crossings(
+    q: NDArray[np.float64], starts: NDArray[np.int64], lengths: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """Per ring of corners ``q[2 s : 2 (s + m)]`` (x, y interleaved; ``s = starts[r]``,
+    ``m = lengths[r]``): -1 if it is simple, else the position of its first pair of
+    non-adjacent edges that meet, in ``pgcad.validation.RING_PAIRS[m]`` order (the test
+    of ``pgcad.validation``, bit for bit; rings turning one way and winding once are not
+    tested). ``ValueError`` naming the argument for a non-finite corner, a negative
+    length or a ring past the end of ``q``.
     """
 
 def nearest_segments(

@@ -509,9 +509,11 @@ def nearest_in_plan(
     # Points inside a polygon: distance 0 to it (the nearest boundary may belong to
     # another polygon, so every polygon whose envelope holds the point is tested).
     if area.any() and n:
-        poly_pos = np.flatnonzero(area)
+        poly_pos = np.flatnonzero(area & ~shapely.is_empty(geoms))
         polys = geoms[poly_pos]
-        qi, gi = shapely.STRtree(polys).query(shapely.points(pts))  # envelopes only
+        fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
+        qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), shapely.bounds(polys))  # envelopes
+        qi = fin[qi]
         shapely.prepare(polys)  # then a prepared point-in-polygon test per candidate
         inside = shapely.intersects_xy(polys[gi], pts[qi, 0], pts[qi, 1])
         qi, gi = qi[inside], gi[inside]

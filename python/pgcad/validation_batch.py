@@ -1,5 +1,7 @@
 """The numpy twin of :mod:`pgcad.validation`: validation and repair of many faces' rings
-at once, with the same verdicts as the pure-Python single-face path."""
+at once, with the same verdicts as the pure-Python single-face path (the simplicity
+of small rings, edge pair by edge pair, in the Rust core:
+:func:`pgcad._core.small_ring_crossings`)."""
 
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
+from pgcad import _core
 from pgcad._arrays import offsets_from_lengths
 from pgcad.errors import GeometryError
 from pgcad.validation import (
@@ -146,75 +149,6 @@ def _clean_batch(
             L = np.bincount(cring, minlength=R)
         if not changed:
             return keep_idx, L
-
-
-def _hit_batch(a: NDArray, b: NDArray, c: NDArray, d: NDArray) -> NDArray[np.bool_]:
-    """Vectorized the pure-Python segment test over ``(n, 2)`` segment end arrays."""
-    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
-    cx, cy, dx, dy = c[:, 0], c[:, 1], d[:, 0], d[:, 1]
-    d1 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    d2 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    d3 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    d4 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    proper = (((d1 > 0) & (d2 < 0)) | ((d1 < 0) & (d2 > 0))) & (
-        ((d3 > 0) & (d4 < 0)) | ((d3 < 0) & (d4 > 0))
-    )
-
-    def on(p: NDArray, q: NDArray, r: NDArray) -> NDArray[np.bool_]:
-        return (
-            (np.minimum(p[:, 0], q[:, 0]) <= r[:, 0])
-            & (r[:, 0] <= np.maximum(p[:, 0], q[:, 0]))
-            & (np.minimum(p[:, 1], q[:, 1]) <= r[:, 1])
-            & (r[:, 1] <= np.maximum(p[:, 1], q[:, 1]))
-        )
-
-    apart = (
-        (np.maximum(ax, bx) < np.minimum(cx, dx))
-        | (np.maximum(cx, dx) < np.minimum(ax, bx))
-        | (np.maximum(ay, by) < np.minimum(cy, dy))
-        | (np.maximum(cy, dy) < np.minimum(ay, by))
-    )
-    return ~apart & (
-        proper
-        | ((d1 == 0) & on(c, d, a))
-        | ((d2 == 0) & on(c, d, b))
-        | ((d3 == 0) & on(a, b, c))
-        | ((d4 == 0) & on(a, b, d))
-    )
-
-
-def _small_rings_simple(
-    q2: NDArray[np.float64], starts: NDArray[np.int64], m: int
-) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
-    """For rings of ``m`` corners starting at ``starts``: simple, and the first bad pair."""
-    bad = np.zeros(len(starts), dtype=bool)
-    first = np.full(len(starts), -1, dtype=np.int64)
-    corners = starts[:, None] + np.arange(m)
-    q = q2[corners]  # (g, m, 2)
-    e = np.roll(q, -1, axis=1) - q
-    eu, ev = e[..., 0], e[..., 1]
-    t = np.roll(eu, 1, axis=1) * ev - np.roll(ev, 1, axis=1) * eu
-    turns_one_way = (t > 0).all(axis=1) | (t < 0).all(axis=1)
-    todo = np.flatnonzero(~turns_one_way | ~_winds_once_batch(eu))
-    for k, (i, j) in enumerate(RING_PAIRS[m]):
-        s = starts[todo]
-        h = _hit_batch(q2[s + i], q2[s + (i + 1) % m], q2[s + j], q2[s + (j + 1) % m])
-        hit = todo[h]
-        first[hit[~bad[hit]]] = k
-        bad[hit] = True
-    return ~bad, first
-
-
-def _winds_once_batch(eu: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Whether the edges' u components ``(g, m)`` change sign exactly twice around each
-    ring (zeros skipped): with all turns to one side, the ring winds once."""
-    g = eu.shape[0]
-    nz = eu != 0
-    ring = np.repeat(np.arange(g), nz.sum(axis=1))
-    signs = eu[nz] > 0
-    nxt, _ = _next_prev(np.bincount(ring, minlength=g))
-    changes = np.bincount(ring, signs != signs[nxt], minlength=g)
-    return np.asarray(changes == 2)
 
 
 def validate_rings(
@@ -364,16 +298,20 @@ def validate_rings(
     rs = face_first[single]
     if len(rs):
         Lr = L2[rs]
-        for m in np.unique(Lr[Lr <= SMALL_RING]).tolist():
-            sel = rs[Lr == m]
-            ok, first = _small_rings_simple(q2, start2[sel], m)
-            for r, kk in zip(sel[~ok].tolist(), first[~ok].tolist(), strict=True):
-                i, j = RING_PAIRS[m][kk]
-                s0 = int(start2[r])
-                pr = [tuple(x) for x in p[s0 : s0 + m].tolist()]
-                qr = [tuple(x) for x in q2[s0 : s0 + m].tolist()]
-                reasons[int(ring_face[r])] = "the outer ring " + meet_message(pr, qr, m, i, j)
-                bad[ring_face[r]] = True
+        small = Lr <= SMALL_RING
+        sel = rs[small]
+        first = _core.small_ring_crossings(
+            np.ascontiguousarray(q2).reshape(-1), start2[sel], L2[sel]
+        )
+        met = first >= 0
+        for r, kk in zip(sel[met].tolist(), first[met].tolist(), strict=True):
+            m = int(L2[r])
+            i, j = RING_PAIRS[m][kk]
+            s0 = int(start2[r])
+            pr = [tuple(x) for x in p[s0 : s0 + m].tolist()]
+            qr = [tuple(x) for x in q2[s0 : s0 + m].tolist()]
+            reasons[int(ring_face[r])] = "the outer ring " + meet_message(pr, qr, m, i, j)
+            bad[ring_face[r]] = True
         big = rs[Lr > SMALL_RING]
         if len(big):
             sel_c = np.isin(cring2, big)

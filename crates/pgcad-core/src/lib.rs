@@ -7,6 +7,7 @@
 
 pub mod boxes;
 pub mod buffers;
+pub mod crossings;
 pub mod csr;
 pub mod error;
 pub mod frames;

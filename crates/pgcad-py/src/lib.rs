@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 
 mod boxes;
 mod convert;
+mod crossings;
 mod csr;
 mod osm;
 mod rings;
@@ -248,6 +249,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_ring, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
+    crossings::register(m)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;

@@ -188,10 +188,12 @@ def shared_edges(
     horiz = np.abs(fr.Z[:, 2]) > 0.99
     # the other footprints' outer edges: the operation's and the model's buildings'
     every = ShapeList.all(m, FACE)
-    bld = np.union1d(
-        every.labeled(Kind="Building").indices, every.labeled(Kind="BuildingPart").indices
-    )
-    bld = np.setdiff1d(bld, faces)
+    # both kinds less the operated faces, sorted: a mask over the model's faces
+    is_bld = np.zeros(len(m.f_normal.view()), dtype=bool)
+    is_bld[every.labeled(Kind="Building").indices] = True
+    is_bld[every.labeled(Kind="BuildingPart").indices] = True
+    is_bld[faces] = False
+    bld = np.flatnonzero(is_bld)
     bld = bld[np.abs(m.f_normal.view()[bld, 2]) > 0.99]
     polys = geometries(m, FACE, bld)
     ext = shapely.get_exterior_ring(polys)

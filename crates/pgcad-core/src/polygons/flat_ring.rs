@@ -297,7 +297,7 @@ fn crosses(pts: &[[f64; 3]]) -> bool {
 /// Whether the closed segments ab and cd share a point (bounding boxes, then exact
 /// orientation tests), as `pgcad.validation._hit`.
 #[allow(clippy::too_many_arguments)]
-fn hit(ax: f64, ay: f64, bx: f64, by: f64, cx: f64, cy: f64, dx: f64, dy: f64) -> bool {
+pub(crate) fn hit(ax: f64, ay: f64, bx: f64, by: f64, cx: f64, cy: f64, dx: f64, dy: f64) -> bool {
     if ax.max(bx) < cx.min(dx)
         || cx.max(dx) < ax.min(bx)
         || ay.max(by) < cy.min(dy)
