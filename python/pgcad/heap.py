@@ -9,12 +9,12 @@ thousand allocations, each walking the whole heap. Measured on a single-model ru
 it finds garbage (the model's data are numpy arrays and objects freed by reference
 counting).
 
-:func:`bulk_phase` freezes the objects that exist when it starts (imported modules,
-the caller's data: :func:`gc.freeze`, so no collection walks them) and raises the
-thresholds to ``(10000, 20, 20)`` (the young generations are still collected, the full
-collection comes after about 4 x 10^6 net allocations instead of 7 x 10^4); on exit the
-previous thresholds come back and the frozen objects are collectable again. The output
-of the code run inside does not change; only when collections happen.
+:func:`bulk_phase` raises the thresholds to ``(10000, 20, 20)``: the young
+generations are still collected (cycles made and dropped inside the phase are freed),
+the full collection comes after about 4 x 10^6 net allocations instead of 7 x 10^4; on
+exit the previous thresholds come back. Nothing is frozen (:func:`gc.freeze` would keep
+the garbage of one tile of a tiled run from being collected during the next ones). The
+output of the code run inside does not change; only when collections happen.
 """
 
 from __future__ import annotations
@@ -57,7 +57,6 @@ def bulk_phase() -> Iterator[None]:
             _depth -= 1
         return
     saved = gc.get_threshold()
-    gc.freeze()
     gc.set_threshold(*BULK_THRESHOLDS)
     _depth = 1
     try:
@@ -65,4 +64,3 @@ def bulk_phase() -> Iterator[None]:
     finally:
         _depth = 0
         gc.set_threshold(*saved)
-        gc.unfreeze()

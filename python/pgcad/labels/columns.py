@@ -547,30 +547,29 @@ def _string_columns(
 ) -> dict[str, LabelColumn]:
     """:func:`sparse_columns` of rows whose values are all strings, from the rows' keys
     and values flattened row after row: one C-speed coding of all keys and of all
-    values, then numpy per key (categories in order of first appearance, as the
-    general path numbers them)."""
+    values, then numpy over every entry at once (categories per key in order of first
+    appearance, as the general path numbers them). The columns' codes are the rows of
+    one ``(keys, n)`` array."""
     n = len(rows)
     kc, key_names = factorize_strings(keys)
     vc, distinct = factorize_strings(vals)
     row = np.repeat(np.arange(n), np.fromiter(map(len, rows), np.int64, n))
-    order = np.argsort(kc, kind="stable")  # per key, its rows in row order
-    bounds = np.searchsorted(kc[order], np.arange(len(key_names) + 1))
-    cols: dict[str, LabelColumn] = {}
-    for g, k in enumerate(key_names):
-        at = order[bounds[g] : bounds[g + 1]]
-        u, first, inv = np.unique(vc[at], return_index=True, return_inverse=True)
-        by_first = np.argsort(first)
-        rank = np.empty(len(u), dtype=np.int32)
-        rank[by_first] = np.arange(len(u), dtype=np.int32)
-        sub = rank[inv.reshape(-1)]
-        cats: list[Any] = [distinct[c] for c in u[by_first].tolist()]
-        if len(at) == n:
-            codes = sub
-        else:
-            codes = np.full(n, -1, dtype=np.int32)
-            codes[row[at]] = sub
-        cols[k] = CodedColumn(codes, cats)
-    return cols
+    # each distinct (key, value) pair, its first entry; ranked per key by that entry
+    pair, first, inv = np.unique(
+        kc * max(len(distinct), 1) + vc, return_index=True, return_inverse=True
+    )
+    pkey = kc[first]
+    by_first = np.lexsort((first, pkey))
+    kstart = np.searchsorted(pkey[by_first], np.arange(len(key_names) + 1))
+    rank = np.empty(len(pair), dtype=np.int32)
+    rank[by_first] = np.arange(len(pair)) - np.repeat(kstart[:-1], np.diff(kstart))
+    codes = np.full((len(key_names), n), -1, dtype=np.int32)
+    codes[kc, row] = rank[inv.reshape(-1)]
+    cats_all: list[Any] = [distinct[c] for c in vc[first[by_first]].tolist()]
+    return {
+        k: CodedColumn(codes[g], cats_all[kstart[g] : kstart[g + 1]])
+        for g, k in enumerate(key_names)
+    }
 
 
 def take_columns(
