@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import pgcad
 from pgcad import F, ShapeList, ShapeType
@@ -74,3 +77,29 @@ def test_street_context_on_walls(model):
     assert front.first.labels.get("StreetDistance") == pytest.approx(6.0)
     assert front.first.labels.get("StreetName") == "Main Street"
     assert len(walls.labeled(Street="Back")) == 1 and len(walls.labeled(Street="Side")) == 2
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.lists(st.tuples(*[st.integers(-20, 20)] * 2, *[st.integers(0, 6)] * 2), max_size=60),
+    st.lists(st.tuples(*[st.integers(-20, 20)] * 2, *[st.integers(0, 6)] * 2), max_size=60),
+)
+def test_box_pairs_are_the_pairs_of_an_strtree(qs, ts) -> None:  # type: ignore[no-untyped-def]
+    """The box pairs of the Rust grid are the pairs an STRtree of the same envelopes
+    gives (touching and zero-width boxes included), sorted by query then tree box."""
+    from pgcad.spatial import box_pairs
+
+    def boxes(rows):  # type: ignore[no-untyped-def]
+        b = np.array([(x, y, x + w, y + h) for x, y, w, h in rows], float).reshape(-1, 4)
+        return b / 4.0
+
+    q, t = boxes(qs), boxes(ts)
+    i, j = box_pairs(q, t)
+    if len(t) and len(q):
+        tree = shapely.STRtree([shapely.LineString([b[:2], b[2:]]) for b in t])
+        wi, wj = tree.query(shapely.box(q[:, 0], q[:, 1], q[:, 2], q[:, 3]))
+        order = np.lexsort((wj, wi))
+        wi, wj = wi[order], wj[order]
+    else:
+        wi = wj = np.zeros(0, np.int64)
+    assert i.tolist() == wi.tolist() and j.tolist() == wj.tolist()

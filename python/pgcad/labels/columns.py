@@ -509,10 +509,10 @@ def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, LabelColumn]:
                         [None if x is None else normalize_value(x, k) for x in col]
                     )
             return out
-    keys = list(itertools.chain.from_iterable(rows))
+    all_keys: list[str] = list(itertools.chain.from_iterable(rows))
     vals = list(itertools.chain.from_iterable(map(operator.methodcaller("values"), rows)))
     if vals and set(map(type, vals)) == {str}:
-        return _string_columns(rows, keys, vals)
+        return _string_columns(rows, all_keys, vals)
     where: dict[str, tuple[list[int], list[Any]]] = {}
     for i, r in enumerate(rows):
         for k, v in r.items():
