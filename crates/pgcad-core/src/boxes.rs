@@ -31,7 +31,12 @@ pub fn box_pairs(query: &[f64], tree: &[f64]) -> Result<(Vec<i64>, Vec<i64>)> {
     let grid = BoxGrid::new(tree);
     let mut hits: Vec<i64> = Vec::new();
     for i in 0..m {
-        let q = [query[4 * i], query[4 * i + 1], query[4 * i + 2], query[4 * i + 3]];
+        let q = [
+            query[4 * i],
+            query[4 * i + 1],
+            query[4 * i + 2],
+            query[4 * i + 3],
+        ];
         hits.clear();
         let (cx0, cx1, cy0, cy1) = grid.span(&q);
         for cy in cy0..=cy1 {
@@ -152,12 +157,16 @@ impl BoxGrid {
 
     /// The column of `x`, clamped to the grid (monotone in `x`).
     fn cell_x(&self, x: f64) -> usize {
-        ((x - self.x0) / self.h).floor().clamp(0.0, (self.nx - 1) as f64) as usize
+        ((x - self.x0) / self.h)
+            .floor()
+            .clamp(0.0, (self.nx - 1) as f64) as usize
     }
 
     /// The row of `y`, clamped to the grid (monotone in `y`).
     fn cell_y(&self, y: f64) -> usize {
-        ((y - self.y0) / self.h).floor().clamp(0.0, (self.ny - 1) as f64) as usize
+        ((y - self.y0) / self.h)
+            .floor()
+            .clamp(0.0, (self.ny - 1) as f64) as usize
     }
 
     /// The cells a box overlaps: `(first column, last column, first row, last row)`.
@@ -192,7 +201,9 @@ mod tests {
     fn boxes(n: usize, seed: u64) -> Vec<f64> {
         let mut s = seed;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut out = Vec::with_capacity(4 * n);

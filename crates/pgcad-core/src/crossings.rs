@@ -28,7 +28,12 @@ use crate::validate;
 /// runs past the end of `q`.
 pub fn small_ring_crossings(q: &[f64], starts: &[i64], lengths: &[i64]) -> Result<Vec<i64>> {
     let c = validate::tuples("q", q.len(), 2)?;
-    validate::length("lengths", lengths.len(), starts.len(), "one per ring, as starts")?;
+    validate::length(
+        "lengths",
+        lengths.len(),
+        starts.len(),
+        "one per ring, as starts",
+    )?;
     validate::finite("q", q)?;
     if let Some(r) = lengths.iter().position(|&m| m < 0) {
         return Err(CoreError::invalid(
@@ -117,9 +122,19 @@ mod tests {
     #[test]
     fn convex_and_simple_rings_pass() {
         let sq = flat(&[(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)]);
-        let ell = flat(&[(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (1.0, 1.0), (1.0, 4.0), (0.0, 4.0)]);
+        let ell = flat(&[
+            (0.0, 0.0),
+            (4.0, 0.0),
+            (4.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 4.0),
+            (0.0, 4.0),
+        ]);
         let q = [sq, ell].concat();
-        assert_eq!(small_ring_crossings(&q, &[0, 4], &[4, 6]).unwrap(), vec![-1, -1]);
+        assert_eq!(
+            small_ring_crossings(&q, &[0, 4], &[4, 6]).unwrap(),
+            vec![-1, -1]
+        );
     }
 
     #[test]
