@@ -34,3 +34,24 @@ def test_cycles_made_inside_are_still_collected() -> None:
             del a, b
         alive = sum(isinstance(o, Node) for o in gc.get_objects())
     assert alive < 25_000
+
+
+def test_phases_overlapping_in_threads_restore_once_all_end() -> None:
+    import threading
+
+    before = gc.get_threshold()
+    inside, leave = threading.Event(), threading.Event()
+
+    def task() -> None:
+        with bulk_phase():
+            inside.set()
+            leave.wait(10)
+
+    t = threading.Thread(target=task)
+    with bulk_phase():
+        t.start()
+        inside.wait(10)
+    assert gc.get_threshold() == BULK_THRESHOLDS  # the thread's phase still runs
+    leave.set()
+    t.join(10)
+    assert gc.get_threshold() == before

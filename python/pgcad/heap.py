@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import threading
 from collections.abc import Iterator
 
 __all__ = ["BULK_THRESHOLDS", "bulk_phase"]
@@ -28,15 +29,18 @@ __all__ = ["BULK_THRESHOLDS", "bulk_phase"]
 #: The collector's thresholds inside :func:`bulk_phase` (generation 0, 1, 2).
 BULK_THRESHOLDS = (10000, 20, 20)
 
-_depth = 0
+_lock = threading.Lock()
+_depth = 0  # phases running (in any thread)
+_saved: tuple[int, int, int] = (700, 10, 10)
 
 
 @contextlib.contextmanager
 def bulk_phase() -> Iterator[None]:
     """Run the body with fewer cyclic garbage collections (see the module docstring).
 
-    Nested uses are one phase (the outermost one restores the collector). Not
-    thread-safe across threads entering and leaving at once (the collector is global).
+    Phases may nest and overlap in several threads (e.g. the tasks of a multi-threaded
+    Dask worker): the collector's thresholds are set when the first phase starts and
+    restored when the last one ends.
 
     Examples
     --------
@@ -48,19 +52,16 @@ def bulk_phase() -> Iterator[None]:
     >>> gc.get_threshold() == before
     True
     """
-    global _depth
-    if _depth:
+    global _depth, _saved
+    with _lock:
+        if _depth == 0:
+            _saved = gc.get_threshold()
+            gc.set_threshold(*BULK_THRESHOLDS)
         _depth += 1
-        try:
-            yield
-        finally:
-            _depth -= 1
-        return
-    saved = gc.get_threshold()
-    gc.set_threshold(*BULK_THRESHOLDS)
-    _depth = 1
     try:
         yield
     finally:
-        _depth = 0
-        gc.set_threshold(*saved)
+        with _lock:
+            _depth -= 1
+            if _depth == 0:
+                gc.set_threshold(*_saved)
