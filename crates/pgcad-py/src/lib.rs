@@ -9,7 +9,9 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+mod boxes;
 mod convert;
+mod crossings;
 mod csr;
 mod osm;
 mod rings;
@@ -246,6 +248,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(face_planes, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_ring, m)?)?;
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
+    boxes::register(m)?;
+    crossings::register(m)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
