@@ -10,7 +10,8 @@ them into the labels the CityJSON writer plans objects with:
   ``LandUse`` for blocks. ``CityObjectId``: ``Source:Id`` (``osm:way/123``).
 * ``CityObjectParent`` of a part: the building (in the selection, else the outline face
   the recipe replaced by its parts, else none: the part is written as a ``Building``)
-  whose footprint holds the part's footprint.
+  whose footprint holds the part's footprint. Inserted assets (``Asset``: the LoD3
+  recipe's window frames) are ``BuildingInstallation`` children of their ``BuildingId``.
 * Attributes: the source's tags plus the CityJSON attributes ``measuredHeight``,
   ``roofType`` and ``storeysAboveGround``; pgcad's working labels are left out.
 """
@@ -32,7 +33,7 @@ INTERNAL_KEYS = frozenset(
     {"Operation", "Location", "Projection", "RoofKind", "RoofFallback", "RoofStatus",
      "RoofPart", "HasParts", "PartCoverage", "BlockSource", "Kind", "Source", "Id",
      "BuildingId", "WallHeight", "RoofHeight", "RoofShape", "MinHeight", "RoadWidth",
-     "RoadLevel", "SemanticType", "Triangulated", "Layer"}
+     "RoadLevel", "SemanticType", "Triangulated", "Layer", "InsertFace"}
 )  # fmt: skip
 
 _ROAD_KINDS = {"Road", "RoadCenterline", "Street"}
@@ -145,7 +146,31 @@ def city_labels(
     part_rows = [i for i, lab in enumerate(out) if lab.get("CityObjectType") == "BuildingPart"]
     if part_rows:
         _link_parts(shapes, out, part_rows, parents)
+    _link_installations(labs, out)
     return out, parents
+
+
+def _link_installations(labs: list[dict[str, Any]], out: list[dict[str, Any]]) -> None:
+    """Inserted assets (an ``Asset`` label: window frames, doors, balconies) of a building
+    in the selection (``BuildingId``) become its ``BuildingInstallation`` children at
+    LoD 3, not objects of their own."""
+    rows = [i for i, lab in enumerate(labs) if lab.get("Asset") is not None
+            and lab.get("BuildingId") is not None and "CityObjectType" not in out[i]]  # fmt: skip
+    if not rows:
+        return
+    building: dict[str, str] = {}  # BuildingId -> the id of its building object
+    for lab, new in zip(labs, out, strict=True):
+        bid, oid = lab.get("BuildingId", lab.get("Id")), new.get("CityObjectId")
+        if bid is None:
+            continue
+        if new.get("CityObjectType") == "Building" and oid is not None:
+            building[str(bid)] = str(oid)
+        elif new.get("CityObjectType") == "BuildingPart" and "CityObjectParent" in new:
+            building.setdefault(str(bid), str(new["CityObjectParent"]))
+    for i in rows:
+        parent = building.get(str(labs[i]["BuildingId"]))
+        if parent is not None:
+            out[i].update(CityObjectType="BuildingInstallation", CityObjectParent=parent, lod="3")
 
 
 def _footprints(shapes: ShapeList) -> Any:

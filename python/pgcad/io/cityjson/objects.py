@@ -168,6 +168,11 @@ def plan_objects(
     for (how, g), ks in groups.items():
         if how == "own":
             t, i, lab = items[ks[0]]
+            otype, parent_id = str(lab.get("CityObjectType") or ""), lab.get("CityObjectParent")
+            if otype in PART_OF and parent_id is not None:  # e.g. an installation
+                parent = parent_of(str(parent_id), otype)
+                add_part(parent, _flatten_members(m, t, i), lab, len(parent.children) + 1)
+                continue
             o = new(
                 str(lab.get(id_key) or f"pgcad_{ks[0]}"),
                 str(lab.get("CityObjectType") or object_type),

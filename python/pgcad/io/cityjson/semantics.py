@@ -59,7 +59,8 @@ NO_MULTISOLID = NO_SOLID | {"Building", "BuildingPart", "BuildingRoom", "Buildin
                               "Bridge", "BridgePart", "BridgeRoom", "WaterBody"}  # fmt: skip
 
 
-PART_OF = {"BuildingPart": "Building", "BridgePart": "Bridge", "TunnelPart": "Tunnel"}
+PART_OF = {"BuildingPart": "Building", "BuildingInstallation": "Building",
+           "BridgePart": "Bridge", "TunnelPart": "Tunnel"}  # fmt: skip
 
 
 def surface_semantics(faces: ShapeList) -> tuple[list[str | None], NDArray[np.bool_]]:
