@@ -130,6 +130,14 @@ def test_cityjson_lod3_semantics_and_cjval(demo):
             for sfc in g.get("semantics", {}).get("surfaces", []):
                 types.add(sfc["type"])
     assert {"WallSurface", "RoofSurface", "GroundSurface", "Window", "Door"} <= types
+    # the window frames are installations of their building, not buildings of their own
+    objs = d["CityObjects"]
+    frames = [o for o in objs.values() if o.get("attributes", {}).get("Asset") == "WindowFrame"]
+    assert frames and all(o["type"] == "BuildingInstallation" for o in frames)
+    for o in frames:
+        parent = objs[o["parents"][0]]
+        assert parent["type"] == "Building" and any(o is objs[c] for c in parent["children"])
+        assert [g["lod"] for g in o["geometry"]] == ["3"]
     if CJVAL is None:
         pytest.skip("cjval not installed (cargo install cjval --features build-binary)")
     verdict = subprocess.run([CJVAL, "-s", str(out)], capture_output=True, text=True,
