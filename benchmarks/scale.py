@@ -121,7 +121,8 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
                 res = run(path, out / "tiles", tile_size=tile_size, suffix=suffix,
                           workers=workers, cache_dir=out / "cache")  # fmt: skip
                 buildings = res.buildings
-                extra = {"tiles": len(res.jobs), "failed": len(res.failed),
+                failed = [f"{r['name']}: {r['error']}" for r in res.failed]
+                extra = {"tiles": len(res.jobs), "failed": len(failed), "errors": failed[:5],
                          "prepass": (res.cache or {}).get("seconds", 0.0)}  # fmt: skip
             dt = time.perf_counter() - t
     finally:
@@ -190,8 +191,10 @@ def main() -> None:
             used = max(int(how), 1) if how.isdigit() else 1
             b, dt, cpu = rs[0]["buildings"], _median(rs, "seconds"), _median(rs, "cpu")
             r = rs[0]
-            tiles = (f", {r['tiles']} tiles, pre-pass {_median(rs, 'prepass'):.1f} s"
-                     if "tiles" in r else "")  # fmt: skip
+            tiles = (f", {r['tiles']} tiles ({r['failed']} failed), pre-pass "
+                     f"{_median(rs, 'prepass'):.1f} s" if "tiles" in r else "")  # fmt: skip
+            for e in r.get("errors", []):
+                print(f"  failed tile {e}")
             print(
                 f"  {how:>6}: {dt:7.1f} s, {b:,} buildings, {dt / b * 1e3:.2f} ms/building, "
                 f"CPU {cpu / b * 1e3:.2f} ms/building, {b / dt / used:,.0f} buildings/s/core, "

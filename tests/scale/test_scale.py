@@ -284,6 +284,13 @@ def test_tile_pairs_are_every_meeting_pair(nf, nt, fsize, tsize, grid, seed):
     assert fi.tolist() == ef[order].tolist() and ti.tolist() == et[order].tolist()
 
 
+def test_a_tile_with_no_features_stores_and_loads(tmp_path):
+    x = take_features(read_extract(DEMO, coded=True), [])
+    save_extract(tmp_path / "empty.npz", x)
+    y = load_extract(tmp_path / "empty.npz")
+    assert len(y["id"]) == 0 and y["keys"] == [] and y["tag_offsets"].tolist() == [0]
+
+
 def test_coded_extracts_read_and_store_as_decoded_ones(tmp_path):
     x, c = read_extract(DEMO), read_extract(DEMO, coded=True)
     assert "keys" not in c and c["key_codes"].dtype == np.uint32

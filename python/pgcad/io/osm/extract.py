@@ -271,7 +271,7 @@ def _pack_strings(strings: list[str]) -> tuple[NDArray[np.uint8], NDArray[np.int
 def _unpack_strings(blob: NDArray[np.uint8], lens: NDArray[np.int64]) -> list[str]:
     text = blob.tobytes().decode("utf-8", "surrogatepass")
     ends = np.cumsum(lens).tolist()
-    starts = [0, *ends[:-1]]
+    starts = [0, *ends[:-1]] if ends else []  # (a tile with no features has no strings)
     return [text[a:b] for a, b in zip(starts, ends, strict=True)]
 
 
