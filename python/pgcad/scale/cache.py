@@ -32,9 +32,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather
 from pgcad.io.osm.extract import feature_bounds, save_extract, take_features
 from pgcad.scale.tiles import TileJob, lonlat_bounds
+from pgcad.spatial import box_pairs
 
 __all__ = ["CACHE_VERSION", "build_cache", "cache_folder", "is_cached_input", "tile_pairs"]
 
@@ -42,7 +42,7 @@ __all__ = ["CACHE_VERSION", "build_cache", "cache_folder", "is_cached_input", "t
 CACHE_VERSION = 1
 
 #: Feature boxes tested against the tiles at a time (bounds the temporaries).
-_QUERY_CHUNK = 1 << 16
+_QUERY_CHUNK = 1 << 18
 
 
 def is_cached_input(path: str | os.PathLike[str]) -> bool:
@@ -104,33 +104,14 @@ def cache_folder(jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | No
     return base / f"{inp.name}.{_key(jobs)}"
 
 
-def _cells(v: NDArray[np.float64], lo: float, size: float, n: int) -> NDArray[np.int64]:
-    """The bucket of each coordinate ``v`` on a grid of ``n`` buckets of ``size`` from
-    ``lo`` (clipped to the grid)."""
-    return np.clip(np.floor((v - lo) / size), 0, n - 1).astype(np.int64)
-
-
-def _expand(lo: NDArray[np.int64], hi: NDArray[np.int64]) -> tuple[NDArray[np.int64], ...]:
-    """For boxes of buckets ``lo = (x0, y0)``, ``hi = (x1, y1)`` (``(k, 2)``, inclusive):
-    each box's index and each of its buckets' ``(x, y)``, box by box."""
-    w = hi[:, 0] - lo[:, 0] + 1
-    n = w * (hi[:, 1] - lo[:, 1] + 1)
-    box = np.repeat(np.arange(len(n)), n)
-    local = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
-    return box, lo[box, 0] + local % w[box], lo[box, 1] + local // w[box]
-
-
 def tile_pairs(
     bounds: NDArray[np.float64], boxes: NDArray[np.float64]
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Pairs ``(feature, tile)`` of feature boxes meeting tile boxes (touching counts, as
     in a bbox read); features with NaN boxes (no location) meet none.
 
-    The tiles are hashed into a grid of buckets of about one tile each; a feature is
-    tested against the tiles of the buckets its box covers, a pair kept in the one bucket
-    that holds the lower corner of the two boxes' intersection. Plain arrays, a bounded
-    chunk of features at a time: a country's millions of features cost no geometry
-    objects.
+    The Rust core's uniform grid (:func:`pgcad.spatial.box_pairs`), a bounded chunk of
+    features at a time: a country's millions of features cost no geometry objects.
 
     Parameters
     ----------
@@ -153,46 +134,15 @@ def tile_pairs(
     """
     bounds = np.asarray(bounds, dtype=np.float64).reshape(-1, 4)
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
-    empty = np.zeros(0, np.int64)
     ok = np.flatnonzero(np.isfinite(bounds).all(axis=1))
     if len(ok) == 0 or len(boxes) == 0:
-        return empty, empty.copy()
-    lo, hi = boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)
-    size = np.maximum(np.median(boxes[:, 2:] - boxes[:, :2], axis=0), (hi - lo) / 4096 + 1e-12)
-    n = np.ceil((hi - lo) / size).astype(np.int64) + 1
-
-    def cells(b: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        c0 = np.column_stack([_cells(b[:, k], lo[k], size[k], n[k]) for k in (0, 1)])
-        c1 = np.column_stack([_cells(b[:, k + 2], lo[k], size[k], n[k]) for k in (0, 1)])
-        return c0, c1
-
-    tile, bx, by = _expand(*cells(boxes))
-    bucket = by * n[0] + bx
-    order = np.argsort(bucket, kind="stable")
-    tiles_of = tile[order].astype(np.int64)
-    offsets = np.searchsorted(bucket[order], np.arange(int(n[0] * n[1]) + 1)).astype(np.int64)
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
     fis, tis = [], []
     for a in range(0, len(ok), _QUERY_CHUNK):
         rows = ok[a : a + _QUERY_CHUNK]
-        fb = bounds[rows]
-        inside = ~(
-            (fb[:, 2] < lo[0]) | (fb[:, 0] > hi[0]) | (fb[:, 3] < lo[1]) | (fb[:, 1] > hi[1])
-        )
-        rows, fb = rows[inside], fb[inside]
-        f, cx, cy = _expand(*cells(fb))
-        t, owner = csr_gather(offsets, tiles_of, cy * n[0] + cx)
-        f, cx, cy = f[owner], cx[owner], cy[owner]
-        b, q = fb[f], boxes[t]
-        meet = ~(
-            (b[:, 2] < q[:, 0]) | (b[:, 0] > q[:, 2]) | (b[:, 3] < q[:, 1]) | (b[:, 1] > q[:, 3])
-        )
-        corner = np.maximum(b[:, :2], q[:, :2])
-        home = (_cells(corner[:, 0], lo[0], size[0], n[0]) == cx) & (
-            _cells(corner[:, 1], lo[1], size[1], n[1]) == cy
-        )
-        keep = meet & home
-        fis.append(rows[f[keep]])
-        tis.append(t[keep])
+        f, t = box_pairs(bounds[rows], boxes)
+        fis.append(rows[f])
+        tis.append(t)
     fi, ti = np.concatenate(fis), np.concatenate(tis)
     order = np.lexsort((fi, ti))
     return fi[order].astype(np.int64), ti[order].astype(np.int64)
