@@ -1,4 +1,5 @@
-"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`).
+"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), and the
+allocator's free memory given back to the system (:func:`release_free_memory`).
 
 A city run allocates millions of container objects that live until the run ends (tag
 dicts, label categories, shapely geometries' wrappers, lists of ids). CPython's
@@ -20,11 +21,14 @@ output of the code run inside does not change; only when collections happen.
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
+import functools
 import gc
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
-__all__ = ["BULK_THRESHOLDS", "bulk_phase"]
+__all__ = ["BULK_THRESHOLDS", "bulk_phase", "release_free_memory"]
 
 #: The collector's thresholds inside :func:`bulk_phase` (generation 0, 1, 2).
 BULK_THRESHOLDS = (10000, 20, 20)
@@ -65,3 +69,38 @@ def bulk_phase() -> Iterator[None]:
             _depth -= 1
             if _depth == 0:
                 gc.set_threshold(*_saved)
+
+
+@functools.cache
+def _malloc_trim() -> Callable[[int], int] | None:
+    name = ctypes.util.find_library("c")
+    try:
+        trim = ctypes.CDLL(name).malloc_trim if name else None
+    except (OSError, AttributeError):  # not glibc (musl, macOS): nothing to trim
+        return None
+    return trim  # type: ignore[no-any-return]
+
+
+def release_free_memory() -> bool:
+    """Give the C allocator's free memory back to the system (glibc's ``malloc_trim``).
+
+    After a phase that allocated and freed many small objects (the tile cache's pre-pass
+    over a whole PBF file: about 1 GB at 10^6 buildings), glibc keeps the freed pages in
+    its arenas, resident, though nothing uses them; a process that goes on for long
+    (the client of a tiled run) would hold them to its end.
+
+    Returns
+    -------
+    bool
+        Whether the allocator has the call (False where glibc is not the allocator).
+
+    Examples
+    --------
+    >>> release_free_memory() in (True, False)
+    True
+    """
+    trim = _malloc_trim()
+    if trim is None:
+        return False
+    trim(0)
+    return True

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad.heap import release_free_memory
 from pgcad.io.osm.extract import feature_bounds, save_extract, take_features
 from pgcad.scale.tiles import TileJob, lonlat_bounds
 from pgcad.spatial import box_pairs
@@ -231,4 +232,6 @@ def build_cache(
                 raise
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        del x, table, bounds, fi, ti
+        release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
