@@ -45,6 +45,19 @@ fn advise_huge(addr: usize, bytes: usize) {
 #[cfg(not(target_os = "linux"))]
 fn advise_huge(_addr: usize, _bytes: usize) {}
 
+/// Give the allocator's free memory back to the system (glibc's `malloc_trim`): a reader
+/// that frees many small blocks while it grows a few large outputs would otherwise keep
+/// the freed blocks' pages resident, as the allocator cannot reuse them for the outputs.
+/// A no-op where glibc is not the allocator.
+pub fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free heap pages to the kernel; it touches no live
+    // allocation.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,18 +71,5 @@ mod tests {
         let big = filled(1 << 20, 0.5f64);
         assert!(big.iter().all(|&x| x == 0.5));
         assert!(filled::<u8>(0, 1).is_empty());
-    }
-}
-
-/// Give the allocator's free memory back to the system (glibc's `malloc_trim`): a reader
-/// that frees many small blocks while it grows a few large outputs would otherwise keep
-/// the freed blocks' pages resident, as the allocator cannot reuse them for the outputs.
-/// A no-op where glibc is not the allocator.
-pub fn release_free_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: malloc_trim only returns free heap pages to the kernel; it touches no live
-    // allocation.
-    unsafe {
-        libc::malloc_trim(0);
     }
 }
