@@ -80,19 +80,32 @@ fn check_boxes(arg: &'static str, b: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Boxes bucketed by the square cells they overlap (CSR).
-struct BoxGrid {
-    x0: f64,
-    y0: f64,
-    h: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<usize>,
-    items: Vec<u32>,
+/// Boxes bucketed by the square cells they overlap (CSR). Also the grid of
+/// [`crate::spatial`]'s nearest-segment search (over the segments' boxes).
+pub(crate) struct BoxGrid {
+    pub(crate) x0: f64,
+    pub(crate) y0: f64,
+    pub(crate) h: f64,
+    pub(crate) nx: usize,
+    pub(crate) ny: usize,
+    /// The boxes of cell `c` are `items[start[c]..start[c + 1]]`.
+    pub(crate) start: Vec<usize>,
+    pub(crate) items: Vec<u32>,
 }
 
 impl BoxGrid {
+    /// The grid of the boxes `tree` (`4 n` values, `n > 0`), cells about the size of a box.
     fn new(tree: &[f64]) -> BoxGrid {
+        let size: f64 = tree
+            .chunks_exact(4)
+            .map(|t| (t[2] - t[0]).max(t[3] - t[1]))
+            .sum();
+        BoxGrid::with_size(tree, size / (tree.len() / 4) as f64)
+    }
+
+    /// The grid of the boxes `tree` (`4 n` values, `n > 0`) with cells about `size` wide,
+    /// and not many more cells than boxes, at most 2048 a side.
+    pub(crate) fn with_size(tree: &[f64], size: f64) -> BoxGrid {
         let n = tree.len() / 4;
         let (mut x0, mut y0, mut x1, mut y1) = (
             f64::INFINITY,
@@ -100,21 +113,15 @@ impl BoxGrid {
             f64::NEG_INFINITY,
             f64::NEG_INFINITY,
         );
-        let mut size = 0.0;
         for t in tree.chunks_exact(4) {
             x0 = x0.min(t[0]);
             y0 = y0.min(t[1]);
             x1 = x1.max(t[2]);
             y1 = y1.max(t[3]);
-            size += (t[2] - t[0]).max(t[3] - t[1]);
         }
-        // cells about the size of a box, not many more cells than boxes, at most 2048 a side
         let extent = (x1 - x0).max(y1 - y0).max(1e-9);
         let by_count = ((x1 - x0).max(1e-9) * (y1 - y0).max(1e-9) / n as f64).sqrt();
-        let h = (size / n as f64)
-            .max(by_count)
-            .max(extent / 2048.0)
-            .max(1e-9);
+        let h = size.max(by_count).max(extent / 2048.0).max(1e-9);
         let nx = ((x1 - x0) / h) as usize + 1;
         let ny = ((y1 - y0) / h) as usize + 1;
         let mut grid = BoxGrid {
@@ -156,14 +163,14 @@ impl BoxGrid {
     }
 
     /// The column of `x`, clamped to the grid (monotone in `x`).
-    fn cell_x(&self, x: f64) -> usize {
+    pub(crate) fn cell_x(&self, x: f64) -> usize {
         ((x - self.x0) / self.h)
             .floor()
             .clamp(0.0, (self.nx - 1) as f64) as usize
     }
 
     /// The row of `y`, clamped to the grid (monotone in `y`).
-    fn cell_y(&self, y: f64) -> usize {
+    pub(crate) fn cell_y(&self, y: f64) -> usize {
         ((y - self.y0) / self.h)
             .floor()
             .clamp(0.0, (self.ny - 1) as f64) as usize

@@ -7,6 +7,7 @@
 //! one counting pass, it answers a query from the few cells around the point (rstar's
 //! R-tree took ten times as long to build for the same answers on a city's roads).
 
+use crate::boxes::BoxGrid;
 use crate::error::{CoreError, Result};
 use crate::validate;
 
@@ -89,88 +90,27 @@ fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
     (ex * ex + ey * ey, c)
 }
 
-/// Segments bucketed by the square cells their bounding boxes overlap (CSR).
-struct Grid {
-    x0: f64,
-    y0: f64,
-    h: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<usize>,
-    items: Vec<u32>,
-}
+/// Segments bucketed by the square cells their bounding boxes overlap: the box grid of
+/// [`crate::boxes`] over the segments' boxes.
+struct Grid(BoxGrid);
 
 impl Grid {
     fn new(a: &[f64], b: &[f64]) -> Grid {
         let m = a.len() / 2;
-        let (mut x0, mut y0, mut x1, mut y1) = (
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        );
+        let mut boxes = Vec::with_capacity(4 * m);
         let mut total_len = 0.0;
         for i in 0..m {
             let (p, q) = ([a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
-            x0 = x0.min(p[0]).min(q[0]);
-            y0 = y0.min(p[1]).min(q[1]);
-            x1 = x1.max(p[0]).max(q[0]);
-            y1 = y1.max(p[1]).max(q[1]);
+            boxes.extend([
+                p[0].min(q[0]),
+                p[1].min(q[1]),
+                p[0].max(q[0]),
+                p[1].max(q[1]),
+            ]);
             total_len += (q[0] - p[0]).abs() + (q[1] - p[1]).abs();
         }
-        // cells about the size of a segment, and not many more cells than segments
-        let extent = (x1 - x0).max(y1 - y0).max(1e-9);
-        let by_count = ((x1 - x0).max(1e-9) * (y1 - y0).max(1e-9) / m as f64).sqrt();
-        let h = (total_len / m as f64)
-            .max(by_count)
-            .max(extent / 2048.0)
-            .max(1e-9);
-        let nx = ((x1 - x0) / h) as usize + 1;
-        let ny = ((y1 - y0) / h) as usize + 1;
-        let cell = |v: f64, o: f64, k: usize| (((v - o) / h) as usize).min(k - 1);
-        let span = |i: usize| {
-            let (p, q) = ([a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
-            (
-                cell(p[0].min(q[0]), x0, nx),
-                cell(p[0].max(q[0]), x0, nx),
-                cell(p[1].min(q[1]), y0, ny),
-                cell(p[1].max(q[1]), y0, ny),
-            )
-        };
-        let mut count = vec![0usize; nx * ny + 1];
-        for i in 0..m {
-            let (cx0, cx1, cy0, cy1) = span(i);
-            for cy in cy0..=cy1 {
-                for cx in cx0..=cx1 {
-                    count[cy * nx + cx + 1] += 1;
-                }
-            }
-        }
-        for c in 1..count.len() {
-            count[c] += count[c - 1];
-        }
-        let start = count.clone();
-        let mut fill = count;
-        let mut items = vec![0u32; start[nx * ny]];
-        for i in 0..m {
-            let (cx0, cx1, cy0, cy1) = span(i);
-            for cy in cy0..=cy1 {
-                for cx in cx0..=cx1 {
-                    let c = cy * nx + cx;
-                    items[fill[c]] = i as u32;
-                    fill[c] += 1;
-                }
-            }
-        }
-        Grid {
-            x0,
-            y0,
-            h,
-            nx,
-            ny,
-            start,
-            items,
-        }
+        // cells about the size of a segment
+        Grid(BoxGrid::with_size(&boxes, total_len / m as f64))
     }
 
     /// The nearest segment to `p` within `max_d`: rings of cells around the point's cell,
@@ -182,11 +122,11 @@ impl Grid {
         p: [f64; 2],
         max_d: f64,
     ) -> Option<(usize, f64, [f64; 2])> {
-        let fx = (p[0] - self.x0) / self.h;
-        let fy = (p[1] - self.y0) / self.h;
-        let cx = fx.floor().clamp(0.0, (self.nx - 1) as f64) as i64;
-        let cy = fy.floor().clamp(0.0, (self.ny - 1) as f64) as i64;
-        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let fx = (p[0] - self.0.x0) / self.0.h;
+        let fy = (p[1] - self.0.y0) / self.0.h;
+        let cx = fx.floor().clamp(0.0, (self.0.nx - 1) as f64) as i64;
+        let cy = fy.floor().clamp(0.0, (self.0.ny - 1) as f64) as i64;
+        let (nx, ny) = (self.0.nx as i64, self.0.ny as i64);
         let mut best: Option<(usize, f64, [f64; 2])> = None;
         let max2 = max_d * max_d;
         for r in 0i64.. {
@@ -200,7 +140,7 @@ impl Grid {
                 while x <= hx.min(nx - 1) {
                     if on_edge_row || x == lx || x == hx {
                         let c = (y * nx + x) as usize;
-                        for &i in &self.items[self.start[c]..self.start[c + 1]] {
+                        for &i in &self.0.items[self.0.start[c]..self.0.start[c + 1]] {
                             let i = i as usize;
                             let (d2, q) =
                                 to_segment(p, [a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
@@ -223,7 +163,7 @@ impl Grid {
                 .min(hx as f64 + 1.0 - fx)
                 .min(fy - ly as f64)
                 .min(hy as f64 + 1.0 - fy)
-                * self.h;
+                * self.0.h;
             if gap > max_d || best.is_some_and(|(_, d2, _)| d2.sqrt() <= gap) {
                 break;
             }
