@@ -256,21 +256,25 @@ enum PartIndex {
 }
 
 impl PartIndex {
-    fn new<T>(blocks: &[T], ids: impl Fn(&T) -> &[i64]) -> Self {
+    /// `(first id, last id, block)` of each block when every block's ids strictly
+    /// increase and so do the blocks' runs; None otherwise.
+    fn runs<T>(blocks: &[T], ids: impl Fn(&T) -> &[i64]) -> Option<Vec<(i64, i64, u32)>> {
         let mut runs: Vec<(i64, i64, u32)> = Vec::new();
-        let mut sorted = true;
         for (p, block) in blocks.iter().enumerate() {
             let v = ids(block);
             let (Some(&a), Some(&b)) = (v.first(), v.last()) else {
                 continue;
             };
             if !v.windows(2).all(|w| w[0] < w[1]) || runs.last().is_some_and(|r| r.1 >= a) {
-                sorted = false;
-                break;
+                return None;
             }
             runs.push((a, b, u32::try_from(p).expect("blocks")));
         }
-        if sorted {
+        Some(runs)
+    }
+
+    fn new<T>(blocks: &[T], ids: impl Fn(&T) -> &[i64]) -> Self {
+        if let Some(runs) = Self::runs(blocks, &ids) {
             return Self::Runs(runs);
         }
         let mut table: Vec<(i64, u32, u32)> = Vec::new();
@@ -369,7 +373,7 @@ fn read_blocks(path: &str, wanted: &HashSet<&str>, texts: &mut Interner) -> Resu
             p.texts.strings = Vec::new();
             parts.push(p);
         }
-        buffers::release_free_memory(); // the batch's blobs and decoding scratch
+        let _ = buffers::release_free_memory(); // the batch's blobs and decoding scratch
     }
     Ok(parts)
 }
@@ -405,9 +409,9 @@ impl Nodes {
                 locs: std::mem::take(&mut p.node_locs),
             })
             .collect();
-        match PartIndex::new(&blocks, node_ids) {
-            index @ PartIndex::Runs(_) => Self::Blocks(blocks, index),
-            PartIndex::Table(_) => {
+        match PartIndex::runs(&blocks, node_ids) {
+            Some(runs) => Self::Blocks(blocks, PartIndex::Runs(runs)),
+            None => {
                 let mut nodes: Vec<(i64, i32, i32)> = blocks
                     .into_iter()
                     .flat_map(|b| b.ids.into_iter().zip(b.locs))
@@ -441,8 +445,11 @@ impl Nodes {
                 (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
             }
         }
-        let deg = |v: i32| f64::from(v) / 1e7;
-        x0 <= x1 && (deg(x1) < q[0] || deg(x0) > q[2] || deg(y1) < q[1] || deg(y0) > q[3])
+        x0 <= x1
+            && (degrees(x1) < q[0]
+                || degrees(x0) > q[2]
+                || degrees(y1) < q[1]
+                || degrees(y0) > q[3])
     }
 }
 
@@ -652,10 +659,10 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
         }
         drop(p);
         if i % 64 == 63 {
-            buffers::release_free_memory();
+            let _ = buffers::release_free_memory();
         }
     }
-    buffers::release_free_memory();
+    let _ = buffers::release_free_memory();
     out.append_relations(rels);
     out.strings = texts.strings;
     Ok(out)
