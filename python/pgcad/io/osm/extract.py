@@ -124,6 +124,14 @@ def decode_coords(x: dict[str, Any]) -> dict[str, Any]:
     return y
 
 
+def _points(x: dict[str, Any], key: str) -> NDArray[Any]:
+    """``(p, 2)`` points ``key`` (``"coords"`` or ``"ring_coords"``) of ``x`` as stored:
+    int32 fixed point (``KEY_e7``) or float64 degrees."""
+    if f"{key}_e7" in x:
+        return np.asarray(x[f"{key}_e7"], dtype=np.int32).reshape(-1, 2)
+    return np.asarray(x[key], dtype=np.float64).reshape(-1, 2)
+
+
 def _segment_bounds(pts: NDArray[Any], offsets: NDArray[np.int64]) -> NDArray[np.float64]:
     """``(n, 4)`` box of the located points of each CSR segment (NaN when it has none);
     ``pts`` ``(p, 2)`` in degrees (NaN: missing) or fixed point (``MISSING_E7``)."""
@@ -171,16 +179,12 @@ def feature_bounds(x: dict[str, Any]) -> NDArray[np.float64]:
     >>> int((~located).sum())  # ways whose nodes are all outside the extract
     12
     """
-
-    def points(key: str) -> NDArray[Any]:
-        if f"{key}_e7" in x:
-            return np.asarray(x[f"{key}_e7"], dtype=np.int32).reshape(-1, 2)
-        return np.asarray(x[key], dtype=np.float64).reshape(-1, 2)
-
-    out = _segment_bounds(points("coords"), np.asarray(x["point_offsets"], dtype=np.int64))
+    out = _segment_bounds(_points(x, "coords"), np.asarray(x["point_offsets"], dtype=np.int64))
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
     if len(rf):
-        rb = _segment_bounds(points("ring_coords"), np.asarray(x["ring_offsets"], dtype=np.int64))
+        rb = _segment_bounds(
+            _points(x, "ring_coords"), np.asarray(x["ring_offsets"], dtype=np.int64)
+        )
         for j, f in ((0, np.fmin), (1, np.fmin), (2, np.fmax), (3, np.fmax)):
             col = out[:, j].copy()
             f.at(col, rf, rb[:, j])
@@ -240,11 +244,7 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
         _o, out["value_codes"] = _take_csr(toff, x["value_codes"], r)
         out["strings"] = x["strings"]
 
-    def points(key: str) -> NDArray[Any]:  # as stored: in degrees or fixed point
-        v = x[f"{key}_e7"] if f"{key}_e7" in x else np.asarray(x[key], dtype=np.float64)
-        return np.asarray(v).reshape(-1, 2)
-
-    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), points("coords"), r)
+    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), _points(x, "coords"), r)
     out["point_offsets"], out["coords"] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
     ring_rows = _rows_of(rf, r)
@@ -253,7 +253,7 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     if len(rf) == 0:
         out["ring_offsets"], out["ring_coords"] = np.zeros(1, np.int64), np.zeros(0)
     else:
-        ro, rp = _take_csr(roff, points("ring_coords"), ring_rows)
+        ro, rp = _take_csr(roff, _points(x, "ring_coords"), ring_rows)
         out["ring_offsets"], out["ring_coords"] = ro, rp.reshape(-1)
     for k in ("coords", "ring_coords"):  # the rows taken are small: in degrees
         if out[k].dtype == np.int32:
