@@ -139,14 +139,21 @@ def plan_objects(
             return o
         return new(oid, otype)
 
+    def under_parent(members: list[tuple[int, int]], lab: dict[str, Any], otype: str) -> bool:
+        """Add a shape of part type ``otype`` with a ``CityObjectParent`` to its parent;
+        False (nothing done) for any other shape."""
+        parent_id = lab.get("CityObjectParent")
+        if otype not in PART_OF or parent_id is None:
+            return False
+        parent = parent_of(str(parent_id), otype)
+        add_part(parent, members, lab, len(parent.children) + 1)
+        return True
+
     if group_by is None:
         for k, (t, i, lab) in enumerate(items):
             members = [(t, i)] if t != COMPOUND else _flatten_members(m, t, i)
             otype = str(lab.get("CityObjectType") or object_type)
-            parent_id = lab.get("CityObjectParent")
-            if otype in PART_OF and parent_id is not None:
-                parent = parent_of(str(parent_id), otype)
-                add_part(parent, members, lab, len(parent.children) + 1)
+            if under_parent(members, lab, otype):
                 continue
             oid = str(lab.get(id_key) or f"pgcad_{k}")
             if oid in stubs or oid in used:
@@ -168,16 +175,14 @@ def plan_objects(
     for (how, g), ks in groups.items():
         if how == "own":
             t, i, lab = items[ks[0]]
-            otype, parent_id = str(lab.get("CityObjectType") or ""), lab.get("CityObjectParent")
-            if otype in PART_OF and parent_id is not None:  # e.g. an installation
-                parent = parent_of(str(parent_id), otype)
-                add_part(parent, _flatten_members(m, t, i), lab, len(parent.children) + 1)
-                continue
+            members = _flatten_members(m, t, i)
+            if under_parent(members, lab, str(lab.get("CityObjectType") or "")):
+                continue  # e.g. an installation
             o = new(
                 str(lab.get(id_key) or f"pgcad_{ks[0]}"),
                 str(lab.get("CityObjectType") or object_type),
             )
-            o.members = _flatten_members(m, t, i)
+            o.members = members
             o.attributes = attrs(lab)
             o.lod = None if lab.get("lod") is None else str(lab["lod"])
             continue
