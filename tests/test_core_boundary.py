@@ -247,7 +247,8 @@ def ids(c: tuple[str, int, str]) -> str:
 
 def test_every_entry_point_is_covered() -> None:
     functions = {n for n in dir(_core) if callable(getattr(_core, n)) and not n.startswith("_")}
-    assert functions == set(KINDS) | {"read_osm_pbf"} | set(PER_SHAPE)
+    no_arrays = {"read_osm_pbf", "release_free_memory"}  # a path; nothing to check
+    assert functions == set(KINDS) | no_arrays | set(PER_SHAPE)
     for name, args in CALLS.items():
         assert len(args) == len(KINDS[name]), name
         call(name, args)  # the valid calls work

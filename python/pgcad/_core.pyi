@@ -21,6 +21,7 @@ __all__ = [
     "triangulate_batch",
     "triangulate_batch_3d",
     "unique_first",
+    "release_free_memory",
     "line_points",
     "csr_gather",
     "face_rings",
@@ -93,6 +94,10 @@ def unique_first(ids: NDArray[np.int64], bound: int) -> NDArray[np.int64]:
 
     Memory is proportional to ``ids`` whatever ``bound`` is (sparse ids are sorted).
     """
+
+def release_free_memory() -> bool:
+    """Give the C allocator's free memory back to the system (glibc's ``malloc_trim``);
+    whether glibc is the allocator (elsewhere nothing is done)."""
 
 def line_points(
     wall: NDArray[np.int64], c: NDArray[np.float64], t: NDArray[np.float64], q: float

@@ -21,12 +21,9 @@ output of the code run inside does not change; only when collections happen.
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import ctypes.util
-import functools
 import gc
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 
 __all__ = ["BULK_THRESHOLDS", "bulk_phase", "release_free_memory"]
 
@@ -71,16 +68,6 @@ def bulk_phase() -> Iterator[None]:
                 gc.set_threshold(*_saved)
 
 
-@functools.cache
-def _malloc_trim() -> Callable[[int], int] | None:
-    name = ctypes.util.find_library("c")
-    try:
-        trim = ctypes.CDLL(name).malloc_trim if name else None
-    except (OSError, AttributeError):  # not glibc (musl, macOS): nothing to trim
-        return None
-    return trim  # type: ignore[no-any-return]
-
-
 def release_free_memory() -> bool:
     """Give the C allocator's free memory back to the system (glibc's ``malloc_trim``).
 
@@ -99,8 +86,6 @@ def release_free_memory() -> bool:
     >>> release_free_memory() in (True, False)
     True
     """
-    trim = _malloc_trim()
-    if trim is None:
-        return False
-    trim(0)
-    return True
+    from pgcad import _core
+
+    return _core.release_free_memory()  # the Rust core's, which its PBF reader calls too

@@ -48,14 +48,15 @@ fn advise_huge(_addr: usize, _bytes: usize) {}
 /// Give the allocator's free memory back to the system (glibc's `malloc_trim`): a reader
 /// that frees many small blocks while it grows a few large outputs would otherwise keep
 /// the freed blocks' pages resident, as the allocator cannot reuse them for the outputs.
-/// A no-op where glibc is not the allocator.
-pub fn release_free_memory() {
+/// Returns whether glibc is the allocator (elsewhere this is a no-op).
+pub fn release_free_memory() -> bool {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: malloc_trim only returns free heap pages to the kernel; it touches no live
     // allocation.
     unsafe {
         libc::malloc_trim(0);
     }
+    cfg!(all(target_os = "linux", target_env = "gnu"))
 }
 
 #[cfg(test)]

@@ -68,6 +68,13 @@ fn triangulate_batch_3d<'py>(
     Ok((tris.into_pyarray_bound(py), usize_array(py, offs)))
 }
 
+/// Give the C allocator's free memory back to the system; whether glibc is the
+/// allocator. See `pgcad_core::buffers::release_free_memory`.
+#[pyfunction]
+fn release_free_memory() -> bool {
+    pgcad_core::buffers::release_free_memory()
+}
+
 /// Positions of the first occurrence of each distinct id (order of first appearance).
 #[pyfunction]
 fn unique_first<'py>(
@@ -238,6 +245,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(triangulate_batch_3d, m)?)?;
     m.add_function(wrap_pyfunction!(unique_first, m)?)?;
+    m.add_function(wrap_pyfunction!(release_free_memory, m)?)?;
     m.add_function(wrap_pyfunction!(line_points, m)?)?;
     m.add_function(wrap_pyfunction!(csr::csr_gather, m)?)?;
     m.add_function(wrap_pyfunction!(csr::face_rings, m)?)?;
