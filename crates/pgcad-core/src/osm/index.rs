@@ -1,0 +1,221 @@
+//! Finding node and way ids among the decoded blocks of a PBF file, without a merged
+//! copy of the file's nodes and ways ([`PartIndex`], [`Nodes`]).
+
+use super::{degrees, Part};
+
+/// Where an id is among blocks of sorted ids (a block's nodes or ways), by bisection:
+/// the runs of a file sorted by id (as PBF files are: the `Sort.Type_then_ID` feature) are
+/// used in place; other files get one sorted table (the last of a repeated id wins, as a
+/// map insert would).
+pub(super) enum PartIndex {
+    /// `(first id, last id, block)` of each block's strictly increasing run, increasing.
+    Runs(Vec<(i64, i64, u32)>),
+    /// `(id, block, position)` sorted by id.
+    Table(Vec<(i64, u32, u32)>),
+}
+
+impl PartIndex {
+    /// `(first id, last id, block)` of each block when every block's ids strictly
+    /// increase and so do the blocks' runs; None otherwise.
+    pub(super) fn runs<T>(
+        blocks: &[T],
+        ids: impl Fn(&T) -> &[i64],
+    ) -> Option<Vec<(i64, i64, u32)>> {
+        let mut runs: Vec<(i64, i64, u32)> = Vec::new();
+        for (p, block) in blocks.iter().enumerate() {
+            let v = ids(block);
+            let (Some(&a), Some(&b)) = (v.first(), v.last()) else {
+                continue;
+            };
+            if !v.windows(2).all(|w| w[0] < w[1]) || runs.last().is_some_and(|r| r.1 >= a) {
+                return None;
+            }
+            runs.push((a, b, u32::try_from(p).expect("blocks")));
+        }
+        Some(runs)
+    }
+
+    pub(super) fn new<T>(blocks: &[T], ids: impl Fn(&T) -> &[i64]) -> Self {
+        if let Some(runs) = Self::runs(blocks, &ids) {
+            return Self::Runs(runs);
+        }
+        let mut table: Vec<(i64, u32, u32)> = Vec::new();
+        for (p, block) in blocks.iter().enumerate() {
+            let p = u32::try_from(p).expect("blocks");
+            table.extend(
+                ids(block)
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &id)| (id, p, u32::try_from(i).expect("block size"))),
+            );
+        }
+        table.sort_by_key(|e| e.0); // stable: the last of equal ids stays last
+        Self::Table(table)
+    }
+
+    /// `(block, position)` of `id`.
+    pub(super) fn find<T>(
+        &self,
+        blocks: &[T],
+        ids: impl Fn(&T) -> &[i64],
+        id: i64,
+    ) -> Option<(usize, usize)> {
+        match self {
+            Self::Runs(runs) => {
+                let r = runs.partition_point(|r| r.0 <= id).checked_sub(1)?;
+                let (_, last, p) = runs[r];
+                if id > last {
+                    return None;
+                }
+                let p = p as usize;
+                ids(&blocks[p]).binary_search(&id).ok().map(|i| (p, i))
+            }
+            Self::Table(table) => {
+                let hi = table.partition_point(|e| e.0 <= id);
+                let e = table.get(hi.checked_sub(1)?)?;
+                (e.0 == id).then_some((e.1 as usize, e.2 as usize))
+            }
+        }
+    }
+}
+
+/// One block's node locations.
+pub(super) struct NodeBlock {
+    ids: Vec<i64>,
+    locs: Vec<(i32, i32)>,
+}
+
+fn node_ids(b: &NodeBlock) -> &[i64] {
+    &b.ids
+}
+
+/// The file's node locations: the blocks as they are when sorted by id, else one sorted
+/// copy.
+pub(super) enum Nodes {
+    Blocks(Vec<NodeBlock>, PartIndex),
+    Sorted(Vec<(i64, i32, i32)>),
+}
+
+impl Nodes {
+    /// The node locations taken out of `parts`.
+    pub(super) fn new(parts: &mut [Part]) -> Self {
+        let blocks: Vec<NodeBlock> = parts
+            .iter_mut()
+            .map(|p| NodeBlock {
+                ids: std::mem::take(&mut p.node_ids),
+                locs: std::mem::take(&mut p.node_locs),
+            })
+            .collect();
+        match PartIndex::runs(&blocks, node_ids) {
+            Some(runs) => Self::Blocks(blocks, PartIndex::Runs(runs)),
+            None => {
+                let mut nodes: Vec<(i64, i32, i32)> = blocks
+                    .into_iter()
+                    .flat_map(|b| b.ids.into_iter().zip(b.locs))
+                    .map(|(id, (x, y))| (id, x, y))
+                    .collect();
+                nodes.sort_unstable_by_key(|n| n.0);
+                nodes.dedup_by_key(|n| n.0);
+                Self::Sorted(nodes)
+            }
+        }
+    }
+
+    pub(super) fn locate(&self, id: i64) -> Option<(i32, i32)> {
+        match self {
+            Self::Blocks(blocks, index) => index
+                .find(blocks, node_ids, id)
+                .map(|(p, i)| blocks[p].locs[i]),
+            Self::Sorted(nodes) => nodes
+                .binary_search_by_key(&id, |n| n.0)
+                .ok()
+                .map(|i| (nodes[i].1, nodes[i].2)),
+        }
+    }
+
+    /// Whether the located nodes among `refs` have a bounding box that misses `bbox`.
+    pub(super) fn outside(&self, bbox: Option<[f64; 4]>, refs: impl Iterator<Item = i64>) -> bool {
+        let Some(q) = bbox else { return false };
+        let (mut x0, mut y0, mut x1, mut y1) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
+        for r in refs {
+            if let Some((x, y)) = self.locate(r) {
+                (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+            }
+        }
+        x0 <= x1
+            && (degrees(x1) < q[0]
+                || degrees(x0) > q[2]
+                || degrees(y1) < q[1]
+                || degrees(y0) > q[3])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn block(ids: &[i64]) -> NodeBlock {
+        NodeBlock {
+            ids: ids.to_vec(),
+            locs: ids
+                .iter()
+                .map(|&i| (i32::try_from(i).unwrap(), 0))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn sorted_blocks_are_searched_in_place() {
+        let blocks = [block(&[1, 3, 5]), block(&[]), block(&[8, 9])];
+        let index = PartIndex::new(&blocks, node_ids);
+        assert!(matches!(index, PartIndex::Runs(_)));
+        let find = |id| index.find(&blocks, node_ids, id);
+        assert_eq!(find(3), Some((0, 1)));
+        assert_eq!(find(9), Some((2, 1)));
+        for missing in [0, 2, 6, 7, 10] {
+            assert_eq!(find(missing), None, "{missing}");
+        }
+    }
+
+    #[test]
+    fn unsorted_blocks_get_a_table_where_the_last_repeat_wins() {
+        // blocks out of order, one unsorted within, and id 5 twice
+        let blocks = [block(&[7, 5]), block(&[1, 5])];
+        let index = PartIndex::new(&blocks, node_ids);
+        assert!(matches!(index, PartIndex::Table(_)));
+        let find = |id| index.find(&blocks, node_ids, id);
+        assert_eq!(find(7), Some((0, 0)));
+        assert_eq!(find(5), Some((1, 1)));
+        assert_eq!(find(1), Some((1, 0)));
+        assert_eq!(find(6), None);
+        // overlapping runs of sorted blocks are not searched in place either
+        let blocks = [block(&[1, 5]), block(&[4, 6])];
+        assert!(matches!(
+            PartIndex::new(&blocks, node_ids),
+            PartIndex::Table(_)
+        ));
+    }
+
+    #[test]
+    fn unsorted_nodes_are_located_from_one_sorted_copy() {
+        let mut parts: Vec<Part> = [vec![9, 2], vec![4]]
+            .into_iter()
+            .map(|ids: Vec<i64>| Part {
+                node_locs: ids
+                    .iter()
+                    .map(|&i| (i32::try_from(i).unwrap(), 1))
+                    .collect(),
+                node_ids: ids,
+                ..Part::default()
+            })
+            .collect();
+        let nodes = Nodes::new(&mut parts);
+        assert!(matches!(nodes, Nodes::Sorted(_)));
+        assert!(parts.iter().all(|p| p.node_ids.is_empty()));
+        assert_eq!(nodes.locate(2), Some((2, 1)));
+        assert_eq!(nodes.locate(9), Some((9, 1)));
+        assert_eq!(nodes.locate(3), None);
+        assert!(!nodes.outside(Some([0.0, 0.0, 1.0, 1.0]), [2, 4].into_iter()));
+        assert!(nodes.outside(Some([1.0, 1.0, 2.0, 2.0]), [2, 4].into_iter()));
+    }
+}
