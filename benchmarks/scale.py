@@ -60,7 +60,9 @@ def _synthetic(n: int) -> Path:
 class _Sampler:
     """Peak RSS of this process plus its children (the whole run), of the largest process,
     and of the largest child (a Dask worker, nanny or the scheduler's process), and the CPU time
-    of each process as last seen (sampled every 0.1 s), by depth below this process."""
+    of each process as last seen (sampled every 0.1 s, the processes listed again every
+    second: listing them scans /proc, which at every sample cost the client 4% of a core),
+    by depth below this process."""
 
     def __init__(self) -> None:
         self.total = self.largest = self.child = 0
@@ -70,9 +72,13 @@ class _Sampler:
 
     def _loop(self) -> None:
         me = psutil.Process()
+        procs: list[psutil.Process] = [me]
+        listed = 0.0
         while not self._stop.is_set():
             rss = []
-            for p in [me, *me.children(recursive=True)]:
+            if time.monotonic() - listed > 1.0:  # listing scans all of /proc: once a second
+                procs, listed = [me, *me.children(recursive=True)], time.monotonic()
+            for p in procs:
                 try:
                     rss.append(p.memory_info().rss)
                     t = p.cpu_times()

@@ -12,20 +12,23 @@ same output bytes, and a worker holds one tile's features, not the input's.
 The cache lives in ``.pgcad-cache/`` beside the input (or the output folder when the
 input's folder is read-only, or ``cache_dir``), in a folder named by the input's name
 and a key of its size, modification time, the grid and the frame: a rerun of the same
-input and grid reuses it, any change makes a new one. It is written into a temporary
-folder renamed into place when complete (``index.json`` last), so a cache that exists
-is whole.
+input and grid reuses it, any change makes a new one. Each tile's file is written
+atomically (a temporary name renamed into place), the costliest tile first, and
+``index.json`` last: a cache with an index is whole, and a run starts each tile as soon
+as its own file is there (``on_tile``), while the client still cuts the others. A cache
+left without an index (an interrupted pre-pass) is written again; its files are the same
+bytes, since they depend only on the key.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
-import shutil
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -150,7 +153,9 @@ def tile_pairs(
 
 
 def build_cache(
-    jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | None = None
+    jobs: Sequence[TileJob],
+    cache_dir: str | os.PathLike[str] | None = None,
+    on_tile: Callable[[int], None] | None = None,
 ) -> tuple[Path, dict[str, Any]]:
     """Read the input of ``jobs`` once and store each tile's features (see the module
     docstring); reuse the cache when it exists.
@@ -161,6 +166,10 @@ def build_cache(
         The tiles of one run (one input, grid and frame).
     cache_dir : str or PathLike, optional
         Parent folder of the cache (default: see :func:`cache_folder`).
+    on_tile : callable, optional
+        Called with the position in ``jobs`` of each tile as soon as its file is
+        complete, the tile with the most features first (a reused cache: every tile at
+        once, in the same order), so that the tile can start while the others are cut.
 
     Returns
     -------
@@ -181,11 +190,15 @@ def build_cache(
     >>> from pgcad.scale import plan
     >>> jobs = plan(pgcad.data.demo_path(), "unused", tile_size=500.0)
     >>> d = tempfile.mkdtemp()
-    >>> folder, index = build_cache(jobs, d)
+    >>> ready = []
+    >>> folder, index = build_cache(jobs, d, on_tile=ready.append)
     >>> sorted(index["tiles"]) == sorted(j.name for j in jobs), index["reused"]
     (True, False)
-    >>> build_cache(jobs, d)[1]["reused"]
+    >>> sorted(ready) == list(range(len(jobs)))
     True
+    >>> rows = [index["tiles"][jobs[t].name] for t in ready]
+    >>> rows == sorted(rows, reverse=True), build_cache(jobs, d)[1]["reused"]
+    (True, True)
     """
     from pgcad.errors import FormatError
     from pgcad.io.osm.pbf import read_extract
@@ -194,6 +207,10 @@ def build_cache(
     index_path = folder / "index.json"
     if index_path.is_file():
         index = json.loads(index_path.read_text(encoding="utf-8"))
+        if on_tile is not None:
+            rows = [int(index["tiles"].get(j.name, 0)) for j in jobs]
+            for t in np.argsort(-np.array(rows, dtype=np.int64), kind="stable").tolist():
+                on_tile(int(t))
         return folder, dict(index, reused=True)
     t0 = time.perf_counter()
     inp = Path(jobs[0].input)
@@ -210,28 +227,35 @@ def build_cache(
     ).reshape(-1, 4)
     fi, ti = tile_pairs(bounds, boxes)
     cut = np.searchsorted(ti, np.arange(len(jobs) + 1))
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = folder.with_name(f"{folder.name}.tmp-{os.getpid()}-{time.time_ns()}")
-    tmp.mkdir()
+    rows_per_tile = np.diff(cut)
+    part: dict[str, Any] | None = None
     try:
-        tiles: dict[str, int] = {}
-        for t, job in enumerate(jobs):
-            rows = fi[cut[t] : cut[t + 1]]
-            save_extract(tmp / f"{job.name}.npz", take_features(x, rows))
-            tiles[job.name] = len(rows)
+        folder.mkdir(parents=True, exist_ok=True)
+        for t in np.argsort(-rows_per_tile, kind="stable").tolist():
+            part = take_features(x, fi[cut[t] : cut[t + 1]])
+            _write_atomic(folder / f"{jobs[t].name}.npz", functools.partial(save_extract, x=part))
+            if on_tile is not None:
+                on_tile(int(t))
         index = {
             "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
-            "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()), "tiles": tiles,
+            "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()),
+            "tiles": {j.name: int(n) for j, n in zip(jobs, rows_per_tile.tolist(), strict=True)},
             "seconds": round(time.perf_counter() - t0, 3),
         }  # fmt: skip
-        (tmp / "index.json").write_text(json.dumps(index, sort_keys=True, indent=1) + "\n")
-        try:
-            os.rename(tmp, folder)
-        except OSError:  # another run finished the same cache first: use it
-            if not index_path.is_file():
-                raise
+        text = json.dumps(index, sort_keys=True, indent=1) + "\n"
+        _write_atomic(index_path, functools.partial(Path.write_text, data=text, encoding="utf-8"))
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-        del x, table, bounds, fi, ti
+        del x, table, bounds, fi, ti, part
         release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
+
+
+def _write_atomic(path: Path, write: Callable[[Path], object]) -> None:
+    """``write(tmp)`` to a temporary name beside ``path``, then rename it into place (two
+    runs writing the same cache at once both write the same bytes)."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{time.time_ns()}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

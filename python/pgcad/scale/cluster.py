@@ -38,7 +38,7 @@ import numpy as np
 from pgcad.crs import WGS84, local_frame, transformer
 from pgcad.errors import PgcadError
 from pgcad.ops.neighbors import StreetContext
-from pgcad.scale.cache import build_cache, is_cached_input
+from pgcad.scale.cache import build_cache, cache_folder, is_cached_input
 from pgcad.scale.grid import TileGrid
 from pgcad.scale.store import OutputStore
 from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
@@ -213,7 +213,7 @@ WORKER_PRELOAD = (
 def local_config() -> dict[str, Any]:
     """The Dask settings of a local cluster's workers, as a ``dask.config.set`` mapping.
 
-    A tile is one long task of Python and numpy, so two of Dask's defaults cost without
+    A tile is one long task of Python and numpy, so some of Dask's defaults cost without
     serving it: the worker's statistical profiler (a thread that takes the GIL every
     10 ms to walk the task's stack) and ``MALLOC_TRIM_THRESHOLD_=65536`` in the workers'
     environment, which makes glibc hand freed memory back to the system at once, so
@@ -235,6 +235,12 @@ def local_config() -> dict[str, Any]:
     return {
         "distributed.worker.profile.enabled": False,
         "distributed.nanny.pre-spawn-environ": env,
+        # the client's process runs the scheduler and the nannies, beside the workers on
+        # the same cores: their periodic work (stealing every 100 ms, each nanny's memory
+        # check every 100 ms, system monitors every 500 ms) slows the workers
+        "distributed.scheduler.work-stealing": False,
+        "distributed.worker.memory.monitor-interval": "1s",
+        "distributed.admin.system-monitor.interval": "2s",
     }
 
 
@@ -404,13 +410,6 @@ def run(
             if on_dask
             else None
         )
-        cost: dict[str, int] = {}
-        if todo and cache and is_cached_input(input):
-            folder, index = build_cache(jobs, cache_dir)
-            result.cache = {"folder": str(folder),
-                            **{k: v for k, v in index.items() if k != "tiles"}}  # fmt: skip
-            todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
-            cost = {str(k): int(v) for k, v in index.get("tiles", {}).items()}
         say = _Progress(len(todo), progress)
 
         def got(record: dict[str, Any]) -> None:
@@ -419,40 +418,72 @@ def run(
             if on_record is not None:
                 on_record(record)
 
-        if client is None:
+        tiles = _DaskTiles(client) if client is not None else None
+        if todo and cache and is_cached_input(input):
+            folder = cache_folder(jobs, cache_dir)
+            todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
+            waiting = {j.name: j for j in todo}
+
+            def ready(t: int) -> None:  # its cache file is there: start it meanwhile
+                job = waiting.pop(jobs[t].name, None)
+                if job is not None and tiles is not None:
+                    tiles.submit(job)
+
+            _folder, index = build_cache(jobs, cache_dir, on_tile=ready)
+            result.cache = {"folder": str(folder),
+                            **{k: v for k, v in index.items() if k != "tiles"}}  # fmt: skip
+        if tiles is None:
             for job in todo:
                 try:
                     got(run_tile(job))
                 except Exception as e:  # a bug met by one tile's data costs only that tile
                     got(_failure(job, e))
         else:
-            _run_on_dask(client(), todo, cost, got)
+            for job in todo:
+                tiles.submit(job)  # those the cache did not start (no cache: all)
+            tiles.collect(got)
     result.records = [records[j.name] for j in jobs if j.name in records]
     result.seconds = time.perf_counter() - t0
     result.manifest = _write_manifest(OutputStore(out_dir), jobs, result)
     return result
 
 
-def _run_on_dask(
-    client: Any, jobs: Sequence[TileJob], cost: dict[str, int],
-    got: Callable[[dict[str, Any]], None],
-) -> None:  # fmt: skip
-    """Run the tiles on ``client``'s workers, the costliest first (``cost``: rows read
-    per tile name, from the tile cache), so that no large tile is left for the end while
-    the other workers idle; the bytes of each tile do not depend on the order."""
-    from distributed import as_completed
+class _DaskTiles:
+    """Tiles run on a Dask client's workers in the order they are submitted (the tile
+    cache hands them over costliest first, as each one's file is written, so that no
+    large tile is left for the end while the other workers idle; the bytes of each tile
+    do not depend on the order); :meth:`collect` gives their records as they complete.
+    """
 
-    futures = {
-        client.submit(run_tile, job, pure=False, priority=cost.get(job.name, 0),
-                      key=f"pgcad-tile-{job.name}-{time.time_ns()}"): job
-        for job in jobs
-    }  # fmt: skip
-    for fut in as_completed(futures):
-        try:
-            got(fut.result())
-        except Exception as e:  # the task failed for good (Dask retried lost workers)
-            got(_failure(futures[fut], e))
-        fut.release()
+    def __init__(self, client: Callable[[], Any]) -> None:
+        self._client = client  # client(): waits for it to be up
+        self._futures: dict[Any, TileJob] = {}
+        self._names: set[str] = set()
+        self._done: Any = None
+
+    def submit(self, job: TileJob) -> None:
+        """Run ``job`` once (a job already submitted is not submitted again)."""
+        from distributed import as_completed
+
+        if job.name in self._names:
+            return
+        self._names.add(job.name)
+        fut = self._client().submit(run_tile, job, pure=False, priority=-len(self._names),
+                                    key=f"pgcad-tile-{job.name}-{time.time_ns()}")  # fmt: skip
+        self._futures[fut] = job
+        if self._done is None:
+            self._done = as_completed([fut])
+        else:
+            self._done.add(fut)
+
+    def collect(self, got: Callable[[dict[str, Any]], None]) -> None:
+        """Call ``got`` with each tile's record as it completes (a failed task's too)."""
+        for fut in self._done or ():
+            try:
+                got(fut.result())
+            except Exception as e:  # the task failed for good (Dask retried lost workers)
+                got(_failure(self._futures[fut], e))
+            fut.release()
 
 
 def _failure(job: TileJob, error: Exception) -> dict[str, Any]:
