@@ -381,3 +381,22 @@ def test_fsspec_outputs(tmp_path):
     assert tileset == (tmp_path / "ref3" / "tileset.json").read_bytes()
     with pytest.raises(ValueError, match="cannot write to"):
         run(DEMO, "nosuchprotocol://x", tile_size=TILE, workers=0, cache_dir=tmp_path)
+
+
+def test_an_interrupted_cache_is_written_again(tmp_path):
+    """A pre-pass stopped before its index (killed client) leaves tile files but no
+    index: the next run writes the cache again, with the same bytes."""
+    jobs = plan(DEMO, "unused", tile_size=TILE)
+    folder, index = build_cache(jobs, tmp_path)
+    files = sorted(folder.glob("*.npz"))
+    assert len(files) == len(jobs) and not list(folder.glob(".*tmp-*"))
+    first = {p.name: p.read_bytes() for p in files}
+    (folder / "index.json").unlink()
+    files[0].write_bytes(b"half a file")
+    ready: list[int] = []
+    again, index2 = build_cache(jobs, tmp_path, on_tile=ready.append)
+    assert again == folder and not index2["reused"]
+    assert {p.name: p.read_bytes() for p in sorted(folder.glob("*.npz"))} == first
+    assert sorted(ready) == list(range(len(jobs)))
+    rows = [index2["tiles"][jobs[t].name] for t in ready]
+    assert rows == sorted(rows, reverse=True) and index2["tiles"] == index["tiles"]
