@@ -119,13 +119,18 @@ def test_tiles_equal_a_single_model_run(tmp_path):
     assert got == expected
 
 
-def test_tiled_run_two_workers_same_bytes_and_resume(tmp_path):
+def test_tiled_run_1_2_4_workers_same_bytes_and_resume(tmp_path):
     serial = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0, cache_dir=tmp_path)
     assert serial.manifest is not None and serial.manifest.is_file()
     assert not serial.failed and serial.buildings > 400
-    run(DEMO, tmp_path / "parallel", tile_size=TILE, workers=2, cache_dir=tmp_path)
+    # 2 workers starting each tile as the pre-pass writes its file (a fresh cache), and
+    # 1 and 4 workers on the cache the serial run left: the same bytes
+    run(DEMO, tmp_path / "parallel", tile_size=TILE, workers=2, cache_dir=tmp_path / "fresh")
     assert _digests(tmp_path / "serial") == _digests(tmp_path / "parallel")
     assert len(_digests(tmp_path / "serial")) >= 4
+    for n in (1, 4):
+        run(DEMO, tmp_path / f"w{n}", tile_size=TILE, workers=n, cache_dir=tmp_path)
+        assert _digests(tmp_path / f"w{n}") == _digests(tmp_path / "serial"), n
 
     # Resume: a tile lost after the run is the only one written again.
     lost = next(r for r in serial.records if r["content"])
