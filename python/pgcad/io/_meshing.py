@@ -107,6 +107,13 @@ class ExportMesh:
         CSR offsets of each node's primitives (all zero in a merged mesh).
     merged : bool
         Whether the faces are sorted by material first (see above).
+    label_entries : ShapeLabelEntries or None
+        The nodes' labels in long form.
+    entry_node : (n,) int64 or None
+        The node of each selected shape (-1: no faces).
+    material_slot : (n_model_materials + 1,) int64 or None
+        Index into ``materials`` of model material ``i - 1`` (``i = 0``: none), -1 when
+        unused.
 
     Examples
     --------
@@ -143,6 +150,8 @@ class ExportMesh:
     node_prims: NDArray[np.int64]
     merged: bool = False
     label_entries: ShapeLabelEntries | None = None
+    entry_node: NDArray[np.int64] | None = None
+    material_slot: NDArray[np.int64] | None = None
 
     @property
     def n_nodes(self) -> int:
@@ -230,7 +239,12 @@ def _label_value(v: Any) -> Any:
 
 
 def collect(
-    shapes: ShapeList, group_by: GroupBy = None, *, what: str = "export", merge: bool = False
+    shapes: ShapeList,
+    group_by: GroupBy = None,
+    *,
+    what: str = "export",
+    merge: bool = False,
+    skip: NDArray[np.bool_] | None = None,
 ) -> ExportMesh:
     """Gather, group, sort and triangulate the faces of a selection.
 
@@ -248,6 +262,10 @@ def collect(
     merge : bool
         Sort the faces by material first (one primitive per material for all nodes
         together, ``prim_node`` -1) instead of by node.
+    skip : (n,) bool, optional
+        Shapes whose faces are left out of the mesh (written otherwise, e.g. as GPU
+        instances) but that still make or join their node and whose materials are
+        still listed (``entry_node``, ``material_slot`` say where they go).
 
     Returns
     -------
@@ -354,9 +372,17 @@ def collect(
     mat_code = slot[eff + 1]
     materials = [DEFAULT_MATERIAL if u < 0 else model.materials[u] for u in used.tolist()]
 
+    material_slot = np.full(len(present), -1, dtype=np.int64)
+    material_slot[used + 1] = np.arange(len(used))
+
     # -- sort faces by (node, material), triangulate once -----------------------------
     fnode = entry_node[owner]
     mat_code = mat_code.reshape(-1)
+    if skip is not None and skip.any():
+        kept = ~skip[owner]
+        if not kept.any():
+            raise FormatError(f"cannot write {what}: every face is skipped")
+        faces, fnode, mat_code = faces[kept], fnode[kept], mat_code[kept]
     n_nodes = len(node_entry)
     sort_key = mat_code * n_nodes + fnode if merge else fnode * (len(used) + 1) + mat_code
     order = np.argsort(sort_key, kind="stable")
@@ -409,6 +435,8 @@ def collect(
         node_prims=node_prims,
         merged=merge,
         label_entries=entries,
+        entry_node=entry_node,
+        material_slot=material_slot,
     )
 
 

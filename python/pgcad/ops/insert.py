@@ -15,6 +15,7 @@ from pgcad.build import faces_from_rings, store_soup
 from pgcad.copying import copy_shapes
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners
+from pgcad.instancing import record_instances
 from pgcad.measure import expand
 from pgcad.model import Model
 from pgcad.ops.base import Operation
@@ -156,6 +157,8 @@ class Insert(Operation):
         copies = placed_copies(asset, mats)
         if copies is None:  # assets with texture coordinates: the generic copy
             copies = copy_shapes(reps, np.ascontiguousarray(np.repeat(mats, a, axis=0)))
+        else:  # the copies are instances of the asset's shapes (glTF GPU instancing)
+            record_instances(m, asset.types, asset.indices, copies.indices.reshape(k, a), mats)
         _label_by_owner(copies, np.repeat(selected.indices, a), self.label())
         return copies
 

@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from pgcad.io import FormatError
 from pgcad.io.gltf.buffers import GltfDocument
+from pgcad.io.gltf.instances import expand_instances, instancing_of
 from pgcad.io.gltf.materials import pgcad_material
 from pgcad.io.gltf.metadata import clean_label, features_of
 from pgcad.io.gltf.polygons import polygons_of
@@ -176,21 +177,52 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     mat_cache: dict[int, Material | None] = {}
     materials: list[Material | None] = []
     mat_slot: dict[int, int] = {}
+    table_entry0: dict[int, int] = {}  # property table -> its first entry
     for ni, m4 in mesh_nodes:
         ex = (nodes[ni].get("extras") or {}).get("pgcad") or {}
         ex = ex if isinstance(ex, dict) else {}
         try:
-            feats = features_of(g, ex)
+            inst = instancing_of(nodes[ni], g)
+        except (AttributeError, TypeError, IndexError, KeyError, ValueError) as e:
+            rep.skip(f"node {ni}", "broken instancing", f"/nodes/{ni}: {e!r}")
+            continue
+        try:
+            if inst is not None and inst[1] is not None:  # instances of merged features
+                table = inst[1][1]
+                spec = {"features": {"propertyTable": table}}
+                feats = None if table in table_entry0 else features_of(g, spec)
+            else:
+                feats = features_of(g, ex)
         except FormatError as e:  # one broken merged node costs only itself
             rep.skip(f"node {ni}", "broken feature table", e.what)
             continue
         entry0 = len(ids)
+        if feats is not None:
+            spec = ex.get("features") if inst is None else {"propertyTable": inst[1][1]}
+            table_entry0.setdefault(int(spec.get("propertyTable", 0)), entry0)
+        inst_entries = None
+        if inst is not None:
+            if inst[1] is not None:
+                fid = inst[1][0]
+                e0 = table_entry0[inst[1][1]]
+                n_feat = len(feats[0]) if feats is not None else _table_count(g, inst[1][1])
+                if len(fid) and not (0 <= fid.min() and fid.max() < n_feat):
+                    rep.skip(f"node {ni}", "broken instancing", "feature id out of the table")
+                    continue
+                inst_entries = e0 + fid
+            else:
+                inst_entries = np.full(len(inst[0]), entry0, dtype=np.int64)
         try:
             prims = list(doc["meshes"][nodes[ni]["mesh"]].get("primitives", []))
         except (AttributeError, TypeError, IndexError, KeyError) as e:
             rep.skip(f"node {ni}", "broken mesh", f"/nodes/{ni}/mesh: {e!r}")
             continue
-        if feats is None:
+        if inst is not None and inst[1] is not None:
+            if feats is not None:
+                ids.extend(feats[0])
+                types.extend(feats[1])
+                labels.extend(feats[2])
+        elif feats is None:
             ids.append(str(ex.get("id", nodes[ni].get("name", f"node{ni}"))))
             types.append(str(ex.get("type", "SHELL")).upper())
             labs: list[Any] = ex["labels"] if isinstance(ex.get("labels"), list) else []
@@ -201,7 +233,14 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
             labels.extend(feats[2])
         for pj, prim in enumerate(prims):
             try:
-                got = _primitive(g, prim, m4, feats, entry0, mat_slot, materials, mat_cache, rep)
+                if inst is None:
+                    got = _primitive(g, prim, m4, feats, entry0, mat_slot, materials,
+                                     mat_cache, rep)  # fmt: skip
+                else:
+                    got = _primitive(g, prim, None, None, 0, mat_slot, materials, mat_cache, rep)
+                    if got is not None:
+                        got = _instanced(got, inst[0] if m4 is None else m4 @ inst[0],
+                                         inst_entries)  # fmt: skip
             except FormatError:
                 raise
             except (AttributeError, TypeError, IndexError, KeyError, ValueError,
@@ -414,6 +453,23 @@ def _primitive(
             raise ValueError("feature id out of the property table")
         ent = entry0 + fid.astype(np.int64)
     return pos, nrm, uv, tri, ent, slot
+
+
+def _instanced(
+    got: tuple[Any, ...], mats: NDArray[np.float64], entries: Any
+) -> tuple[Any, ...]:
+    """One primitive's data repeated per instance (matrices ``(k, 4, 4)``, the entry of
+    each instance ``(k,)``)."""
+    pos, nrm, uv, tri, _ent, slot = got
+    P, N, T = expand_instances(pos, nrm, tri, mats)
+    k = len(mats)
+    uv2 = uv * k if isinstance(uv, int) else np.tile(uv, (k, 1))
+    return P, N, uv2, T, np.repeat(np.asarray(entries, dtype=np.int64), len(tri)), slot
+
+
+def _table_count(g: GltfDocument, table: int) -> int:
+    ext = g.doc["extensions"]["EXT_structural_metadata"]
+    return int(ext["propertyTables"][table]["count"])
 
 
 def _flatten(

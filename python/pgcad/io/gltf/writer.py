@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pgcad.instancing import find_instances
 from pgcad.io import FormatError
 from pgcad.io._meshing import (
     ExportMesh,
@@ -33,6 +34,7 @@ from pgcad.io.gltf.buffers import (
     Buffer,
     document_bytes,
 )
+from pgcad.io.gltf.instances import EXTENSIONS, dumps, instance_parts
 from pgcad.io.gltf.materials import material_json
 from pgcad.io.gltf.metadata import LABELS_PROP, epsg_code, structural_metadata
 from pgcad.io.images import texture_image
@@ -91,12 +93,21 @@ def _build(
     image_uris: bool = False,
     what: str = "glTF",
     positions: NDArray[np.float64] | None = None,
+    instancing: bool = True,
 ) -> tuple[dict[str, Any], dict[str, str], Buffer]:
     """The glTF JSON document (without its big arrays), the JSON text of the arrays
     ``accessors``, ``meshes`` and ``nodes``, and the binary buffer (see :func:`write`)."""
     if merge is None:
         merge = _node_count(shapes, group_by) > MERGE_ABOVE
-    em = collect(shapes, group_by, what=what, merge=merge)
+    inst, skip = None, None
+    if instancing and merge and positions is None:
+        inst = find_instances(shapes.model, shapes.types, shapes.indices)
+        skip = inst.prototype >= 0
+        if not skip.any():
+            inst, skip = None, None
+        elif skip.all():  # the merged mesh needs a face of its own: keep one shape
+            skip[0] = False
+    em = collect(shapes, group_by, what=what, merge=merge, skip=skip)
     if merge and em.n_nodes > 2**24:
         raise FormatError(f"cannot write {what}: more than 2^24 shapes in one merged mesh")
     model = em.model
@@ -109,7 +120,10 @@ def _build(
     lo = np.minimum.reduceat(pos, pc[:-1], axis=0)
     hi = np.maximum.reduceat(pos, pc[:-1], axis=0)
     if center is True:  # plan centre; heights stay as they are (ground at y = 0)
-        c = (lo.min(axis=0) + hi.max(axis=0)) / 2.0
+        lo_all, hi_all = lo.min(axis=0), hi.max(axis=0)
+        if inst is not None and skip is not None:
+            lo_all, hi_all = np.fmin(lo_all, inst.lo), np.fmax(hi_all, inst.hi)
+        c = (lo_all + hi_all) / 2.0
         c[2] = 0.0
     elif center is False or center is None:
         c = np.zeros(3)
@@ -257,6 +271,15 @@ def _build(
             [names, list(range(n_nodes)), names, em.node_types, em.node_labels_json],
             ",",
         )
+    if inst is not None and skip is not None:
+        n_acc = n_prim * per
+        accs, meshes, inodes = instance_parts(
+            em, inst, np.flatnonzero(skip), c, buf, n_acc, 1 if merge else n_nodes
+        )
+        acc_txt += "," + dumps(accs)
+        mesh_txt += "," + dumps(meshes)
+        node_txt += "," + dumps(inodes)
+        n_scene += len(inodes)
     origin = (np.asarray(model.origin, dtype=np.float64) + c).tolist()
     place = {"origin": origin, "crs": model.crs, "epsg": epsg_code(model.crs)}
     doc: dict[str, Any] = {
@@ -281,6 +304,8 @@ def _build(
         doc["images"] = images
     if features:
         doc["extensionsUsed"] = ["EXT_mesh_features", "EXT_structural_metadata"]
+        if inst is not None:
+            doc["extensionsUsed"] += EXTENSIONS
         doc["extensions"] = {"EXT_structural_metadata": structural_metadata(em, buf)}
     doc["bufferViews"] = buf.views
     doc["buffers"] = [{"byteLength": buf.padded_size()}]
@@ -322,6 +347,7 @@ def write(
     embed: bool = True,
     merge: bool | None = None,
     positions: ArrayLike | None = None,
+    instancing: bool = True,
 ) -> Path:
     """Write shapes as GLB (``.glb``) or glTF 2.0 JSON (``.gltf``).
 
@@ -362,6 +388,18 @@ def write(
         Positions (local frame, Z up) of the model's m vertices to write instead of
         the model's own, e.g. the 3D Tiles writer's exactly projected ones
         (:func:`pgcad.io.tiles3d.frame_positions`); normals stay the model's.
+        No instancing then (the positions need not be an affine image of a prototype).
+    instancing : bool
+        In a merged mesh, write shapes that are verified placed copies of one prototype
+        (:class:`~pgcad.Insert`'s copies, see :mod:`pgcad.instancing`) once as a mesh
+        drawn per copy with ``EXT_mesh_gpu_instancing``: each instance's
+        ``_FEATURE_ID_0`` (``EXT_instance_features``) is the feature of the node it
+        belongs to, so labels and picking work as for the other faces; :func:`read`
+        expands the instances again. Copies edited after the Insert, mirrored, sheared
+        or textured ones are written as plain triangles. A viewer without the
+        extension shows one copy of each prototype (three.js, Babylon.js, Cesium and
+        Blender have it; the extension is used, not required). False: plain
+        triangles only.
 
     Returns
     -------
@@ -402,6 +440,7 @@ def write(
         image_uris=not glb and embed,
         what=repr(str(p)),
         positions=None if positions is None else np.asarray(positions, dtype=np.float64),
+        instancing=instancing,
     )
     if glb:
         js = document_bytes(doc, big)

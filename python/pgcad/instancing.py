@@ -1,0 +1,383 @@
+"""Placed copies as instances of a prototype: the record :class:`~pgcad.Insert` keeps of
+the copies it made, and the check writers run before relying on it.
+
+:func:`record_instances` notes, in ``model.meta``, that shapes are copies of prototype
+shapes moved by 4x4 matrices (the prototype: a face or shell of the asset, as stored in
+the model). The record is only a hint: a copy may be edited afterwards (or a rolled back
+transaction may leave a record of shapes that no longer exist), so
+:func:`find_instances` accepts a shape as an instance only when its faces, rings and
+corners are exactly those of the prototype moved by the matrix (corner by corner, in the
+same order, within a tolerance relative to the copy's size), its faces carry the same
+materials as the other instances, no face has texture coordinates, and the matrix is a
+rotation with per-axis positive scales (glTF's TRS). Anything else is not an instance and
+is written as plain triangles: a stale record can never produce wrong geometry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pgcad import _core
+from pgcad.geometry import face_corners
+from pgcad.measure import expand
+from pgcad.model import Model
+from pgcad.shapetype import ShapeType
+
+__all__ = ["Instances", "InstanceRecord", "find_instances", "record_instances", "trs"]
+
+#: The ``model.meta`` key of the records (a tuple, replaced on each record, so a
+#: transaction's rollback restores it with the rest of ``meta``).
+META_KEY = "instances"
+
+_FACE = int(ShapeType.FACE)
+
+
+@dataclass(frozen=True)
+class InstanceRecord:
+    """Copies of prototype shapes: ``copy_indices[i, j]`` is prototype ``j`` moved by
+    ``matrices[i]``.
+
+    Attributes
+    ----------
+    proto_types, proto_indices : (a,) int8, int64
+        The prototype shapes (faces or shells).
+    copy_indices : (k, a) int64
+        The copies' indices (each of its prototype's type).
+    matrices : (k, 4, 4) float64
+        The map of each copy (``world = M @ [p, 1]``).
+    """
+
+    proto_types: NDArray[np.int8]
+    proto_indices: NDArray[np.int64]
+    copy_indices: NDArray[np.int64]
+    matrices: NDArray[np.float64]
+
+
+def record_instances(
+    model: Model,
+    proto_types: NDArray[np.int8],
+    proto_indices: NDArray[np.int64],
+    copy_indices: NDArray[np.int64],
+    matrices: NDArray[np.float64],
+) -> None:
+    """Note that ``copy_indices[i, j]`` ``(k, a)`` is prototype ``j`` moved by
+    ``matrices[i]`` ``(k, 4, 4)`` (see the module docstring; checked when used).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.assets import door
+    >>> from pgcad.ops.insert import placed_copies
+    >>> d = door()
+    >>> mats = np.stack([np.eye(4)] * 2); mats[1, :3, 3] = [5, 0, 0]
+    >>> c = placed_copies(d, mats)
+    >>> record_instances(d.model, d.types, d.indices, c.indices.reshape(2, -1), mats)
+    >>> len(d.model.meta["instances"])
+    1
+    """
+    rec = InstanceRecord(
+        np.asarray(proto_types, dtype=np.int8).copy(),
+        np.asarray(proto_indices, dtype=np.int64).copy(),
+        np.asarray(copy_indices, dtype=np.int64).reshape(len(matrices), -1).copy(),
+        np.asarray(matrices, dtype=np.float64).copy(),
+    )
+    model.meta[META_KEY] = (*model.meta.get(META_KEY, ()), rec)
+
+
+@dataclass
+class Instances:
+    """The verified instances among queried shapes (see :func:`find_instances`).
+
+    Attributes
+    ----------
+    prototype : (n,) int64
+        Per queried shape, its prototype (index into ``proto_types``), -1 when it is not
+        an instance.
+    matrices : (n, 4, 4) float64
+        Its matrix (identity for non-instances).
+    lo, hi : (3,) float64
+        The bounding box of every instance's corners (NaN without instances).
+    proto_types, proto_indices : (p,) int8, int64
+        The prototypes used.
+    proto_faces : list of (f,) int64
+        The faces of each prototype (in its own order).
+    face_materials : list of (f,) int64
+        The model material of each face of every instance of a prototype (the face's
+        own, else the instance shape's; -1 for none).
+    """
+
+    prototype: NDArray[np.int64]
+    matrices: NDArray[np.float64]
+    lo: NDArray[np.float64]
+    hi: NDArray[np.float64]
+    proto_types: NDArray[np.int8]
+    proto_indices: NDArray[np.int64]
+    proto_faces: list[NDArray[np.int64]]
+    face_materials: list[NDArray[np.int64]]
+
+    @property
+    def any(self) -> bool:
+        """Whether any queried shape is an instance."""
+        return bool((self.prototype >= 0).any())
+
+
+def trs(
+    matrices: NDArray[np.float64], tol: float = 1e-6
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Translation, rotation and scale of 4x4 affine matrices (``M = T R S``).
+
+    Parameters
+    ----------
+    matrices : (k, 4, 4) float64
+    tol : float
+        Largest deviation of the normalised columns from an orthonormal, right-handed
+        basis.
+
+    Returns
+    -------
+    translation : (k, 3) float64
+    rotation : (k, 4) float64
+        Unit quaternions ``(x, y, z, w)``.
+    scale : (k, 3) float64
+        Per-axis scales (the columns' lengths).
+    ok : (k,) bool
+        Whether ``M`` is exactly ``T R S`` (within ``tol``) with positive scales and an
+        affine last row.
+
+    Examples
+    --------
+    >>> m = np.eye(4); m[:3, :3] = [[0, -2, 0], [1, 0, 0], [0, 0, 3]]; m[:3, 3] = [1, 2, 3]
+    >>> t, q, s, ok = trs(m[None])
+    >>> t.tolist(), q.round(6).tolist(), s.tolist(), ok.tolist()
+    ([[1.0, 2.0, 3.0]], [[0.0, 0.0, 0.707107, 0.707107]], [[1.0, 2.0, 3.0]], [True])
+    >>> m[0, 0] = 0.5  # sheared: no TRS
+    >>> trs(m[None])[3].tolist()
+    [False]
+    """
+    m = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
+    lin = m[:, :3, :3]
+    scale = np.sqrt(np.einsum("kij,kij->kj", lin, lin))
+    r = lin / np.maximum(scale, 1e-300)[:, None, :]
+    gram = np.matmul(r.transpose(0, 2, 1), r)
+    ortho = np.abs(gram - np.eye(3)).max(axis=(1, 2)) <= tol
+    det = np.einsum("ki,ki->k", r[:, :, 0], np.cross(r[:, :, 1], r[:, :, 2]))
+    last = np.abs(m[:, 3] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1) <= 1e-12
+    ok = ortho & (det > 0) & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
+    # rotation matrix -> quaternion (Shepperd: the largest of w, x, y, z first)
+    tr = r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]
+    cand = np.stack([tr, r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]], axis=1)
+    big = np.argmax(cand, axis=1)
+    q = np.zeros((len(m), 4))  # x, y, z, w
+    for b in range(4):
+        s = big == b
+        if not s.any():
+            continue
+        R = r[s]
+        if b == 0:
+            w = np.sqrt(np.maximum(1.0 + tr[s], 0.0)) / 2
+            d = 4 * w
+            q[s] = np.stack([(R[:, 2, 1] - R[:, 1, 2]) / d, (R[:, 0, 2] - R[:, 2, 0]) / d,
+                             (R[:, 1, 0] - R[:, 0, 1]) / d, w], axis=1)  # fmt: skip
+            continue
+        i = b - 1
+        j, k = (i + 1) % 3, (i + 2) % 3
+        v = np.sqrt(np.maximum(1.0 + R[:, i, i] - R[:, j, j] - R[:, k, k], 0.0)) / 2
+        d = 4 * v
+        out = np.empty((len(R), 4))
+        out[:, i] = v
+        out[:, j] = (R[:, j, i] + R[:, i, j]) / d
+        out[:, k] = (R[:, k, i] + R[:, i, k]) / d
+        out[:, 3] = (R[:, k, j] - R[:, j, k]) / d
+        q[s] = out
+    q /= np.maximum(np.linalg.norm(q, axis=1), 1e-300)[:, None]
+    q[q[:, 3] < 0] *= -1.0
+    return m[:, :3, 3].copy(), q, scale, ok
+
+
+def find_instances(
+    model: Model, types: NDArray[np.int8], indices: NDArray[np.int64], tol: float = 1e-6
+) -> Instances:
+    """The shapes among ``types``/``indices`` ``(n,)`` that are verified instances of a
+    recorded prototype (see the module docstring).
+
+    Parameters
+    ----------
+    model : Model
+    types, indices : (n,) int8, int64
+        The shapes to look at.
+    tol : float
+        Largest corner deviation from the prototype's image, relative to the copy's
+        size (its largest bounding box side).
+
+    Returns
+    -------
+    Instances
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.assets import window_frame
+    >>> wall = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0, 0), pgcad.Vertex(2, 0, 0),
+    ...                   pgcad.Vertex(2, 0, 1.5), pgcad.Vertex(0, 0, 1.5)], closed=True))
+    >>> out = pgcad.Insert("Win", [wall], window_frame(seated=True)).apply()
+    >>> frame = out.of_type(pgcad.ShapeType.SHELL).first
+    >>> m = frame.model
+    >>> found = find_instances(m, np.array([frame.type]), np.array([frame.index]))
+    >>> found.prototype.tolist(), found.lo.round(6).tolist()
+    ([0], [0.0, -0.1, 0.0])
+    >>> v = frame.faces.unfold(pgcad.ShapeType.VERTEX).indices[0]
+    >>> m.pos.writable()[v] += [0.0, 0.0, 0.01]  # a copy edited after the Insert
+    >>> find_instances(m, np.array([frame.type]), np.array([frame.index])).prototype.tolist()
+    [-1]
+    """
+    types = np.asarray(types, dtype=np.int8)
+    indices = np.asarray(indices, dtype=np.int64)
+    n = len(types)
+    proto = np.full(n, -1, dtype=np.int64)
+    mats = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
+    lo = np.full(3, np.nan)
+    hi = np.full(3, np.nan)
+    empty = Instances(proto, mats, lo, hi, np.zeros(0, np.int8), np.zeros(0, np.int64), [], [])
+    records: tuple[InstanceRecord, ...] = model.meta.get(META_KEY, ())
+    if not records or not n:
+        return empty
+    # every recorded copy: its shape key, prototype key and matrix
+    ck, pk, rm = [], [], []
+    for r in records:
+        k, a = r.copy_indices.shape
+        ck.append(np.tile(r.proto_types.astype(np.int64), k) * 2**40 + r.copy_indices.ravel())
+        pk.append(np.tile(r.proto_types.astype(np.int64) * 2**40 + r.proto_indices, k))
+        rm.append(np.repeat(r.matrices, a, axis=0))
+    copy_key, proto_key, rec_mat = np.concatenate(ck), np.concatenate(pk), np.concatenate(rm)
+    # the last record of a shape wins (a stale one is caught by the check anyway)
+    order = np.argsort(copy_key, kind="stable")
+    copy_key, proto_key, rec_mat = copy_key[order], proto_key[order], rec_mat[order]
+    last = np.r_[copy_key[1:] != copy_key[:-1], True]
+    copy_key, proto_key, rec_mat = copy_key[last], proto_key[last], rec_mat[last]
+    qkey = types.astype(np.int64) * 2**40 + indices
+    pos = np.minimum(np.searchsorted(copy_key, qkey), len(copy_key) - 1)
+    hit = np.flatnonzero(copy_key[pos] == qkey)
+    if not len(hit):
+        return empty
+    cand_proto = proto_key[pos[hit]]
+    cand_mat = rec_mat[pos[hit]]
+    _t, _r, _s, ok_trs = trs(cand_mat)
+    hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
+    pkeys = np.unique(cand_proto)
+    p_types: list[int] = []
+    p_idx: list[int] = []
+    p_faces: list[NDArray[np.int64]] = []
+    p_mats: list[NDArray[np.int64]] = []
+    for key in pkeys.tolist():
+        sel = cand_proto == key
+        pt, pi = key // 2**40, key % 2**40
+        got = _check(model, pt, pi, types[hit[sel]], indices[hit[sel]], cand_mat[sel], tol)
+        if got is None:
+            continue
+        good, faces, fmat, glo, ghi = got
+        q = hit[sel][good]
+        proto[q] = len(p_types)
+        mats[q] = cand_mat[sel][good]
+        lo, hi = np.fmin(lo, glo), np.fmax(hi, ghi)
+        p_types.append(pt)
+        p_idx.append(pi)
+        p_faces.append(faces)
+        p_mats.append(fmat)
+    return Instances(proto, mats, lo, hi, np.array(p_types, dtype=np.int8),
+                     np.array(p_idx, dtype=np.int64), p_faces, p_mats)  # fmt: skip
+
+
+def _check(
+    model: Model,
+    pt: int,
+    pi: int,
+    ctypes: NDArray[np.int8],
+    cidx: NDArray[np.int64],
+    cmat: NDArray[np.float64],
+    tol: float,
+) -> tuple[Any, ...] | None:
+    """Which candidate copies of prototype ``(pt, pi)`` are exact images of it: their
+    positions among the candidates, the prototype's faces, their materials and the
+    good copies' bounds; None when the prototype itself is unusable."""
+    if pt not in (_FACE, int(ShapeType.SHELL)) or not 0 <= pi < model.count(pt):
+        return None
+    pf, _o = expand(model, np.array([pt], np.int8), np.array([pi], np.int64), _FACE)
+    nf = len(pf)
+    if not nf or (_uv_start(model, pf) >= 0).any():
+        return None
+    pverts, pring_len, pring_face, _n = face_corners(model, pf)
+    P = model.pos.view()[pverts]
+    C, R = len(pverts), len(pring_len)
+    k = len(cidx)
+    faces, owner = expand(model, ctypes, cidx, _FACE)
+    good = np.bincount(owner, minlength=k) == nf
+    if not good.any():
+        return None
+    faces = faces[good[owner]]
+    # ring and corner counts per copy must match before the arrays can be compared
+    verts, ring_len, ring_face, _n = face_corners(model, faces)
+    copy_of_ring = ring_face // nf
+    kk = int(good.sum())
+    rings = np.bincount(copy_of_ring, minlength=kk)
+    corners = np.bincount(copy_of_ring, weights=ring_len, minlength=kk)
+    same = (rings == R) & (corners == C)
+    if not same.all():
+        ok_copy = np.flatnonzero(good)[same]
+        good[:] = False
+        good[ok_copy] = True
+        if not good.any():
+            return None
+        keep_f = np.repeat(same, nf)
+        faces = faces[keep_f]
+        verts, ring_len, ring_face, _n = face_corners(model, faces)
+        kk = int(good.sum())
+    gi = np.flatnonzero(good)
+    rl = ring_len.reshape(kk, R)
+    rf = (ring_face % nf).reshape(kk, R)
+    struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
+    M = cmat[gi]
+    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
+    want = _core.copies_in_frames(  # as placed_copies computed them: usually exact
+        np.ascontiguousarray(P).reshape(-1), np.ascontiguousarray(frames).reshape(-1)
+    ).reshape(kk, C * 3)
+    got = model.pos.view()[verts].reshape(kk, C * 3)
+    np.subtract(got, want, out=want)
+    np.abs(want, out=want)
+    err = want.max(axis=1)
+    # the copy's size: the prototype's box sides scaled (a bound of its own box's)
+    psize = P.max(axis=0) - P.min(axis=0)
+    scale = np.sqrt(np.einsum("kij,kij->kj", M[:, :3, :3], M[:, :3, :3]))
+    size = (scale * psize).max(axis=1)
+    geom_ok = err <= tol * np.maximum(size, 1e-9)
+    # materials: the face's own, else the copy shape's; every instance alike, no UVs
+    fm = model.material_ids(_FACE)[faces].astype(np.int64).reshape(kk, nf)
+    sm = np.asarray(model.material_ids(int(ctypes[0]))[cidx[gi]], dtype=np.int64)
+    if (ctypes != ctypes[0]).any():
+        sm = np.array([model.material_ids(int(t))[i] for t, i in
+                       zip(ctypes[gi].tolist(), cidx[gi].tolist(), strict=True)])  # fmt: skip
+    eff = np.where(fm >= 0, fm, sm[:, None])
+    no_uv = (_uv_start(model, faces) < 0).reshape(kk, nf).all(axis=1)
+    ok = struct_ok & geom_ok & no_uv
+    if not ok.any():
+        return None
+    ref = eff[np.flatnonzero(ok)[0]]
+    ok &= (eff == ref).all(axis=1)
+    out = np.zeros(k, dtype=bool)
+    out[gi[ok]] = True
+    # the bounds of the good copies: those of the images of the prototype's distinct
+    # points (computed as the copies' corners were, so they are the same numbers)
+    H = np.unique(P, axis=0)
+    fr = np.ascontiguousarray(frames[ok]).reshape(-1)
+    img = _core.copies_in_frames(np.ascontiguousarray(H).reshape(-1), fr).reshape(-1, 3)
+    return out, pf, ref, img.min(axis=0), img.max(axis=0)
+
+
+def _uv_start(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    col = model.uv_start.view()
+    if len(col) < model.count(_FACE):
+        return np.full(len(faces), -1, dtype=np.int64)
+    return np.asarray(col[faces], dtype=np.int64)
