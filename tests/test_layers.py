@@ -49,6 +49,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "crs",
             "uvs",
             "textures",
+            "instancing",
         ],
     ),
     ("handles", ["topology", "shapelist", "query"]),

@@ -178,9 +178,9 @@ def test_transaction_rollback_drops_the_record() -> None:
 
 
 def test_city_lod3_instances_frames(tmp_path: Path, gltf_errors: Any) -> None:
+    import pgcad.data
     from pgcad.city.generate import DEMO_CENTRE, run, square_bbox
     from pgcad.city.recipes.detail import recipe
-    import pgcad.data
 
     out = tmp_path / "c.glb"
     city, _r = run(pgcad.data.demo_path(), out, recipe=recipe, bbox=square_bbox(DEMO_CENTRE, 1))

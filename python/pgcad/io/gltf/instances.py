@@ -122,8 +122,9 @@ def instance_parts(
         t, q, s = instance_matrices(inst.matrices[mine], center)
         fid = em.entry_node[mine].astype(np.float32)
         attrs = {}
-        for name, data, kind in (("TRANSLATION", t, "VEC3"), ("ROTATION", q, "VEC4"),
-                                 ("SCALE", s, "VEC3"), ("_FEATURE_ID_0", fid, "SCALAR")):  # fmt: skip
+        cols = [("TRANSLATION", t, "VEC3"), ("ROTATION", q, "VEC4"), ("SCALE", s, "VEC3"),
+                ("_FEATURE_ID_0", fid, "SCALAR")]  # fmt: skip
+        for name, data, kind in cols:
             attrs[name] = first_accessor + len(accessors)
             accessors.append({"bufferView": buf.view(data), "componentType": FLOAT,
                               "count": len(mine), "type": kind})  # fmt: skip

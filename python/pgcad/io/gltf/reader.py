@@ -186,20 +186,24 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
         except (AttributeError, TypeError, IndexError, KeyError, ValueError) as e:
             rep.skip(f"node {ni}", "broken instancing", f"/nodes/{ni}: {e!r}")
             continue
+        ptable: int | None = None  # the property table of this node's features
         try:
             if inst is not None and inst[1] is not None:  # instances of merged features
-                table = inst[1][1]
-                spec = {"features": {"propertyTable": table}}
-                feats = None if table in table_entry0 else features_of(g, spec)
-            else:
+                ptable = int(inst[1][1])
+                spec: dict[str, Any] = {"features": {"propertyTable": ptable}}
+                feats = None if ptable in table_entry0 else features_of(g, spec)
+            elif inst is None:
                 feats = features_of(g, ex)
+                if feats is not None:
+                    ptable = int(ex["features"].get("propertyTable", 0))
+            else:
+                feats = None
         except FormatError as e:  # one broken merged node costs only itself
             rep.skip(f"node {ni}", "broken feature table", e.what)
             continue
         entry0 = len(ids)
-        if feats is not None:
-            spec = ex.get("features") if inst is None else {"propertyTable": inst[1][1]}
-            table_entry0.setdefault(int(spec.get("propertyTable", 0)), entry0)
+        if feats is not None and ptable is not None:
+            table_entry0.setdefault(ptable, entry0)
         inst_entries = None
         if inst is not None:
             if inst[1] is not None:
@@ -455,9 +459,7 @@ def _primitive(
     return pos, nrm, uv, tri, ent, slot
 
 
-def _instanced(
-    got: tuple[Any, ...], mats: NDArray[np.float64], entries: Any
-) -> tuple[Any, ...]:
+def _instanced(got: tuple[Any, ...], mats: NDArray[np.float64], entries: Any) -> tuple[Any, ...]:
     """One primitive's data repeated per instance (matrices ``(k, 4, 4)``, the entry of
     each instance ``(k,)``)."""
     pos, nrm, uv, tri, _ent, slot = got
