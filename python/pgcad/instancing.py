@@ -35,6 +35,9 @@ META_KEY = "instances"
 
 _FACE = int(ShapeType.FACE)
 
+#: Copies compared at once (their corners stay in the cache).
+_CHUNK = 2048
+
 
 @dataclass(frozen=True)
 class InstanceRecord:
@@ -341,13 +344,18 @@ def _check(
     struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
     M = cmat[gi]
     frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
-    want = _core.copies_in_frames(  # as placed_copies computed them: usually exact
-        np.ascontiguousarray(P).reshape(-1), np.ascontiguousarray(frames).reshape(-1)
-    ).reshape(kk, C * 3)
-    got = model.pos.view()[verts].reshape(kk, C * 3)
-    np.subtract(got, want, out=want)
-    np.abs(want, out=want)
-    err = want.max(axis=1)
+    frames = np.ascontiguousarray(frames).reshape(kk, 12)
+    Pf = np.ascontiguousarray(P).reshape(-1)
+    pos = model.pos.view()
+    err = np.empty(kk)
+    vk = verts.reshape(kk, C)
+    for a in range(0, kk, _CHUNK):  # in cache-sized chunks: no big temporaries
+        b = min(a + _CHUNK, kk)
+        want = _core.copies_in_frames(Pf, frames[a:b].reshape(-1)).reshape(b - a, C * 3)
+        got = pos[vk[a:b]].reshape(b - a, C * 3)
+        np.subtract(got, want, out=want)
+        np.abs(want, out=want)
+        want.max(axis=1, out=err[a:b])
     # the copy's size: the prototype's box sides scaled (a bound of its own box's)
     psize = P.max(axis=0) - P.min(axis=0)
     scale = np.sqrt(np.einsum("kij,kij->kj", M[:, :3, :3], M[:, :3, :3]))
@@ -373,7 +381,9 @@ def _check(
     H = np.unique(P, axis=0)
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
     img = _core.copies_in_frames(np.ascontiguousarray(H).reshape(-1), fr).reshape(-1, 3)
-    return out, pf, ref, img.min(axis=0), img.max(axis=0)
+    lo = np.array([img[:, j].min() for j in range(3)])
+    hi = np.array([img[:, j].max() for j in range(3)])
+    return out, pf, ref, lo, hi
 
 
 def _uv_start(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:
