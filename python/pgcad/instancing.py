@@ -162,40 +162,37 @@ def trs(
     [False]
     """
     m = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
-    lin = m[:, :3, :3]
-    scale = np.sqrt(np.einsum("kij,kij->kj", lin, lin))
-    r = lin / np.maximum(scale, 1e-300)[:, None, :]
-    gram = np.matmul(r.transpose(0, 2, 1), r)
-    ortho = np.abs(gram - np.eye(3)).max(axis=(1, 2)) <= tol
-    det = np.einsum("ki,ki->k", r[:, :, 0], np.cross(r[:, :, 1], r[:, :, 2]))
-    last = np.abs(m[:, 3] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1) <= 1e-12
-    ok = ortho & (det > 0) & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
-    # rotation matrix -> quaternion (Shepperd: the largest of w, x, y, z first)
-    tr = r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]
-    cand = np.stack([tr, r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]], axis=1)
+    cols = [np.ascontiguousarray(m[:, :3, j]) for j in range(3)]
+    scale = np.sqrt(np.stack([np.einsum("ki,ki->k", c, c) for c in cols], axis=1))
+    u = [c / np.maximum(scale[:, j], 1e-300)[:, None] for j, c in enumerate(cols)]
+    off = np.maximum.reduce([np.abs(np.einsum("ki,ki->k", u[a], u[b]))
+                             for a, b in ((0, 1), (0, 2), (1, 2))])  # fmt: skip
+    det = np.einsum("ki,ki->k", u[0], np.cross(u[1], u[2]))
+    ortho = (off <= tol) & (np.abs(det - 1.0) <= 3 * tol)
+    row = m[:, 3]
+    last = (np.abs(row[:, 0]) + np.abs(row[:, 1]) + np.abs(row[:, 2])
+            + np.abs(row[:, 3] - 1.0)) <= 1e-12  # fmt: skip
+    ok = ortho & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
+    # rotation matrix -> quaternion (Shepperd: from the largest of w, x, y, z), each
+    # candidate computed for every matrix, then the stable one picked
+    r00, r11, r22 = u[0][:, 0], u[1][:, 1], u[2][:, 2]
+    r01, r02, r10 = u[1][:, 0], u[2][:, 0], u[0][:, 1]
+    r12, r20, r21 = u[2][:, 1], u[0][:, 2], u[1][:, 2]
+    tr = r00 + r11 + r22
+    cand = np.stack([tr, r00, r11, r22], axis=1)
     big = np.argmax(cand, axis=1)
-    q = np.zeros((len(m), 4))  # x, y, z, w
-    for b in range(4):
-        s = big == b
-        if not s.any():
-            continue
-        R = r[s]
-        if b == 0:
-            w = np.sqrt(np.maximum(1.0 + tr[s], 0.0)) / 2
-            d = 4 * w
-            q[s] = np.stack([(R[:, 2, 1] - R[:, 1, 2]) / d, (R[:, 0, 2] - R[:, 2, 0]) / d,
-                             (R[:, 1, 0] - R[:, 0, 1]) / d, w], axis=1)  # fmt: skip
-            continue
-        i = b - 1
-        j, k = (i + 1) % 3, (i + 2) % 3
-        v = np.sqrt(np.maximum(1.0 + R[:, i, i] - R[:, j, j] - R[:, k, k], 0.0)) / 2
-        d = 4 * v
-        out = np.empty((len(R), 4))
-        out[:, i] = v
-        out[:, j] = (R[:, j, i] + R[:, i, j]) / d
-        out[:, k] = (R[:, k, i] + R[:, i, k]) / d
-        out[:, 3] = (R[:, k, j] - R[:, j, k]) / d
-        q[s] = out
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.sqrt(np.maximum(1.0 + tr, 0.0)) / 2
+        x = np.sqrt(np.maximum(1.0 + r00 - r11 - r22, 0.0)) / 2
+        y = np.sqrt(np.maximum(1.0 - r00 + r11 - r22, 0.0)) / 2
+        z = np.sqrt(np.maximum(1.0 - r00 - r11 + r22, 0.0)) / 2
+        qs = np.stack([
+            np.stack([(r21 - r12) / (4 * w), (r02 - r20) / (4 * w), (r10 - r01) / (4 * w), w], 1),
+            np.stack([x, (r10 + r01) / (4 * x), (r02 + r20) / (4 * x), (r21 - r12) / (4 * x)], 1),
+            np.stack([(r10 + r01) / (4 * y), y, (r21 + r12) / (4 * y), (r02 - r20) / (4 * y)], 1),
+            np.stack([(r02 + r20) / (4 * z), (r21 + r12) / (4 * z), z, (r10 - r01) / (4 * z)], 1),
+        ])  # fmt: skip
+    q = qs[big, np.arange(len(m))]
     q /= np.maximum(np.linalg.norm(q, axis=1), 1e-300)[:, None]
     q[q[:, 3] < 0] *= -1.0
     return m[:, :3, 3].copy(), q, scale, ok
