@@ -439,3 +439,50 @@ def test_merged_mesh_is_split_into_shapes(renderer: viewer.Renderer, tmp_path: P
             assert "north" not in info.inner_text()
         finally:
             p.close()
+
+
+@needs_browser
+def test_gpu_instances_are_shapes(renderer: viewer.Renderer, tmp_path: Path) -> None:
+    """Insert's copies written as GPU instances (EXT_mesh_gpu_instancing) show as the
+    shapes they belong to: listed, pickable and coloured like the rest."""
+    import pgcad
+    from pgcad.assets import window_frame
+    from pgcad.io import gltf
+
+    with pgcad.Model():
+        walls = [
+            pgcad.Face(
+                pgcad.Wire(
+                    [pgcad.Vertex(x, 0, 0), pgcad.Vertex(x + 4, 0, 0),
+                     pgcad.Vertex(x + 4, 0, 4), pgcad.Vertex(x, 0, 4)],
+                    closed=True,
+                )
+            )
+            for x in (0.0, 8.0, 16.0)
+        ]  # fmt: skip
+        frames = pgcad.Insert("Frame", walls, window_frame(seated=True)).apply()
+    frames = frames.of_type(pgcad.ShapeType.SHELL)
+    for f, name in zip(frames, ["north", "middle", "south"], strict=True):
+        f.add_label(Name=name)
+    path = gltf.write(tmp_path / "inst.glb", frames, merge=True)
+    assert "EXT_mesh_gpu_instancing" in path.read_bytes()[:20000].decode("ascii", "replace")
+    with ViewerServer(path) as srv:
+        p = renderer.open(srv.url, (800, 600))
+        try:
+            assert p.evaluate("window.pgcadError") is None
+            shapes = p.evaluate("pgcadViewer.shapes()")
+            assert sorted(s["id"] for s in shapes) == sorted(f"Shell#{s.index}" for s in frames)
+            legend = p.evaluate("pgcadViewer.setColorBy('Name')")
+            assert sorted((e["value"], e["count"]) for e in legend) == [
+                ("middle", 1), ("north", 1), ("south", 1)]  # fmt: skip
+            pos = p.evaluate(f"pgcadViewer.screenPositionOf('Shell#{frames[1].index}')")
+            # the centre of a frame is its open pane: aim at its bottom bar instead
+            got = None
+            for dy in range(0, 200, 4):
+                got = p.evaluate(f"pgcadViewer.pickAt({pos['x']}, {pos['y'] + dy})")
+                if got:
+                    break
+            assert got is not None and got["id"] == f"Shell#{frames[1].index}"
+            assert {"Name": "middle"} in got["labels"]
+        finally:
+            p.close()

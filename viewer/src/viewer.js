@@ -107,24 +107,33 @@ function base64ToArrayBuffer(b64) {
  * one child per shape (userData.pgcad as for a node per shape), so that picking, colouring
  * and batching treat both layouts alike. The writer keeps a feature's triangles and
  * corners contiguous within a primitive, so each run of one feature id is one slice.
+ * Nodes of GPU instances (extras {"pgcad": {"instances": {...}}}) join the same shapes:
+ * each instance's _FEATURE_ID_0 names the feature it belongs to.
  */
 async function expandFeatures(gltf) {
   const json = gltf.parser && gltf.parser.json;
   const meta = json && json.extensions && json.extensions.EXT_structural_metadata;
   const merged = [];
+  const instanced = [];
   (gltf.scene || gltf.scenes[0]).traverse((o) => {
     const p = pgcadOf(o);
     if (p && p.features && typeof p.features === 'object') merged.push(o);
+    const q = o.userData ? o.userData.pgcad : null;
+    if (q && typeof q === 'object' && q.instances && typeof q.instances === 'object') {
+      instanced.push(o);
+    }
   });
-  if (!merged.length || !meta) return;
+  if ((!merged.length && !instanced.length) || !meta) return;
   const decoder = new TextDecoder();
   const view = async (i) => {
     const buf = await gltf.parser.getDependency('bufferView', i);
     return new Uint8Array(buf);
   };
-  for (const obj of merged) {
-    const spec = obj.userData.pgcad.features;
-    const table = meta.propertyTables[spec.propertyTable || 0];
+  // the shapes of each property table: one group per feature, made on first use
+  const tables = new Map();
+  const tableOf = async (index, spec) => {
+    if (tables.has(index)) return tables.get(index);
+    const table = meta.propertyTables[index];
     const strings = async (name) => {
       const prop = table.properties[name];
       if (!prop) return new Array(table.count).fill('');
@@ -152,6 +161,14 @@ async function expandFeatures(gltf) {
       }
       return groups[f];
     };
+    const t = { ids, groups, groupOf, holder: null };
+    tables.set(index, t);
+    return t;
+  };
+  for (const obj of merged) {
+    const spec = obj.userData.pgcad.features;
+    const t = await tableOf(spec.propertyTable || 0, spec);
+    const { ids, groupOf } = t;
     // A one-primitive mesh node is loaded as the Mesh itself: hold the shapes in a group
     // put in its place.
     let holder = obj;
@@ -163,6 +180,7 @@ async function expandFeatures(gltf) {
       holder.scale.copy(obj.scale);
       obj.parent.add(holder);
     }
+    t.holder = t.holder || holder;
     const meshes = [];
     obj.traverse((o) => { if (o.isMesh) meshes.push(o); });
     for (const m of meshes) {
@@ -207,7 +225,45 @@ async function expandFeatures(gltf) {
     }
     delete obj.userData.pgcad;
     if (obj.isMesh) obj.removeFromParent();
-    for (const g of groups) if (g) holder.add(g);
+  }
+  // GPU instances (EXT_mesh_gpu_instancing with EXT_instance_features, the writer's
+  // placed copies): each instance becomes a mesh of its feature's shape sharing the
+  // prototype's geometry, so that picking, colouring and batching see it as any other
+  // part (batching bakes them into a few draw calls, as for the rest of the model).
+  for (const obj of instanced) {
+    const spec = obj.userData.pgcad.instances;
+    const imeshes = [];
+    obj.traverse((o) => { if (o.isInstancedMesh) imeshes.push(o); });
+    const fidOf = imeshes.length ? imeshes[0].geometry.getAttribute('_FEATURE_ID_0') : null;
+    if (!fidOf) continue;  // no feature ids: left as drawn by three.js
+    const t = await tableOf(spec.propertyTable || 0, spec);
+    const parent = t.holder || obj.parent;
+    obj.updateMatrix();
+    const m4 = new THREE.Matrix4();
+    for (const im of imeshes) {
+      const src = im.geometry;
+      const geo = new THREE.BufferGeometry();
+      for (const k of Object.keys(src.attributes)) {
+        if (!src.attributes[k].isInstancedBufferAttribute) geo.setAttribute(k, src.attributes[k]);
+      }
+      if (src.index) geo.setIndex(src.index);
+      const base = obj === im ? obj.matrix : new THREE.Matrix4().multiplyMatrices(obj.matrix, im.matrix);
+      for (let i = 0; i < im.count; i++) {
+        im.getMatrixAt(i, m4);
+        const part = new THREE.Mesh(geo, im.material);
+        part.applyMatrix4(new THREE.Matrix4().multiplyMatrices(base, m4));
+        const f = fidOf.getX(i);
+        part.name = t.ids[f];
+        t.groupOf(f).add(part);
+      }
+    }
+    delete obj.userData.pgcad;
+    obj.removeFromParent();
+    t.parent = parent;
+  }
+  for (const t of tables.values()) {
+    const holder = t.holder || t.parent;
+    for (const g of t.groups) if (g) holder.add(g);
   }
 }
 
