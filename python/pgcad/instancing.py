@@ -199,7 +199,11 @@ def trs(
 
 
 def find_instances(
-    model: Model, types: NDArray[np.int8], indices: NDArray[np.int64], tol: float = 1e-6
+    model: Model,
+    types: NDArray[np.int8],
+    indices: NDArray[np.int64],
+    tol: float = 1e-6,
+    positions: NDArray[np.float64] | None = None,
 ) -> Instances:
     """The shapes among ``types``/``indices`` ``(n,)`` that are verified instances of a
     recorded prototype (see the module docstring).
@@ -212,6 +216,10 @@ def find_instances(
     tol : float
         Largest corner deviation from the prototype's image, relative to the copy's
         size (its largest bounding box side).
+    positions : (m, 3) float64, optional
+        Positions of the model's vertices to check instead of the model's own (e.g.
+        exactly projected ones): each copy's matrix is then fitted (least squares) to
+        them, and must map the prototype onto them within ``tol`` and be a TRS.
 
     Returns
     -------
@@ -265,8 +273,9 @@ def find_instances(
         return empty
     cand_proto = proto_key[pos[hit]]
     cand_mat = rec_mat[pos[hit]]
-    _t, _r, _s, ok_trs = trs(cand_mat)
-    hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
+    if positions is None:  # with positions the matrices are fitted (and checked) anew
+        _t, _r, _s, ok_trs = trs(cand_mat)
+        hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
     pkeys = np.unique(cand_proto)
     p_types: list[int] = []
     p_idx: list[int] = []
@@ -275,13 +284,14 @@ def find_instances(
     for key in pkeys.tolist():
         sel = cand_proto == key
         pt, pi = key // 2**40, key % 2**40
-        got = _check(model, pt, pi, types[hit[sel]], indices[hit[sel]], cand_mat[sel], tol)
+        got = _check(model, pt, pi, types[hit[sel]], indices[hit[sel]], cand_mat[sel], tol,
+                     positions)  # fmt: skip
         if got is None:
             continue
-        good, faces, fmat, glo, ghi = got
+        good, faces, fmat, glo, ghi, fitted = got
         q = hit[sel][good]
         proto[q] = len(p_types)
-        mats[q] = cand_mat[sel][good]
+        mats[q] = fitted[good]
         lo, hi = np.fmin(lo, glo), np.fmax(hi, ghi)
         p_types.append(pt)
         p_idx.append(pi)
@@ -299,6 +309,7 @@ def _check(
     cidx: NDArray[np.int64],
     cmat: NDArray[np.float64],
     tol: float,
+    positions: NDArray[np.float64] | None = None,
 ) -> tuple[Any, ...] | None:
     """Which candidate copies of prototype ``(pt, pi)`` are exact images of it: their
     positions among the candidates, the prototype's faces, their materials and the
@@ -339,13 +350,24 @@ def _check(
     rl = ring_len.reshape(kk, R)
     rf = (ring_face % nf).reshape(kk, R)
     struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
-    M = cmat[gi]
+    M = cmat[gi].copy()
+    pos = model.pos.view() if positions is None else positions
+    err = np.empty(kk)
+    vk = verts.reshape(kk, C)
+    if positions is not None and (len(verts) and int(verts.max()) >= len(positions)):
+        return None
+    if positions is not None:  # fit each copy's affine map to its positions
+        A = np.column_stack([P, np.ones(C)])
+        pinv = np.linalg.pinv(A)  # (4, C)
+        for a in range(0, kk, _CHUNK):
+            b = min(a + _CHUNK, kk)
+            X = np.matmul(pinv[None], pos[vk[a:b]])  # (b - a, 4, 3)
+            M[a:b, :3, :3] = X[:, :3, :].transpose(0, 2, 1)
+            M[a:b, :3, 3] = X[:, 3, :]
+            M[a:b, 3] = [0.0, 0.0, 0.0, 1.0]
     frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
     frames = np.ascontiguousarray(frames).reshape(kk, 12)
     Pf = np.ascontiguousarray(P).reshape(-1)
-    pos = model.pos.view()
-    err = np.empty(kk)
-    vk = verts.reshape(kk, C)
     for a in range(0, kk, _CHUNK):  # in cache-sized chunks: no big temporaries
         b = min(a + _CHUNK, kk)
         want = _core.copies_in_frames(Pf, frames[a:b].reshape(-1)).reshape(b - a, C * 3)
@@ -367,6 +389,8 @@ def _check(
     eff = np.where(fm >= 0, fm, sm[:, None])
     no_uv = (_uv_start(model, faces) < 0).reshape(kk, nf).all(axis=1)
     ok = struct_ok & geom_ok & no_uv
+    if positions is not None:
+        ok &= trs(M)[3]
     if not ok.any():
         return None
     ref = eff[np.flatnonzero(ok)[0]]
@@ -380,7 +404,9 @@ def _check(
     img = _core.copies_in_frames(np.ascontiguousarray(H).reshape(-1), fr).reshape(-1, 3)
     lo = np.array([img[:, j].min() for j in range(3)])
     hi = np.array([img[:, j].max() for j in range(3)])
-    return out, pf, ref, lo, hi
+    fitted = np.broadcast_to(np.eye(4), (k, 4, 4)).copy()
+    fitted[gi] = M
+    return out, pf, ref, lo, hi, fitted
 
 
 def _uv_start(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:

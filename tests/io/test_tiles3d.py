@@ -111,6 +111,40 @@ def test_validator_on_demo_city(tiles_validator: Any, tmp_path: Path) -> None:
     assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]
 
 
+def test_lod3_frames_are_gpu_instances(tiles_validator: Any, tmp_path: Path) -> None:
+    """The LoD3 recipe's window frames go into the tiles as GPU instances, checked
+    against the exactly projected positions; the validator accepts them and reading a
+    tile back gives (at least) the faces of the same tile written without instancing."""
+    from pgcad.city.generate import DEMO_CENTRE, run, square_bbox
+    from pgcad.city.recipes.detail import recipe
+
+    city, _ = run(pgcad.data.demo_path(), None, recipe=recipe, bbox=square_bbox(DEMO_CENTRE, 1))
+    (tmp_path / "a").mkdir()
+    p = tiles3d.write(tmp_path / "a" / "tileset.json", city.shapes, max_features=40)
+    report = tiles_validator(p)
+    assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]
+    (tmp_path / "b").mkdir()
+    q = tiles3d.write(tmp_path / "b" / "tileset.json", city.shapes, max_features=40,
+                      instancing=False)  # fmt: skip
+    n_inst = 0
+    for glb in sorted((p.parent / "tileset").glob("*.glb")):
+        doc = json.loads(
+            glb.read_bytes()[20 : 20 + int.from_bytes(glb.read_bytes()[12:16], "little")]
+        )
+        for node in doc["nodes"]:
+            ext = node.get("extensions", {}).get("EXT_mesh_gpu_instancing")
+            if ext:
+                n_inst += doc["accessors"][ext["attributes"]["TRANSLATION"]]["count"]
+        a, b = gltf.read(glb), gltf.read(q.parent / "tileset" / glb.name)
+        fa, fb = a.unfold(ShapeType.FACE), b.unfold(ShapeType.FACE)
+        # the plain tile loses some frame faces on reading (float32 world corners of the
+        # holed front face, see the reader); the instanced tile does not lose more
+        assert len(fa) >= len(fb)
+        assert fa.areas.sum() >= fb.areas.sum() - 1e-6 * fb.areas.sum()
+        assert np.allclose(a.bbox, b.bbox, atol=1e-3)
+    assert n_inst == len(city.groups["frames"])
+
+
 # ----------------------------------------------------------------------------- structure
 def test_quadtree_errors_and_boxes(tmp_path: Path) -> None:
     town = grid_town()

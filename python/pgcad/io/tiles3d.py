@@ -311,6 +311,7 @@ def write_tile(
     uri: str | None = None,
     group_by: GroupBy = "BuildingId",
     positions: NDArray[np.float64] | None = None,
+    instancing: bool = True,
 ) -> Tile:
     """Write one tile's content (a GLB) and describe it for :func:`write_tileset`.
 
@@ -336,6 +337,8 @@ def write_tile(
     positions : (m, 3) float64, optional
         :func:`frame_positions` of the model's vertices, when already computed (a
         tileset of many tiles from one model); default: computed for these shapes.
+    instancing : bool
+        GPU instances of Insert's copies (see :func:`write`).
 
     Returns
     -------
@@ -368,9 +371,8 @@ def write_tile(
         raise FormatError(f"cannot write {str(p)!r}: the selected shapes have no faces")
     blo, bhi = lo.min(axis=0), hi.max(axis=0)
     center = (blo + bhi) / 2.0
-    write_glb(
-        p, sl[feature >= 0], group_by=group_by, center=center, merge=True, positions=positions
-    )
+    write_glb(p, sl[feature >= 0], group_by=group_by, center=center, merge=True,
+              positions=positions, instancing=instancing)  # fmt: skip
     error = float(np.linalg.norm(hi - lo, axis=1).max())
 
     def v3(a: NDArray[np.float64]) -> tuple[float, float, float]:
@@ -706,6 +708,7 @@ def write(
     *,
     group_by: GroupBy = "BuildingId",
     max_features: int = MAX_FEATURES,
+    instancing: bool = True,
 ) -> Path:
     """Write shapes as a 3D Tiles 1.1 tileset: ``path`` plus a folder of GLB tiles.
 
@@ -723,6 +726,9 @@ def write(
         Label key grouping shapes into one feature (default: a building).
     max_features : int
         Largest number of features in one tile.
+    instancing : bool
+        :class:`~pgcad.Insert`'s copies as GPU instances (:func:`pgcad.io.gltf.write`),
+        checked against the exactly projected positions; False: plain triangles.
 
     Returns
     -------
@@ -779,6 +785,7 @@ def write(
                 uri=f"{folder_name}/{name}",
                 group_by=group_by,
                 positions=positions,
+                instancing=instancing,
             )
         )
     origin = [float(v) for v in np.asarray(model.origin, dtype=np.float64).reshape(3)]

@@ -100,8 +100,8 @@ def _build(
     if merge is None:
         merge = _node_count(shapes, group_by) > MERGE_ABOVE
     inst, skip = None, None
-    if instancing and merge and positions is None:
-        inst = find_instances(shapes.model, shapes.types, shapes.indices)
+    if instancing and merge:
+        inst = find_instances(shapes.model, shapes.types, shapes.indices, positions=positions)
         skip = inst.prototype >= 0
         if not skip.any():
             inst, skip = None, None
@@ -388,7 +388,7 @@ def write(
         Positions (local frame, Z up) of the model's m vertices to write instead of
         the model's own, e.g. the 3D Tiles writer's exactly projected ones
         (:func:`pgcad.io.tiles3d.frame_positions`); normals stay the model's.
-        No instancing then (the positions need not be an affine image of a prototype).
+        Instances are then checked against these positions (their matrices fitted).
     instancing : bool
         In a merged mesh, write shapes that are verified placed copies of one prototype
         (:class:`~pgcad.Insert`'s copies, see :mod:`pgcad.instancing`) once as a mesh
