@@ -304,6 +304,19 @@ def test_merge_and_center_reach_the_gltf_writer(tmp_path: Path) -> None:
     assert x_range(docs["placed"]) != (lo, hi)
 
 
+def test_instancing_flag(tmp_path: Path) -> None:
+    docs = {}
+    for name, flags in {"on": [], "off": ["--no-instancing"]}.items():
+        out = tmp_path / f"{name}.glb"
+        r = cli("city", DEMO, "-o", out, "--bbox", *SMALL, "--lod", "3", "--quiet", *flags)
+        assert r.returncode == 0, r.stderr
+        docs[name] = _glb_json(out)
+    assert "EXT_mesh_gpu_instancing" in docs["on"]["extensionsUsed"]
+    assert "EXT_mesh_gpu_instancing" not in docs["off"]["extensionsUsed"]
+    r = cli("city", DEMO, "-o", tmp_path / "x.obj", "--no-instancing")
+    assert "--no-instancing applies to glTF output" in one_line_error(r)
+
+
 def test_format_and_crs(tmp_path: Path) -> None:
     r = cli("city", DEMO, "-o", tmp_path / "a", "--format", "cityjson", "--bbox", *SMALL, "--quiet")
     assert r.returncode == 0, r.stderr

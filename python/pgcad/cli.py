@@ -142,6 +142,13 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         "--no-merge: a node per building",
     )
     p.add_argument(
+        "--instancing",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="glTF: Insert's copies (LoD3 window frames) as GPU instances, "
+        "EXT_mesh_gpu_instancing (default), or --no-instancing: plain triangles",
+    )
+    p.add_argument(
         "--demo",
         action="store_true",
         help="run on the embedded Helsinki extract: prints the paper's Table 1 rows "
@@ -255,7 +262,7 @@ def _beside(output: Path, fmt: str, suffix: str) -> Path:
 
 def _export_options(args: argparse.Namespace, fmt: str) -> dict[str, Any]:
     opts: dict[str, Any] = {}
-    for flag in ("center", "merge"):
+    for flag in ("center", "merge", "instancing"):
         value = getattr(args, flag)
         if value is None:
             continue
