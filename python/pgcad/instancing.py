@@ -52,6 +52,13 @@ class InstanceRecord:
         The copies' indices (each of its prototype's type).
     matrices : (k, 4, 4) float64
         The map of each copy (``world = M @ [p, 1]``).
+
+    Examples
+    --------
+    >>> r = InstanceRecord(np.array([4], np.int8), np.array([0]), np.array([[1], [2]]),
+    ...                    np.stack([np.eye(4)] * 2))
+    >>> r.copy_indices.shape, r.matrices.shape
+    ((2, 1), (2, 4, 4))
     """
 
     proto_types: NDArray[np.int8]
@@ -111,6 +118,14 @@ class Instances:
     face_materials : list of (f,) int64
         The model material of each face of every instance of a prototype (the face's
         own, else the instance shape's; -1 for none).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.assets import door
+    >>> found = find_instances(door().model, np.array([4], np.int8), np.array([0]))
+    >>> found.any, found.prototype.tolist()  # nothing recorded: no instance
+    (False, [-1])
     """
 
     prototype: NDArray[np.int64]

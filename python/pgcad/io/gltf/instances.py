@@ -75,6 +75,23 @@ def instance_parts(
     Returns
     -------
     accessors, meshes, nodes : list of dict
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> from pgcad.assets import window_frame
+    >>> from pgcad.instancing import find_instances
+    >>> from pgcad.io._meshing import collect
+    >>> from pgcad.io.gltf.buffers import Buffer
+    >>> wall = pgcad.Face(pgcad.Wire([pgcad.Vertex(0, 0, 0), pgcad.Vertex(2, 0, 0),
+    ...                   pgcad.Vertex(2, 0, 1.5), pgcad.Vertex(0, 0, 1.5)], closed=True))
+    >>> out = pgcad.Insert("Win", [wall], window_frame(seated=True)).apply()
+    >>> sl = pgcad.ShapeList([wall]) + out.of_type(pgcad.ShapeType.SHELL)
+    >>> inst = find_instances(sl.model, sl.types, sl.indices)
+    >>> em = collect(sl, merge=True, skip=inst.prototype >= 0)
+    >>> acc, meshes, nodes = instance_parts(em, inst, np.array([1]), np.zeros(3), Buffer(), 0, 1)
+    >>> len(meshes), sorted(nodes[0]["extensions"]), nodes[0]["mesh"]
+    (1, ['EXT_instance_features', 'EXT_mesh_gpu_instancing'], 1)
     """
     model = em.model
     assert em.entry_node is not None and em.material_slot is not None
@@ -215,8 +232,14 @@ def expand_instances(
 
 def instancing_of(node: dict[str, Any], g: Any) -> tuple[NDArray[np.float64], Any] | None:
     """The instance matrices ``(k, 4, 4)`` (glTF frame) of a node with
-    ``EXT_mesh_gpu_instancing`` and its per-instance feature ids (or None), None for
-    another node; raises on broken data."""
+    ``EXT_mesh_gpu_instancing`` and its per-instance feature ids with their property
+    table (or None); None for another node. Raises on broken data.
+
+    Examples
+    --------
+    >>> instancing_of({"mesh": 0}, None) is None
+    True
+    """
     ext = (node.get("extensions") or {}).get("EXT_mesh_gpu_instancing")
     if not isinstance(ext, dict):
         return None
@@ -252,5 +275,11 @@ def instancing_of(node: dict[str, Any], g: Any) -> tuple[NDArray[np.float64], An
 
 
 def dumps(items: list[dict[str, Any]]) -> str:
-    """The JSON text of a list's items, comma-separated (no brackets)."""
+    """The JSON text of a list's items, comma-separated (no brackets).
+
+    Examples
+    --------
+    >>> dumps([{"a": 1}, {"b": [2, 3]}])
+    '{"a":1},{"b":[2,3]}'
+    """
     return json.dumps(items, separators=(",", ":"))[1:-1]
