@@ -8,9 +8,10 @@ transaction may leave a record of shapes that no longer exist), so
 :func:`find_instances` accepts a shape as an instance only when its faces, rings and
 corners are exactly those of the prototype moved by the matrix (corner by corner, in the
 same order, within a tolerance relative to the copy's size), its faces carry the same
-materials as the other instances, no face has texture coordinates, and the matrix is a
-rotation with per-axis positive scales (glTF's TRS). Anything else is not an instance and
-is written as plain triangles: a stale record can never produce wrong geometry.
+materials as the other instances, none textured, no face has texture coordinates, and the
+matrix is a rotation with per-axis positive scales (glTF's TRS). Anything else is not an
+instance and is written as plain triangles: a stale record can never produce wrong
+geometry.
 """
 
 from __future__ import annotations
@@ -410,6 +411,9 @@ def _check(
         return None
     ref = eff[np.flatnonzero(ok)[0]]
     ok &= (eff == ref).all(axis=1)
+    mats_used = [model.materials[i] for i in np.unique(ref[ref >= 0]).tolist()]
+    if any(mt.texture is not None for mt in mats_used):
+        return None  # textured faces get texture coordinates per copy: no instances
     out = np.zeros(k, dtype=bool)
     out[gi[ok]] = True
     # the bounds of the good copies: those of the images of the prototype's distinct

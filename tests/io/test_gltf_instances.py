@@ -193,3 +193,14 @@ def test_city_lod3_instances_frames(tmp_path: Path, gltf_errors: Any) -> None:
     back = read(out)
     ids = set(back.label_values("BuildingId").tolist())
     assert set(frames.label_values("BuildingId").tolist()) <= ids
+
+
+def test_textured_copies_are_not_instances(tmp_path: Path, png: bytes) -> None:
+    from pgcad.instancing import find_instances
+
+    houses, frames = _town()
+    frames.unfold(T.FACE).set_material(pgcad.Material("tex", texture=png))
+    found = find_instances(frames.model, frames.types, frames.indices)
+    assert not found.any
+    doc = _doc(write(tmp_path / "t.glb", houses + frames, merge=True))
+    assert "EXT_mesh_gpu_instancing" not in doc["extensionsUsed"]
