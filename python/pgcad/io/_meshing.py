@@ -453,15 +453,20 @@ def _corner_uvs(
     texture reads them, so the face scopes of, say, thousands of plain window frames are
     not computed."""
     cf = mesh.corner_face
-    k_in_face = np.arange(len(cf)) - cface_off[cf]
-    us = ustart[cf]
-    has = us >= 0
+    # corner c of face f reads uv_data[ustart[f] + c - cface_off[f]]: one gather per corner
+    face_has = ustart >= 0
+    base = np.where(face_has, ustart - cface_off[:-1], 0)
+    at = base[cf]
+    at += np.arange(len(cf))
     data = model.uv_data.view()
-    if has.all():
-        return np.asarray(data[us + k_in_face], dtype=np.float64)
+    if face_has.all():
+        return np.asarray(data[at], dtype=np.float64)
+    has = face_has[cf]
     uv = np.zeros((len(cf), 2))
-    if has.any():
-        uv[has] = data[us[has] + k_in_face[has]]
+    if face_has.any():
+        np.copyto(at, 0, where=~has)
+        uv[:] = data[at] if len(data) else 0.0
+        uv[~has] = 0.0
     if not has.all():
         from pgcad.geometry import face_scope
 
