@@ -236,9 +236,10 @@ def local_config() -> dict[str, Any]:
         "distributed.worker.profile.enabled": False,
         "distributed.nanny.pre-spawn-environ": env,
         # the client's process runs the scheduler and the nannies, beside the workers on
-        # the same cores: their periodic work (stealing every 100 ms, each nanny's memory
-        # check every 100 ms, system monitors every 500 ms) slows the workers
-        "distributed.scheduler.work-stealing": False,
+        # the same cores: their periodic work (each nanny's memory check every 100 ms,
+        # system monitors every 500 ms) slows the workers. (Work stealing stays on: tiles
+        # submitted one by one are assigned to workers at once, and stealing is what
+        # evens out the queues.)
         "distributed.worker.memory.monitor-interval": "1s",
         "distributed.admin.system-monitor.interval": "2s",
     }
