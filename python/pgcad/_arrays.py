@@ -79,7 +79,7 @@ class Column:
         self._pending = []
         self._extend(np.asarray(rows, dtype=self._buf.dtype))
 
-    def _extend(self, values: NDArray) -> int:
+    def _extend(self, values: NDArray, offset: Any = None) -> int:
         k = values.shape[0] if values.ndim else 1
         start = self._n
         need = start + k
@@ -89,27 +89,38 @@ class Column:
             new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[:start] = self._buf[:start]
             self._buf = new
-        self._buf[start:need] = values
+        if offset is None:
+            self._buf[start:need] = values
+        else:  # the sum written straight into the buffer (no temporary)
+            np.add(values, offset, out=self._buf[start:need], casting="unsafe")
         self._n = need
         self._view = None
         return start
 
-    def extend(self, values: ArrayLike) -> int:
-        """Append rows and return the index of the first one.
+    def extend(self, values: ArrayLike, offset: Any = None) -> int:
+        """Append rows (plus ``offset``, when given) and return the index of the first one.
 
         Parameters
         ----------
         values : array_like, shape (k,) or (k, width)
             The rows.
+        offset : scalar or array_like, optional
+            Added to the rows as they are stored (``values + offset`` without the
+            temporary array: index columns store local indices shifted to the model's).
 
         Examples
         --------
         >>> c = Column(np.int64)
-        >>> c.extend([5, 6, 7]), c.extend([8]), c.view()
-        (0, 3, array([5, 6, 7, 8]))
+        >>> c.extend([5, 6, 7]), c.extend([8]), c.extend([1, 2], offset=10), c.view()
+        (0, 3, 4, array([ 5,  6,  7,  8, 11, 12]))
         """
         if self._pending:
             self._flush()
+        if offset is not None:
+            values = np.asarray(values)
+            if values.dtype != self._buf.dtype:
+                values = values.astype(self._buf.dtype)
+            return self._extend(values, np.asarray(offset, dtype=self._buf.dtype))
         return self._extend(np.asarray(values, dtype=self._buf.dtype))
 
     def append(self, row: Any) -> int:

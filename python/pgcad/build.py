@@ -315,8 +315,9 @@ def store_soup(
     v0 = model.add_vertices(np.ascontiguousarray(points, dtype=np.float64))
     if corners is None:
         C = int(L.sum())
-        e0 = model.add_edges(np.stack([v0 + np.arange(C), v0 + ring_next(L)], 1))
-        w0 = model.add_wires(L, v0 + np.arange(C), L, e0 + np.arange(C), True)
+        own = np.arange(C)
+        e0 = model.add_edges(np.stack([own, ring_next(L)], 1), vertex_offset=v0)
+        w0 = model.add_wires(L, own, L, own, True, vertex_offset=v0, edge_offset=e0)
     else:
         corners = np.ascontiguousarray(corners, dtype=np.int64)
         if edges is None:
@@ -324,8 +325,8 @@ def store_soup(
             ep, cedge, _ec = _core.ring_edges(corners, ring_off, len(points))
         else:
             ep, cedge = edges
-        e0 = model.add_edges(v0 + np.asarray(ep).reshape(-1, 2))
-        w0 = model.add_wires(L, v0 + corners, L, e0 + cedge, True)
+        e0 = model.add_edges(np.asarray(ep).reshape(-1, 2), vertex_offset=v0)
+        w0 = model.add_wires(L, corners, L, cedge, True, vertex_offset=v0, edge_offset=e0)
     wires = w0 + np.arange(R)
     if geometry is None and corners is None:  # the soup's own corners: no gather
         geometry = polygon_geometry(

@@ -357,8 +357,9 @@ class Model:
         """
         return self.pos.extend(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
 
-    def add_edges(self, pairs: NDArray[np.int64]) -> int:
-        """Append ``(n, 2)`` vertex index pairs; return the first new index.
+    def add_edges(self, pairs: NDArray[np.int64], vertex_offset: int = 0) -> int:
+        """Append ``(n, 2)`` vertex index pairs (plus ``vertex_offset``: pairs numbered
+        from the first vertex of a batch just added); return the first new index.
 
         Examples
         --------
@@ -366,8 +367,11 @@ class Model:
         >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]]))
         >>> m.add_edges(np.array([[0, 1], [1, 2], [2, 0]])), m.count(ShapeType.EDGE)  # (n, 2) int64
         (0, 3)
+        >>> m.add_edges(np.array([[0, 1]]), vertex_offset=1), m.ev.view()[-1].tolist()
+        (3, [1, 2])
         """
-        return self.ev.extend(np.asarray(pairs, dtype=np.int64).reshape(-1, 2))
+        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        return self.ev.extend(pairs, offset=vertex_offset or None)
 
     def add_wires(
         self,
@@ -376,8 +380,12 @@ class Model:
         edge_lengths: NDArray[np.int64],
         edges: NDArray[np.int64],
         closed: NDArray[np.bool_] | bool,
+        vertex_offset: int = 0,
+        edge_offset: int = 0,
     ) -> int:
-        """Append wires given per-wire vertex and edge counts and flat index lists.
+        """Append wires given per-wire vertex and edge counts and flat index lists (plus
+        ``vertex_offset`` and ``edge_offset``: indices from the first vertex and edge of
+        a batch just added).
 
         Examples
         --------
@@ -392,10 +400,12 @@ class Model:
         """
         n = len(vert_lengths)
         start = len(self.w_closed)
-        self.w_voff.extend(self.w_voff.view()[-1] + np.cumsum(vert_lengths))
-        self.w_v.extend(verts)
-        self.w_eoff.extend(self.w_eoff.view()[-1] + np.cumsum(edge_lengths))
-        self.w_e.extend(edges)
+        vsum = np.cumsum(vert_lengths)
+        esum = vsum if edge_lengths is vert_lengths else np.cumsum(edge_lengths)
+        self.w_voff.extend(vsum, offset=self.w_voff.last())
+        self.w_v.extend(verts, offset=vertex_offset or None)
+        self.w_eoff.extend(esum, offset=self.w_eoff.last())
+        self.w_e.extend(edges, offset=edge_offset or None)
         self.w_closed.extend(np.broadcast_to(np.asarray(closed, dtype=bool), (n,)))
         return start
 

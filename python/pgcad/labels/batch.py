@@ -314,9 +314,12 @@ class LabelBatch:
         >>> c.owner_array().tolist(), c.row_dict(0), c.row_dict(1)
         ([10, 20], {'K': 'a'}, {'K': 'b'})
         """
-        order = np.argsort(new_owners, kind="stable")
-        rows, new_owners = rows[order], new_owners[order]
-        unique = bool(len(new_owners) < 2 or np.all(np.diff(new_owners) > 0))
+        step = np.diff(new_owners)
+        if len(step) and not (step >= 0).all():  # else already in order: kept as given
+            order = np.argsort(new_owners, kind="stable")
+            rows, new_owners = rows[order], new_owners[order]
+            step = np.diff(new_owners)
+        unique = bool(len(new_owners) < 2 or np.all(step > 0))
         # Copies refer to the original batch's rows: a column is taken when first read
         # (OSM features carry hundreds of keys; a copy rarely reads more than a few),
         # and what is derived from the rows (entries) is shared.

@@ -704,16 +704,21 @@ class LabelStore:
             if b.unique:
                 rows = b.locate(old)
                 hit = rows >= 0
-                if hit.any():
-                    nb = b.take(rows[hit], new[hit], b.row_seq(int(rows[hit][0])), new_type)
-                    if not isinstance(b.seq, int):
-                        nb.seq = b.seq[rows[hit]][np.argsort(new[hit], kind="stable")]
-                    self._append(nb)
+                if hit.all():  # every shape copied has a row here: no masking
+                    r_hit, n_hit = rows, new.copy()  # the batch keeps its own owners
+                elif hit.any():
+                    r_hit, n_hit = rows[hit], new[hit]
+                else:
+                    continue
+                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type)
+                if not isinstance(b.seq, int):
+                    nb.seq = b.seq[r_hit][_stable_order(n_hit)]
+                self._append(nb)
             else:
                 # every row goes to every new shape copied from its owner (``old`` may
                 # repeat a shape: one face's labels onto each of its side faces)
                 owners = b.owner_array()
-                order = np.argsort(old, kind="stable")
+                order = _stable_order(old)
                 so = old[order]
                 left = np.searchsorted(so, owners, "left")
                 cnt = np.searchsorted(so, owners, "right") - left
@@ -723,6 +728,13 @@ class LabelStore:
                     targets = new[order][np.repeat(left, cnt) + within]
                     nb = b.take(rows, targets, 0, new_type)
                     seqs = b.seq if not isinstance(b.seq, int) else np.full(b.n, b.seq)
-                    nb.seq = seqs[rows][np.argsort(targets, kind="stable")]
+                    nb.seq = seqs[rows][_stable_order(targets)]
                     nb.unique = False
                     self._append(nb)
+
+
+def _stable_order(a: NDArray[np.int64]) -> NDArray[np.int64] | slice:
+    """The stable sorting order of ``a``: ``slice(None)`` (no gather) when it is sorted."""
+    if len(a) < 2 or (np.diff(a) >= 0).all():
+        return slice(None)
+    return np.argsort(a, kind="stable")

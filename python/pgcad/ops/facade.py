@@ -451,26 +451,26 @@ def _facade(
         ),
     ).reshape(npn, 4, 3)
     Q = P - (tiles["depth"][:, None] * frame[panes.wall, 3])[:, None, :]
-    nxt = [1, 2, 3, 0]
-    quads = np.stack([P, P[:, nxt], Q[:, nxt], Q], axis=2)  # (npn, 4 sides, 4, 3)
     rv_keep = np.ones((npn, 4), dtype=bool)
     rv_keep[:, 0] = ~door_bottom
     rv_pane, rv_side = np.nonzero(rv_keep)
-    rq = quads[rv_pane, rv_side]  # (r, 4, 3) rectangles: vector area = half the
-    va = 0.5 * cross(rq[:, 2] - rq[:, 0], rq[:, 3] - rq[:, 1])  # diagonals' cross product
+    i0, i1 = rv_side, (rv_side + 1) % 4
+    # reveal (pane, side) is the rectangle P[i0], P[i1], Q[i1], Q[i0]: vector area =
+    # half the diagonals' cross product
+    p0, p1, q1, q0 = P[rv_pane, i0], P[rv_pane, i1], Q[rv_pane, i1], Q[rv_pane, i0]
+    va = 0.5 * cross(q1 - p0, q0 - p1)
     rv_area = np.sqrt(np.einsum("ij,ij->i", va, va))
     # reveals then backs in one soup: a pane's 8 points (P, then Q) shared by its
     # reveals and its back, as their edges are
     nr = len(rv_pane)
     pq = 8 * np.arange(npn)
-    i0, i1 = rv_side, (rv_side + 1) % 4
     base = pq[rv_pane]
     rv_corners = np.stack([base + i0, base + i1, base + 4 + i1, base + 4 + i0], 1).ravel()
     bk_corners = (pq[:, None] + 4 + np.arange(4)).ravel()
     geometry = (
         np.concatenate([va / np.maximum(rv_area, 1e-300)[:, None], wall_normal[panes.wall]]),
         np.concatenate([rv_area, (panes.x1 - panes.x0) * (panes.y1 - panes.y0)]),
-        np.concatenate([0.25 * rq.sum(axis=1), 0.25 * Q.sum(axis=1)]),
+        np.concatenate([0.25 * (p0 + p1 + q1 + q0), 0.25 * (Q[:, 0] + Q[:, 1] + Q[:, 2] + Q[:, 3])]),
     )
     with m.transaction():
         f0 = store_soup(
