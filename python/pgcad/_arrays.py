@@ -57,7 +57,7 @@ class Column:
     ((4.0, 5.0, 6.0), (3, 3), [4.0, 5.0, 6.0])
     """
 
-    __slots__ = ("_buf", "_n", "_pending", "_view")
+    __slots__ = ("_buf", "_guards", "_n", "_pending", "_view")
 
     def __init__(self, dtype: DTypeLike, width: int = 0) -> None:
         shape = (16, width) if width else (16,)
@@ -65,6 +65,7 @@ class Column:
         self._n = 0
         self._pending: list[Any] = []
         self._view: NDArray | None = None
+        self._guards: list[list[Any]] = []
 
     def __len__(self) -> int:
         return self._n + len(self._pending)
@@ -264,8 +265,54 @@ class Column:
         """
         if self._pending:
             self._flush()
+        if self._guards:
+            self._save_guarded()
         self._view = None
         return self._buf[: self._n]
+
+    def guard(self) -> list[Any]:
+        """A mark to :meth:`rewind` to, made without copying: the rows are copied only
+        when :meth:`writable` is first called while the mark is held (a transaction
+        that never rewrites the column copies nothing). :meth:`release` the mark
+        when done.
+
+        Returns
+        -------
+        list
+            The mark: ``[rows now, saved copy or None]``.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2, 3])
+        0
+        >>> mark = c.guard()
+        >>> c.writable()[0] = 9
+        >>> c.extend([4]), c.rewind(mark), c.release(mark), c.view().tolist()
+        (3, None, None, [1, 2, 3])
+        """
+        mark: list[Any] = [len(self), None]
+        self._guards.append(mark)
+        return mark
+
+    def release(self, mark: list[Any]) -> None:
+        """Stop holding a mark of :meth:`guard` (no copy is made for it any more)."""
+        self._guards = [g for g in self._guards if g is not mark]
+
+    def rewind(self, mark: list[Any]) -> None:
+        """Back to the rows of a mark of :meth:`guard`: those appended since dropped,
+        those rewritten in place restored."""
+        if mark[1] is None:
+            self.truncate(mark[0])
+        else:
+            self.restore(mark[1])
+
+    def _save_guarded(self) -> None:
+        todo = [g for g in self._guards if g[1] is None]
+        if todo:
+            rows = self._buf[: max(g[0] for g in todo)].copy()
+            for g in todo:
+                g[1] = rows[: g[0]]
 
     def copy(self) -> NDArray:
         """A copy of the stored rows (for snapshots).

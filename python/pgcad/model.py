@@ -188,11 +188,17 @@ class Model:
         except BaseException:
             self._rollback(snap)
             raise
+        finally:
+            for col, mark in snap["guards"]:
+                col.release(mark)
 
     def _snapshot(self) -> dict[str, Any]:
-        rewritable = {"uv_start": self.uv_start.copy()}
-        mats = {t: c.copy() for t, c in self._material_ids.items()}
+        # the columns rewritten in place: marked, copied only if rewritten (Column.guard)
+        rewritable = {"uv_start": self.uv_start.guard()}
+        mats = {t: (c, c.guard()) for t, c in self._material_ids.items()}
+        guards = [(self.uv_start, rewritable["uv_start"]), *mats.values()]
         return {
+            "guards": guards,
             "sizes": [(c, len(c)) for c in self._columns()],
             "labels": self.labels.snapshot(),
             "materials": list(self.materials),
@@ -207,13 +213,13 @@ class Model:
     def _rollback(self, snap: dict[str, Any]) -> None:
         for c, n in snap["sizes"]:
             c.truncate(n)
-        self.uv_start.restore(snap["rewritable"]["uv_start"])
+        self.uv_start.rewind(snap["rewritable"]["uv_start"])
         self.labels.restore(snap["labels"])
         self.materials[:] = snap["materials"]
         self._material_ids = {}
-        for t, rows in snap["material_ids"].items():
-            col = self._material_ids[t] = Column(np.int32)
-            col.extend(rows)
+        for t, (col, mark) in snap["material_ids"].items():
+            col.rewind(mark)
+            self._material_ids[t] = col
         while len(self.edge_lookup) > snap["edges"]:
             self.edge_lookup.popitem()
         self.meta.clear()
@@ -436,7 +442,7 @@ class Model:
         """
         n = len(wire_lengths)
         start = len(self.f_area)
-        self.f_woff.extend(self.f_woff.view()[-1] + np.cumsum(wire_lengths))
+        self.f_woff.extend(np.cumsum(wire_lengths), offset=self.f_woff.last())
         self.f_w.extend(wires)
         self.f_normal.extend(normals)
         self.f_area.extend(areas)
@@ -470,7 +476,7 @@ class Model:
         """
         start = self.count(ShapeType.SHELL)
         n = len(face_lengths)
-        self.s_foff.extend(self.s_foff.view()[-1] + np.cumsum(face_lengths))
+        self.s_foff.extend(np.cumsum(face_lengths), offset=self.s_foff.last())
         self.s_f.extend(faces)
         flags = np.zeros(n, dtype=np.int8)
         if closed is not None:
@@ -492,7 +498,7 @@ class Model:
         True
         """
         start = self.count(ShapeType.SOLID)
-        self.so_soff.extend(self.so_soff.view()[-1] + np.cumsum(shell_lengths))
+        self.so_soff.extend(np.cumsum(shell_lengths), offset=self.so_soff.last())
         self.so_s.extend(shells)
         return start
 
@@ -510,7 +516,7 @@ class Model:
         (0, 1)
         """
         start = self.count(ShapeType.COMPOUND)
-        self.c_off.extend(self.c_off.view()[-1] + np.cumsum(lengths))
+        self.c_off.extend(np.cumsum(lengths), offset=self.c_off.last())
         self.c_t.extend(types)
         self.c_i.extend(idx)
         return start
