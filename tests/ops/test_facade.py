@@ -149,3 +149,26 @@ def test_line_points_equal_the_numpy_definition(rows: list[tuple[int, int, int]]
     assert cc.tolist() == c[first].tolist() and tt.tolist() == t[first].tolist()
     if len(rows):
         assert line_of(wall, c).tolist() == line.tolist()
+
+
+def test_recess_edges_numbered_as_the_edge_search():
+    """The recess soup's edges, built from the pattern of a pane (with and without its
+    bottom reveal), are those ``_core.ring_edges`` finds, numbered alike."""
+    import pgcad.ops.facade as facade_module
+    from pgcad import _core
+
+    no_bottom = np.array([False, True, False, True, True])
+    keep = np.ones((len(no_bottom), 4), dtype=bool)
+    keep[:, 0] = ~no_bottom
+    rv_pane, rv_side = np.nonzero(keep)
+    pq = 8 * np.arange(len(no_bottom))
+    base, i0, i1 = pq[rv_pane], rv_side, (rv_side + 1) % 4
+    rv = np.stack([base + i0, base + i1, base + 4 + i1, base + 4 + i0], 1).ravel()
+    bk = (pq[:, None] + 4 + np.arange(4)).ravel()
+    corners = np.concatenate([rv, bk]).astype(np.int64)
+    ring_off = np.arange(0, len(corners) + 1, 4, dtype=np.int64)
+    ep, cedge, _ec = _core.ring_edges(corners, ring_off, 8 * len(no_bottom))
+    pairs, corner_edge = facade_module._recess_edges(rv_pane, rv_side, no_bottom)
+    assert pairs.shape == (12 * 5 - 3, 2)
+    np.testing.assert_array_equal(pairs.ravel(), ep)
+    np.testing.assert_array_equal(corner_edge, cedge)

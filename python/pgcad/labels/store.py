@@ -455,7 +455,11 @@ class LabelStore:
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
             for b in self.of_type(int(t)):
-                ks = [k for k in b.cols if k in want]
+                cols = b.cols  # often hundreds of keys (imported tags): look the few up
+                if len(cols) < len(keys):
+                    ks = [k for k in cols if k in want]
+                else:
+                    ks = [k for k in keys if k in cols]
                 if not ks:
                     continue
                 # a shape owns at most one row of a unique batch: locate it once

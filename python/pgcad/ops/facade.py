@@ -476,7 +476,7 @@ def _facade(
         f0 = store_soup(
             m, np.concatenate([P, Q], axis=1).reshape(-1, 3), np.full(nr + npn, 4),
             np.ones(nr + npn, np.int64), corners=np.concatenate([rv_corners, bk_corners]),
-            geometry=geometry,
+            geometry=geometry, edges=_recess_edges(rv_pane, rv_side, door_bottom),
         )[3]  # fmt: skip
     FACE = int(ShapeType.FACE)
     reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)
@@ -617,3 +617,34 @@ def _holed_walls(
             to_world(frame, np.arange(k), centre),
         ),
     )
+
+
+#: The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point
+#: pairs, sorted as ``pgcad._core.ring_edges`` numbers them; and per ring side (the
+#: reveals of sides 0..3, then the back) the edge of each of its 4 corners.
+_RECESS_EDGES = np.array(
+    [[0, 1], [0, 3], [0, 4], [1, 2], [1, 5], [2, 3], [2, 6], [3, 7], [4, 5], [4, 7],
+     [5, 6], [6, 7]], dtype=np.int64,
+)  # fmt: skip
+_RECESS_CORNER_EDGES = np.array(
+    [[0, 4, 8, 2], [3, 6, 10, 4], [5, 7, 11, 6], [1, 2, 9, 7], [8, 10, 11, 9]], dtype=np.int64
+)
+
+
+def _recess_edges(
+    rv_pane: NDArray[np.int64], rv_side: NDArray[np.int64], no_bottom: NDArray[np.bool_]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct edges of the recess soup (the reveals ``(rv_pane, rv_side)``, then a
+    back per pane; pane ``i`` owns points ``8 i .. 8 i + 7``) and the edge of each corner,
+    numbered as ``pgcad._core.ring_edges`` would number them (by point pair), without
+    the search: a pane without its bottom reveal (``no_bottom``) lacks edge P0-P1."""
+    npn = len(no_bottom)
+    n_edges = np.where(no_bottom, 11, 12)
+    first = offsets_from_lengths(n_edges)[:-1]
+    keep = np.ones((npn, 12), dtype=bool)
+    keep[:, 0] = ~no_bottom
+    pairs = (_RECESS_EDGES[None, :, :] + 8 * np.arange(npn)[:, None, None])[keep]
+    shift = first - no_bottom  # edges after P0-P1 move down one where it is missing
+    rv_edge = _RECESS_CORNER_EDGES[rv_side] + shift[rv_pane][:, None]
+    bk_edge = _RECESS_CORNER_EDGES[4][None, :] + shift[:, None]
+    return pairs, np.concatenate([rv_edge.ravel(), bk_edge.ravel()])
