@@ -168,7 +168,7 @@ def test_recess_edges_numbered_as_the_edge_search():
     corners = np.concatenate([rv, bk]).astype(np.int64)
     ring_off = np.arange(0, len(corners) + 1, 4, dtype=np.int64)
     ep, cedge, _ec = _core.ring_edges(corners, ring_off, 8 * len(no_bottom))
-    pairs, corner_edge = facade_module._recess_edges(rv_pane, rv_side, no_bottom)
+    pairs, corner_edge = facade_module._recess_edges(no_bottom)
     assert pairs.shape == (12 * 5 - 3, 2)
     np.testing.assert_array_equal(pairs.ravel(), ep)
     np.testing.assert_array_equal(corner_edge, cedge)

@@ -476,7 +476,7 @@ def _facade(
         f0 = store_soup(
             m, np.concatenate([P, Q], axis=1).reshape(-1, 3), np.full(nr + npn, 4),
             np.ones(nr + npn, np.int64), corners=np.concatenate([rv_corners, bk_corners]),
-            geometry=geometry, edges=_recess_edges(rv_pane, rv_side, door_bottom),
+            geometry=geometry, edges=_recess_edges(door_bottom),
         )[3]  # fmt: skip
     FACE = int(ShapeType.FACE)
     reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)
@@ -631,20 +631,38 @@ _RECESS_CORNER_EDGES = np.array(
 )
 
 
-def _recess_edges(
-    rv_pane: NDArray[np.int64], rv_side: NDArray[np.int64], no_bottom: NDArray[np.bool_]
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The distinct edges of the recess soup (the reveals ``(rv_pane, rv_side)``, then a
-    back per pane; pane ``i`` owns points ``8 i .. 8 i + 7``) and the edge of each corner,
-    numbered as ``pgcad._core.ring_edges`` would number them (by point pair), without
-    the search: a pane without its bottom reveal (``no_bottom``) lacks edge P0-P1."""
+def _recess_edges(no_bottom: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct edges (point pairs, ``(e, 2)``) of the recess soup and the edge of each
+    of its corners, numbered as ``pgcad._core.ring_edges`` would number them (by point
+    pair), without the search: the soup holds the reveals of every pane (sides 0..3 in
+    order; no bottom reveal where ``no_bottom``), then a back per pane; pane ``i`` owns
+    points ``8 i .. 8 i + 7``, and lacks edge P0-P1 where it has no bottom reveal.
+    Written pane by pane in full, then the missing rows squeezed out in place."""
     npn = len(no_bottom)
-    n_edges = np.where(no_bottom, 11, 12)
-    first = offsets_from_lengths(n_edges)[:-1]
-    keep = np.ones((npn, 12), dtype=bool)
-    keep[:, 0] = ~no_bottom
-    pairs = (_RECESS_EDGES[None, :, :] + 8 * np.arange(npn)[:, None, None])[keep]
-    shift = first - no_bottom  # edges after P0-P1 move down one where it is missing
-    rv_edge = _RECESS_CORNER_EDGES[rv_side] + shift[rv_pane][:, None]
-    bk_edge = _RECESS_CORNER_EDGES[4][None, :] + shift[:, None]
-    return pairs, np.concatenate([rv_edge.ravel(), bk_edge.ravel()])
+    gone = np.flatnonzero(no_bottom)
+    pairs = np.empty((npn, 12, 2), dtype=np.int64)
+    np.add(_RECESS_EDGES[None], (8 * np.arange(npn, dtype=np.int64))[:, None, None], out=pairs)
+    pairs_kept = _squeeze_rows(pairs.reshape(-1, 2), 12 * gone)
+    # the first edge of each pane, less one where P0-P1 is missing (the pattern's
+    # numbers count it)
+    shift = offsets_from_lengths(np.where(no_bottom, 11, 12))[:-1] - no_bottom
+    nr = 4 * npn - len(gone)
+    out = np.empty(4 * (4 * npn + npn), dtype=np.int64)
+    rv = out[: 16 * npn].reshape(npn, 4, 4)
+    np.add(_RECESS_CORNER_EDGES[None, :4], shift[:, None, None], out=rv)
+    _squeeze_rows(out[: 16 * npn].reshape(-1, 4), 4 * gone)
+    bk = out[4 * nr : 4 * nr + 4 * npn].reshape(npn, 4)
+    np.add(_RECESS_CORNER_EDGES[4][None, :], shift[:, None], out=bk)
+    return pairs_kept, out[: 4 * (nr + npn)]
+
+
+def _squeeze_rows(a: NDArray[Any], drop: NDArray[np.int64]) -> NDArray[Any]:
+    """``a`` without the rows ``drop`` (sorted, distinct), moved up in place (a copy
+    per stretch between dropped rows: they are few); the first ``len(a) - len(drop)``
+    rows of ``a``."""
+    bounds = [*drop.tolist(), len(a)]
+    for j in range(len(drop)):
+        lo, hi = bounds[j] + 1, bounds[j + 1]
+        if hi > lo:
+            a[lo - j - 1 : hi - j - 1] = a[lo:hi]
+    return a[: len(a) - len(drop)]
