@@ -470,7 +470,9 @@ def _facade(
     geometry = (
         np.concatenate([va / np.maximum(rv_area, 1e-300)[:, None], wall_normal[panes.wall]]),
         np.concatenate([rv_area, (panes.x1 - panes.x0) * (panes.y1 - panes.y0)]),
-        np.concatenate([0.25 * (p0 + p1 + q1 + q0), 0.25 * (Q[:, 0] + Q[:, 1] + Q[:, 2] + Q[:, 3])]),
+        np.concatenate(
+            [0.25 * (p0 + p1 + q1 + q0), 0.25 * (Q[:, 0] + Q[:, 1] + Q[:, 2] + Q[:, 3])]
+        ),
     )
     with m.transaction():
         f0 = store_soup(
