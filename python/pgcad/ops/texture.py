@@ -153,8 +153,9 @@ class TextureMapping(Operation):
             if not len(faces):
                 continue
             # One mapping per face: the last shape that reaches a face wins.
-            keep = np.sort(len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1])
-            faces, owner = faces[keep], owner[keep]
+            if len(faces) > 1 and not (np.diff(faces) > 0).all():  # else no face twice
+                keep = np.sort(len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1])
+                faces, owner = faces[keep], owner[keep]
             tile = tiles[kind_of[pos]][owner]
             uv = _project(m, faces, KINDS[kcode], tile, owner, sub)
             set_face_uvs(m, faces, uv)
@@ -235,6 +236,8 @@ def _project(
     k = len(faces)
     if kind == "planar":
         cface, starts, uvp, _frame = face_plane_coords(model, faces)
+        if k and not np.isnan(tile[0]).any() and (tile == tile[0]).all():
+            return uvp / tile[0]  # one tile size for all (no per-corner gather)
         u, v = uvp[:, 0], uvp[:, 1]
         t = tile[cface]
         fit = np.isnan(t[:, 0])
