@@ -177,8 +177,11 @@ def scopes(
 
 
 def _reduce(lo: NDArray, hi: NDArray, owner: NDArray, local: NDArray) -> None:
-    order = np.argsort(owner, kind="stable")
-    o, loc = owner[order], local[order]
+    if len(owner) < 2 or (np.diff(owner) >= 0).all():  # grouped already (as expand gives)
+        o, loc = owner, local
+    else:
+        order = np.argsort(owner, kind="stable")
+        o, loc = owner[order], local[order]
     starts = np.flatnonzero(np.r_[True, o[1:] != o[:-1]])
     lo[o[starts]] = np.minimum.reduceat(loc, starts)
     hi[o[starts]] = np.maximum.reduceat(loc, starts)
