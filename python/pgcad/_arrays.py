@@ -296,12 +296,35 @@ class Column:
         return mark
 
     def release(self, mark: list[Any]) -> None:
-        """Stop holding a mark of :meth:`guard` (no copy is made for it any more)."""
+        """Stop holding a mark of :meth:`guard` (no copy is made for it any more).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2])
+        0
+        >>> mark = c.guard()
+        >>> c.release(mark)
+        >>> c.writable()[0] = 5  # no mark held: nothing copied
+        >>> mark[1] is None, c.view().tolist()
+        (True, [5, 2])
+        """
         self._guards = [g for g in self._guards if g is not mark]
 
     def rewind(self, mark: list[Any]) -> None:
         """Back to the rows of a mark of :meth:`guard`: those appended since dropped,
-        those rewritten in place restored."""
+        those rewritten in place restored.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2])
+        0
+        >>> mark = c.guard()
+        >>> c.extend([3]), c.rewind(mark), c.view().tolist()  # nothing rewritten: no copy
+        (2, None, [1, 2])
+        >>> c.release(mark)
+        """
         if mark[1] is None:
             self.truncate(mark[0])
         else:
