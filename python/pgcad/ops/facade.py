@@ -457,7 +457,10 @@ def _facade(
     i0, i1 = rv_side, (rv_side + 1) % 4
     # reveal (pane, side) is the rectangle P[i0], P[i1], Q[i1], Q[i0]: vector area =
     # half the diagonals' cross product
-    p0, p1, q1, q0 = P[rv_pane, i0], P[rv_pane, i1], Q[rv_pane, i1], Q[rv_pane, i0]
+    flat_p, flat_q = P.reshape(-1, 3), Q.reshape(-1, 3)
+    c0, c1 = 4 * rv_pane + i0, 4 * rv_pane + i1
+    p0, p1 = flat_p.take(c0, axis=0), flat_p.take(c1, axis=0)
+    q1, q0 = flat_q.take(c1, axis=0), flat_q.take(c0, axis=0)
     va = 0.5 * cross(q1 - p0, q0 - p1)
     rv_area = np.sqrt(np.einsum("ij,ij->i", va, va))
     # reveals then backs in one soup: a pane's 8 points (P, then Q) shared by its
