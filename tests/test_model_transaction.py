@@ -100,6 +100,32 @@ def test_nested_transactions(model):
     assert model.count(ShapeType.VERTEX) == 2
 
 
+def test_rewrites_rolled_back_through_nested_marks(model):
+    """Rewritable columns are marked, not copied: rows rewritten before, inside and
+    after a nested transaction all come back, and a transaction that rewrites nothing
+    copies nothing."""
+    f = pgcad.Face(ring_wire([[0, 0], [4, 0], [4, 3], [0, 3]]))
+    f.material = Material("brick")
+    FACE = int(ShapeType.FACE)
+    with model.transaction():  # rewrites nothing: the marks hold no copy
+        pgcad.Vertex(9, 9, 9)
+        assert all(mark[1] is None for mark in model.uv_start._guards)
+    assert model.uv_start._guards == [] and model._material_ids[FACE]._guards == []
+    before = _state(model)
+    with pytest.raises(RuntimeError), model.transaction():
+        pgcad.FaceExtrusion("E", [f]).set_value(2.0).apply()
+        with pytest.raises(KeyError), model.transaction():
+            model.uv_start.writable()[f.index] = 5
+            raise KeyError("inner")
+        assert model.uv_start.view()[f.index] == -1
+        f.material = Material("glass")
+        model.uv_start.writable()[f.index] = 7
+        raise RuntimeError("outer")
+    _same(before, _state(model))
+    assert f.material == Material("brick") and model.uv_start.view()[f.index] == -1
+    assert model.uv_start._guards == []
+
+
 def test_no_dead_cache_attributes():
     m = pgcad.Model()
     assert not hasattr(m, "_cache") and not hasattr(m, "_generation")
