@@ -57,7 +57,7 @@ class Column:
     ((4.0, 5.0, 6.0), (3, 3), [4.0, 5.0, 6.0])
     """
 
-    __slots__ = ("_buf", "_n", "_pending", "_view")
+    __slots__ = ("_buf", "_guards", "_n", "_pending", "_view")
 
     def __init__(self, dtype: DTypeLike, width: int = 0) -> None:
         shape = (16, width) if width else (16,)
@@ -65,6 +65,7 @@ class Column:
         self._n = 0
         self._pending: list[Any] = []
         self._view: NDArray | None = None
+        self._guards: list[list[Any]] = []
 
     def __len__(self) -> int:
         return self._n + len(self._pending)
@@ -79,7 +80,7 @@ class Column:
         self._pending = []
         self._extend(np.asarray(rows, dtype=self._buf.dtype))
 
-    def _extend(self, values: NDArray) -> int:
+    def _extend(self, values: NDArray, offset: Any = None) -> int:
         k = values.shape[0] if values.ndim else 1
         start = self._n
         need = start + k
@@ -89,27 +90,38 @@ class Column:
             new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[:start] = self._buf[:start]
             self._buf = new
-        self._buf[start:need] = values
+        if offset is None:
+            self._buf[start:need] = values
+        else:  # the sum written straight into the buffer (no temporary)
+            np.add(values, offset, out=self._buf[start:need], casting="unsafe")
         self._n = need
         self._view = None
         return start
 
-    def extend(self, values: ArrayLike) -> int:
-        """Append rows and return the index of the first one.
+    def extend(self, values: ArrayLike, offset: Any = None) -> int:
+        """Append rows (plus ``offset``, when given) and return the index of the first one.
 
         Parameters
         ----------
         values : array_like, shape (k,) or (k, width)
             The rows.
+        offset : scalar or array_like, optional
+            Added to the rows as they are stored (``values + offset`` without the
+            temporary array: index columns store local indices shifted to the model's).
 
         Examples
         --------
         >>> c = Column(np.int64)
-        >>> c.extend([5, 6, 7]), c.extend([8]), c.view()
-        (0, 3, array([5, 6, 7, 8]))
+        >>> c.extend([5, 6, 7]), c.extend([8]), c.extend([1, 2], offset=10), c.view()
+        (0, 3, 4, array([ 5,  6,  7,  8, 11, 12]))
         """
         if self._pending:
             self._flush()
+        if offset is not None:
+            values = np.asarray(values)
+            if values.dtype != self._buf.dtype:
+                values = values.astype(self._buf.dtype)
+            return self._extend(values, np.asarray(offset, dtype=self._buf.dtype))
         return self._extend(np.asarray(values, dtype=self._buf.dtype))
 
     def append(self, row: Any) -> int:
@@ -253,8 +265,77 @@ class Column:
         """
         if self._pending:
             self._flush()
+        if self._guards:
+            self._save_guarded()
         self._view = None
         return self._buf[: self._n]
+
+    def guard(self) -> list[Any]:
+        """A mark to :meth:`rewind` to, made without copying: the rows are copied only
+        when :meth:`writable` is first called while the mark is held (a transaction
+        that never rewrites the column copies nothing). :meth:`release` the mark
+        when done.
+
+        Returns
+        -------
+        list
+            The mark: ``[rows now, saved copy or None]``.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2, 3])
+        0
+        >>> mark = c.guard()
+        >>> c.writable()[0] = 9
+        >>> c.extend([4]), c.rewind(mark), c.release(mark), c.view().tolist()
+        (3, None, None, [1, 2, 3])
+        """
+        mark: list[Any] = [len(self), None]
+        self._guards.append(mark)
+        return mark
+
+    def release(self, mark: list[Any]) -> None:
+        """Stop holding a mark of :meth:`guard` (no copy is made for it any more).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2])
+        0
+        >>> mark = c.guard()
+        >>> c.release(mark)
+        >>> c.writable()[0] = 5  # no mark held: nothing copied
+        >>> mark[1] is None, c.view().tolist()
+        (True, [5, 2])
+        """
+        self._guards = [g for g in self._guards if g is not mark]
+
+    def rewind(self, mark: list[Any]) -> None:
+        """Back to the rows of a mark of :meth:`guard`: those appended since dropped,
+        those rewritten in place restored.
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend([1, 2])
+        0
+        >>> mark = c.guard()
+        >>> c.extend([3]), c.rewind(mark), c.view().tolist()  # nothing rewritten: no copy
+        (2, None, [1, 2])
+        >>> c.release(mark)
+        """
+        if mark[1] is None:
+            self.truncate(mark[0])
+        else:
+            self.restore(mark[1])
+
+    def _save_guarded(self) -> None:
+        todo = [g for g in self._guards if g[1] is None]
+        if todo:
+            rows = self._buf[: max(g[0] for g in todo)].copy()
+            for g in todo:
+                g[1] = rows[: g[0]]
 
     def copy(self) -> NDArray:
         """A copy of the stored rows (for snapshots).

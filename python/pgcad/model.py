@@ -188,11 +188,17 @@ class Model:
         except BaseException:
             self._rollback(snap)
             raise
+        finally:
+            for col, mark in snap["guards"]:
+                col.release(mark)
 
     def _snapshot(self) -> dict[str, Any]:
-        rewritable = {"uv_start": self.uv_start.copy()}
-        mats = {t: c.copy() for t, c in self._material_ids.items()}
+        # the columns rewritten in place: marked, copied only if rewritten (Column.guard)
+        rewritable = {"uv_start": self.uv_start.guard()}
+        mats = {t: (c, c.guard()) for t, c in self._material_ids.items()}
+        guards = [(self.uv_start, rewritable["uv_start"]), *mats.values()]
         return {
+            "guards": guards,
             "sizes": [(c, len(c)) for c in self._columns()],
             "labels": self.labels.snapshot(),
             "materials": list(self.materials),
@@ -207,13 +213,13 @@ class Model:
     def _rollback(self, snap: dict[str, Any]) -> None:
         for c, n in snap["sizes"]:
             c.truncate(n)
-        self.uv_start.restore(snap["rewritable"]["uv_start"])
+        self.uv_start.rewind(snap["rewritable"]["uv_start"])
         self.labels.restore(snap["labels"])
         self.materials[:] = snap["materials"]
         self._material_ids = {}
-        for t, rows in snap["material_ids"].items():
-            col = self._material_ids[t] = Column(np.int32)
-            col.extend(rows)
+        for t, (col, mark) in snap["material_ids"].items():
+            col.rewind(mark)
+            self._material_ids[t] = col
         while len(self.edge_lookup) > snap["edges"]:
             self.edge_lookup.popitem()
         self.meta.clear()
@@ -357,8 +363,9 @@ class Model:
         """
         return self.pos.extend(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
 
-    def add_edges(self, pairs: NDArray[np.int64]) -> int:
-        """Append ``(n, 2)`` vertex index pairs; return the first new index.
+    def add_edges(self, pairs: NDArray[np.int64], vertex_offset: int = 0) -> int:
+        """Append ``(n, 2)`` vertex index pairs (plus ``vertex_offset``: pairs numbered
+        from the first vertex of a batch just added); return the first new index.
 
         Examples
         --------
@@ -366,8 +373,11 @@ class Model:
         >>> _ = m.add_vertices(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]]))
         >>> m.add_edges(np.array([[0, 1], [1, 2], [2, 0]])), m.count(ShapeType.EDGE)  # (n, 2) int64
         (0, 3)
+        >>> m.add_edges(np.array([[0, 1]]), vertex_offset=1), m.ev.view()[-1].tolist()
+        (3, [1, 2])
         """
-        return self.ev.extend(np.asarray(pairs, dtype=np.int64).reshape(-1, 2))
+        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        return self.ev.extend(pairs, offset=vertex_offset or None)
 
     def add_wires(
         self,
@@ -376,8 +386,12 @@ class Model:
         edge_lengths: NDArray[np.int64],
         edges: NDArray[np.int64],
         closed: NDArray[np.bool_] | bool,
+        vertex_offset: int = 0,
+        edge_offset: int = 0,
     ) -> int:
-        """Append wires given per-wire vertex and edge counts and flat index lists.
+        """Append wires given per-wire vertex and edge counts and flat index lists (plus
+        ``vertex_offset`` and ``edge_offset``: indices from the first vertex and edge of
+        a batch just added).
 
         Examples
         --------
@@ -392,10 +406,12 @@ class Model:
         """
         n = len(vert_lengths)
         start = len(self.w_closed)
-        self.w_voff.extend(self.w_voff.view()[-1] + np.cumsum(vert_lengths))
-        self.w_v.extend(verts)
-        self.w_eoff.extend(self.w_eoff.view()[-1] + np.cumsum(edge_lengths))
-        self.w_e.extend(edges)
+        vsum = np.cumsum(vert_lengths)
+        esum = vsum if edge_lengths is vert_lengths else np.cumsum(edge_lengths)
+        self.w_voff.extend(vsum, offset=self.w_voff.last())
+        self.w_v.extend(verts, offset=vertex_offset or None)
+        self.w_eoff.extend(esum, offset=self.w_eoff.last())
+        self.w_e.extend(edges, offset=edge_offset or None)
         self.w_closed.extend(np.broadcast_to(np.asarray(closed, dtype=bool), (n,)))
         return start
 
@@ -426,7 +442,7 @@ class Model:
         """
         n = len(wire_lengths)
         start = len(self.f_area)
-        self.f_woff.extend(self.f_woff.view()[-1] + np.cumsum(wire_lengths))
+        self.f_woff.extend(np.cumsum(wire_lengths), offset=self.f_woff.last())
         self.f_w.extend(wires)
         self.f_normal.extend(normals)
         self.f_area.extend(areas)
@@ -460,7 +476,7 @@ class Model:
         """
         start = self.count(ShapeType.SHELL)
         n = len(face_lengths)
-        self.s_foff.extend(self.s_foff.view()[-1] + np.cumsum(face_lengths))
+        self.s_foff.extend(np.cumsum(face_lengths), offset=self.s_foff.last())
         self.s_f.extend(faces)
         flags = np.zeros(n, dtype=np.int8)
         if closed is not None:
@@ -482,7 +498,7 @@ class Model:
         True
         """
         start = self.count(ShapeType.SOLID)
-        self.so_soff.extend(self.so_soff.view()[-1] + np.cumsum(shell_lengths))
+        self.so_soff.extend(np.cumsum(shell_lengths), offset=self.so_soff.last())
         self.so_s.extend(shells)
         return start
 
@@ -500,7 +516,7 @@ class Model:
         (0, 1)
         """
         start = self.count(ShapeType.COMPOUND)
-        self.c_off.extend(self.c_off.view()[-1] + np.cumsum(lengths))
+        self.c_off.extend(np.cumsum(lengths), offset=self.c_off.last())
         self.c_t.extend(types)
         self.c_i.extend(idx)
         return start

@@ -451,32 +451,37 @@ def _facade(
         ),
     ).reshape(npn, 4, 3)
     Q = P - (tiles["depth"][:, None] * frame[panes.wall, 3])[:, None, :]
-    nxt = [1, 2, 3, 0]
-    quads = np.stack([P, P[:, nxt], Q[:, nxt], Q], axis=2)  # (npn, 4 sides, 4, 3)
     rv_keep = np.ones((npn, 4), dtype=bool)
     rv_keep[:, 0] = ~door_bottom
     rv_pane, rv_side = np.nonzero(rv_keep)
-    rq = quads[rv_pane, rv_side]  # (r, 4, 3) rectangles: vector area = half the
-    va = 0.5 * cross(rq[:, 2] - rq[:, 0], rq[:, 3] - rq[:, 1])  # diagonals' cross product
+    i0, i1 = rv_side, (rv_side + 1) % 4
+    # reveal (pane, side) is the rectangle P[i0], P[i1], Q[i1], Q[i0]: vector area =
+    # half the diagonals' cross product
+    flat_p, flat_q = P.reshape(-1, 3), Q.reshape(-1, 3)
+    c0, c1 = 4 * rv_pane + i0, 4 * rv_pane + i1
+    p0, p1 = flat_p.take(c0, axis=0), flat_p.take(c1, axis=0)
+    q1, q0 = flat_q.take(c1, axis=0), flat_q.take(c0, axis=0)
+    va = 0.5 * cross(q1 - p0, q0 - p1)
     rv_area = np.sqrt(np.einsum("ij,ij->i", va, va))
     # reveals then backs in one soup: a pane's 8 points (P, then Q) shared by its
     # reveals and its back, as their edges are
     nr = len(rv_pane)
     pq = 8 * np.arange(npn)
-    i0, i1 = rv_side, (rv_side + 1) % 4
     base = pq[rv_pane]
     rv_corners = np.stack([base + i0, base + i1, base + 4 + i1, base + 4 + i0], 1).ravel()
     bk_corners = (pq[:, None] + 4 + np.arange(4)).ravel()
     geometry = (
         np.concatenate([va / np.maximum(rv_area, 1e-300)[:, None], wall_normal[panes.wall]]),
         np.concatenate([rv_area, (panes.x1 - panes.x0) * (panes.y1 - panes.y0)]),
-        np.concatenate([0.25 * rq.sum(axis=1), 0.25 * Q.sum(axis=1)]),
+        np.concatenate(
+            [0.25 * (p0 + p1 + q1 + q0), 0.25 * (Q[:, 0] + Q[:, 1] + Q[:, 2] + Q[:, 3])]
+        ),
     )
     with m.transaction():
         f0 = store_soup(
             m, np.concatenate([P, Q], axis=1).reshape(-1, 3), np.full(nr + npn, 4),
             np.ones(nr + npn, np.int64), corners=np.concatenate([rv_corners, bk_corners]),
-            geometry=geometry,
+            geometry=geometry, edges=_recess_edges(door_bottom),
         )[3]  # fmt: skip
     FACE = int(ShapeType.FACE)
     reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)
@@ -617,3 +622,52 @@ def _holed_walls(
             to_world(frame, np.arange(k), centre),
         ),
     )
+
+
+#: The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point
+#: pairs, sorted as ``pgcad._core.ring_edges`` numbers them; and per ring side (the
+#: reveals of sides 0..3, then the back) the edge of each of its 4 corners.
+_RECESS_EDGES = np.array(
+    [[0, 1], [0, 3], [0, 4], [1, 2], [1, 5], [2, 3], [2, 6], [3, 7], [4, 5], [4, 7],
+     [5, 6], [6, 7]], dtype=np.int64,
+)  # fmt: skip
+_RECESS_CORNER_EDGES = np.array(
+    [[0, 4, 8, 2], [3, 6, 10, 4], [5, 7, 11, 6], [1, 2, 9, 7], [8, 10, 11, 9]], dtype=np.int64
+)
+
+
+def _recess_edges(no_bottom: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct edges (point pairs, ``(e, 2)``) of the recess soup and the edge of each
+    of its corners, numbered as ``pgcad._core.ring_edges`` would number them (by point
+    pair), without the search: the soup holds the reveals of every pane (sides 0..3 in
+    order; no bottom reveal where ``no_bottom``), then a back per pane; pane ``i`` owns
+    points ``8 i .. 8 i + 7``, and lacks edge P0-P1 where it has no bottom reveal.
+    Written pane by pane in full, then the missing rows squeezed out in place."""
+    npn = len(no_bottom)
+    gone = np.flatnonzero(no_bottom)
+    pairs = np.empty((npn, 12, 2), dtype=np.int64)
+    np.add(_RECESS_EDGES[None], (8 * np.arange(npn, dtype=np.int64))[:, None, None], out=pairs)
+    pairs_kept = _squeeze_rows(pairs.reshape(-1, 2), 12 * gone)
+    # the first edge of each pane, less one where P0-P1 is missing (the pattern's
+    # numbers count it)
+    shift = offsets_from_lengths(np.where(no_bottom, 11, 12))[:-1] - no_bottom
+    nr = 4 * npn - len(gone)
+    out = np.empty(4 * (4 * npn + npn), dtype=np.int64)
+    rv = out[: 16 * npn].reshape(npn, 4, 4)
+    np.add(_RECESS_CORNER_EDGES[None, :4], shift[:, None, None], out=rv)
+    _squeeze_rows(out[: 16 * npn].reshape(-1, 4), 4 * gone)
+    bk = out[4 * nr : 4 * nr + 4 * npn].reshape(npn, 4)
+    np.add(_RECESS_CORNER_EDGES[4][None, :], shift[:, None], out=bk)
+    return pairs_kept, out[: 4 * (nr + npn)]
+
+
+def _squeeze_rows(a: NDArray[Any], drop: NDArray[np.int64]) -> NDArray[Any]:
+    """``a`` without the rows ``drop`` (sorted, distinct), moved up in place (a copy
+    per stretch between dropped rows: they are few); the first ``len(a) - len(drop)``
+    rows of ``a``."""
+    bounds = [*drop.tolist(), len(a)]
+    for j in range(len(drop)):
+        lo, hi = bounds[j] + 1, bounds[j + 1]
+        if hi > lo:
+            a[lo - j - 1 : hi - j - 1] = a[lo:hi]
+    return a[: len(a) - len(drop)]
