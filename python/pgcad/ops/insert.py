@@ -96,7 +96,10 @@ class Insert(Operation):
     ``InsertFace`` (the index of the face they were placed on). The asset may also be a
     path to a ``.glb``, ``.gltf`` or ``.obj`` file, read once with :func:`pgcad.io.read`
     (importing :mod:`pgcad.io` registers those readers, see
-    :func:`register_asset_reader`). The value is unused.
+    :func:`register_asset_reader`). The value is unused. After :meth:`apply`,
+    ``placed_on`` ``(k,) int64`` holds the faces the copies were placed on, in the
+    order of the copies (copy ``i``: the asset's shapes on face ``placed_on[i]``), so
+    that a caller can carry the faces' labels over without reading ``InsertFace`` back.
 
     Examples
     --------
@@ -110,6 +113,9 @@ class Insert(Operation):
     >>> lo, hi = frame.faces.bbox  # the wall faces -y: the frame stands out along -y
     >>> lo.round(6).tolist(), hi.round(6).tolist(), frame.labels[-1]["Operation"]
     ([0.0, -0.1, 0.0], [2.0, 0.0, 1.5], 'Win')
+    >>> op = Insert("Win", [wall], window_frame()); _ = op.apply()
+    >>> op.placed_on.tolist() == [wall.index]
+    True
     """
 
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
@@ -128,6 +134,8 @@ class Insert(Operation):
             raise GeometryError(f"Insert {tag!r}: the asset must be a non-empty ShapeList")
         self.asset = asset
         self.fit = fit
+        #: The faces the copies were placed on, copy after copy (set by :meth:`apply`).
+        self.placed_on = np.zeros(0, dtype=np.int64)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
@@ -153,13 +161,14 @@ class Insert(Operation):
         mats[:, :3, 3] = origin + np.einsum("nij,nj->ni", axes.transpose(0, 2, 1), shift)
         mats[:, :3, 3] -= np.einsum("nij,j->ni", lin, lo)
         mats[:, 3, 3] = 1.0
-        reps = asset[np.tile(np.arange(a), k)]
         copies = placed_copies(asset, mats)
         if copies is None:  # assets with texture coordinates: the generic copy
+            reps = asset[np.tile(np.arange(a), k)]
             copies = copy_shapes(reps, np.ascontiguousarray(np.repeat(mats, a, axis=0)))
         else:  # the copies are instances of the asset's shapes (glTF GPU instancing)
             record_instances(m, asset.types, asset.indices, copies.indices.reshape(k, a), mats)
         _label_by_owner(copies, np.repeat(selected.indices, a), self.label())
+        self.placed_on = selected.indices.copy()
         return copies
 
 

@@ -29,6 +29,7 @@ in ``benchmarks/grammar.py``).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import re
 from typing import Any
 
@@ -307,16 +308,34 @@ def frame_windows(windows: ShapeList) -> ShapeList:
     deeper than the 0.1 m frame); the frames carry the pane's ``BuildingId``."""
     if not len(windows):
         return windows
-    frames = Insert("Frame", windows, window_frame(seated=True)).apply().of_type(T.SHELL)
-    on = np.asarray(frames.label_values("InsertFace"), dtype=np.int64)
-    pos = np.searchsorted(windows.indices, on) if np.all(
-        np.diff(windows.indices) > 0) else None  # fmt: skip
-    bid = np.asarray(windows.label_values("BuildingId"), dtype=object)
-    if pos is None:
+    asset = seated_frame()
+    op = Insert("Frame", windows, asset)
+    frames = op.apply().of_type(T.SHELL)
+    per = int(np.count_nonzero(asset.types == int(T.SHELL)))  # shells per copy
+    placed = op.placed_on
+    if len(frames) == per * len(placed) and np.array_equal(placed, windows.indices):
+        pos = np.repeat(np.arange(len(windows)), per)  # copy i on window i: no label read
+    else:
+        on = np.asarray(frames.label_values("InsertFace"), dtype=np.int64)
         where = {int(f): i for i, f in enumerate(windows.indices.tolist())}
         pos = np.array([where[int(f)] for f in on.tolist()], dtype=np.int64)
+    bid = np.asarray(windows.label_values("BuildingId"), dtype=object)
     frames.add_label({"BuildingId": bid[pos], "SemanticType": "Window"})
     return frames
+
+
+@functools.cache
+def seated_frame() -> ShapeList:
+    """The frame asset of :func:`frame_windows` (``window_frame(seated=True)``), built
+    once per process: :class:`~pgcad.Insert` imports it into each city's model and
+    leaves its own model as it is.
+
+    Examples
+    --------
+    >>> seated_frame() is seated_frame(), len(seated_frame().first.faces)
+    (True, 9)
+    """
+    return window_frame(seated=True)
 
 
 def tag_colour(values: Any) -> np.ndarray:
