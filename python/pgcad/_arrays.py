@@ -80,8 +80,8 @@ class Column:
         self._pending = []
         self._extend(np.asarray(rows, dtype=self._buf.dtype))
 
-    def _extend(self, values: NDArray, offset: Any = None) -> int:
-        k = values.shape[0] if values.ndim else 1
+    def _room(self, k: int) -> tuple[int, int]:
+        """Grow the buffer (if needed) to hold ``k`` more rows: ``(start, end)`` of them."""
         start = self._n
         need = start + k
         if need > self._buf.shape[0]:
@@ -90,6 +90,11 @@ class Column:
             new = np.empty((cap, *self._buf.shape[1:]), dtype=self._buf.dtype)
             new[:start] = self._buf[:start]
             self._buf = new
+        return start, need
+
+    def _extend(self, values: NDArray, offset: Any = None) -> int:
+        k = values.shape[0] if values.ndim else 1
+        start, need = self._room(k)
         if offset is None:
             self._buf[start:need] = values
         else:  # the sum written straight into the buffer (no temporary)
@@ -123,6 +128,47 @@ class Column:
                 values = values.astype(self._buf.dtype)
             return self._extend(values, np.asarray(offset, dtype=self._buf.dtype))
         return self._extend(np.asarray(values, dtype=self._buf.dtype))
+
+    def extend_copies(self, pattern: ArrayLike, copies: int, step: Any = 0, offset: Any = 0) -> int:
+        """Append ``copies`` copies of the rows ``pattern``, copy ``i`` plus
+        ``offset + i * step``, written straight into the buffer (no tiled temporary);
+        return the index of the first row.
+
+        Parameters
+        ----------
+        pattern : array_like, shape (p,) or (p, width)
+            The rows of one copy.
+        copies : int
+            How many copies (``copies * p`` rows in all, copy after copy).
+        step, offset : scalar, optional
+            What each copy adds to the previous one's rows, and what the first adds to
+            the pattern (index columns: copies of a pattern numbered from its own rows).
+
+        Examples
+        --------
+        >>> c = Column(np.int64)
+        >>> c.extend_copies([0, 1], 3, step=2, offset=10), c.view().tolist()
+        (0, [10, 11, 12, 13, 14, 15])
+        >>> p = Column(np.float64, 2)
+        >>> p.extend_copies([[1.0, 2.0]], 2), p.view().tolist()
+        (0, [[1.0, 2.0], [1.0, 2.0]])
+        """
+        if self._pending:
+            self._flush()
+        values = np.asarray(pattern, dtype=self._buf.dtype)
+        p = values.shape[0]
+        start, need = self._room(p * copies)
+        out = self._buf[start:need].reshape(copies, *values.shape)
+        if not step and not offset:
+            out[...] = values[None]
+        else:
+            shift = np.asarray(offset, dtype=self._buf.dtype) + np.asarray(
+                step, dtype=self._buf.dtype
+            ) * np.arange(copies, dtype=self._buf.dtype)
+            np.add(values[None], shift.reshape(-1, *([1] * values.ndim)), out=out)
+        self._n = need
+        self._view = None
+        return start
 
     def append(self, row: Any) -> int:
         """Append one row (a scalar, or a tuple of ``width`` values); return its index.

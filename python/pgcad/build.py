@@ -263,6 +263,7 @@ def store_soup(
     corners: NDArray[np.int64] | None = None,
     geometry: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
     edges: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None,
+    copies: int = 1,
 ) -> tuple[int, int, int, int]:
     """Store a polygon soup as vertices, edges, wires and faces, in bulk: the one
     soup-to-topology step of the builders (:func:`faces_from_rings`, the mesh readers
@@ -290,6 +291,12 @@ def store_soup(
         With ``corners``: the distinct edges as point pairs and the edge of each corner
         (from corner ``i`` to the next of its ring), when the caller has them
         (``pgcad._core.ring_edges`` computes them otherwise).
+    copies : int
+        With ``corners``: the soup is ``copies`` copies of one pattern, copy after copy:
+        ``points`` holds every copy's points (``copies * p``, the same number each),
+        ``ring_lengths``, ``rings_per_face``, ``corners`` and ``edges`` describe one
+        copy (numbered in its own points) and ``geometry`` every face of every copy. The
+        topology is written without tiling the pattern.
 
     Returns
     -------
@@ -306,6 +313,12 @@ def store_soup(
     ...                                 corners=np.array([0, 1, 2, 3, 1, 4, 5, 2]))
     >>> len(m.pos), len(m.ev), m.f_area.view().tolist()
     (6, 7, [1.0, 1.0])
+    >>> with pgcad.Model() as m:  # two copies of a triangle, the second moved up
+    ...     tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    ...     _ = store_soup(m, np.vstack([tri, tri + [0, 0, 1]]), np.array([3]), np.array([1]),
+    ...                    corners=np.array([0, 1, 2]), copies=2)
+    >>> len(m.ev), m.wire_vertices(1), m.f_area.view().tolist()
+    (6, [3, 4, 5], [0.5, 0.5])
     """
     from pgcad import _core
 
@@ -313,6 +326,23 @@ def store_soup(
     rpf = np.asarray(rings_per_face, dtype=np.int64)
     R = len(L)
     v0 = model.add_vertices(np.ascontiguousarray(points, dtype=np.float64))
+    if copies != 1:
+        if corners is None:
+            raise ValueError("store_soup: copies of a pattern need its corners")
+        corners = np.ascontiguousarray(corners, dtype=np.int64)
+        nv = len(points) // copies
+        if edges is None:
+            edges = _core.ring_edges(corners, offsets_from_lengths(L).astype(np.int64), nv)[:2]
+        ep = np.asarray(edges[0]).reshape(-1, 2)
+        e0 = model.add_edges(ep, vertex_offset=v0, copies=copies, vertex_step=nv)
+        w0 = model.add_wires(L, corners, L, edges[1], True, vertex_offset=v0, edge_offset=e0,
+                             copies=copies, vertex_step=nv, edge_step=len(ep))  # fmt: skip
+        if geometry is None:
+            geometry = wire_geometry(model, np.tile(rpf, copies), w0 + np.arange(R * copies))
+        nrm, area, cen = geometry
+        f0 = model.add_faces(rpf, w0 + np.arange(R), normals=nrm, areas=area, centroids=cen,
+                             copies=copies, wire_step=R)  # fmt: skip
+        return v0, e0, w0, f0
     if corners is None:
         C = int(L.sum())
         own = np.arange(C)

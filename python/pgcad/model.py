@@ -363,9 +363,14 @@ class Model:
         """
         return self.pos.extend(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
 
-    def add_edges(self, pairs: NDArray[np.int64], vertex_offset: int = 0) -> int:
+    def add_edges(
+        self, pairs: NDArray[np.int64], vertex_offset: int = 0, copies: int = 1,
+        vertex_step: int = 0,
+    ) -> int:  # fmt: skip
         """Append ``(n, 2)`` vertex index pairs (plus ``vertex_offset``: pairs numbered
         from the first vertex of a batch just added); return the first new index.
+        ``copies > 1`` appends the pairs that many times, copy ``i`` numbered
+        ``i * vertex_step`` further on (the edges of copies of one pattern).
 
         Examples
         --------
@@ -375,8 +380,12 @@ class Model:
         (0, 3)
         >>> m.add_edges(np.array([[0, 1]]), vertex_offset=1), m.ev.view()[-1].tolist()
         (3, [1, 2])
+        >>> m.add_edges(np.array([[0, 1]]), copies=2, vertex_step=1), m.ev.view()[-2:].tolist()
+        (4, [[0, 1], [1, 2]])
         """
         pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        if copies != 1:
+            return self.ev.extend_copies(pairs, copies, vertex_step, vertex_offset)
         return self.ev.extend(pairs, offset=vertex_offset or None)
 
     def add_wires(
@@ -388,10 +397,15 @@ class Model:
         closed: NDArray[np.bool_] | bool,
         vertex_offset: int = 0,
         edge_offset: int = 0,
+        copies: int = 1,
+        vertex_step: int = 0,
+        edge_step: int = 0,
     ) -> int:
         """Append wires given per-wire vertex and edge counts and flat index lists (plus
         ``vertex_offset`` and ``edge_offset``: indices from the first vertex and edge of
-        a batch just added).
+        a batch just added). ``copies > 1`` appends the wires that many times, copy
+        ``i``'s indices ``i * vertex_step`` and ``i * edge_step`` further on (the wires of
+        copies of one pattern, written without tiling it).
 
         Examples
         --------
@@ -408,6 +422,14 @@ class Model:
         start = len(self.w_closed)
         vsum = np.cumsum(vert_lengths)
         esum = vsum if edge_lengths is vert_lengths else np.cumsum(edge_lengths)
+        if copies != 1:
+            vs, es = (int(x[-1]) if n else 0 for x in (vsum, esum))
+            self.w_voff.extend_copies(vsum, copies, vs, self.w_voff.last())
+            self.w_v.extend_copies(verts, copies, vertex_step, vertex_offset)
+            self.w_eoff.extend_copies(esum, copies, es, self.w_eoff.last())
+            self.w_e.extend_copies(edges, copies, edge_step, edge_offset)
+            self.w_closed.extend_copies(np.broadcast_to(np.asarray(closed, dtype=bool), (n,)), copies)
+            return start
         self.w_voff.extend(vsum, offset=self.w_voff.last())
         self.w_v.extend(verts, offset=vertex_offset or None)
         self.w_eoff.extend(esum, offset=self.w_eoff.last())
@@ -422,10 +444,15 @@ class Model:
         normals: NDArray[np.float64],
         areas: NDArray[np.float64],
         centroids: NDArray[np.float64],
+        copies: int = 1,
+        wire_step: int = 0,
     ) -> int:
         """Append faces (first wire of each is the outer ring) with their geometry: unit
         normals ``(n, 3)``, areas ``(n,)`` and centroids ``(n, 3)``
         (:func:`pgcad.geometry.wire_geometry` computes them from the wires).
+        ``copies > 1``: the wire lists of ``n`` faces appended that many times, copy
+        ``i``'s wires ``i * wire_step`` further on, with the geometry of every face of
+        every copy (``copies * n`` rows, copy after copy).
 
         Examples
         --------
@@ -442,12 +469,18 @@ class Model:
         """
         n = len(wire_lengths)
         start = len(self.f_area)
-        self.f_woff.extend(np.cumsum(wire_lengths), offset=self.f_woff.last())
-        self.f_w.extend(wires)
+        if copies != 1:
+            wsum = np.cumsum(wire_lengths)
+            self.f_woff.extend_copies(wsum, copies, int(wsum[-1]) if n else 0, self.f_woff.last())
+            self.f_w.extend_copies(wires, copies, wire_step)
+            n *= copies
+        else:
+            self.f_woff.extend(np.cumsum(wire_lengths), offset=self.f_woff.last())
+            self.f_w.extend(wires)
         self.f_normal.extend(normals)
         self.f_area.extend(areas)
         self.f_centroid.extend(centroids)
-        self.uv_start.extend(np.full(n, -1, dtype=np.int64))
+        self.uv_start.extend_copies(np.array([-1]), n)
         return start
 
     def add_shells(

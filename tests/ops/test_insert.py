@@ -61,3 +61,44 @@ def test_balcony_and_errors():
             Insert("X", walls, window_frame(), fit="fill")
         with pytest.raises(GeometryError, match="non-empty"):
             Insert("X", walls, pgcad.ShapeList([]))
+
+
+def test_placed_copies_match_the_generic_copy_and_share_the_pattern():
+    from pgcad.copying import copy_shapes
+    from pgcad.geometry import face_corners
+    from pgcad.ops.insert import placed_copies
+
+    asset = window_frame()  # two closed shells
+    rng = np.random.default_rng(3)
+    mats = np.tile(np.eye(4), (5, 1, 1))
+    mats[:, :3, 3] = rng.uniform(-10, 10, (5, 3))
+    mats[:, :3, :3] *= rng.uniform(0.5, 2.0, (5, 1, 3))
+    for mirror in (False, True):
+        if mirror:
+            mats[2, 0, :3] *= -1  # one mirrored copy: the rings reversed
+        m = asset.model
+        nv0, ne0 = len(m.pos), len(m.ev)
+        got = placed_copies(asset, mats)
+        assert len(got) == 5 * len(asset) and all(s.is_closed for s in got)
+        if not mirror:  # five copies of the asset's own points and edges
+            per_v = (len(m.pos) - nv0) // 5
+            assert len(m.pos) - nv0 == 5 * per_v and (len(m.ev) - ne0) % 5 == 0
+        ref = copy_shapes(asset[np.tile(np.arange(len(asset)), 5)], np.repeat(mats, 2, axis=0))
+        fg, fr = got.unfold(T.FACE), ref.unfold(T.FACE)
+        np.testing.assert_allclose(fg.normals, fr.normals, atol=1e-9)
+        np.testing.assert_allclose(fg.areas, fr.areas, rtol=1e-9)
+        np.testing.assert_allclose(fg.centroids, fr.centroids, atol=1e-9)
+        vg, lg, _f, _n = face_corners(m, fg.indices)
+        vr, lr, _f, _n = face_corners(m, fr.indices)
+        assert lg.tolist() == lr.tolist()
+        np.testing.assert_allclose(m.pos.view()[vg], m.pos.view()[vr], atol=1e-9)
+        assert np.allclose(got.volumes, ref.volumes) and (got.volumes > 0).all()
+
+
+def test_insert_records_the_faces_it_placed_on():
+    with pgcad.Model():
+        walls = _walls()
+        op = Insert("W", walls[1:3], window_frame(seated=True))
+        shells = op.apply().of_type(T.SHELL)
+        assert op.placed_on.tolist() == walls.indices[1:3].tolist()
+        assert shells.label_values("InsertFace").astype(int).tolist() == op.placed_on.tolist()

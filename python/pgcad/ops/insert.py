@@ -280,7 +280,6 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     ring_off = np.zeros(len(ring_len) + 1, dtype=np.int64)
     np.cumsum(ring_len, out=ring_off[1:])
     ep, cedge, _ec = _core.ring_edges(local.astype(np.int64), ring_off, nv)
-    ne = len(ep) // 2
     lin, shift = matrices[:, :3, :3], matrices[:, :3, 3]
     # copy i's frame: its origin, then the images of the x, y, z axes (lin's columns)
     frames = np.concatenate([shift[:, None, :], lin.transpose(0, 2, 1)], axis=1)
@@ -295,17 +294,13 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     )  # fmt: skip
     det = np.einsum("ki,ki->k", col[:, 0], cof[:, :, 0])  # L e0 . (L e1 x L e2)
     flip = det < 0
-    corners = (local[None, :] + nv * np.arange(k)[:, None]).reshape(k, -1)
-    edges: tuple[NDArray[np.int64], NDArray[np.int64]] | None = (
-        (ep.reshape(1, -1, 2) + nv * np.arange(k)[:, None, None]).reshape(-1, 2),
-        (cedge[None, :] + ne * np.arange(k)[:, None]).ravel(),
-    )
-    if flip.any():  # mirrored copies: reverse every ring so faces keep facing outwards
+    mirrored = bool(flip.any())
+    if mirrored:  # mirrored copies: reverse every ring so faces keep facing outwards
+        corners = (local[None, :] + nv * np.arange(k)[:, None]).reshape(k, -1)
         start = np.repeat(ring_off[:-1], ring_len)
         L = np.repeat(ring_len, ring_len)
         j = np.arange(len(verts)) - start
         corners[flip] = corners[flip][:, start + (L - j) % L]
-        edges = None  # the reversed rings' edges: found again
     # each copy's face geometry from the asset's: normals by the cofactor matrix
     # det(L) L^-T (reversed for mirrored copies), areas scaled by its length, centroids
     # mapped (an affine map keeps area centroids)
@@ -319,16 +314,20 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
         np.ascontiguousarray(np.concatenate([zero, cof.transpose(0, 2, 1)], axis=1)).reshape(-1),
     ).reshape(-1, 3)
     scale = np.sqrt(np.einsum("ij,ij->i", n_img, n_img))
-    nrm = n_img / np.maximum(scale, 1e-300)[:, None]
-    area = scale * np.tile(a_area, k)
+    nrm = np.divide(n_img, np.maximum(scale, 1e-300)[:, None], out=n_img)
+    area = (scale.reshape(k, nf) * a_area[None, :]).ravel()
     cen = _core.copies_in_frames(
         np.ascontiguousarray(a_cen, dtype=np.float64).reshape(-1),
         np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
     ).reshape(-1, 3)
     rpf = np.bincount(ring_face, minlength=nf)
     with m.transaction():
-        f0 = store_soup(m, Pk, np.tile(ring_len, k), np.tile(rpf, k), corners=corners.ravel(),
-                        geometry=(nrm, area, cen), edges=edges)[3]  # fmt: skip
+        if mirrored:  # the reversed rings' edges: found again
+            f0 = store_soup(m, Pk, np.tile(ring_len, k), np.tile(rpf, k),
+                            corners=corners.ravel(), geometry=(nrm, area, cen))[3]  # fmt: skip
+        else:  # every copy the asset's rings and edges, numbered from its own points
+            f0 = store_soup(m, Pk, ring_len, rpf, corners=local.astype(np.int64),
+                            geometry=(nrm, area, cen), edges=(ep, cedge), copies=k)[3]  # fmt: skip
     new = ShapeList.of_type_range(m, FACE, f0, f0 + k * nf)
     src = np.tile(faces, k)
     m.labels.copy_labels(FACE, src, new.indices)
