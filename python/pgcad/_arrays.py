@@ -158,14 +158,15 @@ class Column:
         values = np.asarray(pattern, dtype=self._buf.dtype)
         p = values.shape[0]
         start, need = self._room(p * copies)
-        out = self._buf[start:need].reshape(copies, *values.shape)
+        out = self._buf[start:need].reshape(copies, -1)  # a copy per row, flat
+        flat = values.reshape(1, -1)
         if not step and not offset:
-            out[...] = values[None]
+            out[...] = flat
         else:
             shift = np.asarray(offset, dtype=self._buf.dtype) + np.asarray(
                 step, dtype=self._buf.dtype
             ) * np.arange(copies, dtype=self._buf.dtype)
-            np.add(values[None], shift.reshape(-1, *([1] * values.ndim)), out=out)
+            np.add(flat, shift[:, None], out=out)
         self._n = need
         self._view = None
         return start

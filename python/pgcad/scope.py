@@ -177,6 +177,18 @@ def scopes(
 
 
 def _reduce(lo: NDArray, hi: NDArray, owner: NDArray, local: NDArray) -> None:
+    n = len(lo)
+    g = len(owner) // n if n else 0
+    if 0 < g <= 16 and len(owner) == g * n and (owner.reshape(n, g) == np.arange(n)[:, None]).all():
+        # g points per shape, in order (e.g. quads): a running min / max over g slices
+        # is several times faster than reduceat over rows (the same values, in the same order)
+        pts = local.reshape(n, g, -1)
+        lo[:] = pts[:, 0]
+        hi[:] = pts[:, 0]
+        for j in range(1, g):
+            np.minimum(lo, pts[:, j], out=lo)
+            np.maximum(hi, pts[:, j], out=hi)
+        return
     if len(owner) < 2 or (np.diff(owner) >= 0).all():  # grouped already (as expand gives)
         o, loc = owner, local
     else:
