@@ -428,7 +428,8 @@ class Model:
             self.w_v.extend_copies(verts, copies, vertex_step, vertex_offset)
             self.w_eoff.extend_copies(esum, copies, es, self.w_eoff.last())
             self.w_e.extend_copies(edges, copies, edge_step, edge_offset)
-            self.w_closed.extend_copies(np.broadcast_to(np.asarray(closed, dtype=bool), (n,)), copies)
+            closed_n = np.broadcast_to(np.asarray(closed, dtype=bool), (n,))
+            self.w_closed.extend_copies(closed_n, copies)
             return start
         self.w_voff.extend(vsum, offset=self.w_voff.last())
         self.w_v.extend(verts, offset=vertex_offset or None)
