@@ -152,12 +152,16 @@ class Column:
         >>> p = Column(np.float64, 2)
         >>> p.extend_copies([[1.0, 2.0]], 2), p.view().tolist()
         (0, [[1.0, 2.0], [1.0, 2.0]])
+        >>> c.extend_copies(np.zeros(0, np.int64), 4), len(c)  # an empty pattern: no rows
+        (6, 6)
         """
         if self._pending:
             self._flush()
         values = np.asarray(pattern, dtype=self._buf.dtype)
         p = values.shape[0]
         start, need = self._room(p * copies)
+        if need == start:  # no copies, or an empty pattern
+            return start
         out = self._buf[start:need].reshape(copies, -1)  # a copy per row, flat
         flat = values.reshape(1, -1)
         if not step and not offset:
