@@ -332,7 +332,7 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     src = np.tile(faces, k)
     m.labels.copy_labels(FACE, src, new.indices)
     mids = m.material_ids(FACE)
-    mids[new.indices] = mids[src]
+    mids[f0 : f0 + k * nf].reshape(k, nf)[:] = mids[faces]  # the asset's, copy after copy
     a = len(t)
     out_idx = np.empty((k, a), dtype=np.int64)
     copy_base = (np.arange(k) * nf)[:, None]
