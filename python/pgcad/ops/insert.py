@@ -96,7 +96,10 @@ class Insert(Operation):
     ``InsertFace`` (the index of the face they were placed on). The asset may also be a
     path to a ``.glb``, ``.gltf`` or ``.obj`` file, read once with :func:`pgcad.io.read`
     (importing :mod:`pgcad.io` registers those readers, see
-    :func:`register_asset_reader`). The value is unused.
+    :func:`register_asset_reader`). The value is unused. After :meth:`apply`,
+    ``placed_on`` ``(k,) int64`` holds the faces the copies were placed on, in the
+    order of the copies (copy ``i``: the asset's shapes on face ``placed_on[i]``), so
+    that a caller can carry the faces' labels over without reading ``InsertFace`` back.
 
     Examples
     --------
@@ -110,6 +113,9 @@ class Insert(Operation):
     >>> lo, hi = frame.faces.bbox  # the wall faces -y: the frame stands out along -y
     >>> lo.round(6).tolist(), hi.round(6).tolist(), frame.labels[-1]["Operation"]
     ([0.0, -0.1, 0.0], [2.0, 0.0, 1.5], 'Win')
+    >>> op = Insert("Win", [wall], window_frame()); _ = op.apply()
+    >>> op.placed_on.tolist() == [wall.index]
+    True
     """
 
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
@@ -128,6 +134,8 @@ class Insert(Operation):
             raise GeometryError(f"Insert {tag!r}: the asset must be a non-empty ShapeList")
         self.asset = asset
         self.fit = fit
+        #: The faces the copies were placed on, copy after copy (set by :meth:`apply`).
+        self.placed_on = np.zeros(0, dtype=np.int64)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
@@ -153,13 +161,14 @@ class Insert(Operation):
         mats[:, :3, 3] = origin + np.einsum("nij,nj->ni", axes.transpose(0, 2, 1), shift)
         mats[:, :3, 3] -= np.einsum("nij,j->ni", lin, lo)
         mats[:, 3, 3] = 1.0
-        reps = asset[np.tile(np.arange(a), k)]
         copies = placed_copies(asset, mats)
         if copies is None:  # assets with texture coordinates: the generic copy
+            reps = asset[np.tile(np.arange(a), k)]
             copies = copy_shapes(reps, np.ascontiguousarray(np.repeat(mats, a, axis=0)))
         else:  # the copies are instances of the asset's shapes (glTF GPU instancing)
             record_instances(m, asset.types, asset.indices, copies.indices.reshape(k, a), mats)
         _label_by_owner(copies, np.repeat(selected.indices, a), self.label())
+        self.placed_on = selected.indices.copy()
         return copies
 
 
@@ -271,7 +280,6 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     ring_off = np.zeros(len(ring_len) + 1, dtype=np.int64)
     np.cumsum(ring_len, out=ring_off[1:])
     ep, cedge, _ec = _core.ring_edges(local.astype(np.int64), ring_off, nv)
-    ne = len(ep) // 2
     lin, shift = matrices[:, :3, :3], matrices[:, :3, 3]
     # copy i's frame: its origin, then the images of the x, y, z axes (lin's columns)
     frames = np.concatenate([shift[:, None, :], lin.transpose(0, 2, 1)], axis=1)
@@ -286,17 +294,13 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     )  # fmt: skip
     det = np.einsum("ki,ki->k", col[:, 0], cof[:, :, 0])  # L e0 . (L e1 x L e2)
     flip = det < 0
-    corners = (local[None, :] + nv * np.arange(k)[:, None]).reshape(k, -1)
-    edges: tuple[NDArray[np.int64], NDArray[np.int64]] | None = (
-        (ep.reshape(1, -1, 2) + nv * np.arange(k)[:, None, None]).reshape(-1, 2),
-        (cedge[None, :] + ne * np.arange(k)[:, None]).ravel(),
-    )
-    if flip.any():  # mirrored copies: reverse every ring so faces keep facing outwards
+    mirrored = bool(flip.any())
+    if mirrored:  # mirrored copies: reverse every ring so faces keep facing outwards
+        corners = (local[None, :] + nv * np.arange(k)[:, None]).reshape(k, -1)
         start = np.repeat(ring_off[:-1], ring_len)
         L = np.repeat(ring_len, ring_len)
         j = np.arange(len(verts)) - start
         corners[flip] = corners[flip][:, start + (L - j) % L]
-        edges = None  # the reversed rings' edges: found again
     # each copy's face geometry from the asset's: normals by the cofactor matrix
     # det(L) L^-T (reversed for mirrored copies), areas scaled by its length, centroids
     # mapped (an affine map keeps area centroids)
@@ -310,21 +314,25 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
         np.ascontiguousarray(np.concatenate([zero, cof.transpose(0, 2, 1)], axis=1)).reshape(-1),
     ).reshape(-1, 3)
     scale = np.sqrt(np.einsum("ij,ij->i", n_img, n_img))
-    nrm = n_img / np.maximum(scale, 1e-300)[:, None]
-    area = scale * np.tile(a_area, k)
+    nrm = np.divide(n_img, np.maximum(scale, 1e-300)[:, None], out=n_img)
+    area = (scale.reshape(k, nf) * a_area[None, :]).ravel()
     cen = _core.copies_in_frames(
         np.ascontiguousarray(a_cen, dtype=np.float64).reshape(-1),
         np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
     ).reshape(-1, 3)
     rpf = np.bincount(ring_face, minlength=nf)
     with m.transaction():
-        f0 = store_soup(m, Pk, np.tile(ring_len, k), np.tile(rpf, k), corners=corners.ravel(),
-                        geometry=(nrm, area, cen), edges=edges)[3]  # fmt: skip
+        if mirrored:  # the reversed rings' edges: found again
+            f0 = store_soup(m, Pk, np.tile(ring_len, k), np.tile(rpf, k),
+                            corners=corners.ravel(), geometry=(nrm, area, cen))[3]  # fmt: skip
+        else:  # every copy the asset's rings and edges, numbered from its own points
+            f0 = store_soup(m, Pk, ring_len, rpf, corners=local.astype(np.int64),
+                            geometry=(nrm, area, cen), edges=(ep, cedge), copies=k)[3]  # fmt: skip
     new = ShapeList.of_type_range(m, FACE, f0, f0 + k * nf)
     src = np.tile(faces, k)
     m.labels.copy_labels(FACE, src, new.indices)
     mids = m.material_ids(FACE)
-    mids[new.indices] = mids[src]
+    mids[f0 : f0 + k * nf].reshape(k, nf)[:] = mids[faces]  # the asset's, copy after copy
     a = len(t)
     out_idx = np.empty((k, a), dtype=np.int64)
     copy_base = (np.arange(k) * nf)[:, None]
