@@ -169,6 +169,7 @@ def faces_from_rings(
     labels: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
     on_invalid: Literal["raise", "skip"] = "raise",
     report: BuildReport | None = None,
+    precision: ArrayLike | None = None,
 ) -> ShapeList:
     """Build faces from flat ring corners.
 
@@ -194,6 +195,10 @@ def faces_from_rings(
         are left out and listed in ``report.skipped``.
     report : BuildReport, optional
         Filled with what was built, repaired and skipped.
+    precision : (k,) float64, optional
+        How far each face's corners may be off their true position (readers of rounded
+        data: float32 glTF, OBJ text); the planarity and duplicate tolerances then cover
+        it (see :func:`pgcad.validation_batch.validate_rings`). Default: exact input.
 
     Returns
     -------
@@ -220,7 +225,7 @@ def faces_from_rings(
         raise ValueError(f"on_invalid must be 'raise' or 'skip', not {on_invalid!r}")
     m = model or current_model()
     k_in = len(np.asarray(rings_per_face).reshape(-1))
-    v = validate_rings(positions, ring_lengths, rings_per_face)
+    v = validate_rings(positions, ring_lengths, rings_per_face, precision=precision)
     if v.reasons and on_invalid == "raise":
         f, why = next(iter(v.reasons.items()))
         raise GeometryError(f"face {f}: {why}")

@@ -25,7 +25,12 @@ from pgcad.validation import (
     meet_message,
 )
 
-__all__ = ["RingValidation", "validate_rings"]
+__all__ = ["PRECISION_PLANAR", "RingValidation", "validate_rings"]
+
+#: A face of corners each off by up to ``precision`` (see :func:`validate_rings`) can
+#: have corners off its fitted plane by this many times it: the corner itself, the
+#: plane's anchor corner, and the tilt of the normal fitted to rounded corners.
+PRECISION_PLANAR = 4.0
 
 
 @dataclass
@@ -152,7 +157,11 @@ def _clean_batch(
 
 
 def validate_rings(
-    positions: ArrayLike, ring_lengths: ArrayLike, rings_per_face: ArrayLike
+    positions: ArrayLike,
+    ring_lengths: ArrayLike,
+    rings_per_face: ArrayLike,
+    *,
+    precision: ArrayLike | None = None,
 ) -> RingValidation:
     """Validate and repair the rings of many faces at once (numpy; the batch twin of
     :func:`pgcad.validation.check_ring`, with identical verdicts).
@@ -165,6 +174,13 @@ def validate_rings(
         Corners per ring.
     rings_per_face : (k,) int
         Rings per face, outer ring first.
+    precision : (k,) float64, optional
+        How far each face's corners may be off their true position: the rounding of the
+        input they were read from (e.g. float32 glTF positions, about ``6e-8`` of the
+        coordinate magnitude). A face is planar when its corners are off its plane by no
+        more than the larger of the usual relative tolerance and ``PRECISION_PLANAR``
+        times this, and corners closer than twice it are duplicates. Readers pass it;
+        the default 0 (exact float64 input) leaves every threshold as it is.
 
     Returns
     -------
@@ -186,6 +202,15 @@ def validate_rings(
     ([1], [0, 1], [3])
     >>> v.reasons[0]
     'hole 0 is not inside the outer ring'
+
+    A face read from float32 data, ``2e-6`` off its plane: refused as exact input,
+    accepted at the precision it was read with.
+
+    >>> bent = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 2e-6]])
+    >>> validate_rings(bent, [4], [1]).reasons
+    {0: 'not planar: corner 3 at (0.0, 1.0, 2e-06) is 2e-06 off its plane'}
+    >>> validate_rings(bent, [4], [1], precision=[1e-6]).reasons
+    {}
     """
     pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
     L = np.asarray(ring_lengths, dtype=np.int64).reshape(-1)
@@ -231,10 +256,14 @@ def validate_rings(
             reasons.setdefault(f, f"corner {cc} has non-finite coordinates")
         bad[ring_face[cring[c]]] = True
         pos = np.where(finite[:, None], pos, 0.0)
+    prec = np.zeros(k) if precision is None else np.asarray(precision, np.float64).reshape(-1)
+    if len(prec) != k:
+        raise GeometryError(f"{len(prec)} precisions for {k} faces")
+    prec = np.where(np.isfinite(prec), np.maximum(prec, 0.0), 0.0)
     # duplicates are judged against the outer ring's size before repair
     size0 = _ring_size(pos, L)[face_first.clip(0, max(R - 1, 0))] if R else np.zeros(k)
     size0 = np.where(rpf > 0, size0, 0.0) if k else size0
-    tol = DUPLICATE_REL * size0
+    tol = np.maximum(DUPLICATE_REL * size0, 2.0 * prec)
     keep, L2 = _clean_batch(pos, L, (tol * tol)[ring_face])
     removed = np.bincount(ring_face, weights=L - L2, minlength=k).astype(np.int64)
     untouched = len(keep) == C  # the usual case: nothing removed
@@ -279,7 +308,8 @@ def validate_rings(
         o = np.minimum(start2[fo], len(p) - 1)[cface]
         nx, ny, nz = nrm[cface, 0], nrm[cface, 1], nrm[cface, 2]
         dev = np.abs((x - x[o]) * nx + (y - y[o]) * ny + (z - z[o]) * nz)
-        off = (dev > PLANAR_REL * np.maximum(size, 1.0)[cface]) & ~bad[cface]
+        ptol = np.maximum(PLANAR_REL * np.maximum(size, 1.0), PRECISION_PLANAR * prec)
+        off = (dev > ptol[cface]) & ~bad[cface]
         if off.any():
             for ci in np.flatnonzero(off).tolist():
                 f = int(cface[ci])

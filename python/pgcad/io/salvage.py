@@ -32,6 +32,7 @@ def faces_from_rings_salvaged(
     model: Model,
     report: ImportReport,
     face_id: Callable[[int], str] | Sequence[str] | None = None,
+    precision: ArrayLike | None = None,
 ) -> tuple[ShapeList, NDArray[np.int64]]:
     """Build faces from flat ring corners, skipping (and reporting) the refused ones.
 
@@ -49,6 +50,9 @@ def faces_from_rings_salvaged(
         Receives one ``skipped`` entry (reason ``"invalid face"``) per refused face.
     face_id : callable or sequence of str, optional
         The report id of input face ``i`` (default ``"face <i>"``).
+    precision : (k,) float64, optional
+        How far each face's corners may be off their true position (the rounding of the
+        file; see :func:`pgcad.build.faces_from_rings`). Default: exact input.
 
     Returns
     -------
@@ -74,11 +78,13 @@ def faces_from_rings_salvaged(
     k = len(rpf)
     ring_off = np.r_[0, np.cumsum(rpf)]
     corner_off = np.r_[0, np.cumsum(L)]
+    prec = None if precision is None else np.asarray(precision, np.float64).reshape(-1)
 
     def build(a: int, b: int) -> ShapeList:
         r0, r1 = int(ring_off[a]), int(ring_off[b])
         c0, c1 = int(corner_off[r0]), int(corner_off[r1])
-        return faces_from_rings(pos[c0:c1], L[r0:r1], rpf[a:b], model=model)
+        pr = None if prec is None else prec[a:b]
+        return faces_from_rings(pos[c0:c1], L[r0:r1], rpf[a:b], model=model, precision=pr)
 
     return build_salvaged(build, k, model=model, report=report, item_id=face_id)
 

@@ -203,3 +203,39 @@ class GltfDocument:
             buf, off, _ = self.view_bytes(im["bufferView"])
             return buf[off : off + self.doc["bufferViews"][im["bufferView"]]["byteLength"]]
         return self.uri(im.get("uri"), f"/images/{i}/uri")
+
+
+def position_rounding(accessor: dict[str, Any], values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """How far each position read from an accessor may be off the point it was written
+    for: the rounding of its component type.
+
+    float32 rounds each coordinate to within ``2**-24`` of its magnitude (so a small face
+    far from the origin is rounded by much more than its own size would suggest);
+    integer types (KHR_mesh_quantization) to half a step.
+
+    Parameters
+    ----------
+    accessor : dict
+        The accessor's JSON object (its ``componentType`` and ``normalized``).
+    values : (n, 3) float64
+        The positions read from it (before any node transform).
+
+    Returns
+    -------
+    (n,) float64
+        The bound, in the accessor's units (times the transform's gain once placed).
+
+    Examples
+    --------
+    >>> p = np.array([[385000.0, 0, 0], [1.0, 0, 0]])
+    >>> position_rounding({"componentType": 5126}, p).round(9).tolist()
+    [0.022947788, 6e-08]
+    >>> position_rounding({"componentType": 5123, "normalized": True}, p[:1]).round(7).tolist()
+    [1.32e-05]
+    """
+    ct = accessor.get("componentType", 5126)
+    n = len(values)
+    if ct == 5126:
+        return np.asarray(2.0**-24 * np.linalg.norm(values, axis=1), dtype=np.float64)
+    step = 1.0 / _NORM[ct] if accessor.get("normalized") and ct in _NORM else 1.0
+    return np.full(n, 0.5 * np.sqrt(3.0) * step)

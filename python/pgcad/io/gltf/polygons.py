@@ -2,8 +2,50 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numpy.typing import NDArray
+
+from pgcad.io.report import ImportReport
+
+__all__ = ["Polygons", "flatten_rings", "polygons_of", "split_refused"]
+
+
+class Polygons(NamedTuple):
+    """The planar polygons :func:`polygons_of` recovers from triangles.
+
+    Attributes
+    ----------
+    positions : (c, 3) float64
+        Ring corners, ring after ring.
+    ring_lengths : (r,) int64
+    rings_per_face : (k,) int64
+        Outer ring first, then holes.
+    node : (k,) int64
+        The entry (node or feature) of each face.
+    material : (k,) int64
+        The material slot of each face (-1 none).
+    uvs : (c, 2) float64
+        Per-corner UVs (NaN where none).
+    precision : (k,) float64
+        How far a corner of each face may be off its true position (the largest
+        rounding of its triangles' corners).
+    cluster : (k,) int64
+        The triangle cluster each face came from.
+    triangle_cluster : (t,) int64
+        The cluster of each input triangle (-1: left out as degenerate).
+    """
+
+    positions: NDArray[np.float64]
+    ring_lengths: NDArray[np.int64]
+    rings_per_face: NDArray[np.int64]
+    node: NDArray[np.int64]
+    material: NDArray[np.int64]
+    uvs: NDArray[np.float64]
+    precision: NDArray[np.float64]
+    cluster: NDArray[np.int64]
+    triangle_cluster: NDArray[np.int64]
 
 
 def _frame(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -173,20 +215,49 @@ def polygons_of(
     TM: NDArray[np.int64],
     TN: NDArray[np.int64],
     merge: bool,
-) -> tuple[
-    NDArray[np.float64],
-    NDArray[np.int64],
-    NDArray[np.int64],
-    NDArray[np.int64],
-    NDArray[np.int64],
-    NDArray[np.float64],
-]:
-    """Planar polygons from triangles: ring corners, ring lengths, rings per face, and per
-    face its node and material slot (-1 none), plus per-corner UVs (NaN where none)."""
+    precision: NDArray[np.float64] | None = None,
+    union: bool = False,
+) -> Polygons:
+    """Planar polygons from triangles.
+
+    Parameters
+    ----------
+    P, NRM : (n, 3) float64
+        Corner positions and normals (NaN normals: none).
+    UV : (n, 2) float64 or None
+    T : (t, 3) int64
+        Triangles (corner indices).
+    TM, TN : (t,) int64
+        Material slot (-1 none) and entry of each triangle.
+    merge : bool
+        Merge coplanar triangles of one entry and material into polygons (with holes);
+        False: one face per triangle.
+    precision : (n,) float64, optional
+        How far each corner may be off its true position (default 0).
+    union : bool
+        Merge clusters of more than two triangles by their union in their plane (shapely)
+        rather than by tracing their boundary edges: slower, but right where triangles
+        meet at T-junctions (a corner of one on an edge of the other), where the traced
+        rings run along themselves.
+
+    Returns
+    -------
+    Polygons
+
+    Examples
+    --------
+    >>> P = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0.0]])
+    >>> T = np.array([[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2]])
+    >>> z = np.zeros(4, np.int64)
+    >>> pg = polygons_of(P, np.full((6, 3), np.nan), None, T, z, z, True)
+    >>> pg.ring_lengths.tolist(), pg.rings_per_face.tolist()
+    ([6], [1])
+    """
     import shapely
 
     from pgcad.geometry import cross, normalize
 
+    n_in = len(T)
     a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
     cr = cross(b - a, c - a)
     area2 = np.linalg.norm(cr, axis=1)
@@ -214,6 +285,11 @@ def polygons_of(
         cluster = np.empty(len(T), dtype=np.int64)
         cluster[order] = cid
     n_cl = int(cluster.max()) + 1 if len(T) else 0
+    prec_v = np.zeros(len(P)) if precision is None else np.asarray(precision, np.float64)
+    cl_prec = np.zeros(n_cl)
+    if n_cl:
+        np.maximum.at(cl_prec, cluster, prec_v[T].max(axis=1))
+    fcl: list[NDArray[np.int64]] = []
     corder = np.argsort(cluster, kind="stable")
     cbounds = np.searchsorted(cluster[corder], np.arange(n_cl + 1))
     ring_pts: list[NDArray[np.float64]] = []
@@ -255,7 +331,7 @@ def polygons_of(
         slow[c2[~found]] = True
         fast_rings.append(quad[found])
         fast_cl.append(c2[found])
-    if slow.any():
+    if slow.any() and not union:
         traced = _trace_boundaries(P, T, vid, cluster, slow, nkey_f)
         if traced is not None:
             corners_t, rlen_t, rpf_t, fcl_t, done = traced
@@ -267,6 +343,7 @@ def polygons_of(
             rpf.extend(rpf_t.tolist())
             fnode.extend(TN[first[fcl_t]].tolist())
             fmat.extend(TM[first[fcl_t]].tolist())
+            fcl.append(fcl_t)
             slow[done] = False
     for rings_k, cl in zip(fast_rings, fast_cl, strict=True):
         if not len(cl):
@@ -279,6 +356,7 @@ def polygons_of(
         rpf.extend([1] * len(cl))
         fnode.extend(TN[first[cl]].tolist())
         fmat.extend(TM[first[cl]].tolist())
+        fcl.append(cl)
     for ci in np.flatnonzero(slow).tolist():
         tris = corder[cbounds[ci] : cbounds[ci + 1]]
         t0 = int(tris[0])
@@ -320,11 +398,184 @@ def polygons_of(
                 rpf.append(nr)
                 fnode.append(node)
                 fmat.append(mslot)
-    return (
+                fcl.append(np.array([ci], dtype=np.int64))
+    face_cl = np.concatenate(fcl) if fcl else np.zeros(0, dtype=np.int64)
+    tri_cl = np.full(n_in, -1, dtype=np.int64)
+    tri_cl[np.flatnonzero(keep)] = cluster
+    return Polygons(
         np.concatenate(ring_pts) if ring_pts else np.zeros((0, 3)),
         np.asarray(ring_len, dtype=np.int64),
         np.asarray(rpf, dtype=np.int64),
         np.asarray(fnode, dtype=np.int64),
         np.asarray(fmat, dtype=np.int64),
         np.concatenate(ring_uvs) if ring_uvs else np.zeros((0, 2)),
+        cl_prec[face_cl],
+        face_cl,
+        tri_cl,
+    )
+
+
+def flatten_rings(
+    pos: NDArray[np.float64],
+    ring_len: NDArray[np.int64],
+    rpf: NDArray[np.int64],
+    precision: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Project the corners of faces that merging made non-planar onto their plane.
+
+    A merged polygon joins triangles coplanar to within the merge's tolerance; a face
+    whose corners are off its (mean) plane by more than half the builders' planarity
+    tolerance (relative to the face's size, or covering its ``precision``, see
+    :func:`pgcad.validation_batch.validate_rings`) has them moved onto it. The others are
+    left untouched: their corners stay bit-identical to the neighbours' so closed shells
+    stay closed.
+
+    Parameters
+    ----------
+    pos : (c, 3) float64
+        Ring corners, ring after ring.
+    ring_len : (r,) int64
+    rpf : (k,) int64
+        Rings per face (outer first).
+    precision : (k,) float64, optional
+        How far each face's corners may be off their true position (default 0).
+
+    Returns
+    -------
+    (c, 3) float64
+        ``pos`` itself when nothing moved, else a moved copy.
+
+    Examples
+    --------
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 1e-3], [0, 1, 0]])
+    >>> out = flatten_rings(sq, np.array([4]), np.array([1]))
+    >>> bool(np.abs(out - sq).max() > 0), flatten_rings(sq[:3], np.array([3]), np.array([1])) is sq[:3]
+    (True, False)
+    >>> flat = sq * [1, 1, 0]
+    >>> flatten_rings(flat, np.array([4]), np.array([1])) is flat
+    True
+    """
+    from pgcad.geometry import cross, normalize, ring_next
+    from pgcad.validation import PLANAR_REL
+    from pgcad.validation_batch import PRECISION_PLANAR
+
+    if len(pos) == 0:
+        return pos
+    k, R = len(rpf), len(ring_len)
+    ring_face = np.repeat(np.arange(k), rpf)
+    cring = np.repeat(np.arange(R), ring_len)
+    cface = ring_face[cring]
+    rstart = np.cumsum(ring_len) - ring_len
+    outer = np.zeros(R, dtype=bool)
+    outer[np.cumsum(rpf) - rpf] = True
+    oc = outer[cring]
+    anchor = pos[rstart][cring]
+    cr = cross(pos - anchor, pos[ring_next(ring_len)] - anchor)
+    nrm = normalize(np.stack([np.bincount(cface[oc], cr[oc, j], k) for j in range(3)], 1))
+    cnt = np.bincount(cface[oc], minlength=k)
+    mid = np.stack([np.bincount(cface[oc], pos[oc, j], k) for j in range(3)], 1)
+    mid /= np.maximum(cnt, 1)[:, None]
+    dev = np.einsum("ij,ij->i", pos - mid[cface], nrm[cface])
+    lo = np.full((k, 3), np.inf)
+    hi = np.full((k, 3), -np.inf)
+    np.minimum.at(lo, cface[oc], pos[oc])
+    np.maximum.at(hi, cface[oc], pos[oc])
+    size = np.where(np.isfinite(hi - lo), hi - lo, 0.0).max(axis=1)
+    prec = np.zeros(k) if precision is None else np.asarray(precision, np.float64)
+    tol = 0.5 * np.maximum(PLANAR_REL * np.maximum(size, 1.0), PRECISION_PLANAR * prec)
+    bad = np.zeros(k, dtype=bool)
+    bad[cface[np.abs(dev) > tol[cface]]] = True
+    if not bad.any():
+        return pos
+    fix = bad[cface]
+    out = pos.copy()
+    out[fix] -= dev[fix, None] * nrm[cface[fix]]
+    return out
+
+
+def split_refused(
+    pg: Polygons,
+    P: NDArray[np.float64],
+    NRM: NDArray[np.float64],
+    UV: NDArray[np.float64] | None,
+    T: NDArray[np.int64],
+    TM: NDArray[np.int64],
+    TN: NDArray[np.int64],
+    precision: NDArray[np.float64],
+    report: ImportReport,
+    ids: list[str],
+) -> Polygons:
+    """Merged polygons the face builders would refuse, taken apart again.
+
+    Merging joins every coplanar triangle of an entry; where the pieces meet at
+    T-junctions (a facade's bands and tiles: one piece's corner on the other's edge) the
+    traced rings run along themselves and the polygon is refused, though the pieces
+    make a good face. The triangles of a refused polygon are merged again by their union
+    (``polygons_of(union=True)``), and those of a union still refused are kept as
+    triangles; each is reported as ``repaired`` ("merged face rebuilt"). What is still
+    refused then is refused by the builder (and reported there).
+
+    Parameters
+    ----------
+    pg : Polygons
+        The merged polygons of ``T`` (``polygons_of(..., merge=True)``).
+    P, NRM, UV, T, TM, TN, precision
+        The arguments ``pg`` was made from.
+    report : ImportReport
+        Receives the splits.
+    ids : list of str
+        The report id of each entry.
+
+    Returns
+    -------
+    Polygons
+        ``pg`` with the refused polygons replaced by their pieces (after the kept ones).
+
+    Examples
+    --------
+    >>> from pgcad.io.report import ImportReport
+    >>> P = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0.0]])
+    >>> T, z = np.array([[0, 1, 2], [0, 2, 3]]), np.zeros(2, np.int64)
+    >>> pg = polygons_of(P, np.full((4, 3), np.nan), None, T, z, z, True)
+    >>> split_refused(pg, P, P, None, T, z, z, np.zeros(4), ImportReport(), ["a"]) is pg
+    True
+    """
+    from pgcad.validation_batch import validate_rings
+
+    for union in (True, False):
+        flat = flatten_rings(pg.positions, pg.ring_lengths, pg.rings_per_face, pg.precision)
+        v = validate_rings(flat, pg.ring_lengths, pg.rings_per_face, precision=pg.precision)
+        if not v.reasons:
+            return pg
+        bad_f = np.fromiter(v.reasons, dtype=np.int64)
+        bad_cl = np.unique(pg.cluster[bad_f])
+        tri = np.flatnonzero(np.isin(pg.triangle_cluster, bad_cl) & (pg.triangle_cluster >= 0))
+        sub = polygons_of(P, NRM, UV, T[tri], TM[tri], TN[tri], union, precision, union=union)
+        how = "by the union of its triangles" if union else "as its triangles"
+        for f in bad_f.tolist():
+            why = f"{how}: {v.reasons[f]}"
+            report.repair(ids[int(pg.node[f])], "merged face rebuilt", why)
+        keep_f = ~np.isin(pg.cluster, bad_cl)
+        pg = _join(pg, keep_f, sub, tri)
+    return pg
+
+
+def _join(pg: Polygons, keep_f: NDArray[np.bool_], sub: Polygons, tri: NDArray[np.int64]) -> Polygons:
+    """The faces ``keep_f`` of ``pg`` then all of ``sub`` (made from triangles ``tri``)."""
+    ring_face = np.repeat(np.arange(len(pg.rings_per_face)), pg.rings_per_face)
+    keep_r = keep_f[ring_face]
+    keep_c = np.repeat(keep_r, pg.ring_lengths)
+    off = int(pg.cluster.max()) + 1 if len(pg.cluster) else 0
+    tcl = pg.triangle_cluster.copy()
+    tcl[tri] = np.where(sub.triangle_cluster >= 0, sub.triangle_cluster + off, -1)
+    return Polygons(
+        np.concatenate([pg.positions[keep_c], sub.positions]),
+        np.concatenate([pg.ring_lengths[keep_r], sub.ring_lengths]),
+        np.concatenate([pg.rings_per_face[keep_f], sub.rings_per_face]),
+        np.concatenate([pg.node[keep_f], sub.node]),
+        np.concatenate([pg.material[keep_f], sub.material]),
+        np.concatenate([pg.uvs[keep_c], sub.uvs]),
+        np.concatenate([pg.precision[keep_f], sub.precision]),
+        np.concatenate([pg.cluster[keep_f], sub.cluster + off]),
+        tcl,
     )

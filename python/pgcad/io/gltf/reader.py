@@ -11,11 +11,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad.io import FormatError
-from pgcad.io.gltf.buffers import GltfDocument
+from pgcad.io.gltf.buffers import GltfDocument, position_rounding
 from pgcad.io.gltf.instances import expand_instances, instancing_of
 from pgcad.io.gltf.materials import pgcad_material
 from pgcad.io.gltf.metadata import clean_label, features_of
-from pgcad.io.gltf.polygons import polygons_of
+from pgcad.io.gltf.polygons import flatten_rings, polygons_of, split_refused
 from pgcad.io.report import ImportReport
 from pgcad.material import Material
 from pgcad.shapelist import ShapeList
@@ -169,6 +169,7 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     types: list[str] = []
     labels: list[list[dict[str, Any]]] = []
     P_parts, N_parts, UV_parts, T_parts = [], [], [], []
+    PR_parts: list[NDArray[np.float64]] = []  # how far each position may be off
     tri_counts: list[int] = []
     tri_slot: list[int] = []
     tri_entry: list[NDArray[np.int64]] = []
@@ -255,7 +256,7 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
                 continue
             if got is None:
                 continue
-            pos, nrm, uv, tri, ent, slot = got
+            pos, nrm, uv, tri, ent, slot, prec = got
             if isinstance(uv, np.ndarray):
                 has_uv = True
             bad = ~np.isfinite(pos).all(axis=1)
@@ -265,7 +266,9 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
                 rep.skip(f"node {ni}", "non-finite vertices", why)
                 tri, ent = tri[~drop], ent[~drop]
                 pos = np.where(bad[:, None], 0.0, pos)
+                prec = np.where(bad, 0.0, prec)
             P_parts.append(pos)
+            PR_parts.append(prec)
             N_parts.append(nrm)
             UV_parts.append(uv)
             T_parts.append(tri + base)
@@ -276,6 +279,8 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     if not T_parts:
         raise FormatError("no readable triangle mesh in the scene", path=p, where="/meshes")
     P = _zup(np.concatenate(P_parts).astype(np.float64))
+    # the float64 arithmetic of the transforms adds its own (tiny) rounding
+    PREC = np.concatenate(PR_parts) + 2.0**-52 * np.abs(P).max(axis=1)
     NRM = _zup(np.concatenate(N_parts).astype(np.float64))
     UV = (
         np.concatenate(
@@ -289,15 +294,16 @@ def read(path: str | Path, *, merge: bool = True, report: ImportReport | None = 
     TN = np.concatenate(tri_entry)
 
     # -- planar polygons -------------------------------------------------------------------
-    rings, ring_len, rings_per_face, face_node, face_mat, face_uv = polygons_of(
-        P, NRM, UV, T, TM, TN, merge
-    )
-    rings = _flatten(rings, ring_len, rings_per_face)
+    pg = polygons_of(P, NRM, UV, T, TM, TN, merge, precision=PREC)
+    if merge:  # a merged polygon refused: its pieces apart, else its triangles
+        pg = split_refused(pg, P, NRM, UV, T, TM, TN, PREC, rep, ids)
+    ring_len, rings_per_face, face_node, face_mat, face_uv = pg[1:6]
+    rings = flatten_rings(pg.positions, ring_len, rings_per_face, pg.precision)
     n_nodes = len(ids)
     with model.transaction():
         faces, kept = faces_from_rings_salvaged(
             rings, ring_len, rings_per_face, model=model, report=rep,
-            face_id=lambda f: f"{ids[face_node[f]]} face {f}",
+            face_id=lambda f: f"{ids[face_node[f]]} face {f}", precision=pg.precision,
         )  # fmt: skip
         if len(kept) < len(rings_per_face):
             ring_face = np.repeat(np.arange(len(rings_per_face)), rings_per_face)
@@ -405,8 +411,10 @@ def _primitive(
     pos = g.accessor(at["POSITION"]).astype(np.float64)
     if pos.shape[1] != 3:
         raise ValueError(f"POSITION has {pos.shape[1]} components")
+    prec = position_rounding(g.doc["accessors"][at["POSITION"]], pos)
     if m4 is not None:
         pos = pos @ m4[:3, :3].T + m4[:3, 3]
+        prec = prec * float(np.linalg.norm(m4[:3, :3], 2))
     npos = len(pos)
     if "indices" in prim:
         tri = g.accessor(prim["indices"]).reshape(-1, 3).astype(np.int64)
@@ -456,56 +464,22 @@ def _primitive(
         if len(fid) and not (0 <= fid.min() and fid.max() < len(feats[0])):
             raise ValueError("feature id out of the property table")
         ent = entry0 + fid.astype(np.int64)
-    return pos, nrm, uv, tri, ent, slot
+    return pos, nrm, uv, tri, ent, slot, prec
 
 
 def _instanced(got: tuple[Any, ...], mats: NDArray[np.float64], entries: Any) -> tuple[Any, ...]:
     """One primitive's data repeated per instance (matrices ``(k, 4, 4)``, the entry of
     each instance ``(k,)``)."""
-    pos, nrm, uv, tri, _ent, slot = got
+    pos, nrm, uv, tri, _ent, slot, prec = got
     P, N, T = expand_instances(pos, nrm, tri, mats)
     k = len(mats)
     uv2 = uv * k if isinstance(uv, int) else np.tile(uv, (k, 1))
-    return P, N, uv2, T, np.repeat(np.asarray(entries, dtype=np.int64), len(tri)), slot
+    gain = np.linalg.norm(mats[:, :3, :3], 2, axis=(1, 2)) if k else np.zeros(0)
+    prec2 = (gain[:, None] * prec[None, :]).reshape(-1)
+    ent2 = np.repeat(np.asarray(entries, dtype=np.int64), len(tri))
+    return P, N, uv2, T, ent2, slot, prec2
 
 
 def _table_count(g: GltfDocument, table: int) -> int:
     ext = g.doc["extensions"]["EXT_structural_metadata"]
     return int(ext["propertyTables"][table]["count"])
-
-
-def _flatten(
-    pos: NDArray[np.float64], ring_len: NDArray[np.int64], rpf: NDArray[np.int64]
-) -> NDArray[np.float64]:
-    """Project the corners of faces that float32 noise made non-planar onto their plane.
-
-    Faces within half the builders' planarity tolerance are left untouched (their corners
-    stay bit-identical to the neighbours' so closed shells stay closed).
-    """
-    from pgcad.geometry import cross, normalize, ring_next
-
-    if len(pos) == 0:
-        return pos
-    k, R = len(rpf), len(ring_len)
-    ring_face = np.repeat(np.arange(k), rpf)
-    cring = np.repeat(np.arange(R), ring_len)
-    cface = ring_face[cring]
-    rstart = np.cumsum(ring_len) - ring_len
-    outer = np.zeros(R, dtype=bool)
-    outer[np.cumsum(rpf) - rpf] = True
-    oc = outer[cring]
-    anchor = pos[rstart][cring]
-    cr = cross(pos - anchor, pos[ring_next(ring_len)] - anchor)
-    nrm = normalize(np.stack([np.bincount(cface[oc], cr[oc, j], k) for j in range(3)], 1))
-    cnt = np.bincount(cface[oc], minlength=k)
-    mid = np.stack([np.bincount(cface[oc], pos[oc, j], k) for j in range(3)], 1) / cnt[:, None]
-    dev = np.einsum("ij,ij->i", pos - mid[cface], nrm[cface])
-    tol = 0.5e-7 * np.maximum(1.0, np.abs(pos).max(axis=1))
-    bad = np.zeros(k, dtype=bool)
-    bad[cface[np.abs(dev) > tol]] = True
-    if not bad.any():
-        return pos
-    fix = bad[cface]
-    out = pos.copy()
-    out[fix] -= dev[fix, None] * nrm[cface[fix]]
-    return out
