@@ -262,7 +262,12 @@ def polygons_of(
     cr = cross(b - a, c - a)
     area2 = np.linalg.norm(cr, axis=1)
     scale = max(float(np.abs(P).max()) if len(P) else 1.0, 1.0)
-    keep = area2 > 1e-12 * scale * scale
+    prec_v = np.zeros(len(P)) if precision is None else np.asarray(precision, np.float64)
+    # degenerate: thinner than the rounding of its corners, or than its own length allows
+    # (relative to the triangle, not to the scene: a small face far out is no sliver)
+    edge = np.sqrt(np.maximum.reduce([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1),
+                                      ((a - c) ** 2).sum(1)]))  # fmt: skip
+    keep = (area2 > 1e-12 * edge * edge) & (area2 > prec_v[T].max(axis=1) * edge)
     T, TM, TN, cr, area2 = T[keep], TM[keep], TN[keep], cr[keep], area2[keep]
     n_geo = cr / area2[:, None]
     n_att = normalize(NRM[T[:, 0]])
@@ -285,7 +290,6 @@ def polygons_of(
         cluster = np.empty(len(T), dtype=np.int64)
         cluster[order] = cid
     n_cl = int(cluster.max()) + 1 if len(T) else 0
-    prec_v = np.zeros(len(P)) if precision is None else np.asarray(precision, np.float64)
     cl_prec = np.zeros(n_cl)
     if n_cl:
         np.maximum.at(cl_prec, cluster, prec_v[T].max(axis=1))
@@ -449,8 +453,8 @@ def flatten_rings(
     --------
     >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 1e-3], [0, 1, 0]])
     >>> out = flatten_rings(sq, np.array([4]), np.array([1]))
-    >>> bool(np.abs(out - sq).max() > 0), flatten_rings(sq[:3], np.array([3]), np.array([1])) is sq[:3]
-    (True, False)
+    >>> bool(np.abs(out - sq).max() > 0)
+    True
     >>> flat = sq * [1, 1, 0]
     >>> flatten_rings(flat, np.array([4]), np.array([1])) is flat
     True
@@ -560,7 +564,9 @@ def split_refused(
     return pg
 
 
-def _join(pg: Polygons, keep_f: NDArray[np.bool_], sub: Polygons, tri: NDArray[np.int64]) -> Polygons:
+def _join(
+    pg: Polygons, keep_f: NDArray[np.bool_], sub: Polygons, tri: NDArray[np.int64]
+) -> Polygons:
     """The faces ``keep_f`` of ``pg`` then all of ``sub`` (made from triangles ``tri``)."""
     ring_face = np.repeat(np.arange(len(pg.rings_per_face)), pg.rings_per_face)
     keep_r = keep_f[ring_face]
