@@ -477,8 +477,10 @@ def flatten_rings(
     cr = cross(pos - anchor, pos[ring_next(ring_len)] - anchor)
     nrm = normalize(np.stack([np.bincount(cface[oc], cr[oc, j], k) for j in range(3)], 1))
     cnt = np.bincount(cface[oc], minlength=k)
-    mid = np.stack([np.bincount(cface[oc], pos[oc, j], k) for j in range(3)], 1)
-    mid /= np.maximum(cnt, 1)[:, None]
+    mid = (
+        np.stack([np.bincount(cface[oc], pos[oc, j], k) for j in range(3)], 1).astype(np.float64)
+        / np.maximum(cnt, 1)[:, None]
+    )
     dev = np.einsum("ij,ij->i", pos - mid[cface], nrm[cface])
     lo = np.full((k, 3), np.inf)
     hi = np.full((k, 3), -np.inf)
