@@ -35,6 +35,15 @@ class Polygons(NamedTuple):
         The triangle cluster each face came from.
     triangle_cluster : (t,) int64
         The cluster of each input triangle (-1: left out as degenerate).
+
+    Examples
+    --------
+    >>> P = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]])
+    >>> z = np.zeros(2, np.int64)
+    >>> pg = polygons_of(P, np.full((4, 3), np.nan), None, np.array([[0, 1, 2], [0, 2, 3]]),
+    ...                  z, z, True, precision=np.full(4, 1e-7))
+    >>> pg.rings_per_face.tolist(), pg.precision.tolist(), pg.triangle_cluster.tolist()
+    ([1], [1e-07], [0, 0])
     """
 
     positions: NDArray[np.float64]
