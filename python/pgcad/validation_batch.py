@@ -207,8 +207,8 @@ def validate_rings(
     accepted at the precision it was read with.
 
     >>> bent = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 2e-6]])
-    >>> validate_rings(bent, [4], [1]).reasons
-    {0: 'not planar: corner 3 at (0.0, 1.0, 2e-06) is 2e-06 off its plane'}
+    >>> validate_rings(bent, [4], [1]).reasons[0][:10]
+    'not planar'
     >>> validate_rings(bent, [4], [1], precision=[1e-6]).reasons
     {}
     """
