@@ -94,29 +94,3 @@ def test_t_junction_polygon_rebuilt(tmp_path: Path) -> None:
     assert rep.n_skipped == 0, rep.summary()
     assert faces.areas.sum() == pytest.approx(fs.areas.sum())
     assert len(faces) == 1 and len(list(faces[0].wires)) == 5
-
-
-def test_obj_quads_checked_at_the_text_precision(tmp_path: Path) -> None:
-    """OBJ quads of a tilted plane printed with 6 decimals are off it by the printing
-    (up to 5e-7, above the 1.5e-7 a 1.5 m face is held to as exact input): kept. A bend
-    of 1e-4 is real at that precision: refused."""
-    rng = np.random.default_rng(7)
-
-    def obj(bend: float) -> Path:
-        rows, faces = [], []
-        for k in range(20):
-            x0, y0 = 3000.0 + 3 * k + rng.random(), rng.random()
-            xy = [(x0, y0), (x0 + 1.1, y0 + 0.13), (x0 + 0.97, y0 + 1.4), (x0 - 0.11, y0 + 1.3)]
-            for i, (x, y) in enumerate(xy):
-                z = 5.0 + 0.31 * (x - 3000.0) + 0.17 * y + (bend if i == 3 else 0.0)
-                rows.append(f"v {x:.6f} {y:.6f} {z:.6f}")
-            faces.append(" ".join(str(4 * k + i + 1) for i in range(4)))
-        p = tmp_path / f"q{bend}.obj"
-        p.write_text("\n".join(rows + ["f " + f for f in faces]) + "\n")
-        return p
-
-    kept = pgcad.io.read(obj(0.0), y_up=False)
-    assert kept.model.meta["import_report"].n_skipped == 0
-    assert len(kept.unfold(ShapeType.FACE)) == 20
-    refused = pgcad.io.read(obj(1e-4), y_up=False)
-    assert refused.model.meta["import_report"].n_skipped == 20

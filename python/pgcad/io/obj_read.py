@@ -24,7 +24,7 @@ from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["read", "text_rounding"]
+__all__ = ["read"]
 
 
 def _mtl_colours(obj: Path, libs: list[str], rep: ImportReport) -> dict[str, Material]:
@@ -103,7 +103,6 @@ def read(path: str | Path, *, y_up: bool = True, report: ImportReport | None = N
     except OSError as e:
         raise FormatError(f"cannot read: {e}", path=p) from e
     verts: list[tuple[float, float, float]] = []
-    rounding: list[float] = []  # how far each vertex's text may be off its point
     corners: list[int] = []
     lengths: list[int] = []
     face_group: list[int] = []
@@ -124,7 +123,6 @@ def read(path: str | Path, *, y_up: bool = True, report: ImportReport | None = N
                 rep.skip(f"line {no}", "bad vertex", line.strip()[:60])
                 x = y = z = float("nan")
             verts.append((x, y, z))
-            rounding.append(max(text_rounding(t) for t in tok[1:4]) if len(tok) >= 4 else 0.0)
         elif key == "f":
             idx: list[int] = []
             for t in tok[1:]:
@@ -158,14 +156,8 @@ def read(path: str | Path, *, y_up: bool = True, report: ImportReport | None = N
         pos = pos[:, [0, 2, 1]] * [1.0, -1.0, 1.0]
     model = Model()
     built = BuildReport()
-    # the faces are checked at the precision of the text (pgcad writes a fixed 6 decimals:
-    # 5e-7 m, more than the planarity a 1 m face is held to as exact input)
-    vr = np.sqrt(3.0) * np.asarray(rounding) + 2.0**-52 * np.abs(pos).max(axis=1)
-    cidx = np.asarray(corners)
-    fprec = np.maximum.reduceat(vr[cidx], np.r_[0, np.cumsum(lengths)[:-1]].astype(np.int64))
-    faces = faces_from_rings(pos[cidx], lengths, np.ones(len(lengths), np.int64),
-                             model=model, on_invalid="skip", report=built,
-                             precision=fprec)  # fmt: skip
+    faces = faces_from_rings(pos[np.asarray(corners)], lengths, np.ones(len(lengths), np.int64),
+                             model=model, on_invalid="skip", report=built)  # fmt: skip
     for f, why in built.skipped.items():
         rep.skip(f"face {f}", "invalid face", str(why))
     src = np.asarray(built.built, dtype=np.int64)
@@ -204,22 +196,3 @@ def read(path: str | Path, *, y_up: bool = True, report: ImportReport | None = N
     rep.count_read("Shell", len(shells))
     model.meta["import_report"] = rep
     return shells
-
-
-def text_rounding(token: str) -> float:
-    """Half the last digit's place of a number written as text: how far the written
-    number may be off the value it was printed from.
-
-    Examples
-    --------
-    >>> text_rounding("385000.123456"), text_rounding("1.5e3"), text_rounding("12")
-    (5e-07, 50.0, 0.5)
-    """
-    t = token.strip().lower()
-    mant, _, exp = t.partition("e")
-    try:
-        e = int(exp) if exp else 0
-    except ValueError:
-        return 0.0
-    _, dot, frac = mant.partition(".")
-    return 0.5 * 10.0 ** (e - (len(frac) if dot else 0))
