@@ -209,8 +209,8 @@ def build_cache(
         index = json.loads(index_path.read_text(encoding="utf-8"))
         if on_tile is not None:
             rows = [int(index["tiles"].get(j.name, 0)) for j in jobs]
-            for t in np.argsort(-np.array(rows, dtype=np.int64), kind="stable").tolist():
-                on_tile(int(t))
+            for t in _costliest_first(rows):
+                on_tile(t)
         return folder, dict(index, reused=True)
     t0 = time.perf_counter()
     inp = Path(jobs[0].input)
@@ -231,11 +231,11 @@ def build_cache(
     part: dict[str, Any] | None = None
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        for t in np.argsort(-rows_per_tile, kind="stable").tolist():
+        for t in _costliest_first(rows_per_tile):
             part = take_features(x, fi[cut[t] : cut[t + 1]])
             _write_atomic(folder / f"{jobs[t].name}.npz", functools.partial(save_extract, x=part))
             if on_tile is not None:
-                on_tile(int(t))
+                on_tile(t)
         index = {
             "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
             "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()),
@@ -248,6 +248,12 @@ def build_cache(
         del x, table, bounds, fi, ti, part
         release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
+
+
+def _costliest_first(rows: Any) -> list[int]:
+    """Tile positions by rows held, most first (ties in plan order): the order tiles are
+    written and handed on, fresh or reused."""
+    return [int(t) for t in np.argsort(-np.asarray(rows, dtype=np.int64), kind="stable")]
 
 
 def _write_atomic(path: Path, write: Callable[[Path], object]) -> None:
