@@ -463,32 +463,53 @@ impl Extract {
         }
     }
 
-    /// Append the relations `rels` (read into their own extract, after the ways).
-    fn append_relations(&mut self, rels: Self) {
+    /// The tagged ways of block `p` whose located nodes may meet `bbox`, as an extract
+    /// of their own (to be appended in block order).
+    fn ways_of(p: &Part, bbox: Option<[f64; 4]>, nodes: &Nodes) -> Self {
+        let mut e = Self::start();
+        for w in 0..p.way_ids.len() {
+            if p.way_tags[w] != u32::MAX && !nodes.outside(bbox, p.refs(w).iter().copied()) {
+                e.push_way(p, w, nodes);
+            }
+        }
+        e
+    }
+
+    /// Append the features of `other` (ways of later blocks, or the relations read into
+    /// their own extract), shifting its offsets; its texts are the same codes.
+    fn append(&mut self, other: Self) {
         let (n, tags, points) = (self.kind.len(), self.key_codes.len(), self.coords.len() / 2);
-        self.kind.extend(rels.kind);
-        self.id.extend(rels.id);
+        let ring_points = self.ring_coords.len() / 2;
+        self.kind.extend(other.kind);
+        self.id.extend(other.id);
         self.tag_offsets
-            .extend(rels.tag_offsets[1..].iter().map(|&o| o + tags));
-        self.key_codes.extend(rels.key_codes);
-        self.value_codes.extend(rels.value_codes);
+            .extend(other.tag_offsets[1..].iter().map(|&o| o + tags));
+        self.key_codes.extend(other.key_codes);
+        self.value_codes.extend(other.value_codes);
         self.point_offsets
-            .extend(rels.point_offsets[1..].iter().map(|&o| o + points));
-        self.closed.extend(rels.closed);
-        self.n_nodes.extend(rels.n_nodes);
-        self.missing.extend(rels.missing);
-        self.cut.extend(rels.cut);
-        self.assembled.extend(rels.assembled);
+            .extend(other.point_offsets[1..].iter().map(|&o| o + points));
+        self.coords.extend(other.coords);
+        self.closed.extend(other.closed);
+        self.n_nodes.extend(other.n_nodes);
+        self.missing.extend(other.missing);
+        self.cut.extend(other.cut);
+        self.assembled.extend(other.assembled);
         self.ring_feature
-            .extend(rels.ring_feature.iter().map(|&f| f + n));
-        self.ring_offsets = rels.ring_offsets;
-        self.ring_coords = rels.ring_coords;
+            .extend(other.ring_feature.iter().map(|&f| f + n));
+        self.ring_offsets
+            .extend(other.ring_offsets[1..].iter().map(|&o| o + ring_points));
+        self.ring_coords.extend(other.ring_coords);
     }
 }
 
+/// How many blocks' ways are located in parallel at a time (the blocks are dropped after
+/// each batch, so the blocks and the output are not both held whole).
+const BLOCKS_PER_WAY_BATCH: usize = 16;
+
 /// [`read_pbf`] on a checked `bbox`. The relations are read first (they need the member
-/// ways' node lists); then each block's tagged ways are written out and the block
-/// dropped, so the blocks' node lists and the output are not both held whole.
+/// ways' node lists); then the tagged ways are located, a batch of blocks at a time in
+/// parallel, written out in block order and the batch dropped, so the blocks' node lists
+/// and the output are not both held whole.
 fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
     let wanted: HashSet<&str> = keys.iter().copied().collect();
     let mut texts = Interner::default();
@@ -515,19 +536,23 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
     if bbox.is_none() {
         out.reserve_for(&parts);
     }
-    for (i, p) in parts.into_iter().enumerate() {
-        for w in 0..p.way_ids.len() {
-            if p.way_tags[w] != u32::MAX && !nodes.outside(bbox, p.refs(w).iter().copied()) {
-                out.push_way(&p, w, &nodes);
-            }
+    let mut blocks = parts.into_iter();
+    loop {
+        let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
+        if batch.is_empty() {
+            break;
         }
-        drop(p);
-        if i % 64 == 63 {
-            let _ = buffers::release_free_memory();
+        let ways: Vec<Extract> = batch
+            .par_iter()
+            .map(|p| Extract::ways_of(p, bbox, &nodes))
+            .collect();
+        drop(batch);
+        for w in ways {
+            out.append(w);
         }
+        let _ = buffers::release_free_memory();
     }
-    let _ = buffers::release_free_memory();
-    out.append_relations(rels);
+    out.append(rels);
     out.strings = texts.strings;
     Ok(out)
 }
