@@ -60,7 +60,7 @@ class Expr:
         raise NotImplementedError
 
     def __call__(self, shape: Shape) -> Any:
-        v = self.evaluate(shape._as_list())[0]
+        v = self.evaluate(shape.as_list())[0]
         return v.item() if isinstance(v, np.generic) else v
 
     def __bool__(self) -> bool:

@@ -81,7 +81,7 @@ def scope_of(shape: Shape) -> Scope:
     >>> s.origin, s.size
     (Vector(1.0, 0.0, 0.0), (4.0, 2.0, 0.0))
     """
-    o, axes, size = scopes(shape._as_list())
+    o, axes, size = scopes(shape.as_list())
     return Scope(
         Vector(o[0]),
         Vector(axes[0, 0]),

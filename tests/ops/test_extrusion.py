@@ -43,7 +43,7 @@ def test_labels_of_every_created_shape(sample_face):
     c = n_corners(f)
     rings = 1 + len(f.holes)
     for t, n in ((ShapeType.VERTEX, 2 * c), (ShapeType.EDGE, 3 * c), (ShapeType.FACE, 2 + c)):
-        sub = shell._as_list().unfold(t)
+        sub = shell.as_list().unfold(t)
         assert len(sub) == n
         assert len(sub.labeled(Operation="E")) == n
     edges = shell.edges

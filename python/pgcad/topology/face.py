@@ -159,7 +159,7 @@ class Face(Shape):
         >>> verts.shape, verts.dtype, tris.shape, tris.dtype
         ((4, 3), dtype('float64'), (2, 3), dtype('uint32'))
         """
-        return self._as_list().triangulate()
+        return self.as_list().triangulate()
 
     @property
     def __geo_interface__(self) -> dict[str, object]:

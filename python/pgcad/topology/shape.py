@@ -127,7 +127,18 @@ class Shape:
         return f"{type(self).__name__}#{self._index}"
 
     # -- sub-shapes ----------------------------------------------------------------
-    def _as_list(self) -> ShapeList:
+    def as_list(self) -> ShapeList:
+        """This shape alone as a :class:`~pgcad.ShapeList` (to use the list API on it).
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model():
+        ...     v = pgcad.Vertex(1, 2, 3)
+        ...     one = v.as_list()
+        >>> len(one), one[0] == v
+        (1, True)
+        """
         return shape_list(
             self._model,
             np.array([int(self.shape_type)], dtype=np.int8),
@@ -137,27 +148,27 @@ class Shape:
     @property
     def vertices(self) -> ShapeList:
         """Unique vertices, in order of first appearance."""
-        return self._as_list().unfold(ShapeType.VERTEX)
+        return self.as_list().unfold(ShapeType.VERTEX)
 
     @property
     def edges(self) -> ShapeList:
         """Unique edges, in order of first appearance."""
-        return self._as_list().unfold(ShapeType.EDGE)
+        return self.as_list().unfold(ShapeType.EDGE)
 
     @property
     def wires(self) -> ShapeList:
         """Unique wires, in order of first appearance."""
-        return self._as_list().unfold(ShapeType.WIRE)
+        return self.as_list().unfold(ShapeType.WIRE)
 
     @property
     def faces(self) -> ShapeList:
         """Unique faces, in order of first appearance."""
-        return self._as_list().unfold(ShapeType.FACE)
+        return self.as_list().unfold(ShapeType.FACE)
 
     @property
     def shells(self) -> ShapeList:
         """Unique shells, in order of first appearance."""
-        return self._as_list().unfold(ShapeType.SHELL)
+        return self.as_list().unfold(ShapeType.SHELL)
 
     @property
     def centroid(self) -> Vector:
@@ -165,7 +176,7 @@ class Shape:
         from pgcad.measure import centroids
         from pgcad.vector import Vector
 
-        one = self._as_list()
+        one = self.as_list()
         return Vector(centroids(self._model, one.types, one.indices)[0])
 
     @property
@@ -241,4 +252,4 @@ class Shape:
         >>> f.show(widget=False).data[:4]  # in a notebook: f.show()
         b'glTF'
         """
-        return self._as_list().show(**options)
+        return self.as_list().show(**options)
