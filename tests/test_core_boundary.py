@@ -53,6 +53,8 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "plane_coords": (SQ3, i64(0, 1, 2, 3), i64(0, 4), f64(0, 0, 0, 1, 0, 0, 0, 1, 0)),
     "frame_points": (f64(1, 2, 3), i64(0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
     "copies_in_frames": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
+    "copy_errors": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1), i64(1), f64(0, 0, 0, 1, 2, 4)),
+    "placed_bounds": (f64(1, 2, 3, 0, 0, 0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
     "csr_gather": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(1, 0)),
     "face_planes": (
         i64(0, 1, 2),
@@ -111,6 +113,8 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "plane_coords": (("pos", "f"), ("verts", "i"), ("face_offsets", "o"), ("frames", "f")),
     "frame_points": (("local", "f"), ("group", "i"), ("frames", "f")),
     "copies_in_frames": (("points", "f"), ("frames", "f")),
+    "copy_errors": (("points", "f"), ("frames", "f"), ("verts", "i"), ("pos", "f*")),
+    "placed_bounds": (("points", "f"), ("frames", "f")),
     "csr_gather": (("offsets", "g"), ("values", "v"), ("rows", "i")),
     "face_planes": (
         ("f_woff", "g"),

@@ -30,6 +30,8 @@ __all__ = [
     "polygon_geometry",
     "frame_points",
     "copies_in_frames",
+    "copy_errors",
+    "placed_bounds",
     "check_flat_ring",
     "check_flat_face",
     "band_split",
@@ -157,6 +159,23 @@ def copies_in_frames(
 ) -> NDArray[np.float64]:
     """Every point ``(c, 3)`` (flat) in every frame ``(k, 12)`` (origin, x, y, z images):
     ``(k * c * 3,)``, copy after copy."""
+
+def copy_errors(
+    points: NDArray[np.float64],
+    frames: NDArray[np.float64],
+    verts: NDArray[np.int64],
+    pos: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Per copy ``(k,)``: the largest deviation of its corners ``verts (k * c,)`` (rows of
+    ``pos``, flat ``(n * 3,)``) from the prototype's ``points`` (flat ``(c * 3,)``) placed by
+    its frame (``frames`` flat ``(k * 12,)``, as :func:`copies_in_frames`); NaN propagates."""
+
+def placed_bounds(
+    points: NDArray[np.float64], frames: NDArray[np.float64]
+) -> tuple[list[float], list[float]]:
+    """``(lo, hi)``: the bounding box (3 floats each) of every point ``(c, 3)`` (flat, at
+    least one) placed by every frame ``(k, 12)`` (flat, at least one), as
+    :func:`copies_in_frames` places them."""
 
 def face_planes(
     f_woff: NDArray[np.int64],

@@ -368,7 +368,6 @@ def _check(
     struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
     M = cmat[gi].copy()
     pos = model.pos.view() if positions is None else positions
-    err = np.empty(kk)
     vk = verts.reshape(kk, C)
     if positions is not None and (len(verts) and int(verts.max()) >= len(positions)):
         return None
@@ -384,13 +383,11 @@ def _check(
     frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
     frames = np.ascontiguousarray(frames).reshape(kk, 12)
     Pf = np.ascontiguousarray(P).reshape(-1)
-    for a in range(0, kk, _CHUNK):  # in cache-sized chunks: no big temporaries
-        b = min(a + _CHUNK, kk)
-        want = _core.copies_in_frames(Pf, frames[a:b].reshape(-1)).reshape(b - a, C * 3)
-        got = pos[vk[a:b]].reshape(b - a, C * 3)
-        np.subtract(got, want, out=want)
-        np.abs(want, out=want)
-        want.max(axis=1, out=err[a:b])
+    # per copy the largest |corner - placed prototype point| (one pass, no temporaries)
+    err = _core.copy_errors(
+        Pf, frames.reshape(-1), np.ascontiguousarray(vk).reshape(-1),
+        np.ascontiguousarray(pos, dtype=np.float64).reshape(-1),
+    )  # fmt: skip
     # the copy's size: the prototype's box sides scaled (a bound of its own box's)
     psize = P.max(axis=0) - P.min(axis=0)
     scale = np.sqrt(np.einsum("kij,kij->kj", M[:, :3, :3], M[:, :3, :3]))
@@ -420,9 +417,8 @@ def _check(
     # points (computed as the copies' corners were, so they are the same numbers)
     H = np.unique(P, axis=0)
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
-    img = _core.copies_in_frames(np.ascontiguousarray(H).reshape(-1), fr).reshape(-1, 3)
-    lo = np.array([img[:, j].min() for j in range(3)])
-    hi = np.array([img[:, j].max() for j in range(3)])
+    blo, bhi = _core.placed_bounds(np.ascontiguousarray(H).reshape(-1), fr)
+    lo, hi = np.array(blo), np.array(bhi)
     fitted = np.broadcast_to(np.eye(4), (k, 4, 4)).copy()
     fitted[gi] = M
     return out, pf, ref, lo, hi, fitted

@@ -11,6 +11,7 @@ pub mod crossings;
 pub mod csr;
 pub mod error;
 pub mod frames;
+pub mod instances;
 pub mod osm;
 pub mod polygons;
 pub mod roofs;

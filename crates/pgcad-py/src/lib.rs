@@ -12,6 +12,7 @@ use pyo3::prelude::*;
 mod boxes;
 mod convert;
 mod crossings;
+mod instances;
 mod csr;
 mod osm;
 mod rings;
@@ -258,6 +259,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
     crossings::register(m)?;
+    instances::register(m)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;

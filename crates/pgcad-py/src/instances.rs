@@ -1,0 +1,46 @@
+//! Bindings of the placed-copy checks (`pgcad_core::instances`).
+
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+
+use crate::convert::{run, slice, Arr};
+
+/// Per copy, the largest deviation of its corners (`verts` int64 `[k * c]` into `pos`)
+/// from the prototype's `points` float64 `[3 * c]` placed by its frame (`frames` float64
+/// `[12 * k]`), see `pgcad_core::instances::copy_errors`.
+#[pyfunction]
+fn copy_errors<'py>(
+    py: Python<'py>,
+    points: Arr<'py, f64>,
+    frames: Arr<'py, f64>,
+    verts: Arr<'py, i64>,
+    pos: Arr<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (points, frames) = (slice(&points, "points")?, slice(&frames, "frames")?);
+    let (verts, pos) = (slice(&verts, "verts")?, slice(&pos, "pos")?);
+    let err = run(py, "copy_errors", || {
+        pgcad_core::instances::copy_errors(&points, &frames, &verts, &pos)
+    })?;
+    Ok(err.into_pyarray_bound(py))
+}
+
+/// The bounding box `(lo, hi)` of every point (float64 `[3 * c]`) placed by every frame
+/// (float64 `[12 * k]`), see `pgcad_core::instances::placed_bounds`.
+#[pyfunction]
+fn placed_bounds(
+    py: Python<'_>,
+    points: Arr<'_, f64>,
+    frames: Arr<'_, f64>,
+) -> PyResult<([f64; 3], [f64; 3])> {
+    let (points, frames) = (slice(&points, "points")?, slice(&frames, "frames")?);
+    run(py, "placed_bounds", || {
+        pgcad_core::instances::placed_bounds(&points, &frames)
+    })
+}
+
+/// Register the placed-copy checks on the `pgcad._core` module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(copy_errors, m)?)?;
+    m.add_function(wrap_pyfunction!(placed_bounds, m)?)?;
+    Ok(())
+}
