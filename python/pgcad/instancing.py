@@ -177,18 +177,7 @@ def trs(
     >>> trs(m[None])[3].tolist()
     [False]
     """
-    m = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
-    cols = [np.ascontiguousarray(m[:, :3, j]) for j in range(3)]
-    scale = np.sqrt(np.stack([np.einsum("ki,ki->k", c, c) for c in cols], axis=1))
-    u = [c / np.maximum(scale[:, j], 1e-300)[:, None] for j, c in enumerate(cols)]
-    off = np.maximum.reduce([np.abs(np.einsum("ki,ki->k", u[a], u[b]))
-                             for a, b in ((0, 1), (0, 2), (1, 2))])  # fmt: skip
-    det = np.einsum("ki,ki->k", u[0], np.cross(u[1], u[2]))
-    ortho = (off <= tol) & (np.abs(det - 1.0) <= 3 * tol)
-    row = m[:, 3]
-    last = (np.abs(row[:, 0]) + np.abs(row[:, 1]) + np.abs(row[:, 2])
-            + np.abs(row[:, 3] - 1.0)) <= 1e-12  # fmt: skip
-    ok = ortho & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
+    m, scale, u, ok = _basis(matrices, tol)
     # rotation matrix -> quaternion (Shepperd: from the largest of w, x, y, z), each
     # candidate computed for every matrix, then the stable one picked
     r00, r11, r22 = u[0][:, 0], u[1][:, 1], u[2][:, 2]
@@ -212,6 +201,26 @@ def trs(
     q /= np.maximum(np.linalg.norm(q, axis=1), 1e-300)[:, None]
     q[q[:, 3] < 0] *= -1.0
     return m[:, :3, 3].copy(), q, scale, ok
+
+
+def _basis(
+    matrices: NDArray[np.float64], tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], list[NDArray[np.float64]], NDArray[np.bool_]]:
+    """The matrices ``(k, 4, 4)``, their columns' lengths ``(k, 3)``, the normalised
+    columns (3 of ``(k, 3)``) and whether each is a TRS (see :func:`trs`)."""
+    m = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
+    cols = [np.ascontiguousarray(m[:, :3, j]) for j in range(3)]
+    scale = np.sqrt(np.stack([np.einsum("ki,ki->k", c, c) for c in cols], axis=1))
+    u = [c / np.maximum(scale[:, j], 1e-300)[:, None] for j, c in enumerate(cols)]
+    off = np.maximum.reduce([np.abs(np.einsum("ki,ki->k", u[a], u[b]))
+                             for a, b in ((0, 1), (0, 2), (1, 2))])  # fmt: skip
+    det = np.einsum("ki,ki->k", u[0], np.cross(u[1], u[2]))
+    ortho = (off <= tol) & (np.abs(det - 1.0) <= 3 * tol)
+    row = m[:, 3]
+    last = (np.abs(row[:, 0]) + np.abs(row[:, 1]) + np.abs(row[:, 2])
+            + np.abs(row[:, 3] - 1.0)) <= 1e-12  # fmt: skip
+    ok = ortho & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
+    return m, scale, u, ok
 
 
 def find_instances(
@@ -290,7 +299,7 @@ def find_instances(
     cand_proto = proto_key[pos[hit]]
     cand_mat = rec_mat[pos[hit]]
     if positions is None:  # with positions the matrices are fitted (and checked) anew
-        _t, _r, _s, ok_trs = trs(cand_mat)
+        ok_trs = _basis(cand_mat, 1e-6)[3]  # trs(cand_mat)[3] without the rotations
         hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
     pkeys = np.unique(cand_proto)
     p_types: list[int] = []
@@ -403,7 +412,7 @@ def _check(
     no_uv = (_uv_start(model, faces) < 0).reshape(kk, nf).all(axis=1)
     ok = struct_ok & geom_ok & no_uv
     if positions is not None:
-        ok &= trs(M)[3]
+        ok &= _basis(M, 1e-6)[3]
     if not ok.any():
         return None
     ref = eff[np.flatnonzero(ok)[0]]

@@ -31,8 +31,22 @@ Writer layout
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from pgcad.io.gltf.metadata import epsg_code
-from pgcad.io.gltf.reader import read
 from pgcad.io.gltf.writer import MERGE_ABOVE, write
 
+if TYPE_CHECKING:
+    from pgcad.io.gltf.reader import read
+
 __all__ = ["MERGE_ABOVE", "epsg_code", "read", "write"]
+
+
+def __getattr__(name: str) -> Any:
+    # the reader (and its polygon code) is imported when first used: writing does not
+    # pay for it
+    if name == "read":
+        from pgcad.io.gltf.reader import read
+
+        return read
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
