@@ -55,6 +55,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "copies_in_frames": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
     "copy_errors": (f64(1, 2, 3), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1), i64(1), f64(0, 0, 0, 1, 2, 4)),
     "placed_bounds": (f64(1, 2, 3, 0, 0, 0), f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1)),
+    "trs_batch": (np.eye(4).ravel(), 1e-6),
     "csr_gather": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(1, 0)),
     "face_planes": (
         i64(0, 1, 2),
@@ -115,6 +116,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "copies_in_frames": (("points", "f"), ("frames", "f")),
     "copy_errors": (("points", "f"), ("frames", "f"), ("verts", "i"), ("pos", "f*")),
     "placed_bounds": (("points", "f"), ("frames", "f")),
+    "trs_batch": (("matrices", "f*"), ("tol", "x")),
     "csr_gather": (("offsets", "g"), ("values", "v"), ("rows", "i")),
     "face_planes": (
         ("f_woff", "g"),
@@ -297,6 +299,7 @@ MAY_BE_EMPTY = {
     ("fixed_lines", "values"),
     ("copies_in_frames", "points"),
     ("copies_in_frames", "frames"),
+    ("trs_batch", "matrices"),
     ("csr_gather", "rows"),
     ("face_rings", "faces"),
     ("face_planes", "faces"),

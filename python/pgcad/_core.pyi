@@ -32,6 +32,7 @@ __all__ = [
     "copies_in_frames",
     "copy_errors",
     "placed_bounds",
+    "trs_batch",
     "check_flat_ring",
     "check_flat_face",
     "band_split",
@@ -176,6 +177,13 @@ def placed_bounds(
     """``(lo, hi)``: the bounding box (3 floats each) of every point ``(c, 3)`` (flat, at
     least one) placed by every frame ``(k, 12)`` (flat, at least one), as
     :func:`copies_in_frames` places them."""
+
+def trs_batch(
+    matrices: NDArray[np.float64], tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Translations ``(3 k,)``, unit quaternions ``x, y, z, w`` ``(4 k,)``, scales
+    ``(3 k,)`` of row-major 4x4 ``matrices`` (flat ``(16 k,)``, any values) and whether
+    each is a TRS within ``tol`` ``(k,)`` (:func:`pgcad.instancing.trs`'s numbers)."""
 
 def face_planes(
     f_woff: NDArray[np.int64],

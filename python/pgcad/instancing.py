@@ -177,50 +177,10 @@ def trs(
     >>> trs(m[None])[3].tolist()
     [False]
     """
-    m, scale, u, ok = _basis(matrices, tol)
-    # rotation matrix -> quaternion (Shepperd: from the largest of w, x, y, z), each
-    # candidate computed for every matrix, then the stable one picked
-    r00, r11, r22 = u[0][:, 0], u[1][:, 1], u[2][:, 2]
-    r01, r02, r10 = u[1][:, 0], u[2][:, 0], u[0][:, 1]
-    r12, r20, r21 = u[2][:, 1], u[0][:, 2], u[1][:, 2]
-    tr = r00 + r11 + r22
-    cand = np.stack([tr, r00, r11, r22], axis=1)
-    big = np.argmax(cand, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = np.sqrt(np.maximum(1.0 + tr, 0.0)) / 2
-        x = np.sqrt(np.maximum(1.0 + r00 - r11 - r22, 0.0)) / 2
-        y = np.sqrt(np.maximum(1.0 - r00 + r11 - r22, 0.0)) / 2
-        z = np.sqrt(np.maximum(1.0 - r00 - r11 + r22, 0.0)) / 2
-        qs = np.stack([
-            np.stack([(r21 - r12) / (4 * w), (r02 - r20) / (4 * w), (r10 - r01) / (4 * w), w], 1),
-            np.stack([x, (r10 + r01) / (4 * x), (r02 + r20) / (4 * x), (r21 - r12) / (4 * x)], 1),
-            np.stack([(r10 + r01) / (4 * y), y, (r21 + r12) / (4 * y), (r02 - r20) / (4 * y)], 1),
-            np.stack([(r02 + r20) / (4 * z), (r21 + r12) / (4 * z), z, (r10 - r01) / (4 * z)], 1),
-        ])  # fmt: skip
-    q = qs[big, np.arange(len(m))]
-    q /= np.maximum(np.linalg.norm(q, axis=1), 1e-300)[:, None]
-    q[q[:, 3] < 0] *= -1.0
-    return m[:, :3, 3].copy(), q, scale, ok
-
-
-def _basis(
-    matrices: NDArray[np.float64], tol: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64], list[NDArray[np.float64]], NDArray[np.bool_]]:
-    """The matrices ``(k, 4, 4)``, their columns' lengths ``(k, 3)``, the normalised
-    columns (3 of ``(k, 3)``) and whether each is a TRS (see :func:`trs`)."""
-    m = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
-    cols = [np.ascontiguousarray(m[:, :3, j]) for j in range(3)]
-    scale = np.sqrt(np.stack([np.einsum("ki,ki->k", c, c) for c in cols], axis=1))
-    u = [c / np.maximum(scale[:, j], 1e-300)[:, None] for j, c in enumerate(cols)]
-    off = np.maximum.reduce([np.abs(np.einsum("ki,ki->k", u[a], u[b]))
-                             for a, b in ((0, 1), (0, 2), (1, 2))])  # fmt: skip
-    det = np.einsum("ki,ki->k", u[0], np.cross(u[1], u[2]))
-    ortho = (off <= tol) & (np.abs(det - 1.0) <= 3 * tol)
-    row = m[:, 3]
-    last = (np.abs(row[:, 0]) + np.abs(row[:, 1]) + np.abs(row[:, 2])
-            + np.abs(row[:, 3] - 1.0)) <= 1e-12  # fmt: skip
-    ok = ortho & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
-    return m, scale, u, ok
+    # one pass in the Rust core (numpy's formulas, the same numbers, no temporaries)
+    m = np.ascontiguousarray(matrices, dtype=np.float64).reshape(-1, 16)
+    t, q, scale, ok = _core.trs_batch(m.reshape(-1), float(tol))
+    return t.reshape(-1, 3), q.reshape(-1, 4), scale.reshape(-1, 3), ok
 
 
 def find_instances(
@@ -299,7 +259,7 @@ def find_instances(
     cand_proto = proto_key[pos[hit]]
     cand_mat = rec_mat[pos[hit]]
     if positions is None:  # with positions the matrices are fitted (and checked) anew
-        ok_trs = _basis(cand_mat, 1e-6)[3]  # trs(cand_mat)[3] without the rotations
+        ok_trs = trs(cand_mat)[3]
         hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
     pkeys = np.unique(cand_proto)
     p_types: list[int] = []
@@ -412,7 +372,7 @@ def _check(
     no_uv = (_uv_start(model, faces) < 0).reshape(kk, nf).all(axis=1)
     ok = struct_ok & geom_ok & no_uv
     if positions is not None:
-        ok &= _basis(M, 1e-6)[3]
+        ok &= trs(M)[3]
     if not ok.any():
         return None
     ref = eff[np.flatnonzero(ok)[0]]

@@ -98,6 +98,129 @@ pub fn placed_bounds(points: &[f64], frames: &[f64]) -> Result<([f64; 3], [f64; 
     Ok((lo, hi))
 }
 
+/// numpy's `maximum`: NaN if either is NaN, else the larger (`a` when equal).
+#[inline]
+fn np_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else if a >= b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `a . b` of 3-vectors, summed as numpy's `einsum("ki,ki->k")` sums them (its
+/// unrolled inner loop: `(a0 b0 + a2 b2) + a1 b1`, measured with numpy 2.4 on x86-64),
+/// so that [`trs`] gives the numbers of `pgcad.instancing`'s former numpy code.
+#[inline]
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] * b[0] + a[2] * b[2]) + a[1] * b[1]
+}
+
+/// Translation, rotation (unit quaternion `x, y, z, w`) and per-axis scale of 4x4
+/// affine matrices (`M = T R S`), and whether each is one.
+///
+/// * `matrices`: 16 floats per matrix, row-major (any values: a non-finite matrix is
+///   not a TRS).
+/// * `tol`: the largest deviation of the normalised columns from an orthonormal,
+///   right-handed basis.
+///
+/// Returns `(t, q, s, ok)`: 3, 4, 3 floats and one flag per matrix. The numbers are those
+/// of `pgcad.instancing.trs`'s numpy formulas (the same operations in the same order:
+/// column lengths, normalised columns, Shepperd's quaternion from the largest of `w`,
+/// `x`, `y`, `z`, normalised, `w >= 0`).
+///
+/// # Errors
+/// [`CoreError`](crate::error::CoreError) naming `matrices` when it is not whole 4x4
+/// matrices.
+#[allow(clippy::type_complexity)]
+pub fn trs(matrices: &[f64], tol: f64) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>)> {
+    let k = validate::tuples("matrices", matrices.len(), 16)?;
+    let (mut t, mut q, mut s) = (
+        buffers::with_capacity(3 * k),
+        buffers::with_capacity(4 * k),
+        buffers::with_capacity(3 * k),
+    );
+    let mut ok = buffers::with_capacity(k);
+    for m in matrices.chunks_exact(16) {
+        let col = |j: usize| [m[j], m[4 + j], m[8 + j]];
+        let c = [col(0), col(1), col(2)];
+        let sc = [
+            dot3(c[0], c[0]).sqrt(),
+            dot3(c[1], c[1]).sqrt(),
+            dot3(c[2], c[2]).sqrt(),
+        ];
+        let mut u = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let d = np_max(sc[j], 1e-300);
+            for i in 0..3 {
+                u[j][i] = c[j][i] / d;
+            }
+        }
+        let off = np_max(
+            np_max(dot3(u[0], u[1]).abs(), dot3(u[0], u[2]).abs()),
+            dot3(u[1], u[2]).abs(),
+        );
+        let (a, b) = (u[1], u[2]);
+        let cr = [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ];
+        let det = dot3(u[0], cr);
+        let ortho = off <= tol && (det - 1.0).abs() <= 3.0 * tol;
+        let last = m[12].abs() + m[13].abs() + m[14].abs() + (m[15] - 1.0).abs() <= 1e-12;
+        ok.push(
+            ortho && sc.iter().all(|&x| x > 1e-12) && last && m.iter().all(|x| x.is_finite()),
+        );
+        let (r00, r11, r22) = (u[0][0], u[1][1], u[2][2]);
+        let (r01, r02, r10) = (u[1][0], u[2][0], u[0][1]);
+        let (r12, r20, r21) = (u[2][1], u[0][2], u[1][2]);
+        let tr = r00 + r11 + r22;
+        let cand = [tr, r00, r11, r22];
+        let mut big = 0; // numpy's argmax: the first largest, the first NaN
+        for (i, &v) in cand.iter().enumerate().skip(1) {
+            if !cand[big].is_nan() && (v.is_nan() || v > cand[big]) {
+                big = i;
+            }
+        }
+        let half_sqrt = |v: f64| np_max(v, 0.0).sqrt() / 2.0;
+        let mut qq = match big {
+            0 => {
+                let w = half_sqrt(1.0 + tr);
+                [(r21 - r12) / (4.0 * w), (r02 - r20) / (4.0 * w), (r10 - r01) / (4.0 * w), w]
+            }
+            1 => {
+                let x = half_sqrt(1.0 + r00 - r11 - r22);
+                [x, (r10 + r01) / (4.0 * x), (r02 + r20) / (4.0 * x), (r21 - r12) / (4.0 * x)]
+            }
+            2 => {
+                let y = half_sqrt(1.0 - r00 + r11 - r22);
+                [(r10 + r01) / (4.0 * y), y, (r21 + r12) / (4.0 * y), (r02 - r20) / (4.0 * y)]
+            }
+            _ => {
+                let z = half_sqrt(1.0 - r00 - r11 + r22);
+                [(r02 + r20) / (4.0 * z), (r21 + r12) / (4.0 * z), z, (r10 - r01) / (4.0 * z)]
+            }
+        };
+        let sq = [qq[0] * qq[0], qq[1] * qq[1], qq[2] * qq[2], qq[3] * qq[3]];
+        let n = np_max((sq[0] + sq[1] + sq[2] + sq[3]).sqrt(), 1e-300);
+        for v in qq.iter_mut() {
+            *v /= n;
+        }
+        if qq[3] < 0.0 {
+            for v in qq.iter_mut() {
+                *v *= -1.0;
+            }
+        }
+        t.extend_from_slice(&[m[3], m[7], m[11]]);
+        q.extend_from_slice(&qq);
+        s.extend_from_slice(&sc);
+    }
+    Ok((t, q, s, ok))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +250,24 @@ mod tests {
     }
 
     #[test]
+    fn trs_of_a_rotation_and_a_shear() {
+        let mut m = [0.0; 32];
+        // a quarter turn about z, scales 1, 2, 3, moved by (1, 2, 3)
+        m[..16].copy_from_slice(&[
+            0.0, -2.0, 0.0, 1.0, 1.0, 0.0, 0.0, 2.0, 0.0, 0.0, 3.0, 3.0, 0.0, 0.0, 0.0, 1.0,
+        ]);
+        m[16..].copy_from_slice(&[
+            1.0, 0.5, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ]);
+        let (t, q, s, ok) = trs(&m, 1e-6).unwrap();
+        assert_eq!(&t[..3], &[1.0, 2.0, 3.0]);
+        assert_eq!(&s[..3], &[1.0, 2.0, 3.0]);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((q[2] - h).abs() < 1e-12 && (q[3] - h).abs() < 1e-12);
+        assert_eq!(ok, vec![true, false]);
+    }
+
+    #[test]
     fn bad_arguments_are_named() {
         let pts = [0.0; 3];
         let fr = [0.0; 12];
@@ -137,5 +278,6 @@ mod tests {
         assert_eq!(placed_bounds(&pts, &[f64::INFINITY; 12]).unwrap_err().arg(), "frames");
         assert_eq!(placed_bounds(&pts, &[]).unwrap_err().arg(), "frames");
         assert_eq!(placed_bounds(&[], &fr).unwrap_err().arg(), "points");
+        assert_eq!(trs(&[0.0; 15], 1e-6).unwrap_err().arg(), "matrices");
     }
 }

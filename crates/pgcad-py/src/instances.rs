@@ -38,9 +38,35 @@ fn placed_bounds(
     })
 }
 
+/// Translations, rotations, scales (float64 `[3 k]`, `[4 k]`, `[3 k]`) of row-major 4x4
+/// `matrices` (float64 `[16 k]`) and whether each is a TRS within `tol`, see
+/// `pgcad_core::instances::trs`.
+#[pyfunction]
+fn trs_batch<'py>(py: Python<'py>, matrices: Arr<'py, f64>, tol: f64) -> PyResult<TrsArrays<'py>> {
+    let matrices = slice(&matrices, "matrices")?;
+    let (t, q, s, ok) = run(py, "trs_batch", || {
+        pgcad_core::instances::trs(&matrices, tol)
+    })?;
+    Ok((
+        t.into_pyarray_bound(py),
+        q.into_pyarray_bound(py),
+        s.into_pyarray_bound(py),
+        ok.into_pyarray_bound(py),
+    ))
+}
+
+/// Translations, rotations, scales and TRS flags.
+type TrsArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
 /// Register the placed-copy checks on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(copy_errors, m)?)?;
     m.add_function(wrap_pyfunction!(placed_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(trs_batch, m)?)?;
     Ok(())
 }
