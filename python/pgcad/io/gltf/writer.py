@@ -147,11 +147,15 @@ def _build(
     if features:
         bv_fid = buf.view(em.corner_node.astype(np.float32), byteStride=4, target=ARRAY_BUFFER)
     n_prim = len(em.prim_node)
-    prim_of_tri = np.repeat(np.arange(n_prim), np.diff(pt))
-    local = mesh.triangles.astype(np.int64) - pc[:-1][prim_of_tri][:, None]
     small = int(np.diff(pc).max()) <= 65535
     idx_type, isz = (UINT16, 2) if small else (UINT32, 4)
-    bv_idx = buf.view(local.astype(np.uint16 if small else np.uint32), target=ELEMENT_ARRAY_BUFFER)
+    # each primitive's corner indices from its first corner: a triangle's corners are in
+    # its primitive (>= its first corner, < 2^32), so uint32 arithmetic is exact and the
+    # result fits the index type (no int64 temporaries)
+    first = np.repeat(pc[:-1].astype(np.uint32), np.diff(pt))
+    local = np.empty(mesh.triangles.shape, dtype=np.uint16 if small else np.uint32)
+    np.subtract(mesh.triangles, first[:, None], out=local, casting="unsafe")
+    bv_idx = buf.view(local, target=ELEMENT_ARRAY_BUFFER)
     lo32 = (lo - c).astype(np.float32).astype(np.float64)
     hi32 = (hi - c).astype(np.float32).astype(np.float64)
     pmin_t = [lo32[:, 0].tolist(), lo32[:, 2].tolist(), (-hi32[:, 1]).tolist()]
