@@ -465,7 +465,10 @@ def _corner_uvs(
     uv = np.zeros((len(cf), 2))
     if face_has.any():
         np.copyto(at, 0, where=~has)
-        uv[:] = data[at] if len(data) else 0.0
+        if len(data) and int(at.max()) < len(data):  # (rows >= 0): gathered straight into uv
+            np.take(data, at, axis=0, out=uv, mode="clip")  # "raise" would buffer a copy
+        elif len(data):
+            uv[:] = data[at]  # raises IndexError
         uv[~has] = 0.0
     if not has.all():
         from pgcad.geometry import face_scope

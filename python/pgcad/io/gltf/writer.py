@@ -140,7 +140,7 @@ def _build(
     if em.uv is not None:
         uv = np.empty((nc, 2), dtype=np.float32)
         uv[:, 0] = em.uv[:, 0]
-        uv[:, 1] = 1.0 - em.uv[:, 1]
+        np.subtract(1.0, em.uv[:, 1], out=uv[:, 1], casting="unsafe")  # no float64 temporary
         bv_uv = buf.view(uv, byteStride=8, target=ARRAY_BUFFER)
     features = merge or (features and n_nodes <= 2**24)
     bv_fid = None
