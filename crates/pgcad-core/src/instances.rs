@@ -171,9 +171,7 @@ pub fn trs(matrices: &[f64], tol: f64) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, 
         let det = dot3(u[0], cr);
         let ortho = off <= tol && (det - 1.0).abs() <= 3.0 * tol;
         let last = m[12].abs() + m[13].abs() + m[14].abs() + (m[15] - 1.0).abs() <= 1e-12;
-        ok.push(
-            ortho && sc.iter().all(|&x| x > 1e-12) && last && m.iter().all(|x| x.is_finite()),
-        );
+        ok.push(ortho && sc.iter().all(|&x| x > 1e-12) && last && m.iter().all(|x| x.is_finite()));
         let (r00, r11, r22) = (u[0][0], u[1][1], u[2][2]);
         let (r01, r02, r10) = (u[1][0], u[2][0], u[0][1]);
         let (r12, r20, r21) = (u[2][1], u[0][2], u[1][2]);
@@ -189,19 +187,39 @@ pub fn trs(matrices: &[f64], tol: f64) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, 
         let mut qq = match big {
             0 => {
                 let w = half_sqrt(1.0 + tr);
-                [(r21 - r12) / (4.0 * w), (r02 - r20) / (4.0 * w), (r10 - r01) / (4.0 * w), w]
+                [
+                    (r21 - r12) / (4.0 * w),
+                    (r02 - r20) / (4.0 * w),
+                    (r10 - r01) / (4.0 * w),
+                    w,
+                ]
             }
             1 => {
                 let x = half_sqrt(1.0 + r00 - r11 - r22);
-                [x, (r10 + r01) / (4.0 * x), (r02 + r20) / (4.0 * x), (r21 - r12) / (4.0 * x)]
+                [
+                    x,
+                    (r10 + r01) / (4.0 * x),
+                    (r02 + r20) / (4.0 * x),
+                    (r21 - r12) / (4.0 * x),
+                ]
             }
             2 => {
                 let y = half_sqrt(1.0 - r00 + r11 - r22);
-                [(r10 + r01) / (4.0 * y), y, (r21 + r12) / (4.0 * y), (r02 - r20) / (4.0 * y)]
+                [
+                    (r10 + r01) / (4.0 * y),
+                    y,
+                    (r21 + r12) / (4.0 * y),
+                    (r02 - r20) / (4.0 * y),
+                ]
             }
             _ => {
                 let z = half_sqrt(1.0 - r00 - r11 + r22);
-                [(r02 + r20) / (4.0 * z), (r21 + r12) / (4.0 * z), z, (r10 - r01) / (4.0 * z)]
+                [
+                    (r02 + r20) / (4.0 * z),
+                    (r21 + r12) / (4.0 * z),
+                    z,
+                    (r10 - r01) / (4.0 * z),
+                ]
             }
         };
         let sq = [qq[0] * qq[0], qq[1] * qq[1], qq[2] * qq[2], qq[3] * qq[3]];
@@ -235,9 +253,15 @@ mod tests {
         ];
         let mut pos = copies_in_frames(&pts, &frames).unwrap();
         let verts: Vec<i64> = (0..6).collect();
-        assert_eq!(copy_errors(&pts, &frames, &verts, &pos).unwrap(), vec![0.0, 0.0]);
+        assert_eq!(
+            copy_errors(&pts, &frames, &verts, &pos).unwrap(),
+            vec![0.0, 0.0]
+        );
         pos[3 * 4 + 2] += 0.5; // copy 1, corner 1, z
-        assert_eq!(copy_errors(&pts, &frames, &verts, &pos).unwrap(), vec![0.0, 0.5]);
+        assert_eq!(
+            copy_errors(&pts, &frames, &verts, &pos).unwrap(),
+            vec![0.0, 0.5]
+        );
         pos[0] = f64::NAN;
         assert!(copy_errors(&pts, &frames, &verts, &pos).unwrap()[0].is_nan());
         let (lo, hi) = placed_bounds(&pts, &frames).unwrap();
@@ -271,11 +295,32 @@ mod tests {
     fn bad_arguments_are_named() {
         let pts = [0.0; 3];
         let fr = [0.0; 12];
-        assert_eq!(copy_errors(&pts, &fr, &[5], &[0.0; 3]).unwrap_err().arg(), "verts");
-        assert_eq!(copy_errors(&pts, &fr, &[0, 0], &[0.0; 3]).unwrap_err().arg(), "verts");
-        assert_eq!(copy_errors(&pts, &fr[..5], &[], &[0.0; 3]).unwrap_err().arg(), "frames");
-        assert_eq!(copy_errors(&[f64::NAN; 3], &fr, &[0], &[0.0; 3]).unwrap_err().arg(), "points");
-        assert_eq!(placed_bounds(&pts, &[f64::INFINITY; 12]).unwrap_err().arg(), "frames");
+        assert_eq!(
+            copy_errors(&pts, &fr, &[5], &[0.0; 3]).unwrap_err().arg(),
+            "verts"
+        );
+        assert_eq!(
+            copy_errors(&pts, &fr, &[0, 0], &[0.0; 3])
+                .unwrap_err()
+                .arg(),
+            "verts"
+        );
+        assert_eq!(
+            copy_errors(&pts, &fr[..5], &[], &[0.0; 3])
+                .unwrap_err()
+                .arg(),
+            "frames"
+        );
+        assert_eq!(
+            copy_errors(&[f64::NAN; 3], &fr, &[0], &[0.0; 3])
+                .unwrap_err()
+                .arg(),
+            "points"
+        );
+        assert_eq!(
+            placed_bounds(&pts, &[f64::INFINITY; 12]).unwrap_err().arg(),
+            "frames"
+        );
         assert_eq!(placed_bounds(&pts, &[]).unwrap_err().arg(), "frames");
         assert_eq!(placed_bounds(&[], &fr).unwrap_err().arg(), "points");
         assert_eq!(trs(&[0.0; 15], 1e-6).unwrap_err().arg(), "matrices");
