@@ -33,6 +33,7 @@ __all__ = [
     "copy_errors",
     "placed_bounds",
     "trs_batch",
+    "copy_check",
     "check_flat_ring",
     "check_flat_face",
     "band_split",
@@ -184,6 +185,26 @@ def trs_batch(
     """Translations ``(3 k,)``, unit quaternions ``x, y, z, w`` ``(4 k,)``, scales
     ``(3 k,)`` of row-major 4x4 ``matrices`` (flat ``(16 k,)``, any values) and whether
     each is a TRS within ``tol`` ``(k,)`` (:func:`pgcad.instancing.trs`'s numbers)."""
+
+def copy_check(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    pos: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    nf: int,
+    ring_len: NDArray[np.int64],
+    ring_face: NDArray[np.int64],
+    points: NDArray[np.float64],
+    frames: NDArray[np.float64],
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.float64]]:
+    """Per copy ``(k,)`` of a prototype (``faces (k * nf,)`` copy after copy, ``frames``
+    flat ``(k * 12,)``), read from the model's CSR arrays: whether it has the prototype's
+    ring and corner counts, whether its rings have the prototype's lengths and faces
+    (``ring_len``, ``ring_face`` ``(r,)``), and (NaN when the counts differ) its largest
+    corner deviation from the prototype's ``points`` (flat ``(c * 3,)``) placed by its
+    frame, as :func:`copy_errors`."""
 
 def face_planes(
     f_woff: NDArray[np.int64],

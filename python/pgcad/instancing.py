@@ -231,7 +231,7 @@ def find_instances(
     indices = np.asarray(indices, dtype=np.int64)
     n = len(types)
     proto = np.full(n, -1, dtype=np.int64)
-    mats = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
+    mats = _identities(n)
     lo = np.full(3, np.nan)
     hi = np.full(3, np.nan)
     empty = Instances(proto, mats, lo, hi, np.zeros(0, np.int8), np.zeros(0, np.int64), [], [])
@@ -307,56 +307,37 @@ def _check(
         return None
     pverts, pring_len, pring_face, _n = face_corners(model, pf)
     P = model.pos.view()[pverts]
-    C, R = len(pverts), len(pring_len)
     k = len(cidx)
     faces, owner = expand(model, ctypes, cidx, _FACE)
     good = np.bincount(owner, minlength=k) == nf
     if not good.any():
         return None
     faces = faces[good[owner]]
-    # ring and corner counts per copy must match before the arrays can be compared
-    verts, ring_len, ring_face, _n = face_corners(model, faces)
-    copy_of_ring = ring_face // nf
-    kk = int(good.sum())
-    rings = np.bincount(copy_of_ring, minlength=kk)
-    corners = np.bincount(copy_of_ring, weights=ring_len, minlength=kk)
-    same = (rings == R) & (corners == C)
-    if not same.all():
-        ok_copy = np.flatnonzero(good)[same]
-        good[:] = False
-        good[ok_copy] = True
-        if not good.any():
-            return None
-        keep_f = np.repeat(same, nf)
-        faces = faces[keep_f]
-        verts, ring_len, ring_face, _n = face_corners(model, faces)
+    if positions is None:
+        # rings, corner counts and corners of every copy checked in one pass over the
+        # model's arrays (the recorded matrices as they are)
+        frames = _frames(cmat[good])
+        same, struct_ok, err = _core.copy_check(
+            model.f_woff.view(), model.f_w.view(), model.w_voff.view(), model.w_v.view(),
+            model.pos.view().reshape(-1), faces, nf, pring_len, pring_face,
+            np.ascontiguousarray(P).reshape(-1), frames.reshape(-1),
+        )  # fmt: skip
+        if not same.all():
+            ok_copy = np.flatnonzero(good)[same]
+            good[:] = False
+            good[ok_copy] = True
+            if not good.any():
+                return None
+            faces = faces[np.repeat(same, nf)]
+            frames, struct_ok, err = frames[same], struct_ok[same], err[same]
         kk = int(good.sum())
-    gi = np.flatnonzero(good)
-    rl = ring_len.reshape(kk, R)
-    rf = (ring_face % nf).reshape(kk, R)
-    struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
-    M = cmat[gi].copy()
-    pos = model.pos.view() if positions is None else positions
-    vk = verts.reshape(kk, C)
-    if positions is not None and (len(verts) and int(verts.max()) >= len(positions)):
-        return None
-    if positions is not None:  # fit each copy's affine map to its positions
-        A = np.column_stack([P, np.ones(C)])
-        pinv = np.linalg.pinv(A)  # (4, C)
-        for a in range(0, kk, _CHUNK):
-            b = min(a + _CHUNK, kk)
-            X = np.matmul(pinv[None], pos[vk[a:b]])  # (b - a, 4, 3)
-            M[a:b, :3, :3] = X[:, :3, :].transpose(0, 2, 1)
-            M[a:b, :3, 3] = X[:, 3, :]
-            M[a:b, 3] = [0.0, 0.0, 0.0, 1.0]
-    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
-    frames = np.ascontiguousarray(frames).reshape(kk, 12)
-    Pf = np.ascontiguousarray(P).reshape(-1)
-    # per copy the largest |corner - placed prototype point| (one pass, no temporaries)
-    err = _core.copy_errors(
-        Pf, frames.reshape(-1), np.ascontiguousarray(vk).reshape(-1),
-        np.ascontiguousarray(pos, dtype=np.float64).reshape(-1),
-    )  # fmt: skip
+        gi = np.flatnonzero(good)
+        M = cmat[gi].copy()
+    else:
+        got = _fitted(model, faces, nf, good, P, pring_len, pring_face, cmat, positions)
+        if got is None:
+            return None
+        faces, kk, gi, M, frames, struct_ok, err = got
     # the copy's size: the prototype's box sides scaled (a bound of its own box's)
     psize = P.max(axis=0) - P.min(axis=0)
     scale = np.sqrt(np.einsum("kij,kij->kj", M[:, :3, :3], M[:, :3, :3]))
@@ -388,9 +369,83 @@ def _check(
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
     blo, bhi = _core.placed_bounds(np.ascontiguousarray(H).reshape(-1), fr)
     lo, hi = np.array(blo), np.array(bhi)
-    fitted = np.broadcast_to(np.eye(4), (k, 4, 4)).copy()
+    fitted = _identities(k)
     fitted[gi] = M
     return out, pf, ref, lo, hi, fitted
+
+
+def _identities(n: int) -> NDArray[np.float64]:
+    """``(n, 4, 4)`` identity matrices (``np.eye(4)`` repeated, written without a
+    broadcast copy)."""
+    out = np.zeros((n, 4, 4))
+    d = np.arange(4)
+    out[:, d, d] = 1.0
+    return out
+
+
+def _frames(M: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``(k, 12)``: each matrix's frame (its translation, then the images of x, y, z)."""
+    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
+    return np.ascontiguousarray(frames).reshape(len(M), 12)
+
+
+def _fitted(
+    model: Model,
+    faces: NDArray[np.int64],
+    nf: int,
+    good: NDArray[np.bool_],
+    P: NDArray[np.float64],
+    pring_len: NDArray[np.int64],
+    pring_face: NDArray[np.int64],
+    cmat: NDArray[np.float64],
+    positions: NDArray[np.float64],
+) -> tuple[Any, ...] | None:
+    """:func:`_check`'s copies with their matrices fitted to ``positions``: the faces,
+    count and positions of the copies with the prototype's ring and corner counts, their
+    fitted matrices and frames, whether their rings match and their corner errors."""
+    C, R = len(P), len(pring_len)
+    # ring and corner counts per copy must match before the arrays can be compared
+    verts, ring_len, ring_face, _n = face_corners(model, faces)
+    copy_of_ring = ring_face // nf
+    kk = int(good.sum())
+    rings = np.bincount(copy_of_ring, minlength=kk)
+    corners = np.bincount(copy_of_ring, weights=ring_len, minlength=kk)
+    same = (rings == R) & (corners == C)
+    if not same.all():
+        ok_copy = np.flatnonzero(good)[same]
+        good[:] = False
+        good[ok_copy] = True
+        if not good.any():
+            return None
+        keep_f = np.repeat(same, nf)
+        faces = faces[keep_f]
+        verts, ring_len, ring_face, _n = face_corners(model, faces)
+        kk = int(good.sum())
+    gi = np.flatnonzero(good)
+    rl = ring_len.reshape(kk, R)
+    rf = (ring_face % nf).reshape(kk, R)
+    struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
+    M = cmat[gi].copy()
+    vk = verts.reshape(kk, C)
+    if len(verts) and int(verts.max()) >= len(positions):
+        return None
+    # fit each copy's affine map to its positions
+    A = np.column_stack([P, np.ones(C)])
+    pinv = np.linalg.pinv(A)  # (4, C)
+    for a in range(0, kk, _CHUNK):
+        b = min(a + _CHUNK, kk)
+        X = np.matmul(pinv[None], positions[vk[a:b]])  # (b - a, 4, 3)
+        M[a:b, :3, :3] = X[:, :3, :].transpose(0, 2, 1)
+        M[a:b, :3, 3] = X[:, 3, :]
+        M[a:b, 3] = [0.0, 0.0, 0.0, 1.0]
+    frames = _frames(M)
+    # per copy the largest |corner - placed prototype point| (one pass, no temporaries)
+    err = _core.copy_errors(
+        np.ascontiguousarray(P).reshape(-1), frames.reshape(-1),
+        np.ascontiguousarray(vk).reshape(-1),
+        np.ascontiguousarray(positions, dtype=np.float64).reshape(-1),
+    )  # fmt: skip
+    return faces, kk, gi, M, frames, struct_ok, err
 
 
 def _uv_start(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:

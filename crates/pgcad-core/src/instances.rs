@@ -98,6 +98,155 @@ pub fn placed_bounds(points: &[f64], frames: &[f64]) -> Result<([f64; 3], [f64; 
     Ok((lo, hi))
 }
 
+/// Start and end of row `r` of CSR `offsets` into `len` values, checked (`rows` names
+/// the ids, `offs` the offsets).
+fn row(
+    (rows, offs): (&'static str, &'static str),
+    offsets: &[i64],
+    len: usize,
+    r: i64,
+    at: usize,
+) -> Result<(usize, usize)> {
+    let n = offsets.len().saturating_sub(1);
+    if r < 0 || r as usize >= n {
+        return Err(CoreError::Index {
+            arg: rows,
+            at,
+            value: r,
+            bound: n,
+        });
+    }
+    let (a, b) = (offsets[r as usize], offsets[r as usize + 1]);
+    if a < 0 || b < a || b as usize > len {
+        return Err(CoreError::offsets(
+            offs,
+            format!("row {r} spans {a}..{b}, outside 0..{len} or reversed"),
+        ));
+    }
+    Ok((a as usize, b as usize))
+}
+
+/// The prototype of [`copy_check`]: its rings' lengths and faces (positions among its
+/// `nf` faces) and its corners' points (flat `x, y, z`, ring by ring).
+pub struct Prototype<'a> {
+    /// Faces per copy.
+    pub nf: usize,
+    /// Corners per ring.
+    pub ring_len: &'a [i64],
+    /// The face (0..nf) of each ring.
+    pub ring_face: &'a [i64],
+    /// The points of its corners, ring by ring.
+    pub points: &'a [f64],
+}
+
+/// Whether copies of a prototype have its rings, and how far their corners lie from
+/// its points placed by their frames, read straight from the model's face -> wire ->
+/// vertex arrays (no corner list is made).
+///
+/// * `f_woff`, `f_w`, `w_voff`, `w_v`: the model's CSR arrays (face -> wires, wire ->
+///   vertices); `pos`: flat `x, y, z` of its vertices.
+/// * `faces`: `k * nf` face ids, copy after copy.
+/// * `frames`: 12 floats per copy (see the module docs), finite.
+///
+/// Returns per copy `(same, rings_ok, err)`: whether it has the prototype's numbers of
+/// rings and corners; whether its rings also have the prototype's lengths and faces;
+/// and (when `same`, else NaN) the largest deviation of its corners, ring by ring, from
+/// the prototype's points placed by its frame, as [`copy_errors`] computes it.
+///
+/// # Errors
+/// [`CoreError`](crate::error::CoreError) naming the argument when a face, wire or
+/// vertex id is out of range, a CSR row is malformed, `faces` is not `k * nf` long,
+/// the prototype's arrays disagree, or `points` or `frames` hold a non-finite value.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn copy_check(
+    f_woff: &[i64],
+    f_w: &[i64],
+    w_voff: &[i64],
+    w_v: &[i64],
+    pos: &[f64],
+    faces: &[i64],
+    proto: &Prototype<'_>,
+    frames: &[f64],
+) -> Result<(Vec<bool>, Vec<bool>, Vec<f64>)> {
+    let c = validate::tuples("points", proto.points.len(), 3)?;
+    let k = validate::tuples("frames", frames.len(), 12)?;
+    let nv = validate::tuples("pos", pos.len(), 3)?;
+    let nr = proto.ring_len.len();
+    validate::length("ring_face", proto.ring_face.len(), nr, "one per ring")?;
+    let total = proto.ring_len.iter().try_fold(0usize, |t, &l| {
+        usize::try_from(l).ok().and_then(|l| t.checked_add(l))
+    });
+    match total {
+        Some(t) if t == c => {}
+        _ => {
+            return Err(CoreError::Invalid {
+                arg: "ring_len",
+                detail: format!("the ring lengths must be >= 0 and add up to the {c} points"),
+            })
+        }
+    }
+    let want = k.checked_mul(proto.nf).ok_or(CoreError::TooLarge {
+        arg: "nf",
+        value: proto.nf as u64,
+        limit: (faces.len() / k.max(1)) as u64,
+    })?;
+    validate::length("faces", faces.len(), want, "nf per copy")?;
+    validate::finite("points", proto.points)?;
+    validate::finite("frames", frames)?;
+    let (mut same, mut rings_ok, mut err) = (
+        buffers::with_capacity(k),
+        buffers::with_capacity(k),
+        buffers::with_capacity(k),
+    );
+    let mut spans: Vec<(usize, usize, i64)> = Vec::with_capacity(nr);
+    for (i, f) in frames.chunks_exact(12).enumerate() {
+        // the copy's rings: (first corner, end, face position)
+        spans.clear();
+        let mut corners = 0usize;
+        for j in 0..proto.nf {
+            let at = i * proto.nf + j;
+            let (a, b) = row(("faces", "f_woff"), f_woff, f_w.len(), faces[at], at)?;
+            for (t, &w) in f_w[a..b].iter().enumerate() {
+                let (s, e) = row(("f_w", "w_voff"), w_voff, w_v.len(), w, a + t)?;
+                validate::indices("w_v", &w_v[s..e], nv)?;
+                spans.push((s, e, j as i64));
+                corners += e - s;
+            }
+        }
+        let is_same = spans.len() == nr && corners == c;
+        same.push(is_same);
+        if !is_same {
+            rings_ok.push(false);
+            err.push(f64::NAN);
+            continue;
+        }
+        rings_ok.push(
+            spans.iter().enumerate().all(|(r, &(s, e, j))| {
+                (e - s) as i64 == proto.ring_len[r] && j == proto.ring_face[r]
+            }),
+        );
+        let mut e_max = if c == 0 { f64::NAN } else { 0.0f64 };
+        let mut pt = proto.points.chunks_exact(3);
+        'rings: for &(s, e, _) in &spans {
+            for &v in &w_v[s..e] {
+                let want = placed(f, pt.next().unwrap_or(&[0.0; 3]));
+                for (a, &w) in want.iter().enumerate() {
+                    let d = (pos[3 * v as usize + a] - w).abs();
+                    if d.is_nan() {
+                        e_max = f64::NAN;
+                        break 'rings;
+                    }
+                    if d > e_max {
+                        e_max = d;
+                    }
+                }
+            }
+        }
+        err.push(e_max);
+    }
+    Ok((same, rings_ok, err))
+}
+
 /// numpy's `maximum`: NaN if either is NaN, else the larger (`a` when equal).
 #[inline]
 fn np_max(a: f64, b: f64) -> f64 {
@@ -289,6 +438,50 @@ mod tests {
         let h = std::f64::consts::FRAC_1_SQRT_2;
         assert!((q[2] - h).abs() < 1e-12 && (q[3] - h).abs() < 1e-12);
         assert_eq!(ok, vec![true, false]);
+    }
+
+    #[test]
+    fn checks_copies_from_the_model_arrays() {
+        // two copies of a triangle face (one ring), the second edited
+        let pts = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let frames = [
+            0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, // identity
+            5.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, // moved by x 5
+        ];
+        let mut pos = pts.to_vec();
+        pos.extend_from_slice(&[5.0, 0.0, 0.0, 6.0, 0.0, 0.25, 5.0, 1.0, 0.0]);
+        let (f_woff, f_w, w_voff, w_v) = ([0, 1, 2], [0, 1], [0, 3, 6], [0, 1, 2, 3, 4, 5]);
+        let proto = Prototype {
+            nf: 1,
+            ring_len: &[3],
+            ring_face: &[0],
+            points: &pts,
+        };
+        let (same, ok, err) =
+            copy_check(&f_woff, &f_w, &w_voff, &w_v, &pos, &[0, 1], &proto, &frames).unwrap();
+        assert_eq!((same, ok), (vec![true, true], vec![true, true]));
+        assert_eq!(err, vec![0.0, 0.25]);
+        let square = Prototype {
+            nf: 1,
+            ring_len: &[4],
+            ring_face: &[0],
+            points: &[0.0; 12],
+        };
+        let (same, _, err) = copy_check(
+            &f_woff,
+            &f_w,
+            &w_voff,
+            &w_v,
+            &pos,
+            &[0, 1],
+            &square,
+            &frames,
+        )
+        .unwrap();
+        assert_eq!(same, vec![false, false]);
+        assert!(err[0].is_nan());
+        let bad = copy_check(&f_woff, &f_w, &w_voff, &w_v, &pos, &[0, 7], &proto, &frames);
+        assert_eq!(bad.unwrap_err().arg(), "faces");
     }
 
     #[test]
