@@ -204,3 +204,26 @@ def test_textured_copies_are_not_instances(tmp_path: Path, png: bytes) -> None:
     assert not found.any
     doc = _doc(write(tmp_path / "t.glb", houses + frames, merge=True))
     assert "EXT_mesh_gpu_instancing" not in doc["extensionsUsed"]
+
+
+def test_copies_need_the_prototype_rings_corner_for_corner() -> None:
+    from pgcad.instancing import find_instances, record_instances
+
+    square_with_triangle = shapely.Polygon(
+        [(0, 0), (4, 0), (4, 4), (0, 4)], [[(1, 1), (2, 1), (1, 2)]]
+    )
+    triangle_with_square = shapely.Polygon(
+        [(10, 0), (16, 0), (10, 6)], [[(11, 1), (12, 1), (12, 2), (11, 2)]]
+    )
+    with pgcad.Model() as m:
+        fp = faces_from_polygons([square_with_triangle, square_with_triangle, triangle_with_square])
+    f = fp.indices
+    rings = [face_corners(m, f[i : i + 1])[1].tolist() for i in range(3)]
+    assert rings == [[4, 3], [4, 3], [3, 4]]  # the same counts, other ring lengths
+    eye = np.stack([np.eye(4)] * 2)
+    record_instances(m, fp.types[:1], f[:1], f[1:].reshape(2, 1), eye)
+    # copy 1 is the prototype itself (moved by the identity): an instance; copy 2 has
+    # 2 rings and 7 corners too, but not the prototype's rings
+    assert find_instances(m, fp.types[1:], f[1:]).prototype.tolist() == [0, -1]
+    m.pos.writable()[face_corners(m, f[1:2])[0][4]] += [0.0, 1e-3, 0.0]  # a hole corner
+    assert find_instances(m, fp.types[1:], f[1:]).prototype.tolist() == [-1, -1]
