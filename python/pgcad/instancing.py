@@ -177,41 +177,10 @@ def trs(
     >>> trs(m[None])[3].tolist()
     [False]
     """
-    m = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
-    cols = [np.ascontiguousarray(m[:, :3, j]) for j in range(3)]
-    scale = np.sqrt(np.stack([np.einsum("ki,ki->k", c, c) for c in cols], axis=1))
-    u = [c / np.maximum(scale[:, j], 1e-300)[:, None] for j, c in enumerate(cols)]
-    off = np.maximum.reduce([np.abs(np.einsum("ki,ki->k", u[a], u[b]))
-                             for a, b in ((0, 1), (0, 2), (1, 2))])  # fmt: skip
-    det = np.einsum("ki,ki->k", u[0], np.cross(u[1], u[2]))
-    ortho = (off <= tol) & (np.abs(det - 1.0) <= 3 * tol)
-    row = m[:, 3]
-    last = (np.abs(row[:, 0]) + np.abs(row[:, 1]) + np.abs(row[:, 2])
-            + np.abs(row[:, 3] - 1.0)) <= 1e-12  # fmt: skip
-    ok = ortho & (scale > 1e-12).all(axis=1) & last & np.isfinite(m).all(axis=(1, 2))
-    # rotation matrix -> quaternion (Shepperd: from the largest of w, x, y, z), each
-    # candidate computed for every matrix, then the stable one picked
-    r00, r11, r22 = u[0][:, 0], u[1][:, 1], u[2][:, 2]
-    r01, r02, r10 = u[1][:, 0], u[2][:, 0], u[0][:, 1]
-    r12, r20, r21 = u[2][:, 1], u[0][:, 2], u[1][:, 2]
-    tr = r00 + r11 + r22
-    cand = np.stack([tr, r00, r11, r22], axis=1)
-    big = np.argmax(cand, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = np.sqrt(np.maximum(1.0 + tr, 0.0)) / 2
-        x = np.sqrt(np.maximum(1.0 + r00 - r11 - r22, 0.0)) / 2
-        y = np.sqrt(np.maximum(1.0 - r00 + r11 - r22, 0.0)) / 2
-        z = np.sqrt(np.maximum(1.0 - r00 - r11 + r22, 0.0)) / 2
-        qs = np.stack([
-            np.stack([(r21 - r12) / (4 * w), (r02 - r20) / (4 * w), (r10 - r01) / (4 * w), w], 1),
-            np.stack([x, (r10 + r01) / (4 * x), (r02 + r20) / (4 * x), (r21 - r12) / (4 * x)], 1),
-            np.stack([(r10 + r01) / (4 * y), y, (r21 + r12) / (4 * y), (r02 - r20) / (4 * y)], 1),
-            np.stack([(r02 + r20) / (4 * z), (r21 + r12) / (4 * z), z, (r10 - r01) / (4 * z)], 1),
-        ])  # fmt: skip
-    q = qs[big, np.arange(len(m))]
-    q /= np.maximum(np.linalg.norm(q, axis=1), 1e-300)[:, None]
-    q[q[:, 3] < 0] *= -1.0
-    return m[:, :3, 3].copy(), q, scale, ok
+    # one pass in the Rust core (numpy's formulas, the same numbers, no temporaries)
+    m = np.ascontiguousarray(matrices, dtype=np.float64).reshape(-1, 16)
+    t, q, scale, ok = _core.trs_batch(m.reshape(-1), float(tol))
+    return t.reshape(-1, 3), q.reshape(-1, 4), scale.reshape(-1, 3), ok
 
 
 def find_instances(
@@ -262,7 +231,7 @@ def find_instances(
     indices = np.asarray(indices, dtype=np.int64)
     n = len(types)
     proto = np.full(n, -1, dtype=np.int64)
-    mats = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
+    mats = _identities(n)
     lo = np.full(3, np.nan)
     hi = np.full(3, np.nan)
     empty = Instances(proto, mats, lo, hi, np.zeros(0, np.int8), np.zeros(0, np.int64), [], [])
@@ -290,7 +259,7 @@ def find_instances(
     cand_proto = proto_key[pos[hit]]
     cand_mat = rec_mat[pos[hit]]
     if positions is None:  # with positions the matrices are fitted (and checked) anew
-        _t, _r, _s, ok_trs = trs(cand_mat)
+        ok_trs = trs(cand_mat)[3]
         hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
     pkeys = np.unique(cand_proto)
     p_types: list[int] = []
@@ -338,59 +307,37 @@ def _check(
         return None
     pverts, pring_len, pring_face, _n = face_corners(model, pf)
     P = model.pos.view()[pverts]
-    C, R = len(pverts), len(pring_len)
     k = len(cidx)
     faces, owner = expand(model, ctypes, cidx, _FACE)
     good = np.bincount(owner, minlength=k) == nf
     if not good.any():
         return None
     faces = faces[good[owner]]
-    # ring and corner counts per copy must match before the arrays can be compared
-    verts, ring_len, ring_face, _n = face_corners(model, faces)
-    copy_of_ring = ring_face // nf
-    kk = int(good.sum())
-    rings = np.bincount(copy_of_ring, minlength=kk)
-    corners = np.bincount(copy_of_ring, weights=ring_len, minlength=kk)
-    same = (rings == R) & (corners == C)
-    if not same.all():
-        ok_copy = np.flatnonzero(good)[same]
-        good[:] = False
-        good[ok_copy] = True
-        if not good.any():
-            return None
-        keep_f = np.repeat(same, nf)
-        faces = faces[keep_f]
-        verts, ring_len, ring_face, _n = face_corners(model, faces)
+    if positions is None:
+        # rings, corner counts and corners of every copy checked in one pass over the
+        # model's arrays (the recorded matrices as they are)
+        frames = _frames(cmat[good])
+        same, struct_ok, err = _core.copy_check(
+            model.f_woff.view(), model.f_w.view(), model.w_voff.view(), model.w_v.view(),
+            model.pos.view().reshape(-1), faces, nf, pring_len, pring_face,
+            np.ascontiguousarray(P).reshape(-1), frames.reshape(-1),
+        )  # fmt: skip
+        if not same.all():
+            ok_copy = np.flatnonzero(good)[same]
+            good[:] = False
+            good[ok_copy] = True
+            if not good.any():
+                return None
+            faces = faces[np.repeat(same, nf)]
+            frames, struct_ok, err = frames[same], struct_ok[same], err[same]
         kk = int(good.sum())
-    gi = np.flatnonzero(good)
-    rl = ring_len.reshape(kk, R)
-    rf = (ring_face % nf).reshape(kk, R)
-    struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
-    M = cmat[gi].copy()
-    pos = model.pos.view() if positions is None else positions
-    err = np.empty(kk)
-    vk = verts.reshape(kk, C)
-    if positions is not None and (len(verts) and int(verts.max()) >= len(positions)):
-        return None
-    if positions is not None:  # fit each copy's affine map to its positions
-        A = np.column_stack([P, np.ones(C)])
-        pinv = np.linalg.pinv(A)  # (4, C)
-        for a in range(0, kk, _CHUNK):
-            b = min(a + _CHUNK, kk)
-            X = np.matmul(pinv[None], pos[vk[a:b]])  # (b - a, 4, 3)
-            M[a:b, :3, :3] = X[:, :3, :].transpose(0, 2, 1)
-            M[a:b, :3, 3] = X[:, 3, :]
-            M[a:b, 3] = [0.0, 0.0, 0.0, 1.0]
-    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
-    frames = np.ascontiguousarray(frames).reshape(kk, 12)
-    Pf = np.ascontiguousarray(P).reshape(-1)
-    for a in range(0, kk, _CHUNK):  # in cache-sized chunks: no big temporaries
-        b = min(a + _CHUNK, kk)
-        want = _core.copies_in_frames(Pf, frames[a:b].reshape(-1)).reshape(b - a, C * 3)
-        got = pos[vk[a:b]].reshape(b - a, C * 3)
-        np.subtract(got, want, out=want)
-        np.abs(want, out=want)
-        want.max(axis=1, out=err[a:b])
+        gi = np.flatnonzero(good)
+        M = cmat[gi].copy()
+    else:
+        got = _fitted(model, faces, nf, good, P, pring_len, pring_face, cmat, positions)
+        if got is None:
+            return None
+        faces, kk, gi, M, frames, struct_ok, err = got
     # the copy's size: the prototype's box sides scaled (a bound of its own box's)
     psize = P.max(axis=0) - P.min(axis=0)
     scale = np.sqrt(np.einsum("kij,kij->kj", M[:, :3, :3], M[:, :3, :3]))
@@ -420,12 +367,85 @@ def _check(
     # points (computed as the copies' corners were, so they are the same numbers)
     H = np.unique(P, axis=0)
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
-    img = _core.copies_in_frames(np.ascontiguousarray(H).reshape(-1), fr).reshape(-1, 3)
-    lo = np.array([img[:, j].min() for j in range(3)])
-    hi = np.array([img[:, j].max() for j in range(3)])
-    fitted = np.broadcast_to(np.eye(4), (k, 4, 4)).copy()
+    blo, bhi = _core.placed_bounds(np.ascontiguousarray(H).reshape(-1), fr)
+    lo, hi = np.array(blo), np.array(bhi)
+    fitted = _identities(k)
     fitted[gi] = M
     return out, pf, ref, lo, hi, fitted
+
+
+def _identities(n: int) -> NDArray[np.float64]:
+    """``(n, 4, 4)`` identity matrices (``np.eye(4)`` repeated, written without a
+    broadcast copy)."""
+    out = np.zeros((n, 4, 4))
+    d = np.arange(4)
+    out[:, d, d] = 1.0
+    return out
+
+
+def _frames(M: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``(k, 12)``: each matrix's frame (its translation, then the images of x, y, z)."""
+    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
+    return np.ascontiguousarray(frames).reshape(len(M), 12)
+
+
+def _fitted(
+    model: Model,
+    faces: NDArray[np.int64],
+    nf: int,
+    good: NDArray[np.bool_],
+    P: NDArray[np.float64],
+    pring_len: NDArray[np.int64],
+    pring_face: NDArray[np.int64],
+    cmat: NDArray[np.float64],
+    positions: NDArray[np.float64],
+) -> tuple[Any, ...] | None:
+    """:func:`_check`'s copies with their matrices fitted to ``positions``: the faces,
+    count and positions of the copies with the prototype's ring and corner counts, their
+    fitted matrices and frames, whether their rings match and their corner errors."""
+    C, R = len(P), len(pring_len)
+    # ring and corner counts per copy must match before the arrays can be compared
+    verts, ring_len, ring_face, _n = face_corners(model, faces)
+    copy_of_ring = ring_face // nf
+    kk = int(good.sum())
+    rings = np.bincount(copy_of_ring, minlength=kk)
+    corners = np.bincount(copy_of_ring, weights=ring_len, minlength=kk)
+    same = (rings == R) & (corners == C)
+    if not same.all():
+        ok_copy = np.flatnonzero(good)[same]
+        good[:] = False
+        good[ok_copy] = True
+        if not good.any():
+            return None
+        keep_f = np.repeat(same, nf)
+        faces = faces[keep_f]
+        verts, ring_len, ring_face, _n = face_corners(model, faces)
+        kk = int(good.sum())
+    gi = np.flatnonzero(good)
+    rl = ring_len.reshape(kk, R)
+    rf = (ring_face % nf).reshape(kk, R)
+    struct_ok = (rl == pring_len).all(axis=1) & (rf == pring_face).all(axis=1)
+    M = cmat[gi].copy()
+    vk = verts.reshape(kk, C)
+    if len(verts) and int(verts.max()) >= len(positions):
+        return None
+    # fit each copy's affine map to its positions
+    A = np.column_stack([P, np.ones(C)])
+    pinv = np.linalg.pinv(A)  # (4, C)
+    for a in range(0, kk, _CHUNK):
+        b = min(a + _CHUNK, kk)
+        X = np.matmul(pinv[None], positions[vk[a:b]])  # (b - a, 4, 3)
+        M[a:b, :3, :3] = X[:, :3, :].transpose(0, 2, 1)
+        M[a:b, :3, 3] = X[:, 3, :]
+        M[a:b, 3] = [0.0, 0.0, 0.0, 1.0]
+    frames = _frames(M)
+    # per copy the largest |corner - placed prototype point| (one pass, no temporaries)
+    err = _core.copy_errors(
+        np.ascontiguousarray(P).reshape(-1), frames.reshape(-1),
+        np.ascontiguousarray(vk).reshape(-1),
+        np.ascontiguousarray(positions, dtype=np.float64).reshape(-1),
+    )  # fmt: skip
+    return faces, kk, gi, M, frames, struct_ok, err
 
 
 def _uv_start(model: Model, faces: NDArray[np.int64]) -> NDArray[np.int64]:

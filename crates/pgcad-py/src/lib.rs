@@ -13,6 +13,7 @@ mod boxes;
 mod convert;
 mod crossings;
 mod csr;
+mod instances;
 mod osm;
 mod rings;
 mod roofs;
@@ -258,6 +259,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
     crossings::register(m)?;
+    instances::register(m)?;
     roofs::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
