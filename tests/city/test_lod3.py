@@ -188,3 +188,149 @@ def test_cli_lod3_flag(tmp_path):
     assert out.stat().st_size > 0
     bad = subprocess.run([*cmd, "--recipe", "x.py"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "--lod" in bad.stderr
+
+
+def _plane_boxes(faces: pgcad.ShapeList):
+    """Normals, plane offsets ``n . p``, and lower / upper extents along the wall
+    (``t = -n_y x + n_x y``) and up (z) of vertical faces."""
+    from pgcad.geometry import face_corners
+
+    m = faces.model
+    n = m.f_normal.view()[faces.indices]
+    verts, ring_len, ring_face, _rn = face_corners(m, faces.indices)
+    own = np.repeat(ring_face, ring_len)
+    P = m.pos.view()[verts]
+    x = np.stack([-n[:, 1], n[:, 0]], 1)
+    x /= np.linalg.norm(x, axis=1)[:, None]
+    t = np.einsum("ij,ij->i", P[:, :2], x[own])
+    lo = np.full((len(faces), 2), np.inf)
+    hi = np.full((len(faces), 2), -np.inf)
+    for j, v in enumerate((t, P[:, 2])):
+        np.minimum.at(lo[:, j], own, v)
+        np.maximum.at(hi[:, j], own, v)
+    d = np.einsum("ij,ij->i", n, m.f_centroid.view()[faces.indices])
+    return n, d, lo, hi
+
+
+def doubled_openings(backs: pgcad.ShapeList, plane_tol: float = 0.02, min_area: float = 1e-3):
+    """Pairs of window / door backs of different buildings lying on one plane (within
+    ``plane_tol``), facing the same way and overlapping by more than ``min_area`` m^2:
+    openings drawn twice, one building's recessed into the other's. Every pair of
+    backs is compared (no rounding of planes into bins, whose edges would split a plane)."""
+    n, d, lo, hi = _plane_boxes(backs)
+    bid = np.asarray(backs.label_values("BuildingId"), dtype=object).astype(str)
+    # candidates: same facing (normals within ~2.5 degrees), then planes and extents
+    a, b = np.triu_indices(len(backs), 1) if len(backs) < 3000 else _near_pairs(n, d, plane_tol)
+    ok = (bid[a] != bid[b]) & (np.einsum("ij,ij->i", n[a], n[b]) > 0.999)
+    ok &= np.abs(d[a] - d[b]) <= plane_tol
+    a, b = a[ok], b[ok]
+    over = np.clip(np.minimum(hi[a], hi[b]) - np.maximum(lo[a], lo[b]), 0, None)
+    hit = over.prod(axis=1) > min_area
+    return a[hit], b[hit]
+
+
+def _near_pairs(n, d, tol):
+    """Pairs (i < j) whose (normal, plane offset) points lie within a small box: a tree
+    over the 3-vector (nx, ny, d), so large sets need no n^2 comparison."""
+    pts = shapely.points(n[:, 0] * 100, n[:, 1] * 100)
+    key = shapely.buffer(pts, 5.0)  # normals within ~2.9 degrees (100 x 0.05 rad)
+    a, b = shapely.STRtree(key).query(pts)
+    keep = (a < b) & (np.abs(d[a] - d[b]) <= tol)
+    return a[keep], b[keep]
+
+
+def _backs(city: City) -> pgcad.ShapeList:
+    faces = _buildings(city).unfold(T.FACE)
+    sem = np.asarray(faces.label_values("SemanticType"), dtype=object)
+    return faces[np.flatnonzero((sem == "Window") | (sem == "Door"))]
+
+
+def _nested_city(boxes, heights, ids, road=None):
+    labels = [{"Kind": "Building", "Id": i, "building": "yes", "height": str(h)}
+              for i, h in zip(ids, heights, strict=True)]  # fmt: skip
+    polys = list(boxes)
+    if road is not None:
+        polys.append(road)
+        labels.append({"Kind": "Road", "Id": "way/9", "highway": "residential"})
+    fp = faces_from_polygons(polys, labels=labels)
+    city = City(fp.model)
+    detail.recipe(fp, city)
+    return city
+
+
+def _check_nested(city, mass, shows, hidden_plane):
+    """Closed shells, each the mass volume minus its recesses; no opening drawn twice;
+    the building ``shows`` has openings on the common plane, the other none there."""
+    b = _buildings(city)
+    assert len(b) == len(mass)
+    for s, bid in zip(b, b.label_values("BuildingId").tolist(), strict=True):
+        assert s.is_closed and shell_defect(s.model, s.index) is None, bid
+        assert s.volume == pytest.approx(mass[bid] - _recessed(s), rel=1e-9), bid
+    backs = _backs(city)
+    a, _b = doubled_openings(backs)
+    assert len(a) == 0
+    normal, offset, lo_t, hi_t = hidden_plane
+    n, d, lo, hi = _plane_boxes(backs)
+    on = (np.abs(n - normal).max(axis=1) < 1e-9) & (np.abs(d - offset) < 0.5)
+    on &= (lo[:, 0] >= lo_t - 1e-6) & (hi[:, 0] <= hi_t + 1e-6)
+    owner = np.asarray(backs.label_values("BuildingId"), dtype=object)[on]
+    assert len(owner) > 0 and set(owner.tolist()) == {shows}
+
+
+def test_lod3_building_inside_another_windows_once():
+    """A 15 m building drawn in the corner of a 10 m one, touching its outline: on the
+    two common planes only the taller one has windows."""
+    outer, inner = shapely.box(0, 0, 20, 12), shapely.box(0, 0, 6, 5)
+    with pgcad.Model():
+        city = _nested_city([outer, inner], [10, 15], ["way/1", "way/2"])
+        mass = {"way/1": 20 * 12 * 10.0, "way/2": 6 * 5 * 15.0}
+        # x = 0, facing -x, along the wall t = -n_y x + n_x y = -y: the inner's y 0..5
+        _check_nested(city, mass, "way/2", ((-1.0, 0.0, 0.0), 0.0, -5.0, 0.0))
+        faces = _buildings(city).unfold(T.FACE)
+        wall = np.asarray(faces.label_values("Wall"), dtype=object)
+        hidden = faces[np.flatnonzero(wall == "Coincident")]
+        assert set(hidden.label_values("BuildingId").tolist()) == {"way/1"}
+        assert sorted(hidden.areas.tolist()) == pytest.approx([50.0, 60.0])
+
+
+def test_lod3_tower_on_a_podium_edge():
+    """A 30 m tower on the street edge of a 5 m podium: the tower's front keeps its
+    windows from the ground up (and the building's door); the podium's front is blank
+    behind the tower and has windows beside it."""
+    podium, tower = shapely.box(0, 0, 30, 20), shapely.box(10, 0, 20, 8)
+    road = shapely.box(-20, -14, 50, -6)
+    with pgcad.Model():
+        city = _nested_city([podium, tower], [5, 30], ["way/1", "way/2"], road=road)
+        mass = {"way/1": 30 * 20 * 5.0, "way/2": 10 * 8 * 30.0}
+        # y = 0 facing -y: t = -n_y x + n_x y = x, the tower's front at x 10..20
+        _check_nested(city, mass, "way/2", ((0.0, -1.0, 0.0), 0.0, 10.0, 20.0))
+        backs = _backs(city)
+        n, _d, lo, hi = _plane_boxes(backs)
+        bid = np.asarray(backs.label_values("BuildingId"), dtype=object)
+        front = np.abs(n[:, 1] + 1) < 1e-9
+        tower = front & (bid == "way/2")
+        assert (lo[tower, 1] < 5.0).any() and (lo[tower, 1] > 5.0).any()  # below and above
+        assert ((bid == "way/1") & front).any()  # the podium's front beside the tower
+        sem = np.asarray(backs.label_values("SemanticType"), dtype=object)
+        doors = {str(b): int(((sem == "Door") & (bid == b)).sum()) for b in ("way/1", "way/2")}
+        assert doors["way/1"] <= 1 and doors["way/2"] <= 1 and sum(doors.values()) >= 1
+
+
+def test_demo_no_openings_drawn_twice():
+    """The 10 ha square of the demo has buildings drawn inside others (12 noted by the
+    reader) whose walls lie on one plane: no window or door of one building lies on
+    another's (before the coincident walls were told apart: 481 such pairs)."""
+    bbox = square_bbox(DEMO_CENTRE, 10)
+    city, _result = run(pgcad.data.demo_path(), None, recipe=detail.recipe, bbox=bbox)
+    faces = _buildings(city).unfold(T.FACE)
+    wall = np.asarray(faces.label_values("Wall"), dtype=object)
+    hidden = faces[np.flatnonzero(wall == "Coincident")]
+    assert len(hidden) >= 10
+    pairs = set(zip(hidden.label_values("BuildingId").tolist(),
+                    hidden.label_values("Neighbor").tolist(), strict=True))  # fmt: skip
+    assert {tuple(sorted(p)) for p in pairs} >= {("relation/9630", "way/675858716")}
+    backs = _backs(city)
+    assert len(backs) > 1000
+    a, b = doubled_openings(backs)
+    assert len(a) == 0, sorted({(str(x), str(y)) for x, y in zip(
+        backs[a].label_values("BuildingId").tolist(), backs[b].label_values("BuildingId").tolist())})

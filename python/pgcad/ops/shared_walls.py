@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -18,25 +19,42 @@ from pgcad.ops.rebuild import face_roots, rebuild_shells
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["SharedWalls", "building_ids"]
+__all__ = ["WALL_KINDS", "SharedWalls", "building_ids"]
+
+#: The ``Wall`` labels of :class:`SharedWalls`' pieces, by kind.
+WALL_KINDS = ("Shared", "Coincident", "Exposed")
 
 
 class SharedWalls(Operation):
-    """Split walls that lie on another building's wall into shared and exposed pieces.
+    """Split walls that lie on another building's wall into shared, coincident and
+    exposed pieces.
 
     The value is a tolerance in metres (constant): two vertical faces of different
     buildings share wall where they face each other (opposite normals) on planes less
-    than the tolerance apart. Each such wall is split into the pieces covered by a
-    neighbour's wall (``Wall="Shared"``, ``Neighbor=<id of the other building>``) and the
-    rest (``Wall="Exposed"``); a wall of a closed shell rebuilds that shell with its
-    pieces (see :mod:`pgcad.ops.rebuild`). Walls that share nothing are labelled
-    ``Wall="Exposed"`` in place, and walls lying whole on one neighbour's wall
-    ``Wall="Shared"`` (with ``Neighbor``) in place: no new geometry, their shells are not
+    than the tolerance apart, and coincide where they face the same way on such planes
+    (a building drawn inside another and touching its outline, a tower standing on the
+    edge of a podium). Each wall is split into the pieces covered by a neighbour's wall
+    facing it (``Wall="Shared"``, ``Neighbor=<id of the other building>``), the pieces
+    covered by a higher ranked neighbour's wall facing the same way (``Wall="Coincident"``,
+    ``Neighbor``: that building's wall shows there, e.g. leave this piece blank) and the
+    rest (``Wall="Exposed"``); shared wall is taken first, so a piece is never both. A
+    wall of a closed shell rebuilds that shell with its pieces (see
+    :mod:`pgcad.ops.rebuild`). Walls that share nothing are labelled ``Wall="Exposed"``
+    in place, and walls lying whole on one neighbour's wall ``Wall="Shared"`` or
+    ``"Coincident"`` (with ``Neighbor``) in place: no new geometry, their shells are not
     rebuilt, and they are returned among the originals.
     Non-vertical faces are ignored.
 
     The building of a wall is the value of the label ``by`` (e.g. ``"osm_id"``) when
     given, else the index of the newest closed shell holding the wall.
+
+    Of two or more buildings whose walls coincide, exactly one shows its wall on each
+    piece: the highest ranked; its wall is left whole there (exposed), the others' are
+    cut. ``rank`` names labels (numbers, e.g. the height of the walls' tops, then the
+    footprint area; their largest value over a building's walls), compared in turn,
+    higher first, then the building ids as text (the smallest first): a pure function
+    of the buildings, not of the walls' order or of how they were cut. The ``Neighbor``
+    of a coincident piece is the highest ranked building coinciding there.
 
     Examples
     --------
@@ -54,14 +72,28 @@ class SharedWalls(Operation):
     >>> # big box is rebuilt with its wall split
     >>> [s.is_closed for s in out.of_type(ShapeType.SHELL).labeled(Operation="Party")]
     [True]
+    >>> # a 4 m box drawn inside a 3 m one, touching its outline at x = 0
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 6, 8), shapely.box(0, 2, 3, 6)],
+    ...                          labels=[{"Id": "outer", "Top": 3.0}, {"Id": "inner", "Top": 4.0}])
+    >>> boxes = pgcad.FaceExtrusion("E", fp).set_value(pgcad.F.label("Top")).apply()
+    >>> walls = boxes.of_type(ShapeType.SHELL).unfold(ShapeType.FACE).labeled(Location="Side")
+    >>> out = SharedWalls("Nested", walls, by="Id", rank="Top").set_value(0.05).apply()
+    >>> hidden = out.labeled(Operation="Nested", Wall="Coincident")  # cut from the outer
+    >>> hidden.areas.tolist(), hidden.label_values("Neighbor").tolist()
+    ([12.0], ['inner'])
+    >>> [s.volume for s in out.of_type(ShapeType.SHELL).labeled(Operation="Nested")]
+    [144.0]
     """
 
     acts_on: ClassVar[tuple[ShapeType, ...] | None] = (ShapeType.FACE,)
     default_value = 0.05
 
-    def __init__(self, tag: str, shapes: Any, by: str | None = None) -> None:
+    def __init__(
+        self, tag: str, shapes: Any, by: str | None = None, rank: str | Sequence[str] = ()
+    ) -> None:
         super().__init__(tag, shapes)
         self.by = by
+        self.rank = (rank,) if isinstance(rank, str) else tuple(rank)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
@@ -87,12 +119,17 @@ class SharedWalls(Operation):
         n = nrm[vertical]
         cen = m.f_centroid.view()[walls]
         ok = (ia != ib) & (bid[ia] != bid[ib])
-        ok &= np.einsum("ij,ij->i", n[ia], n[ib]) < -0.999
         ok &= np.abs(np.einsum("ij,ij->i", n[ia], cen[ib] - cen[ia])) <= tol + 1e-9
-        ia, ib = ia[ok], ib[ok]
+        dot = np.einsum("ij,ij->i", n[ia], n[ib])
+        # coincident: the partner's building outranks the wall's (it shows there)
+        strength = _building_order(m, walls, bid, self.rank)
+        ok &= (dot < -0.999) | ((dot > 0.999) & (strength[ib] < strength[ia]))
+        ia, ib, same = ia[ok], ib[ok], dot[ok] > 0
         lab = self.label()
-        order = np.argsort(ia, kind="stable")
-        ia, ib = ia[order], ib[order]
+        # every wall's partners: the walls facing it first (in the query's order), then
+        # the coincident ones, the highest ranked building first
+        order = np.lexsort((np.where(same, strength[ib], 0), same, ia))
+        ia, ib, same = ia[order], ib[order], same[order]
         projected = _project_many(m, walls[ib], frames[ia])  # wall b in the frame of wall a
         # the k-th partner of every wall in one vectorised round (k = 0, 1, ...): the
         # shared piece is what is left of the wall inside the partner's projection
@@ -101,6 +138,7 @@ class SharedWalls(Operation):
         got_p: list[NDArray[np.object_]] = []
         got_src: list[NDArray[np.int64]] = []
         got_nb: list[NDArray[np.int64]] = []
+        got_same: list[NDArray[np.bool_]] = []
         proj_box, proj_rect = _rectangles(projected)
         for r in range(int(rank.max()) + 1 if len(rank) else 0):
             sel = np.flatnonzero(rank == r)
@@ -120,6 +158,7 @@ class SharedWalls(Operation):
             got_p.append(piece[hit])
             got_src.append(a_[hit])
             got_nb.append(ib[sel][hit])
+            got_same.append(same[sel][hit])
             covered = (
                 box & (lo == rest_box[:, :2]).all(axis=1) & (hi == rest_box[:, 2:]).all(axis=1)
             )
@@ -129,6 +168,7 @@ class SharedWalls(Operation):
         shared_p = np.concatenate(got_p) if got_p else np.zeros(0, object)
         shared_src = np.concatenate(got_src) if got_src else np.zeros(0, np.int64)
         shared_nb = np.concatenate(got_nb) if got_nb else np.zeros(0, np.int64)
+        shared_same = np.concatenate(got_same) if got_same else np.zeros(0, bool)
         nb_all = np.asarray(bid, dtype=object)
         # a wall lying whole on one neighbour's wall is labelled in place: no pieces, and
         # its shell is not rebuilt (the common party wall of two equal row houses)
@@ -136,29 +176,35 @@ class SharedWalls(Operation):
         whole = (n_got == 1) & (shapely.area(rest) <= 1e-9)
         in_place = whole[shared_src]
         if in_place.any():
-            w_idx = shared_src[in_place]
-            order_w = np.argsort(walls[w_idx], kind="stable")
-            m.labels.add_batch(
-                int(ShapeType.FACE),
-                walls[w_idx][order_w],
-                {**lab, "Wall": "Shared", "Neighbor": nb_all[shared_nb[in_place]][order_w]},
-            )
+            for kind in (False, True):
+                pick = in_place & (shared_same == kind)
+                if not pick.any():
+                    continue
+                w_idx, nb_w = shared_src[pick], shared_nb[pick]
+                order_w = np.argsort(walls[w_idx], kind="stable")
+                m.labels.add_batch(
+                    int(ShapeType.FACE),
+                    walls[w_idx][order_w],
+                    {**lab, "Wall": WALL_KINDS[int(kind)], "Neighbor": nb_all[nb_w][order_w]},
+                )
             shared_p = shared_p[~in_place]
             shared_src = shared_src[~in_place]
             shared_nb = shared_nb[~in_place]
+            shared_same = shared_same[~in_place]
         split = np.zeros(len(walls), dtype=bool)
         split[shared_src] = True
         left = np.flatnonzero(split)
         left = left[shapely.area(rest[left]) > 1e-9]
         out_polys = np.concatenate([shared_p, rest[left]])
         out_src = np.concatenate([shared_src, left])
-        out_shared = np.r_[np.ones(len(shared_src), bool), np.zeros(len(left), bool)]
+        # 0 shared, 1 coincident, 2 exposed
+        out_kind = np.r_[shared_same.astype(np.int64), np.full(len(left), 2)]
         nb_idx = np.concatenate([shared_nb, np.full(len(left), -1)]).astype(np.int64)
-        # pieces in wall order, shared ones first (as the partners come), then the rest
-        o = np.lexsort((~out_shared, out_src)) if len(out_src) else np.zeros(0, np.int64)
-        out_polys, out_src, out_shared = out_polys[o], out_src[o], out_shared[o]
-        out_nb = nb_all[nb_idx[o]]
-        out_nb[~out_shared] = None
+        # pieces in wall order, partners' ones first (as the partners come), then the rest
+        o = np.lexsort((out_kind == 2, out_src)) if len(out_src) else np.zeros(0, np.int64)
+        out_polys, out_src, out_kind, nb_idx = out_polys[o], out_src[o], out_kind[o], nb_idx[o]
+        out_nb = nb_all[nb_idx]
+        out_nb[out_kind == 2] = None
         FACE = int(ShapeType.FACE)
         plain = walls[~split & ~whole]
         if len(plain):
@@ -167,17 +213,15 @@ class SharedWalls(Operation):
             return ShapeList.of_type_range(m, FACE, 0, 0)
         src = np.asarray(out_src, dtype=np.int64)
         pieces, psrc = _pieces(m, np.asarray(out_polys, dtype=object), frames[src])
-        shared = np.asarray(out_shared, dtype=bool)[psrc]
+        kind = out_kind[psrc]
         nb = np.asarray(out_nb, dtype=object)[psrc]
-        if not shared.all():
-            nb[~shared] = None
         label_pieces(
             m,
             pieces,
             walls[src[psrc]],
-            {**lab, "Wall": np.where(shared, "Shared", "Exposed").astype(object), "Neighbor": nb},
+            {**lab, "Wall": np.array(WALL_KINDS, dtype=object)[kind], "Neighbor": nb},
             self.inherit_labels,
-            present={"Neighbor": shared},
+            present={"Neighbor": kind != 2},
         )
         owner = src[psrc]
         counts = np.bincount(owner, minlength=len(walls))
@@ -229,6 +273,29 @@ def building_ids(model: Model, faces: NDArray[np.int64], by: str | None) -> NDAr
     newest = np.full(model.count(ShapeType.FACE), -1, dtype=np.int64)
     np.maximum.at(newest, sf_roots[hit[keep]], shell[keep])
     return newest[roots]
+
+
+def _building_order(
+    model: Model, walls: NDArray[np.int64], bid: NDArray[Any], rank: tuple[str, ...]
+) -> NDArray[np.int64]:
+    """``(n,)`` the place of each wall's building among the walls' buildings, the
+    highest ranked first: the labels ``rank`` (their largest value over the building's
+    walls; missing ones lowest) compared in turn, higher first, then the id (as text)."""
+    if not len(walls):
+        return np.zeros(0, dtype=np.int64)
+    text = np.asarray([str(b) for b in np.asarray(bid, dtype=object).tolist()], dtype=object)
+    ids, code = np.unique(text.astype(str), return_inverse=True)
+    keys: list[NDArray[np.float64]] = [np.arange(len(ids), dtype=np.float64)]
+    types = np.full(len(walls), int(ShapeType.FACE), dtype=np.int8)
+    for key in reversed(rank):
+        v = np.asarray(model.labels.values(types, walls, key), dtype=object)
+        num = np.array([float(x) if isinstance(x, int | float) else np.nan for x in v.tolist()])
+        best = np.full(len(ids), -np.inf)
+        np.fmax.at(best, code, np.nan_to_num(num, nan=-np.inf))
+        keys.append(-best)
+    place = np.empty(len(ids), dtype=np.int64)
+    place[np.lexsort(keys)] = np.arange(len(ids))
+    return place[code]
 
 
 def _wall_planes(model: Model, walls: NDArray[np.int64]) -> tuple[NDArray[np.object_], NDArray]:

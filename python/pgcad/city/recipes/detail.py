@@ -4,7 +4,11 @@ On top of the default recipe's footprints, parameters, walls and roofs
 (:mod:`pgcad.city.recipes.default`), every building gets
 
 1. street context (``Street=Front/Side/Back`` on its walls) and shared walls
-   (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank);
+   (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank; of the walls of
+   buildings drawn inside one another that lie on one plane facing the same way, only
+   the highest ranked building's shows and gets openings (:data:`RANK`: the taller
+   walls' top, then the larger footprint, then the smaller id); the others'
+   ``Wall="Coincident"`` pieces stay blank);
 2. materials from ``building:material`` / ``roof:material`` tinted by
    ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``),
    set before the facade so that its pieces inherit them;
@@ -113,6 +117,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("footprints")
     p = label_parameters(footprints, city)
     label_floors(footprints, p)
+    label_rank(footprints)
     reserve_room(footprints)
     city.step("parameters")
     walls = extrude_walls(footprints)
@@ -205,6 +210,34 @@ def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     )
 
 
+#: The labels ranking buildings whose walls coincide (:class:`~pgcad.SharedWalls`).
+RANK = ("WallTop", "FootprintArea")
+
+
+def label_rank(footprints: ShapeList) -> None:
+    """Label each footprint with what ranks its walls against another building's walls
+    lying on the same plane (a building drawn inside another): ``WallTop`` (the height
+    of the walls' top, ``MinHeight + WallHeight``, to the mm) and ``FootprintArea`` (m^2,
+    to 0.01 m^2), functions of the building alone (the same in every tile of a tiled
+    run).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)],
+    ...                          labels=[{"MinHeight": 2.0, "WallHeight": 7.5}])
+    >>> label_rank(fp)
+    >>> fp.label_values("WallTop").tolist(), fp.label_values("FootprintArea").tolist()
+    ([9.5], [12.0])
+    """
+    base = np.nan_to_num(np.asarray(footprints.label_values("MinHeight"), dtype=float))
+    wall_h = np.nan_to_num(np.asarray(footprints.label_values("WallHeight"), dtype=float))
+    footprints.add_label(
+        {"WallTop": np.round(base + wall_h, 3), "FootprintArea": np.round(footprints.areas, 2)}
+    )
+
+
 def reserve_room(footprints: ShapeList) -> None:
     """Reserve the model's columns for the facades and frames about to be made (about a
     window per 9.6 m^2 of wall: a 3.2 m tile of a 3 m storey), so that they fill the
@@ -234,14 +267,17 @@ def street_context(sides: ShapeList, shapes: ShapeList) -> None:
 
 
 def shared_walls(sides: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList]:
-    """Split the walls into shared and exposed pieces; returns the exposed walls of the
+    """Split the walls into shared, coincident (lying on a higher ranked building's
+    wall, by :data:`RANK`) and exposed pieces; returns the exposed walls of the
     (rebuilt) buildings and the buildings."""
     if not len(sides):
         return sides, buildings
-    out = SharedWalls("Party", sides, by="BuildingId").set_value(SHARED_TOLERANCE).apply()
+    op = SharedWalls("Party", sides, by="BuildingId", rank=RANK)
+    out = op.set_value(SHARED_TOLERANCE).apply()
     buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Party"))
-    faces = buildings.unfold(T.FACE)
-    return faces.labeled(Location="Side").where(~(F.label("Wall") == "Shared")), buildings
+    faces = buildings.unfold(T.FACE).labeled(Location="Side")
+    wall = np.asarray(faces.label_values("Wall"), dtype=object)
+    return faces[np.flatnonzero((wall != "Shared") & (wall != "Coincident"))], buildings
 
 
 def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
