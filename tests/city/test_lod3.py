@@ -305,7 +305,7 @@ def test_lod3_tower_on_a_podium_edge():
         # y = 0 facing -y: t = -n_y x + n_x y = x, the tower's front at x 10..20
         _check_nested(city, mass, "way/2", ((0.0, -1.0, 0.0), 0.0, 10.0, 20.0))
         backs = _backs(city)
-        n, _d, lo, hi = _plane_boxes(backs)
+        n, _d, lo, _hi = _plane_boxes(backs)
         bid = np.asarray(backs.label_values("BuildingId"), dtype=object)
         front = np.abs(n[:, 1] + 1) < 1e-9
         tower = front & (bid == "way/2")
@@ -332,5 +332,5 @@ def test_demo_no_openings_drawn_twice():
     backs = _backs(city)
     assert len(backs) > 1000
     a, b = doubled_openings(backs)
-    assert len(a) == 0, sorted({(str(x), str(y)) for x, y in zip(
-        backs[a].label_values("BuildingId").tolist(), backs[b].label_values("BuildingId").tolist())})
+    ids = np.asarray(backs.label_values("BuildingId"), dtype=object).astype(str)
+    assert len(a) == 0, sorted(set(zip(ids[a].tolist(), ids[b].tolist(), strict=True)))

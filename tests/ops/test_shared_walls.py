@@ -89,7 +89,8 @@ def test_gap_larger_than_tolerance_and_same_building():
 
 
 def _nested(polys, tops, ids):
-    fp = faces_from_polygons(polys, labels=[{"Id": i, "Top": t} for i, t in zip(ids, tops)])
+    labels = [{"Id": i, "Top": t} for i, t in zip(ids, tops, strict=True)]
+    fp = faces_from_polygons(polys, labels=labels)
     shells = pgcad.FaceExtrusion("E", fp).set_value(pgcad.F.label("Top")).apply()
     shells = shells.of_type(T.SHELL)
     return shells, shells.unfold(T.FACE).labeled(Location="Side")
@@ -168,8 +169,10 @@ def test_coincident_rank_ties_and_the_order_of_the_walls():
     with pgcad.Model():
         polys = [shapely.box(0, 0, 10, 10), shapely.box(0, 0, 4, 4), shapely.box(0, 0, 4, 4)]
         for ids in (["a", "b", "c"], ["c", "b", "a"]):
-            fp = faces_from_polygons(polys, labels=[
-                {"Id": i, "Top": 6.0, "Area": p.area} for i, p in zip(ids, polys)])  # fmt: skip
+            labels = [
+                {"Id": i, "Top": 6.0, "Area": p.area} for i, p in zip(ids, polys, strict=True)
+            ]
+            fp = faces_from_polygons(polys, labels=labels)
             shells = pgcad.FaceExtrusion("E", fp).set_value(pgcad.F.label("Top")).apply()
             walls = shells.of_type(T.SHELL).unfold(T.FACE).labeled(Location="Side")
             for w in (walls, walls[::-1]):
@@ -185,11 +188,18 @@ def test_coincident_rank_ties_and_the_order_of_the_walls():
                     (first, (-1.0, 0.0, 0.0)): 24.0, (first, (0.0, -1.0, 0.0)): 24.0,
                 })  # fmt: skip
                 hidden = out.labeled(Wall="Coincident")
-                nb = dict(zip(zip(hidden.label_values("Id").tolist(),
-                                  [tuple(np.round(f.normal, 6).tolist()) for f in hidden]),
-                              hidden.label_values("Neighbor").tolist(), strict=True))  # fmt: skip
+                keys = [
+                    (i, tuple(np.round(f.normal, 6).tolist()))
+                    for i, f in zip(hidden.label_values("Id").tolist(), hidden, strict=True)
+                ]
+                nb = dict(zip(keys, hidden.label_values("Neighbor").tolist(), strict=True))
                 # the neighbour is the building that shows there
-                assert nb == {(second, (-1.0, 0.0, 0.0)): big, (second, (0.0, -1.0, 0.0)): big,
-                              (second, (1.0, 0.0, 0.0)): first, (second, (0.0, 1.0, 0.0)): first,
-                              (first, (-1.0, 0.0, 0.0)): big, (first, (0.0, -1.0, 0.0)): big}
+                assert nb == {
+                    (second, (-1.0, 0.0, 0.0)): big,
+                    (second, (0.0, -1.0, 0.0)): big,
+                    (second, (1.0, 0.0, 0.0)): first,
+                    (second, (0.0, 1.0, 0.0)): first,
+                    (first, (-1.0, 0.0, 0.0)): big,
+                    (first, (0.0, -1.0, 0.0)): big,
+                }
                 assert all(s.is_closed for s in out.of_type(T.SHELL))
