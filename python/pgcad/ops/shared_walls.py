@@ -9,7 +9,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from pgcad._arrays import offsets_from_lengths
+from pgcad._arrays import factorize_strings, none_mask, offsets_from_lengths
 from pgcad.errors import GeometryError
 from pgcad.geometry import face_corners
 from pgcad.model import Model
@@ -283,18 +283,21 @@ def _building_order(
     walls; missing ones lowest) compared in turn, higher first, then the id (as text)."""
     if not len(walls):
         return np.zeros(0, dtype=np.int64)
-    text = np.asarray([str(b) for b in np.asarray(bid, dtype=object).tolist()], dtype=object)
-    ids, code = np.unique(text.astype(str), return_inverse=True)
-    keys: list[NDArray[np.float64]] = [np.arange(len(ids), dtype=np.float64)]
+    code, ids = factorize_strings(np.asarray(bid, dtype=object).tolist())  # no string sort
+    code = np.where(code < 0, len(ids), code)  # walls of no building: one more
+    names = [str(i) for i in ids] + ["None"]
+    by_name = np.empty(len(names), dtype=np.float64)
+    by_name[sorted(range(len(names)), key=names.__getitem__)] = np.arange(len(names))
+    keys: list[NDArray[np.float64]] = [by_name]
     types = np.full(len(walls), int(ShapeType.FACE), dtype=np.int8)
     for key in reversed(rank):
         v = np.asarray(model.labels.values(types, walls, key), dtype=object)
-        num = np.array([float(x) if isinstance(x, int | float) else np.nan for x in v.tolist()])
-        best = np.full(len(ids), -np.inf)
-        np.fmax.at(best, code, np.nan_to_num(num, nan=-np.inf))
+        v[none_mask(v)] = np.nan
+        best = np.full(len(names), -np.inf)
+        np.fmax.at(best, code, np.nan_to_num(v.astype(np.float64), nan=-np.inf))
         keys.append(-best)
-    place = np.empty(len(ids), dtype=np.int64)
-    place[np.lexsort(keys)] = np.arange(len(ids))
+    place = np.empty(len(names), dtype=np.int64)
+    place[np.lexsort(keys)] = np.arange(len(names))
     return place[code]
 
 
