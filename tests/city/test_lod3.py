@@ -21,7 +21,7 @@ from pgcad.city import City, run
 from pgcad.city.generate import DEMO_CENTRE, square_bbox
 from pgcad.city.recipes import detail
 from pgcad.city.recipes.detail import DOOR_DEPTH, WINDOW_DEPTH, tag_colour
-from pgcad.geometry import shell_defect
+from pgcad.geometry import face_corners, shell_defect
 
 T = ShapeType
 
@@ -104,6 +104,12 @@ def test_windows_only_on_exposed_walls_doors_on_front(demo):
         assert len(doors) <= 1
         if len(doors):
             assert faces[doors].label_values("Street")[0] == "Front"
+            # on the ground: not on a part lifted onto another, nor above a neighbour
+            z = s.model.pos.view()[:, 2]
+            door_f = faces.indices[doors]
+            low = [z[face_corners(s.model, f)[0]].min() for f in (door_f, faces.indices)]
+            assert low[0] == pytest.approx(low[1], abs=1e-6)
+            assert not faces[doors].label_values("MinHeight")[0] > 0
         n_win += int(opening.sum()) - len(doors)
         n_door += len(doors)
     assert n_win >= 10 and n_door >= 1
@@ -193,8 +199,6 @@ def test_cli_lod3_flag(tmp_path):
 def _plane_boxes(faces: pgcad.ShapeList):
     """Normals, plane offsets ``n . p``, and lower / upper extents along the wall
     (``t = -n_y x + n_x y``) and up (z) of vertical faces."""
-    from pgcad.geometry import face_corners
-
     m = faces.model
     n = m.f_normal.view()[faces.indices]
     verts, ring_len, ring_face, _rn = face_corners(m, faces.indices)
@@ -334,3 +338,24 @@ def test_demo_no_openings_drawn_twice():
     a, b = doubled_openings(backs)
     ids = np.asarray(backs.label_values("BuildingId"), dtype=object).astype(str)
     assert len(a) == 0, sorted(set(zip(ids[a].tolist(), ids[b].tolist(), strict=True)))
+
+
+def test_lod3_no_door_on_a_lifted_part():
+    """A part standing on another (``min_height``) has no ground floor: its front gets
+    windows but no door (the door of the part below it is on the ground)."""
+    low, high = shapely.box(0, 0, 12, 10), shapely.box(0, 0, 12, 10)
+    road = shapely.box(-20, -14, 40, -6)
+    labels = [{"Kind": "BuildingPart", "Id": "way/1", "building:part": "yes", "height": "6"},
+              {"Kind": "BuildingPart", "Id": "way/2", "building:part": "yes", "height": "20",
+               "min_height": "6"},
+              {"Kind": "Road", "Id": "way/9", "highway": "residential"}]  # fmt: skip
+    with pgcad.Model():
+        fp = faces_from_polygons([low, high, road], labels=labels)
+        city = City(fp.model)
+        detail.recipe(fp, city)
+        backs = _backs(city)
+        sem = np.asarray(backs.label_values("SemanticType"), dtype=object)
+        bid = np.asarray(backs.label_values("BuildingId"), dtype=object)
+        assert ((sem == "Window") & (bid == "way/2")).sum() > 10
+        assert ((sem == "Door") & (bid == "way/1")).sum() == 1
+        assert ((sem == "Door") & (bid == "way/2")).sum() == 0

@@ -52,7 +52,7 @@ from pgcad import (
     StreetContext,
     TextureMapping,
 )
-from pgcad._arrays import factorize_strings
+from pgcad._arrays import csr_gather, factorize_strings
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
 from pgcad.city.recipes.default import (
@@ -297,8 +297,9 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
     ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
     the ground floor of ``Shop`` buildings; one door per building on its widest
-    street-front wall. The backs get ``SemanticType=Window/Door``, the reveals
-    ``WallSurface``. Returns the window backs, the door backs and the buildings."""
+    street-front wall that stands on the ground (:func:`grounded`). The backs get
+    ``SemanticType=Window/Door``, the reveals ``WallSurface``. Returns the window backs,
+    the door backs and the buildings."""
     empty = walls[:0]
     if not len(walls):
         return empty, empty, buildings
@@ -306,7 +307,7 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
     shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
-    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0))
+    door = _door_walls(walls, np.where(rect & (h >= 2.0) & grounded(walls, buildings), w, 0.0))
     layout = FacadeLayout(
         ground=ground, storey=storey, window_width=WINDOW_WIDTH,
         window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
@@ -321,6 +322,48 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     backs.add_label({"SemanticType": np.where(is_door, "Door", "Window").astype(object)})
     op.reveals.add_label({"SemanticType": "WallSurface"})
     return backs[np.flatnonzero(~is_door)], backs[np.flatnonzero(is_door)], buildings
+
+
+def grounded(walls: ShapeList, buildings: ShapeList) -> np.ndarray:
+    """``(n,) bool``: the walls that reach down to the ground: to the lowest point of
+    their building (``BuildingId``), of a building not lifted (``MinHeight`` 0). Not a
+    building part floating on another, nor a wall piece above a lower neighbour.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)], labels=[{"BuildingId": "a"}])
+    >>> box = pgcad.FaceExtrusion("E", fp).set_value(6.0).apply().of_type(T.SHELL)
+    >>> walls = box.unfold(T.FACE).labeled(Location="Side")
+    >>> up = pgcad.Split("S", walls[:1], axis="y").set_value([3.0, 3.0]).apply()
+    >>> halves = up.where(pgcad.F.label("SplitIndex").exists())
+    >>> grounded(walls[1:] + halves, box).tolist()  # 3 walls, the lower and upper half
+    [True, True, True, True, False]
+    """
+    m = walls.model
+    if not len(walls):
+        return np.zeros(0, dtype=bool)
+    shells = buildings[np.flatnonzero(buildings.types == int(T.SHELL))]
+    faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells.indices)
+    low = np.full(len(shells), np.inf)
+    np.minimum.at(low, owner, _lowest(m, faces))
+    base: dict[str, float] = {}
+    ids = np.asarray(shells.label_values("BuildingId"), dtype=object).astype(str)
+    for b, z in zip(ids.tolist(), low.tolist(), strict=True):
+        base[b] = min(z, base.get(b, np.inf))
+    bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
+    floor = np.array([base.get(b, -np.inf) for b in bid.tolist()])
+    lifted = np.nan_to_num(np.asarray(walls.label_values("MinHeight"), dtype=float)) > 0
+    return ~lifted & (_lowest(m, walls.indices) <= floor + 0.01)
+
+
+def _lowest(model: Any, faces: np.ndarray) -> np.ndarray:
+    """``(n,)`` the lowest z of each face's corners."""
+    verts, ring_len, ring_face, _rn = face_corners(model, np.asarray(faces, dtype=np.int64))
+    out = np.full(len(faces), np.inf)
+    np.minimum.at(out, np.repeat(ring_face, ring_len), model.pos.view()[verts, 2])
+    return out
 
 
 def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
