@@ -16,7 +16,8 @@ On top of the default recipe's footprints, parameters, walls and roofs
    (else height / 3 m) over a ground floor 1.25 times as tall (``roof:levels`` go into
    the roof), window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window
    row on the ground floor of ``shop=*`` / ``amenity=*`` buildings, one door on the
-   widest street-front wall, windows and the door recessed (the building stays one
+   widest street-front wall reaching the ground (none on lifted parts), windows and the
+   door recessed (the building stays one
    closed shell: its volume is the mass volume minus the recesses); each wall stays
    one face with its windows as holes (``Facade(holes=True)``);
 4. a window-frame :class:`~pgcad.Insert` on each window, glass, wooden doors and
