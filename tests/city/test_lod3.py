@@ -20,7 +20,13 @@ from pgcad.build import faces_from_polygons
 from pgcad.city import City, run
 from pgcad.city.generate import DEMO_CENTRE, square_bbox
 from pgcad.city.recipes import detail
-from pgcad.city.recipes.detail import DOOR_DEPTH, WINDOW_DEPTH, tag_colour
+from pgcad.city.recipes.detail import (
+    COINCIDENT_DEPTH,
+    COINCIDENT_FRAME,
+    DOOR_DEPTH,
+    WINDOW_DEPTH,
+    tag_colour,
+)
 from pgcad.geometry import face_corners, shell_defect
 
 T = ShapeType
@@ -60,12 +66,18 @@ def test_every_building_is_closed(demo):
 
 
 def _recessed(shell: pgcad.Shape) -> float:
-    """Volume of the recesses of a shell: each window / door back face times its depth."""
+    """Volume of the recesses of a shell: each window / door back face times its depth,
+    and each pushed-back coincident piece times ``COINCIDENT_DEPTH``."""
     faces = shell.faces
     sem = np.asarray(faces.label_values("SemanticType"), dtype=object)
     hit = (sem == "Window") | (sem == "Door")
     depth = np.where(sem[hit] == "Door", DOOR_DEPTH, WINDOW_DEPTH)
-    return float((faces[np.flatnonzero(hit)].areas * depth).sum())
+    # and the coincident pieces pushed back (behind the wall that shows there)
+    loc = np.asarray(faces.label_values("Location"), dtype=object)
+    wall = np.asarray(faces.label_values("Wall"), dtype=object)
+    back = np.flatnonzero((loc == "Back") & (wall == "Coincident"))
+    pushed = float(faces[back].areas.sum()) * COINCIDENT_DEPTH
+    return float((faces[np.flatnonzero(hit)].areas * depth).sum()) + pushed
 
 
 def test_volume_is_mass_minus_recesses(demo, tmp_path):
@@ -294,7 +306,19 @@ def test_lod3_building_inside_another_windows_once():
         wall = np.asarray(faces.label_values("Wall"), dtype=object)
         hidden = faces[np.flatnonzero(wall == "Coincident")]
         assert set(hidden.label_values("BuildingId").tolist()) == {"way/1"}
-        assert sorted(hidden.areas.tolist()) == pytest.approx([50.0, 60.0])
+        # the outer's pieces behind the inner's walls (5 x 10 and 6 x 10 m) are pushed
+        # back behind the inner's window recesses, inside a frame (sides: depth + frame)
+        loc = np.asarray(hidden.label_values("Location"), dtype=object)
+        back = hidden[np.flatnonzero(loc == "Back")]
+        side, frame = COINCIDENT_DEPTH + COINCIDENT_FRAME, COINCIDENT_FRAME
+        assert sorted(back.areas.tolist()) == pytest.approx(
+            [(w - 2 * side) * (10 - 2 * frame) for w in (5.0, 6.0)]
+        )
+        d = np.abs(np.einsum("ij,ij->i", back.normals, back.centroids))
+        assert d.tolist() == pytest.approx([COINCIDENT_DEPTH] * 2)
+        assert COINCIDENT_DEPTH > DOOR_DEPTH + detail.SHARED_TOLERANCE
+        border = hidden[np.flatnonzero(loc == "Border")]
+        assert border.areas.sum() == pytest.approx(110.0 - back.areas.sum())
 
 
 def test_lod3_tower_on_a_podium_edge():
