@@ -317,7 +317,7 @@ def test_lod3_building_inside_another_windows_once():
         d = np.abs(np.einsum("ij,ij->i", back.normals, back.centroids))
         assert d.tolist() == pytest.approx([COINCIDENT_DEPTH] * 2)
         assert COINCIDENT_DEPTH > DOOR_DEPTH + detail.SHARED_TOLERANCE
-        border = hidden[np.flatnonzero(loc == "Border")]
+        border = hidden[np.flatnonzero(loc == "Frame")]
         assert border.areas.sum() == pytest.approx(110.0 - back.areas.sum())
 
 

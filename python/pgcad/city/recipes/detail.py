@@ -46,10 +46,7 @@ from pgcad import (
     Facade,
     FacadeLayout,
     Insert,
-    Inset,
     MaterialApplication,
-    Opening,
-    PerShape,
     Projection,
     ShapeList,
     ShapeType,
@@ -57,9 +54,10 @@ from pgcad import (
     StreetContext,
     TextureMapping,
 )
-from pgcad._arrays import csr_gather, factorize_strings, none_mask, offsets_from_lengths
+from pgcad._arrays import csr_gather, factorize_strings
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
+from pgcad.city.recipes.coincident import push_back, recess_fits
 from pgcad.city.recipes.default import (
     ROOF_MATERIALS,
     extrude_walls,
@@ -293,84 +291,27 @@ def shared_walls(sides: ShapeList, buildings: ShapeList) -> tuple[ShapeList, Sha
 
 
 def recess_coincident(hidden: ShapeList, buildings: ShapeList, footprints: ShapeList) -> ShapeList:
-    """Push every rectangular ``Wall="Coincident"`` piece ``hidden`` (on the plane of a higher
-    ranked building's wall, which shows there) ``COINCIDENT_DEPTH`` back into its
-    building, so that it hides neither the other wall nor its window and door recesses:
-    :class:`~pgcad.Inset` by ``COINCIDENT_FRAME`` along its top and bottom and by the
-    depth and the frame along its sides (so that the recesses of two pieces meeting at
-    a corner stay apart), then :class:`~pgcad.Opening`; only where the recess lies
-    within the building's footprint and meets no other recess. The recess faces are
-    walls (``SemanticType=WallSurface``, ``Location`` ``Reveal`` / ``Back``); the
-    buildings stay closed, less the recesses' volume. Returns the buildings."""
+    """Push the rectangular ``Wall="Coincident"`` pieces ``hidden`` (on the plane of a
+    higher ranked building's wall, which shows there) ``COINCIDENT_DEPTH`` back into
+    their building (:func:`~pgcad.city.recipes.coincident.push_back`), so that they hide
+    neither that wall nor its window and door recesses: inside a frame
+    ``COINCIDENT_FRAME`` wide at the top and bottom and the depth plus the frame at the
+    ends (the recesses of two pieces meeting at a corner stay apart), where the recess
+    lies within the building's footprint and meets no other recess. The recess faces
+    are walls (``SemanticType=WallSurface``); the buildings stay closed, less the
+    recesses' volume. Returns the buildings."""
     if not len(hidden):
         return buildings
     w, h, rect = _rectangular(hidden)
     side = COINCIDENT_DEPTH + COINCIDENT_FRAME
-    ok = rect & (w > 2 * side + 0.1) & (h > 2 * COINCIDENT_FRAME + 0.1)
-    ok[ok] = _recess_fits(hidden[np.flatnonzero(ok)], footprints, side)
-    hidden = hidden[np.flatnonzero(ok)]
-    if not len(hidden):
+    one_ring = np.bincount(face_corners(hidden.model, hidden.indices)[2], minlength=len(hidden))
+    ok = rect & (one_ring == 1) & (w > 2 * side + 0.1) & (h > 2 * COINCIDENT_FRAME + 0.1)
+    sel = np.flatnonzero(ok)
+    sel = sel[recess_fits(hidden[sel], footprints, COINCIDENT_DEPTH, side)]
+    if not len(sel):
         return buildings
-    m = hidden.model
-    verts, ring_len, _ring_face, ring_no = face_corners(m, hidden.indices)
-    outer = ring_no[np.repeat(np.arange(len(ring_len)), ring_len)] == 0
-    P = m.pos.view()[verts]
-    d = P[ring_next(ring_len)] - P
-    vertical = np.abs(d[:, 2]) > np.linalg.norm(d[:, :2], axis=1)
-    dist = np.where(vertical, side, COINCIDENT_FRAME)[outer]
-    bounds = offsets_from_lengths(ring_len[ring_no == 0])
-    per = [dist[a:b].tolist() for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(),
-                                                 strict=True)]  # fmt: skip
-    framed = Inset("CoincidentFrame", hidden).set_value(PerShape(per)).apply()
-    buildings = newest(buildings, framed.of_type(T.SHELL).labeled(Operation="CoincidentFrame"))
-    inner = framed.labeled(Location="Inner")
-    out = Opening("CoincidentRecess", inner).set_value(COINCIDENT_DEPTH).apply()
-    recess = out.of_type(T.FACE).labeled(Operation="CoincidentRecess")
-    recess.add_label({"SemanticType": "WallSurface"})
-    return newest(buildings, out.of_type(T.SHELL).labeled(Operation="CoincidentRecess"))
-
-
-def _recess_fits(faces: ShapeList, footprints: ShapeList, side: float) -> np.ndarray:
-    """``(n,) bool``: the plan of each vertical face's recess (its extent along the wall
-    less ``side`` at each end, ``COINCIDENT_DEPTH`` deep) lies within its building's
-    footprint and meets no other face's recess."""
-    import shapely
-
-    m = faces.model
-    n = m.f_normal.view()[faces.indices]
-    x = np.stack([-n[:, 1], n[:, 0]], 1)
-    x /= np.linalg.norm(x, axis=1)[:, None]
-    verts, ring_len, ring_face, _rn = face_corners(m, faces.indices)
-    own = np.repeat(ring_face, ring_len)
-    t = np.einsum("ij,ij->i", m.pos.view()[verts, :2], x[own])
-    t0 = np.full(len(faces), np.inf)
-    t1 = np.full(len(faces), -np.inf)
-    np.minimum.at(t0, own, t)
-    np.maximum.at(t1, own, t)
-    c = m.f_centroid.view()[faces.indices, :2]
-    base = c - np.einsum("ij,ij->i", c, x)[:, None] * x  # the plane's point at t = 0
-    a = base + (t0 + side)[:, None] * x
-    b = base + (t1 - side)[:, None] * x
-    d = COINCIDENT_DEPTH * n[:, :2]
-    boxes = shapely.polygons(np.stack([a, b, b - d, a - d], axis=1))
-    fid = np.asarray(footprints.label_values("BuildingId"), dtype=object).astype(str)
-    polys = dict(zip(fid.tolist(), footprints.to_shapely(world=False).tolist(), strict=True))
-    bid = np.asarray(faces.label_values("BuildingId"), dtype=object).astype(str)
-    fp = np.array([polys.get(k) for k in bid.tolist()], dtype=object)
-    has = ~none_mask(fp)
-    out = np.zeros(len(faces), dtype=bool)
-    if has.any():
-        out[has] = shapely.contains(shapely.buffer(fp[has], 1e-6), boxes[has])
-    # two recesses of a building that meet (in plan, and in height) are both left out
-    z = m.pos.view()[verts, 2]
-    z0 = np.full(len(faces), np.inf)
-    z1 = np.full(len(faces), -np.inf)
-    np.minimum.at(z0, own, z)
-    np.maximum.at(z1, own, z)
-    i, j = shapely.STRtree(boxes).query(boxes, predicate="intersects")
-    meet = (i != j) & (bid[i] == bid[j]) & (np.minimum(z1[i], z1[j]) > np.maximum(z0[i], z0[j]))
-    out[i[meet]] = False
-    return out
+    out = push_back(hidden[sel], COINCIDENT_DEPTH, COINCIDENT_FRAME, side, "CoincidentBack")
+    return newest(buildings, out)
 
 
 def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
