@@ -203,3 +203,22 @@ def test_coincident_rank_ties_and_the_order_of_the_walls():
                     (first, (0.0, -1.0, 0.0)): big,
                 }
                 assert all(s.is_closed for s in out.of_type(T.SHELL))
+
+
+def test_rank_by_building_id_mapping():
+    """``rank`` as a mapping from building id: the same pieces as the labels give; a
+    building missing from it ranks lowest."""
+    with pgcad.Model():
+        polys = [shapely.box(0, 0, 30, 20), shapely.box(10, 0, 20, 8)]
+        _s, walls = _nested(polys, [5.0, 30.0], ["podium", "tower"])
+        by_label = SharedWalls("L", walls, by="Id", rank="Top").set_value(0.05).apply()
+        by_map = SharedWalls("M", walls, by="Id", rank={"podium": 5.0, "tower": (30.0, 1.0)})
+        by_map = by_map.set_value(0.05).apply()
+        assert _by_wall(by_map, walls, "Coincident") == pytest.approx(
+            _by_wall(by_label, walls, "Coincident")
+        )
+        # the tower missing: it ranks lowest, so its wall is cut behind the podium's
+        low = SharedWalls("N", walls, by="Id", rank={"podium": 5.0}).set_value(0.05).apply()
+        assert _by_wall(low, walls, "Coincident") == pytest.approx(
+            {("tower", (0.0, -1.0, 0.0)): 50.0}
+        )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -50,11 +50,13 @@ class SharedWalls(Operation):
 
     Of two or more buildings whose walls coincide, exactly one shows its wall on each
     piece: the highest ranked; its wall is left whole there (exposed), the others' are
-    cut. ``rank`` names labels (numbers, e.g. the height of the walls' tops, then the
-    footprint area; their largest value over a building's walls), compared in turn,
-    higher first, then the building ids as text (the smallest first): a pure function
-    of the buildings, not of the walls' order or of how they were cut. The ``Neighbor``
-    of a coincident piece is the highest ranked building coinciding there.
+    cut. ``rank`` is a mapping from building id to a number or a tuple of numbers
+    (e.g. the height of the walls' tops, then the footprint area; buildings missing
+    rank lowest), or label keys of numbers on the walls (their largest value over a
+    building's walls); compared in turn, higher first, then the building ids as text
+    (the smallest first): a pure function of the buildings, not of the walls' order or
+    of how they were cut. The ``Neighbor`` of a coincident piece is the highest ranked
+    building coinciding there.
 
     Examples
     --------
@@ -89,11 +91,17 @@ class SharedWalls(Operation):
     default_value = 0.05
 
     def __init__(
-        self, tag: str, shapes: Any, by: str | None = None, rank: str | Sequence[str] = ()
+        self,
+        tag: str,
+        shapes: Any,
+        by: str | None = None,
+        rank: str | Sequence[str] | Mapping[Any, Any] = (),
     ) -> None:
         super().__init__(tag, shapes)
         self.by = by
-        self.rank = (rank,) if isinstance(rank, str) else tuple(rank)
+        self.rank: tuple[str, ...] | Mapping[Any, Any] = (
+            (rank,) if isinstance(rank, str) else rank if isinstance(rank, Mapping) else tuple(rank)
+        )
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
         m = selected.model
@@ -276,11 +284,15 @@ def building_ids(model: Model, faces: NDArray[np.int64], by: str | None) -> NDAr
 
 
 def _building_order(
-    model: Model, walls: NDArray[np.int64], bid: NDArray[Any], rank: tuple[str, ...]
+    model: Model,
+    walls: NDArray[np.int64],
+    bid: NDArray[Any],
+    rank: tuple[str, ...] | Mapping[Any, Any],
 ) -> NDArray[np.int64]:
     """``(n,)`` the place of each wall's building among the walls' buildings, the
-    highest ranked first: the labels ``rank`` (their largest value over the building's
-    walls; missing ones lowest) compared in turn, higher first, then the id (as text)."""
+    highest ranked first: ``rank`` (a mapping from building id to a number or tuple, or
+    label keys: their largest value over the building's walls; missing ones lowest)
+    compared in turn, higher first, then the id (as text)."""
     if not len(walls):
         return np.zeros(0, dtype=np.int64)
     code, ids = factorize_strings(np.asarray(bid, dtype=object).tolist())  # no string sort
@@ -289,13 +301,22 @@ def _building_order(
     by_name = np.empty(len(names), dtype=np.float64)
     by_name[sorted(range(len(names)), key=names.__getitem__)] = np.arange(len(names))
     keys: list[NDArray[np.float64]] = [by_name]
-    types = np.full(len(walls), int(ShapeType.FACE), dtype=np.int8)
-    for key in reversed(rank):
-        v = np.asarray(model.labels.values(types, walls, key), dtype=object)
-        v[none_mask(v)] = np.nan
-        best = np.full(len(names), -np.inf)
-        np.fmax.at(best, code, np.nan_to_num(v.astype(np.float64), nan=-np.inf))
-        keys.append(-best)
+    if isinstance(rank, Mapping):
+        rows = [rank.get(i) for i in ids] + [None]
+        rows = [() if r is None else (r,) if np.ndim(r) == 0 else tuple(r) for r in rows]
+        width = max((len(r) for r in rows), default=0)
+        table = np.full((len(names), width), -np.inf)
+        for i, r in enumerate(rows):
+            table[i, : len(r)] = np.nan_to_num(np.asarray(r, dtype=np.float64), nan=-np.inf)
+        keys += [-table[:, j] for j in reversed(range(width))]
+    else:
+        types = np.full(len(walls), int(ShapeType.FACE), dtype=np.int8)
+        for key in reversed(rank):
+            v = np.asarray(model.labels.values(types, walls, key), dtype=object)
+            v[none_mask(v)] = np.nan
+            best = np.full(len(names), -np.inf)
+            np.fmax.at(best, code, np.nan_to_num(v.astype(np.float64), nan=-np.inf))
+            keys.append(-best)
     place = np.empty(len(names), dtype=np.int64)
     place[np.lexsort(keys)] = np.arange(len(names))
     return place[code]

@@ -6,8 +6,8 @@ On top of the default recipe's footprints, parameters, walls and roofs
 1. street context (``Street=Front/Side/Back`` on its walls) and shared walls
    (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank; of the walls of
    buildings drawn inside one another that lie on one plane facing the same way, only
-   the highest ranked building's shows and gets openings (:data:`RANK`: the taller
-   walls' top, then the larger footprint, then the smaller id); the others'
+   the highest ranked building's shows and gets openings (:func:`building_rank`: the
+   taller walls' top, then the larger footprint, then the smaller id); the others'
    ``Wall="Coincident"`` pieces stay blank, pushed back behind its recesses
    (:func:`recess_coincident`));
 2. materials from ``building:material`` / ``roof:material`` tinted by
@@ -124,7 +124,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("footprints")
     p = label_parameters(footprints, city)
     label_floors(footprints, p)
-    label_rank(footprints)
+    rank = building_rank(footprints)
     reserve_room(footprints)
     city.step("parameters")
     walls = extrude_walls(footprints)
@@ -137,7 +137,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     sides = buildings.unfold(T.FACE).labeled(Location="Side")
     street_context(sides, shapes)
     city.step("streets")
-    exposed, hidden, buildings = shared_walls(sides, buildings)
+    exposed, hidden, buildings = shared_walls(sides, buildings, rank)
     buildings = recess_coincident(hidden, buildings, footprints)
     city.step("shared walls")
     kinds = apply_materials(buildings, roofs)
@@ -218,32 +218,28 @@ def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     )
 
 
-#: The labels ranking buildings whose walls coincide (:class:`~pgcad.SharedWalls`).
-RANK = ("WallTop", "FootprintArea")
-
-
-def label_rank(footprints: ShapeList) -> None:
-    """Label each footprint with what ranks its walls against another building's walls
-    lying on the same plane (a building drawn inside another): ``WallTop`` (the height
-    of the walls' top, ``MinHeight + WallHeight``, to the mm) and ``FootprintArea`` (m^2,
-    to 0.01 m^2), functions of the building alone (the same in every tile of a tiled
-    run).
+def building_rank(footprints: ShapeList) -> dict[str, tuple[float, float]]:
+    """What ranks each building's walls against another building's walls lying on the
+    same plane (a building drawn inside another; :class:`~pgcad.SharedWalls`' ``rank``):
+    by ``BuildingId``, the height of its walls' top (``MinHeight + WallHeight``, to the
+    mm) then its footprint area (m^2, to 0.01 m^2), functions of the building alone (the
+    same in every tile of a tiled run).
 
     Examples
     --------
     >>> import pgcad, shapely
     >>> from pgcad.build import faces_from_polygons
-    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)],
-    ...                          labels=[{"MinHeight": 2.0, "WallHeight": 7.5}])
-    >>> label_rank(fp)
-    >>> fp.label_values("WallTop").tolist(), fp.label_values("FootprintArea").tolist()
-    ([9.5], [12.0])
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)], labels=[{"BuildingId": "a",
+    ...                          "MinHeight": 2.0, "WallHeight": 7.5}])
+    >>> building_rank(fp)
+    {'a': (9.5, 12.0)}
     """
+    ids = np.asarray(footprints.label_values("BuildingId"), dtype=object).astype(str)
     base = np.nan_to_num(np.asarray(footprints.label_values("MinHeight"), dtype=float))
     wall_h = np.nan_to_num(np.asarray(footprints.label_values("WallHeight"), dtype=float))
-    footprints.add_label(
-        {"WallTop": np.round(base + wall_h, 3), "FootprintArea": np.round(footprints.areas, 2)}
-    )
+    top = np.round(base + wall_h, 3).tolist()
+    area = np.round(footprints.areas, 2).tolist()
+    return {b: (t, a) for b, t, a in zip(ids.tolist(), top, area, strict=True)}
 
 
 def reserve_room(footprints: ShapeList) -> None:
@@ -274,13 +270,15 @@ def street_context(sides: ShapeList, shapes: ShapeList) -> None:
         StreetContext("Street", sides).set_value(roads).apply()
 
 
-def shared_walls(sides: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
+def shared_walls(
+    sides: ShapeList, buildings: ShapeList, rank: dict[str, tuple[float, float]] | None = None
+) -> tuple[ShapeList, ShapeList, ShapeList]:
     """Split the walls into shared, coincident (lying on a higher ranked building's
-    wall, by :data:`RANK`) and exposed pieces; returns the exposed and the coincident
-    walls of the (rebuilt) buildings, and the buildings."""
+    wall, by ``rank``: :func:`building_rank`) and exposed pieces; returns the exposed
+    and the coincident walls of the (rebuilt) buildings, and the buildings."""
     if not len(sides):
         return sides, sides, buildings
-    op = SharedWalls("Party", sides, by="BuildingId", rank=RANK)
+    op = SharedWalls("Party", sides, by="BuildingId", rank=rank or {})
     out = op.set_value(SHARED_TOLERANCE).apply()
     buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Party"))
     faces = buildings.unfold(T.FACE).labeled(Location="Side")
