@@ -81,26 +81,26 @@ def push_back(faces: ShapeList, depth: float, frame: float, side: float, tag: st
     z = np.array([0.0, 0.0, 1.0])
     hole = c[:, None] + uv[..., :1] * x[:, None] + uv[..., 1:] * z  # (k, 4, 3)
     inner = hole - depth * n[:, None]
-    # frame: the face's own ring, then the opening reversed (a hole)
-    starts = offsets_from_lengths(ring_len)
-    ring_pos = [np.concatenate([P[a:b], hole[i, ::-1]]) for i, (a, b) in
-                enumerate(zip(starts[:-1].tolist(), starts[1:].tolist(), strict=True))]  # fmt: skip
-    lens = np.stack([ring_len, np.full(k, 4)], 1).ravel()
-    frames = faces_from_rings(np.concatenate(ring_pos), lens, np.full(k, 2), model=m)
+    # per face, in one build: the frame (the face's own ring, then the opening
+    # reversed: a hole), four reveals, the back
     nxt = np.array([1, 2, 3, 0])
     quads = np.stack([hole, hole[:, nxt], inner[:, nxt], inner], axis=2)  # (k, 4, 4, 3)
-    reveals = faces_from_rings(quads.reshape(-1, 3), np.full(4 * k, 4), np.ones(4 * k), model=m)
-    backs = faces_from_rings(inner.reshape(-1, 3), np.full(k, 4), np.ones(k), model=m)
-    lab = {"Operation": tag, "SemanticType": "WallSurface"}
-    label_pieces(m, frames, faces.indices, {**lab, "Location": "Frame"})
-    label_pieces(m, reveals, np.repeat(faces.indices, 4), {**lab, "Location": "Reveal"})
-    label_pieces(m, backs, faces.indices, {**lab, "Location": "Back"})
-    # per face: its frame, its four reveals, its back
-    pieces = np.concatenate(
-        [frames.indices[:, None], reveals.indices.reshape(k, 4), backs.indices[:, None]], axis=1
-    )
+    starts = offsets_from_lengths(ring_len)
+    pos = np.concatenate(
+        [np.concatenate([P[a:b], hole[i, ::-1], quads[i].reshape(-1, 3), inner[i]])
+         for i, (a, b) in enumerate(zip(starts[:-1].tolist(), starts[1:].tolist(),
+                                        strict=True))]
+    )  # fmt: skip
+    lens = np.concatenate([ring_len[:, None], np.full((k, 6), 4)], axis=1).ravel()
+    per_face = np.tile([2, 1, 1, 1, 1, 1], k)
+    pieces = faces_from_rings(pos, lens, per_face, model=m)
+    kinds = np.array(["Frame", "Reveal", "Reveal", "Reveal", "Reveal", "Back"], dtype=object)
+    label_pieces(
+        m, pieces, np.repeat(faces.indices, 6),
+        {"Operation": tag, "SemanticType": "WallSurface", "Location": np.tile(kinds, k)},
+    )  # fmt: skip
     return rebuild_shells(
-        m, faces.indices, np.arange(0, 6 * k + 1, 6), pieces.ravel(), {"Operation": tag}
+        m, faces.indices, np.arange(0, 6 * k + 1, 6), pieces.indices, {"Operation": tag}
     )
 
 

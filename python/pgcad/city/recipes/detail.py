@@ -54,7 +54,7 @@ from pgcad import (
     StreetContext,
     TextureMapping,
 )
-from pgcad._arrays import csr_gather, factorize_strings
+from pgcad._arrays import factorize_strings
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
 from pgcad.city.recipes.coincident import push_back, recess_fits
@@ -142,7 +142,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("shared walls")
     kinds = apply_materials(buildings, roofs)
     city.step("materials")
-    windows, doors, buildings = facade(exposed, buildings)
+    windows, doors, buildings = facade(exposed, buildings, footprints)
     city.step("facade")
     frames = frame_windows(windows)
     city.step("frames")
@@ -324,12 +324,15 @@ def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return w, h, np.abs(faces.areas - w * h) <= 1e-3 * np.maximum(w * h, 1e-9)
 
 
-def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
+def facade(
+    walls: ShapeList, buildings: ShapeList, footprints: ShapeList | None = None
+) -> tuple[ShapeList, ShapeList, ShapeList]:
     """Floors, window tiles, shop windows, the door and the recesses of every exposed
     wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
     ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
     the ground floor of ``Shop`` buildings; one door per building on its widest
-    street-front wall that stands on the ground (:func:`grounded`). The backs get
+    street-front wall that stands on the ground (:func:`grounded`, given the
+    ``footprints``; else any street-front wall). The backs get
     ``SemanticType=Window/Door``, the reveals ``WallSurface``. Returns the window backs,
     the door backs and the buildings."""
     empty = walls[:0]
@@ -339,7 +342,7 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
     shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
-    door = _door_walls(walls, np.where(rect & (h >= 2.0) & grounded(walls, buildings), w, 0.0))
+    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0), footprints)
     layout = FacadeLayout(
         ground=ground, storey=storey, window_width=WINDOW_WIDTH,
         window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
@@ -356,10 +359,11 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     return backs[np.flatnonzero(~is_door)], backs[np.flatnonzero(is_door)], buildings
 
 
-def grounded(walls: ShapeList, buildings: ShapeList) -> np.ndarray:
-    """``(n,) bool``: the walls that reach down to the ground: to the lowest point of
-    their building (``BuildingId``), of a building not lifted (``MinHeight`` 0). Not a
-    building part floating on another, nor a wall piece above a lower neighbour.
+def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
+    """``(n,) bool``: the walls that reach down to the ground: to their building's
+    footprint (``BuildingId``; walls of other buildings never), of a building not
+    lifted (``MinHeight`` 0). Not a building part floating on another, nor a wall piece
+    above a lower neighbour.
 
     Examples
     --------
@@ -370,19 +374,15 @@ def grounded(walls: ShapeList, buildings: ShapeList) -> np.ndarray:
     >>> walls = box.unfold(T.FACE).labeled(Location="Side")
     >>> up = pgcad.Split("S", walls[:1], axis="y").set_value([3.0, 3.0]).apply()
     >>> halves = up.where(pgcad.F.label("SplitIndex").exists())
-    >>> grounded(walls[1:] + halves, box).tolist()  # 3 walls, the lower and upper half
+    >>> grounded(walls[1:] + halves, fp).tolist()  # 3 walls, the lower and upper half
     [True, True, True, True, False]
     """
     m = walls.model
     if not len(walls):
         return np.zeros(0, dtype=bool)
-    shells = buildings[np.flatnonzero(buildings.types == int(T.SHELL))]
-    faces, owner = csr_gather(m.s_foff.view(), m.s_f.view(), shells.indices)
-    low = np.full(len(shells), np.inf)
-    np.minimum.at(low, owner, _lowest(m, faces))
+    ids = np.asarray(footprints.label_values("BuildingId"), dtype=object).astype(str)
     base: dict[str, float] = {}
-    ids = np.asarray(shells.label_values("BuildingId"), dtype=object).astype(str)
-    for b, z in zip(ids.tolist(), low.tolist(), strict=True):
+    for b, z in zip(ids.tolist(), _lowest(m, footprints.indices).tolist(), strict=True):
         base[b] = min(z, base.get(b, np.inf))
     bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
     floor = np.array([base.get(b, -np.inf) for b in bid.tolist()])
@@ -398,12 +398,17 @@ def _lowest(model: Any, faces: np.ndarray) -> np.ndarray:
     return out
 
 
-def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
+def _door_walls(
+    walls: ShapeList, width: np.ndarray, footprints: ShapeList | None = None
+) -> np.ndarray:
     """``(n,) bool``: the one wall per building that gets the door: the widest
-    rectangular street-front wall wide enough for it."""
+    rectangular street-front wall wide enough for it (and reaching the ground, given
+    the ``footprints``)."""
     bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
     front = np.asarray(walls.label_values("Street"), dtype=object) == "Front"
     cand = np.flatnonzero(front & (width >= DOOR_WIDTH + 2 * 0.3))
+    if footprints is not None and len(cand):
+        cand = cand[grounded(walls[cand], footprints)]
     out = np.zeros(len(walls), dtype=bool)
     if len(cand):
         order = cand[np.lexsort((-width[cand], bid[cand]))]
