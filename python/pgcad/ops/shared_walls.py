@@ -120,7 +120,7 @@ class SharedWalls(Operation):
         # candidate pairs: plan footprints of the walls within the tolerance
         # (their bounding boxes grown by the tolerance overlap: a superset of the pairs
         # within the tolerance; the plane and overlap tests below keep the true ones)
-        lo, hi = _plan_extents(m, walls)
+        lo, hi, zs = _plan_extents(m, walls)
         tree = shapely.STRtree(shapely.box(*lo.T, *hi.T))
         grown = tol + 1e-9
         ia, ib = tree.query(shapely.box(*(lo - grown).T, *(hi + grown).T))
@@ -131,7 +131,13 @@ class SharedWalls(Operation):
         dot = np.einsum("ij,ij->i", n[ia], n[ib])
         # coincident: the partner's building outranks the wall's (it shows there)
         strength = _building_order(m, walls, bid, self.rank)
-        ok &= (dot < -0.999) | ((dot > 0.999) & (strength[ib] < strength[ia]))
+        coincide = (dot > 0.999) & (strength[ib] < strength[ia])
+        # coplanar walls only touching (the fronts of a terrace, a part stacked on
+        # another) share no area: not looked at
+        along = (np.minimum(hi[ia], hi[ib]) - np.maximum(lo[ia], lo[ib]) > 1e-9).any(axis=1)
+        up = np.minimum(zs[ia, 1], zs[ib, 1]) - np.maximum(zs[ia, 0], zs[ib, 0]) > 1e-9
+        coincide &= along & up
+        ok &= (dot < -0.999) | coincide
         ia, ib, same = ia[ok], ib[ok], dot[ok] > 0
         lab = self.label()
         # every wall's partners: the walls facing it first (in the query's order), then
@@ -424,9 +430,10 @@ def _rectangles(polys: NDArray[np.object_]) -> tuple[NDArray[np.float64], NDArra
 
 def _plan_extents(
     model: Model, walls: NDArray[np.int64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """``(n, 2)`` lower and upper corners of the plan-view bounding box of each vertical
-    face (the box of its plan line: the extent of its corners along the wall)."""
+    face (the box of its plan line: the extent of its corners along the wall), and
+    ``(n, 2)`` its lowest and highest z."""
     verts, ring_len, ring_face, _rn = face_corners(model, walls)
     owner = np.repeat(ring_face, ring_len)
     P = model.pos.view()[verts]
@@ -435,11 +442,12 @@ def _plan_extents(
     x /= np.maximum(np.linalg.norm(x, axis=1), 1e-300)[:, None]
     t = np.einsum("ij,ij->i", P[:, :2], x[owner])
     if not len(walls):
-        return np.zeros((0, 2)), np.zeros((0, 2))
+        return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2))
     starts = np.searchsorted(owner, np.arange(len(walls)))  # corners run face by face
     lo, hi = np.minimum.reduceat(t, starts), np.maximum.reduceat(t, starts)
+    z = np.stack([np.minimum.reduceat(P[:, 2], starts), np.maximum.reduceat(P[:, 2], starts)], 1)
     base = model.f_centroid.view()[walls][:, :2]
     tc = np.einsum("ij,ij->i", base, x)
     a = base + (lo - tc)[:, None] * x
     b = base + (hi - tc)[:, None] * x
-    return np.minimum(a, b), np.maximum(a, b)
+    return np.minimum(a, b), np.maximum(a, b), z
