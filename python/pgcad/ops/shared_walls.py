@@ -308,8 +308,8 @@ def _building_order(
     by_name[sorted(range(len(names)), key=names.__getitem__)] = np.arange(len(names))
     keys: list[NDArray[np.float64]] = [by_name]
     if isinstance(rank, Mapping):
-        rows = [rank.get(i) for i in ids] + [None]
-        rows = [() if r is None else (r,) if np.ndim(r) == 0 else tuple(r) for r in rows]
+        given = [rank.get(i) for i in ids] + [None]
+        rows = [() if r is None else (r,) if np.ndim(r) == 0 else tuple(r) for r in given]
         width = max((len(r) for r in rows), default=0)
         table = np.full((len(names), width), -np.inf)
         for i, r in enumerate(rows):
