@@ -4,7 +4,12 @@ On top of the default recipe's footprints, parameters, walls and roofs
 (:mod:`pgcad.city.recipes.default`), every building gets
 
 1. street context (``Street=Front/Side/Back`` on its walls) and shared walls
-   (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank);
+   (:class:`~pgcad.SharedWalls`: ``Wall="Shared"`` pieces stay blank; of the walls of
+   buildings drawn inside one another that lie on one plane facing the same way, only
+   the highest ranked building's shows and gets openings (:func:`building_rank`: the
+   taller walls' top, then the larger footprint, then the smaller id); the others'
+   ``Wall="Coincident"`` pieces stay blank, pushed back behind its recesses
+   (:func:`recess_coincident`));
 2. materials from ``building:material`` / ``roof:material`` tinted by
    ``building:colour`` / ``roof:colour`` (CSS names, ``#rgb``, ``#rrggbb``, ``rgb()``),
    set before the facade so that its pieces inherit them;
@@ -12,7 +17,8 @@ On top of the default recipe's footprints, parameters, walls and roofs
    (else height / 3 m) over a ground floor 1.25 times as tall (``roof:levels`` go into
    the roof), window tiles (``Repeat([Floating(1), 1.2, Floating(1)])``), a shop-window
    row on the ground floor of ``shop=*`` / ``amenity=*`` buildings, one door on the
-   widest street-front wall, windows and the door recessed (the building stays one
+   widest street-front wall reaching the ground (none on lifted parts), windows and the
+   door recessed (the building stays one
    closed shell: its volume is the mass volume minus the recesses); each wall stays
    one face with its windows as holes (``Facade(holes=True)``);
 4. a window-frame :class:`~pgcad.Insert` on each window, glass, wooden doors and
@@ -51,6 +57,7 @@ from pgcad import (
 from pgcad._arrays import factorize_strings
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
+from pgcad.city.recipes.coincident import push_back, recess_fits
 from pgcad.city.recipes.default import (
     ROOF_MATERIALS,
     extrude_walls,
@@ -87,6 +94,10 @@ WINDOW_DEPTH = 0.2
 DOOR_DEPTH = 0.3
 GROUND_FACTOR = 1.25
 SHARED_TOLERANCE = 0.3
+#: Coincident pieces are pushed this far back (behind the deepest opening of the wall
+#: that shows, whose plane may lie up to the tolerance behind), inside a frame this wide.
+COINCIDENT_DEPTH = SHARED_TOLERANCE + DOOR_DEPTH + 0.1
+COINCIDENT_FRAME = 0.05
 #: Walls shorter (along x) than this get no tiles.
 MIN_WALL = TILE_MARGIN + WINDOW_WIDTH
 
@@ -113,6 +124,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("footprints")
     p = label_parameters(footprints, city)
     label_floors(footprints, p)
+    rank = building_rank(footprints)
     reserve_room(footprints)
     city.step("parameters")
     walls = extrude_walls(footprints)
@@ -125,11 +137,12 @@ def recipe(shapes: ShapeList, city: City) -> None:
     sides = buildings.unfold(T.FACE).labeled(Location="Side")
     street_context(sides, shapes)
     city.step("streets")
-    exposed, buildings = shared_walls(sides, buildings)
+    exposed, hidden, buildings = shared_walls(sides, buildings, rank)
+    buildings = recess_coincident(hidden, buildings, footprints)
     city.step("shared walls")
     kinds = apply_materials(buildings, roofs)
     city.step("materials")
-    windows, doors, buildings = facade(exposed, buildings)
+    windows, doors, buildings = facade(exposed, buildings, footprints)
     city.step("facade")
     frames = frame_windows(windows)
     city.step("frames")
@@ -205,6 +218,30 @@ def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     )
 
 
+def building_rank(footprints: ShapeList) -> dict[str, tuple[float, float]]:
+    """What ranks each building's walls against another building's walls lying on the
+    same plane (a building drawn inside another; :class:`~pgcad.SharedWalls`' ``rank``):
+    by ``BuildingId``, the height of its walls' top (``MinHeight + WallHeight``, to the
+    mm) then its footprint area (m^2, to 0.01 m^2), functions of the building alone (the
+    same in every tile of a tiled run).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)], labels=[{"BuildingId": "a",
+    ...                          "MinHeight": 2.0, "WallHeight": 7.5}])
+    >>> building_rank(fp)
+    {'a': (9.5, 12.0)}
+    """
+    ids = np.asarray(footprints.label_values("BuildingId"), dtype=object).astype(str)
+    base = np.nan_to_num(np.asarray(footprints.label_values("MinHeight"), dtype=float))
+    wall_h = np.nan_to_num(np.asarray(footprints.label_values("WallHeight"), dtype=float))
+    top = np.round(base + wall_h, 3).tolist()
+    area = np.round(footprints.areas, 2).tolist()
+    return {b: (t, a) for b, t, a in zip(ids.tolist(), top, area, strict=True)}
+
+
 def reserve_room(footprints: ShapeList) -> None:
     """Reserve the model's columns for the facades and frames about to be made (about a
     window per 9.6 m^2 of wall: a 3.2 m tile of a 3 m storey), so that they fill the
@@ -233,15 +270,46 @@ def street_context(sides: ShapeList, shapes: ShapeList) -> None:
         StreetContext("Street", sides).set_value(roads).apply()
 
 
-def shared_walls(sides: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList]:
-    """Split the walls into shared and exposed pieces; returns the exposed walls of the
-    (rebuilt) buildings and the buildings."""
+def shared_walls(
+    sides: ShapeList, buildings: ShapeList, rank: dict[str, tuple[float, float]] | None = None
+) -> tuple[ShapeList, ShapeList, ShapeList]:
+    """Split the walls into shared, coincident (lying on a higher ranked building's
+    wall, by ``rank``: :func:`building_rank`) and exposed pieces; returns the exposed
+    and the coincident walls of the (rebuilt) buildings, and the buildings."""
     if not len(sides):
-        return sides, buildings
-    out = SharedWalls("Party", sides, by="BuildingId").set_value(SHARED_TOLERANCE).apply()
+        return sides, sides, buildings
+    op = SharedWalls("Party", sides, by="BuildingId", rank=rank or {})
+    out = op.set_value(SHARED_TOLERANCE).apply()
     buildings = newest(buildings, out.of_type(T.SHELL).labeled(Operation="Party"))
-    faces = buildings.unfold(T.FACE)
-    return faces.labeled(Location="Side").where(~(F.label("Wall") == "Shared")), buildings
+    faces = buildings.unfold(T.FACE).labeled(Location="Side")
+    wall = np.asarray(faces.label_values("Wall"), dtype=object)
+    hidden = wall == "Coincident"
+    exposed = faces[np.flatnonzero((wall != "Shared") & ~hidden)]
+    return exposed, faces[np.flatnonzero(hidden)], buildings
+
+
+def recess_coincident(hidden: ShapeList, buildings: ShapeList, footprints: ShapeList) -> ShapeList:
+    """Push the rectangular ``Wall="Coincident"`` pieces ``hidden`` (on the plane of a
+    higher ranked building's wall, which shows there) ``COINCIDENT_DEPTH`` back into
+    their building (:func:`~pgcad.city.recipes.coincident.push_back`), so that they hide
+    neither that wall nor its window and door recesses: inside a frame
+    ``COINCIDENT_FRAME`` wide at the top and bottom and the depth plus the frame at the
+    ends (the recesses of two pieces meeting at a corner stay apart), where the recess
+    lies within the building's footprint and meets no other recess. The recess faces
+    are walls (``SemanticType=WallSurface``); the buildings stay closed, less the
+    recesses' volume. Returns the buildings."""
+    if not len(hidden):
+        return buildings
+    w, h, rect = _rectangular(hidden)
+    side = COINCIDENT_DEPTH + COINCIDENT_FRAME
+    one_ring = np.bincount(face_corners(hidden.model, hidden.indices)[2], minlength=len(hidden))
+    ok = rect & (one_ring == 1) & (w > 2 * side + 0.1) & (h > 2 * COINCIDENT_FRAME + 0.1)
+    sel = np.flatnonzero(ok)
+    sel = sel[recess_fits(hidden[sel], footprints, COINCIDENT_DEPTH, side)]
+    if not len(sel):
+        return buildings
+    out = push_back(hidden[sel], COINCIDENT_DEPTH, COINCIDENT_FRAME, side, "CoincidentBack")
+    return newest(buildings, out)
 
 
 def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -256,13 +324,17 @@ def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return w, h, np.abs(faces.areas - w * h) <= 1e-3 * np.maximum(w * h, 1e-9)
 
 
-def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList, ShapeList]:
+def facade(
+    walls: ShapeList, buildings: ShapeList, footprints: ShapeList | None = None
+) -> tuple[ShapeList, ShapeList, ShapeList]:
     """Floors, window tiles, shop windows, the door and the recesses of every exposed
     wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
     ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
     the ground floor of ``Shop`` buildings; one door per building on its widest
-    street-front wall. The backs get ``SemanticType=Window/Door``, the reveals
-    ``WallSurface``. Returns the window backs, the door backs and the buildings."""
+    street-front wall that stands on the ground (:func:`grounded`, given the
+    ``footprints``; else any street-front wall). The backs get
+    ``SemanticType=Window/Door``, the reveals ``WallSurface``. Returns the window backs,
+    the door backs and the buildings."""
     empty = walls[:0]
     if not len(walls):
         return empty, empty, buildings
@@ -270,7 +342,7 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
     shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
-    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0))
+    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0), footprints)
     layout = FacadeLayout(
         ground=ground, storey=storey, window_width=WINDOW_WIDTH,
         window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
@@ -287,12 +359,56 @@ def facade(walls: ShapeList, buildings: ShapeList) -> tuple[ShapeList, ShapeList
     return backs[np.flatnonzero(~is_door)], backs[np.flatnonzero(is_door)], buildings
 
 
-def _door_walls(walls: ShapeList, width: np.ndarray) -> np.ndarray:
+def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
+    """``(n,) bool``: the walls that reach down to the ground: to their building's
+    footprint (``BuildingId``; walls of other buildings never), of a building not
+    lifted (``MinHeight`` 0). Not a building part floating on another, nor a wall piece
+    above a lower neighbour.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)], labels=[{"BuildingId": "a"}])
+    >>> box = pgcad.FaceExtrusion("E", fp).set_value(6.0).apply().of_type(T.SHELL)
+    >>> walls = box.unfold(T.FACE).labeled(Location="Side")
+    >>> up = pgcad.Split("S", walls[:1], axis="y").set_value([3.0, 3.0]).apply()
+    >>> halves = up.where(pgcad.F.label("SplitIndex").exists())
+    >>> grounded(walls[1:] + halves, fp).tolist()  # 3 walls, the lower and upper half
+    [True, True, True, True, False]
+    """
+    m = walls.model
+    if not len(walls):
+        return np.zeros(0, dtype=bool)
+    ids = np.asarray(footprints.label_values("BuildingId"), dtype=object).astype(str)
+    base: dict[str, float] = {}
+    for b, z in zip(ids.tolist(), _lowest(m, footprints.indices).tolist(), strict=True):
+        base[b] = min(z, base.get(b, np.inf))
+    bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
+    floor = np.array([base.get(b, -np.inf) for b in bid.tolist()])
+    lifted = np.nan_to_num(np.asarray(walls.label_values("MinHeight"), dtype=float)) > 0
+    return ~lifted & (_lowest(m, walls.indices) <= floor + 0.01)
+
+
+def _lowest(model: Any, faces: np.ndarray) -> np.ndarray:
+    """``(n,)`` the lowest z of each face's corners."""
+    verts, ring_len, ring_face, _rn = face_corners(model, np.asarray(faces, dtype=np.int64))
+    out = np.full(len(faces), np.inf)
+    np.minimum.at(out, np.repeat(ring_face, ring_len), model.pos.view()[verts, 2])
+    return out
+
+
+def _door_walls(
+    walls: ShapeList, width: np.ndarray, footprints: ShapeList | None = None
+) -> np.ndarray:
     """``(n,) bool``: the one wall per building that gets the door: the widest
-    rectangular street-front wall wide enough for it."""
+    rectangular street-front wall wide enough for it (and reaching the ground, given
+    the ``footprints``)."""
     bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
     front = np.asarray(walls.label_values("Street"), dtype=object) == "Front"
     cand = np.flatnonzero(front & (width >= DOOR_WIDTH + 2 * 0.3))
+    if footprints is not None and len(cand):
+        cand = cand[grounded(walls[cand], footprints)]
     out = np.zeros(len(walls), dtype=bool)
     if len(cand):
         order = cand[np.lexsort((-width[cand], bid[cand]))]
