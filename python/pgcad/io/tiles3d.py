@@ -516,7 +516,12 @@ def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[
     pos = np.array(model.pos.view(), dtype=np.float64).reshape(-1, 3)
     if not model.crs or not len(pos):
         return pos
-    ids = np.arange(len(pos)) if vertices is None else np.unique(np.asarray(vertices, np.int64))
+    if vertices is None:
+        ids = np.arange(len(pos))
+    else:  # the distinct vertices, sorted (a mask: no sort of the repeated references)
+        seen = np.zeros(len(pos), dtype=bool)
+        seen[np.asarray(vertices, np.int64)] = True
+        ids = np.flatnonzero(seen)
     if not len(ids):
         return pos
     crs = str(model.crs)

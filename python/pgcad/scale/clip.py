@@ -68,14 +68,19 @@ def _continue_uvs(
     c_owner = np.repeat(cf, cl)
     uv_out = np.zeros((len(cv), 2))
     ok = np.zeros(len(parents), dtype=bool)
+    # the corners of each parent and of each piece, in order (one stable sort, not one
+    # scan of all corners per parent)
+    p_sorted, c_sorted = np.argsort(p_owner, kind="stable"), np.argsort(c_owner, kind="stable")
+    p_off = np.searchsorted(p_owner[p_sorted], np.arange(len(parents) + 1))
+    c_off = np.searchsorted(c_owner[c_sorted], np.arange(len(parents) + 1))
     for i in np.flatnonzero(has).tolist():
-        rows = np.flatnonzero(p_owner == i)
+        rows = p_sorted[p_off[i] : p_off[i + 1]]
         o, ex, ey = frames[i, 0], frames[i, 1], frames[i, 2]
         d = pos[pv[rows]] - o
         a = np.stack([d @ ex, d @ ey, np.ones(len(rows))], axis=1)
         uv = uv_data[start[parents[i]] : start[parents[i]] + len(rows)]
         coef, *_ = np.linalg.lstsq(a, uv, rcond=None)
-        mine = np.flatnonzero(c_owner == i)
+        mine = c_sorted[c_off[i] : c_off[i + 1]]
         dc = pos[cv[mine]] - o
         uv_out[mine] = np.stack([dc @ ex, dc @ ey, np.ones(len(mine))], axis=1) @ coef
         ok[i] = True

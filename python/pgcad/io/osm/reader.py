@@ -187,8 +187,9 @@ def _has_parts(
     none = (np.zeros(len(buildings), dtype=bool), np.zeros(len(buildings)))
     if len(buildings) == 0 or len(parts) == 0:
         return none
-    tree = shapely.STRtree(parts)
-    bi, pi = tree.query(buildings, predicate="intersects")
+    # pairs of overlapping boxes: the overlap areas below tell the pairs that do not
+    # intersect (0, like those that merely touch), so no exact predicate runs on all
+    bi, pi = shapely.STRtree(parts).query(buildings)
     # a part whose envelope overlap with the outline is under half its area cannot count
     p_area = shapely.area(parts)
     maybe = _envelope_overlap(buildings[bi], parts[pi]) >= 0.5 * p_area[pi]
@@ -241,7 +242,8 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
     (the smaller of two overlapping polygons is the inner one)."""
     if len(polys) < 2:
         return []
-    a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
+    # pairs of overlapping boxes (disjoint polygons overlap by 0 below, as touching ones)
+    a, b = shapely.STRtree(polys).query(polys)
     keep = a < b
     a, b = a[keep], b[keep]
     area = shapely.area(polys)
