@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather
+from pgcad._arrays import csr_gather, factorize_strings
 from pgcad.errors import FormatError
 
 __all__ = ["MISSING_E7", "ROW_FIELDS", "decode_coords", "decode_tags", "degrees",
@@ -275,9 +275,31 @@ def _unpack_strings(blob: NDArray[np.uint8], lens: NDArray[np.int64]) -> list[st
     return [text[a:b] for a, b in zip(starts, ends, strict=True)]
 
 
+def _coded_tags(x: dict[str, Any]) -> tuple[list[str], NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct texts of an extract's tags (in order of first use, keys and values
+    interleaved as stored) and the codes of its keys and values into them."""
+    if "keys" in x:
+        keys, values = list(x["keys"]), list(x["values"])
+        codes, table = factorize_strings(keys + values)
+        return table, codes[: len(keys)], codes[len(keys) :]
+    kc = np.asarray(x["key_codes"], dtype=np.int64)
+    vc = np.asarray(x["value_codes"], dtype=np.int64)
+    used, first, inv = np.unique(
+        np.concatenate([kc, vc]), return_index=True, return_inverse=True
+    )
+    order = np.argsort(first)  # numbered by first use, as the texts are above
+    rank = np.empty(len(used), dtype=np.int64)
+    rank[order] = np.arange(len(used))
+    strings = x["strings"]
+    table = [strings[u] for u in used[order].tolist()]
+    codes = rank[inv.reshape(-1)]
+    return table, codes[: len(kc)], codes[len(kc) :]
+
+
 def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
-    """Store an extract in a ``.npz`` file (plain arrays: tags as UTF-8 with lengths; a
-    coded extract is stored as its texts, so both read back the same).
+    """Store an extract in a ``.npz`` file (plain arrays: the distinct tag texts as UTF-8
+    with their lengths, the keys and values as codes into them, coded or not, so both
+    read back the same).
 
     Examples
     --------
@@ -290,10 +312,12 @@ def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
     >>> y["keys"] == x["keys"], np.array_equal(y["coords"], x["coords"], equal_nan=True)
     (True, True)
     """
-    x = decode_coords(decode_tags(x))
-    arrays = {k: np.asarray(v) for k, v in x.items() if k not in ("keys", "values")}
-    for k in ("keys", "values"):
-        arrays[f"{k}_utf8"], arrays[f"{k}_len"] = _pack_strings(list(x[k]))
+    x = decode_coords(x)
+    skip = ("keys", "values", "key_codes", "value_codes", "strings")
+    arrays = {k: np.asarray(v) for k, v in x.items() if k not in skip}
+    table, kc, vc = _coded_tags(x)
+    arrays["strings_utf8"], arrays["strings_len"] = _pack_strings(table)
+    arrays["key_codes"], arrays["value_codes"] = kc.astype(np.uint32), vc.astype(np.uint32)
     with open(path, "wb") as f:
         np.savez(f, **arrays)  # type: ignore[arg-type]
 
@@ -318,8 +342,12 @@ def load_extract(path: str | os.PathLike[str]) -> dict[str, Any]:
         with np.load(p, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
         x: dict[str, Any] = {k: v for k, v in arrays.items() if not k.endswith(("_utf8", "_len"))}
-        for k in ("keys", "values"):
-            x[k] = _unpack_strings(arrays[f"{k}_utf8"], arrays[f"{k}_len"])
+        if "strings_utf8" in arrays:  # the distinct texts, shared by the lists of tags
+            x["strings"] = _unpack_strings(arrays["strings_utf8"], arrays["strings_len"])
+            x = decode_tags(x)
+        else:  # every key and value as its own text
+            for k in ("keys", "values"):
+                x[k] = _unpack_strings(arrays[f"{k}_utf8"], arrays[f"{k}_len"])
         missing = set(empty_extract()) - set(x)
     except (OSError, ValueError, KeyError, EOFError, UnicodeDecodeError, zipfile.BadZipFile) as e:
         raise FormatError(f"not a stored OSM extract ({type(e).__name__}: {e})", path=p) from e

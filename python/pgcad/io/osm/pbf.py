@@ -155,8 +155,10 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     clipped_at: list[int] = []
     rel_rows: list[int] = []  # assembled relations kept as areas
     cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
-    for i in range(len(kind)):
-        tags = dict(zip(keys[toff[i] : toff[i + 1]], values[toff[i] : toff[i + 1]], strict=True))
+    # every row's tags as a dict, built by C-level maps (no bytecode per row)
+    spans = list(map(slice, toff[:-1], toff[1:]))
+    all_tags = list(map(dict, map(zip, map(keys.__getitem__, spans), map(values.__getitem__, spans))))
+    for i, tags in enumerate(all_tags):
         k = kind_of(tags, want)
         if k is None:
             continue
