@@ -519,18 +519,25 @@ def labels_json_of_entries(e: ShapeLabelEntries) -> list[str]:
     tail = np.full(k, "", dtype=object)
     tail[end_label] = "}"
     tail[end_shape] = "}]"
-    texts = (lead + key_tok[e.key] + tok + tail).tolist()
-    big = "".join(texts)
-    lengths = np.fromiter(map(len, texts), dtype=np.int64, count=k)
+    # the four pieces of every entry side by side, joined once (no string made per
+    # entry); the entries' lengths from the pieces' (only the tokens' are measured)
+    pieces = np.empty((k, 4), dtype=object)
+    pieces[:, 0], pieces[:, 1], pieces[:, 2], pieces[:, 3] = lead, key_tok[e.key], tok, tail
+    big = "".join(pieces.reshape(-1).tolist())
+    key_len = np.fromiter(map(len, key_tok.tolist()), dtype=np.int64, count=len(key_tok))
+    lengths = np.fromiter(map(len, tok.tolist()), dtype=np.int64, count=k)
+    lengths += key_len[e.key] + np.where(new_label, 2, 1)
+    lengths += np.where(end_shape, 2, np.where(end_label, 1, 0))
     ends = np.cumsum(lengths)
     starts = ends - lengths
     first = np.flatnonzero(new_shape)
     last = np.r_[first[1:], k] - 1
+    texts = [big[a:b] for a, b in zip(starts[first].tolist(), ends[last].tolist(), strict=True)]
+    if len(first) == n:  # every shape has labels (entries come shape after shape)
+        return texts
     out = ["[]"] * n
-    for p, a, b in zip(
-        e.pos[first].tolist(), starts[first].tolist(), ends[last].tolist(), strict=True
-    ):
-        out[p] = big[a:b]
+    for p, t in zip(e.pos[first].tolist(), texts, strict=True):
+        out[p] = t
     return out
 
 
