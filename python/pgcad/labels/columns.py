@@ -209,7 +209,7 @@ class CodedColumn:
     ([0, -1, 1, 0], ['roof', 'wall'], 'wall')
     """
 
-    __slots__ = ("_index", "_kinds", "cats", "codes")
+    __slots__ = ("_index", "_kinds", "_source", "cats", "codes")
 
     def __init__(
         self,
@@ -221,6 +221,9 @@ class CodedColumn:
         self.cats = cats
         self._index = index
         self._kinds: frozenset[str] | None = None
+        #: The column this one was taken from while its index was not built: the index
+        #: is then built (once) there, on first use by either.
+        self._source: CodedColumn | None = None
 
     @property
     def kinds(self) -> frozenset[str]:
@@ -236,7 +239,10 @@ class CodedColumn:
     def index(self) -> dict[tuple[str, LabelValue], int]:
         """Category -> code (built on first use, shared by columns taken from this one)."""
         if self._index is None:
-            self._index = {(value_kind(c), c): i for i, c in enumerate(self.cats)}
+            if self._source is not None:
+                self._index = self._source.index
+            else:
+                self._index = {(value_kind(c), c): i for i, c in enumerate(self.cats)}
         return self._index
 
     @classmethod
@@ -316,7 +322,9 @@ class CodedColumn:
         >>> t.codes.tolist(), t.cats is c.cats
         ([1, 1, 0], True)
         """
-        out = CodedColumn(self.codes[rows], self.cats, self.index)
+        out = CodedColumn(self.codes[rows], self.cats, self._index)
+        if self._index is None:  # not needed yet: built on first use, for both
+            out._source = self if self._source is None else self._source
         out._kinds = self.kinds  # computed once, shared by every column taken from this one
         return out
 
