@@ -194,6 +194,7 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
         from pgcad.io.osm.extract import load_extract
 
         opts["extract"] = load_extract(job.cache_path)
+        opts["checks"] = False  # the tile's import report is dropped: no report-only work
     shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
     owned = _owned_ids(shapes, job.grid, job.key)
     rect = job.grid.bounds(job.key)

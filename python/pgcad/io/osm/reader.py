@@ -298,6 +298,7 @@ def read(
     kinds: Iterable[str] = DEFAULT_KINDS,
     engine: str = "auto",
     extract: dict[str, Any] | None = None,
+    checks: bool = True,
 ) -> ShapeList:
     """Read buildings, building parts, roads and blocks from an OpenStreetMap file.
 
@@ -331,6 +332,11 @@ def read(
         The file's features already read by the pgcad engine (an extract of ``path``,
         :mod:`pgcad.io.osm.extract`, e.g. one tile of a tiled run's cache): used instead
         of reading ``path`` again, with the same result.
+    checks : bool, default True
+        Also look for what only the report tells: buildings lying inside other buildings
+        (notes) and unparseable Simple-3D-Buildings tags of buildings and parts (a recipe
+        parses them again as it uses them). False leaves these out of the report (the
+        shapes are the same): for callers that drop it, e.g. a tile of a tiled run.
 
     Returns
     -------
@@ -450,14 +456,14 @@ def read(
     is_p_poly = sel & (face_kind == "building:part")
     has, cover = _has_parts(polys[is_b_poly], polys[is_p_poly])
     b_ids = [pids[r] for r in psrc[is_b_poly]]
-    for inner, outer in _nested(polys[is_b_poly]):
+    for inner, outer in _nested(polys[is_b_poly]) if checks else ():
         if b_ids[inner] != b_ids[outer]:
             rep.add("note", "building inside another building", b_ids[inner],
                     f"lies in {b_ids[outer]}; tag it building:part?")  # fmt: skip
 
     # Tag semantics: report unparseable values of buildings and parts at import.
     bp_rows = np.unique(psrc[is_b_poly | is_p_poly])
-    if len(bp_rows):
+    if len(bp_rows) and checks:
         from pgcad.io.osm.semantics import building_parameters
 
         bp_tags = [dict(sc.poly_tags[pidx[r]], Id=pids[r]) for r in bp_rows.tolist()]
