@@ -178,7 +178,6 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
         if is_area and not closed[i]:
             report.skip(wid, "unclosed outline", f"{n_nodes[i]} nodes")
             continue
-        pts = coords[poff[i] : poff[i + 1]]
         if missing[i]:
             if is_area:
                 report.skip(wid, "incomplete (nodes outside the extract)",
@@ -192,7 +191,7 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
                           f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
             clipped.append(i)
             clipped_at.append(len(sc.line_ids))
-        elif len(pts) < 2:
+        elif poff[i + 1] - poff[i] < 2:  # points located
             report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
             continue
         if is_area:
