@@ -284,9 +284,7 @@ def _coded_tags(x: dict[str, Any]) -> tuple[list[str], NDArray[np.int64], NDArra
         return table, codes[: len(keys)], codes[len(keys) :]
     kc = np.asarray(x["key_codes"], dtype=np.int64)
     vc = np.asarray(x["value_codes"], dtype=np.int64)
-    used, first, inv = np.unique(
-        np.concatenate([kc, vc]), return_index=True, return_inverse=True
-    )
+    used, first, inv = np.unique(np.concatenate([kc, vc]), return_index=True, return_inverse=True)
     order = np.argsort(first)  # numbered by first use, as the texts are above
     rank = np.empty(len(used), dtype=np.int64)
     rank[order] = np.arange(len(used))

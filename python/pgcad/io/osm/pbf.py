@@ -157,7 +157,9 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
     # every row's tags as a dict, built by C-level maps (no bytecode per row)
     spans = list(map(slice, toff[:-1], toff[1:]))
-    all_tags = list(map(dict, map(zip, map(keys.__getitem__, spans), map(values.__getitem__, spans))))
+    all_tags = list(
+        map(dict, map(zip, map(keys.__getitem__, spans), map(values.__getitem__, spans)))
+    )
     for i, tags in enumerate(all_tags):
         k = kind_of(tags, want)
         if k is None:
