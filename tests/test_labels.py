@@ -207,3 +207,15 @@ def test_sparse_batches_copies_and_long_form_agree(rows, data) -> None:  # type:
         want = {k: v for lab in m.labels.labels_of(0, i) for k, v in lab.items()}
         assert got == want
     assert len(first) == len(second)
+
+
+def test_taken_coded_columns_share_one_category_index_built_on_first_use():
+    src = CodedColumn.from_strings(["a", "b", None, "a"])  # (made without an index)
+    t1 = src.take(np.array([3, 1]))
+    t2 = t1.take(np.array([1, 0]))  # taken from a taken column
+    assert src._index is None and t1._index is None  # take builds no index
+    assert t2.eq("a").tolist() == [False, True] and t2.eq("z") is False
+    assert t2.index is src.index is t1.index  # built once, on the source
+    assert t1.eq("b").tolist() == [False, True]
+    # a column taken after the index exists shares it at once
+    assert src.take(np.array([0])).index is src.index

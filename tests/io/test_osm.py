@@ -437,3 +437,24 @@ def test_multipolygon_with_two_outer_rings(tmp_path: Path) -> None:
         assert s.label_values("Id").tolist() == ["relation/20", "relation/20"]
     a, b = np.sort(shapes["pyosmium"].areas), np.sort(shapes["pgcad"].areas)
     np.testing.assert_allclose(a, b, rtol=1e-9)
+
+
+def test_checks_false_reads_the_same_shapes_without_the_report_only_findings() -> None:
+    """``checks=False`` (what a tile of a tiled run reads with) skips only what the report
+    alone tells: the same faces, geometry and labels, no building-in-building notes and
+    no unparseable building tags."""
+    full = osm.read(demo_path())
+    lean = osm.read(demo_path(), checks=False)
+    assert len(full) == len(lean) and (full.types == lean.types).all()
+    assert np.array_equal(full.model.pos.view(), lean.model.pos.view())
+    for key in ("Id", "Kind", "HasParts", "PartCoverage", "RoadWidth", "building", "height"):
+        a = np.asarray(full.label_values(key), dtype=object)
+        b = np.asarray(lean.label_values(key), dtype=object)
+        assert a.tolist() == b.tolist() or np.allclose(
+            np.asarray(a, float), np.asarray(b, float), equal_nan=True
+        )
+    rf, rl = full.model.meta["import_report"], lean.model.meta["import_report"]
+    assert rf.reasons("note")["building inside another building"] >= 5
+    assert rl.reasons("note")["building inside another building"] == 0
+    assert rf.n_invalid > rl.n_invalid  # unparseable building tags are reported at import
+    assert rf.reasons("skipped") == rl.reasons("skipped")  # the features kept are the same

@@ -405,3 +405,15 @@ def test_an_interrupted_cache_is_written_again(tmp_path):
     assert sorted(ready) == list(range(len(jobs)))
     rows = [index2["tiles"][jobs[t].name] for t in ready]
     assert rows == sorted(rows, reverse=True) and index2["tiles"] == index["tiles"]
+
+
+def test_stored_extracts_hold_each_tag_text_once(tmp_path):
+    x = read_extract(DEMO)
+    save_extract(tmp_path / "x.npz", x)
+    with np.load(tmp_path / "x.npz") as z:
+        assert "keys_utf8" not in z.files and len(z["key_codes"]) == len(x["keys"])
+        assert len(z["strings_len"]) == len(set(x["keys"]) | set(x["values"]))
+    y = load_extract(tmp_path / "x.npz")
+    assert y["keys"] == x["keys"] and y["values"] == x["values"]
+    # the loaded tags share one object per distinct text
+    assert len({id(s) for s in y["keys"] + y["values"]}) == len(z["strings_len"])
