@@ -412,8 +412,9 @@ def test_stored_extracts_hold_each_tag_text_once(tmp_path):
     save_extract(tmp_path / "x.npz", x)
     with np.load(tmp_path / "x.npz") as z:
         assert "keys_utf8" not in z.files and len(z["key_codes"]) == len(x["keys"])
-        assert len(z["strings_len"]) == len(set(x["keys"]) | set(x["values"]))
+        n_texts = len(z["strings_len"])
+    assert n_texts == len(set(x["keys"]) | set(x["values"]))
     y = load_extract(tmp_path / "x.npz")
     assert y["keys"] == x["keys"] and y["values"] == x["values"]
     # the loaded tags share one object per distinct text
-    assert len({id(s) for s in y["keys"] + y["values"]}) == len(z["strings_len"])
+    assert len({id(s) for s in y["keys"] + y["values"]}) == n_texts
