@@ -103,3 +103,29 @@ def test_box_pairs_are_the_pairs_of_an_strtree(qs, ts) -> None:  # type: ignore[
     else:
         wi = wj = np.zeros(0, np.int64)
     assert i.tolist() == wi.tolist() and j.tolist() == wj.tolist()
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_nearest_face_in_plan_answers_as_nearest_in_plan_of_the_face_polygons(seed):
+    import shapely.affinity
+
+    from pgcad.spatial import geometries, nearest_face_in_plan, nearest_in_plan
+
+    rng = np.random.default_rng(seed)
+    polys = []
+    for _ in range(int(rng.integers(1, 12))):
+        x, y = rng.uniform(-50, 50, 2)
+        w, h = rng.uniform(2, 30, 2)
+        p = shapely.box(x, y, x + w, y + h).buffer(float(rng.uniform(0, 3)), quad_segs=2)
+        if rng.random() < 0.4:  # a courtyard
+            p = p.difference(shapely.box(x + w / 4, y + h / 4, x + w / 2, y + h / 2))
+        polys.append(shapely.affinity.rotate(p, float(rng.uniform(0, 90))))
+    fs = faces_from_polygons(polys, model=pgcad.Model())
+    # points anywhere, on corners (distance 0) and inside faces
+    pts = np.vstack([rng.uniform(-90, 90, (60, 2)), fs.model.pos.view()[:5, :2]])
+    for d in (np.inf, 10.0):
+        want = nearest_in_plan(geometries(fs.model, int(ShapeType.FACE), fs.indices), pts, d)
+        got = nearest_face_in_plan(fs.model, fs.indices, pts, d)
+        for w, g in zip(want, got, strict=True):
+            assert np.array_equal(w, g, equal_nan=True)

@@ -32,6 +32,7 @@ __all__ = [
     "box_pairs",
     "geometries",
     "index_of",
+    "nearest_face_in_plan",
     "nearest_in_plan",
     "neighbor_counts",
     "neighbors_of",
@@ -523,6 +524,83 @@ def nearest_in_plan(
             first = np.r_[True, qi[1:] != qi[:-1]]
             qi, gi = qi[first], gi[first]
             index[qi] = poly_pos[gi]
+            dist[qi] = 0.0
+            closest[qi] = pts[qi]
+    return index.astype(np.int64), dist, closest
+
+
+def nearest_face_in_plan(
+    model: Model, faces: NDArray[np.int64], points: ArrayLike, max_distance: float = np.inf
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`nearest_in_plan` of the plan polygons of faces (``geometries(model, FACE,
+    faces)``), with the same answers, from the model's rings directly: the segments of
+    every ring in order (outer ring first, each closed), no polygon made but those that
+    may hold a point.
+
+    Parameters
+    ----------
+    model : Model
+    faces : (m,) int64
+        Faces that are not vertical (a vertical face's plan outline is its hull: use
+        :func:`nearest_in_plan`).
+    points : (n, 2) float64
+    max_distance : float, optional
+
+    Returns
+    -------
+    index, distance, closest
+        As :func:`nearest_in_plan` (``index`` into ``faces``).
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 10, 10), shapely.box(20, 0, 30, 10)])
+    >>> i, d, c = nearest_face_in_plan(fs.model, fs.indices, [[5, 5], [16, 5], [25, 200]], 100)
+    >>> i.tolist(), d.tolist(), c[1].tolist()
+    ([0, 1, -1], [0.0, 4.0, inf], [20.0, 5.0])
+    """
+    from pgcad import _core
+    from pgcad.geometry import face_corners
+
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    faces = np.asarray(faces, dtype=np.int64)
+    n = len(pts)
+    verts, L, ring_face, _ring_no = face_corners(model, faces)
+    xy = model.pos.view()[verts, :2]
+    # ring r: corners start[r] .. start[r] + L[r] - 1, then back to the first
+    start = np.cumsum(L) - L
+    nxt = np.arange(1, len(xy) + 1)
+    nxt[start + L - 1] = start
+    seg_face = np.repeat(ring_face, L)
+    a = np.ascontiguousarray(xy).reshape(-1)
+    b = np.ascontiguousarray(xy[nxt]).reshape(-1)
+    seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
+    index = np.where(seg >= 0, seg_face[np.maximum(seg, 0)] if len(seg_face) else -1, -1)
+    closest = closest.reshape(n, 2)
+    if n and len(faces):
+        # points inside a face: distance 0 to it (see nearest_in_plan); the envelopes are
+        # the corners' boxes, the polygons made only for the faces a point's box meets
+        owner = np.repeat(ring_face, L)
+        lo = np.full((len(faces), 2), np.inf)
+        hi = np.full((len(faces), 2), -np.inf)
+        np.minimum.at(lo, owner, xy)
+        np.maximum.at(hi, owner, xy)
+        fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
+        qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
+        qi = fin[qi]
+        if len(qi):
+            ug, gpos = np.unique(gi, return_inverse=True)
+            polys = geometries(model, int(ShapeType.FACE), faces[ug])
+            shapely.prepare(polys)
+            inside = shapely.intersects_xy(polys[gpos.reshape(-1)], pts[qi, 0], pts[qi, 1])
+            qi, gi = qi[inside], gi[inside]
+        if len(qi):
+            order = np.lexsort((gi, qi))
+            qi, gi = qi[order], gi[order]
+            first = np.r_[True, qi[1:] != qi[:-1]]
+            qi, gi = qi[first], gi[first]
+            index[qi] = gi
             dist[qi] = 0.0
             closest[qi] = pts[qi]
     return index.astype(np.int64), dist, closest

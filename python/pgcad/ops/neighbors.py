@@ -10,7 +10,7 @@ from pgcad.errors import PgcadError
 from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
-from pgcad.spatial import geometries, nearest_in_plan, pairs_within
+from pgcad.spatial import geometries, nearest_face_in_plan, nearest_in_plan, pairs_within
 
 __all__ = ["ConnectNeighbors", "StreetContext"]
 
@@ -84,12 +84,14 @@ class StreetContext(Operation):
         m = selected.model
         if not len(roads):
             return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
-        road_geoms = np.concatenate(
-            [
-                geometries(roads.model, int(t), roads.indices[roads.types == t])
-                for t in np.unique(roads.types)
-            ]
-        )
+        road_geoms = None  # (road faces not vertical: their rings are read directly)
+        if not _plan_faces(roads):
+            road_geoms = np.concatenate(
+                [
+                    geometries(roads.model, int(t), roads.indices[roads.types == t])
+                    for t in np.unique(roads.types)
+                ]
+            )
         road_order = np.concatenate(
             [np.flatnonzero(roads.types == t) for t in np.unique(roads.types)]
         )
@@ -123,7 +125,7 @@ class StreetContext(Operation):
             out_n.append(n2)
             owners.append((ShapeType.EDGE, edges))
         # one index over the road boundaries for every sample
-        found = nearest_in_plan(road_geoms, np.concatenate(mid), self.max_distance)
+        found = _nearest_road(roads, road_geoms, np.concatenate(mid), self.max_distance)
         cuts = np.cumsum([len(p) for p in mid])[:-1]
         parts = zip(*(np.split(f, cuts) for f in found), strict=True)
         for (t, owner_idx), p, n2, (road_of, dist_full, closest) in zip(
@@ -149,3 +151,21 @@ class StreetContext(Operation):
                 cols["StreetName"] = street  # None where the road has no name: absent
             m.labels.add_batch(int(t), owner_idx, cols)
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+
+
+def _plan_faces(roads: ShapeList) -> bool:
+    """Whether the roads are all faces, none vertical (their plan polygons are their rings)."""
+    if not len(roads) or (roads.types != int(ShapeType.FACE)).any():
+        return False
+    nz = roads.model.f_normal.view()[roads.indices, 2]
+    return bool((np.abs(nz) >= 1e-9).all())
+
+
+def _nearest_road(
+    roads: ShapeList, geoms: np.ndarray | None, points: np.ndarray, max_distance: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`~pgcad.spatial.nearest_in_plan` of the roads' plan geometries (``geoms``), or
+    of the roads' faces' rings directly when ``geoms`` is None (the same answers)."""
+    if geoms is None:
+        return nearest_face_in_plan(roads.model, roads.indices, points, max_distance)
+    return nearest_in_plan(geoms, points, max_distance)
