@@ -497,7 +497,8 @@ def sparse_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, LabelColumn]:
     ('y', 1, None)
     """
     n = len(rows)
-    if n > 64:
+    # (rows with different keys, e.g. OSM tags, usually differ among the first ones)
+    if n > 64 and len(set(map(tuple, rows[:64]))) == 1:
         shapes = set(map(tuple, rows))
         if len(shapes) == 1:
             # every row has the same keys (in the same order): columns at C speed
