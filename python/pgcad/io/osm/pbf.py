@@ -155,8 +155,12 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     clipped_at: list[int] = []
     rel_rows: list[int] = []  # assembled relations kept as areas
     cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
-    for i in range(len(kind)):
-        tags = dict(zip(keys[toff[i] : toff[i + 1]], values[toff[i] : toff[i + 1]], strict=True))
+    # every row's tags as a dict, built by C-level maps (no bytecode per row)
+    spans = list(map(slice, toff[:-1], toff[1:]))
+    all_tags = list(
+        map(dict, map(zip, map(keys.__getitem__, spans), map(values.__getitem__, spans)))
+    )
+    for i, tags in enumerate(all_tags):
         k = kind_of(tags, want)
         if k is None:
             continue
@@ -176,7 +180,6 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
         if is_area and not closed[i]:
             report.skip(wid, "unclosed outline", f"{n_nodes[i]} nodes")
             continue
-        pts = coords[poff[i] : poff[i + 1]]
         if missing[i]:
             if is_area:
                 report.skip(wid, "incomplete (nodes outside the extract)",
@@ -190,7 +193,7 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
                           f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
             clipped.append(i)
             clipped_at.append(len(sc.line_ids))
-        elif len(pts) < 2:
+        elif poff[i + 1] - poff[i] < 2:  # points located
             report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
             continue
         if is_area:

@@ -187,8 +187,9 @@ def _has_parts(
     none = (np.zeros(len(buildings), dtype=bool), np.zeros(len(buildings)))
     if len(buildings) == 0 or len(parts) == 0:
         return none
-    tree = shapely.STRtree(parts)
-    bi, pi = tree.query(buildings, predicate="intersects")
+    # pairs of overlapping boxes: the overlap areas below tell the pairs that do not
+    # intersect (0, like those that merely touch), so no exact predicate runs on all
+    bi, pi = shapely.STRtree(parts).query(buildings)
     # a part whose envelope overlap with the outline is under half its area cannot count
     p_area = shapely.area(parts)
     maybe = _envelope_overlap(buildings[bi], parts[pi]) >= 0.5 * p_area[pi]
@@ -241,7 +242,8 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
     (the smaller of two overlapping polygons is the inner one)."""
     if len(polys) < 2:
         return []
-    a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
+    # pairs of overlapping boxes (disjoint polygons overlap by 0 below, as touching ones)
+    a, b = shapely.STRtree(polys).query(polys)
     keep = a < b
     a, b = a[keep], b[keep]
     area = shapely.area(polys)
@@ -296,6 +298,7 @@ def read(
     kinds: Iterable[str] = DEFAULT_KINDS,
     engine: str = "auto",
     extract: dict[str, Any] | None = None,
+    checks: bool = True,
 ) -> ShapeList:
     """Read buildings, building parts, roads and blocks from an OpenStreetMap file.
 
@@ -329,6 +332,11 @@ def read(
         The file's features already read by the pgcad engine (an extract of ``path``,
         :mod:`pgcad.io.osm.extract`, e.g. one tile of a tiled run's cache): used instead
         of reading ``path`` again, with the same result.
+    checks : bool, default True
+        Also look for what only the report tells: buildings lying inside other buildings
+        (notes) and unparseable Simple-3D-Buildings tags of buildings and parts (a recipe
+        parses them again as it uses them). False leaves these out of the report (the
+        shapes are the same): for callers that drop it, e.g. a tile of a tiled run.
 
     Returns
     -------
@@ -448,14 +456,14 @@ def read(
     is_p_poly = sel & (face_kind == "building:part")
     has, cover = _has_parts(polys[is_b_poly], polys[is_p_poly])
     b_ids = [pids[r] for r in psrc[is_b_poly]]
-    for inner, outer in _nested(polys[is_b_poly]):
+    for inner, outer in _nested(polys[is_b_poly]) if checks else ():
         if b_ids[inner] != b_ids[outer]:
             rep.add("note", "building inside another building", b_ids[inner],
                     f"lies in {b_ids[outer]}; tag it building:part?")  # fmt: skip
 
     # Tag semantics: report unparseable values of buildings and parts at import.
     bp_rows = np.unique(psrc[is_b_poly | is_p_poly])
-    if len(bp_rows):
+    if len(bp_rows) and checks:
         from pgcad.io.osm.semantics import building_parameters
 
         bp_tags = [dict(sc.poly_tags[pidx[r]], Id=pids[r]) for r in bp_rows.tolist()]
