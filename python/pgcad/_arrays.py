@@ -17,6 +17,7 @@ __all__ = [
     "csr_lengths",
     "factorize_strings",
     "hash_columns",
+    "missing_mask",
     "none_mask",
     "offsets_from_lengths",
     "unique_first",
@@ -430,6 +431,25 @@ def none_mask(a: NDArray[Any]) -> NDArray[np.bool_]:
     [False, True, False]
     """
     return np.asarray(np.equal(a, _NONE), dtype=bool)
+
+
+def missing_mask(a: ArrayLike) -> NDArray[np.bool_]:
+    """Elementwise "no value": None or NaN, as :meth:`pgcad.ShapeList.label_values` gives
+    where a label is absent (an object array with None, or all NaN when no shape has it).
+
+    Examples
+    --------
+    >>> missing_mask(np.array(["a", None, float("nan")], dtype=object)).tolist()
+    [False, True, True]
+    >>> missing_mask(np.full(2, np.nan)).tolist()
+    [True, True]
+    """
+    v = np.asarray(a)
+    if v.dtype.kind == "f":
+        return np.isnan(v)
+    if v.dtype.kind == "O":
+        return none_mask(v) | np.asarray(np.not_equal(v, v), dtype=bool)
+    return np.zeros(v.shape, dtype=bool)
 
 
 def factorize_strings(values: Sequence[str | None]) -> tuple[NDArray[np.int64], list[str]]:

@@ -404,10 +404,15 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
     except ImportError as e:  # dask is the optional 'scale' extra
         raise CliError(f"tiled runs need Dask: pip install 'pgcad[scale]' ({e})") from e
     suffix = "3dtiles" if fmt == "3dtiles" else FORMATS[fmt]
+    recipe = args.recipe
+    if args.lod == 3:  # a tile job names its recipe by file: the LoD3 recipe's own
+        from pgcad.city.recipes import detail
+
+        recipe = detail.__file__ if recipe is None else _lod_conflict()
     result = run(
         source, out_dir, tile_size=args.tile_size,
         halo=DEFAULT_HALO if args.halo is None else args.halo, crs=crs, suffix=suffix,
-        recipe=args.recipe, options=_export_options(args, fmt), workers=args.workers,
+        recipe=recipe, options=_export_options(args, fmt), workers=args.workers,
         scheduler=args.scheduler, resume=args.resume, progress=not args.quiet,
         cache_dir=args.cache_dir,
     )  # fmt: skip

@@ -140,9 +140,11 @@ class SharedWalls(Operation):
         ok &= (dot < -0.999) | coincide
         ia, ib, same = ia[ok], ib[ok], dot[ok] > 0
         lab = self.label()
-        # every wall's partners: the walls facing it first (in the query's order), then
-        # the coincident ones, the highest ranked building first
-        order = np.lexsort((np.where(same, strength[ib], 0), same, ia))
+        # every wall's partners: the walls facing it first, then the coincident ones; each
+        # kind by building rank, then wall order (not the query's order, which depends on
+        # what else the model holds: a tile and the whole city must pick alike where two
+        # partners overlap)
+        order = np.lexsort((ib, strength[ib], same, ia))
         ia, ib, same = ia[order], ib[order], same[order]
         projected = _project_many(m, walls[ib], frames[ia])  # wall b in the frame of wall a
         # the k-th partner of every wall in one vectorised round (k = 0, 1, ...): the

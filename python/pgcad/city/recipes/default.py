@@ -25,6 +25,7 @@ from pgcad import (
     Transform,
     Transformation,
 )
+from pgcad._arrays import missing_mask
 from pgcad.city.recipe import City
 from pgcad.io.osm.semantics import BuildingParameters, building_parameters
 from pgcad.textures import material
@@ -138,7 +139,9 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     tagged = np.asarray(footprints.label_values("roof:shape"), dtype=object)
     btype = np.asarray(footprints.label_values("building"), dtype=object)
     default = np.array([DEFAULT_ROOFS.get(b, "flat") for b in btype.tolist()], dtype=object)
-    roof = np.where((tagged == None) | (p.roof_shape == None), default, p.roof_shape)  # noqa: E711
+    # (an untagged roof: None, or NaN where no footprint of this model has the tag at all)
+    untagged = missing_mask(tagged) | (p.roof_shape == None)  # noqa: E711
+    roof = np.where(untagged, default, p.roof_shape)
     roof_h = np.where(
         (roof != "flat") & (p.roof_height <= 0), np.minimum(3.0, 0.4 * p.height), p.roof_height
     )

@@ -54,7 +54,7 @@ from pgcad import (
     StreetContext,
     TextureMapping,
 )
-from pgcad._arrays import factorize_strings
+from pgcad._arrays import factorize_strings, missing_mask
 from pgcad.assets import window_frame
 from pgcad.city.recipe import City
 from pgcad.city.recipes.coincident import push_back, recess_fits
@@ -514,7 +514,7 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList) -> tuple[np.ndarray,
     faces = buildings.unfold(T.FACE)
     loc = np.asarray(faces.label_values("Location"), dtype=object)
     rp = np.asarray(faces.label_values("RoofPart"), dtype=object)
-    is_roof = (loc == "Roof") | (loc == "Top") | ((rp != None) & (rp != "Gable"))  # noqa: E711
+    is_roof = (loc == "Roof") | (loc == "Top") | (~missing_mask(rp) & (rp != "Gable"))
     walls = faces[np.flatnonzero(~is_roof & (loc != "Bottom"))]
     wall_kind = wall_materials(
         np.asarray(walls.label_values("building"), dtype=object),

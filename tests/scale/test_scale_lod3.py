@@ -1,0 +1,83 @@
+"""Tiled LoD3 runs: every building as detailed as in a single-model LoD3 run."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+import pgcad.data
+import pgcad.io
+from pgcad import ShapeType
+from pgcad.city import generate
+from pgcad.city.recipes import detail
+from pgcad.scale import plan, tile_shapes
+from pgcad.scale.cache import build_cache
+
+DEMO = pgcad.data.demo_path()
+TILE = 600.0
+
+
+def _per_building(shapes: pgcad.ShapeList) -> dict[str, tuple[float, int, int, int]]:
+    """Per building: volume of its closed shells (recesses taken out), windows, doors,
+    coincident faces."""
+    out: dict[str, list[float]] = {}
+    shells = shapes.of_type(ShapeType.SHELL)
+    bids = shells.label_values("BuildingId").tolist()
+    for b, v in zip(bids, shells.volumes.tolist(), strict=True):
+        if b is not None:  # (window frames are open shells: no volume)
+            out.setdefault(b, [0.0, 0, 0, 0])[0] += v if np.isfinite(v) else 0.0
+    faces = shells.unfold(ShapeType.FACE)
+    sem = faces.label_values("SemanticType").tolist()
+    wall = faces.label_values("Wall").tolist()
+    for b, s, w in zip(faces.label_values("BuildingId").tolist(), sem, wall, strict=True):
+        if b in out:
+            e = out[b]
+            e[1] += s == "Window"
+            e[2] += s == "Door"
+            e[3] += w == "Coincident"
+    return {b: (round(v, 4), int(w), int(d), int(c)) for b, (v, w, d, c) in out.items()}
+
+
+def test_lod3_tiles_equal_a_single_lod3_run(tmp_path):
+    jobs = plan(DEMO, "unused", tile_size=TILE, recipe=detail.__file__)
+    assert len(jobs) >= 4
+    folder, _index = build_cache(jobs, tmp_path)
+    jobs = [dataclasses.replace(j, cache=str(folder)) for j in jobs]
+    single = pgcad.io.read(DEMO, crs=jobs[0].crs, origin=list(jobs[0].origin))
+    expected = _per_building(generate(single, detail.recipe).shapes)
+    got: dict[str, tuple[float, int, int, int]] = {}
+    for job in jobs:
+        per = _per_building(tile_shapes(job))
+        assert not set(per) & set(got), "a building was written by two tiles"
+        got.update(per)
+    assert len(expected) > 400
+    assert sum(w for _v, w, _d, _c in expected.values()) > 10_000  # detailed
+    assert sum(c for *_r, c in expected.values()) > 0  # buildings drawn inside others
+    # the same windows, doors, coincident pieces and volumes, building by building
+    diff = {b: (got.get(b), e) for b, e in expected.items() if got.get(b) != e}
+    assert not diff, list(diff.items())[:5]
+
+
+def test_cli_tiled_lod3(tmp_path):
+    out = tmp_path / "tiles"
+    cmd = [sys.executable, "-m", "pgcad.cli", "city", str(DEMO), "-o", str(out),
+           "--tile-size", "1500", "--workers", "0", "--quiet", "--lod", "3",
+           "--cache-dir", str(tmp_path / "cache")]  # fmt: skip
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    manifest = json.loads((out / "manifest.json").read_text())
+    lod3_faces = sum(t["faces"] for t in manifest["tiles"])
+    lod2 = subprocess.run([*cmd[:-5], "--cache-dir", str(tmp_path / "cache"), "-o",
+                           str(tmp_path / "lod2")], capture_output=True, text=True, timeout=900)  # fmt: skip
+    assert lod2.returncode == 0, lod2.stderr
+    lod2_faces = sum(t["faces"] for t in json.loads((tmp_path / "lod2" / "manifest.json")
+                                                    .read_text())["tiles"])  # fmt: skip
+    assert lod3_faces > 20 * lod2_faces  # floors, window tiles, recesses, frames
+    both = subprocess.run([*cmd, "--recipe", str(tmp_path / "x.py")], capture_output=True,
+                          text=True)  # fmt: skip
+    assert both.returncode == 2 and "--lod 3" in both.stderr
+    assert np.isfinite(lod3_faces)
