@@ -62,22 +62,23 @@ def test_lod3_tiles_equal_a_single_lod3_run(tmp_path):
     assert not diff, list(diff.items())[:5]
 
 
+def _tiled_cli(tmp_path, out: str, *extra: str) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, "-m", "pgcad.cli", "city", str(DEMO), "-o", str(tmp_path / out),
+           "--tile-size", "1500", "--workers", "0", "--quiet",
+           "--cache-dir", str(tmp_path / "cache"), *extra]  # fmt: skip
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+
+
+def _faces(folder) -> int:
+    return sum(t["faces"] for t in json.loads((folder / "manifest.json").read_text())["tiles"])
+
+
 def test_cli_tiled_lod3(tmp_path):
-    out = tmp_path / "tiles"
-    cmd = [sys.executable, "-m", "pgcad.cli", "city", str(DEMO), "-o", str(out),
-           "--tile-size", "1500", "--workers", "0", "--quiet", "--lod", "3",
-           "--cache-dir", str(tmp_path / "cache")]  # fmt: skip
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
-    assert r.returncode == 0, r.stderr
-    manifest = json.loads((out / "manifest.json").read_text())
-    lod3_faces = sum(t["faces"] for t in manifest["tiles"])
-    lod2 = subprocess.run([*cmd[:-5], "--cache-dir", str(tmp_path / "cache"), "-o",
-                           str(tmp_path / "lod2")], capture_output=True, text=True, timeout=900)  # fmt: skip
+    lod3 = _tiled_cli(tmp_path, "lod3", "--lod", "3")
+    assert lod3.returncode == 0, lod3.stderr
+    lod2 = _tiled_cli(tmp_path, "lod2")
     assert lod2.returncode == 0, lod2.stderr
-    lod2_faces = sum(t["faces"] for t in json.loads((tmp_path / "lod2" / "manifest.json")
-                                                    .read_text())["tiles"])  # fmt: skip
-    assert lod3_faces > 20 * lod2_faces  # floors, window tiles, recesses, frames
-    both = subprocess.run([*cmd, "--recipe", str(tmp_path / "x.py")], capture_output=True,
-                          text=True)  # fmt: skip
+    # floors, window tiles, recesses and frames: many times the massing's faces
+    assert _faces(tmp_path / "lod3") > 20 * _faces(tmp_path / "lod2")
+    both = _tiled_cli(tmp_path, "x", "--lod", "3", "--recipe", str(tmp_path / "x.py"))
     assert both.returncode == 2 and "--lod 3" in both.stderr
-    assert np.isfinite(lod3_faces)
