@@ -154,3 +154,25 @@ def test_roof_direction_is_a_compass_bearing_in_a_utm_frame():
     north = grid_north("EPSG:32635", origin)
     assert slope_bearing("EPSG:32635", origin) == pytest.approx(north, abs=0.01)
     assert slope_bearing(None, (0.0, 0.0)) == pytest.approx(0.0, abs=0.01)  # no CRS: +y
+
+
+def test_untagged_roofs_take_the_building_types_default_in_any_model():
+    """Without any ``roof:shape`` tag in the model (its label then reads NaN, not None),
+    a house still gets its type's default roof: the same as beside tagged neighbours."""
+
+    def roof_of(with_tagged_neighbour: bool) -> str:
+        with pgcad.Model():
+            polys = [shapely.box(0, 0, 10, 8)]
+            labels = [{"Kind": "Building", "Id": "way/1", "building": "house", "height": "8"}]
+            if with_tagged_neighbour:
+                polys.append(shapely.box(100, 0, 110, 8))
+                labels.append({"Kind": "Building", "Id": "way/2", "building": "yes",
+                               "height": "8", "roof:shape": "flat"})  # fmt: skip
+            shells = generate(faces_from_polygons(polys, labels=labels)).shapes
+            faces = shells.unfold(ShapeType.FACE)
+            bid = np.asarray(faces.label_values("BuildingId"), dtype=object)
+            kinds = set(faces[np.flatnonzero(bid == "way/1")].label_values("RoofShape").tolist())
+            assert len(kinds) == 1
+            return str(kinds.pop())
+
+    assert roof_of(False) == roof_of(True) == "gabled"
