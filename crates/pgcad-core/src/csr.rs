@@ -9,7 +9,7 @@ use crate::error::{CoreError, Result};
 
 /// Start and end of row `r` (at position `at` of the query) of CSR `offsets` into `len`
 /// values, checked: `rows` names the query, `offs` the offsets.
-fn row(
+pub(crate) fn row(
     (rows, offs): (&'static str, &'static str),
     offsets: &[i64],
     len: usize,

@@ -10,6 +10,7 @@
 //! are the same).
 
 use crate::buffers;
+use crate::csr::row;
 use crate::error::{CoreError, Result};
 use crate::validate;
 
@@ -96,34 +97,6 @@ pub fn placed_bounds(points: &[f64], frames: &[f64]) -> Result<([f64; 3], [f64; 
         }
     }
     Ok((lo, hi))
-}
-
-/// Start and end of row `r` of CSR `offsets` into `len` values, checked (`rows` names
-/// the ids, `offs` the offsets).
-fn row(
-    (rows, offs): (&'static str, &'static str),
-    offsets: &[i64],
-    len: usize,
-    r: i64,
-    at: usize,
-) -> Result<(usize, usize)> {
-    let n = offsets.len().saturating_sub(1);
-    if r < 0 || r as usize >= n {
-        return Err(CoreError::Index {
-            arg: rows,
-            at,
-            value: r,
-            bound: n,
-        });
-    }
-    let (a, b) = (offsets[r as usize], offsets[r as usize + 1]);
-    if a < 0 || b < a || b as usize > len {
-        return Err(CoreError::offsets(
-            offs,
-            format!("row {r} spans {a}..{b}, outside 0..{len} or reversed"),
-        ));
-    }
-    Ok((a as usize, b as usize))
 }
 
 /// The prototype of [`copy_check`]: its rings' lengths and faces (positions among its
