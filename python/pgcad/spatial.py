@@ -517,16 +517,29 @@ def nearest_in_plan(
         qi = fin[qi]
         shapely.prepare(polys)  # then a prepared point-in-polygon test per candidate
         inside = shapely.intersects_xy(polys[gi], pts[qi, 0], pts[qi, 1])
-        qi, gi = qi[inside], gi[inside]
-        if len(qi):
-            order = np.lexsort((gi, qi))
-            qi, gi = qi[order], gi[order]
-            first = np.r_[True, qi[1:] != qi[:-1]]
-            qi, gi = qi[first], gi[first]
-            index[qi] = poly_pos[gi]
-            dist[qi] = 0.0
-            closest[qi] = pts[qi]
+        _inside_is_nearest(qi[inside], poly_pos[gi[inside]], pts, index, dist, closest)
     return index.astype(np.int64), dist, closest
+
+
+def _inside_is_nearest(
+    qi: NDArray[np.int64],
+    gi: NDArray[np.int64],
+    pts: NDArray[np.float64],
+    index: NDArray[np.int64],
+    dist: NDArray[np.float64],
+    closest: NDArray[np.float64],
+) -> None:
+    """Points ``qi`` lying inside polygons ``gi`` (pairs): each such point's nearest is
+    the lowest of its polygons, at distance 0 and at the point itself (in place)."""
+    if not len(qi):
+        return
+    order = np.lexsort((gi, qi))
+    qi, gi = qi[order], gi[order]
+    first = np.r_[True, qi[1:] != qi[:-1]]
+    qi, gi = qi[first], gi[first]
+    index[qi] = gi
+    dist[qi] = 0.0
+    closest[qi] = pts[qi]
 
 
 def nearest_face_in_plan(
@@ -595,14 +608,7 @@ def nearest_face_in_plan(
             shapely.prepare(polys)
             inside = shapely.intersects_xy(polys[gpos.reshape(-1)], pts[qi, 0], pts[qi, 1])
             qi, gi = qi[inside], gi[inside]
-        if len(qi):
-            order = np.lexsort((gi, qi))
-            qi, gi = qi[order], gi[order]
-            first = np.r_[True, qi[1:] != qi[:-1]]
-            qi, gi = qi[first], gi[first]
-            index[qi] = gi
-            dist[qi] = 0.0
-            closest[qi] = pts[qi]
+        _inside_is_nearest(qi, gi, pts, index, dist, closest)
     return index.astype(np.int64), dist, closest
 
 
