@@ -323,9 +323,7 @@ def _check(
             np.ascontiguousarray(P).reshape(-1), frames.reshape(-1),
         )  # fmt: skip
         if not same.all():
-            ok_copy = np.flatnonzero(good)[same]
-            good[:] = False
-            good[ok_copy] = True
+            good[good] = same  # the good copies narrowed to those with the same rings
             if not good.any():
                 return None
             faces = faces[np.repeat(same, nf)]
@@ -412,9 +410,7 @@ def _fitted(
     corners = np.bincount(copy_of_ring, weights=ring_len, minlength=kk)
     same = (rings == R) & (corners == C)
     if not same.all():
-        ok_copy = np.flatnonzero(good)[same]
-        good[:] = False
-        good[ok_copy] = True
+        good[good] = same  # the good copies narrowed to those with the same counts
         if not good.any():
             return None
         keep_f = np.repeat(same, nf)
