@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pgcad._arrays import none_mask
+from pgcad._arrays import missing_mask, none_mask
 from pgcad.colors import parse_color
 from pgcad.io.report import ImportReport
 
@@ -346,8 +346,7 @@ def _columns(
             v = np.asarray(buildings.label_values(k), dtype=object) if n else np.zeros(0, object)
             if v.dtype != object or n:
                 v = v.astype(object)
-                # absent: None or NaN (the only value unequal to itself), elementwise in C
-                v[none_mask(v) | np.not_equal(v, v)] = None
+                v[missing_mask(v)] = None  # absent: None or NaN
             cols[k] = v
         ids = [x if x is not None else i for i, x in enumerate(cols.pop("Id").tolist())]
         return cols, ids
