@@ -307,7 +307,11 @@ def test_coded_extracts_read_and_store_as_decoded_ones(tmp_path):
     rows = np.array([0, 7, len(x["id"]) - 1])
     save_extract(tmp_path / "a.npz", take_features(x, rows))
     save_extract(tmp_path / "b.npz", take_features(c, rows))
-    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    a, b = load_extract(tmp_path / "a.npz"), load_extract(tmp_path / "b.npz")
+    assert sorted(a) == sorted(b)
+    assert a["keys"] == b["keys"] and a["values"] == b["values"]
+    for k in sorted(set(a) - {"keys", "values"}):  # the coded file numbers its texts otherwise
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
 
 
 def test_cache_assignment_is_the_readers_bbox_test():

@@ -276,22 +276,23 @@ def _unpack_strings(blob: NDArray[np.uint8], lens: NDArray[np.int64]) -> list[st
 
 
 def _coded_tags(x: dict[str, Any]) -> tuple[list[str], NDArray[np.int64], NDArray[np.int64]]:
-    """The distinct texts of an extract's tags (in order of first use, keys and values
-    interleaved as stored) and the codes of its keys and values into them."""
+    """The distinct texts of an extract's tags and the codes of its keys and values into
+    them: in order of first use (keys before values) for an extract of texts, in the
+    order of the shared table for a coded one (the texts it uses, no sort: a tile of the
+    cache uses a few hundred of a region's thousands)."""
     if "keys" in x:
         keys, values = list(x["keys"]), list(x["values"])
         codes, table = factorize_strings(keys + values)
         return table, codes[: len(keys)], codes[len(keys) :]
-    kc = np.asarray(x["key_codes"], dtype=np.int64)
-    vc = np.asarray(x["value_codes"], dtype=np.int64)
-    used, first, inv = np.unique(np.concatenate([kc, vc]), return_index=True, return_inverse=True)
-    order = np.argsort(first)  # numbered by first use, as the texts are above
-    rank = np.empty(len(used), dtype=np.int64)
-    rank[order] = np.arange(len(used))
+    kc = np.asarray(x["key_codes"], dtype=np.intp)
+    vc = np.asarray(x["value_codes"], dtype=np.intp)
     strings = x["strings"]
-    table = [strings[u] for u in used[order].tolist()]
-    codes = rank[inv.reshape(-1)]
-    return table, codes[: len(kc)], codes[len(kc) :]
+    used = np.zeros(len(strings), dtype=bool)
+    used[kc] = True
+    used[vc] = True
+    rank = np.cumsum(used, dtype=np.int64) - 1  # a used text's position among the used
+    table = [strings[u] for u in np.flatnonzero(used).tolist()]
+    return table, rank[kc], rank[vc]
 
 
 def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
