@@ -89,6 +89,33 @@ fn node_ids(b: &NodeBlock) -> &[i64] {
     &b.ids
 }
 
+/// Where the last node found was (for [`Nodes::locate_near`]).
+#[derive(Clone, Copy, Default)]
+pub(super) struct Hint {
+    block: usize,
+    pos: usize,
+}
+
+impl Hint {
+    /// The position of `id` in `items` (sorted by `key`): the one after the last found
+    /// first, else by bisection; the hint moves to it.
+    fn next_or_search<T>(
+        &mut self,
+        items: &[T],
+        id: i64,
+        key: impl Fn(&T) -> i64,
+    ) -> Option<usize> {
+        let next = self.pos + 1;
+        let i = if items.get(next).is_some_and(|x| key(x) == id) {
+            next
+        } else {
+            items.binary_search_by_key(&id, key).ok()?
+        };
+        self.pos = i;
+        Some(i)
+    }
+}
+
 /// The file's node locations: the blocks as they are when sorted by id, else one sorted
 /// copy.
 pub(super) enum Nodes {
@@ -121,15 +148,35 @@ impl Nodes {
         }
     }
 
+    /// The location of node `id`.
+    #[cfg(test)]
     pub(super) fn locate(&self, id: i64) -> Option<(i32, i32)> {
+        self.locate_near(id, &mut Hint::default())
+    }
+
+    /// [`Self::locate`], looking first where the last node found through `hint` was: the
+    /// nodes of a way are mostly numbered together (often one after the other), so the
+    /// search of the blocks, and often the one within the block, is skipped.
+    pub(super) fn locate_near(&self, id: i64, hint: &mut Hint) -> Option<(i32, i32)> {
         match self {
-            Self::Blocks(blocks, index) => index
-                .find(blocks, node_ids, id)
-                .map(|(p, i)| blocks[p].locs[i]),
-            Self::Sorted(nodes) => nodes
-                .binary_search_by_key(&id, |n| n.0)
-                .ok()
-                .map(|i| (nodes[i].1, nodes[i].2)),
+            Self::Blocks(blocks, index) => {
+                if let Some(b) = blocks.get(hint.block) {
+                    // the blocks' runs do not overlap: within this block's range it is here
+                    if b.ids.first().is_some_and(|&a| a <= id)
+                        && b.ids.last().is_some_and(|&z| id <= z)
+                    {
+                        let i = hint.next_or_search(&b.ids, id, |&x| x)?;
+                        return Some(b.locs[i]);
+                    }
+                }
+                let (p, i) = index.find(blocks, node_ids, id)?;
+                *hint = Hint { block: p, pos: i };
+                Some(blocks[p].locs[i])
+            }
+            Self::Sorted(nodes) => {
+                let i = hint.next_or_search(nodes, id, |n| n.0)?;
+                Some((nodes[i].1, nodes[i].2))
+            }
         }
     }
 
@@ -137,8 +184,9 @@ impl Nodes {
     pub(super) fn outside(&self, bbox: Option<[f64; 4]>, refs: impl Iterator<Item = i64>) -> bool {
         let Some(q) = bbox else { return false };
         let (mut x0, mut y0, mut x1, mut y1) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
+        let mut hint = Hint::default();
         for r in refs {
-            if let Some((x, y)) = self.locate(r) {
+            if let Some((x, y)) = self.locate_near(r, &mut hint) {
                 (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
             }
         }
@@ -197,6 +245,31 @@ mod tests {
     }
 
     #[test]
+    fn a_hint_finds_what_a_search_finds() {
+        let mut parts: Vec<Part> = [vec![1, 2, 3, 7], vec![], vec![8, 10, 11]]
+            .into_iter()
+            .map(|ids: Vec<i64>| Part {
+                node_locs: ids
+                    .iter()
+                    .map(|&i| (i32::try_from(i).unwrap(), 2))
+                    .collect(),
+                node_ids: ids,
+                ..Part::default()
+            })
+            .collect();
+        let nodes = Nodes::new(&mut parts);
+        assert!(matches!(nodes, Nodes::Blocks(..)));
+        let mut hint = Hint::default();
+        for id in [2, 3, 7, 8, 10, 9, 11, 1, 12, 0, 3, 10] {
+            assert_eq!(nodes.locate_near(id, &mut hint), nodes.locate(id), "{id}");
+            let expected = [1, 2, 3, 7, 8, 10, 11]
+                .contains(&id)
+                .then(|| (i32::try_from(id).unwrap(), 2));
+            assert_eq!(nodes.locate(id), expected, "{id}");
+        }
+    }
+
+    #[test]
     fn unsorted_nodes_are_located_from_one_sorted_copy() {
         let mut parts: Vec<Part> = [vec![9, 2], vec![4]]
             .into_iter()
@@ -215,6 +288,10 @@ mod tests {
         assert_eq!(nodes.locate(2), Some((2, 1)));
         assert_eq!(nodes.locate(9), Some((9, 1)));
         assert_eq!(nodes.locate(3), None);
+        let mut hint = Hint::default();
+        for id in [2, 4, 9, 3, 2, 10] {
+            assert_eq!(nodes.locate_near(id, &mut hint), nodes.locate(id), "{id}");
+        }
         assert!(!nodes.outside(Some([0.0, 0.0, 1.0, 1.0]), [2, 4].into_iter()));
         assert!(nodes.outside(Some([1.0, 1.0, 2.0, 2.0]), [2, 4].into_iter()));
     }

@@ -22,7 +22,7 @@ use osmpbf::{Blob, BlobDecode, BlobReader, Element, RelMemberType};
 use rayon::prelude::*;
 
 mod index;
-use index::{Nodes, PartIndex};
+use index::{Hint, Nodes, PartIndex};
 
 /// What [`read_pbf`] found.
 ///
@@ -131,7 +131,8 @@ impl Interner {
     }
 }
 
-/// Tags as code pairs (into an [`Interner`]) with CSR offsets.
+/// Tags as code pairs (into an [`Interner`], or a block's [`BlockTexts`]) with CSR
+/// offsets.
 #[derive(Default)]
 struct TagRuns {
     offsets: Vec<usize>,
@@ -140,19 +141,86 @@ struct TagRuns {
 }
 
 impl TagRuns {
-    fn push<'a>(&mut self, texts: &mut Interner, tags: impl Iterator<Item = (&'a str, &'a str)>) {
+    /// End a run: the pairs pushed since the last one.
+    fn end_run(&mut self) {
         if self.offsets.is_empty() {
             self.offsets.push(0);
-        }
-        for (k, v) in tags {
-            self.keys.push(texts.code(k));
-            self.values.push(texts.code(v));
         }
         self.offsets.push(self.keys.len());
     }
 
     fn range(&self, i: usize) -> std::ops::Range<usize> {
         self.offsets[i]..self.offsets[i + 1]
+    }
+}
+
+/// A block's string table as the tags see it: each entry's text (None when it is not
+/// UTF-8), whether it is a wanted key, and the block's own code of each entry used so
+/// far (numbered in order of first use, as an [`Interner`] would): tags are coded by
+/// their string-table indices, with no hashing or UTF-8 check per tag.
+struct BlockTexts<'b> {
+    texts: Vec<Option<&'b str>>,
+    wanted: Vec<bool>,
+    codes: Vec<u32>,
+    strings: Vec<String>,
+}
+
+impl<'b> BlockTexts<'b> {
+    fn new(table: &'b [Vec<u8>], wanted: &HashSet<&str>) -> Self {
+        let texts: Vec<Option<&str>> = table.iter().map(|b| std::str::from_utf8(b).ok()).collect();
+        let wanted = texts
+            .iter()
+            .map(|t| t.is_some_and(|t| wanted.contains(t)))
+            .collect();
+        Self {
+            codes: vec![u32::MAX; texts.len()],
+            texts,
+            wanted,
+            strings: Vec::new(),
+        }
+    }
+
+    /// Whether string-table entry `i` is a text.
+    fn is_text(&self, i: usize) -> bool {
+        self.texts.get(i).is_some_and(Option::is_some)
+    }
+
+    /// Whether the tags among string-table index pairs `raw` have a wanted key, the tags
+    /// read as `osmpbf`'s tag iterator reads them: up to the first pair with an index out
+    /// of the table or a text that is not UTF-8.
+    fn has_wanted_key(&self, raw: impl Iterator<Item = (u32, u32)>) -> bool {
+        for (k, v) in raw.map(|(k, v)| (k as usize, v as usize)) {
+            if !(self.is_text(k) && self.is_text(v)) {
+                return false;
+            }
+            if self.wanted[k] {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The block's code of string-table entry `i` (a text).
+    fn code(&mut self, i: usize) -> u32 {
+        if self.codes[i] == u32::MAX {
+            self.codes[i] = u32::try_from(self.strings.len()).expect("distinct texts of a block");
+            self.strings
+                .push(self.texts[i].unwrap_or_default().to_owned());
+        }
+        self.codes[i]
+    }
+
+    /// One run of `runs`: the codes of the tags among `raw` (read as in [`Self::has_wanted_key`]).
+    fn push_run(&mut self, runs: &mut TagRuns, raw: impl Iterator<Item = (u32, u32)>) {
+        for (k, v) in raw.map(|(k, v)| (k as usize, v as usize)) {
+            if !(self.is_text(k) && self.is_text(v)) {
+                break;
+            }
+            let (k, v) = (self.code(k), self.code(v));
+            runs.keys.push(k);
+            runs.values.push(v);
+        }
+        runs.end_run();
     }
 }
 
@@ -172,7 +240,8 @@ struct Part {
     way_tags: Vec<u32>,
     rels: Vec<(i64, u32, Vec<i64>)>,
     tags: TagRuns,
-    texts: Interner,
+    /// The block's tag texts, in order of first use: the codes of `tags`.
+    strings: Vec<String>,
     /// The block's text codes in the file's [`Interner`] (set when the block is merged).
     recode: Vec<u32>,
 }
@@ -193,7 +262,6 @@ impl Part {
         self.tags.keys.shrink_to_fit();
         self.tags.values.shrink_to_fit();
         self.tags.offsets.shrink_to_fit();
-        self.texts.codes = HashMap::new();
     }
 }
 
@@ -205,7 +273,7 @@ fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
     let BlobDecode::OsmData(block) = blob.decode()? else {
         return Ok(part);
     };
-    let has_key = |k: &str| wanted.contains(k);
+    let mut texts = BlockTexts::new(block.raw_stringtable(), wanted);
     let run = |p: &Part| u32::try_from(p.tags.offsets.len().saturating_sub(1)).expect("runs");
     block.for_each_element(|el| match el {
         Element::DenseNode(n) => {
@@ -217,10 +285,9 @@ fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
             part.node_locs.push((n.decimicro_lon(), n.decimicro_lat()));
         }
         Element::Way(w) => {
-            let tagged = w.tags().any(|(k, _)| has_key(k));
-            let code = if tagged {
+            let code = if texts.has_wanted_key(w.raw_tags()) {
                 let r = run(&part);
-                part.tags.push(&mut part.texts, w.tags());
+                texts.push_run(&mut part.tags, w.raw_tags());
                 r
             } else {
                 u32::MAX
@@ -231,18 +298,19 @@ fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
             part.way_tags.push(code);
         }
         Element::Relation(r) => {
-            if r.tags().any(|(k, _)| has_key(k)) && is_area_relation(r.tags()) {
+            if texts.has_wanted_key(r.raw_tags()) && is_area_relation(r.tags()) {
                 let ms = r
                     .members()
                     .filter(|m| m.member_type == RelMemberType::Way)
                     .map(|m| m.member_id)
                     .collect();
                 let code = run(&part);
-                part.tags.push(&mut part.texts, r.tags());
+                texts.push_run(&mut part.tags, r.raw_tags());
                 part.rels.push((r.id(), code, ms));
             }
         }
     });
+    part.strings = texts.strings;
     part.shrink();
     Ok(part)
 }
@@ -304,8 +372,8 @@ fn read_blocks(path: &str, wanted: &HashSet<&str>, texts: &mut Interner) -> Resu
             .map_err(err)?;
         drop(batch);
         for mut p in decoded {
-            p.recode = p.texts.strings.iter().map(|s| texts.code(s)).collect();
-            p.texts.strings = Vec::new();
+            p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
+            p.strings = Vec::new();
             parts.push(p);
         }
         let _ = buffers::release_free_memory(); // the batch's blobs and decoding scratch
@@ -374,8 +442,9 @@ impl Extract {
         let mut missing = 0u32;
         let mut last: Option<(i32, i32)> = None;
         let mut n_points = self.coords.len() / 2;
+        let mut hint = Hint::default();
         for &r in refs {
-            match nodes.locate(r) {
+            match nodes.locate_near(r, &mut hint) {
                 Some(q) => {
                     if last != Some(q) {
                         self.coords.extend([q.0, q.1]);
@@ -427,7 +496,11 @@ impl Extract {
             match find_way(w) {
                 None => missing += 1,
                 Some(refs) => {
-                    if refs.iter().any(|&r| nodes.locate(r).is_none()) {
+                    let mut hint = Hint::default();
+                    if refs
+                        .iter()
+                        .any(|&r| nodes.locate_near(r, &mut hint).is_none())
+                    {
                         cut += 1;
                     } else if refs.len() >= 2 {
                         chains.push(refs.to_vec());
@@ -446,8 +519,9 @@ impl Extract {
         for ring in rings.unwrap_or_default() {
             let mut last: Option<(i32, i32)> = None;
             let start = self.ring_coords.len();
+            let mut hint = Hint::default();
             for r in ring {
-                let q = nodes.locate(r).expect("checked above");
+                let q = nodes.locate_near(r, &mut hint).expect("checked above");
                 if last != Some(q) {
                     self.ring_coords.extend([q.0, q.1]);
                 }
@@ -507,7 +581,7 @@ impl Extract {
 const BLOCKS_PER_WAY_BATCH: usize = 16;
 
 /// [`read_pbf`] on a checked `bbox`. The relations are read first (they need the member
-/// ways' node lists); then the tagged ways are located, a batch of blocks at a time in
+/// ways' node lists; the blocks' relations in parallel, joined in block order); then the tagged ways are located, a batch of blocks at a time in
 /// parallel, written out in block order and the batch dropped, so the blocks' node lists
 /// and the output are not both held whole.
 fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
@@ -523,13 +597,21 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
             ways.find(&parts, way_ids, id)
                 .map(|(q, i)| parts[q].refs(i))
         };
-        for p in &parts {
-            for (id, run, ms) in &p.rels {
-                let members = ms.iter().filter_map(|&w| find_way(w)).flatten().copied();
-                if !nodes.outside(bbox, members) {
-                    rels.push_relation((p, *id, *run, ms), find_way, &nodes);
+        let per_block: Vec<Extract> = parts
+            .par_iter()
+            .map(|p| {
+                let mut e = Extract::start();
+                for (id, run, ms) in &p.rels {
+                    let members = ms.iter().filter_map(|&w| find_way(w)).flatten().copied();
+                    if !nodes.outside(bbox, members) {
+                        e.push_relation((p, *id, *run, ms), find_way, &nodes);
+                    }
                 }
-            }
+                e
+            })
+            .collect();
+        for e in per_block {
+            rels.append(e);
         }
     }
     let mut out = Extract::start();
@@ -630,12 +712,31 @@ mod tests {
     #[test]
     fn interned_texts_are_stored_once() {
         let mut texts = Interner::default();
+        let codes: Vec<u32> = ["building", "yes", "name", "yes", "building", "house"]
+            .iter()
+            .map(|s| texts.code(s))
+            .collect();
+        assert_eq!(texts.strings, ["building", "yes", "name", "house"]);
+        assert_eq!(codes, [0, 1, 2, 1, 0, 3]);
+    }
+
+    #[test]
+    fn block_texts_code_tags_as_the_tag_iterator_reads_them() {
+        let table: Vec<Vec<u8>> = ["", "building", "yes", "name", "house"]
+            .iter()
+            .map(|s| s.as_bytes().to_vec())
+            .chain([vec![0xff, 0xfe]]) // 5: not UTF-8
+            .collect();
+        let wanted: HashSet<&str> = ["building"].into_iter().collect();
+        let mut texts = BlockTexts::new(&table, &wanted);
+        assert!(texts.has_wanted_key([(3, 2), (1, 4)].into_iter()));
+        assert!(!texts.has_wanted_key([(3, 2)].into_iter()));
+        // an entry that is not UTF-8, or out of the table, ends the tags
+        assert!(!texts.has_wanted_key([(3, 5), (1, 4)].into_iter()));
+        assert!(!texts.has_wanted_key([(3, 9), (1, 4)].into_iter()));
         let mut runs = TagRuns::default();
-        runs.push(
-            &mut texts,
-            [("building", "yes"), ("name", "yes")].into_iter(),
-        );
-        runs.push(&mut texts, [("building", "house")].into_iter());
+        texts.push_run(&mut runs, [(1, 2), (3, 2)].into_iter());
+        texts.push_run(&mut runs, [(1, 4), (5, 2), (1, 2)].into_iter());
         assert_eq!(texts.strings, ["building", "yes", "name", "house"]);
         assert_eq!(runs.keys, [0, 2, 0]);
         assert_eq!(runs.values, [1, 1, 3]);
