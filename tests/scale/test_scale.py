@@ -422,3 +422,30 @@ def test_stored_extracts_hold_each_tag_text_once(tmp_path):
     assert y["keys"] == x["keys"] and y["values"] == x["values"]
     # the loaded tags share one object per distinct text
     assert len({id(s) for s in y["keys"] + y["values"]}) == n_texts
+
+
+def test_vector_tiles_cover_every_layer(tmp_path):
+    """A GeoPackage's grid covers the extent of all its layers (the reader reads them all),
+    not only the first one's: a building 3 km beyond the first layer is in a tile."""
+    import pyogrio
+    import shapely
+
+    p = tmp_path / "two_layers.gpkg"
+    x0, y0 = 1602900.0, 6463700.0  # Prague, EPSG:3857
+    near = shapely.box(x0, y0, x0 + 20, y0 + 12)
+    far = shapely.box(x0 + 3000, y0 + 40, x0 + 3018, y0 + 50)
+    pyogrio.raw.write(p, shapely.to_wkb(np.array([near.buffer(30)], dtype=object)),
+                      [np.array(["p"], dtype=object)], ["name"], geometry_type="Polygon",
+                      crs="EPSG:3857", layer="plots", driver="GPKG")  # fmt: skip
+    pyogrio.raw.write(p, shapely.to_wkb(np.array([near, far], dtype=object)),
+                      [np.array([9.0, 12.0])], ["height"], geometry_type="Polygon",
+                      crs="EPSG:3857", layer="buildings", driver="GPKG", append=True)  # fmt: skip
+    jobs = plan(p, "unused", tile_size=1000.0)
+    got: dict[str, tuple[float, int, str]] = {}
+    for job in jobs:
+        per = _per_building(tile_shapes(job))
+        assert not set(per) & set(got)
+        got.update(per)
+    single = generate(pgcad.io.read(p, crs=jobs[0].crs, origin=list(jobs[0].origin))).shapes
+    expected = _per_building(single)
+    assert len(expected) == 2 and got == expected

@@ -105,8 +105,9 @@ class TiledRun:
 
 
 def input_bounds(path: str | os.PathLike[str]) -> tuple[float, float, float, float]:
-    """The lon/lat extent of an input file, read cheaply (file header or layer metadata;
-    a scan of node locations for OSM files without a header box).
+    """The lon/lat extent of an input file, read cheaply (file header or the metadata of
+    every layer with geometry, each layer's box transformed with its edges densified; a
+    scan of node locations for OSM files without a header box).
 
     Raises
     ------
@@ -145,16 +146,24 @@ def input_bounds(path: str | os.PathLike[str]) -> tuple[float, float, float, flo
         return (lo[0], lo[1], hi[0], hi[1])
     import pyogrio
 
-    try:
-        info = pyogrio.read_info(p)
+    lo, hi = [math.inf, math.inf], [-math.inf, -math.inf]
+    try:  # every layer with geometry: the reader reads them all
+        layers = [(str(n), g) for n, g in pyogrio.list_layers(p)]
+        for name, geometry_type in layers:
+            if geometry_type is None:
+                continue  # a table without geometry
+            info = pyogrio.read_info(p, layer=name, force_total_bounds=True)
+            b = np.asarray(info.get("total_bounds"), dtype=float)
+            if b.shape != (4,) or not np.isfinite(b).all():
+                continue  # an empty layer
+            src = info.get("crs") or WGS84
+            w, s_, e, n = transformer(src, WGS84).transform_bounds(*b.tolist(), densify_pts=21)
+            lo, hi = [min(lo[0], w), min(lo[1], s_)], [max(hi[0], e), max(hi[1], n)]
     except Exception as e:  # pyogrio raises its own DataSourceError family
         raise FormatError(f"cannot read {str(p)!r}: {e}") from e
-    b = np.asarray(info.get("total_bounds"), dtype=float)
-    if b.shape != (4,) or not np.isfinite(b).all():
-        raise FormatError(f"cannot read {str(p)!r}: the layer has no extent")
-    src = info.get("crs") or WGS84
-    lon, lat = transformer(src, WGS84).transform(b[[0, 2, 0, 2]], b[[1, 1, 3, 3]])
-    return (float(min(lon)), float(min(lat)), float(max(lon)), float(max(lat)))
+    if not math.isfinite(lo[0]):
+        raise FormatError(f"cannot read {str(p)!r}: no layer has an extent")
+    return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
 
 def plan(
