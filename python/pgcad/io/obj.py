@@ -102,8 +102,8 @@ def write(
     prec = int(precision)
     if not 0 <= prec <= 17:
         raise FormatError(f"cannot write {str(p)!r}: precision must be 0..17, got {precision!r}")
-    _uniq, first, inverse = np.unique(mesh.corner_vertex, return_index=True, return_inverse=True)
-    pos, _ = place(mesh.vertices[first], mesh.normals[first], center, y_up)
+    used, inverse = _vertex_numbers(mesh.corner_vertex, len(model.pos))
+    pos, _ = place(model.pos.view()[used], np.zeros((0, 3)), center, y_up)
     k = len(em.faces)
     cf = mesh.corner_face
     face_first = np.searchsorted(cf, np.arange(k))
@@ -164,7 +164,6 @@ def write(
         heads.append(h)
     at = np.searchsorted(rec_face, prim_face_start).astype(np.int64)
     blocks.append(_core.index_records("f ", offsets, fields, heads, at))
-    obj_data = b"".join(blocks)
 
     # -- MTL and textures -----------------------------------------------------------------------
     tex_files: list[tuple[Path, bytes]] = []
@@ -188,8 +187,31 @@ def write(
         n = len(tex_files)
         files[n].write("\n".join(mtl).encode("utf-8"))
         files[n + 1].write(labels_text.encode("utf-8"))
-        files[n + 2].write(obj_data)
+        for block in blocks:  # (not joined first: a copy of the whole file)
+            files[n + 2].write(block)
     return p
+
+
+def _vertex_numbers(corner_vertex: NDArray[np.int64], bound: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct model vertices of the corners, ascending, and each corner's position
+    among them: ``np.unique(corner_vertex, return_inverse=True)``, in O(n + bound) with a
+    mark array when the model's ``bound`` vertices are not many more than the corners
+    (no sort).
+
+    Examples
+    --------
+    >>> used, inverse = _vertex_numbers(np.array([4, 1, 4, 2]), 6)
+    >>> used.tolist(), inverse.tolist()
+    ([1, 2, 4], [2, 0, 2, 1])
+    """
+    cv = np.asarray(corner_vertex, dtype=np.intp)
+    if bound > 4 * len(cv):
+        used, inverse = np.unique(cv, return_inverse=True)
+        return used.astype(np.int64), inverse.reshape(-1).astype(np.int64)
+    mark = np.zeros(bound, dtype=bool)
+    mark[cv] = True
+    rank = np.cumsum(mark, dtype=np.int64) - 1
+    return np.flatnonzero(mark).astype(np.int64), rank[cv]
 
 
 def _mtl_entry(m: Material, name: str) -> list[str]:
