@@ -331,11 +331,7 @@ def _run_city(args: argparse.Namespace) -> int:
     if png is not None:
         _prepare_folder(Path(png), "png")
 
-    recipe = args.recipe
-    if args.lod == 3:
-        from pgcad.city.recipes.detail import recipe as detail  # the LoD3 default recipe
-
-        recipe = detail if recipe is None else _lod_conflict()
+    recipe = _recipe_of(args, by_file=False)
     try:
         rows = _table1_rows(source, recipe, crs, fmt, opts) if args.demo else []
         city, result = run(
@@ -404,11 +400,7 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
     except ImportError as e:  # dask is the optional 'scale' extra
         raise CliError(f"tiled runs need Dask: pip install 'pgcad[scale]' ({e})") from e
     suffix = "3dtiles" if fmt == "3dtiles" else FORMATS[fmt]
-    recipe = args.recipe
-    if args.lod == 3:  # a tile job names its recipe by file: the LoD3 recipe's own
-        from pgcad.city.recipes import detail
-
-        recipe = detail.__file__ if recipe is None else _lod_conflict()
+    recipe = _recipe_of(args, by_file=True)
     result = run(
         source, out_dir, tile_size=args.tile_size,
         halo=DEFAULT_HALO if args.halo is None else args.halo, crs=crs, suffix=suffix,
@@ -448,8 +440,17 @@ def _check_crs(crs: str | None) -> str | None:
         raise CliError(f"--crs: {e}", 2) from e
 
 
-def _lod_conflict() -> Any:
-    raise CliError("--lod 3 selects the default LoD3 recipe: give --lod or --recipe", 2)
+def _recipe_of(args: argparse.Namespace, by_file: bool) -> Any:
+    """The recipe of a run: ``--recipe``'s file, else with ``--lod 3`` the default LoD3
+    recipe (its function, or its file when ``by_file``: a tile job names its recipe by
+    file), else None (the default LoD2 recipe)."""
+    if args.lod != 3:
+        return args.recipe
+    if args.recipe is not None:
+        raise CliError("--lod 3 selects the default LoD3 recipe: give --lod or --recipe", 2)
+    from pgcad.city.recipes import detail
+
+    return detail.__file__ if by_file else detail.recipe
 
 
 def _table1_rows(
