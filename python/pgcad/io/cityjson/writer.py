@@ -7,7 +7,6 @@ import importlib
 import os
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -226,7 +225,9 @@ def write(
     glods = _lods(objs, lod, roof_obj)
     if app is None and not any(o.parents or o.children for o in objs):
         # flat objects: each written as one text, without a dict per object
-        texts: _ObjectTexts | None = _object_texts(objs, geo, glods, boundaries, surfaces, values)
+        texts = _object_texts(objs, geo, glods, boundaries, surfaces, values)
+        for done in (boundaries, values or []):
+            done.clear()  # held in the texts now (peak memory)
         city_objects: Any = None
     else:
         texts, city_objects = None, {}
@@ -284,7 +285,7 @@ def write(
     }
     if texts is not None and feature is None:
         doc["CityObjects"] = frag(_join_objects(texts))
-        texts = None
+        texts.clear()
     images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
@@ -322,35 +323,6 @@ def _lods(
     return [h if o.lod is None else o.lod for o, h in zip(objs, hint, strict=True)]
 
 
-@dataclass
-class _ObjectTexts:
-    """The JSON text of every object written, as pieces: object ``index[j]`` of the
-    objects is written with the id text ``ids[j]`` and the text that is the
-    concatenation, in order, of ``columns`` (each a constant or one piece per object).
-    Documents and sequences interleave the pieces with theirs and join once
-    (:func:`_interleave`): no text per object is built."""
-
-    index: list[int]
-    ids: list[bytes]
-    columns: list[bytes | list[bytes]]
-
-
-def _interleave(columns: Sequence[bytes | list[bytes]], n: int) -> bytes:
-    """Row by row, the pieces of ``columns`` (each a constant or ``n`` pieces), joined
-    once: strided list assignments, no Python step per row.
-
-    Examples
-    --------
-    >>> _interleave([b"<", [b"a", b"b"], b">"], 2)
-    b'<a><b>'
-    """
-    m = len(columns)
-    flat: list[bytes] = [b""] * (m * n)
-    for j, c in enumerate(columns):
-        flat[j::m] = [c] * n if isinstance(c, bytes) else c
-    return b"".join(flat)
-
-
 def _object_texts(
     objs: list[CityObject],
     geo: list[tuple[str, list[list[int]]] | None],
@@ -358,12 +330,11 @@ def _object_texts(
     boundaries: list[bytes | None],
     surfaces: list[bytes | None],
     values: list[bytes | None] | None,
-) -> _ObjectTexts:
-    """The texts of the objects written, for objects without parents, children or
-    appearance: the bytes orjson writes for the object's dict (see the loop of
-    :func:`write`), without building it. Objects whose faces all collapsed are left
-    out. When every object has attributes and a geometry with semantics (a city's
-    buildings), the texts stay columns of pieces."""
+) -> list[tuple[int, str, bytes]]:
+    """``(index, id, object JSON)`` of every object written, for objects without
+    parents, children or appearance: the bytes orjson writes for the object's dict
+    (see the loop of :func:`write`), without building it. Objects whose faces all
+    collapsed are left out."""
     od = _orjson_dumps
     memo: dict[str, bytes] = {}
 
@@ -373,35 +344,17 @@ def _object_texts(
             t = memo[x] = od(x)
         return t
 
-    n = len(objs)
-    common = (
-        values is not None
-        and all(o.attributes_json for o in objs)
-        and all(g is not None for g in geo)
-        and all(b is not None for b in boundaries)
-        and all(surfaces)
-    )
-    if common:
-        assert values is not None
-        return _ObjectTexts(
-            index=list(range(n)),
-            ids=[od(o.id) for o in objs],
-            columns=[
-                b'{"type":', [js(o.type) for o in objs],
-                b',"attributes":', [o.attributes_json for o in objs],
-                b',"geometry":[{"type":', [js(g[0]) for g in geo],  # type: ignore[index]
-                b',"lod":', [js(x) for x in glods],
-                b',"boundaries":', boundaries,  # type: ignore[list-item]
-                b',"semantics":{"surfaces":', surfaces,  # type: ignore[list-item]
-                b',"values":', values,  # type: ignore[list-item]
-                b"}}]}",
-            ],
-        )  # fmt: skip
-    index: list[int] = []
-    ids: list[bytes] = []
-    texts: list[bytes] = []
+    out: list[tuple[int, str, bytes]] = []
     for k, (o, g, bnd) in enumerate(zip(objs, geo, boundaries, strict=True)):
         srf = surfaces[k]
+        if o.attributes_json and g is not None and bnd is not None and srf and values:
+            # the common case in one join
+            t = (b'{"type":', js(o.type), b',"attributes":', o.attributes_json,
+                 b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+                 b',"boundaries":', bnd, b',"semantics":{"surfaces":', srf, b',"values":',
+                 values[k], b"}}]}")  # fmt: skip
+            out.append((k, o.id, b"".join(t)))  # type: ignore[arg-type]
+            continue
         parts = [b'{"type":', js(o.type)]
         if o.attributes_json:
             parts += [b',"attributes":', o.attributes_json]
@@ -416,17 +369,15 @@ def _object_texts(
                 parts += [b',"semantics":{"surfaces":', srf, b',"values":', values[k], b"}"]  # type: ignore[list-item]
             parts.append(b"}]")
         parts.append(b"}")
-        index.append(k)
-        ids.append(od(o.id))
-        texts.append(b"".join(parts))
-    return _ObjectTexts(index=index, ids=ids, columns=[texts])
+        out.append((k, o.id, b"".join(parts)))
+    return out
 
 
-def _join_objects(texts: _ObjectTexts) -> bytes:
+def _join_objects(texts: list[tuple[int, str, bytes]]) -> bytes:
     """The ``CityObjects`` member of :func:`_object_texts` as one JSON object."""
-    n = len(texts.index)
-    sep = [b""] + [b","] * (n - 1) if n else []
-    return b"{" + _interleave([sep, texts.ids, b":", *texts.columns], n) + b"}"
+    # (orjson's small outputs keep a 1 KiB buffer: they are joined, never kept)
+    od = _orjson_dumps
+    return b"{" + b",".join(b"".join((od(i), b":", t)) for _k, i, t in texts) + b"}"
 
 
 def _features(objs: list[CityObject]) -> NDArray[np.int64] | None:
@@ -459,7 +410,7 @@ def _sequence_local(
     objs: list[CityObject],
     feature: NDArray[np.int64],
     vtexts: list[Any],
-    texts: _ObjectTexts | None = None,
+    texts: list[tuple[int, str, bytes]] | None = None,
 ) -> list[bytes]:
     """CityJSONSeq lines (each ending in a newline) of a document whose boundaries are
     numbered per feature: the header line, then one ``CityJSONFeature`` per root object
@@ -473,13 +424,14 @@ def _sequence_local(
     fa = {k: v for k, v in app.items() if k != "vertices-texture"}
     tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}\n"
     lines = [dumps(header, None) + b"\n"]
-    if texts is not None:  # one feature per object, its lines joined once
+    if texts is not None:
         fl = feature.tolist()
-        vt = [vtexts[fl[k]] for k in texts.index]
         head = b'{"type":"CityJSONFeature","id":'
         mid, vkey = b',"CityObjects":{', b'},"vertices":'
-        columns = [head, texts.ids, mid, texts.ids, b":", *texts.columns, vkey, vt, tail]
-        lines.append(_interleave(columns, len(texts.index)))
+        od = _orjson_dumps
+        for k, i, t in texts:
+            rj = od(i)
+            lines.append(b"".join((head, rj, mid, rj, b":", t, vkey, vtexts[fl[k]], tail)))
         return lines
     index = {o.id: k for k, o in enumerate(objs)}
     feat_of = feature.tolist()
