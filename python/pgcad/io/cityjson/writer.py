@@ -323,6 +323,22 @@ def _lods(
     return [h if o.lod is None else o.lod for o, h in zip(objs, hint, strict=True)]
 
 
+class _JsonTexts(dict[str, bytes]):
+    """The JSON text of each string asked for, made once.
+
+    Examples
+    --------
+    >>> t = _JsonTexts()
+    >>> t["Building"], len(t)
+    (b'"Building"', 1)
+    """
+
+    def __missing__(self, key: str) -> bytes:
+        text: bytes = _orjson_dumps(key)
+        self[key] = text
+        return text
+
+
 def _object_texts(
     objs: list[CityObject],
     geo: list[tuple[str, list[list[int]]] | None],
@@ -336,26 +352,19 @@ def _object_texts(
     (see the loop of :func:`write`), without building it. Objects whose faces all
     collapsed are left out."""
     od = _orjson_dumps
-    memo: dict[str, bytes] = {}
-
-    def js(x: str) -> bytes:
-        t = memo.get(x)
-        if t is None:
-            t = memo[x] = od(x)
-        return t
-
+    js = _JsonTexts()  # js[x]: a subscript, not a call, per piece
     out: list[tuple[int, str, bytes]] = []
     for k, (o, g, bnd) in enumerate(zip(objs, geo, boundaries, strict=True)):
         srf = surfaces[k]
         if o.attributes_json and g is not None and bnd is not None and srf and values:
             # the common case in one join
-            t = (b'{"type":', js(o.type), b',"attributes":', o.attributes_json,
-                 b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+            t = (b'{"type":', js[o.type], b',"attributes":', o.attributes_json,
+                 b',"geometry":[{"type":', js[g[0]], b',"lod":', js[glods[k]],
                  b',"boundaries":', bnd, b',"semantics":{"surfaces":', srf, b',"values":',
                  values[k], b"}}]}")  # fmt: skip
             out.append((k, o.id, b"".join(t)))  # type: ignore[arg-type]
             continue
-        parts = [b'{"type":', js(o.type)]
+        parts = [b'{"type":', js[o.type]]
         if o.attributes_json:
             parts += [b',"attributes":', o.attributes_json]
         elif o.attributes:
@@ -363,7 +372,7 @@ def _object_texts(
         if g is not None:
             if bnd is None:
                 continue  # every face collapsed
-            parts += [b',"geometry":[{"type":', js(g[0]), b',"lod":', js(glods[k]),
+            parts += [b',"geometry":[{"type":', js[g[0]], b',"lod":', js[glods[k]],
                       b',"boundaries":', bnd]  # fmt: skip
             if values is not None and srf is not None:
                 parts += [b',"semantics":{"surfaces":', srf, b',"values":', values[k], b"}"]  # type: ignore[list-item]
