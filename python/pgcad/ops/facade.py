@@ -153,7 +153,8 @@ class Facade(Operation):
     shapes, the walls, the wall pieces, the reveals, the backs and the rebuilt shells;
     after ``apply()`` the operation also holds them as ``pieces``, ``reveals``,
     ``backs`` and ``rebuilt`` (ShapeLists), so a recipe needs no label query to find
-    them.
+    them, and ``back_walls`` (``(len(backs),) int64``: the wall face each back was cut
+    from, whose labels the back inherits).
 
     ``holes=True`` keeps each wall one face: the wall with its windows as holes (the door
     as a notch in its bottom edge) instead of the margin, sill and lintel pieces, with
@@ -199,6 +200,8 @@ class Facade(Operation):
         empty = ShapeList.of_type_range(self.shapes.model, int(ShapeType.FACE), 0, 0)
         self.pieces = self.reveals = self.backs = empty
         self.rebuilt = ShapeList.of_type_range(self.shapes.model, int(ShapeType.SHELL), 0, 0)
+        #: ``(len(backs),) int64``: the wall face each back was cut from (set by apply).
+        self.back_walls = np.zeros(0, dtype=np.int64)
 
     def selection(self) -> NDArray[np.bool_]:
         """``(n,) bool``: the faces the facade applies to: rectangular vertical faces at
@@ -242,10 +245,11 @@ class Facade(Operation):
         return self._value.per_shape(len(self.shapes), pos)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        parts = _facade(
+        *parts, back_walls = _facade(
             selected, values, self.label(), self.inherit_labels, self.verify, self.holes
         )
         self.pieces, self.reveals, self.backs, self.rebuilt = parts
+        self.back_walls = back_walls
         return ShapeList.concat(list(parts), model=selected.model)
 
 
@@ -360,7 +364,7 @@ def _facade(
     inherit: bool,
     verify: bool,
     holes: bool = False,
-) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:
+) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList, NDArray[np.int64]]:
     m = selected.model
     walls = selected.indices
     k = len(walls)
@@ -546,7 +550,7 @@ def _facade(
             label,
             verify,
         )
-    return pieces, reveals, backs, shells
+    return pieces, reveals, backs, shells, walls[panes.wall]
 
 
 def _holed_walls(

@@ -156,7 +156,10 @@ class TextureMapping(Operation):
             if len(faces) > 1 and not (np.diff(faces) > 0).all():  # else no face twice
                 keep = np.sort(len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1])
                 faces, owner = faces[keep], owner[keep]
-            tile = tiles[kind_of[pos]][owner]
+            if len(tiles) == 1:  # one projection for all: no per-face gather
+                tile = np.broadcast_to(tiles[0], (len(faces), 2))
+            else:
+                tile = tiles[kind_of[pos]][owner]
             uv = _project(m, faces, KINDS[kcode], tile, owner, sub)
             set_face_uvs(m, faces, uv)
             m.labels.add_batch(_FACE, faces, self.label(Projection=KINDS[kcode]))
@@ -236,8 +239,10 @@ def _project(
     k = len(faces)
     if kind == "planar":
         cface, starts, uvp, _frame = face_plane_coords(model, faces)
-        if k and not np.isnan(tile[0]).any() and (tile == tile[0]).all():
-            return uvp / tile[0]  # one tile size for all (no per-corner gather)
+        uniform = k and (tile.strides[0] == 0 or (tile == tile[0]).all())
+        if uniform and not np.isnan(tile[0]).any():
+            # one tile size for all (no per-corner gather), in place (uvp is new)
+            return np.divide(uvp, tile[0], out=uvp)
         u, v = uvp[:, 0], uvp[:, 1]
         t = tile[cface]
         fit = np.isnan(t[:, 0])

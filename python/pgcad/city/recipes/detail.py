@@ -142,9 +142,9 @@ def recipe(shapes: ShapeList, city: City) -> None:
     city.step("shared walls")
     kinds = apply_materials(buildings, roofs)
     city.step("materials")
-    windows, doors, buildings = facade(exposed, buildings, footprints)
+    windows, doors, buildings, window_ids = facade(exposed, buildings, footprints)
     city.step("facade")
-    frames = frame_windows(windows)
+    frames = frame_windows(windows, window_ids)
     city.step("frames")
     city.groups["buildings"] = newest(city.groups["buildings"], buildings)
     texture(buildings, roofs, windows, doors, kinds)
@@ -326,7 +326,7 @@ def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def facade(
     walls: ShapeList, buildings: ShapeList, footprints: ShapeList | None = None
-) -> tuple[ShapeList, ShapeList, ShapeList]:
+) -> tuple[ShapeList, ShapeList, ShapeList, np.ndarray]:
     """Floors, window tiles, shop windows, the door and the recesses of every exposed
     wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
     ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
@@ -334,10 +334,11 @@ def facade(
     street-front wall that stands on the ground (:func:`grounded`, given the
     ``footprints``; else any street-front wall). The backs get
     ``SemanticType=Window/Door``, the reveals ``WallSurface``. Returns the window backs,
-    the door backs and the buildings."""
+    the door backs, the buildings and the window backs' ``BuildingId`` (``(n,)``
+    object: their walls', read once per wall)."""
     empty = walls[:0]
     if not len(walls):
-        return empty, empty, buildings
+        return empty, empty, buildings, np.zeros(0, dtype=object)
     w, h, rect = _rectangular(walls)
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
@@ -356,7 +357,12 @@ def facade(
     is_door = np.asarray(backs.label_values("Opening"), dtype=object) == "Door"
     backs.add_label({"SemanticType": np.where(is_door, "Door", "Window").astype(object)})
     op.reveals.add_label({"SemanticType": "WallSurface"})
-    return backs[np.flatnonzero(~is_door)], backs[np.flatnonzero(is_door)], buildings
+    # a back inherits its wall's labels (and gets no BuildingId of its own)
+    order = np.argsort(walls.indices)
+    at = order[np.searchsorted(walls.indices[order], op.back_walls)]
+    bid = np.asarray(walls.label_values("BuildingId"), dtype=object)[at]
+    win = np.flatnonzero(~is_door)
+    return backs[win], backs[np.flatnonzero(is_door)], buildings, bid[win]
 
 
 def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
@@ -417,11 +423,12 @@ def _door_walls(
     return out
 
 
-def frame_windows(windows: ShapeList) -> ShapeList:
+def frame_windows(windows: ShapeList, building_ids: np.ndarray | None = None) -> ShapeList:
     """A window-frame :class:`~pgcad.Insert` on every window pane (the back of its
     recess): the seated frame (``window_frame(seated=True)``: 9 faces; its back and
     outer sides would lie on the pane and the reveals of the ``WINDOW_DEPTH`` recess,
-    deeper than the 0.1 m frame); the frames carry the pane's ``BuildingId``."""
+    deeper than the 0.1 m frame); the frames carry the pane's ``BuildingId`` (read from
+    the panes unless ``building_ids`` ``(n,)`` gives them)."""
     if not len(windows):
         return windows
     asset = seated_frame()
@@ -435,7 +442,9 @@ def frame_windows(windows: ShapeList) -> ShapeList:
         on = np.asarray(frames.label_values("InsertFace"), dtype=np.int64)
         where = {int(f): i for i, f in enumerate(windows.indices.tolist())}
         pos = np.array([where[int(f)] for f in on.tolist()], dtype=np.int64)
-    bid = np.asarray(windows.label_values("BuildingId"), dtype=object)
+    if building_ids is None:
+        building_ids = windows.label_values("BuildingId")
+    bid = np.asarray(building_ids, dtype=object)
     frames.add_label({"BuildingId": bid[pos], "SemanticType": "Window"})
     return frames
 
