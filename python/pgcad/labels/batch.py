@@ -286,6 +286,7 @@ class LabelBatch:
         new_owners: NDArray[np.int64],
         seq: int,
         shape_type: int | None = None,
+        increasing: bool = False,
     ) -> LabelBatch:
         """Copy the given rows onto other owners (labels follow copied shapes).
 
@@ -299,6 +300,8 @@ class LabelBatch:
             The age of the copies.
         shape_type : int, optional
             The owners' type (default: this batch's).
+        increasing : bool
+            The caller knows ``new_owners`` strictly increasing (not checked again).
 
         Returns
         -------
@@ -314,12 +317,15 @@ class LabelBatch:
         >>> c.owner_array().tolist(), c.row_dict(0), c.row_dict(1)
         ([10, 20], {'K': 'a'}, {'K': 'b'})
         """
-        step = np.diff(new_owners)
-        if len(step) and not (step >= 0).all():  # else already in order: kept as given
-            order = np.argsort(new_owners, kind="stable")
-            rows, new_owners = rows[order], new_owners[order]
+        if increasing:
+            unique = True
+        else:
             step = np.diff(new_owners)
-        unique = bool(len(new_owners) < 2 or np.all(step > 0))
+            if len(step) and not (step >= 0).all():  # else already in order: kept as given
+                order = np.argsort(new_owners, kind="stable")
+                rows, new_owners = rows[order], new_owners[order]
+                step = np.diff(new_owners)
+            unique = bool(len(new_owners) < 2 or np.all(step > 0))
         # Copies refer to the original batch's rows: a column is taken when first read
         # (OSM features carry hundreds of keys; a copy rarely reads more than a few),
         # and what is derived from the rows (entries) is shared.

@@ -702,21 +702,34 @@ class LabelStore:
         old = np.asarray(old, dtype=np.int64)
         new = np.asarray(new, dtype=np.int64)
         lo, hi = int(old.min()), int(old.max())
-        for b in list(self.of_type(shape_type)):
-            if not may_own(b, lo, hi):
-                continue
+        batches = [b for b in self.of_type(shape_type) if may_own(b, lo, hi)]
+        if not batches:
+            return
+        # many copies of few shapes (a wall's pieces) come in runs: each batch locates
+        # the runs' shapes, not every copy
+        runs = _runs(old) if any(b.unique for b in batches) else None
+        increasing = len(new) < 2 or bool((new[1:] > new[:-1]).all())
+        for b in batches:
             if b.unique:
-                rows = b.locate(old)
-                hit = rows >= 0
-                if hit.all():  # every shape copied has a row here: no masking
+                if runs is None:
+                    rows = b.locate(old)
+                    hit = rows >= 0
+                    every, some = bool(hit.all()), bool(hit.any())
+                else:
+                    rows_u = b.locate(runs[0])
+                    hit_u = rows_u >= 0
+                    every, some = bool(hit_u.all()), bool(hit_u.any())
+                    rows = rows_u[runs[1]] if some else rows_u
+                    hit = rows >= 0 if some and not every else hit_u
+                if every:  # every shape copied has a row here: no masking
                     r_hit, n_hit = rows, new.copy()  # the batch keeps its own owners
-                elif hit.any():
+                elif some:
                     r_hit, n_hit = rows[hit], new[hit]
                 else:
                     continue
-                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type)
+                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type, increasing)
                 if not isinstance(b.seq, int):
-                    nb.seq = b.seq[r_hit][_stable_order(n_hit)]
+                    nb.seq = b.seq[r_hit][slice(None) if increasing else _stable_order(n_hit)]
                 self._append(nb)
             else:
                 # every row goes to every new shape copied from its owner (``old`` may
@@ -735,6 +748,18 @@ class LabelStore:
                     nb.seq = seqs[rows][_stable_order(targets)]
                     nb.unique = False
                     self._append(nb)
+
+
+def _runs(a: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """``(values, inverse)`` of the runs of equal neighbours in ``a``
+    (``values[inverse] == a``) when they are a quarter of its length or fewer, else None."""
+    if len(a) < 64:
+        return None
+    start = np.flatnonzero(a[1:] != a[:-1]) + 1
+    if 4 * (len(start) + 1) > len(a):
+        return None
+    lengths = np.diff(start, prepend=0, append=len(a))
+    return a[np.r_[0, start]], np.repeat(np.arange(len(lengths), dtype=np.int64), lengths)
 
 
 def _stable_order(a: NDArray[np.int64]) -> NDArray[np.int64] | slice:
