@@ -382,7 +382,9 @@ class LabelStore:
         for t in np.unique(types):
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
-            batches = [(b, b.match_mask(pairs) if pairs else True) for b in self.of_type(int(t))]
+            lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
+            owning = [b for b in self.of_type(int(t)) if may_own(b, lo, hi)]
+            batches = [(b, b.match_mask(pairs) if pairs else True) for b in owning]
             batches = [(b, rm) for b, rm in batches if rm is not False]
             if not batches:
                 continue
@@ -454,7 +456,10 @@ class LabelStore:
         for t in np.unique(types):
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
+            lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
             for b in self.of_type(int(t)):
+                if not may_own(b, lo, hi):  # owns none of the shapes: no lookup
+                    continue
                 cols = b.cols  # often hundreds of keys (imported tags): look the few up
                 if len(cols) < len(keys):
                     ks = [k for k in cols if k in want]

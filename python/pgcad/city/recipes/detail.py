@@ -343,7 +343,8 @@ def facade(
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
     shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
-    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0), footprints)
+    wall_bid = np.asarray(walls.label_values("BuildingId"), dtype=object)
+    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0), footprints, wall_bid)
     layout = FacadeLayout(
         ground=ground, storey=storey, window_width=WINDOW_WIDTH,
         window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
@@ -360,9 +361,8 @@ def facade(
     # a back inherits its wall's labels (and gets no BuildingId of its own)
     order = np.argsort(walls.indices)
     at = order[np.searchsorted(walls.indices[order], op.back_walls)]
-    bid = np.asarray(walls.label_values("BuildingId"), dtype=object)[at]
     win = np.flatnonzero(~is_door)
-    return backs[win], backs[np.flatnonzero(is_door)], buildings, bid[win]
+    return backs[win], backs[np.flatnonzero(is_door)], buildings, wall_bid[at[win]]
 
 
 def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
@@ -405,12 +405,15 @@ def _lowest(model: Any, faces: np.ndarray) -> np.ndarray:
 
 
 def _door_walls(
-    walls: ShapeList, width: np.ndarray, footprints: ShapeList | None = None
-) -> np.ndarray:
+    walls: ShapeList, width: np.ndarray, footprints: ShapeList | None = None,
+    building_ids: np.ndarray | None = None,
+) -> np.ndarray:  # fmt: skip
     """``(n,) bool``: the one wall per building that gets the door: the widest
     rectangular street-front wall wide enough for it (and reaching the ground, given
-    the ``footprints``)."""
-    bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
+    the ``footprints``); ``building_ids`` the walls' ``BuildingId`` when read already."""
+    if building_ids is None:
+        building_ids = walls.label_values("BuildingId")
+    bid = np.asarray(building_ids, dtype=object).astype(str)
     front = np.asarray(walls.label_values("Street"), dtype=object) == "Front"
     cand = np.flatnonzero(front & (width >= DOOR_WIDTH + 2 * 0.3))
     if footprints is not None and len(cand):
