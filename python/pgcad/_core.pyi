@@ -32,6 +32,7 @@ __all__ = [
     "copies_in_frames",
     "copy_errors",
     "placed_bounds",
+    "scope_bounds",
     "trs_batch",
     "copy_check",
     "check_flat_ring",
@@ -178,6 +179,19 @@ def placed_bounds(
     """``(lo, hi)``: the bounding box (3 floats each) of every point ``(c, 3)`` (flat, at
     least one) placed by every frame ``(k, 12)`` (flat, at least one), as
     :func:`copies_in_frames` places them."""
+
+def scope_bounds(
+    axes: NDArray[np.float64],
+    anchor: NDArray[np.float64],
+    pos: NDArray[np.float64],
+    verts: NDArray[np.int64],
+    owner: NDArray[np.int64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per shape, the box ``(lo, hi)`` (``(3 n,)`` each; ``+inf`` / ``-inf`` without a
+    vertex) of its vertices ``verts`` (rows of ``pos``, flat ``(p * 3,)``; ``owner``: the
+    shape of each, reduced in this order) along its unit axes ``axes`` (flat ``(n * 9,)``,
+    rows x, y, z) from its ``anchor`` (flat ``(n * 3,)``), bitwise as
+    ``np.einsum("nij,nj->ni")`` and ``np.minimum`` / ``np.maximum`` compute it."""
 
 def trs_batch(
     matrices: NDArray[np.float64], tol: float

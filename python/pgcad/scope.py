@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import csr_gather
 from pgcad.geometry import cross, normalize
 from pgcad.measure import expand
@@ -161,13 +162,13 @@ def scopes(
         y = normalize(cross(up, x))
         anchor[sel] = p0
         axes[sel] = np.stack([x, y, cross(x, y)], axis=1)
-    # Box of all vertices in each frame.
+    # Box of all vertices in each frame (one Rust pass: no per-vertex frame gathered)
     verts, owner = expand(m, t, idx, 0)
-    local = np.einsum("nij,nj->ni", axes[owner], pos[verts] - anchor[owner])
-    lo = np.full((n, 3), np.inf)
-    hi = np.full((n, 3), -np.inf)
-    if len(owner):
-        _reduce(lo, hi, owner, local)
+    lo_f, hi_f = _core.scope_bounds(
+        axes.reshape(-1), anchor.reshape(-1), np.ascontiguousarray(pos).reshape(-1),
+        np.asarray(verts, dtype=np.int64), np.asarray(owner, dtype=np.int64),
+    )  # fmt: skip
+    lo, hi = lo_f.reshape(n, 3), hi_f.reshape(n, 3)
     lo[~np.isfinite(lo)] = 0
     hi[~np.isfinite(hi)] = 0
     size = hi - lo
@@ -175,25 +176,3 @@ def scopes(
     origin = anchor + np.einsum("ni,nij->nj", lo, axes)
     return origin, axes, size
 
-
-def _reduce(lo: NDArray, hi: NDArray, owner: NDArray, local: NDArray) -> None:
-    n = len(lo)
-    g = len(owner) // n if n else 0
-    if 0 < g <= 16 and len(owner) == g * n and (owner.reshape(n, g) == np.arange(n)[:, None]).all():
-        # g points per shape, in order (e.g. quads): a running min / max over g slices
-        # is several times faster than reduceat over rows (the same values, in the same order)
-        pts = local.reshape(n, g, -1)
-        lo[:] = pts[:, 0]
-        hi[:] = pts[:, 0]
-        for j in range(1, g):
-            np.minimum(lo, pts[:, j], out=lo)
-            np.maximum(hi, pts[:, j], out=hi)
-        return
-    if len(owner) < 2 or (np.diff(owner) >= 0).all():  # grouped already (as expand gives)
-        o, loc = owner, local
-    else:
-        order = np.argsort(owner, kind="stable")
-        o, loc = owner[order], local[order]
-    starts = np.flatnonzero(np.r_[True, o[1:] != o[:-1]])
-    lo[o[starts]] = np.minimum.reduceat(loc, starts)
-    hi[o[starts]] = np.maximum.reduceat(loc, starts)

@@ -15,6 +15,7 @@ pub mod instances;
 pub mod osm;
 pub mod polygons;
 pub mod roofs;
+pub mod scopes;
 pub mod skeleton;
 pub mod spatial;
 pub mod text;

@@ -17,6 +17,7 @@ mod instances;
 mod osm;
 mod rings;
 mod roofs;
+mod scopes;
 mod skeleton;
 mod spatial;
 mod text;
@@ -261,6 +262,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crossings::register(m)?;
     instances::register(m)?;
     roofs::register(m)?;
+    scopes::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
     osm::register(m)?;
