@@ -287,6 +287,7 @@ class LabelBatch:
         seq: int,
         shape_type: int | None = None,
         increasing: bool = False,
+        memo: dict[tuple[int, int], NDArray[np.int64]] | None = None,
     ) -> LabelBatch:
         """Copy the given rows onto other owners (labels follow copied shapes).
 
@@ -302,6 +303,10 @@ class LabelBatch:
             The owners' type (default: this batch's).
         increasing : bool
             The caller knows ``new_owners`` strictly increasing (not checked again).
+        memo : dict, optional
+            With ``increasing``: shared by the takes of one copy (``rows`` and every
+            batch alive meanwhile): the original's rows of a copy's ``rows``, found once
+            for the copies of one original sharing their rows.
 
         Returns
         -------
@@ -332,7 +337,16 @@ class LabelBatch:
         if self.root is None:
             root, root_rows = self, rows
         else:
-            root, root_rows = self.root, self.root_rows[rows]  # type: ignore[index]
+            # (rows as the caller gave them, alive through its takes: only then is the
+            # pair of ids a key)
+            memo = memo if increasing else None
+            key = (id(self.root_rows), id(rows))
+            got = memo.get(key) if memo is not None else None
+            if got is None:
+                got = self.root_rows[rows]  # type: ignore[index]
+                if memo is not None:
+                    memo[key] = got
+            root, root_rows = self.root, got
         t = self.shape_type if shape_type is None else shape_type
         out = LabelBatch(t, new_owners, TakenColumns(root.cols, root_rows), seq, unique)
         out.root, out.root_rows = root, root_rows

@@ -714,25 +714,23 @@ class LabelStore:
         # the runs' shapes, not every copy
         runs = _runs(old) if any(b.unique for b in batches) else None
         increasing = len(new) < 2 or bool((new[1:] > new[:-1]).all())
+        # batches with the same owners (made together) find the same rows: found once,
+        # and the arrays shared (batches never change them)
+        found: dict[tuple[Any, ...], tuple[NDArray[np.int64], NDArray[np.int64]] | None] = {}
+        memo: dict[tuple[int, int], NDArray[np.int64]] = {}
         for b in batches:
             if b.unique:
-                if runs is None:
-                    rows = b.locate(old)
-                    hit = rows >= 0
-                    every, some = bool(hit.all()), bool(hit.any())
-                else:
-                    rows_u = b.locate(runs[0])
-                    hit_u = rows_u >= 0
-                    every, some = bool(hit_u.all()), bool(hit_u.any())
-                    rows = rows_u[runs[1]] if some else rows_u
-                    hit = rows >= 0 if some and not every else hit_u
-                if every:  # every shape copied has a row here: no masking
-                    r_hit, n_hit = rows, new.copy()  # the batch keeps its own owners
-                elif some:
-                    r_hit, n_hit = rows[hit], new[hit]
-                else:
+                o = b.owners
+                key = ("r", o.start, o.stop) if isinstance(o, range) else ("a", id(o))
+                if key not in found:
+                    found[key] = _copied_rows(b, old, new, runs)
+                hit_rows = found[key]
+                if hit_rows is None:
                     continue
-                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type, increasing)
+                r_hit, n_hit = hit_rows
+                nb = b.take(
+                    r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type, increasing, memo
+                )
                 if not isinstance(b.seq, int):
                     nb.seq = b.seq[r_hit][slice(None) if increasing else _stable_order(n_hit)]
                 self._append(nb)
@@ -755,8 +753,34 @@ class LabelStore:
                     self._append(nb)
 
 
-def _runs(a: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
-    """``(values, inverse)`` of the runs of equal neighbours in ``a``
+def _copied_rows(
+    b: LabelBatch,
+    old: NDArray[np.int64],
+    new: NDArray[np.int64],
+    runs: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """The rows of a unique batch that the shapes ``old`` own and the shapes of ``new``
+    they go to (None: no row); ``runs`` (:func:`_runs` of ``old``) locates each run once."""
+    if runs is None:
+        rows = b.locate(old)
+        hit = rows >= 0
+        if hit.all():  # every shape copied has a row here: no masking
+            return rows, new.copy()  # the batch keeps its own owners
+        return (rows[hit], new[hit]) if hit.any() else None
+    values, inverse, lengths = runs
+    rows_u = b.locate(values)
+    hit_u = rows_u >= 0
+    if hit_u.all():
+        return rows_u[inverse], new.copy()
+    if not hit_u.any():
+        return None
+    return np.repeat(rows_u[hit_u], lengths[hit_u]), new[hit_u[inverse]]
+
+
+def _runs(
+    a: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None:
+    """``(values, inverse, lengths)`` of the runs of equal neighbours in ``a``
     (``values[inverse] == a``) when they are a quarter of its length or fewer, else None."""
     if len(a) < 64:
         return None
@@ -764,7 +788,8 @@ def _runs(a: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]] |
     if 4 * (len(start) + 1) > len(a):
         return None
     lengths = np.diff(start, prepend=0, append=len(a))
-    return a[np.r_[0, start]], np.repeat(np.arange(len(lengths), dtype=np.int64), lengths)
+    inverse = np.repeat(np.arange(len(lengths), dtype=np.int64), lengths)
+    return a[np.r_[0, start]], inverse, lengths
 
 
 def _stable_order(a: NDArray[np.int64]) -> NDArray[np.int64] | slice:
