@@ -596,17 +596,31 @@ def _holed_walls(
     hw = panes.wall[hole]
     hu = np.stack([panes.x0, panes.x0, panes.x1, panes.x1], 1)[hole].ravel()
     hv = np.stack([panes.y0, panes.y1, panes.y1, panes.y0], 1)[hole].ravel()
-    # corners face by face: the outer ring (sorted by its key), then the holes
-    cw = np.concatenate([w_of, np.repeat(hw, 4)])
-    ring_rank = np.concatenate([np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)])
-    ckey = np.concatenate([key, np.tile(np.arange(4.0), len(hole))])
-    order = np.lexsort((ckey, ring_rank, cw))
-    uv = np.stack([np.concatenate([pu, hu]), np.concatenate([pv, hv])], 1)[order]
     holes_per = np.bincount(hw, minlength=k)
-    ring_rank_r = np.r_[np.zeros(k), 1.0 + np.arange(len(hole))]
-    ring_lengths = np.r_[outer_len, np.full(len(hole), 4)][
-        np.lexsort((ring_rank_r, np.r_[np.arange(k), hw]))
-    ]
+    # corners face by face: the outer ring (by its key), then the holes
+    at_corner = _holed_order(
+        k, rc[keep], at[keep], rc[left], at[left], outer_len, hw, holes_per
+    )
+    if at_corner is None:  # panes not by wall, or two notches on a wall: sorted
+        cw = np.concatenate([w_of, np.repeat(hw, 4)])
+        ring_rank = np.concatenate(
+            [np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)]
+        )
+        ckey = np.concatenate([key, np.tile(np.arange(4.0), len(hole))])
+        order = np.lexsort((ckey, ring_rank, cw))
+        uv = np.stack([np.concatenate([pu, hu]), np.concatenate([pv, hv])], 1)[order]
+        cw = cw[order]
+        ring_rank_r = np.r_[np.zeros(k), 1.0 + np.arange(len(hole))]
+        ring_lengths = np.r_[outer_len, np.full(len(hole), 4)][
+            np.lexsort((ring_rank_r, np.r_[np.arange(k), hw]))
+        ]
+    else:  # every corner's place computed (no sort)
+        uv = np.empty((len(at_corner), 2))
+        uv[at_corner, 0] = np.concatenate([pu, hu])
+        uv[at_corner, 1] = np.concatenate([pv, hv])
+        cw = np.repeat(np.arange(k), outer_len + 4 * holes_per)
+        ring_lengths = np.full(k + len(hole), 4, dtype=np.int64)
+        ring_lengths[offsets_from_lengths(1 + holes_per)[:-1]] = outer_len
     # area and centroid: the wall's rectangle minus every pane (the door's notch too)
     pa = (panes.x1 - panes.x0) * (panes.y1 - panes.y0)
     pc = np.stack([(panes.x0 + panes.x1) / 2, (panes.y0 + panes.y1) / 2], 1)
@@ -617,7 +631,7 @@ def _holed_walls(
     centre = mom / area[:, None]
     return trusted_faces(
         m,
-        to_world(frame, cw[order], uv),
+        to_world(frame, cw, uv),
         ring_lengths.astype(np.int64),
         (1 + holes_per).astype(np.int64),
         geometry=(
@@ -626,6 +640,40 @@ def _holed_walls(
             to_world(frame, np.arange(k), centre),
         ),
     )
+
+
+def _holed_order(
+    k: int,
+    kept_wall: NDArray[np.int64],
+    kept_at: NDArray[np.int64],
+    notch_wall: NDArray[np.int64],
+    notch_at: NDArray[np.int64],
+    outer_len: NDArray[np.int64],
+    hole_wall: NDArray[np.int64],
+    holes_per: NDArray[np.int64],
+) -> NDArray[np.int64] | None:
+    """Where each corner of the holed walls goes among the faces' corners (what sorting
+    them by wall, ring and key gives): the kept outer corners (by wall, then ring
+    position ``kept_at``), the two notch corners of each door wall (after its left
+    corner, at ``notch_at``), then the 4 corners of each hole; each wall's outer ring
+    first, then its holes in order. None when the holes are not grouped by wall or a
+    wall has two notches (the caller sorts)."""
+    if len(hole_wall) > 1 and (hole_wall[1:] < hole_wall[:-1]).any():
+        return None
+    if len(notch_wall) > 1 and not (notch_wall[1:] > notch_wall[:-1]).all():
+        return None
+    base = offsets_from_lengths(outer_len + 4 * holes_per)[:-1]
+    # a kept corner's rank among its wall's kept corners, 2 more past the notch
+    kept_start = offsets_from_lengths(np.bincount(kept_wall, minlength=k))[:-1]
+    rank = np.arange(len(kept_wall)) - kept_start[kept_wall]
+    after = np.full(k, np.iinfo(np.int64).max)
+    after[notch_wall] = notch_at
+    left = np.flatnonzero(kept_at == after[kept_wall])  # by wall, as the notches
+    rank += 2 * (kept_at > after[kept_wall])
+    notch = (base[notch_wall] + rank[left])[:, None] + np.array([1, 2])
+    hole_rank = np.arange(len(hole_wall)) - offsets_from_lengths(holes_per)[:-1][hole_wall]
+    corner = (base[hole_wall] + outer_len[hole_wall] + 4 * hole_rank)[:, None] + np.arange(4)
+    return np.concatenate([base[kept_wall] + rank, notch.ravel(), corner.ravel()])
 
 
 #: The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point
