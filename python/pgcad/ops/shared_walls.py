@@ -311,11 +311,18 @@ def _building_order(
     keys: list[NDArray[np.float64]] = [by_name]
     if isinstance(rank, Mapping):
         given = [rank.get(i) for i in ids] + [None]
-        rows = [() if r is None else (r,) if np.ndim(r) == 0 else tuple(r) for r in given]
-        width = max((len(r) for r in rows), default=0)
+        rows = [
+            r if type(r) is tuple else () if r is None else (r,) if np.ndim(r) == 0 else tuple(r)
+            for r in given
+        ]
+        lengths = np.array([len(r) for r in rows], dtype=np.int64)
+        width = int(lengths.max(initial=0))
         table = np.full((len(names), width), -np.inf)
-        for i, r in enumerate(rows):
-            table[i, : len(r)] = np.nan_to_num(np.asarray(r, dtype=np.float64), nan=-np.inf)
+        flat = [x for r in rows for x in r]
+        if flat:  # the rows' values in row-major order, into their cells at once
+            table[np.arange(width) < lengths[:, None]] = np.nan_to_num(
+                np.asarray(flat, dtype=np.float64), nan=-np.inf
+            )
         keys += [-table[:, j] for j in reversed(range(width))]
     else:
         types = np.full(len(walls), int(ShapeType.FACE), dtype=np.int8)
