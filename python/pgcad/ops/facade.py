@@ -271,8 +271,12 @@ def _walls_ok(model: Any, faces: NDArray[np.int64], min_width: float) -> NDArray
     return ok & (W >= min_width - 1e-9) & (H > 0.5)
 
 
-def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray[Any]]) -> Any:
-    """Floors, tiles, wall pieces and panes of every wall (all in scope coordinates)."""
+def _layout(
+    W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray[Any]],
+    pieces: bool = True,
+) -> Any:  # fmt: skip
+    """Floors, tiles, wall pieces (None unless ``pieces``: holed walls take none) and
+    panes of every wall (all in scope coordinates)."""
     k = len(W)
     g, s = v["ground"].astype(float), v["storey"].astype(float)
     if (g <= 0).any() or (s <= 0).any() or not (np.isfinite(g).all() and np.isfinite(s).all()):
@@ -336,9 +340,14 @@ def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray
     py0 = bot[tf] + sill
     py1 = py0 + ph
     depth = np.where(tk == 2, v["door_depth"][fw[tf]], v["depth"][fw[tf]]).astype(float)
+    nt = len(tf)
+    panes = Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
+    floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
+    tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
+    if not pieces:
+        return None, panes, floors, tiles
     # wall pieces: blank floors, then per tile margin, margin, sill, lintel
     blank = np.flatnonzero(kind == 0)
-    nt = len(tf)
     has_sill = sill > 1e-9
     pw = np.concatenate([fw[blank], np.repeat(fw[tf], 4)])
     x0 = np.concatenate([np.zeros(len(blank)), np.stack([tx0, cx1, cx0, cx0], 1).ravel()])
@@ -351,9 +360,6 @@ def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray
     keep = np.ones(len(pw), dtype=bool)
     keep[len(blank) + 4 * np.arange(nt) + 2] = has_sill
     r = Rects(pw[keep], x0[keep], y0[keep], x1[keep], y1[keep], pfl[keep], ptl[keep], part[keep])
-    panes = Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
-    floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
-    tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
     return r, panes, floors, tiles
 
 
@@ -371,15 +377,16 @@ def _facade(
     _cf, starts, uv, frame = face_plane_coords(m, walls)
     W = np.maximum.reduceat(uv[:, 0], starts)
     H = np.maximum.reduceat(uv[:, 1], starts)
-    r, panes, floors, tiles = _layout(W, H, v)
+    r, panes, floors, tiles = _layout(W, H, v, pieces=not holes)
     door_bottom = tiles["door"] & (panes.y0 <= 1e-9)
     if holes and not np.any(~door_bottom & (panes.y0 <= 1e-9)):
         # one piece per wall: the whole wall (its windows become holes below)
         first_floor = offsets_from_lengths(np.bincount(floors["wall"], minlength=k))[:-1]
         z = np.zeros(k)
         r = Rects(np.arange(k), z, z, W, H, first_floor, np.full(k, -1), np.zeros(k, np.int64))
-    else:
+    elif holes:  # a pane on a wall's bottom edge: the pieces after all
         holes = False
+        r = _layout(W, H, v)[0]
     # the shells to rebuild, and each wall's four boundary edges in its ring
     target = target_shells(m, walls)
     wall_uv = uv.reshape(k, 4, 2)
