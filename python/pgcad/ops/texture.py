@@ -241,8 +241,11 @@ def _project(
         cface, starts, uvp, _frame = face_plane_coords(model, faces)
         uniform = k and (tile.strides[0] == 0 or (tile == tile[0]).all())
         if uniform and not np.isnan(tile[0]).any():
-            # one tile size for all (no per-corner gather), in place (uvp is new)
-            return np.divide(uvp, tile[0], out=uvp)
+            # one tile size for all (no per-corner gather), in place (uvp is new), a
+            # column at a time (a (c, 2) / (2,) division loops over rows of 2)
+            for j in range(2):
+                uvp[:, j] /= tile[0, j]
+            return uvp
         u, v = uvp[:, 0], uvp[:, 1]
         t = tile[cface]
         fit = np.isnan(t[:, 0])
