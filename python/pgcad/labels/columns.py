@@ -290,6 +290,28 @@ class CodedColumn:
         out._kinds = frozenset("s") if cats else frozenset()
         return out
 
+    @classmethod
+    def from_string_codes(cls, codes: NDArray[np.integer], strings: Sequence[str]) -> CodedColumn:
+        """The column :meth:`from_strings` makes of ``strings[codes[i]]`` (-1: None)
+        without the strings: ``codes (n,)`` into distinct ``strings``, renumbered by
+        first appearance (unused strings dropped).
+
+        Examples
+        --------
+        >>> c = CodedColumn.from_string_codes(np.array([2, -1, 0, 2]), ["a", "b", "c"])
+        >>> c.codes.tolist(), c.cats
+        ([0, -1, 1, 0], ['c', 'a'])
+        """
+        codes = np.asarray(codes, dtype=np.int64)
+        present = codes >= 0
+        used, first = np.unique(codes[present], return_index=True)
+        used = used[np.argsort(first, kind="stable")]  # by first appearance
+        renumber = np.full(len(strings) + 1, -1, dtype=np.int32)  # the last: absent
+        renumber[used] = np.arange(len(used), dtype=np.int32)
+        out = cls(renumber[np.where(present, codes, len(strings))], [strings[i] for i in used])
+        out._kinds = frozenset("s") if len(used) else frozenset()
+        return out
+
     def present(self, rows: NDArray | slice) -> NDArray[np.bool_] | bool:
         """Whether each of ``rows`` has a value (code >= 0): ``(len(rows),) bool``.
 

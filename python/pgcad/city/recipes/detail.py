@@ -70,6 +70,7 @@ from pgcad.city.recipes.default import (
 from pgcad.colors import parse_color
 from pgcad.geometry import face_corners, ring_next
 from pgcad.io.osm.semantics import BuildingParameters
+from pgcad.labels.columns import CodedColumn, const_column
 from pgcad.material import Material
 from pgcad.textures import TILE_SIZE, material
 
@@ -326,7 +327,7 @@ def _rectangular(faces: ShapeList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def facade(
     walls: ShapeList, buildings: ShapeList, footprints: ShapeList | None = None
-) -> tuple[ShapeList, ShapeList, ShapeList, np.ndarray]:
+) -> tuple[ShapeList, ShapeList, ShapeList, CodedColumn]:
     """Floors, window tiles, shop windows, the door and the recesses of every exposed
     wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
     ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
@@ -334,11 +335,11 @@ def facade(
     street-front wall that stands on the ground (:func:`grounded`, given the
     ``footprints``; else any street-front wall). The backs get
     ``SemanticType=Window/Door``, the reveals ``WallSurface``. Returns the window backs,
-    the door backs, the buildings and the window backs' ``BuildingId`` (``(n,)``
-    object: their walls', read once per wall)."""
+    the door backs, the buildings and the window backs' ``BuildingId`` (their walls',
+    read once per wall, as a label column of a row per window)."""
     empty = walls[:0]
     if not len(walls):
-        return empty, empty, buildings, np.zeros(0, dtype=object)
+        return empty, empty, buildings, CodedColumn.from_strings([])
     w, h, rect = _rectangular(walls)
     ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
     storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
@@ -356,13 +357,41 @@ def facade(
     buildings = newest(buildings, op.rebuilt)
     backs = op.backs
     is_door = np.asarray(backs.label_values("Opening"), dtype=object) == "Door"
-    backs.add_label({"SemanticType": np.where(is_door, "Door", "Window").astype(object)})
+    label_strings(backs, "SemanticType", is_door.astype(np.int64), ["Window", "Door"])
     op.reveals.add_label({"SemanticType": "WallSurface"})
     # a back inherits its wall's labels (and gets no BuildingId of its own)
     order = np.argsort(walls.indices)
     at = order[np.searchsorted(walls.indices[order], op.back_walls)]
     win = np.flatnonzero(~is_door)
-    return backs[win], backs[np.flatnonzero(is_door)], buildings, wall_bid[at[win]]
+    wall_code, wall_names = factorize_strings(wall_bid.tolist())
+    window_ids = CodedColumn.from_string_codes(wall_code[at[win]], wall_names)
+    return backs[win], backs[np.flatnonzero(is_door)], buildings, window_ids
+
+
+def label_strings(
+    shapes: ShapeList, key: str, codes: np.ndarray, strings: list[str], **consts: Any
+) -> None:
+    """``shapes.add_label({key: strings[codes], **consts})`` (``codes (n,)`` into
+    ``strings``, -1 for none) without making the ``n`` strings: the same label column,
+    coded from the codes, for more than 64 shapes of one type in index order.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fs = faces_from_polygons([shapely.box(i, 0, i + 1, 1) for i in range(70)])
+    >>> label_strings(fs, "Kind", np.arange(70) % 2, ["even", "odd"], Op="x")
+    >>> fs.label_values("Kind")[:3].tolist(), fs.label_values("Op")[0]
+    (['even', 'odd', 'even'], 'x')
+    """
+    t, idx = shapes.types, shapes.indices
+    if len(idx) <= 64 or (t != t[0]).any() or (idx[1:] <= idx[:-1]).any():
+        values = np.array([*strings, None], dtype=object)[np.where(codes >= 0, codes, -1)]
+        shapes.add_label({key: values, **consts})
+        return
+    cols = {key: CodedColumn.from_string_codes(codes, strings)}
+    cols.update({k: const_column(v) for k, v in consts.items()})
+    shapes.model.labels.add_columns(int(t[0]), idx, cols)
 
 
 def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
@@ -426,12 +455,12 @@ def _door_walls(
     return out
 
 
-def frame_windows(windows: ShapeList, building_ids: np.ndarray | None = None) -> ShapeList:
+def frame_windows(windows: ShapeList, building_ids: CodedColumn | None = None) -> ShapeList:
     """A window-frame :class:`~pgcad.Insert` on every window pane (the back of its
     recess): the seated frame (``window_frame(seated=True)``: 9 faces; its back and
     outer sides would lie on the pane and the reveals of the ``WINDOW_DEPTH`` recess,
     deeper than the 0.1 m frame); the frames carry the pane's ``BuildingId`` (read from
-    the panes unless ``building_ids`` ``(n,)`` gives them)."""
+    the panes unless ``building_ids``, a column of a row per pane, gives them)."""
     if not len(windows):
         return windows
     asset = seated_frame()
@@ -446,9 +475,12 @@ def frame_windows(windows: ShapeList, building_ids: np.ndarray | None = None) ->
         where = {int(f): i for i, f in enumerate(windows.indices.tolist())}
         pos = np.array([where[int(f)] for f in on.tolist()], dtype=np.int64)
     if building_ids is None:
-        building_ids = windows.label_values("BuildingId")
-    bid = np.asarray(building_ids, dtype=object)
-    frames.add_label({"BuildingId": bid[pos], "SemanticType": "Window"})
+        bid = np.asarray(windows.label_values("BuildingId"), dtype=object)
+        frames.add_label({"BuildingId": bid[pos], "SemanticType": "Window"})
+    else:
+        codes = building_ids.codes.astype(np.int64)[pos]
+        names = [str(c) for c in building_ids.cats]
+        label_strings(frames, "BuildingId", codes, names, SemanticType="Window")
     return frames
 
 
