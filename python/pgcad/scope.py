@@ -175,4 +175,3 @@ def scopes(
     size[np.abs(size) < 1e-12] = 0.0
     origin = anchor + np.einsum("ni,nij->nj", lo, axes)
     return origin, axes, size
-

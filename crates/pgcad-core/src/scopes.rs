@@ -121,10 +121,16 @@ mod tests {
         let pos = [0.0; 3];
         let e = |r: Result<(Vec<f64>, Vec<f64>)>| r.unwrap_err().arg();
         assert_eq!(e(scope_bounds(&EYE, &[0.0; 2], &pos, &[], &[])), "anchor");
-        assert_eq!(e(scope_bounds(&EYE[..8], &[0.0; 3], &pos, &[], &[])), "axes");
+        assert_eq!(
+            e(scope_bounds(&EYE[..8], &[0.0; 3], &pos, &[], &[])),
+            "axes"
+        );
         assert_eq!(e(scope_bounds(&EYE, &[0.0; 3], &pos, &[0], &[])), "owner");
         assert_eq!(e(scope_bounds(&EYE, &[0.0; 3], &pos, &[1], &[0])), "verts");
         assert_eq!(e(scope_bounds(&EYE, &[0.0; 3], &pos, &[0], &[1])), "owner");
-        assert_eq!(e(scope_bounds(&EYE, &[0.0; 3], &[f64::NAN; 3], &[0], &[0])), "pos");
+        assert_eq!(
+            e(scope_bounds(&EYE, &[0.0; 3], &[f64::NAN; 3], &[0], &[0])),
+            "pos"
+        );
     }
 }

@@ -728,9 +728,7 @@ class LabelStore:
                 if hit_rows is None:
                     continue
                 r_hit, n_hit = hit_rows
-                nb = b.take(
-                    r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type, increasing, memo
-                )
+                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type, increasing, memo)
                 if not isinstance(b.seq, int):
                     nb.seq = b.seq[r_hit][slice(None) if increasing else _stable_order(n_hit)]
                 self._append(nb)
@@ -757,7 +755,7 @@ def _copied_rows(
     b: LabelBatch,
     old: NDArray[np.int64],
     new: NDArray[np.int64],
-    runs: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
+    runs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
     """The rows of a unique batch that the shapes ``old`` own and the shapes of ``new``
     they go to (None: no row); ``runs`` (:func:`_runs` of ``old``) locates each run once."""

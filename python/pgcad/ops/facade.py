@@ -605,14 +605,10 @@ def _holed_walls(
     hv = np.stack([panes.y0, panes.y1, panes.y1, panes.y0], 1)[hole].ravel()
     holes_per = np.bincount(hw, minlength=k)
     # corners face by face: the outer ring (by its key), then the holes
-    at_corner = _holed_order(
-        k, rc[keep], at[keep], rc[left], at[left], outer_len, hw, holes_per
-    )
+    at_corner = _holed_order(k, rc[keep], at[keep], rc[left], at[left], outer_len, hw, holes_per)
     if at_corner is None:  # panes not by wall, or two notches on a wall: sorted
         cw = np.concatenate([w_of, np.repeat(hw, 4)])
-        ring_rank = np.concatenate(
-            [np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)]
-        )
+        ring_rank = np.concatenate([np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)])
         ckey = np.concatenate([key, np.tile(np.arange(4.0), len(hole))])
         order = np.lexsort((ckey, ring_rank, cw))
         uv = np.stack([np.concatenate([pu, hu]), np.concatenate([pv, hv])], 1)[order]

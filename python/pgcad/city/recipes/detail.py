@@ -389,7 +389,7 @@ def label_strings(
         values = np.array([*strings, None], dtype=object)[np.where(codes >= 0, codes, -1)]
         shapes.add_label({key: values, **consts})
         return
-    cols = {key: CodedColumn.from_string_codes(codes, strings)}
+    cols: dict[str, Any] = {key: CodedColumn.from_string_codes(codes, strings)}
     cols.update({k: const_column(v) for k, v in consts.items()})
     shapes.model.labels.add_columns(int(t[0]), idx, cols)
 
