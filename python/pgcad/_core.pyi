@@ -33,6 +33,7 @@ __all__ = [
     "copy_errors",
     "placed_bounds",
     "scope_bounds",
+    "planar_uvs",
     "trs_batch",
     "copy_check",
     "check_flat_ring",
@@ -179,6 +180,21 @@ def placed_bounds(
     """``(lo, hi)``: the bounding box (3 floats each) of every point ``(c, 3)`` (flat, at
     least one) placed by every frame ``(k, 12)`` (flat, at least one), as
     :func:`copies_in_frames` places them."""
+
+def planar_uvs(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    pos: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    tile_u: float,
+    tile_v: float,
+) -> NDArray[np.float64]:
+    """Interleaved ``u, v`` ``(c * 2,)`` of every corner of ``faces`` in its face's scope
+    frame (as :func:`face_planes`), divided by ``tile_u`` and ``tile_v``: bitwise
+    ``face_planes(...)[0] / (tile_u, tile_v)`` without the frames and corner arrays."""
 
 def scope_bounds(
     axes: NDArray[np.float64],

@@ -20,6 +20,7 @@ pub mod skeleton;
 pub mod spatial;
 pub mod text;
 pub mod unique;
+pub mod uv;
 pub mod validate;
 pub mod vector;
 

@@ -21,6 +21,7 @@ mod scopes;
 mod skeleton;
 mod spatial;
 mod text;
+mod uv;
 
 use convert::{offsets, run, size, slice, usize_array, Arr};
 
@@ -267,5 +268,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     spatial::register(m)?;
     osm::register(m)?;
     text::register(m)?;
+    uv::register(m)?;
     Ok(())
 }

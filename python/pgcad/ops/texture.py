@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad.geometry import face_corners, face_plane_coords
 from pgcad.measure import centroids as _centroids
 from pgcad.measure import expand
@@ -238,14 +239,17 @@ def _project(
     """:func:`project_uvs` with a tile size per face: ``tile (k, 2)``, NaN rows fit 0..1."""
     k = len(faces)
     if kind == "planar":
-        cface, starts, uvp, _frame = face_plane_coords(model, faces)
         uniform = k and (tile.strides[0] == 0 or (tile == tile[0]).all())
         if uniform and not np.isnan(tile[0]).any():
-            # one tile size for all (no per-corner gather), in place (uvp is new), a
-            # column at a time (a (c, 2) / (2,) division loops over rows of 2)
-            for j in range(2):
-                uvp[:, j] /= tile[0, j]
-            return uvp
+            # one tile size for all: the plane coordinates divided in one Rust pass
+            # (bitwise face_plane_coords' uv / tile, without its frames)
+            return _core.planar_uvs(
+                model.f_woff.view(), model.f_w.view(), model.w_voff.view(),
+                model.w_v.view(), np.ascontiguousarray(model.pos.view()).reshape(-1),
+                np.ascontiguousarray(model.f_normal.view()).reshape(-1),
+                np.asarray(faces, dtype=np.int64), float(tile[0, 0]), float(tile[0, 1]),
+            ).reshape(-1, 2)  # fmt: skip
+        cface, starts, uvp, _frame = face_plane_coords(model, faces)
         u, v = uvp[:, 0], uvp[:, 1]
         t = tile[cface]
         fit = np.isnan(t[:, 0])
