@@ -514,6 +514,16 @@ def conform_faces(
     return out
 
 
+def _member(a: NDArray[np.uint64], b: NDArray[np.uint64]) -> NDArray[np.bool_]:
+    """``np.isin(a, b)`` by a binary search of each of ``a`` in ``b``'s distinct values
+    (``isin`` sorts ``a`` and ``b`` together; ``b`` is the smaller here)."""
+    if not len(b):
+        return np.zeros(len(a), dtype=bool)
+    s = np.unique(b)
+    i = np.minimum(np.searchsorted(s, a), len(s) - 1)
+    return s[i] == a
+
+
 def _line_candidates(
     grp: NDArray[np.int64],
     u: NDArray[np.float64],
@@ -537,13 +547,13 @@ def _line_candidates(
     keep = good
     if fresh is not None:
         # only lines holding an edge of a new face can hold a T-junction
-        keep = keep & np.isin(h, h[fresh & good])
+        keep = keep & _member(h, h[fresh & good])
     if shift:
         # the shifted grid only has to rejoin lines the first grid may have cut: those
         # with an edge whose key lies near a cell boundary of the first grid
         fr = np.concatenate([u / qd, foot / qf], axis=1)
         near = (np.abs(fr - np.round(fr)) < 0.1).any(axis=1)
-        keep = keep & np.isin(h, h[near & keep])
+        keep = keep & _member(h, h[near & keep])
     gidx = np.flatnonzero(keep)
     if not len(gidx):
         z = np.zeros(0, dtype=np.int64)
