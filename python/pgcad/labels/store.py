@@ -755,7 +755,7 @@ def _copied_rows(
     b: LabelBatch,
     old: NDArray[np.int64],
     new: NDArray[np.int64],
-    runs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None,
+    runs: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
     """The rows of a unique batch that the shapes ``old`` own and the shapes of ``new``
     they go to (None: no row); ``runs`` (:func:`_runs` of ``old``) locates each run once."""
@@ -765,29 +765,26 @@ def _copied_rows(
         if hit.all():  # every shape copied has a row here: no masking
             return rows, new.copy()  # the batch keeps its own owners
         return (rows[hit], new[hit]) if hit.any() else None
-    values, inverse, lengths = runs
+    values, lengths = runs
     rows_u = b.locate(values)
     hit_u = rows_u >= 0
     if hit_u.all():
-        return rows_u[inverse], new.copy()
+        return np.repeat(rows_u, lengths), new.copy()
     if not hit_u.any():
         return None
-    return np.repeat(rows_u[hit_u], lengths[hit_u]), new[hit_u[inverse]]
+    return np.repeat(rows_u[hit_u], lengths[hit_u]), new[np.repeat(hit_u, lengths)]
 
 
-def _runs(
-    a: NDArray[np.int64],
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None:
-    """``(values, inverse, lengths)`` of the runs of equal neighbours in ``a``
-    (``values[inverse] == a``) when they are a quarter of its length or fewer, else None."""
+def _runs(a: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """``(values, lengths)`` of the runs of equal neighbours in ``a``
+    (``np.repeat(values, lengths) == a``) when they are a quarter of its length or
+    fewer, else None."""
     if len(a) < 64:
         return None
     start = np.flatnonzero(a[1:] != a[:-1]) + 1
     if 4 * (len(start) + 1) > len(a):
         return None
-    lengths = np.diff(start, prepend=0, append=len(a))
-    inverse = np.repeat(np.arange(len(lengths), dtype=np.int64), lengths)
-    return a[np.r_[0, start]], inverse, lengths
+    return a[np.r_[0, start]], np.diff(start, prepend=0, append=len(a))
 
 
 def _stable_order(a: NDArray[np.int64]) -> NDArray[np.int64] | slice:
