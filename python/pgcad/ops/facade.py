@@ -701,15 +701,17 @@ def _recess_edges(no_bottom: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDAr
     npn = len(no_bottom)
     gone = np.flatnonzero(no_bottom)
     pairs = np.empty((npn, 12, 2), dtype=np.int64)
-    np.add(_RECESS_EDGES[None], (8 * np.arange(npn, dtype=np.int64))[:, None, None], out=pairs)
+    # a pane's 24 numbers in one inner loop (a (1, 12, 2) pattern loops over pairs)
+    base = (8 * np.arange(npn, dtype=np.int64))[:, None]
+    np.add(_RECESS_EDGES.reshape(1, 24), base, out=pairs.reshape(npn, 24))
     pairs_kept = _squeeze_rows(pairs.reshape(-1, 2), 12 * gone)
     # the first edge of each pane, less one where P0-P1 is missing (the pattern's
     # numbers count it)
     shift = offsets_from_lengths(np.where(no_bottom, 11, 12))[:-1] - no_bottom
     nr = 4 * npn - len(gone)
     out = np.empty(4 * (4 * npn + npn), dtype=np.int64)
-    rv = out[: 16 * npn].reshape(npn, 4, 4)
-    np.add(_RECESS_CORNER_EDGES[None, :4], shift[:, None, None], out=rv)
+    rv = out[: 16 * npn].reshape(npn, 16)
+    np.add(_RECESS_CORNER_EDGES[:4].reshape(1, 16), shift[:, None], out=rv)
     _squeeze_rows(out[: 16 * npn].reshape(-1, 4), 4 * gone)
     bk = out[4 * nr : 4 * nr + 4 * npn].reshape(npn, 4)
     np.add(_RECESS_CORNER_EDGES[4][None, :], shift[:, None], out=bk)
