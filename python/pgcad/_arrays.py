@@ -176,6 +176,26 @@ class Column:
         self._view = None
         return start
 
+    def append_room(self, k: int) -> tuple[int, NDArray]:
+        """Append ``k`` rows to be written in place: their first index and a writable
+        view of them (``(k,)`` or ``(k, width)``, contiguous, contents undefined until
+        written), so that a kernel fills the column without a temporary.
+
+        Examples
+        --------
+        >>> c = Column(np.float64, 3)
+        >>> start, rows = c.append_room(2)
+        >>> rows[:] = [[1, 2, 3], [4, 5, 6]]
+        >>> start, c.view().tolist()
+        (0, [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+        """
+        if self._pending:
+            self._flush()
+        start, need = self._room(int(k))
+        self._n = need
+        self._view = None
+        return start, self._buf[start:need]
+
     def append(self, row: Any) -> int:
         """Append one row (a scalar, or a tuple of ``width`` values); return its index.
 

@@ -30,6 +30,7 @@ __all__ = [
     "polygon_geometry",
     "frame_points",
     "copies_in_frames",
+    "copies_in_frames_into",
     "copy_errors",
     "placed_bounds",
     "scope_bounds",
@@ -163,6 +164,12 @@ def copies_in_frames(
 ) -> NDArray[np.float64]:
     """Every point ``(c, 3)`` (flat) in every frame ``(k, 12)`` (origin, x, y, z images):
     ``(k * c * 3,)``, copy after copy."""
+
+def copies_in_frames_into(
+    points: NDArray[np.float64], frames: NDArray[np.float64], out: NDArray[np.float64]
+) -> None:
+    """:func:`copies_in_frames` written into ``out`` (contiguous, writable, flat
+    ``(k * c * 3,)``; a ``ValueError`` naming ``out`` otherwise), bitwise the same."""
 
 def copy_errors(
     points: NDArray[np.float64],

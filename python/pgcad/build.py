@@ -269,6 +269,7 @@ def store_soup(
     geometry: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
     edges: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None,
     copies: int = 1,
+    first_vertex: int | None = None,
 ) -> tuple[int, int, int, int]:
     """Store a polygon soup as vertices, edges, wires and faces, in bulk: the one
     soup-to-topology step of the builders (:func:`faces_from_rings`, the mesh readers
@@ -302,6 +303,9 @@ def store_soup(
         ``ring_lengths``, ``rings_per_face``, ``corners`` and ``edges`` describe one
         copy (numbered in its own points) and ``geometry`` every face of every copy. The
         topology is written without tiling the pattern.
+    first_vertex : int, optional
+        The points are stored already, as the model's vertices from this one on (e.g.
+        written in place into ``model.pos.append_room``); ``points`` are those rows.
 
     Returns
     -------
@@ -330,7 +334,10 @@ def store_soup(
     L = np.asarray(ring_lengths, dtype=np.int64)
     rpf = np.asarray(rings_per_face, dtype=np.int64)
     R = len(L)
-    v0 = model.add_vertices(np.ascontiguousarray(points, dtype=np.float64))
+    if first_vertex is None:
+        v0 = model.add_vertices(np.ascontiguousarray(points, dtype=np.float64))
+    else:
+        v0 = first_vertex
     if copies != 1:
         if corners is None:
             raise ValueError("store_soup: copies of a pattern need its corners")

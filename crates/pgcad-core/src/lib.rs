@@ -13,6 +13,7 @@ pub mod error;
 pub mod frames;
 pub mod instances;
 pub mod osm;
+pub mod placed;
 pub mod polygons;
 pub mod roofs;
 pub mod scopes;

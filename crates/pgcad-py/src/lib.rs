@@ -15,6 +15,7 @@ mod crossings;
 mod csr;
 mod instances;
 mod osm;
+mod placed;
 mod rings;
 mod roofs;
 mod scopes;
@@ -267,6 +268,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skeleton::register(m)?;
     spatial::register(m)?;
     osm::register(m)?;
+    placed::register(m)?;
     text::register(m)?;
     uv::register(m)?;
     Ok(())

@@ -489,10 +489,13 @@ def _facade(
         ),
     )
     with m.transaction():
+        v0, pq_pts = m.pos.append_room(8 * npn)  # P then Q of each pane, in place
+        pq_pts.reshape(npn, 8, 3)[:, :4] = P
+        pq_pts.reshape(npn, 8, 3)[:, 4:] = Q
         f0 = store_soup(
-            m, np.concatenate([P, Q], axis=1).reshape(-1, 3), np.full(nr + npn, 4),
-            np.ones(nr + npn, np.int64), corners=np.concatenate([rv_corners, bk_corners]),
-            geometry=geometry, edges=_recess_edges(door_bottom),
+            m, pq_pts, np.full(nr + npn, 4), np.ones(nr + npn, np.int64),
+            corners=np.concatenate([rv_corners, bk_corners]), geometry=geometry,
+            edges=_recess_edges(door_bottom), first_vertex=v0,
         )[3]  # fmt: skip
     FACE = int(ShapeType.FACE)
     reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)

@@ -283,10 +283,6 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     lin, shift = matrices[:, :3, :3], matrices[:, :3, 3]
     # copy i's frame: its origin, then the images of the x, y, z axes (lin's columns)
     frames = np.concatenate([shift[:, None, :], lin.transpose(0, 2, 1)], axis=1)
-    Pk = _core.copies_in_frames(
-        np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
-        np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
-    ).reshape(k * nv, 3)
     col = lin.transpose(0, 2, 1)  # col[:, j] = L e_j; cof e_i = L e_j x L e_k (no inverse)
     cof = np.stack(
         [np.cross(col[:, 1], col[:, 2]), np.cross(col[:, 2], col[:, 0]),
@@ -322,12 +318,21 @@ def placed_copies(asset: ShapeList, matrices: NDArray[np.float64]) -> ShapeList 
     ).reshape(-1, 3)
     rpf = np.bincount(ring_face, minlength=nf)
     with m.transaction():
+        # every copy's points written straight into the model's vertices
+        v0, Pk = m.pos.append_room(k * nv)
+        _core.copies_in_frames_into(
+            np.ascontiguousarray(pts, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(frames, dtype=np.float64).reshape(-1),
+            Pk.reshape(-1),
+        )
         if mirrored:  # the reversed rings' edges: found again
             f0 = store_soup(m, Pk, np.tile(ring_len, k), np.tile(rpf, k),
-                            corners=corners.ravel(), geometry=(nrm, area, cen))[3]  # fmt: skip
+                            corners=corners.ravel(), geometry=(nrm, area, cen),
+                            first_vertex=v0)[3]  # fmt: skip
         else:  # every copy the asset's rings and edges, numbered from its own points
             f0 = store_soup(m, Pk, ring_len, rpf, corners=local.astype(np.int64),
-                            geometry=(nrm, area, cen), edges=(ep, cedge), copies=k)[3]  # fmt: skip
+                            geometry=(nrm, area, cen), edges=(ep, cedge), copies=k,
+                            first_vertex=v0)[3]  # fmt: skip
     new = ShapeList.of_type_range(m, FACE, f0, f0 + k * nf)
     src = np.tile(faces, k)
     m.labels.copy_labels(FACE, src, new.indices)
