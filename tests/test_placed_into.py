@@ -19,9 +19,9 @@ def test_copies_written_in_place_are_the_copies() -> None:
     start, rows = col.append_room(35)
     _core.copies_in_frames_into(pts.reshape(-1), frames.reshape(-1), rows.reshape(-1))
     assert start == 2 and col.view()[2:].tobytes() == want.tobytes()
-    with pytest.raises(ValueError, match="^out"):
+    with pytest.raises(ValueError, match=r"^out"):
         _core.copies_in_frames_into(pts.reshape(-1), frames.reshape(-1), np.zeros(3))
-    with pytest.raises(ValueError, match="^out"):
+    with pytest.raises(ValueError, match=r"^out"):
         _core.copies_in_frames_into(pts.reshape(-1), frames.reshape(-1), np.zeros(210)[::2])
 
 

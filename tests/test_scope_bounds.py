@@ -44,7 +44,7 @@ def test_bounds_bitwise_as_numpy(seed: int) -> None:
 
 def test_bad_ids_are_named() -> None:
     eye, zero = np.eye(3).reshape(-1), np.zeros(3)
-    with pytest.raises(ValueError, match="^verts"):
+    with pytest.raises(ValueError, match=r"^verts"):
         _core.scope_bounds(eye, zero, zero, np.array([1]), np.array([0]))
-    with pytest.raises(ValueError, match="^owner"):
+    with pytest.raises(ValueError, match=r"^owner"):
         _core.scope_bounds(eye, zero, zero, np.array([0]), np.array([3]))

@@ -90,8 +90,11 @@ mod tests {
     use super::*;
     use crate::frames::face_planes;
 
+    /// The model arrays: `f_woff`, `f_w`, `w_voff`, `w_v`, `pos`, `normals`.
+    type Arrays = (Vec<i64>, Vec<i64>, Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>);
+
     /// Two faces: a tilted quad, and a triangle with a hole ring.
-    fn model() -> (Vec<i64>, Vec<i64>, Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>) {
+    fn model() -> Arrays {
         let pos = vec![
             0.3, 0.1, 0.0, 2.9, 0.7, 1.1, 3.1, 0.9, 4.2, 0.5, 0.3, 3.3, // quad
             0.0, 0.0, 5.0, 7.0, 0.0, 5.0, 0.0, 6.0, 5.0, // triangle
