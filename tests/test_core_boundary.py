@@ -84,6 +84,23 @@ CALLS: dict[str, tuple[Any, ...]] = {
         f64(0, 0, 1, 0, -1, 0),
         i64(1, 0),
     ),
+    "planar_uvs": (
+        i64(0, 1, 2),
+        i64(0, 1),
+        i64(0, 3, 7),
+        i64(0, 1, 2, 3, 4, 5, 6),
+        f64(1, 1, 0, 4, 1, 0, 4, 3, 0, 0, 0, 0, 2, 0, 0, 2, 0, 3, 0, 0, 3),
+        f64(0, 0, 1, 0, -1, 0),
+        i64(1, 0),
+        2.0,
+        4.0,
+    ),
+    "scope_bounds": (f64(1, 0, 0, 0, 1, 0, 0, 0, 1), f64(0, 0, 0), f64(1, 2, 3), i64(0), i64(0)),
+    "copies_in_frames_into": (
+        f64(1, 2, 3),
+        f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1),
+        np.zeros(3, dtype=F),
+    ),
     "face_rings": (i64(0, 1, 3), i64(0, 1, 2), i64(0, 3, 7, 10), np.arange(10, dtype=I), i64(1, 0)),
     "polygon_geometry": (SQ3, i64(0, 1, 2, 3), i64(0, 4), i64(0, 1)),
     "skeleton_batch": (SQ2, i64(0, 4), i64(0, 1), f64(1, 1, 1, 1)),
@@ -158,6 +175,26 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("normals", "f"),
         ("faces", "i"),
     ),
+    "planar_uvs": (
+        ("f_woff", "g"),
+        ("f_w", "i"),
+        ("w_voff", "g"),
+        ("w_v", "i"),
+        ("pos", "f"),
+        ("normals", "f"),
+        ("faces", "i"),
+        ("tile_u", "x"),
+        ("tile_v", "x"),
+    ),
+    "scope_bounds": (
+        ("axes", "f"),
+        ("anchor", "f"),
+        ("pos", "f"),
+        ("verts", "i"),
+        ("owner", "i"),
+    ),
+    # "w": an output array written in place (contiguous, of the size the others give)
+    "copies_in_frames_into": (("points", "f"), ("frames", "f"), ("out", "w")),
     "face_rings": (("f_woff", "g"), ("f_w", "i"), ("w_voff", "g"), ("w_v", "v"), ("faces", "i")),
     "polygon_geometry": (("pos", "f"), ("verts", "i"), ("ring_offsets", "o"), ("face_rings", "o")),
     "skeleton_batch": (
@@ -334,6 +371,7 @@ MAY_BE_EMPTY = {
     ("csr_gather", "rows"),
     ("face_rings", "faces"),
     ("face_planes", "faces"),
+    ("planar_uvs", "faces"),
     ("json_objects", "codes"),
 }
 
@@ -552,7 +590,7 @@ print(o.tolist())
 
 def _array(kind: str) -> st.SearchStrategy[np.ndarray]:
     n = st.integers(0, 12)
-    if kind in ("f", "f*"):
+    if kind in ("f", "f*", "w"):
         el = st.one_of(
             st.floats(allow_nan=True, allow_infinity=True),
             st.sampled_from([0.0, 1.0, 2.0]),
