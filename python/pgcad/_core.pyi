@@ -30,8 +30,11 @@ __all__ = [
     "polygon_geometry",
     "frame_points",
     "copies_in_frames",
+    "copies_in_frames_into",
     "copy_errors",
     "placed_bounds",
+    "scope_bounds",
+    "planar_uvs",
     "trs_batch",
     "copy_check",
     "check_flat_ring",
@@ -162,6 +165,12 @@ def copies_in_frames(
     """Every point ``(c, 3)`` (flat) in every frame ``(k, 12)`` (origin, x, y, z images):
     ``(k * c * 3,)``, copy after copy."""
 
+def copies_in_frames_into(
+    points: NDArray[np.float64], frames: NDArray[np.float64], out: NDArray[np.float64]
+) -> None:
+    """:func:`copies_in_frames` written into ``out`` (contiguous, writable, flat
+    ``(k * c * 3,)``; a ``ValueError`` naming ``out`` otherwise), bitwise the same."""
+
 def copy_errors(
     points: NDArray[np.float64],
     frames: NDArray[np.float64],
@@ -178,6 +187,34 @@ def placed_bounds(
     """``(lo, hi)``: the bounding box (3 floats each) of every point ``(c, 3)`` (flat, at
     least one) placed by every frame ``(k, 12)`` (flat, at least one), as
     :func:`copies_in_frames` places them."""
+
+def planar_uvs(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    pos: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    tile_u: float,
+    tile_v: float,
+) -> NDArray[np.float64]:
+    """Interleaved ``u, v`` ``(c * 2,)`` of every corner of ``faces`` in its face's scope
+    frame (as :func:`face_planes`), divided by ``tile_u`` and ``tile_v``: bitwise
+    ``face_planes(...)[0] / (tile_u, tile_v)`` without the frames and corner arrays."""
+
+def scope_bounds(
+    axes: NDArray[np.float64],
+    anchor: NDArray[np.float64],
+    pos: NDArray[np.float64],
+    verts: NDArray[np.int64],
+    owner: NDArray[np.int64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per shape, the box ``(lo, hi)`` (``(3 n,)`` each; ``+inf`` / ``-inf`` without a
+    vertex) of its vertices ``verts`` (rows of ``pos``, flat ``(p * 3,)``; ``owner``: the
+    shape of each, reduced in this order) along its unit axes ``axes`` (flat ``(n * 9,)``,
+    rows x, y, z) from its ``anchor`` (flat ``(n * 3,)``), bitwise as
+    ``np.einsum("nij,nj->ni")`` and ``np.minimum`` / ``np.maximum`` compute it."""
 
 def trs_batch(
     matrices: NDArray[np.float64], tol: float

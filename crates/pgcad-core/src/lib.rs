@@ -13,12 +13,15 @@ pub mod error;
 pub mod frames;
 pub mod instances;
 pub mod osm;
+pub mod placed;
 pub mod polygons;
 pub mod roofs;
+pub mod scopes;
 pub mod skeleton;
 pub mod spatial;
 pub mod text;
 pub mod unique;
+pub mod uv;
 pub mod validate;
 pub mod vector;
 

@@ -15,11 +15,14 @@ mod crossings;
 mod csr;
 mod instances;
 mod osm;
+mod placed;
 mod rings;
 mod roofs;
+mod scopes;
 mod skeleton;
 mod spatial;
 mod text;
+mod uv;
 
 use convert::{offsets, run, size, slice, usize_array, Arr};
 
@@ -261,9 +264,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crossings::register(m)?;
     instances::register(m)?;
     roofs::register(m)?;
+    scopes::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
     osm::register(m)?;
+    placed::register(m)?;
     text::register(m)?;
+    uv::register(m)?;
     Ok(())
 }

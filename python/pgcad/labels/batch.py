@@ -286,6 +286,8 @@ class LabelBatch:
         new_owners: NDArray[np.int64],
         seq: int,
         shape_type: int | None = None,
+        increasing: bool = False,
+        memo: dict[tuple[int, int], NDArray[np.int64]] | None = None,
     ) -> LabelBatch:
         """Copy the given rows onto other owners (labels follow copied shapes).
 
@@ -299,6 +301,12 @@ class LabelBatch:
             The age of the copies.
         shape_type : int, optional
             The owners' type (default: this batch's).
+        increasing : bool
+            The caller knows ``new_owners`` strictly increasing (not checked again).
+        memo : dict, optional
+            With ``increasing``: shared by the takes of one copy (``rows`` and every
+            batch alive meanwhile): the original's rows of a copy's ``rows``, found once
+            for the copies of one original sharing their rows.
 
         Returns
         -------
@@ -314,19 +322,31 @@ class LabelBatch:
         >>> c.owner_array().tolist(), c.row_dict(0), c.row_dict(1)
         ([10, 20], {'K': 'a'}, {'K': 'b'})
         """
-        step = np.diff(new_owners)
-        if len(step) and not (step >= 0).all():  # else already in order: kept as given
-            order = np.argsort(new_owners, kind="stable")
-            rows, new_owners = rows[order], new_owners[order]
+        if increasing:
+            unique = True
+        else:
             step = np.diff(new_owners)
-        unique = bool(len(new_owners) < 2 or np.all(step > 0))
+            if len(step) and not (step >= 0).all():  # else already in order: kept as given
+                order = np.argsort(new_owners, kind="stable")
+                rows, new_owners = rows[order], new_owners[order]
+                step = np.diff(new_owners)
+            unique = bool(len(new_owners) < 2 or np.all(step > 0))
         # Copies refer to the original batch's rows: a column is taken when first read
         # (OSM features carry hundreds of keys; a copy rarely reads more than a few),
         # and what is derived from the rows (entries) is shared.
         if self.root is None:
             root, root_rows = self, rows
         else:
-            root, root_rows = self.root, self.root_rows[rows]  # type: ignore[index]
+            # (rows as the caller gave them, alive through its takes: only then is the
+            # pair of ids a key)
+            memo = memo if increasing else None
+            key = (id(self.root_rows), id(rows))
+            got = memo.get(key) if memo is not None else None
+            if got is None:
+                got = self.root_rows[rows]  # type: ignore[index]
+                if memo is not None:
+                    memo[key] = got
+            root, root_rows = self.root, got
         t = self.shape_type if shape_type is None else shape_type
         out = LabelBatch(t, new_owners, TakenColumns(root.cols, root_rows), seq, unique)
         out.root, out.root_rows = root, root_rows

@@ -382,7 +382,9 @@ class LabelStore:
         for t in np.unique(types):
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
-            batches = [(b, b.match_mask(pairs) if pairs else True) for b in self.of_type(int(t))]
+            lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
+            owning = [b for b in self.of_type(int(t)) if may_own(b, lo, hi)]
+            batches = [(b, b.match_mask(pairs) if pairs else True) for b in owning]
             batches = [(b, rm) for b, rm in batches if rm is not False]
             if not batches:
                 continue
@@ -454,7 +456,10 @@ class LabelStore:
         for t in np.unique(types):
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
+            lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
             for b in self.of_type(int(t)):
+                if not may_own(b, lo, hi):  # owns none of the shapes: no lookup
+                    continue
                 cols = b.cols  # often hundreds of keys (imported tags): look the few up
                 if len(cols) < len(keys):
                     ks = [k for k in cols if k in want]
@@ -702,21 +707,30 @@ class LabelStore:
         old = np.asarray(old, dtype=np.int64)
         new = np.asarray(new, dtype=np.int64)
         lo, hi = int(old.min()), int(old.max())
-        for b in list(self.of_type(shape_type)):
-            if not may_own(b, lo, hi):
-                continue
+        batches = [b for b in self.of_type(shape_type) if may_own(b, lo, hi)]
+        if not batches:
+            return
+        # many copies of few shapes (a wall's pieces) come in runs: each batch locates
+        # the runs' shapes, not every copy
+        runs = _runs(old) if any(b.unique for b in batches) else None
+        increasing = len(new) < 2 or bool((new[1:] > new[:-1]).all())
+        # batches with the same owners (made together) find the same rows: found once,
+        # and the arrays shared (batches never change them)
+        found: dict[tuple[Any, ...], tuple[NDArray[np.int64], NDArray[np.int64]] | None] = {}
+        memo: dict[tuple[int, int], NDArray[np.int64]] = {}
+        for b in batches:
             if b.unique:
-                rows = b.locate(old)
-                hit = rows >= 0
-                if hit.all():  # every shape copied has a row here: no masking
-                    r_hit, n_hit = rows, new.copy()  # the batch keeps its own owners
-                elif hit.any():
-                    r_hit, n_hit = rows[hit], new[hit]
-                else:
+                o = b.owners
+                key = ("r", o.start, o.stop) if isinstance(o, range) else ("a", id(o))
+                if key not in found:
+                    found[key] = _copied_rows(b, old, new, runs)
+                hit_rows = found[key]
+                if hit_rows is None:
                     continue
-                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type)
+                r_hit, n_hit = hit_rows
+                nb = b.take(r_hit, n_hit, b.row_seq(int(r_hit[0])), new_type, increasing, memo)
                 if not isinstance(b.seq, int):
-                    nb.seq = b.seq[r_hit][_stable_order(n_hit)]
+                    nb.seq = b.seq[r_hit][slice(None) if increasing else _stable_order(n_hit)]
                 self._append(nb)
             else:
                 # every row goes to every new shape copied from its owner (``old`` may
@@ -735,6 +749,42 @@ class LabelStore:
                     nb.seq = seqs[rows][_stable_order(targets)]
                     nb.unique = False
                     self._append(nb)
+
+
+def _copied_rows(
+    b: LabelBatch,
+    old: NDArray[np.int64],
+    new: NDArray[np.int64],
+    runs: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """The rows of a unique batch that the shapes ``old`` own and the shapes of ``new``
+    they go to (None: no row); ``runs`` (:func:`_runs` of ``old``) locates each run once."""
+    if runs is None:
+        rows = b.locate(old)
+        hit = rows >= 0
+        if hit.all():  # every shape copied has a row here: no masking
+            return rows, new.copy()  # the batch keeps its own owners
+        return (rows[hit], new[hit]) if hit.any() else None
+    values, lengths = runs
+    rows_u = b.locate(values)
+    hit_u = rows_u >= 0
+    if hit_u.all():
+        return np.repeat(rows_u, lengths), new.copy()
+    if not hit_u.any():
+        return None
+    return np.repeat(rows_u[hit_u], lengths[hit_u]), new[np.repeat(hit_u, lengths)]
+
+
+def _runs(a: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """``(values, lengths)`` of the runs of equal neighbours in ``a``
+    (``np.repeat(values, lengths) == a``) when they are a quarter of its length or
+    fewer, else None."""
+    if len(a) < 64:
+        return None
+    start = np.flatnonzero(a[1:] != a[:-1]) + 1
+    if 4 * (len(start) + 1) > len(a):
+        return None
+    return a[np.r_[0, start]], np.diff(start, prepend=0, append=len(a))
 
 
 def _stable_order(a: NDArray[np.int64]) -> NDArray[np.int64] | slice:

@@ -153,7 +153,8 @@ class Facade(Operation):
     shapes, the walls, the wall pieces, the reveals, the backs and the rebuilt shells;
     after ``apply()`` the operation also holds them as ``pieces``, ``reveals``,
     ``backs`` and ``rebuilt`` (ShapeLists), so a recipe needs no label query to find
-    them.
+    them, and ``back_walls`` (``(len(backs),) int64``: the wall face each back was cut
+    from, whose labels the back inherits).
 
     ``holes=True`` keeps each wall one face: the wall with its windows as holes (the door
     as a notch in its bottom edge) instead of the margin, sill and lintel pieces, with
@@ -199,6 +200,8 @@ class Facade(Operation):
         empty = ShapeList.of_type_range(self.shapes.model, int(ShapeType.FACE), 0, 0)
         self.pieces = self.reveals = self.backs = empty
         self.rebuilt = ShapeList.of_type_range(self.shapes.model, int(ShapeType.SHELL), 0, 0)
+        #: ``(len(backs),) int64``: the wall face each back was cut from (set by apply).
+        self.back_walls = np.zeros(0, dtype=np.int64)
 
     def selection(self) -> NDArray[np.bool_]:
         """``(n,) bool``: the faces the facade applies to: rectangular vertical faces at
@@ -242,10 +245,11 @@ class Facade(Operation):
         return self._value.per_shape(len(self.shapes), pos)
 
     def _run(self, selected: ShapeList, values: Any) -> ShapeList:
-        parts = _facade(
+        *parts, back_walls = _facade(
             selected, values, self.label(), self.inherit_labels, self.verify, self.holes
         )
         self.pieces, self.reveals, self.backs, self.rebuilt = parts
+        self.back_walls = back_walls
         return ShapeList.concat(list(parts), model=selected.model)
 
 
@@ -267,8 +271,12 @@ def _walls_ok(model: Any, faces: NDArray[np.int64], min_width: float) -> NDArray
     return ok & (W >= min_width - 1e-9) & (H > 0.5)
 
 
-def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray[Any]]) -> Any:
-    """Floors, tiles, wall pieces and panes of every wall (all in scope coordinates)."""
+def _layout(
+    W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray[Any]],
+    pieces: bool = True,
+) -> Any:  # fmt: skip
+    """Floors, tiles, wall pieces (None unless ``pieces``: holed walls take none) and
+    panes of every wall (all in scope coordinates)."""
     k = len(W)
     g, s = v["ground"].astype(float), v["storey"].astype(float)
     if (g <= 0).any() or (s <= 0).any() or not (np.isfinite(g).all() and np.isfinite(s).all()):
@@ -332,9 +340,14 @@ def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray
     py0 = bot[tf] + sill
     py1 = py0 + ph
     depth = np.where(tk == 2, v["door_depth"][fw[tf]], v["depth"][fw[tf]]).astype(float)
+    nt = len(tf)
+    panes = Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
+    floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
+    tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
+    if not pieces:
+        return None, panes, floors, tiles
     # wall pieces: blank floors, then per tile margin, margin, sill, lintel
     blank = np.flatnonzero(kind == 0)
-    nt = len(tf)
     has_sill = sill > 1e-9
     pw = np.concatenate([fw[blank], np.repeat(fw[tf], 4)])
     x0 = np.concatenate([np.zeros(len(blank)), np.stack([tx0, cx1, cx0, cx0], 1).ravel()])
@@ -347,9 +360,6 @@ def _layout(W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray
     keep = np.ones(len(pw), dtype=bool)
     keep[len(blank) + 4 * np.arange(nt) + 2] = has_sill
     r = Rects(pw[keep], x0[keep], y0[keep], x1[keep], y1[keep], pfl[keep], ptl[keep], part[keep])
-    panes = Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
-    floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
-    tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
     return r, panes, floors, tiles
 
 
@@ -360,22 +370,23 @@ def _facade(
     inherit: bool,
     verify: bool,
     holes: bool = False,
-) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList]:
+) -> tuple[ShapeList, ShapeList, ShapeList, ShapeList, NDArray[np.int64]]:
     m = selected.model
     walls = selected.indices
     k = len(walls)
     _cf, starts, uv, frame = face_plane_coords(m, walls)
     W = np.maximum.reduceat(uv[:, 0], starts)
     H = np.maximum.reduceat(uv[:, 1], starts)
-    r, panes, floors, tiles = _layout(W, H, v)
+    r, panes, floors, tiles = _layout(W, H, v, pieces=not holes)
     door_bottom = tiles["door"] & (panes.y0 <= 1e-9)
     if holes and not np.any(~door_bottom & (panes.y0 <= 1e-9)):
         # one piece per wall: the whole wall (its windows become holes below)
         first_floor = offsets_from_lengths(np.bincount(floors["wall"], minlength=k))[:-1]
         z = np.zeros(k)
         r = Rects(np.arange(k), z, z, W, H, first_floor, np.full(k, -1), np.zeros(k, np.int64))
-    else:
+    elif holes:  # a pane on a wall's bottom edge: the pieces after all
         holes = False
+        r = _layout(W, H, v)[0]
     # the shells to rebuild, and each wall's four boundary edges in its ring
     target = target_shells(m, walls)
     wall_uv = uv.reshape(k, 4, 2)
@@ -478,10 +489,13 @@ def _facade(
         ),
     )
     with m.transaction():
+        v0, pq_pts = m.pos.append_room(8 * npn)  # P then Q of each pane, in place
+        pq_pts.reshape(npn, 8, 3)[:, :4] = P
+        pq_pts.reshape(npn, 8, 3)[:, 4:] = Q
         f0 = store_soup(
-            m, np.concatenate([P, Q], axis=1).reshape(-1, 3), np.full(nr + npn, 4),
-            np.ones(nr + npn, np.int64), corners=np.concatenate([rv_corners, bk_corners]),
-            geometry=geometry, edges=_recess_edges(door_bottom),
+            m, pq_pts, np.full(nr + npn, 4), np.ones(nr + npn, np.int64),
+            corners=np.concatenate([rv_corners, bk_corners]), geometry=geometry,
+            edges=_recess_edges(door_bottom), first_vertex=v0,
         )[3]  # fmt: skip
     FACE = int(ShapeType.FACE)
     reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)
@@ -546,7 +560,7 @@ def _facade(
             label,
             verify,
         )
-    return pieces, reveals, backs, shells
+    return pieces, reveals, backs, shells, walls[panes.wall]
 
 
 def _holed_walls(
@@ -592,17 +606,27 @@ def _holed_walls(
     hw = panes.wall[hole]
     hu = np.stack([panes.x0, panes.x0, panes.x1, panes.x1], 1)[hole].ravel()
     hv = np.stack([panes.y0, panes.y1, panes.y1, panes.y0], 1)[hole].ravel()
-    # corners face by face: the outer ring (sorted by its key), then the holes
-    cw = np.concatenate([w_of, np.repeat(hw, 4)])
-    ring_rank = np.concatenate([np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)])
-    ckey = np.concatenate([key, np.tile(np.arange(4.0), len(hole))])
-    order = np.lexsort((ckey, ring_rank, cw))
-    uv = np.stack([np.concatenate([pu, hu]), np.concatenate([pv, hv])], 1)[order]
     holes_per = np.bincount(hw, minlength=k)
-    ring_rank_r = np.r_[np.zeros(k), 1.0 + np.arange(len(hole))]
-    ring_lengths = np.r_[outer_len, np.full(len(hole), 4)][
-        np.lexsort((ring_rank_r, np.r_[np.arange(k), hw]))
-    ]
+    # corners face by face: the outer ring (by its key), then the holes
+    at_corner = _holed_order(k, rc[keep], at[keep], rc[left], at[left], outer_len, hw, holes_per)
+    if at_corner is None:  # panes not by wall, or two notches on a wall: sorted
+        cw = np.concatenate([w_of, np.repeat(hw, 4)])
+        ring_rank = np.concatenate([np.zeros(len(w_of)), np.repeat(1.0 + np.arange(len(hole)), 4)])
+        ckey = np.concatenate([key, np.tile(np.arange(4.0), len(hole))])
+        order = np.lexsort((ckey, ring_rank, cw))
+        uv = np.stack([np.concatenate([pu, hu]), np.concatenate([pv, hv])], 1)[order]
+        cw = cw[order]
+        ring_rank_r = np.r_[np.zeros(k), 1.0 + np.arange(len(hole))]
+        ring_lengths = np.r_[outer_len, np.full(len(hole), 4)][
+            np.lexsort((ring_rank_r, np.r_[np.arange(k), hw]))
+        ]
+    else:  # every corner's place computed (no sort)
+        uv = np.empty((len(at_corner), 2))
+        uv[at_corner, 0] = np.concatenate([pu, hu])
+        uv[at_corner, 1] = np.concatenate([pv, hv])
+        cw = np.repeat(np.arange(k), outer_len + 4 * holes_per)
+        ring_lengths = np.full(k + len(hole), 4, dtype=np.int64)
+        ring_lengths[offsets_from_lengths(1 + holes_per)[:-1]] = outer_len
     # area and centroid: the wall's rectangle minus every pane (the door's notch too)
     pa = (panes.x1 - panes.x0) * (panes.y1 - panes.y0)
     pc = np.stack([(panes.x0 + panes.x1) / 2, (panes.y0 + panes.y1) / 2], 1)
@@ -613,7 +637,7 @@ def _holed_walls(
     centre = mom / area[:, None]
     return trusted_faces(
         m,
-        to_world(frame, cw[order], uv),
+        to_world(frame, cw, uv),
         ring_lengths.astype(np.int64),
         (1 + holes_per).astype(np.int64),
         geometry=(
@@ -622,6 +646,40 @@ def _holed_walls(
             to_world(frame, np.arange(k), centre),
         ),
     )
+
+
+def _holed_order(
+    k: int,
+    kept_wall: NDArray[np.int64],
+    kept_at: NDArray[np.int64],
+    notch_wall: NDArray[np.int64],
+    notch_at: NDArray[np.int64],
+    outer_len: NDArray[np.int64],
+    hole_wall: NDArray[np.int64],
+    holes_per: NDArray[np.int64],
+) -> NDArray[np.int64] | None:
+    """Where each corner of the holed walls goes among the faces' corners (what sorting
+    them by wall, ring and key gives): the kept outer corners (by wall, then ring
+    position ``kept_at``), the two notch corners of each door wall (after its left
+    corner, at ``notch_at``), then the 4 corners of each hole; each wall's outer ring
+    first, then its holes in order. None when the holes are not grouped by wall or a
+    wall has two notches (the caller sorts)."""
+    if len(hole_wall) > 1 and (hole_wall[1:] < hole_wall[:-1]).any():
+        return None
+    if len(notch_wall) > 1 and not (notch_wall[1:] > notch_wall[:-1]).all():
+        return None
+    base = offsets_from_lengths(outer_len + 4 * holes_per)[:-1]
+    # a kept corner's rank among its wall's kept corners, 2 more past the notch
+    kept_start = offsets_from_lengths(np.bincount(kept_wall, minlength=k))[:-1]
+    rank = np.arange(len(kept_wall)) - kept_start[kept_wall]
+    after = np.full(k, np.iinfo(np.int64).max)
+    after[notch_wall] = notch_at
+    left = np.flatnonzero(kept_at == after[kept_wall])  # by wall, as the notches
+    rank += 2 * (kept_at > after[kept_wall])
+    notch = (base[notch_wall] + rank[left])[:, None] + np.array([1, 2])
+    hole_rank = np.arange(len(hole_wall)) - offsets_from_lengths(holes_per)[:-1][hole_wall]
+    corner = (base[hole_wall] + outer_len[hole_wall] + 4 * hole_rank)[:, None] + np.arange(4)
+    return np.concatenate([base[kept_wall] + rank, notch.ravel(), corner.ravel()])
 
 
 #: The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point
@@ -646,15 +704,17 @@ def _recess_edges(no_bottom: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDAr
     npn = len(no_bottom)
     gone = np.flatnonzero(no_bottom)
     pairs = np.empty((npn, 12, 2), dtype=np.int64)
-    np.add(_RECESS_EDGES[None], (8 * np.arange(npn, dtype=np.int64))[:, None, None], out=pairs)
+    # a pane's 24 numbers in one inner loop (a (1, 12, 2) pattern loops over pairs)
+    base = (8 * np.arange(npn, dtype=np.int64))[:, None]
+    np.add(_RECESS_EDGES.reshape(1, 24), base, out=pairs.reshape(npn, 24))
     pairs_kept = _squeeze_rows(pairs.reshape(-1, 2), 12 * gone)
     # the first edge of each pane, less one where P0-P1 is missing (the pattern's
     # numbers count it)
     shift = offsets_from_lengths(np.where(no_bottom, 11, 12))[:-1] - no_bottom
     nr = 4 * npn - len(gone)
     out = np.empty(4 * (4 * npn + npn), dtype=np.int64)
-    rv = out[: 16 * npn].reshape(npn, 4, 4)
-    np.add(_RECESS_CORNER_EDGES[None, :4], shift[:, None, None], out=rv)
+    rv = out[: 16 * npn].reshape(npn, 16)
+    np.add(_RECESS_CORNER_EDGES[:4].reshape(1, 16), shift[:, None], out=rv)
     _squeeze_rows(out[: 16 * npn].reshape(-1, 4), 4 * gone)
     bk = out[4 * nr : 4 * nr + 4 * npn].reshape(npn, 4)
     np.add(_RECESS_CORNER_EDGES[4][None, :], shift[:, None], out=bk)

@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad.geometry import face_corners, face_plane_coords
 from pgcad.measure import centroids as _centroids
 from pgcad.measure import expand
@@ -156,7 +157,10 @@ class TextureMapping(Operation):
             if len(faces) > 1 and not (np.diff(faces) > 0).all():  # else no face twice
                 keep = np.sort(len(faces) - 1 - np.unique(faces[::-1], return_index=True)[1])
                 faces, owner = faces[keep], owner[keep]
-            tile = tiles[kind_of[pos]][owner]
+            if len(tiles) == 1:  # one projection for all: no per-face gather
+                tile = np.broadcast_to(tiles[0], (len(faces), 2))
+            else:
+                tile = tiles[kind_of[pos]][owner]
             uv = _project(m, faces, KINDS[kcode], tile, owner, sub)
             set_face_uvs(m, faces, uv)
             m.labels.add_batch(_FACE, faces, self.label(Projection=KINDS[kcode]))
@@ -235,9 +239,17 @@ def _project(
     """:func:`project_uvs` with a tile size per face: ``tile (k, 2)``, NaN rows fit 0..1."""
     k = len(faces)
     if kind == "planar":
+        uniform = k and (tile.strides[0] == 0 or (tile == tile[0]).all())
+        if uniform and not np.isnan(tile[0]).any():
+            # one tile size for all: the plane coordinates divided in one Rust pass
+            # (bitwise face_plane_coords' uv / tile, without its frames)
+            return _core.planar_uvs(
+                model.f_woff.view(), model.f_w.view(), model.w_voff.view(),
+                model.w_v.view(), np.ascontiguousarray(model.pos.view()).reshape(-1),
+                np.ascontiguousarray(model.f_normal.view()).reshape(-1),
+                np.asarray(faces, dtype=np.int64), float(tile[0, 0]), float(tile[0, 1]),
+            ).reshape(-1, 2)  # fmt: skip
         cface, starts, uvp, _frame = face_plane_coords(model, faces)
-        if k and not np.isnan(tile[0]).any() and (tile == tile[0]).all():
-            return uvp / tile[0]  # one tile size for all (no per-corner gather)
         u, v = uvp[:, 0], uvp[:, 1]
         t = tile[cface]
         fit = np.isnan(t[:, 0])
