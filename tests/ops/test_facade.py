@@ -172,3 +172,28 @@ def test_recess_edges_numbered_as_the_edge_search():
     assert pairs.shape == (12 * 5 - 3, 2)
     np.testing.assert_array_equal(pairs.ravel(), ep)
     np.testing.assert_array_equal(corner_edge, cedge)
+
+
+@pytest.mark.parametrize("holes", [False, True])
+def test_a_lifted_wall_gets_its_buildings_floors(holes):
+    """A wall piece from 5 m up (above a lower neighbour) gets the windows of its
+    building's 4 + 3 + 3 m floors where they are whole: the floor it cuts (4-7 m) stays
+    blank, the 7-10 m floor's windows sit where the full walls' do."""
+    with pgcad.Model() as m:
+        _shells, walls = _houses(m, [shapely.box(0, 0, 12, 8)], [10.0])
+        split = Split("S", walls[:1], axis="y").set_value([5.0, 5.0]).apply()
+        upper = split.of_type(T.FACE).labeled(Operation="S", SplitIndex=1)  # 5..10 m
+        base, span = np.r_[5.0, 0, 0, 0], np.r_[10.0, np.nan, np.nan, np.nan]
+        layout = FacadeLayout(ground=4.0, storey=3.0, base=base, span=span)
+        out = Facade("F", upper + walls[1:], holes=holes).set_value(layout).apply()
+        backs = out.labeled(Location="Back")
+        floor = np.asarray(backs.label_values("Floor"), dtype=int)
+        c = backs.centroids
+        n_up = m.f_normal.view()[upper.indices[0]]
+        on_upper = np.abs((c - upper.centroids[0]) @ n_up) < 0.5
+        assert on_upper.any() and set(floor[on_upper].tolist()) == {2}
+        # sill 0.9, pane 1.4: centred 8.6 m up, on the piece as on the full walls
+        z = np.round(c[:, 2], 9)
+        assert set(z[on_upper].tolist()) == set(z[~on_upper & (floor == 2)].tolist()) == {8.6}
+        assert set(floor[~on_upper].tolist()) == {0, 1, 2}
+        assert out.of_type(T.SHELL).last.is_closed

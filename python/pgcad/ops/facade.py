@@ -50,8 +50,8 @@ _MIN_MARGIN = 0.05
 class FacadeLayout:
     """The sizes of a :class:`Facade` in metres.
 
-    ``ground``, ``storey``, ``door`` and ``shop`` may be arrays with one entry per input
-    shape of the operation; the others are scalars.
+    ``ground``, ``storey``, ``door``, ``shop``, ``base`` and ``span`` may be arrays with
+    one entry per input shape of the operation; the others are scalars.
 
     Attributes
     ----------
@@ -73,6 +73,14 @@ class FacadeLayout:
         ``shop_sill``) where it is at least ``shop_width + 1`` wide.
     min_floor : float
         Floors lower than this stay blank.
+    base : float or (n,) float
+        How far the wall's bottom lies above the bottom of its floors (0: it starts with
+        the ground floor). A wall standing on a lower neighbour gets its building's
+        floors where they cross it, numbered as in the building; a floor it cuts stays
+        blank, and it gets no shop windows.
+    span : float or (n,) float
+        The height the floors fill, from ``base`` below the wall (NaN: the wall's own
+        height).
 
     Examples
     --------
@@ -95,6 +103,8 @@ class FacadeLayout:
     shop_width: float = 3.0
     shop_sill: float = 0.4
     min_floor: float = 2.0
+    base: Any = 0.0
+    span: Any = float("nan")
 
     @property
     def tile_width(self) -> float:
@@ -271,27 +281,73 @@ def _walls_ok(model: Any, faces: NDArray[np.int64], min_width: float) -> NDArray
     return ok & (W >= min_width - 1e-9) & (H > 0.5)
 
 
+def _floors(
+    H: NDArray[np.float64], g: NDArray[np.float64], s: NDArray[np.float64],
+    base: NDArray[np.float64], span: NDArray[np.float64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.float64],
+           NDArray[np.float64], NDArray[np.bool_]]:  # fmt: skip
+    """The floors of walls of heights ``H``: per floor its wall, its number and the
+    number of floors of its layout, its bottom and top (in the wall's coordinates), and
+    whether it is whole (not cut by the wall's bottom or top).
+
+    A layout is a ground floor of ``g`` then ``round((span - g) / s)`` equal storeys
+    filling ``span`` (its height: the wall's own where ``span`` is NaN, at least
+    ``base + H``), starting ``base`` below the wall's bottom: a wall standing on a lower
+    neighbour gets its building's floors that it meets, cut at its bottom and top and
+    numbered as in the building.
+
+    Examples
+    --------
+    >>> one = np.array([1.0])
+    >>> fw, fi, nf, bot, top, whole = _floors(one * 10, one * 4, one * 3, one * 0, one * np.nan)
+    >>> fi.tolist(), nf.tolist(), bot.tolist(), top.tolist()
+    ([0, 1, 2], [3, 3, 3], [0.0, 4.0, 7.0], [4.0, 7.0, 10.0])
+    >>> fw, fi, nf, bot, top, whole = _floors(one * 5, one * 4, one * 3, one * 5, one * 10)
+    >>> fi.tolist(), bot.tolist(), top.tolist(), whole.tolist()  # the building's 5..10 m
+    ([1, 2], [0.0, 2.0], [2.0, 5.0], [False, True])
+    """
+    lifted = (base > 0) | np.isfinite(span)
+    Hs = np.where(lifted, np.maximum(np.nan_to_num(span), base + H), H)
+    avail = Hs - g
+    up = np.where(avail > 1e-6, np.round(avail / s), 0).astype(np.int64)
+    nf = 1 + up
+    fw = np.repeat(np.arange(len(H)), nf)
+    fi = np.arange(len(fw)) - np.repeat(offsets_from_lengths(nf)[:-1], nf)
+    hu = avail / np.maximum(up, 1)
+    top = np.where(up[fw] > 0, g[fw] + fi * hu[fw], Hs[fw])
+    last = fi == nf[fw] - 1
+    top[last] = Hs[fw[last]]
+    bot = np.r_[0.0, top[:-1]]
+    bot[fi == 0] = 0.0
+    if not lifted.any():
+        return fw, fi, nf[fw], bot, top, np.ones(len(fw), dtype=bool)
+    # a lifted wall: the layout's floors it meets, cut at its bottom and top
+    lf = lifted[fw]
+    b, t = bot - base[fw], top - base[fw]
+    keep = ~lf | (np.minimum(t, H[fw]) - np.maximum(b, 0.0) > 1e-6)
+    fw, fi, n, b, t, lf = fw[keep], fi[keep], nf[fw[keep]], b[keep], t[keep], lf[keep]
+    whole = ~lf | ((b >= -1e-6) & (t <= H[fw] + 1e-6))
+    first = np.r_[True, fw[1:] != fw[:-1]]
+    end = np.r_[fw[1:] != fw[:-1], True]
+    b[lf & first] = 0.0  # exactly the wall's bottom and top
+    t[lf & end] = H[fw[lf & end]]
+    b[lf], t[lf] = np.maximum(b[lf], 0.0), np.minimum(t[lf], H[fw[lf]])
+    return fw, fi, n, b, t, whole
+
+
 def _layout(
     W: NDArray[np.float64], H: NDArray[np.float64], v: dict[str, NDArray[Any]],
     pieces: bool = True,
 ) -> Any:  # fmt: skip
     """Floors, tiles, wall pieces (None unless ``pieces``: holed walls take none) and
     panes of every wall (all in scope coordinates)."""
-    k = len(W)
     g, s = v["ground"].astype(float), v["storey"].astype(float)
     if (g <= 0).any() or (s <= 0).any() or not (np.isfinite(g).all() and np.isfinite(s).all()):
         raise GeometryError("Facade: ground and storey heights must be finite and > 0")
-    avail = H - g
-    up = np.where(avail > 1e-6, np.round(avail / s), 0).astype(np.int64)
-    nf = 1 + up
-    fw = np.repeat(np.arange(k), nf)
-    fi = np.arange(len(fw)) - np.repeat(offsets_from_lengths(nf)[:-1], nf)
-    hu = avail / np.maximum(up, 1)
-    top = np.where(up[fw] > 0, g[fw] + fi * hu[fw], H[fw])
-    last = fi == nf[fw] - 1
-    top[last] = H[fw[last]]
-    bot = np.r_[0.0, top[:-1]]
-    bot[fi == 0] = 0.0
+    base, span = v["base"].astype(float), v["span"].astype(float)
+    if (base < 0).any() or not np.isfinite(base).all():
+        raise GeometryError("Facade: base heights must be finite and >= 0")
+    fw, fi, nf, bot, top, whole = _floors(H, g, s, base, span)
     fl = top - bot
     Wf = W[fw]
     # floor kind: 0 blank, 1 window, 2 door, 3 shop
@@ -299,9 +355,10 @@ def _layout(
     ground = fi == 0
     dw, sw = float(v["door_width"][0]), float(v["shop_width"][0])
     ww, mg = float(v["window_width"][0]), float(v["margin"][0])
-    kind[ground & v["shop"][fw].astype(bool) & (Wf >= sw + 1.0)] = 3
+    shop = v["shop"][fw].astype(bool) & (base[fw] == 0)
+    kind[ground & shop & (Wf >= sw + 1.0)] = 3
     kind[ground & v["door"][fw].astype(bool) & (Wf >= dw + 2 * _MIN_MARGIN)] = 2
-    kind[fl < float(v["min_floor"][0])] = 0
+    kind[(fl < float(v["min_floor"][0])) | ~whole] = 0  # (a floor cut by the wall: blank)
     ow = np.choose(kind, [ww, ww, dw, sw])
     tw = np.choose(kind, [1.0, ww + 2 * mg, dw, sw + 1.0])
     count = np.maximum(np.round(Wf / tw), 1)
@@ -342,7 +399,7 @@ def _layout(
     depth = np.where(tk == 2, v["door_depth"][fw[tf]], v["depth"][fw[tf]]).astype(float)
     nt = len(tf)
     panes = Rects(fw[tf], cx0, py0, cx1, py1, tf, np.arange(nt), np.zeros(nt, np.int64))
-    floors = {"wall": fw, "index": fi, "count": nf[fw], "height": fl, "kind": kind}
+    floors = {"wall": fw, "index": fi, "count": nf, "height": fl, "kind": kind}
     tiles = {"index": ti, "count": count[tf], "depth": depth, "door": tk == 2}
     if not pieces:
         return None, panes, floors, tiles

@@ -330,7 +330,8 @@ def facade(
 ) -> tuple[ShapeList, ShapeList, ShapeList, CodedColumn]:
     """Floors, window tiles, shop windows, the door and the recesses of every exposed
     wall in one :class:`~pgcad.Facade` pass (each building rebuilt once): a
-    ``GroundHeight`` ground floor then ``StoreyHeight`` storeys; a shop-window row on
+    ``GroundHeight`` ground floor then ``StoreyHeight`` storeys (on a wall standing on a
+    lower neighbour, its building's storeys: :func:`storey_frame`); a shop-window row on
     the ground floor of ``Shop`` buildings; one door per building on its widest
     street-front wall that stands on the ground (:func:`grounded`, given the
     ``footprints``; else any street-front wall). The backs get
@@ -346,8 +347,9 @@ def facade(
     shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
     wall_bid = np.asarray(walls.label_values("BuildingId"), dtype=object)
     door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0), footprints, wall_bid)
+    base, span = storey_frame(walls)
     layout = FacadeLayout(
-        ground=ground, storey=storey, window_width=WINDOW_WIDTH,
+        ground=ground, storey=storey, base=base, span=span, window_width=WINDOW_WIDTH,
         window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
         door=door, door_width=DOOR_WIDTH, door_height=DOOR_HEIGHT, door_depth=DOOR_DEPTH,
         shop=shop, shop_width=SHOP_WIDTH, shop_sill=SHOP_SILL,
@@ -392,6 +394,35 @@ def label_strings(
     cols: dict[str, Any] = {key: CodedColumn.from_string_codes(codes, strings)}
     cols.update({k: const_column(v) for k, v in consts.items()})
     shapes.model.labels.add_columns(int(t[0]), idx, cols)
+
+
+def storey_frame(walls: ShapeList) -> tuple[np.ndarray, np.ndarray]:
+    """``(base, span)``, ``(n,) float`` each, of :class:`~pgcad.FacadeLayout`: how far
+    each wall's bottom lies above its footprint (``MinHeight``), and, where that is more
+    than 1 cm (a wall piece above a lower neighbour), the footprint's ``WallHeight``
+    that its storeys fill (NaN for the others: their own height), so that the piece's
+    windows line up with the rest of its building's.
+
+    Examples
+    --------
+    >>> import pgcad, shapely
+    >>> from pgcad.build import faces_from_polygons
+    >>> fp = faces_from_polygons([shapely.box(0, 0, 4, 3)], labels=[{"WallHeight": 9.0}])
+    >>> box = pgcad.FaceExtrusion("E", fp).set_value(9.0).apply().of_type(T.SHELL)
+    >>> walls = box.unfold(T.FACE).labeled(Location="Side")
+    >>> up = pgcad.Split("S", walls[:1], axis="y").set_value([3.0, 6.0]).apply()
+    >>> base, span = storey_frame(up.where(pgcad.F.label("SplitIndex").exists()))
+    >>> base.tolist(), span.tolist()
+    ([0.0, 3.0], [nan, 9.0])
+    """
+    if not len(walls):
+        return np.zeros(0), np.zeros(0)
+    floor = np.nan_to_num(np.asarray(walls.label_values("MinHeight"), dtype=float))
+    base = np.maximum(_lowest(walls.model, walls.indices) - floor, 0.0)
+    lifted = base > 0.01
+    span = np.asarray(walls.label_values("WallHeight"), dtype=float)
+    lifted &= np.isfinite(span)
+    return np.where(lifted, base, 0.0), np.where(lifted, span, np.nan)
 
 
 def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
