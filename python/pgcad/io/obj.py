@@ -192,7 +192,9 @@ def write(
     return p
 
 
-def _vertex_numbers(corner_vertex: NDArray[np.int64], bound: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def _vertex_numbers(
+    corner_vertex: NDArray[np.int64], bound: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """The distinct model vertices of the corners, ascending, and each corner's position
     among them: ``np.unique(corner_vertex, return_inverse=True)``, in O(n + bound) with a
     mark array when the model's ``bound`` vertices are not many more than the corners

@@ -157,8 +157,10 @@ def input_bounds(path: str | os.PathLike[str]) -> tuple[float, float, float, flo
             if b.shape != (4,) or not np.isfinite(b).all():
                 continue  # an empty layer
             src = info.get("crs") or WGS84
-            w, s_, e, n = transformer(src, WGS84).transform_bounds(*b.tolist(), densify_pts=21)
-            lo, hi = [min(lo[0], w), min(lo[1], s_)], [max(hi[0], e), max(hi[1], n)]
+            x0, y0, x1, y1 = (float(v) for v in b)
+            ll = transformer(src, WGS84).transform_bounds(x0, y0, x1, y1, densify_pts=21)
+            lo = [min(lo[0], ll[0]), min(lo[1], ll[1])]
+            hi = [max(hi[0], ll[2]), max(hi[1], ll[3])]
     except Exception as e:  # pyogrio raises its own DataSourceError family
         raise FormatError(f"cannot read {str(p)!r}: {e}") from e
     if not math.isfinite(lo[0]):
