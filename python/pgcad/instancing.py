@@ -238,45 +238,56 @@ def find_instances(
     records: tuple[InstanceRecord, ...] = model.meta.get(META_KEY, ())
     if not records or not n:
         return empty
-    # every recorded copy: its shape key, prototype key and matrix
-    ck, pk, rm = [], [], []
+    # every recorded copy: its shape key, prototype key and row in the records' matrices
+    # (the matrices themselves are gathered once, for the candidates)
+    ck, pk, rr = [], [], []
+    base = 0
     for r in records:
         k, a = r.copy_indices.shape
-        ck.append(np.tile(r.proto_types.astype(np.int64), k) * 2**40 + r.copy_indices.ravel())
-        pk.append(np.tile(r.proto_types.astype(np.int64) * 2**40 + r.proto_indices, k))
-        rm.append(np.repeat(r.matrices, a, axis=0))
-    copy_key, proto_key, rec_mat = np.concatenate(ck), np.concatenate(pk), np.concatenate(rm)
+        pkey = r.proto_types.astype(np.int64) * 2**40
+        ck.append((np.tile(pkey, k) + r.copy_indices.ravel()) if a > 1 else pkey[0] + r.copy_indices[:, 0])
+        pk.append(np.tile(pkey + r.proto_indices, k))
+        rr.append(np.repeat(np.arange(base, base + k), a) if a > 1 else np.arange(base, base + k))
+        base += k
+    copy_key, proto_key, rec_row = np.concatenate(ck), np.concatenate(pk), np.concatenate(rr)
+    rec_mats = records[0].matrices if len(records) == 1 else np.concatenate([r.matrices for r in records])
     # the last record of a shape wins (a stale one is caught by the check anyway)
-    order = np.argsort(copy_key, kind="stable")
-    copy_key, proto_key, rec_mat = copy_key[order], proto_key[order], rec_mat[order]
-    last = np.r_[copy_key[1:] != copy_key[:-1], True]
-    copy_key, proto_key, rec_mat = copy_key[last], proto_key[last], rec_mat[last]
+    if len(copy_key) > 1 and not (copy_key[1:] > copy_key[:-1]).all():
+        order = np.argsort(copy_key, kind="stable")
+        copy_key, proto_key, rec_row = copy_key[order], proto_key[order], rec_row[order]
+        last = np.r_[copy_key[1:] != copy_key[:-1], True]
+        copy_key, proto_key, rec_row = copy_key[last], proto_key[last], rec_row[last]
     qkey = types.astype(np.int64) * 2**40 + indices
     pos = np.minimum(np.searchsorted(copy_key, qkey), len(copy_key) - 1)
     hit = np.flatnonzero(copy_key[pos] == qkey)
     if not len(hit):
         return empty
     cand_proto = proto_key[pos[hit]]
-    cand_mat = rec_mat[pos[hit]]
+    cand_mat = np.take(rec_mats, rec_row[pos[hit]], axis=0)
     if positions is None:  # with positions the matrices are fitted (and checked) anew
         ok_trs = trs(cand_mat)[3]
-        hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
-    pkeys = np.unique(cand_proto)
+        if not ok_trs.all():
+            hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
+    one = bool(len(cand_proto)) and bool((cand_proto == cand_proto[0]).all())
+    pkeys = cand_proto[:1] if one else np.unique(cand_proto)
     p_types: list[int] = []
     p_idx: list[int] = []
     p_faces: list[NDArray[np.int64]] = []
     p_mats: list[NDArray[np.int64]] = []
     for key in pkeys.tolist():
-        sel = cand_proto == key
+        if one:
+            h, cm = hit, cand_mat
+        else:
+            sel = cand_proto == key
+            h, cm = hit[sel], cand_mat[sel]
         pt, pi = key // 2**40, key % 2**40
-        got = _check(model, pt, pi, types[hit[sel]], indices[hit[sel]], cand_mat[sel], tol,
-                     positions)  # fmt: skip
+        got = _check(model, pt, pi, types[h], indices[h], cm, tol, positions)
         if got is None:
             continue
-        good, faces, fmat, glo, ghi, fitted = got
-        q = hit[sel][good]
+        good, faces, fmat, glo, ghi, good_mats = got
+        q = h[good]
         proto[q] = len(p_types)
-        mats[q] = fitted[good]
+        mats[q] = good_mats
         lo, hi = np.fmin(lo, glo), np.fmax(hi, ghi)
         p_types.append(pt)
         p_idx.append(pi)
@@ -297,8 +308,8 @@ def _check(
     positions: NDArray[np.float64] | None = None,
 ) -> tuple[Any, ...] | None:
     """Which candidate copies of prototype ``(pt, pi)`` are exact images of it: their
-    positions among the candidates, the prototype's faces, their materials and the
-    good copies' bounds; None when the prototype itself is unusable."""
+    positions among the candidates, the prototype's faces, their materials, the
+    good copies' bounds and matrices; None when the prototype itself is unusable."""
     if pt not in (_FACE, int(ShapeType.SHELL)) or not 0 <= pi < model.count(pt):
         return None
     pf, _o = expand(model, np.array([pt], np.int8), np.array([pi], np.int64), _FACE)
@@ -312,7 +323,8 @@ def _check(
     good = np.bincount(owner, minlength=k) == nf
     if not good.any():
         return None
-    faces = faces[good[owner]]
+    if not good.all():
+        faces = faces[good[owner]]
     if positions is None:
         # rings, corner counts and corners of every copy checked in one pass over the
         # model's arrays (the recorded matrices as they are)
@@ -367,9 +379,7 @@ def _check(
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
     blo, bhi = _core.placed_bounds(np.ascontiguousarray(H).reshape(-1), fr)
     lo, hi = np.array(blo), np.array(bhi)
-    fitted = _identities(k)
-    fitted[gi] = M
-    return out, pf, ref, lo, hi, fitted
+    return out, pf, ref, lo, hi, M[ok]
 
 
 def _identities(n: int) -> NDArray[np.float64]:

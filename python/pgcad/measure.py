@@ -63,15 +63,22 @@ def expand(
     t = np.asarray(types, dtype=np.int8)
     i = np.asarray(idx, dtype=np.int64)
     owner = np.arange(len(i), dtype=np.int64)
+    identity = True  # owner is still arange: gathers through it are skipped
     while True:
         higher = t > target
         if not higher.any():
             keep = t == target
+            if keep.all():
+                return i, owner
             return i[keep], owner[keep]
         if higher.all() and (t == t[0]).all():
             # One kind of parent: gathering children row by row keeps the order.
-            t, i, o = _children(model, int(t[0]), i, target)
-            owner = owner[o]
+            st = int(t[0])
+            t, i, o = _children(model, st, i, target)
+            owner = o if identity else owner[o]
+            identity = False
+            if st != _C and (len(t) == 0 or int(t[0]) == target):
+                return i, owner  # children of one type, the target: done
             continue
         # Mixed kinds: gather per kind, then scatter every child to its item's place
         # (CSR offsets over the items in input order: no sort).
@@ -95,6 +102,7 @@ def expand(
             dest = off[sel][row] + (np.arange(len(ci)) - row_start[row])
             nt[dest], ni[dest], no[dest] = ct, ci, owner[sel][row]
         t, i, owner = nt, ni, no
+        identity = False
 
 
 def _children(

@@ -96,8 +96,9 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     """
     faces = np.asarray(faces, dtype=np.int64)
     verts, ring_len, ring_face, _ring_no = face_corners(model, faces)
-    pos = model.pos.view()[verts]
-    normals_f = model.f_normal.view()[faces]
+    # row gathers by np.take: one copy per row (fancy indexing of (n, 3) rows is slower)
+    pos = np.take(model.pos.view(), verts, axis=0)
+    normals_f = np.take(model.f_normal.view(), faces, axis=0)
     corner_face = np.repeat(ring_face, ring_len)
     ring_off = offsets_from_lengths(ring_len)
     poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))

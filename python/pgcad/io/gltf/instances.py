@@ -182,9 +182,16 @@ def instance_matrices(
     >>> t.tolist(), q.round(6).tolist(), s.tolist()
     ([[1.0, 3.0, -2.0]], [[-0.707107, 0.0, 0.0, 0.707107]], [[2.0, 1.0, 1.0]])
     """
+    # _YUP @ M row by row: rows (x, z, -y); the + 0.0 and 0.0 - turn -0.0 into 0.0 as
+    # the products' sums of ``_YUP @ M`` do (the same numbers, no einsum)
     y = np.zeros_like(matrices)
-    y[:, :3, :3] = np.einsum("ij,kjl->kil", _YUP, matrices[:, :3, :3])
-    y[:, :3, 3] = (matrices[:, :3, 3] - center) @ _YUP.T
+    d = matrices[:, :3, 3] - center
+    np.add(matrices[:, 0, :3], 0.0, out=y[:, 0, :3])
+    np.add(matrices[:, 2, :3], 0.0, out=y[:, 1, :3])
+    np.subtract(0.0, matrices[:, 1, :3], out=y[:, 2, :3])
+    np.add(d[:, 0], 0.0, out=y[:, 0, 3])
+    np.add(d[:, 2], 0.0, out=y[:, 1, 3])
+    np.subtract(0.0, d[:, 1], out=y[:, 2, 3])
     y[:, 3, 3] = 1.0
     t, q, s, _ok = trs(y)
     return t.astype(np.float32), q.astype(np.float32), s.astype(np.float32)

@@ -131,7 +131,7 @@ def _build(
         c = np.asarray(center, dtype=np.float64).reshape(3)
     G = _yup(pos, c)
     # flat normals: convert the faces' normals, then one gather per corner
-    N = _yup(model.f_normal.view()[em.faces])[mesh.corner_face]
+    N = np.take(_yup(np.take(model.f_normal.view(), em.faces, axis=0)), mesh.corner_face, axis=0)
     buf = Buffer()
     nc = len(G)
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
@@ -145,7 +145,9 @@ def _build(
     features = merge or (features and n_nodes <= 2**24)
     bv_fid = None
     if features:
-        bv_fid = buf.view(em.corner_node.astype(np.float32), byteStride=4, target=ARRAY_BUFFER)
+        # node numbers < 2^24 are exact in float32: convert per face, gather per corner
+        fid = np.take(em.face_node.astype(np.float32), mesh.corner_face)
+        bv_fid = buf.view(fid, byteStride=4, target=ARRAY_BUFFER)
     n_prim = len(em.prim_node)
     small = int(np.diff(pc).max()) <= 65535
     idx_type, isz = (UINT16, 2) if small else (UINT32, 4)
