@@ -25,6 +25,7 @@ __all__ = [
     "line_points",
     "csr_gather",
     "face_rings",
+    "face_mesh",
     "plane_coords",
     "face_planes",
     "polygon_geometry",
@@ -124,6 +125,30 @@ def face_rings(
     faces: NDArray[np.int64],
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """The ring corners of ``faces``: ``(verts, ring_lengths, ring_face, ring_number)``."""
+
+def face_mesh(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    pos: NDArray[np.float64],
+    f_normal: NDArray[np.float64],
+    faces: NDArray[np.int64],
+) -> tuple[
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.uint32],
+    NDArray[np.int64],
+]:
+    """Triangulate model faces in one call: the faces' rings from the model's CSR
+    arrays, positions ``pos`` ``(3 n,)`` and face normals ``f_normal`` ``(3 f,)``.
+    Returns ``(corner_vertex, corner_face, coords, normals, triangles, triangle_face)``:
+    per corner its vertex and position in ``faces`` ``(c,)``, the corners' positions
+    ``(3 c,)``, the faces' normals ``(3 k,)``, the triangles (corner indices, three per
+    triangle, counter-clockwise seen from the normal, as :func:`triangulate_batch_3d`)
+    ``(3 m,)`` and per triangle its position in ``faces`` ``(m,)``."""
 
 def plane_coords(
     pos: NDArray[np.float64],

@@ -9,8 +9,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad import _core
-from pgcad._arrays import offsets_from_lengths
-from pgcad.geometry import face_corners
 
 if TYPE_CHECKING:
     from pgcad.model import Model
@@ -70,7 +68,8 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     """Triangulate faces of a model in one batch call.
 
     Each face is projected into its own plane (x along its first edge, y = normal x x)
-    and ear-clipped with holes by ``pgcad._core.triangulate_batch``.
+    and ear-clipped with holes, in one ``pgcad._core.face_mesh`` call (rings gathered
+    from the model, then ``triangulate_batch_3d``).
 
     Parameters
     ----------
@@ -95,21 +94,14 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     (4, [0, 0, 1, 1])
     """
     faces = np.asarray(faces, dtype=np.int64)
-    verts, ring_len, ring_face, _ring_no = face_corners(model, faces)
-    # row gathers by np.take: one copy per row (fancy indexing of (n, 3) rows is slower)
-    pos = np.take(model.pos.view(), verts, axis=0)
-    normals_f = np.take(model.f_normal.view(), faces, axis=0)
-    corner_face = np.repeat(ring_face, ring_len)
-    ring_off = offsets_from_lengths(ring_len)
-    poly_off = offsets_from_lengths(np.bincount(ring_face, minlength=len(faces)))
-    tris, tri_off = _core.triangulate_batch_3d(
-        np.ascontiguousarray(pos).reshape(-1),
-        np.ascontiguousarray(normals_f).reshape(-1),
-        ring_off,
-        poly_off,
-    )
+    # rings, corner positions, normals and triangles in one pass over the model's arrays
+    verts, corner_face, pos, normals_f, tris, tri_face = _core.face_mesh(
+        model.f_woff.view(), model.f_w.view(), model.w_voff.view(), model.w_v.view(),
+        model.pos.view().reshape(-1), model.f_normal.view().reshape(-1), faces,
+    )  # fmt: skip
+    pos = pos.reshape(-1, 3)
+    normals_f = normals_f.reshape(-1, 3)
     tri = tris.reshape(-1, 3)
-    tri_face = np.repeat(np.arange(len(faces)), np.diff(tri_off))
     return TriangleMesh(
         vertices=pos,
         triangles=tri,

@@ -13,6 +13,7 @@ mod boxes;
 mod convert;
 mod crossings;
 mod csr;
+mod facemesh;
 mod instances;
 mod osm;
 mod rings;
@@ -259,6 +260,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
     crossings::register(m)?;
+    facemesh::register(m)?;
     instances::register(m)?;
     roofs::register(m)?;
     skeleton::register(m)?;
