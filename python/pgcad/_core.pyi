@@ -26,6 +26,8 @@ __all__ = [
     "csr_gather",
     "face_rings",
     "face_mesh",
+    "gltf_corners",
+    "corner_uvs",
     "plane_coords",
     "face_planes",
     "polygon_geometry",
@@ -149,6 +151,29 @@ def face_mesh(
     ``(3 c,)``, the faces' normals ``(3 k,)``, the triangles (corner indices, three per
     triangle, counter-clockwise seen from the normal, as :func:`triangulate_batch_3d`)
     ``(3 m,)`` and per triangle its position in ``faces`` ``(m,)``."""
+
+def gltf_corners(
+    pos: NDArray[np.float64],
+    center: NDArray[np.float64],
+    face_normals: NDArray[np.float64],
+    corner_face: NDArray[np.int64],
+    face_node: NDArray[np.int64],
+    uv: NDArray[np.float64],
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+    """glTF vertex attributes of ``c`` mesh corners, each value rounded once to float32:
+    positions ``pos`` ``(3 c,)`` minus ``center`` ``(3,)`` turned Y-up (``(x, y, z) ->
+    (x, z, -y)``), the normal of each corner's face (``face_normals`` ``(3 k,)``,
+    ``corner_face`` ``(c,)``) turned the same way, texture coordinates ``uv`` ``(2 c,)``
+    (or empty) as ``(u, 1 - v)`` and the node ``face_node`` ``(k,)`` of each corner's
+    face. Returns ``(positions (3 c,), normals (3 c,), uv (2 c,) or empty, feature (c,))``.
+    """
+
+def corner_uvs(
+    uv_start: NDArray[np.int64], face_corners: NDArray[np.int64], uv_data: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Stored texture coordinates per corner ``(2 c,)``: the corners of face ``f``
+    (``face_corners`` ``(k + 1,)`` CSR offsets) read the rows ``uv_start[f]..`` of
+    ``uv_data`` ``(2 m,)`` in order, ``(0, 0)`` where ``uv_start`` ``(k,)`` is negative."""
 
 def plane_coords(
     pos: NDArray[np.float64],

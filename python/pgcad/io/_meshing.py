@@ -18,6 +18,7 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import factorize_strings, none_mask
 from pgcad.io import FormatError, atomic_open
 from pgcad.labels import ShapeLabelEntries, json_strings, json_tokens, normalize_value
@@ -453,23 +454,14 @@ def _corner_uvs(
     texture reads them, so the face scopes of, say, thousands of plain window frames are
     not computed."""
     cf = mesh.corner_face
-    # corner c of face f reads uv_data[ustart[f] + c - cface_off[f]]: one gather per corner
+    # corner c of face f reads uv_data[ustart[f] + c - cface_off[f]]: one pass of
+    # contiguous row copies, (0, 0) for faces without stored UVs
+    data = np.ascontiguousarray(model.uv_data.view(), dtype=np.float64).reshape(-1)
+    uv = _core.corner_uvs(np.asarray(ustart, dtype=np.int64), cface_off, data).reshape(-1, 2)
     face_has = ustart >= 0
-    base = np.where(face_has, ustart - cface_off[:-1], 0)
-    at = base[cf]
-    at += np.arange(len(cf))
-    data = model.uv_data.view()
     if face_has.all():
-        return np.asarray(data[at], dtype=np.float64)
+        return uv
     has = face_has[cf]
-    uv = np.zeros((len(cf), 2))
-    if face_has.any():
-        np.copyto(at, 0, where=~has)
-        if len(data) and int(at.max()) < len(data):  # (rows >= 0): gathered straight into uv
-            np.take(data, at, axis=0, out=uv, mode="clip")  # "raise" would buffer a copy
-        elif len(data):
-            uv[:] = data[at]  # raises IndexError
-        uv[~has] = 0.0
     if not has.all():
         from pgcad.geometry import face_scope
 
@@ -481,7 +473,7 @@ def _corner_uvs(
         slot[missing] = np.arange(len(missing))
         c = np.flatnonzero(~has & textured[cf])
         s = slot[cf[c]]
-        d = mesh.vertices[c] - origin[s]
+        d = np.take(mesh.vertices, c, axis=0) - np.take(origin, s, axis=0)
         uv[c, 0] = np.einsum("ij,ij->i", d, axes[s, 0])
         uv[c, 1] = np.einsum("ij,ij->i", d, axes[s, 1])
     return uv

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pgcad import _core
 from pgcad.instancing import find_instances
 from pgcad.io import FormatError
 from pgcad.io._meshing import (
@@ -47,16 +48,6 @@ MERGE_ABOVE = 5000
 
 
 # ----------------------------------------------------------------------------- writer
-def _yup(p: NDArray[np.float64], c: NDArray[np.float64] | None = None) -> NDArray[np.float32]:
-    """``(n, 3)`` float32 ``(x, z, -y)`` of ``p - c`` (no float64 temporary)."""
-    c = np.zeros(3) if c is None else c
-    out = np.empty(p.shape, dtype=np.float32)
-    np.subtract(p[:, 0], c[0], out=out[:, 0], casting="unsafe")
-    np.subtract(p[:, 2], c[2], out=out[:, 1], casting="unsafe")
-    np.subtract(c[1], p[:, 1], out=out[:, 2], casting="unsafe")
-    return out
-
-
 def _node_count(shapes: ShapeList, group_by: GroupBy) -> int:
     """Upper bound of the nodes of a selection (its shapes; fewer when grouped)."""
     if group_by is None or callable(group_by):
@@ -129,24 +120,22 @@ def _build(
         c = np.zeros(3)
     else:
         c = np.asarray(center, dtype=np.float64).reshape(3)
-    G = _yup(pos, c)
-    # flat normals: convert the faces' normals, then one gather per corner
-    N = np.take(_yup(np.take(model.f_normal.view(), em.faces, axis=0)), mesh.corner_face, axis=0)
+    # positions, normals, texture coordinates and feature ids per corner in one pass
+    # (float64 arithmetic rounded once to float32; node numbers < 2^24 are exact)
+    features = merge or (features and n_nodes <= 2**24)
+    G, N, uv, fid = _core.gltf_corners(
+        np.ascontiguousarray(pos).reshape(-1), c, mesh.face_normals.reshape(-1),
+        mesh.corner_face, em.face_node, np.zeros(0) if em.uv is None else em.uv.reshape(-1),
+    )  # fmt: skip
     buf = Buffer()
-    nc = len(G)
+    nc = len(pos)
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
     bv_nor = buf.view(N, byteStride=12, target=ARRAY_BUFFER)
     bv_uv = None
     if em.uv is not None:
-        uv = np.empty((nc, 2), dtype=np.float32)
-        uv[:, 0] = em.uv[:, 0]
-        np.subtract(1.0, em.uv[:, 1], out=uv[:, 1], casting="unsafe")  # no float64 temporary
         bv_uv = buf.view(uv, byteStride=8, target=ARRAY_BUFFER)
-    features = merge or (features and n_nodes <= 2**24)
     bv_fid = None
     if features:
-        # node numbers < 2^24 are exact in float32: convert per face, gather per corner
-        fid = np.take(em.face_node.astype(np.float32), mesh.corner_face)
         bv_fid = buf.view(fid, byteStride=4, target=ARRAY_BUFFER)
     n_prim = len(em.prim_node)
     small = int(np.diff(pc).max()) <= 65535
