@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad import _core
+from pgcad._arrays import csr_gather
 from pgcad.geometry import face_corners
 from pgcad.measure import expand
 from pgcad.model import Model
@@ -35,6 +36,7 @@ __all__ = ["Instances", "InstanceRecord", "find_instances", "record_instances", 
 META_KEY = "instances"
 
 _FACE = int(ShapeType.FACE)
+_SHELL = int(ShapeType.SHELL)
 
 #: Copies compared at once (their corners stay in the cache).
 _CHUNK = 2048
@@ -319,16 +321,13 @@ def _check(
     pverts, pring_len, pring_face, _n = face_corners(model, pf)
     P = model.pos.view()[pverts]
     k = len(cidx)
-    faces, owner = expand(model, ctypes, cidx, _FACE)
-    good = np.bincount(owner, minlength=k) == nf
+    good, faces = _copy_faces(model, ctypes, cidx, nf)
     if not good.any():
         return None
-    if not good.all():
-        faces = faces[good[owner]]
     if positions is None:
         # rings, corner counts and corners of every copy checked in one pass over the
         # model's arrays (the recorded matrices as they are)
-        frames = _frames(cmat[good])
+        frames = _frames(cmat if good.all() else cmat[good])
         same, struct_ok, err = _core.copy_check(
             model.f_woff.view(), model.f_w.view(), model.w_voff.view(), model.w_v.view(),
             model.pos.view().reshape(-1), faces, nf, pring_len, pring_face,
@@ -342,7 +341,7 @@ def _check(
             frames, struct_ok, err = frames[same], struct_ok[same], err[same]
         kk = int(good.sum())
         gi = np.flatnonzero(good)
-        M = cmat[gi].copy()
+        M = cmat if kk == k else cmat[gi]  # (cmat is the caller's fresh gather)
     else:
         got = _fitted(model, faces, nf, good, P, pring_len, pring_face, cmat, positions)
         if got is None:
@@ -393,8 +392,30 @@ def _identities(n: int) -> NDArray[np.float64]:
 
 def _frames(M: NDArray[np.float64]) -> NDArray[np.float64]:
     """``(k, 12)``: each matrix's frame (its translation, then the images of x, y, z)."""
-    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
-    return np.ascontiguousarray(frames).reshape(len(M), 12)
+    frames = np.empty((len(M), 4, 3))
+    frames[:, 0] = M[:, :3, 3]
+    frames[:, 1:] = M[:, :3, :3].transpose(0, 2, 1)
+    return frames.reshape(len(M), 12)
+
+
+def _copy_faces(
+    model: Model, ctypes: NDArray[np.int8], cidx: NDArray[np.int64], nf: int
+) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+    """Which copies ``(k,)`` have ``nf`` faces, and the faces of those, copy after copy
+    (shells and faces read straight from the model's CSR arrays)."""
+    k = len(cidx)
+    if k and (ctypes == _SHELL).all():
+        off = model.s_foff.view()
+        good = off[cidx + 1] - off[cidx] == nf
+        rows = cidx if good.all() else cidx[good]
+        faces, _o = csr_gather(off, model.s_f.view(), rows)
+        return good, faces
+    if k and (ctypes == _FACE).all():
+        good = np.full(k, nf == 1)
+        return good, cidx if nf == 1 else cidx[:0]
+    faces, owner = expand(model, ctypes, cidx, _FACE)
+    good = np.bincount(owner, minlength=k) == nf
+    return good, faces if good.all() else faces[good[owner]]
 
 
 def _fitted(
