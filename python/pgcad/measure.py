@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.geometry import shell_volumes, shells_closed
 
@@ -80,12 +81,19 @@ def expand(
             if st != _C and (len(t) == 0 or int(t[0]) == target):
                 return i, owner  # children of one type, the target: done
             continue
+        kinds = np.unique(t[higher]).tolist()
+        csr = _child_csr(model, kinds[0], target) if len(kinds) == 1 else None
+        if csr is not None:
+            # items of the target and of the one kind just above it: one pass
+            mode = np.where(higher, np.int8(2), (t == target).astype(np.int8))
+            i, o = _core.expand_level(csr[0], csr[1], i, mode)
+            return i, (o if identity else owner[o])
         # Mixed kinds: gather per kind, then scatter every child to its item's place
         # (CSR offsets over the items in input order: no sort).
         keep = t == target
         counts = keep.astype(np.int64)
         parts = []
-        for st in np.unique(t[higher]).tolist():
+        for st in kinds:
             sel = np.flatnonzero(t == st)
             ct, ci, row = _children(model, int(st), i[sel], target)
             per_row = np.bincount(row, minlength=len(sel))
@@ -103,6 +111,24 @@ def expand(
             nt[dest], ni[dest], no[dest] = ct, ci, owner[sel][row]
         t, i, owner = nt, ni, no
         identity = False
+
+
+def _child_csr(
+    model: Model, st: int, target: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """The CSR arrays (offsets, values) from shapes of type ``st`` to their children
+    when these are of type ``target``; None otherwise (or for compounds and edges)."""
+    if st == _SO and target == _SH:
+        return model.so_soff.view(), model.so_s.view()
+    if st == _SH and target == _F:
+        return model.s_foff.view(), model.s_f.view()
+    if st == _F and target == _W:
+        return model.f_woff.view(), model.f_w.view()
+    if st == _W and target == _V:
+        return model.w_voff.view(), model.w_v.view()
+    if st == _W and target == _E:
+        return model.w_eoff.view(), model.w_e.view()
+    return None
 
 
 def _children(

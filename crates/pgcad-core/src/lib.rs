@@ -10,6 +10,7 @@ pub mod buffers;
 pub mod crossings;
 pub mod csr;
 pub mod error;
+pub mod expand;
 pub mod exportmesh;
 pub mod facemesh;
 pub mod frames;

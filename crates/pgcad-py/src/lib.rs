@@ -13,6 +13,7 @@ mod boxes;
 mod convert;
 mod crossings;
 mod csr;
+mod expand;
 mod exportmesh;
 mod facemesh;
 mod instances;
@@ -261,6 +262,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
     crossings::register(m)?;
+    expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
     instances::register(m)?;
