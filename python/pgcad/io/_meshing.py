@@ -290,13 +290,29 @@ def collect(
     """
     model = shapes.model
     types, idx = shapes.types, shapes.indices
-    faces, owner = expand(model, types, idx, _FACE)
-    if len(faces) == 0:
+    n = len(idx)
+    skipping = skip is not None and bool(skip.any())
+    if skipping:
+        assert skip is not None
+        # the kept shapes' faces, in the order of all faces with the skipped ones left
+        # out; the skipped shapes' faces only count (nodes) and list their materials
+        kept_e, skip_e = np.flatnonzero(~skip), np.flatnonzero(skip)
+        faces, o = expand(model, types[kept_e], idx[kept_e], _FACE)
+        owner = kept_e[o]
+        s_faces, o = expand(model, types[skip_e], idx[skip_e], _FACE)
+        s_owner = skip_e[o]
+        n_faces = len(faces) + len(s_faces)
+        per_entry = np.bincount(owner, minlength=n) + np.bincount(s_owner, minlength=n)
+    else:
+        faces, owner = expand(model, types, idx, _FACE)
+        n_faces, per_entry = len(faces), np.bincount(owner, minlength=n)
+    if n_faces == 0:
         raise FormatError(f"cannot write {what}: the selected shapes have no faces")
-    has_faces = np.bincount(owner, minlength=len(idx)) > 0
+    if len(faces) == 0:
+        raise FormatError(f"cannot write {what}: every face is skipped")
+    has_faces = per_entry > 0
 
     # -- nodes ---------------------------------------------------------------------
-    n = len(idx)
     key = group_by if isinstance(group_by, str) else "Group"
     if group_by is None:
         codes = np.full(n, -1, dtype=np.int64)
@@ -360,13 +376,20 @@ def collect(
             labels_json[k] = lj[:-1] + sep + kj + (tok or "null") + "}]"
 
     # -- materials -----------------------------------------------------------------
-    fmat = model.material_ids(_FACE)[faces].astype(np.int64)
+    face_mat = model.material_ids(_FACE)
     emat = np.full(n, -1, dtype=np.int64)
     for t in np.unique(types).tolist():
         sel = types == t
         emat[sel] = model.material_ids(int(t))[idx[sel]]
-    eff = np.where(fmat >= 0, fmat, emat[owner])
-    present = np.bincount(eff + 1)
+    fmat = face_mat[faces]
+    eff = np.where(fmat >= 0, fmat, emat[owner])  # the face's own, else its shape's
+    if skipping:
+        smat = face_mat[s_faces]
+        s_eff = np.where(smat >= 0, smat, emat[s_owner])
+        size = max(int(eff.max(initial=-1)), int(s_eff.max(initial=-1))) + 2
+        present = np.bincount(eff + 1, minlength=size) + np.bincount(s_eff + 1, minlength=size)
+    else:
+        present = np.bincount(eff + 1)
     used = np.flatnonzero(present) - 1
     slot = np.zeros(len(present), dtype=np.int64)
     slot[used + 1] = np.arange(len(used))
@@ -379,11 +402,6 @@ def collect(
     # -- sort faces by (node, material), triangulate once -----------------------------
     fnode = entry_node[owner]
     mat_code = mat_code.reshape(-1)
-    if skip is not None and skip.any():
-        kept = ~skip[owner]
-        if not kept.any():
-            raise FormatError(f"cannot write {what}: every face is skipped")
-        faces, fnode, mat_code = faces[kept], fnode[kept], mat_code[kept]
     n_nodes = len(node_entry)
     sort_key = mat_code * n_nodes + fnode if merge else fnode * (len(used) + 1) + mat_code
     order = np.argsort(sort_key, kind="stable")

@@ -182,17 +182,14 @@ def instance_matrices(
     >>> t.tolist(), q.round(6).tolist(), s.tolist()
     ([[1.0, 3.0, -2.0]], [[-0.707107, 0.0, 0.0, 0.707107]], [[2.0, 1.0, 1.0]])
     """
-    # _YUP @ M row by row: rows (x, z, -y); the + 0.0 and 0.0 - turn -0.0 into 0.0 as
-    # the products' sums of ``_YUP @ M`` do (the same numbers, no einsum)
-    y = np.zeros_like(matrices)
-    d = matrices[:, :3, 3] - center
-    np.add(matrices[:, 0, :3], 0.0, out=y[:, 0, :3])
-    np.add(matrices[:, 2, :3], 0.0, out=y[:, 1, :3])
-    np.subtract(0.0, matrices[:, 1, :3], out=y[:, 2, :3])
-    np.add(d[:, 0], 0.0, out=y[:, 0, 3])
-    np.add(d[:, 2], 0.0, out=y[:, 1, 3])
-    np.subtract(0.0, d[:, 1], out=y[:, 2, 3])
-    y[:, 3, 3] = 1.0
+    # _YUP @ M row by row: rows (x, z, -y) of M (translation minus the centre); the
+    # + 0.0 and 0.0 - turn -0.0 into 0.0 as the products' sums of ``_YUP @ M`` do (the
+    # same numbers, no einsum)
+    y = np.take(matrices, [0, 2, 1, 3], axis=1)
+    y[:, :3, 3] -= center[[0, 2, 1]]
+    y[:, :2] += 0.0
+    np.subtract(0.0, y[:, 2], out=y[:, 2])
+    y[:, 3] = [0.0, 0.0, 0.0, 1.0]
     t, q, s, _ok = trs(y)
     return t.astype(np.float32), q.astype(np.float32), s.astype(np.float32)
 
