@@ -247,12 +247,18 @@ def find_instances(
     for r in records:
         k, a = r.copy_indices.shape
         pkey = r.proto_types.astype(np.int64) * 2**40
-        ck.append((np.tile(pkey, k) + r.copy_indices.ravel()) if a > 1 else pkey[0] + r.copy_indices[:, 0])
+        rows = np.arange(base, base + k)
+        if a == 1:  # the usual record: one prototype
+            ck.append(pkey[0] + r.copy_indices[:, 0])
+            rr.append(rows)
+        else:
+            ck.append(np.tile(pkey, k) + r.copy_indices.ravel())
+            rr.append(np.repeat(rows, a))
         pk.append(np.tile(pkey + r.proto_indices, k))
-        rr.append(np.repeat(np.arange(base, base + k), a) if a > 1 else np.arange(base, base + k))
         base += k
     copy_key, proto_key, rec_row = np.concatenate(ck), np.concatenate(pk), np.concatenate(rr)
-    rec_mats = records[0].matrices if len(records) == 1 else np.concatenate([r.matrices for r in records])
+    mats_of = [r.matrices for r in records]
+    rec_mats = mats_of[0] if len(mats_of) == 1 else np.concatenate(mats_of)
     # the last record of a shape wins (a stale one is caught by the check anyway)
     if len(copy_key) > 1 and not (copy_key[1:] > copy_key[:-1]).all():
         order = np.argsort(copy_key, kind="stable")

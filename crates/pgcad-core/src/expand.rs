@@ -52,7 +52,10 @@ pub fn expand_level(
             owner.push(at as i64);
         } else if m == CHILDREN {
             // checked in the first pass
-            let (a, b) = (offsets[it as usize] as usize, offsets[it as usize + 1] as usize);
+            let (a, b) = (
+                offsets[it as usize] as usize,
+                offsets[it as usize + 1] as usize,
+            );
             out.extend_from_slice(&values[a..b]);
             owner.extend(std::iter::repeat_n(at as i64, b - a));
         }

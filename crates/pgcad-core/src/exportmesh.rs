@@ -55,7 +55,7 @@ pub fn gltf_corners(
     // each face's normal turned once, then one copy per corner
     let turned: Vec<[f32; 3]> = face_normals
         .chunks_exact(3)
-        .map(|n| [(n[0] - 0.0) as f32, (n[2] - 0.0) as f32, (0.0 - n[1]) as f32])
+        .map(|n| [n[0] as f32, n[2] as f32, (0.0 - n[1]) as f32]) // (0.0 - y: +0.0 for -0.0, as numpy)
         .collect();
     let mut normals: Vec<f32> = buffers::with_capacity(3 * nc);
     let mut feature: Vec<f32> = buffers::with_capacity(nc);
@@ -117,9 +117,19 @@ mod tests {
     fn corners_turned_centred_and_rounded() {
         let pos = [1.0, 2.0, 3.0, 0.1, 0.0, -0.0];
         let nrm = [0.0, -1.0, 0.0, 0.0, 0.0, 1.0];
-        let g = gltf_corners(&pos, &[1.0, 1.0, 0.0], &nrm, &[1, 0], &[7, 9], &[0.25, 0.75, 0.0, 1.0])
-            .unwrap();
-        assert_eq!(g.positions, vec![0.0, 3.0, -1.0, (0.1f64 - 1.0) as f32, -0.0, 1.0]);
+        let g = gltf_corners(
+            &pos,
+            &[1.0, 1.0, 0.0],
+            &nrm,
+            &[1, 0],
+            &[7, 9],
+            &[0.25, 0.75, 0.0, 1.0],
+        )
+        .unwrap();
+        assert_eq!(
+            g.positions,
+            vec![0.0, 3.0, -1.0, (0.1f64 - 1.0) as f32, -0.0, 1.0]
+        );
         assert_eq!(g.normals, vec![0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
         assert_eq!(g.uv, vec![0.25, 0.25, 0.0, 0.0]);
         assert_eq!(g.feature, vec![9.0, 7.0]);

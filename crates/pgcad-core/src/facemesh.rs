@@ -94,9 +94,12 @@ pub fn face_mesh(
 mod tests {
     use super::*;
 
+    /// `f_woff, f_w, w_voff, w_v, pos, f_normal` of a model.
+    type Model = (Vec<i64>, Vec<i64>, Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>);
+
     /// A model of two faces: a unit square (face 0) and a square with a square hole
     /// (face 1, wires 1 and 2).
-    fn model() -> (Vec<i64>, Vec<i64>, Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>) {
+    fn model() -> Model {
         let pos = vec![
             0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, // square
             0.0, 0.0, 1.0, 4.0, 0.0, 1.0, 4.0, 4.0, 1.0, 0.0, 4.0, 1.0, // outer

@@ -5,6 +5,9 @@ use pyo3::prelude::*;
 
 use crate::convert::{run, slice, Arr};
 
+/// The values and the position of each one's item.
+type Expanded<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>);
+
 /// Values and the position of their item; see `pgcad_core::expand::expand_level`.
 #[pyfunction]
 fn expand_level<'py>(
@@ -13,7 +16,7 @@ fn expand_level<'py>(
     values: Arr<'py, i64>,
     items: Arr<'py, i64>,
     mode: Arr<'py, i8>,
-) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<Expanded<'py>> {
     let (offsets, values) = (slice(&offsets, "offsets")?, slice(&values, "values")?);
     let (items, mode) = (slice(&items, "items")?, slice(&mode, "mode")?);
     let (v, o) = run(py, "expand_level", || {

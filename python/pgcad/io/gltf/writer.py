@@ -128,7 +128,6 @@ def _build(
         mesh.corner_face, em.face_node, np.zeros(0) if em.uv is None else em.uv.reshape(-1),
     )  # fmt: skip
     buf = Buffer()
-    nc = len(pos)
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
     bv_nor = buf.view(N, byteStride=12, target=ARRAY_BUFFER)
     bv_uv = None
