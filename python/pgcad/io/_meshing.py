@@ -404,7 +404,7 @@ def collect(
     mat_code = mat_code.reshape(-1)
     n_nodes = len(node_entry)
     sort_key = mat_code * n_nodes + fnode if merge else fnode * (len(used) + 1) + mat_code
-    order = np.argsort(sort_key, kind="stable")
+    order = _stable_order(sort_key)
     faces, fnode, fmat_c = faces[order], fnode[order], mat_code[order]
     mesh = triangulate_faces(model, faces)
     k = len(faces)
@@ -457,6 +457,24 @@ def collect(
         entry_node=entry_node,
         material_slot=material_slot,
     )
+
+
+def _stable_order(key: NDArray[np.int64]) -> NDArray[np.int64]:
+    """``np.argsort(key, kind="stable")`` ``(n,)``; keys in ``[0, 2^32)`` by two stable
+    16-bit radix passes (low half, then high half: the same permutation, in linear time).
+
+    Examples
+    --------
+    >>> _stable_order(np.array([70000, 3, 70000, 1, 3])).tolist()
+    [3, 1, 4, 0, 2]
+    """
+    if len(key) == 0 or int(key.min()) < 0 or int(key.max()) >= 2**32:
+        return np.argsort(key, kind="stable")
+    order = np.argsort((key & 0xFFFF).astype(np.uint16), kind="stable")
+    if int(key.max()) < 2**16:
+        return order
+    high = (key[order] >> 16).astype(np.uint16)
+    return order[np.argsort(high, kind="stable")]
 
 
 def _corner_uvs(
