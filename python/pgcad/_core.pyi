@@ -28,6 +28,7 @@ __all__ = [
     "face_mesh",
     "expand_level",
     "gltf_corners",
+    "gltf_uvs",
     "corner_uvs",
     "plane_coords",
     "face_planes",
@@ -159,32 +160,26 @@ def gltf_corners(
     face_normals: NDArray[np.float64],
     corner_face: NDArray[np.int64],
     face_node: NDArray[np.int64],
-    uv: NDArray[np.float64],
-) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
     """glTF vertex attributes of ``c`` mesh corners, each value rounded once to float32:
     positions ``pos`` ``(3 c,)`` minus ``center`` ``(3,)`` turned Y-up (``(x, y, z) ->
     (x, z, -y)``), the normal of each corner's face (``face_normals`` ``(3 k,)``,
-    ``corner_face`` ``(c,)``) turned the same way, texture coordinates ``uv`` ``(2 c,)``
-    (or empty) as ``(u, 1 - v)`` and the node ``face_node`` ``(k,)`` of each corner's
-    face. Returns ``(positions (3 c,), normals (3 c,), uv (2 c,) or empty, feature (c,))``.
-    """
+    ``corner_face`` ``(c,)``) turned the same way and the node ``face_node`` ``(k,)`` of
+    each corner's face. Returns ``(positions (3 c,), normals (3 c,), feature (c,))``."""
+
+def gltf_uvs(uv: NDArray[np.float64]) -> NDArray[np.float32]:
+    """glTF texture coordinates ``(u, 1 - v)`` of ``uv`` ``(2 c,)`` as float32 ``(2 c,)``."""
 
 def corner_uvs(
-    uv_start: NDArray[np.int64], face_corners: NDArray[np.int64], uv_data: NDArray[np.float64]
+    uv_start: NDArray[np.int64],
+    face_corners: NDArray[np.int64],
+    uv_data: NDArray[np.float64],
+    n_corners: int,
 ) -> NDArray[np.float64]:
-    """Stored texture coordinates per corner ``(2 c,)``: the corners of face ``f``
-    (``face_corners`` ``(k + 1,)`` CSR offsets) read the rows ``uv_start[f]..`` of
-    ``uv_data`` ``(2 m,)`` in order, ``(0, 0)`` where ``uv_start`` ``(k,)`` is negative."""
-
-def expand_level(
-    offsets: NDArray[np.int64],
-    values: NDArray[np.int64],
-    items: NDArray[np.int64],
-    mode: NDArray[np.int8],
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """One level of a mixed expansion: per item ``(n,)``, by ``mode`` ``(n,)``, nothing
-    (0), the item itself (1) or the values of its row of the CSR array (``offsets``,
-    ``values``) (2). Returns the values and the position of each one's item."""
+    """Stored texture coordinates per corner ``(2 c,)``: the ``n_corners`` corners of
+    the faces (``face_corners`` ``(k + 1,)`` CSR offsets), face ``f``'s reading the rows
+    ``uv_start[f]..`` of ``uv_data`` ``(2 m,)`` in order, ``(0, 0)`` where ``uv_start``
+    ``(k,)`` is negative."""
 
 def plane_coords(
     pos: NDArray[np.float64],

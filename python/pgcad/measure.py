@@ -85,7 +85,7 @@ def expand(
         csr = _child_csr(model, kinds[0], target) if len(kinds) == 1 else None
         if csr is not None:
             # items of the target and of the one kind just above it: one pass
-            mode = np.where(higher, np.int8(2), (t == target).astype(np.int8))
+            mode = np.where(higher, 2, (t == target).astype(np.int64))
             i, o = _core.expand_level(csr[0], csr[1], i, mode)
             return i, (o if identity else owner[o])
         # Mixed kinds: gather per kind, then scatter every child to its item's place

@@ -8,9 +8,9 @@ use crate::error::{CoreError, Result};
 use crate::validate;
 
 /// Keep the item itself.
-pub const KEEP: i8 = 1;
+pub const KEEP: i64 = 1;
 /// Replace the item by its row of (`offsets`, `values`).
-pub const CHILDREN: i8 = 2;
+pub const CHILDREN: i64 = 2;
 
 /// Expand `items` one level: per item, by `mode`, nothing (0), the item itself
 /// ([`KEEP`]) or the values of its row of the CSR array (`offsets`, `values`)
@@ -24,7 +24,7 @@ pub fn expand_level(
     offsets: &[i64],
     values: &[i64],
     items: &[i64],
-    mode: &[i8],
+    mode: &[i64],
 ) -> Result<(Vec<i64>, Vec<i64>)> {
     validate::length("mode", mode.len(), items.len(), "one per item")?;
     let mut total = 0usize;

@@ -33,7 +33,7 @@ pub struct FaceMesh {
 /// # Errors
 /// [`CoreError`](crate::error::CoreError) naming the argument when a face, wire or
 /// vertex id is out of range, a CSR row is malformed, `pos` or `f_normal` is not 3 per
-/// row, a used position is not finite, or there are more than `2^32` corners.
+/// row, a used position is not finite (`pos`), or there are more than `2^32` corners.
 #[allow(clippy::too_many_arguments)]
 pub fn face_mesh(
     f_woff: &[i64],
@@ -49,6 +49,7 @@ pub fn face_mesh(
     validate::indices("faces", faces, n_model_faces)?;
     let rc = face_rings(f_woff, f_w, w_voff, w_v, faces)?;
     validate::indices("w_v", &rc.verts, nv)?;
+    validate::finite_points("pos", pos, 3, &rc.verts)?;
     let nc = rc.verts.len();
     let mut coords: Vec<f64> = buffers::with_capacity(3 * nc);
     for &v in &rc.verts {

@@ -15,7 +15,7 @@ fn expand_level<'py>(
     offsets: Arr<'py, i64>,
     values: Arr<'py, i64>,
     items: Arr<'py, i64>,
-    mode: Arr<'py, i8>,
+    mode: Arr<'py, i64>,
 ) -> PyResult<Expanded<'py>> {
     let (offsets, values) = (slice(&offsets, "offsets")?, slice(&values, "values")?);
     let (items, mode) = (slice(&items, "items")?, slice(&mode, "mode")?);

@@ -3,11 +3,10 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use crate::convert::{offsets, run, slice, Arr};
+use crate::convert::{offsets, run, size, slice, Arr};
 
-/// Y-up float32 positions, normals, texture coordinates and feature ids per corner.
+/// Y-up float32 positions, normals and feature ids per corner.
 type GltfCornerArrays<'py> = (
-    Bound<'py, PyArray1<f32>>,
     Bound<'py, PyArray1<f32>>,
     Bound<'py, PyArray1<f32>>,
     Bound<'py, PyArray1<f32>>,
@@ -22,28 +21,28 @@ fn gltf_corners<'py>(
     face_normals: Arr<'py, f64>,
     corner_face: Arr<'py, i64>,
     face_node: Arr<'py, i64>,
-    uv: Arr<'py, f64>,
 ) -> PyResult<GltfCornerArrays<'py>> {
     let (pos, center) = (slice(&pos, "pos")?, slice(&center, "center")?);
     let face_normals = slice(&face_normals, "face_normals")?;
     let corner_face = slice(&corner_face, "corner_face")?;
-    let (face_node, uv) = (slice(&face_node, "face_node")?, slice(&uv, "uv")?);
+    let face_node = slice(&face_node, "face_node")?;
     let g = run(py, "gltf_corners", || {
-        pgcad_core::exportmesh::gltf_corners(
-            &pos,
-            &center,
-            &face_normals,
-            &corner_face,
-            &face_node,
-            &uv,
-        )
+        pgcad_core::exportmesh::gltf_corners(&pos, &center, &face_normals, &corner_face, &face_node)
     })?;
     Ok((
         g.positions.into_pyarray_bound(py),
         g.normals.into_pyarray_bound(py),
-        g.uv.into_pyarray_bound(py),
         g.feature.into_pyarray_bound(py),
     ))
+}
+
+/// glTF texture coordinates `(u, 1 - v)` as float32; see
+/// `pgcad_core::exportmesh::gltf_uvs`.
+#[pyfunction]
+fn gltf_uvs<'py>(py: Python<'py>, uv: Arr<'py, f64>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    let uv = slice(&uv, "uv")?;
+    let out = run(py, "gltf_uvs", || pgcad_core::exportmesh::gltf_uvs(&uv))?;
+    Ok(out.into_pyarray_bound(py))
 }
 
 /// Stored texture coordinates per corner; see `pgcad_core::exportmesh::corner_uvs`.
@@ -53,12 +52,14 @@ fn corner_uvs<'py>(
     uv_start: Arr<'py, i64>,
     face_corners: Arr<'py, i64>,
     uv_data: Arr<'py, f64>,
+    n_corners: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let uv_start = slice(&uv_start, "uv_start")?;
     let face_corners = offsets(&face_corners, "face_corners")?;
     let uv_data = slice(&uv_data, "uv_data")?;
+    let n_corners = size(n_corners, "n_corners")?;
     let uv = run(py, "corner_uvs", || {
-        pgcad_core::exportmesh::corner_uvs(&uv_start, &face_corners, &uv_data)
+        pgcad_core::exportmesh::corner_uvs(&uv_start, &face_corners, &uv_data, n_corners)
     })?;
     Ok(uv.into_pyarray_bound(py))
 }
@@ -66,6 +67,7 @@ fn corner_uvs<'py>(
 /// Register the export mesh kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gltf_corners, m)?)?;
+    m.add_function(wrap_pyfunction!(gltf_uvs, m)?)?;
     m.add_function(wrap_pyfunction!(corner_uvs, m)?)?;
     Ok(())
 }

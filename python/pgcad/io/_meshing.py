@@ -493,7 +493,8 @@ def _corner_uvs(
     # corner c of face f reads uv_data[ustart[f] + c - cface_off[f]]: one pass of
     # contiguous row copies, (0, 0) for faces without stored UVs
     data = np.ascontiguousarray(model.uv_data.view(), dtype=np.float64).reshape(-1)
-    uv = _core.corner_uvs(np.asarray(ustart, dtype=np.int64), cface_off, data).reshape(-1, 2)
+    ustart = np.asarray(ustart, dtype=np.int64)
+    uv = _core.corner_uvs(ustart, cface_off, data, len(cf)).reshape(-1, 2)
     face_has = ustart >= 0
     if face_has.all():
         return uv

@@ -120,18 +120,19 @@ def _build(
         c = np.zeros(3)
     else:
         c = np.asarray(center, dtype=np.float64).reshape(3)
-    # positions, normals, texture coordinates and feature ids per corner in one pass
+    # positions, normals and feature ids per corner in one pass (UVs in another)
     # (float64 arithmetic rounded once to float32; node numbers < 2^24 are exact)
     features = merge or (features and n_nodes <= 2**24)
-    G, N, uv, fid = _core.gltf_corners(
+    G, N, fid = _core.gltf_corners(
         np.ascontiguousarray(pos).reshape(-1), c, mesh.face_normals.reshape(-1),
-        mesh.corner_face, em.face_node, np.zeros(0) if em.uv is None else em.uv.reshape(-1),
+        mesh.corner_face, em.face_node,
     )  # fmt: skip
     buf = Buffer()
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
     bv_nor = buf.view(N, byteStride=12, target=ARRAY_BUFFER)
     bv_uv = None
     if em.uv is not None:
+        uv = _core.gltf_uvs(np.ascontiguousarray(em.uv, dtype=np.float64).reshape(-1))
         bv_uv = buf.view(uv, byteStride=8, target=ARRAY_BUFFER)
     bv_fid = None
     if features:
