@@ -126,15 +126,7 @@ mod tests {
     fn corners_turned_centred_and_rounded() {
         let pos = [1.0, 2.0, 3.0, 0.1, 0.0, -0.0];
         let nrm = [0.0, -1.0, 0.0, 0.0, 0.0, 1.0];
-        let g = gltf_corners(
-            &pos,
-            &[1.0, 1.0, 0.0],
-            &nrm,
-            &[1, 0],
-            &[7, 9],
-            &[0.25, 0.75, 0.0, 1.0],
-        )
-        .unwrap();
+        let g = gltf_corners(&pos, &[1.0, 1.0, 0.0], &nrm, &[1, 0], &[7, 9]).unwrap();
         assert_eq!(
             g.positions,
             vec![0.0, 3.0, -1.0, (0.1f64 - 1.0) as f32, -0.0, 1.0]
