@@ -181,6 +181,16 @@ def corner_uvs(
     ``uv_start[f]..`` of ``uv_data`` ``(2 m,)`` in order, ``(0, 0)`` where ``uv_start``
     ``(k,)`` is negative."""
 
+def expand_level(
+    offsets: NDArray[np.int64],
+    values: NDArray[np.int64],
+    items: NDArray[np.int64],
+    mode: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """One level of a mixed expansion: per item ``(n,)``, by ``mode`` ``(n,)``, nothing
+    (0), the item itself (1) or the values of its row of the CSR array (``offsets``,
+    ``values``) (2). Returns the values and the position of each one's item."""
+
 def plane_coords(
     pos: NDArray[np.float64],
     verts: NDArray[np.int64],
