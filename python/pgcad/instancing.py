@@ -359,13 +359,17 @@ def _check(
     size = (scale * psize).max(axis=1)
     geom_ok = err <= tol * np.maximum(size, 1e-9)
     # materials: the face's own, else the copy shape's; every instance alike, no UVs
-    fm = model.material_ids(_FACE)[faces].astype(np.int64).reshape(kk, nf)
-    sm = np.asarray(model.material_ids(int(ctypes[0]))[cidx[gi]], dtype=np.int64)
+    # (material ids compared as stored, int32: no int64 copies of every copy's faces)
+    fm = np.take(model.material_ids(_FACE), faces).reshape(kk, nf)
+    sm = np.asarray(model.material_ids(int(ctypes[0]))[cidx[gi]])
     if (ctypes != ctypes[0]).any():
         sm = np.array([model.material_ids(int(t))[i] for t, i in
                        zip(ctypes[gi].tolist(), cidx[gi].tolist(), strict=True)])  # fmt: skip
     eff = np.where(fm >= 0, fm, sm[:, None])
-    no_uv = (_uv_start(model, faces) < 0).reshape(kk, nf).all(axis=1)
+    col = model.uv_start.view()
+    no_uv: NDArray[np.bool_] = np.ones(kk, dtype=bool)
+    if len(col) >= model.count(_FACE):
+        no_uv = np.asarray((np.take(col, faces) < 0).reshape(kk, nf).all(axis=1))
     ok = struct_ok & geom_ok & no_uv
     if positions is not None:
         ok &= trs(M)[3]
@@ -384,7 +388,7 @@ def _check(
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
     blo, bhi = _core.placed_bounds(np.ascontiguousarray(H).reshape(-1), fr)
     lo, hi = np.array(blo), np.array(bhi)
-    return out, pf, ref, lo, hi, M[ok]
+    return out, pf, ref.astype(np.int64), lo, hi, M[ok]
 
 
 def _identities(n: int) -> NDArray[np.float64]:
