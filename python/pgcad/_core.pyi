@@ -25,6 +25,11 @@ __all__ = [
     "line_points",
     "csr_gather",
     "face_rings",
+    "face_mesh",
+    "expand_level",
+    "gltf_corners",
+    "gltf_uvs",
+    "corner_uvs",
     "plane_coords",
     "face_planes",
     "polygon_geometry",
@@ -127,6 +132,67 @@ def face_rings(
     faces: NDArray[np.int64],
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """The ring corners of ``faces``: ``(verts, ring_lengths, ring_face, ring_number)``."""
+
+def face_mesh(
+    f_woff: NDArray[np.int64],
+    f_w: NDArray[np.int64],
+    w_voff: NDArray[np.int64],
+    w_v: NDArray[np.int64],
+    pos: NDArray[np.float64],
+    f_normal: NDArray[np.float64],
+    faces: NDArray[np.int64],
+) -> tuple[
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.uint32],
+    NDArray[np.int64],
+]:
+    """Triangulate model faces in one call: the faces' rings from the model's CSR
+    arrays, positions ``pos`` ``(3 n,)`` and face normals ``f_normal`` ``(3 f,)``.
+    Returns ``(corner_vertex, corner_face, coords, normals, triangles, triangle_face)``:
+    per corner its vertex and position in ``faces`` ``(c,)``, the corners' positions
+    ``(3 c,)``, the faces' normals ``(3 k,)``, the triangles (corner indices, three per
+    triangle, counter-clockwise seen from the normal, as :func:`triangulate_batch_3d`)
+    ``(3 m,)`` and per triangle its position in ``faces`` ``(m,)``."""
+
+def gltf_corners(
+    pos: NDArray[np.float64],
+    center: NDArray[np.float64],
+    face_normals: NDArray[np.float64],
+    corner_face: NDArray[np.int64],
+    face_node: NDArray[np.int64],
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+    """glTF vertex attributes of ``c`` mesh corners, each value rounded once to float32:
+    positions ``pos`` ``(3 c,)`` minus ``center`` ``(3,)`` turned Y-up (``(x, y, z) ->
+    (x, z, -y)``), the normal of each corner's face (``face_normals`` ``(3 k,)``,
+    ``corner_face`` ``(c,)``) turned the same way and the node ``face_node`` ``(k,)`` of
+    each corner's face. Returns ``(positions (3 c,), normals (3 c,), feature (c,))``."""
+
+def gltf_uvs(uv: NDArray[np.float64]) -> NDArray[np.float32]:
+    """glTF texture coordinates ``(u, 1 - v)`` of ``uv`` ``(2 c,)`` as float32 ``(2 c,)``."""
+
+def corner_uvs(
+    uv_start: NDArray[np.int64],
+    face_corners: NDArray[np.int64],
+    uv_data: NDArray[np.float64],
+    n_corners: int,
+) -> NDArray[np.float64]:
+    """Stored texture coordinates per corner ``(2 c,)``: the ``n_corners`` corners of
+    the faces (``face_corners`` ``(k + 1,)`` CSR offsets), face ``f``'s reading the rows
+    ``uv_start[f]..`` of ``uv_data`` ``(2 m,)`` in order, ``(0, 0)`` where ``uv_start``
+    ``(k,)`` is negative."""
+
+def expand_level(
+    offsets: NDArray[np.int64],
+    values: NDArray[np.int64],
+    items: NDArray[np.int64],
+    mode: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """One level of a mixed expansion: per item ``(n,)``, by ``mode`` ``(n,)``, nothing
+    (0), the item itself (1) or the values of its row of the CSR array (``offsets``,
+    ``values``) (2). Returns the values and the position of each one's item."""
 
 def plane_coords(
     pos: NDArray[np.float64],

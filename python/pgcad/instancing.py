@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad import _core
+from pgcad._arrays import csr_gather
 from pgcad.geometry import face_corners
 from pgcad.measure import expand
 from pgcad.model import Model
@@ -35,6 +36,7 @@ __all__ = ["Instances", "InstanceRecord", "find_instances", "record_instances", 
 META_KEY = "instances"
 
 _FACE = int(ShapeType.FACE)
+_SHELL = int(ShapeType.SHELL)
 
 #: Copies compared at once (their corners stay in the cache).
 _CHUNK = 2048
@@ -238,45 +240,62 @@ def find_instances(
     records: tuple[InstanceRecord, ...] = model.meta.get(META_KEY, ())
     if not records or not n:
         return empty
-    # every recorded copy: its shape key, prototype key and matrix
-    ck, pk, rm = [], [], []
+    # every recorded copy: its shape key, prototype key and row in the records' matrices
+    # (the matrices themselves are gathered once, for the candidates)
+    ck, pk, rr = [], [], []
+    base = 0
     for r in records:
         k, a = r.copy_indices.shape
-        ck.append(np.tile(r.proto_types.astype(np.int64), k) * 2**40 + r.copy_indices.ravel())
-        pk.append(np.tile(r.proto_types.astype(np.int64) * 2**40 + r.proto_indices, k))
-        rm.append(np.repeat(r.matrices, a, axis=0))
-    copy_key, proto_key, rec_mat = np.concatenate(ck), np.concatenate(pk), np.concatenate(rm)
+        pkey = r.proto_types.astype(np.int64) * 2**40
+        rows = np.arange(base, base + k)
+        if a == 1:  # the usual record: one prototype
+            ck.append(pkey[0] + r.copy_indices[:, 0])
+            rr.append(rows)
+        else:
+            ck.append(np.tile(pkey, k) + r.copy_indices.ravel())
+            rr.append(np.repeat(rows, a))
+        pk.append(np.tile(pkey + r.proto_indices, k))
+        base += k
+    copy_key, proto_key, rec_row = np.concatenate(ck), np.concatenate(pk), np.concatenate(rr)
+    mats_of = [r.matrices for r in records]
+    rec_mats = mats_of[0] if len(mats_of) == 1 else np.concatenate(mats_of)
     # the last record of a shape wins (a stale one is caught by the check anyway)
-    order = np.argsort(copy_key, kind="stable")
-    copy_key, proto_key, rec_mat = copy_key[order], proto_key[order], rec_mat[order]
-    last = np.r_[copy_key[1:] != copy_key[:-1], True]
-    copy_key, proto_key, rec_mat = copy_key[last], proto_key[last], rec_mat[last]
+    if len(copy_key) > 1 and not (copy_key[1:] > copy_key[:-1]).all():
+        order = np.argsort(copy_key, kind="stable")
+        copy_key, proto_key, rec_row = copy_key[order], proto_key[order], rec_row[order]
+        last = np.r_[copy_key[1:] != copy_key[:-1], True]
+        copy_key, proto_key, rec_row = copy_key[last], proto_key[last], rec_row[last]
     qkey = types.astype(np.int64) * 2**40 + indices
     pos = np.minimum(np.searchsorted(copy_key, qkey), len(copy_key) - 1)
     hit = np.flatnonzero(copy_key[pos] == qkey)
     if not len(hit):
         return empty
     cand_proto = proto_key[pos[hit]]
-    cand_mat = rec_mat[pos[hit]]
+    cand_mat = np.take(rec_mats, rec_row[pos[hit]], axis=0)
     if positions is None:  # with positions the matrices are fitted (and checked) anew
         ok_trs = trs(cand_mat)[3]
-        hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
-    pkeys = np.unique(cand_proto)
+        if not ok_trs.all():
+            hit, cand_proto, cand_mat = hit[ok_trs], cand_proto[ok_trs], cand_mat[ok_trs]
+    one = bool(len(cand_proto)) and bool((cand_proto == cand_proto[0]).all())
+    pkeys = cand_proto[:1] if one else np.unique(cand_proto)
     p_types: list[int] = []
     p_idx: list[int] = []
     p_faces: list[NDArray[np.int64]] = []
     p_mats: list[NDArray[np.int64]] = []
     for key in pkeys.tolist():
-        sel = cand_proto == key
+        if one:
+            h, cm = hit, cand_mat
+        else:
+            sel = cand_proto == key
+            h, cm = hit[sel], cand_mat[sel]
         pt, pi = key // 2**40, key % 2**40
-        got = _check(model, pt, pi, types[hit[sel]], indices[hit[sel]], cand_mat[sel], tol,
-                     positions)  # fmt: skip
+        got = _check(model, pt, pi, types[h], indices[h], cm, tol, positions)
         if got is None:
             continue
-        good, faces, fmat, glo, ghi, fitted = got
-        q = hit[sel][good]
+        good, faces, fmat, glo, ghi, good_mats = got
+        q = h[good]
         proto[q] = len(p_types)
-        mats[q] = fitted[good]
+        mats[q] = good_mats
         lo, hi = np.fmin(lo, glo), np.fmax(hi, ghi)
         p_types.append(pt)
         p_idx.append(pi)
@@ -297,8 +316,8 @@ def _check(
     positions: NDArray[np.float64] | None = None,
 ) -> tuple[Any, ...] | None:
     """Which candidate copies of prototype ``(pt, pi)`` are exact images of it: their
-    positions among the candidates, the prototype's faces, their materials and the
-    good copies' bounds; None when the prototype itself is unusable."""
+    positions among the candidates, the prototype's faces, their materials, the
+    good copies' bounds and matrices; None when the prototype itself is unusable."""
     if pt not in (_FACE, int(ShapeType.SHELL)) or not 0 <= pi < model.count(pt):
         return None
     pf, _o = expand(model, np.array([pt], np.int8), np.array([pi], np.int64), _FACE)
@@ -308,15 +327,13 @@ def _check(
     pverts, pring_len, pring_face, _n = face_corners(model, pf)
     P = model.pos.view()[pverts]
     k = len(cidx)
-    faces, owner = expand(model, ctypes, cidx, _FACE)
-    good = np.bincount(owner, minlength=k) == nf
+    good, faces = _copy_faces(model, ctypes, cidx, nf)
     if not good.any():
         return None
-    faces = faces[good[owner]]
     if positions is None:
         # rings, corner counts and corners of every copy checked in one pass over the
         # model's arrays (the recorded matrices as they are)
-        frames = _frames(cmat[good])
+        frames = _frames(cmat if good.all() else cmat[good])
         same, struct_ok, err = _core.copy_check(
             model.f_woff.view(), model.f_w.view(), model.w_voff.view(), model.w_v.view(),
             model.pos.view().reshape(-1), faces, nf, pring_len, pring_face,
@@ -330,7 +347,7 @@ def _check(
             frames, struct_ok, err = frames[same], struct_ok[same], err[same]
         kk = int(good.sum())
         gi = np.flatnonzero(good)
-        M = cmat[gi].copy()
+        M = cmat if kk == k else cmat[gi]  # (cmat is the caller's fresh gather)
     else:
         got = _fitted(model, faces, nf, good, P, pring_len, pring_face, cmat, positions)
         if got is None:
@@ -342,13 +359,17 @@ def _check(
     size = (scale * psize).max(axis=1)
     geom_ok = err <= tol * np.maximum(size, 1e-9)
     # materials: the face's own, else the copy shape's; every instance alike, no UVs
-    fm = model.material_ids(_FACE)[faces].astype(np.int64).reshape(kk, nf)
-    sm = np.asarray(model.material_ids(int(ctypes[0]))[cidx[gi]], dtype=np.int64)
+    # (material ids compared as stored, int32: no int64 copies of every copy's faces)
+    fm = np.take(model.material_ids(_FACE), faces).reshape(kk, nf)
+    sm = np.asarray(model.material_ids(int(ctypes[0]))[cidx[gi]])
     if (ctypes != ctypes[0]).any():
         sm = np.array([model.material_ids(int(t))[i] for t, i in
                        zip(ctypes[gi].tolist(), cidx[gi].tolist(), strict=True)])  # fmt: skip
     eff = np.where(fm >= 0, fm, sm[:, None])
-    no_uv = (_uv_start(model, faces) < 0).reshape(kk, nf).all(axis=1)
+    col = model.uv_start.view()
+    no_uv: NDArray[np.bool_] = np.ones(kk, dtype=bool)
+    if len(col) >= model.count(_FACE):
+        no_uv = np.asarray((np.take(col, faces) < 0).reshape(kk, nf).all(axis=1))
     ok = struct_ok & geom_ok & no_uv
     if positions is not None:
         ok &= trs(M)[3]
@@ -367,9 +388,7 @@ def _check(
     fr = np.ascontiguousarray(frames[ok]).reshape(-1)
     blo, bhi = _core.placed_bounds(np.ascontiguousarray(H).reshape(-1), fr)
     lo, hi = np.array(blo), np.array(bhi)
-    fitted = _identities(k)
-    fitted[gi] = M
-    return out, pf, ref, lo, hi, fitted
+    return out, pf, ref.astype(np.int64), lo, hi, M[ok]
 
 
 def _identities(n: int) -> NDArray[np.float64]:
@@ -383,8 +402,30 @@ def _identities(n: int) -> NDArray[np.float64]:
 
 def _frames(M: NDArray[np.float64]) -> NDArray[np.float64]:
     """``(k, 12)``: each matrix's frame (its translation, then the images of x, y, z)."""
-    frames = np.concatenate([M[:, None, :3, 3], M[:, :3, :3].transpose(0, 2, 1)], axis=1)
-    return np.ascontiguousarray(frames).reshape(len(M), 12)
+    frames = np.empty((len(M), 4, 3))
+    frames[:, 0] = M[:, :3, 3]
+    frames[:, 1:] = M[:, :3, :3].transpose(0, 2, 1)
+    return frames.reshape(len(M), 12)
+
+
+def _copy_faces(
+    model: Model, ctypes: NDArray[np.int8], cidx: NDArray[np.int64], nf: int
+) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+    """Which copies ``(k,)`` have ``nf`` faces, and the faces of those, copy after copy
+    (shells and faces read straight from the model's CSR arrays)."""
+    k = len(cidx)
+    if k and (ctypes == _SHELL).all():
+        off = model.s_foff.view()
+        good = off[cidx + 1] - off[cidx] == nf
+        rows = cidx if good.all() else cidx[good]
+        faces, _o = csr_gather(off, model.s_f.view(), rows)
+        return good, faces
+    if k and (ctypes == _FACE).all():
+        good = np.full(k, nf == 1)
+        return good, cidx if nf == 1 else cidx[:0]
+    faces, owner = expand(model, ctypes, cidx, _FACE)
+    good = np.bincount(owner, minlength=k) == nf
+    return good, faces if good.all() else faces[good[owner]]
 
 
 def _fitted(

@@ -18,6 +18,7 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import factorize_strings, none_mask
 from pgcad.io import FormatError, atomic_open
 from pgcad.labels import ShapeLabelEntries, json_strings, json_tokens, normalize_value
@@ -289,13 +290,29 @@ def collect(
     """
     model = shapes.model
     types, idx = shapes.types, shapes.indices
-    faces, owner = expand(model, types, idx, _FACE)
-    if len(faces) == 0:
+    n = len(idx)
+    skipping = skip is not None and bool(skip.any())
+    if skipping:
+        assert skip is not None
+        # the kept shapes' faces, in the order of all faces with the skipped ones left
+        # out; the skipped shapes' faces only count (nodes) and list their materials
+        kept_e, skip_e = np.flatnonzero(~skip), np.flatnonzero(skip)
+        faces, o = expand(model, types[kept_e], idx[kept_e], _FACE)
+        owner = kept_e[o]
+        s_faces, o = expand(model, types[skip_e], idx[skip_e], _FACE)
+        s_owner = skip_e[o]
+        n_faces = len(faces) + len(s_faces)
+        per_entry = np.bincount(owner, minlength=n) + np.bincount(s_owner, minlength=n)
+    else:
+        faces, owner = expand(model, types, idx, _FACE)
+        n_faces, per_entry = len(faces), np.bincount(owner, minlength=n)
+    if n_faces == 0:
         raise FormatError(f"cannot write {what}: the selected shapes have no faces")
-    has_faces = np.bincount(owner, minlength=len(idx)) > 0
+    if len(faces) == 0:
+        raise FormatError(f"cannot write {what}: every face is skipped")
+    has_faces = per_entry > 0
 
     # -- nodes ---------------------------------------------------------------------
-    n = len(idx)
     key = group_by if isinstance(group_by, str) else "Group"
     if group_by is None:
         codes = np.full(n, -1, dtype=np.int64)
@@ -359,13 +376,20 @@ def collect(
             labels_json[k] = lj[:-1] + sep + kj + (tok or "null") + "}]"
 
     # -- materials -----------------------------------------------------------------
-    fmat = model.material_ids(_FACE)[faces].astype(np.int64)
+    face_mat = model.material_ids(_FACE)
     emat = np.full(n, -1, dtype=np.int64)
     for t in np.unique(types).tolist():
         sel = types == t
         emat[sel] = model.material_ids(int(t))[idx[sel]]
-    eff = np.where(fmat >= 0, fmat, emat[owner])
-    present = np.bincount(eff + 1)
+    fmat = face_mat[faces]
+    eff = np.where(fmat >= 0, fmat, emat[owner])  # the face's own, else its shape's
+    if skipping:
+        smat = face_mat[s_faces]
+        s_eff = np.where(smat >= 0, smat, emat[s_owner])
+        size = max(int(eff.max(initial=-1)), int(s_eff.max(initial=-1))) + 2
+        present = np.bincount(eff + 1, minlength=size) + np.bincount(s_eff + 1, minlength=size)
+    else:
+        present = np.bincount(eff + 1)
     used = np.flatnonzero(present) - 1
     slot = np.zeros(len(present), dtype=np.int64)
     slot[used + 1] = np.arange(len(used))
@@ -378,14 +402,9 @@ def collect(
     # -- sort faces by (node, material), triangulate once -----------------------------
     fnode = entry_node[owner]
     mat_code = mat_code.reshape(-1)
-    if skip is not None and skip.any():
-        kept = ~skip[owner]
-        if not kept.any():
-            raise FormatError(f"cannot write {what}: every face is skipped")
-        faces, fnode, mat_code = faces[kept], fnode[kept], mat_code[kept]
     n_nodes = len(node_entry)
     sort_key = mat_code * n_nodes + fnode if merge else fnode * (len(used) + 1) + mat_code
-    order = np.argsort(sort_key, kind="stable")
+    order = _stable_order(sort_key)
     faces, fnode, fmat_c = faces[order], fnode[order], mat_code[order]
     mesh = triangulate_faces(model, faces)
     k = len(faces)
@@ -440,6 +459,24 @@ def collect(
     )
 
 
+def _stable_order(key: NDArray[np.int64]) -> NDArray[np.int64]:
+    """``np.argsort(key, kind="stable")`` ``(n,)``; keys in ``[0, 2^32)`` by two stable
+    16-bit radix passes (low half, then high half: the same permutation, in linear time).
+
+    Examples
+    --------
+    >>> _stable_order(np.array([70000, 3, 70000, 1, 3])).tolist()
+    [3, 1, 4, 0, 2]
+    """
+    if len(key) == 0 or int(key.min()) < 0 or int(key.max()) >= 2**32:
+        return np.argsort(key, kind="stable")
+    order = np.argsort((key & 0xFFFF).astype(np.uint16), kind="stable")
+    if int(key.max()) < 2**16:
+        return order
+    high = (key[order] >> 16).astype(np.uint16)
+    return order[np.argsort(high, kind="stable")]
+
+
 def _corner_uvs(
     model: Model,
     faces: NDArray[np.int64],
@@ -453,23 +490,15 @@ def _corner_uvs(
     texture reads them, so the face scopes of, say, thousands of plain window frames are
     not computed."""
     cf = mesh.corner_face
-    # corner c of face f reads uv_data[ustart[f] + c - cface_off[f]]: one gather per corner
+    # corner c of face f reads uv_data[ustart[f] + c - cface_off[f]]: one pass of
+    # contiguous row copies, (0, 0) for faces without stored UVs
+    data = np.ascontiguousarray(model.uv_data.view(), dtype=np.float64).reshape(-1)
+    ustart = np.asarray(ustart, dtype=np.int64)
+    uv = _core.corner_uvs(ustart, cface_off, data, len(cf)).reshape(-1, 2)
     face_has = ustart >= 0
-    base = np.where(face_has, ustart - cface_off[:-1], 0)
-    at = base[cf]
-    at += np.arange(len(cf))
-    data = model.uv_data.view()
     if face_has.all():
-        return np.asarray(data[at], dtype=np.float64)
+        return uv
     has = face_has[cf]
-    uv = np.zeros((len(cf), 2))
-    if face_has.any():
-        np.copyto(at, 0, where=~has)
-        if len(data) and int(at.max()) < len(data):  # (rows >= 0): gathered straight into uv
-            np.take(data, at, axis=0, out=uv, mode="clip")  # "raise" would buffer a copy
-        elif len(data):
-            uv[:] = data[at]  # raises IndexError
-        uv[~has] = 0.0
     if not has.all():
         from pgcad.geometry import face_scope
 
@@ -481,7 +510,7 @@ def _corner_uvs(
         slot[missing] = np.arange(len(missing))
         c = np.flatnonzero(~has & textured[cf])
         s = slot[cf[c]]
-        d = mesh.vertices[c] - origin[s]
+        d = np.take(mesh.vertices, c, axis=0) - np.take(origin, s, axis=0)
         uv[c, 0] = np.einsum("ij,ij->i", d, axes[s, 0])
         uv[c, 1] = np.einsum("ij,ij->i", d, axes[s, 1])
     return uv
