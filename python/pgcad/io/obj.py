@@ -106,8 +106,7 @@ def write(
     pos, _ = place(model.pos.view()[used], np.zeros((0, 3)), center, y_up)
     k = len(em.faces)
     cf = mesh.corner_face
-    face_first = np.searchsorted(cf, np.arange(k))
-    _, fn = place(mesh.vertices[face_first], mesh.normals[face_first], False, y_up)
+    _, fn = place(np.zeros((0, 3)), mesh.face_normals, False, y_up)  # one per face
     head = [
         "# pgcad OBJ export",
         f"# crs {model.crs or 'none'}",
