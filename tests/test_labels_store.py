@@ -165,6 +165,33 @@ def test_reads_visit_only_nearby_batches(monkeypatch) -> None:  # type: ignore[n
     assert len(asked) == 3
 
 
+def test_entries_of_skips_batches_owning_none_of_the_shapes(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Long-form entries look rows up only in batches whose owner span holds a queried
+    shape, and keep every entry of those."""
+    store = LabelStore()
+    for k in range(50):  # contiguous batches, then one sorted array of owners
+        store.add_batch(T, range(10 * k, 10 * k + 10), {"Op": k, f"K{k % 3}": "x"})
+    store.add_batch(T, np.array([3, 207, 499]), {"Sparse": 1.5})
+    hits = LabelBatch.hits
+    asked: list[LabelBatch] = []
+
+    def counting(self: LabelBatch, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        asked.append(self)
+        return hits(self, idx)
+
+    monkeypatch.setattr(LabelBatch, "hits", counting)
+    idx = np.array([205, 3, 499])
+    e = store.entries_of(np.full(3, T, np.int8), idx)
+    assert len(asked) == 4  # batches 0, 20 and 49 and the sparse one
+    got = [(int(p), e.keys[k], v) for p, k, v in zip(e.pos, e.key, e.val.tolist(), strict=True)]
+    assert got == [
+        (0, "Op", 20), (0, "K2", "x"),
+        (1, "Op", 0), (1, "K0", "x"), (1, "Sparse", 1.5),
+        (2, "Op", 49), (2, "K1", "x"), (2, "Sparse", 1.5),
+    ]  # fmt: skip
+    assert e.keys == ["Op", "K0", "K2", "K1", "Sparse"]  # in order of first batch
+
+
 def test_rollback_forgets_labels_of_a_failed_operation(model) -> None:
     v = pgcad.Vertex(0, 0)
     v.add_label(K=1)

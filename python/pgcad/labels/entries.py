@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from pgcad.labels.columns import ArrayColumn, CodedColumn, ConstColumn, LabelColumn
 from pgcad.labels.jsontext import float_tokens, json_tokens
 
-__all__ = ["LabelEntries", "ShapeLabelEntries"]
+__all__ = ["KeyNumbers", "LabelEntries", "ShapeLabelEntries"]
 
 
 class LabelEntries:
@@ -197,3 +197,49 @@ class ShapeLabelEntries:
             s = sel[bounds[j] : bounds[j + 1]]
             out[key] = (self.pos[s], self.val[s])
         return out
+
+
+class KeyNumbers:
+    """Numbers of label keys in order of first appearance, as an array per batch key list
+    (batches often share one list object: it is numbered once).
+
+    Examples
+    --------
+    >>> kn = KeyNumbers()
+    >>> a, b = ["K", "N"], ["N", "L"]
+    >>> kn.of(a).tolist(), kn.of(b).tolist(), kn.of(a).tolist(), kn.keys()
+    ([0, 1], [1, 2], [0, 1], ['K', 'N', 'L'])
+    """
+
+    __slots__ = ("_memo", "number")
+
+    def __init__(self) -> None:
+        self.number: dict[str, int] = {}
+        self._memo: dict[int, tuple[list[str], NDArray[np.int64]]] = {}
+
+    def of(self, keys: list[str]) -> NDArray[np.int64]:
+        """The numbers of ``keys`` (new keys numbered on), shape ``(len(keys),)`` int64.
+
+        Examples
+        --------
+        >>> KeyNumbers().of(["A", "B"]).tolist()
+        [0, 1]
+        """
+        got = self._memo.get(id(keys))
+        if got is None or got[0] is not keys:  # (the list is kept: its id is not reused)
+            num = self.number
+            nums = np.array([num.setdefault(k, len(num)) for k in keys], np.int64)
+            got = self._memo[id(keys)] = (keys, nums)
+        return got[1]
+
+    def keys(self) -> list[str]:
+        """Every key numbered so far, in number order.
+
+        Examples
+        --------
+        >>> kn = KeyNumbers()
+        >>> _ = kn.of(["B", "A"])
+        >>> kn.keys()
+        ['B', 'A']
+        """
+        return list(self.number)

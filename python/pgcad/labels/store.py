@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own
+from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own, may_own_any
 from pgcad.labels.columns import (
     ArrayColumn,
     ConstColumn,
@@ -28,7 +28,7 @@ from pgcad.labels.columns import (
     raw_values,
     sparse_columns,
 )
-from pgcad.labels.entries import LabelEntries, ShapeLabelEntries
+from pgcad.labels.entries import KeyNumbers, LabelEntries, ShapeLabelEntries
 from pgcad.labels.shape_index import OwnerIndex, ShapeRows
 from pgcad.labels.values import Label, LabelValue, check_key, normalize_value, value_kind
 
@@ -516,7 +516,7 @@ class LabelStore:
         >>> e.keys, e.pos.tolist(), e.key.tolist(), e.val.tolist()
         (['Kind', 'Level'], [0, 0, 1], [0, 1, 0], ['post', 2, 'rail'])
         """
-        keymap: dict[str, int] = {}
+        keymap, ar = KeyNumbers(), np.zeros(0, np.int64)
         pos_p: list[NDArray[np.int64]] = []
         seq_p: list[NDArray[np.int64]] = []
         lab_p: list[NDArray[np.int64]] = []
@@ -525,8 +525,10 @@ class LabelStore:
         tok_p: list[NDArray[np.object_]] = []
         n_labels = 0
         for sel, hit, rows, b, e, rr in self._hit_entries(types, idx):
-            gkey = np.array([keymap.setdefault(k, len(keymap)) for k in e.keys], np.int64)
-            ent, owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+            gkey = keymap.of(e.keys)
+            if len(ar) < len(e.col):  # entry numbers, a prefix per batch (no arange each)
+                ar = np.arange(2 * len(e.col), dtype=np.int64)
+            ent, owner = csr_gather(e.off, ar[: len(e.col)], rr)
             # a label without any present value keeps a placeholder entry
             empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
             seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
@@ -551,7 +553,7 @@ class LabelStore:
         lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
         return ShapeLabelEntries(
             len(idx),
-            list(keymap),
+            keymap.keys(),
             pos[order],
             lab_o,
             np.concatenate(key_p)[order],
@@ -597,8 +599,9 @@ class LabelStore:
         for t in np.unique(types).tolist():
             sel = np.flatnonzero(types == t)
             sub = idx[sel]
+            ordered = np.sort(sub).tolist()
             for b in self.of_type(int(t)):
-                if b.n == 0 or not b.cols:
+                if b.n == 0 or not b.cols or not may_own_any(b, ordered):
                     continue
                 hit, rows = b.hits(sub)
                 if not len(rows):
