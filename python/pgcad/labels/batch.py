@@ -7,7 +7,6 @@ following copied shapes) refer to the original's rows and take a column on first
 
 from __future__ import annotations
 
-from bisect import bisect_left, bisect_right
 from collections.abc import Iterator, Mapping
 
 import numpy as np
@@ -17,7 +16,14 @@ from pgcad.labels.columns import LabelColumn
 from pgcad.labels.entries import LabelEntries
 from pgcad.labels.values import LabelValue
 
-__all__ = ["LabelBatch", "TakenColumns", "assign_owners", "mark_owners", "may_own", "may_own_any"]
+__all__ = [
+    "LabelBatch",
+    "TakenColumns",
+    "assign_owners",
+    "mark_owners",
+    "may_own",
+    "owner_span",
+]
 
 
 class TakenColumns(Mapping[str, LabelColumn]):
@@ -421,24 +427,23 @@ def may_own(b: LabelBatch, lo: int, hi: int) -> bool:
     return True
 
 
-def may_own_any(b: LabelBatch, ordered: list[int]) -> bool:
-    """Whether a batch can own any of the sorted indices ``ordered`` (its owner span holds
-    one of them; two bisections, no array work).
+def owner_span(b: LabelBatch) -> tuple[int, int] | None:
+    """The first and last owner of a batch of sorted owners (a range or a unique array),
+    or None (no owners, or unsorted ones: no cheap span).
 
     Examples
     --------
-    >>> b = LabelBatch(0, range(10, 20), {}, 0)
-    >>> may_own_any(b, [3, 25]), may_own_any(b, [3, 12, 25])
-    (False, True)
+    >>> owner_span(LabelBatch(0, range(10, 20), {}, 0))
+    (10, 19)
+    >>> owner_span(LabelBatch(0, np.array([3, 8]), {}, 0))
+    (3, 8)
     """
     o = b.owners
     if isinstance(o, range):
-        lo, hi = o.start, o.stop - 1
-    elif b.unique and len(o):
-        lo, hi = int(o[0]), int(o[-1])
-    else:
-        return True
-    return bisect_left(ordered, lo) < bisect_right(ordered, hi)
+        return (o.start, o.stop - 1) if len(o) else None
+    if b.unique and len(o):
+        return int(o[0]), int(o[-1])
+    return None
 
 
 def mark_owners(marks: NDArray[np.bool_], b: LabelBatch, rowmask: NDArray[np.bool_] | bool) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import operator
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own, may_own_any
+from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own, owner_span
 from pgcad.labels.columns import (
     ArrayColumn,
     ConstColumn,
@@ -35,6 +35,7 @@ from pgcad.labels.values import Label, LabelValue, check_key, normalize_value, v
 __all__ = ["LabelSnapshot", "LabelStore"]
 
 _seq_of = operator.itemgetter(0)
+_Ints = NDArray[np.int64]
 
 
 @dataclass(frozen=True)
@@ -453,42 +454,37 @@ class LabelStore:
         found: dict[str, list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]]] = {
             k: [] for k in keys
         }
-        for t in np.unique(types):
-            sel = np.flatnonzero(types == t)
+        for b, sel in self._owning(types, idx, lambda b: any(k in b.cols for k in keys)):
             sub = idx[sel]
-            lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
-            for b in self.of_type(int(t)):
-                if not may_own(b, lo, hi):  # owns none of the shapes: no lookup
-                    continue
-                cols = b.cols  # often hundreds of keys (imported tags): look the few up
-                if len(cols) < len(keys):
-                    ks = [k for k in cols if k in want]
+            cols = b.cols  # often hundreds of keys (imported tags): look the few up
+            if len(cols) < len(keys):
+                ks = [k for k in cols if k in want]
+            else:
+                ks = [k for k in keys if k in cols]
+            if not ks:
+                continue
+            # a shape owns at most one row of a unique batch: locate it once
+            once = b.unique or isinstance(b.owners, range)
+            base = b.locate(sub) if once else None
+            for k in ks:
+                pm = b.cols[k].present(slice(None))
+                if base is not None:
+                    rows = base
+                    hit = rows >= 0
+                    if isinstance(pm, np.ndarray):
+                        hit &= pm[np.where(hit, rows, 0)]
                 else:
-                    ks = [k for k in keys if k in cols]
-                if not ks:
+                    rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
+                    hit = rows >= 0
+                if not hit.any():
                     continue
-                # a shape owns at most one row of a unique batch: locate it once
-                once = b.unique or isinstance(b.owners, range)
-                base = b.locate(sub) if once else None
-                for k in ks:
-                    pm = b.cols[k].present(slice(None))
-                    if base is not None:
-                        rows = base
-                        hit = rows >= 0
-                        if isinstance(pm, np.ndarray):
-                            hit &= pm[np.where(hit, rows, 0)]
-                    else:
-                        rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
-                        hit = rows >= 0
-                    if not hit.any():
-                        continue
-                    pos = sel[hit]
-                    r = rows[hit]
-                    s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
-                    w = winner[k]
-                    newer = s > w[pos]
-                    w[pos[newer]] = s[newer]
-                    found[k].append((b, pos[newer], r[newer]))
+                pos = sel[hit]
+                r = rows[hit]
+                s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+                w = winner[k]
+                newer = s > w[pos]
+                w[pos[newer]] = s[newer]
+                found[k].append((b, pos[newer], r[newer]))
         out = {}
         for k in keys:
             # Keep only the final winner of every position.
@@ -581,33 +577,36 @@ class LabelStore:
 
     def _hit_entries(
         self, types: NDArray[np.int8], idx: NDArray[np.int64]
-    ) -> Iterator[
-        tuple[
-            NDArray[np.int64],
-            NDArray[np.int64],
-            NDArray[np.int64],
-            LabelBatch,
-            LabelEntries,
-            NDArray[np.int64],
-        ]
-    ]:
+    ) -> Iterator[tuple[_Ints, _Ints, _Ints, LabelBatch, LabelEntries, _Ints]]:
         """Per label batch holding any of the shapes ``(types, idx)``: the positions
         ``sel`` of the shapes of the batch's type, the hits ``hit`` among them and their
         rows, the batch, its long-form entries and the rows of those entries."""
-        types = np.asarray(types)
         idx = np.asarray(idx, dtype=np.int64)
-        for t in np.unique(types).tolist():
-            sel = np.flatnonzero(types == t)
-            sub = idx[sel]
-            ordered = np.sort(sub).tolist()
-            for b in self.of_type(int(t)):
-                if b.n == 0 or not b.cols or not may_own_any(b, ordered):
-                    continue
-                hit, rows = b.hits(sub)
-                if not len(rows):
-                    continue
+        for b, sel in self._owning(np.asarray(types), idx, lambda b: b.n > 0 and bool(b.cols)):
+            hit, rows = b.hits(idx[sel])
+            if len(rows):
                 e, rr = b.entries()
                 yield sel, hit, rows, b, e, (rows if rr is None else rr[rows])
+
+    def _owning(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], keep: Callable[[LabelBatch], bool]
+    ) -> Iterator[tuple[LabelBatch, NDArray[np.int64]]]:
+        """Per batch of the shapes' types that ``keep`` keeps and whose owner span holds
+        any of them (any batch of unsorted owners): it, and the positions of those shapes
+        (increasing)."""
+        for t in np.unique(types).tolist():
+            sel_t = np.flatnonzero(types == t)
+            order = np.argsort(idx[sel_t], kind="stable")
+            ordered = idx[sel_t][order]
+            for b in self.of_type(int(t)):
+                if not keep(b):
+                    continue
+                span, a, z = owner_span(b), 0, len(ordered)
+                if span is not None:
+                    a = int(ordered.searchsorted(span[0]))
+                    z = int(ordered.searchsorted(span[1], "right"))
+                if a < z:
+                    yield b, (sel_t if z - a == len(ordered) else sel_t[np.sort(order[a:z])])
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape.
