@@ -16,7 +16,14 @@ from pgcad.labels.columns import LabelColumn
 from pgcad.labels.entries import LabelEntries
 from pgcad.labels.values import LabelValue
 
-__all__ = ["LabelBatch", "TakenColumns", "assign_owners", "mark_owners", "may_own"]
+__all__ = [
+    "LabelBatch",
+    "TakenColumns",
+    "assign_owners",
+    "mark_owners",
+    "may_own",
+    "owner_span",
+]
 
 
 class TakenColumns(Mapping[str, LabelColumn]):
@@ -418,6 +425,25 @@ def may_own(b: LabelBatch, lo: int, hi: int) -> bool:
     if b.unique and len(o):
         return int(o[0]) <= hi and int(o[-1]) >= lo
     return True
+
+
+def owner_span(b: LabelBatch) -> tuple[int, int] | None:
+    """The first and last owner of a batch of sorted owners (a range or a unique array),
+    or None (no owners, or unsorted ones: no cheap span).
+
+    Examples
+    --------
+    >>> owner_span(LabelBatch(0, range(10, 20), {}, 0))
+    (10, 19)
+    >>> owner_span(LabelBatch(0, np.array([3, 8]), {}, 0))
+    (3, 8)
+    """
+    o = b.owners
+    if isinstance(o, range):
+        return (o.start, o.stop - 1) if len(o) else None
+    if b.unique and len(o):
+        return int(o[0]), int(o[-1])
+    return None
 
 
 def mark_owners(marks: NDArray[np.bool_], b: LabelBatch, rowmask: NDArray[np.bool_] | bool) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import operator
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own
+from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own, owner_span
 from pgcad.labels.columns import (
     ArrayColumn,
     ConstColumn,
@@ -28,13 +28,14 @@ from pgcad.labels.columns import (
     raw_values,
     sparse_columns,
 )
-from pgcad.labels.entries import LabelEntries, ShapeLabelEntries
+from pgcad.labels.entries import KeyNumbers, LabelEntries, ShapeLabelEntries
 from pgcad.labels.shape_index import OwnerIndex, ShapeRows
 from pgcad.labels.values import Label, LabelValue, check_key, normalize_value, value_kind
 
 __all__ = ["LabelSnapshot", "LabelStore"]
 
 _seq_of = operator.itemgetter(0)
+_Ints = NDArray[np.int64]
 
 
 @dataclass(frozen=True)
@@ -453,42 +454,37 @@ class LabelStore:
         found: dict[str, list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]]] = {
             k: [] for k in keys
         }
-        for t in np.unique(types):
-            sel = np.flatnonzero(types == t)
+        for b, sel in self._owning(types, idx, lambda b: any(k in b.cols for k in keys)):
             sub = idx[sel]
-            lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
-            for b in self.of_type(int(t)):
-                if not may_own(b, lo, hi):  # owns none of the shapes: no lookup
-                    continue
-                cols = b.cols  # often hundreds of keys (imported tags): look the few up
-                if len(cols) < len(keys):
-                    ks = [k for k in cols if k in want]
+            cols = b.cols  # often hundreds of keys (imported tags): look the few up
+            if len(cols) < len(keys):
+                ks = [k for k in cols if k in want]
+            else:
+                ks = [k for k in keys if k in cols]
+            if not ks:
+                continue
+            # a shape owns at most one row of a unique batch: locate it once
+            once = b.unique or isinstance(b.owners, range)
+            base = b.locate(sub) if once else None
+            for k in ks:
+                pm = b.cols[k].present(slice(None))
+                if base is not None:
+                    rows = base
+                    hit = rows >= 0
+                    if isinstance(pm, np.ndarray):
+                        hit &= pm[np.where(hit, rows, 0)]
                 else:
-                    ks = [k for k in keys if k in cols]
-                if not ks:
+                    rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
+                    hit = rows >= 0
+                if not hit.any():
                     continue
-                # a shape owns at most one row of a unique batch: locate it once
-                once = b.unique or isinstance(b.owners, range)
-                base = b.locate(sub) if once else None
-                for k in ks:
-                    pm = b.cols[k].present(slice(None))
-                    if base is not None:
-                        rows = base
-                        hit = rows >= 0
-                        if isinstance(pm, np.ndarray):
-                            hit &= pm[np.where(hit, rows, 0)]
-                    else:
-                        rows = b.locate(sub, pm if isinstance(pm, np.ndarray) else True)
-                        hit = rows >= 0
-                    if not hit.any():
-                        continue
-                    pos = sel[hit]
-                    r = rows[hit]
-                    s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
-                    w = winner[k]
-                    newer = s > w[pos]
-                    w[pos[newer]] = s[newer]
-                    found[k].append((b, pos[newer], r[newer]))
+                pos = sel[hit]
+                r = rows[hit]
+                s = np.full(len(r), b.seq) if isinstance(b.seq, int) else b.seq[r]
+                w = winner[k]
+                newer = s > w[pos]
+                w[pos[newer]] = s[newer]
+                found[k].append((b, pos[newer], r[newer]))
         out = {}
         for k in keys:
             # Keep only the final winner of every position.
@@ -516,7 +512,7 @@ class LabelStore:
         >>> e.keys, e.pos.tolist(), e.key.tolist(), e.val.tolist()
         (['Kind', 'Level'], [0, 0, 1], [0, 1, 0], ['post', 2, 'rail'])
         """
-        keymap: dict[str, int] = {}
+        keymap, ar = KeyNumbers(), np.zeros(0, np.int64)
         pos_p: list[NDArray[np.int64]] = []
         seq_p: list[NDArray[np.int64]] = []
         lab_p: list[NDArray[np.int64]] = []
@@ -525,8 +521,10 @@ class LabelStore:
         tok_p: list[NDArray[np.object_]] = []
         n_labels = 0
         for sel, hit, rows, b, e, rr in self._hit_entries(types, idx):
-            gkey = np.array([keymap.setdefault(k, len(keymap)) for k in e.keys], np.int64)
-            ent, owner = csr_gather(e.off, np.arange(len(e.col), dtype=np.int64), rr)
+            gkey = keymap.of(e.keys)
+            if len(ar) < len(e.col):  # entry numbers, a prefix per batch (no arange each)
+                ar = np.arange(2 * len(e.col), dtype=np.int64)
+            ent, owner = csr_gather(e.off, ar[: len(e.col)], rr)
             # a label without any present value keeps a placeholder entry
             empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
             seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
@@ -551,7 +549,7 @@ class LabelStore:
         lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
         return ShapeLabelEntries(
             len(idx),
-            list(keymap),
+            keymap.keys(),
             pos[order],
             lab_o,
             np.concatenate(key_p)[order],
@@ -579,32 +577,36 @@ class LabelStore:
 
     def _hit_entries(
         self, types: NDArray[np.int8], idx: NDArray[np.int64]
-    ) -> Iterator[
-        tuple[
-            NDArray[np.int64],
-            NDArray[np.int64],
-            NDArray[np.int64],
-            LabelBatch,
-            LabelEntries,
-            NDArray[np.int64],
-        ]
-    ]:
+    ) -> Iterator[tuple[_Ints, _Ints, _Ints, LabelBatch, LabelEntries, _Ints]]:
         """Per label batch holding any of the shapes ``(types, idx)``: the positions
         ``sel`` of the shapes of the batch's type, the hits ``hit`` among them and their
         rows, the batch, its long-form entries and the rows of those entries."""
-        types = np.asarray(types)
         idx = np.asarray(idx, dtype=np.int64)
-        for t in np.unique(types).tolist():
-            sel = np.flatnonzero(types == t)
-            sub = idx[sel]
-            for b in self.of_type(int(t)):
-                if b.n == 0 or not b.cols:
-                    continue
-                hit, rows = b.hits(sub)
-                if not len(rows):
-                    continue
+        for b, sel in self._owning(np.asarray(types), idx, lambda b: b.n > 0 and bool(b.cols)):
+            hit, rows = b.hits(idx[sel])
+            if len(rows):
                 e, rr = b.entries()
                 yield sel, hit, rows, b, e, (rows if rr is None else rr[rows])
+
+    def _owning(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], keep: Callable[[LabelBatch], bool]
+    ) -> Iterator[tuple[LabelBatch, NDArray[np.int64]]]:
+        """Per batch of the shapes' types that ``keep`` keeps and whose owner span holds
+        any of them (any batch of unsorted owners): it, and the positions of those shapes
+        (increasing)."""
+        for t in np.unique(types).tolist():
+            sel_t = np.flatnonzero(types == t)
+            order = np.argsort(idx[sel_t], kind="stable")
+            ordered = idx[sel_t][order]
+            for b in self.of_type(int(t)):
+                if not keep(b):
+                    continue
+                span, a, z = owner_span(b), 0, len(ordered)
+                if span is not None:
+                    a = int(ordered.searchsorted(span[0]))
+                    z = int(ordered.searchsorted(span[1], "right"))
+                if a < z:
+                    yield b, (sel_t if z - a == len(ordered) else sel_t[np.sort(order[a:z])])
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape.
