@@ -46,10 +46,28 @@ pub fn plane_coords(
     Ok((uv, mins))
 }
 
+/// The unit vector along the first edge of a ring's corners (`verts`, at least two:
+/// else, or for a zero-length edge, zero): a face's scope x axis.
+pub(crate) fn first_edge_axis(pos: &[f64], verts: &[i64]) -> [f64; 3] {
+    if verts.len() < 2 {
+        return [0.0; 3];
+    }
+    let d = v3::sub(
+        v3::at(pos, verts[1] as usize),
+        v3::at(pos, verts[0] as usize),
+    );
+    let len = v3::norm(d);
+    if len > 0.0 {
+        [d[0] / len, d[1] / len, d[2] / len]
+    } else {
+        [0.0; 3]
+    }
+}
+
 /// One face's corners `verts` in the frame (`o`, `x`, `y`), written to `uv` (two per
 /// corner) shifted so that the face starts at its bounding rectangle's lower-left
 /// corner; returns that corner `(umin, vmin)` (0, 0 for no corners).
-fn shifted_coords(
+pub(crate) fn shifted_coords(
     pos: &[f64],
     verts: &[i64],
     o: [f64; 3],
@@ -177,17 +195,7 @@ pub fn face_planes(
         } else {
             [0.0; 3]
         };
-        let x = if c1 > c0 + 1 {
-            let d = v3::sub(v3::at(pos, rc.verts[c0 + 1] as usize), p0);
-            let len = v3::norm(d);
-            if len > 0.0 {
-                [d[0] / len, d[1] / len, d[2] / len]
-            } else {
-                [0.0; 3]
-            }
-        } else {
-            [0.0; 3]
-        };
+        let x = first_edge_axis(pos, &rc.verts[c0..c1]);
         let y = v3::cross(z, x);
         let (umin, vmin) =
             shifted_coords(pos, &rc.verts[c0..c1], p0, x, y, &mut uv[2 * c0..2 * c1]);

@@ -4,6 +4,7 @@
 
 use crate::buffers;
 use crate::error::{CoreError, Result};
+use crate::frames;
 use crate::validate;
 use crate::vector::v3;
 
@@ -56,30 +57,13 @@ pub fn planar_uvs(
             continue;
         }
         let verts = &rc.verts[c0..c1];
-        let p0 = v3::at(pos, verts[0] as usize);
-        let x = if c1 > c0 + 1 {
-            let d = v3::sub(v3::at(pos, verts[1] as usize), p0);
-            let len = v3::norm(d);
-            if len > 0.0 {
-                [d[0] / len, d[1] / len, d[2] / len]
-            } else {
-                [0.0; 3]
-            }
-        } else {
-            [0.0; 3]
-        };
+        let x = frames::first_edge_axis(pos, verts);
         let y = v3::cross(z, x);
         let out = &mut uv[2 * c0..2 * c1];
-        let (mut umin, mut vmin) = (f64::INFINITY, f64::INFINITY);
-        for (q, &v) in out.chunks_exact_mut(2).zip(verts) {
-            let d = v3::sub(v3::at(pos, v as usize), p0);
-            (q[0], q[1]) = (v3::dot(d, x), v3::dot(d, y));
-            umin = umin.min(q[0]);
-            vmin = vmin.min(q[1]);
-        }
+        frames::shifted_coords(pos, verts, v3::at(pos, verts[0] as usize), x, y, out);
         for q in out.chunks_exact_mut(2) {
-            q[0] = (q[0] - umin) / tile_u;
-            q[1] = (q[1] - vmin) / tile_v;
+            q[0] /= tile_u;
+            q[1] /= tile_v;
         }
     }
     Ok(uv)
