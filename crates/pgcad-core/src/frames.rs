@@ -164,32 +164,14 @@ pub fn face_planes(
     normals: &[f64],
     faces: &[i64],
 ) -> Result<FacePlanes> {
-    let rc = crate::csr::face_rings(f_woff, f_w, w_voff, w_v, faces)?;
-    let nv = validate::tuples("pos", pos.len(), 3)?;
-    let nn = validate::tuples("normals", normals.len(), 3)?;
-    validate::indices("faces", faces, nn)?;
-    validate::indices("w_v", &rc.verts, nv)?;
-    validate::finite_points("pos", pos, 3, &rc.verts)?;
+    let (rc, offsets) = plane_corners(f_woff, f_w, w_voff, w_v, pos, normals, faces)?;
     let n = faces.len();
-    let mut offsets = vec![0i64; n + 1];
-    for (&len, &f) in rc.ring_len.iter().zip(&rc.ring_face) {
-        offsets[f as usize + 1] += len;
-    }
-    for f in 0..n {
-        offsets[f + 1] += offsets[f];
-    }
     let mut frames = buffers::filled(12 * n, 0.0f64);
     let mut uv = buffers::filled(2 * rc.verts.len(), 0.0f64);
     let mut corner_face = buffers::filled(rc.verts.len(), 0i64);
     for f in 0..n {
-        let (c0, c1) = (offsets[f] as usize, offsets[f + 1] as usize);
-        let z = v3::at(normals, faces[f] as usize);
-        if !z.iter().all(|c| c.is_finite()) {
-            return Err(crate::error::CoreError::NotFinite {
-                arg: "normals",
-                at: 3 * faces[f] as usize,
-            });
-        }
+        let (c0, c1) = (offsets[f], offsets[f + 1]);
+        let z = face_normal(normals, faces[f])?;
         let p0 = if c1 > c0 {
             v3::at(pos, rc.verts[c0] as usize)
         } else {
@@ -208,13 +190,56 @@ pub fn face_planes(
             fr[9 + a] = z[a];
         }
     }
-    offsets.pop();
+    let starts = offsets[..n].iter().map(|&o| o as i64).collect();
     Ok(FacePlanes {
         uv,
         frames,
-        starts: offsets,
+        starts,
         corner_face,
     })
+}
+
+/// The checked corners of `faces` for a walk in their plane frames (the rings gathered,
+/// every id and used coordinate checked) and each face's corner range: face `f` has
+/// the corners `offsets[f]..offsets[f + 1]`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plane_corners(
+    f_woff: &[i64],
+    f_w: &[i64],
+    w_voff: &[i64],
+    w_v: &[i64],
+    pos: &[f64],
+    normals: &[f64],
+    faces: &[i64],
+) -> Result<(crate::csr::RingCorners, Vec<usize>)> {
+    let rc = crate::csr::face_rings(f_woff, f_w, w_voff, w_v, faces)?;
+    let nv = validate::tuples("pos", pos.len(), 3)?;
+    let nn = validate::tuples("normals", normals.len(), 3)?;
+    validate::indices("faces", faces, nn)?;
+    validate::indices("w_v", &rc.verts, nv)?;
+    validate::finite_points("pos", pos, 3, &rc.verts)?;
+    let n = faces.len();
+    let mut offsets = vec![0usize; n + 1];
+    for (&len, &f) in rc.ring_len.iter().zip(&rc.ring_face) {
+        offsets[f as usize + 1] += len as usize;
+    }
+    for f in 0..n {
+        offsets[f + 1] += offsets[f];
+    }
+    Ok((rc, offsets))
+}
+
+/// The stored normal of `face` (a checked id), refused when not finite.
+pub(crate) fn face_normal(normals: &[f64], face: i64) -> Result<[f64; 3]> {
+    let z = v3::at(normals, face as usize);
+    if z.iter().all(|c| c.is_finite()) {
+        Ok(z)
+    } else {
+        Err(crate::error::CoreError::NotFinite {
+            arg: "normals",
+            at: 3 * face as usize,
+        })
+    }
 }
 
 /// The result of [`face_planes`].

@@ -3,9 +3,8 @@
 //! without the frames and corner arrays that function also returns.
 
 use crate::buffers;
-use crate::error::{CoreError, Result};
+use crate::error::Result;
 use crate::frames;
-use crate::validate;
 use crate::vector::v3;
 
 /// Interleaved `u, v` of every corner of `faces` (face after face, rings in order):
@@ -14,7 +13,7 @@ use crate::vector::v3;
 /// divided by `tile_u` and `tile_v`: bitwise `face_planes(...).uv / (tile_u, tile_v)`.
 ///
 /// # Errors
-/// [`CoreError`] naming the argument when a face, wire or vertex id is out of range, a
+/// [`CoreError`](crate::error::CoreError) naming the argument when a face, wire or vertex id is out of range, a
 /// gathered CSR row is malformed, `normals` or `pos` are not whole points, or a used
 /// coordinate is not finite (as [`crate::frames::face_planes`]).
 #[allow(clippy::too_many_arguments)]
@@ -29,30 +28,11 @@ pub fn planar_uvs(
     tile_u: f64,
     tile_v: f64,
 ) -> Result<Vec<f64>> {
-    let rc = crate::csr::face_rings(f_woff, f_w, w_voff, w_v, faces)?;
-    let nv = validate::tuples("pos", pos.len(), 3)?;
-    let nn = validate::tuples("normals", normals.len(), 3)?;
-    validate::indices("faces", faces, nn)?;
-    validate::indices("w_v", &rc.verts, nv)?;
-    validate::finite_points("pos", pos, 3, &rc.verts)?;
-    let n = faces.len();
-    let mut ends = vec![0usize; n + 1];
-    for (&len, &f) in rc.ring_len.iter().zip(&rc.ring_face) {
-        ends[f as usize + 1] += len as usize;
-    }
-    for f in 0..n {
-        ends[f + 1] += ends[f];
-    }
+    let (rc, ends) = frames::plane_corners(f_woff, f_w, w_voff, w_v, pos, normals, faces)?;
     let mut uv = buffers::filled(2 * rc.verts.len(), 0.0f64);
-    for f in 0..n {
+    for f in 0..faces.len() {
         let (c0, c1) = (ends[f], ends[f + 1]);
-        let z = v3::at(normals, faces[f] as usize);
-        if !z.iter().all(|c| c.is_finite()) {
-            return Err(CoreError::NotFinite {
-                arg: "normals",
-                at: 3 * faces[f] as usize,
-            });
-        }
+        let z = frames::face_normal(normals, faces[f])?;
         if c1 == c0 {
             continue;
         }
