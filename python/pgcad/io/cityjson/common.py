@@ -160,9 +160,26 @@ def shell_corners(m: Model, shells: NDArray[np.int64]) -> ShellCorners:
 def closed_shells(
     m: Model, shells: NDArray[np.int64], corners: ShellCorners | None = None
 ) -> NDArray[np.bool_]:
-    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance).
+    """:func:`pgcad.geometry.shells_closed` with packed integer keys (same tolerance):
+    the model's known answers (``s_closed``: closed by construction or tested before,
+    with orientation), every edge used twice for the others.
 
     ``corners``: :func:`shell_corners` of ``shells`` when already known."""
+    flags = m.s_closed.view()[shells]
+    todo = np.flatnonzero(flags == 0)
+    if len(todo) < len(shells):
+        out = flags == 1
+        if len(todo):
+            out[todo] = _edges_used_twice(m, shells[todo])
+        return out
+    return _edges_used_twice(m, shells, corners)
+
+
+def _edges_used_twice(
+    m: Model, shells: NDArray[np.int64], corners: ShellCorners | None = None
+) -> NDArray[np.bool_]:
+    """Whether every edge of each shell (vertices quantized at ``1e-9`` of the largest
+    coordinate) is used exactly twice."""
     faces, owner, (verts, ring_len, ring_face, _) = (
         shell_corners(m, shells) if corners is None else corners
     )

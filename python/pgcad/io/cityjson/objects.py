@@ -17,7 +17,6 @@ from pgcad.io.cityjson.common import (
     FACE,
     SHELL,
     SOLID,
-    ShellCorners,
     closed_shells,
     json_safe,
     shell_corners,
@@ -255,20 +254,6 @@ def _plan_flat(shapes: ShapeList, object_type: str, id_key: str) -> list[CityObj
     return [CityObject(oid, ot, mem, lod=lod, attributes_json=at) for oid, ot, mem, lod, at in rows]
 
 
-def _closed(m: Model, shells: NDArray[np.int64], corners: ShellCorners) -> NDArray[np.bool_]:
-    """Whether each shell is closed: the model's known answers (``s_closed``: closed by
-    construction or tested before, with orientation), :func:`closed_shells` for the
-    others."""
-    flags = m.s_closed.view()[shells]
-    out = flags == 1
-    todo = np.flatnonzero(flags == 0)
-    if len(todo) == len(shells):
-        return closed_shells(m, shells, corners)
-    if len(todo):
-        out[todo] = closed_shells(m, shells[todo])
-    return out
-
-
 def collect_faces(
     m: Model, objs: list[CityObject]
 ) -> tuple[
@@ -289,7 +274,7 @@ def collect_faces(
     srt = np.sort(sh_members)
     uniq_sh = srt[np.r_[True, srt[1:] != srt[:-1]]] if len(srt) else srt
     sc = shell_corners(m, uniq_sh)
-    closed_sh = _closed(m, uniq_sh, sc)
+    closed_sh = closed_shells(m, uniq_sh, sc)
     so_off, so_val = m.so_soff.view(), m.so_s.view()
     # The common case, vectorized: one closed shell, a Solid (one segment: the shell).
     one = [o.members[0] if len(o.members) == 1 else (-1, -1) for o in objs]
