@@ -388,6 +388,8 @@ def _run_tiled(args: argparse.Namespace, source: Path, crs: str | None) -> int:
         raise CliError(f"--tile-size {args.tile_size:g}: must be a positive number of metres", 2)
     if args.workers is not None and args.workers < 0:
         raise CliError(f"--workers {args.workers}: must be 0 or more", 2)
+    if args.halo is not None and not (math.isfinite(args.halo) and args.halo >= 0):
+        raise CliError(f"--halo {args.halo:g}: must be 0 or more metres", 2)
     fmt = args.format or "glb"
     url = "://" in args.output  # an fsspec URL (s3://bucket/run): written through fsspec
     out_dir: Path | str = args.output if url else Path(args.output)

@@ -36,19 +36,23 @@ TILE = 450.0
 
 
 def _per_building(shapes: pgcad.ShapeList) -> dict[str, tuple[float, int, str]]:
-    """Per building: total shell volume, faces facing a street, roof kinds."""
+    """Per building: total shell volume, faces facing a street, roof kinds and the roof
+    choices made from context (reason, orientation, ridge azimuth, skillion direction)."""
     shells = shapes.of_type(ShapeType.SHELL)
     out: dict[str, list] = {}
-    for b, v, r in zip(
+    choice = [shells.label_values(k).tolist() for k in (
+        "RoofOrientationReason", "RoofOrientation", "RoofRidgeAzimuth", "RoofDirection")]
+    for b, v, r, *c in zip(
         shells.label_values("BuildingId").tolist(),
         shells.volumes.tolist(),
         shells.label_values("RoofShape").tolist(),
+        *choice,
         strict=True,
     ):
         if b is not None:
             e = out.setdefault(b, [0.0, 0, set()])
             e[0] += v
-            e[2].add(str(r))
+            e[2].add("/".join([str(r), *map(_choice_text, c)]))
     faces = shapes.unfold(ShapeType.FACE)
     for b, s in zip(
         faces.label_values("BuildingId").tolist(),
@@ -58,6 +62,13 @@ def _per_building(shapes: pgcad.ShapeList) -> dict[str, tuple[float, int, str]]:
         if b in out and s == "Front":
             out[b][1] += 1
     return {b: (round(v, 6), n, ",".join(sorted(r))) for b, (v, n, r) in out.items()}
+
+
+def _choice_text(x: object) -> str:
+    """A roof choice label as text ('-': none; None or NaN, as the model has the key)."""
+    if x is None or (isinstance(x, float) and np.isnan(x)):
+        return "-"
+    return f"{x:.6g}" if isinstance(x, float) else str(x)
 
 
 def _road_faces(shapes: pgcad.ShapeList) -> pgcad.ShapeList:
@@ -232,6 +243,8 @@ def test_cli_tiled_run(tmp_path):
     bad = subprocess.run([*cmd[:-6], "--tile-size", "-5"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--tile-size" in bad.stderr
     assert "Traceback" not in bad.stderr
+    bad = subprocess.run([*cmd, "--halo", "-1"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--halo -1: must be 0 or more metres" in bad.stderr
 
 
 def test_extract_subsets_round_trip(tmp_path):
