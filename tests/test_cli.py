@@ -443,3 +443,22 @@ def test_missing_chromium_is_one_line(small_glb: Path, tmp_path: Path) -> None:
     msg = one_line_error(r)
     assert msg.startswith(f"pgcad city: wrote {tmp_path / 'c.glb'} but no picture: no Chromium")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.glb"]
+
+
+def test_demo_table1_rows_run_beside_the_whole_extract_and_stop_with_it() -> None:
+    """The demo's Table 1 rows run in a second process (two cores here): their rows come
+    back whole, and an error of the main run stops that process at once."""
+    import multiprocessing
+
+    from pgcad import cli as pgcad_cli
+
+    with pgcad_cli._table1_soon(DEMO, None, None, "glb", {}, True) as table1:
+        rows = table1()
+    assert [name for name, _r in rows] == ["1 ha", "5 ha", "10 ha", "100 ha"]
+    assert all(r.buildings > 0 and r.output is not None for _n, r in rows[1:])
+    with pytest.raises(RuntimeError, match="main run"):
+        with pgcad_cli._table1_soon(DEMO, None, None, "glb", {}, True):
+            raise RuntimeError("the main run failed")
+    assert multiprocessing.active_children() == []
+    with pgcad_cli._table1_soon(DEMO, None, None, "glb", {}, False) as none:
+        assert none() == []

@@ -24,7 +24,7 @@ import tempfile
 import threading
 import traceback
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -152,7 +152,8 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         "--demo",
         action="store_true",
         help="run on the embedded Helsinki extract: prints the paper's Table 1 rows "
-        "(1, 5, 10, 100 ha) and writes helsinki.glb and helsinki.png",
+        "(1, 5, 10, 100 ha; on a second core, beside the whole extract) and writes "
+        "helsinki.glb and helsinki.png",
     )
     p.add_argument("--png", help="also render a picture of the result (headless Chromium)")
     p.add_argument("--no-png", action="store_true", help="no picture, not even with --demo")
@@ -333,16 +334,17 @@ def _run_city(args: argparse.Namespace) -> int:
 
     recipe = _recipe_of(args, by_file=False)
     try:
-        rows = _table1_rows(source, recipe, crs, fmt, opts) if args.demo else []
-        city, result = run(
-            source,
-            output,
-            recipe=recipe,
-            bbox=bbox,
-            crs=crs,
-            progress=not args.quiet,
-            export_options=opts,
-        )
+        with _table1_soon(source, recipe, crs, fmt, opts, args.demo) as table1:
+            city, result = run(
+                source,
+                output,
+                recipe=recipe,
+                bbox=bbox,
+                crs=crs,
+                progress=not args.quiet,
+                export_options=opts,
+            )
+            rows = table1()
     except BaseException:
         if made:
             with contextlib.suppress(OSError):
@@ -453,6 +455,45 @@ def _recipe_of(args: argparse.Namespace, by_file: bool) -> Any:
     from pgcad.city.recipes import detail
 
     return detail.__file__ if by_file else detail.recipe
+
+
+@contextlib.contextmanager
+def _table1_soon(
+    source: Path, recipe: Any, crs: str | None, fmt: str, opts: dict[str, Any], demo: bool
+) -> Iterator[Callable[[], list[tuple[str, Any]]]]:
+    """Start the demo's Table 1 rows (:func:`_table1_rows`; none unless ``demo``) and yield
+    a function that waits for them. With a second core they run in a second process
+    beside the whole extract, so the demo takes the time of the longer of the two (each
+    row is still timed on its own, one core each); else when the function is called.
+    The process is stopped on the way out (an error or an interrupt of the main run)."""
+    if not demo:
+        yield list
+        return
+    if len(os.sched_getaffinity(0)) < 2:
+        yield lambda: _table1_rows(source, recipe, crs, fmt, opts)
+        return
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        pending = pool.apply_async(_table1_child, (source, recipe, crs, fmt, opts))
+        yield pending.get
+
+
+def _table1_child(
+    source: Path, recipe: Any, crs: str | None, fmt: str, opts: dict[str, Any]
+) -> list[tuple[str, Any]]:
+    """:func:`_table1_rows` in the second process, its warnings one line each."""
+    warnings.formatwarning = _warning_format("city")
+    return _table1_rows(source, recipe, crs, fmt, opts)
+
+
+def _warning_format(name: str) -> Callable[..., str]:
+    """A ``warnings.formatwarning`` writing ``pgcad NAME: warning: ...`` on one line."""
+
+    def one_line_warning(message: Any, category: Any, *rest: Any, **kw: Any) -> str:
+        return f"pgcad {name}: warning: {_one_line(Warning(message))}\n"
+
+    return one_line_warning
 
 
 def _table1_rows(
@@ -629,11 +670,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from pgcad.errors import PgcadError
 
     name = args.command
-
-    def one_line_warning(message: Any, category: Any, *rest: Any, **kw: Any) -> str:
-        return f"pgcad {name}: warning: {_one_line(Warning(message))}\n"
-
-    warnings.formatwarning = one_line_warning
+    warnings.formatwarning = _warning_format(name)
     try:
         with _signals_unwind():
             return int(args.func(args) or 0)
