@@ -469,7 +469,8 @@ def _table1_soon(
     if not demo:
         yield list
         return
-    if len(os.sched_getaffinity(0)) < 2:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if (cores or 1) < 2:
         yield lambda: _table1_rows(source, recipe, crs, fmt, opts)
         return
     import multiprocessing
