@@ -40,8 +40,10 @@ def _per_building(shapes: pgcad.ShapeList) -> dict[str, tuple[float, int, str]]:
     choices made from context (reason, orientation, ridge azimuth, skillion direction)."""
     shells = shapes.of_type(ShapeType.SHELL)
     out: dict[str, list] = {}
-    choice = [shells.label_values(k).tolist() for k in (
-        "RoofOrientationReason", "RoofOrientation", "RoofRidgeAzimuth", "RoofDirection")]
+    choice = [
+        shells.label_values(k).tolist()
+        for k in ("RoofOrientationReason", "RoofOrientation", "RoofRidgeAzimuth", "RoofDirection")
+    ]
     for b, v, r, *c in zip(
         shells.label_values("BuildingId").tolist(),
         shells.volumes.tolist(),

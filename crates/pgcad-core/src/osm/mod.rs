@@ -1,4 +1,4 @@
-//! Bulk reading of OpenStreetMap PBF files (the `osmpbf` crate).
+//! Bulk reading of OpenStreetMap PBF files (decoded in place: [`pbf`]).
 //!
 //! One call returns, as flat arrays, every way and multipolygon relation that carries one
 //! of some tag keys: ids, tags, node coordinates (ways) and rings assembled from the
@@ -18,11 +18,14 @@ use crate::buffers;
 use crate::error::{CoreError, Result};
 use crate::validate;
 
-use osmpbf::{Blob, BlobDecode, BlobReader, Element, RelMemberType};
 use rayon::prelude::*;
 
 mod index;
+mod pbf;
 use index::{Hint, Nodes, PartIndex};
+use pbf::{BlobKind, Blobs, Block, Element, PbfError, RawBlob};
+
+type PbfResult<T> = std::result::Result<T, PbfError>;
 
 /// What [`read_pbf`] found.
 ///
@@ -166,7 +169,7 @@ struct BlockTexts<'b> {
 }
 
 impl<'b> BlockTexts<'b> {
-    fn new(table: &'b [Vec<u8>], wanted: &HashSet<&str>) -> Self {
+    fn new(table: &[&'b [u8]], wanted: &HashSet<&str>) -> Self {
         let texts: Vec<Option<&str>> = table.iter().map(|b| std::str::from_utf8(b).ok()).collect();
         let wanted = texts
             .iter()
@@ -198,6 +201,18 @@ impl<'b> BlockTexts<'b> {
             }
         }
         false
+    }
+
+    /// The texts of the tags among `raw`, read as `osmpbf`'s tag iterator reads them (up
+    /// to the first pair that is not two texts).
+    fn tag_texts<'t>(
+        &'t self,
+        raw: impl Iterator<Item = (u32, u32)> + 't,
+    ) -> impl Iterator<Item = (&'b str, &'b str)> + 't {
+        raw.map_while(|(k, v)| {
+            let text = |i: u32| self.texts.get(i as usize).copied().flatten();
+            Some((text(k)?, text(v)?))
+        })
     }
 
     /// The block's code of string-table entry `i` (a text).
@@ -265,51 +280,55 @@ impl Part {
     }
 }
 
-fn read_block(blob: &Blob, wanted: &HashSet<&str>) -> osmpbf::Result<Part> {
+fn read_block(blob: &RawBlob, wanted: &HashSet<&str>, scratch: &mut Vec<u8>) -> PbfResult<Part> {
     let mut part = Part {
         way_ref_offsets: vec![0],
         ..Part::default()
     };
-    let BlobDecode::OsmData(block) = blob.decode()? else {
+    if blob.kind != BlobKind::Data {
         return Ok(part);
-    };
-    let mut texts = BlockTexts::new(block.raw_stringtable(), wanted);
+    }
+    let block = Block::parse(blob.content(scratch)?)?;
+    let mut texts = BlockTexts::new(&block.strings, wanted);
     let run = |p: &Part| u32::try_from(p.tags.offsets.len().saturating_sub(1)).expect("runs");
     block.for_each_element(|el| match el {
-        Element::DenseNode(n) => {
-            part.node_ids.push(n.id());
-            part.node_locs.push((n.decimicro_lon(), n.decimicro_lat()));
+        Element::Node { id, lon, lat } => {
+            part.node_ids.push(id);
+            part.node_locs.push((lon, lat));
         }
-        Element::Node(n) => {
-            part.node_ids.push(n.id());
-            part.node_locs.push((n.decimicro_lon(), n.decimicro_lat()));
-        }
-        Element::Way(w) => {
-            let code = if texts.has_wanted_key(w.raw_tags()) {
+        Element::Way {
+            id,
+            keys,
+            vals,
+            refs,
+        } => {
+            let raw = || keys.iter().copied().zip(vals.iter().copied());
+            let code = if texts.has_wanted_key(raw()) {
                 let r = run(&part);
-                texts.push_run(&mut part.tags, w.raw_tags());
+                texts.push_run(&mut part.tags, raw());
                 r
             } else {
                 u32::MAX
             };
-            part.way_ids.push(w.id());
-            part.way_refs.extend(w.refs());
+            part.way_ids.push(id);
+            part.way_refs.extend_from_slice(refs);
             part.way_ref_offsets.push(part.way_refs.len());
             part.way_tags.push(code);
         }
-        Element::Relation(r) => {
-            if texts.has_wanted_key(r.raw_tags()) && is_area_relation(r.tags()) {
-                let ms = r
-                    .members()
-                    .filter(|m| m.member_type == RelMemberType::Way)
-                    .map(|m| m.member_id)
-                    .collect();
+        Element::Relation {
+            id,
+            keys,
+            vals,
+            way_members,
+        } => {
+            let raw = || keys.iter().copied().zip(vals.iter().copied());
+            if texts.has_wanted_key(raw()) && is_area_relation(texts.tag_texts(raw())) {
                 let code = run(&part);
-                texts.push_run(&mut part.tags, r.raw_tags());
-                part.rels.push((r.id(), code, ms));
+                texts.push_run(&mut part.tags, raw());
+                part.rels.push((id, code, way_members.to_vec()));
             }
         }
-    });
+    })?;
     part.strings = texts.strings;
     part.shrink();
     Ok(part)
@@ -351,24 +370,26 @@ pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
 
 /// Decode every block of the file (in file order), their texts coded in `texts`.
 fn read_blocks(path: &str, wanted: &HashSet<&str>, texts: &mut Interner) -> Result<Vec<Part>> {
-    let err = |e: osmpbf::Error| CoreError::Io {
-        detail: format!("{path}: {e}"),
+    let err = |e: PbfError| CoreError::Io {
+        detail: format!("{path}: {}", e.0),
     };
-    let mut blobs = BlobReader::from_path(path).map_err(err)?;
+    let mut blobs = Blobs::open(path).map_err(err)?;
     let mut parts: Vec<Part> = Vec::new();
     loop {
-        let batch: Vec<Blob> = blobs
-            .by_ref()
-            .take(BLOBS_PER_BATCH)
-            .collect::<osmpbf::Result<_>>()
-            .map_err(err)?;
+        let mut batch: Vec<RawBlob> = Vec::with_capacity(BLOBS_PER_BATCH);
+        while batch.len() < BLOBS_PER_BATCH {
+            match blobs.next_blob().map_err(err)? {
+                Some(b) => batch.push(b),
+                None => break,
+            }
+        }
         if batch.is_empty() {
             break;
         }
         let decoded: Vec<Part> = batch
             .par_iter()
-            .map(|b| read_block(b, wanted))
-            .collect::<osmpbf::Result<_>>()
+            .map_init(Vec::new, |scratch, b| read_block(b, wanted, scratch))
+            .collect::<PbfResult<_>>()
             .map_err(err)?;
         drop(batch);
         for mut p in decoded {
@@ -727,8 +748,13 @@ mod tests {
             .map(|s| s.as_bytes().to_vec())
             .chain([vec![0xff, 0xfe]]) // 5: not UTF-8
             .collect();
+        let table: Vec<&[u8]> = table.iter().map(Vec::as_slice).collect();
         let wanted: HashSet<&str> = ["building"].into_iter().collect();
         let mut texts = BlockTexts::new(&table, &wanted);
+        let tags: Vec<_> = texts
+            .tag_texts([(3, 2), (1, 5), (1, 2)].into_iter())
+            .collect();
+        assert_eq!(tags, [("name", "yes")]);
         assert!(texts.has_wanted_key([(3, 2), (1, 4)].into_iter()));
         assert!(!texts.has_wanted_key([(3, 2)].into_iter()));
         // an entry that is not UTF-8, or out of the table, ends the tags
