@@ -22,8 +22,10 @@ use rayon::prelude::*;
 
 mod index;
 mod pbf;
+mod texts;
 use index::{Hint, Nodes, PartIndex};
 use pbf::{BlobKind, Blobs, Block, Element, PbfError, RawBlob};
+use texts::{BlockTexts, Interner, TagRuns};
 
 type PbfResult<T> = std::result::Result<T, PbfError>;
 
@@ -113,130 +115,6 @@ impl Extract {
 /// `type=multipolygon` and `type=boundary`).
 fn is_area_relation<'a>(mut tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
     tags.any(|(k, v)| k == "type" && (v == "multipolygon" || v == "boundary"))
-}
-
-/// Distinct texts and their codes, in order of first use.
-#[derive(Default)]
-struct Interner {
-    codes: HashMap<String, u32>,
-    strings: Vec<String>,
-}
-
-impl Interner {
-    fn code(&mut self, s: &str) -> u32 {
-        if let Some(&c) = self.codes.get(s) {
-            return c;
-        }
-        let c = u32::try_from(self.strings.len()).expect("fewer than 2^32 distinct tag texts");
-        self.codes.insert(s.to_owned(), c);
-        self.strings.push(s.to_owned());
-        c
-    }
-}
-
-/// Tags as code pairs (into an [`Interner`], or a block's [`BlockTexts`]) with CSR
-/// offsets.
-#[derive(Default)]
-struct TagRuns {
-    offsets: Vec<usize>,
-    keys: Vec<u32>,
-    values: Vec<u32>,
-}
-
-impl TagRuns {
-    /// End a run: the pairs pushed since the last one.
-    fn end_run(&mut self) {
-        if self.offsets.is_empty() {
-            self.offsets.push(0);
-        }
-        self.offsets.push(self.keys.len());
-    }
-
-    fn range(&self, i: usize) -> std::ops::Range<usize> {
-        self.offsets[i]..self.offsets[i + 1]
-    }
-}
-
-/// A block's string table as the tags see it: each entry's text (None when it is not
-/// UTF-8), whether it is a wanted key, and the block's own code of each entry used so
-/// far (numbered in order of first use, as an [`Interner`] would): tags are coded by
-/// their string-table indices, with no hashing or UTF-8 check per tag.
-struct BlockTexts<'b> {
-    texts: Vec<Option<&'b str>>,
-    wanted: Vec<bool>,
-    codes: Vec<u32>,
-    strings: Vec<String>,
-}
-
-impl<'b> BlockTexts<'b> {
-    fn new(table: &[&'b [u8]], wanted: &HashSet<&str>) -> Self {
-        let texts: Vec<Option<&str>> = table.iter().map(|b| std::str::from_utf8(b).ok()).collect();
-        let wanted = texts
-            .iter()
-            .map(|t| t.is_some_and(|t| wanted.contains(t)))
-            .collect();
-        Self {
-            codes: vec![u32::MAX; texts.len()],
-            texts,
-            wanted,
-            strings: Vec::new(),
-        }
-    }
-
-    /// Whether string-table entry `i` is a text.
-    fn is_text(&self, i: usize) -> bool {
-        self.texts.get(i).is_some_and(Option::is_some)
-    }
-
-    /// Whether the tags among string-table index pairs `raw` have a wanted key, the tags
-    /// read as `osmpbf`'s tag iterator reads them: up to the first pair with an index out
-    /// of the table or a text that is not UTF-8.
-    fn has_wanted_key(&self, raw: impl Iterator<Item = (u32, u32)>) -> bool {
-        for (k, v) in raw.map(|(k, v)| (k as usize, v as usize)) {
-            if !(self.is_text(k) && self.is_text(v)) {
-                return false;
-            }
-            if self.wanted[k] {
-                return true;
-            }
-        }
-        false
-    }
-
-    /// The texts of the tags among `raw`, read as `osmpbf`'s tag iterator reads them (up
-    /// to the first pair that is not two texts).
-    fn tag_texts<'t>(
-        &'t self,
-        raw: impl Iterator<Item = (u32, u32)> + 't,
-    ) -> impl Iterator<Item = (&'b str, &'b str)> + 't {
-        raw.map_while(|(k, v)| {
-            let text = |i: u32| self.texts.get(i as usize).copied().flatten();
-            Some((text(k)?, text(v)?))
-        })
-    }
-
-    /// The block's code of string-table entry `i` (a text).
-    fn code(&mut self, i: usize) -> u32 {
-        if self.codes[i] == u32::MAX {
-            self.codes[i] = u32::try_from(self.strings.len()).expect("distinct texts of a block");
-            self.strings
-                .push(self.texts[i].unwrap_or_default().to_owned());
-        }
-        self.codes[i]
-    }
-
-    /// One run of `runs`: the codes of the tags among `raw` (read as in [`Self::has_wanted_key`]).
-    fn push_run(&mut self, runs: &mut TagRuns, raw: impl Iterator<Item = (u32, u32)>) {
-        for (k, v) in raw.map(|(k, v)| (k as usize, v as usize)) {
-            if !(self.is_text(k) && self.is_text(v)) {
-                break;
-            }
-            let (k, v) = (self.code(k), self.code(v));
-            runs.keys.push(k);
-            runs.values.push(v);
-        }
-        runs.end_run();
-    }
 }
 
 /// What one decoded block holds: node locations, ways (refs flat; tags when wanted) and
@@ -728,45 +606,6 @@ mod tests {
     fn open_pieces_are_none() {
         assert!(join_rings(vec![vec![1, 2, 3], vec![3, 4]]).is_none());
         assert_eq!(join_rings(vec![]).unwrap(), Vec::<Vec<i64>>::new());
-    }
-
-    #[test]
-    fn interned_texts_are_stored_once() {
-        let mut texts = Interner::default();
-        let codes: Vec<u32> = ["building", "yes", "name", "yes", "building", "house"]
-            .iter()
-            .map(|s| texts.code(s))
-            .collect();
-        assert_eq!(texts.strings, ["building", "yes", "name", "house"]);
-        assert_eq!(codes, [0, 1, 2, 1, 0, 3]);
-    }
-
-    #[test]
-    fn block_texts_code_tags_as_the_tag_iterator_reads_them() {
-        let table: Vec<Vec<u8>> = ["", "building", "yes", "name", "house"]
-            .iter()
-            .map(|s| s.as_bytes().to_vec())
-            .chain([vec![0xff, 0xfe]]) // 5: not UTF-8
-            .collect();
-        let table: Vec<&[u8]> = table.iter().map(Vec::as_slice).collect();
-        let wanted: HashSet<&str> = ["building"].into_iter().collect();
-        let mut texts = BlockTexts::new(&table, &wanted);
-        let tags: Vec<_> = texts
-            .tag_texts([(3, 2), (1, 5), (1, 2)].into_iter())
-            .collect();
-        assert_eq!(tags, [("name", "yes")]);
-        assert!(texts.has_wanted_key([(3, 2), (1, 4)].into_iter()));
-        assert!(!texts.has_wanted_key([(3, 2)].into_iter()));
-        // an entry that is not UTF-8, or out of the table, ends the tags
-        assert!(!texts.has_wanted_key([(3, 5), (1, 4)].into_iter()));
-        assert!(!texts.has_wanted_key([(3, 9), (1, 4)].into_iter()));
-        let mut runs = TagRuns::default();
-        texts.push_run(&mut runs, [(1, 2), (3, 2)].into_iter());
-        texts.push_run(&mut runs, [(1, 4), (5, 2), (1, 2)].into_iter());
-        assert_eq!(texts.strings, ["building", "yes", "name", "house"]);
-        assert_eq!(runs.keys, [0, 2, 0]);
-        assert_eq!(runs.values, [1, 1, 3]);
-        assert_eq!(runs.range(1), 2..3);
     }
 
     #[test]
