@@ -43,7 +43,7 @@ from pgcad.spatial import box_pairs
 __all__ = ["CACHE_VERSION", "build_cache", "cache_folder", "is_cached_input", "tile_pairs"]
 
 #: Bumped whenever the stored layout changes (old caches are then not reused).
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 
 #: Feature boxes tested against the tiles at a time (bounds the temporaries).
 _QUERY_CHUNK = 1 << 18

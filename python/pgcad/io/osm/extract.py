@@ -218,8 +218,8 @@ def _rows_of(owner: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.in
 
 def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     """The extract of rows ``rows`` of ``x`` (ascending: the file order is kept), with
-    their tags (coded when ``x`` is, sharing its ``strings``), points and rings (in
-    degrees, also from a fixed-point ``x``).
+    their tags (coded when ``x`` is, sharing its ``strings``), points and rings (as ``x``
+    holds them: degrees, or the reader's fixed point, half the bytes to store).
 
     Examples
     --------
@@ -244,20 +244,19 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
         _o, out["value_codes"] = _take_csr(toff, x["value_codes"], r)
         out["strings"] = x["strings"]
 
-    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), _points(x, "coords"), r)
-    out["point_offsets"], out["coords"] = poff, p.reshape(-1)
+    pts = _points(x, "coords")
+    ck, rk = ("coords_e7", "ring_coords_e7") if pts.dtype == np.int32 else ("coords", "ring_coords")
+    poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
+    out["point_offsets"], out[ck] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
     ring_rows = _rows_of(rf, r)
     out["ring_feature"] = np.searchsorted(r, rf[ring_rows]).astype(np.int64)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     if len(rf) == 0:
-        out["ring_offsets"], out["ring_coords"] = np.zeros(1, np.int64), np.zeros(0)
+        out["ring_offsets"], out[rk] = np.zeros(1, np.int64), np.zeros(0, pts.dtype)
     else:
         ro, rp = _take_csr(roff, _points(x, "ring_coords"), ring_rows)
-        out["ring_offsets"], out["ring_coords"] = ro, rp.reshape(-1)
-    for k in ("coords", "ring_coords"):  # the rows taken are small: in degrees
-        if out[k].dtype == np.int32:
-            out[k] = degrees(out[k])
+        out["ring_offsets"], out[rk] = ro, rp.reshape(-1).astype(pts.dtype, copy=False)
     return out
 
 
@@ -297,8 +296,9 @@ def _coded_tags(x: dict[str, Any]) -> tuple[list[str], NDArray[np.int64], NDArra
 
 def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
     """Store an extract in a ``.npz`` file (plain arrays: the distinct tag texts as UTF-8
-    with their lengths, the keys and values as codes into them, coded or not, so both
-    read back the same).
+    with their lengths, the keys and values as codes into them, coded or not, and the
+    points as ``x`` holds them, degrees or fixed point; all read back the same, in
+    degrees).
 
     Examples
     --------
@@ -311,7 +311,6 @@ def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
     >>> y["keys"] == x["keys"], np.array_equal(y["coords"], x["coords"], equal_nan=True)
     (True, True)
     """
-    x = decode_coords(x)
     skip = ("keys", "values", "key_codes", "value_codes", "strings")
     arrays = {k: np.asarray(v) for k, v in x.items() if k not in skip}
     table, kc, vc = _coded_tags(x)
@@ -347,6 +346,7 @@ def load_extract(path: str | os.PathLike[str]) -> dict[str, Any]:
         else:  # every key and value as its own text
             for k in ("keys", "values"):
                 x[k] = _unpack_strings(arrays[f"{k}_utf8"], arrays[f"{k}_len"])
+        x = decode_coords(x)  # (a fixed-point file: 8 bytes a point instead of 16)
         missing = set(empty_extract()) - set(x)
     except (OSError, ValueError, KeyError, EOFError, UnicodeDecodeError, zipfile.BadZipFile) as e:
         raise FormatError(f"not a stored OSM extract ({type(e).__name__}: {e})", path=p) from e
