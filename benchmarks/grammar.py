@@ -23,8 +23,9 @@ Part 2, the LoD3 city recipe (:mod:`pgcad.city.recipes.detail`) on synthetic ter
 streets (rows of 10 houses sharing walls, 2-5 levels, a road in front of each row, some
 shops): time and CPU per building, faces per second, peak RSS, and the ratio to the LoD2
 default recipe on the same footprints. Part 3, the whole process ``pgcad city --demo
---lod 3`` against ``--lod 2`` (wall time and peak RSS of the child process; the demo
-runs the paper's Table 1: four squares cut from the extract, then the whole extract).
+--lod 3`` against ``--lod 2`` (wall time, CPU time and peak RSS of the child process and
+of the one it runs the paper's Table 1 in: four squares cut from the extract, beside the
+whole extract on a second core).
 Each measurement runs in its own process, so every peak RSS is that run's own.
 """
 
@@ -32,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import subprocess
 import sys
 import tempfile
@@ -159,26 +161,29 @@ def _child(args: list[str]) -> dict[str, float]:
 
 
 def cli_demo(lod: int) -> dict[str, float]:
-    """``pgcad city --demo --lod N``: wall time and peak RSS of the whole process (the
-    CLI runs under a wrapper that prints its own peak RSS, so earlier children do not
-    count)."""
+    """``pgcad city --demo --lod N``: wall time, CPU time (user + system, the process and
+    the one its Table 1 rows run in) and the peak RSS of each of the two (the CLI runs
+    under a wrapper that prints them, so earlier children do not count)."""
     wrapper = (
         "import resource, runpy, sys\n"
         "try:\n    runpy.run_module('pgcad.cli', run_name='__main__')\n"
         "finally:\n"
         "    print('PEAK_RSS_KB', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "
-        "file=sys.stderr)\n"
+        "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr)\n"
     )
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-c", wrapper, "city", "--demo", "--lod", str(lod), "-o",
                f"{tmp}/h.glb", "--no-png", "--quiet"]  # fmt: skip
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         out = subprocess.run(cmd, capture_output=True, text=True)
         dt = time.perf_counter() - t0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if out.returncode:
         raise SystemExit(f"pgcad city --demo --lod {lod} failed:\n{out.stderr[-3000:]}")
-    kb = [ln.split()[1] for ln in out.stderr.splitlines() if ln.startswith("PEAK_RSS_KB")]
-    return {"s": dt, "rss": float(kb[-1]) / 1024.0}
+    kb = [ln.split()[1:] for ln in out.stderr.splitlines() if ln.startswith("PEAK_RSS_KB")][-1]
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return {"s": dt, "cpu": cpu, "rss": float(kb[0]) / 1024.0, "rows_rss": float(kb[1]) / 1024.0}
 
 
 def _prt(ms: float) -> str:
@@ -249,11 +254,15 @@ def main() -> None:
     if not args.no_cli:
         c2, c3 = cli_demo(2), cli_demo(3)
         print()
-        print(f"Part 3: pgcad city --demo --lod 2: {c2['s']:.2f} s, {c2['rss']:.0f} MiB peak RSS")
-        print(
-            f"        pgcad city --demo --lod 3: {c3['s']:.2f} s, {c3['rss']:.0f} MiB peak RSS "
-            f"({c3['s'] / c2['s']:.1f}x the time of --lod 2; target <= 2 s)"
-        )
+        for name, c in (
+            ("Part 3: pgcad city --demo --lod 2", c2),
+            ("        pgcad city --demo --lod 3", c3),
+        ):
+            print(
+                f"{name}: {c['s']:.2f} s wall, {c['cpu']:.2f} s CPU, peak RSS {c['rss']:.0f} MiB "
+                f"(the Table 1 rows' process {c['rows_rss']:.0f} MiB)"
+            )
+        print(f"        --lod 3 takes {c3['s'] / c2['s']:.1f}x the time of --lod 2; target <= 2 s")
 
 
 if __name__ == "__main__":

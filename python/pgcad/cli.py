@@ -475,8 +475,10 @@ def _table1_soon(
         return
     import multiprocessing
 
+    import pgcad.cli  # the function by its module's name: run as __main__ too (python -m)
+
     with multiprocessing.get_context("spawn").Pool(1) as pool:
-        pending = pool.apply_async(_table1_child, (source, recipe, crs, fmt, opts))
+        pending = pool.apply_async(pgcad.cli._table1_child, (source, recipe, crs, fmt, opts))
         yield pending.get
 
 
