@@ -188,6 +188,28 @@ def test_engines_agree_in_a_bbox(half: float) -> None:
     assert ids[0] == ids[1] and len(ids[0]) > 10
 
 
+@pytest.mark.parametrize("compression", ["lz4", "none"])
+def test_pbf_blobs_compressed_as_libosmium_writes_them(tmp_path: Path, compression: str) -> None:
+    """The demo written again by libosmium with LZ4 blocks (or none) reads into the same
+    arrays as its zlib original."""
+    from pgcad.io.osm.pbf import read_extract
+
+    p = tmp_path / f"demo_{compression}.osm.pbf"
+    w = osmium.SimpleWriter(osmium.io.File(str(p), f"pbf,pbf_compression={compression}"))
+    try:
+        for o in osmium.FileProcessor(str(demo_path())):
+            w.add(o)
+    finally:
+        w.close()
+    a, b = read_extract(demo_path()), read_extract(p)
+    assert sorted(a) == sorted(b) and len(a["id"]) > 3000
+    for k in sorted(a):
+        if isinstance(a[k], list):
+            assert a[k] == b[k], k
+        else:
+            assert np.array_equal(a[k], b[k], equal_nan=True), k
+
+
 def test_engine_choice_errors(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="unknown engine"):
         osm.read(demo_path(), engine="gdal")

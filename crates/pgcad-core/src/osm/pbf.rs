@@ -1,4 +1,5 @@
-//! The PBF file format read in place: the blob framing, zlib inflation (`flate2`) and
+//! The PBF file format read in place: the blob framing, zlib (`flate2`) or LZ4
+//! (`lz4_flex`, as libosmium writes with `pbf_compression=lz4`) decompression and
 //! the protobuf messages of a `PrimitiveBlock` decoded field by field over the inflated
 //! bytes, one reused scratch buffer per element kind, so that a block costs no
 //! allocation per node, way or relation.
@@ -248,7 +249,7 @@ impl RawBlob {
     /// The blob's content: its raw bytes, or its zlib data inflated into `scratch`.
     pub fn content<'s>(&'s self, scratch: &'s mut Vec<u8>) -> Res<&'s [u8]> {
         let mut w = Wire::new(&self.message);
-        let (mut raw, mut zlib, mut raw_size) = (None, None, 0usize);
+        let (mut raw, mut zlib, mut lz4, mut raw_size) = (None, None, None, 0usize);
         while let Some((no, v)) = w.field()? {
             match no {
                 1 => raw = Some(bytes_of(&v)?),
@@ -256,13 +257,27 @@ impl RawBlob {
                 3 => zlib = Some(bytes_of(&v)?),
                 4 => return bad("lzma-compressed blobs are not supported"),
                 5 => return bad("bzip2-compressed blobs are not supported"),
-                6 => return bad("lz4-compressed blobs are not supported"),
+                6 => lz4 = Some(bytes_of(&v)?),
                 7 => return bad("zstd-compressed blobs are not supported"),
                 _ => {}
             }
         }
         if let Some(r) = raw {
             return Ok(r);
+        }
+        if let Some(l) = lz4 {
+            // (libosmium writes an LZ4 block of `raw_size` bytes)
+            if raw_size > MAX_BLOB {
+                return bad("inflated blob is too big");
+            }
+            scratch.clear();
+            scratch.resize(raw_size, 0);
+            let n = lz4_flex::block::decompress_into(l, scratch)
+                .map_err(|e| PbfError(format!("blob lz4 data: {e}")))?;
+            if n != raw_size {
+                return bad("blob lz4 data: not its raw_size");
+            }
+            return Ok(scratch);
         }
         let Some(z) = zlib else {
             return bad("blob without data");
