@@ -211,3 +211,28 @@ def test_unreadable(tmp_path: Path, geojson: Path) -> None:
         vector.read(geojson, layer="roads")
     with pytest.raises(pgcad.io.FormatError, match="cannot read"):
         vector.read(tmp_path / "missing.geojson")
+
+
+def test_clean_polygons_repeated_points_only_where_near() -> None:
+    """Polygons with no consecutive points within the tolerance are kept as they are;
+    the others lose their near repeats exactly as ``shapely.remove_repeated_points``."""
+    rng = np.random.default_rng(3)
+    polys = [shapely.box(x, 0, x + 1 + rng.random(), 2) for x in range(0, 40, 4)]
+    near = shapely.Polygon([(0, 0), (1, 0), (1 + 4e-7, 1e-7), (1, 1), (0, 1)])
+    far = shapely.Polygon([(0, 0), (1, 0), (1 + 3e-6, 0), (1, 1), (0, 1)])
+    holed = shapely.Polygon(
+        [(0, 0), (9, 0), (9, 9), (0, 9)], [[(1, 1), (1, 2), (1 + 5e-7, 2), (2, 2), (2, 1)]]
+    )
+    z = shapely.box(50, 0, 51, 1)
+    z = shapely.force_3d(z, 2.0)
+    g = np.array([*polys, near, far, holed, z], dtype=object)
+    got, src = vector.clean_polygons(g, list(range(len(g))), ImportReport())
+    want = shapely.remove_repeated_points(shapely.force_2d(g), 1e-6)
+    assert src.tolist() == list(range(len(g)))
+    assert [shapely.to_wkb(a) for a in got] == [shapely.to_wkb(b) for b in want]
+    assert shapely.get_num_coordinates(got[len(polys)]) == 5  # the near point merged
+    assert shapely.get_num_coordinates(got[len(polys) + 1]) == 6
+    assert not shapely.has_z(got).any()
+    # (far's last point meets holed's first: flagged too, then merely tested by GEOS)
+    assert vector._near_repeats(g, 1e-6).tolist() == [len(polys), len(polys) + 1, len(polys) + 2]
+    assert vector._near_repeats(g[[0, 1, len(polys) + 1]], 1e-6).tolist() == []

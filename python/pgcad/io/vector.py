@@ -39,6 +39,8 @@ __all__ = ["geometry_parts", "read", "wires_from_lines", "vertices_from_points"]
 
 #: Smallest polygon area kept (m²); smaller polygons are skipped as degenerate.
 MIN_AREA = 0.1
+#: Consecutive polygon points closer than this (m) are merged by :func:`clean_polygons`.
+REPEAT_TOLERANCE = 1e-6
 
 # Layer-name words -> Kind (for polygon layers; line layers of roads -> RoadCenterline).
 _KIND_WORDS = (
@@ -177,7 +179,9 @@ def clean_polygons(
     >>> len(p), src.tolist(), r.reasons("repaired")
     (3, [0, 1, 1], Counter({'self-intersection': 1}))
     """
-    g = shapely.force_2d(np.asarray(geoms, dtype=object))
+    g = np.asarray(geoms, dtype=object)
+    if shapely.has_z(g).any():  # (a copy of every geometry: only when some have z)
+        g = shapely.force_2d(g)
     n = len(g)
     if n == 0:
         return g, np.zeros(0, np.int64)
@@ -202,18 +206,23 @@ def clean_polygons(
             polys = [p for p, a in zip(polys, areas, strict=True) if a >= 0.01 * areas.max()]
             g[i] = polys[0] if len(polys) == 1 else shapely.MultiPolygon(polys)
             report.repair(_sid(ids[i]), why, f"{reasons[j]}; {len(polys)} part(s) kept")
-    parts, src = shapely.get_parts(g, return_index=True)
+    src = np.flatnonzero(~shapely.is_missing(g))
+    if (shapely.get_type_id(g[src]) == 3).all():  # Polygons only: each is its one part
+        parts = g[src]
+    else:
+        parts, src = shapely.get_parts(g, return_index=True)
     if len(parts) and (shapely.get_type_id(parts) != 3).any():
         keep = shapely.get_type_id(parts) == 3
         for i in np.unique(src[~keep]):
             report.skip(_sid(ids[i]), "not polygonal", str(shapely.get_type_id(g[i])))
         parts, src = parts[keep], src[keep]
-    if len(parts):
-        before = shapely.get_num_coordinates(parts)
-        parts = shapely.remove_repeated_points(parts, 1e-6)
-        changed = np.flatnonzero(shapely.get_num_coordinates(parts) != before)
-    else:
-        changed = np.zeros(0, np.int64)
+    changed = np.zeros(0, np.int64)
+    near = _near_repeats(parts, REPEAT_TOLERANCE)
+    if len(near):  # only these can lose points (the others stay as they are)
+        before = shapely.get_num_coordinates(parts[near])
+        parts = parts.copy()
+        parts[near] = shapely.remove_repeated_points(parts[near], REPEAT_TOLERANCE)
+        changed = near[shapely.get_num_coordinates(parts[near]) != before]
     area = shapely.area(parts)
     tiny = area < min_area
     if len(changed):
@@ -224,6 +233,25 @@ def clean_polygons(
                 report.skip(_sid(ids[i]), "degenerate polygon", f"area {shapely.area(g[i]):.3g}")
         parts, src = parts[~tiny], src[~tiny]
     return parts, src.astype(np.int64)
+
+
+def _near_repeats(parts: NDArray[np.object_], tolerance: float) -> NDArray[np.int64]:
+    """Indices of the geometries with two consecutive coordinates within about
+    ``tolerance`` of each other (a margin above it): the only ones
+    ``shapely.remove_repeated_points(tolerance)`` can change (it drops a point within
+    ``tolerance`` of the point kept before it, so with no such consecutive pair it keeps
+    every point)."""
+    if len(parts) == 0:
+        return np.zeros(0, np.int64)
+    xy = shapely.get_coordinates(parts)
+    d = np.diff(xy, axis=0)
+    close = np.flatnonzero(np.einsum("ij,ij->i", d, d) <= (2.0 * tolerance) ** 2)
+    if len(close) == 0:
+        return np.zeros(0, np.int64)
+    ends = np.cumsum(shapely.get_num_coordinates(parts))
+    # a pair (k, k + 1) lies in the geometry holding k; a pair across two geometries
+    # only flags the first of them, which is then merely tested by GEOS
+    return np.unique(np.searchsorted(ends, close, side="right")).astype(np.int64)
 
 
 def geometry_parts(g: NDArray[np.object_]) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
