@@ -310,6 +310,9 @@ def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
     >>> y = load_extract(p)
     >>> y["keys"] == x["keys"], np.array_equal(y["coords"], x["coords"], equal_nan=True)
     (True, True)
+    >>> z = load_extract(p, codes=True)
+    >>> [z["strings"][c] for c in z["key_codes"][:3]] == x["keys"][:3]
+    True
     """
     x = decode_coords(x)
     skip = ("keys", "values", "key_codes", "value_codes", "strings")
@@ -321,8 +324,17 @@ def save_extract(path: str | os.PathLike[str], x: dict[str, Any]) -> None:
         np.savez(f, **arrays)  # type: ignore[arg-type]
 
 
-def load_extract(path: str | os.PathLike[str]) -> dict[str, Any]:
+def load_extract(path: str | os.PathLike[str], *, codes: bool = False) -> dict[str, Any]:
     """An extract stored by :func:`save_extract`.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    codes : bool, default False
+        Also keep the tags' codes beside the lists ``keys``/``values``:
+        ``key_codes``/``value_codes`` into ``strings`` (what the file stores), which
+        :func:`~pgcad.io.osm.pbf.scan_extract` then reads instead of coding the texts
+        again (a little faster).
 
     Raises
     ------
@@ -343,7 +355,8 @@ def load_extract(path: str | os.PathLike[str]) -> dict[str, Any]:
         x: dict[str, Any] = {k: v for k, v in arrays.items() if not k.endswith(("_utf8", "_len"))}
         if "strings_utf8" in arrays:  # the distinct texts, shared by the lists of tags
             x["strings"] = _unpack_strings(arrays["strings_utf8"], arrays["strings_len"])
-            x = decode_tags(x)
+            coded = {k: x[k] for k in ("key_codes", "value_codes", "strings")} if codes else {}
+            x = {**decode_tags(x), **coded}
         else:  # every key and value as its own text
             for k in ("keys", "values"):
                 x[k] = _unpack_strings(arrays[f"{k}_utf8"], arrays[f"{k}_len"])

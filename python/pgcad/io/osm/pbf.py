@@ -21,7 +21,8 @@ from numpy.typing import NDArray
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
 from pgcad.io.osm.extract import decode_coords, decode_tags
-from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kind_of, report_unassembled
+from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kinds_of, report_unassembled
+from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 
 __all__ = ["check_pbf_framing", "read_extract", "scan_extract", "scan_pbf"]
@@ -140,9 +141,12 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     >>> len(sc.poly_ids) > 400
     True
     """
-    x = decode_coords(decode_tags(x))
-    keys, values = x["keys"], x["values"]
-    toff = x["tag_offsets"].tolist()
+    x = decode_coords(x)
+    toff = np.asarray(x["tag_offsets"], dtype=np.int64)
+    if "key_codes" in x and "strings" in x:
+        table = TagRows.from_codes(toff, x["key_codes"], x["value_codes"], x["strings"])
+    else:
+        table = TagRows.from_lists(toff, x["keys"], x["values"])
     kind, ids = x["kind"].tolist(), x["id"].tolist()
     closed, n_nodes = x["closed"].tolist(), x["n_nodes"].tolist()
     missing, cut, assembled = x["missing"].tolist(), x["cut"].tolist(), x["assembled"].tolist()
@@ -154,55 +158,60 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     clipped: list[int] = []  # lines cut by the extract (their feature rows)
     clipped_at: list[int] = []
     rel_rows: list[int] = []  # assembled relations kept as areas
+    poly_rows: list[int] = []  # rows of the area features, in file order
+    poly_kind: list[str] = []
+    feat_line: list[int] = []  # rows of the line features
     cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
-    # every row's tags as a dict, built by C-level maps (no bytecode per row)
-    spans = list(map(slice, toff[:-1], toff[1:]))
-    all_tags = list(
-        map(dict, map(zip, map(keys.__getitem__, spans), map(values.__getitem__, spans)))
-    )
-    for i, tags in enumerate(all_tags):
-        k = kind_of(tags, want)
+    # every row's kind (kind_of) and area=yes, for all rows at once from the codes
+    row_kind = kinds_of(table, want).tolist()
+    area_yes = (table.codes_of("area") == table.code("yes")).tolist()
+    for i, k in enumerate(row_kind):
         if k is None:
             continue
         if kind[i] == 1:
             rid = ids[i]
-            if k == "highway" and tags.get("area") != "yes":
+            if k == "highway" and not area_yes[i]:
                 continue
             if not assembled[i]:
                 report_unassembled(report, rid, missing[i], cut[i])
                 continue
-            del tags["type"]  # as libosmium's areas: the relation type is not a feature tag
-            sc.add_area(f"relation/{rid}", k, tags, ring=False)
+            poly_rows.append(i)
+            poly_kind.append(k)
             rel_rows.append(i)
             continue
-        wid = f"way/{ids[i]}"
-        is_area = k != "highway" or (closed[i] and tags.get("area") == "yes")
+        is_area = k != "highway" or (closed[i] and area_yes[i])
         if is_area and not closed[i]:
-            report.skip(wid, "unclosed outline", f"{n_nodes[i]} nodes")
+            report.skip(f"way/{ids[i]}", "unclosed outline", f"{n_nodes[i]} nodes")
             continue
         if missing[i]:
-            if is_area:
-                report.skip(wid, "incomplete (nodes outside the extract)",
+            if is_area or not cut_runs.n_runs.get(i):
+                report.skip(f"way/{ids[i]}", "incomplete (nodes outside the extract)",
                             f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
                 continue
-            if not cut_runs.n_runs.get(i):
-                report.skip(wid, "incomplete (nodes outside the extract)",
-                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
-                continue
-            report.repair(wid, "clipped at the extract boundary",
+            report.repair(f"way/{ids[i]}", "clipped at the extract boundary",
                           f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
             clipped.append(i)
-            clipped_at.append(len(sc.line_ids))
+            clipped_at.append(len(feat_line))
         elif poff[i + 1] - poff[i] < 2:  # points located
-            report.skip(wid, "degenerate way", "fewer than 2 distinct locations")
+            report.skip(f"way/{ids[i]}", "degenerate way", "fewer than 2 distinct locations")
             continue
         if is_area:
-            sc.add_area(wid, k, tags, ring=True)
+            poly_rows.append(i)
+            poly_kind.append(k)
             ring_rows.append(i)
         else:
-            sc.add_line(wid, tags)
+            feat_line.append(i)
             if not missing[i]:
                 line_rows.append(i)
+    is_rel = x["kind"] == 1
+    sc.poly_ids = [f"relation/{ids[i]}" if kind[i] == 1 else f"way/{ids[i]}" for i in poly_rows]
+    sc.poly_kind = poly_kind
+    sc.poly_is_ring = [kind[i] != 1 for i in poly_rows]
+    # as libosmium's areas: the relation type is not a feature tag
+    keep = ~(is_rel[table.entry_rows()] & (table.key_codes == table.code("type")))
+    sc.poly_tags = table.take(poly_rows, keep)
+    sc.line_ids = [f"way/{ids[i]}" for i in feat_line]
+    sc.line_tags = table.take(feat_line)
     rel_ids = [f"relation/{ids[i]}" for i in rel_rows]
     sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows, rel_ids, report)
     lines = np.empty(len(sc.line_ids), dtype=object)

@@ -44,7 +44,7 @@ from __future__ import annotations
 import concurrent.futures
 import functools
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -57,6 +57,7 @@ from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
 from pgcad.io.osm.pbf import scan_extract, scan_pbf
 from pgcad.io.osm.scan import drop_empty_keys, polygons_from_scan, scan_osmium
+from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 from pgcad.io.salvage import build_salvaged
 from pgcad.io.vector import clean_polygons, wires_from_lines
@@ -106,7 +107,7 @@ _KIND_NAME = {
 
 
 def road_widths(
-    tags: Sequence[dict[str, Any]],
+    tags: Sequence[Mapping[str, Any]],
     ids: Sequence[str] | None = None,
     report: ImportReport | None = None,
 ) -> NDArray[np.float64]:
@@ -133,8 +134,11 @@ def road_widths(
     rep = report if report is not None else ImportReport()
     out = np.empty(len(tags))
     cache: dict[tuple[Any, Any, Any], tuple[float, list[tuple[str, Any, str]]]] = {}
-    for i, t in enumerate(tags):
-        key = (t.get("width"), t.get("lanes"), t.get("highway"))
+    if isinstance(tags, TagRows):  # the three tags of every row from the codes
+        keys = list(zip(*(tags.values_of(k) for k in ("width", "lanes", "highway")), strict=True))
+    else:
+        keys = [(t.get("width"), t.get("lanes"), t.get("highway")) for t in tags]
+    for i, key in enumerate(keys):
         r = cache.get(key)
         if r is None:
             issues: list[tuple[str, Any, str]] = []
@@ -434,7 +438,9 @@ def read(
 
     # Roads: centre lines buffered by their widths, in a second thread (GEOS releases the
     # GIL) while this one cleans the polygons and looks at building parts.
-    ltags = [sc.line_tags[i] for i in lidx]
+    coded = isinstance(sc.poly_tags, TagRows) and isinstance(sc.line_tags, TagRows)
+    ltab = sc.line_tags.take(lidx) if isinstance(sc.line_tags, TagRows) else None
+    ltags = [sc.line_tags[i] for i in lidx.tolist()] if ltab is None else ltab
     lids = [sc.line_ids[i] for i in lidx]
     widths = road_widths(ltags, lids, rep)
     buffering = None
@@ -476,7 +482,8 @@ def read(
     # Blocks enclosed by the street network.
     rb_geoms = np.zeros(0, object)
     if "road_block" in want and len(lines_loc):
-        blk = np.array([t.get("highway") in BLOCK_HIGHWAYS for t in ltags], dtype=bool)
+        hw = ltab.values_of("highway") if ltab is not None else [t.get("highway") for t in ltags]
+        blk = np.array([h in BLOCK_HIGHWAYS for h in hw], dtype=bool)
         rb_geoms = np.array(
             _road_blocks(lines_loc[blk], surfaces[blk[s_src]] if len(s_src) else surfaces),
             dtype=object,
@@ -484,8 +491,6 @@ def read(
 
     # The feature table (polygon features, line features, road blocks) and the faces.
     n_pf, n_lf = len(pidx), len(lidx)
-    feat_tags: list[dict[str, str]] = [sc.poly_tags[i] for i in pidx] + ltags
-    feat_tags += [{}] * len(rb_geoms)
     feat_ids = pids + lids + [f"roadblock/{i}" for i in range(len(rb_geoms))]
     parts_g = [polys[sel], surfaces if "highway" in want else surfaces[:0], rb_geoms]
     fg = np.concatenate(parts_g)
@@ -502,7 +507,13 @@ def read(
     cov_col[is_b] = cover
 
     # Labels and the one bulk build per geometry kind.
-    feat_cols = sparse_columns(feat_tags)
+    if coded:  # the columns from the tags' codes (no dict per feature)
+        assert isinstance(sc.poly_tags, TagRows) and ltab is not None
+        feat_cols = sc.poly_tags.take(pidx).concat(ltab, empty=len(rb_geoms)).columns()
+    else:
+        feat_tags: list[dict[str, str]] = [sc.poly_tags[i] for i in pidx.tolist()] + list(ltags)
+        feat_tags += [{}] * len(rb_geoms)
+        feat_cols = sparse_columns(feat_tags)
     feat_cols["Id"] = array_column(np.array(feat_ids, dtype=object))
     out: list[ShapeList] = []
     with m.transaction():

@@ -17,6 +17,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "OsmScan",
     "drop_empty_keys",
     "kind_of",
+    "kinds_of",
     "polygons_from_scan",
     "report_unassembled",
     "scan_osmium",
@@ -51,11 +53,11 @@ class OsmScan:
 
     poly_ids: list[str] = field(default_factory=list)
     poly_kind: list[str] = field(default_factory=list)
-    poly_tags: list[dict[str, str]] = field(default_factory=list)
+    poly_tags: list[dict[str, str]] | TagRows = field(default_factory=list)
     poly_wkb: list[Any] = field(default_factory=list)  # hex WKB (way ring / multipolygon)
     poly_is_ring: list[bool] = field(default_factory=list)
     line_ids: list[str] = field(default_factory=list)
-    line_tags: list[dict[str, str]] = field(default_factory=list)
+    line_tags: list[dict[str, str]] | TagRows = field(default_factory=list)
     line_wkb: list[Any] = field(default_factory=list)  # hex WKB or a shapely geometry
     candidates: dict[int, tuple[str, list[int]]] = field(default_factory=dict)
     assembled: set[int] = field(default_factory=set)
@@ -89,6 +91,7 @@ class OsmScan:
         """
         self.poly_ids.append(fid)
         self.poly_kind.append(kind)
+        assert isinstance(self.poly_tags, list)  # (scanners that add rows keep dicts)
         self.poly_tags.append(tags)
         self.poly_is_ring.append(ring)
         if wkb is not None:
@@ -105,6 +108,7 @@ class OsmScan:
         (['way/2'], ['0102'])
         """
         self.line_ids.append(fid)
+        assert isinstance(self.line_tags, list)
         self.line_tags.append(tags)
         if wkb is not None:
             self.line_wkb.append(wkb)
@@ -178,6 +182,45 @@ def kind_of(tags: Any, want: frozenset[str]) -> str | None:
     if tags.get("place") == "city_block":
         return "block" if "block" in want else None
     return None
+
+
+def kinds_of(tags: TagRows, want: frozenset[str]) -> NDArray[np.object_]:
+    """:func:`kind_of` of every row of ``tags`` at once: ``(n,) object`` (None: not
+    imported).
+
+    Examples
+    --------
+    >>> t = TagRows.from_lists([0, 1, 2, 3, 4], ["building", "building", "highway", "x"],
+    ...                        ["yes", "no", "proposed", "y"])
+    >>> kinds_of(t, frozenset({"building", "highway"})).tolist()
+    ['building', None, None, None]
+    """
+    n = len(tags)
+    out = np.full(n, None, dtype=object)
+    decided = np.zeros(n, dtype=bool)
+
+    def has(key: str, unless: frozenset[str]) -> NDArray[np.bool_]:
+        c = tags.codes_of(key)
+        ok = c >= 0
+        for v in unless:
+            if tags.code(v) >= 0:
+                ok &= c != tags.code(v)
+        return ok & ~decided
+
+    rules = (
+        ("building", frozenset({"no"}), "building" in want),
+        ("building:part", frozenset({"no"}), "building:part" in want),
+        ("highway", NOT_BUILT, bool(want & _ROADISH)),
+    )
+    for key, unless, wanted in rules:
+        hit = has(key, unless)
+        if wanted:
+            out[hit] = "highway" if key == "highway" else key
+        decided |= hit
+    place = tags.code("city_block")
+    if place >= 0 and "block" in want:
+        out[(tags.codes_of("place") == place) & ~decided] = "block"
+    return out
 
 
 def tag_dict(o: Any) -> dict[str, str]:
@@ -378,6 +421,10 @@ def drop_empty_keys(sc: OsmScan, report: ImportReport) -> None:
     ([{'building': 'yes'}], ['way/1'])
     """
     for ids, tags in ((sc.poly_ids, sc.poly_tags), (sc.line_ids, sc.line_tags)):
+        if isinstance(tags, TagRows):
+            for i, v in tags.drop_empty_keys():
+                report.repair(ids[i], "empty tag key", f"tag ''={v!r} dropped")
+            continue
         for fid, t in zip(ids, tags, strict=True):
             if "" in t:
                 report.repair(fid, "empty tag key", f"tag ''={t.pop('')!r} dropped")
