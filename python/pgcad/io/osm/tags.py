@@ -273,13 +273,13 @@ class TagRows(Sequence[dict[str, str]]):
         if n > 64 and (lens == lens[0]).all() and _same_rows(kc, n):
             return sparse_columns(list(self))  # every row with the same keys: its own path
         # keys numbered by first appearance
-        ukey, kfirst = np.unique(kc, return_index=True)
+        ukey, kfirst, _inv = _distinct(kc, ns)
         korder = np.argsort(kfirst, kind="stable")
         krank = np.empty(int(ukey[-1]) + 1, dtype=np.int64)
         krank[ukey[korder]] = np.arange(len(ukey))
         k = krank[kc]
         # each distinct (key, value) pair, its first entry; ranked per key by that entry
-        pair, first, inv = np.unique(k * ns + vc, return_index=True, return_inverse=True)
+        pair, first, inv = _distinct(k * ns + vc, len(ukey) * ns)
         pkey = k[first]
         by_first = np.lexsort((first, pkey))
         kstart = np.searchsorted(pkey[by_first], np.arange(len(ukey) + 1))
@@ -296,6 +296,23 @@ class TagRows(Sequence[dict[str, str]]):
             name: CodedColumn(codes[g], cats_all[kstart[g] : kstart[g + 1]])
             for g, name in enumerate(names)
         }
+
+
+def _distinct(
+    v: NDArray[np.int64], bound: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """``np.unique(v, return_index=True, return_inverse=True)`` of codes ``0 <= v <
+    bound``: by a table of ``bound`` slots when that is small (no sort)."""
+    if bound > 4 * len(v) + (1 << 20):
+        u, first, inv = np.unique(v, return_index=True, return_inverse=True)
+        return u, first, inv.reshape(-1)
+    pos = np.arange(len(v), dtype=np.int64)
+    first_of = np.full(bound, len(v), dtype=np.int64)
+    first_of[v[::-1]] = pos[::-1]  # the last assignment wins: the first entry
+    u = np.flatnonzero(first_of < len(v))
+    slot = np.empty(bound, dtype=np.int64)
+    slot[u] = np.arange(len(u))
+    return u, first_of[u], slot[v]
 
 
 def _same_rows(kc: NDArray[np.int64], n: int) -> bool:
