@@ -143,7 +143,13 @@ class TagRows(Sequence[dict[str, str]]):
         return self._code.get(text, -1)
 
     def entry_rows(self) -> NDArray[np.int64]:
-        """``(t,)`` the row of each entry."""
+        """``(t,)`` the row of each entry.
+
+        Examples
+        --------
+        >>> TagRows.from_lists([0, 2, 2, 3], ["a", "b", "c"], ["1", "2", "3"]).entry_rows()
+        array([0, 0, 2])
+        """
         return np.repeat(np.arange(len(self), dtype=np.int64), np.diff(self.offsets))
 
     def codes_of(self, key: str) -> NDArray[np.int64]:
@@ -168,7 +174,13 @@ class TagRows(Sequence[dict[str, str]]):
         return out
 
     def values_of(self, key: str) -> list[str | None]:
-        """Per row the value of tag ``key`` (None: no such tag)."""
+        """Per row the value of tag ``key`` (None: no such tag).
+
+        Examples
+        --------
+        >>> TagRows.from_lists([0, 1, 2], ["a", "b"], ["1", "2"]).values_of("b")
+        [None, '2']
+        """
         table = np.empty(len(self.strings) + 1, dtype=object)
         table[:-1] = self.strings
         table[-1] = None
