@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import shapely
 
-from pgcad.geometry import ring_next
+from pgcad.geometry import face_corners, ring_next
 from pgcad.roofs.footprint import Footprints, Frames, longest_outer_edge
 from pgcad.roofs.params import F64, I64, B
 from pgcad.shapelist import ShapeList
@@ -41,10 +41,12 @@ __all__ = [
     "ANNEX_RATIO",
     "SHARED_TOLERANCE",
     "STREET_DISTANCE",
+    "UNSURE_AREA",
     "Context",
     "context_directions",
     "default_directions",
     "label_choice",
+    "outer_edges",
     "shared_edges",
 ]
 
@@ -55,6 +57,9 @@ STREET_DISTANCE = 150.0
 #: Neighbours smaller than this fraction of a footprint's area are annexes: their walls
 #: are the footprint's facades, not party walls.
 ANNEX_RATIO = 0.25
+#: A ring whose shoelace sum is below this fraction of the sum of its terms' magnitudes
+#: has no orientation the sum can tell (:func:`outer_edges` asks GEOS).
+UNSURE_AREA = 1e-9
 #: Kinds that take a ridge orientation from context (gables on the chosen pair).
 RIDGE_KINDS = frozenset({"gabled", "half-hipped", "gambrel", "round", "saltbox"})
 
@@ -132,6 +137,74 @@ def _quads(fr: Frames, a: F64, b: F64, sgn_ok: B) -> B:
     return (rings == 1) & (nbrk == 4) & (nconvex == 4) & sgn_ok
 
 
+def outer_edges(m: Any, faces: I64) -> tuple[F64, F64, I64, B, F64]:
+    """The outer-ring edges of plan faces, read from the model's rings: what shapely gives
+    for their polygons (``geometries(m, FACE, faces)``: the exterior ring's segments,
+    ``is_ccw`` of it, ``area``), bitwise, without making a geometry.
+
+    The area is GEOS's shoelace (``Area::ofRing``: each corner's ``x`` less the ring's
+    first, times the rise of its neighbours, summed in ring order) of the outer ring less
+    those of the holes; the orientation is the sign of that sum, or GEOS's own
+    ``is_ccw`` where the sum is too small against its terms to tell.
+
+    Parameters
+    ----------
+    m : Model
+    faces : (k,) int64
+        Faces that are not vertical.
+
+    Returns
+    -------
+    a, b : (e, 2) float64
+        Start and end of every outer-ring edge, face by face, in ring order (the last
+        corner back to the first).
+    face : (e,) int64
+        The position in ``faces`` of each edge's face.
+    ccw : (k,) bool
+        Whether each outer ring runs counter-clockwise.
+    area : (k,) float64
+        Each face's area in plan (holes less).
+
+    Examples
+    --------
+    >>> from pgcad.build import faces_from_polygons
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 4, 2).difference(shapely.box(1, 0.5, 2, 1.5))])
+    >>> a, b, face, ccw, area = outer_edges(fs.model, fs.indices)
+    >>> a.shape, face.tolist(), ccw.tolist(), area.tolist()
+    ((4, 2), [0, 0, 0, 0], [True], [7.0])
+    """
+    verts, L, ring_face, ring_no = face_corners(m, faces)
+    xy = m.pos.view()[verts, :2]
+    k = len(faces)
+    nxt = ring_next(L)
+    prv = np.empty_like(nxt)
+    prv[nxt] = np.arange(len(nxt))
+    cring = np.repeat(np.arange(len(L)), L)
+    start = np.cumsum(L) - L
+    term = (xy[:, 0] - xy[start, 0][cring]) * (xy[prv, 1] - xy[nxt, 1])
+    term[start] = 0.0  # (GEOS starts at the second corner; 0 + t is t)
+    signed = np.bincount(cring, term, len(L)) / 2.0
+    ring_area = np.abs(signed)
+    outer = ring_no == 0
+    area = np.zeros(k)
+    area[ring_face[outer]] = ring_area[outer]
+    holes = np.flatnonzero(~outer)
+    if len(holes):
+        np.subtract.at(area, ring_face[holes], ring_area[holes])  # in ring order
+    ro = np.flatnonzero(outer)
+    ccw = np.zeros(k, dtype=bool)
+    ccw[ring_face[ro]] = signed[ro] < 0
+    # near zero against its terms the sign is rounding: ask GEOS (its rule at the top)
+    scale = np.bincount(cring, np.abs(term), len(L))[ro]
+    unsure = np.flatnonzero(np.abs(signed[ro]) <= UNSURE_AREA * scale)
+    if len(unsure):
+        r = ro[unsure]
+        rings = [shapely.LinearRing(xy[start[j] : start[j] + L[j]]) for j in r.tolist()]
+        ccw[ring_face[r]] = shapely.is_ccw(rings)
+    edge = np.flatnonzero(outer[cring])
+    return xy[edge], xy[nxt[edge]], ring_face[cring[edge]], ccw, area
+
+
 def shared_edges(
     m: Any, faces: I64, fr: Frames, tol: float = SHARED_TOLERANCE
 ) -> tuple[F64, F64, F64]:
@@ -195,12 +268,7 @@ def shared_edges(
     is_bld[faces] = False
     bld = np.flatnonzero(is_bld)
     bld = bld[np.abs(m.f_normal.view()[bld, 2]) > 0.99]
-    polys = geometries(m, FACE, bld)
-    ext = shapely.get_exterior_ring(polys)
-    xy, pid = shapely.get_coordinates(ext, return_index=True)
-    same = pid[1:] == pid[:-1]  # consecutive coordinates of one closed ring: an edge
-    oa, ob, opoly = xy[:-1][same], xy[1:][same], pid[:-1][same]
-    ccw = shapely.is_ccw(ext)
+    oa, ob, opoly, ccw, o_area = outer_edges(m, bld)
     oe = ob - oa
     oln = np.hypot(oe[:, 0], oe[:, 1])
     flip = np.where(ccw[opoly], 1.0, -1.0)
@@ -213,7 +281,6 @@ def shared_edges(
     # my own area per face (outer ring, shoelace in plan)
     cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     my_area = np.abs(np.bincount(cface, np.where(outer, cr, 0.0), len(faces))) / 2.0
-    o_area = shapely.area(polys)
     z_bld = m.f_centroid.view()[bld, 2]
     # every edge: mine first (face = position in faces), then the model's (face -1)
     ea = np.concatenate([a[ce], oa])
