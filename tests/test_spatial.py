@@ -105,6 +105,21 @@ def test_box_pairs_are_the_pairs_of_an_strtree(qs, ts) -> None:  # type: ignore[
     assert i.tolist() == wi.tolist() and j.tolist() == wj.tolist()
 
 
+def test_box_pairs_few_against_many_same_pairs_in_order() -> None:
+    """A few query boxes against many tree boxes (the grid built on the few): the pairs
+    and their order (by query, then tree box) are those of the grid of the many."""
+    from pgcad import _core
+    from pgcad.spatial import box_pairs
+
+    rng = np.random.default_rng(3)
+    lo = rng.uniform(0, 100, (2000, 2))
+    t = np.hstack([lo, lo + rng.uniform(0, 5, (2000, 2))])
+    q = np.hstack([lo[:20], lo[:20] + 3.0])
+    i, j = box_pairs(q, t)
+    wi, wj = _core.box_pairs(q.reshape(-1), t.reshape(-1))
+    assert len(i) > 20 and i.tolist() == wi.tolist() and j.tolist() == wj.tolist()
+
+
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_nearest_face_in_plan_answers_as_nearest_in_plan_of_the_face_polygons(seed):

@@ -41,6 +41,8 @@ __all__ = [
 ]
 
 _MAX_CHUNKS = 6
+#: box_pairs grids the query boxes instead when the tree has this many times as many.
+_SWAP_RATIO = 8
 
 
 def geometries(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray[np.object_]:
@@ -542,6 +544,24 @@ def _inside_is_nearest(
     closest[qi] = pts[qi]
 
 
+def _corner_boxes(
+    xy: NDArray[np.float64], owner: NDArray[np.int64], k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(k, 2)`` lower and upper corners of the boxes of the points ``xy`` of each owner
+    (``inf`` / ``-inf`` for an owner without points): one ``reduceat`` over the runs when
+    every owner holds a run of consecutive points, in order (the corners of
+    :func:`~pgcad.geometry.face_corners`), else ``ufunc.at``."""
+    counts = np.bincount(owner, minlength=k)
+    if len(owner) and (counts > 0).all() and (owner[1:] >= owner[:-1]).all():
+        start = np.cumsum(counts) - counts
+        return np.minimum.reduceat(xy, start, axis=0), np.maximum.reduceat(xy, start, axis=0)
+    lo = np.full((k, 2), np.inf)
+    hi = np.full((k, 2), -np.inf)
+    np.minimum.at(lo, owner, xy)
+    np.maximum.at(hi, owner, xy)
+    return lo, hi
+
+
 def nearest_face_in_plan(
     model: Model, faces: NDArray[np.int64], points: ArrayLike, max_distance: float = np.inf
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
@@ -594,11 +614,7 @@ def nearest_face_in_plan(
     if n and len(faces):
         # points inside a face: distance 0 to it (see nearest_in_plan); the envelopes are
         # the corners' boxes, the polygons made only for the faces a point's box meets
-        owner = np.repeat(ring_face, L)
-        lo = np.full((len(faces), 2), np.inf)
-        hi = np.full((len(faces), 2), -np.inf)
-        np.minimum.at(lo, owner, xy)
-        np.maximum.at(hi, owner, xy)
+        lo, hi = _corner_boxes(xy, np.repeat(ring_face, L), len(faces))
         fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
         qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
         qi = fin[qi]
@@ -647,4 +663,10 @@ def box_pairs(query: ArrayLike, tree: ArrayLike) -> tuple[NDArray[np.int64], NDA
 
     q = np.ascontiguousarray(np.asarray(query, dtype=np.float64).reshape(-1, 4))
     t = np.ascontiguousarray(np.asarray(tree, dtype=np.float64).reshape(-1, 4))
+    if len(t) > _SWAP_RATIO * len(q):
+        # a few boxes against very many: the grid of the few, the many queried, then the
+        # pairs back in the order (i, j) (the same pairs either way)
+        j, i = _core.box_pairs(t.reshape(-1), q.reshape(-1))
+        order = np.lexsort((j, i))
+        return i[order], j[order]
     return _core.box_pairs(q.reshape(-1), t.reshape(-1))
