@@ -105,6 +105,39 @@ def test_box_pairs_are_the_pairs_of_an_strtree(qs, ts) -> None:  # type: ignore[
     assert i.tolist() == wi.tolist() and j.tolist() == wj.tolist()
 
 
+def test_points_in_faces_answers_as_geos() -> None:
+    """The ray-crossing kernel gives shapely's ``intersects_xy`` of the face polygons,
+    for points inside, outside, in holes, on edges and on corners (or says unsure)."""
+    from pgcad import _core
+    from pgcad.geometry import face_corners
+    from pgcad.spatial import geometries
+
+    rng = np.random.default_rng(11)
+    polys = []
+    for _ in range(40):
+        c = rng.uniform(-100, 100, 2)
+        p = shapely.Point(c).buffer(rng.uniform(3, 20), quad_segs=int(rng.integers(1, 5)))
+        if rng.random() < 0.5:
+            p = p.difference(shapely.Point(c).buffer(1.5, quad_segs=1))
+        polys.append(p)
+    fs = faces_from_polygons(polys, model=pgcad.Model())
+    m, faces = fs.model, fs.indices
+    verts, L, ring_face, _ = face_corners(m, faces)
+    xy = m.pos.view()[verts, :2]
+    mid = (xy + xy[np.r_[1 : len(xy), 0]]) / 2  # (some not on their ring: fine)
+    pts = np.vstack([rng.uniform(-120, 120, (3000, 2)), xy, mid, [[-1e-300, 0.0]]])
+    pi = np.repeat(np.arange(len(pts)), len(faces))
+    pf = np.tile(np.arange(len(faces)), len(pts))
+    flag = _core.points_in_faces(
+        pts.reshape(-1), pi, pf, np.ascontiguousarray(xy).reshape(-1),
+        np.concatenate([[0], np.cumsum(L)]), np.searchsorted(ring_face, np.arange(len(faces) + 1)),
+    )  # fmt: skip
+    want = shapely.intersects_xy(geometries(m, 3, faces)[pf], pts[pi, 0], pts[pi, 1])
+    sure = flag >= 0
+    assert sure.mean() > 0.99 and want.sum() > 1000
+    assert np.array_equal(flag[sure] == 1, want[sure])
+
+
 def test_box_pairs_few_against_many_same_pairs_in_order() -> None:
     """A few query boxes against many tree boxes (the grid built on the few): the pairs
     and their order (by query, then tree box) are those of the grid of the many."""

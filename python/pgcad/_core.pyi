@@ -56,6 +56,7 @@ __all__ = [
     "skeleton_batch",
     "nearest_segments",
     "box_pairs",
+    "points_in_faces",
     "small_ring_crossings",
     "read_osm_pbf",
     "fixed_lines",
@@ -405,6 +406,21 @@ def skeleton_batch(
     """
 
 # --- spatial section (pgcad_core::spatial) ---
+
+def points_in_faces(
+    points: NDArray[np.float64],
+    pair_point: NDArray[np.int64],
+    pair_face: NDArray[np.int64],
+    xy: NDArray[np.float64],
+    ring_off: NDArray[np.int64],
+    face_off: NDArray[np.int64],
+) -> NDArray[np.int8]:
+    """For each pair, whether the point (``points`` ``(2 n,)``) lies in the closed plan
+    polygon of the face, as GEOS answers it: face ``f`` has the rings
+    ``face_off[f]:face_off[f + 1]``, ring ``r`` the corners ``ring_off[r]:ring_off[r + 1]``
+    of ``xy`` ``(2 c,)`` (closed back to the first). int8: 1 inside or on the boundary,
+    0 outside, -1 where double precision cannot tell (ask GEOS). ``ValueError`` naming
+    the argument for bad lengths, ids, offsets or non-finite values."""
 
 def box_pairs(
     query: NDArray[np.float64], tree: NDArray[np.float64]

@@ -619,10 +619,23 @@ def nearest_face_in_plan(
         qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
         qi = fin[qi]
         if len(qi):
-            ug, gpos = np.unique(gi, return_inverse=True)
-            polys = geometries(model, int(ShapeType.FACE), faces[ug])
-            shapely.prepare(polys)
-            inside = shapely.intersects_xy(polys[gpos.reshape(-1)], pts[qi, 0], pts[qi, 1])
+            # GEOS's ray-crossing test on the rings themselves; GEOS asked only where
+            # double precision cannot tell (its double-double cases)
+            ring_off = np.concatenate([[0], np.cumsum(L)])
+            face_off = np.searchsorted(ring_face, np.arange(len(faces) + 1))
+            flag = _core.points_in_faces(
+                pts.reshape(-1), qi, gi, np.ascontiguousarray(xy).reshape(-1), ring_off, face_off
+            )
+            inside = flag > 0
+            unsure = np.flatnonzero(flag < 0)
+            if len(unsure):
+                ug, gpos = np.unique(gi[unsure], return_inverse=True)
+                polys = geometries(model, int(ShapeType.FACE), faces[ug])
+                shapely.prepare(polys)
+                q = qi[unsure]
+                inside[unsure] = shapely.intersects_xy(
+                    polys[gpos.reshape(-1)], pts[q, 0], pts[q, 1]
+                )
             qi, gi = qi[inside], gi[inside]
         _inside_is_nearest(qi, gi, pts, index, dist, closest)
     return index.astype(np.int64), dist, closest

@@ -16,6 +16,7 @@ mod csr;
 mod expand;
 mod exportmesh;
 mod facemesh;
+mod inplan;
 mod instances;
 mod osm;
 mod placed;
@@ -268,6 +269,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
+    inplan::register(m)?;
     instances::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;
