@@ -53,13 +53,24 @@ pub fn points_in_faces(
     validate::indices("pair_point", pair_point, n)?;
     validate::indices("pair_face", pair_face, k)?;
     let at = |i: usize| [xy[2 * i], xy[2 * i + 1]];
+    // faces with many segments: their segments by horizontal band, built once per face
+    let mut bands: Vec<Option<Bands>> = (0..k).map(|_| None).collect();
     let out = pair_point
         .iter()
         .zip(pair_face)
         .map(|(&p, &f)| {
             let q = [points[2 * p as usize], points[2 * p as usize + 1]];
+            let f = f as usize;
             let mut rc = Crossings::default();
-            for ring in face_off[f as usize]..face_off[f as usize + 1] {
+            let (r0, r1) = (face_off[f], face_off[f + 1]);
+            if ring_off[r1] - ring_off[r0] > BANDED {
+                let b = bands[f].get_or_insert_with(|| Bands::new(xy, &ring_off[r0..=r1]));
+                for &[i, j] in b.at(q[1]) {
+                    rc.count(q, at(i as usize), at(j as usize));
+                }
+                return rc.answer();
+            }
+            for ring in r0..r1 {
                 let (s, e) = (ring_off[ring], ring_off[ring + 1]);
                 for i in s..e {
                     let j = if i + 1 == e { s } else { i + 1 };
@@ -70,6 +81,96 @@ pub fn points_in_faces(
         })
         .collect();
     Ok(out)
+}
+
+/// Faces with more segments than this have their segments banded ([`Bands`]).
+const BANDED: usize = 16;
+
+/// The segments of one face by horizontal band: a segment is in every band its `y`
+/// range meets, so the band of a point's `y` holds every segment whose `y` range holds
+/// it (the only ones that count for the point: the others neither cross its ray nor
+/// hold it).
+struct Bands {
+    y0: f64,
+    y1: f64,
+    h: f64,
+    n: usize,
+    /// The segments of band `b` are `seg[start[b]..start[b + 1]]`, as corner pairs.
+    start: Vec<usize>,
+    seg: Vec<[u32; 2]>,
+}
+
+impl Bands {
+    /// The bands of the rings `ring_off[0]..ring_off[last]` of `xy` (about 4 segments
+    /// a band).
+    fn new(xy: &[f64], ring_off: &[usize]) -> Bands {
+        let mut all: Vec<[u32; 2]> = Vec::new();
+        for w in ring_off.windows(2) {
+            let (s, e) = (w[0], w[1]);
+            all.extend((s..e).map(|i| [i as u32, if i + 1 == e { s } else { i + 1 } as u32]));
+        }
+        let y = |i: u32| xy[2 * i as usize + 1];
+        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &[i, _] in &all {
+            y0 = y0.min(y(i));
+            y1 = y1.max(y(i));
+        }
+        let n = (all.len() / 4).max(1);
+        let h = (y1 - y0) / n as f64;
+        let mut b = Bands {
+            y0,
+            y1,
+            h,
+            n: if h > 0.0 { n } else { 1 },
+            start: Vec::new(),
+            seg: Vec::new(),
+        };
+        let mut count = vec![0usize; b.n + 1];
+        let span = |b: &Bands, [i, j]: [u32; 2]| {
+            let (a, c) = (y(i), y(j));
+            (b.band(a.min(c)), b.band(a.max(c)))
+        };
+        for &s in &all {
+            let (lo, hi) = span(&b, s);
+            for c in lo..=hi {
+                count[c + 1] += 1;
+            }
+        }
+        for c in 1..count.len() {
+            count[c] += count[c - 1];
+        }
+        let mut fill = count.clone();
+        let mut seg = vec![[0u32; 2]; count[b.n]];
+        for &s in &all {
+            let (lo, hi) = span(&b, s);
+            for c in lo..=hi {
+                seg[fill[c]] = s;
+                fill[c] += 1;
+            }
+        }
+        b.start = count;
+        b.seg = seg;
+        b
+    }
+
+    /// The band of `y` (monotone in `y`, clamped).
+    fn band(&self, y: f64) -> usize {
+        if self.n == 1 {
+            return 0;
+        }
+        ((y - self.y0) / self.h)
+            .floor()
+            .clamp(0.0, (self.n - 1) as f64) as usize
+    }
+
+    /// The segments whose `y` range may hold `y` (none outside the face's range).
+    fn at(&self, y: f64) -> &[[u32; 2]] {
+        if !(y >= self.y0 && y <= self.y1) {
+            return &[];
+        }
+        let b = self.band(y);
+        &self.seg[self.start[b]..self.start[b + 1]]
+    }
 }
 
 /// CSR offsets as `usize` (a negative value is refused by name).
@@ -230,6 +331,45 @@ mod tests {
             orientation_filter([0.0, 0.0], [1.0, 0.0], [0.5, 1.0]),
             Some(1)
         );
+    }
+
+    #[test]
+    fn banded_faces_answer_as_the_plain_scan() {
+        // a 40-gon with a 20-gon hole (banded), against the plain scan of its segments
+        let ring = |n: usize, r: f64| -> Vec<f64> {
+            (0..n)
+                .flat_map(|k| {
+                    let t = k as f64 * std::f64::consts::TAU / n as f64;
+                    [r * t.cos(), r * t.sin()]
+                })
+                .collect()
+        };
+        let mut xy = ring(40, 10.0);
+        xy.extend(ring(20, 4.0).chunks(2).rev().flatten());
+        let (ro, fo) = (vec![0i64, 40, 60], vec![0i64, 2]);
+        let mut pts = Vec::new();
+        for a in 0..60 {
+            for b in 0..60 {
+                pts.extend([-12.0 + 0.4 * a as f64, -12.0 + 0.4 * b as f64]);
+            }
+        }
+        pts.extend_from_slice(&xy); // every corner: on the boundary
+        let m = pts.len() / 2;
+        let pp: Vec<i64> = (0..m as i64).collect();
+        let got = points_in_faces(&pts, &pp, &vec![0; m], &xy, &ro, &fo).unwrap();
+        for (k, &g) in got.iter().enumerate() {
+            let q = [pts[2 * k], pts[2 * k + 1]];
+            let mut rc = Crossings::default();
+            for (s, e) in [(0usize, 40usize), (40, 60)] {
+                for i in s..e {
+                    let j = if i + 1 == e { s } else { i + 1 };
+                    rc.count(q, [xy[2 * i], xy[2 * i + 1]], [xy[2 * j], xy[2 * j + 1]]);
+                }
+            }
+            assert_eq!(g, rc.answer(), "point {k} {q:?}");
+        }
+        assert!(got.iter().filter(|&&g| g == 1).count() > 1000);
+        assert!(got[m - 60..].iter().all(|&g| g == 1));
     }
 
     #[test]
