@@ -205,6 +205,24 @@ def outer_edges(m: Any, faces: I64) -> tuple[F64, F64, I64, B, F64]:
     return xy[edge], xy[nxt[edge]], ring_face[cring[edge]], ccw, area
 
 
+def _faces_meeting(m: Any, faces: I64, boxes: F64) -> B:
+    """``(k,)`` whether the plan box of each face (of its corners) meets one of the
+    ``boxes`` ``(q, 4)`` (``xmin, ymin, xmax, ymax``)."""
+    hit = np.zeros(len(faces), dtype=bool)
+    if not len(faces) or not len(boxes):
+        return hit
+    verts, L, ring_face, _ = face_corners(m, faces)
+    per_face = np.bincount(ring_face, L, len(faces)).astype(np.int64)
+    if (per_face == 0).any():  # (a face without corners: no box to tell, keep all)
+        hit[:] = True
+        return hit
+    xy = m.pos.view()[verts, :2]  # face by face: each face's corners are one run
+    start = np.cumsum(per_face) - per_face
+    fbox = np.hstack([np.minimum.reduceat(xy, start), np.maximum.reduceat(xy, start)])
+    hit[box_pairs(boxes, fbox)[1]] = True
+    return hit
+
+
 def shared_edges(
     m: Any, faces: I64, fr: Frames, tol: float = SHARED_TOLERANCE
 ) -> tuple[F64, F64, F64]:
@@ -268,39 +286,60 @@ def shared_edges(
     is_bld[faces] = False
     bld = np.flatnonzero(is_bld)
     bld = bld[np.abs(m.f_normal.view()[bld, 2]) > 0.99]
-    oa, ob, opoly, ccw, o_area = outer_edges(m, bld)
-    oe = ob - oa
-    oln = np.hypot(oe[:, 0], oe[:, 1])
-    flip = np.where(ccw[opoly], 1.0, -1.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        on = np.nan_to_num(np.column_stack([oe[:, 1], -oe[:, 0]]) * (flip / oln)[:, None])
     mine = outer & horiz[cface] & (ln > 1e-9)
     ce = np.flatnonzero(mine)
     if not len(ce):
         return shared, top, size
+    # candidates: bounding boxes (grown by tol) of my edges meeting any edge's, mine
+    # first (face = position in faces), then the model's (face -1): pairs (i, j) by i, j
+    my_a, my_b = a[ce], b[ce]
+    lo = np.minimum(my_a, my_b) - tol
+    hi = np.maximum(my_a, my_b) + tol
+    q = np.hstack([lo, hi])
+    # the model's footprints whose boxes meet one of those: only their edges can
+    bld = bld[_faces_meeting(m, bld, q)]
+    oa, ob, opoly, ccw, o_area = outer_edges(m, bld)
     # my own area per face (outer ring, shoelace in plan)
     cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     my_area = np.abs(np.bincount(cface, np.where(outer, cr, 0.0), len(faces))) / 2.0
     z_bld = m.f_centroid.view()[bld, 2]
-    # every edge: mine first (face = position in faces), then the model's (face -1)
-    ea = np.concatenate([a[ce], oa])
-    eb = np.concatenate([b[ce], ob])
-    en = np.concatenate([n[ce], on])
-    e_face = np.concatenate([cface[ce], np.full(len(oa), -1)])
-    e_area = np.concatenate([my_area[cface[ce]], o_area[opoly]])
-    e_z = np.concatenate([fr.origin[cface[ce], 2], z_bld[opoly]])
-    # candidates: bounding boxes (grown by tol) of my edges meeting any edge's
-    lo = np.minimum(a[ce], b[ce]) - tol
-    hi = np.maximum(a[ce], b[ce]) + tol
-    pi, pj = box_pairs(np.hstack([lo, hi]), np.hstack([np.minimum(ea, eb), np.maximum(ea, eb)]))
-    keep = e_face[pj] != e_face[pi]
+    mi, mj = box_pairs(q, np.hstack([np.minimum(my_a, my_b), np.maximum(my_a, my_b)]))
+    oi, oj = box_pairs(q, np.hstack([np.minimum(oa, ob), np.maximum(oa, ob)]))
+    nm = len(ce)
+    pi = np.concatenate([mi, oi])
+    order = np.argsort(pi, kind="stable")
+    pi, pj = pi[order], np.concatenate([mj, oj + nm])[order]
+    own = pj < nm
+    keep = ~own
+    keep[own] = cface[ce[pj[own]]] != cface[ce[pi[own]]]
     pi, pj = pi[keep], pj[keep]
+
+    def other(mine_v: np.ndarray, model_v: Any) -> np.ndarray:
+        """The values of the pairs' other edges (``pj``): ``mine_v`` rows of mine, rows
+        ``model_v(k)`` of the model's edges ``k``."""
+        own = pj < nm
+        k = pj[~own] - nm
+        out = np.empty((len(pj), *mine_v.shape[1:]), dtype=mine_v.dtype)
+        out[own] = mine_v[pj[own]]
+        out[~own] = model_v(k)
+        return out
+
+    def model_normals(k: I64) -> F64:
+        """Outward unit normals of the model's edges ``k`` (from their rings' turn)."""
+        oe = ob[k] - oa[k]
+        oln = np.hypot(oe[:, 0], oe[:, 1])
+        flip = np.where(ccw[opoly[k]], 1.0, -1.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.nan_to_num(np.column_stack([oe[:, 1], -oe[:, 0]]) * (flip / oln)[:, None])
+
     # opposite outward normals, the other edge on my edge's line
-    keep = np.einsum("ij,ij->i", en[pi], en[pj]) < -0.99
+    keep = np.einsum("ij,ij->i", n[ce][pi], other(n[ce], model_normals)) < -0.99
     pi, pj = pi[keep], pj[keep]
+    ea = other(my_a, lambda k: oa[k])
+    eb = other(my_b, lambda k: ob[k])
     ci = ce[pi]
     du = (b[ci] - a[ci]) / ln[ci, None]
-    r0, r1 = ea[pj] - a[ci], eb[pj] - a[ci]
+    r0, r1 = ea - a[ci], eb - a[ci]
     d0 = np.einsum("ij,ij->i", r0, n[ci])
     d1 = np.einsum("ij,ij->i", r1, n[ci])
     t0 = np.einsum("ij,ij->i", r0, du)
@@ -317,12 +356,15 @@ def shared_edges(
     pi, pj, ov = pi[keep], pj[keep], ov[keep]
     if not len(pi):
         return shared, top, size
+    e_z = other(fr.origin[cface[ce], 2], lambda k: z_bld[opoly[k]])
+    my_size = my_area[cface[ce]]
+    e_area = other(my_size, lambda k: o_area[opoly[k]])
     shared[ce] = np.minimum(np.bincount(pi, ov, len(ce)), ln[ce])
     t = np.full(len(ce), -np.inf)
-    np.maximum.at(t, pi, e_z[pj])
+    np.maximum.at(t, pi, e_z)
     top[ce] = np.where(np.isfinite(t), t, np.nan)
     sz = np.zeros(len(ce))
-    np.maximum.at(sz, pi, e_area[pj] / np.maximum(e_area[pi], 1e-300))
+    np.maximum.at(sz, pi, e_area / np.maximum(my_size[pi], 1e-300))
     size[ce] = sz
     return shared, top, size
 
