@@ -67,3 +67,29 @@ def test_material_application(model):
         MaterialApplication("M", faces).set_value("red").apply()
     with pytest.raises(ValueError, match="metallic"):
         Material("x", metallic=2)
+
+
+def test_per_shape_matrices_move_as_transforms() -> None:
+    """A PerShape of (n, 4, 4) matrices gives the copies Transform values give, bitwise."""
+    import shapely
+
+    from pgcad import PerShape
+    from pgcad.build import faces_from_polygons
+
+    polys = [shapely.box(i * 3.0, 0, i * 3.0 + 2, 2) for i in range(4)]
+    h = [0.1, 2.5, 7.0 / 3.0, 1e-3]
+    with pgcad.Model() as m:
+        fs = faces_from_polygons(polys)
+        mats = np.tile(np.eye(4), (4, 1, 1))
+        mats[:, 2, 3] = h
+        a = Transformation("A", fs).set_value(PerShape(mats)).apply()
+        ts = [Transform.translation((0, 0, z)) for z in h]
+        b = Transformation("B", fs).set_value(PerShape(ts)).apply()
+        pa = m.pos.view()[a.unfold(pgcad.ShapeType.VERTEX).indices]
+        pb = m.pos.view()[b.unfold(pgcad.ShapeType.VERTEX).indices]
+        assert np.array_equal(pa, pb) and np.array_equal(pa[:, 2], np.repeat(h, 4))
+        with pytest.raises(ValueError, match="finite"):
+            Transformation("C", fs).set_value(PerShape(mats[:, :3])).apply()
+        mats[0, 0, 0] = np.nan
+        with pytest.raises(ValueError, match="finite"):
+            Transformation("D", fs).set_value(PerShape(mats)).apply()

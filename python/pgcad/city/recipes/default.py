@@ -162,7 +162,9 @@ def extrude_walls(footprints: ShapeList) -> ShapeList:
     """Step 3: lift parts that start above ground, extrude to ``WallHeight``; the closed
     wall shells."""
     lifted = footprints.where(F.label("MinHeight") > 0)
-    lift = [Transform.translation((0, 0, h)) for h in lifted.label_values("MinHeight").tolist()]
+    # one translation matrix per part, (n, 4, 4): Transform.translation((0, 0, h)) each
+    lift = np.tile(np.eye(4), (len(lifted), 1, 1))
+    lift[:, 2, 3] = np.asarray(lifted.label_values("MinHeight"), dtype=float)
     raised = Transformation("Lift", lifted).set_value(PerShape(lift)).apply()
     bases = (footprints - lifted) + raised
     walls = FaceExtrusion("Walls", bases).set_value(F.label("WallHeight")).apply()
