@@ -177,3 +177,19 @@ def test_nearest_face_in_plan_answers_as_nearest_in_plan_of_the_face_polygons(se
         got = nearest_face_in_plan(fs.model, fs.indices, pts, d)
         for w, g in zip(want, got, strict=True):
             assert np.array_equal(w, g, equal_nan=True)
+
+
+def test_nearest_segments_packed_is_nearest_segments_bitwise() -> None:
+    """The packed search answers as the plain grid search, bit for bit (segments, road
+    rings, points on them and far away, with and without a maximum distance)."""
+    from pgcad import _core
+
+    rng = np.random.default_rng(21)
+    a = rng.uniform(-500, 500, (3000, 2))
+    b = a + rng.normal(0, 8, (3000, 2)) * (rng.random((3000, 1)) < 0.9)
+    p = np.vstack([rng.uniform(-600, 600, (4000, 2)), a[:500], [[1e5, 0.0], [np.nan, 0.0]]])
+    for md in (np.inf, 25.0, 0.0):
+        args = (a.reshape(-1), np.ascontiguousarray(b).reshape(-1), p.reshape(-1), md)
+        want, got = _core.nearest_segments(*args), _core.nearest_segments_packed(*args)
+        for w, g in zip(want, got, strict=True):
+            assert w.dtype == g.dtype and w.tobytes() == g.tobytes()

@@ -16,6 +16,7 @@ pub mod facemesh;
 pub mod frames;
 pub mod inplan;
 pub mod instances;
+pub mod nearest;
 pub mod osm;
 pub mod placed;
 pub mod polygons;

@@ -18,6 +18,7 @@ mod exportmesh;
 mod facemesh;
 mod inplan;
 mod instances;
+mod nearest;
 mod osm;
 mod placed;
 mod rings;
@@ -271,6 +272,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     facemesh::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;
+    nearest::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;
     skeleton::register(m)?;
