@@ -46,6 +46,7 @@ pub fn points_in_faces(
     )?;
     validate::finite("points", points)?;
     validate::finite("xy", xy)?;
+    validate::fits_u32("xy", c)?;
     let ring_off = offsets("ring_off", ring_off)?;
     let face_off = offsets("face_off", face_off)?;
     let r = validate::csr("ring_off", &ring_off, c)?;
@@ -116,12 +117,12 @@ impl Bands {
             y1 = y1.max(y(i));
         }
         let n = (all.len() / 4).max(1);
-        let h = (y1 - y0) / n as f64;
+        let h = (y1 - y0) / n as f64; // (finite: so is every y - y0 below it)
         let mut b = Bands {
             y0,
             y1,
             h,
-            n: if h > 0.0 { n } else { 1 },
+            n: if h > 0.0 && h.is_finite() { n } else { 1 },
             start: Vec::new(),
             seg: Vec::new(),
         };
