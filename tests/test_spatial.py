@@ -105,6 +105,54 @@ def test_box_pairs_are_the_pairs_of_an_strtree(qs, ts) -> None:  # type: ignore[
     assert i.tolist() == wi.tolist() and j.tolist() == wj.tolist()
 
 
+def test_points_in_faces_answers_as_geos() -> None:
+    """The ray-crossing kernel gives shapely's ``intersects_xy`` of the face polygons,
+    for points inside, outside, in holes, on edges and on corners (or says unsure)."""
+    from pgcad import _core
+    from pgcad.geometry import face_corners
+    from pgcad.spatial import geometries
+
+    rng = np.random.default_rng(11)
+    polys = []
+    for _ in range(40):
+        c = rng.uniform(-100, 100, 2)
+        p = shapely.Point(c).buffer(rng.uniform(3, 20), quad_segs=int(rng.integers(1, 5)))
+        if rng.random() < 0.5:
+            p = p.difference(shapely.Point(c).buffer(1.5, quad_segs=1))
+        polys.append(p)
+    fs = faces_from_polygons(polys, model=pgcad.Model())
+    m, faces = fs.model, fs.indices
+    verts, L, ring_face, _ = face_corners(m, faces)
+    xy = m.pos.view()[verts, :2]
+    mid = (xy + xy[np.r_[1 : len(xy), 0]]) / 2  # (some not on their ring: fine)
+    pts = np.vstack([rng.uniform(-120, 120, (3000, 2)), xy, mid, [[-1e-300, 0.0]]])
+    pi = np.repeat(np.arange(len(pts)), len(faces))
+    pf = np.tile(np.arange(len(faces)), len(pts))
+    flag = _core.points_in_faces(
+        pts.reshape(-1), pi, pf, np.ascontiguousarray(xy).reshape(-1),
+        np.concatenate([[0], np.cumsum(L)]), np.searchsorted(ring_face, np.arange(len(faces) + 1)),
+    )  # fmt: skip
+    want = shapely.intersects_xy(geometries(m, 3, faces)[pf], pts[pi, 0], pts[pi, 1])
+    sure = flag >= 0
+    assert sure.mean() > 0.99 and want.sum() > 1000
+    assert np.array_equal(flag[sure] == 1, want[sure])
+
+
+def test_box_pairs_few_against_many_same_pairs_in_order() -> None:
+    """A few query boxes against many tree boxes (the grid built on the few): the pairs
+    and their order (by query, then tree box) are those of the grid of the many."""
+    from pgcad import _core
+    from pgcad.spatial import box_pairs
+
+    rng = np.random.default_rng(3)
+    lo = rng.uniform(0, 100, (2000, 2))
+    t = np.hstack([lo, lo + rng.uniform(0, 5, (2000, 2))])
+    q = np.hstack([lo[:20], lo[:20] + 3.0])
+    i, j = box_pairs(q, t)
+    wi, wj = _core.box_pairs(q.reshape(-1), t.reshape(-1))
+    assert len(i) > 20 and i.tolist() == wi.tolist() and j.tolist() == wj.tolist()
+
+
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_nearest_face_in_plan_answers_as_nearest_in_plan_of_the_face_polygons(seed):
@@ -129,3 +177,19 @@ def test_nearest_face_in_plan_answers_as_nearest_in_plan_of_the_face_polygons(se
         got = nearest_face_in_plan(fs.model, fs.indices, pts, d)
         for w, g in zip(want, got, strict=True):
             assert np.array_equal(w, g, equal_nan=True)
+
+
+def test_nearest_segments_packed_is_nearest_segments_bitwise() -> None:
+    """The packed search answers as the plain grid search, bit for bit (segments, road
+    rings, points on them and far away, with and without a maximum distance)."""
+    from pgcad import _core
+
+    rng = np.random.default_rng(21)
+    a = rng.uniform(-500, 500, (3000, 2))
+    b = a + rng.normal(0, 8, (3000, 2)) * (rng.random((3000, 1)) < 0.9)
+    p = np.vstack([rng.uniform(-600, 600, (4000, 2)), a[:500], [[1e5, 0.0], [np.nan, 0.0]]])
+    for md in (np.inf, 25.0, 0.0):
+        args = (a.reshape(-1), np.ascontiguousarray(b).reshape(-1), p.reshape(-1), md)
+        want, got = _core.nearest_segments(*args), _core.nearest_segments_packed(*args)
+        for w, g in zip(want, got, strict=True):
+            assert w.dtype == g.dtype and w.tobytes() == g.tobytes()

@@ -56,6 +56,8 @@ __all__ = [
     "skeleton_batch",
     "nearest_segments",
     "box_pairs",
+    "points_in_faces",
+    "nearest_segments_packed",
     "small_ring_crossings",
     "read_osm_pbf",
     "fixed_lines",
@@ -406,6 +408,21 @@ def skeleton_batch(
 
 # --- spatial section (pgcad_core::spatial) ---
 
+def points_in_faces(
+    points: NDArray[np.float64],
+    pair_point: NDArray[np.int64],
+    pair_face: NDArray[np.int64],
+    xy: NDArray[np.float64],
+    ring_off: NDArray[np.int64],
+    face_off: NDArray[np.int64],
+) -> NDArray[np.int8]:
+    """For each pair, whether the point (``points`` ``(2 n,)``) lies in the closed plan
+    polygon of the face, as GEOS answers it: face ``f`` has the rings
+    ``face_off[f]:face_off[f + 1]``, ring ``r`` the corners ``ring_off[r]:ring_off[r + 1]``
+    of ``xy`` ``(2 c,)`` (closed back to the first). int8: 1 inside or on the boundary,
+    0 outside, -1 where double precision cannot tell (ask GEOS). ``ValueError`` naming
+    the argument for bad lengths, ids, offsets or non-finite values."""
+
 def box_pairs(
     query: NDArray[np.float64], tree: NDArray[np.float64]
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -438,6 +455,16 @@ def nearest_segments(
     (-1 when none; ties to the lowest index), its distance ``(n,)`` (inf when none) and
     the closest point on it ``(2 n,)`` (NaN when none; also for a query point that is
     not finite). A uniform grid of the segments.
+    """
+
+def nearest_segments_packed(
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    points: NDArray[np.float64],
+    max_distance: float,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`nearest_segments`, bitwise: the same grid and search, each cell's segments
+    stored with their ends and the cells farther than the best so far skipped.
     """
 
 # --- roofs section (pgcad_core::roofs) ---

@@ -41,6 +41,8 @@ __all__ = [
 ]
 
 _MAX_CHUNKS = 6
+#: box_pairs grids the query boxes instead when the tree has this many times as many.
+_SWAP_RATIO = 8
 
 
 def geometries(model: Model, shape_type: int, idx: NDArray[np.int64]) -> NDArray[np.object_]:
@@ -450,8 +452,8 @@ def nearest_in_plan(
     """For each point, the nearest of some line or polygon geometries, in plan.
 
     Every boundary segment goes into one uniform grid of the Rust core
-    (:func:`pgcad._core.nearest_segments`), so a query costs about a microsecond, where a
-    GEOS nearest-neighbour query over whole polygons costs tens. A point inside a polygon
+    (:func:`pgcad._core.nearest_segments_packed`), so a query costs under a microsecond,
+    where a GEOS nearest-neighbour query over whole polygons costs tens. A point inside a polygon
     is at distance 0 from it (its closest point is itself). Ties go to the geometry of
     the lowest segment.
 
@@ -504,7 +506,7 @@ def nearest_in_plan(
     seg_geom = part_geom[cpart[:-1][same]]
     a = np.ascontiguousarray(coords[:-1][same]).reshape(-1)
     b = np.ascontiguousarray(coords[1:][same]).reshape(-1)
-    seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
+    seg, dist, closest = _core.nearest_segments_packed(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_geom[np.maximum(seg, 0)] if len(seg_geom) else -1, -1)
     closest = closest.reshape(n, 2)
     # Points inside a polygon: distance 0 to it (the nearest boundary may belong to
@@ -540,6 +542,24 @@ def _inside_is_nearest(
     index[qi] = gi
     dist[qi] = 0.0
     closest[qi] = pts[qi]
+
+
+def _corner_boxes(
+    xy: NDArray[np.float64], owner: NDArray[np.int64], k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(k, 2)`` lower and upper corners of the boxes of the points ``xy`` of each owner
+    (``inf`` / ``-inf`` for an owner without points): one ``reduceat`` over the runs when
+    every owner holds a run of consecutive points, in order (the corners of
+    :func:`~pgcad.geometry.face_corners`), else ``ufunc.at``."""
+    counts = np.bincount(owner, minlength=k)
+    if len(owner) and (counts > 0).all() and (owner[1:] >= owner[:-1]).all():
+        start = np.cumsum(counts) - counts
+        return np.minimum.reduceat(xy, start, axis=0), np.maximum.reduceat(xy, start, axis=0)
+    lo = np.full((k, 2), np.inf)
+    hi = np.full((k, 2), -np.inf)
+    np.minimum.at(lo, owner, xy)
+    np.maximum.at(hi, owner, xy)
+    return lo, hi
 
 
 def nearest_face_in_plan(
@@ -588,25 +608,34 @@ def nearest_face_in_plan(
     seg_face = np.repeat(ring_face, L)
     a = np.ascontiguousarray(xy).reshape(-1)
     b = np.ascontiguousarray(xy[nxt]).reshape(-1)
-    seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
+    seg, dist, closest = _core.nearest_segments_packed(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_face[np.maximum(seg, 0)] if len(seg_face) else -1, -1)
     closest = closest.reshape(n, 2)
     if n and len(faces):
         # points inside a face: distance 0 to it (see nearest_in_plan); the envelopes are
         # the corners' boxes, the polygons made only for the faces a point's box meets
-        owner = np.repeat(ring_face, L)
-        lo = np.full((len(faces), 2), np.inf)
-        hi = np.full((len(faces), 2), -np.inf)
-        np.minimum.at(lo, owner, xy)
-        np.maximum.at(hi, owner, xy)
+        lo, hi = _corner_boxes(xy, np.repeat(ring_face, L), len(faces))
         fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
         qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
         qi = fin[qi]
         if len(qi):
-            ug, gpos = np.unique(gi, return_inverse=True)
-            polys = geometries(model, int(ShapeType.FACE), faces[ug])
-            shapely.prepare(polys)
-            inside = shapely.intersects_xy(polys[gpos.reshape(-1)], pts[qi, 0], pts[qi, 1])
+            # GEOS's ray-crossing test on the rings themselves; GEOS asked only where
+            # double precision cannot tell (its double-double cases)
+            ring_off = np.concatenate([[0], np.cumsum(L)])
+            face_off = np.searchsorted(ring_face, np.arange(len(faces) + 1))
+            flag = _core.points_in_faces(
+                pts.reshape(-1), qi, gi, np.ascontiguousarray(xy).reshape(-1), ring_off, face_off
+            )
+            inside = flag > 0
+            unsure = np.flatnonzero(flag < 0)
+            if len(unsure):
+                ug, gpos = np.unique(gi[unsure], return_inverse=True)
+                polys = geometries(model, int(ShapeType.FACE), faces[ug])
+                shapely.prepare(polys)
+                q = qi[unsure]
+                inside[unsure] = shapely.intersects_xy(
+                    polys[gpos.reshape(-1)], pts[q, 0], pts[q, 1]
+                )
             qi, gi = qi[inside], gi[inside]
         _inside_is_nearest(qi, gi, pts, index, dist, closest)
     return index.astype(np.int64), dist, closest
@@ -647,4 +676,10 @@ def box_pairs(query: ArrayLike, tree: ArrayLike) -> tuple[NDArray[np.int64], NDA
 
     q = np.ascontiguousarray(np.asarray(query, dtype=np.float64).reshape(-1, 4))
     t = np.ascontiguousarray(np.asarray(tree, dtype=np.float64).reshape(-1, 4))
+    if len(t) > _SWAP_RATIO * len(q):
+        # a few boxes against very many: the grid of the few, the many queried, then the
+        # pairs back in the order (i, j) (the same pairs either way)
+        j, i = _core.box_pairs(t.reshape(-1), q.reshape(-1))
+        order = np.lexsort((j, i))
+        return i[order], j[order]
     return _core.box_pairs(q.reshape(-1), t.reshape(-1))

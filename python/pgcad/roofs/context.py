@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import shapely
 
-from pgcad.geometry import ring_next
+from pgcad.geometry import face_corners, ring_next
 from pgcad.roofs.footprint import Footprints, Frames, longest_outer_edge
 from pgcad.roofs.params import F64, I64, B
 from pgcad.shapelist import ShapeList
@@ -41,10 +41,12 @@ __all__ = [
     "ANNEX_RATIO",
     "SHARED_TOLERANCE",
     "STREET_DISTANCE",
+    "UNSURE_AREA",
     "Context",
     "context_directions",
     "default_directions",
     "label_choice",
+    "outer_edges",
     "shared_edges",
 ]
 
@@ -55,6 +57,9 @@ STREET_DISTANCE = 150.0
 #: Neighbours smaller than this fraction of a footprint's area are annexes: their walls
 #: are the footprint's facades, not party walls.
 ANNEX_RATIO = 0.25
+#: A ring whose shoelace sum is below this fraction of the sum of its terms' magnitudes
+#: has no orientation the sum can tell (:func:`outer_edges` asks GEOS).
+UNSURE_AREA = 1e-9
 #: Kinds that take a ridge orientation from context (gables on the chosen pair).
 RIDGE_KINDS = frozenset({"gabled", "half-hipped", "gambrel", "round", "saltbox"})
 
@@ -132,6 +137,92 @@ def _quads(fr: Frames, a: F64, b: F64, sgn_ok: B) -> B:
     return (rings == 1) & (nbrk == 4) & (nconvex == 4) & sgn_ok
 
 
+def outer_edges(m: Any, faces: I64) -> tuple[F64, F64, I64, B, F64]:
+    """The outer-ring edges of plan faces, read from the model's rings: what shapely gives
+    for their polygons (``geometries(m, FACE, faces)``: the exterior ring's segments,
+    ``is_ccw`` of it, ``area``), bitwise, without making a geometry.
+
+    The area is GEOS's shoelace (``Area::ofRing``: each corner's ``x`` less the ring's
+    first, times the rise of its neighbours, summed in ring order) of the outer ring less
+    those of the holes; the orientation is the sign of that sum, or GEOS's own
+    ``is_ccw`` where the sum is too small against its terms to tell.
+
+    Parameters
+    ----------
+    m : Model
+    faces : (k,) int64
+        Faces that are not vertical.
+
+    Returns
+    -------
+    a, b : (e, 2) float64
+        Start and end of every outer-ring edge, face by face, in ring order (the last
+        corner back to the first).
+    face : (e,) int64
+        The position in ``faces`` of each edge's face.
+    ccw : (k,) bool
+        Whether each outer ring runs counter-clockwise.
+    area : (k,) float64
+        Each face's area in plan (holes less).
+
+    Examples
+    --------
+    >>> from pgcad.build import faces_from_polygons
+    >>> fs = faces_from_polygons([shapely.box(0, 0, 4, 2).difference(shapely.box(1, 0.5, 2, 1.5))])
+    >>> a, b, face, ccw, area = outer_edges(fs.model, fs.indices)
+    >>> a.shape, face.tolist(), ccw.tolist(), area.tolist()
+    ((4, 2), [0, 0, 0, 0], [True], [7.0])
+    """
+    verts, L, ring_face, ring_no = face_corners(m, faces)
+    xy = m.pos.view()[verts, :2]
+    k = len(faces)
+    nxt = ring_next(L)
+    prv = np.empty_like(nxt)
+    prv[nxt] = np.arange(len(nxt))
+    cring = np.repeat(np.arange(len(L)), L)
+    start = np.cumsum(L) - L
+    term = (xy[:, 0] - xy[start, 0][cring]) * (xy[prv, 1] - xy[nxt, 1])
+    term[start] = 0.0  # (GEOS starts at the second corner; 0 + t is t)
+    signed = np.bincount(cring, term, len(L)) / 2.0
+    ring_area = np.abs(signed)
+    outer = ring_no == 0
+    area = np.zeros(k)
+    area[ring_face[outer]] = ring_area[outer]
+    holes = np.flatnonzero(~outer)
+    if len(holes):
+        np.subtract.at(area, ring_face[holes], ring_area[holes])  # in ring order
+    ro = np.flatnonzero(outer)
+    ccw = np.zeros(k, dtype=bool)
+    ccw[ring_face[ro]] = signed[ro] < 0
+    # near zero against its terms the sign is rounding: ask GEOS (its rule at the top)
+    scale = np.bincount(cring, np.abs(term), len(L))[ro]
+    unsure = np.flatnonzero(np.abs(signed[ro]) <= UNSURE_AREA * scale)
+    if len(unsure):
+        r = ro[unsure]
+        rings = [shapely.LinearRing(xy[start[j] : start[j] + L[j]]) for j in r.tolist()]
+        ccw[ring_face[r]] = shapely.is_ccw(rings)
+    edge = np.flatnonzero(outer[cring])
+    return xy[edge], xy[nxt[edge]], ring_face[cring[edge]], ccw, area
+
+
+def _faces_meeting(m: Any, faces: I64, boxes: F64) -> B:
+    """``(k,)`` whether the plan box of each face (of its corners) meets one of the
+    ``boxes`` ``(q, 4)`` (``xmin, ymin, xmax, ymax``)."""
+    hit = np.zeros(len(faces), dtype=bool)
+    if not len(faces) or not len(boxes):
+        return hit
+    verts, L, ring_face, _ = face_corners(m, faces)
+    per_face = np.bincount(ring_face, L, len(faces)).astype(np.int64)
+    if (per_face == 0).any():  # (a face without corners: no box to tell, keep all)
+        hit[:] = True
+        return hit
+    xy = m.pos.view()[verts, :2]  # face by face: each face's corners are one run
+    start = np.cumsum(per_face) - per_face
+    fbox = np.hstack([np.minimum.reduceat(xy, start), np.maximum.reduceat(xy, start)])
+    hit[box_pairs(boxes, fbox)[1]] = True
+    return hit
+
+
 def shared_edges(
     m: Any, faces: I64, fr: Frames, tol: float = SHARED_TOLERANCE
 ) -> tuple[F64, F64, F64]:
@@ -195,45 +286,60 @@ def shared_edges(
     is_bld[faces] = False
     bld = np.flatnonzero(is_bld)
     bld = bld[np.abs(m.f_normal.view()[bld, 2]) > 0.99]
-    polys = geometries(m, FACE, bld)
-    ext = shapely.get_exterior_ring(polys)
-    xy, pid = shapely.get_coordinates(ext, return_index=True)
-    same = pid[1:] == pid[:-1]  # consecutive coordinates of one closed ring: an edge
-    oa, ob, opoly = xy[:-1][same], xy[1:][same], pid[:-1][same]
-    ccw = shapely.is_ccw(ext)
-    oe = ob - oa
-    oln = np.hypot(oe[:, 0], oe[:, 1])
-    flip = np.where(ccw[opoly], 1.0, -1.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        on = np.nan_to_num(np.column_stack([oe[:, 1], -oe[:, 0]]) * (flip / oln)[:, None])
     mine = outer & horiz[cface] & (ln > 1e-9)
     ce = np.flatnonzero(mine)
     if not len(ce):
         return shared, top, size
+    # candidates: bounding boxes (grown by tol) of my edges meeting any edge's, mine
+    # first (face = position in faces), then the model's (face -1): pairs (i, j) by i, j
+    my_a, my_b = a[ce], b[ce]
+    lo = np.minimum(my_a, my_b) - tol
+    hi = np.maximum(my_a, my_b) + tol
+    q = np.hstack([lo, hi])
+    # the model's footprints whose boxes meet one of those: only their edges can
+    bld = bld[_faces_meeting(m, bld, q)]
+    oa, ob, opoly, ccw, o_area = outer_edges(m, bld)
     # my own area per face (outer ring, shoelace in plan)
     cr = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     my_area = np.abs(np.bincount(cface, np.where(outer, cr, 0.0), len(faces))) / 2.0
-    o_area = shapely.area(polys)
     z_bld = m.f_centroid.view()[bld, 2]
-    # every edge: mine first (face = position in faces), then the model's (face -1)
-    ea = np.concatenate([a[ce], oa])
-    eb = np.concatenate([b[ce], ob])
-    en = np.concatenate([n[ce], on])
-    e_face = np.concatenate([cface[ce], np.full(len(oa), -1)])
-    e_area = np.concatenate([my_area[cface[ce]], o_area[opoly]])
-    e_z = np.concatenate([fr.origin[cface[ce], 2], z_bld[opoly]])
-    # candidates: bounding boxes (grown by tol) of my edges meeting any edge's
-    lo = np.minimum(a[ce], b[ce]) - tol
-    hi = np.maximum(a[ce], b[ce]) + tol
-    pi, pj = box_pairs(np.hstack([lo, hi]), np.hstack([np.minimum(ea, eb), np.maximum(ea, eb)]))
-    keep = e_face[pj] != e_face[pi]
+    mi, mj = box_pairs(q, np.hstack([np.minimum(my_a, my_b), np.maximum(my_a, my_b)]))
+    oi, oj = box_pairs(q, np.hstack([np.minimum(oa, ob), np.maximum(oa, ob)]))
+    nm = len(ce)
+    pi = np.concatenate([mi, oi])
+    order = np.argsort(pi, kind="stable")
+    pi, pj = pi[order], np.concatenate([mj, oj + nm])[order]
+    own = pj < nm
+    keep = ~own
+    keep[own] = cface[ce[pj[own]]] != cface[ce[pi[own]]]
     pi, pj = pi[keep], pj[keep]
+
+    def other(mine_v: np.ndarray, model_v: Any) -> np.ndarray:
+        """The values of the pairs' other edges (``pj``): ``mine_v`` rows of mine, rows
+        ``model_v(k)`` of the model's edges ``k``."""
+        own = pj < nm
+        k = pj[~own] - nm
+        out = np.empty((len(pj), *mine_v.shape[1:]), dtype=mine_v.dtype)
+        out[own] = mine_v[pj[own]]
+        out[~own] = model_v(k)
+        return out
+
+    def model_normals(k: I64) -> F64:
+        """Outward unit normals of the model's edges ``k`` (from their rings' turn)."""
+        oe = ob[k] - oa[k]
+        oln = np.hypot(oe[:, 0], oe[:, 1])
+        flip = np.where(ccw[opoly[k]], 1.0, -1.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.nan_to_num(np.column_stack([oe[:, 1], -oe[:, 0]]) * (flip / oln)[:, None])
+
     # opposite outward normals, the other edge on my edge's line
-    keep = np.einsum("ij,ij->i", en[pi], en[pj]) < -0.99
+    keep = np.einsum("ij,ij->i", n[ce][pi], other(n[ce], model_normals)) < -0.99
     pi, pj = pi[keep], pj[keep]
+    ea = other(my_a, lambda k: oa[k])
+    eb = other(my_b, lambda k: ob[k])
     ci = ce[pi]
     du = (b[ci] - a[ci]) / ln[ci, None]
-    r0, r1 = ea[pj] - a[ci], eb[pj] - a[ci]
+    r0, r1 = ea - a[ci], eb - a[ci]
     d0 = np.einsum("ij,ij->i", r0, n[ci])
     d1 = np.einsum("ij,ij->i", r1, n[ci])
     t0 = np.einsum("ij,ij->i", r0, du)
@@ -250,12 +356,15 @@ def shared_edges(
     pi, pj, ov = pi[keep], pj[keep], ov[keep]
     if not len(pi):
         return shared, top, size
+    e_z = other(fr.origin[cface[ce], 2], lambda k: z_bld[opoly[k]])
+    my_size = my_area[cface[ce]]
+    e_area = other(my_size, lambda k: o_area[opoly[k]])
     shared[ce] = np.minimum(np.bincount(pi, ov, len(ce)), ln[ce])
     t = np.full(len(ce), -np.inf)
-    np.maximum.at(t, pi, e_z[pj])
+    np.maximum.at(t, pi, e_z)
     top[ce] = np.where(np.isfinite(t), t, np.nan)
     sz = np.zeros(len(ce))
-    np.maximum.at(sz, pi, e_area[pj] / np.maximum(e_area[pi], 1e-300))
+    np.maximum.at(sz, pi, e_area / np.maximum(my_size[pi], 1e-300))
     size[ce] = sz
     return shared, top, size
 
