@@ -36,6 +36,7 @@ __all__ = [
     "frame_points",
     "copies_in_frames",
     "copies_in_frames_into",
+    "recess_soup",
     "copy_errors",
     "placed_bounds",
     "scope_bounds",
@@ -236,6 +237,34 @@ def copies_in_frames_into(
 ) -> None:
     """:func:`copies_in_frames` written into ``out`` (contiguous, writable, flat
     ``(k * c * 3,)``; a ``ValueError`` naming ``out`` otherwise), bitwise the same."""
+
+def recess_soup(
+    frames: NDArray[np.float64],
+    wall: NDArray[np.int64],
+    x0: NDArray[np.float64],
+    x1: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    y1: NDArray[np.float64],
+    depth: NDArray[np.float64],
+    no_bottom: NDArray[np.int64],
+    points: NDArray[np.float64],
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+]:
+    """The facade's recess soup of ``n`` panes: each pane's P0..P3 (its corners
+    ``(x0, y0), (x1, y0), (x1, y1), (x0, y1)`` in its wall's frame ``frames (k * 12,)``:
+    origin, x, y, normal) then Q0..Q3 (``P - depth * normal``) written into ``points``
+    (contiguous, writable, ``(24 n,)``); returns, for the reveals (a rectangle per pane
+    side, none at the bottom where ``no_bottom``) then the backs, the unit normals
+    ``(3 f,)``, areas ``(f,)``, centroids ``(3 f,)``, corner points ``(4 f,)``, and each
+    reveal's pane and side ``(r,)``: bitwise what the numpy steps of
+    ``pgcad.ops.facade`` compute. A ``ValueError`` names an argument of the wrong
+    length, a wall out of range or a value not finite."""
 
 def copy_errors(
     points: NDArray[np.float64],

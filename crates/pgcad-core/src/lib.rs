@@ -18,6 +18,7 @@ pub mod instances;
 pub mod osm;
 pub mod placed;
 pub mod polygons;
+pub mod recess;
 pub mod roofs;
 pub mod scopes;
 pub mod skeleton;

@@ -19,6 +19,7 @@ mod facemesh;
 mod instances;
 mod osm;
 mod placed;
+mod recess;
 mod rings;
 mod roofs;
 mod scopes;
@@ -275,6 +276,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     spatial::register(m)?;
     osm::register(m)?;
     placed::register(m)?;
+    recess::register(m)?;
     text::register(m)?;
     uv::register(m)?;
     Ok(())

@@ -18,10 +18,11 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import offsets_from_lengths
 from pgcad.build import store_soup
 from pgcad.errors import GeometryError
-from pgcad.geometry import cross, face_corners, face_plane_coords
+from pgcad.geometry import face_corners, face_plane_coords
 from pgcad.labels import CodedColumn
 from pgcad.ops.base import Operation
 from pgcad.ops.facade_shells import (
@@ -505,55 +506,27 @@ def _facade(
                 to_world(frame, r.wall, np.stack([(r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2], 1)),
             ),
         )
-    # reveals and backs
+    # reveals and backs in one soup: a pane's 8 points (P, then Q) shared by its
+    # reveals and its back, as their edges are (one Rust pass: the points, each face's
+    # normal, area, centroid and corners)
     npn = len(panes.wall)
-    P = to_world(
-        frame,
-        np.repeat(panes.wall, 4),
-        np.stack(
-            [
-                np.stack([panes.x0, panes.x1, panes.x1, panes.x0], 1).ravel(),
-                np.stack([panes.y0, panes.y0, panes.y1, panes.y1], 1).ravel(),
-            ],
-            1,
-        ),
-    ).reshape(npn, 4, 3)
-    Q = P - (tiles["depth"][:, None] * frame[panes.wall, 3])[:, None, :]
-    rv_keep = np.ones((npn, 4), dtype=bool)
-    rv_keep[:, 0] = ~door_bottom
-    rv_pane, rv_side = np.nonzero(rv_keep)
-    i0, i1 = rv_side, (rv_side + 1) % 4
-    # reveal (pane, side) is the rectangle P[i0], P[i1], Q[i1], Q[i0]: vector area =
-    # half the diagonals' cross product
-    flat_p, flat_q = P.reshape(-1, 3), Q.reshape(-1, 3)
-    c0, c1 = 4 * rv_pane + i0, 4 * rv_pane + i1
-    p0, p1 = flat_p.take(c0, axis=0), flat_p.take(c1, axis=0)
-    q1, q0 = flat_q.take(c1, axis=0), flat_q.take(c0, axis=0)
-    va = 0.5 * cross(q1 - p0, q0 - p1)
-    rv_area = np.sqrt(np.einsum("ij,ij->i", va, va))
-    # reveals then backs in one soup: a pane's 8 points (P, then Q) shared by its
-    # reveals and its back, as their edges are
-    nr = len(rv_pane)
-    pq = 8 * np.arange(npn)
-    base = pq[rv_pane]
-    rv_corners = np.stack([base + i0, base + i1, base + 4 + i1, base + 4 + i0], 1).ravel()
-    bk_corners = (pq[:, None] + 4 + np.arange(4)).ravel()
-    geometry = (
-        np.concatenate([va / np.maximum(rv_area, 1e-300)[:, None], wall_normal[panes.wall]]),
-        np.concatenate([rv_area, (panes.x1 - panes.x0) * (panes.y1 - panes.y0)]),
-        np.concatenate(
-            [0.25 * (p0 + p1 + q1 + q0), 0.25 * (Q[:, 0] + Q[:, 1] + Q[:, 2] + Q[:, 3])]
-        ),
-    )
     with m.transaction():
         v0, pq_pts = m.pos.append_room(8 * npn)  # P then Q of each pane, in place
-        pq_pts.reshape(npn, 8, 3)[:, :4] = P
-        pq_pts.reshape(npn, 8, 3)[:, 4:] = Q
+        x0, x1, y0, y1, dp = (np.ascontiguousarray(a, dtype=np.float64) for a in
+                              (panes.x0, panes.x1, panes.y0, panes.y1, tiles["depth"]))  # fmt: skip
+        nrm, area, cen, corners, rv_pane, rv_side = _core.recess_soup(
+            np.ascontiguousarray(frame, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(panes.wall, dtype=np.int64), x0, x1, y0, y1, dp,
+            door_bottom.astype(np.int64), pq_pts.reshape(-1),
+        )  # fmt: skip
+        nr = len(rv_pane)
         f0 = store_soup(
-            m, pq_pts, np.full(nr + npn, 4), np.ones(nr + npn, np.int64),
-            corners=np.concatenate([rv_corners, bk_corners]), geometry=geometry,
+            m, pq_pts, np.full(nr + npn, 4), np.ones(nr + npn, np.int64), corners=corners,
+            geometry=(nrm.reshape(-1, 3), area, cen.reshape(-1, 3)),
             edges=_recess_edges(door_bottom), first_vertex=v0,
         )[3]  # fmt: skip
+    P = pq_pts.reshape(npn, 8, 3)[:, :4]
+    Q = pq_pts.reshape(npn, 8, 3)[:, 4:]
     FACE = int(ShapeType.FACE)
     reveals = ShapeList.of_type_range(m, FACE, f0, f0 + nr)
     backs = ShapeList.of_type_range(m, FACE, f0 + nr, f0 + nr + npn)
