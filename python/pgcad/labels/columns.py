@@ -28,6 +28,7 @@ __all__ = [
     "column_from_array",
     "column_from_values",
     "const_column",
+    "latest_values",
     "narrow_int",
     "raw_values",
     "sparse_columns",
@@ -630,3 +631,45 @@ def raw_values(col: LabelColumn, rows: NDArray[np.int64], dtype: Any) -> Any:
     if isinstance(col, ArrayColumn):
         return col.data[rows]
     return np.asarray(col.cats, dtype=dtype)[col.codes[rows]]
+
+
+def latest_values(parts: Sequence[tuple[Any, NDArray[np.int64], NDArray[np.int64]]],
+                  has: NDArray[np.bool_], key: str) -> NDArray:  # fmt: skip
+    """The value of ``key`` per shape from where it lives (``parts``, ``has``: what
+    :meth:`pgcad.labels.LabelStore.latest` returns for ``key``): float64 (NaN absent) if
+    all values are numbers, bool if all are booleans and present, else object (``None``
+    absent).
+
+    Examples
+    --------
+    >>> from pgcad.labels import LabelStore
+    >>> store = LabelStore()
+    >>> _ = store.add_batch(0, range(2), {"Level": np.array([1, 2])})
+    >>> parts, has = store.latest(np.zeros(3, np.int8), np.arange(3), "Level")
+    >>> latest_values(parts, has, "Level")  # (3,)
+    array([ 1.,  2., nan])
+    """
+    kinds = set()
+    for b, _pos, _r in parts:
+        c = b.cols[key]
+        if isinstance(c, ArrayColumn):
+            kinds.add("b" if c.data.dtype == np.bool_ else "n")
+        elif isinstance(c, ConstColumn):
+            kinds.add(value_kind(c.value))
+        else:
+            kinds.update(c.kinds)
+    n = len(has)
+    if kinds == {"n"} or (not kinds):
+        out = np.full(n, np.nan)
+        for b, pos, r in parts:
+            out[pos] = raw_values(b.cols[key], r, np.float64)
+        return out
+    if kinds == {"b"} and has.all():
+        outb = np.zeros(n, dtype=bool)
+        for b, pos, r in parts:
+            outb[pos] = raw_values(b.cols[key], r, np.bool_)
+        return outb
+    outo = np.full(n, None, dtype=object)
+    for b, pos, r in parts:
+        outo[pos] = b.cols[key].values(r)
+    return outo

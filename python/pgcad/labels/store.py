@@ -21,16 +21,14 @@ from numpy.typing import NDArray
 from pgcad._arrays import csr_gather
 from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own, owner_span
 from pgcad.labels.columns import (
-    ArrayColumn,
-    ConstColumn,
     LabelColumn,
     column_from_array,
-    raw_values,
+    latest_values,
     sparse_columns,
 )
 from pgcad.labels.entries import KeyNumbers, LabelEntries, ShapeLabelEntries
 from pgcad.labels.shape_index import OwnerIndex, ShapeRows
-from pgcad.labels.values import Label, LabelValue, check_key, normalize_value, value_kind
+from pgcad.labels.values import Label, LabelValue, check_key, normalize_value
 
 __all__ = ["LabelSnapshot", "LabelStore"]
 
@@ -627,29 +625,23 @@ class LabelStore:
         array(['post', 'post', 'post', 'post', None], dtype=object)
         """
         parts, has = self.latest(types, idx, key)
-        kinds = set()
-        for b, _pos, _r in parts:
-            c = b.cols[key]
-            if isinstance(c, ArrayColumn):
-                kinds.add("b" if c.data.dtype == np.bool_ else "n")
-            elif isinstance(c, ConstColumn):
-                kinds.add(value_kind(c.value))
-            else:
-                kinds.update(c.kinds)
-        if kinds == {"n"} or (not kinds):
-            out = np.full(len(idx), np.nan)
-            for b, pos, r in parts:
-                out[pos] = raw_values(b.cols[key], r, np.float64)
-            return out
-        if kinds == {"b"} and has.all():
-            outb = np.zeros(len(idx), dtype=bool)
-            for b, pos, r in parts:
-                outb[pos] = raw_values(b.cols[key], r, np.bool_)
-            return outb
-        outo = np.full(len(idx), None, dtype=object)
-        for b, pos, r in parts:
-            outo[pos] = b.cols[key].values(r)
-        return outo
+        return latest_values(parts, has, key)
+
+    def values_many(
+        self, types: NDArray[np.int8], idx: NDArray[np.int64], keys: Iterable[str]
+    ) -> dict[str, NDArray]:
+        """:meth:`values` of several keys at once (the shapes' batches located once).
+
+        Examples
+        --------
+        >>> store = LabelStore()
+        >>> _ = store.add_batch(0, range(2), {"Kind": "post", "Level": np.array([1, 2])})
+        >>> v = store.values_many(np.zeros(2, np.int8), np.arange(2), ["Level", "Kind"])
+        >>> v["Level"].tolist(), v["Kind"].tolist()
+        ([1.0, 2.0], ['post', 'post'])
+        """
+        found = self.latest_many(types, idx, keys)
+        return {k: latest_values(parts, has, k) for k, (parts, has) in found.items()}
 
     def equals(
         self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str, value: LabelValue

@@ -40,6 +40,7 @@ import re
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pgcad import (
     F,
@@ -198,20 +199,35 @@ def latest(shapes: ShapeList, **pairs: Any) -> ShapeList:
     return shapes[np.flatnonzero(keep)]
 
 
+def label_values(shapes: ShapeList, *keys: str) -> list[NDArray[Any]]:
+    """:meth:`~pgcad.ShapeList.label_values` of several keys, in order, the shapes'
+    label batches located once (:meth:`pgcad.labels.LabelStore.values_many`).
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> v = pgcad.Vertex(0, 0); v.add_label(Kind="post", Level=2)
+    >>> [a.tolist() for a in label_values(ShapeList([v]), "Level", "Kind", "Gone")]
+    [[2.0], ['post'], [nan]]
+    """
+    got = shapes.model.labels.values_many(shapes.types, shapes.indices, keys)
+    return [got[k] for k in keys]
+
+
 def label_floors(footprints: ShapeList, p: BuildingParameters) -> None:
     """Label each footprint with its facade storeys: ``Levels`` (``building:levels``,
     else height / 3 m), ``GroundHeight`` (``GROUND_FACTOR`` times an upper storey),
     ``StoreyHeight``, and ``Shop`` (tagged ``shop=*`` or ``amenity=*``). ``roof:levels``
     are in the roof (its height), not on the walls."""
-    wall_h = np.asarray(footprints.label_values("WallHeight"), dtype=float)
+    wall_h, shops, amenities = label_values(footprints, "WallHeight", "shop", "amenity")
+    wall_h = np.asarray(wall_h, dtype=float)
     levels = np.maximum(np.round(np.nan_to_num(p.levels, nan=1.0)), 1.0)
     levels = np.minimum(levels, np.maximum(np.floor(wall_h / 2.2), 1.0))  # >= 2.2 m storeys
     storey = wall_h / (levels + GROUND_FACTOR - 1.0)
     ground = np.where(levels > 1, GROUND_FACTOR * storey, wall_h)
     shop = np.array(
         [isinstance(a, str) or isinstance(b, str) for a, b in zip(
-            footprints.label_values("shop").tolist(),
-            footprints.label_values("amenity").tolist(), strict=True)],
+            shops.tolist(), amenities.tolist(), strict=True)],
         dtype=bool,
     )  # fmt: skip
     footprints.add_label(
@@ -235,9 +251,10 @@ def building_rank(footprints: ShapeList) -> dict[str, tuple[float, float]]:
     >>> building_rank(fp)
     {'a': (9.5, 12.0)}
     """
-    ids = np.asarray(footprints.label_values("BuildingId"), dtype=object).astype(str)
-    base = np.nan_to_num(np.asarray(footprints.label_values("MinHeight"), dtype=float))
-    wall_h = np.nan_to_num(np.asarray(footprints.label_values("WallHeight"), dtype=float))
+    bids, floor, height = label_values(footprints, "BuildingId", "MinHeight", "WallHeight")
+    ids = np.asarray(bids, dtype=object).astype(str)
+    base = np.nan_to_num(np.asarray(floor, dtype=float))
+    wall_h = np.nan_to_num(np.asarray(height, dtype=float))
     top = np.round(base + wall_h, 3).tolist()
     area = np.round(footprints.areas, 2).tolist()
     return {b: (t, a) for b, t, a in zip(ids.tolist(), top, area, strict=True)}
@@ -342,12 +359,16 @@ def facade(
     if not len(walls):
         return empty, empty, buildings, CodedColumn.from_strings([])
     w, h, rect = _rectangular(walls)
-    ground = np.asarray(walls.label_values("GroundHeight"), dtype=float)
-    storey = np.asarray(walls.label_values("StoreyHeight"), dtype=float)
-    shop = np.asarray(walls.label_values("Shop"), dtype=object) == True  # noqa: E712
-    wall_bid = np.asarray(walls.label_values("BuildingId"), dtype=object)
-    door = _door_walls(walls, np.where(rect & (h >= 2.0), w, 0.0), footprints, wall_bid)
-    base, span = storey_frame(walls)
+    keys = ("GroundHeight", "StoreyHeight", "Shop", "BuildingId", "Street", "MinHeight",
+            "WallHeight")  # fmt: skip
+    lv = dict(zip(keys, label_values(walls, *keys), strict=True))
+    ground = np.asarray(lv["GroundHeight"], dtype=float)
+    storey = np.asarray(lv["StoreyHeight"], dtype=float)
+    shop = np.asarray(lv["Shop"], dtype=object) == True  # noqa: E712
+    wall_bid = np.asarray(lv["BuildingId"], dtype=object)
+    width = np.where(rect & (h >= 2.0), w, 0.0)
+    door = _door_walls(walls, width, footprints, wall_bid, lv["Street"], lv["MinHeight"])
+    base, span = storey_frame(walls, lv["MinHeight"], lv["WallHeight"])
     layout = FacadeLayout(
         ground=ground, storey=storey, base=base, span=span, window_width=WINDOW_WIDTH,
         window_height=WINDOW_HEIGHT, sill=SILL, margin=TILE_MARGIN, depth=WINDOW_DEPTH,
@@ -396,12 +417,15 @@ def label_strings(
     shapes.model.labels.add_columns(int(t[0]), idx, cols)
 
 
-def storey_frame(walls: ShapeList) -> tuple[np.ndarray, np.ndarray]:
+def storey_frame(
+    walls: ShapeList, min_height: np.ndarray | None = None, wall_height: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """``(base, span)``, ``(n,) float`` each, of :class:`~pgcad.FacadeLayout`: how far
     each wall's bottom lies above its footprint (``MinHeight``), and, where that is more
     than 1 cm (a wall piece above a lower neighbour), the footprint's ``WallHeight``
     that its storeys fill (NaN for the others: their own height), so that the piece's
-    windows line up with the rest of its building's.
+    windows line up with the rest of its building's. ``min_height``, ``wall_height``:
+    the walls' ``MinHeight`` and ``WallHeight`` labels when read already.
 
     Examples
     --------
@@ -417,19 +441,24 @@ def storey_frame(walls: ShapeList) -> tuple[np.ndarray, np.ndarray]:
     """
     if not len(walls):
         return np.zeros(0), np.zeros(0)
-    floor = np.nan_to_num(np.asarray(walls.label_values("MinHeight"), dtype=float))
+    if min_height is None or wall_height is None:
+        min_height, wall_height = label_values(walls, "MinHeight", "WallHeight")
+    floor = np.nan_to_num(np.asarray(min_height, dtype=float))
     base = np.maximum(_lowest(walls.model, walls.indices) - floor, 0.0)
     lifted = base > 0.01
-    span = np.asarray(walls.label_values("WallHeight"), dtype=float)
+    span = np.asarray(wall_height, dtype=float)
     lifted &= np.isfinite(span)
     return np.where(lifted, base, 0.0), np.where(lifted, span, np.nan)
 
 
-def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
+def grounded(
+    walls: ShapeList, footprints: ShapeList, labels: tuple[Any, Any] | None = None
+) -> np.ndarray:
     """``(n,) bool``: the walls that reach down to the ground: to their building's
     footprint (``BuildingId``; walls of other buildings never), of a building not
     lifted (``MinHeight`` 0). Not a building part floating on another, nor a wall piece
-    above a lower neighbour.
+    above a lower neighbour. ``labels``: the walls' ``BuildingId`` and ``MinHeight``
+    when read already.
 
     Examples
     --------
@@ -450,9 +479,11 @@ def grounded(walls: ShapeList, footprints: ShapeList) -> np.ndarray:
     base: dict[str, float] = {}
     for b, z in zip(ids.tolist(), _lowest(m, footprints.indices).tolist(), strict=True):
         base[b] = min(z, base.get(b, np.inf))
-    bid = np.asarray(walls.label_values("BuildingId"), dtype=object).astype(str)
+    bids, min_height = labels if labels is not None else label_values(walls, "BuildingId",
+                                                                      "MinHeight")  # fmt: skip
+    bid = np.asarray(bids, dtype=object).astype(str)
     floor = np.array([base.get(b, -np.inf) for b in bid.tolist()])
-    lifted = np.nan_to_num(np.asarray(walls.label_values("MinHeight"), dtype=float)) > 0
+    lifted = np.nan_to_num(np.asarray(min_height, dtype=float)) > 0
     return ~lifted & (_lowest(m, walls.indices) <= floor + 0.01)
 
 
@@ -466,18 +497,25 @@ def _lowest(model: Any, faces: np.ndarray) -> np.ndarray:
 
 def _door_walls(
     walls: ShapeList, width: np.ndarray, footprints: ShapeList | None = None,
-    building_ids: np.ndarray | None = None,
+    building_ids: np.ndarray | None = None, street: np.ndarray | None = None,
+    min_height: np.ndarray | None = None,
 ) -> np.ndarray:  # fmt: skip
     """``(n,) bool``: the one wall per building that gets the door: the widest
     rectangular street-front wall wide enough for it (and reaching the ground, given
-    the ``footprints``); ``building_ids`` the walls' ``BuildingId`` when read already."""
+    the ``footprints``); ``building_ids``, ``street``, ``min_height`` the walls'
+    ``BuildingId``, ``Street`` and ``MinHeight`` when read already."""
     if building_ids is None:
         building_ids = walls.label_values("BuildingId")
     bid = np.asarray(building_ids, dtype=object).astype(str)
-    front = np.asarray(walls.label_values("Street"), dtype=object) == "Front"
+    if street is None:
+        street = walls.label_values("Street")
+    front = np.asarray(street, dtype=object) == "Front"
     cand = np.flatnonzero(front & (width >= DOOR_WIDTH + 2 * 0.3))
     if footprints is not None and len(cand):
-        cand = cand[grounded(walls[cand], footprints)]
+        known = None
+        if min_height is not None:
+            known = (np.asarray(building_ids, dtype=object)[cand], np.asarray(min_height)[cand])
+        cand = cand[grounded(walls[cand], footprints, known)]
     out = np.zeros(len(walls), dtype=bool)
     if len(cand):
         order = cand[np.lexsort((-width[cand], bid[cand]))]
@@ -587,25 +625,22 @@ def apply_materials(buildings: ShapeList, roofs: ShapeList) -> tuple[np.ndarray,
     ``roof:material`` tinted by ``roof:colour`` (flat tops concrete). Returns the
     material ids given to walls and to roofs."""
     faces = buildings.unfold(T.FACE)
-    loc = np.asarray(faces.label_values("Location"), dtype=object)
-    rp = np.asarray(faces.label_values("RoofPart"), dtype=object)
+    loc, rp = (np.asarray(a, dtype=object) for a in label_values(faces, "Location", "RoofPart"))
     is_roof = (loc == "Roof") | (loc == "Top") | (~missing_mask(rp) & (rp != "Gable"))
     walls = faces[np.flatnonzero(~is_roof & (loc != "Bottom"))]
-    wall_kind = wall_materials(
-        np.asarray(walls.label_values("building"), dtype=object),
-        np.asarray(walls.label_values("building:material"), dtype=object),
-    )
-    _apply("WallMaterial", walls, wall_kind, walls.label_values("building:colour").tolist())
+    kind, mat, colour = label_values(walls, "building", "building:material", "building:colour")
+    wall_kind = wall_materials(np.asarray(kind, dtype=object), np.asarray(mat, dtype=object))
+    _apply("WallMaterial", walls, wall_kind, colour.tolist())
     tops = faces[np.flatnonzero(is_roof)]
     if len(roofs):
         tops = tops + roofs.unfold(T.FACE)
-    tagged = np.asarray(tops.label_values("roof:material"), dtype=object)
-    default = np.where(np.asarray(tops.label_values("Location"), dtype=object) == "Top",
-                       "concrete", "roof_tiles")  # fmt: skip
+    tagged, top_loc, roof_colour = label_values(tops, "roof:material", "Location", "roof:colour")
+    tagged = np.asarray(tagged, dtype=object)
+    default = np.where(np.asarray(top_loc, dtype=object) == "Top", "concrete", "roof_tiles")
     roof_kind = default.astype(object)
     for t, name in ROOF_MATERIALS.items():
         roof_kind[np.equal(tagged, t)] = name
-    _apply("RoofMaterial", tops, roof_kind, tops.label_values("roof:colour").tolist())
+    _apply("RoofMaterial", tops, roof_kind, roof_colour.tolist())
     ids = walls.model.material_ids(int(T.FACE))
     return np.unique(ids[walls.indices]), np.unique(ids[tops.indices])
 
