@@ -394,10 +394,9 @@ def _check(
 def _identities(n: int) -> NDArray[np.float64]:
     """``(n, 4, 4)`` identity matrices (``np.eye(4)`` repeated, written without a
     broadcast copy)."""
-    out = np.zeros((n, 4, 4))
-    d = np.arange(4)
-    out[:, d, d] = 1.0
-    return out
+    out = np.zeros((n, 16))
+    out[:, ::5] = 1.0  # the diagonal of each row-major 4 x 4 (a strided write)
+    return out.reshape(n, 4, 4)
 
 
 def _frames(M: NDArray[np.float64]) -> NDArray[np.float64]:
