@@ -255,16 +255,19 @@ def recess_soup(
     NDArray[np.int64],
     NDArray[np.int64],
     NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
 ]:
     """The facade's recess soup of ``n`` panes: each pane's P0..P3 (its corners
     ``(x0, y0), (x1, y0), (x1, y1), (x0, y1)`` in its wall's frame ``frames (k * 12,)``:
     origin, x, y, normal) then Q0..Q3 (``P - depth * normal``) written into ``points``
     (contiguous, writable, ``(24 n,)``); returns, for the reveals (a rectangle per pane
     side, none at the bottom where ``no_bottom``) then the backs, the unit normals
-    ``(3 f,)``, areas ``(f,)``, centroids ``(3 f,)``, corner points ``(4 f,)``, and each
-    reveal's pane and side ``(r,)``: bitwise what the numpy steps of
-    ``pgcad.ops.facade`` compute. A ``ValueError`` names an argument of the wrong
-    length, a wall out of range or a value not finite."""
+    ``(3 f,)``, areas ``(f,)``, centroids ``(3 f,)``, corner points ``(4 f,)``, each
+    reveal's pane and side ``(r,)``, the distinct edges as point pairs ``(2 e,)`` and the
+    edge of each corner ``(4 f,)`` (numbered as ``ring_edges`` numbers them): bitwise
+    what the numpy steps of ``pgcad.ops.facade`` compute. A ``ValueError`` names an
+    argument of the wrong length, a wall out of range or a value not finite."""
 
 def copy_errors(
     points: NDArray[np.float64],

@@ -154,7 +154,6 @@ def test_line_points_equal_the_numpy_definition(rows: list[tuple[int, int, int]]
 def test_recess_edges_numbered_as_the_edge_search():
     """The recess soup's edges, built from the pattern of a pane (with and without its
     bottom reveal), are those ``_core.ring_edges`` finds, numbered alike."""
-    import pgcad.ops.facade as facade_module
     from pgcad import _core
 
     no_bottom = np.array([False, True, False, True, True])
@@ -168,9 +167,16 @@ def test_recess_edges_numbered_as_the_edge_search():
     corners = np.concatenate([rv, bk]).astype(np.int64)
     ring_off = np.arange(0, len(corners) + 1, 4, dtype=np.int64)
     ep, cedge, _ec = _core.ring_edges(corners, ring_off, 8 * len(no_bottom))
-    pairs, corner_edge = facade_module._recess_edges(no_bottom)
-    assert pairs.shape == (12 * 5 - 3, 2)
-    np.testing.assert_array_equal(pairs.ravel(), ep)
+    n = len(no_bottom)
+    frame = np.array([0.0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, 0])
+    got = _core.recess_soup(
+        frame, np.zeros(n, np.int64), *(np.full(n, v) for v in (1.0, 2.0, 1.0, 2.5, 0.2)),
+        no_bottom.astype(np.int64), np.zeros(24 * n),
+    )  # fmt: skip
+    np.testing.assert_array_equal(got[3], corners)
+    pairs, corner_edge = got[6], got[7]
+    assert pairs.shape == (2 * (12 * 5 - 3),)
+    np.testing.assert_array_equal(pairs, ep)
     np.testing.assert_array_equal(corner_edge, cedge)
 
 

@@ -1,9 +1,13 @@
 """``pgcad._core.recess_soup``: bitwise the numpy steps the facade's recess soup was
-computed with (points, reveal and back normals, areas, centroids, corners)."""
+computed with (points, reveal and back normals, areas, centroids, corners, edges)."""
+
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pgcad import _core
+from pgcad._arrays import offsets_from_lengths
 from pgcad.geometry import cross
 
 
@@ -39,6 +43,58 @@ def _numpy_soup(frame, wall, x0, x1, y0, y1, depth, no_bottom):
     return pts, nrm.reshape(-1), areas, cen.reshape(-1), corners, rv_pane, rv_side
 
 
+# the former numpy numbering of the soup's edges (pgcad.ops.facade._recess_edges)
+#: The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point
+#: pairs, sorted as ``pgcad._core.ring_edges`` numbers them; and per ring side (the
+#: reveals of sides 0..3, then the back) the edge of each of its 4 corners.
+_RECESS_EDGES = np.array(
+    [[0, 1], [0, 3], [0, 4], [1, 2], [1, 5], [2, 3], [2, 6], [3, 7], [4, 5], [4, 7],
+     [5, 6], [6, 7]], dtype=np.int64,
+)  # fmt: skip
+_RECESS_CORNER_EDGES = np.array(
+    [[0, 4, 8, 2], [3, 6, 10, 4], [5, 7, 11, 6], [1, 2, 9, 7], [8, 10, 11, 9]], dtype=np.int64
+)
+
+
+def _numpy_edges(no_bottom: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct edges (point pairs, ``(e, 2)``) of the recess soup and the edge of each
+    of its corners, numbered as ``pgcad._core.ring_edges`` would number them (by point
+    pair), without the search: the soup holds the reveals of every pane (sides 0..3 in
+    order; no bottom reveal where ``no_bottom``), then a back per pane; pane ``i`` owns
+    points ``8 i .. 8 i + 7``, and lacks edge P0-P1 where it has no bottom reveal.
+    Written pane by pane in full, then the missing rows squeezed out in place."""
+    npn = len(no_bottom)
+    gone = np.flatnonzero(no_bottom)
+    pairs = np.empty((npn, 12, 2), dtype=np.int64)
+    # a pane's 24 numbers in one inner loop (a (1, 12, 2) pattern loops over pairs)
+    base = (8 * np.arange(npn, dtype=np.int64))[:, None]
+    np.add(_RECESS_EDGES.reshape(1, 24), base, out=pairs.reshape(npn, 24))
+    pairs_kept = _squeeze_rows(pairs.reshape(-1, 2), 12 * gone)
+    # the first edge of each pane, less one where P0-P1 is missing (the pattern's
+    # numbers count it)
+    shift = offsets_from_lengths(np.where(no_bottom, 11, 12))[:-1] - no_bottom
+    nr = 4 * npn - len(gone)
+    out = np.empty(4 * (4 * npn + npn), dtype=np.int64)
+    rv = out[: 16 * npn].reshape(npn, 16)
+    np.add(_RECESS_CORNER_EDGES[:4].reshape(1, 16), shift[:, None], out=rv)
+    _squeeze_rows(out[: 16 * npn].reshape(-1, 4), 4 * gone)
+    bk = out[4 * nr : 4 * nr + 4 * npn].reshape(npn, 4)
+    np.add(_RECESS_CORNER_EDGES[4][None, :], shift[:, None], out=bk)
+    return pairs_kept, out[: 4 * (nr + npn)]
+
+
+def _squeeze_rows(a: NDArray[Any], drop: NDArray[np.int64]) -> NDArray[Any]:
+    """``a`` without the rows ``drop`` (sorted, distinct), moved up in place (a copy
+    per stretch between dropped rows: they are few); the first ``len(a) - len(drop)``
+    rows of ``a``."""
+    bounds = [*drop.tolist(), len(a)]
+    for j in range(len(drop)):
+        lo, hi = bounds[j] + 1, bounds[j + 1]
+        if hi > lo:
+            a[lo - j - 1 : hi - j - 1] = a[lo:hi]
+    return a[: len(a) - len(drop)]
+
+
 def test_bitwise_the_numpy_steps():
     rng = np.random.default_rng(7)
     k, n = 40, 500
@@ -57,6 +113,7 @@ def test_bitwise_the_numpy_steps():
         frame.reshape(-1), wall, x0, x1, y0, y1, depth, no_bottom.astype(np.int64), pts
     )
     assert np.array_equal(pts.view(np.int64), want[0].view(np.int64))
+    want = (*want, *(a.ravel() for a in _numpy_edges(no_bottom)))
     for g, w in zip(got, want[1:], strict=True):
         assert g.dtype == w.dtype
         assert np.array_equal(g.view(np.int64), np.asarray(w).view(np.int64))

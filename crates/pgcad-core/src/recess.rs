@@ -10,6 +10,33 @@ use crate::buffers;
 use crate::error::Result;
 use crate::validate;
 
+/// The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point pairs,
+/// sorted as `ring_edges` numbers them.
+pub const EDGES: [[i64; 2]; 12] = [
+    [0, 1],
+    [0, 3],
+    [0, 4],
+    [1, 2],
+    [1, 5],
+    [2, 3],
+    [2, 6],
+    [3, 7],
+    [4, 5],
+    [4, 7],
+    [5, 6],
+    [6, 7],
+];
+
+/// Per ring of a recess (the reveals of sides 0..3, then the back): the edge (into
+/// [`EDGES`]) of each of its 4 corners.
+const CORNER_EDGES: [[i64; 4]; 5] = [
+    [0, 4, 8, 2],
+    [3, 6, 10, 4],
+    [5, 7, 11, 6],
+    [1, 2, 9, 7],
+    [8, 10, 11, 9],
+];
+
 /// The faces of a recess soup (see [`recess_soup`]): reveals first, then one back per
 /// pane.
 pub struct RecessSoup {
@@ -21,6 +48,11 @@ pub struct RecessSoup {
     pub centroids: Vec<f64>,
     /// The point (into the `8 n` points) of each face's 4 corners (`4 (r + n)`).
     pub corners: Vec<i64>,
+    /// The distinct edges, flat point pairs (`2 e`: 12 per pane, 11 without its bottom
+    /// reveal), numbered as `ring_edges` numbers the soup's edges (by point pair).
+    pub edges: Vec<i64>,
+    /// The edge of each face's 4 corners (`4 (r + n)`), from the corner to the next.
+    pub corner_edges: Vec<i64>,
     /// The pane of each reveal (`r`).
     pub reveal_pane: Vec<i64>,
     /// The pane side of each reveal, 0 bottom, 1 right, 2 top, 3 left (`r`).
@@ -42,7 +74,8 @@ pub struct RecessSoup {
 /// `P[s], P[s+1], Q[s+1], Q[s]`, its vector area half the cross product of its
 /// diagonals `(Q[s+1] - P[s]) x (Q[s] - P[s+1])`, its normal that over its length (at
 /// least `1e-300`) and its centroid the mean of its corners; a back has the wall's
-/// normal, the pane's area and the mean of the Q as centroid.
+/// normal, the pane's area and the mean of the Q as centroid. A pane's edges are those
+/// of its 8 points in [`EDGES`] order (P0-P1 missing without its bottom reveal).
 ///
 /// # Errors
 /// [`CoreError`](crate::error::CoreError) naming the argument when an array's length
@@ -90,11 +123,24 @@ pub fn recess_soup(
         areas: buffers::filled(nf, 0.0),
         centroids: buffers::filled(3 * nf, 0.0),
         corners: buffers::filled(4 * nf, 0),
+        edges: buffers::with_capacity(2 * (nr + 8 * n)),
+        corner_edges: buffers::filled(4 * nf, 0),
         reveal_pane: buffers::with_capacity(nr),
         reveal_side: buffers::with_capacity(nr),
     };
     let mut r = 0usize; // reveals so far
+    let mut e0 = 0i64; // edges so far
     for i in 0..n {
+        let nb = no_bottom[i] != 0;
+        // pattern edge j of this pane is edge shift + j (P0-P1, j = 0, missing if nb)
+        let shift = e0 - i64::from(nb);
+        let b8 = 8 * i as i64;
+        for (j, pair) in EDGES.iter().enumerate() {
+            if j > 0 || !nb {
+                soup.edges.extend_from_slice(&[b8 + pair[0], b8 + pair[1]]);
+            }
+        }
+        e0 += if nb { 11 } else { 12 };
         let f = &frames[12 * wall[i] as usize..12 * wall[i] as usize + 12];
         let uv = [
             (x0[i], y0[i]),
@@ -113,8 +159,8 @@ pub fn recess_soup(
         }
         let pt = |j: usize| [pq[3 * j], pq[3 * j + 1], pq[3 * j + 2]];
         let base = 8 * i as i64;
-        for s in 0..4 {
-            if s == 0 && no_bottom[i] != 0 {
+        for (s, side_edges) in CORNER_EDGES[..4].iter().enumerate() {
+            if s == 0 && nb {
                 continue;
             }
             let (i0, i1) = (s, (s + 1) % 4);
@@ -145,6 +191,9 @@ pub fn recess_soup(
                 base + 4 + j1,
                 base + 4 + j0,
             ]);
+            for (c, &e) in side_edges.iter().enumerate() {
+                soup.corner_edges[4 * r + c] = shift + e;
+            }
             soup.reveal_pane.push(i as i64);
             soup.reveal_side.push(s as i64);
             r += 1;
@@ -156,6 +205,9 @@ pub fn recess_soup(
         }
         soup.areas[b] = (x1[i] - x0[i]) * (y1[i] - y0[i]);
         soup.corners[4 * b..4 * b + 4].copy_from_slice(&[base + 4, base + 5, base + 6, base + 7]);
+        for (c, &e) in CORNER_EDGES[4].iter().enumerate() {
+            soup.corner_edges[4 * b + c] = shift + e;
+        }
     }
     Ok(soup)
 }
@@ -199,6 +251,12 @@ mod tests {
         assert_eq!(&s.corners[32..36], &[12, 13, 14, 15]);
         // Q0 of the door: P0 pushed 0.3 m back (+y)
         assert_eq!(&pts[36..39], &[5.0, 2.3, 0.0]);
+        // 12 edges of the window, 11 of the door (no P0-P1: its first is P0-P3)
+        assert_eq!(s.edges.len(), 2 * 23);
+        assert_eq!(&s.edges[24..26], &[8, 11]);
+        // the door's first reveal (side 1) and back, numbered from its first edge (12)
+        assert_eq!(&s.corner_edges[16..20], &[12 + 2, 12 + 5, 12 + 9, 12 + 3]);
+        assert_eq!(&s.corner_edges[32..36], &[12 + 7, 12 + 9, 12 + 10, 12 + 8]);
     }
 
     #[test]

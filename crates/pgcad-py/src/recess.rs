@@ -6,11 +6,14 @@ use pyo3::prelude::*;
 
 use crate::convert::{run, slice, Arr};
 
-/// Face normals, areas, centroids, corners, and the pane and side of each reveal.
+/// Face normals, areas, centroids, corners, the pane and side of each reveal, the
+/// edges and the edge of each corner.
 type RecessArrays<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
@@ -52,6 +55,8 @@ fn recess_soup<'py>(
         s.corners.into_pyarray_bound(py),
         s.reveal_pane.into_pyarray_bound(py),
         s.reveal_side.into_pyarray_bound(py),
+        s.edges.into_pyarray_bound(py),
+        s.corner_edges.into_pyarray_bound(py),
     ))
 }
 

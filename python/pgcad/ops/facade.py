@@ -514,7 +514,7 @@ def _facade(
         v0, pq_pts = m.pos.append_room(8 * npn)  # P then Q of each pane, in place
         x0, x1, y0, y1, dp = (np.ascontiguousarray(a, dtype=np.float64) for a in
                               (panes.x0, panes.x1, panes.y0, panes.y1, tiles["depth"]))  # fmt: skip
-        nrm, area, cen, corners, rv_pane, rv_side = _core.recess_soup(
+        nrm, area, cen, corners, rv_pane, rv_side, ep, cedge = _core.recess_soup(
             np.ascontiguousarray(frame, dtype=np.float64).reshape(-1),
             np.ascontiguousarray(panes.wall, dtype=np.int64), x0, x1, y0, y1, dp,
             door_bottom.astype(np.int64), pq_pts.reshape(-1),
@@ -523,7 +523,7 @@ def _facade(
         f0 = store_soup(
             m, pq_pts, np.full(nr + npn, 4), np.ones(nr + npn, np.int64), corners=corners,
             geometry=(nrm.reshape(-1, 3), area, cen.reshape(-1, 3)),
-            edges=_recess_edges(door_bottom), first_vertex=v0,
+            edges=(ep.reshape(-1, 2), cedge), first_vertex=v0,
         )[3]  # fmt: skip
     P = pq_pts.reshape(npn, 8, 3)[:, :4]
     Q = pq_pts.reshape(npn, 8, 3)[:, 4:]
@@ -710,54 +710,3 @@ def _holed_order(
     hole_rank = np.arange(len(hole_wall)) - offsets_from_lengths(holes_per)[:-1][hole_wall]
     corner = (base[hole_wall] + outer_len[hole_wall] + 4 * hole_rank)[:, None] + np.arange(4)
     return np.concatenate([base[kept_wall] + rank, notch.ravel(), corner.ravel()])
-
-
-#: The 12 edges of a recess (pane points P0..P3 = 0..3, Q0..Q3 = 4..7) as point
-#: pairs, sorted as ``pgcad._core.ring_edges`` numbers them; and per ring side (the
-#: reveals of sides 0..3, then the back) the edge of each of its 4 corners.
-_RECESS_EDGES = np.array(
-    [[0, 1], [0, 3], [0, 4], [1, 2], [1, 5], [2, 3], [2, 6], [3, 7], [4, 5], [4, 7],
-     [5, 6], [6, 7]], dtype=np.int64,
-)  # fmt: skip
-_RECESS_CORNER_EDGES = np.array(
-    [[0, 4, 8, 2], [3, 6, 10, 4], [5, 7, 11, 6], [1, 2, 9, 7], [8, 10, 11, 9]], dtype=np.int64
-)
-
-
-def _recess_edges(no_bottom: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The distinct edges (point pairs, ``(e, 2)``) of the recess soup and the edge of each
-    of its corners, numbered as ``pgcad._core.ring_edges`` would number them (by point
-    pair), without the search: the soup holds the reveals of every pane (sides 0..3 in
-    order; no bottom reveal where ``no_bottom``), then a back per pane; pane ``i`` owns
-    points ``8 i .. 8 i + 7``, and lacks edge P0-P1 where it has no bottom reveal.
-    Written pane by pane in full, then the missing rows squeezed out in place."""
-    npn = len(no_bottom)
-    gone = np.flatnonzero(no_bottom)
-    pairs = np.empty((npn, 12, 2), dtype=np.int64)
-    # a pane's 24 numbers in one inner loop (a (1, 12, 2) pattern loops over pairs)
-    base = (8 * np.arange(npn, dtype=np.int64))[:, None]
-    np.add(_RECESS_EDGES.reshape(1, 24), base, out=pairs.reshape(npn, 24))
-    pairs_kept = _squeeze_rows(pairs.reshape(-1, 2), 12 * gone)
-    # the first edge of each pane, less one where P0-P1 is missing (the pattern's
-    # numbers count it)
-    shift = offsets_from_lengths(np.where(no_bottom, 11, 12))[:-1] - no_bottom
-    nr = 4 * npn - len(gone)
-    out = np.empty(4 * (4 * npn + npn), dtype=np.int64)
-    rv = out[: 16 * npn].reshape(npn, 16)
-    np.add(_RECESS_CORNER_EDGES[:4].reshape(1, 16), shift[:, None], out=rv)
-    _squeeze_rows(out[: 16 * npn].reshape(-1, 4), 4 * gone)
-    bk = out[4 * nr : 4 * nr + 4 * npn].reshape(npn, 4)
-    np.add(_RECESS_CORNER_EDGES[4][None, :], shift[:, None], out=bk)
-    return pairs_kept, out[: 4 * (nr + npn)]
-
-
-def _squeeze_rows(a: NDArray[Any], drop: NDArray[np.int64]) -> NDArray[Any]:
-    """``a`` without the rows ``drop`` (sorted, distinct), moved up in place (a copy
-    per stretch between dropped rows: they are few); the first ``len(a) - len(drop)``
-    rows of ``a``."""
-    bounds = [*drop.tolist(), len(a)]
-    for j in range(len(drop)):
-        lo, hi = bounds[j] + 1, bounds[j + 1]
-        if hi > lo:
-            a[lo - j - 1 : hi - j - 1] = a[lo:hi]
-    return a[: len(a) - len(drop)]
