@@ -20,6 +20,7 @@ pub mod nearest;
 pub mod osm;
 pub mod placed;
 pub mod polygons;
+pub mod recess;
 pub mod roofs;
 pub mod scopes;
 pub mod skeleton;

@@ -21,6 +21,7 @@ mod instances;
 mod nearest;
 mod osm;
 mod placed;
+mod recess;
 mod rings;
 mod roofs;
 mod scopes;
@@ -279,6 +280,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     spatial::register(m)?;
     osm::register(m)?;
     placed::register(m)?;
+    recess::register(m)?;
     text::register(m)?;
     uv::register(m)?;
     Ok(())
