@@ -452,13 +452,13 @@ def test_demo_table1_rows_run_beside_the_whole_extract_and_stop_with_it() -> Non
 
     from pgcad import cli as pgcad_cli
 
-    with pgcad_cli._table1_soon(DEMO, None, None, "glb", {}, True) as table1:
+    with pgcad_cli._table1_soon(DEMO, (2, None), None, "glb", {}, True) as table1:
         rows = table1()
     assert [name for name, _r in rows] == ["1 ha", "5 ha", "10 ha", "100 ha"]
     assert all(r.buildings > 0 and r.output is not None for _n, r in rows[1:])
     with pytest.raises(RuntimeError, match="main run"):
-        with pgcad_cli._table1_soon(DEMO, None, None, "glb", {}, True):
+        with pgcad_cli._table1_soon(DEMO, (2, None), None, "glb", {}, True):
             raise RuntimeError("the main run failed")
     assert multiprocessing.active_children() == []
-    with pgcad_cli._table1_soon(DEMO, None, None, "glb", {}, False) as none:
+    with pgcad_cli._table1_soon(DEMO, (2, None), None, "glb", {}, False) as none:
         assert none() == []

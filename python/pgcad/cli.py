@@ -292,9 +292,6 @@ def _prepare_folder(target: Path, fmt: str) -> bool:
 
 
 def _run_city(args: argparse.Namespace) -> int:
-    from pgcad.city import run, table
-    from pgcad.city.generate import same_file
-
     bbox = _check_bbox(args.bbox)
     crs = _check_crs(args.crs)
     if args.demo:
@@ -319,22 +316,27 @@ def _run_city(args: argparse.Namespace) -> int:
     if args.resume:
         raise CliError("--resume applies to tiled runs (--tile-size)", 2)
     output, fmt = _output_path(args.output, args.format, args.demo)
-    png = None if args.no_png else args.png
-    if args.demo and png is None and not args.no_png:
-        png = str(_beside(output, fmt, ".png"))
-    for what, path in (("output", output), ("--png", png)):
-        if path is not None and same_file(source, path):
-            raise CliError(f"refusing to overwrite the input {str(source)!r} with the {what}", 2)
-    if png is not None and same_file(output, png):
-        raise CliError(f"--png {png!r} is the output file", 2)
     opts = _export_options(args, fmt)
-    made = _prepare_folder(output, fmt)
-    if png is not None:
-        _prepare_folder(Path(png), "png")
+    # the demo's Table 1 rows start at once, their process importing pgcad meanwhile
+    with _table1_soon(source, (args.lod, args.recipe), crs, fmt, opts, args.demo) as table1:
+        from pgcad.city import run, table
+        from pgcad.city.generate import same_file
 
-    recipe = _recipe_of(args, by_file=False)
-    try:
-        with _table1_soon(source, recipe, crs, fmt, opts, args.demo) as table1:
+        png = None if args.no_png else args.png
+        if args.demo and png is None and not args.no_png:
+            png = str(_beside(output, fmt, ".png"))
+        for what, path in (("output", output), ("--png", png)):
+            if path is not None and same_file(source, path):
+                raise CliError(
+                    f"refusing to overwrite the input {str(source)!r} with the {what}", 2
+                )
+        if png is not None and same_file(output, png):
+            raise CliError(f"--png {png!r} is the output file", 2)
+        made = _prepare_folder(output, fmt)
+        if png is not None:
+            _prepare_folder(Path(png), "png")
+        recipe = _recipe_of(args, by_file=False)
+        try:
             city, result = run(
                 source,
                 output,
@@ -345,11 +347,11 @@ def _run_city(args: argparse.Namespace) -> int:
                 export_options=opts,
             )
             rows = table1()
-    except BaseException:
-        if made:
-            with contextlib.suppress(OSError):
-                output.parent.rmdir()  # only if empty
-        raise
+        except BaseException:
+            if made:
+                with contextlib.suppress(OSError):
+                    output.parent.rmdir()  # only if empty
+            raise
     name = source.name if not args.demo else "whole extract" if bbox is None else "--bbox"
     print(table([*rows, (name, result)]))
     if city.report is not None and len(city.report):
@@ -459,7 +461,12 @@ def _recipe_of(args: argparse.Namespace, by_file: bool) -> Any:
 
 @contextlib.contextmanager
 def _table1_soon(
-    source: Path, recipe: Any, crs: str | None, fmt: str, opts: dict[str, Any], demo: bool
+    source: Path,
+    recipe: tuple[int, str | None],
+    crs: str | None,
+    fmt: str,
+    opts: dict[str, Any],
+    demo: bool,
 ) -> Iterator[Callable[[], list[tuple[str, Any]]]]:
     """Start the demo's Table 1 rows (:func:`_table1_rows`; none unless ``demo``) and yield
     a function that waits for them. With a second core they run in a second process
@@ -471,7 +478,7 @@ def _table1_soon(
         return
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) < 2:
-        yield lambda: _table1_rows(source, recipe, crs, fmt, opts)
+        yield lambda: _table1_child(source, recipe, crs, fmt, opts)
         return
     import multiprocessing
 
@@ -483,11 +490,18 @@ def _table1_soon(
 
 
 def _table1_child(
-    source: Path, recipe: Any, crs: str | None, fmt: str, opts: dict[str, Any]
+    source: Path,
+    recipe: tuple[int, str | None],
+    crs: str | None,
+    fmt: str,
+    opts: dict[str, Any],
 ) -> list[tuple[str, Any]]:
-    """:func:`_table1_rows` in the second process, its warnings one line each."""
+    """:func:`_table1_rows` of the recipe of ``(--lod, --recipe)``, its warnings one line
+    each (in the second process)."""
     warnings.formatwarning = _warning_format("city")
-    return _table1_rows(source, recipe, crs, fmt, opts)
+    lod, path = recipe
+    chosen = _recipe_of(argparse.Namespace(lod=lod, recipe=path), by_file=False)
+    return _table1_rows(source, chosen, crs, fmt, opts)
 
 
 def _warning_format(name: str) -> Callable[..., str]:
