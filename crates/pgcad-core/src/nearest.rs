@@ -13,9 +13,8 @@
 //!   one of the full search.
 
 use crate::boxes::BoxGrid;
-use crate::error::{CoreError, Result};
-use crate::spatial::Nearest;
-use crate::validate;
+use crate::error::Result;
+use crate::spatial::{nearest_each, to_segment, Nearest};
 
 /// For each point of `points` (`2 n` interleaved x, y) the nearest of the segments
 /// `a[i]`–`b[i]` (each `2 m` interleaved) within `max_distance`: bitwise the answers of
@@ -29,56 +28,9 @@ pub fn nearest_segments_packed(
     points: &[f64],
     max_distance: f64,
 ) -> Result<Nearest> {
-    let m = validate::tuples("a", a.len(), 2)?;
-    validate::length("b", b.len(), 2 * m, "as many segment ends as a")?;
-    validate::tuples("points", points.len(), 2)?;
-    if max_distance.is_nan() || max_distance < 0.0 {
-        return Err(CoreError::invalid(
-            "max_distance",
-            format!("must be >= 0, got {max_distance}"),
-        ));
-    }
-    validate::finite("a", a)?;
-    validate::finite("b", b)?;
-    let n = points.len() / 2;
-    let mut out = Nearest {
-        segment: vec![-1; n],
-        distance: vec![f64::INFINITY; n],
-        closest: vec![f64::NAN; 2 * n],
-    };
-    if m == 0 {
-        return Ok(out);
-    }
-    let grid = Packed::new(a, b);
-    for k in 0..n {
-        let p = [points[2 * k], points[2 * k + 1]];
-        if !(p[0].is_finite() && p[1].is_finite()) {
-            continue;
-        }
-        if let Some((s, d, c)) = grid.nearest(p, max_distance) {
-            out.segment[k] = s as i64;
-            out.distance[k] = d;
-            out.closest[2 * k] = c[0];
-            out.closest[2 * k + 1] = c[1];
-        }
-    }
-    Ok(out)
-}
-
-/// Squared distance from `p` to the segment `a`–`b`, and the closest point (the formula
-/// of [`crate::spatial`], operation for operation).
-#[inline]
-fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let c = [a[0] + t * dx, a[1] + t * dy];
-    let (ex, ey) = (p[0] - c[0], p[1] - c[1]);
-    (ex * ex + ey * ey, c)
+    nearest_each(a, b, points, max_distance, Packed::new, |grid, p| {
+        grid.nearest(p, max_distance)
+    })
 }
 
 /// The grid of [`crate::spatial`] (cells from the same boxes and size), each cell's

@@ -39,6 +39,25 @@ pub fn nearest_segments(
     points: &[f64],
     max_distance: f64,
 ) -> Result<Nearest> {
+    nearest_each(a, b, points, max_distance, Grid::new, |grid, p| {
+        grid.nearest(a, b, p, max_distance)
+    })
+}
+
+/// What the nearest-segment kernels share: the checks of their arguments and the answer of
+/// each finite point, `find(index, point)` over the index `build(a, b)` makes (none when
+/// there is no segment).
+///
+/// # Errors
+/// As [`nearest_segments`].
+pub(crate) fn nearest_each<G>(
+    a: &[f64],
+    b: &[f64],
+    points: &[f64],
+    max_distance: f64,
+    build: impl FnOnce(&[f64], &[f64]) -> G,
+    find: impl Fn(&G, [f64; 2]) -> Option<(usize, f64, [f64; 2])>,
+) -> Result<Nearest> {
     let m = validate::tuples("a", a.len(), 2)?;
     validate::length("b", b.len(), 2 * m, "as many segment ends as a")?;
     validate::tuples("points", points.len(), 2)?;
@@ -50,7 +69,6 @@ pub fn nearest_segments(
     }
     validate::finite("a", a)?;
     validate::finite("b", b)?;
-    let m = a.len() / 2;
     let n = points.len() / 2;
     let mut out = Nearest {
         segment: vec![-1; n],
@@ -60,13 +78,13 @@ pub fn nearest_segments(
     if m == 0 {
         return Ok(out);
     }
-    let grid = Grid::new(a, b);
+    let index = build(a, b);
     for k in 0..n {
         let p = [points[2 * k], points[2 * k + 1]];
         if !(p[0].is_finite() && p[1].is_finite()) {
             continue;
         }
-        if let Some((s, d, c)) = grid.nearest(a, b, p, max_distance) {
+        if let Some((s, d, c)) = find(&index, p) {
             out.segment[k] = s as i64;
             out.distance[k] = d;
             out.closest[2 * k] = c[0];
@@ -77,7 +95,8 @@ pub fn nearest_segments(
 }
 
 /// Squared distance from `p` to the segment `a`–`b`, and the closest point.
-fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
+#[inline]
+pub(crate) fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 {
