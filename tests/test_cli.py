@@ -445,12 +445,16 @@ def test_missing_chromium_is_one_line(small_glb: Path, tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.glb"]
 
 
-def test_demo_table1_rows_run_beside_the_whole_extract_and_stop_with_it() -> None:
+def test_demo_table1_rows_run_beside_the_whole_extract_and_stop_with_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     """The demo's Table 1 rows run in a second process (two cores here): their rows come
     back whole, and an error of the main run stops that process at once."""
     import multiprocessing
 
     from pgcad import cli as pgcad_cli
+
+    monkeypatch.setattr(pgcad_cli, "_spawn_is_safe", lambda: True)  # (pytest's main is)
 
     with pgcad_cli._table1_soon(DEMO, (2, None), None, "glb", {}, True) as table1:
         rows = table1()
@@ -462,3 +466,19 @@ def test_demo_table1_rows_run_beside_the_whole_extract_and_stop_with_it() -> Non
     assert multiprocessing.active_children() == []
     with pgcad_cli._table1_soon(DEMO, (2, None), None, "glb", {}, False) as none:
         assert none() == []
+
+
+def test_demo_from_a_script_without_the_main_guard(tmp_path: Path) -> None:
+    """A script calling ``main`` at its top level (no ``if __name__ == "__main__"``) runs
+    the demo once: a spawned process would import the script and run it again, so the
+    Table 1 rows run in its own process instead."""
+    script = tmp_path / "run_demo.py"
+    script.write_text(
+        "from pgcad.cli import main\n"
+        "main(['city', '--demo', '--lod', '2', '--no-png', '--quiet', '-o', 'd.glb'])\n"
+    )
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=300, env=ENV, cwd=tmp_path)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count("whole extract") == 1 and r.stdout.count("100 ha") == 1
+    assert "Error" not in r.stderr and (tmp_path / "d.glb").is_file()

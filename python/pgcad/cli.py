@@ -471,22 +471,69 @@ def _table1_soon(
     """Start the demo's Table 1 rows (:func:`_table1_rows`; none unless ``demo``) and yield
     a function that waits for them. With a second core they run in a second process
     beside the whole extract, so the demo takes the time of the longer of the two (each
-    row is still timed on its own, one core each); else when the function is called.
-    The process is stopped on the way out (an error or an interrupt of the main run)."""
+    row is still timed on its own, one core each); else, or when that process cannot be
+    started safely or dies without its rows, here, when the function is called. The
+    process is stopped on the way out (an error or an interrupt of the main run)."""
+    args = (source, recipe, crs, fmt, opts)
     if not demo:
         yield list
         return
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    if (cores or 1) < 2:
-        yield lambda: _table1_child(source, recipe, crs, fmt, opts)
+    if (cores or 1) < 2 or not _spawn_is_safe():
+        yield lambda: _table1_child(*args)
         return
     import multiprocessing
+    from multiprocessing.connection import wait
 
     import pgcad.cli  # the function by its module's name: run as __main__ too (python -m)
 
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        pending = pool.apply_async(pgcad.cli._table1_child, (source, recipe, crs, fmt, opts))
-        yield pending.get
+    ctx = multiprocessing.get_context("spawn")
+    ours, theirs = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=pgcad.cli._table1_send, args=(theirs, args), daemon=True)
+    proc.start()
+    theirs.close()
+
+    def rows() -> list[tuple[str, Any]]:
+        wait([ours, proc.sentinel])
+        if not ours.poll():  # it died without an answer: the rows here instead
+            return _table1_child(*args)
+        ok, value = ours.recv()
+        if not ok:
+            raise value
+        return value  # type: ignore[no-any-return]
+
+    try:
+        yield rows
+    finally:
+        if proc.is_alive():
+            proc.terminate()
+        proc.join()
+        ours.close()
+
+
+def _spawn_is_safe() -> bool:
+    """Whether a spawned process may import this process's main module: it has none
+    (``python -c``, an interactive session) or it is pgcad's own command (``pgcad``,
+    ``python -m pgcad.cli``). A script calling :func:`main` may lack the ``__main__``
+    guard, and a spawned process would run it again."""
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    file = getattr(main, "__file__", None)
+    return file is None or getattr(spec, "name", None) == "pgcad.cli" or Path(file).stem == "pgcad"
+
+
+def _table1_send(conn: Any, args: tuple[Any, ...]) -> None:
+    """In the second process: :func:`_table1_child`'s rows, or its error, sent back."""
+    try:
+        out: tuple[bool, Any] = (True, _table1_child(*args))
+    except Exception as e:  # sent whole when it pickles, else as a RuntimeError
+        out = (False, e)
+    try:
+        conn.send(out)
+    except Exception as e:
+        conn.send((False, RuntimeError(f"{type(out[1]).__name__}: {out[1]} ({e})")))
+    finally:
+        conn.close()
 
 
 def _table1_child(
