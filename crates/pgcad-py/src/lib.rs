@@ -18,7 +18,6 @@ mod exportmesh;
 mod facemesh;
 mod inplan;
 mod instances;
-mod nearest;
 mod osm;
 mod placed;
 mod recess;
@@ -273,7 +272,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     facemesh::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;
-    nearest::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;
     skeleton::register(m)?;
