@@ -463,7 +463,15 @@ fn tag_lists(s: &Scratch) -> (&[u32], &[u32]) {
     (&s.keys[..n], &s.vals[..n])
 }
 
-fn way(m: &[u8], s: &mut Scratch, f: &mut impl FnMut(Element<'_>)) -> Res<()> {
+/// The fields a way and a relation share, read into `s` (its lists of the element
+/// cleared first): the id (required; the error names `what`), the tag keys and values;
+/// every other field goes to `other`.
+fn tagged(
+    m: &[u8],
+    s: &mut Scratch,
+    what: &str,
+    mut other: impl FnMut(u64, &Value<'_>, &mut Scratch) -> Res<()>,
+) -> Res<i64> {
     s.keys.clear();
     s.vals.clear();
     s.refs.clear();
@@ -474,13 +482,19 @@ fn way(m: &[u8], s: &mut Scratch, f: &mut impl FnMut(Element<'_>)) -> Res<()> {
             1 => id = Some(varint_of(&v)? as i64),
             2 => push_u32(&v, &mut s.keys)?,
             3 => push_u32(&v, &mut s.vals)?,
-            8 => push_deltas(&v, &mut s.refs)?,
-            _ => {}
+            _ => other(no, &v, s)?,
         }
     }
-    let Some(id) = id else {
-        return bad("Way without an id");
-    };
+    id.map_or_else(|| bad(&format!("{what} without an id")), Ok)
+}
+
+fn way(m: &[u8], s: &mut Scratch, f: &mut impl FnMut(Element<'_>)) -> Res<()> {
+    let id = tagged(m, s, "Way", |no, v, s| {
+        if no == 8 {
+            push_deltas(v, &mut s.refs)?;
+        }
+        Ok(())
+    })?;
     let (keys, vals) = tag_lists(s);
     f(Element::Way {
         id,
@@ -492,28 +506,15 @@ fn way(m: &[u8], s: &mut Scratch, f: &mut impl FnMut(Element<'_>)) -> Res<()> {
 }
 
 fn relation(m: &[u8], s: &mut Scratch, f: &mut impl FnMut(Element<'_>)) -> Res<()> {
-    s.keys.clear();
-    s.vals.clear();
-    s.refs.clear();
     s.types.clear();
     s.members.clear();
     s.roles = 0;
-    let mut id = None;
-    let mut w = Wire::new(m);
-    while let Some((no, v)) = w.field()? {
-        match no {
-            1 => id = Some(varint_of(&v)? as i64),
-            2 => push_u32(&v, &mut s.keys)?,
-            3 => push_u32(&v, &mut s.vals)?,
-            8 => each_varint(&v, |_| s.roles += 1)?,
-            9 => push_deltas(&v, &mut s.refs)?,
-            10 => each_varint(&v, |t| s.types.push(t as i64))?,
-            _ => {}
-        }
-    }
-    let Some(id) = id else {
-        return bad("Relation without an id");
-    };
+    let id = tagged(m, s, "Relation", |no, v, s| match no {
+        8 => each_varint(v, |_| s.roles += 1),
+        9 => push_deltas(v, &mut s.refs),
+        10 => each_varint(v, |t| s.types.push(t as i64)),
+        _ => Ok(()),
+    })?;
     let n = s.roles.min(s.refs.len()).min(s.types.len());
     for i in 0..n {
         if s.types[i] == 1 {
