@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import os
 import signal
 from pathlib import Path
@@ -130,6 +131,76 @@ def test_tiles_equal_a_single_model_run(tmp_path):
     # Same buildings, same volumes (roofs included), same street fronts, same roof kinds:
     # every building saw its whole context through the halo.
     assert got == expected
+
+
+_SEEING_RECIPE = """
+import json
+from pathlib import Path
+from pgcad.city.recipes.default import recipe as default
+{declare}
+def recipe(shapes, city):
+    fp = shapes.labeled(Kind="Building") | shapes.labeled(Kind="BuildingPart")
+    ids = fp.label_values("Id").tolist()
+    with open(Path(__file__).with_suffix(".seen"), "a") as f:
+        f.write(json.dumps(ids) + "\\n")
+    default(shapes, city)
+"""
+
+
+def _seeing_recipe(folder: Path, declare: str) -> Path:
+    p = folder / "seeing.py"
+    p.write_text(_SEEING_RECIPE.format(declare=declare))
+    return p
+
+
+def test_a_recipe_with_a_building_context_builds_only_what_the_tile_needs(tmp_path):
+    # the tile with the most buildings of a 300 m grid: most of what its halo reads lies
+    # farther than 10 m from the buildings it owns
+    jobs = plan(DEMO, "unused", tile_size=300.0)
+    job = max(jobs, key=lambda j: len(tile_shapes(j).labeled(Kind="Building")))
+    outs, seen = {}, {}
+    for name, declare in (("all", ""), ("near", "BUILDING_CONTEXT = 10.0")):
+        d = tmp_path / name
+        d.mkdir()
+        recipe = _seeing_recipe(d, declare)
+        outs[name] = _per_building(tile_shapes(dataclasses.replace(job, recipe=str(recipe))))
+        seen[name] = set(json.loads(recipe.with_suffix(".seen").read_text()))
+    # the same buildings come out, the same in every figure (roof choices included)
+    assert outs["near"] == outs["all"] and len(outs["all"]) > 20
+    # every owned building was built, fewer others than the halo holds
+    owned = {b for b in outs["all"] if b.startswith("way/") or b.startswith("relation/")}
+    assert owned <= seen["near"] < seen["all"]
+    assert len(seen["all"] - seen["near"]) > len(seen["all"]) // 4
+    # what was left out lies farther than 10 m from every owned footprint
+    read = pgcad.io.read(DEMO, crs=job.crs, origin=list(job.origin))
+    faces = (read.labeled(Kind="Building") | read.labeled(Kind="BuildingPart")).of_type(
+        ShapeType.FACE
+    )
+    ids = np.asarray(faces.label_values("Id"), dtype=object)
+    boxes = face_boxes(faces)
+    mine = boxes[np.isin(ids, sorted(owned))]
+    for b in boxes[np.isin(ids, sorted(seen["all"] - seen["near"]))]:
+        gap = np.maximum(np.maximum(mine[:, 0] - b[2], b[0] - mine[:, 2]),
+                         np.maximum(mine[:, 1] - b[3], b[1] - mine[:, 3]))  # fmt: skip
+        assert gap.min() > 10.0
+
+
+def test_building_context_is_a_distance():
+    from pgcad.city.recipe import RecipeError, building_context
+    from pgcad.city.recipes import default, detail
+
+    assert building_context(default.recipe) == building_context(detail.recipe) == 10.0
+    assert building_context(lambda shapes, city: None) is None
+
+    def bad(shapes, city):  # its module's BUILDING_CONTEXT is read
+        pass
+
+    bad.__globals__["BUILDING_CONTEXT"] = -1.0
+    try:
+        with pytest.raises(RecipeError, match=r"BUILDING_CONTEXT -1\.0"):
+            building_context(bad)
+    finally:
+        del bad.__globals__["BUILDING_CONTEXT"]
 
 
 def test_tiled_run_1_2_4_workers_same_bytes_and_resume(tmp_path):

@@ -8,6 +8,7 @@ of them; :mod:`pgcad.city.generate` picks the default recipe and runs it.
 from __future__ import annotations
 
 import importlib.util
+import math
 import time
 import traceback
 from collections.abc import Callable
@@ -22,7 +23,7 @@ from pgcad.io.report import ImportReport
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["City", "Recipe", "RecipeError", "load_recipe_file"]
+__all__ = ["City", "Recipe", "RecipeError", "building_context", "load_recipe_file"]
 
 
 class Recipe(Protocol):
@@ -290,3 +291,31 @@ def load_recipe_file(path: str | Path) -> Recipe:
     if not callable(fn):
         raise RecipeError(f"recipe file {str(p)!r} defines no function recipe(shapes, city)")
     return fn  # type: ignore[no-any-return]
+
+
+def building_context(recipe: Recipe) -> float | None:
+    """How far, in metres, a recipe looks from one building at another, if it says so.
+
+    A recipe declares it with a module-level ``BUILDING_CONTEXT`` (a number >= 0) beside
+    its function: no step that builds a building reads the footprints or shapes of other
+    buildings farther away than that (box to box, in plan) except as the model's
+    context. A tiled run (:mod:`pgcad.scale`) then runs the recipe over the buildings a
+    tile owns and their neighbours within that distance only, not over every building of
+    its halo; the other buildings it read stay in the model, so steps that look at the
+    model's buildings (the roofs' orientation) see the same ones. Without a declaration
+    (None) every building read is built.
+
+    Examples
+    --------
+    >>> from pgcad.city.recipes import default
+    >>> building_context(default.recipe)
+    10.0
+    >>> building_context(lambda shapes, city: None) is None
+    True
+    """
+    value = getattr(recipe, "__globals__", {}).get("BUILDING_CONTEXT")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    if not math.isfinite(value) or value < 0:
+        raise RecipeError(f"BUILDING_CONTEXT {value!r}: must be a number of metres >= 0")
+    return float(value)

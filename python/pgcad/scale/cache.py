@@ -147,8 +147,10 @@ def tile_pairs(
         f, t = box_pairs(bounds[rows], boxes)
         fis.append(rows[f])
         tis.append(t)
-    fi, ti = np.concatenate(fis), np.concatenate(tis)
-    order = np.lexsort((fi, ti))
+    fi, ti = np.concatenate(fis), np.concatenate(tis)  # by feature, then tile
+    # by tile, then feature: a stable sort by tile alone, on 16 bits a radix sort (a
+    # tenth of the lexsort of both keys on a region's millions of pairs)
+    order = np.argsort(ti.astype(np.uint16) if len(boxes) <= 1 << 16 else ti, kind="stable")
     return fi[order].astype(np.int64), ti[order].astype(np.int64)
 
 

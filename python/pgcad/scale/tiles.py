@@ -18,7 +18,7 @@ import numpy as np
 
 from pgcad._arrays import none_mask
 from pgcad.city.generate import writer_options
-from pgcad.city.recipe import City
+from pgcad.city.recipe import City, building_context
 from pgcad.crs import WGS84, transformer
 from pgcad.errors import PgcadError
 from pgcad.heap import bulk_phase
@@ -27,14 +27,25 @@ from pgcad.scale.grid import TileGrid, TileKey
 from pgcad.scale.store import OutputStore
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
+from pgcad.spatial import box_pairs
 
-__all__ = ["FEATURE_KINDS", "TILES3D", "TileJob", "lonlat_bounds", "run_tile", "tile_shapes"]
+__all__ = [
+    "BUILDING_KINDS",
+    "FEATURE_KINDS",
+    "TILES3D",
+    "TileJob",
+    "lonlat_bounds",
+    "run_tile",
+    "tile_shapes",
+]
 
 #: The ``suffix`` of 3D Tiles runs.
 TILES3D = "3dtiles"
 #: The imported feature kinds that tiles own (by their footprint's centroid); roads
 #: (``Kind=Road`` faces) are clipped to the tiles instead (:func:`~pgcad.scale.clip.clip_faces`).
 FEATURE_KINDS = ("Building", "BuildingPart", "Block")
+#: The feature kinds whose footprints make buildings.
+BUILDING_KINDS = ("Building", "BuildingPart")
 
 
 @dataclass(frozen=True)
@@ -162,6 +173,33 @@ def _owned_ids(shapes: ShapeList, grid: TileGrid, key: TileKey) -> set[Any]:
     return set(uid[mine].tolist())
 
 
+def _near_owned(shapes: ShapeList, owned: set[Any], reach: float) -> ShapeList:
+    """``shapes`` without the building footprints (``Kind=Building/BuildingPart``) the
+    tile neither owns nor needs: those whose box lies farther than ``reach`` from every
+    owned footprint's box (a feature of several faces is kept or dropped whole). Under
+    a recipe that looks no farther from a building at another
+    (:func:`~pgcad.city.recipe.building_context`) the owned buildings come out the same
+    whether the others are built or not, and they stay in the model as its context."""
+    kinds = np.asarray(shapes.label_values("Kind"), dtype=object)
+    footprint = (shapes.types == int(ShapeType.FACE)) & np.isin(kinds, BUILDING_KINDS)
+    if not footprint.any():
+        return shapes
+    at = np.flatnonzero(footprint)
+    ids = np.asarray(shapes[at].label_values("Id"), dtype=object).astype(str)
+    mine = np.isin(ids, np.array(sorted(owned), dtype=str))
+    boxes = face_boxes(shapes[at])
+    grown = boxes[mine] + np.array([-reach, -reach, reach, reach])
+    others = np.flatnonzero(~mine)
+    if len(others) == 0 or not mine.any():
+        keep_ids = ids[mine]
+    else:
+        near, _owner = box_pairs(boxes[others], grown)
+        keep_ids = np.concatenate([ids[mine], ids[others[near]]])
+    drop = np.zeros(len(shapes), dtype=bool)
+    drop[at] = ~np.isin(ids, keep_ids)
+    return shapes[~drop] if drop.any() else shapes
+
+
 def tile_shapes(job: TileJob) -> ShapeList:
     """Generate one tile: read the tile plus its halo, run the recipe on all of it, and
     return the output shapes of the features the tile owns.
@@ -186,7 +224,7 @@ def tile_shapes(job: TileJob) -> ShapeList:
 
 def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     import pgcad.io
-    from pgcad.city import generate
+    from pgcad.city import generate, load_recipe
 
     bbox = lonlat_bounds(job.crs, job.origin, job.grid.read_bounds(job.key))
     opts: dict[str, Any] = {}
@@ -201,7 +239,9 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     if not owned and not _meets(shapes.labeled(Kind="Road").of_type(ShapeType.FACE), rect):
         empty = ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
         return empty, None
-    city = generate(shapes, job.recipe)
+    recipe = load_recipe(job.recipe)
+    reach = building_context(recipe)
+    city = generate(shapes if reach is None else _near_owned(shapes, owned, reach), recipe)
     out = city.shapes
     bid = np.asarray(out.label_values("BuildingId"), dtype=object)
     fid = np.asarray(out.label_values("Id"), dtype=object)

@@ -1,5 +1,6 @@
-//! The PBF file format read in place: the blob framing, zlib (`flate2`) or LZ4
-//! (`lz4_flex`, as libosmium writes with `pbf_compression=lz4`) decompression and
+//! The PBF file format read in place: the blob framing, zlib (`libdeflater` into the
+//! blob's stated `raw_size`, else `flate2` streaming) or LZ4 (`lz4_flex`, as libosmium
+//! writes with `pbf_compression=lz4`) decompression and
 //! the protobuf messages of a `PrimitiveBlock` decoded field by field over the inflated
 //! bytes, one reused scratch buffer per element kind, so that a block costs no
 //! allocation per node, way or relation.
@@ -18,6 +19,12 @@ use std::fs::File;
 use std::io::{BufReader, ErrorKind, Read};
 
 use flate2::read::ZlibDecoder;
+
+thread_local! {
+    /// One libdeflate decompressor per reading thread (its tables are reused).
+    static DEFLATE: std::cell::RefCell<libdeflater::Decompressor> =
+        std::cell::RefCell::new(libdeflater::Decompressor::new());
+}
 
 /// Largest `BlobHeader` accepted (the PBF specification's limit, as `osmpbf`'s).
 const MAX_BLOB_HEADER: usize = 64 * 1024;
@@ -282,6 +289,17 @@ impl RawBlob {
         let Some(z) = zlib else {
             return bad("blob without data");
         };
+        if raw_size > 0 && raw_size <= MAX_BLOB {
+            // the usual case (every writer states the size): one call of libdeflate into
+            // a buffer of that size, about half miniz_oxide's time per byte; a size that
+            // does not hold the data falls through to the stream, which says what is wrong
+            scratch.clear();
+            scratch.resize(raw_size, 0);
+            let got = DEFLATE.with(|d| d.borrow_mut().zlib_decompress(z, scratch));
+            if got == Ok(raw_size) {
+                return Ok(scratch);
+            }
+        }
         scratch.clear();
         scratch.reserve(raw_size.min(MAX_BLOB));
         ZlibDecoder::new(z)

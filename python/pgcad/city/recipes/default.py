@@ -66,6 +66,12 @@ DEFAULT_ROOFS = {
 }
 
 
+#: How far (m) the recipe looks from one building at another
+#: (:func:`~pgcad.city.recipe.building_context`): the roofs' orientation reads the
+#: neighbours whose walls lie within :data:`pgcad.roofs.context.SHARED_TOLERANCE`
+#: (0.5 m) of a footprint's; 10 m leaves a margin.
+BUILDING_CONTEXT = 10.0
+
 #: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
 STEPS = ("footprints", "parameters", "walls", "roofs", "materials", "streets", "surfaces")
 

@@ -77,6 +77,11 @@ from pgcad.textures import TILE_SIZE, material
 
 T = ShapeType
 
+#: How far (m) the recipe looks from one building at another
+#: (:func:`~pgcad.city.recipe.building_context`): shared and coincident walls within
+#: :data:`SHARED_TOLERANCE`, the roofs' neighbours within 0.5 m; 10 m leaves a margin.
+BUILDING_CONTEXT = 10.0
+
 #: The names of the recipe's steps, in order (:meth:`pgcad.city.City.plan`).
 STEPS = (
     "footprints", "parameters", "walls", "roofs", "streets", "shared walls", "materials",
