@@ -1,7 +1,7 @@
 """Tiled runs at scale: the cost curve, peak RSS of the whole run, 1 against 2 workers.
 
 Usage: ``python benchmarks/scale.py [N ...] [--tile-size M] [--format .glb]
-[--runs single,serial,1,2] [--repeat K]``.
+[--runs single,serial,1,2] [--repeat K] [--warm-cache]``.
 For each ``N`` (default 10^4) it writes a synthetic PBF of
 about N buildings (``benchmarks/synthetic_osm.py``, cached in ``$TMPDIR/pgcad-bench``),
 then measures, each in a fresh process so that peaks do not mix:
@@ -11,7 +11,9 @@ then measures, each in a fresh process so that peaks do not mix:
 - ``1``, ``2``: ``pgcad.scale.run`` on a ``LocalCluster`` of 1 and 2 worker processes.
 
 Every tiled run starts without a tile cache, so its time includes the pre-pass (the PBF
-read once and cut into tiles, printed apart). Printed per run: wall time, seconds per
+read once and cut into tiles, printed apart); with ``--warm-cache`` the cache is built once
+beforehand and every run reuses it, so that 1 against 2 workers measures the tiles alone,
+without the run's serial part. Printed per run: wall time, seconds per
 building, the CPU seconds of the whole run (this process and every process it started:
 client, scheduler, nannies, workers) per building, buildings per second per core used,
 the peak RSS of the whole run (all those processes, sampled every 0.1 s), of the largest
@@ -100,8 +102,9 @@ class _Sampler:
         self._thread.join()
 
 
-def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
-    """One measured run in this process (called in a fresh subprocess)."""
+def _one(path: Path, how: str, tile_size: float, suffix: str, cache: str | None = None) -> dict:
+    """One measured run in this process (called in a fresh subprocess); ``cache``: a tile
+    cache folder built beforehand (``--warm-cache``), else a new one in the run's folder."""
     out = Path(tempfile.mkdtemp(prefix="pgcad-scale-"))
     load0 = os.getloadavg()[0]
     try:
@@ -125,11 +128,12 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
 
                 workers = 0 if how == "serial" else int(how)
                 res = run(path, out / "tiles", tile_size=tile_size, suffix=suffix,
-                          workers=workers, cache_dir=out / "cache")  # fmt: skip
+                          workers=workers, cache_dir=cache or out / "cache")  # fmt: skip
                 buildings = res.buildings
                 failed = [f"{r['name']}: {r['error']}" for r in res.failed]
                 extra = {"tiles": len(res.jobs), "failed": len(failed), "errors": failed[:5],
-                         "prepass": (res.cache or {}).get("seconds", 0.0)}  # fmt: skip
+                         "prepass": 0.0 if (res.cache or {}).get("reused") else
+                         (res.cache or {}).get("seconds", 0.0)}  # fmt: skip
             dt = time.perf_counter() - t
     finally:
         shutil.rmtree(out, ignore_errors=True)
@@ -145,9 +149,9 @@ def _one(path: Path, how: str, tile_size: float, suffix: str) -> dict:
             "load": [load0, os.getloadavg()[0]], **extra}  # fmt: skip
 
 
-def _measure(path: Path, how: str, tile_size: float, suffix: str) -> dict:
+def _measure(path: Path, how: str, tile_size: float, suffix: str, cache: str | None) -> dict:
     cmd = [sys.executable, __file__, "--one", how, "--tile-size", str(tile_size),
-           "--format", suffix, str(path)]  # fmt: skip
+           "--format", suffix, str(path), *(["--cache-dir", cache] if cache else [])]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise SystemExit(f"{how} failed:\n{r.stderr[-3000:]}")
@@ -170,10 +174,17 @@ def main() -> None:
     ap.add_argument("--format", default=".glb")
     ap.add_argument("--runs", default="single,serial,1,2")
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument(
+        "--warm-cache", action="store_true",
+        help="build each input's tile cache once beforehand: the tiled runs then measure "
+        "the tiles alone, without the pre-pass (the run's serial part)",
+    )  # fmt: skip
     ap.add_argument("--one", help=argparse.SUPPRESS)
+    ap.add_argument("--cache-dir", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
-        print(json.dumps(_one(Path(args.n[0]), args.one, args.tile_size, args.format)))
+        res = _one(Path(args.n[0]), args.one, args.tile_size, args.format, args.cache_dir)
+        print(json.dumps(res))
         return
     cores = os.cpu_count() or 1
     print(f"cores: {cores}, load average {os.getloadavg()[0]:.2f}")
@@ -182,9 +193,10 @@ def main() -> None:
         path = _synthetic(n)
         print(f"{path.name}: {path.stat().st_size / 1e6:.1f} MB, tiles of {args.tile_size:g} m")
         rows: dict[str, list[dict]] = {how: [] for how in hows}
+        cache = _warm(path, args.tile_size, args.format) if args.warm_cache else None
         for rep in range(args.repeat):
             for how in hows:
-                r = _measure(path, how, args.tile_size, args.format)
+                r = _measure(path, how, args.tile_size, args.format, cache)
                 rows[how].append(r)
                 lo, hi = r["load"]
                 c, w, _ = r["cpu_split"]
@@ -224,6 +236,20 @@ def main() -> None:
                     print(f"  {how} / single: time {ratio:.2f}x, CPU {cpu:.2f}x, "
                           f"peak RSS {mem:.2f}x")  # fmt: skip
         sys.stdout.flush()
+        if cache:
+            shutil.rmtree(cache, ignore_errors=True)
+
+
+def _warm(path: Path, tile_size: float, suffix: str) -> str:
+    """A tile cache of ``path`` on the runs' grid, built once (its folder)."""
+    from pgcad.scale import plan
+    from pgcad.scale.cache import build_cache
+
+    folder = tempfile.mkdtemp(prefix="pgcad-cache-")
+    t = time.perf_counter()
+    build_cache(plan(path, "unused", tile_size=tile_size, suffix=suffix), folder)
+    print(f"  (tile cache built beforehand in {time.perf_counter() - t:.1f} s: not in the runs)")
+    return folder
 
 
 if __name__ == "__main__":
