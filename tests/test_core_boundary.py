@@ -135,7 +135,6 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "polygon_geometry": (SQ3, i64(0, 1, 2, 3), i64(0, 4), i64(0, 1)),
     "skeleton_batch": (SQ2, i64(0, 4), i64(0, 1), f64(1, 1, 1, 1)),
     "nearest_segments": (f64(0, 0), f64(1, 0), f64(0.5, 1), 2.0),
-    "nearest_segments_packed": (f64(0, 0), f64(1, 0), f64(0.5, 1), 2.0),
     "points_in_faces": (f64(0.5, 0.5), i64(0), i64(0), SQ2, i64(0, 4), i64(0, 1)),
     "box_pairs": (f64(0, 0, 1, 1), f64(0.5, 0.5, 2, 2, 3, 3, 4, 4)),
     "small_ring_crossings": (f64(0, 0, 4, 4, 4, 0, 0, 4), i64(0), i64(4)),
@@ -266,12 +265,6 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("weights", "f*"),
     ),
     "nearest_segments": (("a", "f"), ("b", "f"), ("points", "f*"), ("max_distance", "x")),
-    "nearest_segments_packed": (
-        ("a", "f"),
-        ("b", "f"),
-        ("points", "f*"),
-        ("max_distance", "x"),
-    ),
     "points_in_faces": (
         ("points", "f"),
         ("pair_point", "i"),
@@ -436,7 +429,6 @@ def test_non_contiguous_arrays_are_read_correctly(case: tuple[str, int, str]) ->
 # query or classify
 MAY_BE_EMPTY = {
     ("nearest_segments", "points"),
-    ("nearest_segments_packed", "points"),
     ("box_pairs", "query"),
     ("box_pairs", "tree"),
     ("roof_edge_kinds", "edge_corners"),
@@ -562,9 +554,6 @@ def test_value_checks_of_parameters() -> None:
     refuses("nearest_segments", replaced("nearest_segments", 3, float("nan")), "max_distance")
     refuses("nearest_segments", replaced("nearest_segments", 3, -1.0), "max_distance")
     refuses("nearest_segments", replaced("nearest_segments", 1, f64(1, 0, 2, 0)), "b")
-    for name in ("nearest_segments_packed",):
-        refuses(name, replaced(name, 3, float("nan")), "max_distance")
-        refuses(name, replaced(name, 1, f64(1, 0, 2, 0)), "b")
     refuses("points_in_faces", replaced("points_in_faces", 2, i64(0, 0)), "pair_face")
     refuses("weld_clusters", replaced("weld_clusters", 2, f64(1, -1)), "r")
     refuses("band_split", (*replaced("band_split", 4, f64(2, 1))[:5], 2), "levels")

@@ -179,17 +179,27 @@ def test_nearest_face_in_plan_answers_as_nearest_in_plan_of_the_face_polygons(se
             assert np.array_equal(w, g, equal_nan=True)
 
 
-def test_nearest_segments_packed_is_nearest_segments_bitwise() -> None:
-    """The packed search answers as the plain grid search, bit for bit (segments, road
-    rings, points on them and far away, with and without a maximum distance)."""
+def test_nearest_segments_is_every_segment_tried() -> None:
+    """The grid search answers as trying every segment (segments, points on them and far
+    away, with and without a maximum distance; ties to the lowest segment)."""
     from pgcad import _core
 
     rng = np.random.default_rng(21)
-    a = rng.uniform(-500, 500, (3000, 2))
-    b = a + rng.normal(0, 8, (3000, 2)) * (rng.random((3000, 1)) < 0.9)
-    p = np.vstack([rng.uniform(-600, 600, (4000, 2)), a[:500], [[1e5, 0.0], [np.nan, 0.0]]])
+    a = rng.uniform(-500, 500, (600, 2))
+    b = a + rng.normal(0, 8, (600, 2)) * (rng.random((600, 1)) < 0.9)
+    p = np.vstack([rng.uniform(-600, 600, (800, 2)), a[:100], [[1e5, 0.0]]])
+    d = b - a
+    l2 = (d * d).sum(1)
+    t = np.where(l2 > 0, ((p[:, None] - a) * d).sum(2) / np.where(l2 > 0, l2, 1), 0).clip(0, 1)
+    c = a + t[..., None] * d
+    d2 = ((p[:, None] - c) ** 2).sum(2)  # (points, segments), the kernel's own arithmetic
+    best = d2.argmin(1)  # (the first of equal minima: the lowest segment)
     for md in (np.inf, 25.0, 0.0):
-        args = (a.reshape(-1), np.ascontiguousarray(b).reshape(-1), p.reshape(-1), md)
-        want, got = _core.nearest_segments(*args), _core.nearest_segments_packed(*args)
-        for w, g in zip(want, got, strict=True):
-            assert w.dtype == g.dtype and w.tobytes() == g.tobytes()
+        seg, dist, closest = _core.nearest_segments(
+            a.reshape(-1), np.ascontiguousarray(b).reshape(-1), p.reshape(-1), md
+        )
+        hit = d2[np.arange(len(p)), best] <= md * md
+        assert np.array_equal(seg, np.where(hit, best, -1))
+        assert np.array_equal(dist[hit], np.sqrt(d2[np.arange(len(p)), best])[hit])
+        assert np.array_equal(closest.reshape(-1, 2)[hit], c[np.arange(len(p)), best][hit])
+        assert np.isinf(dist[~hit]).all() and np.isnan(closest.reshape(-1, 2)[~hit]).all()

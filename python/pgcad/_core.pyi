@@ -58,7 +58,6 @@ __all__ = [
     "nearest_segments",
     "box_pairs",
     "points_in_faces",
-    "nearest_segments_packed",
     "small_ring_crossings",
     "read_osm_pbf",
     "fixed_lines",
@@ -488,18 +487,6 @@ def nearest_segments(
     the closest point on it ``(2 n,)`` (NaN when none; also for a query point that is
     not finite). A uniform grid of the segments.
     """
-
-def nearest_segments_packed(
-    a: NDArray[np.float64],
-    b: NDArray[np.float64],
-    points: NDArray[np.float64],
-    max_distance: float,
-) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
-    """:func:`nearest_segments`, bitwise: the same grid and search, each cell's segments
-    stored with their ends and the cells farther than the best so far skipped.
-    """
-
-# --- roofs section (pgcad_core::roofs) ---
 
 def band_split(
     pts: NDArray[np.float64],

@@ -452,7 +452,7 @@ def nearest_in_plan(
     """For each point, the nearest of some line or polygon geometries, in plan.
 
     Every boundary segment goes into one uniform grid of the Rust core
-    (:func:`pgcad._core.nearest_segments_packed`), so a query costs under a microsecond,
+    (:func:`pgcad._core.nearest_segments`), so a query costs under a microsecond,
     where a GEOS nearest-neighbour query over whole polygons costs tens. A point inside a polygon
     is at distance 0 from it (its closest point is itself). Ties go to the geometry of
     the lowest segment.
@@ -506,7 +506,7 @@ def nearest_in_plan(
     seg_geom = part_geom[cpart[:-1][same]]
     a = np.ascontiguousarray(coords[:-1][same]).reshape(-1)
     b = np.ascontiguousarray(coords[1:][same]).reshape(-1)
-    seg, dist, closest = _core.nearest_segments_packed(a, b, pts.reshape(-1), float(max_distance))
+    seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_geom[np.maximum(seg, 0)] if len(seg_geom) else -1, -1)
     closest = closest.reshape(n, 2)
     # Points inside a polygon: distance 0 to it (the nearest boundary may belong to
@@ -608,7 +608,7 @@ def nearest_face_in_plan(
     seg_face = np.repeat(ring_face, L)
     a = np.ascontiguousarray(xy).reshape(-1)
     b = np.ascontiguousarray(xy[nxt]).reshape(-1)
-    seg, dist, closest = _core.nearest_segments_packed(a, b, pts.reshape(-1), float(max_distance))
+    seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_face[np.maximum(seg, 0)] if len(seg_face) else -1, -1)
     closest = closest.reshape(n, 2)
     if n and len(faces):

@@ -16,7 +16,6 @@ pub mod facemesh;
 pub mod frames;
 pub mod inplan;
 pub mod instances;
-pub mod nearest;
 pub mod osm;
 pub mod placed;
 pub mod polygons;

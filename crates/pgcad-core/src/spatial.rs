@@ -5,7 +5,10 @@
 //! polygon envelopes (about 20 us a point on a city's road network). Road boundaries are
 //! many short segments spread over a plane, the case a uniform grid suits best: built in
 //! one counting pass, it answers a query from the few cells around the point (rstar's
-//! R-tree took ten times as long to build for the same answers on a city's roads).
+//! R-tree took ten times as long to build for the same answers on a city's roads). Each
+//! cell keeps its segments' end points beside their indices and the search skips the
+//! cells that cannot hold a better answer: fewer and contiguous segment tests, the same
+//! answers as trying every segment, bitwise (tested).
 
 use crate::boxes::BoxGrid;
 use crate::error::{CoreError, Result};
@@ -40,17 +43,16 @@ pub fn nearest_segments(
     max_distance: f64,
 ) -> Result<Nearest> {
     nearest_each(a, b, points, max_distance, Grid::new, |grid, p| {
-        grid.nearest(a, b, p, max_distance)
+        grid.nearest(p, max_distance)
     })
 }
 
-/// What the nearest-segment kernels share: the checks of their arguments and the answer of
-/// each finite point, `find(index, point)` over the index `build(a, b)` makes (none when
-/// there is no segment).
+/// The checks of the arguments and the answer of each finite point, `find(index, point)`
+/// over the index `build(a, b)` makes (none when there is no segment).
 ///
 /// # Errors
 /// As [`nearest_segments`].
-pub(crate) fn nearest_each<G>(
+fn nearest_each<G>(
     a: &[f64],
     b: &[f64],
     points: &[f64],
@@ -96,7 +98,7 @@ pub(crate) fn nearest_each<G>(
 
 /// Squared distance from `p` to the segment `a`–`b`, and the closest point.
 #[inline]
-pub(crate) fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2]) {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 {
@@ -109,9 +111,16 @@ pub(crate) fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, [f64; 2
     (ex * ex + ey * ey, c)
 }
 
-/// Segments bucketed by the square cells their bounding boxes overlap: the box grid of
-/// [`crate::boxes`] over the segments' boxes.
-struct Grid(BoxGrid);
+/// Segments bucketed by the square cells their bounding boxes overlap (the box grid of
+/// [`crate::boxes`], cells about the size of a segment), each cell's segments stored
+/// with their end points in the cell's order, so that a test reads one contiguous run.
+struct Grid {
+    grid: BoxGrid,
+    /// `[ax, ay, bx, by]` of `grid.items`, item by item.
+    ends: Vec<[f64; 4]>,
+    /// Rounding slack of a cell's box against its segments' distances.
+    slack: f64,
+}
 
 impl Grid {
     fn new(a: &[f64], b: &[f64]) -> Grid {
@@ -128,26 +137,45 @@ impl Grid {
             ]);
             total_len += (q[0] - p[0]).abs() + (q[1] - p[1]).abs();
         }
-        // cells about the size of a segment
-        Grid(BoxGrid::with_size(&boxes, total_len / m as f64))
+        let grid = BoxGrid::with_size(&boxes, total_len / m as f64);
+        let ends = grid
+            .items
+            .iter()
+            .map(|&i| {
+                let i = i as usize;
+                [a[2 * i], a[2 * i + 1], b[2 * i], b[2 * i + 1]]
+            })
+            .collect();
+        let span = grid.x0.abs() + grid.y0.abs() + (grid.nx + grid.ny + 2) as f64 * grid.h;
+        let slack = 1e-9 * span + 1e-9;
+        Grid { grid, ends, slack }
+    }
+
+    /// The squared distance from `p` to the box of cell `(x, y)`.
+    #[inline]
+    fn cell_d2(&self, p: [f64; 2], x: i64, y: i64) -> f64 {
+        let g = &self.grid;
+        let (lx, ly) = (g.x0 + x as f64 * g.h, g.y0 + y as f64 * g.h);
+        let dx = (lx - p[0]).max(p[0] - (lx + g.h)).max(0.0);
+        let dy = (ly - p[1]).max(p[1] - (ly + g.h)).max(0.0);
+        dx * dx + dy * dy
     }
 
     /// The nearest segment to `p` within `max_d`: rings of cells around the point's cell,
-    /// until no unvisited cell can hold anything nearer. Ties go to the lowest index.
-    fn nearest(
-        &self,
-        a: &[f64],
-        b: &[f64],
-        p: [f64; 2],
-        max_d: f64,
-    ) -> Option<(usize, f64, [f64; 2])> {
-        let fx = (p[0] - self.0.x0) / self.0.h;
-        let fy = (p[1] - self.0.y0) / self.0.h;
-        let cx = fx.floor().clamp(0.0, (self.0.nx - 1) as f64) as i64;
-        let cy = fy.floor().clamp(0.0, (self.0.ny - 1) as f64) as i64;
-        let (nx, ny) = (self.0.nx as i64, self.0.ny as i64);
+    /// until no unvisited cell can hold anything nearer; a cell of a ring whose box lies
+    /// farther from the point than the best distance so far (plus a margin far above
+    /// rounding) is skipped, since nothing in it can be nearer or as near.
+    fn nearest(&self, p: [f64; 2], max_d: f64) -> Option<(usize, f64, [f64; 2])> {
+        let g = &self.grid;
+        let fx = (p[0] - g.x0) / g.h;
+        let fy = (p[1] - g.y0) / g.h;
+        let cx = fx.floor().clamp(0.0, (g.nx - 1) as f64) as i64;
+        let cy = fy.floor().clamp(0.0, (g.ny - 1) as f64) as i64;
+        let (nx, ny) = (g.nx as i64, g.ny as i64);
         let mut best: Option<(usize, f64, [f64; 2])> = None;
         let max2 = max_d * max_d;
+        // a cell farther than this (squared) holds nothing nearer than the best
+        let mut reach2 = f64::INFINITY;
         for r in 0i64.. {
             let (lx, hx, ly, hy) = (cx - r, cx + r, cy - r, cy + r);
             if lx < 0 && ly < 0 && hx >= nx && hy >= ny && r > 0 {
@@ -158,17 +186,21 @@ impl Grid {
                 let mut x = lx.max(0);
                 while x <= hx.min(nx - 1) {
                     if on_edge_row || x == lx || x == hx {
-                        let c = (y * nx + x) as usize;
-                        for &i in &self.0.items[self.0.start[c]..self.0.start[c + 1]] {
-                            let i = i as usize;
-                            let (d2, q) =
-                                to_segment(p, [a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
-                            let better = match best {
-                                None => true,
-                                Some((j, bd2, _)) => d2 < bd2 || (d2 == bd2 && i < j),
-                            };
-                            if better && d2 <= max2 {
-                                best = Some((i, d2, q));
+                        if self.cell_d2(p, x, y) <= reach2 {
+                            let c = (y * nx + x) as usize;
+                            let (s, e) = (g.start[c], g.start[c + 1]);
+                            for (&i, w) in g.items[s..e].iter().zip(&self.ends[s..e]) {
+                                let i = i as usize;
+                                let (d2, q) = to_segment(p, [w[0], w[1]], [w[2], w[3]]);
+                                let better = match best {
+                                    None => true,
+                                    Some((j, bd2, _)) => d2 < bd2 || (d2 == bd2 && i < j),
+                                };
+                                if better && d2 <= max2 {
+                                    best = Some((i, d2, q));
+                                    let reach = d2.sqrt() + self.slack;
+                                    reach2 = reach * reach;
+                                }
                             }
                         }
                         x += 1;
@@ -182,7 +214,7 @@ impl Grid {
                 .min(hx as f64 + 1.0 - fx)
                 .min(fy - ly as f64)
                 .min(hy as f64 + 1.0 - fy)
-                * self.0.h;
+                * g.h;
             if gap > max_d || best.is_some_and(|(_, d2, _)| d2.sqrt() <= gap) {
                 break;
             }
@@ -297,5 +329,83 @@ mod tests {
         assert!(nearest_segments(&[], &[], &[], -1.0).is_err());
         let r = nearest_segments(&[], &[], &[1.0, 2.0], 1.0).unwrap();
         assert_eq!(r.segment, vec![-1]);
+    }
+
+    /// The answer of every segment tried, through the kernel's own distance and ties.
+    fn every_segment(a: &[f64], b: &[f64], pts: &[f64], max_d: f64) -> Nearest {
+        let n = pts.len() / 2;
+        let mut out = Nearest {
+            segment: vec![-1; n],
+            distance: vec![f64::INFINITY; n],
+            closest: vec![f64::NAN; 2 * n],
+        };
+        for k in 0..n {
+            let p = [pts[2 * k], pts[2 * k + 1]];
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                continue;
+            }
+            let mut best: Option<(usize, f64, [f64; 2])> = None;
+            for i in 0..a.len() / 2 {
+                let (d2, q) = to_segment(p, [a[2 * i], a[2 * i + 1]], [b[2 * i], b[2 * i + 1]]);
+                if d2 <= max_d * max_d && best.is_none_or(|(_, bd2, _)| d2 < bd2) {
+                    best = Some((i, d2, q));
+                }
+            }
+            if let Some((i, d2, q)) = best {
+                (out.segment[k], out.distance[k]) = (i as i64, d2.sqrt());
+                (out.closest[2 * k], out.closest[2 * k + 1]) = (q[0], q[1]);
+            }
+        }
+        out
+    }
+
+    /// A deterministic pseudo-random stream (an LCG) in [0, 1).
+    fn stream(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn answers_bitwise_as_every_segment_tried() {
+        for seed in 1..8 {
+            let mut next = stream(seed);
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for k in 0..400 {
+                let (x, y) = (next() * 500.0 - 250.0, next() * 500.0);
+                let (w, h) = match k % 4 {
+                    0 => (0.0, 0.0),
+                    1 => (next() * 80.0, 0.0),
+                    _ => (next() * 10.0 - 5.0, next() * 10.0 - 5.0),
+                };
+                a.extend([x, y]);
+                b.extend([x + w, y + h]);
+            }
+            // points anywhere, on segment ends, on grid-aligned spots, far away
+            let mut pts: Vec<f64> = (0..600).map(|_| next() * 700.0 - 300.0).collect();
+            pts.extend_from_slice(&a[..200]);
+            pts.extend([0.0, 0.0, 1e4, 1e4, -250.0, 0.0, f64::NAN, 1.0]);
+            for &md in &[f64::INFINITY, 30.0, 0.0, 3.5] {
+                let want = every_segment(&a, &b, &pts, md);
+                let got = nearest_segments(&a, &b, &pts, md).unwrap();
+                assert_eq!(got.segment, want.segment, "seed {seed} max {md}");
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got.distance), bits(&want.distance));
+                assert_eq!(bits(&got.closest), bits(&want.closest));
+            }
+        }
+    }
+
+    #[test]
+    fn equal_segments_tie_to_the_lowest() {
+        let a = [0.0, 0.0, 0.0, 0.0, 5.0, 5.0];
+        let b = [1.0, 0.0, 1.0, 0.0, 6.0, 5.0];
+        let got = nearest_segments(&a, &b, &[0.5, 1.0], f64::INFINITY).unwrap();
+        assert_eq!(got.segment, vec![0]);
+        assert!(nearest_segments(&a, &b[..4], &[0.0, 0.0], 1.0).is_err());
     }
 }

@@ -52,29 +52,8 @@ fn nearest_segments<'py>(
     nearest_with(py, "nearest_segments", (a, b, points), max_distance, kernel)
 }
 
-/// `nearest_segments`, bitwise, with fewer and contiguous segment tests (the arguments
-/// and answer of `nearest_segments`).
-#[pyfunction]
-fn nearest_segments_packed<'py>(
-    py: Python<'py>,
-    a: Arr<'py, f64>,
-    b: Arr<'py, f64>,
-    points: Arr<'py, f64>,
-    max_distance: f64,
-) -> PyResult<NearestArrays<'py>> {
-    let kernel = pgcad_core::nearest::nearest_segments_packed;
-    nearest_with(
-        py,
-        "nearest_segments_packed",
-        (a, b, points),
-        max_distance,
-        kernel,
-    )
-}
-
-/// Register the nearest-segment kernels on the `pgcad._core` module.
+/// Register the nearest-segment kernel on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nearest_segments, m)?)?;
-    m.add_function(wrap_pyfunction!(nearest_segments_packed, m)?)?;
     Ok(())
 }
