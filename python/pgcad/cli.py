@@ -731,7 +731,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not hasattr(args, "func"):
         parser.print_help()
         return 0
+    from pgcad.blas import one_blas_thread
     from pgcad.errors import PgcadError
+
+    one_blas_thread()  # (tiny matrices: a BLAS pool's idle threads only take cores)
 
     name = args.command
     warnings.formatwarning = _warning_format(name)
