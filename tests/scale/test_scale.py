@@ -535,3 +535,39 @@ def test_vector_tiles_cover_every_layer(tmp_path):
     single = generate(pgcad.io.read(p, crs=jobs[0].crs, origin=list(jobs[0].origin))).shapes
     expected = _per_building(single)
     assert len(expected) == 2 and got == expected
+
+
+def test_clipped_pieces_continue_their_parents_texture_coordinates():
+    from pgcad import Projection, TextureMapping
+    from pgcad.build import faces_from_rings
+    from pgcad.scale.clip import clip_faces
+
+    with pgcad.Model():
+        # a road slab, a holed one, a tilted one, and one whose UVs are not affine
+        rings = [
+            [[0, 0, 0], [10, 0, 0], [10, 2, 0], [0, 2, 0]],
+            [[0, 5, 0], [10, 5, 0], [10, 9, 0], [0, 9, 0]],
+            [[2, 6, 0], [3, 6, 0], [3, 8, 0], [2, 8, 0]],
+            [[0, 12, 0], [10, 12, 1], [10, 14, 1], [0, 14, 0]],
+            [[0, 20, 0], [10, 20, 0], [10, 22, 0], [5, 23, 0], [0, 22, 0]],
+        ]
+        pts = [p for r in rings for p in r]
+        faces = faces_from_rings(pts, [len(r) for r in rings], [1, 2, 1, 1])
+        textured = TextureMapping("UV", faces).set_value(Projection("planar", tile_size=3.0))
+        textured.apply()
+        odd = faces[3]
+        bent = odd.uvs.copy()
+        bent[3] += [0.7, -0.2]  # no longer an affine function of the plane
+        from pgcad.uvs import set_face_uvs
+
+        set_face_uvs(odd.model, np.array([odd.index]), bent)
+        pieces = clip_faces(faces, (4.0, -1.0, 20.0, 30.0), "t")
+        assert len(pieces) == 4 and set(pieces.label_values("ClippedTo").tolist()) == {"t"}
+        for piece, parent in zip(pieces, faces[[0, 1, 2, 3]], strict=True):
+            # the parent's UVs as a least-squares affine function of its corners (x, y)
+            corners = np.array([tuple(v.position) for w in parent.wires for v in w.vertices])
+            a = np.c_[corners[:, :2], np.ones(len(corners))]
+            coef = np.linalg.lstsq(a, parent.uvs, rcond=None)[0]
+            at = np.array([tuple(v.position) for w in piece.wires for v in w.vertices])
+            want = np.c_[at[:, :2], np.ones(len(at))] @ coef
+            assert np.allclose(piece.uvs, want, atol=1e-9)

@@ -54,7 +54,10 @@ def _continue_uvs(
     pieces: ShapeList, parents: NDArray[np.int64], frames: NDArray[np.float64]
 ) -> None:
     """Give the pieces their parents' texture coordinates: each parent's UVs as an affine
-    function of its plane coordinates (fitted on its corners), evaluated at the pieces'."""
+    function of its plane coordinates, fitted on its corners by least squares (all
+    parents at once: the normal equations of coordinates centred on the parent's mean
+    corner, a 2 x 2 system each; the rare parent whose corners do not span its plane
+    through :func:`numpy.linalg.lstsq`), evaluated at the pieces' corners."""
     m = pieces.model
     start = m.uv_start.view()
     has = start[parents] >= 0
@@ -62,33 +65,59 @@ def _continue_uvs(
         return
     uv_data = m.uv_data.view()
     pos = m.pos.view()
+    k = len(parents)
     pv, pl, pf, _n = face_corners(m, parents)
-    p_owner = np.repeat(pf, pl)
+    owner = np.repeat(pf, pl)  # parent position of each corner, ring by ring
+    keep = has[owner]
+    pv, owner = pv[keep], owner[keep]
+    # corner j of a parent has UV uv_data[start + j] (its corners in ring order)
+    first = np.searchsorted(owner, np.arange(k)) if _sorted(owner) else None
+    if first is None:
+        order = np.argsort(owner, kind="stable")
+        rank = np.empty(len(owner), dtype=np.int64)
+        off = np.searchsorted(owner[order], np.arange(k))
+        rank[order] = np.arange(len(owner)) - off[owner[order]]
+    else:
+        rank = np.arange(len(owner)) - first[owner]
+    uv = uv_data[start[parents][owner] + rank]
+    o, ex, ey = frames[:, 0], frames[:, 1], frames[:, 2]
+    d = pos[pv] - o[owner]
+    u = np.einsum("ij,ij->i", d, ex[owner])
+    v = np.einsum("ij,ij->i", d, ey[owner])
+    n = np.bincount(owner, minlength=k).astype(float)
+    w = np.where(n > 0, n, 1.0)
+    mu, mv = np.bincount(owner, u, k) / w, np.bincount(owner, v, k) / w
+    muv = np.stack([np.bincount(owner, uv[:, j], k) / w for j in range(2)], 1)
+    du, dv, duv = u - mu[owner], v - mv[owner], uv - muv[owner]
+    suu, svv, suv = (np.bincount(owner, x, k) for x in (du * du, dv * dv, du * dv))
+    t = np.stack(
+        [np.stack([np.bincount(owner, x * duv[:, j], k) for j in range(2)], 1) for x in (du, dv)],
+        1,
+    )  # (k, 2, 2): rows u, v; columns the two UVs
+    det = suu * svv - suv * suv
+    scale = np.maximum(suu + svv, np.finfo(float).tiny)
+    solid = has & (n >= 3) & (det > 1e-12 * scale * scale)
+    lin = np.zeros((k, 2, 2))
+    inv = np.stack([np.stack([svv, -suv], 1), np.stack([-suv, suu], 1)], 1)
+    lin[solid] = inv[solid] @ t[solid] / det[solid, None, None]
+    for i in np.flatnonzero(has & ~solid).tolist():  # corners on a line: least squares
+        sel = owner == i
+        a = np.stack([du[sel], dv[sel]], axis=1)
+        lin[i] = np.linalg.lstsq(a, duv[sel], rcond=None)[0]
     cv, cl, cf, _m = face_corners(m, pieces.indices)
     c_owner = np.repeat(cf, cl)
-    uv_out = np.zeros((len(cv), 2))
-    ok = np.zeros(len(parents), dtype=bool)
-    # the corners of each parent and of each piece, in order (one stable sort, not one
-    # scan of all corners per parent)
-    p_sorted, c_sorted = np.argsort(p_owner, kind="stable"), np.argsort(c_owner, kind="stable")
-    p_off = np.searchsorted(p_owner[p_sorted], np.arange(len(parents) + 1))
-    c_off = np.searchsorted(c_owner[c_sorted], np.arange(len(parents) + 1))
-    for i in np.flatnonzero(has).tolist():
-        rows = p_sorted[p_off[i] : p_off[i + 1]]
-        o, ex, ey = frames[i, 0], frames[i, 1], frames[i, 2]
-        d = pos[pv[rows]] - o
-        a = np.stack([d @ ex, d @ ey, np.ones(len(rows))], axis=1)
-        uv = uv_data[start[parents[i]] : start[parents[i]] + len(rows)]
-        coef, *_ = np.linalg.lstsq(a, uv, rcond=None)
-        mine = c_sorted[c_off[i] : c_off[i + 1]]
-        dc = pos[cv[mine]] - o
-        uv_out[mine] = np.stack([dc @ ex, dc @ ey, np.ones(len(mine))], axis=1) @ coef
-        ok[i] = True
-    if ok.all():
+    dc = pos[cv] - o[c_owner]
+    cu = np.einsum("ij,ij->i", dc, ex[c_owner]) - mu[c_owner]
+    cv_ = np.einsum("ij,ij->i", dc, ey[c_owner]) - mv[c_owner]
+    uv_out = muv[c_owner] + cu[:, None] * lin[c_owner, 0] + cv_[:, None] * lin[c_owner, 1]
+    if has.all():
         set_face_uvs(m, pieces.indices, uv_out)
-    elif ok.any():
-        sel = ok[np.arange(len(parents))]
-        set_face_uvs(m, pieces.indices[sel], uv_out[sel[c_owner]])
+    else:
+        set_face_uvs(m, pieces.indices[has], uv_out[has[c_owner]])
+
+
+def _sorted(a: NDArray[np.int64]) -> bool:
+    return bool(len(a) < 2 or (a[1:] >= a[:-1]).all())
 
 
 def clip_faces(faces: ShapeList, rect: Rect, name: str) -> ShapeList:
