@@ -32,6 +32,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "_core",
             "data",
             "heap",
+            "blas",
         ],
     ),
     ("storage", ["labels", "material", "model"]),
