@@ -201,12 +201,15 @@ def _near_owned(shapes: ShapeList, owned: set[Any], reach: float) -> ShapeList:
 
 
 def tile_shapes(job: TileJob) -> ShapeList:
-    """Generate one tile: read the tile plus its halo, run the recipe on all of it, and
-    return the output shapes of the features the tile owns.
+    """Generate one tile: read the tile plus its halo, run the recipe on it, and return
+    the output shapes of the features the tile owns.
 
     A feature (building, part, block) is owned by the tile holding the area-weighted
     centroid of its footprint, so every feature is output by exactly one tile, whole, and
-    was generated with all its context within the halo around it. Road surfaces are cut
+    was generated with all its context within the halo around it. The recipe runs over
+    everything read, or, when it declares how far it looks from one building at another
+    (:func:`~pgcad.city.recipe.building_context`), over all but the buildings farther
+    than that from the owned ones (they stay in the model as context). Road surfaces are cut
     at the tile's edges instead (:func:`~pgcad.scale.clip.clip_faces`): each tile writes
     the pieces inside it, labelled with their road's ``Id`` and ``ClippedTo``.
 
