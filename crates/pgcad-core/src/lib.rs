@@ -15,6 +15,7 @@ pub mod exportmesh;
 pub mod facemesh;
 pub mod frames;
 pub mod inplan;
+pub mod labeltext;
 pub mod instances;
 pub mod nearest;
 pub mod osm;

@@ -18,6 +18,7 @@ mod exportmesh;
 mod facemesh;
 mod inplan;
 mod instances;
+mod labeltext;
 mod osm;
 mod placed;
 mod recess;
@@ -272,6 +273,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     facemesh::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;
+    labeltext::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;
     skeleton::register(m)?;

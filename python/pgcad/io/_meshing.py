@@ -9,6 +9,7 @@ Writers only lay these arrays out in their format.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -36,10 +37,12 @@ __all__ = [
     "collect",
     "fill_template",
     "json_strings",
+    "labels_json_blob",
     "labels_json_of_entries",
     "labels_json_of_many",
     "labels_of_many",
     "shape_id",
+    "split_utf8",
     "write_files",
 ]
 
@@ -78,9 +81,10 @@ class ExportMesh:
     node_ids, node_types : list of str, (n_nodes,)
         Id (``"Shell#12"``, or the group value) and ShapeType name (``"COMPOUND"`` for a
         group) of each node.
-    node_labels_json : list of str, (n_nodes,)
-        The JSON array of the labels of each node, oldest first (a group: its first
-        shape's labels plus ``{group_key: value}``).
+    node_labels_text : (bytes, (n_nodes + 1,) int64)
+        The JSON arrays of the labels of the nodes, oldest first (a group: its first
+        shape's labels plus ``{group_key: value}``), UTF-8, one after the other, and
+        their byte offsets; :attr:`node_labels_json` has them as strings.
     label_keys : list of str
         Every label key of the nodes.
     node_shape_types, node_shape_indices : (n_nodes,) int8, int64
@@ -131,7 +135,7 @@ class ExportMesh:
     model: Model
     node_ids: list[str]
     node_types: list[str]
-    node_labels_json: list[str]
+    node_labels_text: tuple[bytes, NDArray[np.int64]]
     label_keys: list[str]
     node_shape_types: NDArray[np.int8]
     node_shape_indices: NDArray[np.int64]
@@ -158,6 +162,12 @@ class ExportMesh:
     def n_nodes(self) -> int:
         """Number of nodes."""
         return len(self.node_ids)
+
+    @functools.cached_property
+    def node_labels_json(self) -> list[str]:
+        """``(n_nodes,)`` the JSON array text of each node's labels (see
+        :attr:`node_labels_text`)."""
+        return split_utf8(*self.node_labels_text)
 
     def sparse_label_columns(
         self, keys: list[str]
@@ -345,7 +355,7 @@ def collect(
         entry_node[grouped] = group_node[codes[grouped]]
     ntypes, nidx = types[node_entry], idx[node_entry]
     entries = model.labels.entries_of(ntypes, nidx)
-    labels_json, label_keys = labels_json_of_entries(entries), list(entries.keys)
+    label_keys = list(entries.keys)
     names = [f"{t.name.capitalize()}#" for t in ShapeType]
     tnames = [t.name for t in ShapeType]
     if len(ntypes) and (ntypes == ntypes[0]).all():
@@ -356,6 +366,8 @@ def collect(
         node_ids = [names[t] + str(i) for t, i in zip(ntypes.tolist(), nidx.tolist(), strict=True)]
         node_types = [tnames[t] for t in ntypes.tolist()]
     group_values: dict[int, Any] = {}
+    gnodes: list[int] = []
+    suffixes: list[str] = []
     if len(grouped):
         kj = "{" + json_strings([key])[0] + ":"
         if key not in label_keys:
@@ -367,13 +379,13 @@ def collect(
         if set(map(type, gvals)) != {str}:
             gvals = [_label_value(v) for v in gvals]
         toks = json_tokens(gvals)
-        for k, v, tok in zip(gnodes, gvals, toks, strict=True):
-            group_values[k] = v
+        group_values = dict(zip(gnodes, gvals, strict=True))
+        for k, v in zip(gnodes, gvals, strict=True):
             node_ids[k] = str(v)
             node_types[k] = "COMPOUND"
-            lj = labels_json[k]
-            sep = "," if len(lj) > 2 else ""
-            labels_json[k] = lj[:-1] + sep + kj + (tok or "null") + "}]"
+        # the group's label, the node's last: {"key": value}
+        suffixes = [kj + (tok or "null") + "}" for tok in toks]
+    labels_text = labels_json_blob(entries, np.asarray(gnodes, dtype=np.int64), suffixes)
 
     # -- materials -----------------------------------------------------------------
     face_mat = model.material_ids(_FACE)
@@ -434,7 +446,7 @@ def collect(
         model=model,
         node_ids=node_ids,
         node_types=node_types,
-        node_labels_json=labels_json,
+        node_labels_text=labels_text,
         label_keys=label_keys,
         node_shape_types=ntypes,
         node_shape_indices=nidx,
@@ -520,9 +532,7 @@ def _corner_uvs(
 def labels_json_of_entries(e: ShapeLabelEntries) -> list[str]:
     """The JSON array text of each shape's labels (oldest first) from their long form.
 
-    Every entry becomes ``lead + "key":token + tail`` (the lead opens the shape's array or
-    a label, the tail closes them) by object-array additions; the texts are joined once
-    and cut per shape, so no Python code runs per label or per shape but one slice.
+    See :func:`labels_json_blob` (these are its texts as strings).
 
     Examples
     --------
@@ -533,44 +543,72 @@ def labels_json_of_entries(e: ShapeLabelEntries) -> list[str]:
     >>> labels_json_of_entries(m.labels.entries_of(np.zeros(3, np.int8), np.arange(3)))
     ['[{"Kind":"post"},{"Level":2}]', '[{"Kind":"rail"}]', '[]']
     """
-    n, k = e.n, len(e.pos)
-    if k == 0:
-        return ["[]"] * n
-    key_tok = np.empty(len(e.keys) + 1, dtype=object)
-    key_tok[:-1] = [t + ":" for t in json_strings(e.keys)]
-    key_tok[-1] = ""  # placeholder of an empty label
-    tok = e.tok.copy()
-    tok[e.key < 0] = ""
-    new_shape = np.r_[True, e.pos[1:] != e.pos[:-1]]
-    new_label = np.r_[True, e.label[1:] != e.label[:-1]]
-    end_label = np.r_[new_label[1:], True]
-    end_shape = np.r_[new_shape[1:], True]
-    lead = np.full(k, ",", dtype=object)
-    lead[new_label] = ",{"
-    lead[new_shape] = "[{"
-    tail = np.full(k, "", dtype=object)
-    tail[end_label] = "}"
-    tail[end_shape] = "}]"
-    # the four pieces of every entry side by side, joined once (no string made per
-    # entry); the entries' lengths from the pieces' (only the tokens' are measured)
-    pieces = np.empty((k, 4), dtype=object)
-    pieces[:, 0], pieces[:, 1], pieces[:, 2], pieces[:, 3] = lead, key_tok[e.key], tok, tail
-    big = "".join(pieces.reshape(-1).tolist())
-    key_len = np.fromiter(map(len, key_tok.tolist()), dtype=np.int64, count=len(key_tok))
-    lengths = np.fromiter(map(len, tok.tolist()), dtype=np.int64, count=k)
-    lengths += key_len[e.key] + np.where(new_label, 2, 1)
-    lengths += np.where(end_shape, 2, np.where(end_label, 1, 0))
-    ends = np.cumsum(lengths)
-    starts = ends - lengths
-    first = np.flatnonzero(new_shape)
-    last = np.r_[first[1:], k] - 1
-    texts = [big[a:b] for a, b in zip(starts[first].tolist(), ends[last].tolist(), strict=True)]
-    if len(first) == n:  # every shape has labels (entries come shape after shape)
-        return texts
-    out = ["[]"] * n
-    for p, t in zip(e.pos[first].tolist(), texts, strict=True):
-        out[p] = t
-    return out
+    return split_utf8(*labels_json_blob(e))
+
+
+def labels_json_blob(
+    e: ShapeLabelEntries,
+    suffix_node: NDArray[np.int64] | None = None,
+    suffixes: list[str] | None = None,
+) -> tuple[bytes, NDArray[np.int64]]:
+    """The JSON array texts of the shapes' labels, UTF-8, one after the other.
+
+    Every entry is written as ``"key":token`` inside its label's object, the labels of a
+    shape in its array, oldest first, in one pass of the kernel over the long form (the
+    tokens are the ones :class:`~pgcad.labels.LabelEntries` keeps per value).
+
+    Parameters
+    ----------
+    e : ShapeLabelEntries
+        The labels of ``e.n`` shapes.
+    suffix_node : (g,) int64, optional
+        Shapes (increasing) that get one more label, their last.
+    suffixes : list of str, (g,), optional
+        The JSON object text of each of those labels (``'{"BuildingId":"b1"}'``).
+
+    Returns
+    -------
+    blob : bytes
+        The texts, one after the other.
+    offsets : (n + 1,) int64
+        Byte offsets of each shape's text in ``blob``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> a.add_label(Kind="post")
+    >>> e = m.labels.entries_of(np.zeros(2, np.int8), np.arange(2))
+    >>> labels_json_blob(e, np.array([1]), ['{"G":1}'])
+    (b'[{"Kind":"post"}][{"G":1}]', array([ 0, 17, 26]))
+    """
+    return _core.labels_json(
+        e.n,
+        np.asarray(e.pos, dtype=np.int64),
+        np.asarray(e.label, dtype=np.int64),
+        np.asarray(e.key, dtype=np.int64),
+        e.tok.tolist(),
+        json_strings(e.keys),
+        np.zeros(0, np.int64) if suffix_node is None else suffix_node,
+        suffixes or [],
+    )
+
+
+def split_utf8(blob: bytes, offsets: NDArray[np.int64]) -> list[str]:
+    """The UTF-8 texts ``blob[offsets[i]:offsets[i + 1]]`` as strings, ``(len(offsets) - 1,)``.
+
+    Examples
+    --------
+    >>> split_utf8("aéb".encode(), np.array([0, 1, 3, 4]))
+    ['a', 'é', 'b']
+    """
+    b = offsets.tolist()
+    if blob.isascii():
+        text = blob.decode("ascii")
+        return [text[b[i] : b[i + 1]] for i in range(len(b) - 1)]
+    mv = memoryview(blob)
+    return [str(mv[b[i] : b[i + 1]], "utf-8") for i in range(len(b) - 1)]
 
 
 def labels_json_of_many(

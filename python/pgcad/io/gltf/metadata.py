@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad.io import FormatError
 from pgcad.io._meshing import (
     ExportMesh,
@@ -57,13 +58,24 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         # strings) would need an empty buffer view, which glTF forbids: leave it out
         if any(v != "" for v in vals):
             columns.append((key, at, vals))
-    if em.merged:
-        columns.append((LABELS_PROP, every, em.node_labels_json))
+    if em.merged:  # the label lists, already UTF-8 (see the last column below)
+        columns.append((LABELS_PROP, every, []))
     taken: set[str] = set()
     props: dict[str, Any] = {}
     table: dict[str, Any] = {}
     if em.merged:
         taken.add(LABELS_PROP)  # reserved for the label lists (the last column)
+    # the texts of every STRING column encoded in one batch (one buffer, one offsets
+    # matrix), then the buffer views in column order
+    kinds, plain = [], []
+    for _key, pos, vals in columns[: len(columns) - em.merged]:
+        kind, types = _kind(vals, len(pos) == n)
+        kinds.append(kind)
+        if kind == "STRING":
+            plain.append(types <= {str})
+    strings = [c for c, k in zip(columns, kinds, strict=False) if k == "STRING"]
+    text = _StringColumns(strings, plain, n)
+    s = 0
     for j, (key, pos, vals) in enumerate(columns):
         last = em.merged and j == len(columns) - 1
         name = LABELS_PROP if last else _prop_name(key, taken)
@@ -76,7 +88,13 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
             prop["description"] = (
                 "node id" if key == "id" else "ShapeType name, COMPOUND for a group"
             )
-        prop_type, table[name] = _property(key, pos, vals, n, buf)
+        if last:
+            prop_type, table[name] = _text_property(key, *em.node_labels_text, buf)
+        elif kinds[j] == "STRING":
+            prop_type, table[name] = text.property(s, buf)
+            s += 1
+        else:
+            prop_type, table[name] = _property(key, pos, vals, n, buf)
         prop.update(prop_type)
         props[name] = prop
     return {
@@ -88,55 +106,116 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     }
 
 
+def _kind(vals: list[Any], complete: bool) -> tuple[str, set[type]]:
+    """The property type of a column: BOOLEAN (all bools, every row), SCALAR (numbers)
+    or STRING (anything else); and the value types met."""
+    kinds = set(map(type, vals))
+    if kinds == {bool} and complete:
+        return "BOOLEAN", kinds
+    if kinds and kinds <= {int, float}:
+        return "SCALAR", kinds
+    return "STRING", kinds
+
+
 def _property(
     key: str, pos: NDArray[np.int64], vals: list[Any], n: int, buf: Buffer
 ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The class property type and the table property of one column: ``vals`` at rows
-    ``pos`` (sorted) of ``n``, absent elsewhere. All bools (every row) make a BOOLEAN,
-    numbers a SCALAR (INT64 when they are all ints), anything else a STRING."""
+    """The class property type and the table property of one BOOLEAN or SCALAR column
+    (see :func:`_kind`): ``vals`` at rows ``pos`` (sorted) of ``n``, absent elsewhere."""
     kinds = set(map(type, vals))
     complete = len(pos) == n
     if kinds == {bool} and complete:
         bits = np.packbits(np.array(vals, dtype=bool), bitorder="little")
         return {"type": "BOOLEAN"}, {"values": buf.view(bits)}
-    if kinds and kinds <= {int, float}:
-        prop: dict[str, Any] = {"type": "SCALAR"}
-        num = np.array(vals, dtype=np.float64)
-        ok = np.isfinite(num)
-        ints = kinds == {int} and bool(np.all(np.abs(num) < 2**53))
-        nodata: int | float = -(2**63) if ints else -1.7976931348623157e308
-        data = np.full(n, nodata, dtype="<i8" if ints else "<f8")
-        if ints:
-            data[pos] = np.array(vals, dtype=np.int64)
-        else:
-            data[pos[ok]] = num[ok]
-        prop["componentType"] = "INT64" if ints else "FLOAT64"
-        if not complete or not ok.all():
-            prop["noData"] = nodata
-        return prop, {"values": buf.view(data)}
-    strs = vals if kinds <= {str} else [v if isinstance(v, str) else _to_str(v) for v in vals]
-    joined = "".join(strs)
-    if joined.isascii():
-        lengths = np.fromiter(map(len, strs), dtype=np.int64, count=len(strs))
-        blob = joined.encode("ascii")
+    prop: dict[str, Any] = {"type": "SCALAR"}
+    num = np.array(vals, dtype=np.float64)
+    ok = np.isfinite(num)
+    ints = kinds == {int} and bool(np.all(np.abs(num) < 2**53))
+    nodata: int | float = -(2**63) if ints else -1.7976931348623157e308
+    data = np.full(n, nodata, dtype="<i8" if ints else "<f8")
+    if ints:
+        data[pos] = np.array(vals, dtype=np.int64)
     else:
-        enc = [x.encode("utf-8") for x in strs]
-        lengths = np.fromiter(map(len, enc), dtype=np.int64, count=len(enc))
-        blob = b"".join(enc)
-    per_row = np.zeros(n, dtype=np.int64)
-    per_row[pos] = lengths
-    offs = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(per_row, out=offs[1:])
-    if offs[-1] >= 2**32:
+        data[pos[ok]] = num[ok]
+    prop["componentType"] = "INT64" if ints else "FLOAT64"
+    if not complete or not ok.all():
+        prop["noData"] = nodata
+    return prop, {"values": buf.view(data)}
+
+
+def _text_property(
+    key: str, blob: bytes, offsets: NDArray[np.int64], buf: Buffer
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The STRING property of a column of every row already encoded: the UTF-8 texts
+    ``blob`` and their byte offsets ``(n + 1,)``."""
+    if int(offsets[-1]) >= 2**32:
         raise FormatError(f"label {key!r}: too much text for a property table")
-    prop = {"type": "STRING"}
-    if not complete:
-        prop["noData"] = ""
-    return prop, {
+    return {"type": "STRING"}, {
         "values": buf.view(blob or b"\0"),
-        "stringOffsets": buf.view(offs.astype("<u4")),
+        "stringOffsets": buf.view(offsets.astype("<u4")),
         "stringOffsetType": "UINT32",
     }
+
+
+class _StringColumns:
+    """The STRING columns of a property table, encoded together.
+
+    Column ``j`` holds ``vals`` at rows ``pos`` (sorted) of ``n``; its values are the
+    UTF-8 texts one after the other and its offsets ``(n + 1,)`` uint32 the cumulative
+    byte lengths (absent rows are empty). All texts are encoded into one buffer in one
+    call (:func:`pgcad._core.utf8_concat`), and the offsets of every column are the rows of one ``(m, n + 1)`` matrix, made in one
+    ``np.repeat`` of each column's running totals (a step function of the row).
+    """
+
+    def __init__(
+        self, columns: list[tuple[str, NDArray[np.int64], list[Any]]], plain: list[bool], n: int
+    ) -> None:
+        m = len(columns)
+        self.keys = [key for key, _pos, _vals in columns]
+        self.complete = [len(pos) == n for _key, pos, _vals in columns]
+        strs: list[str] = []
+        for (_key, _pos, vals), ok in zip(columns, plain, strict=True):
+            strs += vals if ok else [v if isinstance(v, str) else _to_str(v) for v in vals]
+        counts = np.array([len(vals) for _key, _pos, vals in columns], dtype=np.int64)
+        blob, bounds = _core.utf8_concat(strs)  # byte offsets of every text
+        self.blob = memoryview(blob)
+        col = np.repeat(np.arange(m, dtype=np.int64), counts)
+        cs = np.zeros(m + 1, dtype=np.int64)
+        np.cumsum(counts, out=cs[1:])
+        self.start = bounds[cs]
+        self.total = np.diff(self.start)
+        # offsets of column j: 0 up to its first row, then the running total of its
+        # lengths after each of its rows; runs of equal values, repeated in one call
+        pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
+        k = len(pos)
+        nxt = np.r_[pos[1:], 0]
+        nxt[np.r_[col[1:] != col[:-1], True] if k else nxt > 0] = n
+        first = np.full(m, n, dtype=np.int64)
+        has = counts > 0
+        first[has] = pos[cs[:-1][has]]
+        run = np.empty(k + m, dtype=np.int64)
+        val = np.zeros(k + m, dtype=np.int64)
+        at_zero = cs[:-1] + np.arange(m)
+        at_val = np.arange(k) + col + 1
+        run[at_zero] = first + 1
+        run[at_val] = nxt - pos
+        val[at_val] = bounds[1:] - self.start[col]
+        self.offsets = np.repeat(val.astype("<u4"), run).reshape(m, n + 1)
+
+    def property(self, j: int, buf: Buffer) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The class property type and the table property of column ``j`` (its views
+        appended to ``buf``: values, then offsets)."""
+        if int(self.total[j]) >= 2**32:
+            raise FormatError(f"label {self.keys[j]!r}: too much text for a property table")
+        prop: dict[str, Any] = {"type": "STRING"}
+        if not self.complete[j]:
+            prop["noData"] = ""
+        a, b = int(self.start[j]), int(self.start[j + 1])
+        return prop, {
+            "values": buf.view(self.blob[a:b] if b > a else b"\0"),
+            "stringOffsets": buf.view(self.offsets[j]),
+            "stringOffsetType": "UINT32",
+        }
 
 
 def _to_str(v: Any) -> str:

@@ -1,0 +1,100 @@
+//! Bindings of `pgcad_core::labeltext`: many Python strings as one UTF-8 buffer, and
+//! the JSON texts of many shapes' labels.
+//!
+//! Strings are read in place (their UTF-8 form, which CPython keeps for ASCII text and
+//! caches for any other), so no Python string is made per item.
+
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyList, PyString};
+
+use crate::convert::{run, size, slice, Arr};
+
+/// Bytes and their offsets.
+type Blob<'py> = (Bound<'py, PyBytes>, Bound<'py, PyArray1<i64>>);
+
+/// The items of a list of `str` (None: empty) as Python strings, kept alive for their
+/// UTF-8 bytes.
+fn strings<'py>(items: &Bound<'py, PyList>, name: &str) -> PyResult<Vec<Option<Bound<'py, PyString>>>> {
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, it)| {
+            if it.is_none() {
+                return Ok(None);
+            }
+            it.downcast_into::<PyString>().map(Some).map_err(|e| {
+                PyTypeError::new_err(format!(
+                    "{name}[{i}]: expected str or None, got {}",
+                    e.into_inner().get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                ))
+            })
+        })
+        .collect()
+}
+
+/// The UTF-8 bytes of each string (empty for None).
+fn utf8<'a>(items: &'a [Option<Bound<'_, PyString>>]) -> PyResult<Vec<&'a [u8]>> {
+    items
+        .iter()
+        .map(|s| match s {
+            Some(s) => Ok(s.to_str()?.as_bytes()),
+            None => Ok(&b""[..]),
+        })
+        .collect()
+}
+
+/// A list of `str` (or None, as empty) as one UTF-8 buffer and the byte offsets of the
+/// items (`len + 1`); see `pgcad_core::labeltext::concat`.
+#[pyfunction]
+fn utf8_concat<'py>(py: Python<'py>, items: &Bound<'py, PyList>) -> PyResult<Blob<'py>> {
+    let held = strings(items, "items")?;
+    let parts = utf8(&held)?;
+    let (blob, off) = pgcad_core::labeltext::concat(&parts);
+    Ok((PyBytes::new_bound(py, &blob), off.into_pyarray_bound(py)))
+}
+
+/// The JSON array texts of many shapes' labels, one after the other in UTF-8, and their
+/// offsets; see `pgcad_core::labeltext::labels_json`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn labels_json<'py>(
+    py: Python<'py>,
+    n: &Bound<'py, PyAny>,
+    pos: Arr<'py, i64>,
+    label: Arr<'py, i64>,
+    key: Arr<'py, i64>,
+    tok: &Bound<'py, PyList>,
+    keys: &Bound<'py, PyList>,
+    suffix_node: Arr<'py, i64>,
+    suffixes: &Bound<'py, PyList>,
+) -> PyResult<Blob<'py>> {
+    let n = size(n, "n")?;
+    let (pos, label, key) = (slice(&pos, "pos")?, slice(&label, "label")?, slice(&key, "key")?);
+    let suffix_node = slice(&suffix_node, "suffix_node")?;
+    let (tok_h, keys_h, suf_h) = (
+        strings(tok, "tok")?,
+        strings(keys, "keys")?,
+        strings(suffixes, "suffixes")?,
+    );
+    let (tok_b, keys_b, suf_b) = (utf8(&tok_h)?, utf8(&keys_h)?, utf8(&suf_h)?);
+    let (blob, off) = run(py, "labels_json", || {
+        let e = pgcad_core::labeltext::Entries {
+            n,
+            pos: &pos,
+            label: &label,
+            key: &key,
+            tok: &tok_b,
+        };
+        pgcad_core::labeltext::labels_json(&e, &keys_b, &suffix_node, &suf_b)
+    })?;
+    Ok((PyBytes::new_bound(py, &blob), off.into_pyarray_bound(py)))
+}
+
+/// Register the label text kernels on the `pgcad._core` module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(utf8_concat, m)?)?;
+    m.add_function(wrap_pyfunction!(labels_json, m)?)?;
+    Ok(())
+}
