@@ -161,6 +161,18 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "json_int_lists": (i64(0, 1, 2, -1), [i64(0, 2, 4), i64(0, 2)]),
     "local_ids": (i64(0, 2, 4), i64(5, 2, 5, 7), 8),
     "json_objects": (i64(0, -1, 1, 1), 2, b'"a":1"b":"x"', i64(0, 5, 12)),
+    "utf8_concat": (["a", "é", ""],),
+    "labels_json": (
+        3,
+        i64(0, 0, 2),
+        i64(0, 1, 2),
+        i64(0, 0, -1),
+        ["1", "2", ""],
+        ['"K"'],
+        i64(1),
+        ['{"G":"x"}'],
+    ),
+    "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
@@ -324,6 +336,19 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "json_int_lists": (("values", "v"), ("levels", "O")),
     "local_ids": (("offsets", "o"), ("ids", "i"), ("n_ids", "n")),
     "json_objects": (("codes", "v"), ("n_keys", "n"), ("blob", "b"), ("offsets", "o")),
+    "utf8_concat": (("items", "S"),),
+    "labels_json": (
+        ("n", "n"),
+        ("pos", "i"),
+        ("label", "v"),
+        ("key", "v"),
+        ("tok", "S"),
+        ("keys", "S"),
+        ("suffix_node", "i"),
+        ("suffixes", "S"),
+    ),
+    # "J": a list of int32 arrays
+    "coded_present": (("columns", "J"),),
 }
 
 ARRAY_KINDS = {"f", "f*", "o", "g", "i", "v"}
@@ -627,6 +652,24 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("json_objects", replaced("json_objects", 0, i64(0, 0, 0)), "codes")  # 2 keys
     refuses("json_objects", replaced("json_objects", 0, i64(2, 0)), "codes")  # 2 pieces
     refuses("json_objects", replaced("json_objects", 1, 0), "codes")
+    blob, off = call("utf8_concat", CALLS["utf8_concat"])
+    assert (blob, off.tolist()) == ("aé".encode(), [0, 1, 3, 3])
+    assert call("utf8_concat", ([None, "x"],))[0] == b"x"
+    refuses("utf8_concat", ([1],), "items[0]", TypeError)
+    blob, off = call("labels_json", CALLS["labels_json"])
+    assert (blob, off.tolist()) == (b'[{"K":1},{"K":2}][{"G":"x"}][{}]', [0, 17, 28, 32])
+    refuses("labels_json", replaced("labels_json", 1, i64(1, 0, 2)), "pos")  # decreasing
+    refuses("labels_json", replaced("labels_json", 3, i64(0, 0, 1)), "key")  # one key
+    refuses("labels_json", replaced("labels_json", 4, ["1"]), "tok")
+    refuses("labels_json", replaced("labels_json", 7, []), "suffixes")
+    refuses("labels_json", replaced("labels_json", 0, 2**40), "n")
+    refuses("labels_json", replaced("labels_json", 5, [1]), "keys[0]", TypeError)
+    rows, codes, counts = call("coded_present", CALLS["coded_present"])
+    assert (rows.tolist(), codes.tolist(), counts.tolist()) == ([1, 2, 0], [0, 2, 1], [2, 1])
+    strided = np.arange(64, dtype=np.int32)[::2] - 20
+    assert call("coded_present", ([strided],))[0].tolist() == list(range(10, 32))
+    refuses("coded_present", ([i64(1, 2)],), "columns[0]", TypeError)
+    refuses("coded_present", ([np.zeros((2, 2), np.int32)],), "columns[0]", TypeError)
 
 
 def test_osm_reader_arguments(tmp_path: Any) -> None:
@@ -696,6 +739,8 @@ def _arg(kind: str) -> st.SearchStrategy[Any]:
         return st.lists(st.text(max_size=3), max_size=3)
     if kind in ("I", "O"):
         return st.lists(_array("i"), max_size=4)
+    if kind == "J":
+        return st.lists(_array("i").map(lambda a: a.astype(np.int32)), max_size=4)
     if kind == "n":
         return st.one_of(st.integers(-2, 20), st.sampled_from([2**40, 2**64]))
     if kind == "x":

@@ -677,3 +677,26 @@ def json_objects(
     ValueError for a code past the pieces, bad offsets or a length that is not a
     multiple of ``n_keys``.
     """
+
+def utf8_concat(items: list[str | None]) -> tuple[bytes, NDArray[np.int64]]:
+    """The strings' UTF-8 bytes one after the other (None: empty) and their byte
+    offsets ``(len(items) + 1,)``. TypeError for an item that is not a str or None.
+    """
+
+def labels_json(
+    n: int,
+    pos: NDArray[np.int64],
+    label: NDArray[np.int64],
+    key: NDArray[np.int64],
+    tok: list[str | None],
+    keys: list[str],
+    suffix_node: NDArray[np.int64],
+    suffixes: list[str],
+) -> tuple[bytes, NDArray[np.int64]]:
+    """The JSON array text of the labels of each of ``n`` shapes (UTF-8, one after the
+    other) and their byte offsets ``(n + 1,)``, from the long form: entry ``i`` is value
+    token ``tok[i]`` of key ``keys[key[i]]`` (a JSON string token; -1: an empty label)
+    in label ``label[i]`` of shape ``pos[i]`` (non-decreasing); shape ``suffix_node[j]``
+    (increasing) gets ``suffixes[j]`` as its last label. ValueError for entries out of
+    order or range.
+    """

@@ -2,6 +2,8 @@
 //!
 //! * [`concat`]: many byte strings one after the other and their CSR offsets (the
 //!   values and `stringOffsets` of an `EXT_structural_metadata` STRING column).
+//! * [`coded_present`]: the rows and codes of the present values of many coded label
+//!   columns (code -1: absent), column after column, in one pass over each.
 //! * [`labels_json`]: the JSON array of every shape's labels (`[{"k":v,...},...]`)
 //!   from the labels' long form (one entry per value, ordered by shape, then label),
 //!   with an optional last label per shape (a group's `{"BuildingId":...}`), written
@@ -27,6 +29,42 @@ pub fn concat(parts: &[&[u8]]) -> (Vec<u8>, Vec<i64>) {
         off.push(blob.len() as i64);
     }
     (blob, off)
+}
+
+/// The most shapes [`labels_json`] writes (each takes two bytes at least).
+pub const MAX_SHAPES: usize = 1 << 31;
+
+/// The present values of coded columns: for each column in order, the rows whose code
+/// is not negative and those codes; and the number of them per column.
+///
+/// # Examples
+/// ```
+/// let (rows, codes, counts) = pgcad_core::labeltext::coded_present(&[&[-1, 0, 2], &[1, -1, -1]]);
+/// assert_eq!((rows, codes, counts), (vec![1, 2, 0], vec![0, 2, 1], vec![2, 1]));
+/// ```
+pub fn coded_present(columns: &[&[i32]]) -> (Vec<i64>, Vec<i64>, Vec<i64>) {
+    let mut rows = Vec::new();
+    let mut codes = Vec::new();
+    let mut counts = Vec::with_capacity(columns.len());
+    const BLOCK: usize = 32;
+    for c in columns {
+        let before = rows.len();
+        // sparse columns are mostly -1: skip whole blocks whose codes are all negative
+        // (the AND of their sign bits, a vectorized test)
+        for (b, block) in c.chunks(BLOCK).enumerate() {
+            if block.iter().fold(-1i32, |a, &v| a & v) < 0 {
+                continue;
+            }
+            for (i, &v) in block.iter().enumerate() {
+                if v >= 0 {
+                    rows.push((b * BLOCK + i) as i64);
+                    codes.push(i64::from(v));
+                }
+            }
+        }
+        counts.push((rows.len() - before) as i64);
+    }
+    (rows, codes, counts)
 }
 
 /// The labels of many shapes in long form, as [`labels_json`] reads them.
@@ -77,6 +115,8 @@ pub fn labels_json(
     validate::length("key", e.key.len(), k, "one per entry")?;
     validate::length("tok", e.tok.len(), k, "one per entry")?;
     validate::length("suffixes", suffixes.len(), suffix_node.len(), "one per suffix node")?;
+    // two bytes per shape at least: a count beyond what a buffer can hold is refused
+    validate::at_most("n", e.n, MAX_SHAPES)?;
     validate::indices("pos", e.pos, e.n)?;
     validate::indices("suffix_node", suffix_node, e.n)?;
     if let Some(i) = e.pos.windows(2).position(|w| w[1] < w[0]) {

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList, PyString};
 
 use crate::convert::{run, size, slice, Arr};
+use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 
 /// Bytes and their offsets.
 type Blob<'py> = (Bound<'py, PyBytes>, Bound<'py, PyArray1<i64>>);
@@ -92,9 +93,54 @@ fn labels_json<'py>(
     Ok((PyBytes::new_bound(py, &blob), off.into_pyarray_bound(py)))
 }
 
+/// Rows and codes of the present values of coded label columns (int32 arrays, -1
+/// absent), column after column, and their number per column; see
+/// `pgcad_core::labeltext::coded_present`.
+#[pyfunction]
+fn coded_present<'py>(
+    py: Python<'py>,
+    columns: &Bound<'py, PyList>,
+) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
+    // hundreds of small arrays: read in place under the GIL (numpy's borrow registry
+    // costs more per array than the scan)
+    let arrays = columns
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            c.downcast_into::<PyArray1<i32>>().map_err(|e| {
+                PyTypeError::new_err(format!(
+                    "columns[{i}]: expected a 1-D numpy array of int32, got {}",
+                    e.into_inner().get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                ))
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut owned: Vec<Option<Vec<i32>>> = Vec::with_capacity(arrays.len());
+    for a in &arrays {
+        owned.push(if a.is_contiguous() { None } else { Some(a.to_vec()?) });
+    }
+    // SAFETY: the GIL is held throughout and nothing runs Python code meanwhile, so no
+    // one writes to the arrays while they are read
+    let views: Vec<&[i32]> = arrays
+        .iter()
+        .zip(&owned)
+        .map(|(a, o)| match o {
+            Some(v) => Ok(v.as_slice()),
+            None => unsafe { a.as_slice() }.map_err(|e| PyTypeError::new_err(e.to_string())),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let (rows, codes, counts) = pgcad_core::labeltext::coded_present(&views);
+    Ok((
+        rows.into_pyarray_bound(py),
+        codes.into_pyarray_bound(py),
+        counts.into_pyarray_bound(py),
+    ))
+}
+
 /// Register the label text kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(utf8_concat, m)?)?;
     m.add_function(wrap_pyfunction!(labels_json, m)?)?;
+    m.add_function(wrap_pyfunction!(coded_present, m)?)?;
     Ok(())
 }

@@ -7,11 +7,13 @@ shape, then label age.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad.labels.columns import ArrayColumn, CodedColumn, ConstColumn, LabelColumn
 from pgcad.labels.jsontext import float_tokens, json_tokens
 
@@ -67,6 +69,7 @@ class LabelEntries:
         rows: list[NDArray[np.int64]] = []
         vals: list[NDArray[np.object_]] = []
         toks: list[NDArray[np.object_]] = []
+        coded = _coded_entries([c for c in columns.values() if isinstance(c, CodedColumn)])
         for c in columns.values():
             if isinstance(c, ConstColumn):
                 r = np.arange(n, dtype=np.int64)
@@ -87,19 +90,7 @@ class LabelEntries:
                 else:
                     t[:] = float_tokens(data)
             elif isinstance(c, CodedColumn):
-                r = np.flatnonzero(c.codes >= 0)
-                codes = c.codes[r].astype(np.int64)
-                if len(c.cats) > 2 * len(codes) + 16:
-                    # many categories (shared with the batch this column was taken from)
-                    used, codes = np.unique(codes, return_inverse=True)
-                    cats = [c.cats[u] for u in used.tolist()]
-                else:
-                    cats = c.cats
-                cat_v = np.empty(len(cats), dtype=object)
-                cat_v[:] = cats
-                cat_t = np.empty(len(cats), dtype=object)
-                cat_t[:] = json_tokens(list(cats))
-                v, t = cat_v[codes.reshape(-1)], cat_t[codes.reshape(-1)]
+                r, v, t = next(coded)
             else:  # any other column kind: its generic reader
                 allv = c.values(np.arange(n, dtype=np.int64))
                 r = np.flatnonzero([x is not None for x in allv.tolist()])
@@ -114,7 +105,8 @@ class LabelEntries:
             return cls([], np.zeros(n + 1, np.int64), np.zeros(0, np.int32), e, e)
         row = np.concatenate(rows)
         col = np.repeat(np.arange(len(rows), dtype=np.int32), [len(r) for r in rows])
-        order = np.argsort(row, kind="stable")
+        # by row, columns in order (a stable sort; one 16-bit radix pass for < 2^16 rows)
+        order = np.argsort(row.astype(np.uint16) if n <= 2**16 else row, kind="stable")
         off = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(row, minlength=n), out=off[1:])
         return cls(
@@ -124,6 +116,43 @@ class LabelEntries:
             np.concatenate(vals)[order],
             np.concatenate(toks)[order],
         )
+
+
+def _coded_entries(
+    columns: list[CodedColumn],
+) -> Iterator[tuple[NDArray[np.int64], NDArray[np.object_], NDArray[np.object_]]]:
+    """Rows, values and tokens of the present values of each coded column, in order.
+
+    The rows and codes of every column come from one kernel call, the tokens of every
+    category from one :func:`~pgcad.labels.jsontext.json_tokens` call, the values and
+    tokens of every entry from one gather each; a column with many more categories than
+    values (shared with the batch it was taken from) lists only those it uses.
+    """
+    if not columns:
+        return
+    row, code, counts = _core.coded_present([c.codes.astype(np.int32, copy=False) for c in columns])
+    bounds = np.zeros(len(columns) + 1, dtype=np.int64)
+    np.cumsum(counts, out=bounds[1:])
+    b = bounds.tolist()
+    cats: list[Any] = []
+    base = np.zeros(len(columns), dtype=np.int64)  # first category of each column
+    for j, c in enumerate(columns):
+        base[j] = len(cats)
+        if len(c.cats) > 2 * (b[j + 1] - b[j]) + 16:
+            got = code[b[j] : b[j + 1]]
+            used, inv = np.unique(got, return_inverse=True)
+            got[:] = inv.reshape(-1)
+            cats += [c.cats[u] for u in used.tolist()]
+        else:
+            cats += c.cats
+    code += np.repeat(base, counts)
+    cat_v = np.empty(len(cats), dtype=object)
+    cat_v[:] = cats
+    cat_t = np.empty(len(cats), dtype=object)
+    cat_t[:] = json_tokens(cats)
+    v, t = cat_v[code], cat_t[code]
+    for j in range(len(columns)):
+        yield row[b[j] : b[j + 1]], v[b[j] : b[j + 1]], t[b[j] : b[j + 1]]
 
 
 class ShapeLabelEntries:
@@ -185,8 +214,17 @@ class ShapeLabelEntries:
         {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
         """
         real = np.flatnonzero(self.key >= 0)
-        # by (key, shape), latest label last (the entries are ordered by label already)
-        order = real[np.lexsort((self.label[real], self.pos[real], self.key[real]))]
+        # by (key, shape), latest label last: the entries are ordered by label already, so
+        # a stable sort on (key, shape) keeps that order (two 16-bit radix passes when the
+        # pair fits 32 bits)
+        pair = self.key[real] * max(self.n, 1) + self.pos[real]
+        if len(pair) and int(pair.max()) < 2**32:
+            o = np.argsort((pair & 0xFFFF).astype(np.uint16), kind="stable")
+            if int(pair.max()) >= 2**16:
+                o = o[np.argsort((pair[o] >> 16).astype(np.uint16), kind="stable")]
+            order = real[o]
+        else:
+            order = real[np.argsort(pair, kind="stable")]
         k, p = self.key[order], self.pos[order]
         last = np.r_[(k[1:] != k[:-1]) | (p[1:] != p[:-1]), True] if len(order) else order
         sel = order[last.astype(bool)] if len(order) else order

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 __all__ = ["float_tokens", "json_strings", "json_tokens"]
 
+_encode_basestring = json.encoder.encode_basestring  # type: ignore[attr-defined]
 _NEEDS_ESCAPE = re.compile(r'["\\\x00-\x1f\x7f\u2028\u2029]')
 
 
@@ -30,7 +31,8 @@ def json_strings(values: list[str]) -> list[str]:
     """
     if not _NEEDS_ESCAPE.search("".join(values)):
         return ['"' + v + '"' for v in values]
-    return [json.dumps(v, ensure_ascii=False) for v in values]
+    # what json.dumps(v, ensure_ascii=False) writes for a str, without its per-call setup
+    return list(map(_encode_basestring, values))
 
 
 def json_tokens(values: list[Any]) -> list[str | None]:
