@@ -5,53 +5,74 @@
 //! caches for any other), so no Python string is made per item.
 
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyList, PyString};
+use pyo3::ffi;
+use pyo3::types::{PyBytes, PyList};
 
-use crate::convert::{run, size, slice, Arr};
+use crate::convert::{size, slice, Arr};
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 
 /// Bytes and their offsets.
 type Blob<'py> = (Bound<'py, PyBytes>, Bound<'py, PyArray1<i64>>);
 
-/// The items of a list of `str` (None: empty) as Python strings, kept alive for their
-/// UTF-8 bytes.
-fn strings<'py>(items: &Bound<'py, PyList>, name: &str) -> PyResult<Vec<Option<Bound<'py, PyString>>>> {
-    items
-        .iter()
-        .enumerate()
-        .map(|(i, it)| {
-            if it.is_none() {
-                return Ok(None);
-            }
-            it.downcast_into::<PyString>().map(Some).map_err(|e| {
-                PyTypeError::new_err(format!(
-                    "{name}[{i}]: expected str or None, got {}",
-                    e.into_inner().get_type().name().map(|n| n.to_string()).unwrap_or_default()
-                ))
-            })
-        })
-        .collect()
+/// The UTF-8 bytes of the items of a list of `str` (None: empty), read in place.
+///
+/// The slices borrow the strings' UTF-8 form, which lives as long as the strings; the
+/// list holds them and is borrowed for `'a`, and nothing here runs Python code that
+/// could change it.
+fn utf8<'a>(items: &'a Bound<'_, PyList>, name: &str) -> PyResult<Vec<&'a [u8]>> {
+    let py = items.py();
+    let n = items.len();
+    let mut out = Vec::with_capacity(n);
+    let none = py.None();
+    for i in 0..n {
+        // SAFETY: `i < len`; the borrowed item is kept alive by the list, which the
+        // caller holds for `'a` (no Python code runs meanwhile)
+        let item = unsafe { ffi::PyList_GetItem(items.as_ptr(), i as ffi::Py_ssize_t) };
+        if item.is_null() {
+            return Err(PyErr::fetch(py));
+        }
+        if item == none.as_ptr() {
+            out.push(&b""[..]);
+            continue;
+        }
+        if unsafe { ffi::PyUnicode_Check(item) } == 0 {
+            let got = unsafe { Bound::from_borrowed_ptr(py, item) };
+            return Err(PyTypeError::new_err(format!(
+                "{name}[{i}]: expected str or None, got {}",
+                got.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            )));
+        }
+        let mut size: ffi::Py_ssize_t = 0;
+        // SAFETY: `item` is a str; the UTF-8 buffer belongs to it (see above)
+        let data = unsafe { ffi::PyUnicode_AsUTF8AndSize(item, &mut size) };
+        if data.is_null() {
+            return Err(PyErr::fetch(py));
+        }
+        out.push(unsafe { std::slice::from_raw_parts(data.cast::<u8>(), size as usize) });
+    }
+    Ok(out)
 }
 
-/// The UTF-8 bytes of each string (empty for None).
-fn utf8<'a>(items: &'a [Option<Bound<'_, PyString>>]) -> PyResult<Vec<&'a [u8]>> {
-    items
-        .iter()
-        .map(|s| match s {
-            Some(s) => Ok(s.to_str()?.as_bytes()),
-            None => Ok(&b""[..]),
-        })
-        .collect()
+/// Run a kernel with the GIL held (it reads Python strings in place); its error becomes
+/// a Python exception and a panic a `RuntimeError` naming the function.
+fn held<T>(py: Python<'_>, name: &str, f: impl FnOnce() -> pgcad_core::error::Result<T>) -> PyResult<T> {
+    let _ = py;
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .map_err(|_| {
+            PyRuntimeError::new_err(format!(
+                "pgcad._core.{name}: internal error; please report it"
+            ))
+        })?
+        .map_err(crate::convert::error)
 }
 
 /// A list of `str` (or None, as empty) as one UTF-8 buffer and the byte offsets of the
 /// items (`len + 1`); see `pgcad_core::labeltext::concat`.
 #[pyfunction]
 fn utf8_concat<'py>(py: Python<'py>, items: &Bound<'py, PyList>) -> PyResult<Blob<'py>> {
-    let held = strings(items, "items")?;
-    let parts = utf8(&held)?;
+    let parts = utf8(items, "items")?;
     let (blob, off) = pgcad_core::labeltext::concat(&parts);
     Ok((PyBytes::new_bound(py, &blob), off.into_pyarray_bound(py)))
 }
@@ -74,20 +95,20 @@ fn labels_json<'py>(
     let n = size(n, "n")?;
     let (pos, label, key) = (slice(&pos, "pos")?, slice(&label, "label")?, slice(&key, "key")?);
     let suffix_node = slice(&suffix_node, "suffix_node")?;
-    let (tok_h, keys_h, suf_h) = (
-        strings(tok, "tok")?,
-        strings(keys, "keys")?,
-        strings(suffixes, "suffixes")?,
+    let (tok_b, keys_b, suf_b) = (
+        utf8(tok, "tok")?,
+        utf8(keys, "keys")?,
+        utf8(suffixes, "suffixes")?,
     );
-    let (tok_b, keys_b, suf_b) = (utf8(&tok_h)?, utf8(&keys_h)?, utf8(&suf_h)?);
-    let (blob, off) = run(py, "labels_json", || {
-        let e = pgcad_core::labeltext::Entries {
-            n,
-            pos: &pos,
-            label: &label,
-            key: &key,
-            tok: &tok_b,
-        };
+    // the GIL stays held: the slices borrow the strings of the lists
+    let e = pgcad_core::labeltext::Entries {
+        n,
+        pos: &pos,
+        label: &label,
+        key: &key,
+        tok: &tok_b,
+    };
+    let (blob, off) = held(py, "labels_json", || {
         pgcad_core::labeltext::labels_json(&e, &keys_b, &suffix_node, &suf_b)
     })?;
     Ok((PyBytes::new_bound(py, &blob), off.into_pyarray_bound(py)))

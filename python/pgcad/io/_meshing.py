@@ -356,18 +356,10 @@ def collect(
     ntypes, nidx = types[node_entry], idx[node_entry]
     entries = model.labels.entries_of(ntypes, nidx)
     label_keys = list(entries.keys)
-    names = [f"{t.name.capitalize()}#" for t in ShapeType]
-    tnames = [t.name for t in ShapeType]
-    if len(ntypes) and (ntypes == ntypes[0]).all():
-        t0 = int(ntypes[0])
-        node_ids = list(map(names[t0].__add__, map(str, nidx.tolist())))
-        node_types = [tnames[t0]] * len(ntypes)
-    else:
-        node_ids = [names[t] + str(i) for t, i in zip(ntypes.tolist(), nidx.tolist(), strict=True)]
-        node_types = [tnames[t] for t in ntypes.tolist()]
     group_values: dict[int, Any] = {}
     gnodes: list[int] = []
     suffixes: list[str] = []
+    gvals: list[Any] = []
     if len(grouped):
         kj = "{" + json_strings([key])[0] + ":"
         if key not in label_keys:
@@ -380,11 +372,9 @@ def collect(
             gvals = [_label_value(v) for v in gvals]
         toks = json_tokens(gvals)
         group_values = dict(zip(gnodes, gvals, strict=True))
-        for k, v in zip(gnodes, gvals, strict=True):
-            node_ids[k] = str(v)
-            node_types[k] = "COMPOUND"
         # the group's label, the node's last: {"key": value}
         suffixes = [kj + (tok or "null") + "}" for tok in toks]
+    node_ids, node_types = _node_names(ntypes, nidx, gnodes, gvals)
     labels_text = labels_json_blob(entries, np.asarray(gnodes, dtype=np.int64), suffixes)
 
     # -- materials -----------------------------------------------------------------
@@ -469,6 +459,38 @@ def collect(
         entry_node=entry_node,
         material_slot=material_slot,
     )
+
+
+def _node_names(
+    ntypes: NDArray[np.int8], nidx: NDArray[np.int64], gnodes: list[int], gvals: list[Any]
+) -> tuple[list[str], list[str]]:
+    """Id and type name of each node: ``"Shell#12"`` and ``"SHELL"`` for a shape, the group
+    value as text and ``"COMPOUND"`` for group node ``gnodes[j]`` (value ``gvals[j]``).
+
+    Examples
+    --------
+    >>> _node_names(np.array([3, 4], np.int8), np.array([7, 2]), [1], ["b1"])
+    (['Face#7', 'b1'], ['FACE', 'COMPOUND'])
+    """
+    n = len(ntypes)
+    ids = np.empty(n, dtype=object)
+    types = np.empty(n, dtype=object)
+    tnames = np.array([t.name for t in ShapeType], dtype=object)
+    types[:] = tnames[ntypes.astype(np.int64)]
+    own = np.ones(n, dtype=bool)
+    own[gnodes] = False
+    sel = np.flatnonzero(own)  # the nodes that are one shape (no text made for the others)
+    if len(sel):
+        names = [f"{t.name.capitalize()}#" for t in ShapeType]
+        t_sel = ntypes[sel]
+        if (t_sel == t_sel[0]).all():
+            ids[sel] = list(map(names[int(t_sel[0])].__add__, map(str, nidx[sel].tolist())))
+        else:
+            ids[sel] = [names[t] + str(i) for t, i in zip(t_sel.tolist(), nidx[sel].tolist(), strict=True)]
+    if gnodes:
+        ids[gnodes] = list(map(str, gvals))
+        types[gnodes] = "COMPOUND"
+    return ids.tolist(), types.tolist()
 
 
 def _stable_order(key: NDArray[np.int64]) -> NDArray[np.int64]:

@@ -217,24 +217,25 @@ class ShapeLabelEntries:
         # by (key, shape), latest label last: the entries are ordered by label already, so
         # a stable sort on (key, shape) keeps that order (two 16-bit radix passes when the
         # pair fits 32 bits)
-        pair = self.key[real] * max(self.n, 1) + self.pos[real]
+        n = max(self.n, 1)
+        pair = self.key[real] * n + self.pos[real]
         if len(pair) and int(pair.max()) < 2**32:
             o = np.argsort((pair & 0xFFFF).astype(np.uint16), kind="stable")
             if int(pair.max()) >= 2**16:
                 o = o[np.argsort((pair[o] >> 16).astype(np.uint16), kind="stable")]
-            order = real[o]
         else:
-            order = real[np.argsort(pair, kind="stable")]
-        k, p = self.key[order], self.pos[order]
-        last = np.r_[(k[1:] != k[:-1]) | (p[1:] != p[:-1]), True] if len(order) else order
-        sel = order[last.astype(bool)] if len(order) else order
-        ks = self.key[sel]
-        bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1))
-        out = {}
-        for j, key in enumerate(self.keys):
-            s = sel[bounds[j] : bounds[j + 1]]
-            out[key] = (self.pos[s], self.val[s])
-        return out
+            o = np.argsort(pair, kind="stable")
+        pair = pair[o]
+        last = np.flatnonzero(np.r_[pair[1:] != pair[:-1], True]) if len(pair) else o
+        pair = pair[last]
+        ks, ps = pair // n, pair % n
+        vs = self.val[real[o[last]]]
+        bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1)).tolist()
+        # each key's shapes and values: slices of the arrays of every key
+        return {
+            key: (ps[bounds[j] : bounds[j + 1]], vs[bounds[j] : bounds[j + 1]])
+            for j, key in enumerate(self.keys)
+        }
 
 
 class KeyNumbers:
