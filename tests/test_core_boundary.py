@@ -173,6 +173,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
         ['{"G":"x"}'],
     ),
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
+    "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
@@ -349,6 +350,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     ),
     # "J": a list of int32 arrays
     "coded_present": (("columns", "J"),),
+    "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
 }
 
 ARRAY_KINDS = {"f", "f*", "o", "g", "i", "v"}
@@ -670,6 +672,13 @@ def test_text_encoders_list_and_value_arguments() -> None:
     assert call("coded_present", ([strided],))[0].tolist() == list(range(10, 32))
     refuses("coded_present", ([i64(1, 2)],), "columns[0]", TypeError)
     refuses("coded_present", ([np.zeros((2, 2), np.int32)],), "columns[0]", TypeError)
+    offs = call("string_offsets", CALLS["string_offsets"])
+    assert offs.dtype == np.uint32 and offs.tolist() == [0, 0, 2, 2, 0, 1, 1, 3]
+    refuses("string_offsets", replaced("string_offsets", 0, i64(1, 2, 0)), "rows")  # decreasing
+    refuses("string_offsets", replaced("string_offsets", 1, i64(0, 3, 2, 5)), "bounds")
+    refuses("string_offsets", replaced("string_offsets", 2, i64(1, 1)), "counts")
+    refuses("string_offsets", replaced("string_offsets", 2, i64(-1, 4)), "counts")
+    refuses("string_offsets", replaced("string_offsets", 3, 2**40), "n")
 
 
 def test_osm_reader_arguments(tmp_path: Any) -> None:

@@ -700,3 +700,22 @@ def labels_json(
     (increasing) gets ``suffixes[j]`` as its last label. ValueError for entries out of
     order or range.
     """
+
+def coded_present(
+    columns: list[NDArray[np.int32]],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """``(rows, codes, counts)``: the rows whose code is not negative and those codes, of
+    each int32 column in turn, and their number per column. TypeError for a column that
+    is not a 1-D int32 array.
+    """
+
+def string_offsets(
+    rows: NDArray[np.int64], bounds: NDArray[np.int64], counts: NDArray[np.int64], n: int
+) -> NDArray[np.uint32]:
+    """The ``stringOffsets`` of ``m = len(counts)`` STRING columns of ``n`` rows, column
+    after column, ``(m * (n + 1),)`` uint32: column ``j`` has the next ``counts[j]`` texts
+    at ``rows`` (increasing in the column), text ``s`` being bytes ``bounds[s]`` to
+    ``bounds[s + 1]``; offset ``i`` is the column's byte length in rows ``< i``
+    (truncated to 32 bits). ValueError for rows out of order or range, counts that do not
+    add up, decreasing bounds or a table too large.
+    """

@@ -4,6 +4,8 @@
 //!   values and `stringOffsets` of an `EXT_structural_metadata` STRING column).
 //! * [`coded_present`]: the rows and codes of the present values of many coded label
 //!   columns (code -1: absent), column after column, in one pass over each.
+//! * [`string_offsets`]: the `stringOffsets` of many sparse STRING columns of one
+//!   property table at once (each a step function of the row).
 //! * [`labels_json`]: the JSON array of every shape's labels (`[{"k":v,...},...]`)
 //!   from the labels' long form (one entry per value, ordered by shape, then label),
 //!   with an optional last label per shape (a group's `{"BuildingId":...}`), written
@@ -65,6 +67,65 @@ pub fn coded_present(columns: &[&[i32]]) -> (Vec<i64>, Vec<i64>, Vec<i64>) {
         counts.push((rows.len() - before) as i64);
     }
     (rows, codes, counts)
+}
+
+/// The most rows times columns [`string_offsets`] fills.
+pub const MAX_OFFSETS: usize = 1 << 32;
+
+/// Offsets of `m` STRING columns of `n` rows, `m * (n + 1)` values, column after column.
+///
+/// Column `j` holds `counts[j]` texts (the next ones of `rows` / `bounds`, column after
+/// column) at `rows` (increasing within the column); text `s` is `bounds[s]..bounds[s +
+/// 1]` of the column's bytes. Offset `i` of a column is the byte length of its texts in
+/// rows `< i` (absent rows are empty), truncated to 32 bits (the caller checks each
+/// column's total).
+///
+/// # Errors
+/// [`CoreError`] naming the argument when `counts` do not add up to the texts, `bounds`
+/// is not one longer or decreases, a row is out of `0..n` or does not increase within
+/// its column, or the table is too large.
+///
+/// # Examples
+/// ```
+/// // column 0: "ab" at row 1; column 1: "c" at 0 and "de" at 2 (3 rows)
+/// let off = pgcad_core::labeltext::string_offsets(&[1, 0, 2], &[0, 2, 3, 5], &[1, 2], 3).unwrap();
+/// assert_eq!(off, vec![0, 0, 2, 2, 0, 1, 1, 3]);
+/// ```
+pub fn string_offsets(rows: &[i64], bounds: &[i64], counts: &[i64], n: usize) -> Result<Vec<u32>> {
+    let k = rows.len();
+    validate::length("bounds", bounds.len(), k + 1, "one more than the texts")?;
+    if let Some(i) = bounds.windows(2).position(|w| w[1] < w[0]) {
+        return Err(CoreError::invalid("bounds", format!("decreases at {}", i + 1)));
+    }
+    if let Some(at) = counts.iter().position(|&c| c < 0) {
+        return Err(CoreError::invalid("counts", format!("counts[{at}] is negative")));
+    }
+    if counts.iter().map(|&c| c as u64).sum::<u64>() != k as u64 {
+        return Err(CoreError::invalid("counts", format!("do not add up to the {k} texts")));
+    }
+    validate::at_most("n", n, MAX_OFFSETS)?;
+    let m = counts.len();
+    validate::at_most("counts", m.saturating_mul(n + 1), MAX_OFFSETS)?;
+    validate::indices("rows", rows, n)?;
+    let mut out = vec![0u32; m * (n + 1)];
+    let mut s = 0usize;
+    for (j, &c) in counts.iter().enumerate() {
+        let col = &mut out[j * (n + 1)..(j + 1) * (n + 1)];
+        let first = s;
+        let mut next = 0usize; // first offset not yet written
+        for t in s..s + c as usize {
+            let r = rows[t] as usize;
+            if r + 1 <= next {
+                return Err(CoreError::invalid("rows", format!("not increasing at {t}")));
+            }
+            let cur = (bounds[t] - bounds[first]) as u64 as u32;
+            col[next..=r].fill(cur);
+            next = r + 1;
+        }
+        s += c as usize;
+        col[next..].fill((bounds[s] - bounds[first]) as u64 as u32);
+    }
+    Ok(out)
 }
 
 /// The labels of many shapes in long form, as [`labels_json`] reads them.
@@ -207,7 +268,7 @@ mod tests {
         let e = Entries { n: 2, pos: &[1], label: &[0], key: &[0], tok: &tok };
         let (blob, off) = labels_json(&e, &[b"\"K\""], &[0, 1], &[b"{}", b"{\"G\":\"x\"}"]).unwrap();
         assert_eq!(std::str::from_utf8(&blob).unwrap(), "[{}][{\"K\":1},{\"G\":\"x\"}]");
-        assert_eq!(off, vec![0, 4, 24]);
+        assert_eq!(off, vec![0, 4, 23]);
     }
 
     #[test]
@@ -220,6 +281,18 @@ mod tests {
         let e = Entries { n: 2, pos: &[0, 1], label: &[0, 1], key: &[0, 0], tok: &tok };
         assert_eq!(labels_json(&e, &[b"\"K\""], &[1, 1], &[b"{}", b"{}"]).unwrap_err().arg(), "suffix_node");
         assert_eq!(labels_json(&e, &[b"\"K\""], &[0], &[]).unwrap_err().arg(), "suffixes");
+    }
+
+    #[test]
+    fn offsets_of_sparse_columns() {
+        // an empty column, then one text at the last row
+        let off = string_offsets(&[1], &[0, 4], &[0, 1], 2).unwrap();
+        assert_eq!(off, vec![0, 0, 0, 0, 0, 4]);
+        assert_eq!(string_offsets(&[1, 1], &[0, 1, 2], &[2], 2).unwrap_err().arg(), "rows");
+        assert_eq!(string_offsets(&[1], &[0, 1], &[2], 2).unwrap_err().arg(), "counts");
+        assert_eq!(string_offsets(&[2], &[0, 1], &[1], 2).unwrap_err().arg(), "rows");
+        assert_eq!(string_offsets(&[0], &[1, 0], &[1], 2).unwrap_err().arg(), "bounds");
+        assert_eq!(string_offsets(&[], &[0], &[0], 1 << 40).unwrap_err().arg(), "n");
     }
 
     #[test]

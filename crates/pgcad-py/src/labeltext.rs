@@ -158,10 +158,30 @@ fn coded_present<'py>(
     ))
 }
 
+/// The `stringOffsets` of many STRING columns of `n` rows, `(m * (n + 1),)` uint32; see
+/// `pgcad_core::labeltext::string_offsets`.
+#[pyfunction]
+fn string_offsets<'py>(
+    py: Python<'py>,
+    rows: Arr<'py, i64>,
+    bounds: Arr<'py, i64>,
+    counts: Arr<'py, i64>,
+    n: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<u32>>> {
+    let (rows, bounds) = (slice(&rows, "rows")?, slice(&bounds, "bounds")?);
+    let counts = slice(&counts, "counts")?;
+    let n = size(n, "n")?;
+    let out = crate::convert::run(py, "string_offsets", || {
+        pgcad_core::labeltext::string_offsets(&rows, &bounds, &counts, n)
+    })?;
+    Ok(out.into_pyarray_bound(py))
+}
+
 /// Register the label text kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(utf8_concat, m)?)?;
     m.add_function(wrap_pyfunction!(labels_json, m)?)?;
     m.add_function(wrap_pyfunction!(coded_present, m)?)?;
+    m.add_function(wrap_pyfunction!(string_offsets, m)?)?;
     Ok(())
 }

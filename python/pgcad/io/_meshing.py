@@ -477,8 +477,9 @@ def _node_names(
     types = np.empty(n, dtype=object)
     tnames = np.array([t.name for t in ShapeType], dtype=object)
     types[:] = tnames[ntypes.astype(np.int64)]
+    g = np.asarray(gnodes, dtype=np.int64)
     own = np.ones(n, dtype=bool)
-    own[gnodes] = False
+    own[g] = False
     sel = np.flatnonzero(own)  # the nodes that are one shape (no text made for the others)
     if len(sel):
         names = [f"{t.name.capitalize()}#" for t in ShapeType]
@@ -487,9 +488,11 @@ def _node_names(
             ids[sel] = list(map(names[int(t_sel[0])].__add__, map(str, nidx[sel].tolist())))
         else:
             ids[sel] = [names[t] + str(i) for t, i in zip(t_sel.tolist(), nidx[sel].tolist(), strict=True)]
-    if gnodes:
-        ids[gnodes] = list(map(str, gvals))
-        types[gnodes] = "COMPOUND"
+    if len(g):
+        gids = np.empty(len(g), dtype=object)
+        gids[:] = list(map(str, gvals))
+        ids[g] = gids
+        types[g] = "COMPOUND"
     return ids.tolist(), types.tolist()
 
 

@@ -193,6 +193,17 @@ def feature_bounds(
     >>> feat.tolist(), lo.tolist(), hi.tolist()
     ([0], [[0.0, 0.0, 0.0]], [[2.0, 1.0, 0.0]])
     """
+    return _feature_bounds(shapes, group_by, positions, None)
+
+
+def _feature_bounds(
+    shapes: ShapeList,
+    group_by: GroupBy,
+    positions: NDArray[np.float64] | None,
+    vertices: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`feature_bounds`, with the shapes' vertices and their owners (``expand`` to
+    vertices) when already known."""
     model = shapes.model
     types, idx = shapes.types, shapes.indices
     n = len(idx)
@@ -214,7 +225,7 @@ def feature_bounds(
     rank[np.argsort(first, kind="stable")] = np.arange(len(first))  # first-appearance order
     feature[sel] = rank[inv.reshape(-1)]
     k = len(first)
-    verts, owner = expand(model, types, idx, int(ShapeType.VERTEX))
+    verts, owner = expand(model, types, idx, int(ShapeType.VERTEX)) if vertices is None else vertices
     lo = np.full((k, 3), np.inf)
     hi = np.full((k, 3), -np.inf)
     if len(verts):
@@ -360,10 +371,10 @@ def write_tile(
     sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
     if len(sl) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
+    vertices = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
     if positions is None:
-        verts, _ = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
-        positions = frame_positions(sl.model, verts)
-    feature, lo, hi = feature_bounds(sl, group_by, positions)
+        positions = frame_positions(sl.model, vertices[0])
+    feature, lo, hi = _feature_bounds(sl, group_by, positions, vertices)
     if len(lo) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selected shapes have no faces")
     blo, bhi = lo.min(axis=0), hi.max(axis=0)

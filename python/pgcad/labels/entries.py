@@ -7,7 +7,7 @@ shape, then label age.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -69,8 +69,32 @@ class LabelEntries:
         rows: list[NDArray[np.int64]] = []
         vals: list[NDArray[np.object_]] = []
         toks: list[NDArray[np.object_]] = []
-        coded = _coded_entries([c for c in columns.values() if isinstance(c, CodedColumn)])
-        for c in columns.values():
+        cols: list[NDArray[np.int32]] = []
+        # coded columns: all at once; a run of consecutive ones is one piece
+        crow, cval, ctok, ccount = _coded_entries(
+            [c for c in columns.values() if isinstance(c, CodedColumn)]
+        )
+        cb = np.r_[0, np.cumsum(ccount)].tolist()
+        run: tuple[int, int] | None = None  # (first coded column, its column number)
+        ci = 0  # coded columns met
+
+        def flush(first: int, j0: int) -> None:
+            a, z = cb[first], cb[ci]
+            rows.append(crow[a:z])
+            vals.append(cval[a:z])
+            toks.append(ctok[a:z])
+            numbers = np.arange(j0, j0 + ci - first, dtype=np.int32)
+            cols.append(np.repeat(numbers, ccount[first:ci]))
+
+        for j, c in enumerate(columns.values()):
+            if isinstance(c, CodedColumn):
+                if run is None:
+                    run = (ci, j)
+                ci += 1
+                continue
+            if run is not None:
+                flush(*run)
+                run = None
             if isinstance(c, ConstColumn):
                 r = np.arange(n, dtype=np.int64)
                 v = np.empty(n, dtype=object)
@@ -89,8 +113,6 @@ class LabelEntries:
                     t[:] = list(map(str, data.tolist()))
                 else:
                     t[:] = float_tokens(data)
-            elif isinstance(c, CodedColumn):
-                r, v, t = next(coded)
             else:  # any other column kind: its generic reader
                 allv = c.values(np.arange(n, dtype=np.int64))
                 r = np.flatnonzero([x is not None for x in allv.tolist()])
@@ -100,11 +122,14 @@ class LabelEntries:
             rows.append(r)
             vals.append(v)
             toks.append(t)
+            cols.append(np.full(len(r), j, dtype=np.int32))
+        if run is not None:
+            flush(*run)
         if not rows:
             e = np.zeros(0, dtype=object)
             return cls([], np.zeros(n + 1, np.int64), np.zeros(0, np.int32), e, e)
         row = np.concatenate(rows)
-        col = np.repeat(np.arange(len(rows), dtype=np.int32), [len(r) for r in rows])
+        col = np.concatenate(cols)
         # by row, columns in order (a stable sort; one 16-bit radix pass for < 2^16 rows)
         order = np.argsort(row.astype(np.uint16) if n <= 2**16 else row, kind="stable")
         off = np.zeros(n + 1, dtype=np.int64)
@@ -120,8 +145,9 @@ class LabelEntries:
 
 def _coded_entries(
     columns: list[CodedColumn],
-) -> Iterator[tuple[NDArray[np.int64], NDArray[np.object_], NDArray[np.object_]]]:
-    """Rows, values and tokens of the present values of each coded column, in order.
+) -> tuple[NDArray[np.int64], NDArray[np.object_], NDArray[np.object_], NDArray[np.int64]]:
+    """Rows, values and tokens of the present values of coded columns, column after
+    column, and their number per column.
 
     The rows and codes of every column come from one kernel call, the tokens of every
     category from one :func:`~pgcad.labels.jsontext.json_tokens` call, the values and
@@ -129,7 +155,8 @@ def _coded_entries(
     values (shared with the batch it was taken from) lists only those it uses.
     """
     if not columns:
-        return
+        z, o = np.zeros(0, np.int64), np.zeros(0, dtype=object)
+        return z, o, o, z
     row, code, counts = _core.coded_present([c.codes.astype(np.int32, copy=False) for c in columns])
     bounds = np.zeros(len(columns) + 1, dtype=np.int64)
     np.cumsum(counts, out=bounds[1:])
@@ -150,9 +177,7 @@ def _coded_entries(
     cat_v[:] = cats
     cat_t = np.empty(len(cats), dtype=object)
     cat_t[:] = json_tokens(cats)
-    v, t = cat_v[code], cat_t[code]
-    for j in range(len(columns)):
-        yield row[b[j] : b[j + 1]], v[b[j] : b[j + 1]], t[b[j] : b[j + 1]]
+    return row, cat_v[code], cat_t[code], counts
 
 
 class ShapeLabelEntries:

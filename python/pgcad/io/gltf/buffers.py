@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 import struct
 from pathlib import Path
 from typing import Any
@@ -56,6 +57,47 @@ class Buffer:
 
     def tobytes(self) -> bytes:
         return b"".join(self.parts) + self.tail()
+
+
+#: Buffers handed to one ``writev`` (POSIX guarantees at least 16; Linux takes 1024).
+_IOV_MAX = 1024
+
+
+def write_parts(f: Any, parts: list[memoryview | bytes]) -> None:
+    """Write many buffers to a binary file in order: one ``os.writev`` per 1024 of them
+    (a tile's hundreds of property arrays are otherwise a system call each), or one
+    ``write`` each where the file has no descriptor.
+
+    Examples
+    --------
+    >>> import io
+    >>> f = io.BytesIO()
+    >>> write_parts(f, [b"ab", memoryview(b"cd")])
+    >>> f.getvalue()
+    b'abcd'
+    """
+    try:
+        fd = f.fileno()
+    except (AttributeError, OSError, ValueError):
+        fd = None
+    if fd is None or not hasattr(os, "writev"):
+        for part in parts:
+            f.write(part)
+        return
+    f.flush()  # what was written through the file object goes first
+    for i in range(0, len(parts), _IOV_MAX):
+        batch = parts[i : i + _IOV_MAX]
+        done = os.writev(fd, batch)
+        # a short write (rare on files): the rest, buffer by buffer
+        for part in batch:
+            mv = memoryview(part).cast("B")
+            if done >= mv.nbytes:
+                done -= mv.nbytes
+                continue
+            mv = mv[done:]
+            done = 0
+            while mv.nbytes:
+                mv = mv[os.write(fd, mv) :]
 
 
 def document_bytes(doc: dict[str, Any], big: dict[str, str]) -> list[bytes]:

@@ -163,8 +163,8 @@ class _StringColumns:
     Column ``j`` holds ``vals`` at rows ``pos`` (sorted) of ``n``; its values are the
     UTF-8 texts one after the other and its offsets ``(n + 1,)`` uint32 the cumulative
     byte lengths (absent rows are empty). All texts are encoded into one buffer in one
-    call (:func:`pgcad._core.utf8_concat`), and the offsets of every column are the rows of one ``(m, n + 1)`` matrix, made in one
-    ``np.repeat`` of each column's running totals (a step function of the row).
+    call (:func:`pgcad._core.utf8_concat`), and the offsets of every column are the rows
+    of one ``(m, n + 1)`` matrix, filled in one call (:func:`pgcad._core.string_offsets`).
     """
 
     def __init__(
@@ -179,28 +179,12 @@ class _StringColumns:
         counts = np.array([len(vals) for _key, _pos, vals in columns], dtype=np.int64)
         blob, bounds = _core.utf8_concat(strs)  # byte offsets of every text
         self.blob = memoryview(blob)
-        col = np.repeat(np.arange(m, dtype=np.int64), counts)
         cs = np.zeros(m + 1, dtype=np.int64)
         np.cumsum(counts, out=cs[1:])
         self.start = bounds[cs]
         self.total = np.diff(self.start)
-        # offsets of column j: 0 up to its first row, then the running total of its
-        # lengths after each of its rows; runs of equal values, repeated in one call
         pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
-        k = len(pos)
-        nxt = np.r_[pos[1:], 0]
-        nxt[np.r_[col[1:] != col[:-1], True] if k else nxt > 0] = n
-        first = np.full(m, n, dtype=np.int64)
-        has = counts > 0
-        first[has] = pos[cs[:-1][has]]
-        run = np.empty(k + m, dtype=np.int64)
-        val = np.zeros(k + m, dtype=np.int64)
-        at_zero = cs[:-1] + np.arange(m)
-        at_val = np.arange(k) + col + 1
-        run[at_zero] = first + 1
-        run[at_val] = nxt - pos
-        val[at_val] = bounds[1:] - self.start[col]
-        self.offsets = np.repeat(val.astype("<u4"), run).reshape(m, n + 1)
+        self.offsets = _core.string_offsets(pos, bounds, counts, n).reshape(m, n + 1)
 
     def property(self, j: int, buf: Buffer) -> tuple[dict[str, Any], dict[str, Any]]:
         """The class property type and the table property of column ``j`` (its views

@@ -34,6 +34,7 @@ from pgcad.io.gltf.buffers import (
     UINT32,
     Buffer,
     document_bytes,
+    write_parts,
 )
 from pgcad.io.gltf.instances import EXTENSIONS, dumps, instance_parts
 from pgcad.io.gltf.materials import material_json
@@ -449,9 +450,7 @@ def write(
             for piece in js:
                 f.write(piece)
             f.write(struct.pack("<II", buf.padded_size(), BIN_CHUNK))
-            for part in buf.parts:
-                f.write(part)
-            f.write(buf.tail())
+            write_parts(f, [*buf.parts, buf.tail()])
         return p
     if sidecar:
         bin_path = p.with_name(output_stem(p, (".gltf",)) + ".bin")
