@@ -66,6 +66,10 @@ __all__ = [
     "json_int_lists",
     "local_ids",
     "json_objects",
+    "utf8_concat",
+    "labels_json",
+    "coded_present",
+    "string_offsets",
 ]
 
 __version__: str
@@ -678,7 +682,7 @@ def json_objects(
     multiple of ``n_keys``.
     """
 
-def utf8_concat(items: list[str | None]) -> tuple[bytes, NDArray[np.int64]]:
+def utf8_concat(items: list[str] | list[str | None]) -> tuple[bytes, NDArray[np.int64]]:
     """The strings' UTF-8 bytes one after the other (None: empty) and their byte
     offsets ``(len(items) + 1,)``. TypeError for an item that is not a str or None.
     """
@@ -688,7 +692,7 @@ def labels_json(
     pos: NDArray[np.int64],
     label: NDArray[np.int64],
     key: NDArray[np.int64],
-    tok: list[str | None],
+    tok: list[str] | list[str | None],
     keys: list[str],
     suffix_node: NDArray[np.int64],
     suffixes: list[str],

@@ -95,13 +95,22 @@ pub fn string_offsets(rows: &[i64], bounds: &[i64], counts: &[i64], n: usize) ->
     let k = rows.len();
     validate::length("bounds", bounds.len(), k + 1, "one more than the texts")?;
     if let Some(i) = bounds.windows(2).position(|w| w[1] < w[0]) {
-        return Err(CoreError::invalid("bounds", format!("decreases at {}", i + 1)));
+        return Err(CoreError::invalid(
+            "bounds",
+            format!("decreases at {}", i + 1),
+        ));
     }
     if let Some(at) = counts.iter().position(|&c| c < 0) {
-        return Err(CoreError::invalid("counts", format!("counts[{at}] is negative")));
+        return Err(CoreError::invalid(
+            "counts",
+            format!("counts[{at}] is negative"),
+        ));
     }
     if counts.iter().map(|&c| c as u64).sum::<u64>() != k as u64 {
-        return Err(CoreError::invalid("counts", format!("do not add up to the {k} texts")));
+        return Err(CoreError::invalid(
+            "counts",
+            format!("do not add up to the {k} texts"),
+        ));
     }
     validate::at_most("n", n, MAX_OFFSETS)?;
     let m = counts.len();
@@ -115,7 +124,7 @@ pub fn string_offsets(rows: &[i64], bounds: &[i64], counts: &[i64], n: usize) ->
         let mut next = 0usize; // first offset not yet written
         for t in s..s + c as usize {
             let r = rows[t] as usize;
-            if r + 1 <= next {
+            if r < next {
                 return Err(CoreError::invalid("rows", format!("not increasing at {t}")));
             }
             let cur = (bounds[t] - bounds[first]) as u64 as u32;
@@ -175,7 +184,12 @@ pub fn labels_json(
     validate::length("label", e.label.len(), k, "one per entry")?;
     validate::length("key", e.key.len(), k, "one per entry")?;
     validate::length("tok", e.tok.len(), k, "one per entry")?;
-    validate::length("suffixes", suffixes.len(), suffix_node.len(), "one per suffix node")?;
+    validate::length(
+        "suffixes",
+        suffixes.len(),
+        suffix_node.len(),
+        "one per suffix node",
+    )?;
     // two bytes per shape at least: a count beyond what a buffer can hold is refused
     validate::at_most("n", e.n, MAX_SHAPES)?;
     validate::indices("pos", e.pos, e.n)?;
@@ -184,10 +198,18 @@ pub fn labels_json(
         return Err(CoreError::invalid("pos", format!("decreases at {}", i + 1)));
     }
     if let Some(i) = suffix_node.windows(2).position(|w| w[1] <= w[0]) {
-        return Err(CoreError::invalid("suffix_node", format!("not increasing at {}", i + 1)));
+        return Err(CoreError::invalid(
+            "suffix_node",
+            format!("not increasing at {}", i + 1),
+        ));
     }
     if let Some(at) = e.key.iter().position(|&v| v < -1 || v >= keys.len() as i64) {
-        return Err(CoreError::Index { arg: "key", at, value: e.key[at], bound: keys.len() });
+        return Err(CoreError::Index {
+            arg: "key",
+            at,
+            value: e.key[at],
+            bound: keys.len(),
+        });
     }
     let size = e.tok.iter().map(|t| t.len()).sum::<usize>()
         + keys.iter().map(|t| t.len()).sum::<usize>()
@@ -258,29 +280,75 @@ mod tests {
         };
         assert_eq!(
             text(&e, &[b"\"Kind\"", b"\"Level\""]),
-            vec!["[{\"Kind\":\"post\",\"Level\":2},{\"Kind\":true}]", "[]", "[{}]"]
+            vec![
+                "[{\"Kind\":\"post\",\"Level\":2},{\"Kind\":true}]",
+                "[]",
+                "[{}]"
+            ]
         );
     }
 
     #[test]
     fn suffix_after_the_labels_or_alone() {
         let tok: Vec<&[u8]> = vec![b"1"];
-        let e = Entries { n: 2, pos: &[1], label: &[0], key: &[0], tok: &tok };
-        let (blob, off) = labels_json(&e, &[b"\"K\""], &[0, 1], &[b"{}", b"{\"G\":\"x\"}"]).unwrap();
-        assert_eq!(std::str::from_utf8(&blob).unwrap(), "[{}][{\"K\":1},{\"G\":\"x\"}]");
+        let e = Entries {
+            n: 2,
+            pos: &[1],
+            label: &[0],
+            key: &[0],
+            tok: &tok,
+        };
+        let (blob, off) =
+            labels_json(&e, &[b"\"K\""], &[0, 1], &[b"{}", b"{\"G\":\"x\"}"]).unwrap();
+        assert_eq!(
+            std::str::from_utf8(&blob).unwrap(),
+            "[{}][{\"K\":1},{\"G\":\"x\"}]"
+        );
         assert_eq!(off, vec![0, 4, 23]);
     }
 
     #[test]
     fn bad_arguments_are_named() {
         let tok: Vec<&[u8]> = vec![b"1", b"2"];
-        let e = Entries { n: 2, pos: &[1, 0], label: &[0, 1], key: &[0, 0], tok: &tok };
-        assert_eq!(labels_json(&e, &[b"\"K\""], &[], &[]).unwrap_err().arg(), "pos");
-        let e = Entries { n: 2, pos: &[0, 1], label: &[0, 1], key: &[0, 3], tok: &tok };
-        assert_eq!(labels_json(&e, &[b"\"K\""], &[], &[]).unwrap_err().arg(), "key");
-        let e = Entries { n: 2, pos: &[0, 1], label: &[0, 1], key: &[0, 0], tok: &tok };
-        assert_eq!(labels_json(&e, &[b"\"K\""], &[1, 1], &[b"{}", b"{}"]).unwrap_err().arg(), "suffix_node");
-        assert_eq!(labels_json(&e, &[b"\"K\""], &[0], &[]).unwrap_err().arg(), "suffixes");
+        let e = Entries {
+            n: 2,
+            pos: &[1, 0],
+            label: &[0, 1],
+            key: &[0, 0],
+            tok: &tok,
+        };
+        assert_eq!(
+            labels_json(&e, &[b"\"K\""], &[], &[]).unwrap_err().arg(),
+            "pos"
+        );
+        let e = Entries {
+            n: 2,
+            pos: &[0, 1],
+            label: &[0, 1],
+            key: &[0, 3],
+            tok: &tok,
+        };
+        assert_eq!(
+            labels_json(&e, &[b"\"K\""], &[], &[]).unwrap_err().arg(),
+            "key"
+        );
+        let e = Entries {
+            n: 2,
+            pos: &[0, 1],
+            label: &[0, 1],
+            key: &[0, 0],
+            tok: &tok,
+        };
+        assert_eq!(
+            labels_json(&e, &[b"\"K\""], &[1, 1], &[b"{}", b"{}"])
+                .unwrap_err()
+                .arg(),
+            "suffix_node"
+        );
+        assert_eq!(
+            labels_json(&e, &[b"\"K\""], &[0], &[]).unwrap_err().arg(),
+            "suffixes"
+        );
     }
 
     #[test]
@@ -288,11 +356,28 @@ mod tests {
         // an empty column, then one text at the last row
         let off = string_offsets(&[1], &[0, 4], &[0, 1], 2).unwrap();
         assert_eq!(off, vec![0, 0, 0, 0, 0, 4]);
-        assert_eq!(string_offsets(&[1, 1], &[0, 1, 2], &[2], 2).unwrap_err().arg(), "rows");
-        assert_eq!(string_offsets(&[1], &[0, 1], &[2], 2).unwrap_err().arg(), "counts");
-        assert_eq!(string_offsets(&[2], &[0, 1], &[1], 2).unwrap_err().arg(), "rows");
-        assert_eq!(string_offsets(&[0], &[1, 0], &[1], 2).unwrap_err().arg(), "bounds");
-        assert_eq!(string_offsets(&[], &[0], &[0], 1 << 40).unwrap_err().arg(), "n");
+        assert_eq!(
+            string_offsets(&[1, 1], &[0, 1, 2], &[2], 2)
+                .unwrap_err()
+                .arg(),
+            "rows"
+        );
+        assert_eq!(
+            string_offsets(&[1], &[0, 1], &[2], 2).unwrap_err().arg(),
+            "counts"
+        );
+        assert_eq!(
+            string_offsets(&[2], &[0, 1], &[1], 2).unwrap_err().arg(),
+            "rows"
+        );
+        assert_eq!(
+            string_offsets(&[0], &[1, 0], &[1], 2).unwrap_err().arg(),
+            "bounds"
+        );
+        assert_eq!(
+            string_offsets(&[], &[0], &[0], 1 << 40).unwrap_err().arg(),
+            "n"
+        );
     }
 
     #[test]

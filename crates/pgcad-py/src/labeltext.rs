@@ -6,12 +6,19 @@
 
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
-use pyo3::prelude::*;
 use pyo3::ffi;
+use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
 use crate::convert::{size, slice, Arr};
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
+
+/// Three int64 arrays.
+type Int64Triple<'py> = (
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+);
 
 /// Bytes and their offsets.
 type Blob<'py> = (Bound<'py, PyBytes>, Bound<'py, PyArray1<i64>>);
@@ -41,7 +48,10 @@ fn utf8<'a>(items: &'a Bound<'_, PyList>, name: &str) -> PyResult<Vec<&'a [u8]>>
             let got = unsafe { Bound::from_borrowed_ptr(py, item) };
             return Err(PyTypeError::new_err(format!(
                 "{name}[{i}]: expected str or None, got {}",
-                got.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                got.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
             )));
         }
         let mut size: ffi::Py_ssize_t = 0;
@@ -57,7 +67,11 @@ fn utf8<'a>(items: &'a Bound<'_, PyList>, name: &str) -> PyResult<Vec<&'a [u8]>>
 
 /// Run a kernel with the GIL held (it reads Python strings in place); its error becomes
 /// a Python exception and a panic a `RuntimeError` naming the function.
-fn held<T>(py: Python<'_>, name: &str, f: impl FnOnce() -> pgcad_core::error::Result<T>) -> PyResult<T> {
+fn held<T>(
+    py: Python<'_>,
+    name: &str,
+    f: impl FnOnce() -> pgcad_core::error::Result<T>,
+) -> PyResult<T> {
     let _ = py;
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
         .map_err(|_| {
@@ -93,7 +107,11 @@ fn labels_json<'py>(
     suffixes: &Bound<'py, PyList>,
 ) -> PyResult<Blob<'py>> {
     let n = size(n, "n")?;
-    let (pos, label, key) = (slice(&pos, "pos")?, slice(&label, "label")?, slice(&key, "key")?);
+    let (pos, label, key) = (
+        slice(&pos, "pos")?,
+        slice(&label, "label")?,
+        slice(&key, "key")?,
+    );
     let suffix_node = slice(&suffix_node, "suffix_node")?;
     let (tok_b, keys_b, suf_b) = (
         utf8(tok, "tok")?,
@@ -118,10 +136,7 @@ fn labels_json<'py>(
 /// absent), column after column, and their number per column; see
 /// `pgcad_core::labeltext::coded_present`.
 #[pyfunction]
-fn coded_present<'py>(
-    py: Python<'py>,
-    columns: &Bound<'py, PyList>,
-) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
+fn coded_present<'py>(py: Python<'py>, columns: &Bound<'py, PyList>) -> PyResult<Int64Triple<'py>> {
     // hundreds of small arrays: read in place under the GIL (numpy's borrow registry
     // costs more per array than the scan)
     let arrays = columns
@@ -131,14 +146,22 @@ fn coded_present<'py>(
             c.downcast_into::<PyArray1<i32>>().map_err(|e| {
                 PyTypeError::new_err(format!(
                     "columns[{i}]: expected a 1-D numpy array of int32, got {}",
-                    e.into_inner().get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                    e.into_inner()
+                        .get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
                 ))
             })
         })
         .collect::<PyResult<Vec<_>>>()?;
     let mut owned: Vec<Option<Vec<i32>>> = Vec::with_capacity(arrays.len());
     for a in &arrays {
-        owned.push(if a.is_contiguous() { None } else { Some(a.to_vec()?) });
+        owned.push(if a.is_contiguous() {
+            None
+        } else {
+            Some(a.to_vec()?)
+        });
     }
     // SAFETY: the GIL is held throughout and nothing runs Python code meanwhile, so no
     // one writes to the arrays while they are read

@@ -487,7 +487,9 @@ def _node_names(
         if (t_sel == t_sel[0]).all():
             ids[sel] = list(map(names[int(t_sel[0])].__add__, map(str, nidx[sel].tolist())))
         else:
-            ids[sel] = [names[t] + str(i) for t, i in zip(t_sel.tolist(), nidx[sel].tolist(), strict=True)]
+            ids[sel] = [
+                names[t] + str(i) for t, i in zip(t_sel.tolist(), nidx[sel].tolist(), strict=True)
+            ]
     if len(g):
         gids = np.empty(len(g), dtype=object)
         gids[:] = list(map(str, gvals))

@@ -225,7 +225,9 @@ def _feature_bounds(
     rank[np.argsort(first, kind="stable")] = np.arange(len(first))  # first-appearance order
     feature[sel] = rank[inv.reshape(-1)]
     k = len(first)
-    verts, owner = expand(model, types, idx, int(ShapeType.VERTEX)) if vertices is None else vertices
+    verts, owner = (
+        expand(model, types, idx, int(ShapeType.VERTEX)) if vertices is None else vertices
+    )
     lo = np.full((k, 3), np.inf)
     hi = np.full((k, 3), -np.inf)
     if len(verts):

@@ -34,7 +34,7 @@ class Buffer:
         self.size = 0
         self.views: list[dict[str, Any]] = []
 
-    def view(self, data: bytes | NDArray[Any], **extra: Any) -> int:
+    def view(self, data: bytes | memoryview | NDArray[Any], **extra: Any) -> int:
         """Append ``data`` (8-byte aligned) as a new buffer view; return its index."""
         pad = (-self.size) % 8
         if pad:
