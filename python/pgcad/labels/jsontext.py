@@ -66,11 +66,29 @@ def json_tokens(values: list[Any]) -> list[str | None]:
 def float_tokens(data: NDArray[np.floating]) -> list[str]:
     """JSON tokens of floats (shortest repr, non-finite as null), one C-level dump.
 
+    Many repeated values (a label column of heights) are written once each: the
+    distinct bit patterns (so ``-0.0`` stays apart from ``0.0``) are dumped and their
+    tokens gathered.
+
     Examples
     --------
     >>> float_tokens(np.array([0.5, np.nan, 2.0]))
     ['0.5', 'null', '2.0']
+    >>> float_tokens(np.array([3.0, -0.0, 0.0] * 30))[:3]
+    ['3.0', '-0.0', '0.0']
     """
+    if len(data) > 64:
+        bits = np.ascontiguousarray(data, dtype=np.float64).view(np.int64)
+        distinct, inv = np.unique(bits, return_inverse=True)
+        if 2 * len(distinct) < len(bits):
+            toks = np.empty(len(distinct), dtype=object)
+            toks[:] = _dump_floats(distinct.view(np.float64))
+            return toks[inv.reshape(-1)].tolist()  # type: ignore[no-any-return]
+    return _dump_floats(data)
+
+
+def _dump_floats(data: NDArray[np.floating]) -> list[str]:
+    """:func:`float_tokens` of every value (one ``json.dumps`` of them all)."""
     if not len(data):
         return []
     txt = json.dumps(data.tolist(), allow_nan=True)[1:-1]
