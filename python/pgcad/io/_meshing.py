@@ -633,9 +633,9 @@ def split_utf8(blob: bytes, offsets: NDArray[np.int64]) -> list[str]:
     b = offsets.tolist()
     if blob.isascii():
         text = blob.decode("ascii")
-        return [text[b[i] : b[i + 1]] for i in range(len(b) - 1)]
+        return [text[x:y] for x, y in zip(b, b[1:])]
     mv = memoryview(blob)
-    return [str(mv[b[i] : b[i + 1]], "utf-8") for i in range(len(b) - 1)]
+    return [str(mv[x:y], "utf-8") for x, y in zip(b, b[1:])]
 
 
 def labels_json_of_many(

@@ -56,7 +56,7 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         vals = got.tolist()
         # a column without a value (a key of other shapes of the model, or only empty
         # strings) would need an empty buffer view, which glTF forbids: leave it out
-        if any(v != "" for v in vals):
+        if vals.count("") < len(vals):  # (C-level: some value is not "")
             columns.append((key, at, vals))
     if em.merged:  # the label lists, already UTF-8 (see the last column below)
         columns.append((LABELS_PROP, every, []))
