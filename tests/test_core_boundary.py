@@ -174,6 +174,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     ),
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
+    "group_bounds": (f64(0, 0, 0, 2, 1, 5, -1, 3, 0.5), i64(0, 1, 2), i64(0, 0, -1), 1),
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
@@ -351,6 +352,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     # "J": a list of int32 arrays
     "coded_present": (("columns", "J"),),
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
+    "group_bounds": (("pos", "f*"), ("verts", "i"), ("group", "v"), ("k", "n")),
 }
 
 ARRAY_KINDS = {"f", "f*", "o", "g", "i", "v"}
@@ -679,6 +681,11 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("string_offsets", replaced("string_offsets", 2, i64(1, 1)), "counts")
     refuses("string_offsets", replaced("string_offsets", 2, i64(-1, 4)), "counts")
     refuses("string_offsets", replaced("string_offsets", 3, 2**40), "n")
+    lo, hi = call("group_bounds", CALLS["group_bounds"])
+    assert (lo.tolist(), hi.tolist()) == ([0, 0, 0], [2, 1, 5])
+    refuses("group_bounds", replaced("group_bounds", 2, i64(0, 1, -1)), "group")
+    refuses("group_bounds", replaced("group_bounds", 3, 4), "k")
+    refuses("group_bounds", replaced("group_bounds", 0, f64(0, 0)), "pos")
 
 
 def test_osm_reader_arguments(tmp_path: Any) -> None:

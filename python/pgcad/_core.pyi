@@ -70,6 +70,7 @@ __all__ = [
     "labels_json",
     "coded_present",
     "string_offsets",
+    "group_bounds",
 ]
 
 __version__: str
@@ -722,4 +723,14 @@ def string_offsets(
     ``bounds[s + 1]``; offset ``i`` is the column's byte length in rows ``< i``
     (truncated to 32 bits). ValueError for rows out of order or range, counts that do not
     add up, decreasing bounds or a table too large.
+    """
+
+def group_bounds(
+    pos: NDArray[np.float64], verts: NDArray[np.int64], group: NDArray[np.int64], k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Boxes ``(lo, hi)``, ``(3 * k,)`` each, of ``k`` groups of points: point ``verts[i]``
+    of ``pos`` (x, y, z per point) is in group ``group[i]`` (negative: none); minimum and
+    maximum as numpy's in the points' order (NaN propagates, of equal values the later
+    is kept); an empty group keeps +inf / -inf. ValueError for a point or group out of
+    range, or ``k`` larger than the points.
     """

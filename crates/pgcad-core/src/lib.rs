@@ -14,6 +14,7 @@ pub mod expand;
 pub mod exportmesh;
 pub mod facemesh;
 pub mod frames;
+pub mod groupbounds;
 pub mod inplan;
 pub mod instances;
 pub mod labeltext;

@@ -16,6 +16,7 @@ mod csr;
 mod expand;
 mod exportmesh;
 mod facemesh;
+mod groupbounds;
 mod inplan;
 mod instances;
 mod labeltext;
@@ -271,6 +272,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
+    groupbounds::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;
     labeltext::register(m)?;

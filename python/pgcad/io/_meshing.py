@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import itertools
 import json
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -633,9 +634,9 @@ def split_utf8(blob: bytes, offsets: NDArray[np.int64]) -> list[str]:
     b = offsets.tolist()
     if blob.isascii():
         text = blob.decode("ascii")
-        return [text[x:y] for x, y in zip(b, b[1:])]
+        return [text[x:y] for x, y in itertools.pairwise(b)]
     mv = memoryview(blob)
-    return [str(mv[x:y], "utf-8") for x, y in zip(b, b[1:])]
+    return [str(mv[x:y], "utf-8") for x, y in itertools.pairwise(b)]
 
 
 def labels_json_of_many(

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import factorize_strings
 from pgcad.io import FormatError, atomic_open
 from pgcad.io._meshing import GroupBy
@@ -228,16 +229,12 @@ def _feature_bounds(
     verts, owner = (
         expand(model, types, idx, int(ShapeType.VERTEX)) if vertices is None else vertices
     )
-    lo = np.full((k, 3), np.inf)
-    hi = np.full((k, 3), -np.inf)
-    if len(verts):
-        # bounds per run of one shape's vertices (contiguous), then per feature
-        pos = (model.pos.view() if positions is None else positions)[verts]
-        starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-        fv = feature[owner[starts]]
-        keep = fv >= 0
-        np.minimum.at(lo, fv[keep], np.minimum.reduceat(pos, starts, axis=0)[keep])
-        np.maximum.at(hi, fv[keep], np.maximum.reduceat(pos, starts, axis=0)[keep])
+    # the feature of every vertex reference, boxes in one pass (numpy's minimum and
+    # maximum in the vertices' order: the boxes of reduceat per shape, then per feature)
+    pos = model.pos.view() if positions is None else positions
+    pos = np.ascontiguousarray(pos, dtype=np.float64).reshape(-1)
+    flo, fhi = _core.group_bounds(pos, verts, feature[owner], k)
+    lo, hi = flo.reshape(k, 3), fhi.reshape(k, 3)
     return feature, lo, hi
 
 
