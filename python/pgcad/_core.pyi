@@ -65,6 +65,11 @@ __all__ = [
     "json_int_lists",
     "local_ids",
     "json_objects",
+    "utf8_concat",
+    "labels_json",
+    "coded_present",
+    "string_offsets",
+    "group_bounds",
 ]
 
 __version__: str
@@ -663,4 +668,56 @@ def json_objects(
     order (negative: absent) in ``{...}``; a row without members gives ``b""``.
     ValueError for a code past the pieces, bad offsets or a length that is not a
     multiple of ``n_keys``.
+    """
+
+def utf8_concat(items: list[str] | list[str | None]) -> tuple[bytes, NDArray[np.int64]]:
+    """The strings' UTF-8 bytes one after the other (None: empty) and their byte
+    offsets ``(len(items) + 1,)``. TypeError for an item that is not a str or None.
+    """
+
+def labels_json(
+    n: int,
+    pos: NDArray[np.int64],
+    label: NDArray[np.int64],
+    key: NDArray[np.int64],
+    tok: list[str] | list[str | None],
+    keys: list[str],
+    suffix_node: NDArray[np.int64],
+    suffixes: list[str],
+) -> tuple[bytes, NDArray[np.int64]]:
+    """The JSON array text of the labels of each of ``n`` shapes (UTF-8, one after the
+    other) and their byte offsets ``(n + 1,)``, from the long form: entry ``i`` is value
+    token ``tok[i]`` of key ``keys[key[i]]`` (a JSON string token; -1: an empty label)
+    in label ``label[i]`` of shape ``pos[i]`` (non-decreasing); shape ``suffix_node[j]``
+    (increasing) gets ``suffixes[j]`` as its last label. ValueError for entries out of
+    order or range.
+    """
+
+def coded_present(
+    columns: list[NDArray[np.int32]],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """``(rows, codes, counts)``: the rows whose code is not negative and those codes, of
+    each int32 column in turn, and their number per column. TypeError for a column that
+    is not a 1-D int32 array.
+    """
+
+def string_offsets(
+    rows: NDArray[np.int64], bounds: NDArray[np.int64], counts: NDArray[np.int64], n: int
+) -> NDArray[np.uint32]:
+    """The ``stringOffsets`` of ``m = len(counts)`` STRING columns of ``n`` rows, column
+    after column, ``(m * (n + 1),)`` uint32: column ``j`` has the next ``counts[j]`` texts
+    at ``rows`` (increasing in the column), text ``s`` being bytes ``bounds[s]`` to
+    ``bounds[s + 1]``; offset ``i`` is the column's byte length in rows ``< i``
+    (truncated to 32 bits). ValueError for rows out of order or range, counts that do not
+    add up, decreasing bounds or a table too large.
+    """
+
+def group_bounds(
+    pos: NDArray[np.float64], verts: NDArray[np.int64], group: NDArray[np.int64], k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Boxes ``(lo, hi)``, ``(3 * k,)`` each, of ``k`` groups of points: point ``verts[i]``
+    of ``pos`` (x, y, z per point) is in group ``group[i]`` (negative: none); minimum and
+    maximum as numpy's in the points' order (NaN propagates, of equal values the later
+    is kept); an empty group keeps +inf / -inf. ValueError for a point or group out of
+    range, or ``k`` larger than the points.
     """

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad._arrays import factorize_strings
 from pgcad.io import FormatError, atomic_open
 from pgcad.io._meshing import GroupBy
@@ -193,6 +194,17 @@ def feature_bounds(
     >>> feat.tolist(), lo.tolist(), hi.tolist()
     ([0], [[0.0, 0.0, 0.0]], [[2.0, 1.0, 0.0]])
     """
+    return _feature_bounds(shapes, group_by, positions, None)
+
+
+def _feature_bounds(
+    shapes: ShapeList,
+    group_by: GroupBy,
+    positions: NDArray[np.float64] | None,
+    vertices: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`feature_bounds`, with the shapes' vertices and their owners (``expand`` to
+    vertices) when already known."""
     model = shapes.model
     types, idx = shapes.types, shapes.indices
     n = len(idx)
@@ -214,17 +226,15 @@ def feature_bounds(
     rank[np.argsort(first, kind="stable")] = np.arange(len(first))  # first-appearance order
     feature[sel] = rank[inv.reshape(-1)]
     k = len(first)
-    verts, owner = expand(model, types, idx, int(ShapeType.VERTEX))
-    lo = np.full((k, 3), np.inf)
-    hi = np.full((k, 3), -np.inf)
-    if len(verts):
-        # bounds per run of one shape's vertices (contiguous), then per feature
-        pos = (model.pos.view() if positions is None else positions)[verts]
-        starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-        fv = feature[owner[starts]]
-        keep = fv >= 0
-        np.minimum.at(lo, fv[keep], np.minimum.reduceat(pos, starts, axis=0)[keep])
-        np.maximum.at(hi, fv[keep], np.maximum.reduceat(pos, starts, axis=0)[keep])
+    verts, owner = (
+        expand(model, types, idx, int(ShapeType.VERTEX)) if vertices is None else vertices
+    )
+    # the feature of every vertex reference, boxes in one pass (numpy's minimum and
+    # maximum in the vertices' order: the boxes of reduceat per shape, then per feature)
+    pos = model.pos.view() if positions is None else positions
+    pos = np.ascontiguousarray(pos, dtype=np.float64).reshape(-1)
+    flo, fhi = _core.group_bounds(pos, verts, feature[owner], k)
+    lo, hi = flo.reshape(k, 3), fhi.reshape(k, 3)
     return feature, lo, hi
 
 
@@ -360,10 +370,10 @@ def write_tile(
     sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
     if len(sl) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
+    vertices = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
     if positions is None:
-        verts, _ = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
-        positions = frame_positions(sl.model, verts)
-    feature, lo, hi = feature_bounds(sl, group_by, positions)
+        positions = frame_positions(sl.model, vertices[0])
+    feature, lo, hi = _feature_bounds(sl, group_by, positions, vertices)
     if len(lo) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selected shapes have no faces")
     blo, bhi = lo.min(axis=0), hi.max(axis=0)
