@@ -193,7 +193,7 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     if job.cache_path is not None:  # the tile's own features, cut from the input once
         from pgcad.io.osm.extract import load_extract
 
-        opts["extract"] = load_extract(job.cache_path)
+        opts["extract"] = load_extract(job.cache_path, codes=True)  # (no texts coded again)
         opts["checks"] = False  # the tile's import report is dropped: no report-only work
     shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
     owned = _owned_ids(shapes, job.grid, job.key)

@@ -147,76 +147,74 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
         table = TagRows.from_codes(toff, x["key_codes"], x["value_codes"], x["strings"])
     else:
         table = TagRows.from_lists(toff, x["keys"], x["values"])
-    kind, ids = x["kind"].tolist(), x["id"].tolist()
-    closed, n_nodes = x["closed"].tolist(), x["n_nodes"].tolist()
-    missing, cut, assembled = x["missing"].tolist(), x["cut"].tolist(), x["assembled"].tolist()
-    poff = x["point_offsets"].tolist()
+    ids = x["id"].tolist()
+    kind = np.asarray(x["kind"])
+    closed, assembled = np.asarray(x["closed"], dtype=bool), np.asarray(x["assembled"], bool)
+    missing, n_nodes = np.asarray(x["missing"]), x["n_nodes"]
+    poff = np.asarray(x["point_offsets"], dtype=np.int64)
     coords = x["coords"].reshape(-1, 2)
     sc = OsmScan()
-    ring_rows: list[int] = []  # closed ways kept as areas
-    line_rows: list[int] = []  # open ways kept as lines (complete)
-    clipped: list[int] = []  # lines cut by the extract (their feature rows)
-    clipped_at: list[int] = []
-    rel_rows: list[int] = []  # assembled relations kept as areas
-    poly_rows: list[int] = []  # rows of the area features, in file order
-    poly_kind: list[str] = []
-    feat_line: list[int] = []  # rows of the line features
-    cut_runs = _CutRuns(coords, poff, np.flatnonzero((x["kind"] == 0) & (x["missing"] > 0)))
+    cut_runs = _CutRuns(coords, poff, np.flatnonzero((kind == 0) & (missing > 0)))
     # every row's kind (kind_of) and area=yes, for all rows at once from the codes
-    row_kind = kinds_of(table, want).tolist()
-    area_yes = (table.codes_of("area") == table.code("yes")).tolist()
-    for i, k in enumerate(row_kind):
-        if k is None:
-            continue
-        if kind[i] == 1:
-            rid = ids[i]
-            if k == "highway" and not area_yes[i]:
-                continue
-            if not assembled[i]:
-                report_unassembled(report, rid, missing[i], cut[i])
-                continue
-            poly_rows.append(i)
-            poly_kind.append(k)
-            rel_rows.append(i)
-            continue
-        is_area = k != "highway" or (closed[i] and area_yes[i])
-        if is_area and not closed[i]:
-            report.skip(f"way/{ids[i]}", "unclosed outline", f"{n_nodes[i]} nodes")
-            continue
-        if missing[i]:
-            if is_area or not cut_runs.n_runs.get(i):
-                report.skip(f"way/{ids[i]}", "incomplete (nodes outside the extract)",
-                            f"{missing[i]} of {n_nodes[i]} nodes missing")  # fmt: skip
-                continue
+    row_kind = kinds_of(table, want)
+    area_yes = table.codes_of("area") == table.code("yes")
+    use = np.not_equal(row_kind, None)
+    is_rel, is_way = use & (kind == 1), use & (kind != 1)
+    # relations: highways only as areas (area=yes), the others when assembled
+    rel_area = is_rel & ((row_kind != "highway") | area_yes)
+    unassembled = rel_area & ~assembled
+    rel_ok = rel_area & assembled
+    # ways: an area unless a highway that is not a closed area=yes way
+    is_area = is_way & ((row_kind != "highway") | (closed & area_yes))
+    unclosed = is_area & ~closed
+    rest = is_way & ~unclosed
+    has_runs = np.zeros(len(kind), dtype=bool)
+    has_runs[list(cut_runs.n_runs)] = True
+    cut = rest & (missing > 0)
+    incomplete = cut & (is_area | ~has_runs)
+    clip = cut & ~incomplete
+    degenerate = rest & (missing == 0) & (np.diff(poff) < 2)  # points located
+    kept = rest & ~incomplete & ~degenerate
+    # the reports, in row order as the rows are met
+    for i in np.flatnonzero(unassembled | unclosed | incomplete | clip | degenerate).tolist():
+        nn, nm = int(n_nodes[i]), int(missing[i])
+        if unassembled[i]:
+            report_unassembled(report, ids[i], nm, int(x["cut"][i]))
+        elif unclosed[i]:
+            report.skip(f"way/{ids[i]}", "unclosed outline", f"{nn} nodes")
+        elif incomplete[i]:
+            report.skip(f"way/{ids[i]}", "incomplete (nodes outside the extract)",
+                        f"{nm} of {nn} nodes missing")  # fmt: skip
+        elif clip[i]:
             report.repair(f"way/{ids[i]}", "clipped at the extract boundary",
-                          f"{n_nodes[i] - missing[i]} of {n_nodes[i]} nodes kept")  # fmt: skip
-            clipped.append(i)
-            clipped_at.append(len(feat_line))
-        elif poff[i + 1] - poff[i] < 2:  # points located
-            report.skip(f"way/{ids[i]}", "degenerate way", "fewer than 2 distinct locations")
-            continue
-        if is_area:
-            poly_rows.append(i)
-            poly_kind.append(k)
-            ring_rows.append(i)
+                          f"{nn - nm} of {nn} nodes kept")  # fmt: skip
         else:
-            feat_line.append(i)
-            if not missing[i]:
-                line_rows.append(i)
-    is_rel = x["kind"] == 1
-    sc.poly_ids = [f"relation/{ids[i]}" if kind[i] == 1 else f"way/{ids[i]}" for i in poly_rows]
+            report.skip(f"way/{ids[i]}", "degenerate way", "fewer than 2 distinct locations")
+    ring = kept & is_area
+    line = kept & ~is_area
+    poly = ring | rel_ok
+    poly_rows = np.flatnonzero(poly)
+    ring_rows = np.flatnonzero(ring).tolist()  # closed ways kept as areas
+    rel_rows = np.flatnonzero(rel_ok).tolist()  # assembled relations kept as areas
+    feat_line = np.flatnonzero(line)  # rows of the line features
+    clipped = np.flatnonzero(clip).tolist()  # lines cut by the extract (their feature rows)
+    line_rows = np.flatnonzero(line & ~clip).tolist()  # open ways kept as lines (complete)
+    poly_kind = row_kind[poly_rows].tolist()
+    in_rel = kind[poly_rows] == 1
+    sc.poly_ids = [f"relation/{ids[i]}" if r else f"way/{ids[i]}"
+                   for i, r in zip(poly_rows.tolist(), in_rel.tolist(), strict=True)]  # fmt: skip
     sc.poly_kind = poly_kind
-    sc.poly_is_ring = [kind[i] != 1 for i in poly_rows]
+    sc.poly_is_ring = (~in_rel).tolist()
     # as libosmium's areas: the relation type is not a feature tag
-    keep = ~(is_rel[table.entry_rows()] & (table.key_codes == table.code("type")))
+    keep = ~((kind == 1)[table.entry_rows()] & (table.key_codes == table.code("type")))
     sc.poly_tags = table.take(poly_rows, keep)
-    sc.line_ids = [f"way/{ids[i]}" for i in feat_line]
+    sc.line_ids = [f"way/{ids[i]}" for i in feat_line.tolist()]
     sc.line_tags = table.take(feat_line)
     rel_ids = [f"relation/{ids[i]}" for i in rel_rows]
     sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows, rel_ids, report)
     lines = np.empty(len(sc.line_ids), dtype=object)
     is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
-    is_clipped[clipped_at] = True
+    is_clipped[np.flatnonzero(clip[feat_line])] = True
     lines[is_clipped] = cut_runs.geometries(clipped)
     lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
     sc.line_geoms = lines
