@@ -116,3 +116,26 @@ def test_extrusion_by_label_per_face(model):
         f.add_label(height=h)
     shells = pgcad.FaceExtrusion("E", fs).set_value(F.label("height")).apply()
     assert shells.of_type(ShapeType.SHELL).volumes.tolist() == pytest.approx([48.0, 80.0])
+
+
+def test_polygons_flagged_valid_get_the_same_verdicts(model):
+    """``valid`` (polygons GEOS passed) skips only tests they pass: same faces, same
+    reports, whatever the mix of valid, repaired and refused polygons."""
+    star = shapely.Polygon([(np.cos(a) * (1 + (i % 2)), np.sin(a) * (1 + (i % 2)))
+                            for i, a in enumerate(np.linspace(0, 2 * np.pi, 30)[:-1])])  # fmt: skip
+    holed = shapely.box(0, 0, 10, 10).difference(shapely.box(2, 2, 4, 4))
+    spiky = shapely.Polygon([(0, 0), (4, 0), (4, 4), (2, 4), (2, 9), (2, 4), (0, 4)])
+    bowtie = shapely.Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])
+    dup = shapely.Polygon([(0, 0), (5, 0), (5, 0), (5, 5), (0, 5)])
+    polys = [star, holed, spiky, bowtie, dup, shapely.box(20, 0, 21, 1)]
+    flags = shapely.is_valid(np.array(polys, dtype=object))
+    assert flags.tolist() == [True, True, False, False, True, True]
+    r0, r1 = BuildReport(), BuildReport()
+    a = faces_from_polygons(polys, on_invalid="skip", report=r0)
+    b = faces_from_polygons(polys, on_invalid="skip", report=r1, valid=flags)
+    assert r0.built.tolist() == r1.built.tolist() == [0, 1, 2, 4, 5]
+    assert r0.skipped == r1.skipped and list(r1.skipped) == [3]
+    assert r0.repaired == r1.repaired == {2: 2, 4: 1}
+    assert np.array_equal(a.areas, b.areas)
+    with pytest.raises(ValueError, match="validity flags"):
+        faces_from_polygons(polys, valid=flags[:2])

@@ -170,6 +170,7 @@ def faces_from_rings(
     on_invalid: Literal["raise", "skip"] = "raise",
     report: BuildReport | None = None,
     precision: ArrayLike | None = None,
+    valid: ArrayLike | None = None,
 ) -> ShapeList:
     """Build faces from flat ring corners.
 
@@ -199,6 +200,10 @@ def faces_from_rings(
         How far each face's corners may be off their true position (readers of rounded
         data: float32 glTF, OBJ text); the planarity and duplicate tolerances then cover
         it (see :func:`pgcad.validation_batch.validate_rings`). Default: exact input.
+    valid : (k,) bool, optional
+        Faces whose rings, as given, the caller found to be a valid shapely polygon in
+        x, y: the GEOS tests they pass are not run again (same verdicts; see
+        :func:`pgcad.validation_batch.validate_rings`).
 
     Returns
     -------
@@ -225,7 +230,7 @@ def faces_from_rings(
         raise ValueError(f"on_invalid must be 'raise' or 'skip', not {on_invalid!r}")
     m = model or current_model()
     k_in = len(np.asarray(rings_per_face).reshape(-1))
-    v = validate_rings(positions, ring_lengths, rings_per_face, precision=precision)
+    v = validate_rings(positions, ring_lengths, rings_per_face, precision=precision, valid=valid)
     if v.reasons and on_invalid == "raise":
         f, why = next(iter(v.reasons.items()))
         raise GeometryError(f"face {f}: {why}")
@@ -390,6 +395,7 @@ def faces_from_polygons(
     validate: bool = True,
     on_invalid: Literal["raise", "skip"] = "raise",
     report: BuildReport | None = None,
+    valid: ArrayLike | None = None,
 ) -> ShapeList:
     """Build horizontal faces (normal +z) from shapely polygons.
 
@@ -412,6 +418,10 @@ def faces_from_polygons(
         As in :func:`faces_from_rings`; empty geometries and non-polygons are invalid too.
     report : BuildReport, optional
         Filled with what was built, repaired and skipped (indices into ``polygons``).
+    valid : (k,) bool, optional
+        Polygons the caller found valid (``shapely.is_valid`` true for exactly these
+        polygons, e.g. while repairing its input): the GEOS tests of their rings, which
+        they pass, are not run again. The verdicts are the same.
 
     Raises
     ------
@@ -431,7 +441,7 @@ def faces_from_polygons(
     m = model or current_model()
     if k == 0:
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
-    not_geom = np.array([not isinstance(p, shapely.Geometry) for p in polys.tolist()])
+    not_geom = ~shapely.is_geometry(polys)
     polys = polys.copy()
     polys[not_geom] = None
     bad = not_geom | shapely.is_empty(polys) | (shapely.get_type_id(polys) != 3)
@@ -463,11 +473,18 @@ def faces_from_polygons(
         i = min([*pre, *found])
         why = pre.get(i) or found[i]
         raise GeometryError(f"polygon {i} is not a valid Polygon: {why}")
+    ok_in = None
+    if valid is not None:
+        ok_in = np.asarray(valid, dtype=bool).reshape(-1)
+        if len(ok_in) != k:
+            raise ValueError(f"{len(ok_in)} validity flags for {k} polygons")
+        ok_in = ok_in[good]
     inner = BuildReport()
     try:
         faces = faces_from_rings(
-            pos, L, rpf, model=m, labels=labels, on_invalid=on_invalid, report=inner
-        )
+            pos, L, rpf, model=m, labels=labels, on_invalid=on_invalid, report=inner,
+            valid=ok_in,
+        )  # fmt: skip
     except GeometryError as e:
         f = int(str(e).split(":")[0].split()[-1])
         why = str(e).split(": ", 1)[1]

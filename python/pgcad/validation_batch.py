@@ -162,6 +162,7 @@ def validate_rings(
     rings_per_face: ArrayLike,
     *,
     precision: ArrayLike | None = None,
+    valid: ArrayLike | None = None,
 ) -> RingValidation:
     """Validate and repair the rings of many faces at once (numpy; the batch twin of
     :func:`pgcad.validation.check_ring`, with identical verdicts).
@@ -181,6 +182,13 @@ def validate_rings(
         more than the larger of the usual relative tolerance and ``PRECISION_PLANAR``
         times this, and corners closer than twice it are duplicates. Readers pass it;
         the default 0 (exact float64 input) leaves every threshold as it is.
+    valid : (k,) bool, optional
+        Faces whose rings, exactly as given, the caller found to be a valid polygon in
+        x, y (``shapely.is_valid``, e.g. while repairing its input). Such a face passes
+        the GEOS tests of simple outer rings and of holes (its rings have no
+        self-intersection and its holes lie properly inside): they are not run again
+        for it when no corner of it was removed and its normal is along z. Every other
+        test runs, and every face not flagged is tested in full.
 
     Returns
     -------
@@ -211,6 +219,12 @@ def validate_rings(
     'not planar'
     >>> validate_rings(bent, [4], [1], precision=[1e-6]).reasons
     {}
+
+    A face the caller already found valid gets the same verdict, without its GEOS test.
+
+    >>> ring = np.array([[np.cos(a), np.sin(a), 0] for a in np.linspace(0, 6, 20)])
+    >>> validate_rings(ring, [20], [1], valid=[True]).face_source.tolist()
+    [0]
     """
     pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
     L = np.asarray(ring_lengths, dtype=np.int64).reshape(-1)
@@ -320,10 +334,18 @@ def validate_rings(
                     )
             bad[cface[off]] = True
     # simplicity in the plane of the dominant normal component
-    dc = np.argmax(np.abs(nrm), axis=1)[cface]
+    dc_face = np.argmax(np.abs(nrm), axis=1)
+    dc = dc_face[cface]
     qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
     qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
     q2 = np.stack([qu, qv], axis=1)
+    # faces known valid as given (untouched, in x, y): their GEOS tests would pass
+    known = np.zeros(k, dtype=bool)
+    if valid is not None:
+        known = np.asarray(valid, dtype=bool).reshape(-1)
+        if len(known) != k:
+            raise GeometryError(f"{len(known)} validity flags for {k} faces")
+        known = known & (removed == 0) & (dc_face == 2)
     single = (rpf == 1) & ~bad
     rs = face_first[single]
     if len(rs):
@@ -342,7 +364,7 @@ def validate_rings(
             qr = [tuple(x) for x in q2[s0 : s0 + m].tolist()]
             reasons[int(ring_face[r])] = "the outer ring " + meet_message(pr, qr, m, i, j)
             bad[ring_face[r]] = True
-        big = rs[Lr > SMALL_RING]
+        big = rs[(Lr > SMALL_RING) & ~known[ring_face[rs]]]
         if len(big):
             sel_c = np.isin(cring2, big)
             rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
@@ -351,7 +373,7 @@ def validate_rings(
                 why = shapely.is_valid_reason(shapely.Polygon(ring))
                 reasons[int(ring_face[r])] = f"the outer ring self-intersects ({why})"
                 bad[ring_face[r]] = True
-    holed = np.flatnonzero((rpf > 1) & ~bad)
+    holed = np.flatnonzero((rpf > 1) & ~bad & ~known)
     if len(holed):
         sel_r = np.isin(ring_face, holed)
         sel_c = sel_r[cring2]

@@ -146,6 +146,7 @@ def clean_polygons(
     *,
     min_area: float = MIN_AREA,
     assume_valid: bool = False,
+    tested: list[NDArray[np.bool_]] | None = None,
 ) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
     """Valid, simple 2D polygons from polygonal geometries, with the feature each came from.
 
@@ -164,6 +165,11 @@ def clean_polygons(
         Polygons smaller than this are skipped as degenerate.
     assume_valid : bool
         Skip the validity test (e.g. for buffers, which GEOS makes valid).
+    tested : list, optional
+        Receives one ``(k,) bool`` array: whether each polygon returned is exactly a
+        polygon of ``geoms`` that ``shapely.is_valid`` passed (not a repair, not changed;
+        never with ``assume_valid``), for builders that then need not test it again
+        (:func:`pgcad.build.faces_from_polygons` ``valid``).
 
     Returns
     -------
@@ -178,12 +184,18 @@ def clean_polygons(
     >>> p, src = clean_polygons(np.array([shapely.box(0, 0, 1, 1), bowtie]), ["a", "b"], r)
     >>> len(p), src.tolist(), r.reasons("repaired")
     (3, [0, 1, 1], Counter({'self-intersection': 1}))
+    >>> t: list = []
+    >>> _ = clean_polygons(np.array([shapely.box(0, 0, 1, 1), bowtie]), ["a", "b"], r, tested=t)
+    >>> t[0].tolist()
+    [True, False, False]
     """
     g = np.asarray(geoms, dtype=object)
     if shapely.has_z(g).any():  # (a copy of every geometry: only when some have z)
         g = shapely.force_2d(g)
     n = len(g)
     if n == 0:
+        if tested is not None:
+            tested.append(np.zeros(0, dtype=bool))
         return g, np.zeros(0, np.int64)
     missing = shapely.is_missing(g) | shapely.is_empty(g)
     for i in np.flatnonzero(missing).tolist():
@@ -192,6 +204,8 @@ def clean_polygons(
     g[missing] = None
     valid = np.ones(n, dtype=bool) if assume_valid else shapely.is_valid(g)
     bad = np.flatnonzero(~valid & ~missing)
+    # polygons as read that passed the test (the parts of a multipolygon are not flagged)
+    as_read = valid & ~missing & (shapely.get_type_id(g) == 3) & (not assume_valid)
     if len(bad):
         reasons = shapely.is_valid_reason(g[bad])
         fixed = shapely.make_valid(g[bad])
@@ -216,6 +230,7 @@ def clean_polygons(
         for i in np.unique(src[~keep]):
             report.skip(_sid(ids[i]), "not polygonal", str(shapely.get_type_id(g[i])))
         parts, src = parts[keep], src[keep]
+    ok = as_read[src] & (shapely.get_type_id(parts) == 3) if tested is not None else None
     changed = np.zeros(0, np.int64)
     near = _near_repeats(parts, REPEAT_TOLERANCE)
     if len(near):  # only these can lose points (the others stay as they are)
@@ -227,11 +242,16 @@ def clean_polygons(
     tiny = area < min_area
     if len(changed):
         tiny[changed] |= ~shapely.is_valid(parts[changed])
+        if ok is not None:
+            ok[changed] = False
     if tiny.any():
         for i in np.unique(src[tiny]):
             if not (~tiny & (src == i)).any():
                 report.skip(_sid(ids[i]), "degenerate polygon", f"area {shapely.area(g[i]):.3g}")
         parts, src = parts[~tiny], src[~tiny]
+        ok = ok[~tiny] if ok is not None else None
+    if tested is not None and ok is not None:
+        tested.append(ok)
     return parts, src.astype(np.int64)
 
 

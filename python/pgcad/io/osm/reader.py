@@ -327,9 +327,12 @@ def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> l
     return list(parts)
 
 
-def _faces_between(polys: NDArray[np.object_], m: Model, a: int, b: int) -> ShapeList:
-    """Faces of the (cleaned) polygons ``a..b-1``."""
-    return faces_from_polygons(polys[a:b], model=m, validate=False)
+def _faces_between(
+    polys: NDArray[np.object_], valid: NDArray[np.bool_], m: Model, a: int, b: int
+) -> ShapeList:
+    """Faces of the (cleaned) polygons ``a..b-1`` (``valid``: those GEOS found valid as
+    they are, see :func:`~pgcad.io.vector.clean_polygons` ``tested``)."""
+    return faces_from_polygons(polys[a:b], model=m, validate=False, valid=valid[a:b])
 
 
 def read(
@@ -493,7 +496,8 @@ def read(
     # Polygon features: buildings, parts, blocks, road areas.
     pkind = np.array(sc.poly_kind, dtype=object)[pidx] if len(pidx) else np.zeros(0, object)
     pids = [sc.poly_ids[i] for i in pidx]
-    polys, psrc = clean_polygons(polys_loc, pids, rep)
+    tested: list[NDArray[np.bool_]] = []
+    polys, psrc = clean_polygons(polys_loc, pids, rep, tested=tested)
     face_kind = pkind[psrc] if len(psrc) else np.zeros(0, object)
     wanted = [k for k in ("building", "building:part", "block", "highway") if k in want]
     sel = np.isin(face_kind, wanted) if len(face_kind) else np.zeros(0, bool)
@@ -535,6 +539,8 @@ def read(
     feat_ids = pids + lids + [f"roadblock/{i}" for i in range(len(rb_geoms))]
     parts_g = [polys[sel], surfaces if "highway" in want else surfaces[:0], rb_geoms]
     fg = np.concatenate(parts_g)
+    # the polygons GEOS found valid as they are (road surfaces, blocks: tested in full)
+    f_valid = np.concatenate([tested[0][sel], np.zeros(len(fg) - int(sel.sum()), dtype=bool)])
     frow = np.concatenate([psrc[sel], n_pf + s_src[: len(parts_g[1])],
                            n_pf + n_lf + np.arange(len(rb_geoms))])  # fmt: skip
     fkind = np.concatenate([face_kind[sel], np.full(len(parts_g[1]), "highway", object),
@@ -561,7 +567,7 @@ def read(
         if len(fg):
             # cleaned above; a face the builder still refuses costs only itself
             fs, kept = build_salvaged(
-                functools.partial(_faces_between, fg, m), len(fg), model=m, report=rep,
+                functools.partial(_faces_between, fg, f_valid, m), len(fg), model=m, report=rep,
                 item_id=[feat_ids[r] for r in frow.tolist()],
             )  # fmt: skip
             if len(kept) < len(fg):
