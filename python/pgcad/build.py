@@ -448,17 +448,23 @@ def faces_from_polygons(
     pre = {int(i): "it is empty or not a Polygon" for i in np.flatnonzero(bad)}
     good = np.flatnonzero(~bad)
     gp = polys[good]
-    gp = (
-        shapely.orient_polygons(gp)
-        if hasattr(shapely, "orient_polygons")
-        else np.array([shapely.geometry.polygon.orient(p, 1.0) for p in gp], dtype=object)
-    )
     rings, ring_idx = shapely.get_rings(gp, return_index=True)
     coords, coord_ring = shapely.get_coordinates(rings, return_index=True)
     counts = np.bincount(coord_ring, minlength=len(rings))
+    # Oriented as shapely.orient_polygons orients them (the outer ring counter-clockwise,
+    # holes clockwise, by GEOS's Orientation::isCCW), without copying every polygon:
+    # a ring GEOS would reverse is read backwards.
+    outer = np.r_[True, ring_idx[1:] != ring_idx[:-1]] if len(rings) else np.zeros(0, bool)
+    flip = shapely.is_ccw(rings) != outer
+    ends = np.cumsum(counts)
+    if flip.any():
+        cflip = np.repeat(flip, counts)
+        start = np.repeat(ends - counts, counts)
+        j = np.arange(len(coords)) - start
+        coords = coords[np.where(cflip, start + np.repeat(counts, counts) - 1 - j, j + start)]
     # Drop each ring's closing point.
     keep = np.ones(len(coords), dtype=bool)
-    keep[np.cumsum(counts) - 1] = False
+    keep[ends - 1] = False
     coords = coords[keep]
     L = counts - 1
     rpf = np.bincount(ring_idx, minlength=len(good))
