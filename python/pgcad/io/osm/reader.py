@@ -132,39 +132,55 @@ def road_widths(
     from pgcad.io.osm.semantics import parse_length, parse_levels
 
     rep = report if report is not None else ImportReport()
-    out = np.empty(len(tags))
-    cache: dict[tuple[Any, Any, Any], tuple[float, list[tuple[str, Any, str]]]] = {}
-    if isinstance(tags, TagRows):  # the three tags of every row from the codes
-        keys = list(zip(*(tags.values_of(k) for k in ("width", "lanes", "highway")), strict=True))
+    # each distinct (width, lanes, highway) once (from the codes for coded rows)
+    if isinstance(tags, TagRows):
+        c = np.stack([tags.codes_of(k) for k in ("width", "lanes", "highway")], axis=1)
+        uniq, inv = np.unique(c, axis=0, return_inverse=True)
+        table = [*tags.strings, None]
+        keys = [tuple(table[int(v)] for v in row) for row in uniq.tolist()]
+        inv = inv.reshape(-1)
     else:
-        keys = [(t.get("width"), t.get("lanes"), t.get("highway")) for t in tags]
-    for i, key in enumerate(keys):
-        r = cache.get(key)
-        if r is None:
-            issues: list[tuple[str, Any, str]] = []
-            w: float | None = None
-            if key[0] is not None:
-                w, why = parse_length(key[0])
-                if w is not None and w > MAX_ROAD_WIDTH:
-                    w, why = None, f"implausible (above {MAX_ROAD_WIDTH:g} m)"
-                if w is None or w <= 0:
-                    issues.append(("width", key[0], why or "not positive"))
-                    w = None
-            if w is None and key[1] is not None:
-                lanes, why = parse_levels(key[1])
-                if lanes is not None and lanes > MAX_LANES:
-                    lanes, why = None, f"implausible (above {MAX_LANES})"
-                if lanes is None or lanes <= 0:
-                    issues.append(("lanes", key[1], why or "not positive"))
-                else:
-                    w = lanes * LANE_WIDTH
-            if w is None:
-                w = ROAD_WIDTHS.get(str(key[2]), DEFAULT_ROAD_WIDTH)
-            r = cache[key] = (float(w), issues)
-        out[i] = r[0]
-        for k, v, why in r[1]:
+        keys, inv = _distinct_keys([(t.get("width"), t.get("lanes"), t.get("highway"))
+                                    for t in tags])  # fmt: skip
+    width = np.empty(len(keys))
+    issues_of: list[list[tuple[str, Any, str]]] = []
+    for u, key in enumerate(keys):
+        issues: list[tuple[str, Any, str]] = []
+        w: float | None = None
+        if key[0] is not None:
+            w, why = parse_length(key[0])
+            if w is not None and w > MAX_ROAD_WIDTH:
+                w, why = None, f"implausible (above {MAX_ROAD_WIDTH:g} m)"
+            if w is None or w <= 0:
+                issues.append(("width", key[0], why or "not positive"))
+                w = None
+        if w is None and key[1] is not None:
+            lanes, why = parse_levels(key[1])
+            if lanes is not None and lanes > MAX_LANES:
+                lanes, why = None, f"implausible (above {MAX_LANES})"
+            if lanes is None or lanes <= 0:
+                issues.append(("lanes", key[1], why or "not positive"))
+            else:
+                w = lanes * LANE_WIDTH
+        if w is None:
+            w = ROAD_WIDTHS.get(str(key[2]), DEFAULT_ROAD_WIDTH)
+        width[u] = float(w)
+        issues_of.append(issues)
+    out = width[inv] if len(inv) else np.empty(0)
+    bad = np.array([bool(x) for x in issues_of], dtype=bool)
+    for i in np.flatnonzero(bad[inv]).tolist() if len(inv) else ():  # in row order
+        for k, v, why in issues_of[inv[i]]:
             rep.invalid(ids[i] if ids is not None else str(i), k, v, f"{why}; default used")
     return out
+
+
+def _distinct_keys(
+    keys: list[tuple[Any, Any, Any]],
+) -> tuple[list[tuple[Any, Any, Any]], NDArray[np.int64]]:
+    """The distinct ``keys`` (in order of first appearance) and each key's index in them."""
+    first: dict[tuple[Any, Any, Any], int] = {}
+    inv = np.array([first.setdefault(k, len(first)) for k in keys], dtype=np.int64)
+    return list(first), inv
 
 
 def _in_range(geoms: NDArray[np.object_], ids: list[str], report: ImportReport) -> Any:
