@@ -86,24 +86,15 @@ class RingValidation:
         return out
 
 
-def _reduce_rings(
-    x: NDArray[np.float64], lengths: NDArray[np.int64], op: np.ufunc
-) -> NDArray[np.float64]:
-    """``op.reduceat`` of a 1-D ``x`` over consecutive runs of ``lengths`` (empty: 0)."""
+def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
+    """The largest extent along x, y or z of each ring (empty: 0)."""
     out = np.zeros(len(lengths))
     nz = lengths > 0
     if nz.any():
-        starts = offsets_from_lengths(lengths)[:-1]
-        out[nz] = op.reduceat(x, starts[nz])
+        starts = offsets_from_lengths(lengths)[:-1][nz]
+        ext = np.maximum.reduceat(p, starts, axis=0) - np.minimum.reduceat(p, starts, axis=0)
+        out[nz] = np.maximum(np.maximum(ext[:, 0], ext[:, 1]), ext[:, 2])
     return out
-
-
-def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
-    ext = [
-        _reduce_rings(c, lengths, np.maximum) - _reduce_rings(c, lengths, np.minimum)
-        for c in (np.ascontiguousarray(p[:, i]) for i in range(3))
-    ]
-    return np.maximum(np.maximum(ext[0], ext[1]), ext[2])
 
 
 def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -263,7 +254,10 @@ def validate_rings(
         f = int(ring_face[r])
         reasons.setdefault(f, f"a ring with {L[r]} corners (a ring needs >= 3)")
         bad[f] = True
-    finite: NDArray[np.bool_] = np.asarray(np.isfinite(pos).all(axis=1))
+    if np.isfinite(pos).all():  # (the usual case, without a reduction per corner)
+        finite: NDArray[np.bool_] = np.ones(C, dtype=bool)
+    else:
+        finite = np.asarray(np.isfinite(pos).all(axis=1))
     if not finite.all():
         c = np.flatnonzero(~finite)
         for f, cc in zip(ring_face[cring[c]].tolist(), c.tolist(), strict=True):
@@ -336,9 +330,12 @@ def validate_rings(
     # simplicity in the plane of the dominant normal component
     dc_face = np.argmax(np.abs(nrm), axis=1)
     dc = dc_face[cface]
-    qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
-    qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
-    q2 = np.stack([qu, qv], axis=1)
+    if (dc == 2).all():  # every face horizontal-ish: its x, y
+        q2 = np.ascontiguousarray(p[:, :2])
+    else:
+        qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
+        qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
+        q2 = np.stack([qu, qv], axis=1)
     # faces known valid as given (untouched, in x, y): their GEOS tests would pass
     known = np.zeros(k, dtype=bool)
     if valid is not None:
@@ -366,7 +363,7 @@ def validate_rings(
             bad[ring_face[r]] = True
         big = rs[(Lr > SMALL_RING) & ~known[ring_face[rs]]]
         if len(big):
-            sel_c = np.isin(cring2, big)
+            sel_c = _member(cring2, big, R)
             rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
             simple = shapely.is_simple(rings)
             for r, ring in zip(big[~simple].tolist(), rings[~simple], strict=True):
@@ -375,7 +372,7 @@ def validate_rings(
                 bad[ring_face[r]] = True
     holed = np.flatnonzero((rpf > 1) & ~bad & ~known)
     if len(holed):
-        sel_r = np.isin(ring_face, holed)
+        sel_r = _member(ring_face, holed, k)
         sel_c = sel_r[cring2]
         rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
         rf = ring_face[sel_r]
@@ -392,9 +389,10 @@ def validate_rings(
     hole_flip = np.zeros(R, dtype=bool)
     if R:
         hole_flip = ~is_outer & (np.einsum("ij,ij->i", va, nrm[ring_face]) > 0)
+    every = bool(corner_ok.all())  # (then copies, not masked gathers)
     return RingValidation(
-        positions=np.ascontiguousarray(p[corner_ok]),
-        corner_source=keep[corner_ok],
+        positions=np.array(p) if every else np.ascontiguousarray(p[corner_ok]),
+        corner_source=keep.copy() if every else keep[corner_ok],
         ring_lengths=L2[ring_ok],
         rings_per_face=rpf[ok],
         face_source=face_source,
@@ -407,4 +405,13 @@ def validate_rings(
 
 def _dense(ids: NDArray[np.int64]) -> NDArray[np.int64]:
     """Sorted ids renumbered 0, 1, 2, ... (shapely wants every index present)."""
-    return np.unique(ids, return_inverse=True)[1].reshape(-1)
+    if len(ids) == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.cumsum(np.r_[False, ids[1:] != ids[:-1]]).astype(np.int64)
+
+
+def _member(ids: NDArray[np.int64], chosen: NDArray[np.int64], n: int) -> NDArray[np.bool_]:
+    """``np.isin(ids, chosen)`` for ids in ``0..n-1``, by a table."""
+    table = np.zeros(n, dtype=bool)
+    table[chosen] = True
+    return table[ids]
