@@ -134,10 +134,11 @@ def road_widths(
     rep = report if report is not None else ImportReport()
     # each distinct (width, lanes, highway) once (from the codes for coded rows)
     if isinstance(tags, TagRows):
-        c = np.stack([tags.codes_of(k) for k in ("width", "lanes", "highway")], axis=1)
-        uniq, inv = np.unique(c, axis=0, return_inverse=True)
-        table = [*tags.strings, None]
-        keys = [tuple(table[int(v)] for v in row) for row in uniq.tolist()]
+        ns = len(tags.strings) + 1  # codes -1 .. ns - 2, shifted to 0 .. ns - 1
+        w, la, hw = (tags.codes_of(k) + 1 for k in ("width", "lanes", "highway"))
+        uniq, inv = np.unique((w * ns + la) * ns + hw, return_inverse=True)
+        table = [None, *tags.strings]
+        keys = [(table[u // (ns * ns)], table[u // ns % ns], table[u % ns]) for u in uniq.tolist()]
         inv = inv.reshape(-1)
     else:
         keys, inv = _distinct_keys([(t.get("width"), t.get("lanes"), t.get("highway"))
