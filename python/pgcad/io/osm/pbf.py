@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
 from pgcad.io.osm.extract import decode_coords, decode_tags
-from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, kinds_of, report_unassembled
+from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, PointRows, kinds_of, report_unassembled
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 
@@ -211,13 +211,16 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     sc.line_ids = [f"way/{ids[i]}" for i in feat_line.tolist()]
     sc.line_tags = table.take(feat_line)
     rel_ids = [f"relation/{ids[i]}" for i in rel_rows]
-    sc.poly_geoms = _pbf_polygons(x, coords, poff, ring_rows, rel_rows, rel_ids, report)
+    sc.poly_geoms, sc.poly_points = _pbf_polygons(
+        x, coords, poff, ring_rows, rel_rows, rel_ids, report
+    )
+    # the complete lines are left as points (built by the reader), the clipped ones built
     lines = np.empty(len(sc.line_ids), dtype=object)
     is_clipped = np.zeros(len(sc.line_ids), dtype=bool)
     is_clipped[np.flatnonzero(clip[feat_line])] = True
     lines[is_clipped] = cut_runs.geometries(clipped)
-    lines[~is_clipped] = _csr_geoms(coords, poff, line_rows, shapely.linestrings)
     sc.line_geoms = lines
+    sc.line_points = _point_rows(coords, poff, line_rows, np.flatnonzero(~is_clipped))
     return sc
 
 
@@ -318,35 +321,35 @@ def _blob_datasize(head: bytes) -> int | None:
     return None
 
 
-def _csr_geoms(coords: NDArray[np.float64], poff: list[int], rows: list[int], make: Any) -> Any:
-    """One geometry per feature row from its CSR points (``make``: linestrings/-rings)."""
-    if not rows:
-        return np.zeros(0, dtype=object)
-    r = np.asarray(rows, dtype=np.int64)
+def _point_rows(
+    coords: NDArray[np.float64], poff: NDArray[np.int64], rows: Any, slots: NDArray[np.int64]
+) -> PointRows:
+    """The points of feature rows ``rows`` (CSR), features ``slots`` of the scan."""
+    r = np.asarray(rows, dtype=np.int64).reshape(-1)
     off = np.asarray(poff, dtype=np.int64)
-    pts, owner = csr_gather(off, coords, r)
-    return make(pts, indices=owner) if len(pts) else np.zeros(0, dtype=object)
+    pts, _owner = csr_gather(off, coords, r)
+    new_off = np.zeros(len(r) + 1, dtype=np.int64)
+    np.cumsum(off[r + 1] - off[r], out=new_off[1:])
+    return PointRows(np.asarray(slots, dtype=np.int64), new_off, pts)
 
 
 def _pbf_polygons(
-    x: dict[str, Any], coords: NDArray[np.float64], poff: list[int], ring_rows: list[int],
+    x: dict[str, Any], coords: NDArray[np.float64], poff: Any, ring_rows: list[int],
     rel_rows: list[int], rel_ids: list[str], report: ImportReport,
-) -> NDArray[np.object_]:  # fmt: skip
-    """Polygons of the kept closed ways (None when fewer than 4 points) then of the kept
-    relations (their rings filled even-odd, as nested outer and inner rings)."""
+) -> tuple[NDArray[np.object_], PointRows]:  # fmt: skip
+    """Polygons of the kept relations (their rings filled even-odd, as nested outer and
+    inner rings), after the kept closed ways (None: fewer than 4 points, or given as
+    points, unbuilt, by the :class:`~pgcad.io.osm.scan.PointRows`)."""
     out = np.full(len(ring_rows) + len(rel_rows), None, dtype=object)
-    if ring_rows:
-        r = np.asarray(ring_rows, dtype=np.int64)
-        off = np.asarray(poff, dtype=np.int64)
-        ok = (off[r + 1] - off[r]) >= 4
-        rings = _csr_geoms(coords, poff, r[ok].tolist(), shapely.linearrings)
-        slot = np.flatnonzero(ok)
-        out[slot] = shapely.polygons(rings) if len(rings) else rings
+    r = np.asarray(ring_rows, dtype=np.int64)
+    off = np.asarray(poff, dtype=np.int64)
+    ok = (off[r + 1] - off[r]) >= 4
+    points = _point_rows(coords, off, r[ok], np.flatnonzero(ok))
     if rel_rows:
         out[len(ring_rows) :] = _relation_polygons(
             x, np.asarray(rel_rows, dtype=np.int64), rel_ids, report
         )
-    return out
+    return out, points
 
 
 def _relation_polygons(

@@ -44,6 +44,7 @@ from __future__ import annotations
 import concurrent.futures
 import functools
 import os
+import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -56,7 +57,7 @@ from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
 from pgcad.io.osm.pbf import scan_extract, scan_pbf
-from pgcad.io.osm.scan import drop_empty_keys, polygons_from_scan, scan_osmium
+from pgcad.io.osm.scan import PointRows, drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 from pgcad.io.salvage import build_salvaged
@@ -184,19 +185,87 @@ def _distinct_keys(
     return list(first), inv
 
 
-def _in_range(geoms: NDArray[np.object_], ids: list[str], report: ImportReport) -> Any:
-    """Per lon/lat geometry: whether all its coordinates are finite longitudes in
-    [-180, 180] and latitudes in [-90, 90] (the others are reported and skipped)."""
-    if len(geoms) == 0:
+def _in_range(
+    b: NDArray[np.float64], missing: NDArray[np.bool_], ids: list[str], report: ImportReport
+) -> Any:
+    """Per lon/lat feature of bounds ``b`` ``(n, 4)``: whether all its coordinates are
+    finite longitudes in [-180, 180] and latitudes in [-90, 90] (the others are reported
+    and skipped; ``missing`` features are kept, for their own test)."""
+    if len(b) == 0:
         return np.zeros(0, dtype=bool)
     with np.errstate(invalid="ignore"):
-        b = shapely.bounds(geoms)
         ok = (b[:, 0] >= -180) & (b[:, 2] <= 180) & (b[:, 1] >= -90) & (b[:, 3] <= 90)
-    ok |= shapely.is_missing(geoms)
+    ok |= missing
     for i in np.flatnonzero(~ok).tolist():
         report.skip(ids[i], "coordinates out of range",
                     f"lon {b[i, 0]:g}..{b[i, 2]:g}, lat {b[i, 1]:g}..{b[i, 3]:g}")  # fmt: skip
     return ok
+
+
+def _unbuilt(n: int, pts: PointRows | None) -> NDArray[np.bool_]:
+    """Per feature of a scan's ``n``: whether it is given by its points (not built)."""
+    out = np.zeros(n, dtype=bool)
+    if pts is not None:
+        out[pts.slots] = True
+    return out
+
+
+def _feature_bounds(geoms: NDArray[np.object_], pts: PointRows | None) -> NDArray[np.float64]:
+    """``(n, 4)`` the bounds of each feature (NaN: none), built or given by points."""
+    b = shapely.bounds(geoms) if len(geoms) else np.zeros((0, 4))
+    if pts is not None and len(pts.slots):
+        b[pts.slots] = pts.bounds()
+    return b
+
+
+def _total_bounds(b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The box of boxes ``b`` ``(n, 4)`` (NaN rows ignored), as ``shapely.total_bounds``."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # (all NaN)
+        return np.array([np.nanmin(b[:, 0]), np.nanmin(b[:, 1]),
+                         np.nanmax(b[:, 2]), np.nanmax(b[:, 3])])  # fmt: skip
+
+
+def _intersects(
+    geoms: NDArray[np.object_], pts: PointRows | None, b: NDArray[np.float64], box: Any,
+    *, ring: bool,
+) -> NDArray[np.bool_]:  # fmt: skip
+    """``shapely.intersects(feature, box)`` per feature (bounds ``b``): a feature given by
+    points whose box lies in ``box`` meets it, one whose box is apart from it does not;
+    only the others are built and tested (``ring``: as polygons)."""
+    lazy = _unbuilt(len(geoms), pts)
+    out = np.zeros(len(geoms), dtype=bool)
+    out[~lazy] = shapely.intersects(geoms[~lazy], box)
+    if pts is None or not len(pts.slots):
+        return out
+    x0, y0, x1, y1 = shapely.bounds(box).tolist()
+    bb = b[pts.slots]
+    inside = (bb[:, 0] >= x0) & (bb[:, 2] <= x1) & (bb[:, 1] >= y0) & (bb[:, 3] <= y1)
+    apart = (bb[:, 2] < x0) | (bb[:, 0] > x1) | (bb[:, 3] < y0) | (bb[:, 1] > y1)
+    out[pts.slots[inside]] = True
+    unsure = np.flatnonzero(~inside & ~apart)
+    if len(unsure):
+        out[pts.slots[unsure]] = shapely.intersects(pts.build(unsure, ring=ring), box)
+    return out
+
+
+def _local(
+    geoms: NDArray[np.object_], pts: PointRows | None, idx: NDArray[np.int64],
+    frame: Frame | None, *, ring: bool,
+) -> NDArray[np.object_]:  # fmt: skip
+    """Features ``idx`` in the local frame: the built ones transformed, those given by
+    points built from their points transformed (the same coordinates)."""
+    out = np.empty(len(idx), dtype=object)
+    if frame is None or len(idx) == 0:
+        return geoms[idx] if frame is None else out
+    lazy = _unbuilt(len(geoms), pts)[idx]
+    out[~lazy] = frame.transform_geometries(geoms[idx[~lazy]])
+    if pts is not None and lazy.any():
+        where = np.full(len(geoms), -1, dtype=np.int64)
+        where[pts.slots] = np.arange(len(pts.slots))
+        out[lazy] = pts.build(where[idx[lazy]], ring=ring,
+                              transform=lambda c: frame.to_local(c[:, 0], c[:, 1]))  # fmt: skip
+    return out
 
 
 def _has_parts(
@@ -459,8 +528,10 @@ def read(
         raise
     drop_empty_keys(sc, rep)
 
-    polys_ll = polygons_from_scan(sc)
-    for i in np.flatnonzero(shapely.is_missing(polys_ll)):
+    # lon/lat geometries, but for those the scan gives as points (built below, in the frame)
+    polys_ll, p_pts = polygons_from_scan(sc), sc.poly_points
+    missing_p = shapely.is_missing(polys_ll) & ~_unbuilt(len(polys_ll), p_pts)
+    for i in np.flatnonzero(missing_p):
         rep.skip(sc.poly_ids[i], "degenerate polygon", "fewer than 3 distinct nodes")
     lines_ll = (
         sc.line_geoms
@@ -473,29 +544,32 @@ def read(
         if sc.line_wkb
         else np.zeros(0, dtype=object)
     )
-    keep_p = ~shapely.is_missing(polys_ll) & _in_range(polys_ll, sc.poly_ids, rep)
-    keep_l = _in_range(lines_ll, sc.line_ids, rep)
+    l_pts = sc.line_points
+    missing_l = shapely.is_missing(lines_ll) & ~_unbuilt(len(lines_ll), l_pts)
+    b_p, b_l = _feature_bounds(polys_ll, p_pts), _feature_bounds(lines_ll, l_pts)
+    keep_p = ~missing_p & _in_range(b_p, missing_p, sc.poly_ids, rep)
+    keep_l = _in_range(b_l, missing_l, sc.line_ids, rep)
     if bbox is not None:
         box = shapely.box(*np.asarray(bbox, dtype=float))
-        keep_p &= shapely.intersects(polys_ll, box)
-        keep_l &= shapely.intersects(lines_ll, box)
+        keep_p &= _intersects(polys_ll, p_pts, b_p, box, ring=True)
+        keep_l &= _intersects(lines_ll, l_pts, b_l, box, ring=False)
     pidx, lidx = np.flatnonzero(keep_p), np.flatnonzero(keep_l)
-    all_ll = np.concatenate([polys_ll[pidx], lines_ll[lidx]])
 
     # The frame.
     if m.crs is not None:
         if crs is not None and crs_string(crs) != m.crs:
             raise ValueError(f"the model's CRS is {m.crs!r}; cannot import into {crs!r}")
         frame = Frame(m.crs, np.asarray(m.origin, dtype=np.float64), WGS84)
-    elif len(all_ll):
-        frame = local_frame(shapely.total_bounds(all_ll), crs, origin=origin)
+    elif len(pidx) + len(lidx):
+        frame = local_frame(_total_bounds(np.concatenate([b_p[pidx], b_l[lidx]])), crs,
+                            origin=origin)  # fmt: skip
     else:
         frame = None
     if frame is not None:
         frame.apply_to(m)
         rep.note("frame", f"crs {frame.crs}, origin {frame.origin.tolist()}")
-    local = frame.transform_geometries(all_ll) if frame is not None else all_ll
-    polys_loc, lines_loc = local[: len(pidx)], local[len(pidx) :]
+    polys_loc = _local(polys_ll, p_pts, pidx, frame, ring=True)
+    lines_loc = _local(lines_ll, l_pts, lidx, frame, ring=False)
 
     # Roads: centre lines buffered by their widths, in a second thread (GEOS releases the
     # GIL) while this one cleans the polygons and looks at building parts.

@@ -17,6 +17,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad._arrays import csr_gather
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 
@@ -24,6 +25,7 @@ __all__ = [
     "NOT_BUILT",
     "SCAN_KEYS",
     "OsmScan",
+    "PointRows",
     "drop_empty_keys",
     "kind_of",
     "kinds_of",
@@ -32,6 +34,49 @@ __all__ = [
     "scan_osmium",
     "tag_dict",
 ]
+
+
+@dataclass
+class PointRows:
+    """Features given by their lon/lat points and not built yet (the PBF reader's closed
+    ways and complete lines): feature ``slots[i]`` has the points
+    ``points[offsets[i]:offsets[i + 1]]``, a polygon's one ring or a line. A reader
+    builds them once, where it wants them (e.g. already in its local frame).
+
+    Examples
+    --------
+    >>> pr = PointRows(np.array([3]), np.array([0, 4]),
+    ...                np.array([[0, 0], [2, 0], [2, 1], [0, 0]], float))
+    >>> pr.bounds().tolist(), pr.build([0], ring=True)[0].area
+    ([[0.0, 0.0, 2.0, 1.0]], 1.0)
+    """
+
+    slots: NDArray[np.int64]
+    offsets: NDArray[np.int64]
+    points: NDArray[np.float64]
+
+    def bounds(self) -> NDArray[np.float64]:
+        """``(k, 4)`` per feature the box of its points (as ``shapely.bounds``)."""
+        if len(self.slots) == 0:
+            return np.zeros((0, 4))
+        starts = self.offsets[:-1]
+        lo = np.minimum.reduceat(self.points, starts, axis=0)
+        hi = np.maximum.reduceat(self.points, starts, axis=0)
+        return np.concatenate([lo, hi], axis=1)
+
+    def build(self, which: Any, *, ring: bool, transform: Any = None) -> NDArray[np.object_]:
+        """The geometries of features ``which`` (indices into ``slots``): polygons of one
+        ring (``ring``) or line strings, their points through ``transform`` (a function of
+        ``(p, 2)`` points) when given."""
+        w = np.asarray(which, dtype=np.int64).reshape(-1)
+        if len(w) == 0:
+            return np.zeros(0, dtype=object)
+        pts, owner = csr_gather(self.offsets, self.points, w)
+        if transform is not None:
+            pts = transform(pts)
+        if ring:
+            return shapely.polygons(shapely.linearrings(pts, indices=owner))  # type: ignore[no-any-return]
+        return shapely.linestrings(pts, indices=owner)  # type: ignore[no-any-return]
 
 
 @dataclass
@@ -64,6 +109,9 @@ class OsmScan:
     #: lon/lat geometries already built (the PBF reader), instead of the WKB lists
     poly_geoms: NDArray[np.object_] | None = None
     line_geoms: NDArray[np.object_] | None = None
+    #: features of the geometry arrays left unbuilt (None there), given by their points
+    poly_points: PointRows | None = None
+    line_points: PointRows | None = None
 
     def add_area(
         self, fid: str, kind: str, tags: dict[str, str], ring: bool, wkb: Any = None
