@@ -60,6 +60,7 @@ __all__ = [
     "points_in_faces",
     "nearest_segments_packed",
     "small_ring_crossings",
+    "clean_rings",
     "read_osm_pbf",
     "fixed_lines",
     "index_records",
@@ -463,6 +464,20 @@ def box_pairs(
     arrays sorted by ``i`` then ``j``. A uniform grid of the tree boxes. ``ValueError``
     naming the argument for a length that is not a multiple of 4, a value that is not
     finite or a box whose minimum is above its maximum.
+    """
+
+def clean_rings(
+    points: NDArray[np.float64],
+    lengths: NDArray[np.int64],
+    tol2: NDArray[np.float64],
+    spike2: float,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The corners kept of rings ``points`` ``(3 c,)`` (x, y, z interleaved, ``lengths``
+    ``(r,)`` corners per ring) after removing, to a fixed point, every corner not
+    farther than ``sqrt(tol2[r])`` from the next one, then every spike (the edges into
+    and out of it anti-parallel within ``spike2``): their indices ``(c',)`` ascending and
+    the new lengths ``(r,)`` (the numpy repair of ``pgcad.validation_batch``, bit for
+    bit). ``ValueError`` naming the argument for inconsistent lengths.
     """
 
 def small_ring_crossings(

@@ -108,45 +108,6 @@ def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[n
     return nxt, prv
 
 
-def _clean_batch(
-    pos: NDArray[np.float64], lengths: NDArray[np.int64], tol2: NDArray[np.float64]
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Vectorized repair of :func:`pgcad.validation.check_ring`: kept corner indices and
-    the new ring lengths (``tol2`` per ring)."""
-    R = len(lengths)
-    keep_idx = np.arange(len(pos), dtype=np.int64)
-    L = lengths.copy()
-    cols = [np.ascontiguousarray(pos[:, i]) for i in range(3)]
-    cring = np.repeat(np.arange(R), L)
-    while True:
-        x, y, z = (c[keep_idx] for c in cols) if len(keep_idx) != len(pos) else cols
-        nxt, prv = _next_prev(L)
-        dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
-        dup = dx * dx + dy * dy + dz * dz > tol2[cring]
-        changed = not dup.all()
-        if changed:
-            keep_idx, cring = keep_idx[dup], cring[dup]
-            L = np.bincount(cring, minlength=R)
-            x, y, z = (c[keep_idx] for c in cols)
-            nxt, prv = _next_prev(L)
-            dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
-        ux, uy, uz = dx[prv], dy[prv], dz[prv]  # the edge into each corner
-        cx = uy * dz - uz * dy
-        cy = uz * dx - ux * dz
-        cz = ux * dy - uy * dx
-        uu = ux * ux + uy * uy + uz * uz
-        vv = dx * dx + dy * dy + dz * dz
-        spike = (cx * cx + cy * cy + cz * cz <= SPIKE2 * uu * vv) & (
-            ux * dx + uy * dy + uz * dz < 0
-        )
-        if spike.any():
-            changed = True
-            keep_idx, cring = keep_idx[~spike], cring[~spike]
-            L = np.bincount(cring, minlength=R)
-        if not changed:
-            return keep_idx, L
-
-
 def validate_rings(
     positions: ArrayLike,
     ring_lengths: ArrayLike,
@@ -272,7 +233,9 @@ def validate_rings(
     size0 = _ring_size(pos, L)[face_first.clip(0, max(R - 1, 0))] if R else np.zeros(k)
     size0 = np.where(rpf > 0, size0, 0.0) if k else size0
     tol = np.maximum(DUPLICATE_REL * size0, 2.0 * prec)
-    keep, L2 = _clean_batch(pos, L, (tol * tol)[ring_face])
+    # duplicates and spikes removed, ring by ring to a fixed point (the Rust core)
+    keep, L2 = _core.clean_rings(pos.reshape(-1), L, np.ascontiguousarray((tol * tol)[ring_face]),
+                                 SPIKE2)  # fmt: skip
     removed = np.bincount(ring_face, weights=L - L2, minlength=k).astype(np.int64)
     untouched = len(keep) == C  # the usual case: nothing removed
     p = pos if untouched else pos[keep]

@@ -21,6 +21,7 @@ pub mod osm;
 pub mod placed;
 pub mod polygons;
 pub mod recess;
+pub mod ringclean;
 pub mod roofs;
 pub mod scopes;
 pub mod skeleton;

@@ -21,6 +21,7 @@ mod instances;
 mod osm;
 mod placed;
 mod recess;
+mod ringclean;
 mod rings;
 mod roofs;
 mod scopes;
@@ -267,6 +268,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
     crossings::register(m)?;
+    ringclean::register(m)?;
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
