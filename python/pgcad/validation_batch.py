@@ -341,8 +341,8 @@ def validate_rings(
         rf = ring_face[sel_r]
         _, poly_idx = np.unique(rf, return_inverse=True)
         polys = shapely.polygons(rings, indices=poly_idx.reshape(-1))
-        valid = shapely.is_valid(polys)
-        for f, poly in zip(holed[~valid].tolist(), polys[~valid], strict=True):
+        fine = shapely.is_valid(polys)
+        for f, poly in zip(holed[~fine].tolist(), polys[~fine], strict=True):
             reasons[f] = hole_reason(poly)
             bad[f] = True
     ok = ~bad

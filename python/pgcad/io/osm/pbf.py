@@ -158,7 +158,7 @@ def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) 
     # every row's kind (kind_of) and area=yes, for all rows at once from the codes
     row_kind = kinds_of(table, want)
     area_yes = table.codes_of("area") == table.code("yes")
-    use = np.not_equal(row_kind, None)
+    use = row_kind.astype(bool)  # (kinds are non-empty texts, None not imported)
     is_rel, is_way = use & (kind == 1), use & (kind != 1)
     # relations: highways only as areas (area=yes), the others when assembled
     rel_area = is_rel & ((row_kind != "highway") | area_yes)
@@ -427,7 +427,7 @@ class _CutRuns:
     node), found for all such lines at once. Repeated locations are already collapsed,
     so a run of two points has two distinct points; shorter runs are dropped."""
 
-    def __init__(self, coords: NDArray[np.float64], poff: list[int], rows: NDArray[np.int64]):
+    def __init__(self, coords: NDArray[np.float64], poff: Any, rows: NDArray[np.int64]):
         pts, owner = csr_gather(np.asarray(poff, dtype=np.int64), coords, rows)
         bad = np.isnan(pts[:, 0])
         # a new run after every missing node and at every line's first point

@@ -136,8 +136,8 @@ def road_widths(
     # each distinct (width, lanes, highway) once (from the codes for coded rows)
     if isinstance(tags, TagRows):
         ns = len(tags.strings) + 1  # codes -1 .. ns - 2, shifted to 0 .. ns - 1
-        w, la, hw = (tags.codes_of(k) + 1 for k in ("width", "lanes", "highway"))
-        uniq, inv = np.unique((w * ns + la) * ns + hw, return_inverse=True)
+        cw, cl, ch = (tags.codes_of(k) + 1 for k in ("width", "lanes", "highway"))
+        uniq, inv = np.unique((cw * ns + cl) * ns + ch, return_inverse=True)
         table = [None, *tags.strings]
         keys = [(table[u // (ns * ns)], table[u // ns % ns], table[u % ns]) for u in uniq.tolist()]
         inv = inv.reshape(-1)
