@@ -456,17 +456,21 @@ def faces_from_polygons(
     # a ring GEOS would reverse is read backwards.
     outer = np.r_[True, ring_idx[1:] != ring_idx[:-1]] if len(rings) else np.zeros(0, bool)
     flip = shapely.is_ccw(rings) != outer
-    ends = np.cumsum(counts)
-    if flip.any():
-        cflip = np.repeat(flip, counts)
-        start = np.repeat(ends - counts, counts)
-        j = np.arange(len(coords)) - start
-        coords = coords[np.where(cflip, start + np.repeat(counts, counts) - 1 - j, j + start)]
-    # Drop each ring's closing point.
-    keep = np.ones(len(coords), dtype=bool)
-    keep[ends - 1] = False
-    coords = coords[keep]
+    # one gather: each ring's corners without its closing point, backwards when flipped
     L = counts - 1
+    start = np.cumsum(counts) - counts
+    if (L >= 0).all():
+        cr = np.repeat(np.arange(len(L)), L)
+        j = np.arange(len(cr)) - (np.cumsum(L) - L)[cr]  # the corner's place in its ring
+        coords = coords[start[cr] + np.where(flip[cr], L[cr] - j, j)]
+    else:  # an empty ring (refused below): flipped, then every last point dropped
+        cflip = np.repeat(flip, counts)
+        first = np.repeat(start, counts)
+        j = np.arange(len(coords)) - first
+        coords = coords[np.where(cflip, first + np.repeat(counts, counts) - 1 - j, j + first)]
+        keep = np.ones(len(coords), dtype=bool)
+        keep[start + counts - 1] = False
+        coords = coords[keep]
     rpf = np.bincount(ring_idx, minlength=len(good))
     zc = np.broadcast_to(np.asarray(z, dtype=float), (k,))[good][np.repeat(ring_idx, L)]
     pos = np.column_stack([coords, zc])
