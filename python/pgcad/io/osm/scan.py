@@ -56,7 +56,14 @@ class PointRows:
     points: NDArray[np.float64]
 
     def bounds(self) -> NDArray[np.float64]:
-        """``(k, 4)`` per feature the box of its points (as ``shapely.bounds``)."""
+        """``(k, 4)`` per feature the box of its points (as ``shapely.bounds``).
+
+        Examples
+        --------
+        >>> PointRows(np.array([0, 1]), np.array([0, 2, 4]),
+        ...           np.array([[0, 0], [1, 2], [5, 5], [4, 6]], float)).bounds().tolist()
+        [[0.0, 0.0, 1.0, 2.0], [4.0, 5.0, 5.0, 6.0]]
+        """
         if len(self.slots) == 0:
             return np.zeros((0, 4))
         starts = self.offsets[:-1]
@@ -67,7 +74,14 @@ class PointRows:
     def build(self, which: Any, *, ring: bool, transform: Any = None) -> NDArray[np.object_]:
         """The geometries of features ``which`` (indices into ``slots``): polygons of one
         ring (``ring``) or line strings, their points through ``transform`` (a function of
-        ``(p, 2)`` points) when given."""
+        ``(p, 2)`` points) when given.
+
+        Examples
+        --------
+        >>> pr = PointRows(np.array([0]), np.array([0, 2]), np.array([[0, 0], [1, 1]], float))
+        >>> pr.build([0], ring=False, transform=lambda p: p * 2)[0].wkt
+        'LINESTRING (0 0, 2 2)'
+        """
         w = np.asarray(which, dtype=np.int64).reshape(-1)
         if len(w) == 0:
             return np.zeros(0, dtype=object)
