@@ -86,24 +86,15 @@ class RingValidation:
         return out
 
 
-def _reduce_rings(
-    x: NDArray[np.float64], lengths: NDArray[np.int64], op: np.ufunc
-) -> NDArray[np.float64]:
-    """``op.reduceat`` of a 1-D ``x`` over consecutive runs of ``lengths`` (empty: 0)."""
+def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
+    """The largest extent along x, y or z of each ring (empty: 0)."""
     out = np.zeros(len(lengths))
     nz = lengths > 0
     if nz.any():
-        starts = offsets_from_lengths(lengths)[:-1]
-        out[nz] = op.reduceat(x, starts[nz])
+        starts = offsets_from_lengths(lengths)[:-1][nz]
+        ext = np.maximum.reduceat(p, starts, axis=0) - np.minimum.reduceat(p, starts, axis=0)
+        out[nz] = np.maximum(np.maximum(ext[:, 0], ext[:, 1]), ext[:, 2])
     return out
-
-
-def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
-    ext = [
-        _reduce_rings(c, lengths, np.maximum) - _reduce_rings(c, lengths, np.minimum)
-        for c in (np.ascontiguousarray(p[:, i]) for i in range(3))
-    ]
-    return np.maximum(np.maximum(ext[0], ext[1]), ext[2])
 
 
 def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -117,51 +108,13 @@ def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[n
     return nxt, prv
 
 
-def _clean_batch(
-    pos: NDArray[np.float64], lengths: NDArray[np.int64], tol2: NDArray[np.float64]
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Vectorized repair of :func:`pgcad.validation.check_ring`: kept corner indices and
-    the new ring lengths (``tol2`` per ring)."""
-    R = len(lengths)
-    keep_idx = np.arange(len(pos), dtype=np.int64)
-    L = lengths.copy()
-    cols = [np.ascontiguousarray(pos[:, i]) for i in range(3)]
-    cring = np.repeat(np.arange(R), L)
-    while True:
-        x, y, z = (c[keep_idx] for c in cols) if len(keep_idx) != len(pos) else cols
-        nxt, prv = _next_prev(L)
-        dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
-        dup = dx * dx + dy * dy + dz * dz > tol2[cring]
-        changed = not dup.all()
-        if changed:
-            keep_idx, cring = keep_idx[dup], cring[dup]
-            L = np.bincount(cring, minlength=R)
-            x, y, z = (c[keep_idx] for c in cols)
-            nxt, prv = _next_prev(L)
-            dx, dy, dz = x[nxt] - x, y[nxt] - y, z[nxt] - z
-        ux, uy, uz = dx[prv], dy[prv], dz[prv]  # the edge into each corner
-        cx = uy * dz - uz * dy
-        cy = uz * dx - ux * dz
-        cz = ux * dy - uy * dx
-        uu = ux * ux + uy * uy + uz * uz
-        vv = dx * dx + dy * dy + dz * dz
-        spike = (cx * cx + cy * cy + cz * cz <= SPIKE2 * uu * vv) & (
-            ux * dx + uy * dy + uz * dz < 0
-        )
-        if spike.any():
-            changed = True
-            keep_idx, cring = keep_idx[~spike], cring[~spike]
-            L = np.bincount(cring, minlength=R)
-        if not changed:
-            return keep_idx, L
-
-
 def validate_rings(
     positions: ArrayLike,
     ring_lengths: ArrayLike,
     rings_per_face: ArrayLike,
     *,
     precision: ArrayLike | None = None,
+    valid: ArrayLike | None = None,
 ) -> RingValidation:
     """Validate and repair the rings of many faces at once (numpy; the batch twin of
     :func:`pgcad.validation.check_ring`, with identical verdicts).
@@ -181,6 +134,13 @@ def validate_rings(
         more than the larger of the usual relative tolerance and ``PRECISION_PLANAR``
         times this, and corners closer than twice it are duplicates. Readers pass it;
         the default 0 (exact float64 input) leaves every threshold as it is.
+    valid : (k,) bool, optional
+        Faces whose rings, exactly as given, the caller found to be a valid polygon in
+        x, y (``shapely.is_valid``, e.g. while repairing its input). Such a face passes
+        the GEOS tests of simple outer rings and of holes (its rings have no
+        self-intersection and its holes lie properly inside): they are not run again
+        for it when no corner of it was removed and its normal is along z. Every other
+        test runs, and every face not flagged is tested in full.
 
     Returns
     -------
@@ -211,6 +171,12 @@ def validate_rings(
     'not planar'
     >>> validate_rings(bent, [4], [1], precision=[1e-6]).reasons
     {}
+
+    A face the caller already found valid gets the same verdict, without its GEOS test.
+
+    >>> ring = np.array([[np.cos(a), np.sin(a), 0] for a in np.linspace(0, 6, 20)])
+    >>> validate_rings(ring, [20], [1], valid=[True]).face_source.tolist()
+    [0]
     """
     pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
     L = np.asarray(ring_lengths, dtype=np.int64).reshape(-1)
@@ -249,7 +215,10 @@ def validate_rings(
         f = int(ring_face[r])
         reasons.setdefault(f, f"a ring with {L[r]} corners (a ring needs >= 3)")
         bad[f] = True
-    finite: NDArray[np.bool_] = np.asarray(np.isfinite(pos).all(axis=1))
+    if np.isfinite(pos).all():  # (the usual case, without a reduction per corner)
+        finite: NDArray[np.bool_] = np.ones(C, dtype=bool)
+    else:
+        finite = np.asarray(np.isfinite(pos).all(axis=1))
     if not finite.all():
         c = np.flatnonzero(~finite)
         for f, cc in zip(ring_face[cring[c]].tolist(), c.tolist(), strict=True):
@@ -264,7 +233,9 @@ def validate_rings(
     size0 = _ring_size(pos, L)[face_first.clip(0, max(R - 1, 0))] if R else np.zeros(k)
     size0 = np.where(rpf > 0, size0, 0.0) if k else size0
     tol = np.maximum(DUPLICATE_REL * size0, 2.0 * prec)
-    keep, L2 = _clean_batch(pos, L, (tol * tol)[ring_face])
+    # duplicates and spikes removed, ring by ring to a fixed point (the Rust core)
+    keep, L2 = _core.clean_rings(pos.reshape(-1), L, np.ascontiguousarray((tol * tol)[ring_face]),
+                                 SPIKE2)  # fmt: skip
     removed = np.bincount(ring_face, weights=L - L2, minlength=k).astype(np.int64)
     untouched = len(keep) == C  # the usual case: nothing removed
     p = pos if untouched else pos[keep]
@@ -320,10 +291,21 @@ def validate_rings(
                     )
             bad[cface[off]] = True
     # simplicity in the plane of the dominant normal component
-    dc = np.argmax(np.abs(nrm), axis=1)[cface]
-    qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
-    qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
-    q2 = np.stack([qu, qv], axis=1)
+    dc_face = np.argmax(np.abs(nrm), axis=1)
+    dc = dc_face[cface]
+    if (dc == 2).all():  # every face horizontal-ish: its x, y
+        q2 = np.ascontiguousarray(p[:, :2])
+    else:
+        qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
+        qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
+        q2 = np.stack([qu, qv], axis=1)
+    # faces known valid as given (untouched, in x, y): their GEOS tests would pass
+    known = np.zeros(k, dtype=bool)
+    if valid is not None:
+        known = np.asarray(valid, dtype=bool).reshape(-1)
+        if len(known) != k:
+            raise GeometryError(f"{len(known)} validity flags for {k} faces")
+        known = known & (removed == 0) & (dc_face == 2)
     single = (rpf == 1) & ~bad
     rs = face_first[single]
     if len(rs):
@@ -342,25 +324,25 @@ def validate_rings(
             qr = [tuple(x) for x in q2[s0 : s0 + m].tolist()]
             reasons[int(ring_face[r])] = "the outer ring " + meet_message(pr, qr, m, i, j)
             bad[ring_face[r]] = True
-        big = rs[Lr > SMALL_RING]
+        big = rs[(Lr > SMALL_RING) & ~known[ring_face[rs]]]
         if len(big):
-            sel_c = np.isin(cring2, big)
+            sel_c = _member(cring2, big, R)
             rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
             simple = shapely.is_simple(rings)
             for r, ring in zip(big[~simple].tolist(), rings[~simple], strict=True):
                 why = shapely.is_valid_reason(shapely.Polygon(ring))
                 reasons[int(ring_face[r])] = f"the outer ring self-intersects ({why})"
                 bad[ring_face[r]] = True
-    holed = np.flatnonzero((rpf > 1) & ~bad)
+    holed = np.flatnonzero((rpf > 1) & ~bad & ~known)
     if len(holed):
-        sel_r = np.isin(ring_face, holed)
+        sel_r = _member(ring_face, holed, k)
         sel_c = sel_r[cring2]
         rings = shapely.linearrings(q2[sel_c], indices=_dense(cring2[sel_c]))
         rf = ring_face[sel_r]
         _, poly_idx = np.unique(rf, return_inverse=True)
         polys = shapely.polygons(rings, indices=poly_idx.reshape(-1))
-        valid = shapely.is_valid(polys)
-        for f, poly in zip(holed[~valid].tolist(), polys[~valid], strict=True):
+        fine = shapely.is_valid(polys)
+        for f, poly in zip(holed[~fine].tolist(), polys[~fine], strict=True):
             reasons[f] = hole_reason(poly)
             bad[f] = True
     ok = ~bad
@@ -370,9 +352,10 @@ def validate_rings(
     hole_flip = np.zeros(R, dtype=bool)
     if R:
         hole_flip = ~is_outer & (np.einsum("ij,ij->i", va, nrm[ring_face]) > 0)
+    every = bool(corner_ok.all())  # (then copies, not masked gathers)
     return RingValidation(
-        positions=np.ascontiguousarray(p[corner_ok]),
-        corner_source=keep[corner_ok],
+        positions=np.array(p) if every else np.ascontiguousarray(p[corner_ok]),
+        corner_source=keep.copy() if every else keep[corner_ok],
         ring_lengths=L2[ring_ok],
         rings_per_face=rpf[ok],
         face_source=face_source,
@@ -385,4 +368,13 @@ def validate_rings(
 
 def _dense(ids: NDArray[np.int64]) -> NDArray[np.int64]:
     """Sorted ids renumbered 0, 1, 2, ... (shapely wants every index present)."""
-    return np.unique(ids, return_inverse=True)[1].reshape(-1)
+    if len(ids) == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.cumsum(np.r_[False, ids[1:] != ids[:-1]]).astype(np.int64)
+
+
+def _member(ids: NDArray[np.int64], chosen: NDArray[np.int64], n: int) -> NDArray[np.bool_]:
+    """``np.isin(ids, chosen)`` for ids in ``0..n-1``, by a table."""
+    table = np.zeros(n, dtype=bool)
+    table[chosen] = True
+    return table[ids]

@@ -23,6 +23,7 @@ mod labeltext;
 mod osm;
 mod placed;
 mod recess;
+mod ringclean;
 mod rings;
 mod roofs;
 mod scopes;
@@ -269,6 +270,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rings::check_flat_face, m)?)?;
     boxes::register(m)?;
     crossings::register(m)?;
+    ringclean::register(m)?;
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
