@@ -75,8 +75,11 @@ def triangulate_batch(
     ring_offsets: NDArray[np.int64],
     poly_offsets: NDArray[np.int64],
 ) -> tuple[NDArray[np.uint32], NDArray[np.int64]]:
-    """Ear-clip many 2D polygons with holes.
+    """Triangulate many 2D polygons with holes.
 
+    Convex rings are fanned; a polygon with holes is swept into monotone pieces (every
+    ring vertex a corner, every ring edge a triangle edge: no T-junctions), earcut where
+    that sweep's check refuses it (touching rings) and for concave rings without holes.
     ``coords`` is ``(2 * n_vertices,)`` interleaved x, y; ``ring_offsets`` ``(n_rings + 1,)``
     CSR into vertices; ``poly_offsets`` ``(n_polys + 1,)`` CSR into rings (outer ring first).
     Returns the flat triangle vertex indices ``(3 * n_triangles,)`` and per polygon the CSR
@@ -94,7 +97,7 @@ def triangulate_batch_3d(
     ring_offsets: NDArray[np.int64],
     poly_offsets: NDArray[np.int64],
 ) -> tuple[NDArray[np.uint32], NDArray[np.int64]]:
-    """Ear-clip many planar 3D polygons with holes.
+    """Triangulate many planar 3D polygons with holes (as :func:`triangulate_batch`).
 
     ``coords`` is ``(3 * n_vertices,)`` interleaved x, y, z; ``normals`` ``(3 * n_polys,)``
     the unit normal of each polygon (where it is zero, the Newell normal of the polygon's

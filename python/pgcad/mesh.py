@@ -1,4 +1,5 @@
-"""Triangle meshes of faces (Rust earcut over flat CSR arrays) with per-triangle provenance."""
+"""Triangle meshes of faces (Rust batch triangulation over flat CSR arrays) with per-triangle
+provenance."""
 
 from __future__ import annotations
 
@@ -68,8 +69,9 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     """Triangulate faces of a model in one batch call.
 
     Each face is projected into its own plane (x along its first edge, y = normal x x)
-    and ear-clipped with holes, in one ``pgcad._core.face_mesh`` call (rings gathered
-    from the model, then ``triangulate_batch_3d``).
+    and triangulated with holes (a face with holes swept into monotone pieces, every
+    ring vertex a corner; concave faces ear-clipped), in one ``pgcad._core.face_mesh``
+    call (rings gathered from the model, then ``triangulate_batch_3d``).
 
     Parameters
     ----------

@@ -3,4 +3,5 @@
 
 pub mod flat_ring;
 pub mod geometry;
+pub mod monotone;
 pub mod triangulate;

@@ -1,5 +1,8 @@
-//! Batch ear-clipping triangulation of planar polygons with holes.
+//! Batch triangulation of planar polygons with holes: convex rings fanned, polygons
+//! with holes swept into monotone pieces ([`monotone`]), the rest (and what the sweep
+//! refuses) ear-clipped.
 
+use super::monotone;
 use crate::buffers;
 use crate::error::Result;
 use crate::validate;
@@ -16,6 +19,12 @@ use crate::vector::{v2, v3};
 ///
 /// Returns the flat triangle list as global vertex indices (three per triangle) and, per
 /// polygon, the CSR offsets into triangles (length `n_polys + 1`).
+///
+/// A polygon with holes is cut into monotone pieces by a sweep and those are
+/// triangulated ([`monotone::triangulate`]: `O(n log n)`, every ring vertex a corner
+/// and every ring edge a triangle edge, so the triangles meet the faces around the holes
+/// without T-junctions); where that sweep's check refuses it (touching rings), and for
+/// concave polygons without holes, earcut.
 ///
 /// Degenerate rings are handled per ring, never for the batch: repeated consecutive
 /// vertices are skipped, a hole with fewer than three distinct vertices or no area is
@@ -102,8 +111,16 @@ fn triangulate_checked(
             }
         }
         if ids.len() >= 3 {
-            // earcut fails only on malformed hole indices (not made here): no triangles
-            if let Ok(local) = earcutr::earcut(&buf, &holes, 2) {
+            // holes: the monotone sweep (n log n); earcut where its check refuses them
+            let swept = if holes.is_empty() {
+                None
+            } else {
+                monotone::triangulate(&buf, &holes)
+            };
+            if let Some(local) = swept {
+                tris.extend(local.into_iter().map(|i| ids[i]));
+            } else if let Ok(local) = earcutr::earcut(&buf, &holes, 2) {
+                // earcut fails only on malformed hole indices (not made here): no triangles
                 tris.extend(local.into_iter().map(|i| ids[i]));
             }
         }
@@ -188,7 +205,7 @@ fn ring_area2(ring: &[f64]) -> f64 {
 /// * `ring_offsets`, `poly_offsets`: as in [`triangulate_batch`].
 ///
 /// Each polygon is projected on the world plane its normal is most aligned with and
-/// ear-clipped; every triangle is returned counter-clockwise seen from the normal.
+/// triangulated as in [`triangulate_batch`]; every triangle is returned counter-clockwise seen from the normal.
 /// Degenerate rings are handled per ring as in [`triangulate_batch`].
 ///
 /// # Errors
