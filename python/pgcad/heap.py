@@ -1,5 +1,6 @@
-"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), and the
-allocator's free memory given back to the system (:func:`release_free_memory`).
+"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), the
+allocator's free memory given back to the system (:func:`release_free_memory`), or kept
+for reuse by a run that ends with its process (:func:`keep_freed_memory`).
 
 A city run allocates millions of container objects that live until the run ends (tag
 dicts, label categories, shapely geometries' wrappers, lists of ids). CPython's
@@ -25,7 +26,7 @@ import gc
 import threading
 from collections.abc import Iterator
 
-__all__ = ["BULK_THRESHOLDS", "bulk_phase", "release_free_memory"]
+__all__ = ["BULK_THRESHOLDS", "bulk_phase", "keep_freed_memory", "release_free_memory"]
 
 #: The collector's thresholds inside :func:`bulk_phase` (generation 0, 1, 2).
 BULK_THRESHOLDS = (10000, 20, 20)
@@ -89,3 +90,49 @@ def release_free_memory() -> bool:
     from pgcad import _core
 
     return _core.release_free_memory()  # the Rust core's, which its PBF reader calls too
+
+
+#: glibc's ``mallopt`` parameters (malloc.h) and the values :func:`keep_freed_memory` sets.
+_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
+_KEEP = (
+    (_M_MMAP_THRESHOLD, 32 << 20),  # glibc's largest: blocks up to 32 MiB from the heap
+    (_M_TRIM_THRESHOLD, 2**31 - 1),  # freed heap memory kept (below 2 GiB free)
+    (_M_TOP_PAD, 256 << 20),  # the heap grown 256 MiB at a time (address space only)
+)
+
+
+def keep_freed_memory() -> bool:
+    """Have glibc's allocator reuse freed memory instead of fresh pages, for the rest of
+    the process: blocks up to 32 MiB come from its heap (not each from a new ``mmap``),
+    freed heap memory is not given back to the system, and the heap grows 256 MiB of
+    address space at a time.
+
+    Each array of a city run that glibc maps on its own (its default for blocks over
+    128 KiB to 32 MiB) and unmaps when freed comes back as new pages the kernel zeroes
+    on first touch: on the LoD3 Helsinki demo, a quarter of the whole extract's CPU
+    time was that zeroing (``clear_page_erms``), and the memory bandwidth it takes
+    slows a second process beside it. With the heap reused, its system time is about
+    half and its peak RSS within 2 %. For a process that ends with its run (the
+    ``pgcad city`` command); a long-lived one would keep its peak's pages to its end.
+
+    Returns
+    -------
+    bool
+        Whether the settings were made (False where glibc is not the allocator).
+
+    Examples
+    --------
+    >>> keep_freed_memory() in (True, False)
+    True
+    """
+    import ctypes
+    import platform
+
+    if platform.libc_ver()[0] != "glibc":
+        return False
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
+    return all(mallopt(param, value) == 1 for param, value in _KEEP)
