@@ -93,8 +93,10 @@ pub fn triangulate(p: &[f64], holes: &[usize]) -> Option<Vec<usize>> {
     let tol = 1e-12 * extent * extent;
     let diagonals = monotone_diagonals(p, &next, &prev)?;
     let mut tris = Vec::with_capacity(3 * (n + 2 * holes.len()));
-    for piece in pieces(p, &next, &prev, &diagonals)? {
-        triangulate_monotone(p, &piece, tol, &mut tris)?;
+    let (cycles, off) = pieces(p, &next, &prev, &diagonals)?;
+    let mut scratch = (Vec::new(), Vec::new());
+    for w in off.windows(2) {
+        triangulate_monotone(p, &cycles[w[0]..w[1]], tol, &mut scratch, &mut tris)?;
     }
     covers_once(p, &next, &tris, n + 2 * holes.len() - 2, tol).then_some(tris)
 }
@@ -102,17 +104,24 @@ pub fn triangulate(p: &[f64], holes: &[usize]) -> Option<Vec<usize>> {
 /// The diagonals (vertex pairs) that cut the region into y-monotone pieces.
 fn monotone_diagonals(p: &[f64], next: &[usize], prev: &[usize]) -> Option<Vec<(usize, usize)>> {
     let n = next.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    // higher first, then farther left, then by index: the order of `above`
-    order.sort_unstable_by(|&a, &b| {
-        let by_y = p[2 * b + 1].partial_cmp(&p[2 * a + 1]);
-        let by_x = p[2 * a].partial_cmp(&p[2 * b]);
-        by_y.unwrap_or(std::cmp::Ordering::Equal)
-            .then(by_x.unwrap_or(std::cmp::Ordering::Equal))
-            .then(a.cmp(&b))
-    });
+    // higher first, then farther left, then by index: the order of `above`, sorted on
+    // integer keys (an f64 mapped to a u64 of the same order; -0 is 0)
+    let ordered = |x: f64| {
+        let b = (x + 0.0).to_bits();
+        if b >> 63 == 1 {
+            !b
+        } else {
+            b | 1 << 63
+        }
+    };
+    let mut keyed: Vec<(u64, u64, usize)> = (0..n)
+        .map(|v| (!ordered(p[2 * v + 1]), ordered(p[2 * v]), v))
+        .collect();
+    keyed.sort_unstable();
+    let order: Vec<usize> = keyed.into_iter().map(|k| k.2).collect();
     // the edges crossing the sweep line with the region on their right (edge `i` goes
-    // from vertex `i` down to `next[i]`), and each edge's helper
+    // from vertex `i` down to `next[i]`), left to right (edges do not cross, so their
+    // order holds while they are in it), and each edge's helper
     let mut status: Vec<usize> = Vec::new();
     let mut helper = vec![usize::MAX; n];
     let mut is_merge = vec![false; n];
@@ -127,18 +136,16 @@ fn monotone_diagonals(p: &[f64], next: &[usize], prev: &[usize]) -> Option<Vec<(
             }
             let convex = turn > 0.0;
             if a_below {
-                if convex {
-                    // start
-                    status.push(v);
-                    helper[v] = v;
-                } else {
-                    // split
-                    let e = left_edge(p, next, &status, v)?;
+                let at = left_of(p, next, &status, v);
+                if !convex {
+                    // split: joined to the helper of the edge on its left
+                    let e = *status.get(at.checked_sub(1)?)?;
                     diagonals.push((v, helper[e]));
                     helper[e] = v;
-                    status.push(v);
-                    helper[v] = v;
                 }
+                // start or split: its edge going down enters the status
+                status.insert(at, v);
+                helper[v] = v;
             } else {
                 // end or merge: the edge from `a` ends here
                 let h = helper[a];
@@ -168,8 +175,8 @@ fn monotone_diagonals(p: &[f64], next: &[usize], prev: &[usize]) -> Option<Vec<(
             if is_merge[h] {
                 diagonals.push((v, h));
             }
-            remove(&mut status, a)?;
-            status.push(v);
+            let k = status.iter().position(|&x| x == a)?;
+            status[k] = v; // the next edge down the same side: the same place
             helper[v] = v;
         } else {
             // regular, the region on the left
@@ -186,40 +193,29 @@ fn monotone_diagonals(p: &[f64], next: &[usize], prev: &[usize]) -> Option<Vec<(
 /// Remove edge `e` from the sweep status (`None` when it is not there).
 fn remove(status: &mut Vec<usize>, e: usize) -> Option<()> {
     let k = status.iter().position(|&x| x == e)?;
-    status.swap_remove(k);
+    status.remove(k);
     Some(())
+}
+
+/// How many status edges lie left of vertex `v` (they come first: a binary search).
+fn left_of(p: &[f64], next: &[usize], status: &[usize], v: usize) -> usize {
+    status.partition_point(|&e| orient(p, e, next[e], v) > 0.0)
 }
 
 /// The status edge nearest to the left of vertex `v` (`None` when there is none).
 fn left_edge(p: &[f64], next: &[usize], status: &[usize], v: usize) -> Option<usize> {
-    let vy = p[2 * v + 1];
-    let mut best: Option<(usize, f64)> = None;
-    for &e in status {
-        let b = next[e];
-        if orient(p, e, b, v) <= 0.0 {
-            continue; // not left of v
-        }
-        let (ax, ay, bx, by) = (p[2 * e], p[2 * e + 1], p[2 * b], p[2 * b + 1]);
-        let x = if ay == by {
-            ax.max(bx)
-        } else {
-            ax + (vy - ay) * (bx - ax) / (by - ay)
-        };
-        if best.is_none_or(|(_, bx)| x > bx) {
-            best = Some((e, x));
-        }
-    }
-    best.map(|(e, _)| e)
+    let at = left_of(p, next, status, v);
+    status.get(at.checked_sub(1)?).copied()
 }
 
 /// The vertex cycles of the pieces the boundary and `diagonals` bound (each
-/// counter-clockwise).
+/// counter-clockwise), one after the other, and their offsets.
 fn pieces(
     p: &[f64],
     next: &[usize],
     prev: &[usize],
     diagonals: &[(usize, usize)],
-) -> Option<Vec<Vec<usize>>> {
+) -> Option<(Vec<usize>, Vec<usize>)> {
     let n = next.len();
     if diagonals.is_empty() {
         let mut one = Vec::with_capacity(n);
@@ -228,7 +224,7 @@ fn pieces(
             one.push(v);
             v = next[v];
         }
-        return (v == 0).then_some(vec![one]);
+        return (v == 0).then_some((one, vec![0, n]));
     }
     // every vertex's neighbours sorted counter-clockwise by angle (CSR)
     let mut deg = vec![2usize; n + 1];
@@ -281,12 +277,14 @@ fn pieces(
     for v in 0..n {
         owner[off[v]..off[v + 1]].fill(v);
     }
-    let mut out = Vec::with_capacity(diagonals.len() + 1);
+    let mut cycles = Vec::with_capacity(n + 2 * diagonals.len());
+    let mut out = Vec::with_capacity(diagonals.len() + 2);
+    out.push(0);
     for start in 0..off[n] {
         if used[start] {
             continue;
         }
-        let mut cycle = Vec::new();
+        let first = cycles.len();
         let mut k = start;
         let mut v = owner[k];
         loop {
@@ -294,7 +292,7 @@ fn pieces(
                 return None; // walked onto a used half-edge: the cuts are not a partition
             }
             used[k] = true;
-            cycle.push(v);
+            cycles.push(v);
             let w = nb[k];
             // at w, the neighbour just clockwise of v
             let i = (off[w]..off[w + 1]).find(|&i| nb[i] == v)?;
@@ -303,20 +301,30 @@ fn pieces(
             if k == start {
                 break;
             }
-            if cycle.len() > n {
+            if cycles.len() - first > n {
                 return None;
             }
         }
-        out.push(cycle);
+        out.push(cycles.len());
     }
-    Some(out)
+    Some((cycles, out))
 }
+
+/// Reused buffers of [`triangulate_monotone`]: the piece's vertices in sweep order
+/// and the stack, each with its chain (left or not).
+type Scratch = (Vec<(usize, bool)>, Vec<(usize, bool)>);
 
 /// Append the triangles of one y-monotone counter-clockwise piece to `tris` (`None`
 /// when the piece is not y-monotone). A corner is cut off only where it turns by more
 /// than `tol` (twice a triangle area): nearly collinear chains wait on the stack for a
 /// vertex of the other chain, so no sliver is made.
-fn triangulate_monotone(p: &[f64], piece: &[usize], tol: f64, tris: &mut Vec<usize>) -> Option<()> {
+fn triangulate_monotone(
+    p: &[f64],
+    piece: &[usize],
+    tol: f64,
+    scratch: &mut Scratch,
+    tris: &mut Vec<usize>,
+) -> Option<()> {
     let m = piece.len();
     if m < 3 {
         return None;
@@ -335,7 +343,8 @@ fn triangulate_monotone(p: &[f64], piece: &[usize], tol: f64, tris: &mut Vec<usi
         }
     }
     // the left chain runs from the top forward to the bottom, the right one back
-    let mut sorted: Vec<(usize, bool)> = Vec::with_capacity(m);
+    let (sorted, stack) = scratch;
+    sorted.clear();
     let (mut l, mut r) = (top, if top == 0 { m - 1 } else { top - 1 });
     sorted.push((piece[top], true));
     l = (l + 1) % m;
@@ -358,7 +367,8 @@ fn triangulate_monotone(p: &[f64], piece: &[usize], tol: f64, tris: &mut Vec<usi
             return None;
         }
     }
-    let mut stack: Vec<(usize, bool)> = vec![sorted[0], sorted[1]];
+    stack.clear();
+    stack.extend_from_slice(&sorted[..2]);
     let emit = |a: usize, b: usize, c: usize, tris: &mut Vec<usize>| {
         if orient(p, a, b, c) < 0.0 {
             tris.extend_from_slice(&[a, c, b]);
@@ -410,8 +420,9 @@ fn covers_once(p: &[f64], next: &[usize], tris: &[usize], expected: usize, tol: 
     if tris.len() != 3 * expected {
         return false;
     }
-    // the triangles' directed edges bucketed by their first vertex (CSR)
-    let mut off = vec![0usize; n + 1];
+    // the triangles' directed edges bucketed by their first vertex (CSR: bucket `a` is
+    // `to[off[a]..off[a + 1]]`, filled from the back)
+    let mut off = vec![0u32; n + 1];
     for t in tris.chunks_exact(3) {
         if orient(p, t[0], t[1], t[2]) <= tol {
             return false;
@@ -423,23 +434,26 @@ fn covers_once(p: &[f64], next: &[usize], tris: &[usize], expected: usize, tol: 
     for v in 0..n {
         off[v + 1] += off[v];
     }
-    let mut to = vec![0usize; tris.len()];
-    let mut fill: Vec<usize> = off[..n].to_vec();
+    off.copy_within(1.., 0);
+    off[n] = tris.len() as u32;
+    let mut to = vec![0u32; tris.len()];
     for t in tris.chunks_exact(3) {
         for k in 0..3 {
             let a = t[k];
-            to[fill[a]] = t[(k + 1) % 3];
-            fill[a] += 1;
+            off[a] -= 1;
+            to[off[a] as usize] = t[(k + 1) % 3] as u32;
         }
     }
+    let bucket = |a: usize| &to[off[a] as usize..off[a + 1] as usize];
     let mut boundary = 0usize;
     for a in 0..n {
-        let out = &to[off[a]..off[a + 1]];
+        let out = bucket(a);
         for (i, &b) in out.iter().enumerate() {
             if out[i + 1..].contains(&b) {
                 return false; // an edge twice the same way: an overlap
             }
-            if to[off[b]..off[b + 1]].contains(&a) {
+            let b = b as usize;
+            if bucket(b).contains(&(a as u32)) {
                 continue;
             }
             if next[a] != b {

@@ -159,29 +159,41 @@ fn outside(hole: &[f64], outer: &[f64]) -> bool {
         }
     }
     let tol = 1e-9 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let edge = |i: usize| {
+        let j = if i + 1 == n { 0 } else { i + 1 };
+        (
+            [outer[2 * i], outer[2 * i + 1]],
+            [outer[2 * j], outer[2 * j + 1]],
+        )
+    };
     hole.chunks_exact(2).any(|q| {
         let q = [q[0], q[1]];
         if q[0] < lo[0] - tol || q[0] > hi[0] + tol || q[1] < lo[1] - tol || q[1] > hi[1] + tol {
             return true;
         }
-        let (mut inside, mut d2) = (false, f64::INFINITY);
+        let mut inside = false;
         for i in 0..n {
-            let j = if i + 1 == n { 0 } else { i + 1 };
-            let (a, b) = (
-                [outer[2 * i], outer[2 * i + 1]],
-                [outer[2 * j], outer[2 * j + 1]],
-            );
+            let (a, b) = edge(i);
             if (a[1] > q[1]) != (b[1] > q[1])
                 && q[0] < a[0] + (q[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0])
             {
                 inside = !inside;
             }
-            let (ab, aq) = (v2::sub(b, a), v2::sub(q, a));
-            let t = (v2::dot(aq, ab) / v2::dot(ab, ab).max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-            let e = v2::sub(aq, [ab[0] * t, ab[1] * t]);
-            d2 = d2.min(v2::dot(e, e));
         }
-        !inside && d2.sqrt() > tol
+        if inside {
+            return false;
+        }
+        // outside: by more than the tolerance from every edge
+        let d2 = (0..n)
+            .map(|i| {
+                let (a, b) = edge(i);
+                let (ab, aq) = (v2::sub(b, a), v2::sub(q, a));
+                let t = (v2::dot(aq, ab) / v2::dot(ab, ab).max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+                let e = v2::sub(aq, [ab[0] * t, ab[1] * t]);
+                v2::dot(e, e)
+            })
+            .fold(f64::INFINITY, f64::min);
+        d2.sqrt() > tol
     })
 }
 
