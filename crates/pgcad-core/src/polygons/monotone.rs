@@ -446,7 +446,7 @@ fn covers_once(p: &[f64], next: &[usize], tris: &[usize], expected: usize, tol: 
     }
     let bucket = |a: usize| &to[off[a] as usize..off[a + 1] as usize];
     let mut boundary = 0usize;
-    for a in 0..n {
+    for (a, &after) in next.iter().enumerate() {
         let out = bucket(a);
         for (i, &b) in out.iter().enumerate() {
             if out[i + 1..].contains(&b) {
@@ -456,8 +456,8 @@ fn covers_once(p: &[f64], next: &[usize], tris: &[usize], expected: usize, tol: 
             if bucket(b).contains(&(a as u32)) {
                 continue;
             }
-            if next[a] != b {
-                return false;
+            if after != b {
+                return false; // one way only, and not along the boundary
             }
             boundary += 1;
         }
