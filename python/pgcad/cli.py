@@ -28,7 +28,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from pgcad.heap import keep_freed_memory
+from pgcad.heap import keep_freed_memory, no_huge_pages
 
 __all__ = ["FORMATS", "CliError", "build_parser", "main"]
 
@@ -319,6 +319,7 @@ def _run_city(args: argparse.Namespace) -> int:
         raise CliError("--resume applies to tiled runs (--tile-size)", 2)
     output, fmt = _output_path(args.output, args.format, args.demo)
     keep_freed_memory()  # one model, then the process ends: reuse freed pages
+    no_huge_pages()  # no stalls compacting memory for 2 MiB pages
     opts = _export_options(args, fmt)
     # the demo's Table 1 rows start at once, their process importing pgcad meanwhile
     with _table1_soon(source, (args.lod, args.recipe), crs, fmt, opts, args.demo) as table1:
@@ -528,6 +529,7 @@ def _spawn_is_safe() -> bool:
 def _table1_send(conn: Any, args: tuple[Any, ...]) -> None:
     """In the second process: :func:`_table1_child`'s rows, or its error, sent back."""
     keep_freed_memory()  # four runs, then the process ends: reuse freed pages
+    no_huge_pages()
     try:
         out: tuple[bool, Any] = (True, _table1_child(*args))
     except Exception as e:  # sent whole when it pickles, else as a RuntimeError

@@ -1,6 +1,7 @@
 """Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), the
 allocator's free memory given back to the system (:func:`release_free_memory`), or kept
-for reuse by a run that ends with its process (:func:`keep_freed_memory`).
+for reuse by a run that ends with its process (:func:`keep_freed_memory`), and numpy's
+large arrays on plain pages (:func:`no_huge_pages`).
 
 A city run allocates millions of container objects that live until the run ends (tag
 dicts, label categories, shapely geometries' wrappers, lists of ids). CPython's
@@ -26,7 +27,13 @@ import gc
 import threading
 from collections.abc import Iterator
 
-__all__ = ["BULK_THRESHOLDS", "bulk_phase", "keep_freed_memory", "release_free_memory"]
+__all__ = [
+    "BULK_THRESHOLDS",
+    "bulk_phase",
+    "keep_freed_memory",
+    "no_huge_pages",
+    "release_free_memory",
+]
 
 #: The collector's thresholds inside :func:`bulk_phase` (generation 0, 1, 2).
 BULK_THRESHOLDS = (10000, 20, 20)
@@ -136,3 +143,35 @@ def keep_freed_memory() -> bool:
         return False
     mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
     return all(mallopt(param, value) == 1 for param, value in _KEEP)
+
+
+def no_huge_pages() -> bool:
+    """Have numpy stop asking the kernel for transparent huge pages for its arrays (its
+    default for arrays of 4 MiB and more, ``madvise(MADV_HUGEPAGE)``), for the rest of
+    the process.
+
+    Where the kernel's huge pages are on request (``madvise``, a common default) and its
+    memory is fragmented, each such fault may stall while the kernel compacts memory to
+    find a free 2 MiB page. On the LoD3 Helsinki demo's whole extract this machine
+    measured a median of 0.73 s system time with huge pages and 0.46 s without (10
+    runs), for twice the faults of 4 KiB pages. Like setting ``NUMPY_MADVISE_HUGEPAGE=0``
+    before numpy is imported.
+
+    Returns
+    -------
+    bool
+        Whether numpy has the switch (its private ``_set_madvise_hugepage``, numpy 1.20+).
+
+    Examples
+    --------
+    >>> no_huge_pages() in (True, False)
+    True
+    """
+    import numpy as np
+
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    switch = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+    if switch is None:
+        return False
+    switch(False)
+    return True
