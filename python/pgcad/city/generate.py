@@ -17,9 +17,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pgcad.city.recipe import City, Recipe, load_recipe_file
 from pgcad.city.recipes.default import recipe as default_recipe
 from pgcad.errors import PgcadError
+from pgcad.geometry import face_corners
 from pgcad.heap import bulk_phase
 from pgcad.io.report import ImportReport
 from pgcad.shapelist import ShapeList
@@ -333,11 +336,22 @@ def run(
         export_s=t3 - t2,
         base_entities=len(shapes),
         faces=len(faces),
-        vertices=len(faces.unfold(ShapeType.VERTEX)),
+        vertices=_vertex_count(faces),
         buildings=len(city.groups.get("buildings", ())),
         output=path,
     )
     return city, result
+
+
+def _vertex_count(faces: ShapeList) -> int:
+    """How many distinct vertices ``faces`` use (``len(faces.unfold(VERTEX))``, counted
+    on a mask over the model's vertices instead of listing them in order)."""
+    if not len(faces):
+        return 0
+    m = faces.model
+    seen = np.zeros(m.count(ShapeType.VERTEX), dtype=bool)
+    seen[face_corners(m, faces.indices)[0]] = True
+    return int(np.count_nonzero(seen))
 
 
 class _Progress:
