@@ -1,5 +1,8 @@
-"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), and the
-allocator's free memory given back to the system (:func:`release_free_memory`).
+"""Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), the
+allocator's free memory given back to the system (:func:`release_free_memory`), or kept
+for reuse by a run that ends with its process (:func:`keep_freed_memory`), numpy's
+large arrays on plain pages (:func:`no_huge_pages`) and its BLAS on one thread
+(:func:`one_blas_thread`).
 
 A city run allocates millions of container objects that live until the run ends (tag
 dicts, label categories, shapely geometries' wrappers, lists of ids). CPython's
@@ -25,7 +28,14 @@ import gc
 import threading
 from collections.abc import Iterator
 
-__all__ = ["BULK_THRESHOLDS", "bulk_phase", "release_free_memory"]
+__all__ = [
+    "BULK_THRESHOLDS",
+    "bulk_phase",
+    "keep_freed_memory",
+    "no_huge_pages",
+    "one_blas_thread",
+    "release_free_memory",
+]
 
 #: The collector's thresholds inside :func:`bulk_phase` (generation 0, 1, 2).
 BULK_THRESHOLDS = (10000, 20, 20)
@@ -89,3 +99,128 @@ def release_free_memory() -> bool:
     from pgcad import _core
 
     return _core.release_free_memory()  # the Rust core's, which its PBF reader calls too
+
+
+#: glibc's ``mallopt`` parameters (malloc.h) and the values :func:`keep_freed_memory` sets.
+_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
+_KEEP = (
+    (_M_MMAP_THRESHOLD, 32 << 20),  # glibc's largest: blocks up to 32 MiB from the heap
+    (_M_TRIM_THRESHOLD, 2**31 - 1),  # freed heap memory kept (below 2 GiB free)
+    (_M_TOP_PAD, 256 << 20),  # the heap grown 256 MiB at a time (address space only)
+)
+
+
+def keep_freed_memory() -> bool:
+    """Have glibc's allocator reuse freed memory instead of fresh pages, for the rest of
+    the process: blocks up to 32 MiB come from its heap (not each from a new ``mmap``),
+    freed heap memory is not given back to the system, and the heap grows 256 MiB of
+    address space at a time.
+
+    Each array of a city run that glibc maps on its own (its default for blocks over
+    128 KiB to 32 MiB) and unmaps when freed comes back as new pages the kernel zeroes
+    on first touch: on the LoD3 Helsinki demo, a quarter of the whole extract's CPU
+    time was that zeroing (``clear_page_erms``), and the memory bandwidth it takes
+    slows a second process beside it. With the heap reused, its system time is about
+    half and its peak RSS within 2 %. For a process that ends with its run (the
+    ``pgcad city`` command); a long-lived one would keep its peak's pages to its end.
+
+    Returns
+    -------
+    bool
+        Whether the settings were made (False where glibc is not the allocator).
+
+    Examples
+    --------
+    >>> keep_freed_memory() in (True, False)
+    True
+    """
+    import ctypes
+    import platform
+
+    if platform.libc_ver()[0] != "glibc":
+        return False
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
+    return all(mallopt(param, value) == 1 for param, value in _KEEP)
+
+
+def no_huge_pages() -> bool:
+    """Have numpy stop asking the kernel for transparent huge pages for its arrays (its
+    default for arrays of 4 MiB and more, ``madvise(MADV_HUGEPAGE)``), for the rest of
+    the process.
+
+    Where the kernel's huge pages are on request (``madvise``, a common default) and its
+    memory is fragmented, each such fault may stall while the kernel compacts memory to
+    find a free 2 MiB page. On the LoD3 Helsinki demo's whole extract this machine
+    measured a median of 0.73 s system time with huge pages and 0.46 s without (10
+    runs), for twice the faults of 4 KiB pages. Like setting ``NUMPY_MADVISE_HUGEPAGE=0``
+    before numpy is imported.
+
+    Returns
+    -------
+    bool
+        Whether numpy has the switch (its private ``_set_madvise_hugepage``, numpy 1.20+).
+
+    Examples
+    --------
+    >>> no_huge_pages() in (True, False)
+    True
+    """
+    import numpy as np
+
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    switch = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+    if switch is None:
+        return False
+    switch(False)
+    return True
+
+
+def one_blas_thread() -> bool:
+    """Have numpy's OpenBLAS run on the calling thread only, for the rest of the process.
+
+    OpenBLAS starts a thread per core at import; after a large product (a ``(n, 3) @
+    (3, 3)``) it hands parts of it to them, and they spin on their core for a while before
+    they sleep. The demo runs its Table 1 squares in a second process on the second core,
+    which those spinning threads take from it: ``OPENBLAS_NUM_THREADS=1`` cut the demo's
+    CPU time (both processes) by about 8 % on this machine (four pairs). The products of
+    a city run are small enough for one thread.
+
+    Returns
+    -------
+    bool
+        Whether an OpenBLAS was found loaded (numpy's bundled one, by its
+        ``scipy_openblas`` or plain ``openblas`` entry point) and set.
+
+    Examples
+    --------
+    >>> one_blas_thread() in (True, False)
+    True
+    """
+    import ctypes
+
+    paths = set()
+    try:
+        with open("/proc/self/maps") as maps:  # the libraries this process has loaded
+            paths = {ln.split()[-1] for ln in maps if "openblas" in ln.lower() and "/" in ln}
+    except OSError:
+        return False
+    names = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
+             "openblas_set_num_threads64_", "openblas_set_num_threads")  # fmt: skip
+    done = False
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)  # already loaded: the same handle
+        except OSError:
+            continue
+        for name in names:
+            fn = getattr(lib, name, None)
+            if fn is not None:
+                fn.argtypes = (ctypes.c_int,)
+                fn(1)
+                done = True
+                break
+    return done
