@@ -1,4 +1,4 @@
-"""A one-run process's tuning (glibc's allocator, numpy's huge pages, OpenBLAS threads):
+"""A one-run process's tuning (glibc's allocator, numpy's huge pages, BLAS threads):
 each setting made and seen from the process, in a fresh process (they last to its end)."""
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ import textwrap
 PROBE = textwrap.dedent(
     """
     import json, numpy as np
-    from pgcad.heap import keep_freed_memory, no_huge_pages, one_blas_thread
+    from pgcad.blas import one_blas_thread
+    from pgcad.heap import keep_freed_memory, no_huge_pages
     out = {"keep": keep_freed_memory(), "huge": no_huge_pages(), "blas": one_blas_thread()}
     core = getattr(np, "_core", None) or np.core
     out["huge_after"] = core.multiarray._set_madvise_hugepage(False)  # the previous value

@@ -3,11 +3,11 @@
 pgcad's matrix products are many tiny ones (3x3 and 4x4 frames applied to long point
 arrays): a BLAS thread pool gains nothing on them, and OpenBLAS's idle threads spin
 for a while after every call, taking a core from whatever else runs (the demo's second
-process, a Dask worker; 4 % of the LoD3 demo's CPU samples, 0.17 s of its 2.9 s user
-time). Dask's nanny already starts its workers with one BLAS thread; this does the same
-for the command's own processes (:func:`one_blas_thread`, through ``threadpoolctl`` for
-the numpy already loaded and the environment for the processes started later). A
-library user's process is left as it is.
+process, a Dask worker): 4 % of the LoD3 demo's CPU samples, and one thread cut the
+demo's CPU, both processes, by 6-8 % on this machine. Dask's nanny already starts its
+workers with one BLAS thread; :func:`one_blas_thread` does the same for the command's
+own processes, through ``threadpoolctl`` for the numpy already loaded and the
+environment for the processes started later. A library user's process is left as it is.
 """
 
 from __future__ import annotations
@@ -20,26 +20,34 @@ __all__ = ["THREAD_VARIABLES", "one_blas_thread"]
 THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def one_blas_thread() -> None:
+def one_blas_thread() -> bool:
     """Run BLAS and OpenMP on one thread in this process and the ones it starts (an
     environment variable already set is kept: the user's choice wins).
+
+    Returns
+    -------
+    bool
+        Whether a BLAS loaded in this process now runs on one thread.
 
     Examples
     --------
     >>> import numpy  # (its BLAS loaded)
     >>> from threadpoolctl import threadpool_info
     >>> one_blas_thread()
+    True
     >>> sorted({p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"})
     [1]
     >>> import os
     >>> os.environ["OPENBLAS_NUM_THREADS"]
     '1'
     """
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import threadpool_info, threadpool_limits
 
     wanted = {}
     for var in THREAD_VARIABLES:
         os.environ.setdefault(var, "1")
         wanted[var] = os.environ[var]
-    if wanted["OPENBLAS_NUM_THREADS"] == "1":
-        threadpool_limits(1, user_api="blas")
+    if wanted["OPENBLAS_NUM_THREADS"] != "1":
+        return False
+    threadpool_limits(1, user_api="blas")
+    return any(p["user_api"] == "blas" for p in threadpool_info())

@@ -28,7 +28,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from pgcad.heap import keep_freed_memory, no_huge_pages, one_blas_thread
+from pgcad.heap import keep_freed_memory, no_huge_pages
 
 __all__ = ["FORMATS", "CliError", "build_parser", "main"]
 
@@ -320,7 +320,6 @@ def _run_city(args: argparse.Namespace) -> int:
     output, fmt = _output_path(args.output, args.format, args.demo)
     keep_freed_memory()  # one model, then the process ends: reuse freed pages
     no_huge_pages()  # no stalls compacting memory for 2 MiB pages
-    one_blas_thread()  # no BLAS threads spinning on the Table 1 process's core
     opts = _export_options(args, fmt)
     # the demo's Table 1 rows start at once, their process importing pgcad meanwhile
     with _table1_soon(source, (args.lod, args.recipe), crs, fmt, opts, args.demo) as table1:
@@ -531,7 +530,6 @@ def _table1_send(conn: Any, args: tuple[Any, ...]) -> None:
     """In the second process: :func:`_table1_child`'s rows, or its error, sent back."""
     keep_freed_memory()  # four runs, then the process ends: reuse freed pages
     no_huge_pages()
-    one_blas_thread()  # and none on the whole extract's core
     try:
         out: tuple[bool, Any] = (True, _table1_child(*args))
     except Exception as e:  # sent whole when it pickles, else as a RuntimeError

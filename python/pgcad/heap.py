@@ -1,8 +1,8 @@
 """Python's cyclic garbage collector tuned for bulk phases (:func:`bulk_phase`), the
 allocator's free memory given back to the system (:func:`release_free_memory`), or kept
-for reuse by a run that ends with its process (:func:`keep_freed_memory`), numpy's
-large arrays on plain pages (:func:`no_huge_pages`) and its BLAS on one thread
-(:func:`one_blas_thread`).
+for reuse by a run that ends with its process (:func:`keep_freed_memory`), and numpy's
+large arrays on plain pages (:func:`no_huge_pages`); numpy's BLAS on one thread is
+:mod:`pgcad.blas`.
 
 A city run allocates millions of container objects that live until the run ends (tag
 dicts, label categories, shapely geometries' wrappers, lists of ids). CPython's
@@ -33,7 +33,6 @@ __all__ = [
     "bulk_phase",
     "keep_freed_memory",
     "no_huge_pages",
-    "one_blas_thread",
     "release_free_memory",
 ]
 
@@ -177,50 +176,3 @@ def no_huge_pages() -> bool:
         return False
     switch(False)
     return True
-
-
-def one_blas_thread() -> bool:
-    """Have numpy's OpenBLAS run on the calling thread only, for the rest of the process.
-
-    OpenBLAS starts a thread per core at import; after a large product (a ``(n, 3) @
-    (3, 3)``) it hands parts of it to them, and they spin on their core for a while before
-    they sleep. The demo runs its Table 1 squares in a second process on the second core,
-    which those spinning threads take from it: ``OPENBLAS_NUM_THREADS=1`` cut the demo's
-    CPU time (both processes) by about 8 % on this machine (four pairs). The products of
-    a city run are small enough for one thread.
-
-    Returns
-    -------
-    bool
-        Whether an OpenBLAS was found loaded (numpy's bundled one, by its
-        ``scipy_openblas`` or plain ``openblas`` entry point) and set.
-
-    Examples
-    --------
-    >>> one_blas_thread() in (True, False)
-    True
-    """
-    import ctypes
-
-    paths = set()
-    try:
-        with open("/proc/self/maps") as maps:  # the libraries this process has loaded
-            paths = {ln.split()[-1] for ln in maps if "openblas" in ln.lower() and "/" in ln}
-    except OSError:
-        return False
-    names = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
-             "openblas_set_num_threads64_", "openblas_set_num_threads")  # fmt: skip
-    done = False
-    for path in sorted(paths):
-        try:
-            lib = ctypes.CDLL(path)  # already loaded: the same handle
-        except OSError:
-            continue
-        for name in names:
-            fn = getattr(lib, name, None)
-            if fn is not None:
-                fn.argtypes = (ctypes.c_int,)
-                fn(1)
-                done = True
-                break
-    return done
