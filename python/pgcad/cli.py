@@ -30,7 +30,11 @@ from typing import Any
 
 from pgcad.heap import keep_freed_memory, no_huge_pages
 
-__all__ = ["FORMATS", "CliError", "build_parser", "main"]
+__all__ = ["DEFAULT_LOD", "FORMATS", "CliError", "build_parser", "main"]
+
+#: ``--lod`` when not given: the LoD3 recipe (facades, windows, doors), at its targets
+#: (the Helsinki demo in 2 s, 0.5 ms a building; ``docs/grammar.md``).
+DEFAULT_LOD = 3
 
 #: ``--format`` names and the file suffix (for 3D Tiles: the file in the output folder).
 FORMATS: dict[str, str] = {
@@ -114,8 +118,8 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         "--lod",
         type=int,
         choices=(2, 3),
-        default=2,
-        help="default recipe: 2 massing with roofs (default), 3 with facades",
+        help=f"built-in recipe: 2 massing with roofs, 3 with facades (default {DEFAULT_LOD}; "
+        "not with --recipe)",
     )
     p.add_argument(
         "--bbox",
@@ -451,13 +455,16 @@ def _check_crs(crs: str | None) -> str | None:
 
 
 def _recipe_of(args: argparse.Namespace, by_file: bool) -> Any:
-    """The recipe of a run: ``--recipe``'s file, else with ``--lod 3`` the default LoD3
-    recipe (its function, or its file when ``by_file``: a tile job names its recipe by
-    file), else None (the default LoD2 recipe)."""
-    if args.lod != 3:
-        return args.recipe
+    """The recipe of a run: ``--recipe``'s file, else the built-in recipe of ``--lod``
+    (:data:`DEFAULT_LOD` when not given): with 3 the LoD3 recipe (its function, or its
+    file when ``by_file``: a tile job names its recipe by file), with 2 None (the LoD2
+    recipe, the library's default)."""
     if args.recipe is not None:
-        raise CliError("--lod 3 selects the default LoD3 recipe: give --lod or --recipe", 2)
+        if args.lod is not None:
+            raise CliError("--lod picks a built-in recipe: give --lod or --recipe", 2)
+        return args.recipe
+    if (args.lod or DEFAULT_LOD) == 2:
+        return None
     from pgcad.city.recipes import detail
 
     return detail.__file__ if by_file else detail.recipe
