@@ -76,9 +76,12 @@ def _faces(folder) -> int:
 def test_cli_tiled_lod3(tmp_path):
     lod3 = _tiled_cli(tmp_path, "lod3", "--lod", "3")
     assert lod3.returncode == 0, lod3.stderr
-    lod2 = _tiled_cli(tmp_path, "lod2")
+    lod2 = _tiled_cli(tmp_path, "lod2", "--lod", "2")
     assert lod2.returncode == 0, lod2.stderr
     # floors, window tiles, recesses and frames: many times the massing's faces
     assert _faces(tmp_path / "lod3") > 20 * _faces(tmp_path / "lod2")
+    default = _tiled_cli(tmp_path, "default")  # LoD3 is the command's default
+    assert default.returncode == 0, default.stderr
+    assert _faces(tmp_path / "default") == _faces(tmp_path / "lod3")
     both = _tiled_cli(tmp_path, "x", "--lod", "3", "--recipe", str(tmp_path / "x.py"))
-    assert both.returncode == 2 and "--lod 3" in both.stderr
+    assert both.returncode == 2 and "give --lod or --recipe" in both.stderr
