@@ -60,3 +60,28 @@ def test_many_faces_one_call(model):
     faces = faces_from_rings(pos, np.full(n, 4), np.ones(n, np.int64))
     v, t = faces.triangulate()
     assert t.shape == (2 * n, 3) and v.shape == (4 * n, 3)
+
+
+def test_holes_only_triangulates_the_holed_faces_alone():
+    from pgcad.mesh import triangulate_faces
+
+    with pgcad.Model() as m:
+        rings = [
+            [[0, 0, 0], [4, 0, 0], [4, 4, 0], [0, 4, 0]],  # a square with two holes
+            [[1, 1, 0], [1, 2, 0], [2, 2, 0], [2, 1, 0]],
+            [[2.5, 2.5, 0], [2.5, 3, 0], [3, 3, 0], [3, 2.5, 0]],
+            [[5, 0, 0], [9, 0, 0], [9, 1, 0], [6, 1, 0], [6, 3, 0], [5, 3, 0]],  # an L
+            [[0, 5, 1], [4, 5, 1], [4, 9, 1], [0, 9, 1]],  # a square with one hole
+            [[1, 6, 1], [1, 7, 1], [2, 7, 1], [2, 6, 1]],
+        ]
+        faces = faces_from_rings([p for r in rings for p in r], [len(r) for r in rings],
+                                 [3, 1, 2])  # fmt: skip
+        idx = faces.indices[[1, 0, 2, 1]]  # in any order, a face twice
+        full = triangulate_faces(m, idx)
+        part = triangulate_faces(m, idx, holes_only=True)
+    for name in ("vertices", "corner_face", "corner_vertex", "face_normals"):
+        assert np.array_equal(getattr(full, name), getattr(part, name)), name
+    holed = np.isin(full.triangle_face, [1, 2])
+    assert part.triangle_face.tolist() == full.triangle_face[holed].tolist()
+    assert np.array_equal(part.triangles, full.triangles[holed])
+    assert set(part.triangle_face.tolist()) == {1, 2}  # the L has none

@@ -65,7 +65,9 @@ class TriangleMesh:
         return self.face_normals[self.corner_face]
 
 
-def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
+def triangulate_faces(
+    model: Model, faces: NDArray[np.int64], *, holes_only: bool = False
+) -> TriangleMesh:
     """Triangulate faces of a model in one batch call.
 
     Each face is projected into its own plane (x along its first edge, y = normal x x)
@@ -78,6 +80,9 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     model : Model
     faces : ndarray of int64, shape (k,)
         Face indices.
+    holes_only : bool
+        Triangulate only the faces with holes; the others get their corners and normal
+        but no triangles (for writers that write them as polygons, as OBJ does).
 
     Returns
     -------
@@ -96,6 +101,8 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
     (4, [0, 0, 1, 1])
     """
     faces = np.asarray(faces, dtype=np.int64)
+    if holes_only:
+        return _holed_triangles(model, faces)
     # rings, corner positions, normals and triangles in one pass over the model's arrays
     verts, corner_face, pos, normals_f, tris, tri_face = _core.face_mesh(
         model.f_woff.view(), model.f_w.view(), model.w_voff.view(), model.w_v.view(),
@@ -111,4 +118,33 @@ def triangulate_faces(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
         corner_vertex=verts,
         triangle_face=tri_face,
         face_normals=normals_f,
+    )
+
+
+def _holed_triangles(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
+    """:func:`triangulate_faces` with triangles for the faces with holes only: the corners
+    of every face (the same rings and order), the triangles of the holed ones, renumbered
+    from their own corners to those of all faces."""
+    from pgcad.geometry import face_corners
+
+    verts, ring_len, ring_face, _n = face_corners(model, faces)
+    corner_face = np.repeat(ring_face, ring_len)
+    per_face = np.bincount(corner_face, minlength=len(faces))
+    first = np.r_[0, np.cumsum(per_face)[:-1]]
+    holed = np.flatnonzero(np.bincount(ring_face, minlength=len(faces)) > 1)
+    tri = np.zeros((0, 3), dtype=np.uint32)
+    tri_face = np.zeros(0, dtype=np.int64)
+    if len(holed):
+        sub = triangulate_faces(model, faces[holed])
+        sub_first = np.r_[0, np.cumsum(np.bincount(sub.corner_face, minlength=len(holed)))[:-1]]
+        shift = (first[holed] - sub_first)[sub.triangle_face]
+        tri = (sub.triangles.astype(np.int64) + shift[:, None]).astype(np.uint32)
+        tri_face = holed[sub.triangle_face]
+    return TriangleMesh(
+        vertices=model.pos.view()[verts],
+        triangles=tri,
+        corner_face=corner_face,
+        corner_vertex=verts,
+        triangle_face=tri_face,
+        face_normals=model.f_normal.view()[faces],
     )

@@ -257,6 +257,7 @@ def collect(
     what: str = "export",
     merge: bool = False,
     skip: NDArray[np.bool_] | None = None,
+    holes_only: bool = False,
 ) -> ExportMesh:
     """Gather, group, sort and triangulate the faces of a selection.
 
@@ -278,6 +279,9 @@ def collect(
         Shapes whose faces are left out of the mesh (written otherwise, e.g. as GPU
         instances) but that still make or join their node and whose materials are
         still listed (``entry_node``, ``material_slot`` say where they go).
+    holes_only : bool
+        Triangulate only the faces with holes (``mesh.triangles`` and ``prim_triangles``
+        then cover those alone), for writers that write the others as polygons (OBJ).
 
     Returns
     -------
@@ -409,7 +413,7 @@ def collect(
     sort_key = mat_code * n_nodes + fnode if merge else fnode * (len(used) + 1) + mat_code
     order = _stable_order(sort_key)
     faces, fnode, fmat_c = faces[order], fnode[order], mat_code[order]
-    mesh = triangulate_faces(model, faces)
+    mesh = triangulate_faces(model, faces, holes_only=holes_only)
     k = len(faces)
     fkey = fmat_c if merge else fnode * (len(used) + 1) + fmat_c
     starts = np.flatnonzero(np.r_[True, fkey[1:] != fkey[:-1]])

@@ -92,7 +92,7 @@ def write(
     sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
     if len(sl) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
-    em = collect(sl, group_by, what=repr(str(p)))
+    em = collect(sl, group_by, what=repr(str(p)), holes_only=True)  # others: polygons
     model, mesh = em.model, em.mesh
     stem = output_stem(p)
     mtl_path = p.with_name(stem + ".mtl")
