@@ -473,7 +473,7 @@ def _recipe_of(args: argparse.Namespace, by_file: bool) -> Any:
 @contextlib.contextmanager
 def _table1_soon(
     source: Path,
-    recipe: tuple[int, str | None],
+    recipe: tuple[int | None, str | None],
     crs: str | None,
     fmt: str,
     opts: dict[str, Any],
@@ -551,7 +551,7 @@ def _table1_send(conn: Any, args: tuple[Any, ...]) -> None:
 
 def _table1_child(
     source: Path,
-    recipe: tuple[int, str | None],
+    recipe: tuple[int | None, str | None],
     crs: str | None,
     fmt: str,
     opts: dict[str, Any],

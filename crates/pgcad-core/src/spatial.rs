@@ -42,24 +42,6 @@ pub fn nearest_segments(
     points: &[f64],
     max_distance: f64,
 ) -> Result<Nearest> {
-    nearest_each(a, b, points, max_distance, Grid::new, |grid, p| {
-        grid.nearest(p, max_distance)
-    })
-}
-
-/// The checks of the arguments and the answer of each finite point, `find(index, point)`
-/// over the index `build(a, b)` makes (none when there is no segment).
-///
-/// # Errors
-/// As [`nearest_segments`].
-fn nearest_each<G>(
-    a: &[f64],
-    b: &[f64],
-    points: &[f64],
-    max_distance: f64,
-    build: impl FnOnce(&[f64], &[f64]) -> G,
-    find: impl Fn(&G, [f64; 2]) -> Option<(usize, f64, [f64; 2])>,
-) -> Result<Nearest> {
     let m = validate::tuples("a", a.len(), 2)?;
     validate::length("b", b.len(), 2 * m, "as many segment ends as a")?;
     validate::tuples("points", points.len(), 2)?;
@@ -80,13 +62,13 @@ fn nearest_each<G>(
     if m == 0 {
         return Ok(out);
     }
-    let index = build(a, b);
+    let grid = Grid::new(a, b);
     for k in 0..n {
         let p = [points[2 * k], points[2 * k + 1]];
         if !(p[0].is_finite() && p[1].is_finite()) {
             continue;
         }
-        if let Some((s, d, c)) = find(&index, p) {
+        if let Some((s, d, c)) = grid.nearest(p, max_distance) {
             out.segment[k] = s as i64;
             out.distance[k] = d;
             out.closest[2 * k] = c[0];

@@ -1,38 +1,15 @@
-//! Bindings of the nearest-segment kernels (`pgcad_core::spatial`, `pgcad_core::nearest`).
+//! Binding of the nearest-segment kernel (`pgcad_core::spatial`).
 
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
 use crate::convert::{run, slice, Arr};
-use pgcad_core::error::Result as CoreResult;
-use pgcad_core::spatial::Nearest;
-
-/// A nearest-segment kernel of `pgcad_core`: segment ends `a`, `b`, points, maximum distance.
-type NearestKernel = fn(&[f64], &[f64], &[f64], f64) -> CoreResult<Nearest>;
 
 type NearestArrays<'py> = (
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
 );
-
-/// Both kernels' conversion: the arrays in, `kernel` run as `name`, its answer out.
-fn nearest_with<'py>(
-    py: Python<'py>,
-    name: &str,
-    arrays: (Arr<'py, f64>, Arr<'py, f64>, Arr<'py, f64>),
-    max_distance: f64,
-    kernel: NearestKernel,
-) -> PyResult<NearestArrays<'py>> {
-    let (a, b, points) = arrays;
-    let (a, b, points) = (slice(&a, "a")?, slice(&b, "b")?, slice(&points, "points")?);
-    let r = run(py, name, || kernel(&a, &b, &points, max_distance))?;
-    Ok((
-        r.segment.into_pyarray_bound(py),
-        r.distance.into_pyarray_bound(py),
-        r.closest.into_pyarray_bound(py),
-    ))
-}
 
 /// The nearest of many segments for each of many points, within `max_distance`.
 ///
@@ -48,8 +25,15 @@ fn nearest_segments<'py>(
     points: Arr<'py, f64>,
     max_distance: f64,
 ) -> PyResult<NearestArrays<'py>> {
-    let kernel = pgcad_core::spatial::nearest_segments;
-    nearest_with(py, "nearest_segments", (a, b, points), max_distance, kernel)
+    let (a, b, points) = (slice(&a, "a")?, slice(&b, "b")?, slice(&points, "points")?);
+    let r = run(py, "nearest_segments", || {
+        pgcad_core::spatial::nearest_segments(&a, &b, &points, max_distance)
+    })?;
+    Ok((
+        r.segment.into_pyarray_bound(py),
+        r.distance.into_pyarray_bound(py),
+        r.closest.into_pyarray_bound(py),
+    ))
 }
 
 /// Register the nearest-segment kernel on the `pgcad._core` module.

@@ -70,16 +70,10 @@ def _continue_uvs(
     owner = np.repeat(pf, pl)  # parent position of each corner, ring by ring
     keep = has[owner]
     pv, owner = pv[keep], owner[keep]
-    # corner j of a parent has UV uv_data[start + j] (its corners in ring order)
-    first = np.searchsorted(owner, np.arange(k)) if _sorted(owner) else None
-    if first is None:
-        order = np.argsort(owner, kind="stable")
-        rank = np.empty(len(owner), dtype=np.int64)
-        off = np.searchsorted(owner[order], np.arange(k))
-        rank[order] = np.arange(len(owner)) - off[owner[order]]
-    else:
-        rank = np.arange(len(owner)) - first[owner]
-    uv = uv_data[start[parents][owner] + rank]
+    # corner j of a parent has UV uv_data[start + j]; face_corners gives the corners
+    # face after face, so a parent's corners are one run from its first
+    first = np.searchsorted(owner, np.arange(k))
+    uv = uv_data[start[parents][owner] + np.arange(len(owner)) - first[owner]]
     o, ex, ey = frames[:, 0], frames[:, 1], frames[:, 2]
     d = pos[pv] - o[owner]
     u = np.einsum("ij,ij->i", d, ex[owner])
@@ -114,10 +108,6 @@ def _continue_uvs(
         set_face_uvs(m, pieces.indices, uv_out)
     else:
         set_face_uvs(m, pieces.indices[has], uv_out[has[c_owner]])
-
-
-def _sorted(a: NDArray[np.int64]) -> bool:
-    return bool(len(a) < 2 or (a[1:] >= a[:-1]).all())
 
 
 def clip_faces(faces: ShapeList, rect: Rect, name: str) -> ShapeList:
