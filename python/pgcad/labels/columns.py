@@ -30,6 +30,7 @@ __all__ = [
     "const_column",
     "latest_values",
     "narrow_int",
+    "pair_columns",
     "raw_values",
     "sparse_columns",
     "take_columns",
@@ -586,21 +587,62 @@ def _string_columns(
     kc, key_names = factorize_strings(keys)
     vc, distinct = factorize_strings(vals)
     row = np.repeat(np.arange(n), np.fromiter(map(len, rows), np.int64, n))
-    # each distinct (key, value) pair, its first entry; ranked per key by that entry
-    pair, first, inv = np.unique(
+    # each distinct (key, value) pair, its first entry
+    _pair, first, inv = np.unique(
         kc * max(len(distinct), 1) + vc, return_index=True, return_inverse=True
     )
-    pkey = kc[first]
+    return {**pair_columns(kc, vc, row, n, first, inv, key_names, distinct)}
+
+
+def pair_columns(
+    key: NDArray[np.int64],
+    value: NDArray[np.int64],
+    row: NDArray[np.int64],
+    n: int,
+    first: NDArray[np.int64],
+    inv: NDArray[np.int64],
+    names: Sequence[str],
+    texts: Sequence[Any],
+) -> dict[str, CodedColumn]:
+    """Coded columns of ``n`` rows from their entries, each a key, a value and a row.
+
+    Parameters
+    ----------
+    key, value, row : (e,) int64
+        Per entry: the key's position in ``names``, the value's in ``texts``, its row
+        (a key at most once per row, else a later entry overwrites an earlier one).
+    n : int
+        The rows.
+    first, inv : (p,) and (e,) int64
+        The distinct (key, value) pairs: the first entry of each, and the pair of each
+        entry (``np.unique``'s ``return_index`` and ``return_inverse``, pairs ordered by
+        key).
+    names, texts : sequence
+        The key names and the value texts.
+
+    Returns
+    -------
+    dict
+        A :class:`CodedColumn` per key, its categories in order of their first entry.
+
+    Examples
+    --------
+    >>> key, value, row = np.array([0, 1, 0]), np.array([1, 0, 0]), np.array([0, 0, 1])
+    >>> _p, first, inv = np.unique(key * 2 + value, return_index=True, return_inverse=True)
+    >>> cols = pair_columns(key, value, row, 2, first, inv, ["a", "b"], ["x", "y"])
+    >>> cols["a"].values(np.arange(2)).tolist(), cols["b"].values(np.arange(2)).tolist()
+    (['y', 'x'], ['x', None])
+    """
+    pkey = key[first]
     by_first = np.lexsort((first, pkey))
-    kstart = np.searchsorted(pkey[by_first], np.arange(len(key_names) + 1))
-    rank = np.empty(len(pair), dtype=np.int32)
-    rank[by_first] = np.arange(len(pair)) - np.repeat(kstart[:-1], np.diff(kstart))
-    codes = np.full((len(key_names), n), -1, dtype=np.int32)
-    codes[kc, row] = rank[inv.reshape(-1)]
-    cats_all: list[Any] = [distinct[c] for c in vc[first[by_first]].tolist()]
+    kstart = np.searchsorted(pkey[by_first], np.arange(len(names) + 1))
+    rank = np.empty(len(first), dtype=np.int32)
+    rank[by_first] = np.arange(len(first)) - np.repeat(kstart[:-1], np.diff(kstart))
+    codes = np.full((len(names), n), -1, dtype=np.int32)
+    codes[key, row] = rank[inv.reshape(-1)]
+    cats: list[Any] = [texts[c] for c in value[first[by_first]].tolist()]
     return {
-        k: CodedColumn(codes[g], cats_all[kstart[g] : kstart[g + 1]])
-        for g, k in enumerate(key_names)
+        name: CodedColumn(codes[g], cats[kstart[g] : kstart[g + 1]]) for g, name in enumerate(names)
     }
 
 

@@ -17,7 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import factorize_strings
-from pgcad.labels import CodedColumn, LabelColumn, sparse_columns
+from pgcad.labels import LabelColumn, sparse_columns
+from pgcad.labels.columns import pair_columns
 
 __all__ = ["TagRows"]
 
@@ -290,24 +291,15 @@ class TagRows(Sequence[dict[str, str]]):
         krank = np.empty(int(ukey[-1]) + 1, dtype=np.int64)
         krank[ukey[korder]] = np.arange(len(ukey))
         k = krank[kc]
-        # each distinct (key, value) pair, its first entry; ranked per key by that entry
-        pair, first, inv = _distinct(k * ns + vc, len(ukey) * ns)
-        pkey = k[first]
-        by_first = np.lexsort((first, pkey))
-        kstart = np.searchsorted(pkey[by_first], np.arange(len(ukey) + 1))
-        rank = np.empty(len(pair), dtype=np.int32)
-        rank[by_first] = np.arange(len(pair)) - np.repeat(kstart[:-1], np.diff(kstart))
-        codes = np.full((len(ukey), n), -1, dtype=np.int32)
-        codes[k, row] = rank[inv.reshape(-1)]
-        if np.count_nonzero(codes >= 0) != len(kc):  # a key twice in a row: a dict keeps one
-            return sparse_columns(list(self))
+        # each distinct (key, value) pair, its first entry
+        _pair, first, inv = _distinct(k * ns + vc, len(ukey) * ns)
         s = self.strings
-        cats_all: list[Any] = [s[c] for c in vc[first[by_first]].tolist()]
         names = [s[c] for c in ukey[korder].tolist()]
-        return {
-            name: CodedColumn(codes[g], cats_all[kstart[g] : kstart[g + 1]])
-            for g, name in enumerate(names)
-        }
+        cols = pair_columns(k, vc, row, n, first, inv, names, s)
+        filled = sum(int(np.count_nonzero(c.codes >= 0)) for c in cols.values())
+        if filled != len(kc):  # a key twice in a row: a dict keeps one
+            return sparse_columns(list(self))
+        return {**cols}
 
 
 def _distinct(
