@@ -95,25 +95,20 @@ pub fn recess_soup(
     let k = validate::tuples("frames", frames.len(), 12)?;
     let n = wall.len();
     validate::indices("wall", wall, k)?;
-    for (name, a) in [
+    let per_pane = [
         ("x0", x0),
         ("x1", x1),
         ("y0", y0),
         ("y1", y1),
         ("depth", depth),
-    ] {
+    ];
+    for (name, a) in per_pane {
         validate::length(name, a.len(), n, "one per pane")?;
     }
     validate::length("no_bottom", no_bottom.len(), n, "one per pane")?;
     validate::length("points", points.len(), 24 * n, "8 points per pane")?;
     validate::finite("frames", frames)?;
-    for (name, a) in [
-        ("x0", x0),
-        ("x1", x1),
-        ("y0", y0),
-        ("y1", y1),
-        ("depth", depth),
-    ] {
+    for (name, a) in per_pane {
         validate::finite(name, a)?;
     }
     let nr = 4 * n - no_bottom.iter().filter(|&&b| b != 0).count();
