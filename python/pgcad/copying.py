@@ -16,17 +16,37 @@ __all__ = ["copy_shapes"]
 
 
 class _Remap:
-    """Map (owner, old index) pairs of one shape type to new indices."""
+    """Map (owner, old index) pairs of one shape type to new indices.
+
+    The new indices number the distinct pairs in sorted order. Where every old index has
+    one owner (copies of distinct shapes) and the old indices span a range not much
+    larger than their count, a lookup table over that range answers instead of a binary
+    search of the pairs (its size bounded by the work, not by the model).
+    """
 
     def __init__(self, owners: NDArray[np.int64], old: NDArray[np.int64], n_old: int, base: int):
         self.n = max(n_old, 1)
         keys = owners * self.n + old
-        self.keys, first = np.unique(keys, return_index=True)
-        self.owner = owners[first]
-        self.old = old[first]
+        if len(keys) < 2 or bool((keys[1:] > keys[:-1]).all()):
+            self.keys, self.owner, self.old = keys, owners, old  # sorted and distinct already
+        else:
+            self.keys, first = np.unique(keys, return_index=True)
+            self.owner = owners[first]
+            self.old = old[first]
         self.new = base + np.arange(len(self.keys), dtype=np.int64)
+        self.table: NDArray[np.int64] | None = None
+        if len(self.old):
+            self.lo = int(self.old.min())
+            span = int(self.old.max()) - self.lo + 1
+            if span <= 4 * len(self.old) + 64:
+                table = np.full(span, -1, dtype=np.int64)
+                table[self.old - self.lo] = self.new
+                if np.count_nonzero(table >= 0) == len(self.old):  # no old index shared
+                    self.table = table
 
     def __call__(self, owners: NDArray[np.int64], old: NDArray[np.int64]) -> NDArray[np.int64]:
+        if self.table is not None:
+            return self.table[old - self.lo]
         return self.new[np.searchsorted(self.keys, owners * self.n + old)]
 
 
@@ -67,16 +87,14 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
         if len(sub):
             remaps[st] = _Remap(owner, sub, m.count(st), m.count(st))
     flip = np.zeros(n, dtype=bool)
-    if matrices is not None:
-        flip = np.linalg.det(matrices[:, :3, :3]) < 0
+    moves = None if matrices is None else _Moves(matrices)
+    if moves is not None and not moves.translations:
+        flip = np.linalg.det(matrices[:, :3, :3]) < 0  # type: ignore[index]
     # Vertices
     if 0 in remaps:
         r = remaps[0]
         p = m.pos.view()[r.old]
-        if matrices is not None:
-            mat = matrices[r.owner]
-            p = np.einsum("nij,nj->ni", mat[:, :3, :3], p) + mat[:, :3, 3]
-        m.add_vertices(p)
+        m.add_vertices(p if moves is None else moves.points(p, r.owner))
     if 1 in remaps:
         r = remaps[1]
         ev = m.ev.view()[r.old]
@@ -96,7 +114,7 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     if 3 in remaps:
         r = remaps[3]
         w, wo = csr_gather(m.f_woff.view(), m.f_w.view(), r.old)
-        geometry = _moved_geometry(m, r, matrices)
+        geometry = _moved_geometry(m, r, moves)
         counts, new_wires = np.bincount(wo, minlength=len(r.old)), remaps[2](r.owner[wo], w)
         if geometry[0] is None:
             geometry = wire_geometry(m, counts, new_wires)
@@ -142,9 +160,25 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     return ShapeList.from_arrays(m, t.copy(), new_idx)
 
 
-def _moved_geometry(
-    m: Any, r: _Remap, matrices: NDArray[np.float64] | None
-) -> tuple[Any, Any, Any]:
+class _Moves:
+    """The ``(n, 4, 4)`` transforms of a copy, applied to points of their owners; pure
+    translations (the common lift or shift) are added without the matrix products."""
+
+    def __init__(self, matrices: NDArray[np.float64]) -> None:
+        self.matrices = matrices
+        #: every transform is a pure translation (normals, areas and orientation kept)
+        self.translations = bool((matrices[:, :3, :3] == np.eye(3)).all())
+
+    def points(self, p: NDArray[np.float64], owner: NDArray[np.int64]) -> NDArray[np.float64]:
+        """``(k, 3)``: the points ``p`` moved by the transforms of their ``owner``."""
+        mat = self.matrices
+        if self.translations:
+            return p + mat[owner, :3, 3]
+        mat = mat[owner]
+        return np.einsum("nij,nj->ni", mat[:, :3, :3], p) + mat[:, :3, 3]
+
+
+def _moved_geometry(m: Any, r: _Remap, moves: _Moves | None) -> tuple[Any, Any, Any]:
     """Normals, areas and centroids of copied faces, when they follow from the originals'
     (plain copies; rotations, translations and uniform scalings): ``(None, None, None)``
     when they must be computed afresh (mirrors, shears, non-uniform scalings)."""
@@ -153,8 +187,11 @@ def _moved_geometry(
         m.f_area.view()[r.old],
         m.f_centroid.view()[r.old],
     )
-    if matrices is None:
+    if moves is None:
         return normals.copy(), areas.copy(), centroids.copy()
+    if moves.translations:
+        return normals.copy(), areas.copy(), moves.points(centroids, r.owner)
+    matrices = moves.matrices
     lin = matrices[:, :3, :3]
     gram = np.einsum("nki,nkj->nij", lin, lin)
     s2 = gram[:, 0, 0]
