@@ -214,10 +214,10 @@ def plan(
 
 
 #: Modules every local worker imports as it starts (while the client runs the pre-pass),
-#: so that no tile pays for them.
+#: so that no tile pays for them; :mod:`pgcad.scale.worker` also sets up the process.
 WORKER_PRELOAD = (
-    "pgcad.scale.tiles", "pgcad.io", "pgcad.io.osm.reader", "pgcad.io.gltf.writer",
-    "pgcad.city.recipes.default",
+    "pgcad.scale.worker", "pgcad.scale.tiles", "pgcad.io", "pgcad.io.osm.reader",
+    "pgcad.io.gltf.writer", "pgcad.city.recipes.default",
 )  # fmt: skip
 
 
