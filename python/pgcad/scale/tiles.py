@@ -152,52 +152,52 @@ def lonlat_bounds(
     return (float(np.min(lon)), float(np.min(lat)), float(np.max(lon)), float(np.max(lat)))
 
 
-def _owned_ids(shapes: ShapeList, grid: TileGrid, key: TileKey) -> set[Any]:
-    """Ids of the features whose footprint centroid (area-weighted over all their faces)
-    lies in the tile."""
-    faces = shapes.of_type(ShapeType.FACE)
-    kinds = np.asarray(faces.label_values("Kind"), dtype=object)
-    faces = faces[np.isin(kinds, FEATURE_KINDS)]
-    if not len(faces):
-        return set()
+def _owned_and_needed(
+    shapes: ShapeList, grid: TileGrid, key: TileKey, reach: float | None
+) -> tuple[set[Any], ShapeList]:
+    """The ids of the features the tile owns, and the shapes to build.
+
+    A feature (its faces labelled ``Kind`` in :data:`FEATURE_KINDS`, one ``Id``) is owned
+    when its footprint's centroid, area-weighted over all its faces, lies in the tile.
+    With ``reach`` (a recipe's :func:`~pgcad.city.recipe.building_context`), the shapes
+    to build leave out the building footprints (``Kind`` in :data:`BUILDING_KINDS`) the
+    tile neither owns nor needs: those whose box lies farther than ``reach`` from every
+    owned footprint's box (a feature of several faces is kept or dropped whole). The
+    owned buildings then come out the same whether the others are built or not, and the
+    others stay in the model as its context. One pass over the labels serves both.
+    """
+    kinds = np.asarray(shapes.label_values("Kind"), dtype=object)
+    at = np.flatnonzero((shapes.types == int(ShapeType.FACE)) & np.isin(kinds, FEATURE_KINDS))
+    if not len(at):
+        return set(), shapes
+    faces = shapes[at]
     ids = np.asarray(faces.label_values("Id"), dtype=object).astype(str)
-    m = faces.model
+    m = shapes.model
     area = m.f_area.view()[faces.indices]
     cxy = m.f_centroid.view()[faces.indices][:, :2]
     uid, inv = np.unique(ids, return_inverse=True)
+    inv = inv.reshape(-1)
     w = np.bincount(inv, weights=area, minlength=len(uid))
     w = np.where(w > 0, w, 1.0)
     cx = np.bincount(inv, weights=area * cxy[:, 0], minlength=len(uid)) / w
     cy = np.bincount(inv, weights=area * cxy[:, 1], minlength=len(uid)) / w
-    mine = (grid.keys_of(np.stack([cx, cy], 1)) == np.asarray(key)).all(axis=1)
-    return set(uid[mine].tolist())
-
-
-def _near_owned(shapes: ShapeList, owned: set[Any], reach: float) -> ShapeList:
-    """``shapes`` without the building footprints (``Kind=Building/BuildingPart``) the
-    tile neither owns nor needs: those whose box lies farther than ``reach`` from every
-    owned footprint's box (a feature of several faces is kept or dropped whole). Under
-    a recipe that looks no farther from a building at another
-    (:func:`~pgcad.city.recipe.building_context`) the owned buildings come out the same
-    whether the others are built or not, and they stay in the model as its context."""
-    kinds = np.asarray(shapes.label_values("Kind"), dtype=object)
-    footprint = (shapes.types == int(ShapeType.FACE)) & np.isin(kinds, BUILDING_KINDS)
-    if not footprint.any():
-        return shapes
-    at = np.flatnonzero(footprint)
-    ids = np.asarray(shapes[at].label_values("Id"), dtype=object).astype(str)
-    mine = np.isin(ids, np.array(sorted(owned), dtype=str))
-    boxes = face_boxes(shapes[at])
-    grown = boxes[mine] + np.array([-reach, -reach, reach, reach])
-    others = np.flatnonzero(~mine)
-    if len(others) == 0 or not mine.any():
-        keep_ids = ids[mine]
-    else:
-        near, _owner = box_pairs(boxes[others], grown)
-        keep_ids = np.concatenate([ids[mine], ids[others[near]]])
+    owned = (grid.keys_of(np.stack([cx, cy], 1)) == np.asarray(key)).all(axis=1)
+    owned_ids = set(uid[owned].tolist())
+    footprint = np.isin(kinds[at], BUILDING_KINDS)
+    if reach is None or not footprint.any():
+        return owned_ids, shapes
+    rows = np.flatnonzero(footprint)  # positions in ``at`` of the building footprints
+    mine = owned[inv[rows]]
+    keep = owned.copy()  # per feature id: built
+    if mine.any() and not mine.all():
+        boxes = face_boxes(faces[rows])
+        grown = boxes[mine] + np.array([-reach, -reach, reach, reach])
+        others = rows[~mine]
+        near, _owner = box_pairs(boxes[~mine], grown)
+        keep[inv[others[near]]] = True
     drop = np.zeros(len(shapes), dtype=bool)
-    drop[at] = ~np.isin(ids, keep_ids)
-    return shapes[~drop] if drop.any() else shapes
+    drop[at[rows]] = ~keep[inv[rows]]
+    return owned_ids, (shapes[~drop] if drop.any() else shapes)
 
 
 def tile_shapes(job: TileJob) -> ShapeList:
@@ -237,14 +237,13 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
         opts["extract"] = load_extract(job.cache_path, codes=True)  # (no texts coded again)
         opts["checks"] = False  # the tile's import report is dropped: no report-only work
     shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
-    owned = _owned_ids(shapes, job.grid, job.key)
+    recipe = load_recipe(job.recipe)
+    owned, needed = _owned_and_needed(shapes, job.grid, job.key, building_context(recipe))
     rect = job.grid.bounds(job.key)
     if not owned and not _meets(shapes.labeled(Kind="Road").of_type(ShapeType.FACE), rect):
         empty = ShapeList.from_arrays(shapes.model, np.zeros(0, np.int8), np.zeros(0, np.int64))
         return empty, None
-    recipe = load_recipe(job.recipe)
-    reach = building_context(recipe)
-    city = generate(shapes if reach is None else _near_owned(shapes, owned, reach), recipe)
+    city = generate(needed, recipe)
     out = city.shapes
     bid = np.asarray(out.label_values("BuildingId"), dtype=object)
     fid = np.asarray(out.label_values("Id"), dtype=object)
