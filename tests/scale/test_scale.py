@@ -573,20 +573,21 @@ def test_clipped_pieces_continue_their_parents_texture_coordinates():
             assert np.allclose(piece.uvs, want, atol=1e-9)
 
 
-def test_local_workers_are_set_up_for_tiles():
-    """The preloads of a local cluster's workers include pgcad.scale.worker: numpy no
-    longer asks for huge pages in them (and glibc keeps freed memory, not observable)."""
+def test_workers_are_set_up_for_tiles():
+    """The client of a tiled run registers the worker plugin: numpy no longer asks for
+    huge pages in its workers (glibc keeping freed memory is not observable), also in a
+    worker started after the registration."""
     import numpy as np
-    from distributed import Client, LocalCluster
 
-    from pgcad.scale.cluster import WORKER_PRELOAD
+    from pgcad.scale.cluster import _client_soon
 
     def huge_pages() -> bool:
         core = getattr(np, "_core", None) or np.core
         return bool(core.multiarray._get_madvise_hugepage())
 
-    assert "pgcad.scale.worker" in WORKER_PRELOAD
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", preload=list(WORKER_PRELOAD)) as cluster:  # fmt: skip
-        with Client(cluster) as client:
-            assert list(client.run(huge_pages).values()) == [False]
+    with _client_soon(1, None) as client_of:
+        client = client_of()
+        assert list(client.run(huge_pages).values()) == [False]
+        client.cluster.scale(2)
+        client.wait_for_workers(2)
+        assert list(client.run(huge_pages).values()) == [False, False]

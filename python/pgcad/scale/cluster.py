@@ -214,10 +214,10 @@ def plan(
 
 
 #: Modules every local worker imports as it starts (while the client runs the pre-pass),
-#: so that no tile pays for them; :mod:`pgcad.scale.worker` also sets up the process.
+#: so that no tile pays for them.
 WORKER_PRELOAD = (
-    "pgcad.scale.worker", "pgcad.scale.tiles", "pgcad.io", "pgcad.io.osm.reader",
-    "pgcad.io.gltf.writer", "pgcad.city.recipes.default",
+    "pgcad.scale.tiles", "pgcad.io", "pgcad.io.osm.reader", "pgcad.io.gltf.writer",
+    "pgcad.city.recipes.default",
 )  # fmt: skip
 
 
@@ -262,19 +262,26 @@ def local_config() -> dict[str, Any]:
 
 def _open_client(workers: int, scheduler: str | None) -> tuple[Any, Any]:
     """A Dask client of an existing scheduler, or of a new local cluster (returned too,
-    to be closed after the client)."""
+    to be closed after the client), its workers set up for tiles
+    (:class:`~pgcad.scale.worker.TileWorkerSetup`)."""
     import dask
     from distributed import Client, LocalCluster
 
+    from pgcad.scale.worker import TileWorkerSetup
+
     if scheduler:
-        return Client(scheduler), None
+        client = Client(scheduler)
+        client.register_plugin(TileWorkerSetup())
+        return client, None
     with dask.config.set(local_config()):
         cluster = LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
             preload=list(WORKER_PRELOAD),
         )  # fmt: skip
     try:
-        return Client(cluster), cluster
+        client = Client(cluster)
+        client.register_plugin(TileWorkerSetup())
+        return client, cluster
     except BaseException:
         cluster.close()
         raise

@@ -1,4 +1,4 @@
-"""The set-up of a process that runs tiles: a Dask preload module.
+"""The set-up of the processes that run tiles: a Dask worker plugin.
 
 A worker runs one tile after another, each a model built and dropped whole, so the
 process settings the ``pgcad`` command makes for its own one-model runs serve it too:
@@ -8,17 +8,22 @@ its bound either way), and no stalls compacting memory for huge pages
 (:func:`pgcad.heap.no_huge_pages`). On the 8 largest tiles of the 10^5 synthetic run
 that is 5-7 % less CPU per tile.
 
-A local cluster's workers load it (:data:`pgcad.scale.cluster.WORKER_PRELOAD`); the
-workers of an existing cluster load it with ``dask worker --preload pgcad.scale.worker``.
+:func:`pgcad.scale.run` registers :class:`TileWorkerSetup` with its client, so every
+worker that runs its tiles is set up, on a local cluster or an existing one, including
+workers that join or are restarted later. (It changes the worker process for the rest of
+its life: on a cluster shared with other work, the process keeps the peak of its largest
+task's memory.)
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from distributed.diagnostics.plugin import WorkerPlugin
+
 from pgcad.heap import keep_freed_memory, no_huge_pages
 
-__all__ = ["dask_setup", "tune_process"]
+__all__ = ["TileWorkerSetup", "tune_process"]
 
 
 def tune_process() -> dict[str, bool]:
@@ -38,11 +43,19 @@ def tune_process() -> dict[str, bool]:
     return {"keep_freed_memory": keep_freed_memory(), "no_huge_pages": no_huge_pages()}
 
 
-def dask_setup(worker: Any = None) -> None:
-    """Dask's preload hook: called once in each worker process as it starts.
+class TileWorkerSetup(WorkerPlugin):
+    """The Dask worker plugin that calls :func:`tune_process` in each worker process as
+    it joins (``client.register_plugin(TileWorkerSetup())``).
 
     Examples
     --------
-    >>> dask_setup()
+    >>> plugin = TileWorkerSetup()
+    >>> plugin.name, plugin.setup(worker=None)
+    ('pgcad-tile-worker', None)
     """
-    tune_process()
+
+    name = "pgcad-tile-worker"
+
+    def setup(self, worker: Any) -> None:
+        """Called by Dask in the worker's process."""
+        tune_process()
