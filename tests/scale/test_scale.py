@@ -591,3 +591,24 @@ def test_workers_are_set_up_for_tiles():
         client.cluster.scale(2)
         client.wait_for_workers(2)
         assert list(client.run(huge_pages).values()) == [False, False]
+
+
+def test_a_run_on_an_existing_cluster(tmp_path):
+    """``scheduler=`` (``--scheduler`` / ``$PGCAD_SCHEDULER``) runs the same tasks on a
+    cluster started apart, its workers set up by the run's plugin: the serial bytes."""
+    import numpy as np
+    from distributed import Client, LocalCluster
+
+    def huge_pages() -> bool:
+        core = getattr(np, "_core", None) or np.core
+        return bool(core.multiarray._get_madvise_hugepage())
+
+    serial = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0, cache_dir=tmp_path)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster:  # fmt: skip
+        r = run(DEMO, tmp_path / "remote", tile_size=TILE, scheduler=cluster.scheduler_address,
+                cache_dir=tmp_path)  # fmt: skip
+        with Client(cluster) as client:
+            assert list(client.run(huge_pages).values()) == [False, False]
+    assert not r.failed and r.buildings == serial.buildings
+    assert _digests(tmp_path / "remote") == _digests(tmp_path / "serial")
