@@ -183,7 +183,10 @@ def main() -> None:
     ap.add_argument("--cache-dir", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
-        res = _one(Path(args.n[0]), args.one, args.tile_size, args.format, args.cache_dir)
+        try:
+            res = _one(Path(args.n[0]), args.one, args.tile_size, args.format, args.cache_dir)
+        except OSError as e:  # a full disk or a missing folder: the machine, not the data
+            raise SystemExit(f"the {args.one} run stopped: {e}") from None
         print(json.dumps(res))
         return
     cores = os.cpu_count() or 1
