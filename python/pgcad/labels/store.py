@@ -594,8 +594,10 @@ class LabelStore:
         (increasing)."""
         for t in np.unique(types).tolist():
             sel_t = np.flatnonzero(types == t)
-            order = np.argsort(idx[sel_t], kind="stable")
-            ordered = idx[sel_t][order]
+            of_t = idx[sel_t]
+            # shapes of a list are mostly in index order already: then no sort
+            order = None if bool((of_t[1:] >= of_t[:-1]).all()) else np.argsort(of_t, kind="stable")
+            ordered = of_t if order is None else of_t[order]
             for b in self.of_type(int(t)):
                 if not keep(b):
                     continue
@@ -604,7 +606,10 @@ class LabelStore:
                     a = int(ordered.searchsorted(span[0]))
                     z = int(ordered.searchsorted(span[1], "right"))
                 if a < z:
-                    yield b, (sel_t if z - a == len(ordered) else sel_t[np.sort(order[a:z])])
+                    if z - a == len(ordered):
+                        yield b, sel_t
+                    else:
+                        yield b, (sel_t[a:z] if order is None else sel_t[np.sort(order[a:z])])
 
     def values(self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str) -> NDArray:
         """The most recent value of ``key`` per shape.
