@@ -175,6 +175,25 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "group_bounds": (f64(0, 0, 0, 2, 1, 5, -1, 3, 0.5), i64(0, 1, 2), i64(0, 0, -1), 1),
+    "obj_text": (  # a quad (face 0) and a face of 2 rings written as 2 triangles (face 1)
+        lambda b: None,
+        f64(0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0),
+        i64(0, 1, 2, 3, 0, 1, 2),
+        f64(0, 0, 0),
+        True,
+        6,
+        f64(0, 0, 1, 0, 0, 1),
+        f64(0, 0, 1, 0, 1, 1, 0, 1, 0, 0, 1, 0, 1, 1),
+        i64(0, 0, 0, 0, 1, 1, 1),
+        i64(1, 2),
+        i64(4, 5, 6, 6, 5, 4),
+        i64(1, 1),
+        ["g"],
+        ["m"],
+        i64(0),
+        i64(0),
+        i64(0),
+    ),
 }
 
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
@@ -348,6 +367,26 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "coded_present": (("columns", "J"),),
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "group_bounds": (("pos", "f*"), ("verts", "i"), ("group", "v"), ("k", "n")),
+    # "c" a callable taking bytes, "B" a bool
+    "obj_text": (
+        ("write", "c"),
+        ("pos", "f"),
+        ("corner_vertex", "i"),
+        ("shift", "f"),
+        ("y_up", "B"),
+        ("decimals", "n"),
+        ("normals", "f"),
+        ("uv", "f"),
+        ("corner_face", "i"),
+        ("rings", "v"),
+        ("triangles", "i"),
+        ("triangle_face", "i"),
+        ("groups", "S"),
+        ("materials", "S"),
+        ("prim_node", "i"),
+        ("prim_material", "i"),
+        ("prim_face", "i"),
+    ),
 }
 
 ARRAY_KINDS = {"f", "f*", "o", "g", "i", "v"}
@@ -677,6 +716,24 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("group_bounds", replaced("group_bounds", 2, i64(0, 1, -1)), "group")
     refuses("group_bounds", replaced("group_bounds", 3, 4), "k")
     refuses("group_bounds", replaced("group_bounds", 0, f64(0, 0)), "pos")
+    chunks: list[bytes] = []
+    assert call("obj_text", replaced("obj_text", 0, chunks.append)) == sum(map(len, chunks))
+    assert b"".join(chunks).decode().splitlines() == [
+        "v 0.000000 0.000000 -0.000000",
+        "v 1.000000 0.000000 -0.000000",
+        "v 1.000000 0.000000 -1.000000",
+        "v 0.000000 0.000000 -1.000000",
+        *["vn 0.000000 1.000000 -0.000000"] * 2,
+        *[f"vt {u}.000000 {v}.000000" for u, v in [(0, 0), (1, 0), (1, 1), (0, 1)]],
+        *[f"vt {u}.000000 {v}.000000" for u, v in [(0, 0), (1, 0), (1, 1)]],
+        "g g",
+        "usemtl m",
+        "f 1/1/1 2/2/1 3/3/1 4/4/1",
+        "f 1/5/2 2/6/2 3/7/2",
+        "f 3/7/2 2/6/2 1/5/2",
+    ]
+    refuses("obj_text", replaced("obj_text", 8, i64(0, 0, 1, 0, 1, 1, 1)), "corner_face")
+    refuses("obj_text", replaced("obj_text", 7, f64(0, 1)), "uv")
 
 
 def test_osm_reader_arguments(tmp_path: Any) -> None:
@@ -738,6 +795,10 @@ def _array(kind: str) -> st.SearchStrategy[np.ndarray]:
 
 
 def _arg(kind: str) -> st.SearchStrategy[Any]:
+    if kind == "c":
+        return st.just(lambda b: None)
+    if kind == "B":
+        return st.booleans()
     if kind == "s":
         return st.text(max_size=4)
     if kind == "b":

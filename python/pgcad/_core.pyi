@@ -10,7 +10,7 @@ argument's name (``OSError`` for a file that cannot be read); no argument makes 
 function panic, abort or run forever. Checked by ``python -m mypy.stubtest pgcad._core``.
 """
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -71,6 +71,7 @@ __all__ = [
     "coded_present",
     "string_offsets",
     "group_bounds",
+    "obj_text",
 ]
 
 __version__: str
@@ -738,4 +739,42 @@ def group_bounds(
     maximum as numpy's in the points' order (NaN propagates, of equal values the later
     is kept); an empty group keeps +inf / -inf. ValueError for a point or group out of
     range, or ``k`` larger than the points.
+    """
+
+# --- OBJ body (pgcad_core::objtext) ---
+
+def obj_text(
+    write: Callable[[bytes], Any],
+    pos: NDArray[np.float64],
+    corner_vertex: NDArray[np.int64],
+    shift: NDArray[np.float64],
+    y_up: bool,
+    decimals: int,
+    normals: NDArray[np.float64],
+    uv: NDArray[np.float64] | None,
+    corner_face: NDArray[np.int64],
+    rings: NDArray[np.int64],
+    triangles: NDArray[np.int64],
+    triangle_face: NDArray[np.int64],
+    groups: list[str],
+    materials: list[str],
+    prim_node: NDArray[np.int64],
+    prim_material: NDArray[np.int64],
+    prim_face: NDArray[np.int64],
+) -> int:
+    """The body of an OBJ file, handed to ``write`` in ``bytes`` chunks of about 256 KiB;
+    returns the bytes written. ``v`` lines: the model vertices ``pos`` (x, y, z per
+    vertex) the ``n`` corners use (``corner_vertex`` ``(n,)``), ascending, minus
+    ``shift`` ``(3,)``, ``(x, z, -y)`` when ``y_up``, with ``decimals`` (at most 17)
+    decimals; ``vn`` lines: ``normals`` ``(3 k,)``, one per face (6 decimals, ``y_up``
+    too); ``vt`` lines: ``uv`` ``(2 n,)`` (6 decimals; None: no ``vt``); numbers digit
+    for digit C's ``%.Nf``. Then face after face (``corner_face`` ``(n,)``
+    non-decreasing): a face of one ring (``rings`` ``(k,)``) is one record ``f v/t/n ...``
+    of its corners, another one record per triangle (``triangles`` ``(3 t,)`` corner
+    indices, ``triangle_face`` ``(t,)``, in their order); ``v`` is the 1-based ``v``
+    line of the corner's vertex, ``t`` the corner's (empty without ``uv``), ``n`` the
+    face's. Before the first face ``prim_face[i]`` (non-decreasing, at most ``k``) of
+    each primitive: ``g <groups[prim_node[i]]>`` when the group changes, then
+    ``usemtl <materials[prim_material[i]]>``. ValueError naming the argument for
+    inconsistent arrays or a coordinate that is not finite (before anything is written).
     """

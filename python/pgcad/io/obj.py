@@ -26,7 +26,6 @@ from pgcad.io import FormatError
 from pgcad.io._meshing import GroupBy, collect, json_strings, write_files
 from pgcad.io.images import texture_image
 from pgcad.io.naming import output_name, output_names, output_stem
-from pgcad.io.placement import place
 from pgcad.material import Material
 from pgcad.shapelist import ShapeList
 
@@ -98,71 +97,44 @@ def write(
     mtl_path = p.with_name(stem + ".mtl")
     labels_path = p.with_name(stem + ".labels.json")
 
-    # -- vertices, normals, uvs (one Rust call per block: C's %.Nf, digit for digit) -------
+    # -- the body: v, vn, vt and f lines streamed by one Rust call (C's %.Nf, digit for
+    # digit), written below through the file in chunks of a few hundred kilobytes --------
     prec = int(precision)
     if not 0 <= prec <= 17:
         raise FormatError(f"cannot write {str(p)!r}: precision must be 0..17, got {precision!r}")
-    used, inverse = _vertex_numbers(mesh.corner_vertex, len(model.pos))
-    pos, _ = place(model.pos.view()[used], np.zeros((0, 3)), center, y_up)
-    k = len(em.faces)
-    cf = mesh.corner_face
-    _, fn = place(np.zeros((0, 3)), mesh.face_normals, False, y_up)  # one per face
     head = [
         "# pgcad OBJ export",
         f"# crs {model.crs or 'none'}",
         "# origin " + " ".join(repr(float(v)) for v in model.origin),
         f"mtllib {mtl_path.name}",
     ]
-    has_uv = em.uv is not None
-    try:
-        blocks = [
-            ("\n".join(head) + "\n").encode("utf-8"),
-            _core.fixed_lines(_flat(pos), 3, prec, "v "),
-            _core.fixed_lines(_flat(fn), 3, 6, "vn "),
-        ]
-        if em.uv is not None:
-            blocks.append(_core.fixed_lines(_flat(em.uv), 2, 6, "vt "))
-    except ValueError as e:
-        raise FormatError(f"cannot write {str(p)!r}: a coordinate is not finite ({e})") from e
-
-    # -- face records: polygons (no holes) or triangles (faces with holes), face by face ---
     woff = model.f_woff.view()
-    poly = (woff[em.faces + 1] - woff[em.faces]) == 1
-    vi = inverse.reshape(-1).astype(np.int64) + 1
-    cpf = np.bincount(cf, minlength=k)
-    tsel = np.flatnonzero(~poly[mesh.triangle_face])
-    poly_f = np.flatnonzero(poly)
-    src = np.concatenate(  # corners of every record, polygons first, then triangles
-        [np.flatnonzero(poly[cf]), mesh.triangles[tsel].reshape(-1).astype(np.int64)]
+    i64 = np.int64
+    body = dict(  # the arguments of _core.obj_text after `write`
+        pos=_flat(model.pos.view()),
+        corner_vertex=np.ascontiguousarray(mesh.corner_vertex, dtype=i64),
+        shift=_shift(model.pos.view(), mesh.corner_vertex, center),
+        y_up=bool(y_up),
+        decimals=prec,
+        normals=_flat(mesh.face_normals),
+        uv=None if em.uv is None else _flat(em.uv),
+        corner_face=np.ascontiguousarray(mesh.corner_face, dtype=i64),
+        rings=(woff[em.faces + 1] - woff[em.faces]).astype(i64),  # 1: a polygon record
+        triangles=mesh.triangles.reshape(-1).astype(i64),
+        triangle_face=np.ascontiguousarray(mesh.triangle_face, dtype=i64),
     )
-    rec_face = np.concatenate([poly_f, mesh.triangle_face[tsel].astype(np.int64)])
-    rec_len = np.concatenate([cpf[poly_f], np.full(len(tsel), 3, dtype=np.int64)])
-    rec_start = np.cumsum(rec_len) - rec_len
-    order = np.argsort(rec_face, kind="stable")
-    rec_face, rec_len, rec_start = rec_face[order], rec_len[order], rec_start[order]
-    offsets = np.concatenate([[0], np.cumsum(rec_len)]).astype(np.int64)
-    corners = src[np.repeat(rec_start - offsets[:-1], rec_len) + np.arange(offsets[-1])]
-    fields = [vi[corners], corners + 1 if has_uv else np.zeros(0, np.int64)]
-    fields.append(np.repeat(rec_face, rec_len) + 1)
 
-    # -- groups and materials --------------------------------------------------------------
+    # -- groups and materials: `g` (on a new group) and `usemtl` before each primitive --
     gnames = output_names(em.node_ids)
     mtaken: set[str] = set()
     mnames = [output_name(m.name, mtaken) for m in em.materials]
-    prim_face_start = np.searchsorted(
-        em.face_node * (len(em.materials) + 1) + em.face_material,
-        em.prim_node * (len(em.materials) + 1) + em.prim_material,
+    heads = dict(
+        groups=gnames,
+        materials=mnames,
+        prim_node=np.ascontiguousarray(em.prim_node, dtype=i64),
+        prim_material=np.ascontiguousarray(em.prim_material, dtype=i64),
+        prim_face=np.ascontiguousarray(em.prim_faces[:-1], dtype=i64),
     )
-    heads = []
-    prev = -1
-    for node, mat in zip(em.prim_node.tolist(), em.prim_material.tolist(), strict=True):
-        h = f"usemtl {mnames[mat]}"
-        if node != prev:
-            h = f"g {gnames[node]}\n" + h
-            prev = node
-        heads.append(h)
-    at = np.searchsorted(rec_face, prim_face_start).astype(np.int64)
-    blocks.append(_core.index_records("f ", offsets, fields, heads, at))
 
     # -- MTL and textures -----------------------------------------------------------------------
     tex_files: list[tuple[Path, bytes]] = []
@@ -186,33 +158,35 @@ def write(
         n = len(tex_files)
         files[n].write("\n".join(mtl).encode("utf-8"))
         files[n + 1].write(labels_text.encode("utf-8"))
-        for block in blocks:  # (not joined first: a copy of the whole file)
-            files[n + 2].write(block)
+        out = files[n + 2]
+        out.write(("\n".join(head) + "\n").encode("utf-8"))
+        try:
+            _core.obj_text(out.write, **body, **heads)
+        except ValueError as e:  # the arrays are consistent: a coordinate is not finite
+            raise FormatError(f"cannot write {str(p)!r}: {e}") from e
     return p
 
 
-def _vertex_numbers(
-    corner_vertex: NDArray[np.int64], bound: int
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The distinct model vertices of the corners, ascending, and each corner's position
-    among them: ``np.unique(corner_vertex, return_inverse=True)``, in O(n + bound) with a
-    mark array when the model's ``bound`` vertices are not many more than the corners
-    (no sort).
+def _shift(
+    pos: NDArray[np.float64], corner_vertex: NDArray[np.int64], center: bool | ArrayLike
+) -> NDArray[np.float64]:
+    """What :func:`pgcad.io.placement.place` subtracts from the corners' positions: the
+    centre of their bounding box (``center`` True), nothing (False or None) or the point
+    ``center``; ``(3,) float64``.
 
     Examples
     --------
-    >>> used, inverse = _vertex_numbers(np.array([4, 1, 4, 2]), 6)
-    >>> used.tolist(), inverse.tolist()
-    ([1, 2, 4], [2, 0, 2, 1])
+    >>> pos = np.array([[0.0, 0, 0], [2, 4, 6], [9, 9, 9]])
+    >>> _shift(pos, np.array([0, 1, 0]), True).tolist(), _shift(pos, np.array([0]), False)
+    ([1.0, 2.0, 3.0], array([0., 0., 0.]))
     """
-    cv = np.asarray(corner_vertex, dtype=np.intp)
-    if bound > 4 * len(cv):
-        used, inverse = np.unique(cv, return_inverse=True)
-        return used.astype(np.int64), inverse.reshape(-1).astype(np.int64)
-    mark = np.zeros(bound, dtype=bool)
-    mark[cv] = True
-    rank = np.cumsum(mark, dtype=np.int64) - 1
-    return np.flatnonzero(mark).astype(np.int64), rank[cv]
+    if center is True:
+        # place(pos[used]) with used the distinct corner vertices: the same box
+        p = pos[np.asarray(corner_vertex, dtype=np.intp)]
+        return (p.min(axis=0) + p.max(axis=0)) / 2.0 if len(p) else np.zeros(3)
+    if center is False or center is None:
+        return np.zeros(3)
+    return np.asarray(center, dtype=np.float64).reshape(3).copy()
 
 
 def _mtl_entry(m: Material, name: str) -> list[str]:
