@@ -4,7 +4,7 @@ provenance."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -140,11 +140,44 @@ def _holed_triangles(model: Model, faces: NDArray[np.int64]) -> TriangleMesh:
         shift = (first[holed] - sub_first)[sub.triangle_face]
         tri = (sub.triangles.astype(np.int64) + shift[:, None]).astype(np.uint32)
         tri_face = holed[sub.triangle_face]
-    return TriangleMesh(
-        vertices=model.pos.view()[verts],
+    return _CornerMesh(
+        model.pos.view(),
         triangles=tri,
         corner_face=corner_face,
         corner_vertex=verts,
         triangle_face=tri_face,
         face_normals=model.f_normal.view()[faces],
     )
+
+
+class _CornerMesh(TriangleMesh):
+    """A :class:`TriangleMesh` whose ``vertices`` (a copy of the model position of each
+    corner) are gathered on first access: the writers of polygons (OBJ) read the model's
+    positions themselves and most often never need them.
+
+    Examples
+    --------
+    >>> m = _CornerMesh(np.array([[0.0, 0, 0], [1, 2, 3]]), triangles=np.zeros((0, 3), np.uint32),
+    ...     corner_face=np.zeros(3, np.int64), corner_vertex=np.array([1, 0, 1]),
+    ...     triangle_face=np.zeros(0, np.int64), face_normals=np.array([[0.0, 0, 1]]))
+    >>> m.vertices[:, 2].tolist()
+    [3.0, 0.0, 3.0]
+    """
+
+    def __init__(self, pos: NDArray[np.float64], **fields: NDArray[Any]) -> None:
+        self._pos: NDArray[np.float64] | None = pos
+        self._vertices: NDArray[np.float64] | None = None
+        super().__init__(vertices=None, **fields)  # type: ignore[arg-type]
+
+    @property  # type: ignore[override]
+    def vertices(self) -> NDArray[np.float64]:
+        """``(n, 3) float64`` the model position of each corner."""
+        if self._vertices is None:
+            assert self._pos is not None
+            self._vertices = self._pos[self.corner_vertex]
+            self._pos = None
+        return self._vertices
+
+    @vertices.setter
+    def vertices(self, value: NDArray[np.float64] | None) -> None:
+        self._vertices = value

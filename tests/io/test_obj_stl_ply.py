@@ -127,6 +127,28 @@ def test_obj_failure_leaves_nothing(make_sample: Any, tmp_path: Path) -> None:
     assert os.listdir(tmp_path) == ["d.obj"]  # no .mtl, .labels.json or temporary file
     with pytest.raises(FormatError, match="does not exist"):
         obj.write(tmp_path / "no" / "b.obj", s.shapes)
+    # a coordinate that is not finite: refused before the body is written, nothing left
+    with pytest.raises(FormatError, match="not finite"):
+        obj.write(tmp_path / "n.obj", s.shapes, center=[np.nan, 0.0, 0.0])
+    with pytest.raises(FormatError, match="precision"):
+        obj.write(tmp_path / "n.obj", s.shapes, precision=18)
+    assert os.listdir(tmp_path) == ["d.obj"]
+
+
+def test_obj_body_is_streamed_in_chunks(make_sample: Any, tmp_path: Path) -> None:
+    # a body of several 256 KiB chunks reads back whole: every face, every corner
+    s = make_sample("box")
+    n = 3000
+    shapes = ShapeList([sh for sh in s.shapes for _ in range(n)])
+    p = obj.write(tmp_path / "m.obj", shapes)
+    assert p.stat().st_size > 3 * 2**18
+    o = parse_obj(p)
+    one = parse_obj(obj.write(tmp_path / "one.obj", s.shapes))
+    k = len(one["faces"])
+    assert len(o["faces"]) == n * k and len(o["v"]) == len(one["v"]) and len(o["groups"]) == n
+    corners = [[c[0] for c in cs] for _g, _m, cs in o["faces"]]
+    assert corners[-k:] == [[c[0] for c in cs] for _g, _m, cs in one["faces"]]
+    assert o["faces"][-1][2][0][2] == str(n * k) == str(len(o["vn"]))  # one normal per face
 
 
 # ----------------------------------------------------------------------------- STL

@@ -9,6 +9,7 @@ pub mod boxes;
 pub mod buffers;
 pub mod crossings;
 pub mod csr;
+pub mod decimal;
 pub mod error;
 pub mod expand;
 pub mod exportmesh;

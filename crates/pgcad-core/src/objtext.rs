@@ -6,165 +6,13 @@
 //! few hundred kilobytes that stays in the cache, and never holds the whole text (whose
 //! fresh pages cost a fault each, twice: once to format, once to copy).
 //!
-//! Numbers are printed as C's `%.Nf` prints them ([`push_fixed`]): the exact binary value
-//! correctly rounded to `N` decimals (ties to even), `-` on negative values, also when
-//! they round to zero (`-0.000000`); indices as decimal integers.
+//! Numbers are printed as C's `%.Nf` prints them ([`crate::decimal::push_fixed`]): the
+//! exact binary value correctly rounded to `N` decimals (ties to even), `-` on negative
+//! values, also when they round to zero (`-0.000000`); indices as decimal integers.
 
+use crate::decimal::{fixed_d, with_decimals, Cursor, MAX_DECIMALS};
 use crate::error::{CoreError, Result};
 use crate::validate;
-
-/// The largest number of decimals [`push_fixed`] takes.
-pub const MAX_DECIMALS: usize = 17;
-
-/// Two decimal digits per number `0..100`.
-const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
-2021222324252627282930313233343536373839\
-4041424344454647484950515253545556575859\
-6061626364656667686970717273747576777879\
-8081828384858687888990919293949596979899";
-
-/// `5^d` for `d <= MAX_DECIMALS`.
-const POW5: [u128; MAX_DECIMALS + 1] = {
-    let mut p = [1u128; MAX_DECIMALS + 1];
-    let mut i = 1;
-    while i <= MAX_DECIMALS {
-        p[i] = p[i - 1] * 5;
-        i += 1;
-    }
-    p
-};
-
-/// `10^d` for `d <= MAX_DECIMALS`.
-const POW10: [u64; MAX_DECIMALS + 1] = {
-    let mut p = [1u64; MAX_DECIMALS + 1];
-    let mut i = 1;
-    while i <= MAX_DECIMALS {
-        p[i] = p[i - 1] * 10;
-        i += 1;
-    }
-    p
-};
-
-/// Write the digits of `n` ending just before `end` in `buf`; returns where they start.
-#[inline]
-fn digits_before(buf: &mut [u8], mut end: usize, mut n: u64) -> usize {
-    while n >= 100 {
-        let r = (n % 100) as usize;
-        n /= 100;
-        end -= 2;
-        buf[end..end + 2].copy_from_slice(&PAIRS[2 * r..2 * r + 2]);
-    }
-    if n >= 10 {
-        end -= 2;
-        buf[end..end + 2].copy_from_slice(&PAIRS[2 * n as usize..2 * n as usize + 2]);
-    } else {
-        end -= 1;
-        buf[end] = b'0' + n as u8;
-    }
-    end
-}
-
-/// Append the decimal digits of `n`.
-#[inline]
-fn push_int(out: &mut Vec<u8>, n: u64) {
-    let mut buf = [0u8; 20];
-    let at = digits_before(&mut buf, 20, n);
-    out.extend_from_slice(&buf[at..]);
-}
-
-/// `|x| 10^D` rounded to an integer, ties to even, from the exact binary value of `x`
-/// (`x = m 2^e`, so `|x| 10^D = m 5^D 2^(e + D)`, exact in 128 bits); None when that is
-/// `10^19` or more.
-#[inline]
-fn scaled<const D: usize>(x: f64) -> Option<u64> {
-    let bits = x.to_bits();
-    let exp = ((bits >> 52) & 0x7ff) as i32;
-    let frac = bits & ((1u64 << 52) - 1);
-    let (m, e) = if exp == 0 {
-        (frac, -1074)
-    } else {
-        (frac | (1u64 << 52), exp - 1075)
-    };
-    if x.abs() * POW10[D] as f64 >= 1e19 {
-        return None;
-    }
-    let big = u128::from(m) * POW5[D]; // < 2^53 * 5^17 < 2^93
-    let s = -(e + D as i32); // value = big * 2^-s
-    if s <= 0 {
-        return Some((big << -s) as u64); // < 10^19 * (1 + 2^-52): fits
-    }
-    if s >= 100 {
-        return Some(0); // big < 2^93 <= half of 2^s: rounds to 0
-    }
-    let n = (big >> s) as u64;
-    let rest = big & ((1u128 << s) - 1);
-    let half = 1u128 << (s - 1);
-    Some(n + u64::from(rest > half || (rest == half && n & 1 == 1)))
-}
-
-/// Append `x` with `D` decimals, digit for digit C's `%.{D}f` (`x` finite).
-#[inline]
-fn push_fixed_d<const D: usize>(out: &mut Vec<u8>, x: f64) {
-    let Some(n) = scaled::<D>(x) else {
-        use std::io::Write;
-        let _ = write!(out, "{x:.D$}"); // std's formatting is exact, ties to even
-        return;
-    };
-    let mut buf = [0u8; 40];
-    let mut at = 40;
-    if D > 0 {
-        let mut f = n % POW10[D];
-        let mut left = D;
-        while left >= 2 {
-            let r = (f % 100) as usize;
-            f /= 100;
-            at -= 2;
-            buf[at..at + 2].copy_from_slice(&PAIRS[2 * r..2 * r + 2]);
-            left -= 2;
-        }
-        if left == 1 {
-            at -= 1;
-            buf[at] = b'0' + f as u8;
-        }
-        at -= 1;
-        buf[at] = b'.';
-    }
-    at = digits_before(&mut buf, at, n / POW10[D]);
-    if x.is_sign_negative() {
-        at -= 1;
-        buf[at] = b'-';
-    }
-    out.extend_from_slice(&buf[at..]);
-}
-
-/// Calls `$f::<D>($args)` with the const `D` equal to the runtime `$d` (`<= 17`).
-macro_rules! with_decimals {
-    ($d:expr, $f:ident ( $($a:expr),* )) => {
-        match $d {
-            0 => $f::<0>($($a),*), 1 => $f::<1>($($a),*), 2 => $f::<2>($($a),*),
-            3 => $f::<3>($($a),*), 4 => $f::<4>($($a),*), 5 => $f::<5>($($a),*),
-            6 => $f::<6>($($a),*), 7 => $f::<7>($($a),*), 8 => $f::<8>($($a),*),
-            9 => $f::<9>($($a),*), 10 => $f::<10>($($a),*), 11 => $f::<11>($($a),*),
-            12 => $f::<12>($($a),*), 13 => $f::<13>($($a),*), 14 => $f::<14>($($a),*),
-            15 => $f::<15>($($a),*), 16 => $f::<16>($($a),*), _ => $f::<17>($($a),*),
-        }
-    };
-}
-
-/// Append finite `x` with `decimals` (at most [`MAX_DECIMALS`]) decimals: C's
-/// `%.{decimals}f`, digit for digit.
-///
-/// # Examples
-/// ```
-/// let mut out = Vec::new();
-/// pgcad_core::objtext::push_fixed(&mut out, 2.675, 2); // 2.67499999999999982236431605997495353221893310546875
-/// out.push(b' ');
-/// pgcad_core::objtext::push_fixed(&mut out, -1e-9, 3);
-/// assert_eq!(out, b"2.67 -0.000");
-/// ```
-pub fn push_fixed(out: &mut Vec<u8>, x: f64, decimals: usize) {
-    with_decimals!(decimals.min(MAX_DECIMALS), push_fixed_d(out, x))
-}
 
 /// The arrays an OBJ body is written from (see [`ObjText::new`]).
 #[derive(Debug, Clone, Copy)]
@@ -306,9 +154,10 @@ impl<'a> ObjText<'a> {
     ///     prim_material: &[0], prim_face: &[0],
     /// };
     /// let mut text = ObjText::new(mesh).unwrap();
-    /// let mut out = Vec::new();
-    /// assert!(text.fill(&mut out, usize::MAX));
-    /// assert_eq!(String::from_utf8(out).unwrap(), "v 0.0 0.0 -0.0\nv 1.0 0.0 -0.0\n\
+    /// let mut buf = Vec::new();
+    /// let (n, done) = text.fill(&mut buf, usize::MAX);
+    /// assert!(done);
+    /// assert_eq!(String::from_utf8(buf[..n].to_vec()).unwrap(), "v 0.0 0.0 -0.0\nv 1.0 0.0 -0.0\n\
     /// v 0.0 0.0 -1.0\nv 1.0 0.0 -1.0\nvn 0.000000 1.000000 -0.000000\n\
     /// vn 0.000000 1.000000 -0.000000\ng a\nusemtl m\nf 1//1 2//1 3//1\n\
     /// f 2//2 4//2 3//2 1//2\n");
@@ -395,15 +244,20 @@ impl<'a> ObjText<'a> {
         })
     }
 
-    /// Append lines to `out` until it holds at least `target` bytes (whole lines: a
-    /// little more) or the body is written; returns whether it is.
-    pub fn fill(&mut self, out: &mut Vec<u8>, target: usize) -> bool {
-        with_decimals!(self.mesh.decimals, fill_d(self, out, target))
+    /// Write lines into `buf` from its start until at least `target` bytes are written
+    /// (whole lines: a little more) or the body is; `buf` grows (zero-filled) when a
+    /// line needs more room than is left, and is best kept between calls. Returns the
+    /// bytes written and whether the body is done. Every call writes at least one line
+    /// while any is left.
+    pub fn fill(&mut self, buf: &mut Vec<u8>, target: usize) -> (usize, bool) {
+        let mut out = Cursor { buf, pos: 0 };
+        let done = with_decimals!(self.mesh.decimals, fill_d(self, &mut out, target));
+        (out.pos, done)
     }
 }
 
 /// Three coordinates of a `v` or `vn` line.
-#[inline]
+#[inline(always)]
 fn xyz(p: &[f64], shift: Option<&[f64]>, y_up: bool) -> [f64; 3] {
     let q = match shift {
         Some(c) => [p[0] - c[0], p[1] - c[1], p[2] - c[2]],
@@ -417,32 +271,34 @@ fn xyz(p: &[f64], shift: Option<&[f64]>, y_up: bool) -> [f64; 3] {
 }
 
 /// A line of `prefix` and values with `D` decimals.
-#[inline]
-fn push_row<const D: usize>(out: &mut Vec<u8>, prefix: &[u8], values: &[f64]) {
-    out.extend_from_slice(prefix);
+#[inline(always)]
+fn row<const D: usize>(out: &mut Cursor<'_>, prefix: &[u8], values: &[f64]) {
+    out.bytes(prefix);
     for (j, &x) in values.iter().enumerate() {
+        out.room(42);
         if j > 0 {
-            out.push(b' ');
+            out.byte(b' ');
         }
-        push_fixed_d::<D>(out, x);
+        fixed_d::<D>(out, x);
     }
-    out.push(b'\n');
+    out.bytes(b"\n");
 }
 
 /// One corner of a face record: ` v/t/n` (` v//n` without texture coordinates).
-#[inline]
-fn push_corner(out: &mut Vec<u8>, v: u32, t: Option<usize>, face_no: u64) {
-    out.push(b' ');
-    push_int(out, u64::from(v));
-    out.push(b'/');
+#[inline(always)]
+fn corner(out: &mut Cursor<'_>, v: u32, t: Option<usize>, face_no: u64) {
+    out.room(64);
+    out.byte(b' ');
+    out.int(u64::from(v));
+    out.byte(b'/');
     if let Some(t) = t {
-        push_int(out, t as u64 + 1);
+        out.int(t as u64 + 1);
     }
-    out.push(b'/');
-    push_int(out, face_no);
+    out.byte(b'/');
+    out.int(face_no);
 }
 
-fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Vec<u8>, target: usize) -> bool {
+fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Cursor<'_>, target: usize) -> bool {
     // every call writes at least one line (when any is left): the caller gets on
     let m = s.mesh;
     let uv = m.uv.unwrap_or_default();
@@ -454,9 +310,9 @@ fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Vec<u8>, target: usize)
                 while i < s.used.len() {
                     let v = s.used[i];
                     let p = xyz(&m.pos[3 * v..3 * v + 3], Some(m.shift), m.y_up);
-                    push_row::<D>(out, b"v ", &p);
+                    row::<D>(out, b"v ", &p);
                     i += 1;
-                    if out.len() >= target {
+                    if out.pos >= target {
                         break;
                     }
                 }
@@ -469,9 +325,9 @@ fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Vec<u8>, target: usize)
             At::Normal(mut i) => {
                 while i < k {
                     let p = xyz(&m.normals[3 * i..3 * i + 3], None, m.y_up);
-                    push_row::<6>(out, b"vn ", &p);
+                    row::<6>(out, b"vn ", &p);
                     i += 1;
-                    if out.len() >= target {
+                    if out.pos >= target {
                         break;
                     }
                 }
@@ -483,9 +339,9 @@ fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Vec<u8>, target: usize)
             }
             At::Uv(mut i) => {
                 while i < n {
-                    push_row::<6>(out, b"vt ", &uv[2 * i..2 * i + 2]);
+                    row::<6>(out, b"vt ", &uv[2 * i..2 * i + 2]);
                     i += 1;
-                    if out.len() >= target {
+                    if out.pos >= target {
                         break;
                     }
                 }
@@ -499,34 +355,31 @@ fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Vec<u8>, target: usize)
                 }
                 let face_no = f as u64 + 1;
                 if m.rings[f] == 1 {
-                    out.push(b'f');
+                    out.bytes(b"f");
                     let (a, b) = (s.corner_off[f], s.corner_off[f + 1]);
                     for c in a..b {
-                        push_corner(out, s.vnum[c], has_uv.then_some(c), face_no);
+                        corner(out, s.vnum[c], has_uv.then_some(c), face_no);
                     }
-                    if a == b {
-                        out.push(b' ');
-                    }
-                    out.push(b'\n');
+                    out.bytes(if a == b { b" \n" } else { b"\n" });
                 } else {
                     for &t in &s.tri_order[s.tri_off[f]..s.tri_off[f + 1]] {
-                        out.push(b'f');
+                        out.bytes(b"f");
                         for &c in &m.triangles[3 * t..3 * t + 3] {
                             let c = c as usize;
-                            push_corner(out, s.vnum[c], has_uv.then_some(c), face_no);
+                            corner(out, s.vnum[c], has_uv.then_some(c), face_no);
                         }
-                        out.push(b'\n');
+                        out.bytes(b"\n");
                     }
                 }
                 f += 1;
-                if out.len() >= target {
+                if out.pos >= target {
                     s.at = At::Face(f);
                     break;
                 }
             },
             At::Done => return true,
         }
-        if out.len() >= target {
+        if out.pos >= target {
             return s.at == At::Done;
         }
     }
@@ -535,20 +388,20 @@ fn fill_d<const D: usize>(s: &mut ObjText<'_>, out: &mut Vec<u8>, target: usize)
 impl ObjText<'_> {
     /// The `g` (when the group changes) and `usemtl` lines of the primitives starting
     /// at face `f` (or before: none is left out).
-    fn push_heads(&mut self, out: &mut Vec<u8>, f: usize) {
+    fn push_heads(&mut self, out: &mut Cursor<'_>, f: usize) {
         let m = self.mesh;
         while self.head < m.prim_face.len() && m.prim_face[self.head] as usize <= f {
             let node = m.prim_node[self.head];
             if node != self.last_node {
-                out.extend_from_slice(b"g ");
-                out.extend_from_slice(m.groups[node as usize].as_bytes());
-                out.push(b'\n');
+                out.bytes(b"g ");
+                out.bytes(m.groups[node as usize].as_bytes());
+                out.bytes(b"\n");
                 self.last_node = node;
             }
-            out.extend_from_slice(b"usemtl ");
+            out.bytes(b"usemtl ");
             let mat = m.prim_material[self.head] as usize;
-            out.extend_from_slice(m.materials[mat].as_bytes());
-            out.push(b'\n');
+            out.bytes(m.materials[mat].as_bytes());
+            out.bytes(b"\n");
             self.head += 1;
         }
     }
@@ -557,89 +410,6 @@ impl ObjText<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn fixed(x: f64, d: usize) -> String {
-        let mut o = Vec::new();
-        push_fixed(&mut o, x, d);
-        String::from_utf8(o).unwrap()
-    }
-
-    #[test]
-    fn fixed_matches_c_printf() {
-        // exact binary values: 0.125 is a tie (to even), 0.1 is below 0.1, 2.675 below
-        for (x, d, want) in [
-            (0.125, 2, "0.12"),
-            (0.375, 2, "0.38"),
-            (2.675, 2, "2.67"),
-            (1.005, 2, "1.00"),
-            (0.5, 0, "0"),
-            (1.5, 0, "2"),
-            (2.5, 0, "2"),
-            (-0.0, 3, "-0.000"),
-            (0.0, 0, "0"),
-            (-1e-9, 6, "-0.000000"),
-            (5e-324, 17, "0.00000000000000000"),
-            (123456.7890125, 6, "123456.789012"),
-            (999.9999995, 6, "999.999999"),
-            (9.9999999, 6, "10.000000"),
-            (4_400_000.123_456_7, 6, "4400000.123457"),
-            (1e20, 2, "100000000000000000000.00"),
-            (1.8e19, 0, "18000000000000000000"),
-            (-7.0, 0, "-7"),
-            (0.05, 1, "0.1"), // 0.05000000000000000277
-            (0.25, 1, "0.2"),
-        ] {
-            assert_eq!(fixed(x, d), want, "{x} with {d} decimals");
-        }
-    }
-
-    #[test]
-    fn fixed_agrees_with_std_exact_formatting() {
-        // std's `{:.N}` is exact (round half to even) too
-        let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
-        for _ in 0..200_000 {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let x = f64::from_bits(s);
-            if !x.is_finite() {
-                continue;
-            }
-            let d = (s % 18) as usize;
-            for x in [x, x % 1e7, x % 1.0, (x % 1e3) * 1e-6] {
-                assert_eq!(fixed(x, d), format!("{x:.d$}"), "{x:e} with {d}");
-            }
-            let y = (s % 20_000_000) as f64 / 1024.0 - 9765.625; // ties at few decimals
-            for d in 0..=6 {
-                assert_eq!(fixed(y, d), format!("{y:.d$}"), "{y}");
-            }
-        }
-    }
-
-    proptest::proptest! {
-        #[test]
-        fn fixed_is_std_exact(x in proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL
-                              | proptest::num::f64::ZERO, d in 0usize..=17) {
-            proptest::prop_assert_eq!(fixed(x, d), format!("{x:.d$}"));
-        }
-
-        #[test]
-        fn fixed_is_std_exact_near_halves(k in -10_000_000i64..10_000_000, e in 1u32..12,
-                                          d in 0usize..=8) {
-            // k / 2^e: many exact ties at d decimals
-            let x = k as f64 / f64::from(1u32 << e);
-            proptest::prop_assert_eq!(fixed(x, d), format!("{x:.d$}"));
-        }
-    }
-
-    #[test]
-    fn ints() {
-        for n in [0u64, 7, 10, 99, 100, 12345, u64::MAX] {
-            let mut o = Vec::new();
-            push_int(&mut o, n);
-            assert_eq!(o, n.to_string().as_bytes());
-        }
-    }
 
     fn mesh<'a>(pos: &'a [f64], uv: Option<&'a [f64]>) -> ObjMesh<'a> {
         // a quad (face 0), a face with a hole as 2 triangles (face 1), an empty holed
@@ -670,15 +440,14 @@ mod tests {
         let mut buf = Vec::new();
         let mut calls = 0;
         loop {
-            buf.clear();
-            let done = text.fill(&mut buf, target);
-            all.extend_from_slice(&buf);
+            let (n, done) = text.fill(&mut buf, target);
+            all.extend_from_slice(&buf[..n]);
             calls += 1;
             assert!(calls < 1000);
             if done {
                 break;
             }
-            assert!(buf.len() >= target);
+            assert!(n >= target);
         }
         String::from_utf8(all).unwrap()
     }

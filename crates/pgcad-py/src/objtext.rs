@@ -70,14 +70,13 @@ fn obj_text<'py>(
         prim_face: &prim_face,
     };
     let mut text = run(py, "obj_text", || ObjText::new(mesh))?;
-    let mut buf: Vec<u8> = Vec::with_capacity(2 * CHUNK);
+    let mut buf: Vec<u8> = vec![0; CHUNK + (CHUNK >> 2)];
     let mut total = 0;
     loop {
-        buf.clear();
-        let done = run(py, "obj_text", || Ok(text.fill(&mut buf, CHUNK)))?;
-        if !buf.is_empty() {
-            write.call1((PyBytes::new_bound(py, &buf),))?;
-            total += buf.len();
+        let (n, done) = run(py, "obj_text", || Ok(text.fill(&mut buf, CHUNK)))?;
+        if n > 0 {
+            write.call1((PyBytes::new_bound(py, &buf[..n]),))?;
+            total += n;
         }
         if done {
             return Ok(total);

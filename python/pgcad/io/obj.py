@@ -110,7 +110,7 @@ def write(
     ]
     woff = model.f_woff.view()
     i64 = np.int64
-    body = dict(  # the arguments of _core.obj_text after `write`
+    body: dict[str, Any] = dict(  # the arguments of _core.obj_text after `write`
         pos=_flat(model.pos.view()),
         corner_vertex=np.ascontiguousarray(mesh.corner_vertex, dtype=i64),
         shift=_shift(model.pos.view(), mesh.corner_vertex, center),
@@ -128,7 +128,7 @@ def write(
     gnames = output_names(em.node_ids)
     mtaken: set[str] = set()
     mnames = [output_name(m.name, mtaken) for m in em.materials]
-    heads = dict(
+    heads: dict[str, Any] = dict(
         groups=gnames,
         materials=mnames,
         prim_node=np.ascontiguousarray(em.prim_node, dtype=i64),
