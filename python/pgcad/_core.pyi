@@ -71,6 +71,7 @@ __all__ = [
     "coded_present",
     "string_offsets",
     "group_bounds",
+    "frame_fit",
 ]
 
 __version__: str
@@ -738,4 +739,19 @@ def group_bounds(
     maximum as numpy's in the points' order (NaN propagates, of equal values the later
     is kept); an empty group keeps +inf / -inf. ValueError for a point or group out of
     range, or ``k`` larger than the points.
+    """
+
+def frame_fit(
+    local: NDArray[np.float64],
+    center: NDArray[np.float64],
+    half: NDArray[np.float64],
+    z0: float,
+    coef: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The fitted tileset-frame positions ``(3 * k,)`` of local points ``(3 * k,)``:
+    ``(x + F0x, y + F0y, F0z) + (z - z0) * F1`` with ``F0``, ``F1`` the cubics of
+    ``coef`` (row-major ``(10, 6)``: monomials ``u**i * v**j`` for ``(i, j)`` =
+    (0,0) (0,1) (0,2) (0,3) (1,0) (1,1) (1,2) (2,0) (2,1) (3,0), columns F0 then F1) in
+    ``u = (x - center[0]) / half[0]``, ``v = (y - center[1]) / half[1]``, by Horner's
+    rule. ValueError for arrays of the wrong sizes or a half size not positive.
     """

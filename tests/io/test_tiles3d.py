@@ -335,3 +335,64 @@ def test_vertices_land_where_pyproj_puts_them_km_from_the_origin(
     assert np.linalg.norm(naive - want, axis=1).max() > 1.0
     report = tiles_validator(p)
     assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]
+
+
+def _spread_town(n: int = 40) -> pgcad.ShapeList:
+    """``n * n`` buildings spread over 2 km, about 5 km from the origin (> 4096 vertices)."""
+    m = pgcad.Model()
+    polys = [
+        shapely.box(4000.0 + 50 * i, -3000.0 + 50 * j, 4010.0 + 50 * i, -2988.0 + 50 * j)
+        for i in range(n)
+        for j in range(n)
+    ]
+    labels = [{"BuildingId": f"b{k}", "Height": 5.0 + k % 30} for k in range(len(polys))]
+    faces = faces_from_polygons(polys, model=m, labels=labels)
+    town = FaceExtrusion("E", faces).set_value(pgcad.F.label("Height")).apply()
+    m.crs, m.origin = UTM35, np.array(ORIGIN)
+    return town.of_type(ShapeType.SHELL)
+
+
+def test_fitted_frame_positions_are_the_exact_ones_to_nanometres() -> None:
+    town = _spread_town()
+    m = town.model
+    assert len(m.pos.view()) > 4096
+    exact = tiles3d.frame_positions(m)
+    fitted = tiles3d.frame_positions(m, exact=False)
+    assert np.abs(exact - m.pos.view()).max() > 1.0  # metres of curvature corrected
+    assert np.abs(fitted - exact).max() < 1e-7
+    assert not np.array_equal(fitted, exact)  # the fit, not the exact path
+
+
+def test_fitted_frame_falls_back_to_the_exact_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pgcad.io import tileset_frame
+
+    town = _spread_town()
+    monkeypatch.setattr(tileset_frame, "FIT_TOLERANCE", 0.0)  # every check fails
+    got = tiles3d.frame_positions(town.model, exact=False)
+    assert np.array_equal(got, tiles3d.frame_positions(town.model))
+
+
+def test_fitted_tile_differs_from_the_exact_one_below_a_millimetre(tmp_path: Path) -> None:
+    town = _spread_town()
+    a = tiles3d.write_tile(tmp_path / "a.glb", town)
+    b = tiles3d.write_tile(tmp_path / "b.glb", town, exact=False)
+    assert a.center == pytest.approx(b.center, abs=1e-6)
+    pa, pb = _glb_positions(tmp_path / "a.glb"), _glb_positions(tmp_path / "b.glb")
+    assert pa.shape == pb.shape and np.abs(pa - pb).max() < 1e-3
+
+
+def test_frame_fit_kernel_evaluates_the_cubics() -> None:
+    from pgcad import _core
+
+    rng = np.random.default_rng(3)
+    coef = rng.normal(size=(10, 6))
+    local = rng.uniform(-50.0, 50.0, size=(7, 3))
+    c, h, z0 = np.array([1.0, -2.0]), np.array([40.0, 60.0]), 3.0
+    got = _core.frame_fit(local.reshape(-1), c, h, z0, coef.reshape(-1)).reshape(-1, 3)
+    u, v = (local[:, 0] - c[0]) / h[0], (local[:, 1] - c[1]) / h[1]
+    terms = [(i, j) for i in range(4) for j in range(4 - i)]
+    f = np.stack([u**i * v**j for i, j in terms], axis=1) @ coef
+    want = np.c_[local[:, :2], np.zeros(7)] + f[:, :3] + (local[:, 2:] - z0) * f[:, 3:]
+    assert np.allclose(got, want, rtol=0, atol=1e-9)
+    with pytest.raises(ValueError, match="coef"):
+        _core.frame_fit(local.reshape(-1), c, h, z0, coef.reshape(-1)[:59])

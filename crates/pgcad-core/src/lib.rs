@@ -13,6 +13,7 @@ pub mod error;
 pub mod expand;
 pub mod exportmesh;
 pub mod facemesh;
+pub mod framefit;
 pub mod frames;
 pub mod groupbounds;
 pub mod inplan;

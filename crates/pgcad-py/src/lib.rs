@@ -16,6 +16,7 @@ mod csr;
 mod expand;
 mod exportmesh;
 mod facemesh;
+mod framefit;
 mod groupbounds;
 mod inplan;
 mod instances;
@@ -274,6 +275,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
+    framefit::register(m)?;
     groupbounds::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;

@@ -319,6 +319,7 @@ def write_tile(
     group_by: GroupBy = "BuildingId",
     positions: NDArray[np.float64] | None = None,
     instancing: bool = True,
+    exact: bool = True,
 ) -> Tile:
     """Write one tile's content (a GLB) and describe it for :func:`write_tileset`.
 
@@ -346,6 +347,10 @@ def write_tile(
         tileset of many tiles from one model); default: computed for these shapes.
     instancing : bool
         GPU instances of Insert's copies (see :func:`write`).
+    exact : bool
+        Every vertex through pyproj (True), or :func:`frame_positions`' checked fit
+        (False: the same positions to nanometres; float32 coordinates may differ in
+        their last bit). Unused when ``positions`` are given.
 
     Returns
     -------
@@ -372,7 +377,7 @@ def write_tile(
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
     vertices = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
     if positions is None:
-        positions = frame_positions(sl.model, vertices[0])
+        positions = frame_positions(sl.model, vertices[0], exact=exact)
     feature, lo, hi = _feature_bounds(sl, group_by, positions, vertices)
     if len(lo) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selected shapes have no faces")
@@ -563,6 +568,7 @@ def write(
     group_by: GroupBy = "BuildingId",
     max_features: int = MAX_FEATURES,
     instancing: bool = True,
+    exact: bool = True,
 ) -> Path:
     """Write shapes as a 3D Tiles 1.1 tileset: ``path`` plus a folder of GLB tiles.
 
@@ -583,6 +589,8 @@ def write(
     instancing : bool
         :class:`~pgcad.Insert`'s copies as GPU instances (:func:`pgcad.io.gltf.write`),
         checked against the exactly projected positions; False: plain triangles.
+    exact : bool
+        Every vertex through pyproj (True), or :func:`frame_positions`' checked fit.
 
     Returns
     -------
@@ -627,7 +635,7 @@ def write(
     folder.mkdir(exist_ok=True)
     xy = (lo[:, :2] + hi[:, :2]) / 2.0
     verts, _ = expand(model, sl.types, sl.indices, int(ShapeType.VERTEX))
-    positions = frame_positions(model, verts)  # once for every tile
+    positions = frame_positions(model, verts, exact=exact)  # once for every tile
     tiles = []
     for level, x, y, members in sorted(quadtree(xy, max_features), key=lambda t: t[:3]):
         name = f"{level}-{x}-{y}.glb"

@@ -6,19 +6,38 @@ A projected frame is not an affine image of ECEF (the Earth's curvature alone is
 hold ``A^-1(ecef(world))`` (:func:`frame_positions`) rather than the local coordinates;
 :func:`frame_transform` depends on ``model.crs`` and ``model.origin`` only, so tiles
 written apart (on other machines) agree on it. :mod:`pgcad.io.tiles3d` writes with them.
+
+``frame_positions(..., exact=False)`` takes pyproj through a few dozen control points
+only: over the vertices' plan box the map is ``F0(x, y) + (z - z0) F1(x, y)`` (exactly,
+for ellipsoidal heights), each part a cubic in the plan coordinates fitted on a
+Chebyshev grid; the fit is checked against pyproj at a fixed sample of the vertices
+themselves and the exact path is taken when it is off by more than
+:data:`FIT_TOLERANCE` (a few nanometres on a 2 km tile; about ten times cheaper).
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pgcad import _core
 from pgcad.errors import FormatError
 from pgcad.model import Model
 
-__all__ = ["ecef_transform", "frame_positions", "frame_transform"]
+__all__ = ["FIT_TOLERANCE", "ecef_transform", "frame_positions", "frame_transform"]
 
 _ECEF = "EPSG:4978"
+#: Largest distance (metres) of a fitted position (``exact=False``) from the exact one
+#: at the check points before :func:`frame_positions` takes the exact path.
+FIT_TOLERANCE = 1e-4
+#: Below this many vertices the exact path is as cheap as the fit.
+_FIT_ABOVE = 4096
+#: Chebyshev nodes per plan axis of the fit's control grid; vertices checked at most.
+_FIT_NODES, _FIT_CHECKS = 7, 512
+#: The monomials ``u**i * v**j`` of the cubic fit (total degree 3).
+_TERMS = [(i, j) for i in range(4) for j in range(4 - i)]
 #: Half size (metres) of the box about the local origin :func:`frame_transform` fits on.
 _FRAME_HALF = np.array([50.0, 50.0, 5.0])
 
@@ -107,10 +126,19 @@ def frame_transform(crs: str, origin: ArrayLike) -> NDArray[np.float64]:
     ...                                    [-50, -50, -5], [50, 50, 5])))
     True
     """
-    return ecef_transform(crs, origin, -_FRAME_HALF, _FRAME_HALF)
+    o = np.asarray(origin, dtype=np.float64).reshape(3)
+    return _frame_transform(crs, float(o[0]), float(o[1]), float(o[2])).copy()
 
 
-def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[np.float64]:
+@functools.lru_cache(maxsize=16)
+def _frame_transform(crs: str, x: float, y: float, z: float) -> NDArray[np.float64]:
+    """:func:`frame_transform` of one frame, computed once (callers get copies)."""
+    return ecef_transform(crs, [x, y, z], -_FRAME_HALF, _FRAME_HALF)
+
+
+def frame_positions(
+    model: Model, vertices: ArrayLike | None = None, *, exact: bool = True
+) -> NDArray[np.float64]:
     """Positions of a model's vertices in the tileset frame: ``A^-1(ecef(world))`` with
     ``A`` = :func:`frame_transform` and ``ecef`` pyproj's transformation of
     ``world = local + origin`` (``model.crs`` -> EPSG:4978, heights ellipsoidal).
@@ -127,6 +155,10 @@ def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[
     vertices : (k,) int, optional
         The vertices to convert (default: all); the other rows keep their local
         positions.
+    exact : bool
+        Every vertex through pyproj (True), or the checked cubic fit of the module
+        documentation (False: the same positions to a few nanometres, so float32
+        coordinates may differ in their last bit; the exact path when the check fails).
 
     Returns
     -------
@@ -152,6 +184,8 @@ def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[
     True
     >>> bool(abs(p[0, 2]) > 1.0)  # the frame drops with the Earth's curvature
     True
+    >>> bool(np.abs(frame_positions(m, exact=False) - p).max() < 1e-6)
+    True
     """
     pos = np.array(model.pos.view(), dtype=np.float64).reshape(-1, 3)
     if not model.crs or not len(pos):
@@ -167,9 +201,19 @@ def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[
     crs = str(model.crs)
     origin = np.asarray(model.origin, dtype=np.float64).reshape(3)
     m = frame_transform(crs, origin)
-    world = pos[ids] + origin
+    local = pos[ids]
+    fitted = None if exact or len(ids) <= _FIT_ABOVE else _fitted(crs, origin, m, local)
+    pos[ids] = _exact(crs, origin, m, local) if fitted is None else fitted
+    return pos
+
+
+def _exact(
+    crs: str, origin: NDArray[np.float64], m: NDArray[np.float64], local: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """``(k, 3)`` tileset-frame positions of local points ``(k, 3)``, each through pyproj."""
     from pgcad.crs import transformer
 
+    world = local + origin
     try:
         ex, ey, ez = transformer(crs, _ECEF).transform(world[:, 0], world[:, 1], world[:, 2])
     except Exception as e:  # pyproj raises CRSError / ProjError
@@ -177,5 +221,39 @@ def frame_positions(model: Model, vertices: ArrayLike | None = None) -> NDArray[
     ecef = np.stack([np.asarray(ex), np.asarray(ey), np.asarray(ez)], axis=1)
     if not np.isfinite(ecef).all():
         raise FormatError(f"cannot place CRS {crs!r} on the globe: a vertex is out of range")
-    pos[ids] = np.linalg.solve(m[:3, :3], (ecef - m[:3, 3]).T).T
-    return pos
+    out: NDArray[np.float64] = np.linalg.solve(m[:3, :3], (ecef - m[:3, 3]).T).T
+    return out
+
+
+def _fitted(
+    crs: str, origin: NDArray[np.float64], m: NDArray[np.float64], local: NDArray[np.float64]
+) -> NDArray[np.float64] | None:
+    """``(k, 3)`` tileset-frame positions of local points ``(k, 3)`` from the checked fit
+    of the module documentation, or None when the check fails (or the points are not
+    finite)."""
+    cols = [local[:, d] for d in range(3)]  # (column by column: numpy's axis-0 is slow)
+    lo = np.array([x.min() for x in cols])
+    hi = np.array([x.max() for x in cols])
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+        return None
+    c = (lo[:2] + hi[:2]) / 2.0
+    h = np.maximum((hi[:2] - lo[:2]) / 2.0, 1.0)
+    z0, z1 = float(lo[2]), max(float(hi[2]), float(lo[2]) + 1.0)
+    k = _FIT_NODES
+    g = np.cos(np.pi * (np.arange(k) + 0.5) / k)
+    gu, gv = (a.reshape(-1) for a in np.meshgrid(g, g, indexing="ij"))
+    plan = np.c_[c[0] + h[0] * gu, c[1] + h[1] * gv]
+    grid = np.r_[np.c_[plan, np.full(k * k, z0)], np.c_[plan, np.full(k * k, z1)]]
+    f = _exact(crs, origin, m, grid)
+    f0, f1 = f[: k * k], (f[k * k :] - f[: k * k]) / (z1 - z0)
+    f0[:, :2] -= plan  # the small part: the frame's departure from the local plan
+    vand = np.stack([gu**i * gv**j for i, j in _TERMS], axis=1)  # the kernel's row order
+    coef, *_ = np.linalg.lstsq(vand, np.c_[f0, f1], rcond=None)
+    flat = np.ascontiguousarray(local).reshape(-1)
+    out = _core.frame_fit(flat, c, h, z0, np.ascontiguousarray(coef).reshape(-1)).reshape(-1, 3)
+    # the check: a fixed sample of the points themselves (and the extreme ones)
+    step = max(1, len(local) // _FIT_CHECKS)
+    extremes = [f(x) for x in cols for f in (np.argmin, np.argmax)]
+    at = np.unique(np.r_[np.arange(0, len(local), step), extremes])
+    err = np.linalg.norm(out[at] - _exact(crs, origin, m, local[at]), axis=1)
+    return out if float(err.max()) <= FIT_TOLERANCE else None
