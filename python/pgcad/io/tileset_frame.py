@@ -201,7 +201,7 @@ def frame_positions(
     crs = str(model.crs)
     origin = np.asarray(model.origin, dtype=np.float64).reshape(3)
     m = frame_transform(crs, origin)
-    local = pos[ids]
+    local = np.take(pos, ids, axis=0)  # (row gathers: faster than pos[ids])
     fitted = None if exact or len(ids) <= _FIT_ABOVE else _fitted(crs, origin, m, local)
     pos[ids] = _exact(crs, origin, m, local) if fitted is None else fitted
     return pos
@@ -221,8 +221,8 @@ def _exact(
     ecef = np.stack([np.asarray(ex), np.asarray(ey), np.asarray(ez)], axis=1)
     if not np.isfinite(ecef).all():
         raise FormatError(f"cannot place CRS {crs!r} on the globe: a vertex is out of range")
-    out: NDArray[np.float64] = np.linalg.solve(m[:3, :3], (ecef - m[:3, 3]).T).T
-    return out
+    out = np.linalg.solve(m[:3, :3], (ecef - m[:3, 3]).T).T
+    return np.asarray(out, dtype=np.float64)
 
 
 def _fitted(

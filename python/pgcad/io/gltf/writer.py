@@ -326,7 +326,7 @@ def _positions(
             f"cannot write {what}: positions has {len(positions)} rows, the model's "
             f"vertex {int(corner_vertex.max())} is used"
         )
-    out = positions[corner_vertex]
+    out = np.take(positions, corner_vertex, axis=0)  # (row gathers: faster than [])
     if not np.isfinite(out).all():
         raise FormatError(f"cannot write {what}: positions of used vertices are not finite")
     return out
