@@ -396,3 +396,9 @@ def test_frame_fit_kernel_evaluates_the_cubics() -> None:
     assert np.allclose(got, want, rtol=0, atol=1e-9)
     with pytest.raises(ValueError, match="coef"):
         _core.frame_fit(local.reshape(-1), c, h, z0, coef.reshape(-1)[:59])
+
+
+def test_fitted_tileset_passes_the_validator(tiles_validator: Any, tmp_path: Path) -> None:
+    p = tiles3d.write(tmp_path / "tileset.json", _spread_town(), max_features=400, exact=False)
+    report = tiles_validator(p)
+    assert report["numErrors"] == 0, json.dumps(report, indent=1)[:4000]
