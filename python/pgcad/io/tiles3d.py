@@ -240,8 +240,11 @@ def _feature_bounds(
 
 def _group_codes(keys: list[Any]) -> NDArray[np.int64]:
     """``(n,)`` group code of each value (-1: None/NaN, no group), equal values equal."""
-    keys = [None if isinstance(v, float) and v != v else v for v in keys]
-    if set(map(type, keys)) <= {str, type(None)}:
+    kinds = set(map(type, keys))
+    if any(issubclass(t, float) for t in kinds):  # NaN: no group (scanned for only then)
+        keys = [None if isinstance(v, float) and v != v else v for v in keys]
+        kinds = set(map(type, keys))
+    if kinds <= {str, type(None)}:
         codes, _ = factorize_strings(keys)
         return codes
     out = np.full(len(keys), -1, dtype=np.int64)
