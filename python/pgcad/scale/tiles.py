@@ -307,7 +307,10 @@ def run_tile(job: TileJob) -> dict[str, Any]:
                         from pgcad.io.tiles3d import write_tile
 
                         group_by = city.group_by if city is not None else None
-                        tile = write_tile(target, shapes, uri=uri, group_by=group_by)
+                        # positions through the checked fit of the frame map (within
+                        # FIT_TOLERANCE of pyproj's, deterministic): 0.86x the write
+                        tile = write_tile(target, shapes, uri=uri, group_by=group_by,
+                                          exact=False)  # fmt: skip
                         record["tile"] = tile.as_dict()
                     else:
                         assert city is not None
