@@ -59,6 +59,7 @@ __all__ = [
     "box_pairs",
     "points_in_faces",
     "small_ring_crossings",
+    "flat_mitre_buffers",
     "clean_rings",
     "read_osm_pbf",
     "fixed_lines",
@@ -485,6 +486,20 @@ def clean_rings(
     and out of it anti-parallel within ``spike2``): their indices ``(c',)`` ascending and
     the new lengths ``(r,)`` (the numpy repair of ``pgcad.validation_batch``, bit for
     bit). ``ValueError`` naming the argument for inconsistent lengths.
+    """
+
+def flat_mitre_buffers(
+    xy: NDArray[np.float64],
+    offsets: NDArray[np.int64],
+    half: NDArray[np.float64],
+    mitre_limit: float,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """Flat-ended, mitre-joined buffers of the lines ``xy[2 offsets[i] : 2 offsets[i + 1]]``
+    (x, y interleaved) by ``half[i]``, exactly as GEOS 3.14 draws them, for the lines
+    whose raw offset curve is one certainly simple ring (the others, e.g. bevelled
+    mitres, straight or uncertain turns, rings, repeated points, are left out): the
+    lines done ``(k,)`` ascending, their closed rings' point counts ``(k,)`` and the
+    points ``(2 p,)``. ``ValueError`` naming the argument for inconsistent arrays.
     """
 
 def small_ring_crossings(

@@ -1,33 +1,66 @@
-"""Road surfaces: one-segment roads get GEOS's own buffer, byte for byte."""
+"""Road surfaces: the roads the Rust core draws get GEOS's own buffer, byte for byte."""
 
 from __future__ import annotations
 
 import numpy as np
 import shapely
 
+from pgcad import _core
 from pgcad.io.osm import reader
+from pgcad.io.report import ImportReport
+from pgcad.io.vector import clean_polygons
+
+GEOS = {"cap_style": "flat", "join_style": "mitre", "mitre_limit": 2.0}
 
 
-def test_segment_buffers_are_geos_buffers() -> None:
+def _polylines(rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` lines of 2 to 8 points: random walks, some on a coarse grid (straight runs,
+    right angles, hairpins), far from the origin."""
+    out = []
+    for k in rng.integers(2, 9, n).tolist():
+        if rng.random() < 0.5:
+            p = np.cumsum(rng.normal(0, 10, (k, 2)), 0)
+        else:
+            p = np.cumsum(rng.integers(-3, 4, (k, 2)), 0).astype(float) * 2.5
+        out.append(shapely.LineString(p + rng.uniform(-3e5, 3e5, 2)))
+    return np.array(out, dtype=object)
+
+
+def test_drawn_buffers_are_geos_buffers() -> None:
     rng = np.random.default_rng(11)
     n = 4000
     p0 = rng.uniform(-3e5, 3e5, (n, 2))
-    # lengths from 1e-5 m (left to GEOS) to kilometres
+    # one-segment lines from 1e-5 m (left to GEOS) to kilometres, then polylines
     p1 = p0 + rng.normal(0, 1, (n, 2)) * 10 ** rng.uniform(-5, 3, (n, 1))
-    lines = shapely.linestrings(np.stack([p0, p1], 1))
-    lines[:5] = shapely.linestrings([[(0, 0), (1, 0), (1, 1)]] * 5)  # not one segment
-    lines[5] = shapely.multilinestrings([[(0, 0), (3, 0)], [(5, 0), (9, 0)]])
-    lines[6] = shapely.linestrings([(0, 0, 1), (5, 0, 1)])  # with z
-    half = rng.uniform(0.5, 6.0, n)
-    half[7] = 0.0
-    want = shapely.buffer(lines, half, cap_style="flat", join_style="mitre", mitre_limit=2.0)
-    seg, rect = reader._segment_buffers(lines, half)
-    assert len(seg) > n // 2 and not np.isin([0, 1, 2, 3, 4, 5, 6, 7], seg).any()
-    assert shapely.to_wkb(rect).tolist() == shapely.to_wkb(want[seg]).tolist()
-    ids = [f"way/{i}" for i in range(n)]
+    lines = np.concatenate([shapely.linestrings(np.stack([p0, p1], 1)), _polylines(rng, n)])
+    lines[0] = shapely.multilinestrings([[(0, 0), (3, 0)], [(5, 0), (9, 0)]])
+    lines[1] = shapely.linestrings([(0, 0, 1), (5, 0, 1)])  # with z
+    lines[2] = shapely.linestrings([(0, 0), (5, 0), (5, 5), (0, 0)])  # a ring
+    lines[3] = shapely.linestrings([(0, 0), (10, 0), (0, 1)])  # a hairpin: bevelled
+    half = rng.uniform(0.5, 6.0, 2 * n)
+    half[4] = 0.0
+    want = shapely.buffer(lines, half, **GEOS)
+    done, rect = reader._drawn_buffers(lines, half)
+    # most lines of either kind are drawn; the odd ones are left to GEOS
+    assert (done < n).sum() > n // 2 and (done >= n).sum() > n // 4
+    assert not np.isin([0, 1, 2, 3, 4], done).any()
+    assert shapely.to_wkb(rect).tolist() == shapely.to_wkb(want[done]).tolist()
+    ids = [f"way/{i}" for i in range(2 * n)]
     got, src = reader._road_surfaces(lines, half * 2, ids)
-    ref = shapely.buffer(lines, half, cap_style="flat", join_style="mitre", mitre_limit=2.0)
-    parts, psrc = shapely.get_parts(ref, return_index=True)
-    keep = shapely.area(parts) >= 0.1
-    assert src.tolist() == psrc[keep].tolist()
-    assert shapely.to_wkb(got).tolist() == shapely.to_wkb(parts[keep]).tolist()
+    # the same surfaces as from GEOS's buffers of every line, cleaned the same way
+    ref, rsrc = clean_polygons(want, ids, ImportReport(), assume_valid=True)
+    assert len(ref) > n and src.tolist() == rsrc.tolist()
+    assert shapely.to_wkb(got).tolist() == shapely.to_wkb(ref).tolist()
+
+
+def test_the_kernel_refuses_inconsistent_arrays() -> None:
+    xy = np.array([0.0, 0.0, 1.0, 0.0])
+    done, n, pts = _core.flat_mitre_buffers(xy, np.array([0, 2]), np.array([0.5]), 2.0)
+    assert done.tolist() == [0] and n.tolist() == [5] and len(pts) == 10
+    for args in [(xy, np.array([0, 3]), np.array([0.5])), (xy, np.array([0, 2]), np.zeros(2))]:
+        try:
+            _core.flat_mitre_buffers(*args, 2.0)
+        except ValueError as e:
+            assert "offsets" in str(e) or "half" in str(e)
+        else:
+            raise AssertionError("accepted")

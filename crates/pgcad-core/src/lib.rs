@@ -18,6 +18,7 @@ pub mod groupbounds;
 pub mod inplan;
 pub mod instances;
 pub mod labeltext;
+pub mod linebuffer;
 pub mod osm;
 pub mod placed;
 pub mod polygons;

@@ -20,6 +20,7 @@ mod groupbounds;
 mod inplan;
 mod instances;
 mod labeltext;
+mod linebuffer;
 mod osm;
 mod placed;
 mod recess;
@@ -278,6 +279,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     inplan::register(m)?;
     instances::register(m)?;
     labeltext::register(m)?;
+    linebuffer::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;
     skeleton::register(m)?;

@@ -354,47 +354,38 @@ def _road_surfaces(
     joins), as clean polygons with the index of their line."""
     half = widths / 2
     buf = np.empty(len(lines), dtype=object)
-    seg, rect = _segment_buffers(lines, half)
-    buf[seg] = rect
+    done, rings = _drawn_buffers(lines, half)
+    buf[done] = rings
     rest = np.ones(len(lines), dtype=bool)
-    rest[seg] = False
+    rest[done] = False
     buf[rest] = shapely.buffer(
         lines[rest], half[rest], cap_style="flat", join_style="mitre", mitre_limit=2.0
     )
     return clean_polygons(buf, ids, ImportReport(), assume_valid=True)
 
 
-def _segment_buffers(
+def _drawn_buffers(
     lines: NDArray[np.object_], half: NDArray[np.float64]
 ) -> tuple[NDArray[np.int64], NDArray[np.object_]]:
-    """The flat-ended buffers of the one-segment lines (the indices of those done, and
-    their rectangles): GEOS's own polygon, coordinate for coordinate (its offset
-    segments, ``OffsetSegmentGenerator::computeOffsetSegment``, in the order its buffer
-    ring gives them: left end, right end, right start, left start), without its
-    noding and graph. Segments shorter than ``1e-3 * half`` (GEOS drops near points
-    below about ``1e-4``) and odd input are left to GEOS."""
-    one = np.flatnonzero(
-        (shapely.get_type_id(lines) == 1) & (shapely.get_num_coordinates(lines) == 2)
-        & ~shapely.has_z(lines)
-    )  # fmt: skip
-    if len(one) == 0:
-        return one, np.zeros(0, dtype=object)
-    c = shapely.get_coordinates(lines[one]).reshape(-1, 2, 2)
-    d = half[one]
-    x0, y0, x1, y1 = c[:, 0, 0], c[:, 0, 1], c[:, 1, 0], c[:, 1, 1]
-    dx, dy = x1 - x0, y1 - y0
-    ln = np.sqrt(dx * dx + dy * dy)
-    ok = np.isfinite(c).all(axis=(1, 2)) & np.isfinite(d) & (d > 0) & (ln >= 1e-3 * d)
-    one, d, dx, dy, ln = one[ok], d[ok], dx[ok], dy[ok], ln[ok]
-    x0, y0, x1, y1 = x0[ok], y0[ok], x1[ok], y1[ok]
-    ux, uy = d * dx / ln, d * dy / ln  # left side; the right one is (-d) * dx / ln: -ux
-    ring = np.empty((len(one), 5, 2))
-    ring[:, 0] = np.stack([x1 - uy, y1 + ux], 1)  # left end
-    ring[:, 1] = np.stack([x1 + uy, y1 - ux], 1)  # right end
-    ring[:, 2] = np.stack([x0 + uy, y0 - ux], 1)  # right start
-    ring[:, 3] = np.stack([x0 - uy, y0 + ux], 1)  # left start
-    ring[:, 4] = ring[:, 0]
-    return one, shapely.polygons(ring) if len(one) else np.zeros(0, dtype=object)
+    """The flat-ended, mitre-joined buffers (limit 2) that the Rust core draws as GEOS
+    does (:func:`pgcad._core.flat_mitre_buffers`: GEOS's raw offset curve, kept where it
+    is one certainly simple ring, which is then GEOS's polygon coordinate for
+    coordinate): the indices of the lines done and their polygons. Lines with z,
+    multi-lines and every line the kernel leaves out are left to GEOS."""
+    from pgcad import _core
+
+    flat = np.flatnonzero((shapely.get_type_id(lines) == 1) & ~shapely.has_z(lines))
+    if len(flat) == 0:
+        return flat, np.zeros(0, dtype=object)
+    xy, at = shapely.get_coordinates(lines[flat], return_index=True)
+    off = np.zeros(len(flat) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(at, minlength=len(flat)), out=off[1:])
+    d = np.ascontiguousarray(half[flat], dtype=np.float64)
+    done, n, pts = _core.flat_mitre_buffers(np.ascontiguousarray(xy).reshape(-1), off, d, 2.0)
+    if len(done) == 0:
+        return done, np.zeros(0, dtype=object)
+    rings = shapely.linearrings(pts.reshape(-1, 2), indices=np.repeat(np.arange(len(n)), n))
+    return flat[done], shapely.polygons(rings)
 
 
 def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:
