@@ -7,6 +7,7 @@ import shapely
 
 from pgcad import _core
 from pgcad.io.osm import reader
+from pgcad.io.osm.scan import PointRows
 from pgcad.io.report import ImportReport
 from pgcad.io.vector import clean_polygons
 
@@ -41,16 +42,31 @@ def test_drawn_buffers_are_geos_buffers() -> None:
     half[4] = 0.0
     want = shapely.buffer(lines, half, **GEOS)
     done, rect = reader._drawn_buffers(lines, half)
+    if shapely.geos_version[:2] != reader.DRAWN_GEOS:  # another GEOS: all left to it
+        assert len(done) == 0
+        return
     # most lines of either kind are drawn; the odd ones are left to GEOS
     assert (done < n).sum() > n // 2 and (done >= n).sum() > n // 4
     assert not np.isin([0, 1, 2, 3, 4], done).any()
     assert shapely.to_wkb(rect).tolist() == shapely.to_wkb(want[done]).tolist()
     ids = [f"way/{i}" for i in range(2 * n)]
     got, src = reader._road_surfaces(lines, half * 2, ids)
+    # lines given by their points (none built) draw the same buffers
+    pts = shapely.get_coordinates(lines[n:])
+    off = np.r_[0, np.cumsum(shapely.get_num_coordinates(lines[n:]))].astype(np.int64)
+    lazy = PointRows(np.arange(n, 2 * n), off, pts)
+    some = lines.copy()
+    some[n:] = None
+    d2, r2 = reader._drawn_buffers(some, half, lazy)
+    assert d2.tolist() == done.tolist()
+    assert shapely.to_wkb(r2).tolist() == shapely.to_wkb(rect).tolist()
+    g2, s2 = reader._road_surfaces(some, half * 2, [f"way/{i}" for i in range(2 * n)], lazy)
     # the same surfaces as from GEOS's buffers of every line, cleaned the same way
     ref, rsrc = clean_polygons(want, ids, ImportReport(), assume_valid=True)
     assert len(ref) > n and src.tolist() == rsrc.tolist()
     assert shapely.to_wkb(got).tolist() == shapely.to_wkb(ref).tolist()
+    assert s2.tolist() == rsrc.tolist()
+    assert shapely.to_wkb(g2).tolist() == shapely.to_wkb(ref).tolist()
 
 
 def test_the_kernel_refuses_inconsistent_arrays() -> None:

@@ -53,6 +53,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad._arrays import csr_gather
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
@@ -98,6 +99,8 @@ BLOCK_HIGHWAYS = frozenset({
 HAS_PARTS_COVERAGE = 0.5
 #: Road blocks smaller than this (m²) are dropped as traffic islands.
 MIN_BLOCK_AREA = 100.0
+#: The GEOS version (major, minor) whose line buffers the Rust core draws.
+DRAWN_GEOS = (3, 14)
 _KIND_NAME = {
     "building": "Building",
     "building:part": "BuildingPart",
@@ -255,17 +258,34 @@ def _local(
 ) -> NDArray[np.object_]:  # fmt: skip
     """Features ``idx`` in the local frame: the built ones transformed, those given by
     points built from their points transformed (the same coordinates)."""
+    out, lazy = _local_parts(geoms, pts, idx, frame)
+    if lazy is not None and len(lazy.slots):
+        out[lazy.slots] = lazy.build(np.arange(len(lazy.slots)), ring=ring)
+    return out
+
+
+def _local_parts(
+    geoms: NDArray[np.object_], pts: PointRows | None, idx: NDArray[np.int64],
+    frame: Frame | None,
+) -> tuple[NDArray[np.object_], PointRows | None]:  # fmt: skip
+    """Features ``idx`` in the local frame, the built ones transformed (None for the
+    others) and those given by points as points, transformed and not built: their
+    :class:`~pgcad.io.osm.scan.PointRows` ``slots`` are positions in ``idx``."""
     out = np.empty(len(idx), dtype=object)
     if frame is None or len(idx) == 0:
-        return geoms[idx] if frame is None else out
+        return (geoms[idx] if frame is None else out), None
     lazy = _unbuilt(len(geoms), pts)[idx]
     out[~lazy] = frame.transform_geometries(geoms[idx[~lazy]])
-    if pts is not None and lazy.any():
-        where = np.full(len(geoms), -1, dtype=np.int64)
-        where[pts.slots] = np.arange(len(pts.slots))
-        out[lazy] = pts.build(where[idx[lazy]], ring=ring,
-                              transform=lambda c: frame.to_local(c[:, 0], c[:, 1]))  # fmt: skip
-    return out
+    if pts is None or not lazy.any():
+        return out, None
+    where = np.full(len(geoms), -1, dtype=np.int64)
+    where[pts.slots] = np.arange(len(pts.slots))
+    pos = np.flatnonzero(lazy)
+    xy, _owner = csr_gather(pts.offsets, pts.points, where[idx[pos]])
+    n = np.diff(pts.offsets)[where[idx[pos]]]
+    off = np.zeros(len(pos) + 1, dtype=np.int64)
+    np.cumsum(n, out=off[1:])
+    return out, PointRows(pos, off, frame.to_local(xy[:, 0], xy[:, 1]))
 
 
 def _has_parts(
@@ -348,16 +368,22 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
 
 
 def _road_surfaces(
-    lines: NDArray[np.object_], widths: NDArray[np.float64], ids: list[str]
-) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
+    lines: NDArray[np.object_], widths: NDArray[np.float64], ids: list[str],
+    lazy: PointRows | None = None,
+) -> tuple[NDArray[np.object_], NDArray[np.int64]]:  # fmt: skip
     """Road surfaces: the centre lines buffered by half their widths (flat ends, mitred
-    joins), as clean polygons with the index of their line."""
+    joins), as clean polygons with the index of their line. ``lazy``: the lines given by
+    their points (None in ``lines``; built only if GEOS buffers them)."""
     half = widths / 2
     buf = np.empty(len(lines), dtype=object)
-    done, rings = _drawn_buffers(lines, half)
+    done, rings = _drawn_buffers(lines, half, lazy)
     buf[done] = rings
     rest = np.ones(len(lines), dtype=bool)
     rest[done] = False
+    if lazy is not None and len(lazy.slots):
+        build = np.flatnonzero(rest[lazy.slots])
+        lines = lines.copy()
+        lines[lazy.slots[build]] = lazy.build(build, ring=False)
     buf[rest] = shapely.buffer(
         lines[rest], half[rest], cap_style="flat", join_style="mitre", mitre_limit=2.0
     )
@@ -365,27 +391,33 @@ def _road_surfaces(
 
 
 def _drawn_buffers(
-    lines: NDArray[np.object_], half: NDArray[np.float64]
+    lines: NDArray[np.object_], half: NDArray[np.float64], lazy: PointRows | None = None
 ) -> tuple[NDArray[np.int64], NDArray[np.object_]]:
     """The flat-ended, mitre-joined buffers (limit 2) that the Rust core draws as GEOS
     does (:func:`pgcad._core.flat_mitre_buffers`: GEOS's raw offset curve, kept where it
     is one certainly simple ring, which is then GEOS's polygon coordinate for
-    coordinate): the indices of the lines done and their polygons. Lines with z,
-    multi-lines and every line the kernel leaves out are left to GEOS."""
+    coordinate): the indices of the lines done (ascending) and their polygons. Lines
+    with z, multi-lines and every line the kernel leaves out are left to GEOS, and every
+    line when shapely runs another GEOS than :data:`DRAWN_GEOS`. ``lazy``: lines given
+    by their (2D) points instead (None in ``lines``)."""
     from pgcad import _core
 
     flat = np.flatnonzero((shapely.get_type_id(lines) == 1) & ~shapely.has_z(lines))
-    if len(flat) == 0:
-        return flat, np.zeros(0, dtype=object)
     xy, at = shapely.get_coordinates(lines[flat], return_index=True)
     off = np.zeros(len(flat) + 1, dtype=np.int64)
     np.cumsum(np.bincount(at, minlength=len(flat)), out=off[1:])
+    if lazy is not None and len(lazy.slots):  # their points after those of the others
+        flat = np.concatenate([flat, lazy.slots])
+        xy = np.concatenate([xy, lazy.points])
+        off = np.concatenate([off, off[-1] + lazy.offsets[1:]])
+    if len(flat) == 0 or shapely.geos_version[:2] != DRAWN_GEOS:
+        return np.zeros(0, np.int64), np.zeros(0, dtype=object)
     d = np.ascontiguousarray(half[flat], dtype=np.float64)
     done, n, pts = _core.flat_mitre_buffers(np.ascontiguousarray(xy).reshape(-1), off, d, 2.0)
-    if len(done) == 0:
-        return done, np.zeros(0, dtype=object)
     rings = shapely.linearrings(pts.reshape(-1, 2), indices=np.repeat(np.arange(len(n)), n))
-    return flat[done], shapely.polygons(rings)
+    polys = shapely.polygons(rings) if len(n) else np.zeros(0, dtype=object)
+    order = np.argsort(flat[done], kind="stable")
+    return flat[done][order], polys[order]
 
 
 def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:
@@ -560,7 +592,12 @@ def read(
         frame.apply_to(m)
         rep.note("frame", f"crs {frame.crs}, origin {frame.origin.tolist()}")
     polys_loc = _local(polys_ll, p_pts, pidx, frame, ring=True)
-    lines_loc = _local(lines_ll, l_pts, lidx, frame, ring=False)
+    # the lines given by points are built only where needed: their road surfaces are
+    # drawn from the points, but for centre lines and road blocks
+    if want & {"road_centerline", "road_block"}:
+        lines_loc, l_lazy = _local(lines_ll, l_pts, lidx, frame, ring=False), None
+    else:
+        lines_loc, l_lazy = _local_parts(lines_ll, l_pts, lidx, frame)
 
     # Roads: centre lines buffered by their widths, in a second thread (GEOS releases the
     # GIL) while this one cleans the polygons and looks at building parts.
@@ -572,7 +609,7 @@ def read(
     buffering = None
     if len(lines_loc) and want & {"highway", "road_block"}:
         pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
-        buffering = pool.submit(_road_surfaces, lines_loc, widths, lids)
+        buffering = pool.submit(_road_surfaces, lines_loc, widths, lids, l_lazy)
         pool.shutdown(wait=False)
 
     # Polygon features: buildings, parts, blocks, road areas.
