@@ -60,6 +60,7 @@ __all__ = [
     "points_in_faces",
     "small_ring_crossings",
     "flat_mitre_buffers",
+    "certainly_simple_rings",
     "clean_rings",
     "read_osm_pbf",
     "fixed_lines",
@@ -500,6 +501,16 @@ def flat_mitre_buffers(
     mitres, straight or uncertain turns, rings, repeated points, are left out): the
     lines done ``(k,)`` ascending, their closed rings' point counts ``(k,)`` and the
     points ``(2 p,)``. ``ValueError`` naming the argument for inconsistent arrays.
+    """
+
+def certainly_simple_rings(
+    xy: NDArray[np.float64], offsets: NDArray[np.int64], max_points: int
+) -> NDArray[np.bool_]:
+    """Per closed ring ``xy[2 offsets[r] : 2 offsets[r + 1]]`` (x, y interleaved, the
+    last point repeating the first): whether it is certainly simple (at least 4 points,
+    finite, no repeated consecutive point, every turn and every pair of non-adjacent
+    edges apart beyond the rounding of their orientation signs); ``(r,)`` bool, false
+    for rings above ``max_points`` points. ``ValueError`` naming a bad argument.
     """
 
 def small_ring_crossings(

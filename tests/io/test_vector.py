@@ -236,3 +236,22 @@ def test_clean_polygons_repeated_points_only_where_near() -> None:
     # (far's last point meets holed's first: flagged too, then merely tested by GEOS)
     assert vector._near_repeats(g, 1e-6).tolist() == [len(polys), len(polys) + 1, len(polys) + 2]
     assert vector._near_repeats(g[[0, 1, len(polys) + 1]], 1e-6).tolist() == []
+
+
+def test_is_valid_polygons_is_geos_is_valid() -> None:
+    rng = np.random.default_rng(5)
+    polys = []
+    for k in rng.integers(3, 14, 3000).tolist():
+        if rng.random() < 0.5:  # star-shaped (simple), some with a straight or spiky turn
+            a = np.sort(rng.uniform(0, 2 * np.pi, k))
+            r = rng.uniform(1, 10, k)
+            p = np.stack([r * np.cos(a), r * np.sin(a)], 1)
+        else:  # random corners on a coarse grid: crossings, touches, repeats
+            p = rng.integers(0, 4, (k, 2)).astype(float)
+        polys.append(shapely.Polygon(p + rng.uniform(-5e5, 5e5, 2)))
+    polys += [shapely.box(0, 0, 4, 4).difference(shapely.box(1, 1, 2, 2)), None,
+              shapely.Polygon(), shapely.MultiPolygon([shapely.box(0, 0, 1, 1)])]  # fmt: skip
+    g = np.array(polys, dtype=object)
+    want = shapely.is_valid(g)
+    assert want.sum() > 1000 and (~want).sum() > 1000
+    assert vector.is_valid_polygons(g).tolist() == want.tolist()

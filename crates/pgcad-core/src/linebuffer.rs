@@ -11,6 +11,10 @@
 //! double-double line intersection, its near-point rule), and kept only when every
 //! step took a branch reproduced here and the ring is certainly simple (orientation
 //! signs outside their rounding error); every other line is left to GEOS.
+//!
+//! The same certain simplicity test tells, for many closed rings, those that are
+//! certainly simple ([`certainly_simple_rings`]): a polygon of one such ring is valid
+//! for GEOS, whose exact predicates cannot find the crossings it has not.
 
 use crate::error::{CoreError, Result};
 
@@ -89,6 +93,44 @@ pub fn flat_mitre_buffers(
             out.xy.extend(ring.iter().flat_map(|&(x, y)| [x, y]));
         }
     }
+    Ok(out)
+}
+
+/// Per closed ring `xy[2 offsets[r] .. 2 offsets[r + 1]]` (x, y interleaved, the last
+/// point repeating the first): whether it is certainly simple: at least 4 points, all
+/// finite, no two consecutive ones equal, every turn certainly not straight and no two
+/// non-adjacent edges meeting, each sign beyond its rounding error. Rings of more than
+/// `max_points` points are not tested (false).
+///
+/// # Errors
+/// [`CoreError`] naming the argument when `xy` has an odd length or `offsets` is not a
+/// non-decreasing list within `xy` starting at 0.
+pub fn certainly_simple_rings(xy: &[f64], offsets: &[i64], max_points: usize) -> Result<Vec<bool>> {
+    if xy.len() % 2 != 0 {
+        return Err(CoreError::invalid("xy", "x, y pairs expected (odd length)"));
+    }
+    let c = (xy.len() / 2) as i64;
+    if offsets.is_empty() || offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) {
+        return Err(CoreError::invalid("offsets", "non-decreasing from 0 expected"));
+    }
+    if *offsets.last().unwrap_or(&0) > c {
+        return Err(CoreError::invalid("offsets", format!("past the {c} points of xy")));
+    }
+    let mut ring: Vec<P> = Vec::new();
+    let out = offsets
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            if b - a < 4 || b - a > max_points {
+                return false;
+            }
+            ring.clear();
+            ring.extend((a..b).map(|k| (xy[2 * k], xy[2 * k + 1])));
+            ring.iter().all(|p| p.0.is_finite() && p.1.is_finite())
+                && ring[0] == ring[ring.len() - 1]
+                && certainly_simple(&ring)
+        })
+        .collect();
     Ok(out)
 }
 
@@ -441,6 +483,26 @@ mod tests {
         let b = run(&[hairpin, straight, closed, repeated, short, ok], 1.0);
         assert_eq!(b.done, vec![5]);
         assert_eq!(b.lengths, vec![7]);
+    }
+
+    #[test]
+    fn simple_rings_are_told_from_the_others() {
+        let sq = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0), (0.0, 0.0)];
+        let bow = [(0.0, 0.0), (4.0, 4.0), (4.0, 0.0), (0.0, 4.0), (0.0, 0.0)];
+        let touch = [(0.0, 0.0), (4.0, 0.0), (2.0, 2.0), (4.0, 4.0), (0.0, 4.0), (2.0, 2.0), (0.0, 0.0)];
+        let straight = [(0.0, 0.0), (2.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 0.0)];
+        let open = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)];
+        let rings: [&[P]; 5] = [&sq, &bow, &touch, &straight, &open];
+        let mut xy = Vec::new();
+        let mut off = vec![0i64];
+        for r in rings {
+            xy.extend(r.iter().flat_map(|&(x, y)| [x, y]));
+            off.push(off.last().unwrap() + r.len() as i64);
+        }
+        let got = certainly_simple_rings(&xy, &off, 64).unwrap();
+        assert_eq!(got, vec![true, false, false, false, false]);
+        assert_eq!(certainly_simple_rings(&xy, &off, 4).unwrap()[0], false);
+        assert!(certainly_simple_rings(&xy, &[0, 99], 64).is_err());
     }
 
     #[test]

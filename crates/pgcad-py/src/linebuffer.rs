@@ -40,8 +40,26 @@ fn flat_mitre_buffers<'py>(
     ))
 }
 
+/// Per closed ring of `xy` float64 `[2 c]` (CSR `offsets` int64 `[r + 1]`): whether
+/// it is certainly simple (bool `[r]`; rings above `max_points` points: false).
+#[pyfunction]
+fn certainly_simple_rings<'py>(
+    py: Python<'py>,
+    xy: Arr<'py, f64>,
+    offsets: Arr<'py, i64>,
+    max_points: usize,
+) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let xy = slice(&xy, "xy")?;
+    let offsets = slice(&offsets, "offsets")?;
+    let out = run(py, "certainly_simple_rings", || {
+        pgcad_core::linebuffer::certainly_simple_rings(&xy, &offsets, max_points)
+    })?;
+    Ok(out.into_pyarray_bound(py))
+}
+
 /// Register the line buffer kernel on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flat_mitre_buffers, m)?)?;
+    m.add_function(wrap_pyfunction!(certainly_simple_rings, m)?)?;
     Ok(())
 }

@@ -35,7 +35,9 @@ from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
-__all__ = ["geometry_parts", "read", "wires_from_lines", "vertices_from_points"]
+__all__ = [
+    "geometry_parts", "is_valid_polygons", "read", "wires_from_lines", "vertices_from_points"
+]  # fmt: skip
 
 #: Smallest polygon area kept (m²); smaller polygons are skipped as degenerate.
 MIN_AREA = 0.1
@@ -202,7 +204,7 @@ def clean_polygons(
         report.skip(_sid(ids[i]), "empty geometry")
     g = g.copy()
     g[missing] = None
-    valid = np.ones(n, dtype=bool) if assume_valid else shapely.is_valid(g)
+    valid = np.ones(n, dtype=bool) if assume_valid else is_valid_polygons(g)
     bad = np.flatnonzero(~valid & ~missing)
     # polygons as read that passed the test (the parts of a multipolygon are not flagged)
     as_read = valid & ~missing & (shapely.get_type_id(g) == 3) & (not assume_valid)
@@ -253,6 +255,41 @@ def clean_polygons(
     if tested is not None and ok is not None:
         tested.append(ok)
     return parts, src.astype(np.int64)
+
+
+def is_valid_polygons(g: NDArray[np.object_]) -> NDArray[np.bool_]:
+    """``shapely.is_valid(g)``, without GEOS for the polygons without holes whose ring is
+    certainly simple (:func:`pgcad._core.certainly_simple_rings`: no crossing, touch or
+    straight turn, each orientation sign beyond its rounding error), which GEOS's exact
+    predicates find valid; every other geometry is tested by GEOS.
+
+    Parameters
+    ----------
+    g : (n,) shapely geometries or None
+
+    Returns
+    -------
+    (n,) bool
+
+    Examples
+    --------
+    >>> bowtie = shapely.Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])
+    >>> is_valid_polygons(np.array([shapely.box(0, 0, 1, 1), bowtie, None])).tolist()
+    [True, False, False]
+    """
+    from pgcad import _core
+
+    g = np.asarray(g, dtype=object)
+    out = np.zeros(len(g), dtype=bool)
+    one = np.flatnonzero((shapely.get_type_id(g) == 3) & (shapely.get_num_interior_rings(g) == 0))
+    if len(one):
+        xy, at = shapely.get_coordinates(g[one], return_index=True)
+        off = np.zeros(len(one) + 1, dtype=np.int64)
+        np.cumsum(np.bincount(at, minlength=len(one)), out=off[1:])
+        out[one[_core.certainly_simple_rings(np.ascontiguousarray(xy).reshape(-1), off, 256)]] = True
+    rest = np.flatnonzero(~out)
+    out[rest] = shapely.is_valid(g[rest])
+    return out
 
 
 def _near_repeats(parts: NDArray[np.object_], tolerance: float) -> NDArray[np.int64]:
