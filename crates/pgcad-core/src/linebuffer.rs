@@ -17,6 +17,7 @@
 //! for GEOS, whose exact predicates cannot find the crossings it has not.
 
 use crate::error::{CoreError, Result};
+use crate::validate;
 
 /// `OffsetSegmentGenerator::CURVE_VERTEX_SNAP_DISTANCE_FACTOR`: a point closer than this
 /// times the distance to the last point drawn is not drawn.
@@ -65,16 +66,7 @@ pub fn flat_mitre_buffers(
     half: &[f64],
     mitre_limit: f64,
 ) -> Result<LineBuffers> {
-    if xy.len() % 2 != 0 {
-        return Err(CoreError::invalid("xy", "x, y pairs expected (odd length)"));
-    }
-    let c = (xy.len() / 2) as i64;
-    if offsets.is_empty() || offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) {
-        return Err(CoreError::invalid("offsets", "non-decreasing from 0 expected"));
-    }
-    if *offsets.last().unwrap_or(&0) > c {
-        return Err(CoreError::invalid("offsets", format!("past the {c} points of xy")));
-    }
+    check_offsets(offsets, validate::tuples("xy", xy.len(), 2)?)?;
     if half.len() + 1 != offsets.len() {
         return Err(CoreError::invalid(
             "half",
@@ -106,16 +98,7 @@ pub fn flat_mitre_buffers(
 /// [`CoreError`] naming the argument when `xy` has an odd length or `offsets` is not a
 /// non-decreasing list within `xy` starting at 0.
 pub fn certainly_simple_rings(xy: &[f64], offsets: &[i64], max_points: usize) -> Result<Vec<bool>> {
-    if xy.len() % 2 != 0 {
-        return Err(CoreError::invalid("xy", "x, y pairs expected (odd length)"));
-    }
-    let c = (xy.len() / 2) as i64;
-    if offsets.is_empty() || offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) {
-        return Err(CoreError::invalid("offsets", "non-decreasing from 0 expected"));
-    }
-    if *offsets.last().unwrap_or(&0) > c {
-        return Err(CoreError::invalid("offsets", format!("past the {c} points of xy")));
-    }
+    check_offsets(offsets, validate::tuples("xy", xy.len(), 2)?)?;
     let mut ring: Vec<P> = Vec::new();
     let out = offsets
         .windows(2)
@@ -132,6 +115,23 @@ pub fn certainly_simple_rings(xy: &[f64], offsets: &[i64], max_points: usize) ->
         })
         .collect();
     Ok(out)
+}
+
+/// `offsets`: a CSR list of `c` points (non-decreasing from 0, within the points).
+fn check_offsets(offsets: &[i64], c: usize) -> Result<()> {
+    if offsets.is_empty() || offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) {
+        return Err(CoreError::invalid(
+            "offsets",
+            "non-decreasing from 0 expected",
+        ));
+    }
+    if *offsets.last().unwrap_or(&0) > c as i64 {
+        return Err(CoreError::invalid(
+            "offsets",
+            format!("past the {c} points of xy"),
+        ));
+    }
+    Ok(())
 }
 
 /// The ring of one line's buffer into `ring`, or `None` for a line left to GEOS.
@@ -305,7 +305,8 @@ fn certainly_simple(ring: &[P]) -> bool {
             if !boxes_meet(p1, p2, q1, q2) {
                 continue;
             }
-            let apart = |o1: Option<i32>, o2: Option<i32>| matches!((o1, o2), (Some(x), Some(y)) if x == y);
+            let apart =
+                |o1: Option<i32>, o2: Option<i32>| matches!((o1, o2), (Some(x), Some(y)) if x == y);
             if !(apart(orientation(p1, p2, q1), orientation(p1, p2, q2))
                 || apart(orientation(q1, q2, p1), orientation(q1, q2, p2)))
             {
@@ -402,7 +403,10 @@ impl Dd {
         u = (((hc * hy - u_) + hc * ty) + tc * hy) + tc * ty;
         c = ((((hi - u_) - u) + lo) - c_ * ylo) / yhi;
         u = c_ + c;
-        Dd { hi: u, lo: (c_ - u) + c }
+        Dd {
+            hi: u,
+            lo: (c_ - u) + c,
+        }
     }
 
     fn value(self) -> f64 {
@@ -456,7 +460,13 @@ mod tests {
         // GEOS: POLYGON ((10 1, 10 -1, 0 -1, 0 1, 10 1))
         let b = run(&[&[(0.0, 0.0), (10.0, 0.0)]], 1.0);
         assert_eq!(b.done, vec![0]);
-        let want = [(10.0, 1.0), (10.0, -1.0), (0.0, -1.0), (0.0, 1.0), (10.0, 1.0)];
+        let want = [
+            (10.0, 1.0),
+            (10.0, -1.0),
+            (0.0, -1.0),
+            (0.0, 1.0),
+            (10.0, 1.0),
+        ];
         assert_eq!(points(&b), want.to_vec());
     }
 
@@ -464,10 +474,26 @@ mod tests {
     fn right_angle_turns_give_the_mitre_and_the_inner_crossing() {
         // GEOS: POLYGON ((9 1, 9 10, 11 10, 11 -1, 0 -1, 0 1, 9 1)) and its mirror
         let left = run(&[&[(0.0, 0.0), (10.0, 0.0), (10.0, 10.0)]], 1.0);
-        let want = [(9.0, 1.0), (9.0, 10.0), (11.0, 10.0), (11.0, -1.0), (0.0, -1.0), (0.0, 1.0), (9.0, 1.0)];
+        let want = [
+            (9.0, 1.0),
+            (9.0, 10.0),
+            (11.0, 10.0),
+            (11.0, -1.0),
+            (0.0, -1.0),
+            (0.0, 1.0),
+            (9.0, 1.0),
+        ];
         assert_eq!(points(&left), want.to_vec());
         let right = run(&[&[(0.0, 0.0), (10.0, 0.0), (10.0, -10.0)]], 1.0);
-        let want = [(11.0, 1.0), (11.0, -10.0), (9.0, -10.0), (9.0, -1.0), (0.0, -1.0), (0.0, 1.0), (11.0, 1.0)];
+        let want = [
+            (11.0, 1.0),
+            (11.0, -10.0),
+            (9.0, -10.0),
+            (9.0, -1.0),
+            (0.0, -1.0),
+            (0.0, 1.0),
+            (11.0, 1.0),
+        ];
         assert_eq!(points(&right), want.to_vec());
         assert_eq!(right.lengths, vec![7]);
     }
@@ -489,7 +515,15 @@ mod tests {
     fn simple_rings_are_told_from_the_others() {
         let sq = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0), (0.0, 0.0)];
         let bow = [(0.0, 0.0), (4.0, 4.0), (4.0, 0.0), (0.0, 4.0), (0.0, 0.0)];
-        let touch = [(0.0, 0.0), (4.0, 0.0), (2.0, 2.0), (4.0, 4.0), (0.0, 4.0), (2.0, 2.0), (0.0, 0.0)];
+        let touch = [
+            (0.0, 0.0),
+            (4.0, 0.0),
+            (2.0, 2.0),
+            (4.0, 4.0),
+            (0.0, 4.0),
+            (2.0, 2.0),
+            (0.0, 0.0),
+        ];
         let straight = [(0.0, 0.0), (2.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 0.0)];
         let open = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)];
         let rings: [&[P]; 5] = [&sq, &bow, &touch, &straight, &open];
@@ -501,7 +535,7 @@ mod tests {
         }
         let got = certainly_simple_rings(&xy, &off, 64).unwrap();
         assert_eq!(got, vec![true, false, false, false, false]);
-        assert_eq!(certainly_simple_rings(&xy, &off, 4).unwrap()[0], false);
+        assert!(!certainly_simple_rings(&xy, &off, 4).unwrap()[0]);
         assert!(certainly_simple_rings(&xy, &[0, 99], 64).is_err());
     }
 
@@ -521,6 +555,9 @@ mod tests {
             intersection_dd((0.0, 1.0), (10.0, 1.0), (3.0, -5.0), (3.0, 5.0)),
             Some((3.0, 1.0))
         );
-        assert_eq!(intersection_dd((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)), None);
+        assert_eq!(
+            intersection_dd((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)),
+            None
+        );
     }
 }

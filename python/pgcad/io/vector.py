@@ -286,7 +286,8 @@ def is_valid_polygons(g: NDArray[np.object_]) -> NDArray[np.bool_]:
         xy, at = shapely.get_coordinates(g[one], return_index=True)
         off = np.zeros(len(one) + 1, dtype=np.int64)
         np.cumsum(np.bincount(at, minlength=len(one)), out=off[1:])
-        out[one[_core.certainly_simple_rings(np.ascontiguousarray(xy).reshape(-1), off, 256)]] = True
+        sure = _core.certainly_simple_rings(np.ascontiguousarray(xy).reshape(-1), off, 256)
+        out[one[sure]] = True
     rest = np.flatnonzero(~out)
     out[rest] = shapely.is_valid(g[rest])
     return out
