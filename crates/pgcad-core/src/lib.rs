@@ -21,6 +21,7 @@ pub mod inplan;
 pub mod instances;
 pub mod labeltext;
 pub mod objtext;
+pub mod linebuffer;
 pub mod osm;
 pub mod placed;
 pub mod polygons;

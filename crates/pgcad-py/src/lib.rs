@@ -22,6 +22,7 @@ mod inplan;
 mod instances;
 mod labeltext;
 mod objtext;
+mod linebuffer;
 mod osm;
 mod placed;
 mod recess;
@@ -282,6 +283,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     instances::register(m)?;
     labeltext::register(m)?;
     objtext::register(m)?;
+    linebuffer::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;
     skeleton::register(m)?;
