@@ -162,6 +162,10 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "local_ids": (i64(0, 2, 4), i64(5, 2, 5, 7), 8),
     "json_objects": (i64(0, -1, 1, 1), 2, b'"a":1"b":"x"', i64(0, 5, 12)),
     "utf8_concat": (["a", "é", ""],),
+    "json_int_lists_csr": (i64(0, 1, 2, -1), [i64(0, 2, 4), i64(0, 2)]),
+    "json_objects_csr": (i64(0, -1, 1, 1), 2, b'"a":1"b":"x"', i64(0, 5, 12)),
+    "json_array_items": (b'["a,",[1,2]]',),
+    "concat_rows": (2, [(b"ab", i64(0, 1, 2), None), (b":", None, i64(0, -1))], i64(1, 0)),
     "labels_json": (
         3,
         i64(0, 0, 2),
@@ -181,7 +185,8 @@ CALLS: dict[str, tuple[Any, ...]] = {
 # allowed (per-item status), "o" CSR offsets, "g" CSR offsets read (and checked) only at
 # the rows gathered, "i" index array, "v" int values, "n" size,
 # "x" a float scalar, "s" a str, "S" a list of str, "I" a list of int arrays, "O" a list
-# of CSR offsets, "b" bytes
+# of CSR offsets, "b" bytes, "C" a list of concat_rows columns (bytes, offsets or None,
+# codes or None), "r" an optional array of rows (the whole selection when empty)
 KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "triangulate_batch": (("coords", "f"), ("ring_offsets", "o"), ("poly_offsets", "o")),
     "triangulate_batch_3d": (
@@ -334,6 +339,10 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "local_ids": (("offsets", "o"), ("ids", "i"), ("n_ids", "n")),
     "json_objects": (("codes", "v"), ("n_keys", "n"), ("blob", "b"), ("offsets", "o")),
     "utf8_concat": (("items", "S"),),
+    "json_int_lists_csr": (("values", "v"), ("levels", "O")),
+    "json_objects_csr": (("codes", "v"), ("n_keys", "n"), ("blob", "b"), ("offsets", "o")),
+    "json_array_items": (("text", "b"),),
+    "concat_rows": (("n_rows", "n"), ("columns", "C"), ("rows", "r")),
     "labels_json": (
         ("n", "n"),
         ("pos", "i"),
@@ -475,6 +484,7 @@ MAY_BE_EMPTY = {
     ("face_planes", "faces"),
     ("planar_uvs", "faces"),
     ("json_objects", "codes"),
+    ("json_objects_csr", "codes"),
 }
 
 
@@ -487,7 +497,9 @@ def test_empty_arrays_are_refused_or_give_empty_results(case: tuple[str, int, st
             call(name, replaced(name, k, a[:0]))
         return
     out = call(name, replaced(name, k, a[:0]))
-    assert all(len(o) == 0 for o in (out if isinstance(out, tuple) else (out,)))
+    # (the CSR offsets of no texts are [0])
+    assert all(len(o) == 0 or (isinstance(o, np.ndarray) and o.tolist() == [0])
+               for o in (out if isinstance(out, tuple) else (out,)))  # fmt: skip
 
 
 @pytest.mark.parametrize("case", cases({"f"}), ids=ids)
@@ -647,6 +659,29 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("json_objects", replaced("json_objects", 0, i64(0, 0, 0)), "codes")  # 2 keys
     refuses("json_objects", replaced("json_objects", 0, i64(2, 0)), "codes")  # 2 pieces
     refuses("json_objects", replaced("json_objects", 1, 0), "codes")
+    blob, off = call("json_int_lists_csr", CALLS["json_int_lists_csr"])
+    assert (blob, off.tolist()) == (b"[[0,1],[2,null]]", [0, 16])
+    blob, off = call("json_objects_csr", CALLS["json_objects_csr"])
+    assert (blob, off.tolist()) == (b'{"a":1,"b":"x"}{"b":"x"}', [0, 15, 24])
+    refuses("json_objects_csr", replaced("json_objects_csr", 0, i64(2, 0)), "codes")
+    blob, off = call("json_array_items", CALLS["json_array_items"])
+    assert (blob, off.tolist()) == (b'"a,"[1,2]', [0, 4, 9])
+    for bad in (b"", b"[", b'["a]', b"[1]]"):
+        refuses("json_array_items", (bad,), "text")
+    blob, off = call("concat_rows", CALLS["concat_rows"])
+    assert (blob, off.tolist()) == (b"ba:", [0, 1, 3])  # row 1 without its ":"
+    assert call("concat_rows", replaced("concat_rows", 2, None))[0] == b"a:b"
+    cols = CALLS["concat_rows"][1]
+    refuses("concat_rows", replaced("concat_rows", 2, i64(2)), "rows")
+    refuses("concat_rows", replaced("concat_rows", 2, i64(-1)), "rows")
+    refuses("concat_rows", replaced("concat_rows", 0, 3), "columns")  # 2 pieces, 3 rows
+    refuses("concat_rows", replaced("concat_rows", 1, [(b"a", None, i64(0))]), "codes")
+    refuses("concat_rows", replaced("concat_rows", 1, [(b"a", None, i64(0, 1))]), "codes")
+    refuses("concat_rows", replaced("concat_rows", 1, [(b"a", i64(0, 2), None)]), "offsets")
+    refuses("concat_rows", replaced("concat_rows", 1, [(b"a", i64(0, 1), f64(0, 0))]), "columns",
+            TypeError)  # fmt: skip
+    refuses("concat_rows", replaced("concat_rows", 1, [cols[0], (b":", None, i64(0, 0, 0))]),
+            "codes")  # fmt: skip
     blob, off = call("utf8_concat", CALLS["utf8_concat"])
     assert (blob, off.tolist()) == ("aé".encode(), [0, 1, 3, 3])
     assert call("utf8_concat", ([None, "x"],))[0] == b"x"
@@ -746,6 +781,11 @@ def _arg(kind: str) -> st.SearchStrategy[Any]:
         return st.lists(st.text(max_size=3), max_size=3)
     if kind in ("I", "O"):
         return st.lists(_array("i"), max_size=4)
+    if kind == "C":
+        maybe = st.one_of(st.none(), _array("i"))
+        return st.lists(st.tuples(st.binary(max_size=6), maybe, maybe), max_size=3)
+    if kind == "r":
+        return st.one_of(st.none(), _array("i"))
     if kind == "J":
         return st.lists(_array("i").map(lambda a: a.astype(np.int32)), max_size=4)
     if kind == "n":

@@ -66,6 +66,10 @@ __all__ = [
     "json_int_lists",
     "local_ids",
     "json_objects",
+    "json_int_lists_csr",
+    "json_objects_csr",
+    "json_array_items",
+    "concat_rows",
     "utf8_concat",
     "labels_json",
     "coded_present",
@@ -686,6 +690,39 @@ def json_objects(
     order (negative: absent) in ``{...}``; a row without members gives ``b""``.
     ValueError for a code past the pieces, bad offsets or a length that is not a
     multiple of ``n_keys``.
+    """
+
+def json_int_lists_csr(
+    values: NDArray[np.int64], levels: list[NDArray[np.int64]]
+) -> tuple[bytes, NDArray[np.int64]]:
+    """:func:`json_int_lists` as one buffer: the texts one after the other and their
+    CSR offsets ``(texts + 1,)``.
+    """
+
+def json_objects_csr(
+    codes: NDArray[np.int64], n_keys: int, blob: bytes, offsets: NDArray[np.int64]
+) -> tuple[bytes, NDArray[np.int64]]:
+    """:func:`json_objects` as one buffer: the rows' texts one after the other (a row
+    without members: empty) and their CSR offsets ``(rows + 1,)``.
+    """
+
+def json_array_items(text: bytes) -> tuple[bytes, NDArray[np.int64]]:
+    """The items of a compact JSON array text (``[a,b,...]`` as orjson writes it) one
+    after the other and their CSR offsets. ValueError naming ``text`` when it is not
+    one array.
+    """
+
+def concat_rows(
+    n_rows: int,
+    columns: list[tuple[bytes, NDArray[np.int64] | None, NDArray[np.int64] | None]],
+    rows: NDArray[np.int64] | None = None,
+) -> tuple[bytes, NDArray[np.int64]]:
+    """Rows of texts made of column pieces: each column is ``(blob, offsets, codes)``,
+    its pieces ``blob`` cut at the CSR ``offsets`` (None: one piece, all of ``blob``);
+    row ``r`` takes piece ``codes[r]`` (negative: none; ``codes`` None: piece ``r``, or
+    the one piece of a constant column). Returns the rows ``rows`` (None: all, in order)
+    one after the other, each the concatenation of its pieces, and their CSR offsets.
+    ValueError naming ``offsets``, ``codes``, ``columns`` or ``rows``.
     """
 
 def utf8_concat(items: list[str] | list[str | None]) -> tuple[bytes, NDArray[np.int64]]:

@@ -16,6 +16,7 @@ pub mod facemesh;
 pub mod frames;
 pub mod groupbounds;
 pub mod inplan;
+pub mod jsonrows;
 pub mod instances;
 pub mod labeltext;
 pub mod osm;

@@ -11,6 +11,7 @@
 //!   header lines (`g`, `usemtl`) between them.
 //! * [`json_int_lists`]: nested JSON arrays of integers (CityJSON `boundaries`,
 //!   semantic `values`) described by CSR offsets, one JSON text per outermost list.
+//!   ([`json_int_lists_csr`]: the same texts in one buffer with CSR offsets.)
 //! * [`json_objects`]: JSON objects of one row each from per-key member texts (CityJSON
 //!   `attributes` from label columns).
 //! * [`local_ids`]: ids renumbered per group (CityJSONSeq: every feature line numbers
@@ -204,6 +205,22 @@ pub fn index_records(
 /// assert_eq!(t, vec![b"[[[[0,1,2]],[[2,1,null]]]]".to_vec()]);
 /// ```
 pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u8>>> {
+    let (blob, off) = json_int_lists_csr(values, levels)?;
+    Ok(off.windows(2).map(|w| blob[w[0]..w[1]].to_vec()).collect())
+}
+
+/// [`json_int_lists`] as one buffer: the texts one after the other and their CSR
+/// offsets (one entry more than texts), without a vector per text.
+///
+/// # Errors
+/// As [`json_int_lists`].
+///
+/// # Examples
+/// ```
+/// let (b, off) = pgcad_core::text::json_int_lists_csr(&[4, 5, -1], &[vec![0, 2, 3]]).unwrap();
+/// assert_eq!((b, off), (b"[4,5][null]".to_vec(), vec![0, 5, 11]));
+/// ```
+pub fn json_int_lists_csr(values: &[i64], levels: &[Vec<usize>]) -> Result<(Vec<u8>, Vec<usize>)> {
     validate::at_most("levels", levels.len(), MAX_LEVELS)?;
     let mut n = values.len();
     for lv in levels {
@@ -217,15 +234,15 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
             out.extend_from_slice(ibuf.format(v).as_bytes());
         }
     };
+    let mut out = Vec::with_capacity(values.len() * 8 + n * 4);
+    let mut offs = Vec::with_capacity(n + 1);
+    offs.push(0);
     let Some((top, inner)) = levels.split_last() else {
-        return Ok(values
-            .iter()
-            .map(|&v| {
-                let mut o = Vec::new();
-                write(&mut o, v);
-                o
-            })
-            .collect());
+        for &v in values {
+            write(&mut out, v);
+            offs.push(out.len());
+        }
+        return Ok((out, offs));
     };
     // Recursive descent without recursion: for group g of level k, its children are
     // the groups levels[k][g]..levels[k][g + 1] of level k - 1 (values for k = 0).
@@ -252,14 +269,11 @@ pub fn json_int_lists(values: &[i64], levels: &[Vec<usize>]) -> Result<Vec<Vec<u
         out.push(b']');
     }
     let depth = inner.len();
-    let mut texts = Vec::with_capacity(top.len() - 1);
-    let mut out = Vec::new();
     for g in 0..top.len() - 1 {
-        out.clear();
         emit(&mut out, levels, depth, g, values, &mut write);
-        texts.push(out.clone());
+        offs.push(out.len());
     }
-    Ok(texts)
+    Ok((out, offs))
 }
 
 /// One JSON object per row from member texts: with `codes` key-major (`n_keys` blocks of
@@ -284,10 +298,32 @@ pub fn json_objects(
     blob: &[u8],
     offsets: &[usize],
 ) -> Result<Vec<Vec<u8>>> {
+    let (text, off) = json_objects_csr(codes, n_keys, blob, offsets)?;
+    Ok(off.windows(2).map(|w| text[w[0]..w[1]].to_vec()).collect())
+}
+
+/// [`json_objects`] as one buffer: the rows' texts one after the other and their CSR
+/// offsets (one entry more than rows; a row without members is an empty text).
+///
+/// # Errors
+/// As [`json_objects`].
+///
+/// # Examples
+/// ```
+/// let blob = br#""a":1"b":"x""#;
+/// let (t, off) = pgcad_core::text::json_objects_csr(&[0, -1, -1, 1], 2, blob, &[0, 5, 12]).unwrap();
+/// assert_eq!((t, off), (br#"{"a":1}{"b":"x"}"#.to_vec(), vec![0, 7, 16]));
+/// ```
+pub fn json_objects_csr(
+    codes: &[i64],
+    n_keys: usize,
+    blob: &[u8],
+    offsets: &[usize],
+) -> Result<(Vec<u8>, Vec<usize>)> {
     let n_pieces = validate::csr("offsets", offsets, blob.len())?;
     if n_keys == 0 {
         validate::length("codes", codes.len(), 0, "no codes without keys")?;
-        return Ok(Vec::new());
+        return Ok((Vec::new(), vec![0]));
     }
     let n_rows = validate::tuples("codes", codes.len(), n_keys)?;
     if let Some(at) = codes.iter().position(|&c| c >= n_pieces as i64) {
@@ -298,24 +334,26 @@ pub fn json_objects(
             bound: n_pieces,
         });
     }
-    let mut out = Vec::with_capacity(n_rows);
+    let mut t = Vec::with_capacity(n_rows * 16);
+    let mut off = Vec::with_capacity(n_rows + 1);
+    off.push(0);
     for r in 0..n_rows {
-        let mut t = Vec::new();
+        let start = t.len();
         for k in 0..n_keys {
             let c = codes[k * n_rows + r];
             if c < 0 {
                 continue;
             }
-            t.push(if t.is_empty() { b'{' } else { b',' });
+            t.push(if t.len() == start { b'{' } else { b',' });
             let c = c as usize;
             t.extend_from_slice(&blob[offsets[c]..offsets[c + 1]]);
         }
-        if !t.is_empty() {
+        if t.len() > start {
             t.push(b'}');
         }
-        out.push(t);
+        off.push(t.len());
     }
-    Ok(out)
+    Ok((t, off))
 }
 
 /// Ids renumbered per group: CityJSONSeq features each number their own vertices.

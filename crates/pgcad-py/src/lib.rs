@@ -19,6 +19,7 @@ mod facemesh;
 mod groupbounds;
 mod inplan;
 mod instances;
+mod jsonrows;
 mod labeltext;
 mod osm;
 mod placed;
@@ -277,6 +278,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     groupbounds::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;
+    jsonrows::register(m)?;
     labeltext::register(m)?;
     roofs::register(m)?;
     scopes::register(m)?;

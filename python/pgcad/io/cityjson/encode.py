@@ -27,6 +27,42 @@ _KINDS = {"MultiSurface": 0, "CompositeSurface": 0, "Solid": 1, "MultiSolid": 2}
 
 
 @dataclass
+class Texts:
+    """JSON texts of objects in one buffer: object ``k``'s text is piece ``codes[k]`` of
+    ``blob`` (cut at the CSR ``offsets``), none when the code is -1. Pieces may be
+    shared (a table of distinct texts).
+
+    Examples
+    --------
+    >>> t = Texts(b"[1][2,3]", np.array([0, 3, 8]), np.array([1, -1, 0]))
+    >>> t.tolist()
+    [b'[2,3]', None, b'[1]']
+    """
+
+    blob: bytes
+    offsets: NDArray[np.int64]  # (pieces + 1,)
+    codes: NDArray[np.int64]  # (objects,)
+
+    def tolist(self) -> list[bytes | None]:
+        """The text of every object (None: none)."""
+        b, o = self.blob, self.offsets.tolist()
+        return [None if c < 0 else b[o[c] : o[c + 1]] for c in self.codes.tolist()]
+
+    @staticmethod
+    def table(texts: list[bytes], codes: NDArray[np.int64]) -> Texts:
+        """Texts picked from the list ``texts`` by ``codes`` (-1: none).
+
+        Examples
+        --------
+        >>> Texts.table([b"a", b"bc"], np.array([1, 1, -1])).tolist()
+        [b'bc', b'bc', None]
+        """
+        off = np.zeros(len(texts) + 1, dtype=np.int64)
+        np.cumsum([len(t) for t in texts], out=off[1:])
+        return Texts(b"".join(texts), off, np.asarray(codes, dtype=np.int64))
+
+
+@dataclass
 class Layout:
     """Where each face sits: its segment (shell, or the surfaces of a surface geometry),
     the segment's solid and the solid's object (see :func:`layout`).
@@ -76,6 +112,24 @@ def layout(geo: list[tuple[str, list[list[int]]] | None]) -> Layout:
     return Layout(kinds, face_seg, ss, so, face_obj, np.concatenate([[0], np.cumsum(counts)]))
 
 
+def solid_layout(counts: NDArray[np.int64]) -> Layout:
+    """The :class:`Layout` of objects that are each a ``Solid`` of one shell of
+    ``counts`` faces ``(objects,)`` (:func:`layout` of ``[("Solid", [[c]]), ...]``).
+
+    Examples
+    --------
+    >>> lay = solid_layout(np.array([2, 1]))
+    >>> lay.obj_kind.tolist(), lay.face_obj.tolist(), lay.obj_start.tolist()
+    ([1, 1], [0, 0, 1], [0, 2, 3])
+    """
+    n = len(counts)
+    ids = np.arange(n, dtype=np.int64)
+    face_obj = np.repeat(ids, counts)
+    start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(counts, out=start[1:])
+    return Layout(np.ones(n, dtype=np.int64), face_obj, ids, ids.copy(), face_obj, start)
+
+
 def _offsets(counts: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
 
@@ -88,7 +142,29 @@ def encode(
     face_values: NDArray[np.int64] | None = None,
 ) -> tuple[list[bytes | None], NDArray[np.bool_]]:
     """JSON ``boundaries`` of every object (None: no geometry or nothing left), and
-    whether each face is written.
+    whether each face is written: :func:`encode_texts` as a list.
+
+    Examples
+    --------
+    >>> lay = layout([("Solid", [[2]]), ("MultiSurface", [[1]])])
+    >>> ring_face, ring_len = np.array([0, 1, 2]), np.array([3, 3, 3])
+    >>> texts, present = encode(lay, ring_face, ring_len, np.arange(9) % 4)
+    >>> texts
+    [b'[[[[0,1,2]],[[3,0,1]]]]', b'[[[2,3,0]]]']
+    """
+    texts, present = encode_texts(lay, ring_face, ring_len, vids, face_values)
+    return texts.tolist(), present
+
+
+def encode_texts(
+    lay: Layout,
+    ring_face: NDArray[np.int64],
+    ring_len: NDArray[np.int64],
+    vids: NDArray[np.int64],
+    face_values: NDArray[np.int64] | None = None,
+) -> tuple[Texts, NDArray[np.bool_]]:
+    """JSON ``boundaries`` of every object in one buffer (code -1: no geometry or
+    nothing left), and whether each face is written.
 
     Parameters
     ----------
@@ -103,18 +179,17 @@ def encode(
 
     Returns
     -------
-    texts : list of bytes or None, (objects,)
+    texts : Texts
+        One code per object.
     present : (faces,) bool
 
     Examples
     --------
     >>> lay = layout([("Solid", [[2]]), ("MultiSurface", [[1]])])
     >>> ring_face, ring_len = np.array([0, 1, 2]), np.array([3, 3, 3])
-    >>> texts, present = encode(lay, ring_face, ring_len, np.arange(9) % 4)
-    >>> texts
-    [b'[[[[0,1,2]],[[3,0,1]]]]', b'[[[2,3,0]]]']
-    >>> encode(lay, ring_face, ring_len, np.arange(9), np.array([0, -1, 0]))[0]
-    [b'[[0,null]]', b'[0]']
+    >>> texts, present = encode_texts(lay, ring_face, ring_len, np.arange(9), np.array([0, -1, 0]))
+    >>> texts.blob, texts.codes.tolist()
+    (b'[0][[0,null]]', [1, 0])
     """
     n_obj, n_face = len(lay.obj_kind), len(lay.face_seg)
     n_seg, n_solid = len(lay.seg_solid), len(lay.solid_obj)
@@ -125,7 +200,10 @@ def encode(
     solid_n = np.bincount(lay.seg_solid[seg_kept], minlength=n_solid)
     solid_kept = solid_n > 0
     seg_obj = lay.solid_obj[lay.seg_solid] if n_seg else np.zeros(0, np.int64)
-    out: list[bytes | None] = [None] * n_obj
+    codes = np.full(n_obj, -1, dtype=np.int64)
+    blobs: list[bytes] = []
+    starts: list[NDArray[np.int64]] = []
+    n_text, n_byte = 0, 0
     face_kind = lay.obj_kind[lay.face_obj] if n_face else np.zeros(0, np.int64)
     ring_kind = face_kind[ring_face]
     corner_kind = np.repeat(ring_kind, ring_len)
@@ -152,19 +230,23 @@ def encode(
                 ok = solid_kept & in_obj[lay.solid_obj]
                 levels.append(_offsets(solid_n[ok]))
                 levels.append(_offsets(np.bincount(lay.solid_obj[ok], minlength=n_obj)[in_obj]))
-        texts = _core.json_int_lists(values.astype(np.int64), levels)
-        for oi, t in zip(objs.tolist(), texts, strict=True):
-            if t != b"[]":
-                out[oi] = t
-    return out, present
+        blob, off = _core.json_int_lists_csr(values.astype(np.int64), levels)
+        empty = (off[1:] - off[:-1]) == 2  # b"[]": nothing left
+        codes[objs] = np.where(empty, -1, n_text + np.arange(len(objs)))
+        blobs.append(blob)
+        starts.append(off[:-1] + n_byte)
+        n_text, n_byte = n_text + len(objs), n_byte + len(blob)
+    offsets = np.concatenate([*starts, [n_byte]]).astype(np.int64)
+    return Texts(b"".join(blobs), offsets, codes), present
 
 
 def semantic_indices(
     lay: Layout, codes: NDArray[np.int64], names: list[str]
-) -> tuple[NDArray[np.int64], list[bytes | None]]:
+) -> tuple[NDArray[np.int64], Texts]:
     """Per face, the index of its semantic type in its object's ``surfaces`` (types in
     order of first appearance among the object's faces; -1: none), and per object the
-    JSON of its ``surfaces`` list (None when it has none).
+    JSON of its ``surfaces`` list (code -1 when it has none; objects with the same
+    types in the same order share one text).
 
     ``codes`` (faces,) index ``names`` (-1: no semantic type).
 
@@ -172,15 +254,15 @@ def semantic_indices(
     --------
     >>> lay = layout([("Solid", [[3]]), ("Solid", [[1]])])
     >>> idx, surfaces = semantic_indices(lay, np.array([1, 0, 1, -1]), ["Roof", "Wall"])
-    >>> idx.tolist(), surfaces
+    >>> idx.tolist(), surfaces.tolist()
     ([0, 1, 0, -1], [b'[{"type":"Wall"},{"type":"Roof"}]', None])
     """
     n_obj = len(lay.obj_kind)
     out = np.full(len(codes), -1, dtype=np.int64)
-    surfaces: list[bytes | None] = [None] * n_obj
+    obj_code = np.full(n_obj, -1, dtype=np.int64)
     has = codes >= 0
     if not has.any():
-        return out, surfaces
+        return out, Texts(b"", np.zeros(1, np.int64), obj_code)
     t = len(names)
     key = lay.face_obj[has] * t + codes[has]
     firsts = key[unique_first(key, n_obj * t)]  # (object, type) pairs, objects ascending
@@ -188,17 +270,15 @@ def semantic_indices(
     rank = np.arange(len(firsts)) - np.searchsorted(fo, fo, side="left")
     srt = np.argsort(firsts)
     out[has] = rank[srt][np.searchsorted(firsts[srt], key)]
-    made: dict[tuple[int, ...], bytes] = {}
+    # each object's sequence of types, one row each, and the distinct sequences
     starts = np.flatnonzero(np.r_[True, fo[1:] != fo[:-1]])
-    ends = np.r_[starts[1:], len(fo)]
-    fcodes = (firsts % t).tolist()
-    for oi, a, b in zip(fo[starts].tolist(), starts.tolist(), ends.tolist(), strict=True):
-        combo = tuple(fcodes[a:b])
-        txt = made.get(combo)
-        if txt is None:
-            txt = made[combo] = dumps([{"type": names[c]} for c in combo], None)
-        surfaces[oi] = txt
-    return out, surfaces
+    group = np.cumsum(np.r_[True, fo[1:] != fo[:-1]]) - 1
+    seqs = np.full((len(starts), int(rank.max()) + 1), -1, dtype=np.int64)
+    seqs[group, rank] = firsts % t
+    combos, inv = np.unique(seqs, axis=0, return_inverse=True)
+    texts = [dumps([{"type": names[c]} for c in row if c >= 0], None) for row in combos.tolist()]
+    obj_code[fo[starts]] = inv.reshape(-1)
+    return out, Texts.table(texts, obj_code)
 
 
 def local_ids(
@@ -245,10 +325,23 @@ def vertex_texts(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: i
     >>> vertex_texts(np.array([[1, 2, 3], [4, 5, 6]]), np.array([0, 2, 2]), 2)
     [b'[[1,2,3],[4,5,6]]', b'[]']
     """
+    return vertex_column(q, offsets, n_features).tolist()
+
+
+def vertex_column(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: int) -> Texts:
+    """:func:`vertex_texts` in one buffer (feature ``k``: piece ``k``).
+
+    Examples
+    --------
+    >>> t = vertex_column(np.array([[1, 2, 3]]), np.array([0, 0, 1]), 2)
+    >>> t.blob, t.codes.tolist()
+    (b'[][[1,2,3]]', [0, 1])
+    """
     off = np.asarray(offsets, dtype=np.int64)
     if len(off) < n_features + 1:
         off = np.concatenate([off, np.full(n_features + 1 - len(off), off[-1] if len(off) else 0)])
-    return _core.json_int_lists(
+    blob, toff = _core.json_int_lists_csr(
         np.ascontiguousarray(q, dtype=np.int64).reshape(-1),
         [np.arange(0, 3 * len(q) + 1, 3, dtype=np.int64), off],
     )
+    return Texts(blob, toff, np.arange(len(toff) - 1, dtype=np.int64))

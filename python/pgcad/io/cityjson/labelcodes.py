@@ -213,7 +213,7 @@ def label_keys(shapes: ShapeList) -> list[str]:
 def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
     """Per shape, the JSON object of its most recent values of ``keys`` (in that order;
     values that JSON cannot hold are left out) as orjson writes the dict, or ``b""``
-    when it has none.
+    when it has none: :func:`attribute_blob` as a list.
 
     Examples
     --------
@@ -223,6 +223,25 @@ def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
     >>> a.add_label(Kind="post", Height=2.0); b.add_label(Height=float("inf"))
     >>> attribute_texts(pgcad.ShapeList([a, b]), ["Kind", "Height"])
     [b'{"Kind":"post","Height":2.0}', b'']
+    """
+    blob, off = attribute_blob(shapes, keys)
+    o = off.tolist()
+    return [blob[a:b] for a, b in zip(o[:-1], o[1:], strict=True)]
+
+
+def attribute_blob(shapes: ShapeList, keys: list[str]) -> tuple[bytes, NDArray[np.int64]]:
+    """:func:`attribute_texts` in one buffer: the shapes' texts one after the other
+    and their CSR offsets ``(n + 1,)``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> b.add_label(Level=2)
+    >>> blob, off = attribute_blob(pgcad.ShapeList([a, b]), ["Level"])
+    >>> blob, off.tolist()
+    (b'{"Level":2}', [0, 0, 11])
     """
     n = len(shapes)
     codes = np.full((len(keys), n), -1, dtype=np.int64)
@@ -241,5 +260,7 @@ def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
     offsets = np.zeros(len(pieces) + 1, dtype=np.int64)
     np.cumsum([len(p) for p in pieces], out=offsets[1:])
     if not keys:
-        return [b""] * n
-    return _core.json_objects(codes.reshape(-1), len(keys), b"".join(pieces), offsets)
+        return b"", np.zeros(n + 1, dtype=np.int64)
+    return _core.json_objects_csr(  # type: ignore[no-any-return]
+        codes.reshape(-1), len(keys), b"".join(pieces), offsets
+    )

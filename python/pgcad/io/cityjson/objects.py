@@ -21,7 +21,7 @@ from pgcad.io.cityjson.common import (
     json_safe,
     shell_corners,
 )
-from pgcad.io.cityjson.labelcodes import attribute_texts, label_codes, label_keys
+from pgcad.io.cityjson.labelcodes import attribute_blob, label_codes, label_keys
 from pgcad.io.cityjson.semantics import NO_MULTISOLID, NO_SOLID, PART_OF, RESERVED_KEYS
 from pgcad.io.naming import unique_name
 from pgcad.measure import expand
@@ -40,6 +40,44 @@ class CityObject:
     children: list[str] = field(default_factory=list)
     lod: str | None = None
     attributes_json: bytes = b""  # the attributes as JSON text (instead of the dict)
+
+
+@dataclass
+class ObjectTable:
+    """The objects of :func:`plan_objects` without ``group_by``, parts or compounds, by
+    column: one object per shape (its one member), no parents or children.
+
+    Examples
+    --------
+    >>> t = ObjectTable(["a"], ["Building"], np.array([0]), ["2"], np.array([0]),
+    ...                 np.array([SHELL]), np.array([4]), b"", np.array([0, 0]))
+    >>> o = t.objects()[0]
+    >>> o.id, o.type, o.members, o.lod, o.attributes_json
+    ('a', 'Building', [(2, 4)], '2', b'')
+    """
+
+    ids: list[str]  # (n,)
+    type_names: list[str]  # the distinct types
+    type_code: NDArray[np.int64]  # (n,) index into type_names
+    lod_names: list[str | None]  # the distinct lod labels (None: none)
+    lod_code: NDArray[np.int64]  # (n,) index into lod_names
+    member_t: NDArray[np.int64]  # (n,) shape type of each object's member
+    member_i: NDArray[np.int64]  # (n,) its index
+    attr_blob: bytes  # the attributes' JSON texts (empty: none), object after object
+    attr_off: NDArray[np.int64]  # (n + 1,) CSR offsets into attr_blob
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def objects(self) -> list[CityObject]:
+        """The table as :class:`CityObject` s (for the general writer path)."""
+        b, off = self.attr_blob, self.attr_off.tolist()
+        types = [self.type_names[c] for c in self.type_code.tolist()]
+        lods = [self.lod_names[c] for c in self.lod_code.tolist()]
+        mem = zip(self.member_t.tolist(), self.member_i.tolist(), strict=True)
+        rows = zip(self.ids, types, mem, lods, off[:-1], off[1:], strict=True)
+        return [CityObject(oid, ot, [m], lod=lod, attributes_json=b[a:z])
+                for oid, ot, m, lod, a, z in rows]  # fmt: skip
 
 
 def shape_labels(shapes: ShapeList) -> list[dict[str, Any]]:
@@ -80,7 +118,10 @@ def plan_objects(
     id_key: str,
     labs: list[dict[str, Any]] | None = None,
     parent_info: Mapping[str, Mapping[str, Any]] | None = None,
-) -> list[CityObject]:
+) -> list[CityObject] | ObjectTable:
+    """The city objects of ``shapes`` (see :func:`pgcad.io.cityjson.writer.write`): an
+    :class:`ObjectTable` when every shape is an object of its own without parts or
+    compounds, else a list of :class:`CityObject`."""
     m = shapes.model
     if group_by is None and labs is None:
         flat = _plan_flat(shapes, object_type, id_key)
@@ -214,7 +255,9 @@ def plan_objects(
     return [objs[k] for k in order]
 
 
-def _plan_flat(shapes: ShapeList, object_type: str, id_key: str) -> list[CityObject] | None:
+def _plan_flat(
+    shapes: ShapeList, object_type: str, id_key: str
+) -> list[CityObject] | ObjectTable | None:
     """:func:`plan_objects` without ``group_by`` or city labels, read by label column
     (the attributes as JSON texts); None when some shape is a part with a parent (left
     to the general planner)."""
@@ -222,36 +265,69 @@ def _plan_flat(shapes: ShapeList, object_type: str, id_key: str) -> list[CityObj
     n = len(shapes)
     keys = label_keys(shapes)
 
-    def column(key: str, how: Any) -> NDArray[np.object_]:
-        """Per shape, ``how`` of its JSON-safe value of ``key`` (None when absent)."""
+    def column(key: str, how: Any) -> tuple[list[Any], NDArray[np.int64]]:
+        """``how`` of the JSON-safe values of ``key`` (None when absent) and each
+        shape's index into them."""
         if key not in keys:
-            return np.full(n, how(None), dtype=object)
+            return [how(None)], np.zeros(n, dtype=np.int64)
         cats, codes = label_codes(shapes, key)
-        table = np.empty(len(cats), dtype=object)
-        table[:] = [how(None if x is None else json_safe(x)) for x in cats]
-        return table[codes]  # type: ignore[no-any-return]
+        return [how(None if x is None else json_safe(x)) for x in cats], codes
 
-    otypes = column("CityObjectType", lambda v: str(v or object_type))
-    has_parent = column("CityObjectParent", lambda v: v is not None)
-    is_part = np.isin(otypes, list(PART_OF))
-    if (is_part & has_parent.astype(bool)).any():
+    tnames, tcode = column("CityObjectType", lambda v: str(v or object_type))
+    pnames, pcode = column("CityObjectParent", lambda v: v is not None)
+    is_part = np.array([x in PART_OF for x in tnames], dtype=bool)[tcode]
+    if (is_part & np.array(pnames, dtype=bool)[pcode]).any():
         return None
-    ids = column(id_key, lambda v: str(v) if v else None).tolist()
-    lods = column("lod", lambda v: None if v is None else str(v)).tolist()
-    attrs = attribute_texts(shapes, [k for k in keys if k not in RESERVED_KEYS])
+    inames, icode = column(id_key, lambda v: str(v) if v else None)
+    ids = np.array(inames, dtype=object)[icode].tolist()
+    lnames, lcode = column("lod", lambda v: None if v is None else str(v))
+    attr_blob, attr_off = attribute_blob(shapes, [k for k in keys if k not in RESERVED_KEYS])
     ids = [f"pgcad_{k}" if x is None else x for k, x in enumerate(ids)]
     used: set[str] = set(ids)
     if len(used) < n:  # repeated ids: the later ones renamed, as plan_objects does
         used = set()
         ids = [unique_name(x, used, sep="-", start=2) for x in ids]
-    types = shapes.types.tolist()
-    if COMPOUND in types:
-        members = [_flatten_members(m, t, i) for t, i in zip(types, shapes.indices.tolist(),
-                                                            strict=True)]  # fmt: skip
-    else:
-        members = [[(t, i)] for t, i in zip(types, shapes.indices.tolist(), strict=True)]
-    rows = zip(ids, otypes.tolist(), members, lods, attrs, strict=True)
-    return [CityObject(oid, ot, mem, lod=lod, attributes_json=at) for oid, ot, mem, lod, at in rows]
+    types = shapes.types.astype(np.int64)
+    table = ObjectTable(ids, tnames, tcode, lnames, lcode, types,
+                        shapes.indices.astype(np.int64), attr_blob, attr_off)  # fmt: skip
+    if not (types == COMPOUND).any():
+        return table
+    objs = table.objects()
+    for o in objs:
+        o.members = _flatten_members(m, *o.members[0])
+    return objs
+
+
+def solid_faces(
+    m: Model, table: ObjectTable
+) -> (
+    tuple[
+        NDArray[np.int64],
+        NDArray[np.int64],
+        tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+        | None,
+    ]
+    | None
+):
+    """:func:`collect_faces` of a table whose objects are each a Solid of one closed
+    shell: all faces to write (object after object), the face count of every object
+    ``(n,)`` and the corners as :func:`collect_faces` gives them; None when some object
+    is anything else (left to :func:`collect_faces`)."""
+    if not (table.member_t == SHELL).all():
+        return None
+    may_solid = np.array([x not in NO_SOLID for x in table.type_names], dtype=bool)
+    if not may_solid[table.type_code].all():
+        return None
+    shells = table.member_i
+    srt = np.sort(shells)
+    uniq_sh = srt[np.r_[True, srt[1:] != srt[:-1]]] if len(srt) else srt
+    sc = shell_corners(m, uniq_sh)
+    if not closed_shells(m, uniq_sh, sc)[np.searchsorted(uniq_sh, shells)].all():
+        return None
+    faces, own = csr_gather(m.s_foff.view(), m.s_f.view(), shells)
+    counts = np.bincount(own, minlength=len(shells)).astype(np.int64)
+    same = len(faces) == len(sc[0]) and bool(np.array_equal(faces, sc[0]))
+    return faces.astype(np.int64), counts, sc[2] if same else None
 
 
 def collect_faces(

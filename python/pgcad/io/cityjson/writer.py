@@ -28,9 +28,25 @@ from pgcad.io.cityjson.common import (
     rounded,
     row_ids,
 )
-from pgcad.io.cityjson.encode import encode, layout, local_ids, semantic_indices, vertex_texts
+from pgcad.io.cityjson.encode import (
+    encode_texts,
+    layout,
+    local_ids,
+    semantic_indices,
+    solid_layout,
+    vertex_column,
+    vertex_texts,
+)
 from pgcad.io.cityjson.metadata import reference_system
-from pgcad.io.cityjson.objects import CityObject, collect_faces, plan_objects, shape_labels
+from pgcad.io.cityjson.objects import (
+    CityObject,
+    ObjectTable,
+    collect_faces,
+    plan_objects,
+    shape_labels,
+    solid_faces,
+)
+from pgcad.io.cityjson.rows import city_objects_text, feature_lines, id_texts, lod_texts, object_columns
 from pgcad.io.cityjson.semantics import surface_semantic_codes
 from pgcad.shapelist import ShapeList
 
@@ -154,9 +170,22 @@ def write(
         labs, parent_info = city_labels(shapes, shape_labels(shapes))
         if group_by is None:
             group_by = "CityObjectId"
-    objs = plan_objects(shapes, group_by, object_type, parts, id_key, labs, parent_info)
-
-    geo, faces, corners = collect_faces(m, objs)
+    planned = plan_objects(shapes, group_by, object_type, parts, id_key, labs, parent_info)
+    # Flat objects, each a Solid, without appearance: written by column (rows.py).
+    table = planned if isinstance(planned, ObjectTable) else None
+    solid = None
+    if table is not None and not (appearance and m.materials):
+        solid = solid_faces(m, table)
+    objs: list[CityObject] = []
+    if solid is not None:
+        faces, counts, corners = solid
+        geo: list[tuple[str, list[list[int]]] | None] = []
+        lay = solid_layout(counts)
+    else:
+        objs = planned.objects() if isinstance(planned, ObjectTable) else planned
+        geo, faces, corners = collect_faces(m, objs)
+        lay = layout(geo)
+    n_obj = len(lay.obj_kind)
     if not len(faces):
         raise FormatError(f"cannot write {str(p)!r}: the shapes have no faces")
 
@@ -188,7 +217,6 @@ def write(
     kept_rings = ring_ok & face_ok[ring_face]
     kept_ring_face = ring_face[kept_rings]
     kept_ring_len = new_len[kept_rings]
-    lay = layout(geo)
     if seq is None:
         seq = p.name.lower().endswith(".jsonl")
     names, codes, roof_hint = surface_semantic_codes(
@@ -202,33 +230,52 @@ def write(
             codes[free] = names.index("TrafficArea")
     app = (
         Appearance(m, p, objs, geo, faces, keep, ring_face, ring_len, kept_rings, new_len)
-        if appearance
+        if appearance and solid is None
         else None
     )
     if app is not None and not app.active:
         app = None
     # CityJSONSeq: each feature (a root object and its descendants) numbers its own
     # vertices; texture vertices are renumbered on the nested lists (_sequence).
-    feature = _features(objs) if seq and (app is None or not app.vt) else None
+    feature = None
+    if seq and (app is None or not app.vt):
+        feature = np.arange(n_obj, dtype=np.int64) if solid is not None else _features(objs)
     if feature is not None:
         corner_obj = np.repeat(lay.face_obj[kept_ring_face], kept_ring_len)
         local, feat_voff, feat_v = local_ids(feature[corner_obj], kept_vid, len(used))
-        boundaries, present = encode(lay, kept_ring_face, kept_ring_len, local)
+        bnd_t, present = encode_texts(lay, kept_ring_face, kept_ring_len, local)
     else:
-        boundaries, present = encode(lay, kept_ring_face, kept_ring_len, kept_vid)
-    sem_idx, surfaces = semantic_indices(lay, codes, names)
-    values = encode(lay, kept_ring_face, kept_ring_len, kept_vid, sem_idx)[0] if semantics else None
-    roof_obj = np.bincount(lay.face_obj, weights=roof_hint, minlength=len(objs)) > 0
+        bnd_t, present = encode_texts(lay, kept_ring_face, kept_ring_len, kept_vid)
+    sem_idx, surf_t = semantic_indices(lay, codes, names)
+    val_t = encode_texts(lay, kept_ring_face, kept_ring_len, kept_vid, sem_idx)[0] if semantics else None
+    roof_obj = np.bincount(lay.face_obj, weights=roof_hint, minlength=n_obj) > 0
     skipped = int(len(present) - present.sum())
+    flat_rows = None
+    if table is not None and solid is not None:
+        ids = id_texts(table.ids)
+        body = object_columns(table, lod_texts(table, lod, roof_obj), bnd_t, surf_t, val_t)
+        flat_rows = np.flatnonzero(bnd_t.codes >= 0)
+        del bnd_t, val_t
+        boundaries: list[bytes | None] = []
+        surfaces: list[bytes | None] = []
+        values: list[bytes | None] | None = None
+    else:
+        boundaries, surfaces = bnd_t.tolist(), surf_t.tolist()
+        values = val_t.tolist() if val_t is not None else None
+        del bnd_t, val_t
     present_l: list[bool] | None = present.tolist() if app is not None else None
     obj_start = lay.obj_start.tolist()
-    glods = _lods(objs, lod, roof_obj)
-    if app is None and not any(o.parents or o.children for o in objs):
+    glods = _lods(objs, lod, roof_obj) if flat_rows is None else []
+    texts: list[tuple[int, str, bytes]] | None
+    city_objects: Any
+    if flat_rows is not None:
+        texts, city_objects = [], None
+    elif app is None and not any(o.parents or o.children for o in objs):
         # flat objects: each written as one text, without a dict per object
         texts = _object_texts(objs, geo, glods, boundaries, surfaces, values)
         for done in (boundaries, values or []):
             done.clear()  # held in the texts now (peak memory)
-        city_objects: Any = None
+        city_objects = None
     else:
         texts, city_objects = None, {}
     dropped: set[str] = set()
@@ -283,14 +330,20 @@ def write(
         "CityObjects": city_objects,
         "vertices": [] if feature is not None else frag(_vertices_json(qv)),
     }
-    if texts is not None and feature is None:
+    if flat_rows is not None and feature is None:
+        doc["CityObjects"] = frag(city_objects_text(ids, body, flat_rows))
+        del body
+    elif texts is not None and feature is None:
         doc["CityObjects"] = frag(_join_objects(texts))
         texts.clear()
     images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
         images = app.files()
-    if feature is not None:
+    if flat_rows is not None and feature is not None:
+        vcol = vertex_column(qv[feat_v], feat_voff, n_obj)
+        chunks = [_seq_header(doc), feature_lines(ids, body, vcol, flat_rows, b"}\n")]
+    elif feature is not None:
         vtexts = vertex_texts(qv[feat_v], feat_voff, int(feature.max()) + 1 if len(feature) else 0)
         chunks = _sequence_local(doc, objs, feature, vtexts, texts)
     elif seq:
@@ -427,12 +480,10 @@ def _sequence_local(
     (``vtexts``). ``texts``: the objects of a flat document as :func:`_object_texts`
     (then one feature each)."""
     objects = doc["CityObjects"]
-    header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
-    header["CityObjects"], header["vertices"] = {}, []
     app = doc.get("appearance") or {}
     fa = {k: v for k, v in app.items() if k != "vertices-texture"}
     tail = (b',"appearance":' + dumps(fa, None) if app else b"") + b"}\n"
-    lines = [dumps(header, None) + b"\n"]
+    lines = [_seq_header(doc)]
     if texts is not None:
         fl = feature.tolist()
         head = b'{"type":"CityJSONFeature","id":'
@@ -472,6 +523,14 @@ def _sequence_local(
             )
         )
     return lines
+
+
+def _seq_header(doc: dict[str, Any]) -> bytes:
+    """The CityJSONSeq header line of a document: its members without objects,
+    vertices and appearance (``CityObjects`` and ``vertices`` empty)."""
+    header = {k: v for k, v in doc.items() if k not in ("CityObjects", "vertices", "appearance")}
+    header["CityObjects"], header["vertices"] = {}, []
+    return dumps(header, None) + b"\n"
 
 
 def _remap(nested: Any, table: dict[int, int], skip_first: bool = False) -> Any:
