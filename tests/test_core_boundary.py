@@ -660,7 +660,7 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("json_objects", replaced("json_objects", 0, i64(2, 0)), "codes")  # 2 pieces
     refuses("json_objects", replaced("json_objects", 1, 0), "codes")
     blob, off = call("json_int_lists_csr", CALLS["json_int_lists_csr"])
-    assert (blob, off.tolist()) == (b"[[0,1],[2,null]]", [0, 16])
+    assert (blob.tobytes(), off.tolist()) == (b"[[0,1],[2,null]]", [0, 16])  # a uint8 array
     blob, off = call("json_objects_csr", CALLS["json_objects_csr"])
     assert (blob, off.tolist()) == (b'{"a":1,"b":"x"}{"b":"x"}', [0, 15, 24])
     refuses("json_objects_csr", replaced("json_objects_csr", 0, i64(2, 0)), "codes")
@@ -671,6 +671,9 @@ def test_text_encoders_list_and_value_arguments() -> None:
     blob, off = call("concat_rows", CALLS["concat_rows"])
     assert (blob, off.tolist()) == (b"ba:", [0, 1, 3])  # row 1 without its ":"
     assert call("concat_rows", replaced("concat_rows", 2, None))[0] == b"a:b"
+    as_array = [(np.frombuffer(b"ab", np.uint8), i64(0, 1, 2), None)]
+    assert call("concat_rows", (2, as_array, None))[0] == b"ab"
+    refuses("concat_rows", (2, [("ab", i64(0, 1, 2), None)], None), "columns", TypeError)
     cols = CALLS["concat_rows"][1]
     refuses("concat_rows", replaced("concat_rows", 2, i64(2)), "rows")
     refuses("concat_rows", replaced("concat_rows", 2, i64(-1)), "rows")

@@ -49,8 +49,30 @@ pub fn concat_rows(
     columns: &[RowColumn<'_>],
     rows: Option<&[usize]>,
 ) -> Result<(Vec<u8>, Vec<usize>)> {
-    let mut fixed: Vec<Option<usize>> = Vec::with_capacity(columns.len());
-    let mut size = 0usize;
+    let size = concat_rows_len(n_rows, columns, rows)?;
+    let mut out = vec![0u8; size];
+    let off = concat_rows_into(n_rows, columns, rows, &mut out);
+    Ok((out, off))
+}
+
+/// The length of the text [`concat_rows`] writes, its arguments checked.
+///
+/// # Errors
+/// As [`concat_rows`].
+///
+/// # Examples
+/// ```
+/// use pgcad_core::jsonrows::{concat_rows_len, RowColumn};
+/// let c = RowColumn { blob: b"ab", offsets: &[0, 1, 2], codes: None };
+/// assert_eq!(concat_rows_len(2, &[c, c], Some(&[1])).unwrap(), 2);
+/// ```
+pub fn concat_rows_len(
+    n_rows: usize,
+    columns: &[RowColumn<'_>],
+    rows: Option<&[usize]>,
+) -> Result<usize> {
+    let mut constant = 0usize; // bytes every row takes from constant columns
+    let mut varying: Vec<&RowColumn<'_>> = Vec::with_capacity(columns.len());
     for c in columns {
         let n_pieces = validate::csr("offsets", c.offsets, c.blob.len())?;
         match c.codes {
@@ -64,17 +86,10 @@ pub fn concat_rows(
                         bound: n_pieces,
                     });
                 }
-                fixed.push(None);
-                size += c.blob.len();
+                varying.push(c);
             }
-            None if n_pieces == n_rows => {
-                fixed.push(None);
-                size += c.blob.len();
-            }
-            None if n_pieces == 1 => {
-                fixed.push(Some(0));
-                size += c.blob.len() * n_rows;
-            }
+            None if n_pieces == n_rows => varying.push(c),
+            None if n_pieces == 1 => constant += c.blob.len(),
             None => {
                 return Err(CoreError::invalid(
                     "columns",
@@ -93,36 +108,79 @@ pub fn concat_rows(
             });
         }
     }
+    let row_len = |r: usize| -> usize {
+        varying
+            .iter()
+            .map(|c| match c.codes {
+                Some(codes) if codes[r] < 0 => 0,
+                Some(codes) => c.offsets[codes[r] as usize + 1] - c.offsets[codes[r] as usize],
+                None => c.offsets[r + 1] - c.offsets[r],
+            })
+            .sum::<usize>()
+            + constant
+    };
+    Ok(match rows {
+        Some(rs) => rs.iter().map(|&r| row_len(r)).sum(),
+        None => (0..n_rows).map(row_len).sum(),
+    })
+}
+
+/// Write the text of [`concat_rows`] into `out` (exactly [`concat_rows_len`] bytes
+/// long, the arguments checked by it) and return the rows' CSR offsets.
+///
+/// # Panics
+/// When `out` is shorter than [`concat_rows_len`] or the arguments are not valid.
+///
+/// # Examples
+/// ```
+/// use pgcad_core::jsonrows::{concat_rows_into, RowColumn};
+/// let c = RowColumn { blob: b"ab", offsets: &[0, 1, 2], codes: None };
+/// let mut out = [0u8; 2];
+/// assert_eq!(concat_rows_into(2, &[c], None, &mut out), vec![0, 1, 2]);
+/// assert_eq!(&out, b"ab");
+/// ```
+pub fn concat_rows_into(
+    n_rows: usize,
+    columns: &[RowColumn<'_>],
+    rows: Option<&[usize]>,
+    out: &mut [u8],
+) -> Vec<usize> {
+    let fixed: Vec<bool> = columns
+        .iter()
+        .map(|c| c.codes.is_none() && c.offsets.len() == 2 && n_rows != 1)
+        .collect();
     let count = rows.map_or(n_rows, <[usize]>::len);
-    let mut out = Vec::with_capacity(size);
     let mut off = Vec::with_capacity(count + 1);
     off.push(0);
-    let put = |r: usize, out: &mut Vec<u8>| {
-        for (c, f) in columns.iter().zip(&fixed) {
-            let k = match (f, c.codes) {
-                (Some(k), _) => *k,
-                (None, Some(codes)) if codes[r] < 0 => continue,
-                (None, Some(codes)) => codes[r] as usize,
-                (None, None) => r,
+    let mut at = 0usize;
+    let mut put = |r: usize, at: &mut usize| {
+        for (c, &f) in columns.iter().zip(&fixed) {
+            let k = match c.codes {
+                _ if f => 0,
+                Some(codes) if codes[r] < 0 => continue,
+                Some(codes) => codes[r] as usize,
+                None => r,
             };
-            out.extend_from_slice(&c.blob[c.offsets[k]..c.offsets[k + 1]]);
+            let piece = &c.blob[c.offsets[k]..c.offsets[k + 1]];
+            out[*at..*at + piece.len()].copy_from_slice(piece);
+            *at += piece.len();
         }
     };
     match rows {
         Some(rs) => {
             for &r in rs {
-                put(r, &mut out);
-                off.push(out.len());
+                put(r, &mut at);
+                off.push(at);
             }
         }
         None => {
             for r in 0..n_rows {
-                put(r, &mut out);
-                off.push(out.len());
+                put(r, &mut at);
+                off.push(at);
             }
         }
     }
-    Ok((out, off))
+    off
 }
 
 /// The items of a compact JSON array (`[a,b,...]`, no whitespace between items, as

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from pgcad.io.cityjson.labelcodes import label_codes
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
@@ -50,8 +51,9 @@ def uses_city_labels(shapes: ShapeList) -> bool:
     >>> uses_city_labels(pgcad.ShapeList([v]))
     False
     """
-    vals = shapes.label_values("Kind")
-    return any(isinstance(v, str) for v in np.asarray(vals, dtype=object).tolist())
+    cats, codes = label_codes(shapes, "Kind")  # the distinct values, not every shape's
+    is_str = np.array([isinstance(c, str) for c in cats], dtype=bool)
+    return bool(is_str[codes].any())
 
 
 def _object_type(lab: dict[str, Any]) -> str | None:

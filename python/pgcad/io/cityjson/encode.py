@@ -39,13 +39,14 @@ class Texts:
     [b'[2,3]', None, b'[1]']
     """
 
-    blob: bytes
+    blob: bytes | NDArray[np.uint8]  # bytes, or a uint8 array (a kernel's buffer)
     offsets: NDArray[np.int64]  # (pieces + 1,)
     codes: NDArray[np.int64]  # (objects,)
 
     def tolist(self) -> list[bytes | None]:
         """The text of every object (None: none)."""
-        b, o = self.blob, self.offsets.tolist()
+        b = self.blob if isinstance(self.blob, bytes) else self.blob.tobytes()
+        o = self.offsets.tolist()
         return [None if c < 0 else b[o[c] : o[c + 1]] for c in self.codes.tolist()]
 
     @staticmethod
@@ -188,7 +189,7 @@ def encode_texts(
     >>> lay = layout([("Solid", [[2]]), ("MultiSurface", [[1]])])
     >>> ring_face, ring_len = np.array([0, 1, 2]), np.array([3, 3, 3])
     >>> texts, present = encode_texts(lay, ring_face, ring_len, np.arange(9), np.array([0, -1, 0]))
-    >>> texts.blob, texts.codes.tolist()
+    >>> bytes(texts.blob), texts.codes.tolist()
     (b'[0][[0,null]]', [1, 0])
     """
     n_obj, n_face = len(lay.obj_kind), len(lay.face_seg)
@@ -201,7 +202,7 @@ def encode_texts(
     solid_kept = solid_n > 0
     seg_obj = lay.solid_obj[lay.seg_solid] if n_seg else np.zeros(0, np.int64)
     codes = np.full(n_obj, -1, dtype=np.int64)
-    blobs: list[bytes] = []
+    blobs: list[NDArray[np.uint8]] = []
     starts: list[NDArray[np.int64]] = []
     n_text, n_byte = 0, 0
     face_kind = lay.obj_kind[lay.face_obj] if n_face else np.zeros(0, np.int64)
@@ -237,7 +238,8 @@ def encode_texts(
         starts.append(off[:-1] + n_byte)
         n_text, n_byte = n_text + len(objs), n_byte + len(blob)
     offsets = np.concatenate([*starts, [n_byte]]).astype(np.int64)
-    return Texts(b"".join(blobs), offsets, codes), present
+    whole = blobs[0] if len(blobs) == 1 else np.frombuffer(b"".join(blobs), dtype=np.uint8)
+    return Texts(whole, offsets, codes), present
 
 
 def semantic_indices(
@@ -270,12 +272,20 @@ def semantic_indices(
     rank = np.arange(len(firsts)) - np.searchsorted(fo, fo, side="left")
     srt = np.argsort(firsts)
     out[has] = rank[srt][np.searchsorted(firsts[srt], key)]
-    # each object's sequence of types, one row each, and the distinct sequences
-    starts = np.flatnonzero(np.r_[True, fo[1:] != fo[:-1]])
-    group = np.cumsum(np.r_[True, fo[1:] != fo[:-1]]) - 1
-    seqs = np.full((len(starts), int(rank.max()) + 1), -1, dtype=np.int64)
+    # each object's sequence of types, one row each, and the distinct sequences (one
+    # int key per sequence in base t + 1 when it fits 62 bits)
+    new_obj = np.r_[True, fo[1:] != fo[:-1]]
+    starts = np.flatnonzero(new_obj)
+    group = np.cumsum(new_obj) - 1
+    width = int(rank.max()) + 1
+    seqs = np.full((len(starts), width), -1, dtype=np.int64)
     seqs[group, rank] = firsts % t
-    combos, inv = np.unique(seqs, axis=0, return_inverse=True)
+    if width * np.log2(t + 1) < 62:
+        keys = (seqs + 1) @ ((t + 1) ** np.arange(width, dtype=np.int64))
+        _u, first, inv = np.unique(keys, return_index=True, return_inverse=True)
+        combos = seqs[first]
+    else:
+        combos, inv = np.unique(seqs, axis=0, return_inverse=True)
     texts = [dumps([{"type": names[c]} for c in row if c >= 0], None) for row in combos.tolist()]
     obj_code[fo[starts]] = inv.reshape(-1)
     return out, Texts.table(texts, obj_code)
@@ -334,7 +344,7 @@ def vertex_column(q: NDArray[np.int64], offsets: NDArray[np.int64], n_features: 
     Examples
     --------
     >>> t = vertex_column(np.array([[1, 2, 3]]), np.array([0, 0, 1]), 2)
-    >>> t.blob, t.codes.tolist()
+    >>> bytes(t.blob), t.codes.tolist()
     (b'[][[1,2,3]]', [0, 1])
     """
     off = np.asarray(offsets, dtype=np.int64)

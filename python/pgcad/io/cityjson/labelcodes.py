@@ -244,23 +244,29 @@ def attribute_blob(shapes: ShapeList, keys: list[str]) -> tuple[bytes, NDArray[n
     (b'{"Level":2}', [0, 0, 11])
     """
     n = len(shapes)
-    codes = np.full((len(keys), n), -1, dtype=np.int64)
-    pieces: list[bytes] = []
-    for j, k in enumerate(keys):
-        cats, c = label_codes(shapes, k)
-        head = _orjson_dumps(k) + b":"
-        table = np.full(len(cats), -1, dtype=np.int64)
-        for i, x in enumerate(cats):
-            t = type(x)
-            sv = x if t is str or t is int or t is bool else json_safe(x)
-            if sv is not None:
-                table[i] = len(pieces)
-                pieces.append(head + _orjson_dumps(sv))
-        codes[j] = table[c]
-    offsets = np.zeros(len(pieces) + 1, dtype=np.int64)
-    np.cumsum([len(p) for p in pieces], out=offsets[1:])
     if not keys:
         return b"", np.zeros(n + 1, dtype=np.int64)
+    codes = np.full((len(keys), n), -1, dtype=np.int64)
+    blobs: list[bytes] = []
+    starts: list[NDArray[np.int64]] = []
+    n_pieces, n_bytes = 0, 0
+    for j, k in enumerate(keys):
+        cats, c = label_codes(shapes, k)
+        safe = [x if type(x) in (str, int, bool) else json_safe(x) for x in cats]
+        ok = np.array([v is not None for v in safe], dtype=bool)
+        vals = [v for v in safe if v is not None]
+        # the members '"key":value' of the distinct values, each value's text as
+        # orjson writes it (one call for all of them)
+        items, ioff = _core.json_array_items(_orjson_dumps(vals))
+        head = _orjson_dumps(k) + b":"
+        blob, off = _core.concat_rows(len(vals), [(head, None, None), (items, ioff, None)])
+        table = np.full(len(cats), -1, dtype=np.int64)
+        table[ok] = n_pieces + np.arange(len(vals))
+        codes[j] = table[c]
+        blobs.append(blob)
+        starts.append(off[:-1] + n_bytes)
+        n_pieces, n_bytes = n_pieces + len(vals), n_bytes + len(blob)
+    offsets = np.concatenate([*starts, [n_bytes]]).astype(np.int64)
     return _core.json_objects_csr(  # type: ignore[no-any-return]
-        codes.reshape(-1), len(keys), b"".join(pieces), offsets
+        codes.reshape(-1), len(keys), b"".join(blobs), offsets
     )

@@ -50,10 +50,10 @@ class ObjectTable:
     Examples
     --------
     >>> t = ObjectTable(["a"], ["Building"], np.array([0]), ["2"], np.array([0]),
-    ...                 np.array([SHELL]), np.array([4]), b"", np.array([0, 0]))
+    ...                 np.array([SHELL]), np.array([7]), b"", np.array([0, 0]))
     >>> o = t.objects()[0]
-    >>> o.id, o.type, o.members, o.lod, o.attributes_json
-    ('a', 'Building', [(2, 4)], '2', b'')
+    >>> o.id, o.type, o.members == [(SHELL, 7)], o.lod, o.attributes_json
+    ('a', 'Building', True, '2', b'')
     """
 
     ids: list[str]  # (n,)
@@ -278,15 +278,18 @@ def _plan_flat(
     is_part = np.array([x in PART_OF for x in tnames], dtype=bool)[tcode]
     if (is_part & np.array(pnames, dtype=bool)[pcode]).any():
         return None
-    inames, icode = column(id_key, lambda v: str(v) if v else None)
-    ids = np.array(inames, dtype=object)[icode].tolist()
     lnames, lcode = column("lod", lambda v: None if v is None else str(v))
     attr_blob, attr_off = attribute_blob(shapes, [k for k in keys if k not in RESERVED_KEYS])
-    ids = [f"pgcad_{k}" if x is None else x for k, x in enumerate(ids)]
-    used: set[str] = set(ids)
-    if len(used) < n:  # repeated ids: the later ones renamed, as plan_objects does
-        used = set()
-        ids = [unique_name(x, used, sep="-", start=2) for x in ids]
+    if id_key not in keys:  # generated ids (distinct)
+        ids = [f"pgcad_{k}" for k in range(n)]
+    else:
+        inames, icode = column(id_key, lambda v: str(v) if v else None)
+        ids = np.array(inames, dtype=object)[icode].tolist()
+        ids = [f"pgcad_{k}" if x is None else x for k, x in enumerate(ids)]
+        used: set[str] = set(ids)
+        if len(used) < n:  # repeated ids: the later ones renamed, as plan_objects does
+            used = set()
+            ids = [unique_name(x, used, sep="-", start=2) for x in ids]
     types = shapes.types.astype(np.int64)
     table = ObjectTable(ids, tnames, tcode, lnames, lcode, types,
                         shapes.indices.astype(np.int64), attr_blob, attr_off)  # fmt: skip

@@ -118,12 +118,16 @@ def city_objects_text(ids: Texts, body: list[Column], rows: NDArray[np.int64]) -
     b'{"b":{}}'
     """
     n = len(ids.codes)
-    sep = np.zeros(n, dtype=np.int64)
-    if len(rows):
-        sep[rows[0]] = -1
-    cols = [(b",", None, sep), _col(ids), (b":", None, None), *body]
+    if not len(rows):
+        return b"{}"
+    sep = np.ones(n, dtype=np.int64)  # "{" before the first row, "," before the others
+    sep[rows[0]] = 0
+    close = np.full(n, -1, dtype=np.int64)  # "}" after the last
+    close[rows[-1]] = 0
+    cols = [(b"{,", np.array([0, 1, 2]), sep), _col(ids), (b":", None, None), *body,
+            (b"}", None, close)]  # fmt: skip
     blob, _off = _core.concat_rows(n, cols, np.asarray(rows, dtype=np.int64))
-    return b"{" + blob + b"}"
+    return blob  # type: ignore[no-any-return]
 
 
 def feature_lines(

@@ -328,19 +328,28 @@ def write(
         "transform": {"scale": sc.tolist(), "translate": translate.tolist()},
         "metadata": meta,
         "CityObjects": city_objects,
-        "vertices": [] if feature is not None else frag(_vertices_json(qv)),
+        "vertices": [],
     }
-    if flat_rows is not None and feature is None:
+    # flat objects in a compact document: the texts spliced in, never copied into one
+    splice = flat_rows is not None and feature is None and not indent
+    if feature is None and not splice:
+        doc["vertices"] = frag(_vertices_json(qv))
+    if flat_rows is not None and feature is None and not splice:
         doc["CityObjects"] = frag(city_objects_text(ids, body, flat_rows))
-        del body
-    elif texts is not None and feature is None:
+    elif texts is not None and feature is None and not splice:
         doc["CityObjects"] = frag(_join_objects(texts))
         texts.clear()
     images: list[tuple[Path, bytes]] = []
     if app is not None:
         doc["appearance"] = app.appearance()
         images = app.files()
-    if flat_rows is not None and feature is not None:
+    chunks: list[Any]
+    if splice:  # the bytes orjson writes for the document (its members in this order)
+        head = dumps({k: v for k, v in doc.items() if k not in ("CityObjects", "vertices")}, None)
+        verts = vertex_column(qv, np.array([0, len(qv)], dtype=np.int64), 1).blob
+        objects_text = city_objects_text(ids, body, flat_rows)  # type: ignore[arg-type]
+        chunks = [head[:-1], b',"CityObjects":', objects_text, b',"vertices":', verts, b"}"]
+    elif flat_rows is not None and feature is not None:
         vcol = vertex_column(qv[feat_v], feat_voff, n_obj)
         chunks = [_seq_header(doc), feature_lines(ids, body, vcol, flat_rows, b"}\n")]
     elif feature is not None:
