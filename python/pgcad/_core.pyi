@@ -694,9 +694,9 @@ def json_objects(
 
 def json_int_lists_csr(
     values: NDArray[np.int64], levels: list[NDArray[np.int64]]
-) -> tuple[bytes, NDArray[np.int64]]:
-    """:func:`json_int_lists` as one buffer: the texts one after the other and their
-    CSR offsets ``(texts + 1,)``.
+) -> tuple[NDArray[np.uint8], NDArray[np.int64]]:
+    """:func:`json_int_lists` as one buffer: the texts one after the other (a uint8
+    array, the kernel's buffer) and their CSR offsets ``(texts + 1,)``.
     """
 
 def json_objects_csr(
@@ -714,14 +714,17 @@ def json_array_items(text: bytes) -> tuple[bytes, NDArray[np.int64]]:
 
 def concat_rows(
     n_rows: int,
-    columns: list[tuple[bytes, NDArray[np.int64] | None, NDArray[np.int64] | None]],
+    columns: list[
+        tuple[bytes | NDArray[np.uint8], NDArray[np.int64] | None, NDArray[np.int64] | None]
+    ],
     rows: NDArray[np.int64] | None = None,
 ) -> tuple[bytes, NDArray[np.int64]]:
     """Rows of texts made of column pieces: each column is ``(blob, offsets, codes)``,
-    its pieces ``blob`` cut at the CSR ``offsets`` (None: one piece, all of ``blob``);
-    row ``r`` takes piece ``codes[r]`` (negative: none; ``codes`` None: piece ``r``, or
-    the one piece of a constant column). Returns the rows ``rows`` (None: all, in order)
-    one after the other, each the concatenation of its pieces, and their CSR offsets.
+    its pieces ``blob`` (bytes or a uint8 array) cut at the CSR ``offsets`` (None: one
+    piece, all of ``blob``); row ``r`` takes piece ``codes[r]`` (negative: none;
+    ``codes`` None: piece ``r``, or the one piece of a constant column). Returns the
+    rows ``rows`` (None: all, in order) one after the other, each the concatenation of
+    its pieces, and their CSR offsets.
     ValueError naming ``offsets``, ``codes``, ``columns`` or ``rows``.
     """
 

@@ -294,7 +294,9 @@ mod tests {
             "codes"
         );
         assert_eq!(
-            concat_rows(2, &[one(Some(&[0, 2]))], None).unwrap_err().arg(),
+            concat_rows(2, &[one(Some(&[0, 2]))], None)
+                .unwrap_err()
+                .arg(),
             "codes"
         );
         assert_eq!(

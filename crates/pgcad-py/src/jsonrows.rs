@@ -14,7 +14,11 @@ use pgcad_core::jsonrows::RowColumn;
 /// A column of `concat_rows`: the pieces' bytes (bytes or a uint8 array), their int64
 /// CSR offsets (None: one piece, the whole blob) and per-row int64 codes (None: piece
 /// `r` for row `r`, or the one piece).
-type PyColumn<'py> = (Bound<'py, PyAny>, Option<Arr<'py, i64>>, Option<Arr<'py, i64>>);
+type PyColumn<'py> = (
+    Bound<'py, PyAny>,
+    Option<Arr<'py, i64>>,
+    Option<Arr<'py, i64>>,
+);
 
 /// The bytes of a blob argument: `bytes`, or a 1-D uint8 array (copied when not
 /// contiguous).
@@ -65,7 +69,10 @@ fn concat_rows<'py>(
         offs.push(off.as_ref().map(|o| offsets(o, "offsets")).transpose()?);
         codes.push(c.as_ref().map(|c| slice(c, "codes")).transpose()?);
     }
-    let bytes = blobs.iter().map(Blob::bytes).collect::<PyResult<Vec<_>>>()?;
+    let bytes = blobs
+        .iter()
+        .map(Blob::bytes)
+        .collect::<PyResult<Vec<_>>>()?;
     let whole: Vec<[usize; 2]> = bytes.iter().map(|b| [0, b.len()]).collect();
     let rows = rows.as_ref().map(|r| offsets(r, "rows")).transpose()?;
     let cols: Vec<RowColumn<'_>> = bytes
@@ -103,6 +110,9 @@ fn json_array_items<'py>(
     Ok((PyBytes::new_bound(py, &b), usize_array(py, off)))
 }
 
+/// A uint8 array of texts and their int64 CSR offsets.
+type ArrayTexts<'py> = (Bound<'py, PyArray1<u8>>, Bound<'py, PyArray1<i64>>);
+
 /// `json_int_lists` as one buffer: `(texts, offsets)`, the texts a uint8 array (the
 /// kernel's buffer, not copied).
 #[pyfunction]
@@ -110,7 +120,7 @@ fn json_int_lists_csr<'py>(
     py: Python<'py>,
     values: Arr<'py, i64>,
     levels: Vec<Arr<'py, i64>>,
-) -> PyResult<(Bound<'py, PyArray1<u8>>, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<ArrayTexts<'py>> {
     let values = slice(&values, "values")?;
     let lv = levels
         .iter()

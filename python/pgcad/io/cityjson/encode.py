@@ -202,22 +202,27 @@ def encode_texts(
     solid_kept = solid_n > 0
     seg_obj = lay.solid_obj[lay.seg_solid] if n_seg else np.zeros(0, np.int64)
     codes = np.full(n_obj, -1, dtype=np.int64)
-    blobs: list[NDArray[np.uint8]] = []
+    blobs: list[Any] = []  # uint8 arrays
     starts: list[NDArray[np.int64]] = []
     n_text, n_byte = 0, 0
     face_kind = lay.obj_kind[lay.face_obj] if n_face else np.zeros(0, np.int64)
-    ring_kind = face_kind[ring_face]
-    corner_kind = np.repeat(ring_kind, ring_len)
+    # one kind for all objects (e.g. all Solids): no selection of faces, rings, corners
+    uniform = bool(n_obj) and bool((lay.obj_kind == lay.obj_kind[0]).all())
+    ring_kind = face_kind[ring_face] if not uniform else face_kind[:0]
+    corner_kind = np.repeat(ring_kind, ring_len) if not uniform else ring_kind
     for depth in (0, 1, 2):
         objs = np.flatnonzero(lay.obj_kind == depth)
         if not len(objs):
             continue
         in_obj = lay.obj_kind == depth
-        pf = present & (face_kind == depth)
+        pf = present & (face_kind == depth) if not uniform else present
         levels: list[NDArray[np.int64]] = []
         if face_values is None:
-            values = vids[corner_kind == depth]
-            levels += [_offsets(ring_len[ring_kind == depth]), _offsets(face_rings[pf])]
+            if uniform:
+                values, rl = vids, ring_len
+            else:
+                values, rl = vids[corner_kind == depth], ring_len[ring_kind == depth]
+            levels += [_offsets(rl), _offsets(face_rings[pf])]
         else:
             values = face_values[pf]
         if depth == 0:

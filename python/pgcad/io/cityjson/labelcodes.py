@@ -8,6 +8,7 @@ categorical columns.
 from __future__ import annotations
 
 import importlib
+import itertools
 from typing import Any
 
 import numpy as np
@@ -226,7 +227,7 @@ def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
     """
     blob, off = attribute_blob(shapes, keys)
     o = off.tolist()
-    return [blob[a:b] for a, b in zip(o[:-1], o[1:], strict=True)]
+    return [blob[a:b] for a, b in itertools.pairwise(o)]
 
 
 def attribute_blob(shapes: ShapeList, keys: list[str]) -> tuple[bytes, NDArray[np.int64]]:

@@ -307,8 +307,7 @@ def solid_faces(
     tuple[
         NDArray[np.int64],
         NDArray[np.int64],
-        tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
-        | None,
+        tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None,
     ]
     | None
 ):

@@ -21,7 +21,7 @@ __all__ = ["city_objects_text", "feature_lines", "id_texts", "lod_texts", "objec
 
 _orjson_dumps: Any = importlib.import_module("orjson").dumps
 
-Column = tuple[bytes, NDArray[np.int64] | None, NDArray[np.int64] | None]
+Column = tuple[bytes | NDArray[np.uint8], NDArray[np.int64] | None, NDArray[np.int64] | None]
 
 
 def _col(t: Texts) -> Column:
@@ -47,7 +47,8 @@ def lod_texts(table: ObjectTable, lod: str | float | None, roof: NDArray[np.bool
     Examples
     --------
     >>> t = ObjectTable(["a", "b", "c"], ["Building"], np.zeros(3, np.int64), [None, "3"],
-    ...                 np.array([0, 1, 0]), np.full(3, 2), np.arange(3), b"", np.zeros(4, np.int64))
+    ...                 np.array([0, 1, 0]), np.full(3, 4), np.arange(3), b"",
+    ...                 np.zeros(4, np.int64))
     >>> lod_texts(t, None, np.array([True, True, False])).tolist()
     [b'"2"', b'"3"', b'"1"']
     >>> lod_texts(t, 2.2, np.zeros(3, bool)).tolist()

@@ -46,7 +46,13 @@ from pgcad.io.cityjson.objects import (
     shape_labels,
     solid_faces,
 )
-from pgcad.io.cityjson.rows import city_objects_text, feature_lines, id_texts, lod_texts, object_columns
+from pgcad.io.cityjson.rows import (
+    city_objects_text,
+    feature_lines,
+    id_texts,
+    lod_texts,
+    object_columns,
+)
 from pgcad.io.cityjson.semantics import surface_semantic_codes
 from pgcad.shapelist import ShapeList
 
@@ -247,7 +253,11 @@ def write(
     else:
         bnd_t, present = encode_texts(lay, kept_ring_face, kept_ring_len, kept_vid)
     sem_idx, surf_t = semantic_indices(lay, codes, names)
-    val_t = encode_texts(lay, kept_ring_face, kept_ring_len, kept_vid, sem_idx)[0] if semantics else None
+    val_t = (
+        encode_texts(lay, kept_ring_face, kept_ring_len, kept_vid, sem_idx)[0]
+        if semantics
+        else None
+    )
     roof_obj = np.bincount(lay.face_obj, weights=roof_hint, minlength=n_obj) > 0
     skipped = int(len(present) - present.sum())
     flat_rows = None
@@ -346,9 +356,9 @@ def write(
     chunks: list[Any]
     if splice:  # the bytes orjson writes for the document (its members in this order)
         head = dumps({k: v for k, v in doc.items() if k not in ("CityObjects", "vertices")}, None)
-        verts = vertex_column(qv, np.array([0, len(qv)], dtype=np.int64), 1).blob
+        vtext = vertex_column(qv, np.array([0, len(qv)], dtype=np.int64), 1).blob
         objects_text = city_objects_text(ids, body, flat_rows)  # type: ignore[arg-type]
-        chunks = [head[:-1], b',"CityObjects":', objects_text, b',"vertices":', verts, b"}"]
+        chunks = [head[:-1], b',"CityObjects":', objects_text, b',"vertices":', vtext, b"}"]
     elif flat_rows is not None and feature is not None:
         vcol = vertex_column(qv[feat_v], feat_voff, n_obj)
         chunks = [_seq_header(doc), feature_lines(ids, body, vcol, flat_rows, b"}\n")]
