@@ -19,6 +19,7 @@ pub mod frames;
 pub mod groupbounds;
 pub mod inplan;
 pub mod instances;
+pub mod jsonrows;
 pub mod labeltext;
 pub mod objtext;
 pub mod linebuffer;

@@ -20,6 +20,7 @@ mod framefit;
 mod groupbounds;
 mod inplan;
 mod instances;
+mod jsonrows;
 mod labeltext;
 mod objtext;
 mod linebuffer;
@@ -281,6 +282,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     groupbounds::register(m)?;
     inplan::register(m)?;
     instances::register(m)?;
+    jsonrows::register(m)?;
     labeltext::register(m)?;
     objtext::register(m)?;
     linebuffer::register(m)?;

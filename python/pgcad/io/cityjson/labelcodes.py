@@ -8,6 +8,7 @@ categorical columns.
 from __future__ import annotations
 
 import importlib
+import itertools
 from typing import Any
 
 import numpy as np
@@ -213,7 +214,7 @@ def label_keys(shapes: ShapeList) -> list[str]:
 def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
     """Per shape, the JSON object of its most recent values of ``keys`` (in that order;
     values that JSON cannot hold are left out) as orjson writes the dict, or ``b""``
-    when it has none.
+    when it has none: :func:`attribute_blob` as a list.
 
     Examples
     --------
@@ -224,22 +225,49 @@ def attribute_texts(shapes: ShapeList, keys: list[str]) -> list[bytes]:
     >>> attribute_texts(pgcad.ShapeList([a, b]), ["Kind", "Height"])
     [b'{"Kind":"post","Height":2.0}', b'']
     """
+    blob, off = attribute_blob(shapes, keys)
+    o = off.tolist()
+    return [blob[a:b] for a, b in itertools.pairwise(o)]
+
+
+def attribute_blob(shapes: ShapeList, keys: list[str]) -> tuple[bytes, NDArray[np.int64]]:
+    """:func:`attribute_texts` in one buffer: the shapes' texts one after the other
+    and their CSR offsets ``(n + 1,)``.
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> b.add_label(Level=2)
+    >>> blob, off = attribute_blob(pgcad.ShapeList([a, b]), ["Level"])
+    >>> blob, off.tolist()
+    (b'{"Level":2}', [0, 0, 11])
+    """
     n = len(shapes)
+    if not keys:
+        return b"", np.zeros(n + 1, dtype=np.int64)
     codes = np.full((len(keys), n), -1, dtype=np.int64)
-    pieces: list[bytes] = []
+    blobs: list[bytes] = []
+    starts: list[NDArray[np.int64]] = []
+    n_pieces, n_bytes = 0, 0
     for j, k in enumerate(keys):
         cats, c = label_codes(shapes, k)
+        safe = [x if type(x) in (str, int, bool) else json_safe(x) for x in cats]
+        ok = np.array([v is not None for v in safe], dtype=bool)
+        vals = [v for v in safe if v is not None]
+        # the members '"key":value' of the distinct values, each value's text as
+        # orjson writes it (one call for all of them)
+        items, ioff = _core.json_array_items(_orjson_dumps(vals))
         head = _orjson_dumps(k) + b":"
+        blob, off = _core.concat_rows(len(vals), [(head, None, None), (items, ioff, None)])
         table = np.full(len(cats), -1, dtype=np.int64)
-        for i, x in enumerate(cats):
-            t = type(x)
-            sv = x if t is str or t is int or t is bool else json_safe(x)
-            if sv is not None:
-                table[i] = len(pieces)
-                pieces.append(head + _orjson_dumps(sv))
+        table[ok] = n_pieces + np.arange(len(vals))
         codes[j] = table[c]
-    offsets = np.zeros(len(pieces) + 1, dtype=np.int64)
-    np.cumsum([len(p) for p in pieces], out=offsets[1:])
-    if not keys:
-        return [b""] * n
-    return _core.json_objects(codes.reshape(-1), len(keys), b"".join(pieces), offsets)
+        blobs.append(blob)
+        starts.append(off[:-1] + n_bytes)
+        n_pieces, n_bytes = n_pieces + len(vals), n_bytes + len(blob)
+    offsets = np.concatenate([*starts, [n_bytes]]).astype(np.int64)
+    return _core.json_objects_csr(  # type: ignore[no-any-return]
+        codes.reshape(-1), len(keys), b"".join(blobs), offsets
+    )
