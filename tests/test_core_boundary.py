@@ -179,6 +179,9 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "group_bounds": (f64(0, 0, 0, 2, 1, 5, -1, 3, 0.5), i64(0, 1, 2), i64(0, 0, -1), 1),
+    "frame_fit": (f64(1, 2, 3), f64(0, 0), f64(100, 100), 0.0, np.zeros(60)),
+    "flat_mitre_buffers": (f64(0, 0, 10, 0, 10, 10), i64(0, 3), f64(1.0), 5.0),
+    "certainly_simple_rings": (f64(0, 0, 1, 0, 1, 1, 0, 1, 0, 0), i64(0, 5), 64),
     "obj_text": (  # a quad (face 0) and a face of 2 rings written as 2 triangles (face 1)
         lambda b: None,
         f64(0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0),
@@ -377,6 +380,9 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "group_bounds": (("pos", "f*"), ("verts", "i"), ("group", "v"), ("k", "n")),
     # "c" a callable taking bytes, "B" a bool
+    "frame_fit": (("local", "f"), ("center", "f"), ("half", "f"), ("z0", "x"), ("coef", "f")),
+    "flat_mitre_buffers": (("xy", "f*"), ("offsets", "o"), ("half", "f*"), ("mitre_limit", "x")),
+    "certainly_simple_rings": (("xy", "f*"), ("offsets", "o"), ("max_points", "n")),
     "obj_text": (
         ("write", "c"),
         ("pos", "f"),
@@ -524,6 +530,7 @@ MAY_BE_EMPTY = {
     ("planar_uvs", "faces"),
     ("json_objects", "codes"),
     ("json_objects_csr", "codes"),
+    ("frame_fit", "local"),
 }
 
 

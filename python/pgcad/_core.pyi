@@ -860,5 +860,6 @@ def frame_fit(
     ``coef`` (row-major ``(10, 6)``: monomials ``u**i * v**j`` for ``(i, j)`` =
     (0,0) (0,1) (0,2) (0,3) (1,0) (1,1) (1,2) (2,0) (2,1) (3,0), columns F0 then F1) in
     ``u = (x - center[0]) / half[0]``, ``v = (y - center[1]) / half[1]``, by Horner's
-    rule. ValueError for arrays of the wrong sizes or a half size not positive.
+    rule. ValueError for arrays of the wrong sizes, a half size not positive or a value
+    that is not finite.
     """

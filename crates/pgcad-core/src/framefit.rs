@@ -17,7 +17,8 @@ pub const TERMS: usize = 10;
 ///
 /// # Errors
 /// [`CoreError`] naming the argument when `local` is not 3 per point, `center` or
-/// `half` is not 2 values, `coef` not 60, or `half` not finite and positive.
+/// `half` is not 2 values, `coef` not 60, `half` not finite and positive, or a value of
+/// `local`, `center`, `coef` or `z0` not finite.
 ///
 /// # Examples
 /// ```
@@ -41,6 +42,12 @@ pub fn frame_fit(
     validate::length("center", center.len(), 2, "2 values")?;
     validate::length("half", half.len(), 2, "2 values")?;
     validate::length("coef", coef.len(), 6 * TERMS, "60 values")?;
+    validate::finite("local", local)?;
+    validate::finite("center", center)?;
+    validate::finite("coef", coef)?;
+    if !z0.is_finite() {
+        return Err(CoreError::invalid("z0", format!("{z0} is not finite")));
+    }
     if let Some(at) = half.iter().position(|h| !(h.is_finite() && *h > 0.0)) {
         return Err(CoreError::invalid(
             "half",

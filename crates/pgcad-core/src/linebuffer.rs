@@ -58,15 +58,15 @@ pub struct LineBuffers {
 /// that is not certainly simple.
 ///
 /// # Errors
-/// [`CoreError`] naming the argument when `xy` has an odd length, `offsets` is not a
-/// non-decreasing list within `xy` starting at 0, or `half` has not one value per line.
+/// [`CoreError`] naming the argument when `xy` has an odd length, `offsets` are not CSR
+/// offsets of the points of `xy` (from 0, non-decreasing, ending at their count), or `half` has not one value per line.
 pub fn flat_mitre_buffers(
     xy: &[f64],
-    offsets: &[i64],
+    offsets: &[usize],
     half: &[f64],
     mitre_limit: f64,
 ) -> Result<LineBuffers> {
-    check_offsets(offsets, validate::tuples("xy", xy.len(), 2)?)?;
+    validate::csr("offsets", offsets, validate::tuples("xy", xy.len(), 2)?)?;
     if half.len() + 1 != offsets.len() {
         return Err(CoreError::invalid(
             "half",
@@ -78,7 +78,7 @@ pub fn flat_mitre_buffers(
     let mut ring: Vec<P> = Vec::new();
     for (i, w) in offsets.windows(2).enumerate() {
         line.clear();
-        line.extend((w[0] as usize..w[1] as usize).map(|k| (xy[2 * k], xy[2 * k + 1])));
+        line.extend((w[0]..w[1]).map(|k| (xy[2 * k], xy[2 * k + 1])));
         if buffer_line(&line, half[i], mitre_limit, &mut ring).is_some() {
             out.done.push(i as i64);
             out.lengths.push(ring.len() as i64);
@@ -95,15 +95,19 @@ pub fn flat_mitre_buffers(
 /// `max_points` points are not tested (false).
 ///
 /// # Errors
-/// [`CoreError`] naming the argument when `xy` has an odd length or `offsets` is not a
-/// non-decreasing list within `xy` starting at 0.
-pub fn certainly_simple_rings(xy: &[f64], offsets: &[i64], max_points: usize) -> Result<Vec<bool>> {
-    check_offsets(offsets, validate::tuples("xy", xy.len(), 2)?)?;
+/// [`CoreError`] naming the argument when `xy` has an odd length or `offsets` are not CSR
+/// offsets of the points of `xy` (from 0, non-decreasing, ending at their count).
+pub fn certainly_simple_rings(
+    xy: &[f64],
+    offsets: &[usize],
+    max_points: usize,
+) -> Result<Vec<bool>> {
+    validate::csr("offsets", offsets, validate::tuples("xy", xy.len(), 2)?)?;
     let mut ring: Vec<P> = Vec::new();
     let out = offsets
         .windows(2)
         .map(|w| {
-            let (a, b) = (w[0] as usize, w[1] as usize);
+            let (a, b) = (w[0], w[1]);
             if b - a < 4 || b - a > max_points {
                 return false;
             }
@@ -115,23 +119,6 @@ pub fn certainly_simple_rings(xy: &[f64], offsets: &[i64], max_points: usize) ->
         })
         .collect();
     Ok(out)
-}
-
-/// `offsets`: a CSR list of `c` points (non-decreasing from 0, within the points).
-fn check_offsets(offsets: &[i64], c: usize) -> Result<()> {
-    if offsets.is_empty() || offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) {
-        return Err(CoreError::invalid(
-            "offsets",
-            "non-decreasing from 0 expected",
-        ));
-    }
-    if *offsets.last().unwrap_or(&0) > c as i64 {
-        return Err(CoreError::invalid(
-            "offsets",
-            format!("past the {c} points of xy"),
-        ));
-    }
-    Ok(())
 }
 
 /// The ring of one line's buffer into `ring`, or `None` for a line left to GEOS.
@@ -446,7 +433,7 @@ mod tests {
         let mut off = vec![0i64];
         for l in lines {
             xy.extend(l.iter().flat_map(|&(x, y)| [x, y]));
-            off.push(off.last().unwrap() + l.len() as i64);
+            off.push(off.last().unwrap() + l.len());
         }
         flat_mitre_buffers(&xy, &off, &vec![d; lines.len()], 2.0).unwrap()
     }
@@ -531,7 +518,7 @@ mod tests {
         let mut off = vec![0i64];
         for r in rings {
             xy.extend(r.iter().flat_map(|&(x, y)| [x, y]));
-            off.push(off.last().unwrap() + r.len() as i64);
+            off.push(off.last().unwrap() + r.len());
         }
         let got = certainly_simple_rings(&xy, &off, 64).unwrap();
         assert_eq!(got, vec![true, false, false, false, false]);

@@ -3,7 +3,7 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use crate::convert::{run, slice, Arr};
+use crate::convert::{offsets as csr_offsets, run, size, slice, Arr};
 
 /// The lines done, their ring lengths (int64) and their rings' points (float64).
 type Buffers<'py> = (
@@ -28,7 +28,7 @@ fn flat_mitre_buffers<'py>(
     mitre_limit: f64,
 ) -> PyResult<Buffers<'py>> {
     let xy = slice(&xy, "xy")?;
-    let offsets = slice(&offsets, "offsets")?;
+    let offsets = csr_offsets(&offsets, "offsets")?;
     let half = slice(&half, "half")?;
     let b = run(py, "flat_mitre_buffers", || {
         pgcad_core::linebuffer::flat_mitre_buffers(&xy, &offsets, &half, mitre_limit)
@@ -47,10 +47,11 @@ fn certainly_simple_rings<'py>(
     py: Python<'py>,
     xy: Arr<'py, f64>,
     offsets: Arr<'py, i64>,
-    max_points: usize,
+    max_points: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
     let xy = slice(&xy, "xy")?;
-    let offsets = slice(&offsets, "offsets")?;
+    let offsets = csr_offsets(&offsets, "offsets")?;
+    let max_points = size(max_points, "max_points")?;
     let out = run(py, "certainly_simple_rings", || {
         pgcad_core::linebuffer::certainly_simple_rings(&xy, &offsets, max_points)
     })?;
