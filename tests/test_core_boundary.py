@@ -156,8 +156,6 @@ CALLS: dict[str, tuple[Any, ...]] = {
         EDGES,
     ),
     "piecewise_linear": (f64(0.5), i64(0), f64(0, 1), f64(0, 2), 2),
-    "fixed_lines": (f64(1, 2, 3), 3, 6, "v "),
-    "index_records": ("f ", i64(0, 3), [i64(1, 2, 3), i64(), i64(7, 7, 7)], ["g a"], i64(0)),
     "json_int_lists": (i64(0, 1, 2, -1), [i64(0, 2, 4), i64(0, 2)]),
     "local_ids": (i64(0, 2, 4), i64(5, 2, 5, 7), 8),
     "json_objects": (i64(0, -1, 1, 1), 2, b'"a":1"b":"x"', i64(0, 5, 12)),
@@ -349,14 +347,6 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("edge_corners", "i"),
     ),
     "piecewise_linear": (("t", "f"), ("row", "i"), ("knots", "f"), ("values", "f"), ("m", "n")),
-    "fixed_lines": (("values", "f"), ("ncols", "n"), ("decimals", "n"), ("prefix", "s")),
-    "index_records": (
-        ("prefix", "s"),
-        ("offsets", "o"),
-        ("fields", "I"),
-        ("heads", "S"),
-        ("head_at", "i"),
-    ),
     "json_int_lists": (("values", "v"), ("levels", "O")),
     "local_ids": (("offsets", "o"), ("ids", "i"), ("n_ids", "n")),
     "json_objects": (("codes", "v"), ("n_keys", "n"), ("blob", "b"), ("offsets", "o")),
@@ -518,7 +508,6 @@ MAY_BE_EMPTY = {
     ("box_pairs", "tree"),
     ("roof_edge_kinds", "edge_corners"),
     ("unique_first", "ids"),
-    ("fixed_lines", "values"),
     ("copies_in_frames", "points"),
     ("copies_in_frames", "frames"),
     ("trs_batch", "matrices"),
@@ -674,26 +663,12 @@ def test_nan_where_it_is_a_per_item_status() -> None:
 
 def test_text_encoders_list_and_value_arguments() -> None:
     # lists of arrays: each element is checked like an array argument
-    fields = CALLS["index_records"][2]
-    bad_2d = [np.stack([fields[0], fields[0]]), *fields[1:]]
-    refuses("index_records", replaced("index_records", 2, bad_2d), "fields")
-    as_float = [fields[0].astype(F)]
-    refuses("index_records", replaced("index_records", 2, as_float), "fields", TypeError)
-    refuses("index_records", replaced("index_records", 2, [fields[0], i64(1, 2)]), "fields")
-    refuses("index_records", replaced("index_records", 2, [i64(1, 2)]), "offsets")
-    refuses("index_records", replaced("index_records", 2, []), "fields")
-    refuses("index_records", replaced("index_records", 4, i64(0, 0)), "head_at")
     levels = CALLS["json_int_lists"][1]
     refuses("json_int_lists", replaced("json_int_lists", 1, [levels[0].reshape(1, -1)]), "levels")
     refuses("json_int_lists", replaced("json_int_lists", 1, [levels[0] + 1]), "levels")
     refuses("json_int_lists", replaced("json_int_lists", 1, [i64(0, 4)] * 17), "levels")
     refuses("json_int_lists", replaced("json_int_lists", 1, [f64(0, 4)]), "levels", TypeError)
-    refuses("fixed_lines", replaced("fixed_lines", 1, 2), "values")  # 3 values, 2 per row
-    refuses("fixed_lines", replaced("fixed_lines", 1, 0), "ncols")
-    refuses("fixed_lines", replaced("fixed_lines", 2, 18), "decimals")
     # the valid calls' results
-    assert call("fixed_lines", CALLS["fixed_lines"]) == b"v 1.000000 2.000000 3.000000\n"
-    assert call("index_records", CALLS["index_records"]) == b"g a\nf 1//7 2//7 3//7\n"
     assert call("json_int_lists", CALLS["json_int_lists"]) == [b"[[0,1],[2,null]]"]
     local, off, members = call("local_ids", CALLS["local_ids"])
     assert (local.tolist(), off.tolist(), members.tolist()) == (

@@ -63,8 +63,6 @@ __all__ = [
     "certainly_simple_rings",
     "clean_rings",
     "read_osm_pbf",
-    "fixed_lines",
-    "index_records",
     "json_int_lists",
     "local_ids",
     "json_objects",
@@ -671,27 +669,6 @@ def read_osm_pbf(
     """
 
 # --- text section (pgcad_core::text) ---
-
-def fixed_lines(values: NDArray[np.float64], ncols: int, decimals: int, prefix: str) -> bytes:
-    """Rows of ``ncols`` values (``values`` ``(rows * ncols,)``) as text lines: ``prefix``,
-    the values with ``decimals`` (at most 17) decimals separated by spaces, ``\\n``.
-    Digit for digit C's ``%.Nf``: the exact binary value rounded, ties to even, ``-`` on
-    negative values. ValueError for a value that is not finite.
-    """
-
-def index_records(
-    prefix: str,
-    offsets: NDArray[np.int64],
-    fields: list[NDArray[np.int64]],
-    heads: list[str],
-    head_at: NDArray[np.int64],
-) -> bytes:
-    """OBJ-style records: record ``r`` is ``prefix`` then its corners
-    ``offsets[r]..offsets[r + 1]`` (``offsets`` ``(records + 1,)``) separated by spaces,
-    each the ``fields`` values of the corner (arrays ``(corners,)``, or empty for an empty
-    place: ``1//3``) joined by ``/``, then ``\\n``. ``heads[k]`` is written as its own
-    line(s) before record ``head_at[k]`` (non-decreasing, at most ``records``).
-    """
 
 def json_int_lists(values: NDArray[np.int64], levels: list[NDArray[np.int64]]) -> list[bytes]:
     """Nested JSON arrays of ints: ``levels[0]`` (CSR offsets) groups ``values`` into

@@ -430,7 +430,7 @@ mod tests {
 
     fn run(lines: &[&[P]], d: f64) -> LineBuffers {
         let mut xy = Vec::new();
-        let mut off = vec![0i64];
+        let mut off = vec![0usize];
         for l in lines {
             xy.extend(l.iter().flat_map(|&(x, y)| [x, y]));
             off.push(off.last().unwrap() + l.len());
@@ -515,7 +515,7 @@ mod tests {
         let open = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)];
         let rings: [&[P]; 5] = [&sq, &bow, &touch, &straight, &open];
         let mut xy = Vec::new();
-        let mut off = vec![0i64];
+        let mut off = vec![0usize];
         for r in rings {
             xy.extend(r.iter().flat_map(|&(x, y)| [x, y]));
             off.push(off.last().unwrap() + r.len());

@@ -6,50 +6,6 @@ use pyo3::types::{PyBytes, PyList};
 
 use crate::convert::{offsets, run, size, slice, Arr};
 
-/// Rows of `ncols` floats as text lines: `prefix`, the values with `decimals` decimals
-/// (C's `%.Nf`, exactly) separated by spaces, `\n`. `values` float64 `[rows * ncols]`.
-#[pyfunction]
-fn fixed_lines<'py>(
-    py: Python<'py>,
-    values: Arr<'py, f64>,
-    ncols: &Bound<'py, PyAny>,
-    decimals: &Bound<'py, PyAny>,
-    prefix: &str,
-) -> PyResult<Bound<'py, PyBytes>> {
-    let values = slice(&values, "values")?;
-    let (ncols, decimals) = (size(ncols, "ncols")?, size(decimals, "decimals")?);
-    let out = run(py, "fixed_lines", || {
-        pgcad_core::text::fixed_lines(&values, ncols, decimals, prefix)
-    })?;
-    Ok(PyBytes::new_bound(py, &out))
-}
-
-/// OBJ-style records: per record `prefix` and its corners `offsets[r]..offsets[r+1]`,
-/// each corner the `fields` (int64 arrays, one value per corner, or empty) joined by
-/// `/`; `heads[k]` is written on its own line(s) before record `head_at[k]`.
-#[pyfunction]
-fn index_records<'py>(
-    py: Python<'py>,
-    prefix: &str,
-    offsets: Arr<'py, i64>,
-    fields: Vec<Arr<'py, i64>>,
-    heads: Vec<String>,
-    head_at: Arr<'py, i64>,
-) -> PyResult<Bound<'py, PyBytes>> {
-    let offs = crate::convert::offsets(&offsets, "offsets")?;
-    let cols = fields
-        .iter()
-        .map(|f| slice(f, "fields"))
-        .collect::<PyResult<Vec<_>>>()?;
-    let at = crate::convert::offsets(&head_at, "head_at")?;
-    let out = run(py, "index_records", || {
-        let cols: Vec<&[i64]> = cols.iter().map(|c| c.as_ref()).collect();
-        let heads: Vec<&str> = heads.iter().map(String::as_str).collect();
-        pgcad_core::text::index_records(prefix, &offs, &cols, &heads, &at)
-    })?;
-    Ok(PyBytes::new_bound(py, &out))
-}
-
 /// Nested JSON arrays of ints: `levels[0]` (int64 CSR offsets) groups `values`,
 /// `levels[1]` groups those lists, ...; returns one compact JSON text (bytes) per
 /// group of the last level. Negative values are written as `null`.
@@ -127,8 +83,6 @@ fn local_ids<'py>(
 
 /// Register the text encoders on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(fixed_lines, m)?)?;
-    m.add_function(wrap_pyfunction!(index_records, m)?)?;
     m.add_function(wrap_pyfunction!(json_int_lists, m)?)?;
     m.add_function(wrap_pyfunction!(local_ids, m)?)?;
     m.add_function(wrap_pyfunction!(json_objects, m)?)?;
