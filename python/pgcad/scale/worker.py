@@ -57,5 +57,10 @@ class TileWorkerSetup(WorkerPlugin):
     name = "pgcad-tile-worker"
 
     def setup(self, worker: Any) -> None:
-        """Called by Dask in the worker's process."""
+        """Called by Dask in the worker's process as it joins: :func:`tune_process`.
+
+        Examples
+        --------
+        >>> TileWorkerSetup().setup(worker=None)
+        """
         tune_process()
