@@ -204,7 +204,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
 # ... and what each argument is: "f" float array (finite), "f*" float array where NaN is
 # allowed (per-item status), "o" CSR offsets, "g" CSR offsets read (and checked) only at
 # the rows gathered, "i" index array, "v" int values, "n" size,
-# "x" a float scalar, "s" a str, "S" a list of str, "I" a list of int arrays, "O" a list
+# "x" a float scalar, "s" a str, "S" a list of str, "O" a list
 # of CSR offsets, "b" bytes, "C" a list of concat_rows columns (bytes, offsets or None,
 # codes or None), "r" an optional array of rows (the whole selection when empty)
 KINDS: dict[str, tuple[tuple[str, str], ...]] = {
@@ -825,7 +825,7 @@ def _arg(kind: str) -> st.SearchStrategy[Any]:
         return st.binary(max_size=8)
     if kind == "S":
         return st.lists(st.text(max_size=3), max_size=3)
-    if kind in ("I", "O"):
+    if kind == "O":
         return st.lists(_array("i"), max_size=4)
     if kind == "C":
         maybe = st.one_of(st.none(), _array("i"))

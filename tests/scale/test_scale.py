@@ -573,35 +573,30 @@ def test_clipped_pieces_continue_their_parents_texture_coordinates():
             assert np.allclose(piece.uvs, want, atol=1e-9)
 
 
+def _huge_pages() -> bool:
+    """Whether numpy asks for huge pages in this process (run on workers)."""
+    core = getattr(np, "_core", None) or np.core
+    return bool(core.multiarray._get_madvise_hugepage())
+
+
 def test_workers_are_set_up_for_tiles():
     """The client of a tiled run registers the worker plugin: numpy no longer asks for
     huge pages in its workers (glibc keeping freed memory is not observable), also in a
     worker started after the registration."""
-    import numpy as np
-
     from pgcad.scale.cluster import _client_soon
-
-    def huge_pages() -> bool:
-        core = getattr(np, "_core", None) or np.core
-        return bool(core.multiarray._get_madvise_hugepage())
 
     with _client_soon(1, None) as client_of:
         client = client_of()
-        assert list(client.run(huge_pages).values()) == [False]
+        assert list(client.run(_huge_pages).values()) == [False]
         client.cluster.scale(2)
         client.wait_for_workers(2)
-        assert list(client.run(huge_pages).values()) == [False, False]
+        assert list(client.run(_huge_pages).values()) == [False, False]
 
 
 def test_a_run_on_an_existing_cluster(tmp_path):
     """``scheduler=`` (``--scheduler`` / ``$PGCAD_SCHEDULER``) runs the same tasks on a
     cluster started apart, its workers set up by the run's plugin: the serial bytes."""
-    import numpy as np
     from distributed import Client, LocalCluster
-
-    def huge_pages() -> bool:
-        core = getattr(np, "_core", None) or np.core
-        return bool(core.multiarray._get_madvise_hugepage())
 
     serial = run(DEMO, tmp_path / "serial", tile_size=TILE, workers=0, cache_dir=tmp_path)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -609,6 +604,6 @@ def test_a_run_on_an_existing_cluster(tmp_path):
         r = run(DEMO, tmp_path / "remote", tile_size=TILE, scheduler=cluster.scheduler_address,
                 cache_dir=tmp_path)  # fmt: skip
         with Client(cluster) as client:
-            assert list(client.run(huge_pages).values()) == [False, False]
+            assert list(client.run(_huge_pages).values()) == [False, False]
     assert not r.failed and r.buildings == serial.buildings
     assert _digests(tmp_path / "remote") == _digests(tmp_path / "serial")
