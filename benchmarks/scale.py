@@ -11,7 +11,7 @@ then measures, each in a fresh process so that peaks do not mix:
 - ``1``, ``2``: ``pgcad.scale.run`` on a ``LocalCluster`` of 1 and 2 worker processes.
 
 Every tiled run starts without a tile cache, so its time includes the pre-pass (the PBF
-read once and cut into tiles, printed apart); with ``--warm-cache`` the cache is built once
+read once and stored for the tiles, printed apart); with ``--warm-cache`` the cache is built once
 beforehand and every run reuses it, so that 1 against 2 workers measures the tiles alone,
 without the run's serial part. Printed per run: wall time, seconds per
 building, the CPU seconds of the whole run (this process and every process it started:

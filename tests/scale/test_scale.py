@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 import json
 import os
 import signal
@@ -29,8 +30,9 @@ from pgcad.io.osm.extract import (
 )
 from pgcad.io.osm.pbf import read_extract
 from pgcad.scale import TileGrid, plan, run, tile_shapes
-from pgcad.scale.cache import build_cache, cache_folder, tile_pairs
+from pgcad.scale.cache import build_cache, cache_folder, cached_jobs, tile_pairs
 from pgcad.scale.clip import face_boxes
+from pgcad.scale.tiles import CACHE_FEATURES, run_tile
 
 DEMO = pgcad.data.demo_path()
 TILE = 450.0
@@ -98,8 +100,7 @@ def test_grid_keys_and_bounds():
 def test_tiles_equal_a_single_model_run(tmp_path):
     jobs = plan(DEMO, "unused", tile_size=TILE)
     assert len(jobs) >= 9
-    folder, _index = build_cache(jobs, tmp_path)  # each tile reads its own features
-    jobs = [dataclasses.replace(j, cache=str(folder)) for j in jobs]
+    jobs = cached_jobs(jobs, *build_cache(jobs, tmp_path))  # each tile takes its features
     single = pgcad.io.read(DEMO, crs=jobs[0].crs, origin=list(jobs[0].origin))
     single_out = generate(single).shapes
     expected = _per_building(single_out)
@@ -435,13 +436,21 @@ def test_cached_tiles_write_the_bytes_of_bbox_reads_and_are_reused(tmp_path):
     # another grid, another cache
     other = plan(DEMO, "unused", tile_size=TILE + 50)
     assert str(cache_folder(other, tmp_path / "c")) != cached.cache["folder"]
-    # a damaged tile file costs that tile only, reported
+    # a damaged cache is written again, with the same bytes
     folder = Path(cached.cache["folder"])
-    victim = next(r for r in cached.records if r["content"])
-    (folder / f"{victim['name']}.npz").write_bytes(b"damaged")
-    broken = run(DEMO, tmp_path / "broken", tile_size=TILE, workers=0, cache_dir=tmp_path / "c")
-    assert [r["name"] for r in broken.failed] == [victim["name"]]
-    assert "not a stored OSM extract" in broken.failed[0]["error"]
+    stored = (folder / CACHE_FEATURES).read_bytes()
+    (folder / CACHE_FEATURES).write_bytes(stored[: len(stored) // 2])
+    healed = run(DEMO, tmp_path / "healed", tile_size=TILE, workers=0, cache_dir=tmp_path / "c")
+    assert healed.cache is not None and not healed.cache["reused"] and not healed.failed
+    assert (folder / CACHE_FEATURES).read_bytes() == stored
+    assert _digests(tmp_path / "healed") == _digests(tmp_path / "bbox")
+    # a cache damaged while the tiles run costs each tile only itself, reported
+    cache = build_cache(plan(DEMO, "unused", tile_size=TILE), tmp_path / "c")
+    jobs = cached_jobs(plan(DEMO, tmp_path / "broken", tile_size=TILE), *cache)
+    (folder / CACHE_FEATURES).write_bytes(b"damaged")
+    record = run_tile(jobs[0])
+    assert record["error"].startswith("FormatError: ") and "not an array file" in record["error"]
+    assert record["content"] is None
 
 
 def test_fsspec_outputs(tmp_path):
@@ -479,22 +488,25 @@ def test_fsspec_outputs(tmp_path):
 
 
 def test_an_interrupted_cache_is_written_again(tmp_path):
-    """A pre-pass stopped before its index (killed client) leaves tile files but no
-    index: the next run writes the cache again, with the same bytes."""
+    """A pre-pass stopped before its index (killed client) leaves its array file, maybe
+    half written, but no index: the next run writes the cache again, with the same bytes."""
     jobs = plan(DEMO, "unused", tile_size=TILE)
     folder, index = build_cache(jobs, tmp_path)
-    files = sorted(folder.glob("*.npz"))
-    assert len(files) == len(jobs) and not list(folder.glob(".*tmp-*"))
-    first = {p.name: p.read_bytes() for p in files}
+    assert sorted(p.name for p in folder.iterdir()) == [CACHE_FEATURES, "index.json"]
+    first = (folder / CACHE_FEATURES).read_bytes()
     (folder / "index.json").unlink()
-    files[0].write_bytes(b"half a file")
-    ready: list[int] = []
-    again, index2 = build_cache(jobs, tmp_path, on_tile=ready.append)
+    (folder / CACHE_FEATURES).write_bytes(first[:1000])
+    again, index2 = build_cache(jobs, tmp_path)
     assert again == folder and not index2["reused"]
-    assert {p.name: p.read_bytes() for p in sorted(folder.glob("*.npz"))} == first
-    assert sorted(ready) == list(range(len(jobs)))
-    rows = [index2["tiles"][jobs[t].name] for t in ready]
-    assert rows == sorted(rows, reverse=True) and index2["tiles"] == index["tiles"]
+    assert (folder / CACHE_FEATURES).read_bytes() == first and index2["tiles"] == index["tiles"]
+    # every tile's rows, one tile after the other, in plan order
+    spans = [index2["tiles"][j.name] for j in jobs]
+    assert spans[0][0] == 0 and all(a[1] == b[0] for a, b in itertools.pairwise(spans))
+    ordered = cached_jobs(jobs, folder, index2)
+    sizes = [j.cache_rows[1] - j.cache_rows[0] for j in ordered]
+    assert sizes == sorted(sizes, reverse=True) and {j.name for j in ordered} == {
+        j.name for j in jobs
+    }
 
 
 def test_stored_extracts_hold_each_tag_text_once(tmp_path):

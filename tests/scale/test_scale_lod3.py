@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import subprocess
 import sys
@@ -15,7 +14,7 @@ from pgcad import ShapeType
 from pgcad.city import generate
 from pgcad.city.recipes import detail
 from pgcad.scale import plan, tile_shapes
-from pgcad.scale.cache import build_cache
+from pgcad.scale.cache import build_cache, cached_jobs
 
 DEMO = pgcad.data.demo_path()
 TILE = 600.0
@@ -45,8 +44,7 @@ def _per_building(shapes: pgcad.ShapeList) -> dict[str, tuple[float, int, int, i
 def test_lod3_tiles_equal_a_single_lod3_run(tmp_path):
     jobs = plan(DEMO, "unused", tile_size=TILE, recipe=detail.__file__)
     assert len(jobs) >= 4
-    folder, _index = build_cache(jobs, tmp_path)
-    jobs = [dataclasses.replace(j, cache=str(folder)) for j in jobs]
+    jobs = cached_jobs(jobs, *build_cache(jobs, tmp_path))
     single = pgcad.io.read(DEMO, crs=jobs[0].crs, origin=list(jobs[0].origin))
     expected = _per_building(generate(single, detail.recipe).shapes)
     got: dict[str, tuple[float, int, int, int]] = {}

@@ -1,27 +1,29 @@
-"""The tile cache of a tiled run over an OSM PBF: the file read once, cut into tiles.
+"""The tile cache of a tiled run over an OSM PBF: the file read once, stored for the tiles.
 
 A PBF file has no spatial index: read with a bbox, every tile would decode the whole
 file again. :func:`build_cache` reads it once instead (the Rust core's bulk reader: node
 locations indexed, ways located, multipolygon rings joined), gives every way and area
 relation to each tile whose read box (tile plus halo, in lon/lat) meets the box of its
-located nodes, the test a bbox read makes, and stores one extract per tile
-(:mod:`pgcad.io.osm.extract`, a ``.npz`` file of plain arrays). A tile then reads only
-its own file: the same features in the same order as a bbox read of the PBF, so the
-same output bytes, and a worker holds one tile's features, not the input's.
+located nodes, the test a bbox read makes, and stores the whole extract with each tile's
+rows in one array file (:func:`pgcad.io.osm.stored.store_extract`, ``features.arrays``).
+A tile maps that file and takes its own rows (:func:`pgcad.io.osm.stored.take_stored`):
+the same features in the same order as a bbox read of the PBF, so the same output bytes,
+and a worker holds one tile's features, not the input's. The client's share of the
+pre-pass is the read and one write; the cut is spread over the tiles.
 
 The cache lives in ``.pgcad-cache/`` beside the input (or the output folder when the
 input's folder is read-only, or ``cache_dir``), in a folder named by the input's name
 and a key of its size, modification time, the grid and the frame: a rerun of the same
-input and grid reuses it, any change makes a new one. Each tile's file is written
-atomically (a temporary name renamed into place), the costliest tile first, and
-``index.json`` last: a cache with an index is whole, and a run starts each tile as soon
-as its own file is there (``on_tile``), while the client still cuts the others. A cache
-left without an index (an interrupted pre-pass) is written again; its files are the same
-bytes, since they depend only on the key.
+input and grid reuses it, any change makes a new one. The array file is written
+atomically (a temporary name renamed into place) and ``index.json`` last: a cache with
+an index whose array file maps is whole. A cache without an index (an interrupted
+pre-pass), or whose array file does not map, is written again, with the same bytes,
+since they depend only on the key.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -35,15 +37,25 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pgcad.errors import FormatError
 from pgcad.heap import release_free_memory
-from pgcad.io.osm.extract import feature_bounds, save_extract, take_features
-from pgcad.scale.tiles import TileJob, lonlat_bounds
+from pgcad.io.arrayfile import map_arrays
+from pgcad.io.osm.extract import feature_bounds
+from pgcad.io.osm.stored import store_extract
+from pgcad.scale.tiles import CACHE_FEATURES, TileJob, lonlat_bounds
 from pgcad.spatial import box_pairs
 
-__all__ = ["CACHE_VERSION", "build_cache", "cache_folder", "is_cached_input", "tile_pairs"]
+__all__ = [
+    "CACHE_VERSION",
+    "build_cache",
+    "cache_folder",
+    "cached_jobs",
+    "is_cached_input",
+    "tile_pairs",
+]
 
 #: Bumped whenever the stored layout changes (old caches are then not reused).
-CACHE_VERSION = 3
+CACHE_VERSION = 4
 
 #: Feature boxes tested against the tiles at a time (bounds the temporaries).
 _QUERY_CHUNK = 1 << 18
@@ -155,12 +167,10 @@ def tile_pairs(
 
 
 def build_cache(
-    jobs: Sequence[TileJob],
-    cache_dir: str | os.PathLike[str] | None = None,
-    on_tile: Callable[[int], None] | None = None,
+    jobs: Sequence[TileJob], cache_dir: str | os.PathLike[str] | None = None
 ) -> tuple[Path, dict[str, Any]]:
-    """Read the input of ``jobs`` once and store each tile's features (see the module
-    docstring); reuse the cache when it exists.
+    """Read the input of ``jobs`` once and store its features for the tiles (see the
+    module docstring); reuse the cache when it exists and is whole.
 
     Parameters
     ----------
@@ -168,18 +178,17 @@ def build_cache(
         The tiles of one run (one input, grid and frame).
     cache_dir : str or PathLike, optional
         Parent folder of the cache (default: see :func:`cache_folder`).
-    on_tile : callable, optional
-        Called with the position in ``jobs`` of each tile as soon as its file is
-        complete, the tile with the most features first (a reused cache: every tile at
-        once, in the same order), so that the tile can start while the others are cut.
 
     Returns
     -------
     folder : Path
-        The cache: ``NAME.npz`` per tile and ``index.json``.
+        The cache: ``features.arrays`` (:data:`~pgcad.scale.tiles.CACHE_FEATURES`: the
+        extract and ``tile_rows``, the rows of every tile one tile after the other) and
+        ``index.json``.
     index : dict
         ``features`` (rows read), ``unlocated`` (rows with no location, in no tile),
-        ``tiles`` (rows per tile name), ``seconds``, ``reused``.
+        ``tiles`` (per tile name its ``[start, stop)`` in ``tile_rows``), ``seconds``,
+        ``reused``.
 
     Raises
     ------
@@ -192,27 +201,20 @@ def build_cache(
     >>> from pgcad.scale import plan
     >>> jobs = plan(pgcad.data.demo_path(), "unused", tile_size=500.0)
     >>> d = tempfile.mkdtemp()
-    >>> ready = []
-    >>> folder, index = build_cache(jobs, d, on_tile=ready.append)
+    >>> folder, index = build_cache(jobs, d)
     >>> sorted(index["tiles"]) == sorted(j.name for j in jobs), index["reused"]
     (True, False)
-    >>> sorted(ready) == list(range(len(jobs)))
+    >>> sorted(p.name for p in folder.iterdir())
+    ['features.arrays', 'index.json']
+    >>> build_cache(jobs, d)[1]["reused"]
     True
-    >>> rows = [index["tiles"][jobs[t].name] for t in ready]
-    >>> rows == sorted(rows, reverse=True), build_cache(jobs, d)[1]["reused"]
-    (True, True)
     """
-    from pgcad.errors import FormatError
     from pgcad.io.osm.pbf import read_extract
 
     folder = cache_folder(jobs, cache_dir)
     index_path = folder / "index.json"
-    if index_path.is_file():
+    if index_path.is_file() and _is_whole(folder):
         index = json.loads(index_path.read_text(encoding="utf-8"))
-        if on_tile is not None:
-            rows = [int(index["tiles"].get(j.name, 0)) for j in jobs]
-            for t in _costliest_first(rows):
-                on_tile(t)
         return folder, dict(index, reused=True)
     t0 = time.perf_counter()
     inp = Path(jobs[0].input)
@@ -220,42 +222,61 @@ def build_cache(
         x = read_extract(inp, coded=True)  # tags as codes: 8 bytes each
     except RuntimeError as e:
         raise FormatError(f"cannot read {str(inp)!r} as OpenStreetMap data: {e}") from e
-    table = np.empty(len(x["strings"]), dtype=object)
-    table[:] = x["strings"]
-    x["strings"] = table  # one table for every tile's texts
     bounds = feature_bounds(x)
     boxes = np.array(
         [lonlat_bounds(j.crs, j.origin, j.grid.read_bounds(j.key)) for j in jobs], dtype=float
     ).reshape(-1, 4)
     fi, ti = tile_pairs(bounds, boxes)
-    cut = np.searchsorted(ti, np.arange(len(jobs) + 1))
-    rows_per_tile = np.diff(cut)
-    part: dict[str, Any] | None = None
+    cut = np.searchsorted(ti, np.arange(len(jobs) + 1)).tolist()
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        for t in _costliest_first(rows_per_tile):
-            part = take_features(x, fi[cut[t] : cut[t + 1]])
-            _write_atomic(folder / f"{jobs[t].name}.npz", functools.partial(save_extract, x=part))
-            if on_tile is not None:
-                on_tile(t)
+        index_path.unlink(missing_ok=True)  # (a damaged cache: whole again only at the end)
+        rows = fi.astype(np.int32 if len(x["id"]) < 1 << 31 else np.int64)
+        store_extract(folder / CACHE_FEATURES, x, tile_rows=rows)
         index = {
             "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
             "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()),
-            "tiles": {j.name: int(n) for j, n in zip(jobs, rows_per_tile.tolist(), strict=True)},
+            "tiles": {j.name: cut[t : t + 2] for t, j in enumerate(jobs)},
             "seconds": round(time.perf_counter() - t0, 3),
         }  # fmt: skip
         text = json.dumps(index, sort_keys=True, indent=1) + "\n"
         _write_atomic(index_path, functools.partial(Path.write_text, data=text, encoding="utf-8"))
     finally:
-        del x, table, bounds, fi, ti, part
+        del x, bounds, fi, ti
         release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
 
 
-def _costliest_first(rows: Any) -> list[int]:
-    """Tile positions by rows held, most first (ties in plan order): the order tiles are
-    written and handed on, fresh or reused."""
-    return [int(t) for t in np.argsort(-np.asarray(rows, dtype=np.int64), kind="stable")]
+def _is_whole(folder: Path) -> bool:
+    """Whether the cache's array file maps (a damaged file: the cache is written again)."""
+    try:
+        with map_arrays(folder / CACHE_FEATURES) as m:
+            return "tile_rows" in m
+    except FormatError:
+        return False
+
+
+def cached_jobs(jobs: Sequence[TileJob], folder: Path, index: dict[str, Any]) -> list[TileJob]:
+    """``jobs`` reading their features from the cache ``folder`` (each with its rows in
+    it, from the cache's ``index``), the costliest first: the tile with the most rows
+    first (ties in their order), the order a run hands tiles to its workers, so that no
+    large tile is left for the end while the other workers idle.
+
+    Examples
+    --------
+    >>> from pgcad.scale.grid import TileGrid
+    >>> jobs = [TileJob("in.osm.pbf", (i, 0), TileGrid(500.0, 150.0), "EPSG:32635",
+    ...                 (0.0, 0.0, 0.0), "out") for i in range(3)]
+    >>> index = {"tiles": {"0_0": [0, 5], "1_0": [5, 25], "2_0": [25, 30]}}
+    >>> [(j.name, j.cache_rows) for j in cached_jobs(jobs, Path("c"), index)]
+    [('1_0', (5, 25)), ('0_0', (0, 5)), ('2_0', (25, 30))]
+    """
+    rows = [tuple(int(v) for v in index["tiles"][j.name]) for j in jobs]
+    size = np.array([b - a for a, b in rows], dtype=np.int64)
+    return [
+        dataclasses.replace(jobs[t], cache=str(folder), cache_rows=rows[t])  # type: ignore[arg-type]
+        for t in np.argsort(-size, kind="stable").tolist()
+    ]
 
 
 def _write_atomic(path: Path, write: Callable[[Path], object]) -> None:

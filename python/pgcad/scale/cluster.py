@@ -22,7 +22,6 @@
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import math
 import os
 import sys
@@ -38,7 +37,7 @@ import numpy as np
 from pgcad.crs import WGS84, local_frame, transformer
 from pgcad.errors import PgcadError
 from pgcad.ops.neighbors import StreetContext
-from pgcad.scale.cache import build_cache, cache_folder, is_cached_input
+from pgcad.scale.cache import build_cache, cached_jobs, is_cached_input
 from pgcad.scale.grid import TileGrid
 from pgcad.scale.store import OutputStore
 from pgcad.scale.tiles import TILES3D, TileJob, job_dict, read_record, run_tile, write_record
@@ -443,16 +442,8 @@ def run(
 
         tiles = _DaskTiles(client) if client is not None else None
         if todo and cache and is_cached_input(input):
-            folder = cache_folder(jobs, cache_dir)
-            todo = [dataclasses.replace(j, cache=str(folder)) for j in todo]
-            waiting = {j.name: j for j in todo}
-
-            def ready(t: int) -> None:  # its cache file is there: start it meanwhile
-                job = waiting.pop(jobs[t].name, None)
-                if job is not None and tiles is not None:
-                    tiles.submit(job)
-
-            _folder, index = build_cache(jobs, cache_dir, on_tile=ready)
+            folder, index = build_cache(jobs, cache_dir)
+            todo = cached_jobs(todo, folder, index)
             result.cache = {"folder": str(folder),
                             **{k: v for k, v in index.items() if k != "tiles"}}  # fmt: skip
         if tiles is None:
@@ -463,7 +454,7 @@ def run(
                     got(_failure(job, e))
         else:
             for job in todo:
-                tiles.submit(job)  # those the cache did not start (no cache: all)
+                tiles.submit(job)
             tiles.collect(got)
     result.records = [records[j.name] for j in jobs if j.name in records]
     result.seconds = time.perf_counter() - t0
@@ -472,26 +463,22 @@ def run(
 
 
 class _DaskTiles:
-    """Tiles run on a Dask client's workers in the order they are submitted (the tile
-    cache hands them over costliest first, as each one's file is written, so that no
-    large tile is left for the end while the other workers idle; the bytes of each tile
-    do not depend on the order); :meth:`collect` gives their records as they complete.
+    """Tiles run on a Dask client's workers in the order they are submitted (a cached
+    run submits them costliest first, so that no large tile is left for the end while
+    the other workers idle; the bytes of each tile do not depend on the order);
+    :meth:`collect` gives their records as they complete.
     """
 
     def __init__(self, client: Callable[[], Any]) -> None:
         self._client = client  # client(): waits for it to be up
         self._futures: dict[Any, TileJob] = {}
-        self._names: set[str] = set()
         self._done: Any = None
 
     def submit(self, job: TileJob) -> None:
-        """Run ``job`` once (a job already submitted is not submitted again)."""
+        """Run ``job`` (after those submitted before it)."""
         from distributed import as_completed
 
-        if job.name in self._names:
-            return
-        self._names.add(job.name)
-        fut = self._client().submit(run_tile, job, pure=False, priority=-len(self._names),
+        fut = self._client().submit(run_tile, job, pure=False, priority=-len(self._futures),
                                     key=f"pgcad-tile-{job.name}-{time.time_ns()}")  # fmt: skip
         self._futures[fut] = job
         if self._done is None:

@@ -31,6 +31,7 @@ from pgcad.spatial import box_pairs
 
 __all__ = [
     "BUILDING_KINDS",
+    "CACHE_FEATURES",
     "FEATURE_KINDS",
     "TILES3D",
     "TileJob",
@@ -41,6 +42,9 @@ __all__ = [
 
 #: The ``suffix`` of 3D Tiles runs.
 TILES3D = "3dtiles"
+#: The array file of a tile cache (:mod:`pgcad.scale.cache`): the input's features and
+#: every tile's rows of them.
+CACHE_FEATURES = "features.arrays"
 #: The imported feature kinds that tiles own (by their footprint's centroid); roads
 #: (``Kind=Road`` faces) are clipped to the tiles instead (:func:`~pgcad.scale.clip.clip_faces`).
 FEATURE_KINDS = ("Building", "BuildingPart", "Block")
@@ -77,8 +81,12 @@ class TileJob:
     options : dict
         Writer options.
     cache : str, optional
-        The run's tile cache (:func:`pgcad.scale.cache.build_cache`): the tile reads its
-        features from ``cache/NAME.npz`` instead of the input (OSM PBF inputs).
+        The run's tile cache (:func:`pgcad.scale.cache.build_cache`): the tile takes its
+        features from the cache's array file (:data:`CACHE_FEATURES`) instead of reading
+        the input (OSM PBF inputs).
+    cache_rows : (int, int), optional
+        With ``cache``: where the tile's rows are in the cache's ``tile_rows``
+        (``start, stop``).
 
     Examples
     --------
@@ -98,6 +106,7 @@ class TileJob:
     recipe: str | None = None
     options: dict[str, Any] = field(default_factory=dict)
     cache: str | None = None
+    cache_rows: tuple[int, int] | None = None
 
     @property
     def name(self) -> str:
@@ -122,8 +131,9 @@ class TileJob:
 
     @property
     def cache_path(self) -> Path | None:
-        """The tile's features in the run's tile cache (None: read from the input)."""
-        return None if self.cache is None else Path(self.cache) / f"{self.name}.npz"
+        """The array file of the run's tile cache that holds the tile's features (None:
+        read from the input)."""
+        return None if self.cache is None else Path(self.cache) / CACHE_FEATURES
 
     @property
     def record_path(self) -> Path:
@@ -231,10 +241,8 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
 
     bbox = lonlat_bounds(job.crs, job.origin, job.grid.read_bounds(job.key))
     opts: dict[str, Any] = {}
-    if job.cache_path is not None:  # the tile's own features, cut from the input once
-        from pgcad.io.osm.extract import load_extract
-
-        opts["extract"] = load_extract(job.cache_path, codes=True)  # (no texts coded again)
+    if job.cache_path is not None:  # the tile's own features, from the input read once
+        opts["extract"] = _cached_features(job.cache_path, job.cache_rows)
         opts["checks"] = False  # the tile's import report is dropped: no report-only work
     shapes = pgcad.io.read(job.input, bbox=bbox, crs=job.crs, origin=list(job.origin), **opts)
     recipe = load_recipe(job.recipe)
@@ -253,6 +261,20 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
     mine = np.isin(ident, np.array(sorted(owned), dtype=str)) & ~is_road
     roads = clip_faces(out[is_road], rect, job.name)
     return ShapeList.concat([out[mine], roads], model=out.model), city
+
+
+def _cached_features(path: Path, rows: tuple[int, int] | None) -> dict[str, Any]:
+    """The extract of a tile's rows ``rows`` (``start, stop`` in ``tile_rows``) of the
+    cache's array file ``path``."""
+    from pgcad.io.arrayfile import map_arrays
+    from pgcad.io.osm.stored import take_stored
+
+    if rows is None:
+        raise PgcadError(f"a tile of the cache {str(path.parent)!r} without its rows")
+    with map_arrays(path) as m:
+        if "tile_rows" not in m:
+            raise PgcadError(f"{str(path)!r} is not a tile cache (no tile_rows)")
+        return take_stored(m, m["tile_rows"][rows[0] : rows[1]])
 
 
 def _meets(faces: ShapeList, rect: tuple[float, float, float, float]) -> bool:
