@@ -68,7 +68,8 @@ impl PartIndex {
                     return None;
                 }
                 let p = p as usize;
-                ids(&blocks[p]).binary_search(&id).ok().map(|i| (p, i))
+                let v = ids(&blocks[p]);
+                gallop(v, interpolated(v, id), id, &|&x| x).map(|i| (p, i))
             }
             Self::Table(table) => {
                 let hi = table.partition_point(|e| e.0 <= id);
@@ -98,7 +99,7 @@ pub(super) struct Hint {
 
 impl Hint {
     /// The position of `id` in `items` (sorted by `key`): the one after the last found
-    /// first, else by bisection; the hint moves to it.
+    /// first, else by a search outward from it; the hint moves to it.
     fn next_or_search<T>(
         &mut self,
         items: &[T],
@@ -109,11 +110,80 @@ impl Hint {
         let i = if items.get(next).is_some_and(|x| key(x) == id) {
             next
         } else {
-            items.binary_search_by_key(&id, key).ok()?
+            gallop(items, self.pos, id, &key)?
         };
         self.pos = i;
         Some(i)
     }
+}
+
+/// Where `id` would be in the sorted ids `v` if they were spread evenly between the
+/// first and the last: a block's ids are mostly dense, so the guess is mostly a few
+/// places off, and [`gallop`] from there touches a few cache lines instead of the dozen
+/// a bisection of a block reads, each likely a cache miss.
+fn interpolated(v: &[i64], id: i64) -> usize {
+    let (Some(&a), Some(&z)) = (v.first(), v.last()) else {
+        return 0;
+    };
+    if id <= a || z <= a {
+        return 0;
+    }
+    if id >= z {
+        return v.len() - 1;
+    }
+    #[allow(
+        clippy::cast_precision_loss,
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss
+    )]
+    let guess = ((id - a) as f64 / (z - a) as f64 * (v.len() - 1) as f64) as usize;
+    guess.min(v.len() - 1)
+}
+
+/// The position of `id` in `items` (sorted by `key`), searched outward from `from` in
+/// steps of 1, 2, 4, ... then by bisection between the last two: `O(log d)` for an item
+/// `d` places away. A way's nodes are mostly numbered together, and the way that follows
+/// mostly uses the nodes after them: the node that closes a ring is a few places back,
+/// the next way's first node a few places on, so the search stays in a few cache lines
+/// where a bisection of the whole block would not.
+fn gallop<T>(items: &[T], from: usize, id: i64, key: &impl Fn(&T) -> i64) -> Option<usize> {
+    let n = items.len();
+    if n == 0 {
+        return None;
+    }
+    let from = from.min(n - 1);
+    let at = key(&items[from]);
+    let (lo, hi) = if id == at {
+        return Some(from);
+    } else if id > at {
+        let (mut lo, mut step) = (from + 1, 1);
+        loop {
+            let probe = from + step;
+            if probe >= n {
+                break (lo, n);
+            }
+            if key(&items[probe]) >= id {
+                break (lo, probe + 1);
+            }
+            (lo, step) = (probe + 1, step * 2);
+        }
+    } else {
+        let (mut hi, mut step) = (from, 1);
+        loop {
+            if step > from {
+                break (0, hi);
+            }
+            let probe = from - step;
+            if key(&items[probe]) <= id {
+                break (probe, hi);
+            }
+            (hi, step) = (probe, step * 2);
+        }
+    };
+    items[lo..hi]
+        .binary_search_by_key(&id, key)
+        .ok()
+        .map(|i| lo + i)
 }
 
 /// The file's node locations: the blocks as they are when sorted by id, else one sorted
@@ -201,6 +271,26 @@ impl Nodes {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Searched outward from any position, every id is found where a bisection finds
+        /// it, and a missing one is not found.
+        #[test]
+        fn galloping_finds_what_bisection_finds(
+            mut ids in proptest::collection::vec(-50i64..50, 0..40),
+            from in 0usize..45,
+            queries in proptest::collection::vec(-55i64..55, 1..20),
+        ) {
+            ids.sort_unstable();
+            ids.dedup();
+            for q in queries {
+                let expected = ids.binary_search(&q).ok();
+                prop_assert_eq!(gallop(&ids, from, q, &|&x| x), expected);
+                prop_assert_eq!(gallop(&ids, interpolated(&ids, q), q, &|&x| x), expected);
+            }
+        }
+    }
 
     fn block(ids: &[i64]) -> NodeBlock {
         NodeBlock {

@@ -332,8 +332,9 @@ impl Extract {
         self.kind.reserve_exact(n);
     }
 
-    /// Way `w` of block `p`: its tags, located points and counts.
-    fn push_way(&mut self, p: &Part, w: usize, nodes: &Nodes) {
+    /// Way `w` of block `p`: its tags, located points and counts (its nodes searched
+    /// from where the previous way's last node was, `hint`).
+    fn push_way(&mut self, p: &Part, w: usize, nodes: &Nodes, hint: &mut Hint) {
         let refs = p.refs(w);
         self.kind.push(0);
         self.id.push(p.way_ids[w]);
@@ -341,9 +342,8 @@ impl Extract {
         let mut missing = 0u32;
         let mut last: Option<(i32, i32)> = None;
         let mut n_points = self.coords.len() / 2;
-        let mut hint = Hint::default();
         for &r in refs {
-            match nodes.locate_near(r, &mut hint) {
+            match nodes.locate_near(r, hint) {
                 Some(q) => {
                     if last != Some(q) {
                         self.coords.extend([q.0, q.1]);
@@ -440,9 +440,10 @@ impl Extract {
     /// of their own (to be appended in block order).
     fn ways_of(p: &Part, bbox: Option<[f64; 4]>, nodes: &Nodes) -> Self {
         let mut e = Self::start();
+        let mut hint = Hint::default();
         for w in 0..p.way_ids.len() {
             if p.way_tags[w] != u32::MAX && !nodes.outside(bbox, p.refs(w).iter().copied()) {
-                e.push_way(p, w, nodes);
+                e.push_way(p, w, nodes, &mut hint);
             }
         }
         e
