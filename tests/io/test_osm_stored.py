@@ -91,3 +91,47 @@ def test_texts_and_degrees_store_as_codes_and_fixed_point(tmp_path):
         assert got["values"] == plain["values"] and got["keys"] == plain["keys"]
         assert np.array_equal(decode_coords(got)["coords"], plain["coords"], equal_nan=True)
         _same(take_stored(m, rows), take_features(plain, rows))
+
+
+def _row(x: dict, i: int) -> tuple:
+    """Row ``i`` of an extract as plain values: id, tags, points, rings."""
+    x = decode_coords(decode_tags(x))
+    x = dict(x, coords=np.nan_to_num(x["coords"], nan=-999.0))  # (missing nodes: NaN)
+    t, p = x["tag_offsets"], x["point_offsets"]
+    rings = np.flatnonzero(np.asarray(x["ring_feature"]) == i)
+    ro = x["ring_offsets"]
+    return (int(x["id"][i]), x["keys"][t[i] : t[i + 1]], x["values"][t[i] : t[i + 1]],
+            np.asarray(x["coords"]).reshape(-1, 2)[p[i] : p[i + 1]].tolist(),
+            [np.asarray(x["ring_coords"]).reshape(-1, 2)[ro[r] : ro[r + 1]].tolist()
+             for r in rings])  # fmt: skip
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_rows_taken_in_any_order_and_stored_in_any_order(tmp_path_factory, seed):
+    """Rows come out in the order asked for, and an extract stored in another order
+    (a tiled run stores it tile by tile) gives the same rows from their positions."""
+    n = len(CODED["id"])
+    rels = np.flatnonzero(CODED["kind"] == 1)[:6].tolist()
+    rng = np.random.default_rng(seed)
+    rows = rng.choice(n, 40, replace=False).tolist() + [r for r in rels if rng.random() < 0.7]
+    rows = list(dict.fromkeys(rows))
+    got = take_features(CODED, rows)
+    for k, r in enumerate(rows[:12]):
+        assert _row(got, k) == _row(CODED, r)
+    order = rng.permutation(n)
+    p = tmp_path_factory.mktemp("order") / "o.arrays"
+    store_extract(p, CODED, order=order)
+    at = np.empty(n, dtype=np.int64)
+    at[order] = np.arange(n)
+    with map_arrays(p) as m:
+        assert np.array_equal(
+            np.diff(m["ring_feature"]) >= 0, np.ones(len(m["ring_feature"]) - 1, bool)
+        )
+        _same(take_stored(m, at[np.sort(rows)]), take_features(CODED, np.sort(rows)))
+    with pytest.raises(ValueError, match="not a permutation"):
+        store_extract(p, CODED, order=order[:-1])
+    with pytest.raises(ValueError, match="not a permutation"):
+        store_extract(p, CODED, order=np.zeros(n, dtype=np.int64))
+    with pytest.raises(ValueError, match="must be distinct"):
+        take_features(CODED, [3, 1, 3])

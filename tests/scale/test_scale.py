@@ -619,3 +619,30 @@ def test_a_run_on_an_existing_cluster(tmp_path):
             assert list(client.run(_huge_pages).values()) == [False, False]
     assert not r.failed and r.buildings == serial.buildings
     assert _digests(tmp_path / "remote") == _digests(tmp_path / "serial")
+
+
+def test_the_cache_stores_the_rows_tile_by_tile(tmp_path):
+    """Each tile's rows lie in its own run of the stored extract or in earlier tiles'
+    runs (the halo it shares with them), whatever the order of the ids in the file, and
+    are listed in the file's order."""
+    from pgcad.io.arrayfile import map_arrays
+
+    jobs = plan(DEMO, "unused", tile_size=TILE)
+    folder, index = build_cache(jobs, tmp_path)
+    x = read_extract(DEMO, coded=True)
+    with map_arrays(folder / CACHE_FEATURES) as m:
+        stored = list(zip(m["kind"].tolist(), m["id"].tolist(), strict=True))
+        rows = np.asarray(m["tile_rows"])
+        in_file = list(zip(x["kind"].tolist(), x["id"].tolist(), strict=True))
+        assert sorted(stored) == sorted(in_file)
+        file_pos = {f: k for k, f in enumerate(in_file)}
+        end = 0
+        for job in jobs:  # plan order: each tile's own rows follow the earlier tiles'
+            a, b = index["tiles"][job.name]
+            at = rows[a:b]
+            if len(at):
+                assert at.max() < end + (b - a)
+                end = max(end, int(at.max()) + 1)
+            # in the file's order: the rows' positions in the file ascend
+            order = [file_pos[stored[k]] for k in at.tolist()]
+            assert order == sorted(order)

@@ -11,7 +11,8 @@ a read of every member).
 The layout: the 8 bytes ``PGCADARR``, the header's length (little-endian uint64), the
 header (UTF-8 JSON: per array its dtype, shape and offset), then each array's bytes,
 C order, at an offset that is a multiple of 64. :func:`write_arrays` writes the file
-atomically (a temporary name renamed into place); :func:`map_arrays` checks the header
+atomically (a temporary name renamed into place), :func:`array_file` the same piece by
+piece; :func:`map_arrays` checks the header
 against the file's size and refuses anything else with one error naming the file.
 
 Examples
@@ -26,6 +27,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import json
 import mmap
 import os
@@ -39,7 +41,7 @@ from numpy.typing import NDArray
 from pgcad.errors import FormatError
 from pgcad.io import atomic_open
 
-__all__ = ["MappedArrays", "map_arrays", "write_arrays"]
+__all__ = ["ArrayFileWriter", "MappedArrays", "array_file", "map_arrays", "write_arrays"]
 
 _MAGIC = b"PGCADARR"
 _ALIGN = 64
@@ -49,6 +51,120 @@ _KINDS = frozenset("biuf")
 
 def _aligned(n: int) -> int:
     return -(-n // _ALIGN) * _ALIGN
+
+
+def _checked(name: str, dtype: Any) -> np.dtype[Any]:
+    dt = np.dtype(dtype)
+    if dt.kind not in _KINDS:
+        raise ValueError(f"write_arrays: {name!r} has dtype {dt}, not a number")
+    return dt.newbyteorder("<")
+
+
+class ArrayFileWriter:
+    """An array file being written piece by piece: every array declared up front (name,
+    dtype, shape), then filled a run of rows at a time, in any order
+    (:meth:`write`), so that an array larger than memory, or gathered in chunks, is
+    never held whole. Open it with :func:`array_file`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "w.arrays")
+    >>> with array_file(p, {"a": (np.int64, (4,)), "xy": (np.float32, (2, 2))}) as w:
+    ...     w.write("a", np.array([2, 3]), start=2)
+    ...     w.write("a", np.array([0, 1]))
+    ...     w.write("xy", np.ones((2, 2)))
+    >>> with map_arrays(p) as m:
+    ...     m["a"].tolist(), m["xy"].dtype.name
+    ([0, 1, 2, 3], 'float32')
+    """
+
+    def __init__(self, f: Any, specs: Mapping[str, tuple[Any, Any]]) -> None:
+        self._f = f
+        header: dict[str, Any] = {}
+        offset = end = 0
+        for name, (dtype, shape) in specs.items():
+            dt = _checked(name, dtype)
+            dims = [int(d) for d in np.atleast_1d(shape)] if np.ndim(shape) else [int(shape)]
+            if any(d < 0 for d in dims):
+                raise ValueError(f"write_arrays: {name!r} has the shape {dims}")
+            header[name] = {"dtype": dt.str, "shape": dims, "offset": offset}
+            end = offset + int(np.prod(dims, dtype=np.int64)) * dt.itemsize
+            offset = _aligned(end)
+        text = json.dumps(header, separators=(",", ":")).encode("utf-8")
+        self._start = _aligned(len(_MAGIC) + 8 + len(text))
+        self._header = header
+        f.write(_MAGIC + len(text).to_bytes(8, "little") + text)
+        f.truncate(self._start + end)  # (the gaps and anything not written read as 0)
+
+    def write(self, name: str, values: Any, start: int = 0) -> None:
+        """Write ``values`` as rows ``start, start + 1, ...`` of array ``name`` (cast to
+        its dtype; the other dimensions must match).
+
+        Raises
+        ------
+        ValueError
+            For rows outside the array, or another row shape.
+
+        Examples
+        --------
+        >>> import os, tempfile
+        >>> p = os.path.join(tempfile.mkdtemp(), "v.arrays")
+        >>> with array_file(p, {"a": (np.int32, (2,))}) as w:
+        ...     w.write("a", [7, 8, 9])
+        Traceback (most recent call last):
+        ...
+        ValueError: write_arrays: rows 0 to 3 of 'a', which has 2
+        """
+        meta = self._header[name]
+        shape = meta["shape"]
+        a = np.asarray(values).astype(np.dtype(meta["dtype"]), copy=False)
+        if shape:
+            a = a.reshape((-1, *shape[1:])) if a.ndim != len(shape) else a
+            rows, whole = int(shape[0]), list(a.shape[1:]) == list(shape[1:])
+        else:
+            rows, whole = 1, a.size == 1
+        if not whole or start < 0 or start + (len(a) if shape else 1) > rows:
+            got = f"rows {start} to {start + (len(a) if shape else 1)}"
+            raise ValueError(f"write_arrays: {got} of {name!r}, which has {rows}")
+        a = np.require(a, requirements="C")
+        if not a.nbytes:
+            return
+        row = int(np.prod(shape[1:], dtype=np.int64)) * a.dtype.itemsize if shape else 0
+        self._f.seek(self._start + meta["offset"] + start * row)
+        self._f.write(a.reshape(-1).view(np.uint8).data)
+
+
+@contextlib.contextmanager
+def array_file(
+    path: str | os.PathLike[str], specs: Mapping[str, tuple[Any, Any]]
+) -> Iterator[ArrayFileWriter]:
+    """Write an array file piece by piece (:class:`ArrayFileWriter`), atomically: the
+    file appears, whole, when the block ends without an error.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    specs : mapping of str to (dtype, shape)
+        Every array of the file: booleans, integers or floats.
+
+    Raises
+    ------
+    ValueError
+        For another dtype, or a negative dimension.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "e.arrays")
+    >>> with array_file(p, {"zeros": (np.uint8, 3)}):
+    ...     pass  # (an array not written is zeros)
+    >>> with map_arrays(p) as m:
+    ...     m["zeros"].tolist()
+    [0, 0, 0]
+    """
+    with atomic_open(path, "wb") as f:
+        yield ArrayFileWriter(f, specs)
 
 
 def write_arrays(path: str | os.PathLike[str], arrays: Mapping[str, Any]) -> None:
@@ -74,28 +190,10 @@ def write_arrays(path: str | os.PathLike[str], arrays: Mapping[str, Any]) -> Non
     ...     a["empty"].tolist(), a["flag"].tolist()
     ([], [True])
     """
-    items = []
-    header: dict[str, Any] = {}
-    offset = 0
-    for name, value in arrays.items():
-        a = np.asarray(value)
-        if a.dtype.kind not in _KINDS:
-            raise ValueError(f"write_arrays: {name!r} has dtype {a.dtype}, not a number")
-        a = np.require(a.astype(a.dtype.newbyteorder("<"), copy=False), requirements="C")
-        header[name] = {"dtype": a.dtype.str, "shape": list(a.shape), "offset": offset}
-        items.append(a)
-        offset = _aligned(offset + a.nbytes)
-    text = json.dumps(header, separators=(",", ":")).encode("utf-8")
-    start = _aligned(len(_MAGIC) + 8 + len(text))
-    with atomic_open(path, "wb") as f:
-        f.write(_MAGIC + len(text).to_bytes(8, "little") + text)
-        f.write(b"\0" * (start - len(_MAGIC) - 8 - len(text)))
-        at = 0
-        for a, meta in zip(items, header.values(), strict=True):
-            f.write(b"\0" * (meta["offset"] - at))
-            if a.nbytes:
-                f.write(a.reshape(-1).view(np.uint8).data)
-            at = meta["offset"] + a.nbytes
+    items = {k: np.asarray(v) for k, v in arrays.items()}
+    with array_file(path, {k: (a.dtype, a.shape) for k, a in items.items()}) as w:
+        for k, a in items.items():
+            w.write(k, a)
 
 
 class MappedArrays(Mapping[str, NDArray[Any]]):

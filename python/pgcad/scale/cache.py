@@ -4,8 +4,9 @@ A PBF file has no spatial index: read with a bbox, every tile would decode the w
 file again. :func:`build_cache` reads it once instead (the Rust core's bulk reader: node
 locations indexed, ways located, multipolygon rings joined), gives every way and area
 relation to each tile whose read box (tile plus halo, in lon/lat) meets the box of its
-located nodes, the test a bbox read makes, and stores the whole extract with each tile's
-rows in one array file (:func:`pgcad.io.osm.stored.store_extract`, ``features.arrays``).
+located nodes, the test a bbox read makes, and stores the whole extract, tile by tile,
+with each tile's rows in one array file (:func:`pgcad.io.osm.stored.store_extract`,
+``features.arrays``).
 A tile maps that file and takes its own rows (:func:`pgcad.io.osm.stored.take_stored`):
 the same features in the same order as a bbox read of the PBF, so the same output bytes,
 and a worker holds one tile's features, not the input's. The client's share of the
@@ -187,7 +188,8 @@ def build_cache(
         ``index.json``.
     index : dict
         ``features`` (rows read), ``unlocated`` (rows with no location, in no tile),
-        ``tiles`` (per tile name its ``[start, stop)`` in ``tile_rows``), ``seconds``,
+        ``tiles`` (per tile name its ``[start, stop)`` in ``tile_rows``: the positions in
+        the stored extract of the tile's rows, in the file's order), ``seconds``,
         ``reused``.
 
     Raises
@@ -231,8 +233,11 @@ def build_cache(
     try:
         folder.mkdir(parents=True, exist_ok=True)
         index_path.unlink(missing_ok=True)  # (a damaged cache: whole again only at the end)
-        rows = fi.astype(np.int32 if len(x["id"]) < 1 << 31 else np.int64)
-        store_extract(folder / CACHE_FEATURES, x, tile_rows=rows)
+        order, at = _tile_order(len(x["id"]), fi, ti, len(jobs))
+        rows = at[fi].astype(np.int32 if len(x["id"]) < 1 << 31 else np.int64)
+        del at
+        store_extract(folder / CACHE_FEATURES, x, order=order, tile_rows=rows)
+        del order
         index = {
             "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
             "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()),
@@ -245,6 +250,24 @@ def build_cache(
         del x, bounds, fi, ti
         release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
+
+
+def _tile_order(
+    n: int, fi: NDArray[np.int64], ti: NDArray[np.int64], n_tiles: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The order to store ``n`` rows in, tile by tile (each row with the first tile it
+    is in, rows in no tile last; file order within), and each row's position in it.
+
+    A tile then finds its rows together, in its own run and in its earlier neighbours'
+    (the halo), whatever the order of the ids in the file: a tile maps a few tiles'
+    pages, not pages all over the file."""
+    first = np.full(n, n_tiles, dtype=np.int64)
+    first[fi[::-1]] = ti[::-1]  # (pairs by tile: written last, the least tile stays)
+    key = first.astype(np.uint16) if n_tiles < 1 << 16 else first  # (a radix sort)
+    order = np.argsort(key, kind="stable").astype(np.int64)
+    at = np.empty(n, dtype=np.int64)
+    at[order] = np.arange(n, dtype=np.int64)
+    return order, at
 
 
 def _is_whole(folder: Path) -> bool:

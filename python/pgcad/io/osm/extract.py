@@ -23,13 +23,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pgcad._arrays import csr_gather, factorize_strings
 from pgcad.errors import FormatError
 
 __all__ = ["MISSING_E7", "ROW_FIELDS", "decode_coords", "decode_tags", "degrees",
-           "empty_extract", "feature_bounds", "load_extract", "save_extract",
+           "empty_extract", "feature_bounds", "load_extract", "rings_of", "save_extract",
            "take_features"]  # fmt: skip
 
 #: The per-row arrays of an extract, with their dtypes.
@@ -202,24 +202,39 @@ def _take_csr(
     return new_off, got
 
 
-def _rows_of(owner: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Ascending indices ``i`` with ``owner[i]`` in ``rows`` (ascending). The reader
-    writes the rings feature by feature, so ``owner`` is sorted and each row's rings are
-    one run found by bisection: a tile's cut costs its own rings, not a scan of all."""
+def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The rings of rows ``rows``: the indices ``i`` with ``owner[i]`` (an extract's
+    ``ring_feature``) in ``rows``, grouped row by row in the order of ``rows`` (each row's
+    in their order in ``owner``), and how many each row has.
+
+    The reader writes the rings feature by feature, so ``owner`` is sorted and each row's
+    rings are one run found by bisection: a tile's cut costs its own rings, not a scan
+    of all (an unsorted ``owner`` is sorted first, stably).
+
+    Examples
+    --------
+    >>> [a.tolist() for a in rings_of([0, 0, 2, 3, 3], [3, 1, 0])]
+    [[3, 4, 0, 1], [2, 0, 2]]
+    """
+    owner = np.asarray(owner, dtype=np.int64)
+    rows = np.asarray(rows, dtype=np.int64)
     if len(owner) == 0 or len(rows) == 0:
-        return np.zeros(0, dtype=np.int64)
+        return np.zeros(0, dtype=np.int64), np.zeros(len(rows), dtype=np.int64)
+    order = None
     if len(owner) > 1 and (np.diff(owner) < 0).any():
-        return np.flatnonzero(np.isin(owner, rows))
+        order = np.argsort(owner, kind="stable")
+        owner = owner[order]
     lo = np.searchsorted(owner, rows, side="left")
-    hi = np.searchsorted(owner, rows, side="right")
-    n = hi - lo
-    return (np.repeat(lo - np.cumsum(n) + n, n) + np.arange(int(n.sum()))).astype(np.int64)
+    n = np.searchsorted(owner, rows, side="right") - lo
+    at = (np.repeat(lo - np.cumsum(n) + n, n) + np.arange(int(n.sum()))).astype(np.int64)
+    return (at if order is None else order[at].astype(np.int64)), n.astype(np.int64)
 
 
 def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
-    """The extract of rows ``rows`` of ``x`` (ascending: the file order is kept), with
-    their tags (coded when ``x`` is, sharing its ``strings``), points and rings (as ``x``
-    holds them: degrees, or the reader's fixed point, half the bytes to store).
+    """The extract of rows ``rows`` of ``x``, in the order given (distinct rows; give
+    them ascending to keep the file order), with their tags (coded when ``x`` is,
+    sharing its ``strings``), points and rings (as ``x`` holds them: degrees, or the
+    reader's fixed point, half the bytes to store).
 
     Examples
     --------
@@ -229,10 +244,12 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     >>> sub = take_features(x, [0, 5])
     >>> sub["id"].tolist() == x["id"][[0, 5]].tolist(), len(sub["tag_offsets"])
     (True, 3)
+    >>> take_features(x, [5, 0])["id"].tolist() == x["id"][[5, 0]].tolist()
+    True
     """
     r = np.asarray(rows, dtype=np.int64).reshape(-1)
-    if len(r) > 1 and not (np.diff(r) > 0).all():
-        raise ValueError("take_features: rows must be ascending and distinct")
+    if len(r) > 1 and not (np.diff(r) > 0).all() and len(np.unique(r)) < len(r):
+        raise ValueError("take_features: rows must be distinct")
     out: dict[str, Any] = {k: np.asarray(x[k])[r] for k in ROW_FIELDS}
     toff = np.asarray(x["tag_offsets"], dtype=np.int64)
     if "keys" in x:
@@ -249,8 +266,8 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
     out["point_offsets"], out[ck] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
-    ring_rows = _rows_of(rf, r)
-    out["ring_feature"] = np.searchsorted(r, rf[ring_rows]).astype(np.int64)
+    ring_rows, per_row = rings_of(rf, r)
+    out["ring_feature"] = np.repeat(np.arange(len(r), dtype=np.int64), per_row)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     if len(rf) == 0:
         out["ring_offsets"], out[rk] = np.zeros(1, np.int64), np.zeros(0, pts.dtype)

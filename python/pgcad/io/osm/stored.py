@@ -21,9 +21,9 @@ Examples
 ...     part = take_stored(m, [0, 5])
 >>> part["id"].tolist() == x["id"][[0, 5]].tolist()
 True
->>> [part["strings"][c] for c in part["key_codes"]] == [
-...     x["strings"][c] for c in x["key_codes"][x["tag_offsets"][0]:x["tag_offsets"][1]]]
-...     + [x["strings"][c] for c in x["key_codes"][x["tag_offsets"][5]:x["tag_offsets"][6]]]
+>>> t = x["tag_offsets"]
+>>> keys = [x["strings"][c] for r in (0, 5) for c in x["key_codes"][t[r] : t[r + 1]]]
+>>> [part["strings"][c] for c in part["key_codes"]] == keys
 True
 """
 
@@ -38,8 +38,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from pgcad._arrays import factorize_strings
 from pgcad.errors import FormatError
-from pgcad.io.arrayfile import MappedArrays, write_arrays
-from pgcad.io.osm.extract import ROW_FIELDS, take_features
+from pgcad.io.arrayfile import ArrayFileWriter, MappedArrays, array_file
+from pgcad.io.osm.extract import MISSING_E7, ROW_FIELDS, rings_of, take_features
 
 __all__ = ["store_extract", "take_stored"]
 
@@ -57,7 +57,52 @@ def _texts(strings: list[str]) -> tuple[NDArray[np.uint8], NDArray[np.int64]]:
     return np.frombuffer(b"".join(encoded), dtype=np.uint8), offsets
 
 
-def store_extract(path: str | os.PathLike[str], x: Mapping[str, Any], **extra: ArrayLike) -> None:
+#: Rows gathered at a time when an extract is stored in another order (bounds the
+#: temporaries: a region's points are never copied whole).
+_CHUNK = 1 << 18
+
+
+def _points_e7(x: Mapping[str, Any], key: str) -> NDArray[np.int32]:
+    """``(p, 2)`` points ``key`` of ``x`` in OSM's fixed point (degrees converted back:
+    ``v / 1e7`` in float64 rounds back to ``v`` exactly)."""
+    if f"{key}_e7" in x:
+        return np.asarray(x[f"{key}_e7"], dtype=np.int32).reshape(-1, 2)
+    deg = np.asarray(x[key], dtype=np.float64).reshape(-1, 2)
+    e7 = np.full(deg.shape, MISSING_E7, dtype=np.int32)
+    ok = np.isfinite(deg)
+    e7[ok] = np.rint(deg[ok] * 1e7).astype(np.int32)
+    return e7
+
+
+def _csr_rows(offsets: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The value indices of CSR rows ``rows``, one row after the other."""
+    starts, sizes = offsets[rows], offsets[rows + 1] - offsets[rows]
+    run = np.cumsum(sizes) - sizes
+    return np.arange(int(sizes.sum()), dtype=np.int64) - np.repeat(run - starts, sizes)
+
+
+def _write_csr(
+    w: ArrayFileWriter, name: str, offsets: NDArray[np.int64], values: NDArray[Any],
+    rows: NDArray[np.int64], new_offsets: NDArray[np.int64],
+) -> None:  # fmt: skip
+    """Write the values of CSR rows ``rows`` as array ``name``, a chunk of rows at a time."""
+    for a in range(0, len(rows), _CHUNK):
+        part = rows[a : a + _CHUNK]
+        w.write(name, values[_csr_rows(offsets, part)], start=int(new_offsets[a]))
+
+
+def _starts(sizes: NDArray[np.int64]) -> NDArray[np.int64]:
+    out = np.zeros(len(sizes) + 1, dtype=np.int64)
+    np.cumsum(sizes, out=out[1:])
+    return out
+
+
+def store_extract(
+    path: str | os.PathLike[str],
+    x: Mapping[str, Any],
+    order: ArrayLike | None = None,
+    **extra: ArrayLike,
+) -> None:
     """Store the extract ``x`` whole in an array file, with ``extra`` arrays beside it.
 
     Parameters
@@ -66,8 +111,19 @@ def store_extract(path: str | os.PathLike[str], x: Mapping[str, Any], **extra: A
     x : dict
         An extract (:mod:`pgcad.io.osm.extract`), coded or not, points in degrees or in
         fixed point (stored in fixed point: the reader's own coordinates, exactly).
+    order : (n,) int, optional
+        The rows in the order to store them (a permutation of ``x``'s rows; default:
+        as they are). A tiled run stores them tile by tile, so that a tile's rows lie
+        together in the file whatever the order of the ids. Gathered a chunk of rows at
+        a time: the stored copy is not held in memory.
     **extra : array_like
         More arrays for the same file (a tiled run's cache stores its tiles' rows).
+
+    Raises
+    ------
+    ValueError
+        If ``order`` is not a permutation of the rows, or an ``extra`` name is one of
+        the extract's own.
 
     Examples
     --------
@@ -76,38 +132,65 @@ def store_extract(path: str | os.PathLike[str], x: Mapping[str, Any], **extra: A
     >>> from pgcad.io.osm.pbf import read_extract
     >>> x = read_extract(pgcad.data.demo_path())  # texts and degrees
     >>> p = os.path.join(tempfile.mkdtemp(), "y.arrays")
-    >>> store_extract(p, x, rows=np.arange(3))
+    >>> back = np.arange(len(x["id"]))[::-1]
+    >>> store_extract(p, x, order=back, rows=np.arange(3))
     >>> with map_arrays(p) as m:
-    ...     m["rows"].tolist(), m["coords_e7"].dtype.name, len(m["id"]) == len(x["id"])
+    ...     m["rows"].tolist(), m["coords_e7"].dtype.name, bool(m["id"][0] == x["id"][-1])
     ([0, 1, 2], 'int32', True)
     """
-    arrays: dict[str, Any] = {k: np.asarray(x[k], dtype=t) for k, t in ROW_FIELDS.items()}
-    for k in ("tag_offsets", "point_offsets", "ring_offsets", "ring_feature"):
-        arrays[k] = np.asarray(x[k], dtype=np.int64)
+    n = len(x["id"])
+    perm = np.arange(n, dtype=np.int64) if order is None else np.asarray(order, np.int64)
+    seen = np.zeros(n, dtype=bool)
+    if perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n)):
+        raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+    seen[perm] = True
+    if not seen.all():
+        raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+    clash = sorted(set(extra) & {*ROW_FIELDS, *_CSR_FIELDS, *_TEXTS})
+    if clash:
+        raise ValueError(f"store_extract: {clash} are names of the extract's own arrays")
     if "keys" in x:
         codes, strings = factorize_strings(list(x["keys"]) + list(x["values"]))
         nk = len(x["keys"])
         kc, vc = codes[:nk], codes[nk:]
     else:
         kc, vc, strings = x["key_codes"], x["value_codes"], list(x["strings"])
-    arrays["key_codes"] = np.asarray(kc, dtype=np.uint32)
-    arrays["value_codes"] = np.asarray(vc, dtype=np.uint32)
-    for k in ("coords", "ring_coords"):
-        if f"{k}_e7" in x:
-            arrays[f"{k}_e7"] = np.asarray(x[f"{k}_e7"], dtype=np.int32)
-        else:  # degrees from the fixed point (v / 1e7): back to it exactly
-            from pgcad.io.osm.extract import MISSING_E7
-
-            deg = np.asarray(x[k], dtype=np.float64)
-            e7 = np.full(deg.shape, MISSING_E7, dtype=np.int32)
-            ok = np.isfinite(deg)
-            e7[ok] = np.rint(deg[ok] * 1e7).astype(np.int32)
-            arrays[f"{k}_e7"] = e7
-    arrays["strings_utf8"], arrays["strings_offsets"] = _texts(strings)
-    clash = sorted(set(extra) & set(arrays))
-    if clash:
-        raise ValueError(f"store_extract: {clash} are names of the extract's own arrays")
-    write_arrays(path, {**arrays, **{k: np.asarray(v) for k, v in extra.items()}})
+    kc, vc = np.asarray(kc, dtype=np.uint32), np.asarray(vc, dtype=np.uint32)
+    utf8, text_offsets = _texts(strings)
+    toff = np.asarray(x["tag_offsets"], dtype=np.int64)
+    poff = np.asarray(x["point_offsets"], dtype=np.int64)
+    roff = np.asarray(x["ring_offsets"], dtype=np.int64)
+    pts, ring_pts = _points_e7(x, "coords"), _points_e7(x, "ring_coords")
+    ring_rows, per_row = rings_of(np.asarray(x["ring_feature"], dtype=np.int64), perm)
+    new_toff = _starts(np.diff(toff)[perm])
+    new_poff = _starts(np.diff(poff)[perm])
+    new_roff = _starts(np.diff(roff)[ring_rows])
+    extras = {k: np.asarray(v) for k, v in extra.items()}
+    specs: dict[str, tuple[Any, Any]] = {k: (t, (n,)) for k, t in ROW_FIELDS.items()}
+    specs |= {
+        "tag_offsets": (np.int64, (n + 1,)), "key_codes": (np.uint32, (len(kc),)),
+        "value_codes": (np.uint32, (len(vc),)), "point_offsets": (np.int64, (n + 1,)),
+        "coords_e7": (np.int32, pts.shape), "ring_feature": (np.int64, (len(ring_rows),)),
+        "ring_offsets": (np.int64, (len(ring_rows) + 1,)),
+        "ring_coords_e7": (np.int32, ring_pts.shape),
+        "strings_utf8": (np.uint8, utf8.shape), "strings_offsets": (np.int64, (len(strings) + 1,)),
+        **{k: (a.dtype, a.shape) for k, a in extras.items()},
+    }  # fmt: skip
+    with array_file(path, specs) as w:
+        for k, t in ROW_FIELDS.items():
+            w.write(k, np.asarray(x[k], dtype=t)[perm])
+        w.write("tag_offsets", new_toff)
+        w.write("point_offsets", new_poff)
+        w.write("ring_offsets", new_roff)
+        w.write("ring_feature", np.repeat(np.arange(n, dtype=np.int64), per_row))
+        _write_csr(w, "key_codes", toff, kc, perm, new_toff)
+        _write_csr(w, "value_codes", toff, vc, perm, new_toff)
+        _write_csr(w, "coords_e7", poff, pts, perm, new_poff)
+        _write_csr(w, "ring_coords_e7", roff, ring_pts, ring_rows, new_roff)
+        w.write("strings_utf8", utf8)
+        w.write("strings_offsets", text_offsets)
+        for k, a in extras.items():
+            w.write(k, a)
 
 
 def take_stored(stored: MappedArrays | Mapping[str, Any], rows: ArrayLike) -> dict[str, Any]:
@@ -119,7 +202,8 @@ def take_stored(stored: MappedArrays | Mapping[str, Any], rows: ArrayLike) -> di
         An array file of :func:`store_extract`, mapped
         (:func:`~pgcad.io.arrayfile.map_arrays`).
     rows : (k,) int
-        Ascending, distinct rows.
+        Distinct rows, in the order wanted (a tiled run's cache lists each tile's rows
+        in the file's order, wherever they are stored).
 
     Returns
     -------
