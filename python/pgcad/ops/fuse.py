@@ -127,6 +127,12 @@ def _overlapping(
     for k, s in enumerate((sa, sb)):
         verts, owner = expand(m, np.full(n, S, np.int8), s, int(ShapeType.VERTEX))
         p = m.pos.view()[verts]
+        counts = np.bincount(owner, minlength=n)
+        if len(owner) and (counts > 0).all() and (owner[1:] >= owner[:-1]).all():
+            start = np.cumsum(counts) - counts  # each shell's vertices one run, in order
+            lo[k] = np.minimum.reduceat(p, start, axis=0)
+            hi[k] = np.maximum.reduceat(p, start, axis=0)
+            continue
         lo[k] = np.inf
         hi[k] = -np.inf
         np.minimum.at(lo[k], owner, p)

@@ -222,17 +222,41 @@ def fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
 def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
     """``(n,)`` object: the facade material of each wall, from its ``building:material``
     tag (when known), else ``brick`` for the building types in ``BRICK_TYPES``, else
-    ``plaster`` (elementwise comparisons, no loop over the walls)."""
-    out = np.full(len(building), "plaster", dtype=object)
-    for t in BRICK_TYPES:
-        out[np.equal(building, t)] = "brick"
-    for tag, name in WALL_MATERIALS.items():
-        out[np.equal(tagged, tag)] = name
+    ``plaster`` (one answer per distinct pair of values, not per wall)."""
+    pairs = list(zip(building.tolist(), tagged.tolist(), strict=True))
+    try:
+        answers = {p: _wall_material(*p) for p in dict.fromkeys(pairs)}
+    except TypeError:  # a value that cannot be a key: elementwise comparisons instead
+        out = np.full(len(building), "plaster", dtype=object)
+        for t in BRICK_TYPES:
+            out[np.equal(building, t)] = "brick"
+        for tag, name in WALL_MATERIALS.items():
+            out[np.equal(tagged, tag)] = name
+        return out
+    out = np.empty(len(pairs), dtype=object)
+    out[:] = list(map(answers.__getitem__, pairs))
     return out
 
 
+def _wall_material(building: object, tagged: object) -> str:
+    """The facade material of one wall (see :func:`wall_materials`)."""
+    if isinstance(tagged, str) and tagged in WALL_MATERIALS:
+        return WALL_MATERIALS[tagged]
+    return "brick" if isinstance(building, str) and building in BRICK_TYPES else "plaster"
+
+
 def groups_by(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
-    """The shapes grouped by their key, in order of first appearance."""
-    u, first, inv = np.unique(keys.astype(str), return_index=True, return_inverse=True)
-    inv = inv.reshape(-1)
-    return {str(u[j]): shapes[np.flatnonzero(inv == j)] for j in np.argsort(first).tolist()}
+    """The shapes grouped by their key (as a string), in order of first appearance."""
+    values = keys.tolist()
+    try:
+        firsts = dict.fromkeys(values)  # distinct keys, in order of first appearance
+    except TypeError:
+        firsts = {}
+    names = [str(k) for k in firsts]
+    if not firsts or len(set(names)) != len(names):
+        u, first, inv = np.unique(keys.astype(str), return_index=True, return_inverse=True)
+        inv = inv.reshape(-1)
+        return {str(u[j]): shapes[np.flatnonzero(inv == j)] for j in np.argsort(first).tolist()}
+    code = dict(zip(firsts, range(len(names)), strict=True))
+    codes = np.fromiter(map(code.__getitem__, values), np.int64, len(values))
+    return {name: shapes[np.flatnonzero(codes == j)] for j, name in enumerate(names)}
