@@ -601,34 +601,23 @@ def nearest_face_in_plan(
     n = len(pts)
     verts, L, ring_face, _ring_no = face_corners(model, faces)
     xy = model.pos.view()[verts, :2]
-    corner_face = np.repeat(ring_face, L)
-    lo, hi = _corner_boxes(xy, corner_face, len(faces))
-    fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
-    # only the faces whose box lies within max_distance of the points' box can hold an
-    # answer: the others' segments are left out (the same answers, fewer to index)
-    near = _faces_within(lo, hi, pts[fin], float(max_distance))
-    if near is None:
-        seg_xy, seg_L, seg_face = xy, L, ring_face
-    else:
-        keep_ring = near[ring_face]
-        seg_xy, seg_L, seg_face = xy[np.repeat(keep_ring, L)], L[keep_ring], ring_face[keep_ring]
     # ring r: corners start[r] .. start[r] + L[r] - 1, then back to the first
-    start = np.cumsum(seg_L) - seg_L
-    nxt = np.arange(1, len(seg_xy) + 1)
-    nxt[start + seg_L - 1] = start
-    seg_face = np.repeat(seg_face, seg_L)
-    a = np.ascontiguousarray(seg_xy).reshape(-1)
-    b = np.ascontiguousarray(seg_xy[nxt]).reshape(-1)
+    start = np.cumsum(L) - L
+    nxt = np.arange(1, len(xy) + 1)
+    nxt[start + L - 1] = start
+    seg_face = np.repeat(ring_face, L)
+    a = np.ascontiguousarray(xy).reshape(-1)
+    b = np.ascontiguousarray(xy[nxt]).reshape(-1)
     seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_face[np.maximum(seg, 0)] if len(seg_face) else -1, -1)
     closest = closest.reshape(n, 2)
     if n and len(faces):
         # points inside a face: distance 0 to it (see nearest_in_plan); the envelopes are
         # the corners' boxes, the polygons made only for the faces a point's box meets
-        tree = np.hstack([lo, hi])
-        at = np.arange(len(faces)) if near is None else np.flatnonzero(near)
-        qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), tree[at])
-        qi, gi = fin[qi], at[gi]
+        lo, hi = _corner_boxes(xy, np.repeat(ring_face, L), len(faces))
+        fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
+        qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
+        qi = fin[qi]
         if len(qi):
             # GEOS's ray-crossing test on the rings themselves; GEOS asked only where
             # double precision cannot tell (its double-double cases)
@@ -650,23 +639,6 @@ def nearest_face_in_plan(
             qi, gi = qi[inside], gi[inside]
         _inside_is_nearest(qi, gi, pts, index, dist, closest)
     return index.astype(np.int64), dist, closest
-
-
-def _faces_within(
-    lo: NDArray[np.float64], hi: NDArray[np.float64], pts: NDArray[np.float64], reach: float
-) -> NDArray[np.bool_] | None:
-    """``(k,) bool``: the boxes ``lo``–``hi`` that come within ``reach`` of the box of the
-    (finite) points ``pts``, with a margin far above rounding; None when every box may
-    (no finite reach, or all of them do)."""
-    if not np.isfinite(reach) or not len(lo):
-        return None
-    if not len(pts):
-        return np.zeros(len(lo), dtype=bool)
-    p0, p1 = pts.min(axis=0), pts.max(axis=0)
-    span = float(np.abs(np.concatenate([p0, p1])).max())
-    r = reach * (1 + 1e-9) + 1e-9 * span + 1e-9
-    near = ((lo <= p1 + r) & (hi >= p0 - r)).all(axis=1)
-    return None if near.all() else near
 
 
 def box_pairs(query: ArrayLike, tree: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
