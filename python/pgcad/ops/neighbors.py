@@ -6,7 +6,9 @@ from typing import Any
 
 import numpy as np
 
+from pgcad._arrays import factorize_strings
 from pgcad.errors import PgcadError
+from pgcad.labels.columns import CodedColumn, column_from_array
 from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -128,6 +130,7 @@ class StreetContext(Operation):
         found = _nearest_road(roads, road_geoms, np.concatenate(mid), self.max_distance)
         cuts = np.cumsum([len(p) for p in mid])[:-1]
         parts = zip(*(np.split(f, cuts) for f in found), strict=True)
+        name_codes = _string_codes(names)  # (per road: its name's code, the names)
         for (t, owner_idx), p, n2, (road_of, dist_full, closest) in zip(
             owners, mid, out_n, parts, strict=True
         ):
@@ -137,20 +140,54 @@ class StreetContext(Operation):
             nv = np.linalg.norm(vec, axis=1)
             with np.errstate(invalid="ignore", divide="ignore"):
                 cos = np.where(nv > 1e-9, np.einsum("ij,ij->i", vec, n2) / nv, 1.0)
+            # codes into _STREET_KINDS: Front, Away, Back, Side
             kind = np.where(
                 (cos > 0.5) & (dist_full <= self.max_front_distance),
-                "Front",
-                np.where(road_of < 0, "Away", np.where(cos < -0.5, "Back", "Side")),
+                0,
+                np.where(road_of < 0, 1, np.where(cos < -0.5, 2, 3)),
             )
+            valid = road_of >= 0
+            sorted_owners = len(owner_idx) < 2 or bool((owner_idx[1:] > owner_idx[:-1]).all())
+            if name_codes is not None and sorted_owners:
+                # the columns made from codes: no object array of a value per sample
+                code, distinct = name_codes
+                street_code = np.full(len(p), -1, dtype=np.int64)
+                street_code[valid] = code[road_order[road_of[valid]]]
+                cols = {
+                    "Operation": column_from_array(self.tag, len(p)),
+                    "Street": CodedColumn.from_string_codes(kind, _STREET_KINDS),
+                    "StreetDistance": column_from_array(dist_full, len(p)),
+                }
+                if (street_code >= 0).any():  # None where the road has no name: absent
+                    cols["StreetName"] = CodedColumn.from_string_codes(street_code, distinct)
+                m.labels.add_columns(int(t), owner_idx, cols)
+                continue
             street = np.empty(len(p), dtype=object)
             street[:] = None
-            valid = road_of >= 0
             street[valid] = names[road_order[road_of[valid]]]
-            cols: dict[str, Any] = self.label(Street=kind.astype(object), StreetDistance=dist_full)
+            kinds = np.array(_STREET_KINDS, dtype=object)[kind]
+            values: dict[str, Any] = self.label(Street=kinds, StreetDistance=dist_full)
             if any(isinstance(v, str) for v in street.tolist()):
-                cols["StreetName"] = street  # None where the road has no name: absent
-            m.labels.add_batch(int(t), owner_idx, cols)
+                values["StreetName"] = street  # None where the road has no name: absent
+            m.labels.add_batch(int(t), owner_idx, values)
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+
+
+#: The values of the ``Street`` label, in the order of their codes.
+_STREET_KINDS = ["Front", "Away", "Back", "Side"]
+
+
+def _string_codes(values: np.ndarray) -> tuple[np.ndarray, list[str]] | None:
+    """``(codes (n,) int64, distinct)`` of an object array of strings and None (-1) or of
+    an all-NaN float array (no value: every code -1), or None when it holds anything else."""
+    values = np.asarray(values)
+    if values.dtype.kind == "f" and np.isnan(values).all():
+        return np.full(len(values), -1, dtype=np.int64), []
+    vals = values.tolist() if values.dtype == object else None
+    if vals is None or not set(map(type, vals)) <= {str, type(None)}:
+        return None
+    codes, distinct = factorize_strings(vals)
+    return codes, distinct
 
 
 def _plan_faces(roads: ShapeList) -> bool:
