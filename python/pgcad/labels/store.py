@@ -217,8 +217,7 @@ class LabelStore:
 
     def _append(self, batch: LabelBatch) -> None:
         self.batches.setdefault(batch.shape_type, []).append(batch)
-        for k in batch.cols:
-            self.keys[k] = None
+        self.keys.update(dict.fromkeys(batch.cols))  # (in C: copies repeat hundreds of keys)
 
     def of_type(self, shape_type: int) -> list[LabelBatch]:
         """Every batch of a shape type, the per-shape labels included (as merged batches).

@@ -93,6 +93,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     """
     city.plan(*STEPS, group_by="BuildingId")  # one exported feature per building
     footprints = select_footprints(shapes)
+    reserve_room(shapes, footprints)
     city.step("footprints")
     label_parameters(footprints, city)
     city.step("parameters")
@@ -135,6 +136,33 @@ def select_footprints(shapes: ShapeList) -> ShapeList:
     outlines = shapes.labeled(Kind="Building")
     outlines = outlines.where(~(F.label("HasParts") == True))  # noqa: E712 (an F expression)
     return outlines | shapes.labeled(Kind="BuildingPart")
+
+
+def reserve_room(shapes: ShapeList, footprints: ShapeList) -> None:
+    """Size the model's columns once for about what the recipe adds (a hint, see
+    :meth:`pgcad.Model.reserve`): walls (six wire corners per footprint corner, each
+    corner a side face), roofs in their place, the roads' copies and every textured
+    face's UVs; then no step moves the model's columns as it grows (the room costs no
+    memory until it is written)."""
+    FACE = int(ShapeType.FACE)
+    kinds = shapes.labeled(Kind="Road") | shapes.labeled(Kind="Block")
+    c_fp, c_other = _corners(footprints), _corners(kinds)
+    n_fp = int(np.count_nonzero(footprints.types == FACE))
+    n_other = int(np.count_nonzero(kinds.types == FACE))
+    shapes.model.reserve(
+        corners=(6 * c_fp + c_other) * 6 // 5,
+        faces=(c_fp + 2 * n_fp + n_other) * 6 // 5,
+        shells=n_fp * 6 // 5,
+    )
+
+
+def _corners(shapes: ShapeList) -> int:
+    """The number of ring corners of the faces among ``shapes``."""
+    m = shapes.model
+    faces = shapes.indices[shapes.types == int(ShapeType.FACE)]
+    woff, voff = m.f_woff.view(), m.w_voff.view()
+    wires = m.f_w.view()[woff[faces]]  # outer rings (holes: a few more corners, no matter)
+    return int((voff[wires + 1] - voff[wires]).sum())
 
 
 def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
