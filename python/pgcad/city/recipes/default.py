@@ -250,27 +250,21 @@ def fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
 def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
     """``(n,)`` object: the facade material of each wall, from its ``building:material``
     tag (when known), else ``brick`` for the building types in ``BRICK_TYPES``, else
-    ``plaster`` (one answer per distinct pair of values, not per wall)."""
-    pairs = list(zip(building.tolist(), tagged.tolist(), strict=True))
+    ``plaster`` (two dict lookups a wall, no object-array comparisons)."""
+    by_type = dict.fromkeys(BRICK_TYPES, "brick")
+    out = np.empty(len(building), dtype=object)
     try:
-        answers = {p: _wall_material(*p) for p in dict.fromkeys(pairs)}
+        out[:] = [
+            WALL_MATERIALS.get(t) or by_type.get(b, "plaster")
+            for b, t in zip(building.tolist(), tagged.tolist(), strict=True)
+        ]
     except TypeError:  # a value that cannot be a key: elementwise comparisons instead
-        out = np.full(len(building), "plaster", dtype=object)
+        out[:] = "plaster"
         for t in BRICK_TYPES:
             out[np.equal(building, t)] = "brick"
         for tag, name in WALL_MATERIALS.items():
             out[np.equal(tagged, tag)] = name
-        return out
-    out = np.empty(len(pairs), dtype=object)
-    out[:] = list(map(answers.__getitem__, pairs))
     return out
-
-
-def _wall_material(building: object, tagged: object) -> str:
-    """The facade material of one wall (see :func:`wall_materials`)."""
-    if isinstance(tagged, str) and tagged in WALL_MATERIALS:
-        return WALL_MATERIALS[tagged]
-    return "brick" if isinstance(building, str) and building in BRICK_TYPES else "plaster"
 
 
 def groups_by(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
