@@ -166,10 +166,10 @@ class StreetContext(Operation):
             street[:] = None
             street[valid] = names[road_order[road_of[valid]]]
             kinds = np.array(_STREET_KINDS, dtype=object)[kind]
-            values: dict[str, Any] = self.label(Street=kinds, StreetDistance=dist_full)
+            per_value: dict[str, Any] = self.label(Street=kinds, StreetDistance=dist_full)
             if any(isinstance(v, str) for v in street.tolist()):
-                values["StreetName"] = street  # None where the road has no name: absent
-            m.labels.add_batch(int(t), owner_idx, values)
+                per_value["StreetName"] = street  # None where the road has no name: absent
+            m.labels.add_batch(int(t), owner_idx, per_value)
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
 
 
