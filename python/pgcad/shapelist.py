@@ -410,6 +410,21 @@ class ShapeList:
         """
         return self.model.labels.values(self._types, self._idx, key)
 
+    def label_values_many(self, keys: Iterable[str]) -> dict[str, NDArray]:
+        """:meth:`label_values` of several keys at once: ``{key: (n,) values}``, the
+        shapes' label batches located once for all of them.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> vs = ShapeList([pgcad.Vertex(x, 0) for x in range(2)])
+        >>> vs[0].add_label(Height=3.0, Kind="post"); vs[1].add_label(Kind="rail")
+        >>> v = vs.label_values_many(["Height", "Kind"])
+        >>> v["Height"].tolist(), v["Kind"].tolist()
+        ([3.0, nan], ['post', 'rail'])
+        """
+        return self.model.labels.values_many(self._types, self._idx, keys)
+
     def _sort_values(self, key: Callable[[Any], Any] | Expr | str) -> Any:
         if isinstance(key, str):
             return self.label_values(key)

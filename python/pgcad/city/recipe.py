@@ -186,10 +186,12 @@ class City:
         from pgcad.query import F
 
         # Parameters of all roofs read column-wise; one Roof value per face, no callable.
-        kinds = np.asarray(tops.label_values("RoofShape"), dtype=object)
-        heights = np.asarray(tops.label_values("RoofHeight"), dtype=float)
-        directions = np.asarray(tops.label_values("roof:direction"), dtype=object)
-        orientations = np.asarray(tops.label_values("roof:orientation"), dtype=object)
+        keys = ["RoofShape", "RoofHeight", "roof:direction", "roof:orientation"]
+        values = tops.label_values_many(keys)  # the tops' label batches located once
+        kinds = np.asarray(values["RoofShape"], dtype=object)
+        heights = np.asarray(values["RoofHeight"], dtype=float)
+        directions = np.asarray(values["roof:direction"], dtype=object)
+        orientations = np.asarray(values["roof:orientation"], dtype=object)
         # roof:direction is a compass bearing; the frame's +y is grid north
         north = grid_north(self.model.crs, self.model.origin) if self.model.crs else 0.0
         roofs: list[Roof | None] = []

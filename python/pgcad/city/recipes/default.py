@@ -106,9 +106,10 @@ def recipe(shapes: ShapeList, city: City) -> None:
     # 5. Materials and texture coordinates: facades by building material or type.
     faces = wall_shells.unfold(ShapeType.FACE)
     sides = faces.labeled(Location="Side")
+    tags = sides.label_values_many(["building", "building:material"])
     wall_kind = wall_materials(
-        np.asarray(sides.label_values("building"), dtype=object),
-        np.asarray(sides.label_values("building:material"), dtype=object),
+        np.asarray(tags["building"], dtype=object),
+        np.asarray(tags["building:material"], dtype=object),
     )
     for name, group in groups_by(sides, wall_kind).items():
         MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
@@ -170,8 +171,9 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     the footprints with ``BuildingId``, ``WallHeight``, ``RoofHeight``, ``RoofShape``,
     ``MinHeight``; returns the parsed parameters."""
     p = building_parameters(footprints, report=city.report)
-    tagged = np.asarray(footprints.label_values("roof:shape"), dtype=object)
-    btype = np.asarray(footprints.label_values("building"), dtype=object)
+    tags = footprints.label_values_many(["roof:shape", "building", "Id"])
+    tagged = np.asarray(tags["roof:shape"], dtype=object)
+    btype = np.asarray(tags["building"], dtype=object)
     default = np.array([DEFAULT_ROOFS.get(b, "flat") for b in btype.tolist()], dtype=object)
     # (an untagged roof: None, or NaN where no footprint of this model has the tag at all)
     untagged = missing_mask(tagged) | (p.roof_shape == None)  # noqa: E711
@@ -182,7 +184,7 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     wall_h = np.maximum(p.height - p.min_height - roof_h, 0.5)
     footprints.add_label(
         {
-            "BuildingId": np.array(footprints.label_values("Id"), dtype=object),
+            "BuildingId": np.array(tags["Id"], dtype=object),
             "WallHeight": wall_h,
             "RoofHeight": p.roof_height,
             "RoofShape": roof,
