@@ -514,8 +514,9 @@ class LabelStore:
         seq_p: list[NDArray[np.int64]] = []
         lab_p: list[NDArray[np.int64]] = []
         key_p: list[NDArray[np.int64]] = []
-        val_p: list[NDArray[np.object_]] = []
-        tok_p: list[NDArray[np.object_]] = []
+        # the values and tokens stay in their batches' arrays until the order is known:
+        # then one gather and one scatter a batch (no concatenated object temporaries)
+        src: list[tuple[LabelEntries, NDArray[np.int64]]] = []
         n_labels = 0
         for sel, hit, rows, b, e, rr in self._hit_entries(types, idx):
             gkey = keymap.of(e.keys)
@@ -527,14 +528,14 @@ class LabelStore:
             seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
             lab = n_labels + np.arange(len(rows), dtype=np.int64)
             n_labels += len(rows)
-            owner = np.concatenate([owner, empty])
+            if len(empty):
+                owner = np.concatenate([owner, empty])
             pos_p.append(sel[hit][owner])
             seq_p.append(np.asarray(seq, dtype=np.int64)[owner])
             lab_p.append(lab[owner])
-            key_p.append(np.concatenate([gkey[e.col[ent]], np.full(len(empty), -1)]))
-            pad = np.full(len(empty), None, dtype=object)
-            val_p.append(np.concatenate([e.val[ent], pad]))
-            tok_p.append(np.concatenate([e.tok[ent], pad]))
+            keys = gkey[e.col[ent]]
+            key_p.append(np.concatenate([keys, np.full(len(empty), -1)]) if len(empty) else keys)
+            src.append((e, ent))
         if not pos_p:
             z, o = np.zeros(0, np.int64), np.zeros(0, object)
             return ShapeLabelEntries(len(idx), [], z, z, z, o, o)
@@ -544,14 +545,18 @@ class LabelStore:
         # renumber the labels along that order (they stay contiguous)
         lab_o = lab[order]
         lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
+        at = np.empty(len(order), dtype=np.int64)  # where each entry goes in the order
+        at[order] = np.arange(len(order), dtype=np.int64)
+        val = np.empty(len(order), dtype=object)  # (None: the placeholders)
+        tok = np.empty(len(order), dtype=object)
+        start = 0
+        for (e, ent), pp in zip(src, pos_p, strict=True):
+            to = at[start : start + len(ent)]
+            val[to] = e.val[ent]
+            tok[to] = e.tok[ent]
+            start += len(pp)
         return ShapeLabelEntries(
-            len(idx),
-            keymap.keys(),
-            pos[order],
-            lab_o,
-            np.concatenate(key_p)[order],
-            np.concatenate(val_p)[order],
-            np.concatenate(tok_p)[order],
+            len(idx), keymap.keys(), pos[order], lab_o, np.concatenate(key_p)[order], val, tok
         )
 
     def keys_of(self, types: NDArray[np.int8], idx: NDArray[np.int64]) -> list[str]:
