@@ -67,13 +67,18 @@ class LabelEntries:
         ([0, 2, 4], [0, 1, 0, 1], ['true', '1.5', 'true', '1.5'])
         """
         rows: list[NDArray[np.int64]] = []
-        vals: list[NDArray[np.object_]] = []
-        toks: list[NDArray[np.object_]] = []
         cols: list[NDArray[np.int32]] = []
+        # each entry's value and token by its number in a pool: the coded columns'
+        # categories first, then one value per constant column and the values of the
+        # others; the entries' values are gathered from the pool once, in their order
+        refs: list[NDArray[np.int64]] = []
         # coded columns: all at once; a run of consecutive ones is one piece
-        crow, cval, ctok, ccount = _coded_entries(
+        crow, ccode, cat_v, cat_t, ccount = _coded_entries(
             [c for c in columns.values() if isinstance(c, CodedColumn)]
         )
+        pool_v: list[NDArray[np.object_]] = [cat_v]
+        pool_t: list[NDArray[np.object_]] = [cat_t]
+        pooled = len(cat_v)
         cb = np.r_[0, np.cumsum(ccount)].tolist()
         run: tuple[int, int] | None = None  # (first coded column, its column number)
         ci = 0  # coded columns met
@@ -81,8 +86,7 @@ class LabelEntries:
         def flush(first: int, j0: int) -> None:
             a, z = cb[first], cb[ci]
             rows.append(crow[a:z])
-            vals.append(cval[a:z])
-            toks.append(ctok[a:z])
+            refs.append(ccode[a:z])
             numbers = np.arange(j0, j0 + ci - first, dtype=np.int32)
             cols.append(np.repeat(numbers, ccount[first:ci]))
 
@@ -97,31 +101,35 @@ class LabelEntries:
                 run = None
             if isinstance(c, ConstColumn):
                 r = np.arange(n, dtype=np.int64)
-                v = np.empty(n, dtype=object)
-                v.fill(c.value)
-                t = np.empty(n, dtype=object)
-                t.fill(json_tokens([c.value])[0])
-            elif isinstance(c, ArrayColumn):
-                r = np.arange(n, dtype=np.int64) if c.mask is None else np.flatnonzero(c.mask)
-                data = c.data[r]
-                v = np.empty(len(r), dtype=object)
-                v[:] = data.tolist()
-                t = np.empty(len(r), dtype=object)
-                if data.dtype == np.bool_:
-                    t[:] = np.where(data, "true", "false").tolist()
-                elif data.dtype.kind in "iu":
-                    t[:] = list(map(str, data.tolist()))
-                else:
-                    t[:] = float_tokens(data)
-            else:  # any other column kind: its generic reader
-                allv = c.values(np.arange(n, dtype=np.int64))
-                r = np.flatnonzero([x is not None for x in allv.tolist()])
-                v = allv[r]
-                t = np.empty(len(r), dtype=object)
-                t[:] = json_tokens(v.tolist())
+                v = np.empty(1, dtype=object)
+                v[0] = c.value
+                t = np.empty(1, dtype=object)
+                t[0] = json_tokens([c.value])[0]
+                refs.append(np.full(n, pooled, dtype=np.int64))
+            else:
+                if isinstance(c, ArrayColumn):
+                    r = np.arange(n, dtype=np.int64) if c.mask is None else np.flatnonzero(c.mask)
+                    data = c.data[r]
+                    v = np.empty(len(r), dtype=object)
+                    v[:] = data.tolist()
+                    t = np.empty(len(r), dtype=object)
+                    if data.dtype == np.bool_:
+                        t[:] = np.where(data, "true", "false").tolist()
+                    elif data.dtype.kind in "iu":
+                        t[:] = list(map(str, data.tolist()))
+                    else:
+                        t[:] = float_tokens(data)
+                else:  # any other column kind: its generic reader
+                    allv = c.values(np.arange(n, dtype=np.int64))
+                    r = np.flatnonzero([x is not None for x in allv.tolist()])
+                    v = allv[r]
+                    t = np.empty(len(r), dtype=object)
+                    t[:] = json_tokens(v.tolist())
+                refs.append(pooled + np.arange(len(r), dtype=np.int64))
+            pool_v.append(v)
+            pool_t.append(t)
+            pooled += len(v)
             rows.append(r)
-            vals.append(v)
-            toks.append(t)
             cols.append(np.full(len(r), j, dtype=np.int32))
         if run is not None:
             flush(*run)
@@ -134,29 +142,33 @@ class LabelEntries:
         order = np.argsort(row.astype(np.uint16) if n <= 2**16 else row, kind="stable")
         off = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(row, minlength=n), out=off[1:])
+        ref = np.concatenate(refs)[order]
         return cls(
             list(columns),
             off,
             col[order],
-            np.concatenate(vals)[order],
-            np.concatenate(toks)[order],
+            np.concatenate(pool_v)[ref],
+            np.concatenate(pool_t)[ref],
         )
+
+
+_Ints = NDArray[np.int64]
 
 
 def _coded_entries(
     columns: list[CodedColumn],
-) -> tuple[NDArray[np.int64], NDArray[np.object_], NDArray[np.object_], NDArray[np.int64]]:
-    """Rows, values and tokens of the present values of coded columns, column after
-    column, and their number per column.
+) -> tuple[_Ints, _Ints, NDArray[np.object_], NDArray[np.object_], _Ints]:
+    """Rows and category numbers of the present values of coded columns, column after
+    column, the values and tokens of those categories, and the entries per column.
 
     The rows and codes of every column come from one kernel call, the tokens of every
-    category from one :func:`~pgcad.labels.jsontext.json_tokens` call, the values and
-    tokens of every entry from one gather each; a column with many more categories than
-    values (shared with the batch it was taken from) lists only those it uses.
+    category from one :func:`~pgcad.labels.jsontext.json_tokens` call; a column with
+    many more categories than values (shared with the batch it was taken from) lists
+    only those it uses.
     """
     if not columns:
         z, o = np.zeros(0, np.int64), np.zeros(0, dtype=object)
-        return z, o, o, z
+        return z, z, o, o, z
     row, code, counts = _core.coded_present([c.codes.astype(np.int32, copy=False) for c in columns])
     bounds = np.zeros(len(columns) + 1, dtype=np.int64)
     np.cumsum(counts, out=bounds[1:])
@@ -177,7 +189,7 @@ def _coded_entries(
     cat_v[:] = cats
     cat_t = np.empty(len(cats), dtype=object)
     cat_t[:] = json_tokens(cats)
-    return row, cat_v[code], cat_t[code], counts
+    return row, code, cat_v, cat_t, counts
 
 
 class ShapeLabelEntries:
