@@ -146,10 +146,12 @@ def reserve_room(shapes: ShapeList, footprints: ShapeList) -> None:
     face's UVs; then no step moves the model's columns as it grows (the room costs no
     memory until it is written)."""
     FACE = int(ShapeType.FACE)
-    kinds = shapes.labeled(Kind="Road") | shapes.labeled(Kind="Block")
-    c_fp, c_other = _corners(footprints), _corners(kinds)
+    # the other faces (roads, blocks: copied or textured) without a label lookup: all
+    # the imported faces but the footprints (an over-estimate where some are neither)
+    c_fp = _corners(footprints)
+    c_other = max(_corners(shapes) - c_fp, 0)
     n_fp = int(np.count_nonzero(footprints.types == FACE))
-    n_other = int(np.count_nonzero(kinds.types == FACE))
+    n_other = max(int(np.count_nonzero(shapes.types == FACE)) - n_fp, 0)
     shapes.model.reserve(
         corners=(6 * c_fp + c_other) * 6 // 5,
         faces=(c_fp + 2 * n_fp + n_other) * 6 // 5,
