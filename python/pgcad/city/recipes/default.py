@@ -93,6 +93,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     """
     city.plan(*STEPS, group_by="BuildingId")  # one exported feature per building
     footprints = select_footprints(shapes)
+    reserve_room(shapes, footprints)
     city.step("footprints")
     label_parameters(footprints, city)
     city.step("parameters")
@@ -105,9 +106,10 @@ def recipe(shapes: ShapeList, city: City) -> None:
     # 5. Materials and texture coordinates: facades by building material or type.
     faces = wall_shells.unfold(ShapeType.FACE)
     sides = faces.labeled(Location="Side")
+    tags = sides.label_values_many(["building", "building:material"])
     wall_kind = wall_materials(
-        np.asarray(sides.label_values("building"), dtype=object),
-        np.asarray(sides.label_values("building:material"), dtype=object),
+        np.asarray(tags["building"], dtype=object),
+        np.asarray(tags["building:material"], dtype=object),
     )
     for name, group in groups_by(sides, wall_kind).items():
         MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
@@ -137,13 +139,43 @@ def select_footprints(shapes: ShapeList) -> ShapeList:
     return outlines | shapes.labeled(Kind="BuildingPart")
 
 
+def reserve_room(shapes: ShapeList, footprints: ShapeList) -> None:
+    """Size the model's columns once for about what the recipe adds (a hint, see
+    :meth:`pgcad.Model.reserve`): walls (six wire corners per footprint corner, each
+    corner a side face), roofs in their place, the roads' copies and every textured
+    face's UVs; then no step moves the model's columns as it grows (the room costs no
+    memory until it is written)."""
+    FACE = int(ShapeType.FACE)
+    # the other faces (roads, blocks: copied or textured) without a label lookup: all
+    # the imported faces but the footprints (an over-estimate where some are neither)
+    c_fp = _corners(footprints)
+    c_other = max(_corners(shapes) - c_fp, 0)
+    n_fp = int(np.count_nonzero(footprints.types == FACE))
+    n_other = max(int(np.count_nonzero(shapes.types == FACE)) - n_fp, 0)
+    shapes.model.reserve(
+        corners=(6 * c_fp + c_other) * 6 // 5,
+        faces=(c_fp + 2 * n_fp + n_other) * 6 // 5,
+        shells=n_fp * 6 // 5,
+    )
+
+
+def _corners(shapes: ShapeList) -> int:
+    """The number of ring corners of the faces among ``shapes``."""
+    m = shapes.model
+    faces = shapes.indices[shapes.types == int(ShapeType.FACE)]
+    woff, voff = m.f_woff.view(), m.w_voff.view()
+    wires = m.f_w.view()[woff[faces]]  # outer rings (holes: a few more corners, no matter)
+    return int((voff[wires + 1] - voff[wires]).sum())
+
+
 def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     """Step 2: parse the Simple-3D-Buildings tags of every footprint at once and label
     the footprints with ``BuildingId``, ``WallHeight``, ``RoofHeight``, ``RoofShape``,
     ``MinHeight``; returns the parsed parameters."""
     p = building_parameters(footprints, report=city.report)
-    tagged = np.asarray(footprints.label_values("roof:shape"), dtype=object)
-    btype = np.asarray(footprints.label_values("building"), dtype=object)
+    tags = footprints.label_values_many(["roof:shape", "building", "Id"])
+    tagged = np.asarray(tags["roof:shape"], dtype=object)
+    btype = np.asarray(tags["building"], dtype=object)
     default = np.array([DEFAULT_ROOFS.get(b, "flat") for b in btype.tolist()], dtype=object)
     # (an untagged roof: None, or NaN where no footprint of this model has the tag at all)
     untagged = missing_mask(tagged) | (p.roof_shape == None)  # noqa: E711
@@ -154,7 +186,7 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     wall_h = np.maximum(p.height - p.min_height - roof_h, 0.5)
     footprints.add_label(
         {
-            "BuildingId": np.array(footprints.label_values("Id"), dtype=object),
+            "BuildingId": np.array(tags["Id"], dtype=object),
             "WallHeight": wall_h,
             "RoofHeight": p.roof_height,
             "RoofShape": roof,
@@ -222,17 +254,35 @@ def fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
 def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
     """``(n,)`` object: the facade material of each wall, from its ``building:material``
     tag (when known), else ``brick`` for the building types in ``BRICK_TYPES``, else
-    ``plaster`` (elementwise comparisons, no loop over the walls)."""
-    out = np.full(len(building), "plaster", dtype=object)
-    for t in BRICK_TYPES:
-        out[np.equal(building, t)] = "brick"
-    for tag, name in WALL_MATERIALS.items():
-        out[np.equal(tagged, tag)] = name
+    ``plaster`` (two dict lookups a wall, no object-array comparisons)."""
+    by_type = dict.fromkeys(BRICK_TYPES, "brick")
+    out = np.empty(len(building), dtype=object)
+    try:
+        out[:] = [
+            WALL_MATERIALS.get(t) or by_type.get(b, "plaster")
+            for b, t in zip(building.tolist(), tagged.tolist(), strict=True)
+        ]
+    except TypeError:  # a value that cannot be a key: elementwise comparisons instead
+        out[:] = "plaster"
+        for t in BRICK_TYPES:
+            out[np.equal(building, t)] = "brick"
+        for tag, name in WALL_MATERIALS.items():
+            out[np.equal(tagged, tag)] = name
     return out
 
 
 def groups_by(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
-    """The shapes grouped by their key, in order of first appearance."""
-    u, first, inv = np.unique(keys.astype(str), return_index=True, return_inverse=True)
-    inv = inv.reshape(-1)
-    return {str(u[j]): shapes[np.flatnonzero(inv == j)] for j in np.argsort(first).tolist()}
+    """The shapes grouped by their key (as a string), in order of first appearance."""
+    values = keys.tolist()
+    try:
+        firsts = dict.fromkeys(values)  # distinct keys, in order of first appearance
+    except TypeError:
+        firsts = {}
+    names = [str(k) for k in firsts]
+    if not firsts or len(set(names)) != len(names):
+        u, first, inv = np.unique(keys.astype(str), return_index=True, return_inverse=True)
+        inv = inv.reshape(-1)
+        return {str(u[j]): shapes[np.flatnonzero(inv == j)] for j in np.argsort(first).tolist()}
+    code = dict(zip(firsts, range(len(names)), strict=True))
+    codes = np.fromiter(map(code.__getitem__, values), np.int64, len(values))
+    return {name: shapes[np.flatnonzero(codes == j)] for j, name in enumerate(names)}
