@@ -93,6 +93,15 @@ CALLS: dict[str, tuple[Any, ...]] = {
         i64(7, 9),
     ),
     "gltf_uvs": (f64(0.25, 0.75, 0, 1),),
+    "gltf_placed_corners": (
+        f64(1, 2, 3, 0.1, 0, 0),
+        i64(1, 0, 1),
+        f64(1, 1, 0),
+        f64(0, -1, 0, 0, 0, 1),
+        i64(1, 0, 0),
+        i64(7, 9),
+        i64(0, 1, 3),
+    ),
     "corner_uvs": (i64(1, -1, 0), i64(0, 2, 3, 4), f64(0, 0, 1, 1, 2, 2, 3, 3), 4),
     "face_planes": (
         i64(0, 1, 2),
@@ -176,6 +185,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     ),
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
+    "narrow_string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "group_bounds": (f64(0, 0, 0, 2, 1, 5, -1, 3, 0.5), i64(0, 1, 2), i64(0, 0, -1), 1),
     "frame_fit": (f64(1, 2, 3), f64(0, 0), f64(100, 100), 0.0, np.zeros(60)),
     "flat_mitre_buffers": (f64(0, 0, 10, 0, 10, 10), i64(0, 3), f64(1.0), 5.0),
@@ -255,6 +265,15 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("face_node", "v"),
     ),
     "gltf_uvs": (("uv", "f*"),),
+    "gltf_placed_corners": (
+        ("pos", "f*"),
+        ("corner_vertex", "i"),
+        ("center", "f*"),
+        ("face_normals", "f*"),
+        ("corner_face", "i"),
+        ("face_node", "v"),
+        ("prim_corners", "o"),
+    ),
     "corner_uvs": (("uv_start", "v"), ("face_corners", "o"), ("uv_data", "f*"), ("n_corners", "n")),
     "face_planes": (
         ("f_woff", "g"),
@@ -368,6 +387,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     # "J": a list of int32 arrays
     "coded_present": (("columns", "J"),),
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
+    "narrow_string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "group_bounds": (("pos", "f*"), ("verts", "i"), ("group", "v"), ("k", "n")),
     # "c" a callable taking bytes, "B" a bool
     "frame_fit": (("local", "f"), ("center", "f"), ("half", "f"), ("z0", "x"), ("coef", "f")),
@@ -731,6 +751,17 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("string_offsets", replaced("string_offsets", 2, i64(1, 1)), "counts")
     refuses("string_offsets", replaced("string_offsets", 2, i64(-1, 4)), "counts")
     refuses("string_offsets", replaced("string_offsets", 3, 2**40), "n")
+    data, start, width = call("narrow_string_offsets", CALLS["narrow_string_offsets"])
+    assert (data.tolist(), start.tolist(), width.tolist()) == (
+        [0, 0, 2, 2, 0, 0, 0, 0, 0, 1, 1, 3], [0, 8, 12], [1, 1]
+    )
+    refuses("narrow_string_offsets", replaced("narrow_string_offsets", 0, i64(1, 2, 0)), "rows")
+    refuses("narrow_string_offsets", replaced("narrow_string_offsets", 2, i64(1, 1)), "counts")
+    g = call("gltf_placed_corners", CALLS["gltf_placed_corners"])
+    want = call("gltf_corners", (f64(0.1, 0, 0, 1, 2, 3, 0.1, 0, 0), *CALLS["gltf_corners"][1:3],
+                                 i64(1, 0, 0), i64(7, 9)))  # fmt: skip
+    assert all(a.tolist() == b.tolist() for a, b in zip(g[:3], want, strict=True))
+    assert (g[3].tolist(), g[4].tolist(), g[5]) == ([0.1, 0, 0, 0.1, 0, 0], [0.1, 0, 0, 1, 2, 3], True)
     lo, hi = call("group_bounds", CALLS["group_bounds"])
     assert (lo.tolist(), hi.tolist()) == ([0, 0, 0], [2, 1, 5])
     refuses("group_bounds", replaced("group_bounds", 2, i64(0, 1, -1)), "group")

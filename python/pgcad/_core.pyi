@@ -28,6 +28,7 @@ __all__ = [
     "face_mesh",
     "expand_level",
     "gltf_corners",
+    "gltf_placed_corners",
     "gltf_uvs",
     "corner_uvs",
     "plane_coords",
@@ -74,6 +75,7 @@ __all__ = [
     "labels_json",
     "coded_present",
     "string_offsets",
+    "narrow_string_offsets",
     "group_bounds",
     "obj_text",
     "frame_fit",
@@ -186,6 +188,28 @@ def gltf_corners(
     (x, z, -y)``), the normal of each corner's face (``face_normals`` ``(3 k,)``,
     ``corner_face`` ``(c,)``) turned the same way and the node ``face_node`` ``(k,)`` of
     each corner's face. Returns ``(positions (3 c,), normals (3 c,), feature (c,))``."""
+
+def gltf_placed_corners(
+    pos: NDArray[np.float64],
+    corner_vertex: NDArray[np.int64],
+    center: NDArray[np.float64],
+    face_normals: NDArray[np.float64],
+    corner_face: NDArray[np.int64],
+    face_node: NDArray[np.int64],
+    prim_corners: NDArray[np.int64],
+) -> tuple[
+    NDArray[np.float32],
+    NDArray[np.float32],
+    NDArray[np.float32],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    bool,
+]:
+    """:func:`gltf_corners` of ``c`` corners at rows ``corner_vertex`` ``(c,)`` of the
+    per-vertex positions ``pos`` ``(3 m,)``, with the float64 box of each primitive's
+    corners (``prim_corners`` ``(p + 1,)`` CSR offsets). Returns ``(positions (3 c,),
+    normals (3 c,), feature (c,), lo (3 p,), hi (3 p,), finite)``: ``finite`` is False
+    when a used position is not finite (no error)."""
 
 def gltf_uvs(uv: NDArray[np.float64]) -> NDArray[np.float32]:
     """glTF texture coordinates ``(u, 1 - v)`` of ``uv`` ``(2 c,)`` as float32 ``(2 c,)``."""
@@ -773,6 +797,16 @@ def string_offsets(
     ``bounds[s + 1]``; offset ``i`` is the column's byte length in rows ``< i``
     (truncated to 32 bits). ValueError for rows out of order or range, counts that do not
     add up, decreasing bounds or a table too large.
+    """
+
+def narrow_string_offsets(
+    rows: NDArray[np.int64], bounds: NDArray[np.int64], counts: NDArray[np.int64], n: int
+) -> tuple[NDArray[np.uint8], NDArray[np.int64], NDArray[np.uint8]]:
+    """:func:`string_offsets`, each column's ``n + 1`` offsets in the narrowest of
+    UINT8, UINT16, UINT32 holding its total text length (below 2^8, 2^16; else 32 bits,
+    truncated). Returns ``(data, start, width)``: the little-endian offsets of every
+    column one after the other, each starting at a multiple of 8 bytes, the byte start
+    of each column ``(m + 1,)`` (the last: the length) and its bytes per offset ``(m,)``.
     """
 
 def group_bounds(

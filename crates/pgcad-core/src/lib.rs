@@ -33,6 +33,7 @@ pub mod scopes;
 pub mod skeleton;
 pub mod spatial;
 pub mod text;
+pub mod tilecontent;
 pub mod unique;
 pub mod uv;
 pub mod validate;

@@ -34,6 +34,7 @@ mod scopes;
 mod skeleton;
 mod spatial;
 mod text;
+mod tilecontent;
 mod uv;
 
 use convert::{offsets, run, size, slice, usize_array, Arr};
@@ -294,6 +295,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     placed::register(m)?;
     recess::register(m)?;
     text::register(m)?;
+    tilecontent::register(m)?;
     uv::register(m)?;
     Ok(())
 }

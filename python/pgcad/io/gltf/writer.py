@@ -105,29 +105,34 @@ def _build(
     model = em.model
     mesh = em.mesh
     n_nodes = em.n_nodes
-    pos = mesh.vertices if positions is None else _positions(positions, mesh.corner_vertex, what)
     pc, pt = em.prim_corners, em.prim_triangles
-    # Per-primitive bounds of the float64 corners; rounding to float32 is monotonic, so the
-    # bounds of the written float32 data follow exactly from them.
-    lo = np.minimum.reduceat(pos, pc[:-1], axis=0)
-    hi = np.maximum.reduceat(pos, pc[:-1], axis=0)
+    # positions, normals and feature ids per corner in one pass (UVs in another), with
+    # the per-primitive bounds of the float64 positions; rounding to float32 is
+    # monotonic, so the bounds of the written float32 data follow exactly from them
+    # (float64 arithmetic rounded once to float32; node numbers < 2^24 are exact)
+    features = merge or (features and n_nodes <= 2**24)
     if center is True:  # plan centre; heights stay as they are (ground at y = 0)
+        pos = mesh.vertices if positions is None else _positions(positions, mesh.corner_vertex, what)
+        lo = np.minimum.reduceat(pos, pc[:-1], axis=0)
+        hi = np.maximum.reduceat(pos, pc[:-1], axis=0)
         lo_all, hi_all = lo.min(axis=0), hi.max(axis=0)
         if inst is not None and skip is not None:
             lo_all, hi_all = np.fmin(lo_all, inst.lo), np.fmax(hi_all, inst.hi)
         c = (lo_all + hi_all) / 2.0
         c[2] = 0.0
-    elif center is False or center is None:
-        c = np.zeros(3)
-    else:
-        c = np.asarray(center, dtype=np.float64).reshape(3)
-    # positions, normals and feature ids per corner in one pass (UVs in another)
-    # (float64 arithmetic rounded once to float32; node numbers < 2^24 are exact)
-    features = merge or (features and n_nodes <= 2**24)
-    G, N, fid = _core.gltf_corners(
-        np.ascontiguousarray(pos).reshape(-1), c, mesh.face_normals.reshape(-1),
-        mesh.corner_face, em.face_node,
-    )  # fmt: skip
+        G, N, fid = _core.gltf_corners(
+            np.ascontiguousarray(pos).reshape(-1), c, mesh.face_normals.reshape(-1),
+            mesh.corner_face, em.face_node,
+        )  # fmt: skip
+    else:  # the centre is known: positions gathered, bounded and placed in one pass
+        if center is False or center is None:
+            c = np.zeros(3)
+        else:
+            c = np.asarray(center, dtype=np.float64).reshape(3)
+        own = positions is None
+        G, N, fid, lo, hi = _placed_corners(
+            em, em.model.pos.view() if own else positions, c, what, check=not own
+        )
     buf = Buffer()
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
     bv_nor = buf.view(N, byteStride=12, target=ARRAY_BUFFER)
@@ -313,6 +318,41 @@ def _version() -> str:
     import pgcad
 
     return str(pgcad.__version__)
+
+
+def _placed_corners(
+    em: ExportMesh, positions: NDArray[np.float64], c: NDArray[np.float64], what: str, check: bool
+) -> tuple[NDArray[np.float32], ...]:
+    """glTF positions, normals and feature ids of the corners of ``em`` at rows
+    ``positions`` ``(m, 3)`` of their vertices, moved by ``-c`` and turned Y-up, and each
+    primitive's float64 bounds ``(p, 3)`` (numpy's ``reduceat`` values: recomputed by it
+    for a primitive whose bound is a zero, where the sign of a zero depends on the order)."""
+    mesh = em.mesh
+    cv = mesh.corner_vertex
+    if check:
+        if positions.ndim != 2 or positions.shape[1] != 3:
+            raise FormatError(
+                f"cannot write {what}: positions must be (n, 3), not {positions.shape}"
+            )
+        if len(cv) and int(cv.max()) >= len(positions):
+            raise FormatError(
+                f"cannot write {what}: positions has {len(positions)} rows, the model's "
+                f"vertex {int(cv.max())} is used"
+            )
+    pc = em.prim_corners
+    G, N, fid, lo, hi, finite = _core.gltf_placed_corners(
+        np.ascontiguousarray(positions, dtype=np.float64).reshape(-1), cv, c,
+        mesh.face_normals.reshape(-1), mesh.corner_face, em.face_node, pc,
+    )  # fmt: skip
+    if not finite:
+        raise FormatError(f"cannot write {what}: positions of used vertices are not finite")
+    lo, hi = lo.reshape(-1, 3), hi.reshape(-1, 3)
+    zero = np.flatnonzero(((lo == 0.0) | (hi == 0.0)).any(axis=1))
+    for p in zero.tolist():
+        pos = np.take(positions, cv[pc[p] : pc[p + 1]], axis=0)
+        lo[p] = np.minimum.reduceat(pos, [0], axis=0)[0]
+        hi[p] = np.maximum.reduceat(pos, [0], axis=0)[0]
+    return G, N, fid, lo, hi
 
 
 def _positions(

@@ -1,0 +1,298 @@
+//! One-pass kernels of a 3D Tiles content (a merged GLB): the corners' vertex
+//! attributes gathered straight from per-vertex positions with each primitive's bounds,
+//! and the `stringOffsets` of many STRING property columns, each in the narrowest
+//! unsigned type that holds its offsets.
+
+use crate::buffers;
+use crate::error::{CoreError, Result};
+use crate::validate;
+
+/// The glTF vertex attributes and primitive bounds of mesh corners (see
+/// [`gltf_placed_corners`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacedCorners {
+    /// `x - cx, z - cz, cy - y` of every corner, rounded to float32.
+    pub positions: Vec<f32>,
+    /// The normal of every corner's face turned Y-up the same way (no centre).
+    pub normals: Vec<f32>,
+    /// The node of every corner's face as float32 (exact below `2^24`).
+    pub feature: Vec<f32>,
+    /// `x, y, z` minimum of the (uncentred, float64) positions of each primitive.
+    pub lo: Vec<f64>,
+    /// `x, y, z` maximum of the positions of each primitive.
+    pub hi: Vec<f64>,
+    /// Whether every used position is finite (when false the other values are not
+    /// meaningful).
+    pub finite: bool,
+}
+
+/// glTF vertex attributes of mesh corners whose positions are rows of `pos` (`x, y, z`
+/// per vertex, Z up): corner `c` is at `pos[corner_vertex[c]]`, moved by `-center` and
+/// turned Y-up (`(x, y, z) -> (x, z, -y)`); the face normals `face_normals` of each
+/// corner's face `corner_face` turned the same way; the node `face_node` of each
+/// corner's face; and the float64 box of the positions of each primitive's corners
+/// `prim_corners[p]..prim_corners[p + 1]` (CSR offsets; an empty primitive has an
+/// infinite, inverted box). Values are computed in float64 and rounded once to float32,
+/// as `pgcad_core::exportmesh::gltf_corners` does on the gathered positions.
+///
+/// # Errors
+/// [`CoreError`] naming the argument when an array has the wrong length, a vertex or
+/// face is out of range, or `prim_corners` is not CSR over the corners. A non-finite
+/// used position is not an error: `finite` is false.
+///
+/// # Examples
+/// ```
+/// use pgcad_core::tilecontent::gltf_placed_corners;
+/// let pos = [0.0, 0.0, 0.0, 2.0, 4.0, 1.0];
+/// let g = gltf_placed_corners(&pos, &[1, 0], &[1.0, 1.0, 0.0], &[0.0, 0.0, 1.0], &[0, 0],
+///                             &[7], &[0, 2]).unwrap();
+/// assert_eq!(g.positions, vec![1.0, 1.0, -3.0, -1.0, 0.0, 1.0]);
+/// assert_eq!((g.lo, g.hi, g.finite), (vec![0.0, 0.0, 0.0], vec![2.0, 4.0, 1.0], true));
+/// assert_eq!(g.feature, vec![7.0, 7.0]);
+/// ```
+pub fn gltf_placed_corners(
+    pos: &[f64],
+    corner_vertex: &[i64],
+    center: &[f64],
+    face_normals: &[f64],
+    corner_face: &[i64],
+    face_node: &[i64],
+    prim_corners: &[usize],
+) -> Result<PlacedCorners> {
+    let nv = validate::tuples("pos", pos.len(), 3)?;
+    let nc = corner_vertex.len();
+    validate::indices("corner_vertex", corner_vertex, nv)?;
+    validate::length("center", center.len(), 3, "x, y, z")?;
+    let nf = validate::tuples("face_normals", face_normals.len(), 3)?;
+    validate::length("corner_face", corner_face.len(), nc, "one per corner")?;
+    validate::length("face_node", face_node.len(), nf, "one per face")?;
+    validate::indices("corner_face", corner_face, nf)?;
+    let n_prim = validate::csr("prim_corners", prim_corners, nc)?;
+    let (cx, cy, cz) = (center[0], center[1], center[2]);
+    let mut positions: Vec<f32> = buffers::with_capacity(3 * nc);
+    let mut lo = vec![f64::INFINITY; 3 * n_prim];
+    let mut hi = vec![f64::NEG_INFINITY; 3 * n_prim];
+    let mut finite = true;
+    for p in 0..n_prim {
+        let (mut l, mut h) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &v in &corner_vertex[prim_corners[p]..prim_corners[p + 1]] {
+            let at = 3 * v as usize;
+            let q = [pos[at], pos[at + 1], pos[at + 2]];
+            finite &= q.iter().all(|x| x.is_finite());
+            for d in 0..3 {
+                l[d] = l[d].min(q[d]);
+                h[d] = h[d].max(q[d]);
+            }
+            positions.extend_from_slice(&[(q[0] - cx) as f32, (q[2] - cz) as f32, (cy - q[1]) as f32]);
+        }
+        lo[3 * p..3 * p + 3].copy_from_slice(&l);
+        hi[3 * p..3 * p + 3].copy_from_slice(&h);
+    }
+    // each face's normal turned once, then one copy per corner
+    let turned: Vec<[f32; 3]> = face_normals
+        .chunks_exact(3)
+        .map(|n| [n[0] as f32, n[2] as f32, (0.0 - n[1]) as f32]) // (0.0 - y: +0.0 for -0.0, as numpy)
+        .collect();
+    let mut normals: Vec<f32> = buffers::with_capacity(3 * nc);
+    let mut feature: Vec<f32> = buffers::with_capacity(nc);
+    for &f in corner_face {
+        normals.extend_from_slice(&turned[f as usize]);
+        feature.push(face_node[f as usize] as f32);
+    }
+    Ok(PlacedCorners {
+        positions,
+        normals,
+        feature,
+        lo,
+        hi,
+        finite,
+    })
+}
+
+/// The `stringOffsets` of many STRING columns (see [`narrow_string_offsets`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NarrowOffsets {
+    /// Every column's `n + 1` offsets, little-endian, one column after the other, each
+    /// starting at a multiple of 8 bytes.
+    pub data: Vec<u8>,
+    /// Byte offset of each column's offsets in `data`, `m + 1` (the last: its length).
+    pub start: Vec<i64>,
+    /// Bytes per offset of each column: 1 (total text below 2^8), 2 (below 2^16) or 4.
+    pub width: Vec<u8>,
+}
+
+/// Largest table [`narrow_string_offsets`] fills (offsets over all columns).
+const MAX_OFFSETS: usize = 1 << 34;
+
+/// The `stringOffsets` of `m = counts.len()` STRING columns of `n` rows, each in the
+/// narrowest of `UINT8`, `UINT16`, `UINT32` that holds its total text length.
+///
+/// Column `j` holds the next `counts[j]` texts; text `t` (byte range
+/// `bounds[t]..bounds[t + 1]` of the texts one after the other) is its value at row
+/// `rows[t]` (increasing within a column). Offset `i` of a column is the byte length of
+/// its values at rows `< i` (absent rows are empty); a total of `2^32` or more is
+/// truncated to 32 bits (the caller checks each column's total).
+///
+/// # Errors
+/// [`CoreError`] naming the argument when `counts` do not add up to the texts, `bounds`
+/// is not one longer or decreases, a row is out of `0..n` or does not increase within
+/// its column, or the table is too large.
+///
+/// # Examples
+/// ```
+/// // column 0: "ab" at row 1; column 1: "c" at 0 and "de" at 2 (3 rows)
+/// use pgcad_core::tilecontent::narrow_string_offsets;
+/// let o = narrow_string_offsets(&[1, 0, 2], &[0, 2, 3, 5], &[1, 2], 3).unwrap();
+/// assert_eq!((o.start, o.width), (vec![0, 8, 12], vec![1, 1]));
+/// assert_eq!(o.data, vec![0, 0, 2, 2, 0, 0, 0, 0, 0, 1, 1, 3]);
+/// ```
+pub fn narrow_string_offsets(
+    rows: &[i64],
+    bounds: &[i64],
+    counts: &[i64],
+    n: usize,
+) -> Result<NarrowOffsets> {
+    let k = rows.len();
+    validate::length("bounds", bounds.len(), k + 1, "one more than the texts")?;
+    if let Some(i) = bounds.windows(2).position(|w| w[1] < w[0]) {
+        return Err(CoreError::invalid(
+            "bounds",
+            format!("decreases at {}", i + 1),
+        ));
+    }
+    if let Some(at) = counts.iter().position(|&c| c < 0) {
+        return Err(CoreError::invalid(
+            "counts",
+            format!("counts[{at}] is negative"),
+        ));
+    }
+    if counts.iter().map(|&c| c as u64).sum::<u64>() != k as u64 {
+        return Err(CoreError::invalid(
+            "counts",
+            format!("do not add up to the {k} texts"),
+        ));
+    }
+    validate::at_most("n", n, MAX_OFFSETS)?;
+    let m = counts.len();
+    validate::at_most("counts", m.saturating_mul(n + 1), MAX_OFFSETS)?;
+    validate::indices("rows", rows, n)?;
+    // each column's width from its total, then the layout
+    let mut width = Vec::with_capacity(m);
+    let mut start = Vec::with_capacity(m + 1);
+    let (mut s, mut at) = (0usize, 0usize);
+    for &c in counts {
+        let total = (bounds[s + c as usize] - bounds[s]) as u64;
+        let w: u8 = if total < 1 << 8 {
+            1
+        } else if total < 1 << 16 {
+            2
+        } else {
+            4
+        };
+        width.push(w);
+        start.push(at as i64);
+        at += (n + 1) * w as usize;
+        at = at.div_ceil(8) * 8;
+        s += c as usize;
+    }
+    let end = start.last().map_or(0, |&a| a as usize + (n + 1) * *width.last().unwrap_or(&1) as usize);
+    start.push(end as i64);
+    let mut data = buffers::filled(end, 0u8);
+    let mut s = 0usize;
+    for (j, &c) in counts.iter().enumerate() {
+        let a = start[j] as usize;
+        let w = width[j] as usize;
+        let col = &mut data[a..a + (n + 1) * w];
+        let first = s;
+        let mut next = 0usize; // first offset not yet written
+        for t in s..s + c as usize {
+            let r = rows[t] as usize;
+            if r < next {
+                return Err(CoreError::invalid("rows", format!("not increasing at {t}")));
+            }
+            let cur = (bounds[t] - bounds[first]) as u64 as u32;
+            fill(col, w, next, r + 1, cur);
+            next = r + 1;
+        }
+        s += c as usize;
+        fill(col, w, next, n + 1, (bounds[s] - bounds[first]) as u64 as u32);
+    }
+    Ok(NarrowOffsets { data, start, width })
+}
+
+/// Offsets `a..b` of a column of `w`-byte offsets set to `v` (little-endian).
+fn fill(col: &mut [u8], w: usize, a: usize, b: usize, v: u32) {
+    if a >= b {
+        return;
+    }
+    let span = &mut col[a * w..b * w];
+    match w {
+        1 => span.fill(v as u8),
+        2 => {
+            let bytes = (v as u16).to_le_bytes();
+            for o in span.chunks_exact_mut(2) {
+                o.copy_from_slice(&bytes);
+            }
+        }
+        _ => {
+            let bytes = v.to_le_bytes();
+            for o in span.chunks_exact_mut(4) {
+                o.copy_from_slice(&bytes);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exportmesh::gltf_corners;
+    use crate::labeltext::string_offsets;
+
+    #[test]
+    fn corners_as_the_gathered_kernel() {
+        let pos = [1.5, -2.0, 3.0, 4.0, 5.0, -6.25, 0.1, 0.2, 0.3];
+        let cv = [2, 0, 1, 1, 2];
+        let gathered: Vec<f64> = cv
+            .iter()
+            .flat_map(|&v| pos[3 * v as usize..3 * v as usize + 3].to_vec())
+            .collect();
+        let (c, fnorm, cf, fnode) = ([0.5, 1.0, -1.0], [0.0, -0.0, 1.0, 1.0, 0.0, 0.0], [0, 0, 1, 1, 1], [3, 9]);
+        let want = gltf_corners(&gathered, &c, &fnorm, &cf, &fnode).unwrap();
+        let got = gltf_placed_corners(&pos, &cv, &c, &fnorm, &cf, &fnode, &[0, 2, 5]).unwrap();
+        assert_eq!(
+            (want.positions, want.normals, want.feature),
+            (got.positions, got.normals, got.feature)
+        );
+        assert_eq!(got.lo, vec![0.1, -2.0, 0.3, 0.1, 0.2, -6.25]);
+        assert_eq!(got.hi, vec![1.5, 0.2, 3.0, 4.0, 5.0, 0.3]);
+        assert!(got.finite);
+        let bad = [f64::NAN, 0.0, 0.0, 4.0, 5.0, -6.25, 0.1, 0.2, 0.3];
+        assert!(!gltf_placed_corners(&bad, &cv, &c, &fnorm, &cf, &fnode, &[0, 2, 5]).unwrap().finite);
+        assert!(gltf_placed_corners(&pos, &[3], &c, &fnorm, &[0], &fnode, &[0, 1]).is_err());
+        assert!(gltf_placed_corners(&pos, &cv, &c, &fnorm, &cf, &fnode, &[0, 2]).is_err());
+    }
+
+    #[test]
+    fn offsets_as_the_wide_kernel() {
+        // column 0: 300 bytes at rows 1 and 3; column 1: 2 bytes at row 0; column 2: none
+        let (rows, bounds, counts, n) = ([1, 3, 0], [0, 100, 300, 302], [2, 1, 0], 5);
+        let wide = string_offsets(&rows, &bounds, &counts, n).unwrap();
+        let o = narrow_string_offsets(&rows, &bounds, &counts, n).unwrap();
+        assert_eq!(o.width, vec![2, 1, 1]);
+        assert_eq!(o.start, vec![0, 16, 24, 30]);
+        for j in 0..3 {
+            let (a, w) = (o.start[j] as usize, o.width[j] as usize);
+            let got: Vec<u32> = (0..=n)
+                .map(|i| {
+                    let mut b = [0u8; 4];
+                    b[..w].copy_from_slice(&o.data[a + i * w..a + (i + 1) * w]);
+                    u32::from_le_bytes(b)
+                })
+                .collect();
+            assert_eq!(got, wide[j * (n + 1)..(j + 1) * (n + 1)].to_vec());
+        }
+        assert!(narrow_string_offsets(&[3, 1], &[0, 1, 2], &[2], 5).is_err());
+        assert!(narrow_string_offsets(&[9], &[0, 1], &[1], 5).is_err());
+    }
+}

@@ -1,0 +1,95 @@
+//! Bindings of `pgcad_core::tilecontent`: one-pass kernels of a 3D Tiles content.
+
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+
+use crate::convert::{offsets, run, size, slice, Arr};
+
+/// Y-up float32 positions, normals and feature ids per corner, each primitive's float64
+/// box (lower, upper) and whether every used position is finite.
+type PlacedCornerArrays<'py> = (
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    bool,
+);
+
+/// glTF vertex attributes of corners at rows of per-vertex positions, with each
+/// primitive's box; see `pgcad_core::tilecontent::gltf_placed_corners`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn gltf_placed_corners<'py>(
+    py: Python<'py>,
+    pos: Arr<'py, f64>,
+    corner_vertex: Arr<'py, i64>,
+    center: Arr<'py, f64>,
+    face_normals: Arr<'py, f64>,
+    corner_face: Arr<'py, i64>,
+    face_node: Arr<'py, i64>,
+    prim_corners: Arr<'py, i64>,
+) -> PyResult<PlacedCornerArrays<'py>> {
+    let (pos, corner_vertex) = (slice(&pos, "pos")?, slice(&corner_vertex, "corner_vertex")?);
+    let center = slice(&center, "center")?;
+    let face_normals = slice(&face_normals, "face_normals")?;
+    let corner_face = slice(&corner_face, "corner_face")?;
+    let face_node = slice(&face_node, "face_node")?;
+    let prim_corners = offsets(&prim_corners, "prim_corners")?;
+    let g = run(py, "gltf_placed_corners", || {
+        pgcad_core::tilecontent::gltf_placed_corners(
+            &pos,
+            &corner_vertex,
+            &center,
+            &face_normals,
+            &corner_face,
+            &face_node,
+            &prim_corners,
+        )
+    })?;
+    Ok((
+        g.positions.into_pyarray_bound(py),
+        g.normals.into_pyarray_bound(py),
+        g.feature.into_pyarray_bound(py),
+        g.lo.into_pyarray_bound(py),
+        g.hi.into_pyarray_bound(py),
+        g.finite,
+    ))
+}
+
+/// Every column's offsets (bytes), the byte start of each column and its offset width.
+type NarrowOffsetArrays<'py> = (
+    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<u8>>,
+);
+
+/// The `stringOffsets` of many STRING columns, each in its narrowest unsigned type; see
+/// `pgcad_core::tilecontent::narrow_string_offsets`.
+#[pyfunction]
+fn narrow_string_offsets<'py>(
+    py: Python<'py>,
+    rows: Arr<'py, i64>,
+    bounds: Arr<'py, i64>,
+    counts: Arr<'py, i64>,
+    n: &Bound<'py, PyAny>,
+) -> PyResult<NarrowOffsetArrays<'py>> {
+    let (rows, bounds) = (slice(&rows, "rows")?, slice(&bounds, "bounds")?);
+    let counts = slice(&counts, "counts")?;
+    let n = size(n, "n")?;
+    let o = run(py, "narrow_string_offsets", || {
+        pgcad_core::tilecontent::narrow_string_offsets(&rows, &bounds, &counts, n)
+    })?;
+    Ok((
+        o.data.into_pyarray_bound(py),
+        o.start.into_pyarray_bound(py),
+        o.width.into_pyarray_bound(py),
+    ))
+}
+
+/// Register the tile content kernels on the `pgcad._core` module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(gltf_placed_corners, m)?)?;
+    m.add_function(wrap_pyfunction!(narrow_string_offsets, m)?)?;
+    Ok(())
+}
