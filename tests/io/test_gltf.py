@@ -63,7 +63,9 @@ def table_column(doc: dict[str, Any], binary: bytes, prop: str) -> list[Any]:
         return binary[bv["byteOffset"] : bv["byteOffset"] + bv["byteLength"]]
 
     if cls["type"] == "STRING":
-        offs = np.frombuffer(view(col["stringOffsets"]), "<u4")
+        ot = {"UINT8": "<u1", "UINT16": "<u2", "UINT32": "<u4"}[col["stringOffsetType"]]
+        offs = np.frombuffer(view(col["stringOffsets"]), ot)
+        assert len(offs) == n + 1
         data = view(col["values"])
         return [data[offs[i] : offs[i + 1]].decode() for i in range(n)]
     if cls["type"] == "BOOLEAN":

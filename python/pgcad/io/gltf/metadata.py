@@ -157,20 +157,27 @@ def _text_property(
     }
 
 
+#: ``stringOffsetType`` of offsets of 1, 2 and 4 bytes.
+_OFFSET_TYPES = {1: "UINT8", 2: "UINT16", 4: "UINT32"}
+
+
 class _StringColumns:
     """The STRING columns of a property table, encoded together.
 
     Column ``j`` holds ``vals`` at rows ``pos`` (sorted) of ``n``; its values are the
-    UTF-8 texts one after the other and its offsets ``(n + 1,)`` uint32 the cumulative
-    byte lengths (absent rows are empty). All texts are encoded into one buffer in one
-    call (:func:`pgcad._core.utf8_concat`), and the offsets of every column are the rows
-    of one ``(m, n + 1)`` matrix, filled in one call (:func:`pgcad._core.string_offsets`).
+    UTF-8 texts one after the other and its offsets ``(n + 1,)`` the cumulative byte
+    lengths (absent rows are empty), in the narrowest of UINT8, UINT16 and UINT32 that
+    holds the column's total (a tile's hundreds of sparse tag columns are mostly a few
+    bytes of text each: their offsets were most of the file as UINT32). All texts are
+    encoded into one buffer in one call (:func:`pgcad._core.utf8_concat`), and the
+    offsets of every column into another (:func:`pgcad._core.narrow_string_offsets`).
     """
 
     def __init__(
         self, columns: list[tuple[str, NDArray[np.int64], list[Any]]], plain: list[bool], n: int
     ) -> None:
         m = len(columns)
+        self.n = n
         self.keys = [key for key, _pos, _vals in columns]
         self.complete = [len(pos) == n for _key, pos, _vals in columns]
         strs: list[str] = []
@@ -184,7 +191,10 @@ class _StringColumns:
         self.start = bounds[cs]
         self.total = np.diff(self.start)
         pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
-        self.offsets = _core.string_offsets(pos, bounds, counts, n).reshape(m, n + 1)
+        data, start, width = _core.narrow_string_offsets(pos, bounds, counts, n)
+        self.offsets = memoryview(data)
+        self.off_start = start.tolist()
+        self.off_width = width.tolist()
 
     def property(self, j: int, buf: Buffer) -> tuple[dict[str, Any], dict[str, Any]]:
         """The class property type and the table property of column ``j`` (its views
@@ -195,10 +205,12 @@ class _StringColumns:
         if not self.complete[j]:
             prop["noData"] = ""
         a, b = int(self.start[j]), int(self.start[j + 1])
+        o = self.off_start[j]
+        w = self.off_width[j]
         return prop, {
             "values": buf.view(self.blob[a:b] if b > a else b"\0"),
-            "stringOffsets": buf.view(self.offsets[j]),
-            "stringOffsetType": "UINT32",
+            "stringOffsets": buf.view(self.offsets[o : o + w * (self.n + 1)]),
+            "stringOffsetType": _OFFSET_TYPES[w],
         }
 
 
