@@ -186,6 +186,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "narrow_string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
+    "value_kinds": (["", "a", "b"], i64(0, 1, 3)),
     "group_bounds": (f64(0, 0, 0, 2, 1, 5, -1, 3, 0.5), i64(0, 1, 2), i64(0, 0, -1), 1),
     "frame_fit": (f64(1, 2, 3), f64(0, 0), f64(100, 100), 0.0, np.zeros(60)),
     "flat_mitre_buffers": (f64(0, 0, 10, 0, 10, 10), i64(0, 3), f64(1.0), 5.0),
@@ -388,6 +389,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "coded_present": (("columns", "J"),),
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "narrow_string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
+    "value_kinds": (("values", "S"), ("offsets", "o")),
     "group_bounds": (("pos", "f*"), ("verts", "i"), ("group", "v"), ("k", "n")),
     # "c" a callable taking bytes, "B" a bool
     "frame_fit": (("local", "f"), ("center", "f"), ("half", "f"), ("z0", "x"), ("coef", "f")),
@@ -757,6 +759,10 @@ def test_text_encoders_list_and_value_arguments() -> None:
     )
     refuses("narrow_string_offsets", replaced("narrow_string_offsets", 0, i64(1, 2, 0)), "rows")
     refuses("narrow_string_offsets", replaced("narrow_string_offsets", 2, i64(1, 1)), "counts")
+    vals = ["", "a", True, 1, 1.5, None, "", ""]
+    masks = call("value_kinds", (vals, i64(0, 2, 3, 4, 5, 6, 8)))
+    assert masks.dtype == np.uint8 and masks.tolist() == [33, 34, 36, 40, 48, 1]
+    refuses("value_kinds", (vals, i64(0, 9)), "offsets")
     g = call("gltf_placed_corners", CALLS["gltf_placed_corners"])
     want = call("gltf_corners", (f64(0.1, 0, 0, 1, 2, 3, 0.1, 0, 0), *CALLS["gltf_corners"][1:3],
                                  i64(1, 0, 0), i64(7, 9)))  # fmt: skip

@@ -76,6 +76,7 @@ __all__ = [
     "coded_present",
     "string_offsets",
     "narrow_string_offsets",
+    "value_kinds",
     "group_bounds",
     "obj_text",
     "frame_fit",
@@ -807,6 +808,13 @@ def narrow_string_offsets(
     truncated). Returns ``(data, start, width)``: the little-endian offsets of every
     column one after the other, each starting at a multiple of 8 bytes, the byte start
     of each column ``(m + 1,)`` (the last: the length) and its bytes per offset ``(m,)``.
+    """
+
+def value_kinds(values: list[Any], offsets: NDArray[np.int64]) -> NDArray[np.uint8]:
+    """The value types of columns of Python values, one mask per column ``(m,) uint8``:
+    column ``j`` is ``values[offsets[j]:offsets[j + 1]]`` (``offsets`` ``(m + 1,)`` CSR
+    over the list); bit 1 an exact ``str``, 2 a ``bool``, 4 an exact ``int``, 8 an exact
+    ``float``, 16 anything else (subclasses, None, ...), 32 some value is not ``""``.
     """
 
 def group_bounds(

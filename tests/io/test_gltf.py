@@ -323,6 +323,29 @@ def test_property_types_and_missing_values(tmp_path: Path, make_sample: Any) -> 
     assert props["Flag"]["type"] == "STRING"  # missing booleans are stored as text
 
 
+def test_string_offsets_in_the_narrowest_type(tmp_path: Path, make_sample: Any) -> None:
+    s = make_sample("triangle")
+    with s.model:
+        g = pgcad.Face(
+            pgcad.Wire([pgcad.Vertex(5, 0), pgcad.Vertex(6, 0), pgcad.Vertex(5, 1)], closed=True)
+        )
+    s.shapes[0].add_label({"Long": "x" * 300, "Short": "ab", "Empty": "", "Both": True, "Mixed": "a"})
+    g.add_label({"Both": False, "Empty": "", "Mixed": 2.5})
+    doc, binary = load(gltf.write(tmp_path / "t.glb", s.shapes + ShapeList([g])))
+    ext = doc["extensions"]["EXT_structural_metadata"]
+    table = ext["propertyTables"][0]["properties"]
+    props = ext["schema"]["classes"]["shape"]["properties"]
+    assert table["Long"]["stringOffsetType"] == "UINT16"  # 300 bytes
+    assert table["Short"]["stringOffsetType"] == "UINT8"
+    assert table_column(doc, binary, "Long") == ["x" * 300, ""]
+    assert table_column(doc, binary, "Short") == ["ab", ""]
+    assert "Empty" not in table  # only empty strings: no column
+    assert props["Both"]["type"] == "BOOLEAN"
+    assert table_column(doc, binary, "Both") == [True, False]
+    assert props["Mixed"]["type"] == "STRING"  # text and a number: text
+    assert table_column(doc, binary, "Mixed") == ["a", "2.5"]
+
+
 def test_merged_mesh_layout(town: Sample, tmp_path: Path) -> None:
     doc, binary = load(gltf.write(tmp_path / "t.glb", town.shapes, merge=True))
     assert len(doc["nodes"]) == len(doc["meshes"]) == 1

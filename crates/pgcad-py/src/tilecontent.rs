@@ -1,7 +1,9 @@
 //! Bindings of `pgcad_core::tilecontent`: one-pass kernels of a 3D Tiles content.
 
 use numpy::{IntoPyArray, PyArray1};
+use pyo3::ffi;
 use pyo3::prelude::*;
+use pyo3::types::PyList;
 
 use crate::convert::{offsets, run, size, slice, Arr};
 
@@ -87,9 +89,67 @@ fn narrow_string_offsets<'py>(
     ))
 }
 
+/// Bits of [`value_kinds`]: an exact `str`, `bool`, `int`, `float`, anything else, and
+/// "some value is not the empty string".
+const STR: u8 = 1;
+const BOOL: u8 = 2;
+const INT: u8 = 4;
+const FLOAT: u8 = 8;
+const OTHER: u8 = 16;
+const NOT_EMPTY: u8 = 32;
+
+/// The value types of columns of Python values in one pass: column `j` is
+/// `values[offsets[j]..offsets[j + 1]]` (CSR offsets over the list); its mask has bit 1
+/// when it holds an exact `str`, 2 a `bool`, 4 an exact `int`, 8 an exact `float`, 16
+/// anything else (a subclass, None, a list, ...) and 32 when some value is not an empty
+/// `str` (any non-str counts, a str subclass too). Reads the list in place: no Python
+/// code runs.
+#[pyfunction]
+fn value_kinds<'py>(
+    py: Python<'py>,
+    values: &Bound<'py, PyList>,
+    offsets: Arr<'py, i64>,
+) -> PyResult<Bound<'py, PyArray1<u8>>> {
+    let offsets = crate::convert::offsets(&offsets, "offsets")?;
+    pgcad_core::validate::csr("offsets", &offsets, values.len()).map_err(crate::convert::error)?;
+    let mut out = Vec::with_capacity(offsets.len() - 1);
+    for w in offsets.windows(2) {
+        let mut mask = 0u8;
+        for i in w[0]..w[1] {
+            // SAFETY: `i < len` (checked CSR offsets); the borrowed item is kept alive by
+            // the list, which the caller holds, and no Python code runs meanwhile
+            let item = unsafe { ffi::PyList_GetItem(values.as_ptr(), i as ffi::Py_ssize_t) };
+            if item.is_null() {
+                return Err(PyErr::fetch(py));
+            }
+            // SAFETY: `item` is a live object (above); the checks only read its type
+            mask |= unsafe {
+                if ffi::PyUnicode_CheckExact(item) != 0 {
+                    if ffi::PyUnicode_GetLength(item) > 0 {
+                        STR | NOT_EMPTY
+                    } else {
+                        STR
+                    }
+                } else if ffi::PyBool_Check(item) != 0 {
+                    BOOL | NOT_EMPTY
+                } else if ffi::PyLong_CheckExact(item) != 0 {
+                    INT | NOT_EMPTY
+                } else if ffi::PyFloat_CheckExact(item) != 0 {
+                    FLOAT | NOT_EMPTY
+                } else {
+                    OTHER | NOT_EMPTY
+                }
+            };
+        }
+        out.push(mask);
+    }
+    Ok(out.into_pyarray_bound(py))
+}
+
 /// Register the tile content kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gltf_placed_corners, m)?)?;
     m.add_function(wrap_pyfunction!(narrow_string_offsets, m)?)?;
+    m.add_function(wrap_pyfunction!(value_kinds, m)?)?;
     Ok(())
 }

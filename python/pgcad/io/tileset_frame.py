@@ -203,7 +203,10 @@ def frame_positions(
     m = frame_transform(crs, origin)
     local = np.take(pos, ids, axis=0)  # (row gathers: faster than pos[ids])
     fitted = None if exact or len(ids) <= _FIT_ABOVE else _fitted(crs, origin, m, local)
-    pos[ids] = _exact(crs, origin, m, local) if fitted is None else fitted
+    out = _exact(crs, origin, m, local) if fitted is None else fitted
+    # rows written as 24-byte items (one copy per row, not a strided 3-column scatter)
+    row = np.dtype((np.void, 24))
+    pos.view(row).reshape(-1)[ids] = np.ascontiguousarray(out, np.float64).view(row).reshape(-1)
     return pos
 
 

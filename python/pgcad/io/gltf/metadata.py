@@ -5,6 +5,7 @@ back), and the EPSG placement kept in ``asset.extras``.
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import re
 from typing import Any
@@ -47,17 +48,35 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     """
     n = em.n_nodes
     every = np.arange(n, dtype=np.int64)
-    columns: list[tuple[str, NDArray[np.int64], list[Any]]] = [
-        ("id", every, em.node_ids),
-        ("type", every, em.node_types),
-    ]
     sparse = em.sparse_label_columns(em.label_keys)
-    for key, (at, got) in zip(em.label_keys, sparse, strict=True):
-        vals = got.tolist()
-        # a column without a value (a key of other shapes of the model, or only empty
-        # strings) would need an empty buffer view, which glTF forbids: leave it out
-        if vals.count("") < len(vals):  # (C-level: some value is not "")
-            columns.append((key, at, vals))
+    keys = ["id", "type", *em.label_keys]
+    rows = [every, every, *(at for at, _got in sparse)]
+    values: list[list[Any]] = [em.node_ids, em.node_types, *(got.tolist() for _at, got in sparse)]
+    # the value types of every column, and whether it has a value other than "", in one
+    # pass over all values (the kernel's masks; a column of other types as Python sees it)
+    off = np.zeros(len(values) + 1, dtype=np.int64)
+    np.cumsum([len(v) for v in values], out=off[1:])
+    masks = _core.value_kinds(list(itertools.chain.from_iterable(values)), off).tolist()
+    columns: list[tuple[str, NDArray[np.int64], list[Any]]] = []
+    kinds, plain = [], []
+    for j, (key, pos, vals, mask) in enumerate(zip(keys, rows, values, masks, strict=True)):
+        complete = len(pos) == n
+        if mask & _OTHER:
+            keep = vals.count("") < len(vals)  # (C-level: some value is not "")
+            kind, types = _kind(vals, complete)
+            is_plain = types <= {str}
+        else:
+            keep = bool(mask & _NOT_EMPTY)
+            kind = _mask_kind(mask & ~_NOT_EMPTY, complete)
+            is_plain = mask & ~_NOT_EMPTY in (0, _STR)
+        # a label column without a value (a key of other shapes of the model, or only
+        # empty strings) would need an empty buffer view, which glTF forbids: left out
+        if j >= 2 and not keep:
+            continue
+        columns.append((key, pos, vals))
+        kinds.append(kind)
+        if kind == "STRING":
+            plain.append(is_plain)
     if em.merged:  # the label lists, already UTF-8 (see the last column below)
         columns.append((LABELS_PROP, every, []))
     taken: set[str] = set()
@@ -67,12 +86,6 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         taken.add(LABELS_PROP)  # reserved for the label lists (the last column)
     # the texts of every STRING column encoded in one batch (one buffer, one offsets
     # matrix), then the buffer views in column order
-    kinds, plain = [], []
-    for _key, pos, vals in columns[: len(columns) - em.merged]:
-        kind, types = _kind(vals, len(pos) == n)
-        kinds.append(kind)
-        if kind == "STRING":
-            plain.append(types <= {str})
     strings = [c for c, k in zip(columns, kinds, strict=False) if k == "STRING"]
     text = _StringColumns(strings, plain, n)
     s = 0
@@ -104,6 +117,20 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         },
         "propertyTables": [{"name": "shapes", "class": "shape", "count": n, "properties": table}],
     }
+
+
+#: Bits of :func:`pgcad._core.value_kinds`' masks.
+_STR, _BOOL, _INT, _FLOAT, _OTHER, _NOT_EMPTY = 1, 2, 4, 8, 16, 32
+
+
+def _mask_kind(types: int, complete: bool) -> str:
+    """:func:`_kind` of a column whose value types are the bits ``types`` (no
+    ``_OTHER``)."""
+    if types == _BOOL and complete:
+        return "BOOLEAN"
+    if types and not types & ~(_INT | _FLOAT):
+        return "SCALAR"
+    return "STRING"
 
 
 def _kind(vals: list[Any], complete: bool) -> tuple[str, set[type]]:
