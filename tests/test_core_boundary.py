@@ -755,7 +755,9 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("string_offsets", replaced("string_offsets", 3, 2**40), "n")
     data, start, width = call("narrow_string_offsets", CALLS["narrow_string_offsets"])
     assert (data.tolist(), start.tolist(), width.tolist()) == (
-        [0, 0, 2, 2, 0, 0, 0, 0, 0, 1, 1, 3], [0, 8, 12], [1, 1]
+        [0, 0, 2, 2, 0, 0, 0, 0, 0, 1, 1, 3],
+        [0, 8, 12],
+        [1, 1],
     )
     refuses("narrow_string_offsets", replaced("narrow_string_offsets", 0, i64(1, 2, 0)), "rows")
     refuses("narrow_string_offsets", replaced("narrow_string_offsets", 2, i64(1, 1)), "counts")
@@ -767,7 +769,11 @@ def test_text_encoders_list_and_value_arguments() -> None:
     want = call("gltf_corners", (f64(0.1, 0, 0, 1, 2, 3, 0.1, 0, 0), *CALLS["gltf_corners"][1:3],
                                  i64(1, 0, 0), i64(7, 9)))  # fmt: skip
     assert all(a.tolist() == b.tolist() for a, b in zip(g[:3], want, strict=True))
-    assert (g[3].tolist(), g[4].tolist(), g[5]) == ([0.1, 0, 0, 0.1, 0, 0], [0.1, 0, 0, 1, 2, 3], True)
+    assert (g[3].tolist(), g[4].tolist(), g[5]) == (
+        [0.1, 0, 0, 0.1, 0, 0],
+        [0.1, 0, 0, 1, 2, 3],
+        True,
+    )
     lo, hi = call("group_bounds", CALLS["group_bounds"])
     assert (lo.tolist(), hi.tolist()) == ([0, 0, 0], [2, 1, 5])
     refuses("group_bounds", replaced("group_bounds", 2, i64(0, 1, -1)), "group")

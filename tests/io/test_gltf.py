@@ -329,7 +329,9 @@ def test_string_offsets_in_the_narrowest_type(tmp_path: Path, make_sample: Any) 
         g = pgcad.Face(
             pgcad.Wire([pgcad.Vertex(5, 0), pgcad.Vertex(6, 0), pgcad.Vertex(5, 1)], closed=True)
         )
-    s.shapes[0].add_label({"Long": "x" * 300, "Short": "ab", "Empty": "", "Both": True, "Mixed": "a"})
+    s.shapes[0].add_label(
+        {"Long": "x" * 300, "Short": "ab", "Empty": "", "Both": True, "Mixed": "a"}
+    )
     g.add_label({"Both": False, "Empty": "", "Mixed": 2.5})
     doc, binary = load(gltf.write(tmp_path / "t.glb", s.shapes + ShapeList([g])))
     ext = doc["extensions"]["EXT_structural_metadata"]

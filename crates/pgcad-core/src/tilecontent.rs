@@ -83,7 +83,11 @@ pub fn gltf_placed_corners(
                 l[d] = l[d].min(q[d]);
                 h[d] = h[d].max(q[d]);
             }
-            positions.extend_from_slice(&[(q[0] - cx) as f32, (q[2] - cz) as f32, (cy - q[1]) as f32]);
+            positions.extend_from_slice(&[
+                (q[0] - cx) as f32,
+                (q[2] - cz) as f32,
+                (cy - q[1]) as f32,
+            ]);
         }
         lo[3 * p..3 * p + 3].copy_from_slice(&l);
         hi[3 * p..3 * p + 3].copy_from_slice(&h);
@@ -195,7 +199,9 @@ pub fn narrow_string_offsets(
         at = at.div_ceil(8) * 8;
         s += c as usize;
     }
-    let end = start.last().map_or(0, |&a| a as usize + (n + 1) * *width.last().unwrap_or(&1) as usize);
+    let end = start.last().map_or(0, |&a| {
+        a as usize + (n + 1) * *width.last().unwrap_or(&1) as usize
+    });
     start.push(end as i64);
     let mut data = buffers::filled(end, 0u8);
     let mut s = 0usize;
@@ -215,7 +221,13 @@ pub fn narrow_string_offsets(
             next = r + 1;
         }
         s += c as usize;
-        fill(col, w, next, n + 1, (bounds[s] - bounds[first]) as u64 as u32);
+        fill(
+            col,
+            w,
+            next,
+            n + 1,
+            (bounds[s] - bounds[first]) as u64 as u32,
+        );
     }
     Ok(NarrowOffsets { data, start, width })
 }
@@ -257,7 +269,12 @@ mod tests {
             .iter()
             .flat_map(|&v| pos[3 * v as usize..3 * v as usize + 3].to_vec())
             .collect();
-        let (c, fnorm, cf, fnode) = ([0.5, 1.0, -1.0], [0.0, -0.0, 1.0, 1.0, 0.0, 0.0], [0, 0, 1, 1, 1], [3, 9]);
+        let (c, fnorm, cf, fnode) = (
+            [0.5, 1.0, -1.0],
+            [0.0, -0.0, 1.0, 1.0, 0.0, 0.0],
+            [0, 0, 1, 1, 1],
+            [3, 9],
+        );
         let want = gltf_corners(&gathered, &c, &fnorm, &cf, &fnode).unwrap();
         let got = gltf_placed_corners(&pos, &cv, &c, &fnorm, &cf, &fnode, &[0, 2, 5]).unwrap();
         assert_eq!(
@@ -268,7 +285,11 @@ mod tests {
         assert_eq!(got.hi, vec![1.5, 0.2, 3.0, 4.0, 5.0, 0.3]);
         assert!(got.finite);
         let bad = [f64::NAN, 0.0, 0.0, 4.0, 5.0, -6.25, 0.1, 0.2, 0.3];
-        assert!(!gltf_placed_corners(&bad, &cv, &c, &fnorm, &cf, &fnode, &[0, 2, 5]).unwrap().finite);
+        assert!(
+            !gltf_placed_corners(&bad, &cv, &c, &fnorm, &cf, &fnode, &[0, 2, 5])
+                .unwrap()
+                .finite
+        );
         assert!(gltf_placed_corners(&pos, &[3], &c, &fnorm, &[0], &fnode, &[0, 1]).is_err());
         assert!(gltf_placed_corners(&pos, &cv, &c, &fnorm, &cf, &fnode, &[0, 2]).is_err());
     }

@@ -219,7 +219,7 @@ class _StringColumns:
         self.total = np.diff(self.start)
         pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
         data, start, width = _core.narrow_string_offsets(pos, bounds, counts, n)
-        self.offsets = memoryview(data)
+        self.offsets = data.data
         self.off_start = start.tolist()
         self.off_width = width.tolist()
 

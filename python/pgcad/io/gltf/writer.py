@@ -112,7 +112,9 @@ def _build(
     # (float64 arithmetic rounded once to float32; node numbers < 2^24 are exact)
     features = merge or (features and n_nodes <= 2**24)
     if center is True:  # plan centre; heights stay as they are (ground at y = 0)
-        pos = mesh.vertices if positions is None else _positions(positions, mesh.corner_vertex, what)
+        pos = (
+            mesh.vertices if positions is None else _positions(positions, mesh.corner_vertex, what)
+        )
         lo = np.minimum.reduceat(pos, pc[:-1], axis=0)
         hi = np.maximum.reduceat(pos, pc[:-1], axis=0)
         lo_all, hi_all = lo.min(axis=0), hi.max(axis=0)
@@ -129,10 +131,10 @@ def _build(
             c = np.zeros(3)
         else:
             c = np.asarray(center, dtype=np.float64).reshape(3)
-        own = positions is None
-        G, N, fid, lo, hi = _placed_corners(
-            em, em.model.pos.view() if own else positions, c, what, check=not own
-        )
+        if positions is None:  # the model's own positions (finite: triangulated)
+            G, N, fid, lo, hi = _placed_corners(em, em.model.pos.view(), c, what, check=False)
+        else:
+            G, N, fid, lo, hi = _placed_corners(em, positions, c, what, check=True)
     buf = Buffer()
     bv_pos = buf.view(G, byteStride=12, target=ARRAY_BUFFER)
     bv_nor = buf.view(N, byteStride=12, target=ARRAY_BUFFER)
@@ -322,7 +324,13 @@ def _version() -> str:
 
 def _placed_corners(
     em: ExportMesh, positions: NDArray[np.float64], c: NDArray[np.float64], what: str, check: bool
-) -> tuple[NDArray[np.float32], ...]:
+) -> tuple[
+    NDArray[np.float32],
+    NDArray[np.float32],
+    NDArray[np.float32],
+    NDArray[np.float64],
+    NDArray[np.float64],
+]:
     """glTF positions, normals and feature ids of the corners of ``em`` at rows
     ``positions`` ``(m, 3)`` of their vertices, moved by ``-c`` and turned Y-up, and each
     primitive's float64 bounds ``(p, 3)`` (numpy's ``reduceat`` values: recomputed by it
