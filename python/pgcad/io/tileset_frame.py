@@ -234,7 +234,7 @@ def _fitted(
     """``(k, 3)`` tileset-frame positions of local points ``(k, 3)`` from the checked fit
     of the module documentation, or None when the check fails (or the points are not
     finite)."""
-    cols = [local[:, d] for d in range(3)]  # (column by column: numpy's axis-0 is slow)
+    cols = np.ascontiguousarray(local.T)  # (contiguous columns: numpy's axis-0 is slow)
     lo = np.array([x.min() for x in cols])
     hi = np.array([x.max() for x in cols])
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
