@@ -151,9 +151,14 @@ def _build(
     # each primitive's corner indices from its first corner: a triangle's corners are in
     # its primitive (>= its first corner, < 2^32), so uint32 arithmetic is exact and the
     # result fits the index type (no int64 temporaries)
-    first = np.repeat(pc[:-1].astype(np.uint32), np.diff(pt))
     local = np.empty(mesh.triangles.shape, dtype=np.uint16 if small else np.uint32)
-    np.subtract(mesh.triangles, first[:, None], out=local, casting="unsafe")
+    if n_prim <= 64:  # a merged mesh: a primitive per material, one subtraction each
+        tri = mesh.triangles
+        for p, (a, b) in enumerate(zip(pt[:-1].tolist(), pt[1:].tolist(), strict=True)):
+            np.subtract(tri[a:b], np.uint32(pc[p]), out=local[a:b], casting="unsafe")
+    else:
+        first = np.repeat(pc[:-1].astype(np.uint32), np.diff(pt))
+        np.subtract(mesh.triangles, first[:, None], out=local, casting="unsafe")
     bv_idx = buf.view(local, target=ELEMENT_ARRAY_BUFFER)
     lo32 = (lo - c).astype(np.float32).astype(np.float64)
     hi32 = (hi - c).astype(np.float32).astype(np.float64)
