@@ -215,8 +215,7 @@ class _StringColumns:
         self.blob = memoryview(blob)
         cs = np.zeros(m + 1, dtype=np.int64)
         np.cumsum(counts, out=cs[1:])
-        self.start = bounds[cs]
-        self.total = np.diff(self.start)
+        self.start = bounds[cs].tolist()
         pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
         data, start, width = _core.narrow_string_offsets(pos, bounds, counts, n)
         self.offsets = data.data
@@ -226,12 +225,12 @@ class _StringColumns:
     def property(self, j: int, buf: Buffer) -> tuple[dict[str, Any], dict[str, Any]]:
         """The class property type and the table property of column ``j`` (its views
         appended to ``buf``: values, then offsets)."""
-        if int(self.total[j]) >= 2**32:
+        a, b = self.start[j], self.start[j + 1]
+        if b - a >= 2**32:
             raise FormatError(f"label {self.keys[j]!r}: too much text for a property table")
         prop: dict[str, Any] = {"type": "STRING"}
         if not self.complete[j]:
             prop["noData"] = ""
-        a, b = int(self.start[j]), int(self.start[j + 1])
         o = self.off_start[j]
         w = self.off_width[j]
         return prop, {
