@@ -187,6 +187,15 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "narrow_string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "value_kinds": (["", "a", "b"], i64(0, 1, 3)),
+    "planar_corner_uvs_into": (
+        np.zeros(4, dtype=F),
+        f64(1, 2, 3, 0, 0, 0),
+        i64(1, 0),
+        i64(-1, 0),
+        f64(1, 0, 1),
+        f64(0, 1, 0),
+        f64(0.6, 0, 0.8),
+    ),
     "group_bounds": (f64(0, 0, 0, 2, 1, 5, -1, 3, 0.5), i64(0, 1, 2), i64(0, 0, -1), 1),
     "frame_fit": (f64(1, 2, 3), f64(0, 0), f64(100, 100), 0.0, np.zeros(60)),
     "flat_mitre_buffers": (f64(0, 0, 10, 0, 10, 10), i64(0, 3), f64(1.0), 5.0),
@@ -390,6 +399,15 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "narrow_string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "value_kinds": (("values", "S"), ("offsets", "o")),
+    "planar_corner_uvs_into": (
+        ("uv", "w"),
+        ("corner", "f*"),
+        ("corner_face", "i"),
+        ("face_slot", "v"),
+        ("origin", "f*"),
+        ("x_axis", "f*"),
+        ("y_axis", "f*"),
+    ),
     "group_bounds": (("pos", "f*"), ("verts", "i"), ("group", "v"), ("k", "n")),
     # "c" a callable taking bytes, "B" a bool
     "frame_fit": (("local", "f"), ("center", "f"), ("half", "f"), ("z0", "x"), ("coef", "f")),
@@ -765,6 +783,11 @@ def test_text_encoders_list_and_value_arguments() -> None:
     masks = call("value_kinds", (vals, i64(0, 2, 3, 4, 5, 6, 8)))
     assert masks.dtype == np.uint8 and masks.tolist() == [33, 34, 36, 40, 48, 1]
     refuses("value_kinds", (vals, i64(0, 9)), "offsets")
+    uv = np.full(4, 7.0)
+    args = CALLS["planar_corner_uvs_into"]
+    assert call("planar_corner_uvs_into", (uv, *args[1:])) is None
+    assert uv.tolist() == [2.0, 1.6, 7.0, 7.0]
+    refuses("planar_corner_uvs_into", (uv, *args[1:3], i64(-1, 1), *args[4:]), "face_slot")
     g = call("gltf_placed_corners", CALLS["gltf_placed_corners"])
     want = call("gltf_corners", (f64(0.1, 0, 0, 1, 2, 3, 0.1, 0, 0), *CALLS["gltf_corners"][1:3],
                                  i64(1, 0, 0), i64(7, 9)))  # fmt: skip

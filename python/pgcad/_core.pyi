@@ -77,6 +77,7 @@ __all__ = [
     "string_offsets",
     "narrow_string_offsets",
     "value_kinds",
+    "planar_corner_uvs_into",
     "group_bounds",
     "obj_text",
     "frame_fit",
@@ -809,6 +810,20 @@ def narrow_string_offsets(
     column one after the other, each starting at a multiple of 8 bytes, the byte start
     of each column ``(m + 1,)`` (the last: the length) and its bytes per offset ``(m,)``.
     """
+
+def planar_corner_uvs_into(
+    uv: NDArray[np.float64],
+    corner: NDArray[np.float64],
+    corner_face: NDArray[np.int64],
+    face_slot: NDArray[np.int64],
+    origin: NDArray[np.float64],
+    x_axis: NDArray[np.float64],
+    y_axis: NDArray[np.float64],
+) -> None:
+    """Write planar texture coordinates into ``uv`` ``(2 c,)``: corner ``i`` (``corner``
+    ``(3 c,)``) of a face with slot ``s = face_slot[corner_face[i]] >= 0`` gets
+    ``d . x_axis[s]``, ``d . y_axis[s]`` with ``d = corner[i] - origin[s]`` (``(3 k,)``
+    each), summed as numpy's ``einsum("ij,ij->i")``; other corners keep their values."""
 
 def value_kinds(values: list[Any], offsets: NDArray[np.int64]) -> NDArray[np.uint8]:
     """The value types of columns of Python values, one mask per column ``(m,) uint8``:

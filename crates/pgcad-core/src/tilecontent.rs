@@ -113,6 +113,68 @@ pub fn gltf_placed_corners(
     })
 }
 
+/// Planar texture coordinates of corners, written into `uv` (`u, v` per corner): every
+/// corner `i` whose face's slot `face_slot[corner_face[i]]` is not negative gets
+/// `d . x_axis[slot]`, `d . y_axis[slot]` with `d = corner[i] - origin[slot]`
+/// (`corner`, `origin` and the axes `x, y, z` per row), each dot product summed left
+/// to right as numpy's `einsum("ij,ij->i")` does on three components (bitwise the same
+/// values); the other corners are left as they are.
+///
+/// # Errors
+/// [`CoreError`] naming the argument when an array has the wrong length or a face or
+/// slot is out of range.
+///
+/// # Examples
+/// ```
+/// use pgcad_core::tilecontent::planar_corner_uvs_into;
+/// let mut uv = vec![9.0; 4];
+/// let corner = [1.0, 2.0, 0.0, 5.0, 5.0, 5.0];
+/// planar_corner_uvs_into(&mut uv, &corner, &[0, 1], &[-1, 0], &[1.0, 1.0, 1.0],
+///                        &[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0]).unwrap();
+/// assert_eq!(uv, vec![9.0, 9.0, 4.0, 4.0]);
+/// ```
+pub fn planar_corner_uvs_into(
+    uv: &mut [f64],
+    corner: &[f64],
+    corner_face: &[i64],
+    face_slot: &[i64],
+    origin: &[f64],
+    x_axis: &[f64],
+    y_axis: &[f64],
+) -> Result<()> {
+    let nc = validate::tuples("corner", corner.len(), 3)?;
+    validate::length("uv", uv.len(), 2 * nc, "2 per corner")?;
+    validate::length("corner_face", corner_face.len(), nc, "one per corner")?;
+    validate::indices("corner_face", corner_face, face_slot.len())?;
+    let ns = validate::tuples("origin", origin.len(), 3)?;
+    validate::length("x_axis", x_axis.len(), 3 * ns, "3 per slot")?;
+    validate::length("y_axis", y_axis.len(), 3 * ns, "3 per slot")?;
+    if let Some(at) = face_slot.iter().position(|&s| s >= ns as i64) {
+        return Err(CoreError::Index {
+            arg: "face_slot",
+            at,
+            value: face_slot[at],
+            bound: ns,
+        });
+    }
+    for (i, &f) in corner_face.iter().enumerate() {
+        let s = face_slot[f as usize];
+        if s < 0 {
+            continue;
+        }
+        let (a, c) = (3 * s as usize, 3 * i);
+        let d = [
+            corner[c] - origin[a],
+            corner[c + 1] - origin[a + 1],
+            corner[c + 2] - origin[a + 2],
+        ];
+        let (x, y) = (&x_axis[a..a + 3], &y_axis[a..a + 3]);
+        uv[2 * i] = d[0] * x[0] + d[1] * x[1] + d[2] * x[2];
+        uv[2 * i + 1] = d[0] * y[0] + d[1] * y[1] + d[2] * y[2];
+    }
+    Ok(())
+}
+
 /// The `stringOffsets` of many STRING columns (see [`narrow_string_offsets`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NarrowOffsets {
@@ -292,6 +354,24 @@ mod tests {
         );
         assert!(gltf_placed_corners(&pos, &[3], &c, &fnorm, &[0], &fnode, &[0, 1]).is_err());
         assert!(gltf_placed_corners(&pos, &cv, &c, &fnorm, &cf, &fnode, &[0, 2]).is_err());
+    }
+
+    #[test]
+    fn planar_uvs_of_the_slotted_faces_only() {
+        let mut uv = vec![7.0; 6];
+        let corner = [1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 2.0, 0.0, 1.0];
+        let (o, x, y) = ([1.0, 0.0, 1.0], [0.0, 1.0, 0.0], [0.6, 0.0, 0.8]);
+        planar_corner_uvs_into(&mut uv, &corner, &[1, 0, 1], &[-1, 0], &o, &x, &y).unwrap();
+        assert_eq!(uv, vec![2.0, 0.0 * 0.6 + 2.0 * 0.8, 7.0, 7.0, 0.0, 0.6]);
+        assert!(
+            planar_corner_uvs_into(&mut uv, &corner, &[1, 0, 2], &[-1, 0], &o, &x, &y).is_err()
+        );
+        assert!(
+            planar_corner_uvs_into(&mut uv, &corner, &[1, 0, 1], &[-1, 1], &o, &x, &y).is_err()
+        );
+        assert!(
+            planar_corner_uvs_into(&mut uv[..4], &corner, &[1, 0, 1], &[0, 0], &o, &x, &y).is_err()
+        );
     }
 
     #[test]

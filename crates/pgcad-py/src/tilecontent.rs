@@ -1,6 +1,7 @@
 //! Bindings of `pgcad_core::tilecontent`: one-pass kernels of a 3D Tiles content.
 
-use numpy::{IntoPyArray, PyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -146,10 +147,48 @@ fn value_kinds<'py>(
     Ok(out.into_pyarray_bound(py))
 }
 
+/// Planar texture coordinates of the corners of slotted faces, written into `uv`; see
+/// `pgcad_core::tilecontent::planar_corner_uvs_into`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn planar_corner_uvs_into<'py>(
+    py: Python<'py>,
+    uv: &Bound<'py, PyArray1<f64>>,
+    corner: Arr<'py, f64>,
+    corner_face: Arr<'py, i64>,
+    face_slot: Arr<'py, i64>,
+    origin: Arr<'py, f64>,
+    x_axis: Arr<'py, f64>,
+    y_axis: Arr<'py, f64>,
+) -> PyResult<()> {
+    let (corner, corner_face) = (
+        slice(&corner, "corner")?,
+        slice(&corner_face, "corner_face")?,
+    );
+    let (face_slot, origin) = (slice(&face_slot, "face_slot")?, slice(&origin, "origin")?);
+    let (x_axis, y_axis) = (slice(&x_axis, "x_axis")?, slice(&y_axis, "y_axis")?);
+    let mut uv = uv.try_readwrite()?;
+    let uv = uv
+        .as_slice_mut()
+        .map_err(|_| PyValueError::new_err("uv: expected a contiguous array"))?;
+    run(py, "planar_corner_uvs_into", || {
+        pgcad_core::tilecontent::planar_corner_uvs_into(
+            uv,
+            &corner,
+            &corner_face,
+            &face_slot,
+            &origin,
+            &x_axis,
+            &y_axis,
+        )
+    })
+}
+
 /// Register the tile content kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gltf_placed_corners, m)?)?;
     m.add_function(wrap_pyfunction!(narrow_string_offsets, m)?)?;
     m.add_function(wrap_pyfunction!(value_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(planar_corner_uvs_into, m)?)?;
     Ok(())
 }

@@ -542,21 +542,20 @@ def _corner_uvs(
     face_has = ustart >= 0
     if face_has.all():
         return uv
-    has = face_has[cf]
-    if not has.all():
+    missing = np.flatnonzero(~face_has & textured)
+    if len(missing):
         from pgcad.geometry import face_scope
 
-        missing = np.flatnonzero((ustart < 0) & textured)
-        if not len(missing):
-            return uv
         origin, axes, _size = face_scope(model, faces[missing])
         slot = np.full(len(faces), -1, dtype=np.int64)
         slot[missing] = np.arange(len(missing))
-        c = np.flatnonzero(~has & textured[cf])
-        s = slot[cf[c]]
-        d = np.take(mesh.vertices, c, axis=0) - np.take(origin, s, axis=0)
-        uv[c, 0] = np.einsum("ij,ij->i", d, axes[s, 0])
-        uv[c, 1] = np.einsum("ij,ij->i", d, axes[s, 1])
+        # d . x, d . y of d = corner - origin, for the corners of those faces, in one pass
+        _core.planar_corner_uvs_into(
+            uv.reshape(-1), np.ascontiguousarray(mesh.vertices).reshape(-1), cf, slot,
+            np.ascontiguousarray(origin).reshape(-1),
+            np.ascontiguousarray(axes[:, 0]).reshape(-1),
+            np.ascontiguousarray(axes[:, 1]).reshape(-1),
+        )  # fmt: skip
     return uv
 
 
