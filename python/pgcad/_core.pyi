@@ -28,6 +28,7 @@ __all__ = [
     "face_mesh",
     "expand_level",
     "gltf_corners",
+    "gltf_placed_corners",
     "gltf_uvs",
     "corner_uvs",
     "plane_coords",
@@ -74,6 +75,9 @@ __all__ = [
     "labels_json",
     "coded_present",
     "string_offsets",
+    "narrow_string_offsets",
+    "value_kinds",
+    "planar_corner_uvs_into",
     "group_bounds",
     "obj_text",
     "frame_fit",
@@ -186,6 +190,28 @@ def gltf_corners(
     (x, z, -y)``), the normal of each corner's face (``face_normals`` ``(3 k,)``,
     ``corner_face`` ``(c,)``) turned the same way and the node ``face_node`` ``(k,)`` of
     each corner's face. Returns ``(positions (3 c,), normals (3 c,), feature (c,))``."""
+
+def gltf_placed_corners(
+    pos: NDArray[np.float64],
+    corner_vertex: NDArray[np.int64],
+    center: NDArray[np.float64],
+    face_normals: NDArray[np.float64],
+    corner_face: NDArray[np.int64],
+    face_node: NDArray[np.int64],
+    prim_corners: NDArray[np.int64],
+) -> tuple[
+    NDArray[np.float32],
+    NDArray[np.float32],
+    NDArray[np.float32],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    bool,
+]:
+    """:func:`gltf_corners` of ``c`` corners at rows ``corner_vertex`` ``(c,)`` of the
+    per-vertex positions ``pos`` ``(3 m,)``, with the float64 box of each primitive's
+    corners (``prim_corners`` ``(p + 1,)`` CSR offsets). Returns ``(positions (3 c,),
+    normals (3 c,), feature (c,), lo (3 p,), hi (3 p,), finite)``: ``finite`` is False
+    when a used position is not finite (no error)."""
 
 def gltf_uvs(uv: NDArray[np.float64]) -> NDArray[np.float32]:
     """glTF texture coordinates ``(u, 1 - v)`` of ``uv`` ``(2 c,)`` as float32 ``(2 c,)``."""
@@ -773,6 +799,37 @@ def string_offsets(
     ``bounds[s + 1]``; offset ``i`` is the column's byte length in rows ``< i``
     (truncated to 32 bits). ValueError for rows out of order or range, counts that do not
     add up, decreasing bounds or a table too large.
+    """
+
+def narrow_string_offsets(
+    rows: NDArray[np.int64], bounds: NDArray[np.int64], counts: NDArray[np.int64], n: int
+) -> tuple[NDArray[np.uint8], NDArray[np.int64], NDArray[np.uint8]]:
+    """:func:`string_offsets`, each column's ``n + 1`` offsets in the narrowest of
+    UINT8, UINT16, UINT32 holding its total text length (below 2^8, 2^16; else 32 bits,
+    truncated). Returns ``(data, start, width)``: the little-endian offsets of every
+    column one after the other, each starting at a multiple of 8 bytes, the byte start
+    of each column ``(m + 1,)`` (the last: the length) and its bytes per offset ``(m,)``.
+    """
+
+def planar_corner_uvs_into(
+    uv: NDArray[np.float64],
+    corner: NDArray[np.float64],
+    corner_face: NDArray[np.int64],
+    face_slot: NDArray[np.int64],
+    origin: NDArray[np.float64],
+    x_axis: NDArray[np.float64],
+    y_axis: NDArray[np.float64],
+) -> None:
+    """Write planar texture coordinates into ``uv`` ``(2 c,)``: corner ``i`` (``corner``
+    ``(3 c,)``) of a face with slot ``s = face_slot[corner_face[i]] >= 0`` gets
+    ``d . x_axis[s]``, ``d . y_axis[s]`` with ``d = corner[i] - origin[s]`` (``(3 k,)``
+    each), summed as numpy's ``einsum("ij,ij->i")``; other corners keep their values."""
+
+def value_kinds(values: list[Any], offsets: NDArray[np.int64]) -> NDArray[np.uint8]:
+    """The value types of columns of Python values, one mask per column ``(m,) uint8``:
+    column ``j`` is ``values[offsets[j]:offsets[j + 1]]`` (``offsets`` ``(m + 1,)`` CSR
+    over the list); bit 1 an exact ``str``, 2 a ``bool``, 4 an exact ``int``, 8 an exact
+    ``float``, 16 anything else (subclasses, None, ...), 32 some value is not ``""``.
     """
 
 def group_bounds(

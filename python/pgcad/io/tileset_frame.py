@@ -203,7 +203,10 @@ def frame_positions(
     m = frame_transform(crs, origin)
     local = np.take(pos, ids, axis=0)  # (row gathers: faster than pos[ids])
     fitted = None if exact or len(ids) <= _FIT_ABOVE else _fitted(crs, origin, m, local)
-    pos[ids] = _exact(crs, origin, m, local) if fitted is None else fitted
+    out = _exact(crs, origin, m, local) if fitted is None else fitted
+    # rows written as 24-byte items (one copy per row, not a strided 3-column scatter)
+    row = np.dtype((np.void, 24))
+    pos.view(row).reshape(-1)[ids] = np.ascontiguousarray(out, np.float64).view(row).reshape(-1)
     return pos
 
 
@@ -231,7 +234,7 @@ def _fitted(
     """``(k, 3)`` tileset-frame positions of local points ``(k, 3)`` from the checked fit
     of the module documentation, or None when the check fails (or the points are not
     finite)."""
-    cols = [local[:, d] for d in range(3)]  # (column by column: numpy's axis-0 is slow)
+    cols = np.ascontiguousarray(local.T)  # (contiguous columns: numpy's axis-0 is slow)
     lo = np.array([x.min() for x in cols])
     hi = np.array([x.max() for x in cols])
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):

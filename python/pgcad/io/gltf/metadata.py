@@ -5,6 +5,7 @@ back), and the EPSG placement kept in ``asset.extras``.
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import re
 from typing import Any
@@ -47,17 +48,35 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     """
     n = em.n_nodes
     every = np.arange(n, dtype=np.int64)
-    columns: list[tuple[str, NDArray[np.int64], list[Any]]] = [
-        ("id", every, em.node_ids),
-        ("type", every, em.node_types),
-    ]
     sparse = em.sparse_label_columns(em.label_keys)
-    for key, (at, got) in zip(em.label_keys, sparse, strict=True):
-        vals = got.tolist()
-        # a column without a value (a key of other shapes of the model, or only empty
-        # strings) would need an empty buffer view, which glTF forbids: leave it out
-        if vals.count("") < len(vals):  # (C-level: some value is not "")
-            columns.append((key, at, vals))
+    keys = ["id", "type", *em.label_keys]
+    rows = [every, every, *(at for at, _got in sparse)]
+    values: list[list[Any]] = [em.node_ids, em.node_types, *(got.tolist() for _at, got in sparse)]
+    # the value types of every column, and whether it has a value other than "", in one
+    # pass over all values (the kernel's masks; a column of other types as Python sees it)
+    off = np.zeros(len(values) + 1, dtype=np.int64)
+    np.cumsum([len(v) for v in values], out=off[1:])
+    masks = _core.value_kinds(list(itertools.chain.from_iterable(values)), off).tolist()
+    columns: list[tuple[str, NDArray[np.int64], list[Any]]] = []
+    kinds, plain = [], []
+    for j, (key, pos, vals, mask) in enumerate(zip(keys, rows, values, masks, strict=True)):
+        complete = len(pos) == n
+        if mask & _OTHER:
+            keep = vals.count("") < len(vals)  # (C-level: some value is not "")
+            kind, types = _kind(vals, complete)
+            is_plain = types <= {str}
+        else:
+            keep = bool(mask & _NOT_EMPTY)
+            kind = _mask_kind(mask & ~_NOT_EMPTY, complete)
+            is_plain = mask & ~_NOT_EMPTY in (0, _STR)
+        # a label column without a value (a key of other shapes of the model, or only
+        # empty strings) would need an empty buffer view, which glTF forbids: left out
+        if j >= 2 and not keep:
+            continue
+        columns.append((key, pos, vals))
+        kinds.append(kind)
+        if kind == "STRING":
+            plain.append(is_plain)
     if em.merged:  # the label lists, already UTF-8 (see the last column below)
         columns.append((LABELS_PROP, every, []))
     taken: set[str] = set()
@@ -67,12 +86,6 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         taken.add(LABELS_PROP)  # reserved for the label lists (the last column)
     # the texts of every STRING column encoded in one batch (one buffer, one offsets
     # matrix), then the buffer views in column order
-    kinds, plain = [], []
-    for _key, pos, vals in columns[: len(columns) - em.merged]:
-        kind, types = _kind(vals, len(pos) == n)
-        kinds.append(kind)
-        if kind == "STRING":
-            plain.append(types <= {str})
     strings = [c for c, k in zip(columns, kinds, strict=False) if k == "STRING"]
     text = _StringColumns(strings, plain, n)
     s = 0
@@ -104,6 +117,20 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         },
         "propertyTables": [{"name": "shapes", "class": "shape", "count": n, "properties": table}],
     }
+
+
+#: Bits of :func:`pgcad._core.value_kinds`' masks.
+_STR, _BOOL, _INT, _FLOAT, _OTHER, _NOT_EMPTY = 1, 2, 4, 8, 16, 32
+
+
+def _mask_kind(types: int, complete: bool) -> str:
+    """:func:`_kind` of a column whose value types are the bits ``types`` (no
+    ``_OTHER``)."""
+    if types == _BOOL and complete:
+        return "BOOLEAN"
+    if types and not types & ~(_INT | _FLOAT):
+        return "SCALAR"
+    return "STRING"
 
 
 def _kind(vals: list[Any], complete: bool) -> tuple[str, set[type]]:
@@ -157,20 +184,27 @@ def _text_property(
     }
 
 
+#: ``stringOffsetType`` of offsets of 1, 2 and 4 bytes.
+_OFFSET_TYPES = {1: "UINT8", 2: "UINT16", 4: "UINT32"}
+
+
 class _StringColumns:
     """The STRING columns of a property table, encoded together.
 
     Column ``j`` holds ``vals`` at rows ``pos`` (sorted) of ``n``; its values are the
-    UTF-8 texts one after the other and its offsets ``(n + 1,)`` uint32 the cumulative
-    byte lengths (absent rows are empty). All texts are encoded into one buffer in one
-    call (:func:`pgcad._core.utf8_concat`), and the offsets of every column are the rows
-    of one ``(m, n + 1)`` matrix, filled in one call (:func:`pgcad._core.string_offsets`).
+    UTF-8 texts one after the other and its offsets ``(n + 1,)`` the cumulative byte
+    lengths (absent rows are empty), in the narrowest of UINT8, UINT16 and UINT32 that
+    holds the column's total (a tile's hundreds of sparse tag columns are mostly a few
+    bytes of text each: their offsets were most of the file as UINT32). All texts are
+    encoded into one buffer in one call (:func:`pgcad._core.utf8_concat`), and the
+    offsets of every column into another (:func:`pgcad._core.narrow_string_offsets`).
     """
 
     def __init__(
         self, columns: list[tuple[str, NDArray[np.int64], list[Any]]], plain: list[bool], n: int
     ) -> None:
         m = len(columns)
+        self.n = n
         self.keys = [key for key, _pos, _vals in columns]
         self.complete = [len(pos) == n for _key, pos, _vals in columns]
         strs: list[str] = []
@@ -181,24 +215,28 @@ class _StringColumns:
         self.blob = memoryview(blob)
         cs = np.zeros(m + 1, dtype=np.int64)
         np.cumsum(counts, out=cs[1:])
-        self.start = bounds[cs]
-        self.total = np.diff(self.start)
+        self.start = bounds[cs].tolist()
         pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
-        self.offsets = _core.string_offsets(pos, bounds, counts, n).reshape(m, n + 1)
+        data, start, width = _core.narrow_string_offsets(pos, bounds, counts, n)
+        self.offsets = data.data
+        self.off_start = start.tolist()
+        self.off_width = width.tolist()
 
     def property(self, j: int, buf: Buffer) -> tuple[dict[str, Any], dict[str, Any]]:
         """The class property type and the table property of column ``j`` (its views
         appended to ``buf``: values, then offsets)."""
-        if int(self.total[j]) >= 2**32:
+        a, b = self.start[j], self.start[j + 1]
+        if b - a >= 2**32:
             raise FormatError(f"label {self.keys[j]!r}: too much text for a property table")
         prop: dict[str, Any] = {"type": "STRING"}
         if not self.complete[j]:
             prop["noData"] = ""
-        a, b = int(self.start[j]), int(self.start[j + 1])
+        o = self.off_start[j]
+        w = self.off_width[j]
         return prop, {
             "values": buf.view(self.blob[a:b] if b > a else b"\0"),
-            "stringOffsets": buf.view(self.offsets[j]),
-            "stringOffsetType": "UINT32",
+            "stringOffsets": buf.view(self.offsets[o : o + w * (self.n + 1)]),
+            "stringOffsetType": _OFFSET_TYPES[w],
         }
 
 
