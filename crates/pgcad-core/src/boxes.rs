@@ -164,16 +164,14 @@ impl BoxGrid {
 
     /// The column of `x`, clamped to the grid (monotone in `x`).
     pub(crate) fn cell_x(&self, x: f64) -> usize {
-        ((x - self.x0) / self.h)
-            .floor()
-            .clamp(0.0, (self.nx - 1) as f64) as usize
+        // the floor of a non-negative value is its truncation (`as`, no libm call: a
+        // quarter of a grid's build); below 0 and NaN give 0, beyond the grid its last cell
+        (((x - self.x0) / self.h).max(0.0) as usize).min(self.nx - 1)
     }
 
     /// The row of `y`, clamped to the grid (monotone in `y`).
     pub(crate) fn cell_y(&self, y: f64) -> usize {
-        ((y - self.y0) / self.h)
-            .floor()
-            .clamp(0.0, (self.ny - 1) as f64) as usize
+        (((y - self.y0) / self.h).max(0.0) as usize).min(self.ny - 1)
     }
 
     /// The cells a box overlaps: `(first column, last column, first row, last row)`.
@@ -190,6 +188,41 @@ impl BoxGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cells_are_the_clamped_floor() {
+        let grid = BoxGrid::with_size(&[0.0, -3.0, 10.0, 7.0], 1.0);
+        let floor = |v: f64, n: usize| v.floor().clamp(0.0, (n - 1) as f64) as usize;
+        let mut v = -5.0;
+        while v < 15.0 {
+            assert_eq!(
+                grid.cell_x(v),
+                floor((v - grid.x0) / grid.h, grid.nx),
+                "{v}"
+            );
+            assert_eq!(
+                grid.cell_y(v),
+                floor((v - grid.y0) / grid.h, grid.ny),
+                "{v}"
+            );
+            v += 0.37;
+        }
+        for v in [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            -0.0,
+            10.0,
+            9.999_999,
+        ] {
+            assert_eq!(
+                grid.cell_x(v),
+                floor((v - grid.x0) / grid.h, grid.nx),
+                "{v}"
+            );
+        }
+    }
 
     fn brute(query: &[f64], tree: &[f64]) -> (Vec<i64>, Vec<i64>) {
         let (mut pi, mut pj) = (Vec::new(), Vec::new());
