@@ -35,3 +35,20 @@ def test_moved_copies_keep_exact_face_geometry(name: str) -> None:
     np.testing.assert_allclose(m.f_area.view()[faces.indices], areas, rtol=1e-12)
     np.testing.assert_allclose(m.f_centroid.view()[faces.indices], centroids, atol=1e-12)
     assert np.all(copies.volumes > 0)
+
+
+def test_copies_keep_their_materials_and_others_none() -> None:
+    from pgcad.material import Material
+
+    with pgcad.Model() as m:
+        fs = faces_from_polygons([shapely.box(0, 0, 3, 2), shapely.box(5, 0, 6, 1)])
+        brick = m.material_index(Material("brick"))
+        m.material_ids(int(pgcad.ShapeType.FACE))[fs.indices[0]] = brick
+        plain = faces_from_polygons([shapely.box(9, 0, 10, 1)])
+        moved = Transformation("M", fs).set_value(MOVES["translation"]).apply()
+        moved_plain = Transformation("P", plain).set_value(MOVES["mirror"]).apply()
+    ids = m.material_ids(int(pgcad.ShapeType.FACE))
+    assert ids[moved.indices].tolist() == [brick, -1]
+    assert ids[moved_plain.indices].tolist() == [-1] and not m.has_materials(
+        int(pgcad.ShapeType.FACE), moved_plain.indices
+    )

@@ -144,8 +144,9 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     # Labels and materials follow the copies.
     for st, r in remaps.items():
         m.labels.copy_labels(st, r.old, r.new)
-        ids = m.material_ids(st)
-        ids[r.new] = ids[r.old]
+        if m.has_materials(st, r.old):  # (else the copies have none: -1 when read)
+            ids = m.material_ids(st)
+            ids[r.new] = ids[r.old]
     new_idx = (
         np.array(
             [

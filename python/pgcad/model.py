@@ -27,7 +27,7 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pgcad._arrays import Column
 from pgcad.labels import LabelStore
@@ -576,6 +576,28 @@ class Model:
         if len(col) < n:
             col.extend(np.full(n - len(col), -1, dtype=np.int32))
         return col.writable()
+
+    def has_materials(self, shape_type: int, rows: ArrayLike) -> bool:
+        """Whether any of the stored shapes ``rows`` of a type has a material (read only:
+        no column is grown or made writable, so a transaction saves no copy of it).
+
+        Examples
+        --------
+        >>> from pgcad.material import Material
+        >>> m = Model()
+        >>> _ = m.add_vertices(np.zeros((3, 3)))
+        >>> m.has_materials(int(ShapeType.VERTEX), [0, 1, 2])
+        False
+        >>> m.material_ids(int(ShapeType.VERTEX))[2] = m.material_index(Material("brick"))
+        >>> m.has_materials(int(ShapeType.VERTEX), [0, 1]), m.has_materials(0, [2])
+        (False, True)
+        """
+        col = self._material_ids.get(shape_type)
+        if col is None:
+            return False
+        ids = col.view()
+        r = np.asarray(rows, dtype=np.int64)
+        return bool((ids[r[r < len(ids)]] >= 0).any())
 
     def material_index(self, material: Material) -> int:
         """The id of a material in this model's table (added on first use).
