@@ -80,3 +80,51 @@ def test_the_kernel_refuses_inconsistent_arrays() -> None:
             assert "offsets" in str(e) or "half" in str(e)
         else:
             raise AssertionError("accepted")
+
+
+def _near_straight(rng: np.random.Generator, half: np.ndarray) -> np.ndarray:
+    """Lines of 3 to 11 points turning by tiny angles (shallow corners), some points
+    about the simplification tolerance (``half / 100``) apart, one corner pushed aside
+    by about that tolerance."""
+    out = []
+    for d in half.tolist():
+        k = int(rng.integers(3, 12))
+        tol = d / 100
+        near = rng.random(k - 1) < 0.3
+        step = np.where(near, tol * rng.uniform(0.5, 2.0, k - 1), rng.uniform(0.01, 30, k - 1))
+        ang = np.cumsum(rng.normal(0, 1, k - 1) * 10 ** rng.uniform(-6, -0.5, k - 1))
+        p = np.zeros((k, 2))
+        p[1:] = np.cumsum(np.stack([np.cos(ang), np.sin(ang)], 1) * step[:, None], 0)
+        p[rng.integers(0, k)] += rng.normal(0, tol, 2)
+        out.append(shapely.LineString(p + rng.uniform(-3e5, 3e5, 2)))
+    return np.array(out, dtype=object)
+
+
+def test_shallow_corners_far_from_the_previous_point_are_drawn() -> None:
+    # GEOS's input simplifier drops a shallow corner only within its tolerance of the
+    # corner before it: the lines with shallow corners farther apart are drawn, as GEOS
+    rng = np.random.default_rng(5)
+    half = rng.uniform(0.5, 6.0, 4000)
+    lines = _near_straight(rng, half)
+    done, rect = reader._drawn_buffers(lines, half)
+    if shapely.geos_version[:2] != reader.DRAWN_GEOS:
+        assert len(done) == 0
+        return
+    assert (
+        shapely.to_wkb(rect).tolist()
+        == shapely.to_wkb(shapely.buffer(lines[done], half[done], **GEOS)).tolist()
+    )
+    xy = [shapely.get_coordinates(g) for g in lines[done]]
+    tol = half[done] / 100
+
+    def shallow(a: np.ndarray, t: float) -> bool:
+        for k in range(2, len(a) - 1):
+            s, e = a[k - 1], a[k + 1]
+            v = e - s
+            u = np.clip((a[k] - s) @ v / (v @ v), 0, 1)
+            if np.linalg.norm(a[k] - (s + u * v)) < t:
+                return True
+        return False
+
+    drawn_shallow = sum(shallow(a, t) for a, t in zip(xy, tol.tolist(), strict=True))
+    assert drawn_shallow > 300  # (the old rule left every line with a shallow corner to GEOS)

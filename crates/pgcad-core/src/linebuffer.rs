@@ -133,10 +133,16 @@ fn buffer_line(line: &[P], d: f64, mitre_limit: f64, ring: &mut Vec<P>) -> Optio
     if line.windows(2).any(|w| w[0] == w[1]) || line[0] == line[n - 1] {
         return None;
     }
-    // BufferInputLineSimplifier (both sides) deletes only shallow corners 2 .. n - 2
+    // BufferInputLineSimplifier (both sides) deletes only shallow corners 2 .. n - 2, and
+    // of those only one nearer than the tolerance to the corner kept before it
+    // (`isShallowSampled` starts at that corner, a segment of length 0): while no corner
+    // is deleted that is the corner before it, so with no corner both shallow and that
+    // near its predecessor nothing is deleted
     let tol = d / SIMPLIFY_FACTOR;
     for k in 2..n.saturating_sub(1) {
-        if point_segment_distance(line[k], line[k - 1], line[k + 1]) < tol * SHALLOW_MARGIN {
+        if point_segment_distance(line[k], line[k - 1], line[k + 1]) < tol * SHALLOW_MARGIN
+            && dist(line[k], line[k - 1]) < tol * SHALLOW_MARGIN
+        {
             return None;
         }
     }
