@@ -180,6 +180,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "frame_fit": (f64(1, 2, 3), f64(0, 0), f64(100, 100), 0.0, np.zeros(60)),
     "flat_mitre_buffers": (f64(0, 0, 10, 0, 10, 10), i64(0, 3), f64(1.0), 5.0),
     "certainly_simple_rings": (f64(0, 0, 1, 0, 1, 1, 0, 1, 0, 0), i64(0, 5), 64),
+    "ring_ccw": (f64(0, 0, 1, 0, 1, 1, 0, 1, 0, 0), i64(0, 5)),
     "obj_text": (  # a quad (face 0) and a face of 2 rings written as 2 triangles (face 1)
         lambda b: None,
         f64(0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0),
@@ -373,6 +374,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "frame_fit": (("local", "f"), ("center", "f"), ("half", "f"), ("z0", "x"), ("coef", "f")),
     "flat_mitre_buffers": (("xy", "f*"), ("offsets", "o"), ("half", "f*"), ("mitre_limit", "x")),
     "certainly_simple_rings": (("xy", "f*"), ("offsets", "o"), ("max_points", "n")),
+    "ring_ccw": (("xy", "f*"), ("offsets", "o")),
     "obj_text": (
         ("write", "c"),
         ("pos", "f"),

@@ -61,6 +61,7 @@ __all__ = [
     "small_ring_crossings",
     "flat_mitre_buffers",
     "certainly_simple_rings",
+    "ring_ccw",
     "clean_rings",
     "read_osm_pbf",
     "json_int_lists",
@@ -515,6 +516,14 @@ def certainly_simple_rings(
     finite, no repeated consecutive point, every turn and every pair of non-adjacent
     edges apart beyond the rounding of their orientation signs); ``(r,)`` bool, false
     for rings above ``max_points`` points. ``ValueError`` naming a bad argument.
+    """
+
+def ring_ccw(xy: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDArray[np.int8]:
+    """Per closed ring ``xy[2 offsets[r] : 2 offsets[r + 1]]`` (x, y interleaved, the
+    last point repeating the first): GEOS's ``Orientation::isCCW`` (what
+    ``shapely.is_ccw`` answers), ``(r,)`` int8: 1 true, 0 false, -1 left to GEOS (fewer
+    than 4 points, a non-finite coordinate, or a cap orientation within its rounding).
+    ``ValueError`` naming a bad argument.
     """
 
 def small_ring_crossings(

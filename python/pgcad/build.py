@@ -448,14 +448,12 @@ def faces_from_polygons(
     pre = {int(i): "it is empty or not a Polygon" for i in np.flatnonzero(bad)}
     good = np.flatnonzero(~bad)
     gp = polys[good]
-    rings, ring_idx = shapely.get_rings(gp, return_index=True)
-    coords, coord_ring = shapely.get_coordinates(rings, return_index=True)
-    counts = np.bincount(coord_ring, minlength=len(rings))
+    coords, counts, ring_idx = _polygon_rings(gp)
     # Oriented as shapely.orient_polygons orients them (the outer ring counter-clockwise,
     # holes clockwise, by GEOS's Orientation::isCCW), without copying every polygon:
     # a ring GEOS would reverse is read backwards.
-    outer = np.r_[True, ring_idx[1:] != ring_idx[:-1]] if len(rings) else np.zeros(0, bool)
-    flip = shapely.is_ccw(rings) != outer
+    outer = np.r_[True, ring_idx[1:] != ring_idx[:-1]] if len(ring_idx) else np.zeros(0, bool)
+    flip = _rings_ccw(gp, coords, counts, ring_idx) != outer
     # one gather: each ring's corners without its closing point, backwards when flipped
     L = counts - 1
     start = np.cumsum(counts) - counts
@@ -507,3 +505,39 @@ def faces_from_polygons(
         report.repaired = {int(good[i]): n for i, n in inner.repaired.items()}
         report.corner_source = inner.corner_source
     return faces
+
+
+def _polygon_rings(
+    gp: NDArray[np.object_],
+) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
+    """The x, y coordinates ``(c, 2)`` of polygons ``gp`` ring after ring (closing points
+    included, as ``shapely.get_coordinates(shapely.get_rings(gp))``), the points per ring
+    ``(r,)`` and the polygon of each ring ``(r,)``, without a shapely object per ring
+    (only the rings of polygons with holes are taken out)."""
+    coords = shapely.get_coordinates(gp)
+    n_rings = shapely.get_num_interior_rings(gp) + 1
+    ring_idx = np.repeat(np.arange(len(gp)), n_rings)
+    counts = np.repeat(shapely.get_num_coordinates(gp), n_rings)  # right for 1 ring
+    holed = np.flatnonzero(n_rings > 1)
+    if len(holed):
+        of_holed = np.repeat(n_rings > 1, n_rings)
+        counts[of_holed] = shapely.get_num_coordinates(shapely.get_rings(gp[holed]))
+    return coords, counts.astype(np.int64), ring_idx
+
+
+def _rings_ccw(
+    gp: NDArray[np.object_], coords: NDArray[np.float64], counts: NDArray[np.int64],
+    ring_idx: NDArray[np.int64],
+) -> NDArray[np.bool_]:  # fmt: skip
+    """``shapely.is_ccw`` of every ring of polygons ``gp`` (see :func:`_polygon_rings`):
+    from the Rust core (:func:`pgcad._core.ring_ccw`, GEOS's test where its sign is
+    certain), the rings it leaves asked of GEOS."""
+    from pgcad import _core
+
+    off = offsets_from_lengths(counts).astype(np.int64)
+    ccw = _core.ring_ccw(np.ascontiguousarray(coords, dtype=np.float64).reshape(-1), off)
+    unsure = ccw < 0
+    if unsure.any():
+        polys = np.unique(ring_idx[unsure])
+        ccw[np.isin(ring_idx, polys)] = shapely.is_ccw(shapely.get_rings(gp[polys]))
+    return ccw.astype(bool)

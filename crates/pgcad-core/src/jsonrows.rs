@@ -119,6 +119,19 @@ pub fn concat_rows_len(
             .sum::<usize>()
             + constant
     };
+    // the writer allocates the rows' offsets: refuse a count that no allocation holds
+    let count = rows.map_or(n_rows, <[usize]>::len);
+    let mut probe: Vec<usize> = Vec::new();
+    if count
+        .checked_add(1)
+        .map_or(true, |c| probe.try_reserve_exact(c).is_err())
+    {
+        return Err(CoreError::invalid(
+            "n_rows",
+            format!("{count} rows: their offsets cannot be allocated"),
+        ));
+    }
+    drop(probe);
     Ok(match rows {
         Some(rs) => rs.iter().map(|&r| row_len(r)).sum(),
         None => (0..n_rows).map(row_len).sum(),

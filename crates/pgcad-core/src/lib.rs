@@ -28,6 +28,7 @@ pub mod placed;
 pub mod polygons;
 pub mod recess;
 pub mod ringclean;
+pub mod ringorient;
 pub mod roofs;
 pub mod scopes;
 pub mod skeleton;

@@ -28,6 +28,7 @@ mod osm;
 mod placed;
 mod recess;
 mod ringclean;
+mod ringorient;
 mod rings;
 mod roofs;
 mod scopes;
@@ -275,6 +276,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     boxes::register(m)?;
     crossings::register(m)?;
     ringclean::register(m)?;
+    ringorient::register(m)?;
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;
