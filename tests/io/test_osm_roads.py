@@ -50,7 +50,7 @@ def test_drawn_buffers_are_geos_buffers() -> None:
     assert not np.isin([0, 1, 2, 3, 4], done).any()
     assert shapely.to_wkb(rect).tolist() == shapely.to_wkb(want[done]).tolist()
     ids = [f"way/{i}" for i in range(2 * n)]
-    got, src = reader._road_surfaces(lines, half * 2, ids)
+    got, src, sure = reader._road_surfaces(lines, half * 2, ids)
     # lines given by their points (none built) draw the same buffers
     pts = shapely.get_coordinates(lines[n:])
     off = np.r_[0, np.cumsum(shapely.get_num_coordinates(lines[n:]))].astype(np.int64)
@@ -60,12 +60,15 @@ def test_drawn_buffers_are_geos_buffers() -> None:
     d2, r2 = reader._drawn_buffers(some, half, lazy)
     assert d2.tolist() == done.tolist()
     assert shapely.to_wkb(r2).tolist() == shapely.to_wkb(rect).tolist()
-    g2, s2 = reader._road_surfaces(some, half * 2, [f"way/{i}" for i in range(2 * n)], lazy)
+    g2, s2, sure2 = reader._road_surfaces(some, half * 2, [f"way/{i}" for i in range(2 * n)], lazy)
     # the same surfaces as from GEOS's buffers of every line, cleaned the same way
     ref, rsrc = clean_polygons(want, ids, ImportReport(), assume_valid=True)
     assert len(ref) > n and src.tolist() == rsrc.tolist()
     assert shapely.to_wkb(got).tolist() == shapely.to_wkb(ref).tolist()
     assert s2.tolist() == rsrc.tolist()
+    # the drawn surfaces are flagged valid as they are (faces_from_polygons need not test them)
+    assert sure.sum() > n // 2 and np.isin(src[sure], done).all()
+    assert shapely.is_valid(got[sure]).all() and sure2.tolist() == sure.tolist()
     assert shapely.to_wkb(g2).tolist() == shapely.to_wkb(ref).tolist()
 
 

@@ -149,6 +149,7 @@ def clean_polygons(
     min_area: float = MIN_AREA,
     assume_valid: bool = False,
     tested: list[NDArray[np.bool_]] | None = None,
+    known: NDArray[np.bool_] | None = None,
 ) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
     """Valid, simple 2D polygons from polygonal geometries, with the feature each came from.
 
@@ -172,6 +173,9 @@ def clean_polygons(
         polygon of ``geoms`` that ``shapely.is_valid`` passed (not a repair, not changed;
         never with ``assume_valid``), for builders that then need not test it again
         (:func:`pgcad.build.faces_from_polygons` ``valid``).
+    known : (n,) bool, optional
+        With ``assume_valid``: the geometries the caller knows to be valid polygons (e.g.
+        drawn as certainly simple rings), flagged in ``tested`` as if GEOS had passed them.
 
     Returns
     -------
@@ -207,7 +211,8 @@ def clean_polygons(
     valid = np.ones(n, dtype=bool) if assume_valid else is_valid_polygons(g)
     bad = np.flatnonzero(~valid & ~missing)
     # polygons as read that passed the test (the parts of a multipolygon are not flagged)
-    as_read = valid & ~missing & (shapely.get_type_id(g) == 3) & (not assume_valid)
+    sure = (np.asarray(known, dtype=bool) if known is not None else False) if assume_valid else True
+    as_read = valid & ~missing & (shapely.get_type_id(g) == 3) & sure
     if len(bad):
         reasons = shapely.is_valid_reason(g[bad])
         fixed = shapely.make_valid(g[bad])

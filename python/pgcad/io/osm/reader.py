@@ -370,9 +370,11 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
 def _road_surfaces(
     lines: NDArray[np.object_], widths: NDArray[np.float64], ids: list[str],
     lazy: PointRows | None = None,
-) -> tuple[NDArray[np.object_], NDArray[np.int64]]:  # fmt: skip
+) -> tuple[NDArray[np.object_], NDArray[np.int64], NDArray[np.bool_]]:  # fmt: skip
     """Road surfaces: the centre lines buffered by half their widths (flat ends, mitred
-    joins), as clean polygons with the index of their line. ``lazy``: the lines given by
+    joins), as clean polygons with the index of their line, and whether each is known
+    valid as it is (drawn here as a certainly simple ring, unchanged by the cleaning; see
+    :func:`~pgcad.io.vector.clean_polygons` ``tested``). ``lazy``: the lines given by
     their points (None in ``lines``; built only if GEOS buffers them)."""
     half = widths / 2
     buf = np.empty(len(lines), dtype=object)
@@ -387,7 +389,10 @@ def _road_surfaces(
     buf[rest] = shapely.buffer(
         lines[rest], half[rest], cap_style="flat", join_style="mitre", mitre_limit=2.0
     )
-    return clean_polygons(buf, ids, ImportReport(), assume_valid=True)
+    tested: list[NDArray[np.bool_]] = []
+    polys, src = clean_polygons(buf, ids, ImportReport(), assume_valid=True, tested=tested,
+                                known=~rest)  # fmt: skip
+    return polys, src, tested[0]
 
 
 def _drawn_buffers(
@@ -414,8 +419,16 @@ def _drawn_buffers(
         return np.zeros(0, np.int64), np.zeros(0, dtype=object)
     d = np.ascontiguousarray(half[flat], dtype=np.float64)
     done, n, pts = _core.flat_mitre_buffers(np.ascontiguousarray(xy).reshape(-1), off, d, 2.0)
-    rings = shapely.linearrings(pts.reshape(-1, 2), indices=np.repeat(np.arange(len(n)), n))
-    polys = shapely.polygons(rings) if len(n) else np.zeros(0, dtype=object)
+    # the polygons straight from their points (no ring object made first)
+    ring_off = np.zeros(len(n) + 1, dtype=np.int64)
+    np.cumsum(n, out=ring_off[1:])
+    polys = (
+        shapely.from_ragged_array(
+            shapely.GeometryType.POLYGON, pts.reshape(-1, 2), (ring_off, np.arange(len(n) + 1))
+        )
+        if len(n)
+        else np.zeros(0, dtype=object)
+    )
     order = np.argsort(flat[done], kind="stable")
     return flat[done][order], polys[order]
 
@@ -639,9 +652,9 @@ def read(
         bp_tags = [dict(sc.poly_tags[pidx[r]], Id=pids[r]) for r in bp_rows.tolist()]
         building_parameters(bp_tags, report=rep)
 
-    surfaces, s_src = np.zeros(0, object), np.zeros(0, np.int64)
+    surfaces, s_src, s_valid = np.zeros(0, object), np.zeros(0, np.int64), np.zeros(0, bool)
     if buffering is not None:
-        surfaces, s_src = buffering.result()
+        surfaces, s_src, s_valid = buffering.result()
 
     # Blocks enclosed by the street network.
     rb_geoms = np.zeros(0, object)
@@ -658,8 +671,10 @@ def read(
     feat_ids = pids + lids + [f"roadblock/{i}" for i in range(len(rb_geoms))]
     parts_g = [polys[sel], surfaces if "highway" in want else surfaces[:0], rb_geoms]
     fg = np.concatenate(parts_g)
-    # the polygons GEOS found valid as they are (road surfaces, blocks: tested in full)
-    f_valid = np.concatenate([tested[0][sel], np.zeros(len(fg) - int(sel.sum()), dtype=bool)])
+    # the polygons known valid as they are (GEOS passed them, or drawn certainly simple
+    # road surfaces; the others, and blocks, tested in full)
+    f_valid = np.concatenate([tested[0][sel], s_valid[: len(parts_g[1])],
+                              np.zeros(len(rb_geoms), dtype=bool)])  # fmt: skip
     frow = np.concatenate([psrc[sel], n_pf + s_src[: len(parts_g[1])],
                            n_pf + n_lf + np.arange(len(rb_geoms))])  # fmt: skip
     fkind = np.concatenate([face_kind[sel], np.full(len(parts_g[1]), "highway", object),
