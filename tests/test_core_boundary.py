@@ -181,6 +181,14 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "flat_mitre_buffers": (f64(0, 0, 10, 0, 10, 10), i64(0, 3), f64(1.0), 5.0),
     "certainly_simple_rings": (f64(0, 0, 1, 0, 1, 1, 0, 1, 0, 0), i64(0, 5), 64),
     "ring_ccw": (f64(0, 0, 1, 0, 1, 1, 0, 1, 0, 0), i64(0, 5)),
+    "rings_in_rings": (
+        f64(0, 0, 2, 0, 2, 2, 0, 2, 0, 0),
+        i64(0, 5),
+        f64(0, 0, 1, 0, 1, 1, 0, 0),
+        i64(0, 4),
+        i64(0),
+        i64(0),
+    ),
     "obj_text": (  # a quad (face 0) and a face of 2 rings written as 2 triangles (face 1)
         lambda b: None,
         f64(0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0),
@@ -375,6 +383,14 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "flat_mitre_buffers": (("xy", "f*"), ("offsets", "o"), ("half", "f*"), ("mitre_limit", "x")),
     "certainly_simple_rings": (("xy", "f*"), ("offsets", "o"), ("max_points", "n")),
     "ring_ccw": (("xy", "f*"), ("offsets", "o")),
+    "rings_in_rings": (
+        ("a", "f*"),
+        ("a_off", "o"),
+        ("b", "f*"),
+        ("b_off", "o"),
+        ("pairs_a", "i"),
+        ("pairs_b", "i"),
+    ),
     "obj_text": (
         ("write", "c"),
         ("pos", "f"),

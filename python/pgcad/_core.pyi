@@ -62,6 +62,7 @@ __all__ = [
     "flat_mitre_buffers",
     "certainly_simple_rings",
     "ring_ccw",
+    "rings_in_rings",
     "clean_rings",
     "read_osm_pbf",
     "json_int_lists",
@@ -523,6 +524,20 @@ def ring_ccw(xy: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDArray[np.
     last point repeating the first): GEOS's ``Orientation::isCCW`` (what
     ``shapely.is_ccw`` answers), ``(r,)`` int8: 1 true, 0 false, -1 left to GEOS (fewer
     than 4 points, a non-finite coordinate, or a cap orientation within its rounding).
+    ``ValueError`` naming a bad argument.
+    """
+
+def rings_in_rings(
+    a: NDArray[np.float64],
+    a_off: NDArray[np.int64],
+    b: NDArray[np.float64],
+    b_off: NDArray[np.int64],
+    pairs_a: NDArray[np.int64],
+    pairs_b: NDArray[np.int64],
+) -> NDArray[np.bool_]:
+    """Per pair ``k``: whether the polygon of closed ring ``pairs_b[k]`` of ``b`` certainly
+    lies in or on that of (simple) ring ``pairs_a[k]`` of ``a`` (x, y interleaved, CSR
+    offsets), by orientation signs GEOS finds too; ``(k,)`` bool, false when undecided.
     ``ValueError`` naming a bad argument.
     """
 

@@ -28,6 +28,7 @@ pub mod placed;
 pub mod polygons;
 pub mod recess;
 pub mod ringclean;
+pub mod ringcover;
 pub mod ringorient;
 pub mod roofs;
 pub mod scopes;

@@ -28,6 +28,7 @@ mod osm;
 mod placed;
 mod recess;
 mod ringclean;
+mod ringcover;
 mod ringorient;
 mod rings;
 mod roofs;
@@ -276,6 +277,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     boxes::register(m)?;
     crossings::register(m)?;
     ringclean::register(m)?;
+    ringcover::register(m)?;
     ringorient::register(m)?;
     expand::register(m)?;
     exportmesh::register(m)?;

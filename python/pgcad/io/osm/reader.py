@@ -306,7 +306,12 @@ def _has_parts(
     bi, pi = bi[maybe], pi[maybe]
     if len(bi) == 0:
         return none
-    inter = _overlap_areas(buildings[bi], parts[pi])
+    # a part certainly in its building overlaps it by its own area (what the DE-9IM
+    # matrix below tells too); only the others need the matrix
+    inter = np.zeros(len(bi))
+    sure = _certainly_within(parts, buildings, pi, bi)
+    inter[sure] = p_area[pi[sure]]
+    inter[~sure] = _overlap_areas(buildings[bi[~sure]], parts[pi[~sure]])
     deep = inter > 0
     bi, pi, inter = bi[deep], pi[deep], inter[deep]
     if len(bi) == 0:
@@ -316,6 +321,31 @@ def _has_parts(
     covered = np.bincount(bi[inside], inter[inside], minlength=len(buildings))
     cover = np.minimum(1.0, covered / np.maximum(shapely.area(buildings), 1e-12))
     return cover >= HAS_PARTS_COVERAGE, cover
+
+
+def _certainly_within(
+    inner: NDArray[np.object_], outer: NDArray[np.object_], ii: NDArray[np.int64],
+    oi: NDArray[np.int64],
+) -> NDArray[np.bool_]:  # fmt: skip
+    """Per pair ``(inner[ii[k]], outer[oi[k]])`` of valid polygons: whether the inner
+    one certainly lies in the outer one (boundaries may touch), by exact orientation
+    signs (:func:`pgcad._core.rings_in_rings`); polygons with holes are left undecided."""
+    from pgcad import _core
+
+    def rings(g: NDArray[np.object_]) -> tuple[NDArray[np.float64], NDArray[np.int64], Any]:
+        xy = shapely.get_coordinates(g)
+        off = np.zeros(len(g) + 1, dtype=np.int64)
+        np.cumsum(shapely.get_num_coordinates(g), out=off[1:])
+        plain = (shapely.get_type_id(g) == 3) & (shapely.get_num_interior_rings(g) == 0)
+        return np.ascontiguousarray(xy).reshape(-1), off, plain
+
+    out = np.zeros(len(ii), dtype=bool)
+    o_xy, o_off, o_ok = rings(outer)
+    i_xy, i_off, i_ok = rings(inner)
+    ask = np.flatnonzero(o_ok[oi] & i_ok[ii])
+    if len(ask):
+        out[ask] = _core.rings_in_rings(o_xy, o_off, i_xy, i_off, oi[ask], ii[ask])
+    return out
 
 
 def _envelope_overlap(a: NDArray[np.object_], b: NDArray[np.object_]) -> NDArray[np.float64]:
