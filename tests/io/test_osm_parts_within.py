@@ -64,6 +64,34 @@ def test_parts_certainly_within_agree_with_geos() -> None:
     assert got.tolist() == [True, False, False]
 
 
+def test_rectilinear_parts_agree_with_geos() -> None:
+    # buildings of grid boxes (exact collinear edges, reflex corners) and grid parts
+    rng = np.random.default_rng(9)
+    a, b = [], []
+    for i in range(1500):
+        c = rng.uniform(-3e5, 3e5, 2) if i % 2 else np.zeros(2)
+        x = rng.integers(0, 6, (3, 2))
+        w = x + rng.integers(1, 4, (3, 2))
+        poly = shapely.union_all(shapely.box(x[:, 0], x[:, 1], w[:, 0], w[:, 1]))
+        if poly.geom_type != "Polygon" or len(poly.interiors):
+            continue
+        poly = shapely.transform(poly, lambda p, c=c: p + c)
+        poly = shapely.reverse(poly) if i % 3 == 0 else poly
+        for t in range(5):
+            y = rng.integers(0, 7, 2)
+            part = shapely.box(*y, *(y + rng.integers(1, 4, 2)))
+            if t == 4:
+                part = shapely.Polygon([(y[0], y[1]), (y[0] + 2, y[1]), (y[0], y[1] + 2)])
+            a.append(poly)
+            b.append(shapely.transform(part, lambda p, c=c: p + c))
+    a_, b_ = np.array(a, dtype=object), np.array(b, dtype=object)
+    k = np.arange(len(a_))
+    sure = reader._certainly_within(b_, a_, k, k)
+    m = shapely.relate(a_, b_).tolist()
+    within = np.array([x[0] == "2" and x[6] == "F" and x[7] == "F" for x in m])
+    assert not (sure & ~within).any() and sure.sum() > 0.5 * within.sum()
+
+
 def test_the_kernel_refuses_inconsistent_arrays() -> None:
     sq = np.array([0.0, 0, 4, 0, 4, 4, 0, 4, 0, 0])
     one, off = np.array([0]), np.array([0, 5])

@@ -2,10 +2,10 @@
 //! the pairs of polygons whose DE-9IM matrix (`shapely.relate`) need not be computed to
 //! know that the second lies in the first (a building part in its building).
 //!
-//! Every test is an orientation sign that GEOS finds too: zero only where two of the
-//! three points are the same (shared nodes), otherwise beyond its rounding error (a
-//! sign within it, which GEOS's double-double arithmetic may tell otherwise than exact
-//! arithmetic, leaves the pair undecided). A ring's corners lie in or on the other ring,
+//! Every test is an orientation sign that GEOS finds too: one its floating-point filter
+//! takes as computed (exact zeros among them: shared nodes, axis-parallel edges) or one
+//! beyond its rounding error; a sign within it, which GEOS's double-double arithmetic
+//! may tell otherwise than exact arithmetic, leaves the pair undecided. A ring's corners lie in or on the other ring,
 //! and each edge runs along one of its edges or, meeting its boundary at most at its own
 //! ends, into its inside. Anything else (an edge crossing or touching the boundary
 //! between its ends, or running partly along it) is left undecided.
@@ -90,16 +90,16 @@ fn usable(r: &[P]) -> bool {
     r.len() >= 4 && r.iter().all(|p| p.0.is_finite() && p.1.is_finite()) && r[0] == r[r.len() - 1]
 }
 
-/// The orientation of `a`, `b`, `c` (positive counter-clockwise; GEOS's determinant),
-/// 0 only when two of the points are the same, `None` when within its rounding error.
+/// The orientation of `a`, `b`, `c` (positive counter-clockwise), GEOS's determinant
+/// where its sign is certain: its two products of opposite signs (or one zero: the
+/// sign GEOS's filter takes as it is, the true one), or the determinant beyond its
+/// rounding error; `None` otherwise (where GEOS's double-double arithmetic decides).
 fn orient(a: P, b: P, c: P) -> Option<f64> {
-    if a == b || b == c || a == c {
-        return Some(0.0);
-    }
     let detleft = (a.0 - c.0) * (b.1 - c.1);
     let detright = (a.1 - c.1) * (b.0 - c.0);
     let det = detleft - detright;
-    (det.abs() > ORIENT_EPS * (detleft.abs() + detright.abs())).then_some(det)
+    let opposite = (detleft >= 0.0 && detright <= 0.0) || (detleft <= 0.0 && detright >= 0.0);
+    (opposite || det.abs() > ORIENT_EPS * (detleft.abs() + detright.abs())).then_some(det)
 }
 
 /// +1 counter-clockwise, -1 clockwise: the turn at the lowest (then leftmost) corner of
@@ -178,8 +178,14 @@ fn enters(a: &[P], s: f64, p: P, q: P) -> Option<bool> {
         let (prev, next) = (a[(k + n - 1) % n], a[k + 1]);
         let turn = s * orient(prev, p, next)?;
         let (i1, i2) = (s * orient(prev, p, q)?, s * orient(p, next, q)?);
-        if i1 == 0.0 || i2 == 0.0 {
+        if (i1 == 0.0 && i2 == 0.0) || (turn == 0.0 && (i1 == 0.0 || i2 == 0.0)) {
             return None;
+        }
+        if i1 == 0.0 || i2 == 0.0 {
+            // along the line of one edge, beyond the corner (along the edge itself the
+            // segment would run on the boundary, refused before): inside only past a
+            // reflex corner, on the inner side of the other edge
+            return Some(turn < 0.0 && (i1 > 0.0 || i2 > 0.0));
         }
         return Some(if turn > 0.0 {
             i1 > 0.0 && i2 > 0.0
