@@ -124,7 +124,7 @@ pub fn concat_rows_len(
     let mut probe: Vec<usize> = Vec::new();
     if count
         .checked_add(1)
-        .map_or(true, |c| probe.try_reserve_exact(c).is_err())
+        .is_none_or(|c| probe.try_reserve_exact(c).is_err())
     {
         return Err(CoreError::invalid(
             "n_rows",
