@@ -41,6 +41,7 @@ All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures
 import functools
 import os
@@ -750,7 +751,8 @@ def read(
             if np.isin(fkind, ["block", "road_block"]).any():
                 cols["BlockSource"] = array_column(bsrc)
             m.labels.add_columns(int(ShapeType.FACE), fs.indices, cols)
-            for k, c in zip(*np.unique(kind_names, return_counts=True), strict=True):
+            # (the few kinds counted without sorting every name, reported in name order)
+            for k, c in sorted(collections.Counter(kind_names.tolist()).items()):
                 rep.count_read(str(k), int(c))
             out.append(fs)
         if "road_centerline" in want and len(lines_loc):
