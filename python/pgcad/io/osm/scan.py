@@ -89,6 +89,15 @@ class PointRows:
         if transform is not None:
             pts = transform(pts)
         if ring:
+            n = np.diff(self.offsets)[w]
+            end = np.cumsum(n)
+            if (n >= 4).all() and (pts[end - n] == pts[end - 1]).all():
+                # closed rings: the polygons straight from their points (no ring objects)
+                off = np.zeros(len(w) + 1, dtype=np.int64)
+                off[1:] = end
+                return shapely.from_ragged_array(  # type: ignore[no-any-return]
+                    shapely.GeometryType.POLYGON, pts, (off, np.arange(len(w) + 1))
+                )
             return shapely.polygons(shapely.linearrings(pts, indices=owner))  # type: ignore[no-any-return]
         return shapely.linestrings(pts, indices=owner)  # type: ignore[no-any-return]
 
