@@ -62,6 +62,8 @@ __all__ = [
     "small_ring_crossings",
     "flat_mitre_buffers",
     "certainly_simple_rings",
+    "ring_ccw",
+    "rings_in_rings",
     "clean_rings",
     "read_osm_pbf",
     "json_int_lists",
@@ -541,6 +543,28 @@ def certainly_simple_rings(
     finite, no repeated consecutive point, every turn and every pair of non-adjacent
     edges apart beyond the rounding of their orientation signs); ``(r,)`` bool, false
     for rings above ``max_points`` points. ``ValueError`` naming a bad argument.
+    """
+
+def ring_ccw(xy: NDArray[np.float64], offsets: NDArray[np.int64]) -> NDArray[np.int8]:
+    """Per closed ring ``xy[2 offsets[r] : 2 offsets[r + 1]]`` (x, y interleaved, the
+    last point repeating the first): GEOS's ``Orientation::isCCW`` (what
+    ``shapely.is_ccw`` answers), ``(r,)`` int8: 1 true, 0 false, -1 left to GEOS (fewer
+    than 4 points, a non-finite coordinate, or a cap orientation within its rounding).
+    ``ValueError`` naming a bad argument.
+    """
+
+def rings_in_rings(
+    a: NDArray[np.float64],
+    a_off: NDArray[np.int64],
+    b: NDArray[np.float64],
+    b_off: NDArray[np.int64],
+    pairs_a: NDArray[np.int64],
+    pairs_b: NDArray[np.int64],
+) -> NDArray[np.bool_]:
+    """Per pair ``k``: whether the polygon of closed ring ``pairs_b[k]`` of ``b`` certainly
+    lies in or on that of (simple) ring ``pairs_a[k]`` of ``a`` (x, y interleaved, CSR
+    offsets), by orientation signs GEOS finds too; ``(k,)`` bool, false when undecided.
+    ``ValueError`` naming a bad argument.
     """
 
 def small_ring_crossings(

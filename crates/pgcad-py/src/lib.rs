@@ -28,6 +28,8 @@ mod osm;
 mod placed;
 mod recess;
 mod ringclean;
+mod ringcover;
+mod ringorient;
 mod rings;
 mod roofs;
 mod scopes;
@@ -276,6 +278,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     boxes::register(m)?;
     crossings::register(m)?;
     ringclean::register(m)?;
+    ringcover::register(m)?;
+    ringorient::register(m)?;
     expand::register(m)?;
     exportmesh::register(m)?;
     facemesh::register(m)?;

@@ -41,6 +41,7 @@ All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures
 import functools
 import os
@@ -306,7 +307,12 @@ def _has_parts(
     bi, pi = bi[maybe], pi[maybe]
     if len(bi) == 0:
         return none
-    inter = _overlap_areas(buildings[bi], parts[pi])
+    # a part certainly in its building overlaps it by its own area (what the DE-9IM
+    # matrix below tells too); only the others need the matrix
+    inter = np.zeros(len(bi))
+    sure = _certainly_within(parts, buildings, pi, bi)
+    inter[sure] = p_area[pi[sure]]
+    inter[~sure] = _overlap_areas(buildings[bi[~sure]], parts[pi[~sure]])
     deep = inter > 0
     bi, pi, inter = bi[deep], pi[deep], inter[deep]
     if len(bi) == 0:
@@ -316,6 +322,31 @@ def _has_parts(
     covered = np.bincount(bi[inside], inter[inside], minlength=len(buildings))
     cover = np.minimum(1.0, covered / np.maximum(shapely.area(buildings), 1e-12))
     return cover >= HAS_PARTS_COVERAGE, cover
+
+
+def _certainly_within(
+    inner: NDArray[np.object_], outer: NDArray[np.object_], ii: NDArray[np.int64],
+    oi: NDArray[np.int64],
+) -> NDArray[np.bool_]:  # fmt: skip
+    """Per pair ``(inner[ii[k]], outer[oi[k]])`` of valid polygons: whether the inner
+    one certainly lies in the outer one (boundaries may touch), by exact orientation
+    signs (:func:`pgcad._core.rings_in_rings`); polygons with holes are left undecided."""
+    from pgcad import _core
+
+    def rings(g: NDArray[np.object_]) -> tuple[NDArray[np.float64], NDArray[np.int64], Any]:
+        xy = shapely.get_coordinates(g)
+        off = np.zeros(len(g) + 1, dtype=np.int64)
+        np.cumsum(shapely.get_num_coordinates(g), out=off[1:])
+        plain = (shapely.get_type_id(g) == 3) & (shapely.get_num_interior_rings(g) == 0)
+        return np.ascontiguousarray(xy).reshape(-1), off, plain
+
+    out = np.zeros(len(ii), dtype=bool)
+    o_xy, o_off, o_ok = rings(outer)
+    i_xy, i_off, i_ok = rings(inner)
+    ask = np.flatnonzero(o_ok[oi] & i_ok[ii])
+    if len(ask):
+        out[ask] = _core.rings_in_rings(o_xy, o_off, i_xy, i_off, oi[ask], ii[ask])
+    return out
 
 
 def _envelope_overlap(a: NDArray[np.object_], b: NDArray[np.object_]) -> NDArray[np.float64]:
@@ -370,9 +401,11 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
 def _road_surfaces(
     lines: NDArray[np.object_], widths: NDArray[np.float64], ids: list[str],
     lazy: PointRows | None = None,
-) -> tuple[NDArray[np.object_], NDArray[np.int64]]:  # fmt: skip
+) -> tuple[NDArray[np.object_], NDArray[np.int64], NDArray[np.bool_]]:  # fmt: skip
     """Road surfaces: the centre lines buffered by half their widths (flat ends, mitred
-    joins), as clean polygons with the index of their line. ``lazy``: the lines given by
+    joins), as clean polygons with the index of their line, and whether each is known
+    valid as it is (drawn here as a certainly simple ring, unchanged by the cleaning; see
+    :func:`~pgcad.io.vector.clean_polygons` ``tested``). ``lazy``: the lines given by
     their points (None in ``lines``; built only if GEOS buffers them)."""
     half = widths / 2
     buf = np.empty(len(lines), dtype=object)
@@ -387,7 +420,10 @@ def _road_surfaces(
     buf[rest] = shapely.buffer(
         lines[rest], half[rest], cap_style="flat", join_style="mitre", mitre_limit=2.0
     )
-    return clean_polygons(buf, ids, ImportReport(), assume_valid=True)
+    tested: list[NDArray[np.bool_]] = []
+    polys, src = clean_polygons(buf, ids, ImportReport(), assume_valid=True, tested=tested,
+                                known=~rest)  # fmt: skip
+    return polys, src, tested[0]
 
 
 def _drawn_buffers(
@@ -414,8 +450,16 @@ def _drawn_buffers(
         return np.zeros(0, np.int64), np.zeros(0, dtype=object)
     d = np.ascontiguousarray(half[flat], dtype=np.float64)
     done, n, pts = _core.flat_mitre_buffers(np.ascontiguousarray(xy).reshape(-1), off, d, 2.0)
-    rings = shapely.linearrings(pts.reshape(-1, 2), indices=np.repeat(np.arange(len(n)), n))
-    polys = shapely.polygons(rings) if len(n) else np.zeros(0, dtype=object)
+    # the polygons straight from their points (no ring object made first)
+    ring_off = np.zeros(len(n) + 1, dtype=np.int64)
+    np.cumsum(n, out=ring_off[1:])
+    polys = (
+        shapely.from_ragged_array(
+            shapely.GeometryType.POLYGON, pts.reshape(-1, 2), (ring_off, np.arange(len(n) + 1))
+        )
+        if len(n)
+        else np.zeros(0, dtype=object)
+    )
     order = np.argsort(flat[done], kind="stable")
     return flat[done][order], polys[order]
 
@@ -639,9 +683,9 @@ def read(
         bp_tags = [dict(sc.poly_tags[pidx[r]], Id=pids[r]) for r in bp_rows.tolist()]
         building_parameters(bp_tags, report=rep)
 
-    surfaces, s_src = np.zeros(0, object), np.zeros(0, np.int64)
+    surfaces, s_src, s_valid = np.zeros(0, object), np.zeros(0, np.int64), np.zeros(0, bool)
     if buffering is not None:
-        surfaces, s_src = buffering.result()
+        surfaces, s_src, s_valid = buffering.result()
 
     # Blocks enclosed by the street network.
     rb_geoms = np.zeros(0, object)
@@ -658,8 +702,10 @@ def read(
     feat_ids = pids + lids + [f"roadblock/{i}" for i in range(len(rb_geoms))]
     parts_g = [polys[sel], surfaces if "highway" in want else surfaces[:0], rb_geoms]
     fg = np.concatenate(parts_g)
-    # the polygons GEOS found valid as they are (road surfaces, blocks: tested in full)
-    f_valid = np.concatenate([tested[0][sel], np.zeros(len(fg) - int(sel.sum()), dtype=bool)])
+    # the polygons known valid as they are (GEOS passed them, or drawn certainly simple
+    # road surfaces; the others, and blocks, tested in full)
+    f_valid = np.concatenate([tested[0][sel], s_valid[: len(parts_g[1])],
+                              np.zeros(len(rb_geoms), dtype=bool)])  # fmt: skip
     frow = np.concatenate([psrc[sel], n_pf + s_src[: len(parts_g[1])],
                            n_pf + n_lf + np.arange(len(rb_geoms))])  # fmt: skip
     fkind = np.concatenate([face_kind[sel], np.full(len(parts_g[1]), "highway", object),
@@ -705,7 +751,8 @@ def read(
             if np.isin(fkind, ["block", "road_block"]).any():
                 cols["BlockSource"] = array_column(bsrc)
             m.labels.add_columns(int(ShapeType.FACE), fs.indices, cols)
-            for k, c in zip(*np.unique(kind_names, return_counts=True), strict=True):
+            # (the few kinds counted without sorting every name, reported in name order)
+            for k, c in sorted(collections.Counter(kind_names.tolist()).items()):
                 rep.count_read(str(k), int(c))
             out.append(fs)
         if "road_centerline" in want and len(lines_loc):
