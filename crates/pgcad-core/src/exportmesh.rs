@@ -45,22 +45,33 @@ pub fn gltf_corners(
     for p in pos.chunks_exact(3) {
         positions.extend_from_slice(&[(p[0] - cx) as f32, (p[2] - cz) as f32, (cy - p[1]) as f32]);
     }
-    // each face's normal turned once, then one copy per corner
-    let turned: Vec<[f32; 3]> = face_normals
-        .chunks_exact(3)
-        .map(|n| [n[0] as f32, n[2] as f32, (0.0 - n[1]) as f32]) // (0.0 - y: +0.0 for -0.0, as numpy)
-        .collect();
-    let mut normals: Vec<f32> = buffers::with_capacity(3 * nc);
-    let mut feature: Vec<f32> = buffers::with_capacity(nc);
-    for &f in corner_face {
-        normals.extend_from_slice(&turned[f as usize]);
-        feature.push(face_node[f as usize] as f32);
-    }
+    let (normals, feature) = corner_normals(face_normals, corner_face, face_node);
     Ok(GltfCorners {
         positions,
         normals,
         feature,
     })
+}
+
+/// Each corner's normal (its face's, turned into glTF's y-up frame: `(x, z, -y)`, each
+/// face's once) and feature id (its face's node), as float32. The indices are checked
+/// by the callers.
+pub(crate) fn corner_normals(
+    face_normals: &[f64],
+    corner_face: &[i64],
+    face_node: &[i64],
+) -> (Vec<f32>, Vec<f32>) {
+    let turned: Vec<[f32; 3]> = face_normals
+        .chunks_exact(3)
+        .map(|n| [n[0] as f32, n[2] as f32, (0.0 - n[1]) as f32]) // (0.0 - y: +0.0 for -0.0, as numpy)
+        .collect();
+    let mut normals: Vec<f32> = buffers::with_capacity(3 * corner_face.len());
+    let mut feature: Vec<f32> = buffers::with_capacity(corner_face.len());
+    for &f in corner_face {
+        normals.extend_from_slice(&turned[f as usize]);
+        feature.push(face_node[f as usize] as f32);
+    }
+    (normals, feature)
 }
 
 /// glTF texture coordinates of `uv` (`u, v` per corner, pgcad's v up): `u, 1 - v`,

@@ -91,7 +91,21 @@ pub const MAX_OFFSETS: usize = 1 << 32;
 /// let off = pgcad_core::labeltext::string_offsets(&[1, 0, 2], &[0, 2, 3, 5], &[1, 2], 3).unwrap();
 /// assert_eq!(off, vec![0, 0, 2, 2, 0, 1, 1, 3]);
 /// ```
-pub fn string_offsets(rows: &[i64], bounds: &[i64], counts: &[i64], n: usize) -> Result<Vec<u32>> {
+/// Check the arguments of [`string_offsets`] (and of its narrow form,
+/// [`crate::tilecontent::narrow_string_offsets`]): `bounds` one more than the texts and
+/// not decreasing, `counts` non-negative and adding up to the texts, `rows` indices below
+/// `n`, `n` and the offsets' number (columns times `n + 1`) at most `max_offsets`.
+/// Returns the number of columns.
+///
+/// # Errors
+/// [`CoreError::Invalid`] naming the argument at fault.
+pub(crate) fn check_string_columns(
+    rows: &[i64],
+    bounds: &[i64],
+    counts: &[i64],
+    n: usize,
+    max_offsets: usize,
+) -> Result<usize> {
     let k = rows.len();
     validate::length("bounds", bounds.len(), k + 1, "one more than the texts")?;
     if let Some(i) = bounds.windows(2).position(|w| w[1] < w[0]) {
@@ -112,10 +126,15 @@ pub fn string_offsets(rows: &[i64], bounds: &[i64], counts: &[i64], n: usize) ->
             format!("do not add up to the {k} texts"),
         ));
     }
-    validate::at_most("n", n, MAX_OFFSETS)?;
+    validate::at_most("n", n, max_offsets)?;
     let m = counts.len();
-    validate::at_most("counts", m.saturating_mul(n + 1), MAX_OFFSETS)?;
+    validate::at_most("counts", m.saturating_mul(n + 1), max_offsets)?;
     validate::indices("rows", rows, n)?;
+    Ok(m)
+}
+
+pub fn string_offsets(rows: &[i64], bounds: &[i64], counts: &[i64], n: usize) -> Result<Vec<u32>> {
+    let m = check_string_columns(rows, bounds, counts, n, MAX_OFFSETS)?;
     let mut out = vec![0u32; m * (n + 1)];
     let mut s = 0usize;
     for (j, &c) in counts.iter().enumerate() {

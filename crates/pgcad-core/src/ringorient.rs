@@ -30,7 +30,8 @@ const ORIENT_EPS: f64 = 1.0e-12;
 /// use pgcad_core::ringorient::ring_ccw;
 /// let sq = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0];
 /// let rev = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0];
-/// let xy: Vec<f64> = sq.iter().chain(rev.iter()).copied().collect();
+/// let short = [0.0, 0.0, 0.0, 0.0]; // two points: no ring, left to GEOS
+/// let xy: Vec<f64> = sq.iter().chain(&rev).chain(&short).copied().collect();
 /// assert_eq!(ring_ccw(&xy, &[0, 5, 10, 12]).unwrap(), vec![1, 0, -1]);
 /// ```
 pub fn ring_ccw(xy: &[f64], offsets: &[usize]) -> Result<Vec<i8>> {

@@ -92,17 +92,8 @@ pub fn gltf_placed_corners(
         lo[3 * p..3 * p + 3].copy_from_slice(&l);
         hi[3 * p..3 * p + 3].copy_from_slice(&h);
     }
-    // each face's normal turned once, then one copy per corner
-    let turned: Vec<[f32; 3]> = face_normals
-        .chunks_exact(3)
-        .map(|n| [n[0] as f32, n[2] as f32, (0.0 - n[1]) as f32]) // (0.0 - y: +0.0 for -0.0, as numpy)
-        .collect();
-    let mut normals: Vec<f32> = buffers::with_capacity(3 * nc);
-    let mut feature: Vec<f32> = buffers::with_capacity(nc);
-    for &f in corner_face {
-        normals.extend_from_slice(&turned[f as usize]);
-        feature.push(face_node[f as usize] as f32);
-    }
+    let (normals, feature) =
+        crate::exportmesh::corner_normals(face_normals, corner_face, face_node);
     Ok(PlacedCorners {
         positions,
         normals,
@@ -218,30 +209,7 @@ pub fn narrow_string_offsets(
     counts: &[i64],
     n: usize,
 ) -> Result<NarrowOffsets> {
-    let k = rows.len();
-    validate::length("bounds", bounds.len(), k + 1, "one more than the texts")?;
-    if let Some(i) = bounds.windows(2).position(|w| w[1] < w[0]) {
-        return Err(CoreError::invalid(
-            "bounds",
-            format!("decreases at {}", i + 1),
-        ));
-    }
-    if let Some(at) = counts.iter().position(|&c| c < 0) {
-        return Err(CoreError::invalid(
-            "counts",
-            format!("counts[{at}] is negative"),
-        ));
-    }
-    if counts.iter().map(|&c| c as u64).sum::<u64>() != k as u64 {
-        return Err(CoreError::invalid(
-            "counts",
-            format!("do not add up to the {k} texts"),
-        ));
-    }
-    validate::at_most("n", n, MAX_OFFSETS)?;
-    let m = counts.len();
-    validate::at_most("counts", m.saturating_mul(n + 1), MAX_OFFSETS)?;
-    validate::indices("rows", rows, n)?;
+    let m = crate::labeltext::check_string_columns(rows, bounds, counts, n, MAX_OFFSETS)?;
     // each column's width from its total, then the layout
     let mut width = Vec::with_capacity(m);
     let mut start = Vec::with_capacity(m + 1);
