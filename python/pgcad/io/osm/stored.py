@@ -240,7 +240,7 @@ def take_stored(stored: MappedArrays | Mapping[str, Any], rows: ArrayLike) -> di
     used = np.zeros(len(offsets) - 1, dtype=bool)
     used[kc] = True
     used[vc] = True
-    texts = np.flatnonzero(used)  # in the stored order, as a tile file numbered them
+    texts = np.flatnonzero(used)  # in the stored order (the codes a cut tile file gave)
     rank = np.empty(len(used), dtype=np.uint32)  # (set, and read, at the used texts only)
     rank[texts] = np.arange(len(texts), dtype=np.uint32)
     part["key_codes"], part["value_codes"] = rank[kc], rank[vc]
