@@ -34,7 +34,14 @@ def _labels(walls):
 
 @pytest.mark.parametrize(
     "names",
-    [["Main", None, "Side"], [None, None, None], ["Main", "Main", "Main"], [7, "Main", "Side"]],
+    [
+        ["Main", None, "Side"],
+        [None, None, None],
+        ["Main", "Main", "Main"],
+        [7, "Main", "Side"],
+        [7, None, "Side"],
+        [7, None, 8],
+    ],  # (a number, e.g. read from a GIS file's column, and a gap)
 )
 def test_street_labels_whatever_the_names(names):
     with pgcad.Model():

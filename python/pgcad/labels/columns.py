@@ -432,6 +432,8 @@ def column_from_array(values: Any, n: int) -> LabelColumn:
     --------
     >>> column_from_array(np.array([4, 4]), 2).get(1), column_from_array("x", 5).get(4)
     (4, 'x')
+    >>> [column_from_array(np.array([5, None, "x"], dtype=object), 3).get(i) for i in range(3)]
+    [5, None, 'x']
     """
     if isinstance(values, np.ndarray):
         if values.shape != (n,):
@@ -445,7 +447,9 @@ def column_from_array(values: Any, n: int) -> LabelColumn:
         vals = values.tolist()
         if set(map(type, vals)) <= {str, type(None)}:
             return CodedColumn.from_values(vals)  # already label values: no per-value check
-        return CodedColumn.from_values([normalize_value(v) for v in vals])
+        # None is an absent value here too (a number column with gaps, e.g. a name read
+        # as a number from one feature and missing from another)
+        return CodedColumn.from_values([None if v is None else normalize_value(v) for v in vals])
     return ConstColumn(normalize_value(values))
 
 

@@ -167,7 +167,9 @@ class StreetContext(Operation):
             street[valid] = names[road_order[road_of[valid]]]
             kinds = np.array(_STREET_KINDS, dtype=object)[kind]
             per_value: dict[str, Any] = self.label(Street=kinds, StreetDistance=dist_full)
-            if any(isinstance(v, str) for v in street.tolist()):
+            gap = [v is None or (isinstance(v, float) and v != v) for v in street.tolist()]
+            if not all(gap):  # (a name of any type; NaN: a number column's gap)
+                street[gap] = None
                 per_value["StreetName"] = street  # None where the road has no name: absent
             m.labels.add_batch(int(t), owner_idx, per_value)
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
