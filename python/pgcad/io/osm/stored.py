@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pgcad._arrays import factorize_strings
+from pgcad._arrays import csr_gather, factorize_strings, offsets_from_lengths
 from pgcad.errors import FormatError
 from pgcad.io.arrayfile import ArrayFileWriter, MappedArrays, array_file
 from pgcad.io.osm.extract import MISSING_E7, ROW_FIELDS, rings_of, take_features
@@ -74,13 +74,6 @@ def _points_e7(x: Mapping[str, Any], key: str) -> NDArray[np.int32]:
     return e7
 
 
-def _csr_rows(offsets: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
-    """The value indices of CSR rows ``rows``, one row after the other."""
-    starts, sizes = offsets[rows], offsets[rows + 1] - offsets[rows]
-    run = np.cumsum(sizes) - sizes
-    return np.arange(int(sizes.sum()), dtype=np.int64) - np.repeat(run - starts, sizes)
-
-
 def _write_csr(
     w: ArrayFileWriter, name: str, offsets: NDArray[np.int64], values: NDArray[Any],
     rows: NDArray[np.int64], new_offsets: NDArray[np.int64],
@@ -88,13 +81,7 @@ def _write_csr(
     """Write the values of CSR rows ``rows`` as array ``name``, a chunk of rows at a time."""
     for a in range(0, len(rows), _CHUNK):
         part = rows[a : a + _CHUNK]
-        w.write(name, values[_csr_rows(offsets, part)], start=int(new_offsets[a]))
-
-
-def _starts(sizes: NDArray[np.int64]) -> NDArray[np.int64]:
-    out = np.zeros(len(sizes) + 1, dtype=np.int64)
-    np.cumsum(sizes, out=out[1:])
-    return out
+        w.write(name, csr_gather(offsets, values, part)[0], start=int(new_offsets[a]))
 
 
 def store_extract(
@@ -162,9 +149,9 @@ def store_extract(
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     pts, ring_pts = _points_e7(x, "coords"), _points_e7(x, "ring_coords")
     ring_rows, per_row = rings_of(np.asarray(x["ring_feature"], dtype=np.int64), perm)
-    new_toff = _starts(np.diff(toff)[perm])
-    new_poff = _starts(np.diff(poff)[perm])
-    new_roff = _starts(np.diff(roff)[ring_rows])
+    new_toff = offsets_from_lengths(np.diff(toff)[perm])
+    new_poff = offsets_from_lengths(np.diff(poff)[perm])
+    new_roff = offsets_from_lengths(np.diff(roff)[ring_rows])
     extras = {k: np.asarray(v) for k, v in extra.items()}
     specs: dict[str, tuple[Any, Any]] = {k: (t, (n,)) for k, t in ROW_FIELDS.items()}
     specs |= {
