@@ -453,9 +453,7 @@ def run(
                 except Exception as e:  # a bug met by one tile's data costs only that tile
                     got(_failure(job, e))
         else:
-            for job in todo:
-                tiles.submit(job)
-            tiles.collect(got)
+            tiles.run(todo, got)
     result.records = [records[j.name] for j in jobs if j.name in records]
     result.seconds = time.perf_counter() - t0
     result.manifest = _write_manifest(OutputStore(out_dir), jobs, result)
@@ -463,36 +461,38 @@ def run(
 
 
 class _DaskTiles:
-    """Tiles run on a Dask client's workers in the order they are submitted (a cached
-    run submits them costliest first, so that no large tile is left for the end while
-    the other workers idle; the bytes of each tile do not depend on the order);
-    :meth:`collect` gives their records as they complete.
+    """Tiles run on a Dask client's workers in the order they are given (a cached run
+    gives them costliest first, so that no large tile is left for the end while the
+    other workers idle; the bytes of each tile do not depend on the order).
+
+    The tiles go to the scheduler in one graph (``client.map``, whose priorities follow
+    the order), and a completed tile's record is read from the output (the worker wrote
+    it last, atomically) instead of fetched through the scheduler: the client's CPU per
+    tile is a third of one ``submit`` and one ``result`` per tile (1.4 against 4.2 ms
+    measured on a local cluster; at 10^6 buildings in 2 km tiles, 960 of them).
     """
 
     def __init__(self, client: Callable[[], Any]) -> None:
         self._client = client  # client(): waits for it to be up
-        self._futures: dict[Any, TileJob] = {}
-        self._done: Any = None
 
-    def submit(self, job: TileJob) -> None:
-        """Run ``job`` (after those submitted before it)."""
+    def run(self, jobs: Sequence[TileJob], got: Callable[[dict[str, Any]], None]) -> None:
+        """Run ``jobs``; call ``got`` with each tile's record as it completes (a failed
+        task's too)."""
         from distributed import as_completed
 
-        fut = self._client().submit(run_tile, job, pure=False, priority=-len(self._futures),
-                                    key=f"pgcad-tile-{job.name}-{time.time_ns()}")  # fmt: skip
-        self._futures[fut] = job
-        if self._done is None:
-            self._done = as_completed([fut])
-        else:
-            self._done.add(fut)
-
-    def collect(self, got: Callable[[dict[str, Any]], None]) -> None:
-        """Call ``got`` with each tile's record as it completes (a failed task's too)."""
-        for fut in self._done or ():
+        if not jobs:
+            return
+        stamp = time.time_ns()
+        keys = [f"pgcad-tile-{job.name}-{stamp}" for job in jobs]
+        futures = self._client().map(run_tile, list(jobs), key=keys, pure=False)
+        job_of = dict(zip(keys, jobs, strict=True))
+        for fut in as_completed(futures):
+            job = job_of[fut.key]
             try:
-                got(fut.result())
+                record = read_record(job) if fut.status == "finished" else None
+                got(record if record is not None else fut.result())
             except Exception as e:  # the task failed for good (Dask retried lost workers)
-                got(_failure(self._futures[fut], e))
+                got(_failure(job, e))
             fut.release()
 
 
