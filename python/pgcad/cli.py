@@ -168,7 +168,12 @@ def _add_city(sub: argparse._SubParsersAction) -> None:
         "tiled runs", "with --tile-size, -o is a folder: one file per tile (or one 3D Tiles "
         "tileset) and manifest.json, the tiles generated in parallel through Dask"
     )  # fmt: skip
-    tiles.add_argument("--tile-size", type=float, metavar="METRES", help="tile edge in metres")
+    tiles.add_argument(
+        "--tile-size", type=float, metavar="METRES",
+        help="tile edge in metres (larger tiles cost less CPU per building, with less "
+        "halo and fewer per-tile costs, and more memory per worker: 2000-4000 at a "
+        "city's density, see docs/scale.md)",
+    )  # fmt: skip
     tiles.add_argument(
         "--halo", type=float, metavar="METRES",
         help="context read around each tile (default: the recipe's farthest look, 150 m)",
