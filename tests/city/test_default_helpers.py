@@ -10,6 +10,7 @@ from pgcad.city.recipes.default import (
     WALL_MATERIALS,
     groups_by,
     reserve_room,
+    wall_groups,
     wall_materials,
 )
 
@@ -69,3 +70,40 @@ def test_reserve_room_moves_no_column_while_the_city_grows():
         out = pgcad.FaceExtrusion("Walls", fps).set_value(3.0).apply()
         assert np.shares_memory(before, m.pos.view())  # the walls fit in the room made
     assert len(out.of_type(pgcad.ShapeType.SHELL)) == 5
+
+
+def test_wall_groups_are_the_groups_of_the_materials():
+    rng = np.random.default_rng(5)
+    pool_b = ["house", "church", "school", None, 3, True, "yes"]
+    pool_t = ["brick", "wood", "metal", None, "unknown", 2.5, "glass"]
+    n = 200
+    with pgcad.Model():
+        fps = faces_from_polygons(
+            [shapely.box(20 * k, 0, 20 * k + 10, 8) for k in range(n)],
+            labels=[
+                {
+                    k: v
+                    for k, v in {
+                        "Kind": "Building",
+                        "building": pool_b[rng.integers(0, len(pool_b))],
+                        "building:material": pool_t[rng.integers(0, len(pool_t))],
+                    }.items()
+                    if v is not None
+                }
+                for k in range(n)
+            ],
+        )
+        fps[7].add_label(building="church")  # a later label wins
+        walls = pgcad.FaceExtrusion("Walls", fps).set_value(3.0).apply()
+        sides = walls.unfold(pgcad.ShapeType.FACE).labeled(Location="Side")
+        tags = sides.label_values_many(["building", "building:material"])
+        kinds = wall_materials(
+            np.asarray(tags["building"], dtype=object),
+            np.asarray(tags["building:material"], dtype=object),
+        )
+        want = groups_by(sides, kinds)
+        got = wall_groups(sides)
+        assert list(got) == list(want) and len(got) >= 3
+        for k in want:
+            assert got[k].indices.tolist() == want[k].indices.tolist()
+        assert wall_groups(sides[:0]) == {}

@@ -16,10 +16,13 @@ The modules, bottom to top:
 - :mod:`~pgcad.labels.batch`: :class:`LabelBatch`, owners plus columns;
 - :mod:`~pgcad.labels.shape_index`: per-shape labels and the owner index (O(1) reads);
 - :mod:`~pgcad.labels.store`: :class:`LabelStore`, every label of one model;
-- :mod:`~pgcad.labels.views`: :class:`Labels`, the handle ``shape.labels`` returns.
+- :mod:`~pgcad.labels.views`: :class:`Labels`, the handle ``shape.labels`` returns;
+- :mod:`~pgcad.labels.codes`: the latest values of many shapes as codes (a decision per
+  distinct value, not per shape).
 """
 
 from pgcad.labels.batch import LabelBatch
+from pgcad.labels.codes import latest_codes, values_codes
 from pgcad.labels.columns import (
     ArrayColumn,
     CodedColumn,
@@ -53,7 +56,9 @@ __all__ = [
     "const_column",
     "json_strings",
     "json_tokens",
+    "latest_codes",
     "normalize_value",
     "sparse_columns",
     "take_columns",
+    "values_codes",
 ]

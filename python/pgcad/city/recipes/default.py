@@ -28,6 +28,7 @@ from pgcad import (
 from pgcad._arrays import missing_mask
 from pgcad.city.recipe import City
 from pgcad.io.osm.semantics import BuildingParameters, building_parameters
+from pgcad.labels import values_codes
 from pgcad.textures import material
 
 #: Wall material by OSM ``building:material`` (else by building type, else plaster).
@@ -106,12 +107,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     # 5. Materials and texture coordinates: facades by building material or type.
     faces = wall_shells.unfold(ShapeType.FACE)
     sides = faces.labeled(Location="Side")
-    tags = sides.label_values_many(["building", "building:material"])
-    wall_kind = wall_materials(
-        np.asarray(tags["building"], dtype=object),
-        np.asarray(tags["building:material"], dtype=object),
-    )
-    for name, group in groups_by(sides, wall_kind).items():
+    for name, group in wall_groups(sides).items():
         MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
     TextureMapping("Facade", sides).set_value(Projection("planar", tile_size=4.0)).apply()
     flat = faces.labeled(Location="Top") | faces.labeled(Location="Bottom")
@@ -269,6 +265,34 @@ def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
         for tag, name in WALL_MATERIALS.items():
             out[np.equal(tagged, tag)] = name
     return out
+
+
+def wall_groups(sides: ShapeList) -> dict[str, ShapeList]:
+    """The walls by facade material, :func:`wall_materials` of their ``building`` and
+    ``building:material`` tags: ``groups_by(sides, wall_materials(...))``, the materials
+    decided once per distinct pair of tags (the tags read as codes, no value per wall)."""
+    tags = values_codes(
+        sides.model.labels, sides.types, sides.indices, ["building", "building:material"]
+    )
+    (cb, vb), (ct, vt) = tags["building"], tags["building:material"]
+    # absent (-1) as value 0, the distinct values after it
+    bvals = np.empty(len(vb) + 1, dtype=object)
+    bvals[1:] = vb
+    tvals = np.empty(len(vt) + 1, dtype=object)
+    tvals[1:] = vt
+    width = len(vt) + 1
+    pair, first, inv = np.unique(
+        (cb + 1) * width + (ct + 1), return_index=True, return_inverse=True
+    )
+    kinds = wall_materials(bvals[pair // width], tvals[pair % width]).tolist()
+    # the materials in order of first appearance over the walls
+    firsts: dict[str, int] = {}
+    for k, f in zip(kinds, first.tolist(), strict=True):
+        firsts[k] = min(firsts.get(k, f), f)
+    names = sorted(firsts, key=firsts.__getitem__)
+    code_of = {k: j for j, k in enumerate(names)}
+    wall_code = np.array([code_of[k] for k in kinds], dtype=np.int64)[inv.reshape(-1)]
+    return {k: sides[np.flatnonzero(wall_code == j)] for j, k in enumerate(names)}
 
 
 def groups_by(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
