@@ -8,6 +8,7 @@ from pgcad.build import faces_from_polygons
 from pgcad.city.recipes.default import (
     BRICK_TYPES,
     WALL_MATERIALS,
+    building_pairs,
     groups_by,
     reserve_room,
     wall_groups,
@@ -107,3 +108,29 @@ def test_wall_groups_are_the_groups_of_the_materials():
         for k in want:
             assert got[k].indices.tolist() == want[k].indices.tolist()
         assert wall_groups(sides[:0]) == {}
+
+
+def _pairs_by_dict(walls, roofs):
+    """The definition: the last wall of each id (a dict), per roof."""
+    position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
+    return [position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()]
+
+
+def test_building_pairs_are_the_last_wall_of_each_id():
+    with pgcad.Model():
+        boxes = [shapely.box(20 * k, 0, 20 * k + 10, 8) for k in range(12)]
+        ids = ["a", "b", "a", None, "c", "d", None, "b", "e", "f", "g", "h"]
+        walls = faces_from_polygons(
+            boxes[:8], labels=[{} if b is None else {"BuildingId": b} for b in ids[:8]]
+        )
+        roofs = faces_from_polygons(
+            boxes[8:] + boxes[:2],
+            labels=[{"BuildingId": b} for b in ["e", "a", "zz", "b"]] + [{}, {"Other": 1}],
+        )
+        got = building_pairs(walls, roofs)
+        assert got.dtype == np.int64
+        assert got.tolist() == _pairs_by_dict(walls, roofs) == [-1, 2, -1, 7, 6, 6]
+        # number ids: absent (NaN) matches nothing, as the values' dict does
+        walls2 = faces_from_polygons(boxes[:3], labels=[{"BuildingId": 5}, {}, {"BuildingId": 5}])
+        roofs2 = faces_from_polygons(boxes[3:5], labels=[{"BuildingId": 5}, {}])
+        assert building_pairs(walls2, roofs2).tolist() == _pairs_by_dict(walls2, roofs2) == [2, -1]

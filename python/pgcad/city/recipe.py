@@ -20,6 +20,7 @@ import numpy as np
 
 from pgcad.errors import PgcadError
 from pgcad.io.report import ImportReport
+from pgcad.labels import values_codes
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
 
@@ -194,19 +195,19 @@ class City:
         orientations = np.asarray(values["roof:orientation"], dtype=object)
         # roof:direction is a compass bearing; the frame's +y is grid north
         north = grid_north(self.model.crs, self.model.origin) if self.model.crs else 0.0
-        roofs: list[Roof | None] = []
+        # the roofs to build: RoofShape a string other than "flat" (decided once per
+        # distinct value: the values as codes); the others are not operated (see the
+        # condition)
+        shape_codes, shapes = values_codes(
+            self.model.labels, tops.types, tops.indices, ["RoofShape"]
+        )["RoofShape"]
+        built = np.array([isinstance(v, str) and v != "flat" for v in shapes] + [False])
+        roofs: list[Roof | None] = [None] * len(tops)
         made: dict[tuple[Any, ...], Roof] = {}  # Roof values are immutable: share equal ones
-        for key in zip(
-            kinds.tolist(),
-            heights.tolist(),
-            directions.tolist(),
-            orientations.tolist(),
-            strict=True,
-        ):
-            kind, h, d, o = key
-            if not isinstance(kind, str) or kind == "flat":
-                roofs.append(None)  # not operated (see the condition)
-                continue
+        kinds_l, heights_l = kinds.tolist(), heights.tolist()
+        directions_l, orientations_l = directions.tolist(), orientations.tolist()
+        for i in np.flatnonzero(built[shape_codes]).tolist():
+            kind, h, d, o = kinds_l[i], heights_l[i], directions_l[i], orientations_l[i]
             # absent values come as None or NaN; NaN would never match a key
             h = h if h == h and h > 0 else None
             d = d if d == d else None
@@ -220,7 +221,7 @@ class City:
                     direction=_grid_bearing(parse_direction(d)[0], north),
                     orientation=o if o in ("along", "across") else "auto",
                 )
-            roofs.append(r)
+            roofs[i] = r
         op = RoofConstruction(tag, tops).set_condition(
             (F.label("RoofShape") != "flat") & F.label("RoofShape").exists()
         )

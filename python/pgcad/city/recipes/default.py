@@ -169,10 +169,15 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     the footprints with ``BuildingId``, ``WallHeight``, ``RoofHeight``, ``RoofShape``,
     ``MinHeight``; returns the parsed parameters."""
     p = building_parameters(footprints, report=city.report)
-    tags = footprints.label_values_many(["roof:shape", "building", "Id"])
+    tags = footprints.label_values_many(["roof:shape", "Id"])
     tagged = np.asarray(tags["roof:shape"], dtype=object)
-    btype = np.asarray(tags["building"], dtype=object)
-    default = np.array([DEFAULT_ROOFS.get(b, "flat") for b in btype.tolist()], dtype=object)
+    # the default roof by building type, looked up once per distinct type
+    codes, btypes = values_codes(
+        footprints.model.labels, footprints.types, footprints.indices, ["building"]
+    )["building"]
+    defaults = np.empty(len(btypes) + 1, dtype=object)
+    defaults[:] = [DEFAULT_ROOFS.get(b, "flat") for b in btypes] + ["flat"]  # -1: absent
+    default = defaults[codes]
     # (an untagged roof: None, or NaN where no footprint of this model has the tag at all)
     untagged = missing_mask(tagged) | (p.roof_shape == None)  # noqa: E711
     roof = np.where(untagged, default, p.roof_shape)
@@ -238,13 +243,33 @@ def surfaces(shapes: ShapeList, city: City) -> None:
 
 def fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
     """Walls with their roof fused in (by BuildingId); unfused where the result would leak."""
-    position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
-    pair = np.array([position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()])
+    pair = building_pairs(walls, roofs)
     ok = pair >= 0
     fused = pgcad.fuse_shells(walls[pair[ok]], roofs[ok], tag="Building")
     closed = pgcad.geometry.shells_closed(fused.model, fused.indices)
     replaced = walls[pair[ok][closed]]
     return (walls - replaced) + fused[closed] + roofs[ok][~closed] + roofs[~ok]
+
+
+def building_pairs(walls: ShapeList, roofs: ShapeList) -> np.ndarray:
+    """``(len(roofs),) int64``: per roof, the position among ``walls`` of the last wall
+    with its ``BuildingId`` (a roof without one: the last wall without one), -1 where
+    there is none; the ids read as codes when they are all strings (else the values)."""
+    both = walls + roofs
+    codes, ids = values_codes(both.model.labels, both.types, both.indices, ["BuildingId"])[
+        "BuildingId"
+    ]
+    if not all(isinstance(v, str) for v in ids):  # numbers: NaN (absent) matches nothing
+        position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
+        got = [position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()]
+        return np.array(got, dtype=np.int64)
+    # strings: codes (absent: 0) name equal ids; the last wall of each code
+    code = codes + 1
+    wc, rc = code[: len(walls)], code[len(walls) :]
+    last = np.full(len(ids) + 1, -1, dtype=np.int64)
+    u, first_rev = np.unique(wc[::-1], return_index=True)
+    last[u] = len(wc) - 1 - first_rev
+    return last[rc]
 
 
 def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
