@@ -93,11 +93,11 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     # Vertices
     if 0 in remaps:
         r = remaps[0]
-        p = m.pos.view()[r.old]
+        p = np.take(m.pos.view(), r.old, axis=0)  # (row gathers: np.take, the fast way)
         m.add_vertices(p if moves is None else moves.points(p, r.owner))
     if 1 in remaps:
         r = remaps[1]
-        ev = m.ev.view()[r.old]
+        ev = np.take(m.ev.view(), r.old, axis=0)
         m.add_edges(np.stack([remaps[0](r.owner, ev[:, 0]), remaps[0](r.owner, ev[:, 1])], 1))
     if 2 in remaps:
         r = remaps[2]
@@ -183,15 +183,16 @@ def _moved_geometry(m: Any, r: _Remap, moves: _Moves | None) -> tuple[Any, Any, 
     """Normals, areas and centroids of copied faces, when they follow from the originals'
     (plain copies; rotations, translations and uniform scalings): ``(None, None, None)``
     when they must be computed afresh (mirrors, shears, non-uniform scalings)."""
+    # (gathers: new arrays, no copy needed; np.take, the fast row gather)
     normals, areas, centroids = (
-        m.f_normal.view()[r.old],
+        np.take(m.f_normal.view(), r.old, axis=0),
         m.f_area.view()[r.old],
-        m.f_centroid.view()[r.old],
+        np.take(m.f_centroid.view(), r.old, axis=0),
     )
     if moves is None:
-        return normals.copy(), areas.copy(), centroids.copy()
+        return normals, areas, centroids
     if moves.translations:
-        return normals.copy(), areas.copy(), moves.points(centroids, r.owner)
+        return normals, areas, moves.points(centroids, r.owner)
     matrices = moves.matrices
     lin = matrices[:, :3, :3]
     gram = np.einsum("nki,nkj->nij", lin, lin)

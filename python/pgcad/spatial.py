@@ -600,14 +600,15 @@ def nearest_face_in_plan(
     faces = np.asarray(faces, dtype=np.int64)
     n = len(pts)
     verts, L, ring_face, _ring_no = face_corners(model, faces)
-    xy = model.pos.view()[verts, :2]
+    # (np.take: a row gather several times faster than fancy indexing)
+    xy = np.ascontiguousarray(np.take(model.pos.view(), verts, axis=0)[:, :2])
     # ring r: corners start[r] .. start[r] + L[r] - 1, then back to the first
     start = np.cumsum(L) - L
     nxt = np.arange(1, len(xy) + 1)
     nxt[start + L - 1] = start
     seg_face = np.repeat(ring_face, L)
-    a = np.ascontiguousarray(xy).reshape(-1)
-    b = np.ascontiguousarray(xy[nxt]).reshape(-1)
+    a = xy.reshape(-1)
+    b = np.take(xy, nxt, axis=0).reshape(-1)
     seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_face[np.maximum(seg, 0)] if len(seg_face) else -1, -1)
     closest = closest.reshape(n, 2)

@@ -150,7 +150,7 @@ def extrude_faces(
     if not np.all(np.isfinite(disp)):
         bad = int(np.flatnonzero(~np.isfinite(disp).all(axis=1))[0])
         raise GeometryError(f"extrusion of Face#{faces[bad]}: the value is not finite")
-    n = m.f_normal.view()[faces]
+    n = np.take(m.f_normal.view(), faces, axis=0)  # (row gathers: np.take, the fast way)
     s = np.sign(np.einsum("ij,ij->i", disp, n))
     if np.any(s == 0):
         bad = int(np.flatnonzero(s == 0)[0])
@@ -165,8 +165,8 @@ def extrude_faces(
     cface = ring_face[cring]
     j = np.arange(C) - ring_start[cring]
     nxt = ring_next(L)
-    P = m.pos.view()[verts]
-    D = disp[cface]
+    P = np.take(m.pos.view(), verts, axis=0)
+    D = np.take(disp, cface, axis=0)
     up = s[cface] > 0
 
     vb = m.add_vertices(P)
@@ -209,8 +209,8 @@ def extrude_faces(
     )
     rings_per_face = np.bincount(ring_face, minlength=k)
     area = m.f_area.view()[faces]
-    cen = m.f_centroid.view()[faces]
-    Pn = P[nxt]
+    cen = np.take(m.f_centroid.view(), faces, axis=0)
+    Pn = np.take(P, nxt, axis=0)
     side_va = 0.5 * cross(Pn + D - P, P + D - Pn) * s[cface][:, None]
     side_area = np.linalg.norm(side_va, axis=1)
     if not (side_area > 0).all():

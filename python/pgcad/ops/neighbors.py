@@ -98,12 +98,12 @@ class StreetContext(Operation):
             [np.flatnonzero(roads.types == t) for t in np.unique(roads.types)]
         )
         names = roads.label_values("name")
-        normals = m.f_normal.view()[selected.indices]
+        normals = np.take(m.f_normal.view(), selected.indices, axis=0)  # (a fast row gather)
         vertical = np.abs(normals[:, 2]) < 0.3
         # Walls: one sample per face.
         walls = selected.indices[vertical]
-        mid = [m.f_centroid.view()[walls][:, :2]]
-        out_n = [normals[vertical][:, :2]]
+        mid = [np.take(m.f_centroid.view(), walls, axis=0)[:, :2]]
+        out_n = [np.compress(vertical, normals, axis=0)[:, :2]]
         owners = [(ShapeType.FACE, walls)]
         # Footprints: one sample per outer-ring edge.
         flat = selected.indices[~vertical]

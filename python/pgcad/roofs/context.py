@@ -174,7 +174,7 @@ def outer_edges(m: Any, faces: I64) -> tuple[F64, F64, I64, B, F64]:
     ((4, 2), [0, 0, 0, 0], [True], [7.0])
     """
     verts, L, ring_face, ring_no = face_corners(m, faces)
-    xy = m.pos.view()[verts, :2]
+    xy = np.take(m.pos.view(), verts, axis=0)[:, :2]
     k = len(faces)
     nxt = ring_next(L)
     prv = np.empty_like(nxt)
@@ -216,7 +216,8 @@ def _faces_meeting(m: Any, faces: I64, boxes: F64) -> B:
     if (per_face == 0).any():  # (a face without corners: no box to tell, keep all)
         hit[:] = True
         return hit
-    xy = m.pos.view()[verts, :2]  # face by face: each face's corners are one run
+    # face by face: each face's corners are one run (np.take: the fast row gather)
+    xy = np.take(m.pos.view(), verts, axis=0)[:, :2]
     start = np.cumsum(per_face) - per_face
     fbox = np.hstack([np.minimum.reduceat(xy, start), np.maximum.reduceat(xy, start)])
     hit[box_pairs(boxes, fbox)[1]] = True
