@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
 from pgcad.geometry import wire_geometry
+from pgcad.labels.batch import type_groups
 from pgcad.measure import expand
 from pgcad.shapelist import ShapeList
 
@@ -210,9 +211,8 @@ def _moved_geometry(m: Any, r: _Remap, moves: _Moves | None) -> tuple[Any, Any, 
 def _top_level(remaps: dict[int, _Remap], t: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray:
     out = np.empty(len(idx), dtype=np.int64)
     pos = np.arange(len(idx), dtype=np.int64)
-    for st in np.unique(t):
-        sel = t == st
-        out[sel] = remaps[int(st)](pos[sel], idx[sel])
+    for st, sel in type_groups(t):
+        out[sel] = remaps[st](pos[sel], idx[sel])
     return out
 
 

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from pgcad import measure
 from pgcad._arrays import unique_first
 from pgcad.errors import PgcadError
+from pgcad.labels.batch import type_groups
 from pgcad.shapetype import ShapeType
 from pgcad.topology.shape import Shape, register_list_type, wrap
 
@@ -358,7 +359,8 @@ class ShapeList:
         >>> mixed.of_type(T.FACE), len(mixed.of_type(T.WIRE, T.VERTEX))
         (ShapeList(1 shapes; FACE: 1), 2)
         """
-        return self[np.isin(self._types, [int(t) for t in shape_types])]
+        ts = [int(t) for t in shape_types]
+        return self[self._types == ts[0] if len(ts) == 1 else np.isin(self._types, ts)]
 
     def unfold(self, shape_type: ShapeType) -> ShapeList:
         """Replace every shape by its sub-shapes of ``shape_type``; drop lower shapes.
@@ -609,8 +611,7 @@ class ShapeList:
         store = self.model.labels
         if callable(label):
             rows = [{**label(s), **pairs} for s in self]
-            for t in np.unique(self._types):
-                sel = np.flatnonzero(self._types == t)
+            for t, sel in type_groups(self._types):
                 order = sel[np.argsort(self._idx[sel], kind="stable")]
                 store.add_rows(int(t), self._idx[order], [rows[i] for i in order])
             return self
@@ -619,8 +620,7 @@ class ShapeList:
         for k, v in data.items():
             if isinstance(v, np.ndarray) and v.shape != (n,):
                 raise ValueError(f"label column {k!r} has shape {v.shape}, expected ({n},)")
-        for t in np.unique(self._types):
-            sel = np.flatnonzero(self._types == t)
+        for t, sel in type_groups(self._types):
             cols = {k: v[sel] if isinstance(v, np.ndarray) else v for k, v in data.items()}
             store.add_batch(int(t), self._idx[sel], cols)
         return self
@@ -638,8 +638,8 @@ class ShapeList:
         """
         m = self.model
         mid = -1 if material is None else m.material_index(material)
-        for t in np.unique(self._types):
-            m.material_ids(int(t))[self._idx[self._types == t]] = mid
+        for t, sel in type_groups(self._types):
+            m.material_ids(t)[self._idx[sel]] = mid
         return self
 
     @property
@@ -647,8 +647,7 @@ class ShapeList:
         """The material of every shape (``None`` where unset)."""
         m = self.model
         out: list[Any] = [None] * len(self)
-        for t in np.unique(self._types):
-            sel = np.flatnonzero(self._types == t)
+        for t, sel in type_groups(self._types):
             ids = m.material_ids(int(t))[self._idx[sel]]
             for k, i in zip(sel.tolist(), ids.tolist(), strict=True):
                 out[k] = None if i < 0 else m.materials[i]

@@ -23,6 +23,7 @@ __all__ = [
     "mark_owners",
     "may_own",
     "owner_span",
+    "type_groups",
 ]
 
 
@@ -409,6 +410,26 @@ class LabelBatch:
         if self._entries is None:
             self._entries = LabelEntries.of(self.cols, self.n)
         return self._entries, None
+
+
+def type_groups(types: NDArray[np.integer]) -> list[tuple[int, NDArray[np.int64]]]:
+    """``(type, positions)`` of each distinct value of ``types`` ``(n,)``, increasing: what
+    ``[(t, np.flatnonzero(types == t)) for t in np.unique(types)]`` gives, for a list of
+    one type (the usual case) by one comparison (``np.unique`` sorts: ten times longer).
+
+    Examples
+    --------
+    >>> [(t, p.tolist()) for t, p in type_groups(np.array([3, 1, 3], np.int8))]
+    [(1, [1]), (3, [0, 2])]
+    >>> [(t, p.tolist()) for t, p in type_groups(np.array([4, 4], np.int8))]
+    [(4, [0, 1])]
+    """
+    if not len(types):
+        return []
+    t0 = types[0]
+    if bool((types == t0).all()):
+        return [(int(t0), np.arange(len(types), dtype=np.int64))]
+    return [(t, np.flatnonzero(types == t)) for t in np.unique(types).tolist()]
 
 
 def may_own(b: LabelBatch, lo: int, hi: int) -> bool:

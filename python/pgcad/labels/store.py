@@ -19,7 +19,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
-from pgcad.labels.batch import LabelBatch, assign_owners, mark_owners, may_own, owner_span
+from pgcad.labels.batch import (
+    LabelBatch,
+    assign_owners,
+    mark_owners,
+    may_own,
+    owner_span,
+    type_groups,
+)
 from pgcad.labels.columns import (
     LabelColumn,
     column_from_array,
@@ -34,6 +41,8 @@ __all__ = ["LabelSnapshot", "LabelStore"]
 
 _seq_of = operator.itemgetter(0)
 _Ints = NDArray[np.int64]
+#: Where values live: ``(batch, positions, rows)`` parts (see :meth:`LabelStore.latest`).
+_Parts = list[tuple[LabelBatch, _Ints, _Ints]]
 
 
 @dataclass(frozen=True)
@@ -377,8 +386,7 @@ class LabelStore:
         """
         pairs = {k: normalize_value(v, k) for k, v in pairs.items()}
         out = np.zeros(len(idx), dtype=bool)
-        for t in np.unique(types):
-            sel = np.flatnonzero(types == t)
+        for t, sel in type_groups(types):
             sub = idx[sel]
             lo, hi = (int(sub.min()), int(sub.max())) if len(sub) else (0, -1)
             owning = [b for b in self.of_type(int(t)) if may_own(b, lo, hi)]
@@ -402,7 +410,7 @@ class LabelStore:
 
     def latest(
         self, types: NDArray[np.int8], idx: NDArray[np.int64], key: str
-    ) -> tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]]:
+    ) -> tuple[_Parts, NDArray[np.bool_]]:
         """Where each shape's most recent value of ``key`` lives.
 
         Returns
@@ -426,10 +434,7 @@ class LabelStore:
 
     def latest_many(
         self, types: NDArray[np.int8], idx: NDArray[np.int64], keys: Iterable[str]
-    ) -> dict[
-        str,
-        tuple[list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]], NDArray[np.bool_]],
-    ]:
+    ) -> dict[str, tuple[_Parts, NDArray[np.bool_]]]:
         """:meth:`latest` of several keys at once: each batch locates its rows once.
 
         Returns
@@ -448,9 +453,7 @@ class LabelStore:
         keys = list(dict.fromkeys(keys))
         want = set(keys)
         winner = {k: np.full(len(idx), -1, dtype=np.int64) for k in keys}
-        found: dict[str, list[tuple[LabelBatch, NDArray[np.int64], NDArray[np.int64]]]] = {
-            k: [] for k in keys
-        }
+        found: dict[str, _Parts] = {k: [] for k in keys}
         for b, sel in self._owning(types, idx, lambda b: any(k in b.cols for k in keys)):
             sub = idx[sel]
             cols = b.cols  # often hundreds of keys (imported tags): look the few up
@@ -596,8 +599,7 @@ class LabelStore:
         """Per batch of the shapes' types that ``keep`` keeps and whose owner span holds
         any of them (any batch of unsorted owners): it, and the positions of those shapes
         (increasing)."""
-        for t in np.unique(types).tolist():
-            sel_t = np.flatnonzero(types == t)
+        for t, sel_t in type_groups(types):
             of_t = idx[sel_t]
             # shapes of a list are mostly in index order already: then no sort
             order = None if bool((of_t[1:] >= of_t[:-1]).all()) else np.argsort(of_t, kind="stable")
@@ -667,8 +669,7 @@ class LabelStore:
         """
         value = normalize_value(value, key)
         out = np.zeros(len(idx), dtype=bool)
-        for t in np.unique(types):
-            sel = np.flatnonzero(types == t)
+        for t, sel in type_groups(types):
             sub = idx[sel]
             batches = [b for b in self.of_type(int(t)) if key in b.cols]
             simple = all(b.unique and isinstance(b.seq, int) for b in batches)

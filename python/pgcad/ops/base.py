@@ -133,7 +133,8 @@ class Operation:
         s = self.shapes
         mask = np.ones(len(s), dtype=bool)
         if self.acts_on is not None:
-            mask &= np.isin(s.types, [int(t) for t in self.acts_on])
+            acts = [int(t) for t in self.acts_on]
+            mask &= s.types == acts[0] if len(acts) == 1 else np.isin(s.types, acts)
         if self._condition is not None and mask.any():
             sub = s[mask]
             mask[np.flatnonzero(mask)] = sub.mask(self._condition)
