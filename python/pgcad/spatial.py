@@ -615,7 +615,7 @@ def nearest_face_in_plan(
     if n and len(faces):
         # points inside a face: distance 0 to it (see nearest_in_plan); the envelopes are
         # the corners' boxes, the polygons made only for the faces a point's box meets
-        lo, hi = _corner_boxes(xy, np.repeat(ring_face, L), len(faces))
+        lo, hi = _corner_boxes(xy, seg_face, len(faces))  # (seg_face: each corner's face)
         fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
         qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
         qi = fin[qi]

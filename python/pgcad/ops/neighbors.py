@@ -6,8 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from pgcad._arrays import factorize_strings
 from pgcad.errors import PgcadError
+from pgcad.labels.codes import values_codes
 from pgcad.labels.columns import CodedColumn, column_from_array
 from pgcad.ops.base import ConstantValue, Operation
 from pgcad.shapelist import ShapeList
@@ -97,7 +97,6 @@ class StreetContext(Operation):
         road_order = np.concatenate(
             [np.flatnonzero(roads.types == t) for t in np.unique(roads.types)]
         )
-        names = roads.label_values("name")
         normals = np.take(m.f_normal.view(), selected.indices, axis=0)  # (a fast row gather)
         vertical = np.abs(normals[:, 2]) < 0.3
         # Walls: one sample per face.
@@ -130,7 +129,7 @@ class StreetContext(Operation):
         found = _nearest_road(roads, road_geoms, np.concatenate(mid), self.max_distance)
         cuts = np.cumsum([len(p) for p in mid])[:-1]
         parts = zip(*(np.split(f, cuts) for f in found), strict=True)
-        name_codes = _string_codes(names)  # (per road: its name's code, the names)
+        name_codes = _name_codes(roads)  # (per road: its name's code, the names)
         for (t, owner_idx), p, n2, (road_of, dist_full, closest) in zip(
             owners, mid, out_n, parts, strict=True
         ):
@@ -164,6 +163,7 @@ class StreetContext(Operation):
                 continue
             street = np.empty(len(p), dtype=object)
             street[:] = None
+            names = roads.label_values("name")
             street[valid] = names[road_order[road_of[valid]]]
             kinds = np.array(_STREET_KINDS, dtype=object)[kind]
             per_value: dict[str, Any] = self.label(Street=kinds, StreetDistance=dist_full)
@@ -179,17 +179,12 @@ class StreetContext(Operation):
 _STREET_KINDS = ["Front", "Away", "Back", "Side"]
 
 
-def _string_codes(values: np.ndarray) -> tuple[np.ndarray, list[str]] | None:
-    """``(codes (n,) int64, distinct)`` of an object array of strings and None (-1) or of
-    an all-NaN float array (no value: every code -1), or None when it holds anything else."""
-    values = np.asarray(values)
-    if values.dtype.kind == "f" and np.isnan(values).all():
-        return np.full(len(values), -1, dtype=np.int64), []
-    vals = values.tolist() if values.dtype == object else None
-    if vals is None or not set(map(type, vals)) <= {str, type(None)}:
-        return None
-    codes, distinct = factorize_strings(vals)
-    return codes, distinct
+def _name_codes(roads: ShapeList) -> tuple[np.ndarray, list[str]] | None:
+    """``(codes (n,) int64, distinct)`` of the roads' ``name`` labels (-1: no name), read
+    as codes (no object array of the names), or None when a name is not a string."""
+    codes, names = values_codes(roads.model.labels, roads.types, roads.indices, ["name"])["name"]
+    strings = [v for v in names if isinstance(v, str)]
+    return (codes, strings) if len(strings) == len(names) else None
 
 
 def _plan_faces(roads: ShapeList) -> bool:

@@ -176,7 +176,9 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
         footprints.model.labels, footprints.types, footprints.indices, ["building"]
     )["building"]
     defaults = np.empty(len(btypes) + 1, dtype=object)
-    defaults[:] = [DEFAULT_ROOFS.get(b, "flat") for b in btypes] + ["flat"]  # -1: absent
+    # (a type that is not a string has no default roof of its own)
+    defaults[:-1] = [DEFAULT_ROOFS.get(b, "flat") if isinstance(b, str) else "flat" for b in btypes]
+    defaults[-1] = "flat"  # (code -1: no building type)
     default = defaults[codes]
     # (an untagged roof: None, or NaN where no footprint of this model has the tag at all)
     untagged = missing_mask(tagged) | (p.roof_shape == None)  # noqa: E711
