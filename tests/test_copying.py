@@ -52,3 +52,23 @@ def test_copies_keep_their_materials_and_others_none() -> None:
     assert ids[moved_plain.indices].tolist() == [-1] and not m.has_materials(
         int(pgcad.ShapeType.FACE), moved_plain.indices
     )
+
+
+def test_translated_copies_one_shift_or_one_per_shape():
+    """Copies moved by one translation for all or one per shape: the points moved."""
+    from pgcad.copying import copy_shapes
+
+    with pgcad.Model() as m:
+        fs = faces_from_polygons([shapely.box(3 * k, 0, 3 * k + 1, 1) for k in range(70)])
+        one = np.tile(np.eye(4), (70, 1, 1))
+        one[:, :3, 3] = [0.5, -1.0, 2.0]
+        each = one.copy()
+        each[:, 2, 3] = np.arange(70.0)
+        for mats in (one, each):
+            out = copy_shapes(fs, mats)
+            cen = m.f_centroid.view()
+            assert np.array_equal(cen[out.indices], cen[fs.indices] + mats[:, :3, 3])
+            first = m.pos.view()[out[5].outer.vertices[0].index]
+            assert np.array_equal(
+                first, m.pos.view()[fs[5].outer.vertices[0].index] + mats[5, :3, 3]
+            )

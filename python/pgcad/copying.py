@@ -170,12 +170,17 @@ class _Moves:
         self.matrices = matrices
         #: every transform is a pure translation (normals, areas and orientation kept)
         self.translations = bool((matrices[:, :3, :3] == np.eye(3)).all())
+        shift = np.ascontiguousarray(matrices[:, :3, 3])
+        #: the translations, ``(n, 3)``, or ``(3,)`` when they are all one
+        self.shift = shift[0] if len(shift) and bool((shift == shift[0]).all()) else shift
 
     def points(self, p: NDArray[np.float64], owner: NDArray[np.int64]) -> NDArray[np.float64]:
         """``(k, 3)``: the points ``p`` moved by the transforms of their ``owner``."""
         mat = self.matrices
         if self.translations:
-            return p + mat[owner, :3, 3]
+            if self.shift.ndim == 1:  # one shift for all (a constant value): no gather
+                return p + self.shift
+            return p + np.take(self.shift, owner, axis=0)
         mat = mat[owner]
         return np.einsum("nij,nj->ni", mat[:, :3, :3], p) + mat[:, :3, 3]
 
