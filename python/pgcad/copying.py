@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from pgcad._arrays import csr_gather
 from pgcad.geometry import wire_geometry
+from pgcad.labels.batch import type_groups
 from pgcad.measure import expand
 from pgcad.shapelist import ShapeList
 
@@ -93,11 +94,11 @@ def copy_shapes(shapes: ShapeList, matrices: NDArray[np.float64] | None = None) 
     # Vertices
     if 0 in remaps:
         r = remaps[0]
-        p = m.pos.view()[r.old]
+        p = np.take(m.pos.view(), r.old, axis=0)  # (row gathers: np.take, the fast way)
         m.add_vertices(p if moves is None else moves.points(p, r.owner))
     if 1 in remaps:
         r = remaps[1]
-        ev = m.ev.view()[r.old]
+        ev = np.take(m.ev.view(), r.old, axis=0)
         m.add_edges(np.stack([remaps[0](r.owner, ev[:, 0]), remaps[0](r.owner, ev[:, 1])], 1))
     if 2 in remaps:
         r = remaps[2]
@@ -169,12 +170,17 @@ class _Moves:
         self.matrices = matrices
         #: every transform is a pure translation (normals, areas and orientation kept)
         self.translations = bool((matrices[:, :3, :3] == np.eye(3)).all())
+        shift = np.ascontiguousarray(matrices[:, :3, 3])
+        #: the translations, ``(n, 3)``, or ``(3,)`` when they are all one
+        self.shift = shift[0] if len(shift) and bool((shift == shift[0]).all()) else shift
 
     def points(self, p: NDArray[np.float64], owner: NDArray[np.int64]) -> NDArray[np.float64]:
         """``(k, 3)``: the points ``p`` moved by the transforms of their ``owner``."""
         mat = self.matrices
         if self.translations:
-            return p + mat[owner, :3, 3]
+            if self.shift.ndim == 1:  # one shift for all (a constant value): no gather
+                return p + self.shift
+            return p + np.take(self.shift, owner, axis=0)
         mat = mat[owner]
         return np.einsum("nij,nj->ni", mat[:, :3, :3], p) + mat[:, :3, 3]
 
@@ -183,15 +189,16 @@ def _moved_geometry(m: Any, r: _Remap, moves: _Moves | None) -> tuple[Any, Any, 
     """Normals, areas and centroids of copied faces, when they follow from the originals'
     (plain copies; rotations, translations and uniform scalings): ``(None, None, None)``
     when they must be computed afresh (mirrors, shears, non-uniform scalings)."""
+    # (gathers: new arrays, no copy needed; np.take, the fast row gather)
     normals, areas, centroids = (
-        m.f_normal.view()[r.old],
+        np.take(m.f_normal.view(), r.old, axis=0),
         m.f_area.view()[r.old],
-        m.f_centroid.view()[r.old],
+        np.take(m.f_centroid.view(), r.old, axis=0),
     )
     if moves is None:
-        return normals.copy(), areas.copy(), centroids.copy()
+        return normals, areas, centroids
     if moves.translations:
-        return normals.copy(), areas.copy(), moves.points(centroids, r.owner)
+        return normals, areas, moves.points(centroids, r.owner)
     matrices = moves.matrices
     lin = matrices[:, :3, :3]
     gram = np.einsum("nki,nkj->nij", lin, lin)
@@ -209,9 +216,8 @@ def _moved_geometry(m: Any, r: _Remap, moves: _Moves | None) -> tuple[Any, Any, 
 def _top_level(remaps: dict[int, _Remap], t: NDArray[np.int8], idx: NDArray[np.int64]) -> NDArray:
     out = np.empty(len(idx), dtype=np.int64)
     pos = np.arange(len(idx), dtype=np.int64)
-    for st in np.unique(t):
-        sel = t == st
-        out[sel] = remaps[int(st)](pos[sel], idx[sel])
+    for st, sel in type_groups(t):
+        out[sel] = remaps[st](pos[sel], idx[sel])
     return out
 
 

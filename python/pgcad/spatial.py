@@ -600,21 +600,22 @@ def nearest_face_in_plan(
     faces = np.asarray(faces, dtype=np.int64)
     n = len(pts)
     verts, L, ring_face, _ring_no = face_corners(model, faces)
-    xy = model.pos.view()[verts, :2]
+    # (np.take: a row gather several times faster than fancy indexing)
+    xy = np.ascontiguousarray(np.take(model.pos.view(), verts, axis=0)[:, :2])
     # ring r: corners start[r] .. start[r] + L[r] - 1, then back to the first
     start = np.cumsum(L) - L
     nxt = np.arange(1, len(xy) + 1)
     nxt[start + L - 1] = start
     seg_face = np.repeat(ring_face, L)
-    a = np.ascontiguousarray(xy).reshape(-1)
-    b = np.ascontiguousarray(xy[nxt]).reshape(-1)
+    a = xy.reshape(-1)
+    b = np.take(xy, nxt, axis=0).reshape(-1)
     seg, dist, closest = _core.nearest_segments(a, b, pts.reshape(-1), float(max_distance))
     index = np.where(seg >= 0, seg_face[np.maximum(seg, 0)] if len(seg_face) else -1, -1)
     closest = closest.reshape(n, 2)
     if n and len(faces):
         # points inside a face: distance 0 to it (see nearest_in_plan); the envelopes are
         # the corners' boxes, the polygons made only for the faces a point's box meets
-        lo, hi = _corner_boxes(xy, np.repeat(ring_face, L), len(faces))
+        lo, hi = _corner_boxes(xy, seg_face, len(faces))  # (seg_face: each corner's face)
         fin = np.flatnonzero(np.isfinite(pts).all(axis=1))
         qi, gi = box_pairs(np.hstack([pts[fin], pts[fin]]), np.hstack([lo, hi]))
         qi = fin[qi]

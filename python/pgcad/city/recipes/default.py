@@ -28,6 +28,7 @@ from pgcad import (
 from pgcad._arrays import missing_mask
 from pgcad.city.recipe import City
 from pgcad.io.osm.semantics import BuildingParameters, building_parameters
+from pgcad.labels import values_codes
 from pgcad.textures import material
 
 #: Wall material by OSM ``building:material`` (else by building type, else plaster).
@@ -106,12 +107,7 @@ def recipe(shapes: ShapeList, city: City) -> None:
     # 5. Materials and texture coordinates: facades by building material or type.
     faces = wall_shells.unfold(ShapeType.FACE)
     sides = faces.labeled(Location="Side")
-    tags = sides.label_values_many(["building", "building:material"])
-    wall_kind = wall_materials(
-        np.asarray(tags["building"], dtype=object),
-        np.asarray(tags["building:material"], dtype=object),
-    )
-    for name, group in groups_by(sides, wall_kind).items():
+    for name, group in wall_groups(sides).items():
         MaterialApplication("WallMaterial", group).set_value(material(name)).apply()
     TextureMapping("Facade", sides).set_value(Projection("planar", tile_size=4.0)).apply()
     flat = faces.labeled(Location="Top") | faces.labeled(Location="Bottom")
@@ -173,10 +169,17 @@ def label_parameters(footprints: ShapeList, city: City) -> BuildingParameters:
     the footprints with ``BuildingId``, ``WallHeight``, ``RoofHeight``, ``RoofShape``,
     ``MinHeight``; returns the parsed parameters."""
     p = building_parameters(footprints, report=city.report)
-    tags = footprints.label_values_many(["roof:shape", "building", "Id"])
+    tags = footprints.label_values_many(["roof:shape", "Id"])
     tagged = np.asarray(tags["roof:shape"], dtype=object)
-    btype = np.asarray(tags["building"], dtype=object)
-    default = np.array([DEFAULT_ROOFS.get(b, "flat") for b in btype.tolist()], dtype=object)
+    # the default roof by building type, looked up once per distinct type
+    codes, btypes = values_codes(
+        footprints.model.labels, footprints.types, footprints.indices, ["building"]
+    )["building"]
+    defaults = np.empty(len(btypes) + 1, dtype=object)
+    # (a type that is not a string has no default roof of its own)
+    defaults[:-1] = [DEFAULT_ROOFS.get(b, "flat") if isinstance(b, str) else "flat" for b in btypes]
+    defaults[-1] = "flat"  # (code -1: no building type)
+    default = defaults[codes]
     # (an untagged roof: None, or NaN where no footprint of this model has the tag at all)
     untagged = missing_mask(tagged) | (p.roof_shape == None)  # noqa: E711
     roof = np.where(untagged, default, p.roof_shape)
@@ -242,13 +245,33 @@ def surfaces(shapes: ShapeList, city: City) -> None:
 
 def fuse_roofs(walls: ShapeList, roofs: ShapeList) -> ShapeList:
     """Walls with their roof fused in (by BuildingId); unfused where the result would leak."""
-    position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
-    pair = np.array([position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()])
+    pair = building_pairs(walls, roofs)
     ok = pair >= 0
     fused = pgcad.fuse_shells(walls[pair[ok]], roofs[ok], tag="Building")
     closed = pgcad.geometry.shells_closed(fused.model, fused.indices)
     replaced = walls[pair[ok][closed]]
     return (walls - replaced) + fused[closed] + roofs[ok][~closed] + roofs[~ok]
+
+
+def building_pairs(walls: ShapeList, roofs: ShapeList) -> np.ndarray:
+    """``(len(roofs),) int64``: per roof, the position among ``walls`` of the last wall
+    with its ``BuildingId`` (a roof without one: the last wall without one), -1 where
+    there is none; the ids read as codes when they are all strings (else the values)."""
+    both = walls + roofs
+    codes, ids = values_codes(both.model.labels, both.types, both.indices, ["BuildingId"])[
+        "BuildingId"
+    ]
+    if not all(isinstance(v, str) for v in ids):  # numbers: NaN (absent) matches nothing
+        position = {b: i for i, b in enumerate(walls.label_values("BuildingId").tolist())}
+        got = [position.get(b, -1) for b in roofs.label_values("BuildingId").tolist()]
+        return np.array(got, dtype=np.int64)
+    # strings: codes (absent: 0) name equal ids; the last wall of each code
+    code = codes + 1
+    wc, rc = code[: len(walls)], code[len(walls) :]
+    last = np.full(len(ids) + 1, -1, dtype=np.int64)
+    u, first_rev = np.unique(wc[::-1], return_index=True)
+    last[u] = len(wc) - 1 - first_rev
+    return last[rc]
 
 
 def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
@@ -269,6 +292,34 @@ def wall_materials(building: np.ndarray, tagged: np.ndarray) -> np.ndarray:
         for tag, name in WALL_MATERIALS.items():
             out[np.equal(tagged, tag)] = name
     return out
+
+
+def wall_groups(sides: ShapeList) -> dict[str, ShapeList]:
+    """The walls by facade material, :func:`wall_materials` of their ``building`` and
+    ``building:material`` tags: ``groups_by(sides, wall_materials(...))``, the materials
+    decided once per distinct pair of tags (the tags read as codes, no value per wall)."""
+    tags = values_codes(
+        sides.model.labels, sides.types, sides.indices, ["building", "building:material"]
+    )
+    (cb, vb), (ct, vt) = tags["building"], tags["building:material"]
+    # absent (-1) as value 0, the distinct values after it
+    bvals = np.empty(len(vb) + 1, dtype=object)
+    bvals[1:] = vb
+    tvals = np.empty(len(vt) + 1, dtype=object)
+    tvals[1:] = vt
+    width = len(vt) + 1
+    pair, first, inv = np.unique(
+        (cb + 1) * width + (ct + 1), return_index=True, return_inverse=True
+    )
+    kinds = wall_materials(bvals[pair // width], tvals[pair % width]).tolist()
+    # the materials in order of first appearance over the walls
+    firsts: dict[str, int] = {}
+    for k, f in zip(kinds, first.tolist(), strict=True):
+        firsts[k] = min(firsts.get(k, f), f)
+    names = sorted(firsts, key=firsts.__getitem__)
+    code_of = {k: j for j, k in enumerate(names)}
+    wall_code = np.array([code_of[k] for k in kinds], dtype=np.int64)[inv.reshape(-1)]
+    return {k: sides[np.flatnonzero(wall_code == j)] for j, k in enumerate(names)}
 
 
 def groups_by(shapes: ShapeList, keys: np.ndarray) -> dict[str, ShapeList]:
