@@ -42,6 +42,7 @@ __all__ = [
     "labels_json_of_entries",
     "labels_json_of_many",
     "labels_of_many",
+    "latest_of_entries",
     "shape_id",
     "split_utf8",
     "write_files",
@@ -193,7 +194,7 @@ class ExportMesh:
             e = self.label_entries = self.model.labels.entries_of(
                 self.node_shape_types, self.node_shape_indices
             )
-        latest = e.latest()
+        latest = latest_of_entries(e)
         empty = (np.zeros(0, np.int64), np.zeros(0, object))
         out = [latest.get(k, empty) for k in keys]
         if self.group_key in keys and self.group_values:
@@ -214,6 +215,57 @@ class ExportMesh:
     def triangle_node(self) -> NDArray[np.int64]:
         """``(m,) int64`` node of each triangle."""
         return self.face_node[self.mesh.triangle_face]
+
+
+def latest_of_entries(e: ShapeLabelEntries) -> dict[str, tuple[NDArray[np.int64], NDArray[Any]]]:
+    """For each key of ``e``, the shapes that have it (increasing) and their most recent
+    value: :meth:`ShapeLabelEntries.latest <pgcad.labels.ShapeLabelEntries.latest>`'s
+    result, in one stable 16-bit radix pass over the keys.
+
+    The entries are ordered by shape, then label (oldest first), so a stable sort by key
+    alone leaves each key's entries ordered by shape, a shape's latest value last: the
+    (key, shape) pair sort of ``latest`` is not needed.
+
+    Parameters
+    ----------
+    e : ShapeLabelEntries
+        The labels of ``e.n`` shapes, ``(m,)`` entries.
+
+    Returns
+    -------
+    dict of str to ((k,) int64, (k,) object)
+
+    Examples
+    --------
+    >>> import pgcad
+    >>> with pgcad.Model() as m:
+    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+    >>> a.add_label(K=1); a.add_label(K=2, J="x"); b.add_label(J="y")
+    >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
+    >>> {k: (p.tolist(), v.tolist()) for k, (p, v) in latest_of_entries(e).items()}
+    {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
+    """
+    key = np.asarray(e.key, dtype=np.int64)
+    real = np.flatnonzero(key >= 0)
+    k = key[real]
+    if len(e.keys) <= 2**16:
+        o = np.argsort(k.astype(np.uint16), kind="stable")
+    else:
+        o = np.argsort(k, kind="stable")
+    ks = k[o]
+    at = real[o]
+    ps = np.asarray(e.pos, dtype=np.int64)[at]
+    if len(ks):
+        last = np.flatnonzero(np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True])
+    else:
+        last = o
+    ks, ps = ks[last], ps[last]
+    vs = e.val[at[last]]
+    bounds = np.searchsorted(ks, np.arange(len(e.keys) + 1)).tolist()
+    return {
+        key: (ps[bounds[j] : bounds[j + 1]], vs[bounds[j] : bounds[j + 1]])
+        for j, key in enumerate(e.keys)
+    }
 
 
 def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:

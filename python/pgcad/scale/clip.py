@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad import _core
 from pgcad.geometry import face_corners
 from pgcad.ops.pieces import build_pieces, face_planes, label_pieces
 from pgcad.shapelist import ShapeList
@@ -42,11 +43,19 @@ def face_boxes(faces: ShapeList) -> NDArray[np.float64]:
     if not len(idx):
         return out
     verts, ring_len, ring_face, _n = face_corners(m, idx)
-    xy = m.pos.view()[verts][:, :2]
     owner = np.repeat(ring_face, ring_len)
-    for j in range(2):
-        np.minimum.at(out[:, j], owner, xy[:, j])
-        np.maximum.at(out[:, 2 + j], owner, xy[:, j])
+    if len(verts) < len(idx):  # (faces without corners: the kernel wants k <= corners)
+        xy = m.pos.view()[verts][:, :2]
+        for j in range(2):
+            np.minimum.at(out[:, j], owner, xy[:, j])
+            np.maximum.at(out[:, 2 + j], owner, xy[:, j])
+        return out
+    # every face's box in one pass over its corners (numpy's minimum / maximum in the
+    # corners' order, as ``np.minimum.at`` gives them)
+    pos = np.ascontiguousarray(m.pos.view(), dtype=np.float64).reshape(-1)
+    lo, hi = _core.group_bounds(pos, verts, owner, len(idx))
+    out[:, :2] = lo.reshape(-1, 3)[:, :2]
+    out[:, 2:] = hi.reshape(-1, 3)[:, :2]
     return out
 
 
