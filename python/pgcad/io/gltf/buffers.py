@@ -26,6 +26,10 @@ GLB_MAGIC, JSON_CHUNK, BIN_CHUNK = 0x46546C67, 0x4E4F534A, 0x004E4942
 
 
 # ----------------------------------------------------------------------------- buffer
+#: The zero bytes that align a view (index: their number).
+_PADS = [memoryview(b"\0" * k) for k in range(8)]
+
+
 class Buffer:
     """The binary buffer being assembled: aligned parts, written without concatenation."""
 
@@ -35,18 +39,34 @@ class Buffer:
         self.views: list[dict[str, Any]] = []
 
     def view(self, data: bytes | memoryview | NDArray[Any], **extra: Any) -> int:
-        """Append ``data`` (8-byte aligned) as a new buffer view; return its index."""
-        pad = (-self.size) % 8
+        """Append ``data`` (8-byte aligned) as a new buffer view; return its index.
+
+        Examples
+        --------
+        >>> b = Buffer()
+        >>> b.view(b"abc"), b.view(np.zeros(2, np.float32), target=ARRAY_BUFFER), b.size
+        (0, 1, 16)
+        >>> b.views[1]
+        {'buffer': 0, 'byteOffset': 8, 'byteLength': 8, 'target': 34962}
+        """
+        size = self.size
+        pad = -size % 8
         if pad:
-            self.parts.append(memoryview(b"\0" * pad))
-            self.size += pad
+            self.parts.append(_PADS[pad])
+            size += pad
         if isinstance(data, np.ndarray):
             mv = np.ascontiguousarray(data).data.cast("B")
+        elif type(data) is memoryview and data.format == "B" and data.contiguous:
+            mv = data  # (a table's text and offsets: slices of one byte buffer each)
         else:
             mv = memoryview(data).cast("B")
-        self.views.append({"buffer": 0, "byteOffset": self.size, "byteLength": mv.nbytes, **extra})
+        n = mv.nbytes
+        view = {"buffer": 0, "byteOffset": size, "byteLength": n}
+        if extra:
+            view.update(extra)
+        self.views.append(view)
         self.parts.append(mv)
-        self.size += mv.nbytes
+        self.size = size + n
         return len(self.views) - 1
 
     def padded_size(self) -> int:

@@ -29,15 +29,26 @@ LABELS_PROP = "pgcad_labels"
 
 # ----------------------------------------------------------------------------- metadata
 def _prop_name(key: str, taken: set[str]) -> str:
-    name = _NAME_RE.sub("_", key) or "_"
-    if name[0].isdigit():
-        name = "_" + name
-    base, k = name, 1
+    base = name = _base_name(key)
+    k = 1
     while name in taken:
         name = f"{base}_{k}"
         k += 1
     taken.add(name)
     return name
+
+
+@functools.lru_cache(maxsize=8192)
+def _base_name(key: str) -> str:
+    """A property name for label ``key`` (letters, digits and ``_``; no leading digit)
+    before it is made unique: the same keys come back in every tile of a run."""
+    name = _NAME_RE.sub("_", key) or "_"
+    return "_" + name if name[0].isdigit() else name
+
+
+@functools.lru_cache(maxsize=8192)
+def _label_description(key: str) -> str:
+    return f"pgcad label {key!r}"
 
 
 def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
@@ -89,27 +100,24 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     strings = [c for c, k in zip(columns, kinds, strict=False) if k == "STRING"]
     text = _StringColumns(strings, plain, n)
     s = 0
-    for j, (key, pos, vals) in enumerate(columns):
-        last = em.merged and j == len(columns) - 1
-        name = LABELS_PROP if last else _prop_name(key, taken)
-        prop: dict[str, Any] = {"name": key}
-        if last:
-            prop["description"] = "JSON array of the shape's pgcad labels, oldest first"
-        elif j >= 2:
-            prop["description"] = f"pgcad label {key!r}"
+    n_label_cols = len(columns) - 1 if em.merged else len(columns)
+    for j, (key, pos, vals) in enumerate(columns[:n_label_cols]):
+        name = _prop_name(key, taken)
+        if j >= 2:
+            description = _label_description(key)
         else:
-            prop["description"] = (
-                "node id" if key == "id" else "ShapeType name, COMPOUND for a group"
-            )
-        if last:
-            prop_type, table[name] = _text_property(key, *em.node_labels_text, buf)
-        elif kinds[j] == "STRING":
+            description = "node id" if key == "id" else "ShapeType name, COMPOUND for a group"
+        if kinds[j] == "STRING":
             prop_type, table[name] = text.property(s, buf)
             s += 1
         else:
             prop_type, table[name] = _property(key, pos, vals, n, buf)
-        prop.update(prop_type)
-        props[name] = prop
+        props[name] = {"name": key, "description": description, **prop_type}
+    if em.merged:  # the label lists, the last column
+        key = columns[-1][0]
+        prop_type, table[LABELS_PROP] = _text_property(key, *em.node_labels_text, buf)
+        description = "JSON array of the shape's pgcad labels, oldest first"
+        props[LABELS_PROP] = {"name": key, "description": description, **prop_type}
     return {
         "schema": {
             "id": "pgcad",
@@ -228,16 +236,22 @@ class _StringColumns:
         a, b = self.start[j], self.start[j + 1]
         if b - a >= 2**32:
             raise FormatError(f"label {self.keys[j]!r}: too much text for a property table")
-        prop: dict[str, Any] = {"type": "STRING"}
-        if not self.complete[j]:
-            prop["noData"] = ""
         o = self.off_start[j]
         w = self.off_width[j]
-        return prop, {
-            "values": buf.view(self.blob[a:b] if b > a else b"\0"),
+        return _STRING_TYPES[self.complete[j]], {
+            "values": buf.view(self.blob[a:b] if b > a else _NUL),
             "stringOffsets": buf.view(self.offsets[o : o + w * (self.n + 1)]),
             "stringOffsetType": _OFFSET_TYPES[w],
         }
+
+
+#: The property type of a STRING column with a value in every row (True) or not.
+_STRING_TYPES: dict[bool, dict[str, Any]] = {
+    True: {"type": "STRING"},
+    False: {"type": "STRING", "noData": ""},
+}
+#: The values of a column of empty texts (a buffer view is not empty).
+_NUL = memoryview(b"\0")
 
 
 def _to_str(v: Any) -> str:
