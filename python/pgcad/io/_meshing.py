@@ -246,14 +246,17 @@ def latest_of_entries(e: ShapeLabelEntries) -> dict[str, tuple[NDArray[np.int64]
     {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
     """
     key = np.asarray(e.key, dtype=np.int64)
-    real = np.flatnonzero(key >= 0)
-    k = key[real]
+    if len(key) and int(key.min()) < 0:  # placeholders of empty labels: left out
+        real = np.flatnonzero(key >= 0)
+        k = key[real]
+    else:
+        real, k = None, key
     if len(e.keys) <= 2**16:
         o = np.argsort(k.astype(np.uint16), kind="stable")
     else:
         o = np.argsort(k, kind="stable")
     ks = k[o]
-    at = real[o]
+    at = o if real is None else real[o]
     ps = np.asarray(e.pos, dtype=np.int64)[at]
     if len(ks):
         last = np.flatnonzero(np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True])

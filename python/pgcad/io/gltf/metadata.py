@@ -67,7 +67,8 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     # pass over all values (the kernel's masks; a column of other types as Python sees it)
     off = np.zeros(len(values) + 1, dtype=np.int64)
     np.cumsum([len(v) for v in values], out=off[1:])
-    masks = _core.value_kinds(list(itertools.chain.from_iterable(values)), off).tolist()
+    flat = list(itertools.chain.from_iterable(values))
+    masks = _core.value_kinds(flat, off).tolist()
     columns: list[tuple[str, NDArray[np.int64], list[Any]]] = []
     kinds, plain = [], []
     for j, (key, pos, vals, mask) in enumerate(zip(keys, rows, values, masks, strict=True)):
@@ -98,7 +99,9 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     # the texts of every STRING column encoded in one batch (one buffer, one offsets
     # matrix), then the buffer views in column order
     strings = [c for c, k in zip(columns, kinds, strict=False) if k == "STRING"]
-    text = _StringColumns(strings, plain, n)
+    # every column kept, of plain texts (the usual tile): their texts are ``flat``
+    every_text = len(strings) == len(values) and all(plain)
+    text = _StringColumns(strings, plain, n, flat if every_text else None)
     s = 0
     n_label_cols = len(columns) - 1 if em.merged else len(columns)
     for j, (key, pos, vals) in enumerate(columns[:n_label_cols]):
@@ -209,15 +212,22 @@ class _StringColumns:
     """
 
     def __init__(
-        self, columns: list[tuple[str, NDArray[np.int64], list[Any]]], plain: list[bool], n: int
+        self,
+        columns: list[tuple[str, NDArray[np.int64], list[Any]]],
+        plain: list[bool],
+        n: int,
+        texts: list[str] | None = None,
     ) -> None:
         m = len(columns)
         self.n = n
         self.keys = [key for key, _pos, _vals in columns]
         self.complete = [len(pos) == n for _key, pos, _vals in columns]
-        strs: list[str] = []
-        for (_key, _pos, vals), ok in zip(columns, plain, strict=True):
-            strs += vals if ok else [v if isinstance(v, str) else _to_str(v) for v in vals]
+        if texts is not None:  # the values of every column, one after the other, all str
+            strs = texts
+        else:
+            strs = []
+            for (_key, _pos, vals), ok in zip(columns, plain, strict=True):
+                strs += vals if ok else [v if isinstance(v, str) else _to_str(v) for v in vals]
         counts = np.array([len(vals) for _key, _pos, vals in columns], dtype=np.int64)
         blob, bounds = _core.utf8_concat(strs)  # byte offsets of every text
         self.blob = memoryview(blob)
