@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 
 from pgcad import _core
 from pgcad._arrays import factorize_strings
+from pgcad.geometry import face_corners
 from pgcad.io import FormatError, atomic_open
 from pgcad.io._meshing import GroupBy
 from pgcad.io.gltf import write as write_glb
@@ -197,18 +198,39 @@ def feature_bounds(
     return _feature_bounds(shapes, group_by, positions, None)
 
 
+_Refs = tuple[NDArray[np.int64], NDArray[np.int64]]
+
+
+def _face_and_vertex_refs(shapes: ShapeList) -> tuple[_Refs | None, _Refs]:
+    """The shapes' faces and their owners (``expand`` to faces, or None when not made)
+    and their vertices and owners (``expand`` to vertices).
+
+    A selection of faces and shells (a tile's buildings and roads) has no vertex outside
+    its faces' rings, which ``expand`` walks in the same order: the vertices are then
+    the faces' ring corners (one kernel pass instead of the walk down every level).
+    """
+    model, types, idx = shapes.model, shapes.types, shapes.indices
+    kinds = np.unique(types).tolist()
+    if not set(kinds) <= {int(ShapeType.FACE), int(ShapeType.SHELL)}:
+        return None, expand(model, types, idx, int(ShapeType.VERTEX))
+    faces, face_owner = expand(model, types, idx, int(ShapeType.FACE))
+    corners, ring_len, ring_face, _number = face_corners(model, faces)
+    return (faces, face_owner), (corners, np.repeat(face_owner[ring_face], ring_len))
+
+
 def _feature_bounds(
     shapes: ShapeList,
     group_by: GroupBy,
     positions: NDArray[np.float64] | None,
-    vertices: tuple[NDArray[np.int64], NDArray[np.int64]] | None,
+    vertices: _Refs | None,
+    faces: _Refs | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """:func:`feature_bounds`, with the shapes' vertices and their owners (``expand`` to
-    vertices) when already known."""
+    vertices) and their faces and owners when already known."""
     model = shapes.model
     types, idx = shapes.types, shapes.indices
     n = len(idx)
-    _f, face_owner = expand(model, types, idx, int(ShapeType.FACE))
+    _f, face_owner = expand(model, types, idx, int(ShapeType.FACE)) if faces is None else faces
     has_faces = np.bincount(face_owner, minlength=n) > 0
     if group_by is None:
         keys: list[Any] = [None] * n
@@ -378,10 +400,10 @@ def write_tile(
     sl = shapes if isinstance(shapes, ShapeList) else ShapeList(shapes)
     if len(sl) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selection of shapes is empty")
-    vertices = expand(sl.model, sl.types, sl.indices, int(ShapeType.VERTEX))
+    faces, vertices = _face_and_vertex_refs(sl)
     if positions is None:
         positions = frame_positions(sl.model, vertices[0], exact=exact)
-    feature, lo, hi = _feature_bounds(sl, group_by, positions, vertices)
+    feature, lo, hi = _feature_bounds(sl, group_by, positions, vertices, faces)
     if len(lo) == 0:
         raise FormatError(f"cannot write {str(p)!r}: the selected shapes have no faces")
     blo, bhi = lo.min(axis=0), hi.max(axis=0)
