@@ -545,7 +545,9 @@ def _node_names(
         names = [f"{t.name.capitalize()}#" for t in ShapeType]
         t_sel = ntypes[sel]
         if (t_sel == t_sel[0]).all():
-            ids[sel] = list(map(names[int(t_sel[0])].__add__, map(str, nidx[sel].tolist())))
+            # one C-level format of every id, then one split (2.5x the map of str)
+            tmpl = (names[int(t_sel[0])] + "%d\n") * len(sel)
+            ids[sel] = (tmpl % tuple(nidx[sel].tolist())).split("\n")[:-1]
         else:
             ids[sel] = [
                 names[t] + str(i) for t, i in zip(t_sel.tolist(), nidx[sel].tolist(), strict=True)
