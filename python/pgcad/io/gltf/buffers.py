@@ -69,6 +69,29 @@ class Buffer:
         self.size = size + n
         return len(self.views) - 1
 
+    def view_pair(self, first: memoryview, second: memoryview) -> int:
+        """Append two byte views (1-D contiguous ``"B"`` memoryviews, a STRING property's
+        values and offsets), each 8-byte aligned; return the index of the first.
+
+        Examples
+        --------
+        >>> b = Buffer()
+        >>> b.view_pair(memoryview(b"abc"), memoryview(b"\\0\\3")), b.size, b.views[1]["byteOffset"]
+        (0, 10, 8)
+        """
+        size, parts, views = self.size, self.parts, self.views
+        for mv in (first, second):
+            pad = -size % 8
+            if pad:
+                parts.append(_PADS[pad])
+                size += pad
+            n = mv.nbytes
+            views.append({"buffer": 0, "byteOffset": size, "byteLength": n})
+            parts.append(mv)
+            size += n
+        self.size = size
+        return len(views) - 2
+
     def padded_size(self) -> int:
         return self.size + (-self.size) % 4
 

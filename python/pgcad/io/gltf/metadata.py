@@ -248,9 +248,10 @@ class _StringColumns:
             raise FormatError(f"label {self.keys[j]!r}: too much text for a property table")
         o = self.off_start[j]
         w = self.off_width[j]
+        v = buf.view_pair(self.blob[a:b] if b > a else _NUL, self.offsets[o : o + w * (self.n + 1)])
         return _STRING_TYPES[self.complete[j]], {
-            "values": buf.view(self.blob[a:b] if b > a else _NUL),
-            "stringOffsets": buf.view(self.offsets[o : o + w * (self.n + 1)]),
+            "values": v,
+            "stringOffsets": v + 1,
             "stringOffsetType": _OFFSET_TYPES[w],
         }
 
