@@ -20,8 +20,8 @@ def _selection() -> pgcad.ShapeList:
     tri = [[10, 0, 1], [12, 0, 1], [10, 3, 1]]
     with pgcad.Model() as m:
         faces = pgcad.build.faces_from_rings(np.array(sq + hole + tri, float), [4, 4, 3], [2, 1])
-        base = pgcad.Face(pgcad.Wire([pgcad.Vertex(20, 0), pgcad.Vertex(23, 0),
-                                      pgcad.Vertex(23, 2), pgcad.Vertex(20, 2)], closed=True))
+        ring = [pgcad.Vertex(20, 0), pgcad.Vertex(23, 0), pgcad.Vertex(23, 2), pgcad.Vertex(20, 2)]
+        base = pgcad.Face(pgcad.Wire(ring, closed=True))
         shells = pgcad.FaceExtrusion("E", [base]).set_value(3.0).apply().of_type(ShapeType.SHELL)
     for k, s in enumerate(shells):
         s.add_label(BuildingId=f"b{k}")
