@@ -218,22 +218,11 @@ class ExportMesh:
 
 
 def latest_of_entries(e: ShapeLabelEntries) -> dict[str, tuple[NDArray[np.int64], NDArray[Any]]]:
-    """For each key of ``e``, the shapes that have it (increasing) and their most recent
-    value: :meth:`ShapeLabelEntries.latest <pgcad.labels.ShapeLabelEntries.latest>`'s
-    result, in one stable 16-bit radix pass over the keys.
-
-    The entries are ordered by shape, then label (oldest first), so a stable sort by key
-    alone leaves each key's entries ordered by shape, a shape's latest value last: the
-    (key, shape) pair sort of ``latest`` is not needed.
-
-    Parameters
-    ----------
-    e : ShapeLabelEntries
-        The labels of ``e.n`` shapes, ``(m,)`` entries.
-
-    Returns
-    -------
-    dict of str to ((k,) int64, (k,) object)
+    """:meth:`ShapeLabelEntries.latest <pgcad.labels.ShapeLabelEntries.latest>` of ``e``
+    (per key, the shapes that have it, increasing, ``(k,) int64``, and their latest values,
+    ``(k,) object``) by one stable 16-bit radix pass over the keys: the entries are
+    ordered by shape, then label, so that leaves each key's entries by shape, a shape's
+    latest value last (no sort of (key, shape) pairs).
 
     Examples
     --------
@@ -258,10 +247,8 @@ def latest_of_entries(e: ShapeLabelEntries) -> dict[str, tuple[NDArray[np.int64]
     ks = k[o]
     at = o if real is None else real[o]
     ps = np.asarray(e.pos, dtype=np.int64)[at]
-    if len(ks):
-        last = np.flatnonzero(np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True])
-    else:
-        last = o
+    new = np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True] if len(ks) else ks < 0
+    last = np.flatnonzero(new)
     ks, ps = ks[last], ps[last]
     vs = e.val[at[last]]
     bounds = np.searchsorted(ks, np.arange(len(e.keys) + 1)).tolist()
