@@ -42,7 +42,6 @@ __all__ = [
     "labels_json_of_entries",
     "labels_json_of_many",
     "labels_of_many",
-    "latest_of_entries",
     "shape_id",
     "split_utf8",
     "write_files",
@@ -194,7 +193,7 @@ class ExportMesh:
             e = self.label_entries = self.model.labels.entries_of(
                 self.node_shape_types, self.node_shape_indices
             )
-        latest = latest_of_entries(e)
+        latest = e.latest()
         empty = (np.zeros(0, np.int64), np.zeros(0, object))
         out = [latest.get(k, empty) for k in keys]
         if self.group_key in keys and self.group_values:
@@ -215,47 +214,6 @@ class ExportMesh:
     def triangle_node(self) -> NDArray[np.int64]:
         """``(m,) int64`` node of each triangle."""
         return self.face_node[self.mesh.triangle_face]
-
-
-def latest_of_entries(e: ShapeLabelEntries) -> dict[str, tuple[NDArray[np.int64], NDArray[Any]]]:
-    """:meth:`ShapeLabelEntries.latest <pgcad.labels.ShapeLabelEntries.latest>` of ``e``
-    (per key, the shapes that have it, increasing, ``(k,) int64``, and their latest values,
-    ``(k,) object``) by one stable 16-bit radix pass over the keys: the entries are
-    ordered by shape, then label, so that leaves each key's entries by shape, a shape's
-    latest value last (no sort of (key, shape) pairs).
-
-    Examples
-    --------
-    >>> import pgcad
-    >>> with pgcad.Model() as m:
-    ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
-    >>> a.add_label(K=1); a.add_label(K=2, J="x"); b.add_label(J="y")
-    >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
-    >>> {k: (p.tolist(), v.tolist()) for k, (p, v) in latest_of_entries(e).items()}
-    {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
-    """
-    key = np.asarray(e.key, dtype=np.int64)
-    if len(key) and int(key.min()) < 0:  # placeholders of empty labels: left out
-        real = np.flatnonzero(key >= 0)
-        k = key[real]
-    else:
-        real, k = None, key
-    if len(e.keys) <= 2**16:
-        o = np.argsort(k.astype(np.uint16), kind="stable")
-    else:
-        o = np.argsort(k, kind="stable")
-    ks = k[o]
-    at = o if real is None else real[o]
-    ps = np.asarray(e.pos, dtype=np.int64)[at]
-    new = np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True] if len(ks) else ks < 0
-    last = np.flatnonzero(new)
-    ks, ps = ks[last], ps[last]
-    vs = e.val[at[last]]
-    bounds = np.searchsorted(ks, np.arange(len(e.keys) + 1)).tolist()
-    return {
-        key: (ps[bounds[j] : bounds[j + 1]], vs[bounds[j] : bounds[j + 1]])
-        for j, key in enumerate(e.keys)
-    }
 
 
 def _factorize(values: list[Any]) -> tuple[NDArray[np.int64], list[Any]]:

@@ -250,23 +250,23 @@ class ShapeLabelEntries:
         >>> {k: (p.tolist(), v.tolist()) for k, (p, v) in e.latest().items()}
         {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
         """
-        real = np.flatnonzero(self.key >= 0)
-        # by (key, shape), latest label last: the entries are ordered by label already, so
-        # a stable sort on (key, shape) keeps that order (two 16-bit radix passes when the
-        # pair fits 32 bits)
-        n = max(self.n, 1)
-        pair = self.key[real] * n + self.pos[real]
-        if len(pair) and int(pair.max()) < 2**32:
-            o = np.argsort((pair & 0xFFFF).astype(np.uint16), kind="stable")
-            if int(pair.max()) >= 2**16:
-                o = o[np.argsort((pair[o] >> 16).astype(np.uint16), kind="stable")]
+        # the entries are ordered by shape, then label (oldest first): a stable sort by
+        # key alone (one 16-bit radix pass) leaves each key's entries by shape, a shape's
+        # latest value last, with no sort of (key, shape) pairs
+        key = np.asarray(self.key, dtype=np.int64)
+        if len(key) and int(key.min()) < 0:  # placeholders of empty labels: left out
+            real: NDArray[np.int64] | None = np.flatnonzero(key >= 0)
+            k = key[real]
         else:
-            o = np.argsort(pair, kind="stable")
-        pair = pair[o]
-        last = np.flatnonzero(np.r_[pair[1:] != pair[:-1], True]) if len(pair) else o
-        pair = pair[last]
-        ks, ps = pair // n, pair % n
-        vs = self.val[real[o[last]]]
+            real, k = None, key
+        o = np.argsort(k.astype(np.uint16) if len(self.keys) <= 2**16 else k, kind="stable")
+        ks = k[o]
+        at = o if real is None else real[o]
+        ps = np.asarray(self.pos, dtype=np.int64)[at]
+        new = np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True] if len(ks) else ks < 0
+        last = np.flatnonzero(new)
+        ks, ps = ks[last], ps[last]
+        vs = self.val[at[last]]
         bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1)).tolist()
         # each key's shapes and values: slices of the arrays of every key
         return {
