@@ -97,15 +97,14 @@ def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np
     return out
 
 
-def _next_prev(lengths: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def _next(lengths: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The next corner of each corner in its ring (the last one's: the ring's first)."""
     total = int(lengths.sum())
     nxt = np.arange(1, total + 1, dtype=np.int64)
     ends = np.cumsum(lengths)
     nz = lengths > 0
     nxt[ends[nz] - 1] = (ends - lengths)[nz]
-    prv = np.arange(-1, total - 1, dtype=np.int64)
-    prv[(ends - lengths)[nz]] = ends[nz] - 1
-    return nxt, prv
+    return nxt
 
 
 def validate_rings(
@@ -253,15 +252,22 @@ def validate_rings(
         bad[ring_face[short]] = True
     # vector areas (fan from the first corner of every ring)
     start2 = offsets_from_lengths(L2)[:-1]
-    nxt, _ = _next_prev(L2)
+    nxt = _next(L2)
     x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
+    # every corner at one height (flat input, e.g. footprints): the x and y components of
+    # every vector area are sums of zeros (+0) and every corner lies in its plane, so
+    # neither is computed (the verdicts and normals are the same to the bit)
+    level = bool(len(z) == 0 or (z == z[0]).all())
     first_c = start2[cring2]
-    ax, ay, az = x - x[first_c], y - y[first_c], z - z[first_c]
-    bx, by, bz = ax[nxt], ay[nxt], az[nxt]
+    ax, ay = x - x[first_c], y - y[first_c]
+    bx, by = ax[nxt], ay[nxt]
     va = np.zeros((R, 3))
     if len(p):
-        va[:, 0] = np.bincount(cring2, ay * bz - az * by, R)
-        va[:, 1] = np.bincount(cring2, az * bx - ax * bz, R)
+        if not level:
+            az = z - z[first_c]
+            bz = az[nxt]
+            va[:, 0] = np.bincount(cring2, ay * bz - az * by, R)
+            va[:, 1] = np.bincount(cring2, az * bx - ax * bz, R)
         va[:, 2] = np.bincount(cring2, ax * by - ay * bx, R)
     va /= 2
     fo = face_first.clip(0, max(R - 1, 0))
@@ -275,7 +281,7 @@ def validate_rings(
     nrm = vo / np.where(area > 0, area, 1.0)[:, None]
     # planarity of every corner against its face's outer plane
     cface = ring_face[cring2]
-    if len(p):
+    if len(p) and not level:
         o = np.minimum(start2[fo], len(p) - 1)[cface]
         nx, ny, nz = nrm[cface, 0], nrm[cface, 1], nrm[cface, 2]
         dev = np.abs((x - x[o]) * nx + (y - y[o]) * ny + (z - z[o]) * nz)
