@@ -10,7 +10,7 @@ from pgcad.io.osm.pbf import read_extract, scan_extract
 from pgcad.io.osm.scan import kind_of, kinds_of
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
-from pgcad.labels import sparse_columns
+from pgcad.labels import sparse_columns, take_columns
 
 
 def _same_columns(a: dict, b: dict) -> None:
@@ -50,6 +50,23 @@ def test_rows_columns_and_kinds_match_the_dicts() -> None:
             assert t.take(rows)[:] == [dicts[r] for r in rows.tolist()]
             both = t.take(rows).concat(TagRows.from_lists(off, ks, vs), empty=2)
             assert both[:] == [dicts[r] for r in rows.tolist()] + dicts + [{}, {}]
+
+
+def test_columns_at_rows_are_the_taken_columns() -> None:
+    """columns(rows): the columns of all rows taken at ``rows`` (repeats, any order), keys
+    and categories those of all rows; rows with a key twice or all with the same keys too."""
+    rng = np.random.default_rng(11)
+    for dup in (False, True):
+        for n in (0, 1, 5, 200):
+            off, ks, vs = _random_rows(rng, n, dup)
+            t = TagRows.from_lists(off, ks, vs)
+            for m in (0, 3, 2 * n):
+                rows = rng.integers(0, max(n, 1), size=m if n else 0)
+                _same_columns(t.columns(rows), take_columns(t.columns(), rows))
+    n = 100
+    same = TagRows.from_lists(np.arange(0, 2 * n + 1, 2), ["a", "b"] * n, ["x", "y"] * n)
+    rows = np.array([5, 5, 0])
+    _same_columns(same.columns(rows), take_columns(same.columns(), rows))
 
 
 def test_every_row_with_the_same_keys() -> None:

@@ -64,7 +64,14 @@ from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 from pgcad.io.salvage import build_salvaged
 from pgcad.io.vector import clean_polygons, wires_from_lines
-from pgcad.labels import array_column, const_column, sparse_columns, take_columns
+from pgcad.labels import (
+    CodedColumn,
+    LabelColumn,
+    array_column,
+    const_column,
+    sparse_columns,
+    take_columns,
+)
 from pgcad.model import Model
 from pgcad.shapelist import ShapeList
 from pgcad.shapetype import ShapeType
@@ -480,6 +487,14 @@ def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> l
     return list(parts)
 
 
+def _id_column(ids: list[str]) -> LabelColumn:
+    """The ``Id`` column of features ``ids``: ``array_column`` of them (distinct ids, the
+    usual case: their codes are their places, without factorizing them)."""
+    if len(set(ids)) < len(ids):
+        return array_column(np.array(ids, dtype=object))
+    return CodedColumn(np.arange(len(ids), dtype=np.int32), list(ids))
+
+
 def _faces_between(
     polys: NDArray[np.object_], valid: NDArray[np.bool_], m: Model, a: int, b: int
 ) -> ShapeList:
@@ -719,14 +734,17 @@ def read(
     cov_col[is_b] = cover
 
     # Labels and the one bulk build per geometry kind.
-    if coded:  # the columns from the tags' codes (no dict per feature)
+    # (the columns of the features' tags, taken at the rows of the shapes made of them)
+    if coded:  # from the tags' codes (no dict per feature), only at those rows
         assert isinstance(sc.poly_tags, TagRows) and ltab is not None
-        feat_cols = sc.poly_tags.take(pidx).concat(ltab, empty=len(rb_geoms)).columns()
+        feat_tab = sc.poly_tags.take(pidx).concat(ltab, empty=len(rb_geoms))
+        cols_at = feat_tab.columns
     else:
         feat_tags: list[dict[str, str]] = [sc.poly_tags[i] for i in pidx.tolist()] + list(ltags)
         feat_tags += [{}] * len(rb_geoms)
         feat_cols = sparse_columns(feat_tags)
-    feat_cols["Id"] = array_column(np.array(feat_ids, dtype=object))
+        cols_at = functools.partial(take_columns, feat_cols)
+    id_col = _id_column(feat_ids)
     out: list[ShapeList] = []
     with m.transaction():
         if len(fg):
@@ -739,7 +757,8 @@ def read(
                 fg, frow, fkind, fwidth = fg[kept], frow[kept], fkind[kept], fwidth[kept]
                 is_b, has_col, cov_col = is_b[kept], has_col[kept], cov_col[kept]
             kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
-            cols = take_columns(feat_cols, frow)
+            cols = cols_at(frow)
+            cols["Id"] = id_col.take(frow)
             cols["Source"] = const_column("osm")
             cols["Kind"] = array_column(kind_names)
             cols["HasParts"] = array_column(has_col, present=is_b)
@@ -760,7 +779,8 @@ def read(
             ok = shapely.length(parts) > 1e-6
             parts, li = parts[ok], li[ok]
             ws = wires_from_lines(parts, model=m)
-            cols = take_columns(feat_cols, n_pf + li)
+            cols = cols_at(n_pf + li)
+            cols["Id"] = id_col.take(n_pf + li)
             cols["Source"] = const_column("osm")
             cols["Kind"] = const_column("RoadCenterline")
             cols["RoadWidth"] = array_column(widths[li])

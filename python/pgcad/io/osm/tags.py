@@ -17,8 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad._arrays import factorize_strings
-from pgcad.labels import LabelColumn, sparse_columns
-from pgcad.labels.columns import pair_columns
+from pgcad.labels import LabelColumn, sparse_columns, take_columns
+from pgcad.labels.columns import CodedColumn, pair_columns
 
 __all__ = ["TagRows"]
 
@@ -265,10 +265,17 @@ class TagRows(Sequence[dict[str, str]]):
         vc = np.concatenate([self.value_codes, ovc])
         return TagRows(off.astype(np.int64), kc, vc, strings)
 
-    def columns(self) -> dict[str, LabelColumn]:
+    def columns(self, rows: NDArray[np.int64] | None = None) -> dict[str, LabelColumn]:
         """The label columns of the rows' tags: those :func:`pgcad.labels.sparse_columns`
         makes of the rows as dicts (categories per key in order of first appearance,
         keys in order of first appearance), from the codes.
+
+        Parameters
+        ----------
+        rows : (m,) int, optional
+            Only these rows, in this order (repeats allowed): the columns
+            :func:`pgcad.labels.take_columns` takes of all rows' (keys and categories
+            those of all rows), without making them first.
 
         Examples
         --------
@@ -276,30 +283,56 @@ class TagRows(Sequence[dict[str, str]]):
         >>> cols = t.columns()
         >>> list(cols), cols["a"].codes.tolist(), cols["a"].cats, cols["b"].codes.tolist()
         (['a', 'b'], [0, 1], ['x', 'z'], [0, -1])
+        >>> at = t.columns(np.array([1, 1]))
+        >>> list(at), at["a"].codes.tolist(), at["a"].cats, at["b"].codes.tolist()
+        (['a', 'b'], [1, 1], ['x', 'z'], [-1, -1])
         """
         n, kc, vc = len(self), self.key_codes, self.value_codes
         if len(kc) == 0:
             return {}
-        row = self.entry_rows()
         ns = max(len(self.strings), 1)
         lens = np.diff(self.offsets)
         if n > 64 and (lens == lens[0]).all() and _same_rows(kc, n):
-            return sparse_columns(list(self))  # every row with the same keys: its own path
+            return self._dict_columns(rows)  # every row with the same keys: its own path
+        row = self.entry_rows()
         # keys numbered by first appearance
         ukey, kfirst, _inv = _distinct(kc, ns)
         korder = np.argsort(kfirst, kind="stable")
         krank = np.empty(int(ukey[-1]) + 1, dtype=np.int64)
         krank[ukey[korder]] = np.arange(len(ukey))
         k = krank[kc]
+        flat = np.sort(row * len(ukey) + k)
+        if (flat[1:] == flat[:-1]).any():  # a key twice in a row: a dict keeps one
+            return self._dict_columns(rows)
         # each distinct (key, value) pair, its first entry
         _pair, first, inv = _distinct(k * ns + vc, len(ukey) * ns)
         s = self.strings
         names = [s[c] for c in ukey[korder].tolist()]
-        cols = pair_columns(k, vc, row, n, first, inv, names, s)
-        filled = sum(int(np.count_nonzero(c.codes >= 0)) for c in cols.values())
-        if filled != len(kc):  # a key twice in a row: a dict keeps one
-            return sparse_columns(list(self))
-        return {**cols}
+        if rows is None:
+            return {**pair_columns(k, vc, row, n, first, inv, names, s)}
+        # the categories as pair_columns numbers them, the codes of the rows taken only
+        pkey = k[first]
+        by_first = np.lexsort((first, pkey))
+        kstart = np.searchsorted(pkey[by_first], np.arange(len(names) + 1))
+        rank = np.empty(len(first), dtype=np.int32)
+        rank[by_first] = np.arange(len(first)) - np.repeat(kstart[:-1], np.diff(kstart))
+        cats: list[Any] = [s[c] for c in vc[first[by_first]].tolist()]
+        r = np.asarray(rows, dtype=np.int64).reshape(-1)
+        size = lens[r]
+        new_off = np.zeros(len(r) + 1, dtype=np.int64)
+        np.cumsum(size, out=new_off[1:])
+        idx = np.repeat(self.offsets[r] - new_off[:-1], size) + np.arange(int(new_off[-1]))
+        codes = np.full((len(names), len(r)), -1, dtype=np.int32)
+        codes[k[idx], np.repeat(np.arange(len(r)), size)] = rank[inv[idx]]
+        return {
+            name: CodedColumn(codes[g], cats[kstart[g] : kstart[g + 1]])
+            for g, name in enumerate(names)
+        }
+
+    def _dict_columns(self, rows: NDArray[np.int64] | None) -> dict[str, LabelColumn]:
+        """:meth:`columns` made of the rows as dicts."""
+        cols = sparse_columns(list(self))
+        return cols if rows is None else take_columns(cols, np.asarray(rows, dtype=np.int64))
 
 
 def _distinct(
