@@ -396,14 +396,66 @@ def _relation_polygons(
     if len(has):
         bad = has[~shapely.is_valid(out[has])]
         redo = np.union1d(redo, bad)
-    for j in redo.tolist():
-        out[j] = _even_odd(polys[keep[ks == j]])
+    if len(redo) == 0:
+        return out
+    # each relation's rings lie together in ``keep`` (sorted by relation), largest first
+    lo, hi = np.searchsorted(ks, redo), np.searchsorted(ks, redo, side="right")
+    try:  # all at once, as _even_odd makes them one by one
+        out[redo], n_bad = _even_odd_many(polys[keep], lo, hi)
+    except Exception:  # (a GEOS error: raised where the relation by relation loop does)
+        n_bad = None
+    for i, j in enumerate(redo.tolist()):
+        if n_bad is None:
+            out[j] = _even_odd(polys[keep[lo[i] : hi[i]]])
         if report is not None and ids is not None:
-            n = int((ks == j).sum())
-            bad = int((~shapely.is_valid(polys[keep[ks == j]])).sum())
+            n = int(hi[i] - lo[i])
+            bad = (
+                int(n_bad[i]) if n_bad is not None
+                else int((~shapely.is_valid(polys[keep[lo[i] : hi[i]]])).sum())
+            )  # fmt: skip
             why = f"{n} rings filled even-odd" + (f", {bad} self-intersecting" if bad else "")
             report.repair(ids[j], "irregular multipolygon", why)
     return out
+
+
+def _even_odd_many(
+    rings: NDArray[np.object_], lo: NDArray[np.int64], hi: NDArray[np.int64]
+) -> tuple[NDArray[np.object_], NDArray[np.int64]]:
+    """:func:`_even_odd` of the ring polygons ``rings[lo[i]:hi[i]]`` of each area ``i``
+    (non-empty runs, the largest ring first), GEOS called once per step for all areas,
+    and the number of invalid rings of each. The same geometries: a valid ring is its
+    own ``make_valid`` (GEOS gives a copy of a valid geometry)."""
+    size = hi - lo
+    n = len(size)
+    member = np.repeat(np.arange(n), size)
+    first = np.cumsum(size) - size  # each area's first (largest) ring in ``ring``
+    ring = rings[np.repeat(lo - first, size) + np.arange(len(member))]
+    if not np.isfinite(shapely.area(ring)).all():  # (argmax would not be the first)
+        raise ValueError("a ring without a finite area")
+    valid = shapely.is_valid(ring)
+    n_bad = np.bincount(member[~valid], minlength=n)
+    # one valid shell holding the others properly: the polygon of them, if valid
+    other = np.ones(len(ring), dtype=bool)
+    other[first] = False
+    held = shapely.contains_properly(ring[first][member[other]], ring[other])
+    inside = np.bincount(member[other][~held], minlength=n) == 0
+    out = np.empty(n, dtype=object)
+    done = np.zeros(n, dtype=bool)
+    for i in np.flatnonzero(valid[first] & inside).tolist():
+        holes = [shapely.get_exterior_ring(o) for o in ring[first[i] + 1 : first[i] + size[i]]]
+        g = shapely.Polygon(shapely.get_exterior_ring(ring[first[i]]), holes)
+        if shapely.is_valid(g):
+            out[i], done[i] = g, True
+    # the others: the symmetric difference of their (valid) rings in order, step by step
+    fixed = ring.copy()
+    fixed[~valid] = shapely.make_valid(ring[~valid])
+    rest = np.flatnonzero(~done)
+    acc = fixed[first[rest]]
+    for t in range(1, int(size[rest].max()) if len(rest) else 0):
+        more = size[rest] > t
+        acc[more] = shapely.symmetric_difference(acc[more], fixed[first[rest[more]] + t])
+    out[rest] = acc
+    return out, n_bad
 
 
 def _even_odd(rings: NDArray[np.object_]) -> Any:
