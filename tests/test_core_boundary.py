@@ -148,6 +148,8 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "box_pairs": (f64(0, 0, 1, 1), f64(0.5, 0.5, 2, 2, 3, 3, 4, 4)),
     "small_ring_crossings": (f64(0, 0, 4, 4, 4, 0, 0, 4), i64(0), i64(4)),
     "clean_rings": (f64(0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 1, 0), i64(4), f64(1e-12), 1e-18),
+    "ring_extents": (SQ3, i64(4)),
+    "ring_fan_areas": (SQ3, i64(4)),
     "band_split": (f64(0, 0, 0, 4, 0, 0, 2, 2, 2), i64(0, 1, 2), i64(0, 3), i64(0), f64(1), 1),
     "weld_clusters": (f64(0, 0, 0, 1e-9, 0, 0), i64(0, 0), f64(1e-6, 1e-6)),
     "check_polyhedra": (CUBE_PTS, CUBE_FACES, SIX, np.arange(7, dtype=I), np.zeros(6, I), 1),
@@ -354,6 +356,8 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "box_pairs": (("query", "f"), ("tree", "f")),
     "small_ring_crossings": (("q", "f"), ("starts", "v"), ("lengths", "v")),
     "clean_rings": (("points", "f"), ("lengths", "v"), ("tol2", "f*"), ("spike2", "x")),
+    "ring_extents": (("points", "f"), ("lengths", "v")),
+    "ring_fan_areas": (("points", "f"), ("lengths", "v")),
     "band_split": (
         ("pts", "f"),
         ("corners", "i"),

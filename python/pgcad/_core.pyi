@@ -521,6 +521,23 @@ def clean_rings(
     bit). ``ValueError`` naming the argument for inconsistent lengths.
     """
 
+def ring_extents(points: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
+    """The largest of the x, y and z extents of each ring of ``points`` ``(3 c,)`` (x, y,
+    z interleaved, ``lengths`` ``(r,)`` corners per ring): ``(r,)``, 0 for an empty ring
+    (``pgcad.validation_batch``'s ring size, bit for bit). ``ValueError`` naming the
+    argument for inconsistent lengths or coordinates that are not finite.
+    """
+
+def ring_fan_areas(
+    points: NDArray[np.float64], lengths: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """Twice the vector area of each ring (rings as in :func:`ring_extents`): ``(3 r,)``
+    x, y, z interleaved, the sum over the corners of ``a x b``, ``a`` and ``b`` the corner
+    and the next one relative to the ring's first corner, in corner order
+    (``pgcad.validation_batch``'s numpy sums, bit for bit). ``ValueError`` as
+    :func:`ring_extents`.
+    """
+
 def flat_mitre_buffers(
     xy: NDArray[np.float64],
     offsets: NDArray[np.int64],

@@ -87,24 +87,9 @@ class RingValidation:
 
 
 def _ring_size(p: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
-    """The largest extent along x, y or z of each ring (empty: 0)."""
-    out = np.zeros(len(lengths))
-    nz = lengths > 0
-    if nz.any():
-        starts = offsets_from_lengths(lengths)[:-1][nz]
-        ext = np.maximum.reduceat(p, starts, axis=0) - np.minimum.reduceat(p, starts, axis=0)
-        out[nz] = np.maximum(np.maximum(ext[:, 0], ext[:, 1]), ext[:, 2])
-    return out
-
-
-def _next(lengths: NDArray[np.int64]) -> NDArray[np.int64]:
-    """The next corner of each corner in its ring (the last one's: the ring's first)."""
-    total = int(lengths.sum())
-    nxt = np.arange(1, total + 1, dtype=np.int64)
-    ends = np.cumsum(lengths)
-    nz = lengths > 0
-    nxt[ends[nz] - 1] = (ends - lengths)[nz]
-    return nxt
+    """The largest extent along x, y or z of each ring (empty: 0; the Rust core)."""
+    return _core.ring_extents(np.ascontiguousarray(p, dtype=np.float64).reshape(-1),
+                              np.ascontiguousarray(lengths, dtype=np.int64))  # fmt: skip
 
 
 def validate_rings(
@@ -250,26 +235,14 @@ def validate_rings(
                 "duplicates and spikes",
             )
         bad[ring_face[short]] = True
-    # vector areas (fan from the first corner of every ring)
+    # vector areas (fan from the first corner of every ring; the Rust core)
     start2 = offsets_from_lengths(L2)[:-1]
-    nxt = _next(L2)
-    x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
-    # every corner at one height (flat input, e.g. footprints): the x and y components of
-    # every vector area are sums of zeros (+0) and every corner lies in its plane, so
-    # neither is computed (the verdicts and normals are the same to the bit)
-    level = bool(len(z) == 0 or (z == z[0]).all())
-    first_c = start2[cring2]
-    ax, ay = x - x[first_c], y - y[first_c]
-    bx, by = ax[nxt], ay[nxt]
-    va = np.zeros((R, 3))
-    if len(p):
-        if not level:
-            az = z - z[first_c]
-            bz = az[nxt]
-            va[:, 0] = np.bincount(cring2, ay * bz - az * by, R)
-            va[:, 1] = np.bincount(cring2, az * bx - ax * bz, R)
-        va[:, 2] = np.bincount(cring2, ax * by - ay * bx, R)
+    va = _core.ring_fan_areas(np.ascontiguousarray(p).reshape(-1), L2).reshape(R, 3)
     va /= 2
+    # every corner at one height (flat input, e.g. footprints): every corner lies in its
+    # face's plane (its normal is along z or the face is degenerate), so the planarity
+    # test is not run
+    level = bool(len(p) == 0 or (p[:, 2] == p[0, 2]).all())
     fo = face_first.clip(0, max(R - 1, 0))
     vo = va[fo]
     area = np.sqrt(vo[:, 0] * vo[:, 0] + vo[:, 1] * vo[:, 1] + vo[:, 2] * vo[:, 2])
@@ -282,6 +255,7 @@ def validate_rings(
     # planarity of every corner against its face's outer plane
     cface = ring_face[cring2]
     if len(p) and not level:
+        x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
         o = np.minimum(start2[fo], len(p) - 1)[cface]
         nx, ny, nz = nrm[cface, 0], nrm[cface, 1], nrm[cface, 2]
         dev = np.abs((x - x[o]) * nx + (y - y[o]) * ny + (z - z[o]) * nz)
@@ -302,6 +276,7 @@ def validate_rings(
     if (dc == 2).all():  # every face horizontal-ish: its x, y
         q2 = np.ascontiguousarray(p[:, :2])
     else:
+        x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
         qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
         qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
         q2 = np.stack([qu, qv], axis=1)

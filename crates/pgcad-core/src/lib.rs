@@ -29,6 +29,7 @@ pub mod polygons;
 pub mod recess;
 pub mod ringclean;
 pub mod ringcover;
+pub mod ringfan;
 pub mod ringorient;
 pub mod roofs;
 pub mod scopes;

@@ -28,6 +28,7 @@ mod osm;
 mod placed;
 mod recess;
 mod ringclean;
+mod ringfan;
 mod ringcover;
 mod ringorient;
 mod rings;
@@ -278,6 +279,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     boxes::register(m)?;
     crossings::register(m)?;
     ringclean::register(m)?;
+    ringfan::register(m)?;
     ringcover::register(m)?;
     ringorient::register(m)?;
     expand::register(m)?;
