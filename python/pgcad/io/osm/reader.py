@@ -663,7 +663,7 @@ def read(
     coded = isinstance(sc.poly_tags, TagRows) and isinstance(sc.line_tags, TagRows)
     ltab = sc.line_tags.take(lidx) if isinstance(sc.line_tags, TagRows) else None
     ltags = [sc.line_tags[i] for i in lidx.tolist()] if ltab is None else ltab
-    lids = [sc.line_ids[i] for i in lidx]
+    lids = [sc.line_ids[i] for i in lidx.tolist()]
     widths = road_widths(ltags, lids, rep)
     buffering = None
     if len(lines_loc) and want & {"highway", "road_block"}:
@@ -673,7 +673,7 @@ def read(
 
     # Polygon features: buildings, parts, blocks, road areas.
     pkind = np.array(sc.poly_kind, dtype=object)[pidx] if len(pidx) else np.zeros(0, object)
-    pids = [sc.poly_ids[i] for i in pidx]
+    pids = [sc.poly_ids[i] for i in pidx.tolist()]
     tested: list[NDArray[np.bool_]] = []
     polys, psrc = clean_polygons(polys_loc, pids, rep, tested=tested)
     face_kind = pkind[psrc] if len(psrc) else np.zeros(0, object)

@@ -343,13 +343,15 @@ def _distinct(
     if bound > 4 * len(v) + (1 << 20):
         u, first, inv = np.unique(v, return_index=True, return_inverse=True)
         return u, first, inv.reshape(-1)
-    pos = np.arange(len(v), dtype=np.int64)
-    first_of = np.full(bound, len(v), dtype=np.int64)
+    # (tables of int32 when the entries fit: half the memory written and read)
+    t = np.int32 if len(v) < np.iinfo(np.int32).max else np.int64
+    pos = np.arange(len(v), dtype=t)
+    first_of = np.full(bound, len(v), dtype=t)
     first_of[v[::-1]] = pos[::-1]  # the last assignment wins: the first entry
     u = np.flatnonzero(first_of < len(v))
-    slot = np.empty(bound, dtype=np.int64)
-    slot[u] = np.arange(len(u))
-    return u, first_of[u], slot[v]
+    slot = np.empty(bound, dtype=t)
+    slot[u] = np.arange(len(u), dtype=t)
+    return u, first_of[u].astype(np.int64), slot[v].astype(np.int64)
 
 
 def _same_rows(kc: NDArray[np.int64], n: int) -> bool:
