@@ -24,6 +24,7 @@ from pgcad.io.osm.extract import decode_coords, decode_tags
 from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, PointRows, kinds_of, report_unassembled
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
+from pgcad.io.vector import is_valid_polygons
 
 __all__ = ["check_pbf_framing", "read_extract", "scan_extract", "scan_pbf"]
 
@@ -382,7 +383,7 @@ def _relation_polygons(
     shell_of = keep[first][np.cumsum(first) - 1]  # per kept ring, its relation's shell
     inner = ~first
     ok = np.ones(len(rows), dtype=bool)
-    ok[ks[first]] = shapely.is_valid(polys[keep[first]])
+    ok[ks[first]] = is_valid_polygons(polys[keep[first]])  # (GEOS only where unsure)
     if inner.any():
         inside = shapely.contains_properly(polys[shell_of[inner]], polys[keep[inner]])
         ok[ks[inner][~inside]] = False
@@ -394,7 +395,7 @@ def _relation_polygons(
     # holes touching or overlapping each other: not a valid polygon; fall back
     redo = np.flatnonzero(~ok)
     if len(has):
-        bad = has[~shapely.is_valid(out[has])]
+        bad = has[~is_valid_polygons(out[has])]
         redo = np.union1d(redo, bad)
     if len(redo) == 0:
         return out
@@ -432,7 +433,7 @@ def _even_odd_many(
     ring = rings[np.repeat(lo - first, size) + np.arange(len(member))]
     if not np.isfinite(shapely.area(ring)).all():  # (argmax would not be the first)
         raise ValueError("a ring without a finite area")
-    valid = shapely.is_valid(ring)
+    valid = is_valid_polygons(ring)
     n_bad = np.bincount(member[~valid], minlength=n)
     # one valid shell holding the others properly: the polygon of them, if valid
     other = np.ones(len(ring), dtype=bool)
