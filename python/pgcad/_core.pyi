@@ -65,6 +65,8 @@ __all__ = [
     "ring_ccw",
     "rings_in_rings",
     "clean_rings",
+    "ring_extents",
+    "ring_fan_areas",
     "read_osm_pbf",
     "json_int_lists",
     "local_ids",
@@ -528,9 +530,7 @@ def ring_extents(points: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDA
     argument for inconsistent lengths or coordinates that are not finite.
     """
 
-def ring_fan_areas(
-    points: NDArray[np.float64], lengths: NDArray[np.int64]
-) -> NDArray[np.float64]:
+def ring_fan_areas(points: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
     """Twice the vector area of each ring (rings as in :func:`ring_extents`): ``(3 r,)``
     x, y, z interleaved, the sum over the corners of ``a x b``, ``a`` and ``b`` the corner
     and the next one relative to the ring's first corner, in corner order

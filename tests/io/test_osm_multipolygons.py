@@ -21,8 +21,16 @@ def _ring_sets(rng: np.random.Generator, n: int) -> list[list[shapely.Polygon]]:
             w = rng.uniform(2, 15)
             kind = i % 4
             if kind == 0:  # a bow tie
-                rings.append(shapely.Polygon([(x + a, y + b), (x + a + w, y + b + w),
-                                              (x + a + w, y + b), (x + a, y + b + w)]))
+                rings.append(
+                    shapely.Polygon(
+                        [
+                            (x + a, y + b),
+                            (x + a + w, y + b + w),
+                            (x + a + w, y + b),
+                            (x + a, y + b + w),
+                        ]
+                    )
+                )
             else:  # a box, inside, touching or overlapping the others and the shell
                 rings.append(shapely.box(x + a, y + b, x + a + w, y + b + w * 0.7))
         areas = shapely.area(np.array(rings, dtype=object))

@@ -53,7 +53,11 @@ pub fn ring_extents(points: &[f64], lengths: &[i64]) -> Result<Vec<f64>> {
     for (r, &len) in lengths.iter().enumerate() {
         let len = len as usize;
         if len > 0 {
-            let mut lo = [points[3 * start], points[3 * start + 1], points[3 * start + 2]];
+            let mut lo = [
+                points[3 * start],
+                points[3 * start + 1],
+                points[3 * start + 2],
+            ];
             let mut hi = lo;
             for i in start + 1..start + len {
                 for k in 0..3 {
@@ -91,7 +95,11 @@ pub fn ring_fan_areas(points: &[f64], lengths: &[i64]) -> Result<Vec<f64>> {
     for (r, &len) in lengths.iter().enumerate() {
         let len = len as usize;
         if len > 0 {
-            let o = [points[3 * start], points[3 * start + 1], points[3 * start + 2]];
+            let o = [
+                points[3 * start],
+                points[3 * start + 1],
+                points[3 * start + 2],
+            ];
             let rel = |i: usize| {
                 [
                     points[3 * i] - o[0],

@@ -410,11 +410,11 @@ def _relation_polygons(
             out[j] = _even_odd(polys[keep[lo[i] : hi[i]]])
         if report is not None and ids is not None:
             n = int(hi[i] - lo[i])
-            bad = (
+            n_inv = (
                 int(n_bad[i]) if n_bad is not None
                 else int((~shapely.is_valid(polys[keep[lo[i] : hi[i]]])).sum())
             )  # fmt: skip
-            why = f"{n} rings filled even-odd" + (f", {bad} self-intersecting" if bad else "")
+            why = f"{n} rings filled even-odd" + (f", {n_inv} self-intersecting" if n_inv else "")
             report.repair(ids[j], "irregular multipolygon", why)
     return out
 

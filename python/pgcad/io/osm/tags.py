@@ -344,7 +344,7 @@ def _distinct(
         u, first, inv = np.unique(v, return_index=True, return_inverse=True)
         return u, first, inv.reshape(-1)
     # (tables of int32 when the entries fit: half the memory written and read)
-    t = np.int32 if len(v) < np.iinfo(np.int32).max else np.int64
+    t = np.dtype(np.int32 if len(v) < np.iinfo(np.int32).max else np.int64)
     pos = np.arange(len(v), dtype=t)
     first_of = np.full(bound, len(v), dtype=t)
     first_of[v[::-1]] = pos[::-1]  # the last assignment wins: the first entry
