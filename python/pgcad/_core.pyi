@@ -65,6 +65,8 @@ __all__ = [
     "ring_ccw",
     "rings_in_rings",
     "clean_rings",
+    "ring_extents",
+    "ring_fan_areas",
     "read_osm_pbf",
     "json_int_lists",
     "local_ids",
@@ -519,6 +521,21 @@ def clean_rings(
     and out of it anti-parallel within ``spike2``): their indices ``(c',)`` ascending and
     the new lengths ``(r,)`` (the numpy repair of ``pgcad.validation_batch``, bit for
     bit). ``ValueError`` naming the argument for inconsistent lengths.
+    """
+
+def ring_extents(points: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
+    """The largest of the x, y and z extents of each ring of ``points`` ``(3 c,)`` (x, y,
+    z interleaved, ``lengths`` ``(r,)`` corners per ring): ``(r,)``, 0 for an empty ring
+    (``pgcad.validation_batch``'s ring size, bit for bit). ``ValueError`` naming the
+    argument for inconsistent lengths or coordinates that are not finite.
+    """
+
+def ring_fan_areas(points: NDArray[np.float64], lengths: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Twice the vector area of each ring (rings as in :func:`ring_extents`): ``(3 r,)``
+    x, y, z interleaved, the sum over the corners of ``a x b``, ``a`` and ``b`` the corner
+    and the next one relative to the ring's first corner, in corner order
+    (``pgcad.validation_batch``'s numpy sums, bit for bit). ``ValueError`` as
+    :func:`ring_extents`.
     """
 
 def flat_mitre_buffers(

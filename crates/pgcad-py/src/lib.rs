@@ -29,6 +29,7 @@ mod placed;
 mod recess;
 mod ringclean;
 mod ringcover;
+mod ringfan;
 mod ringorient;
 mod rings;
 mod roofs;
@@ -278,6 +279,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     boxes::register(m)?;
     crossings::register(m)?;
     ringclean::register(m)?;
+    ringfan::register(m)?;
     ringcover::register(m)?;
     ringorient::register(m)?;
     expand::register(m)?;
