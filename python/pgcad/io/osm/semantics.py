@@ -342,8 +342,10 @@ def _columns(
     cols: dict[str, NDArray[np.object_]] = {}
     if isinstance(buildings, _ShapeList):
         n = len(buildings)
+        # the label batches located once for every key (one store query, not one a key)
+        got = buildings.label_values_many([*keys, "Id"]) if n else {}
         for k in (*keys, "Id"):
-            v = np.asarray(buildings.label_values(k), dtype=object) if n else np.zeros(0, object)
+            v = np.asarray(got[k], dtype=object) if n else np.zeros(0, object)
             if v.dtype != object or n:
                 v = v.astype(object)
                 v[missing_mask(v)] = None  # absent: None or NaN
