@@ -8,7 +8,7 @@
 //! numpy version's (the same operations in the same order, no fused multiply-adds), so
 //! the corners kept are identical.
 
-use crate::error::{CoreError, Result};
+use crate::error::Result;
 use crate::validate;
 
 /// The corners kept of each ring (`points` `[3 c]`, x, y, z interleaved, ring after
@@ -21,7 +21,7 @@ use crate::validate;
 /// Returns the kept corners' indices (ascending) and the new length of every ring.
 ///
 /// # Errors
-/// [`CoreError`] naming the argument when `points` is not a multiple of 3 long or not
+/// [`CoreError`](crate::error::CoreError) naming the argument when `points` is not a multiple of 3 long or not
 /// finite, the lengths are negative or do not sum to the corners, or `tol2` is not one
 /// per ring (an infinite or NaN tolerance, as in numpy, removes every corner).
 pub fn clean_rings(
@@ -33,21 +33,7 @@ pub fn clean_rings(
     let c = validate::tuples("points", points.len(), 3)?;
     validate::finite("points", points)?;
     validate::length("tol2", tol2.len(), lengths.len(), "one per ring")?;
-    if let Some(r) = lengths.iter().position(|&m| m < 0) {
-        return Err(CoreError::invalid(
-            "lengths",
-            format!("ring {r} has a negative length {}", lengths[r]),
-        ));
-    }
-    let total = lengths
-        .iter()
-        .try_fold(0u64, |a, &m| a.checked_add(m as u64));
-    if total != Some(c as u64) {
-        return Err(CoreError::invalid(
-            "lengths",
-            format!("the ring lengths do not sum to the {c} corners"),
-        ));
-    }
+    validate::ring_lengths("lengths", lengths, c)?;
     let at = |i: usize, k: usize| points[3 * i + k];
     let mut keep: Vec<i64> = Vec::with_capacity(c);
     let mut out_len = vec![0i64; lengths.len()];

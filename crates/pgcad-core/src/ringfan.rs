@@ -7,28 +7,14 @@
 //! version's arithmetic (the same operations in the same order, sums from 0 in corner
 //! order, no fused multiply-adds), so the results are identical to the bit.
 
-use crate::error::{CoreError, Result};
+use crate::error::Result;
 use crate::validate;
 
 /// Check `points` (`[3 c]`, finite) and `lengths` (non-negative, summing to `c`).
 fn check(points: &[f64], lengths: &[i64]) -> Result<()> {
     let c = validate::tuples("points", points.len(), 3)?;
     validate::finite("points", points)?;
-    if let Some(r) = lengths.iter().position(|&m| m < 0) {
-        return Err(CoreError::invalid(
-            "lengths",
-            format!("ring {r} has a negative length {}", lengths[r]),
-        ));
-    }
-    let total = lengths
-        .iter()
-        .try_fold(0u64, |a, &m| a.checked_add(m as u64));
-    if total != Some(c as u64) {
-        return Err(CoreError::invalid(
-            "lengths",
-            format!("the ring lengths do not sum to the {c} corners"),
-        ));
-    }
+    validate::ring_lengths("lengths", lengths, c)?;
     Ok(())
 }
 
@@ -37,7 +23,7 @@ fn check(points: &[f64], lengths: &[i64]) -> Result<()> {
 /// ring `r`); 0 for a ring without corners.
 ///
 /// # Errors
-/// [`CoreError`] naming the argument when `points` is not a multiple of 3 long or not
+/// [`CoreError`](crate::error::CoreError) naming the argument when `points` is not a multiple of 3 long or not
 /// finite, or the lengths are negative or do not sum to the corners.
 ///
 /// # Examples

@@ -124,6 +124,27 @@ pub fn at_most(arg: &'static str, value: usize, limit: usize) -> Result<()> {
     Ok(())
 }
 
+/// Check ring lengths `lengths` (one per ring): none negative, summing to the `corners`
+/// of the points they cut (no overflow).
+pub fn ring_lengths(arg: &'static str, lengths: &[i64], corners: usize) -> Result<()> {
+    if let Some(r) = lengths.iter().position(|&m| m < 0) {
+        return Err(CoreError::invalid(
+            arg,
+            format!("ring {r} has a negative length {}", lengths[r]),
+        ));
+    }
+    let total = lengths
+        .iter()
+        .try_fold(0u64, |a, &m| a.checked_add(m as u64));
+    if total != Some(corners as u64) {
+        return Err(CoreError::invalid(
+            arg,
+            format!("the ring lengths do not sum to the {corners} corners"),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
