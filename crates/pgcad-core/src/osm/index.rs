@@ -53,6 +53,17 @@ impl PartIndex {
         Self::Table(table)
     }
 
+    /// The block whose run's range holds `id` (searched runs only: None for a table).
+    #[inline]
+    pub(super) fn block_of(&self, id: i64) -> Option<usize> {
+        let Self::Runs(runs) = self else {
+            return None;
+        };
+        let r = runs.partition_point(|r| r.0 <= id).checked_sub(1)?;
+        let (_, last, p) = runs[r];
+        (id <= last).then_some(p as usize)
+    }
+
     /// `(block, position)` of `id`.
     pub(super) fn find<T>(
         &self,
@@ -84,6 +95,33 @@ impl PartIndex {
 pub(super) struct NodeBlock {
     ids: Vec<i64>,
     locs: Vec<(i32, i32)>,
+    /// Whether `ids` are `ids[0], ids[0] + 1, ...` (strictly increasing, no gap): the
+    /// position of an id in range is then its offset from the first, no search (a file
+    /// renumbered densely; found for the blocks of a sorted file).
+    dense: bool,
+}
+
+impl NodeBlock {
+    fn new(ids: Vec<i64>, locs: Vec<(i32, i32)>) -> Self {
+        Self {
+            ids,
+            locs,
+            dense: false,
+        }
+    }
+
+    /// The position of `id`, which is within the block's range (its first to its last
+    /// id), searched from the hint's position (the hint moves to it).
+    #[inline]
+    fn position_in_range(&self, id: i64, hint: &mut Hint) -> Option<usize> {
+        if self.dense {
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let i = id.wrapping_sub(self.ids[0]) as usize; // (in range: 0..len)
+            hint.pos = i;
+            return Some(i);
+        }
+        hint.next_or_search(&self.ids, id, |&x| x)
+    }
 }
 
 fn node_ids(b: &NodeBlock) -> &[i64] {
@@ -196,15 +234,26 @@ pub(super) enum Nodes {
 impl Nodes {
     /// The node locations taken out of `parts`.
     pub(super) fn new(parts: &mut [Part]) -> Self {
-        let blocks: Vec<NodeBlock> = parts
+        let mut blocks: Vec<NodeBlock> = parts
             .iter_mut()
-            .map(|p| NodeBlock {
-                ids: std::mem::take(&mut p.node_ids),
-                locs: std::mem::take(&mut p.node_locs),
+            .map(|p| {
+                NodeBlock::new(
+                    std::mem::take(&mut p.node_ids),
+                    std::mem::take(&mut p.node_locs),
+                )
             })
             .collect();
         match PartIndex::runs(&blocks, node_ids) {
-            Some(runs) => Self::Blocks(blocks, PartIndex::Runs(runs)),
+            Some(runs) => {
+                // (the runs strictly increase: a run without a gap spans its length)
+                for b in &mut blocks {
+                    if let (Some(&a), Some(&z)) = (b.ids.first(), b.ids.last()) {
+                        b.dense = usize::try_from(z.wrapping_sub(a))
+                            .is_ok_and(|d| d.checked_add(1) == Some(b.ids.len()));
+                    }
+                }
+                Self::Blocks(blocks, PartIndex::Runs(runs))
+            }
             None => {
                 let mut nodes: Vec<(i64, i32, i32)> = blocks
                     .into_iter()
@@ -235,13 +284,16 @@ impl Nodes {
                     if b.ids.first().is_some_and(|&a| a <= id)
                         && b.ids.last().is_some_and(|&z| id <= z)
                     {
-                        let i = hint.next_or_search(&b.ids, id, |&x| x)?;
+                        let i = b.position_in_range(id, hint)?;
                         return Some(b.locs[i]);
                     }
                 }
-                let (p, i) = index.find(blocks, node_ids, id)?;
-                *hint = Hint { block: p, pos: i };
-                Some(blocks[p].locs[i])
+                let p = index.block_of(id)?;
+                let b = &blocks[p];
+                hint.block = p;
+                hint.pos = interpolated(&b.ids, id);
+                let i = b.position_in_range(id, hint)?;
+                Some(b.locs[i])
             }
             Self::Sorted(nodes) => {
                 let i = hint.next_or_search(nodes, id, |n| n.0)?;
@@ -293,13 +345,12 @@ mod tests {
     }
 
     fn block(ids: &[i64]) -> NodeBlock {
-        NodeBlock {
-            ids: ids.to_vec(),
-            locs: ids
-                .iter()
+        NodeBlock::new(
+            ids.to_vec(),
+            ids.iter()
                 .map(|&i| (i32::try_from(i).unwrap(), 0))
                 .collect(),
-        }
+        )
     }
 
     #[test]

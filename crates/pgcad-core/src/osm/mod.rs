@@ -11,7 +11,6 @@
 //! as libosmium does, so both readers give bit-identical coordinates. Runs of repeated
 //! locations are collapsed, as libosmium's geometry factories do.
 
-use std::collections::{HashMap, HashSet};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::buffers;
@@ -25,7 +24,7 @@ mod pbf;
 mod texts;
 use index::{Hint, Nodes, PartIndex};
 use pbf::{BlobKind, Blobs, Block, Element, PbfError, RawBlob};
-use texts::{BlockTexts, Interner, TagRuns};
+use texts::{BlockTexts, FastMap, FastSet, Interner, TagRuns};
 
 type PbfResult<T> = std::result::Result<T, PbfError>;
 
@@ -144,28 +143,74 @@ impl Part {
         &self.way_refs[self.way_ref_offsets[w]..self.way_ref_offsets[w + 1]]
     }
 
-    /// Drop the slack of growing vectors (a block's are small: cheap to move).
-    fn shrink(&mut self) {
-        self.node_ids.shrink_to_fit();
-        self.node_locs.shrink_to_fit();
-        self.way_ids.shrink_to_fit();
-        self.way_ref_offsets.shrink_to_fit();
-        self.way_refs.shrink_to_fit();
-        self.way_tags.shrink_to_fit();
-        self.tags.keys.shrink_to_fit();
-        self.tags.values.shrink_to_fit();
-        self.tags.offsets.shrink_to_fit();
+    /// Empty every list, keeping their room.
+    fn clear(&mut self) {
+        self.node_ids.clear();
+        self.node_locs.clear();
+        self.way_ids.clear();
+        self.way_ref_offsets.clear();
+        self.way_ref_offsets.push(0);
+        self.way_refs.clear();
+        self.way_tags.clear();
+        self.rels.clear();
+        self.tags.keys.clear();
+        self.tags.values.clear();
+        self.tags.offsets.clear();
+        self.strings.clear();
+        self.recode.clear();
+    }
+
+    /// A copy of the lists at their sizes (no slack), the relations and texts moved.
+    fn copy_out(&mut self) -> Self {
+        Self {
+            node_ids: self.node_ids.clone(),
+            node_locs: self.node_locs.clone(),
+            way_ids: self.way_ids.clone(),
+            way_ref_offsets: self.way_ref_offsets.clone(),
+            way_refs: self.way_refs.clone(),
+            way_tags: self.way_tags.clone(),
+            rels: std::mem::take(&mut self.rels),
+            tags: TagRuns {
+                offsets: self.tags.offsets.clone(),
+                keys: self.tags.keys.clone(),
+                values: self.tags.values.clone(),
+            },
+            strings: std::mem::take(&mut self.strings),
+            recode: Vec::new(),
+        }
     }
 }
 
-fn read_block(blob: &RawBlob, wanted: &HashSet<&str>, scratch: &mut Vec<u8>) -> PbfResult<Part> {
-    let mut part = Part {
-        way_ref_offsets: vec![0],
-        ..Part::default()
-    };
+thread_local! {
+    /// The lists of one block per reading thread, decoded into and then copied out at
+    /// their sizes: grown once, where a block's own lists grew by copies into fresh
+    /// memory (a third of the read's page faults).
+    static GROWN: std::cell::RefCell<Part> = std::cell::RefCell::new(Part::default());
+}
+
+fn read_block(blob: &RawBlob, wanted: &FastSet<&str>, scratch: &mut Vec<u8>) -> PbfResult<Part> {
     if blob.kind != BlobKind::Data {
-        return Ok(part);
+        return Ok(Part {
+            way_ref_offsets: vec![0],
+            ..Part::default()
+        });
     }
+    GROWN.with(|g| {
+        let mut part = std::mem::take(&mut *g.borrow_mut());
+        part.clear();
+        let out = decode_block(blob, wanted, scratch, &mut part).map(|()| part.copy_out());
+        *g.borrow_mut() = part;
+        out
+    })
+}
+
+/// The elements of data blob `blob` into `part` (empty).
+fn decode_block(
+    blob: &RawBlob,
+    wanted: &FastSet<&str>,
+    scratch: &mut Vec<u8>,
+    part: &mut Part,
+) -> PbfResult<()> {
     let block = Block::parse(blob.content(scratch)?)?;
     let mut texts = BlockTexts::new(&block.strings, wanted);
     let run = |p: &Part| u32::try_from(p.tags.offsets.len().saturating_sub(1)).expect("runs");
@@ -182,7 +227,7 @@ fn read_block(blob: &RawBlob, wanted: &HashSet<&str>, scratch: &mut Vec<u8>) -> 
         } => {
             let raw = || keys.iter().copied().zip(vals.iter().copied());
             let code = if texts.has_wanted_key(raw()) {
-                let r = run(&part);
+                let r = run(part);
                 texts.push_run(&mut part.tags, raw());
                 r
             } else {
@@ -201,15 +246,14 @@ fn read_block(blob: &RawBlob, wanted: &HashSet<&str>, scratch: &mut Vec<u8>) -> 
         } => {
             let raw = || keys.iter().copied().zip(vals.iter().copied());
             if texts.has_wanted_key(raw()) && is_area_relation(texts.tag_texts(raw())) {
-                let code = run(&part);
+                let code = run(part);
                 texts.push_run(&mut part.tags, raw());
                 part.rels.push((id, code, way_members.to_vec()));
             }
         }
     })?;
     part.strings = texts.strings;
-    part.shrink();
-    Ok(part)
+    Ok(())
 }
 
 /// How many blobs are decoded at a time: enough to keep every thread busy, few enough
@@ -247,16 +291,22 @@ pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
 }
 
 /// Decode every block of the file (in file order), their texts coded in `texts`.
-fn read_blocks(path: &str, wanted: &HashSet<&str>, texts: &mut Interner) -> Result<Vec<Part>> {
+fn read_blocks(path: &str, wanted: &FastSet<&str>, texts: &mut Interner) -> Result<Vec<Part>> {
     let err = |e: PbfError| CoreError::Io {
         detail: format!("{path}: {}", e.0),
     };
     let mut blobs = Blobs::open(path).map_err(err)?;
     let mut parts: Vec<Part> = Vec::new();
+    // the buffers of the last batch's blobs, reused by the next (fresh memory for every
+    // blob was a tenth of the read's page faults)
+    let mut spare: Vec<Vec<u8>> = Vec::new();
     loop {
         let mut batch: Vec<RawBlob> = Vec::with_capacity(BLOBS_PER_BATCH);
         while batch.len() < BLOBS_PER_BATCH {
-            match blobs.next_blob().map_err(err)? {
+            match blobs
+                .next_blob_in(spare.pop().unwrap_or_default())
+                .map_err(err)?
+            {
                 Some(b) => batch.push(b),
                 None => break,
             }
@@ -269,7 +319,7 @@ fn read_blocks(path: &str, wanted: &HashSet<&str>, texts: &mut Interner) -> Resu
             .map_init(Vec::new, |scratch, b| read_block(b, wanted, scratch))
             .collect::<PbfResult<_>>()
             .map_err(err)?;
-        drop(batch);
+        spare.extend(batch.into_iter().map(RawBlob::into_buffer));
         for mut p in decoded {
             p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
             p.strings = Vec::new();
@@ -322,14 +372,73 @@ impl Extract {
                 .map(|r| p.tags.range(r.1 as usize).len())
                 .sum::<usize>();
         }
+        // (huge pages advised for the large ones: a tenth of a read was page faults)
+        self.coords = room(&self.coords, 2 * pts);
+        self.key_codes = room(&self.key_codes, tags);
+        self.value_codes = room(&self.value_codes, tags);
+        self.tag_offsets = room(&self.tag_offsets, n);
+        self.point_offsets = room(&self.point_offsets, n);
+        self.id = room(&self.id, n);
+        self.kind = room(&self.kind, n);
+        self.closed = room(&self.closed, n);
+        self.n_nodes = room(&self.n_nodes, n);
+        self.missing = room(&self.missing, n);
+        self.cut = room(&self.cut, n);
+        self.assembled = room(&self.assembled, n);
+    }
+
+    /// Room for the tagged ways of block `p` (the points: one per node, at most), so
+    /// that the extract grows by no copies.
+    fn room_for_ways(&mut self, p: &Part) {
+        let (mut n, mut pts, mut tags) = (0, 0, 0);
+        for (w, &run) in p.way_tags.iter().enumerate() {
+            if run != u32::MAX {
+                n += 1;
+                pts += p.way_ref_offsets[w + 1] - p.way_ref_offsets[w];
+                tags += p.tags.range(run as usize).len();
+            }
+        }
+        self.reserve_exact(n, pts, tags);
+    }
+
+    /// Empty, as [`Self::start`], keeping the room of its lists.
+    fn clear(&mut self) {
+        for v in [
+            &mut self.tag_offsets,
+            &mut self.point_offsets,
+            &mut self.ring_offsets,
+        ] {
+            v.clear();
+            v.push(0);
+        }
+        self.kind.clear();
+        self.id.clear();
+        self.key_codes.clear();
+        self.value_codes.clear();
+        self.strings.clear();
+        self.coords.clear();
+        self.closed.clear();
+        self.n_nodes.clear();
+        self.missing.clear();
+        self.cut.clear();
+        self.assembled.clear();
+        self.ring_feature.clear();
+        self.ring_coords.clear();
+    }
+
+    fn reserve_exact(&mut self, n: usize, pts: usize, tags: usize) {
         self.coords.reserve_exact(2 * pts);
         self.key_codes.reserve_exact(tags);
         self.value_codes.reserve_exact(tags);
-        for v in [&mut self.tag_offsets, &mut self.point_offsets] {
-            v.reserve_exact(n);
-        }
+        self.tag_offsets.reserve_exact(n);
+        self.point_offsets.reserve_exact(n);
         self.id.reserve_exact(n);
         self.kind.reserve_exact(n);
+        self.closed.reserve_exact(n);
+        self.n_nodes.reserve_exact(n);
+        self.missing.reserve_exact(n);
+        self.cut.reserve_exact(n);
+        self.assembled.reserve_exact(n);
     }
 
     /// Way `w` of block `p`: its tags, located points and counts (its nodes searched
@@ -387,7 +496,7 @@ impl Extract {
             .push(u32::try_from(ms.len()).unwrap_or(u32::MAX));
         let mut chains: Vec<Vec<i64>> = Vec::new();
         let (mut missing, mut cut) = (0u32, 0u32);
-        let mut seen: HashSet<i64> = HashSet::new();
+        let mut seen: FastSet<i64> = FastSet::default();
         for &w in ms {
             if !seen.insert(w) {
                 continue; // a way listed twice is one ring piece
@@ -438,8 +547,11 @@ impl Extract {
 
     /// The tagged ways of block `p` whose located nodes may meet `bbox`, as an extract
     /// of their own (to be appended in block order).
-    fn ways_of(p: &Part, bbox: Option<[f64; 4]>, nodes: &Nodes) -> Self {
-        let mut e = Self::start();
+    fn ways_of(p: &Part, bbox: Option<[f64; 4]>, nodes: &Nodes, spare: Option<Self>) -> Self {
+        let mut e = spare.unwrap_or_else(Self::start);
+        if bbox.is_none() {
+            e.room_for_ways(p);
+        }
         let mut hint = Hint::default();
         for w in 0..p.way_ids.len() {
             if p.way_tags[w] != u32::MAX && !nodes.outside(bbox, p.refs(w).iter().copied()) {
@@ -451,29 +563,37 @@ impl Extract {
 
     /// Append the features of `other` (ways of later blocks, or the relations read into
     /// their own extract), shifting its offsets; its texts are the same codes.
-    fn append(&mut self, other: Self) {
+    fn append(&mut self, other: &Self) {
         let (n, tags, points) = (self.kind.len(), self.key_codes.len(), self.coords.len() / 2);
         let ring_points = self.ring_coords.len() / 2;
-        self.kind.extend(other.kind);
-        self.id.extend(other.id);
+        self.kind.extend_from_slice(&other.kind);
+        self.id.extend_from_slice(&other.id);
         self.tag_offsets
             .extend(other.tag_offsets[1..].iter().map(|&o| o + tags));
-        self.key_codes.extend(other.key_codes);
-        self.value_codes.extend(other.value_codes);
+        self.key_codes.extend_from_slice(&other.key_codes);
+        self.value_codes.extend_from_slice(&other.value_codes);
         self.point_offsets
             .extend(other.point_offsets[1..].iter().map(|&o| o + points));
-        self.coords.extend(other.coords);
-        self.closed.extend(other.closed);
-        self.n_nodes.extend(other.n_nodes);
-        self.missing.extend(other.missing);
-        self.cut.extend(other.cut);
-        self.assembled.extend(other.assembled);
+        self.coords.extend_from_slice(&other.coords);
+        self.closed.extend_from_slice(&other.closed);
+        self.n_nodes.extend_from_slice(&other.n_nodes);
+        self.missing.extend_from_slice(&other.missing);
+        self.cut.extend_from_slice(&other.cut);
+        self.assembled.extend_from_slice(&other.assembled);
         self.ring_feature
             .extend(other.ring_feature.iter().map(|&f| f + n));
         self.ring_offsets
             .extend(other.ring_offsets[1..].iter().map(|&o| o + ring_points));
-        self.ring_coords.extend(other.ring_coords);
+        self.ring_coords.extend_from_slice(&other.ring_coords);
     }
+}
+
+/// `v` (a few items at most) in a vector with room for `extra` more, huge pages advised
+/// when it is large ([`buffers::with_capacity`]).
+fn room<T: Copy>(v: &[T], extra: usize) -> Vec<T> {
+    let mut out = buffers::with_capacity(v.len() + extra);
+    out.extend_from_slice(v);
+    out
 }
 
 /// How many blocks' ways are located in parallel at a time (the blocks are dropped after
@@ -485,10 +605,10 @@ const BLOCKS_PER_WAY_BATCH: usize = 16;
 /// parallel, written out in block order and the batch dropped, so the blocks' node lists
 /// and the output are not both held whole.
 fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Extract> {
-    let wanted: HashSet<&str> = keys.iter().copied().collect();
+    let wanted: FastSet<&str> = keys.iter().copied().collect();
     let mut texts = Interner::default();
     let mut parts = read_blocks(path, &wanted, &mut texts)?;
-    texts.codes = HashMap::new();
+    texts.codes = FastMap::default();
     let nodes = Nodes::new(&mut parts);
     let mut rels = Extract::start();
     {
@@ -510,7 +630,7 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
                 e
             })
             .collect();
-        for e in per_block {
+        for e in &per_block {
             rels.append(e);
         }
     }
@@ -519,6 +639,9 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
         out.reserve_for(&parts);
     }
     let mut blocks = parts.into_iter();
+    // the blocks' extracts, cleared once appended, for the next batch (their memory
+    // reused, not faulted in again: a fifth of the read's page faults)
+    let pool: std::sync::Mutex<Vec<Extract>> = std::sync::Mutex::new(Vec::new());
     loop {
         let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
         if batch.is_empty() {
@@ -526,15 +649,22 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
         }
         let ways: Vec<Extract> = batch
             .par_iter()
-            .map(|p| Extract::ways_of(p, bbox, &nodes))
+            .map(|p| {
+                let spare = pool.lock().map(|mut v| v.pop()).ok().flatten();
+                Extract::ways_of(p, bbox, &nodes, spare)
+            })
             .collect();
         drop(batch);
-        for w in ways {
-            out.append(w);
+        for mut w in ways {
+            out.append(&w);
+            w.clear();
+            if let Ok(mut v) = pool.lock() {
+                v.push(w);
+            }
         }
         let _ = buffers::release_free_memory();
     }
-    out.append(rels);
+    out.append(&rels);
     out.strings = texts.strings;
     Ok(out)
 }
@@ -544,7 +674,7 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
 pub fn join_rings(chains: Vec<Vec<i64>>) -> Option<Vec<Vec<i64>>> {
     let mut rings = Vec::new();
     let mut open: Vec<Option<Vec<i64>>> = Vec::new();
-    let mut ends: HashMap<i64, Vec<usize>> = HashMap::new();
+    let mut ends: FastMap<i64, Vec<usize>> = FastMap::default();
     for c in chains {
         if c.first() == c.last() {
             rings.push(c);

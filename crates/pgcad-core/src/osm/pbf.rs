@@ -62,8 +62,34 @@ impl<'a> Wire<'a> {
         Self { buf, pos: 0 }
     }
 
+    /// The next varint: up to 8 bytes decoded from one word (every varint of a block
+    /// but the rare 9- and 10-byte ones, when 8 bytes are left), else byte by byte
+    /// ([`Self::varint_bytes`], which also says what is wrong with a damaged one).
     #[inline]
     fn varint(&mut self) -> Res<u64> {
+        let rest = &self.buf[self.pos.min(self.buf.len())..];
+        let Some(w) = rest.get(..8) else {
+            // (the last bytes of a message: a small packed list is all of them)
+            return self.varint_bytes();
+        };
+        let word = u64::from_le_bytes(w.try_into().expect("8 bytes"));
+        let stops = !word & 0x8080_8080_8080_8080;
+        if stops == 0 {
+            return self.varint_bytes();
+        }
+        let n = stops.trailing_zeros() / 8 + 1; // its length in bytes, 1..=8
+        let low = if n == 8 {
+            word
+        } else {
+            word & ((1u64 << (8 * n)) - 1)
+        };
+        self.pos += n as usize;
+        Ok(compact_varint(low))
+    }
+
+    /// [`Self::varint`] byte by byte.
+    #[inline]
+    fn varint_bytes(&mut self) -> Res<u64> {
         let mut v = 0u64;
         let mut shift = 0u32;
         loop {
@@ -116,6 +142,16 @@ impl<'a> Wire<'a> {
         };
         Ok(Some((key >> 3, value)))
     }
+}
+
+/// The value of the varint bytes of `w` (least significant first, at most 8, the
+/// bytes after the last zeroed): their 7-bit groups joined, a pair, a quad, then all.
+#[inline]
+fn compact_varint(w: u64) -> u64 {
+    let v = w & 0x7f7f_7f7f_7f7f_7f7f;
+    let v = ((v & 0x7f00_7f00_7f00_7f00) >> 1) | (v & 0x007f_007f_007f_007f);
+    let v = ((v & 0x3fff_0000_3fff_0000) >> 2) | (v & 0x0000_3fff_0000_3fff);
+    ((v & 0x0fff_ffff_0000_0000) >> 4) | (v & 0x0000_0000_0fff_ffff)
 }
 
 /// Call `f` with each varint of a repeated scalar field's occurrence (packed, or one).
@@ -211,7 +247,15 @@ impl Blobs {
     }
 
     /// The next blob, None at the end of the file.
+    #[cfg(test)]
     pub fn next_blob(&mut self) -> Res<Option<RawBlob>> {
+        self.next_blob_in(Vec::new())
+    }
+
+    /// The next blob, read into `buf` (a blob's message given back by
+    /// [`RawBlob::into_buffer`]: its memory reused, not faulted in again), None at the
+    /// end of the file.
+    pub fn next_blob_in(&mut self, mut buf: Vec<u8>) -> Res<Option<RawBlob>> {
         let mut len = [0u8; 4];
         match self.file.read(&mut len[..1]) {
             Ok(0) => return Ok(None),
@@ -246,13 +290,19 @@ impl Blobs {
         if size > MAX_BLOB {
             return bad("blob is too big");
         }
-        let mut message = vec![0u8; size];
-        self.read_exact(&mut message, "blob")?;
-        Ok(Some(RawBlob { kind, message }))
+        buf.clear();
+        buf.resize(size, 0);
+        self.read_exact(&mut buf, "blob")?;
+        Ok(Some(RawBlob { kind, message: buf }))
     }
 }
 
 impl RawBlob {
+    /// The blob's message buffer, for [`Blobs::next_blob_in`].
+    pub fn into_buffer(self) -> Vec<u8> {
+        self.message
+    }
+
     /// The blob's content: its raw bytes, or its zlib data inflated into `scratch`.
     pub fn content<'s>(&'s self, scratch: &'s mut Vec<u8>) -> Res<&'s [u8]> {
         let mut w = Wire::new(&self.message);
@@ -344,6 +394,12 @@ pub(super) struct Block<'a> {
     lon_offset: i64,
 }
 
+thread_local! {
+    /// The element lists of each reading thread, reused block after block (grown once,
+    /// not faulted in again per block).
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
 /// Reused per block: the lists of the element being read.
 #[derive(Default)]
 struct Scratch {
@@ -400,25 +456,54 @@ impl<'a> Block<'a> {
 
     /// Call `f` with every element, group by group: a group's nodes, then its dense
     /// nodes, ways and relations.
-    pub fn for_each_element(&self, mut f: impl FnMut(Element<'_>)) -> Res<()> {
-        let mut s = Scratch::default();
+    ///
+    /// The group is scanned once, its messages listed by kind (a message field of
+    /// another wire type listed as None), then read kind by kind: the errors are those
+    /// of a scan per kind, in the same order (one that breaks the group's framing comes
+    /// after the nodes before it, and stops the read there).
+    pub fn for_each_element(&self, f: impl FnMut(Element<'_>)) -> Res<()> {
+        SCRATCH.with(|c| {
+            let mut s = std::mem::take(&mut *c.borrow_mut());
+            let out = self.elements(&mut s, f);
+            *c.borrow_mut() = s;
+            out
+        })
+    }
+
+    fn elements(&self, s: &mut Scratch, mut f: impl FnMut(Element<'_>)) -> Res<()> {
+        let mut lists: [Vec<Option<&[u8]>>; 4] = Default::default();
         for group in &self.groups {
+            for l in &mut lists {
+                l.clear();
+            }
+            let mut w = Wire::new(group);
+            let framing = loop {
+                match w.field() {
+                    Ok(None) => break None,
+                    Ok(Some((no @ 1..=4, v))) => {
+                        lists[no as usize - 1].push(bytes_of(&v).ok());
+                    }
+                    Ok(Some(_)) => {}
+                    Err(e) => break Some(e),
+                }
+            };
             for kind in 1..=4u64 {
                 s.ids.clear();
                 s.lats.clear();
                 s.lons.clear();
-                let mut w = Wire::new(group);
-                while let Some((no, v)) = w.field()? {
-                    if no != kind {
-                        continue;
-                    }
-                    let m = bytes_of(&v)?;
+                for m in &lists[kind as usize - 1] {
+                    let Some(m) = *m else {
+                        return bad("a message field of another wire type");
+                    };
                     match kind {
                         1 => self.node(m, &mut f)?,
-                        2 => dense(m, &mut s)?, // merged: one delta sequence
-                        3 => way(m, &mut s, &mut f)?,
-                        _ => relation(m, &mut s, &mut f)?,
+                        2 => dense(m, s)?, // merged: one delta sequence
+                        3 => way(m, s, &mut f)?,
+                        _ => relation(m, s, &mut f)?,
                     }
+                }
+                if let Some(e) = framing {
+                    return Err(e); // (the first kind's scan stopped there)
                 }
                 if kind == 2 {
                     let (mut id, mut lat, mut lon) = (0i64, 0i64, 0i64);
@@ -693,6 +778,58 @@ mod tests {
         data.extend(field(20, 0, &varint(u64::MAX))); // lon_offset -1
                                                       // (500 + 1000 * 3) / 100 = 35, (-1 + 1000 * -4) / 100 = -40
         assert_eq!(elements(&data), ["n-2:-40,35"]);
+    }
+
+    proptest::proptest! {
+        /// The word-at-a-time varint reads what the byte-by-byte one reads, value,
+        /// length and error, at any place of any bytes (cut varints and 9- to 11-byte
+        /// ones included).
+        #[test]
+        fn varints_read_as_byte_by_byte(
+            bytes in proptest::collection::vec(
+                proptest::prop_oneof![0u8..0x80, 0x80u8..=0xff], 0..40
+            ),
+        ) {
+            let (mut fast, mut slow) = (Wire::new(&bytes), Wire::new(&bytes));
+            loop {
+                let (a, b) = (fast.varint(), slow.varint_bytes());
+                proptest::prop_assert_eq!(fast.pos, slow.pos);
+                match (a, b) {
+                    (Ok(x), Ok(y)) => proptest::prop_assert_eq!(x, y),
+                    (Err(x), Err(y)) => {
+                        proptest::prop_assert_eq!(x.0, y.0);
+                        break;
+                    }
+                    (a, b) => proptest::prop_assert!(false, "{:?} {:?}", a.ok(), b.ok()),
+                }
+                if fast.pos == bytes.len() {
+                    break;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn varint_lengths_and_values() {
+        for v in [
+            0,
+            1,
+            127,
+            128,
+            300,
+            1 << 35,
+            (1 << 56) - 1,
+            1 << 56,
+            u64::MAX,
+        ] {
+            let b = varint(v);
+            let mut w = Wire::new(&b);
+            assert_eq!(w.varint().unwrap(), v);
+            assert_eq!(w.pos, b.len());
+            // cut by the end of the message
+            let mut w = Wire::new(&b[..b.len() - 1]);
+            assert!(w.varint().is_err());
+        }
     }
 
     #[test]

@@ -2,11 +2,72 @@
 //! ([`TagRuns`]) and a block's string table as the tags see it ([`BlockTexts`]).
 
 use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast, non-cryptographic hasher (the `FxHash` of rustc: a rotate, xor and multiply
+/// per 8 bytes) for the reader's maps of tag texts and ids: `SipHash`, the standard
+/// one, was a few percent of a whole read. A file crafted for collisions only slows
+/// its own read.
+#[derive(Default, Clone, Copy)]
+pub(super) struct FxHasher(u64);
+
+impl FxHasher {
+    #[inline]
+    fn add(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl Hasher for FxHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.add(u64::from_le_bytes(c.try_into().expect("8 bytes")));
+        }
+        let rest = chunks.remainder();
+        if !rest.is_empty() {
+            let mut w = [0u8; 8];
+            w[..rest.len()].copy_from_slice(rest);
+            self.add(u64::from_le_bytes(w));
+        }
+    }
+
+    #[inline]
+    fn write_u8(&mut self, i: u8) {
+        self.add(u64::from(i));
+    }
+
+    #[inline]
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+
+    #[inline]
+    fn write_i64(&mut self, i: i64) {
+        self.add(i as u64);
+    }
+
+    #[inline]
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// A map hashed with [`FxHasher`].
+pub(super) type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+/// A set hashed with [`FxHasher`].
+pub(super) type FastSet<K> = HashSet<K, BuildHasherDefault<FxHasher>>;
 
 /// Distinct texts and their codes, in order of first use.
 #[derive(Default)]
 pub(super) struct Interner {
-    pub(super) codes: HashMap<String, u32>,
+    pub(super) codes: FastMap<String, u32>,
     pub(super) strings: Vec<String>,
 }
 
@@ -57,7 +118,7 @@ pub(super) struct BlockTexts<'b> {
 }
 
 impl<'b> BlockTexts<'b> {
-    pub(super) fn new(table: &[&'b [u8]], wanted: &HashSet<&str>) -> Self {
+    pub(super) fn new(table: &[&'b [u8]], wanted: &FastSet<&str>) -> Self {
         let texts: Vec<Option<&str>> = table.iter().map(|b| std::str::from_utf8(b).ok()).collect();
         let wanted = texts
             .iter()
@@ -150,7 +211,7 @@ mod tests {
             .chain([vec![0xff, 0xfe]]) // 5: not UTF-8
             .collect();
         let table: Vec<&[u8]> = table.iter().map(Vec::as_slice).collect();
-        let wanted: HashSet<&str> = ["building"].into_iter().collect();
+        let wanted: FastSet<&str> = ["building"].into_iter().collect();
         let mut texts = BlockTexts::new(&table, &wanted);
         let tags: Vec<_> = texts
             .tag_texts([(3, 2), (1, 5), (1, 2)].into_iter())
