@@ -53,17 +53,6 @@ impl PartIndex {
         Self::Table(table)
     }
 
-    /// The block whose run's range holds `id` (searched runs only: None for a table).
-    #[inline]
-    pub(super) fn block_of(&self, id: i64) -> Option<usize> {
-        let Self::Runs(runs) = self else {
-            return None;
-        };
-        let r = runs.partition_point(|r| r.0 <= id).checked_sub(1)?;
-        let (_, last, p) = runs[r];
-        (id <= last).then_some(p as usize)
-    }
-
     /// `(block, position)` of `id`.
     pub(super) fn find<T>(
         &self,
@@ -88,6 +77,69 @@ impl PartIndex {
                 (e.0 == id).then_some((e.1 as usize, e.2 as usize))
             }
         }
+    }
+}
+
+/// Where the runs of sorted blocks are by id: the ids from the first run's first to
+/// the last run's last cut into a few buckets per run (`2^shift` ids each), each with
+/// the first run that ends at or after its start. An id's run is then among the one or
+/// two from its bucket's to the next's, found without the dozen dependent, mispredicted
+/// steps of a bisection of all runs (a tenth of the time of locating a way's nodes).
+pub(super) struct RunBuckets {
+    min: i64,
+    shift: u32,
+    first: Vec<u32>,
+}
+
+impl RunBuckets {
+    pub(super) fn new(runs: &[(i64, i64, u32)]) -> Self {
+        let (Some(a), Some(z)) = (runs.first(), runs.last()) else {
+            return Self {
+                min: 0,
+                shift: 0,
+                first: vec![0],
+            };
+        };
+        let span = z.1.abs_diff(a.0); // (ids a.0 ..= z.1: span + 1 of them)
+        let want = (4 * runs.len()) as u64;
+        let mut shift = 0;
+        while (span >> shift) >= want {
+            shift += 1;
+        }
+        let n = usize::try_from(span >> shift).expect("a few buckets per run") + 1;
+        let first = (0..=n)
+            .map(|b| {
+                let lo = a.0.saturating_add_unsigned((b as u64) << shift);
+                let r = if b == n {
+                    runs.len() // (past the last id)
+                } else {
+                    runs.partition_point(|r| r.1 < lo)
+                };
+                u32::try_from(r).expect("blocks")
+            })
+            .collect();
+        Self {
+            min: a.0,
+            shift,
+            first,
+        }
+    }
+
+    /// The run of `runs` (those this was made of) whose range holds `id`.
+    #[inline]
+    pub(super) fn run_of(&self, runs: &[(i64, i64, u32)], id: i64) -> Option<usize> {
+        if id < self.min {
+            return None;
+        }
+        let b = usize::try_from(id.abs_diff(self.min) >> self.shift).ok()?;
+        let hi = *self.first.get(b + 1)? as usize;
+        let lo = self.first[b] as usize;
+        // the first run ending at or after `id` is in lo..=hi (the bucket's start is at
+        // or before `id`, the next one's after it)
+        let near = runs.get(lo..=hi.min(runs.len().checked_sub(1)?))?;
+        let r = lo + near.partition_point(|r| r.1 < id);
+        let run = runs.get(r)?;
+        (run.0 <= id).then_some(r)
     }
 }
 
@@ -227,7 +279,8 @@ fn gallop<T>(items: &[T], from: usize, id: i64, key: &impl Fn(&T) -> i64) -> Opt
 /// The file's node locations: the blocks as they are when sorted by id, else one sorted
 /// copy.
 pub(super) enum Nodes {
-    Blocks(Vec<NodeBlock>, PartIndex),
+    /// The blocks, their runs (`(first id, last id, block)`) and where those are.
+    Blocks(Vec<NodeBlock>, Vec<(i64, i64, u32)>, RunBuckets),
     Sorted(Vec<(i64, i32, i32)>),
 }
 
@@ -252,7 +305,8 @@ impl Nodes {
                             .is_ok_and(|d| d.checked_add(1) == Some(b.ids.len()));
                     }
                 }
-                Self::Blocks(blocks, PartIndex::Runs(runs))
+                let buckets = RunBuckets::new(&runs);
+                Self::Blocks(blocks, runs, buckets)
             }
             None => {
                 let mut nodes: Vec<(i64, i32, i32)> = blocks
@@ -278,7 +332,7 @@ impl Nodes {
     /// search of the blocks, and often the one within the block, is skipped.
     pub(super) fn locate_near(&self, id: i64, hint: &mut Hint) -> Option<(i32, i32)> {
         match self {
-            Self::Blocks(blocks, index) => {
+            Self::Blocks(blocks, runs, buckets) => {
                 if let Some(b) = blocks.get(hint.block) {
                     // the blocks' runs do not overlap: within this block's range it is here
                     if b.ids.first().is_some_and(|&a| a <= id)
@@ -288,10 +342,12 @@ impl Nodes {
                         return Some(b.locs[i]);
                     }
                 }
-                let p = index.block_of(id)?;
+                let p = runs[buckets.run_of(runs, id)?].2 as usize;
                 let b = &blocks[p];
                 hint.block = p;
-                hint.pos = interpolated(&b.ids, id);
+                if !b.dense {
+                    hint.pos = interpolated(&b.ids, id);
+                }
                 let i = b.position_in_range(id, hint)?;
                 Some(b.locs[i])
             }
@@ -340,6 +396,39 @@ mod tests {
                 let expected = ids.binary_search(&q).ok();
                 prop_assert_eq!(gallop(&ids, from, q, &|&x| x), expected);
                 prop_assert_eq!(gallop(&ids, interpolated(&ids, q), q, &|&x| x), expected);
+            }
+        }
+    }
+
+    proptest! {
+        /// The bucketed runs give the run a bisection of all runs gives, for ids in,
+        /// between, before and after the runs, at any spread (huge gaps included).
+        #[test]
+        fn run_buckets_find_what_bisection_finds(
+            cuts in proptest::collection::vec((0i64..1000, 0i64..5, 0u32..3), 0..30),
+            far in proptest::bool::ANY,
+            queries in proptest::collection::vec(-20i64..40_000, 1..40),
+        ) {
+            // strictly increasing, disjoint runs; with `far`, a gap of ~2^62 after the first
+            let (mut runs, mut at) = (Vec::new(), -10i64);
+            for (i, (gap, len, _)) in cuts.iter().enumerate() {
+                at += gap + 1;
+                if far && i == 1 {
+                    at += 1 << 62;
+                }
+                runs.push((at, at + len, u32::try_from(i).unwrap()));
+                at += len;
+            }
+            let b = RunBuckets::new(&runs);
+            let expect = |id: i64| {
+                let r = runs.partition_point(|r| r.0 <= id).checked_sub(1)?;
+                (id <= runs[r].1).then_some(r)
+            };
+            let mut ids = queries.clone();
+            ids.extend(runs.iter().flat_map(|r| [r.0, r.1, r.1 + 1, r.0 - 1]));
+            ids.extend([i64::MIN, i64::MAX, at, (1 << 62) + 5]);
+            for id in ids {
+                prop_assert_eq!(b.run_of(&runs, id), expect(id), "{}", id);
             }
         }
     }

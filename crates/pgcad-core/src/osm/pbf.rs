@@ -119,6 +119,7 @@ impl<'a> Wire<'a> {
     }
 
     /// The next field `(number, value)`, None at the end of the message.
+    #[inline]
     fn field(&mut self) -> Res<Option<(u64, Value<'a>)>> {
         if self.pos >= self.buf.len() {
             return Ok(None);

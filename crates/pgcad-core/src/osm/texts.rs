@@ -120,9 +120,25 @@ pub(super) struct BlockTexts<'b> {
 impl<'b> BlockTexts<'b> {
     pub(super) fn new(table: &[&'b [u8]], wanted: &FastSet<&str>) -> Self {
         let texts: Vec<Option<&str>> = table.iter().map(|b| std::str::from_utf8(b).ok()).collect();
+        // the lengths of the wanted keys first: most texts are not hashed at all
+        let (mut lens, mut long) = (0u128, false);
+        for k in wanted {
+            if k.len() < 128 {
+                lens |= 1 << k.len();
+            } else {
+                long = true;
+            }
+        }
+        let length_wanted = |t: &str| {
+            if t.len() < 128 {
+                lens >> t.len() & 1 == 1
+            } else {
+                long
+            }
+        };
         let wanted = texts
             .iter()
-            .map(|t| t.is_some_and(|t| wanted.contains(t)))
+            .map(|t| t.is_some_and(|t| length_wanted(t) && wanted.contains(t)))
             .collect();
         Self {
             codes: vec![u32::MAX; texts.len()],

@@ -146,7 +146,9 @@ def _segment_bounds(pts: NDArray[Any], offsets: NDArray[np.int64]) -> NDArray[np
         top = np.iinfo(np.int32).max
         for j in (0, 1):
             v = pts[:, j]
-            lo = np.minimum.reduceat(np.where(v == MISSING_E7, top, v), starts)
+            lo = np.minimum.reduceat(v, starts)
+            if (lo == MISSING_E7).any():  # (missing nodes: the least of the others)
+                lo = np.minimum.reduceat(np.where(v == MISSING_E7, top, v), starts)
             hi = np.maximum.reduceat(v, starts)  # MISSING_E7 is the least value
             none = hi == MISSING_E7
             out[has, j] = np.where(none, np.nan, lo / 1e7)
@@ -185,6 +187,12 @@ def feature_bounds(x: dict[str, Any]) -> NDArray[np.float64]:
         rb = _segment_bounds(
             _points(x, "ring_coords"), np.asarray(x["ring_offsets"], dtype=np.int64)
         )
+        if (np.diff(rf) >= 0).all():  # the reader's order: each row's rings together
+            first = np.flatnonzero(np.r_[True, rf[1:] != rf[:-1]])
+            rows = rf[first]
+            for j, f in ((0, np.fmin), (1, np.fmin), (2, np.fmax), (3, np.fmax)):
+                out[rows, j] = f(out[rows, j], f.reduceat(rb[:, j], first))
+            return out
         for j, f in ((0, np.fmin), (1, np.fmin), (2, np.fmax), (3, np.fmax)):
             col = out[:, j].copy()
             f.at(col, rf, rb[:, j])
