@@ -212,7 +212,9 @@ fn decode_block(
     part: &mut Part,
 ) -> PbfResult<()> {
     let block = Block::parse(blob.content(scratch)?)?;
-    let mut texts = BlockTexts::new(&block.strings, wanted);
+    // made at the first way or relation: a block of nodes has the largest string table
+    // (its nodes' tags, not read), most of the time of making one
+    let mut block_texts: Option<BlockTexts<'_>> = None;
     let run = |p: &Part| u32::try_from(p.tags.offsets.len().saturating_sub(1)).expect("runs");
     block.for_each_element(|el| match el {
         Element::Node { id, lon, lat } => {
@@ -226,6 +228,7 @@ fn decode_block(
             refs,
         } => {
             let raw = || keys.iter().copied().zip(vals.iter().copied());
+            let texts = block_texts.get_or_insert_with(|| BlockTexts::new(&block.strings, wanted));
             let code = if texts.has_wanted_key(raw()) {
                 let r = run(part);
                 texts.push_run(&mut part.tags, raw());
@@ -245,6 +248,7 @@ fn decode_block(
             way_members,
         } => {
             let raw = || keys.iter().copied().zip(vals.iter().copied());
+            let texts = block_texts.get_or_insert_with(|| BlockTexts::new(&block.strings, wanted));
             if texts.has_wanted_key(raw()) && is_area_relation(texts.tag_texts(raw())) {
                 let code = run(part);
                 texts.push_run(&mut part.tags, raw());
@@ -252,7 +256,7 @@ fn decode_block(
             }
         }
     })?;
-    part.strings = texts.strings;
+    part.strings = block_texts.map(|t| t.strings).unwrap_or_default();
     Ok(())
 }
 
