@@ -22,6 +22,7 @@ use rayon::prelude::*;
 mod index;
 mod pbf;
 mod texts;
+mod wire;
 use index::{Hint, Nodes, PartIndex};
 use pbf::{BlobKind, Blobs, Block, Element, PbfError, RawBlob};
 use texts::{BlockTexts, FastMap, FastSet, Interner, TagRuns};
