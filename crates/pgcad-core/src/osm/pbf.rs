@@ -20,6 +20,12 @@ use std::io::{BufReader, ErrorKind, Read};
 
 use flate2::read::ZlibDecoder;
 
+pub(super) use super::wire::PbfError;
+use super::wire::{
+    bad, bytes_of, each_varint, push_deltas, push_sint, push_u32, varint_of, zigzag, Res, Value,
+    Wire,
+};
+
 thread_local! {
     /// One libdeflate decompressor per reading thread (its tables are reused).
     static DEFLATE: std::cell::RefCell<libdeflater::Decompressor> =
@@ -30,146 +36,6 @@ thread_local! {
 const MAX_BLOB_HEADER: usize = 64 * 1024;
 /// Largest `Blob`, compressed or inflated (the PBF specification's limit).
 const MAX_BLOB: usize = 32 * 1024 * 1024;
-
-/// What is wrong with a file (a message for [`crate::error::CoreError::Io`]).
-#[derive(Debug)]
-pub(super) struct PbfError(pub String);
-
-type Res<T> = std::result::Result<T, PbfError>;
-
-fn bad<T>(what: &str) -> Res<T> {
-    Err(PbfError(what.to_owned()))
-}
-
-// ---- protobuf wire format ----------------------------------------------------------
-
-/// One field's value: a varint, or the bytes of a length-delimited field (fixed-size
-/// values are skipped: no message read here has one).
-enum Value<'a> {
-    Varint(u64),
-    Bytes(&'a [u8]),
-    Fixed,
-}
-
-/// A cursor over the fields of one protobuf message.
-struct Wire<'a> {
-    buf: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Wire<'a> {
-    fn new(buf: &'a [u8]) -> Self {
-        Self { buf, pos: 0 }
-    }
-
-    #[inline]
-    fn varint(&mut self) -> Res<u64> {
-        let mut v = 0u64;
-        let mut shift = 0u32;
-        loop {
-            let Some(&b) = self.buf.get(self.pos) else {
-                return bad("truncated varint");
-            };
-            self.pos += 1;
-            v |= u64::from(b & 0x7f) << shift;
-            if b < 0x80 {
-                return Ok(v);
-            }
-            shift += 7;
-            if shift > 63 {
-                return bad("varint longer than 10 bytes");
-            }
-        }
-    }
-
-    fn take(&mut self, n: usize) -> Res<&'a [u8]> {
-        let end = self.pos.checked_add(n).filter(|&e| e <= self.buf.len());
-        let Some(end) = end else {
-            return bad("truncated field");
-        };
-        let s = &self.buf[self.pos..end];
-        self.pos = end;
-        Ok(s)
-    }
-
-    /// The next field `(number, value)`, None at the end of the message.
-    fn field(&mut self) -> Res<Option<(u64, Value<'a>)>> {
-        if self.pos >= self.buf.len() {
-            return Ok(None);
-        }
-        let key = self.varint()?;
-        let value = match key & 7 {
-            0 => Value::Varint(self.varint()?),
-            1 => {
-                self.take(8)?;
-                Value::Fixed
-            }
-            2 => {
-                let n = usize::try_from(self.varint()?).unwrap_or(usize::MAX);
-                Value::Bytes(self.take(n)?)
-            }
-            5 => {
-                self.take(4)?;
-                Value::Fixed
-            }
-            _ => return bad("unsupported protobuf wire type"),
-        };
-        Ok(Some((key >> 3, value)))
-    }
-}
-
-/// Call `f` with each varint of a repeated scalar field's occurrence (packed, or one).
-#[inline]
-fn each_varint(v: &Value<'_>, mut f: impl FnMut(u64)) -> Res<()> {
-    match v {
-        Value::Varint(x) => f(*x),
-        Value::Bytes(b) => {
-            let mut w = Wire::new(b);
-            while w.pos < b.len() {
-                f(w.varint()?);
-            }
-        }
-        Value::Fixed => return bad("a repeated varint field of fixed size"),
-    }
-    Ok(())
-}
-
-fn varint_of(v: &Value<'_>) -> Res<u64> {
-    match v {
-        Value::Varint(x) => Ok(*x),
-        _ => bad("a varint field of another wire type"),
-    }
-}
-
-fn bytes_of<'a>(v: &Value<'a>) -> Res<&'a [u8]> {
-    match v {
-        Value::Bytes(b) => Ok(b),
-        _ => bad("a message field of another wire type"),
-    }
-}
-
-#[inline]
-fn zigzag(v: u64) -> i64 {
-    ((v >> 1) as i64) ^ -((v & 1) as i64)
-}
-
-/// Append the delta-coded `sint64` values of `v` to `out`, continuing from its last.
-fn push_deltas(v: &Value<'_>, out: &mut Vec<i64>) -> Res<()> {
-    let mut cur = out.last().copied().unwrap_or(0);
-    each_varint(v, |d| {
-        cur = cur.wrapping_add(zigzag(d));
-        out.push(cur);
-    })
-}
-
-/// Append the plain `sint64` values of `v` to `out` (deltas decoded later).
-fn push_sint(v: &Value<'_>, out: &mut Vec<i64>) -> Res<()> {
-    each_varint(v, |d| out.push(zigzag(d)))
-}
-
-fn push_u32(v: &Value<'_>, out: &mut Vec<u32>) -> Res<()> {
-    each_varint(v, |d| out.push(d as u32)) // protobuf's uint32: the low 32 bits
-}
 
 // ---- file framing ----------------------------------------------------------------------
 
@@ -211,7 +77,15 @@ impl Blobs {
     }
 
     /// The next blob, None at the end of the file.
+    #[cfg(test)]
     pub fn next_blob(&mut self) -> Res<Option<RawBlob>> {
+        self.next_blob_in(Vec::new())
+    }
+
+    /// The next blob, read into `buf` (a blob's message given back by
+    /// [`RawBlob::into_buffer`]: its memory reused, not faulted in again), None at the
+    /// end of the file.
+    pub fn next_blob_in(&mut self, mut buf: Vec<u8>) -> Res<Option<RawBlob>> {
         let mut len = [0u8; 4];
         match self.file.read(&mut len[..1]) {
             Ok(0) => return Ok(None),
@@ -246,13 +120,19 @@ impl Blobs {
         if size > MAX_BLOB {
             return bad("blob is too big");
         }
-        let mut message = vec![0u8; size];
-        self.read_exact(&mut message, "blob")?;
-        Ok(Some(RawBlob { kind, message }))
+        buf.clear();
+        buf.resize(size, 0);
+        self.read_exact(&mut buf, "blob")?;
+        Ok(Some(RawBlob { kind, message: buf }))
     }
 }
 
 impl RawBlob {
+    /// The blob's message buffer, for [`Blobs::next_blob_in`].
+    pub fn into_buffer(self) -> Vec<u8> {
+        self.message
+    }
+
     /// The blob's content: its raw bytes, or its zlib data inflated into `scratch`.
     pub fn content<'s>(&'s self, scratch: &'s mut Vec<u8>) -> Res<&'s [u8]> {
         let mut w = Wire::new(&self.message);
@@ -344,6 +224,12 @@ pub(super) struct Block<'a> {
     lon_offset: i64,
 }
 
+thread_local! {
+    /// The element lists of each reading thread, reused block after block (grown once,
+    /// not faulted in again per block).
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
 /// Reused per block: the lists of the element being read.
 #[derive(Default)]
 struct Scratch {
@@ -400,25 +286,54 @@ impl<'a> Block<'a> {
 
     /// Call `f` with every element, group by group: a group's nodes, then its dense
     /// nodes, ways and relations.
-    pub fn for_each_element(&self, mut f: impl FnMut(Element<'_>)) -> Res<()> {
-        let mut s = Scratch::default();
+    ///
+    /// The group is scanned once, its messages listed by kind (a message field of
+    /// another wire type listed as None), then read kind by kind: the errors are those
+    /// of a scan per kind, in the same order (one that breaks the group's framing comes
+    /// after the nodes before it, and stops the read there).
+    pub fn for_each_element(&self, f: impl FnMut(Element<'_>)) -> Res<()> {
+        SCRATCH.with(|c| {
+            let mut s = std::mem::take(&mut *c.borrow_mut());
+            let out = self.elements(&mut s, f);
+            *c.borrow_mut() = s;
+            out
+        })
+    }
+
+    fn elements(&self, s: &mut Scratch, mut f: impl FnMut(Element<'_>)) -> Res<()> {
+        let mut lists: [Vec<Option<&[u8]>>; 4] = Default::default();
         for group in &self.groups {
+            for l in &mut lists {
+                l.clear();
+            }
+            let mut w = Wire::new(group);
+            let framing = loop {
+                match w.field() {
+                    Ok(None) => break None,
+                    Ok(Some((no @ 1..=4, v))) => {
+                        lists[no as usize - 1].push(bytes_of(&v).ok());
+                    }
+                    Ok(Some(_)) => {}
+                    Err(e) => break Some(e),
+                }
+            };
             for kind in 1..=4u64 {
                 s.ids.clear();
                 s.lats.clear();
                 s.lons.clear();
-                let mut w = Wire::new(group);
-                while let Some((no, v)) = w.field()? {
-                    if no != kind {
-                        continue;
-                    }
-                    let m = bytes_of(&v)?;
+                for m in &lists[kind as usize - 1] {
+                    let Some(m) = *m else {
+                        return bad("a message field of another wire type");
+                    };
                     match kind {
                         1 => self.node(m, &mut f)?,
-                        2 => dense(m, &mut s)?, // merged: one delta sequence
-                        3 => way(m, &mut s, &mut f)?,
-                        _ => relation(m, &mut s, &mut f)?,
+                        2 => dense(m, s)?, // merged: one delta sequence
+                        3 => way(m, s, &mut f)?,
+                        _ => relation(m, s, &mut f)?,
                     }
+                }
+                if let Some(e) = framing {
+                    return Err(e); // (the first kind's scan stopped there)
                 }
                 if kind == 2 {
                     let (mut id, mut lat, mut lon) = (0i64, 0i64, 0i64);
