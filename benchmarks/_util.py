@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import importlib.util
 import resource
 import statistics
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 
@@ -29,3 +32,21 @@ def row(*cols: Any, widths: tuple[int, ...] = ()) -> str:
     """One fixed-width table row."""
     w = widths or tuple(14 for _ in cols)
     return " ".join(f"{c!s:>{n}}" for c, n in zip(cols, w, strict=False))
+
+
+def synthetic_pbf(n: int) -> Path:
+    """The synthetic PBF of about ``n`` buildings (``synthetic_osm.py``), written once into
+    ``$TMPDIR/pgcad-bench`` and reused."""
+    spec = importlib.util.spec_from_file_location(
+        "synthetic_osm", Path(__file__).with_name("synthetic_osm.py")
+    )
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    folder = Path(tempfile.gettempdir()) / "pgcad-bench"
+    path = folder / f"synthetic_v2_{n}.osm.pbf"  # v2: with a header box
+    if not path.is_file():
+        t = time.perf_counter()
+        mod.write(n, path)
+        print(f"  (wrote {path.name} in {time.perf_counter() - t:.0f} s)")
+    return path

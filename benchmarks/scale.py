@@ -27,7 +27,6 @@ machine the wall times of one run vary by 2x, the CPU time and the paired ratios
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import resource
@@ -41,22 +40,7 @@ import time
 from pathlib import Path
 
 import psutil
-
-
-def _synthetic(n: int) -> Path:
-    spec = importlib.util.spec_from_file_location(
-        "synthetic_osm", Path(__file__).with_name("synthetic_osm.py")
-    )
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    folder = Path(tempfile.gettempdir()) / "pgcad-bench"
-    path = folder / f"synthetic_v2_{n}.osm.pbf"  # v2: with a header box
-    if not path.is_file():
-        t = time.perf_counter()
-        mod.write(n, path)
-        print(f"  (wrote {path.name} in {time.perf_counter() - t:.0f} s)")
-    return path
+from _util import synthetic_pbf
 
 
 class _Sampler:
@@ -193,7 +177,7 @@ def main() -> None:
     print(f"cores: {cores}, load average {os.getloadavg()[0]:.2f}")
     hows = args.runs.split(",")
     for n in (int(v) for v in args.n):
-        path = _synthetic(n)
+        path = synthetic_pbf(n)
         print(f"{path.name}: {path.stat().st_size / 1e6:.1f} MB, tiles of {args.tile_size:g} m")
         rows: dict[str, list[dict]] = {how: [] for how in hows}
         cache = _warm(path, args.tile_size, args.format) if args.warm_cache else None
