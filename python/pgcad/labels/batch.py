@@ -20,6 +20,7 @@ __all__ = [
     "LabelBatch",
     "TakenColumns",
     "assign_owners",
+    "entries_at",
     "mark_owners",
     "may_own",
     "owner_span",
@@ -82,6 +83,7 @@ class LabelBatch:
 
     __slots__ = (
         "_entries",
+        "_partial",
         "_sorted",
         "cols",
         "n",
@@ -120,6 +122,8 @@ class LabelBatch:
         self.root: LabelBatch | None = None
         self.root_rows: NDArray[np.int64] | None = None
         self._entries: LabelEntries | None = None
+        #: Rows of this (original) batch whose entries :func:`entries_at` built apart.
+        self._partial = 0
         #: The values of every row as dicts, when the batch was made from them (per-shape
         #: labels): one shape's read then needs no column lookup.
         self.row_data: list[dict[str, LabelValue]] | None = None
@@ -410,6 +414,57 @@ class LabelBatch:
         if self._entries is None:
             self._entries = LabelEntries.of(self.cols, self.n)
         return self._entries, None
+
+
+def entries_at(
+    parts: list[tuple[LabelBatch, NDArray[np.int64]]],
+) -> list[tuple[LabelEntries, NDArray[np.int64]]]:
+    """Long-form entries holding rows of batches: per ``(batch, rows)`` part, entries and
+    the rows of them that those rows ``(k,)`` are.
+
+    The parts taken from one original batch share one :class:`LabelEntries`: that
+    batch's cached :meth:`LabelBatch.entries` when built already or when the rows they
+    use are a large share of it; else (a few rows of a large batch: a tile's shapes
+    among those of its halo) the entries of those rows alone, not kept. The rows built
+    apart are counted: once they add up to the batch, its entries are built and kept
+    (repeated small reads cost at most that build twice).
+
+    Examples
+    --------
+    >>> from pgcad.labels.columns import CodedColumn
+    >>> b = LabelBatch(3, range(10), {"K": CodedColumn.from_values(list("abcdefghij"))}, 0)
+    >>> [(e.val[e.off[rr]].tolist(), len(e.col)) for e, rr in entries_at([(b, np.array([7, 2]))])]
+    [(['h', 'c'], 2)]
+    >>> [(e.val[e.off[rr]].tolist(), len(e.col)) for e, rr in entries_at([(b, np.arange(8))])]
+    [(['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h'], 10)]
+    """
+    by_root: dict[int, tuple[LabelBatch, list[int], list[NDArray[np.int64]]]] = {}
+    for i, (b, rows) in enumerate(parts):
+        root = b if b.root is None else b.root
+        rr = rows if b.root is None else b.root_rows[rows]  # type: ignore[index]
+        got = by_root.setdefault(id(root), (root, [], []))
+        got[1].append(i)
+        got[2].append(rr)
+    out: list[tuple[LabelEntries, NDArray[np.int64]]] = [None] * len(parts)  # type: ignore[list-item]
+    for root, which, rrs in by_root.values():
+        if root._entries is None:
+            used, inv = np.unique(np.concatenate(rrs), return_inverse=True)
+            k = len(used)
+            if k < _PART_SHARE * root.n and root._partial + k <= root.n:
+                root._partial += k
+                e, a = LabelEntries.of(root.cols, root.n, used), 0
+                for i, rr in zip(which, rrs, strict=True):
+                    out[i] = (e, inv[a : a + len(rr)].reshape(-1))
+                    a += len(rr)
+                continue
+        full = root.entries()[0]
+        for i, rr in zip(which, rrs, strict=True):
+            out[i] = (full, rr)
+    return out
+
+
+#: :func:`entries_at` builds the entries of the rows used alone below this share of a batch.
+_PART_SHARE = 0.8
 
 
 def type_groups(types: NDArray[np.integer]) -> list[tuple[int, NDArray[np.int64]]]:

@@ -57,15 +57,28 @@ class LabelEntries:
         self.keys, self.off, self.col, self.val, self.tok = keys, off, col, val, tok
 
     @classmethod
-    def of(cls, columns: Mapping[str, LabelColumn], n: int) -> LabelEntries:
+    def of(
+        cls, columns: Mapping[str, LabelColumn], n: int, at: NDArray[np.int64] | None = None
+    ) -> LabelEntries:
         """The entries of ``n`` rows of columns (one pass per column, then one stable sort by row).
+
+        With ``at`` ``(k,)`` (distinct rows, increasing) the entries of those rows only
+        (row ``i`` of the result is row ``at[i]`` of the columns): what :meth:`of` gives
+        gathered at ``at``, for a share of the rows of long columns.
 
         Examples
         --------
         >>> e = LabelEntries.of({"A": ConstColumn(True), "B": ConstColumn(1.5)}, 2)
         >>> e.off.tolist(), e.col.tolist(), e.tok.tolist()
         ([0, 2, 4], [0, 1, 0, 1], ['true', '1.5', 'true', '1.5'])
+        >>> cols = {"K": CodedColumn.from_values(["a", None, "b"])}
+        >>> e = LabelEntries.of(cols, 3, np.array([2, 1]))
+        >>> e.off.tolist(), e.val.tolist()
+        ([0, 1, 1], ['b'])
         """
+        n_all = n
+        if at is not None:
+            n = len(at)
         rows: list[NDArray[np.int64]] = []
         cols: list[NDArray[np.int32]] = []
         # each entry's value and token by its number in a pool: the coded columns'
@@ -74,7 +87,7 @@ class LabelEntries:
         refs: list[NDArray[np.int64]] = []
         # coded columns: all at once; a run of consecutive ones is one piece
         crow, ccode, cat_v, cat_t, ccount = _coded_entries(
-            [c for c in columns.values() if isinstance(c, CodedColumn)]
+            [c for c in columns.values() if isinstance(c, CodedColumn)], n_all, at
         )
         pool_v: list[NDArray[np.object_]] = [cat_v]
         pool_t: list[NDArray[np.object_]] = [cat_t]
@@ -108,8 +121,11 @@ class LabelEntries:
                 refs.append(np.full(n, pooled, dtype=np.int64))
             else:
                 if isinstance(c, ArrayColumn):
-                    r = np.arange(n, dtype=np.int64) if c.mask is None else np.flatnonzero(c.mask)
-                    data = c.data[r]
+                    if c.mask is None:
+                        r = np.arange(n, dtype=np.int64)
+                    else:
+                        r = np.flatnonzero(c.mask if at is None else c.mask[at])
+                    data = c.data[r if at is None else at[r]]
                     v = np.empty(len(r), dtype=object)
                     v[:] = data.tolist()
                     t = np.empty(len(r), dtype=object)
@@ -120,7 +136,7 @@ class LabelEntries:
                     else:
                         t[:] = float_tokens(data)
                 else:  # any other column kind: its generic reader
-                    allv = c.values(np.arange(n, dtype=np.int64))
+                    allv = c.values(np.arange(n, dtype=np.int64) if at is None else at)
                     r = np.flatnonzero([x is not None for x in allv.tolist()])
                     v = allv[r]
                     t = np.empty(len(r), dtype=object)
@@ -156,10 +172,12 @@ _Ints = NDArray[np.int64]
 
 
 def _coded_entries(
-    columns: list[CodedColumn],
+    columns: list[CodedColumn], n: int = 0, at: NDArray[np.int64] | None = None
 ) -> tuple[_Ints, _Ints, NDArray[np.object_], NDArray[np.object_], _Ints]:
     """Rows and category numbers of the present values of coded columns, column after
-    column, the values and tokens of those categories, and the entries per column.
+    column, the values and tokens of those categories, and the entries per column
+    (with ``at``, distinct rows increasing of columns of ``n`` rows: of those rows only,
+    numbered along ``at``).
 
     The rows and codes of every column come from one kernel call, the tokens of every
     category from one :func:`~pgcad.labels.jsontext.json_tokens` call; a column with
@@ -170,6 +188,14 @@ def _coded_entries(
         z, o = np.zeros(0, np.int64), np.zeros(0, dtype=object)
         return z, z, o, o, z
     row, code, counts = _core.coded_present([c.codes.astype(np.int32, copy=False) for c in columns])
+    if at is not None:  # the entries of the rows at: (the columns are sparse) no column taken
+        number = np.full(n, -1, dtype=np.int64)
+        number[at] = np.arange(len(at), dtype=np.int64)
+        row = number[row]
+        keep = np.flatnonzero(row >= 0)
+        of_col = np.repeat(np.arange(len(columns), dtype=np.int64), counts)[keep]
+        row, code = row[keep], code[keep]
+        counts = np.bincount(of_col, minlength=len(columns))
     bounds = np.zeros(len(columns) + 1, dtype=np.int64)
     np.cumsum(counts, out=bounds[1:])
     b = bounds.tolist()

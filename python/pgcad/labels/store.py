@@ -22,6 +22,7 @@ from pgcad._arrays import csr_gather
 from pgcad.labels.batch import (
     LabelBatch,
     assign_owners,
+    entries_at,
     mark_owners,
     may_own,
     owner_span,
@@ -585,13 +586,13 @@ class LabelStore:
     ) -> Iterator[tuple[_Ints, _Ints, _Ints, LabelBatch, LabelEntries, _Ints]]:
         """Per label batch holding any of the shapes ``(types, idx)``: the positions
         ``sel`` of the shapes of the batch's type, the hits ``hit`` among them and their
-        rows, the batch, its long-form entries and the rows of those entries."""
+        rows, the batch, its long-form entries and the rows of those entries (of all
+        batches at once: see :func:`~pgcad.labels.batch.entries_at`)."""
         idx = np.asarray(idx, dtype=np.int64)
-        for b, sel in self._owning(np.asarray(types), idx, lambda b: b.n > 0 and bool(b.cols)):
-            hit, rows = b.hits(idx[sel])
-            if len(rows):
-                e, rr = b.entries()
-                yield sel, hit, rows, b, e, (rows if rr is None else rr[rows])
+        owning = self._owning(np.asarray(types), idx, lambda b: b.n > 0 and bool(b.cols))
+        hits = [h for h in [(sel, *b.hits(idx[sel]), b) for b, sel in owning] if len(h[2])]
+        got = entries_at([(h[3], h[2]) for h in hits])
+        yield from ((*h, e, rr) for h, (e, rr) in zip(hits, got, strict=True))
 
     def _owning(
         self, types: NDArray[np.int8], idx: NDArray[np.int64], keep: Callable[[LabelBatch], bool]
