@@ -14,7 +14,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-from pgcad._arrays import offsets_from_lengths
+from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.errors import GeometryError
 from pgcad.geometry import cross, polygon_geometry, ring_next, wire_geometry
 from pgcad.model import Model, current_model
@@ -28,6 +28,8 @@ __all__ = [
     "RingChecks",
     "faces_from_polygons",
     "faces_from_rings",
+    "faces_from_xy_rings",
+    "polygon_rings",
     "ring_checks",
     "store_soup",
 ]
@@ -448,27 +450,10 @@ def faces_from_polygons(
     pre = {int(i): "it is empty or not a Polygon" for i in np.flatnonzero(bad)}
     good = np.flatnonzero(~bad)
     gp = polys[good]
-    coords, counts, ring_idx = _polygon_rings(gp)
-    # Oriented as shapely.orient_polygons orients them (the outer ring counter-clockwise,
-    # holes clockwise, by GEOS's Orientation::isCCW), without copying every polygon:
-    # a ring GEOS would reverse is read backwards.
-    outer = np.r_[True, ring_idx[1:] != ring_idx[:-1]] if len(ring_idx) else np.zeros(0, bool)
-    flip = _rings_ccw(gp, coords, counts, ring_idx) != outer
-    # one gather: each ring's corners without its closing point, backwards when flipped
+    coords, counts, ring_idx = polygon_rings(gp)
+    flip = _ring_flips(coords, counts, ring_idx, gp)
+    coords = _open_rings(coords, counts, flip)
     L = counts - 1
-    start = np.cumsum(counts) - counts
-    if (L >= 0).all():
-        cr = np.repeat(np.arange(len(L)), L)
-        j = np.arange(len(cr)) - (np.cumsum(L) - L)[cr]  # the corner's place in its ring
-        coords = coords[start[cr] + np.where(flip[cr], L[cr] - j, j)]
-    else:  # an empty ring (refused below): flipped, then every last point dropped
-        cflip = np.repeat(flip, counts)
-        first = np.repeat(start, counts)
-        j = np.arange(len(coords)) - first
-        coords = coords[np.where(cflip, first + np.repeat(counts, counts) - 1 - j, j + first)]
-        keep = np.ones(len(coords), dtype=bool)
-        keep[start + counts - 1] = False
-        coords = coords[keep]
     rpf = np.bincount(ring_idx, minlength=len(good))
     zc = np.broadcast_to(np.asarray(z, dtype=float), (k,))[good][np.repeat(ring_idx, L)]
     pos = np.column_stack([coords, zc])
@@ -507,13 +492,98 @@ def faces_from_polygons(
     return faces
 
 
-def _polygon_rings(
+def faces_from_xy_rings(
+    coords: ArrayLike,
+    counts: ArrayLike,
+    ring_face: ArrayLike,
+    n: int,
+    *,
+    model: Model | None = None,
+    valid: ArrayLike | None = None,
+) -> ShapeList:
+    """Build horizontal faces (z = 0, normal +z) from closed x, y rings, as
+    :func:`faces_from_polygons` builds them from the polygons with these rings (the same
+    faces, coordinate for coordinate, and the same refusals), without shapely polygons.
+
+    Parameters
+    ----------
+    coords : (c, 2) float64
+        The points of every ring, ring after ring, each ring closed (its first point
+        repeated last), as ``shapely.get_coordinates`` gives a polygon's rings.
+    counts : (r,) int64
+        Points per ring (closing point included).
+    ring_face : (r,) int64
+        The face of each ring, ascending (its first ring is the outer ring); every face
+        ``0..n-1`` has one at least.
+    n : int
+        Number of faces.
+    model : Model, optional
+        Target model.
+    valid : (n,) bool, optional
+        As in :func:`faces_from_polygons`.
+
+    Returns
+    -------
+    ShapeList
+        The faces, in order.
+
+    Raises
+    ------
+    GeometryError
+        The first invalid face, as :func:`faces_from_polygons` names it.
+
+    Examples
+    --------
+    >>> sq = [[0, 0], [0, 2], [2, 2], [2, 0], [0, 0]]  # clockwise: turned
+    >>> fs = faces_from_xy_rings(np.array(sq, float), [5], [0], 1, model=Model())
+    >>> fs.areas.tolist(), fs.normals[:, 2].tolist()
+    ([4.0], [1.0])
+    """
+    m = model or current_model()
+    xy = np.ascontiguousarray(coords, dtype=np.float64).reshape(-1, 2)
+    cnt = np.asarray(counts, dtype=np.int64).reshape(-1)
+    rf = np.asarray(ring_face, dtype=np.int64).reshape(-1)
+    if n == 0:
+        return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
+    flip = _ring_flips(xy, cnt, rf)
+    xy = _open_rings(xy, cnt, flip)
+    L = cnt - 1
+    pos = np.column_stack([xy, np.zeros(len(xy))])
+    rpf = np.bincount(rf, minlength=n)
+    ok_in = None if valid is None else np.asarray(valid, dtype=bool).reshape(-1)
+    try:
+        return faces_from_rings(pos, L, rpf, model=m, valid=ok_in)
+    except GeometryError as e:
+        f = int(str(e).split(":")[0].split()[-1])
+        why = str(e).split(": ", 1)[1]
+        raise GeometryError(f"polygon {f} is not a valid Polygon: {why}") from None
+
+
+def polygon_rings(
     gp: NDArray[np.object_],
 ) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
     """The x, y coordinates ``(c, 2)`` of polygons ``gp`` ring after ring (closing points
     included, as ``shapely.get_coordinates(shapely.get_rings(gp))``), the points per ring
     ``(r,)`` and the polygon of each ring ``(r,)``, without a shapely object per ring
-    (only the rings of polygons with holes are taken out)."""
+    (only the rings of polygons with holes are taken out).
+
+    Parameters
+    ----------
+    gp : (k,) shapely.Polygon
+        Non-empty polygons.
+
+    Returns
+    -------
+    coords : (c, 2) float64
+    counts : (r,) int64
+    ring_idx : (r,) int64
+
+    Examples
+    --------
+    >>> xy, n, idx = polygon_rings(np.array([shapely.box(0, 0, 1, 1)]))
+    >>> xy.shape, n.tolist(), idx.tolist()
+    ((5, 2), [5], [0])
+    """
     coords = shapely.get_coordinates(gp)
     n_rings = shapely.get_num_interior_rings(gp) + 1
     ring_idx = np.repeat(np.arange(len(gp)), n_rings)
@@ -526,7 +596,7 @@ def _polygon_rings(
 
 
 def _rings_ccw(
-    gp: NDArray[np.object_], coords: NDArray[np.float64], counts: NDArray[np.int64],
+    gp: NDArray[np.object_] | None, coords: NDArray[np.float64], counts: NDArray[np.int64],
     ring_idx: NDArray[np.int64],
 ) -> NDArray[np.bool_]:  # fmt: skip
     """``shapely.is_ccw`` of every ring of polygons ``gp`` (see :func:`_polygon_rings`):
@@ -537,7 +607,44 @@ def _rings_ccw(
     off = offsets_from_lengths(counts).astype(np.int64)
     ccw = _core.ring_ccw(np.ascontiguousarray(coords, dtype=np.float64).reshape(-1), off)
     unsure = ccw < 0
-    if unsure.any():
+    if unsure.any() and gp is None:  # the rings themselves, as GEOS's rings
+        at = np.flatnonzero(unsure)
+        pts, which = csr_gather(off, coords, at)
+        ccw[at] = shapely.is_ccw(shapely.linearrings(pts, indices=which))
+    elif unsure.any():
+        assert gp is not None
         polys = np.unique(ring_idx[unsure])
         ccw[np.isin(ring_idx, polys)] = shapely.is_ccw(shapely.get_rings(gp[polys]))
     return ccw.astype(bool)
+
+
+def _ring_flips(
+    coords: NDArray[np.float64], counts: NDArray[np.int64], ring_idx: NDArray[np.int64],
+    gp: NDArray[np.object_] | None = None,
+) -> NDArray[np.bool_]:  # fmt: skip
+    """Whether each closed ring is to be read backwards to be oriented as
+    shapely.orient_polygons orients it (the outer ring counter-clockwise, holes
+    clockwise, by GEOS's Orientation::isCCW), without copying every polygon."""
+    outer = np.r_[True, ring_idx[1:] != ring_idx[:-1]] if len(ring_idx) else np.zeros(0, bool)
+    return _rings_ccw(gp, coords, counts, ring_idx) != outer
+
+
+def _open_rings(
+    coords: NDArray[np.float64], counts: NDArray[np.int64], flip: NDArray[np.bool_]
+) -> NDArray[np.float64]:
+    """In one gather: each closed ring's corners without its closing point, backwards
+    when flipped."""
+    L = counts - 1
+    start = np.cumsum(counts) - counts
+    if (L >= 0).all():
+        cr = np.repeat(np.arange(len(L)), L)
+        j = np.arange(len(cr)) - (np.cumsum(L) - L)[cr]  # the corner's place in its ring
+        return coords[start[cr] + np.where(flip[cr], L[cr] - j, j)]
+    # an empty ring (refused later): flipped, then every last point dropped
+    cflip = np.repeat(flip, counts)
+    first = np.repeat(start, counts)
+    j = np.arange(len(coords)) - first
+    coords = coords[np.where(cflip, first + np.repeat(counts, counts) - 1 - j, j + first)]
+    keep = np.ones(len(coords), dtype=bool)
+    keep[start + counts - 1] = False
+    return coords[keep]

@@ -6,7 +6,7 @@ import numpy as np
 import shapely
 
 from pgcad import _core
-from pgcad.io.osm import reader
+from pgcad.io.osm import reader, roadrings
 from pgcad.io.osm.scan import PointRows
 from pgcad.io.report import ImportReport
 from pgcad.io.vector import clean_polygons
@@ -41,8 +41,8 @@ def test_drawn_buffers_are_geos_buffers() -> None:
     half = rng.uniform(0.5, 6.0, 2 * n)
     half[4] = 0.0
     want = shapely.buffer(lines, half, **GEOS)
-    done, rect = reader._drawn_buffers(lines, half)
-    if shapely.geos_version[:2] != reader.DRAWN_GEOS:  # another GEOS: all left to it
+    done, rect = roadrings.drawn_buffers(lines, half)
+    if shapely.geos_version[:2] != roadrings.DRAWN_GEOS:  # another GEOS: all left to it
         assert len(done) == 0
         return
     # most lines of either kind are drawn; the odd ones are left to GEOS
@@ -57,7 +57,7 @@ def test_drawn_buffers_are_geos_buffers() -> None:
     lazy = PointRows(np.arange(n, 2 * n), off, pts)
     some = lines.copy()
     some[n:] = None
-    d2, r2 = reader._drawn_buffers(some, half, lazy)
+    d2, r2 = roadrings.drawn_buffers(some, half, lazy)
     assert d2.tolist() == done.tolist()
     assert shapely.to_wkb(r2).tolist() == shapely.to_wkb(rect).tolist()
     g2, s2, sure2 = reader._road_surfaces(some, half * 2, [f"way/{i}" for i in range(2 * n)], lazy)
@@ -109,8 +109,8 @@ def test_shallow_corners_far_from_the_previous_point_are_drawn() -> None:
     rng = np.random.default_rng(5)
     half = rng.uniform(0.5, 6.0, 4000)
     lines = _near_straight(rng, half)
-    done, rect = reader._drawn_buffers(lines, half)
-    if shapely.geos_version[:2] != reader.DRAWN_GEOS:
+    done, rect = roadrings.drawn_buffers(lines, half)
+    if shapely.geos_version[:2] != roadrings.DRAWN_GEOS:
         assert len(done) == 0
         return
     assert (

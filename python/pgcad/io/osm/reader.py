@@ -59,6 +59,12 @@ from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
 from pgcad.io.osm.pbf import scan_extract, scan_pbf
+from pgcad.io.osm.roadrings import (
+    drawn_buffers,
+    face_rings,
+    faces_of_rings,
+    untouched_rings,
+)
 from pgcad.io.osm.scan import PointRows, drop_empty_keys, polygons_from_scan, scan_osmium
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
@@ -107,8 +113,6 @@ BLOCK_HIGHWAYS = frozenset({
 HAS_PARTS_COVERAGE = 0.5
 #: Road blocks smaller than this (m²) are dropped as traffic islands.
 MIN_BLOCK_AREA = 100.0
-#: The GEOS version (major, minor) whose line buffers the Rust core draws.
-DRAWN_GEOS = (3, 14)
 _KIND_NAME = {
     "building": "Building",
     "building:part": "BuildingPart",
@@ -407,17 +411,25 @@ def _nested(polys: NDArray[np.object_]) -> list[tuple[int, int]]:
 
 def _road_surfaces(
     lines: NDArray[np.object_], widths: NDArray[np.float64], ids: list[str],
-    lazy: PointRows | None = None,
-) -> tuple[NDArray[np.object_], NDArray[np.int64], NDArray[np.bool_]]:  # fmt: skip
+    lazy: PointRows | None = None, rings: bool = False,
+) -> tuple[Any, ...]:  # fmt: skip
     """Road surfaces: the centre lines buffered by half their widths (flat ends, mitred
     joins), as clean polygons with the index of their line, and whether each is known
     valid as it is (drawn here as a certainly simple ring, unchanged by the cleaning; see
     :func:`~pgcad.io.vector.clean_polygons` ``tested``). ``lazy``: the lines given by
-    their points (None in ``lines``; built only if GEOS buffers them)."""
+    their points (None in ``lines``; built only if GEOS buffers them). ``rings``: the
+    drawn rings the cleaning keeps as they are stay rings (None among the polygons;
+    their places, points and point counts follow, see :mod:`pgcad.io.osm.roadrings`)."""
     half = widths / 2
     buf = np.empty(len(lines), dtype=object)
-    done, rings = _drawn_buffers(lines, half, lazy)
-    buf[done] = rings
+    done, rxy, rn = drawn_buffers(lines, half, lazy, raw=True)
+    plain = untouched_rings(rxy, rn) if rings else np.zeros(len(done), dtype=bool)
+    ro = np.zeros(len(rn) + 1, dtype=np.int64)
+    np.cumsum(rn, out=ro[1:])
+    keep_xy, _ = csr_gather(ro, rxy, np.flatnonzero(plain))
+    if (~plain).any():  # the others as polygons, cleaned below
+        gxy, gi = csr_gather(ro, rxy, np.flatnonzero(~plain))
+        buf[done[~plain]] = shapely.polygons(shapely.linearrings(gxy, indices=gi))
     rest = np.ones(len(lines), dtype=bool)
     rest[done] = False
     if lazy is not None and len(lazy.slots):
@@ -428,47 +440,21 @@ def _road_surfaces(
         lines[rest], half[rest], cap_style="flat", join_style="mitre", mitre_limit=2.0
     )
     tested: list[NDArray[np.bool_]] = []
-    polys, src = clean_polygons(buf, ids, ImportReport(), assume_valid=True, tested=tested,
-                                known=~rest)  # fmt: skip
-    return polys, src, tested[0]
-
-
-def _drawn_buffers(
-    lines: NDArray[np.object_], half: NDArray[np.float64], lazy: PointRows | None = None
-) -> tuple[NDArray[np.int64], NDArray[np.object_]]:
-    """The flat-ended, mitre-joined buffers (limit 2) that the Rust core draws as GEOS
-    does (:func:`pgcad._core.flat_mitre_buffers`: GEOS's raw offset curve, kept where it
-    is one certainly simple ring, which is then GEOS's polygon coordinate for
-    coordinate): the indices of the lines done (ascending) and their polygons. Lines
-    with z, multi-lines and every line the kernel leaves out are left to GEOS, and every
-    line when shapely runs another GEOS than :data:`DRAWN_GEOS`. ``lazy``: lines given
-    by their (2D) points instead (None in ``lines``)."""
-    from pgcad import _core
-
-    flat = np.flatnonzero((shapely.get_type_id(lines) == 1) & ~shapely.has_z(lines))
-    xy, at = shapely.get_coordinates(lines[flat], return_index=True)
-    off = np.zeros(len(flat) + 1, dtype=np.int64)
-    np.cumsum(np.bincount(at, minlength=len(flat)), out=off[1:])
-    if lazy is not None and len(lazy.slots):  # their points after those of the others
-        flat = np.concatenate([flat, lazy.slots])
-        xy = np.concatenate([xy, lazy.points])
-        off = np.concatenate([off, off[-1] + lazy.offsets[1:]])
-    if len(flat) == 0 or shapely.geos_version[:2] != DRAWN_GEOS:
-        return np.zeros(0, np.int64), np.zeros(0, dtype=object)
-    d = np.ascontiguousarray(half[flat], dtype=np.float64)
-    done, n, pts = _core.flat_mitre_buffers(np.ascontiguousarray(xy).reshape(-1), off, d, 2.0)
-    # the polygons straight from their points (no ring object made first)
-    ring_off = np.zeros(len(n) + 1, dtype=np.int64)
-    np.cumsum(n, out=ring_off[1:])
-    polys = (
-        shapely.from_ragged_array(
-            shapely.GeometryType.POLYGON, pts.reshape(-1, 2), (ring_off, np.arange(len(n) + 1))
-        )
-        if len(n)
-        else np.zeros(0, dtype=object)
-    )
-    order = np.argsort(flat[done], kind="stable")
-    return flat[done][order], polys[order]
+    sub = np.flatnonzero(rest) if rings else np.arange(len(buf))
+    if rings:  # the polygons only (those kept as rings are not to be cleaned)
+        sub = np.sort(np.concatenate([sub, done[~plain]]))
+    polys, src = clean_polygons(buf[sub], [ids[i] for i in sub.tolist()], ImportReport(),
+                                assume_valid=True, tested=tested, known=~rest[sub])  # fmt: skip
+    src = sub[src]
+    if not rings:
+        return polys, src, tested[0]
+    # the rings kept as drawn at their places (by line) among the cleaned polygons
+    src_all = np.concatenate([src, done[plain]])
+    order = np.argsort(src_all, kind="stable")
+    polys = np.concatenate([polys, np.full(int(plain.sum()), None, dtype=object)])[order]
+    ok = np.concatenate([tested[0], np.ones(int(plain.sum()), dtype=bool)])[order]
+    at = np.flatnonzero(order >= len(src))
+    return polys, src_all[order], ok, at, keep_xy, rn[plain]
 
 
 def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> list[Any]:
@@ -668,7 +654,8 @@ def read(
     buffering = None
     if len(lines_loc) and want & {"highway", "road_block"}:
         pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
-        buffering = pool.submit(_road_surfaces, lines_loc, widths, lids, l_lazy)
+        buffering = pool.submit(_road_surfaces, lines_loc, widths, lids, l_lazy,
+                                "road_block" not in want)  # fmt: skip
         pool.shutdown(wait=False)
 
     # Polygon features: buildings, parts, blocks, road areas.
@@ -699,8 +686,9 @@ def read(
         building_parameters(bp_tags, report=rep)
 
     surfaces, s_src, s_valid = np.zeros(0, object), np.zeros(0, np.int64), np.zeros(0, bool)
+    drawn: list[Any] = []  # surfaces kept as drawn rings (None among them)
     if buffering is not None:
-        surfaces, s_src, s_valid = buffering.result()
+        surfaces, s_src, s_valid, *drawn = buffering.result()
 
     # Blocks enclosed by the street network.
     rb_geoms = np.zeros(0, object)
@@ -749,10 +737,12 @@ def read(
     with m.transaction():
         if len(fg):
             # cleaned above; a face the builder still refuses costs only itself
-            fs, kept = build_salvaged(
-                functools.partial(_faces_between, fg, f_valid, m), len(fg), model=m, report=rep,
-                item_id=[feat_ids[r] for r in frow.tolist()],
-            )  # fmt: skip
+            between: Any = functools.partial(_faces_between, fg, f_valid, m)
+            if drawn and len(drawn[0]) and "highway" in want:
+                rings = face_rings(fg, len(parts_g[0]) + drawn[0], drawn[1], drawn[2])
+                between = functools.partial(faces_of_rings, rings, f_valid, m)
+            fs, kept = build_salvaged(between, len(fg), model=m, report=rep,
+                                      item_id=[feat_ids[r] for r in frow.tolist()])  # fmt: skip
             if len(kept) < len(fg):
                 fg, frow, fkind, fwidth = fg[kept], frow[kept], fkind[kept], fwidth[kept]
                 is_b, has_col, cov_col = is_b[kept], has_col[kept], cov_col[kept]
