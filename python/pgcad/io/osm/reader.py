@@ -426,7 +426,7 @@ def _road_surfaces(
     plain = untouched_rings(rxy, rn) if rings else np.zeros(len(done), dtype=bool)
     ro = np.zeros(len(rn) + 1, dtype=np.int64)
     np.cumsum(rn, out=ro[1:])
-    keep_xy, _ = csr_gather(ro, rxy, np.flatnonzero(plain))
+    keep_xy = rxy if plain.all() else csr_gather(ro, rxy, np.flatnonzero(plain))[0]
     if (~plain).any():  # the others as polygons, cleaned below
         gxy, gi = csr_gather(ro, rxy, np.flatnonzero(~plain))
         buf[done[~plain]] = shapely.polygons(shapely.linearrings(gxy, indices=gi))
