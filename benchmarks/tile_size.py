@@ -2,9 +2,9 @@
 
 Usage: ``python benchmarks/tile_size.py [N] [--sizes 2000,3000,4000,6000] [--repeat K]``.
 For the synthetic PBF of about ``N`` buildings (default 10^5, ``benchmarks/synthetic_osm.py``,
-cached in ``$TMPDIR/pgcad-bench``) and each tile size, a fresh process builds the run's tile
-cache (kept in ``$TMPDIR/pgcad-bench``, not timed) and then runs every tile one after the
-other in itself, as one Dask worker would (the worker's process settings made), and prints
+cached in ``$TMPDIR/pgcad-bench``) and each tile size, the run's tile cache is built first
+(kept in ``$TMPDIR/pgcad-bench``, not timed), then a fresh process runs every tile one after
+the other in itself, as one Dask worker would (the worker's process settings made), and prints
 the tiles' CPU time per building, wall time and the process's peak RSS (the largest tile's
 memory, what a worker needs). The sizes are interleaved ``K`` times (``2000, 3000, ...,
 2000, ...``) so that the load of a shared machine falls on all of them alike; the ratio to
@@ -27,11 +27,20 @@ from pathlib import Path
 from _util import synthetic_pbf
 
 
-def _one(path: Path, size: float) -> dict:
-    """Every tile of one size in this process (called in a fresh subprocess)."""
-    from pgcad.blas import one_blas_thread
+def _jobs(path: Path, size: float, out: Path) -> list:
+    """The run's tiles over the cache of ``path`` for ``size`` (built by the first call)."""
     from pgcad.scale import plan
     from pgcad.scale.cache import build_cache, cached_jobs
+
+    jobs = plan(path, out / "tiles", tile_size=size, suffix="3dtiles")
+    folder, index = build_cache(jobs, path.parent / f"cache-{path.stem}-{size:g}")
+    return cached_jobs(jobs, folder, index)
+
+
+def _one(path: Path, size: float) -> dict:
+    """Every tile of one size in this process (called in a fresh subprocess, the cache
+    built beforehand, so that the peak is the tiles')."""
+    from pgcad.blas import one_blas_thread
     from pgcad.scale.tiles import run_tile
     from pgcad.scale.worker import tune_process
 
@@ -39,9 +48,7 @@ def _one(path: Path, size: float) -> dict:
     tune_process()
     out = Path(tempfile.mkdtemp(prefix="pgcad-tile-size-"))
     try:
-        jobs = plan(path, out / "tiles", tile_size=size, suffix="3dtiles")
-        folder, index = build_cache(jobs, path.parent / f"cache-{path.stem}-{size:g}")
-        jobs = cached_jobs(jobs, folder, index)
+        jobs = _jobs(path, size, out)
         before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
         c, t, n = time.process_time(), time.perf_counter(), 0
         for job in jobs:
@@ -66,6 +73,8 @@ def main() -> None:
         print(json.dumps(_one(path, args.one)))
         return
     sizes = [float(s) for s in args.sizes.split(",")]
+    for s in sizes:  # the caches, in this process (not in the measured ones)
+        _jobs(path, s, Path(tempfile.gettempdir()))
     runs: dict[float, list[dict]] = {s: [] for s in sizes}
     for k in range(args.repeat):
         for s in sizes:
