@@ -479,9 +479,7 @@ def faces_from_polygons(
             valid=ok_in,
         )  # fmt: skip
     except GeometryError as e:
-        f = int(str(e).split(":")[0].split()[-1])
-        why = str(e).split(": ", 1)[1]
-        raise GeometryError(f"polygon {int(good[f])} is not a valid Polygon: {why}") from None
+        raise _polygon_error(e, good) from None
     if report is not None:
         report.built = good[inner.built]
         report.skipped = dict(
@@ -554,9 +552,16 @@ def faces_from_xy_rings(
     try:
         return faces_from_rings(pos, L, rpf, model=m, valid=ok_in)
     except GeometryError as e:
-        f = int(str(e).split(":")[0].split()[-1])
-        why = str(e).split(": ", 1)[1]
-        raise GeometryError(f"polygon {f} is not a valid Polygon: {why}") from None
+        raise _polygon_error(e) from None
+
+
+def _polygon_error(e: GeometryError, good: NDArray[np.int64] | None = None) -> GeometryError:
+    """:func:`faces_from_rings`' error ``face F: WHY`` as the polygon builders name it,
+    ``polygon P is not a valid Polygon: WHY`` (``P`` = ``good[F]``, or ``F``)."""
+    head, why = str(e).split(": ", 1)
+    f = int(head.split()[-1])
+    p = f if good is None else int(good[f])
+    return GeometryError(f"polygon {p} is not a valid Polygon: {why}")
 
 
 def polygon_rings(
