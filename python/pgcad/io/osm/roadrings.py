@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from pgcad._arrays import csr_gather
+from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.build import faces_from_xy_rings, polygon_rings
 from pgcad.io.osm.scan import PointRows
 from pgcad.io.vector import MIN_AREA, REPEAT_TOLERANCE
@@ -69,8 +69,7 @@ def drawn_buffers(
 
     flat = np.flatnonzero((shapely.get_type_id(lines) == 1) & ~shapely.has_z(lines))
     xy, at = shapely.get_coordinates(lines[flat], return_index=True)
-    off = np.zeros(len(flat) + 1, dtype=np.int64)
-    np.cumsum(np.bincount(at, minlength=len(flat)), out=off[1:])
+    off = offsets_from_lengths(np.bincount(at, minlength=len(flat)))
     if lazy is not None and len(lazy.slots):  # their points after those of the others
         flat = np.concatenate([flat, lazy.slots])
         xy = np.concatenate([xy, lazy.points])
@@ -81,16 +80,13 @@ def drawn_buffers(
         return np.zeros(0, np.int64), np.zeros(0, dtype=object)
     d = np.ascontiguousarray(half[flat], dtype=np.float64)
     done, n, pts = _core.flat_mitre_buffers(np.ascontiguousarray(xy).reshape(-1), off, d, 2.0)
-    if raw:  # the rings as drawn, by line
-        order = np.argsort(flat[done], kind="stable")
-        n = np.asarray(n, dtype=np.int64)
-        ro = np.zeros(len(n) + 1, dtype=np.int64)
-        np.cumsum(n, out=ro[1:])
-        rxy, _ = csr_gather(ro, np.asarray(pts).reshape(-1, 2), order)
+    n = np.asarray(n, dtype=np.int64)
+    ring_off = offsets_from_lengths(n)
+    order = np.argsort(flat[done], kind="stable")  # by line
+    if raw:  # the rings as drawn
+        rxy, _ = csr_gather(ring_off, np.asarray(pts).reshape(-1, 2), order)
         return flat[done][order], rxy, n[order]
     # the polygons straight from their points (no ring object made first)
-    ring_off = np.zeros(len(n) + 1, dtype=np.int64)
-    np.cumsum(n, out=ring_off[1:])
     polys = (
         shapely.from_ragged_array(
             shapely.GeometryType.POLYGON, pts.reshape(-1, 2), (ring_off, np.arange(len(n) + 1))
@@ -98,7 +94,6 @@ def drawn_buffers(
         if len(n)
         else np.zeros(0, dtype=object)
     )
-    order = np.argsort(flat[done], kind="stable")
     return flat[done][order], polys[order]
 
 
@@ -129,8 +124,7 @@ def untouched_rings(xy: NDArray[np.float64], counts: NDArray[np.int64]) -> NDArr
     r = len(counts)
     if r == 0:
         return np.zeros(0, dtype=bool)
-    off = np.zeros(r + 1, dtype=np.int64)
-    np.cumsum(counts, out=off[1:])
+    off = offsets_from_lengths(counts)
     ring = np.repeat(np.arange(r), counts)
     d = np.diff(xy, axis=0)
     inside = ring[1:] == ring[:-1]  # pairs of one ring
@@ -205,16 +199,13 @@ def face_rings(
     cnt = np.concatenate([scnt, np.asarray(drawn_counts, dtype=np.int64)])
     xy = np.concatenate([np.asarray(sxy, dtype=np.float64).reshape(-1, 2), drawn_xy])
     order = np.argsort(face, kind="stable")
-    src_off = np.zeros(len(cnt) + 1, dtype=np.int64)
-    np.cumsum(cnt, out=src_off[1:])
+    src_off = offsets_from_lengths(cnt)
     cnt_o = cnt[order]
-    ring_points = np.zeros(len(cnt) + 1, dtype=np.int64)
-    np.cumsum(cnt_o, out=ring_points[1:])
+    ring_points = offsets_from_lengths(cnt_o)
     ring_o = np.repeat(np.arange(len(cnt_o)), cnt_o)
     take = src_off[order][ring_o] + (np.arange(len(ring_o)) - ring_points[:-1][ring_o])
     ring_face = face[order]
-    face_rings_off = np.zeros(k + 1, dtype=np.int64)
-    np.cumsum(np.bincount(ring_face, minlength=k), out=face_rings_off[1:])
+    face_rings_off = offsets_from_lengths(np.bincount(ring_face, minlength=k))
     return xy[take], cnt_o, ring_face, face_rings_off, ring_points
 
 
