@@ -36,6 +36,7 @@ pub mod scopes;
 pub mod skeleton;
 pub mod spatial;
 pub mod text;
+pub mod textpool;
 pub mod tilecontent;
 pub mod unique;
 pub mod uv;

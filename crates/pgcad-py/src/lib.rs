@@ -37,6 +37,7 @@ mod scopes;
 mod skeleton;
 mod spatial;
 mod text;
+mod textpool;
 mod tilecontent;
 mod uv;
 
@@ -301,6 +302,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     placed::register(m)?;
     recess::register(m)?;
     text::register(m)?;
+    textpool::register(m)?;
     tilecontent::register(m)?;
     uv::register(m)?;
     Ok(())

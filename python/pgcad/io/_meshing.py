@@ -616,15 +616,22 @@ def labels_json_blob(
     >>> labels_json_blob(e, np.array([1]), ['{"G":1}'])
     (b'[{"Kind":"post"}][{"G":1}]', array([ 0, 17, 26]))
     """
-    return _core.labels_json(
+    # every text once in one pool: the entries' tokens (their values' pool, whose last
+    # item is the placeholders'), then the keys, then the suffixes
+    p, nk = len(e.pool_t), len(e.keys)
+    blob, bounds = _core.utf8_concat([*e.pool_t.tolist(), *json_strings(e.keys), *(suffixes or [])])
+    key = np.asarray(e.key, dtype=np.int64)
+    ref = np.asarray(e.ref, dtype=np.int64)
+    return _core.labels_json_pooled(
         e.n,
         np.asarray(e.pos, dtype=np.int64),
         np.asarray(e.label, dtype=np.int64),
-        np.asarray(e.key, dtype=np.int64),
-        e.tok.tolist(),
-        json_strings(e.keys),
+        np.where(key >= 0, key + p, -1),
+        np.where(ref >= 0, ref, p - 1),
+        blob,
+        bounds,
         np.zeros(0, np.int64) if suffix_node is None else suffix_node,
-        suffixes or [],
+        np.arange(p + nk, p + nk + len(suffixes or []), dtype=np.int64),
     )
 
 

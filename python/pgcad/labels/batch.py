@@ -270,7 +270,8 @@ class LabelBatch:
             a, b = int(e.off[row]), int(e.off[row + 1])
             keys = e.keys
             return {
-                keys[j]: v for j, v in zip(e.col[a:b].tolist(), e.val[a:b].tolist(), strict=True)
+                keys[j]: v
+                for j, v in zip(e.col[a:b].tolist(), e.pool_v[e.ref[a:b]].tolist(), strict=True)
             }
         out = {}
         for k, c in self.cols.items():

@@ -31,10 +31,12 @@ class LabelEntries:
         Entries of row ``r`` are ``off[r]:off[r + 1]``, in column order.
     col : (e,) int32
         Column (index into ``keys``) of each entry.
-    val : (e,) object
-        Its value (str, int, float or bool).
-    tok : (e,) object
-        Its JSON token.
+    ref : (e,) int64
+        Its value's number in the pool (entries of one category or constant share one).
+    pool_v, pool_t : (p,) object
+        The values (str, int, float or bool) and their JSON tokens.
+    val, tok : (e,) object
+        Each entry's value and token (``pool_v[ref]``, ``pool_t[ref]``).
 
     Examples
     --------
@@ -42,19 +44,33 @@ class LabelEntries:
     >>> e = LabelEntries.of(cols, 2)
     >>> e.off.tolist(), e.col.tolist(), e.val.tolist(), e.tok.tolist()
     ([0, 1, 3], [0, 0, 1], ['x', 'x', 2], ['"x"', '"x"', '2'])
+    >>> e.ref.tolist(), e.pool_v.tolist()
+    ([0, 0, 1], ['x', 2])
     """
 
-    __slots__ = ("col", "keys", "off", "tok", "val")
+    __slots__ = ("col", "keys", "off", "pool_t", "pool_v", "ref")
 
     def __init__(
         self,
         keys: list[str],
         off: NDArray[np.int64],
         col: NDArray[np.int32],
-        val: NDArray[np.object_],
-        tok: NDArray[np.object_],
+        ref: NDArray[np.int64],
+        pool_v: NDArray[np.object_],
+        pool_t: NDArray[np.object_],
     ) -> None:
-        self.keys, self.off, self.col, self.val, self.tok = keys, off, col, val, tok
+        self.keys, self.off, self.col, self.ref = keys, off, col, ref
+        self.pool_v, self.pool_t = pool_v, pool_t
+
+    @property
+    def val(self) -> NDArray[np.object_]:
+        """``(e,) object`` the value of each entry."""
+        return self.pool_v[self.ref]  # type: ignore[no-any-return]
+
+    @property
+    def tok(self) -> NDArray[np.object_]:
+        """``(e,) object`` the JSON token of each entry."""
+        return self.pool_t[self.ref]  # type: ignore[no-any-return]
 
     @classmethod
     def of(
@@ -151,7 +167,8 @@ class LabelEntries:
             flush(*run)
         if not rows:
             e = np.zeros(0, dtype=object)
-            return cls([], np.zeros(n + 1, np.int64), np.zeros(0, np.int32), e, e)
+            z = np.zeros(0, np.int64)
+            return cls([], np.zeros(n + 1, np.int64), np.zeros(0, np.int32), z, e, e)
         row = np.concatenate(rows)
         col = np.concatenate(cols)
         # by row, columns in order (a stable sort; one 16-bit radix pass for < 2^16 rows)
@@ -159,12 +176,9 @@ class LabelEntries:
         off = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(row, minlength=n), out=off[1:])
         ref = np.concatenate(refs)[order]
+        # the values stay in their pool: entries name them (no object array per entry)
         return cls(
-            list(columns),
-            off,
-            col[order],
-            np.concatenate(pool_v)[ref],
-            np.concatenate(pool_t)[ref],
+            list(columns), off, col[order], ref, np.concatenate(pool_v), np.concatenate(pool_t)
         )
 
 
@@ -237,18 +251,23 @@ class ShapeLabelEntries:
         value has one entry with ``key`` -1).
     key : (e,) int64
         Index into ``keys`` (-1: the placeholder of an empty label).
+    ref : (e,) int64
+        Number of the entry's value in the pools (-1: a placeholder).
+    pool_v, pool_t : (p,) object
+        Values and their JSON tokens, the last None (what ``ref`` -1 reads).
     val, tok : (e,) object
-        Value and JSON token (None for a placeholder).
+        Each entry's value and token (None for a placeholder).
 
     Examples
     --------
     >>> e = ShapeLabelEntries(2, ["K"], np.array([0, 1]), np.array([0, 1]), np.array([0, 0]),
-    ...                       np.array(["a", "b"], object), np.array(['"a"', '"b"'], object))
-    >>> e.latest()["K"][1].tolist()
-    ['a', 'b']
+    ...                       np.array([0, 1]), np.array(["a", "b", None], object),
+    ...                       np.array(['"a"', '"b"', None], object))
+    >>> e.latest()["K"][1].tolist(), e.tok.tolist()
+    (['a', 'b'], ['"a"', '"b"'])
     """
 
-    __slots__ = ("key", "keys", "label", "n", "pos", "tok", "val")
+    __slots__ = ("key", "keys", "label", "n", "pool_t", "pool_v", "pos", "ref")
 
     def __init__(
         self,
@@ -257,11 +276,22 @@ class ShapeLabelEntries:
         pos: NDArray[np.int64],
         label: NDArray[np.int64],
         key: NDArray[np.int64],
-        val: NDArray[np.object_],
-        tok: NDArray[np.object_],
+        ref: NDArray[np.int64],
+        pool_v: NDArray[np.object_],
+        pool_t: NDArray[np.object_],
     ) -> None:
         self.n, self.keys, self.pos, self.label = n, keys, pos, label
-        self.key, self.val, self.tok = key, val, tok
+        self.key, self.ref, self.pool_v, self.pool_t = key, ref, pool_v, pool_t
+
+    @property
+    def val(self) -> NDArray[np.object_]:
+        """``(e,) object`` the value of each entry (None: a placeholder)."""
+        return self.pool_v[self.ref]  # type: ignore[no-any-return]
+
+    @property
+    def tok(self) -> NDArray[np.object_]:
+        """``(e,) object`` the JSON token of each entry (None: a placeholder)."""
+        return self.pool_t[self.ref]  # type: ignore[no-any-return]
 
     def latest(self) -> dict[str, tuple[NDArray[np.int64], NDArray[np.object_]]]:
         """For each key, the shapes that have it and their most recent value.
@@ -275,6 +305,23 @@ class ShapeLabelEntries:
         >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
         >>> {k: (p.tolist(), v.tolist()) for k, (p, v) in e.latest().items()}
         {'K': ([0], [2]), 'J': ([0, 1], ['x', 'y'])}
+        """
+        pv = self.pool_v
+        return {k: (p, pv[r]) for k, (p, r) in self.latest_refs().items()}
+
+    def latest_refs(self) -> dict[str, tuple[NDArray[np.int64], NDArray[np.int64]]]:
+        """:meth:`latest` with the values' numbers in ``pool_v`` in place of the values.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     a, b = pgcad.Vertex(0, 0), pgcad.Vertex(1, 0)
+        >>> a.add_label(K=1); a.add_label(K=2, J="x"); b.add_label(J="y")
+        >>> e = m.labels.entries_of(np.array([0, 0], np.int8), np.array([0, 1]))
+        >>> p, r = e.latest_refs()["J"]
+        >>> p.tolist(), e.pool_v[r].tolist()
+        ([0, 1], ['x', 'y'])
         """
         # the entries are ordered by shape, then label (oldest first): a stable sort by
         # key alone (one 16-bit radix pass) leaves each key's entries by shape, a shape's
@@ -292,11 +339,11 @@ class ShapeLabelEntries:
         new = np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True] if len(ks) else ks < 0
         last = np.flatnonzero(new)
         ks, ps = ks[last], ps[last]
-        vs = self.val[at[last]]
+        rs = self.ref[at[last]]
         bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1)).tolist()
         # each key's shapes and values: slices of the arrays of every key
         return {
-            key: (ps[bounds[j] : bounds[j + 1]], vs[bounds[j] : bounds[j + 1]])
+            key: (ps[bounds[j] : bounds[j + 1]], rs[bounds[j] : bounds[j + 1]])
             for j, key in enumerate(self.keys)
         }
 

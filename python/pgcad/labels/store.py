@@ -518,49 +518,60 @@ class LabelStore:
         seq_p: list[NDArray[np.int64]] = []
         lab_p: list[NDArray[np.int64]] = []
         key_p: list[NDArray[np.int64]] = []
-        # the values and tokens stay in their batches' arrays until the order is known:
-        # then one gather and one scatter a batch (no concatenated object temporaries)
-        src: list[tuple[LabelEntries, NDArray[np.int64]]] = []
+        ref_p: list[NDArray[np.int64]] = []
+        # the values and tokens stay in their batches' pools: the entries' numbers in
+        # them are gathered (each pool once, however many batches share its entries)
+        pools: list[LabelEntries] = []
+        base_of: dict[int, int] = {}
+        pooled = 0
         n_labels = 0
         for sel, hit, rows, b, e, rr in self._hit_entries(types, idx):
             gkey = keymap.of(e.keys)
             if len(ar) < len(e.col):  # entry numbers, a prefix per batch (no arange each)
                 ar = np.arange(2 * len(e.col), dtype=np.int64)
             ent, owner = csr_gather(e.off, ar[: len(e.col)], rr)
+            base = base_of.get(id(e))
+            if base is None:
+                base = base_of[id(e)] = pooled
+                pools.append(e)
+                pooled += len(e.pool_v)
             # a label without any present value keeps a placeholder entry
             empty = np.flatnonzero(e.off[rr + 1] == e.off[rr])
             seq = np.full(len(rows), b.seq) if isinstance(b.seq, int) else b.seq[rows]
             lab = n_labels + np.arange(len(rows), dtype=np.int64)
             n_labels += len(rows)
+            keys = gkey[e.col[ent]]
+            refs = e.ref[ent] + base
             if len(empty):
                 owner = np.concatenate([owner, empty])
+                keys = np.concatenate([keys, np.full(len(empty), -1)])
+                refs = np.concatenate([refs, np.full(len(empty), -1)])
             pos_p.append(sel[hit][owner])
             seq_p.append(np.asarray(seq, dtype=np.int64)[owner])
             lab_p.append(lab[owner])
-            keys = gkey[e.col[ent]]
-            key_p.append(np.concatenate([keys, np.full(len(empty), -1)]) if len(empty) else keys)
-            src.append((e, ent))
+            key_p.append(keys)
+            ref_p.append(refs)
+        last = np.full(1, None, dtype=object)  # what the placeholders' -1 reads
         if not pos_p:
-            z, o = np.zeros(0, np.int64), np.zeros(0, object)
-            return ShapeLabelEntries(len(idx), [], z, z, z, o, o)
+            z = np.zeros(0, np.int64)
+            return ShapeLabelEntries(len(idx), [], z, z, z, z, last, last)
         pos, seq, lab = np.concatenate(pos_p), np.concatenate(seq_p), np.concatenate(lab_p)
         # by shape, then label age (seq, then batch order), entries of a label in order
         order = np.lexsort((lab, seq, pos))
         # renumber the labels along that order (they stay contiguous)
         lab_o = lab[order]
         lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
-        at = np.empty(len(order), dtype=np.int64)  # where each entry goes in the order
-        at[order] = np.arange(len(order), dtype=np.int64)
-        val = np.empty(len(order), dtype=object)  # (None: the placeholders)
-        tok = np.empty(len(order), dtype=object)
-        start = 0
-        for (e, ent), pp in zip(src, pos_p, strict=True):
-            to = at[start : start + len(ent)]
-            val[to] = e.val[ent]
-            tok[to] = e.tok[ent]
-            start += len(pp)
+        pool_v = np.concatenate([e.pool_v for e in pools] + [last])
+        pool_t = np.concatenate([e.pool_t for e in pools] + [last])
         return ShapeLabelEntries(
-            len(idx), keymap.keys(), pos[order], lab_o, np.concatenate(key_p)[order], val, tok
+            len(idx),
+            keymap.keys(),
+            pos[order],
+            lab_o,
+            np.concatenate(key_p)[order],
+            np.concatenate(ref_p)[order],
+            pool_v,
+            pool_t,
         )
 
     def keys_of(self, types: NDArray[np.int8], idx: NDArray[np.int64]) -> list[str]:
