@@ -188,22 +188,50 @@ class ExportMesh:
         >>> nodes.tolist(), values.tolist(), none.tolist()
         ([0, 2], ['roof', 'wall'], [])
         """
+        pool, cols = self.sparse_label_refs(keys)
+        return [(at, pool[r]) for at, r in cols]
+
+    def sparse_label_refs(
+        self, keys: list[str]
+    ) -> tuple[NDArray[np.object_], list[tuple[NDArray[np.int64], NDArray[np.int64]]]]:
+        """:meth:`sparse_label_columns` with each value named by its number in one pool
+        of values (a tile's hundred thousand values are a few ten thousand distinct
+        stored ones): the pool ``(p,) object``, and for each key the nodes that have it
+        and the numbers of their values.
+
+        Examples
+        --------
+        >>> import pgcad
+        >>> with pgcad.Model() as m:
+        ...     fs = [pgcad.Face(pgcad.Wire([pgcad.Vertex(x, 0), pgcad.Vertex(x + 2, 0),
+        ...                                  pgcad.Vertex(x, 2)], closed=True)) for x in (0, 5, 10)]
+        ...     fs[0].add_label(Kind="roof"); fs[2].add_label(Kind="wall")
+        >>> pool, [(nodes, refs)] = collect(pgcad.ShapeList(fs)).sparse_label_refs(["Kind"])
+        >>> nodes.tolist(), pool[refs].tolist()
+        ([0, 2], ['roof', 'wall'])
+        """
         e = self.label_entries
         if e is None:
             e = self.label_entries = self.model.labels.entries_of(
                 self.node_shape_types, self.node_shape_indices
             )
-        latest = e.latest()
-        empty = (np.zeros(0, np.int64), np.zeros(0, object))
+        latest = e.latest_refs()
+        empty = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         out = [latest.get(k, empty) for k in keys]
+        pool = e.pool_v
         if self.group_key in keys and self.group_values:
+            # the group values after the stored ones; a group node's value is its group's
             j = keys.index(self.group_key)
-            vals = np.full(self.n_nodes, None, dtype=object)
-            vals[out[j][0]] = out[j][1]
-            vals[list(self.group_values)] = list(self.group_values.values())
-            pos = np.flatnonzero(~none_mask(vals))
-            out[j] = (pos, vals[pos])
-        return out
+            gv = np.empty(len(self.group_values), dtype=object)
+            gv[:] = list(self.group_values.values())
+            refs = np.full(self.n_nodes, -1, dtype=np.int64)
+            refs[out[j][0]] = out[j][1]
+            refs[list(self.group_values)] = len(pool) + np.arange(len(gv), dtype=np.int64)
+            pool = np.concatenate([pool, gv])
+            pos = np.flatnonzero(refs >= 0)
+            pos = pos[~none_mask(pool[refs[pos]])]
+            out[j] = (pos, refs[pos])
+        return pool, out
 
     @property
     def corner_node(self) -> NDArray[np.int64]:

@@ -5,7 +5,6 @@ back), and the EPSG placement kept in ``asset.extras``.
 from __future__ import annotations
 
 import functools
-import itertools
 import json
 import re
 from typing import Any
@@ -59,21 +58,33 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     """
     n = em.n_nodes
     every = np.arange(n, dtype=np.int64)
-    sparse = em.sparse_label_columns(em.label_keys)
+    pool, sparse = em.sparse_label_refs(em.label_keys)
+    # every value of the table named in one pool: the ids, the type names, then the
+    # labels' values (each stored value once, however many nodes share it)
+    items = np.empty(2 * n + len(pool), dtype=object)
+    items[:n] = em.node_ids
+    items[n : 2 * n] = em.node_types
+    items[2 * n :] = pool
     keys = ["id", "type", *em.label_keys]
-    rows = [every, every, *(at for at, _got in sparse)]
-    values: list[list[Any]] = [em.node_ids, em.node_types, *(got.tolist() for _at, got in sparse)]
-    # the value types of every column, and whether it has a value other than "", in one
-    # pass over all values (the kernel's masks; a column of other types as Python sees it)
-    off = np.zeros(len(values) + 1, dtype=np.int64)
-    np.cumsum([len(v) for v in values], out=off[1:])
-    flat = list(itertools.chain.from_iterable(values))
-    masks = _core.value_kinds(flat, off).tolist()
-    columns: list[tuple[str, NDArray[np.int64], list[Any]]] = []
+    rows = [every, every, *(at for at, _r in sparse)]
+    refs = [every, every + n, *(r + 2 * n for _at, r in sparse)]
+    # the value types of every column, and whether it has a value other than "": the
+    # kernel's mask of every item, or-ed over each column's items (a column of other
+    # types as Python sees it)
+    item_mask = _core.value_kinds(items.tolist(), np.arange(len(items) + 1, dtype=np.int64))
+    counts = np.array([len(r) for r in refs], dtype=np.int64)
+    starts = np.zeros(len(refs), dtype=np.int64)
+    np.cumsum(counts[:-1], out=starts[1:])
+    masks = np.zeros(len(refs), dtype=np.uint8)
+    full = np.flatnonzero(counts)
+    if len(full):
+        masks[full] = np.bitwise_or.reduceat(item_mask[np.concatenate(refs)], starts[full])
+    columns: list[tuple[str, NDArray[np.int64], NDArray[np.int64]]] = []
     kinds, plain = [], []
-    for j, (key, pos, vals, mask) in enumerate(zip(keys, rows, values, masks, strict=True)):
+    for j, (key, pos, r, mask) in enumerate(zip(keys, rows, refs, masks.tolist(), strict=True)):
         complete = len(pos) == n
         if mask & _OTHER:
+            vals = items[r].tolist()
             keep = vals.count("") < len(vals)  # (C-level: some value is not "")
             kind, types = _kind(vals, complete)
             is_plain = types <= {str}
@@ -85,7 +96,7 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         # empty strings) would need an empty buffer view, which glTF forbids: left out
         if j >= 2 and not keep:
             continue
-        columns.append((key, pos, vals))
+        columns.append((key, pos, r))
         kinds.append(kind)
         if kind == "STRING":
             plain.append(is_plain)
@@ -99,9 +110,7 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     # the texts of every STRING column encoded in one batch (one buffer, one offsets
     # matrix), then the buffer views in column order
     strings = [c for c, k in zip(columns, kinds, strict=False) if k == "STRING"]
-    # every column kept, of plain texts (the usual tile): their texts are ``flat``
-    every_text = len(strings) == len(values) and all(plain)
-    text = _StringColumns(strings, plain, n, flat if every_text else None)
+    text = _StringColumns(strings, plain, n, items, item_mask)
     s = 0
     n_label_cols = len(columns) - 1 if em.merged else len(columns)
     for j, (key, pos, vals) in enumerate(columns[:n_label_cols]):
@@ -114,7 +123,7 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
             prop_type, table[name] = text.property(s, buf)
             s += 1
         else:
-            prop_type, table[name] = _property(key, pos, vals, n, buf)
+            prop_type, table[name] = _property(key, pos, items[vals].tolist(), n, buf)
         props[name] = {"name": key, "description": description, **prop_type}
     if em.merged:  # the label lists, the last column
         key = columns[-1][0]
@@ -202,7 +211,7 @@ _OFFSET_TYPES = {1: "UINT8", 2: "UINT16", 4: "UINT32"}
 class _StringColumns:
     """The STRING columns of a property table, encoded together.
 
-    Column ``j`` holds ``vals`` at rows ``pos`` (sorted) of ``n``; its values are the
+    Column ``j`` holds the values ``items[refs]`` at rows ``pos`` (sorted) of ``n``; its values are the
     UTF-8 texts one after the other and its offsets ``(n + 1,)`` the cumulative byte
     lengths (absent rows are empty), in the narrowest of UINT8, UINT16 and UINT32 that
     holds the column's total (a tile's hundreds of sparse tag columns are mostly a few
@@ -213,28 +222,33 @@ class _StringColumns:
 
     def __init__(
         self,
-        columns: list[tuple[str, NDArray[np.int64], list[Any]]],
+        columns: list[tuple[str, NDArray[np.int64], NDArray[np.int64]]],
         plain: list[bool],
         n: int,
-        texts: list[str] | None = None,
+        items: NDArray[np.object_],
+        item_mask: NDArray[np.uint8],
     ) -> None:
         m = len(columns)
         self.n = n
-        self.keys = [key for key, _pos, _vals in columns]
-        self.complete = [len(pos) == n for _key, pos, _vals in columns]
-        if texts is not None:  # the values of every column, one after the other, all str
-            strs = texts
-        else:
-            strs = []
-            for (_key, _pos, vals), ok in zip(columns, plain, strict=True):
-                strs += vals if ok else [v if isinstance(v, str) else _to_str(v) for v in vals]
-        counts = np.array([len(vals) for _key, _pos, vals in columns], dtype=np.int64)
-        blob, bounds = _core.utf8_concat(strs)  # byte offsets of every text
+        self.keys = [key for key, _pos, _refs in columns]
+        self.complete = [len(pos) == n for _key, pos, _refs in columns]
+        # the text of every item a column reads, each encoded once: the str items
+        # themselves, the others of columns of mixed types as text (_to_str)
+        texts = items.copy()
+        texts[(item_mask & _STR) == 0] = None
+        for (_key, _pos, refs), ok in zip(columns, plain, strict=True):
+            if not ok:
+                vals = items[refs].tolist()
+                texts[refs] = [v if isinstance(v, str) else _to_str(v) for v in vals]
+        pool, pool_bounds = _core.utf8_concat(texts.tolist())
+        counts = np.array([len(refs) for _key, _pos, refs in columns], dtype=np.int64)
+        every = np.concatenate([refs for _key, _pos, refs in columns]) if m else counts[:0]
+        blob, bounds = _core.text_gather(pool, pool_bounds, every)  # byte offsets of every text
         self.blob = memoryview(blob)
         cs = np.zeros(m + 1, dtype=np.int64)
         np.cumsum(counts, out=cs[1:])
         self.start = bounds[cs].tolist()
-        pos = np.concatenate([p for _key, p, _vals in columns]) if m else cs[:0]
+        pos = np.concatenate([p for _key, p, _refs in columns]) if m else cs[:0]
         data, start, width = _core.narrow_string_offsets(pos, bounds, counts, n)
         self.offsets = data.data
         self.off_start = start.tolist()
