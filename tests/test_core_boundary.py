@@ -186,6 +186,18 @@ CALLS: dict[str, tuple[Any, ...]] = {
         ['{"G":"x"}'],
     ),
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
+    "text_gather": (b"abcde", i64(0, 2, 2, 5), i64(2, 0, 1, 0)),
+    "labels_json_pooled": (
+        3,
+        i64(0, 0, 2),
+        i64(0, 1, 2),
+        i64(0, 0, -1),
+        i64(1, 2, 0),
+        b'"K"12{"G":"x"}',
+        i64(0, 3, 4, 5, 14),
+        i64(1),
+        i64(3),
+    ),
     "string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "narrow_string_offsets": (i64(1, 0, 2), i64(0, 2, 3, 5), i64(1, 2), 3),
     "value_kinds": (["", "a", "b"], i64(0, 1, 3)),
@@ -409,6 +421,18 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     ),
     # "J": a list of int32 arrays
     "coded_present": (("columns", "J"),),
+    "text_gather": (("blob", "b"), ("offsets", "o"), ("refs", "i")),
+    "labels_json_pooled": (
+        ("n", "n"),
+        ("pos", "i"),
+        ("label", "v"),
+        ("key", "v"),
+        ("refs", "i"),
+        ("blob", "b"),
+        ("offsets", "o"),
+        ("suffix_node", "i"),
+        ("suffixes", "i"),
+    ),
     "string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "narrow_string_offsets": (("rows", "i"), ("bounds", "v"), ("counts", "v"), ("n", "n")),
     "value_kinds": (("values", "S"), ("offsets", "o")),
@@ -574,6 +598,7 @@ MAY_BE_EMPTY = {
     ("copies_in_frames", "frames"),
     ("trs_batch", "matrices"),
     ("csr_gather", "rows"),
+    ("text_gather", "refs"),
     ("face_rings", "faces"),
     ("face_mesh", "faces"),
     ("gltf_uvs", "uv"),
@@ -780,6 +805,14 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("labels_json", replaced("labels_json", 7, []), "suffixes")
     refuses("labels_json", replaced("labels_json", 0, 2**40), "n")
     refuses("labels_json", replaced("labels_json", 5, [1]), "keys[0]", TypeError)
+    blob, off = call("text_gather", CALLS["text_gather"])
+    assert (blob, off.tolist()) == (b"cdeabab", [0, 3, 5, 5, 7])
+    blob, off = call("labels_json_pooled", CALLS["labels_json_pooled"])
+    assert (blob, off.tolist()) == (b'[{"K":1},{"K":2}][{"G":"x"}][{}]', [0, 17, 28, 32])
+    refuses("labels_json_pooled", replaced("labels_json_pooled", 1, i64(1, 0, 2)), "pos")
+    refuses("labels_json_pooled", replaced("labels_json_pooled", 3, i64(0, 0, 9)), "key")
+    refuses("labels_json_pooled", replaced("labels_json_pooled", 4, i64(1)), "refs")
+    refuses("labels_json_pooled", replaced("labels_json_pooled", 8, i64()), "suffixes")
     rows, codes, counts = call("coded_present", CALLS["coded_present"])
     assert (rows.tolist(), codes.tolist(), counts.tolist()) == ([1, 2, 0], [0, 2, 1], [2, 1])
     strided = np.arange(64, dtype=np.int32)[::2] - 20

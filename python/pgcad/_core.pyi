@@ -77,6 +77,8 @@ __all__ = [
     "concat_rows",
     "utf8_concat",
     "labels_json",
+    "labels_json_pooled",
+    "text_gather",
     "coded_present",
     "string_offsets",
     "narrow_string_offsets",
@@ -803,6 +805,32 @@ def concat_rows(
 def utf8_concat(items: list[str] | list[str | None]) -> tuple[bytes, NDArray[np.int64]]:
     """The strings' UTF-8 bytes one after the other (None: empty) and their byte
     offsets ``(len(items) + 1,)``. TypeError for an item that is not a str or None.
+    """
+
+def text_gather(
+    blob: bytes, offsets: NDArray[np.int64], refs: NDArray[np.int64]
+) -> tuple[bytes, NDArray[np.int64]]:
+    """The texts of items ``refs`` of a pool (``blob``, CSR byte ``offsets`` of its items)
+    one after the other and their byte offsets ``(len(refs) + 1,)``. ValueError for
+    offsets that are not CSR offsets into ``blob`` or an item number out of range.
+    """
+
+def labels_json_pooled(
+    n: int,
+    pos: NDArray[np.int64],
+    label: NDArray[np.int64],
+    key: NDArray[np.int64],
+    refs: NDArray[np.int64],
+    blob: bytes,
+    offsets: NDArray[np.int64],
+    suffix_node: NDArray[np.int64],
+    suffixes: NDArray[np.int64],
+) -> tuple[bytes, NDArray[np.int64]]:
+    """:func:`labels_json` with every text an item of one pool (``blob``, CSR byte
+    ``offsets``): entry ``i`` is key text item ``key[i]`` (-1: an empty label's
+    placeholder) and token item ``refs[i]``; shape ``suffix_node[j]`` gets item
+    ``suffixes[j]`` as its last label. ValueError for item numbers out of range or
+    what :func:`labels_json` refuses.
     """
 
 def labels_json(

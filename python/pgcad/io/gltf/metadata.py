@@ -101,7 +101,7 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
         if kind == "STRING":
             plain.append(is_plain)
     if em.merged:  # the label lists, already UTF-8 (see the last column below)
-        columns.append((LABELS_PROP, every, []))
+        columns.append((LABELS_PROP, every, every[:0]))
     taken: set[str] = set()
     props: dict[str, Any] = {}
     table: dict[str, Any] = {}
@@ -211,13 +211,15 @@ _OFFSET_TYPES = {1: "UINT8", 2: "UINT16", 4: "UINT32"}
 class _StringColumns:
     """The STRING columns of a property table, encoded together.
 
-    Column ``j`` holds the values ``items[refs]`` at rows ``pos`` (sorted) of ``n``; its values are the
-    UTF-8 texts one after the other and its offsets ``(n + 1,)`` the cumulative byte
-    lengths (absent rows are empty), in the narrowest of UINT8, UINT16 and UINT32 that
-    holds the column's total (a tile's hundreds of sparse tag columns are mostly a few
-    bytes of text each: their offsets were most of the file as UINT32). All texts are
-    encoded into one buffer in one call (:func:`pgcad._core.utf8_concat`), and the
-    offsets of every column into another (:func:`pgcad._core.narrow_string_offsets`).
+    Column ``j`` holds the values ``items[refs]`` at rows ``pos`` (sorted) of ``n``; its
+    values are the UTF-8 texts one after the other and its offsets ``(n + 1,)`` the
+    cumulative byte lengths (absent rows are empty), in the narrowest of UINT8, UINT16
+    and UINT32 that holds the column's total (a tile's hundreds of sparse tag columns
+    are mostly a few bytes of text each: their offsets were most of the file as
+    UINT32). The text of every item read is encoded once (:func:`pgcad._core.utf8_concat`),
+    the columns' texts gathered from them into one buffer in one call
+    (:func:`pgcad._core.text_gather`), and the offsets of every column into another
+    (:func:`pgcad._core.narrow_string_offsets`).
     """
 
     def __init__(
