@@ -514,17 +514,13 @@ class LabelStore:
         (['Kind', 'Level'], [0, 0, 1], [0, 1, 0], ['post', 2, 'rail'])
         """
         keymap, ar = KeyNumbers(), np.zeros(0, np.int64)
-        pos_p: list[NDArray[np.int64]] = []
-        seq_p: list[NDArray[np.int64]] = []
-        lab_p: list[NDArray[np.int64]] = []
-        key_p: list[NDArray[np.int64]] = []
-        ref_p: list[NDArray[np.int64]] = []
-        # the values and tokens stay in their batches' pools: the entries' numbers in
-        # them are gathered (each pool once, however many batches share its entries)
+        # per batch: the entries' shapes, label ages, labels, keys, value numbers
+        parts: list[list[NDArray[np.int64]]] = [[] for _ in range(5)]
+        pos_p, seq_p, lab_p, key_p, ref_p = parts
+        # values and tokens stay in their batches' pools (each once): numbers gathered
         pools: list[LabelEntries] = []
         base_of: dict[int, int] = {}
-        pooled = 0
-        n_labels = 0
+        pooled = n_labels = 0
         for sel, hit, rows, b, e, rr in self._hit_entries(types, idx):
             gkey = keymap.of(e.keys)
             if len(ar) < len(e.col):  # entry numbers, a prefix per batch (no arange each)
@@ -563,15 +559,9 @@ class LabelStore:
         lab_o = np.cumsum(np.r_[True, lab_o[1:] != lab_o[:-1]]) - 1
         pool_v = np.concatenate([e.pool_v for e in pools] + [last])
         pool_t = np.concatenate([e.pool_t for e in pools] + [last])
+        key, ref = np.concatenate(key_p)[order], np.concatenate(ref_p)[order]
         return ShapeLabelEntries(
-            len(idx),
-            keymap.keys(),
-            pos[order],
-            lab_o,
-            np.concatenate(key_p)[order],
-            np.concatenate(ref_p)[order],
-            pool_v,
-            pool_t,
+            len(idx), keymap.keys(), pos[order], lab_o, key, ref, pool_v, pool_t
         )
 
     def keys_of(self, types: NDArray[np.int8], idx: NDArray[np.int64]) -> list[str]:
