@@ -187,6 +187,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     ),
     "coded_present": ([np.array([-1, 0, 2], np.int32), np.array([1, -1, -1], np.int32)],),
     "text_gather": (b"abcde", i64(0, 2, 2, 5), i64(2, 0, 1, 0)),
+    "latest_by_key": (i64(0, 0, 0, 2), i64(0, 0, 1, -1), i64(10, 11, 12, 13), 2),
     "labels_json_pooled": (
         3,
         i64(0, 0, 2),
@@ -422,6 +423,7 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     # "J": a list of int32 arrays
     "coded_present": (("columns", "J"),),
     "text_gather": (("blob", "b"), ("offsets", "o"), ("refs", "i")),
+    "latest_by_key": (("pos", "v"), ("key", "v"), ("refs", "v"), ("n_keys", "n")),
     "labels_json_pooled": (
         ("n", "n"),
         ("pos", "i"),
@@ -807,6 +809,12 @@ def test_text_encoders_list_and_value_arguments() -> None:
     refuses("labels_json", replaced("labels_json", 5, [1]), "keys[0]", TypeError)
     blob, off = call("text_gather", CALLS["text_gather"])
     assert (blob, off.tolist()) == (b"cdeabab", [0, 3, 5, 5, 7])
+    off, pos, refs = call("latest_by_key", CALLS["latest_by_key"])
+    assert (off.tolist(), pos.tolist(), refs.tolist()) == ([0, 1, 2], [0, 0], [11, 12])
+    refuses("latest_by_key", replaced("latest_by_key", 0, i64(1, 0, 0, 2)), "pos")
+    refuses("latest_by_key", replaced("latest_by_key", 1, i64(0, 0, 2, -1)), "key")
+    refuses("latest_by_key", replaced("latest_by_key", 2, i64(1)), "refs")
+    refuses("latest_by_key", replaced("latest_by_key", 3, 2**40), "n_keys")
     blob, off = call("labels_json_pooled", CALLS["labels_json_pooled"])
     assert (blob, off.tolist()) == (b'[{"K":1},{"K":2}][{"G":"x"}][{}]', [0, 17, 28, 32])
     refuses("labels_json_pooled", replaced("labels_json_pooled", 1, i64(1, 0, 2)), "pos")

@@ -78,6 +78,7 @@ __all__ = [
     "utf8_concat",
     "labels_json",
     "labels_json_pooled",
+    "latest_by_key",
     "text_gather",
     "coded_present",
     "string_offsets",
@@ -831,6 +832,16 @@ def labels_json_pooled(
     placeholder) and token item ``refs[i]``; shape ``suffix_node[j]`` gets item
     ``suffixes[j]`` as its last label. ValueError for item numbers out of range or
     what :func:`labels_json` refuses.
+    """
+
+def latest_by_key(
+    pos: NDArray[np.int64], key: NDArray[np.int64], refs: NDArray[np.int64], n_keys: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The most recent value of every key of every shape from the labels' long form
+    (entry ``i``: value item ``refs[i]`` of key ``key[i]``, -1 a placeholder, of shape
+    ``pos[i]``, non-decreasing; a shape's labels oldest first): the CSR offsets
+    ``(n_keys + 1,)`` of the keys over the shapes that have each key (increasing) and the
+    item of their last value. ValueError for a decreasing ``pos`` or a key out of range.
     """
 
 def labels_json(

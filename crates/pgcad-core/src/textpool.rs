@@ -9,8 +9,10 @@
 //!   distinct values).
 //! * [`labels_json_pooled`]: [`crate::labeltext::labels_json`] with every token, key
 //!   text and suffix named by its item number.
+//! * [`latest_by_key`]: each key's shapes and the number of their most recent value,
+//!   from the labels' long form, in one pass.
 
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::labeltext::{labels_json, Entries};
 use crate::validate;
 
@@ -110,9 +112,110 @@ pub fn labels_json_pooled(
     labels_json(&e, &pool, suffix_node, &suf)
 }
 
+/// The most recent value of every key of every shape, from the labels' long form
+/// (entries ordered by shape, then label, oldest first): entry `i` is value item
+/// `refs[i]` of key `key[i]` (-1: a placeholder, skipped) of shape `pos[i]`.
+///
+/// Returns the CSR offsets of the keys (`n_keys + 1`) over the shapes that have each
+/// key (increasing) and the item of their last value.
+///
+/// # Errors
+/// [`crate::CoreError`] naming the argument when the arrays differ in length, `pos`
+/// decreases, a key is below -1 or not below `n_keys`, or `n_keys` exceeds the entries
+/// by more than `2^20`.
+///
+/// # Examples
+/// ```
+/// // shape 0: K=a, then K=b, J=c; shape 2: J=d
+/// let (off, pos, refs) =
+///     pgcad_core::textpool::latest_by_key(&[0, 0, 0, 2], &[0, 0, 1, 1], &[10, 11, 12, 13], 2)
+///         .unwrap();
+/// assert_eq!((off, pos, refs), (vec![0, 1, 3], vec![0, 0, 2], vec![11, 12, 13]));
+/// ```
+pub fn latest_by_key(
+    pos: &[i64],
+    key: &[i64],
+    refs: &[i64],
+    n_keys: usize,
+) -> Result<(Vec<i64>, Vec<i64>, Vec<i64>)> {
+    let e = pos.len();
+    validate::length("key", key.len(), e, "one per entry")?;
+    validate::length("refs", refs.len(), e, "one per entry")?;
+    // a key costs two words whether it has entries or not: far more keys than entries
+    // is a wrong argument, refused before it sizes anything
+    validate::at_most("n_keys", n_keys, e + (1 << 20))?;
+    if let Some(i) = pos.windows(2).position(|w| w[1] < w[0]) {
+        return Err(CoreError::invalid("pos", format!("decreases at {}", i + 1)));
+    }
+    if let Some(at) = key.iter().position(|&k| k < -1 || k >= n_keys as i64) {
+        return Err(CoreError::Index {
+            arg: "key",
+            at,
+            value: key[at],
+            bound: n_keys,
+        });
+    }
+    // pass 1: the (shape, key) pairs per key (a shape's entries are contiguous)
+    let mut last = vec![i64::MIN; n_keys];
+    let mut count = vec![0usize; n_keys];
+    for (&p, &k) in pos.iter().zip(key) {
+        if k >= 0 && last[k as usize] != p {
+            last[k as usize] = p;
+            count[k as usize] += 1;
+        }
+    }
+    let mut off = Vec::with_capacity(n_keys + 1);
+    off.push(0i64);
+    let mut next: Vec<usize> = Vec::with_capacity(n_keys);
+    let mut total = 0usize;
+    for &c in &count {
+        next.push(total);
+        total += c;
+        off.push(total as i64);
+    }
+    // pass 2: each pair's slot, its value the last met (the most recent label)
+    let mut out_pos = vec![0i64; total];
+    let mut out_ref = vec![0i64; total];
+    last.fill(i64::MIN);
+    for ((&p, &k), &r) in pos.iter().zip(key).zip(refs) {
+        if k < 0 {
+            continue;
+        }
+        let k = k as usize;
+        if last[k] != p {
+            last[k] = p;
+            out_pos[next[k]] = p;
+            next[k] += 1;
+        }
+        out_ref[next[k] - 1] = r;
+    }
+    Ok((off, out_pos, out_ref))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn latest_skips_placeholders_and_keeps_the_last_label() {
+        let (off, pos, refs) = latest_by_key(
+            &[0, 0, 1, 1, 1, 3],
+            &[1, -1, 1, 0, 1, 1],
+            &[5, 0, 6, 7, 8, 9],
+            3,
+        )
+        .unwrap();
+        assert_eq!(off, vec![0, 1, 4, 4]);
+        assert_eq!(pos, vec![1, 0, 1, 3]);
+        assert_eq!(refs, vec![7, 5, 8, 9]);
+        assert!(latest_by_key(&[1, 0], &[0, 0], &[0, 0], 1).is_err());
+        assert!(latest_by_key(&[0], &[1], &[0], 1).is_err());
+        assert!(latest_by_key(&[0], &[-2], &[0], 1).is_err());
+        assert_eq!(
+            latest_by_key(&[], &[], &[], 0).unwrap(),
+            (vec![0], vec![], vec![])
+        );
+    }
 
     #[test]
     fn gather_refuses_bad_numbers_and_offsets() {

@@ -66,9 +66,41 @@ fn labels_json_pooled<'py>(
     Ok((PyBytes::new_bound(py, &out), off.into_pyarray_bound(py)))
 }
 
+/// Each key's shapes and the number of their most recent value, from the labels' long
+/// form; see `pgcad_core::textpool::latest_by_key`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn latest_by_key<'py>(
+    py: Python<'py>,
+    pos: Arr<'py, i64>,
+    key: Arr<'py, i64>,
+    refs: Arr<'py, i64>,
+    n_keys: &Bound<'py, PyAny>,
+) -> PyResult<(
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+)> {
+    let (pos, key, refs) = (
+        slice(&pos, "pos")?,
+        slice(&key, "key")?,
+        slice(&refs, "refs")?,
+    );
+    let n_keys = size(n_keys, "n_keys")?;
+    let (off, p, r) = run(py, "latest_by_key", || {
+        pgcad_core::textpool::latest_by_key(&pos, &key, &refs, n_keys)
+    })?;
+    Ok((
+        off.into_pyarray_bound(py),
+        p.into_pyarray_bound(py),
+        r.into_pyarray_bound(py),
+    ))
+}
+
 /// Register the text pool kernels on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(text_gather, m)?)?;
     m.add_function(wrap_pyfunction!(labels_json_pooled, m)?)?;
+    m.add_function(wrap_pyfunction!(latest_by_key, m)?)?;
     Ok(())
 }

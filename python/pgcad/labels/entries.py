@@ -323,24 +323,15 @@ class ShapeLabelEntries:
         >>> p.tolist(), e.pool_v[r].tolist()
         ([0, 1], ['x', 'y'])
         """
-        # the entries are ordered by shape, then label (oldest first): a stable sort by
-        # key alone (one 16-bit radix pass) leaves each key's entries by shape, a shape's
-        # latest value last, with no sort of (key, shape) pairs
-        key = np.asarray(self.key, dtype=np.int64)
-        if len(key) and int(key.min()) < 0:  # placeholders of empty labels: left out
-            real: NDArray[np.int64] | None = np.flatnonzero(key >= 0)
-            k = key[real]
-        else:
-            real, k = None, key
-        o = np.argsort(k.astype(np.uint16) if len(self.keys) <= 2**16 else k, kind="stable")
-        ks = k[o]
-        at = o if real is None else real[o]
-        ps = np.asarray(self.pos, dtype=np.int64)[at]
-        new = np.r_[(ks[1:] != ks[:-1]) | (ps[1:] != ps[:-1]), True] if len(ks) else ks < 0
-        last = np.flatnonzero(new)
-        ks, ps = ks[last], ps[last]
-        rs = self.ref[at[last]]
-        bounds = np.searchsorted(ks, np.arange(len(self.keys) + 1)).tolist()
+        # the entries are ordered by shape, then label (oldest first): one pass keeps the
+        # last value of every (key, shape), the shapes of each key in order
+        off, ps, rs = _core.latest_by_key(
+            np.asarray(self.pos, dtype=np.int64),
+            np.asarray(self.key, dtype=np.int64),
+            np.asarray(self.ref, dtype=np.int64),
+            len(self.keys),
+        )
+        bounds = off.tolist()
         # each key's shapes and values: slices of the arrays of every key
         return {
             key: (ps[bounds[j] : bounds[j + 1]], rs[bounds[j] : bounds[j + 1]])
