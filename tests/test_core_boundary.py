@@ -75,6 +75,9 @@ CALLS: dict[str, tuple[Any, ...]] = {
         f64(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1),
     ),
     "csr_gather": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(1, 0)),
+    "distinct_points": (f64(0, 1, 2, 3, 0, 1),),
+    "open_rings_xyz": (f64(0, 0, 1, 0, 0, 1, 0, 0), i64(0, 4), i64(1)),
+    "gather_pairs": (i64(0, 1, 3), i64(1, 2, 3, 4, 5, 6), i64(1, 0)),
     "expand_level": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(7, 1, 3, 0), i64(1, 2, 0, 2)),
     "face_mesh": (
         i64(0, 1, 3),
@@ -268,6 +271,9 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
         ("frames", "f"),
     ),
     "csr_gather": (("offsets", "g"), ("values", "v"), ("rows", "i")),
+    "distinct_points": (("xy", "f*"),),
+    "open_rings_xyz": (("xy", "f*"), ("offsets", "o"), ("flip", "v")),
+    "gather_pairs": (("offsets", "g"), ("values", "v"), ("rows", "i")),
     "expand_level": (("offsets", "g"), ("values", "v"), ("items", "i"), ("mode", "v")),
     "face_mesh": (
         ("f_woff", "g"),
@@ -574,6 +580,8 @@ MAY_BE_EMPTY = {
     ("copies_in_frames", "frames"),
     ("trs_batch", "matrices"),
     ("csr_gather", "rows"),
+    ("distinct_points", "xy"),
+    ("gather_pairs", "rows"),
     ("face_rings", "faces"),
     ("face_mesh", "faces"),
     ("gltf_uvs", "uv"),

@@ -24,6 +24,9 @@ __all__ = [
     "release_free_memory",
     "line_points",
     "csr_gather",
+    "distinct_points",
+    "open_rings_xyz",
+    "gather_pairs",
     "face_rings",
     "face_mesh",
     "expand_level",
@@ -938,3 +941,23 @@ def frame_fit(
     rule. ValueError for arrays of the wrong sizes, a half size not positive or a value
     that is not finite.
     """
+
+def distinct_points(xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct points of ``xy`` ``(2 n,)`` (x, y interleaved), compared bit for bit
+    (NaN allowed): ``(first, inverse)``, the first position of each distinct point in
+    order of first appearance and each point's rank among them."""
+
+def open_rings_xyz(
+    xy: NDArray[np.float64], offsets: NDArray[np.int64], flip: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """Closed rings of ``xy`` ``(2 c,)`` (CSR ``offsets`` ``(r + 1,)``, each ring at least
+    its closing point) as x, y, 0 corners ``(3 (c - r),)``: without the closing point, or
+    where ``flip`` is not 0 backwards from the closing point down to the second point."""
+
+def gather_pairs(
+    offsets: NDArray[np.int64], values: NDArray[np.int64], rows: NDArray[np.int64]
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Concatenate the CSR rows ``rows`` of pairs (``offsets`` into the pairs of
+    ``values`` ``(2 p,)``, e.g. float64 points viewed as int64): ``(values (2 t,), owner
+    (t,))``, as :func:`csr_gather` gathers single values (offsets read and checked at
+    the rows gathered only)."""

@@ -544,9 +544,15 @@ def faces_from_xy_rings(
     if n == 0:
         return ShapeList.from_arrays(m, np.zeros(0, np.int8), np.zeros(0, np.int64))
     flip = _ring_flips(xy, cnt, rf)
-    xy = _open_rings(xy, cnt, flip)
     L = cnt - 1
-    pos = np.column_stack([xy, np.zeros(len(xy))])
+    if (cnt >= 1).all():  # (the rings opened and lifted to z = 0 in one pass)
+        from pgcad import _core
+
+        off = offsets_from_lengths(cnt).astype(np.int64)
+        pos = _core.open_rings_xyz(xy.reshape(-1), off, flip.astype(np.int64)).reshape(-1, 3)
+    else:
+        xy = _open_rings(xy, cnt, flip)
+        pos = np.column_stack([xy, np.zeros(len(xy))])
     rpf = np.bincount(rf, minlength=n)
     ok_in = None if valid is None else np.asarray(valid, dtype=bool).reshape(-1)
     try:

@@ -196,6 +196,10 @@ def _bbox(points_or_bbox: ArrayLike) -> NDArray[np.float64]:
     return np.array([a[:, 0].min(), a[:, 1].min(), a[:, 0].max(), a[:, 1].max()])
 
 
+#: From this many points on, :meth:`Frame.to_local` projects each distinct point once.
+_DISTINCT_FROM = 64
+
+
 @dataclass(frozen=True)
 class Frame:
     """A local metric frame: source coordinates -> local metres, and back.
@@ -254,9 +258,29 @@ class Frame:
         y = np.asarray(y, dtype=np.float64)
         if self.identity:
             wx, wy = x, y
+        elif x.ndim == 1 and x.shape == y.shape and len(x) >= _DISTINCT_FROM:
+            return self._to_local_distinct(x, y)
         else:
             wx, wy = transformer(self.source_crs, self.crs).transform(x, y)
         return np.column_stack([np.asarray(wx) - self.origin[0], np.asarray(wy) - self.origin[1]])
+
+    def _to_local_distinct(self, x: NDArray[np.float64], y: NDArray[np.float64]) -> Any:
+        """:meth:`to_local` of many points, each distinct point projected once (the
+        nodes shared by ways, the closing points of rings): the same values, as PROJ
+        projects every point on its own."""
+        from pgcad import _core
+
+        xy = np.empty((len(x), 2))
+        xy[:, 0], xy[:, 1] = x, y
+        first, inv = _core.distinct_points(xy.reshape(-1))
+        if len(first) > 0.9 * len(x):  # (few repeats: not worth the gathers)
+            wx, wy = transformer(self.source_crs, self.crs).transform(x, y)
+        else:
+            wx, wy = transformer(self.source_crs, self.crs).transform(x[first], y[first])
+        local = np.empty((len(wx), 2))
+        local[:, 0] = np.asarray(wx) - self.origin[0]
+        local[:, 1] = np.asarray(wy) - self.origin[1]
+        return local if len(first) > 0.9 * len(x) else local[inv]
 
     def to_world(self, local: ArrayLike) -> NDArray[np.float64]:
         """Local ``(n, 2)`` or ``(n, 3)`` -> world coordinates (same shape): ``local + origin``.

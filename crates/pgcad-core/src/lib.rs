@@ -26,6 +26,7 @@ pub mod objtext;
 pub mod osm;
 pub mod placed;
 pub mod polygons;
+pub mod readpoints;
 pub mod recess;
 pub mod ringclean;
 pub mod ringcover;

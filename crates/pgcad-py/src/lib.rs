@@ -26,6 +26,7 @@ mod linebuffer;
 mod objtext;
 mod osm;
 mod placed;
+mod readpoints;
 mod recess;
 mod ringclean;
 mod ringcover;
@@ -279,6 +280,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     boxes::register(m)?;
     crossings::register(m)?;
     ringclean::register(m)?;
+    readpoints::register(m)?;
     ringfan::register(m)?;
     ringcover::register(m)?;
     ringorient::register(m)?;

@@ -1,0 +1,59 @@
+"""The import's point passes: each distinct point projected once, CSR gathers of points
+in the Rust core, and closed rings opened in one pass: the same values as before."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pgcad import _core
+from pgcad._arrays import csr_gather
+from pgcad.build import faces_from_xy_rings
+from pgcad.crs import local_frame, transformer
+from pgcad.io.osm.extract import gather_points
+from pgcad.model import Model
+
+
+def test_to_local_projects_each_distinct_point_once_with_the_same_values() -> None:
+    rng = np.random.default_rng(1)
+    lon = 24.9 + rng.integers(0, 50, 5000) * 1e-4
+    lat = 60.1 + rng.integers(0, 50, 5000) * 1e-4
+    lon[7], lat[7] = np.nan, np.nan  # a missing node
+    f = local_frame([24.9, 60.1, 24.91, 60.11], "EPSG:32635")
+    got = f.to_local(lon, lat)
+    wx, wy = transformer(f.source_crs, f.crs).transform(lon, lat)
+    want = np.column_stack([wx - f.origin[0], wy - f.origin[1]])
+    np.testing.assert_array_equal(got, want)
+    assert got.shape == (5000, 2) and got.flags.c_contiguous
+
+
+def test_distinct_points_tells_zero_signs_apart() -> None:
+    first, inv = _core.distinct_points(np.array([0.0, 1.0, -0.0, 1.0, 0.0, 1.0]))
+    assert first.tolist() == [0, 1] and inv.tolist() == [0, 1, 0]
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.int32])
+def test_gather_points_is_csr_gather(dtype: type) -> None:
+    rng = np.random.default_rng(2)
+    off = np.r_[0, np.cumsum(rng.integers(0, 6, 300))].astype(np.int64)
+    pts = (rng.random((int(off[-1]), 2)) * 1000).astype(dtype)
+    rows = rng.permutation(300)[:200]
+    g, owner = gather_points(off, pts, rows)
+    want, want_owner = csr_gather(off, pts, rows)
+    assert g.dtype == dtype and g.shape == want.shape
+    np.testing.assert_array_equal(g, want)
+    np.testing.assert_array_equal(owner, want_owner)
+    # a strided array takes the numpy path, with the same result
+    g2, _ = gather_points(off, np.asfortranarray(pts), rows)
+    np.testing.assert_array_equal(g2, want)
+
+
+def test_faces_from_xy_rings_reads_flipped_rings_from_their_closing_point() -> None:
+    cw = np.array([[0, 0], [0, 2], [2, 2], [2, 0], [0, 0]], float)  # turned
+    ccw = cw[::-1] + 5
+    fs = faces_from_xy_rings(np.vstack([cw, ccw]), [5, 5], [0, 1], 2, model=Model())
+    assert fs.areas.tolist() == [4.0, 4.0]
+    m = fs.model
+    first = m.pos.view()[m.w_v.view()[m.w_voff.view()[m.f_w.view()[m.f_woff.view()[fs.indices]]]]]
+    # the turned ring starts at its closing point, as numpy's gather gave it
+    assert first[:, :2].tolist() == [[0.0, 0.0], [5.0, 5.0]]
