@@ -188,7 +188,6 @@ def validate_rings(
             reasons,
         )
     ring_face = np.repeat(np.arange(k), rpf)
-    cring = np.repeat(np.arange(R), L)
     face_first = offsets_from_lengths(rpf)[:-1]
     is_outer = np.zeros(R, dtype=bool)
     is_outer[face_first[rpf > 0]] = True
@@ -205,6 +204,7 @@ def validate_rings(
         finite = np.asarray(np.isfinite(pos).all(axis=1))
     if not finite.all():
         c = np.flatnonzero(~finite)
+        cring = np.repeat(np.arange(R), L)
         for f, cc in zip(ring_face[cring[c]].tolist(), c.tolist(), strict=True):
             reasons.setdefault(f, f"corner {cc} has non-finite coordinates")
         bad[ring_face[cring[c]]] = True
@@ -224,6 +224,7 @@ def validate_rings(
     untouched = len(keep) == C  # the usual case: nothing removed
     p = pos if untouched else pos[keep]
     cring2 = np.repeat(np.arange(R), L2)
+    has_corners = L2 > 0  # (the rings of the corners of p: per ring, not per corner)
     short = L2 < 3
     if short.any():
         for r in np.flatnonzero(short).tolist():
@@ -253,8 +254,8 @@ def validate_rings(
     bad |= flat
     nrm = vo / np.where(area > 0, area, 1.0)[:, None]
     # planarity of every corner against its face's outer plane
-    cface = ring_face[cring2]
     if len(p) and not level:
+        cface = ring_face[cring2]
         x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
         o = np.minimum(start2[fo], len(p) - 1)[cface]
         nx, ny, nz = nrm[cface, 0], nrm[cface, 1], nrm[cface, 2]
@@ -272,10 +273,10 @@ def validate_rings(
             bad[cface[off]] = True
     # simplicity in the plane of the dominant normal component
     dc_face = np.argmax(np.abs(nrm), axis=1)
-    dc = dc_face[cface]
-    if (dc == 2).all():  # every face horizontal-ish: its x, y
+    if (dc_face[ring_face[has_corners]] == 2).all():  # every face horizontal-ish: its x, y
         q2 = np.ascontiguousarray(p[:, :2])
     else:
+        dc = dc_face[ring_face[cring2]]
         x, y, z = (np.ascontiguousarray(p[:, i]) for i in range(3))
         qu = np.where(dc == 0, y, np.where(dc == 1, z, x))
         qv = np.where(dc == 0, z, np.where(dc == 1, x, y))
@@ -329,11 +330,11 @@ def validate_rings(
     ok = ~bad
     face_source = np.flatnonzero(ok)
     ring_ok = ok[ring_face]
-    corner_ok = ring_ok[cring2]
     hole_flip = np.zeros(R, dtype=bool)
     if R:
         hole_flip = ~is_outer & (np.einsum("ij,ij->i", va, nrm[ring_face]) > 0)
-    every = bool(corner_ok.all())  # (then copies, not masked gathers)
+    every = bool(ring_ok[has_corners].all())  # (then copies, not masked gathers)
+    corner_ok = ring_ok[:0] if every else np.repeat(ring_ok, L2)
     return RingValidation(
         positions=np.array(p) if every else np.ascontiguousarray(p[corner_ok]),
         corner_source=keep.copy() if every else keep[corner_ok],

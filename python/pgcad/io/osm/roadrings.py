@@ -203,11 +203,10 @@ def face_rings(
     src_off = offsets_from_lengths(cnt)
     cnt_o = cnt[order]
     ring_points = offsets_from_lengths(cnt_o)
-    ring_o = np.repeat(np.arange(len(cnt_o)), cnt_o)
-    take = src_off[order][ring_o] + (np.arange(len(ring_o)) - ring_points[:-1][ring_o])
     ring_face = face[order]
     face_rings_off = offsets_from_lengths(np.bincount(ring_face, minlength=k))
-    return xy[take], cnt_o, ring_face, face_rings_off, ring_points
+    # (the rings in face order: one gather of their runs of points)
+    return gather_points(src_off, xy, order)[0], cnt_o, ring_face, face_rings_off, ring_points
 
 
 def faces_of_rings(
