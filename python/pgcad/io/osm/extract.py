@@ -241,14 +241,18 @@ def _take_csr(
     return new_off, got
 
 
-def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def rings_of(
+    owner: ArrayLike, rows: ArrayLike, *, ordered: bool = False
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """The rings of rows ``rows``: the indices ``i`` with ``owner[i]`` (an extract's
     ``ring_feature``) in ``rows``, grouped row by row in the order of ``rows`` (each row's
     in their order in ``owner``), and how many each row has.
 
     The reader writes the rings feature by feature, so ``owner`` is sorted and each row's
     rings are one run found by bisection: a tile's cut costs its own rings, not a scan
-    of all (an unsorted ``owner`` is sorted first, stably).
+    of all (an unsorted ``owner`` is sorted first, stably). ``ordered``: the caller
+    knows ``owner`` sorted (a stored extract's, :mod:`pgcad.io.osm.stored`), so it is not
+    even looked at but where the rows' runs are.
 
     Examples
     --------
@@ -260,7 +264,7 @@ def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDAr
     if len(owner) == 0 or len(rows) == 0:
         return np.zeros(0, dtype=np.int64), np.zeros(len(rows), dtype=np.int64)
     order = None
-    if len(owner) > 1 and (np.diff(owner) < 0).any():
+    if not ordered and len(owner) > 1 and (np.diff(owner) < 0).any():
         order = np.argsort(owner, kind="stable")
         owner = owner[order]
     lo = np.searchsorted(owner, rows, side="left")
@@ -269,11 +273,12 @@ def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDAr
     return (at if order is None else order[at].astype(np.int64)), n.astype(np.int64)
 
 
-def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
+def take_features(x: dict[str, Any], rows: Any, *, ordered: bool = False) -> dict[str, Any]:
     """The extract of rows ``rows`` of ``x``, in the order given (distinct rows; give
     them ascending to keep the file order), with their tags (coded when ``x`` is,
     sharing its ``strings``), points and rings (as ``x`` holds them: degrees, or the
-    reader's fixed point, half the bytes to store).
+    reader's fixed point, half the bytes to store). ``ordered``: ``x``'s rings are known
+    to lie row by row (see :func:`rings_of`).
 
     Examples
     --------
@@ -295,9 +300,13 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
         out["tag_offsets"], k = _take_csr(toff, np.asarray(x["keys"], dtype=object), r)
         _o, v = _take_csr(toff, np.asarray(x["values"], dtype=object), r)
         out["keys"], out["values"] = k.tolist(), v.tolist()
-    else:  # coded: the codes gathered, the texts shared
-        out["tag_offsets"], out["key_codes"] = _take_csr(toff, x["key_codes"], r)
-        _o, out["value_codes"] = _take_csr(toff, x["value_codes"], r)
+    else:  # coded: the codes gathered (one index for both), the texts shared
+        size = toff[r + 1] - toff[r]
+        out["tag_offsets"] = new_off = np.zeros(len(r) + 1, dtype=np.int64)
+        np.cumsum(size, out=new_off[1:])
+        idx = np.repeat(toff[r] - new_off[:-1], size) + np.arange(int(new_off[-1]))
+        out["key_codes"] = np.asarray(x["key_codes"])[idx]
+        out["value_codes"] = np.asarray(x["value_codes"])[idx]
         out["strings"] = x["strings"]
 
     pts = _points(x, "coords")
@@ -305,7 +314,7 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
     out["point_offsets"], out[ck] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
-    ring_rows, per_row = rings_of(rf, r)
+    ring_rows, per_row = rings_of(rf, r, ordered=ordered)
     out["ring_feature"] = np.repeat(np.arange(len(r), dtype=np.int64), per_row)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     if len(rf) == 0:

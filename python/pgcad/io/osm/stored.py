@@ -220,7 +220,7 @@ def take_stored(stored: MappedArrays | Mapping[str, Any], rows: ArrayLike) -> di
         raise FormatError(f"not a stored OSM extract (rows outside its {n} rows)")
     x: dict[str, Any] = {k: stored[k] for k in (*ROW_FIELDS, *_CSR_FIELDS)}
     x["strings"] = None  # (taken below: only the texts the rows use)
-    part = take_features(x, r)
+    part = take_features(x, r, ordered=True)  # (stored row by row: not scanned per tile)
     offsets, blob = stored["strings_offsets"], stored["strings_utf8"]
     kc = np.asarray(part["key_codes"], dtype=np.intp)
     vc = np.asarray(part["value_codes"], dtype=np.intp)
