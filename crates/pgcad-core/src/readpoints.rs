@@ -14,7 +14,8 @@ use crate::validate;
 
 /// A hash of the bits of a point (two multiplications, mixed by a rotation).
 fn point_hash(x: u64, y: u64) -> u64 {
-    let h = x.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ y.rotate_left(31).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    let h = x.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ y.rotate_left(31).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
     h ^ (h >> 29)
 }
 
@@ -161,7 +162,9 @@ mod tests {
 
     #[test]
     fn distinct_points_of_many_repeats() {
-        let xy: Vec<f64> = (0..1000).flat_map(|i| [(i % 7) as f64, (i % 3) as f64]).collect();
+        let xy: Vec<f64> = (0..1000)
+            .flat_map(|i| [(i % 7) as f64, (i % 3) as f64])
+            .collect();
         let (first, inv) = distinct_points(&xy).unwrap();
         assert_eq!(first.len(), 21);
         for i in 0..1000 {
