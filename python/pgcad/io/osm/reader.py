@@ -41,7 +41,6 @@ All of it is counted in the :class:`~pgcad.io.report.ImportReport` attached as
 
 from __future__ import annotations
 
-import collections
 import concurrent.futures
 import functools
 import os
@@ -120,6 +119,12 @@ _KIND_NAME = {
     "road_block": "Block",
     "highway": "Road",
 }
+#: The kinds of the faces (their codes in the reader), their ``Kind`` names and, per
+#: face kind, the code of its name and of its ``BlockSource`` (-1: none).
+_FACE_KINDS = tuple(_KIND_NAME)
+_NAMES = sorted(set(_KIND_NAME.values()))
+_KIND_NAMES = np.array([_NAMES.index(_KIND_NAME[k]) for k in _FACE_KINDS], dtype=np.int64)
+_BLOCK_SOURCE = np.array([{"block": 0, "road_block": 1}.get(k, -1) for k in _FACE_KINDS])
 
 
 def road_widths(
@@ -473,6 +478,11 @@ def _road_blocks(lines: NDArray[np.object_], surfaces: NDArray[np.object_]) -> l
     return list(parts)
 
 
+def _item_id(ids: list[str], rows: NDArray[np.int64], i: int) -> str:
+    """The id of face ``i``: of its feature ``rows[i]`` (asked only of refused faces)."""
+    return ids[int(rows[i])]
+
+
 def _id_column(ids: list[str]) -> LabelColumn:
     """The ``Id`` column of features ``ids``: ``array_column`` of them (distinct ids, the
     usual case: their codes are their places, without factorizing them)."""
@@ -711,11 +721,15 @@ def read(
                               np.zeros(len(rb_geoms), dtype=bool)])  # fmt: skip
     frow = np.concatenate([psrc[sel], n_pf + s_src[: len(parts_g[1])],
                            n_pf + n_lf + np.arange(len(rb_geoms))])  # fmt: skip
-    fkind = np.concatenate([face_kind[sel], np.full(len(parts_g[1]), "highway", object),
-                            np.full(len(rb_geoms), "road_block", object)])  # fmt: skip
+    # the face kinds as codes into _FACE_KINDS (the few polygons' kinds looked up)
+    fkind = np.concatenate([
+        np.array([_FACE_KINDS.index(k) for k in face_kind[sel].tolist()], dtype=np.int64),
+        np.full(len(parts_g[1]), _FACE_KINDS.index("highway"), np.int64),
+        np.full(len(rb_geoms), _FACE_KINDS.index("road_block"), np.int64),
+    ])  # fmt: skip
     fwidth = np.concatenate([np.full(int(sel.sum()), np.nan), widths[s_src[: len(parts_g[1])]],
                              np.full(len(rb_geoms), np.nan)])  # fmt: skip
-    is_b = fkind == "building"
+    is_b = fkind == _FACE_KINDS.index("building")
     has_col = np.zeros(len(fg), dtype=bool)
     has_col[is_b] = has
     cov_col = np.zeros(len(fg))
@@ -742,27 +756,26 @@ def read(
                 rings = face_rings(fg, len(parts_g[0]) + drawn[0], drawn[1], drawn[2])
                 between = functools.partial(faces_of_rings, rings, f_valid, m)
             fs, kept = build_salvaged(between, len(fg), model=m, report=rep,
-                                      item_id=[feat_ids[r] for r in frow.tolist()])  # fmt: skip
+                                      item_id=functools.partial(_item_id, feat_ids, frow))  # fmt: skip
             if len(kept) < len(fg):
                 fg, frow, fkind, fwidth = fg[kept], frow[kept], fkind[kept], fwidth[kept]
                 is_b, has_col, cov_col = is_b[kept], has_col[kept], cov_col[kept]
-            kind_names = np.array([_KIND_NAME[k] for k in fkind.tolist()], dtype=object)
+            kind_names = _KIND_NAMES[fkind]  # (codes into _NAMES)
             cols = cols_at(frow)
             cols["Id"] = id_col.take(frow)
             cols["Source"] = const_column("osm")
-            cols["Kind"] = array_column(kind_names)
+            cols["Kind"] = CodedColumn.from_string_codes(kind_names, _NAMES)
             cols["HasParts"] = array_column(has_col, present=is_b)
             cols["PartCoverage"] = array_column(cov_col, present=is_b)
             cols["RoadWidth"] = array_column(fwidth)
-            bsrc = np.full(len(fg), None, dtype=object)
-            bsrc[fkind == "block"] = "osm"
-            bsrc[fkind == "road_block"] = "roads"
-            if np.isin(fkind, ["block", "road_block"]).any():
-                cols["BlockSource"] = array_column(bsrc)
+            bsrc = _BLOCK_SOURCE[fkind]  # (codes into "osm", "roads"; -1: none)
+            if (bsrc >= 0).any():
+                cols["BlockSource"] = CodedColumn.from_string_codes(bsrc, ["osm", "roads"])
             m.labels.add_columns(int(ShapeType.FACE), fs.indices, cols)
             # (the few kinds counted without sorting every name, reported in name order)
-            for k, c in sorted(collections.Counter(kind_names.tolist()).items()):
-                rep.count_read(str(k), int(c))
+            n_of = np.bincount(kind_names, minlength=len(_NAMES))
+            for name in sorted(n for i, n in enumerate(_NAMES) if n_of[i]):
+                rep.count_read(name, int(n_of[_NAMES.index(name)]))
             out.append(fs)
         if "road_centerline" in want and len(lines_loc):
             parts, li = shapely.get_parts(lines_loc, return_index=True)
