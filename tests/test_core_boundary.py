@@ -78,6 +78,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "distinct_points": (f64(0, 1, 2, 3, 0, 1),),
     "open_rings_xyz": (f64(0, 0, 1, 0, 0, 1, 0, 0), i64(0, 4), i64(1)),
     "gather_pairs": (i64(0, 1, 3), i64(1, 2, 3, 4, 5, 6), i64(1, 0)),
+    "tag_columns": (i64(0, 2, 3), i64(0, 1, 0), i64(2, 3, 4), 5, i64(1, 1)),
     "expand_level": (i64(0, 2, 5), i64(10, 11, 20, 21, 22), i64(7, 1, 3, 0), i64(1, 2, 0, 2)),
     "face_mesh": (
         i64(0, 1, 3),
@@ -274,6 +275,13 @@ KINDS: dict[str, tuple[tuple[str, str], ...]] = {
     "distinct_points": (("xy", "f*"),),
     "open_rings_xyz": (("xy", "f*"), ("offsets", "o"), ("flip", "v")),
     "gather_pairs": (("offsets", "g"), ("values", "v"), ("rows", "i")),
+    "tag_columns": (
+        ("offsets", "o"),
+        ("key_codes", "i"),
+        ("value_codes", "i"),
+        ("n_strings", "n"),
+        ("rows", "i"),
+    ),
     "expand_level": (("offsets", "g"), ("values", "v"), ("items", "i"), ("mode", "v")),
     "face_mesh": (
         ("f_woff", "g"),

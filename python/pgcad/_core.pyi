@@ -27,6 +27,7 @@ __all__ = [
     "distinct_points",
     "open_rings_xyz",
     "gather_pairs",
+    "tag_columns",
     "face_rings",
     "face_mesh",
     "expand_level",
@@ -961,3 +962,17 @@ def gather_pairs(
     ``values`` ``(2 p,)``, e.g. float64 points viewed as int64): ``(values (2 t,), owner
     (t,))``, as :func:`csr_gather` gathers single values (offsets read and checked at
     the rows gathered only)."""
+
+def tag_columns(
+    offsets: NDArray[np.int64],
+    key_codes: NDArray[np.int64],
+    value_codes: NDArray[np.int64],
+    n_strings: int,
+    rows: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int32]]:
+    """The label columns of tags (CSR ``offsets`` into entries ``key_codes``/``value_codes``,
+    codes into ``n_strings`` texts) at rows ``rows`` (not empty): ``(keys, cats,
+    cat_offsets, codes)``, the keys' text codes by first appearance, each key's category
+    text codes by first appearance (``cat_offsets`` per key), and per key per row taken
+    the category code (-1: none), key after key. All empty (``cat_offsets`` too) when a
+    row has a key twice."""

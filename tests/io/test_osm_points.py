@@ -57,3 +57,23 @@ def test_faces_from_xy_rings_reads_flipped_rings_from_their_closing_point() -> N
     first = m.pos.view()[m.w_v.view()[m.w_voff.view()[m.f_w.view()[m.f_woff.view()[fs.indices]]]]]
     # the turned ring starts at its closing point, as numpy's gather gave it
     assert first[:, :2].tolist() == [[0.0, 0.0], [5.0, 5.0]]
+
+
+def test_tag_columns_at_rows_are_the_columns_of_the_dicts() -> None:
+    from pgcad.io.osm.tags import TagRows
+
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        lens = rng.integers(0, 5, 120)
+        off = np.r_[0, np.cumsum(lens)].astype(np.int64)
+        kc = np.concatenate([rng.choice(30, n, replace=False) for n in lens]).astype(np.int64)
+        if trial % 5 == 0:  # a key twice in a row: the dicts keep its last value
+            kc[1] = kc[0]
+        vc = rng.integers(0, 30, len(kc)).astype(np.int64)
+        t = TagRows(off, kc, vc, [f"t{i}" for i in range(30)])
+        rows = rng.integers(0, 120, 150)
+        got, want = t.columns(rows), t._dict_columns(rows)
+        assert list(got) == list(want)
+        for k, c in got.items():
+            assert c.codes.dtype == np.int32
+            assert c.codes.tolist() == want[k].codes.tolist() and c.cats == want[k].cats

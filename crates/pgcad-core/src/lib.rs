@@ -36,6 +36,7 @@ pub mod roofs;
 pub mod scopes;
 pub mod skeleton;
 pub mod spatial;
+pub mod tagcolumns;
 pub mod text;
 pub mod tilecontent;
 pub mod unique;

@@ -37,6 +37,7 @@ mod roofs;
 mod scopes;
 mod skeleton;
 mod spatial;
+mod tagcolumns;
 mod text;
 mod tilecontent;
 mod uv;
@@ -299,6 +300,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     scopes::register(m)?;
     skeleton::register(m)?;
     spatial::register(m)?;
+    tagcolumns::register(m)?;
     osm::register(m)?;
     placed::register(m)?;
     recess::register(m)?;

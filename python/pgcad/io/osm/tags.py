@@ -294,6 +294,8 @@ class TagRows(Sequence[dict[str, str]]):
         lens = np.diff(self.offsets)
         if n > 64 and (lens == lens[0]).all() and _same_rows(kc, n):
             return self._dict_columns(rows)  # every row with the same keys: its own path
+        if rows is not None and len(rows):  # in one pass of the Rust core (the same columns)
+            return self._taken_columns(np.asarray(rows, dtype=np.int64).reshape(-1))
         row = self.entry_rows()
         # keys numbered by first appearance
         ukey, kfirst, _inv = _distinct(kc, ns)
@@ -326,6 +328,27 @@ class TagRows(Sequence[dict[str, str]]):
         codes[k[idx], np.repeat(np.arange(len(r)), size)] = rank[inv[idx]]
         return {
             name: CodedColumn(codes[g], cats[kstart[g] : kstart[g + 1]])
+            for g, name in enumerate(names)
+        }
+
+    def _taken_columns(self, rows: NDArray[np.int64]) -> dict[str, LabelColumn]:
+        """:meth:`columns` at ``rows`` by :func:`pgcad._core.tag_columns` (keys and each
+        key's categories numbered by first appearance among all rows' tags)."""
+        from pgcad import _core
+
+        keys, cats, cat_off, codes = _core.tag_columns(
+            self.offsets, np.ascontiguousarray(self.key_codes, dtype=np.int64),
+            np.ascontiguousarray(self.value_codes, dtype=np.int64), len(self.strings), rows,
+        )  # fmt: skip
+        if len(cat_off) == 0:  # a key twice in a row: a dict keeps one
+            return self._dict_columns(rows)
+        s = self.strings
+        names = [s[c] for c in keys.tolist()]
+        values: list[Any] = [s[c] for c in cats.tolist()]
+        bounds = cat_off.tolist()
+        m = codes.reshape(len(names), len(rows))
+        return {
+            name: CodedColumn(m[g], values[bounds[g] : bounds[g + 1]])
             for g, name in enumerate(names)
         }
 
