@@ -755,8 +755,8 @@ def read(
             if drawn and len(drawn[0]) and "highway" in want:
                 rings = face_rings(fg, len(parts_g[0]) + drawn[0], drawn[1], drawn[2])
                 between = functools.partial(faces_of_rings, rings, f_valid, m)
-            fs, kept = build_salvaged(between, len(fg), model=m, report=rep,
-                                      item_id=functools.partial(_item_id, feat_ids, frow))  # fmt: skip
+            named = functools.partial(_item_id, feat_ids, frow)  # (asked of refused faces only)
+            fs, kept = build_salvaged(between, len(fg), model=m, report=rep, item_id=named)
             if len(kept) < len(fg):
                 fg, frow, fkind, fwidth = fg[kept], frow[kept], fkind[kept], fwidth[kept]
                 is_b, has_col, cov_col = is_b[kept], has_col[kept], cov_col[kept]
