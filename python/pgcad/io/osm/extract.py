@@ -29,8 +29,8 @@ from pgcad._arrays import csr_gather, factorize_strings
 from pgcad.errors import FormatError
 
 __all__ = ["MISSING_E7", "ROW_FIELDS", "decode_coords", "decode_tags", "degrees",
-           "empty_extract", "feature_bounds", "load_extract", "rings_of", "save_extract",
-           "take_features"]  # fmt: skip
+           "empty_extract", "feature_bounds", "gather_points", "load_extract", "rings_of",
+           "save_extract", "take_features"]  # fmt: skip
 
 #: The per-row arrays of an extract, with their dtypes.
 ROW_FIELDS: dict[str, type] = {
@@ -200,24 +200,59 @@ def feature_bounds(x: dict[str, Any]) -> NDArray[np.float64]:
     return out
 
 
+def gather_points(
+    offsets: NDArray[np.int64], points: NDArray[Any], rows: ArrayLike
+) -> tuple[NDArray[Any], NDArray[np.int64]]:
+    """:func:`~pgcad._arrays.csr_gather` of CSR rows of points ``(p, 2)``, in one pass of
+    the Rust core for float64 points (as pairs of 8-byte values) and for int32 fixed
+    point (a point as one 8-byte value): the same points and owners.
+
+    Examples
+    --------
+    >>> off = np.array([0, 1, 3]); pts = np.array([[0.5, 1.0], [2.0, 3.0], [4.0, 5.0]])
+    >>> g, owner = gather_points(off, pts, [1, 0])
+    >>> g.tolist(), owner.tolist()
+    ([[2.0, 3.0], [4.0, 5.0], [0.5, 1.0]], [0, 0, 1])
+    """
+    from pgcad import _core
+
+    r = np.asarray(rows, dtype=np.int64).reshape(-1)
+    off = np.asarray(offsets)
+    plain = points.ndim == 2 and points.shape[1] == 2 and points.flags.c_contiguous
+    if not plain or off.dtype != np.int64 or points.dtype not in (np.float64, np.int32):
+        return csr_gather(off, points, r)
+    if points.dtype == np.int32:
+        g, owner = _core.csr_gather(off, points.view(np.int64).reshape(-1), r)
+        return g.view(np.int32).reshape(-1, 2), owner
+    g, owner = _core.gather_pairs(off, points.view(np.int64).reshape(-1), r)
+    return g.view(np.float64).reshape(-1, 2), owner
+
+
 def _take_csr(
     offsets: NDArray[np.int64], values: Any, rows: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], Any]:
     sizes = offsets[rows + 1] - offsets[rows]
     new_off = np.zeros(len(rows) + 1, dtype=np.int64)
     np.cumsum(sizes, out=new_off[1:])
-    got, _owner = csr_gather(offsets, values, rows)
+    if getattr(values, "ndim", 1) == 2:
+        got, _owner = gather_points(offsets, values, rows)
+    else:
+        got, _owner = csr_gather(offsets, values, rows)
     return new_off, got
 
 
-def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def rings_of(
+    owner: ArrayLike, rows: ArrayLike, *, ordered: bool = False
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """The rings of rows ``rows``: the indices ``i`` with ``owner[i]`` (an extract's
     ``ring_feature``) in ``rows``, grouped row by row in the order of ``rows`` (each row's
     in their order in ``owner``), and how many each row has.
 
     The reader writes the rings feature by feature, so ``owner`` is sorted and each row's
     rings are one run found by bisection: a tile's cut costs its own rings, not a scan
-    of all (an unsorted ``owner`` is sorted first, stably).
+    of all (an unsorted ``owner`` is sorted first, stably). ``ordered``: the caller
+    knows ``owner`` sorted (a stored extract's, :mod:`pgcad.io.osm.stored`), so it is not
+    even looked at but where the rows' runs are.
 
     Examples
     --------
@@ -229,7 +264,7 @@ def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDAr
     if len(owner) == 0 or len(rows) == 0:
         return np.zeros(0, dtype=np.int64), np.zeros(len(rows), dtype=np.int64)
     order = None
-    if len(owner) > 1 and (np.diff(owner) < 0).any():
+    if not ordered and len(owner) > 1 and (np.diff(owner) < 0).any():
         order = np.argsort(owner, kind="stable")
         owner = owner[order]
     lo = np.searchsorted(owner, rows, side="left")
@@ -238,11 +273,12 @@ def rings_of(owner: ArrayLike, rows: ArrayLike) -> tuple[NDArray[np.int64], NDAr
     return (at if order is None else order[at].astype(np.int64)), n.astype(np.int64)
 
 
-def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
+def take_features(x: dict[str, Any], rows: Any, *, ordered: bool = False) -> dict[str, Any]:
     """The extract of rows ``rows`` of ``x``, in the order given (distinct rows; give
     them ascending to keep the file order), with their tags (coded when ``x`` is,
     sharing its ``strings``), points and rings (as ``x`` holds them: degrees, or the
-    reader's fixed point, half the bytes to store).
+    reader's fixed point, half the bytes to store). ``ordered``: ``x``'s rings are known
+    to lie row by row (see :func:`rings_of`).
 
     Examples
     --------
@@ -264,9 +300,13 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
         out["tag_offsets"], k = _take_csr(toff, np.asarray(x["keys"], dtype=object), r)
         _o, v = _take_csr(toff, np.asarray(x["values"], dtype=object), r)
         out["keys"], out["values"] = k.tolist(), v.tolist()
-    else:  # coded: the codes gathered, the texts shared
-        out["tag_offsets"], out["key_codes"] = _take_csr(toff, x["key_codes"], r)
-        _o, out["value_codes"] = _take_csr(toff, x["value_codes"], r)
+    else:  # coded: the codes gathered (one index for both), the texts shared
+        size = toff[r + 1] - toff[r]
+        out["tag_offsets"] = new_off = np.zeros(len(r) + 1, dtype=np.int64)
+        np.cumsum(size, out=new_off[1:])
+        idx = np.repeat(toff[r] - new_off[:-1], size) + np.arange(int(new_off[-1]))
+        out["key_codes"] = np.asarray(x["key_codes"])[idx]
+        out["value_codes"] = np.asarray(x["value_codes"])[idx]
         out["strings"] = x["strings"]
 
     pts = _points(x, "coords")
@@ -274,7 +314,7 @@ def take_features(x: dict[str, Any], rows: Any) -> dict[str, Any]:
     poff, p = _take_csr(np.asarray(x["point_offsets"], dtype=np.int64), pts, r)
     out["point_offsets"], out[ck] = poff, p.reshape(-1)
     rf = np.asarray(x["ring_feature"], dtype=np.int64)
-    ring_rows, per_row = rings_of(rf, r)
+    ring_rows, per_row = rings_of(rf, r, ordered=ordered)
     out["ring_feature"] = np.repeat(np.arange(len(r), dtype=np.int64), per_row)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     if len(rf) == 0:
