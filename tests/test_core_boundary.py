@@ -22,6 +22,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import pgcad.data
 from pgcad import _core
 
 F = np.float64
@@ -527,7 +528,8 @@ def ids(c: tuple[str, int, str]) -> str:
 
 def test_every_entry_point_is_covered() -> None:
     functions = {n for n in dir(_core) if callable(getattr(_core, n)) and not n.startswith("_")}
-    no_arrays = {"read_osm_pbf", "release_free_memory"}  # a path; nothing to check
+    # a path (and lists of boxes); nothing to check
+    no_arrays = {"read_osm_pbf", "read_osm_pbf_tiles", "release_free_memory"}
     assert functions == set(KINDS) | no_arrays | set(PER_SHAPE)
     for name, args in CALLS.items():
         assert len(args) == len(KINDS[name]), name
@@ -850,6 +852,13 @@ def test_osm_reader_arguments(tmp_path: Any) -> None:
         call("read_osm_pbf", (missing, ["building"]))
     for bbox in [(0, 0, float("nan"), 1), (0, 0, float("inf"), 1), (1, 0, 0, 1)]:
         refuses("read_osm_pbf", (missing, ["building"], bbox), "bbox")
+    with pytest.raises(OSError, match=r"missing\.osm\.pbf"):
+        call("read_osm_pbf_tiles", (missing, ["building"], [(0, 0, 1, 1)]))
+    demo = str(pgcad.data.demo_path())
+    for bbox in [(0, 0, float("nan"), 1), (0, 0, float("inf"), 1), (1, 0, 0, 1)]:
+        refuses("read_osm_pbf_tiles", (demo, ["building"], [(0, 0, 1, 1), bbox]), "boxes")
+    none = call("read_osm_pbf_tiles", (demo, ["building"], []))
+    assert none["tile_starts"].tolist() == [0] and len(none["tile_rows"]) == 0
     junk = tmp_path / "junk.osm.pbf"
     for data in [b"", b"\x00\x00\x00\x0e\x0a\x09OSMHeader", bytes(range(256)) * 4]:
         junk.write_bytes(data)

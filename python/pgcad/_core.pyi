@@ -68,6 +68,7 @@ __all__ = [
     "ring_extents",
     "ring_fan_areas",
     "read_osm_pbf",
+    "read_osm_pbf_tiles",
     "json_int_lists",
     "local_ids",
     "json_objects",
@@ -732,6 +733,23 @@ def read_osm_pbf(
     ``ring_offsets`` ``(r + 1,)`` into ``ring_coords_e7`` ``(2 q,)`` int32 (closed rings).
 
     Raises OSError when the file cannot be read as PBF, ValueError when ``bbox`` is not
+    finite or its minimum exceeds its maximum.
+    """
+
+def read_osm_pbf_tiles(
+    path: str, keys: list[str], boxes: Sequence[Sequence[float]]
+) -> dict[str, Any]:
+    """:func:`read_osm_pbf` (no bbox) cut into the tiles of ``boxes`` (``(min_lon,
+    min_lat, max_lon, max_lat)`` each), on every core: every feature given to each tile
+    whose box meets the box of its located points (touching counts; a feature with no
+    location to none), and the features reordered tile by tile (each with the first tile
+    it is in, those in none last; file order within), each relation's rings after it.
+    The dict of :func:`read_osm_pbf` in that order, and ``tile_rows`` ``(k,)`` int32
+    (int64 past ``2**31`` features: the positions of every tile's features, tile after
+    tile, each tile's in the file's order), ``tile_starts`` ``(len(boxes) + 1,)`` int64
+    and ``unlocated`` (int).
+
+    Raises OSError when the file cannot be read as PBF, ValueError when a box is not
     finite or its minimum exceeds its maximum.
     """
 

@@ -28,6 +28,11 @@ fn read_osm_pbf<'py>(
     let x = run(py, "read_osm_pbf", || {
         pgcad_core::osm::read_pbf(path, &k, bbox)
     })?;
+    extract_dict(py, x)
+}
+
+/// An extract as the dict of `read_osm_pbf`.
+fn extract_dict(py: Python<'_>, x: pgcad_core::osm::Extract) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new_bound(py);
     d.set_item("kind", x.kind.into_pyarray_bound(py))?;
     d.set_item("id", x.id.into_pyarray_bound(py))?;
@@ -48,8 +53,40 @@ fn read_osm_pbf<'py>(
     Ok(d)
 }
 
+/// `read_osm_pbf` (no bbox) cut into the tiles of `boxes` (a list of `(min_lon,
+/// min_lat, max_lon, max_lat)`, one per tile), on every core: its dict with the
+/// features reordered tile by tile, and `tile_rows` (int32, int64 past 2^31 rows: the
+/// rows of every tile, tile after tile, each tile's in the file's order),
+/// `tile_starts` int64 `(t + 1,)` and `unlocated` (an int). See
+/// `pgcad_core::osm::cut_tiles`.
+#[pyfunction]
+fn read_osm_pbf_tiles<'py>(
+    py: Python<'py>,
+    path: &str,
+    keys: Vec<String>,
+    boxes: Vec<[f64; 4]>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let k: Vec<&str> = keys.iter().map(String::as_str).collect();
+    let (x, cut) = run(py, "read_osm_pbf_tiles", || {
+        pgcad_core::osm::read_pbf_tiles(path, &k, &boxes)
+    })?;
+    let n = x.kind.len();
+    let d = extract_dict(py, x)?;
+    if i32::try_from(n).is_ok() {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_possible_wrap)]
+        let rows: Vec<i32> = cut.tile_rows.iter().map(|&r| r as i32).collect();
+        d.set_item("tile_rows", rows.into_pyarray_bound(py))?;
+    } else {
+        d.set_item("tile_rows", usize_array(py, cut.tile_rows))?;
+    }
+    d.set_item("tile_starts", usize_array(py, cut.tile_starts))?;
+    d.set_item("unlocated", cut.unlocated)?;
+    Ok(d)
+}
+
 /// Register the PBF reader on the `pgcad._core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_osm_pbf, m)?)?;
+    m.add_function(wrap_pyfunction!(read_osm_pbf_tiles, m)?)?;
     Ok(())
 }

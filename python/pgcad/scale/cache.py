@@ -5,8 +5,11 @@ file again. :func:`build_cache` reads it once instead (the Rust core's bulk read
 locations indexed, ways located, multipolygon rings joined), gives every way and area
 relation to each tile whose read box (tile plus halo, in lon/lat) meets the box of its
 located nodes, the test a bbox read makes, and stores the whole extract, tile by tile,
-with each tile's rows in one array file (:func:`pgcad.io.osm.stored.store_extract`,
-``features.arrays``).
+with each tile's rows in one array file (the layout of
+:func:`pgcad.io.osm.stored.store_extract`, ``features.arrays``). The read, the cut into
+tiles and the reordering run in the Rust core on every core
+(:func:`pgcad.io.osm.pbf.read_extract_tiles`); the client then writes the arrays as they
+are.
 A tile maps that file and takes its own rows (:func:`pgcad.io.osm.stored.take_stored`):
 the same features in the same order as a bbox read of the PBF, so the same output bytes,
 and a worker holds one tile's features, not the input's. The client's share of the
@@ -40,9 +43,8 @@ from numpy.typing import NDArray
 
 from pgcad.errors import FormatError
 from pgcad.heap import release_free_memory
-from pgcad.io.arrayfile import map_arrays
-from pgcad.io.osm.extract import feature_bounds
-from pgcad.io.osm.stored import store_extract
+from pgcad.io.arrayfile import array_file, map_arrays
+from pgcad.io.osm.extract import ROW_FIELDS
 from pgcad.scale.tiles import CACHE_FEATURES, TileJob, lonlat_bounds
 from pgcad.spatial import box_pairs
 
@@ -211,7 +213,7 @@ def build_cache(
     >>> build_cache(jobs, d)[1]["reused"]
     True
     """
-    from pgcad.io.osm.pbf import read_extract
+    from pgcad.io.osm.pbf import read_extract_tiles
 
     folder = cache_folder(jobs, cache_dir)
     index_path = folder / "index.json"
@@ -220,54 +222,56 @@ def build_cache(
         return folder, dict(index, reused=True)
     t0 = time.perf_counter()
     inp = Path(jobs[0].input)
-    try:
-        x = read_extract(inp, coded=True)  # tags as codes: 8 bytes each
-    except RuntimeError as e:
-        raise FormatError(f"cannot read {str(inp)!r} as OpenStreetMap data: {e}") from e
-    bounds = feature_bounds(x)
     boxes = np.array(
         [lonlat_bounds(j.crs, j.origin, j.grid.read_bounds(j.key)) for j in jobs], dtype=float
     ).reshape(-1, 4)
-    fi, ti = tile_pairs(bounds, boxes)
-    cut = np.searchsorted(ti, np.arange(len(jobs) + 1)).tolist()
+    try:
+        # read, cut into the tiles and reordered tile by tile by the Rust core, on every
+        # core (tags as codes: 8 bytes each)
+        x = read_extract_tiles(inp, boxes)
+    except RuntimeError as e:
+        raise FormatError(f"cannot read {str(inp)!r} as OpenStreetMap data: {e}") from e
+    cut = x.pop("tile_starts").tolist()
     try:
         folder.mkdir(parents=True, exist_ok=True)
         index_path.unlink(missing_ok=True)  # (a damaged cache: whole again only at the end)
-        order, at = _tile_order(len(x["id"]), fi, ti, len(jobs))
-        rows = at[fi].astype(np.int32 if len(x["id"]) < 1 << 31 else np.int64)
-        del at
-        store_extract(folder / CACHE_FEATURES, x, order=order, tile_rows=rows)
-        del order
+        _store_ordered(folder / CACHE_FEATURES, x, tile_rows=x.pop("tile_rows"))
         index = {
             "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
-            "unlocated": int((~np.isfinite(bounds).all(axis=1)).sum()),
+            "unlocated": int(x.pop("unlocated")),
             "tiles": {j.name: cut[t : t + 2] for t, j in enumerate(jobs)},
             "seconds": round(time.perf_counter() - t0, 3),
         }  # fmt: skip
         text = json.dumps(index, sort_keys=True, indent=1) + "\n"
         _write_atomic(index_path, functools.partial(Path.write_text, data=text, encoding="utf-8"))
     finally:
-        del x, bounds, fi, ti
+        del x
         release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
 
 
-def _tile_order(
-    n: int, fi: NDArray[np.int64], ti: NDArray[np.int64], n_tiles: int
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The order to store ``n`` rows in, tile by tile (each row with the first tile it
-    is in, rows in no tile last; file order within), and each row's position in it.
-
-    A tile then finds its rows together, in its own run and in its earlier neighbours'
-    (the halo), whatever the order of the ids in the file: a tile maps a few tiles'
-    pages, not pages all over the file."""
-    first = np.full(n, n_tiles, dtype=np.int64)
-    first[fi[::-1]] = ti[::-1]  # (pairs by tile: written last, the least tile stays)
-    key = first.astype(np.uint16) if n_tiles < 1 << 16 else first  # (a radix sort)
-    order = np.argsort(key, kind="stable").astype(np.int64)
-    at = np.empty(n, dtype=np.int64)
-    at[order] = np.arange(n, dtype=np.int64)
-    return order, at
+def _store_ordered(path: Path, x: dict[str, Any], **extra: NDArray[Any]) -> None:
+    """Store the coded extract ``x``, already in its stored order, and ``extra`` arrays:
+    the file :func:`pgcad.io.osm.stored.store_extract` writes of it (``order`` None), each
+    array written as it is, not gathered again (``tests/scale/test_cache.py`` compares
+    the bytes of both)."""
+    encoded = [s.encode("utf-8", "surrogatepass") for s in x["strings"]]
+    text_offsets = np.zeros(len(encoded) + 1, dtype=np.int64)
+    np.cumsum(np.fromiter(map(len, encoded), np.int64, len(encoded)), out=text_offsets[1:])
+    arrays: dict[str, NDArray[Any]] = {k: np.asarray(x[k], dtype=t) for k, t in ROW_FIELDS.items()}
+    for k, t in (("tag_offsets", np.int64), ("key_codes", np.uint32),
+                 ("value_codes", np.uint32), ("point_offsets", np.int64)):  # fmt: skip
+        arrays[k] = np.asarray(x[k], dtype=t)
+    arrays["coords_e7"] = np.asarray(x["coords_e7"], dtype=np.int32).reshape(-1, 2)
+    for k in ("ring_feature", "ring_offsets"):
+        arrays[k] = np.asarray(x[k], dtype=np.int64)
+    arrays["ring_coords_e7"] = np.asarray(x["ring_coords_e7"], dtype=np.int32).reshape(-1, 2)
+    arrays["strings_utf8"] = np.frombuffer(b"".join(encoded), dtype=np.uint8)
+    arrays["strings_offsets"] = text_offsets
+    arrays |= {k: np.asarray(v) for k, v in extra.items()}
+    with array_file(path, {k: (a.dtype, a.shape) for k, a in arrays.items()}) as w:
+        for k, a in arrays.items():
+            w.write(k, a)
 
 
 def _is_whole(folder: Path) -> bool:

@@ -22,10 +22,12 @@ use rayon::prelude::*;
 mod index;
 mod pbf;
 mod texts;
+mod tiles;
 mod wire;
 use index::{Hint, Nodes, PartIndex};
 use pbf::{BlobKind, Blobs, Block, Element, PbfError, RawBlob};
 use texts::{BlockTexts, FastMap, FastSet, Interner, TagRuns};
+pub use tiles::{cut_tiles, TileCut};
 
 type PbfResult<T> = std::result::Result<T, PbfError>;
 
@@ -295,6 +297,18 @@ pub fn read_pbf(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
     })
 }
 
+/// [`read_pbf`] (no bbox) cut into the tiles of `boxes` ([`cut_tiles`]): the extract
+/// reordered tile by tile, and where its features went.
+///
+/// # Errors
+/// Those of [`read_pbf`] and [`cut_tiles`].
+pub fn read_pbf_tiles(path: &str, keys: &[&str], boxes: &[[f64; 4]]) -> Result<(Extract, TileCut)> {
+    tiles::check_boxes(boxes)?;
+    let mut x = read_pbf(path, keys, None)?;
+    let cut = cut_tiles(&mut x, boxes)?;
+    Ok((x, cut))
+}
+
 /// Decode every block of the file (in file order), their texts coded in `texts`.
 fn read_blocks(path: &str, wanted: &FastSet<&str>, texts: &mut Interner) -> Result<Vec<Part>> {
     let err = |e: PbfError| CoreError::Io {
@@ -302,10 +316,10 @@ fn read_blocks(path: &str, wanted: &FastSet<&str>, texts: &mut Interner) -> Resu
     };
     let mut blobs = Blobs::open(path).map_err(err)?;
     let mut parts: Vec<Part> = Vec::new();
-    // the buffers of the last batch's blobs, reused by the next (fresh memory for every
-    // blob was a tenth of the read's page faults)
+    // the buffers of the last batch's blobs, reused by the one after the next (fresh
+    // memory for every blob was a tenth of the read's page faults)
     let mut spare: Vec<Vec<u8>> = Vec::new();
-    loop {
+    let read_batch = |blobs: &mut Blobs, spare: &mut Vec<Vec<u8>>| -> Result<Vec<RawBlob>> {
         let mut batch: Vec<RawBlob> = Vec::with_capacity(BLOBS_PER_BATCH);
         while batch.len() < BLOBS_PER_BATCH {
             match blobs
@@ -316,21 +330,41 @@ fn read_blocks(path: &str, wanted: &FastSet<&str>, texts: &mut Interner) -> Resu
                 None => break,
             }
         }
-        if batch.is_empty() {
-            break;
-        }
-        let decoded: Vec<Part> = batch
-            .par_iter()
-            .map_init(Vec::new, |scratch, b| read_block(b, wanted, scratch))
-            .collect::<PbfResult<_>>()
-            .map_err(err)?;
+        Ok(batch)
+    };
+    let mut batch = read_batch(&mut blobs, &mut spare)?;
+    // decoded, their texts not yet coded in `texts`
+    let mut decoded: Vec<Part> = Vec::new();
+    while !batch.is_empty() {
+        // a batch decoded on every core while the previous one's texts are coded and
+        // the next one is read (the file read one blob after the other): both cores
+        // busy throughout; a decoding error comes first, as when read one after the other
+        let (now, next) = rayon::join(
+            || {
+                batch
+                    .par_iter()
+                    .map_init(Vec::new, |scratch, b| read_block(b, wanted, scratch))
+                    .collect::<PbfResult<Vec<Part>>>()
+            },
+            || {
+                for mut p in decoded.drain(..) {
+                    p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
+                    p.strings = Vec::new();
+                    parts.push(p);
+                }
+                read_batch(&mut blobs, &mut spare)
+            },
+        );
+        decoded = now.map_err(err)?;
+        let next = next?;
         spare.extend(batch.into_iter().map(RawBlob::into_buffer));
-        for mut p in decoded {
-            p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
-            p.strings = Vec::new();
-            parts.push(p);
-        }
+        batch = next;
         let _ = buffers::release_free_memory(); // the batch's blobs and decoding scratch
+    }
+    for mut p in decoded {
+        p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
+        p.strings = Vec::new();
+        parts.push(p);
     }
     Ok(parts)
 }
@@ -647,28 +681,41 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
     // the blocks' extracts, cleared once appended, for the next batch (their memory
     // reused, not faulted in again: a fifth of the read's page faults)
     let pool: std::sync::Mutex<Vec<Extract>> = std::sync::Mutex::new(Vec::new());
-    loop {
-        let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
-        if batch.is_empty() {
-            break;
-        }
-        let ways: Vec<Extract> = batch
-            .par_iter()
-            .map(|p| {
-                let spare = pool.lock().map(|mut v| v.pop()).ok().flatten();
-                Extract::ways_of(p, bbox, &nodes, spare)
-            })
-            .collect();
-        drop(batch);
-        for mut w in ways {
+    let append = |out: &mut Extract, done: &mut Vec<Extract>| {
+        for mut w in done.drain(..) {
             out.append(&w);
             w.clear();
             if let Ok(mut v) = pool.lock() {
                 v.push(w);
             }
         }
+    };
+    // the blocks' extracts located, not yet appended
+    let mut done: Vec<Extract> = Vec::new();
+    loop {
+        let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
+        if batch.is_empty() {
+            break;
+        }
+        // a batch located on every core while the previous one is appended (a copy, one
+        // block after the other)
+        let (ways, ()) = rayon::join(
+            || {
+                batch
+                    .par_iter()
+                    .map(|p| {
+                        let spare = pool.lock().map(|mut v| v.pop()).ok().flatten();
+                        Extract::ways_of(p, bbox, &nodes, spare)
+                    })
+                    .collect::<Vec<Extract>>()
+            },
+            || append(&mut out, &mut done),
+        );
+        drop(batch);
+        done = ways;
         let _ = buffers::release_free_memory();
     }
+    append(&mut out, &mut done);
     out.append(&rels);
     out.strings = texts.strings;
     Ok(out)

@@ -26,7 +26,7 @@ from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 from pgcad.io.vector import is_valid_polygons
 
-__all__ = ["check_pbf_framing", "read_extract", "scan_extract", "scan_pbf"]
+__all__ = ["check_pbf_framing", "read_extract", "read_extract_tiles", "scan_extract", "scan_pbf"]
 
 
 def scan_pbf(path: Path, want: frozenset[str], report: ImportReport, bbox: Any = None) -> OsmScan:
@@ -128,6 +128,60 @@ def read_extract(
     except OSError as e:
         raise RuntimeError(str(e)) from e
     return x if coded else decode_coords(decode_tags(x))
+
+
+def read_extract_tiles(path: str | os.PathLike[str], boxes: Any) -> dict[str, Any]:
+    """The coded extract of a PBF file (:func:`read_extract` with ``coded=True``) cut into
+    tiles, on every core (``_core.read_osm_pbf_tiles``): every row given to each tile
+    whose box meets the box of its located points (touching counts; rows with no
+    location in none), and the rows reordered tile by tile (each with the first tile it
+    is in, rows in no tile last, file order within).
+
+    Parameters
+    ----------
+    path : str or PathLike
+    boxes : (t, 4) float
+        The tiles' ``(min_lon, min_lat, max_lon, max_lat)``.
+
+    Returns
+    -------
+    dict
+        The reordered extract, and ``tile_rows`` ``(k,)`` int32 (int64 past 2^31 rows:
+        the positions of every tile's rows in it, tile after tile, each tile's in the
+        file's order), ``tile_starts`` ``(t + 1,)`` int64 (tile ``i``'s rows are
+        ``tile_rows[tile_starts[i]:tile_starts[i + 1]]``) and ``unlocated`` (int: rows
+        with no location).
+
+    Raises
+    ------
+    FormatError
+        A file whose blob framing is broken (:func:`check_pbf_framing`).
+    RuntimeError
+        Another unreadable file (the Rust reader's message).
+    ValueError
+        A box that is not finite, or has its minimum above its maximum.
+
+    Examples
+    --------
+    >>> import pgcad.data
+    >>> x = read_extract(pgcad.data.demo_path(), coded=True)
+    >>> world, nowhere = [-180.0, -90.0, 180.0, 90.0], [0.0, 0.0, 1.0, 1.0]
+    >>> t = read_extract_tiles(pgcad.data.demo_path(), [world, nowhere])
+    >>> located = len(x["id"]) - t["unlocated"]  # all of them in the first tile
+    >>> t["tile_starts"].tolist() == [0, located, located]
+    True
+    >>> sorted(t["id"].tolist()) == sorted(x["id"].tolist())
+    True
+    """
+    from pgcad import _core
+
+    check_pbf_framing(path)
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4).tolist()  # (a few per tile)
+    try:
+        x: dict[str, Any] = _core.read_osm_pbf_tiles(str(path), list(SCAN_KEYS), b)
+    except OSError as e:
+        raise RuntimeError(str(e)) from e
+    return x
 
 
 def scan_extract(x: dict[str, Any], want: frozenset[str], report: ImportReport) -> OsmScan:
