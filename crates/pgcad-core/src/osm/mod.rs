@@ -635,6 +635,9 @@ fn room<T: Copy>(v: &[T], extra: usize) -> Vec<T> {
     out
 }
 
+/// How many relations one task of the parallel assembly joins.
+const RELATIONS_PER_TASK: usize = 256;
+
 /// How many blocks' ways are located in parallel at a time (the blocks are dropped after
 /// each batch, so the blocks and the output are not both held whole).
 const BLOCKS_PER_WAY_BATCH: usize = 16;
@@ -656,11 +659,21 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
             ways.find(&parts, way_ids, id)
                 .map(|(q, i)| parts[q].refs(i))
         };
-        let per_block: Vec<Extract> = parts
+        // the relations of a file lie in a few blocks at its end: a task per run of
+        // relations, not per block, so that both cores assemble them
+        let tasks: Vec<(&Part, std::ops::Range<usize>)> = parts
+            .iter()
+            .flat_map(|p| {
+                (0..p.rels.len())
+                    .step_by(RELATIONS_PER_TASK)
+                    .map(move |a| (p, a..(a + RELATIONS_PER_TASK).min(p.rels.len())))
+            })
+            .collect();
+        let per_block: Vec<Extract> = tasks
             .par_iter()
-            .map(|p| {
+            .map(|(p, range)| {
                 let mut e = Extract::start();
-                for (id, run, ms) in &p.rels {
+                for (id, run, ms) in &p.rels[range.clone()] {
                     let members = ms.iter().filter_map(|&w| find_way(w)).flatten().copied();
                     if !nodes.outside(bbox, members) {
                         e.push_relation((p, *id, *run, ms), find_way, &nodes);
