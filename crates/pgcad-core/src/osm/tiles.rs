@@ -188,15 +188,11 @@ fn gather_csr<T: Copy + Default + Send + Sync>(
 }
 
 /// `values` (one per row) in the row order `order`, on every core.
-fn gather<T: Copy + Default + Send + Sync>(values: &[T], order: &[usize]) -> Vec<T> {
-    let mut out = buffers::filled(order.len(), T::default());
-    out.par_chunks_mut(CHUNK)
-        .zip(order.par_chunks(CHUNK))
-        .for_each(|(dst, rows)| {
-            for (d, &r) in dst.iter_mut().zip(rows) {
-                *d = values[r];
-            }
-        });
+fn gather<T: Copy + Send + Sync>(values: &[T], order: &[usize]) -> Vec<T> {
+    // (written where reserved, huge pages advised: first touched by the threads that
+    // fill it, no zeroing pass)
+    let mut out = buffers::with_capacity(order.len());
+    out.par_extend(order.par_iter().map(|&r| values[r]));
     out
 }
 
