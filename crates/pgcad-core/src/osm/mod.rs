@@ -635,6 +635,9 @@ fn room<T: Copy>(v: &[T], extra: usize) -> Vec<T> {
     out
 }
 
+/// How many batches of blocks are located between two trims of the heap.
+const BATCHES_PER_TRIM: usize = 8;
+
 /// How many relations one task of the parallel assembly joins.
 const RELATIONS_PER_TASK: usize = 256;
 
@@ -705,6 +708,7 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
     };
     // the blocks' extracts located, not yet appended
     let mut done: Vec<Extract> = Vec::new();
+    let mut trim_countdown = BATCHES_PER_TRIM;
     loop {
         let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
         if batch.is_empty() {
@@ -726,8 +730,15 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
         );
         drop(batch);
         done = ways;
-        let _ = buffers::release_free_memory();
+        trim_countdown -= 1;
+        if trim_countdown == 0 {
+            // (the blocks' memory back every few batches: a trim walks the whole heap,
+            // every batch it was a tenth of the phase)
+            let _ = buffers::release_free_memory();
+            trim_countdown = BATCHES_PER_TRIM;
+        }
     }
+    let _ = buffers::release_free_memory();
     append(&mut out, &mut done);
     out.append(&rels);
     out.strings = texts.strings;
