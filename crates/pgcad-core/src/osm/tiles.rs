@@ -4,9 +4,21 @@
 
 use rayon::prelude::*;
 
-use super::{degrees, Extract, MISSING};
+use super::{degrees, read_pbf, Extract, MISSING};
 use crate::buffers;
 use crate::error::{CoreError, Result};
+
+/// [`read_pbf`] (no bbox) cut into the tiles of `boxes` ([`cut_tiles`]): the extract
+/// reordered tile by tile, and where its features went.
+///
+/// # Errors
+/// Those of [`read_pbf`] and [`cut_tiles`].
+pub fn read_pbf_tiles(path: &str, keys: &[&str], boxes: &[[f64; 4]]) -> Result<(Extract, TileCut)> {
+    check_boxes(boxes)?;
+    let mut x = read_pbf(path, keys, None)?;
+    let cut = cut_tiles(&mut x, boxes)?;
+    Ok((x, cut))
+}
 
 /// Features (or rows) handled by one task of the parallel loops.
 const CHUNK: usize = 1 << 14;
@@ -252,6 +264,56 @@ fn reorder(x: &mut Extract, order: &[usize], position: &[usize]) {
 /// tile (the number of tiles: none), and how many of its features have no location.
 type ChunkCut = (Vec<(u32, u32)>, Vec<u32>, usize);
 
+/// The features of the pairs of `chunks` by tile, then feature (a counting sort of the
+/// pairs in feature order), and where each of the `t` tiles' run starts.
+fn pairs_by_tile(chunks: &[ChunkCut], t: usize) -> (Vec<usize>, Vec<u32>) {
+    let mut tile_starts = vec![0usize; t + 1];
+    for (pairs, _, _) in chunks {
+        for &(_, tile) in pairs {
+            tile_starts[tile as usize + 1] += 1;
+        }
+    }
+    for k in 0..t {
+        tile_starts[k + 1] += tile_starts[k];
+    }
+    let mut at = tile_starts.clone();
+    let mut tile_feature = vec![0u32; tile_starts[t]];
+    for (pairs, _, _) in chunks {
+        for &(f, tile) in pairs {
+            tile_feature[at[tile as usize]] = f;
+            at[tile as usize] += 1;
+        }
+    }
+    (tile_starts, tile_feature)
+}
+
+/// The `n` rows of `chunks` by their first tile (a stable counting sort; those in none
+/// of the `t` tiles last), and each row's place in that order.
+fn rows_by_first_tile(chunks: &[ChunkCut], t: usize, n: usize) -> (Vec<usize>, Vec<usize>) {
+    let mut first_starts = vec![0usize; t + 2];
+    for (_, first, _) in chunks {
+        for &f in first {
+            first_starts[f as usize + 1] += 1;
+        }
+    }
+    for k in 0..=t {
+        first_starts[k + 1] += first_starts[k];
+    }
+    let mut order = vec![0usize; n];
+    let mut position = vec![0usize; n];
+    let mut i = 0;
+    for (_, first, _) in chunks {
+        for &f in first {
+            let slot = &mut first_starts[f as usize];
+            order[*slot] = i;
+            position[i] = *slot;
+            *slot += 1;
+            i += 1;
+        }
+    }
+    (order, position)
+}
+
 /// Refuse tile boxes that are not finite or have their minimum above their maximum.
 pub(super) fn check_boxes(boxes: &[[f64; 4]]) -> Result<()> {
     match boxes
@@ -366,47 +428,12 @@ pub fn cut_tiles(x: &mut Extract, boxes: &[[f64; 4]]) -> Result<TileCut> {
         })
         .collect();
     drop((rings_of, ring_lists));
-    // the pairs by tile, then feature (a counting sort of the pairs in feature order)
-    let t = boxes.len();
-    let mut tile_starts = vec![0usize; t + 1];
-    for (pairs, _, _) in &chunks {
-        for &(_, tile) in pairs {
-            tile_starts[tile as usize + 1] += 1;
-        }
-    }
-    for k in 0..t {
-        tile_starts[k + 1] += tile_starts[k];
-    }
-    let mut at = tile_starts.clone();
-    let mut tile_feature = vec![0u32; tile_starts[t]];
-    for (pairs, _, _) in &chunks {
-        for &(f, tile) in pairs {
-            tile_feature[at[tile as usize]] = f;
-            at[tile as usize] += 1;
-        }
-    }
-    // the rows by their first tile (a stable counting sort), those in none last
-    let mut first_starts = vec![0usize; t + 2];
-    for (_, first, _) in &chunks {
-        for &f in first {
-            first_starts[f as usize + 1] += 1;
-        }
-    }
-    for k in 0..=t {
-        first_starts[k + 1] += first_starts[k];
-    }
-    let mut order = vec![0usize; n];
-    let mut position = vec![0usize; n]; // each row's place in `order`
-    let mut i = 0;
-    for (_, first, _) in &chunks {
-        for &f in first {
-            let slot = &mut first_starts[f as usize];
-            order[*slot] = i;
-            position[i] = *slot;
-            *slot += 1;
-            i += 1;
-        }
-    }
+    // the pairs by tile, then feature, and the rows by their first tile: two counting
+    // sorts, one on each core
+    let ((tile_starts, tile_feature), (order, position)) = rayon::join(
+        || pairs_by_tile(&chunks, boxes.len()),
+        || rows_by_first_tile(&chunks, boxes.len(), n),
+    );
     let unlocated = chunks.iter().map(|c| c.2).sum();
     drop(chunks);
     let tile_rows: Vec<usize> = tile_feature
