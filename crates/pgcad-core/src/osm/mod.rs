@@ -21,11 +21,15 @@ use rayon::prelude::*;
 
 mod index;
 mod pbf;
+mod rings;
 mod texts;
+mod tiles;
 mod wire;
 use index::{Hint, Nodes, PartIndex};
 use pbf::{BlobKind, Blobs, Block, Element, PbfError, RawBlob};
+pub use rings::join_rings;
 use texts::{BlockTexts, FastMap, FastSet, Interner, TagRuns};
+pub use tiles::{cut_tiles, read_pbf_tiles, TileCut};
 
 type PbfResult<T> = std::result::Result<T, PbfError>;
 
@@ -302,10 +306,10 @@ fn read_blocks(path: &str, wanted: &FastSet<&str>, texts: &mut Interner) -> Resu
     };
     let mut blobs = Blobs::open(path).map_err(err)?;
     let mut parts: Vec<Part> = Vec::new();
-    // the buffers of the last batch's blobs, reused by the next (fresh memory for every
-    // blob was a tenth of the read's page faults)
+    // the buffers of the last batch's blobs, reused by the one after the next (fresh
+    // memory for every blob was a tenth of the read's page faults)
     let mut spare: Vec<Vec<u8>> = Vec::new();
-    loop {
+    let read_batch = |blobs: &mut Blobs, spare: &mut Vec<Vec<u8>>| -> Result<Vec<RawBlob>> {
         let mut batch: Vec<RawBlob> = Vec::with_capacity(BLOBS_PER_BATCH);
         while batch.len() < BLOBS_PER_BATCH {
             match blobs
@@ -316,21 +320,41 @@ fn read_blocks(path: &str, wanted: &FastSet<&str>, texts: &mut Interner) -> Resu
                 None => break,
             }
         }
-        if batch.is_empty() {
-            break;
-        }
-        let decoded: Vec<Part> = batch
-            .par_iter()
-            .map_init(Vec::new, |scratch, b| read_block(b, wanted, scratch))
-            .collect::<PbfResult<_>>()
-            .map_err(err)?;
+        Ok(batch)
+    };
+    let mut batch = read_batch(&mut blobs, &mut spare)?;
+    // decoded, their texts not yet coded in `texts`
+    let mut decoded: Vec<Part> = Vec::new();
+    while !batch.is_empty() {
+        // a batch decoded on every core while the previous one's texts are coded and
+        // the next one is read (the file read one blob after the other): both cores
+        // busy throughout; a decoding error comes first, as when read one after the other
+        let (now, next) = rayon::join(
+            || {
+                batch
+                    .par_iter()
+                    .map_init(Vec::new, |scratch, b| read_block(b, wanted, scratch))
+                    .collect::<PbfResult<Vec<Part>>>()
+            },
+            || {
+                for mut p in decoded.drain(..) {
+                    p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
+                    p.strings = Vec::new();
+                    parts.push(p);
+                }
+                read_batch(&mut blobs, &mut spare)
+            },
+        );
+        decoded = now.map_err(err)?;
+        let next = next?;
         spare.extend(batch.into_iter().map(RawBlob::into_buffer));
-        for mut p in decoded {
-            p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
-            p.strings = Vec::new();
-            parts.push(p);
-        }
+        batch = next;
         let _ = buffers::release_free_memory(); // the batch's blobs and decoding scratch
+    }
+    for mut p in decoded {
+        p.recode = p.strings.iter().map(|s| texts.code(s)).collect();
+        p.strings = Vec::new();
+        parts.push(p);
     }
     Ok(parts)
 }
@@ -601,6 +625,12 @@ fn room<T: Copy>(v: &[T], extra: usize) -> Vec<T> {
     out
 }
 
+/// How many batches of blocks are located between two trims of the heap.
+const BATCHES_PER_TRIM: usize = 8;
+
+/// How many relations one task of the parallel assembly joins.
+const RELATIONS_PER_TASK: usize = 256;
+
 /// How many blocks' ways are located in parallel at a time (the blocks are dropped after
 /// each batch, so the blocks and the output are not both held whole).
 const BLOCKS_PER_WAY_BATCH: usize = 16;
@@ -622,11 +652,21 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
             ways.find(&parts, way_ids, id)
                 .map(|(q, i)| parts[q].refs(i))
         };
-        let per_block: Vec<Extract> = parts
+        // the relations of a file lie in a few blocks at its end: a task per run of
+        // relations, not per block, so that both cores assemble them
+        let tasks: Vec<(&Part, std::ops::Range<usize>)> = parts
+            .iter()
+            .flat_map(|p| {
+                (0..p.rels.len())
+                    .step_by(RELATIONS_PER_TASK)
+                    .map(move |a| (p, a..(a + RELATIONS_PER_TASK).min(p.rels.len())))
+            })
+            .collect();
+        let per_block: Vec<Extract> = tasks
             .par_iter()
-            .map(|p| {
+            .map(|(p, range)| {
                 let mut e = Extract::start();
-                for (id, run, ms) in &p.rels {
+                for (id, run, ms) in &p.rels[range.clone()] {
                     let members = ms.iter().filter_map(|&w| find_way(w)).flatten().copied();
                     if !nodes.outside(bbox, members) {
                         e.push_relation((p, *id, *run, ms), find_way, &nodes);
@@ -647,102 +687,57 @@ fn read_checked(path: &str, keys: &[&str], bbox: Option<[f64; 4]>) -> Result<Ext
     // the blocks' extracts, cleared once appended, for the next batch (their memory
     // reused, not faulted in again: a fifth of the read's page faults)
     let pool: std::sync::Mutex<Vec<Extract>> = std::sync::Mutex::new(Vec::new());
-    loop {
-        let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
-        if batch.is_empty() {
-            break;
-        }
-        let ways: Vec<Extract> = batch
-            .par_iter()
-            .map(|p| {
-                let spare = pool.lock().map(|mut v| v.pop()).ok().flatten();
-                Extract::ways_of(p, bbox, &nodes, spare)
-            })
-            .collect();
-        drop(batch);
-        for mut w in ways {
+    let append = |out: &mut Extract, done: &mut Vec<Extract>| {
+        for mut w in done.drain(..) {
             out.append(&w);
             w.clear();
             if let Ok(mut v) = pool.lock() {
                 v.push(w);
             }
         }
-        let _ = buffers::release_free_memory();
+    };
+    // the blocks' extracts located, not yet appended
+    let mut done: Vec<Extract> = Vec::new();
+    let mut trim_countdown = BATCHES_PER_TRIM;
+    loop {
+        let batch: Vec<Part> = blocks.by_ref().take(BLOCKS_PER_WAY_BATCH).collect();
+        if batch.is_empty() {
+            break;
+        }
+        // a batch located on every core while the previous one is appended (a copy, one
+        // block after the other)
+        let (ways, ()) = rayon::join(
+            || {
+                batch
+                    .par_iter()
+                    .map(|p| {
+                        let spare = pool.lock().map(|mut v| v.pop()).ok().flatten();
+                        Extract::ways_of(p, bbox, &nodes, spare)
+                    })
+                    .collect::<Vec<Extract>>()
+            },
+            || append(&mut out, &mut done),
+        );
+        drop(batch);
+        done = ways;
+        trim_countdown -= 1;
+        if trim_countdown == 0 {
+            // (the blocks' memory back every few batches: a trim walks the whole heap,
+            // every batch it was a tenth of the phase)
+            let _ = buffers::release_free_memory();
+            trim_countdown = BATCHES_PER_TRIM;
+        }
     }
+    let _ = buffers::release_free_memory();
+    append(&mut out, &mut done);
     out.append(&rels);
     out.strings = texts.strings;
     Ok(out)
 }
 
-/// Join way node lists into closed rings by their end nodes (reversing pieces where
-/// needed). None when some piece cannot be closed.
-pub fn join_rings(chains: Vec<Vec<i64>>) -> Option<Vec<Vec<i64>>> {
-    let mut rings = Vec::new();
-    let mut open: Vec<Option<Vec<i64>>> = Vec::new();
-    let mut ends: FastMap<i64, Vec<usize>> = FastMap::default();
-    for c in chains {
-        if c.first() == c.last() {
-            rings.push(c);
-        } else {
-            let i = open.len();
-            ends.entry(c[0]).or_default().push(i);
-            ends.entry(*c.last().expect("non-empty"))
-                .or_default()
-                .push(i);
-            open.push(Some(c));
-        }
-    }
-    for start in 0..open.len() {
-        let Some(mut ring) = open[start].take() else {
-            continue;
-        };
-        loop {
-            let tail = *ring.last().expect("non-empty");
-            if tail == ring[0] {
-                break;
-            }
-            // the lowest unused piece touching the ring's end
-            let next = ends
-                .get(&tail)?
-                .iter()
-                .copied()
-                .find(|&j| open[j].is_some())?;
-            let piece = open[next].take().expect("unused");
-            if piece[0] == tail {
-                ring.extend_from_slice(&piece[1..]);
-            } else {
-                ring.extend(piece.iter().rev().skip(1));
-            }
-        }
-        rings.push(ring);
-    }
-    Some(rings)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rings_join_reversed_pieces() {
-        // a square from three pieces, one reversed; and a closed triangle
-        let rings = join_rings(vec![
-            vec![1, 2],
-            vec![4, 3, 2],
-            vec![4, 1],
-            vec![7, 8, 9, 7],
-        ])
-        .unwrap();
-        assert_eq!(rings.len(), 2);
-        assert_eq!(rings[0], vec![7, 8, 9, 7]);
-        assert_eq!(rings[1], vec![1, 2, 3, 4, 1]);
-    }
-
-    #[test]
-    fn open_pieces_are_none() {
-        assert!(join_rings(vec![vec![1, 2, 3], vec![3, 4]]).is_none());
-        assert_eq!(join_rings(vec![]).unwrap(), Vec::<Vec<i64>>::new());
-    }
 
     #[test]
     fn missing_file_is_an_error() {
