@@ -135,3 +135,30 @@ def test_rows_taken_in_any_order_and_stored_in_any_order(tmp_path_factory, seed)
         store_extract(p, CODED, order=np.zeros(n, dtype=np.int64))
     with pytest.raises(ValueError, match="must be distinct"):
         take_features(CODED, [3, 1, 3])
+
+
+def test_an_extract_stored_as_it_is_is_the_file_its_own_order_stores(tmp_path):
+    import filecmp
+
+    n = len(CODED["id"])
+    rows = np.arange(5, dtype=np.int32)
+    store_extract(tmp_path / "as_is.arrays", CODED, tile_rows=rows)
+    store_extract(tmp_path / "gathered.arrays", CODED, order=np.arange(n), tile_rows=rows)
+    assert filecmp.cmp(tmp_path / "as_is.arrays", tmp_path / "gathered.arrays", shallow=False)
+    # rings not by feature: stored by feature all the same (gathered, not written as is)
+    rf = np.asarray(CODED["ring_feature"])
+    assert len(rf) > 2
+    swapped = dict(CODED)
+    perm = np.arange(len(rf))
+    perm[[0, -1]] = perm[[-1, 0]]
+    ro = np.asarray(CODED["ring_offsets"])
+    lengths = np.diff(ro)[perm]
+    swapped["ring_feature"] = rf[perm]
+    swapped["ring_offsets"] = np.concatenate([[0], np.cumsum(lengths)])
+    pts = np.asarray(CODED["ring_coords_e7"]).reshape(-1, 2)
+    swapped["ring_coords_e7"] = np.concatenate([pts[ro[i] : ro[i + 1]] for i in perm])
+    store_extract(tmp_path / "swapped.arrays", swapped, tile_rows=rows)
+    store_extract(tmp_path / "ref.arrays", swapped, order=np.arange(n), tile_rows=rows)
+    assert filecmp.cmp(tmp_path / "ref.arrays", tmp_path / "swapped.arrays", shallow=False)
+    with map_arrays(tmp_path / "swapped.arrays") as m:
+        assert (np.diff(m["ring_feature"]) >= 0).all()

@@ -9,7 +9,7 @@ with each tile's rows in one array file (the layout of
 :func:`pgcad.io.osm.stored.store_extract`, ``features.arrays``). The read, the cut into
 tiles and the reordering run in the Rust core on every core
 (:func:`pgcad.io.osm.pbf.read_extract_tiles`); the client then writes the arrays as they
-are.
+are (:func:`~pgcad.io.osm.stored.store_extract` without an order).
 A tile maps that file and takes its own rows (:func:`pgcad.io.osm.stored.take_stored`):
 the same features in the same order as a bbox read of the PBF, so the same output bytes,
 and a worker holds one tile's features, not the input's. The client's share of the
@@ -43,8 +43,8 @@ from numpy.typing import NDArray
 
 from pgcad.errors import FormatError
 from pgcad.heap import release_free_memory
-from pgcad.io.arrayfile import array_file, map_arrays
-from pgcad.io.osm.extract import ROW_FIELDS
+from pgcad.io.arrayfile import map_arrays
+from pgcad.io.osm.stored import store_extract
 from pgcad.scale.tiles import CACHE_FEATURES, TileJob, lonlat_bounds
 from pgcad.spatial import box_pairs
 
@@ -235,7 +235,7 @@ def build_cache(
     try:
         folder.mkdir(parents=True, exist_ok=True)
         index_path.unlink(missing_ok=True)  # (a damaged cache: whole again only at the end)
-        _store_ordered(folder / CACHE_FEATURES, x, tile_rows=x.pop("tile_rows"))
+        store_extract(folder / CACHE_FEATURES, x, tile_rows=x.pop("tile_rows"))
         index = {
             "version": CACHE_VERSION, "input": str(inp), "features": len(x["id"]),
             "unlocated": int(x.pop("unlocated")),
@@ -248,30 +248,6 @@ def build_cache(
         del x
         release_free_memory()  # the client runs on: its pre-pass pages go back (1 GB at 10^6)
     return folder, dict(index, reused=False)
-
-
-def _store_ordered(path: Path, x: dict[str, Any], **extra: NDArray[Any]) -> None:
-    """Store the coded extract ``x``, already in its stored order, and ``extra`` arrays:
-    the file :func:`pgcad.io.osm.stored.store_extract` writes of it (``order`` None), each
-    array written as it is, not gathered again (``tests/scale/test_cache.py`` compares
-    the bytes of both)."""
-    encoded = [s.encode("utf-8", "surrogatepass") for s in x["strings"]]
-    text_offsets = np.zeros(len(encoded) + 1, dtype=np.int64)
-    np.cumsum(np.fromiter(map(len, encoded), np.int64, len(encoded)), out=text_offsets[1:])
-    arrays: dict[str, NDArray[Any]] = {k: np.asarray(x[k], dtype=t) for k, t in ROW_FIELDS.items()}
-    for k, t in (("tag_offsets", np.int64), ("key_codes", np.uint32),
-                 ("value_codes", np.uint32), ("point_offsets", np.int64)):  # fmt: skip
-        arrays[k] = np.asarray(x[k], dtype=t)
-    arrays["coords_e7"] = np.asarray(x["coords_e7"], dtype=np.int32).reshape(-1, 2)
-    for k in ("ring_feature", "ring_offsets"):
-        arrays[k] = np.asarray(x[k], dtype=np.int64)
-    arrays["ring_coords_e7"] = np.asarray(x["ring_coords_e7"], dtype=np.int32).reshape(-1, 2)
-    arrays["strings_utf8"] = np.frombuffer(b"".join(encoded), dtype=np.uint8)
-    arrays["strings_offsets"] = text_offsets
-    arrays |= {k: np.asarray(v) for k, v in extra.items()}
-    with array_file(path, {k: (a.dtype, a.shape) for k, a in arrays.items()}) as w:
-        for k, a in arrays.items():
-            w.write(k, a)
 
 
 def _is_whole(folder: Path) -> bool:

@@ -99,10 +99,13 @@ def store_extract(
         An extract (:mod:`pgcad.io.osm.extract`), coded or not, points in degrees or in
         fixed point (stored in fixed point: the reader's own coordinates, exactly).
     order : (n,) int, optional
-        The rows in the order to store them (a permutation of ``x``'s rows; default:
-        as they are). A tiled run stores them tile by tile, so that a tile's rows lie
-        together in the file whatever the order of the ids. Gathered a chunk of rows at
-        a time: the stored copy is not held in memory.
+        The rows in the order to store them (a permutation of ``x``'s rows), so that a
+        tile's rows lie together in the file whatever the order of the ids. Gathered a
+        chunk of rows at a time: the stored copy is not held in memory. Default: as
+        they are, each array written whole, none gathered (a tiled run's pre-pass has
+        the reader give the extract already in its tiles' order,
+        :func:`~pgcad.io.osm.pbf.read_extract_tiles`); the file is the same as with
+        ``order=arange(n)``.
     **extra : array_like
         More arrays for the same file (a tiled run's cache stores its tiles' rows).
 
@@ -126,13 +129,16 @@ def store_extract(
     ([0, 1, 2], 'int32', True)
     """
     n = len(x["id"])
-    perm = np.arange(n, dtype=np.int64) if order is None else np.asarray(order, np.int64)
-    seen = np.zeros(n, dtype=bool)
-    if perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n)):
-        raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
-    seen[perm] = True
-    if not seen.all():
-        raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+    if order is not None:
+        perm: NDArray[np.int64] | None = np.asarray(order, np.int64)
+        seen = np.zeros(n, dtype=bool)
+        if perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n)):
+            raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+        seen[perm] = True
+        if not seen.all():
+            raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+    else:
+        perm = None
     clash = sorted(set(extra) & {*ROW_FIELDS, *_CSR_FIELDS, *_TEXTS})
     if clash:
         raise ValueError(f"store_extract: {clash} are names of the extract's own arrays")
@@ -148,10 +154,21 @@ def store_extract(
     poff = np.asarray(x["point_offsets"], dtype=np.int64)
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     pts, ring_pts = _points_e7(x, "coords"), _points_e7(x, "ring_coords")
-    ring_rows, per_row = rings_of(np.asarray(x["ring_feature"], dtype=np.int64), perm)
-    new_toff = offsets_from_lengths(np.diff(toff)[perm])
-    new_poff = offsets_from_lengths(np.diff(poff)[perm])
-    new_roff = offsets_from_lengths(np.diff(roff)[ring_rows])
+    ring_feature = np.asarray(x["ring_feature"], dtype=np.int64)
+    csr = ((toff, kc), (toff, vc), (poff, pts), (roff, ring_pts))
+    if perm is None and _in_row_order(ring_feature, *csr):
+        # stored as they are (a pre-pass's extract, already in its tiles' order): every
+        # array written whole, none gathered again
+        gathered = None
+        ring_rows = np.arange(len(ring_feature), dtype=np.int64)
+        new_toff, new_poff, new_roff = toff, poff, roff
+    else:
+        gathered = np.arange(n, dtype=np.int64) if perm is None else perm
+        ring_rows, per_row = rings_of(ring_feature, gathered)
+        new_toff = offsets_from_lengths(np.diff(toff)[gathered])
+        new_poff = offsets_from_lengths(np.diff(poff)[gathered])
+        new_roff = offsets_from_lengths(np.diff(roff)[ring_rows])
+        ring_feature = np.repeat(np.arange(n, dtype=np.int64), per_row)
     extras = {k: np.asarray(v) for k, v in extra.items()}
     specs: dict[str, tuple[Any, Any]] = {k: (t, (n,)) for k, t in ROW_FIELDS.items()}
     specs |= {
@@ -165,19 +182,32 @@ def store_extract(
     }  # fmt: skip
     with array_file(path, specs) as w:
         for k, t in ROW_FIELDS.items():
-            w.write(k, np.asarray(x[k], dtype=t)[perm])
+            a = np.asarray(x[k], dtype=t)
+            w.write(k, a if gathered is None else a[gathered])
         w.write("tag_offsets", new_toff)
         w.write("point_offsets", new_poff)
         w.write("ring_offsets", new_roff)
-        w.write("ring_feature", np.repeat(np.arange(n, dtype=np.int64), per_row))
-        _write_csr(w, "key_codes", toff, kc, perm, new_toff)
-        _write_csr(w, "value_codes", toff, vc, perm, new_toff)
-        _write_csr(w, "coords_e7", poff, pts, perm, new_poff)
-        _write_csr(w, "ring_coords_e7", roff, ring_pts, ring_rows, new_roff)
+        w.write("ring_feature", ring_feature)
+        names = ("key_codes", "value_codes", "coords_e7", "ring_coords_e7")
+        new_offsets = (new_toff, new_toff, new_poff, new_roff)
+        for name, (offsets, values), new in zip(names, csr, new_offsets, strict=True):
+            if gathered is None:
+                w.write(name, values)
+            else:
+                rows = ring_rows if name == "ring_coords_e7" else gathered
+                _write_csr(w, name, offsets, values, rows, new)
         w.write("strings_utf8", utf8)
         w.write("strings_offsets", text_offsets)
         for k, a in extras.items():
             w.write(k, a)
+
+
+def _in_row_order(ring_feature: NDArray[np.int64], *csr: tuple[NDArray[np.int64], Any]) -> bool:
+    """Whether an extract's arrays are already what storing it in its own order writes:
+    each CSR array's offsets from 0 to its end, the rings by feature."""
+    return all(len(o) and o[0] == 0 and o[-1] == len(v) for o, v in csr) and not (
+        len(ring_feature) > 1 and (np.diff(ring_feature) < 0).any()
+    )
 
 
 def take_stored(stored: MappedArrays | Mapping[str, Any], rows: ArrayLike) -> dict[str, Any]:
