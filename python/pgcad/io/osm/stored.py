@@ -129,16 +129,7 @@ def store_extract(
     ([0, 1, 2], 'int32', True)
     """
     n = len(x["id"])
-    if order is not None:
-        perm: NDArray[np.int64] | None = np.asarray(order, np.int64)
-        seen = np.zeros(n, dtype=bool)
-        if perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n)):
-            raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
-        seen[perm] = True
-        if not seen.all():
-            raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
-    else:
-        perm = None
+    perm = None if order is None else _permutation(order, n)
     clash = sorted(set(extra) & {*ROW_FIELDS, *_CSR_FIELDS, *_TEXTS})
     if clash:
         raise ValueError(f"store_extract: {clash} are names of the extract's own arrays")
@@ -155,11 +146,13 @@ def store_extract(
     roff = np.asarray(x["ring_offsets"], dtype=np.int64)
     pts, ring_pts = _points_e7(x, "coords"), _points_e7(x, "ring_coords")
     ring_feature = np.asarray(x["ring_feature"], dtype=np.int64)
-    csr = ((toff, kc), (toff, vc), (poff, pts), (roff, ring_pts))
+    csr: tuple[tuple[NDArray[np.int64], NDArray[Any]], ...] = (
+        (toff, kc), (toff, vc), (poff, pts), (roff, ring_pts)
+    )  # fmt: skip
     if perm is None and _in_row_order(ring_feature, *csr):
         # stored as they are (a pre-pass's extract, already in its tiles' order): every
         # array written whole, none gathered again
-        gathered = None
+        gathered: NDArray[np.int64] | None = None
         ring_rows = np.arange(len(ring_feature), dtype=np.int64)
         new_toff, new_poff, new_roff = toff, poff, roff
     else:
@@ -182,14 +175,14 @@ def store_extract(
     }  # fmt: skip
     with array_file(path, specs) as w:
         for k, t in ROW_FIELDS.items():
-            a = np.asarray(x[k], dtype=t)
-            w.write(k, a if gathered is None else a[gathered])
+            column: NDArray[Any] = np.asarray(x[k], dtype=t)
+            w.write(k, column if gathered is None else column[gathered])
         w.write("tag_offsets", new_toff)
         w.write("point_offsets", new_poff)
         w.write("ring_offsets", new_roff)
         w.write("ring_feature", ring_feature)
         names = ("key_codes", "value_codes", "coords_e7", "ring_coords_e7")
-        new_offsets = (new_toff, new_toff, new_poff, new_roff)
+        new_offsets: tuple[NDArray[np.int64], ...] = (new_toff, new_toff, new_poff, new_roff)
         for name, (offsets, values), new in zip(names, csr, new_offsets, strict=True):
             if gathered is None:
                 w.write(name, values)
@@ -200,6 +193,18 @@ def store_extract(
         w.write("strings_offsets", text_offsets)
         for k, a in extras.items():
             w.write(k, a)
+
+
+def _permutation(order: ArrayLike, n: int) -> NDArray[np.int64]:
+    """``order`` as int64, checked to be a permutation of ``n`` rows."""
+    perm = np.asarray(order, np.int64)
+    seen = np.zeros(n, dtype=bool)
+    if perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n)):
+        raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+    seen[perm] = True
+    if not seen.all():
+        raise ValueError(f"store_extract: order is not a permutation of the {n} rows")
+    return perm
 
 
 def _in_row_order(ring_feature: NDArray[np.int64], *csr: tuple[NDArray[np.int64], Any]) -> bool:
