@@ -253,12 +253,12 @@ def _generate(job: TileJob) -> tuple[ShapeList, City | None]:
         return empty, None
     city = generate(needed, recipe)
     out = city.shapes
-    bid = np.asarray(out.label_values("BuildingId"), dtype=object)
-    fid = np.asarray(out.label_values("Id"), dtype=object)
-    ident = np.where(none_mask(bid), fid, bid).astype(str)
-    kind = np.asarray(out.label_values("Kind"), dtype=object)
-    is_road = (kind == "Road") & (out.types == int(ShapeType.FACE))
-    mine = np.isin(ident, np.array(sorted(owned), dtype=str)) & ~is_road
+    v = out.label_values_many(["BuildingId", "Id", "Kind"])
+    bid = np.asarray(v["BuildingId"], dtype=object)
+    ident = np.where(none_mask(bid), np.asarray(v["Id"], dtype=object), bid).tolist()
+    is_road = (np.asarray(v["Kind"], dtype=object) == "Road") & (out.types == int(ShapeType.FACE))
+    owned_text = {str(i) for i in owned}  # (ids compared as text, whatever their type)
+    mine = np.fromiter((str(i) in owned_text for i in ident), bool, len(ident)) & ~is_road
     roads = clip_faces(out[is_road], rect, job.name)
     return ShapeList.concat([out[mine], roads], model=out.model), city
 
