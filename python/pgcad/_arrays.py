@@ -562,7 +562,8 @@ def csr_gather(
     offsets : (n + 1,) int64
         CSR offsets.
     values : (m, ...) array
-        CSR values.
+        CSR values (int64 values, and points ``(m, 2)`` float64 or int32, C-ordered, are
+        gathered in one pass of the Rust core).
     rows : (k,) int
         Rows to gather, in order (repeats allowed).
 
@@ -580,10 +581,19 @@ def csr_gather(
     ([20, 21, 22, 10, 11], [0, 0, 0, 1, 1])
     """
     rows = np.asarray(rows, dtype=np.int64)
-    if values.dtype == np.int64 and values.ndim == 1 and offsets.dtype == np.int64:
+    if offsets.dtype == np.int64 and values.flags.c_contiguous:
         from pgcad import _core  # one pass; reads only the offsets of ``rows``
 
-        return _core.csr_gather(offsets, values, rows)
+        if values.dtype == np.int64 and values.ndim == 1:
+            return _core.csr_gather(offsets, values, rows)
+        if values.ndim == 2 and values.shape[1] == 2 and values.dtype in (np.float64, np.int32):
+            # points: an int32 pair as one 8-byte value, a float64 one as two
+            flat = values.view(np.int64).reshape(-1)
+            if values.dtype == np.int32:
+                g, owner = _core.csr_gather(offsets, flat, rows)
+                return g.view(np.int32).reshape(-1, 2), owner
+            g, owner = _core.gather_pairs(offsets, flat, rows)
+            return g.view(np.float64).reshape(-1, 2), owner
     starts = offsets[rows]
     lengths = offsets[rows + 1] - starts
     total = int(lengths.sum())

@@ -1,5 +1,6 @@
 """The import's point passes: each distinct point projected once, CSR gathers of points
-in the Rust core, and closed rings opened in one pass: the same values as before."""
+in the Rust core (:func:`pgcad._arrays.csr_gather`), and closed rings opened in one pass:
+the same values as before."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ from pgcad import _core
 from pgcad._arrays import csr_gather
 from pgcad.build import faces_from_xy_rings
 from pgcad.crs import local_frame, transformer
-from pgcad.io.osm.extract import gather_points
 from pgcad.model import Model
 
 
@@ -33,19 +33,23 @@ def test_distinct_points_tells_zero_signs_apart() -> None:
 
 
 @pytest.mark.parametrize("dtype", [np.float64, np.int32])
-def test_gather_points_is_csr_gather(dtype: type) -> None:
+def test_csr_gather_of_points_gives_each_rows_points(dtype: type) -> None:
     rng = np.random.default_rng(2)
     off = np.r_[0, np.cumsum(rng.integers(0, 6, 300))].astype(np.int64)
     pts = (rng.random((int(off[-1]), 2)) * 1000).astype(dtype)
     rows = rng.permutation(300)[:200]
-    g, owner = gather_points(off, pts, rows)
-    want, want_owner = csr_gather(off, pts, rows)
+    want = np.concatenate([pts[off[r] : off[r + 1]] for r in rows])
+    want_owner = np.repeat(np.arange(len(rows)), off[rows + 1] - off[rows])
+    g, owner = csr_gather(off, pts, rows)  # the core's one pass (C-ordered points)
     assert g.dtype == dtype and g.shape == want.shape
     np.testing.assert_array_equal(g, want)
     np.testing.assert_array_equal(owner, want_owner)
     # a strided array takes the numpy path, with the same result
-    g2, _ = gather_points(off, np.asfortranarray(pts), rows)
+    g2, owner2 = csr_gather(off, np.asfortranarray(pts), rows)
     np.testing.assert_array_equal(g2, want)
+    np.testing.assert_array_equal(owner2, want_owner)
+    empty, no_owner = csr_gather(off, pts, np.zeros(0, np.int64))
+    assert empty.shape == (0, 2) and empty.dtype == dtype and len(no_owner) == 0
 
 
 def test_faces_from_xy_rings_reads_flipped_rings_from_their_closing_point() -> None:

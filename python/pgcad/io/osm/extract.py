@@ -29,8 +29,8 @@ from pgcad._arrays import csr_gather, factorize_strings
 from pgcad.errors import FormatError
 
 __all__ = ["MISSING_E7", "ROW_FIELDS", "decode_coords", "decode_tags", "degrees",
-           "empty_extract", "feature_bounds", "gather_points", "load_extract", "rings_of",
-           "save_extract", "take_features"]  # fmt: skip
+           "empty_extract", "feature_bounds", "load_extract", "rings_of", "save_extract",
+           "take_features"]  # fmt: skip
 
 #: The per-row arrays of an extract, with their dtypes.
 ROW_FIELDS: dict[str, type] = {
@@ -200,44 +200,13 @@ def feature_bounds(x: dict[str, Any]) -> NDArray[np.float64]:
     return out
 
 
-def gather_points(
-    offsets: NDArray[np.int64], points: NDArray[Any], rows: ArrayLike
-) -> tuple[NDArray[Any], NDArray[np.int64]]:
-    """:func:`~pgcad._arrays.csr_gather` of CSR rows of points ``(p, 2)``, in one pass of
-    the Rust core for float64 points (as pairs of 8-byte values) and for int32 fixed
-    point (a point as one 8-byte value): the same points and owners.
-
-    Examples
-    --------
-    >>> off = np.array([0, 1, 3]); pts = np.array([[0.5, 1.0], [2.0, 3.0], [4.0, 5.0]])
-    >>> g, owner = gather_points(off, pts, [1, 0])
-    >>> g.tolist(), owner.tolist()
-    ([[2.0, 3.0], [4.0, 5.0], [0.5, 1.0]], [0, 0, 1])
-    """
-    from pgcad import _core
-
-    r = np.asarray(rows, dtype=np.int64).reshape(-1)
-    off = np.asarray(offsets)
-    plain = points.ndim == 2 and points.shape[1] == 2 and points.flags.c_contiguous
-    if not plain or off.dtype != np.int64 or points.dtype not in (np.float64, np.int32):
-        return csr_gather(off, points, r)
-    if points.dtype == np.int32:
-        g, owner = _core.csr_gather(off, points.view(np.int64).reshape(-1), r)
-        return g.view(np.int32).reshape(-1, 2), owner
-    g, owner = _core.gather_pairs(off, points.view(np.int64).reshape(-1), r)
-    return g.view(np.float64).reshape(-1, 2), owner
-
-
 def _take_csr(
     offsets: NDArray[np.int64], values: Any, rows: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], Any]:
     sizes = offsets[rows + 1] - offsets[rows]
     new_off = np.zeros(len(rows) + 1, dtype=np.int64)
     np.cumsum(sizes, out=new_off[1:])
-    if getattr(values, "ndim", 1) == 2:
-        got, _owner = gather_points(offsets, values, rows)
-    else:
-        got, _owner = csr_gather(offsets, values, rows)
+    got, _owner = csr_gather(offsets, values, rows)
     return new_off, got
 
 

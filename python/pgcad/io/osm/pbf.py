@@ -18,8 +18,9 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad._arrays import csr_gather
 from pgcad.errors import FormatError
-from pgcad.io.osm.extract import decode_coords, decode_tags, gather_points
+from pgcad.io.osm.extract import decode_coords, decode_tags
 from pgcad.io.osm.scan import SCAN_KEYS, OsmScan, PointRows, kinds_of, report_unassembled
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
@@ -381,7 +382,7 @@ def _point_rows(
     """The points of feature rows ``rows`` (CSR), features ``slots`` of the scan."""
     r = np.asarray(rows, dtype=np.int64).reshape(-1)
     off = np.asarray(poff, dtype=np.int64)
-    pts, _owner = gather_points(off, coords, r)
+    pts, _owner = csr_gather(off, coords, r)
     new_off = np.zeros(len(r) + 1, dtype=np.int64)
     np.cumsum(off[r + 1] - off[r], out=new_off[1:])
     return PointRows(np.asarray(slots, dtype=np.int64), new_off, pts)
@@ -534,7 +535,7 @@ class _CutRuns:
     so a run of two points has two distinct points; shorter runs are dropped."""
 
     def __init__(self, coords: NDArray[np.float64], poff: Any, rows: NDArray[np.int64]):
-        pts, owner = gather_points(np.asarray(poff, dtype=np.int64), coords, rows)
+        pts, owner = csr_gather(np.asarray(poff, dtype=np.int64), coords, rows)
         bad = np.isnan(pts[:, 0])
         # a new run after every missing node and at every line's first point
         start = bad | np.r_[True, owner[1:] != owner[:-1]]

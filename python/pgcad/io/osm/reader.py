@@ -53,10 +53,10 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from pgcad._arrays import csr_gather
 from pgcad.build import faces_from_polygons
 from pgcad.crs import WGS84, Frame, crs_string, local_frame
 from pgcad.io import FormatError
-from pgcad.io.osm.extract import gather_points
 from pgcad.io.osm.pbf import scan_extract, scan_pbf
 from pgcad.io.osm.roadrings import (
     drawn_buffers,
@@ -298,7 +298,7 @@ def _local_parts(
     where = np.full(len(geoms), -1, dtype=np.int64)
     where[pts.slots] = np.arange(len(pts.slots))
     pos = np.flatnonzero(lazy)
-    xy, _owner = gather_points(pts.offsets, pts.points, where[idx[pos]])
+    xy, _owner = csr_gather(pts.offsets, pts.points, where[idx[pos]])
     n = np.diff(pts.offsets)[where[idx[pos]]]
     off = np.zeros(len(pos) + 1, dtype=np.int64)
     np.cumsum(n, out=off[1:])
@@ -431,9 +431,9 @@ def _road_surfaces(
     plain = untouched_rings(rxy, rn) if rings else np.zeros(len(done), dtype=bool)
     ro = np.zeros(len(rn) + 1, dtype=np.int64)
     np.cumsum(rn, out=ro[1:])
-    keep_xy = rxy if plain.all() else gather_points(ro, rxy, np.flatnonzero(plain))[0]
+    keep_xy = rxy if plain.all() else csr_gather(ro, rxy, np.flatnonzero(plain))[0]
     if (~plain).any():  # the others as polygons, cleaned below
-        gxy, gi = gather_points(ro, rxy, np.flatnonzero(~plain))
+        gxy, gi = csr_gather(ro, rxy, np.flatnonzero(~plain))
         buf[done[~plain]] = shapely.polygons(shapely.linearrings(gxy, indices=gi))
     rest = np.ones(len(lines), dtype=bool)
     rest[done] = False

@@ -16,9 +16,8 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from pgcad._arrays import offsets_from_lengths
+from pgcad._arrays import csr_gather, offsets_from_lengths
 from pgcad.build import faces_from_xy_rings, polygon_rings
-from pgcad.io.osm.extract import gather_points
 from pgcad.io.osm.scan import PointRows
 from pgcad.io.vector import MIN_AREA, REPEAT_TOLERANCE
 from pgcad.model import Model
@@ -85,7 +84,7 @@ def drawn_buffers(
     ring_off = offsets_from_lengths(n)
     order = np.argsort(flat[done], kind="stable")  # by line
     if raw:  # the rings as drawn
-        rxy, _ = gather_points(ring_off, np.asarray(pts).reshape(-1, 2), order)
+        rxy, _ = csr_gather(ring_off, np.asarray(pts).reshape(-1, 2), order)
         return flat[done][order], rxy, n[order]
     # the polygons straight from their points (no ring object made first)
     polys = (
@@ -206,7 +205,7 @@ def face_rings(
     ring_face = face[order]
     face_rings_off = offsets_from_lengths(np.bincount(ring_face, minlength=k))
     # (the rings in face order: one gather of their runs of points)
-    return gather_points(src_off, xy, order)[0], cnt_o, ring_face, face_rings_off, ring_points
+    return csr_gather(src_off, xy, order)[0], cnt_o, ring_face, face_rings_off, ring_points
 
 
 def faces_of_rings(

@@ -17,7 +17,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from pgcad.io.osm.extract import gather_points
+from pgcad._arrays import csr_gather
 from pgcad.io.osm.tags import TagRows
 from pgcad.io.report import ImportReport
 
@@ -85,7 +85,7 @@ class PointRows:
         w = np.asarray(which, dtype=np.int64).reshape(-1)
         if len(w) == 0:
             return np.zeros(0, dtype=object)
-        pts, owner = gather_points(self.offsets, self.points, w)
+        pts, owner = csr_gather(self.offsets, self.points, w)
         if transform is not None:
             pts = transform(pts)
         if ring:
