@@ -59,11 +59,22 @@ fn spans(
 /// [`CoreError`] naming `rows` when a row is out of range, or `offsets` when a gathered
 /// row's offsets are negative, reversed or beyond `values`.
 pub fn gather(offsets: &[i64], values: &[i64], rows: &[i64]) -> Result<(Vec<i64>, Vec<i64>)> {
-    let (spans, total) = spans(("rows", "offsets"), offsets, values.len(), rows)?;
-    let mut out = buffers::with_capacity(total);
+    gather_wide(offsets, values, 1, rows)
+}
+
+/// [`gather`] of a CSR array whose items are `width` values each (points as pairs:
+/// `values` holds `width` per item the offsets count), the owner once per item.
+pub(crate) fn gather_wide(
+    offsets: &[i64],
+    values: &[i64],
+    width: usize,
+    rows: &[i64],
+) -> Result<(Vec<i64>, Vec<i64>)> {
+    let (spans, total) = spans(("rows", "offsets"), offsets, values.len() / width, rows)?;
+    let mut out = buffers::with_capacity(width * total);
     let mut owner = buffers::with_capacity(total);
     for (i, &(a, b)) in spans.iter().enumerate() {
-        out.extend_from_slice(&values[a..b]);
+        out.extend_from_slice(&values[width * a..width * b]);
         owner.extend(std::iter::repeat_n(i as i64, b - a));
     }
     Ok((out, owner))

@@ -139,21 +139,8 @@ pub fn open_rings_xyz(xy: &[f64], offsets: &[usize], flip: &[i64]) -> Result<Vec
 /// assert_eq!(owner, vec![0, 0, 1]);
 /// ```
 pub fn gather_pairs(offsets: &[i64], values: &[i64], rows: &[i64]) -> Result<(Vec<i64>, Vec<i64>)> {
-    let p = validate::tuples("values", values.len(), 2)?;
-    let mut spans = Vec::with_capacity(rows.len());
-    let mut total = 0usize;
-    for (at, &r) in rows.iter().enumerate() {
-        let span = crate::csr::row(("rows", "offsets"), offsets, p, r, at)?;
-        total += span.1 - span.0;
-        spans.push(span);
-    }
-    let mut out = Vec::with_capacity(2 * total);
-    let mut owner = Vec::with_capacity(total);
-    for (i, &(a, b)) in spans.iter().enumerate() {
-        out.extend_from_slice(&values[2 * a..2 * b]);
-        owner.extend(std::iter::repeat_n(i as i64, b - a));
-    }
-    Ok((out, owner))
+    validate::tuples("values", values.len(), 2)?;
+    crate::csr::gather_wide(offsets, values, 2, rows)
 }
 
 #[cfg(test)]
