@@ -273,14 +273,13 @@ class Frame:
         xy = np.empty((len(x), 2))
         xy[:, 0], xy[:, 1] = x, y
         first, inv = _core.distinct_points(xy.reshape(-1))
-        if len(first) > 0.9 * len(x):  # (few repeats: not worth the gathers)
-            wx, wy = transformer(self.source_crs, self.crs).transform(x, y)
-        else:
-            wx, wy = transformer(self.source_crs, self.crs).transform(x[first], y[first])
+        every = len(first) > 0.9 * len(x)  # (few repeats: not worth the gathers)
+        t = transformer(self.source_crs, self.crs)
+        wx, wy = t.transform(x, y) if every else t.transform(x[first], y[first])
         local = np.empty((len(wx), 2))
         local[:, 0] = np.asarray(wx) - self.origin[0]
         local[:, 1] = np.asarray(wy) - self.origin[1]
-        return local if len(first) > 0.9 * len(x) else local[inv]
+        return local if every else local[inv]
 
     def to_world(self, local: ArrayLike) -> NDArray[np.float64]:
         """Local ``(n, 2)`` or ``(n, 3)`` -> world coordinates (same shape): ``local + origin``.

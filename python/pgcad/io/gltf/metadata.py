@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pgcad import _core
+from pgcad._arrays import offsets_from_lengths
 from pgcad.io import FormatError
 from pgcad.io._meshing import (
     ExportMesh,
@@ -73,8 +74,7 @@ def structural_metadata(em: ExportMesh, buf: Buffer) -> dict[str, Any]:
     # types as Python sees it)
     item_mask = _core.value_kinds(items.tolist(), np.arange(len(items) + 1, dtype=np.int64))
     counts = np.array([len(r) for r in refs], dtype=np.int64)
-    starts = np.zeros(len(refs), dtype=np.int64)
-    np.cumsum(counts[:-1], out=starts[1:])
+    starts = offsets_from_lengths(counts)[:-1]
     masks = np.zeros(len(refs), dtype=np.uint8)
     full = np.flatnonzero(counts)
     if len(full):

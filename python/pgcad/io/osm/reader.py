@@ -773,9 +773,10 @@ def read(
                 cols["BlockSource"] = CodedColumn.from_string_codes(bsrc, ["osm", "roads"])
             m.labels.add_columns(int(ShapeType.FACE), fs.indices, cols)
             # (the few kinds counted without sorting every name, reported in name order)
-            n_of = np.bincount(kind_names, minlength=len(_NAMES))
-            for name in sorted(n for i, n in enumerate(_NAMES) if n_of[i]):
-                rep.count_read(name, int(n_of[_NAMES.index(name)]))
+            n_of = np.bincount(kind_names, minlength=len(_NAMES)).tolist()
+            for name, n in zip(_NAMES, n_of, strict=True):  # (_NAMES: in name order)
+                if n:
+                    rep.count_read(name, n)
             out.append(fs)
         if "road_centerline" in want and len(lines_loc):
             parts, li = shapely.get_parts(lines_loc, return_index=True)
